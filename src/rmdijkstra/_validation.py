@@ -1,0 +1,128 @@
+"""Validators for user input, shared by every entry point.
+
+Each one checks a single parameter and raises an error that names the parameter
+and the value received, so that the CLI can show it as one line.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+__all__ = [
+    "as_bounds",
+    "as_point",
+    "as_points",
+    "as_count",
+    "as_positive_int",
+    "as_positive_float",
+    "check_inside",
+    "choice",
+]
+
+
+def _short(value, limit: int = 80) -> str:
+    """A repr of ``value`` short enough for a one-line error."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def as_point(value, name: str) -> np.ndarray:
+    """Return ``value`` as a finite plane point, a float array of shape (2,)."""
+    try:
+        point = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a point (x, y) of two numbers, got {_short(value)}") from None
+    if point.shape != (2,):
+        raise ValueError(f"{name} must be a point (x, y) of two numbers, got {_short(value)}")
+    if not np.all(np.isfinite(point)):
+        raise ValueError(f"{name} must be finite, got {_short(tuple(point.tolist()))}")
+    return point
+
+
+def as_points(value, name: str) -> np.ndarray:
+    """Return ``value`` as finite plane points, a float array of shape (n, 2)."""
+    try:
+        points = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an (n, 2) array of numbers, got {_short(value)}") from None
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ValueError(f"{name} must be an (n, 2) array, got an array of shape {points.shape}")
+    bad = ~np.all(np.isfinite(points), axis=1)
+    if bad.any():
+        row = int(np.flatnonzero(bad)[0])
+        raise ValueError(
+            f"{name} must be finite, got {_short(tuple(points[row].tolist()))} in row {row}"
+        )
+    return points
+
+
+def as_bounds(value, name: str = "bounds") -> tuple[float, float, float, float]:
+    """Return ``value`` as finite ``(xmin, xmax, ymin, ymax)`` with ``xmin < xmax``, ``ymin < ymax``."""
+    try:
+        bounds = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"{name} must be (xmin, xmax, ymin, ymax), got {_short(value)}"
+        ) from None
+    if bounds.shape != (4,):
+        raise ValueError(f"{name} must be (xmin, xmax, ymin, ymax), got {_short(value)}")
+    if not np.all(np.isfinite(bounds)):
+        raise ValueError(f"{name} must be finite, got {_short(tuple(bounds.tolist()))}")
+    xmin, xmax, ymin, ymax = (float(v) for v in bounds)
+    if not xmin < xmax:
+        raise ValueError(f"{name} needs xmin < xmax, got xmin={xmin:g}, xmax={xmax:g}")
+    if not ymin < ymax:
+        raise ValueError(f"{name} needs ymin < ymax, got ymin={ymin:g}, ymax={ymax:g}")
+    return xmin, xmax, ymin, ymax
+
+
+def check_inside(points: np.ndarray, bounds, name: str) -> None:
+    """Raise if any point of ``points`` ((2,) or (n, 2)) lies outside the closed ``bounds``."""
+    xmin, xmax, ymin, ymax = bounds
+    pts = np.atleast_2d(points)
+    outside = (pts[:, 0] < xmin) | (pts[:, 0] > xmax) | (pts[:, 1] < ymin) | (pts[:, 1] > ymax)
+    if outside.any():
+        row = int(np.flatnonzero(outside)[0])
+        where = "" if points.ndim == 1 else f" (row {row})"
+        raise ValueError(
+            f"{name} {tuple(pts[row].tolist())}{where} is outside the bounds "
+            f"x in [{xmin:g}, {xmax:g}], y in [{ymin:g}, {ymax:g}]"
+        )
+
+
+def as_count(value, name: str) -> int:
+    """Return ``value`` as an integer >= 0 (bools and non-integral floats are refused)."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer >= 0, got {_short(value)}")
+    if value < 0:
+        raise ValueError(f"{name} must be an integer >= 0, got {value}")
+    return int(value)
+
+
+def as_positive_int(value, name: str) -> int:
+    """Return ``value`` as an integer >= 1."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer >= 1, got {_short(value)}")
+    if value < 1:
+        raise ValueError(f"{name} must be an integer >= 1, got {value}")
+    return int(value)
+
+
+def as_positive_float(value, name: str) -> float:
+    """Return ``value`` as a finite float > 0."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ValueError(f"{name} must be a number > 0, got {_short(value)}")
+    number = float(value)
+    if not (np.isfinite(number) and number > 0):
+        raise ValueError(f"{name} must be a finite number > 0, got {_short(value)}")
+    return number
+
+
+def choice(value, name: str, valid) -> str:
+    """Return ``value`` if it is one of ``valid``; else an error listing them."""
+    if not isinstance(value, str) or value not in valid:
+        listed = ", ".join(repr(v) for v in valid)
+        raise ValueError(f"unknown {name} {_short(value)}; valid: {listed}")
+    return value

@@ -1,0 +1,241 @@
+"""The pulled-back metric h = I + grad z grad z^T and surface lengths of plane segments.
+
+This module is the one place that computes a length. A plane curve c(t) has
+surface length ``L = int sqrt(|c'|^2 + (grad z(c) . c')^2) dt``, which equals
+``int sqrt(c'^T h c') dt`` (the paper's eq. II.3) and the length of its lift
+``(x, y, z(x, y))`` (the paper's Theorem 1). A straight segment a -> b has
+``c' = d = b - a`` for t in [0, 1].
+"""
+
+from __future__ import annotations
+
+import warnings
+from functools import lru_cache
+
+import numpy as np
+
+from .surfaces.protocol import Surface, evaluate_gradient, evaluate_height
+
+__all__ = [
+    "DEFAULT_QUADRATURE",
+    "gauss_legendre",
+    "metric_tensor",
+    "segment_lengths",
+    "polyline_length",
+    "lift",
+]
+
+#: Default Gauss-Legendre order for edge weights. Measured by
+#: ``benchmarks/quadrature_order.py`` on the paper's three scenarios: see
+#: :func:`segment_lengths` for the figures.
+DEFAULT_QUADRATURE = 8
+
+# Quadrature points per chunk: bounds the working memory of segment_lengths to
+# a few tens of MiB (about ten float arrays of this many points) whatever E is.
+_CHUNK_POINTS = 1 << 18
+
+
+@lru_cache(maxsize=64)
+def _leggauss01(order: int) -> tuple[np.ndarray, np.ndarray]:
+    nodes, weights = np.polynomial.legendre.leggauss(order)
+    # Map [-1, 1] affinely onto [0, 1], as in the paper's Algorithm 1.
+    nodes, weights = 0.5 * (nodes + 1.0), 0.5 * weights
+    nodes.setflags(write=False)
+    weights.setflags(write=False)
+    return nodes, weights
+
+
+def gauss_legendre(order: int, a: float = 0.0, b: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on ``[a, b]`` (the paper's Algorithm 1).
+
+    Exact for polynomials of degree ``2 * order - 1``. The nodes on [0, 1]
+    are computed once per order and cached.
+
+    Parameters
+    ----------
+    order : int
+        Number of nodes, >= 1.
+    a, b : float
+        Interval of integration.
+
+    Returns
+    -------
+    nodes, weights : (order,) float
+        ``sum(weights * f(nodes))`` approximates ``int_a^b f``.
+    """
+    from ._validation import as_positive_int
+
+    order = as_positive_int(order, "quadrature")
+    nodes, weights = _leggauss01(order)
+    return a + (b - a) * nodes, (b - a) * weights
+
+
+def metric_tensor(gx, gy) -> np.ndarray:
+    """The metric ``h = I + g g^T`` from the gradient ``g = (gx, gy)``.
+
+    Parameters
+    ----------
+    gx, gy : (...) float
+        Partial derivatives dz/dx and dz/dy.
+
+    Returns
+    -------
+    h : (..., 2, 2) float
+        ``[[1 + gx^2, gx gy], [gx gy, 1 + gy^2]]`` at every point.
+    """
+    gx, gy = np.broadcast_arrays(np.asarray(gx, dtype=float), np.asarray(gy, dtype=float))
+    h = np.empty(gx.shape + (2, 2))
+    h[..., 0, 0] = 1.0 + gx * gx
+    h[..., 0, 1] = h[..., 1, 0] = gx * gy
+    h[..., 1, 1] = 1.0 + gy * gy
+    return h
+
+
+def _segment_integrals(surface, a, d, nodes, weights):
+    """Quadrature of the length integrand over segments a + t d, t in [0, 1], in chunks."""
+    n = a.shape[0]
+    out = np.empty(n)
+    chunk = max(1, _CHUNK_POINTS // nodes.size)
+    plane_sq = np.einsum("ij,ij->i", d, d)
+    for lo in range(0, n, chunk):
+        hi = min(n, lo + chunk)
+        dx, dy = d[lo:hi, 0, None], d[lo:hi, 1, None]
+        # One gradient call for every node of every segment in the chunk: (c, q).
+        x = a[lo:hi, 0, None] + nodes * dx
+        y = a[lo:hi, 1, None] + nodes * dy
+        gx, gy = evaluate_gradient(surface, x, y)
+        rise = gx * dx + gy * dy  # dz/dt along the segment
+        # sqrt(d^T h d) = sqrt(|d|^2 + (g . d)^2); the sum over nodes runs in a fixed
+        # order per row, so a segment's weight does not depend on the chunk it is in.
+        out[lo:hi] = np.sqrt(plane_sq[lo:hi, None] + rise * rise) @ weights
+    return out
+
+
+def segment_lengths(surface: Surface, a, b, quadrature: int = DEFAULT_QUADRATURE) -> np.ndarray:
+    """Surface lengths of straight plane segments ``a[i] -> b[i]`` by Gauss-Legendre quadrature.
+
+    This is the paper's Algorithms 1-2 for many segments in one call. The
+    segments are processed in chunks of about 2^18 quadrature points, so the
+    working memory stays a few tens of MiB however many segments there are.
+
+    The default order, 8, was chosen with ``benchmarks/quadrature_order.py``:
+    on the paper's three scenarios (500 and 700 samples, complete graph), order
+    8 returns the same RM-Dijkstra path as order 64 for every seed tried, and
+    its graph cost is within 1e-6 relative of the path's accurately integrated
+    length; lower orders mis-weigh long edges that cross a peak, and higher
+    orders cost time without changing the result.
+
+    Parameters
+    ----------
+    surface : Surface
+        Anything with a vectorised ``gradient(x, y)``.
+    a, b : (E, 2) float
+        Segment end points in the plane.
+    quadrature : int
+        Number of Gauss-Legendre nodes per segment.
+
+    Returns
+    -------
+    lengths : (E,) float
+        Approximate surface lengths; always >= the plane lengths ``|b - a|``
+        (the weights are positive and the integrand is >= |b - a|).
+    """
+    a = np.asarray(a, dtype=float).reshape(-1, 2)
+    b = np.asarray(b, dtype=float).reshape(-1, 2)
+    nodes, weights = gauss_legendre(quadrature)
+    return _segment_integrals(surface, a, b - a, nodes, weights)
+
+
+def polyline_length(
+    surface: Surface,
+    vertices,
+    *,
+    rtol: float = 1e-12,
+    max_panels: int = 4096,
+    per_segment: bool = False,
+):
+    """Accurate surface length of a plane polyline, independent of any search.
+
+    Each segment is integrated by composite Gauss-Legendre quadrature (order
+    16 per panel), doubling the number of panels until the estimate changes
+    by less than ``rtol`` relative; only the segments that have not yet
+    converged are recomputed.
+
+    Parameters
+    ----------
+    surface : Surface
+        Anything with a vectorised ``gradient(x, y)``.
+    vertices : (m, 2) float
+        The polyline's vertices in order.
+    rtol : float
+        Relative change between two panel counts at which a segment is done.
+    max_panels : int
+        Most panels per segment; a segment still unconverged there gets a
+        :class:`RuntimeWarning` (its best estimate is used).
+    per_segment : bool
+        Also return the length of each segment.
+
+    Returns
+    -------
+    length : float
+        Total surface length.
+    lengths : (m - 1,) float
+        Per-segment lengths; only when ``per_segment`` is true.
+    """
+    vertices = np.asarray(vertices, dtype=float).reshape(-1, 2)
+    a, d = vertices[:-1], np.diff(vertices, axis=0)
+    nodes, weights = gauss_legendre(16)
+    lengths = _segment_integrals(surface, a, d, nodes, weights)
+    todo = np.flatnonzero(lengths > 0)
+    panels = 1
+    while todo.size and panels < max_panels:
+        panels *= 2
+        # Panel p of segment i covers t in [p/P, (p+1)/P]: a sub-segment of length d/P.
+        starts = (a[todo, None, :] + (np.arange(panels)[:, None] / panels) * d[todo, None, :]).reshape(-1, 2)
+        sub = np.repeat(d[todo] / panels, panels, axis=0)
+        refined = _segment_integrals(surface, starts, sub, nodes, weights).reshape(-1, panels).sum(axis=1)
+        converged = np.abs(refined - lengths[todo]) <= rtol * refined
+        lengths[todo] = refined
+        todo = todo[~converged]
+    if todo.size:
+        warnings.warn(
+            f"polyline_length: {todo.size} segment(s) did not converge to rtol={rtol:g} "
+            f"with {max_panels} panels; the surface may not be smooth there",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    total = float(lengths.sum())
+    return (total, lengths) if per_segment else total
+
+
+def lift(surface: Surface, vertices, points_per_segment: int = 64) -> np.ndarray:
+    """The lifted 3-D curve of a plane polyline, sampled densely along every segment.
+
+    The lift of a straight plane segment is a smooth curve on the surface, so
+    the lift of the polyline is the piecewise smooth surface curve whose
+    projection is the polyline (the paper's "preimage under the projection").
+
+    Parameters
+    ----------
+    surface : Surface
+        Anything with a vectorised ``height(x, y)``.
+    vertices : (m, 2) float
+        The polyline's vertices in order.
+    points_per_segment : int
+        Samples per segment, evenly spaced in the plane (end point shared).
+
+    Returns
+    -------
+    curve : ((m - 1) * points_per_segment + 1, 3) float
+        Points ``(x, y, z(x, y))``; a single vertex gives one point.
+    """
+    vertices = np.asarray(vertices, dtype=float).reshape(-1, 2)
+    if len(vertices) == 1:
+        plane = vertices
+    else:
+        t = np.arange(points_per_segment) / points_per_segment
+        d = np.diff(vertices, axis=0)
+        plane = (vertices[:-1, None, :] + t[None, :, None] * d[:, None, :]).reshape(-1, 2)
+        plane = np.vstack([plane, vertices[-1:]])
+    z = evaluate_height(surface, plane[:, 0], plane[:, 1])
+    return np.column_stack([plane, z])

@@ -1,0 +1,121 @@
+"""Shortest paths on the graphs of :mod:`rmdijkstra.graph`: Dijkstra and A*.
+
+Both take an undirected graph stored as an upper-triangle CSR array and
+return the cost and the node ids of a shortest path.
+"""
+
+from __future__ import annotations
+
+import heapq
+from itertools import count
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra as _csgraph_dijkstra
+
+__all__ = ["dijkstra", "astar", "path_from_predecessors"]
+
+
+def path_from_predecessors(predecessors: np.ndarray, source: int, target: int) -> np.ndarray:
+    """Node ids from ``source`` to ``target`` by following ``predecessors`` back from ``target``.
+
+    Parameters
+    ----------
+    predecessors : (N,) int
+        Predecessor of every node (negative where none), as csgraph returns them.
+
+    Returns
+    -------
+    path : (m,) int
+        ``path[0] == source`` and ``path[-1] == target``.
+    """
+    path = [target]
+    while path[-1] != source:
+        path.append(int(predecessors[path[-1]]))
+    return np.asarray(path[::-1], dtype=np.intp)
+
+
+def dijkstra(graph: sp.csr_array, source: int, target: int, limit: float = np.inf):
+    """Dijkstra's shortest path (the paper's Algorithm 3), by ``scipy.sparse.csgraph``.
+
+    Parameters
+    ----------
+    graph : (N, N) sparse
+        Undirected graph, each edge stored once.
+    source, target : int
+        Node ids.
+    limit : float
+        Stop exploring past this cost (an upper bound on the answer saves work).
+
+    Returns
+    -------
+    cost : float
+        Shortest path cost, ``inf`` if ``target`` is unreachable.
+    path : (m,) int or None
+        Node ids from ``source`` to ``target``; None if unreachable.
+    """
+    dist, predecessors = _csgraph_dijkstra(
+        graph, directed=False, indices=source, return_predecessors=True, limit=limit
+    )
+    cost = float(dist[target])
+    if not np.isfinite(cost):
+        return np.inf, None
+    return cost, path_from_predecessors(predecessors, source, target)
+
+
+def astar(graph: sp.csr_array, source: int, target: int, heuristic: np.ndarray):
+    """A* search with a per-node heuristic; ties broken by insertion order.
+
+    With a consistent heuristic (``h(u) <= w(u, v) + h(v)`` on every edge and
+    ``h(target) = 0``, as the straight 3-D distance to the goal is for chord
+    weights) no expanded node is ever reached more cheaply later, and the
+    result is a shortest path: its cost equals :func:`dijkstra`'s on the same
+    graph. The relaxation of a node's edges is vectorised; the priority
+    queue, as in networkx's ``astar_path``, is a binary heap whose entries
+    carry a counter so that equal priorities never compare nodes.
+
+    Parameters
+    ----------
+    graph : (N, N) sparse
+        Undirected graph, each edge stored once.
+    source, target : int
+        Node ids.
+    heuristic : (N,) float
+        Consistent lower bound of the cost from every node to ``target``.
+
+    Returns
+    -------
+    cost : float
+        Shortest path cost, ``inf`` if ``target`` is unreachable.
+    path : (m,) int or None
+        Node ids from ``source`` to ``target``; None if unreachable.
+    expanded : int
+        Number of nodes taken off the queue and expanded.
+    """
+    symmetric = (graph + graph.T).tocsr() if graph.nnz else sp.csr_array(graph.shape)
+    indptr, indices, data = symmetric.indptr, symmetric.indices, symmetric.data
+    n = graph.shape[0]
+    cost = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.intp)
+    closed = np.zeros(n, dtype=bool)
+    cost[source] = 0.0
+    tie = count()
+    queue = [(float(heuristic[source]), next(tie), source)]
+    expanded = 0
+    while queue:
+        _, _, node = heapq.heappop(queue)
+        if closed[node]:
+            continue  # a stale entry: the node was reached more cheaply before
+        if node == target:
+            return float(cost[target]), path_from_predecessors(parent, source, target), expanded
+        closed[node] = True
+        expanded += 1
+        neighbours = indices[indptr[node] : indptr[node + 1]]
+        through = cost[node] + data[indptr[node] : indptr[node + 1]]
+        better = (through < cost[neighbours]) & ~closed[neighbours]
+        improved, new_cost = neighbours[better], through[better]
+        cost[improved] = new_cost
+        parent[improved] = node
+        for priority, neighbour in zip((new_cost + heuristic[improved]).tolist(), improved.tolist()):
+            heapq.heappush(queue, (priority, next(tie), neighbour))
+    return np.inf, None, expanded

@@ -1,0 +1,73 @@
+"""A surface from any user callable z(x, y), with its gradient given or by central differences."""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+__all__ = ["FunctionSurface"]
+
+# Fourth-order central difference: truncation error ~ h^4 f^(5), rounding ~ eps/h,
+# so the step that balances them is ~ eps^(1/5) (relative to the coordinate's size).
+_STEP = np.finfo(float).eps ** 0.2
+
+
+class FunctionSurface:
+    """A surface from a callable height ``z(x, y)``.
+
+    Parameters
+    ----------
+    height : callable
+        ``height(x, y)`` taking float arrays of one shape S, returning shape S.
+    gradient : callable, optional
+        ``gradient(x, y) -> (dz/dx, dz/dy)``. Without it the gradient is a
+        fourth-order central difference with a step of ``eps**(1/5) * max(1, |x|)``
+        (about 1e-11 relative error on smooth terrain; 8 height calls per gradient).
+
+    Examples
+    --------
+    >>> bowl = FunctionSurface(lambda x, y: 0.1 * (x**2 + y**2))
+    >>> gx, gy = bowl.gradient(np.array([1.0]), np.array([2.0]))
+    >>> round(float(gx[0]), 9), round(float(gy[0]), 9)
+    (0.2, 0.4)
+    """
+
+    def __init__(self, height: Callable, gradient: Callable | None = None) -> None:
+        if not callable(height):
+            raise TypeError(f"height must be callable, got {type(height).__name__}")
+        if gradient is not None and not callable(gradient):
+            raise TypeError(f"gradient must be callable or None, got {type(gradient).__name__}")
+        self._height = height
+        self._gradient = gradient
+
+    def __repr__(self) -> str:
+        name = getattr(self._height, "__name__", type(self._height).__name__)
+        kind = "given" if self._gradient is not None else "central differences"
+        return f"FunctionSurface({name}, gradient: {kind})"
+
+    def height(self, x, y) -> np.ndarray:
+        """Heights ``z(x, y)`` of the broadcast shape of ``x`` and ``y``."""
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        return np.asarray(self._height(x, y), dtype=float)
+
+    def gradient(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """``(dz/dx, dz/dy)``: the user's gradient, or fourth-order central differences."""
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        if self._gradient is not None:
+            gx, gy = self._gradient(x, y)
+            return np.asarray(gx, dtype=float), np.asarray(gy, dtype=float)
+        return self._difference(x, y, axis=0), self._difference(x, y, axis=1)
+
+    def _difference(self, x: np.ndarray, y: np.ndarray, axis: int) -> np.ndarray:
+        base = x if axis == 0 else y
+        step = _STEP * np.maximum(1.0, np.abs(base))
+        # Use the step actually represented in floating point, so the quotient is exact in h.
+        step = (base + step) - base
+
+        def f(offset):
+            if axis == 0:
+                return np.asarray(self._height(x + offset, y), dtype=float)
+            return np.asarray(self._height(x, y + offset), dtype=float)
+
+        return (8.0 * (f(step) - f(-step)) - (f(2.0 * step) - f(-2.0 * step))) / (12.0 * step)

@@ -1,0 +1,74 @@
+"""Sums of Gaussian peaks, the paper's terrain model, with the analytic gradient."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["GaussianPeaks"]
+
+
+class GaussianPeaks:
+    """A sum of Gaussian peaks ``A * exp(-((x-x0)^2 + (y-y0)^2) / (2 sigma^2))``.
+
+    Parameters
+    ----------
+    amplitudes : (p,) float
+        Peak heights ``A`` (negative values make pits).
+    centers : (p, 2) float
+        Peak centres ``(x0, y0)``.
+    sigmas : (p,) float or float
+        Peak widths ``sigma`` > 0 (one value is used for every peak).
+
+    Examples
+    --------
+    The paper's one-peak surface ``6 exp(-((x-5)^2 + (y-6)^2) / 5)``:
+
+    >>> peak = GaussianPeaks([6.0], [(5.0, 6.0)], sigmas=np.sqrt(2.5))
+    >>> float(peak.height(5.0, 6.0))
+    6.0
+    """
+
+    def __init__(self, amplitudes, centers, sigmas) -> None:
+        amplitudes = np.atleast_1d(np.asarray(amplitudes, dtype=float))
+        centers = np.asarray(centers, dtype=float).reshape(-1, 2)
+        sigmas = np.broadcast_to(np.asarray(sigmas, dtype=float), amplitudes.shape).copy()
+        if amplitudes.ndim != 1 or centers.shape[0] != amplitudes.size:
+            raise ValueError(
+                f"centers must have one (x0, y0) per amplitude: got {amplitudes.size} amplitudes "
+                f"and centers of shape {centers.shape}"
+            )
+        for name, values in (("amplitudes", amplitudes), ("centers", centers), ("sigmas", sigmas)):
+            if not np.all(np.isfinite(values)):
+                raise ValueError(f"{name} must be finite, got {values.tolist()}")
+        if np.any(sigmas <= 0):
+            raise ValueError(f"sigmas must be > 0, got {sigmas.tolist()}")
+        self.amplitudes = amplitudes
+        self.centers = centers
+        self.sigmas = sigmas
+
+    def __repr__(self) -> str:
+        return (
+            f"GaussianPeaks(amplitudes={self.amplitudes.tolist()}, "
+            f"centers={self.centers.tolist()}, sigmas={self.sigmas.tolist()})"
+        )
+
+    def _terms(self, x, y):
+        """Per-peak offsets and values, each of shape (p,) + S."""
+        x = np.asarray(x, dtype=float)
+        y = np.asarray(y, dtype=float)
+        expand = (slice(None),) + (None,) * np.broadcast(x, y).ndim
+        dx = x - self.centers[:, 0][expand]
+        dy = y - self.centers[:, 1][expand]
+        inv_two_var = (0.5 / self.sigmas**2)[expand]
+        values = self.amplitudes[expand] * np.exp(-(dx * dx + dy * dy) * inv_two_var)
+        return dx, dy, values, inv_two_var
+
+    def height(self, x, y) -> np.ndarray:
+        """Heights z(x, y); ``x``, ``y`` broadcast to one shape S, result of shape S."""
+        return self._terms(x, y)[2].sum(axis=0)
+
+    def gradient(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """Analytic ``(dz/dx, dz/dy)``, each of the broadcast shape S of ``x`` and ``y``."""
+        dx, dy, values, inv_two_var = self._terms(x, y)
+        factor = -2.0 * inv_two_var * values
+        return (factor * dx).sum(axis=0), (factor * dy).sum(axis=0)

@@ -1,0 +1,113 @@
+"""What a surface is, and the one place that checks a surface's output.
+
+A surface is any object with vectorised ``height(x, y)`` and
+``gradient(x, y) -> (dz/dx, dz/dy)``, each returning arrays of the broadcast
+shape of ``x`` and ``y``. The planner never asks for a particular class.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from ..errors import SurfaceError
+
+__all__ = ["Surface", "as_surface", "evaluate_height", "evaluate_gradient"]
+
+
+@runtime_checkable
+class Surface(Protocol):
+    """A height surface z(x, y) over the plane.
+
+    Both methods take float arrays ``x`` and ``y`` of one shape ``S`` and
+    return arrays of shape ``S``; ``gradient`` returns the pair
+    ``(dz/dx, dz/dy)``.
+    """
+
+    def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray: ...
+
+    def gradient(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+def as_surface(surface) -> Surface:
+    """Return ``surface`` as an object with ``height`` and ``gradient``.
+
+    Parameters
+    ----------
+    surface : Surface, str or callable
+        An object with ``height`` and ``gradient`` methods (used as it is), an
+        expression string such as ``"6*exp(-((x-5)**2+(y-6)**2)/5)"`` (wrapped
+        in :class:`ExpressionSurface`), or a callable ``z(x, y)`` (wrapped in
+        :class:`FunctionSurface`, with a central-difference gradient).
+    """
+    if callable(getattr(surface, "height", None)) and callable(getattr(surface, "gradient", None)):
+        return surface
+    if isinstance(surface, str):
+        from .expression import ExpressionSurface
+
+        return ExpressionSurface(surface)
+    if callable(surface):
+        from .function import FunctionSurface
+
+        return FunctionSurface(surface)
+    raise TypeError(
+        "surface must have height(x, y) and gradient(x, y) methods, or be an expression "
+        f"string or a callable z(x, y); got {type(surface).__name__}"
+    )
+
+
+def _checked(values, shape, what: str) -> np.ndarray:
+    """``values`` as a float array of ``shape``, all finite, or a SurfaceError."""
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise SurfaceError(f"surface {what} returned {type(values).__name__}, not numbers") from None
+    if array.shape != shape:
+        raise SurfaceError(
+            f"surface {what} returned an array of shape {array.shape} for inputs of shape {shape}"
+        )
+    if not np.all(np.isfinite(array)):
+        raise SurfaceError(f"surface {what} returned non-finite values (NaN or inf)")
+    return array
+
+
+def evaluate_height(surface: Surface, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Heights at ``(x, y)``, checked for shape and finiteness.
+
+    Parameters
+    ----------
+    x, y : (...) float
+        Plane coordinates of one shape ``S``.
+
+    Returns
+    -------
+    z : (...) float
+        Heights, shape ``S``.
+    """
+    return _checked(surface.height(x, y), np.shape(x), "height(x, y)")
+
+
+def evaluate_gradient(surface: Surface, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Gradient ``(dz/dx, dz/dy)`` at ``(x, y)``, checked for shape and finiteness.
+
+    Parameters
+    ----------
+    x, y : (...) float
+        Plane coordinates of one shape ``S``.
+
+    Returns
+    -------
+    gx, gy : (...) float
+        Partial derivatives, each of shape ``S``.
+    """
+    result = surface.gradient(x, y)
+    try:
+        gx, gy = result
+    except (TypeError, ValueError):
+        raise SurfaceError(
+            "surface gradient(x, y) must return the pair (dz/dx, dz/dy), "
+            f"got {type(result).__name__}"
+        ) from None
+    shape = np.shape(x)
+    return _checked(gx, shape, "gradient(x, y)[0]"), _checked(gy, shape, "gradient(x, y)[1]")
