@@ -6,7 +6,7 @@ q-point edge weights) is from the path's accurately integrated length, how
 much longer that length is than the q = 64 path's, how often the path is the
 q = 64 path, and the planning time.
 
-    python benchmarks/quadrature_order.py [--seeds 10]
+    python benchmarks/quadrature_order.py [--seeds 10] [--orders 4,8,16]
 """
 
 from __future__ import annotations
@@ -24,13 +24,15 @@ ORDERS = (2, 3, 4, 5, 6, 8, 10, 12, 16, 24, 32, 64)
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--orders", default=",".join(map(str, ORDERS)), help="comma-separated orders")
     args = parser.parse_args()
+    orders = [int(q) for q in args.orders.split(",")]
     seeds = range(args.seeds)
     print(f"{'scenario':<12} {'q':>3} {'max |cost-len|/len':>19} {'max len/len64-1':>16} {'same path':>10} {'mean time [s]':>14}")
     for name in rmdijkstra.SCENARIOS:
         s = rmdijkstra.scenario(name)
         reference = {seed: s.plan(rng=seed, quadrature=64) for seed in seeds}
-        for q in ORDERS:
+        for q in orders:
             gaps, excess, same, times = [], [], 0, []
             for seed in seeds:
                 began = time.perf_counter()

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import dijkstra as _csgraph_dijkstra
 from scipy.spatial import cKDTree
 
 from .errors import GraphTooLargeError
@@ -24,7 +23,6 @@ __all__ = [
     "prm_k",
     "knn_pairs",
     "complete_pairs",
-    "pruned_complete_pairs",
     "rm_weights",
     "chord_weights",
     "edge_graph",
@@ -45,10 +43,6 @@ COMPLETE_ADVICE = (
 
 #: Default memory budget for a complete graph: 2 GiB, about 48 M edges.
 DEFAULT_MEMORY_BUDGET = 2 * 1024**3
-
-# Pairs whose lower bound is examined at once while pruning: bounds the
-# working memory to about 30 MiB.
-_PAIR_CHUNK = 1 << 20
 
 # Pairs weighed per call of segment_lengths, so their end points fit in memory.
 _WEIGH_CHUNK = 1 << 20
@@ -105,69 +99,6 @@ def complete_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     return i.astype(np.int32), j.astype(np.int32)
 
 
-def pruned_complete_pairs(
-    nodes: np.ndarray, start: int, goal: int, upper_bound: float, memory_budget: float = np.inf
-) -> tuple[np.ndarray, np.ndarray]:
-    """The edges of the complete graph that can lie on a shortest start-goal path.
-
-    Every edge weight is at least the plane distance (the metric satisfies
-    h >= I and Gauss-Legendre weights are positive), so a path through edge
-    (u, v) costs at least ``|s - u| + |u - v| + |v - g|`` (or the same with u,
-    v swapped). An edge whose bound exceeds ``upper_bound``, the cost of some
-    real start-goal path, cannot be on a shortest path: dropping it leaves the
-    shortest path cost unchanged.
-
-    Parameters
-    ----------
-    nodes : (N, 2) float
-    start, goal : int
-        Node ids.
-    upper_bound : float
-        Cost of a known start-goal path in the complete graph.
-    memory_budget : float
-        Bytes the kept edges may take (:data:`BYTES_PER_EDGE` each); the
-        enumeration stops with :class:`GraphTooLargeError` as soon as they exceed it.
-
-    Returns
-    -------
-    i, j : (E,) int32
-        Kept edges with ``i < j``.
-    """
-    # A small relative slack keeps edges whose bound ties with the optimum up to
-    # rounding; keeping more edges never changes the result.
-    limit = upper_bound * (1.0 + 1e-9)
-    to_start = np.hypot(*(nodes - nodes[start]).T)
-    to_goal = np.hypot(*(nodes - nodes[goal]).T)
-    # A node on a kept edge lies in the ellipse with foci s and g.
-    inside = np.flatnonzero(to_start + to_goal <= limit).astype(np.int32)
-    pts, ds, dg = nodes[inside], to_start[inside], to_goal[inside]
-    m = len(inside)
-    rows_per_chunk = max(1, _PAIR_CHUNK // max(m, 1))
-    kept_i, kept_j, total = [], [], 0
-    for lo in range(0, m, rows_per_chunk):
-        hi = min(m, lo + rows_per_chunk)
-        # Rows lo..hi-1 against columns lo+1..m-1: the strict upper triangle and a little more.
-        bound = pts[lo:hi, None, 0] - pts[None, lo + 1 :, 0]
-        bound *= bound
-        dy = pts[lo:hi, None, 1] - pts[None, lo + 1 :, 1]
-        dy *= dy
-        bound += dy
-        np.sqrt(bound, out=bound)
-        bound += np.minimum(ds[lo:hi, None] + dg[None, lo + 1 :], dg[lo:hi, None] + ds[None, lo + 1 :])
-        mask = bound <= limit
-        # Column c is node lo+1+c and row r node lo+r: keep c >= r, i.e. column after row.
-        mask &= np.arange(m - lo - 1)[None, :] >= np.arange(hi - lo)[:, None]
-        r, c = np.nonzero(mask)
-        kept_i.append(inside[r + lo])
-        kept_j.append(inside[c + lo + 1])
-        total += r.size
-        check_memory(total, memory_budget, f"the pruned complete graph on {len(nodes)} nodes", COMPLETE_ADVICE)
-    # inside is sorted and nonzero() is row-major, so the pairs come out sorted by (i, j).
-    i = np.concatenate(kept_i) if kept_i else np.empty(0, np.int32)
-    j = np.concatenate(kept_j) if kept_j else np.empty(0, np.int32)
-    return i, j
-
-
 def rm_weights(surface, nodes: np.ndarray, i: np.ndarray, j: np.ndarray, quadrature: int) -> np.ndarray:
     """Riemannian edge weights: surface lengths of the plane segments by Gauss-Legendre quadrature.
 
@@ -216,8 +147,3 @@ def edge_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray) -> sp.
     indptr = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(np.bincount(i, minlength=n), out=indptr[1:])
     return sp.csr_array((weights, j, indptr), shape=(n, n))
-
-
-def shortest_cost(graph: sp.csr_array, source: int, target: int) -> float:
-    """Shortest path cost from ``source`` to ``target`` (inf if disconnected)."""
-    return float(_csgraph_dijkstra(graph, directed=False, indices=source)[target])

@@ -25,10 +25,10 @@ __all__ = [
     "lift",
 ]
 
-#: Default Gauss-Legendre order for edge weights. Measured by
+#: Default Gauss-Legendre order for edge weights, chosen by
 #: ``benchmarks/quadrature_order.py`` on the paper's three scenarios: see
 #: :func:`segment_lengths` for the figures.
-DEFAULT_QUADRATURE = 8
+DEFAULT_QUADRATURE = 16
 
 # Quadrature points per chunk: bounds the working memory of segment_lengths to
 # a few tens of MiB (about ten float arrays of this many points) whatever E is.
@@ -105,9 +105,10 @@ def _segment_integrals(surface, a, d, nodes, weights):
         y = a[lo:hi, 1, None] + nodes * dy
         gx, gy = evaluate_gradient(surface, x, y)
         rise = gx * dx + gy * dy  # dz/dt along the segment
-        # sqrt(d^T h d) = sqrt(|d|^2 + (g . d)^2); the sum over nodes runs in a fixed
-        # order per row, so a segment's weight does not depend on the chunk it is in.
-        out[lo:hi] = np.sqrt(plane_sq[lo:hi, None] + rise * rise) @ weights
+        # sqrt(d^T h d) = sqrt(|d|^2 + (g . d)^2). A row-wise sum (not a BLAS product,
+        # whose blocking depends on the chunk's size) makes a segment's weight the
+        # same to the last bit whatever chunk it is weighed in.
+        out[lo:hi] = (np.sqrt(plane_sq[lo:hi, None] + rise * rise) * weights).sum(axis=1)
     return out
 
 
@@ -118,12 +119,15 @@ def segment_lengths(surface: Surface, a, b, quadrature: int = DEFAULT_QUADRATURE
     segments are processed in chunks of about 2^18 quadrature points, so the
     working memory stays a few tens of MiB however many segments there are.
 
-    The default order, 8, was chosen with ``benchmarks/quadrature_order.py``:
-    on the paper's three scenarios (500 and 700 samples, complete graph), order
-    8 returns the same RM-Dijkstra path as order 64 for every seed tried, and
-    its graph cost is within 1e-6 relative of the path's accurately integrated
-    length; lower orders mis-weigh long edges that cross a peak, and higher
-    orders cost time without changing the result.
+    The default order, 16, was chosen with ``benchmarks/quadrature_order.py``
+    (20 seeds per scenario, the paper's sample counts, complete graph): it is
+    the lowest order tried whose graph cost stays within 1e-8 of the chosen
+    path's accurately integrated length on all three scenarios (worst 5e-9,
+    on four-peaks) and whose path is the order-64 path for every seed. Order 8
+    picked a path 5 % longer than order 64's on four-peaks for one seed (a
+    long edge across a peak whose nodes miss the summit looks cheap), order 12
+    kept the paths but let the graph cost drift 2e-7 from the length; order 16
+    costs about 1.7 times order 8's time.
 
     Parameters
     ----------

@@ -18,13 +18,12 @@ from .graph import (
     edge_graph,
     knn_pairs,
     prm_k,
-    pruned_complete_pairs,
     rm_weights,
 )
 from .metric import DEFAULT_QUADRATURE, lift, polyline_length
 from .result import PlanResult
 from .samples import START, as_rng, goal_index, uniform_samples, with_endpoints
-from .search import astar, dijkstra
+from .search import astar, astar_complete, dijkstra
 from .surfaces.protocol import as_surface, evaluate_gradient, evaluate_height
 
 __all__ = ["METHODS", "DEFAULT_SAMPLES", "plan"]
@@ -35,61 +34,59 @@ METHODS = ("rm-dijkstra", "dijkstra", "astar")
 #: Sample count when neither ``samples`` nor ``points`` is given (the paper's one-peak run).
 DEFAULT_SAMPLES = 500
 
-# Pruning needs the cost of some real start-goal path, as close to the optimum
-# as is cheap. Below this many nodes it comes from a k-nearest graph (plus the
-# direct edge); above, from the pruned complete graph on every 4th sample.
+# The pruned search needs the cost of some real start-goal path, as close to
+# the optimum as is cheap. Up to this many nodes it comes from a k-nearest
+# graph plus the direct edge; above, from the same search on every 4th sample.
 _PILOT_NODES = 200
 _PILOT_K = 12
 _PILOT_STRIDE = 4
 
 
-def _pruned_complete_graph(surface, nodes, quadrature, memory_budget):
-    """The edges of the complete graph that can lie on a shortest path, weighed.
-
-    Returns the graph and the pilot cost that bounds its optimum from above.
-    """
+def _pilot_cost(nodes, weigh) -> float:
+    """The cost of a real start-goal path of the complete graph over ``nodes``, near its optimum."""
     n = len(nodes)
     goal = goal_index(nodes)
     if n <= _PILOT_NODES:
-        pi, pj = knn_pairs(nodes, min(_PILOT_K, n - 1))
-        pi, pj = np.append(pi, START).astype(np.int32), np.append(pj, goal).astype(np.int32)
-        order = np.lexsort((pj, pi))
-        pilot = edge_graph(n, pi[order], pj[order], rm_weights(surface, nodes, pi[order], pj[order], quadrature))
-        upper, _ = dijkstra(pilot, START, goal)
-    else:
-        # A path through a subset of the nodes is a path of the complete graph,
-        # and the subset's optimum is close to the whole set's.
-        subset = nodes[np.r_[START, 1:goal:_PILOT_STRIDE, goal]]
-        pilot, sub_upper = _pruned_complete_graph(surface, subset, quadrature, memory_budget)
-        upper, _ = dijkstra(pilot, START, goal_index(subset), limit=sub_upper * (1.0 + 1e-9))
-    i, j = pruned_complete_pairs(nodes, START, goal, upper, memory_budget)
-    return edge_graph(n, i, j, rm_weights(surface, nodes, i, j, quadrature)), upper
+        i, j = knn_pairs(nodes, min(_PILOT_K, n - 1))
+        key = np.union1d(i.astype(np.int64) * n + j, [START * n + goal])  # and the direct edge
+        i, j = (key // n).astype(np.int32), (key % n).astype(np.int32)
+        return dijkstra(edge_graph(n, i, j, weigh(i, j)), START, goal)[0]
+    # A path through a subset of the nodes is a path of the complete graph,
+    # and the subset's optimum is close to the whole set's.
+    keep = np.r_[START, 1:goal:_PILOT_STRIDE, goal]
+    subset = nodes[keep]
+
+    def weigh_subset(i, j):
+        return weigh(keep[i], keep[j])
+
+    return astar_complete(subset, weigh_subset, START, goal_index(subset), _pilot_cost(subset, weigh_subset))[0]
 
 
-def _rm_graph(surface, nodes, quadrature, prune, memory_budget):
-    """The paper's Algorithm 3 graph: complete, with Riemannian weights.
+def _rm_search(surface, nodes, quadrature, prune, memory_budget):
+    """The paper's Algorithm 3: the complete graph with Riemannian weights, shortest path.
 
-    Returns the graph, its parameters, and a cost limit for the search.
+    With ``prune``, A* on the implicit complete graph weighs only the edges that
+    can matter (:func:`~rmdijkstra.search.astar_complete`): the same cost as
+    Dijkstra on the full graph, in O(N) memory. Without, the full graph is
+    built (within ``memory_budget``) and searched by Dijkstra.
     """
     n = len(nodes)
+    goal = goal_index(nodes)
     complete = n * (n - 1) // 2
-    if prune and n > 2:
-        graph, upper = _pruned_complete_graph(surface, nodes, quadrature, memory_budget)
-        limit = upper * (1.0 + 1e-9)
-    else:
-        check_memory(complete, memory_budget, f"the complete graph on {n} nodes", COMPLETE_ADVICE)
-        i, j = complete_pairs(n)
-        graph = edge_graph(n, i, j, rm_weights(surface, nodes, i, j, quadrature))
-        limit = np.inf
-    params = {
-        "graph": "complete",
-        "quadrature": quadrature,
-        "prune": bool(prune),
-        "memory_budget": memory_budget,
-        "edges": int(graph.nnz),
-        "complete_edges": complete,
-    }
-    return graph, params, limit
+
+    def weigh(i, j):
+        return rm_weights(surface, nodes, i, j, quadrature)
+
+    params = {"graph": "complete", "quadrature": quadrature, "prune": bool(prune), "complete_edges": complete}
+    if prune:
+        cost, path, params["edges"] = astar_complete(nodes, weigh, START, goal, _pilot_cost(nodes, weigh))
+        return cost, path, params
+    check_memory(complete, memory_budget, f"the complete graph on {n} nodes", COMPLETE_ADVICE)
+    i, j = complete_pairs(n)
+    cost, path = dijkstra(edge_graph(n, i, j, weigh(i, j)), START, goal)
+    params["edges"] = complete
+    params["memory_budget"] = memory_budget
+    return cost, path, params
 
 
 def _baseline_graph(lifted, k):
@@ -243,22 +240,20 @@ def plan(
     heights = evaluate_height(surface, nodes[:, 0], nodes[:, 1])
     evaluate_gradient(surface, nodes[:, 0], nodes[:, 1])
     goal_id = goal_index(nodes)
+    built = sampled
     if np.array_equal(start, goal):
-        graph, params, limit = None, {"graph": "none"}, 0.0
+        cost, path, params = 0.0, np.array([START]), {"graph": "none"}
     elif is_rm:
-        graph, params, limit = _rm_graph(surface, nodes, quadrature, prune, memory_budget)
+        cost, path, params = _rm_search(surface, nodes, quadrature, prune, memory_budget)
     else:
         lifted = np.column_stack([nodes, heights])
         graph, params = _baseline_graph(lifted, k)
-    built = time.perf_counter()
-
-    if graph is None:
-        cost, path = 0.0, np.array([START])
-    elif method == "astar":
-        heuristic = np.linalg.norm(lifted - lifted[goal_id], axis=1)
-        cost, path, params["expanded"] = astar(graph, START, goal_id, heuristic)
-    else:
-        cost, path = dijkstra(graph, START, goal_id, limit=limit if is_rm else np.inf)
+        built = time.perf_counter()
+        if method == "astar":
+            heuristic = np.linalg.norm(lifted - lifted[goal_id], axis=1)
+            cost, path, params["expanded"] = astar(graph, START, goal_id, heuristic)
+        else:
+            cost, path = dijkstra(graph, START, goal_id)
     if path is None:
         raise NoPathError(
             start, goal, f"the {k}-nearest-neighbour graph over {n} nodes is disconnected; raise k or samples"
@@ -284,7 +279,7 @@ def plan(
         params=params,
         timings={
             "samples": sampled - began,
-            "graph": built - sampled,
+            "graph": built - sampled,  # 0 where weighing happens inside the search
             "search": searched - built,
             "length": done - searched,
             "total": done - began,

@@ -119,3 +119,72 @@ def astar(graph: sp.csr_array, source: int, target: int, heuristic: np.ndarray):
         for priority, neighbour in zip((new_cost + heuristic[improved]).tolist(), improved.tolist()):
             heapq.heappush(queue, (priority, next(tie), neighbour))
     return np.inf, None, expanded
+
+
+def astar_complete(nodes: np.ndarray, weigh, source: int, target: int, upper: float = np.inf):
+    """A* on the implicit complete graph over ``nodes``, weighing edges only when needed.
+
+    Gives the shortest path cost of the complete graph whose edge (i, j) has
+    weight ``weigh(i, j)``, for any weights that are at least the plane
+    distance ``|nodes[i] - nodes[j]|`` (true of surface lengths and of their
+    Gauss-Legendre estimates, since h >= I and the Gauss weights are
+    positive). The plane distance to ``target`` is then a consistent
+    heuristic, and an edge (u, v) is weighed only when u is expanded and
+
+    - ``cost(u) + |u - v| < cost(v)``: its weight might improve v, and
+    - ``cost(u) + |u - v| + |v - target| <= upper``: a path through it might
+      beat a known path of cost ``upper``.
+
+    Edges failing either test cannot change the answer, so the cost equals
+    Dijkstra's on the full complete graph (the paper's Algorithm 3).
+
+    Parameters
+    ----------
+    nodes : (N, 2) float
+    weigh : callable
+        ``weigh(i, j)`` for int arrays ``i < j`` of shape (E,) returns the (E,) weights.
+    source, target : int
+        Node ids.
+    upper : float
+        Cost of some known source-target path (inf if none is known).
+
+    Returns
+    -------
+    cost : float
+        Shortest path cost (inf only when ``upper`` is below the true cost).
+    path : (m,) int or None
+    weighed : int
+        Number of edges weighed.
+    """
+    n = len(nodes)
+    heuristic = np.hypot(*(nodes - nodes[target]).T)
+    limit = upper * (1.0 + 1e-9)  # rounding slack: keeping an edge more is always safe
+    cost = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.intp)
+    open_ = np.ones(n, dtype=bool)
+    cost[source] = 0.0
+    tie = count()
+    queue = [(float(heuristic[source]), next(tie), source)]
+    weighed = 0
+    while queue:
+        _, _, node = heapq.heappop(queue)
+        if not open_[node]:
+            continue  # a stale entry
+        if node == target:
+            return float(cost[target]), path_from_predecessors(parent, source, target), weighed
+        open_[node] = False
+        reach = cost[node] + np.hypot(*(nodes - nodes[node]).T)
+        candidates = np.flatnonzero(open_ & (reach < cost) & (reach + heuristic <= limit))
+        if not candidates.size:
+            continue
+        # Weigh each edge in the orientation (low id, high id), as a full graph does.
+        weights = weigh(np.minimum(candidates, node), np.maximum(candidates, node))
+        weighed += candidates.size
+        through = cost[node] + weights
+        better = through < cost[candidates]
+        improved, new_cost = candidates[better], through[better]
+        cost[improved] = new_cost
+        parent[improved] = node
+        for priority, neighbour in zip((new_cost + heuristic[improved]).tolist(), improved.tolist()):
+            heapq.heappush(queue, (priority, next(tie), neighbour))
+    return np.inf, None, weighed

@@ -1,0 +1,90 @@
+"""``rmdijkstra``: the command-line entry point.
+
+Errors the user can cause print one line to stderr and exit with status 2;
+no traceback is shown.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+
+from .. import __version__
+from ..errors import NoPathError, RMDijkstraError
+from . import plan as plan_command
+
+__all__ = ["main", "OneLineParser"]
+
+# Commands and their modules; each module has add_parser(subparsers) and run(args).
+_COMMANDS = {"plan": plan_command}
+
+_NUMBER_LIST = re.compile(r"^-[0-9.]")
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An ArgumentParser whose errors are one line on stderr (exit status 2)."""
+
+    def error(self, message: str):  # noqa: D401 - argparse's signature
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _join_negative_values(argv: list[str], value_options: set[str]) -> list[str]:
+    """Turn ``--start -0.5,2`` into ``--start=-0.5,2`` so argparse reads it as a value.
+
+    argparse takes a token that starts with '-' for an option unless it is a
+    plain negative number; coordinate lists such as '-1,11,-1,11' and
+    expressions such as '-x**2' are values as users type them.
+    """
+    joined: list[str] = []
+    tokens = iter(argv)
+    for token in tokens:
+        if token in value_options:
+            value = next(tokens, None)
+            if value is not None and value.startswith("-") and not value.startswith("--") and value != "-h":
+                joined.append(f"{token}={value}")
+                continue
+            joined.append(token)
+            if value is not None:
+                joined.append(value)
+            continue
+        joined.append(token)
+    return joined
+
+
+def build_parser() -> OneLineParser:
+    """The argument parser of the ``rmdijkstra`` command."""
+    parser = OneLineParser(
+        prog="rmdijkstra",
+        description="Shortest paths on surfaces: the RM-Dijkstra planner and its baselines.",
+        epilog="Run 'rmdijkstra COMMAND --help' for a command's options. "
+        "Exit status: 0 on success, 1 when no path exists, 2 for bad input.",
+    )
+    parser.add_argument("--version", action="version", version=f"rmdijkstra {__version__}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
+    for module in _COMMANDS.values():
+        module.add_parser(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    value_options = set().union(*(module.VALUE_OPTIONS for module in _COMMANDS.values()))
+    args = parser.parse_args(_join_negative_values(argv, value_options))
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        return _COMMANDS[args.command].run(args)
+    except NoPathError as error:
+        print(f"rmdijkstra {args.command}: {error}", file=sys.stderr)
+        return 1
+    except (RMDijkstraError, ValueError, TypeError, MemoryError, OSError) as error:
+        print(f"rmdijkstra {args.command}: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,169 @@
+"""``rmdijkstra plan``: plan one path, print a summary or JSON, optionally plot it."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from ..metric import DEFAULT_QUADRATURE
+from ..planner import DEFAULT_SAMPLES, METHODS, plan
+from ..scenarios import SCENARIOS, scenario
+from ..surfaces.expression import ExpressionSurface
+
+__all__ = ["add_parser", "run", "VALUE_OPTIONS"]
+
+#: Options whose value may start with '-' (a negative number or expression).
+VALUE_OPTIONS = {"--surface", "--bounds", "--start", "--goal"}
+
+
+def _numbers(count: int, names: str):
+    """An argparse type: ``count`` comma-separated numbers."""
+
+    def parse(text: str) -> tuple[float, ...]:
+        try:
+            values = tuple(float(v) for v in text.split(","))
+        except ValueError:
+            values = ()
+        if len(values) != count:
+            raise argparse.ArgumentTypeError(f"expected {names} ({count} numbers separated by commas), got {text!r}")
+        return values
+
+    return parse
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Add the ``plan`` subcommand to ``subparsers``."""
+    parser = subparsers.add_parser(
+        "plan",
+        help="plan a shortest path on a surface",
+        description="Plan a shortest path on a surface, on one of the paper's scenarios or on a "
+        "surface z(x, y) given as an expression.",
+        epilog="Examples:\n"
+        "  rmdijkstra plan --scenario one-peak --plot one-peak.png\n"
+        "  rmdijkstra plan --scenario four-peaks --method astar --seed 3 --json\n"
+        "  rmdijkstra plan --surface '6*exp(-((x-5)**2+(y-6)**2)/5)' --bounds -1,11,-1,11 "
+        "--start -0.5,0 --goal 10,10\n"
+        "Negative values may follow their option as typed (--start -0.5,2).",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    problem = parser.add_argument_group("the problem (a scenario, or a surface with bounds, start and goal)")
+    problem.add_argument(
+        "--scenario", metavar="NAME", help=f"one of the paper's scenarios: {', '.join(SCENARIOS)}; "
+        "--bounds, --start, --goal and --samples override its values"
+    )
+    problem.add_argument(
+        "--surface", metavar="EXPR", help="height z(x, y) as an expression in x and y, e.g. "
+        "'6*exp(-((x-5)**2+(y-6)**2)/5)': numbers, + - * / **, pi, e and numpy functions "
+        "(exp, log, sqrt, sin, cos, tanh, hypot, ...)"
+    )
+    problem.add_argument("--bounds", metavar="XMIN,XMAX,YMIN,YMAX", type=_numbers(4, "XMIN,XMAX,YMIN,YMAX"),
+                         help="the workspace rectangle, where samples are drawn")
+    problem.add_argument("--start", metavar="X,Y", type=_numbers(2, "X,Y"), help="start point")
+    problem.add_argument("--goal", metavar="X,Y", type=_numbers(2, "X,Y"), help="goal point")
+    method = parser.add_argument_group("the method")
+    method.add_argument("--method", default="rm-dijkstra", metavar="NAME",
+                        help=f"{', '.join(METHODS)} (default rm-dijkstra): RM-Dijkstra searches the complete "
+                        "graph with surface-length weights; the paper's baselines search a k-nearest-neighbour "
+                        "graph with 3-D chord weights")
+    method.add_argument("--samples", type=int, metavar="N",
+                        help=f"random sample points, start and goal not counted (default: the scenario's, "
+                        f"else {DEFAULT_SAMPLES}); 0 gives the straight segment")
+    method.add_argument("--seed", type=int, metavar="S",
+                        help="random seed (default: a fresh one, printed so the run can be repeated)")
+    method.add_argument("--quadrature", type=int, metavar="Q",
+                        help=f"Gauss-Legendre nodes per edge for rm-dijkstra (default {DEFAULT_QUADRATURE})")
+    method.add_argument("--k", type=int, metavar="K",
+                        help="neighbours per node of the baselines' graph (default: PRM*'s ceil(1.5 e ln N))")
+    method.add_argument("--no-prune", action="store_true",
+                        help="rm-dijkstra: weigh every edge of the complete graph instead of only those that "
+                        "can lie on a shortest path (same result, slower)")
+    method.add_argument("--memory-budget", type=float, metavar="MIB",
+                        help="rm-dijkstra: most memory the complete graph may take, in MiB (default 2048)")
+    output = parser.add_argument_group("output")
+    output.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
+    output.add_argument("--plot", metavar="FILE", help="write the paper's figure for this run (PNG, PDF or SVG)")
+    return parser
+
+
+def _problem(args):
+    """Surface, bounds, start, goal, samples and a name from the arguments."""
+    if args.scenario is not None:
+        if args.surface is not None:
+            raise ValueError("give --scenario or --surface, not both")
+        chosen = scenario(args.scenario)
+        return (
+            chosen.surface,
+            args.bounds if args.bounds is not None else chosen.bounds,
+            args.start if args.start is not None else chosen.start,
+            args.goal if args.goal is not None else chosen.goal,
+            args.samples if args.samples is not None else chosen.samples,
+            chosen.name,
+        )
+    missing = [f"--{name}" for name in ("surface", "bounds", "start", "goal") if getattr(args, name) is None]
+    if missing:
+        raise ValueError(f"give --scenario NAME, or {', '.join(missing)} (missing)")
+    surface = ExpressionSurface(args.surface)
+    samples = args.samples if args.samples is not None else DEFAULT_SAMPLES
+    return surface, args.bounds, args.start, args.goal, samples, args.surface
+
+
+def run(args) -> int:
+    """Plan as the arguments say; print the result; return the exit status."""
+    surface, bounds, start, goal, samples, name = _problem(args)
+    seed = args.seed if args.seed is not None else int(np.random.SeedSequence().entropy % 2**32)
+    options = {}
+    if args.quadrature is not None:
+        options["quadrature"] = args.quadrature
+    if args.k is not None:
+        options["k"] = args.k
+    if args.no_prune:
+        options["prune"] = False
+    if args.memory_budget is not None:
+        if not args.memory_budget > 0:
+            raise ValueError(f"--memory-budget must be > 0 MiB, got {args.memory_budget:g}")
+        options["memory_budget"] = args.memory_budget * 2**20
+    result = plan(surface, start, goal, method=args.method, samples=samples, rng=seed, bounds=bounds, **options)
+    if args.plot:
+        _plot(result, args.plot)
+    if args.json:
+        record = {"problem": name, **result.to_dict()}
+        json.dump(record, sys.stdout)
+        sys.stdout.write("\n")
+    else:
+        print(_summary(result, name, args.plot))
+    return 0
+
+
+def _plot(result, path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")  # the CLI writes files; it never needs a screen
+    import matplotlib.pyplot as plt
+
+    fig, _ = result.plot()
+    try:
+        fig.savefig(path, dpi=120)
+    finally:
+        plt.close(fig)
+
+
+def _summary(result, name: str, plot_path: str | None) -> str:
+    p = result.params
+    lines = [f"{result.method} on {name}: {result.samples} samples (seed {result.seed})"]
+    lines.append(f"  surface length  {result.length:.6f}")
+    lines.append(f"  graph cost      {result.graph_cost:.6f}")
+    lines.append(f"  plane length    {result.plane_length:.6f}")
+    lines.append(f"  vertices        {len(result.vertices)}")
+    if p.get("graph") == "complete":
+        how = "pruned" if p["prune"] else "full"
+        lines.append(f"  graph           complete ({how}), {p['edges']:,} of {p['complete_edges']:,} edges weighed, "
+                     f"Gauss-Legendre order {p['quadrature']}")
+    elif p.get("graph") == "knn":
+        lines.append(f"  graph           {p['k']}-nearest neighbours, {p['edges']:,} edges, 3-D chord weights")
+    lines.append(f"  time            {result.timings['total']:.3f} s")
+    if plot_path:
+        lines.append(f"  figure          {plot_path}")
+    return "\n".join(lines)
