@@ -29,11 +29,11 @@ __all__ = [
     "check_memory",
 ]
 
-#: Peak bytes per stored edge while a graph is built and searched: int32 end
-#: points (8) and a float64 weight (8) while pairs are weighed, the CSR copy
-#: (12) and the transposed copy csgraph makes for ``directed=False`` (12 + 4).
-#: Measured with tracemalloc by ``benchmarks/bench_rm_dijkstra.py``.
-BYTES_PER_EDGE = 44
+#: Peak bytes per stored edge while a full graph is built and searched: int32
+#: end points (8) and a float64 weight (8), the CSR arrays, and the transposed
+#: copy csgraph makes for ``directed=False``. Measured with tracemalloc by
+#: ``benchmarks/bench_rm_dijkstra.py``: 573 MiB for the 12.5 M edges at n = 5000.
+BYTES_PER_EDGE = 48
 
 #: What to do when a complete graph exceeds the memory budget.
 COMPLETE_ADVICE = (
@@ -41,7 +41,7 @@ COMPLETE_ADVICE = (
     "(k-nearest-neighbour graphs)"
 )
 
-#: Default memory budget for a complete graph: 2 GiB, about 48 M edges.
+#: Default memory budget for a complete graph: 2 GiB, about 45 M edges (N of about 9,500).
 DEFAULT_MEMORY_BUDGET = 2 * 1024**3
 
 # Pairs weighed per call of segment_lengths, so their end points fit in memory.

@@ -91,12 +91,18 @@ def metric_tensor(gx, gy) -> np.ndarray:
     return h
 
 
-def _segment_integrals(surface, a, d, nodes, weights):
-    """Quadrature of the length integrand over segments a + t d, t in [0, 1], in chunks."""
+def _segment_integrals(surface, a, d, nodes, weights, scaled=False):
+    """Quadrature of the length integrand over segments a + t d, t in [0, 1], in chunks.
+
+    ``scaled`` uses hypot, which is exact for segments so short that |d|^2
+    underflows, at twice the cost of the square root (a chunk that holds such
+    a segment uses it anyway).
+    """
     n = a.shape[0]
     out = np.empty(n)
     chunk = max(1, _CHUNK_POINTS // nodes.size)
     plane_sq = np.einsum("ij,ij->i", d, d)
+    plane = np.hypot(d[:, 0], d[:, 1])
     for lo in range(0, n, chunk):
         hi = min(n, lo + chunk)
         dx, dy = d[lo:hi, 0, None], d[lo:hi, 1, None]
@@ -108,7 +114,13 @@ def _segment_integrals(surface, a, d, nodes, weights):
         # sqrt(d^T h d) = sqrt(|d|^2 + (g . d)^2). A row-wise sum (not a BLAS product,
         # whose blocking depends on the chunk's size) makes a segment's weight the
         # same to the last bit whatever chunk it is weighed in.
-        out[lo:hi] = (np.sqrt(plane_sq[lo:hi, None] + rise * rise) * weights).sum(axis=1)
+        # Squares of segments shorter than ~1e-140 lose digits or underflow: use hypot there.
+        tiny = (plane_sq[lo:hi] < 1e-280) & (plane[lo:hi] > 0)
+        if scaled or tiny.any():
+            integrand = np.hypot(plane[lo:hi, None], rise)
+        else:
+            integrand = np.sqrt(plane_sq[lo:hi, None] + rise * rise)
+        out[lo:hi] = (integrand * weights).sum(axis=1)
     return out
 
 
@@ -189,7 +201,7 @@ def polyline_length(
     vertices = np.asarray(vertices, dtype=float).reshape(-1, 2)
     a, d = vertices[:-1], np.diff(vertices, axis=0)
     nodes, weights = gauss_legendre(16)
-    lengths = _segment_integrals(surface, a, d, nodes, weights)
+    lengths = _segment_integrals(surface, a, d, nodes, weights, scaled=True)
     todo = np.flatnonzero(lengths > 0)
     panels = 1
     while todo.size and panels < max_panels:
@@ -197,7 +209,7 @@ def polyline_length(
         # Panel p of segment i covers t in [p/P, (p+1)/P]: a sub-segment of length d/P.
         starts = (a[todo, None, :] + (np.arange(panels)[:, None] / panels) * d[todo, None, :]).reshape(-1, 2)
         sub = np.repeat(d[todo] / panels, panels, axis=0)
-        refined = _segment_integrals(surface, starts, sub, nodes, weights).reshape(-1, panels).sum(axis=1)
+        refined = _segment_integrals(surface, starts, sub, nodes, weights, scaled=True).reshape(-1, panels).sum(axis=1)
         converged = np.abs(refined - lengths[todo]) <= rtol * refined
         lengths[todo] = refined
         todo = todo[~converged]

@@ -1,0 +1,134 @@
+"""Gauss-Legendre quadrature, the metric, segment and polyline lengths."""
+
+import numpy as np
+import pytest
+from support import DuckPeak, TiltedPlane, tilted_length
+from hypothesis import given
+from hypothesis import strategies as st
+
+from rmdijkstra import FunctionSurface, gauss_legendre, lift, metric_tensor, polyline_length, segment_lengths
+
+coordinate = st.floats(-1.0, 11.0)
+slope = st.floats(-5.0, 5.0)
+
+
+@pytest.mark.parametrize("order", range(1, 13))
+def test_gauss_legendre_is_exact_for_degree_2n_minus_1(order):
+    rng = np.random.default_rng(order)
+    coefficients = rng.normal(size=2 * order)  # degree 2n - 1
+    a, b = -0.7, 2.3
+    nodes, weights = gauss_legendre(order, a, b)
+    exact = np.polynomial.Polynomial(coefficients).integ()
+    assert weights @ np.polynomial.polynomial.polyval(nodes, coefficients) == pytest.approx(
+        exact(b) - exact(a), rel=1e-12, abs=1e-12
+    )
+
+
+@pytest.mark.parametrize("order", range(1, 8))
+def test_gauss_legendre_error_for_degree_2n_is_the_textbook_one(order):
+    """For x^(2n) on [0, 1] the error is (n!)^4 / ((2n + 1) ((2n)!)^2), not zero."""
+    from math import factorial
+
+    nodes, weights = gauss_legendre(order)
+    error = 1 / (2 * order + 1) - weights @ nodes ** (2 * order)
+    expected = factorial(order) ** 4 / ((2 * order + 1) * factorial(2 * order) ** 2)
+    assert error == pytest.approx(expected, rel=1e-6)
+
+
+def test_gauss_legendre_rejects_bad_order():
+    with pytest.raises(ValueError, match="quadrature must be an integer >= 1, got 0"):
+        gauss_legendre(0)
+
+
+def test_metric_tensor_entries():
+    h = metric_tensor(np.array([2.0, 0.0]), np.array([3.0, -1.0]))
+    assert h.shape == (2, 2, 2)
+    np.testing.assert_array_equal(h[0], [[5.0, 6.0], [6.0, 10.0]])
+    np.testing.assert_array_equal(h[1], [[1.0, 0.0], [0.0, 2.0]])
+
+
+@given(gx=slope, gy=slope, v=st.tuples(slope, slope), w=st.tuples(slope, slope))
+def test_isometry_of_theorem_1(gx, gy, v, w):
+    """h(v, w) equals the R^3 inner product of the lifted tangent vectors."""
+    h = metric_tensor(gx, gy)
+    v, w = np.array(v), np.array(w)
+    v3 = np.array([v[0], v[1], gx * v[0] + gy * v[1]])
+    w3 = np.array([w[0], w[1], gx * w[0] + gy * w[1]])
+    assert v @ h @ w == pytest.approx(v3 @ w3, rel=1e-12, abs=1e-9)
+
+
+def test_flat_surface_lengths_are_plane_lengths():
+    flat = TiltedPlane(0.0, 0.0)
+    a = np.array([[0.0, 0.0], [1.0, 2.0], [-3.0, 4.0]])
+    b = np.array([[3.0, 4.0], [1.0, 2.0], [5.0, -2.0]])
+    np.testing.assert_allclose(segment_lengths(flat, a, b, quadrature=1), [5.0, 0.0, 10.0], rtol=1e-15)
+
+
+@given(a=slope, b=slope, p=st.tuples(coordinate, coordinate), q=st.tuples(coordinate, coordinate))
+def test_tilted_plane_segment_is_exact(a, b, p, q):
+    plane = TiltedPlane(a, b)
+    expected = tilted_length(a, b, p, q)
+    assert segment_lengths(plane, [p], [q], quadrature=2)[0] == pytest.approx(expected, rel=1e-13, abs=1e-13)
+    assert polyline_length(plane, [p, q]) == pytest.approx(expected, rel=1e-13, abs=1e-13)
+
+
+def test_parabola_length_by_hand():
+    """z = x^2 from (0, 0) to (1, 0): int_0^1 sqrt(1 + 4 x^2) dx = sqrt(5)/2 + asinh(2)/4."""
+    parabola = FunctionSurface(lambda x, y: x**2, lambda x, y: (2 * x, 0 * y))
+    exact = np.sqrt(5) / 2 + np.arcsinh(2) / 4
+    assert polyline_length(parabola, [[0, 0], [1, 0]]) == pytest.approx(exact, rel=1e-14)
+    assert segment_lengths(parabola, [[0, 0]], [[1, 0]], quadrature=16)[0] == pytest.approx(exact, rel=1e-12)
+    # A low order is only approximately right: the integrand is not a polynomial.
+    assert abs(segment_lengths(parabola, [[0, 0]], [[1, 0]], quadrature=2)[0] - exact) > 1e-5
+
+
+@given(p=st.tuples(coordinate, coordinate), q=st.tuples(coordinate, coordinate))
+def test_surface_length_is_at_least_the_chord_and_symmetric(p, q):
+    surface = DuckPeak()
+    forward = polyline_length(surface, [p, q])
+    backward = polyline_length(surface, [q, p])
+    plane = float(np.hypot(q[0] - p[0], q[1] - p[1]))
+    rise = float(surface.height(q[0], q[1]) - surface.height(p[0], p[1]))
+    assert forward >= np.hypot(plane, rise) * (1 - 1e-12)
+    assert forward == pytest.approx(backward, rel=1e-12, abs=1e-12)
+    # The quadrature weight of any order is >= the plane length (positive weights, integrand >= |d|).
+    assert segment_lengths(surface, [p], [q], quadrature=3)[0] >= plane * (1 - 1e-15)
+
+
+def test_polyline_length_is_additive():
+    surface = DuckPeak()
+    whole = polyline_length(surface, [[0, 0], [10, 10]])
+    split = polyline_length(surface, [[0, 0], [3.3, 3.3], [10, 10]])
+    assert split == pytest.approx(whole, rel=1e-13)
+    total, parts = polyline_length(surface, [[0, 0], [3.3, 3.3], [10, 10]], per_segment=True)
+    assert parts.shape == (2,) and parts.sum() == pytest.approx(total, rel=1e-15)
+
+
+def test_segment_lengths_agree_across_chunks():
+    """Chunking must not change any weight, bit for bit."""
+    rng = np.random.default_rng(0)
+    a, b = rng.uniform(-1, 11, (5000, 2)), rng.uniform(-1, 11, (5000, 2))
+    import rmdijkstra.metric as metric
+
+    whole = segment_lengths(DuckPeak(), a, b)
+    pieces = np.concatenate([segment_lengths(DuckPeak(), a[i : i + 7], b[i : i + 7]) for i in range(0, 5000, 7)])
+    np.testing.assert_array_equal(whole, pieces)
+    assert metric._CHUNK_POINTS // metric.DEFAULT_QUADRATURE < 5000 * 4  # several chunks were used above
+
+
+def test_polyline_length_warns_when_it_cannot_converge():
+    # Slopes 1.5 and 0.5 on either side of x = 0.3137: the integrand jumps inside a panel.
+    kink = FunctionSurface(
+        lambda x, y: x + 0.5 * np.abs(x - 0.3137), lambda x, y: (1 + 0.5 * np.sign(x - 0.3137), 0 * y)
+    )
+    with pytest.warns(RuntimeWarning, match="did not converge"):
+        polyline_length(kink, [[0, 0], [1, 0]], max_panels=8)
+
+
+def test_lift_lies_on_the_surface():
+    surface = DuckPeak()
+    vertices = np.array([[0.0, 0.0], [4.0, 1.0], [10.0, 10.0]])
+    curve = lift(surface, vertices, points_per_segment=10)
+    assert curve.shape == (21, 3)
+    np.testing.assert_array_equal(curve[[0, 10, 20], :2], vertices)
+    np.testing.assert_allclose(curve[:, 2], surface.height(curve[:, 0], curve[:, 1]), rtol=0, atol=0)

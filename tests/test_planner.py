@@ -1,0 +1,283 @@
+"""plan(): exact cases, invariants, agreement across methods and graphs, and bad input."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from hypothesis import given
+from hypothesis import strategies as st
+from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
+from support import DuckPeak, TiltedPlane, tilted_length
+
+import rmdijkstra
+from rmdijkstra import GraphTooLargeError, NoPathError, SurfaceError, plan, polyline_length, scenario, segment_lengths
+from rmdijkstra.search import astar, astar_complete
+
+BOUNDS = (-1.0, 11.0, -1.0, 11.0)
+
+
+# ---------------------------------------------------------------- exact cases
+
+
+def test_flat_surface_path_is_the_plane_distance():
+    result = plan(TiltedPlane(0, 0), (0, 0), (10, 10), bounds=BOUNDS, samples=300, rng=0)
+    np.testing.assert_array_equal(result.vertices, [[0, 0], [10, 10]])
+    assert result.length == pytest.approx(np.sqrt(200), rel=1e-15)
+    assert result.graph_cost == pytest.approx(np.sqrt(200), rel=1e-15)
+
+
+@pytest.mark.parametrize("a, b", [(0.5, -0.2), (-1.0, 2.0), (3.0, 0.0)])
+def test_tilted_plane_path_is_the_straight_segment(a, b):
+    start, goal = (-0.5, 2.0), (10.0, 9.0)
+    result = plan(TiltedPlane(a, b), start, goal, bounds=BOUNDS, samples=400, rng=1)
+    expected = tilted_length(a, b, start, goal)
+    np.testing.assert_array_equal(result.vertices, [start, goal])
+    assert result.length == pytest.approx(expected, rel=1e-14)
+    assert result.graph_cost == pytest.approx(expected, rel=1e-14)
+
+
+def test_one_peak_length_lies_between_the_geodesic_and_the_bound():
+    # The true geodesic is about 15.148 (issue 2); RM-Dijkstra's polyline is longer, but not by much.
+    s = scenario("one-peak")
+    for seed in range(5):
+        result = s.plan(rng=seed)
+        assert 15.147 < result.length < 15.35, seed
+
+
+# ---------------------------------------------------------------- invariants
+
+
+def test_swapping_start_and_goal_gives_the_same_length():
+    s = scenario("three-peaks")
+    points = np.random.default_rng(4).uniform(-1, 11, (300, 2))
+    forward = plan(s.surface, s.start, s.goal, bounds=s.bounds, points=points)
+    backward = plan(s.surface, s.goal, s.start, bounds=s.bounds, points=points)
+    assert backward.graph_cost == pytest.approx(forward.graph_cost, rel=1e-13)
+    assert backward.length == pytest.approx(forward.length, rel=1e-13)
+
+
+def test_same_seed_same_result_and_other_seed_other_samples(one_peak):
+    a, b, c = one_peak.plan(rng=7), one_peak.plan(rng=7), one_peak.plan(rng=8)
+    np.testing.assert_array_equal(a.points, b.points)
+    np.testing.assert_array_equal(a.vertices, b.vertices)
+    assert a.length == b.length and a.graph_cost == b.graph_cost and a.seed == 7
+    assert not np.array_equal(a.points, c.points)
+    generator = np.random.default_rng(7)
+    np.testing.assert_array_equal(one_peak.plan(rng=generator).points, a.points)
+
+
+@pytest.mark.parametrize("method", rmdijkstra.METHODS)
+def test_length_is_at_least_the_plane_distance_and_independent_of_the_search(method, one_peak):
+    result = one_peak.plan(method, rng=3, samples=200)
+    assert result.length >= np.hypot(10, 10)
+    assert result.length >= result.plane_length
+    assert result.length == polyline_length(one_peak.surface, result.vertices)
+    np.testing.assert_array_equal(result.vertices[[0, -1]], [[0, 0], [10, 10]])
+    np.testing.assert_array_equal(result.nodes[result.path_nodes], result.vertices)
+
+
+def test_graph_cost_is_the_sum_of_the_quadrature_weights(one_peak):
+    result = one_peak.plan(rng=2, quadrature=5)
+    weights = segment_lengths(one_peak.surface, result.vertices[:-1], result.vertices[1:], quadrature=5)
+    assert result.graph_cost == pytest.approx(weights.sum(), rel=1e-14)
+    assert result.params["quadrature"] == 5
+
+
+def test_curve_is_the_lift_of_the_polyline(one_peak):
+    result = one_peak.plan(rng=0, curve_points=20)
+    assert result.curve.shape == ((len(result.vertices) - 1) * 20 + 1, 3)
+    np.testing.assert_array_equal(result.curve[::20, :2], result.vertices)
+    np.testing.assert_array_equal(result.curve[:, 2], one_peak.surface.height(result.curve[:, 0], result.curve[:, 1]))
+
+
+def test_a_duck_typed_surface_gives_the_packages_result(one_peak):
+    ours = one_peak.plan(rng=5)
+    duck = plan(DuckPeak(), one_peak.start, one_peak.goal, bounds=one_peak.bounds, samples=500, rng=5)
+    np.testing.assert_array_equal(duck.path_nodes, ours.path_nodes)
+    assert duck.length == pytest.approx(ours.length, rel=1e-13)
+
+
+def test_expression_and_callable_surfaces_are_accepted(one_peak):
+    by_expression = plan(one_peak.expression, (0, 0), (10, 10), bounds=BOUNDS, samples=100, rng=0)
+    by_callable = plan(lambda x, y: 6 * np.exp(-((x - 5) ** 2 + (y - 6) ** 2) / 5), (0, 0), (10, 10),
+                       bounds=BOUNDS, samples=100, rng=0)
+    assert by_expression.length == pytest.approx(by_callable.length, rel=1e-9)
+
+
+# ---------------------------------------------------------------- agreement across methods
+
+
+@pytest.mark.parametrize("name", rmdijkstra.SCENARIOS)
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_pruned_search_equals_the_full_complete_graph(name, seed):
+    s = scenario(name)
+    pruned = s.plan(rng=seed, samples=250)
+    full = s.plan(rng=seed, samples=250, prune=False)
+    assert pruned.graph_cost == full.graph_cost
+    assert pruned.params["edges"] < full.params["edges"] == 252 * 251 // 2
+
+
+@pytest.mark.parametrize("name", rmdijkstra.SCENARIOS)
+@pytest.mark.parametrize("seed", [0, 1])
+def test_astar_and_dijkstra_baselines_agree(name, seed):
+    s = scenario(name)
+    d, a = s.plan("dijkstra", rng=seed), s.plan("astar", rng=seed)
+    assert a.graph_cost == pytest.approx(d.graph_cost, rel=1e-13)
+    assert a.params["expanded"] < len(a.nodes)  # the heuristic saved work
+    # The baselines weigh 3-D chords, which are shorter than the surface length.
+    assert d.graph_cost < d.length
+
+
+def test_rm_dijkstra_beats_the_baselines_on_the_same_samples():
+    s = scenario("four-peaks")
+    rm, baseline = s.plan(rng=0), s.plan("dijkstra", rng=0)
+    np.testing.assert_array_equal(rm.points, baseline.points)
+    assert rm.length < baseline.length
+
+
+def test_chord_weights_on_a_complete_graph_take_the_straight_chord(one_peak):
+    """Why the baselines use a k-nearest graph: with every pair joined, the chord s-g wins."""
+    result = one_peak.plan("dijkstra", rng=0, samples=100, k=101)
+    np.testing.assert_array_equal(result.vertices, [[0, 0], [10, 10]])
+
+
+def random_graph(n, density, seed):
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(0, 10, (n, 2))
+    mask = np.triu(rng.random((n, n)) < density, 1)
+    i, j = np.nonzero(mask)
+    weights = np.hypot(*(points[i] - points[j]).T) * rng.uniform(1.0, 2.0, len(i))
+    graph = sp.csr_array((weights, (i, j)), shape=(n, n))
+    return points, graph
+
+
+@given(n=st.integers(2, 40), density=st.floats(0.05, 1.0), seed=st.integers(0, 10**6))
+def test_astar_equals_csgraph_dijkstra_on_random_graphs(n, density, seed):
+    points, graph = random_graph(n, density, seed)
+    expected = csgraph_dijkstra(graph, directed=False, indices=0)[n - 1]
+    heuristic = np.hypot(*(points - points[n - 1]).T)  # consistent: weights >= plane distance
+    cost, path, _ = astar(graph, 0, n - 1, heuristic)
+    if np.isinf(expected):
+        assert path is None and np.isinf(cost)
+    else:
+        assert cost == pytest.approx(expected, rel=1e-12)
+        dense = (graph + graph.T).toarray()
+        assert sum(dense[u, v] for u, v in zip(path[:-1], path[1:])) == pytest.approx(cost, rel=1e-12)
+
+
+@given(n=st.integers(2, 40), seed=st.integers(0, 10**6), factor=st.floats(1.0, 1.5))
+def test_lazy_complete_search_equals_dijkstra_on_the_full_graph(n, seed, factor):
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(0, 10, (n, 2))
+    bumps = rng.uniform(1.0, 3.0, (n, n))
+    bumps = np.minimum(bumps, bumps.T)  # symmetric weights >= plane distance
+
+    def weigh(i, j):
+        return np.hypot(*(points[i] - points[j]).T) * bumps[i, j]
+
+    i, j = np.triu_indices(n, 1)
+    full = sp.csr_array((weigh(i, j), (i, j)), shape=(n, n))
+    expected = csgraph_dijkstra(full, directed=False, indices=0)[n - 1]
+    # Any real path's cost is a valid upper bound, e.g. the direct edge times a factor >= 1.
+    upper = weigh(np.array([0]), np.array([n - 1]))[0] * factor
+    cost, path, weighed = astar_complete(points, weigh, 0, n - 1, upper)
+    assert cost == pytest.approx(expected, rel=1e-12)
+    assert weighed <= n * (n - 1) // 2
+
+
+# ---------------------------------------------------------------- edge cases
+
+
+def test_zero_samples_is_the_straight_segment(one_peak):
+    for method in rmdijkstra.METHODS:
+        result = one_peak.plan(method, samples=0)
+        np.testing.assert_array_equal(result.vertices, [[0, 0], [10, 10]])
+        assert result.length == pytest.approx(polyline_length(one_peak.surface, [[0, 0], [10, 10]]), rel=1e-15)
+        assert result.samples == 0
+
+
+@pytest.mark.parametrize("method", rmdijkstra.METHODS)
+def test_start_equal_to_goal_is_a_zero_length_path(method):
+    result = plan(DuckPeak(), (3, 4), (3, 4), method=method, bounds=BOUNDS, samples=50, rng=0)
+    assert result.length == 0.0 and result.graph_cost == 0.0
+    np.testing.assert_array_equal(result.vertices, [[3, 4]])
+
+
+def test_user_points_are_used_as_given():
+    points = np.array([[5.0, 0.0], [10.0, 5.0]])
+    result = plan(TiltedPlane(0, 0), (0, 0), (10, 10), points=points)
+    np.testing.assert_array_equal(result.points, points)
+    np.testing.assert_array_equal(result.nodes, [[0, 0], [5, 0], [10, 5], [10, 10]])
+    assert result.bounds is None and result.seed is None
+
+
+def test_disconnected_knn_graph_raises_no_path_error():
+    cluster = np.random.default_rng(0).uniform(0, 1, (20, 2))
+    points = np.vstack([cluster, cluster + 50])
+    with pytest.raises(NoPathError, match=r"no path from start \(0.0, 0.0\) to goal \(51.0, 51.0\).*raise k"):
+        plan(TiltedPlane(0, 0), (0, 0), (51, 51), method="dijkstra", points=points, k=2)
+
+
+def test_complete_graph_over_the_memory_budget_is_refused(one_peak):
+    with pytest.raises(GraphTooLargeError, match=r"125,751 edges.*memory_budget=.*fewer samples"):
+        one_peak.plan(prune=False, memory_budget=1e6)
+
+
+# ---------------------------------------------------------------- bad input
+
+
+class BadHeight:
+    def height(self, x, y):
+        return np.zeros(len(np.ravel(x)) + 1)
+
+    def gradient(self, x, y):
+        return np.zeros_like(x), np.zeros_like(y)
+
+
+class NanGradient(DuckPeak):
+    def gradient(self, x, y):
+        gx, gy = super().gradient(x, y)
+        return np.where(x > 5, np.nan, gx), gy
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, match",
+    [
+        ({"start": (np.nan, 0)}, ValueError, r"start must be finite, got \(nan, 0.0\)"),
+        ({"goal": (10, np.inf)}, ValueError, r"goal must be finite, got \(10.0, inf\)"),
+        ({"start": (0, 0, 0)}, ValueError, "start must be a point"),
+        ({"start": (-2, 0)}, ValueError, r"start \(-2.0, 0.0\) is outside the bounds x in \[-1, 11\]"),
+        ({"goal": (10, 12)}, ValueError, r"goal \(10.0, 12.0\) is outside the bounds"),
+        ({"samples": -1}, ValueError, "samples must be an integer >= 0, got -1"),
+        ({"samples": 2.5}, ValueError, "samples must be an integer >= 0, got 2.5"),
+        ({"samples": True}, ValueError, "samples must be an integer >= 0, got True"),
+        ({"bounds": (5, 1, 0, 1)}, ValueError, "bounds needs xmin < xmax, got xmin=5, xmax=1"),
+        ({"bounds": (0, 11, 3, 3), "start": (0, 3), "goal": (10, 3)}, ValueError, "ymin < ymax"),
+        ({"bounds": (0, np.nan, 0, 1)}, ValueError, "bounds must be finite"),
+        ({"bounds": (0, 1)}, ValueError, r"bounds must be \(xmin, xmax, ymin, ymax\)"),
+        ({"bounds": None, "samples": 10}, ValueError, "bounds is required to draw samples=10"),
+        ({"samples": None, "rng": None, "points": np.zeros((4, 3))}, ValueError, r"points must be an \(n, 2\) array, got an array of shape \(4, 3\)"),
+        ({"samples": None, "rng": None, "points": [[1, 1], [20, 1]]}, ValueError, r"points \(20.0, 1.0\) \(row 1\) is outside the bounds"),
+        ({"samples": None, "rng": None, "points": [[1, np.nan]]}, ValueError, r"points must be finite, got \(1.0, nan\) in row 0"),
+        ({"points": [[1, 1]], "rng": None}, ValueError, "give samples or points, not both"),
+        ({"samples": None, "points": [[1, 1]]}, ValueError, "rng=0 is not used with your own points"),
+        ({"method": "bfs"}, ValueError, "unknown method 'bfs'; valid: 'rm-dijkstra', 'dijkstra', 'astar'"),
+        ({"quadrature": 0}, ValueError, "quadrature must be an integer >= 1, got 0"),
+        ({"k": 5}, ValueError, "k=5 does not apply to method 'rm-dijkstra'; only to dijkstra and astar"),
+        ({"method": "astar", "quadrature": 4}, ValueError, "quadrature=4 does not apply to method 'astar'"),
+        ({"method": "dijkstra", "k": 0}, ValueError, "k must be an integer >= 1, got 0"),
+        ({"method": "dijkstra", "k": 30}, ValueError, "k must be at most the number of other nodes, 21, got k=30"),
+        ({"memory_budget": -5}, ValueError, "memory_budget must be a finite number > 0, got -5"),
+        ({"prune": "yes"}, ValueError, "prune must be True or False, got 'yes'"),
+        ({"rng": "seed"}, TypeError, "rng must be a numpy Generator, an int seed or None, got str"),
+        ({"rng": -1}, ValueError, "rng seed must be >= 0, got -1"),
+        ({"surface": BadHeight()}, SurfaceError, r"height\(x, y\) returned an array of shape \(23,\) for inputs of shape \(22,\)"),
+        ({"surface": NanGradient()}, SurfaceError, "non-finite"),
+        ({"surface": "x +"}, ValueError, "invalid surface expression 'x \\+'"),
+        ({"surface": 3}, TypeError, "surface must have height"),
+    ],
+)
+def test_bad_input_is_named(kwargs, error, match):
+    arguments = {"surface": DuckPeak(), "start": (0, 0), "goal": (10, 10), "bounds": BOUNDS, "samples": 20, "rng": 0}
+    arguments.update(kwargs)
+    with pytest.raises(error, match=match):
+        plan(arguments.pop("surface"), arguments.pop("start"), arguments.pop("goal"), **arguments)

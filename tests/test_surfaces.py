@@ -1,0 +1,142 @@
+"""Surfaces: the Gaussian peaks, user callables, the duck-typed protocol, the scenarios."""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from support import DuckPeak
+
+import rmdijkstra
+from rmdijkstra import ExpressionSurface, FunctionSurface, GaussianPeaks, as_surface, scenario
+from rmdijkstra.errors import SurfaceError
+from rmdijkstra.surfaces.protocol import evaluate_gradient, evaluate_height
+
+
+def central_difference(surface, x, y, h=1e-6):
+    gx = (surface.height(x + h, y) - surface.height(x - h, y)) / (2 * h)
+    gy = (surface.height(x, y + h) - surface.height(x, y - h)) / (2 * h)
+    return gx, gy
+
+
+@pytest.mark.parametrize("name", rmdijkstra.SCENARIOS)
+def test_gaussian_gradient_agrees_with_finite_differences(name):
+    surface = scenario(name).surface
+    x, y = np.random.default_rng(1).uniform(-1, 11, (2, 200))
+    gx, gy = surface.gradient(x, y)
+    fx, fy = central_difference(surface, x, y)
+    np.testing.assert_allclose(gx, fx, atol=2e-8)
+    np.testing.assert_allclose(gy, fy, atol=2e-8)
+
+
+def test_gaussian_peaks_formula_and_shapes():
+    peaks = GaussianPeaks([6.0, -2.0], [(5.0, 6.0), (1.0, 1.0)], sigmas=[np.sqrt(2.5), 0.5])
+    x = np.array([[5.0, 1.0, 3.0]])
+    y = np.array([[6.0, 1.0, 2.0]])
+    expected = 6 * np.exp(-((x - 5) ** 2 + (y - 6) ** 2) / 5) - 2 * np.exp(-((x - 1) ** 2 + (y - 1) ** 2) / 0.5)
+    np.testing.assert_allclose(peaks.height(x, y), expected, rtol=1e-14)
+    assert peaks.height(5.0, 6.0).shape == ()
+    gx, gy = peaks.gradient(np.zeros((4, 3)), np.ones((4, 3)))
+    assert gx.shape == gy.shape == (4, 3)
+
+
+def test_gaussian_peaks_rejects_bad_parameters():
+    with pytest.raises(ValueError, match="sigmas must be > 0"):
+        GaussianPeaks([1.0], [(0, 0)], sigmas=0.0)
+    with pytest.raises(ValueError, match="one \\(x0, y0\\) per amplitude"):
+        GaussianPeaks([1.0, 2.0], [(0, 0)], sigmas=1.0)
+    with pytest.raises(ValueError, match="amplitudes must be finite"):
+        GaussianPeaks([np.nan], [(0, 0)], sigmas=1.0)
+
+
+@pytest.mark.parametrize("name", rmdijkstra.SCENARIOS)
+def test_scenario_expression_is_the_same_surface(name):
+    s = scenario(name)
+    expression = ExpressionSurface(s.expression)
+    x, y = np.random.default_rng(2).uniform(-1, 11, (2, 500))
+    np.testing.assert_allclose(expression.height(x, y), s.surface.height(x, y), rtol=1e-13, atol=1e-300)
+    for a, b in zip(expression.gradient(x, y), s.surface.gradient(x, y)):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-300)
+
+
+def test_scenarios_are_the_papers():
+    s = scenario("one-peak")
+    assert s.bounds == (-1.0, 11.0, -1.0, 11.0)
+    np.testing.assert_array_equal(s.start, [0, 0])
+    np.testing.assert_array_equal(s.goal, [10, 10])
+    assert s.samples == 500
+    assert s.surface.height(5.0, 6.0) == pytest.approx(6.0)
+    assert s.paper_lengths == {"rm-dijkstra": 15.177493, "dijkstra": 15.870241, "astar": 15.766383}
+    assert scenario("three-peaks").samples == scenario("four-peaks").samples == 700
+    # three-peaks: 9 exp(-((x-7)^2+(y-3)^2)/2) dominates at (7, 3)
+    assert scenario("three-peaks").surface.height(7.0, 3.0) == pytest.approx(9.0, abs=0.01)
+
+
+def test_unknown_scenario_lists_the_valid_ones():
+    with pytest.raises(ValueError, match="unknown scenario 'two-peaks'; valid: 'one-peak', 'three-peaks', 'four-peaks'"):
+        scenario("two-peaks")
+
+
+@given(st.floats(-3, 13), st.floats(-3, 13))
+def test_function_surface_central_differences_are_accurate(x, y):
+    surface = FunctionSurface(lambda x, y: np.sin(x) * np.cos(0.5 * y) + 0.1 * x**3)
+    gx, gy = surface.gradient(np.array([x]), np.array([y]))
+    assert gx[0] == pytest.approx(np.cos(x) * np.cos(0.5 * y) + 0.3 * x**2, abs=1e-8 * max(1, x**2))
+    assert gy[0] == pytest.approx(-0.5 * np.sin(x) * np.sin(0.5 * y), abs=1e-9)
+
+
+def test_function_surface_uses_the_given_gradient():
+    calls = []
+
+    def gradient(x, y):
+        calls.append(x.shape)
+        return 2 * x, 0 * y
+
+    surface = FunctionSurface(lambda x, y: x**2, gradient)
+    gx, _ = surface.gradient(np.array([1.5, 2.0]), np.array([0.0, 0.0]))
+    np.testing.assert_array_equal(gx, [3.0, 4.0])
+    assert calls == [(2,)]
+    with pytest.raises(TypeError, match="height must be callable"):
+        FunctionSurface(3.0)
+
+
+def test_as_surface_accepts_duck_types_strings_and_callables():
+    duck = DuckPeak()
+    assert as_surface(duck) is duck
+    assert isinstance(as_surface("x + y"), ExpressionSurface)
+    assert isinstance(as_surface(lambda x, y: x * y), FunctionSurface)
+    with pytest.raises(TypeError, match="surface must have height"):
+        as_surface(42)
+
+
+class WrongShape:
+    def height(self, x, y):
+        return np.zeros(3)
+
+    def gradient(self, x, y):
+        return np.zeros_like(x), np.zeros_like(y)
+
+
+class NanGradient:
+    def height(self, x, y):
+        return np.zeros_like(x)
+
+    def gradient(self, x, y):
+        return np.full_like(x, np.nan), np.zeros_like(y)
+
+
+class NotAPair:
+    def height(self, x, y):
+        return np.zeros_like(x)
+
+    def gradient(self, x, y):
+        return np.zeros_like(x)
+
+
+def test_surface_output_is_checked():
+    x = y = np.zeros(5)
+    with pytest.raises(SurfaceError, match=r"height\(x, y\) returned an array of shape \(3,\) for inputs of shape \(5,\)"):
+        evaluate_height(WrongShape(), x, y)
+    with pytest.raises(SurfaceError, match="non-finite"):
+        evaluate_gradient(NanGradient(), x, y)
+    with pytest.raises(SurfaceError, match="must return the pair"):
+        evaluate_gradient(NotAPair(), np.zeros((5, 2)), np.zeros((5, 2)))
