@@ -145,7 +145,7 @@ def _plot(result, path: str) -> None:
 
     fig, _ = result.plot()
     try:
-        fig.savefig(path, dpi=120)
+        fig.savefig(path, dpi=120, bbox_inches="tight")
     finally:
         plt.close(fig)
 
