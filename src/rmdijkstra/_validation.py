@@ -94,19 +94,17 @@ def check_inside(points: np.ndarray, bounds, name: str) -> None:
 
 def as_count(value, name: str) -> int:
     """Return ``value`` as an integer >= 0 (bools and non-integral floats are refused)."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name} must be an integer >= 0, got {_short(value)}")
-    if value < 0:
-        raise ValueError(f"{name} must be an integer >= 0, got {value}")
-    return int(value)
+    return _as_int(value, name, minimum=0)
 
 
 def as_positive_int(value, name: str) -> int:
     """Return ``value`` as an integer >= 1."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name} must be an integer >= 1, got {_short(value)}")
-    if value < 1:
-        raise ValueError(f"{name} must be an integer >= 1, got {value}")
+    return _as_int(value, name, minimum=1)
+
+
+def _as_int(value, name: str, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {_short(value)}")
     return int(value)
 
 

@@ -15,7 +15,7 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from .errors import GraphTooLargeError
-from .metric import segment_lengths
+from .metric import _CHUNK_POINTS, segment_lengths
 
 __all__ = [
     "BYTES_PER_EDGE",
@@ -27,6 +27,7 @@ __all__ = [
     "chord_weights",
     "edge_graph",
     "check_memory",
+    "lazy_search_bytes",
 ]
 
 #: Peak bytes per stored edge while a full graph is built and searched: int32
@@ -59,14 +60,27 @@ def prm_k(n_nodes: int) -> int:
     return int(min(n_nodes - 1, np.ceil(np.e * 1.5 * np.log(n_nodes))))
 
 
-def check_memory(n_edges: int, memory_budget: float, what: str, advice: str) -> None:
-    """Raise :class:`GraphTooLargeError` if ``n_edges`` edges need more than ``memory_budget`` bytes."""
-    need = n_edges * BYTES_PER_EDGE
+def _mib(n_bytes: float) -> str:
+    return f"{n_bytes / 2**20:,.3g} MiB"
+
+
+def check_memory(need: float, memory_budget: float, what: str, advice: str) -> None:
+    """Raise :class:`GraphTooLargeError` if ``need`` bytes exceed ``memory_budget`` bytes."""
     if need > memory_budget:
         raise GraphTooLargeError(
-            f"{what} has {n_edges:,} edges and needs about {need / 2**20:,.0f} MiB, over "
-            f"memory_budget={memory_budget / 2**20:,.0f} MiB; {advice}"
+            f"{what} needs about {_mib(need)}, over memory_budget={memory_budget:,.0f} bytes "
+            f"({_mib(memory_budget)}); {advice}"
         )
+
+
+def lazy_search_bytes(n_nodes: int, quadrature: int) -> int:
+    """Working memory of :func:`~rmdijkstra.search.astar_complete` with Riemannian weights.
+
+    About eight float arrays over the nodes, plus weighing the edges of one
+    expanded node: up to N edges (at most one chunk of quadrature points),
+    each point needing about ten float temporaries.
+    """
+    return 64 * n_nodes + 80 * min(n_nodes * quadrature, _CHUNK_POINTS)
 
 
 def knn_pairs(nodes: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:

@@ -10,6 +10,7 @@ import numpy as np
 from ._validation import as_bounds, as_count, as_point, as_points, as_positive_float, as_positive_int, check_inside, choice
 from .errors import NoPathError
 from .graph import (
+    BYTES_PER_EDGE,
     COMPLETE_ADVICE,
     DEFAULT_MEMORY_BUDGET,
     chord_weights,
@@ -17,6 +18,7 @@ from .graph import (
     complete_pairs,
     edge_graph,
     knn_pairs,
+    lazy_search_bytes,
     prm_k,
     rm_weights,
 )
@@ -77,15 +79,23 @@ def _rm_search(surface, nodes, quadrature, prune, memory_budget):
     def weigh(i, j):
         return rm_weights(surface, nodes, i, j, quadrature)
 
-    params = {"graph": "complete", "quadrature": quadrature, "prune": bool(prune), "complete_edges": complete}
+    params = {
+        "graph": "complete",
+        "quadrature": quadrature,
+        "prune": bool(prune),
+        "memory_budget": memory_budget,
+        "complete_edges": complete,
+    }
     if prune:
+        check_memory(lazy_search_bytes(n, quadrature), memory_budget, f"the pruned search over {n} nodes",
+                     "pass a larger memory_budget or use fewer samples")
         cost, path, params["edges"] = astar_complete(nodes, weigh, START, goal, _pilot_cost(nodes, weigh))
         return cost, path, params
-    check_memory(complete, memory_budget, f"the complete graph on {n} nodes", COMPLETE_ADVICE)
+    check_memory(complete * BYTES_PER_EDGE, memory_budget, f"the complete graph on {n} nodes ({complete:,} edges)",
+                 COMPLETE_ADVICE)
     i, j = complete_pairs(n)
     cost, path = dijkstra(edge_graph(n, i, j, weigh(i, j)), START, goal)
     params["edges"] = complete
-    params["memory_budget"] = memory_budget
     return cost, path, params
 
 
@@ -149,7 +159,9 @@ def plan(
         distances (every weight is at least its plane length) and the cost of
         a pilot path. The graph cost is that of the full complete graph.
     memory_budget : float, optional
-        Bytes the complete graph may take (default 2 GiB); over it a
+        Bytes the run may take (default 2 GiB): the full complete graph with
+        ``prune=False`` (48 bytes an edge), the pruned search's per-node
+        arrays and weighing buffers otherwise. Over it a
         :class:`~rmdijkstra.errors.GraphTooLargeError` says what to do.
     k : int, optional
         Neighbours per node of the baselines' graph (default: the PRM* value
@@ -261,8 +273,9 @@ def plan(
     searched = time.perf_counter()
 
     vertices = nodes[path]
-    length = polyline_length(surface, vertices)
+    # The lift checks the surface densely along the path before the length is integrated.
     curve = lift(surface, vertices, curve_points)
+    length = polyline_length(surface, vertices)
     done = time.perf_counter()
     return PlanResult(
         method=method,

@@ -63,6 +63,42 @@ def dijkstra(graph: sp.csr_array, source: int, target: int, limit: float = np.in
     return cost, path_from_predecessors(predecessors, source, target)
 
 
+def _best_first(n: int, source: int, target: int, heuristic: np.ndarray, edges):
+    """A* core shared by :func:`astar` and :func:`astar_complete`.
+
+    ``edges(node, cost, closed)`` returns the ids and weights of the edges
+    from ``node`` worth relaxing. The relaxation is vectorised; the priority
+    queue, as in networkx's ``astar_path``, is a binary heap whose entries
+    carry a counter so that equal priorities never compare nodes.
+
+    Returns the cost, the path (None if unreachable) and the number of nodes expanded.
+    """
+    cost = np.full(n, np.inf)
+    parent = np.full(n, -1, dtype=np.intp)
+    closed = np.zeros(n, dtype=bool)
+    cost[source] = 0.0
+    tie = count()
+    queue = [(float(heuristic[source]), next(tie), source)]
+    expanded = 0
+    while queue:
+        _, _, node = heapq.heappop(queue)
+        if closed[node]:
+            continue  # a stale entry: the node was reached more cheaply before
+        if node == target:
+            return float(cost[target]), path_from_predecessors(parent, source, target), expanded
+        closed[node] = True
+        expanded += 1
+        neighbours, weights = edges(node, cost, closed)
+        through = cost[node] + weights
+        better = (through < cost[neighbours]) & ~closed[neighbours]
+        improved, new_cost = neighbours[better], through[better]
+        cost[improved] = new_cost
+        parent[improved] = node
+        for priority, neighbour in zip((new_cost + heuristic[improved]).tolist(), improved.tolist()):
+            heapq.heappush(queue, (priority, next(tie), neighbour))
+    return np.inf, None, expanded
+
+
 def astar(graph: sp.csr_array, source: int, target: int, heuristic: np.ndarray):
     """A* search with a per-node heuristic; ties broken by insertion order.
 
@@ -70,9 +106,7 @@ def astar(graph: sp.csr_array, source: int, target: int, heuristic: np.ndarray):
     ``h(target) = 0``, as the straight 3-D distance to the goal is for chord
     weights) no expanded node is ever reached more cheaply later, and the
     result is a shortest path: its cost equals :func:`dijkstra`'s on the same
-    graph. The relaxation of a node's edges is vectorised; the priority
-    queue, as in networkx's ``astar_path``, is a binary heap whose entries
-    carry a counter so that equal priorities never compare nodes.
+    graph.
 
     Parameters
     ----------
@@ -94,31 +128,11 @@ def astar(graph: sp.csr_array, source: int, target: int, heuristic: np.ndarray):
     """
     symmetric = (graph + graph.T).tocsr() if graph.nnz else sp.csr_array(graph.shape)
     indptr, indices, data = symmetric.indptr, symmetric.indices, symmetric.data
-    n = graph.shape[0]
-    cost = np.full(n, np.inf)
-    parent = np.full(n, -1, dtype=np.intp)
-    closed = np.zeros(n, dtype=bool)
-    cost[source] = 0.0
-    tie = count()
-    queue = [(float(heuristic[source]), next(tie), source)]
-    expanded = 0
-    while queue:
-        _, _, node = heapq.heappop(queue)
-        if closed[node]:
-            continue  # a stale entry: the node was reached more cheaply before
-        if node == target:
-            return float(cost[target]), path_from_predecessors(parent, source, target), expanded
-        closed[node] = True
-        expanded += 1
-        neighbours = indices[indptr[node] : indptr[node + 1]]
-        through = cost[node] + data[indptr[node] : indptr[node + 1]]
-        better = (through < cost[neighbours]) & ~closed[neighbours]
-        improved, new_cost = neighbours[better], through[better]
-        cost[improved] = new_cost
-        parent[improved] = node
-        for priority, neighbour in zip((new_cost + heuristic[improved]).tolist(), improved.tolist()):
-            heapq.heappush(queue, (priority, next(tie), neighbour))
-    return np.inf, None, expanded
+
+    def edges(node, cost, closed):
+        return indices[indptr[node] : indptr[node + 1]], data[indptr[node] : indptr[node + 1]]
+
+    return _best_first(graph.shape[0], source, target, heuristic, edges)
 
 
 def astar_complete(nodes: np.ndarray, weigh, source: int, target: int, upper: float = np.inf):
@@ -156,35 +170,17 @@ def astar_complete(nodes: np.ndarray, weigh, source: int, target: int, upper: fl
     weighed : int
         Number of edges weighed.
     """
-    n = len(nodes)
     heuristic = np.hypot(*(nodes - nodes[target]).T)
     limit = upper * (1.0 + 1e-9)  # rounding slack: keeping an edge more is always safe
-    cost = np.full(n, np.inf)
-    parent = np.full(n, -1, dtype=np.intp)
-    open_ = np.ones(n, dtype=bool)
-    cost[source] = 0.0
-    tie = count()
-    queue = [(float(heuristic[source]), next(tie), source)]
     weighed = 0
-    while queue:
-        _, _, node = heapq.heappop(queue)
-        if not open_[node]:
-            continue  # a stale entry
-        if node == target:
-            return float(cost[target]), path_from_predecessors(parent, source, target), weighed
-        open_[node] = False
+
+    def edges(node, cost, closed):
+        nonlocal weighed
         reach = cost[node] + np.hypot(*(nodes - nodes[node]).T)
-        candidates = np.flatnonzero(open_ & (reach < cost) & (reach + heuristic <= limit))
-        if not candidates.size:
-            continue
-        # Weigh each edge in the orientation (low id, high id), as a full graph does.
-        weights = weigh(np.minimum(candidates, node), np.maximum(candidates, node))
+        candidates = np.flatnonzero(~closed & (reach < cost) & (reach + heuristic <= limit))
         weighed += candidates.size
-        through = cost[node] + weights
-        better = through < cost[candidates]
-        improved, new_cost = candidates[better], through[better]
-        cost[improved] = new_cost
-        parent[improved] = node
-        for priority, neighbour in zip((new_cost + heuristic[improved]).tolist(), improved.tolist()):
-            heapq.heappush(queue, (priority, next(tie), neighbour))
-    return np.inf, None, weighed
+        # Weigh each edge in the orientation (low id, high id), as a full graph does.
+        return candidates, weigh(np.minimum(candidates, node), np.maximum(candidates, node))
+
+    cost, path, _ = _best_first(len(nodes), source, target, heuristic, edges)
+    return cost, path, weighed

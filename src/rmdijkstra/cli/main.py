@@ -7,8 +7,8 @@ no traceback is shown.
 from __future__ import annotations
 
 import argparse
-import re
 import sys
+import warnings
 
 from .. import __version__
 from ..errors import NoPathError, RMDijkstraError
@@ -18,8 +18,6 @@ __all__ = ["main", "OneLineParser"]
 
 # Commands and their modules; each module has add_parser(subparsers) and run(args).
 _COMMANDS = {"plan": plan_command}
-
-_NUMBER_LIST = re.compile(r"^-[0-9.]")
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -52,6 +50,11 @@ def _join_negative_values(argv: list[str], value_options: set[str]) -> list[str]
     return joined
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    """Show a warning as one line on stderr, without the source line."""
+    print(f"rmdijkstra: warning: {message}", file=sys.stderr)
+
+
 def build_parser() -> OneLineParser:
     """The argument parser of the ``rmdijkstra`` command."""
     parser = OneLineParser(
@@ -74,10 +77,11 @@ def main(argv: list[str] | None = None) -> int:
     value_options = set().union(*(module.VALUE_OPTIONS for module in _COMMANDS.values()))
     args = parser.parse_args(_join_negative_values(argv, value_options))
     if args.command is None:
-        parser.print_help(sys.stderr)
-        return 2
+        parser.error(f"give a command: {', '.join(_COMMANDS)}")
     try:
-        return _COMMANDS[args.command].run(args)
+        with warnings.catch_warnings():
+            warnings.showwarning = _one_line_warning
+            return _COMMANDS[args.command].run(args)
     except NoPathError as error:
         print(f"rmdijkstra {args.command}: {error}", file=sys.stderr)
         return 1

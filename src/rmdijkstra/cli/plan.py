@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -16,7 +18,8 @@ from ..surfaces.expression import ExpressionSurface
 __all__ = ["add_parser", "run", "VALUE_OPTIONS"]
 
 #: Options whose value may start with '-' (a negative number or expression).
-VALUE_OPTIONS = {"--surface", "--bounds", "--start", "--goal"}
+VALUE_OPTIONS = {"--surface", "--bounds", "--start", "--goal", "--samples", "--seed", "--quadrature", "--k",
+                 "--memory-budget", "--plot"}
 
 
 def _numbers(count: int, names: str):
@@ -84,7 +87,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help="rm-dijkstra: most memory the complete graph may take, in MiB (default 2048)")
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
-    output.add_argument("--plot", metavar="FILE", help="write the paper's figure for this run (PNG, PDF or SVG)")
+    output.add_argument("--plot", metavar="FILE", help="write the paper's figure for this run; the format "
+                        "follows the extension (.png, .pdf, .svg, ...), PNG when there is none")
     return parser
 
 
@@ -122,9 +126,11 @@ def run(args) -> int:
     if args.no_prune:
         options["prune"] = False
     if args.memory_budget is not None:
-        if not args.memory_budget > 0:
-            raise ValueError(f"--memory-budget must be > 0 MiB, got {args.memory_budget:g}")
+        if not (math.isfinite(args.memory_budget) and args.memory_budget > 0):
+            raise ValueError(f"--memory-budget must be a finite number of MiB > 0, got {args.memory_budget:g}")
         options["memory_budget"] = args.memory_budget * 2**20
+    if args.plot:
+        _check_plot_path(args.plot)
     result = plan(surface, start, goal, method=args.method, samples=samples, rng=seed, bounds=bounds, **options)
     if args.plot:
         _plot(result, args.plot)
@@ -137,15 +143,34 @@ def run(args) -> int:
     return 0
 
 
-def _plot(result, path: str) -> None:
+def _plot_format(path: str) -> str:
+    """The file format for ``path``: its extension, or PNG where it has none."""
+    suffix = Path(path).suffix.lower().lstrip(".")
+    return suffix or "png"
+
+
+def _check_plot_path(path: str) -> None:
+    """Refuse a --plot file that cannot be written before any work is done."""
     import matplotlib
 
     matplotlib.use("Agg")  # the CLI writes files; it never needs a screen
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if _plot_format(path) not in formats:
+        raise ValueError(f"--plot {path!r}: unknown figure format; use one of {', '.join(sorted(formats))}")
+    folder = Path(path).parent
+    if not folder.is_dir():
+        raise ValueError(f"--plot {path!r}: folder {str(folder)!r} does not exist")
+
+
+def _plot(result, path: str) -> None:
     import matplotlib.pyplot as plt
 
     fig, _ = result.plot()
     try:
-        fig.savefig(path, dpi=120, bbox_inches="tight")
+        # An explicit format, so that a name without an extension is written as given.
+        fig.savefig(path, format=_plot_format(path), dpi=120, bbox_inches="tight")
     finally:
         plt.close(fig)
 

@@ -1,0 +1,518 @@
+"""Tests of the ``rmdijkstra`` command line (rmdijkstra.cli).
+
+Contract: success exits 0; bad input prints ONE line on stderr and exits 2,
+never a traceback; "no path" exits 1 with one line on stderr.
+
+Most tests call ``rmdijkstra.cli.main.main(argv)`` in-process; one runs
+``python -m rmdijkstra --version`` in a subprocess.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rmdijkstra
+from rmdijkstra.cli.main import main
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+# A tilted plane z = A x + B y and a problem on it (negative values as typed).
+A, B = -0.1, 0.05
+PLANE = "-0.1*x + 0.05*y"
+PLANE_START, PLANE_GOAL = (-0.5, 2.0), (10.0, 10.0)
+PLANE_ARGS = [
+    "plan", "--surface", PLANE, "--bounds", "-1,11,-1,11", "--start", "-0.5,2", "--goal", "10,10",
+    "--samples", "50", "--seed", "1", "--json",
+]
+
+
+def _show_warnings(caught) -> str:
+    """What Python's default warning handler would have written to stderr."""
+    return "".join(
+        warnings.formatwarning(w.message, w.category, w.filename, w.lineno, w.line) for w in caught
+    )
+
+
+@pytest.fixture
+def run(capsys):
+    """``run(argv) -> (status, out, err)``: the CLI's exit status and its stdout and stderr.
+
+    ``status`` is main's return value, or the code of a SystemExit (argparse's
+    errors, --help, --version). Warnings the run emits are appended to ``err``,
+    as the real command would print them on stderr (pytest captures them
+    otherwise); the filters mimic Python's defaults.
+    """
+
+    def _run(argv):
+        capsys.readouterr()  # drop anything earlier
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
+            for category in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
+                warnings.simplefilter("ignore", category)
+            try:
+                status = main(list(argv))
+            except SystemExit as exit_:
+                code = exit_.code
+                status = 0 if code is None else code
+        out, err = capsys.readouterr()
+        return status, out, err + _show_warnings(caught)
+
+    return _run
+
+
+def run_json(run, argv):
+    """Run with --json; check exit 0, one JSON object on one line, nothing on stderr; return it."""
+    status, out, err = run(argv)
+    assert status == 0, err
+    assert err == ""
+    lines = out.strip().splitlines()
+    assert len(lines) == 1, out
+    record = json.loads(lines[0])
+    assert isinstance(record, dict)
+    return record
+
+
+def assert_one_line_error(status, out, err, expected_status=2):
+    """The failure contract: the status, exactly one non-empty line on stderr, no traceback."""
+    assert status == expected_status, (status, err)
+    assert "Traceback" not in err
+    lines = err.splitlines()
+    assert len(lines) == 1, f"expected one line on stderr, got {len(lines)}:\n{err}"
+    assert lines[0].strip(), "the stderr line is empty"
+    assert err.endswith("\n")
+    return lines[0]
+
+
+# 1. A scenario, as JSON ------------------------------------------------------------------------
+
+
+def test_scenario_json(run):
+    record = run_json(run, ["plan", "--scenario", "one-peak", "--seed", "0", "--json"])
+    for key in ("method", "length", "graph_cost", "samples", "seed", "vertices", "time_s"):
+        assert key in record, key
+    assert record["method"] == "rm-dijkstra"
+    assert record["samples"] == 500
+    assert record["seed"] == 0
+    expected = rmdijkstra.scenario("one-peak").plan(rng=0)
+    assert record["length"] == pytest.approx(expected.length, abs=1e-12)
+    assert record["graph_cost"] == pytest.approx(expected.graph_cost, abs=1e-12)
+    assert record["vertices"][0] == [0.0, 0.0]
+    assert record["vertices"][-1] == [10.0, 10.0]
+    assert record["vertices"] == expected.vertices.tolist()
+    assert isinstance(record["time_s"], float) and record["time_s"] >= 0
+    # The surface length is at least the plane length of the same polyline.
+    assert record["length"] >= record["plane_length"] > 0
+
+
+def test_same_seed_same_result(run):
+    argv = ["plan", "--scenario", "one-peak", "--seed", "7", "--samples", "100", "--json"]
+    first, second = run_json(run, argv), run_json(run, argv)
+    assert first["length"] == second["length"]
+    assert first["vertices"] == second["vertices"]
+
+
+# 2. The baselines ------------------------------------------------------------------------------
+
+
+def test_baselines_on_three_peaks(run):
+    records = {}
+    for method in ("dijkstra", "astar"):
+        record = run_json(
+            run, ["plan", "--scenario", "three-peaks", "--method", method, "--samples", "200", "--seed", "3", "--json"]
+        )
+        assert record["method"] == method
+        assert record["samples"] == 200
+        assert record["seed"] == 3
+        assert record["vertices"][0] == [0.0, 0.0]
+        assert record["vertices"][-1] == [10.0, 10.0]
+        assert record["params"]["graph"] == "knn"
+        expected = rmdijkstra.scenario("three-peaks").plan(method=method, samples=200, rng=3)
+        assert record["length"] == pytest.approx(expected.length, abs=1e-12)
+        assert record["graph_cost"] == pytest.approx(expected.graph_cost, abs=1e-12)
+        records[method] = record
+    # A* with an admissible heuristic finds a shortest path of the same graph.
+    assert records["dijkstra"]["graph_cost"] == pytest.approx(records["astar"]["graph_cost"], abs=1e-12)
+    assert records["dijkstra"]["params"]["k"] == records["astar"]["params"]["k"]
+
+
+def test_method_options_are_passed_through(run):
+    base = ["plan", "--scenario", "three-peaks", "--samples", "200", "--seed", "3", "--json"]
+    pruned = run_json(run, base)
+    full = run_json(run, [*base, "--no-prune"])
+    # Pruning weighs fewer edges but gives the same shortest path.
+    assert pruned["params"]["prune"] is True and full["params"]["prune"] is False
+    assert full["params"]["edges"] == full["params"]["complete_edges"] == 202 * 201 // 2
+    assert pruned["params"]["edges"] < full["params"]["edges"]
+    assert full["graph_cost"] == pytest.approx(pruned["graph_cost"], rel=1e-12)
+    assert full["vertices"] == pruned["vertices"]
+    assert run_json(run, [*base, "--quadrature", "4"])["params"]["quadrature"] == 4
+    assert run_json(run, [*base, "--method", "dijkstra", "--k", "7"])["params"]["k"] == 7
+
+
+# 3. Negative numbers as users type them ---------------------------------------------------------
+
+
+def _plane_length(start, goal):
+    d = np.subtract(goal, start)
+    return math.sqrt(float(d @ d) + (A * d[0] + B * d[1]) ** 2)
+
+
+def test_negative_values_as_typed(run):
+    record = run_json(run, PLANE_ARGS)
+    assert record["start"] == list(PLANE_START)
+    assert record["bounds"] == [-1.0, 11.0, -1.0, 11.0]
+    # On a plane the straight segment is the geodesic.
+    assert record["length"] == pytest.approx(_plane_length(PLANE_START, PLANE_GOAL), abs=1e-9)
+    assert record["vertices"] == [list(PLANE_START), list(PLANE_GOAL)]
+
+
+def test_negative_values_with_equals_sign(run):
+    argv = [
+        "plan", f"--surface={PLANE}", "--bounds=-1,11,-1,11", "--start=-0.5,2", "--goal=10,10",
+        "--samples", "50", "--seed", "1", "--json",
+    ]
+    record = run_json(run, argv)
+    assert record["length"] == pytest.approx(_plane_length(PLANE_START, PLANE_GOAL), abs=1e-9)
+    assert record["vertices"] == [list(PLANE_START), list(PLANE_GOAL)]
+    assert record == {**run_json(run, PLANE_ARGS), "timings": record["timings"], "time_s": record["time_s"]}
+
+
+def test_expression_starting_with_minus(run):
+    record = run_json(
+        run, ["plan", "--surface", "-x", "--bounds", "0,1,0,1", "--start", "0,0", "--goal", "1,0",
+              "--samples", "0", "--json"]
+    )
+    assert record["length"] == pytest.approx(math.sqrt(2.0), abs=1e-12)
+
+
+# 4. The summary, and the chosen seed ------------------------------------------------------------
+
+
+def test_summary(run):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "5", "--samples", "100"])
+    assert status == 0, err
+    assert err == ""
+    assert "surface length" in out
+    assert "graph cost" in out
+    assert "seed 5" in out
+    assert "one-peak" in out and "rm-dijkstra" in out
+    expected = rmdijkstra.scenario("one-peak").plan(samples=100, rng=5)
+    assert f"{expected.length:.6f}" in out
+    with pytest.raises(json.JSONDecodeError):
+        json.loads(out)
+
+
+def test_seed_is_chosen_and_printed(run):
+    argv = ["plan", "--scenario", "one-peak", "--samples", "50"]
+    first = run_json(run, [*argv, "--json"])
+    seed = first["seed"]
+    assert isinstance(seed, int) and not isinstance(seed, bool)
+    assert 0 <= seed < 2**32
+    again = run_json(run, [*argv, "--seed", str(seed), "--json"])
+    assert again["seed"] == seed
+    assert again["length"] == first["length"]
+    assert again["vertices"] == first["vertices"]
+    # Fresh seeds differ from run to run (a collision has probability 2**-32).
+    assert run_json(run, [*argv, "--json"])["seed"] != seed
+
+
+def test_summary_prints_chosen_seed(run):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--samples", "50"])
+    assert status == 0, err
+    match = re.search(r"\(seed (\d+)\)", out)
+    assert match, out
+    seed = int(match.group(1))
+    length = re.search(r"surface length\s+([0-9.]+)", out).group(1)
+    status, again, _ = run(["plan", "--scenario", "one-peak", "--samples", "50", "--seed", str(seed)])
+    assert status == 0
+    assert re.search(r"surface length\s+([0-9.]+)", again).group(1) == length
+
+
+# 5. The figure ---------------------------------------------------------------------------------
+
+
+def test_plot_writes_png(run, tmp_path):
+    target = tmp_path / "fig.png"
+    status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", "--samples", "100", "--plot", str(target)])
+    assert status == 0, err
+    assert target.exists()
+    data = target.read_bytes()
+    assert data.startswith(b"\x89PNG")
+    assert len(data) > 10_000
+    assert str(target) in out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig.png"]
+
+
+def test_plot_with_json(run, tmp_path):
+    target = tmp_path / "fig.svg"
+    record = run_json(run, ["plan", "--scenario", "one-peak", "--seed", "0", "--samples", "20", "--json",
+                            "--plot", str(target)])
+    assert record["samples"] == 20
+    assert target.read_bytes().lstrip().startswith((b"<?xml", b"<svg"))
+
+
+def test_plot_reports_the_file_it_wrote(run, tmp_path):
+    target = tmp_path / "fig"
+    status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", "--samples", "20", "--plot", str(target)])
+    assert status == 0, err
+    written = sorted(tmp_path.iterdir())
+    assert len(written) == 1
+    reported = re.search(r"figure\s+(\S.*)$", out, re.MULTILINE).group(1).strip()
+    assert Path(reported).exists(), f"summary says {reported!r}, but the file written is {written[0]}"
+
+
+# 6. --version, --help, no command --------------------------------------------------------------
+
+
+def test_version(run):
+    status, out, err = run(["--version"])
+    assert status == 0
+    assert out.strip() == f"rmdijkstra {rmdijkstra.__version__}"
+    assert err == ""
+
+
+def test_version_raises_system_exit_0(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["--version"])
+    assert exit_.value.code == 0
+    assert capsys.readouterr().out.startswith("rmdijkstra ")
+
+
+def test_version_subprocess():
+    env = dict(os.environ)
+    package_file = Path(rmdijkstra.__file__).resolve()
+    if SRC in package_file.parents:
+        # Imported from the source tree: the child needs src on its path (only that).
+        env["PYTHONPATH"] = str(SRC)
+    done = subprocess.run(
+        [sys.executable, "-m", "rmdijkstra", "--version"], capture_output=True, text=True, env=env, timeout=60
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == f"rmdijkstra {rmdijkstra.__version__}"
+    assert done.stderr == ""
+
+
+PLAN_OPTIONS = (
+    "--scenario", "--surface", "--bounds", "--start", "--goal", "--method", "--samples", "--seed",
+    "--quadrature", "--k", "--no-prune", "--memory-budget", "--json", "--plot",
+)
+
+
+def test_plan_help_lists_every_option(run):
+    status, out, err = run(["plan", "--help"])
+    assert status == 0
+    assert err == ""
+    for option in PLAN_OPTIONS:
+        assert re.search(rf"(?<![\w-]){re.escape(option)}(?![\w-])", out), option
+    for name in rmdijkstra.SCENARIOS + rmdijkstra.METHODS:
+        assert name in out
+
+
+def test_top_level_help(run):
+    status, out, err = run(["--help"])
+    assert status == 0
+    assert "plan" in out and "--version" in out
+
+
+def test_no_command_exits_2(run):
+    status, out, err = run([])
+    assert status == 2
+    assert out == ""
+    assert "Traceback" not in err
+    assert "plan" in err  # it says which commands there are
+    assert len(err.strip().splitlines()) == 1
+
+
+# 7. Degenerate problems ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("method", rmdijkstra.METHODS)
+def test_zero_samples_gives_straight_segment(run, method):
+    record = run_json(run, ["plan", "--scenario", "one-peak", "--samples", "0", "--method", method, "--json"])
+    assert record["samples"] == 0
+    assert record["vertices"] == [[0.0, 0.0], [10.0, 10.0]]
+    assert record["length"] > record["plane_length"] == pytest.approx(math.sqrt(200.0), rel=1e-12)
+
+
+def test_zero_samples_on_plane_is_exact(run):
+    argv = [a for a in PLANE_ARGS]
+    argv[argv.index("--samples") + 1] = "0"
+    record = run_json(run, argv)
+    assert record["vertices"] == [list(PLANE_START), list(PLANE_GOAL)]
+    assert record["length"] == pytest.approx(_plane_length(PLANE_START, PLANE_GOAL), abs=1e-9)
+
+
+@pytest.mark.parametrize("method", rmdijkstra.METHODS)
+def test_start_equal_to_goal(run, method):
+    record = run_json(
+        run, ["plan", "--scenario", "one-peak", "--start", "10,10", "--samples", "20", "--seed", "0",
+              "--method", method, "--json"]
+    )
+    assert record["length"] == 0.0
+    assert record["graph_cost"] == 0.0
+    assert record["vertices"][0] == record["vertices"][-1] == [10.0, 10.0]
+
+
+def test_start_equal_to_goal_summary(run):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--start", "10,10", "--samples", "0"])
+    assert status == 0, err
+    assert re.search(r"surface length\s+0\.000000", out)
+
+
+# 8. Bad input: exit 2, one line, names the parameter and/or the value ----------------------------
+
+GOOD_SURFACE = ["--bounds", "-1,11,-1,11", "--start", "1,1", "--goal", "10,10", "--samples", "20", "--seed", "0"]
+ONE_PEAK = ["plan", "--scenario", "one-peak", "--samples", "20", "--seed", "0"]
+
+# (id, argv, regexes the error line must match, case-insensitive)
+BAD_INPUTS = [
+    ("unknown-scenario", ["plan", "--scenario", "nope"], [r"scenario", r"'nope'", r"one-peak", r"three-peaks"]),
+    ("unknown-method", [*ONE_PEAK, "--method", "foo"], [r"method", r"'foo'", r"rm-dijkstra", r"astar"]),
+    ("malformed-expression", ["plan", "--surface", "x +", *GOOD_SURFACE], [r"surface", r"'x \+'"]),
+    ("unsafe-expression", ["plan", "--surface", "__import__('os').system('echo hi')", *GOOD_SURFACE],
+     [r"surface", r"__import__"]),
+    ("xor-expression", ["plan", "--surface", "x^2", *GOOD_SURFACE], [r"surface", r"x\^2", r"\*\*"]),
+    ("unknown-name", ["plan", "--surface", "z*x", *GOOD_SURFACE], [r"surface", r"'z'"]),
+    ("empty-expression", ["plan", "--surface", "", *GOOD_SURFACE], [r"surface", r"empty"]),
+    ("start-one-number", [*ONE_PEAK, "--start", "1"], [r"--start", r"'1'"]),
+    ("start-not-numbers", [*ONE_PEAK, "--start", "a,b"], [r"--start", r"a,b"]),
+    ("start-three-numbers", [*ONE_PEAK, "--start", "1,2,3"], [r"--start", r"1,2,3"]),
+    ("start-nan", [*ONE_PEAK, "--start", "nan,0"], [r"start", r"nan"]),
+    ("goal-inf", [*ONE_PEAK, "--goal", "inf,1"], [r"goal", r"inf"]),
+    ("start-outside-bounds", [*ONE_PEAK, "--start", "20,0"], [r"start", r"20", r"outside|bounds"]),
+    ("goal-outside-bounds", [*ONE_PEAK, "--goal", "-5,3"], [r"goal", r"-5", r"outside|bounds"]),
+    ("bounds-xmin-ge-xmax", [*ONE_PEAK, "--bounds", "5,1,0,1"], [r"bounds", r"xmin", r"5"]),
+    ("bounds-ymin-ge-ymax", [*ONE_PEAK, "--bounds", "0,11,3,3"], [r"bounds", r"ymin"]),
+    ("bounds-two-numbers", [*ONE_PEAK, "--bounds", "0,1"], [r"--bounds", r"'0,1'"]),
+    ("bounds-nan", [*ONE_PEAK, "--bounds", "nan,11,-1,11"], [r"bounds", r"nan"]),
+    ("samples-negative", [*ONE_PEAK, "--samples", "-1"], [r"samples", r"-1"]),
+    ("samples-fraction", [*ONE_PEAK, "--samples", "2.5"], [r"--samples", r"2\.5"]),
+    ("samples-word", [*ONE_PEAK, "--samples", "many"], [r"--samples", r"many"]),
+    ("seed-negative", [*ONE_PEAK, "--seed", "-1"], [r"seed", r"-1"]),
+    ("seed-fraction", [*ONE_PEAK, "--seed", "0.5"], [r"--seed", r"0\.5"]),
+    ("missing-goal", ["plan", "--surface", "x", "--bounds", "0,1,0,1", "--start", "0,0"], [r"--goal"]),
+    ("missing-bounds", ["plan", "--surface", "x", "--start", "0,0", "--goal", "1,1"], [r"--bounds"]),
+    ("no-problem", ["plan"], [r"--scenario", r"--surface"]),
+    ("scenario-and-surface", ["plan", "--scenario", "one-peak", "--surface", "x"], [r"--scenario", r"--surface"]),
+    ("quadrature-0", [*ONE_PEAK, "--quadrature", "0"], [r"quadrature", r"\b0\b"]),
+    ("quadrature-for-dijkstra", [*ONE_PEAK, "--method", "dijkstra", "--quadrature", "4"],
+     [r"quadrature", r"dijkstra"]),
+    ("k-0", [*ONE_PEAK, "--k", "0", "--method", "dijkstra"], [r"\bk\b", r"\b0\b"]),
+    ("k-too-large", [*ONE_PEAK, "--k", "1000", "--method", "astar"], [r"\bk\b", r"1000"]),
+    ("k-for-rm-dijkstra", [*ONE_PEAK, "--k", "5"], [r"\bk\b", r"5", r"rm-dijkstra"]),
+    ("no-prune-for-astar", [*ONE_PEAK, "--method", "astar", "--no-prune"], [r"prune", r"astar"]),
+    ("memory-budget-exceeded", ["plan", "--scenario", "one-peak", "--seed", "0", "--method", "rm-dijkstra",
+                                "--no-prune", "--memory-budget", "0.001"], [r"memory[_-]budget"]),
+    ("memory-budget-negative", [*ONE_PEAK, "--memory-budget", "-1"], [r"memory[_-]budget", r"-1"]),
+    ("memory-budget-zero", [*ONE_PEAK, "--memory-budget", "0"], [r"memory[_-]budget", r"\b0\b"]),
+    ("memory-budget-nan", [*ONE_PEAK, "--memory-budget", "nan"], [r"memory[_-]budget", r"nan"]),
+    ("plot-missing-directory", [*ONE_PEAK, "--plot", "/nonexistent_dir/x.png"], [r"/nonexistent_dir/x\.png"]),
+    ("plot-unknown-format", [*ONE_PEAK, "--plot", "/nonexistent_dir/x.txt"], [r"txt"]),
+    ("surface-nan-in-region", ["plan", "--surface", "log(x)", "--bounds", "-1,11,-1,11", "--start", "1,1",
+                               "--goal", "10,10", "--samples", "50", "--seed", "1"],
+     [r"surface", r"non-finite|nan"]),
+    ("surface-inf-at-start", ["plan", "--surface", "log(x)", "--bounds", "-1,11,-1,11", "--start", "0,0",
+                              "--goal", "10,10", "--samples", "0"], [r"surface", r"non-finite|inf"]),
+    ("surface-overflow", ["plan", "--surface", "10.0**400 + x", *GOOD_SURFACE], [r"surface", r"non-finite|inf"]),
+    ("unknown-option", [*ONE_PEAK, "--bogus"], [r"--bogus"]),
+    ("option-without-value", ["plan", "--scenario"], [r"--scenario"]),
+    ("unknown-command", ["route"], [r"route"]),
+]
+
+
+@pytest.mark.parametrize("argv, patterns", [pytest.param(a, p, id=i) for i, a, p in BAD_INPUTS])
+def test_bad_input(run, argv, patterns):
+    status, out, err = run(argv)
+    line = assert_one_line_error(status, out, err)
+    assert out == ""
+    assert line.startswith("rmdijkstra")
+    assert "error" in line
+    for pattern in patterns:
+        assert re.search(pattern, line, re.IGNORECASE), f"{pattern!r} not in {line!r}"
+
+
+def test_unsafe_expression_runs_nothing(run):
+    status, out, err = run(["plan", "--surface", "__import__('os').system('echo hi')", *GOOD_SURFACE])
+    assert_one_line_error(status, out, err)
+    assert "hi" not in out
+    assert out == ""
+
+
+def test_bad_plot_path_writes_nothing_to_stdout(run, tmp_path):
+    status, out, err = run([*ONE_PEAK, "--json", "--plot", str(tmp_path / "missing" / "x.png")])
+    assert_one_line_error(status, out, err)
+    assert out == ""
+    assert not (tmp_path / "missing").exists()
+
+
+def test_memory_budget_error_shows_the_budget_given(run):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", "--no-prune", "--memory-budget", "0.001"])
+    line = assert_one_line_error(status, out, err)
+    assert not re.search(r"memory[_-]budget\s*=?\s*0 MiB", line), line
+    assert "0.001" in line or "1,049 bytes" in line or "1049 bytes" in line
+
+
+def test_surface_non_finite_between_nodes_is_one_line(run):
+    status, out, err = run(["plan", "--surface", "1/x", "--bounds", "-1,1,-1,1", "--start", "-1,-1",
+                            "--goal", "1,1", "--samples", "0"])
+    line = assert_one_line_error(status, out, err)
+    assert re.search(r"non-finite|inf", line, re.IGNORECASE)
+
+
+# 9. No path ------------------------------------------------------------------------------------
+
+NO_PATH = ["plan", "--surface", "0*x", "--bounds", "0,100,0,100", "--start", "0,0", "--goal", "100,100",
+           "--method", "dijkstra", "--k", "1", "--samples", "3"]
+
+
+def test_no_path_exit_1(run):
+    # A 1-nearest-neighbour graph on 5 nodes is usually disconnected; find a seed that shows it.
+    for seed in range(50):
+        status, out, err = run([*NO_PATH, "--seed", str(seed)])
+        if status == 1:
+            break
+        assert status == 0, err
+    else:
+        pytest.fail("no seed in 0..49 gave a disconnected graph")
+    line = assert_one_line_error(status, out, err, expected_status=1)
+    assert out == ""
+    assert "no path" in line
+    assert "(0.0, 0.0)" in line and "(100.0, 100.0)" in line
+    assert "start" in line and "goal" in line
+    # Seeded, so it is reproducible.
+    assert run([*NO_PATH, "--seed", str(seed)])[0] == 1
+
+
+def test_no_path_api():
+    rng = np.random.default_rng(0)
+    near_start = rng.uniform(0, 1, size=(5, 2))
+    near_goal = rng.uniform(99, 100, size=(5, 2))
+    with pytest.raises(rmdijkstra.NoPathError) as caught:
+        rmdijkstra.plan("0*x", (0, 0), (100, 100), method="dijkstra", k=1,
+                        points=np.vstack([near_start, near_goal]), bounds=(0, 100, 0, 100))
+    message = str(caught.value)
+    assert "no path" in message
+    assert "(0.0, 0.0)" in message and "(100.0, 100.0)" in message
+    assert caught.value.start == (0.0, 0.0) and caught.value.goal == (100.0, 100.0)
+
+
+def test_negative_memory_budget_in_exponent_form_is_read_as_a_value(run):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", "--memory-budget", "-1e-3"])
+    assert status == 2 and len(err.strip().splitlines()) == 1
+    assert "--memory-budget must be a finite number of MiB > 0, got -0.001" in err
+
+
+def test_memory_budget_applies_to_the_pruned_search_too(run):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", "--memory-budget", "0.001"])
+    assert status == 2 and "the pruned search over 502 nodes needs about" in err
+    assert "memory_budget=1,049 bytes" in err
