@@ -6,8 +6,9 @@ algorithm and not from a fast built-in surface. The naive version is the
 pseudocode as printed: a Python double loop over the complete graph, one
 Gauss-Legendre sum per edge (the nodes of one edge evaluated in one call, the
 Legendre nodes computed once), and an O(n^2) array Dijkstra. It checks that
-both give the same graph cost to 1e-9 and prints the speed-up and peak memory
-(tracemalloc, which sees numpy's allocations) side by side.
+both give the same graph cost to 1e-9 (exit status 1 if not) and prints the
+speed-up and peak memory (tracemalloc, which sees numpy's allocations) side by
+side.
 
     python benchmarks/bench_rm_dijkstra.py [--sizes 500,2000,5000] [--naive-max 500]
 
@@ -140,6 +141,7 @@ def main() -> None:
     print(header)
     print("-" * len(header))
     per_edge = dijkstra_500 = None
+    mismatches = 0
     for n in sorted(sizes):
         points = rng.uniform((BOUNDS[0], BOUNDS[2]), (BOUNDS[1], BOUNDS[3]), size=(n, 2))
         nodes = np.vstack([START, points, GOAL])
@@ -150,7 +152,7 @@ def main() -> None:
 
         if n <= args.naive_max:
             (naive_cost, t_weigh, t_search), naive_time = timed(lambda: naive_rm_dijkstra(surface, nodes, q), 1)
-            naive_peak = f"{peak_mib(lambda: naive_rm_dijkstra(surface, nodes[: min(len(nodes), 300)], q)):.0f}*"
+            naive_peak = f"{peak_mib(lambda: naive_rm_dijkstra(surface, nodes, q)):.0f}"
             per_edge, dijkstra_500 = t_weigh / edges, (t_search, len(nodes))
             naive_label = f"{naive_time:>10.2f}"
         else:
@@ -172,6 +174,7 @@ def main() -> None:
                 reference = result.graph_cost
             diff = abs(result.graph_cost - reference) / reference
             status = "" if diff <= 1e-9 else "  MISMATCH"
+            mismatches += bool(status)
             label = "rmdijkstra, pruned" if prune else "rmdijkstra, full complete"
             print(
                 f"{n:>6} {edges:>11,} {label:<26} {result.params['edges']:>11,} {seconds:>10.3f} "
@@ -179,9 +182,10 @@ def main() -> None:
             )
     print(
         "\nspeed-up: naive time / this row's time. |rel diff|: against the naive graph cost where it"
-        "\nran, else against the full complete graph. peak MiB: tracemalloc peak of one run; '*' for"
-        "\nthe naive version is at n = 300 (its n x n list of lists grows as n^2)."
+        "\nran, else against the full complete graph. peak MiB: tracemalloc peak of a second run."
     )
+    if mismatches:
+        raise SystemExit(f"{mismatches} row(s) differ from the reference graph cost by more than 1e-9")
 
 
 if __name__ == "__main__":

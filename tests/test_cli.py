@@ -516,3 +516,20 @@ def test_memory_budget_applies_to_the_pruned_search_too(run):
     status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", "--memory-budget", "0.001"])
     assert status == 2 and "the pruned search over 502 nodes needs about" in err
     assert "memory_budget=1,049 bytes" in err
+
+
+@pytest.mark.parametrize(
+    "extra, expected",
+    [
+        (["--plot", "out.pgf"], "--plot 'out.pgf': unknown figure format"),
+        (["--plot", "/tmp"], "--plot '/tmp' is a folder"),
+        (["--quadrature", "100000"], "quadrature must be at most 256, got 100000"),
+        (["--seed", "-1"], "--seed must be an integer >= 0, got -1"),
+        (["--method", "astar", "--no-prune"], "--no-prune applies only to --method rm-dijkstra, not astar"),
+        (["--method", "dijkstra", "--quadrature", "4"], "--quadrature 4 applies only to --method rm-dijkstra"),
+    ],
+)
+def test_bad_options_are_named_by_their_flags_before_any_work(run, extra, expected, tmp_path):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--samples", "20", "--seed", "0", *extra])
+    assert status == 2 and out == ""
+    assert err.count("\n") == 1 and expected in err, err

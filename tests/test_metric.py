@@ -104,16 +104,36 @@ def test_polyline_length_is_additive():
     assert parts.shape == (2,) and parts.sum() == pytest.approx(total, rel=1e-15)
 
 
-def test_segment_lengths_agree_across_chunks():
+def test_segment_lengths_agree_across_chunks(monkeypatch):
     """Chunking must not change any weight, bit for bit."""
-    rng = np.random.default_rng(0)
-    a, b = rng.uniform(-1, 11, (5000, 2)), rng.uniform(-1, 11, (5000, 2))
     import rmdijkstra.metric as metric
 
+    rng = np.random.default_rng(0)
+    a, b = rng.uniform(-1, 11, (5000, 2)), rng.uniform(-1, 11, (5000, 2))
     whole = segment_lengths(DuckPeak(), a, b)
-    pieces = np.concatenate([segment_lengths(DuckPeak(), a[i : i + 7], b[i : i + 7]) for i in range(0, 5000, 7)])
-    np.testing.assert_array_equal(whole, pieces)
-    assert metric._CHUNK_POINTS // metric.DEFAULT_QUADRATURE < 5000 * 4  # several chunks were used above
+    monkeypatch.setattr(metric, "_CHUNK_POINTS", 7 * metric.DEFAULT_QUADRATURE)  # 715 chunks of 7 segments
+    np.testing.assert_array_equal(segment_lengths(DuckPeak(), a, b), whole)
+
+
+@pytest.mark.parametrize(
+    "call, match",
+    [
+        (lambda s: segment_lengths(s, [[0, 0]], np.ones((3, 2))), r"a and b must have the same shape \(E, 2\), got \(1, 2\) and \(3, 2\)"),
+        (lambda s: segment_lengths(s, [[0, np.nan]], [[1, 1]]), r"a must be finite"),
+        (lambda s: polyline_length(s, [0, 0, 10, 10]), r"vertices must be an \(n, 2\) array, got an array of shape \(4,\)"),
+        (lambda s: polyline_length(s, np.empty((0, 2))), "vertices must hold at least one point"),
+        (lambda s: polyline_length(s, [[0, 0], [1, 1]], rtol=-1), "rtol must be a finite number > 0, got -1"),
+        (lambda s: lift(s, [[0, 0], [1, 1]], 0), "points_per_segment must be an integer >= 1, got 0"),
+    ],
+)
+def test_helpers_reject_bad_input(call, match):
+    with pytest.raises(ValueError, match=match):
+        call(DuckPeak())
+
+
+def test_helpers_accept_expressions():
+    assert polyline_length("0.5*x", [[0, 0], [2, 0]]) == pytest.approx(np.sqrt(5), rel=1e-15)
+    assert segment_lengths("0*x", [[0, 0]], [[3, 4]])[0] == pytest.approx(5.0, rel=1e-15)
 
 
 def test_polyline_length_warns_when_it_cannot_converge():

@@ -281,3 +281,72 @@ def test_bad_input_is_named(kwargs, error, match):
     arguments.update(kwargs)
     with pytest.raises(error, match=match):
         plan(arguments.pop("surface"), arguments.pop("start"), arguments.pop("goal"), **arguments)
+
+
+# ---------------------------------------------------------------- found in review
+
+
+def test_astar_keeps_zero_weight_edges_between_coincident_points(one_peak):
+    rng = np.random.default_rng(51)
+    points = rng.uniform(-1, 11, (15, 2))
+    points = np.vstack([points, points, points[:5]])
+    rng.shuffle(points)
+    d = plan(one_peak.surface, (0, 0), (10, 10), method="dijkstra", points=points, k=4)
+    a = plan(one_peak.surface, (0, 0), (10, 10), method="astar", points=points, k=4)
+    assert a.graph_cost == pytest.approx(d.graph_cost, rel=1e-13)
+    # The minimal case: 0 -1- 1 -0- 2 -1- 3, where the middle edge joins coincident nodes.
+    graph = sp.csr_array((np.array([1.0, 0.0, 1.0]), (np.array([0, 1, 2]), np.array([1, 2, 3]))), shape=(4, 4))
+    assert astar(graph, 0, 3, np.zeros(4))[0] == 2.0
+
+
+def test_pruned_equals_full_on_ties_of_a_flat_diagonal():
+    """Many equal-cost paths: the pruned search must still find the float-exact optimum."""
+    points = np.column_stack([np.linspace(0.05, 9.95, 200)] * 2)
+    pruned = plan(TiltedPlane(0, 0), (0, 0), (10, 10), points=points)
+    full = plan(TiltedPlane(0, 0), (0, 0), (10, 10), points=points, prune=False)
+    assert pruned.graph_cost == full.graph_cost
+    grid = np.stack(np.meshgrid(np.arange(21.0), np.arange(21.0)), -1).reshape(-1, 2) / 2
+    for quadrature in (1, 3, 5, 16):
+        kw = {"points": grid, "quadrature": quadrature}
+        assert plan(DuckPeak(), (0, 0), (10, 10), **kw).graph_cost == plan(
+            DuckPeak(), (0, 0), (10, 10), prune=False, **kw
+        ).graph_cost
+
+
+class CountingSurface(DuckPeak):
+    calls = 0
+
+    def height(self, x, y):
+        CountingSurface.calls += 1
+        return super().height(x, y)
+
+
+@pytest.mark.parametrize("method, kwargs", [("rm-dijkstra", {}), ("rm-dijkstra", {"prune": False}), ("astar", {})])
+def test_memory_budget_is_checked_before_any_work(method, kwargs):
+    CountingSurface.calls = 0
+    with pytest.raises(GraphTooLargeError, match="over memory_budget=100 bytes"):
+        plan(CountingSurface(), (0, 0), (10, 10), method=method, bounds=BOUNDS, samples=10**9, rng=0,
+             memory_budget=100, **kwargs)
+    assert CountingSurface.calls == 0
+
+
+def test_a_user_gradient_returning_three_arrays_is_a_surface_error():
+    surface = rmdijkstra.FunctionSurface(lambda x, y: x, lambda x, y: (x, y, x))
+    with pytest.raises(SurfaceError, match="must return the pair"):
+        plan(surface, (0, 0), (10, 10), bounds=BOUNDS, samples=5, rng=0)
+
+
+def test_options_are_recorded_even_for_a_zero_length_path():
+    result = plan(DuckPeak(), (1, 1), (1, 1), bounds=BOUNDS, samples=5, rng=0, quadrature=7)
+    assert result.params["quadrature"] == 7 and result.params["prune"] is True and result.params["edges"] == 0
+
+
+def test_quadrature_order_is_capped():
+    with pytest.raises(ValueError, match="quadrature must be at most 256, got 100000"):
+        plan(DuckPeak(), (0, 0), (10, 10), bounds=BOUNDS, samples=5, rng=0, quadrature=100000)
+
+
+def test_full_graph_time_is_booked_as_graph_time(one_peak):
+    result = one_peak.plan(rng=0, samples=300, prune=False)
+    assert result.timings["graph"] > 0
+    assert result.timings["total"] >= result.timings["graph"] + result.timings["search"]

@@ -15,7 +15,7 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from .errors import GraphTooLargeError
-from .metric import _CHUNK_POINTS, segment_lengths
+from .metric import _CHUNK_POINTS, quadrature_lengths
 
 __all__ = [
     "BYTES_PER_EDGE",
@@ -132,7 +132,7 @@ def rm_weights(surface, nodes: np.ndarray, i: np.ndarray, j: np.ndarray, quadrat
     weights = np.empty(len(i))
     for lo in range(0, len(i), _WEIGH_CHUNK):
         hi = lo + _WEIGH_CHUNK
-        weights[lo:hi] = segment_lengths(surface, nodes[i[lo:hi]], nodes[j[lo:hi]], quadrature)
+        weights[lo:hi] = quadrature_lengths(surface, nodes[i[lo:hi]], nodes[j[lo:hi]], quadrature)
     return weights
 
 

@@ -14,7 +14,10 @@ from functools import lru_cache
 
 import numpy as np
 
-from .surfaces.protocol import Surface, evaluate_gradient, evaluate_height
+from numpy.typing import ArrayLike
+
+from ._validation import as_points, as_positive_int
+from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
 
 __all__ = [
     "DEFAULT_QUADRATURE",
@@ -63,14 +66,12 @@ def gauss_legendre(order: int, a: float = 0.0, b: float = 1.0) -> tuple[np.ndarr
     nodes, weights : (order,) float
         ``sum(weights * f(nodes))`` approximates ``int_a^b f``.
     """
-    from ._validation import as_positive_int
-
     order = as_positive_int(order, "quadrature")
     nodes, weights = _leggauss01(order)
     return a + (b - a) * nodes, (b - a) * weights
 
 
-def metric_tensor(gx, gy) -> np.ndarray:
+def metric_tensor(gx: ArrayLike, gy: ArrayLike) -> np.ndarray:
     """The metric ``h = I + g g^T`` from the gradient ``g = (gx, gy)``.
 
     Parameters
@@ -124,7 +125,7 @@ def _segment_integrals(surface, a, d, nodes, weights, scaled=False):
     return out
 
 
-def segment_lengths(surface: Surface, a, b, quadrature: int = DEFAULT_QUADRATURE) -> np.ndarray:
+def segment_lengths(surface: Surface, a: ArrayLike, b: ArrayLike, quadrature: int = DEFAULT_QUADRATURE) -> np.ndarray:
     """Surface lengths of straight plane segments ``a[i] -> b[i]`` by Gauss-Legendre quadrature.
 
     This is the paper's Algorithms 1-2 for many segments in one call. The
@@ -143,8 +144,8 @@ def segment_lengths(surface: Surface, a, b, quadrature: int = DEFAULT_QUADRATURE
 
     Parameters
     ----------
-    surface : Surface
-        Anything with a vectorised ``gradient(x, y)``.
+    surface : Surface, str or callable
+        Anything with a vectorised ``gradient(x, y)`` (see :func:`~rmdijkstra.as_surface`).
     a, b : (E, 2) float
         Segment end points in the plane.
     quadrature : int
@@ -153,18 +154,26 @@ def segment_lengths(surface: Surface, a, b, quadrature: int = DEFAULT_QUADRATURE
     Returns
     -------
     lengths : (E,) float
-        Approximate surface lengths; always >= the plane lengths ``|b - a|``
-        (the weights are positive and the integrand is >= |b - a|).
+        Approximate surface lengths; never below the plane lengths ``|b - a|``
+        but by rounding (the Gauss weights are positive, sum to 1 within a
+        few ulps, and the integrand is >= |b - a|).
     """
-    a = np.asarray(a, dtype=float).reshape(-1, 2)
-    b = np.asarray(b, dtype=float).reshape(-1, 2)
-    nodes, weights = gauss_legendre(quadrature)
+    surface = as_surface(surface)
+    a, b = as_points(a, "a"), as_points(b, "b")
+    if a.shape != b.shape:
+        raise ValueError(f"a and b must have the same shape (E, 2), got {a.shape} and {b.shape}")
+    return quadrature_lengths(surface, a, b, quadrature)
+
+
+def quadrature_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, quadrature: int) -> np.ndarray:
+    """:func:`segment_lengths` without checking its input: for callers that built it themselves."""
+    nodes, weights = _leggauss01(quadrature)
     return _segment_integrals(surface, a, b - a, nodes, weights)
 
 
 def polyline_length(
     surface: Surface,
-    vertices,
+    vertices: ArrayLike,
     *,
     rtol: float = 1e-12,
     max_panels: int = 4096,
@@ -198,7 +207,11 @@ def polyline_length(
     lengths : (m - 1,) float
         Per-segment lengths; only when ``per_segment`` is true.
     """
-    vertices = np.asarray(vertices, dtype=float).reshape(-1, 2)
+    surface = as_surface(surface)
+    vertices = _as_polyline(vertices)
+    if not (np.isfinite(rtol) and rtol > 0):
+        raise ValueError(f"rtol must be a finite number > 0, got {rtol!r}")
+    max_panels = as_positive_int(max_panels, "max_panels")
     a, d = vertices[:-1], np.diff(vertices, axis=0)
     nodes, weights = gauss_legendre(16)
     lengths = _segment_integrals(surface, a, d, nodes, weights, scaled=True)
@@ -224,7 +237,14 @@ def polyline_length(
     return (total, lengths) if per_segment else total
 
 
-def lift(surface: Surface, vertices, points_per_segment: int = 64) -> np.ndarray:
+def _as_polyline(vertices) -> np.ndarray:
+    vertices = as_points(vertices, "vertices")
+    if len(vertices) == 0:
+        raise ValueError("vertices must hold at least one point, got an empty (0, 2) array")
+    return vertices
+
+
+def lift(surface: Surface, vertices: ArrayLike, points_per_segment: int = 64) -> np.ndarray:
     """The lifted 3-D curve of a plane polyline, sampled densely along every segment.
 
     The lift of a straight plane segment is a smooth curve on the surface, so
@@ -245,7 +265,9 @@ def lift(surface: Surface, vertices, points_per_segment: int = 64) -> np.ndarray
     curve : ((m - 1) * points_per_segment + 1, 3) float
         Points ``(x, y, z(x, y))``; a single vertex gives one point.
     """
-    vertices = np.asarray(vertices, dtype=float).reshape(-1, 2)
+    surface = as_surface(surface)
+    vertices = _as_polyline(vertices)
+    points_per_segment = as_positive_int(points_per_segment, "points_per_segment")
     if len(vertices) == 1:
         plane = vertices
     else:

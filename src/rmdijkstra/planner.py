@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import numbers
 import time
+from typing import Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._validation import as_bounds, as_count, as_point, as_points, as_positive_float, as_positive_int, check_inside, choice
 from .errors import NoPathError
@@ -26,12 +28,15 @@ from .metric import DEFAULT_QUADRATURE, lift, polyline_length
 from .result import PlanResult
 from .samples import START, as_rng, goal_index, uniform_samples, with_endpoints
 from .search import astar, astar_complete, dijkstra
-from .surfaces.protocol import as_surface, evaluate_gradient, evaluate_height
+from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
 
-__all__ = ["METHODS", "DEFAULT_SAMPLES", "plan"]
+__all__ = ["METHODS", "DEFAULT_SAMPLES", "MAX_QUADRATURE", "plan"]
 
 #: Planning methods: the paper's RM-Dijkstra and its two baselines.
 METHODS = ("rm-dijkstra", "dijkstra", "astar")
+
+#: Highest Gauss-Legendre order accepted (more costs time and buys nothing in double precision).
+MAX_QUADRATURE = 256
 
 #: Sample count when neither ``samples`` nor ``points`` is given (the paper's one-peak run).
 DEFAULT_SAMPLES = 500
@@ -64,58 +69,88 @@ def _pilot_cost(nodes, weigh) -> float:
     return astar_complete(subset, weigh_subset, START, goal_index(subset), _pilot_cost(subset, weigh_subset))[0]
 
 
-def _rm_search(surface, nodes, quadrature, prune, memory_budget):
+def _rm_search(surface, nodes, quadrature, prune):
     """The paper's Algorithm 3: the complete graph with Riemannian weights, shortest path.
 
     With ``prune``, A* on the implicit complete graph weighs only the edges that
     can matter (:func:`~rmdijkstra.search.astar_complete`): the same cost as
-    Dijkstra on the full graph, in O(N) memory. Without, the full graph is
-    built (within ``memory_budget``) and searched by Dijkstra.
+    Dijkstra on the full complete graph, in O(N) memory. Without, the full
+    graph is built and searched by Dijkstra.
+
+    Returns the cost, the path, the number of edges weighed and the seconds
+    spent building a graph (0 for the pruned search, which weighs as it goes).
     """
     n = len(nodes)
     goal = goal_index(nodes)
-    complete = n * (n - 1) // 2
 
     def weigh(i, j):
         return rm_weights(surface, nodes, i, j, quadrature)
 
-    params = {
-        "graph": "complete",
-        "quadrature": quadrature,
-        "prune": bool(prune),
-        "memory_budget": memory_budget,
-        "complete_edges": complete,
-    }
     if prune:
-        check_memory(lazy_search_bytes(n, quadrature), memory_budget, f"the pruned search over {n} nodes",
-                     "pass a larger memory_budget or use fewer samples")
-        cost, path, params["edges"] = astar_complete(nodes, weigh, START, goal, _pilot_cost(nodes, weigh))
-        return cost, path, params
-    check_memory(complete * BYTES_PER_EDGE, memory_budget, f"the complete graph on {n} nodes ({complete:,} edges)",
-                 COMPLETE_ADVICE)
+        cost, path, weighed = astar_complete(nodes, weigh, START, goal, _pilot_cost(nodes, weigh))
+        return cost, path, weighed, 0.0
+    began = time.perf_counter()
     i, j = complete_pairs(n)
-    cost, path = dijkstra(edge_graph(n, i, j, weigh(i, j)), START, goal)
-    params["edges"] = complete
-    return cost, path, params
+    graph = edge_graph(n, i, j, weigh(i, j))
+    built = time.perf_counter() - began
+    cost, path = dijkstra(graph, START, goal)
+    return cost, path, len(i), built
 
 
 def _baseline_graph(lifted, k):
     """The paper's baselines' graph: 3-D chord weights on a k-nearest-neighbour graph."""
     i, j = knn_pairs(lifted[:, :2], k)
-    graph = edge_graph(len(lifted), i, j, chord_weights(lifted, i, j))
-    return graph, {"graph": "knn", "k": k, "edges": int(len(i))}
+    return edge_graph(len(lifted), i, j, chord_weights(lifted, i, j))
+
+
+def _check_budget(method, n, params):
+    """Refuse, before any work, a run whose memory estimate exceeds ``params["memory_budget"]``."""
+    budget = params["memory_budget"]
+    # The node array, heights, gradients and per-node search state.
+    nodes_bytes = 96 * n
+    if method != "rm-dijkstra":
+        edges = n * params["k"]
+        what = f"the {params['k']}-nearest-neighbour graph over {n:,} nodes ({edges:,} edges at most)"
+        check_memory(nodes_bytes + edges * BYTES_PER_EDGE, budget, what, "use fewer samples or a smaller k")
+    elif params["prune"]:
+        check_memory(nodes_bytes + lazy_search_bytes(n, params["quadrature"]), budget,
+                     f"the pruned search over {n:,} nodes", "use fewer samples or raise memory_budget")
+    else:
+        edges = n * (n - 1) // 2
+        check_memory(nodes_bytes + edges * BYTES_PER_EDGE, budget,
+                     f"the complete graph on {n:,} nodes ({edges:,} edges)", COMPLETE_ADVICE)
+
+
+def _method_params(method, quadrature, prune, k):
+    """The method's options with their defaults, after refusing those it does not use."""
+    for name, value, users in (
+        ("quadrature", quadrature, ("rm-dijkstra",)),
+        ("prune", prune, ("rm-dijkstra",)),
+        ("k", k, ("dijkstra", "astar")),
+    ):
+        if value is not None and method not in users:
+            raise ValueError(f"{name}={value!r} does not apply to method {method!r}; only to {' and '.join(users)}")
+    if method != "rm-dijkstra":
+        return {"graph": "knn", "k": k}
+    quadrature = as_positive_int(DEFAULT_QUADRATURE if quadrature is None else quadrature, "quadrature")
+    if quadrature > MAX_QUADRATURE:
+        raise ValueError(f"quadrature must be at most {MAX_QUADRATURE}, got {quadrature}")
+    prune = True if prune is None else prune
+    if not isinstance(prune, (bool, np.bool_)):
+        raise ValueError(f"prune must be True or False, got {prune!r}")
+    return {"graph": "complete", "quadrature": quadrature, "prune": bool(prune)}
 
 
 def plan(
-    surface,
-    start,
-    goal,
+    surface: Surface | str | Callable,
+    start: ArrayLike,
+    goal: ArrayLike,
     *,
     method: str = "rm-dijkstra",
     samples: int | None = None,
-    rng=None,
-    bounds=None,
-    points=None,
+    rng: np.random.Generator | int | None = None,
+    bounds: ArrayLike | None = None,
+    points: ArrayLike | None = None,
     quadrature: int | None = None,
     prune: bool | None = None,
     memory_budget: float | None = None,
@@ -151,7 +186,7 @@ def plan(
     points : (n, 2) float, optional
         Your own sample points instead of random ones (not with ``samples``).
     quadrature : int, optional
-        Gauss-Legendre order of the RM edge weights (default
+        Gauss-Legendre order of the RM edge weights, 1 to 256 (default
         :data:`~rmdijkstra.metric.DEFAULT_QUADRATURE`); ``rm-dijkstra`` only.
     prune : bool, optional
         ``rm-dijkstra`` only (default True): weigh only the edges of the
@@ -159,9 +194,10 @@ def plan(
         distances (every weight is at least its plane length) and the cost of
         a pilot path. The graph cost is that of the full complete graph.
     memory_budget : float, optional
-        Bytes the run may take (default 2 GiB): the full complete graph with
-        ``prune=False`` (48 bytes an edge), the pruned search's per-node
-        arrays and weighing buffers otherwise. Over it a
+        Bytes the run may take (default 2 GiB), estimated before any sample is
+        drawn: the full complete graph with ``prune=False`` (48 bytes an
+        edge), the pruned search's per-node arrays and weighing buffers, or
+        the baselines' k-nearest graph. Over it a
         :class:`~rmdijkstra.errors.GraphTooLargeError` says what to do.
     k : int, optional
         Neighbours per node of the baselines' graph (default: the PRM* value
@@ -180,7 +216,7 @@ def plan(
     NoPathError
         If the graph leaves start and goal disconnected.
     GraphTooLargeError
-        If the complete graph exceeds ``memory_budget``.
+        If the run's memory estimate exceeds ``memory_budget``.
 
     Examples
     --------
@@ -201,29 +237,12 @@ def plan(
         check_inside(start, bounds, "start")
         check_inside(goal, bounds, "goal")
     curve_points = as_positive_int(curve_points, "curve_points")
+    params = _method_params(method, quadrature, prune, k)
+    params["memory_budget"] = as_positive_float(
+        DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget, "memory_budget"
+    )
 
-    is_rm = method == "rm-dijkstra"
-    # An option the method does not use is an error, not silently ignored.
-    for name, value, users in (
-        ("quadrature", quadrature, ("rm-dijkstra",)),
-        ("prune", prune, ("rm-dijkstra",)),
-        ("memory_budget", memory_budget, ("rm-dijkstra",)),
-        ("k", k, ("dijkstra", "astar")),
-    ):
-        if value is not None and method not in users:
-            raise ValueError(
-                f"{name}={value!r} does not apply to method {method!r}; only to {' and '.join(users)}"
-            )
-    if is_rm:
-        quadrature = as_positive_int(DEFAULT_QUADRATURE if quadrature is None else quadrature, "quadrature")
-        prune = True if prune is None else prune
-        if not isinstance(prune, (bool, np.bool_)):
-            raise ValueError(f"prune must be True or False, got {prune!r}")
-        memory_budget = as_positive_float(
-            DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget, "memory_budget"
-        )
-
-    seed = None
+    seed = generator = None
     if points is not None:
         if samples is not None:
             raise ValueError(f"give samples or points, not both (got samples={samples!r} and points)")
@@ -232,6 +251,7 @@ def plan(
         points = as_points(points, "points")
         if bounds is not None:
             check_inside(points, bounds, "points")
+        n = len(points) + 2
     else:
         samples = as_count(DEFAULT_SAMPLES if samples is None else samples, "samples")
         generator = as_rng(rng)
@@ -239,28 +259,34 @@ def plan(
             seed = int(rng)
         if samples and bounds is None:
             raise ValueError(f"bounds is required to draw samples={samples} random points")
+        n = samples + 2
+    if method != "rm-dijkstra":
+        params["k"] = prm_k(n) if k is None else as_positive_int(k, "k")
+        if params["k"] > n - 1:
+            raise ValueError(f"k must be at most the number of other nodes, {n - 1}, got k={params['k']}")
+    if method == "rm-dijkstra":
+        params["complete_edges"] = n * (n - 1) // 2
+    _check_budget(method, n, params)  # before drawing a single sample
+
+    if generator is not None:
         points = uniform_samples(bounds, samples, generator) if samples else np.empty((0, 2))
     nodes = with_endpoints(start, points, goal)
-    n = len(nodes)
-    if not is_rm:
-        k = prm_k(n) if k is None else as_positive_int(k, "k")
-        if k > n - 1:
-            raise ValueError(f"k must be at most the number of other nodes, {n - 1}, got k={k}")
-    sampled = time.perf_counter()
-
+    goal_id = goal_index(nodes)
     # Check the surface once on the nodes: a wrong shape or NaN fails here, clearly.
     heights = evaluate_height(surface, nodes[:, 0], nodes[:, 1])
     evaluate_gradient(surface, nodes[:, 0], nodes[:, 1])
-    goal_id = goal_index(nodes)
-    built = sampled
+    sampled = time.perf_counter()
+
+    build_time = 0.0
     if np.array_equal(start, goal):
-        cost, path, params = 0.0, np.array([START]), {"graph": "none"}
-    elif is_rm:
-        cost, path, params = _rm_search(surface, nodes, quadrature, prune, memory_budget)
+        cost, path, params["edges"] = 0.0, np.array([START]), 0
+    elif method == "rm-dijkstra":
+        cost, path, params["edges"], build_time = _rm_search(surface, nodes, params["quadrature"], params["prune"])
     else:
         lifted = np.column_stack([nodes, heights])
-        graph, params = _baseline_graph(lifted, k)
-        built = time.perf_counter()
+        graph = _baseline_graph(lifted, params["k"])
+        params["edges"] = int(graph.nnz)
+        build_time = time.perf_counter() - sampled
         if method == "astar":
             heuristic = np.linalg.norm(lifted - lifted[goal_id], axis=1)
             cost, path, params["expanded"] = astar(graph, START, goal_id, heuristic)
@@ -268,7 +294,8 @@ def plan(
             cost, path = dijkstra(graph, START, goal_id)
     if path is None:
         raise NoPathError(
-            start, goal, f"the {k}-nearest-neighbour graph over {n} nodes is disconnected; raise k or samples"
+            start, goal,
+            f"the {params['k']}-nearest-neighbour graph over {n} nodes is disconnected; raise k or samples",
         )
     searched = time.perf_counter()
 
@@ -292,8 +319,8 @@ def plan(
         params=params,
         timings={
             "samples": sampled - began,
-            "graph": built - sampled,  # 0 where weighing happens inside the search
-            "search": searched - built,
+            "graph": build_time,  # 0 for the pruned search, which weighs edges as it goes
+            "search": searched - sampled - build_time,
             "length": done - searched,
             "total": done - began,
         },

@@ -126,7 +126,11 @@ def astar(graph: sp.csr_array, source: int, target: int, heuristic: np.ndarray):
     expanded : int
         Number of nodes taken off the queue and expanded.
     """
-    symmetric = (graph + graph.T).tocsr() if graph.nnz else sp.csr_array(graph.shape)
+    # Both directions of every stored edge. Not graph + graph.T: sparse addition
+    # drops explicit zeros, the edges between coincident nodes.
+    coo = graph.tocoo()
+    rows, cols = np.concatenate([coo.row, coo.col]), np.concatenate([coo.col, coo.row])
+    symmetric = sp.csr_array((np.concatenate([coo.data, coo.data]), (rows, cols)), shape=graph.shape)
     indptr, indices, data = symmetric.indptr, symmetric.indices, symmetric.data
 
     def edges(node, cost, closed):
@@ -170,13 +174,16 @@ def astar_complete(nodes: np.ndarray, weigh, source: int, target: int, upper: fl
     weighed : int
         Number of edges weighed.
     """
-    heuristic = np.hypot(*(nodes - nodes[target]).T)
-    limit = upper * (1.0 + 1e-9)  # rounding slack: keeping an edge more is always safe
+    # Plane distances and Gauss sums are exact only to a few ulps, so each bound
+    # is loosened by far more than that: weighing an edge more is always safe.
+    slack = 1.0 - 1e-12
+    heuristic = slack * np.hypot(*(nodes - nodes[target]).T)
+    limit = upper * (1.0 + 1e-9)
     weighed = 0
 
     def edges(node, cost, closed):
         nonlocal weighed
-        reach = cost[node] + np.hypot(*(nodes - nodes[node]).T)
+        reach = cost[node] + slack * np.hypot(*(nodes - nodes[node]).T)
         candidates = np.flatnonzero(~closed & (reach < cost) & (reach + heuristic <= limit))
         weighed += candidates.size
         # Weigh each edge in the orientation (low id, high id), as a full graph does.

@@ -5,13 +5,15 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from ..metric import DEFAULT_QUADRATURE
-from ..planner import DEFAULT_SAMPLES, METHODS, plan
+from .._validation import choice
+from ..planner import DEFAULT_SAMPLES, MAX_QUADRATURE, METHODS, plan
 from ..scenarios import SCENARIOS, scenario
 from ..surfaces.expression import ExpressionSurface
 
@@ -20,6 +22,9 @@ __all__ = ["add_parser", "run", "VALUE_OPTIONS"]
 #: Options whose value may start with '-' (a negative number or expression).
 VALUE_OPTIONS = {"--surface", "--bounds", "--start", "--goal", "--samples", "--seed", "--quadrature", "--k",
                  "--memory-budget", "--plot"}
+
+#: Figure formats for --plot: those the Agg canvas writes without outside tools (pgf needs LaTeX).
+PLOT_FORMATS = ("eps", "jpeg", "jpg", "pdf", "png", "ps", "svg", "svgz", "tif", "tiff", "webp")
 
 
 def _numbers(count: int, names: str):
@@ -77,18 +82,21 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     method.add_argument("--seed", type=int, metavar="S",
                         help="random seed (default: a fresh one, printed so the run can be repeated)")
     method.add_argument("--quadrature", type=int, metavar="Q",
-                        help=f"Gauss-Legendre nodes per edge for rm-dijkstra (default {DEFAULT_QUADRATURE})")
+                        help=f"Gauss-Legendre nodes per edge for rm-dijkstra, 1 to {MAX_QUADRATURE} "
+                        f"(default {DEFAULT_QUADRATURE})")
     method.add_argument("--k", type=int, metavar="K",
                         help="neighbours per node of the baselines' graph (default: PRM*'s ceil(1.5 e ln N))")
     method.add_argument("--no-prune", action="store_true",
                         help="rm-dijkstra: weigh every edge of the complete graph instead of only those that "
                         "can lie on a shortest path (same result, slower)")
     method.add_argument("--memory-budget", type=float, metavar="MIB",
-                        help="rm-dijkstra: most memory the complete graph may take, in MiB (default 2048)")
+                        help="most memory the run may take, in MiB (default 2048): checked before any sample "
+                        "is drawn, against the estimate for the complete graph, the pruned search or the "
+                        "baselines' k-nearest graph")
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
     output.add_argument("--plot", metavar="FILE", help="write the paper's figure for this run; the format "
-                        "follows the extension (.png, .pdf, .svg, ...), PNG when there is none")
+                        f"follows the extension ({', '.join(PLOT_FORMATS)}), PNG when there is none")
     return parser
 
 
@@ -114,8 +122,28 @@ def _problem(args):
     return surface, args.bounds, args.start, args.goal, samples, args.surface
 
 
+def _check_options(args) -> None:
+    """Refuse options the chosen method does not use, and bad values, by their flags."""
+    choice(args.method, "--method", METHODS)
+    for flag, value, users in (
+        ("--quadrature", args.quadrature, ("rm-dijkstra",)),
+        ("--no-prune", "" if args.no_prune else None, ("rm-dijkstra",)),
+        ("--k", args.k, ("dijkstra", "astar")),
+    ):
+        if value is not None and args.method not in users:
+            given = f"{flag} {value}".rstrip()
+            raise ValueError(f"{given} applies only to --method {' and '.join(users)}, not {args.method}")
+    if args.seed is not None and args.seed < 0:
+        raise ValueError(f"--seed must be an integer >= 0, got {args.seed}")
+    if args.memory_budget is not None and not (math.isfinite(args.memory_budget) and args.memory_budget > 0):
+        raise ValueError(f"--memory-budget must be a finite number of MiB > 0, got {args.memory_budget:g}")
+    if args.plot:
+        _check_plot_path(args.plot)
+
+
 def run(args) -> int:
     """Plan as the arguments say; print the result; return the exit status."""
+    _check_options(args)
     surface, bounds, start, goal, samples, name = _problem(args)
     seed = args.seed if args.seed is not None else int(np.random.SeedSequence().entropy % 2**32)
     options = {}
@@ -126,11 +154,7 @@ def run(args) -> int:
     if args.no_prune:
         options["prune"] = False
     if args.memory_budget is not None:
-        if not (math.isfinite(args.memory_budget) and args.memory_budget > 0):
-            raise ValueError(f"--memory-budget must be a finite number of MiB > 0, got {args.memory_budget:g}")
         options["memory_budget"] = args.memory_budget * 2**20
-    if args.plot:
-        _check_plot_path(args.plot)
     result = plan(surface, start, goal, method=args.method, samples=samples, rng=seed, bounds=bounds, **options)
     if args.plot:
         _plot(result, args.plot)
@@ -150,21 +174,23 @@ def _plot_format(path: str) -> str:
 
 
 def _check_plot_path(path: str) -> None:
-    """Refuse a --plot file that cannot be written before any work is done."""
-    import matplotlib
-
-    matplotlib.use("Agg")  # the CLI writes files; it never needs a screen
-    from matplotlib.backend_bases import FigureCanvasBase
-
-    formats = FigureCanvasBase.get_supported_filetypes()
-    if _plot_format(path) not in formats:
-        raise ValueError(f"--plot {path!r}: unknown figure format; use one of {', '.join(sorted(formats))}")
-    folder = Path(path).parent
+    """Refuse a --plot file that cannot be written, before any work is done."""
+    target = Path(path)
+    if _plot_format(path) not in PLOT_FORMATS:
+        raise ValueError(f"--plot {path!r}: unknown figure format; use one of {', '.join(PLOT_FORMATS)}")
+    if target.is_dir():
+        raise ValueError(f"--plot {path!r} is a folder; give a file name such as {str(target / 'plan.png')!r}")
+    folder = target.parent
     if not folder.is_dir():
         raise ValueError(f"--plot {path!r}: folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise ValueError(f"--plot {path!r}: folder {str(folder)!r} is not writable")
 
 
 def _plot(result, path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")  # the CLI writes files; it never needs a screen
     import matplotlib.pyplot as plt
 
     fig, _ = result.plot()

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["FunctionSurface"]
 
@@ -46,17 +47,38 @@ class FunctionSurface:
         kind = "given" if self._gradient is not None else "central differences"
         return f"FunctionSurface({name}, gradient: {kind})"
 
-    def height(self, x, y) -> np.ndarray:
-        """Heights ``z(x, y)`` of the broadcast shape of ``x`` and ``y``."""
+    def height(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
+        """Heights ``z(x, y)``.
+
+        Parameters
+        ----------
+        x, y : (...) float
+            Plane coordinates, broadcast to one shape S.
+
+        Returns
+        -------
+        z : (...) float
+            Shape S (whatever the user's callable returns, as floats).
+        """
         x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
         return np.asarray(self._height(x, y), dtype=float)
 
-    def gradient(self, x, y) -> tuple[np.ndarray, np.ndarray]:
-        """``(dz/dx, dz/dy)``: the user's gradient, or fourth-order central differences."""
+    def gradient(self, x: ArrayLike, y: ArrayLike):
+        """``(dz/dx, dz/dy)``: the user's gradient as it returns it, or fourth-order central differences.
+
+        Parameters
+        ----------
+        x, y : (...) float
+            Plane coordinates, broadcast to one shape S.
+
+        Returns
+        -------
+        gx, gy : (...) float
+            Shape S each (the planner checks what a user's gradient returns).
+        """
         x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
         if self._gradient is not None:
-            gx, gy = self._gradient(x, y)
-            return np.asarray(gx, dtype=float), np.asarray(gy, dtype=float)
+            return self._gradient(x, y)
         return self._difference(x, y, axis=0), self._difference(x, y, axis=1)
 
     def _difference(self, x: np.ndarray, y: np.ndarray, axis: int) -> np.ndarray:
