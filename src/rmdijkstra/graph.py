@@ -61,7 +61,10 @@ def prm_k(n_nodes: int) -> int:
 
 
 def _mib(n_bytes: float) -> str:
-    return f"{n_bytes / 2**20:,.3g} MiB"
+    """A byte count for people: 3 significant digits in MiB, or GiB from 1 GiB on."""
+    if n_bytes >= 2**30:
+        return f"{n_bytes / 2**30:,.1f} GiB"
+    return f"{n_bytes / 2**20:.3g} MiB"
 
 
 def check_memory(need: float, memory_budget: float, what: str, advice: str) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["GaussianPeaks"]
 
@@ -28,7 +29,7 @@ class GaussianPeaks:
     6.0
     """
 
-    def __init__(self, amplitudes, centers, sigmas) -> None:
+    def __init__(self, amplitudes: ArrayLike, centers: ArrayLike, sigmas: ArrayLike) -> None:
         amplitudes = np.atleast_1d(np.asarray(amplitudes, dtype=float))
         centers = np.asarray(centers, dtype=float).reshape(-1, 2)
         sigmas = np.broadcast_to(np.asarray(sigmas, dtype=float), amplitudes.shape).copy()
@@ -63,12 +64,34 @@ class GaussianPeaks:
         values = self.amplitudes[expand] * np.exp(-(dx * dx + dy * dy) * inv_two_var)
         return dx, dy, values, inv_two_var
 
-    def height(self, x, y) -> np.ndarray:
-        """Heights z(x, y); ``x``, ``y`` broadcast to one shape S, result of shape S."""
+    def height(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
+        """Heights z(x, y).
+
+        Parameters
+        ----------
+        x, y : (...) float
+            Plane coordinates, broadcast to one shape S.
+
+        Returns
+        -------
+        z : (...) float
+            Shape S.
+        """
         return self._terms(x, y)[2].sum(axis=0)
 
-    def gradient(self, x, y) -> tuple[np.ndarray, np.ndarray]:
-        """Analytic ``(dz/dx, dz/dy)``, each of the broadcast shape S of ``x`` and ``y``."""
+    def gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """The analytic gradient.
+
+        Parameters
+        ----------
+        x, y : (...) float
+            Plane coordinates, broadcast to one shape S.
+
+        Returns
+        -------
+        gx, gy : (...) float
+            ``dz/dx`` and ``dz/dy``, shape S each.
+        """
         dx, dy, values, inv_two_var = self._terms(x, y)
         factor = -2.0 * inv_two_var * values
         return (factor * dx).sum(axis=0), (factor * dy).sum(axis=0)

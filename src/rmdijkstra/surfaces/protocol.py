@@ -7,7 +7,7 @@ shape of ``x`` and ``y``. The planner never asks for a particular class.
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import Callable, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -30,7 +30,7 @@ class Surface(Protocol):
     def gradient(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
 
 
-def as_surface(surface) -> Surface:
+def as_surface(surface: Surface | str | Callable) -> Surface:
     """Return ``surface`` as an object with ``height`` and ``gradient``.
 
     Parameters
@@ -57,8 +57,9 @@ def as_surface(surface) -> Surface:
     )
 
 
-def _checked(values, shape, what: str) -> np.ndarray:
-    """``values`` as a float array of ``shape``, all finite, or a SurfaceError."""
+def _checked(values, x, y, what: str) -> np.ndarray:
+    """``values`` as a float array of the shape of ``x``, all finite, or a SurfaceError."""
+    shape = np.shape(x)
     try:
         array = np.asarray(values, dtype=float)
     except (TypeError, ValueError):
@@ -67,8 +68,13 @@ def _checked(values, shape, what: str) -> np.ndarray:
         raise SurfaceError(
             f"surface {what} returned an array of shape {array.shape} for inputs of shape {shape}"
         )
-    if not np.all(np.isfinite(array)):
-        raise SurfaceError(f"surface {what} returned non-finite values (NaN or inf)")
+    finite = np.isfinite(array)
+    if not finite.all():
+        where = np.unravel_index(np.argmin(finite), shape)
+        raise SurfaceError(
+            f"surface {what} returned a non-finite value, {array[where]}, at (x, y) = "
+            f"({float(np.asarray(x)[where]):g}, {float(np.asarray(y)[where]):g})"
+        )
     return array
 
 
@@ -85,7 +91,7 @@ def evaluate_height(surface: Surface, x: np.ndarray, y: np.ndarray) -> np.ndarra
     z : (...) float
         Heights, shape ``S``.
     """
-    return _checked(surface.height(x, y), np.shape(x), "height(x, y)")
+    return _checked(surface.height(x, y), x, y, "height(x, y)")
 
 
 def evaluate_gradient(surface: Surface, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -109,5 +115,4 @@ def evaluate_gradient(surface: Surface, x: np.ndarray, y: np.ndarray) -> tuple[n
             "surface gradient(x, y) must return the pair (dz/dx, dz/dy), "
             f"got {type(result).__name__}"
         ) from None
-    shape = np.shape(x)
-    return _checked(gx, shape, "gradient(x, y)[0]"), _checked(gy, shape, "gradient(x, y)[1]")
+    return _checked(gx, x, y, "gradient(x, y)[0]"), _checked(gy, x, y, "gradient(x, y)[1]")
