@@ -22,6 +22,11 @@ __all__ = [
     "DEFAULT_MEMORY_BUDGET",
     "prm_k",
     "knn_pairs",
+    "prm_radius",
+    "radius_pairs",
+    "STENCILS",
+    "lattice_points",
+    "lattice_pairs",
     "complete_pairs",
     "rm_weights",
     "chord_weights",
@@ -107,6 +112,88 @@ def knn_pairs(nodes: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
     keep = rows != cols  # drop each node itself (also when duplicates reorder it)
     i, j = np.minimum(rows, cols)[keep], np.maximum(rows, cols)[keep]
     key = np.unique(i.astype(np.int64) * n + j)
+    return (key // n).astype(np.int32), (key % n).astype(np.int32)
+
+
+def prm_radius(n_nodes: int, area: float) -> float:
+    """The PRM* connection radius ``gamma sqrt(ln N / N)`` in the plane.
+
+    ``gamma = 1.1 gamma*`` with ``gamma* = 2 sqrt(1 + 1/2) sqrt(area / pi)``, the
+    threshold above which radius PRM is asymptotically optimal (Karaman and
+    Frazzoli 2011, d = 2); the 10 % margin keeps the graph connected at the
+    sample counts used here. For the paper's workspace (area 144) and N = 502
+    it gives 2.03, about 45 neighbours per node.
+    """
+    gamma = 1.1 * 2.0 * np.sqrt(1.5) * np.sqrt(area / np.pi)
+    return float(gamma * np.sqrt(np.log(max(n_nodes, 2)) / max(n_nodes, 2)))
+
+
+def radius_pairs(nodes: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
+    """Undirected edges joining every two nodes at most ``radius`` apart in the plane.
+
+    Returns
+    -------
+    i, j : (E,) int32
+        Each edge once, with ``i < j``, sorted by (i, j).
+    """
+    pairs = cKDTree(nodes).query_pairs(radius, output_type="ndarray").astype(np.int64)
+    n = len(nodes)
+    key = np.unique(pairs.min(axis=1) * n + pairs.max(axis=1))
+    return (key // n).astype(np.int32), (key % n).astype(np.int32)
+
+
+#: Lattice neighbourhoods: half of each stencil's steps (the other half is their negatives).
+STENCILS = {
+    8: [(1, 0), (0, 1), (1, 1), (1, -1)],
+    16: [(1, 0), (0, 1), (1, 1), (1, -1), (1, 2), (2, 1), (1, -2), (2, -1)],
+    32: [(1, 0), (0, 1), (1, 1), (1, -1), (1, 2), (2, 1), (1, -2), (2, -1),
+         (1, 3), (3, 1), (1, -3), (3, -1), (2, 3), (3, 2), (2, -3), (3, -2)],
+}
+
+
+def lattice_points(bounds, resolution: int) -> np.ndarray:
+    """A ``resolution`` x ``resolution`` grid over ``bounds``, row by row.
+
+    Returns
+    -------
+    points : (resolution**2, 2) float
+        Point ``iy * resolution + ix`` is ``(x[ix], y[iy])``.
+    """
+    xmin, xmax, ymin, ymax = bounds
+    x, y = np.meshgrid(np.linspace(xmin, xmax, resolution), np.linspace(ymin, ymax, resolution))
+    return np.column_stack([x.ravel(), y.ravel()])
+
+
+def lattice_pairs(nodes: np.ndarray, resolution: int, stencil: int) -> tuple[np.ndarray, np.ndarray]:
+    """Edges of a lattice graph: grid nodes 1..r^2 by the stencil's steps, start and goal to nearby grid nodes.
+
+    ``nodes`` is start (0), the grid of :func:`lattice_points` (1..r^2) and goal
+    (last). Start and goal, which need not lie on the grid, are joined to every
+    grid node within the stencil's longest step.
+
+    Returns
+    -------
+    i, j : (E,) int32
+        Each edge once, with ``i < j``, sorted by (i, j).
+    """
+    r = resolution
+    iy, ix = np.divmod(np.arange(r * r), r)
+    heads, tails = [], []
+    for dx, dy in STENCILS[stencil]:
+        ok = (ix + dx >= 0) & (ix + dx < r) & (iy + dy >= 0) & (iy + dy < r)
+        heads.append(np.flatnonzero(ok))
+        tails.append((iy[ok] + dy) * r + ix[ok] + dx)
+    i, j = np.concatenate(heads) + 1, np.concatenate(tails) + 1  # grid ids start after the start node
+    grid = nodes[1:-1]
+    spacing = np.max(np.ptp(grid, axis=0)) / max(r - 1, 1)
+    reach = spacing * max(np.hypot(dx, dy) for dx, dy in STENCILS[stencil]) * (1 + 1e-9)
+    tree = cKDTree(grid)
+    ends = [0, len(nodes) - 1]
+    near = tree.query_ball_point(nodes[ends], reach)
+    i = np.concatenate([i, *[np.full(len(ids), end) for end, ids in zip(ends, near)]])
+    j = np.concatenate([j, *[np.asarray(ids, dtype=np.int64) + 1 for ids in near]])
+    n = len(nodes)
+    key = np.unique(np.minimum(i, j).astype(np.int64) * n + np.maximum(i, j))
     return (key // n).astype(np.int32), (key % n).astype(np.int32)
 
 

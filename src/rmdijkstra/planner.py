@@ -9,31 +9,52 @@ from typing import Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._validation import as_bounds, as_count, as_point, as_points, as_positive_float, as_positive_int, check_inside, choice
+from ._validation import (
+    as_bounds,
+    as_count,
+    as_point,
+    as_points,
+    as_positive_float,
+    as_positive_int,
+    check_inside,
+    choice,
+)
 from .errors import NoPathError
 from .graph import (
     BYTES_PER_EDGE,
     COMPLETE_ADVICE,
     DEFAULT_MEMORY_BUDGET,
+    STENCILS,
     chord_weights,
     check_memory,
     complete_pairs,
     edge_graph,
     knn_pairs,
+    lattice_pairs,
+    lattice_points,
     lazy_search_bytes,
     prm_k,
+    prm_radius,
+    radius_pairs,
     rm_weights,
 )
 from .metric import DEFAULT_QUADRATURE, lift, polyline_length
 from .result import PlanResult
-from .samples import START, as_rng, goal_index, uniform_samples, with_endpoints
-from .search import astar, astar_complete, dijkstra
+from .samples import SAMPLERS, START, as_rng, draw_samples, goal_index, with_endpoints
+from .search import astar, dijkstra, shortest_on_complete
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
 
-__all__ = ["METHODS", "DEFAULT_SAMPLES", "MAX_QUADRATURE", "plan"]
+__all__ = ["METHODS", "GRAPHS", "DEFAULT_SAMPLES", "MAX_QUADRATURE", "plan"]
 
-#: Planning methods: the paper's RM-Dijkstra and its two baselines.
-METHODS = ("rm-dijkstra", "dijkstra", "astar")
+#: Planning methods: RM-Dijkstra (the paper's), RM weights searched by A*, and
+#: the paper's two baselines.
+METHODS = ("rm-dijkstra", "rm-astar", "dijkstra", "astar")
+
+#: Which pairs of nodes are joined.
+GRAPHS = ("complete", "knn", "radius", "lattice")
+
+#: Each method's graph when none is asked for.
+DEFAULT_GRAPH = {"rm-dijkstra": "complete", "rm-astar": "knn", "dijkstra": "knn", "astar": "knn"}
 
 #: Highest Gauss-Legendre order accepted (more costs time and buys nothing in double precision).
 MAX_QUADRATURE = 256
@@ -41,104 +62,167 @@ MAX_QUADRATURE = 256
 #: Sample count when neither ``samples`` nor ``points`` is given (the paper's one-peak run).
 DEFAULT_SAMPLES = 500
 
-# The pruned search needs the cost of some real start-goal path, as close to
-# the optimum as is cheap. Up to this many nodes it comes from a k-nearest
-# graph plus the direct edge; above, from the same search on every 4th sample.
-_PILOT_NODES = 200
-_PILOT_K = 12
-_PILOT_STRIDE = 4
+#: Lattice defaults: grid points per side and stencil.
+DEFAULT_RESOLUTION = 33
+DEFAULT_STENCIL = 16
+
+_RM_METHODS = ("rm-dijkstra", "rm-astar")
+_ASTAR_METHODS = ("rm-astar", "astar")
 
 
-def _pilot_cost(nodes, weigh) -> float:
-    """The cost of a real start-goal path of the complete graph over ``nodes``, near its optimum."""
-    n = len(nodes)
-    goal = goal_index(nodes)
-    if n <= _PILOT_NODES:
-        i, j = knn_pairs(nodes, min(_PILOT_K, n - 1))
-        key = np.union1d(i.astype(np.int64) * n + j, [START * n + goal])  # and the direct edge
-        i, j = (key // n).astype(np.int32), (key % n).astype(np.int32)
-        return dijkstra(edge_graph(n, i, j, weigh(i, j)), START, goal)[0]
-    # A path through a subset of the nodes is a path of the complete graph,
-    # and the subset's optimum is close to the whole set's.
-    keep = np.r_[START, 1:goal:_PILOT_STRIDE, goal]
-    subset = nodes[keep]
-
-    def weigh_subset(i, j):
-        return weigh(keep[i], keep[j])
-
-    return astar_complete(subset, weigh_subset, START, goal_index(subset), _pilot_cost(subset, weigh_subset))[0]
-
-
-def _rm_search(surface, nodes, quadrature, prune):
-    """The paper's Algorithm 3: the complete graph with Riemannian weights, shortest path.
-
-    With ``prune``, A* on the implicit complete graph weighs only the edges that
-    can matter (:func:`~rmdijkstra.search.astar_complete`): the same cost as
-    Dijkstra on the full complete graph, in O(N) memory. Without, the full
-    graph is built and searched by Dijkstra.
-
-    Returns the cost, the path, the number of edges weighed and the seconds
-    spent building a graph (0 for the pruned search, which weighs as it goes).
-    """
-    n = len(nodes)
-    goal = goal_index(nodes)
-
-    def weigh(i, j):
-        return rm_weights(surface, nodes, i, j, quadrature)
-
-    if prune:
-        cost, path, weighed = astar_complete(nodes, weigh, START, goal, _pilot_cost(nodes, weigh))
-        return cost, path, weighed, 0.0
-    began = time.perf_counter()
-    i, j = complete_pairs(n)
-    graph = edge_graph(n, i, j, weigh(i, j))
-    built = time.perf_counter() - began
-    cost, path = dijkstra(graph, START, goal)
-    return cost, path, len(i), built
+def _refuse_unused(method: str, graph: str, given: dict) -> None:
+    """An option the method or graph does not use is an error, not silently ignored."""
+    users = {
+        "quadrature": (_RM_METHODS, GRAPHS),
+        "prune": (("rm-dijkstra",), ("complete",)),
+        "k": (METHODS, ("knn",)),
+        "radius": (METHODS, ("radius",)),
+        "stencil": (METHODS, ("lattice",)),
+        "resolution": (METHODS, ("lattice",)),
+    }
+    for name, value in given.items():
+        if value is None:
+            continue
+        methods, graphs = users[name]
+        if method not in methods:
+            raise ValueError(f"{name}={value!r} does not apply to method {method!r}; only to {' and '.join(methods)}")
+        if graph not in graphs:
+            raise ValueError(f"{name}={value!r} does not apply to graph {graph!r}; only to {' and '.join(graphs)}")
 
 
-def _baseline_graph(lifted, k):
-    """The paper's baselines' graph: 3-D chord weights on a k-nearest-neighbour graph."""
-    i, j = knn_pairs(lifted[:, :2], k)
-    return edge_graph(len(lifted), i, j, chord_weights(lifted, i, j))
+def _options(method, graph, quadrature, prune, k, radius, stencil, resolution, memory_budget) -> dict:
+    """The run's options with their defaults, validated; ``k``/``radius`` defaults need the node count."""
+    if graph is None:
+        graph = DEFAULT_GRAPH[method]
+    graph = choice(graph, "graph", GRAPHS)
+    if graph == "complete" and method not in _RM_METHODS:
+        raise ValueError(
+            f"graph 'complete' does not make sense for method {method!r}: with 3-D chord weights every "
+            "pair is joined by its chord, so the search takes the straight chord from start to goal "
+            "through the terrain; use graph 'knn', 'radius' or 'lattice'"
+        )
+    _refuse_unused(method, graph, {"quadrature": quadrature, "prune": prune, "k": k, "radius": radius,
+                                   "stencil": stencil, "resolution": resolution})
+    options = {"graph": graph}
+    if method in _RM_METHODS:
+        quadrature = as_positive_int(DEFAULT_QUADRATURE if quadrature is None else quadrature, "quadrature")
+        if quadrature > MAX_QUADRATURE:
+            raise ValueError(f"quadrature must be at most {MAX_QUADRATURE}, got {quadrature}")
+        options["quadrature"] = quadrature
+    if method == "rm-dijkstra" and graph == "complete":
+        prune = True if prune is None else prune
+        if not isinstance(prune, (bool, np.bool_)):
+            raise ValueError(f"prune must be True or False, got {prune!r}")
+        options["prune"] = bool(prune)
+    if graph == "knn" and k is not None:
+        options["k"] = as_positive_int(k, "k")
+    if graph == "radius" and radius is not None:
+        options["radius"] = as_positive_float(radius, "radius")
+    if graph == "lattice":
+        stencil = DEFAULT_STENCIL if stencil is None else stencil
+        if isinstance(stencil, bool) or stencil not in STENCILS:
+            raise ValueError(f"stencil must be one of {', '.join(map(str, STENCILS))}, got {stencil!r}")
+        options["stencil"] = int(stencil)
+        options["resolution"] = as_positive_int(DEFAULT_RESOLUTION if resolution is None else resolution,
+                                                "resolution")
+        if options["resolution"] < 2:
+            raise ValueError(f"resolution must be at least 2 grid points per side, got {resolution}")
+    options["memory_budget"] = as_positive_float(
+        DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget, "memory_budget"
+    )
+    return options
 
 
-def _check_budget(method, n, params):
-    """Refuse, before any work, a run whose memory estimate exceeds ``params["memory_budget"]``."""
-    budget = params["memory_budget"]
-    # The node array, heights, gradients and per-node search state.
-    nodes_bytes = 96 * n
-    if method != "rm-dijkstra":
-        edges = n * params["k"]
-        what = f"the {params['k']}-nearest-neighbour graph over {n:,} nodes ({edges:,} edges at most)"
-        check_memory(nodes_bytes + edges * BYTES_PER_EDGE, budget, what, "use fewer samples or a smaller k")
-    elif params["prune"]:
-        check_memory(nodes_bytes + lazy_search_bytes(n, params["quadrature"]), budget,
+def _edge_estimate(options: dict, n: int, area: float) -> int:
+    """Edges the explicit graph will hold, at most (for the memory check)."""
+    graph = options["graph"]
+    if graph == "complete":
+        return n * (n - 1) // 2
+    if graph == "knn":
+        return n * options["k"]
+    if graph == "lattice":
+        return options["resolution"] ** 2 * options["stencil"] // 2 + 4 * options["stencil"]
+    # radius: expected pairs within r, with a margin for clustering
+    r = options["radius"]
+    return int(min(n * (n - 1) // 2, 2 * n * n * np.pi * r * r / (2 * max(area, 1e-300)) + n))
+
+
+def _check_budget(method: str, options: dict, n: int, area: float) -> None:
+    """Refuse, before any work, a run whose memory estimate exceeds the budget."""
+    budget = options["memory_budget"]
+    nodes_bytes = 96 * n  # node array, heights, gradients and per-node search state
+    if options.get("prune"):
+        check_memory(nodes_bytes + lazy_search_bytes(n, options["quadrature"]), budget,
                      f"the pruned search over {n:,} nodes", "use fewer samples or raise memory_budget")
+        return
+    edges = _edge_estimate(options, n, area)
+    what = f"the {options['graph']} graph on {n:,} nodes ({edges:,} edges)"
+    advice = COMPLETE_ADVICE if options["graph"] == "complete" else "use fewer samples or a sparser graph"
+    check_memory(nodes_bytes + edges * BYTES_PER_EDGE, budget, what, advice)
+
+
+def _pairs(options: dict, nodes: np.ndarray):
+    graph = options["graph"]
+    if graph == "complete":
+        return complete_pairs(len(nodes))
+    if graph == "knn":
+        return knn_pairs(nodes, options["k"])
+    if graph == "radius":
+        return radius_pairs(nodes, options["radius"])
+    return lattice_pairs(nodes, options["resolution"], options["stencil"])
+
+
+def _consistent_heuristic(lifted, i, j, weights, goal):
+    """The 3-D chord to the goal when it is consistent on every edge, else the plane distance.
+
+    No surface curve is shorter than its chord, so the chord heuristic is
+    consistent for exact weights; a quadrature weight could, in principle, dip
+    below a chord, so every edge is checked (``w >= |h(i) - h(j)|``). The plane
+    distance is consistent for every weight that is at least the plane length.
+    Both are shrunk by 1e-12 relative so that rounding cannot break consistency.
+    """
+    chord = (1.0 - 1e-12) * np.linalg.norm(lifted - lifted[goal], axis=1)
+    if np.all(weights >= np.abs(chord[i] - chord[j])):
+        return chord, "chord"
+    return (1.0 - 1e-12) * np.hypot(*(lifted[:, :2] - lifted[goal, :2]).T), "plane"
+
+
+def _search(method, options, surface, nodes, heights):
+    """Build the graph and search it: cost, path, and the seconds spent building."""
+    n, goal = len(nodes), goal_index(nodes)
+    if method in _RM_METHODS:
+        def weigh(i, j):
+            return rm_weights(surface, nodes, i, j, options["quadrature"])
     else:
-        edges = n * (n - 1) // 2
-        check_memory(nodes_bytes + edges * BYTES_PER_EDGE, budget,
-                     f"the complete graph on {n:,} nodes ({edges:,} edges)", COMPLETE_ADVICE)
+        lifted = np.column_stack([nodes, heights])
+
+        def weigh(i, j):
+            return chord_weights(lifted, i, j)
+
+    if options.get("prune"):
+        cost, path, options["edges"] = shortest_on_complete(nodes, weigh, START, goal)
+        return cost, path, 0.0
+    began = time.perf_counter()
+    i, j = _pairs(options, nodes)
+    weights = weigh(i, j)
+    graph = edge_graph(n, i, j, weights)
+    options["edges"] = int(len(i))
+    built = time.perf_counter() - began
+    if method in _ASTAR_METHODS:
+        heuristic, options["heuristic"] = _consistent_heuristic(np.column_stack([nodes, heights]), i, j, weights, goal)
+        cost, path, options["expanded"] = astar(graph, START, goal, heuristic)
+    else:
+        cost, path = dijkstra(graph, START, goal)
+    return cost, path, built
 
 
-def _method_params(method, quadrature, prune, k):
-    """The method's options with their defaults, after refusing those it does not use."""
-    for name, value, users in (
-        ("quadrature", quadrature, ("rm-dijkstra",)),
-        ("prune", prune, ("rm-dijkstra",)),
-        ("k", k, ("dijkstra", "astar")),
-    ):
-        if value is not None and method not in users:
-            raise ValueError(f"{name}={value!r} does not apply to method {method!r}; only to {' and '.join(users)}")
-    if method != "rm-dijkstra":
-        return {"graph": "knn", "k": k}
-    quadrature = as_positive_int(DEFAULT_QUADRATURE if quadrature is None else quadrature, "quadrature")
-    if quadrature > MAX_QUADRATURE:
-        raise ValueError(f"quadrature must be at most {MAX_QUADRATURE}, got {quadrature}")
-    prune = True if prune is None else prune
-    if not isinstance(prune, (bool, np.bool_)):
-        raise ValueError(f"prune must be True or False, got {prune!r}")
-    return {"graph": "complete", "quadrature": quadrature, "prune": bool(prune)}
+def _no_path_hint(options: dict, n: int) -> str:
+    graph = options["graph"]
+    if graph == "knn":
+        return f"the {options['k']}-nearest-neighbour graph over {n} nodes is disconnected; raise k or samples"
+    if graph == "radius":
+        return f"the radius-{options['radius']:g} graph over {n} nodes is disconnected; raise radius or samples"
+    return f"the {graph} graph over {n} nodes is disconnected; raise resolution"
 
 
 def plan(
@@ -147,14 +231,19 @@ def plan(
     goal: ArrayLike,
     *,
     method: str = "rm-dijkstra",
+    graph: str | None = None,
     samples: int | None = None,
     rng: np.random.Generator | int | None = None,
     bounds: ArrayLike | None = None,
     points: ArrayLike | None = None,
+    sampler: str = "uniform",
     quadrature: int | None = None,
     prune: bool | None = None,
     memory_budget: float | None = None,
     k: int | None = None,
+    radius: float | None = None,
+    stencil: int | None = None,
+    resolution: int | None = None,
     curve_points: int = 64,
 ) -> PlanResult:
     """Plan a shortest path on a surface from ``start`` to ``goal``.
@@ -166,42 +255,59 @@ def plan(
         expression string, or a callable ``z(x, y)`` (see :func:`as_surface`).
     start, goal : (2,) float
         Plane points, inside ``bounds``.
-    method : {"rm-dijkstra", "dijkstra", "astar"}
-        ``"rm-dijkstra"``: the paper's Algorithm 3, the complete graph over the
-        nodes with Riemannian (surface length) edge weights, searched by
-        Dijkstra. ``"dijkstra"`` and ``"astar"``: the paper's baselines, whose
-        edge weight is the 3-D Euclidean distance between the lifted nodes; on
-        a complete graph such a search would take the straight chord from
-        start to goal through the mountain, so the baselines join each node to
-        its ``k`` nearest neighbours in the plane (PRM style) and search by
-        Dijkstra or by A* with the 3-D distance to the goal as heuristic.
+    method : {"rm-dijkstra", "rm-astar", "dijkstra", "astar"}
+        How edges are weighed and searched. ``"rm-dijkstra"``: the paper's
+        Algorithm 3, Riemannian (surface length) weights searched by
+        Dijkstra. ``"rm-astar"``: the same weights searched by A* with the 3-D
+        chord to the goal as heuristic (the plane distance where a quadrature
+        weight would make the chord inconsistent). ``"dijkstra"`` and
+        ``"astar"``: the paper's baselines, whose edge weight is the 3-D
+        Euclidean distance between the lifted nodes, searched by Dijkstra or
+        by A* with the 3-D distance to the goal.
+    graph : {"complete", "knn", "radius", "lattice"}, optional
+        Which pairs are joined. ``"complete"`` (rm-dijkstra's default): every
+        pair, as in the paper. ``"knn"`` (the others' default): each node to
+        its ``k`` nearest neighbours (PRM style). ``"radius"``: all pairs
+        within ``radius`` (PRM*). ``"lattice"``: a ``resolution`` x
+        ``resolution`` grid over ``bounds`` joined by a ``stencil`` of 8, 16 or
+        32 directions, with start and goal joined to nearby grid nodes. The
+        baselines refuse ``"complete"``: with chord weights its shortest path
+        is the straight chord from start to goal through the mountain.
     samples : int, optional
-        Number of uniform random samples (default 500); start and goal are
-        added as two more nodes. 0 gives the straight segment.
+        Number of random samples (default 500); start and goal are added as
+        two more nodes. 0 gives the straight segment. Not for lattices.
     rng : numpy.random.Generator, int or None
         Source of the samples (an int is a seed).
     bounds : (xmin, xmax, ymin, ymax), optional
-        The workspace; needed to draw samples. Defaults to ``surface.bounds``
-        when the surface has one.
+        The workspace; needed to draw samples and for lattices. Defaults to
+        ``surface.bounds`` when the surface has one.
     points : (n, 2) float, optional
         Your own sample points instead of random ones (not with ``samples``).
+    sampler : {"uniform", "halton", "sobol"}
+        How samples are drawn: independent uniform (the paper's) or scrambled
+        low-discrepancy sequences (``scipy.stats.qmc``), seeded by ``rng``.
     quadrature : int, optional
         Gauss-Legendre order of the RM edge weights, 1 to 256 (default
-        :data:`~rmdijkstra.metric.DEFAULT_QUADRATURE`); ``rm-dijkstra`` only.
+        :data:`~rmdijkstra.metric.DEFAULT_QUADRATURE`).
     prune : bool, optional
-        ``rm-dijkstra`` only (default True): weigh only the edges of the
-        complete graph that can lie on a shortest path, as bounded by plane
-        distances (every weight is at least its plane length) and the cost of
-        a pilot path. The graph cost is that of the full complete graph.
+        ``rm-dijkstra`` on the complete graph only (default True): A* on the
+        implicit complete graph weighs only the edges that can lie on a
+        shortest path (every weight is at least its plane length). The graph
+        cost is that of the full complete graph; memory is O(N).
     memory_budget : float, optional
         Bytes the run may take (default 2 GiB), estimated before any sample is
-        drawn: the full complete graph with ``prune=False`` (48 bytes an
-        edge), the pruned search's per-node arrays and weighing buffers, or
-        the baselines' k-nearest graph. Over it a
+        drawn (48 bytes an edge of an explicit graph). Over it a
         :class:`~rmdijkstra.errors.GraphTooLargeError` says what to do.
     k : int, optional
-        Neighbours per node of the baselines' graph (default: the PRM* value
+        Neighbours per node for ``graph="knn"`` (default: the PRM* value
         ``ceil(1.5 e ln N)`` for N nodes, 26 for the paper's 502).
+    radius : float, optional
+        Connection radius for ``graph="radius"`` (default: PRM*'s
+        ``1.1 gamma* sqrt(ln N / N)``, see :func:`~rmdijkstra.graph.prm_radius`).
+    stencil : {8, 16, 32}, optional
+        Lattice neighbourhood (default 16).
+    resolution : int, optional
+        Lattice grid points per side (default 33).
     curve_points : int
         Samples per segment of the lifted curve.
 
@@ -214,7 +320,8 @@ def plan(
     ValueError
         For bad input, naming the parameter and the value.
     NoPathError
-        If the graph leaves start and goal disconnected.
+        If the graph leaves start and goal disconnected (the message says
+        which option to raise).
     GraphTooLargeError
         If the run's memory estimate exceeds ``memory_budget``.
 
@@ -237,13 +344,18 @@ def plan(
         check_inside(start, bounds, "start")
         check_inside(goal, bounds, "goal")
     curve_points = as_positive_int(curve_points, "curve_points")
-    params = _method_params(method, quadrature, prune, k)
-    params["memory_budget"] = as_positive_float(
-        DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget, "memory_budget"
-    )
+    sampler = choice(sampler, "sampler", SAMPLERS)
+    params = _options(method, graph, quadrature, prune, k, radius, stencil, resolution, memory_budget)
+    lattice = params["graph"] == "lattice"
 
     seed = generator = None
-    if points is not None:
+    if lattice:
+        if samples is not None or points is not None:
+            raise ValueError("a lattice graph places its nodes on a grid; give resolution, not samples or points")
+        if bounds is None:
+            raise ValueError("bounds is required for a lattice graph")
+        n = params["resolution"] ** 2 + 2
+    elif points is not None:
         if samples is not None:
             raise ValueError(f"give samples or points, not both (got samples={samples!r} and points)")
         if rng is not None:
@@ -260,43 +372,38 @@ def plan(
         if samples and bounds is None:
             raise ValueError(f"bounds is required to draw samples={samples} random points")
         n = samples + 2
-    if method != "rm-dijkstra":
-        params["k"] = prm_k(n) if k is None else as_positive_int(k, "k")
+    if bounds is not None:
+        area = (bounds[1] - bounds[0]) * (bounds[3] - bounds[2])
+    else:
+        extent = np.ptp(np.vstack([start, goal, points]), axis=0)
+        area = float(np.prod(np.maximum(extent, 1e-12)))
+    if params["graph"] == "knn":
+        params["k"] = params.get("k", prm_k(n))
         if params["k"] > n - 1:
             raise ValueError(f"k must be at most the number of other nodes, {n - 1}, got k={params['k']}")
-    if method == "rm-dijkstra":
+    if params["graph"] == "radius":
+        params.setdefault("radius", prm_radius(n, area))
+    if params["graph"] == "complete":
         params["complete_edges"] = n * (n - 1) // 2
-    _check_budget(method, n, params)  # before drawing a single sample
+    _check_budget(method, params, n, area)  # before drawing a single sample
 
-    if generator is not None:
-        points = uniform_samples(bounds, samples, generator) if samples else np.empty((0, 2))
+    if lattice:
+        points = lattice_points(bounds, params["resolution"])
+    elif generator is not None:
+        points = draw_samples(bounds, samples, generator, sampler) if samples else np.empty((0, 2))
+        params["sampler"] = sampler
     nodes = with_endpoints(start, points, goal)
-    goal_id = goal_index(nodes)
     # Check the surface once on the nodes: a wrong shape or NaN fails here, clearly.
     heights = evaluate_height(surface, nodes[:, 0], nodes[:, 1])
     evaluate_gradient(surface, nodes[:, 0], nodes[:, 1])
     sampled = time.perf_counter()
 
-    build_time = 0.0
     if np.array_equal(start, goal):
-        cost, path, params["edges"] = 0.0, np.array([START]), 0
-    elif method == "rm-dijkstra":
-        cost, path, params["edges"], build_time = _rm_search(surface, nodes, params["quadrature"], params["prune"])
+        cost, path, build_time, params["edges"] = 0.0, np.array([START]), 0.0, 0
     else:
-        lifted = np.column_stack([nodes, heights])
-        graph = _baseline_graph(lifted, params["k"])
-        params["edges"] = int(graph.nnz)
-        build_time = time.perf_counter() - sampled
-        if method == "astar":
-            heuristic = np.linalg.norm(lifted - lifted[goal_id], axis=1)
-            cost, path, params["expanded"] = astar(graph, START, goal_id, heuristic)
-        else:
-            cost, path = dijkstra(graph, START, goal_id)
+        cost, path, build_time = _search(method, params, surface, nodes, heights)
     if path is None:
-        raise NoPathError(
-            start, goal,
-            f"the {params['k']}-nearest-neighbour graph over {n} nodes is disconnected; raise k or samples",
-        )
+        raise NoPathError(start, goal, _no_path_hint(params, n))
     searched = time.perf_counter()
 
     vertices = nodes[path]

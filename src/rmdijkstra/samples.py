@@ -3,10 +3,16 @@
 from __future__ import annotations
 
 import numbers
+import warnings
 
 import numpy as np
 
-__all__ = ["as_rng", "uniform_samples", "with_endpoints", "START", "goal_index"]
+__all__ = ["SAMPLERS", "as_rng", "draw_samples", "uniform_samples", "with_endpoints", "START", "goal_index"]
+
+#: Ways to draw sample points: independent uniform (the paper's), or scrambled
+#: low-discrepancy sequences from scipy.stats.qmc, which cover the region more
+#: evenly for the same count.
+SAMPLERS = ("uniform", "halton", "sobol")
 
 #: Node id of the start in every node array built by :func:`with_endpoints`.
 START = 0
@@ -43,6 +49,34 @@ def uniform_samples(bounds, n: int, rng: np.random.Generator) -> np.ndarray:
     """
     xmin, xmax, ymin, ymax = bounds
     return rng.uniform((xmin, ymin), (xmax, ymax), size=(n, 2))
+
+
+def draw_samples(bounds, n: int, rng: np.random.Generator, sampler: str = "uniform") -> np.ndarray:
+    """``n`` points in ``bounds`` from one of :data:`SAMPLERS`.
+
+    Parameters
+    ----------
+    bounds : (xmin, xmax, ymin, ymax)
+    n : int
+    rng : numpy.random.Generator
+        Seeds the scrambling of the low-discrepancy sequences too.
+    sampler : {"uniform", "halton", "sobol"}
+
+    Returns
+    -------
+    points : (n, 2) float
+    """
+    if sampler == "uniform" or n == 0:
+        return uniform_samples(bounds, n, rng)
+    from scipy.stats import qmc
+
+    engine = qmc.Halton(d=2, scramble=True, seed=rng) if sampler == "halton" else qmc.Sobol(d=2, scramble=True, seed=rng)
+    with warnings.catch_warnings():
+        # Sobol's balance needs n a power of 2; any n is still a valid, even cover.
+        warnings.filterwarnings("ignore", message="The balance properties", category=UserWarning)
+        unit = engine.random(n)
+    xmin, xmax, ymin, ymax = bounds
+    return qmc.scale(unit, (xmin, ymin), (xmax, ymax))
 
 
 def goal_index(nodes: np.ndarray) -> int:

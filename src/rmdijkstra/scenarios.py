@@ -47,7 +47,8 @@ class Scenario:
         from .planner import plan
 
         kwargs.setdefault("bounds", self.bounds)
-        if "points" not in kwargs:
+        # The paper's sample count, unless the nodes come from elsewhere (points, a lattice).
+        if "points" not in kwargs and kwargs.get("graph") != "lattice":
             kwargs.setdefault("samples", self.samples)
         return plan(self.surface, self.start, self.goal, method=method, **kwargs)
 

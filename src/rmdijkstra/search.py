@@ -191,3 +191,51 @@ def astar_complete(nodes: np.ndarray, weigh, source: int, target: int, upper: fl
 
     cost, path, _ = _best_first(len(nodes), source, target, heuristic, edges)
     return cost, path, weighed
+
+
+# The lazy search needs the cost of some real start-goal path, as close to the
+# optimum as is cheap. Up to this many nodes it comes from a k-nearest graph
+# plus the direct edge; above, from the same search on every 4th node.
+_PILOT_NODES = 200
+_PILOT_K = 12
+_PILOT_STRIDE = 4
+
+
+def _pilot_cost(nodes: np.ndarray, weigh, source: int, target: int) -> float:
+    """The cost of a real source-target path of the complete graph over ``nodes``, near its optimum."""
+    from .graph import edge_graph, knn_pairs
+
+    n = len(nodes)
+    if n <= _PILOT_NODES:
+        i, j = knn_pairs(nodes, min(_PILOT_K, n - 1))
+        direct = min(source, target) * n + max(source, target)
+        key = np.union1d(i.astype(np.int64) * n + j, [direct])
+        i, j = (key // n).astype(np.int32), (key % n).astype(np.int32)
+        return dijkstra(edge_graph(n, i, j, weigh(i, j)), source, target)[0]
+    # A path through a subset of the nodes is a path of the complete graph,
+    # and the subset's optimum is close to the whole set's.
+    others = np.setdiff1d(np.arange(n), [source, target])[::_PILOT_STRIDE]
+    keep = np.r_[source, others, target]
+
+    def weigh_subset(i, j):
+        return weigh(keep[i], keep[j])
+
+    last = len(keep) - 1
+    upper = _pilot_cost(nodes[keep], weigh_subset, 0, last)
+    return astar_complete(nodes[keep], weigh_subset, 0, last, upper)[0]
+
+
+def shortest_on_complete(nodes: np.ndarray, weigh, source: int, target: int):
+    """Shortest path of the complete graph over ``nodes``, weighing few edges.
+
+    :func:`astar_complete` bounded by a pilot path's cost; the same
+    requirements on ``weigh`` and the same guarantee.
+
+    Returns
+    -------
+    cost : float
+    path : (m,) int
+    weighed : int
+        Edges weighed by the final search (the pilot's are not counted).
+    """
+    return astar_complete(nodes, weigh, source, target, _pilot_cost(nodes, weigh, source, target))

@@ -13,7 +13,8 @@ import numpy as np
 
 from ..metric import DEFAULT_QUADRATURE
 from .._validation import choice
-from ..planner import DEFAULT_SAMPLES, MAX_QUADRATURE, METHODS, plan
+from ..planner import DEFAULT_SAMPLES, GRAPHS, MAX_QUADRATURE, METHODS, plan
+from ..samples import SAMPLERS
 from ..scenarios import SCENARIOS, scenario
 from ..surfaces.expression import ExpressionSurface
 
@@ -21,7 +22,7 @@ __all__ = ["add_parser", "run", "VALUE_OPTIONS"]
 
 #: Options whose value may start with '-' (a negative number or expression).
 VALUE_OPTIONS = {"--surface", "--bounds", "--start", "--goal", "--samples", "--seed", "--quadrature", "--k",
-                 "--memory-budget", "--plot"}
+                 "--radius", "--stencil", "--resolution", "--memory-budget", "--plot"}
 
 #: Figure formats for --plot: those the Agg canvas writes without outside tools (pgf needs LaTeX).
 PLOT_FORMATS = ("eps", "jpeg", "jpg", "pdf", "png", "ps", "svg", "svgz", "tif", "tiff", "webp")
@@ -73,9 +74,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     problem.add_argument("--goal", metavar="X,Y", type=_numbers(2, "X,Y"), help="goal point")
     method = parser.add_argument_group("the method")
     method.add_argument("--method", default="rm-dijkstra", metavar="NAME",
-                        help=f"{', '.join(METHODS)} (default rm-dijkstra): RM-Dijkstra searches the complete "
-                        "graph with surface-length weights; the paper's baselines search a k-nearest-neighbour "
-                        "graph with 3-D chord weights")
+                        help=f"{', '.join(METHODS)} (default rm-dijkstra): rm-dijkstra and rm-astar weigh edges by "
+                        "their surface length (the paper's RM-Dijkstra; A* with the 3-D chord to the goal as "
+                        "heuristic); dijkstra and astar are the paper's baselines, with 3-D chord weights")
+    method.add_argument("--graph", metavar="NAME",
+                        help=f"which pairs are joined: {', '.join(GRAPHS)} (default: complete for rm-dijkstra, "
+                        "knn otherwise)")
+    method.add_argument("--sampler", default="uniform", metavar="NAME",
+                        help=f"how samples are drawn: {', '.join(SAMPLERS)} (default uniform, the paper's)")
     method.add_argument("--samples", type=int, metavar="N",
                         help=f"random sample points, start and goal not counted (default: the scenario's, "
                         f"else {DEFAULT_SAMPLES}); 0 gives the straight segment")
@@ -85,7 +91,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help=f"Gauss-Legendre nodes per edge for rm-dijkstra, 1 to {MAX_QUADRATURE} "
                         f"(default {DEFAULT_QUADRATURE})")
     method.add_argument("--k", type=int, metavar="K",
-                        help="neighbours per node of the baselines' graph (default: PRM*'s ceil(1.5 e ln N))")
+                        help="--graph knn: neighbours per node (default: PRM*'s ceil(1.5 e ln N))")
+    method.add_argument("--radius", type=float, metavar="R",
+                        help="--graph radius: connection radius (default: PRM*'s 1.1 gamma* sqrt(ln N / N))")
+    method.add_argument("--stencil", type=int, metavar="S",
+                        help="--graph lattice: neighbourhood of 8, 16 or 32 directions (default 16)")
+    method.add_argument("--resolution", type=int, metavar="M",
+                        help="--graph lattice: grid points per side (default 33); replaces --samples")
     method.add_argument("--no-prune", action="store_true",
                         help="rm-dijkstra: weigh every edge of the complete graph instead of only those that "
                         "can lie on a shortest path (same result, slower)")
@@ -111,28 +123,23 @@ def _problem(args):
             args.bounds if args.bounds is not None else chosen.bounds,
             args.start if args.start is not None else chosen.start,
             args.goal if args.goal is not None else chosen.goal,
-            args.samples if args.samples is not None else chosen.samples,
+            # The paper's count, unless a lattice's nodes replace the samples.
+            args.samples if args.samples is not None or args.graph == "lattice" else chosen.samples,
             chosen.name,
         )
     missing = [f"--{name}" for name in ("surface", "bounds", "start", "goal") if getattr(args, name) is None]
     if missing:
         raise ValueError(f"give --scenario NAME, or {', '.join(missing)} (missing)")
-    surface = ExpressionSurface(args.surface)
-    samples = args.samples if args.samples is not None else DEFAULT_SAMPLES
-    return surface, args.bounds, args.start, args.goal, samples, args.surface
+    return ExpressionSurface(args.surface), args.bounds, args.start, args.goal, args.samples, args.surface
 
 
 def _check_options(args) -> None:
     """Refuse options the chosen method does not use, and bad values, by their flags."""
     choice(args.method, "--method", METHODS)
-    for flag, value, users in (
-        ("--quadrature", args.quadrature, ("rm-dijkstra",)),
-        ("--no-prune", "" if args.no_prune else None, ("rm-dijkstra",)),
-        ("--k", args.k, ("dijkstra", "astar")),
-    ):
-        if value is not None and args.method not in users:
-            given = f"{flag} {value}".rstrip()
-            raise ValueError(f"{given} applies only to --method {' and '.join(users)}, not {args.method}")
+    if args.no_prune and (args.method != "rm-dijkstra" or args.graph not in (None, "complete")):
+        raise ValueError("--no-prune applies only to --method rm-dijkstra on the complete graph")
+    if args.method != "rm-dijkstra" and args.method != "rm-astar" and args.quadrature is not None:
+        raise ValueError(f"--quadrature {args.quadrature} applies only to the rm-* methods, not {args.method}")
     if args.seed is not None and args.seed < 0:
         raise ValueError(f"--seed must be an integer >= 0, got {args.seed}")
     if args.memory_budget is not None and not (math.isfinite(args.memory_budget) and args.memory_budget > 0):
@@ -146,11 +153,10 @@ def run(args) -> int:
     _check_options(args)
     surface, bounds, start, goal, samples, name = _problem(args)
     seed = args.seed if args.seed is not None else int(np.random.SeedSequence().entropy % 2**32)
-    options = {}
-    if args.quadrature is not None:
-        options["quadrature"] = args.quadrature
-    if args.k is not None:
-        options["k"] = args.k
+    options = {"graph": args.graph, "sampler": args.sampler}
+    for option in ("quadrature", "k", "radius", "stencil", "resolution"):
+        if getattr(args, option) is not None:
+            options[option] = getattr(args, option)
     if args.no_prune:
         options["prune"] = False
     if args.memory_budget is not None:
@@ -203,17 +209,28 @@ def _plot(result, path: str) -> None:
 
 def _summary(result, name: str, plot_path: str | None) -> str:
     p = result.params
-    lines = [f"{result.method} on {name}: {result.samples} samples (seed {result.seed})"]
+    if p.get("graph") == "lattice":
+        lines = [f"{result.method} on {name}: {result.samples:,} lattice nodes"]
+    else:
+        seed = "" if result.seed is None else f" (seed {result.seed})"
+        lines = [f"{result.method} on {name}: {result.samples:,} samples{seed}"]
     lines.append(f"  surface length  {result.length:.6f}")
     lines.append(f"  graph cost      {result.graph_cost:.6f}")
     lines.append(f"  plane length    {result.plane_length:.6f}")
     lines.append(f"  vertices        {len(result.vertices)}")
-    if p.get("graph") == "complete":
-        how = "pruned" if p["prune"] else "full"
-        lines.append(f"  graph           complete ({how}), {p['edges']:,} of {p['complete_edges']:,} edges weighed, "
-                     f"Gauss-Legendre order {p['quadrature']}")
-    elif p.get("graph") == "knn":
-        lines.append(f"  graph           {p['k']}-nearest neighbours, {p['edges']:,} edges, 3-D chord weights")
+    graph = p.get("graph")
+    weights = f"surface-length weights (Gauss-Legendre order {p['quadrature']})" if "quadrature" in p else "3-D chord weights"
+    if graph == "complete" and p.get("prune"):
+        lines.append(f"  graph           complete (pruned), {p['edges']:,} of {p['complete_edges']:,} edges weighed, {weights}")
+    elif graph == "complete":
+        lines.append(f"  graph           complete, {p['edges']:,} edges, {weights}")
+    elif graph == "knn":
+        lines.append(f"  graph           {p['k']}-nearest neighbours, {p['edges']:,} edges, {weights}")
+    elif graph == "radius":
+        lines.append(f"  graph           radius {p['radius']:.4g}, {p['edges']:,} edges, {weights}")
+    elif graph == "lattice":
+        lines.append(f"  graph           {p['resolution']} x {p['resolution']} lattice, {p['stencil']}-neighbour stencil, "
+                     f"{p['edges']:,} edges, {weights}")
     lines.append(f"  time            {result.timings['total']:.3f} s")
     if plot_path:
         lines.append(f"  figure          {plot_path}")

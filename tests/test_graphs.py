@@ -1,0 +1,142 @@
+"""Graphs that scale (k-nearest, radius, lattice), samplers, and RM weights searched by A*."""
+
+import numpy as np
+import pytest
+from support import DuckPeak, TiltedPlane, tilted_length
+
+import rmdijkstra
+from rmdijkstra import NoPathError, plan, scenario
+from rmdijkstra.graph import STENCILS, knn_pairs, lattice_pairs, lattice_points, prm_radius, radius_pairs
+from rmdijkstra.samples import with_endpoints
+
+BOUNDS = (-1.0, 11.0, -1.0, 11.0)
+
+
+def test_knn_pairs_by_hand():
+    nodes = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [7.0, 0.0]])
+    i, j = knn_pairs(nodes, 1)
+    # nearest: 0->1, 1->0, 2->1, 3->2
+    assert list(zip(i.tolist(), j.tolist())) == [(0, 1), (1, 2), (2, 3)]
+
+
+def test_radius_pairs_by_hand():
+    nodes = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [3.5, 0.0]])
+    i, j = radius_pairs(nodes, 1.0)
+    assert list(zip(i.tolist(), j.tolist())) == [(0, 1), (2, 3)]
+
+
+def test_prm_radius_formula():
+    assert prm_radius(502, 144.0) == pytest.approx(1.1 * 2 * np.sqrt(1.5) * np.sqrt(144 / np.pi) * np.sqrt(np.log(502) / 502))
+
+
+@pytest.mark.parametrize("stencil, degree", [(8, 8), (16, 16), (32, 32)])
+def test_lattice_interior_degree_is_the_stencil(stencil, degree):
+    r = 9
+    nodes = with_endpoints(np.array([0.0, 0.0]), lattice_points((0, 8, 0, 8), r), np.array([8.0, 8.0]))
+    i, j = lattice_pairs(nodes, r, stencil)
+    counts = np.bincount(np.r_[i, j], minlength=len(nodes))
+    centre = 1 + 4 * r + 4  # grid node (4, 4)
+    # The centre also touches the start or goal only if they are within the stencil's reach: they are not.
+    assert counts[centre] == degree
+    assert len(STENCILS[stencil]) * 2 == degree
+
+
+def test_lattice_joins_start_and_goal_off_the_grid():
+    nodes = with_endpoints(np.array([0.5, 0.5]), lattice_points((0, 8, 0, 8), 9), np.array([7.5, 7.2]))
+    i, j = lattice_pairs(nodes, 9, 8)
+    assert set(j[i == 0].tolist()) == {1, 2, 10, 11}  # the four corners of the start's cell
+    # The goal joins every grid node within the 8-stencil's longest step, sqrt(2) cells.
+    near = 1 + np.flatnonzero(np.hypot(*(nodes[1:-1] - nodes[-1]).T) <= np.sqrt(2))
+    assert set(i[j == len(nodes) - 1].tolist()) == set(near.tolist()) and len(near) == 6
+
+
+@pytest.mark.parametrize("graph", ["knn", "radius", "lattice"])
+def test_rm_astar_equals_rm_dijkstra_on_every_graph(graph):
+    s = scenario("three-peaks")
+    kwargs = {"graph": graph} if graph == "lattice" else {"graph": graph, "samples": 400, "rng": 3}
+    d = s.plan("rm-dijkstra", **kwargs)
+    a = s.plan("rm-astar", **kwargs)
+    assert a.graph_cost == pytest.approx(d.graph_cost, rel=1e-13)
+    assert a.params["heuristic"] == "chord"
+    assert a.params["expanded"] < len(a.nodes)
+
+
+def test_rm_astar_on_the_complete_graph_equals_the_pruned_search():
+    s = scenario("four-peaks")
+    a = s.plan("rm-astar", graph="complete", samples=200, rng=1)
+    d = s.plan("rm-dijkstra", samples=200, rng=1)
+    assert a.graph_cost == pytest.approx(d.graph_cost, rel=1e-13)
+
+
+@pytest.mark.parametrize("method", ["dijkstra", "astar"])
+@pytest.mark.parametrize("graph", ["radius", "lattice"])
+def test_baselines_on_other_graphs_agree(method, graph):
+    s = scenario("one-peak")
+    kwargs = {"graph": graph} if graph == "lattice" else {"graph": graph, "samples": 300, "rng": 0}
+    assert s.plan(method, **kwargs).graph_cost == pytest.approx(s.plan("dijkstra", **kwargs).graph_cost, rel=1e-13)
+
+
+def test_a_finer_lattice_is_closer_to_the_geodesic():
+    s = scenario("one-peak")
+    coarse = s.plan(graph="lattice", resolution=13, stencil=16)
+    fine = s.plan(graph="lattice", resolution=49, stencil=16)
+    assert 15.1479 < fine.length < coarse.length
+
+
+def test_lattice_on_a_tilted_plane_along_a_lattice_direction_is_exact():
+    plane = TiltedPlane(0.3, -0.2)
+    result = plan(plane, (0, 0), (8, 8), graph="lattice", bounds=(0, 8, 0, 8), resolution=9, stencil=8)
+    assert result.length == pytest.approx(tilted_length(0.3, -0.2, (0, 0), (8, 8)), rel=1e-13)
+
+
+@pytest.mark.parametrize("sampler", ["halton", "sobol"])
+def test_low_discrepancy_samplers(sampler):
+    s = scenario("one-peak")
+    a, b = s.plan(sampler=sampler, rng=2, samples=300), s.plan(sampler=sampler, rng=2, samples=300)
+    np.testing.assert_array_equal(a.points, b.points)  # seeded
+    assert a.params["sampler"] == sampler
+    lo, hi = a.points.min(axis=0), a.points.max(axis=0)
+    assert np.all(lo >= -1) and np.all(hi <= 11)
+    # Low discrepancy: every cell of a 6 x 6 grid gets close to its share of 300 / 36 points.
+    counts = np.histogram2d(*a.points.T, bins=6, range=[[-1, 11], [-1, 11]])[0]
+    assert counts.min() >= 5 and counts.max() <= 12
+    assert 15.1479 < a.length < 15.5
+
+
+def test_uniform_sampler_is_the_default_and_matches_the_paper_runs(one_peak):
+    assert one_peak.plan(rng=4).params["sampler"] == "uniform"
+    np.testing.assert_array_equal(one_peak.plan(rng=4).points, one_peak.plan(rng=4, sampler="uniform").points)
+
+
+def test_disconnected_radius_graph_says_what_to_raise():
+    points = np.array([[1.0, 1.0], [9.0, 9.0]])
+    with pytest.raises(NoPathError, match="raise radius or samples"):
+        plan(DuckPeak(), (0, 0), (10, 10), graph="radius", radius=0.5, points=points)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"graph": "tree"}, "unknown graph 'tree'; valid: 'complete', 'knn', 'radius', 'lattice'"),
+        ({"sampler": "grid"}, "unknown sampler 'grid'; valid: 'uniform', 'halton', 'sobol'"),
+        ({"graph": "knn", "k": 0}, "k must be an integer >= 1, got 0"),
+        ({"graph": "knn", "k": 22}, "k must be at most the number of other nodes, 21, got k=22"),
+        ({"graph": "radius", "radius": 0}, "radius must be a finite number > 0, got 0"),
+        ({"graph": "radius", "radius": -1.5}, "radius must be a finite number > 0, got -1.5"),
+        ({"graph": "lattice", "samples": None, "rng": None, "stencil": 12}, "stencil must be one of 8, 16, 32, got 12"),
+        ({"graph": "lattice"}, "a lattice graph places its nodes on a grid; give resolution, not samples"),
+        ({"graph": "lattice", "samples": None, "rng": None, "resolution": 1}, "resolution must be at least 2"),
+        ({"method": "dijkstra", "graph": "complete"}, "graph 'complete' does not make sense for method 'dijkstra'"),
+        ({"graph": "knn", "radius": 2.0}, "radius=2.0 does not apply to graph 'knn'; only to radius"),
+        ({"graph": "knn", "prune": False}, "prune=False does not apply to graph 'knn'; only to complete"),
+        ({"method": "astar", "stencil": 8}, "stencil=8 does not apply to graph 'knn'; only to lattice"),
+    ],
+)
+def test_bad_graph_options_are_named(kwargs, match):
+    arguments = {"samples": 20, "rng": 0, **kwargs}
+    with pytest.raises(ValueError, match=match):
+        plan(DuckPeak(), (0, 0), (10, 10), bounds=BOUNDS, **arguments)
+
+
+def test_methods_list():
+    assert rmdijkstra.METHODS[:2] == ("rm-dijkstra", "rm-astar")
