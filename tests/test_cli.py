@@ -304,7 +304,7 @@ def test_version_subprocess():
 
 PLAN_OPTIONS = (
     "--scenario", "--surface", "--bounds", "--start", "--goal", "--method", "--samples", "--seed",
-    "--quadrature", "--k", "--no-prune", "--memory-budget", "--json", "--plot",
+    "--quadrature", "--k", "--graph", "--sampler", "--radius", "--stencil", "--resolution", "--no-prune", "--memory-budget", "--json", "--plot",
 )
 
 
@@ -409,7 +409,7 @@ BAD_INPUTS = [
      [r"quadrature", r"dijkstra"]),
     ("k-0", [*ONE_PEAK, "--k", "0", "--method", "dijkstra"], [r"\bk\b", r"\b0\b"]),
     ("k-too-large", [*ONE_PEAK, "--k", "1000", "--method", "astar"], [r"\bk\b", r"1000"]),
-    ("k-for-rm-dijkstra", [*ONE_PEAK, "--k", "5"], [r"\bk\b", r"5", r"rm-dijkstra"]),
+    ("k-for-the-complete-graph", [*ONE_PEAK, "--k", "5"], [r"\bk\b", r"5", r"complete"]),
     ("no-prune-for-astar", [*ONE_PEAK, "--method", "astar", "--no-prune"], [r"prune", r"astar"]),
     ("memory-budget-exceeded", ["plan", "--scenario", "one-peak", "--seed", "0", "--method", "rm-dijkstra",
                                 "--no-prune", "--memory-budget", "0.001"], [r"memory[_-]budget"]),
@@ -525,11 +525,34 @@ def test_memory_budget_applies_to_the_pruned_search_too(run):
         (["--plot", "/tmp"], "--plot '/tmp' is a folder"),
         (["--quadrature", "100000"], "quadrature must be at most 256, got 100000"),
         (["--seed", "-1"], "--seed must be an integer >= 0, got -1"),
-        (["--method", "astar", "--no-prune"], "--no-prune applies only to --method rm-dijkstra, not astar"),
-        (["--method", "dijkstra", "--quadrature", "4"], "--quadrature 4 applies only to --method rm-dijkstra"),
+        (["--method", "astar", "--no-prune"], "--no-prune applies only to --method rm-dijkstra on the complete graph, not astar"),
+        (["--method", "dijkstra", "--quadrature", "4"], "--quadrature 4 applies only to --method rm-dijkstra and rm-astar"),
     ],
 )
 def test_bad_options_are_named_by_their_flags_before_any_work(run, extra, expected, tmp_path):
     status, out, err = run(["plan", "--scenario", "one-peak", "--samples", "20", "--seed", "0", *extra])
     assert status == 2 and out == ""
     assert err.count("\n") == 1 and expected in err, err
+
+
+@pytest.mark.parametrize(
+    "extra, summary",
+    [
+        (["--graph", "lattice", "--resolution", "17", "--stencil", "32"], "17 x 17 lattice, 32-neighbour stencil"),
+        (["--graph", "knn", "--k", "12"], "12-nearest neighbours"),
+        (["--graph", "radius", "--radius", "2.5"], "radius 2.5,"),
+        (["--method", "rm-astar", "--sampler", "halton", "--samples", "200"], "surface-length weights"),
+    ],
+)
+def test_graph_and_sampler_options(run, extra, summary):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", *extra])
+    assert status == 0, err
+    assert summary in out
+
+
+def test_graph_options_reach_the_planner_as_json(run):
+    status, out, err = run(["plan", "--scenario", "four-peaks", "--graph", "lattice", "--resolution", "21", "--json"])
+    record = json.loads(out)
+    assert record["params"]["graph"] == "lattice" and record["params"]["resolution"] == 21
+    expected = rmdijkstra.scenario("four-peaks").plan(graph="lattice", resolution=21)
+    assert record["length"] == pytest.approx(expected.length, rel=1e-14)

@@ -137,9 +137,11 @@ def _check_options(args) -> None:
     """Refuse options the chosen method does not use, and bad values, by their flags."""
     choice(args.method, "--method", METHODS)
     if args.no_prune and (args.method != "rm-dijkstra" or args.graph not in (None, "complete")):
-        raise ValueError("--no-prune applies only to --method rm-dijkstra on the complete graph")
-    if args.method != "rm-dijkstra" and args.method != "rm-astar" and args.quadrature is not None:
-        raise ValueError(f"--quadrature {args.quadrature} applies only to the rm-* methods, not {args.method}")
+        raise ValueError(f"--no-prune applies only to --method rm-dijkstra on the complete graph, not "
+                         f"{args.method} on {args.graph or 'its default graph'}")
+    if args.method not in ("rm-dijkstra", "rm-astar") and args.quadrature is not None:
+        raise ValueError(f"--quadrature {args.quadrature} applies only to --method rm-dijkstra and rm-astar, "
+                         f"not {args.method}")
     if args.seed is not None and args.seed < 0:
         raise ValueError(f"--seed must be an integer >= 0, got {args.seed}")
     if args.memory_budget is not None and not (math.isfinite(args.memory_budget) and args.memory_budget > 0):
