@@ -95,3 +95,24 @@ class GaussianPeaks:
         dx, dy, values, inv_two_var = self._terms(x, y)
         factor = -2.0 * inv_two_var * values
         return (factor * dx).sum(axis=0), (factor * dy).sum(axis=0)
+
+    def hessian(self, x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The analytic second derivatives (used to refine geodesics).
+
+        Parameters
+        ----------
+        x, y : (...) float
+            Plane coordinates, broadcast to one shape S.
+
+        Returns
+        -------
+        hxx, hxy, hyy : (...) float
+            ``d2z/dx2``, ``d2z/dxdy`` and ``d2z/dy2``, shape S each.
+        """
+        dx, dy, values, inv_two_var = self._terms(x, y)
+        c = 2.0 * inv_two_var  # 1 / sigma^2
+        hxx = (values * (c * c * dx * dx - c)).sum(axis=0)
+        hxy = (values * c * c * dx * dy).sum(axis=0)
+        hyy = (values * (c * c * dy * dy - c)).sum(axis=0)
+        return hxx, hxy, hyy
+

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import SurfaceError
 
-__all__ = ["Surface", "as_surface", "evaluate_height", "evaluate_gradient"]
+__all__ = ["Surface", "as_surface", "evaluate_height", "evaluate_gradient", "evaluate_hessian"]
 
 
 @runtime_checkable
@@ -116,3 +116,40 @@ def evaluate_gradient(surface: Surface, x: np.ndarray, y: np.ndarray) -> tuple[n
             f"got {type(result).__name__}"
         ) from None
     return _checked(gx, x, y, "gradient(x, y)[0]"), _checked(gy, x, y, "gradient(x, y)[1]")
+
+
+# Central differences of the gradient: error ~ h^2 f''' + eps/h, balanced at h ~ eps^(1/3).
+_HESSIAN_STEP = np.finfo(float).eps ** (1 / 3)
+
+
+def evaluate_hessian(surface: Surface, x: np.ndarray, y: np.ndarray):
+    """Second derivatives ``(z_xx, z_xy, z_yy)`` at ``(x, y)``.
+
+    Uses ``surface.hessian(x, y)`` where the surface has one; otherwise
+    central differences of its gradient (about 1e-10 relative error on
+    smooth terrain). Only the refinement of geodesics needs them.
+
+    Parameters
+    ----------
+    x, y : (...) float
+        Plane coordinates of one shape ``S``.
+
+    Returns
+    -------
+    hxx, hxy, hyy : (...) float
+        Each of shape ``S``.
+    """
+    if callable(getattr(surface, "hessian", None)):
+        hxx, hxy, hyy = surface.hessian(x, y)
+        return (_checked(hxx, x, y, "hessian(x, y)[0]"), _checked(hxy, x, y, "hessian(x, y)[1]"),
+                _checked(hyy, x, y, "hessian(x, y)[2]"))
+    hx = _HESSIAN_STEP * np.maximum(1.0, np.abs(x))
+    hy = _HESSIAN_STEP * np.maximum(1.0, np.abs(y))
+    gx_p, gy_p = evaluate_gradient(surface, x + hx, y)
+    gx_m, gy_m = evaluate_gradient(surface, x - hx, y)
+    gx_q, gy_q = evaluate_gradient(surface, x, y + hy)
+    gx_r, gy_r = evaluate_gradient(surface, x, y - hy)
+    hxx = (gx_p - gx_m) / (2 * hx)
+    hyy = (gy_q - gy_r) / (2 * hy)
+    hxy = 0.5 * ((gy_p - gy_m) / (2 * hx) + (gx_q - gx_r) / (2 * hy))
+    return hxx, hxy, hyy

@@ -1,0 +1,179 @@
+"""``method="geodesic"``: the global corridor from a lattice graph, then refinement to the smooth geodesic.
+
+1. **Global stage.** A lattice graph over the bounds (``resolution`` points
+   per side, a 16-direction stencil) with Riemannian weights, searched by
+   Dijkstra from the start and from the goal. Its cost is within about 1 % of
+   the geodesic's on the paper's scenarios; what it must get right is the
+   corridor (which side of each peak the path passes).
+2. **Corridors.** Every node whose best path through it costs at most
+   ``1 + corridor_tolerance`` times the optimum lies in a near-optimal
+   corridor. Besides the best path, the planner takes the best path through
+   the cheapest such node that lies away from every corridor found so far,
+   and repeats: near-ties between corridors are all refined, because a wrong
+   corridor is a wrong answer however well it is refined.
+3. **Refinement.** Each corridor is shortened to the smooth geodesic
+   (:mod:`rmdijkstra.refine`), first at a low degree; those within 0.1 % of
+   the best are refined to ``rtol``, and the shortest wins.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
+from scipy.spatial import cKDTree
+
+from .graph import edge_graph, lattice_pairs, lattice_points, rm_weights
+from .refine import Refined, refine
+from .samples import START, goal_index, with_endpoints
+from .search import path_from_predecessors
+
+__all__ = ["GeodesicSearch", "find_geodesic"]
+
+#: Lattice of the global stage: points per side and stencil.
+DEFAULT_GEODESIC_RESOLUTION = 25
+GEODESIC_STENCIL = 16
+
+#: Gauss-Legendre order of the global stage's weights: it only has to rank corridors.
+GLOBAL_QUADRATURE = 8
+
+#: Relative cost above the optimum within which other corridors are refined
+#: too: several times the lattice's error (below 1.5 % on the paper's scenarios
+#: at resolution 25, measured by benchmarks/bench_geodesic.py).
+DEFAULT_CORRIDOR_TOLERANCE = 0.05
+
+_MAX_CORRIDORS = 4
+_SCREEN_DEGREE = 24
+_REFINE_DEGREE = 48
+_SCREEN_STEPS = 15  # a corridor still moving then is far from the best anyway
+
+
+@dataclass(frozen=True, eq=False)
+class GeodesicSearch:
+    """What :func:`find_geodesic` found.
+
+    Attributes
+    ----------
+    best : Refined
+        The shortest refined geodesic.
+    nodes : (N, 2) float
+        The lattice's nodes (start, grid, goal).
+    corridor : (m,) int
+        Node ids of the lattice path the best geodesic was refined from.
+    corridor_cost : float
+        That path's graph cost.
+    candidates : list of (float, float)
+        Per corridor tried: its graph cost and its refined (or screened) length.
+    edges : int
+        Edges of the lattice graph.
+    """
+
+    best: Refined
+    nodes: np.ndarray
+    corridor: np.ndarray
+    corridor_cost: float
+    candidates: list
+    edges: int
+
+
+def _corridors(nodes, graph, tolerance, spacing):
+    """Lattice paths through distinct near-optimal corridors, best first, with their costs."""
+    goal = goal_index(nodes)
+    dist, pred = csgraph_dijkstra(graph, directed=False, indices=[START, goal], return_predecessors=True)
+    best = dist[0, goal]
+    if not np.isfinite(best):
+        return []
+    through = dist[0] + dist[1]
+    eligible = through <= best * (1.0 + tolerance)
+    found = [(best, path_from_predecessors(pred[0], START, goal))]
+    covered = cKDTree(_dense(nodes[found[0][1]], spacing / 2))
+    while len(found) < _MAX_CORRIDORS:
+        # A node more than 2.5 cells from every corridor so far marks a new one.
+        far = eligible & (covered.query(nodes)[0] > 2.5 * spacing)
+        if not far.any():
+            break
+        via = int(np.flatnonzero(far)[np.argmin(through[far])])
+        to_via = path_from_predecessors(pred[0], START, via)
+        from_via = path_from_predecessors(pred[1], goal, via)[::-1]
+        path = np.r_[to_via, from_via[1:]]
+        found.append((through[via], path))
+        covered = cKDTree(np.vstack([covered.data, _dense(nodes[path], spacing / 2)]))
+    return found
+
+
+def _dense(vertices, step):
+    """Points along a polyline no farther than ``step`` apart."""
+    pieces = [vertices[:1]]
+    for a, b in zip(vertices[:-1], vertices[1:]):
+        count = max(1, int(np.ceil(np.hypot(*(b - a)) / step)))
+        pieces.append(a + np.outer(np.arange(1, count + 1) / count, b - a))
+    return np.vstack(pieces)
+
+
+def find_geodesic(
+    surface,
+    start: np.ndarray,
+    goal: np.ndarray,
+    bounds,
+    *,
+    resolution: int = DEFAULT_GEODESIC_RESOLUTION,
+    corridor_tolerance: float = DEFAULT_CORRIDOR_TOLERANCE,
+    rtol: float = 1e-10,
+) -> GeodesicSearch:
+    """The shortest smooth geodesic from ``start`` to ``goal`` inside ``bounds``.
+
+    Parameters
+    ----------
+    surface : Surface
+    start, goal : (2,) float
+    bounds : (xmin, xmax, ymin, ymax)
+    resolution : int
+        Lattice points per side of the global stage.
+    corridor_tolerance : float
+        Corridors whose lattice cost is within this fraction of the best are refined too.
+    rtol : float
+        Relative accuracy the refinement aims for (its error estimate).
+
+    Returns
+    -------
+    GeodesicSearch
+    """
+    grid = lattice_points(bounds, resolution)
+    nodes = with_endpoints(start, grid, goal)
+    i, j = lattice_pairs(nodes, resolution, GEODESIC_STENCIL)
+    graph = edge_graph(len(nodes), i, j, rm_weights(surface, nodes, i, j, GLOBAL_QUADRATURE))
+    spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (resolution - 1)
+    corridors = _corridors(nodes, graph, corridor_tolerance, spacing)
+    if not corridors:
+        return None
+    # Screen every corridor at a low degree; refine fully the near-best ones
+    # that did not converge onto a curve already refined.
+    screened = [
+        refine(surface, nodes[path], bounds, start_degree=_SCREEN_DEGREE, max_degree=_SCREEN_DEGREE, xtol=1e-5,
+               max_steps=_SCREEN_STEPS)
+        for _, path in corridors
+    ]
+    shortest = min(r.length for r in screened)
+    probe = np.linspace(0.0, 1.0, 65)
+    candidates, results, kept = [], [], []
+    for (cost, path), quick in zip(corridors, screened):
+        shape = quick.curve(probe)
+        duplicate = any(np.max(np.abs(shape - other)) < 0.5 * spacing for other in kept)
+        if quick.length <= shortest * (1.0 + 1e-3) and not duplicate:
+            full = refine(surface, quick.curve.resampled(_REFINE_DEGREE), bounds, rtol=rtol)
+            results.append((full, cost, path))
+            kept.append(shape)
+            candidates.append((float(cost), full.length))
+        else:
+            candidates.append((float(cost), quick.length))
+    best, cost, path = min(results, key=lambda item: item[0].length)
+    if not best.converged:
+        warnings.warn(
+            f"geodesic refinement did not reach rtol={rtol:g}: error estimate {best.error_estimate:.2e} "
+            f"at degree {best.degrees[-1]}; the length is that of the returned curve",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    return GeodesicSearch(best, nodes, path, float(cost), candidates, int(len(i)))

@@ -1,0 +1,347 @@
+"""Refine a path to the smooth surface geodesic: a spectral curve, shortened by Newton's method.
+
+A curve from ``a`` to ``b`` is represented by its plane positions at the
+Chebyshev-Lobatto points ``t_j = (1 - cos(pi j / P)) / 2`` of [0, 1]; between
+them it is the degree-P interpolating polynomial (:class:`ChebyshevCurve`).
+Geodesics of smooth terrain are analytic curves, so this representation
+converges exponentially in P.
+
+The refinement minimises the energy of the lifted curve
+``E = int |d/dt (x, y, z(x, y))|^2 dt``, whose minimisers are the
+constant-speed geodesics (the length itself is parametrisation-invariant, so
+its Hessian is singular). With the Chebyshev differentiation matrix ``D`` and
+Clenshaw-Curtis weights ``w``, ``A = D^T diag(w) D`` and ``Z = z(X, Y)`` at
+the nodes, ``E = X^T A X + Y^T A Y + Z^T A Z``; its gradient and Hessian need
+only the surface's gradient and second derivatives at the P + 1 nodes, and
+Newton's method on the 2(P - 1) interior coordinates converges quadratically.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from functools import cached_property, lru_cache
+
+import numpy as np
+from numpy.polynomial import chebyshev
+from scipy.fft import dct
+from scipy.linalg import cho_factor, cho_solve
+
+from .metric import gauss_legendre
+from .surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
+
+__all__ = ["ChebyshevCurve", "chebyshev_points", "curve_length", "minimise_energy", "refine"]
+
+
+@lru_cache(maxsize=32)
+def _clenshaw_curtis(P: int) -> np.ndarray:
+    """Clenshaw-Curtis weights for the Chebyshev-Lobatto points of [0, 1] (Waldvogel's formula)."""
+    theta = np.pi * np.arange(1, P) / P
+    k = np.arange(1, P // 2 + 1)
+    b = np.where(k == P / 2, 1.0, 2.0)
+    w = np.empty(P + 1)
+    w[1:-1] = 2.0 * (1.0 - (b * np.cos(2 * np.outer(theta, k)) / (4 * k * k - 1)).sum(axis=1)) / P
+    w[0] = w[-1] = 1.0 / (P * P - 1 + P % 2)
+    w *= 0.5  # [-1, 1] -> [0, 1]
+    w.setflags(write=False)
+    return w
+
+
+def _values_at_points(coefficients: np.ndarray, N: int) -> np.ndarray:
+    """A Chebyshev series at the N + 1 Chebyshev-Lobatto points (in x, from 1 to -1), by one DCT."""
+    padded = np.zeros((N + 1,) + coefficients.shape[1:])
+    padded[: len(coefficients)] = coefficients
+    padded[1:-1] *= 0.5  # DCT-I doubles the interior terms
+    return dct(padded, type=1, axis=0)
+
+
+@lru_cache(maxsize=32)
+def _spectral(P: int):
+    """Nodes on [0, 1], the differentiation matrix d/dt, and the energy matrix A, for degree P."""
+    theta = np.pi * np.arange(P + 1) / P
+    x = np.cos(theta)  # from 1 down to -1, so t = (1 - x) / 2 runs from 0 up to 1
+    c = np.r_[2.0, np.ones(P - 1), 2.0] * (-1.0) ** np.arange(P + 1)
+    dx = x[:, None] - x[None, :]
+    D = np.outer(c, 1.0 / c) / (dx + np.eye(P + 1))
+    D -= np.diag(D.sum(axis=1))
+    D *= -2.0  # d/dt = -2 d/dx
+    w = _clenshaw_curtis(P)
+    t = 0.5 * (1.0 - x)
+    A = D.T @ (w[:, None] * D)
+    for array in (t, D, A):
+        array.setflags(write=False)
+    return t, D, A
+
+
+def chebyshev_points(P: int) -> np.ndarray:
+    """The P + 1 Chebyshev-Lobatto points of [0, 1], increasing."""
+    return _spectral(P)[0]
+
+
+@dataclass(frozen=True, eq=False)
+class ChebyshevCurve:
+    """A smooth plane curve c(t), t in [0, 1], given by its values at Chebyshev-Lobatto points.
+
+    Attributes
+    ----------
+    nodes : (P + 1, 2) float
+        ``c(t_j)`` at :func:`chebyshev_points`.
+    """
+
+    nodes: np.ndarray
+
+    @property
+    def degree(self) -> int:
+        return len(self.nodes) - 1
+
+    @cached_property
+    def coefficients(self) -> np.ndarray:
+        """(P + 1, 2) Chebyshev coefficients in x = 1 - 2t, by a type-I DCT of the nodal values."""
+        P = self.degree
+        coef = dct(self.nodes, type=1, axis=0) / P
+        coef[0] /= 2
+        coef[-1] /= 2
+        return coef
+
+    @cached_property
+    def _velocity_coefficients(self) -> np.ndarray:
+        """Chebyshev coefficients of dc/dx (d/dt = -2 d/dx)."""
+        return chebyshev.chebder(self.coefficients)
+
+    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Points ``c(t)`` and velocities ``c'(t)``, each (..., 2) for t of shape (...).
+
+        Uses ``T_k(cos theta) = cos(k theta)`` and ``T_k' = k sin(k theta) / sin(theta)``:
+        one matrix product for all points, not a recurrence over the degree.
+        """
+        t = np.asarray(t, dtype=float)
+        theta = np.arccos(np.clip(1.0 - 2.0 * t.reshape(-1), -1.0, 1.0))[:, None]
+        k = np.arange(self.degree + 1)[None, :]
+        position = np.cos(k * theta) @ self.coefficients
+        sin = np.sin(theta)
+        at_end = sin[:, 0] < 1e-12
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slope = (k * np.sin(k * theta) / sin) @ self.coefficients
+        if at_end.any():  # T_k'(1) = k^2 and T_k'(-1) = (-1)^(k+1) k^2
+            ends = np.where(theta[at_end] < 1.0, 1.0, (-1.0) ** (k + 1)) * k * k
+            slope[at_end] = ends @ self.coefficients
+        shape = t.shape + (2,)
+        return position.reshape(shape), (-2.0 * slope).reshape(shape)  # dx/dt = -2
+
+    def __call__(self, t) -> np.ndarray:
+        """Points ``c(t)``: (..., 2) for t of shape (...)."""
+        return self.evaluate(t)[0]
+
+    def derivative(self, t) -> np.ndarray:
+        """Velocities ``c'(t)``: (..., 2) for t of shape (...)."""
+        return self.evaluate(t)[1]
+
+    def resampled(self, P: int) -> "ChebyshevCurve":
+        """The same curve given at the nodes of degree ``P`` (exact when P >= degree)."""
+        coef = self.coefficients[: P + 1]
+        return ChebyshevCurve(_values_at_points(coef, P))
+
+    def at_chebyshev_points(self, N: int) -> tuple[np.ndarray, np.ndarray]:
+        """Points and velocities at the N + 1 Chebyshev-Lobatto points of [0, 1], by DCT (N >= degree)."""
+        return _values_at_points(self.coefficients, N), -2.0 * _values_at_points(self._velocity_coefficients, N)
+
+
+def curve_length(surface: Surface, curve: ChebyshevCurve, *, rtol: float = 1e-13, max_points: int = 1 << 14) -> float:
+    """Surface length of a smooth plane curve, by Clenshaw-Curtis quadrature.
+
+    ``int_0^1 sqrt(|c'|^2 + (grad z(c) . c')^2) dt`` on N + 1 Chebyshev
+    points, N doubled from four times the degree until the total changes by
+    less than ``rtol`` relative: a different functional on different points
+    from the energy the refinement minimised, so an independent measurement.
+    """
+    previous, N = np.inf, 4 * curve.degree
+    while True:
+        position, velocity = curve.at_chebyshev_points(N)
+        gx, gy = evaluate_gradient(surface, position[:, 0], position[:, 1])
+        rise = gx * velocity[:, 0] + gy * velocity[:, 1]
+        total = float(_clenshaw_curtis(N) @ np.sqrt((velocity**2).sum(axis=1) + rise * rise))
+        if abs(total - previous) <= rtol * total:
+            return total
+        if N >= max_points:
+            warnings.warn(f"curve_length: not converged to rtol={rtol:g} with {N} points", RuntimeWarning, 2)
+            return total
+        previous, N = total, 2 * N
+
+
+def _energy(A, X, Y, Z) -> float:
+    return float(X @ A @ X + Y @ A @ Y + Z @ A @ Z)
+
+
+def _descent_step(hessian: np.ndarray, gradient: np.ndarray) -> np.ndarray:
+    """Newton's step where the Hessian is positive definite, else a Levenberg-Marquardt step.
+
+    Away from the geodesic (a first path crossing a slope) the energy need not
+    be convex; adding ``mu I``, mu growing tenfold from 1e-8 of the Hessian's
+    scale, until a Cholesky factorisation succeeds gives a descent direction
+    that turns into Newton's step as the curve converges.
+    """
+    scale = float(np.max(np.abs(np.diag(hessian)))) or 1.0
+    mu = 0.0
+    for _ in range(20):
+        try:
+            factor = cho_factor(hessian + mu * np.eye(len(hessian)), check_finite=False)
+            return cho_solve(factor, -gradient, check_finite=False)
+        except np.linalg.LinAlgError:
+            mu = 1e-8 * scale if mu == 0.0 else 10.0 * mu
+    return -gradient / scale
+
+
+def minimise_energy(surface: Surface, curve: ChebyshevCurve, bounds=None, *, max_steps: int = 50, xtol: float = 1e-7):
+    """Newton's method on the discrete energy, end points fixed, nodes kept inside ``bounds``.
+
+    A node that a step would carry outside the bounds is put on the boundary
+    and held there (an active set); the rest keep moving.
+
+    Returns
+    -------
+    curve : ChebyshevCurve
+    steps : int
+        Newton steps taken.
+    converged : bool
+        Whether the last step moved no node by more than ``xtol`` relative to
+        the curve's extent. Newton converges quadratically, so the nodes are
+        then within about ``xtol**2`` of the optimum, and the length, being
+        stationary there, within about ``xtol**4``: far below any tolerance.
+    """
+    P = curve.degree
+    _, _, A = _spectral(P)
+    X, Y = curve.nodes[:, 0].copy(), curve.nodes[:, 1].copy()
+    scale = max(float(np.ptp(curve.nodes)), 1.0)
+    free_x = np.zeros(P + 1, bool)
+    free_x[1:-1] = True
+    free_y = free_x.copy()
+    for step in range(1, max_steps + 1):
+        Z = evaluate_height(surface, X, Y)
+        gx, gy = evaluate_gradient(surface, X, Y)
+        hxx, hxy, hyy = evaluate_hessian(surface, X, Y)
+        AZ = A @ Z
+        gradient = np.r_[2 * (A @ X + gx * AZ), 2 * (A @ Y + gy * AZ)]
+        Hxx = 2 * (A + gx[:, None] * A * gx[None, :]) + np.diag(2 * hxx * AZ)
+        Hxy = 2 * gx[:, None] * A * gy[None, :] + np.diag(2 * hxy * AZ)
+        Hyy = 2 * (A + gy[:, None] * A * gy[None, :]) + np.diag(2 * hyy * AZ)
+        hessian = np.block([[Hxx, Hxy], [Hxy.T, Hyy]])
+        free = np.r_[free_x, free_y]
+        delta = np.zeros(2 * (P + 1))
+        delta[free] = _descent_step(hessian[np.ix_(free, free)], gradient[free])
+        energy = _energy(A, X, Y, Z)
+        alpha = 1.0
+        for _ in range(40):  # backtracking line search on the energy
+            Xn, Yn = X + alpha * delta[: P + 1], Y + alpha * delta[P + 1 :]
+            if bounds is not None:
+                Xn, Yn = np.clip(Xn, bounds[0], bounds[1]), np.clip(Yn, bounds[2], bounds[3])
+            if _energy(A, Xn, Yn, evaluate_height(surface, Xn, Yn)) <= energy * (1 + 1e-15):
+                break
+            alpha *= 0.5
+        # Converged when the full Newton step is small, not a step the line search shortened.
+        moved = np.max(np.abs(delta)) / scale
+        X, Y = Xn, Yn
+        if bounds is not None:
+            # Hold nodes that reached the boundary; their coordinate stays there.
+            free_x[1:-1] &= (X[1:-1] > bounds[0]) & (X[1:-1] < bounds[1])
+            free_y[1:-1] &= (Y[1:-1] > bounds[2]) & (Y[1:-1] < bounds[3])
+        if moved <= xtol:
+            return ChebyshevCurve(np.column_stack([X, Y])), step, True
+    return ChebyshevCurve(np.column_stack([X, Y])), max_steps, False
+
+
+def polyline_to_curve(vertices: np.ndarray, P: int) -> ChebyshevCurve:
+    """A first curve through a plane polyline, sampled at the degree-P nodes by plane arc length."""
+    arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(vertices, axis=0).T))]
+    s = chebyshev_points(P) * arc[-1]
+    return ChebyshevCurve(np.column_stack([np.interp(s, arc, vertices[:, 0]), np.interp(s, arc, vertices[:, 1])]))
+
+
+@dataclass(frozen=True, eq=False)
+class Refined:
+    """A refined geodesic: the curve, its length, the error estimate, and how it was found."""
+
+    curve: ChebyshevCurve
+    length: float
+    error_estimate: float
+    degrees: tuple[int, ...]
+    lengths: tuple[float, ...]
+    steps: int
+    converged: bool
+
+
+def _error_estimate(lengths) -> float:
+    """Estimated error of the last length of a spectrally converging sequence.
+
+    The change ``d_n`` between the last two degrees bounds the error of the
+    coarser one. The degrees grow geometrically and the errors fall at least
+    geometrically in the degree, so the finest length's error is about
+    ``d_n^2 / d_(n-1)`` (the next change, extrapolated); with only two
+    degrees, ``d_n`` itself.
+    """
+    changes = np.abs(np.diff(lengths))
+    if len(changes) < 2 or changes[-2] == 0:
+        return float(changes[-1])
+    return float(min(changes[-1], changes[-1] ** 2 / changes[-2]))
+
+
+def refine(
+    surface: Surface,
+    vertices: np.ndarray,
+    bounds=None,
+    *,
+    rtol: float = 1e-10,
+    start_degree: int = 32,
+    max_degree: int = 384,
+    xtol: float = 1e-7,
+    max_steps: int = 50,
+) -> Refined:
+    """Shorten a plane path to the smooth geodesic in its corridor.
+
+    The degree grows by half at a time from ``start_degree`` until the
+    estimated error of the length (:func:`_error_estimate`, from the lengths
+    at successive degrees) is below ``rtol`` relative, or ``max_degree`` is
+    reached.
+
+    Parameters
+    ----------
+    surface : Surface
+    vertices : (m, 2) float or ChebyshevCurve
+        A path from start to goal (e.g. from a graph search), or a curve to
+        go on from (its degree replaces ``start_degree``).
+    bounds : (xmin, xmax, ymin, ymax), optional
+        Keep the curve's nodes inside.
+    rtol : float
+        Stop when the estimated relative error of the length is below this.
+    start_degree, max_degree : int
+        The first and the highest degree tried.
+    xtol : float
+        Newton's stopping step, relative to the curve's extent (see :func:`minimise_energy`).
+    max_steps : int
+        Newton steps per degree at most.
+
+    Returns
+    -------
+    Refined
+    """
+    if isinstance(vertices, ChebyshevCurve):
+        P, curve = vertices.degree, vertices
+    else:
+        P = start_degree
+        curve = polyline_to_curve(np.asarray(vertices, dtype=float), P)
+    degrees, lengths, steps, converged, estimate = [], [], 0, True, np.inf
+    while True:
+        curve, taken, ok = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
+        steps += taken
+        degrees.append(P)
+        lengths.append(curve_length(surface, curve))
+        if len(lengths) >= 2:
+            estimate = _error_estimate(lengths)
+            if ok and estimate <= rtol * lengths[-1]:
+                break
+        if P >= max_degree:
+            converged = False
+            break
+        P = min(max_degree, int(round(1.5 * P)))
+        curve = curve.resampled(P)
+    converged = converged and ok
+    return Refined(curve, lengths[-1], estimate, tuple(degrees), tuple(lengths), steps, converged)
