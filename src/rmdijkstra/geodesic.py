@@ -119,6 +119,7 @@ def find_geodesic(
     bounds,
     *,
     resolution: int = DEFAULT_GEODESIC_RESOLUTION,
+    stencil: int = GEODESIC_STENCIL,
     corridor_tolerance: float = DEFAULT_CORRIDOR_TOLERANCE,
     rtol: float = 1e-10,
 ) -> GeodesicSearch:
@@ -131,6 +132,8 @@ def find_geodesic(
     bounds : (xmin, xmax, ymin, ymax)
     resolution : int
         Lattice points per side of the global stage.
+    stencil : {8, 16, 32}
+        Its neighbourhood.
     corridor_tolerance : float
         Corridors whose lattice cost is within this fraction of the best are refined too.
     rtol : float
@@ -142,7 +145,7 @@ def find_geodesic(
     """
     grid = lattice_points(bounds, resolution)
     nodes = with_endpoints(start, grid, goal)
-    i, j = lattice_pairs(nodes, resolution, GEODESIC_STENCIL)
+    i, j = lattice_pairs(nodes, resolution, stencil)
     graph = edge_graph(len(nodes), i, j, rm_weights(surface, nodes, i, j, GLOBAL_QUADRATURE))
     spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (resolution - 1)
     corridors = _corridors(nodes, graph, corridor_tolerance, spacing)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numbers
 import time
+import warnings
 from typing import Callable
 
 import numpy as np
@@ -20,6 +21,7 @@ from ._validation import (
     choice,
 )
 from .errors import NoPathError
+from .geodesic import DEFAULT_GEODESIC_RESOLUTION, find_geodesic
 from .graph import (
     BYTES_PER_EDGE,
     COMPLETE_ADVICE,
@@ -46,15 +48,15 @@ from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_
 
 __all__ = ["METHODS", "GRAPHS", "DEFAULT_SAMPLES", "MAX_QUADRATURE", "plan"]
 
-#: Planning methods: RM-Dijkstra (the paper's), RM weights searched by A*, and
-#: the paper's two baselines.
-METHODS = ("rm-dijkstra", "rm-astar", "dijkstra", "astar")
+#: Planning methods: RM-Dijkstra (the paper's), RM weights searched by A*, the
+#: paper's two baselines, and the smooth geodesic.
+METHODS = ("rm-dijkstra", "rm-astar", "dijkstra", "astar", "geodesic")
 
 #: Which pairs of nodes are joined.
 GRAPHS = ("complete", "knn", "radius", "lattice")
 
 #: Each method's graph when none is asked for.
-DEFAULT_GRAPH = {"rm-dijkstra": "complete", "rm-astar": "knn", "dijkstra": "knn", "astar": "knn"}
+DEFAULT_GRAPH = {"rm-dijkstra": "complete", "rm-astar": "knn", "dijkstra": "knn", "astar": "knn", "geodesic": "lattice"}
 
 #: Highest Gauss-Legendre order accepted (more costs time and buys nothing in double precision).
 MAX_QUADRATURE = 256
@@ -95,6 +97,8 @@ def _options(method, graph, quadrature, prune, k, radius, stencil, resolution, m
     if graph is None:
         graph = DEFAULT_GRAPH[method]
     graph = choice(graph, "graph", GRAPHS)
+    if method == "geodesic" and graph != "lattice":
+        raise ValueError(f"method 'geodesic' finds its corridor on a lattice graph; got graph={graph!r}")
     if graph == "complete" and method not in _RM_METHODS:
         raise ValueError(
             f"graph 'complete' does not make sense for method {method!r}: with 3-D chord weights every "
@@ -123,8 +127,8 @@ def _options(method, graph, quadrature, prune, k, radius, stencil, resolution, m
         if isinstance(stencil, bool) or stencil not in STENCILS:
             raise ValueError(f"stencil must be one of {', '.join(map(str, STENCILS))}, got {stencil!r}")
         options["stencil"] = int(stencil)
-        options["resolution"] = as_positive_int(DEFAULT_RESOLUTION if resolution is None else resolution,
-                                                "resolution")
+        default = DEFAULT_GEODESIC_RESOLUTION if method == "geodesic" else DEFAULT_RESOLUTION
+        options["resolution"] = as_positive_int(default if resolution is None else resolution, "resolution")
         if options["resolution"] < 2:
             raise ValueError(f"resolution must be at least 2 grid points per side, got {resolution}")
     options["memory_budget"] = as_positive_float(
@@ -216,6 +220,62 @@ def _search(method, options, surface, nodes, heights):
     return cost, path, built
 
 
+def _geodesic_result(surface, start, goal, bounds, params, points, curve_points, began, sampled):
+    """Run :func:`~rmdijkstra.geodesic.find_geodesic` and wrap what it found as a PlanResult."""
+    found = find_geodesic(surface, start, goal, bounds, resolution=params["resolution"], stencil=params["stencil"],
+                          rtol=params["rtol"])
+    searched = time.perf_counter()
+    if found is None:
+        raise NoPathError(start, goal, "the lattice graph is disconnected; raise resolution")
+    best = found.best
+    # Constant speed: even steps in t are even steps along the curve.
+    t = np.linspace(0.0, 1.0, 8 * curve_points + 1)
+    dense = best.curve(t)
+    dense[[0, -1]] = start, goal  # the interpolant meets them to rounding; state them exactly
+    vertices = dense[:: 2]
+    curve = np.column_stack([dense, evaluate_height(surface, dense[:, 0], dense[:, 1])])
+    xmin, xmax, ymin, ymax = bounds
+    slack = 1e-9 * max(xmax - xmin, ymax - ymin)
+    if (dense[:, 0].min() < xmin - slack or dense[:, 0].max() > xmax + slack
+            or dense[:, 1].min() < ymin - slack or dense[:, 1].max() > ymax + slack):
+        warnings.warn("the geodesic leaves the bounds between its nodes; raise the degree or the bounds",
+                      RuntimeWarning, stacklevel=3)
+    params.update(
+        edges=found.edges,
+        corridors=[{"graph_cost": cost, "length": length} for cost, length in found.candidates],
+        degree=best.degrees[-1],
+        degrees=list(best.degrees),
+        lengths=list(best.lengths),
+        newton_steps=best.steps,
+        converged=best.converged,
+    )
+    done = time.perf_counter()
+    return PlanResult(
+        method="geodesic",
+        vertices=vertices,
+        length=best.length,
+        graph_cost=found.corridor_cost,
+        curve=curve,
+        points=points,
+        nodes=found.nodes,
+        path_nodes=found.corridor,
+        start=start,
+        goal=goal,
+        bounds=bounds,
+        params=params,
+        timings={
+            "samples": sampled - began,
+            "graph": 0.0,
+            "search": searched - sampled,
+            "length": done - searched,
+            "total": done - began,
+        },
+        error_estimate=best.error_estimate,
+        smooth_curve=best.curve,
+        surface=surface,
+    )
+
+
 def _no_path_hint(options: dict, n: int) -> str:
     graph = options["graph"]
     if graph == "knn":
@@ -244,6 +304,7 @@ def plan(
     radius: float | None = None,
     stencil: int | None = None,
     resolution: int | None = None,
+    rtol: float | None = None,
     curve_points: int = 64,
 ) -> PlanResult:
     """Plan a shortest path on a surface from ``start`` to ``goal``.
@@ -255,7 +316,7 @@ def plan(
         expression string, or a callable ``z(x, y)`` (see :func:`as_surface`).
     start, goal : (2,) float
         Plane points, inside ``bounds``.
-    method : {"rm-dijkstra", "rm-astar", "dijkstra", "astar"}
+    method : {"rm-dijkstra", "rm-astar", "dijkstra", "astar", "geodesic"}
         How edges are weighed and searched. ``"rm-dijkstra"``: the paper's
         Algorithm 3, Riemannian (surface length) weights searched by
         Dijkstra. ``"rm-astar"``: the same weights searched by A* with the 3-D
@@ -263,7 +324,12 @@ def plan(
         weight would make the chord inconsistent). ``"dijkstra"`` and
         ``"astar"``: the paper's baselines, whose edge weight is the 3-D
         Euclidean distance between the lifted nodes, searched by Dijkstra or
-        by A* with the 3-D distance to the goal.
+        by A* with the 3-D distance to the goal. ``"geodesic"``: the truly
+        shortest path, the smooth surface geodesic to about 1e-10 relative: a
+        lattice graph finds the corridor(s), then each near-best corridor is
+        refined (see :mod:`rmdijkstra.geodesic`); ``length`` is the surface
+        length of the returned smooth curve, ``error_estimate`` its estimated
+        error.
     graph : {"complete", "knn", "radius", "lattice"}, optional
         Which pairs are joined. ``"complete"`` (rm-dijkstra's default): every
         pair, as in the paper. ``"knn"`` (the others' default): each node to
@@ -307,7 +373,11 @@ def plan(
     stencil : {8, 16, 32}, optional
         Lattice neighbourhood (default 16).
     resolution : int, optional
-        Lattice grid points per side (default 33).
+        Lattice grid points per side (default 33; 25 for the global stage of
+        ``geodesic``).
+    rtol : float, optional
+        ``geodesic`` only: the relative error of the length to aim for
+        (default 1e-10); a refinement that cannot reach it warns.
     curve_points : int
         Samples per segment of the lifted curve.
 
@@ -346,6 +416,10 @@ def plan(
     curve_points = as_positive_int(curve_points, "curve_points")
     sampler = choice(sampler, "sampler", SAMPLERS)
     params = _options(method, graph, quadrature, prune, k, radius, stencil, resolution, memory_budget)
+    if method == "geodesic":
+        params["rtol"] = 1e-10 if rtol is None else as_positive_float(rtol, "rtol")
+    elif rtol is not None:
+        raise ValueError(f"rtol={rtol!r} does not apply to method {method!r}; only to geodesic")
     lattice = params["graph"] == "lattice"
 
     seed = generator = None
@@ -398,6 +472,8 @@ def plan(
     evaluate_gradient(surface, nodes[:, 0], nodes[:, 1])
     sampled = time.perf_counter()
 
+    if method == "geodesic" and not np.array_equal(start, goal):
+        return _geodesic_result(surface, start, goal, bounds, params, points, curve_points, began, sampled)
     if np.array_equal(start, goal):
         cost, path, build_time, params["edges"] = 0.0, np.array([START]), 0.0, 0
     else:

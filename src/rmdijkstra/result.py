@@ -17,15 +17,16 @@ class PlanResult:
     Attributes
     ----------
     method : str
-        ``"rm-dijkstra"``, ``"dijkstra"`` or ``"astar"``.
+        One of :data:`rmdijkstra.METHODS`.
     vertices : (m, 2) float
         The path as a plane polyline, from start to goal.
     length : float
         Surface length of that polyline, integrated accurately (adaptive
         composite Gauss-Legendre) independently of the search.
     graph_cost : float
-        What the search minimised: the sum of the path's edge weights
-        (quadrature lengths for ``rm-dijkstra``, 3-D chords for the baselines).
+        What the graph search minimised: the sum of the path's edge weights
+        (quadrature lengths for the rm-* methods, 3-D chords for the
+        baselines, the global stage's corridor cost for ``geodesic``).
     curve : (M, 3) float
         The lift of the polyline, ``(x, y, z(x, y))`` sampled densely along
         every segment: the piecewise smooth surface curve it stands for.
@@ -46,6 +47,12 @@ class PlanResult:
         ``"length"``) and in all (``"total"``).
     seed : int or None
         The integer seed, when ``rng`` was one.
+    error_estimate : float or None
+        ``method="geodesic"``: estimated absolute error of ``length`` as the
+        length of the true geodesic (from the lengths at successive degrees).
+    smooth_curve : ChebyshevCurve or None
+        ``method="geodesic"``: the returned smooth plane curve c(t), t in [0, 1];
+        ``vertices`` samples it and ``length`` is its surface length.
     surface : Surface
         The surface planned on (for plotting).
     """
@@ -64,6 +71,8 @@ class PlanResult:
     params: dict[str, Any] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
     seed: int | None = None
+    error_estimate: float | None = None
+    smooth_curve: Any = field(default=None, repr=False)
     surface: Any = field(default=None, repr=False)
 
     @property
@@ -99,6 +108,7 @@ class PlanResult:
             "params": dict(self.params),
             "timings": dict(self.timings),
             "time_s": self.timings.get("total"),
+            "error_estimate": self.error_estimate,
         }
 
     def plot(self, **kwargs):

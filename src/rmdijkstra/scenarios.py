@@ -48,7 +48,7 @@ class Scenario:
 
         kwargs.setdefault("bounds", self.bounds)
         # The paper's sample count, unless the nodes come from elsewhere (points, a lattice).
-        if "points" not in kwargs and kwargs.get("graph") != "lattice":
+        if "points" not in kwargs and kwargs.get("graph") != "lattice" and method != "geodesic":
             kwargs.setdefault("samples", self.samples)
         return plan(self.surface, self.start, self.goal, method=method, **kwargs)
 

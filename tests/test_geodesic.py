@@ -1,0 +1,153 @@
+"""method="geodesic": the smooth surface geodesic, against lengths established independently."""
+
+import numpy as np
+import pytest
+from reference_geodesics import collocation_length, seeds_from, shooting_length
+from support import TiltedPlane, tilted_length
+
+import rmdijkstra
+from rmdijkstra import FunctionSurface, GaussianPeaks, plan, polyline_length, scenario
+from rmdijkstra.refine import ChebyshevCurve, chebyshev_points, curve_length, refine
+
+# True geodesic lengths of the paper's scenarios, from (0, 0) to (10, 10).
+# Established by tests/reference_geodesics.py with two methods that share no
+# code with rmdijkstra's refinement: shooting the geodesic ODE (DOP853,
+# rtol = atol = 1e-13, end point matched to 1e-10) and collocation
+# (scipy.integrate.solve_bvp, tol 1e-9); they agree to 1e-12 relative:
+#   one-peak     shooting 15.1479716562735  collocation 15.1479716562731
+#   three-peaks  shooting 15.3431706200089  collocation 15.3431706200078
+#   four-peaks   shooting 15.3381636146172  collocation 15.3381636146164
+TRUE_LENGTHS = {"one-peak": 15.1479716562735, "three-peaks": 15.3431706200089, "four-peaks": 15.3381636146172}
+
+
+@pytest.mark.parametrize("name", rmdijkstra.SCENARIOS)
+def test_paper_scenarios_within_1e8_of_the_true_geodesic(name):
+    result = scenario(name).plan("geodesic")
+    true = TRUE_LENGTHS[name]
+    assert abs(result.length - true) <= 1e-8 * true
+    # The error estimate is honest: the actual error is not above it (beyond the references' own 1e-12).
+    assert abs(result.length - true) <= result.error_estimate + 1e-12 * true
+    assert result.params["converged"]
+
+
+def test_reference_length_is_reproduced_by_shooting_here():
+    """The one-peak reference, recomputed in the test run rather than trusted."""
+    s = scenario("one-peak")
+    theta, length, guess = seeds_from(s.plan("geodesic"))
+    assert shooting_length(s.surface, s.start, s.goal, theta, length) == pytest.approx(TRUE_LENGTHS["one-peak"], rel=1e-12)
+    assert collocation_length(s.surface, s.start, s.goal, guess) == pytest.approx(TRUE_LENGTHS["one-peak"], rel=1e-11)
+
+
+@pytest.mark.parametrize("a, b", [(0.4, -0.3), (-1.2, 0.5)])
+def test_tilted_plane_geodesic_is_the_straight_segment(a, b):
+    start, goal = (-0.5, 2.0), (9.0, 7.5)
+    result = plan(TiltedPlane(a, b), start, goal, method="geodesic", bounds=(-1, 11, -1, 11))
+    assert result.length == pytest.approx(tilted_length(a, b, start, goal), rel=1e-12)
+    d = np.subtract(goal, start)
+    off_line = np.cross(result.vertices - start, d) / np.hypot(*d)
+    assert np.max(np.abs(off_line)) < 1e-9
+
+
+def test_parabolic_cylinder_closed_form():
+    """z = x^2 / 2 is developable: unrolled, x becomes arc length S(x) and geodesics are straight."""
+
+    def unrolled(x):
+        return 0.5 * (x * np.sqrt(1 + x * x) + np.arcsinh(x))
+
+    surface = FunctionSurface(lambda x, y: 0.5 * x * x, lambda x, y: (x, 0 * y))
+    start, goal = (-1.5, 0.0), (2.0, 3.0)
+    expected = np.hypot(unrolled(2.0) - unrolled(-1.5), 3.0)
+    result = plan(surface, start, goal, method="geodesic", bounds=(-2, 3, -1, 4))
+    assert result.length == pytest.approx(expected, rel=1e-10)
+
+
+def test_refining_never_lengthens_a_path():
+    for name in rmdijkstra.SCENARIOS:
+        s = scenario(name)
+        geodesic = s.plan("geodesic")
+        corridor = polyline_length(s.surface, geodesic.nodes[geodesic.path_nodes])
+        assert geodesic.length <= corridor
+        for seed in range(3):
+            assert geodesic.length <= s.plan(rng=seed, samples=300).length
+
+
+def test_there_and_back_is_the_same_length():
+    s = scenario("four-peaks")
+    there = s.plan("geodesic")
+    back = plan(s.surface, s.goal, s.start, method="geodesic", bounds=s.bounds)
+    assert back.length == pytest.approx(there.length, rel=1e-10)
+
+
+def test_near_tie_corridors_are_all_refined():
+    """A peak centred on the diagonal: the paths around either side tie; both are refined."""
+    surface = GaussianPeaks([6.0], [(5.0, 5.0)], sigmas=np.sqrt(2.5))
+    result = plan(surface, (0, 0), (10, 10), method="geodesic", bounds=(-1, 11, -1, 11))
+    lengths = sorted(c["length"] for c in result.params["corridors"])
+    assert len(lengths) >= 2
+    assert lengths[1] == pytest.approx(lengths[0], rel=1e-9)  # the mirror image
+    mirrored = np.column_stack([result.vertices[:, 1], result.vertices[:, 0]])
+    assert polyline_length(surface, mirrored) == pytest.approx(polyline_length(surface, result.vertices), rel=1e-9)
+
+
+def test_the_path_stays_inside_the_bounds():
+    # Unconstrained, the geodesic would dip below y = 0 to pass under the peak.
+    surface = GaussianPeaks([8.0], [(5.0, 2.5)], sigmas=2.0)
+    bounds = (0.0, 10.0, 0.0, 10.0)
+    inside = plan(surface, (0, 0.5), (10, 0.5), method="geodesic", bounds=bounds, rtol=1e-6)
+    free = plan(surface, (0, 0.5), (10, 0.5), method="geodesic", bounds=(0, 10, -5, 10))
+    assert free.vertices[:, 1].min() < -0.1  # the free geodesic does leave
+    assert inside.vertices[:, 1].min() >= -1e-6
+    assert inside.length >= free.length
+
+
+def test_result_fields():
+    r = scenario("one-peak").plan("geodesic")
+    assert r.method == "geodesic" and r.vertices.shape == (257, 2) and r.curve.shape == (513, 3)
+    np.testing.assert_array_equal(r.vertices[[0, -1]], [[0, 0], [10, 10]])
+    np.testing.assert_allclose(r.curve[:, 2], r.surface.height(r.curve[:, 0], r.curve[:, 1]), rtol=0, atol=0)
+    assert r.length == curve_length(r.surface, r.smooth_curve)
+    assert r.graph_cost > r.length  # the lattice corridor is longer than the geodesic
+    assert r.to_dict()["error_estimate"] == r.error_estimate
+
+
+def test_unreachable_tolerance_warns_and_says_so():
+    with pytest.warns(RuntimeWarning, match="did not reach rtol=1e-17"):
+        result = scenario("one-peak").plan("geodesic", rtol=1e-17)
+    assert not result.params["converged"]
+
+
+def test_chebyshev_curve_is_exact_for_polynomials():
+    t = chebyshev_points(12)
+    curve = ChebyshevCurve(np.column_stack([t**3 - t, 2 * t**5]))
+    s = np.linspace(0, 1, 11)
+    np.testing.assert_allclose(curve(s), np.column_stack([s**3 - s, 2 * s**5]), atol=1e-14)
+    np.testing.assert_allclose(curve.derivative(s), np.column_stack([3 * s**2 - 1, 10 * s**4]), atol=1e-12)
+    assert curve.resampled(20)(s) == pytest.approx(curve(s), abs=1e-14)
+
+
+def test_refine_on_a_flat_surface_straightens_a_zigzag():
+    flat = TiltedPlane(0, 0)
+    zigzag = np.array([[0, 0], [2, 3], [4, -1], [6, 2], [10, 0]], float)
+    out = refine(flat, zigzag)
+    assert out.length == pytest.approx(10.0, rel=1e-13)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"samples": 100}, "a lattice graph places its nodes on a grid"),
+        ({"graph": "knn"}, "method 'geodesic' finds its corridor on a lattice graph; got graph='knn'"),
+        ({"quadrature": 8}, "quadrature=8 does not apply to method 'geodesic'"),
+        ({"rtol": 0}, "rtol must be a finite number > 0, got 0"),
+        ({"bounds": None}, "bounds is required for a lattice graph"),
+    ],
+)
+def test_bad_geodesic_options(kwargs, match):
+    arguments = {"bounds": (-1, 11, -1, 11), **kwargs}
+    with pytest.raises(ValueError, match=match):
+        plan(scenario("one-peak").surface, (0, 0), (10, 10), method="geodesic", **arguments)
+
+
+def test_rtol_only_for_geodesic():
+    with pytest.raises(ValueError, match="rtol=0.001 does not apply to method 'rm-dijkstra'; only to geodesic"):
+        scenario("one-peak").plan(rtol=1e-3)
