@@ -26,6 +26,9 @@ from rmdijkstra.cli.main import main
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 
+# The graph-search methods; "geodesic" has its own tests (test_geodesic.py and below).
+GRAPH_METHODS = [m for m in rmdijkstra.METHODS if m != "geodesic"]
+
 # A tilted plane z = A x + B y and a problem on it (negative values as typed).
 A, B = -0.1, 0.05
 PLANE = "-0.1*x + 0.05*y"
@@ -336,7 +339,7 @@ def test_no_command_exits_2(run):
 # 7. Degenerate problems ------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("method", rmdijkstra.METHODS)
+@pytest.mark.parametrize("method", GRAPH_METHODS)
 def test_zero_samples_gives_straight_segment(run, method):
     record = run_json(run, ["plan", "--scenario", "one-peak", "--samples", "0", "--method", method, "--json"])
     assert record["samples"] == 0
@@ -352,7 +355,7 @@ def test_zero_samples_on_plane_is_exact(run):
     assert record["length"] == pytest.approx(_plane_length(PLANE_START, PLANE_GOAL), abs=1e-9)
 
 
-@pytest.mark.parametrize("method", rmdijkstra.METHODS)
+@pytest.mark.parametrize("method", GRAPH_METHODS)
 def test_start_equal_to_goal(run, method):
     record = run_json(
         run, ["plan", "--scenario", "one-peak", "--start", "10,10", "--samples", "20", "--seed", "0",

@@ -44,7 +44,8 @@ def test_tilted_plane_geodesic_is_the_straight_segment(a, b):
     result = plan(TiltedPlane(a, b), start, goal, method="geodesic", bounds=(-1, 11, -1, 11))
     assert result.length == pytest.approx(tilted_length(a, b, start, goal), rel=1e-12)
     d = np.subtract(goal, start)
-    off_line = np.cross(result.vertices - start, d) / np.hypot(*d)
+    rel = result.vertices - start
+    off_line = (rel[:, 0] * d[1] - rel[:, 1] * d[0]) / np.hypot(*d)
     assert np.max(np.abs(off_line)) < 1e-9
 
 
@@ -93,11 +94,14 @@ def test_the_path_stays_inside_the_bounds():
     # Unconstrained, the geodesic would dip below y = 0 to pass under the peak.
     surface = GaussianPeaks([8.0], [(5.0, 2.5)], sigmas=2.0)
     bounds = (0.0, 10.0, 0.0, 10.0)
-    inside = plan(surface, (0, 0.5), (10, 0.5), method="geodesic", bounds=bounds, rtol=1e-6)
+    with pytest.warns(RuntimeWarning, match="presses against the bounds: refined as a boxed polyline"):
+        inside = plan(surface, (0, 0.5), (10, 0.5), method="geodesic", bounds=bounds)
     free = plan(surface, (0, 0.5), (10, 0.5), method="geodesic", bounds=(0, 10, -5, 10))
     assert free.vertices[:, 1].min() < -0.1  # the free geodesic does leave
     assert inside.vertices[:, 1].min() >= -1e-6
     assert inside.length >= free.length
+    assert inside.params["refined_as"] == "boxed polyline" and inside.error_estimate < 1e-4
+    assert inside.length == polyline_length(surface, inside.vertices)
 
 
 def test_result_fields():

@@ -12,6 +12,8 @@ import rmdijkstra
 from rmdijkstra import GraphTooLargeError, NoPathError, SurfaceError, plan, polyline_length, scenario, segment_lengths
 from rmdijkstra.search import astar, astar_complete
 
+# The graph-search methods; "geodesic" has its own tests (test_geodesic.py).
+GRAPH_METHODS = [m for m in rmdijkstra.METHODS if m != "geodesic"]
 BOUNDS = (-1.0, 11.0, -1.0, 11.0)
 
 
@@ -65,7 +67,7 @@ def test_same_seed_same_result_and_other_seed_other_samples(one_peak):
     np.testing.assert_array_equal(one_peak.plan(rng=generator).points, a.points)
 
 
-@pytest.mark.parametrize("method", rmdijkstra.METHODS)
+@pytest.mark.parametrize("method", GRAPH_METHODS)
 def test_length_is_at_least_the_plane_distance_and_independent_of_the_search(method, one_peak):
     result = one_peak.plan(method, rng=3, samples=200)
     assert result.length >= np.hypot(10, 10)
@@ -188,14 +190,14 @@ def test_lazy_complete_search_equals_dijkstra_on_the_full_graph(n, seed, factor)
 
 
 def test_zero_samples_is_the_straight_segment(one_peak):
-    for method in rmdijkstra.METHODS:
+    for method in GRAPH_METHODS:
         result = one_peak.plan(method, samples=0)
         np.testing.assert_array_equal(result.vertices, [[0, 0], [10, 10]])
         assert result.length == pytest.approx(polyline_length(one_peak.surface, [[0, 0], [10, 10]]), rel=1e-15)
         assert result.samples == 0
 
 
-@pytest.mark.parametrize("method", rmdijkstra.METHODS)
+@pytest.mark.parametrize("method", GRAPH_METHODS)
 def test_start_equal_to_goal_is_a_zero_length_path(method):
     result = plan(DuckPeak(), (3, 4), (3, 4), method=method, bounds=BOUNDS, samples=50, rng=0)
     assert result.length == 0.0 and result.graph_cost == 0.0

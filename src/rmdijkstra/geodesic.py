@@ -26,7 +26,8 @@ from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 from scipy.spatial import cKDTree
 
 from .graph import edge_graph, lattice_pairs, lattice_points, rm_weights
-from .refine import Refined, refine
+from .metric import polyline_length
+from .refine import Refined, _touches, refine, shortest_polyline
 from .samples import START, goal_index, with_endpoints
 from .search import path_from_predecessors
 
@@ -112,6 +113,42 @@ def _dense(vertices, step):
     return np.vstack(pieces)
 
 
+def _leaves(curve, bounds) -> bool:
+    """Whether a curve leaves the bounds (beyond rounding) anywhere between or at its nodes."""
+    points = curve(np.linspace(0.0, 1.0, 16 * curve.degree + 1))
+    xmin, xmax, ymin, ymax = bounds
+    slack = 1e-9 * max(xmax - xmin, ymax - ymin)
+    return bool(
+        points[:, 0].min() < xmin - slack or points[:, 0].max() > xmax + slack
+        or points[:, 1].min() < ymin - slack or points[:, 1].max() > ymax + slack
+    )
+
+
+#: Vertex counts of the boxed polyline refinement (its error is estimated from the two).
+_BOXED_VERTICES = (129, 257)
+
+
+def _boxed_polyline(surface, best: Refined, bounds) -> Refined:
+    """A geodesic that presses against the bounds: the shortest boxed polyline, at two vertex counts."""
+    lengths, vertices, ok = [], None, True
+    for count in _BOXED_VERTICES:
+        start = best.curve(np.linspace(0.0, 1.0, count)) if vertices is None else _densify(vertices, count)
+        vertices, converged = shortest_polyline(surface, start, bounds)
+        ok &= converged
+        lengths.append(polyline_length(surface, vertices))
+    estimate = abs(lengths[-1] - lengths[-2])
+    return Refined(None, lengths[-1], estimate, _BOXED_VERTICES, tuple(lengths), 0, ok and estimate <= 1e-10 * lengths[-1],
+                   polyline=vertices)
+
+
+def _densify(vertices, count):
+    """``count`` points along a polyline with ``(count + 1) / 2`` vertices: every segment halved."""
+    middle = 0.5 * (vertices[:-1] + vertices[1:])
+    dense = np.empty((2 * len(vertices) - 1, 2))
+    dense[::2], dense[1::2] = vertices, middle
+    return dense
+
+
 def find_geodesic(
     surface,
     start: np.ndarray,
@@ -172,7 +209,18 @@ def find_geodesic(
         else:
             candidates.append((float(cost), quick.length))
     best, cost, path = min(results, key=lambda item: item[0].length)
-    if not best.converged:
+    polyline = None
+    if _touches(best.curve, bounds) or _leaves(best.curve, bounds):
+        best, polyline = _boxed_polyline(surface, best, bounds), True
+    if polyline:
+        warnings.warn(
+            f"the geodesic presses against the bounds: refined as a boxed polyline of {len(best.polyline)} "
+            f"vertices, error estimate {best.error_estimate:.2e} (smooth refinement reaches ~1e-10 only "
+            "where the bounds are not active)",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+    elif not best.converged:
         warnings.warn(
             f"geodesic refinement did not reach rtol={rtol:g}: error estimate {best.error_estimate:.2e} "
             f"at degree {best.degrees[-1]}; the length is that of the returned curve",

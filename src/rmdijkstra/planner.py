@@ -21,7 +21,7 @@ from ._validation import (
     choice,
 )
 from .errors import NoPathError
-from .geodesic import DEFAULT_GEODESIC_RESOLUTION, find_geodesic
+from .geodesic import DEFAULT_GEODESIC_RESOLUTION, GLOBAL_QUADRATURE, find_geodesic
 from .graph import (
     BYTES_PER_EDGE,
     COMPLETE_ADVICE,
@@ -228,21 +228,20 @@ def _geodesic_result(surface, start, goal, bounds, params, points, curve_points,
     if found is None:
         raise NoPathError(start, goal, "the lattice graph is disconnected; raise resolution")
     best = found.best
-    # Constant speed: even steps in t are even steps along the curve.
-    t = np.linspace(0.0, 1.0, 8 * curve_points + 1)
-    dense = best.curve(t)
-    dense[[0, -1]] = start, goal  # the interpolant meets them to rounding; state them exactly
-    vertices = dense[:: 2]
-    curve = np.column_stack([dense, evaluate_height(surface, dense[:, 0], dense[:, 1])])
-    xmin, xmax, ymin, ymax = bounds
-    slack = 1e-9 * max(xmax - xmin, ymax - ymin)
-    if (dense[:, 0].min() < xmin - slack or dense[:, 0].max() > xmax + slack
-            or dense[:, 1].min() < ymin - slack or dense[:, 1].max() > ymax + slack):
-        warnings.warn("the geodesic leaves the bounds between its nodes; raise the degree or the bounds",
-                      RuntimeWarning, stacklevel=3)
+    if best.curve is None:  # pressed against the bounds: a boxed polyline
+        vertices = best.polyline
+        curve = lift(surface, vertices, curve_points)
+    else:
+        # Constant speed: even steps in t are even steps along the curve.
+        dense = best.curve(np.linspace(0.0, 1.0, 8 * curve_points + 1))
+        dense[[0, -1]] = start, goal  # the interpolant meets them to rounding; state them exactly
+        vertices = dense[::2]
+        curve = np.column_stack([dense, evaluate_height(surface, dense[:, 0], dense[:, 1])])
     params.update(
         edges=found.edges,
         corridors=[{"graph_cost": cost, "length": length} for cost, length in found.candidates],
+        quadrature=GLOBAL_QUADRATURE,  # of the global stage's lattice weights
+        refined_as="smooth curve" if best.curve is not None else "boxed polyline",
         degree=best.degrees[-1],
         degrees=list(best.degrees),
         lengths=list(best.lengths),

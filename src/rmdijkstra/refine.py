@@ -30,7 +30,8 @@ from scipy.linalg import cho_factor, cho_solve
 from .metric import gauss_legendre
 from .surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 
-__all__ = ["ChebyshevCurve", "chebyshev_points", "curve_length", "minimise_energy", "refine"]
+__all__ = ["ChebyshevCurve", "Refined", "chebyshev_points", "curve_length", "minimise_energy", "refine",
+           "shortest_polyline"]
 
 
 @lru_cache(maxsize=32)
@@ -258,15 +259,28 @@ def polyline_to_curve(vertices: np.ndarray, P: int) -> ChebyshevCurve:
 
 @dataclass(frozen=True, eq=False)
 class Refined:
-    """A refined geodesic: the curve, its length, the error estimate, and how it was found."""
+    """A refined geodesic: the curve, its length, the error estimate, and how it was found.
 
-    curve: ChebyshevCurve
+    ``curve`` is the smooth curve; where the bounds forced a boxed polyline
+    instead, ``curve`` is None, ``polyline`` holds its (m, 2) vertices and
+    ``degrees`` its vertex counts.
+    """
+
+    curve: ChebyshevCurve | None
     length: float
     error_estimate: float
     degrees: tuple[int, ...]
     lengths: tuple[float, ...]
     steps: int
     converged: bool
+    polyline: np.ndarray | None = None
+
+
+def _touches(curve: ChebyshevCurve, bounds) -> bool:
+    """Whether any interior node of the curve sits on the bounds."""
+    inner = curve.nodes[1:-1]
+    return bool(np.any((inner[:, 0] <= bounds[0]) | (inner[:, 0] >= bounds[1])
+                       | (inner[:, 1] <= bounds[2]) | (inner[:, 1] >= bounds[3])))
 
 
 def _error_estimate(lengths) -> float:
@@ -332,6 +346,13 @@ def refine(
     while True:
         curve, taken, ok = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
         steps += taken
+        if bounds is not None and _touches(curve, bounds):
+            # A polynomial cannot follow the kink where the geodesic meets the
+            # bounds: stop, unconverged, and let the caller refine otherwise.
+            degrees.append(P)
+            lengths.append(curve_length(surface, curve))
+            converged = False
+            break
         degrees.append(P)
         lengths.append(curve_length(surface, curve))
         if len(lengths) >= 2:
@@ -345,3 +366,57 @@ def refine(
         curve = curve.resampled(P)
     converged = converged and ok
     return Refined(curve, lengths[-1], estimate, tuple(degrees), tuple(lengths), steps, converged)
+
+
+def _polyline_length_and_gradient(surface, vertices, nodes, weights):
+    """Sum of the Gauss-Legendre lengths of a polyline's lifted segments, and its gradient (m, 2)."""
+    a, d = vertices[:-1], np.diff(vertices, axis=0)
+    p = a[:, None, :] + nodes[None, :, None] * d[:, None, :]
+    gx, gy = evaluate_gradient(surface, p[..., 0], p[..., 1])
+    hxx, hxy, hyy = evaluate_hessian(surface, p[..., 0], p[..., 1])
+    dx, dy = d[:, 0, None], d[:, 1, None]
+    rise = gx * dx + gy * dy
+    speed = np.sqrt(dx * dx + dy * dy + rise * rise)
+    hdx, hdy = hxx * dx + hxy * dy, hxy * dx + hyy * dy
+    t = nodes[None, :]
+    # d speed / d b and d speed / d a, per segment and node (p = a + t d, d = b - a).
+    grad_b = np.stack([dx + rise * (t * hdx + gx), dy + rise * (t * hdy + gy)], axis=-1) / speed[..., None]
+    grad_a = np.stack([-dx + rise * ((1 - t) * hdx - gx), -dy + rise * ((1 - t) * hdy - gy)], axis=-1) / speed[..., None]
+    gradient = np.zeros_like(vertices)
+    gradient[1:] += np.einsum("sqk,q->sk", grad_b, weights)
+    gradient[:-1] += np.einsum("sqk,q->sk", grad_a, weights)
+    return float((speed @ weights).sum()), gradient
+
+
+def shortest_polyline(surface, vertices: np.ndarray, bounds) -> tuple[np.ndarray, bool]:
+    """The shortest polyline with the same number of vertices and end points, kept inside ``bounds``.
+
+    For geodesics that press against the bounds, where a single polynomial
+    cannot follow the kink between a free arc and the boundary. L-BFGS-B on
+    the sum of the lifted segments' 16-point Gauss-Legendre lengths, with the
+    vertices boxed in. A polyline converges to the geodesic only as the
+    square of its segment length, so this is far less accurate than
+    :func:`refine`; the caller estimates the error from two vertex counts.
+
+    Returns
+    -------
+    vertices : (m, 2) float
+    converged : bool
+    """
+    from scipy.optimize import minimize
+
+    nodes, weights = gauss_legendre(16)
+    fixed = vertices.copy()
+    m = len(vertices)
+
+    def objective(flat):
+        fixed[1:-1] = flat.reshape(m - 2, 2)
+        value, gradient = _polyline_length_and_gradient(surface, fixed, nodes, weights)
+        return value, gradient[1:-1].ravel()
+
+    box = [(bounds[0], bounds[1]), (bounds[2], bounds[3])] * (m - 2)
+    start = np.clip(vertices[1:-1], [bounds[0], bounds[2]], [bounds[1], bounds[3]]).ravel()
+    solution = minimize(objective, start, jac=True, method="L-BFGS-B", bounds=box,
+                        options={"maxiter": 5000, "ftol": 1e-13, "gtol": 1e-9})
+    fixed[1:-1] = solution.x.reshape(m - 2, 2)
+    return fixed.copy(), bool(solution.success)

@@ -22,7 +22,7 @@ __all__ = ["add_parser", "run", "VALUE_OPTIONS"]
 
 #: Options whose value may start with '-' (a negative number or expression).
 VALUE_OPTIONS = {"--surface", "--bounds", "--start", "--goal", "--samples", "--seed", "--quadrature", "--k",
-                 "--radius", "--stencil", "--resolution", "--memory-budget", "--plot"}
+                 "--radius", "--stencil", "--resolution", "--rtol", "--memory-budget", "--plot"}
 
 #: Figure formats for --plot: those the Agg canvas writes without outside tools (pgf needs LaTeX).
 PLOT_FORMATS = ("eps", "jpeg", "jpg", "pdf", "png", "ps", "svg", "svgz", "tif", "tiff", "webp")
@@ -76,7 +76,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     method.add_argument("--method", default="rm-dijkstra", metavar="NAME",
                         help=f"{', '.join(METHODS)} (default rm-dijkstra): rm-dijkstra and rm-astar weigh edges by "
                         "their surface length (the paper's RM-Dijkstra; A* with the 3-D chord to the goal as "
-                        "heuristic); dijkstra and astar are the paper's baselines, with 3-D chord weights")
+                        "heuristic); dijkstra and astar are the paper's baselines, with 3-D chord weights; "
+                        "geodesic is the truly shortest path, the smooth surface geodesic to about 1e-10")
     method.add_argument("--graph", metavar="NAME",
                         help=f"which pairs are joined: {', '.join(GRAPHS)} (default: complete for rm-dijkstra, "
                         "knn otherwise)")
@@ -98,6 +99,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help="--graph lattice: neighbourhood of 8, 16 or 32 directions (default 16)")
     method.add_argument("--resolution", type=int, metavar="M",
                         help="--graph lattice: grid points per side (default 33); replaces --samples")
+    method.add_argument("--rtol", type=float, metavar="TOL",
+                        help="--method geodesic: relative accuracy of the length to aim for (default 1e-10)")
     method.add_argument("--no-prune", action="store_true",
                         help="rm-dijkstra: weigh every edge of the complete graph instead of only those that "
                         "can lie on a shortest path (same result, slower)")
@@ -124,7 +127,8 @@ def _problem(args):
             args.start if args.start is not None else chosen.start,
             args.goal if args.goal is not None else chosen.goal,
             # The paper's count, unless a lattice's nodes replace the samples.
-            args.samples if args.samples is not None or args.graph == "lattice" else chosen.samples,
+            args.samples if args.samples is not None or args.graph == "lattice" or args.method == "geodesic"
+            else chosen.samples,
             chosen.name,
         )
     missing = [f"--{name}" for name in ("surface", "bounds", "start", "goal") if getattr(args, name) is None]
@@ -156,7 +160,7 @@ def run(args) -> int:
     surface, bounds, start, goal, samples, name = _problem(args)
     seed = args.seed if args.seed is not None else int(np.random.SeedSequence().entropy % 2**32)
     options = {"graph": args.graph, "sampler": args.sampler}
-    for option in ("quadrature", "k", "radius", "stencil", "resolution"):
+    for option in ("quadrature", "k", "radius", "stencil", "resolution", "rtol"):
         if getattr(args, option) is not None:
             options[option] = getattr(args, option)
     if args.no_prune:
@@ -216,9 +220,9 @@ def _summary(result, name: str, plot_path: str | None) -> str:
     else:
         seed = "" if result.seed is None else f" (seed {result.seed})"
         lines = [f"{result.method} on {name}: {result.samples:,} samples{seed}"]
-    lines.append(f"  surface length  {result.length:.6f}")
-    lines.append(f"  graph cost      {result.graph_cost:.6f}")
-    lines.append(f"  plane length    {result.plane_length:.6f}")
+    lines.append(f"  surface length  {result.length:.10f}")
+    lines.append(f"  graph cost      {result.graph_cost:.10f}")
+    lines.append(f"  plane length    {result.plane_length:.10f}")
     lines.append(f"  vertices        {len(result.vertices)}")
     graph = p.get("graph")
     weights = f"surface-length weights (Gauss-Legendre order {p['quadrature']})" if "quadrature" in p else "3-D chord weights"
@@ -233,6 +237,9 @@ def _summary(result, name: str, plot_path: str | None) -> str:
     elif graph == "lattice":
         lines.append(f"  graph           {p['resolution']} x {p['resolution']} lattice, {p['stencil']}-neighbour stencil, "
                      f"{p['edges']:,} edges, {weights}")
+    if result.method == "geodesic":
+        lines.append(f"  refined as      {p['refined_as']}, degree {p['degree']}, error estimate "
+                     f"{result.error_estimate:.1e}, {len(p['corridors'])} corridor(s) tried")
     lines.append(f"  time            {result.timings['total']:.3f} s")
     if plot_path:
         lines.append(f"  figure          {plot_path}")
