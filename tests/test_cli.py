@@ -210,7 +210,7 @@ def test_summary(run):
     assert "seed 5" in out
     assert "one-peak" in out and "rm-dijkstra" in out
     expected = rmdijkstra.scenario("one-peak").plan(samples=100, rng=5)
-    assert f"{expected.length:.6f}" in out
+    assert f"{expected.length:.10f}" in out
     with pytest.raises(json.JSONDecodeError):
         json.loads(out)
 
