@@ -10,7 +10,7 @@ ODE and collocation, agreeing to 1e-12), and time in seconds. The rows:
   of 1 for n = 5000;
 * ``rm-dijkstra`` on the k-NN graph (PRM* k), n = 500, 2000, 5000, 10^4, 10^5
   (seed 0); best of 3 runs, the 10^5 run once in a fresh subprocess that
-  also measures its peak resident memory (``ru_maxrss``);
+  also measures its peak resident memory (``VmHWM``);
 * ``geodesic`` (the smooth geodesic, rtol 1e-10); best of 5 after a warm-up;
 * potpourri3d's ``EdgeFlipGeodesicSolver`` (exact polyhedral geodesic by edge
   flips) and pygeodesic's ``PyGeodesicAlgorithmExact`` (exact MMP) on the
@@ -136,16 +136,32 @@ def _pygeodesic_worker(conn, name: str, m: int) -> None:
         conn.close()
 
 
+def _memory_mib() -> tuple[float, float]:
+    """(current, peak) resident memory of this process in MiB.
+
+    From ``VmRSS``/``VmHWM`` in /proc/self/status where there is one: that
+    high-water mark belongs to this process's own address space. (Linux's
+    ``ru_maxrss`` survives exec, so a spawned child would report the parent's
+    size at fork time.) Elsewhere both are ``ru_maxrss``.
+    """
+    try:
+        with open("/proc/self/status") as f:
+            fields = dict(line.split(":", 1) for line in f if ":" in line)
+        return int(fields["VmRSS"].split()[0]) / 1024.0, int(fields["VmHWM"].split()[0]) / 1024.0
+    except (OSError, KeyError, ValueError):
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / (1024.0 if sys.platform != "darwin" else 2**20)
+        return peak, peak
+
+
 def _knn_memory_worker(conn, name: str, n: int) -> None:
     """One k-NN rm-dijkstra run of n samples in a fresh process: length, time, params, RSS."""
     try:
         s = rmdijkstra.scenario(name)
         s.plan("rm-dijkstra", rng=SEED, samples=200, graph="knn")  # warm-up (imports)
-        baseline = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux
+        baseline, _ = _memory_mib()
         r = s.plan("rm-dijkstra", rng=SEED, samples=n, graph="knn")
-        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-        conn.send(("done", (r.length, r.timings["total"], r.params["k"], r.params["edges"],
-                            peak / 1024.0, baseline / 1024.0)))
+        _, peak = _memory_mib()
+        conn.send(("done", (r.length, r.timings["total"], r.params["k"], r.params["edges"], peak, baseline)))
     except Exception as exc:
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
     finally:

@@ -12,7 +12,7 @@
    and repeats: near-ties between corridors are all refined, because a wrong
    corridor is a wrong answer however well it is refined.
 3. **Refinement.** Each corridor is shortened to the smooth geodesic
-   (:mod:`rmdijkstra.refine`), first at a low degree; those within 0.1 % of
+   (:mod:`rmdijkstra.refine`), first at a low degree; those within 0.5 % of
    the best are refined to ``rtol``, and the shortest wins.
 """
 
@@ -41,14 +41,20 @@ GEODESIC_STENCIL = 16
 GLOBAL_QUADRATURE = 8
 
 #: Relative cost above the optimum within which other corridors are refined
-#: too: several times the lattice's error (below 1.5 % on the paper's scenarios
-#: at resolution 25, measured by benchmarks/bench_geodesic.py).
+#: too: the lattice's own excess over the geodesic is 0.7 %, 1.8 % and 1.9 % on
+#: the paper's scenarios at resolution 25, and an alternative corridor can only
+#: win if its lattice cost is within about the sum of two such excesses.
 DEFAULT_CORRIDOR_TOLERANCE = 0.05
 
 _MAX_CORRIDORS = 4
+# Corridors are screened at degree 24 (within 0.2 % of their geodesics on the
+# paper's scenarios), with at most 15 Newton steps (a corridor still moving
+# then is far from the best); every one screened within 0.5 % of the best,
+# and not onto a curve already refined, is refined fully from degree 48.
 _SCREEN_DEGREE = 24
+_SCREEN_STEPS = 15
+_SCREEN_MARGIN = 5e-3
 _REFINE_DEGREE = 48
-_SCREEN_STEPS = 15  # a corridor still moving then is far from the best anyway
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,7 +121,7 @@ def _dense(vertices, step):
 
 def _leaves(curve, bounds) -> bool:
     """Whether a curve leaves the bounds (beyond rounding) anywhere between or at its nodes."""
-    points = curve(np.linspace(0.0, 1.0, 16 * curve.degree + 1))
+    points = curve.at_chebyshev_points(16 * curve.degree)[0]  # one DCT, not a dense matrix
     xmin, xmax, ymin, ymax = bounds
     slack = 1e-9 * max(xmax - xmin, ymax - ymin)
     return bool(
@@ -201,7 +207,7 @@ def find_geodesic(
     for (cost, path), quick in zip(corridors, screened):
         shape = quick.curve(probe)
         duplicate = any(np.max(np.abs(shape - other)) < 0.5 * spacing for other in kept)
-        if quick.length <= shortest * (1.0 + 1e-3) and not duplicate:
+        if quick.length <= shortest * (1.0 + _SCREEN_MARGIN) and not duplicate:
             full = refine(surface, quick.curve.resampled(_REFINE_DEGREE), bounds, rtol=rtol)
             results.append((full, cost, path))
             kept.append(shape)

@@ -131,7 +131,10 @@ class ChebyshevCurve:
 
     def __call__(self, t) -> np.ndarray:
         """Points ``c(t)``: (..., 2) for t of shape (...)."""
-        return self.evaluate(t)[0]
+        t = np.asarray(t, dtype=float)
+        theta = np.arccos(np.clip(1.0 - 2.0 * t.reshape(-1), -1.0, 1.0))[:, None]
+        points = np.cos(np.arange(self.degree + 1)[None, :] * theta) @ self.coefficients
+        return points.reshape(t.shape + (2,))
 
     def derivative(self, t) -> np.ndarray:
         """Velocities ``c'(t)``: (..., 2) for t of shape (...)."""
