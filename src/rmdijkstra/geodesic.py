@@ -27,7 +27,7 @@ from scipy.spatial import cKDTree
 
 from .graph import edge_graph, lattice_pairs, lattice_points, rm_weights
 from .metric import polyline_length
-from .refine import Refined, _touches, refine, shortest_polyline
+from .refine import Refined, refine, shortest_polyline, touches_bounds
 from .samples import START, goal_index, with_endpoints
 from .search import path_from_predecessors
 
@@ -216,7 +216,7 @@ def find_geodesic(
             candidates.append((float(cost), quick.length))
     best, cost, path = min(results, key=lambda item: item[0].length)
     polyline = None
-    if _touches(best.curve, bounds) or _leaves(best.curve, bounds):
+    if touches_bounds(best.curve, bounds) or _leaves(best.curve, bounds):
         best, polyline = _boxed_polyline(surface, best, bounds), True
     if polyline:
         warnings.warn(

@@ -30,7 +30,7 @@ from scipy.linalg import cho_factor, cho_solve
 from .metric import gauss_legendre
 from .surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 
-__all__ = ["ChebyshevCurve", "Refined", "chebyshev_points", "curve_length", "minimise_energy", "refine",
+__all__ = ["ChebyshevCurve", "Refined", "chebyshev_points", "curve_length", "minimise_energy", "refine", "touches_bounds",
            "shortest_polyline"]
 
 
@@ -279,7 +279,7 @@ class Refined:
     polyline: np.ndarray | None = None
 
 
-def _touches(curve: ChebyshevCurve, bounds) -> bool:
+def touches_bounds(curve: ChebyshevCurve, bounds) -> bool:
     """Whether any interior node of the curve sits on the bounds."""
     inner = curve.nodes[1:-1]
     return bool(np.any((inner[:, 0] <= bounds[0]) | (inner[:, 0] >= bounds[1])
@@ -349,7 +349,7 @@ def refine(
     while True:
         curve, taken, ok = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
         steps += taken
-        if bounds is not None and _touches(curve, bounds):
+        if bounds is not None and touches_bounds(curve, bounds):
             # A polynomial cannot follow the kink where the geodesic meets the
             # bounds: stop, unconverged, and let the caller refine otherwise.
             degrees.append(P)
