@@ -559,3 +559,27 @@ def test_graph_options_reach_the_planner_as_json(run):
     assert record["params"]["graph"] == "lattice" and record["params"]["resolution"] == 21
     expected = rmdijkstra.scenario("four-peaks").plan(graph="lattice", resolution=21)
     assert record["length"] == pytest.approx(expected.length, rel=1e-14)
+
+
+def test_geodesic_method_from_the_command_line(run):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", "--json"])
+    assert status == 0, err
+    record = json.loads(out)
+    assert record["method"] == "geodesic"
+    assert record["length"] == pytest.approx(15.1479716562735, rel=1e-10)
+    assert 0 < record["error_estimate"] < 1e-9 and record["params"]["refined_as"] == "smooth curve"
+    status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", "--rtol", "1e-6"])
+    assert status == 0 and "refined as      smooth curve" in out
+
+
+@pytest.mark.parametrize(
+    "extra, expected",
+    [
+        (["--samples", "100"], "a lattice graph places its nodes on a grid"),
+        (["--graph", "knn"], "method 'geodesic' finds its corridor on a lattice graph"),
+        (["--rtol", "0"], "rtol must be a finite number > 0, got 0"),
+    ],
+)
+def test_bad_geodesic_options_from_the_command_line(run, extra, expected):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", *extra])
+    assert status == 2 and err.count("\n") == 1 and expected in err, err
