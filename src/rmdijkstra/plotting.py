@@ -10,9 +10,15 @@ import numpy as np
 
 from .surfaces.protocol import evaluate_height
 
-__all__ = ["plot_result", "plot_surface_path", "plot_plane_path", "height_grid"]
+__all__ = ["plot_result", "plot_comparison", "plot_convergence", "plot_surface_path", "plot_plane_path", "height_grid"]
 
-_METHOD_LABELS = {"rm-dijkstra": "RM-Dijkstra", "dijkstra": "Dijkstra (3-D chord)", "astar": "A* (3-D chord)"}
+_METHOD_LABELS = {
+    "rm-dijkstra": "RM-Dijkstra",
+    "rm-astar": "RM-A*",
+    "dijkstra": "Dijkstra (3-D chord)",
+    "astar": "A* (3-D chord)",
+    "geodesic": "geodesic",
+}
 
 
 def _extent(result) -> tuple[float, float, float, float]:
@@ -40,7 +46,7 @@ def _title(result, letter: str) -> str:
     return f"({letter}) {label}: length {result.length:.6f}"
 
 
-def plot_surface_path(result, ax=None, *, resolution: int = 80, title: str | None = None):
+def plot_surface_path(result, ax=None, *, resolution: int = 80, title: str | None = None, reference=None):
     """The 3-D surface with the path's lift (the preimage of the polyline) on it.
 
     Parameters
@@ -50,11 +56,13 @@ def plot_surface_path(result, ax=None, *, resolution: int = 80, title: str | Non
         A 3-D axes; a new figure's when None.
     resolution : int
         Grid points per side of the surface mesh.
+    reference : PlanResult, optional
+        Another path (e.g. the geodesic) drawn thin for comparison.
 
     Returns
     -------
     dict
-        The artists: ``"surface"``, ``"path"``, ``"start"``, ``"goal"``.
+        The artists: ``"surface"``, ``"path"``, ``"start"``, ``"goal"`` and ``"reference"``.
     """
     import matplotlib.pyplot as plt
 
@@ -66,6 +74,9 @@ def plot_surface_path(result, ax=None, *, resolution: int = 80, title: str | Non
     curve = result.curve
     lift = 0.01 * max(float(np.ptp(z)), 1.0)
     (artists["path"],) = ax.plot(curve[:, 0], curve[:, 1], curve[:, 2] + lift, color="red", lw=2.2, zorder=10)
+    if reference is not None:
+        ref = reference.curve
+        (artists["reference"],) = ax.plot(ref[:, 0], ref[:, 1], ref[:, 2] + lift, color="navy", lw=0.9, zorder=11)
     ends = evaluate_height(result.surface, np.array([result.start[0], result.goal[0]]), np.array([result.start[1], result.goal[1]]))
     artists["start"] = ax.scatter(*result.start, ends[0] + lift, color="black", marker="o", s=30, zorder=11)
     artists["goal"] = ax.scatter(*result.goal, ends[1] + lift, color="black", marker="*", s=80, zorder=11)
@@ -79,7 +90,14 @@ def plot_surface_path(result, ax=None, *, resolution: int = 80, title: str | Non
 
 
 def plot_plane_path(
-    result, ax=None, *, resolution: int = 200, samples: bool = True, colorbar: bool = True, title: str | None = None
+    result,
+    ax=None,
+    *,
+    resolution: int = 200,
+    samples: bool = True,
+    colorbar: bool = True,
+    title: str | None = None,
+    reference=None,
 ):
     """The plane: height contours, the sample points and the polyline path.
 
@@ -94,12 +112,14 @@ def plot_plane_path(
         Draw the sample points.
     colorbar : bool
         Add a height colour bar.
+    reference : PlanResult, optional
+        Another path (e.g. the geodesic) drawn thin for comparison.
 
     Returns
     -------
     dict
-        The artists: ``"filled"``, ``"contours"``, ``"samples"``, ``"path"``, ``"start"``, ``"goal"``
-        and ``"colorbar"`` (where drawn).
+        The artists: ``"filled"``, ``"contours"``, ``"samples"``, ``"path"``, ``"start"``, ``"goal"``,
+        and ``"colorbar"`` and ``"reference"`` where drawn.
     """
     import matplotlib.pyplot as plt
 
@@ -114,7 +134,13 @@ def plot_plane_path(
         artists["colorbar"] = ax.figure.colorbar(artists["filled"], ax=ax, label="height z")
     if samples and len(result.points):
         artists["samples"] = ax.scatter(*result.points.T, s=4, color="0.25", alpha=0.6, label=f"{len(result.points)} samples")
-    (artists["path"],) = ax.plot(*result.vertices.T, color="red", lw=2, marker="o", ms=3, label="path")
+    marker = "o" if len(result.vertices) <= 60 else None  # vertices of a polyline, not of a dense curve
+    (artists["path"],) = ax.plot(*result.vertices.T, color="red", lw=2, marker=marker, ms=3,
+                                 label=_METHOD_LABELS.get(result.method, result.method))
+    if reference is not None:
+        (artists["reference"],) = ax.plot(*reference.vertices.T, color="navy", lw=0.9,
+                                          label=f"{_METHOD_LABELS.get(reference.method, reference.method)} "
+                                          f"{reference.length:.6f}")
     artists["start"] = ax.scatter(*result.start, color="black", marker="o", s=40, zorder=5, label="start")
     artists["goal"] = ax.scatter(*result.goal, color="black", marker="*", s=120, zorder=5, label="goal")
     ax.set_aspect("equal")
@@ -152,3 +178,87 @@ def plot_result(result, *, fig=None, resolution: int = 80):
     plot_plane_path(result, ax2d, resolution=int(2.5 * resolution))
     fig.tight_layout()
     return fig, (ax3d, ax2d)
+
+
+def plot_comparison(rm, dijkstra, astar, *, geodesic=None, fig=None, resolution: int = 80):
+    """The paper's four-panel figure: (a) RM-Dijkstra on the 3-D surface, (b) its plane view, (c) Dijkstra, (d) A*.
+
+    Parameters
+    ----------
+    rm, dijkstra, astar : PlanResult
+        Runs of the three methods, on the same samples.
+    geodesic : PlanResult, optional
+        Drawn thin in every panel for comparison.
+    fig : matplotlib.figure.Figure, optional
+        A new 13 x 11 inch figure when None.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    axes : tuple of 4 axes
+    """
+    import matplotlib.pyplot as plt
+
+    if fig is None:
+        fig = plt.figure(figsize=(13, 11))
+    ax_a = fig.add_subplot(2, 2, 1, projection="3d")
+    plot_surface_path(rm, ax_a, resolution=resolution, reference=geodesic)
+    axes = [ax_a]
+    for position, (result, letter) in enumerate(((rm, "b"), (dijkstra, "c"), (astar, "d")), start=2):
+        ax = fig.add_subplot(2, 2, position)
+        plot_plane_path(result, ax, resolution=int(2.5 * resolution), title=_title(result, letter), reference=geodesic)
+        axes.append(ax)
+    fig.tight_layout()
+    return fig, tuple(axes)
+
+
+def plot_convergence(series: dict, *, geodesic=None, axes=None, title: str = ""):
+    """Relative error against sample count and against time, median and interquartile band per method.
+
+    Parameters
+    ----------
+    series : dict
+        ``label -> (samples (k,), errors (k, s), times (k, s))``: for k sample
+        counts, the relative errors and times of s seeds.
+    geodesic : (float, float), optional
+        ``(time, relative error estimate)`` of the geodesic, drawn for reference.
+    axes : pair of matplotlib axes, optional
+        A new 12 x 4.8 inch figure's when None.
+
+    Returns
+    -------
+    axes : pair of axes
+    """
+    import matplotlib.pyplot as plt
+
+    if axes is None:
+        axes = plt.figure(figsize=(12, 4.8)).subplots(1, 2)
+    by_samples, by_time = axes
+    for label, (samples, errors, times) in series.items():
+        median = np.median(errors, axis=1)
+        low, high = np.percentile(errors, [25, 75], axis=1)
+        (line,) = by_samples.loglog(samples, median, marker="o", ms=4, label=label)
+        by_samples.fill_between(samples, low, high, color=line.get_color(), alpha=0.2)
+        by_time.loglog(np.median(times, axis=1), median, marker="o", ms=4, color=line.get_color(), label=label)
+    # The geodesic's error (about 1e-12) would squash the graph methods' curves:
+    # keep the axis on those and mark the geodesic at its foot, with its figures.
+    positive = [e[e > 0] for _, e, _ in series.values()]
+    floor = min((float(p.min()) for p in positive if p.size), default=1e-3) / 20
+    if geodesic is not None:
+        seconds, error = geodesic
+        label = f"geodesic: error {error:.0e} in {seconds:.3f} s (below the axis)"
+        by_samples.axhline(floor, color="k", lw=1.2, ls="--", label=label)
+        by_time.plot([seconds], [floor], marker="v", ms=11, color="k", ls="none", clip_on=False, label=label)
+    for ax in axes:
+        ax.set_ylim(bottom=floor)
+        ax.xaxis.set_minor_formatter(plt.NullFormatter())
+    by_samples.set_xlabel("samples")
+    by_time.set_xlabel("time [s] (median)")
+    for ax in axes:
+        ax.set_ylabel("relative error of the length")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize="small")
+    by_samples.set_title(f"{title}: error against samples (median, 25-75 %)")
+    by_time.set_title(f"{title}: error against time")
+    return axes
+

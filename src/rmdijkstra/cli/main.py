@@ -13,11 +13,12 @@ import warnings
 from .. import __version__
 from ..errors import NoPathError, RMDijkstraError
 from . import plan as plan_command
+from . import reproduce as reproduce_command
 
 __all__ = ["main", "OneLineParser"]
 
 # Commands and their modules; each module has add_parser(subparsers) and run(args).
-_COMMANDS = {"plan": plan_command}
+_COMMANDS = {"plan": plan_command, "reproduce": reproduce_command}
 
 
 class OneLineParser(argparse.ArgumentParser):

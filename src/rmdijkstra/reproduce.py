@@ -1,0 +1,371 @@
+"""Reproduce the paper's simulation section (Section IV): many seeds, the true geodesic as yardstick.
+
+Two experiments per scenario:
+
+* **paper**: RM-Dijkstra and the two baselines at the paper's sample count,
+  over S seeds; a seed gives every method the same samples.
+* **convergence**: the relative error against the sample count (and time) for
+  RM-Dijkstra on the complete and the k-NN graph and for the baselines.
+
+The yardstick is ``method="geodesic"`` (within about 1e-12 of the true
+geodesic length). :func:`reproduce` writes ``results.json``, ``results.csv``,
+``summary.md`` and the figures into a temporary folder and moves it into
+place only when everything is written.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import shutil
+import tempfile
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ._validation import as_positive_int, choice
+from .scenarios import SCENARIOS, scenario
+
+__all__ = ["PAPER_METHODS", "CONVERGENCE_SERIES", "Task", "tasks", "run_task", "summarise", "reproduce"]
+
+#: The methods of the paper's comparison.
+PAPER_METHODS = ("rm-dijkstra", "dijkstra", "astar")
+
+#: Convergence series: label -> (method, graph).
+CONVERGENCE_SERIES = {
+    "rm-dijkstra, complete": ("rm-dijkstra", "complete"),
+    "rm-dijkstra, k-NN": ("rm-dijkstra", "knn"),
+    "dijkstra, k-NN": ("dijkstra", "knn"),
+    "astar, k-NN": ("astar", "knn"),
+}
+
+FULL_COUNTS = (100, 200, 500, 1000, 2000, 5000)
+QUICK_COUNTS = (100, 200, 400)
+QUICK_SEEDS = 3
+
+#: Marks a folder written by :func:`reproduce`, which a later run may replace.
+MARKER = ".rmdijkstra-reproduce"
+
+_RUN_FIELDS = ("experiment", "scenario", "method", "graph", "seed", "samples", "length", "graph_cost",
+               "relative_error", "time_s")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One planning run: which experiment, scenario, method, graph, seed and sample count."""
+
+    experiment: str
+    scenario: str
+    method: str
+    graph: str
+    seed: int
+    samples: int
+
+
+def tasks(scenarios, seeds: int, counts) -> list[Task]:
+    """Every run of both experiments, in a fixed order."""
+    out = []
+    for name in scenarios:
+        samples = scenario(name).samples
+        for seed in range(seeds):
+            for method in PAPER_METHODS:
+                graph = "complete" if method == "rm-dijkstra" else "knn"
+                out.append(Task("paper", name, method, graph, seed, samples))
+        for method, graph in CONVERGENCE_SERIES.values():
+            for count in counts:
+                for seed in range(seeds):
+                    out.append(Task("convergence", name, method, graph, seed, count))
+    return out
+
+
+def run_task(task: Task) -> dict:
+    """Plan one task; a record of numbers (lengths, cost, seconds)."""
+    result = scenario(task.scenario).plan(task.method, graph=task.graph, samples=task.samples, rng=task.seed)
+    return {
+        "experiment": task.experiment,
+        "scenario": task.scenario,
+        "method": task.method,
+        "graph": task.graph,
+        "seed": task.seed,
+        "samples": task.samples,
+        "length": result.length,
+        "graph_cost": result.graph_cost,
+        "time_s": result.timings["total"],
+    }
+
+
+def _run_all(todo: list[Task], jobs: int, progress: bool) -> list[dict]:
+    from tqdm import tqdm
+
+    # disable=None: a bar on a terminal, none when stderr is a file or a pipe.
+    bar = tqdm(total=len(todo), desc="reproduce", unit="run", disable=None if progress else True, leave=False)
+    try:
+        if jobs == 1:
+            records = []
+            for task in todo:
+                records.append(run_task(task))
+                bar.update()
+            return records
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            records = []
+            for record in pool.map(run_task, todo, chunksize=4):  # keeps the task order
+                records.append(record)
+                bar.update()
+            return records
+    finally:
+        bar.close()
+
+
+def summarise(records: list[dict], truths: dict) -> dict:
+    """The statistics of the runs: per scenario and method, and the convergence medians.
+
+    Parameters
+    ----------
+    records : list of dict
+        Runs as :func:`run_task` returns them.
+    truths : dict
+        ``scenario -> {"length": ..., "error_estimate": ..., "time_s": ...}`` of the geodesic.
+
+    Returns
+    -------
+    dict
+        ``{"paper": {scenario: {method: stats}}, "convergence": {scenario: {label: [rows]}}}``.
+    """
+    summary = {"paper": {}, "convergence": {}}
+    for name in truths:
+        true = truths[name]["length"]
+        paper = scenario(name).paper_lengths
+        runs = [r for r in records if r["experiment"] == "paper" and r["scenario"] == name]
+        rm = {r["seed"]: r["length"] for r in runs if r["method"] == "rm-dijkstra"}
+        table = {}
+        for method in PAPER_METHODS:
+            mine = [r for r in runs if r["method"] == method]
+            lengths = np.array([r["length"] for r in mine])
+            longer = None
+            if method != "rm-dijkstra":
+                longer = float(np.mean([r["length"] > rm[r["seed"]] for r in mine]))
+            table[method] = {
+                "paper_length": paper[method],
+                "runs": len(mine),
+                "mean": float(lengths.mean()),
+                "std": float(lengths.std(ddof=1)) if len(lengths) > 1 else 0.0,
+                "median": float(np.median(lengths)),
+                "min": float(lengths.min()),
+                "max": float(lengths.max()),
+                "mean_relative_error": float(np.mean(lengths / true - 1.0)),
+                "paper_relative_error": paper[method] / true - 1.0,
+                "mean_time_s": float(np.mean([r["time_s"] for r in mine])),
+                "longer_than_rm_dijkstra": longer,
+            }
+        summary["paper"][name] = table
+        series = {}
+        for label, (method, graph) in CONVERGENCE_SERIES.items():
+            rows = []
+            mine = [r for r in records if r["experiment"] == "convergence" and r["scenario"] == name
+                    and r["method"] == method and r["graph"] == graph]
+            for count in sorted({r["samples"] for r in mine}):
+                at = [r for r in mine if r["samples"] == count]
+                errors = np.array([r["length"] / true - 1.0 for r in at])
+                rows.append({
+                    "samples": count,
+                    "median_relative_error": float(np.median(errors)),
+                    "q25": float(np.percentile(errors, 25)),
+                    "q75": float(np.percentile(errors, 75)),
+                    "median_time_s": float(np.median([r["time_s"] for r in at])),
+                })
+            series[label] = rows
+        summary["convergence"][name] = series
+    return summary
+
+
+def _markdown(summary: dict, truths: dict, config: dict) -> str:
+    """summary.md: the tables, in the paper's terms."""
+    lines = [
+        "# Reproduction of the paper's Section IV",
+        "",
+        f"{config['seeds']} seeds per method and scenario; the same samples for every method of a seed. "
+        "Lengths are surface lengths of the returned paths, integrated independently of the search; "
+        "relative errors are against the true geodesic length (`method=\"geodesic\"`). "
+        "RM-Dijkstra searches the complete graph; the baselines (3-D chord weights) a k-nearest-neighbour "
+        "graph with PRM*'s k.",
+        "",
+    ]
+    names = {"rm-dijkstra": "RM-Dijkstra", "dijkstra": "Dijkstra", "astar": "A*"}
+    for name, table in summary["paper"].items():
+        truth = truths[name]
+        lines += [
+            f"## {name}",
+            "",
+            f"True geodesic length {truth['length']:.10f} (geodesic method, error estimate "
+            f"{truth['error_estimate']:.1e}, {truth['time_s']:.3f} s).",
+            "",
+            "| method | paper | mean | std | median | min | max | mean rel. error | paper's rel. error "
+            "| mean time [s] | longer than RM-Dijkstra |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        ]
+        for method, st in table.items():
+            longer = "—" if st["longer_than_rm_dijkstra"] is None else f"{st['longer_than_rm_dijkstra']:.0%}"
+            lines.append(
+                f"| {names[method]} | {st['paper_length']:.6f} | {st['mean']:.6f} | {st['std']:.6f} | "
+                f"{st['median']:.6f} | {st['min']:.6f} | {st['max']:.6f} | {st['mean_relative_error']:.2%} | "
+                f"{st['paper_relative_error']:.2%} | {st['mean_time_s']:.4f} | {longer} |"
+            )
+        lines += ["", f"Convergence (median relative error, interquartile range; median time):", ""]
+        series = summary["convergence"][name]
+        counts = [row["samples"] for row in next(iter(series.values()))]
+        lines.append("| samples | " + " | ".join(series) + " |")
+        lines.append("|---:|" + "---:|" * len(series))
+        for i, count in enumerate(counts):
+            cells = [f"{rows[i]['median_relative_error']:.2%} ({rows[i]['q25']:.2%}–{rows[i]['q75']:.2%}; "
+                     f"{rows[i]['median_time_s']:.3f} s)" for rows in series.values()]
+            lines.append(f"| {count} | " + " | ".join(cells) + " |")
+        lines += ["", f"![{name}]({name}.png)", "", f"![{name} convergence]({name}-convergence.png)", ""]
+    return "\n".join(lines) + "\n"
+
+
+#: Figure sizes in pixels (inches x dpi), fixed so the files are predictable.
+FIGURE_DPI = 100
+COMPARISON_INCHES = (13, 11)
+CONVERGENCE_INCHES = (12, 4.8)
+
+
+def _figures(folder: Path, records: list, summary: dict, truths: dict, first_seed: int) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plotting import plot_comparison, plot_convergence
+
+    for name in summary["paper"]:
+        s = scenario(name)
+        runs = [s.plan(method, rng=first_seed) for method in PAPER_METHODS]
+        fig = plt.figure(figsize=COMPARISON_INCHES)
+        plot_comparison(*runs, geodesic=truths[name]["result"], fig=fig)
+        fig.savefig(folder / f"{name}.png", dpi=FIGURE_DPI)
+        plt.close(fig)
+
+        fig = plt.figure(figsize=CONVERGENCE_INCHES)
+        series = {}
+        for label, (method, graph) in CONVERGENCE_SERIES.items():
+            mine = [r for r in records if r["experiment"] == "convergence" and r["scenario"] == name
+                    and r["method"] == method and r["graph"] == graph]
+            samples = np.array(sorted({r["samples"] for r in mine}))
+            # (counts, seeds) arrays; the records come seed by seed within each count.
+            errors = np.array([[r["relative_error"] for r in mine if r["samples"] == c] for c in samples])
+            times = np.array([[r["time_s"] for r in mine if r["samples"] == c] for c in samples])
+            series[label] = (samples, errors, times)
+        truth = truths[name]
+        plot_convergence(series, geodesic=(truth["time_s"], truth["error_estimate"] / truth["length"]),
+                         axes=fig.subplots(1, 2), title=name)
+        fig.tight_layout()
+        fig.savefig(folder / f"{name}-convergence.png", dpi=FIGURE_DPI)
+        plt.close(fig)
+
+
+def _check_out(out: Path) -> None:
+    """Refuse an output folder that cannot be written or holds something else."""
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {str(out)!r} is a file, not a folder")
+    if out.is_dir() and any(out.iterdir()) and not (out / MARKER).exists():
+        raise ValueError(f"--out {str(out)!r} holds files not written by rmdijkstra reproduce; choose another folder")
+    parent = out.resolve().parent
+    if not parent.is_dir():
+        raise ValueError(f"--out {str(out)!r}: folder {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK) or (out.is_dir() and not os.access(out, os.W_OK)):
+        raise ValueError(f"--out {str(out)!r} is not writable")
+
+
+def reproduce(
+    out: str | os.PathLike = "results",
+    *,
+    scenarios=SCENARIOS,
+    seeds: int = 20,
+    quick: bool = False,
+    jobs: int = 1,
+    progress: bool = True,
+) -> dict:
+    """Run both experiments and write the results, the summary and the figures to ``out``.
+
+    Parameters
+    ----------
+    out : path
+        The output folder; replaced only if it is empty or was written by an
+        earlier reproduction, and only once the new results are complete.
+    scenarios : sequence of str
+        Which of :data:`~rmdijkstra.SCENARIOS` to run.
+    seeds : int
+        Seeds 0 .. seeds - 1 per method, scenario and sample count (``quick``: at most 3).
+    quick : bool
+        A few seeds and small sample counts (under a minute).
+    jobs : int
+        Worker processes.
+    progress : bool
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    dict
+        What ``results.json`` holds: the configuration, the geodesics, every run and the summary.
+    """
+    seeds = as_positive_int(seeds, "seeds")
+    jobs = as_positive_int(jobs, "jobs")
+    scenarios = [choice(name, "scenario", SCENARIOS) for name in scenarios]
+    if not scenarios:
+        raise ValueError("scenarios must name at least one scenario")
+    out = Path(out)
+    _check_out(out)
+    try:  # the staging folder beside out: proves out can be written before any work
+        staging = Path(tempfile.mkdtemp(prefix=".reproduce-", dir=out.resolve().parent))
+    except OSError as error:
+        raise ValueError(f"--out {str(out)!r} is not writable: {error.strerror}") from None
+    try:
+        return _reproduce_into(staging, out, scenarios, seeds, quick, jobs, progress)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+
+
+def _reproduce_into(staging: Path, out: Path, scenarios, seeds, quick, jobs, progress) -> dict:
+    if quick:
+        seeds = min(seeds, QUICK_SEEDS)
+    counts = QUICK_COUNTS if quick else FULL_COUNTS
+    config = {"scenarios": scenarios, "seeds": seeds, "quick": quick, "sample_counts": list(counts)}
+
+    truths = {}
+    for name in scenarios:
+        geodesic = scenario(name).plan("geodesic")
+        truths[name] = {"length": geodesic.length, "error_estimate": geodesic.error_estimate,
+                        "time_s": geodesic.timings["total"], "result": geodesic}
+    records = _run_all(tasks(scenarios, seeds, counts), jobs, progress)
+    for record in records:
+        record["relative_error"] = record["length"] / truths[record["scenario"]]["length"] - 1.0
+    summary = summarise(records, truths)
+    document = {
+        "config": config,
+        "geodesic": {name: {k: v for k, v in t.items() if k != "result"} for name, t in truths.items()},
+        "runs": records,
+        "summary": summary,
+    }
+
+    (staging / MARKER).write_text("written by rmdijkstra reproduce\n")
+    (staging / "results.json").write_text(json.dumps(document, indent=1) + "\n")
+    with open(staging / "results.csv", "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=_RUN_FIELDS)
+        writer.writeheader()
+        for record in records:
+            writer.writerow({field: record[field] for field in _RUN_FIELDS})
+    (staging / "summary.md").write_text(_markdown(summary, truths, config))
+    _figures(staging, records, summary, truths, first_seed=0)
+    # Everything is written: swap it in. The old folder goes only after the new one is in place.
+    old = None
+    if out.exists():
+        old = out.with_name(f".{out.name}.old-{os.getpid()}")
+        out.rename(old)
+    staging.rename(out)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+    return document
