@@ -2,10 +2,13 @@
 
 import numpy as np
 import pytest
-from hypothesis import settings
+from hypothesis import HealthCheck, settings
 
-# Deterministic, database-free Hypothesis runs: CI and every developer see the same examples.
-settings.register_profile("rmdijkstra", derandomize=True, database=None, deadline=None)
+# Deterministic, database-free Hypothesis runs: CI and every developer see the
+# same examples; no timing-based checks, since tests never depend on wall-clock time.
+settings.register_profile(
+    "rmdijkstra", derandomize=True, database=None, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
 settings.load_profile("rmdijkstra")
 
 

@@ -351,6 +351,7 @@ def _reproduce_into(staging: Path, out: Path, scenarios, seeds, quick, jobs, pro
         "summary": summary,
     }
 
+    staging.chmod(0o755)  # mkdtemp makes it private; results are for reading
     (staging / MARKER).write_text("written by rmdijkstra reproduce\n")
     (staging / "results.json").write_text(json.dumps(document, indent=1) + "\n")
     with open(staging / "results.csv", "w", newline="") as handle:
