@@ -92,36 +92,29 @@ def metric_tensor(gx: ArrayLike, gy: ArrayLike) -> np.ndarray:
     return h
 
 
-def _segment_integrals(surface, a, d, nodes, weights, scaled=False):
+def _segment_integrals(surface, a, d, nodes, weights):
     """Quadrature of the length integrand over segments a + t d, t in [0, 1], in chunks.
 
-    ``scaled`` uses hypot, which is exact for segments so short that |d|^2
-    underflows, at twice the cost of the square root (a chunk that holds such
-    a segment uses it anyway).
+    ``sqrt(d^T h d) = |d| sqrt(1 + (g . u)^2)`` with the unit direction
+    ``u = d / |d|``: the slope along the segment is scale-free, so no square
+    of a tiny segment underflows, and the integrand is >= |d| by construction.
     """
     n = a.shape[0]
     out = np.empty(n)
     chunk = max(1, _CHUNK_POINTS // nodes.size)
-    plane_sq = np.einsum("ij,ij->i", d, d)
     plane = np.hypot(d[:, 0], d[:, 1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        unit = np.where(plane[:, None] > 0, d / plane[:, None], 0.0)
     for lo in range(0, n, chunk):
         hi = min(n, lo + chunk)
-        dx, dy = d[lo:hi, 0, None], d[lo:hi, 1, None]
         # One gradient call for every node of every segment in the chunk: (c, q).
-        x = a[lo:hi, 0, None] + nodes * dx
-        y = a[lo:hi, 1, None] + nodes * dy
+        x = a[lo:hi, 0, None] + nodes * d[lo:hi, 0, None]
+        y = a[lo:hi, 1, None] + nodes * d[lo:hi, 1, None]
         gx, gy = evaluate_gradient(surface, x, y)
-        rise = gx * dx + gy * dy  # dz/dt along the segment
-        # sqrt(d^T h d) = sqrt(|d|^2 + (g . d)^2). A row-wise sum (not a BLAS product,
-        # whose blocking depends on the chunk's size) makes a segment's weight the
-        # same to the last bit whatever chunk it is weighed in.
-        # Squares of segments shorter than ~1e-140 lose digits or underflow: use hypot there.
-        tiny = (plane_sq[lo:hi] < 1e-280) & (plane[lo:hi] > 0)
-        if scaled or tiny.any():
-            integrand = np.hypot(plane[lo:hi, None], rise)
-        else:
-            integrand = np.sqrt(plane_sq[lo:hi, None] + rise * rise)
-        out[lo:hi] = (integrand * weights).sum(axis=1)
+        slope = gx * unit[lo:hi, 0, None] + gy * unit[lo:hi, 1, None]  # dz/ds along the segment
+        # A row-wise sum (not a BLAS product, whose blocking depends on the chunk's
+        # size) makes a segment's weight the same to the last bit whatever chunk it is in.
+        out[lo:hi] = plane[lo:hi] * (np.sqrt(1.0 + slope * slope) * weights).sum(axis=1)
     return out
 
 
@@ -214,15 +207,17 @@ def polyline_length(
     max_panels = as_positive_int(max_panels, "max_panels")
     a, d = vertices[:-1], np.diff(vertices, axis=0)
     nodes, weights = gauss_legendre(16)
-    lengths = _segment_integrals(surface, a, d, nodes, weights, scaled=True)
-    todo = np.flatnonzero(lengths > 0)
+    lengths = _segment_integrals(surface, a, d, nodes, weights)
+    # Below ~1e-290 a panel's extent would underflow; the gradient is constant over
+    # such a segment to the last bit anyway, so one panel is already exact.
+    todo = np.flatnonzero(np.hypot(d[:, 0], d[:, 1]) > 1e-290)
     panels = 1
     while todo.size and panels < max_panels:
         panels *= 2
         # Panel p of segment i covers t in [p/P, (p+1)/P]: a sub-segment of length d/P.
         starts = (a[todo, None, :] + (np.arange(panels)[:, None] / panels) * d[todo, None, :]).reshape(-1, 2)
         sub = np.repeat(d[todo] / panels, panels, axis=0)
-        refined = _segment_integrals(surface, starts, sub, nodes, weights, scaled=True).reshape(-1, panels).sum(axis=1)
+        refined = _segment_integrals(surface, starts, sub, nodes, weights).reshape(-1, panels).sum(axis=1)
         converged = np.abs(refined - lengths[todo]) <= rtol * refined
         lengths[todo] = refined
         todo = todo[~converged]
