@@ -62,7 +62,7 @@ def build_parser() -> OneLineParser:
         prog="rmdijkstra",
         description="Shortest paths on surfaces: the RM-Dijkstra planner and its baselines.",
         epilog="Run 'rmdijkstra COMMAND --help' for a command's options. "
-        "Exit status: 0 on success, 1 when no path exists, 2 for bad input.",
+        "Exit status: 0 on success, 1 when no path exists, 2 for bad input, 130 when interrupted.",
     )
     parser.add_argument("--version", action="version", version=f"rmdijkstra {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
@@ -86,6 +86,9 @@ def main(argv: list[str] | None = None) -> int:
     except NoPathError as error:
         print(f"rmdijkstra {args.command}: {error}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print(f"rmdijkstra {args.command}: interrupted; no partial results were kept", file=sys.stderr)
+        return 130
     except (RMDijkstraError, ValueError, TypeError, MemoryError, OSError) as error:
         print(f"rmdijkstra {args.command}: error: {error}", file=sys.stderr)
         return 2
