@@ -548,7 +548,8 @@ def test_bad_options_are_named_by_their_flags_before_any_work(run, extra, expect
     ],
 )
 def test_graph_and_sampler_options(run, extra, summary):
-    status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", *extra])
+    seed = [] if "lattice" in extra else ["--seed", "0"]  # a lattice draws no samples
+    status, out, err = run(["plan", "--scenario", "one-peak", *seed, *extra])
     assert status == 0, err
     assert summary in out
 
@@ -583,3 +584,11 @@ def test_geodesic_method_from_the_command_line(run):
 def test_bad_geodesic_options_from_the_command_line(run, extra, expected):
     status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", *extra])
     assert status == 2 and err.count("\n") == 1 and expected in err, err
+
+
+def test_geodesic_start_equal_to_goal_and_no_seed(run):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", "--start", "5,5", "--goal", "5,5"])
+    assert status == 0, err
+    assert "surface length  0.0000000000" in out
+    status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", "--seed", "3"])
+    assert status == 2 and "--seed 3 is not used" in err

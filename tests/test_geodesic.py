@@ -94,7 +94,7 @@ def test_the_path_stays_inside_the_bounds():
     # Unconstrained, the geodesic would dip below y = 0 to pass under the peak.
     surface = GaussianPeaks([8.0], [(5.0, 2.5)], sigmas=2.0)
     bounds = (0.0, 10.0, 0.0, 10.0)
-    with pytest.warns(RuntimeWarning, match="presses against the bounds: refined as a boxed polyline"):
+    with pytest.warns(RuntimeWarning, match="would leave the bounds: refined as the shortest boxed polyline"):
         inside = plan(surface, (0, 0.5), (10, 0.5), method="geodesic", bounds=bounds)
     free = plan(surface, (0, 0.5), (10, 0.5), method="geodesic", bounds=(0, 10, -5, 10))
     assert free.vertices[:, 1].min() < -0.1  # the free geodesic does leave
@@ -155,3 +155,43 @@ def test_bad_geodesic_options(kwargs, match):
 def test_rtol_only_for_geodesic():
     with pytest.raises(ValueError, match="rtol=0.001 does not apply to method 'rm-dijkstra'; only to geodesic"):
         scenario("one-peak").plan(rtol=1e-3)
+
+
+def test_a_coarse_lattice_is_refined_until_its_error_is_small_enough():
+    """An egg-crate where the first 25 x 25 lattice is 16 % too long and picks the wrong corridor.
+
+    Both candidate curves are geodesics (solve_bvp confirms them); the true
+    shortest is 16.5478097935, which the default 25-point lattice misses
+    (16.5972) and a finer one finds.
+    """
+    import warnings
+
+    surface = "3*sin(1.3*x)*cos(1.1*y)"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # the length quadrature may need many points here
+        result = plan(surface, (0, 0.5), (10, 9), bounds=(-1, 11, -1, 11), method="geodesic")
+    assert result.length == pytest.approx(16.5478097935, rel=1e-9)
+    assert result.params["resolution"] > 25
+    assert result.graph_cost / result.length - 1 <= result.params["corridor_tolerance"] / 2.5
+
+
+def test_a_geodesic_along_the_boundary_is_not_a_boxed_polyline():
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no "would leave the bounds" warning
+        result = plan(TiltedPlane(0.3, 0.1), (-1, -1), (11, -1), method="geodesic", bounds=(-1, 11, -1, 11))
+    assert result.length == pytest.approx(tilted_length(0.3, 0.1, (-1, -1), (11, -1)), rel=1e-12)
+    assert result.params["refined_as"] == "smooth curve"
+
+
+def test_start_equal_to_goal_is_exact_for_the_geodesic():
+    result = plan(scenario("one-peak").surface, (3, 3), (3, 3), method="geodesic", bounds=(-1, 11, -1, 11))
+    assert result.length == 0 and result.error_estimate == 0.0 and result.params["converged"]
+
+
+def test_a_surface_that_is_not_smooth_warns_once():
+    with pytest.warns(RuntimeWarning, match="not smooth along it") as caught:
+        plan("maximum(0, 5 - hypot(x - 5.13, y - 4.91))", (0, 0), (10, 10), method="geodesic",
+             bounds=(-1, 11, -1, 11))
+    assert len([w for w in caught if issubclass(w.category, RuntimeWarning)]) == 1

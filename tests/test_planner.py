@@ -137,9 +137,17 @@ def test_rm_dijkstra_beats_the_baselines_on_the_same_samples():
 
 
 def test_chord_weights_on_a_complete_graph_take_the_straight_chord(one_peak):
-    """Why the baselines use a k-nearest graph: with every pair joined, the chord s-g wins."""
-    result = one_peak.plan("dijkstra", rng=0, samples=100, k=101)
-    np.testing.assert_array_equal(result.vertices, [[0, 0], [10, 10]])
+    """Why the baselines refuse the complete graph: with every pair joined, the chord s-g wins."""
+    from rmdijkstra.graph import chord_weights, complete_pairs, edge_graph
+    from rmdijkstra.search import dijkstra
+
+    nodes = one_peak.plan(rng=0, samples=100).nodes
+    lifted = np.column_stack([nodes, one_peak.surface.height(nodes[:, 0], nodes[:, 1])])
+    i, j = complete_pairs(len(nodes))
+    cost, path = dijkstra(edge_graph(len(nodes), i, j, chord_weights(lifted, i, j)), 0, len(nodes) - 1)
+    assert path.tolist() == [0, len(nodes) - 1]
+    with pytest.raises(ValueError, match="straight chord from start to goal through the terrain"):
+        one_peak.plan("dijkstra", graph="complete", rng=0)
 
 
 def random_graph(n, density, seed):
@@ -267,7 +275,8 @@ class NanGradient(DuckPeak):
         ({"k": 5}, ValueError, "k=5 does not apply to graph 'complete'; only to knn"),
         ({"method": "astar", "quadrature": 4}, ValueError, "quadrature=4 does not apply to method 'astar'"),
         ({"method": "dijkstra", "k": 0}, ValueError, "k must be an integer >= 1, got 0"),
-        ({"method": "dijkstra", "k": 30}, ValueError, "k must be at most the number of other nodes, 21, got k=30"),
+        ({"method": "dijkstra", "k": 30}, ValueError, "k must be less than the number of samples, 20, got k=30"),
+        ({"samples": None, "rng": None, "points": [[1, 1]], "sampler": "halton"}, ValueError, "sampler=.halton. is not used with your own points"),
         ({"memory_budget": -5}, ValueError, "memory_budget must be a finite number > 0, got -5"),
         ({"prune": "yes"}, ValueError, "prune must be True or False, got 'yes'"),
         ({"rng": "seed"}, TypeError, "rng must be a numpy Generator, an int seed or None, got str"),

@@ -162,3 +162,15 @@ def test_cli_bad_input(tmp_path, capsys, argv, expected):
     assert status == 2 and err.count("\n") == 1 and expected in err and "Traceback" not in err, err
     assert (tmp_path / "foreign" / "mine.txt").read_text() == "keep me"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "foreign"]
+
+
+def test_quick_with_explicit_seeds_uses_them(tmp_path):
+    document = reproduce(tmp_path / "r", scenarios=["one-peak"], quick=True, seeds=4, progress=False)
+    assert document["config"]["seeds"] == 4
+    assert {r["seed"] for r in document["runs"]} == {0, 1, 2, 3}
+
+
+def test_a_repeated_scenario_is_refused(tmp_path):
+    with pytest.raises(ValueError, match="scenario 'one-peak' is given more than once"):
+        reproduce(tmp_path / "r", scenarios=["one-peak", "one-peak"], quick=True, progress=False)
+    assert list(tmp_path.iterdir()) == []

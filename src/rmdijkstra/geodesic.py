@@ -19,7 +19,7 @@
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
@@ -27,7 +27,7 @@ from scipy.spatial import cKDTree
 
 from .graph import edge_graph, lattice_pairs, lattice_points, rm_weights
 from .metric import polyline_length
-from .refine import Refined, refine, shortest_polyline, touches_bounds
+from .refine import Refined, refine, shortest_polyline
 from .samples import START, goal_index, with_endpoints
 from .search import path_from_predecessors
 
@@ -47,6 +47,9 @@ GLOBAL_QUADRATURE = 8
 DEFAULT_CORRIDOR_TOLERANCE = 0.05
 
 _MAX_CORRIDORS = 4
+# The lattice's excess over the geodesic, times this, must be below the corridor tolerance.
+_EXCESS_FACTOR = 2.5
+_MAX_RESOLUTION = 97
 # Corridors are screened at degree 24 (within 0.2 % of their geodesics on the
 # paper's scenarios), with at most 15 Newton steps (a corridor still moving
 # then is far from the best); every one screened within 0.5 % of the best,
@@ -75,6 +78,10 @@ class GeodesicSearch:
         Per corridor tried: its graph cost and its refined (or screened) length.
     edges : int
         Edges of the lattice graph.
+    resolution : int
+        The lattice's points per side (raised where the first was too coarse).
+    tolerance : float
+        The corridor tolerance used.
     """
 
     best: Refined
@@ -83,6 +90,8 @@ class GeodesicSearch:
     corridor_cost: float
     candidates: list
     edges: int
+    resolution: int
+    tolerance: float
 
 
 def _corridors(nodes, graph, tolerance, spacing):
@@ -155,49 +164,21 @@ def _densify(vertices, count):
     return dense
 
 
-def find_geodesic(
-    surface,
-    start: np.ndarray,
-    goal: np.ndarray,
-    bounds,
-    *,
-    resolution: int = DEFAULT_GEODESIC_RESOLUTION,
-    stencil: int = GEODESIC_STENCIL,
-    corridor_tolerance: float = DEFAULT_CORRIDOR_TOLERANCE,
-    rtol: float = 1e-10,
-) -> GeodesicSearch:
-    """The shortest smooth geodesic from ``start`` to ``goal`` inside ``bounds``.
-
-    Parameters
-    ----------
-    surface : Surface
-    start, goal : (2,) float
-    bounds : (xmin, xmax, ymin, ymax)
-    resolution : int
-        Lattice points per side of the global stage.
-    stencil : {8, 16, 32}
-        Its neighbourhood.
-    corridor_tolerance : float
-        Corridors whose lattice cost is within this fraction of the best are refined too.
-    rtol : float
-        Relative accuracy the refinement aims for (its error estimate).
-
-    Returns
-    -------
-    GeodesicSearch
-    """
+def _search_once(surface, start, goal, bounds, resolution, stencil, tolerance, rtol):
+    """One global stage at ``resolution``, then screening and refinement of its corridors."""
     grid = lattice_points(bounds, resolution)
     nodes = with_endpoints(start, grid, goal)
     i, j = lattice_pairs(nodes, resolution, stencil)
     graph = edge_graph(len(nodes), i, j, rm_weights(surface, nodes, i, j, GLOBAL_QUADRATURE))
     spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (resolution - 1)
-    corridors = _corridors(nodes, graph, corridor_tolerance, spacing)
+    corridors = _corridors(nodes, graph, tolerance, spacing)
     if not corridors:
         return None
     # Screen every corridor at a low degree; refine fully the near-best ones
-    # that did not converge onto a curve already refined.
+    # that did not converge onto a curve already refined. The spectral stage
+    # runs unconstrained; a geodesic that leaves the bounds is handled after.
     screened = [
-        refine(surface, nodes[path], bounds, start_degree=_SCREEN_DEGREE, max_degree=_SCREEN_DEGREE, xtol=1e-5,
+        refine(surface, nodes[path], None, start_degree=_SCREEN_DEGREE, max_degree=_SCREEN_DEGREE, xtol=1e-5,
                max_steps=_SCREEN_STEPS)
         for _, path in corridors
     ]
@@ -208,29 +189,89 @@ def find_geodesic(
         shape = quick.curve(probe)
         duplicate = any(np.max(np.abs(shape - other)) < 0.5 * spacing for other in kept)
         if quick.length <= shortest * (1.0 + _SCREEN_MARGIN) and not duplicate:
-            full = refine(surface, quick.curve.resampled(_REFINE_DEGREE), bounds, rtol=rtol)
+            full = refine(surface, quick.curve.resampled(_REFINE_DEGREE), None, rtol=rtol)
             results.append((full, cost, path))
             kept.append(shape)
             candidates.append((float(cost), full.length))
         else:
             candidates.append((float(cost), quick.length))
     best, cost, path = min(results, key=lambda item: item[0].length)
-    polyline = None
-    if touches_bounds(best.curve, bounds) or _leaves(best.curve, bounds):
-        best, polyline = _boxed_polyline(surface, best, bounds), True
-    if polyline:
-        warnings.warn(
-            f"the geodesic presses against the bounds: refined as a boxed polyline of {len(best.polyline)} "
-            f"vertices, error estimate {best.error_estimate:.2e} (smooth refinement reaches ~1e-10 only "
-            "where the bounds are not active)",
-            RuntimeWarning,
-            stacklevel=3,
-        )
-    elif not best.converged:
-        warnings.warn(
-            f"geodesic refinement did not reach rtol={rtol:g}: error estimate {best.error_estimate:.2e} "
-            f"at degree {best.degrees[-1]}; the length is that of the returned curve",
-            RuntimeWarning,
-            stacklevel=3,
-        )
-    return GeodesicSearch(best, nodes, path, float(cost), candidates, int(len(i)))
+    return GeodesicSearch(best, nodes, path, float(cost), candidates, int(len(i)), resolution, tolerance)
+
+
+def find_geodesic(
+    surface,
+    start: np.ndarray,
+    goal: np.ndarray,
+    bounds,
+    *,
+    resolution: int = DEFAULT_GEODESIC_RESOLUTION,
+    stencil: int = GEODESIC_STENCIL,
+    corridor_tolerance: float = DEFAULT_CORRIDOR_TOLERANCE,
+    rtol: float = 1e-10,
+) -> GeodesicSearch | None:
+    """The shortest smooth geodesic from ``start`` to ``goal`` inside ``bounds``.
+
+    The corridor tolerance must exceed the lattice's own error, which is
+    measured after the fact: the winning corridor's lattice cost over its
+    refined length. While that excess is more than ``corridor_tolerance / 2.5``
+    the lattice is refined (resolution 2r - 1, up to 97), and at the finest
+    lattice the tolerance is raised to 2.5 times the excess, so that no
+    corridor within the graph stage's error of the best goes unrefined.
+
+    Parameters
+    ----------
+    surface : Surface
+    start, goal : (2,) float
+    bounds : (xmin, xmax, ymin, ymax)
+    resolution : int
+        Lattice points per side of the first global stage.
+    stencil : {8, 16, 32}
+        Its neighbourhood.
+    corridor_tolerance : float
+        Corridors whose lattice cost is within this fraction of the best are refined too.
+    rtol : float
+        Relative accuracy the refinement aims for (its error estimate).
+
+    Returns
+    -------
+    GeodesicSearch, or None if the lattice leaves start and goal disconnected
+    """
+    from threadpoolctl import threadpool_limits
+
+    # The dense solves are small: on 2 cores BLAS threads only contend with each other.
+    with threadpool_limits(limits=1, user_api="blas"):
+        tolerance = corridor_tolerance
+        while True:
+            found = _search_once(surface, start, goal, bounds, resolution, stencil, tolerance, rtol)
+            if found is None:
+                return None
+            excess = found.corridor_cost / found.best.length - 1.0
+            if excess * _EXCESS_FACTOR <= tolerance:
+                break
+            if resolution < _MAX_RESOLUTION:
+                resolution = 2 * resolution - 1
+            elif tolerance < excess * _EXCESS_FACTOR:
+                tolerance = excess * _EXCESS_FACTOR
+            else:
+                break
+        best = found.best
+        if _leaves(best.curve, bounds):
+            best = _boxed_polyline(surface, best, bounds)
+            found = replace(found, best=best)
+            warnings.warn(
+                f"the geodesic would leave the bounds: refined as the shortest boxed polyline of "
+                f"{len(best.polyline)} vertices, error estimate {best.error_estimate:.2e} (the smooth refinement "
+                "reaches ~1e-10 only where the bounds are not in the way)",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+        elif not best.converged:
+            smooth = "" if best.length_converged else " (the surface is not smooth along it)"
+            warnings.warn(
+                f"geodesic refinement did not reach rtol={rtol:g}: error estimate {best.error_estimate:.2e} "
+                f"at degree {best.degrees[-1]}{smooth}; the length is that of the returned curve",
+                RuntimeWarning,
+                stacklevel=3,
+            )
+    return found

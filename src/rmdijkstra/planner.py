@@ -124,7 +124,7 @@ def _options(method, graph, quadrature, prune, k, radius, stencil, resolution, m
         options["radius"] = as_positive_float(radius, "radius")
     if graph == "lattice":
         stencil = DEFAULT_STENCIL if stencil is None else stencil
-        if isinstance(stencil, bool) or stencil not in STENCILS:
+        if isinstance(stencil, bool) or not isinstance(stencil, numbers.Integral) or stencil not in STENCILS:
             raise ValueError(f"stencil must be one of {', '.join(map(str, STENCILS))}, got {stencil!r}")
         options["stencil"] = int(stencil)
         default = DEFAULT_GEODESIC_RESOLUTION if method == "geodesic" else DEFAULT_RESOLUTION
@@ -238,6 +238,8 @@ def _geodesic_result(surface, start, goal, bounds, params, points, curve_points,
         vertices = dense[::2]
         curve = np.column_stack([dense, evaluate_height(surface, dense[:, 0], dense[:, 1])])
     params.update(
+        resolution=found.resolution,
+        corridor_tolerance=found.tolerance,
         edges=found.edges,
         corridors=[{"graph_cost": cost, "length": length} for cost, length in found.candidates],
         quadrature=GLOBAL_QUADRATURE,  # of the global stage's lattice weights
@@ -295,7 +297,7 @@ def plan(
     rng: np.random.Generator | int | None = None,
     bounds: ArrayLike | None = None,
     points: ArrayLike | None = None,
-    sampler: str = "uniform",
+    sampler: str | None = None,
     quadrature: int | None = None,
     prune: bool | None = None,
     memory_budget: float | None = None,
@@ -348,9 +350,10 @@ def plan(
         ``surface.bounds`` when the surface has one.
     points : (n, 2) float, optional
         Your own sample points instead of random ones (not with ``samples``).
-    sampler : {"uniform", "halton", "sobol"}
-        How samples are drawn: independent uniform (the paper's) or scrambled
-        low-discrepancy sequences (``scipy.stats.qmc``), seeded by ``rng``.
+    sampler : {"uniform", "halton", "sobol"}, optional
+        How samples are drawn: independent uniform (the paper's, the default)
+        or scrambled low-discrepancy sequences (``scipy.stats.qmc``), seeded
+        by ``rng``. Not with ``points``, lattices or ``geodesic``.
     quadrature : int, optional
         Gauss-Legendre order of the RM edge weights, 1 to 256 (default
         :data:`~rmdijkstra.metric.DEFAULT_QUADRATURE`).
@@ -413,7 +416,8 @@ def plan(
         check_inside(start, bounds, "start")
         check_inside(goal, bounds, "goal")
     curve_points = as_positive_int(curve_points, "curve_points")
-    sampler = choice(sampler, "sampler", SAMPLERS)
+    if sampler is not None:
+        choice(sampler, "sampler", SAMPLERS)
     params = _options(method, graph, quadrature, prune, k, radius, stencil, resolution, memory_budget)
     if method == "geodesic":
         params["rtol"] = 1e-10 if rtol is None else as_positive_float(rtol, "rtol")
@@ -425,14 +429,18 @@ def plan(
     if lattice:
         if samples is not None or points is not None:
             raise ValueError("a lattice graph places its nodes on a grid; give resolution, not samples or points")
+        for name, value in (("rng", rng), ("sampler", sampler)):
+            if value is not None:
+                raise ValueError(f"{name}={value!r} is not used on a lattice graph (no random samples); drop it")
         if bounds is None:
             raise ValueError("bounds is required for a lattice graph")
         n = params["resolution"] ** 2 + 2
     elif points is not None:
         if samples is not None:
             raise ValueError(f"give samples or points, not both (got samples={samples!r} and points)")
-        if rng is not None:
-            raise ValueError(f"rng={rng!r} is not used with your own points; drop one of them")
+        for name, value in (("rng", rng), ("sampler", sampler)):
+            if value is not None:
+                raise ValueError(f"{name}={value!r} is not used with your own points; drop one of them")
         points = as_points(points, "points")
         if bounds is not None:
             check_inside(points, bounds, "points")
@@ -452,8 +460,8 @@ def plan(
         area = float(np.prod(np.maximum(extent, 1e-12)))
     if params["graph"] == "knn":
         params["k"] = params.get("k", prm_k(n))
-        if params["k"] > n - 1:
-            raise ValueError(f"k must be at most the number of other nodes, {n - 1}, got k={params['k']}")
+        if k is not None and k >= n - 2:
+            raise ValueError(f"k must be less than the number of samples, {n - 2}, got k={k}")
     if params["graph"] == "radius":
         params.setdefault("radius", prm_radius(n, area))
     if params["graph"] == "complete":
@@ -463,6 +471,7 @@ def plan(
     if lattice:
         points = lattice_points(bounds, params["resolution"])
     elif generator is not None:
+        sampler = sampler or "uniform"
         points = draw_samples(bounds, samples, generator, sampler) if samples else np.empty((0, 2))
         params["sampler"] = sampler
     nodes = with_endpoints(start, points, goal)
@@ -473,8 +482,12 @@ def plan(
 
     if method == "geodesic" and not np.array_equal(start, goal):
         return _geodesic_result(surface, start, goal, bounds, params, points, curve_points, began, sampled)
+    error_estimate = None
     if np.array_equal(start, goal):
         cost, path, build_time, params["edges"] = 0.0, np.array([START]), 0.0, 0
+        if method == "geodesic":  # nothing to refine: exact
+            error_estimate = 0.0
+            params.update(refined_as="none (start equals goal)", degree=0, corridors=[], converged=True)
     else:
         cost, path, build_time = _search(method, params, surface, nodes, heights)
     if path is None:
@@ -507,5 +520,6 @@ def plan(
             "total": done - began,
         },
         seed=seed,
+        error_estimate=error_estimate,
         surface=surface,
     )

@@ -30,20 +30,27 @@ from scipy.linalg import cho_factor, cho_solve
 from .metric import gauss_legendre
 from .surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 
-__all__ = ["ChebyshevCurve", "Refined", "chebyshev_points", "curve_length", "minimise_energy", "refine", "touches_bounds",
+__all__ = ["ChebyshevCurve", "Refined", "chebyshev_points", "curve_length", "measured_length", "minimise_energy",
+           "refine", "touches_bounds",
            "shortest_polyline"]
 
 
 @lru_cache(maxsize=32)
 def _clenshaw_curtis(P: int) -> np.ndarray:
-    """Clenshaw-Curtis weights for the Chebyshev-Lobatto points of [0, 1] (Waldvogel's formula)."""
-    theta = np.pi * np.arange(1, P) / P
-    k = np.arange(1, P // 2 + 1)
-    b = np.where(k == P / 2, 1.0, 2.0)
-    w = np.empty(P + 1)
-    w[1:-1] = 2.0 * (1.0 - (b * np.cos(2 * np.outer(theta, k)) / (4 * k * k - 1)).sum(axis=1)) / P
-    w[0] = w[-1] = 1.0 / (P * P - 1 + P % 2)
-    w *= 0.5  # [-1, 1] -> [0, 1]
+    """Clenshaw-Curtis weights for the P + 1 Chebyshev-Lobatto points of [0, 1].
+
+    Waldvogel's formula (BIT 46, 2006): one inverse FFT, O(P log P) time and
+    O(P) memory, so the length can use many thousand points.
+    """
+    odd = np.arange(1, P, 2)
+    l, m = len(odd), P - len(odd)
+    v0 = np.concatenate([2.0 / odd / (odd - 2), [1.0 / odd[-1]], np.zeros(m)])
+    v2 = -v0[:-1] - v0[:0:-1]
+    g0 = -np.ones(P)
+    g0[l] += P
+    g0[m] += P
+    w = np.fft.ifft(v2 + g0 / (P * P - 1 + P % 2)).real
+    w = 0.5 * np.concatenate([w, w[:1]])  # [-1, 1] -> [0, 1]
     w.setflags(write=False)
     return w
 
@@ -150,26 +157,37 @@ class ChebyshevCurve:
         return _values_at_points(self.coefficients, N), -2.0 * _values_at_points(self._velocity_coefficients, N)
 
 
-def curve_length(surface: Surface, curve: ChebyshevCurve, *, rtol: float = 1e-13, max_points: int = 1 << 14) -> float:
-    """Surface length of a smooth plane curve, by Clenshaw-Curtis quadrature.
+def measured_length(surface: Surface, curve: ChebyshevCurve, *, rtol: float = 1e-12,
+                    max_points: int = 1 << 15) -> tuple[float, bool]:
+    """Surface length of a smooth plane curve by Clenshaw-Curtis quadrature, and whether it converged.
 
     ``int_0^1 sqrt(|c'|^2 + (grad z(c) . c')^2) dt`` on N + 1 Chebyshev
     points, N doubled from four times the degree until the total changes by
     less than ``rtol`` relative: a different functional on different points
     from the energy the refinement minimised, so an independent measurement.
+    It fails to converge within ``max_points`` only where the surface is not
+    smooth along the curve.
     """
-    previous, N = np.inf, 4 * curve.degree
+    previous, N = np.inf, min(4 * curve.degree, max_points)
     while True:
         position, velocity = curve.at_chebyshev_points(N)
         gx, gy = evaluate_gradient(surface, position[:, 0], position[:, 1])
         rise = gx * velocity[:, 0] + gy * velocity[:, 1]
         total = float(_clenshaw_curtis(N) @ np.sqrt((velocity**2).sum(axis=1) + rise * rise))
         if abs(total - previous) <= rtol * total:
-            return total
+            return total, True
         if N >= max_points:
-            warnings.warn(f"curve_length: not converged to rtol={rtol:g} with {N} points", RuntimeWarning, 2)
-            return total
-        previous, N = total, 2 * N
+            return total, False
+        previous, N = total, min(2 * N, max_points)
+
+
+def curve_length(surface: Surface, curve: ChebyshevCurve, *, rtol: float = 1e-12, max_points: int = 1 << 15) -> float:
+    """:func:`measured_length`'s value; a :class:`RuntimeWarning` where it did not converge."""
+    total, converged = measured_length(surface, curve, rtol=rtol, max_points=max_points)
+    if not converged:
+        warnings.warn(f"curve_length: not converged to rtol={rtol:g} with {max_points} points; the surface "
+                      "is not smooth along the curve", RuntimeWarning, 2)
+    return total
 
 
 def _energy(A, X, Y, Z) -> float:
@@ -277,6 +295,7 @@ class Refined:
     steps: int
     converged: bool
     polyline: np.ndarray | None = None
+    length_converged: bool = True
 
 
 def touches_bounds(curve: ChebyshevCurve, bounds) -> bool:
@@ -349,17 +368,16 @@ def refine(
     while True:
         curve, taken, ok = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
         steps += taken
+        degrees.append(P)
+        lengths.append(measured_length(surface, curve)[0])
         if bounds is not None and touches_bounds(curve, bounds):
             # A polynomial cannot follow the kink where the geodesic meets the
             # bounds: stop, unconverged, and let the caller refine otherwise.
-            degrees.append(P)
-            lengths.append(curve_length(surface, curve))
             converged = False
             break
-        degrees.append(P)
-        lengths.append(curve_length(surface, curve))
         if len(lengths) >= 2:
-            estimate = _error_estimate(lengths)
+            # Rounding bounds any estimate from below: lengths equal to the last bit say no more.
+            estimate = max(_error_estimate(lengths), 4 * np.finfo(float).eps * lengths[-1])
             if ok and estimate <= rtol * lengths[-1]:
                 break
         if P >= max_degree:
@@ -368,7 +386,9 @@ def refine(
         P = min(max_degree, int(round(1.5 * P)))
         curve = curve.resampled(P)
     converged = converged and ok
-    return Refined(curve, lengths[-1], estimate, tuple(degrees), tuple(lengths), steps, converged)
+    length_converged = measured_length(surface, curve)[1]
+    return Refined(curve, lengths[-1], estimate, tuple(degrees), tuple(lengths), steps, converged and length_converged,
+                   length_converged=length_converged)
 
 
 def _polyline_length_and_gradient(surface, vertices, nodes, weights):
@@ -420,6 +440,6 @@ def shortest_polyline(surface, vertices: np.ndarray, bounds) -> tuple[np.ndarray
     box = [(bounds[0], bounds[1]), (bounds[2], bounds[3])] * (m - 2)
     start = np.clip(vertices[1:-1], [bounds[0], bounds[2]], [bounds[1], bounds[3]]).ravel()
     solution = minimize(objective, start, jac=True, method="L-BFGS-B", bounds=box,
-                        options={"maxiter": 5000, "ftol": 1e-13, "gtol": 1e-9})
+                        options={"maxiter": 2000, "ftol": 1e-13, "gtol": 1e-9})
     fixed[1:-1] = solution.x.reshape(m - 2, 2)
     return fixed.copy(), bool(solution.success)

@@ -45,6 +45,7 @@ CONVERGENCE_SERIES = {
 FULL_COUNTS = (100, 200, 500, 1000, 2000, 5000)
 QUICK_COUNTS = (100, 200, 400)
 QUICK_SEEDS = 3
+DEFAULT_SEEDS = 20
 
 #: Marks a folder written by :func:`reproduce`, which a later run may replace.
 MARKER = ".rmdijkstra-reproduce"
@@ -283,7 +284,7 @@ def reproduce(
     out: str | os.PathLike = "results",
     *,
     scenarios=SCENARIOS,
-    seeds: int = 20,
+    seeds: int | None = None,
     quick: bool = False,
     jobs: int = 1,
     progress: bool = True,
@@ -297,10 +298,11 @@ def reproduce(
         earlier reproduction, and only once the new results are complete.
     scenarios : sequence of str
         Which of :data:`~rmdijkstra.SCENARIOS` to run.
-    seeds : int
-        Seeds 0 .. seeds - 1 per method, scenario and sample count (``quick``: at most 3).
+    seeds : int, optional
+        Seeds 0 .. seeds - 1 per method, scenario and sample count (default
+        20, or 3 with ``quick``).
     quick : bool
-        A few seeds and small sample counts (under a minute).
+        Small sample counts (100, 200, 400) and, unless ``seeds`` is given, 3 seeds: seconds.
     jobs : int
         Worker processes.
     progress : bool
@@ -311,11 +313,14 @@ def reproduce(
     dict
         What ``results.json`` holds: the configuration, the geodesics, every run and the summary.
     """
-    seeds = as_positive_int(seeds, "seeds")
+    seeds = (QUICK_SEEDS if quick else DEFAULT_SEEDS) if seeds is None else as_positive_int(seeds, "seeds")
     jobs = as_positive_int(jobs, "jobs")
     scenarios = [choice(name, "scenario", SCENARIOS) for name in scenarios]
     if not scenarios:
         raise ValueError("scenarios must name at least one scenario")
+    repeated = sorted({name for name in scenarios if scenarios.count(name) > 1})
+    if repeated:
+        raise ValueError(f"scenario {repeated[0]!r} is given more than once; each is run once")
     out = Path(out)
     _check_out(out)
     try:  # the staging folder beside out: proves out can be written before any work
@@ -330,8 +335,6 @@ def reproduce(
 
 
 def _reproduce_into(staging: Path, out: Path, scenarios, seeds, quick, jobs, progress) -> dict:
-    if quick:
-        seeds = min(seeds, QUICK_SEEDS)
     counts = QUICK_COUNTS if quick else FULL_COUNTS
     config = {"scenarios": scenarios, "seeds": seeds, "quick": quick, "sample_counts": list(counts)}
 

@@ -19,10 +19,13 @@ class PlanResult:
     method : str
         One of :data:`rmdijkstra.METHODS`.
     vertices : (m, 2) float
-        The path as a plane polyline, from start to goal.
+        The path as a plane polyline, from start to goal; for ``geodesic``,
+        257 samples of the smooth curve (``smooth_curve``).
     length : float
-        Surface length of that polyline, integrated accurately (adaptive
-        composite Gauss-Legendre) independently of the search.
+        Surface length of the path, integrated accurately and independently
+        of the search: of the polyline by adaptive composite Gauss-Legendre,
+        or for ``geodesic`` of the smooth curve itself by adaptive
+        Clenshaw-Curtis (the polyline through its samples is a few 1e-5 longer).
     graph_cost : float
         What the graph search minimised: the sum of the path's edge weights
         (quadrature lengths for the rm-* methods, 3-D chords for the
@@ -31,11 +34,13 @@ class PlanResult:
         The lift of the polyline, ``(x, y, z(x, y))`` sampled densely along
         every segment: the piecewise smooth surface curve it stands for.
     points : (n, 2) float
-        The sample points (without start and goal).
+        The sample points (without start and goal); for lattices and
+        ``geodesic``, the lattice's grid points.
     nodes : (n + 2, 2) float
         The graph's nodes: start (row 0), the samples, goal (last row).
     path_nodes : (m,) int
-        Ids in ``nodes`` of the path's vertices.
+        Ids in ``nodes`` of the path's vertices; for ``geodesic``, of the
+        lattice corridor the geodesic was refined from.
     start, goal : (2,) float
         The end points as given.
     bounds : tuple of 4 float or None

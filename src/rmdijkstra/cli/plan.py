@@ -80,8 +80,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         "geodesic is the truly shortest path, the smooth surface geodesic to about 1e-10")
     method.add_argument("--graph", metavar="NAME",
                         help=f"which pairs are joined: {', '.join(GRAPHS)} (default: complete for rm-dijkstra, "
-                        "knn otherwise)")
-    method.add_argument("--sampler", default="uniform", metavar="NAME",
+                        "lattice for geodesic's global stage, knn otherwise)")
+    method.add_argument("--sampler", metavar="NAME",
                         help=f"how samples are drawn: {', '.join(SAMPLERS)} (default uniform, the paper's)")
     method.add_argument("--samples", type=int, metavar="N",
                         help=f"random sample points, start and goal not counted (default: the scenario's, "
@@ -98,7 +98,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     method.add_argument("--stencil", type=int, metavar="S",
                         help="--graph lattice: neighbourhood of 8, 16 or 32 directions (default 16)")
     method.add_argument("--resolution", type=int, metavar="M",
-                        help="--graph lattice: grid points per side (default 33); replaces --samples")
+                        help="--graph lattice: grid points per side (default 33; 25 for the first global stage "
+                        "of --method geodesic, which refines it where needed); replaces --samples")
     method.add_argument("--rtol", type=float, metavar="TOL",
                         help="--method geodesic: relative accuracy of the length to aim for (default 1e-10)")
     method.add_argument("--no-prune", action="store_true",
@@ -158,7 +159,13 @@ def run(args) -> int:
     """Plan as the arguments say; print the result; return the exit status."""
     _check_options(args)
     surface, bounds, start, goal, samples, name = _problem(args)
-    seed = args.seed if args.seed is not None else int(np.random.SeedSequence().entropy % 2**32)
+    sampled = args.graph != "lattice" and args.method != "geodesic"  # else the nodes lie on a grid
+    for flag, value in (("--seed", args.seed), ("--sampler", args.sampler)):
+        if value is not None and not sampled:
+            raise ValueError(f"{flag} {value} is not used: --graph lattice and --method geodesic draw no samples")
+    seed = None
+    if sampled:
+        seed = args.seed if args.seed is not None else int(np.random.SeedSequence().entropy % 2**32)
     options = {"graph": args.graph, "sampler": args.sampler}
     for option in ("quadrature", "k", "radius", "stencil", "resolution", "rtol"):
         if getattr(args, option) is not None:

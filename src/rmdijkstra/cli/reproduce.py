@@ -22,13 +22,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "paper's figures. Writes results.json, results.csv, summary.md and PNG figures.",
         epilog="Example: rmdijkstra reproduce --out results --jobs 2",
     )
-    parser.add_argument("--seeds", type=int, default=20, metavar="S", help="seeds per method and scenario (default 20)")
+    parser.add_argument("--seeds", type=int, metavar="S", help="seeds per method and scenario (default 20; 3 with --quick)")
     parser.add_argument("--out", default="results", metavar="DIR",
                         help="output folder (default results/); written in full or not at all")
     parser.add_argument("--scenario", action="append", metavar="NAME",
                         help=f"run only this scenario ({', '.join(SCENARIOS)}); may be repeated")
     parser.add_argument("--quick", action="store_true",
-                        help="3 seeds and small sample counts: under a minute, for CI and a first look")
+                        help="small sample counts (100, 200, 400) and 3 seeds unless --seeds is given: seconds, "
+                        "for CI and a first look")
     parser.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes (default 1)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
@@ -36,7 +37,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def run(args) -> int:
     """Run the reproduction as the arguments say; print where the results are."""
-    if args.seeds < 1:
+    if args.seeds is not None and args.seeds < 1:
         raise ValueError(f"--seeds must be an integer >= 1, got {args.seeds}")
     if args.jobs < 1:
         raise ValueError(f"--jobs must be an integer >= 1, got {args.jobs}")
