@@ -113,8 +113,21 @@ class ChebyshevCurve:
 
     @cached_property
     def _velocity_coefficients(self) -> np.ndarray:
-        """Chebyshev coefficients of dc/dx (d/dt = -2 d/dx)."""
-        return chebyshev.chebder(self.coefficients)
+        """Chebyshev coefficients of dc/dx (d/dt = -2 d/dx).
+
+        ``d_k = 2 sum_{j > k, j - k odd} j a_j`` (``d_0`` halved): suffix sums of
+        ``j a_j`` over each parity of j, instead of numpy's loop over the degree.
+        """
+        a = self.coefficients
+        P = len(a) - 1
+        weighted = np.arange(P + 1)[:, None] * a
+        suffix = np.zeros((P + 3, a.shape[1]))
+        # suffix[j] = weighted[j] + weighted[j + 2] + ... : reverse cumulative sums per parity.
+        for parity in (0, 1):
+            suffix[parity : P + 1 : 2] = np.cumsum(weighted[parity::2][::-1], axis=0)[::-1]
+        d = 2.0 * suffix[1 : P + 1]
+        d[0] *= 0.5
+        return d
 
     def evaluate(self, t) -> tuple[np.ndarray, np.ndarray]:
         """Points ``c(t)`` and velocities ``c'(t)``, each (..., 2) for t of shape (...).
@@ -198,7 +211,7 @@ def _descent_step(hessian: np.ndarray, gradient: np.ndarray) -> np.ndarray:
     """Newton's step where the Hessian is positive definite, else a Levenberg-Marquardt step.
 
     Away from the geodesic (a first path crossing a slope) the energy need not
-    be convex; adding ``mu I``, mu growing tenfold from 1e-8 of the Hessian's
+    be convex; adding ``mu I``, mu growing a hundredfold from 1e-6 of the Hessian's
     scale, until a Cholesky factorisation succeeds gives a descent direction
     that turns into Newton's step as the curve converges.
     """
@@ -209,7 +222,7 @@ def _descent_step(hessian: np.ndarray, gradient: np.ndarray) -> np.ndarray:
             factor = cho_factor(hessian + mu * np.eye(len(hessian)), check_finite=False)
             return cho_solve(factor, -gradient, check_finite=False)
         except np.linalg.LinAlgError:
-            mu = 1e-8 * scale if mu == 0.0 else 10.0 * mu
+            mu = 1e-6 * scale if mu == 0.0 else 100.0 * mu
     return -gradient / scale
 
 
@@ -369,7 +382,8 @@ def refine(
         curve, taken, ok = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
         steps += taken
         degrees.append(P)
-        lengths.append(measured_length(surface, curve)[0])
+        length, length_converged = measured_length(surface, curve)
+        lengths.append(length)
         if bounds is not None and touches_bounds(curve, bounds):
             # A polynomial cannot follow the kink where the geodesic meets the
             # bounds: stop, unconverged, and let the caller refine otherwise.
@@ -386,7 +400,6 @@ def refine(
         P = min(max_degree, int(round(1.5 * P)))
         curve = curve.resampled(P)
     converged = converged and ok
-    length_converged = measured_length(surface, curve)[1]
     return Refined(curve, lengths[-1], estimate, tuple(degrees), tuple(lengths), steps, converged and length_converged,
                    length_converged=length_converged)
 
