@@ -173,6 +173,10 @@ def test_a_coarse_lattice_is_refined_until_its_error_is_small_enough():
     assert result.length == pytest.approx(16.5478097935, rel=1e-9)
     assert result.params["resolution"] > 25
     assert result.graph_cost / result.length - 1 <= result.params["corridor_tolerance"] / 2.5
+    # The result describes the lattice actually searched, not the first one.
+    assert len(result.points) == result.params["resolution"] ** 2
+    np.testing.assert_array_equal(result.nodes[1:-1], result.points)
+    assert result.path_nodes.max() < len(result.nodes)
 
 
 def test_a_geodesic_along_the_boundary_is_not_a_boxed_polyline():

@@ -220,7 +220,7 @@ def _search(method, options, surface, nodes, heights):
     return cost, path, built
 
 
-def _geodesic_result(surface, start, goal, bounds, params, points, curve_points, began, sampled):
+def _geodesic_result(surface, start, goal, bounds, params, curve_points, began, sampled):
     """Run :func:`~rmdijkstra.geodesic.find_geodesic` and wrap what it found as a PlanResult."""
     found = find_geodesic(surface, start, goal, bounds, resolution=params["resolution"], stencil=params["stencil"],
                           rtol=params["rtol"])
@@ -257,7 +257,7 @@ def _geodesic_result(surface, start, goal, bounds, params, points, curve_points,
         length=best.length,
         graph_cost=found.corridor_cost,
         curve=curve,
-        points=points,
+        points=found.nodes[1:-1],  # the lattice the corridor came from (it may have been refined)
         nodes=found.nodes,
         path_nodes=found.corridor,
         start=start,
@@ -481,7 +481,7 @@ def plan(
     sampled = time.perf_counter()
 
     if method == "geodesic" and not np.array_equal(start, goal):
-        return _geodesic_result(surface, start, goal, bounds, params, points, curve_points, began, sampled)
+        return _geodesic_result(surface, start, goal, bounds, params, curve_points, began, sampled)
     error_estimate = None
     if np.array_equal(start, goal):
         cost, path, build_time, params["edges"] = 0.0, np.array([START]), 0.0, 0
