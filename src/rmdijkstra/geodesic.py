@@ -178,7 +178,7 @@ def _search_once(surface, start, goal, bounds, resolution, stencil, tolerance, r
     # that did not converge onto a curve already refined. The spectral stage
     # runs unconstrained; a geodesic that leaves the bounds is handled after.
     screened = [
-        refine(surface, nodes[path], None, start_degree=_SCREEN_DEGREE, max_degree=_SCREEN_DEGREE, xtol=1e-5,
+        refine(surface, nodes[path], start_degree=_SCREEN_DEGREE, max_degree=_SCREEN_DEGREE, xtol=1e-5,
                max_steps=_SCREEN_STEPS)
         for _, path in corridors
     ]
@@ -189,7 +189,7 @@ def _search_once(surface, start, goal, bounds, resolution, stencil, tolerance, r
         shape = quick.curve(probe)
         duplicate = any(np.max(np.abs(shape - other)) < 0.5 * spacing for other in kept)
         if quick.length <= shortest * (1.0 + _SCREEN_MARGIN) and not duplicate:
-            full = refine(surface, quick.curve.resampled(_REFINE_DEGREE), None, rtol=rtol)
+            full = refine(surface, quick.curve.resampled(_REFINE_DEGREE), rtol=rtol)
             results.append((full, cost, path))
             kept.append(shape)
             candidates.append((float(cost), full.length))

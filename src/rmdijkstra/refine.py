@@ -31,8 +31,7 @@ from .metric import gauss_legendre
 from .surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 
 __all__ = ["ChebyshevCurve", "Refined", "chebyshev_points", "curve_length", "measured_length", "minimise_energy",
-           "refine", "touches_bounds",
-           "shortest_polyline"]
+           "refine", "shortest_polyline"]
 
 
 @lru_cache(maxsize=32)
@@ -226,11 +225,11 @@ def _descent_step(hessian: np.ndarray, gradient: np.ndarray) -> np.ndarray:
     return -gradient / scale
 
 
-def minimise_energy(surface: Surface, curve: ChebyshevCurve, bounds=None, *, max_steps: int = 50, xtol: float = 1e-7):
-    """Newton's method on the discrete energy, end points fixed, nodes kept inside ``bounds``.
+def minimise_energy(surface: Surface, curve: ChebyshevCurve, *, max_steps: int = 50, xtol: float = 1e-7):
+    """Newton's method on the discrete energy, end points fixed.
 
-    A node that a step would carry outside the bounds is put on the boundary
-    and held there (an active set); the rest keep moving.
+    Unconstrained: a geodesic that leaves the bounds is the caller's to
+    handle (:func:`shortest_polyline`).
 
     Returns
     -------
@@ -247,9 +246,8 @@ def minimise_energy(surface: Surface, curve: ChebyshevCurve, bounds=None, *, max
     _, _, A = _spectral(P)
     X, Y = curve.nodes[:, 0].copy(), curve.nodes[:, 1].copy()
     scale = max(float(np.ptp(curve.nodes)), 1.0)
-    free_x = np.zeros(P + 1, bool)
-    free_x[1:-1] = True
-    free_y = free_x.copy()
+    free = np.ones(2 * (P + 1), bool)
+    free[[0, P, P + 1, 2 * P + 1]] = False  # the end points stay put
     for step in range(1, max_steps + 1):
         Z = evaluate_height(surface, X, Y)
         gx, gy = evaluate_gradient(surface, X, Y)
@@ -260,25 +258,18 @@ def minimise_energy(surface: Surface, curve: ChebyshevCurve, bounds=None, *, max
         Hxy = 2 * gx[:, None] * A * gy[None, :] + np.diag(2 * hxy * AZ)
         Hyy = 2 * (A + gy[:, None] * A * gy[None, :]) + np.diag(2 * hyy * AZ)
         hessian = np.block([[Hxx, Hxy], [Hxy.T, Hyy]])
-        free = np.r_[free_x, free_y]
         delta = np.zeros(2 * (P + 1))
         delta[free] = _descent_step(hessian[np.ix_(free, free)], gradient[free])
         energy = _energy(A, X, Y, Z)
         alpha = 1.0
         for _ in range(40):  # backtracking line search on the energy
             Xn, Yn = X + alpha * delta[: P + 1], Y + alpha * delta[P + 1 :]
-            if bounds is not None:
-                Xn, Yn = np.clip(Xn, bounds[0], bounds[1]), np.clip(Yn, bounds[2], bounds[3])
             if _energy(A, Xn, Yn, evaluate_height(surface, Xn, Yn)) <= energy * (1 + 1e-15):
                 break
             alpha *= 0.5
         # Converged when the full Newton step is small, not a step the line search shortened.
         moved = np.max(np.abs(delta)) / scale
         X, Y = Xn, Yn
-        if bounds is not None:
-            # Hold nodes that reached the boundary; their coordinate stays there.
-            free_x[1:-1] &= (X[1:-1] > bounds[0]) & (X[1:-1] < bounds[1])
-            free_y[1:-1] &= (Y[1:-1] > bounds[2]) & (Y[1:-1] < bounds[3])
         if moved <= xtol:
             return ChebyshevCurve(np.column_stack([X, Y])), step, True
     return ChebyshevCurve(np.column_stack([X, Y])), max_steps, False
@@ -311,13 +302,6 @@ class Refined:
     length_converged: bool = True
 
 
-def touches_bounds(curve: ChebyshevCurve, bounds) -> bool:
-    """Whether any interior node of the curve sits on the bounds."""
-    inner = curve.nodes[1:-1]
-    return bool(np.any((inner[:, 0] <= bounds[0]) | (inner[:, 0] >= bounds[1])
-                       | (inner[:, 1] <= bounds[2]) | (inner[:, 1] >= bounds[3])))
-
-
 def _error_estimate(lengths) -> float:
     """Estimated error of the last length of a spectrally converging sequence.
 
@@ -336,7 +320,6 @@ def _error_estimate(lengths) -> float:
 def refine(
     surface: Surface,
     vertices: np.ndarray,
-    bounds=None,
     *,
     rtol: float = 1e-10,
     start_degree: int = 32,
@@ -357,8 +340,6 @@ def refine(
     vertices : (m, 2) float or ChebyshevCurve
         A path from start to goal (e.g. from a graph search), or a curve to
         go on from (its degree replaces ``start_degree``).
-    bounds : (xmin, xmax, ymin, ymax), optional
-        Keep the curve's nodes inside.
     rtol : float
         Stop when the estimated relative error of the length is below this.
     start_degree, max_degree : int
@@ -379,16 +360,11 @@ def refine(
         curve = polyline_to_curve(np.asarray(vertices, dtype=float), P)
     degrees, lengths, steps, converged, estimate = [], [], 0, True, np.inf
     while True:
-        curve, taken, ok = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
+        curve, taken, ok = minimise_energy(surface, curve, xtol=xtol, max_steps=max_steps)
         steps += taken
         degrees.append(P)
         length, length_converged = measured_length(surface, curve)
         lengths.append(length)
-        if bounds is not None and touches_bounds(curve, bounds):
-            # A polynomial cannot follow the kink where the geodesic meets the
-            # bounds: stop, unconverged, and let the caller refine otherwise.
-            converged = False
-            break
         if len(lengths) >= 2:
             # Rounding bounds any estimate from below: lengths equal to the last bit say no more.
             estimate = max(_error_estimate(lengths), 4 * np.finfo(float).eps * lengths[-1])
