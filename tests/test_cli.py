@@ -138,14 +138,14 @@ def test_baselines_on_three_peaks(run):
         assert record["seed"] == 3
         assert record["vertices"][0] == [0.0, 0.0]
         assert record["vertices"][-1] == [10.0, 10.0]
-        assert record["params"]["graph"] == "knn"
+        assert record["options"]["graph"] == "knn"
         expected = rmdijkstra.scenario("three-peaks").plan(method=method, samples=200, rng=3)
         assert record["length"] == pytest.approx(expected.length, abs=1e-12)
         assert record["graph_cost"] == pytest.approx(expected.graph_cost, abs=1e-12)
         records[method] = record
     # A* with an admissible heuristic finds a shortest path of the same graph.
     assert records["dijkstra"]["graph_cost"] == pytest.approx(records["astar"]["graph_cost"], abs=1e-12)
-    assert records["dijkstra"]["params"]["k"] == records["astar"]["params"]["k"]
+    assert records["dijkstra"]["options"]["k"] == records["astar"]["options"]["k"]
 
 
 def test_method_options_are_passed_through(run):
@@ -153,13 +153,13 @@ def test_method_options_are_passed_through(run):
     pruned = run_json(run, base)
     full = run_json(run, [*base, "--no-prune"])
     # Pruning weighs fewer edges but gives the same shortest path.
-    assert pruned["params"]["prune"] is True and full["params"]["prune"] is False
-    assert full["params"]["edges"] == full["params"]["complete_edges"] == 202 * 201 // 2
-    assert pruned["params"]["edges"] < full["params"]["edges"]
+    assert pruned["options"]["prune"] is True and full["options"]["prune"] is False
+    assert full["diagnostics"]["edges"] == full["diagnostics"]["complete_edges"] == 202 * 201 // 2
+    assert pruned["diagnostics"]["edges"] < full["diagnostics"]["edges"]
     assert full["graph_cost"] == pytest.approx(pruned["graph_cost"], rel=1e-12)
     assert full["vertices"] == pruned["vertices"]
-    assert run_json(run, [*base, "--quadrature", "4"])["params"]["quadrature"] == 4
-    assert run_json(run, [*base, "--method", "dijkstra", "--k", "7"])["params"]["k"] == 7
+    assert run_json(run, [*base, "--quadrature", "4"])["options"]["quadrature"] == 4
+    assert run_json(run, [*base, "--method", "dijkstra", "--k", "7"])["options"]["k"] == 7
 
 
 # 3. Negative numbers as users type them ---------------------------------------------------------
@@ -462,7 +462,7 @@ def test_memory_budget_error_shows_the_budget_given(run):
     status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", "--no-prune", "--memory-budget", "0.001"])
     line = assert_one_line_error(status, out, err)
     assert not re.search(r"memory[_-]budget\s*=?\s*0 MiB", line), line
-    assert "0.001" in line or "1,049 bytes" in line or "1049 bytes" in line
+    assert "over --memory-budget = 1.02 KiB" in line  # the flag, and the 0.001 MiB given
 
 
 def test_surface_non_finite_between_nodes_is_one_line(run):
@@ -475,11 +475,11 @@ def test_surface_non_finite_between_nodes_is_one_line(run):
 # 9. No path ------------------------------------------------------------------------------------
 
 NO_PATH = ["plan", "--surface", "0*x", "--bounds", "0,100,0,100", "--start", "0,0", "--goal", "100,100",
-           "--method", "dijkstra", "--k", "1", "--samples", "3"]
+           "--method", "dijkstra", "--k", "1", "--samples", "6"]
 
 
 def test_no_path_exit_1(run):
-    # A 1-nearest-neighbour graph on 5 nodes is usually disconnected; find a seed that shows it.
+    # A 1-nearest-neighbour roadmap on 6 samples is often disconnected; find a seed that shows it.
     for seed in range(50):
         status, out, err = run([*NO_PATH, "--seed", str(seed)])
         if status == 1:
@@ -518,7 +518,7 @@ def test_negative_memory_budget_in_exponent_form_is_read_as_a_value(run):
 def test_memory_budget_applies_to_the_pruned_search_too(run):
     status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", "--memory-budget", "0.001"])
     assert status == 2 and "the pruned search over 502 nodes needs about" in err
-    assert "memory_budget=1,049 bytes" in err
+    assert "over --memory-budget = 1.02 KiB" in err
 
 
 @pytest.mark.parametrize(
@@ -526,10 +526,10 @@ def test_memory_budget_applies_to_the_pruned_search_too(run):
     [
         (["--plot", "out.pgf"], "--plot 'out.pgf': unknown figure format"),
         (["--plot", "/tmp"], "--plot '/tmp' is a folder"),
-        (["--quadrature", "100000"], "quadrature must be at most 256, got 100000"),
+        (["--quadrature", "100000"], "--quadrature must be at most 256, got 100000"),
         (["--seed", "-1"], "--seed must be an integer >= 0, got -1"),
         (["--method", "astar", "--no-prune"], "--no-prune applies only to --method rm-dijkstra on the complete graph, not astar"),
-        (["--method", "dijkstra", "--quadrature", "4"], "--quadrature 4 applies only to --method rm-dijkstra and rm-astar"),
+        (["--method", "dijkstra", "--quadrature", "4"], "--quadrature=4 does not apply to method 'dijkstra'; only to rm-dijkstra and rm-astar"),
     ],
 )
 def test_bad_options_are_named_by_their_flags_before_any_work(run, extra, expected, tmp_path):
@@ -557,7 +557,7 @@ def test_graph_and_sampler_options(run, extra, summary):
 def test_graph_options_reach_the_planner_as_json(run):
     status, out, err = run(["plan", "--scenario", "four-peaks", "--graph", "lattice", "--resolution", "21", "--json"])
     record = json.loads(out)
-    assert record["params"]["graph"] == "lattice" and record["params"]["resolution"] == 21
+    assert record["options"]["graph"] == "lattice" and record["options"]["resolution"] == 21
     expected = rmdijkstra.scenario("four-peaks").plan(graph="lattice", resolution=21)
     assert record["length"] == pytest.approx(expected.length, rel=1e-14)
 
@@ -568,7 +568,7 @@ def test_geodesic_method_from_the_command_line(run):
     record = json.loads(out)
     assert record["method"] == "geodesic"
     assert record["length"] == pytest.approx(15.1479716562735, rel=1e-10)
-    assert 0 < record["error_estimate"] < 1e-9 and record["params"]["refined_as"] == "smooth curve"
+    assert 0 < record["error_estimate"] < 1e-9 and record["diagnostics"]["refined_as"] == "smooth curve"
     status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", "--rtol", "1e-6"])
     assert status == 0 and "refined as      smooth curve" in out
 
@@ -577,7 +577,7 @@ def test_geodesic_method_from_the_command_line(run):
     "extra, expected",
     [
         (["--samples", "100"], "a lattice graph places its nodes on a grid"),
-        (["--graph", "knn"], "method 'geodesic' finds its corridor on a lattice graph"),
+        (["--graph", "knn"], "--graph 'knn' does not make sense for --method 'geodesic': it finds its corridors on a lattice graph"),
         (["--rtol", "0"], "rtol must be a finite number > 0, got 0"),
     ],
 )

@@ -7,7 +7,7 @@ from support import TiltedPlane, tilted_length
 
 import rmdijkstra
 from rmdijkstra import FunctionSurface, GaussianPeaks, plan, polyline_length, scenario
-from rmdijkstra.refine import ChebyshevCurve, chebyshev_points, curve_length, refine
+from rmdijkstra.geodesic.refine import ChebyshevCurve, chebyshev_points, curve_length, refine
 
 # True geodesic lengths of the paper's scenarios, from (0, 0) to (10, 10).
 # Established by tests/reference_geodesics.py with two methods that share no
@@ -27,7 +27,7 @@ def test_paper_scenarios_within_1e8_of_the_true_geodesic(name):
     assert abs(result.length - true) <= 1e-8 * true
     # The error estimate is honest: the actual error is not above it (beyond the references' own 1e-12).
     assert abs(result.length - true) <= result.error_estimate + 1e-12 * true
-    assert result.params["converged"]
+    assert result.diagnostics["converged"]
 
 
 def test_reference_length_is_reproduced_by_shooting_here():
@@ -83,7 +83,7 @@ def test_near_tie_corridors_are_all_refined():
     """A peak centred on the diagonal: the paths around either side tie; both are refined."""
     surface = GaussianPeaks([6.0], [(5.0, 5.0)], sigmas=np.sqrt(2.5))
     result = plan(surface, (0, 0), (10, 10), method="geodesic", bounds=(-1, 11, -1, 11))
-    lengths = sorted(c["length"] for c in result.params["corridors"])
+    lengths = sorted(c["length"] for c in result.diagnostics["corridors"])
     assert len(lengths) >= 2
     assert lengths[1] == pytest.approx(lengths[0], rel=1e-9)  # the mirror image
     mirrored = np.column_stack([result.vertices[:, 1], result.vertices[:, 0]])
@@ -100,7 +100,7 @@ def test_the_path_stays_inside_the_bounds():
     assert free.vertices[:, 1].min() < -0.1  # the free geodesic does leave
     assert inside.vertices[:, 1].min() >= -1e-6
     assert inside.length >= free.length
-    assert inside.params["refined_as"] == "boxed polyline" and inside.error_estimate < 1e-4
+    assert inside.diagnostics["refined_as"] == "boxed polyline" and inside.error_estimate < 1e-4
     assert inside.length == polyline_length(surface, inside.vertices)
 
 
@@ -117,7 +117,7 @@ def test_result_fields():
 def test_unreachable_tolerance_warns_and_says_so():
     with pytest.warns(RuntimeWarning, match="did not reach rtol=1e-17"):
         result = scenario("one-peak").plan("geodesic", rtol=1e-17)
-    assert not result.params["converged"]
+    assert not result.diagnostics["converged"]
 
 
 def test_chebyshev_curve_is_exact_for_polynomials():
@@ -140,7 +140,7 @@ def test_refine_on_a_flat_surface_straightens_a_zigzag():
     "kwargs, match",
     [
         ({"samples": 100}, "a lattice graph places its nodes on a grid"),
-        ({"graph": "knn"}, "method 'geodesic' finds its corridor on a lattice graph; got graph='knn'"),
+        ({"graph": "knn"}, "graph 'knn' does not make sense for method 'geodesic': it finds its corridors on a lattice graph"),
         ({"quadrature": 8}, "quadrature=8 does not apply to method 'geodesic'"),
         ({"rtol": 0}, "rtol must be a finite number > 0, got 0"),
         ({"bounds": None}, "bounds is required for a lattice graph"),
@@ -171,11 +171,11 @@ def test_a_coarse_lattice_is_refined_until_its_error_is_small_enough():
         warnings.simplefilter("ignore", RuntimeWarning)  # the length quadrature may need many points here
         result = plan(surface, (0, 0.5), (10, 9), bounds=(-1, 11, -1, 11), method="geodesic")
     assert result.length == pytest.approx(16.5478097935, rel=1e-9)
-    assert result.params["resolution"] > 25
-    assert result.graph_cost / result.length - 1 <= result.params["corridor_tolerance"] / 2.5
+    assert result.diagnostics["resolution"] > 25
+    assert result.graph_cost / result.length - 1 <= result.diagnostics["corridor_tolerance"] / 2.5
     # The result describes the lattice actually searched, not the first one.
-    assert len(result.points) == result.params["resolution"] ** 2
-    np.testing.assert_array_equal(result.nodes[1:-1], result.points)
+    assert len(result.points) == result.diagnostics["resolution"] ** 2
+    np.testing.assert_array_equal(result.nodes[:-2], result.points)
     assert result.path_nodes.max() < len(result.nodes)
 
 
@@ -186,12 +186,12 @@ def test_a_geodesic_along_the_boundary_is_not_a_boxed_polyline():
         warnings.simplefilter("error")  # no "would leave the bounds" warning
         result = plan(TiltedPlane(0.3, 0.1), (-1, -1), (11, -1), method="geodesic", bounds=(-1, 11, -1, 11))
     assert result.length == pytest.approx(tilted_length(0.3, 0.1, (-1, -1), (11, -1)), rel=1e-12)
-    assert result.params["refined_as"] == "smooth curve"
+    assert result.diagnostics["refined_as"] == "smooth curve"
 
 
 def test_start_equal_to_goal_is_exact_for_the_geodesic():
     result = plan(scenario("one-peak").surface, (3, 3), (3, 3), method="geodesic", bounds=(-1, 11, -1, 11))
-    assert result.length == 0 and result.error_estimate == 0.0 and result.params["converged"]
+    assert result.length == 0 and result.error_estimate == 0.0 and result.diagnostics["converged"]
 
 
 def test_a_surface_that_is_not_smooth_warns_once():

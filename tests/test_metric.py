@@ -111,7 +111,7 @@ def test_segment_lengths_agree_across_chunks(monkeypatch):
     rng = np.random.default_rng(0)
     a, b = rng.uniform(-1, 11, (5000, 2)), rng.uniform(-1, 11, (5000, 2))
     whole = segment_lengths(DuckPeak(), a, b)
-    monkeypatch.setattr(metric, "_CHUNK_POINTS", 7 * metric.DEFAULT_QUADRATURE)  # 715 chunks of 7 segments
+    monkeypatch.setattr(metric, "QUADRATURE_CHUNK_POINTS", 7 * metric.DEFAULT_QUADRATURE)  # 715 chunks of 7 segments
     np.testing.assert_array_equal(segment_lengths(DuckPeak(), a, b), whole)
 
 

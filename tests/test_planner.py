@@ -10,7 +10,8 @@ from support import DuckPeak, TiltedPlane, tilted_length
 
 import rmdijkstra
 from rmdijkstra import GraphTooLargeError, NoPathError, SurfaceError, plan, polyline_length, scenario, segment_lengths
-from rmdijkstra.search import astar, astar_complete
+from rmdijkstra.roadmap.graphs import symmetric_graph
+from rmdijkstra.search import CompleteWeigher, astar, astar_complete
 
 # The graph-search methods; "geodesic" has its own tests (test_geodesic.py).
 GRAPH_METHODS = [m for m in rmdijkstra.METHODS if m != "geodesic"]
@@ -81,7 +82,7 @@ def test_graph_cost_is_the_sum_of_the_quadrature_weights(one_peak):
     result = one_peak.plan(rng=2, quadrature=5)
     weights = segment_lengths(one_peak.surface, result.vertices[:-1], result.vertices[1:], quadrature=5)
     assert result.graph_cost == pytest.approx(weights.sum(), rel=1e-14)
-    assert result.params["quadrature"] == 5
+    assert result.options["quadrature"] == 5
 
 
 def test_curve_is_the_lift_of_the_polyline(one_peak):
@@ -115,7 +116,7 @@ def test_pruned_search_equals_the_full_complete_graph(name, seed):
     pruned = s.plan(rng=seed, samples=250)
     full = s.plan(rng=seed, samples=250, prune=False)
     assert pruned.graph_cost == full.graph_cost
-    assert pruned.params["edges"] < full.params["edges"] == 252 * 251 // 2
+    assert pruned.diagnostics["edges"] < full.diagnostics["edges"] == 252 * 251 // 2
 
 
 @pytest.mark.parametrize("name", rmdijkstra.SCENARIOS)
@@ -124,7 +125,7 @@ def test_astar_and_dijkstra_baselines_agree(name, seed):
     s = scenario(name)
     d, a = s.plan("dijkstra", rng=seed), s.plan("astar", rng=seed)
     assert a.graph_cost == pytest.approx(d.graph_cost, rel=1e-13)
-    assert a.params["expanded"] < len(a.nodes)  # the heuristic saved work
+    assert a.diagnostics["expanded"] < len(a.nodes)  # the heuristic saved work
     # The baselines weigh 3-D chords, which are shorter than the surface length.
     assert d.graph_cost < d.length
 
@@ -138,14 +139,16 @@ def test_rm_dijkstra_beats_the_baselines_on_the_same_samples():
 
 def test_chord_weights_on_a_complete_graph_take_the_straight_chord(one_peak):
     """Why the baselines refuse the complete graph: with every pair joined, the chord s-g wins."""
-    from rmdijkstra.graph import chord_weights, complete_pairs, edge_graph
+    from rmdijkstra.costs import ChordCost
+    from rmdijkstra.roadmap.graphs import complete_pairs, symmetric_graph
     from rmdijkstra.search import dijkstra
 
-    nodes = one_peak.plan(rng=0, samples=100).nodes
-    lifted = np.column_stack([nodes, one_peak.surface.height(nodes[:, 0], nodes[:, 1])])
+    nodes = one_peak.plan(rng=0, samples=100).nodes  # the samples, then start and goal
     i, j = complete_pairs(len(nodes))
-    cost, path = dijkstra(edge_graph(len(nodes), i, j, chord_weights(lifted, i, j)), 0, len(nodes) - 1)
-    assert path.tolist() == [0, len(nodes) - 1]
+    graph = symmetric_graph(len(nodes), i, j, ChordCost(one_peak.surface).weigh(nodes[i], nodes[j]))
+    start, goal = len(nodes) - 2, len(nodes) - 1
+    cost, path = dijkstra(graph, start, goal)
+    assert path.tolist() == [start, goal]
     with pytest.raises(ValueError, match="straight chord from start to goal through the terrain"):
         one_peak.plan("dijkstra", graph="complete", rng=0)
 
@@ -156,21 +159,20 @@ def random_graph(n, density, seed):
     mask = np.triu(rng.random((n, n)) < density, 1)
     i, j = np.nonzero(mask)
     weights = np.hypot(*(points[i] - points[j]).T) * rng.uniform(1.0, 2.0, len(i))
-    graph = sp.csr_array((weights, (i, j)), shape=(n, n))
-    return points, graph
+    return points, symmetric_graph(n, i, j, weights)
 
 
 @given(n=st.integers(2, 40), density=st.floats(0.05, 1.0), seed=st.integers(0, 10**6))
 def test_astar_equals_csgraph_dijkstra_on_random_graphs(n, density, seed):
     points, graph = random_graph(n, density, seed)
-    expected = csgraph_dijkstra(graph, directed=False, indices=0)[n - 1]
+    expected = csgraph_dijkstra(graph, directed=True, indices=0)[n - 1]
     heuristic = np.hypot(*(points - points[n - 1]).T)  # consistent: weights >= plane distance
     cost, path, _ = astar(graph, 0, n - 1, heuristic)
     if np.isinf(expected):
         assert path is None and np.isinf(cost)
     else:
         assert cost == pytest.approx(expected, rel=1e-12)
-        dense = (graph + graph.T).toarray()
+        dense = graph.toarray()
         assert sum(dense[u, v] for u, v in zip(path[:-1], path[1:])) == pytest.approx(cost, rel=1e-12)
 
 
@@ -178,20 +180,24 @@ def test_astar_equals_csgraph_dijkstra_on_random_graphs(n, density, seed):
 def test_lazy_complete_search_equals_dijkstra_on_the_full_graph(n, seed, factor):
     rng = np.random.default_rng(seed)
     points = rng.uniform(0, 10, (n, 2))
-    bumps = rng.uniform(1.0, 3.0, (n, n))
-    bumps = np.minimum(bumps, bumps.T)  # symmetric weights >= plane distance
+    direction = rng.normal(size=2)
 
-    def weigh(i, j):
-        return np.hypot(*(points[i] - points[j]).T) * bumps[i, j]
+    class BumpyCost:
+        """Weights >= the plane distance, symmetric in the end points: |b - a| (2 + sin(w . (a + b)))."""
+
+        def weigh(self, a, b):
+            return np.hypot(*(b - a).T) * (2.0 + np.sin((a + b) @ direction))
 
     i, j = np.triu_indices(n, 1)
-    full = sp.csr_array((weigh(i, j), (i, j)), shape=(n, n))
-    expected = csgraph_dijkstra(full, directed=False, indices=0)[n - 1]
+    full = symmetric_graph(n, i, j, BumpyCost().weigh(points[i], points[j]))
+    expected = csgraph_dijkstra(full, directed=True, indices=0)[n - 1]
     # Any real path's cost is a valid upper bound, e.g. the direct edge times a factor >= 1.
-    upper = weigh(np.array([0]), np.array([n - 1]))[0] * factor
-    cost, path, weighed = astar_complete(points, weigh, 0, n - 1, upper)
+    upper = BumpyCost().weigh(points[[0]], points[[n - 1]])[0] * factor
+    cost, path, weighed = astar_complete(CompleteWeigher(points, BumpyCost()), 0, n - 1, upper)
     assert cost == pytest.approx(expected, rel=1e-12)
-    assert weighed <= n * (n - 1) // 2
+    # The path is real: its edges' weights add up to the cost, from node 0 to node n - 1.
+    assert path[0] == 0 and path[-1] == n - 1
+    assert BumpyCost().weigh(points[path[:-1]], points[path[1:]]).sum() == pytest.approx(cost, rel=1e-12)
 
 
 # ---------------------------------------------------------------- edge cases
@@ -216,7 +222,7 @@ def test_user_points_are_used_as_given():
     points = np.array([[5.0, 0.0], [10.0, 5.0]])
     result = plan(TiltedPlane(0, 0), (0, 0), (10, 10), points=points)
     np.testing.assert_array_equal(result.points, points)
-    np.testing.assert_array_equal(result.nodes, [[0, 0], [5, 0], [10, 5], [10, 10]])
+    np.testing.assert_array_equal(result.nodes, [[5, 0], [10, 5], [0, 0], [10, 10]])  # points, start, goal
     assert result.bounds is None and result.seed is None
 
 
@@ -228,7 +234,7 @@ def test_disconnected_knn_graph_raises_no_path_error():
 
 
 def test_complete_graph_over_the_memory_budget_is_refused(one_peak):
-    with pytest.raises(GraphTooLargeError, match=r"125,751 edges.*memory_budget=.*fewer samples"):
+    with pytest.raises(GraphTooLargeError, match=r"125,751 edges.*over memory_budget = 977 KiB.*fewer samples"):
         one_peak.plan(prune=False, memory_budget=1e6)
 
 
@@ -264,7 +270,7 @@ class NanGradient(DuckPeak):
         ({"bounds": (0, 11, 3, 3), "start": (0, 3), "goal": (10, 3)}, ValueError, "ymin < ymax"),
         ({"bounds": (0, np.nan, 0, 1)}, ValueError, "bounds must be finite"),
         ({"bounds": (0, 1)}, ValueError, r"bounds must be \(xmin, xmax, ymin, ymax\)"),
-        ({"bounds": None, "samples": 10}, ValueError, "bounds is required to draw samples=10"),
+        ({"bounds": None, "samples": 10}, ValueError, "bounds is required to draw 10 random samples"),
         ({"samples": None, "rng": None, "points": np.zeros((4, 3))}, ValueError, r"points must be an \(n, 2\) array, got an array of shape \(4, 3\)"),
         ({"samples": None, "rng": None, "points": [[1, 1], [20, 1]]}, ValueError, r"points \(20.0, 1.0\) \(row 1\) is outside the bounds"),
         ({"samples": None, "rng": None, "points": [[1, np.nan]]}, ValueError, r"points must be finite, got \(1.0, nan\) in row 0"),
@@ -275,13 +281,13 @@ class NanGradient(DuckPeak):
         ({"k": 5}, ValueError, "k=5 does not apply to graph 'complete'; only to knn"),
         ({"method": "astar", "quadrature": 4}, ValueError, "quadrature=4 does not apply to method 'astar'"),
         ({"method": "dijkstra", "k": 0}, ValueError, "k must be an integer >= 1, got 0"),
-        ({"method": "dijkstra", "k": 30}, ValueError, "k must be less than the number of samples, 20, got k=30"),
+        ({"method": "dijkstra", "k": 30}, ValueError, "k must be less than the number of samples, 20, got 30"),
         ({"samples": None, "rng": None, "points": [[1, 1]], "sampler": "halton"}, ValueError, "sampler=.halton. is not used with your own points"),
         ({"memory_budget": -5}, ValueError, "memory_budget must be a finite number > 0, got -5"),
         ({"prune": "yes"}, ValueError, "prune must be True or False, got 'yes'"),
         ({"rng": "seed"}, TypeError, "rng must be a numpy Generator, an int seed or None, got str"),
         ({"rng": -1}, ValueError, "rng seed must be >= 0, got -1"),
-        ({"surface": BadHeight()}, SurfaceError, r"height\(x, y\) returned an array of shape \(23,\) for inputs of shape \(22,\)"),
+        ({"surface": BadHeight()}, SurfaceError, r"height\(x, y\) returned an array of shape \(21,\) for inputs of shape \(20,\)"),
         ({"surface": NanGradient()}, SurfaceError, "non-finite"),
         ({"surface": "x +"}, ValueError, "invalid surface expression 'x \\+'"),
         ({"surface": 3}, TypeError, "surface must have height"),
@@ -335,7 +341,7 @@ class CountingSurface(DuckPeak):
 @pytest.mark.parametrize("method, kwargs", [("rm-dijkstra", {}), ("rm-dijkstra", {"prune": False}), ("astar", {})])
 def test_memory_budget_is_checked_before_any_work(method, kwargs):
     CountingSurface.calls = 0
-    with pytest.raises(GraphTooLargeError, match="over memory_budget=100 bytes"):
+    with pytest.raises(GraphTooLargeError, match="over memory_budget = 100 bytes"):
         plan(CountingSurface(), (0, 0), (10, 10), method=method, bounds=BOUNDS, samples=10**9, rng=0,
              memory_budget=100, **kwargs)
     assert CountingSurface.calls == 0
@@ -349,7 +355,7 @@ def test_a_user_gradient_returning_three_arrays_is_a_surface_error():
 
 def test_options_are_recorded_even_for_a_zero_length_path():
     result = plan(DuckPeak(), (1, 1), (1, 1), bounds=BOUNDS, samples=5, rng=0, quadrature=7)
-    assert result.params["quadrature"] == 7 and result.params["prune"] is True and result.params["edges"] == 0
+    assert result.options["quadrature"] == 7 and result.options["prune"] is True and result.diagnostics["edges"] == 0
 
 
 def test_quadrature_order_is_capped():
@@ -357,7 +363,24 @@ def test_quadrature_order_is_capped():
         plan(DuckPeak(), (0, 0), (10, 10), bounds=BOUNDS, samples=5, rng=0, quadrature=100000)
 
 
-def test_full_graph_time_is_booked_as_graph_time(one_peak):
-    result = one_peak.plan(rng=0, samples=300, prune=False)
-    assert result.timings["graph"] > 0
-    assert result.timings["total"] >= result.timings["graph"] + result.timings["search"]
+def test_the_full_graph_is_weighed_when_the_planner_is_built_not_per_query(one_peak):
+    """prune=False weighs all N(N - 1)/2 roadmap edges at construction; a query weighs only its 2N connections."""
+    surface = CountingGradient()
+    planner = rmdijkstra.Planner(surface, bounds=BOUNDS, samples=100, rng=0, prune=False, quadrature=4)
+    built = CountingGradient.points
+    assert built >= 100 * 99 // 2 * 4
+    CountingGradient.points = 0
+    result = planner.query((0, 0), (10, 10))
+    # Connections: 2 x 100 edges + the direct one, 4 quadrature points each; then the path's length.
+    assert 2 * 100 * 4 <= CountingGradient.points - result.diagnostics.get("length_points", 0) < built / 10
+    assert result.diagnostics["edges"] == 102 * 101 // 2
+
+
+class CountingGradient(DuckPeak):
+    """Counts the points at which the gradient is evaluated."""
+
+    points = 0
+
+    def gradient(self, x, y):
+        CountingGradient.points += np.size(x)
+        return super().gradient(x, y)

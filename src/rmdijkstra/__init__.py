@@ -1,24 +1,38 @@
 """rmdijkstra: shortest paths on surfaces by the Riemannian metric (RM-Dijkstra).
 
-The data flow, one module each::
+The data flow, one module or package each::
 
-    surfaces -> metric -> samples -> graph -> search -> result (plotting, cli)
+    surfaces -> metric -> costs -> roadmap -> search -> geodesic (refine) -> results (plotting, cli)
+
+A :class:`Planner` builds everything that does not depend on start and goal
+once; :func:`plan` is one query of a new planner.
 
 Public API
 ----------
-plan, PlanResult, METHODS
+Planner, plan, PlanResult, DistanceField, METHODS, METHOD_REGISTRY
 scenario, Scenario, SCENARIOS
 GaussianPeaks, FunctionSurface, ExpressionSurface, Surface, as_surface
 gauss_legendre, metric_tensor, segment_lengths, polyline_length, lift
-RMDijkstraError, NoPathError, GraphTooLargeError, ExpressionError, SurfaceError
+RMDijkstraError, InvalidValueError, InvalidTypeError, NoPathError, GraphTooLargeError, ExpressionError,
+SurfaceError, RMDijkstraWarning
 """
 
 from importlib.metadata import PackageNotFoundError, version
 
-from .errors import ExpressionError, GraphTooLargeError, NoPathError, RMDijkstraError, SurfaceError
+from .errors import (
+    ExpressionError,
+    GraphTooLargeError,
+    InvalidTypeError,
+    InvalidValueError,
+    NoPathError,
+    RMDijkstraError,
+    RMDijkstraWarning,
+    SurfaceError,
+)
+from .methods import METHOD_REGISTRY, METHODS
 from .metric import DEFAULT_QUADRATURE, gauss_legendre, lift, metric_tensor, polyline_length, segment_lengths
-from .planner import METHODS, plan
-from .result import PlanResult
+from .planner import Planner, plan
+from .results import DistanceField, PlanResult
 from .scenarios import SCENARIOS, Scenario, scenario
 from .surfaces import ExpressionSurface, FunctionSurface, GaussianPeaks, Surface, as_surface
 
@@ -29,9 +43,12 @@ except PackageNotFoundError:  # running from a source tree that is not installed
 
 __all__ = [
     "__version__",
+    "Planner",
     "plan",
     "PlanResult",
+    "DistanceField",
     "METHODS",
+    "METHOD_REGISTRY",
     "scenario",
     "Scenario",
     "SCENARIOS",
@@ -47,6 +64,9 @@ __all__ = [
     "polyline_length",
     "lift",
     "RMDijkstraError",
+    "InvalidValueError",
+    "InvalidTypeError",
+    "RMDijkstraWarning",
     "NoPathError",
     "GraphTooLargeError",
     "ExpressionError",

@@ -6,11 +6,17 @@ and the value received, so that the CLI can show it as one line.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import numbers
 
 import numpy as np
+from .errors import InvalidValueError
 
 __all__ = [
+    "shown",
+    "count_word",
+    "parameter_names",
     "as_bounds",
     "as_point",
     "as_points",
@@ -22,6 +28,31 @@ __all__ = [
 ]
 
 
+# How parameters are named in messages: the command line names them by its flags.
+# A context variable, not a module global, so that two threads never see each other's names.
+_NAMES: contextvars.ContextVar[dict] = contextvars.ContextVar("rmdijkstra_parameter_names", default={})
+
+
+def shown(name: str) -> str:
+    """The name under which parameter ``name`` is shown in messages (its flag, inside the command line)."""
+    return _NAMES.get().get(name, name)
+
+
+@contextlib.contextmanager
+def parameter_names(names: dict):
+    """Within the block, messages name parameters as ``names`` says (``{"k": "--k"}``), in this context only."""
+    token = _NAMES.set({**_NAMES.get(), **names})
+    try:
+        yield
+    finally:
+        _NAMES.reset(token)
+
+
+def count_word(n: int, word: str) -> str:
+    """``n`` and ``word``, plural where n is not 1: "1 sample", "500 samples"."""
+    return f"{n:,} {word}" + ("" if n == 1 else "s")
+
+
 def _short(value, limit: int = 80) -> str:
     """A repr of ``value`` short enough for a one-line error."""
     text = repr(value)
@@ -30,29 +61,31 @@ def _short(value, limit: int = 80) -> str:
 
 def as_point(value, name: str) -> np.ndarray:
     """Return ``value`` as a finite plane point, a float array of shape (2,)."""
+    name = shown(name)
     try:
         point = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a point (x, y) of two numbers, got {_short(value)}") from None
+        raise InvalidValueError(f"{name} must be a point (x, y) of two numbers, got {_short(value)}") from None
     if point.shape != (2,):
-        raise ValueError(f"{name} must be a point (x, y) of two numbers, got {_short(value)}")
+        raise InvalidValueError(f"{name} must be a point (x, y) of two numbers, got {_short(value)}")
     if not np.all(np.isfinite(point)):
-        raise ValueError(f"{name} must be finite, got {_short(tuple(point.tolist()))}")
+        raise InvalidValueError(f"{name} must be finite, got {_short(tuple(point.tolist()))}")
     return point
 
 
 def as_points(value, name: str) -> np.ndarray:
     """Return ``value`` as finite plane points, a float array of shape (n, 2)."""
+    name = shown(name)
     try:
         points = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be an (n, 2) array of numbers, got {_short(value)}") from None
+        raise InvalidValueError(f"{name} must be an (n, 2) array of numbers, got {_short(value)}") from None
     if points.ndim != 2 or points.shape[1] != 2:
-        raise ValueError(f"{name} must be an (n, 2) array, got an array of shape {points.shape}")
+        raise InvalidValueError(f"{name} must be an (n, 2) array, got an array of shape {points.shape}")
     bad = ~np.all(np.isfinite(points), axis=1)
     if bad.any():
         row = int(np.flatnonzero(bad)[0])
-        raise ValueError(
+        raise InvalidValueError(
             f"{name} must be finite, got {_short(tuple(points[row].tolist()))} in row {row}"
         )
     return points
@@ -60,33 +93,35 @@ def as_points(value, name: str) -> np.ndarray:
 
 def as_bounds(value, name: str = "bounds") -> tuple[float, float, float, float]:
     """Return ``value`` as finite ``(xmin, xmax, ymin, ymax)`` with ``xmin < xmax``, ``ymin < ymax``."""
+    name = shown(name)
     try:
         bounds = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise ValueError(
+        raise InvalidValueError(
             f"{name} must be (xmin, xmax, ymin, ymax), got {_short(value)}"
         ) from None
     if bounds.shape != (4,):
-        raise ValueError(f"{name} must be (xmin, xmax, ymin, ymax), got {_short(value)}")
+        raise InvalidValueError(f"{name} must be (xmin, xmax, ymin, ymax), got {_short(value)}")
     if not np.all(np.isfinite(bounds)):
-        raise ValueError(f"{name} must be finite, got {_short(tuple(bounds.tolist()))}")
+        raise InvalidValueError(f"{name} must be finite, got {_short(tuple(bounds.tolist()))}")
     xmin, xmax, ymin, ymax = (float(v) for v in bounds)
     if not xmin < xmax:
-        raise ValueError(f"{name} needs xmin < xmax, got xmin={xmin:g}, xmax={xmax:g}")
+        raise InvalidValueError(f"{name} needs xmin < xmax, got xmin={xmin:g}, xmax={xmax:g}")
     if not ymin < ymax:
-        raise ValueError(f"{name} needs ymin < ymax, got ymin={ymin:g}, ymax={ymax:g}")
+        raise InvalidValueError(f"{name} needs ymin < ymax, got ymin={ymin:g}, ymax={ymax:g}")
     return xmin, xmax, ymin, ymax
 
 
 def check_inside(points: np.ndarray, bounds, name: str) -> None:
     """Raise if any point of ``points`` ((2,) or (n, 2)) lies outside the closed ``bounds``."""
+    name = shown(name)
     xmin, xmax, ymin, ymax = bounds
     pts = np.atleast_2d(points)
     outside = (pts[:, 0] < xmin) | (pts[:, 0] > xmax) | (pts[:, 1] < ymin) | (pts[:, 1] > ymax)
     if outside.any():
         row = int(np.flatnonzero(outside)[0])
         where = "" if points.ndim == 1 else f" (row {row})"
-        raise ValueError(
+        raise InvalidValueError(
             f"{name} {tuple(pts[row].tolist())}{where} is outside the bounds "
             f"x in [{xmin:g}, {xmax:g}], y in [{ymin:g}, {ymax:g}]"
         )
@@ -103,24 +138,27 @@ def as_positive_int(value, name: str) -> int:
 
 
 def _as_int(value, name: str, minimum: int) -> int:
+    name = shown(name)
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {_short(value)}")
+        raise InvalidValueError(f"{name} must be an integer >= {minimum}, got {_short(value)}")
     return int(value)
 
 
 def as_positive_float(value, name: str) -> float:
     """Return ``value`` as a finite float > 0."""
+    name = shown(name)
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a number > 0, got {_short(value)}")
+        raise InvalidValueError(f"{name} must be a number > 0, got {_short(value)}")
     number = float(value)
     if not (np.isfinite(number) and number > 0):
-        raise ValueError(f"{name} must be a finite number > 0, got {_short(value)}")
+        raise InvalidValueError(f"{name} must be a finite number > 0, got {_short(value)}")
     return number
 
 
 def choice(value, name: str, valid) -> str:
     """Return ``value`` if it is one of ``valid``; else an error listing them."""
+    name = shown(name)
     if not isinstance(value, str) or value not in valid:
         listed = ", ".join(repr(v) for v in valid)
-        raise ValueError(f"unknown {name} {_short(value)}; valid: {listed}")
+        raise InvalidValueError(f"unknown {name} {_short(value)}; valid: {listed}")
     return value

@@ -1,23 +1,46 @@
 """Exceptions raised by rmdijkstra.
 
-Every error that a user's input can cause is a subclass of :class:`ValueError`
-(bad values) so that ``except ValueError`` catches them, and of
-:class:`RMDijkstraError` so that a caller can catch this package's errors alone.
+Every error that a user's input can cause is an :class:`RMDijkstraError`, so
+that a caller can catch this package's errors alone; a bad value is also a
+:class:`ValueError` and a value of the wrong type also a :class:`TypeError`,
+so that the standard ``except`` clauses catch them too. Every warning is an
+:class:`RMDijkstraWarning`.
 """
 
 from __future__ import annotations
 
+import os
+import sys
+
 __all__ = [
     "RMDijkstraError",
+    "InvalidValueError",
+    "InvalidTypeError",
+    "RMDijkstraWarning",
     "ExpressionError",
     "GraphTooLargeError",
     "NoPathError",
     "SurfaceError",
+    "warning_level",
 ]
+
+_PACKAGE = os.path.dirname(os.path.abspath(__file__))
 
 
 class RMDijkstraError(Exception):
     """Base class of every error raised by rmdijkstra."""
+
+
+class InvalidValueError(RMDijkstraError, ValueError):
+    """A parameter has a value the function cannot use (the message names both)."""
+
+
+class InvalidTypeError(RMDijkstraError, TypeError):
+    """A parameter is of a type the function cannot use (the message names both)."""
+
+
+class RMDijkstraWarning(RuntimeWarning):
+    """Base class of every warning rmdijkstra issues (a result was returned, but read the message)."""
 
 
 class ExpressionError(RMDijkstraError, ValueError):
@@ -48,3 +71,16 @@ class NoPathError(RMDijkstraError):
         if hint:
             message += f": {hint}"
         super().__init__(message)
+
+
+def warning_level() -> int:
+    """The ``stacklevel`` that makes a warning point at the user's line: the first frame outside rmdijkstra.
+
+    Call it as ``warnings.warn(message, RMDijkstraWarning, stacklevel=warning_level())``.
+    """
+    frame = sys._getframe(1)  # the function that is about to warn
+    level = 1
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(_PACKAGE + os.sep):
+        frame = frame.f_back
+        level += 1
+    return level

@@ -1,6 +1,6 @@
 """The pulled-back metric h = I + grad z grad z^T and surface lengths of plane segments.
 
-This module is the one place that computes a length. A plane curve c(t) has
+A plane curve c(t) has
 surface length ``L = int sqrt(|c'|^2 + (grad z(c) . c')^2) dt``, which equals
 ``int sqrt(c'^T h c') dt`` (the paper's eq. II.3) and the length of its lift
 ``(x, y, z(x, y))`` (the paper's Theorem 1). A straight segment a -> b has
@@ -16,11 +16,16 @@ import numpy as np
 
 from numpy.typing import ArrayLike
 
-from ._validation import as_points, as_positive_int
+from ._validation import as_points, as_positive_int, shown
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
+from .errors import InvalidValueError, RMDijkstraWarning, warning_level
 
 __all__ = [
     "DEFAULT_QUADRATURE",
+    "MAX_QUADRATURE",
+    "PANEL_QUADRATURE",
+    "as_quadrature",
+    "QUADRATURE_CHUNK_POINTS",
     "gauss_legendre",
     "metric_tensor",
     "segment_lengths",
@@ -33,9 +38,12 @@ __all__ = [
 #: :func:`segment_lengths` for the figures.
 DEFAULT_QUADRATURE = 16
 
-# Quadrature points per chunk: bounds the working memory of segment_lengths to
-# a few tens of MiB (about ten float arrays of this many points) whatever E is.
-_CHUNK_POINTS = 1 << 18
+#: Highest Gauss-Legendre order accepted (more costs time and buys nothing in double precision).
+MAX_QUADRATURE = 256
+
+#: Quadrature points per chunk: bounds the working memory of segment_lengths to
+#: a few tens of MiB (about ten float arrays of this many points) whatever E is.
+QUADRATURE_CHUNK_POINTS = 1 << 18
 
 
 @lru_cache(maxsize=64)
@@ -46,6 +54,18 @@ def _leggauss01(order: int) -> tuple[np.ndarray, np.ndarray]:
     nodes.setflags(write=False)
     weights.setflags(write=False)
     return nodes, weights
+
+
+#: Gauss-Legendre order of each panel of the adaptive composite rule in :func:`polyline_length`.
+PANEL_QUADRATURE = 16
+
+
+def as_quadrature(order, name: str = "quadrature") -> int:
+    """``order`` as a Gauss-Legendre order, an integer from 1 to :data:`MAX_QUADRATURE`."""
+    order = as_positive_int(order, name)
+    if order > MAX_QUADRATURE:
+        raise InvalidValueError(f"{shown(name)} must be at most {MAX_QUADRATURE}, got {order}")
+    return order
 
 
 def gauss_legendre(order: int, a: float = 0.0, b: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
@@ -66,8 +86,7 @@ def gauss_legendre(order: int, a: float = 0.0, b: float = 1.0) -> tuple[np.ndarr
     nodes, weights : (order,) float
         ``sum(weights * f(nodes))`` approximates ``int_a^b f``.
     """
-    order = as_positive_int(order, "quadrature")
-    nodes, weights = _leggauss01(order)
+    nodes, weights = _leggauss01(as_quadrature(order))
     return a + (b - a) * nodes, (b - a) * weights
 
 
@@ -101,7 +120,7 @@ def _segment_integrals(surface, a, d, nodes, weights):
     """
     n = a.shape[0]
     out = np.empty(n)
-    chunk = max(1, _CHUNK_POINTS // nodes.size)
+    chunk = max(1, QUADRATURE_CHUNK_POINTS // nodes.size)
     plane = np.hypot(d[:, 0], d[:, 1])
     with np.errstate(invalid="ignore", divide="ignore"):
         unit = np.where(plane[:, None] > 0, d / plane[:, None], 0.0)
@@ -154,8 +173,8 @@ def segment_lengths(surface: Surface, a: ArrayLike, b: ArrayLike, quadrature: in
     surface = as_surface(surface)
     a, b = as_points(a, "a"), as_points(b, "b")
     if a.shape != b.shape:
-        raise ValueError(f"a and b must have the same shape (E, 2), got {a.shape} and {b.shape}")
-    return quadrature_lengths(surface, a, b, quadrature)
+        raise InvalidValueError(f"a and b must have the same shape (E, 2), got {a.shape} and {b.shape}")
+    return quadrature_lengths(surface, a, b, as_quadrature(quadrature))
 
 
 def quadrature_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, quadrature: int) -> np.ndarray:
@@ -189,7 +208,7 @@ def polyline_length(
         Relative change between two panel counts at which a segment is done.
     max_panels : int
         Most panels per segment; a segment still unconverged there gets a
-        :class:`RuntimeWarning` (its best estimate is used).
+        :class:`~rmdijkstra.RMDijkstraWarning` (its best estimate is used).
     per_segment : bool
         Also return the length of each segment.
 
@@ -203,10 +222,10 @@ def polyline_length(
     surface = as_surface(surface)
     vertices = _as_polyline(vertices)
     if not (np.isfinite(rtol) and rtol > 0):
-        raise ValueError(f"rtol must be a finite number > 0, got {rtol!r}")
+        raise InvalidValueError(f"rtol must be a finite number > 0, got {rtol!r}")
     max_panels = as_positive_int(max_panels, "max_panels")
     a, d = vertices[:-1], np.diff(vertices, axis=0)
-    nodes, weights = gauss_legendre(16)
+    nodes, weights = gauss_legendre(PANEL_QUADRATURE)
     lengths = _segment_integrals(surface, a, d, nodes, weights)
     # Below ~1e-290 a panel's extent would underflow; the gradient is constant over
     # such a segment to the last bit anyway, so one panel is already exact.
@@ -225,8 +244,8 @@ def polyline_length(
         warnings.warn(
             f"polyline_length: {todo.size} segment(s) did not converge to rtol={rtol:g} "
             f"with {max_panels} panels; the surface may not be smooth there",
-            RuntimeWarning,
-            stacklevel=2,
+            RMDijkstraWarning,
+            stacklevel=warning_level(),
         )
     total = float(lengths.sum())
     return (total, lengths) if per_segment else total
@@ -235,7 +254,7 @@ def polyline_length(
 def _as_polyline(vertices) -> np.ndarray:
     vertices = as_points(vertices, "vertices")
     if len(vertices) == 0:
-        raise ValueError("vertices must hold at least one point, got an empty (0, 2) array")
+        raise InvalidValueError("vertices must hold at least one point, got an empty (0, 2) array")
     return vertices
 
 

@@ -1,289 +1,646 @@
-"""``plan``: surface -> samples -> graph -> search -> result, in one call."""
+"""The planner: build what does not depend on start and goal once, then answer queries.
+
+``Planner(surface, ...)`` validates its options, draws the samples (or lays
+the lattice), builds the roadmap and weighs its edges. ``query(start, goal)``
+connects the two points to the roadmap by its own rule and searches;
+``distances(source)`` searches one-to-all. ``plan()`` is one query of a new
+planner.
+
+surface -> cost -> roadmap -> search -> refine -> result
+"""
 
 from __future__ import annotations
 
 import numbers
+import threading
 import time
-import warnings
-from typing import Callable
+from dataclasses import replace
+from typing import Callable, Iterable
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._validation import (
-    as_bounds,
-    as_count,
-    as_point,
-    as_points,
-    as_positive_float,
-    as_positive_int,
-    check_inside,
-    choice,
-)
-from .errors import NoPathError
-from .geodesic import DEFAULT_GEODESIC_RESOLUTION, GLOBAL_QUADRATURE, find_geodesic
-from .graph import (
-    BYTES_PER_EDGE,
-    COMPLETE_ADVICE,
-    DEFAULT_MEMORY_BUDGET,
-    STENCILS,
-    chord_weights,
-    check_memory,
-    complete_pairs,
-    edge_graph,
-    knn_pairs,
-    lattice_pairs,
-    lattice_points,
-    lazy_search_bytes,
-    prm_k,
-    prm_radius,
-    radius_pairs,
-    rm_weights,
-)
-from .metric import DEFAULT_QUADRATURE, lift, polyline_length
-from .result import PlanResult
-from .samples import SAMPLERS, START, as_rng, draw_samples, goal_index, with_endpoints
-from .search import astar, dijkstra, shortest_on_complete
+from ._validation import as_bounds, as_count, as_point, as_points, check_inside, choice, count_word, shown
+from .budget import BYTES_PER_CACHED_EDGE, BYTES_PER_EDGE, BYTES_PER_NODE, check_memory, lazy_search_bytes
+from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
+from .errors import InvalidValueError, NoPathError
+from .geodesic.corridors import GLOBAL_QUADRATURE, find_geodesic
+from .methods import DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
+from .metric import lift, polyline_length
+from .results import DistanceField, PlanResult
+from .roadmap.graphs import lattice_points, prm_k, prm_radius
+from .roadmap.roadmap import Connections, Roadmap, build_roadmap
+from .roadmap.samples import as_rng, draw_samples
+from .search.astar import astar
+from .search.complete import CompleteWeigher, EdgeCache, shortest_on_complete
+from .search.dijkstra import dijkstra, dijkstra_all, path_from_predecessors
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
 
-__all__ = ["METHODS", "GRAPHS", "DEFAULT_SAMPLES", "MAX_QUADRATURE", "plan"]
+__all__ = ["Planner", "plan"]
 
-#: Planning methods: RM-Dijkstra (the paper's), RM weights searched by A*, the
-#: paper's two baselines, and the smooth geodesic.
-METHODS = ("rm-dijkstra", "rm-astar", "dijkstra", "astar", "geodesic")
+#: What to do when a complete graph exceeds the memory budget.
+COMPLETE_ADVICE = (
+    "use fewer samples, raise the memory budget, or use method 'dijkstra' or 'astar' "
+    "(k-nearest-neighbour graphs)"
+)
 
-#: Which pairs of nodes are joined.
-GRAPHS = ("complete", "knn", "radius", "lattice")
+# Smallest area used for the radius default when the points span no area (all on a line).
+_TINY_AREA = 1e-300
 
-#: Each method's graph when none is asked for.
-DEFAULT_GRAPH = {"rm-dijkstra": "complete", "rm-astar": "knn", "dijkstra": "knn", "astar": "knn", "geodesic": "lattice"}
+# Fraction of the memory budget the complete graph's pruned search may fill with weighed edges kept for reuse.
+_CACHE_SHARE = 0.5
 
-#: Highest Gauss-Legendre order accepted (more costs time and buys nothing in double precision).
-MAX_QUADRATURE = 256
-
-#: Sample count when neither ``samples`` nor ``points`` is given (the paper's one-peak run).
-DEFAULT_SAMPLES = 500
-
-#: Lattice defaults: grid points per side and stencil.
-DEFAULT_RESOLUTION = 33
-DEFAULT_STENCIL = 16
-
-_RM_METHODS = ("rm-dijkstra", "rm-astar")
-_ASTAR_METHODS = ("rm-astar", "astar")
+# The directions of a query's roadmap edges as csgraph returns "no predecessor".
+_NO_PREDECESSOR = -9999
 
 
-def _refuse_unused(method: str, graph: str, given: dict) -> None:
-    """An option the method or graph does not use is an error, not silently ignored."""
-    users = {
-        "quadrature": (_RM_METHODS, GRAPHS),
-        "prune": (("rm-dijkstra",), ("complete",)),
-        "k": (METHODS, ("knn",)),
-        "radius": (METHODS, ("radius",)),
-        "stencil": (METHODS, ("lattice",)),
-        "resolution": (METHODS, ("lattice",)),
-    }
-    for name, value in given.items():
-        if value is None:
-            continue
-        methods, graphs = users[name]
-        if method not in methods:
-            raise ValueError(f"{name}={value!r} does not apply to method {method!r}; only to {' and '.join(methods)}")
-        if graph not in graphs:
-            raise ValueError(f"{name}={value!r} does not apply to graph {graph!r}; only to {' and '.join(graphs)}")
+class Planner:
+    """Shortest paths on one surface: the roadmap built once, then many queries.
 
+    Parameters
+    ----------
+    surface : Surface, str or callable
+        Anything with vectorised ``height(x, y)`` and ``gradient(x, y)``; or an
+        expression string, or a callable ``z(x, y)`` (see :func:`as_surface`).
+    bounds : (xmin, xmax, ymin, ymax), optional
+        The workspace; needed to draw samples and for lattices. Defaults to
+        ``surface.bounds`` when the surface has one.
+    method : {"rm-dijkstra", "rm-astar", "dijkstra", "astar", "geodesic"}
+        How edges are weighed and searched (see :data:`rmdijkstra.methods.METHOD_REGISTRY`).
+        ``"rm-dijkstra"``: the paper's Algorithm 3, Riemannian (surface
+        length) weights searched by Dijkstra. ``"rm-astar"``: the same weights
+        searched by A* with the 3-D chord to the goal as heuristic (the plane
+        distance where a quadrature weight would make the chord
+        inconsistent). ``"dijkstra"`` and ``"astar"``: the paper's baselines,
+        whose edge weight is the 3-D Euclidean distance between the lifted
+        nodes. ``"geodesic"``: the truly shortest path, the smooth surface
+        geodesic to about 1e-10 relative: a lattice graph finds the
+        corridor(s), then each near-best corridor is refined.
+    graph : {"complete", "knn", "radius", "lattice"}, optional
+        Which pairs are joined. ``"complete"`` (rm-dijkstra's default): every
+        pair, as in the paper. ``"knn"`` (the others' default): each node to
+        its ``k`` nearest neighbours (PRM style). ``"radius"``: all pairs
+        within ``radius`` (PRM*). ``"lattice"``: a ``resolution`` x
+        ``resolution`` grid over ``bounds`` joined by a ``stencil`` of 8, 16 or
+        32 directions. A query's start and goal are joined to the roadmap by
+        the same rule.
+    samples : int, optional
+        Number of random samples (default 500). 0 leaves only start and goal:
+        the straight segment. Not for lattices.
+    rng : numpy.random.Generator, int or None
+        Source of the samples (an int is a seed).
+    sampler : {"uniform", "halton", "sobol"}, optional
+        How samples are drawn: independent uniform (the paper's, the default)
+        or scrambled low-discrepancy sequences (``scipy.stats.qmc``).
+    points : (n, 2) float, optional
+        Your own roadmap nodes instead of random samples.
+    quadrature : int, optional
+        Gauss-Legendre order of the surface-length weights, 1 to 256 (default 16).
+    prune : bool, optional
+        ``rm-dijkstra`` on the complete graph only (default True): A* on the
+        implicit complete graph weighs only the edges that can lie on a
+        shortest path; the graph cost is that of the full complete graph, in
+        O(N) memory. Weighed edges are kept for later queries.
+    k : int, optional
+        Neighbours per node for ``graph="knn"`` (default PRM*'s
+        ``ceil(1.5 e ln N)`` for N = samples + 2 nodes, 26 for the paper's 502).
+    radius : float, optional
+        Connection radius for ``graph="radius"`` (default PRM*'s ``1.1 gamma* sqrt(ln N / N)``).
+    stencil : {8, 16, 32}, optional
+        Lattice neighbourhood (default 16).
+    resolution : int, optional
+        Lattice grid points per side (default 33; 25 for the first global
+        stage of ``geodesic``, which refines it where needed).
+    rtol : float, optional
+        ``geodesic`` only: the relative error of the length to aim for (default 1e-10).
+    memory_budget : float, optional
+        Bytes the planner may take (default 2 GiB), estimated before any
+        sample is drawn. Over it a :class:`~rmdijkstra.errors.GraphTooLargeError` says what to do.
+    curve_points : int
+        Samples per segment of a result's lifted curve (default 64).
 
-def _options(method, graph, quadrature, prune, k, radius, stencil, resolution, memory_budget) -> dict:
-    """The run's options with their defaults, validated; ``k``/``radius`` defaults need the node count."""
-    if graph is None:
-        graph = DEFAULT_GRAPH[method]
-    graph = choice(graph, "graph", GRAPHS)
-    if method == "geodesic" and graph != "lattice":
-        raise ValueError(f"method 'geodesic' finds its corridor on a lattice graph; got graph={graph!r}")
-    if graph == "complete" and method not in _RM_METHODS:
-        raise ValueError(
-            f"graph 'complete' does not make sense for method {method!r}: with 3-D chord weights every "
-            "pair is joined by its chord, so the search takes the straight chord from start to goal "
-            "through the terrain; use graph 'knn', 'radius' or 'lattice'"
-        )
-    _refuse_unused(method, graph, {"quadrature": quadrature, "prune": prune, "k": k, "radius": radius,
-                                   "stencil": stencil, "resolution": resolution})
-    options = {"graph": graph}
-    if method in _RM_METHODS:
-        quadrature = as_positive_int(DEFAULT_QUADRATURE if quadrature is None else quadrature, "quadrature")
-        if quadrature > MAX_QUADRATURE:
-            raise ValueError(f"quadrature must be at most {MAX_QUADRATURE}, got {quadrature}")
-        options["quadrature"] = quadrature
-    if method == "rm-dijkstra" and graph == "complete":
-        prune = True if prune is None else prune
-        if not isinstance(prune, (bool, np.bool_)):
-            raise ValueError(f"prune must be True or False, got {prune!r}")
-        options["prune"] = bool(prune)
-    if graph == "knn" and k is not None:
-        options["k"] = as_positive_int(k, "k")
-    if graph == "radius" and radius is not None:
-        options["radius"] = as_positive_float(radius, "radius")
-    if graph == "lattice":
-        stencil = DEFAULT_STENCIL if stencil is None else stencil
-        if isinstance(stencil, bool) or not isinstance(stencil, numbers.Integral) or stencil not in STENCILS:
-            raise ValueError(f"stencil must be one of {', '.join(map(str, STENCILS))}, got {stencil!r}")
-        options["stencil"] = int(stencil)
-        default = DEFAULT_GEODESIC_RESOLUTION if method == "geodesic" else DEFAULT_RESOLUTION
-        options["resolution"] = as_positive_int(default if resolution is None else resolution, "resolution")
-        if options["resolution"] < 2:
-            raise ValueError(f"resolution must be at least 2 grid points per side, got {resolution}")
-    options["memory_budget"] = as_positive_float(
-        DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget, "memory_budget"
-    )
-    return options
+    Attributes
+    ----------
+    points : (n, 2) float
+        The roadmap's nodes (samples or lattice points).
+    options : PlannerOptions
+        The validated options, defaults filled in.
+    roadmap : Roadmap
+    timings : dict
+        Seconds spent building: ``"samples"``, ``"graph"``, ``"total"``.
 
-
-def _edge_estimate(options: dict, n: int, area: float) -> int:
-    """Edges the explicit graph will hold, at most (for the memory check)."""
-    graph = options["graph"]
-    if graph == "complete":
-        return n * (n - 1) // 2
-    if graph == "knn":
-        return n * options["k"]
-    if graph == "lattice":
-        return options["resolution"] ** 2 * options["stencil"] // 2 + 4 * options["stencil"]
-    # radius: expected pairs within r, with a margin for clustering
-    r = options["radius"]
-    return int(min(n * (n - 1) // 2, 2 * n * n * np.pi * r * r / (2 * max(area, 1e-300)) + n))
-
-
-def _check_budget(method: str, options: dict, n: int, area: float) -> None:
-    """Refuse, before any work, a run whose memory estimate exceeds the budget."""
-    budget = options["memory_budget"]
-    nodes_bytes = 96 * n  # node array, heights, gradients and per-node search state
-    if options.get("prune"):
-        check_memory(nodes_bytes + lazy_search_bytes(n, options["quadrature"]), budget,
-                     f"the pruned search over {n:,} nodes", "use fewer samples or raise memory_budget")
-        return
-    edges = _edge_estimate(options, n, area)
-    what = f"the {options['graph']} graph on {n:,} nodes ({edges:,} edges)"
-    advice = COMPLETE_ADVICE if options["graph"] == "complete" else "use fewer samples or a sparser graph"
-    check_memory(nodes_bytes + edges * BYTES_PER_EDGE, budget, what, advice)
-
-
-def _pairs(options: dict, nodes: np.ndarray):
-    graph = options["graph"]
-    if graph == "complete":
-        return complete_pairs(len(nodes))
-    if graph == "knn":
-        return knn_pairs(nodes, options["k"])
-    if graph == "radius":
-        return radius_pairs(nodes, options["radius"])
-    return lattice_pairs(nodes, options["resolution"], options["stencil"])
-
-
-def _consistent_heuristic(lifted, i, j, weights, goal):
-    """The 3-D chord to the goal when it is consistent on every edge, else the plane distance.
-
-    No surface curve is shorter than its chord, so the chord heuristic is
-    consistent for exact weights; a quadrature weight could, in principle, dip
-    below a chord, so every edge is checked (``w >= |h(i) - h(j)|``). The plane
-    distance is consistent for every weight that is at least the plane length.
-    Both are shrunk by 1e-12 relative so that rounding cannot break consistency.
+    Examples
+    --------
+    >>> import rmdijkstra
+    >>> s = rmdijkstra.scenario("one-peak")
+    >>> planner = rmdijkstra.Planner(s.surface, bounds=s.bounds, graph="knn", samples=2000, rng=0)
+    >>> route = planner.query((0, 0), (10, 10))
+    >>> 15.14 < route.length < 15.4
+    True
+    >>> field = planner.distances((0, 0))
+    >>> bool(field((10, 10)) == route.graph_cost)
+    True
     """
-    chord = (1.0 - 1e-12) * np.linalg.norm(lifted - lifted[goal], axis=1)
-    if np.all(weights >= np.abs(chord[i] - chord[j])):
-        return chord, "chord"
-    return (1.0 - 1e-12) * np.hypot(*(lifted[:, :2] - lifted[goal, :2]).T), "plane"
 
+    def __init__(
+        self,
+        surface: Surface | str | Callable,
+        *,
+        bounds: ArrayLike | None = None,
+        method: str = "rm-dijkstra",
+        graph: str | None = None,
+        samples: int | None = None,
+        rng: np.random.Generator | int | None = None,
+        sampler: str | None = None,
+        points: ArrayLike | None = None,
+        quadrature: int | None = None,
+        prune: bool | None = None,
+        k: int | None = None,
+        radius: float | None = None,
+        stencil: int | None = None,
+        resolution: int | None = None,
+        rtol: float | None = None,
+        memory_budget: float | None = None,
+        curve_points: int | None = None,
+    ) -> None:
+        began = time.perf_counter()
+        options = validate_options(method, graph=graph, quadrature=quadrature, prune=prune, k=k, radius=radius,
+                                   stencil=stencil, resolution=resolution, rtol=rtol, memory_budget=memory_budget,
+                                   **({} if curve_points is None else {"curve_points": curve_points}))
+        sampler = check_sampler(sampler)
+        self.surface = as_surface(surface)
+        if bounds is None:
+            bounds = getattr(self.surface, "bounds", None)
+        self.bounds = None if bounds is None else as_bounds(bounds)
+        self.seed = None
+        lattice = options.graph == "lattice"
+        generator = None
+        if lattice:
+            if samples is not None or points is not None:
+                raise InvalidValueError(f"a lattice graph places its nodes on a grid; give {shown('resolution')}, "
+                                        f"not {shown('samples')} or {shown('points')}")
+            self._refuse_sampling(rng=rng, sampler=sampler, why="is not used on a lattice graph (no random samples)")
+            if self.bounds is None:
+                raise InvalidValueError(f"{shown('bounds')} is required for a lattice graph")
+            count = options.resolution**2
+        elif points is not None:
+            if samples is not None:
+                raise InvalidValueError(f"give {shown('samples')} or {shown('points')}, not both")
+            self._refuse_sampling(rng=rng, sampler=sampler, why="is not used with your own points")
+            points = as_points(points, "points")
+            if self.bounds is not None:
+                check_inside(points, self.bounds, "points")
+            count = len(points)
+        else:
+            count = as_count(DEFAULT_SAMPLES if samples is None else samples, "samples")
+            generator = as_rng(rng)
+            if isinstance(rng, numbers.Integral):
+                self.seed = int(rng)
+            if count and self.bounds is None:
+                raise InvalidValueError(f"{shown('bounds')} is required to draw {count_word(count, 'random sample')}")
+        area = self._area(points)
+        options = self._resolve(options, count, area, k)
+        self._check_budget(options, count, area)  # before drawing a single sample
+        self.options = options
 
-def _search(method, options, surface, nodes, heights):
-    """Build the graph and search it: cost, path, and the seconds spent building."""
-    n, goal = len(nodes), goal_index(nodes)
-    if method in _RM_METHODS:
-        def weigh(i, j):
-            return rm_weights(surface, nodes, i, j, options["quadrature"])
-    else:
+        self.sampler = None
+        if lattice:
+            points = lattice_points(self.bounds, options.resolution)
+        elif generator is not None:
+            self.sampler = sampler or "uniform"
+            points = draw_samples(self.bounds, count, generator, self.sampler) if count else np.empty((0, 2))
+        points.setflags(write=False)
+        self.points = points
+        # Check the surface once on the nodes: a wrong shape or NaN fails here, clearly.
+        evaluate_height(self.surface, points[:, 0], points[:, 1])
+        evaluate_gradient(self.surface, points[:, 0], points[:, 1])
+        sampled = time.perf_counter()
+
+        info = options.info
+        if info.cost == "3-D chord":
+            self.cost = ChordCost(self.surface)
+        else:
+            order = GLOBAL_QUADRATURE if info.search == "geodesic" else options.quadrature
+            self.cost = SurfaceLengthCost(self.surface, order)
+        self._lock = threading.Lock()
+        self._lattices: dict[int, Roadmap] = {}
+        self._edge_cache = None
+        self._complete_adjacency = None
+        if options.graph == "complete" and options.prune:
+            self.roadmap = Roadmap(points, "complete", self.cost)
+            spare = options.memory_budget - self._build_bytes(options, count, area)
+            self._edge_cache = EdgeCache(points, self.cost, max(0, int(_CACHE_SHARE * spare)) // BYTES_PER_CACHED_EDGE)
+        else:
+            self.roadmap = self._build(points, options)
+            if lattice:
+                self._lattices[options.resolution] = self.roadmap
+        built = time.perf_counter()
+        self.timings = {"samples": sampled - began, "graph": built - sampled, "total": built - began}
+
+    # -- construction ---------------------------------------------------------------------------------------
+
+    @staticmethod
+    def _refuse_sampling(*, rng, sampler, why: str) -> None:
+        for name, value in (("rng", rng), ("sampler", sampler)):
+            if value is not None:
+                raise InvalidValueError(f"{shown(name)}={value!r} {why}; drop it")
+
+    def _area(self, points) -> float:
+        if self.bounds is not None:
+            xmin, xmax, ymin, ymax = self.bounds
+            return (xmax - xmin) * (ymax - ymin)
+        extent = np.ptp(points, axis=0) if points is not None and len(points) else np.zeros(2)
+        return float(max(np.prod(extent), _TINY_AREA))
+
+    @staticmethod
+    def _resolve(options: PlannerOptions, count: int, area: float, k) -> PlannerOptions:
+        """Fill in the defaults that depend on the node count: N counts start and goal too."""
+        n = count + 2
+        if options.graph == "knn":
+            if k is not None and k >= count:
+                raise InvalidValueError(f"{shown('k')} must be less than the number of samples, {count}, got {k}")
+            return options.resolved(k=options.k if options.k is not None else prm_k(n))
+        if options.graph == "radius" and options.radius is None:
+            return options.resolved(radius=prm_radius(n, area))
+        return options
+
+    @staticmethod
+    def _explicit_edges(options: PlannerOptions, count: int, area: float) -> int:
+        """Edges the explicit roadmap will hold, at most (for the memory check)."""
+        if options.graph == "complete":  # a query's graph: the roadmap's nodes and its two points
+            return (count + 2) * (count + 1) // 2
+        if options.graph == "knn":
+            return count * options.k
+        if options.graph == "lattice":
+            return options.resolution**2 * options.stencil // 2
+        r = options.radius  # expected pairs within r, with a margin for clustering
+        return int(min(count * (count - 1) // 2, 2 * count * count * np.pi * r * r / (2 * max(area, _TINY_AREA)) + count))
+
+    def _build_bytes(self, options: PlannerOptions, count: int, area: float) -> float:
+        nodes_bytes = BYTES_PER_NODE * (count + 2)
+        if options.graph == "complete" and options.prune:
+            return nodes_bytes + lazy_search_bytes(count + 2, options.quadrature)
+        return nodes_bytes + self._explicit_edges(options, count, area) * BYTES_PER_EDGE
+
+    def _check_budget(self, options: PlannerOptions, count: int, area: float) -> None:
+        """Refuse, before any work, a planner whose memory estimate exceeds the budget."""
+        need = self._build_bytes(options, count, area)
+        if options.graph == "complete" and options.prune:
+            what = f"the pruned search over {count + 2:,} nodes"
+            advice = "use fewer samples or raise the memory budget"
+        else:
+            edges = self._explicit_edges(options, count, area)
+            nodes = count + 2 if options.graph == "complete" else count
+            what = f"the {options.graph} graph on {nodes:,} nodes ({edges:,} edges)"
+            advice = COMPLETE_ADVICE if options.graph == "complete" else "use fewer samples or a sparser graph"
+        check_memory(need, options.memory_budget, what, advice)
+
+    def _build(self, points: np.ndarray, options: PlannerOptions) -> Roadmap:
+        return build_roadmap(points, options.graph, self.cost, k=options.k, radius=options.radius,
+                             resolution=options.resolution, stencil=options.stencil, bounds=self.bounds)
+
+    def _lattice_at(self, resolution: int) -> Roadmap:
+        """The geodesic's lattice at ``resolution`` points per side, built once and kept."""
+        roadmap = self._lattices.get(resolution)
+        if roadmap is None:
+            options = self.options.resolved(resolution=resolution)
+            check_memory(self._build_bytes(options, resolution**2, self._area(None)), options.memory_budget,
+                         f"the geodesic's {resolution} x {resolution} lattice", "use a coarser resolution")
+            roadmap = self._build(lattice_points(self.bounds, resolution), options)
+            with self._lock:
+                roadmap = self._lattices.setdefault(resolution, roadmap)
+        return roadmap
+
+    # -- pickling: the lock is per process ------------------------------------------------------------------
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        del state["_lock"]
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._lock = threading.Lock()
+
+    def __repr__(self) -> str:
+        return (f"Planner(method={self.options.method!r}, graph={self.options.graph!r}, "
+                f"nodes={len(self.points)}, edges={self.roadmap.edges:,})")
+
+    # -- queries --------------------------------------------------------------------------------------------
+
+    def _query_point(self, value, name: str) -> np.ndarray:
+        point = as_point(value, name)
+        if self.bounds is not None:
+            check_inside(point, self.bounds, name)
+        return point
+
+    def query(self, start: ArrayLike, goal: ArrayLike) -> PlanResult:
+        """The shortest path from ``start`` to ``goal`` on this planner's roadmap.
+
+        Start and goal are joined to the roadmap by its own rule (as PRM's
+        query phase does), then searched.
+
+        Parameters
+        ----------
+        start, goal : (2,) float
+            Plane points, inside the bounds.
+
+        Returns
+        -------
+        PlanResult
+
+        Raises
+        ------
+        InvalidValueError
+            For a point that is not finite, of the wrong shape or outside the bounds.
+        NoPathError
+            If the roadmap leaves start and goal disconnected (the message says which option to raise).
+        """
+        start, goal = self._query_point(start, "start"), self._query_point(goal, "goal")
+        return self._query(start, goal)
+
+    def query_many(self, pairs, *, on_no_path: str = "raise") -> list[PlanResult | None]:
+        """Answer several queries in order, on this one roadmap.
+
+        Every pair is checked before the first search, so a bad one fails at
+        once and no finished work is lost to it.
+
+        Parameters
+        ----------
+        pairs : (q, 2, 2) float or sequence of (start, goal)
+        on_no_path : {"raise", "none"}
+            A pair that the roadmap leaves disconnected raises
+            :class:`NoPathError` (``"raise"``) or gives None in its place (``"none"``).
+
+        Returns
+        -------
+        list of PlanResult (or None)
+        """
+        choice(on_no_path, "on_no_path", ("raise", "none"))
+        try:
+            array = np.asarray(pairs, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidValueError(f"pairs must be a (q, 2, 2) array of (start, goal) points, got {pairs!r:.80}") from None
+        if array.ndim != 3 or array.shape[1:] != (2, 2):
+            raise InvalidValueError(f"pairs must be a (q, 2, 2) array of (start, goal) points, got shape {array.shape}")
+        checked = [(self._query_point(s, f"pairs[{i}] start"), self._query_point(g, f"pairs[{i}] goal"))
+                   for i, (s, g) in enumerate(array)]
+        results: list[PlanResult | None] = []
+        for start, goal in checked:
+            try:
+                results.append(self._query(start, goal))
+            except NoPathError:
+                if on_no_path == "raise":
+                    raise
+                results.append(None)
+        return results
+
+    def _query(self, start: np.ndarray, goal: np.ndarray) -> PlanResult:
+        began = time.perf_counter()
+        options, info = self.options, self.options.info
+        n = len(self.points)
+        nodes = np.vstack([self.points, start, goal])
+        source, target = n, n + 1
+        diagnostics: dict = {}
+        if np.array_equal(start, goal):
+            if info.search == "geodesic":  # nothing to refine: exact
+                diagnostics.update(refined_as="none (start equals goal)", degree=0, corridors=[], converged=True)
+            diagnostics["edges"] = 0
+            return self._result(nodes, np.array([source]), 0.0, start, goal, diagnostics, began, began,
+                                error_estimate=0.0 if info.search == "geodesic" else None)
+        if info.search == "geodesic":
+            return self._geodesic(start, goal, began)
+        if self._edge_cache is not None:
+            weigher = CompleteWeigher(nodes, self.cost, self._edge_cache)
+            connected = time.perf_counter()
+            cost, path, diagnostics["edges"] = shortest_on_complete(weigher, source, target)
+            diagnostics["complete_edges"] = (n + 2) * (n + 1) // 2
+        else:
+            graph = self._query_graph(start, goal, nodes)
+            connected = time.perf_counter()
+            diagnostics["edges"] = int(graph.nnz // 2)
+            if options.graph == "complete":
+                diagnostics["complete_edges"] = diagnostics["edges"]
+            if info.search == "astar":
+                heuristic, diagnostics["heuristic"] = self._heuristic(nodes, graph, target)
+                cost, path, diagnostics["expanded"] = astar(graph, source, target, heuristic)
+            else:
+                cost, path = dijkstra(graph, source, target)
+        if path is None:
+            raise NoPathError(start, goal, self.disconnection_hint())
+        return self._result(nodes, path, cost, start, goal, diagnostics, began, connected)
+
+    def _query_graph(self, start, goal, nodes):
+        """The roadmap with start (node n) and goal (node n + 1) joined to it: both directions of every edge."""
+        roadmap = self._explicit_roadmap()
+        connections = roadmap.connect(np.vstack([start, goal]))
+        direct = []
+        if roadmap.joins(start, goal[None])[0]:
+            direct.append((0, 1, float(self.cost.weigh(start[None], goal[None])[0])))
+        return roadmap.with_points(2, connections, direct)
+
+    def _explicit_roadmap(self) -> Roadmap:
+        """The roadmap with its edges stored: for the pruned complete graph, built on first need within the budget."""
+        if self._edge_cache is None:
+            return self.roadmap
+        if self._complete_adjacency is None:
+            count = len(self.points)
+            edges = count * (count - 1) // 2
+            check_memory(BYTES_PER_NODE * count + edges * BYTES_PER_EDGE, self.options.memory_budget,
+                         f"a one-to-all search needs the whole complete graph on {count:,} nodes ({edges:,} edges), "
+                         "which", "use graph 'knn' or 'radius' for distance fields, fewer samples, or a larger "
+                         "memory budget")
+            self._complete_adjacency = self._build(self.points, self.options)
+        return self._complete_adjacency
+
+    def _heuristic(self, nodes, graph, target):
+        """The 3-D chord to the goal when it is consistent on every edge, else the plane distance.
+
+        No surface curve is shorter than its chord, so the chord heuristic is
+        consistent for exact weights; a quadrature weight could, in principle,
+        dip below a chord, so every edge is checked (``w >= |h(i) - h(j)|``).
+        The plane distance is consistent for every weight that is at least the
+        plane length. Both are shrunk by rounding's slack.
+        """
+        heights = evaluate_height(self.surface, nodes[:, 0], nodes[:, 1])
         lifted = np.column_stack([nodes, heights])
+        chord = (1.0 - ROUNDING_SLACK) * np.linalg.norm(lifted - lifted[target], axis=1)
+        coo = graph.tocoo()
+        if np.all(coo.data >= np.abs(chord[coo.row] - chord[coo.col])):
+            return chord, "chord"
+        return self.cost.lower_bound(nodes, nodes[target]), "plane"
 
-        def weigh(i, j):
-            return chord_weights(lifted, i, j)
+    def disconnection_hint(self) -> str:
+        """What to raise when the roadmap leaves two points disconnected (for :class:`NoPathError`)."""
+        options, n = self.options, len(self.points) + 2
+        if options.graph == "knn":
+            return f"the {options.k}-nearest-neighbour graph over {n} nodes is disconnected; raise k or samples"
+        if options.graph == "radius":
+            return f"the radius-{options.radius:g} graph over {n} nodes is disconnected; raise radius or samples"
+        return f"the {options.graph} graph over {n} nodes is disconnected; raise resolution"
 
-    if options.get("prune"):
-        cost, path, options["edges"] = shortest_on_complete(nodes, weigh, START, goal)
-        return cost, path, 0.0
-    began = time.perf_counter()
-    i, j = _pairs(options, nodes)
-    weights = weigh(i, j)
-    graph = edge_graph(n, i, j, weights)
-    options["edges"] = int(len(i))
-    built = time.perf_counter() - began
-    if method in _ASTAR_METHODS:
-        heuristic, options["heuristic"] = _consistent_heuristic(np.column_stack([nodes, heights]), i, j, weights, goal)
-        cost, path, options["expanded"] = astar(graph, START, goal, heuristic)
-    else:
-        cost, path = dijkstra(graph, START, goal)
-    return cost, path, built
+    def _result(self, nodes, path, cost, start, goal, diagnostics, began, connected, **extra) -> PlanResult:
+        searched = time.perf_counter()
+        vertices = nodes[path]
+        # The lift checks the surface densely along the path before the length is integrated.
+        curve = lift(self.surface, vertices, self.options.curve_points)
+        length = polyline_length(self.surface, vertices)
+        done = time.perf_counter()
+        timings = {"connect": connected - began, "search": searched - connected, "length": done - searched,
+                   "total": done - began}
+        return PlanResult(method=self.options.method, vertices=vertices, length=length, graph_cost=float(cost),
+                          curve=curve, points=self.points, nodes=nodes, path_nodes=path, start=start, goal=goal,
+                          bounds=self.bounds, options=self._options_dict(), diagnostics=diagnostics,
+                          timings=timings, seed=self.seed, surface=self.surface, **extra)
 
+    def _options_dict(self) -> dict:
+        options = self.options.as_dict()
+        if self.sampler is not None:
+            options["sampler"] = self.sampler
+        return options
 
-def _geodesic_result(surface, start, goal, bounds, params, curve_points, began, sampled):
-    """Run :func:`~rmdijkstra.geodesic.find_geodesic` and wrap what it found as a PlanResult."""
-    found = find_geodesic(surface, start, goal, bounds, resolution=params["resolution"], stencil=params["stencil"],
-                          rtol=params["rtol"])
-    searched = time.perf_counter()
-    if found is None:
-        raise NoPathError(start, goal, "the lattice graph is disconnected; raise resolution")
-    best = found.best
-    if best.curve is None:  # pressed against the bounds: a boxed polyline
-        vertices = best.polyline
-        curve = lift(surface, vertices, curve_points)
-    else:
-        # Constant speed: even steps in t are even steps along the curve.
-        dense = best.curve(np.linspace(0.0, 1.0, 8 * curve_points + 1))
-        dense[[0, -1]] = start, goal  # the interpolant meets them to rounding; state them exactly
-        vertices = dense[::2]
-        curve = np.column_stack([dense, evaluate_height(surface, dense[:, 0], dense[:, 1])])
-    params.update(
-        resolution=found.resolution,
-        corridor_tolerance=found.tolerance,
-        edges=found.edges,
-        corridors=[{"graph_cost": cost, "length": length} for cost, length in found.candidates],
-        quadrature=GLOBAL_QUADRATURE,  # of the global stage's lattice weights
-        refined_as="smooth curve" if best.curve is not None else "boxed polyline",
-        degree=best.degrees[-1],
-        degrees=list(best.degrees),
-        lengths=list(best.lengths),
-        newton_steps=best.steps,
-        converged=best.converged,
-    )
-    done = time.perf_counter()
-    return PlanResult(
-        method="geodesic",
-        vertices=vertices,
-        length=best.length,
-        graph_cost=found.corridor_cost,
-        curve=curve,
-        points=found.nodes[1:-1],  # the lattice the corridor came from (it may have been refined)
-        nodes=found.nodes,
-        path_nodes=found.corridor,
-        start=start,
-        goal=goal,
-        bounds=bounds,
-        params=params,
-        timings={
-            "samples": sampled - began,
-            "graph": 0.0,
-            "search": searched - sampled,
-            "length": done - searched,
-            "total": done - began,
-        },
-        error_estimate=best.error_estimate,
-        smooth_curve=best.curve,
-        surface=surface,
-    )
+    def _geodesic(self, start, goal, began) -> PlanResult:
+        options = self.options
+        found = find_geodesic(self.surface, start, goal, self.bounds, self._lattice_at,
+                              resolution=options.resolution, rtol=options.rtol)
+        searched = time.perf_counter()
+        if found is None:
+            raise NoPathError(start, goal, "the lattice graph is disconnected; raise resolution")
+        best = found.best
+        if best.curve is None:  # pressed against the bounds: a boxed polyline
+            vertices = best.polyline
+            curve = lift(self.surface, vertices, options.curve_points)
+        else:
+            # Constant speed: even steps in t are even steps along the curve; the
+            # lift gets twice the vertices' density.
+            dense = best.curve(np.linspace(0.0, 1.0, 8 * options.curve_points + 1))
+            dense[[0, -1]] = start, goal  # the interpolant meets them to rounding; state them exactly
+            vertices = dense[::2]
+            curve = np.column_stack([dense, evaluate_height(self.surface, dense[:, 0], dense[:, 1])])
+        diagnostics = dict(
+            resolution=found.resolution,
+            corridor_tolerance=found.tolerance,
+            edges=found.edges,
+            corridors=[{"graph_cost": cost, "length": length} for cost, length in found.candidates],
+            lattice_quadrature=GLOBAL_QUADRATURE,
+            refined_as="smooth curve" if best.curve is not None else "boxed polyline",
+            degree=best.degrees[-1],
+            degrees=list(best.degrees),
+            lengths=list(best.lengths),
+            newton_steps=best.steps,
+            converged=best.converged,
+        )
+        done = time.perf_counter()
+        return PlanResult(
+            method="geodesic", vertices=vertices, length=best.length, graph_cost=found.corridor_cost, curve=curve,
+            points=found.nodes[:-2],  # the lattice the corridor came from (it may have been refined)
+            nodes=found.nodes, path_nodes=found.corridor, start=start, goal=goal, bounds=self.bounds,
+            options=self._options_dict(), diagnostics=diagnostics,
+            timings={"search": searched - began, "length": done - searched, "total": done - began},
+            error_estimate=best.error_estimate, smooth_curve=best.curve, surface=self.surface,
+        )
 
+    # -- distance fields -------------------------------------------------------------------------------------
 
-def _no_path_hint(options: dict, n: int) -> str:
-    graph = options["graph"]
-    if graph == "knn":
-        return f"the {options['k']}-nearest-neighbour graph over {n} nodes is disconnected; raise k or samples"
-    if graph == "radius":
-        return f"the radius-{options['radius']:g} graph over {n} nodes is disconnected; raise radius or samples"
-    return f"the {graph} graph over {n} nodes is disconnected; raise resolution"
+    def distances(self, source: ArrayLike, *, targets: ArrayLike | None = None) -> DistanceField:
+        """The one-to-all distance field over the roadmap from one source or several.
+
+        Parameters
+        ----------
+        source : (2,) or (s, 2) float
+            One point, or several: each node's distance is to the nearest source.
+        targets : (m, 2) float, optional
+            Points whose distances are wanted too; they are checked before the
+            search and their values are in the field's ``target_values``.
+
+        Returns
+        -------
+        DistanceField
+
+        Raises
+        ------
+        InvalidValueError
+            For ``method="geodesic"`` (a field is a graph distance; use a graph
+            method on a lattice), or for bad points.
+        GraphTooLargeError
+            On the complete graph, when its explicit edges exceed the memory budget.
+        """
+        began = time.perf_counter()
+        if self.options.info.search == "geodesic":
+            raise InvalidValueError("distances() needs a graph method: method 'geodesic' refines single paths; "
+                                    "use method 'rm-dijkstra' with graph 'lattice', 'knn' or 'radius'")
+        sources = self._sources(source)
+        checked_targets = None if targets is None else self._points_inside(targets, "targets")
+        roadmap = self._explicit_roadmap()
+        n, s = len(self.points), len(sources)
+        graph = roadmap.with_points(s, roadmap.connect(sources))
+        connected = time.perf_counter()
+        dist, predecessors, nearest = dijkstra_all(graph, np.arange(n, n + s))
+        predecessors = np.where(predecessors == _NO_PREDECESSOR, -1, predecessors)
+        nearest = np.where(nearest == _NO_PREDECESSOR, -1, nearest - n)
+        done = time.perf_counter()
+        field = DistanceField(
+            nodes=self.points, values=dist[:n], source=sources, nearest=nearest[:n], predecessors=predecessors,
+            method=self.options.method, options=self._options_dict(), bounds=self.bounds,
+            timings={"connect": connected - began, "search": done - connected, "total": done - began},
+            surface=self.surface, _planner=self,
+        )
+        if checked_targets is None:
+            return field
+        return replace(field, targets=checked_targets, target_values=self._field_values(field, checked_targets)[0])
+
+    def _sources(self, source) -> np.ndarray:
+        array = np.asarray(source, dtype=float) if not isinstance(source, str) else None
+        if array is not None and array.shape == (2,):
+            return self._query_point(array, "source")[None, :]
+        return self._points_inside(source, "source")
+
+    def _points_inside(self, value, name: str) -> np.ndarray:
+        points = as_points(value, name)
+        if len(points) == 0:
+            raise InvalidValueError(f"{name} must hold at least one point, got an empty (0, 2) array")
+        if self.bounds is not None:
+            check_inside(points, self.bounds, name)
+        return points
+
+    def _field_values(self, field: DistanceField, points):
+        """The field at ``points``, and for each the node (or source, as -1 - id) it is reached through."""
+        single = np.ndim(points) == 1
+        points = self._query_point(points, "point")[None] if single else self._points_inside(points, "points")
+        roadmap = self._explicit_roadmap()
+        connections: Connections = roadmap.connect(points)
+        through = field.values[connections.node] + connections.weight
+        best = np.full(len(points), np.inf)
+        np.minimum.at(best, connections.point, through)
+        via = np.full(len(points), -1, dtype=np.intp)
+        hit = through == best[connections.point]
+        via[connections.point[hit]] = connections.node[hit]
+        # A source the rule joins to the point directly, as a query joins its start to its goal.
+        for index, src in enumerate(field.source):  # a loop over the few sources, vectorised over points
+            joined = np.flatnonzero(roadmap.joins(src, points))
+            if len(joined):
+                direct = self.cost.weigh(np.repeat(src[None], len(joined), axis=0), points[joined])
+                better = direct < best[joined]
+                best[joined[better]] = direct[better]
+                via[joined[better]] = -1 - index
+        return (float(best[0]) if single else best), via
+
+    def _field_path(self, field: DistanceField, point) -> PlanResult:
+        began = time.perf_counter()
+        point = self._query_point(point, "point")
+        values, via = self._field_values(field, point[None])
+        if not np.isfinite(values[0]):
+            raise NoPathError(field.source[0], point, self.disconnection_hint())
+        n = len(self.points)
+        nodes = np.vstack([self.points, field.source, point])
+        if via[0] < 0:
+            path = np.array([n + (-1 - via[0]), len(nodes) - 1])
+        else:
+            source = n + field.nearest[via[0]]
+            path = np.r_[path_from_predecessors(field.predecessors, source, int(via[0])), len(nodes) - 1]
+        start = nodes[path[0]]
+        connected = time.perf_counter()
+        return self._result(nodes, path, values[0], start, point, {"from_field": True}, began, connected)
 
 
 def plan(
@@ -306,90 +663,22 @@ def plan(
     stencil: int | None = None,
     resolution: int | None = None,
     rtol: float | None = None,
-    curve_points: int = 64,
+    curve_points: int | None = None,
 ) -> PlanResult:
-    """Plan a shortest path on a surface from ``start`` to ``goal``.
+    """Plan a shortest path on a surface from ``start`` to ``goal``: one query of a new :class:`Planner`.
 
-    Parameters
-    ----------
-    surface : Surface, str or callable
-        Anything with vectorised ``height(x, y)`` and ``gradient(x, y)``; or an
-        expression string, or a callable ``z(x, y)`` (see :func:`as_surface`).
-    start, goal : (2,) float
-        Plane points, inside ``bounds``.
-    method : {"rm-dijkstra", "rm-astar", "dijkstra", "astar", "geodesic"}
-        How edges are weighed and searched. ``"rm-dijkstra"``: the paper's
-        Algorithm 3, Riemannian (surface length) weights searched by
-        Dijkstra. ``"rm-astar"``: the same weights searched by A* with the 3-D
-        chord to the goal as heuristic (the plane distance where a quadrature
-        weight would make the chord inconsistent). ``"dijkstra"`` and
-        ``"astar"``: the paper's baselines, whose edge weight is the 3-D
-        Euclidean distance between the lifted nodes, searched by Dijkstra or
-        by A* with the 3-D distance to the goal. ``"geodesic"``: the truly
-        shortest path, the smooth surface geodesic to about 1e-10 relative: a
-        lattice graph finds the corridor(s), then each near-best corridor is
-        refined (see :mod:`rmdijkstra.geodesic`); ``length`` is the surface
-        length of the returned smooth curve, ``error_estimate`` its estimated
-        error.
-    graph : {"complete", "knn", "radius", "lattice"}, optional
-        Which pairs are joined. ``"complete"`` (rm-dijkstra's default): every
-        pair, as in the paper. ``"knn"`` (the others' default): each node to
-        its ``k`` nearest neighbours (PRM style). ``"radius"``: all pairs
-        within ``radius`` (PRM*). ``"lattice"``: a ``resolution`` x
-        ``resolution`` grid over ``bounds`` joined by a ``stencil`` of 8, 16 or
-        32 directions, with start and goal joined to nearby grid nodes. The
-        baselines refuse ``"complete"``: with chord weights its shortest path
-        is the straight chord from start to goal through the mountain.
-    samples : int, optional
-        Number of random samples (default 500); start and goal are added as
-        two more nodes. 0 gives the straight segment. Not for lattices.
-    rng : numpy.random.Generator, int or None
-        Source of the samples (an int is a seed).
-    bounds : (xmin, xmax, ymin, ymax), optional
-        The workspace; needed to draw samples and for lattices. Defaults to
-        ``surface.bounds`` when the surface has one.
-    points : (n, 2) float, optional
-        Your own sample points instead of random ones (not with ``samples``).
-    sampler : {"uniform", "halton", "sobol"}, optional
-        How samples are drawn: independent uniform (the paper's, the default)
-        or scrambled low-discrepancy sequences (``scipy.stats.qmc``), seeded
-        by ``rng``. Not with ``points``, lattices or ``geodesic``.
-    quadrature : int, optional
-        Gauss-Legendre order of the RM edge weights, 1 to 256 (default
-        :data:`~rmdijkstra.metric.DEFAULT_QUADRATURE`).
-    prune : bool, optional
-        ``rm-dijkstra`` on the complete graph only (default True): A* on the
-        implicit complete graph weighs only the edges that can lie on a
-        shortest path (every weight is at least its plane length). The graph
-        cost is that of the full complete graph; memory is O(N).
-    memory_budget : float, optional
-        Bytes the run may take (default 2 GiB), estimated before any sample is
-        drawn (48 bytes an edge of an explicit graph). Over it a
-        :class:`~rmdijkstra.errors.GraphTooLargeError` says what to do.
-    k : int, optional
-        Neighbours per node for ``graph="knn"`` (default: the PRM* value
-        ``ceil(1.5 e ln N)`` for N nodes, 26 for the paper's 502).
-    radius : float, optional
-        Connection radius for ``graph="radius"`` (default: PRM*'s
-        ``1.1 gamma* sqrt(ln N / N)``, see :func:`~rmdijkstra.graph.prm_radius`).
-    stencil : {8, 16, 32}, optional
-        Lattice neighbourhood (default 16).
-    resolution : int, optional
-        Lattice grid points per side (default 33; 25 for the global stage of
-        ``geodesic``).
-    rtol : float, optional
-        ``geodesic`` only: the relative error of the length to aim for
-        (default 1e-10); a refinement that cannot reach it warns.
-    curve_points : int
-        Samples per segment of the lifted curve.
+    Every parameter but ``start`` and ``goal`` is the :class:`Planner`'s;
+    see there. To plan several routes on one terrain, build a Planner once
+    and call its :meth:`~Planner.query`.
 
     Returns
     -------
     PlanResult
+        Its ``timings`` include building the planner (``"samples"``, ``"graph"``).
 
     Raises
     ------
-    ValueError
+    InvalidValueError, InvalidTypeError
         For bad input, naming the parameter and the value.
     NoPathError
         If the graph leaves start and goal disconnected (the message says
@@ -406,120 +695,20 @@ def plan(
     True
     """
     began = time.perf_counter()
-    method = choice(method, "method", METHODS)
     surface = as_surface(surface)
+    # The end points are checked first: a bad one fails before any sample is drawn.
     start, goal = as_point(start, "start"), as_point(goal, "goal")
     if bounds is None:
         bounds = getattr(surface, "bounds", None)
     if bounds is not None:
-        bounds = as_bounds(bounds)
-        check_inside(start, bounds, "start")
-        check_inside(goal, bounds, "goal")
-    curve_points = as_positive_int(curve_points, "curve_points")
-    if sampler is not None:
-        choice(sampler, "sampler", SAMPLERS)
-    params = _options(method, graph, quadrature, prune, k, radius, stencil, resolution, memory_budget)
-    if method == "geodesic":
-        params["rtol"] = 1e-10 if rtol is None else as_positive_float(rtol, "rtol")
-    elif rtol is not None:
-        raise ValueError(f"rtol={rtol!r} does not apply to method {method!r}; only to geodesic")
-    lattice = params["graph"] == "lattice"
-
-    seed = generator = None
-    if lattice:
-        if samples is not None or points is not None:
-            raise ValueError("a lattice graph places its nodes on a grid; give resolution, not samples or points")
-        for name, value in (("rng", rng), ("sampler", sampler)):
-            if value is not None:
-                raise ValueError(f"{name}={value!r} is not used on a lattice graph (no random samples); drop it")
-        if bounds is None:
-            raise ValueError("bounds is required for a lattice graph")
-        n = params["resolution"] ** 2 + 2
-    elif points is not None:
-        if samples is not None:
-            raise ValueError(f"give samples or points, not both (got samples={samples!r} and points)")
-        for name, value in (("rng", rng), ("sampler", sampler)):
-            if value is not None:
-                raise ValueError(f"{name}={value!r} is not used with your own points; drop one of them")
-        points = as_points(points, "points")
-        if bounds is not None:
-            check_inside(points, bounds, "points")
-        n = len(points) + 2
-    else:
-        samples = as_count(DEFAULT_SAMPLES if samples is None else samples, "samples")
-        generator = as_rng(rng)
-        if isinstance(rng, numbers.Integral):
-            seed = int(rng)
-        if samples and bounds is None:
-            raise ValueError(f"bounds is required to draw samples={samples} random points")
-        n = samples + 2
-    if bounds is not None:
-        area = (bounds[1] - bounds[0]) * (bounds[3] - bounds[2])
-    else:
-        extent = np.ptp(np.vstack([start, goal, points]), axis=0)
-        area = float(np.prod(np.maximum(extent, 1e-12)))
-    if params["graph"] == "knn":
-        params["k"] = params.get("k", prm_k(n))
-        if k is not None and k >= n - 2:
-            raise ValueError(f"k must be less than the number of samples, {n - 2}, got k={k}")
-    if params["graph"] == "radius":
-        params.setdefault("radius", prm_radius(n, area))
-    if params["graph"] == "complete":
-        params["complete_edges"] = n * (n - 1) // 2
-    _check_budget(method, params, n, area)  # before drawing a single sample
-
-    if lattice:
-        points = lattice_points(bounds, params["resolution"])
-    elif generator is not None:
-        sampler = sampler or "uniform"
-        points = draw_samples(bounds, samples, generator, sampler) if samples else np.empty((0, 2))
-        params["sampler"] = sampler
-    nodes = with_endpoints(start, points, goal)
-    # Check the surface once on the nodes: a wrong shape or NaN fails here, clearly.
-    heights = evaluate_height(surface, nodes[:, 0], nodes[:, 1])
-    evaluate_gradient(surface, nodes[:, 0], nodes[:, 1])
-    sampled = time.perf_counter()
-
-    if method == "geodesic" and not np.array_equal(start, goal):
-        return _geodesic_result(surface, start, goal, bounds, params, curve_points, began, sampled)
-    error_estimate = None
-    if np.array_equal(start, goal):
-        cost, path, build_time, params["edges"] = 0.0, np.array([START]), 0.0, 0
-        if method == "geodesic":  # nothing to refine: exact
-            error_estimate = 0.0
-            params.update(refined_as="none (start equals goal)", degree=0, corridors=[], converged=True)
-    else:
-        cost, path, build_time = _search(method, params, surface, nodes, heights)
-    if path is None:
-        raise NoPathError(start, goal, _no_path_hint(params, n))
-    searched = time.perf_counter()
-
-    vertices = nodes[path]
-    # The lift checks the surface densely along the path before the length is integrated.
-    curve = lift(surface, vertices, curve_points)
-    length = polyline_length(surface, vertices)
-    done = time.perf_counter()
-    return PlanResult(
-        method=method,
-        vertices=vertices,
-        length=length,
-        graph_cost=cost,
-        curve=curve,
-        points=points,
-        nodes=nodes,
-        path_nodes=path,
-        start=start,
-        goal=goal,
-        bounds=bounds,
-        params=params,
-        timings={
-            "samples": sampled - began,
-            "graph": build_time,  # 0 for the pruned search, which weighs edges as it goes
-            "search": searched - sampled - build_time,
-            "length": done - searched,
-            "total": done - began,
-        },
-        seed=seed,
-        error_estimate=error_estimate,
-        surface=surface,
-    )
+        checked = as_bounds(bounds)
+        check_inside(start, checked, "start")
+        check_inside(goal, checked, "goal")
+    planner = Planner(surface, bounds=bounds, method=method, graph=graph, samples=samples, rng=rng, points=points,
+                      sampler=sampler, quadrature=quadrature, prune=prune, memory_budget=memory_budget, k=k,
+                      radius=radius, stencil=stencil, resolution=resolution, rtol=rtol, curve_points=curve_points)
+    result = planner.query(start, goal)
+    timings = {"samples": planner.timings["samples"], "graph": planner.timings["graph"], **result.timings}
+    timings["total"] = time.perf_counter() - began
+    object.__setattr__(result, "timings", timings)
+    return result

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from ._validation import choice
+from .methods import method_info
 from .surfaces.gaussian import GaussianPeaks
 
 __all__ = ["Scenario", "SCENARIOS", "scenario"]
@@ -42,15 +43,25 @@ class Scenario:
     samples: int
     paper_lengths: dict[str, float]
 
+    def _keywords(self, method: str, kwargs: dict) -> dict:
+        kwargs = dict(kwargs)
+        kwargs.setdefault("bounds", self.bounds)
+        # The paper's sample count, unless the nodes come from elsewhere (points, a lattice).
+        if "points" not in kwargs and kwargs.get("graph") != "lattice" and method_info(method).draws_samples:
+            kwargs.setdefault("samples", self.samples)
+        return kwargs
+
     def plan(self, method: str = "rm-dijkstra", **kwargs: Any):
         """Run :func:`rmdijkstra.plan` on this scenario (its bounds, start, goal and samples)."""
         from .planner import plan
 
-        kwargs.setdefault("bounds", self.bounds)
-        # The paper's sample count, unless the nodes come from elsewhere (points, a lattice).
-        if "points" not in kwargs and kwargs.get("graph") != "lattice" and method != "geodesic":
-            kwargs.setdefault("samples", self.samples)
-        return plan(self.surface, self.start, self.goal, method=method, **kwargs)
+        return plan(self.surface, self.start, self.goal, method=method, **self._keywords(method, kwargs))
+
+    def planner(self, method: str = "rm-dijkstra", **kwargs: Any):
+        """A :class:`rmdijkstra.Planner` on this scenario's surface, bounds and sample count."""
+        from .planner import Planner
+
+        return Planner(self.surface, method=method, **self._keywords(method, kwargs))
 
 
 def _peaks(terms):

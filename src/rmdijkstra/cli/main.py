@@ -12,13 +12,14 @@ import warnings
 
 from .. import __version__
 from ..errors import NoPathError, RMDijkstraError
+from . import field as field_command
 from . import plan as plan_command
 from . import reproduce as reproduce_command
 
 __all__ = ["main", "OneLineParser"]
 
 # Commands and their modules; each module has add_parser(subparsers) and run(args).
-_COMMANDS = {"plan": plan_command, "reproduce": reproduce_command}
+_COMMANDS = {"plan": plan_command, "field": field_command, "reproduce": reproduce_command}
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -89,7 +90,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"rmdijkstra {args.command}: interrupted; no partial results were kept", file=sys.stderr)
         return 130
-    except (RMDijkstraError, ValueError, TypeError, MemoryError, OSError) as error:
+    # Bad input is an RMDijkstraError; a file system refusal (disk full, permissions) an OSError. Anything
+    # else is a bug and keeps its traceback.
+    except (RMDijkstraError, OSError) as error:
         print(f"rmdijkstra {args.command}: error: {error}", file=sys.stderr)
         return 2
 

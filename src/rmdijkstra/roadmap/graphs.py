@@ -1,11 +1,11 @@
-"""Which pairs of nodes are joined, and how each edge is weighed.
+"""Which pairs of roadmap nodes are joined.
 
 Graphs are undirected and stored as the upper triangle (i < j) of a
 ``scipy.sparse.csr_array`` of shape (N, N), the form that
 ``scipy.sparse.csgraph`` searches with ``directed=False``.
 
-Joining (this module's ``*_pairs`` functions) and weighing (``rm_weights``,
-``chord_weights``) are separate, so every weight works on every graph.
+Joining (this module) and weighing (:mod:`rmdijkstra.costs`) are separate,
+so every cost works on every graph.
 """
 
 from __future__ import annotations
@@ -14,44 +14,28 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
-from .errors import GraphTooLargeError
-from .metric import _CHUNK_POINTS, quadrature_lengths
-
 __all__ = [
-    "BYTES_PER_EDGE",
-    "DEFAULT_MEMORY_BUDGET",
+    "GRAPHS",
     "prm_k",
     "knn_pairs",
     "prm_radius",
     "radius_pairs",
     "STENCILS",
+    "stencil_reach",
     "lattice_points",
     "lattice_pairs",
     "complete_pairs",
-    "rm_weights",
-    "chord_weights",
     "edge_graph",
-    "check_memory",
-    "lazy_search_bytes",
+    "symmetric_graph",
 ]
 
-#: Peak bytes per stored edge while a full graph is built and searched: int32
-#: end points (8) and a float64 weight (8), the CSR arrays, and the transposed
-#: copy csgraph makes for ``directed=False``. Measured with tracemalloc by
-#: ``benchmarks/bench_rm_dijkstra.py``: 573 MiB for the 12.5 M edges at n = 5000.
-BYTES_PER_EDGE = 48
+#: Which pairs of roadmap nodes are joined.
+GRAPHS = ("complete", "knn", "radius", "lattice")
 
-#: What to do when a complete graph exceeds the memory budget.
-COMPLETE_ADVICE = (
-    "use fewer samples, pass a larger memory_budget, or use method 'dijkstra' or 'astar' "
-    "(k-nearest-neighbour graphs)"
-)
-
-#: Default memory budget for a complete graph: 2 GiB, about 45 M edges (N of about 9,500).
-DEFAULT_MEMORY_BUDGET = 2 * 1024**3
-
-# Pairs weighed per call of segment_lengths, so their end points fit in memory.
-_WEIGH_CHUNK = 1 << 20
+# PRM*'s constants in the plane (d = 2): k = e (1 + 1/d) ln N; gamma* = 2 sqrt(1 + 1/d) sqrt(area / pi),
+# with a 10 % margin on gamma that keeps the graph connected at the sample counts used here.
+_PRM_K_FACTOR = np.e * 1.5
+_PRM_RADIUS_MARGIN = 1.1
 
 
 def prm_k(n_nodes: int) -> int:
@@ -62,33 +46,7 @@ def prm_k(n_nodes: int) -> int:
     """
     if n_nodes < 2:
         return 0
-    return int(min(n_nodes - 1, np.ceil(np.e * 1.5 * np.log(n_nodes))))
-
-
-def _mib(n_bytes: float) -> str:
-    """A byte count for people: 3 significant digits in MiB, or GiB from 1 GiB on."""
-    if n_bytes >= 2**30:
-        return f"{n_bytes / 2**30:,.1f} GiB"
-    return f"{n_bytes / 2**20:.3g} MiB"
-
-
-def check_memory(need: float, memory_budget: float, what: str, advice: str) -> None:
-    """Raise :class:`GraphTooLargeError` if ``need`` bytes exceed ``memory_budget`` bytes."""
-    if need > memory_budget:
-        raise GraphTooLargeError(
-            f"{what} needs about {_mib(need)}, over memory_budget={memory_budget:,.0f} bytes "
-            f"({_mib(memory_budget)}); {advice}"
-        )
-
-
-def lazy_search_bytes(n_nodes: int, quadrature: int) -> int:
-    """Working memory of :func:`~rmdijkstra.search.astar_complete` with Riemannian weights.
-
-    About eight float arrays over the nodes, plus weighing the edges of one
-    expanded node: up to N edges (at most one chunk of quadrature points),
-    each point needing about ten float temporaries.
-    """
-    return 64 * n_nodes + 80 * min(n_nodes * quadrature, _CHUNK_POINTS)
+    return int(min(n_nodes - 1, np.ceil(_PRM_K_FACTOR * np.log(n_nodes))))
 
 
 def knn_pairs(nodes: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -124,7 +82,7 @@ def prm_radius(n_nodes: int, area: float) -> float:
     sample counts used here. For the paper's workspace (area 144) and N = 502
     it gives 2.03, about 45 neighbours per node.
     """
-    gamma = 1.1 * 2.0 * np.sqrt(1.5) * np.sqrt(area / np.pi)
+    gamma = _PRM_RADIUS_MARGIN * 2.0 * np.sqrt(1.5) * np.sqrt(area / np.pi)
     return float(gamma * np.sqrt(np.log(max(n_nodes, 2)) / max(n_nodes, 2)))
 
 
@@ -164,35 +122,30 @@ def lattice_points(bounds, resolution: int) -> np.ndarray:
     return np.column_stack([x.ravel(), y.ravel()])
 
 
-def lattice_pairs(nodes: np.ndarray, resolution: int, stencil: int) -> tuple[np.ndarray, np.ndarray]:
-    """Edges of a lattice graph: grid nodes 1..r^2 by the stencil's steps, start and goal to nearby grid nodes.
+def stencil_reach(bounds, resolution: int, stencil: int) -> float:
+    """The plane length of a lattice's longest stencil step: query points join grid nodes within it."""
+    xmin, xmax, ymin, ymax = bounds
+    spacing = max(xmax - xmin, ymax - ymin) / max(resolution - 1, 1)
+    return spacing * max(np.hypot(dx, dy) for dx, dy in STENCILS[stencil]) * (1 + 1e-9)
 
-    ``nodes`` is start (0), the grid of :func:`lattice_points` (1..r^2) and goal
-    (last). Start and goal, which need not lie on the grid, are joined to every
-    grid node within the stencil's longest step.
+
+def lattice_pairs(resolution: int, stencil: int) -> tuple[np.ndarray, np.ndarray]:
+    """Edges of a lattice graph over the grid of :func:`lattice_points`, by the stencil's steps.
 
     Returns
     -------
     i, j : (E,) int32
-        Each edge once, with ``i < j``, sorted by (i, j).
+        Each edge once, with ``i < j``, sorted by (i, j); ids are grid point ids.
     """
     r = resolution
     iy, ix = np.divmod(np.arange(r * r), r)
     heads, tails = [], []
-    for dx, dy in STENCILS[stencil]:
+    for dx, dy in STENCILS[stencil]:  # a loop over the stencil's few directions, not over edges
         ok = (ix + dx >= 0) & (ix + dx < r) & (iy + dy >= 0) & (iy + dy < r)
         heads.append(np.flatnonzero(ok))
         tails.append((iy[ok] + dy) * r + ix[ok] + dx)
-    i, j = np.concatenate(heads) + 1, np.concatenate(tails) + 1  # grid ids start after the start node
-    grid = nodes[1:-1]
-    spacing = np.max(np.ptp(grid, axis=0)) / max(r - 1, 1)
-    reach = spacing * max(np.hypot(dx, dy) for dx, dy in STENCILS[stencil]) * (1 + 1e-9)
-    tree = cKDTree(grid)
-    ends = [0, len(nodes) - 1]
-    near = tree.query_ball_point(nodes[ends], reach)
-    i = np.concatenate([i, *[np.full(len(ids), end) for end, ids in zip(ends, near)]])
-    j = np.concatenate([j, *[np.asarray(ids, dtype=np.int64) + 1 for ids in near]])
-    n = len(nodes)
+    i, j = np.concatenate(heads), np.concatenate(tails)
+    n = r * r
     key = np.unique(np.minimum(i, j).astype(np.int64) * n + np.maximum(i, j))
     return (key // n).astype(np.int32), (key % n).astype(np.int32)
 
@@ -201,45 +154,6 @@ def complete_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Every pair ``i < j`` of ``n`` nodes (the paper's complete graph), int32, sorted."""
     i, j = np.triu_indices(n, k=1)
     return i.astype(np.int32), j.astype(np.int32)
-
-
-def rm_weights(surface, nodes: np.ndarray, i: np.ndarray, j: np.ndarray, quadrature: int) -> np.ndarray:
-    """Riemannian edge weights: surface lengths of the plane segments by Gauss-Legendre quadrature.
-
-    Parameters
-    ----------
-    surface : Surface
-    nodes : (N, 2) float
-    i, j : (E,) int
-        Edge end points.
-    quadrature : int
-        Gauss-Legendre order.
-
-    Returns
-    -------
-    weights : (E,) float
-    """
-    weights = np.empty(len(i))
-    for lo in range(0, len(i), _WEIGH_CHUNK):
-        hi = lo + _WEIGH_CHUNK
-        weights[lo:hi] = quadrature_lengths(surface, nodes[i[lo:hi]], nodes[j[lo:hi]], quadrature)
-    return weights
-
-
-def chord_weights(lifted: np.ndarray, i: np.ndarray, j: np.ndarray) -> np.ndarray:
-    """The paper's baseline weights: 3-D Euclidean distances between lifted nodes.
-
-    Parameters
-    ----------
-    lifted : (N, 3) float
-        Nodes ``(x, y, z(x, y))``.
-    i, j : (E,) int
-
-    Returns
-    -------
-    weights : (E,) float
-    """
-    return np.linalg.norm(lifted[j] - lifted[i], axis=1)
 
 
 def edge_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray) -> sp.csr_array:
@@ -251,3 +165,18 @@ def edge_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray) -> sp.
     indptr = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(np.bincount(i, minlength=n), out=indptr[1:])
     return sp.csr_array((weights, j, indptr), shape=(n, n))
+
+
+def symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray) -> sp.csr_array:
+    """Both directions of every edge ``i[e] - j[e]`` as a CSR array of shape (n, n).
+
+    The searches run on it as a directed graph, which spares csgraph the
+    symmetrising copy it makes for ``directed=False`` on every call. Zero
+    weights (coincident nodes) stay explicit entries, which csgraph takes as edges.
+    """
+    rows, cols = np.concatenate([i, j]), np.concatenate([j, i])
+    order = np.lexsort((cols, rows))
+    rows, cols = rows[order], cols[order]
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
+    return sp.csr_array((np.concatenate([weights, weights])[order], cols.astype(np.int32), indptr), shape=(n, n))

@@ -1,21 +1,19 @@
-"""Sample points in the plane and the graph's node array (start, samples, goal)."""
+"""Sample points in the plane: the nodes of a sampled roadmap."""
 
 from __future__ import annotations
 
 import numbers
-import warnings
 
 import numpy as np
 
-__all__ = ["SAMPLERS", "as_rng", "draw_samples", "uniform_samples", "with_endpoints", "START", "goal_index"]
+from ..errors import InvalidTypeError, InvalidValueError
+
+__all__ = ["SAMPLERS", "as_rng", "draw_samples", "uniform_samples"]
 
 #: Ways to draw sample points: independent uniform (the paper's), or scrambled
 #: low-discrepancy sequences from scipy.stats.qmc, which cover the region more
 #: evenly for the same count.
 SAMPLERS = ("uniform", "halton", "sobol")
-
-#: Node id of the start in every node array built by :func:`with_endpoints`.
-START = 0
 
 
 def as_rng(rng) -> np.random.Generator:
@@ -26,9 +24,9 @@ def as_rng(rng) -> np.random.Generator:
         return np.random.default_rng(rng)
     if isinstance(rng, numbers.Integral) and not isinstance(rng, bool):
         if rng < 0:
-            raise ValueError(f"rng seed must be >= 0, got {rng}")
+            raise InvalidValueError(f"rng seed must be >= 0, got {rng}")
         return np.random.default_rng(int(rng))
-    raise TypeError(f"rng must be a numpy Generator, an int seed or None, got {type(rng).__name__}")
+    raise InvalidTypeError(f"rng must be a numpy Generator, an int seed or None, got {type(rng).__name__}")
 
 
 def uniform_samples(bounds, n: int, rng: np.random.Generator) -> np.ndarray:
@@ -70,31 +68,12 @@ def draw_samples(bounds, n: int, rng: np.random.Generator, sampler: str = "unifo
         return uniform_samples(bounds, n, rng)
     from scipy.stats import qmc
 
-    engine = qmc.Halton(d=2, scramble=True, seed=rng) if sampler == "halton" else qmc.Sobol(d=2, scramble=True, seed=rng)
-    with warnings.catch_warnings():
-        # Sobol's balance needs n a power of 2; any n is still a valid, even cover.
-        warnings.filterwarnings("ignore", message="The balance properties", category=UserWarning)
-        unit = engine.random(n)
+    if sampler == "halton":
+        unit = qmc.Halton(d=2, scramble=True, seed=rng).random(n)
+    else:
+        # Sobol's balance needs a power of 2: draw the next one and keep the first n
+        # points, the same points random(n) gives, without its warning (and
+        # without catch_warnings, which would change process-wide state).
+        unit = qmc.Sobol(d=2, scramble=True, seed=rng).random_base2(int(np.ceil(np.log2(n))))[:n]
     xmin, xmax, ymin, ymax = bounds
     return qmc.scale(unit, (xmin, ymin), (xmax, ymax))
-
-
-def goal_index(nodes: np.ndarray) -> int:
-    """Node id of the goal in a node array built by :func:`with_endpoints` (the last row)."""
-    return len(nodes) - 1
-
-
-def with_endpoints(start: np.ndarray, points: np.ndarray, goal: np.ndarray) -> np.ndarray:
-    """The graph's nodes: the start, then the sample points, then the goal.
-
-    Parameters
-    ----------
-    start, goal : (2,) float
-    points : (n, 2) float
-
-    Returns
-    -------
-    nodes : (n + 2, 2) float
-        Row :data:`START` (0) is the start and the last row the goal.
-    """
-    return np.vstack([start[None, :], points, goal[None, :]])

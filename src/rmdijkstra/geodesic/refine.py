@@ -27,8 +27,10 @@ from numpy.polynomial import chebyshev
 from scipy.fft import dct
 from scipy.linalg import cho_factor, cho_solve
 
-from .metric import gauss_legendre
-from .surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
+from ..errors import RMDijkstraWarning, warning_level
+from ..methods import DEFAULT_RTOL
+from ..metric import PANEL_QUADRATURE, gauss_legendre
+from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 
 __all__ = ["ChebyshevCurve", "Refined", "chebyshev_points", "curve_length", "measured_length", "minimise_energy",
            "refine", "shortest_polyline"]
@@ -194,11 +196,11 @@ def measured_length(surface: Surface, curve: ChebyshevCurve, *, rtol: float = 1e
 
 
 def curve_length(surface: Surface, curve: ChebyshevCurve, *, rtol: float = 1e-12, max_points: int = 1 << 15) -> float:
-    """:func:`measured_length`'s value; a :class:`RuntimeWarning` where it did not converge."""
+    """:func:`measured_length`'s value; an :class:`~rmdijkstra.RMDijkstraWarning` where it did not converge."""
     total, converged = measured_length(surface, curve, rtol=rtol, max_points=max_points)
     if not converged:
         warnings.warn(f"curve_length: not converged to rtol={rtol:g} with {max_points} points; the surface "
-                      "is not smooth along the curve", RuntimeWarning, 2)
+                      "is not smooth along the curve", RMDijkstraWarning, stacklevel=warning_level())
     return total
 
 
@@ -321,7 +323,7 @@ def refine(
     surface: Surface,
     vertices: np.ndarray,
     *,
-    rtol: float = 1e-10,
+    rtol: float = DEFAULT_RTOL,
     start_degree: int = 32,
     max_degree: int = 384,
     xtol: float = 1e-7,
@@ -417,7 +419,7 @@ def shortest_polyline(surface, vertices: np.ndarray, bounds) -> tuple[np.ndarray
     """
     from scipy.optimize import minimize
 
-    nodes, weights = gauss_legendre(16)
+    nodes, weights = gauss_legendre(PANEL_QUADRATURE)
     fixed = vertices.copy()
     m = len(vertices)
 

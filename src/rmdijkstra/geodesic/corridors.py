@@ -25,17 +25,14 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 from scipy.spatial import cKDTree
 
-from .graph import edge_graph, lattice_pairs, lattice_points, rm_weights
-from .metric import polyline_length
+from ..errors import RMDijkstraWarning, warning_level
+
+from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL, DEFAULT_STENCIL
+from ..metric import polyline_length
+from ..search.dijkstra import path_from_predecessors
 from .refine import Refined, refine, shortest_polyline
-from .samples import START, goal_index, with_endpoints
-from .search import path_from_predecessors
 
-__all__ = ["GeodesicSearch", "find_geodesic"]
-
-#: Lattice of the global stage: points per side and stencil.
-DEFAULT_GEODESIC_RESOLUTION = 25
-GEODESIC_STENCIL = 16
+__all__ = ["GeodesicSearch", "find_geodesic", "GLOBAL_QUADRATURE", "MAX_RESOLUTION", "refined_resolution"]
 
 #: Gauss-Legendre order of the global stage's weights: it only has to rank corridors.
 GLOBAL_QUADRATURE = 8
@@ -49,7 +46,16 @@ DEFAULT_CORRIDOR_TOLERANCE = 0.05
 _MAX_CORRIDORS = 4
 # The lattice's excess over the geodesic, times this, must be below the corridor tolerance.
 _EXCESS_FACTOR = 2.5
-_MAX_RESOLUTION = 97
+#: Finest lattice of the global stage, reached by halving the spacing: 25 -> 49 -> 97.
+MAX_RESOLUTION = 97
+# A node this many lattice spacings from every corridor found so far marks a new corridor.
+_CORRIDOR_SEPARATION = 2.5
+# Screening: Newton's stopping step, relative to the curve's extent (coarse: it only ranks corridors).
+_SCREEN_XTOL = 1e-5
+# Curves that agree to within this many lattice spacings are one corridor.
+_SAME_CURVE = 0.5
+# Points at which two screened curves are compared.
+_PROBE_POINTS = 65
 # Corridors are screened at degree 24 (within 0.2 % of their geodesics on the
 # paper's scenarios), with at most 15 Newton steps (a corridor still moving
 # then is far from the best); every one screened within 0.5 % of the best,
@@ -94,24 +100,27 @@ class GeodesicSearch:
     tolerance: float
 
 
-def _corridors(nodes, graph, tolerance, spacing):
+def refined_resolution(resolution: int) -> int:
+    """The next finer lattice of the global stage: the spacing halved."""
+    return 2 * resolution - 1
+
+
+def _corridors(nodes, graph, source, goal, tolerance, spacing):
     """Lattice paths through distinct near-optimal corridors, best first, with their costs."""
-    goal = goal_index(nodes)
-    dist, pred = csgraph_dijkstra(graph, directed=False, indices=[START, goal], return_predecessors=True)
+    dist, pred = csgraph_dijkstra(graph, directed=True, indices=[source, goal], return_predecessors=True)
     best = dist[0, goal]
     if not np.isfinite(best):
         return []
     through = dist[0] + dist[1]
     eligible = through <= best * (1.0 + tolerance)
-    found = [(best, path_from_predecessors(pred[0], START, goal))]
+    found = [(best, path_from_predecessors(pred[0], source, goal))]
     covered = cKDTree(_dense(nodes[found[0][1]], spacing / 2))
     while len(found) < _MAX_CORRIDORS:
-        # A node more than 2.5 cells from every corridor so far marks a new one.
-        far = eligible & (covered.query(nodes)[0] > 2.5 * spacing)
+        far = eligible & (covered.query(nodes)[0] > _CORRIDOR_SEPARATION * spacing)
         if not far.any():
             break
         via = int(np.flatnonzero(far)[np.argmin(through[far])])
-        to_via = path_from_predecessors(pred[0], START, via)
+        to_via = path_from_predecessors(pred[0], source, via)
         from_via = path_from_predecessors(pred[1], goal, via)[::-1]
         path = np.r_[to_via, from_via[1:]]
         found.append((through[via], path))
@@ -143,7 +152,7 @@ def _leaves(curve, bounds) -> bool:
 _BOXED_VERTICES = (129, 257)
 
 
-def _boxed_polyline(surface, best: Refined, bounds) -> Refined:
+def _boxed_polyline(surface, best: Refined, bounds, rtol: float) -> Refined:
     """A geodesic that presses against the bounds: the shortest boxed polyline, at two vertex counts."""
     lengths, vertices, ok = [], None, True
     for count in _BOXED_VERTICES:
@@ -152,7 +161,7 @@ def _boxed_polyline(surface, best: Refined, bounds) -> Refined:
         ok &= converged
         lengths.append(polyline_length(surface, vertices))
     estimate = abs(lengths[-1] - lengths[-2])
-    return Refined(None, lengths[-1], estimate, _BOXED_VERTICES, tuple(lengths), 0, ok and estimate <= 1e-10 * lengths[-1],
+    return Refined(None, lengths[-1], estimate, _BOXED_VERTICES, tuple(lengths), 0, ok and estimate <= rtol * lengths[-1],
                    polyline=vertices)
 
 
@@ -164,30 +173,31 @@ def _densify(vertices, count):
     return dense
 
 
-def _search_once(surface, start, goal, bounds, resolution, stencil, tolerance, rtol):
-    """One global stage at ``resolution``, then screening and refinement of its corridors."""
-    grid = lattice_points(bounds, resolution)
-    nodes = with_endpoints(start, grid, goal)
-    i, j = lattice_pairs(nodes, resolution, stencil)
-    graph = edge_graph(len(nodes), i, j, rm_weights(surface, nodes, i, j, GLOBAL_QUADRATURE))
+def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol):
+    """One global stage on the lattice ``roadmap``, then screening and refinement of its corridors."""
+    connections = roadmap.connect(np.vstack([start, goal]))
+    graph = roadmap.with_points(2, connections)
+    n = len(roadmap.nodes)
+    nodes = np.vstack([roadmap.nodes, start, goal])
+    resolution = int(round(np.sqrt(n)))
     spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (resolution - 1)
-    corridors = _corridors(nodes, graph, tolerance, spacing)
+    corridors = _corridors(nodes, graph, n, n + 1, tolerance, spacing)
     if not corridors:
         return None
     # Screen every corridor at a low degree; refine fully the near-best ones
     # that did not converge onto a curve already refined. The spectral stage
     # runs unconstrained; a geodesic that leaves the bounds is handled after.
     screened = [
-        refine(surface, nodes[path], start_degree=_SCREEN_DEGREE, max_degree=_SCREEN_DEGREE, xtol=1e-5,
+        refine(surface, nodes[path], start_degree=_SCREEN_DEGREE, max_degree=_SCREEN_DEGREE, xtol=_SCREEN_XTOL,
                max_steps=_SCREEN_STEPS)
         for _, path in corridors
     ]
     shortest = min(r.length for r in screened)
-    probe = np.linspace(0.0, 1.0, 65)
+    probe = np.linspace(0.0, 1.0, _PROBE_POINTS)
     candidates, results, kept = [], [], []
     for (cost, path), quick in zip(corridors, screened):
         shape = quick.curve(probe)
-        duplicate = any(np.max(np.abs(shape - other)) < 0.5 * spacing for other in kept)
+        duplicate = any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept)
         if quick.length <= shortest * (1.0 + _SCREEN_MARGIN) and not duplicate:
             full = refine(surface, quick.curve.resampled(_REFINE_DEGREE), rtol=rtol)
             results.append((full, cost, path))
@@ -196,7 +206,7 @@ def _search_once(surface, start, goal, bounds, resolution, stencil, tolerance, r
         else:
             candidates.append((float(cost), quick.length))
     best, cost, path = min(results, key=lambda item: item[0].length)
-    return GeodesicSearch(best, nodes, path, float(cost), candidates, int(len(i)), resolution, tolerance)
+    return GeodesicSearch(best, nodes, path, float(cost), candidates, int(graph.nnz // 2), resolution, tolerance)
 
 
 def find_geodesic(
@@ -204,11 +214,11 @@ def find_geodesic(
     start: np.ndarray,
     goal: np.ndarray,
     bounds,
+    lattice,
     *,
     resolution: int = DEFAULT_GEODESIC_RESOLUTION,
-    stencil: int = GEODESIC_STENCIL,
     corridor_tolerance: float = DEFAULT_CORRIDOR_TOLERANCE,
-    rtol: float = 1e-10,
+    rtol: float = DEFAULT_RTOL,
 ) -> GeodesicSearch | None:
     """The shortest smooth geodesic from ``start`` to ``goal`` inside ``bounds``.
 
@@ -224,10 +234,12 @@ def find_geodesic(
     surface : Surface
     start, goal : (2,) float
     bounds : (xmin, xmax, ymin, ymax)
+    lattice : callable
+        ``lattice(resolution)`` returns the lattice :class:`~rmdijkstra.roadmap.Roadmap`
+        at that many points per side, weighed at :data:`GLOBAL_QUADRATURE`
+        (a planner builds each once and keeps it for later queries).
     resolution : int
         Lattice points per side of the first global stage.
-    stencil : {8, 16, 32}
-        Its neighbourhood.
     corridor_tolerance : float
         Corridors whose lattice cost is within this fraction of the best are refined too.
     rtol : float
@@ -237,41 +249,37 @@ def find_geodesic(
     -------
     GeodesicSearch, or None if the lattice leaves start and goal disconnected
     """
-    from threadpoolctl import threadpool_limits
-
-    # The dense solves are small: on 2 cores BLAS threads only contend with each other.
-    with threadpool_limits(limits=1, user_api="blas"):
-        tolerance = corridor_tolerance
-        while True:
-            found = _search_once(surface, start, goal, bounds, resolution, stencil, tolerance, rtol)
-            if found is None:
-                return None
-            excess = found.corridor_cost / found.best.length - 1.0
-            if excess * _EXCESS_FACTOR <= tolerance:
-                break
-            if resolution < _MAX_RESOLUTION:
-                resolution = 2 * resolution - 1
-            elif tolerance < excess * _EXCESS_FACTOR:
-                tolerance = excess * _EXCESS_FACTOR
-            else:
-                break
-        best = found.best
-        if _leaves(best.curve, bounds):
-            best = _boxed_polyline(surface, best, bounds)
-            found = replace(found, best=best)
-            warnings.warn(
-                f"the geodesic would leave the bounds: refined as the shortest boxed polyline of "
-                f"{len(best.polyline)} vertices, error estimate {best.error_estimate:.2e} (the smooth refinement "
-                "reaches ~1e-10 only where the bounds are not in the way)",
-                RuntimeWarning,
-                stacklevel=3,
-            )
-        elif not best.converged:
-            smooth = "" if best.length_converged else " (the surface is not smooth along it)"
-            warnings.warn(
-                f"geodesic refinement did not reach rtol={rtol:g}: error estimate {best.error_estimate:.2e} "
-                f"at degree {best.degrees[-1]}{smooth}; the length is that of the returned curve",
-                RuntimeWarning,
-                stacklevel=3,
-            )
+    tolerance = corridor_tolerance
+    while True:
+        found = _search_once(surface, start, goal, bounds, lattice(resolution), tolerance, rtol)
+        if found is None:
+            return None
+        excess = found.corridor_cost / found.best.length - 1.0
+        if excess * _EXCESS_FACTOR <= tolerance:
+            break
+        if resolution < MAX_RESOLUTION:
+            resolution = refined_resolution(resolution)
+        elif tolerance < excess * _EXCESS_FACTOR:
+            tolerance = excess * _EXCESS_FACTOR
+        else:
+            break
+    best = found.best
+    if _leaves(best.curve, bounds):
+        best = _boxed_polyline(surface, best, bounds, rtol)
+        found = replace(found, best=best)
+        warnings.warn(
+            f"the geodesic would leave the bounds: refined as the shortest boxed polyline of "
+            f"{len(best.polyline)} vertices, error estimate {best.error_estimate:.2e} (the smooth refinement "
+            "reaches ~1e-10 only where the bounds are not in the way)",
+            RMDijkstraWarning,
+            stacklevel=warning_level(),
+        )
+    elif not best.converged:
+        smooth = "" if best.length_converged else " (the surface is not smooth along it)"
+        warnings.warn(
+            f"geodesic refinement did not reach rtol={rtol:g}: error estimate {best.error_estimate:.2e} "
+            f"at degree {best.degrees[-1]}{smooth}; the length is that of the returned curve",
+            RMDijkstraWarning,
+            stacklevel=warning_level(),
+        )
     return found

@@ -1,0 +1,76 @@
+"""Memory budgeting: what a run will hold, estimated before any work, and the refusal when it is too much.
+
+Every estimate here is in bytes and is checked against the user's
+``memory_budget`` before a single sample is drawn, so that an impossible
+request fails at once instead of exhausting the machine.
+"""
+
+from __future__ import annotations
+
+from ._validation import shown
+from .errors import GraphTooLargeError
+from .metric import QUADRATURE_CHUNK_POINTS
+
+__all__ = [
+    "BYTES_PER_EDGE",
+    "BYTES_PER_NODE",
+    "BYTES_PER_CACHED_EDGE",
+    "DEFAULT_MEMORY_BUDGET",
+    "check_memory",
+    "lazy_search_bytes",
+    "format_bytes",
+]
+
+#: Peak bytes per stored edge while a full graph is built and searched: int32
+#: end points (8) and a float64 weight (8), the CSR arrays, and the symmetric
+#: copy the searches use. Measured with tracemalloc by
+#: ``benchmarks/bench_rm_dijkstra.py``: 573 MiB for the 12.5 M edges at n = 5000.
+BYTES_PER_EDGE = 48
+
+#: Bytes per node: the node array, heights, gradients and per-node search state.
+BYTES_PER_NODE = 96
+
+#: Bytes per edge the complete graph's pruned search keeps for later queries (int64 id, float64 weight).
+BYTES_PER_CACHED_EDGE = 16
+
+#: Default memory budget: 2 GiB, about 45 M edges of an explicit graph.
+DEFAULT_MEMORY_BUDGET = 2 * 1024**3
+
+# Working memory of the lazy search: float arrays over the nodes, and per
+# quadrature point of one expanded node's candidate edges, its temporaries.
+_LAZY_BYTES_PER_NODE = 64
+_LAZY_BYTES_PER_QUADRATURE_POINT = 80
+
+
+def format_bytes(n_bytes: float) -> str:
+    """A byte count for people: bytes below 1 KiB, then 3 significant digits in KiB or MiB, GiB from 1 GiB on."""
+    if n_bytes >= 2**30:
+        return f"{n_bytes / 2**30:,.1f} GiB"
+    if n_bytes >= 2**20:
+        return f"{n_bytes / 2**20:.3g} MiB"
+    if n_bytes >= 2**10:
+        return f"{n_bytes / 2**10:.3g} KiB"
+    return f"{n_bytes:.0f} bytes"
+
+
+def check_memory(need: float, memory_budget: float, what: str, advice: str) -> None:
+    """Raise :class:`GraphTooLargeError` if ``need`` bytes exceed ``memory_budget`` bytes.
+
+    The message names both in MiB or GiB and says what to do (``advice``).
+    """
+    if need > memory_budget:
+        raise GraphTooLargeError(
+            f"{what} needs about {format_bytes(need)}, over {shown('memory_budget')} = "
+            f"{format_bytes(memory_budget)}; {advice}"
+        )
+
+
+def lazy_search_bytes(n_nodes: int, quadrature: int) -> int:
+    """Working memory of the lazy A* on the implicit complete graph with Riemannian weights.
+
+    About eight float arrays over the nodes, plus weighing the edges of one
+    expanded node: up to N edges (at most one chunk of quadrature points),
+    each point needing about ten float temporaries.
+    """
+    return (_LAZY_BYTES_PER_NODE * n_nodes
+            + _LAZY_BYTES_PER_QUADRATURE_POINT * min(n_nodes * quadrature, QUADRATURE_CHUNK_POINTS))

@@ -1,0 +1,99 @@
+"""``rmdijkstra field``: the distance field from one source or several over a roadmap; a plot and/or JSON."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from .._validation import count_word, parameter_names
+from ..errors import InvalidValueError
+from ..planner import Planner
+from . import options as shared
+
+__all__ = ["add_parser", "run", "VALUE_OPTIONS"]
+
+VALUE_OPTIONS = shared.VALUE_OPTIONS
+
+# A distance field is a graph distance: the geodesic refines single paths, so it has no field.
+FIELD_METHODS = ("rm-dijkstra", "rm-astar", "dijkstra", "astar")
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Add the ``field`` subcommand to ``subparsers``."""
+    parser = subparsers.add_parser(
+        "field",
+        help="the distance field from one source or several: contours and/or JSON",
+        description="Distances from the nearest source to every roadmap node (one Dijkstra search), drawn as "
+        "contours over the plane with the surface's contours, and/or printed as JSON. The default graph is "
+        "k-nearest neighbours.",
+        epilog="Examples:\n"
+        "  rmdijkstra field --scenario one-peak --source 0,0 --plot field.png\n"
+        "  rmdijkstra field --scenario three-peaks --source 0,0 --source 10,0 --samples 5000 --plot two.png\n"
+        "  rmdijkstra field --scenario one-peak --source 0,0 --target 10,10 --target 5,5 --json",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    group = shared.add_problem(parser, points="--source")
+    group.add_argument("--source", metavar="X,Y", type=shared.numbers(2, "X,Y"), action="append",
+                       help="a source point (repeat for several: the nearest source wins; default: the "
+                       "scenario's start)")
+    group.add_argument("--target", metavar="X,Y", type=shared.numbers(2, "X,Y"), action="append",
+                       help="a point whose distance is reported (repeatable)")
+    shared.add_method(parser, methods=FIELD_METHODS)
+    output = parser.add_argument_group("output")
+    output.add_argument("--json", action="store_true", help="print one JSON object: nodes, values, sources, targets")
+    output.add_argument("--plot", metavar="FILE", help="write the field's contours; the format follows the "
+                        f"extension ({', '.join(shared.PLOT_FORMATS)}), PNG when there is none")
+    parser.set_defaults(methods=FIELD_METHODS, rtol=None)
+    return parser
+
+
+def run(args) -> int:
+    """Compute the field as the arguments say; plot and/or print it; return the exit status."""
+    shared.check_method_flags(args)
+    if args.plot:
+        shared.check_plot_path(args.plot)
+    if args.graph is None:
+        args.graph = "knn"  # a field needs stored edges; the complete graph's would be N^2
+    with parameter_names(shared.FLAGS):
+        chosen = shared.problem(args)
+        sources = args.source or ([chosen.start] if chosen.start is not None else None)
+        if sources is None:
+            raise InvalidValueError("give --source X,Y (missing)")
+        keywords, _ = shared.planner_keywords(args, chosen)
+        planner = Planner(chosen.surface, **keywords)
+        field = planner.distances(np.asarray(sources, dtype=float), targets=args.target)
+    if args.plot:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(7, 6))
+        field.plot(fig.add_subplot())
+        shared.save_figure(fig, args.plot)
+    reached = np.isfinite(field.values)
+    if args.json:
+        record = {
+            "problem": chosen.name, "method": field.method, "options": field.options,
+            "sources": field.source.tolist(), "nodes": field.nodes.tolist(),
+            "values": [float(v) if np.isfinite(v) else None for v in field.values],
+            "reached": int(reached.sum()), "timings": {"planner": planner.timings, "field": field.timings},
+        }
+        if field.targets is not None:
+            record["targets"] = [{"point": p.tolist(), "distance": float(v) if np.isfinite(v) else None}
+                                 for p, v in zip(field.targets, field.target_values)]
+        json.dump(record, sys.stdout)
+        sys.stdout.write("\n")
+    else:
+        lines = [f"distance field on {chosen.name}: {count_word(len(field.nodes), 'node')}, "
+                 f"{count_word(len(field.source), 'source')}, {field.method} on graph {field.options['graph']}",
+                 f"  reached         {int(reached.sum()):,} of {len(field.nodes):,} nodes",
+                 f"  farthest        {float(field.values[reached].max()) if reached.any() else 0.0:.10f}"]
+        if field.targets is not None:
+            for point, value in zip(field.targets, field.target_values):
+                lines.append(f"  to ({point[0]:g}, {point[1]:g})   {value:.10f}")
+        lines.append(f"  time            {planner.timings['total'] + field.timings['total']:.3f} s")
+        if args.plot:
+            lines.append(f"  figure          {args.plot}")
+        print("\n".join(lines))
+    return 0

@@ -1,0 +1,232 @@
+"""What ``plan`` and ``field`` share: the problem (scenario or surface), the method's options, and how they become a Planner."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .._validation import choice
+from ..errors import InvalidValueError
+from ..methods import DEFAULT_SAMPLES, GRAPHS, METHODS, method_info
+from ..metric import DEFAULT_QUADRATURE, MAX_QUADRATURE
+from ..roadmap.samples import SAMPLERS
+from ..scenarios import SCENARIOS, scenario
+from ..surfaces.expression import ExpressionSurface
+
+__all__ = ["FLAGS", "VALUE_OPTIONS", "PLOT_FORMATS", "numbers", "add_problem", "add_method", "Problem", "problem",
+           "planner_keywords", "check_method_flags", "check_plot_path", "save_figure", "read_points"]
+
+#: The flag the user typed for each API parameter, so that messages name flags.
+FLAGS = {
+    "surface": "--surface", "bounds": "--bounds", "start": "--start", "goal": "--goal", "samples": "--samples",
+    "rng": "--seed", "sampler": "--sampler", "method": "--method", "graph": "--graph", "quadrature": "--quadrature",
+    "k": "--k", "radius": "--radius", "stencil": "--stencil", "resolution": "--resolution", "rtol": "--rtol",
+    "prune": "--no-prune", "memory_budget": "--memory-budget", "source": "--source", "targets": "--target",
+    "points": "--target",
+}
+
+#: Options whose value may start with '-' (a negative number or expression).
+VALUE_OPTIONS = {"--surface", "--bounds", "--start", "--goal", "--samples", "--seed", "--quadrature", "--k",
+                 "--radius", "--stencil", "--resolution", "--rtol", "--memory-budget", "--plot", "--source",
+                 "--target", "--goals"}
+
+#: Figure formats for --plot: those the Agg canvas writes without outside tools (pgf needs LaTeX).
+PLOT_FORMATS = ("eps", "jpeg", "jpg", "pdf", "png", "ps", "svg", "svgz", "tif", "tiff", "webp")
+
+_MIB = 2**20
+
+
+def numbers(count: int, names: str):
+    """An argparse type: ``count`` comma-separated numbers."""
+
+    def parse(text: str) -> tuple[float, ...]:
+        try:
+            values = tuple(float(v) for v in text.split(","))
+        except ValueError:
+            values = ()
+        if len(values) != count:
+            raise argparse.ArgumentTypeError(f"expected {names} ({count} numbers separated by commas), got {text!r}")
+        return values
+
+    return parse
+
+
+def add_problem(parser: argparse.ArgumentParser, *, points: str) -> argparse._ArgumentGroup:
+    """The problem: a scenario, or a surface with bounds; ``points`` names the flags of the query points."""
+    group = parser.add_argument_group(f"the problem (a scenario, or a surface with bounds; {points})")
+    group.add_argument("--scenario", metavar="NAME", help=f"one of the paper's scenarios: {', '.join(SCENARIOS)}; "
+                       "the flags below override its values")
+    group.add_argument("--surface", metavar="EXPR", help="height z(x, y) as an expression in x and y, e.g. "
+                       "'6*exp(-((x-5)**2+(y-6)**2)/5)': numbers, + - * / **, pi, e and numpy functions "
+                       "(exp, log, sqrt, sin, cos, tanh, hypot, ...)")
+    group.add_argument("--bounds", metavar="XMIN,XMAX,YMIN,YMAX", type=numbers(4, "XMIN,XMAX,YMIN,YMAX"),
+                       help="the workspace rectangle, where samples are drawn")
+    return group
+
+
+def add_method(parser: argparse.ArgumentParser, *, methods=METHODS) -> None:
+    """The method and its options."""
+    group = parser.add_argument_group("the method")
+    listed = ", ".join(methods)
+    group.add_argument("--method", default="rm-dijkstra", metavar="NAME",
+                       help=f"{listed} (default rm-dijkstra): rm-dijkstra and rm-astar weigh edges by their surface "
+                       "length (the paper's RM-Dijkstra; A* with the 3-D chord to the goal as heuristic); dijkstra "
+                       "and astar are the paper's baselines, with 3-D chord weights"
+                       + ("; geodesic is the truly shortest path, the smooth surface geodesic to about 1e-10"
+                          if "geodesic" in methods else ""))
+    group.add_argument("--graph", metavar="NAME",
+                       help=f"which pairs are joined: {', '.join(GRAPHS)} (default: complete for rm-dijkstra, "
+                       "lattice for geodesic's global stage, knn otherwise)")
+    group.add_argument("--sampler", metavar="NAME",
+                       help=f"how samples are drawn: {', '.join(SAMPLERS)} (default uniform, the paper's)")
+    group.add_argument("--samples", type=int, metavar="N",
+                       help=f"random sample points, start and goal not counted (default: the scenario's, else "
+                       f"{DEFAULT_SAMPLES}); 0 gives the straight segment")
+    group.add_argument("--seed", type=int, metavar="S",
+                       help="random seed (default: a fresh one, printed so the run can be repeated)")
+    group.add_argument("--quadrature", type=int, metavar="Q",
+                       help=f"Gauss-Legendre nodes per edge for rm-dijkstra and rm-astar, 1 to {MAX_QUADRATURE} "
+                       f"(default {DEFAULT_QUADRATURE})")
+    group.add_argument("--k", type=int, metavar="K",
+                       help="--graph knn: neighbours per node (default: PRM*'s ceil(1.5 e ln N))")
+    group.add_argument("--radius", type=float, metavar="R",
+                       help="--graph radius: connection radius (default: PRM*'s 1.1 gamma* sqrt(ln N / N))")
+    group.add_argument("--stencil", type=int, metavar="S",
+                       help="--graph lattice: neighbourhood of 8, 16 or 32 directions (default 16)")
+    group.add_argument("--resolution", type=int, metavar="M",
+                       help="--graph lattice: grid points per side (default 33; 25 for the first global stage "
+                       "of --method geodesic, which refines it where needed); replaces --samples")
+    if "geodesic" in methods:
+        group.add_argument("--rtol", type=float, metavar="TOL",
+                           help="--method geodesic: relative accuracy of the length to aim for (default 1e-10)")
+    group.add_argument("--no-prune", action="store_true",
+                       help="rm-dijkstra: weigh every edge of the complete graph instead of only those that can "
+                       "lie on a shortest path (same result, slower)")
+    group.add_argument("--memory-budget", type=float, metavar="MIB",
+                       help="most memory the run may take, in MiB (default 2048): checked before any sample is "
+                       "drawn")
+
+
+@dataclass(frozen=True)
+class Problem:
+    """The surface, bounds, sample count and a name, from the arguments."""
+
+    surface: object
+    bounds: tuple | None
+    samples: int | None
+    name: str
+    start: tuple | None = None
+    goal: tuple | None = None
+
+
+def _draws_samples(args) -> bool:
+    return args.graph != "lattice" and method_info(args.method).draws_samples
+
+
+def problem(args) -> Problem:
+    """The problem the arguments describe: a scenario (its values overridable) or a surface with bounds."""
+    if args.scenario is not None:
+        if args.surface is not None:
+            raise InvalidValueError("give --scenario or --surface, not both")
+        chosen = scenario(args.scenario)
+        samples = args.samples if args.samples is not None or not _draws_samples(args) else chosen.samples
+        return Problem(chosen.surface, args.bounds if args.bounds is not None else chosen.bounds, samples,
+                       chosen.name, tuple(chosen.start), tuple(chosen.goal))
+    missing = [flag for flag, value in (("--surface", args.surface), ("--bounds", args.bounds)) if value is None]
+    if missing:
+        raise InvalidValueError(f"give --scenario NAME, or {' and '.join(missing)} (missing)")
+    return Problem(ExpressionSurface(args.surface), args.bounds, args.samples, args.surface)
+
+
+def check_method_flags(args) -> None:
+    """Refuse options the chosen method does not use, and bad values, by their flags, before any work."""
+    choice(args.method, "--method", getattr(args, "methods", METHODS))
+    if args.no_prune and (args.method != "rm-dijkstra" or args.graph not in (None, "complete")):
+        raise InvalidValueError(f"--no-prune applies only to --method rm-dijkstra on the complete graph, not "
+                                f"{args.method} on {args.graph or 'its default graph'}")
+    if args.seed is not None and args.seed < 0:
+        raise InvalidValueError(f"--seed must be an integer >= 0, got {args.seed}")
+    if args.memory_budget is not None and not (math.isfinite(args.memory_budget) and args.memory_budget > 0):
+        raise InvalidValueError(f"--memory-budget must be a finite number of MiB > 0, got {args.memory_budget:g}")
+    if not _draws_samples(args):
+        for flag, value in (("--seed", args.seed), ("--sampler", args.sampler)):
+            if value is not None:
+                raise InvalidValueError(f"{flag} {value} is not used: --graph lattice and --method geodesic draw "
+                                        "no samples")
+
+
+def planner_keywords(args, chosen: Problem) -> tuple[dict, int | None]:
+    """The Planner's keyword arguments from the flags, and the seed used (drawn when none was given)."""
+    seed = None
+    if _draws_samples(args):
+        seed = args.seed if args.seed is not None else int(np.random.SeedSequence().entropy % 2**32)
+    keywords = {"method": args.method, "graph": args.graph, "sampler": args.sampler, "bounds": chosen.bounds,
+                "samples": chosen.samples, "rng": seed}
+    for option in ("quadrature", "k", "radius", "stencil", "resolution", "rtol"):
+        if getattr(args, option, None) is not None:
+            keywords[option] = getattr(args, option)
+    if args.no_prune:
+        keywords["prune"] = False
+    if args.memory_budget is not None:
+        keywords["memory_budget"] = args.memory_budget * _MIB
+    return keywords, seed
+
+
+def plot_format(path: str) -> str:
+    """The file format for ``path``: its extension, or PNG where it has none."""
+    suffix = Path(path).suffix.lower().lstrip(".")
+    return suffix or "png"
+
+
+def check_plot_path(path: str) -> None:
+    """Refuse a --plot file that cannot be written, before any work is done."""
+    if path == "-":
+        raise InvalidValueError("--plot -: a figure is not written to standard output (it holds the summary); "
+                                "give a file name such as plan.png")
+    target = Path(path)
+    if plot_format(path) not in PLOT_FORMATS:
+        raise InvalidValueError(f"--plot {path!r}: unknown figure format; use one of {', '.join(PLOT_FORMATS)}")
+    if target.is_dir():
+        raise InvalidValueError(f"--plot {path!r} is a folder; give a file name such as {str(target / 'plan.png')!r}")
+    folder = target.parent
+    if not folder.is_dir():
+        raise InvalidValueError(f"--plot {path!r}: folder {str(folder)!r} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise InvalidValueError(f"--plot {path!r}: folder {str(folder)!r} is not writable")
+
+
+def save_figure(fig, path: str) -> None:
+    """Write ``fig`` to exactly the file named, in the format of its extension (PNG where it has none)."""
+    fig.savefig(path, format=plot_format(path), dpi=120, bbox_inches="tight")
+
+
+def read_points(path: str, flag: str) -> np.ndarray:
+    """Points from a CSV file of ``x,y`` rows (a header row of non-numbers is skipped): (m, 2) float."""
+    try:
+        with open(path, newline="") as handle:
+            rows = [row for row in csv.reader(handle) if row and any(cell.strip() for cell in row)]
+    except OSError as error:
+        raise InvalidValueError(f"{flag} {path!r}: cannot read it ({error.strerror})") from None
+    except UnicodeDecodeError:
+        raise InvalidValueError(f"{flag} {path!r}: not a text file of x,y rows") from None
+    points = []
+    for number, row in enumerate(rows, start=1):  # a loop over the file's lines, as reading it is
+        try:
+            values = [float(cell) for cell in row]
+        except ValueError:
+            if number == 1:
+                continue  # a header such as x,y
+            raise InvalidValueError(f"{flag} {path!r}, line {number}: expected two numbers x,y, got {','.join(row)!r}") from None
+        if len(values) != 2 or not all(math.isfinite(v) for v in values):
+            raise InvalidValueError(f"{flag} {path!r}, line {number}: expected two finite numbers x,y, "
+                                    f"got {','.join(row)!r}")
+        points.append(values)
+    if not points:
+        raise InvalidValueError(f"{flag} {path!r} holds no points (expected rows x,y)")
+    return np.asarray(points, dtype=float)

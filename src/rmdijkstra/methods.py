@@ -1,0 +1,238 @@
+"""The one registry of planning methods, and the validated, frozen options of a planner.
+
+What each method weighs, how it searches, which graphs and options it
+takes and what it defaults to is written here once; the planner, the
+command line and :class:`~rmdijkstra.Scenario` ask this module.
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from ._validation import as_positive_float, as_positive_int, choice, shown
+from .budget import DEFAULT_MEMORY_BUDGET
+from .errors import InvalidValueError
+from .metric import DEFAULT_QUADRATURE, as_quadrature
+from .roadmap.graphs import GRAPHS, STENCILS
+from .roadmap.samples import SAMPLERS
+
+__all__ = [
+    "Method",
+    "METHOD_REGISTRY",
+    "METHODS",
+    "GRAPHS",
+    "GRAPH_OPTIONS",
+    "DEFAULT_RTOL",
+    "DEFAULT_RESOLUTION",
+    "DEFAULT_GEODESIC_RESOLUTION",
+    "DEFAULT_STENCIL",
+    "DEFAULT_SAMPLES",
+    "DEFAULT_CURVE_POINTS",
+    "PlannerOptions",
+    "method_info",
+    "validate_options",
+]
+
+#: Relative accuracy of ``method="geodesic"``'s length when none is asked for.
+DEFAULT_RTOL = 1e-10
+
+#: Lattice defaults: grid points per side (for graph methods, and the geodesic's first global stage) and stencil.
+DEFAULT_RESOLUTION = 33
+DEFAULT_GEODESIC_RESOLUTION = 25
+DEFAULT_STENCIL = 16
+
+#: Sample count when neither ``samples`` nor ``points`` is given (the paper's one-peak run).
+DEFAULT_SAMPLES = 500
+
+#: Samples per segment of a result's lifted curve.
+DEFAULT_CURVE_POINTS = 64
+
+#: Which options each graph takes.
+GRAPH_OPTIONS = {"complete": ("prune",), "knn": ("k",), "radius": ("radius",), "lattice": ("stencil", "resolution")}
+
+_CHORD_ON_COMPLETE = (
+    "with 3-D chord weights every pair is joined by its chord, so the search takes the straight chord from "
+    "start to goal through the terrain; use graph 'knn', 'radius' or 'lattice'"
+)
+
+
+@dataclass(frozen=True)
+class Method:
+    """What a planning method is made of.
+
+    Attributes
+    ----------
+    name : str
+    summary : str
+        One line for help texts.
+    cost : {"surface length", "3-D chord"}
+        How its edges are weighed.
+    search : {"dijkstra", "astar", "geodesic"}
+        How its roadmap is searched (``geodesic``: corridors, then refinement).
+    graphs : tuple of str
+        Graphs it runs on; the others are refused with ``refusals``' reason.
+    default_graph : str
+    options : tuple of str
+        The method's own options (besides the graph's): ``quadrature``, ``prune``, ``rtol``.
+    draws_samples : bool
+        Whether its nodes can be random samples (False: always a lattice).
+    refusals : dict
+        Graph name -> why the method refuses it.
+    """
+
+    name: str
+    summary: str
+    cost: str
+    search: str
+    graphs: tuple[str, ...]
+    default_graph: str
+    options: tuple[str, ...]
+    draws_samples: bool = True
+    refusals: Any = None
+
+
+#: Every method, by name.
+METHOD_REGISTRY: dict[str, Method] = {
+    m.name: m
+    for m in (
+        Method("rm-dijkstra", "the paper's RM-Dijkstra: surface-length weights, Dijkstra", "surface length",
+               "dijkstra", GRAPHS, "complete", ("quadrature", "prune")),
+        Method("rm-astar", "surface-length weights, A* with the 3-D chord to the goal", "surface length",
+               "astar", GRAPHS, "knn", ("quadrature",)),
+        Method("dijkstra", "the paper's baseline: 3-D chord weights, Dijkstra", "3-D chord", "dijkstra",
+               ("knn", "radius", "lattice"), "knn", (), refusals={"complete": _CHORD_ON_COMPLETE}),
+        Method("astar", "the paper's baseline: 3-D chord weights, A* with the 3-D distance to the goal",
+               "3-D chord", "astar", ("knn", "radius", "lattice"), "knn", (),
+               refusals={"complete": _CHORD_ON_COMPLETE}),
+        Method("geodesic", "the truly shortest path: lattice corridors refined to the smooth geodesic",
+               "surface length", "geodesic", ("lattice",), "lattice", ("rtol",), draws_samples=False,
+               refusals={g: "it finds its corridors on a lattice graph" for g in ("complete", "knn", "radius")}),
+    )
+}
+
+#: Names of the planning methods.
+METHODS = tuple(METHOD_REGISTRY)
+
+
+def method_info(name) -> Method:
+    """The registry entry of method ``name``, or an error listing the valid ones."""
+    return METHOD_REGISTRY[choice(name, "method", METHODS)]
+
+
+@dataclass(frozen=True)
+class PlannerOptions:
+    """A planner's options, validated once. ``None`` means: does not apply.
+
+    ``k`` and ``radius`` may still be None where they apply; their defaults
+    depend on the node count and are filled in by the planner
+    (:meth:`resolved`).
+    """
+
+    method: str
+    graph: str
+    quadrature: int | None
+    prune: bool | None
+    k: int | None
+    radius: float | None
+    stencil: int | None
+    resolution: int | None
+    rtol: float | None
+    memory_budget: float
+    curve_points: int
+
+    @property
+    def info(self) -> Method:
+        return METHOD_REGISTRY[self.method]
+
+    def resolved(self, **values) -> "PlannerOptions":
+        """A copy with defaults filled in."""
+        from dataclasses import replace
+
+        return replace(self, **values)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The options that apply, as a plain dict (for results and JSON)."""
+        return {key: value for key, value in asdict(self).items() if value is not None}
+
+
+def _refuse(name: str, value, method: Method, graph: str) -> None:
+    """An option that does not apply to the method or graph is an error, not silently ignored."""
+    graph_users = [g for g, names in GRAPH_OPTIONS.items() if name in names]
+    method_users = [m.name for m in METHOD_REGISTRY.values() if name in m.options]
+    if name in GRAPH_OPTIONS[graph] and (name != "prune" or "prune" in method.options):
+        return
+    if name in method.options and not graph_users:
+        return
+    if method_users and method.name not in method_users:
+        raise InvalidValueError(f"{shown(name)}={value!r} does not apply to method {method.name!r}; only to "
+                                f"{' and '.join(method_users)}")
+    raise InvalidValueError(f"{shown(name)}={value!r} does not apply to graph {graph!r}; only to "
+                            f"{' and '.join(graph_users)}")
+
+
+def validate_options(
+    method: str = "rm-dijkstra",
+    *,
+    graph: str | None = None,
+    quadrature=None,
+    prune=None,
+    k=None,
+    radius=None,
+    stencil=None,
+    resolution=None,
+    rtol=None,
+    memory_budget=None,
+    curve_points=DEFAULT_CURVE_POINTS,
+) -> PlannerOptions:
+    """Check every option against the method's registry entry and fill in the defaults that need no data.
+
+    Raises
+    ------
+    InvalidValueError
+        For an unknown method or graph, a graph the method refuses (with the
+        reason), an option the method or graph does not use, or a bad value.
+    """
+    info = method_info(method)
+    graph = info.default_graph if graph is None else choice(graph, "graph", GRAPHS)
+    if graph not in info.graphs:
+        raise InvalidValueError(f"{shown('graph')} {graph!r} does not make sense for {shown('method')} {method!r}: "
+                                f"{info.refusals[graph]}")
+    given = {"quadrature": quadrature, "prune": prune, "k": k, "radius": radius, "stencil": stencil,
+             "resolution": resolution, "rtol": rtol}
+    for name, value in given.items():
+        if value is not None:
+            _refuse(name, value, info, graph)
+    if "quadrature" in info.options:
+        quadrature = as_quadrature(DEFAULT_QUADRATURE if quadrature is None else quadrature)
+    if graph == "complete" and "prune" in info.options:
+        prune = True if prune is None else prune
+        if not isinstance(prune, bool) and type(prune).__name__ != "bool_":
+            raise InvalidValueError(f"{shown('prune')} must be True or False, got {prune!r}")
+        prune = bool(prune)
+    if k is not None:
+        k = as_positive_int(k, "k")
+    if radius is not None:
+        radius = as_positive_float(radius, "radius")
+    if graph == "lattice":
+        stencil = DEFAULT_STENCIL if stencil is None else stencil
+        if isinstance(stencil, bool) or not isinstance(stencil, numbers.Integral) or stencil not in STENCILS:
+            raise InvalidValueError(f"{shown('stencil')} must be one of {', '.join(map(str, STENCILS))}, "
+                                    f"got {stencil!r}")
+        stencil = int(stencil)
+        default = DEFAULT_GEODESIC_RESOLUTION if info.search == "geodesic" else DEFAULT_RESOLUTION
+        resolution = as_positive_int(default if resolution is None else resolution, "resolution")
+        if resolution < 2:
+            raise InvalidValueError(f"{shown('resolution')} must be at least 2 grid points per side, got {resolution}")
+    if "rtol" in info.options:
+        rtol = DEFAULT_RTOL if rtol is None else as_positive_float(rtol, "rtol")
+    memory_budget = as_positive_float(DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget,
+                                      "memory_budget")
+    return PlannerOptions(method, graph, quadrature, prune, k, radius, stencil, resolution, rtol, memory_budget,
+                          as_positive_int(curve_points, "curve_points"))
+
+
+def check_sampler(sampler) -> str | None:
+    """``sampler`` if it is one of :data:`~rmdijkstra.roadmap.samples.SAMPLERS` (or None)."""
+    return None if sampler is None else choice(sampler, "sampler", SAMPLERS)

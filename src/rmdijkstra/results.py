@@ -1,0 +1,254 @@
+"""What planning returns: :class:`PlanResult` for one route, :class:`DistanceField` for a one-to-all search.
+
+Both are small dataclasses of numpy arrays that pickle. A result keeps the
+surface it was planned on (for plotting) only where the surface itself
+pickles: a ``FunctionSurface`` of a lambda is dropped from the pickled
+state, and the unpickled result's ``surface`` is None.
+"""
+
+from __future__ import annotations
+
+import pickle
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .errors import InvalidValueError
+
+__all__ = ["PlanResult", "DistanceField"]
+
+
+def _picklable(value) -> bool:
+    try:
+        pickle.dumps(value)
+    except Exception:  # noqa: BLE001 - whatever a user's object raises, it does not pickle
+        return False
+    return True
+
+
+class _DropsUnpicklableSurface:
+    """Pickling support: the ``surface`` field is kept only when it pickles."""
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        if state.get("surface") is not None and not _picklable(state["surface"]):
+            state["surface"] = None
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)  # frozen dataclasses allow this; it is how pickle restores them
+
+
+@dataclass(frozen=True, eq=False)
+class PlanResult(_DropsUnpicklableSurface):
+    """A planned path on a surface.
+
+    Attributes
+    ----------
+    method : str
+        One of :data:`rmdijkstra.METHODS`.
+    vertices : (m, 2) float
+        The path as a plane polyline, from start to goal; for ``geodesic``,
+        ``4 * curve_points + 1`` samples of the smooth curve (``smooth_curve``).
+    length : float
+        Surface length of the path, integrated accurately and independently
+        of the search: of the polyline by adaptive composite Gauss-Legendre,
+        or for ``geodesic`` of the smooth curve itself by adaptive
+        Clenshaw-Curtis (the polyline through its samples is a few 1e-5 longer).
+    graph_cost : float
+        What the graph search minimised: the sum of the path's edge weights
+        (quadrature lengths for the rm-* methods, 3-D chords for the
+        baselines, the global stage's corridor cost for ``geodesic``).
+    curve : (M, 3) float
+        The lift of the polyline, ``(x, y, z(x, y))`` sampled densely along
+        every segment: the piecewise smooth surface curve it stands for.
+    points : (n, 2) float
+        The roadmap's nodes: the samples, or a lattice's grid points.
+    nodes : (n + 2, 2) float
+        The query graph's nodes: ``points``, then the start (row n) and the goal (row n + 1).
+    path_nodes : (m,) int
+        Ids in ``nodes`` of the path's vertices; for ``geodesic``, of the
+        lattice corridor the geodesic was refined from.
+    start, goal : (2,) float
+        The end points as given.
+    bounds : tuple of 4 float or None
+        ``(xmin, xmax, ymin, ymax)`` of the workspace.
+    options : dict
+        The planner's options as used (method, graph, quadrature, k, ...).
+    diagnostics : dict
+        What the run measured about itself (edges, nodes expanded, corridors, degrees...).
+    timings : dict
+        Seconds spent per stage and in all (``"total"``).
+    seed : int or None
+        The integer seed, when ``rng`` was one.
+    error_estimate : float or None
+        ``method="geodesic"``: estimated absolute error of ``length`` as the
+        length of the true geodesic (from the lengths at successive degrees).
+    smooth_curve : ChebyshevCurve or None
+        ``method="geodesic"``: the smooth plane curve c(t), t in [0, 1], that
+        ``vertices`` samples and whose surface length is ``length``; None for
+        the graph methods and where the bounds forced a boxed polyline.
+    surface : Surface or None
+        The surface planned on (for plotting); None after unpickling a
+        surface that does not pickle.
+    """
+
+    method: str
+    vertices: np.ndarray
+    length: float
+    graph_cost: float
+    curve: np.ndarray
+    points: np.ndarray
+    nodes: np.ndarray
+    path_nodes: np.ndarray
+    start: np.ndarray
+    goal: np.ndarray
+    bounds: tuple[float, float, float, float] | None
+    options: dict[str, Any] = field(default_factory=dict)
+    diagnostics: dict[str, Any] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
+    seed: int | None = None
+    error_estimate: float | None = None
+    smooth_curve: Any = field(default=None, repr=False)
+    surface: Any = field(default=None, repr=False)
+
+    @property
+    def samples(self) -> int:
+        """Number of roadmap nodes (samples or lattice points; start and goal not counted)."""
+        return len(self.points)
+
+    @property
+    def plane_length(self) -> float:
+        """Euclidean length of the polyline in the plane."""
+        return float(np.linalg.norm(np.diff(self.vertices, axis=0), axis=1).sum())
+
+    def __repr__(self) -> str:
+        return (
+            f"PlanResult(method={self.method!r}, length={self.length:.6f}, "
+            f"graph_cost={self.graph_cost:.6f}, vertices={len(self.vertices)}, "
+            f"samples={self.samples}, time={self.timings.get('total', float('nan')):.3f} s)"
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict: numbers and lists only (no samples or curve)."""
+        return {
+            "method": self.method,
+            "length": self.length,
+            "graph_cost": self.graph_cost,
+            "plane_length": self.plane_length,
+            "samples": self.samples,
+            "seed": self.seed,
+            "start": self.start.tolist(),
+            "goal": self.goal.tolist(),
+            "bounds": list(self.bounds) if self.bounds is not None else None,
+            "vertices": self.vertices.tolist(),
+            "options": dict(self.options),
+            "diagnostics": dict(self.diagnostics),
+            "timings": dict(self.timings),
+            "time_s": self.timings.get("total"),
+            "error_estimate": self.error_estimate,
+        }
+
+    def plot(self, **kwargs):
+        """Draw the paper's figure for this run; see :func:`rmdijkstra.plotting.plot_result`."""
+        from .plotting import plot_result
+
+        return plot_result(self, **kwargs)
+
+
+@dataclass(frozen=True, eq=False)
+class DistanceField(_DropsUnpicklableSurface):
+    """Graph distances from one or several sources to every roadmap node, and to any point.
+
+    Made by :meth:`rmdijkstra.Planner.distances`. Read it at arbitrary points
+    by calling it: each point is connected to the roadmap the way a query's
+    goal is, so at a goal the value equals ``planner.query(source, goal).graph_cost``.
+
+    Attributes
+    ----------
+    nodes : (n, 2) float
+        The roadmap's nodes.
+    values : (n,) float
+        Distance from the nearest source to each node; ``inf`` where none reaches.
+    source : (s, 2) float
+        The sources.
+    nearest : (n,) int
+        Which source each node's distance is from (-1 where none reaches).
+    predecessors : (n + s,) int
+        Predecessor of each node on its shortest path (ids: the nodes, then
+        the sources); -1 at the sources and where none reaches.
+    method : str
+    options : dict
+        The planner's options.
+    bounds : tuple of 4 float or None
+    timings : dict
+        Seconds: ``"connect"``, ``"search"``, ``"total"``.
+    targets : (m, 2) float or None
+        The points asked for as ``targets``.
+    target_values : (m,) float or None
+        The field at ``targets``.
+    surface : Surface or None
+    """
+
+    nodes: np.ndarray
+    values: np.ndarray
+    source: np.ndarray
+    nearest: np.ndarray
+    predecessors: np.ndarray
+    method: str
+    options: dict[str, Any]
+    bounds: tuple[float, float, float, float] | None
+    timings: dict[str, float]
+    targets: np.ndarray | None = None
+    target_values: np.ndarray | None = None
+    surface: Any = field(default=None, repr=False)
+    _planner: Any = field(default=None, repr=False)
+
+    def __repr__(self) -> str:
+        reached = np.isfinite(self.values)
+        return (f"DistanceField(method={self.method!r}, nodes={len(self.nodes)}, sources={len(self.source)}, "
+                f"reached={int(reached.sum())}, max={float(self.values[reached].max()) if reached.any() else 0.0:.6g})")
+
+    def __call__(self, points) -> np.ndarray:
+        """The distance from the nearest source to each point.
+
+        Parameters
+        ----------
+        points : (2,) or (m, 2) float
+            Inside the planner's bounds.
+
+        Returns
+        -------
+        float or (m,) float
+            ``inf`` where the point is not connected to any reached node.
+        """
+        return self._planner._field_values(self, points)[0]
+
+    def path_to(self, point):
+        """The shortest path from the nearest source to ``point``, traced back without a new search.
+
+        Parameters
+        ----------
+        point : (2,) float
+
+        Returns
+        -------
+        PlanResult
+            Its ``graph_cost`` is ``self(point)``; ``start`` is the source it comes from.
+        """
+        return self._planner._field_path(self, point)
+
+    def plot(self, ax=None, **kwargs):
+        """Contours of the field over the plane, with the surface's contours; see :func:`rmdijkstra.plotting.plot_field`."""
+        from .plotting import plot_field
+
+        return plot_field(self, ax, **kwargs)
+
+    def __getstate__(self):
+        state = super().__getstate__()
+        planner = state.get("_planner")
+        if planner is not None and not _picklable(planner.surface):
+            raise InvalidValueError("this DistanceField's planner does not pickle (its surface does not), "
+                                    "so neither does the field; pickle field.values and field.nodes instead")
+        return state

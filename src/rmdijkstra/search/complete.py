@@ -1,0 +1,224 @@
+"""The paper's complete graph, searched without weighing most of its edges: lazy A* with exact pruning.
+
+Every edge weight is at least the plane distance between its end points
+(h >= I and the Gauss weights are positive), so the plane distance to the
+goal is a consistent heuristic and most edges provably cannot lie on a
+shortest path. The graph cost equals Dijkstra's on the full complete graph.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..costs import ROUNDING_SLACK, plane_distance
+from ..roadmap.graphs import knn_pairs, symmetric_graph
+from .astar import best_first
+from .dijkstra import dijkstra
+
+__all__ = ["EdgeCache", "CompleteWeigher", "astar_complete", "shortest_on_complete"]
+
+# A path through the pilot's nodes bounds the optimum; it is loosened by far
+# more than rounding, so that the optimum itself is never pruned.
+_UPPER_SLACK = 1e-9
+
+
+def weigh_oriented(cost, points: np.ndarray, node: int, others: np.ndarray) -> np.ndarray:
+    """Weights of the edges ``node - others[e]``, each weighed from its lower id to its higher id.
+
+    One orientation for every edge makes a weight the same float however it
+    is reached (a Gauss sum of a reversed segment may differ in the last bit).
+    """
+    low, high = np.minimum(others, node), np.maximum(others, node)
+    return cost.weigh(points[low], points[high])
+
+
+class CompleteWeigher:
+    """The edge weights of one query's complete graph: the roadmap's nodes, then the query points.
+
+    Parameters
+    ----------
+    points : (N, 2) float
+    cost : SegmentCost
+    cache : EdgeCache or None
+        Kept weights between roadmap nodes, shared by the queries of one planner.
+    """
+
+    def __init__(self, points: np.ndarray, cost, cache: "EdgeCache | None" = None) -> None:
+        self.points, self.cost, self.cache = points, cost, cache
+
+    def weigh_from(self, node: int, others: np.ndarray) -> np.ndarray:
+        """(E,) weights of the edges from ``node`` to ``others`` (E,)."""
+        if self.cache is None:
+            return weigh_oriented(self.cost, self.points, node, others)
+        return self.cache.weigh_from(node, others, self.points)
+
+    def weigh_pairs(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """(E,) weights of the edges ``i[e] - j[e]``, ``i < j``, in one call (not cached)."""
+        return self.cost.weigh(self.points[i], self.points[j])
+
+    def subset(self, keep: np.ndarray) -> "CompleteWeigher":
+        """The same weights over ``points[keep]``, ids renumbered 0..len(keep)-1."""
+        return _SubsetWeigher(self, keep)
+
+
+class _SubsetWeigher(CompleteWeigher):
+    def __init__(self, parent: CompleteWeigher, keep: np.ndarray) -> None:
+        super().__init__(parent.points[keep], parent.cost)
+        self.parent, self.keep = parent, keep
+
+    def weigh_from(self, node, others):
+        return self.parent.weigh_from(int(self.keep[node]), self.keep[others])
+
+    def weigh_pairs(self, i, j):
+        return self.parent.weigh_pairs(np.minimum(self.keep[i], self.keep[j]), np.maximum(self.keep[i], self.keep[j]))
+
+
+class EdgeCache:
+    """Edge weights of the complete graph weighed so far, kept per expanded node for later queries.
+
+    Weights between roadmap nodes do not depend on start and goal, so a
+    :class:`~rmdijkstra.Planner` keeps them: a later query that expands the
+    same node reuses them instead of calling the surface again. Every edge
+    is weighed in one orientation (low id, high id), so a cached weight is
+    the same float as a fresh one and results do not depend on the cache.
+
+    Parameters
+    ----------
+    nodes : (n, 2) float
+        The roadmap's nodes (ids 0..n-1); ids from n on are query points, never cached.
+    cost : SegmentCost
+    max_edges : int
+        Most edges kept (16 bytes each); past it, new weights are computed but not kept.
+    """
+
+    def __init__(self, nodes: np.ndarray, cost, max_edges: int) -> None:
+        self.nodes = nodes
+        self.cost = cost
+        self.max_edges = int(max_edges)
+        self.size = 0
+        self._ids: dict[int, np.ndarray] = {}
+        self._weights: dict[int, np.ndarray] = {}
+
+    def weigh_from(self, node: int, others: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """Weights of the edges from ``node`` to each of ``others``, ids into ``points``.
+
+        ``points`` is the query's node array: the roadmap's nodes, then the
+        query points. Roadmap-to-roadmap weights come from the cache where it
+        has them.
+        """
+        weights = np.empty(len(others))
+        todo = np.ones(len(others), dtype=bool)
+        cached_ids = self._ids.get(node)
+        if cached_ids is not None:
+            at = np.minimum(np.searchsorted(cached_ids, others), len(cached_ids) - 1)
+            hit = cached_ids[at] == others
+            weights[hit] = self._weights[node][at[hit]]
+            todo &= ~hit
+        fresh = others[todo]
+        weights[todo] = weigh_oriented(self.cost, points, node, fresh)
+        if node < len(self.nodes):
+            self._keep(node, fresh, weights[todo])
+        return weights
+
+    def _keep(self, node: int, ids: np.ndarray, weights: np.ndarray) -> None:
+        roadmap = ids < len(self.nodes)
+        ids, weights = ids[roadmap], weights[roadmap]
+        if not len(ids) or self.size + len(ids) > self.max_edges:
+            return
+        if node in self._ids:
+            ids, weights = np.concatenate([self._ids[node], ids]), np.concatenate([self._weights[node], weights])
+        order = np.argsort(ids, kind="stable")
+        self._ids[node], self._weights[node] = ids[order], weights[order]
+        self.size += int(roadmap.sum())
+
+
+def astar_complete(weigher: CompleteWeigher, source: int, target: int, upper: float = np.inf):
+    """A* on the implicit complete graph over ``points``, weighing edges only when needed.
+
+    Gives the shortest path cost of the complete graph for any weights that
+    are at least the plane distance between their end points. An edge (u, v)
+    is weighed only when u is expanded and
+
+    - ``cost(u) + |u - v| < cost(v)``: its weight might improve v, and
+    - ``cost(u) + |u - v| + |v - target| <= upper``: a path through it might
+      beat a known path of cost ``upper``.
+
+    Edges failing either test cannot change the answer, so the cost equals
+    Dijkstra's on the full complete graph (the paper's Algorithm 3).
+
+    Parameters
+    ----------
+    weigher : CompleteWeigher
+        The nodes and their edge weights.
+    source, target : int
+        Node ids.
+    upper : float
+        Cost of some known source-target path (inf if none is known).
+
+    Returns
+    -------
+    cost : float
+        Shortest path cost (inf only when ``upper`` is below the true cost).
+    path : (m,) int or None
+    weighed : int
+        Number of edges weighed (or taken from a cache).
+    """
+    # Plane distances and Gauss sums are exact only to a few ulps, so each bound
+    # is loosened by far more than that: weighing an edge more is always safe.
+    points = weigher.points
+    slack = 1.0 - ROUNDING_SLACK
+    heuristic = slack * plane_distance(points, points[target])
+    limit = upper * (1.0 + _UPPER_SLACK)
+    weighed = 0
+
+    def edges(node, cost, closed):
+        nonlocal weighed
+        reach = cost[node] + slack * plane_distance(points, points[node])
+        candidates = np.flatnonzero(~closed & (reach < cost) & (reach + heuristic <= limit))
+        weighed += candidates.size
+        return candidates, weigher.weigh_from(node, candidates)
+
+    cost, path, _ = best_first(len(points), source, target, heuristic, edges)
+    return cost, path, weighed
+
+
+# The lazy search needs the cost of some real start-goal path, as close to the
+# optimum as is cheap. Up to this many nodes it comes from a k-nearest graph
+# plus the direct edge; above, from the same search on every 4th node.
+_PILOT_NODES = 200
+_PILOT_K = 12
+_PILOT_STRIDE = 4
+
+
+def _pilot_cost(weigher: CompleteWeigher, source: int, target: int) -> float:
+    """The cost of a real source-target path of the complete graph, near its optimum."""
+    points = weigher.points
+    n = len(points)
+    if n <= _PILOT_NODES:
+        i, j = knn_pairs(points, min(_PILOT_K, n - 1))
+        direct = min(source, target) * n + max(source, target)
+        key = np.union1d(i.astype(np.int64) * n + j, [direct])
+        i, j = (key // n).astype(np.int32), (key % n).astype(np.int32)
+        return dijkstra(symmetric_graph(n, i, j, weigher.weigh_pairs(i, j)), source, target)[0]
+    # A path through a subset of the nodes is a path of the complete graph,
+    # and the subset's optimum is close to the whole set's.
+    others = np.setdiff1d(np.arange(n), [source, target])[::_PILOT_STRIDE]
+    subset = weigher.subset(np.r_[others, source, target])
+    s, t = len(others), len(others) + 1
+    return astar_complete(subset, s, t, _pilot_cost(subset, s, t))[0]
+
+
+def shortest_on_complete(weigher: CompleteWeigher, source: int, target: int):
+    """Shortest path of the complete graph, weighing few edges.
+
+    :func:`astar_complete` bounded by a pilot path's cost; the same
+    requirements on the weights and the same guarantee.
+
+    Returns
+    -------
+    cost : float
+    path : (m,) int or None
+    weighed : int
+        Edges weighed by the final search (the pilot's are not counted).
+    """
+    return astar_complete(weigher, source, target, _pilot_cost(weigher, source, target))
