@@ -8,6 +8,8 @@ shortest path. The graph cost equals Dijkstra's on the full complete graph.
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 
 from ..costs import ROUNDING_SLACK, plane_distance
@@ -98,38 +100,54 @@ class EdgeCache:
         self.size = 0
         self._ids: dict[int, np.ndarray] = {}
         self._weights: dict[int, np.ndarray] = {}
+        self._lock = threading.Lock()  # two threads may query one planner at once
 
     def weigh_from(self, node: int, others: np.ndarray, points: np.ndarray) -> np.ndarray:
-        """Weights of the edges from ``node`` to each of ``others``, ids into ``points``.
+        """Weights of the edges from ``node`` to each of ``others`` (sorted ids), ids into ``points``.
 
         ``points`` is the query's node array: the roadmap's nodes, then the
         query points. Roadmap-to-roadmap weights come from the cache where it
         has them.
         """
-        weights = np.empty(len(others))
-        todo = np.ones(len(others), dtype=bool)
         cached_ids = self._ids.get(node)
-        if cached_ids is not None:
-            at = np.minimum(np.searchsorted(cached_ids, others), len(cached_ids) - 1)
-            hit = cached_ids[at] == others
-            weights[hit] = self._weights[node][at[hit]]
-            todo &= ~hit
-        fresh = others[todo]
-        weights[todo] = weigh_oriented(self.cost, points, node, fresh)
-        if node < len(self.nodes):
-            self._keep(node, fresh, weights[todo])
+        if cached_ids is None:
+            weights = weigh_oriented(self.cost, points, node, others)
+            if node < len(self.nodes):
+                self._keep(node, others, weights)
+            return weights
+        at = np.minimum(np.searchsorted(cached_ids, others), len(cached_ids) - 1)
+        hit = cached_ids[at] == others
+        if hit.all():
+            return self._weights[node][at]
+        weights = np.empty(len(others))
+        weights[hit] = self._weights[node][at[hit]]
+        fresh = others[~hit]
+        weights[~hit] = weigh_oriented(self.cost, points, node, fresh)
+        self._keep(node, fresh, weights[~hit])
         return weights
 
     def _keep(self, node: int, ids: np.ndarray, weights: np.ndarray) -> None:
-        roadmap = ids < len(self.nodes)
-        ids, weights = ids[roadmap], weights[roadmap]
-        if not len(ids) or self.size + len(ids) > self.max_edges:
+        """Add the weights of edges from roadmap node ``node`` to ``ids`` (sorted): query points are not kept."""
+        roadmap = int(np.searchsorted(ids, len(self.nodes)))
+        ids, weights = ids[:roadmap], weights[:roadmap]
+        if not roadmap or self.size + roadmap > self.max_edges:
             return
-        if node in self._ids:
-            ids, weights = np.concatenate([self._ids[node], ids]), np.concatenate([self._weights[node], weights])
-        order = np.argsort(ids, kind="stable")
-        self._ids[node], self._weights[node] = ids[order], weights[order]
-        self.size += int(roadmap.sum())
+        with self._lock:
+            if node in self._ids:
+                ids, weights = np.concatenate([self._ids[node], ids]), np.concatenate([self._weights[node], weights])
+                order = np.argsort(ids, kind="stable")
+                ids, weights = ids[order], weights[order]
+            self._ids[node], self._weights[node] = ids, weights
+            self.size += roadmap
+
+    def __getstate__(self):
+        state = dict(self.__dict__)
+        del state["_lock"]
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._lock = threading.Lock()
 
 
 def astar_complete(weigher: CompleteWeigher, source: int, target: int, upper: float = np.inf):
