@@ -592,3 +592,115 @@ def test_geodesic_start_equal_to_goal_and_no_seed(run):
     assert "surface length  0.0000000000" in out
     status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", "--seed", "3"])
     assert status == 2 and "--seed 3 is not used" in err
+
+
+# 10. Several goals on one planner, and distance fields ---------------------------------------------
+
+KNN = ["plan", "--scenario", "one-peak", "--graph", "knn", "--samples", "400", "--seed", "2"]
+
+
+def test_several_goals_are_answered_on_one_planner(run):
+    record = run_json(run, [*KNN, "--goal", "10,10", "--goal", "2,9", "--json"])
+    assert record["problem"] == "one-peak" and record["planner"]["k"] == rmdijkstra.roadmap.prm_k(402)
+    routes = record["routes"]
+    assert [r["goal"] for r in routes] == [[10.0, 10.0], [2.0, 9.0]]
+    # Each equals the single-goal run with the same seed: the same roadmap, the same floats.
+    for route in routes:
+        alone = run_json(run, [*KNN, "--goal", ",".join(f"{v:g}" for v in route["goal"]), "--json"])
+        assert route["graph_cost"] == alone["graph_cost"] and route["vertices"] == alone["vertices"]
+
+
+def test_goals_from_a_csv_file(run, tmp_path):
+    goals = tmp_path / "goals.csv"
+    goals.write_text("x,y\n10,10\n2,9\n\n9,1\n")
+    record = run_json(run, [*KNN, "--goals", str(goals), "--json"])
+    assert [r["goal"] for r in record["routes"]] == [[10.0, 10.0], [2.0, 9.0], [9.0, 1.0]]
+    status, out, err = run([*KNN, "--goals", str(goals), "--plot", str(tmp_path / "routes.png")])
+    assert status == 0 and out.count("surface length") == 3 and "3 of 3 goals reached on one planner" in out
+    assert (tmp_path / "routes.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    "content, expected",
+    [
+        ("x,y\n10,10\n2,nine\n", "--goals '{path}', line 3: expected two numbers x,y, got '2,nine'"),
+        ("10,10,3\n", "--goals '{path}', line 1: expected two finite numbers x,y, got '10,10,3'"),
+        ("x,y\n", "--goals '{path}' holds no points"),
+        ("x,y\n10,10\n20,20\n", r"pairs[1] goal (20.0, 20.0) is outside the bounds"),
+    ],
+)
+def test_bad_goal_files_are_one_line_naming_the_flag(run, tmp_path, content, expected):
+    path = tmp_path / "goals.csv"
+    path.write_text(content)
+    status, out, err = run([*KNN, "--goals", str(path)])
+    line = assert_one_line_error(status, out, err)
+    assert out == "" and expected.format(path=path) in line, line
+
+
+def test_a_missing_goal_file_is_one_line(run, tmp_path):
+    status, out, err = run([*KNN, "--goals", str(tmp_path / "nope.csv")])
+    line = assert_one_line_error(status, out, err)
+    assert "--goals" in line and "nope.csv" in line and "cannot read it" in line
+
+
+def test_a_goal_without_a_path_exits_1_after_the_others(run):
+    argv = ["plan", "--surface", "0*x", "--bounds", "0,100,0,100", "--start", "0,0", "--method", "dijkstra",
+            "--k", "1", "--samples", "6"]
+    for seed in range(50):
+        status, out, err = run([*argv, "--goal", "1,1", "--goal", "100,100", "--seed", str(seed)])
+        if status == 1:
+            break
+    else:
+        pytest.fail("no seed in 0..49 left (100, 100) disconnected")
+    assert "no path to goal (100.0, 100.0)" in out and "1 of 2 goals reached" in out
+    line = assert_one_line_error(status, "", err, expected_status=1)
+    assert "no path from start (0.0, 0.0) to goal (100.0, 100.0)" in line
+
+
+def test_field_from_the_command_line(run, tmp_path):
+    base = ["field", "--scenario", "one-peak", "--samples", "400", "--seed", "2"]
+    record = run_json(run, [*base, "--source", "0,0", "--target", "10,10", "--target", "2,9", "--json"])
+    assert record["sources"] == [[0.0, 0.0]] and len(record["nodes"]) == len(record["values"]) == 400
+    assert record["options"]["graph"] == "knn" and record["reached"] == 400
+    # The field at a target is the graph cost of the route there, on the same roadmap.
+    route = run_json(run, [*KNN, "--goal", "2,9", "--json"])
+    assert record["targets"][1] == {"point": [2.0, 9.0], "distance": route["graph_cost"]}
+    figure = tmp_path / "field.png"
+    status, out, err = run([*base, "--source", "0,0", "--source", "10,0", "--plot", str(figure)])
+    assert status == 0, err
+    assert "2 sources" in out and "400 of 400 nodes" in out and str(figure) in out
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    "extra, expected",
+    [
+        (["--method", "geodesic"], "unknown --method 'geodesic'; valid: 'rm-dijkstra', 'rm-astar', 'dijkstra', 'astar'"),
+        (["--source", "20,0"], "--source (20.0, 0.0) is outside the bounds"),
+        (["--graph", "complete", "--samples", "3000", "--memory-budget", "100"],
+         "a one-to-all search needs the whole complete graph on 3,000 nodes"),
+        (["--plot", "-"], "--plot -: a figure is not written to standard output"),
+        (["--target", "5,50"], "--target (5.0, 50.0) (row 0) is outside the bounds"),
+    ],
+)
+def test_bad_field_input_is_one_line(run, extra, expected):
+    status, out, err = run(["field", "--scenario", "one-peak", "--seed", "0", *extra])
+    line = assert_one_line_error(status, out, err)
+    assert expected in line, line
+
+
+def test_messages_name_the_flags_typed(run):
+    status, out, err = run([*ONE_PEAK, "--k", "5"])
+    assert "--k=5 does not apply to graph 'complete'; only to knn" in assert_one_line_error(status, out, err)
+    status, out, err = run(["plan", "--scenario", "one-peak", "--graph", "knn", "--samples", "10", "--k", "10"])
+    assert "--k must be less than the number of samples, 10, got 10" in assert_one_line_error(status, out, err)
+    status, out, err = run(["plan", "--scenario", "one-peak", "--graph", "lattice", "--samples", "10"])
+    assert "give --resolution, not --samples or --points" not in err  # no flag that does not exist
+    assert "a lattice graph places its nodes on a grid; give --resolution, not --samples" in err
+    status, out, err = run(["plan", "--scenario", "one-peak", "--plot", "-"])
+    assert "--plot -" in assert_one_line_error(status, out, err)
+
+
+def test_one_sample_is_singular(run):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--samples", "1", "--seed", "0"])
+    assert status == 0 and "on one-peak: 1 sample (seed 0)" in out

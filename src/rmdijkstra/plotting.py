@@ -8,9 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .errors import InvalidValueError
 from .surfaces.protocol import evaluate_height
 
-__all__ = ["plot_result", "plot_comparison", "plot_convergence", "plot_surface_path", "plot_plane_path", "height_grid"]
+__all__ = ["plot_result", "plot_comparison", "plot_convergence", "plot_surface_path", "plot_plane_path", "plot_field",
+           "plot_routes", "height_grid"]
 
 _METHOD_LABELS = {
     "rm-dijkstra": "RM-Dijkstra",
@@ -64,9 +66,9 @@ def plot_surface_path(result, ax=None, *, resolution: int = 80, title: str | Non
     dict
         The artists: ``"surface"``, ``"path"``, ``"start"``, ``"goal"`` and ``"reference"``.
     """
-    import matplotlib.pyplot as plt
-
     if ax is None:
+        import matplotlib.pyplot as plt
+
         ax = plt.figure().add_subplot(projection="3d")
     x, y, z = height_grid(result.surface, _extent(result), resolution)
     artists = {"surface": ax.plot_surface(x, y, z, cmap="terrain", alpha=0.55, linewidth=0, antialiased=True)}
@@ -121,9 +123,9 @@ def plot_plane_path(
         The artists: ``"filled"``, ``"contours"``, ``"samples"``, ``"path"``, ``"start"``, ``"goal"``,
         and ``"colorbar"`` and ``"reference"`` where drawn.
     """
-    import matplotlib.pyplot as plt
-
     if ax is None:
+        import matplotlib.pyplot as plt
+
         ax = plt.figure().add_subplot()
     x, y, z = height_grid(result.surface, _extent(result), resolution)
     artists = {
@@ -168,9 +170,9 @@ def plot_result(result, *, fig=None, resolution: int = 80):
     axes : tuple
         The 3-D and the plane axes.
     """
-    import matplotlib.pyplot as plt
-
     if fig is None:
+        import matplotlib.pyplot as plt
+
         fig = plt.figure(figsize=(12, 5))
     ax3d = fig.add_subplot(1, 2, 1, projection="3d")
     ax2d = fig.add_subplot(1, 2, 2)
@@ -197,9 +199,9 @@ def plot_comparison(rm, dijkstra, astar, *, geodesic=None, fig=None, resolution:
     fig : matplotlib.figure.Figure
     axes : tuple of 4 axes
     """
-    import matplotlib.pyplot as plt
-
     if fig is None:
+        import matplotlib.pyplot as plt
+
         fig = plt.figure(figsize=(13, 11))
     ax_a = fig.add_subplot(2, 2, 1, projection="3d")
     plot_surface_path(rm, ax_a, resolution=resolution, reference=geodesic)
@@ -229,9 +231,11 @@ def plot_convergence(series: dict, *, geodesic=None, axes=None, title: str = "")
     -------
     axes : pair of axes
     """
-    import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
     if axes is None:
+        import matplotlib.pyplot as plt
+
         axes = plt.figure(figsize=(12, 4.8)).subplots(1, 2)
     by_samples, by_time = axes
     for label, (samples, errors, times) in series.items():
@@ -251,7 +255,7 @@ def plot_convergence(series: dict, *, geodesic=None, axes=None, title: str = "")
         by_time.plot([seconds], [floor], marker="v", ms=11, color="k", ls="none", clip_on=False, label=label)
     for ax in axes:
         ax.set_ylim(bottom=floor)
-        ax.xaxis.set_minor_formatter(plt.NullFormatter())
+        ax.xaxis.set_minor_formatter(NullFormatter())
     by_samples.set_xlabel("samples")
     by_time.set_xlabel("time [s] (median)")
     for ax in axes:
@@ -262,3 +266,127 @@ def plot_convergence(series: dict, *, geodesic=None, axes=None, title: str = "")
     by_time.set_title(f"{title}: error against time")
     return axes
 
+
+
+def _surface_of(thing):
+    surface = getattr(thing, "surface", None)
+    if surface is None:
+        raise InvalidValueError(
+            f"this {type(thing).__name__} has no surface to draw (it was unpickled, and its surface does not "
+            "pickle); plan again with a surface that pickles (an expression, GaussianPeaks or a class)"
+        )
+    return surface
+
+
+def _field_extent(field) -> tuple[float, float, float, float]:
+    if field.bounds is not None:
+        return field.bounds
+    points = np.vstack([field.nodes, field.source])
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    pad = 0.05 * max(float(np.max(hi - lo)), 1e-12)
+    return lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad
+
+
+def plot_field(field, ax=None, *, levels: int = 20, resolution: int = 200, colorbar: bool = True,
+               title: str | None = None):
+    """A distance field in the style of the paper's plane view: its contours, over the surface's contours.
+
+    The field is drawn from its values at the roadmap's nodes (a triangulation
+    of them), so nothing is searched or weighed again.
+
+    Parameters
+    ----------
+    field : DistanceField
+    ax : matplotlib.axes.Axes, optional
+        A new figure's when None.
+    levels : int
+        Contour levels of the field.
+    resolution : int
+        Grid points per side for the surface's contours.
+    colorbar : bool
+        Add a distance colour bar.
+
+    Returns
+    -------
+    dict
+        The artists: ``"terrain"``, ``"filled"``, ``"contours"``, ``"sources"``, and ``"colorbar"`` where drawn.
+    """
+    from matplotlib.tri import Triangulation
+
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        ax = plt.figure().add_subplot()
+    extent = _field_extent(field)
+    x, y, z = height_grid(_surface_of(field), extent, resolution)
+    artists = {"terrain": ax.contour(x, y, z, levels=levels, colors="0.35", linewidths=0.5, alpha=0.6)}
+    # The sources are nodes of the field too: distance 0.
+    points = np.vstack([field.nodes, field.source])
+    values = np.r_[field.values, np.zeros(len(field.source))]
+    reached = np.isfinite(values)
+    triangles = Triangulation(points[reached, 0], points[reached, 1])
+    artists["filled"] = ax.tricontourf(triangles, values[reached], levels=levels, cmap="viridis", alpha=0.75)
+    artists["contours"] = ax.tricontour(triangles, values[reached], levels=levels, colors="k", linewidths=0.4)
+    if colorbar:
+        artists["colorbar"] = ax.figure.colorbar(artists["filled"], ax=ax, label="distance from the nearest source")
+    artists["sources"] = ax.scatter(*field.source.T, color="red", marker="o", s=50, zorder=5, label="source")
+    ax.set_xlim(extent[0], extent[1])
+    ax.set_ylim(extent[2], extent[3])
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    label = _METHOD_LABELS.get(field.method, field.method)
+    ax.set_title(title if title is not None else f"distance field, {label} on {field.options.get('graph')} "
+                 f"({len(field.nodes):,} nodes)")
+    ax.legend(loc="lower right", fontsize="small")
+    return artists
+
+
+# Colours that stand out on the terrain colour map.
+_ROUTE_COLOURS = ("red", "black", "darkviolet", "darkorange", "deeppink", "saddlebrown", "white")
+
+
+def plot_routes(results, ax=None, *, resolution: int = 200, title: str | None = None):
+    """Several routes of one planner in the plane, over the surface's contours.
+
+    Parameters
+    ----------
+    results : sequence of PlanResult
+        Routes on one surface (e.g. from :meth:`rmdijkstra.Planner.query_many`).
+    ax : matplotlib.axes.Axes, optional
+        A new figure's when None.
+
+    Returns
+    -------
+    dict
+        The artists: ``"filled"``, ``"contours"``, ``"routes"`` (a list), ``"starts"``, ``"goals"``.
+    """
+    if not results:
+        raise InvalidValueError("results must hold at least one route to draw")
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        ax = plt.figure().add_subplot()
+    first = results[0]
+    extent = _extent(first)
+    x, y, z = height_grid(_surface_of(first), extent, resolution)
+    artists = {
+        "filled": ax.contourf(x, y, z, levels=20, cmap="terrain", alpha=0.8),
+        "contours": ax.contour(x, y, z, levels=20, colors="k", linewidths=0.4, alpha=0.5),
+        "routes": [],
+    }
+    for number, result in enumerate(results):  # a loop over the few routes drawn
+        colour = _ROUTE_COLOURS[number % len(_ROUTE_COLOURS)]
+        (line,) = ax.plot(*result.vertices.T, lw=1.8, color=colour, label=f"to ({result.goal[0]:g}, {result.goal[1]:g}): "
+                          f"{result.length:.4f}")
+        artists["routes"].append(line)
+    starts, goals = np.array([r.start for r in results]), np.array([r.goal for r in results])
+    artists["starts"] = ax.scatter(*starts.T, color="black", marker="o", s=40, zorder=5)
+    artists["goals"] = ax.scatter(*goals.T, color="black", marker="*", s=110, zorder=5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    label = _METHOD_LABELS.get(first.method, first.method)
+    ax.set_title(title if title is not None else f"{len(results)} routes, {label}")
+    ax.legend(loc="lower right", fontsize="small")
+    return artists

@@ -64,7 +64,8 @@ def run(args) -> int:
             raise InvalidValueError("give --source X,Y (missing)")
         keywords, _ = shared.planner_keywords(args, chosen)
         planner = Planner(chosen.surface, **keywords)
-        field = planner.distances(np.asarray(sources, dtype=float), targets=args.target)
+        sources = np.asarray(sources, dtype=float)
+        field = planner.distances(sources[0] if len(sources) == 1 else sources, targets=args.target)
     if args.plot:
         from matplotlib.figure import Figure
 
