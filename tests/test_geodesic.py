@@ -7,7 +7,7 @@ from support import TiltedPlane, tilted_length
 
 import rmdijkstra
 from rmdijkstra import FunctionSurface, GaussianPeaks, plan, polyline_length, scenario
-from rmdijkstra.geodesic.refine import ChebyshevCurve, chebyshev_points, curve_length, refine
+from rmdijkstra.geodesic.refine import ChebyshevCurve, chebyshev_points, refine
 
 # True geodesic lengths of the paper's scenarios, from (0, 0) to (10, 10).
 # Established by tests/reference_geodesics.py with two methods that share no
@@ -109,7 +109,7 @@ def test_result_fields():
     assert r.method == "geodesic" and r.vertices.shape == (257, 2) and r.curve.shape == (513, 3)
     np.testing.assert_array_equal(r.vertices[[0, -1]], [[0, 0], [10, 10]])
     np.testing.assert_allclose(r.curve[:, 2], r.surface.height(r.curve[:, 0], r.curve[:, 1]), rtol=0, atol=0)
-    assert r.length == curve_length(r.surface, r.smooth_curve)
+    assert r.length == rmdijkstra.surface_length(r.surface, r.smooth_curve)[0]
     assert r.graph_cost > r.length  # the lattice corridor is longer than the geodesic
     assert r.to_dict()["error_estimate"] == r.error_estimate
 

@@ -6,6 +6,7 @@ from support import DuckPeak, TiltedPlane, tilted_length
 from hypothesis import given
 from hypothesis import strategies as st
 
+import rmdijkstra
 from rmdijkstra import FunctionSurface, gauss_legendre, lift, metric_tensor, polyline_length, segment_lengths
 
 coordinate = st.floats(-1.0, 11.0)
@@ -152,3 +153,37 @@ def test_lift_lies_on_the_surface():
     assert curve.shape == (21, 3)
     np.testing.assert_array_equal(curve[[0, 10, 20], :2], vertices)
     np.testing.assert_allclose(curve[:, 2], surface.height(curve[:, 0], curve[:, 1]), rtol=0, atol=0)
+
+
+def test_surface_length_returns_a_value_and_an_error_that_bounds_it():
+    """Against scipy's quad on the same integrand, for a polyline and for a smooth curve."""
+    from scipy.integrate import quad
+
+    from rmdijkstra.geodesic.refine import polyline_to_curve
+
+    surface = rmdijkstra.GaussianPeaks([3.0], [(5.0, 5.0)], 2.0)
+    vertices = np.array([[0.0, 0.0], [4.0, 7.0], [10.0, 9.0]])
+
+    def integrand(t, a, b):
+        p = a + t * (b - a)
+        gx, gy = surface.gradient(p[0], p[1])
+        d = b - a
+        return np.sqrt(d @ d + (gx * d[0] + gy * d[1]) ** 2)
+
+    exact = sum(quad(integrand, 0, 1, args=(a, b), epsabs=0, epsrel=1e-13)[0] for a, b in zip(vertices[:-1], vertices[1:]))
+    value, error = rmdijkstra.surface_length(surface, vertices)
+    assert abs(value - exact) <= max(error, 1e-14 * exact) and error < 1e-10 * exact
+    assert value == rmdijkstra.polyline_length(surface, vertices)
+    # A smooth curve: its length by Clenshaw-Curtis, against quad of c(t).
+    curve = polyline_to_curve(vertices, 40)
+    curve_value, curve_error = rmdijkstra.surface_length(surface, curve)
+
+    def along(t):
+        (p,), (v,) = curve.evaluate(np.array([t]))
+        gx, gy = surface.gradient(p[0], p[1])
+        return np.sqrt(v @ v + (gx * v[0] + gy * v[1]) ** 2)
+
+    reference = quad(along, 0, 1, epsabs=0, epsrel=1e-13, limit=400)[0]
+    assert abs(curve_value - reference) <= max(curve_error, 1e-12 * reference)
+    with pytest.raises(rmdijkstra.InvalidValueError, match="rtol must be a finite number > 0, got -1"):
+        rmdijkstra.surface_length(surface, vertices, rtol=-1)

@@ -12,7 +12,7 @@ Public API
 Planner, plan, PlanResult, DistanceField, METHODS, METHOD_REGISTRY
 scenario, Scenario, SCENARIOS
 GaussianPeaks, FunctionSurface, ExpressionSurface, Surface, as_surface
-gauss_legendre, metric_tensor, segment_lengths, polyline_length, lift
+gauss_legendre, metric_tensor, segment_lengths, surface_length, polyline_length, lift
 RMDijkstraError, InvalidValueError, InvalidTypeError, NoPathError, GraphTooLargeError, ExpressionError,
 SurfaceError, RMDijkstraWarning
 """
@@ -30,7 +30,15 @@ from .errors import (
     SurfaceError,
 )
 from .methods import METHOD_REGISTRY, METHODS
-from .metric import DEFAULT_QUADRATURE, gauss_legendre, lift, metric_tensor, polyline_length, segment_lengths
+from .metric import (
+    DEFAULT_QUADRATURE,
+    gauss_legendre,
+    lift,
+    metric_tensor,
+    polyline_length,
+    segment_lengths,
+    surface_length,
+)
 from .planner import Planner, plan
 from .results import DistanceField, PlanResult
 from .scenarios import SCENARIOS, Scenario, scenario
@@ -61,6 +69,7 @@ __all__ = [
     "gauss_legendre",
     "metric_tensor",
     "segment_lengths",
+    "surface_length",
     "polyline_length",
     "lift",
     "RMDijkstraError",

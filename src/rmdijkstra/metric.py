@@ -29,6 +29,7 @@ __all__ = [
     "gauss_legendre",
     "metric_tensor",
     "segment_lengths",
+    "surface_length",
     "polyline_length",
     "lift",
 ]
@@ -55,6 +56,12 @@ def _leggauss01(order: int) -> tuple[np.ndarray, np.ndarray]:
     weights.setflags(write=False)
     return nodes, weights
 
+
+# Segments shorter than this are one panel: their gradient is constant to the last bit.
+_NEGLIGIBLE_SEGMENT = 1e-290
+
+# A curve of degree P is first measured on this many times P Chebyshev points.
+_CURVE_POINTS_PER_DEGREE = 4
 
 #: Gauss-Legendre order of each panel of the adaptive composite rule in :func:`polyline_length`.
 PANEL_QUADRATURE = 16
@@ -178,9 +185,65 @@ def segment_lengths(surface: Surface, a: ArrayLike, b: ArrayLike, quadrature: in
 
 
 def quadrature_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, quadrature: int) -> np.ndarray:
-    """:func:`segment_lengths` without checking its input: for callers that built it themselves."""
+    """:func:`segment_lengths` without checking its input: for the costs, which built it themselves."""
     nodes, weights = _leggauss01(quadrature)
     return _segment_integrals(surface, a, b - a, nodes, weights)
+
+
+def surface_length(
+    surface: Surface,
+    path,
+    *,
+    rtol: float = 1e-12,
+    max_panels: int = 4096,
+    max_points: int = 1 << 15,
+) -> tuple[float, float]:
+    """Accurate surface length of a plane path and an estimate of its error, as ``scipy.integrate.quad`` returns them.
+
+    The one function that measures a reported length, independently of any
+    search. A polyline's segments are integrated by composite Gauss-Legendre
+    quadrature (order 16 per panel), the panels doubled until a segment's
+    estimate changes by less than ``rtol`` relative (only unconverged segments
+    are recomputed). A smooth curve (a :class:`~rmdijkstra.geodesic.ChebyshevCurve`)
+    is integrated by Clenshaw-Curtis quadrature at its Chebyshev points,
+    doubled from four times its degree until the total changes by less than
+    ``rtol``. Where that cannot be reached, an :class:`~rmdijkstra.RMDijkstraWarning`
+    says so and the best estimate is returned.
+
+    Parameters
+    ----------
+    surface : Surface
+        Anything with a vectorised ``gradient(x, y)``.
+    path : (m, 2) float or ChebyshevCurve
+        The polyline's vertices in order, or a smooth curve c(t), t in [0, 1].
+    rtol : float
+        Relative change at which the quadrature stops.
+    max_panels : int
+        Polylines: most panels per segment.
+    max_points : int
+        Curves: most Chebyshev points.
+
+    Returns
+    -------
+    length : float
+        The surface length.
+    error : float
+        The absolute change at the last refinement, which bounds the error of
+        the converged (geometrically or faster converging) estimate.
+    """
+    surface = as_surface(surface)
+    if not (np.isfinite(rtol) and rtol > 0):
+        raise InvalidValueError(f"rtol must be a finite number > 0, got {rtol!r}")
+    if hasattr(path, "at_chebyshev_points"):
+        total, error, converged = curve_integral(surface, path, rtol=rtol,
+                                                 max_points=as_positive_int(max_points, "max_points"))
+        if not converged:
+            warnings.warn(f"surface_length: the curve's length did not converge to rtol={rtol:g} with {max_points} "
+                          "points; the surface is not smooth along the curve", RMDijkstraWarning,
+                          stacklevel=warning_level())
+        return total, error
+    lengths, errors = _polyline_integrals(surface, _as_polyline(path), rtol, as_positive_int(max_panels, "max_panels"))
+    return float(lengths.sum()), float(errors.sum())
 
 
 def polyline_length(
@@ -191,45 +254,39 @@ def polyline_length(
     max_panels: int = 4096,
     per_segment: bool = False,
 ):
-    """Accurate surface length of a plane polyline, independent of any search.
-
-    Each segment is integrated by composite Gauss-Legendre quadrature (order
-    16 per panel), doubling the number of panels until the estimate changes
-    by less than ``rtol`` relative; only the segments that have not yet
-    converged are recomputed.
+    """The value of :func:`surface_length` for a polyline, optionally with each segment's length.
 
     Parameters
     ----------
     surface : Surface
-        Anything with a vectorised ``gradient(x, y)``.
     vertices : (m, 2) float
-        The polyline's vertices in order.
-    rtol : float
-        Relative change between two panel counts at which a segment is done.
-    max_panels : int
-        Most panels per segment; a segment still unconverged there gets a
-        :class:`~rmdijkstra.RMDijkstraWarning` (its best estimate is used).
+    rtol, max_panels : see :func:`surface_length`.
     per_segment : bool
         Also return the length of each segment.
 
     Returns
     -------
     length : float
-        Total surface length.
     lengths : (m - 1,) float
-        Per-segment lengths; only when ``per_segment`` is true.
+        Only when ``per_segment`` is true.
     """
     surface = as_surface(surface)
-    vertices = _as_polyline(vertices)
     if not (np.isfinite(rtol) and rtol > 0):
         raise InvalidValueError(f"rtol must be a finite number > 0, got {rtol!r}")
-    max_panels = as_positive_int(max_panels, "max_panels")
+    lengths, _ = _polyline_integrals(surface, _as_polyline(vertices), rtol, as_positive_int(max_panels, "max_panels"))
+    total = float(lengths.sum())
+    return (total, lengths) if per_segment else total
+
+
+def _polyline_integrals(surface, vertices, rtol: float, max_panels: int):
+    """Per-segment lengths and their last changes by adaptive composite Gauss-Legendre; warns where unconverged."""
     a, d = vertices[:-1], np.diff(vertices, axis=0)
     nodes, weights = gauss_legendre(PANEL_QUADRATURE)
     lengths = _segment_integrals(surface, a, d, nodes, weights)
+    errors = np.zeros(len(lengths))
     # Below ~1e-290 a panel's extent would underflow; the gradient is constant over
     # such a segment to the last bit anyway, so one panel is already exact.
-    todo = np.flatnonzero(np.hypot(d[:, 0], d[:, 1]) > 1e-290)
+    todo = np.flatnonzero(np.hypot(d[:, 0], d[:, 1]) > _NEGLIGIBLE_SEGMENT)
     panels = 1
     while todo.size and panels < max_panels:
         panels *= 2
@@ -237,7 +294,8 @@ def polyline_length(
         starts = (a[todo, None, :] + (np.arange(panels)[:, None] / panels) * d[todo, None, :]).reshape(-1, 2)
         sub = np.repeat(d[todo] / panels, panels, axis=0)
         refined = _segment_integrals(surface, starts, sub, nodes, weights).reshape(-1, panels).sum(axis=1)
-        converged = np.abs(refined - lengths[todo]) <= rtol * refined
+        errors[todo] = np.abs(refined - lengths[todo])
+        converged = errors[todo] <= rtol * refined
         lengths[todo] = refined
         todo = todo[~converged]
     if todo.size:
@@ -247,8 +305,50 @@ def polyline_length(
             RMDijkstraWarning,
             stacklevel=warning_level(),
         )
-    total = float(lengths.sum())
-    return (total, lengths) if per_segment else total
+    return lengths, errors
+
+
+@lru_cache(maxsize=32)
+def clenshaw_curtis(P: int) -> np.ndarray:
+    """Clenshaw-Curtis weights for the P + 1 Chebyshev-Lobatto points of [0, 1] (from t = 0).
+
+    Waldvogel's formula (BIT 46, 2006): one inverse FFT, O(P log P) time and
+    O(P) memory, so the length can use many thousand points.
+    """
+    odd = np.arange(1, P, 2)
+    l, m = len(odd), P - len(odd)
+    v0 = np.concatenate([2.0 / odd / (odd - 2), [1.0 / odd[-1]], np.zeros(m)])
+    v2 = -v0[:-1] - v0[:0:-1]
+    g0 = -np.ones(P)
+    g0[l] += P
+    g0[m] += P
+    w = np.fft.ifft(v2 + g0 / (P * P - 1 + P % 2)).real
+    w = 0.5 * np.concatenate([w, w[:1]])  # [-1, 1] -> [0, 1]
+    w.setflags(write=False)
+    return w
+
+
+def curve_integral(surface, curve, *, rtol: float = 1e-12, max_points: int = 1 << 15) -> tuple[float, float, bool]:
+    """Surface length of a smooth plane curve by Clenshaw-Curtis quadrature: (length, last change, converged).
+
+    ``int_0^1 sqrt(|c'|^2 + (grad z(c) . c')^2) dt`` on N + 1 Chebyshev
+    points, N doubled from four times the degree until the total changes by
+    less than ``rtol`` relative. It fails to converge within ``max_points``
+    only where the surface is not smooth along the curve. No warning: the
+    refinement reads ``converged`` itself.
+    """
+    previous, N = np.inf, min(_CURVE_POINTS_PER_DEGREE * curve.degree, max_points)
+    while True:
+        position, velocity = curve.at_chebyshev_points(N)
+        gx, gy = evaluate_gradient(surface, position[:, 0], position[:, 1])
+        rise = gx * velocity[:, 0] + gy * velocity[:, 1]
+        total = float(clenshaw_curtis(N) @ np.sqrt((velocity**2).sum(axis=1) + rise * rise))
+        change = abs(total - previous)
+        if change <= rtol * total:
+            return total, change, True
+        if N >= max_points:
+            return total, change, False
+        previous, N = total, min(2 * N, max_points)
 
 
 def _as_polyline(vertices) -> np.ndarray:

@@ -18,7 +18,6 @@ Newton's method on the 2(P - 1) interior coordinates converges quadratically.
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 from functools import cached_property, lru_cache
 
@@ -27,33 +26,11 @@ from numpy.polynomial import chebyshev
 from scipy.fft import dct
 from scipy.linalg import cho_factor, cho_solve
 
-from ..errors import RMDijkstraWarning, warning_level
 from ..methods import DEFAULT_RTOL
-from ..metric import PANEL_QUADRATURE, gauss_legendre
+from ..metric import PANEL_QUADRATURE, clenshaw_curtis, curve_integral, gauss_legendre
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 
-__all__ = ["ChebyshevCurve", "Refined", "chebyshev_points", "curve_length", "measured_length", "minimise_energy",
-           "refine", "shortest_polyline"]
-
-
-@lru_cache(maxsize=32)
-def _clenshaw_curtis(P: int) -> np.ndarray:
-    """Clenshaw-Curtis weights for the P + 1 Chebyshev-Lobatto points of [0, 1].
-
-    Waldvogel's formula (BIT 46, 2006): one inverse FFT, O(P log P) time and
-    O(P) memory, so the length can use many thousand points.
-    """
-    odd = np.arange(1, P, 2)
-    l, m = len(odd), P - len(odd)
-    v0 = np.concatenate([2.0 / odd / (odd - 2), [1.0 / odd[-1]], np.zeros(m)])
-    v2 = -v0[:-1] - v0[:0:-1]
-    g0 = -np.ones(P)
-    g0[l] += P
-    g0[m] += P
-    w = np.fft.ifft(v2 + g0 / (P * P - 1 + P % 2)).real
-    w = 0.5 * np.concatenate([w, w[:1]])  # [-1, 1] -> [0, 1]
-    w.setflags(write=False)
-    return w
+__all__ = ["ChebyshevCurve", "Refined", "chebyshev_points", "minimise_energy", "refine", "shortest_polyline"]
 
 
 def _values_at_points(coefficients: np.ndarray, N: int) -> np.ndarray:
@@ -74,7 +51,7 @@ def _spectral(P: int):
     D = np.outer(c, 1.0 / c) / (dx + np.eye(P + 1))
     D -= np.diag(D.sum(axis=1))
     D *= -2.0  # d/dt = -2 d/dx
-    w = _clenshaw_curtis(P)
+    w = clenshaw_curtis(P)
     t = 0.5 * (1.0 - x)
     A = D.T @ (w[:, None] * D)
     for array in (t, D, A):
@@ -169,39 +146,6 @@ class ChebyshevCurve:
     def at_chebyshev_points(self, N: int) -> tuple[np.ndarray, np.ndarray]:
         """Points and velocities at the N + 1 Chebyshev-Lobatto points of [0, 1], by DCT (N >= degree)."""
         return _values_at_points(self.coefficients, N), -2.0 * _values_at_points(self._velocity_coefficients, N)
-
-
-def measured_length(surface: Surface, curve: ChebyshevCurve, *, rtol: float = 1e-12,
-                    max_points: int = 1 << 15) -> tuple[float, bool]:
-    """Surface length of a smooth plane curve by Clenshaw-Curtis quadrature, and whether it converged.
-
-    ``int_0^1 sqrt(|c'|^2 + (grad z(c) . c')^2) dt`` on N + 1 Chebyshev
-    points, N doubled from four times the degree until the total changes by
-    less than ``rtol`` relative: a different functional on different points
-    from the energy the refinement minimised, so an independent measurement.
-    It fails to converge within ``max_points`` only where the surface is not
-    smooth along the curve.
-    """
-    previous, N = np.inf, min(4 * curve.degree, max_points)
-    while True:
-        position, velocity = curve.at_chebyshev_points(N)
-        gx, gy = evaluate_gradient(surface, position[:, 0], position[:, 1])
-        rise = gx * velocity[:, 0] + gy * velocity[:, 1]
-        total = float(_clenshaw_curtis(N) @ np.sqrt((velocity**2).sum(axis=1) + rise * rise))
-        if abs(total - previous) <= rtol * total:
-            return total, True
-        if N >= max_points:
-            return total, False
-        previous, N = total, min(2 * N, max_points)
-
-
-def curve_length(surface: Surface, curve: ChebyshevCurve, *, rtol: float = 1e-12, max_points: int = 1 << 15) -> float:
-    """:func:`measured_length`'s value; an :class:`~rmdijkstra.RMDijkstraWarning` where it did not converge."""
-    total, converged = measured_length(surface, curve, rtol=rtol, max_points=max_points)
-    if not converged:
-        warnings.warn(f"curve_length: not converged to rtol={rtol:g} with {max_points} points; the surface "
-                      "is not smooth along the curve", RMDijkstraWarning, stacklevel=warning_level())
-    return total
 
 
 def _energy(A, X, Y, Z) -> float:
@@ -365,7 +309,7 @@ def refine(
         curve, taken, ok = minimise_energy(surface, curve, xtol=xtol, max_steps=max_steps)
         steps += taken
         degrees.append(P)
-        length, length_converged = measured_length(surface, curve)
+        length, _, length_converged = curve_integral(surface, curve)
         lengths.append(length)
         if len(lengths) >= 2:
             # Rounding bounds any estimate from below: lengths equal to the last bit say no more.
