@@ -12,6 +12,21 @@ settings.register_profile(
 settings.load_profile("rmdijkstra")
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _blas_on_one_thread():
+    """BLAS on one thread for the whole session, as the command line runs it.
+
+    The library never changes process-wide state; the test process, like the
+    CLI, owns its process. The geodesic's dense solves are small, and some
+    tests plan from two threads or beside worker processes: on a 2-core
+    machine BLAS's own threads would only contend with them.
+    """
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        yield
+
+
 @pytest.fixture
 def one_peak():
     import rmdijkstra

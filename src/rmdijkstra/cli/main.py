@@ -10,6 +10,8 @@ import argparse
 import sys
 import warnings
 
+from threadpoolctl import threadpool_limits
+
 from .. import __version__
 from ..errors import NoPathError, RMDijkstraError
 from . import field as field_command
@@ -81,7 +83,10 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.error(f"give a command: {', '.join(_COMMANDS)}")
     try:
-        with warnings.catch_warnings():
+        # The command owns its process, so it may set process-wide state that the library never
+        # touches: warnings shown as one line, and BLAS on one thread. The geodesic's dense solves
+        # are small; with BLAS threads on a 2-core machine they only contend with each other.
+        with warnings.catch_warnings(), threadpool_limits(limits=1, user_api="blas"):
             warnings.showwarning = _one_line_warning
             return _COMMANDS[args.command].run(args)
     except NoPathError as error:
