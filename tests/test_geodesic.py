@@ -214,3 +214,21 @@ def test_a_surface_that_is_not_smooth_warns_once():
         plan("maximum(0, 5 - hypot(x - 5.13, y - 4.91))", (0, 0), (10, 10), method="geodesic",
              bounds=(-1, 11, -1, 11))
     assert len([w for w in caught if issubclass(w.category, RuntimeWarning)]) == 1
+
+
+def test_every_geodesic_result_has_its_curve_and_refuses_t_outside_0_1():
+    s = scenario("one-peak")
+    smooth = s.plan("geodesic")
+    np.testing.assert_allclose(smooth.smooth_curve(np.array([0.0, 1.0])), [s.start, s.goal], atol=1e-12)
+    still = plan(s.surface, (3, 3), (3, 3), method="geodesic", bounds=s.bounds)
+    np.testing.assert_array_equal(still.smooth_curve(0.5), [3, 3])
+    for result in (smooth, still):
+        for bad in (1.5, -0.1, np.nan, [0.2, 2.0]):
+            with pytest.raises(rmdijkstra.InvalidValueError, match="t must lie in \\[0, 1\\]"):
+                result.smooth_curve(bad)
+    with pytest.warns(RuntimeWarning, match="would leave the bounds"):
+        boxed = plan(s.surface, (4.0, 4.0), (6.0, 9.0), method="geodesic", bounds=(4, 6, 4, 9))
+    assert boxed.diagnostics["refined_as"] == "boxed polyline"
+    np.testing.assert_allclose(boxed.smooth_curve(np.array([0.0, 1.0])), [(4, 4), (6, 9)])
+    midpoint = boxed.smooth_curve(0.5)
+    assert 4 <= midpoint[0] <= 6 and 4 <= midpoint[1] <= 9

@@ -347,3 +347,34 @@ def test_planner_attributes_and_repr():
     assert planner.options.k == rmdijkstra.roadmap.prm_k(102)
     assert repr(planner).startswith("Planner(method='rm-dijkstra', graph='knn', nodes=100")
     assert isinstance(planner.distances((0, 0)), DistanceField)
+
+
+# ---------------------------------------------------------------- Hessians and non-square workspaces
+
+
+def test_analytic_and_finite_difference_hessians_agree_with_the_closed_form():
+    from rmdijkstra.surfaces.protocol import evaluate_hessian
+
+    x, y = np.random.default_rng(3).uniform(0, 10, (2, 50))
+    # DuckPeak z = 6 exp(-r^2 / 5), r^2 = (x - 5)^2 + (y - 6)^2: z_xx = z (0.16 (x - 5)^2 - 0.4), z_xy = 0.16 z (x - 5)(y - 6).
+    z = DuckPeak().height(x, y)
+    exact = (z * (0.16 * (x - 5) ** 2 - 0.4), 0.16 * z * (x - 5) * (y - 6), z * (0.16 * (y - 6) ** 2 - 0.4))
+    by_differences = evaluate_hessian(DuckPeak(), x, y)  # no hessian method: central differences of the gradient
+    peaks = rmdijkstra.GaussianPeaks([6.0], [(5.0, 6.0)], np.sqrt(2.5))  # the same surface, analytic Hessian
+    analytic = evaluate_hessian(peaks, x, y)
+    for a, d, e in zip(analytic, by_differences, exact):
+        np.testing.assert_allclose(a, e, rtol=1e-12, atol=1e-13)
+        np.testing.assert_allclose(d, e, rtol=0, atol=1e-7)
+
+
+@pytest.mark.parametrize("method, options", [("rm-dijkstra", {"graph": "lattice", "resolution": 21}),
+                                             ("geodesic", {}), ("rm-dijkstra", {"samples": 300, "rng": 0})])
+def test_a_long_narrow_workspace(method, options):
+    """Bounds 40 x 3: lattice cells are not square, and every node stays inside."""
+    a, b = 0.2, -0.5
+    bounds = (0.0, 40.0, -1.0, 2.0)
+    planner = Planner(TiltedPlane(a, b), bounds=bounds, method=method, **options)
+    assert np.all((planner.points >= [0, -1]) & (planner.points <= [40, 2]))
+    result = planner.query((0.5, 0.0), (39.0, 1.5))
+    exact = tilted_length(a, b, (0.5, 0.0), (39.0, 1.5))
+    assert exact * (1 - 1e-12) <= result.length <= exact * (1 + (1e-10 if method == "geodesic" else 2e-3))

@@ -97,6 +97,16 @@ def gauss_legendre(order: int, a: float = 0.0, b: float = 1.0) -> tuple[np.ndarr
     return a + (b - a) * nodes, (b - a) * weights
 
 
+def _finite_array(value, name: str) -> np.ndarray:
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidValueError(f"{name} must be an array of numbers, got {value!r:.60}") from None
+    if not np.all(np.isfinite(array)):
+        raise InvalidValueError(f"{name} must be finite, got {array[~np.isfinite(array)].flat[0]!r}")
+    return array
+
+
 def metric_tensor(gx: ArrayLike, gy: ArrayLike) -> np.ndarray:
     """The metric ``h = I + g g^T`` from the gradient ``g = (gx, gy)``.
 
@@ -110,7 +120,11 @@ def metric_tensor(gx: ArrayLike, gy: ArrayLike) -> np.ndarray:
     h : (..., 2, 2) float
         ``[[1 + gx^2, gx gy], [gx gy, 1 + gy^2]]`` at every point.
     """
-    gx, gy = np.broadcast_arrays(np.asarray(gx, dtype=float), np.asarray(gy, dtype=float))
+    gx, gy = _finite_array(gx, "gx"), _finite_array(gy, "gy")
+    try:
+        gx, gy = np.broadcast_arrays(gx, gy)
+    except ValueError:
+        raise InvalidValueError(f"gx and gy must have one shape (or broadcast), got {gx.shape} and {gy.shape}") from None
     h = np.empty(gx.shape + (2, 2))
     h[..., 0, 0] = 1.0 + gx * gx
     h[..., 0, 1] = h[..., 1, 0] = gx * gy

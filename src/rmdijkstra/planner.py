@@ -25,6 +25,7 @@ from .budget import BYTES_PER_CACHED_EDGE, BYTES_PER_EDGE, BYTES_PER_NODE, check
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
 from .errors import InvalidValueError, NoPathError
 from .geodesic.corridors import GLOBAL_QUADRATURE, find_geodesic
+from .geodesic.refine import PolylineCurve
 from .methods import DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
 from .metric import lift, polyline_length
 from .results import DistanceField, PlanResult
@@ -50,7 +51,11 @@ _TINY_AREA = 1e-300
 # Fraction of the memory budget the complete graph's pruned search may fill with weighed edges kept for reuse.
 _CACHE_SHARE = 0.5
 
-# The directions of a query's roadmap edges as csgraph returns "no predecessor".
+# A geodesic result's vertices: this many per curve_points of the smooth curve; its lift is this much denser.
+_GEODESIC_VERTICES = 4
+_LIFT_DENSITY = 2
+
+# What csgraph returns for "no predecessor".
 _NO_PREDECESSOR = -9999
 
 
@@ -406,8 +411,8 @@ class Planner:
             if info.search == "geodesic":  # nothing to refine: exact
                 diagnostics.update(refined_as="none (start equals goal)", degree=0, corridors=[], converged=True)
             diagnostics["edges"] = 0
-            return self._result(nodes, np.array([source]), 0.0, start, goal, diagnostics, began, began,
-                                error_estimate=0.0 if info.search == "geodesic" else None)
+            exact = {"error_estimate": 0.0, "smooth_curve": PolylineCurve(start[None])} if info.search == "geodesic" else {}
+            return self._result(nodes, np.array([source]), 0.0, start, goal, diagnostics, began, began, **exact)
         if info.search == "geodesic":
             return self._geodesic(start, goal, began)
         if self._edge_cache is not None:
@@ -511,11 +516,10 @@ class Planner:
             vertices = best.polyline
             curve = lift(self.surface, vertices, options.curve_points)
         else:
-            # Constant speed: even steps in t are even steps along the curve; the
-            # lift gets twice the vertices' density.
-            dense = best.curve(np.linspace(0.0, 1.0, 8 * options.curve_points + 1))
+            # Constant speed: even steps in t are even steps along the curve.
+            dense = best.curve(np.linspace(0.0, 1.0, _LIFT_DENSITY * _GEODESIC_VERTICES * options.curve_points + 1))
             dense[[0, -1]] = start, goal  # the interpolant meets them to rounding; state them exactly
-            vertices = dense[::2]
+            vertices = dense[::_LIFT_DENSITY]
             curve = np.column_stack([dense, evaluate_height(self.surface, dense[:, 0], dense[:, 1])])
         diagnostics = dict(
             resolution=found.resolution,
@@ -537,7 +541,8 @@ class Planner:
             nodes=found.nodes, path_nodes=found.corridor, start=start, goal=goal, bounds=self.bounds,
             options=self._options_dict(), diagnostics=diagnostics,
             timings={"search": searched - began, "length": done - searched, "total": done - began},
-            error_estimate=best.error_estimate, smooth_curve=best.curve, surface=self.surface,
+            error_estimate=best.error_estimate, surface=self.surface,
+            smooth_curve=best.curve if best.curve is not None else PolylineCurve(vertices),
         )
 
     # -- distance fields -------------------------------------------------------------------------------------

@@ -85,10 +85,13 @@ class PlanResult(_DropsUnpicklableSurface):
     error_estimate : float or None
         ``method="geodesic"``: estimated absolute error of ``length`` as the
         length of the true geodesic (from the lengths at successive degrees).
-    smooth_curve : ChebyshevCurve or None
-        ``method="geodesic"``: the smooth plane curve c(t), t in [0, 1], that
-        ``vertices`` samples and whose surface length is ``length``; None for
-        the graph methods and where the bounds forced a boxed polyline.
+    smooth_curve : ChebyshevCurve, PolylineCurve or None
+        ``method="geodesic"``: the plane curve c(t), t in [0, 1], that
+        ``vertices`` samples and whose surface length is ``length``: the
+        smooth curve, or a :class:`~rmdijkstra.geodesic.PolylineCurve` where
+        the bounds forced a boxed polyline or start equals goal. A t outside
+        [0, 1] is an error. None for the graph methods, whose path is the
+        polyline ``vertices``.
     surface : Surface or None
         The surface planned on (for plotting); None after unpickling a
         surface that does not pickle.

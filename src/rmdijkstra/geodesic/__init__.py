@@ -5,6 +5,6 @@
 """
 
 from .corridors import GeodesicSearch, find_geodesic
-from .refine import ChebyshevCurve, Refined, refine
+from .refine import ChebyshevCurve, PolylineCurve, Refined, refine
 
-__all__ = ["find_geodesic", "GeodesicSearch", "refine", "Refined", "ChebyshevCurve"]
+__all__ = ["find_geodesic", "GeodesicSearch", "refine", "Refined", "ChebyshevCurve", "PolylineCurve"]

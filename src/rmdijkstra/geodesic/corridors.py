@@ -12,7 +12,7 @@
    and repeats: near-ties between corridors are all refined, because a wrong
    corridor is a wrong answer however well it is refined.
 3. **Refinement.** Each corridor is shortened to the smooth geodesic
-   (:mod:`rmdijkstra.refine`), first at a low degree; those within 0.5 % of
+   (:mod:`rmdijkstra.geodesic.refine`), first at a low degree; those within 0.5 % of
    the best are refined to ``rtol``, and the shortest wins.
 """
 
@@ -52,6 +52,10 @@ MAX_RESOLUTION = 97
 _CORRIDOR_SEPARATION = 2.5
 # Screening: Newton's stopping step, relative to the curve's extent (coarse: it only ranks corridors).
 _SCREEN_XTOL = 1e-5
+# Whether a curve leaves the bounds is checked at this many times its degree of points.
+_BOUNDS_CHECK_DENSITY = 16
+# A curve beyond the bounds by less than this fraction of the workspace is inside (rounding).
+_BOUNDS_ROUNDING = 1e-9
 # Curves that agree to within this many lattice spacings are one corridor.
 _SAME_CURVE = 0.5
 # Points at which two screened curves are compared.
@@ -139,9 +143,9 @@ def _dense(vertices, step):
 
 def _leaves(curve, bounds) -> bool:
     """Whether a curve leaves the bounds (beyond rounding) anywhere between or at its nodes."""
-    points = curve.at_chebyshev_points(16 * curve.degree)[0]  # one DCT, not a dense matrix
+    points = curve.at_chebyshev_points(_BOUNDS_CHECK_DENSITY * curve.degree)[0]  # one DCT, not a dense matrix
     xmin, xmax, ymin, ymax = bounds
-    slack = 1e-9 * max(xmax - xmin, ymax - ymin)
+    slack = _BOUNDS_ROUNDING * max(xmax - xmin, ymax - ymin)
     return bool(
         points[:, 0].min() < xmin - slack or points[:, 0].max() > xmax + slack
         or points[:, 1].min() < ymin - slack or points[:, 1].max() > ymax + slack

@@ -26,11 +26,12 @@ from numpy.polynomial import chebyshev
 from scipy.fft import dct
 from scipy.linalg import cho_factor, cho_solve
 
+from ..errors import InvalidValueError
 from ..methods import DEFAULT_RTOL
 from ..metric import PANEL_QUADRATURE, clenshaw_curtis, curve_integral, gauss_legendre
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 
-__all__ = ["ChebyshevCurve", "Refined", "chebyshev_points", "minimise_energy", "refine", "shortest_polyline"]
+__all__ = ["ChebyshevCurve", "PolylineCurve", "curve_parameter", "Refined", "chebyshev_points", "minimise_energy", "refine", "shortest_polyline"]
 
 
 def _values_at_points(coefficients: np.ndarray, N: int) -> np.ndarray:
@@ -57,6 +58,42 @@ def _spectral(P: int):
     for array in (t, D, A):
         array.setflags(write=False)
     return t, D, A
+
+
+def curve_parameter(t) -> np.ndarray:
+    """``t`` as a float array of curve parameters in [0, 1], or an error naming the value outside."""
+    try:
+        t = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidValueError(f"t must be a number or an array of numbers in [0, 1], got {t!r:.60}") from None
+    bad = ~((t >= 0.0) & (t <= 1.0))  # NaN fails both
+    if bad.any():
+        raise InvalidValueError(f"t must lie in [0, 1] (0 is the start, 1 the goal), got {t[bad].flat[0]!r}")
+    return t
+
+
+@dataclass(frozen=True, eq=False)
+class PolylineCurve:
+    """A plane polyline as a curve c(t), t in [0, 1], at constant plane speed.
+
+    The curve of a ``geodesic`` result where the bounds forced a boxed
+    polyline, or where start equals goal (one vertex: a constant curve).
+
+    Attributes
+    ----------
+    vertices : (m, 2) float
+    """
+
+    vertices: np.ndarray
+
+    def __call__(self, t) -> np.ndarray:
+        """Points ``c(t)``: (..., 2) for t of shape (...), t in [0, 1]."""
+        t = curve_parameter(t)
+        arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(self.vertices, axis=0).T))]
+        if arc[-1] == 0.0:
+            return np.broadcast_to(self.vertices[0], t.shape + (2,)).copy()
+        s = t * arc[-1]
+        return np.stack([np.interp(s, arc, self.vertices[:, 0]), np.interp(s, arc, self.vertices[:, 1])], axis=-1)
 
 
 def chebyshev_points(P: int) -> np.ndarray:
@@ -113,7 +150,7 @@ class ChebyshevCurve:
         Uses ``T_k(cos theta) = cos(k theta)`` and ``T_k' = k sin(k theta) / sin(theta)``:
         one matrix product for all points, not a recurrence over the degree.
         """
-        t = np.asarray(t, dtype=float)
+        t = curve_parameter(t)
         theta = np.arccos(np.clip(1.0 - 2.0 * t.reshape(-1), -1.0, 1.0))[:, None]
         k = np.arange(self.degree + 1)[None, :]
         position = np.cos(k * theta) @ self.coefficients
@@ -128,8 +165,8 @@ class ChebyshevCurve:
         return position.reshape(shape), (-2.0 * slope).reshape(shape)  # dx/dt = -2
 
     def __call__(self, t) -> np.ndarray:
-        """Points ``c(t)``: (..., 2) for t of shape (...)."""
-        t = np.asarray(t, dtype=float)
+        """Points ``c(t)``: (..., 2) for t of shape (...), t in [0, 1]."""
+        t = curve_parameter(t)
         theta = np.arccos(np.clip(1.0 - 2.0 * t.reshape(-1), -1.0, 1.0))[:, None]
         points = np.cos(np.arange(self.degree + 1)[None, :] * theta) @ self.coefficients
         return points.reshape(t.shape + (2,))
@@ -152,6 +189,15 @@ def _energy(A, X, Y, Z) -> float:
     return float(X @ A @ X + Y @ A @ Y + Z @ A @ Z)
 
 
+# Levenberg-Marquardt damping: mu starts at this fraction of the Hessian's scale and grows this much per try.
+_FIRST_DAMPING = 1e-6
+_DAMPING_GROWTH = 100.0
+_DAMPING_TRIES = 20
+# Backtracking line search: halvings at most, and the energy's allowed rounding increase.
+_LINE_SEARCH_HALVINGS = 40
+_ENERGY_ROUNDING = 1e-15
+
+
 def _descent_step(hessian: np.ndarray, gradient: np.ndarray) -> np.ndarray:
     """Newton's step where the Hessian is positive definite, else a Levenberg-Marquardt step.
 
@@ -162,13 +208,13 @@ def _descent_step(hessian: np.ndarray, gradient: np.ndarray) -> np.ndarray:
     """
     scale = float(np.max(np.abs(np.diag(hessian)))) or 1.0
     mu = 0.0
-    for _ in range(20):
+    for _ in range(_DAMPING_TRIES):
         try:
             factor = cho_factor(hessian + mu * np.eye(len(hessian)), check_finite=False)
             return cho_solve(factor, -gradient, check_finite=False)
         except np.linalg.LinAlgError:
-            mu = 1e-6 * scale if mu == 0.0 else 100.0 * mu
-    return -gradient / scale
+            mu = _FIRST_DAMPING * scale if mu == 0.0 else _DAMPING_GROWTH * mu
+    return -gradient / scale  # steepest descent, scaled: the damping never made the Hessian definite
 
 
 def minimise_energy(surface: Surface, curve: ChebyshevCurve, *, max_steps: int = 50, xtol: float = 1e-7):
@@ -208,9 +254,9 @@ def minimise_energy(surface: Surface, curve: ChebyshevCurve, *, max_steps: int =
         delta[free] = _descent_step(hessian[np.ix_(free, free)], gradient[free])
         energy = _energy(A, X, Y, Z)
         alpha = 1.0
-        for _ in range(40):  # backtracking line search on the energy
+        for _ in range(_LINE_SEARCH_HALVINGS):  # backtracking line search on the energy
             Xn, Yn = X + alpha * delta[: P + 1], Y + alpha * delta[P + 1 :]
-            if _energy(A, Xn, Yn, evaluate_height(surface, Xn, Yn)) <= energy * (1 + 1e-15):
+            if _energy(A, Xn, Yn, evaluate_height(surface, Xn, Yn)) <= energy * (1 + _ENERGY_ROUNDING):
                 break
             alpha *= 0.5
         # Converged when the full Newton step is small, not a step the line search shortened.

@@ -122,11 +122,15 @@ def lattice_points(bounds, resolution: int) -> np.ndarray:
     return np.column_stack([x.ravel(), y.ravel()])
 
 
+_REACH_ROUNDING = 1e-9
+
+
 def stencil_reach(bounds, resolution: int, stencil: int) -> float:
     """The plane length of a lattice's longest stencil step: query points join grid nodes within it."""
     xmin, xmax, ymin, ymax = bounds
     spacing = max(xmax - xmin, ymax - ymin) / max(resolution - 1, 1)
-    return spacing * max(np.hypot(dx, dy) for dx, dy in STENCILS[stencil]) * (1 + 1e-9)
+    # Loosened a little, so that grid nodes exactly one longest step away are within it despite rounding.
+    return spacing * max(np.hypot(dx, dy) for dx, dy in STENCILS[stencil]) * (1 + _REACH_ROUNDING)
 
 
 def lattice_pairs(resolution: int, stencil: int) -> tuple[np.ndarray, np.ndarray]:
