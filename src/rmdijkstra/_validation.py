@@ -34,7 +34,10 @@ _NAMES: contextvars.ContextVar[dict] = contextvars.ContextVar("rmdijkstra_parame
 
 
 def shown(name: str) -> str:
-    """The name under which parameter ``name`` is shown in messages (its flag, inside the command line)."""
+    """The name under which parameter ``name`` is shown in messages (its flag, inside the command line).
+
+    An empty name means the parameter cannot be given there; messages then leave it out.
+    """
     return _NAMES.get().get(name, name)
 
 

@@ -182,8 +182,9 @@ class Planner:
         generator = None
         if lattice:
             if samples is not None or points is not None:
+                others = " or ".join(name for name in (shown("samples"), shown("points")) if name)
                 raise InvalidValueError(f"a lattice graph places its nodes on a grid; give {shown('resolution')}, "
-                                        f"not {shown('samples')} or {shown('points')}")
+                                        f"not {others}")
             self._refuse_sampling(rng=rng, sampler=sampler, why="is not used on a lattice graph (no random samples)")
             if self.bounds is None:
                 raise InvalidValueError(f"{shown('bounds')} is required for a lattice graph")

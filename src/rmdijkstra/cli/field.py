@@ -92,7 +92,7 @@ def run(args) -> int:
                  f"  farthest        {float(field.values[reached].max()) if reached.any() else 0.0:.10f}"]
         if field.targets is not None:
             for point, value in zip(field.targets, field.target_values):
-                lines.append(f"  to ({point[0]:g}, {point[1]:g})   {value:.10f}")
+                lines.append(f"  {f'to ({point[0]:g}, {point[1]:g})':<16}{value:.10f}")
         lines.append(f"  time            {planner.timings['total'] + field.timings['total']:.3f} s")
         if args.plot:
             lines.append(f"  figure          {args.plot}")

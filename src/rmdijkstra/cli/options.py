@@ -28,7 +28,7 @@ FLAGS = {
     "rng": "--seed", "sampler": "--sampler", "method": "--method", "graph": "--graph", "quadrature": "--quadrature",
     "k": "--k", "radius": "--radius", "stencil": "--stencil", "resolution": "--resolution", "rtol": "--rtol",
     "prune": "--no-prune", "memory_budget": "--memory-budget", "source": "--source", "targets": "--target",
-    "points": "--target",
+    "point": "--target", "points": "",  # the command line has no flag for a roadmap's own points
 }
 
 #: Options whose value may start with '-' (a negative number or expression).

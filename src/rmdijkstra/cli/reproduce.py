@@ -3,13 +3,21 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
+import sys
+import threading
 
+from .._validation import parameter_names
 from ..reproduce import reproduce
 from ..scenarios import SCENARIOS
 
-__all__ = ["add_parser", "run", "VALUE_OPTIONS"]
+__all__ = ["add_parser", "run", "VALUE_OPTIONS", "FLAGS", "Terminated"]
 
 VALUE_OPTIONS: set[str] = {"--seeds", "--jobs"}
+
+#: The flag the user typed for each parameter of :func:`rmdijkstra.reproduce.reproduce`, so that messages name flags.
+FLAGS = {"out": "--out", "seeds": "--seeds", "jobs": "--jobs", "scenarios": "--scenario", "scenario": "--scenario"}
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -24,7 +32,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     )
     parser.add_argument("--seeds", type=int, metavar="S", help="seeds per method and scenario (default 20; 3 with --quick)")
     parser.add_argument("--out", default="results", metavar="DIR",
-                        help="output folder (default results/); written in full or not at all")
+                        help="output folder (default results/), not the current folder or a parent of it; "
+                        "written in full or not at all")
     parser.add_argument("--scenario", action="append", metavar="NAME",
                         help=f"run only this scenario ({', '.join(SCENARIOS)}); may be repeated")
     parser.add_argument("--quick", action="store_true",
@@ -35,14 +44,45 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(BaseException):
+    """SIGTERM arrived during the run (a BaseException, like KeyboardInterrupt, so that nothing swallows it)."""
+
+
+@contextlib.contextmanager
+def _sigterm_raises():
+    """Within the block, SIGTERM raises :class:`Terminated` in the main thread, so that the run's cleanup runs.
+
+    Signal handlers belong to the whole process, so this is done only by the command line, only from the
+    main thread (elsewhere the block runs unchanged), and the previous handler is restored afterwards.
+    """
+    if not hasattr(signal, "SIGTERM") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    raised = False
+
+    def handler(signum, frame):
+        nonlocal raised
+        if not raised:  # once: a second SIGTERM must not cut the cleanup short
+            raised = True
+            raise Terminated(signum)
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        # None: a handler not installed from Python, which cannot be reinstated; the default is the closest.
+        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+
+
 def run(args) -> int:
     """Run the reproduction as the arguments say; print where the results are."""
-    if args.seeds is not None and args.seeds < 1:
-        raise ValueError(f"--seeds must be an integer >= 1, got {args.seeds}")
-    if args.jobs < 1:
-        raise ValueError(f"--jobs must be an integer >= 1, got {args.jobs}")
-    document = reproduce(args.out, scenarios=args.scenario or SCENARIOS, seeds=args.seeds, quick=args.quick,
-                         jobs=args.jobs, progress=not args.no_progress)
+    try:
+        with parameter_names(FLAGS), _sigterm_raises():
+            document = reproduce(args.out, scenarios=args.scenario or SCENARIOS, seeds=args.seeds,
+                                 quick=args.quick, jobs=args.jobs, progress=not args.no_progress)
+    except Terminated:
+        print("rmdijkstra reproduce: terminated; no partial results were kept", file=sys.stderr)
+        return 128 + signal.SIGTERM
     config = document["config"]
     print(f"{len(document['runs'])} runs ({config['seeds']} seeds) written to {args.out}/: "
           "results.json, results.csv, summary.md and figures")
