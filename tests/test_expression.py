@@ -15,7 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from rmdijkstra.errors import ExpressionError
+from rmdijkstra.errors import ExpressionError, InvalidTypeError, InvalidValueError
 from rmdijkstra.surfaces import expression as expression_module
 from rmdijkstra.surfaces.expression import ExpressionSurface
 
@@ -262,8 +262,16 @@ def test_results_never_alias_inputs():
 
 
 def test_incompatible_shapes_raise_value_error():
-    with pytest.raises(ValueError):
-        ExpressionSurface("x + y").height(np.zeros(3), np.zeros(4))
+    for evaluate in (ExpressionSurface("x + y").height, ExpressionSurface("x + y").gradient):
+        with pytest.raises(InvalidValueError, match=r"^x and y must have shapes that broadcast together, "
+                                                    r"got shapes \(3,\) and \(4,\)$"):
+            evaluate(np.zeros(3), np.zeros(4))
+
+
+@pytest.mark.parametrize("x", ["1", [1j], None, [[1.0], [2.0, 3.0]]])
+def test_coordinates_that_are_not_numbers_raise_invalid_value_error(x):
+    with pytest.raises(InvalidValueError, match=r"^x must be real numbers, got "):
+        ExpressionSurface("x + y").height(x, 0.0)
 
 
 # ---------------------------------------------------------------- rejections
@@ -363,6 +371,8 @@ def test_syntax_error_column_accounts_for_leading_blanks():
 @pytest.mark.parametrize("value", [None, 5, 1.5, b"x", ["x"], np.array(["x"])])
 def test_non_str_input_rejected(value):
     with pytest.raises(ExpressionError, match="expected a str"):
+        ExpressionSurface(value)
+    with pytest.raises(InvalidTypeError, match="expected a str"):  # a wrong type: a TypeError as well
         ExpressionSurface(value)
 
 

@@ -8,7 +8,7 @@ from support import DuckPeak
 
 import rmdijkstra
 from rmdijkstra import ExpressionSurface, FunctionSurface, GaussianPeaks, as_surface, scenario
-from rmdijkstra.errors import SurfaceError
+from rmdijkstra.errors import InvalidTypeError, InvalidValueError, SurfaceError
 from rmdijkstra.surfaces.protocol import evaluate_gradient, evaluate_height
 
 
@@ -39,13 +39,59 @@ def test_gaussian_peaks_formula_and_shapes():
     assert gx.shape == gy.shape == (4, 3)
 
 
-def test_gaussian_peaks_rejects_bad_parameters():
-    with pytest.raises(ValueError, match="sigmas must be > 0"):
-        GaussianPeaks([1.0], [(0, 0)], sigmas=0.0)
-    with pytest.raises(ValueError, match="one \\(x0, y0\\) per amplitude"):
-        GaussianPeaks([1.0, 2.0], [(0, 0)], sigmas=1.0)
-    with pytest.raises(ValueError, match="amplitudes must be finite"):
-        GaussianPeaks([np.nan], [(0, 0)], sigmas=1.0)
+@pytest.mark.parametrize("amplitudes, centers, sigmas, message", [
+    ([1.0], [(0, 0)], 0.0, r"^sigmas must be > 0, got \[0\.0\]$"),
+    ([1.0, 2.0], [(0, 0), (1, 1)], [1.0, -1.0], r"^sigmas must be > 0, got \[1\.0, -1\.0\]$"),
+    ([1.0], [(0, 0)], [(1, 2)],
+     r"^sigmas must be one width for every peak or one per amplitude \(1\), got \[\(1, 2\)\] of shape \(1, 2\)$"),
+    ([1.0, 2.0], [(0, 0), (1, 1)], [1.0, 2.0, 3.0], r"^sigmas must be one width .* \(2\), got \[1\.0, 2\.0, 3\.0\]"),
+    ([1.0], [(0, 0)], "wide", r"^sigmas must be real numbers, got 'wide'$"),
+    ([1.0], [(0, 0)], None, r"^sigmas must be real numbers, got None$"),
+    ([1.0], [(0, 0)], [None], r"^sigmas must be real numbers, got \[None\]$"),
+    ([1.0], [(0, 0)], np.inf, r"^sigmas must be finite, got \[inf\]$"),
+    ([1.0, 2.0], [(0, 0)], 1.0, r"^centers must have one \(x0, y0\) per amplitude: got 2 amplitudes and centers of "
+                                r"shape \(1, 2\): \[\(0, 0\)\]$"),
+    ([1.0], [0, 0, 1], 1.0,
+     r"^centers must have one \(x0, y0\) per amplitude: got 1 amplitude and centers of shape \(3,\)"),
+    ([1.0, 2.0], [0, 0, 1, 1], 1.0, r"^centers must have one \(x0, y0\) per amplitude: .* shape \(4,\)"),
+    ([1.0], [(0, 0, 0)], 1.0, r"^centers must have one \(x0, y0\) per amplitude: .* shape \(1, 3\)"),
+    ([1.0], [[0, 0], [1]], 1.0, r"^centers must be real numbers, got \[\[0, 0\], \[1\]\]$"),
+    ([1.0], [(np.nan, 0)], 1.0, r"^centers must be finite, got \[\[nan, 0\.0\]\]$"),
+    ([np.nan], [(0, 0)], 1.0, r"^amplitudes must be finite, got \[nan\]$"),
+    (["a"], [(0, 0)], 1.0, r"^amplitudes must be real numbers, got \['a'\]$"),
+    ([1j], [(0, 0)], 1.0, r"^amplitudes must be real numbers, got \[1j\]$"),
+    ([[1.0, 2.0]], [(0, 0), (1, 1)], 1.0,
+     r"^amplitudes must be a flat list of numbers, one per peak, got \[\[1\.0, 2\.0\]\] of shape \(1, 2\)$"),
+    (None, [(0, 0)], 1.0, r"^amplitudes must be real numbers, got None$"),
+])
+def test_gaussian_peaks_rejects_bad_parameters(amplitudes, centers, sigmas, message):
+    # Always this package's error, naming the parameter and the value; never numpy's own message.
+    with pytest.raises(InvalidValueError, match=message):
+        GaussianPeaks(amplitudes, centers, sigmas)
+
+
+def test_gaussian_peaks_takes_one_center_alone_and_copies_its_inputs():
+    amplitudes, centers = np.array([6.0]), np.array([5.0, 6.0])
+    peak = GaussianPeaks(amplitudes, centers, sigmas=np.sqrt(2.5))
+    assert peak.centers.tolist() == [[5.0, 6.0]]
+    amplitudes[0], centers[0] = 0.0, 0.0  # the caller's arrays change; the surface does not
+    assert float(peak.height(5.0, 6.0)) == pytest.approx(6.0)
+    assert float(GaussianPeaks([], [], 1.0).height(1.0, 2.0)) == 0.0  # no peaks: the plane z = 0
+
+
+@pytest.mark.parametrize("surface", [
+    GaussianPeaks([1.0], [(0, 0)], 1.0), FunctionSurface(lambda x, y: x * y), ExpressionSurface("x * y"),
+], ids=["gaussian", "function", "expression"])
+@pytest.mark.parametrize("method", ["height", "gradient"])
+def test_bad_coordinates_raise_invalid_value_error(surface, method):
+    evaluate = getattr(surface, method)
+    with pytest.raises(InvalidValueError, match=r"^x and y must have shapes that broadcast together, got shapes "
+                                                r"\(3,\) and \(4,\)$"):
+        evaluate(np.zeros(3), np.zeros(4))
+    with pytest.raises(InvalidValueError, match=r"^x must be real numbers, got 'a'$"):
+        evaluate("a", 1.0)
+    with pytest.raises(InvalidValueError, match=r"^y must be real numbers, got \[1j\]$"):
+        evaluate(1.0, [1j])
 
 
 @pytest.mark.parametrize("name", rmdijkstra.SCENARIOS)
@@ -95,8 +141,18 @@ def test_function_surface_uses_the_given_gradient():
     gx, _ = surface.gradient(np.array([1.5, 2.0]), np.array([0.0, 0.0]))
     np.testing.assert_array_equal(gx, [3.0, 4.0])
     assert calls == [(2,)]
-    with pytest.raises(TypeError, match="height must be callable"):
+    with pytest.raises(InvalidTypeError, match="^height must be callable, got float 3.0$"):
         FunctionSurface(3.0)
+    with pytest.raises(InvalidTypeError, match="^gradient must be callable or None, got str 'exact'$"):
+        FunctionSurface(lambda x, y: x, "exact")
+
+
+def test_function_surface_heights_that_are_not_numbers_are_a_surface_error():
+    surface = FunctionSurface(lambda x, y: "flat")
+    with pytest.raises(SurfaceError, match="^surface height\\(x, y\\) returned str 'flat', not numbers$"):
+        surface.height(1.0, 2.0)
+    with pytest.raises(SurfaceError, match="returned str 'flat', not numbers"):
+        surface.gradient(1.0, 2.0)  # the central differences call it too
 
 
 def test_as_surface_accepts_duck_types_strings_and_callables():
@@ -104,8 +160,20 @@ def test_as_surface_accepts_duck_types_strings_and_callables():
     assert as_surface(duck) is duck
     assert isinstance(as_surface("x + y"), ExpressionSurface)
     assert isinstance(as_surface(lambda x, y: x * y), FunctionSurface)
-    with pytest.raises(TypeError, match="surface must have height"):
+    with pytest.raises(InvalidTypeError, match="^surface must have height.* got int 42$"):
         as_surface(42)
+    with pytest.raises(InvalidTypeError, match="^surface must have height.* got NoneType None$"):
+        as_surface(None)
+
+
+class HeightOnly:
+    def height(self, x, y):
+        return np.zeros_like(x)
+
+
+def test_as_surface_names_a_missing_gradient():
+    with pytest.raises(InvalidTypeError, match="has a height method but no gradient method.*FunctionSurface"):
+        as_surface(HeightOnly())
 
 
 class WrongShape:

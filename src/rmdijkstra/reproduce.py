@@ -11,6 +11,12 @@ The yardstick is ``method="geodesic"`` (within about 1e-12 of the true
 geodesic length). :func:`reproduce` writes ``results.json``, ``results.csv``,
 ``summary.md`` and the figures into a temporary folder and moves it into
 place only when everything is written.
+
+Nothing here changes process-wide state: the figures are
+:class:`matplotlib.figure.Figure` objects of their own (no pyplot, no backend
+switch), and no signal handler is installed in the calling process (the
+command line turns SIGTERM into an exception around the call, so that the
+same cleanup runs).
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ import csv
 import json
 import os
 import shutil
+import signal
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -26,7 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validation import as_positive_int, choice
+from ._validation import _short, as_positive_int, choice, shown
+from .errors import InvalidTypeError, InvalidValueError
 from .scenarios import SCENARIOS, scenario
 
 __all__ = ["PAPER_METHODS", "CONVERGENCE_SERIES", "Task", "tasks", "run_task", "summarise", "reproduce"]
@@ -98,24 +106,43 @@ def run_task(task: Task) -> dict:
     }
 
 
+def _start_worker() -> None:
+    """In a worker process (never the caller's): SIGTERM ends it, whatever handler a fork inherited.
+
+    The worker is this module's own process, so it may also run BLAS on one thread: several workers'
+    BLAS threads on a few cores would only contend.
+    """
+    from threadpoolctl import threadpool_limits
+
+    if hasattr(signal, "SIGTERM"):
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    threadpool_limits(limits=1, user_api="blas")
+
+
 def _run_all(todo: list[Task], jobs: int, progress: bool) -> list[dict]:
     from tqdm import tqdm
 
     # disable=None: a bar on a terminal, none when stderr is a file or a pipe.
     bar = tqdm(total=len(todo), desc="reproduce", unit="run", disable=None if progress else True, leave=False)
+    records = []
     try:
         if jobs == 1:
-            records = []
             for task in todo:
                 records.append(run_task(task))
                 bar.update()
             return records
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            records = []
+        pool = ProcessPoolExecutor(max_workers=jobs, initializer=_start_worker)
+        try:
             for record in pool.map(run_task, todo, chunksize=4):  # keeps the task order
                 records.append(record)
                 bar.update()
-            return records
+        except BaseException:
+            # Interrupted or failed: drop the queued tasks rather than run them all first (as leaving a
+            # with block would); the caller's cleanup runs now, while the running ones finish.
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
+        return records
     finally:
         bar.close()
 
@@ -234,22 +261,20 @@ CONVERGENCE_INCHES = (12, 4.8)
 
 
 def _figures(folder: Path, records: list, summary: dict, truths: dict, first_seed: int) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    # Figures of their own, not pyplot's: no backend is chosen or switched and no global figure list
+    # grows, so a caller's interactive session (or another thread's figures) is left as it was.
+    from matplotlib.figure import Figure
 
     from .plotting import plot_comparison, plot_convergence
 
     for name in summary["paper"]:
         s = scenario(name)
         runs = [s.plan(method, rng=first_seed) for method in PAPER_METHODS]
-        fig = plt.figure(figsize=COMPARISON_INCHES)
+        fig = Figure(figsize=COMPARISON_INCHES)
         plot_comparison(*runs, geodesic=truths[name]["result"], fig=fig)
         fig.savefig(folder / f"{name}.png", dpi=FIGURE_DPI)
-        plt.close(fig)
 
-        fig = plt.figure(figsize=CONVERGENCE_INCHES)
+        fig = Figure(figsize=CONVERGENCE_INCHES)
         series = {}
         for label, (method, graph) in CONVERGENCE_SERIES.items():
             mine = [r for r in records if r["experiment"] == "convergence" and r["scenario"] == name
@@ -264,20 +289,63 @@ def _figures(folder: Path, records: list, summary: dict, truths: dict, first_see
                          axes=fig.subplots(1, 2), title=name)
         fig.tight_layout()
         fig.savefig(folder / f"{name}-convergence.png", dpi=FIGURE_DPI)
-        plt.close(fig)
 
 
-def _check_out(out: Path) -> None:
-    """Refuse an output folder that cannot be written or holds something else."""
+def _output_folder(out) -> tuple[Path, str]:
+    """``out`` as an absolute path (symbolic links resolved), and as the user gave it, for messages."""
+    if not isinstance(out, (str, os.PathLike)):
+        raise InvalidTypeError(f"{shown('out')} must be a path (str or os.PathLike), got "
+                               f"{type(out).__name__} {_short(out)}")
+    given = os.fspath(out)
+    if isinstance(given, bytes):
+        raise InvalidTypeError(f"{shown('out')} must be a str path, got bytes {_short(given)}")
+    return Path(given).resolve(), given
+
+
+def _check_out(out: Path, given: str) -> None:
+    """Refuse an output folder that cannot be written, holds something else, or holds the working folder.
+
+    ``out`` is resolved; ``given`` is what the user typed, for the messages.
+    """
+    flag = shown("out")
+    here = Path.cwd().resolve()
+    # The folder is swapped in whole: renaming the current folder, or one of its parents, away would
+    # pull the ground from under the caller (and "." has no name to rename it by).
+    if out == here or out in here.parents or not out.name:
+        where = "the current folder" if out == here else f"a parent of the current folder {str(here)!r}"
+        raise InvalidValueError(
+            f"{flag} {given!r} is {where}; the results replace the whole folder, so give {flag} "
+            "a folder just for them, such as 'results'"
+        )
     if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {str(out)!r} is a file, not a folder")
+        raise InvalidValueError(f"{flag} {given!r} is a file, not a folder")
     if out.is_dir() and any(out.iterdir()) and not (out / MARKER).exists():
-        raise ValueError(f"--out {str(out)!r} holds files not written by rmdijkstra reproduce; choose another folder")
-    parent = out.resolve().parent
-    if not parent.is_dir():
-        raise ValueError(f"--out {str(out)!r}: folder {str(parent)!r} does not exist")
-    if not os.access(parent, os.W_OK) or (out.is_dir() and not os.access(out, os.W_OK)):
-        raise ValueError(f"--out {str(out)!r} is not writable")
+        raise InvalidValueError(f"{flag} {given!r} holds files not written by rmdijkstra reproduce; "
+                                "choose another folder")
+    if not out.parent.is_dir():
+        raise InvalidValueError(f"{flag} {given!r}: folder {str(out.parent)!r} does not exist")
+    if not os.access(out.parent, os.W_OK) or (out.is_dir() and not os.access(out, os.W_OK)):
+        raise InvalidValueError(f"{flag} {given!r} is not writable")
+
+
+def _scenario_names(scenarios) -> list[str]:
+    """``scenarios`` as a list of distinct scenario names, or an error naming the parameter."""
+    flag = shown("scenarios")
+    if isinstance(scenarios, (str, bytes)):
+        raise InvalidTypeError(f"{flag} must be a list of scenario names, got the single {type(scenarios).__name__} "
+                               f"{_short(scenarios)}; write [{scenarios!r}]")
+    try:
+        names = list(scenarios)
+    except TypeError:
+        raise InvalidTypeError(f"{flag} must be a list of scenario names, got {type(scenarios).__name__} "
+                               f"{_short(scenarios)}") from None
+    names = [choice(name, "scenario", SCENARIOS) for name in names]
+    if not names:
+        raise InvalidValueError(f"{flag} must name at least one scenario, got {_short(scenarios)}")
+    repeated = sorted({name for name in names if names.count(name) > 1})
+    if repeated:
+        raise InvalidValueError(f"scenario {repeated[0]!r} is given more than once in {flag}; each is run once")
+    return names
 
 
 def reproduce(
@@ -296,6 +364,8 @@ def reproduce(
     out : path
         The output folder; replaced only if it is empty or was written by an
         earlier reproduction, and only once the new results are complete.
+        Never the current folder or one of its parents (they are refused
+        before any work).
     scenarios : sequence of str
         Which of :data:`~rmdijkstra.SCENARIOS` to run.
     seeds : int, optional
@@ -313,28 +383,27 @@ def reproduce(
     dict
         What ``results.json`` holds: the configuration, the geodesics, every run and the summary.
     """
+    # Every check comes before any work, so that bad input costs nothing and leaves nothing behind.
     seeds = (QUICK_SEEDS if quick else DEFAULT_SEEDS) if seeds is None else as_positive_int(seeds, "seeds")
     jobs = as_positive_int(jobs, "jobs")
-    scenarios = [choice(name, "scenario", SCENARIOS) for name in scenarios]
-    if not scenarios:
-        raise ValueError("scenarios must name at least one scenario")
-    repeated = sorted({name for name in scenarios if scenarios.count(name) > 1})
-    if repeated:
-        raise ValueError(f"scenario {repeated[0]!r} is given more than once; each is run once")
-    out = Path(out)
-    _check_out(out)
+    scenarios = _scenario_names(scenarios)
+    out, given = _output_folder(out)
+    _check_out(out, given)
     try:  # the staging folder beside out: proves out can be written before any work
-        staging = Path(tempfile.mkdtemp(prefix=".reproduce-", dir=out.resolve().parent))
+        staging = Path(tempfile.mkdtemp(prefix=".reproduce-", dir=out.parent))
     except OSError as error:
-        raise ValueError(f"--out {str(out)!r} is not writable: {error.strerror}") from None
+        raise InvalidValueError(f"{shown('out')} {given!r} is not writable: {error.strerror}") from None
     try:
-        return _reproduce_into(staging, out, scenarios, seeds, quick, jobs, progress)
-    except BaseException:
+        document = _reproduce_into(staging, scenarios, seeds, quick, jobs, progress)
+        _swap_in(staging, out)
+    except BaseException:  # KeyboardInterrupt and the command line's SIGTERM too: leave nothing behind
         shutil.rmtree(staging, ignore_errors=True)
         raise
+    return document
 
 
-def _reproduce_into(staging: Path, out: Path, scenarios, seeds, quick, jobs, progress) -> dict:
+def _reproduce_into(staging: Path, scenarios, seeds, quick, jobs, progress) -> dict:
+    """Run everything and write it into ``staging``; return the document."""
     counts = QUICK_COUNTS if quick else FULL_COUNTS
     config = {"scenarios": scenarios, "seeds": seeds, "quick": quick, "sample_counts": list(counts)}
 
@@ -364,12 +433,20 @@ def _reproduce_into(staging: Path, out: Path, scenarios, seeds, quick, jobs, pro
             writer.writerow({field: record[field] for field in _RUN_FIELDS})
     (staging / "summary.md").write_text(_markdown(summary, truths, config))
     _figures(staging, records, summary, truths, first_seed=0)
-    # Everything is written: swap it in. The old folder goes only after the new one is in place.
+    return document
+
+
+def _swap_in(staging: Path, out: Path) -> None:
+    """Put the complete ``staging`` folder at ``out``; an earlier ``out`` goes only once the new one is there."""
     old = None
-    if out.exists():
-        old = out.with_name(f".{out.name}.old-{os.getpid()}")
-        out.rename(old)
-    staging.rename(out)
+    try:
+        if out.exists():
+            old = out.with_name(f".{out.name}.old-{os.getpid()}")
+            out.rename(old)
+        staging.rename(out)
+    except BaseException:
+        if old is not None and not out.exists():
+            old.rename(out)  # interrupted between the two renames: the earlier results stay
+        raise
     if old is not None:
         shutil.rmtree(old, ignore_errors=True)
-    return document

@@ -17,7 +17,8 @@ from typing import Any, Callable, NamedTuple, NoReturn
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..errors import ExpressionError
+from ..errors import ExpressionError, InvalidTypeError
+from .protocol import coordinates
 
 __all__ = ["ExpressionSurface"]
 
@@ -309,10 +310,14 @@ class _Compiler:
         return _binary(*_BINARY[name], *args)
 
 
+class _ExpressionTypeError(ExpressionError, InvalidTypeError):
+    """An expression that is not a str: an ExpressionError, and a TypeError as every wrong type is."""
+
+
 def _parse(expression: object) -> _Node:
     """Check ``expression`` completely and return its compiled tree."""
     if not isinstance(expression, str):
-        raise ExpressionError(f"invalid surface expression {reprlib.repr(expression)}: "
+        raise _ExpressionTypeError(f"invalid surface expression {reprlib.repr(expression)}: "
                               f"expected a str, got {type(expression).__name__}")
     compiler = _Compiler(expression)
     if len(expression) > MAX_LENGTH:
@@ -377,6 +382,8 @@ class ExpressionSurface:
     ExpressionError
         If ``expression`` is not a str, is empty, is not valid syntax, or uses
         anything outside the whitelist. The message quotes the expression.
+        For a value that is not a str the error is also an
+        :class:`~rmdijkstra.errors.InvalidTypeError` (so a :class:`TypeError`).
 
     Notes
     -----
@@ -424,8 +431,7 @@ class ExpressionSurface:
         numpy.ndarray of float64, shape ``np.broadcast_shapes(shape(x), shape(y))``
             ``z(x, y)``; a new array, possibly holding ``nan`` or ``inf``.
         """
-        xa, ya = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-        shape = np.broadcast_shapes(xa.shape, ya.shape)
+        xa, ya, shape = coordinates(x, y)
         with np.errstate(all="ignore"):
             v = self._root.value(xa, ya)
         return _finish(v, shape, xa, ya)
@@ -443,8 +449,7 @@ class ExpressionSurface:
         dzdx, dzdy : numpy.ndarray of float64, shape ``np.broadcast_shapes(shape(x), shape(y))``
             The partial derivatives ``dz/dx`` and ``dz/dy``; new arrays.
         """
-        xa, ya = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
-        shape = np.broadcast_shapes(xa.shape, ya.shape)
+        xa, ya, shape = coordinates(x, y)
         with np.errstate(all="ignore"):
             _, dx, dy = self._root.dual(xa, ya)
         gx = _finish(dx, shape, xa, ya)

@@ -7,6 +7,10 @@ from typing import Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._validation import _short
+from ..errors import InvalidTypeError, SurfaceError
+from .protocol import coordinates
+
 __all__ = ["FunctionSurface"]
 
 # Fourth-order central difference: truncation error ~ h^4 f^(5), rounding ~ eps/h,
@@ -36,9 +40,11 @@ class FunctionSurface:
 
     def __init__(self, height: Callable, gradient: Callable | None = None) -> None:
         if not callable(height):
-            raise TypeError(f"height must be callable, got {type(height).__name__}")
+            raise InvalidTypeError(f"height must be callable, got {type(height).__name__} {_short(height)}")
         if gradient is not None and not callable(gradient):
-            raise TypeError(f"gradient must be callable or None, got {type(gradient).__name__}")
+            raise InvalidTypeError(
+                f"gradient must be callable or None, got {type(gradient).__name__} {_short(gradient)}"
+            )
         self._height = height
         self._gradient = gradient
 
@@ -60,8 +66,18 @@ class FunctionSurface:
         z : (...) float
             Shape S (whatever the user's callable returns, as floats).
         """
-        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
-        return np.asarray(self._height(x, y), dtype=float)
+        x, y = np.broadcast_arrays(*coordinates(x, y)[:2])
+        return self._heights(x, y)
+
+    def _heights(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The user's heights as floats; a SurfaceError if they are not numbers."""
+        values = self._height(x, y)
+        try:
+            return np.asarray(values, dtype=float)
+        except (TypeError, ValueError):
+            raise SurfaceError(
+                f"surface height(x, y) returned {type(values).__name__} {_short(values)}, not numbers"
+            ) from None
 
     def gradient(self, x: ArrayLike, y: ArrayLike):
         """``(dz/dx, dz/dy)``: the user's gradient as it returns it, or fourth-order central differences.
@@ -76,7 +92,7 @@ class FunctionSurface:
         gx, gy : (...) float
             Shape S each (the planner checks what a user's gradient returns).
         """
-        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        x, y = np.broadcast_arrays(*coordinates(x, y)[:2])
         if self._gradient is not None:
             return self._gradient(x, y)
         return self._difference(x, y, axis=0), self._difference(x, y, axis=1)
@@ -89,7 +105,7 @@ class FunctionSurface:
 
         def f(offset):
             if axis == 0:
-                return np.asarray(self._height(x + offset, y), dtype=float)
-            return np.asarray(self._height(x, y + offset), dtype=float)
+                return self._heights(x + offset, y)
+            return self._heights(x, y + offset)
 
         return (8.0 * (f(step) - f(-step)) - (f(2.0 * step) - f(-2.0 * step))) / (12.0 * step)

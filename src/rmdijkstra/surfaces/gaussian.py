@@ -5,6 +5,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._validation import _short, count_word
+from ..errors import InvalidValueError
+from .protocol import coordinates, real_array
+
 __all__ = ["GaussianPeaks"]
 
 
@@ -16,7 +20,7 @@ class GaussianPeaks:
     amplitudes : (p,) float
         Peak heights ``A`` (negative values make pits).
     centers : (p, 2) float
-        Peak centres ``(x0, y0)``.
+        Peak centres ``(x0, y0)``; for one peak, its ``(x0, y0)`` alone will do.
     sigmas : (p,) float or float
         Peak widths ``sigma`` > 0 (one value is used for every peak).
 
@@ -30,19 +34,36 @@ class GaussianPeaks:
     """
 
     def __init__(self, amplitudes: ArrayLike, centers: ArrayLike, sigmas: ArrayLike) -> None:
-        amplitudes = np.atleast_1d(np.asarray(amplitudes, dtype=float))
-        centers = np.asarray(centers, dtype=float).reshape(-1, 2)
-        sigmas = np.broadcast_to(np.asarray(sigmas, dtype=float), amplitudes.shape).copy()
-        if amplitudes.ndim != 1 or centers.shape[0] != amplitudes.size:
-            raise ValueError(
-                f"centers must have one (x0, y0) per amplitude: got {amplitudes.size} amplitudes "
-                f"and centers of shape {centers.shape}"
+        given_amplitudes, given_centers, given_sigmas = amplitudes, centers, sigmas
+        amplitudes = np.atleast_1d(real_array(amplitudes, "amplitudes")).copy()  # a copy: the caller's array may change
+        if amplitudes.ndim != 1:
+            raise InvalidValueError(
+                f"amplitudes must be a flat list of numbers, one per peak, got {_short(given_amplitudes)} "
+                f"of shape {amplitudes.shape}"
             )
+        peaks = amplitudes.size
+        centers = real_array(centers, "centers").copy()
+        if centers.shape == (2,) and peaks == 1:
+            centers = centers.reshape(1, 2)  # the one peak's (x0, y0)
+        elif centers.size == 0 and peaks == 0:
+            centers = centers.reshape(0, 2)
+        if centers.shape != (peaks, 2):
+            raise InvalidValueError(
+                f"centers must have one (x0, y0) per amplitude: got {count_word(peaks, 'amplitude')} "
+                f"and centers of shape {centers.shape}: {_short(given_centers)}"
+            )
+        sigmas = real_array(sigmas, "sigmas")
+        if sigmas.ndim > 1 or sigmas.size not in (1, peaks):
+            raise InvalidValueError(
+                f"sigmas must be one width for every peak or one per amplitude ({peaks}), got "
+                f"{_short(given_sigmas)} of shape {sigmas.shape}"
+            )
+        sigmas = np.broadcast_to(sigmas, amplitudes.shape).copy()
         for name, values in (("amplitudes", amplitudes), ("centers", centers), ("sigmas", sigmas)):
             if not np.all(np.isfinite(values)):
-                raise ValueError(f"{name} must be finite, got {values.tolist()}")
+                raise InvalidValueError(f"{name} must be finite, got {_short(values.tolist())}")
         if np.any(sigmas <= 0):
-            raise ValueError(f"sigmas must be > 0, got {sigmas.tolist()}")
+            raise InvalidValueError(f"sigmas must be > 0, got {_short(sigmas.tolist())}")
         self.amplitudes = amplitudes
         self.centers = centers
         self.sigmas = sigmas
@@ -55,9 +76,8 @@ class GaussianPeaks:
 
     def _terms(self, x, y):
         """Per-peak offsets and values, each of shape (p,) + S."""
-        x = np.asarray(x, dtype=float)
-        y = np.asarray(y, dtype=float)
-        expand = (slice(None),) + (None,) * np.broadcast(x, y).ndim
+        x, y, shape = coordinates(x, y)
+        expand = (slice(None),) + (None,) * len(shape)
         dx = x - self.centers[:, 0][expand]
         dy = y - self.centers[:, 1][expand]
         inv_two_var = (0.5 / self.sigmas**2)[expand]

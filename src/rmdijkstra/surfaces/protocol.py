@@ -11,9 +11,40 @@ from typing import Callable, Protocol, runtime_checkable
 
 import numpy as np
 
-from ..errors import SurfaceError
+from .._validation import _short
+from ..errors import InvalidTypeError, InvalidValueError, SurfaceError
 
 __all__ = ["Surface", "as_surface", "evaluate_height", "evaluate_gradient", "evaluate_hessian"]
+
+
+def real_array(value, name: str) -> np.ndarray:
+    """``value`` as a float array; an InvalidValueError naming ``name`` unless it holds real numbers only.
+
+    Strings, complex numbers, ``None`` and ragged lists are refused rather than converted.
+    """
+    try:
+        array = np.asarray(value)
+        if array.dtype.kind not in "biuf":
+            # str, bytes, complex, dates, None (which numpy would make nan): not real numbers
+            if array.dtype.kind != "O" or any(v is None for v in array.flat):
+                raise TypeError
+            array = array.astype(float)  # other objects: Fractions, Decimals, ...
+        return array.astype(float, copy=False)
+    except (TypeError, ValueError):
+        raise InvalidValueError(f"{name} must be real numbers, got {_short(value)}") from None
+
+
+def coordinates(x, y) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
+    """``x`` and ``y`` as float arrays and their broadcast shape; InvalidValueError if they are not numbers
+    or their shapes do not broadcast."""
+    xa, ya = real_array(x, "x"), real_array(y, "y")
+    try:
+        shape = np.broadcast(xa, ya).shape
+    except ValueError:
+        raise InvalidValueError(
+            f"x and y must have shapes that broadcast together, got shapes {xa.shape} and {ya.shape}"
+        ) from None
+    return xa, ya, shape
 
 
 @runtime_checkable
@@ -51,9 +82,14 @@ def as_surface(surface: Surface | str | Callable) -> Surface:
         from .function import FunctionSurface
 
         return FunctionSurface(surface)
-    raise TypeError(
+    if callable(getattr(surface, "height", None)):
+        raise InvalidTypeError(
+            f"surface {_short(surface)} has a height method but no gradient method; give it one, "
+            "or pass FunctionSurface(surface.height) for a central-difference gradient"
+        )
+    raise InvalidTypeError(
         "surface must have height(x, y) and gradient(x, y) methods, or be an expression "
-        f"string or a callable z(x, y); got {type(surface).__name__}"
+        f"string or a callable z(x, y); got {type(surface).__name__} {_short(surface)}"
     )
 
 
