@@ -378,3 +378,18 @@ def test_a_long_narrow_workspace(method, options):
     result = planner.query((0.5, 0.0), (39.0, 1.5))
     exact = tilted_length(a, b, (0.5, 0.0), (39.0, 1.5))
     assert exact * (1 - 1e-12) <= result.length <= exact * (1 + (1e-10 if method == "geodesic" else 2e-3))
+
+
+@settings(max_examples=15)
+@given(seed=st.integers(0, 10**6))
+def test_the_edge_cache_never_changes_a_result(seed):
+    """A sequence of queries on one complete-graph planner gives what a fresh planner gives for each."""
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-1, 11, (80, 2))
+    pairs = rng.uniform(-1, 11, (4, 2, 2))
+    shared = Planner(DuckPeak(), bounds=BOUNDS, points=points)
+    for start, goal in [*pairs, *pairs[::-1]]:
+        fresh = Planner(DuckPeak(), bounds=BOUNDS, points=points).query(start, goal)
+        again = shared.query(start, goal)
+        assert again.graph_cost == fresh.graph_cost
+        np.testing.assert_array_equal(again.path_nodes, fresh.path_nodes)

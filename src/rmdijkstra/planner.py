@@ -20,6 +20,7 @@ from typing import Callable, Iterable
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._threads import HoldsLock
 from ._validation import as_bounds, as_count, as_point, as_points, check_inside, choice, count_word, shown
 from .budget import BYTES_PER_CACHED_EDGE, BYTES_PER_EDGE, BYTES_PER_NODE, check_memory, lazy_search_bytes
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
@@ -59,7 +60,7 @@ _LIFT_DENSITY = 2
 _NO_PREDECESSOR = -9999
 
 
-class Planner:
+class Planner(HoldsLock):
     """Shortest paths on one surface: the roadmap built once, then many queries.
 
     Parameters
@@ -316,17 +317,6 @@ class Planner:
             with self._lock:
                 roadmap = self._lattices.setdefault(resolution, roadmap)
         return roadmap
-
-    # -- pickling: the lock is per process ------------------------------------------------------------------
-
-    def __getstate__(self):
-        state = dict(self.__dict__)
-        del state["_lock"]
-        return state
-
-    def __setstate__(self, state):
-        self.__dict__.update(state)
-        self._lock = threading.Lock()
 
     def __repr__(self) -> str:
         return (f"Planner(method={self.options.method!r}, graph={self.options.graph!r}, "

@@ -12,6 +12,7 @@ import threading
 
 import numpy as np
 
+from .._threads import HoldsLock
 from ..costs import ROUNDING_SLACK, plane_distance
 from ..roadmap.graphs import knn_pairs, symmetric_graph
 from .astar import best_first
@@ -47,6 +48,8 @@ class CompleteWeigher:
 
     def __init__(self, points: np.ndarray, cost, cache: "EdgeCache | None" = None) -> None:
         self.points, self.cost, self.cache = points, cost, cache
+        if cache is not None:
+            cache.start_query()
 
     def weigh_from(self, node: int, others: np.ndarray) -> np.ndarray:
         """(E,) weights of the edges from ``node`` to ``others`` (E,)."""
@@ -75,14 +78,17 @@ class _SubsetWeigher(CompleteWeigher):
         return self.parent.weigh_pairs(np.minimum(self.keep[i], self.keep[j]), np.maximum(self.keep[i], self.keep[j]))
 
 
-class EdgeCache:
-    """Edge weights of the complete graph weighed so far, kept per expanded node for later queries.
+class EdgeCache(HoldsLock):
+    """Edge weights of the complete graph weighed by earlier queries, per expanded node.
 
     Weights between roadmap nodes do not depend on start and goal, so a
     :class:`~rmdijkstra.Planner` keeps them: a later query that expands the
     same node reuses them instead of calling the surface again. Every edge
     is weighed in one orientation (low id, high id), so a cached weight is
     the same float as a fresh one and results do not depend on the cache.
+    A query only notes what it weighed (an append); the notes are sorted into
+    the per-node tables when the next query starts, so a single query (``plan()``)
+    pays next to nothing for the cache.
 
     Parameters
     ----------
@@ -98,8 +104,10 @@ class EdgeCache:
         self.cost = cost
         self.max_edges = int(max_edges)
         self.size = 0
-        self._ids: dict[int, np.ndarray] = {}
-        self._weights: dict[int, np.ndarray] = {}
+        # node -> (sorted ids, weights): one dict, replaced whole, so a reader never sees half of an update.
+        self._table: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._noted: list[tuple[int, np.ndarray, np.ndarray]] = []
+        self._noted_size = 0
         self._lock = threading.Lock()  # two threads may query one planner at once
 
     def weigh_from(self, node: int, others: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -109,45 +117,50 @@ class EdgeCache:
         query points. Roadmap-to-roadmap weights come from the cache where it
         has them.
         """
-        cached_ids = self._ids.get(node)
-        if cached_ids is None:
+        entry = self._table.get(node)
+        if entry is None:
             weights = weigh_oriented(self.cost, points, node, others)
-            if node < len(self.nodes):
-                self._keep(node, others, weights)
+            self._note(node, others, weights)
             return weights
+        cached_ids, cached_weights = entry
         at = np.minimum(np.searchsorted(cached_ids, others), len(cached_ids) - 1)
         hit = cached_ids[at] == others
         if hit.all():
-            return self._weights[node][at]
+            return cached_weights[at]
         weights = np.empty(len(others))
-        weights[hit] = self._weights[node][at[hit]]
+        weights[hit] = cached_weights[at[hit]]
         fresh = others[~hit]
         weights[~hit] = weigh_oriented(self.cost, points, node, fresh)
-        self._keep(node, fresh, weights[~hit])
+        self._note(node, fresh, weights[~hit])
         return weights
 
-    def _keep(self, node: int, ids: np.ndarray, weights: np.ndarray) -> None:
-        """Add the weights of edges from roadmap node ``node`` to ``ids`` (sorted): query points are not kept."""
-        roadmap = int(np.searchsorted(ids, len(self.nodes)))
-        ids, weights = ids[:roadmap], weights[:roadmap]
-        if not roadmap or self.size + roadmap > self.max_edges:
+    def _note(self, node: int, ids: np.ndarray, weights: np.ndarray) -> None:
+        """Note the weights of edges from ``node`` to ``ids`` (sorted), for the next query; query points are not kept."""
+        if node >= len(self.nodes) or self.size + self._noted_size + len(ids) > self.max_edges:
             return
+        self._noted.append((node, ids, weights))  # list.append is atomic: no lock needed
+        self._noted_size += len(ids)
+
+    def start_query(self) -> None:
+        """Sort what earlier queries noted into the per-node tables (duplicates and query points dropped)."""
         with self._lock:
-            if node in self._ids:
-                ids, weights = np.concatenate([self._ids[node], ids]), np.concatenate([self._weights[node], weights])
-                order = np.argsort(ids, kind="stable")
-                ids, weights = ids[order], weights[order]
-            self._ids[node], self._weights[node] = ids, weights
-            self.size += roadmap
-
-    def __getstate__(self):
-        state = dict(self.__dict__)
-        del state["_lock"]
-        return state
-
-    def __setstate__(self, state):
-        self.__dict__.update(state)
-        self._lock = threading.Lock()
+            if not self._noted:
+                return
+            noted, self._noted, self._noted_size = self._noted, [], 0
+            n = len(self.nodes)
+            table = [(node, ids, w) for node, (ids, w) in self._table.items()]
+            tails = np.concatenate([np.full(len(ids), node) for node, ids, _ in noted + table])
+            heads = np.concatenate([ids for _, ids, _ in noted + table])
+            weights = np.concatenate([w for _, _, w in noted + table])
+            keep = heads < n
+            key, first = np.unique(tails[keep].astype(np.int64) * n + heads[keep], return_index=True)
+            weights = weights[keep][first]
+            tails, heads = key // n, key % n
+            starts = np.flatnonzero(np.r_[True, tails[1:] != tails[:-1]])
+            ends = np.r_[starts[1:], len(tails)]
+            # A loop over the nodes, not the edges; one assignment publishes the new table.
+            self._table = {int(tails[a]): (heads[a:b], weights[a:b]) for a, b in zip(starts, ends)}
+            self.size = len(key)
 
 
 def astar_complete(weigher: CompleteWeigher, source: int, target: int, upper: float = np.inf):

@@ -22,6 +22,8 @@ def real_array(value, name: str) -> np.ndarray:
 
     Strings, complex numbers, ``None`` and ragged lists are refused rather than converted.
     """
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        return value  # the planner's own arrays: nothing to check, and this is on every surface call
     try:
         array = np.asarray(value)
         if array.dtype.kind not in "biuf":
