@@ -136,7 +136,8 @@ class EdgeCache(HoldsLock):
 
     def _note(self, node: int, ids: np.ndarray, weights: np.ndarray) -> None:
         """Note the weights of edges from ``node`` to ``ids`` (sorted), for the next query; query points are not kept."""
-        if node >= len(self.nodes) or self.size + self._noted_size + len(ids) > self.max_edges:
+        n = len(self.nodes)
+        if node >= n or not len(ids) or ids[0] >= n or self.size + self._noted_size + len(ids) > self.max_edges:
             return
         self._noted.append((node, ids, weights))  # list.append is atomic: no lock needed
         self._noted_size += len(ids)
@@ -154,6 +155,8 @@ class EdgeCache(HoldsLock):
             weights = np.concatenate([w for _, _, w in noted + table])
             keep = heads < n
             key, first = np.unique(tails[keep].astype(np.int64) * n + heads[keep], return_index=True)
+            if not len(key):
+                return
             weights = weights[keep][first]
             tails, heads = key // n, key % n
             starts = np.flatnonzero(np.r_[True, tails[1:] != tails[:-1]])
