@@ -119,11 +119,15 @@ def _corridors(nodes, graph, source, goal, tolerance, spacing):
     eligible = through <= best * (1.0 + tolerance)
     found = [(best, path_from_predecessors(pred[0], source, goal))]
     covered = cKDTree(_dense(nodes[found[0][1]], spacing / 2))
+    separation = _CORRIDOR_SEPARATION * spacing
+    candidates = np.flatnonzero(eligible)
     while len(found) < _MAX_CORRIDORS:
-        far = eligible & (covered.query(nodes)[0] > _CORRIDOR_SEPARATION * spacing)
-        if not far.any():
+        # Only near-optimal nodes can mark a corridor, and a node once covered stays covered.
+        distance = covered.query(nodes[candidates], distance_upper_bound=separation * (1 + 1e-12))[0]
+        candidates = candidates[distance > separation]
+        if not len(candidates):
             break
-        via = int(np.flatnonzero(far)[np.argmin(through[far])])
+        via = int(candidates[np.argmin(through[candidates])])
         to_via = path_from_predecessors(pred[0], source, via)
         from_via = path_from_predecessors(pred[1], goal, via)[::-1]
         path = np.r_[to_via, from_via[1:]]
@@ -133,12 +137,14 @@ def _corridors(nodes, graph, source, goal, tolerance, spacing):
 
 
 def _dense(vertices, step):
-    """Points along a polyline no farther than ``step`` apart."""
-    pieces = [vertices[:1]]
-    for a, b in zip(vertices[:-1], vertices[1:]):
-        count = max(1, int(np.ceil(np.hypot(*(b - a)) / step)))
-        pieces.append(a + np.outer(np.arange(1, count + 1) / count, b - a))
-    return np.vstack(pieces)
+    """Points along a polyline no farther than ``step`` apart: (k, 2), the first vertex included."""
+    d = np.diff(vertices, axis=0)
+    counts = np.maximum(1, np.ceil(np.hypot(d[:, 0], d[:, 1]) / step).astype(np.intp))
+    segment = np.repeat(np.arange(len(d)), counts)
+    # The fraction along each segment: 1/c, 2/c, ..., 1 for a segment cut into c pieces.
+    within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts) + 1
+    fraction = within / counts[segment]
+    return np.vstack([vertices[:1], vertices[segment] + fraction[:, None] * d[segment]])
 
 
 def _leaves(curve, bounds) -> bool:
