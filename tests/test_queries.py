@@ -393,3 +393,12 @@ def test_the_edge_cache_never_changes_a_result(seed):
         again = shared.query(start, goal)
         assert again.graph_cost == fresh.graph_cost
         np.testing.assert_array_equal(again.path_nodes, fresh.path_nodes)
+
+
+@pytest.mark.parametrize("method", ["rm-dijkstra", "rm-astar", "dijkstra", "astar"])
+def test_zero_samples_without_bounds_is_the_straight_segment(method):
+    """No bounds and no samples: start and goal are the only nodes, and every graph joins them."""
+    result = plan(TiltedPlane(0.2, 0.1), (0, 0), (3, 4), method=method, samples=0)
+    np.testing.assert_array_equal(result.vertices, [[0, 0], [3, 4]])
+    assert result.length == pytest.approx(tilted_length(0.2, 0.1, (0, 0), (3, 4)), rel=1e-14)
+    assert result.bounds is None and result.samples == 0
