@@ -65,7 +65,9 @@ def test_lattice_joins_start_and_goal_off_the_grid():
     # A query's edges are weighed like the roadmap's: on flat ground, the plane distance.
     np.testing.assert_allclose(connections.weight, np.hypot(*(grid[connections.node]
                                - np.array([[0.5, 0.5], [7.5, 7.2]])[connections.point]).T), rtol=1e-14)
-    assert not roadmap.joins(np.array([0.5, 0.5]), np.array([[0.6, 0.6]]))[0]  # lattice: only via the grid
+    # Query points join each other on a lattice only where they coincide: otherwise via the grid.
+    source, point = roadmap.joined(np.array([[0.5, 0.5]]), np.array([[0.6, 0.6], [0.5, 0.5]]))
+    assert source.tolist() == [0] and point.tolist() == [1]
 
 
 def test_knn_connection_is_the_symmetric_rule():
@@ -80,8 +82,15 @@ def test_knn_connection_is_the_symmetric_rule():
     assert roadmap.connect(np.array([[5.8, 0.0]])).node.tolist() == [2]
     # Point (0.4, 0): nearest is node 0; node 1 (whose nearest is 1.0 away) takes it too, at 0.6.
     assert sorted(roadmap.connect(np.array([[0.4, 0.0]])).node.tolist()) == [0, 1]
-    # Two query points join each other when one is among the other's k nearest of the roadmap and it.
-    assert roadmap.joins(np.array([0.2, 0.0]), np.array([[0.3, 0.0], [5.0, 0.0]])).tolist() == [True, False]
+    # Two query points join each other when one is among the other's k nearest of the roadmap and it:
+    # (0.3, 0) is nearer (0.2, 0) than its nearest node; (5, 0) is not, nor is (0.2, 0) nearer (5, 0) than node 2.
+    source, point = roadmap.joined(np.array([[0.2, 0.0]]), np.array([[0.3, 0.0], [5.0, 0.0]]))
+    assert point.tolist() == [0]
+    # Many points: the reverse neighbours come from the per-node balls; the same pairs as one point at a time.
+    many = np.column_stack([np.linspace(-1, 12, 40), np.zeros(40)])
+    together = roadmap.connect(many)
+    one_by_one = [roadmap.connect(p[None]).node.tolist() for p in many]
+    assert [sorted(together.node[together.point == i].tolist()) for i in range(40)] == [sorted(x) for x in one_by_one]
 
 
 @pytest.mark.parametrize("graph", ["knn", "radius", "lattice"])

@@ -402,3 +402,34 @@ def test_zero_samples_without_bounds_is_the_straight_segment(method):
     np.testing.assert_array_equal(result.vertices, [[0, 0], [3, 4]])
     assert result.length == pytest.approx(tilted_length(0.2, 0.1, (0, 0), (3, 4)), rel=1e-14)
     assert result.bounds is None and result.samples == 0
+
+
+@settings(max_examples=40)
+@given(seed=st.integers(0, 10**6), name=st.sampled_from(["knn", "radius", "lattice", "complete", "complete, unpruned"]))
+def test_a_field_equals_queries_at_random_points_on_every_graph(seed, name):
+    """Float for float, at random sources and points: the field read at a point is the query's graph cost."""
+    planner = _planner(name)
+    rng = np.random.default_rng(seed)
+    source, points = rng.uniform(-1, 11, 2), rng.uniform(-1, 11, (6, 2))
+    field = planner.distances(source)
+    np.testing.assert_array_equal(field(points), [planner.query(source, p).graph_cost for p in points])
+    assert field(source) == 0.0 == planner.query(source, source).graph_cost
+    np.testing.assert_array_equal(field.path_to(source).vertices, [source])
+
+
+@settings(max_examples=50)
+@given(seed=st.integers(0, 10**6))
+def test_the_pruned_search_equals_the_full_complete_graph_at_random_pairs(seed):
+    pruned, full = _planner("complete"), _planner("complete, unpruned")
+    start, goal = np.random.default_rng(seed).uniform(-1, 11, (2, 2))
+    assert pruned.query(start, goal).graph_cost == full.query(start, goal).graph_cost
+
+
+_PLANNERS: dict = {}
+
+
+def _planner(name):
+    """One planner per graph for the Hypothesis tests above (building them once keeps the examples fast)."""
+    if name not in _PLANNERS:
+        _PLANNERS[name] = Planner(DuckPeak(), bounds=BOUNDS, **GRAPH_OPTIONS[name])
+    return _PLANNERS[name]

@@ -62,11 +62,14 @@ class NoPathError(RMDijkstraError):
     ----------
     start, goal : tuple of float
         The plane points that could not be joined.
+    hint : str
+        What to raise to join them.
     """
 
     def __init__(self, start, goal, hint: str = ""):
         self.start = tuple(float(v) for v in start)
         self.goal = tuple(float(v) for v in goal)
+        self.hint = hint
         message = f"no path from start {self.start} to goal {self.goal}"
         if hint:
             message += f": {hint}"

@@ -15,21 +15,28 @@ import numbers
 import threading
 import time
 from dataclasses import replace
-from typing import Callable, Iterable
+from typing import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from ._threads import HoldsLock
 from ._validation import as_bounds, as_count, as_point, as_points, check_inside, choice, count_word, shown
-from .budget import BYTES_PER_CACHED_EDGE, BYTES_PER_EDGE, BYTES_PER_NODE, check_memory, lazy_search_bytes
+from .budget import (
+    BYTES_PER_CACHED_EDGE,
+    BYTES_PER_EDGE,
+    QUERY_BYTES_PER_EDGE,
+    check_memory,
+    explicit_edges,
+    roadmap_bytes,
+)
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
 from .errors import InvalidValueError, NoPathError
 from .geodesic.corridors import GLOBAL_QUADRATURE, find_geodesic
 from .geodesic.refine import PolylineCurve
 from .methods import DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
 from .metric import lift, polyline_length
-from .results import DistanceField, PlanResult
+from .results import DistanceField, PlanResult, _picklable
 from .roadmap.graphs import lattice_points, prm_k, prm_radius
 from .roadmap.roadmap import Connections, Roadmap, build_roadmap
 from .roadmap.samples import as_rng, draw_samples
@@ -40,12 +47,6 @@ from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_
 
 __all__ = ["Planner", "plan"]
 
-#: What to do when a complete graph exceeds the memory budget.
-COMPLETE_ADVICE = (
-    "use fewer samples, raise the memory budget, or use method 'dijkstra' or 'astar' "
-    "(k-nearest-neighbour graphs)"
-)
-
 # Smallest area used for the radius default when the points span no area (all on a line).
 _TINY_AREA = 1e-300
 
@@ -55,6 +56,9 @@ _CACHE_SHARE = 0.5
 # A geodesic result's vertices: this many per curve_points of the smooth curve; its lift is this much denser.
 _GEODESIC_VERTICES = 4
 _LIFT_DENSITY = 2
+
+# A field point that no node and no source reaches.
+_UNREACHED = np.iinfo(np.intp).min
 
 # What csgraph returns for "no predecessor".
 _NO_PREDECESSOR = -9999
@@ -230,13 +234,15 @@ class Planner(HoldsLock):
             order = GLOBAL_QUADRATURE if info.search == "geodesic" else options.quadrature
             self.cost = SurfaceLengthCost(self.surface, order)
         self._lock = threading.Lock()
+        self._build_lock = threading.RLock()
         self._lattices: dict[int, Roadmap] = {}
         self._edge_cache = None
         self._complete_adjacency = None
         if options.graph == "complete" and options.prune:
             self.roadmap = Roadmap(points, "complete", self.cost)
-            spare = options.memory_budget - self._build_bytes(options, count, area)
-            self._edge_cache = EdgeCache(points, self.cost, max(0, int(_CACHE_SHARE * spare)) // BYTES_PER_CACHED_EDGE)
+            share = int(_CACHE_SHARE * (options.memory_budget - self._held))
+            self._reserve(share, "the edge cache", f"raise {shown('memory_budget')}")
+            self._edge_cache = EdgeCache(points, self.cost, share // BYTES_PER_CACHED_EDGE)
         else:
             self.roadmap = self._build(points, options)
             if lattice:
@@ -268,39 +274,47 @@ class Planner(HoldsLock):
                 raise InvalidValueError(f"{shown('k')} must be less than the number of samples, {count}, got {k}")
             return options.resolved(k=options.k if options.k is not None else prm_k(n))
         if options.graph == "radius" and options.radius is None:
+            if area <= _TINY_AREA:
+                raise InvalidValueError(f"the points span no area, so graph 'radius' has no default radius: "
+                                        f"give {shown('radius')} or {shown('bounds')}")
             return options.resolved(radius=prm_radius(n, area))
         return options
 
-    @staticmethod
-    def _explicit_edges(options: PlannerOptions, count: int, area: float) -> int:
-        """Edges the explicit roadmap will hold, at most (for the memory check)."""
-        if options.graph == "complete":  # a query's graph: the roadmap's nodes and its two points
-            return (count + 2) * (count + 1) // 2
-        if options.graph == "knn":
-            return count * options.k
-        if options.graph == "lattice":
-            return options.resolution**2 * options.stencil // 2
-        r = options.radius  # expected pairs within r, with a margin for clustering
-        return int(min(count * (count - 1) // 2, 2 * count * count * np.pi * r * r / (2 * max(area, _TINY_AREA)) + count))
-
-    def _build_bytes(self, options: PlannerOptions, count: int, area: float) -> float:
-        nodes_bytes = BYTES_PER_NODE * (count + 2)
-        if options.graph == "complete" and options.prune:
-            return nodes_bytes + lazy_search_bytes(count + 2, options.quadrature)
-        return nodes_bytes + self._explicit_edges(options, count, area) * BYTES_PER_EDGE
+    def _roadmap_bytes(self, options: PlannerOptions, count: int, area: float) -> int:
+        return roadmap_bytes(options.graph, count, prune=bool(options.prune), quadrature=options.quadrature or 0,
+                             k=options.k, radius=options.radius, resolution=options.resolution,
+                             stencil=options.stencil, area=area)
 
     def _check_budget(self, options: PlannerOptions, count: int, area: float) -> None:
         """Refuse, before any work, a planner whose memory estimate exceeds the budget."""
-        need = self._build_bytes(options, count, area)
+        need = self._roadmap_bytes(options, count, area)
         if options.graph == "complete" and options.prune:
             what = f"the pruned search over {count + 2:,} nodes"
-            advice = "use fewer samples or raise the memory budget"
+            advice = f"use fewer {shown('samples') or 'samples'} or raise {shown('memory_budget')}"
         else:
-            edges = self._explicit_edges(options, count, area)
+            edges = explicit_edges(options.graph, count, k=options.k, radius=options.radius,
+                                   resolution=options.resolution, stencil=options.stencil, area=area)
             nodes = count + 2 if options.graph == "complete" else count
             what = f"the {options.graph} graph on {nodes:,} nodes ({edges:,} edges)"
-            advice = COMPLETE_ADVICE if options.graph == "complete" else "use fewer samples or a sparser graph"
+            advice = self._budget_advice(options.graph)
         check_memory(need, options.memory_budget, what, advice)
+        self._held = need
+
+    @staticmethod
+    def _budget_advice(graph: str) -> str:
+        raise_budget = f"raise {shown('memory_budget')}"
+        if graph == "lattice":
+            return f"use a lower {shown('resolution')} or {raise_budget}"
+        if graph == "complete":
+            return (f"use fewer {shown('samples')}, {raise_budget}, or {shown('graph')} 'knn' or 'radius' "
+                    "(sparse graphs)")
+        return f"use fewer {shown('samples')}, a sparser graph, or {raise_budget}"
+
+    def _reserve(self, need: int, what: str, advice: str) -> None:
+        """Refuse ``need`` more bytes where they would take the planner over its budget; else book them."""
+        with self._lock:
+            check_memory(self._held + need, self.options.memory_budget, what, advice)
+            self._held += need
 
     def _build(self, points: np.ndarray, options: PlannerOptions) -> Roadmap:
         return build_roadmap(points, options.graph, self.cost, k=options.k, radius=options.radius,
@@ -308,14 +322,15 @@ class Planner(HoldsLock):
 
     def _lattice_at(self, resolution: int) -> Roadmap:
         """The geodesic's lattice at ``resolution`` points per side, built once and kept."""
-        roadmap = self._lattices.get(resolution)
-        if roadmap is None:
-            options = self.options.resolved(resolution=resolution)
-            check_memory(self._build_bytes(options, resolution**2, self._area(None)), options.memory_budget,
-                         f"the geodesic's {resolution} x {resolution} lattice", "use a coarser resolution")
-            roadmap = self._build(lattice_points(self.bounds, resolution), options)
-            with self._lock:
-                roadmap = self._lattices.setdefault(resolution, roadmap)
+        with self._build_lock:  # two threads never build the same lattice twice
+            roadmap = self._lattices.get(resolution)
+            if roadmap is None:
+                options = self.options.resolved(resolution=resolution)
+                self._reserve(self._roadmap_bytes(options, resolution**2, self._area(None)),
+                              f"the geodesic's finer {resolution} x {resolution} lattice, with the planner's "
+                              "others,", f"raise {shown('memory_budget')}")
+                roadmap = self._build(lattice_points(self.bounds, resolution), options)
+                self._lattices[resolution] = roadmap
         return roadmap
 
     def __repr__(self) -> str:
@@ -377,17 +392,20 @@ class Planner(HoldsLock):
             array = np.asarray(pairs, dtype=float)
         except (TypeError, ValueError):
             raise InvalidValueError(f"pairs must be a (q, 2, 2) array of (start, goal) points, got {pairs!r:.80}") from None
+        if array.size == 0 and array.ndim <= 1:
+            return []
         if array.ndim != 3 or array.shape[1:] != (2, 2):
             raise InvalidValueError(f"pairs must be a (q, 2, 2) array of (start, goal) points, got shape {array.shape}")
         checked = [(self._query_point(s, f"pairs[{i}] start"), self._query_point(g, f"pairs[{i}] goal"))
                    for i, (s, g) in enumerate(array)]
         results: list[PlanResult | None] = []
-        for start, goal in checked:
+        for index, (start, goal) in enumerate(checked):
             try:
                 results.append(self._query(start, goal))
-            except NoPathError:
+            except NoPathError as error:
                 if on_no_path == "raise":
-                    raise
+                    raise NoPathError(start, goal, f"{error.hint}; pair {index} of {len(checked)} (pass "
+                                      "on_no_path='none' to get None for it and the other routes)") from None
                 results.append(None)
         return results
 
@@ -431,7 +449,7 @@ class Planner(HoldsLock):
         roadmap = self._explicit_roadmap()
         connections = roadmap.connect(np.vstack([start, goal]))
         direct = []
-        if roadmap.joins(start, goal[None])[0]:
+        if len(roadmap.joined(start[None], goal[None])[0]):
             direct.append((0, 1, float(self.cost.weigh(start[None], goal[None])[0])))
         return roadmap.with_points(2, connections, direct)
 
@@ -439,14 +457,16 @@ class Planner(HoldsLock):
         """The roadmap with its edges stored: for the pruned complete graph, built on first need within the budget."""
         if self._edge_cache is None:
             return self.roadmap
-        if self._complete_adjacency is None:
-            count = len(self.points)
-            edges = count * (count - 1) // 2
-            check_memory(BYTES_PER_NODE * count + edges * BYTES_PER_EDGE, self.options.memory_budget,
-                         f"a one-to-all search needs the whole complete graph on {count:,} nodes ({edges:,} edges), "
-                         "which", "use graph 'knn' or 'radius' for distance fields, fewer samples, or a larger "
-                         "memory budget")
-            self._complete_adjacency = self._build(self.points, self.options)
+        with self._build_lock:
+            if self._complete_adjacency is None:
+                count = len(self.points)
+                edges = count * (count - 1) // 2
+                self._reserve(edges * (BYTES_PER_EDGE + QUERY_BYTES_PER_EDGE),
+                              f"a one-to-all search needs the whole complete graph on {count:,} nodes ({edges:,} "
+                              "edges), which, with the planner's edge cache,",
+                              f"use {shown('graph')} 'knn' or 'radius' for distance fields, fewer "
+                              f"{shown('samples')}, or raise {shown('memory_budget')}")
+                self._complete_adjacency = self._build(self.points, self.options)
         return self._complete_adjacency
 
     def _heuristic(self, nodes, graph, target):
@@ -484,6 +504,7 @@ class Planner(HoldsLock):
         done = time.perf_counter()
         timings = {"connect": connected - began, "search": searched - connected, "length": done - searched,
                    "total": done - began}
+        extra.setdefault("smooth_curve", PolylineCurve(vertices))
         return PlanResult(method=self.options.method, vertices=vertices, length=length, graph_cost=float(cost),
                           curve=curve, points=self.points, nodes=nodes, path_nodes=path, start=start, goal=goal,
                           bounds=self.bounds, options=self._options_dict(), diagnostics=diagnostics,
@@ -541,6 +562,9 @@ class Planner(HoldsLock):
     def distances(self, source: ArrayLike, *, targets: ArrayLike | None = None) -> DistanceField:
         """The one-to-all distance field over the roadmap from one source or several.
 
+        One Dijkstra search, whatever search the method uses for queries (a
+        field has no goal to aim A* at).
+
         Parameters
         ----------
         source : (2,) or (s, 2) float
@@ -579,28 +603,38 @@ class Planner(HoldsLock):
             nodes=self.points, values=dist[:n], source=sources, nearest=nearest[:n], predecessors=predecessors,
             method=self.options.method, options=self._options_dict(), bounds=self.bounds,
             timings={"connect": connected - began, "search": done - connected, "total": done - began},
-            surface=self.surface, _planner=self,
+            seed=self.seed, surface=self.surface, _planner=self,
         )
         if checked_targets is None:
             return field
         return replace(field, targets=checked_targets, target_values=self._field_values(field, checked_targets)[0])
 
     def _sources(self, source) -> np.ndarray:
-        array = np.asarray(source, dtype=float) if not isinstance(source, str) else None
-        if array is not None and array.shape == (2,):
+        try:
+            array = np.asarray(source, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidValueError(f"{shown('source')} must be a point (x, y) or an (s, 2) array of points, got "
+                                    f"{source!r:.60}") from None
+        if array.shape == (2,):
             return self._query_point(array, "source")[None, :]
-        return self._points_inside(source, "source")
+        return self._points_inside(array, "source")
 
     def _points_inside(self, value, name: str) -> np.ndarray:
         points = as_points(value, name)
         if len(points) == 0:
-            raise InvalidValueError(f"{name} must hold at least one point, got an empty (0, 2) array")
+            raise InvalidValueError(f"{shown(name)} must hold at least one point, got an empty (0, 2) array")
         if self.bounds is not None:
             check_inside(points, self.bounds, name)
         return points
 
     def _field_values(self, field: DistanceField, points):
-        """The field at ``points``, and for each the node (or source, as -1 - id) it is reached through."""
+        """The field at ``points``, and for each the node (or source, as -1 - id) it is reached through.
+
+        Each point is connected to the roadmap the way a query's goal is: its
+        value is the least of (a node's value + the edge to it), and of the
+        direct edge from a source the rule joins it to, so that at a goal it
+        is the query's graph cost, float for float.
+        """
         single = np.ndim(points) == 1
         points = self._query_point(points, "point")[None] if single else self._points_inside(points, "points")
         roadmap = self._explicit_roadmap()
@@ -608,17 +642,18 @@ class Planner(HoldsLock):
         through = field.values[connections.node] + connections.weight
         best = np.full(len(points), np.inf)
         np.minimum.at(best, connections.point, through)
-        via = np.full(len(points), -1, dtype=np.intp)
+        via = np.full(len(points), _UNREACHED, dtype=np.intp)
         hit = through == best[connections.point]
         via[connections.point[hit]] = connections.node[hit]
-        # A source the rule joins to the point directly, as a query joins its start to its goal.
-        for index, src in enumerate(field.source):  # a loop over the few sources, vectorised over points
-            joined = np.flatnonzero(roadmap.joins(src, points))
-            if len(joined):
-                direct = self.cost.weigh(np.repeat(src[None], len(joined), axis=0), points[joined])
-                better = direct < best[joined]
-                best[joined[better]] = direct[better]
-                via[joined[better]] = -1 - index
+        # Sources the rule joins to a point directly, as a query joins its start to its goal.
+        source, point = roadmap.joined(field.source, points)
+        direct = self.cost.weigh(field.source[source], points[point])
+        direct[np.all(field.source[source] == points[point], axis=1)] = 0.0  # a point on a source: start == goal
+        order = np.lexsort((direct, point))  # per point, its nearest directly joined source first
+        first = order[np.r_[True, point[order][1:] != point[order][:-1]]] if len(order) else order
+        better = direct[first] <= best[point[first]]
+        best[point[first][better]] = direct[first][better]
+        via[point[first][better]] = -1 - source[first][better]
         return (float(best[0]) if single else best), via
 
     def _field_path(self, field: DistanceField, point) -> PlanResult:
@@ -630,13 +665,36 @@ class Planner(HoldsLock):
         n = len(self.points)
         nodes = np.vstack([self.points, field.source, point])
         if via[0] < 0:
-            path = np.array([n + (-1 - via[0]), len(nodes) - 1])
+            source = n + (-1 - via[0])
+            same = np.array_equal(nodes[source], point)  # the point is a source: one vertex, as query(p, p)
+            path = np.array([source]) if same else np.array([source, len(nodes) - 1])
         else:
             source = n + field.nearest[via[0]]
             path = np.r_[path_from_predecessors(field.predecessors, source, int(via[0])), len(nodes) - 1]
         start = nodes[path[0]]
         connected = time.perf_counter()
         return self._result(nodes, path, values[0], start, point, {"from_field": True}, began, connected)
+
+    # -- pickling: a planner pickles without its lock, its edge cache and its on-demand complete graph -------
+
+    def __getstate__(self):
+        if not _picklable(self.surface):
+            raise InvalidValueError(
+                f"this Planner's surface ({type(self.surface).__name__}) does not pickle, so neither does the "
+                "planner: use a surface that pickles (an expression string, GaussianPeaks, a module-level "
+                "class or function) to send planners to other processes"
+            )
+        state = super().__getstate__()
+        state.pop("_build_lock", None)
+        # Rebuilt on demand: weights kept for reuse, and the explicit complete graph of distances().
+        if state.get("_edge_cache") is not None:
+            state["_edge_cache"] = EdgeCache(self.points, self.cost, self._edge_cache.max_edges)
+        state["_complete_adjacency"] = None
+        return state
+
+    def __setstate__(self, state):
+        super().__setstate__(state)
+        self._build_lock = threading.RLock()
 
 
 def plan(
@@ -706,5 +764,4 @@ def plan(
     result = planner.query(start, goal)
     timings = {"samples": planner.timings["samples"], "graph": planner.timings["graph"], **result.timings}
     timings["total"] = time.perf_counter() - began
-    object.__setattr__(result, "timings", timings)
-    return result
+    return replace(result, timings=timings)

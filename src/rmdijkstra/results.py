@@ -66,7 +66,9 @@ class PlanResult(_DropsUnpicklableSurface):
     points : (n, 2) float
         The roadmap's nodes: the samples, or a lattice's grid points.
     nodes : (n + 2, 2) float
-        The query graph's nodes: ``points``, then the start (row n) and the goal (row n + 1).
+        The query graph's nodes: ``points``, then the start (row n) and the goal
+        (row n + 1); for a path traced in a distance field, ``points``, the
+        field's sources, then the point.
     path_nodes : (m,) int
         Ids in ``nodes`` of the path's vertices; for ``geodesic``, of the
         lattice corridor the geodesic was refined from.
@@ -85,13 +87,13 @@ class PlanResult(_DropsUnpicklableSurface):
     error_estimate : float or None
         ``method="geodesic"``: estimated absolute error of ``length`` as the
         length of the true geodesic (from the lengths at successive degrees).
-    smooth_curve : ChebyshevCurve, PolylineCurve or None
-        ``method="geodesic"``: the plane curve c(t), t in [0, 1], that
-        ``vertices`` samples and whose surface length is ``length``: the
-        smooth curve, or a :class:`~rmdijkstra.geodesic.PolylineCurve` where
-        the bounds forced a boxed polyline or start equals goal. A t outside
-        [0, 1] is an error. None for the graph methods, whose path is the
-        polyline ``vertices``.
+    smooth_curve : ChebyshevCurve or PolylineCurve
+        The path as a plane curve c(t), t in [0, 1] (0 the start, 1 the goal):
+        for ``geodesic`` the smooth curve that ``vertices`` samples and whose
+        surface length is ``length``; for the graph methods, and where the
+        bounds forced a boxed polyline, the polyline at constant plane speed
+        (a :class:`~rmdijkstra.geodesic.PolylineCurve`). A t outside [0, 1] is
+        an error.
     surface : Surface or None
         The surface planned on (for plotting); None after unpickling a
         surface that does not pickle.
@@ -187,6 +189,8 @@ class DistanceField(_DropsUnpicklableSurface):
     bounds : tuple of 4 float or None
     timings : dict
         Seconds: ``"connect"``, ``"search"``, ``"total"``.
+    seed : int or None
+        The planner's integer seed, when its ``rng`` was one.
     targets : (m, 2) float or None
         The points asked for as ``targets``.
     target_values : (m,) float or None
@@ -203,6 +207,7 @@ class DistanceField(_DropsUnpicklableSurface):
     options: dict[str, Any]
     bounds: tuple[float, float, float, float] | None
     timings: dict[str, float]
+    seed: int | None = None
     targets: np.ndarray | None = None
     target_values: np.ndarray | None = None
     surface: Any = field(default=None, repr=False)

@@ -1,8 +1,9 @@
 """Which pairs of roadmap nodes are joined.
 
-Graphs are undirected and stored as the upper triangle (i < j) of a
-``scipy.sparse.csr_array`` of shape (N, N), the form that
-``scipy.sparse.csgraph`` searches with ``directed=False``.
+Every ``*_pairs`` function returns each undirected edge once, as int32 arrays
+``i < j`` sorted by (i, j); :func:`symmetric_graph` stores both directions of
+every edge as a ``scipy.sparse.csr_array``, which the searches run on as a
+directed graph.
 
 Joining (this module) and weighing (:mod:`rmdijkstra.costs`) are separate,
 so every cost works on every graph.
@@ -25,7 +26,6 @@ __all__ = [
     "lattice_points",
     "lattice_pairs",
     "complete_pairs",
-    "edge_graph",
     "symmetric_graph",
 ]
 
@@ -49,28 +49,34 @@ def prm_k(n_nodes: int) -> int:
     return int(min(n_nodes - 1, np.ceil(_PRM_K_FACTOR * np.log(n_nodes))))
 
 
-def knn_pairs(nodes: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+def knn_pairs(nodes: np.ndarray, k: int, *, return_kth: bool = False):
     """Undirected edges joining every node to its ``k`` nearest neighbours in the plane.
 
     Parameters
     ----------
     nodes : (N, 2) float
     k : int
-        Neighbours per node, 1 <= k <= N - 1.
+        Neighbours per node, 0 <= k <= N - 1.
+    return_kth : bool
+        Also return each node's distance to its k-th nearest neighbour.
 
     Returns
     -------
     i, j : (E,) int32
         Each edge once, with ``i < j``, sorted by (i, j).
+    kth : (N,) float
+        Only with ``return_kth``.
     """
     n = len(nodes)
-    _, neighbours = cKDTree(nodes).query(nodes, k=k + 1)
+    distances, neighbours = cKDTree(nodes).query(nodes, k=k + 1)
+    distances, neighbours = np.asarray(distances).reshape(n, k + 1), np.asarray(neighbours).reshape(n, k + 1)
     rows = np.repeat(np.arange(n), k + 1)
     cols = neighbours.reshape(-1)
     keep = rows != cols  # drop each node itself (also when duplicates reorder it)
     i, j = np.minimum(rows, cols)[keep], np.maximum(rows, cols)[keep]
     key = np.unique(i.astype(np.int64) * n + j)
-    return (key // n).astype(np.int32), (key % n).astype(np.int32)
+    pairs = (key // n).astype(np.int32), (key % n).astype(np.int32)
+    return (*pairs, distances[:, -1]) if return_kth else pairs
 
 
 def prm_radius(n_nodes: int, area: float) -> float:
@@ -158,17 +164,6 @@ def complete_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Every pair ``i < j`` of ``n`` nodes (the paper's complete graph), int32, sorted."""
     i, j = np.triu_indices(n, k=1)
     return i.astype(np.int32), j.astype(np.int32)
-
-
-def edge_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray) -> sp.csr_array:
-    """An undirected graph as the upper-triangle CSR of shape (n, n).
-
-    Zero weights (coincident nodes) stay explicit edges, which csgraph honours.
-    ``i`` must be sorted (as every ``*_pairs`` function returns it).
-    """
-    indptr = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(i, minlength=n), out=indptr[1:])
-    return sp.csr_array((weights, j, indptr), shape=(n, n))
 
 
 def symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray) -> sp.csr_array:

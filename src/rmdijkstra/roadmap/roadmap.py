@@ -20,6 +20,18 @@ from .graphs import complete_pairs, knn_pairs, lattice_pairs, radius_pairs, sten
 
 __all__ = ["Roadmap", "Connections", "build_roadmap"]
 
+# Up to this many query points, reverse k-nearest neighbours come from one ball around each point.
+_FEW_POINTS = 8
+# query_ball_point needs finite radii; a node with fewer than k neighbours takes every point.
+_FAR = 1e300
+
+
+def _flatten(lists, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """The k-d tree's per-query lists of ids as pairs (query id, id): two (P,) int arrays."""
+    lengths = np.fromiter(map(len, lists), dtype=np.intp, count=count)
+    ids = np.fromiter(chain.from_iterable(lists), dtype=np.intp, count=int(lengths.sum()))
+    return np.repeat(np.arange(count), lengths), ids
+
 
 @dataclass(frozen=True, eq=False)
 class Connections:
@@ -32,7 +44,7 @@ class Connections:
     node : (C,) int
         The roadmap node it ends at.
     weight : (C,) float
-        Its weight, weighed from the query point to the node.
+        Its weight, weighed from the node to the query point.
     """
 
     point: np.ndarray
@@ -107,53 +119,73 @@ class Roadmap:
             _, nearest = self._tree.query(points, k=k)
             nearest = np.asarray(nearest).reshape(m, k)
             forward_point, forward_node = np.repeat(np.arange(m), k), nearest.reshape(-1)
-            # Reverse neighbours: nodes whose k-th neighbour is no nearer than the point.
-            ball_point, ball_node = self._within(points, float(np.max(self._kth)))
-            within = plane_distance(points[ball_point], self.nodes[ball_node]) <= self._kth[ball_node]
-            key = np.unique(np.r_[forward_point * n + forward_node, ball_point[within] * n + ball_node[within]])
+            reverse_point, reverse_node = self._reverse_neighbours(points)
+            key = np.unique(np.r_[forward_point * n + forward_node, reverse_point * n + reverse_node])
             point, node = key // n, key % n
         else:
             point, node = self._within(points, self.radius)
         point, node = point.astype(np.intp), node.astype(np.intp)
-        return Connections(point, node, self.cost.weigh(points[point], self.nodes[node]))
+        # Weighed from the roadmap node to the query point: the orientation (low id, high id) the
+        # complete graph's search uses too, where query points come after the roadmap's nodes.
+        return Connections(point, node, self.cost.weigh(self.nodes[node], points[point]))
 
     def _within(self, points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
         """Pairs (point id, node id) at most ``radius`` apart, flattened from the k-d tree's lists."""
-        near = self._tree.query_ball_point(points, radius)
-        counts = np.fromiter(map(len, near), dtype=np.intp, count=len(points))
-        nodes = np.fromiter(chain.from_iterable(near), dtype=np.intp, count=int(counts.sum()))
-        return np.repeat(np.arange(len(points)), counts), nodes
+        return _flatten(self._tree.query_ball_point(points, radius), len(points))
 
-    def joins(self, a: np.ndarray, points: np.ndarray) -> np.ndarray:
-        """Whether the rule joins the query point ``a`` directly to each of ``points`` (a start to goals).
+    def _reverse_neighbours(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pairs (point id, node id) where the node would take the point among its k nearest.
 
-        ``complete``: always; ``radius``: within the radius; ``knn``: when one
-        is among the other's k nearest of the roadmap and the other (always,
-        on a roadmap of fewer than k nodes); ``lattice``: never (query points
-        join grid nodes only). On an empty roadmap, always: start and goal
+        That is, the point is no farther from the node than the node's k-th
+        neighbour. For a few points (a query's), one ball of the largest such
+        distance around each point, filtered; for many (a field read at a
+        grid), a ball of each node's own distance around it in a tree of the
+        points, so that one far outlier does not make every ball huge.
+        """
+        if len(points) <= _FEW_POINTS:
+            point, node = self._within(points, float(np.max(self._kth)))
+            keep = plane_distance(points[point], self.nodes[node]) <= self._kth[node]
+            return point[keep], node[keep]
+        node, point = _flatten(cKDTree(points).query_ball_point(self.nodes, np.minimum(self._kth, _FAR)), len(self.nodes))
+        return point, node
+
+    def joined(self, sources: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Which pairs of query points the rule joins directly (a start to its goals, sources to field points).
+
+        ``complete``: every pair; ``radius``: those within the radius;
+        ``knn``: those where one is among the other's k nearest of the roadmap
+        and the other (every pair, on a roadmap of fewer than k nodes);
+        ``lattice``: only coincident points (query points join grid nodes,
+        not each other). On an empty roadmap, every pair: the query points
         are then the only nodes.
 
         Parameters
         ----------
-        a : (2,) float
+        sources : (s, 2) float
         points : (m, 2) float
 
         Returns
         -------
-        joined : (m,) bool
+        source, point : (J,) int
+            The joined pairs, as indices into ``sources`` and ``points``.
         """
-        n, m = len(self.nodes), len(points)
-        if self.graph == "complete" or n == 0:
-            return np.ones(m, dtype=bool)
+        n, s, m = len(self.nodes), len(sources), len(points)
+        if self.graph == "complete" or n == 0 or (self.graph == "knn" and n < self.k):
+            return np.repeat(np.arange(s), m), np.tile(np.arange(m), s)
         if self.graph == "lattice":
-            return np.zeros(m, dtype=bool)
-        distance = plane_distance(points, a)
-        if self.graph == "radius":
-            return distance <= self.radius
-        if n < self.k:
-            return np.ones(m, dtype=bool)
-        kth = np.asarray(self._tree.query(np.vstack([a, points]), k=self.k)[0]).reshape(m + 1, -1)[:, -1]
-        return (distance <= kth[0]) | (distance <= kth[1:])
+            reach = 0.0
+        elif self.graph == "radius":
+            reach = self.radius
+        else:  # the farthest either end's k-th roadmap neighbour can be
+            kth_sources, kth_points = (np.asarray(self._tree.query(q, k=self.k)[0]).reshape(len(q), -1)[:, -1]
+                                       for q in (sources, points))
+            reach = float(max(kth_sources.max(), kth_points.max()))
+        point, source = _flatten(cKDTree(sources).query_ball_point(points, reach), m)
+        if self.graph == "knn":
+            distance = plane_distance(sources[source], points[point])
+            keep = (distance <= kth_sources[source]) | (distance <= kth_points[point])
+            source, point = source[keep], point[keep]
+        return source, point
 
     def with_points(self, count: int, connections: Connections, direct=()) -> sp.csr_array:
         """The roadmap plus query points as new nodes n, n+1, ...: both directions of every edge.
@@ -178,7 +210,7 @@ class Roadmap:
         order = np.lexsort((connections.point, connections.node))
         rows, cols, weights = connections.node[order], connections.point[order] + n, connections.weight[order]
         at = adjacency.indptr[rows + 1]
-        indices = np.insert(adjacency.indices.astype(np.intp), at, cols)
+        indices = np.insert(adjacency.indices, at, cols.astype(adjacency.indices.dtype))
         data = np.insert(adjacency.data, at, weights)
         indptr = adjacency.indptr.astype(np.intp).copy()
         indptr[1:] += np.cumsum(np.bincount(rows, minlength=n))
@@ -189,14 +221,14 @@ class Roadmap:
         order = np.lexsort((extra_cols, extra_rows))
         counts = np.bincount(extra_rows, minlength=m)
         indptr = np.r_[indptr, indptr[-1] + np.cumsum(counts)]
-        indices = np.r_[indices, extra_cols[order].astype(np.intp)]
+        indices = np.r_[indices, extra_cols[order].astype(indices.dtype)]
         data = np.r_[data, extra_w[order]]
         return sp.csr_array((data, indices, indptr), shape=(n + m, n + m))
 
 
 def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | None = None,
                   radius: float | None = None, resolution: int | None = None, stencil: int | None = None,
-                  bounds=None, adjacency_needed: bool = True) -> Roadmap:
+                  bounds=None) -> Roadmap:
     """Join ``nodes`` by ``graph``'s rule and weigh every edge with ``cost`` in one call.
 
     Parameters
@@ -207,15 +239,11 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
     cost : SegmentCost
     k, radius : knn's and radius's parameters.
     resolution, stencil, bounds : the lattice's.
-    adjacency_needed : bool
-        ``complete`` only: False leaves the graph implicit (for the pruned search).
 
     Returns
     -------
     Roadmap
     """
-    if graph == "complete" and adjacency_needed is False:
-        return Roadmap(nodes, graph, cost)
     n = len(nodes)
     tree = cKDTree(nodes) if n else None
     kth = None
@@ -224,16 +252,14 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
     elif graph == "knn":
         # A roadmap of n nodes joins each to at most n - 1 others; k counts a query's nodes too.
         within = min(k, max(n - 1, 0))
-        i, j = knn_pairs(nodes, within) if within else (np.empty(0, np.int32), np.empty(0, np.int32))
-        if n:
-            distances = tree.query(nodes, k=within + 1)[0]
-            # Where the roadmap has no k-th neighbour, every query point is among a node's k nearest.
-            kth = np.asarray(distances).reshape(n, within + 1)[:, -1] if within == k else np.full(n, np.inf)
+        i, j, kth = knn_pairs(nodes, within, return_kth=True) if n else (np.empty(0, np.int32),) * 2 + (None,)
+        if within < k:  # no k-th neighbour: every query point is among a node's k nearest
+            kth = np.full(n, np.inf)
     elif graph == "radius":
         i, j = radius_pairs(nodes, radius)
     else:
         i, j = lattice_pairs(resolution, stencil)
         radius = stencil_reach(bounds, resolution, stencil)
     weights = cost.weigh(nodes[i], nodes[j])
-    adjacency = symmetric_graph(len(nodes), i, j, weights)
+    adjacency = symmetric_graph(n, i, j, weights)
     return Roadmap(nodes, graph, cost, adjacency, k=k, radius=radius, _tree=tree, _kth=kth)
