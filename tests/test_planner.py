@@ -10,6 +10,7 @@ from support import DuckPeak, TiltedPlane, tilted_length
 
 import rmdijkstra
 from rmdijkstra import GraphTooLargeError, NoPathError, SurfaceError, plan, polyline_length, scenario, segment_lengths
+from rmdijkstra.costs import SegmentCost
 from rmdijkstra.roadmap.graphs import symmetric_graph
 from rmdijkstra.search import CompleteWeigher, astar, astar_complete
 
@@ -182,7 +183,7 @@ def test_lazy_complete_search_equals_dijkstra_on_the_full_graph(n, seed, factor)
     points = rng.uniform(0, 10, (n, 2))
     direction = rng.normal(size=2)
 
-    class BumpyCost:
+    class BumpyCost(SegmentCost):
         """Weights >= the plane distance, symmetric in the end points: |b - a| (2 + sin(w . (a + b)))."""
 
         def weigh(self, a, b):
@@ -372,7 +373,8 @@ def test_the_full_graph_is_weighed_when_the_planner_is_built_not_per_query(one_p
     CountingGradient.points = 0
     result = planner.query((0, 0), (10, 10))
     # Connections: 2 x 100 edges + the direct one, 4 quadrature points each; then the path's length.
-    assert 2 * 100 * 4 <= CountingGradient.points - result.diagnostics.get("length_points", 0) < built / 10
+    # The rest is the path's accurate length, a few hundred points per segment at most.
+    assert 2 * 100 * 4 <= CountingGradient.points < built / 10
     assert result.diagnostics["edges"] == 102 * 101 // 2
 
 

@@ -37,7 +37,7 @@ from .geodesic.refine import PolylineCurve
 from .methods import DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
 from .metric import lift, polyline_length
 from .results import DistanceField, PlanResult, _picklable
-from .roadmap.graphs import lattice_points, prm_k, prm_radius
+from .roadmap.graphs import knn_pairs, lattice_points, prm_k, prm_radius
 from .roadmap.roadmap import Connections, Roadmap, build_roadmap
 from .roadmap.samples import as_rng, draw_samples
 from .search.astar import astar
@@ -427,7 +427,7 @@ class Planner(HoldsLock):
         if self._edge_cache is not None:
             weigher = CompleteWeigher(nodes, self.cost, self._edge_cache)
             connected = time.perf_counter()
-            cost, path, diagnostics["edges"] = shortest_on_complete(weigher, source, target)
+            cost, path, diagnostics["edges"] = shortest_on_complete(weigher, source, target, knn_pairs)
             diagnostics["complete_edges"] = (n + 2) * (n + 1) // 2
         else:
             graph = self._query_graph(start, goal, nodes)

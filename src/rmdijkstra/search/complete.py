@@ -13,8 +13,7 @@ import threading
 import numpy as np
 
 from .._threads import HoldsLock
-from ..costs import ROUNDING_SLACK, plane_distance
-from ..roadmap.graphs import knn_pairs, symmetric_graph
+from ..roadmap.graphs import symmetric_graph
 from .astar import best_first
 from .dijkstra import dijkstra
 
@@ -137,44 +136,57 @@ class EdgeCache(HoldsLock):
     def _note(self, node: int, ids: np.ndarray, weights: np.ndarray) -> None:
         """Note the weights of edges from ``node`` to ``ids`` (sorted), for the next query; query points are not kept."""
         n = len(self.nodes)
-        if node >= n or not len(ids) or ids[0] >= n or self.size + self._noted_size + len(ids) > self.max_edges:
+        if node >= n or not len(ids) or ids[0] >= n:
             return
-        self._noted.append((node, ids, weights))  # list.append is atomic: no lock needed
-        self._noted_size += len(ids)
+        with self._lock:
+            if self.size + self._noted_size + len(ids) <= self.max_edges:
+                self._noted.append((node, ids, weights))
+                self._noted_size += len(ids)
 
     def start_query(self) -> None:
-        """Sort what earlier queries noted into the per-node tables (duplicates and query points dropped)."""
+        """Merge what earlier queries noted into the tables of the nodes they expanded.
+
+        Only those nodes' tables are rebuilt (duplicates and query points
+        dropped), so the work and the memory of a merge are those of the notes,
+        not of everything kept so far.
+        """
         with self._lock:
             if not self._noted:
                 return
             noted, self._noted, self._noted_size = self._noted, [], 0
             n = len(self.nodes)
-            table = [(node, ids, w) for node, (ids, w) in self._table.items()]
-            tails = np.concatenate([np.full(len(ids), node) for node, ids, _ in noted + table])
-            heads = np.concatenate([ids for _, ids, _ in noted + table])
-            weights = np.concatenate([w for _, _, w in noted + table])
+            tails = np.concatenate([np.full(len(ids), node) for node, ids, _ in noted])
+            heads = np.concatenate([ids for _, ids, _ in noted])
+            weights = np.concatenate([w for _, _, w in noted])
             keep = heads < n
-            key, first = np.unique(tails[keep].astype(np.int64) * n + heads[keep], return_index=True)
-            if not len(key):
-                return
-            weights = weights[keep][first]
-            tails, heads = key // n, key % n
-            starts = np.flatnonzero(np.r_[True, tails[1:] != tails[:-1]])
+            tails, heads, weights = tails[keep], heads[keep], weights[keep]
+            order = np.argsort(tails, kind="stable")
+            tails, heads, weights = tails[order], heads[order], weights[order]
+            starts = np.flatnonzero(np.r_[True, tails[1:] != tails[:-1]]) if len(tails) else np.empty(0, np.intp)
             ends = np.r_[starts[1:], len(tails)]
-            # A loop over the nodes, not the edges; one assignment publishes the new table.
-            self._table = {int(tails[a]): (heads[a:b], weights[a:b]) for a, b in zip(starts, ends)}
-            self.size = len(key)
+            table = dict(self._table)
+            for a, b in zip(starts, ends):  # a loop over the nodes expanded, not over edges
+                node = int(tails[a])
+                ids, values = heads[a:b], weights[a:b]
+                if node in table:
+                    ids, values = np.r_[table[node][0], ids], np.r_[table[node][1], values]
+                ids, first = np.unique(ids, return_index=True)
+                self.size += len(ids) - (len(table[node][0]) if node in table else 0)
+                table[node] = (ids, values[first])
+            self._table = table  # one assignment publishes it: a reader sees the old table or the new
 
 
 def astar_complete(weigher: CompleteWeigher, source: int, target: int, upper: float = np.inf):
     """A* on the implicit complete graph over ``points``, weighing edges only when needed.
 
     Gives the shortest path cost of the complete graph for any weights that
-    are at least the plane distance between their end points. An edge (u, v)
-    is weighed only when u is expanded and
+    are at least the cost's ``lower_bound`` (the plane distance, shrunk by
+    rounding's slack, for every cost here), which is then a consistent
+    heuristic. Writing b(u, v) for the bound, an edge (u, v) is weighed only
+    when u is expanded and
 
-    - ``cost(u) + |u - v| < cost(v)``: its weight might improve v, and
-    - ``cost(u) + |u - v| + |v - target| <= upper``: a path through it might
+    - ``cost(u) + b(u, v) < cost(v)``: its weight might improve v, and
+    - ``cost(u) + b(u, v) + b(v, target) <= upper``: a path through it might
       beat a known path of cost ``upper``.
 
     Edges failing either test cannot change the answer, so the cost equals
@@ -197,17 +209,14 @@ def astar_complete(weigher: CompleteWeigher, source: int, target: int, upper: fl
     weighed : int
         Number of edges weighed (or taken from a cache).
     """
-    # Plane distances and Gauss sums are exact only to a few ulps, so each bound
-    # is loosened by far more than that: weighing an edge more is always safe.
-    points = weigher.points
-    slack = 1.0 - ROUNDING_SLACK
-    heuristic = slack * plane_distance(points, points[target])
+    points, bound = weigher.points, weigher.cost.lower_bound
+    heuristic = bound(points, points[target])
     limit = upper * (1.0 + _UPPER_SLACK)
     weighed = 0
 
     def edges(node, cost, closed):
         nonlocal weighed
-        reach = cost[node] + slack * plane_distance(points, points[node])
+        reach = cost[node] + bound(points, points[node])
         candidates = np.flatnonzero(~closed & (reach < cost) & (reach + heuristic <= limit))
         weighed += candidates.size
         return candidates, weigher.weigh_from(node, candidates)
@@ -224,12 +233,12 @@ _PILOT_K = 12
 _PILOT_STRIDE = 4
 
 
-def _pilot_cost(weigher: CompleteWeigher, source: int, target: int) -> float:
+def _pilot_cost(weigher: CompleteWeigher, source: int, target: int, neighbours) -> float:
     """The cost of a real source-target path of the complete graph, near its optimum."""
     points = weigher.points
     n = len(points)
     if n <= _PILOT_NODES:
-        i, j = knn_pairs(points, min(_PILOT_K, n - 1))
+        i, j = neighbours(points, min(_PILOT_K, n - 1))
         direct = min(source, target) * n + max(source, target)
         key = np.union1d(i.astype(np.int64) * n + j, [direct])
         i, j = (key // n).astype(np.int32), (key % n).astype(np.int32)
@@ -239,14 +248,23 @@ def _pilot_cost(weigher: CompleteWeigher, source: int, target: int) -> float:
     others = np.setdiff1d(np.arange(n), [source, target])[::_PILOT_STRIDE]
     subset = weigher.subset(np.r_[others, source, target])
     s, t = len(others), len(others) + 1
-    return astar_complete(subset, s, t, _pilot_cost(subset, s, t))[0]
+    return astar_complete(subset, s, t, _pilot_cost(subset, s, t, neighbours))[0]
 
 
-def shortest_on_complete(weigher: CompleteWeigher, source: int, target: int):
+def shortest_on_complete(weigher: CompleteWeigher, source: int, target: int, neighbours):
     """Shortest path of the complete graph, weighing few edges.
 
     :func:`astar_complete` bounded by a pilot path's cost; the same
     requirements on the weights and the same guarantee.
+
+    Parameters
+    ----------
+    weigher : CompleteWeigher
+    source, target : int
+    neighbours : callable
+        ``neighbours(points, k)`` returns the edges ``(i, j)`` of the k-nearest
+        graph over ``points``, for the pilot on small node sets (the roadmap's
+        :func:`~rmdijkstra.roadmap.graphs.knn_pairs`).
 
     Returns
     -------
@@ -255,4 +273,4 @@ def shortest_on_complete(weigher: CompleteWeigher, source: int, target: int):
     weighed : int
         Edges weighed by the final search (the pilot's are not counted).
     """
-    return astar_complete(weigher, source, target, _pilot_cost(weigher, source, target))
+    return astar_complete(weigher, source, target, _pilot_cost(weigher, source, target, neighbours))
