@@ -86,3 +86,26 @@ def test_warnings_are_rmdijkstra_warnings_pointing_at_the_callers_line():
     for warning in caught:
         assert issubclass(warning.category, RMDijkstraWarning), warning.category
         assert warning.filename == __file__, warning.filename  # this test's line, not the package's
+
+
+def test_a_surface_too_steep_to_measure_is_a_surface_error_not_no_path():
+    with pytest.raises(rmdijkstra.SurfaceError, match="too steep to measure"):
+        rmdijkstra.plan("x**1000", (-0.5, 0.5), (1.5, 0.5), bounds=(-1, 2, -1, 2), samples=50, rng=0)
+
+
+def test_absurd_curve_points_and_rtol_are_refused_before_any_work():
+    with pytest.raises(InvalidValueError, match="curve_points must be at most 10,000"):
+        rmdijkstra.scenario("one-peak").plan(curve_points=10**9)
+    with pytest.raises(InvalidValueError, match="rtol is a relative error, below 1, got 2"):
+        rmdijkstra.scenario("one-peak").plan("geodesic", rtol=2)
+    with pytest.raises(InvalidTypeError, match="rtol must be a number > 0, got 'x'"):
+        rmdijkstra.surface_length(PEAK, [[0, 0], [1, 1]], rtol="x")
+
+
+def test_prune_accepts_numpy_booleans_and_scenarios_take_their_own_end_points():
+    s = rmdijkstra.scenario("one-peak")
+    assert s.plan(samples=30, rng=0, prune=np.False_).options["prune"] is False
+    moved = s.plan(samples=30, rng=0, start=(5, 5), goal=(9, 1))
+    np.testing.assert_array_equal(moved.vertices[[0, -1]], [(5, 5), (9, 1)])
+    assert rmdijkstra.METHOD_REGISTRY["dijkstra"].refusal("complete").startswith("with 3-D chord weights")
+    assert hash(rmdijkstra.METHOD_REGISTRY["geodesic"])  # the registry's entries are plain frozen values

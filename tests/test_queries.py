@@ -217,7 +217,8 @@ def test_a_field_refuses_the_geodesic_and_a_complete_graph_over_the_budget():
         (lambda p: p.distances((0, 0))((30, 30)), r"point \(30.0, 30.0\) is outside the bounds"),
         (lambda p: p.distances((0, 0))([[1, 1], [1, np.inf]]), r"points must be finite, got \(1.0, inf\) in row 1"),
         (lambda p: p.query((0, 0, 0), (1, 1)), r"start must be a point"),
-        (lambda p: p.query((0, 0), "goal"), r"goal must be a point"),
+        (lambda p: p.query((0, 0), [1, np.nan]), r"goal must be finite"),
+        (lambda p: p.distances([(0, 0), (1,)]), r"source must be a point \(x, y\) or an \(s, 2\) array"),
     ],
 )
 def test_bad_points_are_named(call, match):

@@ -11,7 +11,7 @@ import contextvars
 import numbers
 
 import numpy as np
-from .errors import InvalidValueError
+from .errors import InvalidTypeError, InvalidValueError
 
 __all__ = [
     "shown",
@@ -56,6 +56,11 @@ def count_word(n: int, word: str) -> str:
     return f"{n:,} {word}" + ("" if n == 1 else "s")
 
 
+def _bad(value) -> type:
+    """The error class for a value numpy could not read as numbers: a str, bytes or None is the wrong type."""
+    return InvalidTypeError if value is None or isinstance(value, (str, bytes)) else InvalidValueError
+
+
 def _short(value, limit: int = 80) -> str:
     """A repr of ``value`` short enough for a one-line error."""
     text = repr(value)
@@ -68,7 +73,7 @@ def as_point(value, name: str) -> np.ndarray:
     try:
         point = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise InvalidValueError(f"{name} must be a point (x, y) of two numbers, got {_short(value)}") from None
+        raise _bad(value)(f"{name} must be a point (x, y) of two numbers, got {_short(value)}") from None
     if point.shape != (2,):
         raise InvalidValueError(f"{name} must be a point (x, y) of two numbers, got {_short(value)}")
     if not np.all(np.isfinite(point)):
@@ -82,7 +87,7 @@ def as_points(value, name: str) -> np.ndarray:
     try:
         points = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise InvalidValueError(f"{name} must be an (n, 2) array of numbers, got {_short(value)}") from None
+        raise _bad(value)(f"{name} must be an (n, 2) array of numbers, got {_short(value)}") from None
     if points.ndim != 2 or points.shape[1] != 2:
         raise InvalidValueError(f"{name} must be an (n, 2) array, got an array of shape {points.shape}")
     bad = ~np.all(np.isfinite(points), axis=1)
@@ -100,9 +105,7 @@ def as_bounds(value, name: str = "bounds") -> tuple[float, float, float, float]:
     try:
         bounds = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise InvalidValueError(
-            f"{name} must be (xmin, xmax, ymin, ymax), got {_short(value)}"
-        ) from None
+        raise _bad(value)(f"{name} must be (xmin, xmax, ymin, ymax), got {_short(value)}") from None
     if bounds.shape != (4,):
         raise InvalidValueError(f"{name} must be (xmin, xmax, ymin, ymax), got {_short(value)}")
     if not np.all(np.isfinite(bounds)):
@@ -142,6 +145,8 @@ def as_positive_int(value, name: str) -> int:
 
 def _as_int(value, name: str, minimum: int) -> int:
     name = shown(name)
+    if not isinstance(value, numbers.Real):  # a str, None, a list: the wrong type
+        raise InvalidTypeError(f"{name} must be an integer >= {minimum}, got {_short(value)}")
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < minimum:
         raise InvalidValueError(f"{name} must be an integer >= {minimum}, got {_short(value)}")
     return int(value)
@@ -151,7 +156,7 @@ def as_positive_float(value, name: str) -> float:
     """Return ``value`` as a finite float > 0."""
     name = shown(name)
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise InvalidValueError(f"{name} must be a number > 0, got {_short(value)}")
+        raise InvalidTypeError(f"{name} must be a number > 0, got {_short(value)}")
     number = float(value)
     if not (np.isfinite(number) and number > 0):
         raise InvalidValueError(f"{name} must be a finite number > 0, got {_short(value)}")
@@ -161,7 +166,9 @@ def as_positive_float(value, name: str) -> float:
 def choice(value, name: str, valid) -> str:
     """Return ``value`` if it is one of ``valid``; else an error listing them."""
     name = shown(name)
-    if not isinstance(value, str) or value not in valid:
-        listed = ", ".join(repr(v) for v in valid)
+    listed = ", ".join(repr(v) for v in valid)
+    if not isinstance(value, str):
+        raise InvalidTypeError(f"{name} must be a name, one of {listed}; got {_short(value)}")
+    if value not in valid:
         raise InvalidValueError(f"unknown {name} {_short(value)}; valid: {listed}")
     return value

@@ -11,9 +11,11 @@ import numbers
 from dataclasses import asdict, dataclass
 from typing import Any
 
+import numpy as np
+
 from ._validation import as_positive_float, as_positive_int, choice, shown
 from .budget import DEFAULT_MEMORY_BUDGET
-from .errors import InvalidValueError
+from .errors import InvalidTypeError, InvalidValueError
 from .metric import DEFAULT_QUADRATURE, as_quadrature
 from .roadmap.graphs import GRAPHS, STENCILS
 from .roadmap.samples import SAMPLERS
@@ -30,8 +32,10 @@ __all__ = [
     "DEFAULT_STENCIL",
     "DEFAULT_SAMPLES",
     "DEFAULT_CURVE_POINTS",
+    "MAX_CURVE_POINTS",
     "PlannerOptions",
     "method_info",
+    "draws_samples",
     "validate_options",
 ]
 
@@ -46,8 +50,9 @@ DEFAULT_STENCIL = 16
 #: Sample count when neither ``samples`` nor ``points`` is given (the paper's one-peak run).
 DEFAULT_SAMPLES = 500
 
-#: Samples per segment of a result's lifted curve.
+#: Samples per segment of a result's lifted curve, by default and at most (far more than a figure shows).
 DEFAULT_CURVE_POINTS = 64
+MAX_CURVE_POINTS = 10_000
 
 #: Which options each graph takes.
 GRAPH_OPTIONS = {"complete": ("prune",), "knn": ("k",), "radius": ("radius",), "lattice": ("stencil", "resolution")}
@@ -78,8 +83,8 @@ class Method:
         The method's own options (besides the graph's): ``quadrature``, ``prune``, ``rtol``.
     draws_samples : bool
         Whether its nodes can be random samples (False: always a lattice).
-    refusals : dict
-        Graph name -> why the method refuses it.
+    refusals : tuple of (str, str)
+        (graph name, why the method refuses it) pairs.
     """
 
     name: str
@@ -90,7 +95,11 @@ class Method:
     default_graph: str
     options: tuple[str, ...]
     draws_samples: bool = True
-    refusals: Any = None
+    refusals: tuple[tuple[str, str], ...] = ()
+
+    def refusal(self, graph: str) -> str:
+        """Why the method refuses ``graph`` (empty where it does not)."""
+        return dict(self.refusals).get(graph, "")
 
 
 #: Every method, by name.
@@ -102,13 +111,13 @@ METHOD_REGISTRY: dict[str, Method] = {
         Method("rm-astar", "surface-length weights, A* with the 3-D chord to the goal", "surface length",
                "astar", GRAPHS, "knn", ("quadrature",)),
         Method("dijkstra", "the paper's baseline: 3-D chord weights, Dijkstra", "3-D chord", "dijkstra",
-               ("knn", "radius", "lattice"), "knn", (), refusals={"complete": _CHORD_ON_COMPLETE}),
+               ("knn", "radius", "lattice"), "knn", (), refusals=(("complete", _CHORD_ON_COMPLETE),)),
         Method("astar", "the paper's baseline: 3-D chord weights, A* with the 3-D distance to the goal",
                "3-D chord", "astar", ("knn", "radius", "lattice"), "knn", (),
-               refusals={"complete": _CHORD_ON_COMPLETE}),
+               refusals=(("complete", _CHORD_ON_COMPLETE),)),
         Method("geodesic", "the truly shortest path: lattice corridors refined to the smooth geodesic",
                "surface length", "geodesic", ("lattice",), "lattice", ("rtol",), draws_samples=False,
-               refusals={g: "it finds its corridors on a lattice graph" for g in ("complete", "knn", "radius")}),
+               refusals=tuple((g, "it finds its corridors on a lattice graph") for g in ("complete", "knn", "radius"))),
     )
 }
 
@@ -198,7 +207,7 @@ def validate_options(
     graph = info.default_graph if graph is None else choice(graph, "graph", GRAPHS)
     if graph not in info.graphs:
         raise InvalidValueError(f"{shown('graph')} {graph!r} does not make sense for {shown('method')} {method!r}: "
-                                f"{info.refusals[graph]}")
+                                f"{info.refusal(graph)}")
     given = {"quadrature": quadrature, "prune": prune, "k": k, "radius": radius, "stencil": stencil,
              "resolution": resolution, "rtol": rtol}
     for name, value in given.items():
@@ -208,8 +217,8 @@ def validate_options(
         quadrature = as_quadrature(DEFAULT_QUADRATURE if quadrature is None else quadrature)
     if graph == "complete" and "prune" in info.options:
         prune = True if prune is None else prune
-        if not isinstance(prune, bool) and type(prune).__name__ != "bool_":
-            raise InvalidValueError(f"{shown('prune')} must be True or False, got {prune!r}")
+        if not isinstance(prune, (bool, np.bool_)):
+            raise InvalidTypeError(f"{shown('prune')} must be True or False, got {prune!r}")
         prune = bool(prune)
     if k is not None:
         k = as_positive_int(k, "k")
@@ -227,10 +236,22 @@ def validate_options(
             raise InvalidValueError(f"{shown('resolution')} must be at least 2 grid points per side, got {resolution}")
     if "rtol" in info.options:
         rtol = DEFAULT_RTOL if rtol is None else as_positive_float(rtol, "rtol")
+        if rtol >= 1:
+            raise InvalidValueError(f"{shown('rtol')} is a relative error, below 1, got {rtol:g}")
     memory_budget = as_positive_float(DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget,
                                       "memory_budget")
+    curve_points = as_positive_int(curve_points, "curve_points")
+    if curve_points > MAX_CURVE_POINTS:
+        raise InvalidValueError(f"{shown('curve_points')} must be at most {MAX_CURVE_POINTS:,} samples per segment, "
+                                f"got {curve_points:,}")
     return PlannerOptions(method, graph, quadrature, prune, k, radius, stencil, resolution, rtol, memory_budget,
-                          as_positive_int(curve_points, "curve_points"))
+                          curve_points)
+
+
+def draws_samples(method: str, graph: str | None) -> bool:
+    """Whether ``method`` on ``graph`` (None: its default) draws random samples: not on a lattice, nor the geodesic."""
+    info = method_info(method)
+    return info.draws_samples and (graph or info.default_graph) != "lattice"
 
 
 def check_sampler(sampler) -> str | None:

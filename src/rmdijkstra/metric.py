@@ -16,9 +16,9 @@ import numpy as np
 
 from numpy.typing import ArrayLike
 
-from ._validation import as_points, as_positive_int, shown
+from ._validation import as_points, as_positive_float, as_positive_int, shown
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
-from .errors import InvalidValueError, RMDijkstraWarning, warning_level
+from .errors import InvalidValueError, RMDijkstraWarning, SurfaceError, warning_level
 
 __all__ = [
     "DEFAULT_QUADRATURE",
@@ -151,10 +151,18 @@ def _segment_integrals(surface, a, d, nodes, weights):
         x = a[lo:hi, 0, None] + nodes * d[lo:hi, 0, None]
         y = a[lo:hi, 1, None] + nodes * d[lo:hi, 1, None]
         gx, gy = evaluate_gradient(surface, x, y)
-        slope = gx * unit[lo:hi, 0, None] + gy * unit[lo:hi, 1, None]  # dz/ds along the segment
-        # A row-wise sum (not a BLAS product, whose blocking depends on the chunk's
-        # size) makes a segment's weight the same to the last bit whatever chunk it is in.
-        out[lo:hi] = plane[lo:hi] * (np.sqrt(1.0 + slope * slope) * weights).sum(axis=1)
+        with np.errstate(over="ignore", invalid="ignore"):  # checked just below, with a clear message
+            slope = gx * unit[lo:hi, 0, None] + gy * unit[lo:hi, 1, None]  # dz/ds along the segment
+            # A row-wise sum (not a BLAS product, whose blocking depends on the chunk's
+            # size) makes a segment's weight the same to the last bit whatever chunk it is in.
+            out[lo:hi] = plane[lo:hi] * (np.sqrt(1.0 + slope * slope) * weights).sum(axis=1)
+        if not np.isfinite(out[lo:hi]).all():
+            bad = lo + int(np.flatnonzero(~np.isfinite(out[lo:hi]))[0])
+            raise SurfaceError(
+                f"the surface is too steep to measure: the length of the segment from "
+                f"({a[bad, 0]:g}, {a[bad, 1]:g}) to ({a[bad, 0] + d[bad, 0]:g}, {a[bad, 1] + d[bad, 1]:g}) "
+                "overflows (its slopes exceed 1e154)"
+            )
     return out
 
 
@@ -246,8 +254,7 @@ def surface_length(
         the converged (geometrically or faster converging) estimate.
     """
     surface = as_surface(surface)
-    if not (np.isfinite(rtol) and rtol > 0):
-        raise InvalidValueError(f"rtol must be a finite number > 0, got {rtol!r}")
+    rtol = as_positive_float(rtol, "rtol")
     if hasattr(path, "at_chebyshev_points"):
         total, error, converged = curve_integral(surface, path, rtol=rtol,
                                                  max_points=as_positive_int(max_points, "max_points"))
@@ -285,8 +292,7 @@ def polyline_length(
         Only when ``per_segment`` is true.
     """
     surface = as_surface(surface)
-    if not (np.isfinite(rtol) and rtol > 0):
-        raise InvalidValueError(f"rtol must be a finite number > 0, got {rtol!r}")
+    rtol = as_positive_float(rtol, "rtol")
     lengths, _ = _polyline_integrals(surface, _as_polyline(vertices), rtol, as_positive_int(max_panels, "max_panels"))
     total = float(lengths.sum())
     return (total, lengths) if per_segment else total

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from ._validation import choice
-from .methods import method_info
+from .methods import draws_samples
 from .surfaces.gaussian import GaussianPeaks
 
 __all__ = ["Scenario", "SCENARIOS", "scenario"]
@@ -47,15 +47,17 @@ class Scenario:
         kwargs = dict(kwargs)
         kwargs.setdefault("bounds", self.bounds)
         # The paper's sample count, unless the nodes come from elsewhere (points, a lattice).
-        if "points" not in kwargs and kwargs.get("graph") != "lattice" and method_info(method).draws_samples:
+        if "points" not in kwargs and draws_samples(method, kwargs.get("graph")):
             kwargs.setdefault("samples", self.samples)
         return kwargs
 
-    def plan(self, method: str = "rm-dijkstra", **kwargs: Any):
-        """Run :func:`rmdijkstra.plan` on this scenario (its bounds, start, goal and samples)."""
+    def plan(self, method: str = "rm-dijkstra", *, start=None, goal=None, **kwargs: Any):
+        """Run :func:`rmdijkstra.plan` on this scenario: its bounds, start, goal and samples unless given."""
         from .planner import plan
 
-        return plan(self.surface, self.start, self.goal, method=method, **self._keywords(method, kwargs))
+        start = self.start if start is None else start
+        goal = self.goal if goal is None else goal
+        return plan(self.surface, start, goal, method=method, **self._keywords(method, kwargs))
 
     def planner(self, method: str = "rm-dijkstra", **kwargs: Any):
         """A :class:`rmdijkstra.Planner` on this scenario's surface, bounds and sample count."""

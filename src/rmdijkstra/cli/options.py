@@ -13,7 +13,7 @@ import numpy as np
 
 from .._validation import choice
 from ..errors import InvalidValueError
-from ..methods import DEFAULT_SAMPLES, GRAPHS, METHODS, method_info
+from ..methods import DEFAULT_SAMPLES, GRAPHS, METHODS, draws_samples
 from ..metric import DEFAULT_QUADRATURE, MAX_QUADRATURE
 from ..roadmap.samples import SAMPLERS
 from ..scenarios import SCENARIOS, scenario
@@ -126,7 +126,7 @@ class Problem:
 
 
 def _draws_samples(args) -> bool:
-    return args.graph != "lattice" and method_info(args.method).draws_samples
+    return draws_samples(args.method, args.graph)
 
 
 def problem(args) -> Problem:
