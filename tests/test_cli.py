@@ -398,10 +398,12 @@ BAD_INPUTS = [
     ("bounds-ymin-ge-ymax", [*ONE_PEAK, "--bounds", "0,11,3,3"], [r"bounds", r"ymin"]),
     ("bounds-two-numbers", [*ONE_PEAK, "--bounds", "0,1"], [r"--bounds", r"'0,1'"]),
     ("bounds-nan", [*ONE_PEAK, "--bounds", "nan,11,-1,11"], [r"bounds", r"nan"]),
-    ("samples-negative", [*ONE_PEAK, "--samples", "-1"], [r"samples", r"-1"]),
+    ("samples-negative", ["plan", "--scenario", "one-peak", "--samples", "-1"], [r"samples", r"-1"]),
     ("samples-fraction", [*ONE_PEAK, "--samples", "2.5"], [r"--samples", r"2\.5"]),
     ("samples-word", [*ONE_PEAK, "--samples", "many"], [r"--samples", r"many"]),
-    ("seed-negative", [*ONE_PEAK, "--seed", "-1"], [r"seed", r"-1"]),
+    ("seed-negative", ["plan", "--scenario", "one-peak", "--seed", "-1"], [r"seed", r"-1"]),
+    ("seed-twice", [*ONE_PEAK, "--seed", "1"], [r"--seed was given twice"]),
+    ("plot-twice", [*ONE_PEAK, "--plot", "a.png", "--plot", "b.png"], [r"--plot was given twice"]),
     ("seed-fraction", [*ONE_PEAK, "--seed", "0.5"], [r"--seed", r"0\.5"]),
     ("missing-goal", ["plan", "--surface", "x", "--bounds", "0,1,0,1", "--start", "0,0"], [r"--goal"]),
     ("missing-bounds", ["plan", "--surface", "x", "--start", "0,0", "--goal", "1,1"], [r"--bounds"]),
@@ -527,8 +529,7 @@ def test_memory_budget_applies_to_the_pruned_search_too(run):
         (["--plot", "out.pgf"], "--plot 'out.pgf': unknown figure format"),
         (["--plot", "/tmp"], "--plot '/tmp' is a folder"),
         (["--quadrature", "100000"], "--quadrature must be at most 256, got 100000"),
-        (["--seed", "-1"], "--seed must be an integer >= 0, got -1"),
-        (["--method", "astar", "--no-prune"], "--no-prune applies only to --method rm-dijkstra on the complete graph, not astar"),
+        (["--method", "astar", "--no-prune"], "--no-prune applies only to --method rm-dijkstra on --graph complete, not astar"),
         (["--method", "dijkstra", "--quadrature", "4"], "--quadrature=4 does not apply to method 'dijkstra'; only to rm-dijkstra and rm-astar"),
     ],
 )
@@ -623,10 +624,13 @@ def test_goals_from_a_csv_file(run, tmp_path):
 @pytest.mark.parametrize(
     "content, expected",
     [
-        ("x,y\n10,10\n2,nine\n", "--goals '{path}', line 3: expected two numbers x,y, got '2,nine'"),
-        ("10,10,3\n", "--goals '{path}', line 1: expected two finite numbers x,y, got '10,10,3'"),
+        ("x,y\n10,10\n2,nine\n", "--goals '{path}' line 3: expected two numbers x,y, got '2,nine'"),
+        ("10,10,3\n", "--goals '{path}' line 1: expected two numbers x,y, got '10,10,3'"),
+        ("10,1O\n2,9\n", "--goals '{path}' line 1: expected two numbers x,y, got '10,1O'"),  # a typo, not a header
+        ("x;y\n10;10\n", "--goals '{path}' line 2: separate x and y by a comma, got '10;10'"),
+        ("\n\nx,y\n\n10,inf\n", "--goals '{path}' line 5: expected two finite numbers x,y, got '10,inf'"),
         ("x,y\n", "--goals '{path}' holds no points"),
-        ("x,y\n10,10\n20,20\n", r"pairs[1] goal (20.0, 20.0) is outside the bounds"),
+        ("x,y\n10,10\n20,20\n", "--goals '{path}' line 3 (20.0, 20.0) is outside the bounds"),
     ],
 )
 def test_bad_goal_files_are_one_line_naming_the_flag(run, tmp_path, content, expected):
@@ -675,7 +679,7 @@ def test_field_from_the_command_line(run, tmp_path):
 @pytest.mark.parametrize(
     "extra, expected",
     [
-        (["--method", "geodesic"], "unknown --method 'geodesic'; valid: 'rm-dijkstra', 'rm-astar', 'dijkstra', 'astar'"),
+        (["--method", "geodesic"], "unknown --method 'geodesic'; valid: 'rm-dijkstra', 'dijkstra'"),
         (["--source", "20,0"], "--source (20.0, 0.0) is outside the bounds"),
         (["--graph", "complete", "--samples", "3000", "--memory-budget", "100"],
          "a one-to-all search needs the whole complete graph on 3,000 nodes"),
@@ -704,3 +708,60 @@ def test_messages_name_the_flags_typed(run):
 def test_one_sample_is_singular(run):
     status, out, err = run(["plan", "--scenario", "one-peak", "--samples", "1", "--seed", "0"])
     assert status == 0 and "on one-peak: 1 sample (seed 0)" in out
+
+
+def test_a_figure_that_cannot_be_written_loses_no_result(run, tmp_path):
+    if not Path("/dev/full").exists():
+        pytest.skip("needs /dev/full")
+    status, out, err = run(["plan", "--scenario", "one-peak", "--samples", "50", "--seed", "0", "--json",
+                            "--plot", "/dev/full"])
+    line = assert_one_line_error(status, "", err)
+    assert json.loads(out)["length"] > 14 and "--plot '/dev/full': cannot write it" in line
+
+
+def test_a_closed_pipe_is_not_an_error():
+    # A field's JSON of 20,000 nodes is far larger than a pipe's buffer: the writer meets the closed end.
+    command = [sys.executable, "-m", "rmdijkstra", "field", "--scenario", "one-peak", "--samples", "20000",
+               "--seed", "0", "--json"]
+    reader = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              env={**os.environ, "PYTHONPATH": str(SRC)})
+    reader.stdout.read(5)
+    reader.stdout.close()  # as `| head -c 5` does
+    _, err = reader.communicate(timeout=120)
+    assert reader.returncode == 141 and b"Traceback" not in err and b"error" not in err
+
+
+def test_goals_are_named_as_the_user_gave_them(run, tmp_path):
+    status, out, err = run([*KNN, "--goal", "10,10", "--goal", "50,50"])
+    assert "--goal (50.0, 50.0) is outside the bounds" in assert_one_line_error(status, out, err)
+    status, out, err = run(["plan", "--scenario", "one-peak", "--bounds", "0,5,0,5", "--start", "1,1"])
+    assert "the scenario's goal (give --goal) (10.0, 10.0) is outside" in assert_one_line_error(status, out, err)
+    first, second = tmp_path / "a.csv", tmp_path / "b.csv"
+    first.write_text("10,10\n")
+    second.write_text("2,9\n")
+    record = run_json(run, [*KNN, "--goals", str(first), "--goals", str(second), "--json"])
+    assert [r["goal"] for r in record["routes"]] == [[10.0, 10.0], [2.0, 9.0]]
+    status, out, err = run([*KNN, "--plot", ""])
+    assert "--plot '': give a file name" in assert_one_line_error(status, out, err)
+
+
+def test_a_single_goal_without_a_path_says_its_seed_and_prints_json(run):
+    argv = ["plan", "--surface", "0*x", "--bounds", "0,100,0,100", "--start", "0,0", "--goal", "100,100",
+            "--method", "dijkstra", "--k", "1", "--samples", "6"]
+    for seed in range(50):
+        status, out, err = run([*argv, "--seed", str(seed), "--json"])
+        if status == 1:
+            break
+    else:
+        pytest.fail("no seed in 0..49 gave a disconnected graph")
+    assert json.loads(out) == {"problem": "0*x", "start": [0.0, 0.0], "goal": [100.0, 100.0], "no_path": True,
+                               "seed": seed}
+    assert f"(seed {seed})" in assert_one_line_error(status, "", err, expected_status=1)
+    assert "raise --k or --samples" in err
+
+
+def test_field_reports_its_seed(run):
+    record = run_json(run, ["field", "--scenario", "one-peak", "--samples", "100", "--seed", "7", "--json"])
+    assert record["seed"] == 7
+    status, out, err = run(["field", "--scenario", "one-peak", "--samples", "100", "--seed", "7"])
+    assert status == 0 and "100 nodes (seed 7)" in out

@@ -489,11 +489,13 @@ class Planner(HoldsLock):
     def disconnection_hint(self) -> str:
         """What to raise when the roadmap leaves two points disconnected (for :class:`NoPathError`)."""
         options, n = self.options, len(self.points) + 2
+        more = f"raise {shown('k')} or {shown('samples')}"
         if options.graph == "knn":
-            return f"the {options.k}-nearest-neighbour graph over {n} nodes is disconnected; raise k or samples"
+            return f"the {options.k}-nearest-neighbour graph over {n} nodes is disconnected; {more}"
         if options.graph == "radius":
-            return f"the radius-{options.radius:g} graph over {n} nodes is disconnected; raise radius or samples"
-        return f"the {options.graph} graph over {n} nodes is disconnected; raise resolution"
+            return (f"the radius-{options.radius:g} graph over {n} nodes is disconnected; raise {shown('radius')} "
+                    f"or {shown('samples')}")
+        return f"the {options.graph} graph over {n} nodes is disconnected; raise {shown('resolution')}"
 
     def _result(self, nodes, path, cost, start, goal, diagnostics, began, connected, **extra) -> PlanResult:
         searched = time.perf_counter()

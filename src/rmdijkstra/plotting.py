@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import InvalidValueError
+from ._validation import as_positive_int
+from .errors import InvalidTypeError, InvalidValueError
 from .surfaces.protocol import evaluate_height
 
 __all__ = ["plot_result", "plot_comparison", "plot_convergence", "plot_surface_path", "plot_plane_path", "plot_field",
@@ -70,7 +71,8 @@ def plot_surface_path(result, ax=None, *, resolution: int = 80, title: str | Non
         import matplotlib.pyplot as plt
 
         ax = plt.figure().add_subplot(projection="3d")
-    x, y, z = height_grid(result.surface, _extent(result), resolution)
+    surface = _surface_of(result)
+    x, y, z = height_grid(surface, _extent(result), resolution)
     artists = {"surface": ax.plot_surface(x, y, z, cmap="terrain", alpha=0.55, linewidth=0, antialiased=True)}
     # Lift the curve a hair so that it is not hidden inside the shaded mesh.
     curve = result.curve
@@ -79,7 +81,7 @@ def plot_surface_path(result, ax=None, *, resolution: int = 80, title: str | Non
     if reference is not None:
         ref = reference.curve
         (artists["reference"],) = ax.plot(ref[:, 0], ref[:, 1], ref[:, 2] + lift, color="navy", lw=0.9, zorder=11)
-    ends = evaluate_height(result.surface, np.array([result.start[0], result.goal[0]]), np.array([result.start[1], result.goal[1]]))
+    ends = evaluate_height(surface, np.array([result.start[0], result.goal[0]]), np.array([result.start[1], result.goal[1]]))
     artists["start"] = ax.scatter(*result.start, ends[0] + lift, color="black", marker="o", s=30, zorder=11)
     artists["goal"] = ax.scatter(*result.goal, ends[1] + lift, color="black", marker="*", s=80, zorder=11)
     ax.set_xlabel("x")
@@ -127,7 +129,7 @@ def plot_plane_path(
         import matplotlib.pyplot as plt
 
         ax = plt.figure().add_subplot()
-    x, y, z = height_grid(result.surface, _extent(result), resolution)
+    x, y, z = height_grid(_surface_of(result), _extent(result), resolution)
     artists = {
         "filled": ax.contourf(x, y, z, levels=20, cmap="terrain", alpha=0.8),
         "contours": ax.contour(x, y, z, levels=20, colors="k", linewidths=0.4, alpha=0.5),
@@ -313,10 +315,14 @@ def plot_field(field, ax=None, *, levels: int = 20, resolution: int = 200, color
     """
     from matplotlib.tri import Triangulation
 
+    levels = as_positive_int(levels, "levels")
+    resolution = as_positive_int(resolution, "resolution")
     if ax is None:
         import matplotlib.pyplot as plt
 
         ax = plt.figure().add_subplot()
+    elif not hasattr(ax, "tricontourf"):
+        raise InvalidTypeError(f"ax must be a matplotlib Axes, got {type(ax).__name__}")
     extent = _field_extent(field)
     x, y, z = height_grid(_surface_of(field), extent, resolution)
     artists = {"terrain": ax.contour(x, y, z, levels=levels, colors="0.35", linewidths=0.5, alpha=0.6)}
@@ -324,9 +330,16 @@ def plot_field(field, ax=None, *, levels: int = 20, resolution: int = 200, color
     points = np.vstack([field.nodes, field.source])
     values = np.r_[field.values, np.zeros(len(field.source))]
     reached = np.isfinite(values)
-    triangles = Triangulation(points[reached, 0], points[reached, 1])
-    artists["filled"] = ax.tricontourf(triangles, values[reached], levels=levels, cmap="viridis", alpha=0.75)
-    artists["contours"] = ax.tricontour(triangles, values[reached], levels=levels, colors="k", linewidths=0.4)
+    try:
+        triangles = Triangulation(points[reached, 0], points[reached, 1])
+        triangles.get_trifinder()  # fails here on fewer than 3 points or when they all lie on a line
+    except (ValueError, RuntimeError):
+        triangles = None
+    if triangles is not None:
+        artists["filled"] = ax.tricontourf(triangles, values[reached], levels=levels, cmap="viridis", alpha=0.75)
+        artists["contours"] = ax.tricontour(triangles, values[reached], levels=levels, colors="k", linewidths=0.4)
+    else:  # too few nodes, or all on a line, to draw contours: the nodes coloured by their distance
+        artists["filled"] = ax.scatter(*points[reached].T, c=values[reached], cmap="viridis", s=25, zorder=4)
     if colorbar:
         artists["colorbar"] = ax.figure.colorbar(artists["filled"], ax=ax, label="distance from the nearest source")
     artists["sources"] = ax.scatter(*field.source.T, color="red", marker="o", s=50, zorder=5, label="source")

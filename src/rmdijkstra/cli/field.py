@@ -10,6 +10,7 @@ import numpy as np
 
 from .._validation import count_word, parameter_names
 from ..errors import InvalidValueError
+from ..methods import METHOD_REGISTRY
 from ..planner import Planner
 from . import options as shared
 
@@ -17,8 +18,9 @@ __all__ = ["add_parser", "run", "VALUE_OPTIONS"]
 
 VALUE_OPTIONS = shared.VALUE_OPTIONS
 
-# A distance field is a graph distance: the geodesic refines single paths, so it has no field.
-FIELD_METHODS = ("rm-dijkstra", "rm-astar", "dijkstra", "astar")
+# A field is one Dijkstra search: the methods that search by Dijkstra (A* has no goal to aim at here,
+# and the geodesic refines single paths).
+FIELD_METHODS = tuple(name for name, info in METHOD_REGISTRY.items() if info.search == "dijkstra")
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -41,10 +43,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                        "scenario's start)")
     group.add_argument("--target", metavar="X,Y", type=shared.numbers(2, "X,Y"), action="append",
                        help="a point whose distance is reported (repeatable)")
-    shared.add_method(parser, methods=FIELD_METHODS)
+    shared.add_method(parser, methods=FIELD_METHODS, graph_default="knn")
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object: nodes, values, sources, targets")
-    output.add_argument("--plot", metavar="FILE", help="write the field's contours; the format follows the "
+    output.add_argument("--plot", metavar="FILE", action=shared.Once, help="write the field's contours; the format follows the "
                         f"extension ({', '.join(shared.PLOT_FORMATS)}), PNG when there is none")
     parser.set_defaults(methods=FIELD_METHODS, rtol=None)
     return parser
@@ -53,7 +55,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args) -> int:
     """Compute the field as the arguments say; plot and/or print it; return the exit status."""
     shared.check_method_flags(args)
-    if args.plot:
+    if args.plot is not None:
         shared.check_plot_path(args.plot)
     if args.graph is None:
         args.graph = "knn"  # a field needs stored edges; the complete graph's would be N^2
@@ -62,20 +64,14 @@ def run(args) -> int:
         sources = args.source or ([chosen.start] if chosen.start is not None else None)
         if sources is None:
             raise InvalidValueError("give --source X,Y (missing)")
-        keywords, _ = shared.planner_keywords(args, chosen)
+        keywords, seed = shared.planner_keywords(args, chosen)
         planner = Planner(chosen.surface, **keywords)
         sources = np.asarray(sources, dtype=float)
         field = planner.distances(sources[0] if len(sources) == 1 else sources, targets=args.target)
-    if args.plot:
-        from matplotlib.figure import Figure
-
-        fig = Figure(figsize=(7, 6))
-        field.plot(fig.add_subplot())
-        shared.save_figure(fig, args.plot)
     reached = np.isfinite(field.values)
     if args.json:
         record = {
-            "problem": chosen.name, "method": field.method, "options": field.options,
+            "problem": chosen.name, "method": field.method, "options": field.options, "seed": seed,
             "sources": field.source.tolist(), "nodes": field.nodes.tolist(),
             "values": [float(v) if np.isfinite(v) else None for v in field.values],
             "reached": int(reached.sum()), "timings": {"planner": planner.timings, "field": field.timings},
@@ -86,15 +82,23 @@ def run(args) -> int:
         json.dump(record, sys.stdout)
         sys.stdout.write("\n")
     else:
-        lines = [f"distance field on {chosen.name}: {count_word(len(field.nodes), 'node')}, "
+        seeded = "" if seed is None else f" (seed {seed})"
+        lines = [f"distance field on {chosen.name}: {count_word(len(field.nodes), 'node')}{seeded}, "
                  f"{count_word(len(field.source), 'source')}, {field.method} on graph {field.options['graph']}",
                  f"  reached         {int(reached.sum()):,} of {len(field.nodes):,} nodes",
                  f"  farthest        {float(field.values[reached].max()) if reached.any() else 0.0:.10f}"]
         if field.targets is not None:
             for point, value in zip(field.targets, field.target_values):
-                lines.append(f"  {f'to ({point[0]:g}, {point[1]:g})':<16}{value:.10f}")
+                shown = f"{value:.10f}" if np.isfinite(value) else "unreachable"
+                lines.append(f"  {f'to ({point[0]:g}, {point[1]:g})':<16}{shown}")
         lines.append(f"  time            {planner.timings['total'] + field.timings['total']:.3f} s")
         if args.plot:
             lines.append(f"  figure          {args.plot}")
         print("\n".join(lines))
+    if args.plot:  # after the results are out: a figure that cannot be written loses nothing
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(7, 6))
+        field.plot(fig.add_subplot())
+        shared.save_figure(fig, args.plot)
     return 0

@@ -20,6 +20,9 @@ from . import reproduce as reproduce_command
 
 __all__ = ["main", "OneLineParser"]
 
+# The status of a command whose output pipe was closed: 128 + SIGPIPE, as the shell reports it.
+_BROKEN_PIPE = 141
+
 # Commands and their modules; each module has add_parser(subparsers) and run(args).
 _COMMANDS = {"plan": plan_command, "field": field_command, "reproduce": reproduce_command}
 
@@ -89,6 +92,10 @@ def main(argv: list[str] | None = None) -> int:
         with warnings.catch_warnings(), threadpool_limits(limits=1, user_api="blas"):
             warnings.showwarning = _one_line_warning
             return _COMMANDS[args.command].run(args)
+    except BrokenPipeError:
+        # The reader went away (``rmdijkstra plan ... | head``): nothing more to say, and nowhere to say it.
+        sys.stdout = None
+        return _BROKEN_PIPE
     except NoPathError as error:
         print(f"rmdijkstra {args.command}: {error}", file=sys.stderr)
         return 1

@@ -12,15 +12,26 @@ from pathlib import Path
 import numpy as np
 
 from .._validation import choice
+from ..budget import DEFAULT_MEMORY_BUDGET
 from ..errors import InvalidValueError
-from ..methods import DEFAULT_SAMPLES, GRAPHS, METHODS, draws_samples
+from ..methods import (
+    DEFAULT_GEODESIC_RESOLUTION,
+    DEFAULT_RESOLUTION,
+    DEFAULT_RTOL,
+    DEFAULT_SAMPLES,
+    DEFAULT_STENCIL,
+    GRAPHS,
+    METHODS,
+    draws_samples,
+)
 from ..metric import DEFAULT_QUADRATURE, MAX_QUADRATURE
+from ..roadmap.graphs import STENCILS
 from ..roadmap.samples import SAMPLERS
 from ..scenarios import SCENARIOS, scenario
 from ..surfaces.expression import ExpressionSurface
 
 __all__ = ["FLAGS", "VALUE_OPTIONS", "PLOT_FORMATS", "numbers", "add_problem", "add_method", "Problem", "problem",
-           "planner_keywords", "check_method_flags", "check_plot_path", "save_figure", "read_points"]
+           "planner_keywords", "check_method_flags", "check_plot_path", "save_figure", "read_points", "Once"]
 
 #: The flag the user typed for each API parameter, so that messages name flags.
 FLAGS = {
@@ -60,57 +71,62 @@ def numbers(count: int, names: str):
 def add_problem(parser: argparse.ArgumentParser, *, points: str) -> argparse._ArgumentGroup:
     """The problem: a scenario, or a surface with bounds; ``points`` names the flags of the query points."""
     group = parser.add_argument_group(f"the problem (a scenario, or a surface with bounds; {points})")
-    group.add_argument("--scenario", metavar="NAME", help=f"one of the paper's scenarios: {', '.join(SCENARIOS)}; "
+    group.add_argument("--scenario", metavar="NAME", action=Once, help=f"one of the paper's scenarios: {', '.join(SCENARIOS)}; "
                        "the flags below override its values")
-    group.add_argument("--surface", metavar="EXPR", help="height z(x, y) as an expression in x and y, e.g. "
+    group.add_argument("--surface", metavar="EXPR", action=Once, help="height z(x, y) as an expression in x and y, e.g. "
                        "'6*exp(-((x-5)**2+(y-6)**2)/5)': numbers, + - * / **, pi, e and numpy functions "
                        "(exp, log, sqrt, sin, cos, tanh, hypot, ...)")
     group.add_argument("--bounds", metavar="XMIN,XMAX,YMIN,YMAX", type=numbers(4, "XMIN,XMAX,YMIN,YMAX"),
-                       help="the workspace rectangle, where samples are drawn")
+                       action=Once, help="the workspace rectangle, where samples are drawn")
     return group
 
 
-def add_method(parser: argparse.ArgumentParser, *, methods=METHODS) -> None:
-    """The method and its options."""
+def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_default: str | None = None) -> None:
+    """The method and its options; ``graph_default`` replaces the per-method graph defaults (the field's knn)."""
     group = parser.add_argument_group("the method")
     listed = ", ".join(methods)
-    group.add_argument("--method", default="rm-dijkstra", metavar="NAME",
+    geodesic = "geodesic" in methods
+    group.add_argument("--method", default="rm-dijkstra", metavar="NAME", action=Once,
                        help=f"{listed} (default rm-dijkstra): rm-dijkstra and rm-astar weigh edges by their surface "
                        "length (the paper's RM-Dijkstra; A* with the 3-D chord to the goal as heuristic); dijkstra "
                        "and astar are the paper's baselines, with 3-D chord weights"
-                       + ("; geodesic is the truly shortest path, the smooth surface geodesic to about 1e-10"
-                          if "geodesic" in methods else ""))
-    group.add_argument("--graph", metavar="NAME",
-                       help=f"which pairs are joined: {', '.join(GRAPHS)} (default: complete for rm-dijkstra, "
-                       "lattice for geodesic's global stage, knn otherwise)")
-    group.add_argument("--sampler", metavar="NAME",
+                       + ("; geodesic is the truly shortest path, the smooth surface geodesic to about "
+                          f"{DEFAULT_RTOL:g}" if geodesic else ""))
+    defaults = (f"default {graph_default}" if graph_default else
+                "default: complete for rm-dijkstra, lattice for geodesic's global stage, knn otherwise")
+    group.add_argument("--graph", metavar="NAME", action=Once,
+                       help=f"which pairs are joined: {', '.join(GRAPHS)} ({defaults})")
+    group.add_argument("--sampler", metavar="NAME", action=Once,
                        help=f"how samples are drawn: {', '.join(SAMPLERS)} (default uniform, the paper's)")
-    group.add_argument("--samples", type=int, metavar="N",
-                       help=f"random sample points, start and goal not counted (default: the scenario's, else "
-                       f"{DEFAULT_SAMPLES}); 0 gives the straight segment")
-    group.add_argument("--seed", type=int, metavar="S",
+    group.add_argument("--samples", type=int, metavar="N", action=Once,
+                       help=f"random sample points (default: the scenario's, else {DEFAULT_SAMPLES})"
+                       + ("; 0 gives the straight segment" if not graph_default else ""))
+    group.add_argument("--seed", type=int, metavar="S", action=Once,
                        help="random seed (default: a fresh one, printed so the run can be repeated)")
-    group.add_argument("--quadrature", type=int, metavar="Q",
+    group.add_argument("--quadrature", type=int, metavar="Q", action=Once,
                        help=f"Gauss-Legendre nodes per edge for rm-dijkstra and rm-astar, 1 to {MAX_QUADRATURE} "
                        f"(default {DEFAULT_QUADRATURE})")
-    group.add_argument("--k", type=int, metavar="K",
+    group.add_argument("--k", type=int, metavar="K", action=Once,
                        help="--graph knn: neighbours per node (default: PRM*'s ceil(1.5 e ln N))")
-    group.add_argument("--radius", type=float, metavar="R",
+    group.add_argument("--radius", type=float, metavar="R", action=Once,
                        help="--graph radius: connection radius (default: PRM*'s 1.1 gamma* sqrt(ln N / N))")
-    group.add_argument("--stencil", type=int, metavar="S",
-                       help="--graph lattice: neighbourhood of 8, 16 or 32 directions (default 16)")
-    group.add_argument("--resolution", type=int, metavar="M",
-                       help="--graph lattice: grid points per side (default 33; 25 for the first global stage "
-                       "of --method geodesic, which refines it where needed); replaces --samples")
-    if "geodesic" in methods:
-        group.add_argument("--rtol", type=float, metavar="TOL",
-                           help="--method geodesic: relative accuracy of the length to aim for (default 1e-10)")
+    group.add_argument("--stencil", type=int, metavar="S", action=Once,
+                       help=f"--graph lattice: neighbourhood of {', '.join(map(str, STENCILS))} directions "
+                       f"(default {DEFAULT_STENCIL})")
+    group.add_argument("--resolution", type=int, metavar="M", action=Once,
+                       help=f"--graph lattice: grid points per side (default {DEFAULT_RESOLUTION}"
+                       + (f"; {DEFAULT_GEODESIC_RESOLUTION} for the first global stage of --method geodesic, which "
+                          "refines it where needed" if geodesic else "") + "); replaces --samples")
+    if geodesic:
+        group.add_argument("--rtol", type=float, metavar="TOL", action=Once,
+                           help=f"--method geodesic: relative accuracy of the length to aim for (default "
+                           f"{DEFAULT_RTOL:g})")
     group.add_argument("--no-prune", action="store_true",
-                       help="rm-dijkstra: weigh every edge of the complete graph instead of only those that can "
-                       "lie on a shortest path (same result, slower)")
-    group.add_argument("--memory-budget", type=float, metavar="MIB",
-                       help="most memory the run may take, in MiB (default 2048): checked before any sample is "
-                       "drawn")
+                       help="rm-dijkstra on --graph complete: weigh every edge of the complete graph instead of "
+                       "only those that can lie on a shortest path (same result, slower)")
+    group.add_argument("--memory-budget", type=float, metavar="MIB", action=Once,
+                       help=f"most memory the run may take, in MiB (default {DEFAULT_MEMORY_BUDGET // _MIB}): "
+                       "checked before any sample is drawn")
 
 
 @dataclass(frozen=True)
@@ -148,17 +164,17 @@ def check_method_flags(args) -> None:
     """Refuse options the chosen method does not use, and bad values, by their flags, before any work."""
     choice(args.method, "--method", getattr(args, "methods", METHODS))
     if args.no_prune and (args.method != "rm-dijkstra" or args.graph not in (None, "complete")):
-        raise InvalidValueError(f"--no-prune applies only to --method rm-dijkstra on the complete graph, not "
+        raise InvalidValueError(f"--no-prune applies only to --method rm-dijkstra on --graph complete, not "
                                 f"{args.method} on {args.graph or 'its default graph'}")
     if args.seed is not None and args.seed < 0:
         raise InvalidValueError(f"--seed must be an integer >= 0, got {args.seed}")
     if args.memory_budget is not None and not (math.isfinite(args.memory_budget) and args.memory_budget > 0):
         raise InvalidValueError(f"--memory-budget must be a finite number of MiB > 0, got {args.memory_budget:g}")
     if not _draws_samples(args):
+        why = "--method geodesic lays its own lattices" if args.method == "geodesic" else "--graph lattice"
         for flag, value in (("--seed", args.seed), ("--sampler", args.sampler)):
             if value is not None:
-                raise InvalidValueError(f"{flag} {value} is not used: --graph lattice and --method geodesic draw "
-                                        "no samples")
+                raise InvalidValueError(f"{flag} {value} is not used: {why} and draws no samples")
 
 
 def planner_keywords(args, chosen: Problem) -> tuple[dict, int | None]:
@@ -189,12 +205,16 @@ def check_plot_path(path: str) -> None:
     if path == "-":
         raise InvalidValueError("--plot -: a figure is not written to standard output (it holds the summary); "
                                 "give a file name such as plan.png")
+    if not path.strip():
+        raise InvalidValueError("--plot '': give a file name such as plan.png")
     target = Path(path)
     if plot_format(path) not in PLOT_FORMATS:
         raise InvalidValueError(f"--plot {path!r}: unknown figure format; use one of {', '.join(PLOT_FORMATS)}")
     if target.is_dir():
         raise InvalidValueError(f"--plot {path!r} is a folder; give a file name such as {str(target / 'plan.png')!r}")
     folder = target.parent
+    if folder.exists() and not folder.is_dir():
+        raise InvalidValueError(f"--plot {path!r}: {str(folder)!r} is a file, not a folder")
     if not folder.is_dir():
         raise InvalidValueError(f"--plot {path!r}: folder {str(folder)!r} does not exist")
     if not os.access(folder, os.W_OK):
@@ -203,30 +223,70 @@ def check_plot_path(path: str) -> None:
 
 def save_figure(fig, path: str) -> None:
     """Write ``fig`` to exactly the file named, in the format of its extension (PNG where it has none)."""
-    fig.savefig(path, format=plot_format(path), dpi=120, bbox_inches="tight")
+    try:
+        fig.savefig(path, format=plot_format(path), dpi=120, bbox_inches="tight")
+    except OSError as error:
+        raise InvalidValueError(f"--plot {path!r}: cannot write it ({error.strerror or error})") from None
 
 
-def read_points(path: str, flag: str) -> np.ndarray:
-    """Points from a CSV file of ``x,y`` rows (a header row of non-numbers is skipped): (m, 2) float."""
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def read_points(path: str, flag: str) -> tuple[np.ndarray, list[str]]:
+    """Points from a CSV file of ``x,y`` rows, and for each where it came from (for messages).
+
+    The first row is a header, and skipped, only when none of its cells is a
+    number (``x,y``); blank lines are skipped. Anything else that is not two
+    finite numbers separated by a comma is an error naming the line.
+
+    Returns
+    -------
+    points : (m, 2) float
+    places : list of m str
+        ``"--goals 'goals.csv' line 3"`` for each point.
+    """
     try:
         with open(path, newline="") as handle:
-            rows = [row for row in csv.reader(handle) if row and any(cell.strip() for cell in row)]
+            lines = handle.read().splitlines()
     except OSError as error:
-        raise InvalidValueError(f"{flag} {path!r}: cannot read it ({error.strerror})") from None
+        raise InvalidValueError(f"{flag} {path!r}: cannot read it ({error.strerror or error})") from None
     except UnicodeDecodeError:
         raise InvalidValueError(f"{flag} {path!r}: not a text file of x,y rows") from None
-    points = []
-    for number, row in enumerate(rows, start=1):  # a loop over the file's lines, as reading it is
-        try:
-            values = [float(cell) for cell in row]
-        except ValueError:
-            if number == 1:
-                continue  # a header such as x,y
-            raise InvalidValueError(f"{flag} {path!r}, line {number}: expected two numbers x,y, got {','.join(row)!r}") from None
-        if len(values) != 2 or not all(math.isfinite(v) for v in values):
-            raise InvalidValueError(f"{flag} {path!r}, line {number}: expected two finite numbers x,y, "
-                                    f"got {','.join(row)!r}")
+    points, places = [], []
+    for number, line in enumerate(lines, start=1):  # a loop over the file's lines, as reading it is
+        if not line.strip():
+            continue
+        cells = [cell.strip() for cell in next(csv.reader([line]))]
+        place = f"{flag} {path!r} line {number}"
+        if not points and not places and not any(_is_number(cell) for cell in cells):
+            places.append("header")  # a header such as x,y: skipped
+            continue
+        if len(cells) == 1 and any(separator in line for separator in (";", "\t", " ")):
+            raise InvalidValueError(f"{place}: separate x and y by a comma, got {line.strip()!r}")
+        if len(cells) != 2 or not all(_is_number(cell) for cell in cells):
+            raise InvalidValueError(f"{place}: expected two numbers x,y, got {line.strip()!r}")
+        values = [float(cell) for cell in cells]
+        if not all(math.isfinite(v) for v in values):
+            raise InvalidValueError(f"{place}: expected two finite numbers x,y, got {line.strip()!r}")
         points.append(values)
+        places.append(place)
+    places = [place for place in places if place != "header"]
     if not points:
-        raise InvalidValueError(f"{flag} {path!r} holds no points (expected rows x,y)")
-    return np.asarray(points, dtype=float)
+        raise InvalidValueError(f"{flag} {path!r} holds no points (expected rows x,y, a header row allowed)")
+    return np.asarray(points, dtype=float), places
+
+
+class Once(argparse.Action):
+    """An option that takes one value and may be given once: a second one is an error, not a silent override."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        given = getattr(namespace, "_given_once", set())
+        if self.dest in given:
+            parser.error(f"{option_string} was given twice; give it once")
+        namespace._given_once = given | {self.dest}
+        setattr(namespace, self.dest, values)

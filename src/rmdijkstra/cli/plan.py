@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from dataclasses import replace
 
-from .._validation import count_word, parameter_names
-from ..errors import NoPathError
+from .._validation import as_bounds, as_point, check_inside, count_word, parameter_names
+from ..errors import InvalidValueError, NoPathError
 from ..planner import Planner
 from . import options as shared
 
@@ -34,78 +35,103 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     group = shared.add_problem(parser, points="--start and --goal")
-    group.add_argument("--start", metavar="X,Y", type=shared.numbers(2, "X,Y"), help="start point")
+    group.add_argument("--start", metavar="X,Y", type=shared.numbers(2, "X,Y"), action=shared.Once,
+                       help="start point")
     group.add_argument("--goal", metavar="X,Y", type=shared.numbers(2, "X,Y"), action="append",
                        help="goal point; repeat it for several goals, all answered on one planner")
-    group.add_argument("--goals", metavar="FILE.csv", help="goal points from a CSV file of x,y rows (a header "
-                       "row is skipped); with or instead of --goal")
+    group.add_argument("--goals", metavar="FILE.csv", action="append",
+                       help="goal points from a CSV file of x,y rows (a first row without numbers is a header); "
+                       "may be repeated, and combined with --goal")
     shared.add_method(parser)
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
-    output.add_argument("--plot", metavar="FILE", help="write the paper's figure for this run (several goals: "
-                        f"all routes in the plane); the format follows the extension "
-                        f"({', '.join(shared.PLOT_FORMATS)}), PNG when there is none")
+    output.add_argument("--plot", metavar="FILE", action=shared.Once,
+                        help="write the paper's figure for this run (several goals: all routes in the plane); the "
+                        f"format follows the extension ({', '.join(shared.PLOT_FORMATS)}), PNG when there is none")
     return parser
 
 
 def _goals(args, chosen: shared.Problem):
-    goals = list(args.goal or [])
-    if args.goals is not None:
-        goals.extend(map(tuple, shared.read_points(args.goals, "--goals")))
+    """The goals and, for each, how to name it in a message: the flag, the file and line, or the scenario's."""
+    goals = [(goal, "--goal") for goal in (args.goal or [])]
+    for path in args.goals or []:
+        points, places = shared.read_points(path, "--goals")
+        goals.extend(zip(map(tuple, points), places))
     if not goals and chosen.goal is not None:
-        goals = [chosen.goal]
+        goals = [(chosen.goal, "the scenario's goal (give --goal)")]
     return goals
 
 
 def run(args) -> int:
     """Plan as the arguments say; print the result(s); return the exit status."""
     shared.check_method_flags(args)
-    if args.plot:
+    if args.plot is not None:
         shared.check_plot_path(args.plot)
     with parameter_names(shared.FLAGS):
         chosen = shared.problem(args)
+        start_name = "--start" if args.start is not None else "the scenario's start (give --start)"
         start = args.start if args.start is not None else chosen.start
-        goals = _goals(args, chosen)
-        missing = [flag for flag, value in (("--start", start), ("--goal", goals or None)) if value is None]
+        named_goals = _goals(args, chosen)
+        missing = [flag for flag, value in (("--start", start), ("--goal", named_goals or None)) if value is None]
         if missing:
-            raise shared.InvalidValueError(f"give {' and '.join(missing)} (missing)")
-        keywords, _ = shared.planner_keywords(args, chosen)
+            raise InvalidValueError(f"give {' and '.join(missing)} (missing)")
+        # Every point is checked, by the name the user knows it by, before anything is built.
+        bounds = None if chosen.bounds is None else as_bounds(chosen.bounds)
+        for point, name in [(start, start_name), *named_goals]:
+            checked = as_point(point, name)
+            if bounds is not None:
+                check_inside(checked, bounds, name)
+        goals = [goal for goal, _ in named_goals]
+        keywords, seed = shared.planner_keywords(args, chosen)
         planner = Planner(chosen.surface, **keywords)
-        pairs = [(start, goal) for goal in goals]
-        if len(pairs) == 1:
-            results = [planner.query(start, goals[0])]
-        else:
-            results = planner.query_many(pairs, on_no_path="none")
-    if len(results) == 1:
+        results = planner.query_many([(start, goal) for goal in goals], on_no_path="none")
+    if len(results) == 1 and results[0] is not None:
         # The planner was built for this one query: its time belongs to it.
-        results[0].timings.update(samples=planner.timings["samples"], graph=planner.timings["graph"],
-                                  total=planner.timings["total"] + results[0].timings["total"])
-    if args.plot:
+        timings = {"samples": planner.timings["samples"], "graph": planner.timings["graph"], **results[0].timings}
+        timings["total"] = planner.timings["total"] + results[0].timings["total"]
+        results[0] = replace(results[0], timings=timings)
+    found = [r for r in results if r is not None]
+    _print(args, chosen.name, planner, start, goals, results, seed)
+    if args.plot and found:  # after the results are out: a figure that cannot be written loses nothing
         _plot(results, args.plot)
+    if len(found) < len(results):
+        missed = [tuple(map(float, g)) for r, g in zip(results, goals) if r is None]
+        seeded = "" if seed is None else f" (seed {seed})"
+        print(f"rmdijkstra plan: {NoPathError(start, missed[0], _hint(planner))}{seeded}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _hint(planner) -> str:
+    with parameter_names(shared.FLAGS):
+        return planner.disconnection_hint()
+
+
+def _print(args, name, planner, start, goals, results, seed) -> None:
+    """The results, as one JSON object or as summaries: every route found, and every goal not reached."""
     found = [r for r in results if r is not None]
     if args.json:
         if len(results) == 1:
-            record = {"problem": chosen.name, **results[0].to_dict()}
+            record = ({"problem": name, **results[0].to_dict()} if found else
+                      {"problem": name, "start": list(map(float, start)), "goal": list(map(float, goals[0])),
+                       "no_path": True, "seed": seed})
         else:
-            record = {"problem": chosen.name, "planner": {**planner.options.as_dict(), "timings": planner.timings},
+            record = {"problem": name, "seed": seed,
+                      "planner": {**planner.options.as_dict(), "timings": planner.timings},
                       "routes": [r.to_dict() if r is not None else {"goal": list(map(float, g)), "no_path": True}
                                  for r, g in zip(results, goals)]}
         json.dump(record, sys.stdout)
         sys.stdout.write("\n")
-    else:
-        for result, goal in zip(results, goals):
-            if result is None:
-                print(f"no path to goal {tuple(map(float, goal))}: {planner.disconnection_hint()}")
-            else:
-                print(_summary(result, chosen.name, args.plot if len(results) == 1 else None))
-        if len(results) > 1:
-            print(f"{len(found)} of {len(results)} goals reached on one planner (built in "
-                  f"{planner.timings['total']:.3f} s)" + (f"; figure {args.plot}" if args.plot else ""))
-    if len(found) < len(results):
-        missed = [tuple(map(float, g)) for r, g in zip(results, goals) if r is None]
-        print(f"rmdijkstra plan: {NoPathError(start, missed[0], planner.disconnection_hint())}", file=sys.stderr)
-        return 1
-    return 0
+        return
+    for result, goal in zip(results, goals):
+        if result is None:
+            if len(results) > 1:
+                print(f"no path to goal {tuple(map(float, goal))}: {_hint(planner)}")
+        else:
+            print(_summary(result, name, args.plot if len(results) == 1 else None))
+    if len(results) > 1:
+        print(f"{len(found)} of {len(results)} goals reached on one planner (built in "
+              f"{planner.timings['total']:.3f} s)" + (f"; figure {args.plot}" if args.plot and found else ""))
 
 
 def _plot(results, path: str) -> None:
