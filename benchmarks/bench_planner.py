@@ -1,6 +1,7 @@
 """A Planner built once and queried many times, against one plan() call per query; and plan() against the last release.
 
-One run, one table. Rows:
+One run, one table. Both ways run BLAS on one thread (this process's own
+setting, as the command line's). Rows:
 
 1. 100 queries between random points on a 10^4-sample k-NN Planner, against
    100 ``plan()`` calls with the same options and seed (so the same roadmap):
@@ -114,7 +115,7 @@ print(json.dumps(out))
 def plan_times(src: Path, repeat: int) -> dict:
     """Best-of-``repeat`` seconds and the length of each plan() case, with the package at ``src``."""
     code = PLAN_CASES.format(bench=str(HERE), repeat=repeat)
-    env = {**os.environ, "PYTHONPATH": str(src)}
+    env = {**os.environ, "PYTHONPATH": str(src), "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
 
@@ -147,42 +148,50 @@ def main() -> int:
     pairs = random_pairs(args.queries)
     one_peak = rmdijkstra.scenario("one-peak").surface
     failed = False
+    rows = []  # (what, before, now, ratio, target, check)
 
-    print(f"Planner queries against plan() calls ({args.queries} random start/goal pairs in {BOUNDS})\n")
-    print(f"| row | Planner built in | per query | per plan() | speed-up | target | max length difference |")
-    print("|---|---:|---:|---:|---:|---:|---:|")
-    rows = [
+    for label, target, options in [
         ("k-NN, 10^4 samples", 20, {"graph": "knn", "samples": 10_000, "rng": 0}),
         ("lattice 129 x 129", 5, {"graph": "lattice", "resolution": 129}),
         ("geodesic (its lattices reused)", 5, {"method": "geodesic"}),
-    ]
-    for label, target, options in rows:
+    ]:
         built, per_query, per_plan, worst = queries_against_plan(one_peak, pairs, calls, **options)
-        speedup = per_plan / per_query
         failed |= worst != 0.0
-        print(f"| {label} | {built:.3f} s | {per_query * 1e3:.2f} ms | {per_plan * 1e3:.2f} ms | "
-              f"{speedup:.1f}x | {target}x {'met' if speedup >= target else 'NOT met'} | {worst:.1e} |")
+        speedup = per_plan / per_query
+        rows.append((f"{args.queries} queries, {label} (planner built in {built:.3f} s)",
+                     f"{per_plan * 1e3:.2f} ms per plan()", f"{per_query * 1e3:.2f} ms per query",
+                     f"{speedup:.1f}x faster", f">= {target}x: {'met' if speedup >= target else 'NOT met'}",
+                     f"lengths differ by {worst:.0e}"))
 
     built, seconds, peak, check = distance_field_row(args.field_samples)
     failed |= check != 0.0
-    print(f"\nDistance field over a {args.field_samples:,}-sample k-NN roadmap (one-peak): roadmap built in "
-          f"{built:.2f} s; field {seconds:.3f} s, peak traced memory {peak / 2**20:.0f} MiB "
-          f"(target 2 s and 1 GiB: {'met' if seconds <= 2 and peak <= 2**30 else 'NOT met'}); "
-          f"field at (10, 10) minus the query's graph cost: {check:.1e}\n")
+    met = seconds <= 2 and peak <= 2**30
+    rows.append((f"distance field, {args.field_samples:,}-sample k-NN roadmap (built in {built:.2f} s)", "",
+                 f"{seconds:.3f} s, {peak / 2**20:.0f} MiB", "", f"<= 2 s and 1 GiB: {'met' if met else 'NOT met'}",
+                 f"field - query at a goal: {check:.0e}"))
 
-    src = HERE.parent / "src"
-    now = plan_times(src, args.repeat)
+    now = plan_times(HERE.parent / "src", args.repeat)
     before = baseline_times(args.baseline, args.repeat)
-    print(f"plan() now against plan() at {args.baseline} (best of {args.repeat}, same process kind, one run)\n")
-    print("| case | before | now | now / before | same length |")
-    print("|---|---:|---:|---:|---|")
     for label, (seconds_now, length_now) in now.items():
         seconds_before, length_before = before[label]
-        same = length_now == length_before
-        print(f"| {label} | {seconds_before * 1e3:.1f} ms | {seconds_now * 1e3:.1f} ms | "
-              f"{seconds_now / seconds_before:.2f} | {'yes' if same else f'{length_now - length_before:+.1e}'} |")
+        ratio = seconds_now / seconds_before
+        same = "same length" if length_now == length_before else f"length {length_now - length_before:+.1e}"
+        rows.append((f"plan(): {label}", f"{seconds_before * 1e3:.1f} ms at {args.baseline}",
+                     f"{seconds_now * 1e3:.1f} ms now", f"{ratio:.2f} of before", "no slower", same))
+
+    print(f"Planner against plan(), {args.queries} random start/goal pairs in {BOUNDS}; plan() against "
+          f"{args.baseline}, best of {args.repeat}; BLAS on one thread, in one run\n")
+    print("| case | baseline | now | ratio | target | check |")
+    print("|---|---:|---:|---:|---|---|")
+    for row in rows:
+        print("| " + " | ".join(row) + " |")
     return 1 if failed else 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from threadpoolctl import threadpool_limits
+
+    # Both ways on one BLAS thread, as the command line runs: the geodesic's small dense solves only
+    # contend with BLAS's own threads on a 2-core machine.
+    with threadpool_limits(limits=1, user_api="blas"):
+        sys.exit(main())

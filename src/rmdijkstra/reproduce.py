@@ -302,6 +302,20 @@ def _output_folder(out) -> tuple[Path, str]:
     return Path(given).resolve(), given
 
 
+# Tries to finish a removal that a signal's exception interrupted.
+_REMOVAL_TRIES = 3
+
+
+def _remove(folder: Path) -> None:
+    """Remove ``folder`` even if a signal's exception (SIGTERM from the CLI) interrupts the first try."""
+    for _ in range(_REMOVAL_TRIES):
+        try:
+            shutil.rmtree(folder, ignore_errors=True)
+            return
+        except BaseException:  # noqa: BLE001 - interrupted mid-removal: finish it; the caller re-raises its own
+            continue
+
+
 def _check_out(out: Path, given: str) -> None:
     """Refuse an output folder that cannot be written, holds something else, or holds the working folder.
 
@@ -397,7 +411,7 @@ def reproduce(
         document = _reproduce_into(staging, scenarios, seeds, quick, jobs, progress)
         _swap_in(staging, out)
     except BaseException:  # KeyboardInterrupt and the command line's SIGTERM too: leave nothing behind
-        shutil.rmtree(staging, ignore_errors=True)
+        _remove(staging)
         raise
     return document
 

@@ -55,20 +55,19 @@ def _sigterm_raises():
     Signal handlers belong to the whole process, so this is done only by the command line, only from the
     main thread (elsewhere the block runs unchanged), and the previous handler is restored afterwards.
     """
+    received = {"sigterm": False}
     if not hasattr(signal, "SIGTERM") or threading.current_thread() is not threading.main_thread():
-        yield
+        yield received
         return
-    raised = False
 
     def handler(signum, frame):
-        nonlocal raised
-        if not raised:  # once: a second SIGTERM must not cut the cleanup short
-            raised = True
+        if not received["sigterm"]:  # once: a second SIGTERM must not cut the cleanup short
+            received["sigterm"] = True
             raise Terminated(signum)
 
     previous = signal.signal(signal.SIGTERM, handler)
     try:
-        yield
+        yield received
     finally:
         # None: a handler not installed from Python, which cannot be reinstated; the default is the closest.
         signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
@@ -76,11 +75,16 @@ def _sigterm_raises():
 
 def run(args) -> int:
     """Run the reproduction as the arguments say; print where the results are."""
+    received = {"sigterm": False}
     try:
-        with parameter_names(FLAGS), _sigterm_raises():
+        with parameter_names(FLAGS), _sigterm_raises() as received:
             document = reproduce(args.out, scenarios=args.scenario or SCENARIOS, seeds=args.seeds,
                                  quick=args.quick, jobs=args.jobs, progress=not args.no_progress)
-    except Terminated:
+    except BaseException:
+        # A SIGTERM to the whole group can end the workers first: the pool's failure may surface
+        # before the signal's own exception. Either way the run was terminated.
+        if not received["sigterm"]:
+            raise
         print("rmdijkstra reproduce: terminated; no partial results were kept", file=sys.stderr)
         return 128 + signal.SIGTERM
     config = document["config"]
