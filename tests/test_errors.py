@@ -88,9 +88,16 @@ def test_warnings_are_rmdijkstra_warnings_pointing_at_the_callers_line():
         assert warning.filename == __file__, warning.filename  # this test's line, not the package's
 
 
-def test_a_surface_too_steep_to_measure_is_a_surface_error_not_no_path():
-    with pytest.raises(rmdijkstra.SurfaceError, match="too steep to measure"):
+def test_a_surface_too_steep_to_measure_is_a_surface_error_not_no_path(capsys):
+    with pytest.raises(rmdijkstra.SurfaceError, match="too steep to measure"), \
+            pytest.warns(RuntimeWarning, match="overflow"):  # numpy's, on the way; the error says what it means
         rmdijkstra.plan("x**1000", (-0.5, 0.5), (1.5, 0.5), bounds=(-1, 2, -1, 2), samples=50, rng=0)
+    from rmdijkstra.cli.main import main
+
+    status = main(["plan", "--surface", "x**1000", "--bounds", "-1,2,-1,2", "--start", "-0.5,0.5",
+                   "--goal", "1.5,0.5", "--seed", "0"])
+    err = capsys.readouterr().err
+    assert status == 2 and err.count("\n") == 1 and "too steep to measure" in err, err
 
 
 def test_absurd_curve_points_and_rtol_are_refused_before_any_work():

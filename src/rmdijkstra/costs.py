@@ -27,8 +27,8 @@ _WEIGH_CHUNK = 1 << 20
 
 
 def plane_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Euclidean plane distances ``|b[e] - a[e]|``: (E,) for (E, 2) inputs (or broadcastable)."""
-    d = np.asarray(b, dtype=float) - np.asarray(a, dtype=float)
+    """Euclidean plane distances ``|b[e] - a[e]|``: (E,) for (E, 2) float arrays (or broadcastable)."""
+    d = b - a  # on the search's hot path: the callers pass float arrays
     return np.hypot(d[..., 0], d[..., 1])
 
 
@@ -66,7 +66,9 @@ class SegmentCost:
         and no chord is shorter than its projection). Broadcasts like
         :func:`plane_distance`.
         """
-        return (1.0 - ROUNDING_SLACK) * plane_distance(a, b)
+        distance = plane_distance(a, b)
+        distance *= 1.0 - ROUNDING_SLACK  # in place: this runs once per node the lazy search expands
+        return distance
 
 
 @dataclass(frozen=True, eq=False)

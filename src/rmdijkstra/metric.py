@@ -9,6 +9,7 @@ surface length ``L = int sqrt(|c'|^2 + (grad z(c) . c')^2) dt``, which equals
 
 from __future__ import annotations
 
+import math
 import warnings
 from functools import lru_cache
 
@@ -151,12 +152,11 @@ def _segment_integrals(surface, a, d, nodes, weights):
         x = a[lo:hi, 0, None] + nodes * d[lo:hi, 0, None]
         y = a[lo:hi, 1, None] + nodes * d[lo:hi, 1, None]
         gx, gy = evaluate_gradient(surface, x, y)
-        with np.errstate(over="ignore", invalid="ignore"):  # checked just below, with a clear message
-            slope = gx * unit[lo:hi, 0, None] + gy * unit[lo:hi, 1, None]  # dz/ds along the segment
-            # A row-wise sum (not a BLAS product, whose blocking depends on the chunk's
-            # size) makes a segment's weight the same to the last bit whatever chunk it is in.
-            out[lo:hi] = plane[lo:hi] * (np.sqrt(1.0 + slope * slope) * weights).sum(axis=1)
-        if not np.isfinite(out[lo:hi]).all():
+        slope = gx * unit[lo:hi, 0, None] + gy * unit[lo:hi, 1, None]  # dz/ds along the segment
+        # A row-wise sum (not a BLAS product, whose blocking depends on the chunk's
+        # size) makes a segment's weight the same to the last bit whatever chunk it is in.
+        out[lo:hi] = plane[lo:hi] * (np.sqrt(1.0 + slope * slope) * weights).sum(axis=1)
+        if not math.isfinite(out[lo:hi].sum()):  # slopes beyond 1e154 overflow (numpy warns): say what happened
             bad = lo + int(np.flatnonzero(~np.isfinite(out[lo:hi]))[0])
             raise SurfaceError(
                 f"the surface is too steep to measure: the length of the segment from "

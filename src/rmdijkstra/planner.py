@@ -763,6 +763,8 @@ def plan(
     planner = Planner(surface, bounds=bounds, method=method, graph=graph, samples=samples, rng=rng, points=points,
                       sampler=sampler, quadrature=quadrature, prune=prune, memory_budget=memory_budget, k=k,
                       radius=radius, stencil=stencil, resolution=resolution, rtol=rtol, curve_points=curve_points)
+    if planner._edge_cache is not None:
+        planner._edge_cache.max_edges = 0  # one query: nothing to keep for a next one
     result = planner.query(start, goal)
     timings = {"samples": planner.timings["samples"], "graph": planner.timings["graph"], **result.timings}
     timings["total"] = time.perf_counter() - began

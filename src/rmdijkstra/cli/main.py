@@ -91,6 +91,8 @@ def main(argv: list[str] | None = None) -> int:
         # are small; with BLAS threads on a 2-core machine they only contend with each other.
         with warnings.catch_warnings(), threadpool_limits(limits=1, user_api="blas"):
             warnings.showwarning = _one_line_warning
+            # A surface too steep to measure overflows in numpy first; the SurfaceError that follows says it all.
+            warnings.filterwarnings("ignore", message="overflow encountered", category=RuntimeWarning)
             return _COMMANDS[args.command].run(args)
     except BrokenPipeError:
         # The reader went away (``rmdijkstra plan ... | head``): nothing more to say, and nowhere to say it.

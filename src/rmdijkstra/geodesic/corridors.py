@@ -27,7 +27,7 @@ from scipy.spatial import cKDTree
 
 from ..errors import RMDijkstraWarning, warning_level
 
-from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL, DEFAULT_STENCIL
+from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
 from ..search.dijkstra import path_from_predecessors
 from .refine import Refined, refine, shortest_polyline
@@ -79,7 +79,7 @@ class GeodesicSearch:
     best : Refined
         The shortest refined geodesic.
     nodes : (N, 2) float
-        The lattice's nodes (start, grid, goal).
+        The lattice's nodes: the grid, then the start and the goal.
     corridor : (m,) int
         Node ids of the lattice path the best geodesic was refined from.
     corridor_cost : float
@@ -123,7 +123,8 @@ def _corridors(nodes, graph, source, goal, tolerance, spacing):
     candidates = np.flatnonzero(eligible)
     while len(found) < _MAX_CORRIDORS:
         # Only near-optimal nodes can mark a corridor, and a node once covered stays covered.
-        distance = covered.query(nodes[candidates], distance_upper_bound=separation * (1 + 1e-12))[0]
+        # Searched a hair past the separation, so that a node exactly at it is measured, not "far".
+        distance = covered.query(nodes[candidates], distance_upper_bound=separation * (1 + _BOUNDS_ROUNDING))[0]
         candidates = candidates[distance > separation]
         if not len(candidates):
             break

@@ -155,7 +155,7 @@ class ChebyshevCurve:
         k = np.arange(self.degree + 1)[None, :]
         position = np.cos(k * theta) @ self.coefficients
         sin = np.sin(theta)
-        at_end = sin[:, 0] < 1e-12
+        at_end = sin[:, 0] < _AT_END  # t = 0 or 1, where T_k' must come from its limit
         with np.errstate(divide="ignore", invalid="ignore"):
             slope = (k * np.sin(k * theta) / sin) @ self.coefficients
         if at_end.any():  # T_k'(1) = k^2 and T_k'(-1) = (-1)^(k+1) k^2
@@ -188,6 +188,12 @@ class ChebyshevCurve:
 def _energy(A, X, Y, Z) -> float:
     return float(X @ A @ X + Y @ A @ Y + Z @ A @ Z)
 
+
+# sin(theta) below this: the point is an end of the curve.
+_AT_END = 1e-12
+# L-BFGS-B for the boxed polyline: it converges only as the square of the segment length, so these
+# only have to stop it well below that error.
+_BOXED_OPTIONS = {"maxiter": 2000, "ftol": 1e-13, "gtol": 1e-9}
 
 # Levenberg-Marquardt damping: mu starts at this fraction of the Hessian's scale and grows this much per try.
 _FIRST_DAMPING = 1e-6
@@ -421,6 +427,6 @@ def shortest_polyline(surface, vertices: np.ndarray, bounds) -> tuple[np.ndarray
     box = [(bounds[0], bounds[1]), (bounds[2], bounds[3])] * (m - 2)
     start = np.clip(vertices[1:-1], [bounds[0], bounds[2]], [bounds[1], bounds[3]]).ravel()
     solution = minimize(objective, start, jac=True, method="L-BFGS-B", bounds=box,
-                        options={"maxiter": 2000, "ftol": 1e-13, "gtol": 1e-9})
+                        options=_BOXED_OPTIONS)
     fixed[1:-1] = solution.x.reshape(m - 2, 2)
     return fixed.copy(), bool(solution.success)

@@ -136,7 +136,7 @@ class EdgeCache(HoldsLock):
     def _note(self, node: int, ids: np.ndarray, weights: np.ndarray) -> None:
         """Note the weights of edges from ``node`` to ``ids`` (sorted), for the next query; query points are not kept."""
         n = len(self.nodes)
-        if node >= n or not len(ids) or ids[0] >= n:
+        if not self.max_edges or node >= n or not len(ids) or ids[0] >= n:
             return
         with self._lock:
             if self.size + self._noted_size + len(ids) <= self.max_edges:
