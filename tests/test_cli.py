@@ -765,3 +765,16 @@ def test_field_reports_its_seed(run):
     assert record["seed"] == 7
     status, out, err = run(["field", "--scenario", "one-peak", "--samples", "100", "--seed", "7"])
     assert status == 0 and "100 nodes (seed 7)" in out
+
+
+def test_figure_failures_and_repeated_reproduce_flags(run, tmp_path):
+    status, out, err = run(["plan", "--surface", "log(x)", "--bounds", "0,1,0,1", "--start", "0.5,0.5",
+                            "--goal", "1,1", "--seed", "0", "--samples", "20", "--plot", str(tmp_path / "x.png")])
+    line = assert_one_line_error(status, "", err)
+    assert "surface length" in out and "the results are printed, but the figure failed" in line
+    status, out, err = run(["reproduce", "--quick", "--seeds", "1", "--seeds", "2"])
+    assert "--seeds was given twice" in assert_one_line_error(status, out, err)
+    semicolons = tmp_path / "goals.csv"
+    semicolons.write_text("1;1\n")
+    status, out, err = run([*KNN, "--goals", str(semicolons)])
+    assert "line 1: separate x and y by a comma, got '1;1'" in assert_one_line_error(status, out, err)

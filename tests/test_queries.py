@@ -434,3 +434,50 @@ def _planner(name):
     if name not in _PLANNERS:
         _PLANNERS[name] = Planner(DuckPeak(), bounds=BOUNDS, **GRAPH_OPTIONS[name])
     return _PLANNERS[name]
+
+
+def test_points_exactly_at_the_k_th_neighbour_distance_are_joined():
+    """Integer points make exact ties: |(1, 5) - (4, 3)| = sqrt(13) is also (1, 5)'s 4th-nearest distance.
+
+    The k-d tree rounds its own way; the rule is applied with the plane distance
+    every weight uses, so the direct start-goal edge is there, whatever other
+    points a field is read at.
+    """
+    nodes = [[0, 0], [0, 3], [2, 1], [3, 2], [3, 3], [4, 1], [4, 2], [4, 5], [5, 0], [5, 1], [5, 3]]
+    planner = Planner("0.5*sin(2*x)*cos(3*y)", points=nodes, graph="knn", k=4, bounds=(0, 5, 0, 5))
+    source, point = (1.0, 5.0), (4.0, 3.0)
+    direct = rmdijkstra.segment_lengths(planner.surface, [source], [point])[0]
+    field = planner.distances(source)
+    assert planner.query(source, point).graph_cost == field(point) == direct
+    assert field([point, (0.0, 5.0)])[0] == field([point, (0.0, 0.0)])[0] == direct
+
+
+def test_memory_is_booked_as_it_is_used_and_given_back():
+    s = rmdijkstra.scenario("one-peak")
+    # An empty edge cache takes nothing from the budget: the complete graph for a field fits.
+    budget = 2 * 300 * 299 // 2 * 72 + 10**6
+    planner = s.planner(samples=300, rng=0, memory_budget=budget)
+    field = planner.distances(s.start)
+    held = planner._held
+    copy = pickle.loads(pickle.dumps(planner))  # the complete graph is dropped, and so is its booking
+    assert copy._complete_adjacency is None and copy._held < held
+    assert copy.distances(s.start)(s.goal) == field(s.goal)
+    # A build that fails gives its booking back.
+    class Interrupt(Exception):
+        pass
+
+    fresh = s.planner(samples=300, rng=0, memory_budget=budget)
+    before = fresh._held
+    original = fresh._build
+    fresh._build = lambda *a, **k: (_ for _ in ()).throw(Interrupt())
+    with pytest.raises(Interrupt):
+        fresh.distances(s.start)
+    assert fresh._held == before and fresh._complete_adjacency is None
+    fresh._build = original
+    assert fresh.distances(s.start)(s.goal) == field(s.goal)
+
+
+def test_chord_weights_that_overflow_are_a_surface_error():
+    with pytest.raises(rmdijkstra.SurfaceError, match="too steep to measure: the chord"), \
+            pytest.warns(RuntimeWarning, match="overflow"):
+        plan("1e200*x", (0, 0), (1, 1), bounds=(0, 1, 0, 1), method="dijkstra", samples=30, rng=1)

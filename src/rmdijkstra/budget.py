@@ -45,7 +45,7 @@ BYTES_PER_CACHED_EDGE = 32
 # Smallest area used for the radius estimate when the points span no area (all on a line).
 _TINY_AREA = 1e-300
 
-#: Default memory budget: 2 GiB, about 45 M edges of an explicit graph.
+#: Default memory budget: 2 GiB, about 30 M edges of an explicit graph (and one query's copy of it).
 DEFAULT_MEMORY_BUDGET = 2 * 1024**3
 
 # Working memory of the lazy search: float arrays over the nodes, and per

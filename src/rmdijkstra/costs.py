@@ -8,10 +8,12 @@ time) plug in here.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import SurfaceError
 from .metric import quadrature_lengths
 from .surfaces.protocol import Surface, evaluate_height
 
@@ -110,4 +112,9 @@ class ChordCost(SegmentCost):
         za = evaluate_height(self.surface, a[:, 0], a[:, 1])
         zb = evaluate_height(self.surface, b[:, 0], b[:, 1])
         d = b - a
-        return np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2 + (zb - za) ** 2)
+        chords = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2 + (zb - za) ** 2)
+        if not math.isfinite(chords.sum()):  # heights beyond 1e154 apart overflow (numpy warns)
+            bad = int(np.flatnonzero(~np.isfinite(chords))[0])
+            raise SurfaceError(f"the surface is too steep to measure: the chord from ({a[bad, 0]:g}, {a[bad, 1]:g}) "
+                               f"to ({b[bad, 0]:g}, {b[bad, 1]:g}) overflows")
+        return chords

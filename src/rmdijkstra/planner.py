@@ -11,6 +11,7 @@ surface -> cost -> roadmap -> search -> refine -> result
 
 from __future__ import annotations
 
+import contextlib
 import numbers
 import threading
 import time
@@ -240,9 +241,9 @@ class Planner(HoldsLock):
         self._complete_adjacency = None
         if options.graph == "complete" and options.prune:
             self.roadmap = Roadmap(points, "complete", self.cost)
+            # The cache is booked as it fills (see _booked), so an empty one takes nothing from the budget.
             share = int(_CACHE_SHARE * (options.memory_budget - self._held))
-            self._reserve(share, "the edge cache", f"raise {shown('memory_budget')}")
-            self._edge_cache = EdgeCache(points, self.cost, share // BYTES_PER_CACHED_EDGE)
+            self._edge_cache = EdgeCache(points, self.cost, max(share, 0) // BYTES_PER_CACHED_EDGE)
         else:
             self.roadmap = self._build(points, options)
             if lattice:
@@ -310,11 +311,23 @@ class Planner(HoldsLock):
                     "(sparse graphs)")
         return f"use fewer {shown('samples')}, a sparser graph, or {raise_budget}"
 
-    def _reserve(self, need: int, what: str, advice: str) -> None:
-        """Refuse ``need`` more bytes where they would take the planner over its budget; else book them."""
+    def _booked(self) -> int:
+        """Bytes the planner holds: its roadmap and later builds, and the edges its cache has kept so far."""
+        cache = self._edge_cache
+        return self._held + (cache.size * BYTES_PER_CACHED_EDGE if cache is not None else 0)
+
+    @contextlib.contextmanager
+    def _reserve(self, need: int, what: str, advice: str):
+        """Within the block, ``need`` more bytes are booked, or refused over the budget; a build that fails gives them back."""
         with self._lock:
-            check_memory(self._held + need, self.options.memory_budget, what, advice)
+            check_memory(self._booked() + need, self.options.memory_budget, what, advice)
             self._held += need
+        try:
+            yield
+        except BaseException:
+            with self._lock:
+                self._held -= need
+            raise
 
     def _build(self, points: np.ndarray, options: PlannerOptions) -> Roadmap:
         return build_roadmap(points, options.graph, self.cost, k=options.k, radius=options.radius,
@@ -326,10 +339,10 @@ class Planner(HoldsLock):
             roadmap = self._lattices.get(resolution)
             if roadmap is None:
                 options = self.options.resolved(resolution=resolution)
-                self._reserve(self._roadmap_bytes(options, resolution**2, self._area(None)),
-                              f"the geodesic's finer {resolution} x {resolution} lattice, with the planner's "
-                              "others,", f"raise {shown('memory_budget')}")
-                roadmap = self._build(lattice_points(self.bounds, resolution), options)
+                with self._reserve(self._roadmap_bytes(options, resolution**2, self._area(None)),
+                                   f"the geodesic's finer {resolution} x {resolution} lattice, with the planner's "
+                                   "others,", f"raise {shown('memory_budget')}"):
+                    roadmap = self._build(lattice_points(self.bounds, resolution), options)
                 self._lattices[resolution] = roadmap
         return roadmap
 
@@ -461,12 +474,17 @@ class Planner(HoldsLock):
             if self._complete_adjacency is None:
                 count = len(self.points)
                 edges = count * (count - 1) // 2
-                self._reserve(edges * (BYTES_PER_EDGE + QUERY_BYTES_PER_EDGE),
-                              f"a one-to-all search needs the whole complete graph on {count:,} nodes ({edges:,} "
-                              "edges), which, with the planner's edge cache,",
-                              f"use {shown('graph')} 'knn' or 'radius' for distance fields, fewer "
-                              f"{shown('samples')}, or raise {shown('memory_budget')}")
-                self._complete_adjacency = self._build(self.points, self.options)
+                need = edges * (BYTES_PER_EDGE + QUERY_BYTES_PER_EDGE)
+                with self._reserve(need, f"a one-to-all search needs the whole complete graph on {count:,} nodes "
+                                   f"({edges:,} edges), which, with what the planner holds,",
+                                   f"use {shown('graph')} 'knn' or 'radius' for distance fields, fewer "
+                                   f"{shown('samples')}, or raise {shown('memory_budget')}"):
+                    self._complete_adjacency = self._build(self.points, self.options)
+                self._complete_bytes = need
+                # What is left of the budget bounds the cache from now on.
+                spare = self.options.memory_budget - self._booked()
+                self._edge_cache.max_edges = min(self._edge_cache.max_edges,
+                                                 self._edge_cache.size + max(spare, 0) // BYTES_PER_CACHED_EDGE)
         return self._complete_adjacency
 
     def _heuristic(self, nodes, graph, target):
@@ -691,7 +709,9 @@ class Planner(HoldsLock):
         # Rebuilt on demand: weights kept for reuse, and the explicit complete graph of distances().
         if state.get("_edge_cache") is not None:
             state["_edge_cache"] = EdgeCache(self.points, self.cost, self._edge_cache.max_edges)
-        state["_complete_adjacency"] = None
+        if state.get("_complete_adjacency") is not None:
+            state["_complete_adjacency"] = None
+            state["_held"] -= state.pop("_complete_bytes", 0)  # no longer held
         return state
 
     def __setstate__(self, state):

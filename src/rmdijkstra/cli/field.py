@@ -98,7 +98,8 @@ def run(args) -> int:
     if args.plot:  # after the results are out: a figure that cannot be written loses nothing
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(7, 6))
-        field.plot(fig.add_subplot())
-        shared.save_figure(fig, args.plot)
+        with shared.about_the_figure(args.plot):
+            fig = Figure(figsize=(7, 6))
+            field.plot(fig.add_subplot())
+            shared.save_figure(fig, args.plot)
     return 0

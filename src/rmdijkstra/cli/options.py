@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import csv
 import math
 import os
@@ -13,7 +14,7 @@ import numpy as np
 
 from .._validation import choice
 from ..budget import DEFAULT_MEMORY_BUDGET
-from ..errors import InvalidValueError
+from ..errors import InvalidValueError, RMDijkstraError
 from ..methods import (
     DEFAULT_GEODESIC_RESOLUTION,
     DEFAULT_RESOLUTION,
@@ -221,6 +222,18 @@ def check_plot_path(path: str) -> None:
         raise InvalidValueError(f"--plot {path!r}: folder {str(folder)!r} is not writable")
 
 
+@contextlib.contextmanager
+def about_the_figure(path: str):
+    """Errors while drawing or writing the figure say so: the results were printed already."""
+    try:
+        yield
+    except RMDijkstraError as error:
+        message = str(error)
+        if message.startswith("--plot"):
+            raise
+        raise type(error)(f"--plot {path!r}: the results are printed, but the figure failed: {message}") from None
+
+
 def save_figure(fig, path: str) -> None:
     """Write ``fig`` to exactly the file named, in the format of its extension (PNG where it has none)."""
     try:
@@ -263,11 +276,12 @@ def read_points(path: str, flag: str) -> tuple[np.ndarray, list[str]]:
             continue
         cells = [cell.strip() for cell in next(csv.reader([line]))]
         place = f"{flag} {path!r} line {number}"
+        other_separator = len(cells) == 1 and any(separator in line for separator in (";", "\t", " "))
+        if other_separator and any(character.isdigit() for character in line):
+            raise InvalidValueError(f"{place}: separate x and y by a comma, got {line.strip()!r}")
         if not points and not places and not any(_is_number(cell) for cell in cells):
             places.append("header")  # a header such as x,y: skipped
             continue
-        if len(cells) == 1 and any(separator in line for separator in (";", "\t", " ")):
-            raise InvalidValueError(f"{place}: separate x and y by a comma, got {line.strip()!r}")
         if len(cells) != 2 or not all(_is_number(cell) for cell in cells):
             raise InvalidValueError(f"{place}: expected two numbers x,y, got {line.strip()!r}")
         values = [float(cell) for cell in cells]

@@ -93,7 +93,8 @@ def run(args) -> int:
     found = [r for r in results if r is not None]
     _print(args, chosen.name, planner, start, goals, results, seed)
     if args.plot and found:  # after the results are out: a figure that cannot be written loses nothing
-        _plot(results, args.plot)
+        with shared.about_the_figure(args.plot):
+            _plot(results, args.plot)
     if len(found) < len(results):
         missed = [tuple(map(float, g)) for r, g in zip(results, goals) if r is None]
         seeded = "" if seed is None else f" (seed {seed})"

@@ -11,6 +11,7 @@ import threading
 from .._validation import parameter_names
 from ..reproduce import reproduce
 from ..scenarios import SCENARIOS
+from .options import Once
 
 __all__ = ["add_parser", "run", "VALUE_OPTIONS", "FLAGS", "Terminated"]
 
@@ -30,8 +31,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "paper's figures. Writes results.json, results.csv, summary.md and PNG figures.",
         epilog="Example: rmdijkstra reproduce --out results --jobs 2",
     )
-    parser.add_argument("--seeds", type=int, metavar="S", help="seeds per method and scenario (default 20; 3 with --quick)")
-    parser.add_argument("--out", default="results", metavar="DIR",
+    parser.add_argument("--seeds", type=int, metavar="S", action=Once, help="seeds per method and scenario (default 20; 3 with --quick)")
+    parser.add_argument("--out", default="results", metavar="DIR", action=Once,
                         help="output folder (default results/), not the current folder or a parent of it; "
                         "written in full or not at all")
     parser.add_argument("--scenario", action="append", metavar="NAME",
@@ -39,7 +40,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--quick", action="store_true",
                         help="small sample counts (100, 200, 400) and 3 seeds unless --seeds is given: seconds, "
                         "for CI and a first look")
-    parser.add_argument("--jobs", type=int, default=1, metavar="N", help="worker processes (default 1)")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N", action=Once, help="worker processes (default 1)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
 

@@ -24,6 +24,13 @@ __all__ = ["Roadmap", "Connections", "build_roadmap"]
 _FEW_POINTS = 8
 # query_ball_point needs finite radii; a node with fewer than k neighbours takes every point.
 _FAR = 1e300
+# Relative widening of the k-d tree's balls, far above its rounding; the exact test follows.
+_BALL_SLACK = 1e-9
+
+
+def _widened(radius):
+    """A k-d tree ball radius a hair wider than ``radius``, so that rounding never drops a point exactly on it."""
+    return radius * (1.0 + _BALL_SLACK) + _BALL_SLACK
 
 
 def _flatten(lists, count: int) -> tuple[np.ndarray, np.ndarray]:
@@ -122,8 +129,10 @@ class Roadmap:
             reverse_point, reverse_node = self._reverse_neighbours(points)
             key = np.unique(np.r_[forward_point * n + forward_node, reverse_point * n + reverse_node])
             point, node = key // n, key % n
-        else:
-            point, node = self._within(points, self.radius)
+        else:  # radius, lattice: within the radius (the lattice's: its longest step), measured exactly
+            point, node = self._within(points, _widened(self.radius))
+            keep = plane_distance(points[point], self.nodes[node]) <= self.radius
+            point, node = point[keep], node[keep]
         point, node = point.astype(np.intp), node.astype(np.intp)
         # Weighed from the roadmap node to the query point: the orientation (low id, high id) the
         # complete graph's search uses too, where query points come after the roadmap's nodes.
@@ -142,12 +151,20 @@ class Roadmap:
         grid), a ball of each node's own distance around it in a tree of the
         points, so that one far outlier does not make every ball huge.
         """
+        # The k-d tree rounds distances its own way: its balls are a hair wider than the rule, and
+        # the rule itself is applied with the same plane distance every weight and test uses.
         if len(points) <= _FEW_POINTS:
-            point, node = self._within(points, float(np.max(self._kth)))
-            keep = plane_distance(points[point], self.nodes[node]) <= self._kth[node]
-            return point[keep], node[keep]
-        node, point = _flatten(cKDTree(points).query_ball_point(self.nodes, np.minimum(self._kth, _FAR)), len(self.nodes))
-        return point, node
+            point, node = self._within(points, _widened(float(np.max(self._kth))))
+        else:
+            radii = np.minimum(_widened(self._kth), _FAR)
+            node, point = _flatten(cKDTree(points).query_ball_point(self.nodes, radii), len(self.nodes))
+        keep = plane_distance(points[point], self.nodes[node]) <= self._kth[node]
+        return point[keep], node[keep]
+
+    def _kth_distance(self, points: np.ndarray) -> np.ndarray:
+        """Each point's plane distance to its k-th nearest roadmap node, (m,): as every test of the rule measures it."""
+        nearest = np.asarray(self._tree.query(points, k=self.k)[1]).reshape(len(points), -1)[:, -1]
+        return plane_distance(points, self.nodes[nearest])
 
     def joined(self, sources: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Which pairs of query points the rule joins directly (a start to its goals, sources to field points).
@@ -177,10 +194,15 @@ class Roadmap:
         elif self.graph == "radius":
             reach = self.radius
         else:  # the farthest either end's k-th roadmap neighbour can be
-            kth_sources, kth_points = (np.asarray(self._tree.query(q, k=self.k)[0]).reshape(len(q), -1)[:, -1]
-                                       for q in (sources, points))
+            kth_sources, kth_points = (self._kth_distance(q) for q in (sources, points))
             reach = float(max(kth_sources.max(), kth_points.max()))
-        point, source = _flatten(cKDTree(sources).query_ball_point(points, reach), m)
+        point, source = _flatten(cKDTree(sources).query_ball_point(points, _widened(reach)), m)
+        if self.graph == "radius":
+            keep = plane_distance(sources[source], points[point]) <= self.radius
+            source, point = source[keep], point[keep]
+        elif self.graph == "lattice":
+            keep = np.all(sources[source] == points[point], axis=1)
+            source, point = source[keep], point[keep]
         if self.graph == "knn":
             distance = plane_distance(sources[source], points[point])
             keep = (distance <= kth_sources[source]) | (distance <= kth_points[point])
@@ -252,9 +274,12 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
     elif graph == "knn":
         # A roadmap of n nodes joins each to at most n - 1 others; k counts a query's nodes too.
         within = min(k, max(n - 1, 0))
-        i, j, kth = knn_pairs(nodes, within, return_kth=True) if n else (np.empty(0, np.int32),) * 2 + (None,)
+        i, j = knn_pairs(nodes, within) if n else (np.empty(0, np.int32),) * 2
         if within < k:  # no k-th neighbour: every query point is among a node's k nearest
             kth = np.full(n, np.inf)
+        else:  # the plane distance to the k-th other node, as every test of the rule measures it
+            kth_node = np.asarray(tree.query(nodes, k=within + 1)[1]).reshape(n, within + 1)[:, -1]
+            kth = plane_distance(nodes, nodes[kth_node])
     elif graph == "radius":
         i, j = radius_pairs(nodes, radius)
     else:
