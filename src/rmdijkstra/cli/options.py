@@ -22,6 +22,7 @@ from ..methods import (
     DEFAULT_SAMPLES,
     DEFAULT_STENCIL,
     GRAPHS,
+    METHOD_REGISTRY,
     METHODS,
     draws_samples,
 )
@@ -87,12 +88,10 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
     group = parser.add_argument_group("the method")
     listed = ", ".join(methods)
     geodesic = "geodesic" in methods
+    summaries = "; ".join(f"{name}: {METHOD_REGISTRY[name].summary}" for name in methods)
     group.add_argument("--method", default="rm-dijkstra", metavar="NAME", action=Once,
-                       help=f"{listed} (default rm-dijkstra): rm-dijkstra and rm-astar weigh edges by their surface "
-                       "length (the paper's RM-Dijkstra; A* with the 3-D chord to the goal as heuristic); dijkstra "
-                       "and astar are the paper's baselines, with 3-D chord weights"
-                       + ("; geodesic is the truly shortest path, the smooth surface geodesic to about "
-                          f"{DEFAULT_RTOL:g}" if geodesic else ""))
+                       help=f"{listed} (default rm-dijkstra). {summaries}"
+                       + (f" (to about {DEFAULT_RTOL:g} relative)" if geodesic else ""))
     defaults = (f"default {graph_default}" if graph_default else
                 "default: complete for rm-dijkstra, lattice for geodesic's global stage, knn otherwise")
     group.add_argument("--graph", metavar="NAME", action=Once,
