@@ -119,6 +119,15 @@ def _start_worker() -> None:
     threadpool_limits(limits=1, user_api="blas")
 
 
+def _end_workers(pool: ProcessPoolExecutor) -> None:
+    """Terminate a pool's worker processes and shut it down, dropping its queued tasks."""
+    # The executor has no public way to end running tasks; its process table is the documented-in-source way.
+    for process in list(getattr(pool, "_processes", {}).values()):
+        if process.is_alive():
+            process.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
 def _run_all(todo: list[Task], jobs: int, progress: bool) -> list[dict]:
     from tqdm import tqdm
 
@@ -137,9 +146,10 @@ def _run_all(todo: list[Task], jobs: int, progress: bool) -> list[dict]:
                 records.append(record)
                 bar.update()
         except BaseException:
-            # Interrupted or failed: drop the queued tasks rather than run them all first (as leaving a
-            # with block would); the caller's cleanup runs now, while the running ones finish.
-            pool.shutdown(wait=False, cancel_futures=True)
+            # Interrupted or failed: the workers are this run's own, so end them too, then shut the pool down
+            # for good. Leaving it to finish in the background (shutdown(wait=False)) let the interpreter's
+            # exit hook write to a pipe already closed, printing a traceback after the one-line message.
+            _end_workers(pool)
             raise
         pool.shutdown()
         return records
