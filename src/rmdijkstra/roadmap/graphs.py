@@ -49,7 +49,7 @@ def prm_k(n_nodes: int) -> int:
     return int(min(n_nodes - 1, np.ceil(_PRM_K_FACTOR * np.log(n_nodes))))
 
 
-def knn_pairs(nodes: np.ndarray, k: int, *, return_kth: bool = False):
+def knn_pairs(nodes: np.ndarray, k: int, *, tree: cKDTree | None = None, return_kth: bool = False):
     """Undirected edges joining every node to its ``k`` nearest neighbours in the plane.
 
     Parameters
@@ -57,26 +57,28 @@ def knn_pairs(nodes: np.ndarray, k: int, *, return_kth: bool = False):
     nodes : (N, 2) float
     k : int
         Neighbours per node, 0 <= k <= N - 1.
+    tree : scipy.spatial.cKDTree, optional
+        A k-d tree of ``nodes`` already built (one is built when None).
     return_kth : bool
-        Also return each node's distance to its k-th nearest neighbour.
+        Also return each node's k-th nearest neighbour.
 
     Returns
     -------
     i, j : (E,) int32
         Each edge once, with ``i < j``, sorted by (i, j).
-    kth : (N,) float
-        Only with ``return_kth``.
+    kth : (N,) int
+        Only with ``return_kth``: the id of each node's k-th nearest other node.
     """
     n = len(nodes)
-    distances, neighbours = cKDTree(nodes).query(nodes, k=k + 1)
-    distances, neighbours = np.asarray(distances).reshape(n, k + 1), np.asarray(neighbours).reshape(n, k + 1)
+    neighbours = (cKDTree(nodes) if tree is None else tree).query(nodes, k=k + 1)[1]
+    neighbours = np.asarray(neighbours).reshape(n, k + 1)
     rows = np.repeat(np.arange(n), k + 1)
     cols = neighbours.reshape(-1)
     keep = rows != cols  # drop each node itself (also when duplicates reorder it)
     i, j = np.minimum(rows, cols)[keep], np.maximum(rows, cols)[keep]
     key = np.unique(i.astype(np.int64) * n + j)
     pairs = (key // n).astype(np.int32), (key % n).astype(np.int32)
-    return (*pairs, distances[:, -1]) if return_kth else pairs
+    return (*pairs, neighbours[:, -1]) if return_kth else pairs
 
 
 def prm_radius(n_nodes: int, area: float) -> float:

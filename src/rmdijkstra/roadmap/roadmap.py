@@ -274,11 +274,13 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
     elif graph == "knn":
         # A roadmap of n nodes joins each to at most n - 1 others; k counts a query's nodes too.
         within = min(k, max(n - 1, 0))
-        i, j = knn_pairs(nodes, within) if n else (np.empty(0, np.int32),) * 2
+        if n:
+            i, j, kth_node = knn_pairs(nodes, within, tree=tree, return_kth=True)
+        else:
+            i, j, kth_node = np.empty(0, np.int32), np.empty(0, np.int32), np.empty(0, np.intp)
         if within < k:  # no k-th neighbour: every query point is among a node's k nearest
             kth = np.full(n, np.inf)
         else:  # the plane distance to the k-th other node, as every test of the rule measures it
-            kth_node = np.asarray(tree.query(nodes, k=within + 1)[1]).reshape(n, within + 1)[:, -1]
             kth = plane_distance(nodes, nodes[kth_node])
     elif graph == "radius":
         i, j = radius_pairs(nodes, radius)
