@@ -68,7 +68,7 @@ def curve_parameter(t) -> np.ndarray:
         raise InvalidValueError(f"t must be a number or an array of numbers in [0, 1], got {t!r:.60}") from None
     bad = ~((t >= 0.0) & (t <= 1.0))  # NaN fails both
     if bad.any():
-        raise InvalidValueError(f"t must lie in [0, 1] (0 is the start, 1 the goal), got {t[bad].flat[0]!r}")
+        raise InvalidValueError(f"t must lie in [0, 1] (0 is the start, 1 the goal), got {float(t[bad].flat[0])!r}")
     return t
 
 
