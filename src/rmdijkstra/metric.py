@@ -9,6 +9,7 @@ surface length ``L = int sqrt(|c'|^2 + (grad z(c) . c')^2) dt``, which equals
 
 from __future__ import annotations
 
+import contextlib
 import math
 import warnings
 from functools import lru_cache
@@ -133,12 +134,14 @@ def metric_tensor(gx: ArrayLike, gy: ArrayLike) -> np.ndarray:
     return h
 
 
-def _segment_integrals(surface, a, d, nodes, weights):
+def _segment_integrals(surface, a, d, nodes, weights, finite: bool = True):
     """Quadrature of the length integrand over segments a + t d, t in [0, 1], in chunks.
 
     ``sqrt(d^T h d) = |d| sqrt(1 + (g . u)^2)`` with the unit direction
     ``u = d / |d|``: the slope along the segment is scale-free, so no square
     of a tiny segment underflows, and the integrand is >= |d| by construction.
+    With ``finite`` false, a segment on which the gradient is not finite at a
+    node (a singular point of the surface) weighs ``inf`` instead of raising.
     """
     n = a.shape[0]
     out = np.empty(n)
@@ -151,13 +154,21 @@ def _segment_integrals(surface, a, d, nodes, weights):
         # One gradient call for every node of every segment in the chunk: (c, q).
         x = a[lo:hi, 0, None] + nodes * d[lo:hi, 0, None]
         y = a[lo:hi, 1, None] + nodes * d[lo:hi, 1, None]
-        gx, gy = evaluate_gradient(surface, x, y)
-        slope = gx * unit[lo:hi, 0, None] + gy * unit[lo:hi, 1, None]  # dz/ds along the segment
-        # A row-wise sum (not a BLAS product, whose blocking depends on the chunk's
-        # size) makes a segment's weight the same to the last bit whatever chunk it is in.
-        out[lo:hi] = plane[lo:hi] * (np.sqrt(1.0 + slope * slope) * weights).sum(axis=1)
+        gx, gy = evaluate_gradient(surface, x, y, finite=finite)
+        # Singular values (inf * 0 along an axis) make nan, which is the point: no warning for them.
+        with np.errstate(invalid="ignore") if not finite else contextlib.nullcontext():
+            slope = gx * unit[lo:hi, 0, None] + gy * unit[lo:hi, 1, None]  # dz/ds along the segment
+            # A row-wise sum (not a BLAS product, whose blocking depends on the chunk's
+            # size) makes a segment's weight the same to the last bit whatever chunk it is in.
+            out[lo:hi] = plane[lo:hi] * (np.sqrt(1.0 + slope * slope) * weights).sum(axis=1)
+        if not finite:
+            singular = ~(np.isfinite(gx) & np.isfinite(gy)).all(axis=1)
+            out[lo:hi][singular] = np.inf
         if not math.isfinite(out[lo:hi].sum()):  # slopes beyond 1e154 overflow (numpy warns): say what happened
-            bad = lo + int(np.flatnonzero(~np.isfinite(out[lo:hi]))[0])
+            overflowed = ~np.isfinite(out[lo:hi]) if finite else ~np.isfinite(out[lo:hi]) & ~singular
+            if not overflowed.any():
+                continue
+            bad = lo + int(np.flatnonzero(overflowed)[0])
             raise SurfaceError(
                 f"the surface is too steep to measure: the length of the segment from "
                 f"({a[bad, 0]:g}, {a[bad, 1]:g}) to ({a[bad, 0] + d[bad, 0]:g}, {a[bad, 1] + d[bad, 1]:g}) "
@@ -206,10 +217,14 @@ def segment_lengths(surface: Surface, a: ArrayLike, b: ArrayLike, quadrature: in
     return quadrature_lengths(surface, a, b, as_quadrature(quadrature))
 
 
-def quadrature_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, quadrature: int) -> np.ndarray:
-    """:func:`segment_lengths` without checking its input: for the costs, which built it themselves."""
+def quadrature_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, quadrature: int,
+                       finite: bool = True) -> np.ndarray:
+    """:func:`segment_lengths` without checking its input: for the costs, which built it themselves.
+
+    With ``finite`` false, segments on which the gradient is not finite weigh ``inf``.
+    """
     nodes, weights = _leggauss01(quadrature)
-    return _segment_integrals(surface, a, b - a, nodes, weights)
+    return _segment_integrals(surface, a, b - a, nodes, weights, finite)
 
 
 def surface_length(
@@ -226,8 +241,8 @@ def surface_length(
     search. A polyline's segments are integrated by composite Gauss-Legendre
     quadrature (order 16 per panel), the panels doubled until a segment's
     estimate changes by less than ``rtol`` relative (only unconverged segments
-    are recomputed). A smooth curve (a :class:`~rmdijkstra.geodesic.ChebyshevCurve`)
-    is integrated by Clenshaw-Curtis quadrature at its Chebyshev points,
+    are recomputed). A smooth curve (a :class:`~rmdijkstra.geodesic.SpectralCurve`)
+    is integrated by Clenshaw-Curtis quadrature at Chebyshev points on each element,
     doubled from four times its degree until the total changes by less than
     ``rtol``. Where that cannot be reached, an :class:`~rmdijkstra.RMDijkstraWarning`
     says so and the best estimate is returned.
@@ -236,7 +251,7 @@ def surface_length(
     ----------
     surface : Surface
         Anything with a vectorised ``gradient(x, y)``.
-    path : (m, 2) float or ChebyshevCurve
+    path : (m, 2) float or SpectralCurve
         The polyline's vertices in order, or a smooth curve c(t), t in [0, 1].
     rtol : float
         Relative change at which the quadrature stops.
@@ -255,7 +270,7 @@ def surface_length(
     """
     surface = as_surface(surface)
     rtol = as_positive_float(rtol, "rtol")
-    if hasattr(path, "at_chebyshev_points"):
+    if hasattr(path, "quadrature"):
         total, error, converged = curve_integral(surface, path, rtol=rtol,
                                                  max_points=as_positive_int(max_points, "max_points"))
         if not converged:
@@ -352,17 +367,18 @@ def curve_integral(surface, curve, *, rtol: float = 1e-12, max_points: int = 1 <
     """Surface length of a smooth plane curve by Clenshaw-Curtis quadrature: (length, last change, converged).
 
     ``int_0^1 sqrt(|c'|^2 + (grad z(c) . c')^2) dt`` on N + 1 Chebyshev
-    points, N doubled from four times the degree until the total changes by
-    less than ``rtol`` relative. It fails to converge within ``max_points``
-    only where the surface is not smooth along the curve. No warning: the
-    refinement reads ``converged`` itself.
+    points per element of a :class:`~rmdijkstra.geodesic.SpectralCurve`, N
+    doubled from four times the degree until the total changes by less than
+    ``rtol`` relative. It fails to converge within ``max_points`` (per
+    element) only where the surface is not smooth along the curve. No
+    warning: the refinement reads ``converged`` itself.
     """
     previous, N = np.inf, min(_CURVE_POINTS_PER_DEGREE * curve.degree, max_points)
     while True:
-        position, velocity = curve.at_chebyshev_points(N)
+        position, velocity, weights = curve.quadrature(N)
         gx, gy = evaluate_gradient(surface, position[:, 0], position[:, 1])
         rise = gx * velocity[:, 0] + gy * velocity[:, 1]
-        total = float(clenshaw_curtis(N) @ np.sqrt((velocity**2).sum(axis=1) + rise * rise))
+        total = float(weights @ np.sqrt((velocity**2).sum(axis=1) + rise * rise))
         change = abs(total - previous)
         if change <= rtol * total:
             return total, change, True

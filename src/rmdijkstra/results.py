@@ -85,13 +85,16 @@ class PlanResult(_DropsUnpicklableSurface):
     seed : int or None
         The integer seed, when ``rng`` was one.
     error_estimate : float or None
-        ``method="geodesic"``: estimated absolute error of ``length`` as the
-        length of the true geodesic (from the lengths at successive degrees).
-    smooth_curve : ChebyshevCurve or PolylineCurve
+        ``method="geodesic"``: estimated relative error of ``length`` as the
+        length of the true geodesic, ``(length - geodesic) / geodesic``, like
+        ``rtol`` (from the measured lengths at two degrees on resolved
+        elements); inf when the refinement failed and a lattice polyline is
+        returned.
+    smooth_curve : SpectralCurve or PolylineCurve
         The path as a plane curve c(t), t in [0, 1] (0 the start, 1 the goal):
         for ``geodesic`` the smooth curve that ``vertices`` samples and whose
         surface length is ``length``; for the graph methods, and where the
-        bounds forced a boxed polyline, the polyline at constant plane speed
+        refinement failed, the polyline at constant plane speed
         (a :class:`~rmdijkstra.geodesic.PolylineCurve`). A t outside [0, 1] is
         an error.
     surface : Surface or None

@@ -185,8 +185,10 @@ def _summary(result, name: str, plot_path: str | None) -> str:
         lines.append(f"  graph           {options['resolution']} x {options['resolution']} lattice, "
                      f"{options['stencil']}-neighbour stencil, {edges:,} edges, {weights}")
     if result.method == "geodesic":
-        lines.append(f"  refined as      {diagnostics.get('refined_as', 'none (start equals goal)')}, degree "
-                     f"{diagnostics.get('degree', 0)}, error estimate {result.error_estimate:.1e}, "
+        shape = (f"{diagnostics['elements']} element(s) of degree {diagnostics['degree']}"
+                 if diagnostics.get("elements") else diagnostics.get("refined_as", "none (start equals goal)"))
+        lines.append(f"  refined as      {shape}, relative error estimate {result.error_estimate:.1e}"
+                     f"{'' if diagnostics.get('converged', True) else ' (not converged)'}, "
                      f"{len(diagnostics.get('corridors', []))} corridor(s) tried")
     lines.append(f"  time            {result.timings['total']:.3f} s")
     if plot_path:

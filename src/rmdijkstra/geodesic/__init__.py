@@ -1,10 +1,14 @@
-"""Refinement to the smooth geodesic: the corridors of a lattice search, then spectral shortening.
+"""Refinement to the smooth geodesic: the corridors of a lattice search, then spectral elements.
 
+- :mod:`.scale`: the terrain's scale of variation, which sets the first lattice.
 - :mod:`.corridors`: ``method="geodesic"``'s global stage on the planner's lattice, and the choice among corridors.
-- :mod:`.refine`: Chebyshev curves, Newton's method on the energy, the independent length measurement.
+- :mod:`.curves`: spectral-element curves and polylines, the curves a result returns.
+- :mod:`.energy`: projected Newton's method on a curve's energy, banded.
+- :mod:`.refine`: splitting elements where needed, and the error estimate.
 """
 
 from .corridors import GeodesicSearch, find_geodesic
-from .refine import ChebyshevCurve, PolylineCurve, Refined, refine
+from .curves import PolylineCurve, SpectralCurve
+from .refine import Refined, refine
 
-__all__ = ["find_geodesic", "GeodesicSearch", "refine", "Refined", "ChebyshevCurve", "PolylineCurve"]
+__all__ = ["find_geodesic", "GeodesicSearch", "refine", "Refined", "SpectralCurve", "PolylineCurve"]

@@ -1,19 +1,21 @@
 """``method="geodesic"``: the global corridor from a lattice graph, then refinement to the smooth geodesic.
 
 1. **Global stage.** A lattice graph over the bounds (``resolution`` points
-   per side, a 16-direction stencil) with Riemannian weights, searched by
-   Dijkstra from the start and from the goal. Its cost is within about 1 % of
-   the geodesic's on the paper's scenarios; what it must get right is the
-   corridor (which side of each peak the path passes).
+   per side, by default set by the terrain's own scale of variation,
+   :mod:`rmdijkstra.geodesic.scale`; a 16-direction stencil) with Riemannian
+   weights, searched by Dijkstra from the start and from the goal. What it
+   must get right is the corridor (which side of each peak the path passes).
 2. **Corridors.** Every node whose best path through it costs at most
    ``1 + corridor_tolerance`` times the optimum lies in a near-optimal
    corridor. Besides the best path, the planner takes the best path through
    the cheapest such node that lies away from every corridor found so far,
    and repeats: near-ties between corridors are all refined, because a wrong
    corridor is a wrong answer however well it is refined.
-3. **Refinement.** Each corridor is shortened to the smooth geodesic
-   (:mod:`rmdijkstra.geodesic.refine`), first at a low degree; those within 0.5 % of
-   the best are refined to ``rtol``, and the shortest wins.
+3. **Refinement.** Each corridor's polyline is measured, then shortened to
+   the smooth geodesic by spectral elements (:mod:`rmdijkstra.geodesic.refine`),
+   first to 1e-5; those within 0.5 % of the best are refined to ``rtol``.
+   The result is the shortest curve measured, the polylines included, so it
+   is never longer than any candidate the method saw.
 """
 
 from __future__ import annotations
@@ -25,12 +27,11 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 from scipy.spatial import cKDTree
 
-from ..errors import RMDijkstraWarning, warning_level
-
+from ..errors import RMDijkstraWarning, SurfaceError, warning_level
 from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
 from ..search.dijkstra import path_from_predecessors
-from .refine import Refined, refine, shortest_polyline
+from .refine import Refined, first_curve, refine
 
 __all__ = ["GeodesicSearch", "find_geodesic", "GLOBAL_QUADRATURE", "MAX_RESOLUTION", "refined_resolution"]
 
@@ -46,28 +47,21 @@ DEFAULT_CORRIDOR_TOLERANCE = 0.05
 _MAX_CORRIDORS = 4
 # The lattice's excess over the geodesic, times this, must be below the corridor tolerance.
 _EXCESS_FACTOR = 2.5
-#: Finest lattice of the global stage, reached by halving the spacing: 25 -> 49 -> 97.
-MAX_RESOLUTION = 97
+#: Finest lattice of the global stage.
+MAX_RESOLUTION = 257
 # A node this many lattice spacings from every corridor found so far marks a new corridor.
 _CORRIDOR_SEPARATION = 2.5
-# Screening: Newton's stopping step, relative to the curve's extent (coarse: it only ranks corridors).
+# Corridors are screened to this relative accuracy (enough to rank them), with a loose Newton stop.
+_SCREEN_RTOL = 1e-5
 _SCREEN_XTOL = 1e-5
-# Whether a curve leaves the bounds is checked at this many times its degree of points.
-_BOUNDS_CHECK_DENSITY = 16
-# A curve beyond the bounds by less than this fraction of the workspace is inside (rounding).
-_BOUNDS_ROUNDING = 1e-9
+# Every corridor screened within this fraction of the best, and not onto a curve already refined, is refined fully.
+_SCREEN_MARGIN = 5e-3
 # Curves that agree to within this many lattice spacings are one corridor.
 _SAME_CURVE = 0.5
+# A node exactly at the separation is measured, not "far": the search reaches this fraction further.
+_SEARCH_ROUNDING = 1e-9
 # Points at which two screened curves are compared.
 _PROBE_POINTS = 65
-# Corridors are screened at degree 24 (within 0.2 % of their geodesics on the
-# paper's scenarios), with at most 15 Newton steps (a corridor still moving
-# then is far from the best); every one screened within 0.5 % of the best,
-# and not onto a curve already refined, is refined fully from degree 48.
-_SCREEN_DEGREE = 24
-_SCREEN_STEPS = 15
-_SCREEN_MARGIN = 5e-3
-_REFINE_DEGREE = 48
 
 
 @dataclass(frozen=True, eq=False)
@@ -76,16 +70,33 @@ class GeodesicSearch:
 
     Attributes
     ----------
-    best : Refined
-        The shortest refined geodesic.
+    length : float
+        The returned path's independently measured surface length: the
+        shortest of every curve the method measured (each corridor's lattice
+        polyline and its refinements).
+    curve : SpectralCurve or None
+        The returned smooth curve; None when a corridor's polyline was the shortest (refinement failed).
+    polyline : (m, 2) float or None
+        That polyline, when ``curve`` is None.
+    error_estimate : float
+        Relative: the estimated ``(length - geodesic) / geodesic`` in the chosen corridor (inf for a polyline).
+    converged : bool
+        Whether the refinement reached ``rtol`` in the chosen corridor.
+    reason : str
+        Why not, when not converged.
+    refined : Refined or None
+        The chosen corridor's refinement.
     nodes : (N, 2) float
         The lattice's nodes: the grid, then the start and the goal.
     corridor : (m,) int
-        Node ids of the lattice path the best geodesic was refined from.
+        Node ids of the lattice path the result was refined from.
     corridor_cost : float
         That path's graph cost.
-    candidates : list of (float, float)
-        Per corridor tried: its graph cost and its refined (or screened) length.
+    corridor_length : float
+        That path's measured surface length.
+    candidates : list of dict
+        Per corridor tried: ``graph_cost``, ``polyline_length``, ``length`` (its shortest measured
+        curve), ``refined`` ("fully", "screened" or "no") and ``converged``.
     edges : int
         Edges of the lattice graph.
     resolution : int
@@ -94,10 +105,17 @@ class GeodesicSearch:
         The corridor tolerance used.
     """
 
-    best: Refined
+    length: float
+    curve: object
+    polyline: np.ndarray | None
+    error_estimate: float
+    converged: bool
+    reason: str
+    refined: Refined | None
     nodes: np.ndarray
     corridor: np.ndarray
     corridor_cost: float
+    corridor_length: float
     candidates: list
     edges: int
     resolution: int
@@ -124,7 +142,7 @@ def _corridors(nodes, graph, source, goal, tolerance, spacing):
     while len(found) < _MAX_CORRIDORS:
         # Only near-optimal nodes can mark a corridor, and a node once covered stays covered.
         # Searched a hair past the separation, so that a node exactly at it is measured, not "far".
-        distance = covered.query(nodes[candidates], distance_upper_bound=separation * (1 + _BOUNDS_ROUNDING))[0]
+        distance = covered.query(nodes[candidates], distance_upper_bound=separation * (1 + _SEARCH_ROUNDING))[0]
         candidates = candidates[distance > separation]
         if not len(candidates):
             break
@@ -148,40 +166,37 @@ def _dense(vertices, step):
     return np.vstack([vertices[:1], vertices[segment] + fraction[:, None] * d[segment]])
 
 
-def _leaves(curve, bounds) -> bool:
-    """Whether a curve leaves the bounds (beyond rounding) anywhere between or at its nodes."""
-    points = curve.at_chebyshev_points(_BOUNDS_CHECK_DENSITY * curve.degree)[0]  # one DCT, not a dense matrix
-    xmin, xmax, ymin, ymax = bounds
-    slack = _BOUNDS_ROUNDING * max(xmax - xmin, ymax - ymin)
-    return bool(
-        points[:, 0].min() < xmin - slack or points[:, 0].max() > xmax + slack
-        or points[:, 1].min() < ymin - slack or points[:, 1].max() > ymax + slack
-    )
+def _corridor_start(surface, vertices):
+    """The corridor polyline's measured length, and a first spectral curve along it at its surface arc length."""
+    length, per_segment = polyline_length(surface, vertices, per_segment=True)
+    return length, first_curve(vertices, np.r_[0.0, np.cumsum(per_segment)])
 
 
-#: Vertex counts of the boxed polyline refinement (its error is estimated from the two).
-_BOXED_VERTICES = (129, 257)
+@dataclass(frozen=True, eq=False)
+class _Candidate:
+    """One corridor: its lattice path and cost, its measured polyline length, and its refinement (or None)."""
+
+    path: np.ndarray
+    cost: float
+    polyline_length: float
+    refined: Refined | None
+    failure: str = ""
+    stage: str = "screened"
+
+    @property
+    def length(self) -> float:
+        """The shortest curve measured for this corridor: the refined one, or its polyline."""
+        if self.refined is not None and self.refined.length <= self.polyline_length:
+            return self.refined.length
+        return self.polyline_length
 
 
-def _boxed_polyline(surface, best: Refined, bounds, rtol: float) -> Refined:
-    """A geodesic that presses against the bounds: the shortest boxed polyline, at two vertex counts."""
-    lengths, vertices, ok = [], None, True
-    for count in _BOXED_VERTICES:
-        start = best.curve(np.linspace(0.0, 1.0, count)) if vertices is None else _densify(vertices, count)
-        vertices, converged = shortest_polyline(surface, start, bounds)
-        ok &= converged
-        lengths.append(polyline_length(surface, vertices))
-    estimate = abs(lengths[-1] - lengths[-2])
-    return Refined(None, lengths[-1], estimate, _BOXED_VERTICES, tuple(lengths), 0, ok and estimate <= rtol * lengths[-1],
-                   polyline=vertices)
-
-
-def _densify(vertices, count):
-    """``count`` points along a polyline with ``(count + 1) / 2`` vertices: every segment halved."""
-    middle = 0.5 * (vertices[:-1] + vertices[1:])
-    dense = np.empty((2 * len(vertices) - 1, 2))
-    dense[::2], dense[1::2] = vertices, middle
-    return dense
+def _refined(surface, curve, bounds, **options) -> tuple[Refined | None, str]:
+    """``refine``, or None and the reason where the surface is not finite along the way."""
+    try:
+        return refine(surface, curve, bounds=bounds, **options), ""
+    except SurfaceError as error:  # a singular point on the way: this corridor keeps its polyline
+        return None, str(error)
 
 
 def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol):
@@ -195,29 +210,33 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol):
     corridors = _corridors(nodes, graph, n, n + 1, tolerance, spacing)
     if not corridors:
         return None
-    # Screen every corridor at a low degree; refine fully the near-best ones
-    # that did not converge onto a curve already refined. The spectral stage
-    # runs unconstrained; a geodesic that leaves the bounds is handled after.
-    screened = [
-        refine(surface, nodes[path], start_degree=_SCREEN_DEGREE, max_degree=_SCREEN_DEGREE, xtol=_SCREEN_XTOL,
-               max_steps=_SCREEN_STEPS)
-        for _, path in corridors
-    ]
-    shortest = min(r.length for r in screened)
+    # Screen every corridor coarsely; refine fully the near-best ones that did not converge onto
+    # a curve already refined. Every corridor's polyline is measured too: it is a candidate.
+    screened = []
+    for cost, path in corridors:
+        measured, curve = _corridor_start(surface, nodes[path])
+        quick, failure = _refined(surface, curve, bounds, rtol=_SCREEN_RTOL, xtol=_SCREEN_XTOL)
+        screened.append(_Candidate(path, float(cost), measured, quick, failure))
+    shortest = min(c.length for c in screened)
     probe = np.linspace(0.0, 1.0, _PROBE_POINTS)
-    candidates, results, kept = [], [], []
-    for (cost, path), quick in zip(corridors, screened):
-        shape = quick.curve(probe)
-        duplicate = any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept)
-        if quick.length <= shortest * (1.0 + _SCREEN_MARGIN) and not duplicate:
-            full = refine(surface, quick.curve.resampled(_REFINE_DEGREE), rtol=rtol)
-            results.append((full, cost, path))
-            kept.append(shape)
-            candidates.append((float(cost), full.length))
-        else:
-            candidates.append((float(cost), quick.length))
-    best, cost, path = min(results, key=lambda item: item[0].length)
-    return GeodesicSearch(best, nodes, path, float(cost), candidates, int(graph.nnz // 2), resolution, tolerance)
+    candidates, kept = [], []
+    for quick in screened:
+        if quick.refined is None or quick.length > shortest * (1.0 + _SCREEN_MARGIN):
+            candidates.append(quick)
+            continue
+        shape = quick.refined.curve(probe)
+        if any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept):
+            candidates.append(quick)
+            continue
+        full, failure = _refined(surface, quick.refined.curve, bounds, rtol=rtol)
+        candidates.append(replace(quick, refined=full, failure=failure, stage="fully"))
+        kept.append(shape)
+    return candidates, nodes, int(graph.nnz // 2), resolution
+
+
+def _best(candidates):
+    """The corridor with the shortest measured curve: refined (fully or only screened) or its polyline."""
+    return min(candidates, key=lambda c: c.length)
 
 
 def find_geodesic(
@@ -234,11 +253,13 @@ def find_geodesic(
     """The shortest smooth geodesic from ``start`` to ``goal`` inside ``bounds``.
 
     The corridor tolerance must exceed the lattice's own error, which is
-    measured after the fact: the winning corridor's lattice cost over its
-    refined length. While that excess is more than ``corridor_tolerance / 2.5``
-    the lattice is refined (resolution 2r - 1, up to 97), and at the finest
-    lattice the tolerance is raised to 2.5 times the excess, so that no
-    corridor within the graph stage's error of the best goes unrefined.
+    measured after the fact: the winning corridor's measured polyline length
+    over its refined length. While that excess is more than
+    ``corridor_tolerance / 2.5``, or the refinement did not converge, the
+    lattice is refined (resolution 2r - 1, up to :data:`MAX_RESOLUTION`), and
+    at the finest lattice the tolerance is raised to 2.5 times the excess, so
+    that no corridor within the graph stage's error of the best goes
+    unrefined.
 
     Parameters
     ----------
@@ -262,35 +283,52 @@ def find_geodesic(
     """
     tolerance = corridor_tolerance
     while True:
-        found = _search_once(surface, start, goal, bounds, lattice(resolution), tolerance, rtol)
-        if found is None:
+        searched = _search_once(surface, start, goal, bounds, lattice(resolution), tolerance, rtol)
+        if searched is None:
             return None
-        excess = found.corridor_cost / found.best.length - 1.0
-        if excess * _EXCESS_FACTOR <= tolerance:
+        candidates, nodes, edges, resolution = searched
+        best = _best(candidates)
+        # The lattice's own error: its best polyline against the best curve.
+        excess = min(c.polyline_length for c in candidates) / best.length - 1.0
+        converged = (best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
+                     and best.length == best.refined.length)
+        if excess * _EXCESS_FACTOR <= tolerance and converged:
             break
         if resolution < MAX_RESOLUTION:
-            resolution = refined_resolution(resolution)
+            resolution = min(refined_resolution(resolution), MAX_RESOLUTION)
         elif tolerance < excess * _EXCESS_FACTOR:
             tolerance = excess * _EXCESS_FACTOR
         else:
             break
-    best = found.best
-    if _leaves(best.curve, bounds):
-        best = _boxed_polyline(surface, best, bounds, rtol)
-        found = replace(found, best=best)
+    refined = best.refined
+    smooth = refined is not None and refined.length == best.length
+    if smooth:
+        reason = refined.reason
+    else:
+        reason = best.failure or "the refined curve was longer than the lattice polyline it started from"
+    found = GeodesicSearch(
+        length=best.length, curve=refined.curve if smooth else None,
+        polyline=None if smooth else nodes[best.path], error_estimate=refined.error_estimate if smooth else np.inf,
+        converged=converged, reason="" if converged else reason, refined=refined, nodes=nodes, corridor=best.path,
+        corridor_cost=best.cost, corridor_length=best.polyline_length,
+        candidates=[_described(c) for c in candidates], edges=edges, resolution=resolution, tolerance=tolerance)
+    if not converged:
+        estimate = f"error estimate {found.error_estimate:.2e}" if smooth else "no error estimate"
         warnings.warn(
-            f"the geodesic would leave the bounds: refined as the shortest boxed polyline of "
-            f"{len(best.polyline)} vertices, error estimate {best.error_estimate:.2e} (the smooth refinement "
-            "reaches ~1e-10 only where the bounds are not in the way)",
-            RMDijkstraWarning,
-            stacklevel=warning_level(),
-        )
-    elif not best.converged:
-        smooth = "" if best.length_converged else " (the surface is not smooth along it)"
-        warnings.warn(
-            f"geodesic refinement did not reach rtol={rtol:g}: error estimate {best.error_estimate:.2e} "
-            f"at degree {best.degrees[-1]}{smooth}; the length is that of the returned curve",
+            f"geodesic refinement did not reach rtol={rtol:g}: {found.reason}; {estimate}; the length is that of "
+            "the returned path, measured",
             RMDijkstraWarning,
             stacklevel=warning_level(),
         )
     return found
+
+
+def _described(candidate: _Candidate) -> dict:
+    refined = candidate.refined
+    return {
+        "graph_cost": candidate.cost,
+        "polyline_length": candidate.polyline_length,
+        "length": candidate.length,
+        "refined": "no" if refined is None else candidate.stage,
+        "converged": bool(refined is not None and refined.converged and candidate.stage == "fully"),
+    }
