@@ -91,3 +91,43 @@ if __name__ == "__main__":
         a = shooting_length(s.surface, s.start, s.goal, theta, length)
         b = collocation_length(s.surface, s.start, s.goal, guess)
         print(f"{name}: shooting {a:.13f}  collocation {b:.13f}  rmdijkstra {r.length:.13f}")
+
+
+def boundary_tangent_length(surface, start, line_y, theta_bracket, *, mirror_x):
+    """A geodesic that runs along the boundary y = line_y between two free arcs, for a mirror-symmetric case.
+
+    The free arc from ``start`` is shot (DOP853, rtol = atol = 1e-13) in the
+    direction theta until its y-velocity vanishes; theta (bracketed by
+    ``theta_bracket``) is solved by brentq so that it touches y = line_y
+    there, tangentially. By the mirror symmetry x -> 2 mirror_x - x of the
+    surface and the end points, the arc to the goal is the mirror image, and
+    between the two contact points the path runs along the line. Length: two
+    arcs plus the line's surface length, ``int sqrt(1 + z_x(x, line_y)^2) dx``.
+    """
+    from scipy.optimize import brentq
+
+    start = np.asarray(start, float)
+
+    def rhs(s, state):
+        x, y, vx, vy = state
+        ax, ay = _acceleration(surface, x, y, vx, vy)
+        return [vx, vy, ax, ay]
+
+    def lowest(s, state):
+        return state[3]
+
+    lowest.terminal, lowest.direction = True, 1  # vy from negative to zero: the lowest point
+
+    def contact(theta):
+        d = np.array([np.cos(theta), np.sin(theta)])
+        gx, gy = surface.gradient(start[0], start[1])
+        v0 = d / np.sqrt(1 + (gx * d[0] + gy * d[1]) ** 2)
+        sol = solve_ivp(rhs, (0, 100.0), [*start, *v0], method="DOP853", rtol=1e-13, atol=1e-13, events=lowest)
+        s_hit, state = sol.t_events[0][0], sol.y_events[0][0]
+        return state[1] - line_y, s_hit, state[0]
+
+    theta = brentq(lambda th: contact(th)[0], *theta_bracket, xtol=1e-15, rtol=1e-15)
+    _, arc, x_contact = contact(theta)
+    along = quad(lambda x: np.sqrt(1 + surface.gradient(x, line_y)[0] ** 2), x_contact, 2 * mirror_x - x_contact,
+                 epsabs=0, epsrel=1e-13, limit=200)[0]
+    return 2 * arc + along, x_contact

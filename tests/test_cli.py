@@ -158,7 +158,10 @@ def test_method_options_are_passed_through(run):
     assert pruned["diagnostics"]["edges"] < full["diagnostics"]["edges"]
     assert full["graph_cost"] == pytest.approx(pruned["graph_cost"], rel=1e-12)
     assert full["vertices"] == pruned["vertices"]
-    assert run_json(run, [*base, "--quadrature", "4"])["options"]["quadrature"] == 4
+    status, out, err = run([*base, "--quadrature", "4"])
+    assert status == 0 and json.loads(out)["options"]["quadrature"] == 4
+    # Order 4 misjudges this path's edges: one warning line says so and names the remedy.
+    assert len(err.splitlines()) == 1 and "Gauss-Legendre order 4 misjudges" in err and "--quadrature adaptive" in err
     assert run_json(run, [*base, "--method", "dijkstra", "--k", "7"])["options"]["k"] == 7
 
 
@@ -569,9 +572,9 @@ def test_geodesic_method_from_the_command_line(run):
     record = json.loads(out)
     assert record["method"] == "geodesic"
     assert record["length"] == pytest.approx(15.1479716562735, rel=1e-10)
-    assert 0 < record["error_estimate"] < 1e-9 and record["diagnostics"]["refined_as"] == "smooth curve"
+    assert 0 < record["error_estimate"] < 1e-9 and record["diagnostics"]["refined_as"] == "spectral elements"
     status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", "--rtol", "1e-6"])
-    assert status == 0 and "refined as      smooth curve" in out
+    assert status == 0 and "element(s) of degree" in out and "relative error estimate" in out
 
 
 @pytest.mark.parametrize(
@@ -778,3 +781,47 @@ def test_figure_failures_and_repeated_reproduce_flags(run, tmp_path):
     semicolons.write_text("1;1\n")
     status, out, err = run([*KNN, "--goals", str(semicolons)])
     assert "line 1: separate x and y by a comma, got '1;1'" in assert_one_line_error(status, out, err)
+
+
+# Singular points: a lattice drops them ----------------------------------------------------------
+
+SINGULAR_PROBLEM = ["--bounds", "0,10,0,10", "--start", "1,1", "--goal", "9,8", "--json"]
+
+
+@pytest.mark.parametrize("surface, dropped", [("hypot(x-5,y-5)", 1), ("sqrt(x)", 33)])
+@pytest.mark.parametrize("method", ["rm-dijkstra", "dijkstra"])
+def test_lattices_plan_on_surfaces_with_singular_points(run, surface, dropped, method):
+    record = run_json(run, ["plan", "--surface", surface, *SINGULAR_PROBLEM, "--graph", "lattice", "--method", method])
+    assert record["diagnostics"]["dropped_nodes"] == dropped
+    assert math.isfinite(record["length"]) and record["length"] > math.hypot(8, 7)
+
+
+def test_a_surface_singular_across_the_workspace_is_one_line_naming_the_node(run):
+    status, out, err = run(["plan", "--surface", "1/(x-5)", *SINGULAR_PROBLEM, "--graph", "lattice"])
+    line = assert_one_line_error(status, out, err)
+    assert "non-finite value, inf, at (x, y) = (5, 0.3125), and at the lattice node next to it" in line
+
+
+# Thin walls: the warning names --quadrature adaptive ---------------------------------------------
+
+WALL_ARGS = ["plan", "--surface", "50*exp(-((x-5)/0.1)**2)*(1-exp(-((y-5)/0.5)**2))", "--bounds", "0,10,0,10",
+             "--start", "1,1", "--goal", "9,1", "--samples", "500", "--seed", "0"]
+
+
+def test_a_misjudged_path_warns_naming_the_flag_and_adaptive_quadrature_fixes_it(run):
+    status, out, err = run(WALL_ARGS)
+    assert status == 0 and "graph cost      8.0000031154" in out
+    assert "differ by 0.93 relative" in err and "use --quadrature adaptive to weigh each edge" in err
+    status, out, err = run([*WALL_ARGS, "--quadrature", "adaptive"])
+    assert status == 0 and "graph cost" not in err, err
+    assert "surface-length weights (adaptive Gauss-Legendre, each edge to rtol 1e-08)" in out
+    printed = {line[:18].strip(): line[18:].strip() for line in out.splitlines()[1:]}
+    assert printed["surface length"] == printed["graph cost"]  # equal to the ten digits shown
+    assert 11 < float(printed["surface length"]) < 12  # around the wall, through its gap
+
+
+@pytest.mark.parametrize("value", ["adaptve", "2.5", "-3"])
+def test_a_bad_quadrature_is_one_line_naming_the_flag(run, value):
+    status, out, err = run([*WALL_ARGS, "--quadrature", value])
+    line = assert_one_line_error(status, out, err)
+    assert "--quadrature" in line and value in line

@@ -57,6 +57,11 @@ CASES = [
     ("Scenario.plan", lambda: rmdijkstra.scenario("one-peak").plan(stencil=8), "stencil"),
     ("surface output", lambda: rmdijkstra.plan(lambda x, y: np.where(x > 2, np.nan, 0 * x), (1, 1), (2, 2),
                                                bounds=(0, 3, 0, 3), samples=20, rng=0), "surface"),
+    ("FunctionSurface scale", lambda: rmdijkstra.FunctionSurface(lambda x, y: x, scale=-1.0), "scale"),
+    ("FunctionSurface.scaled", lambda: rmdijkstra.FunctionSurface(lambda x, y: x).scaled(np.inf), "scale"),
+    ("gradient inconsistent with height", lambda: rmdijkstra.plan(
+        rmdijkstra.FunctionSurface(PEAK.height, lambda x, y: (0 * x, 0 * y)), (0, 0), (1, 1), bounds=BOUNDS,
+        samples=20, rng=0), "gradient"),
 ]
 
 

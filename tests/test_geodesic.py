@@ -2,12 +2,13 @@
 
 import numpy as np
 import pytest
-from reference_geodesics import collocation_length, seeds_from, shooting_length
+from reference_geodesics import boundary_tangent_length, collocation_length, seeds_from, shooting_length
 from support import TiltedPlane, tilted_length
 
 import rmdijkstra
 from rmdijkstra import FunctionSurface, GaussianPeaks, plan, polyline_length, scenario
-from rmdijkstra.geodesic.refine import ChebyshevCurve, chebyshev_points, refine
+from rmdijkstra.geodesic.curves import SpectralCurve, chebyshev_points, element_points
+from rmdijkstra.geodesic.refine import first_curve, refine
 
 # True geodesic lengths of the paper's scenarios, from (0, 0) to (10, 10).
 # Established by tests/reference_geodesics.py with two methods that share no
@@ -90,18 +91,27 @@ def test_near_tie_corridors_are_all_refined():
     assert polyline_length(surface, mirrored) == pytest.approx(polyline_length(surface, result.vertices), rel=1e-9)
 
 
-def test_the_path_stays_inside_the_bounds():
+def test_the_path_stays_inside_the_bounds_and_still_converges():
     # Unconstrained, the geodesic would dip below y = 0 to pass under the peak.
     surface = GaussianPeaks([8.0], [(5.0, 2.5)], sigmas=2.0)
     bounds = (0.0, 10.0, 0.0, 10.0)
-    with pytest.warns(RuntimeWarning, match="would leave the bounds: refined as the shortest boxed polyline"):
-        inside = plan(surface, (0, 0.5), (10, 0.5), method="geodesic", bounds=bounds)
+    inside = plan(surface, (0, 0.5), (10, 0.5), method="geodesic", bounds=bounds)
     free = plan(surface, (0, 0.5), (10, 0.5), method="geodesic", bounds=(0, 10, -5, 10))
     assert free.vertices[:, 1].min() < -0.1  # the free geodesic does leave
-    assert inside.vertices[:, 1].min() >= -1e-6
+    assert inside.vertices[:, 1].min() >= -1e-12  # the nodes are projected into the box
+    assert (inside.vertices[:, 1] == 0.0).sum() > 10  # and a stretch runs along y = 0
     assert inside.length >= free.length
-    assert inside.diagnostics["refined_as"] == "boxed polyline" and inside.error_estimate < 1e-4
-    assert inside.length == polyline_length(surface, inside.vertices)
+    assert inside.diagnostics["converged"] and inside.error_estimate <= 1e-10
+    # Independently: shoot the free arc until it touches y = 0 tangentially; by symmetry about x = 5 the
+    # rest is its mirror image and the stretch of y = 0 between (12.40160759463995, contact at x = 4.0978).
+    d = inside.vertices[1] - inside.vertices[0]
+    theta = np.arctan2(d[1], d[0])
+    true, contact = boundary_tangent_length(surface, (0, 0.5), 0.0, (theta - 0.05, theta + 0.05), mirror_x=5.0)
+    assert true == pytest.approx(12.40160759463995, rel=1e-12)
+    assert abs(inside.length - true) <= 1e-10 * true
+    assert abs(inside.length - true) <= (inside.error_estimate + 1e-13) * true
+    on_line = inside.vertices[inside.vertices[:, 1] == 0.0, 0]  # held on the bound: within the contact stretch
+    assert contact - 1e-6 <= on_line.min() < contact + 0.1 and 10 - contact - 0.1 < on_line.max() <= 10 - contact + 1e-6
 
 
 def test_result_fields():
@@ -122,17 +132,37 @@ def test_unreachable_tolerance_warns_and_says_so():
 
 def test_chebyshev_curve_is_exact_for_polynomials():
     t = chebyshev_points(12)
-    curve = ChebyshevCurve(np.column_stack([t**3 - t, 2 * t**5]))
+    curve = SpectralCurve.single(np.column_stack([t**3 - t, 2 * t**5]))
     s = np.linspace(0, 1, 11)
     np.testing.assert_allclose(curve(s), np.column_stack([s**3 - s, 2 * s**5]), atol=1e-14)
     np.testing.assert_allclose(curve.derivative(s), np.column_stack([3 * s**2 - 1, 10 * s**4]), atol=1e-12)
     assert curve.resampled(20)(s) == pytest.approx(curve(s), abs=1e-14)
 
 
+@pytest.mark.parametrize("breaks", [[0.0, 0.3, 1.0], [0.0, 0.1, 0.15, 0.6, 1.0]])
+def test_spectral_elements_are_exact_for_polynomials_and_survive_splitting(breaks):
+    """A quintic on any elements of degree >= 5 is the quintic itself, and splitting keeps it so."""
+    breaks = np.array(breaks)
+    t = element_points(breaks, 8)
+    curve = SpectralCurve(breaks, np.column_stack([t**5 - t, 3 * t**2]), 8)
+    s = np.linspace(0, 1, 23)
+    exact = np.column_stack([s**5 - s, 3 * s**2])
+    np.testing.assert_allclose(curve(s), exact, atol=1e-13)
+    np.testing.assert_allclose(curve.derivative(s), np.column_stack([5 * s**4 - 1, 6 * s]), atol=1e-11)
+    split = curve.split(np.array([True] + [False] * (len(breaks) - 2)))
+    assert split.elements == curve.elements + 1
+    np.testing.assert_allclose(split(s), exact, atol=1e-13)
+    np.testing.assert_allclose(curve.resampled(5)(s), exact, atol=1e-13)  # interpolation, exact for a quintic
+    # The Clenshaw-Curtis rule on the elements integrates the speed^2 of a polynomial curve exactly.
+    points, velocity, weights = curve.quadrature(16)
+    # int_0^1 (5 u^4 - 1)^2 + (6 u)^2 du = 25/9 - 2 + 1 + 12
+    assert weights @ (velocity**2).sum(axis=1) == pytest.approx(25 / 9 + 11, rel=1e-13)
+
+
 def test_refine_on_a_flat_surface_straightens_a_zigzag():
     flat = TiltedPlane(0, 0)
     zigzag = np.array([[0, 0], [2, 3], [4, -1], [6, 2], [10, 0]], float)
-    out = refine(flat, zigzag)
+    out = refine(flat, first_curve(zigzag))
     assert out.length == pytest.approx(10.0, rel=1e-13)
 
 
@@ -187,21 +217,22 @@ def test_a_coarse_lattice_is_refined_until_its_error_is_small_enough():
     _, _, guess = seeds_from(result)
     assert result.length == pytest.approx(collocation_length(surface, (0, 0.5), (10, 9), guess), rel=1e-9)
     assert result.diagnostics["resolution"] > 25
-    assert result.graph_cost / result.length - 1 <= result.diagnostics["corridor_tolerance"] / 2.5
+    lattice_best = min(c["polyline_length"] for c in result.diagnostics["corridors"])
+    assert lattice_best / result.length - 1 <= result.diagnostics["corridor_tolerance"] / 2.5
     # The result describes the lattice actually searched, not the first one.
     assert len(result.points) == result.diagnostics["resolution"] ** 2
     np.testing.assert_array_equal(result.nodes[:-2], result.points)
     assert result.path_nodes.max() < len(result.nodes)
 
 
-def test_a_geodesic_along_the_boundary_is_not_a_boxed_polyline():
+def test_a_geodesic_along_the_boundary_is_exact():
     import warnings
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no "would leave the bounds" warning
         result = plan(TiltedPlane(0.3, 0.1), (-1, -1), (11, -1), method="geodesic", bounds=(-1, 11, -1, 11))
     assert result.length == pytest.approx(tilted_length(0.3, 0.1, (-1, -1), (11, -1)), rel=1e-12)
-    assert result.diagnostics["refined_as"] == "smooth curve"
+    assert result.diagnostics["refined_as"] == "spectral elements" and result.diagnostics["converged"]
 
 
 def test_start_equal_to_goal_is_exact_for_the_geodesic():
@@ -209,11 +240,35 @@ def test_start_equal_to_goal_is_exact_for_the_geodesic():
     assert result.length == 0 and result.error_estimate == 0.0 and result.diagnostics["converged"]
 
 
-def test_a_surface_that_is_not_smooth_warns_once():
-    with pytest.warns(RuntimeWarning, match="not smooth along it") as caught:
-        plan("maximum(0, 5 - hypot(x - 5.13, y - 4.91))", (0, 0), (10, 10), method="geodesic",
-             bounds=(-1, 11, -1, 11))
+def test_a_crease_is_crossed_near_its_closed_form_and_not_claimed_converged():
+    """A cone z = 5 - r on flat ground: its rim is a crease, where the path's direction jumps.
+
+    Unrolled, the cone (slope 1) is a sector of angle 2 pi / sqrt 2, so the
+    shortest flat-cone-flat path is the minimum over the two rim crossings
+    (angles phi1, phi2) of two plane segments and a chord of the sector:
+    16.311452571392568, checked from several starts.
+    """
+    from scipy.optimize import minimize
+
+    centre, radius = np.array([5.13, 4.91]), 5.0
+
+    def flat_cone_flat(angles):
+        p1, p2 = (centre + radius * np.array([np.cos(a), np.sin(a)]) for a in angles)
+        turn = (angles[1] - angles[0] + np.pi) % (2 * np.pi) - np.pi
+        slant = np.sqrt(2) * radius
+        return (np.hypot(*p1) + np.sqrt(2 * slant**2 * (1 - np.cos(turn / np.sqrt(2))))
+                + np.hypot(*(np.array([10.0, 10.0]) - p2)))
+
+    true = min(minimize(flat_cone_flat, guess, method="Nelder-Mead",
+                        options={"xatol": 1e-12, "fatol": 1e-15, "maxiter": 20000}).fun
+               for guess in [(-2.4, 0.8), (-2.2, 0.6), (3.9, 0.8)])
+    assert true == pytest.approx(16.311452571392568, rel=1e-12)
+    with pytest.warns(RuntimeWarning, match="crosses a crease of the surface") as caught:
+        result = plan("maximum(0, 5 - hypot(x - 5.13, y - 4.91))", (0, 0), (10, 10), method="geodesic",
+                      bounds=(-1, 11, -1, 11))
     assert len([w for w in caught if issubclass(w.category, RuntimeWarning)]) == 1
+    assert not result.diagnostics["converged"]
+    assert true <= result.length <= true * (1 + 1e-5)  # a real curve, so never below the truth
 
 
 def test_every_geodesic_result_has_its_curve_and_refuses_t_outside_0_1():
@@ -226,9 +281,9 @@ def test_every_geodesic_result_has_its_curve_and_refuses_t_outside_0_1():
         for bad in (1.5, -0.1, np.nan, [0.2, 2.0]):
             with pytest.raises(rmdijkstra.InvalidValueError, match="t must lie in \\[0, 1\\]"):
                 result.smooth_curve(bad)
-    with pytest.warns(RuntimeWarning, match="would leave the bounds"):
-        boxed = plan(s.surface, (4.0, 4.0), (6.0, 9.0), method="geodesic", bounds=(4, 6, 4, 9))
-    assert boxed.diagnostics["refined_as"] == "boxed polyline"
-    np.testing.assert_allclose(boxed.smooth_curve(np.array([0.0, 1.0])), [(4, 4), (6, 9)])
-    midpoint = boxed.smooth_curve(0.5)
-    assert 4 <= midpoint[0] <= 6 and 4 <= midpoint[1] <= 9
+    boxed = plan(s.surface, (4.0, 4.0), (6.0, 9.0), method="geodesic", bounds=(4, 6, 4, 9))
+    np.testing.assert_allclose(boxed.smooth_curve(np.array([0.0, 1.0])), [(4, 4), (6, 9)], atol=1e-12)
+    inside = boxed.smooth_curve(np.linspace(0, 1, 2001))
+    slack = 1e-9 * 5
+    assert (inside[:, 0] >= 4 - slack).all() and (inside[:, 0] <= 6 + slack).all()
+    assert (inside[:, 1] >= 4 - slack).all() and (inside[:, 1] <= 9 + slack).all()

@@ -159,7 +159,7 @@ def test_surface_length_returns_a_value_and_an_error_that_bounds_it():
     """Against scipy's quad on the same integrand, for a polyline and for a smooth curve."""
     from scipy.integrate import quad
 
-    from rmdijkstra.geodesic.refine import polyline_to_curve
+    from rmdijkstra.geodesic.refine import first_curve
 
     surface = rmdijkstra.GaussianPeaks([3.0], [(5.0, 5.0)], 2.0)
     vertices = np.array([[0.0, 0.0], [4.0, 7.0], [10.0, 9.0]])
@@ -175,7 +175,7 @@ def test_surface_length_returns_a_value_and_an_error_that_bounds_it():
     assert abs(value - exact) <= max(error, 1e-14 * exact) and error < 1e-10 * exact
     assert value == rmdijkstra.polyline_length(surface, vertices)
     # A smooth curve: its length by Clenshaw-Curtis, against quad of c(t).
-    curve = polyline_to_curve(vertices, 40)
+    curve = first_curve(vertices, degree=40)  # one element per segment, each a degree-40 polynomial
     curve_value, curve_error = rmdijkstra.surface_length(surface, curve)
 
     def along(t):
@@ -183,7 +183,8 @@ def test_surface_length_returns_a_value_and_an_error_that_bounds_it():
         gx, gy = surface.gradient(p[0], p[1])
         return np.sqrt(v @ v + (gx * v[0] + gy * v[1]) ** 2)
 
-    reference = quad(along, 0, 1, epsabs=0, epsrel=1e-13, limit=400)[0]
+    reference = sum(quad(along, a, b, epsabs=0, epsrel=1e-13, limit=400)[0]
+                    for a, b in zip(curve.breaks[:-1], curve.breaks[1:]))
     assert abs(curve_value - reference) <= max(curve_error, 1e-12 * reference)
     with pytest.raises(rmdijkstra.InvalidValueError, match="rtol must be a finite number > 0, got -1"):
         rmdijkstra.surface_length(surface, vertices, rtol=-1)

@@ -80,7 +80,9 @@ def test_length_is_at_least_the_plane_distance_and_independent_of_the_search(met
 
 
 def test_graph_cost_is_the_sum_of_the_quadrature_weights(one_peak):
-    result = one_peak.plan(rng=2, quadrature=5)
+    # Order 5 is 1.5e-6 off the measured length on this path: the planner says so.
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="differ by 1.5e-06 relative, Gauss-Legendre order 5"):
+        result = one_peak.plan(rng=2, quadrature=5)
     weights = segment_lengths(one_peak.surface, result.vertices[:-1], result.vertices[1:], quadrature=5)
     assert result.graph_cost == pytest.approx(weights.sum(), rel=1e-14)
     assert result.options["quadrature"] == 5
@@ -390,3 +392,163 @@ class CountingGradient(DuckPeak):
     def gradient(self, x, y):
         CountingGradient.points += np.size(x)
         return super().gradient(x, y)
+
+
+# ---------------------------------------------------------------- singular points on lattices
+
+SINGULAR_BOUNDS = (0.0, 10.0, 0.0, 10.0)
+SINGULAR_START, SINGULAR_GOAL = (1.0, 1.0), (9.0, 8.0)
+
+
+def cone_length(p, q, apex=(5.0, 5.0)):
+    """The geodesic on the cone z = |(x, y) - apex|: unrolled, a sector of angle 2 pi / sqrt(2), radii sqrt(2) r."""
+    u, v = np.subtract(p, apex), np.subtract(q, apex)
+    turn = abs(np.arctan2(u[1], u[0]) - np.arctan2(v[1], v[0]))
+    turn = min(turn, 2 * np.pi - turn) / np.sqrt(2)  # below pi here: the unrolled chord
+    r, s = np.sqrt(2) * np.hypot(*u), np.sqrt(2) * np.hypot(*v)
+    return float(np.sqrt(r * r + s * s - 2 * r * s * np.cos(turn)))
+
+
+def root_length(p, q):
+    """The geodesic on z = sqrt(x), developable: unrolled along x, s(x) = sqrt(x (x + 1/4)) + log(sqrt(x) + sqrt(x + 1/4)) / 4."""
+    s = lambda x: np.sqrt(x * (x + 0.25)) + 0.25 * np.log(np.sqrt(x) + np.sqrt(x + 0.25))  # noqa: E731
+    return float(np.hypot(s(q[0]) - s(p[0]), q[1] - p[1]))
+
+
+SINGULAR = [("hypot(x-5,y-5)", cone_length, 1), ("sqrt(x)", root_length, 33)]  # nodes dropped at resolution 33
+
+
+@pytest.mark.parametrize("expression, exact, dropped", SINGULAR, ids=["cone apex on a node", "sqrt on the bounds"])
+@pytest.mark.parametrize("method", GRAPH_METHODS)
+def test_a_lattice_drops_the_nodes_and_edges_where_the_surface_is_singular(expression, exact, dropped, method):
+    result = plan(expression, SINGULAR_START, SINGULAR_GOAL, bounds=SINGULAR_BOUNDS, method=method, graph="lattice")
+    truth = exact(SINGULAR_START, SINGULAR_GOAL)
+    assert truth * (1 - 1e-12) < result.length < 1.02 * truth  # a lattice path, a little longer than the geodesic
+    assert result.diagnostics["dropped_nodes"] == dropped
+    # Exactly the dropped nodes' edges (the edges between the others miss the singular points).
+    from rmdijkstra.roadmap.graphs import lattice_pairs, lattice_points
+
+    grid = lattice_points(SINGULAR_BOUNDS, 33)
+    singular = (grid[:, 0] == 0) if expression == "sqrt(x)" else np.all(grid == 5.0, axis=1)
+    i, j = lattice_pairs(33, 16)
+    assert result.diagnostics["dropped_edges"] == np.count_nonzero(singular[i] | singular[j])
+    if method.startswith("rm-"):
+        assert result.graph_cost == pytest.approx(result.length, rel=1e-8)
+    # The path keeps off the singular points: none is a vertex.
+    assert not np.any(np.all(result.vertices[:, None, :] == grid[singular][None], axis=2))
+
+
+def test_singular_lattice_nodes_are_unreachable_from_queries_and_fields():
+    planner = rmdijkstra.Planner("hypot(x-5,y-5)", bounds=SINGULAR_BOUNDS, graph="lattice", resolution=33)
+    apex = int(np.flatnonzero(np.all(planner.points == (5.0, 5.0), axis=1))[0])
+    assert planner.roadmap.dropped[apex] and planner.roadmap.dropped_nodes == 1
+    assert planner.roadmap.adjacency[[apex]].nnz == 0  # no edges
+    near = planner.roadmap.connect(np.array([[5.1, 5.1]]))
+    assert apex not in near.node and np.all(np.isfinite(near.weight))
+    field = planner.distances(SINGULAR_START)
+    assert np.isinf(field.values[apex]) and np.isfinite(np.delete(field.values, apex)).all()
+    assert field(SINGULAR_GOAL) == planner.query(SINGULAR_START, SINGULAR_GOAL).graph_cost
+
+
+def test_the_geodesics_lattices_drop_singular_points_too():
+    for expression, exact, _ in SINGULAR:
+        planner = rmdijkstra.Planner(expression, bounds=SINGULAR_BOUNDS, method="geodesic")
+        assert planner._lattice_at(25).dropped_nodes == (1 if expression.startswith("hypot") else 25)
+        result = planner.query(SINGULAR_START, SINGULAR_GOAL)
+        assert result.length == pytest.approx(exact(SINGULAR_START, SINGULAR_GOAL), rel=1e-9)
+
+
+@pytest.mark.parametrize("expression, match", [
+    ("sqrt(x - 5)", r"height\(x, y\) returned a non-finite value, nan, at \(x, y\) = \(0.3125, 0.3125\), and at the "
+                    r"lattice node next to it, \(0.625, 0.3125\): the surface is not finite on a curve or a region"),
+    ("1/(x - 5)", r"height\(x, y\) returned a non-finite value, inf, at \(x, y\) = \(5, 0.3125\), and at the lattice "
+                  r"node next to it, \(5, 0.625\)"),  # a pole across the workspace: no edge may jump it
+    ("log(x - 0.001)", r"non-finite value, nan, at \(x, y\) = \(0, 0\), and next to it too: the surface is not "
+                        r"finite on a region"),
+])
+def test_a_surface_singular_on_a_curve_or_region_inside_is_still_an_error_naming_the_node(expression, match):
+    with pytest.raises(SurfaceError, match=match):
+        plan(expression, (6, 1), (9, 8), bounds=SINGULAR_BOUNDS, graph="lattice")
+
+
+# ---------------------------------------------------------------- thin walls: the warning and adaptive quadrature
+
+WALL = "50*exp(-((x-5)/0.1)**2)*(1-exp(-((y-5)/0.5)**2))"  # a wall along x = 5 with a gap at y = 5
+WALL_PROBLEM = dict(bounds=(0, 10, 0, 10), samples=500, rng=0)
+
+
+def test_a_path_whose_graph_cost_misstates_its_length_warns_and_names_the_remedy():
+    with pytest.warns(rmdijkstra.RMDijkstraWarning) as caught:
+        jumped = plan(WALL, (1, 1), (9, 1), **WALL_PROBLEM)
+    assert jumped.graph_cost == pytest.approx(8.0, rel=1e-6) and jumped.length > 100  # the edge stepped over it
+    (warning,) = [w for w in caught if "graph cost" in str(w.message)]
+    assert str(warning.message) == (
+        f"rm-dijkstra: the path's graph cost, {jumped.graph_cost:.10g}, and its measured length, {jumped.length:.10g}, "
+        f"differ by {abs(jumped.graph_cost - jumped.length) / jumped.length:.2g} relative, Gauss-Legendre order 16 "
+        "misjudges some of its edges (it sees the surface only at its nodes, and steps over a feature between them, "
+        "such as a thin wall), so the path may be far from the shortest; use quadrature='adaptive' to weigh each "
+        "edge to a tolerance")
+    assert warning.filename == __file__  # the caller's line
+
+
+def test_adaptive_quadrature_weighs_the_wall_and_goes_around_it():
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        around = plan(WALL, (1, 1), (9, 1), quadrature="adaptive", **WALL_PROBLEM)
+    assert not [w for w in caught if "graph cost" in str(w.message)]
+    assert around.options["quadrature"] == "adaptive"
+    assert around.graph_cost == pytest.approx(around.length, rel=1e-6)
+    # Through the gap at (5, 5): at least the two plane legs (1, 1) -> (5, 5) -> (9, 1), and not much more.
+    assert 2 * np.hypot(4, 4) < around.length < 12
+    x, y = around.vertices.T
+    crossing = np.flatnonzero(np.diff(np.sign(x - 5)))[0]
+    t = (5 - x[crossing]) / (x[crossing + 1] - x[crossing])
+    assert abs(y[crossing] + t * (y[crossing + 1] - y[crossing]) - 5) < 0.5
+
+
+def test_adaptive_edge_weights_are_accurate_exact_per_edge_and_bound_below_by_the_plane():
+    from scipy.integrate import quad
+
+    from rmdijkstra.metric import ADAPTIVE_RTOL, adaptive_lengths
+
+    wall = rmdijkstra.ExpressionSurface(WALL)
+    a = np.array([[1.0, 1.0], [4.0, 2.0], [1.0, 4.9], [2.0, 2.0], [3.0, 7.0]])
+    b = np.array([[9.0, 1.0], [6.0, 3.0], [9.0, 5.05], [3.0, 3.0], [3.0, 7.0]])  # the last one a point
+    weights = segment_lengths(wall, a, b, quadrature="adaptive")
+    for p, q, w in zip(a, b, weights):
+        d = q - p
+        integrand = lambda t: np.sqrt(d @ d + (np.dot(wall.gradient(*(p + t * d)), d)) ** 2)  # noqa: E731
+        breaks = [(5 - p[0]) / d[0]] if d[0] and 0 < (5 - p[0]) / d[0] < 1 else None
+        exact = quad(integrand, 0, 1, points=breaks, limit=500, epsabs=0, epsrel=1e-13)[0]
+        assert w == pytest.approx(exact, rel=10 * ADAPTIVE_RTOL, abs=1e-300)
+    assert weights[0] > 100  # the wall that order 16 steps over
+    assert segment_lengths(wall, a[:1], b[:1])[0] == pytest.approx(8.0, rel=1e-6)
+    # A segment's weight is its own, to the last bit, whatever it is weighed with.
+    alone = np.array([adaptive_lengths(wall, a[i:i + 1], b[i:i + 1])[0] for i in range(len(a))])
+    np.testing.assert_array_equal(weights, alone)
+    assert np.all(weights >= np.hypot(*(b - a).T) * (1 - 1e-12))
+
+
+def test_adaptive_quadrature_on_every_surface_length_method_and_graph():
+    pruned = plan(DuckPeak(), (0, 0), (10, 10), bounds=BOUNDS, samples=60, rng=2, quadrature="adaptive")
+    full = plan(DuckPeak(), (0, 0), (10, 10), bounds=BOUNDS, samples=60, rng=2, quadrature="adaptive", prune=False)
+    assert pruned.graph_cost == full.graph_cost  # the lazy search is exact with adaptive weights too
+    for method, graph in (("rm-astar", "knn"), ("rm-dijkstra", "lattice"), ("rm-dijkstra", "radius")):
+        kw = {} if graph == "lattice" else {"samples": 200, "rng": 0}
+        result = plan(DuckPeak(), (0, 0), (10, 10), bounds=BOUNDS, method=method, graph=graph, quadrature="adaptive", **kw)
+        assert result.graph_cost == pytest.approx(result.length, rel=1e-8)
+
+
+@pytest.mark.parametrize("value, error, match", [
+    ("adaptve", rmdijkstra.InvalidValueError,
+     r"^quadrature must be a Gauss-Legendre order from 1 to 256 or 'adaptive', got 'adaptve'$"),
+    ("16", rmdijkstra.InvalidValueError, r"^quadrature must be a Gauss-Legendre order .* got '16'$"),
+    (2.5, rmdijkstra.InvalidValueError, r"^quadrature must be an integer >= 1, got 2.5$"),
+])
+def test_bad_quadrature_values_are_named(value, error, match):
+    with pytest.raises(error, match=match):
+        plan(DuckPeak(), (0, 0), (10, 10), bounds=BOUNDS, samples=10, rng=0, quadrature=value)
+    with pytest.raises(rmdijkstra.InvalidValueError, match="quadrature='adaptive' does not apply to method 'dijkstra'"):
+        plan(DuckPeak(), (0, 0), (10, 10), bounds=BOUNDS, samples=10, rng=0, method="dijkstra", quadrature="adaptive")

@@ -208,3 +208,183 @@ def test_surface_output_is_checked():
         evaluate_gradient(NanGradient(), x, y)
     with pytest.raises(SurfaceError, match="must return the pair"):
         evaluate_gradient(NotAPair(), np.zeros((5, 2)), np.zeros((5, 2)))
+
+
+# ---------------------------------------------------------------- finite differences scaled to the workspace
+
+SINE_AMPLITUDE, SINE_PERIOD, SINE_EXTENT = 50.0, 100.0, 1000.0  # metres: ten periods across the workspace
+SINE_K = 2 * np.pi / SINE_PERIOD
+UTM = (5e5, 5.2e6)  # an easting and a northing
+SMALL = 1e-3 / SINE_EXTENT  # the same terrain shrunk to a workspace 1e-3 wide
+
+
+def sine_terrain(c=1.0):
+    """50 sin(2 pi x / 100) cos(2 pi y / 100), scaled by c in x, y and z (c z(x / c, y / c): the same slopes)."""
+
+    def height(x, y):
+        return c * SINE_AMPLITUDE * np.sin(SINE_K * x / c) * np.cos(SINE_K * y / c)
+
+    def gradient(x, y):
+        u, v = SINE_K * x / c, SINE_K * y / c
+        return SINE_AMPLITUDE * SINE_K * np.cos(u) * np.cos(v), -SINE_AMPLITUDE * SINE_K * np.sin(u) * np.sin(v)
+
+    return height, gradient
+
+
+WORKSPACES = {"unscaled": (0.0, 0.0, 1.0), "utm": (*UTM, 1.0), "1e-3 wide": (0.0, 0.0, SMALL)}
+
+
+def workspace(name):
+    x0, y0, c = WORKSPACES[name]
+    return (x0, x0 + SINE_EXTENT * c, y0, y0 + SINE_EXTENT * c), c
+
+
+@pytest.mark.parametrize("name", WORKSPACES)
+def test_scaled_differences_match_the_analytic_gradient(name):
+    bounds, c = workspace(name)
+    height, gradient = sine_terrain(c)
+    surface = FunctionSurface(height).scaled(SINE_EXTENT * c)
+    rng = np.random.default_rng(3)
+    x, y = rng.uniform(bounds[0], bounds[1], 2000), rng.uniform(bounds[2], bounds[3], 2000)
+    steepest = SINE_AMPLITUDE * SINE_K  # the largest slope, the scale of the gradient
+    for fd, exact in zip(surface.gradient(x, y), gradient(x, y)):
+        assert np.max(np.abs(fd - exact)) / steepest < 1e-8
+
+
+def test_scaled_is_a_new_surface_and_the_planner_scales_a_copy_to_its_bounds():
+    height, gradient = sine_terrain()
+    mine = FunctionSurface(height)
+    copy = mine.scaled(250.0)
+    assert copy is not mine and copy.scale == 250.0 and mine.scale is None
+    bounds, _ = workspace("utm")
+    planner = rmdijkstra.Planner(mine, bounds=bounds, samples=10, rng=0)
+    assert planner.surface is not mine and planner.surface.scale == SINE_EXTENT and mine.scale is None
+    assert rmdijkstra.Planner(height, bounds=bounds, samples=10, rng=0).surface.scale == SINE_EXTENT  # a callable
+    given = FunctionSurface(height, scale=7.0)
+    assert rmdijkstra.Planner(given, bounds=bounds, samples=10, rng=0).surface is given  # its own scale is kept
+    with pytest.raises(InvalidValueError, match="^scale must be a finite number > 0, got 0$"):
+        FunctionSurface(height, scale=0)
+    with pytest.raises(InvalidTypeError, match="^scale must be a number > 0, got 'wide'$"):
+        mine.scaled("wide")
+
+
+def test_plans_on_differences_equal_plans_on_the_analytic_gradient_in_every_workspace():
+    """The same terrain unscaled, shifted to UTM coordinates and shrunk to 1e-3: one length, to 1e-9."""
+    lengths = {}
+    for name in WORKSPACES:
+        bounds, c = workspace(name)
+        height, gradient = sine_terrain(c)
+        x0, _, y0, _ = bounds
+        span = SINE_EXTENT * c
+        start, goal = (x0 + 0.05 * span, y0 + 0.1 * span), (x0 + 0.93 * span, y0 + 0.88 * span)
+        fd = rmdijkstra.plan(FunctionSurface(height), start, goal, bounds=bounds, samples=300, rng=0)
+        exact = rmdijkstra.plan(FunctionSurface(height, gradient), start, goal, bounds=bounds, samples=300, rng=0)
+        assert fd.length == pytest.approx(exact.length, rel=1e-9), name
+        lengths[name] = exact.length / c
+    assert lengths["utm"] == pytest.approx(lengths["unscaled"], rel=1e-9)
+    assert lengths["1e-3 wide"] == pytest.approx(lengths["unscaled"], rel=1e-9)
+
+
+def test_hessian_differences_take_an_absolute_step():
+    from rmdijkstra.surfaces.protocol import evaluate_hessian
+
+    c = SMALL
+    height, gradient = sine_terrain(c)
+    surface = FunctionSurface(height, gradient)
+    x, y = np.random.default_rng(4).uniform(0, SINE_EXTENT * c, (2, 200))
+    u, v = SINE_K * x / c, SINE_K * y / c
+    curvature = SINE_AMPLITUDE * SINE_K**2 / c
+    exact = (-curvature * np.sin(u) * np.cos(v), -curvature * np.cos(u) * np.sin(v), -curvature * np.sin(u) * np.cos(v))
+    step = np.finfo(float).eps ** (1 / 3) * SINE_EXTENT * c  # the default's relative step, of the extent
+    for got, want in zip(evaluate_hessian(surface, x, y, step=step), exact):
+        assert np.max(np.abs(got - want)) / curvature < 1e-6
+    # Without a step: eps^(1/3) max(1, |x|), as before.
+    h = np.finfo(float).eps ** (1 / 3)
+    hxx = evaluate_hessian(surface, x, y)[0]
+    np.testing.assert_array_equal(hxx, (gradient(x + h, y)[0] - gradient(x - h, y)[0]) / (2 * h))
+    with pytest.raises(InvalidValueError, match="^step must be a finite number > 0, got -1.0$"):
+        evaluate_hessian(surface, x, y, step=-1.0)
+
+
+# ---------------------------------------------------------------- a user's gradient checked against its height
+
+CHECK_BOUNDS = (0.0, 10.0, 0.0, 10.0)
+
+
+def peak_height(x, y):
+    return DuckPeak().height(x, y)
+
+
+def flipped(x, y):
+    gx, gy = DuckPeak().gradient(x, y)
+    return -gx, -gy
+
+
+def swapped(x, y):
+    gx, gy = DuckPeak().gradient(x, y)
+    return gy, gx
+
+
+@pytest.mark.parametrize("gradient", [lambda x, y: (0 * x, 0 * y), flipped, swapped], ids=["zero", "flipped", "swapped"])
+def test_a_gradient_inconsistent_with_the_height_is_a_surface_error_naming_the_point(gradient):
+    from rmdijkstra.surfaces.check import check_points
+
+    surface = FunctionSurface(peak_height, gradient)
+    with pytest.raises(SurfaceError) as caught:
+        rmdijkstra.Planner(surface, bounds=CHECK_BOUNDS, samples=10, rng=0)
+    message = str(caught.value)
+    assert "\n" not in message and message.startswith("surface gradient(x, y) does not match its height(x, y) at (x, y) = (")
+    # The point named is one of the check points, and the two gradients are the given one and the true one there.
+    named = tuple(float(v) for v in message.split("at (x, y) = (")[1].split(")")[0].split(", "))
+    point = min(check_points(CHECK_BOUNDS), key=lambda p: np.hypot(*(p - named)))
+    np.testing.assert_allclose(point, named, rtol=1e-5)
+    given = np.ravel(gradient(np.array([point[0]]), np.array([point[1]])))
+    exact = np.ravel(DuckPeak().gradient(np.array([point[0]]), np.array([point[1]])))
+    assert f"it returned ({given[0]:.6g}, {given[1]:.6g})" in message
+    assert f"central differences of the height give ({exact[0]:.6g}, {exact[1]:.6g})" in message
+    with pytest.raises(SurfaceError, match="does not match its height"):  # duck-typed too, and through plan()
+        rmdijkstra.plan(type("Duck", (), {"height": staticmethod(peak_height), "gradient": staticmethod(gradient)})(),
+                        (1, 1), (9, 9), bounds=CHECK_BOUNDS, samples=10, rng=0)
+
+
+def kink_at(x0):
+    """abs(x - x0) with the one-sided slope 1 on the kink itself."""
+    return FunctionSurface(lambda x, y: np.abs(x - x0), lambda x, y: (np.where(x >= x0, 1.0, -1.0), 0 * y))
+
+
+def test_correct_gradients_kinks_and_the_packages_own_surfaces_pass_the_check():
+    from support import TiltedPlane
+
+    from rmdijkstra.surfaces.check import check_gradient, check_points, needs_gradient_check
+
+    on_a_point = check_points(CHECK_BOUNDS)[0, 0]
+    for surface in (FunctionSurface(peak_height, lambda x, y: DuckPeak().gradient(x, y)), DuckPeak(),
+                    TiltedPlane(0.3, -2.0), kink_at(5.0), kink_at(on_a_point), kink_at(on_a_point + 1e-4)):
+        check_gradient(surface, CHECK_BOUNDS)  # no error
+        rmdijkstra.Planner(surface, bounds=CHECK_BOUNDS, samples=10, rng=0)
+    # Its own analytic surfaces and differences of the height are not checked: they agree by construction.
+    for own in (GaussianPeaks([6.0], [(5.0, 6.0)], 1.5), ExpressionSurface("abs(x - 5)"), FunctionSurface(peak_height)):
+        assert not needs_gradient_check(own)
+    assert needs_gradient_check(DuckPeak()) and needs_gradient_check(kink_at(5.0))
+
+
+def test_the_check_points_are_inside_the_bounds_and_away_from_round_numbers():
+    from rmdijkstra.surfaces.check import CHECK_POINTS, check_points
+
+    points = check_points((-1.0, 11.0, 2.0, 3.0))
+    assert points.shape == (CHECK_POINTS, 2)
+    assert np.all((points[:, 0] > -1.0 + 0.6) & (points[:, 0] < 11.0 - 0.6))  # 5 % of each side from its edges
+    assert np.all((points[:, 1] > 2.05) & (points[:, 1] < 2.95))
+    np.testing.assert_array_equal(points, check_points((-1.0, 11.0, 2.0, 3.0)))  # deterministic
+    assert not np.any(np.isclose(points, np.round(points), atol=1e-3))
+
+
+@pytest.mark.parametrize("name", WORKSPACES)
+def test_the_check_sees_wrong_gradients_in_every_workspace(name):
+    """Far from the origin and at small scales the estimates still agree, so no point is skipped there."""
+    bounds, c = workspace(name)
+    height, gradient = sine_terrain(c)
+    rmdijkstra.Planner(FunctionSurface(height, gradient), bounds=bounds, samples=10, rng=0)
+    half = lambda x, y: tuple(0.5 * g for g in gradient(x, y))  # noqa: E731
+    with pytest.raises(SurfaceError, match="does not match its height"):
+        rmdijkstra.Planner(FunctionSurface(height, half), bounds=bounds, samples=10, rng=0)

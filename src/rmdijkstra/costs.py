@@ -8,21 +8,29 @@ time) plug in here.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import SurfaceError
-from .metric import quadrature_lengths
+from ._validation import shown
+from .errors import RMDijkstraWarning, SurfaceError, warning_level
+from .metric import ADAPTIVE, quadrature_lengths
 from .surfaces.protocol import Surface, evaluate_height
 
-__all__ = ["SegmentCost", "SurfaceLengthCost", "ChordCost", "ROUNDING_SLACK", "plane_distance"]
+__all__ = ["SegmentCost", "SurfaceLengthCost", "ChordCost", "ROUNDING_SLACK", "COST_AGREEMENT", "plane_distance"]
 
 #: Relative slack by which lower bounds are shrunk. Plane distances and Gauss
 #: sums are exact only to a few ulps; weighing an edge more, or trusting a
 #: heuristic a little less, is always safe.
 ROUNDING_SLACK = 1e-12
+
+#: Relative difference between a path's graph cost and its measured length above which a planner
+#: warns (surface-length weights only; a sum of 3-D chords is no length estimate). The default
+#: order 16 stays within 5e-9 on the paper's scenarios.
+COST_AGREEMENT = 1e-6
 
 # Pairs weighed per call of the quadrature, so their end points fit in memory.
 _WEIGH_CHUNK = 1 << 20
@@ -61,6 +69,36 @@ class SegmentCost:
         """
         raise NotImplementedError
 
+    def weigh_or_inf(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """:meth:`weigh`, but ``inf`` where the surface is not finite on a segment instead of an error.
+
+        For lattices, which drop the edges through a singular point of the
+        surface (``hypot(x - 5, y - 5)`` at (5, 5), ``sqrt(x)`` on x = 0).
+
+        Parameters
+        ----------
+        a, b : (E, 2) float
+
+        Returns
+        -------
+        weights : (E,) float
+            ``inf`` for the segments on which the surface is singular.
+        """
+        return self.weigh(a, b)
+
+    def check_path(self, graph_cost: float, length: float, method: str) -> None:
+        """Warn where a path's graph cost misstates its measured length (costs that estimate lengths only).
+
+        Parameters
+        ----------
+        graph_cost : float
+            What the search minimised: the sum of the path's edge weights.
+        length : float
+            The path's surface length, measured independently.
+        method : str
+            The planning method, for the message.
+        """
+
     def lower_bound(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """A lower bound of ``weigh(a, b)``, cheap to evaluate: the plane distance, shrunk by rounding.
 
@@ -80,19 +118,49 @@ class SurfaceLengthCost(SegmentCost):
     Attributes
     ----------
     surface : Surface
-    quadrature : int
-        Gauss-Legendre order, validated by the caller.
+    quadrature : int or "adaptive"
+        Gauss-Legendre order, or ``"adaptive"`` (each edge to a tolerance by
+        :func:`~rmdijkstra.metric.adaptive_lengths`), validated by the caller.
     """
 
     surface: Surface
-    quadrature: int
+    quadrature: int | str
     name = "surface length"
 
     def weigh(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return self._weigh(a, b, finite=True)
+
+    def weigh_or_inf(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return self._weigh(a, b, finite=False)
+
+    def check_path(self, graph_cost: float, length: float, method: str) -> None:
+        """Warn where the path's graph cost and its measured length differ by more than :data:`COST_AGREEMENT`.
+
+        A fixed Gauss-Legendre order sees the surface only at its nodes: an edge
+        that steps over a thin feature (a wall between two nodes) weighs far
+        less than its length, and the search picks exactly such edges. The
+        method is the paper's, so it is kept, and this says so and names the remedy.
+        """
+        if not length > 0 or abs(graph_cost - length) <= COST_AGREEMENT * length:
+            return
+        if self.quadrature == ADAPTIVE:
+            why = ("even with adaptive quadrature: an edge's estimate did not converge (the surface is not smooth "
+                   "along it) or stepped over a feature thinner than its panels' nodes")
+        else:
+            name = shown("quadrature")
+            remedy = f"{name} adaptive" if name.startswith("--") else f"{name}={ADAPTIVE!r}"
+            why = (f"Gauss-Legendre order {self.quadrature} misjudges some of its edges (it sees the surface only at "
+                   f"its nodes, and steps over a feature between them, such as a thin wall), so the path may be far "
+                   f"from the shortest; use {remedy} to weigh each edge to a tolerance")
+        warnings.warn(f"{method}: the path's graph cost, {graph_cost:.10g}, and its measured length, {length:.10g}, "
+                      f"differ by {abs(graph_cost - length) / length:.2g} relative, {why}", RMDijkstraWarning,
+                      stacklevel=warning_level())
+
+    def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:
         weights = np.empty(len(a))
         for lo in range(0, len(a), _WEIGH_CHUNK):
             hi = lo + _WEIGH_CHUNK
-            weights[lo:hi] = quadrature_lengths(self.surface, a[lo:hi], b[lo:hi], self.quadrature)
+            weights[lo:hi] = quadrature_lengths(self.surface, a[lo:hi], b[lo:hi], self.quadrature, finite)
         return weights
 
 
@@ -109,12 +177,24 @@ class ChordCost(SegmentCost):
     name = "3-D chord"
 
     def weigh(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        za = evaluate_height(self.surface, a[:, 0], a[:, 1])
-        zb = evaluate_height(self.surface, b[:, 0], b[:, 1])
+        return self._weigh(a, b, finite=True)
+
+    def weigh_or_inf(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return self._weigh(a, b, finite=False)
+
+    def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:
+        za = evaluate_height(self.surface, a[:, 0], a[:, 1], finite=finite)
+        zb = evaluate_height(self.surface, b[:, 0], b[:, 1], finite=finite)
         d = b - a
-        chords = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2 + (zb - za) ** 2)
-        if not math.isfinite(chords.sum()):  # heights beyond 1e154 apart overflow (numpy warns)
-            bad = int(np.flatnonzero(~np.isfinite(chords))[0])
+        with np.errstate(invalid="ignore") if not finite else contextlib.nullcontext():
+            chords = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2 + (zb - za) ** 2)
+        if math.isfinite(chords.sum()):  # the hot path: one sum
+            return chords
+        singular = ~(np.isfinite(za) & np.isfinite(zb))  # none unless finite is false: the heights were checked
+        chords[singular] = np.inf
+        overflowed = ~np.isfinite(chords) & ~singular
+        if overflowed.any():  # heights beyond 1e154 apart overflow (numpy warns)
+            bad = int(np.flatnonzero(overflowed)[0])
             raise SurfaceError(f"the surface is too steep to measure: the chord from ({a[bad, 0]:g}, {a[bad, 1]:g}) "
                                f"to ({b[bad, 0]:g}, {b[bad, 1]:g}) overflows")
         return chords

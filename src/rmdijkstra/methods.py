@@ -16,7 +16,7 @@ import numpy as np
 from ._validation import as_positive_float, as_positive_int, choice, shown
 from .budget import DEFAULT_MEMORY_BUDGET
 from .errors import InvalidTypeError, InvalidValueError
-from .metric import DEFAULT_QUADRATURE, as_quadrature
+from .metric import ADAPTIVE, ADAPTIVE_RTOL, DEFAULT_QUADRATURE, as_quadrature
 from .roadmap.graphs import GRAPHS, STENCILS
 from .roadmap.samples import SAMPLERS
 
@@ -37,6 +37,7 @@ __all__ = [
     "method_info",
     "draws_samples",
     "validate_options",
+    "weights_description",
 ]
 
 #: Relative accuracy of ``method="geodesic"``'s length when none is asked for.
@@ -141,7 +142,7 @@ class PlannerOptions:
 
     method: str
     graph: str
-    quadrature: int | None
+    quadrature: int | str | None
     prune: bool | None
     k: int | None
     radius: float | None
@@ -214,7 +215,7 @@ def validate_options(
         if value is not None:
             _refuse(name, value, info, graph)
     if "quadrature" in info.options:
-        quadrature = as_quadrature(DEFAULT_QUADRATURE if quadrature is None else quadrature)
+        quadrature = as_quadrature(DEFAULT_QUADRATURE if quadrature is None else quadrature, adaptive=True)
     if graph == "complete" and "prune" in info.options:
         prune = True if prune is None else prune
         if not isinstance(prune, (bool, np.bool_)):
@@ -246,6 +247,23 @@ def validate_options(
                                 f"got {curve_points:,}")
     return PlannerOptions(method, graph, quadrature, prune, k, radius, stencil, resolution, rtol, memory_budget,
                           curve_points)
+
+
+def weights_description(quadrature: int | str | None) -> str:
+    """How a run's edges were weighed, for summaries: ``quadrature`` as in its options (None: 3-D chords).
+
+    Examples
+    --------
+    >>> weights_description(16)
+    'surface-length weights (Gauss-Legendre order 16)'
+    >>> weights_description("adaptive")
+    'surface-length weights (adaptive Gauss-Legendre, each edge to rtol 1e-08)'
+    """
+    if quadrature is None:
+        return "3-D chord weights"
+    if quadrature == ADAPTIVE:
+        return f"surface-length weights (adaptive Gauss-Legendre, each edge to rtol {ADAPTIVE_RTOL:g})"
+    return f"surface-length weights (Gauss-Legendre order {quadrature})"
 
 
 def draws_samples(method: str, graph: str | None) -> bool:

@@ -26,7 +26,12 @@ __all__ = [
     "DEFAULT_QUADRATURE",
     "MAX_QUADRATURE",
     "PANEL_QUADRATURE",
+    "ADAPTIVE",
+    "ADAPTIVE_RTOL",
+    "ADAPTIVE_MAX_PANELS",
     "as_quadrature",
+    "quadrature_points",
+    "adaptive_lengths",
     "QUADRATURE_CHUNK_POINTS",
     "gauss_legendre",
     "metric_tensor",
@@ -69,12 +74,48 @@ _CURVE_POINTS_PER_DEGREE = 4
 PANEL_QUADRATURE = 16
 
 
-def as_quadrature(order, name: str = "quadrature") -> int:
-    """``order`` as a Gauss-Legendre order, an integer from 1 to :data:`MAX_QUADRATURE`."""
+#: The quadrature that weighs each segment to a tolerance: composite Gauss-Legendre panels of order
+#: :data:`PANEL_QUADRATURE`, doubled on the segments whose estimate still changes (see :func:`adaptive_lengths`).
+ADAPTIVE = "adaptive"
+
+#: Tolerance of an adaptive edge weight, relative to its first estimate: a path's graph cost is then
+#: its measured length to about this, a hundred times inside the 1e-6 at which a planner warns that
+#: they disagree, and about as close as the fixed order 16 comes on the paper's scenarios (5e-9).
+#: Tighter costs more: on three-peaks, 1e-10 takes 25 % more gradient evaluations per edge.
+ADAPTIVE_RTOL = 1e-8
+
+#: Finest panel of an adaptive edge weight, as a fraction 1 / ADAPTIVE_MAX_PANELS of the edge: a
+#: panel across a kink or a feature narrower than that is kept as it is, and the planner's check of
+#: the path's measured length says if that mattered. Only the panels that need it are split, so an
+#: edge across one such feature costs about 32 gradient evaluations per level (ten levels here).
+ADAPTIVE_MAX_PANELS = 1024
+
+
+def as_quadrature(order, name: str = "quadrature", *, adaptive: bool = False) -> int | str:
+    """``order`` as a Gauss-Legendre order, an integer from 1 to :data:`MAX_QUADRATURE` (or ``"adaptive"``).
+
+    Parameters
+    ----------
+    order : int or str
+    name : str
+        The parameter's name, for messages.
+    adaptive : bool
+        Whether :data:`ADAPTIVE` is accepted too.
+    """
+    if adaptive and isinstance(order, str):
+        if order != ADAPTIVE:
+            raise InvalidValueError(f"{shown(name)} must be a Gauss-Legendre order from 1 to {MAX_QUADRATURE} or "
+                                    f"{ADAPTIVE!r}, got {order!r}")
+        return order
     order = as_positive_int(order, name)
     if order > MAX_QUADRATURE:
         raise InvalidValueError(f"{shown(name)} must be at most {MAX_QUADRATURE}, got {order}")
     return order
+
+
+def quadrature_points(quadrature: int | str) -> int:
+    """Gradient evaluations per segment of a quadrature's largest batch: the order, or the adaptive rule's two panels."""
+    return 2 * PANEL_QUADRATURE if quadrature == ADAPTIVE else int(quadrature)
 
 
 def gauss_legendre(order: int, a: float = 0.0, b: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
@@ -177,7 +218,8 @@ def _segment_integrals(surface, a, d, nodes, weights, finite: bool = True):
     return out
 
 
-def segment_lengths(surface: Surface, a: ArrayLike, b: ArrayLike, quadrature: int = DEFAULT_QUADRATURE) -> np.ndarray:
+def segment_lengths(surface: Surface, a: ArrayLike, b: ArrayLike,
+                    quadrature: int | str = DEFAULT_QUADRATURE) -> np.ndarray:
     """Surface lengths of straight plane segments ``a[i] -> b[i]`` by Gauss-Legendre quadrature.
 
     This is the paper's Algorithms 1-2 for many segments in one call. The
@@ -200,8 +242,9 @@ def segment_lengths(surface: Surface, a: ArrayLike, b: ArrayLike, quadrature: in
         Anything with a vectorised ``gradient(x, y)`` (see :func:`~rmdijkstra.as_surface`).
     a, b : (E, 2) float
         Segment end points in the plane.
-    quadrature : int
-        Number of Gauss-Legendre nodes per segment.
+    quadrature : int or "adaptive"
+        Number of Gauss-Legendre nodes per segment, or ``"adaptive"``: each
+        segment to :data:`ADAPTIVE_RTOL` by :func:`adaptive_lengths`.
 
     Returns
     -------
@@ -214,17 +257,85 @@ def segment_lengths(surface: Surface, a: ArrayLike, b: ArrayLike, quadrature: in
     a, b = as_points(a, "a"), as_points(b, "b")
     if a.shape != b.shape:
         raise InvalidValueError(f"a and b must have the same shape (E, 2), got {a.shape} and {b.shape}")
-    return quadrature_lengths(surface, a, b, as_quadrature(quadrature))
+    return quadrature_lengths(surface, a, b, as_quadrature(quadrature, adaptive=True))
 
 
-def quadrature_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, quadrature: int,
+def quadrature_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, quadrature: int | str,
                        finite: bool = True) -> np.ndarray:
     """:func:`segment_lengths` without checking its input: for the costs, which built it themselves.
 
     With ``finite`` false, segments on which the gradient is not finite weigh ``inf``.
     """
+    if quadrature == ADAPTIVE:
+        return adaptive_lengths(surface, a, b, finite=finite)
     nodes, weights = _leggauss01(quadrature)
     return _segment_integrals(surface, a, b - a, nodes, weights, finite)
+
+
+def adaptive_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, *, rtol: float = ADAPTIVE_RTOL,
+                     max_panels: int = ADAPTIVE_MAX_PANELS, finite: bool = True) -> np.ndarray:
+    """Surface lengths of segments ``a[e] -> b[e]`` by adaptive Gauss-Legendre quadrature, each to a tolerance.
+
+    Each segment starts as one panel of order :data:`PANEL_QUADRATURE`. A
+    panel is compared with the sum of its two halves; where they differ by
+    more than its share of the segment's tolerance (``rtol`` times the first
+    estimate, times the panel's fraction of the segment) the halves become
+    panels in turn, down to ``1 / max_panels`` of the segment. So the work
+    goes where the surface varies: a crest, a kink, or a thin wall that a
+    fixed order steps over between its nodes is seen as soon as a panel's
+    nodes fall on it (with two panels of order 16, for a feature wider than
+    about a twentieth of the segment). Vectorised over all panels of all
+    segments at once; a segment's weight depends on that segment alone, to
+    the last bit.
+
+    Parameters
+    ----------
+    surface : Surface
+    a, b : (E, 2) float
+        Segment end points (not checked).
+    rtol : float
+        Tolerance relative to each segment's first estimate.
+    max_panels : int
+        Finest panels, as a fraction ``1 / max_panels`` of the segment (a power of 2).
+    finite : bool
+        With False, a segment on which the gradient is not finite weighs ``inf``.
+
+    Returns
+    -------
+    lengths : (E,) float
+        Never below the plane lengths ``|b - a|`` but by rounding (positive
+        weights, integrand >= |b - a|).
+    """
+    d = b - a
+    nodes, weights = gauss_legendre(PANEL_QUADRATURE)
+    first = _segment_integrals(surface, a, d, nodes, weights, finite)
+    total = np.zeros(len(a))
+    budget = rtol * first
+    # The panels still to be checked: their segment, start t0 (width 2^-level) and value.
+    # Below ~1e-290 a panel's extent would underflow, and the gradient is constant over
+    # such a segment to the last bit: one panel is exact. A singular segment stays inf.
+    active = (np.hypot(d[:, 0], d[:, 1]) > _NEGLIGIBLE_SEGMENT) & np.isfinite(first)
+    total[~active] = first[~active]
+    edge = np.flatnonzero(active)
+    start, value, width = np.zeros(len(edge)), first[edge], 1.0
+    while edge.size:
+        half = 0.5 * width
+        # The two halves of every active panel in one call: rows (left, right) per panel.
+        t = np.column_stack([start, start + half]).reshape(-1)
+        segment = np.repeat(edge, 2)
+        halves = _segment_integrals(surface, a[segment] + t[:, None] * d[segment], half * d[segment], nodes,
+                                    weights, finite).reshape(-1, 2)
+        refined = halves[:, 0] + halves[:, 1]
+        with np.errstate(invalid="ignore"):  # inf - inf where a half found a singular point
+            done = (np.abs(refined - value) <= budget[edge] * width) | ~np.isfinite(refined)
+        if half * max_panels <= 1.0:  # the finest panels: kept as they are
+            done[:] = True
+        # bincount sums each segment's panels in a fixed order: its weight does not depend on the batch.
+        total += np.bincount(edge[done], refined[done], minlength=len(total))
+        keep = ~done
+        edge, start = np.repeat(edge[keep], 2), np.column_stack([start[keep], start[keep] + half]).reshape(-1)
+        value, width = halves[keep].reshape(-1), half
+    return total
 
 
 def surface_length(
@@ -289,6 +400,7 @@ def polyline_length(
     rtol: float = 1e-12,
     max_panels: int = 4096,
     per_segment: bool = False,
+    warn: bool = True,
 ):
     """The value of :func:`surface_length` for a polyline, optionally with each segment's length.
 
@@ -299,6 +411,9 @@ def polyline_length(
     rtol, max_panels : see :func:`surface_length`.
     per_segment : bool
         Also return the length of each segment.
+    warn : bool
+        Warn where a segment's quadrature does not converge (the surface is
+        not smooth there); a caller that weighs the result itself turns it off.
 
     Returns
     -------
@@ -308,12 +423,13 @@ def polyline_length(
     """
     surface = as_surface(surface)
     rtol = as_positive_float(rtol, "rtol")
-    lengths, _ = _polyline_integrals(surface, _as_polyline(vertices), rtol, as_positive_int(max_panels, "max_panels"))
+    lengths, _ = _polyline_integrals(surface, _as_polyline(vertices), rtol, as_positive_int(max_panels, "max_panels"),
+                                     warn)
     total = float(lengths.sum())
     return (total, lengths) if per_segment else total
 
 
-def _polyline_integrals(surface, vertices, rtol: float, max_panels: int):
+def _polyline_integrals(surface, vertices, rtol: float, max_panels: int, warn: bool = True):
     """Per-segment lengths and their last changes by adaptive composite Gauss-Legendre; warns where unconverged."""
     a, d = vertices[:-1], np.diff(vertices, axis=0)
     nodes, weights = gauss_legendre(PANEL_QUADRATURE)
@@ -333,7 +449,7 @@ def _polyline_integrals(surface, vertices, rtol: float, max_panels: int):
         converged = errors[todo] <= rtol * refined
         lengths[todo] = refined
         todo = todo[~converged]
-    if todo.size:
+    if todo.size and warn:
         warnings.warn(
             f"polyline_length: {todo.size} segment(s) did not converge to rtol={rtol:g} "
             f"with {max_panels} panels; the surface may not be smooth there",

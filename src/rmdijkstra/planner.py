@@ -33,10 +33,11 @@ from .budget import (
 )
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
 from .errors import InvalidValueError, NoPathError
-from .geodesic.corridors import GLOBAL_QUADRATURE, find_geodesic
-from .geodesic.refine import PolylineCurve
+from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic
+from .geodesic.curves import PolylineCurve
+from .geodesic.scale import terrain_resolution
 from .methods import DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
-from .metric import lift, polyline_length
+from .metric import lift, polyline_length, quadrature_points
 from .results import DistanceField, PlanResult, _picklable
 from .roadmap.graphs import knn_pairs, lattice_points, prm_k, prm_radius
 from .roadmap.roadmap import Connections, Roadmap, build_roadmap
@@ -44,6 +45,8 @@ from .roadmap.samples import as_rng, draw_samples
 from .search.astar import astar
 from .search.complete import CompleteWeigher, EdgeCache, shortest_on_complete
 from .search.dijkstra import dijkstra, dijkstra_all, path_from_predecessors
+from .surfaces.check import check_gradient
+from .surfaces.function import FunctionSurface
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
 
 __all__ = ["Planner", "plan"]
@@ -65,6 +68,32 @@ _UNREACHED = np.iinfo(np.intp).min
 _NO_PREDECESSOR = -9999
 
 
+def _scaled_to(surface: Surface, bounds, points: np.ndarray | None) -> Surface:
+    """``surface``, or where it is a FunctionSurface without a scale, a new one scaled to the workspace.
+
+    The workspace's extent is the larger side of ``bounds`` (else of the
+    points' bounding box). The user's object is never changed.
+    """
+    if not isinstance(surface, FunctionSurface) or surface.scale is not None:
+        return surface
+    if bounds is not None:
+        xmin, xmax, ymin, ymax = bounds
+        extent = max(xmax - xmin, ymax - ymin)
+    elif points is not None and len(points):
+        extent = float(np.max(np.ptp(points, axis=0)))
+    else:
+        return surface
+    return surface.scaled(extent) if extent > 0 else surface
+
+
+def _bounding_box(points: np.ndarray):
+    """The points' bounding box as bounds, or None where it spans no area."""
+    if len(points) == 0:
+        return None
+    (xmin, ymin), (xmax, ymax) = points.min(axis=0), points.max(axis=0)
+    return (xmin, xmax, ymin, ymax) if xmin < xmax and ymin < ymax else None
+
+
 class Planner(HoldsLock):
     """Shortest paths on one surface: the roadmap built once, then many queries.
 
@@ -73,6 +102,10 @@ class Planner(HoldsLock):
     surface : Surface, str or callable
         Anything with vectorised ``height(x, y)`` and ``gradient(x, y)``; or an
         expression string, or a callable ``z(x, y)`` (see :func:`as_surface`).
+        A callable, or a :class:`FunctionSurface` without a ``scale``, is
+        differenced with a step scaled to the workspace: the planner's
+        ``surface`` is then a new FunctionSurface whose ``scale`` is the larger
+        side of ``bounds`` (:meth:`FunctionSurface.scaled`); yours is not changed.
     bounds : (xmin, xmax, ymin, ymax), optional
         The workspace; needed to draw samples and for lattices. Defaults to
         ``surface.bounds`` when the surface has one.
@@ -105,8 +138,15 @@ class Planner(HoldsLock):
         or scrambled low-discrepancy sequences (``scipy.stats.qmc``).
     points : (n, 2) float, optional
         Your own roadmap nodes instead of random samples.
-    quadrature : int, optional
-        Gauss-Legendre order of the surface-length weights, 1 to 256 (default 16).
+    quadrature : int or "adaptive", optional
+        Gauss-Legendre order of the surface-length weights, 1 to 256 (default
+        16, the paper's fixed-order rule), or ``"adaptive"``: each edge weighed
+        to a relative tolerance of 1e-8 by Gauss-Legendre panels bisected where
+        a panel and its halves disagree (4 to 16 times the fixed order's time on
+        the paper's scenarios; an edge can no longer step over a thin wall
+        between two nodes). A method with surface-length weights warns when a
+        path's graph cost and its measured length differ by more than 1e-6
+        relative, and names this remedy.
     prune : bool, optional
         ``rm-dijkstra`` on the complete graph only (default True): A* on the
         implicit complete graph weighs only the edges that can lie on a
@@ -164,7 +204,7 @@ class Planner(HoldsLock):
         rng: np.random.Generator | int | None = None,
         sampler: str | None = None,
         points: ArrayLike | None = None,
-        quadrature: int | None = None,
+        quadrature: int | str | None = None,
         prune: bool | None = None,
         k: int | None = None,
         radius: float | None = None,
@@ -183,6 +223,11 @@ class Planner(HoldsLock):
         if bounds is None:
             bounds = getattr(self.surface, "bounds", None)
         self.bounds = None if bounds is None else as_bounds(bounds)
+        self.surface = _scaled_to(self.surface, self.bounds, None)  # before anything differences it
+        if options.info.search == "geodesic" and resolution is None and self.bounds is not None:
+            # The first lattice resolves the terrain's own scale of variation, not a fixed grid.
+            options = options.resolved(resolution=terrain_resolution(self.surface, self.bounds, options.resolution,
+                                                                     MAX_RESOLUTION))
         self.seed = None
         lattice = options.graph == "lattice"
         generator = None
@@ -223,9 +268,15 @@ class Planner(HoldsLock):
             points = draw_samples(self.bounds, count, generator, self.sampler) if count else np.empty((0, 2))
         points.setflags(write=False)
         self.points = points
-        # Check the surface once on the nodes: a wrong shape or NaN fails here, clearly.
-        evaluate_height(self.surface, points[:, 0], points[:, 1])
-        evaluate_gradient(self.surface, points[:, 0], points[:, 1])
+        self.surface = _scaled_to(self.surface, self.bounds, points)  # without bounds: the points' extent
+        # Check the surface once on the nodes: a wrong shape or NaN fails here, clearly. A lattice checks its
+        # own nodes as it is built, and drops those at isolated singular points of the surface.
+        if not lattice:
+            evaluate_height(self.surface, points[:, 0], points[:, 1])
+            evaluate_gradient(self.surface, points[:, 0], points[:, 1])
+        workspace = self.bounds if self.bounds is not None else _bounding_box(points)
+        if workspace is not None:
+            check_gradient(self.surface, workspace)  # a user's gradient against its own height
         sampled = time.perf_counter()
 
         info = options.info
@@ -282,7 +333,8 @@ class Planner(HoldsLock):
         return options
 
     def _roadmap_bytes(self, options: PlannerOptions, count: int, area: float) -> int:
-        return roadmap_bytes(options.graph, count, prune=bool(options.prune), quadrature=options.quadrature or 0,
+        points = quadrature_points(options.quadrature) if options.quadrature else 0
+        return roadmap_bytes(options.graph, count, prune=bool(options.prune), quadrature=points,
                              k=options.k, radius=options.radius, resolution=options.resolution,
                              stencil=options.stencil, area=area)
 
@@ -448,6 +500,9 @@ class Planner(HoldsLock):
             diagnostics["edges"] = int(graph.nnz // 2)
             if options.graph == "complete":
                 diagnostics["complete_edges"] = diagnostics["edges"]
+            if self.roadmap.dropped_nodes or self.roadmap.dropped_edges:  # a lattice's singular points
+                diagnostics["dropped_nodes"] = self.roadmap.dropped_nodes
+                diagnostics["dropped_edges"] = self.roadmap.dropped_edges
             if info.search == "astar":
                 heuristic, diagnostics["heuristic"] = self._heuristic(nodes, graph, target)
                 cost, path, diagnostics["expanded"] = astar(graph, source, target, heuristic)
@@ -496,9 +551,12 @@ class Planner(HoldsLock):
         The plane distance is consistent for every weight that is at least the
         plane length. Both are shrunk by rounding's slack.
         """
-        heights = evaluate_height(self.surface, nodes[:, 0], nodes[:, 1])
+        # A lattice's dropped nodes may have no height; they have no edges either, and 0 bounds anything.
+        heights = evaluate_height(self.surface, nodes[:, 0], nodes[:, 1], finite=self.roadmap.dropped is None)
         lifted = np.column_stack([nodes, heights])
-        chord = (1.0 - ROUNDING_SLACK) * np.linalg.norm(lifted - lifted[target], axis=1)
+        with np.errstate(invalid="ignore"):
+            chord = (1.0 - ROUNDING_SLACK) * np.linalg.norm(lifted - lifted[target], axis=1)
+        chord[~np.isfinite(chord)] = 0.0
         coo = graph.tocoo()
         if np.all(coo.data >= np.abs(chord[coo.row] - chord[coo.col])):
             return chord, "chord"
@@ -521,6 +579,8 @@ class Planner(HoldsLock):
         # The lift checks the surface densely along the path before the length is integrated.
         curve = lift(self.surface, vertices, self.options.curve_points)
         length = polyline_length(self.surface, vertices)
+        if self.options.info.search != "geodesic" and len(self.points):  # without nodes the segment is the only path
+            self.cost.check_path(float(cost), length, self.options.method)  # warns where the weights misjudged it
         done = time.perf_counter()
         timings = {"connect": connected - began, "search": searched - connected, "length": done - searched,
                    "total": done - began}
@@ -543,38 +603,41 @@ class Planner(HoldsLock):
         searched = time.perf_counter()
         if found is None:
             raise NoPathError(start, goal, "the lattice graph is disconnected; raise resolution")
-        best = found.best
-        if best.curve is None:  # pressed against the bounds: a boxed polyline
-            vertices = best.polyline
+        if found.curve is None:  # the refinement failed: the corridor's polyline, measured, is the result
+            vertices = found.polyline
             curve = lift(self.surface, vertices, options.curve_points)
+            smooth_curve = PolylineCurve(vertices)
         else:
             # Constant speed: even steps in t are even steps along the curve.
-            dense = best.curve(np.linspace(0.0, 1.0, _LIFT_DENSITY * _GEODESIC_VERTICES * options.curve_points + 1))
+            dense = found.curve(np.linspace(0.0, 1.0, _LIFT_DENSITY * _GEODESIC_VERTICES * options.curve_points + 1))
             dense[[0, -1]] = start, goal  # the interpolant meets them to rounding; state them exactly
             vertices = dense[::_LIFT_DENSITY]
             curve = np.column_stack([dense, evaluate_height(self.surface, dense[:, 0], dense[:, 1])])
+            smooth_curve = found.curve
+        refined = found.refined
         diagnostics = dict(
             resolution=found.resolution,
             corridor_tolerance=found.tolerance,
             edges=found.edges,
-            corridors=[{"graph_cost": cost, "length": length} for cost, length in found.candidates],
+            corridors=found.candidates,
+            corridor_length=found.corridor_length,
             lattice_quadrature=GLOBAL_QUADRATURE,
-            refined_as="smooth curve" if best.curve is not None else "boxed polyline",
-            degree=best.degrees[-1],
-            degrees=list(best.degrees),
-            lengths=list(best.lengths),
-            newton_steps=best.steps,
-            converged=best.converged,
+            refined_as="spectral elements" if found.curve is not None else "lattice polyline",
+            elements=found.curve.elements if found.curve is not None else 0,
+            degree=found.curve.degree if found.curve is not None else 0,
+            lengths=list(refined.lengths) if refined is not None else [],
+            newton_steps=refined.steps if refined is not None else 0,
+            converged=found.converged,
+            reason=found.reason,
         )
         done = time.perf_counter()
         return PlanResult(
-            method="geodesic", vertices=vertices, length=best.length, graph_cost=found.corridor_cost, curve=curve,
+            method="geodesic", vertices=vertices, length=found.length, graph_cost=found.corridor_cost, curve=curve,
             points=found.nodes[:-2],  # the lattice the corridor came from (it may have been refined)
             nodes=found.nodes, path_nodes=found.corridor, start=start, goal=goal, bounds=self.bounds,
             options=self._options_dict(), diagnostics=diagnostics,
             timings={"search": searched - began, "length": done - searched, "total": done - began},
-            error_estimate=best.error_estimate, surface=self.surface,
-            smooth_curve=best.curve if best.curve is not None else PolylineCurve(vertices),
+            error_estimate=found.error_estimate, surface=self.surface, smooth_curve=smooth_curve,
         )
 
     # -- distance fields -------------------------------------------------------------------------------------
@@ -731,7 +794,7 @@ def plan(
     bounds: ArrayLike | None = None,
     points: ArrayLike | None = None,
     sampler: str | None = None,
-    quadrature: int | None = None,
+    quadrature: int | str | None = None,
     prune: bool | None = None,
     memory_budget: float | None = None,
     k: int | None = None,

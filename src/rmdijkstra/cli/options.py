@@ -26,14 +26,15 @@ from ..methods import (
     METHODS,
     draws_samples,
 )
-from ..metric import DEFAULT_QUADRATURE, MAX_QUADRATURE
+from ..metric import ADAPTIVE, ADAPTIVE_RTOL, DEFAULT_QUADRATURE, MAX_QUADRATURE
 from ..roadmap.graphs import STENCILS
 from ..roadmap.samples import SAMPLERS
 from ..scenarios import SCENARIOS, scenario
 from ..surfaces.expression import ExpressionSurface
 
-__all__ = ["FLAGS", "VALUE_OPTIONS", "PLOT_FORMATS", "numbers", "add_problem", "add_method", "Problem", "problem",
-           "planner_keywords", "check_method_flags", "check_plot_path", "save_figure", "read_points", "Once"]
+__all__ = ["FLAGS", "VALUE_OPTIONS", "PLOT_FORMATS", "numbers", "quadrature_value", "add_problem", "add_method",
+           "Problem", "problem", "planner_keywords", "check_method_flags", "check_plot_path", "save_figure",
+           "read_points", "Once"]
 
 #: The flag the user typed for each API parameter, so that messages name flags.
 FLAGS = {
@@ -70,6 +71,18 @@ def numbers(count: int, names: str):
     return parse
 
 
+def quadrature_value(text: str) -> int | str:
+    """An argparse type for --quadrature: an integer as an int, anything else as typed.
+
+    The planner's validation then names --quadrature and the value for both a
+    bad order and a word other than 'adaptive'.
+    """
+    try:
+        return int(text)
+    except ValueError:
+        return text
+
+
 def add_problem(parser: argparse.ArgumentParser, *, points: str) -> argparse._ArgumentGroup:
     """The problem: a scenario, or a surface with bounds; ``points`` names the flags of the query points."""
     group = parser.add_argument_group(f"the problem (a scenario, or a surface with bounds; {points})")
@@ -103,9 +116,11 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
                        + ("; 0 gives the straight segment" if not graph_default else ""))
     group.add_argument("--seed", type=int, metavar="S", action=Once,
                        help="random seed (default: a fresh one, printed so the run can be repeated)")
-    group.add_argument("--quadrature", type=int, metavar="Q", action=Once,
+    group.add_argument("--quadrature", type=quadrature_value, metavar="Q", action=Once,
                        help=f"Gauss-Legendre nodes per edge for rm-dijkstra and rm-astar, 1 to {MAX_QUADRATURE} "
-                       f"(default {DEFAULT_QUADRATURE})")
+                       f"(default {DEFAULT_QUADRATURE}, the paper's fixed order), or '{ADAPTIVE}': each edge "
+                       f"weighed to a relative tolerance of {ADAPTIVE_RTOL:g}, so that no edge steps over a thin "
+                       "wall (several times slower)")
     group.add_argument("--k", type=int, metavar="K", action=Once,
                        help="--graph knn: neighbours per node (default: PRM*'s ceil(1.5 e ln N))")
     group.add_argument("--radius", type=float, metavar="R", action=Once,

@@ -9,6 +9,7 @@ from dataclasses import replace
 
 from .._validation import as_bounds, as_point, check_inside, count_word, parameter_names
 from ..errors import InvalidValueError, NoPathError
+from ..methods import weights_description
 from ..planner import Planner
 from . import options as shared
 
@@ -165,8 +166,7 @@ def _summary(result, name: str, plot_path: str | None) -> str:
     lines.append(f"  plane length    {result.plane_length:.10f}")
     lines.append(f"  vertices        {len(result.vertices)}")
     edges = diagnostics.get("edges", 0)
-    weights = (f"surface-length weights (Gauss-Legendre order {options['quadrature']})" if "quadrature" in options
-               else "3-D chord weights")
+    weights = weights_description(options.get("quadrature"))
     if graph == "complete" and options.get("prune"):
         lines.append(f"  graph           complete (pruned), {edges:,} of {diagnostics.get('complete_edges', 0):,} "
                      f"edges weighed, {weights}")

@@ -31,7 +31,7 @@ from ..errors import RMDijkstraWarning, SurfaceError, warning_level
 from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
 from ..search.dijkstra import path_from_predecessors
-from .refine import Refined, first_curve, refine
+from .refine import Refined, first_curve, refine, screen
 
 __all__ = ["GeodesicSearch", "find_geodesic", "GLOBAL_QUADRATURE", "MAX_RESOLUTION", "refined_resolution"]
 
@@ -47,6 +47,8 @@ DEFAULT_CORRIDOR_TOLERANCE = 0.05
 _MAX_CORRIDORS = 4
 # The lattice's excess over the geodesic, times this, must be below the corridor tolerance.
 _EXCESS_FACTOR = 2.5
+# A finer lattice is tried only while the lattice's error falls at least by this factor per halving.
+_LATTICE_GAIN = 0.75
 #: Finest lattice of the global stage.
 MAX_RESOLUTION = 257
 # A node this many lattice spacings from every corridor found so far marks a new corridor.
@@ -168,33 +170,44 @@ def _dense(vertices, step):
 
 def _corridor_start(surface, vertices):
     """The corridor polyline's measured length, and a first spectral curve along it at its surface arc length."""
-    length, per_segment = polyline_length(surface, vertices, per_segment=True)
+    length, per_segment = polyline_length(surface, vertices, per_segment=True, warn=False)
     return length, first_curve(vertices, np.r_[0.0, np.cumsum(per_segment)])
 
 
 @dataclass(frozen=True, eq=False)
 class _Candidate:
-    """One corridor: its lattice path and cost, its measured polyline length, and its refinement (or None)."""
+    """One corridor: its lattice path, cost and measured polyline, and its screened and full refinements."""
 
     path: np.ndarray
     cost: float
+    polyline: np.ndarray
     polyline_length: float
-    refined: Refined | None
+    screened: Refined | None
+    refined: Refined | None = None
     failure: str = ""
-    stage: str = "screened"
+
+    @property
+    def curves(self) -> list:
+        """(length, curve) of every curve measured for this corridor; the polyline's curve is None."""
+        found = [(self.polyline_length, None)]
+        found += [(r.length, r.curve) for r in (self.screened, self.refined) if r is not None]
+        return found
 
     @property
     def length(self) -> float:
-        """The shortest curve measured for this corridor: the refined one, or its polyline."""
-        if self.refined is not None and self.refined.length <= self.polyline_length:
-            return self.refined.length
-        return self.polyline_length
+        """The shortest curve measured for this corridor."""
+        return min(length for length, _ in self.curves)
+
+    @property
+    def shortest_curve(self):
+        """The SpectralCurve of :attr:`length`, or None where the polyline is the shortest."""
+        return min(self.curves, key=lambda item: item[0])[1]
 
 
-def _refined(surface, curve, bounds, **options) -> tuple[Refined | None, str]:
-    """``refine``, or None and the reason where the surface is not finite along the way."""
+def _refined(how, surface, curve, bounds, **options) -> tuple[Refined | None, str]:
+    """``how`` (:func:`refine` or :func:`screen`), or None and the reason where the surface is not finite on the way."""
     try:
-        return refine(surface, curve, bounds=bounds, **options), ""
+        return how(surface, curve, bounds=bounds, **options), ""
     except SurfaceError as error:  # a singular point on the way: this corridor keeps its polyline
         return None, str(error)
 
@@ -210,32 +223,43 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol):
     corridors = _corridors(nodes, graph, n, n + 1, tolerance, spacing)
     if not corridors:
         return None
-    # Screen every corridor coarsely; refine fully the near-best ones that did not converge onto
-    # a curve already refined. Every corridor's polyline is measured too: it is a candidate.
-    screened = []
+    # Every corridor's polyline is measured (it is a candidate) and screened coarsely.
+    candidates = []
     for cost, path in corridors:
         measured, curve = _corridor_start(surface, nodes[path])
-        quick, failure = _refined(surface, curve, bounds, rtol=_SCREEN_RTOL, xtol=_SCREEN_XTOL)
-        screened.append(_Candidate(path, float(cost), measured, quick, failure))
-    shortest = min(c.length for c in screened)
+        quick, failure = _refined(screen, surface, curve, bounds, rtol=_SCREEN_RTOL, xtol=_SCREEN_XTOL)
+        if quick is not None and (quick.reason or quick.length > measured):
+            # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
+            failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
+        candidates.append(_Candidate(path, float(cost), nodes[path], measured, quick, failure=failure))
+    # The near-best ones that did not converge onto a curve already refined are refined fully.
+    shortest = min(c.length for c in candidates)
     probe = np.linspace(0.0, 1.0, _PROBE_POINTS)
-    candidates, kept = [], []
-    for quick in screened:
-        if quick.refined is None or quick.length > shortest * (1.0 + _SCREEN_MARGIN):
-            candidates.append(quick)
+    kept = []
+    for i, candidate in enumerate(candidates):
+        if candidate.screened is None or candidate.length > shortest * (1.0 + _SCREEN_MARGIN):
             continue
-        shape = quick.refined.curve(probe)
+        shape = candidate.screened.curve(probe)
         if any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept):
-            candidates.append(quick)
             continue
-        full, failure = _refined(surface, quick.refined.curve, bounds, rtol=rtol)
-        candidates.append(replace(quick, refined=full, failure=failure, stage="fully"))
+        candidates[i] = _fully_refined(surface, candidate, bounds, rtol)
         kept.append(shape)
+    # Whichever corridor measured shortest must have been refined fully, or its error is unknown.
+    while True:
+        best = _best(candidates)
+        if best.refined is not None or best.screened is None or best.failure:
+            break
+        candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol)
     return candidates, nodes, int(graph.nnz // 2), resolution
 
 
-def _best(candidates):
-    """The corridor with the shortest measured curve: refined (fully or only screened) or its polyline."""
+def _fully_refined(surface, candidate: _Candidate, bounds, rtol) -> _Candidate:
+    full, failure = _refined(refine, surface, candidate.screened.curve, bounds, rtol=rtol)
+    return replace(candidate, refined=full, failure=failure)
+
+
+def _best(candidates) -> _Candidate:
+    """The corridor with the shortest measured curve (its polyline, screened or fully refined curve)."""
     return min(candidates, key=lambda c: c.length)
 
 
@@ -253,13 +277,13 @@ def find_geodesic(
     """The shortest smooth geodesic from ``start`` to ``goal`` inside ``bounds``.
 
     The corridor tolerance must exceed the lattice's own error, which is
-    measured after the fact: the winning corridor's measured polyline length
-    over its refined length. While that excess is more than
+    measured after the fact: the shortest corridor polyline's measured length
+    over the best refined length. While that excess is more than
     ``corridor_tolerance / 2.5``, or the refinement did not converge, the
-    lattice is refined (resolution 2r - 1, up to :data:`MAX_RESOLUTION`), and
-    at the finest lattice the tolerance is raised to 2.5 times the excess, so
-    that no corridor within the graph stage's error of the best goes
-    unrefined.
+    lattice is refined (resolution 2r - 1, up to :data:`MAX_RESOLUTION`) as
+    long as that makes the excess fall; after that the tolerance is raised
+    to 2.5 times the excess, so that no corridor within the graph stage's
+    error of the best goes unrefined.
 
     Parameters
     ----------
@@ -281,7 +305,7 @@ def find_geodesic(
     -------
     GeodesicSearch, or None if the lattice leaves start and goal disconnected
     """
-    tolerance = corridor_tolerance
+    tolerance, previous_excess, retried = corridor_tolerance, np.inf, False
     while True:
         searched = _search_once(surface, start, goal, bounds, lattice(resolution), tolerance, rtol)
         if searched is None:
@@ -290,30 +314,39 @@ def find_geodesic(
         best = _best(candidates)
         # The lattice's own error: its best polyline against the best curve.
         excess = min(c.polyline_length for c in candidates) / best.length - 1.0
-        converged = (best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
-                     and best.length == best.refined.length)
+        converged = best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
         if excess * _EXCESS_FACTOR <= tolerance and converged:
             break
-        if resolution < MAX_RESOLUTION:
+        # A finer lattice helps while its error falls with the spacing; once the stencil's few
+        # directions dominate it (it hardly falls), only a wider tolerance does.
+        improving = excess <= _LATTICE_GAIN * previous_excess
+        previous_excess = excess
+        # An unconverged refinement gets one finer lattice (a better start), not every one.
+        wanted = excess * _EXCESS_FACTOR > tolerance or not retried
+        if resolution < MAX_RESOLUTION and improving and wanted:
+            retried |= not converged
             resolution = min(refined_resolution(resolution), MAX_RESOLUTION)
         elif tolerance < excess * _EXCESS_FACTOR:
             tolerance = excess * _EXCESS_FACTOR
         else:
             break
     refined = best.refined
-    smooth = refined is not None and refined.length == best.length
-    if smooth:
+    curve = best.shortest_curve
+    # The full refinement's estimate bounds its curve's error in this corridor; the corridor's other
+    # curves measured no longer are no further from its geodesic.
+    if converged or refined is not None:
         reason = refined.reason
     else:
-        reason = best.failure or "the refined curve was longer than the lattice polyline it started from"
+        reason = best.failure or "the corridor was never refined"
     found = GeodesicSearch(
-        length=best.length, curve=refined.curve if smooth else None,
-        polyline=None if smooth else nodes[best.path], error_estimate=refined.error_estimate if smooth else np.inf,
+        length=best.length, curve=curve, polyline=best.polyline if curve is None else None,
+        error_estimate=refined.error_estimate if refined is not None else np.inf,
         converged=converged, reason="" if converged else reason, refined=refined, nodes=nodes, corridor=best.path,
         corridor_cost=best.cost, corridor_length=best.polyline_length,
         candidates=[_described(c) for c in candidates], edges=edges, resolution=resolution, tolerance=tolerance)
     if not converged:
-        estimate = f"error estimate {found.error_estimate:.2e}" if smooth else "no error estimate"
+        estimate = f"error estimate {found.error_estimate:.2e}" if np.isfinite(found.error_estimate) else \
+            "no error estimate"
         warnings.warn(
             f"geodesic refinement did not reach rtol={rtol:g}: {found.reason}; {estimate}; the length is that of "
             "the returned path, measured",
@@ -329,6 +362,7 @@ def _described(candidate: _Candidate) -> dict:
         "graph_cost": candidate.cost,
         "polyline_length": candidate.polyline_length,
         "length": candidate.length,
-        "refined": "no" if refined is None else candidate.stage,
-        "converged": bool(refined is not None and refined.converged and candidate.stage == "fully"),
+        "refined": "fully" if refined is not None else ("screened" if candidate.screened is not None else "no"),
+        "converged": bool(refined is not None and refined.converged),
+        "error_estimate": refined.error_estimate if refined is not None else np.inf,
     }

@@ -231,6 +231,16 @@ class SpectralCurve:
         breaks = np.sort(np.r_[self.breaks, middles])
         return SpectralCurve(breaks, self(element_points(breaks, self.degree)), self.degree)
 
+    def corner_angles(self) -> np.ndarray:
+        """(K - 1,) the angle in radians between the curve's directions either side of each interior break."""
+        _, D, _ = spectral_matrices(self.degree)
+        values = self.nodes[self.element_index]  # (K, p + 1, 2)
+        leaving = D[-1] @ values  # d/ds at each element's end (s its local parameter): (K, 2)
+        entering = D[0] @ values
+        a, b = leaving[:-1], entering[1:]
+        cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+        return np.abs(np.arctan2(cross, (a * b).sum(axis=1)))
+
     def element_tails(self, values: np.ndarray | None = None) -> np.ndarray:
         """(K,) size of each element's two highest Chebyshev coefficients: how well it is resolved.
 

@@ -43,9 +43,6 @@ _ENERGY_ROUNDING = 1e-14
 _HESSIAN_STEP = np.finfo(float).eps ** (1 / 3)
 
 
-import os
-_DEBUG = os.environ.get("RMD_DEBUG")
-
 @lru_cache(maxsize=32)
 def _band_layout(K: int, p: int):
     """Where each element's local Hessian entries go in the upper banded storage of the global one.
@@ -117,6 +114,18 @@ def _solve(newton: np.ndarray, gauss_newton: np.ndarray, rhs: np.ndarray) -> np.
     return rhs / scale  # steepest descent, scaled: the damping never made the matrix definite
 
 
+def _projected_move(X, Y, delta, lower, upper) -> float:
+    """How far the full step ``delta`` (interleaved) moves any coordinate once projected into the bounds.
+
+    Converged means a small full step, not a step the line search shortened; and a
+    coordinate held at a bound moves nowhere, whatever the sign of its step.
+    """
+    full_x, full_y = X + delta[0::2], Y + delta[1::2]
+    if lower is not None:
+        full_x, full_y = np.clip(full_x, lower[0], upper[0]), np.clip(full_y, lower[1], upper[1])
+    return max(float(np.max(np.abs(full_x - X))), float(np.max(np.abs(full_y - Y))))
+
+
 def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_steps: int = 50,
                     xtol: float = 1e-8) -> tuple[SpectralCurve, int, bool]:
     """Projected Newton's method on the discrete energy, end points fixed.
@@ -131,9 +140,8 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     max_steps : int
         Newton steps at most.
     xtol : float
-        Converged when a full Newton step moves no node by more than this
-        relative to the curve's extent, and no coordinate joins or leaves the
-        bounds. Newton converges quadratically, so the nodes are then within
+        Converged when a full Newton step, projected into the bounds, moves
+        no node by more than this relative to the curve's extent. Newton converges quadratically, so the nodes are then within
         about ``xtol**2`` of the optimum and the length, stationary there,
         within about ``xtol**4``.
 
@@ -163,7 +171,6 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     ends[[0, 1, n - 2, n - 1]] = True
     # Band entry (r, c) holds H[c - u + r, c]: its row, to zero the rows and columns of held coordinates.
     band_rows = np.arange(n)[None, :] - u + np.arange(u + 1)[:, None]
-    held_before = np.zeros(n, bool)
     index = curve.element_index
     A_scaled = A[None] / widths[:, None, None]
     for step in range(1, max_steps + 1):
@@ -206,6 +213,15 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         rhs = np.where(held, 0.0, -gradient)
         delta = _solve(newton, gauss_newton, rhs)
         delta[held] = 0.0
+        moved = _projected_move(X, Y, delta, lower, upper) / scale
+        if moved <= xtol:
+            # A small Newton step proves nothing where the second derivatives are huge (central
+            # differences across a crease): the Gauss-Newton step, free of them, must be small too.
+            check = _solve(gauss_newton, gauss_newton, rhs)
+            check[held] = 0.0
+            checked = _projected_move(X, Y, check, lower, upper) / scale
+            if checked > xtol:
+                delta, moved = check, checked
         energy = curve_energy(D, W, widths, Xe, Ye, Ze)
         alpha = 1.0
         for _ in range(_LINE_SEARCH_HALVINGS):  # backtracking line search on the energy, projected
@@ -217,12 +233,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             if curve_energy(D, W, widths, Xn[index], Yn[index], Zn[index]) <= energy * (1 + _ENERGY_ROUNDING):
                 break
             alpha *= 0.5
-        # Converged when the full Newton step is small, not a step the line search shortened.
-        moved = np.max(np.abs(delta)) / scale
-        if _DEBUG: print(f"    step {step} moved {moved:.2e} alpha {alpha:g} E {energy:.15e} held {int(held.sum())}")
         X, Y = Xn, Yn
-        settled = np.array_equal(held, held_before)
-        held_before = held
-        if moved <= xtol and settled:
+        if moved <= xtol:
             return SpectralCurve(curve.breaks, np.column_stack([X, Y]) + origin, p), step, True
     return SpectralCurve(curve.breaks, np.column_stack([X, Y]) + origin, p), max_steps, False

@@ -23,16 +23,18 @@ import numpy as np
 
 from ..methods import DEFAULT_RTOL
 from ..metric import curve_integral
-from ..surfaces.protocol import Surface, evaluate_height
+from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_height
 from .curves import SpectralCurve
 from .energy import minimise_energy
 
-__all__ = ["Refined", "refine", "ELEMENT_DEGREE", "MAX_ELEMENTS"]
+__all__ = ["Refined", "refine", "screen", "first_curve", "ELEMENT_DEGREE", "MAX_ELEMENTS"]
 
 #: Polynomial degree on each element (raised by half for the error estimate).
 ELEMENT_DEGREE = 16
 #: Elements at most: beyond this the surface is too rough along the path to resolve.
 MAX_ELEMENTS = 4096
+#: Elements at most while screening: a corridor that needs more is left to its polyline, cheaply.
+SCREEN_MAX_ELEMENTS = 512
 # A first curve has one element per this many segments of the path it starts from.
 _SEGMENTS_PER_ELEMENT = 2
 # An element is resolved when its two highest coefficients are below this times sqrt(rtol),
@@ -40,8 +42,20 @@ _SEGMENTS_PER_ELEMENT = 2
 _TAIL_FACTOR = 0.1
 # When the error estimate is above rtol, the resolution threshold is divided by this.
 _TAIL_TIGHTENING = 100.0
+# Breaks are moved to their elements' shares of the length at most this many times per round.
+_MAX_REBREAKS = 40
+# A path turning by more than this many radians at a break has a corner there (a crease of the surface).
+_CORNER_ANGLE = 1e-2
+# Moved breaks keep at least this fraction of an element's width.
+_MIN_SHARE = 1e-3
+# Per-element lengths for the breaks are measured on this many times the degree of points per element.
+_CURVE_POINTS_PER_DEGREE = 2
 # Newton steps per round before the elements are checked.
 _ROUND_STEPS = 8
+#: A curve straying outside the bounds by at most this fraction of the workspace is inside (rounding).
+BOUNDS_ROUNDING = 1e-9
+# Whether a curve leaves the bounds is checked at this many times its degree of points per element.
+_BOUNDS_CHECK_DENSITY = 4
 # Rounds (a Newton solve, then splits or an error estimate) at most.
 _MAX_ROUNDS = 60
 # Lengths equal to this many units of the last bit say nothing more.
@@ -110,6 +124,110 @@ def first_curve(vertices: np.ndarray, arc: np.ndarray | None = None, *, degree: 
     return SpectralCurve.through(vertices, arc, np.linspace(0.0, 1.0, elements + 1), degree)
 
 
+def overshoot(curve: SpectralCurve, bounds) -> np.ndarray:
+    """(K,) how far each element strays outside ``bounds`` between its nodes (0 where it stays in).
+
+    Measured at :data:`_BOUNDS_CHECK_DENSITY` times the degree of points per element.
+    """
+    if bounds is None:
+        return np.zeros(curve.elements)
+    points = curve.quadrature(_BOUNDS_CHECK_DENSITY * curve.degree)[0].reshape(curve.elements, -1, 2)
+    xmin, xmax, ymin, ymax = bounds
+    beyond = np.maximum.reduce([xmin - points[..., 0], points[..., 0] - xmax, ymin - points[..., 1],
+                                points[..., 1] - ymax, np.zeros(points.shape[:2])])
+    return beyond.max(axis=1)
+
+
+def _inside(curve, bounds) -> bool:
+    return bool(overshoot(curve, bounds).max() <= _bounds_slack(bounds))
+
+
+def _bounds_slack(bounds) -> float:
+    return 0.0 if bounds is None else BOUNDS_ROUNDING * max(bounds[1] - bounds[0], bounds[3] - bounds[2])
+
+
+def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_elements):
+    """Newton rounds, splitting the unresolved elements, until every element's tail is below ``threshold``.
+
+    An element that strays outside the bounds between its nodes by more than
+    :data:`BOUNDS_ROUNDING` of the workspace is unresolved too: it holds the
+    kink where the geodesic meets the bounds.
+
+    Returns
+    -------
+    curve : SpectralCurve
+    steps : int
+    solved : bool
+        Whether Newton's method converged on the resolved curve.
+    failure : str
+        Empty, or why the curve could not be resolved within ``max_elements``.
+    """
+    steps = 0
+    while True:
+        # A few Newton steps show where elements are missing; a curve is solved fully only once resolved.
+        curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=min(_ROUND_STEPS, max_steps))
+        steps += taken
+        scale, heights = _lifted_length(surface, curve)
+        unresolved = curve.element_tails(heights[:, None]) / scale > threshold
+        unresolved |= overshoot(curve, bounds) > _bounds_slack(bounds)
+        if not unresolved.any():
+            break
+        if curve.elements + int(unresolved.sum()) > max_elements:
+            return curve, steps, False, (f"the path needs more than {max_elements} elements: the surface is not "
+                                         "smooth along it")
+        curve = curve.split(unresolved)
+    if not solved:
+        curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
+        steps += taken
+    # Energy at fixed breaks is minimised at constant speed within each element; the length is
+    # minimised once every element's share of t is its share of the length. On smooth terrain that
+    # holds already; where the path has a corner (a crease of the surface) the corner sits at a
+    # break, and moving the breaks to their lengths lets it slide to where the length is least.
+    for _ in range(_MAX_REBREAKS):
+        if not solved or curve.elements == 1 or curve.corner_angles().max() <= _CORNER_ANGLE:
+            return curve, steps, solved, ""
+        breaks = _breaks_by_length(surface, curve)
+        if not np.all(np.diff(breaks) > 0):
+            break  # a degenerate element: leave the breaks alone
+        if np.max(np.abs(breaks - curve.breaks)) <= threshold:
+            return curve, steps, solved, ""
+        curve = SpectralCurve(breaks, curve.nodes, curve.degree)
+        curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
+        steps += taken
+    return curve, steps, False, ("the path's corners did not settle (it crosses a crease of the surface, where "
+                                 "its direction jumps)")
+
+
+def _breaks_by_length(surface, curve: SpectralCurve) -> np.ndarray:
+    """(K + 1,) breaks at each element's share of the curve's surface length."""
+    points, velocities, weights = curve.quadrature(_CURVE_POINTS_PER_DEGREE * curve.degree)
+    gx, gy = evaluate_gradient(surface, points[:, 0], points[:, 1])
+    rise = gx * velocities[:, 0] + gy * velocities[:, 1]
+    speed = np.sqrt((velocities**2).sum(axis=1) + rise * rise)
+    per_element = (weights * speed).reshape(curve.elements, -1).sum(axis=1)
+    # An element never shrinks below a fraction of its width: a degenerate one keeps a share of t.
+    per_element = np.maximum(per_element / per_element.sum(), _MIN_SHARE * curve.widths)
+    breaks = np.r_[0.0, np.cumsum(per_element)] / per_element.sum()
+    breaks[-1] = 1.0
+    return breaks
+
+
+def screen(surface: Surface, start: SpectralCurve, *, bounds=None, rtol: float = 1e-5, xtol: float = 1e-5,
+           max_elements: int = SCREEN_MAX_ELEMENTS) -> Refined:
+    """A quick shortening, resolved for about ``rtol`` but with no error estimate: enough to rank corridors.
+
+    Returns
+    -------
+    Refined
+        Not converged (``error_estimate`` is inf); its curve is a good start for :func:`refine`.
+        ``reason`` is empty, or says why the curve could not be resolved.
+    """
+    curve, steps, _, failure = _resolved(surface, start, bounds, _TAIL_FACTOR * np.sqrt(rtol), xtol=xtol,
+                                         max_steps=_ROUND_STEPS, max_elements=max_elements)
+    length, _ = _measured(surface, curve)
+    return Refined(curve, length, np.inf, curve.elements, curve.degree, (length,), steps, False, failure)
+
+
 def refine(
     surface: Surface,
     start: SpectralCurve,
@@ -149,31 +267,23 @@ def refine(
     curve = start if start.degree == degree else start.resampled(degree)
     steps, threshold, p = 0, _TAIL_FACTOR * np.sqrt(rtol), degree
     lengths: list[float] = []
-    best, best_length, estimate, reason = None, np.inf, np.inf, "the refinement ran out of rounds"
+    best, best_length, best_estimate, reason = None, np.inf, np.inf, "the refinement ran out of rounds"
     for _ in range(_MAX_ROUNDS):
-        # A few Newton steps show where elements are missing; a curve is solved fully only once resolved.
-        curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=min(_ROUND_STEPS, max_steps))
+        curve, taken, solved, failure = _resolved(surface, curve, bounds, threshold, xtol=xtol, max_steps=max_steps,
+                                                  max_elements=max_elements)
         steps += taken
-        scale, heights = _lifted_length(surface, curve)
-        tails = curve.element_tails(heights[:, None]) / scale
-        unresolved = tails > threshold
-        if unresolved.any():
-            if curve.elements + int(unresolved.sum()) > max_elements:
-                reason = f"the path needs more than {max_elements} elements: the surface is not smooth along it"
-                break
-            curve = curve.split(unresolved)
-            continue
-        if not solved:
-            curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
-            steps += taken
+        if failure:
+            reason = failure
+            break
         fine, taken, fine_solved = minimise_energy(surface, curve.resampled(p + p // 2), bounds, xtol=xtol,
                                                    max_steps=max_steps)
         steps += taken
         (coarse_length, coarse_ok), (fine_length, fine_ok) = _measured(surface, curve), _measured(surface, fine)
         lengths += [coarse_length, fine_length]
-        shorter, length = (fine, fine_length) if fine_length <= coarse_length else (curve, coarse_length)
-        rounding = _ROUNDING_ULPS * np.finfo(float).eps
-        estimate = max(abs(coarse_length - fine_length) / length, rounding)
+        if not _inside(fine, bounds):  # the finer curve strays out: the coarse one, inside, is the candidate
+            fine_solved = False
+        shorter, length = (fine, fine_length) if fine_length <= coarse_length and fine_solved else (curve, coarse_length)
+        estimate = max(abs(coarse_length - fine_length) / length, _ROUNDING_ULPS * np.finfo(float).eps)
         if length < best_length:
             best, best_length, best_estimate = shorter, length, estimate
         if not (coarse_ok and fine_ok):
@@ -181,8 +291,10 @@ def refine(
         elif estimate <= rtol and solved and fine_solved:
             # The best is no longer than this round's shorter curve, so its error is no larger.
             return Refined(best, best_length, estimate, best.elements, best.degree, tuple(lengths), steps, True)
+        elif not (solved and fine_solved):
+            reason = "Newton's method did not settle"
         else:
-            reason = "Newton's method did not settle" if not (solved and fine_solved) else ""
+            reason = ""
         threshold /= _TAIL_TIGHTENING
     if best is None:  # never resolved: measure what there is
         best_length, _ = _measured(surface, curve)

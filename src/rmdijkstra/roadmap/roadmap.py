@@ -16,6 +16,7 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from ..costs import SegmentCost, plane_distance
+from ..surfaces.check import singular_nodes
 from .graphs import complete_pairs, knn_pairs, lattice_pairs, radius_pairs, stencil_reach, symmetric_graph
 
 __all__ = ["Roadmap", "Connections", "build_roadmap"]
@@ -79,6 +80,13 @@ class Roadmap:
     radius : float or None
         ``radius``: the connection radius; ``lattice``: the longest stencil
         step, within which a query point joins grid nodes.
+    dropped : (n,) bool or None
+        ``lattice``: the grid nodes dropped as isolated singular points of the
+        surface (they keep their ids but have no edges, and no query point
+        joins them); None elsewhere.
+    dropped_edges : int
+        ``lattice``: the edges dropped because the surface is not finite on
+        them (those of the dropped nodes included).
     """
 
     nodes: np.ndarray
@@ -87,6 +95,8 @@ class Roadmap:
     adjacency: sp.csr_array | None = None
     k: int | None = None
     radius: float | None = None
+    dropped: np.ndarray | None = None
+    dropped_edges: int = 0
     _tree: cKDTree | None = field(default=None, repr=False)
     _kth: np.ndarray | None = field(default=None, repr=False)
 
@@ -98,6 +108,11 @@ class Roadmap:
             return n * (n - 1) // 2
         return int(self.adjacency.nnz // 2)
 
+    @property
+    def dropped_nodes(self) -> int:
+        """Grid nodes a lattice dropped as singular points of the surface (0 elsewhere)."""
+        return 0 if self.dropped is None else int(np.count_nonzero(self.dropped))
+
     def connect(self, points: np.ndarray) -> Connections:
         """Join query points to the roadmap by its rule.
 
@@ -105,7 +120,8 @@ class Roadmap:
         - ``knn``: to its k nearest nodes, and to every node that would take
           the point among its own k nearest (the roadmap's rule is symmetric).
         - ``radius``: to every node within the radius.
-        - ``lattice``: to every grid node within the stencil's longest step.
+        - ``lattice``: to every grid node within the stencil's longest step,
+          but the dropped ones, by the edges on which the surface is finite.
 
         Parameters
         ----------
@@ -132,11 +148,17 @@ class Roadmap:
         else:  # radius, lattice: within the radius (the lattice's: its longest step), measured exactly
             point, node = self._within(points, _widened(self.radius))
             keep = plane_distance(points[point], self.nodes[node]) <= self.radius
+            if self.dropped is not None:
+                keep &= ~self.dropped[node]
             point, node = point[keep], node[keep]
         point, node = point.astype(np.intp), node.astype(np.intp)
         # Weighed from the roadmap node to the query point: the orientation (low id, high id) the
         # complete graph's search uses too, where query points come after the roadmap's nodes.
-        return Connections(point, node, self.cost.weigh(self.nodes[node], points[point]))
+        if self.graph != "lattice":
+            return Connections(point, node, self.cost.weigh(self.nodes[node], points[point]))
+        weight = self.cost.weigh_or_inf(self.nodes[node], points[point])
+        finite = np.isfinite(weight)  # not across a singular point of the surface
+        return Connections(point[finite], node[finite], weight[finite])
 
     def _within(self, points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
         """Pairs (point id, node id) at most ``radius`` apart, flattened from the k-d tree's lists."""
@@ -285,8 +307,32 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
     elif graph == "radius":
         i, j = radius_pairs(nodes, radius)
     else:
-        i, j = lattice_pairs(resolution, stencil)
-        radius = stencil_reach(bounds, resolution, stencil)
+        return _lattice_roadmap(nodes, cost, resolution, stencil, bounds, tree)
     weights = cost.weigh(nodes[i], nodes[j])
     adjacency = symmetric_graph(n, i, j, weights)
     return Roadmap(nodes, graph, cost, adjacency, k=k, radius=radius, _tree=tree, _kth=kth)
+
+
+def _lattice_roadmap(nodes: np.ndarray, cost: SegmentCost, resolution: int, stencil: int, bounds,
+                     tree: cKDTree) -> Roadmap:
+    """The lattice, less its singular points: nodes where the surface is not finite and edges it is not finite on.
+
+    A surface may be singular at isolated points that a grid hits
+    (``hypot(x - 5, y - 5)`` at (5, 5)) or along the bounds
+    (``sqrt(x)`` on x = 0); sampled roadmaps almost surely miss them, a lattice
+    does not. Those nodes and edges are dropped, as if the grid had missed
+    them; a surface that is not finite on a curve or a region inside the
+    bounds is still an error (:func:`~rmdijkstra.surfaces.check.singular_nodes`).
+    """
+    i, j = lattice_pairs(resolution, stencil)
+    dropped = singular_nodes(cost.surface, nodes, bounds, resolution)
+    total = len(i)
+    if dropped.any():
+        keep = ~(dropped[i] | dropped[j])
+        i, j = i[keep], j[keep]
+    weights = cost.weigh_or_inf(nodes[i], nodes[j])
+    finite = np.isfinite(weights)
+    i, j, weights = i[finite], j[finite], weights[finite]
+    adjacency = symmetric_graph(len(nodes), i, j, weights)
+    return Roadmap(nodes, "lattice", cost, adjacency, radius=stencil_reach(bounds, resolution, stencil),
+                   dropped=dropped, dropped_edges=total - len(i), _tree=tree)

@@ -11,7 +11,7 @@ from typing import Callable, Protocol, runtime_checkable
 
 import numpy as np
 
-from .._validation import _short
+from .._validation import _short, as_positive_float
 from ..errors import InvalidTypeError, InvalidValueError, SurfaceError
 
 __all__ = ["Surface", "as_surface", "evaluate_height", "evaluate_gradient", "evaluate_hessian"]
@@ -95,8 +95,8 @@ def as_surface(surface: Surface | str | Callable) -> Surface:
     )
 
 
-def _checked(values, x, y, what: str) -> np.ndarray:
-    """``values`` as a float array of the shape of ``x``, all finite, or a SurfaceError."""
+def _checked(values, x, y, what: str, finite: bool = True) -> np.ndarray:
+    """``values`` as a float array of the shape of ``x``, all finite (unless not ``finite``), or a SurfaceError."""
     shape = np.shape(x)
     try:
         array = np.asarray(values, dtype=float)
@@ -106,9 +106,11 @@ def _checked(values, x, y, what: str) -> np.ndarray:
         raise SurfaceError(
             f"surface {what} returned an array of shape {array.shape} for inputs of shape {shape}"
         )
-    finite = np.isfinite(array)
-    if not finite.all():
-        where = np.unravel_index(np.argmin(finite), shape)
+    if not finite:
+        return array
+    ok = np.isfinite(array)
+    if not ok.all():
+        where = np.unravel_index(np.argmin(ok), shape)
         raise SurfaceError(
             f"surface {what} returned a non-finite value, {array[where]}, at (x, y) = "
             f"({float(np.asarray(x)[where]):g}, {float(np.asarray(y)[where]):g})"
@@ -116,29 +118,35 @@ def _checked(values, x, y, what: str) -> np.ndarray:
     return array
 
 
-def evaluate_height(surface: Surface, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+def evaluate_height(surface: Surface, x: np.ndarray, y: np.ndarray, *, finite: bool = True) -> np.ndarray:
     """Heights at ``(x, y)``, checked for shape and finiteness.
 
     Parameters
     ----------
     x, y : (...) float
         Plane coordinates of one shape ``S``.
+    finite : bool
+        Whether a non-finite height is an error (True) or returned as it is.
 
     Returns
     -------
     z : (...) float
         Heights, shape ``S``.
     """
-    return _checked(surface.height(x, y), x, y, "height(x, y)")
+    return _checked(surface.height(x, y), x, y, "height(x, y)", finite)
 
 
-def evaluate_gradient(surface: Surface, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def evaluate_gradient(surface: Surface, x: np.ndarray, y: np.ndarray, *,
+                      finite: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Gradient ``(dz/dx, dz/dy)`` at ``(x, y)``, checked for shape and finiteness.
 
     Parameters
     ----------
     x, y : (...) float
         Plane coordinates of one shape ``S``.
+    finite : bool
+        Whether a non-finite value is an error (True) or returned as it is
+        (for the callers that drop singular points themselves).
 
     Returns
     -------
@@ -153,14 +161,14 @@ def evaluate_gradient(surface: Surface, x: np.ndarray, y: np.ndarray) -> tuple[n
             "surface gradient(x, y) must return the pair (dz/dx, dz/dy), "
             f"got {type(result).__name__}"
         ) from None
-    return _checked(gx, x, y, "gradient(x, y)[0]"), _checked(gy, x, y, "gradient(x, y)[1]")
+    return _checked(gx, x, y, "gradient(x, y)[0]", finite), _checked(gy, x, y, "gradient(x, y)[1]", finite)
 
 
 # Central differences of the gradient: error ~ h^2 f''' + eps/h, balanced at h ~ eps^(1/3).
 _HESSIAN_STEP = np.finfo(float).eps ** (1 / 3)
 
 
-def evaluate_hessian(surface: Surface, x: np.ndarray, y: np.ndarray):
+def evaluate_hessian(surface: Surface, x: np.ndarray, y: np.ndarray, step: float | None = None):
     """Second derivatives ``(z_xx, z_xy, z_yy)`` at ``(x, y)``.
 
     Uses ``surface.hessian(x, y)`` where the surface has one; otherwise
@@ -171,23 +179,38 @@ def evaluate_hessian(surface: Surface, x: np.ndarray, y: np.ndarray):
     ----------
     x, y : (...) float
         Plane coordinates of one shape ``S``.
+    step : float, optional
+        The difference step, absolute, > 0: a fraction of the workspace's
+        extent, so that it follows the terrain's scale. Without it the step is
+        ``eps**(1/3) * max(1, |x|)`` for each coordinate.
 
     Returns
     -------
     hxx, hxy, hyy : (...) float
         Each of shape ``S``.
+
+    Raises
+    ------
+    InvalidValueError, InvalidTypeError
+        If ``step`` is not a finite number > 0.
     """
     if callable(getattr(surface, "hessian", None)):
         hxx, hxy, hyy = surface.hessian(x, y)
         return (_checked(hxx, x, y, "hessian(x, y)[0]"), _checked(hxy, x, y, "hessian(x, y)[1]"),
                 _checked(hyy, x, y, "hessian(x, y)[2]"))
-    hx = _HESSIAN_STEP * np.maximum(1.0, np.abs(x))
-    hy = _HESSIAN_STEP * np.maximum(1.0, np.abs(y))
+    if step is None:
+        hx = _HESSIAN_STEP * np.maximum(1.0, np.abs(x))
+        hy = _HESSIAN_STEP * np.maximum(1.0, np.abs(y))
+        wide_x, wide_y = 2 * hx, 2 * hy
+    else:
+        hx = hy = as_positive_float(step, "step")
+        # The spacing actually represented: far from the origin x + h rounds to a multiple of ulp(x).
+        wide_x, wide_y = (x + hx) - (x - hx), (y + hy) - (y - hy)
     gx_p, gy_p = evaluate_gradient(surface, x + hx, y)
     gx_m, gy_m = evaluate_gradient(surface, x - hx, y)
     gx_q, gy_q = evaluate_gradient(surface, x, y + hy)
     gx_r, gy_r = evaluate_gradient(surface, x, y - hy)
-    hxx = (gx_p - gx_m) / (2 * hx)
-    hyy = (gy_q - gy_r) / (2 * hy)
-    hxy = 0.5 * ((gy_p - gy_m) / (2 * hx) + (gx_q - gx_r) / (2 * hy))
+    hxx = (gx_p - gx_m) / wide_x
+    hyy = (gy_q - gy_r) / wide_y
+    hxy = 0.5 * ((gy_p - gy_m) / wide_x + (gx_q - gx_r) / wide_y)
     return hxx, hxy, hyy
