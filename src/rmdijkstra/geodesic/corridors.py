@@ -223,15 +223,23 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol):
     corridors = _corridors(nodes, graph, n, n + 1, tolerance, spacing)
     if not corridors:
         return None
-    # Every corridor's polyline is measured (it is a candidate) and screened coarsely.
-    candidates = []
-    for cost, path in corridors:
-        measured, curve = _corridor_start(surface, nodes[path])
-        quick, failure = _refined(screen, surface, curve, bounds, rtol=_SCREEN_RTOL, xtol=_SCREEN_XTOL)
-        if quick is not None and (quick.reason or quick.length > measured):
-            # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
-            failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
-        candidates.append(_Candidate(path, float(cost), nodes[path], measured, quick, failure=failure))
+    # Every corridor's polyline is measured (it is a candidate), and, shortest first, screened coarsely
+    # unless its polyline is too long to hold the shortest geodesic: a corridor's polyline exceeds its
+    # geodesic by the lattice's error, which the corridors screened so far measure.
+    measured = [_corridor_start(surface, nodes[path]) for _, path in corridors]
+    order = np.argsort([length for length, _ in measured], kind="stable")
+    candidates, shortest, excess = [None] * len(corridors), np.inf, 0.0
+    for i in order:
+        (cost, path), (length, curve) = corridors[i], measured[i]
+        quick, failure = None, ""
+        if length <= shortest * (1.0 + _EXCESS_FACTOR * excess):
+            quick, failure = _refined(screen, surface, curve, bounds, rtol=_SCREEN_RTOL, xtol=_SCREEN_XTOL)
+            if quick is not None and (quick.reason or quick.length > length):
+                # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
+                failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
+            if quick is not None:
+                shortest, excess = min(shortest, quick.length), max(excess, length / quick.length - 1.0)
+        candidates[i] = _Candidate(path, float(cost), nodes[path], length, quick, failure=failure)
     # The near-best ones that did not converge onto a curve already refined are refined fully.
     shortest = min(c.length for c in candidates)
     probe = np.linspace(0.0, 1.0, _PROBE_POINTS)

@@ -171,8 +171,12 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     ends[[0, 1, n - 2, n - 1]] = True
     # Band entry (r, c) holds H[c - u + r, c]: its row, to zero the rows and columns of held coordinates.
     band_rows = np.arange(n)[None, :] - u + np.arange(u + 1)[:, None]
+    valid = (band_rows >= 0) & (band_rows < n)
+    band_rows = np.clip(band_rows, 0, n - 1)
+    ends_touched = valid & (ends[band_rows] | ends[None, :])
     index = curve.element_index
-    A_scaled = A[None] / widths[:, None, None]
+    node_a, coord_a, node_b, coord_b = rows // 2, rows % 2, cols // 2, cols % 2
+    A_pairs, same_coordinate = A[node_a, node_b], (coord_a == coord_b).astype(float)
     for step in range(1, max_steps + 1):
         x, y = X + origin[0], Y + origin[1]
         Z = evaluate_height(surface, x, y)
@@ -185,14 +189,12 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         gradient = np.empty(n)
         gradient[0::2] = np.bincount(index.ravel(), (2 * (AX + gxe * AZ)).ravel(), minlength=N)
         gradient[1::2] = np.bincount(index.ravel(), (2 * (AY + gye * AZ)).ravel(), minlength=N)
-        # Local Gauss-Newton blocks (K, 2(p+1), 2(p+1)), interleaved (x, y) per node.
-        local = np.empty((K, 2 * (p + 1), 2 * (p + 1)))
-        local[:, 0::2, 0::2] = 2 * (A_scaled + gxe[:, :, None] * A_scaled * gxe[:, None, :])
-        cross = 2 * gxe[:, :, None] * A_scaled * gye[:, None, :]
-        local[:, 0::2, 1::2] = cross
-        local[:, 1::2, 0::2] = cross.transpose(0, 2, 1)
-        local[:, 1::2, 1::2] = 2 * (A_scaled + gye[:, :, None] * A_scaled * gye[:, None, :])
-        gauss_newton = np.bincount(flat, local[:, rows, cols].ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
+        # Local Gauss-Newton entries on each element's upper triangle, interleaved (x, y) per node:
+        # 2 A_ab / w (delta_cd + g_c(a) g_d(b)) for coordinates c, d of nodes a, b.
+        slopes = np.stack([gxe, gye], axis=-1)  # (K, p + 1, 2)
+        local = (2.0 * A_pairs / widths[:, None]) * (same_coordinate + slopes[:, node_a, coord_a]
+                                                     * slopes[:, node_b, coord_b])
+        gauss_newton = np.bincount(flat, local.ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
         # The surface's curvature terms, node by node: 2 z'' (A Z) on each node's own 2 x 2 block.
         AZ_nodes = np.bincount(index.ravel(), AZ.ravel(), minlength=N)
         newton = gauss_newton.copy()
@@ -205,8 +207,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             position[0::2], position[1::2] = X, Y
             # Held: at a bound, with the descent direction -gradient pointing out of the box.
             held |= ((position <= lower) & (gradient > 0)) | ((position >= upper) & (gradient < 0))
-        valid = (band_rows >= 0) & (band_rows < n)
-        touched = valid & (held[np.clip(band_rows, 0, n - 1)] | held[None, :])
+        touched = ends_touched if lower is None or held.sum() == 4 else valid & (held[band_rows] | held[None, :])
         for band in (newton, gauss_newton):
             band[touched] = 0.0
             band[u, held] = 1.0

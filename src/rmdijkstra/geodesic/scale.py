@@ -21,7 +21,7 @@ from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian
 __all__ = ["terrain_wavenumber", "terrain_resolution"]
 
 #: Probes per side of the grid the scale is measured on.
-SCALE_PROBES = 129
+SCALE_PROBES = 65
 # The quantile of each quantity over the probes.
 _QUANTILE = 0.99
 # Lattice points per radian of the terrain's variation: about six per wavelength of a sine, which is what the
