@@ -27,26 +27,60 @@ it faster than rm-dijkstra at the paper's sample count; and the 10^5 k-NN
 run's time and peak memory. Every rm-dijkstra time is ``timings["total"]``
 after one small warm-up run of the same graph kind (imports, caches).
 
+A second table covers the cases of ``tests/exact_geodesics.py`` whose true
+length is known in closed form (developable sines, a tanh cliff, a parabola,
+a ramp, planes, surfaces of revolution, scaled and UTM-shifted copies), the
+near tie and the random hills (no closed form: their reference is the
+shortest geodesic shooting found, an upper bound, marked ``<=``). One row per
+case: the exact length; ``geodesic``'s length, relative error, error
+estimate, whether it converged and its time (best of 3, of 1 for the
+expensive amplitude-100 sine); rm-dijkstra on the complete graph with 2000
+samples (seed 0) and on the k-NN graph with 10^4 (seed 0), relative error and
+time (1 run each); potpourri3d's edge-flip and pygeodesic's MMP on the
+241 x 241 height grid (start and goal are grid vertices), relative error and
+time. Then verdicts for the targets: relative error <= 1e-10 on the analytic
+rows (<= 1e-8 on the amplitude-100 sine), ``geodesic`` faster than
+rm-dijkstra with 2000 samples on every row, and ``geodesic`` within 30 ms on
+each of the paper's scenarios.
+
+BLAS runs on one thread (threadpoolctl where installed, and the thread
+variables set before numpy is imported): the geodesic's dense solves are
+small, and on few cores BLAS's own threads only contend.
+
 Run from the repository root::
 
     pip install -e ".[bench]"
-    python benchmarks/bench_geodesic.py            # a few minutes (pygeodesic dominates)
-    python benchmarks/bench_geodesic.py --quick    # skips n >= 10^4 and the 481 meshes
+    python benchmarks/bench_geodesic.py                # both tables; a quarter of an hour (pygeodesic dominates)
+    python benchmarks/bench_geodesic.py --quick        # skips n >= 10^4, the 481 meshes, pygeodesic on the cases
+    python benchmarks/bench_geodesic.py --exact-only   # only the closed-form cases (and the 30 ms verdict)
+    python benchmarks/bench_geodesic.py --exact-only --quick --cases "sin|plane"   # a regex on case names
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import multiprocessing as mp
 import os
 import platform
+import re
 import resource
 import sys
 import time
+from pathlib import Path
 
-import numpy as np
+# BLAS on one thread, before numpy loads it (and in the spawned workers, which inherit the environment).
+for _variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
 
-import rmdijkstra
+import numpy as np  # noqa: E402
+
+import rmdijkstra  # noqa: E402
+
+# The closed-form cases live with the tests; the spawned workers re-run this, so they find them too.
+TESTS = Path(__file__).resolve().parents[1] / "tests"
+if str(TESTS) not in sys.path:
+    sys.path.insert(0, str(TESTS))
 
 #: The true geodesic lengths (geodesic ODE shooting and collocation agree to 1e-12).
 TRUE_LENGTH = {
@@ -62,6 +96,13 @@ MESH_SIDES = (241, 481)
 SEED = 0
 GEODESIC_TOL, PEER_TOL = 1e-8, 1e-5
 
+# The closed-form table.
+EXACT_RM_SAMPLES = 2000  # rm-dijkstra, complete graph
+EXACT_KNN_SAMPLES = 10**4  # rm-dijkstra, k-NN graph (skipped by --quick, being >= LARGE)
+EXACT_MESH_SIDE = 241  # grid points per side of the peers' height mesh
+EXACT_GEODESIC_REPEATS = 3  # best of, after the case's first run (1 for expensive cases)
+SCENARIO_GEODESIC_BUDGET = 0.030  # seconds: the target for geodesic on each of the paper's scenarios
+
 
 # ---------------------------------------------------------------- helpers
 
@@ -70,6 +111,14 @@ def rel_error(scenario_name: str, length: float) -> float:
     """Signed relative error (length - true) / true."""
     true = TRUE_LENGTH[scenario_name]
     return (length - true) / true
+
+
+def _param(result, key: str):
+    """An option as used (``result.options``) or a measured figure (``result.diagnostics``), or "?"."""
+    for source in (result.options, result.diagnostics):
+        if key in source:
+            return source[key]
+    return "?"
 
 
 def best_of(repeats: int, run):
@@ -97,11 +146,11 @@ def grid_mesh(surface, bounds, m: int):
     return V, F
 
 
-def vertex_index(V, point) -> int:
-    """The mesh vertex nearest to ``point`` (which must be a grid vertex)."""
+def vertex_index(V, point, tol: float = 1e-9) -> int:
+    """The mesh vertex nearest to ``point`` (which must be a grid vertex, to within ``tol``)."""
     dist = np.hypot(V[:, 0] - point[0], V[:, 1] - point[1])
     i = int(np.argmin(dist))
-    if dist[i] > 1e-9:
+    if dist[i] > tol:
         raise ValueError(f"{tuple(point)} is not a grid vertex (nearest is {dist[i]:.3g} away)")
     return i
 
@@ -124,6 +173,23 @@ def _pygeodesic_worker(conn, name: str, m: int) -> None:
         import pygeodesic.geodesic as geodesic
 
         V, F, i0, i1, _ = build_mesh(name, m)
+        conn.send(("ready", None))
+        began = time.perf_counter()
+        algo = geodesic.PyGeodesicAlgorithmExact(V, F)
+        distance, path = algo.geodesicDistance(i0, i1)
+        elapsed = time.perf_counter() - began
+        conn.send(("done", (float(distance), elapsed, int(len(path)))))
+    except Exception as exc:  # report, do not hang the parent
+        conn.send(("error", f"{type(exc).__name__}: {exc}"))
+    finally:
+        conn.close()
+
+
+def _pygeodesic_mesh_worker(conn, V, F, i0: int, i1: int) -> None:
+    """PyGeodesicAlgorithmExact construction + query on a given mesh (the closed-form cases' meshes)."""
+    try:
+        import pygeodesic.geodesic as geodesic
+
         conn.send(("ready", None))
         began = time.perf_counter()
         algo = geodesic.PyGeodesicAlgorithmExact(V, F)
@@ -161,7 +227,7 @@ def _knn_memory_worker(conn, name: str, n: int) -> None:
         baseline, _ = _memory_mib()
         r = s.plan("rm-dijkstra", rng=SEED, samples=n, graph="knn")
         _, peak = _memory_mib()
-        conn.send(("done", (r.length, r.timings["total"], r.params["k"], r.params["edges"], peak, baseline)))
+        conn.send(("done", (r.length, r.timings["total"], _param(r, "k"), _param(r, "edges"), peak, baseline)))
     except Exception as exc:
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
     finally:
@@ -253,7 +319,7 @@ def bench_scenario(name: str, quick: bool, timeout: float) -> tuple[Table, dict]
 
         t, r = best_of(repeats, run)
         paper = ", paper's n" if n == s.samples else ""
-        row = table.add("rm-dijkstra", f"complete n={n}{paper}, {r.params['edges']} weighed, best of {repeats}",
+        row = table.add("rm-dijkstra", f"complete n={n}{paper}, {_param(r, 'edges')} weighed, best of {repeats}",
                         r.length, t, kind="rm")
         if n == s.samples:
             info["paper"] = row
@@ -279,7 +345,7 @@ def bench_scenario(name: str, quick: bool, timeout: float) -> tuple[Table, dict]
             return r.timings["total"], r
 
         t, r = best_of(3, run)
-        table.add("rm-dijkstra", f"k-NN n={n} k={r.params['k']}, {r.params['edges']} edges, best of 3",
+        table.add("rm-dijkstra", f"k-NN n={n} k={_param(r, 'k')}, {_param(r, 'edges')} edges, best of 3",
                   r.length, t, kind="rm")
 
     # geodesic
@@ -291,7 +357,8 @@ def bench_scenario(name: str, quick: bool, timeout: float) -> tuple[Table, dict]
 
     t, r = best_of(5, run_geodesic)
     info["geodesic"] = table.add(
-        "geodesic", f"degree {r.params['degree']}, rtol {r.params['rtol']:g}, est. err {r.error_estimate:.1e}, best of 5",
+        "geodesic",
+        f"degree {_param(r, 'degree')}, rtol {_param(r, 'rtol'):g}, est. err {r.error_estimate:.1e}, best of 5",
         r.length, t, kind="geodesic")
 
     # potpourri3d and pygeodesic on the grid meshes
@@ -383,18 +450,221 @@ def verdict(table: Table, info: dict) -> list[str]:
     return lines
 
 
+# ---------------------------------------------------------------- the closed-form cases
+
+
+def _attempt(run):
+    """``run()`` or the exception's one-line description (a failing method must not lose the table)."""
+    try:
+        return run(), None
+    except Exception as exc:
+        return None, f"{type(exc).__name__}: {str(exc).splitlines()[0][:60]}"
+
+
+def _quiet():
+    """Warnings (rm-dijkstra's misjudged edges, the geodesic's unreached tolerance) off the table: the row says it."""
+    import warnings
+
+    stack = contextlib.ExitStack()
+    stack.enter_context(warnings.catch_warnings())
+    warnings.simplefilter("ignore")
+    return stack
+
+
+def bench_case(case, quick: bool, timeout: float) -> dict:
+    """One closed-form case's row: every method's length, relative error and time (see the module docstring)."""
+    import potpourri3d as pp3d
+
+    reference = case.exact if case.exact is not None else case.upper_bound
+    row = dict(case=case, reference=reference)
+
+    def rel(length):
+        return None if length is None or reference is None else (length - reference) / reference
+
+    def plan(**options):
+        return rmdijkstra.plan(case.surface, case.start, case.goal, bounds=case.bounds, **options)
+
+    with _quiet():
+        # geodesic: the first run builds its lattices; then best of EXACT_GEODESIC_REPEATS.
+        first, error = _attempt(lambda: plan(method="geodesic"))
+        if error is None:
+            best = first
+            for _ in range(1 if case.expensive else EXACT_GEODESIC_REPEATS):
+                again = plan(method="geodesic")
+                if again.timings["total"] < best.timings["total"]:
+                    best = again
+            row["geodesic"] = dict(length=best.length, error=rel(best.length), estimate=best.error_estimate,
+                                   converged=bool(best.diagnostics.get("converged")), time=best.timings["total"])
+        else:
+            row["geodesic"] = dict(note=error)
+
+        r, error = _attempt(lambda: plan(samples=EXACT_RM_SAMPLES, rng=SEED))
+        row["rm2000"] = dict(error=rel(r.length), time=r.timings["total"]) if r is not None else dict(note=error)
+
+        if quick:
+            row["knn"] = dict(note="skipped")
+        else:
+            r, error = _attempt(lambda: plan(samples=EXACT_KNN_SAMPLES, graph="knn", rng=SEED))
+            row["knn"] = dict(error=rel(r.length), time=r.timings["total"]) if r is not None else dict(note=error)
+
+    # The peers on the triangulated height grid; start and goal must be grid vertices.
+    began = time.perf_counter()
+    V, F = grid_mesh(case.surface, case.bounds, EXACT_MESH_SIDE)
+    mesh_time = time.perf_counter() - began
+    spacing = (case.bounds[1] - case.bounds[0]) / (EXACT_MESH_SIDE - 1)
+    (ends, error) = _attempt(lambda: (vertex_index(V, case.start, 1e-6 * spacing),
+                                      vertex_index(V, case.goal, 1e-6 * spacing)))
+    row["mesh_time"] = mesh_time
+    if error is not None:
+        row["pp3d"] = row["pygeodesic"] = dict(note="not grid vertices")
+        return row
+    i0, i1 = ends
+
+    def run_pp3d():
+        began = time.perf_counter()
+        path = pp3d.EdgeFlipGeodesicSolver(V, F).find_geodesic_path(i0, i1)
+        return time.perf_counter() - began, float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+
+    (result, error) = _attempt(lambda: best_of(2, run_pp3d))
+    row["pp3d"] = dict(error=rel(result[1]), time=result[0]) if error is None else dict(note=error)
+
+    if quick:
+        row["pygeodesic"] = dict(note="skipped")
+    else:
+        status, payload = run_in_subprocess(_pygeodesic_mesh_worker, (V, F, i0, i1), timeout=timeout)
+        if status == "done":
+            row["pygeodesic"] = dict(error=rel(payload[0]), time=payload[1])
+        else:
+            row["pygeodesic"] = dict(note=f"> {timeout:g} s" if status == "timeout" else "failed")
+            if status != "timeout":
+                print(f"[{case.name}] pygeodesic failed: {payload}", file=sys.stderr)
+    return row
+
+
+def _cell(entry: dict, key: str, fmt: str, width: int) -> str:
+    """One table cell: the value, or the method's note (once, in its error column; "-" beside it)."""
+    value = entry.get(key)
+    if value is None:
+        note = "-" if key == "time" else entry.get("note", "-")
+        return f"{note[:width]:>{width}}"
+    return f"{value:{fmt}}".rjust(width)
+
+
+EXACT_COLUMNS = (
+    # (header, method key, field, format, width)
+    ("exact", None, None, None, 22),
+    ("geodesic", "geodesic", "length", ".15g", 22),
+    ("rel.err", "geodesic", "error", "+.1e", 9),
+    ("est.", "geodesic", "estimate", ".0e", 6),
+    ("conv", "geodesic", "converged", "", 5),
+    ("time", "geodesic", "time", ".4f", 7),
+    ("rm2000 err", "rm2000", "error", "+.1e", 10),
+    ("time", "rm2000", "time", ".3f", 7),
+    ("knn1e4 err", "knn", "error", "+.1e", 10),
+    ("time", "knn", "time", ".3f", 7),
+    ("pp3d err", "pp3d", "error", "+.1e", 9),
+    ("time", "pp3d", "time", ".3f", 6),
+    ("pygeo err", "pygeodesic", "error", "+.1e", 10),
+    ("time", "pygeodesic", "time", ".2f", 7),
+)
+CASE_WIDTH = 44
+
+
+def print_exact_table(rows) -> None:
+    print(f"\n=== closed-form cases (tests/exact_geodesics.py): geodesic rtol default; rm-dijkstra complete "
+          f"n={EXACT_RM_SAMPLES} and k-NN n={EXACT_KNN_SAMPLES}, seed {SEED}; peers on the "
+          f"{EXACT_MESH_SIDE}^2 grid; times in s ===")
+    header = f"{'case':<{CASE_WIDTH}} " + " ".join(f"{h:>{w}}" for h, _, _, _, w in EXACT_COLUMNS)
+    print(header)
+    print("-" * len(header))
+    for row in rows:
+        cells = []
+        for _, method, key, fmt, width in EXACT_COLUMNS:
+            if method is None:
+                ref = row["reference"]
+                text = "-" if ref is None else (f"{ref:.15g}" if row["case"].exact is not None else f"<={ref:.13g}")
+                cells.append(f"{text:>{width}}")
+            elif key == "converged":
+                value = row[method].get(key)
+                cells.append(f"{'-' if value is None else ('yes' if value else 'NO'):>{width}}")
+            else:
+                cells.append(_cell(row[method], key, fmt, width))
+        print(f"{row['case'].name[:CASE_WIDTH]:<{CASE_WIDTH}} " + " ".join(cells))
+
+
+def scenario_geodesic_times(names) -> dict:
+    """Best-of-5 geodesic time per scenario after a warm-up, for the 30 ms verdict (--exact-only)."""
+    times = {}
+    for name in names:
+        s = rmdijkstra.scenario(name)
+        with _quiet():
+            s.plan("geodesic")
+            times[name] = min(s.plan("geodesic").timings["total"] for _ in range(5))
+    return times
+
+
+def exact_verdict(rows, scenario_times: dict) -> list[str]:
+    lines = []
+    failing, passed, counted = [], 0, 0
+    for row in rows:
+        case, geo = row["case"], row["geodesic"]
+        if case.exact is None:
+            continue
+        counted += 1
+        if geo.get("error") is not None and abs(geo["error"]) <= case.rtol:
+            passed += 1
+        else:
+            shown = "error" if geo.get("error") is None else f"{abs(geo['error']):.1e}"
+            failing.append(f"{case.name} ({shown} > {case.rtol:g})")
+    answer = "YES" if not failing else "NO"
+    lines.append(f"closed-form cases: geodesic relative error <= 1e-10 on the analytic rows, <= 1e-8 on the "
+                 f"amplitude-100 sine: {answer} ({passed} of {counted})" + (f"; failing: {'; '.join(failing)}"
+                                                                            if failing else ""))
+    slower = []
+    for row in rows:
+        geo, rm = row["geodesic"], row["rm2000"]
+        if geo.get("time") is None or rm.get("time") is None or not geo["time"] < rm["time"]:
+            g = "-" if geo.get("time") is None else f"{geo['time']:.3f}"
+            r = "-" if rm.get("time") is None else f"{rm['time']:.3f}"
+            slower.append(f"{row['case'].name} ({g} s vs {r} s)")
+    lines.append(f"closed-form cases: geodesic faster than rm-dijkstra with {EXACT_RM_SAMPLES} samples on every row: "
+                 f"{'YES' if not slower else 'NO'} ({len(rows) - len(slower)} of {len(rows)})"
+                 + (f"; not: {'; '.join(slower)}" if slower else ""))
+    within = {name: t <= SCENARIO_GEODESIC_BUDGET for name, t in scenario_times.items()}
+    lines.append(f"paper's scenarios: geodesic within {SCENARIO_GEODESIC_BUDGET * 1000:.0f} ms each: "
+                 f"{'YES' if all(within.values()) else 'NO'} ("
+                 + ", ".join(f"{name} {t * 1000:.1f} ms" for name, t in scenario_times.items()) + ")")
+    return lines
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="skip n >= 10^4 and the 481 x 481 meshes")
+    parser.add_argument("--quick", action="store_true",
+                        help="skip n >= 10^4 and the 481 x 481 meshes (and pygeodesic on the closed-form cases)")
     parser.add_argument("--timeout", type=float, default=60.0, help="seconds before pygeodesic is stopped (60)")
     parser.add_argument("--scenarios", default=",".join(rmdijkstra.SCENARIOS),
                         help="comma-separated scenario names (default: all)")
+    parser.add_argument("--exact-only", action="store_true",
+                        help="only the closed-form cases' table (and the scenarios' geodesic times for the verdict)")
+    parser.add_argument("--cases", default=None, metavar="REGEX",
+                        help="only the closed-form cases whose name matches this regular expression")
     args = parser.parse_args()
     names = [x.strip() for x in args.scenarios.split(",") if x.strip()]
     for name in names:
         if name not in TRUE_LENGTH:
             parser.error(f"unknown scenario {name!r}; choose from {', '.join(TRUE_LENGTH)}")
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # the environment variables set above do it
+        limits = contextlib.nullcontext()
+    else:
+        limits = threadpool_limits(limits=1, user_api="blas")
+    with limits:
+        run(args, names)
 
+
+def run(args, names) -> None:
+    """Both tables (or only the closed-form one), then every verdict."""
     from importlib.metadata import PackageNotFoundError, version
 
     def ver(pkg):
@@ -409,12 +679,29 @@ def main() -> None:
     print("relative error = (length - true) / true; a polyhedral length can fall below the smooth one")
     print(f"load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     began = time.perf_counter()
-    verdicts = []
-    for name in names:
-        table, info = bench_scenario(name, args.quick, args.timeout)
-        table.print()
-        sys.stdout.flush()
-        verdicts += verdict(table, info)
+    verdicts, scenario_times = [], {}
+    if not args.exact_only:
+        for name in names:
+            table, info = bench_scenario(name, args.quick, args.timeout)
+            table.print()
+            sys.stdout.flush()
+            verdicts += verdict(table, info)
+            scenario_times[name] = info["geodesic"]["time"]
+    else:
+        scenario_times = scenario_geodesic_times(names)
+
+    from exact_geodesics import CASES
+
+    cases = [c for c in CASES if args.cases is None or re.search(args.cases, c.name)]
+    rows = []
+    for case in cases:
+        rows.append(bench_case(case, args.quick, args.timeout))
+        g = rows[-1]["geodesic"]
+        print(f"[{len(rows)}/{len(cases)}] {case.name}: geodesic "
+              + (f"{g['error']:+.1e} in {g['time']:.3f} s" if g.get("error") is not None else g.get("note", "-")),
+              file=sys.stderr, flush=True)
+    print_exact_table(rows)
+    verdicts += exact_verdict(rows, scenario_times)
     print("\nVerdict")
     for line in verdicts:
         print(line)

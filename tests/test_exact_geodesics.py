@@ -1,0 +1,179 @@
+"""method="geodesic" against geodesic lengths known in closed form (tests/exact_geodesics.py).
+
+The cases: developable sines, a tanh cliff, a parabola and a ramp (unrolled),
+planes (the straight segment), surfaces of revolution (Clairaut), scaled and
+UTM-shifted copies, a near tie of two corridors (shooting), and random hills
+and pits (no closed form: checked against rm-dijkstra with 2000 samples).
+Each case is planned once per session (the results are cached), so the many
+checks of one case cost one geodesic. The amplitude-100 sine, slow for every
+method, has ``expensive`` in its test ids: it runs by default (CI runs it), in
+the tests of the geodesic's own result only; ``-k "not expensive"`` leaves it
+out locally. The geodesic does not resolve it (its target of 1e-8 is not met):
+what is tested there is that it says so and keeps its best measured path.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import pytest
+from exact_geodesics import CASES, ScaledSurface
+
+import rmdijkstra
+
+#: rm-dijkstra's comparison run: samples on the complete graph, and the seed.
+RM_SAMPLES, RM_SEED = 2000, 0
+#: How much longer than the geodesic rm-dijkstra's 2000-sample path may be on a closed-form case
+#: ("within a few per cent"; measured 0 (planes) to 1.04 % (the near tie), see benchmarks/bench_geodesic.py) ...
+RM_SLACK = 0.05
+#: ... and on the random hills: "within about 1 %" (measured: 0.99 % and 0.86 %, seed 0), with room for
+#: rm-dijkstra's sampling, which a change to its search or quadrature may move by a few tenths of a per cent.
+CROSS_SLACK = 0.015
+#: The bound on the real error is the estimate plus this (the references' own accuracy).
+REFERENCE_RTOL = 1e-13
+#: Two measurements of one smooth curve's length agree to this.
+LENGTH_RTOL = 1e-12
+
+ANALYTIC = [case for case in CASES if case.exact is not None]
+# The one case the geodesic does not resolve (a known limitation, tested for what it does claim below):
+# on 100 sin(10 x) the constant-speed curve spends about 2e-8 of its parameter on each crest.
+UNRESOLVED = [case for case in CASES if case.expensive]
+RESOLVED = [case for case in ANALYTIC if not case.expensive]
+CROSS = [case for case in CASES if case.kind == "cross-method"]
+# The expensive case (the amplitude-100 sine) runs in the three tests of the geodesic's length only ...
+CHEAP = [case for case in CASES if not case.expensive]
+# ... and rm-dijkstra is compared on the cases at their own scale, not on the scaled copies.
+RM_CASES = [case for case in CHEAP if not isinstance(case.surface, ScaledSurface)]
+
+
+def _case_id(case) -> str:
+    slug = re.sub(r"[^a-z0-9.=]+", "-", case.name.lower()).strip("-")
+    return f"expensive-{slug}" if case.expensive else slug
+
+
+def _params(cases):
+    return [pytest.param(case, id=_case_id(case)) for case in cases]
+
+
+_CACHE: dict[tuple[str, str], object] = {}
+
+
+def _cached(kind: str, case, run):
+    """``run()`` once per (kind, case) in the session; a failure is cached and raised again."""
+    key = (kind, case.name)
+    if key not in _CACHE:
+        try:
+            _CACHE[key] = run()
+        except Exception as exc:  # every test of the case reports it, not only the first
+            _CACHE[key] = exc
+    value = _CACHE[key]
+    if isinstance(value, Exception):
+        raise value
+    return value
+
+
+def geodesic(case):
+    return _cached("geodesic", case, lambda: rmdijkstra.plan(
+        case.surface, case.start, case.goal, bounds=case.bounds, method="geodesic"))
+
+
+def rm_dijkstra(case):
+    def run():
+        # Its warning that 16-point quadrature misjudges edges across steep sines is expected here:
+        # what is compared is the path's measured length, which does not depend on those weights.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", rmdijkstra.RMDijkstraWarning)
+            return rmdijkstra.plan(case.surface, case.start, case.goal, bounds=case.bounds,
+                                   samples=RM_SAMPLES, rng=RM_SEED)
+
+    return _cached("rm-dijkstra", case, run)
+
+
+def _is_smooth(curve) -> bool:
+    """A smooth curve (a SpectralCurve) rather than a polyline (a PolylineCurve, where a lattice polyline won)."""
+    return isinstance(curve, rmdijkstra.geodesic.SpectralCurve)
+
+
+def relative_error(case, length: float) -> float:
+    return abs(length - case.exact) / case.exact
+
+
+@pytest.mark.parametrize("case", _params(RESOLVED))
+def test_geodesic_length_is_exact(case):
+    result = geodesic(case)
+    error = relative_error(case, result.length)
+    assert error <= case.rtol, f"relative error {error:.2e} > {case.rtol:g} ({result.length!r} vs {case.exact!r})"
+
+
+@pytest.mark.parametrize("case", _params(ANALYTIC))
+def test_error_estimate_bounds_the_real_error(case):
+    result = geodesic(case)
+    error = relative_error(case, result.length)
+    assert result.error_estimate is not None
+    assert error <= result.error_estimate + REFERENCE_RTOL, (
+        f"relative error {error:.2e} above the estimate {result.error_estimate:.2e}")
+
+
+@pytest.mark.parametrize("case", _params([c for c in CASES if c not in UNRESOLVED]))
+def test_geodesic_converged(case):
+    result = geodesic(case)
+    assert result.diagnostics["converged"], {k: v for k, v in result.diagnostics.items() if k != "corridors"}
+
+
+@pytest.mark.parametrize("case", _params(UNRESOLVED))
+def test_an_unresolved_geodesic_says_so_and_keeps_its_best_measured_path(case):
+    """The amplitude-100 sine: not converged, with a warning, and the shortest path it measured (its lattice
+    polyline, 4.9e-7 above the exact length); never below the truth, and no error estimate claimed."""
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="did not reach rtol=1e-10"):
+        result = rmdijkstra.plan(case.surface, case.start, case.goal, bounds=case.bounds, method="geodesic")
+    assert not result.diagnostics["converged"] and result.diagnostics["reason"]
+    assert result.error_estimate == float("inf")
+    assert case.exact <= result.length <= case.exact * (1 + 1e-6)
+    assert result.length == min(c["length"] for c in result.diagnostics["corridors"])
+
+
+@pytest.mark.parametrize("case", _params(CHEAP))
+def test_not_longer_than_the_lattice_corridor(case):
+    result = geodesic(case)
+    corridor = rmdijkstra.polyline_length(case.surface, result.nodes[result.path_nodes])
+    assert result.length <= corridor
+
+
+@pytest.mark.parametrize("case", _params(CHEAP))
+def test_length_is_the_smooth_curves_surface_length(case):
+    result = geodesic(case)
+    if not _is_smooth(result.smooth_curve):
+        pytest.skip(f"refined as {result.diagnostics.get('refined_as')!r}, not a smooth curve")
+    measured, _ = rmdijkstra.surface_length(case.surface, result.smooth_curve)
+    assert measured == pytest.approx(result.length, rel=LENGTH_RTOL, abs=0)
+
+
+@pytest.mark.parametrize("case", _params(RM_CASES))
+def test_rm_dijkstra_2000_is_longer_but_close(case):
+    result, rm = geodesic(case), rm_dijkstra(case)
+    slack = CROSS_SLACK if case.kind == "cross-method" else RM_SLACK
+    assert result.length <= rm.length, f"geodesic {result.length!r} > rm-dijkstra {rm.length!r}"
+    assert rm.length <= result.length * (1 + slack), f"rm-dijkstra {rm.length / result.length - 1:.2%} longer"
+
+
+@pytest.mark.parametrize("case", _params([c for c in RM_CASES if c.exact is not None]))
+def test_no_path_is_shorter_than_a_reference(case):
+    """The references themselves, without the geodesic: a sampled path is never below the true length."""
+    assert rm_dijkstra(case).length >= case.exact * (1 - REFERENCE_RTOL)
+
+
+@pytest.mark.parametrize("case", _params(CROSS))
+def test_random_hills_not_above_a_known_geodesic(case):
+    """The shortest geodesic that shooting found from several rm-dijkstra paths bounds the true length."""
+    assert geodesic(case).length <= case.upper_bound * (1 + case.rtol)
+
+
+@pytest.mark.parametrize("case", _params([c for c in RM_CASES if c.other_side is not None]))
+def test_the_shorter_corridor_wins(case):
+    """Two corridors (either side of a bump; the near tie's 1e-3): the geodesic takes the shorter."""
+    result = geodesic(case)
+    gap = case.other_side - case.exact
+    assert gap > 0
+    assert abs(result.length - case.exact) < 0.01 * gap, (
+        f"{result.length!r}: {case.exact!r} is the shorter corridor, {case.other_side!r} the other")
