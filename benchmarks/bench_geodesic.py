@@ -168,21 +168,14 @@ def build_mesh(name: str, m: int):
 
 
 def _pygeodesic_worker(conn, name: str, m: int) -> None:
-    """Build the mesh, report ready, then time PyGeodesicAlgorithmExact construction + query."""
+    """Build the scenario's mesh, then time PyGeodesicAlgorithmExact on it (:func:`_pygeodesic_mesh_worker`)."""
     try:
-        import pygeodesic.geodesic as geodesic
-
         V, F, i0, i1, _ = build_mesh(name, m)
-        conn.send(("ready", None))
-        began = time.perf_counter()
-        algo = geodesic.PyGeodesicAlgorithmExact(V, F)
-        distance, path = algo.geodesicDistance(i0, i1)
-        elapsed = time.perf_counter() - began
-        conn.send(("done", (float(distance), elapsed, int(len(path)))))
     except Exception as exc:  # report, do not hang the parent
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
-    finally:
         conn.close()
+        return
+    _pygeodesic_mesh_worker(conn, V, F, i0, i1)
 
 
 def _pygeodesic_mesh_worker(conn, V, F, i0: int, i1: int) -> None:
