@@ -99,7 +99,7 @@ def test_the_path_stays_inside_the_bounds_and_still_converges():
     free = plan(surface, (0, 0.5), (10, 0.5), method="geodesic", bounds=(0, 10, -5, 10))
     assert free.vertices[:, 1].min() < -0.1  # the free geodesic does leave
     assert inside.vertices[:, 1].min() >= -1e-12  # the nodes are projected into the box
-    assert (inside.vertices[:, 1] == 0.0).sum() > 10  # and a stretch runs along y = 0
+    assert (np.abs(inside.vertices[:, 1]) <= 1e-9).sum() > 10  # and a stretch runs along y = 0
     assert inside.length >= free.length
     assert inside.diagnostics["converged"] and inside.error_estimate <= 1e-10
     # Independently: shoot the free arc until it touches y = 0 tangentially; by symmetry about x = 5 the
@@ -110,8 +110,8 @@ def test_the_path_stays_inside_the_bounds_and_still_converges():
     assert true == pytest.approx(12.40160759463995, rel=1e-12)
     assert abs(inside.length - true) <= 1e-10 * true
     assert abs(inside.length - true) <= (inside.error_estimate + 1e-13) * true
-    on_line = inside.vertices[inside.vertices[:, 1] == 0.0, 0]  # held on the bound: within the contact stretch
-    assert contact - 1e-6 <= on_line.min() < contact + 0.1 and 10 - contact - 0.1 < on_line.max() <= 10 - contact + 1e-6
+    on_line = inside.vertices[np.abs(inside.vertices[:, 1]) <= 1e-9, 0]  # on the bound: within the contact stretch
+    assert contact - 1e-3 <= on_line.min() < contact + 0.1 and 10 - contact - 0.1 < on_line.max() <= 10 - contact + 1e-3
 
 
 def test_result_fields():
@@ -287,3 +287,72 @@ def test_every_geodesic_result_has_its_curve_and_refuses_t_outside_0_1():
     slack = 1e-9 * 5
     assert (inside[:, 0] >= 4 - slack).all() and (inside[:, 0] <= 6 + slack).all()
     assert (inside[:, 1] >= 4 - slack).all() and (inside[:, 1] <= 9 + slack).all()
+
+
+def test_a_corridor_found_on_a_coarser_lattice_is_kept():
+    """A wall at x = 5 with an open gap (y = 6.06) and a low saddle (y = 5): the first lattice (86 a side)
+    refines the gap's corridor; the finer one tried after must not make the method forget it."""
+    wall = ("exp(-((x-5)/0.3)**2)*(10 - 10*exp(-((y-6.062)/0.25)**2)"
+            " - (10-0.5)*exp(-((y-5)/0.25)**2))")
+    result = plan(wall, (0.5, 5.0), (9.5, 5.0), bounds=(0, 10, 0, 10), method="geodesic")
+    first = plan(wall, (0.5, 5.0), (9.5, 5.0), bounds=(0, 10, 0, 10), method="geodesic", resolution=86)
+    assert result.diagnostics["converged"] and first.diagnostics["converged"]
+    assert result.length <= first.length * (1 + 1e-10)
+    assert result.length == pytest.approx(9.25791874860486, rel=1e-9)
+
+
+def test_a_geodesic_grazing_the_bounds_stays_inside_between_its_nodes():
+    """The free geodesic dips 1.25e-4 below y = 0: the curve, sampled densely, must not."""
+    result = plan("3*exp(-((x-5)**2+(y-1.5)**2)/4.5)", (1, 0.5), (9, 0.5), bounds=(0, 10, 0, 10),
+                  method="geodesic")
+    dense = result.smooth_curve(np.linspace(0, 1, 100_001))
+    assert dense[:, 1].min() >= -1e-9 * 10
+    assert result.diagnostics["converged"]
+    again = plan("3*exp(-((x-5)**2+(y-1.5)**2)/4.5)", (1, 0.5), (9, 0.5), bounds=(0, 10, 0, 10),
+                 method="geodesic", resolution=49)
+    assert result.length == pytest.approx(again.length, rel=1e-10)
+
+
+def test_a_corridor_whose_lattice_polyline_is_much_longer_can_still_win():
+    """25 random hills: the shortest geodesic's corridor has a lattice polyline 2.7 % longer than the best's."""
+    rng = np.random.default_rng(11)
+    n = 25
+    heights = rng.uniform(0.5, 3.0, n) * rng.choice([-1, 1], n)
+    centres = np.column_stack([rng.uniform(0, 10, n), rng.uniform(0, 10, n)])
+    sigmas = rng.uniform(0.4, 2.0, n)
+    hills = GaussianPeaks(heights, centres, sigmas)
+    result = plan(hills, (0, 0), (10, 0), method="geodesic", bounds=(0, 10, 0, 10))
+    finer = plan(hills, (0, 0), (10, 0), method="geodesic", bounds=(0, 10, 0, 10), resolution=65)
+    assert result.length == pytest.approx(finer.length, rel=1e-10)
+    assert result.length == pytest.approx(12.199271295208352, rel=1e-9)
+
+
+def test_a_gradient_wrong_only_where_the_path_goes_is_caught():
+    """Wrong near (4.5, 4.5) only, so the few-point check at planning misses it; the path's own rise does not."""
+    def height(x, y):
+        return np.sin(x) * np.cos(y) + 0.1 * x * y
+
+    def gradient(x, y):
+        bump = 0.5 * np.exp(-((x - 4.5) ** 2 + (y - 4.5) ** 2) / 0.3)
+        return np.cos(x) * np.cos(y) + 0.1 * y + bump, -np.sin(x) * np.sin(y) + 0.1 * x
+
+    with pytest.raises(rmdijkstra.SurfaceError, match="disagrees with its height.* along the path near"):
+        plan(FunctionSurface(height, gradient), (1, 1), (9, 9), bounds=(0, 10, 0, 10), method="geodesic")
+
+
+def test_at_utm_coordinates_a_10_m_route_does_not_claim_more_than_rounding_allows():
+    """A tanh cliff 10 m wide at x ~ 5e5: coordinates hold only ~1e-10 m, which the estimate must own."""
+    import math
+
+    from scipy.integrate import quad
+
+    x0, y0 = 500000.0, 5200000.0
+    cliff = f"5*tanh(4*((x-{x0})-(y-{y0}))/sqrt(2))"
+    result = plan(cliff, (x0 + 2, y0 + 6), (x0 + 7, y0 + 3), bounds=(x0, x0 + 10, y0, y0 + 10), method="geodesic")
+    a, b = 1 / math.sqrt(2), -1 / math.sqrt(2)
+    u0, u1 = a * 2 + b * 6, a * 7 + b * 3
+    along = quad(lambda u: math.sqrt(1 + (20 / math.cosh(4 * u) ** 2) ** 2), u0, u1, epsabs=0, epsrel=1e-13,
+                 points=[0.0])[0]
+    true = math.hypot(along, (-b * 7 + a * 3) - (-b * 2 + a * 6))
+    assert abs(result.length - true) / true <= result.error_estimate
+    assert abs(result.length - true) / true <= 1e-9

@@ -31,7 +31,7 @@ from ..errors import RMDijkstraWarning, SurfaceError, warning_level
 from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
 from ..search.dijkstra import path_from_predecessors
-from .refine import Refined, first_curve, refine, screen
+from .refine import Refined, check_rise, first_curve, refine, screen
 
 __all__ = ["GeodesicSearch", "find_geodesic", "GLOBAL_QUADRATURE", "MAX_RESOLUTION", "refined_resolution"]
 
@@ -53,9 +53,12 @@ _LATTICE_GAIN = 0.75
 MAX_RESOLUTION = 257
 # A node this many lattice spacings from every corridor found so far marks a new corridor.
 _CORRIDOR_SEPARATION = 2.5
-# Corridors are screened to this relative accuracy (enough to rank them), with a loose Newton stop.
+# Corridors are screened with elements resolved for this relative accuracy (their lengths' error is about
+# its square, ample to rank them within the screening margin), with a loose Newton stop.
 _SCREEN_RTOL = 1e-5
 _SCREEN_XTOL = 1e-5
+# A screened curve longer than its polyline is screened again with elements resolved this finely.
+_RETRY_RTOL = 1e-9
 # Every corridor screened within this fraction of the best, and not onto a curve already refined, is refined fully.
 _SCREEN_MARGIN = 5e-3
 # Curves that agree to within this many lattice spacings are one corridor.
@@ -224,16 +227,20 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol):
     if not corridors:
         return None
     # Every corridor's polyline is measured (it is a candidate), and, shortest first, screened coarsely
-    # unless its polyline is too long to hold the shortest geodesic: a corridor's polyline exceeds its
-    # geodesic by the lattice's error, which the corridors screened so far measure.
+    # unless its polyline is too long to hold the shortest geodesic: beyond the corridor tolerance above
+    # the shortest screened curve, or 2.5 times the lattice error the screened corridors measure. (Their
+    # own excess does not bound another corridor's: on random hills one was 4 times the best's.)
     measured = [_corridor_start(surface, nodes[path]) for _, path in corridors]
     order = np.argsort([length for length, _ in measured], kind="stable")
     candidates, shortest, excess = [None] * len(corridors), np.inf, 0.0
     for i in order:
         (cost, path), (length, curve) = corridors[i], measured[i]
         quick, failure = None, ""
-        if length <= shortest * (1.0 + _EXCESS_FACTOR * excess):
+        if length <= shortest * (1.0 + max(tolerance, _EXCESS_FACTOR * excess)):
             quick, failure = _refined(screen, surface, curve, bounds, rtol=_SCREEN_RTOL, xtol=_SCREEN_XTOL)
+            if quick is not None and not quick.reason and quick.length > length:
+                # Coarse elements let the discrete energy hide the terrain between nodes: resolve finer.
+                quick, failure = _refined(screen, surface, curve, bounds, rtol=_RETRY_RTOL, xtol=_SCREEN_XTOL)
             if quick is not None and (quick.reason or quick.length > length):
                 # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
                 failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
@@ -314,12 +321,14 @@ def find_geodesic(
     GeodesicSearch, or None if the lattice leaves start and goal disconnected
     """
     tolerance, previous_excess, retried = corridor_tolerance, np.inf, False
+    stages = []  # every lattice's result: a corridor found on a coarser one may still be the shortest
     while True:
         searched = _search_once(surface, start, goal, bounds, lattice(resolution), tolerance, rtol)
         if searched is None:
             return None
+        stages.append(searched)
         candidates, nodes, edges, resolution = searched
-        best = _best(candidates)
+        best = min((_best(stage[0]) for stage in stages), key=lambda c: c.length)
         # The lattice's own error: its best polyline against the best curve.
         excess = min(c.polyline_length for c in candidates) / best.length - 1.0
         converged = best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
@@ -338,8 +347,11 @@ def find_geodesic(
             tolerance = excess * _EXCESS_FACTOR
         else:
             break
+    # Report the lattice the best corridor came from.
+    candidates, nodes, edges, resolution = next(stage for stage in stages if best in stage[0])
     refined = best.refined
     curve = best.shortest_curve
+    check_rise(surface, best.polyline if curve is None else curve)  # a gradient at odds with its height on the path
     # The full refinement's estimate bounds its curve's error in this corridor; the corridor's other
     # curves measured no longer are no further from its geodesic.
     if converged or refined is not None:

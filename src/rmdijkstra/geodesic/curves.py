@@ -139,8 +139,15 @@ class SpectralCurve:
 
     @cached_property
     def coefficients(self) -> np.ndarray:
-        """(K, p + 1, 2) Chebyshev coefficients of each element in x = 1 - 2s, s its local parameter."""
-        return chebyshev_coefficients(self.nodes[self.element_index])
+        """(K, p + 1, 2) Chebyshev coefficients of each element in x = 1 - 2s, s its local parameter.
+
+        Taken of the nodes relative to the first, whose position goes into the constant terms only:
+        far from the origin (UTM metres) the other coefficients, and so the velocities, keep every digit.
+        """
+        origin = self.nodes[0]
+        coefficients = chebyshev_coefficients(self.nodes[self.element_index] - origin)
+        coefficients[:, 0] += origin
+        return coefficients
 
     @cached_property
     def _velocity_coefficients(self) -> np.ndarray:

@@ -21,8 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import SurfaceError
 from ..methods import DEFAULT_RTOL
-from ..metric import curve_integral
+from ..metric import PANEL_QUADRATURE, curve_integral, gauss_legendre
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_height
 from .curves import SpectralCurve
 from .energy import minimise_energy
@@ -58,6 +59,8 @@ BOUNDS_ROUNDING = 1e-9
 _BOUNDS_CHECK_DENSITY = 4
 # Rounds (a Newton solve, then splits or an error estimate) at most.
 _MAX_ROUNDS = 60
+# A point's placement (eps |x|), relative to the path's extent, times this bounds its rounding's effect.
+_COORDINATE_ULPS = 4
 # Lengths equal to this many units of the last bit say nothing more.
 _ROUNDING_ULPS = 8
 
@@ -94,6 +97,19 @@ class Refined:
     steps: int
     converged: bool
     reason: str = ""
+
+
+def _rounding_floor(curve: SpectralCurve) -> float:
+    """The relative error that rounding alone leaves: a few ulps, and more far from the origin.
+
+    A point at |x| can only be placed to eps |x|; on a workspace of extent w
+    that is eps |x| / w of the path's scale (1e-10 for a 10 m route at UTM
+    northings), and the surface's slope there moves with it.
+    """
+    eps = np.finfo(float).eps
+    extent = float(np.ptp(curve.nodes, axis=0).max())
+    far = float(np.abs(curve.nodes).max()) / extent if extent > 0 else 0.0
+    return max(_ROUNDING_ULPS * eps, _COORDINATE_ULPS * eps * far)
 
 
 def _measured(surface, curve) -> tuple[float, bool]:
@@ -146,6 +162,12 @@ def _bounds_slack(bounds) -> float:
     return 0.0 if bounds is None else BOUNDS_ROUNDING * max(bounds[1] - bounds[0], bounds[3] - bounds[2])
 
 
+def _unresolved(surface, curve: SpectralCurve, bounds, threshold: float) -> np.ndarray:
+    """(K,) bool: the elements whose tails are above ``threshold``, or that stray outside the bounds."""
+    scale, heights = _lifted_length(surface, curve)
+    return (curve.element_tails(heights[:, None]) / scale > threshold) | (overshoot(curve, bounds) > _bounds_slack(bounds))
+
+
 def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_elements):
     """Newton rounds, splitting the unresolved elements, until every element's tail is below ``threshold``.
 
@@ -164,21 +186,21 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
     """
     steps = 0
     while True:
-        # A few Newton steps show where elements are missing; a curve is solved fully only once resolved.
+        # A few Newton steps show where elements are missing; a curve is solved fully only once resolved,
+        # and checked again after (solving moves it, and may take it out of the bounds between nodes).
         curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=min(_ROUND_STEPS, max_steps))
         steps += taken
-        scale, heights = _lifted_length(surface, curve)
-        unresolved = curve.element_tails(heights[:, None]) / scale > threshold
-        unresolved |= overshoot(curve, bounds) > _bounds_slack(bounds)
+        unresolved = _unresolved(surface, curve, bounds, threshold)
+        if not unresolved.any() and not solved:
+            curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
+            steps += taken
+            unresolved = _unresolved(surface, curve, bounds, threshold)
         if not unresolved.any():
             break
         if curve.elements + int(unresolved.sum()) > max_elements:
             return curve, steps, False, (f"the path needs more than {max_elements} elements: the surface is not "
                                          "smooth along it")
         curve = curve.split(unresolved)
-    if not solved:
-        curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
-        steps += taken
     # Energy at fixed breaks is minimised at constant speed within each element; the length is
     # minimised once every element's share of t is its share of the length. On smooth terrain that
     # holds already; where the path has a corner (a crease of the surface) the corner sits at a
@@ -283,7 +305,7 @@ def refine(
         if not _inside(fine, bounds):  # the finer curve strays out: the coarse one, inside, is the candidate
             fine_solved = False
         shorter, length = (fine, fine_length) if fine_length <= coarse_length and fine_solved else (curve, coarse_length)
-        estimate = max(abs(coarse_length - fine_length) / length, _ROUNDING_ULPS * np.finfo(float).eps)
+        estimate = max(abs(coarse_length - fine_length) / length, _rounding_floor(curve))
         if length < best_length:
             best, best_length, best_estimate = shorter, length, estimate
         if not (coarse_ok and fine_ok):
@@ -302,3 +324,63 @@ def refine(
         lengths.append(best_length)
     return Refined(best, best_length, best_estimate, best.elements, best.degree, tuple(lengths), steps, False,
                    reason or f"the error estimate stayed above rtol={rtol:g}")
+
+
+#: Along a returned curve, the gradient must integrate to the height's rise within this fraction of its length.
+RISE_AGREEMENT = 1e-6
+# Elements whose rise disagrees are integrated again on this many Gauss-Legendre panels each.
+_RISE_PANELS = 256
+
+
+def _composite_rise(surface, curve: SpectralCurve, elements: np.ndarray) -> np.ndarray:
+    """``int grad z . c' dt`` over the given elements by composite Gauss-Legendre (for kinked integrands)."""
+    nodes, rule = gauss_legendre(PANEL_QUADRATURE)
+    panel = (np.arange(_RISE_PANELS)[:, None] + nodes[None, :]) / _RISE_PANELS  # (panels, q) in [0, 1]
+    lo, width = curve.breaks[elements], curve.widths[elements]
+    t = np.clip(lo[:, None] + width[:, None] * panel.reshape(1, -1), 0.0, 1.0)  # (m, panels q)
+    points, velocities = curve.evaluate(t)
+    gx, gy = evaluate_gradient(surface, points[..., 0], points[..., 1])
+    rise = gx * velocities[..., 0] + gy * velocities[..., 1]
+    return (rise * np.tile(rule, _RISE_PANELS)).sum(axis=1) * width / _RISE_PANELS
+
+
+def check_rise(surface: Surface, curve) -> None:
+    """Raise SurfaceError where the surface's gradient, integrated along a path, misstates its height's rise.
+
+    On every element of a SpectralCurve (every segment of a (m, 2) polyline),
+    ``int grad z(c) . c' dt`` must equal ``z(end) - z(start)`` (the fundamental
+    theorem of calculus). The lengths the method reports come from the
+    gradient and the lifted curve from the heights, so where they disagree the
+    length describes no curve. A check at a few points
+    (:func:`~rmdijkstra.surfaces.check.check_gradient`) misses an error
+    confined to one place; this one looks exactly where the path goes.
+    """
+    if isinstance(curve, SpectralCurve):
+        points, velocities, weights = curve.quadrature(_CURVE_POINTS_PER_DEGREE * curve.degree)
+        pieces, ends = curve.elements, curve(curve.breaks)
+    else:  # a polyline: Gauss-Legendre on each segment
+        ends = np.asarray(curve, dtype=float)
+        nodes, rule = gauss_legendre(PANEL_QUADRATURE)
+        d = np.diff(ends, axis=0)
+        points = (ends[:-1, None, :] + nodes[None, :, None] * d[:, None, :]).reshape(-1, 2)
+        velocities = np.repeat(d, len(nodes), axis=0)
+        weights, pieces = np.tile(rule, len(d)), len(d)
+    gx, gy = evaluate_gradient(surface, points[:, 0], points[:, 1])
+    rise = gx * velocities[:, 0] + gy * velocities[:, 1]
+    integrated = (weights * rise).reshape(pieces, -1).sum(axis=1)
+    length = float(weights @ np.sqrt((velocities**2).sum(axis=1) + rise * rise))
+    heights = evaluate_height(surface, ends[:, 0], ends[:, 1])
+    mismatch = np.abs(integrated - np.diff(heights))
+    suspect = np.flatnonzero(mismatch > RISE_AGREEMENT * length)
+    if suspect.size and isinstance(curve, SpectralCurve):
+        # A crease inside an element defeats its Clenshaw-Curtis rule: integrate those again, piecewise.
+        integrated[suspect] = _composite_rise(surface, curve, suspect)
+        mismatch = np.abs(integrated - np.diff(heights))
+    worst = int(np.argmax(mismatch))
+    if mismatch[worst] > RISE_AGREEMENT * length:
+        x, y = 0.5 * (ends[worst] + ends[worst + 1])
+        raise SurfaceError(
+            f"surface gradient(x, y) disagrees with its height(x, y) along the path near (x, y) = ({x:.6g}, {y:.6g}): "
+            f"the gradient integrates to a rise of {integrated[worst]:.6g} there, the height rises by "
+            f"{np.diff(heights)[worst]:.6g}; check that gradient returns (dz/dx, dz/dy) of height"
+        )
