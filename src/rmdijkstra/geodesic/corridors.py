@@ -57,8 +57,12 @@ _CORRIDOR_SEPARATION = 2.5
 # its square, ample to rank them within the screening margin), with a loose Newton stop.
 _SCREEN_RTOL = 1e-5
 _SCREEN_XTOL = 1e-5
-# A screened curve longer than its polyline is screened again with elements resolved this finely.
+# A screened curve longer than its polyline, by at most this fraction (a near miss, not a rout), is
+# screened again with elements resolved this finely ...
+_RETRY_MARGIN = 0.01
 _RETRY_RTOL = 1e-9
+# ... and at most this many elements: a corridor that needs more keeps its polyline, quickly.
+_RETRY_MAX_ELEMENTS = 128
 # Every corridor screened within this fraction of the best, and not onto a curve already refined, is refined fully.
 _SCREEN_MARGIN = 5e-3
 # Curves that agree to within this many lattice spacings are one corridor.
@@ -238,9 +242,10 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol):
         quick, failure = None, ""
         if length <= shortest * (1.0 + max(tolerance, _EXCESS_FACTOR * excess)):
             quick, failure = _refined(screen, surface, curve, bounds, rtol=_SCREEN_RTOL, xtol=_SCREEN_XTOL)
-            if quick is not None and not quick.reason and quick.length > length:
+            if quick is not None and not quick.reason and length < quick.length <= length * (1 + _RETRY_MARGIN):
                 # Coarse elements let the discrete energy hide the terrain between nodes: resolve finer.
-                quick, failure = _refined(screen, surface, curve, bounds, rtol=_RETRY_RTOL, xtol=_SCREEN_XTOL)
+                quick, failure = _refined(screen, surface, curve, bounds, rtol=_RETRY_RTOL, xtol=_SCREEN_XTOL,
+                                          max_elements=_RETRY_MAX_ELEMENTS)
             if quick is not None and (quick.reason or quick.length > length):
                 # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
                 failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
