@@ -160,8 +160,10 @@ class Planner(HoldsLock):
     stencil : {8, 16, 32}, optional
         Lattice neighbourhood (default 16).
     resolution : int, optional
-        Lattice grid points per side (default 33; 25 for the first global
-        stage of ``geodesic``, which refines it where needed).
+        Lattice grid points per side (default 33). For ``geodesic``, the
+        first global stage's: by default set by the terrain's own scale of
+        variation (about six points per wavelength, 25 at least; see
+        :mod:`rmdijkstra.geodesic.scale`), and refined where needed.
     rtol : float, optional
         ``geodesic`` only: the relative error of the length to aim for (default 1e-10).
     memory_budget : float, optional

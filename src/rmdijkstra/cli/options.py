@@ -130,8 +130,9 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
                        f"(default {DEFAULT_STENCIL})")
     group.add_argument("--resolution", type=int, metavar="M", action=Once,
                        help=f"--graph lattice: grid points per side (default {DEFAULT_RESOLUTION}"
-                       + (f"; {DEFAULT_GEODESIC_RESOLUTION} for the first global stage of --method geodesic, which "
-                          "refines it where needed" if geodesic else "") + "); replaces --samples")
+                       + ("; for --method geodesic's first global stage, set by the terrain's scale of variation "
+                          f"(at least {DEFAULT_GEODESIC_RESOLUTION}) and refined where needed" if geodesic else "")
+                       + "); replaces --samples")
     if geodesic:
         group.add_argument("--rtol", type=float, metavar="TOL", action=Once,
                            help=f"--method geodesic: relative accuracy of the length to aim for (default "
