@@ -356,3 +356,15 @@ def test_at_utm_coordinates_a_10_m_route_does_not_claim_more_than_rounding_allow
     true = math.hypot(along, (-b * 7 + a * 3) - (-b * 2 + a * 6))
     assert abs(result.length - true) / true <= result.error_estimate
     assert abs(result.length - true) / true <= 1e-9
+
+
+def test_a_curve_whose_breaks_moved_is_checked_against_the_bounds_again():
+    """One hill near the lower bound: sliding the breaks (at the contact's corners) once took the
+    converged curve 1.5e-7 out of the box, unchecked."""
+    result = plan("3*exp(-((x-5.3)**2+(y-2)**2)/8)", (1, 1), (9, 1.3), bounds=(0, 10, 0, 10), method="geodesic")
+    dense = result.smooth_curve(np.linspace(0, 1, 200_001))
+    assert result.diagnostics["converged"]
+    assert dense[:, 1].min() >= -1e-9 * 10
+    tight = plan("3*exp(-((x-5.3)**2+(y-2)**2)/8)", (1, 1), (9, 1.3), bounds=(0, 10, 0, 10), method="geodesic",
+                 rtol=1e-13)
+    assert abs(result.length - tight.length) <= (result.error_estimate + 1e-13) * tight.length

@@ -184,7 +184,7 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
     failure : str
         Empty, or why the curve could not be resolved within ``max_elements``.
     """
-    steps = 0
+    steps, rebreaks = 0, 0
     while True:
         # A few Newton steps show where elements are missing; a curve is solved fully only once resolved,
         # and checked again after (solving moves it, and may take it out of the bounds between nodes).
@@ -195,29 +195,27 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
             curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
             steps += taken
             unresolved = _unresolved(surface, curve, bounds, threshold)
-        if not unresolved.any():
-            break
-        if curve.elements + int(unresolved.sum()) > max_elements:
-            return curve, steps, False, (f"the path needs more than {max_elements} elements: the surface is not "
-                                         "smooth along it")
-        curve = curve.split(unresolved)
-    # Energy at fixed breaks is minimised at constant speed within each element; the length is
-    # minimised once every element's share of t is its share of the length. On smooth terrain that
-    # holds already; where the path has a corner (a crease of the surface) the corner sits at a
-    # break, and moving the breaks to their lengths lets it slide to where the length is least.
-    for _ in range(_MAX_REBREAKS):
+        if unresolved.any():
+            if curve.elements + int(unresolved.sum()) > max_elements:
+                return curve, steps, False, (f"the path needs more than {max_elements} elements: the surface is "
+                                             "not smooth along it")
+            curve = curve.split(unresolved)
+            continue
+        # Energy at fixed breaks is minimised at constant speed within each element; the length is
+        # minimised once every element's share of t is its share of the length. On smooth terrain that
+        # holds already; where the path has a corner (a crease of the surface) the corner sits at a
+        # break, and moving the breaks to their lengths lets it slide to where the length is least.
+        # A moved curve is resolved and checked again, like any other.
         if not solved or curve.elements == 1 or curve.corner_angles().max() <= _CORNER_ANGLE:
             return curve, steps, solved, ""
         breaks = _breaks_by_length(surface, curve)
-        if not np.all(np.diff(breaks) > 0):
-            break  # a degenerate element: leave the breaks alone
-        if np.max(np.abs(breaks - curve.breaks)) <= threshold:
-            return curve, steps, solved, ""
+        if not np.all(np.diff(breaks) > 0) or np.max(np.abs(breaks - curve.breaks)) <= threshold:
+            return curve, steps, solved, ""  # settled (or a degenerate element: the breaks stay)
+        if rebreaks == _MAX_REBREAKS:
+            return curve, steps, False, ("the path's corners did not settle (it crosses a crease of the surface, "
+                                         "where its direction jumps)")
+        rebreaks += 1
         curve = SpectralCurve(breaks, curve.nodes, curve.degree)
-        curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
-        steps += taken
-    return curve, steps, False, ("the path's corners did not settle (it crosses a crease of the surface, where "
-                                 "its direction jumps)")
 
 
 def _breaks_by_length(surface, curve: SpectralCurve) -> np.ndarray:
