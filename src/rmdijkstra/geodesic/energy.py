@@ -61,11 +61,6 @@ def _band_layout(K: int, p: int):
     return u, rows, cols, flat.reshape(-1), n
 
 
-def _element_values(curve: SpectralCurve, X, Y, Z):
-    index = curve.element_index
-    return X[index], Y[index], Z[index]
-
-
 def curve_energy(D: np.ndarray, weights: np.ndarray, widths: np.ndarray, Xe, Ye, Ze) -> float:
     """The discrete energy, ``sum_k w_k sum_i W_i ((D X)_i^2 + (D Y)_i^2 + (D Z)_i^2) / w_k^2`` over elements.
 

@@ -117,8 +117,8 @@ def _measured(surface, curve) -> tuple[float, bool]:
     return length, converged
 
 
-def _lifted_length(surface, curve) -> float:
-    """A cheap scale for the curve: the length of the lifted polygon through its nodes."""
+def _lifted_length(surface, curve) -> tuple[float, np.ndarray]:
+    """A cheap scale for the curve, the length of the lifted polygon through its nodes, and the heights there."""
     Z = evaluate_height(surface, curve.nodes[:, 0], curve.nodes[:, 1])
     return float(np.sqrt((np.diff(curve.nodes, axis=0) ** 2).sum(axis=1) + np.diff(Z) ** 2).sum()), Z
 
@@ -218,13 +218,21 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
         curve = SpectralCurve(breaks, curve.nodes, curve.degree)
 
 
-def _breaks_by_length(surface, curve: SpectralCurve) -> np.ndarray:
-    """(K + 1,) breaks at each element's share of the curve's surface length."""
-    points, velocities, weights = curve.quadrature(_CURVE_POINTS_PER_DEGREE * curve.degree)
+def _piece_integrals(surface, points, velocities, weights, pieces: int) -> tuple[np.ndarray, np.ndarray]:
+    """Surface length and rise ``int grad z . c' dt`` of each of ``pieces`` equal runs of quadrature points.
+
+    ``points``, ``velocities`` (M, 2) and ``weights`` (M,) hold the pieces' rules one after another.
+    """
     gx, gy = evaluate_gradient(surface, points[:, 0], points[:, 1])
     rise = gx * velocities[:, 0] + gy * velocities[:, 1]
     speed = np.sqrt((velocities**2).sum(axis=1) + rise * rise)
-    per_element = (weights * speed).reshape(curve.elements, -1).sum(axis=1)
+    return (weights * speed).reshape(pieces, -1).sum(axis=1), (weights * rise).reshape(pieces, -1).sum(axis=1)
+
+
+def _breaks_by_length(surface, curve: SpectralCurve) -> np.ndarray:
+    """(K + 1,) breaks at each element's share of the curve's surface length."""
+    per_element, _ = _piece_integrals(surface, *curve.quadrature(_CURVE_POINTS_PER_DEGREE * curve.degree),
+                                      curve.elements)
     # An element never shrinks below a fraction of its width: a degenerate one keeps a share of t.
     per_element = np.maximum(per_element / per_element.sum(), _MIN_SHARE * curve.widths)
     breaks = np.r_[0.0, np.cumsum(per_element)] / per_element.sum()
@@ -363,10 +371,8 @@ def check_rise(surface: Surface, curve) -> None:
         points = (ends[:-1, None, :] + nodes[None, :, None] * d[:, None, :]).reshape(-1, 2)
         velocities = np.repeat(d, len(nodes), axis=0)
         weights, pieces = np.tile(rule, len(d)), len(d)
-    gx, gy = evaluate_gradient(surface, points[:, 0], points[:, 1])
-    rise = gx * velocities[:, 0] + gy * velocities[:, 1]
-    integrated = (weights * rise).reshape(pieces, -1).sum(axis=1)
-    length = float(weights @ np.sqrt((velocities**2).sum(axis=1) + rise * rise))
+    lengths, integrated = _piece_integrals(surface, points, velocities, weights, pieces)
+    length = float(lengths.sum())
     heights = evaluate_height(surface, ends[:, 0], ends[:, 1])
     mismatch = np.abs(integrated - np.diff(heights))
     suspect = np.flatnonzero(mismatch > RISE_AGREEMENT * length)
