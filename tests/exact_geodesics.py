@@ -460,6 +460,8 @@ class GeodesicCase:
         Cross-method cases: the shortest geodesic shooting found (the true length is at most this).
     note : str
         How ``exact`` was obtained.
+    rm_slack : float or None
+        How much longer rm-dijkstra's 2000-sample path may be, where the tests' default is too tight.
     """
 
     name: str
@@ -474,6 +476,7 @@ class GeodesicCase:
     other_side: float | None = None
     upper_bound: float | None = None
     note: str = ""
+    rm_slack: float | None = None
 
 
 def _check_inside(name: str, xy: np.ndarray, bounds) -> None:
@@ -701,6 +704,11 @@ CASES: list[GeodesicCase] = [
     ridge_case("sin A=5 k=1", RidgeSurface("sin", 5.0, 1.0), _BOX, (1, 2), (9, 7)),
     ridge_case("sin A=10 k=1 along (0.8, -0.6)", RidgeSurface("sin", 10.0, 1.0, (0.8, -0.6), 0.5), _BOX,
                (2, 6), (8, 3)),
+    # Slopes of 30 and 9 crossed obliquely: heights at the nodes alone let Newton hop the crests
+    # (the screened curve came out longer than its lattice polyline, and the method returned that).
+    ridge_case("sin A=10 k=3", RidgeSurface("sin", 10.0, 3.0), _BOX, (1, 1), (9, 9)),
+    ridge_case("sin A=3 k=3 along 0.7 rad", RidgeSurface("sin", 3.0, 3.0, (math.cos(0.7), math.sin(0.7))), _BOX,
+               (1, 1), (9, 9), rm_slack=0.08),  # rm-dijkstra's 2000 samples: 6.4 % longer (seed 0)
     ridge_case("sin A=100 k=10", RidgeSurface("sin", 100.0, 10.0), _BOX, (1, 1), (9, 9),
                rtol=STEEP_RTOL, expensive=True),
     ridge_case("tanh cliff 5*tanh(4(x-y)/sqrt2)", RidgeSurface("tanh", 5.0, 4.0, (1.0, -1.0)), _BOX, (2, 6), (7, 3)),

@@ -152,7 +152,7 @@ def test_length_is_the_smooth_curves_surface_length(case):
 @pytest.mark.parametrize("case", _params(RM_CASES))
 def test_rm_dijkstra_2000_is_longer_but_close(case):
     result, rm = geodesic(case), rm_dijkstra(case)
-    slack = CROSS_SLACK if case.kind == "cross-method" else RM_SLACK
+    slack = case.rm_slack or (CROSS_SLACK if case.kind == "cross-method" else RM_SLACK)
     assert result.length <= rm.length, f"geodesic {result.length!r} > rm-dijkstra {rm.length!r}"
     assert rm.length <= result.length * (1 + slack), f"rm-dijkstra {rm.length / result.length - 1:.2%} longer"
 

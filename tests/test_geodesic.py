@@ -26,8 +26,9 @@ def test_paper_scenarios_within_1e8_of_the_true_geodesic(name):
     result = scenario(name).plan("geodesic")
     true = TRUE_LENGTHS[name]
     assert abs(result.length - true) <= 1e-8 * true
-    # The error estimate is honest: the actual error is not above it (beyond the references' own 1e-12).
-    assert abs(result.length - true) <= result.error_estimate + 1e-12 * true
+    # The error estimate (relative) is honest: the actual relative error is not above it (beyond the
+    # references' own 1e-12).
+    assert abs(result.length - true) / true <= result.error_estimate + 1e-12
     assert result.diagnostics["converged"]
 
 

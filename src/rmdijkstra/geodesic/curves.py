@@ -55,6 +55,27 @@ def spectral_matrices(p: int):
     return t, D, A
 
 
+@lru_cache(maxsize=64)
+def interpolation_matrix(p: int, q: int) -> np.ndarray:
+    """(q + 1, p + 1): values at the degree-q Lobatto points of the interpolant through the degree-p ones.
+
+    Barycentric weights of the Chebyshev-Lobatto points (alternating signs, halved at the ends).
+    """
+    x = np.cos(np.pi * np.arange(p + 1) / p)
+    y = np.cos(np.pi * np.arange(q + 1) / q)
+    weights = (-1.0) ** np.arange(p + 1)
+    weights[[0, -1]] *= 0.5
+    difference = y[:, None] - x[None, :]
+    exact = np.isclose(difference, 0.0, rtol=0.0, atol=1e-15)
+    difference[exact] = 1.0
+    P = weights[None, :] / difference
+    P /= P.sum(axis=1, keepdims=True)
+    hit = exact.any(axis=1)
+    P[hit] = exact[hit].astype(float)
+    P.setflags(write=False)
+    return P
+
+
 def chebyshev_points(p: int) -> np.ndarray:
     """The p + 1 Chebyshev-Lobatto points of [0, 1], increasing."""
     return spectral_matrices(p)[0]

@@ -4,11 +4,16 @@ The energy of the lifted curve ``E = int |d/dt (x, y, z(x, y))|^2 dt`` is
 minimised by the constant-speed geodesics (the length itself is
 parametrisation-invariant, so its Hessian is singular). On an element of
 width w with nodal values u, ``int (du/dt)^2 dt = u^T A u / w``
-(:func:`~rmdijkstra.geodesic.curves.spectral_matrices`); with Z = z(X, Y) at
-the nodes the energy is the sum over elements of
-``(X^T A X + Y^T A Y + Z^T A Z) / w``. Its gradient and Hessian need the
-surface's gradient and second derivatives at the nodes only. Ordered node by
-node (x, then y), the Hessian is banded with half-bandwidth 2p + 1, so a
+(:func:`~rmdijkstra.geodesic.curves.spectral_matrices`). The heights are
+taken at the q + 1 Lobatto points of degree q = 1.5 p, where the curve is
+its interpolant ``P X``: with Z = z(P X, P Y) the energy is the sum over
+elements of ``(X^T A X + Y^T A Y + Z^T A' Z) / w`` (A' of degree q).
+Heights at the nodes alone would let a step hop a steep crest between two
+nodes: the nodal energy falls while the curve's real energy soars (on
+``10 sin(3x)`` twentyfold in three steps). Its gradient and Hessian need the
+surface's gradient and second derivatives at those points only (no third
+derivatives: Z depends on the positions, not the velocities). Ordered node
+by node (x, then y), the Hessian is banded with half-bandwidth 2p + 1, so a
 Newton step costs O(K p^3) however many elements K there are.
 
 The bounds enter as box constraints on the node coordinates, handled by
@@ -28,7 +33,7 @@ from scipy.linalg import cho_solve_banded, cholesky_banded
 
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 from ..metric import clenshaw_curtis
-from .curves import SpectralCurve, spectral_matrices
+from .curves import SpectralCurve, interpolation_matrix, spectral_matrices
 
 __all__ = ["minimise_energy", "curve_energy"]
 
@@ -38,7 +43,11 @@ _DAMPING_GROWTH = 100.0
 _DAMPING_TRIES = 20
 # Backtracking line search: halvings at most, and the energy's allowed rounding increase.
 _LINE_SEARCH_HALVINGS = 40
+_LINE_SEARCH_DOUBLINGS = 20
 _ENERGY_ROUNDING = 1e-14
+# Heights enter the energy at the Lobatto points of this many times the elements' degree: 2 cost a
+# fifth more per step and converged 10 sin(3x) four times slower than 1.5 (more Gauss-Newton steps).
+_HEIGHT_POINTS_PER_DEGREE = 1.5
 # Second derivatives by central differences of the gradient step this fraction of the curve's extent.
 _HESSIAN_STEP = np.finfo(float).eps ** (1 / 3)
 
@@ -61,15 +70,17 @@ def _band_layout(K: int, p: int):
     return u, rows, cols, flat.reshape(-1), n
 
 
-def curve_energy(D: np.ndarray, weights: np.ndarray, widths: np.ndarray, Xe, Ye, Ze) -> float:
-    """The discrete energy, ``sum_k w_k sum_i W_i ((D X)_i^2 + (D Y)_i^2 + (D Z)_i^2) / w_k^2`` over elements.
+def curve_energy(D: np.ndarray, weights: np.ndarray, widths: np.ndarray, Xe, Ye,
+                 fine_D: np.ndarray, fine_weights: np.ndarray, Zf) -> float:
+    """The discrete energy: ``sum_k (W (D X)^2 + W (D Y)^2 + W' (D' Z)^2) / w_k`` over elements.
 
     Summed as squares of derivatives (all terms positive), not as ``X^T A X``,
     whose terms are far larger than their sum and would bury a Newton step's
-    change in rounding. ``Xe``, ``Ye``, ``Ze`` are (K, p + 1) nodal values.
+    change in rounding. ``Xe``, ``Ye`` are (K, p + 1) nodal values; ``Zf`` (K, q + 1) the heights at
+    the finer points, with their own differentiation matrix and weights.
     """
-    dX, dY, dZ = Xe @ D.T, Ye @ D.T, Ze @ D.T
-    total = (dX * dX + dY * dY + dZ * dZ) @ weights
+    dX, dY, dZ = Xe @ D.T, Ye @ D.T, Zf @ fine_D.T
+    total = (dX * dX + dY * dY) @ weights + (dZ * dZ) @ fine_weights
     return float((total / widths).sum())
 
 
@@ -95,7 +106,7 @@ def _solve(newton: np.ndarray, gauss_newton: np.ndarray, rhs: np.ndarray) -> np.
     """
     step = _cholesky_step(newton, rhs)
     if step is not None:
-        return step
+        return step, True
     u = gauss_newton.shape[0] - 1
     scale = float(np.max(np.abs(gauss_newton[u]))) or 1.0
     mu = 0.0
@@ -104,9 +115,9 @@ def _solve(newton: np.ndarray, gauss_newton: np.ndarray, rhs: np.ndarray) -> np.
         damped[u] += mu
         step = _cholesky_step(damped, rhs)
         if step is not None:
-            return step
+            return step, False
         mu = _FIRST_DAMPING * scale if mu == 0.0 else _DAMPING_GROWTH * mu
-    return rhs / scale  # steepest descent, scaled: the damping never made the matrix definite
+    return rhs / scale, False  # steepest descent, scaled: the damping never made the matrix definite
 
 
 def _projected_move(X, Y, delta, lower, upper) -> float:
@@ -150,6 +161,11 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     K, p = curve.elements, curve.degree
     _, D, A = spectral_matrices(p)
     W = clenshaw_curtis(p)
+    # The heights are sampled on finer points than the nodes, so that no step can hop a crest between two.
+    q = int(round(_HEIGHT_POINTS_PER_DEGREE * p))
+    _, fine_D, fine_A = spectral_matrices(q)
+    fine_W = clenshaw_curtis(q)
+    P = interpolation_matrix(p, q)
     widths = curve.widths
     u, rows, cols, flat, n = _band_layout(K, p)
     # Coordinates relative to the start: far from the origin (UTM metres) their differences keep every digit.
@@ -170,32 +186,41 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     band_rows = np.clip(band_rows, 0, n - 1)
     ends_touched = valid & (ends[band_rows] | ends[None, :])
     index = curve.element_index
-    node_a, coord_a, node_b, coord_b = rows // 2, rows % 2, cols // 2, cols % 2
-    A_pairs, same_coordinate = A[node_a, node_b], (coord_a == coord_b).astype(float)
+    plane = 2.0 * A[None, :, :] / widths[:, None, None]  # (K, p + 1, p + 1): the x-x and y-y blocks' plane part
+
+    def heights(Xe, Ye):
+        """(K, q + 1) heights at the finer points of the elements with nodal values Xe, Ye (relative)."""
+        return evaluate_height(surface, Xe @ P.T + origin[0], Ye @ P.T + origin[1])
+
     for step in range(1, max_steps + 1):
-        x, y = X + origin[0], Y + origin[1]
-        Z = evaluate_height(surface, x, y)
-        gx, gy = evaluate_gradient(surface, x, y)
-        hxx, hxy, hyy = evaluate_hessian(surface, x, y, step=step_h)
-        Xe, Ye, Ze = X[index], Y[index], Z[index]
+        Xe, Ye = X[index], Y[index]
+        xf, yf = Xe @ P.T + origin[0], Ye @ P.T + origin[1]
+        Zf = evaluate_height(surface, xf, yf)
+        gx, gy = evaluate_gradient(surface, xf, yf)
+        hxx, hxy, hyy = evaluate_hessian(surface, xf, yf, step=step_h)
         # A u / w = D^T (W * D u) / w: derivatives first, so that offsets in u cancel exactly.
-        AX, AY, AZ = ((W * (u @ D.T)) @ D / widths[:, None] for u in (Xe, Ye, Ze))
-        gxe, gye = gx[index], gy[index]
+        AX, AY = ((W * (v @ D.T)) @ D / widths[:, None] for v in (Xe, Ye))
+        AZ = (fine_W * (Zf @ fine_D.T)) @ fine_D / widths[:, None]  # (K, q + 1)
         gradient = np.empty(n)
-        gradient[0::2] = np.bincount(index.ravel(), (2 * (AX + gxe * AZ)).ravel(), minlength=N)
-        gradient[1::2] = np.bincount(index.ravel(), (2 * (AY + gye * AZ)).ravel(), minlength=N)
-        # Local Gauss-Newton entries on each element's upper triangle, interleaved (x, y) per node:
-        # 2 A_ab / w (delta_cd + g_c(a) g_d(b)) for coordinates c, d of nodes a, b.
-        slopes = np.stack([gxe, gye], axis=-1)  # (K, p + 1, 2)
-        local = (2.0 * A_pairs / widths[:, None]) * (same_coordinate + slopes[:, node_a, coord_a]
-                                                     * slopes[:, node_b, coord_b])
-        gauss_newton = np.bincount(flat, local.ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
-        # The surface's curvature terms, node by node: 2 z'' (A Z) on each node's own 2 x 2 block.
-        AZ_nodes = np.bincount(index.ravel(), AZ.ravel(), minlength=N)
-        newton = gauss_newton.copy()
-        newton[u, 0::2] += 2 * hxx * AZ_nodes
-        newton[u, 1::2] += 2 * hyy * AZ_nodes
-        newton[u - 1, 1::2] += 2 * hxy * AZ_nodes  # the (2n, 2n + 1) entries: first superdiagonal
+        gradient[0::2] = np.bincount(index.ravel(), (2 * (AX + (gx * AZ) @ P)).ravel(), minlength=N)
+        gradient[1::2] = np.bincount(index.ravel(), (2 * (AY + (gy * AZ) @ P)).ravel(), minlength=N)
+        # Local Hessians, node values (x, y) interleaved: Gauss-Newton 2 A / w + 2 J^T A' J / w with
+        # J = [diag(dz/dx) P, diag(dz/dy) P] (the heights' Jacobian), plus the surface's curvature
+        # 2 P^T diag(z_cd A' Z / w) P for each pair (c, d). Batched matrix products, one per kind.
+        J = np.empty((K, q + 1, 2 * (p + 1)))
+        J[:, :, 0::2], J[:, :, 1::2] = gx[:, :, None] * P, gy[:, :, None] * P
+        local_gn = (np.swapaxes(J, 1, 2) * (2.0 / widths)[:, None, None]) @ (fine_A @ J)
+        local_gn[:, 0::2, 0::2] += plane
+        local_gn[:, 1::2, 1::2] += plane
+        weights = np.stack([hxx, hyy, hxy]) * (2.0 * AZ)  # (3, K, q + 1)
+        xx, yy, xy = (P.T * weights[:, :, None, :]) @ P  # each (K, p + 1, p + 1)
+        local = local_gn.copy()
+        local[:, 0::2, 0::2] += xx
+        local[:, 1::2, 1::2] += yy
+        local[:, 0::2, 1::2] += xy
+        local[:, 1::2, 0::2] += xy
+        gauss_newton = np.bincount(flat, local_gn[:, rows, cols].ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
+        newton = np.bincount(flat, local[:, rows, cols].ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
         held = ends.copy()
         if lower is not None:
             position = np.empty(n)
@@ -207,28 +232,41 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             band[touched] = 0.0
             band[u, held] = 1.0
         rhs = np.where(held, 0.0, -gradient)
-        delta = _solve(newton, gauss_newton, rhs)
+        delta, newton_step = _solve(newton, gauss_newton, rhs)
         delta[held] = 0.0
         moved = _projected_move(X, Y, delta, lower, upper) / scale
         if moved <= xtol:
             # A small Newton step proves nothing where the second derivatives are huge (central
             # differences across a crease): the Gauss-Newton step, free of them, must be small too.
-            check = _solve(gauss_newton, gauss_newton, rhs)
+            check, _ = _solve(gauss_newton, gauss_newton, rhs)
             check[held] = 0.0
             checked = _projected_move(X, Y, check, lower, upper) / scale
             if checked > xtol:
                 delta, moved = check, checked
-        energy = curve_energy(D, W, widths, Xe, Ye, Ze)
+        energy = curve_energy(D, W, widths, Xe, Ye, fine_D, fine_W, Zf)
         alpha = 1.0
         for _ in range(_LINE_SEARCH_HALVINGS):  # backtracking line search on the energy, projected
             Xn, Yn = X + alpha * delta[0::2], Y + alpha * delta[1::2]
             if lower is not None:
                 Xn = np.clip(Xn, lower[0], upper[0])
                 Yn = np.clip(Yn, lower[1], upper[1])
-            Zn = evaluate_height(surface, Xn + origin[0], Yn + origin[1])
-            if curve_energy(D, W, widths, Xn[index], Yn[index], Zn[index]) <= energy * (1 + _ENERGY_ROUNDING):
+            Xne, Yne = Xn[index], Yn[index]
+            if curve_energy(D, W, widths, Xne, Yne, fine_D, fine_W, heights(Xne, Yne)) <= energy * (1 + _ENERGY_ROUNDING):
                 break
             alpha *= 0.5
+        if alpha == 1.0 and not newton_step:
+            # The Gauss-Newton step ignores the negative curvature that made Newton's fail: it is often
+            # far too short. Longer steps are tried while they lower the energy further.
+            best = curve_energy(D, W, widths, Xn[index], Yn[index], fine_D, fine_W, heights(Xn[index], Yn[index]))
+            for _ in range(_LINE_SEARCH_DOUBLINGS):
+                alpha *= 2.0
+                Xt, Yt = X + alpha * delta[0::2], Y + alpha * delta[1::2]
+                if lower is not None:
+                    Xt, Yt = np.clip(Xt, lower[0], upper[0]), np.clip(Yt, lower[1], upper[1])
+                trial = curve_energy(D, W, widths, Xt[index], Yt[index], fine_D, fine_W, heights(Xt[index], Yt[index]))
+                if trial >= best:
+                    break
+                Xn, Yn, best = Xt, Yt, trial
         X, Y = Xn, Yn
         if moved <= xtol:
             return SpectralCurve(curve.breaks, np.column_stack([X, Y]) + origin, p), step, True
