@@ -341,6 +341,26 @@ def test_a_gradient_wrong_only_where_the_path_goes_is_caught():
         plan(FunctionSurface(height, gradient), (1, 1), (9, 9), bounds=(0, 10, 0, 10), method="geodesic")
 
 
+def test_a_wrong_gradient_is_caught_on_the_screened_curve_before_any_full_refinement(monkeypatch):
+    """A full refinement on an inconsistent surface can run for minutes: the screened curves are checked first."""
+    import importlib
+
+    corridors = importlib.import_module("rmdijkstra.geodesic.corridors")
+
+    def no_full_refinement(*args, **kwargs):
+        raise AssertionError("refined fully before the gradient was checked")
+
+    monkeypatch.setattr(corridors, "refine", no_full_refinement)
+
+    def gradient(x, y):  # the height's gradient plus a bump of 0.5 at (4.5, 4.5), on the diagonal
+        bump = 0.5 * np.exp(-((x - 4.5) ** 2 + (y - 4.5) ** 2) / 0.3)
+        return np.cos(x) * np.cos(y) + 0.1 * y + bump, -np.sin(x) * np.sin(y) + 0.1 * x
+
+    surface = FunctionSurface(lambda x, y: np.sin(x) * np.cos(y) + 0.1 * x * y, gradient)
+    with pytest.raises(rmdijkstra.SurfaceError, match=r"along the path near \(x, y\) = \(4\.[0-9]+, 4\."):
+        plan(surface, (1, 1), (9, 9), bounds=(0, 10, 0, 10), method="geodesic")
+
+
 def test_at_utm_coordinates_a_10_m_route_does_not_claim_more_than_rounding_allows():
     """A tanh cliff 10 m wide at x ~ 5e5: coordinates hold only ~1e-10 m, which the estimate must own."""
     import math

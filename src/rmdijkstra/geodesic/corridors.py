@@ -63,6 +63,9 @@ _RETRY_MARGIN = 0.01
 _RETRY_RTOL = 1e-9
 # ... and at most this many elements: a corridor that needs more keeps its polyline, quickly.
 _RETRY_MAX_ELEMENTS = 128
+# A screened curve's rise may disagree with its gradient's integral by this fraction of its length: its
+# wide elements can hold a crease that defeats even composite quadrature, and a wrong gradient is gross.
+_SCREEN_RISE_AGREEMENT = 1e-3
 # Every corridor screened within this fraction of the best, and not onto a curve already refined, is refined fully.
 _SCREEN_MARGIN = 5e-3
 # Curves that agree to within this many lattice spacings are one corridor.
@@ -250,6 +253,9 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol):
                 # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
                 failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
             if quick is not None:
+                # A gradient at odds with its height makes every length wrong: caught here, before the
+                # full refinements (which on such a surface may run for minutes), not only at the end.
+                check_rise(surface, quick.curve, agreement=_SCREEN_RISE_AGREEMENT)
                 shortest, excess = min(shortest, quick.length), max(excess, length / quick.length - 1.0)
         candidates[i] = _Candidate(path, float(cost), nodes[path], length, quick, failure=failure)
     # The near-best ones that did not converge onto a curve already refined are refined fully.

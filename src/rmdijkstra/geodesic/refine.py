@@ -350,7 +350,7 @@ def _composite_rise(surface, curve: SpectralCurve, elements: np.ndarray) -> np.n
     return (rise * np.tile(rule, _RISE_PANELS)).sum(axis=1) * width / _RISE_PANELS
 
 
-def check_rise(surface: Surface, curve) -> None:
+def check_rise(surface: Surface, curve, agreement: float = RISE_AGREEMENT) -> None:
     """Raise SurfaceError where the surface's gradient, integrated along a path, misstates its height's rise.
 
     On every element of a SpectralCurve (every segment of a (m, 2) polyline),
@@ -360,6 +360,7 @@ def check_rise(surface: Surface, curve) -> None:
     length describes no curve. A check at a few points
     (:func:`~rmdijkstra.surfaces.check.check_gradient`) misses an error
     confined to one place; this one looks exactly where the path goes.
+    ``agreement`` is the allowed mismatch per element, relative to the path's length.
     """
     if isinstance(curve, SpectralCurve):
         points, velocities, weights = curve.quadrature(_CURVE_POINTS_PER_DEGREE * curve.degree)
@@ -375,13 +376,13 @@ def check_rise(surface: Surface, curve) -> None:
     length = float(lengths.sum())
     heights = evaluate_height(surface, ends[:, 0], ends[:, 1])
     mismatch = np.abs(integrated - np.diff(heights))
-    suspect = np.flatnonzero(mismatch > RISE_AGREEMENT * length)
+    suspect = np.flatnonzero(mismatch > agreement * length)
     if suspect.size and isinstance(curve, SpectralCurve):
         # A crease inside an element defeats its Clenshaw-Curtis rule: integrate those again, piecewise.
         integrated[suspect] = _composite_rise(surface, curve, suspect)
         mismatch = np.abs(integrated - np.diff(heights))
     worst = int(np.argmax(mismatch))
-    if mismatch[worst] > RISE_AGREEMENT * length:
+    if mismatch[worst] > agreement * length:
         x, y = 0.5 * (ends[worst] + ends[worst + 1])
         raise SurfaceError(
             f"surface gradient(x, y) disagrees with its height(x, y) along the path near (x, y) = ({x:.6g}, {y:.6g}): "
