@@ -57,6 +57,9 @@ _CORRIDOR_SEPARATION = 2.5
 # its square, ample to rank them within the screening margin), with a loose Newton stop.
 _SCREEN_RTOL = 1e-5
 _SCREEN_XTOL = 1e-5
+# ... on elements of this degree (a full refinement raises them to ELEMENT_DEGREE): at 1e-5 lower degrees
+# on more elements cost less per Newton step (one-peak 25.9 ms against 27.8 at 12 and 30.6 at 16).
+_SCREEN_DEGREE = 10
 # A screened curve longer than its polyline, by at most this fraction (a near miss, not a rout), is
 # screened again with elements resolved this finely ...
 _RETRY_MARGIN = 0.01
@@ -181,7 +184,7 @@ def _dense(vertices, step):
 def _corridor_start(surface, vertices):
     """The corridor polyline's measured length, and a first spectral curve along it at its surface arc length."""
     length, per_segment = polyline_length(surface, vertices, per_segment=True, warn=False)
-    return length, first_curve(vertices, np.r_[0.0, np.cumsum(per_segment)])
+    return length, first_curve(vertices, np.r_[0.0, np.cumsum(per_segment)], degree=_SCREEN_DEGREE)
 
 
 @dataclass(frozen=True, eq=False)
