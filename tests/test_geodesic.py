@@ -369,7 +369,9 @@ def test_at_utm_coordinates_a_10_m_route_does_not_claim_more_than_rounding_allow
 
     x0, y0 = 500000.0, 5200000.0
     cliff = f"5*tanh(4*((x-{x0})-(y-{y0}))/sqrt(2))"
-    result = plan(cliff, (x0 + 2, y0 + 6), (x0 + 7, y0 + 3), bounds=(x0, x0 + 10, y0, y0 + 10), method="geodesic")
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="below what rounding allows .* far from the origin"):
+        result = plan(cliff, (x0 + 2, y0 + 6), (x0 + 7, y0 + 3), bounds=(x0, x0 + 10, y0, y0 + 10),
+                      method="geodesic")
     a, b = 1 / math.sqrt(2), -1 / math.sqrt(2)
     u0, u1 = a * 2 + b * 6, a * 7 + b * 3
     along = quad(lambda u: math.sqrt(1 + (20 / math.cosh(4 * u) ** 2) ** 2), u0, u1, epsabs=0, epsrel=1e-13,

@@ -311,7 +311,8 @@ def refine(
         if not _inside(fine, bounds):  # the finer curve strays out: the coarse one, inside, is the candidate
             fine_solved = False
         shorter, length = (fine, fine_length) if fine_length <= coarse_length and fine_solved else (curve, coarse_length)
-        estimate = max(abs(coarse_length - fine_length) / length, _rounding_floor(curve))
+        floor = _rounding_floor(curve)
+        estimate = max(abs(coarse_length - fine_length) / length, floor)
         if length < best_length:
             best, best_length, best_estimate = shorter, length, estimate
         if not (coarse_ok and fine_ok):
@@ -321,6 +322,13 @@ def refine(
             return Refined(best, best_length, estimate, best.elements, best.degree, tuple(lengths), steps, True)
         elif not (solved and fine_solved):
             reason = "Newton's method did not settle"
+        elif estimate == floor:
+            # Finer elements cannot help: the coordinates' own rounding is the error (far from the origin).
+            far = floor > _ROUNDING_ULPS * np.finfo(float).eps  # the coordinates' size, not the lengths' ulps
+            reason = (f"rtol={rtol:g} is below what rounding allows (about {floor:.1e} relative" +
+                      ("; the coordinates are far from the origin for a path this short: shift them towards it)"
+                       if far else ")"))
+            break
         else:
             reason = ""
         threshold /= _TAIL_TIGHTENING
