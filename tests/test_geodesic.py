@@ -391,3 +391,16 @@ def test_a_curve_whose_breaks_moved_is_checked_against_the_bounds_again():
     tight = plan("3*exp(-((x-5.3)**2+(y-2)**2)/8)", (1, 1), (9, 1.3), bounds=(0, 10, 0, 10), method="geodesic",
                  rtol=1e-13)
     assert abs(result.length - tight.length) <= (result.error_estimate + 1e-13) * tight.length
+
+
+def test_a_finer_lattice_of_the_users_choice_keeps_the_best_corridor():
+    """20 random hills, corner to corner: at resolution 65 four lattice paths a few spacings apart took every
+    corridor slot and all screened onto one geodesic, 0.3 % longer than one the terrain's own lattice finds."""
+    from exact_geodesics import HillsSurface
+
+    hills = HillsSurface.random(23, 20, (0, 10, 0, 10), amplitude=(0.5, 3.0), sigma=(0.4, 2.0))
+    default = plan(hills, (0, 10), (10, 0), bounds=(0, 10, 0, 10), method="geodesic")
+    fine = plan(hills, (0, 10), (10, 0), bounds=(0, 10, 0, 10), method="geodesic", resolution=65)
+    assert default.diagnostics["converged"] and fine.diagnostics["converged"]
+    assert fine.length == pytest.approx(default.length, rel=1e-10)
+    assert default.length < 17.1  # the geodesic of 17.09800, not the one of 17.14915

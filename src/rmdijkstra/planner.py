@@ -36,7 +36,7 @@ from .errors import InvalidValueError, NoPathError
 from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic
 from .geodesic.curves import PolylineCurve
 from .geodesic.scale import terrain_resolution
-from .methods import DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
+from .methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
 from .metric import lift, polyline_length, quadrature_points
 from .results import DistanceField, PlanResult, _picklable
 from .roadmap.graphs import knn_pairs, lattice_points, prm_k, prm_radius
@@ -226,10 +226,14 @@ class Planner(HoldsLock):
             bounds = getattr(self.surface, "bounds", None)
         self.bounds = None if bounds is None else as_bounds(bounds)
         self.surface = _scaled_to(self.surface, self.bounds, None)  # before anything differences it
-        if options.info.search == "geodesic" and resolution is None and self.bounds is not None:
-            # The first lattice resolves the terrain's own scale of variation, not a fixed grid.
-            options = options.resolved(resolution=terrain_resolution(self.surface, self.bounds, options.resolution,
-                                                                     MAX_RESOLUTION))
+        # The lattice that resolves the terrain's own scale of variation: the geodesic's first lattice (unless
+        # the user chose one), and what sets how far apart two corridors must lie to be distinct.
+        self._feature_resolution = None
+        if options.info.search == "geodesic" and self.bounds is not None:
+            self._feature_resolution = terrain_resolution(self.surface, self.bounds, DEFAULT_GEODESIC_RESOLUTION,
+                                                          MAX_RESOLUTION)
+            if resolution is None:
+                options = options.resolved(resolution=max(options.resolution, self._feature_resolution))
         self.seed = None
         lattice = options.graph == "lattice"
         generator = None
@@ -601,7 +605,8 @@ class Planner(HoldsLock):
     def _geodesic(self, start, goal, began) -> PlanResult:
         options = self.options
         found = find_geodesic(self.surface, start, goal, self.bounds, self._lattice_at,
-                              resolution=options.resolution, rtol=options.rtol)
+                              resolution=options.resolution, rtol=options.rtol,
+                              feature_resolution=self._feature_resolution)
         searched = time.perf_counter()
         if found is None:
             raise NoPathError(start, goal, "the lattice graph is disconnected; raise resolution")

@@ -225,15 +225,21 @@ def _refined(how, surface, curve, bounds, **options) -> tuple[Refined | None, st
         return None, str(error)
 
 
-def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol):
+def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution=None):
     """One global stage on the lattice ``roadmap``, then screening and refinement of its corridors."""
     connections = roadmap.connect(np.vstack([start, goal]))
     graph = roadmap.with_points(2, connections)
     n = len(roadmap.nodes)
     nodes = np.vstack([roadmap.nodes, start, goal])
     resolution = int(round(np.sqrt(n)))
-    spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (resolution - 1)
-    corridors = _corridors(nodes, graph, n, n + 1, tolerance, spacing)
+    extent = max(bounds[1] - bounds[0], bounds[3] - bounds[2])
+    spacing = extent / (resolution - 1)
+    # Corridors are distinct when they lie apart by a few spacings of the lattice that resolves the
+    # terrain's features, not of a finer one: there, paths a little apart are one corridor, and would
+    # take every slot (on 20 random hills at resolution 65 all four screened onto one curve, 0.3 % longer
+    # than a corridor the first lattice had found).
+    apart = spacing if feature_resolution is None else max(spacing, extent / (feature_resolution - 1))
+    corridors = _corridors(nodes, graph, n, n + 1, tolerance, apart)
     if not corridors:
         return None
     # Every corridor's polyline is measured (it is a candidate), and, shortest first, screened coarsely
@@ -302,6 +308,7 @@ def find_geodesic(
     resolution: int = DEFAULT_GEODESIC_RESOLUTION,
     corridor_tolerance: float = DEFAULT_CORRIDOR_TOLERANCE,
     rtol: float = DEFAULT_RTOL,
+    feature_resolution: int | None = None,
 ) -> GeodesicSearch | None:
     """The shortest smooth geodesic from ``start`` to ``goal`` inside ``bounds``.
 
@@ -329,6 +336,10 @@ def find_geodesic(
         Corridors whose lattice cost is within this fraction of the best are refined too.
     rtol : float
         Relative accuracy the refinement aims for (its error estimate).
+    feature_resolution : int, optional
+        Points per side of the lattice that resolves the terrain's features
+        (:func:`~rmdijkstra.geodesic.scale.terrain_resolution`): corridors must lie a few of its
+        spacings apart to be distinct, however fine the lattice searched. By default the searched one's.
 
     Returns
     -------
@@ -337,7 +348,8 @@ def find_geodesic(
     tolerance, previous_excess, retried = corridor_tolerance, np.inf, False
     stages = []  # every lattice's result: a corridor found on a coarser one may still be the shortest
     while True:
-        searched = _search_once(surface, start, goal, bounds, lattice(resolution), tolerance, rtol)
+        searched = _search_once(surface, start, goal, bounds, lattice(resolution), tolerance, rtol,
+                                feature_resolution)
         if searched is None:
             return None
         stages.append(searched)

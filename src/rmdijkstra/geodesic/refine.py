@@ -168,12 +168,14 @@ def _unresolved(surface, curve: SpectralCurve, bounds, threshold: float) -> np.n
     return (curve.element_tails(heights[:, None]) / scale > threshold) | (overshoot(curve, bounds) > _bounds_slack(bounds))
 
 
-def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_elements):
+def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_elements, settle_corners=True):
     """Newton rounds, splitting the unresolved elements, until every element's tail is below ``threshold``.
 
     An element that strays outside the bounds between its nodes by more than
     :data:`BOUNDS_ROUNDING` of the workspace is unresolved too: it holds the
-    kink where the geodesic meets the bounds.
+    kink where the geodesic meets the bounds. With ``settle_corners``, a
+    solved curve that turns at its breaks has them slid to their shares of
+    the length (see below) and is resolved again.
 
     Returns
     -------
@@ -206,7 +208,7 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
         # holds already; where the path has a corner (a crease of the surface) the corner sits at a
         # break, and moving the breaks to their lengths lets it slide to where the length is least.
         # A moved curve is resolved and checked again, like any other.
-        if not solved or curve.elements == 1 or curve.corner_angles().max() <= _CORNER_ANGLE:
+        if not (solved and settle_corners) or curve.elements == 1 or curve.corner_angles().max() <= _CORNER_ANGLE:
             return curve, steps, solved, ""
         breaks = _breaks_by_length(surface, curve)
         if not np.all(np.diff(breaks) > 0) or np.max(np.abs(breaks - curve.breaks)) <= threshold:
@@ -250,8 +252,10 @@ def screen(surface: Surface, start: SpectralCurve, *, bounds=None, rtol: float =
         Not converged (``error_estimate`` is inf); its curve is a good start for :func:`refine`.
         ``reason`` is empty, or says why the curve could not be resolved.
     """
+    # Corners are left where they are: a screened curve only ranks its corridor (coarse elements turn
+    # sharply at a steep crest, and sliding their breaks there need not settle), and refine() settles them.
     curve, steps, _, failure = _resolved(surface, start, bounds, _TAIL_FACTOR * np.sqrt(rtol), xtol=xtol,
-                                         max_steps=_ROUND_STEPS, max_elements=max_elements)
+                                         max_steps=_ROUND_STEPS, max_elements=max_elements, settle_corners=False)
     length, _ = _measured(surface, curve)
     return Refined(curve, length, np.inf, curve.elements, curve.degree, (length,), steps, False, failure)
 
