@@ -278,7 +278,11 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
         if any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept):
             continue
         candidates[i] = _fully_refined(surface, candidate, bounds, rtol)
+        # Both the screened curve and the geodesic it refined to mark the corridor: screened curves of one
+        # corridor scatter about its geodesic (on 10 sin(3x) 0.26 spacings from it, 0.51 from each other).
         kept.append(shape)
+        if candidates[i].refined is not None:
+            kept.append(candidates[i].refined.curve(probe))
     # Whichever corridor measured shortest must have been refined fully, or its error is unknown.
     while True:
         best = _best(candidates)
