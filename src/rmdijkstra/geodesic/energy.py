@@ -41,7 +41,8 @@ __all__ = ["minimise_energy", "curve_energy"]
 _FIRST_DAMPING = 1e-8
 _DAMPING_GROWTH = 100.0
 _DAMPING_TRIES = 20
-# Backtracking line search: halvings at most, and the energy's allowed rounding increase.
+# Backtracking line search: halvings at most, doublings at most of a Gauss-Newton step that lowered the
+# energy at full length, and the energy's allowed rounding increase.
 _LINE_SEARCH_HALVINGS = 40
 _LINE_SEARCH_DOUBLINGS = 20
 _ENERGY_ROUNDING = 1e-14
@@ -92,7 +93,7 @@ def _cholesky_step(band: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
     return cho_solve_banded((factor, False), rhs, check_finite=False)
 
 
-def _solve(newton: np.ndarray, gauss_newton: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+def _solve(newton: np.ndarray, gauss_newton: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, bool]:
     """Newton's step where the Hessian is positive definite, else the Gauss-Newton step.
 
     Away from the geodesic (a first path across a slope) the energy need not
@@ -103,6 +104,12 @@ def _solve(newton: np.ndarray, gauss_newton: np.ndarray, rhs: np.ndarray) -> np.
     and Newton's step converges quadratically. Should rounding make even the
     Gauss-Newton matrix fail, it is damped by ``mu I``, mu growing a
     hundredfold from 1e-8 of its scale.
+
+    Returns
+    -------
+    step : (n,) float
+    newton : bool
+        Whether it is Newton's step (the Hessian was definite).
     """
     step = _cholesky_step(newton, rhs)
     if step is not None:
@@ -244,29 +251,30 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             if checked > xtol:
                 delta, moved = check, checked
         energy = curve_energy(D, W, widths, Xe, Ye, fine_D, fine_W, Zf)
-        alpha = 1.0
-        for _ in range(_LINE_SEARCH_HALVINGS):  # backtracking line search on the energy, projected
+
+        def along(alpha):
+            """The nodes a step ``alpha`` along delta, projected into the bounds, and their energy."""
             Xn, Yn = X + alpha * delta[0::2], Y + alpha * delta[1::2]
             if lower is not None:
-                Xn = np.clip(Xn, lower[0], upper[0])
-                Yn = np.clip(Yn, lower[1], upper[1])
+                Xn, Yn = np.clip(Xn, lower[0], upper[0]), np.clip(Yn, lower[1], upper[1])
             Xne, Yne = Xn[index], Yn[index]
-            if curve_energy(D, W, widths, Xne, Yne, fine_D, fine_W, heights(Xne, Yne)) <= energy * (1 + _ENERGY_ROUNDING):
+            return Xn, Yn, curve_energy(D, W, widths, Xne, Yne, fine_D, fine_W, heights(Xne, Yne))
+
+        alpha = 1.0
+        for _ in range(_LINE_SEARCH_HALVINGS):  # backtracking line search on the energy, projected
+            Xn, Yn, reached = along(alpha)
+            if reached <= energy * (1 + _ENERGY_ROUNDING):
                 break
             alpha *= 0.5
         if alpha == 1.0 and not newton_step:
             # The Gauss-Newton step ignores the negative curvature that made Newton's fail: it is often
             # far too short. Longer steps are tried while they lower the energy further.
-            best = curve_energy(D, W, widths, Xn[index], Yn[index], fine_D, fine_W, heights(Xn[index], Yn[index]))
             for _ in range(_LINE_SEARCH_DOUBLINGS):
                 alpha *= 2.0
-                Xt, Yt = X + alpha * delta[0::2], Y + alpha * delta[1::2]
-                if lower is not None:
-                    Xt, Yt = np.clip(Xt, lower[0], upper[0]), np.clip(Yt, lower[1], upper[1])
-                trial = curve_energy(D, W, widths, Xt[index], Yt[index], fine_D, fine_W, heights(Xt[index], Yt[index]))
-                if trial >= best:
+                Xt, Yt, trial = along(alpha)
+                if trial >= reached:
                     break
-                Xn, Yn, best = Xt, Yt, trial
+                Xn, Yn, reached = Xt, Yt, trial
         X, Y = Xn, Yn
         if moved <= xtol:
             return SpectralCurve(curve.breaks, np.column_stack([X, Y]) + origin, p), step, True
