@@ -163,7 +163,9 @@ class Planner(HoldsLock):
         Lattice grid points per side (default 33). For ``geodesic``, the
         first global stage's: by default set by the terrain's own scale of
         variation (about six points per wavelength, 25 at least; see
-        :mod:`rmdijkstra.geodesic.scale`), and refined where needed.
+        :mod:`rmdijkstra.geodesic.scale`), and refined where needed. A finer
+        one given here searches more finely, but corridors still count as
+        distinct only a few spacings of the terrain's own lattice apart.
     rtol : float, optional
         ``geodesic`` only: the relative error of the length to aim for (default 1e-10).
     memory_budget : float, optional
