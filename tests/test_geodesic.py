@@ -404,3 +404,61 @@ def test_a_finer_lattice_of_the_users_choice_keeps_the_best_corridor():
     assert default.diagnostics["converged"] and fine.diagnostics["converged"]
     assert fine.length == pytest.approx(default.length, rel=1e-10)
     assert default.length < 17.1  # the geodesic of 17.09800, not the one of 17.14915
+
+
+def test_heights_are_interpolated_exactly_between_the_nodes():
+    """The finer points' values of a degree-16 polynomial, from its 17 nodal values, are the polynomial's."""
+    from rmdijkstra.geodesic.curves import interpolation_matrix
+
+    coefficients = np.random.default_rng(3).normal(size=17)
+    poly = np.polynomial.Polynomial(coefficients)
+    P = interpolation_matrix(16, 24)
+    np.testing.assert_allclose(P @ poly(chebyshev_points(16)), poly(chebyshev_points(24)), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(P.sum(axis=1), 1.0, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize("expression", ["10*sin(3*x)", "3*exp(-((x-2)**2+(y-1)**2))"])
+def test_the_energy_hessian_is_the_derivative_of_its_gradient(monkeypatch, expression):
+    """Newton's banded Hessian (heights at the finer points) against central differences of its gradient."""
+    import importlib
+
+    from rmdijkstra.surfaces.protocol import as_surface
+
+    energy = importlib.import_module("rmdijkstra.geodesic.energy")
+    captured = {}
+
+    class Captured(Exception):
+        pass
+
+    def capture(newton, gauss_newton, rhs):
+        captured["band"], captured["gradient"] = newton.copy(), -rhs
+        raise Captured
+
+    monkeypatch.setattr(energy, "_solve", capture)
+    surface = as_surface(expression)
+    x = np.linspace(1, 3, 5)
+    curve = first_curve(np.column_stack([x, 0.5 * x + 0.3 * np.sin(x)]))
+
+    def band_and_gradient(nodes):
+        with pytest.raises(Captured):
+            energy.minimise_energy(surface, SpectralCurve(curve.breaks, nodes, curve.degree), None, max_steps=1)
+        return captured["band"], captured["gradient"]
+
+    band, _ = band_and_gradient(curve.nodes)
+    u, n = band.shape[0] - 1, band.shape[1]
+    hessian = np.zeros((n, n))
+    for r in range(u + 1):  # upper banded storage: band[u + i - j, j] = H[i, j]
+        j = np.arange(u - r, n)
+        hessian[j - (u - r), j] = band[r, j]
+    hessian = np.triu(hessian) + np.triu(hessian, 1).T
+    step = 1e-6
+    inner = np.arange(4, n - 4)  # the ends are held fixed (their rows are the identity)
+    differences = np.empty((n, len(inner)))
+    for column, j in enumerate(inner):
+        nodes = curve.nodes.copy()
+        nodes[j // 2, j % 2] += step
+        forward = band_and_gradient(nodes)[1]
+        nodes[j // 2, j % 2] -= 2 * step
+        differences[:, column] = (forward - band_and_gradient(nodes)[1]) / (2 * step)
+    block = hessian[np.ix_(inner, inner)]
+    assert np.max(np.abs(block - differences[inner])) <= 1e-8 * np.max(np.abs(block))
