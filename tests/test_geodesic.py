@@ -269,6 +269,8 @@ def test_a_crease_is_crossed_near_its_closed_form_and_not_claimed_converged():
                       bounds=(-1, 11, -1, 11))
     assert len([w for w in caught if issubclass(w.category, RuntimeWarning)]) == 1
     assert not result.diagnostics["converged"]
+    # At a crease the degree comparison bounds nothing (on 3 |sin 2x| it was half the real error): none is claimed.
+    assert result.error_estimate == float("inf")
     assert true <= result.length <= true * (1 + 1e-5)  # a real curve, so never below the truth
 
 
@@ -462,3 +464,30 @@ def test_the_energy_hessian_is_the_derivative_of_its_gradient(monkeypatch, expre
         differences[:, column] = (forward - band_and_gradient(nodes)[1]) / (2 * step)
     block = hessian[np.ix_(inner, inner)]
     assert np.max(np.abs(block - differences[inner])) <= 1e-8 * np.max(np.abs(block))
+
+
+def test_a_route_1e_3_wide_at_utm_northings_stops_at_the_rounding_and_says_so():
+    """Coordinates near (5e5, 4e6) hold a 1e-3 route to about 3.6e-6 relative: the refinement stops there,
+    with an estimate that bounds the real error, instead of splitting to 4096 elements for 11 s."""
+    from scipy.integrate import quad
+
+    x0, y0 = 5e5, 4e6
+    start, goal = (x0, y0 + 0.0002), (x0 + 0.001, y0 + 0.0008)
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="below what rounding allows .* far from the origin"):
+        result = plan(f"1e-3*sin(3000*(x-{x0}))", start, goal, bounds=(x0, x0 + 0.001, y0, y0 + 0.001),
+                      method="geodesic")
+    along = quad(lambda u: np.sqrt(1 + (3 * np.cos(3000 * u)) ** 2), 0.0, 0.001, epsabs=0, epsrel=1e-13, limit=200)[0]
+    true = np.hypot(along, 0.0006)
+    assert 0 < result.error_estimate < 1e-5
+    assert abs(result.length - true) / true <= result.error_estimate
+
+
+def test_a_planner_pickled_before_the_terrain_lattice_was_kept_still_answers():
+    """Unpickling a planner without the newer attribute falls back to the searched lattice's spacing."""
+    s = scenario("one-peak")
+    planner = rmdijkstra.Planner(s.surface, bounds=s.bounds, method="geodesic")
+    state = planner.__getstate__()
+    state.pop("_feature_resolution")
+    old = rmdijkstra.Planner.__new__(rmdijkstra.Planner)
+    old.__setstate__(state)
+    assert old.query(s.start, s.goal).length == pytest.approx(planner.query(s.start, s.goal).length, rel=1e-12)

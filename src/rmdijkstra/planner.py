@@ -789,6 +789,8 @@ class Planner(HoldsLock):
     def __setstate__(self, state):
         super().__setstate__(state)
         self._build_lock = threading.RLock()
+        # A planner pickled before corridors followed the terrain's lattice: they follow the searched one.
+        self.__dict__.setdefault("_feature_resolution", None)
 
 
 def plan(

@@ -266,7 +266,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             if reached <= energy * (1 + _ENERGY_ROUNDING):
                 break
             alpha *= 0.5
-        if alpha == 1.0 and not newton_step:
+        if alpha == 1.0 and not newton_step and moved > xtol:  # a step small enough to stop on stays so
             # The Gauss-Newton step ignores the negative curvature that made Newton's fail: it is often
             # far too short. Longer steps are tried while they lower the energy further.
             for _ in range(_LINE_SEARCH_DOUBLINGS):

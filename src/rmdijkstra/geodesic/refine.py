@@ -61,6 +61,8 @@ _BOUNDS_CHECK_DENSITY = 4
 _MAX_ROUNDS = 60
 # A point's placement (eps |x|), relative to the path's extent, times this bounds its rounding's effect.
 _COORDINATE_ULPS = 4
+# Lengths are measured to this relative accuracy (or the rounding floor, where that is coarser).
+_LENGTH_RTOL = 1e-12
 # Lengths equal to this many units of the last bit say nothing more.
 _ROUNDING_ULPS = 8
 
@@ -106,14 +108,18 @@ def _rounding_floor(curve: SpectralCurve) -> float:
     that is eps |x| / w of the path's scale (1e-10 for a 10 m route at UTM
     northings), and the surface's slope there moves with it.
     """
-    eps = np.finfo(float).eps
+    return max(_ROUNDING_ULPS * np.finfo(float).eps, _COORDINATE_ULPS * _placement(curve))
+
+
+def _placement(curve: SpectralCurve) -> float:
+    """How finely the curve's points can be placed, relative to its extent: eps |x| / w."""
     extent = float(np.ptp(curve.nodes, axis=0).max())
-    far = float(np.abs(curve.nodes).max()) / extent if extent > 0 else 0.0
-    return max(_ROUNDING_ULPS * eps, _COORDINATE_ULPS * eps * far)
+    return np.finfo(float).eps * float(np.abs(curve.nodes).max()) / extent if extent > 0 else 0.0
 
 
 def _measured(surface, curve) -> tuple[float, bool]:
-    length, _, converged = curve_integral(surface, curve)
+    """The curve's surface length, to 1e-12 or to what the coordinates' rounding allows, and whether it got there."""
+    length, _, converged = curve_integral(surface, curve, rtol=max(_LENGTH_RTOL, _rounding_floor(curve)))
     return length, converged
 
 
@@ -297,15 +303,23 @@ def refine(
     Refined
     """
     curve = start if start.degree == degree else start.resampled(degree)
-    steps, threshold, p = 0, _TAIL_FACTOR * np.sqrt(rtol), degree
+    # Elements are resolved for rtol, but not below what the coordinates' rounding allows: far from the
+    # origin finer elements only chase rounding (to 4096 of them on a 1e-3 wide route at UTM northings).
+    finest = _TAIL_FACTOR * np.sqrt(_rounding_floor(curve))
+    # Nor can Newton's steps settle below where the points can be placed.
+    xtol = max(xtol, _COORDINATE_ULPS * _placement(curve))
+    steps, threshold, p = 0, max(_TAIL_FACTOR * np.sqrt(rtol), finest), degree
     lengths: list[float] = []
     best, best_length, best_estimate, reason = None, np.inf, np.inf, "the refinement ran out of rounds"
+    # Where the refinement fails (a crease's corners, too many elements, Newton or the quadrature unsettled)
+    # its last comparison bounds nothing (on 3 |sin 2x| it was half the real error): no estimate is claimed.
+    trusted = False
     for _ in range(_MAX_ROUNDS):
         curve, taken, solved, failure = _resolved(surface, curve, bounds, threshold, xtol=xtol, max_steps=max_steps,
                                                   max_elements=max_elements)
         steps += taken
         if failure:
-            reason = failure
+            reason, trusted = failure, False
             break
         fine, taken, fine_solved = minimise_energy(surface, curve.resampled(p + p // 2), bounds, xtol=xtol,
                                                    max_steps=max_steps)
@@ -317,31 +331,36 @@ def refine(
         shorter, length = (fine, fine_length) if fine_length <= coarse_length and fine_solved else (curve, coarse_length)
         floor = _rounding_floor(curve)
         estimate = max(abs(coarse_length - fine_length) / length, floor)
+        trusted = coarse_ok and fine_ok and solved and fine_solved
         if length < best_length:
-            best, best_length, best_estimate = shorter, length, estimate
+            best, best_length, best_estimate = shorter, length, estimate if trusted else np.inf
         if not (coarse_ok and fine_ok):
             reason = "the length's quadrature did not converge: the surface is not smooth along the path"
-        elif estimate <= rtol and solved and fine_solved:
+        elif estimate <= rtol and trusted:
             # The best is no longer than this round's shorter curve, so its error is no larger.
             return Refined(best, best_length, estimate, best.elements, best.degree, tuple(lengths), steps, True)
-        elif not (solved and fine_solved):
+        elif not trusted:
             reason = "Newton's method did not settle"
-        elif estimate == floor:
-            # Finer elements cannot help: the coordinates' own rounding is the error (far from the origin).
+        elif estimate == floor or threshold <= finest:
+            # Finer elements cannot help: the coordinates' own rounding is the error (far from the origin),
+            # or the elements already resolve the curve to it.
             far = floor > _ROUNDING_ULPS * np.finfo(float).eps  # the coordinates' size, not the lengths' ulps
-            reason = (f"rtol={rtol:g} is below what rounding allows (about {floor:.1e} relative" +
-                      ("; the coordinates are far from the origin for a path this short: shift them towards it)"
-                       if far else ")"))
+            if floor > rtol:
+                reason = (f"rtol={rtol:g} is below what rounding allows (about {floor:.1e} relative" +
+                          ("; the coordinates are far from the origin for a path this short: shift them towards it)"
+                           if far else ")"))
+            else:
+                reason = f"the error estimate stayed above rtol={rtol:g} with the elements resolved to rounding"
             break
         else:
             reason = ""
-        threshold /= _TAIL_TIGHTENING
+        threshold = max(threshold / _TAIL_TIGHTENING, finest)
     if best is None:  # never resolved: measure what there is
         best_length, _ = _measured(surface, curve)
-        best, best_estimate = curve, np.inf
+        best = curve
         lengths.append(best_length)
-    return Refined(best, best_length, best_estimate, best.elements, best.degree, tuple(lengths), steps, False,
-                   reason or f"the error estimate stayed above rtol={rtol:g}")
+    return Refined(best, best_length, best_estimate if trusted else np.inf, best.elements, best.degree,
+                   tuple(lengths), steps, False, reason or f"the error estimate stayed above rtol={rtol:g}")
 
 
 #: Along a returned curve, the gradient must integrate to the height's rise within this fraction of its length.
