@@ -279,7 +279,8 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
             continue
         candidates[i] = _fully_refined(surface, candidate, bounds, rtol)
         # Both the screened curve and the geodesic it refined to mark the corridor: screened curves of one
-        # corridor scatter about its geodesic (on 10 sin(3x) 0.26 spacings from it, 0.51 from each other).
+        # corridor scatter about its geodesic (on 10 sin(3x) 0.26 searched-lattice spacings from it, 0.51
+        # from each other).
         kept.append(shape)
         if candidates[i].refined is not None:
             kept.append(candidates[i].refined.curve(probe))

@@ -23,6 +23,8 @@ from ..metric import clenshaw_curtis
 
 __all__ = ["SpectralCurve", "PolylineCurve", "curve_parameter", "chebyshev_points", "spectral_matrices"]
 
+# Lobatto points of two degrees closer than this (in [-1, 1]) are the same point.
+_SAME_POINT = 1e-15
 # sin(theta) below this: the point is an end of an element.
 _AT_END = 1e-12
 
@@ -66,7 +68,7 @@ def interpolation_matrix(p: int, q: int) -> np.ndarray:
     weights = (-1.0) ** np.arange(p + 1)
     weights[[0, -1]] *= 0.5
     difference = y[:, None] - x[None, :]
-    exact = np.isclose(difference, 0.0, rtol=0.0, atol=1e-15)
+    exact = np.isclose(difference, 0.0, rtol=0.0, atol=_SAME_POINT)  # a shared point: the value itself
     difference[exact] = 1.0
     P = weights[None, :] / difference
     P /= P.sum(axis=1, keepdims=True)
