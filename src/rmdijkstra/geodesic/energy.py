@@ -173,7 +173,6 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     _, fine_D, fine_A = spectral_matrices(q)
     fine_W = clenshaw_curtis(q)
     P = interpolation_matrix(p, q)
-    outer = (P[:, :, None] * P[:, None, :]).reshape(q + 1, -1)  # row m: P_ma P_mb
     widths = curve.widths
     u, rows, cols, flat, n = _band_layout(K, p)
     # Coordinates relative to the start: far from the origin (UTM metres) their differences keep every digit.
@@ -221,8 +220,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         local_gn[:, 0::2, 0::2] += plane
         local_gn[:, 1::2, 1::2] += plane
         weights = np.stack([hxx, hyy, hxy]) * (2.0 * AZ)  # (3, K, q + 1)
-        # P^T diag(w) P for every element and pair at once: one product with the (q + 1, (p + 1)^2) outer products.
-        xx, yy, xy = (weights.reshape(3 * K, q + 1) @ outer).reshape(3, K, p + 1, p + 1)
+        xx, yy, xy = (P.T * weights[:, :, None, :]) @ P  # each (K, p + 1, p + 1)
         local = local_gn.copy()
         local[:, 0::2, 0::2] += xx
         local[:, 1::2, 1::2] += yy
