@@ -23,8 +23,6 @@ from ..metric import clenshaw_curtis
 
 __all__ = ["SpectralCurve", "PolylineCurve", "curve_parameter", "chebyshev_points", "spectral_matrices"]
 
-# Lobatto points of two degrees closer than this (in [-1, 1]) are the same point.
-_SAME_POINT = 1e-15
 # sin(theta) below this: the point is an end of an element.
 _AT_END = 1e-12
 
@@ -61,19 +59,9 @@ def spectral_matrices(p: int):
 def interpolation_matrix(p: int, q: int) -> np.ndarray:
     """(q + 1, p + 1): values at the degree-q Lobatto points of the interpolant through the degree-p ones.
 
-    Barycentric weights of the Chebyshev-Lobatto points (alternating signs, halved at the ends).
+    The curve's own Chebyshev transform (:meth:`SpectralCurve.resampled`'s) applied to the unit vectors.
     """
-    x = np.cos(np.pi * np.arange(p + 1) / p)
-    y = np.cos(np.pi * np.arange(q + 1) / q)
-    weights = (-1.0) ** np.arange(p + 1)
-    weights[[0, -1]] *= 0.5
-    difference = y[:, None] - x[None, :]
-    exact = np.isclose(difference, 0.0, rtol=0.0, atol=_SAME_POINT)  # a shared point: the value itself
-    difference[exact] = 1.0
-    P = weights[None, :] / difference
-    P /= P.sum(axis=1, keepdims=True)
-    hit = exact.any(axis=1)
-    P[hit] = exact[hit].astype(float)
+    P = _dct_values(chebyshev_coefficients(np.eye(p + 1)[None]), q)[0]
     P.setflags(write=False)
     return P
 
