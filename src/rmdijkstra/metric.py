@@ -74,8 +74,8 @@ _CURVE_POINTS_PER_DEGREE = 4
 PANEL_QUADRATURE = 16
 
 
-#: The quadrature that weighs each segment to a tolerance: composite Gauss-Legendre panels of order
-#: :data:`PANEL_QUADRATURE`, doubled on the segments whose estimate still changes (see :func:`adaptive_lengths`).
+#: The quadrature that weighs each segment to a tolerance: Gauss-Legendre panels of order
+#: :data:`PANEL_QUADRATURE`, each halved where it and its halves disagree (see :func:`adaptive_lengths`).
 ADAPTIVE = "adaptive"
 
 #: Tolerance of an adaptive edge weight, relative to its first estimate: a path's graph cost is then

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import SurfaceError
 from .expression import ExpressionSurface
-from .function import RELATIVE_STEP, FunctionSurface
+from .function import _STENCIL, _STENCIL_DENOMINATOR, RELATIVE_STEP, FunctionSurface
 from .gaussian import GaussianPeaks
 from .protocol import Surface, evaluate_gradient, evaluate_height
 
@@ -52,7 +52,7 @@ _ROW = np.arange(-_REACH, _REACH + 1)
 # Weights of the row (index j + 6) for each estimate, all over h: sixth-order central with step h
 # (45, -9, 1 over 60), central with step 2 h (the same over 120), forward one-sided
 # (-49/20, 6, -15/2, 20/3, -15/4, 6/5, -1/6) and backward one-sided (its mirror, negated).
-_CENTRAL = np.array([45.0, -9.0, 1.0]) / 60.0
+_CENTRAL = np.array([weight for _, weight in _STENCIL]) / _STENCIL_DENOMINATOR  # FunctionSurface's own stencil
 _ONE_SIDED = np.array([-49 / 20, 6.0, -15 / 2, 20 / 3, -15 / 4, 6 / 5, -1 / 6])
 _ESTIMATES = np.zeros((4, len(_ROW)))
 _ESTIMATES[0, _REACH + np.array([1, 2, 3])] = _CENTRAL
