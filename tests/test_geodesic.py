@@ -8,7 +8,7 @@ from support import TiltedPlane, tilted_length
 import rmdijkstra
 from rmdijkstra import FunctionSurface, GaussianPeaks, plan, polyline_length, scenario
 from rmdijkstra.geodesic.curves import SpectralCurve, chebyshev_points, element_points
-from rmdijkstra.geodesic.refine import first_curve, refine
+from rmdijkstra.geodesic.refine import comparison_degree, first_curve, refine
 
 # True geodesic lengths of the paper's scenarios, from (0, 0) to (10, 10).
 # Established by tests/reference_geodesics.py with two methods that share no
@@ -491,3 +491,16 @@ def test_a_planner_pickled_before_the_terrain_lattice_was_kept_still_answers():
     old = rmdijkstra.Planner.__new__(rmdijkstra.Planner)
     old.__setstate__(state)
     assert old.query(s.start, s.goal).length == pytest.approx(planner.query(s.start, s.goal).length, rel=1e-12)
+
+
+@pytest.mark.parametrize("degree", [14, 18, 22])
+def test_the_error_estimate_bounds_the_error_whatever_the_elements_degree(degree):
+    # 1.5 p is odd for 14 and 22: a comparison at degree 33 claimed 5.0e-13 on one-peak at p = 22, for a
+    # real error of 8.3e-13 (Clenshaw-Curtis at odd degree is exact one degree less); it is rounded up to even.
+    s = scenario("one-peak")
+    start = s.plan("geodesic").smooth_curve.resampled(10)  # 8 elements, as screening leaves them
+    out = refine(s.surface, start, bounds=s.bounds, degree=degree)
+    true = TRUE_LENGTHS["one-peak"]
+    assert out.converged
+    assert out.degree in (degree, comparison_degree(degree)) and comparison_degree(degree) % 2 == 0
+    assert abs(out.length - true) / true <= out.error_estimate + 1e-13

@@ -65,6 +65,19 @@ _COORDINATE_ULPS = 4
 _LENGTH_RTOL = 1e-12
 # Lengths equal to this many units of the last bit say nothing more.
 _ROUNDING_ULPS = 8
+# The error estimate compares the elements' degree with about this many times it.
+_COMPARISON_RATIO = 1.5
+
+
+def comparison_degree(p: int) -> int:
+    """The degree the error estimate compares degree ``p`` with: the smallest even one at least 1.5 p.
+
+    Even, because Clenshaw-Curtis on n + 1 points is exact to degree n + 1 for
+    even n but only to n for odd n: at odd degrees the curve is less accurate
+    (on one-peak 8.3e-13 from the geodesic at degree 33, 1.9e-13 at 30), and
+    a comparison at degree 33 claimed 5.0e-13 for p = 22, below that error.
+    """
+    return 2 * int(np.ceil(_COMPARISON_RATIO * p / 2))
 
 
 @dataclass(frozen=True, eq=False)
@@ -296,7 +309,7 @@ def refine(
         Elements at most.
     degree : int
         The elements' degree (``start`` is resampled to it); the error
-        estimate compares it with half as much again.
+        estimate compares it with :func:`comparison_degree`.
 
     Returns
     -------
@@ -321,7 +334,7 @@ def refine(
         if failure:
             reason, trusted = failure, False
             break
-        fine, taken, fine_solved = minimise_energy(surface, curve.resampled(p + p // 2), bounds, xtol=xtol,
+        fine, taken, fine_solved = minimise_energy(surface, curve.resampled(comparison_degree(p)), bounds, xtol=xtol,
                                                    max_steps=max_steps)
         steps += taken
         (coarse_length, coarse_ok), (fine_length, fine_ok) = _measured(surface, curve), _measured(surface, fine)
