@@ -93,7 +93,7 @@ def _cholesky_step(band: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
     return cho_solve_banded((factor, False), rhs, check_finite=False)
 
 
-def _solve(newton: np.ndarray, gauss_newton: np.ndarray, rhs: np.ndarray) -> tuple[np.ndarray, bool]:
+def _solve(newton: np.ndarray, gauss_newton, rhs: np.ndarray) -> tuple[np.ndarray, bool]:
     """Newton's step where the Hessian is positive definite, else the Gauss-Newton step.
 
     Away from the geodesic (a first path across a slope) the energy need not
@@ -105,6 +105,14 @@ def _solve(newton: np.ndarray, gauss_newton: np.ndarray, rhs: np.ndarray) -> tup
     Gauss-Newton matrix fail, it is damped by ``mu I``, mu growing a
     hundredfold from 1e-8 of its scale.
 
+    Parameters
+    ----------
+    newton : (u + 1, n) float
+        The Hessian, upper banded.
+    gauss_newton : callable
+        Returns the Gauss-Newton matrix, upper banded (assembled only when Newton's step fails).
+    rhs : (n,) float
+
     Returns
     -------
     step : (n,) float
@@ -114,11 +122,12 @@ def _solve(newton: np.ndarray, gauss_newton: np.ndarray, rhs: np.ndarray) -> tup
     step = _cholesky_step(newton, rhs)
     if step is not None:
         return step, True
-    u = gauss_newton.shape[0] - 1
-    scale = float(np.max(np.abs(gauss_newton[u]))) or 1.0
+    matrix = gauss_newton()
+    u = matrix.shape[0] - 1
+    scale = float(np.max(np.abs(matrix[u]))) or 1.0
     mu = 0.0
     for _ in range(_DAMPING_TRIES):
-        damped = gauss_newton.copy()
+        damped = matrix.copy()
         damped[u] += mu
         step = _cholesky_step(damped, rhs)
         if step is not None:
@@ -226,8 +235,6 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         local[:, 1::2, 1::2] += yy
         local[:, 0::2, 1::2] += xy
         local[:, 1::2, 0::2] += xy
-        gauss_newton = np.bincount(flat, local_gn[:, rows, cols].ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
-        newton = np.bincount(flat, local[:, rows, cols].ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
         held = ends.copy()
         if lower is not None:
             position = np.empty(n)
@@ -235,17 +242,24 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             # Held: at a bound, with the descent direction -gradient pointing out of the box.
             held |= ((position <= lower) & (gradient > 0)) | ((position >= upper) & (gradient < 0))
         touched = ends_touched if lower is None or held.sum() == 4 else valid & (held[band_rows] | held[None, :])
-        for band in (newton, gauss_newton):
+
+        def banded(blocks, touched=touched, held=held):
+            """The global matrix of the local ``blocks``, upper banded, held coordinates' rows and columns unit."""
+            band = np.bincount(flat, blocks[:, rows, cols].ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
             band[touched] = 0.0
             band[u, held] = 1.0
+            return band
+
         rhs = np.where(held, 0.0, -gradient)
-        delta, newton_step = _solve(newton, gauss_newton, rhs)
+        # The Gauss-Newton matrix is assembled only where it is used: Newton's step failed, or is small.
+        gauss_newton = lru_cache(maxsize=1)(lambda: banded(local_gn))
+        delta, newton_step = _solve(banded(local), gauss_newton, rhs)
         delta[held] = 0.0
         moved = _projected_move(X, Y, delta, lower, upper) / scale
         if moved <= xtol:
             # A small Newton step proves nothing where the second derivatives are huge (central
             # differences across a crease): the Gauss-Newton step, free of them, must be small too.
-            check, _ = _solve(gauss_newton, gauss_newton, rhs)
+            check, _ = _solve(gauss_newton(), gauss_newton, rhs)
             check[held] = 0.0
             checked = _projected_move(X, Y, check, lower, upper) / scale
             if checked > xtol:
