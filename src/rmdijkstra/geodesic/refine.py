@@ -315,7 +315,10 @@ def refine(
     -------
     Refined
     """
-    curve = start if start.degree == degree else start.resampled(degree)
+    # A screened curve's elements were resolved at a lower degree for a coarse tolerance: halved, the
+    # first comparison starts nearer the geodesic (on the paper's scenarios 2e-13 instead of 9e-12).
+    curve = start if start.degree >= degree else start.split(np.ones(start.elements, bool))
+    curve = curve if curve.degree == degree else curve.resampled(degree)
     # Elements are resolved for rtol, but not below what the coordinates' rounding allows: far from the
     # origin finer elements only chase rounding (to 4096 of them on a 1e-3 wide route at UTM northings).
     finest = _TAIL_FACTOR * np.sqrt(_rounding_floor(curve))
