@@ -67,11 +67,20 @@ def _sigterm_raises():
             raise Terminated(signum)
 
     previous = signal.signal(signal.SIGTERM, handler)
+    # A SIGTERM to the whole group ends the workers too, and the process pool's manager thread may fail on
+    # their closed pipes, before or after the signal reaches this process: its traceback would follow the
+    # one-line message. Threads' exceptions are held until the block ends, and dropped if it was terminated.
+    held, previous_hook = [], threading.excepthook
+    threading.excepthook = held.append
     try:
         yield received
     finally:
         # None: a handler not installed from Python, which cannot be reinstated; the default is the closest.
         signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+        threading.excepthook = previous_hook
+        if not received["sigterm"]:
+            for exception in held:
+                previous_hook(exception)
 
 
 def run(args) -> int:
