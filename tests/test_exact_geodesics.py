@@ -8,8 +8,7 @@ Each case is planned once per session (the results are cached), so the many
 checks of one case cost one geodesic. The amplitude-100 sine, slow for every
 method, has ``expensive`` in its test ids: it runs by default (CI runs it), in
 the tests of the geodesic's own result only; ``-k "not expensive"`` leaves it
-out locally. The geodesic does not resolve it (its target of 1e-8 is not met):
-what is tested there is that it says so and keeps its best measured path.
+out locally.
 """
 
 from __future__ import annotations
@@ -36,10 +35,6 @@ REFERENCE_RTOL = 1e-13
 LENGTH_RTOL = 1e-12
 
 ANALYTIC = [case for case in CASES if case.exact is not None]
-# The one case the geodesic does not resolve (a known limitation, tested for what it does claim below):
-# on 100 sin(10 x) the constant-speed curve spends about 2e-8 of its parameter on each crest.
-UNRESOLVED = [case for case in CASES if case.expensive]
-RESOLVED = [case for case in ANALYTIC if not case.expensive]
 CROSS = [case for case in CASES if case.kind == "cross-method"]
 # The expensive case (the amplitude-100 sine) runs in the three tests of the geodesic's length only ...
 CHEAP = [case for case in CASES if not case.expensive]
@@ -99,7 +94,7 @@ def relative_error(case, length: float) -> float:
     return abs(length - case.exact) / case.exact
 
 
-@pytest.mark.parametrize("case", _params(RESOLVED))
+@pytest.mark.parametrize("case", _params(ANALYTIC))
 def test_geodesic_length_is_exact(case):
     result = geodesic(case)
     error = relative_error(case, result.length)
@@ -115,21 +110,12 @@ def test_error_estimate_bounds_the_real_error(case):
         f"relative error {error:.2e} above the estimate {result.error_estimate:.2e}")
 
 
-@pytest.mark.parametrize("case", _params([c for c in CASES if c not in UNRESOLVED]))
+@pytest.mark.parametrize("case", _params(CASES))
 def test_geodesic_converged(case):
     result = geodesic(case)
     assert result.diagnostics["converged"], {k: v for k, v in result.diagnostics.items() if k != "corridors"}
-
-
-@pytest.mark.parametrize("case", _params(UNRESOLVED))
-def test_an_unresolved_geodesic_says_so_and_keeps_its_best_measured_path(case):
-    """The amplitude-100 sine: not converged, with a warning, and the shortest path it measured (its lattice
-    polyline, 4.9e-7 above the exact length); never below the truth, and no error estimate claimed."""
-    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="did not reach rtol=1e-10"):
-        result = rmdijkstra.plan(case.surface, case.start, case.goal, bounds=case.bounds, method="geodesic")
-    assert not result.diagnostics["converged"] and result.diagnostics["reason"]
-    assert result.error_estimate == float("inf")
-    assert case.exact <= result.length <= case.exact * (1 + 1e-6)
+    assert not result.diagnostics["reason"]
+    # Never longer than any candidate the method measured.
     assert result.length == min(c["length"] for c in result.diagnostics["corridors"])
 
 

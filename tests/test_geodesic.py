@@ -22,10 +22,10 @@ TRUE_LENGTHS = {"one-peak": 15.1479716562735, "three-peaks": 15.3431706200089, "
 
 
 @pytest.mark.parametrize("name", rmdijkstra.SCENARIOS)
-def test_paper_scenarios_within_1e8_of_the_true_geodesic(name):
+def test_paper_scenarios_within_1e12_of_the_true_geodesic(name):
     result = scenario(name).plan("geodesic")
     true = TRUE_LENGTHS[name]
-    assert abs(result.length - true) <= 1e-8 * true
+    assert abs(result.length - true) <= 1e-12 * true
     # The error estimate (relative) is honest: the actual relative error is not above it (beyond the
     # references' own 1e-12).
     assert abs(result.length - true) / true <= result.error_estimate + 1e-12
@@ -264,7 +264,7 @@ def test_a_crease_is_crossed_near_its_closed_form_and_not_claimed_converged():
                         options={"xatol": 1e-12, "fatol": 1e-15, "maxiter": 20000}).fun
                for guess in [(-2.4, 0.8), (-2.2, 0.6), (3.9, 0.8)])
     assert true == pytest.approx(16.311452571392568, rel=1e-12)
-    with pytest.warns(RuntimeWarning, match="crosses a crease of the surface") as caught:
+    with pytest.warns(RuntimeWarning, match="crosses a crease of the surface|not smooth along the path") as caught:
         result = plan("maximum(0, 5 - hypot(x - 5.13, y - 4.91))", (0, 0), (10, 10), method="geodesic",
                       bounds=(-1, 11, -1, 11))
     assert len([w for w in caught if issubclass(w.category, RuntimeWarning)]) == 1

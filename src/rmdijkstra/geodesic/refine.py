@@ -57,6 +57,10 @@ _ROUND_STEPS = 8
 BOUNDS_ROUNDING = 1e-9
 # Whether a curve leaves the bounds is checked at this many times its degree of points per element.
 _BOUNDS_CHECK_DENSITY = 4
+_CORNERS_UNSETTLED = "the path's corners did not settle (it crosses a crease of the surface, where its direction jumps)"
+# Corners that do not settle are given finer elements this many times before they count as a crease:
+# on 100 sin(10x) they were coarse elements' corners at steep crests, gone once the elements were split.
+_CORNER_RETRIES = 1
 # Rounds (a Newton solve, then splits or an error estimate) at most.
 _MAX_ROUNDS = 60
 # A point's placement (eps |x|), relative to the path's extent, times this bounds its rounding's effect.
@@ -65,8 +69,12 @@ _COORDINATE_ULPS = 4
 _LENGTH_RTOL = 1e-12
 # Lengths equal to this many units of the last bit say nothing more.
 _ROUNDING_ULPS = 8
-# The error estimate compares the elements' degree with about this many times it.
+# The error estimate compares the elements' degree with about this many times it ...
 _COMPARISON_RATIO = 1.5
+# ... and claims this many times the two lengths' difference. The difference alone bounds the finer
+# curve's error only where the error falls at least twofold between the degrees; on the amplitude-100
+# sine (slopes of 1000) it fell 1.8-fold (7.2e-12 to 3.9e-12), and twice the difference holds to 1.5-fold.
+_ESTIMATE_SAFETY = 2.0
 
 
 def comparison_degree(p: int) -> int:
@@ -94,7 +102,8 @@ class Refined:
     elements, degree : int
         Of the returned curve.
     lengths : tuple of float
-        The measured lengths of the compared curves, coarse then fine, per error estimate.
+        The measured lengths of the compared curves, coarse then fine, per round (the coarse
+        one alone in a round whose Newton solve did not settle).
     steps : int
         Newton steps in all.
     converged : bool
@@ -205,22 +214,24 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
     failure : str
         Empty, or why the curve could not be resolved within ``max_elements``.
     """
-    steps, rebreaks = 0, 0
+    steps, rebreaks, since_change = 0, 0, 0
     while True:
-        # A few Newton steps show where elements are missing; a curve is solved fully only once resolved,
-        # and checked again after (solving moves it, and may take it out of the bounds between nodes).
-        curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=min(_ROUND_STEPS, max_steps))
+        # Newton steps a few at a time, the elements checked after each few (solving moves the curve, and
+        # may take it out of the bounds between nodes): unresolved ones are split at once, not after a
+        # long solve on elements that cannot hold the curve (on 10 sin(3x) such solves ran 50 steps each).
+        # Up to max_steps steps are spent on one split of the elements (``since_change``), then it is unsolved.
+        curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol,
+                                               max_steps=min(_ROUND_STEPS, max_steps - since_change))
         steps += taken
+        since_change += taken
         unresolved = _unresolved(surface, curve, bounds, threshold)
-        if not unresolved.any() and not solved:
-            curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol, max_steps=max_steps)
-            steps += taken
-            unresolved = _unresolved(surface, curve, bounds, threshold)
         if unresolved.any():
             if curve.elements + int(unresolved.sum()) > max_elements:
                 return curve, steps, False, (f"the path needs more than {max_elements} elements: the surface is "
                                              "not smooth along it")
-            curve = curve.split(unresolved)
+            curve, since_change = curve.split(unresolved), 0
+            continue
+        if not solved and since_change < max_steps:
             continue
         # Energy at fixed breaks is minimised at constant speed within each element; the length is
         # minimised once every element's share of t is its share of the length. On smooth terrain that
@@ -233,10 +244,9 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
         if not np.all(np.diff(breaks) > 0) or np.max(np.abs(breaks - curve.breaks)) <= threshold:
             return curve, steps, solved, ""  # settled (or a degenerate element: the breaks stay)
         if rebreaks == _MAX_REBREAKS:
-            return curve, steps, False, ("the path's corners did not settle (it crosses a crease of the surface, "
-                                         "where its direction jumps)")
+            return curve, steps, False, _CORNERS_UNSETTLED
         rebreaks += 1
-        curve = SpectralCurve(breaks, curve.nodes, curve.degree)
+        curve, since_change = SpectralCurve(breaks, curve.nodes, curve.degree), 0
 
 
 def _piece_integrals(surface, points, velocities, weights, pieces: int) -> tuple[np.ndarray, np.ndarray]:
@@ -329,24 +339,35 @@ def refine(
     best, best_length, best_estimate, reason = None, np.inf, np.inf, "the refinement ran out of rounds"
     # Where the refinement fails (a crease's corners, too many elements, Newton or the quadrature unsettled)
     # its last comparison bounds nothing (on 3 |sin 2x| it was half the real error): no estimate is claimed.
-    trusted = False
+    trusted, corner_retries = False, 0
     for _ in range(_MAX_ROUNDS):
         curve, taken, solved, failure = _resolved(surface, curve, bounds, threshold, xtol=xtol, max_steps=max_steps,
                                                   max_elements=max_elements)
         steps += taken
+        if failure == _CORNERS_UNSETTLED and corner_retries < _CORNER_RETRIES and threshold > finest:
+            corner_retries += 1
+            threshold = max(threshold / _TAIL_TIGHTENING, finest)
+            continue
         if failure:
             reason, trusted = failure, False
             break
-        fine, taken, fine_solved = minimise_energy(surface, curve.resampled(comparison_degree(p)), bounds, xtol=xtol,
-                                                   max_steps=max_steps)
-        steps += taken
-        (coarse_length, coarse_ok), (fine_length, fine_ok) = _measured(surface, curve), _measured(surface, fine)
-        lengths += [coarse_length, fine_length]
+        coarse_length, coarse_ok = _measured(surface, curve)
+        if solved:
+            fine, taken, fine_solved = minimise_energy(surface, curve.resampled(comparison_degree(p)), bounds,
+                                                       xtol=xtol, max_steps=max_steps)
+            steps += taken
+            fine_length, fine_ok = _measured(surface, fine)
+            lengths += [coarse_length, fine_length]
+        else:
+            # Newton did not settle on these elements, so no comparison could be trusted: finer ones come
+            # next, without one (on 10 sin(3x) a comparison solve there ran 50 steps for nothing).
+            fine, fine_solved, fine_length, fine_ok = curve, False, coarse_length, coarse_ok
+            lengths.append(coarse_length)
         if not _inside(fine, bounds):  # the finer curve strays out: the coarse one, inside, is the candidate
             fine_solved = False
         shorter, length = (fine, fine_length) if fine_length <= coarse_length and fine_solved else (curve, coarse_length)
         floor = _rounding_floor(curve)
-        estimate = max(abs(coarse_length - fine_length) / length, floor)
+        estimate = max(_ESTIMATE_SAFETY * abs(coarse_length - fine_length) / length, floor)
         trusted = coarse_ok and fine_ok and solved and fine_solved
         if length < best_length:
             best, best_length, best_estimate = shorter, length, estimate if trusted else np.inf
