@@ -188,3 +188,40 @@ def test_surface_length_returns_a_value_and_an_error_that_bounds_it():
     assert abs(curve_value - reference) <= max(curve_error, 1e-12 * reference)
     with pytest.raises(rmdijkstra.InvalidValueError, match="rtol must be a finite number > 0, got -1"):
         rmdijkstra.surface_length(surface, vertices, rtol=-1)
+
+
+def test_a_curve_length_refines_only_the_elements_that_need_it():
+    """A narrow ridge under one of 32 elements of a straight curve: that element gets the points, and
+    the length matches scipy's adaptive quadrature of the same integral."""
+    from scipy.integrate import quad
+
+    from rmdijkstra.geodesic.curves import SpectralCurve, element_points
+    from rmdijkstra.metric import curve_integral
+
+    class CountingRidge:
+        points = 0
+
+        def height(self, x, y):
+            return 0.2 * np.exp(-((x - 5.03) / 0.02) ** 2) + 0 * y
+
+        def gradient(self, x, y):
+            CountingRidge.points += np.size(x)
+            return -0.4 * (x - 5.03) / 0.02**2 * np.exp(-((x - 5.03) / 0.02) ** 2), 0 * y
+
+    breaks = np.linspace(0.0, 1.0, 33)
+    t = element_points(breaks, 8)
+    curve = SpectralCurve(breaks, np.column_stack([10.0 * t, 0.5 * t]), 8)  # x = 10 t, y = t / 2
+    surface = CountingRidge()
+    length, _, converged = curve_integral(surface, curve, rtol=1e-12)
+
+    def speed(t):
+        gx, gy = surface.gradient(np.array([10.0 * t]), np.array([0.5 * t]))
+        return np.sqrt(10.0**2 + 0.5**2 + (10.0 * gx[0] + 0.5 * gy[0]) ** 2)
+
+    reference = quad(speed, 0.0, 1.0, points=[0.503], epsabs=0, epsrel=1e-13, limit=500)[0]
+    assert converged
+    assert length == pytest.approx(reference, rel=1e-12)
+    CountingRidge.points = 0
+    curve_integral(surface, curve, rtol=1e-12)
+    # Doubling every element to the ridge's need would evaluate 32 elements at each level.
+    assert CountingRidge.points < 32 * (33 + 65) + 4 * 2 ** 12

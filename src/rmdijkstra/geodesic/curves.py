@@ -217,18 +217,26 @@ class SpectralCurve:
         """Velocities ``c'(t)``: (..., 2) for t of shape (...)."""
         return self.evaluate(t)[1]
 
-    def quadrature(self, N: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Clenshaw-Curtis rule with N + 1 points on every element, by DCT.
+    def quadrature(self, N: int, elements: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Clenshaw-Curtis rule with N + 1 points on every element (or on ``elements`` only), by DCT.
+
+        Parameters
+        ----------
+        N : int
+        elements : (m,) int, optional
+            The elements to cover, in that order; all K by default.
 
         Returns
         -------
-        points, velocities : (K (N + 1), 2) float
-        weights : (K (N + 1),) float
-            ``sum(weights * f(points))`` approximates ``int_0^1 f(c(t)) dt``.
+        points, velocities : (m (N + 1), 2) float
+        weights : (m (N + 1),) float
+            ``sum(weights * f(points))`` approximates the integral of ``f(c(t)) dt`` over
+            those elements (``int_0^1`` for all of them).
         """
-        widths = self.widths
-        points = _dct_values(self.coefficients, N)
-        velocities = _dct_values(self._velocity_coefficients, N) * (-2.0 / widths)[:, None, None]
+        chosen = slice(None) if elements is None else elements
+        widths = self.widths[chosen]
+        points = _dct_values(self.coefficients[chosen], N)
+        velocities = _dct_values(self._velocity_coefficients[chosen], N) * (-2.0 / widths)[:, None, None]
         weights = clenshaw_curtis(N)[None, :] * widths[:, None]
         return points.reshape(-1, 2), velocities.reshape(-1, 2), weights.reshape(-1)
 
