@@ -43,8 +43,10 @@ _SEGMENTS_PER_ELEMENT = 2
 _TAIL_FACTOR = 0.1
 # When the error estimate is above rtol, the resolution threshold is divided by this.
 _TAIL_TIGHTENING = 100.0
-# Breaks are moved to their elements' shares of the length at most this many times per round.
-_MAX_REBREAKS = 40
+# Breaks are moved to their elements' shares of the length at most this many times per round: corners
+# that need more are coarse elements' (on 100 sin(10x) they slid 40 times, 0.85 s, without settling, and
+# vanished once the elements were split) or a crease's, which no count settles.
+_MAX_REBREAKS = 5
 # A path turning by more than this many radians at a break has a corner there (a crease of the surface).
 _CORNER_ANGLE = 1e-2
 # Moved breaks keep at least this fraction of an element's width.
