@@ -202,7 +202,9 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     band_rows = np.clip(band_rows, 0, n - 1)
     ends_touched = valid & (ends[band_rows] | ends[None, :])
     index = curve.element_index
-    plane = 2.0 * A[None, :, :] / widths[:, None, None]  # (K, p + 1, p + 1): the x-x and y-y blocks' plane part
+    # The plane part 2 A / w of the x-x and y-y blocks, interleaved as the local Hessians are: (K, 2p + 2, 2p + 2).
+    plane = np.zeros((K, 2 * (p + 1), 2 * (p + 1)))
+    plane[:, 0::2, 0::2] = plane[:, 1::2, 1::2] = 2.0 * A[None, :, :] / widths[:, None, None]
 
     def heights(Xe, Ye):
         """(K, q + 1) heights at the finer points of the elements with nodal values Xe, Ye (relative)."""
@@ -223,11 +225,12 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         # Local Hessians, node values (x, y) interleaved: Gauss-Newton 2 A / w + 2 J^T A' J / w with
         # J = [diag(dz/dx) P, diag(dz/dy) P] (the heights' Jacobian), plus the surface's curvature
         # 2 P^T diag(z_cd A' Z / w) P for each pair (c, d). Batched matrix products, one per kind.
-        J = np.empty((K, q + 1, 2 * (p + 1)))
-        J[:, :, 0::2], J[:, :, 1::2] = gx[:, :, None] * P, gy[:, :, None] * P
+        J = np.empty((K, q + 1, p + 1, 2))  # column 2 a + c: dz/dc times node a's interpolation weight
+        np.multiply(gx[:, :, None], P, out=J[..., 0])
+        np.multiply(gy[:, :, None], P, out=J[..., 1])
+        J = J.reshape(K, q + 1, 2 * (p + 1))
         local_gn = (np.swapaxes(J, 1, 2) * (2.0 / widths)[:, None, None]) @ (fine_A @ J)
-        local_gn[:, 0::2, 0::2] += plane
-        local_gn[:, 1::2, 1::2] += plane
+        local_gn += plane
         weights = np.stack([hxx, hyy, hxy]) * (2.0 * AZ)  # (3, K, q + 1)
         xx, yy, xy = (P.T * weights[:, :, None, :]) @ P  # each (K, p + 1, p + 1)
         local = local_gn.copy()
