@@ -26,6 +26,7 @@ resolved by splitting elements there (the caller's loop).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
@@ -93,7 +94,7 @@ def _cholesky_step(band: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
     return cho_solve_banded((factor, False), rhs, check_finite=False)
 
 
-def _solve(newton: np.ndarray, gauss_newton, rhs: np.ndarray) -> tuple[np.ndarray, bool]:
+def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.ndarray) -> tuple[np.ndarray, bool]:
     """Newton's step where the Hessian is positive definite, else the Gauss-Newton step.
 
     Away from the geodesic (a first path across a slope) the energy need not

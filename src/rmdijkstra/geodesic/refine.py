@@ -2,13 +2,15 @@
 
 The curve is a :class:`~rmdijkstra.geodesic.curves.SpectralCurve` (degree p
 on each of K elements). Each round minimises the energy
-(:func:`~rmdijkstra.geodesic.energy.minimise_energy`), then looks at every
-element's highest Chebyshev coefficients (of x, y and the height along it):
-elements that are not resolved are cut in half. Once every element is
-resolved, the degree is raised by half on all of them and the energy
-minimised again; the two curves' independently measured lengths are both
-upper bounds of the geodesic's (each is the length of a real curve on the
-surface), and their difference is the error estimate of the shorter. When
+(:func:`~rmdijkstra.geodesic.energy.minimise_energy`) a few Newton steps at
+a time, looking after each few at every element's highest Chebyshev
+coefficients (of x, y and the height along it): elements that are not
+resolved are cut in half. Once every element is resolved and Newton has
+settled, the degree is raised by half (to an even degree,
+:func:`comparison_degree`) on all of them and the energy minimised again;
+the two curves' independently measured lengths are both upper bounds of the
+geodesic's (each is the length of a real curve on the surface), and twice
+their difference is the error estimate of the shorter. When
 it is above ``rtol`` the resolution threshold is tightened and the rounds go
 on. Where the geodesic has a kink in a derivative (at the bounds, across a
 cliff) the elements shrink geometrically towards it, so the convergence
@@ -59,6 +61,7 @@ _ROUND_STEPS = 8
 BOUNDS_ROUNDING = 1e-9
 # Whether a curve leaves the bounds is checked at this many times its degree of points per element.
 _BOUNDS_CHECK_DENSITY = 4
+# Why a refinement stopped where its corners did not settle.
 _CORNERS_UNSETTLED = "the path's corners did not settle (it crosses a crease of the surface, where its direction jumps)"
 # Corners that do not settle are given finer elements this many times before they count as a crease:
 # on 100 sin(10x) they were coarse elements' corners at steep crests, gone once the elements were split.
@@ -221,7 +224,7 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
         # Newton steps a few at a time, the elements checked after each few (solving moves the curve, and
         # may take it out of the bounds between nodes): unresolved ones are split at once, not after a
         # long solve on elements that cannot hold the curve (on 10 sin(3x) such solves ran 50 steps each).
-        # Up to max_steps steps are spent on one split of the elements (``since_change``), then it is unsolved.
+        # Up to max_steps steps are spent on one set of elements and breaks (``since_change``), then it is unsolved.
         curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol,
                                                max_steps=min(_ROUND_STEPS, max_steps - since_change))
         steps += taken
