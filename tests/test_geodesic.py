@@ -264,7 +264,7 @@ def test_a_crease_is_crossed_near_its_closed_form_and_not_claimed_converged():
                         options={"xatol": 1e-12, "fatol": 1e-15, "maxiter": 20000}).fun
                for guess in [(-2.4, 0.8), (-2.2, 0.6), (3.9, 0.8)])
     assert true == pytest.approx(16.311452571392568, rel=1e-12)
-    with pytest.warns(RuntimeWarning, match="crosses a crease of the surface|not smooth along the path") as caught:
+    with pytest.warns(RuntimeWarning, match="crosses a crease of the surface") as caught:
         result = plan("maximum(0, 5 - hypot(x - 5.13, y - 4.91))", (0, 0), (10, 10), method="geodesic",
                       bounds=(-1, 11, -1, 11))
     assert len([w for w in caught if issubclass(w.category, RuntimeWarning)]) == 1
@@ -495,12 +495,22 @@ def test_a_planner_pickled_before_the_terrain_lattice_was_kept_still_answers():
 
 @pytest.mark.parametrize("degree", [14, 18, 22])
 def test_the_error_estimate_bounds_the_error_whatever_the_elements_degree(degree):
-    # 1.5 p is odd for 14 and 22: a comparison at degree 33 claimed 5.0e-13 on one-peak at p = 22, for a
-    # real error of 8.3e-13 (Clenshaw-Curtis at odd degree is exact one degree less); it is rounded up to even.
+    # 1.5 p is odd for 14 and 22 (and 27 for 18 rounds down): comparisons at degree 21, 27 and 33, without the
+    # factor 2, claimed 7.1e-12, 1.6e-12 and 5.0e-13 on these 8 elements for real errors of 1.2e-11, 2.8e-12 and
+    # 8.3e-13 (Clenshaw-Curtis at odd degree is exact one degree less). The start is of the refinement's own
+    # degree, so that its elements are not halved first.
     s = scenario("one-peak")
-    start = s.plan("geodesic").smooth_curve.resampled(10)  # 8 elements, as screening leaves them
+    breaks = np.linspace(0.0, 1.0, 9)
+    start = SpectralCurve(breaks, s.plan("geodesic").smooth_curve(element_points(breaks, degree)), degree)
     out = refine(s.surface, start, bounds=s.bounds, degree=degree)
     true = TRUE_LENGTHS["one-peak"]
-    assert out.converged
-    assert out.degree in (degree, comparison_degree(degree)) and comparison_degree(degree) % 2 == 0
+    assert out.converged and out.elements == 8
+    assert out.degree in (degree, comparison_degree(degree))
     assert abs(out.length - true) / true <= out.error_estimate + 1e-13
+
+
+def test_halving_a_screened_curve_respects_max_elements():
+    s = scenario("one-peak")
+    start = s.plan("geodesic").smooth_curve.resampled(10)  # 16 elements of a lower degree: halved if room
+    assert refine(s.surface, start, bounds=s.bounds, max_elements=20).elements <= 20
+    assert refine(s.surface, start, bounds=s.bounds).elements >= 32

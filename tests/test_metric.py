@@ -225,3 +225,18 @@ def test_a_curve_length_refines_only_the_elements_that_need_it():
     curve_integral(surface, curve, rtol=1e-12)
     # Doubling every element to the ridge's need would evaluate 32 elements at each level.
     assert CountingRidge.points < 32 * (33 + 65) + 4 * 2 ** 12
+
+
+@pytest.mark.filterwarnings("ignore:divide by zero:RuntimeWarning", "ignore:invalid value:RuntimeWarning")
+def test_a_curve_with_a_degenerate_element_does_not_claim_a_converged_length():
+    # A zero-width element makes NaN velocities; NaN must not pass the per-element test as converged.
+    from rmdijkstra.geodesic.curves import SpectralCurve, element_points
+    from rmdijkstra.metric import curve_integral
+
+    breaks = np.array([0.0, 0.25, 0.5, 0.5, 1.0])
+    t = element_points(breaks, 4)
+    curve = SpectralCurve(breaks, np.column_stack([10.0 * t, t]), 4)
+    length, _, converged = curve_integral(FunctionSurface(lambda x, y: np.sin(x)), curve)
+    assert not converged
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="did not converge"):
+        rmdijkstra.surface_length("sin(x)", curve)

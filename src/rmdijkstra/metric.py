@@ -486,8 +486,8 @@ def curve_integral(surface, curve, *, rtol: float = 1e-12, max_points: int = 1 <
     points per element of a :class:`~rmdijkstra.geodesic.SpectralCurve`, N
     doubled from four times the degree on every element whose length still
     changes by more than ``rtol`` relative (so the total does too). Only the
-    elements that need them get more points: on ``100 sin(10x)`` 21 of 384
-    elements needed 768. It fails to converge within ``max_points`` (per
+    elements that need them get more points: on ``100 sin(10x)`` 24 of 388
+    elements needed 768 and 16 needed 1536. It fails to converge within ``max_points`` (per
     element) only where the surface is not smooth along the curve. No
     warning: the refinement reads ``converged`` itself.
 
@@ -507,7 +507,7 @@ def curve_integral(surface, curve, *, rtol: float = 1e-12, max_points: int = 1 <
         finer = _element_lengths(surface, curve, N, active)
         changes[active] = np.abs(finer - lengths[active])
         lengths[active] = finer
-        active = active[changes[active] > rtol * finer]
+        active = active[~(changes[active] <= rtol * finer)]  # a NaN (a degenerate element) stays unconverged
         if active.size == 0:
             return float(lengths.sum()), float(changes.sum()), True
     return float(lengths.sum()), float(changes.sum()), False

@@ -27,6 +27,7 @@ import os
 import shutil
 import signal
 import tempfile
+import threading
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -116,6 +117,8 @@ def _start_worker() -> None:
 
     if hasattr(signal, "SIGTERM"):
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    # A fork inherits the command line's hook that holds threads' exceptions for its own process: here they print.
+    threading.excepthook = threading.__excepthook__
     threadpool_limits(limits=1, user_api="blas")
 
 

@@ -332,7 +332,8 @@ def refine(
     """
     # A screened curve's elements were resolved at a lower degree for a coarse tolerance: halved, the
     # first comparison starts nearer the geodesic (on the paper's scenarios 2e-13 instead of 9e-12).
-    curve = start if start.degree >= degree else start.split(np.ones(start.elements, bool))
+    halve = start.degree < degree and 2 * start.elements <= max_elements
+    curve = start.split(np.ones(start.elements, bool)) if halve else start
     curve = curve if curve.degree == degree else curve.resampled(degree)
     # Elements are resolved for rtol, but not below what the coordinates' rounding allows: far from the
     # origin finer elements only chase rounding (to 4096 of them on a 1e-3 wide route at UTM northings).
