@@ -240,3 +240,9 @@ def test_a_curve_with_a_degenerate_element_does_not_claim_a_converged_length():
     assert not converged
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="did not converge"):
         rmdijkstra.surface_length("sin(x)", curve)
+
+
+def test_surface_length_of_a_curve_refuses_fewer_than_two_points():
+    curve = rmdijkstra.scenario("one-peak").plan("geodesic").smooth_curve
+    with pytest.raises(rmdijkstra.RMDijkstraError, match=r"max_points must be an integer >= 2, got 1"):
+        rmdijkstra.surface_length("sin(x)", curve, max_points=1)

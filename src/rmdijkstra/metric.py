@@ -18,7 +18,7 @@ import numpy as np
 
 from numpy.typing import ArrayLike
 
-from ._validation import as_points, as_positive_float, as_positive_int, shown
+from ._validation import _as_int, as_points, as_positive_float, as_positive_int, shown
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
 from .errors import InvalidValueError, RMDijkstraWarning, SurfaceError, warning_level
 
@@ -69,6 +69,8 @@ _NEGLIGIBLE_SEGMENT = 1e-290
 
 # A curve of degree P is first measured on this many times P Chebyshev points.
 _CURVE_POINTS_PER_DEGREE = 4
+# A Clenshaw-Curtis rule needs at least this many intervals (three points).
+_FEWEST_CURVE_POINTS = 2
 
 #: Gauss-Legendre order of each panel of the adaptive composite rule in :func:`polyline_length`.
 PANEL_QUADRATURE = 16
@@ -354,8 +356,8 @@ def surface_length(
     estimate changes by less than ``rtol`` relative (only unconverged segments
     are recomputed). A smooth curve (a :class:`~rmdijkstra.geodesic.SpectralCurve`)
     is integrated by Clenshaw-Curtis quadrature at Chebyshev points on each element,
-    doubled from four times its degree until the total changes by less than
-    ``rtol``. Where that cannot be reached, an :class:`~rmdijkstra.RMDijkstraWarning`
+    doubled from four times its degree, on the elements whose lengths still change
+    by more than ``rtol`` relative. Where that cannot be reached, an :class:`~rmdijkstra.RMDijkstraWarning`
     says so and the best estimate is returned.
 
     Parameters
@@ -369,7 +371,7 @@ def surface_length(
     max_panels : int
         Polylines: most panels per segment.
     max_points : int
-        Curves: most Chebyshev points.
+        Curves: most Chebyshev points per element (at least 2).
 
     Returns
     -------
@@ -383,7 +385,7 @@ def surface_length(
     rtol = as_positive_float(rtol, "rtol")
     if hasattr(path, "quadrature"):
         total, error, converged = curve_integral(surface, path, rtol=rtol,
-                                                 max_points=as_positive_int(max_points, "max_points"))
+                                                 max_points=_as_int(max_points, "max_points", _FEWEST_CURVE_POINTS))
         if not converged:
             warnings.warn(f"surface_length: the curve's length did not converge to rtol={rtol:g} with {max_points} "
                           "points; the surface is not smooth along the curve", RMDijkstraWarning,
