@@ -517,10 +517,19 @@ def curve_integral(surface, curve, *, rtol: float = 1e-12, max_points: int = 1 <
 
 def _element_lengths(surface, curve, N: int, elements: np.ndarray) -> np.ndarray:
     """(m,) surface lengths of the given elements of a SpectralCurve, each by Clenshaw-Curtis on N + 1 points."""
-    position, velocity, weights = curve.quadrature(N, elements)
-    gx, gy = evaluate_gradient(surface, position[:, 0], position[:, 1])
-    rise = gx * velocity[:, 0] + gy * velocity[:, 1]
-    return (weights * np.sqrt((velocity**2).sum(axis=1) + rise * rise)).reshape(len(elements), -1).sum(axis=1)
+    return piece_integrals(surface, *curve.quadrature(N, elements), len(elements))[0]
+
+
+def piece_integrals(surface, points, velocities, weights, pieces: int) -> tuple[np.ndarray, np.ndarray]:
+    """Surface length and rise ``int grad z . c' dt`` of each of ``pieces`` equal runs of quadrature points.
+
+    ``points``, ``velocities`` (M, 2) and ``weights`` (M,) hold the pieces' rules one after another
+    (a curve's elements, :meth:`~rmdijkstra.geodesic.SpectralCurve.quadrature`). Returns two (pieces,) arrays.
+    """
+    gx, gy = evaluate_gradient(surface, points[:, 0], points[:, 1])
+    rise = gx * velocities[:, 0] + gy * velocities[:, 1]
+    speed = np.sqrt((velocities**2).sum(axis=1) + rise * rise)
+    return (weights * speed).reshape(pieces, -1).sum(axis=1), (weights * rise).reshape(pieces, -1).sum(axis=1)
 
 
 def _as_polyline(vertices) -> np.ndarray:

@@ -25,7 +25,7 @@ import numpy as np
 
 from ..errors import SurfaceError
 from ..methods import DEFAULT_RTOL
-from ..metric import PANEL_QUADRATURE, curve_integral, gauss_legendre
+from ..metric import PANEL_QUADRATURE, curve_integral, gauss_legendre, piece_integrals
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_height
 from .curves import SpectralCurve
 from .energy import minimise_energy
@@ -254,20 +254,9 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
         curve, since_change = SpectralCurve(breaks, curve.nodes, curve.degree), 0
 
 
-def _piece_integrals(surface, points, velocities, weights, pieces: int) -> tuple[np.ndarray, np.ndarray]:
-    """Surface length and rise ``int grad z . c' dt`` of each of ``pieces`` equal runs of quadrature points.
-
-    ``points``, ``velocities`` (M, 2) and ``weights`` (M,) hold the pieces' rules one after another.
-    """
-    gx, gy = evaluate_gradient(surface, points[:, 0], points[:, 1])
-    rise = gx * velocities[:, 0] + gy * velocities[:, 1]
-    speed = np.sqrt((velocities**2).sum(axis=1) + rise * rise)
-    return (weights * speed).reshape(pieces, -1).sum(axis=1), (weights * rise).reshape(pieces, -1).sum(axis=1)
-
-
 def _breaks_by_length(surface, curve: SpectralCurve) -> np.ndarray:
     """(K + 1,) breaks at each element's share of the curve's surface length."""
-    per_element, _ = _piece_integrals(surface, *curve.quadrature(_CURVE_POINTS_PER_DEGREE * curve.degree),
+    per_element, _ = piece_integrals(surface, *curve.quadrature(_CURVE_POINTS_PER_DEGREE * curve.degree),
                                       curve.elements)
     # An element never shrinks below a fraction of its width: a degenerate one keeps a share of t.
     per_element = np.maximum(per_element / per_element.sum(), _MIN_SHARE * curve.widths)
@@ -446,7 +435,7 @@ def check_rise(surface: Surface, curve, agreement: float = RISE_AGREEMENT) -> No
         points = (ends[:-1, None, :] + nodes[None, :, None] * d[:, None, :]).reshape(-1, 2)
         velocities = np.repeat(d, len(nodes), axis=0)
         weights, pieces = np.tile(rule, len(d)), len(d)
-    lengths, integrated = _piece_integrals(surface, points, velocities, weights, pieces)
+    lengths, integrated = piece_integrals(surface, points, velocities, weights, pieces)
     length = float(lengths.sum())
     heights = evaluate_height(surface, ends[:, 0], ends[:, 1])
     mismatch = np.abs(integrated - np.diff(heights))
