@@ -7,7 +7,7 @@ Two experiments per scenario:
 * **convergence**: the relative error against the sample count (and time) for
   RM-Dijkstra on the complete and the k-NN graph and for the baselines.
 
-The yardstick is ``method="geodesic"`` (within about 1e-11 of the true
+The yardstick is ``method="geodesic"`` (within about 1e-12 of the true
 geodesic length). :func:`reproduce` writes ``results.json``, ``results.csv``,
 ``summary.md`` and the figures into a temporary folder and moves it into
 place only when everything is written.
