@@ -38,7 +38,14 @@ from .curves import SpectralCurve, interpolation_matrix, spectral_matrices
 
 __all__ = ["minimise_energy", "curve_energy"]
 
-# Levenberg-Marquardt damping: mu starts at this fraction of the Hessian's scale and grows this much per try.
+# An indefinite Hessian is first shifted by mu I, mu each of these fractions of its scale in turn. Near
+# the geodesic it is indefinite only slightly (the discrete energy across steep crests), and the shifted
+# Newton step keeps its curvature where the Gauss-Newton step crept: on 10 sin(3x) nodes slid 1e-4 along
+# the path per step for hundreds of steps (0.9 s instead of 1.4 s). Beyond the last the shifted step would
+# be short, and Gauss-Newton's, lengthened by the line search, is taken instead.
+_HESSIAN_SHIFTS = 10.0 ** np.arange(-10, -3)
+# Levenberg-Marquardt damping of the Gauss-Newton matrix: mu starts at this fraction of its scale and
+# grows this much per try.
 _FIRST_DAMPING = 1e-8
 _DAMPING_GROWTH = 100.0
 _DAMPING_TRIES = 20
@@ -102,9 +109,11 @@ def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.n
     the surface's second derivatives) is positive definite, so its step is a
     descent direction of full length, where damping the Hessian until it is
     definite would give a tiny one; near the geodesic the Hessian is definite
-    and Newton's step converges quadratically. Should rounding make even the
-    Gauss-Newton matrix fail, it is damped by ``mu I``, mu growing a
-    hundredfold from 1e-8 of its scale.
+    and Newton's step converges quadratically. Between the two, where the
+    Hessian is indefinite only slightly, it is shifted by ``mu I`` (mu from
+    1e-10 to 1e-4 of its scale), and that step counts as Newton's. Should
+    rounding make even the Gauss-Newton matrix fail, it is damped by
+    ``mu I``, mu growing a hundredfold from 1e-8 of its scale.
 
     Parameters
     ----------
@@ -118,13 +127,20 @@ def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.n
     -------
     step : (n,) float
     newton : bool
-        Whether it is Newton's step (the Hessian was definite).
+        Whether it is Newton's step (the Hessian was definite, or shifted slightly).
     """
     step = _cholesky_step(newton, rhs)
     if step is not None:
         return step, True
+    u = newton.shape[0] - 1
+    scale = float(np.max(np.abs(newton[u]))) or 1.0
+    for shift in _HESSIAN_SHIFTS:
+        shifted = newton.copy()
+        shifted[u] += shift * scale
+        step = _cholesky_step(shifted, rhs)
+        if step is not None:
+            return step, True
     matrix = gauss_newton()
-    u = matrix.shape[0] - 1
     scale = float(np.max(np.abs(matrix[u]))) or 1.0
     mu = 0.0
     for _ in range(_DAMPING_TRIES):
