@@ -11,10 +11,10 @@ Public API
 ----------
 Planner, plan, PlanResult, DistanceField, METHODS, METHOD_REGISTRY
 scenario, Scenario, SCENARIOS
-GaussianPeaks, FunctionSurface, ExpressionSurface, Surface, as_surface
+GaussianPeaks, FunctionSurface, ExpressionSurface, RasterSurface, CoordinateFrame, read_dem, Surface, as_surface
 gauss_legendre, metric_tensor, segment_lengths, surface_length, polyline_length, lift
 RMDijkstraError, InvalidValueError, InvalidTypeError, NoPathError, GraphTooLargeError, ExpressionError,
-SurfaceError, RMDijkstraWarning
+SurfaceError, MissingExtraError, RasterError, RMDijkstraWarning
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -23,6 +23,8 @@ from .errors import (
     ExpressionError,
     GraphTooLargeError,
     InvalidTypeError,
+    MissingExtraError,
+    RasterError,
     InvalidValueError,
     NoPathError,
     RMDijkstraError,
@@ -42,7 +44,8 @@ from .metric import (
 from .planner import Planner, plan
 from .results import DistanceField, PlanResult
 from .scenarios import SCENARIOS, Scenario, scenario
-from .surfaces import ExpressionSurface, FunctionSurface, GaussianPeaks, Surface, as_surface
+from .surfaces import CoordinateFrame, ExpressionSurface, FunctionSurface, GaussianPeaks, RasterSurface, Surface, \
+    as_surface, read_dem
 
 try:
     __version__ = version("rmdijkstra")
@@ -64,6 +67,9 @@ __all__ = [
     "GaussianPeaks",
     "FunctionSurface",
     "ExpressionSurface",
+    "RasterSurface",
+    "CoordinateFrame",
+    "read_dem",
     "as_surface",
     "DEFAULT_QUADRATURE",
     "gauss_legendre",
@@ -80,4 +86,6 @@ __all__ = [
     "GraphTooLargeError",
     "ExpressionError",
     "SurfaceError",
+    "MissingExtraError",
+    "RasterError",
 ]

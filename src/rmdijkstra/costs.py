@@ -36,6 +36,28 @@ COST_AGREEMENT = 1e-6
 _WEIGH_CHUNK = 1 << 20
 
 
+def impassable(surface: Surface, a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """(E,) bool: the segments that enter terrain the surface says is impassable (a raster's no-data), or None.
+
+    Only surfaces with a ``blocked_segments(a, b)`` method have such terrain
+    (:class:`~rmdijkstra.surfaces.raster.RasterSurface`); a blocked segment weighs ``inf``, and no graph keeps it.
+    """
+    check = getattr(surface, "blocked_segments", None)
+    return None if check is None else np.asarray(check(a, b), dtype=bool)
+
+
+def _passable_only(weigh, surface: Surface, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:
+    """``weigh(a, b, finite)`` on the passable segments, ``inf`` on the others."""
+    blocked = impassable(surface, a, b)
+    if blocked is None or not blocked.any():
+        return weigh(a, b, finite)
+    weights = np.full(len(a), np.inf)
+    open_ = ~blocked
+    if open_.any():
+        weights[open_] = weigh(a[open_], b[open_], finite)
+    return weights
+
+
 def plane_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Euclidean plane distances ``|b[e] - a[e]|``: (E,) for (E, 2) float arrays (or broadcastable)."""
     d = b - a  # on the search's hot path: the callers pass float arrays
@@ -128,10 +150,10 @@ class SurfaceLengthCost(SegmentCost):
     name = "surface length"
 
     def weigh(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return self._weigh(a, b, finite=True)
+        return _passable_only(self._weigh, self.surface, a, b, finite=True)
 
     def weigh_or_inf(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return self._weigh(a, b, finite=False)
+        return _passable_only(self._weigh, self.surface, a, b, finite=False)
 
     def check_path(self, graph_cost: float, length: float, method: str) -> None:
         """Warn where the path's graph cost and its measured length differ by more than :data:`COST_AGREEMENT`.
@@ -177,10 +199,10 @@ class ChordCost(SegmentCost):
     name = "3-D chord"
 
     def weigh(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return self._weigh(a, b, finite=True)
+        return _passable_only(self._weigh, self.surface, a, b, finite=True)
 
     def weigh_or_inf(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return self._weigh(a, b, finite=False)
+        return _passable_only(self._weigh, self.surface, a, b, finite=False)
 
     def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:
         za = evaluate_height(self.surface, a[:, 0], a[:, 1], finite=finite)

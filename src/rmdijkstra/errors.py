@@ -21,6 +21,8 @@ __all__ = [
     "GraphTooLargeError",
     "NoPathError",
     "SurfaceError",
+    "MissingExtraError",
+    "RasterError",
     "warning_level",
 ]
 
@@ -49,6 +51,14 @@ class ExpressionError(RMDijkstraError, ValueError):
 
 class SurfaceError(RMDijkstraError, ValueError):
     """A surface's ``height`` or ``gradient`` returned the wrong shape or non-finite values."""
+
+
+class MissingExtraError(RMDijkstraError, ImportError):
+    """An optional feature needs a package that is not installed (the message names the extra to install)."""
+
+
+class RasterError(RMDijkstraError, ValueError):
+    """A raster file is missing, unreadable, or not a raster this can use (the message names the file)."""
 
 
 class GraphTooLargeError(RMDijkstraError, MemoryError):

@@ -67,6 +67,11 @@ _UNREACHED = np.iinfo(np.intp).min
 # What csgraph returns for "no predecessor".
 _NO_PREDECESSOR = -9999
 
+# Samples on impassable terrain are drawn again, at most this many rounds (each sized by the passable share so far).
+_SAMPLE_ROUNDS = 20
+# Each round draws this many times what the passable share so far says is missing.
+_SAMPLE_MARGIN = 1.25
+
 
 def _scaled_to(surface: Surface, bounds, points: np.ndarray | None) -> Surface:
     """``surface``, or where it is a FunctionSurface without a scale, a new one scaled to the workspace.
@@ -273,7 +278,9 @@ class Planner(HoldsLock):
             points = lattice_points(self.bounds, options.resolution)
         elif generator is not None:
             self.sampler = sampler or "uniform"
-            points = draw_samples(self.bounds, count, generator, self.sampler) if count else np.empty((0, 2))
+            points = self._passable_samples(count, generator)
+        else:
+            self._check_passable(points, "points")
         points.setflags(write=False)
         self.points = points
         self.surface = _scaled_to(self.surface, self.bounds, points)  # without bounds: the points' extent
@@ -311,6 +318,37 @@ class Planner(HoldsLock):
         self.timings = {"samples": sampled - began, "graph": built - sampled, "total": built - began}
 
     # -- construction ---------------------------------------------------------------------------------------
+
+    def _passable_samples(self, count: int, generator: np.random.Generator) -> np.ndarray:
+        """``count`` samples in the bounds, all on passable terrain (drawn again where a raster has no data)."""
+        points = draw_samples(self.bounds, count, generator, self.sampler) if count else np.empty((0, 2))
+        passable = getattr(self.surface, "passable", None)
+        if passable is None or not count:
+            return points
+        kept, drawn = [points[passable(points[:, 0], points[:, 1])]], count
+        for _ in range(_SAMPLE_ROUNDS):
+            found = sum(len(k) for k in kept)
+            if found >= count:
+                return np.vstack(kept)[:count]
+            share = max(found / drawn, 1.0 / drawn)
+            more = draw_samples(self.bounds, int(np.ceil(_SAMPLE_MARGIN * (count - found) / share)), generator,
+                                self.sampler)
+            kept.append(more[passable(more[:, 0], more[:, 1])])
+            drawn += len(more)
+        raise InvalidValueError(f"only {sum(len(k) for k in kept):,} of {drawn:,} samples drawn in {shown('bounds')} "
+                                f"{self.bounds} fell on passable terrain: the bounds are mostly no-data; narrow them")
+
+    def _check_passable(self, points: np.ndarray, name: str) -> None:
+        """An InvalidValueError naming ``name`` where a point lies on impassable terrain (a raster's no-data)."""
+        passable = getattr(self.surface, "passable", None)
+        if passable is None or not len(points):
+            return
+        ok = np.asarray(passable(points[:, 0], points[:, 1]), dtype=bool)
+        if not ok.all():
+            bad = int(np.flatnonzero(~ok)[0])
+            x, y = points[bad]
+            raise InvalidValueError(f"{shown(name)} {'point ' + str(bad) + ' ' if points.ndim == 2 and len(points) > 1 else ''}"
+                                    f"({x:g}, {y:g}) is on impassable terrain (the raster's no-data, or next to it)")
 
     @staticmethod
     def _refuse_sampling(*, rng, sampler, why: str) -> None:
@@ -414,8 +452,12 @@ class Planner(HoldsLock):
 
     def _query_point(self, value, name: str) -> np.ndarray:
         point = as_point(value, name)
+        frame = getattr(self.surface, "frame", None)
+        if frame is not None and frame.geographic:  # given in the raster's lon/lat: the plane's metres
+            point = np.array([float(v) for v in frame.to_plane(point[0], point[1])])
         if self.bounds is not None:
             check_inside(point, self.bounds, name)
+        self._check_passable(point[None], name)
         return point
 
     def query(self, start: ArrayLike, goal: ArrayLike) -> PlanResult:

@@ -77,6 +77,12 @@ _SAME_CURVE = 0.5
 _SEARCH_ROUNDING = 1e-9
 # Points at which two screened curves are compared.
 _PROBE_POINTS = 65
+# Why a corridor keeps its polyline where its refinement runs into no-data.
+_IMPASSABLE_REASON = ("the refined curve runs into impassable terrain (the raster's no-data), and the refinement does "
+                      "not yet follow the edge of impassable terrain: the corridor's lattice path is returned")
+# A refined curve is checked against impassable terrain on the polyline through this many times its
+# degree of points per element (each segment exactly, cell by cell).
+_IMPASSABLE_CHECK_DENSITY = 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -220,9 +226,27 @@ class _Candidate:
 def _refined(how, surface, curve, bounds, **options) -> tuple[Refined | None, str]:
     """``how`` (:func:`refine` or :func:`screen`), or None and the reason where the surface is not finite on the way."""
     try:
-        return how(surface, curve, bounds=bounds, **options), ""
+        found = how(surface, curve, bounds=bounds, **options)
     except SurfaceError as error:  # a singular point on the way: this corridor keeps its polyline
+        if getattr(surface, "blocked_segments", None) is not None:
+            return None, _IMPASSABLE_REASON
         return None, str(error)
+    if enters_impassable(surface, found.curve):
+        return None, _IMPASSABLE_REASON
+    return found, ""
+
+
+def enters_impassable(surface, curve) -> bool:
+    """Whether a SpectralCurve passes through terrain the surface marks impassable, between its points too.
+
+    Tested on the polyline through :data:`_IMPASSABLE_CHECK_DENSITY` times the degree of points per
+    element, each of its segments exactly (a raster's cells it crosses).
+    """
+    blocked_segments = getattr(surface, "blocked_segments", None)
+    if blocked_segments is None:
+        return False
+    points = curve.quadrature(_IMPASSABLE_CHECK_DENSITY * curve.degree)[0]
+    return bool(np.any(blocked_segments(points[:-1], points[1:])))
 
 
 def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution=None):

@@ -224,8 +224,12 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     plane[:, 0::2, 0::2] = plane[:, 1::2, 1::2] = 2.0 * A[None, :, :] / widths[:, None, None]
 
     def heights(Xe, Ye):
-        """(K, q + 1) heights at the finer points of the elements with nodal values Xe, Ye (relative)."""
-        return evaluate_height(surface, Xe @ P.T + origin[0], Ye @ P.T + origin[1])
+        """(K, q + 1) heights at the finer points of the elements with nodal values Xe, Ye (relative).
+
+        Not checked for finiteness: a trial step onto impassable terrain (a raster's no-data, NaN) has
+        infinite energy, and the line search shortens it.
+        """
+        return evaluate_height(surface, Xe @ P.T + origin[0], Ye @ P.T + origin[1], finite=False)
 
     for step in range(1, max_steps + 1):
         Xe, Ye = X[index], Y[index]
@@ -292,7 +296,8 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             if lower is not None:
                 Xn, Yn = np.clip(Xn, lower[0], upper[0]), np.clip(Yn, lower[1], upper[1])
             Xne, Yne = Xn[index], Yn[index]
-            return Xn, Yn, curve_energy(D, W, widths, Xne, Yne, fine_D, fine_W, heights(Xne, Yne))
+            trial = curve_energy(D, W, widths, Xne, Yne, fine_D, fine_W, heights(Xne, Yne))
+            return Xn, Yn, trial if np.isfinite(trial) else np.inf
 
         alpha = 1.0
         for _ in range(_LINE_SEARCH_HALVINGS):  # backtracking line search on the energy, projected
@@ -300,6 +305,8 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             if reached <= energy * (1 + _ENERGY_ROUNDING):
                 break
             alpha *= 0.5
+        if not np.isfinite(reached):  # every trial left passable terrain: the curve stays, unsettled
+            return SpectralCurve(curve.breaks, np.column_stack([X, Y]) + origin, p), step, False
         if alpha == 1.0 and not newton_step and moved > xtol:  # a step small enough to stop on stays so
             # The Gauss-Newton step ignores the negative curvature that made Newton's fail: it is often
             # far too short. Longer steps are tried while they lower the energy further.

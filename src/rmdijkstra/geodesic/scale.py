@@ -41,6 +41,12 @@ def terrain_wavenumber(surface: Surface, bounds) -> float:
     fraction = (np.arange(SCALE_PROBES) + 0.5) / SCALE_PROBES
     x, y = np.meshgrid(xmin + fraction * (xmax - xmin), ymin + fraction * (ymax - ymin))
     x, y = x.ravel(), y.ravel()
+    passable = getattr(surface, "passable", None)
+    if passable is not None:  # a raster's no-data: measured on the terrain there is
+        inside = np.asarray(passable(x, y), dtype=bool)
+        x, y = x[inside], y[inside]
+        if not len(x):
+            return 0.0
     extent = max(xmax - xmin, ymax - ymin)
     try:
         gx, gy = evaluate_gradient(surface, x, y)

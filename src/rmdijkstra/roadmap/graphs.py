@@ -173,8 +173,12 @@ def symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray) -
 
     The searches run on it as a directed graph, which spares csgraph the
     symmetrising copy it makes for ``directed=False`` on every call. Zero
-    weights (coincident nodes) stay explicit entries, which csgraph takes as edges.
+    weights (coincident nodes) stay explicit entries, which csgraph takes as edges;
+    infinite ones (through impassable terrain) are left out.
     """
+    passable = np.isfinite(weights)
+    if not passable.all():
+        i, j, weights = i[passable], j[passable], weights[passable]
     rows, cols = np.concatenate([i, j]), np.concatenate([j, i])
     order = np.lexsort((cols, rows))
     rows, cols = rows[order], cols[order]

@@ -155,9 +155,10 @@ class Roadmap:
         # Weighed from the roadmap node to the query point: the orientation (low id, high id) the
         # complete graph's search uses too, where query points come after the roadmap's nodes.
         if self.graph != "lattice":
-            return Connections(point, node, self.cost.weigh(self.nodes[node], points[point]))
-        weight = self.cost.weigh_or_inf(self.nodes[node], points[point])
-        finite = np.isfinite(weight)  # not across a singular point of the surface
+            weight = self.cost.weigh(self.nodes[node], points[point])
+        else:
+            weight = self.cost.weigh_or_inf(self.nodes[node], points[point])
+        finite = np.isfinite(weight)  # not across a singular point of the surface, nor impassable terrain
         return Connections(point[finite], node[finite], weight[finite])
 
     def _within(self, points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
@@ -325,7 +326,11 @@ def _lattice_roadmap(nodes: np.ndarray, cost: SegmentCost, resolution: int, sten
     bounds is still an error (:func:`~rmdijkstra.surfaces.check.singular_nodes`).
     """
     i, j = lattice_pairs(resolution, stencil)
-    dropped = singular_nodes(cost.surface, nodes, bounds, resolution)
+    passable = getattr(cost.surface, "passable", None)
+    if passable is not None:  # impassable terrain (a raster's no-data) is not singular: its nodes are dropped
+        dropped = ~np.asarray(passable(nodes[:, 0], nodes[:, 1]), dtype=bool)
+    else:
+        dropped = singular_nodes(cost.surface, nodes, bounds, resolution)
     total = len(i)
     if dropped.any():
         keep = ~(dropped[i] | dropped[j])

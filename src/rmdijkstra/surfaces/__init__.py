@@ -3,6 +3,10 @@
 from .expression import ExpressionSurface
 from .function import FunctionSurface
 from .gaussian import GaussianPeaks
+from .dem import read_dem
+from .frame import CoordinateFrame
 from .protocol import Surface, as_surface
+from .raster import RasterSurface
 
-__all__ = ["Surface", "GaussianPeaks", "FunctionSurface", "ExpressionSurface", "as_surface"]
+__all__ = ["Surface", "GaussianPeaks", "FunctionSurface", "ExpressionSurface", "RasterSurface", "CoordinateFrame",
+           "read_dem", "as_surface"]

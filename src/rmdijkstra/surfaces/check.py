@@ -86,7 +86,9 @@ def check_points(bounds, count: int = CHECK_POINTS) -> np.ndarray:
 
 def needs_gradient_check(surface: Surface) -> bool:
     """Whether ``surface``'s gradient is the user's: not rmdijkstra's analytic ones, nor differences of the height."""
-    if isinstance(surface, (GaussianPeaks, ExpressionSurface)):
+    from .raster import RasterSurface
+
+    if isinstance(surface, (GaussianPeaks, ExpressionSurface, RasterSurface)):
         return False
     if isinstance(surface, FunctionSurface):
         return surface.has_gradient

@@ -1,0 +1,176 @@
+"""Reading a DEM from a file into a :class:`~rmdijkstra.surfaces.raster.RasterSurface`.
+
+GeoTIFF, and anything else GDAL opens, is read through rasterio (the ``geo``
+extra). Without GDAL, plain numpy files work too: a ``.npy`` array with its
+transform given as keywords or in a JSON file beside it (``dem.npy`` and
+``dem.json``), or a ``.npz`` archive holding the elevation and its
+coordinates (``x``/``y``, or ``longitude``/``latitude`` as matplotlib's
+``topobathy.npz`` does; those two mean WGS84 unless ``crs`` says otherwise).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InvalidValueError, MissingExtraError, RasterError
+from .raster import RasterSurface
+
+__all__ = ["read_dem"]
+
+_NUMPY_SUFFIXES = (".npy", ".npz")
+# Names of the elevation and of its coordinates in a .npz archive, tried in order.
+_ELEVATION_KEYS = ("elevation", "z", "dem", "height", "topo")
+_AXIS_KEYS = (("x", "y"), ("longitude", "latitude"), ("lon", "lat"))
+_GEOGRAPHIC_KEYS = (("longitude", "latitude"), ("lon", "lat"))
+_DEFAULT_GEOGRAPHIC_CRS = "EPSG:4326"
+# What a JSON side file may hold, and RasterSurface's keywords it maps to.
+_SIDE_KEYS = ("transform", "x", "y", "crs", "nodata", "vertical_unit")
+
+
+def read_dem(path: str | os.PathLike, *, band: int | None = None, **options) -> RasterSurface:
+    """A RasterSurface from an elevation file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A GeoTIFF (or any raster rasterio reads), a ``.npy`` or a ``.npz`` file.
+    band : int, optional
+        Which band (from 1); needed when the raster has more than one.
+    **options
+        Passed to :class:`RasterSurface` (``interpolation``, ``mask``,
+        ``fill_nodata``, ``vertical_unit``, and for numpy files ``transform``
+        or ``x``/``y``, ``crs``, ``nodata``); they override what the file says.
+
+    Returns
+    -------
+    RasterSurface
+
+    Raises
+    ------
+    RasterError
+        Naming the file: missing, unreadable, not a raster, several bands
+        without ``band``, a ``.npz`` without an elevation array.
+    MissingExtraError
+        For a GeoTIFF without rasterio: the message says ``pip install "rmdijkstra[geo]"``.
+    """
+    path = Path(os.fspath(path))
+    if not path.exists():
+        raise RasterError(f"DEM file {str(path)!r} does not exist")
+    if path.is_dir():
+        raise RasterError(f"DEM file {str(path)!r} is a directory, not a raster")
+    if path.suffix.lower() == ".npy":
+        return _from_npy(path, band, options)
+    if path.suffix.lower() == ".npz":
+        return _from_npz(path, band, options)
+    return _from_rasterio(path, band, options)
+
+
+def _band_of(array: np.ndarray, band: int | None, path: Path) -> np.ndarray:
+    """A 2-D array, or the chosen band of a 3-D (bands, rows, columns) one."""
+    if array.ndim == 2:
+        if band not in (None, 1):
+            raise RasterError(f"DEM file {str(path)!r} has one band, got band={band!r}")
+        return array
+    if array.ndim == 3:
+        bands = array.shape[0]
+        if band is None:
+            if bands == 1:
+                return array[0]
+            raise RasterError(f"DEM file {str(path)!r} has {bands} bands; choose one with band=1..{bands}")
+        return array[_band_index(band, bands, path)]
+    raise RasterError(f"DEM file {str(path)!r} holds an array of shape {array.shape}, not a 2-D raster")
+
+
+def _band_index(band, bands: int, path: Path) -> int:
+    if isinstance(band, bool) or not isinstance(band, (int, np.integer)) or not 1 <= band <= bands:
+        raise RasterError(f"band must be an integer from 1 to {bands} for DEM file {str(path)!r}, got {band!r}")
+    return int(band) - 1
+
+
+def _side_file(path: Path) -> dict:
+    """The georeferencing a JSON file beside a .npy holds (``dem.json`` for ``dem.npy``), or {}."""
+    side = path.with_suffix(".json")
+    if not side.exists():
+        return {}
+    try:
+        data = json.loads(side.read_text())
+    except (OSError, ValueError) as error:
+        raise RasterError(f"the georeferencing file {str(side)!r} is not valid JSON: {error}") from None
+    if not isinstance(data, dict):
+        raise RasterError(f"the georeferencing file {str(side)!r} must hold a JSON object, got {type(data).__name__}")
+    unknown = sorted(set(data) - set(_SIDE_KEYS))
+    if unknown:
+        raise RasterError(f"the georeferencing file {str(side)!r} has unknown keys {unknown}; known: {list(_SIDE_KEYS)}")
+    return data
+
+
+def _load(path: Path, **kwargs):
+    try:
+        return np.load(path, allow_pickle=False, **kwargs)
+    except (OSError, ValueError, EOFError) as error:
+        raise RasterError(f"DEM file {str(path)!r} is not a numpy array file numpy can read: {error}") from None
+
+
+def _from_npy(path: Path, band, options) -> RasterSurface:
+    array = _band_of(np.asarray(_load(path)), band, path)
+    return RasterSurface(array, **{**_side_file(path), **options})
+
+
+def _from_npz(path: Path, band, options) -> RasterSurface:
+    with _load(path) as archive:
+        names = list(archive.files)
+        key = next((k for k in _ELEVATION_KEYS if k in names), None)
+        if key is None:
+            two_d = [k for k in names if archive[k].ndim in (2, 3)]
+            if len(two_d) != 1:
+                raise RasterError(f"DEM file {str(path)!r} holds {names}; name the elevation array one of "
+                                  f"{list(_ELEVATION_KEYS)}")
+            key = two_d[0]
+        found = {"elevation": _band_of(archive[key], band, path)}
+        axes = next(((kx, ky) for kx, ky in _AXIS_KEYS if kx in names and ky in names), None)
+        if axes is not None:
+            found["x"], found["y"] = archive[axes[0]], archive[axes[1]]
+            if axes in _GEOGRAPHIC_KEYS:
+                found["crs"] = _DEFAULT_GEOGRAPHIC_CRS
+        if "transform" in names:
+            found["transform"] = tuple(archive["transform"].tolist())
+        for name in ("crs", "nodata"):
+            if name in names:
+                found[name] = archive[name].item()
+    if "transform" in options:  # the caller's georeferencing replaces the file's
+        found.pop("x", None), found.pop("y", None)
+    return RasterSurface(**{**found, **options})
+
+
+def _from_rasterio(path: Path, band, options) -> RasterSurface:
+    try:
+        import rasterio
+        from rasterio.errors import RasterioIOError
+    except ImportError:
+        raise MissingExtraError(f"reading {path.suffix or 'this'} file {str(path)!r} needs rasterio, part of the geo "
+                                'extra: pip install "rmdijkstra[geo]" (or save the array as .npy or .npz)') from None
+    try:
+        with rasterio.open(path) as dataset:
+            index = (_band_index(band, dataset.count, path) + 1) if band is not None else None
+            if index is None:
+                if dataset.count != 1:
+                    raise RasterError(f"DEM file {str(path)!r} has {dataset.count} bands; choose one with "
+                                      f"band=1..{dataset.count}")
+                index = 1
+            elevation = dataset.read(index, masked=True)
+            found = {"transform": dataset.transform, "crs": dataset.crs}
+            units = dataset.units[index - 1] if dataset.units else None
+            if units:
+                found["vertical_unit"] = units
+    except RasterioIOError as error:
+        raise RasterError(f"DEM file {str(path)!r} is not a raster rasterio can read: {error}") from None
+    if found["crs"] is not None and not found["crs"].to_wkt():
+        found["crs"] = None
+    try:
+        return RasterSurface(elevation, **{**found, **options})
+    except InvalidValueError as error:
+        raise type(error)(f"DEM file {str(path)!r}: {error}") from None

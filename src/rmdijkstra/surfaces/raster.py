@@ -1,0 +1,446 @@
+"""A surface from an elevation raster (a DEM): bicubic or bilinear over the cell centres, no-data impassable.
+
+The raster's cells are read as values at their centres (GDAL's "pixel is
+area" convention, centre sampled). ``interpolation="cubic"`` fits scipy's
+interpolating bicubic spline (C², with exact gradient and second
+derivatives); ``"linear"`` is the bilinear interpolant, the faithful C⁰
+model, whose gradient jumps at the lines through the cell centres
+(:attr:`RasterSurface.breaklines`). Where a cell is no-data (the raster's
+nodata value, NaN, or the user's mask) the surface is not finite on every
+interpolation cell that touches it: ``height`` and ``gradient`` are NaN
+there, and :meth:`RasterSurface.passable` is False, so no edge, lattice node
+or refined curve enters it. Rows may run north or south, columns east or
+west, and cells need not be square; a rotated or sheared transform is
+refused (resample the raster north-up first).
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.interpolate import RectBivariateSpline
+from scipy.ndimage import distance_transform_edt
+
+from .._validation import _short, choice
+from ..errors import InvalidTypeError, InvalidValueError
+from .frame import CoordinateFrame, as_crs, check_crs_type, local_projection, metres_per_vertical_unit
+from .protocol import coordinates
+
+__all__ = ["RasterSurface", "INTERPOLATIONS", "MIN_RASTER_CELLS"]
+
+#: How a raster is interpolated between its cell centres.
+INTERPOLATIONS = ("cubic", "linear")
+#: Cells per side at least: a bicubic spline needs four values on each axis.
+MIN_RASTER_CELLS = 4
+# A point this fraction of a cell outside the outermost centres is still on the raster (rounding).
+_EDGE_SLACK = 1e-9
+# Samples per edge of a geographic raster's outline when finding the plane rectangle inside it.
+_OUTLINE_SAMPLES = 256
+# Elements of a transform a, b, c, d, e, f (x = a col + b row + c, y = d col + e row + f).
+_AFFINE_ELEMENTS = 6
+
+
+def _affine(transform) -> tuple[float, ...]:
+    """``(a, b, c, d, e, f)`` of a rasterio/affine ``Affine`` or a 6- or 9-sequence in that order."""
+    if all(hasattr(transform, name) for name in "abcdef"):
+        values = [getattr(transform, name) for name in "abcdef"]
+    else:
+        try:
+            values = list(transform)[:_AFFINE_ELEMENTS]
+        except TypeError:
+            raise InvalidTypeError(f"transform must be an affine transform (a, b, c, d, e, f) as rasterio gives, "
+                                   f"got {type(transform).__name__} {_short(transform)}") from None
+    try:
+        values = [float(v) for v in values]
+    except (TypeError, ValueError):
+        raise InvalidValueError(f"transform must hold six numbers (a, b, c, d, e, f), got {_short(transform)}") from None
+    if len(values) != _AFFINE_ELEMENTS or not all(np.isfinite(values)):
+        raise InvalidValueError(f"transform must hold six finite numbers (a, b, c, d, e, f), got {_short(transform)}")
+    a, b, c, d, e, f = values
+    if b != 0.0 or d != 0.0:
+        raise InvalidValueError(f"transform {tuple(values)} is rotated or sheared (b = {b:g}, d = {d:g}); only "
+                                "north-up rasters are supported: resample it first (for example rasterio.warp.reproject)")
+    if a == 0.0 or e == 0.0:
+        raise InvalidValueError(f"transform {tuple(values)} has a cell of zero size (a = {a:g}, e = {e:g})")
+    return a, b, c, d, e, f
+
+
+def _elevation(elevation) -> tuple[np.ndarray, np.ndarray]:
+    """The elevation as a 2-D float array, and the cells a masked array masks."""
+    masked = np.ma.getmaskarray(elevation) if isinstance(elevation, np.ma.MaskedArray) else None
+    try:
+        z = np.ma.getdata(elevation) if masked is not None else np.asarray(elevation)
+        if z.dtype.kind not in "biuf":
+            raise TypeError
+        z = z.astype(float)
+    except (TypeError, ValueError):
+        raise InvalidValueError(f"elevation must be a 2-D array of numbers, got {_short(elevation)}") from None
+    if z.ndim != 2:
+        raise InvalidValueError(f"elevation must be a 2-D array (rows, columns), got shape {z.shape}")
+    if min(z.shape) < MIN_RASTER_CELLS:
+        raise InvalidValueError(f"elevation must have at least {MIN_RASTER_CELLS} x {MIN_RASTER_CELLS} cells "
+                                f"(a bicubic spline needs four on each axis), got shape {z.shape}")
+    return z, (np.zeros(z.shape, bool) if masked is None else masked)
+
+
+def _axis(values, name: str, size: int) -> np.ndarray:
+    """A vector of cell-centre coordinates: 1-D, ``size`` long, finite, strictly monotonic."""
+    try:
+        v = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidValueError(f"{name} must be a 1-D array of cell-centre coordinates, got {_short(values)}") from None
+    if v.ndim != 1 or len(v) != size:
+        raise InvalidValueError(f"{name} must be a 1-D array of {size} cell-centre coordinates (one per "
+                                f"{'column' if name == 'x' else 'row'} of elevation), got shape {v.shape}")
+    if not np.isfinite(v).all():
+        raise InvalidValueError(f"{name} must be finite, got {float(v[~np.isfinite(v)][0])!r}")
+    step = np.diff(v)
+    if not (np.all(step > 0) or np.all(step < 0)):
+        raise InvalidValueError(f"{name} must be strictly increasing or strictly decreasing, got {_short(values)}")
+    return v
+
+
+def _cell_centres(shape, transform, x, y) -> tuple[np.ndarray, np.ndarray]:
+    """The (columns,) x and (rows,) y of the cell centres, from the transform or the vectors."""
+    rows, columns = shape
+    if transform is not None:
+        if x is not None or y is not None:
+            raise InvalidValueError("give either transform or x and y, not both")
+        a, _, c, _, e, f = _affine(transform)
+        return c + a * (np.arange(columns) + 0.5), f + e * (np.arange(rows) + 0.5)
+    if x is None or y is None:
+        raise InvalidValueError("a raster needs its coordinates: transform=(a, b, c, d, e, f), or x= and y= "
+                                "(the cell centres' coordinates)")
+    return _axis(x, "x", columns), _axis(y, "y", rows)
+
+
+def _invalid(z: np.ndarray, masked: np.ndarray, nodata, mask) -> np.ndarray:
+    """(rows, columns) bool: no-data cells (NaN, the nodata value, masked, or the user's mask)."""
+    invalid = ~np.isfinite(z) | masked
+    if nodata is not None:
+        if isinstance(nodata, bool) or not isinstance(nodata, numbers.Real):
+            raise InvalidValueError(f"nodata must be a number (the value that marks cells without data), got "
+                                    f"{_short(nodata)}")
+        if not np.isnan(nodata):
+            invalid |= z == float(nodata)
+    if mask is not None:
+        user = np.asarray(mask)
+        if user.dtype != bool:
+            raise InvalidValueError(f"mask must be a boolean array (True where there is no data), got dtype {user.dtype}")
+        if user.shape != z.shape:
+            raise InvalidValueError(f"mask must have the elevation's shape {z.shape}, got {user.shape}")
+        invalid |= user
+    return invalid
+
+
+def _filled(z: np.ndarray, invalid: np.ndarray) -> np.ndarray:
+    """``z`` with each no-data cell given its nearest valid cell's value (a finite grid to fit)."""
+    if not invalid.any():
+        return z
+    nearest = distance_transform_edt(invalid, return_distances=False, return_indices=True)
+    return z[tuple(nearest)]
+
+
+class _Grid:
+    """Values on a rectilinear grid of cell centres, interpolated; blocked where a touching cell is no-data.
+
+    ``x`` (nx,) and ``y`` (ny,) increase; ``z`` (ny, nx) is finite (no-data filled); ``invalid`` (ny, nx).
+    """
+
+    def __init__(self, x: np.ndarray, y: np.ndarray, z: np.ndarray, invalid: np.ndarray, interpolation: str):
+        self.x, self.y, self.z, self.invalid, self.interpolation = x, y, z, invalid, interpolation
+        # A point in the interpolation cell between four centres is blocked when any of them is no-data.
+        self.blocked_cells = invalid[:-1, :-1] | invalid[1:, :-1] | invalid[:-1, 1:] | invalid[1:, 1:]
+        self.slack = (_EDGE_SLACK * (x[-1] - x[0]), _EDGE_SLACK * (y[-1] - y[0]))
+        self._spline = RectBivariateSpline(y, x, z, kx=3, ky=3, s=0) if interpolation == "cubic" else None
+
+    def _cells(self, x: np.ndarray, y: np.ndarray):
+        """Cell indices (j, i) of each point, its fractions (tx, ty) in the cell, and whether it is blocked."""
+        j = np.clip(np.searchsorted(self.x, x, side="right") - 1, 0, len(self.x) - 2)
+        i = np.clip(np.searchsorted(self.y, y, side="right") - 1, 0, len(self.y) - 2)
+        dx, dy = self.x[j + 1] - self.x[j], self.y[i + 1] - self.y[i]
+        outside = ((x < self.x[0] - self.slack[0]) | (x > self.x[-1] + self.slack[0]) |
+                   (y < self.y[0] - self.slack[1]) | (y > self.y[-1] + self.slack[1]) | ~np.isfinite(x + y))
+        return j, i, (x - self.x[j]) / dx, (y - self.y[i]) / dy, dx, dy, outside | self.blocked_cells[i, j]
+
+    def evaluate(self, x: np.ndarray, y: np.ndarray, order: tuple[int, int]):
+        """d^(ox + oy) z / dx^ox dy^oy at flat points, NaN where blocked."""
+        j, i, tx, ty, dx, dy, blocked = self._cells(x, y)
+        ox, oy = order
+        if self._spline is not None:
+            value = self._spline.ev(np.where(blocked, self.y[0], y), np.where(blocked, self.x[0], x), dx=oy, dy=ox)
+        else:
+            z = self.z
+            z00, z01, z10, z11 = z[i, j], z[i, j + 1], z[i + 1, j], z[i + 1, j + 1]
+            if order == (0, 0):
+                value = (1 - ty) * ((1 - tx) * z00 + tx * z01) + ty * ((1 - tx) * z10 + tx * z11)
+            elif order == (1, 0):
+                value = ((1 - ty) * (z01 - z00) + ty * (z11 - z10)) / dx
+            elif order == (0, 1):
+                value = ((1 - tx) * (z10 - z00) + tx * (z11 - z01)) / dy
+            elif order == (1, 1):
+                value = (z11 - z10 - z01 + z00) / (dx * dy)
+            else:  # second derivatives along an axis vanish inside a bilinear cell
+                value = np.zeros_like(tx)
+        return np.where(blocked, np.nan, value)
+
+    def blocked(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return self._cells(x, y)[-1]
+
+
+def _plane_rectangle(source: _Grid, frame: CoordinateFrame):
+    """The largest axis-parallel plane rectangle inside a geographic raster's outline, and its cell sizes in the plane."""
+    lon, lat = source.x, source.y
+    s = np.linspace(0.0, 1.0, _OUTLINE_SAMPLES)
+    along_lat = lat[0] + s * (lat[-1] - lat[0])
+    along_lon = lon[0] + s * (lon[-1] - lon[0])
+    west = frame.to_plane(np.full_like(s, lon[0]), along_lat)[0]
+    east = frame.to_plane(np.full_like(s, lon[-1]), along_lat)[0]
+    south = frame.to_plane(along_lon, np.full_like(s, lat[0]))[1]
+    north = frame.to_plane(along_lon, np.full_like(s, lat[-1]))[1]
+    rectangle = float(west.max()), float(east.min()), float(south.max()), float(north.min())
+    # The plane cell: the raster's smallest cell in metres, at the latitude farthest from the equator.
+    polar = lat[np.argmax(np.abs(lat))]
+    row_x = frame.to_plane(lon, np.full_like(lon, polar))[0]
+    middle = lon[len(lon) // 2]
+    column_y = frame.to_plane(np.full_like(lat, middle), lat)[1]
+    return rectangle, float(np.min(np.abs(np.diff(row_x)))), float(np.min(np.abs(np.diff(column_y))))
+
+
+def _resampled(source: _Grid, frame: CoordinateFrame, interpolation: str) -> _Grid:
+    """A geographic raster's grid resampled onto a plane grid of about its own cell size, in the local projection."""
+    (xmin, xmax, ymin, ymax), dx, dy = _plane_rectangle(source, frame)
+    nx, ny = int(np.ceil((xmax - xmin) / dx)) + 1, int(np.ceil((ymax - ymin) / dy)) + 1
+    x, y = np.linspace(xmin, xmax, nx), np.linspace(ymin, ymax, ny)
+    X, Y = np.meshgrid(x, y)
+    lon, lat = frame.from_plane(X.ravel(), Y.ravel())
+    # The rectangle lies inside the outline up to rounding: its edge points are clamped onto the raster.
+    lon = np.clip(lon, source.x[0], source.x[-1])
+    lat = np.clip(lat, source.y[0], source.y[-1])
+    z = source.evaluate(lon, lat, (0, 0)).reshape(ny, nx)
+    invalid = ~np.isfinite(z)
+    return _Grid(x, y, _filled(np.where(invalid, 0.0, z), invalid), invalid, interpolation)
+
+
+class RasterSurface:
+    """A height surface from an elevation raster: a DEM as a first-class surface.
+
+    Parameters
+    ----------
+    elevation : (rows, columns) array_like
+        Heights at the cell centres (a masked array's mask counts as no-data).
+    transform : Affine or (a, b, c, d, e, f), optional
+        The raster's affine transform as rasterio gives it (x = a col + c,
+        y = e row + f at cell corners; e < 0 when rows run south). North-up
+        only: b and d must be 0.
+    x, y : (columns,) and (rows,) array_like, optional
+        Instead of ``transform``: the cell centres' coordinates, strictly
+        monotonic (not necessarily evenly spaced).
+    crs : str, int, pyproj.CRS or rasterio CRS, optional
+        The raster's coordinate reference system (needs the ``geo`` extra).
+        Projected: used as it is. Geographic (degrees): the raster is
+        resampled onto a plane grid of its own cell size in a local
+        transverse Mercator projection centred on it, in metres
+        (:attr:`frame` converts points to and from lon/lat; longitudes
+        0..360 work as well as -180..180).
+    nodata : float, optional
+        The value marking cells without data (NaN always does).
+    mask : (rows, columns) bool array_like, optional
+        True where there is no data (the sea, say).
+    fill_nodata : bool
+        Fill no-data cells with their nearest valid cell's value instead of
+        making them impassable.
+    interpolation : {"cubic", "linear"}
+        Bicubic spline (C², exact gradient and Hessian) or bilinear (C⁰).
+    vertical_unit : {"m", "ft", "us-ft"}
+        The heights' unit; converted to the plane's unit (the CRS's, metres
+        without a CRS or for a geographic one).
+
+    Attributes
+    ----------
+    bounds : (xmin, xmax, ymin, ymax)
+        The outermost cell centres in the plane: the planner's default bounds.
+    x, y : (nx,) and (ny,) float
+        The plane grid's cell centres, increasing.
+    elevation : (ny, nx) float
+        Heights on the plane grid in the plane's unit, NaN at no-data.
+    spacing : (2,) float
+        The smallest cell size on each axis, in the plane.
+    frame : CoordinateFrame
+    crs : pyproj.CRS or None
+    interpolation : str
+
+    Raises
+    ------
+    InvalidValueError, InvalidTypeError
+        Naming the parameter: a raster that is not 2-D or smaller than 4 x 4,
+        a rotated transform, a mask of the wrong shape, an unknown vertical
+        unit, a CRS neither projected nor geographic, all cells no-data.
+
+    Examples
+    --------
+    >>> z = np.add.outer(np.arange(5.0), np.arange(6.0))      # z = row + column
+    >>> dem = RasterSurface(z, transform=(10.0, 0, 0, 0, -10.0, 50.0))
+    >>> dem.bounds
+    (5.0, 55.0, 5.0, 45.0)
+    >>> round(float(dem.height(15.0, 45.0)), 12), tuple(round(float(g), 12) for g in dem.gradient(15.0, 45.0))
+    (1.0, (0.1, -0.1))
+    """
+
+    def __init__(self, elevation: ArrayLike, *, transform=None, x: ArrayLike | None = None,
+                 y: ArrayLike | None = None, crs=None, nodata: float | None = None, mask: ArrayLike | None = None,
+                 fill_nodata: bool = False, interpolation: str = "cubic", vertical_unit: str = "m") -> None:
+        self.interpolation = choice(interpolation, "interpolation", INTERPOLATIONS)
+        if not isinstance(fill_nodata, (bool, np.bool_)):
+            raise InvalidTypeError(f"fill_nodata must be True or False, got {_short(fill_nodata)}")
+        vertical = metres_per_vertical_unit(vertical_unit)
+        check_crs_type(crs)
+        z, masked = _elevation(elevation)
+        xs, ys = _cell_centres(z.shape, transform, x, y)
+        invalid = _invalid(z, masked, nodata, mask)
+        if invalid.all():
+            raise InvalidValueError(f"elevation is no-data everywhere ({z.size} cells): nothing to plan on")
+        if xs[1] < xs[0]:  # columns running west: the grid is flipped to increasing x
+            xs, z, invalid = xs[::-1], z[:, ::-1], invalid[:, ::-1]
+        if ys[1] < ys[0]:  # rows running south, as most rasters' do
+            ys, z, invalid = ys[::-1], z[::-1], invalid[::-1]
+        self.crs = as_crs(crs)
+        if fill_nodata:
+            z, invalid = _filled(z, invalid), np.zeros_like(invalid)
+        grid = _Grid(xs, ys, _filled(z, invalid), invalid, self.interpolation)
+        if self.crs is not None and self.crs.is_geographic:
+            lon0, lat0 = 0.5 * (xs[0] + xs[-1]), 0.5 * (ys[0] + ys[-1])
+            self.frame = CoordinateFrame(self.crs, local_projection(self.crs, lon0, lat0), wraps=bool(xs[-1] > 180.0))
+            grid = _resampled(grid, self.frame, self.interpolation)
+        else:
+            self.frame = CoordinateFrame(self.crs)
+        scale = vertical / self.frame.metres_per_unit  # heights in the plane's unit
+        if scale != 1.0:
+            grid = _Grid(grid.x, grid.y, grid.z * scale, grid.invalid, self.interpolation)
+        if grid.blocked_cells.all():
+            raise InvalidValueError("elevation has no 2 x 2 block of valid cells: nothing to plan on")
+        self._grid = grid
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        g = self._grid
+        return float(g.x[0]), float(g.x[-1]), float(g.y[0]), float(g.y[-1])
+
+    @property
+    def x(self) -> np.ndarray:
+        return self._grid.x
+
+    @property
+    def y(self) -> np.ndarray:
+        return self._grid.y
+
+    @property
+    def elevation(self) -> np.ndarray:
+        return np.where(self._grid.invalid, np.nan, self._grid.z)
+
+    @property
+    def no_data(self) -> np.ndarray:
+        """(ny, nx) bool: the plane grid's no-data cells."""
+        return self._grid.invalid
+
+    @property
+    def spacing(self) -> np.ndarray:
+        return np.array([np.min(np.diff(self._grid.x)), np.min(np.diff(self._grid.y))])
+
+    @property
+    def breaklines(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """For ``"linear"``: the x and y of the lines where the gradient jumps (the centres'); None for cubic."""
+        return (self._grid.x, self._grid.y) if self.interpolation == "linear" else None
+
+    def __repr__(self) -> str:
+        ny, nx = self._grid.z.shape
+        crs = "" if self.crs is None else f", crs {self.frame.crs_name}"
+        return f"RasterSurface({ny} x {nx} cells, {self.interpolation}{crs}, bounds {self.bounds})"
+
+    def _evaluate(self, x, y, order):
+        x, y, shape = coordinates(x, y)
+        x, y = np.broadcast_to(x, shape).ravel(), np.broadcast_to(y, shape).ravel()
+        return self._grid.evaluate(x, y, order).reshape(shape)
+
+    def height(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
+        """Heights at (x, y) in the plane (same shape), NaN on no-data and outside the raster."""
+        return self._evaluate(x, y, (0, 0))
+
+    def gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """``(dz/dx, dz/dy)`` of the interpolant, exact; NaN where the height is."""
+        return self._evaluate(x, y, (1, 0)), self._evaluate(x, y, (0, 1))
+
+    def hessian(self, x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(z_xx, z_xy, z_yy)`` of the interpolant, exact (inside a cell for ``"linear"``)."""
+        return self._evaluate(x, y, (2, 0)), self._evaluate(x, y, (1, 1)), self._evaluate(x, y, (0, 2))
+
+    def passable(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
+        """(same shape) bool: on the raster and on no interpolation cell that touches a no-data cell."""
+        x, y, shape = coordinates(x, y)
+        return ~self._grid.blocked(np.broadcast_to(x, shape).ravel(), np.broadcast_to(y, shape).ravel()).reshape(shape)
+
+    def blocked_segments(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """(E,) bool: the straight segments ``a[e] -> b[e]`` ((E, 2) each) that enter no-data or leave the raster.
+
+        Exact, one test per interpolation cell the segment crosses.
+        """
+        return blocked_segments(self._grid, np.asarray(a, float), np.asarray(b, float))
+
+    def to_plane(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """Points in the raster's CRS (lon/lat for a geographic one) in the planner's plane."""
+        return self.frame.to_plane(x, y)
+
+    def from_plane(self, x, y) -> tuple[np.ndarray, np.ndarray]:
+        """Plane points in the raster's own CRS."""
+        return self.frame.from_plane(x, y)
+
+    def check_point(self, point: np.ndarray, name: str) -> None:
+        """An InvalidValueError naming ``name`` where the plane point is on no-data or off the raster."""
+        if not bool(self.passable(point[0], point[1])):
+            on = "outside the raster" if not self._inside(point) else "on no-data (or next to it)"
+            raise InvalidValueError(f"{name} {tuple(float(v) for v in point)} is {on}: move it onto valid terrain")
+
+    def _inside(self, point) -> bool:
+        xmin, xmax, ymin, ymax = self.bounds
+        return bool(xmin <= point[0] <= xmax and ymin <= point[1] <= ymax)
+
+
+def _crossings(lines: np.ndarray, start: np.ndarray, end: np.ndarray):
+    """Where segments cross the grid ``lines`` (sorted) strictly between their end coordinates.
+
+    Returns the segment of each crossing and its parameter t in (0, 1), ragged over segments.
+    """
+    lo, hi = np.minimum(start, end), np.maximum(start, end)
+    first = np.searchsorted(lines, lo, side="right")
+    count = np.maximum(np.searchsorted(lines, hi, side="left") - first, 0)
+    segment = np.repeat(np.arange(len(start)), count)
+    offsets = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+    where = lines[first[segment] + offsets]
+    return segment, (where - start[segment]) / (end[segment] - start[segment])
+
+
+def blocked_segments(grid: _Grid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(E,) bool: which segments ``a[e] -> b[e]`` pass through a blocked interpolation cell or leave the raster.
+
+    Exact: a segment visits the cells between its successive crossings of the
+    grid lines, so it is tested at the middle of each piece between them
+    (one point per cell it crosses), and at its ends.
+    """
+    sx, tx = _crossings(grid.x, a[:, 0], b[:, 0])
+    sy, ty = _crossings(grid.y, a[:, 1], b[:, 1])
+    segments = len(a)
+    ends = np.arange(segments)
+    segment = np.concatenate([ends, ends, sx, sy])
+    t = np.concatenate([np.zeros(segments), np.ones(segments), tx, ty])
+    order = np.lexsort((t, segment))
+    segment, t = segment[order], t[order]
+    same = segment[1:] == segment[:-1]
+    middle = 0.5 * (t[1:] + t[:-1])[same]
+    owner = segment[1:][same]
+    points = a[owner] + middle[:, None] * (b[owner] - a[owner])
+    blocked = np.zeros(segments, bool)
+    np.logical_or.at(blocked, owner, grid.blocked(points[:, 0], points[:, 1]))
+    blocked |= grid.blocked(a[:, 0], a[:, 1]) | grid.blocked(b[:, 0], b[:, 1])
+    return blocked
