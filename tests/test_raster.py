@@ -1,0 +1,386 @@
+"""Rasters: RasterSurface's interpolation and geometry, no-data, CRS and units, read_dem, planning on DEMs."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import rmdijkstra
+from rmdijkstra import RasterSurface, read_dem
+from rmdijkstra.errors import InvalidTypeError, InvalidValueError, RasterError
+
+try:
+    import pyproj
+except ImportError:  # pragma: no cover - CI installs the geo extra
+    pyproj = None
+try:
+    import rasterio
+    from rasterio.transform import Affine
+except ImportError:  # pragma: no cover
+    rasterio = None
+
+needs_pyproj = pytest.mark.skipif(pyproj is None, reason="needs pyproj: pip install 'rmdijkstra[geo]'")
+needs_rasterio = pytest.mark.skipif(rasterio is None, reason="needs rasterio: pip install 'rmdijkstra[geo]'")
+
+P, Q = 0.3, -0.2  # a plane's slopes
+
+
+def plane_grid(n=21, extent=100.0):
+    x = np.linspace(0.0, extent, n)
+    X, Y = np.meshgrid(x, x)
+    return x, P * X + Q * Y
+
+
+def plane_length(a, b):
+    d = np.subtract(b, a, dtype=float)
+    return float(np.sqrt(d @ d + (P * d[0] + Q * d[1]) ** 2))
+
+
+# -- interpolation and geometry ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("interpolation", ["cubic", "linear"])
+def test_a_plane_raster_is_the_plane_exactly(interpolation):
+    x, z = plane_grid()
+    dem = RasterSurface(z, x=x, y=x, interpolation=interpolation)
+    px, py = np.random.default_rng(0).uniform(0, 100, (2, 50))
+    np.testing.assert_allclose(dem.height(px, py), P * px + Q * py, atol=1e-12)
+    gx, gy = dem.gradient(px, py)
+    np.testing.assert_allclose(gx, P, atol=1e-13)
+    np.testing.assert_allclose(gy, Q, atol=1e-13)
+    hxx, hxy, hyy = dem.hessian(px, py)
+    np.testing.assert_allclose(np.c_[hxx, hxy, hyy], 0.0, atol=1e-12)
+    assert dem.bounds == (0.0, 100.0, 0.0, 100.0)
+
+
+def test_cubic_is_exact_for_cubics_and_its_derivatives_are_exact():
+    x = np.linspace(-2.0, 3.0, 11)
+    y = np.linspace(0.0, 4.0, 9)  # non-square cells: 0.5 by 0.5 ... and a different count
+    X, Y = np.meshgrid(x, y)
+    f = lambda x, y: x**3 - 2 * x * y**2 + y  # noqa: E731
+    dem = RasterSurface(f(X, Y), x=x, y=y)
+    px, py = np.random.default_rng(1).uniform([-2, 0], [3, 4], (40, 2)).T
+    np.testing.assert_allclose(dem.height(px, py), f(px, py), atol=1e-11)
+    gx, gy = dem.gradient(px, py)
+    np.testing.assert_allclose(gx, 3 * px**2 - 2 * py**2, atol=1e-10)
+    np.testing.assert_allclose(gy, -4 * px * py + 1, atol=1e-10)
+    hxx, hxy, hyy = dem.hessian(px, py)
+    np.testing.assert_allclose(hxx, 6 * px, atol=1e-9)
+    np.testing.assert_allclose(hxy, -4 * py, atol=1e-9)
+    np.testing.assert_allclose(hyy, -4 * px, atol=1e-9)
+
+
+def test_bilinear_heights_by_hand():
+    z = np.array([[0.0, 1.0, 2.0, 3.0], [10.0, 11.0, 12.0, 13.0], [20.0, 21.0, 22.0, 24.0], [30.0, 31, 32, 33]])
+    dem = RasterSurface(z, x=[0.0, 1.0, 2.0, 3.0], y=[0.0, 2.0, 4.0, 6.0], interpolation="linear")
+    # In the cell x in [2, 3], y in [2, 4]: corners 12, 13, 22, 24; at (2.5, 3): (12 + 13 + 22 + 24) / 4.
+    assert float(dem.height(2.5, 3.0)) == pytest.approx(71 / 4, abs=1e-14)
+    gx, gy = dem.gradient(2.5, 3.0)
+    assert float(gx) == pytest.approx((13 - 12 + 24 - 22) / 2, abs=1e-14)
+    assert float(gy) == pytest.approx(((22 - 12) + (24 - 13)) / 2 / 2, abs=1e-14)
+    assert dem.breaklines[0].tolist() == [0.0, 1.0, 2.0, 3.0]
+
+
+def test_transform_and_centre_vectors_and_row_order_give_one_surface():
+    rng = np.random.default_rng(2)
+    z = rng.normal(size=(6, 8))
+    # Rows run south: the transform's e is negative, its origin the north-west corner.
+    north_up = RasterSurface(z, transform=(10.0, 0.0, 1000.0, 0.0, -5.0, 2030.0))
+    x = 1000.0 + 10.0 * (np.arange(8) + 0.5)
+    y = 2030.0 - 5.0 * (np.arange(6) + 0.5)
+    from_vectors = RasterSurface(z, x=x, y=y)
+    south_up = RasterSurface(z[::-1], transform=(10.0, 0.0, 1000.0, 0.0, 5.0, 2000.0))
+    west = RasterSurface(z[:, ::-1], x=x[::-1], y=y)
+    assert north_up.bounds == (1005.0, 1075.0, 2002.5, 2027.5)
+    px, py = rng.uniform([1005, 2002.5], [1075, 2027.5], (30, 2)).T
+    reference = north_up.height(px, py)
+    for other in (from_vectors, south_up, west):
+        assert other.bounds == north_up.bounds
+        np.testing.assert_allclose(other.height(px, py), reference, rtol=1e-12, atol=1e-12)
+    # The cell centres hold the raster's values: row 0 is the northernmost.
+    assert float(north_up.height(1005.0, 2027.5)) == pytest.approx(z[0, 0], abs=1e-12)
+    assert float(north_up.height(1075.0, 2002.5)) == pytest.approx(z[-1, -1], abs=1e-12)
+
+
+def test_heights_keep_the_shape_of_their_input():
+    x, z = plane_grid()
+    dem = RasterSurface(z, x=x, y=x)
+    assert dem.height(np.ones((3, 4)), 2.0).shape == (3, 4)
+    assert dem.gradient(np.ones(5), np.ones(5))[0].shape == (5,)
+    assert np.isnan(dem.height(-1.0, 50.0))  # off the raster
+
+
+# -- planning on rasters -------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("interpolation", ["cubic", "linear"])
+@pytest.mark.parametrize("method, options", [("geodesic", {}), ("rm-dijkstra", {"samples": 0}),
+                                             ("rm-dijkstra", {"graph": "lattice", "resolution": 21})])
+def test_every_method_on_a_plane_raster_gives_the_plane_length(interpolation, method, options):
+    x, z = plane_grid()
+    dem = RasterSurface(z, x=x, y=x, interpolation=interpolation)
+    result = rmdijkstra.plan(dem, (10, 20), (90, 70), method=method, **options)
+    exact = plane_length((10, 20), (90, 70))
+    # The lattice's polyline may zig-zag: no shorter than the straight line, within a few 1e-3 of it.
+    tolerance = 1e-12 if options.get("graph") != "lattice" else 2e-2
+    assert exact * (1 - 1e-12) <= result.length <= exact * (1 + tolerance)
+
+
+def test_the_geodesic_on_a_sampled_peak_converges_at_the_bicubic_rate():
+    s = rmdijkstra.scenario("one-peak")
+    exact = s.plan("geodesic").length
+    errors = []
+    for n in (31, 61, 121):
+        x = np.linspace(-0.5, 10.5, n)
+        X, Y = np.meshgrid(x, x)
+        result = rmdijkstra.plan(RasterSurface(s.surface.height(X, Y), x=x, y=x), s.start, s.goal, method="geodesic")
+        assert result.diagnostics["converged"]
+        errors.append(abs(result.length - exact) / exact)
+    rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    # h^4: measured 4.06 and 4.02 (1.2e-6, 7.2e-8, 4.5e-9).
+    assert np.all(rates > 3.8) and np.all(rates < 4.3), (errors, rates)
+
+
+def wall_raster(interpolation="cubic"):
+    """A gentle hill with a no-data wall x in [4, 6], y < 7 (a lake, say) between start and goal."""
+    x = np.linspace(0.0, 10.0, 41)
+    X, Y = np.meshgrid(x, x)
+    z = 3 * np.exp(-((X - 5) ** 2 + (Y - 5) ** 2) / 4)
+    return RasterSurface(z, x=x, y=x, mask=(np.abs(X - 5) < 1) & (Y < 7), interpolation=interpolation)
+
+
+@pytest.mark.parametrize("method, options", [("rm-dijkstra", {"rng": 0}), ("dijkstra", {"rng": 0}),
+                                             ("rm-astar", {"rng": 0, "graph": "knn"}),
+                                             ("rm-dijkstra", {"graph": "lattice", "resolution": 41}),
+                                             ("geodesic", {})])
+def test_no_path_crosses_no_data(method, options):
+    dem = wall_raster()
+    if method == "geodesic":  # its refinement does not follow the edge of no-data yet: it says so
+        with pytest.warns(rmdijkstra.RMDijkstraWarning, match="impassable terrain"):
+            result = rmdijkstra.plan(dem, (2, 2), (8, 2), method=method, **options)
+        assert not result.diagnostics["converged"] and result.error_estimate == math.inf
+    else:
+        result = rmdijkstra.plan(dem, (2, 2), (8, 2), method=method, **options)
+    assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
+    # Around the wall's end at y = 7 (blocked up to the cells touching it, y < 7.25): at least the detour's plane length.
+    detour = 2 * math.hypot(3.0, 5.25)
+    assert result.plane_length >= detour * (1 - 1e-9)
+    assert np.isfinite(result.length) and np.isfinite(result.curve).all()
+
+
+def test_samples_are_drawn_off_no_data():
+    dem = wall_raster()
+    planner = rmdijkstra.Planner(dem, samples=400, rng=0)
+    assert len(planner.points) == 400
+    assert dem.passable(planner.points[:, 0], planner.points[:, 1]).all()
+
+
+def test_blocked_segments_is_exact():
+    dem = wall_raster("linear")
+    rng = np.random.default_rng(3)
+    a, b = rng.uniform(0, 10, (2, 300, 2))
+    t = np.linspace(0.0, 1.0, 4001)
+    dense = a[:, None, :] + t[None, :, None] * (b - a)[:, None, :]
+    brute = ~dem.passable(dense[..., 0], dense[..., 1]).all(axis=1)
+    np.testing.assert_array_equal(dem.blocked_segments(a, b), brute)
+
+
+@given(st.floats(0.1, 9.9), st.floats(0.1, 9.9), st.floats(0.1, 9.9), st.floats(0.1, 9.9))
+def test_a_segment_is_blocked_when_any_of_its_points_is(x0, y0, x1, y1):
+    dem = wall_raster("linear")
+    t = np.linspace(0.0, 1.0, 2001)
+    points_blocked = not dem.passable(x0 + t * (x1 - x0), y0 + t * (y1 - y0)).all()
+    assert bool(dem.blocked_segments(np.array([[x0, y0]]), np.array([[x1, y1]]))[0]) == points_blocked
+
+
+@pytest.mark.parametrize("name, point", [("start", (5.0, 3.0)), ("goal", (4.9, 1.0))])
+def test_a_start_or_goal_on_no_data_is_an_error_naming_it(name, point):
+    dem = wall_raster()
+    ends = {"start": (2, 2), "goal": (8, 2), name: point}
+    with pytest.raises(InvalidValueError, match=f"{name} .*no-data"):
+        rmdijkstra.plan(dem, ends["start"], ends["goal"])
+
+
+def test_fill_nodata_fills_instead():
+    x = np.linspace(0, 10, 11)
+    X, Y = np.meshgrid(x, x)
+    z = X + Y
+    z[5, 5] = np.nan
+    filled = RasterSurface(z, x=x, y=x, fill_nodata=True, interpolation="linear")
+    assert np.isfinite(filled.height(5.0, 5.0)) and filled.passable(5.0, 5.0)
+    holed = RasterSurface(z, x=x, y=x, interpolation="linear")
+    assert not holed.passable(5.0, 5.0) and np.isnan(holed.height(5.5, 4.5))
+    assert holed.passable(6.5, 5.0)  # a cell away from the hole
+
+
+# -- units and coordinate reference systems -------------------------------------------------------------------
+
+
+def test_heights_in_feet_are_converted_to_the_planes_metres():
+    x, z = plane_grid()
+    feet = RasterSurface(z / 0.3048, x=x, y=x, vertical_unit="ft")
+    np.testing.assert_allclose(feet.height(50.0, 40.0), P * 50 + Q * 40, rtol=1e-12)
+    result = rmdijkstra.plan(feet, (10, 20), (90, 70), samples=0)
+    assert result.length == pytest.approx(plane_length((10, 20), (90, 70)), rel=1e-12)
+
+
+@needs_pyproj
+def test_a_projected_crs_in_feet_takes_heights_in_metres_to_feet():
+    x, z = plane_grid()  # heights in metres, plane in US survey feet (EPSG:2227, California zone 3)
+    dem = RasterSurface(z, x=x, y=x, crs="EPSG:2227")
+    assert dem.frame.metres_per_unit == pytest.approx(1200 / 3937, rel=1e-12)
+    assert float(dem.height(50.0, 40.0)) == pytest.approx((P * 50 + Q * 40) / (1200 / 3937), rel=1e-12)
+    assert dem.frame.crs_name == "EPSG:2227"
+
+
+@needs_pyproj
+@pytest.mark.parametrize("east", [-123.0, 237.0])
+def test_on_flat_ground_a_geographic_raster_gives_the_ellipsoidal_distance(east):
+    lon = np.linspace(east - 1.0, east + 1.0, 61)
+    lat = np.linspace(47.0, 48.5, 46)
+    dem = RasterSurface(np.zeros((46, 61)), x=lon, y=lat, crs="EPSG:4326")
+    start, goal = (east - 0.7, 47.2), (east + 0.6, 48.3)
+    result = rmdijkstra.plan(dem, start, goal, samples=0)
+    geod = pyproj.Geod(ellps="WGS84")
+    _, _, distance = geod.inv(start[0], start[1], goal[0], goal[1])
+    assert abs(result.length - distance) / distance < 1e-3
+    back = np.column_stack(dem.from_plane(*result.vertices[[0, -1]].T))
+    np.testing.assert_allclose(back, [start, goal], atol=1e-9)
+    lonlat = np.column_stack(dem.frame.to_lonlat(*result.vertices[[0, -1]].T))
+    np.testing.assert_allclose(lonlat[:, 0], np.array([start[0], goal[0]]) - (360 if east > 180 else 0), atol=1e-9)
+
+
+@needs_pyproj
+def test_longitudes_0_to_360_give_the_same_route_as_minus_180_to_180():
+    lon = np.linspace(-124.0, -122.0, 41)
+    lat = np.linspace(47.0, 48.0, 21)
+    Lon, Lat = np.meshgrid(lon, lat)
+    z = 500 * np.exp(-((Lon + 123) ** 2 + (Lat - 47.5) ** 2) / 0.1)
+    west = RasterSurface(z, x=lon, y=lat, crs="EPSG:4326")
+    east = RasterSurface(z, x=lon + 360, y=lat, crs="EPSG:4326")
+    a = rmdijkstra.plan(west, (-123.8, 47.1), (-122.2, 47.9), method="geodesic")
+    b = rmdijkstra.plan(east, (236.2, 47.1), (237.8, 47.9), method="geodesic")
+    assert a.length == pytest.approx(b.length, rel=1e-9)
+
+
+# -- bad input -----------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"elevation": np.zeros((3, 8))}, "at least 4 x 4"),
+    ({"elevation": np.zeros((4, 4, 2))}, "2-D"),
+    ({"elevation": [["a"] * 4] * 4}, "numbers"),
+    ({"transform": (1, 0.1, 0, 0, -1, 4)}, "rotated or sheared"),
+    ({"transform": (0, 0, 0, 0, -1, 4)}, "zero size"),
+    ({"transform": None}, "needs its coordinates"),
+    ({"transform": (1, 0, 0, 0, -1, 4), "x": np.arange(6.0)}, "not both"),
+    ({"transform": None, "x": np.arange(5.0), "y": np.arange(6.0)}, "x must be a 1-D array of 6"),
+    ({"transform": None, "x": [0, 1, 1, 2, 3, 4], "y": np.arange(6.0)}, "strictly"),
+    ({"mask": np.zeros((5, 5), bool)}, "mask must have the elevation's shape"),
+    ({"mask": np.zeros((6, 6))}, "boolean"),
+    ({"vertical_unit": "furlong"}, "vertical_unit"),
+    ({"interpolation": "nearest"}, "interpolation"),
+    ({"elevation": np.full((6, 6), np.nan)}, "no-data everywhere"),
+    ({"nodata": 0.0}, "no-data everywhere"),
+    ({"nodata": "x"}, "nodata"),
+])
+def test_bad_rasters_are_clear_errors(kwargs, match):
+    arguments = {"elevation": np.zeros((6, 6)), "transform": (1.0, 0, 0, 0, -1.0, 6.0), **kwargs}
+    if arguments["transform"] is None:
+        del arguments["transform"]
+    with pytest.raises((InvalidValueError, InvalidTypeError), match=match):
+        RasterSurface(arguments.pop("elevation"), **arguments)
+
+
+@needs_pyproj
+def test_a_crs_neither_projected_nor_geographic_is_refused():
+    with pytest.raises(InvalidValueError, match="neither projected nor geographic"):
+        RasterSurface(np.zeros((6, 6)), transform=(1.0, 0, 0, 0, -1.0, 6.0), crs="EPSG:4978")  # geocentric
+    with pytest.raises(InvalidValueError, match="crs must be"):
+        RasterSurface(np.zeros((6, 6)), transform=(1.0, 0, 0, 0, -1.0, 6.0), crs="EPSG:99999999")
+
+
+# -- read_dem ------------------------------------------------------------------------------------------------
+
+
+def test_read_dem_npy_with_a_json_side_file(tmp_path):
+    x, z = plane_grid(n=11, extent=50.0)
+    np.save(tmp_path / "dem.npy", z[::-1])  # rows running south, as a GeoTIFF's
+    (tmp_path / "dem.json").write_text(json.dumps({"transform": [5.0, 0, -2.5, 0, -5.0, 52.5]}))
+    dem = read_dem(tmp_path / "dem.npy")
+    assert dem.bounds == (0.0, 50.0, 0.0, 50.0)
+    assert float(dem.height(20.0, 30.0)) == pytest.approx(P * 20 + Q * 30, abs=1e-12)
+
+
+def test_read_dem_npz_with_coordinates_and_keyword_overrides(tmp_path):
+    x, z = plane_grid(n=11, extent=50.0)
+    np.savez(tmp_path / "dem.npz", elevation=z, x=x, y=x)
+    dem = read_dem(tmp_path / "dem.npz", interpolation="linear")
+    assert dem.interpolation == "linear"
+    assert float(dem.height(20.0, 30.0)) == pytest.approx(P * 20 + Q * 30, abs=1e-12)
+
+
+@needs_pyproj
+def test_read_dem_reads_matplotlibs_topobathy_as_geographic():
+    import matplotlib.cbook as cbook
+
+    path = cbook._get_data_path("sample_data", "topobathy.npz")
+    dem = read_dem(path, mask=np.load(path)["topo"] < 0)
+    assert dem.frame.geographic and dem.frame.wraps
+    result = rmdijkstra.plan(dem, (234.8, 49.45), (235.9, 48.65), graph="lattice", resolution=61)
+    assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
+    geod = pyproj.Geod(ellps="WGS84")
+    straight = geod.inv(234.8, 49.45, 235.9, 48.65)[2]
+    assert straight < result.length < 1.2 * straight  # over the island's hills, not across the sea
+
+
+@needs_rasterio
+def test_read_dem_geotiff_through_rasterio(tmp_path):
+    x, z = plane_grid(n=11, extent=50.0)
+    path = tmp_path / "dem.tif"
+    with rasterio.open(path, "w", driver="GTiff", height=11, width=11, count=1, dtype="float64",
+                       crs="EPSG:32610", transform=Affine(5.0, 0.0, 500000.0 - 2.5, 0.0, -5.0, 5200052.5),
+                       nodata=-9999.0) as out:
+        data = (P * (x[None, :]) + Q * (50.0 - x[:, None]))
+        data[0, 0] = -9999.0
+        out.write(data, 1)
+    dem = read_dem(path)
+    assert dem.frame.crs_name == "EPSG:32610"
+    assert dem.bounds == pytest.approx((500000.0, 500050.0, 5200000.0, 5200050.0))
+    assert float(dem.height(500020.0, 5200030.0)) == pytest.approx(P * 20 + Q * 30, abs=1e-9)
+    assert not dem.passable(500000.0, 5200050.0)  # the no-data corner
+
+
+@needs_rasterio
+def test_read_dem_errors_name_the_file(tmp_path):
+    with pytest.raises(RasterError, match="does not exist"):
+        read_dem(tmp_path / "missing.tif")
+    bogus = tmp_path / "bogus.tif"
+    bogus.write_text("not a raster")
+    with pytest.raises(RasterError, match="bogus.tif.*not a raster"):
+        read_dem(bogus)
+    two = tmp_path / "two.tif"
+    with rasterio.open(two, "w", driver="GTiff", height=6, width=6, count=2, dtype="float64",
+                       transform=Affine(1.0, 0.0, 0.0, 0.0, -1.0, 6.0)) as out:
+        out.write(np.zeros((2, 6, 6)))
+    with pytest.raises(RasterError, match="2 bands; choose one with band"):
+        read_dem(two)
+    assert read_dem(two, band=2).bounds == (0.5, 5.5, 0.5, 5.5)
+    with pytest.raises(RasterError, match="band must be an integer from 1 to 2"):
+        read_dem(two, band=3)
+
+
+def test_read_dem_numpy_errors(tmp_path):
+    bad = tmp_path / "bad.npy"
+    bad.write_text("nope")
+    with pytest.raises(RasterError, match="bad.npy"):
+        read_dem(bad)
+    np.savez(tmp_path / "many.npz", a=np.zeros((5, 5)), b=np.zeros((5, 5)))
+    with pytest.raises(RasterError, match="name the elevation array"):
+        read_dem(tmp_path / "many.npz")
+    np.save(tmp_path / "plain.npy", np.zeros((5, 5)))
+    with pytest.raises(InvalidValueError, match="needs its coordinates"):
+        read_dem(tmp_path / "plain.npy")
