@@ -91,6 +91,32 @@ def _scaled_to(surface: Surface, bounds, points: np.ndarray | None) -> Surface:
     return surface.scaled(extent) if extent > 0 else surface
 
 
+def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
+    """A query point as the planner's (2,) plane point, checked: finite, inside ``bounds``, on passable terrain.
+
+    On a geographic raster the point is given in its longitude and latitude
+    and converted to the local projection's metres; messages show it as given.
+    """
+    point = as_point(value, name)
+    given = point
+    frame = getattr(surface, "frame", None)
+    if frame is not None and frame.geographic:
+        point = np.array([float(v) for v in frame.to_plane(point[0], point[1])])
+    if bounds is not None:
+        try:
+            check_inside(point, bounds, name)
+        except InvalidValueError:
+            if point is given:
+                raise
+            raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) (longitude, latitude) is outside "
+                                    f"the raster's extent") from None
+    passable = getattr(surface, "passable", None)
+    if passable is not None and not bool(passable(point[0], point[1])):
+        raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) is on impassable terrain (the raster's "
+                                "no-data, or next to it)")
+    return point
+
+
 def _bounding_box(points: np.ndarray):
     """The points' bounding box as bounds, or None where it spans no area."""
     if len(points) == 0:
@@ -451,14 +477,7 @@ class Planner(HoldsLock):
     # -- queries --------------------------------------------------------------------------------------------
 
     def _query_point(self, value, name: str) -> np.ndarray:
-        point = as_point(value, name)
-        frame = getattr(self.surface, "frame", None)
-        if frame is not None and frame.geographic:  # given in the raster's lon/lat: the plane's metres
-            point = np.array([float(v) for v in frame.to_plane(point[0], point[1])])
-        if self.bounds is not None:
-            check_inside(point, self.bounds, name)
-        self._check_passable(point[None], name)
-        return point
+        return plane_point(self.surface, self.bounds, value, name)
 
     def query(self, start: ArrayLike, goal: ArrayLike) -> PlanResult:
         """The shortest path from ``start`` to ``goal`` on this planner's roadmap.

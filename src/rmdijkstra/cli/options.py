@@ -33,7 +33,8 @@ from ..scenarios import SCENARIOS, scenario
 from ..surfaces.expression import ExpressionSurface
 
 __all__ = ["FLAGS", "VALUE_OPTIONS", "PLOT_FORMATS", "numbers", "quadrature_value", "add_problem", "add_method",
-           "Problem", "problem", "planner_keywords", "check_method_flags", "check_plot_path", "save_figure",
+           "Problem", "problem", "planner_keywords", "check_method_flags", "check_plot_path", "check_output_path",
+           "save_figure",
            "read_points", "Once"]
 
 #: The flag the user typed for each API parameter, so that messages name flags.
@@ -43,12 +44,13 @@ FLAGS = {
     "k": "--k", "radius": "--radius", "stencil": "--stencil", "resolution": "--resolution", "rtol": "--rtol",
     "prune": "--no-prune", "memory_budget": "--memory-budget", "source": "--source", "targets": "--target",
     "point": "--target", "points": "",  # the command line has no flag for a roadmap's own points
+    "band": "--band", "interpolation": "--interpolation", "path": "--dem",
 }
 
 #: Options whose value may start with '-' (a negative number or expression).
 VALUE_OPTIONS = {"--surface", "--bounds", "--start", "--goal", "--samples", "--seed", "--quadrature", "--k",
                  "--radius", "--stencil", "--resolution", "--rtol", "--memory-budget", "--plot", "--source",
-                 "--target", "--goals"}
+                 "--target", "--goals", "--mask-below", "--dem", "--geojson", "--gpx", "--profile"}
 
 #: Figure formats for --plot: those the Agg canvas writes without outside tools (pgf needs LaTeX).
 PLOT_FORMATS = ("eps", "jpeg", "jpg", "pdf", "png", "ps", "svg", "svgz", "tif", "tiff", "webp")
@@ -92,7 +94,19 @@ def add_problem(parser: argparse.ArgumentParser, *, points: str) -> argparse._Ar
                        "'6*exp(-((x-5)**2+(y-6)**2)/5)': numbers, + - * / **, pi, e and numpy functions "
                        "(exp, log, sqrt, sin, cos, tanh, hypot, ...)")
     group.add_argument("--bounds", metavar="XMIN,XMAX,YMIN,YMAX", type=numbers(4, "XMIN,XMAX,YMIN,YMAX"),
-                       action=Once, help="the workspace rectangle, where samples are drawn")
+                       action=Once, help="the workspace rectangle, where samples are drawn (default for --dem: the "
+                       "raster's extent)")
+    group.add_argument("--dem", metavar="FILE", action=Once,
+                       help="plan on an elevation raster: a GeoTIFF or anything rasterio reads (pip install "
+                       "'rmdijkstra[geo]'), or a .npz holding elevation with x,y or longitude,latitude; points are "
+                       "in the raster's CRS (lon,lat for a geographic one)")
+    group.add_argument("--band", type=int, metavar="N", action=Once, help="--dem: the band to read (from 1)")
+    group.add_argument("--interpolation", metavar="NAME", action=Once,
+                       help="--dem: cubic (default, a C2 bicubic spline) or linear (bilinear)")
+    group.add_argument("--mask-below", type=float, metavar="Z", action=Once,
+                       help="--dem: cells below this height are no-data, impassable (the sea: --mask-below 0)")
+    group.add_argument("--fill-nodata", action="store_true",
+                       help="--dem: fill no-data cells from their nearest valid cell instead of avoiding them")
     return group
 
 
@@ -161,8 +175,35 @@ def _draws_samples(args) -> bool:
     return draws_samples(args.method, args.graph)
 
 
+def _dem_problem(args) -> Problem:
+    """A raster's problem: its surface, and the raster's own extent unless --bounds narrows it (projected only)."""
+    from ..surfaces.dem import read_dem
+
+    if args.scenario is not None or args.surface is not None:
+        raise InvalidValueError(f"give --dem or {'--scenario' if args.scenario is not None else '--surface'}, not both")
+    mask = None if args.mask_below is None else (lambda z, below=args.mask_below: z < below)
+    options = {"fill_nodata": bool(args.fill_nodata)}
+    if args.interpolation is not None:
+        options["interpolation"] = args.interpolation
+    if mask is not None:
+        options["mask"] = mask
+    surface = read_dem(args.dem, band=args.band, **options)
+    if args.bounds is not None and surface.frame.geographic:
+        raise InvalidValueError("--bounds is not taken for a geographic --dem (its plane is a local projection); "
+                                "crop the raster instead")
+    return Problem(surface, args.bounds, args.samples, Path(args.dem).name)
+
+
 def problem(args) -> Problem:
     """The problem the arguments describe: a scenario (its values overridable) or a surface with bounds."""
+    dem_only = [flag for flag, value in (("--band", args.band), ("--interpolation", args.interpolation),
+                                         ("--mask-below", args.mask_below)) if value is not None]
+    if args.fill_nodata:
+        dem_only.append("--fill-nodata")
+    if args.dem is not None:
+        return _dem_problem(args)
+    if dem_only:
+        raise InvalidValueError(f"{dem_only[0]} applies only to --dem FILE")
     if args.scenario is not None:
         if args.surface is not None:
             raise InvalidValueError("give --scenario or --surface, not both")
@@ -218,23 +259,29 @@ def plot_format(path: str) -> str:
 
 def check_plot_path(path: str) -> None:
     """Refuse a --plot file that cannot be written, before any work is done."""
-    if path == "-":
-        raise InvalidValueError("--plot -: a figure is not written to standard output (it holds the summary); "
-                                "give a file name such as plan.png")
-    if not path.strip():
-        raise InvalidValueError("--plot '': give a file name such as plan.png")
-    target = Path(path)
-    if plot_format(path) not in PLOT_FORMATS:
+    if plot_format(path) not in PLOT_FORMATS and path.strip() and path != "-":
         raise InvalidValueError(f"--plot {path!r}: unknown figure format; use one of {', '.join(PLOT_FORMATS)}")
+    check_output_path(path, "--plot", "plan.png")
+
+
+def check_output_path(path: str, flag: str, example: str) -> None:
+    """Refuse an output file (``flag`` names it) that cannot be written, before any work is done."""
+    if path == "-":
+        what = "a figure is" if flag == "--plot" else "it is"
+        raise InvalidValueError(f"{flag} -: {what} not written to standard output (it holds the summary); "
+                                f"give a file name such as {example}")
+    if not path.strip():
+        raise InvalidValueError(f"{flag} '': give a file name such as {example}")
+    target = Path(path)
     if target.is_dir():
-        raise InvalidValueError(f"--plot {path!r} is a folder; give a file name such as {str(target / 'plan.png')!r}")
+        raise InvalidValueError(f"{flag} {path!r} is a folder; give a file name such as {str(target / example)!r}")
     folder = target.parent
     if folder.exists() and not folder.is_dir():
-        raise InvalidValueError(f"--plot {path!r}: {str(folder)!r} is a file, not a folder")
+        raise InvalidValueError(f"{flag} {path!r}: {str(folder)!r} is a file, not a folder")
     if not folder.is_dir():
-        raise InvalidValueError(f"--plot {path!r}: folder {str(folder)!r} does not exist")
+        raise InvalidValueError(f"{flag} {path!r}: folder {str(folder)!r} does not exist")
     if not os.access(folder, os.W_OK):
-        raise InvalidValueError(f"--plot {path!r}: folder {str(folder)!r} is not writable")
+        raise InvalidValueError(f"{flag} {path!r}: folder {str(folder)!r} is not writable")
 
 
 @contextlib.contextmanager

@@ -8,9 +8,9 @@ import sys
 from dataclasses import replace
 
 from .._validation import as_bounds, as_point, check_inside, count_word, parameter_names
-from ..errors import InvalidValueError, NoPathError
+from ..errors import InvalidValueError, NoPathError, RMDijkstraError
 from ..methods import weights_description
-from ..planner import Planner
+from ..planner import Planner, plane_point
 from . import options as shared
 
 __all__ = ["add_parser", "run", "VALUE_OPTIONS"]
@@ -32,6 +32,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "  rmdijkstra plan --scenario one-peak --graph knn --goal 10,10 --goal 2,9 --goal 9,1\n"
         "  rmdijkstra plan --surface '6*exp(-((x-5)**2+(y-6)**2)/5)' --bounds -1,11,-1,11 "
         "--start -0.5,0 --goal 10,10\n"
+        "  rmdijkstra plan --dem dem.tif --start 500100,5200100 --goal 509000,5207000 --geojson route.geojson "
+        "--profile route.csv --plot route.png\n"
         "Negative values may follow their option as typed (--start -0.5,2).",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -47,9 +49,48 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
     output.add_argument("--plot", metavar="FILE", action=shared.Once,
-                        help="write the paper's figure for this run (several goals: all routes in the plane); the "
-                        f"format follows the extension ({', '.join(shared.PLOT_FORMATS)}), PNG when there is none")
+                        help="write the paper's figure for this run (several goals: all routes in the plane; --dem: "
+                        "the map on a hillshade with the path, and its elevation profile); the format follows the "
+                        f"extension ({', '.join(shared.PLOT_FORMATS)}), PNG when there is none")
+    output.add_argument("--geojson", metavar="FILE", action=shared.Once,
+                        help="write the route as a GeoJSON LineString with heights, in the raster's CRS, its "
+                        "statistics as properties (one goal)")
+    output.add_argument("--gpx", metavar="FILE", action=shared.Once,
+                        help="write the route as a GPX track (a --dem with a CRS; one goal)")
+    output.add_argument("--profile", metavar="FILE.csv", action=shared.Once,
+                        help="write the elevation profile as CSV: distance, x, y, z, slope (one goal)")
     return parser
+
+
+# Each route file: its flag, an example name, and how a result writes it.
+_ROUTE_FILES = (("geojson", "--geojson", "route.geojson", lambda result, path: result.to_geojson(path)),
+                ("gpx", "--gpx", "route.gpx", lambda result, path: result.to_gpx(path)),
+                ("profile", "--profile", "route.csv", lambda result, path: result.profile().to_csv(path)))
+
+
+def _check_route_files(args, goals: int) -> None:
+    """Route files can be written, and there is one route to write, before any work."""
+    for name, flag, example, _ in _ROUTE_FILES:
+        path = getattr(args, name)
+        if path is None:
+            continue
+        shared.check_output_path(path, flag, example)
+        if goals > 1:
+            raise InvalidValueError(f"{flag} writes one route; give one goal, not {goals}")
+
+
+def _write_route_files(args, result) -> None:
+    """Each route file asked for, after the results are printed (a failure here loses nothing printed)."""
+    for name, flag, _, write in _ROUTE_FILES:
+        path = getattr(args, name)
+        if path is None:
+            continue
+        try:
+            write(result, path)
+        except OSError as error:
+            raise InvalidValueError(f"{flag} {path!r}: cannot write it ({error.strerror or error})") from None
+        except RMDijkstraError as error:
+            raise type(error)(f"{flag} {path!r}: the results are printed, but the file failed: {error}") from None
 
 
 def _goals(args, chosen: shared.Problem):
@@ -79,10 +120,14 @@ def run(args) -> int:
         # Every point is checked, by the name the user knows it by, before anything is built.
         bounds = None if chosen.bounds is None else as_bounds(chosen.bounds)
         for point, name in [(start, start_name), *named_goals]:
+            if getattr(chosen.surface, "frame", None) is not None:  # a raster's: its CRS, extent and no-data
+                plane_point(chosen.surface, bounds if bounds is not None else chosen.surface.bounds, point, name)
+                continue
             checked = as_point(point, name)
             if bounds is not None:
                 check_inside(checked, bounds, name)
         goals = [goal for goal, _ in named_goals]
+        _check_route_files(args, len(goals))
         keywords, seed = shared.planner_keywords(args, chosen)
         planner = Planner(chosen.surface, **keywords)
         results = planner.query_many([(start, goal) for goal in goals], on_no_path="none")
@@ -93,6 +138,8 @@ def run(args) -> int:
         results[0] = replace(results[0], timings=timings)
     found = [r for r in results if r is not None]
     _print(args, chosen.name, planner, start, goals, results, seed)
+    if len(found) == 1:
+        _write_route_files(args, found[0])
     if args.plot and found:  # after the results are out: a figure that cannot be written loses nothing
         with shared.about_the_figure(args.plot):
             _plot(results, args.plot)
@@ -160,7 +207,12 @@ def _summary(result, name: str, plot_path: str | None) -> str:
     else:
         seed = "" if result.seed is None else f" (seed {result.seed})"
         lines = [f"{result.method} on {name}: {count_word(result.samples, 'sample')}{seed}"]
-    lines.append(f"  goal            ({result.goal[0]:g}, {result.goal[1]:g})")
+    frame = getattr(result.surface, "frame", None)
+    if frame is not None and frame.geographic:  # the points as the user gave them: lon, lat
+        lon, lat = (float(v) for v in frame.from_plane(*result.goal))
+        lines.append(f"  goal            ({lon:.6f}, {lat:.6f}) (longitude, latitude; planned in {frame.plane_crs.name})")
+    else:
+        lines.append(f"  goal            ({result.goal[0]:g}, {result.goal[1]:g})")
     lines.append(f"  surface length  {result.length:.10f}")
     lines.append(f"  graph cost      {result.graph_cost:.10f}")
     lines.append(f"  plane length    {result.plane_length:.10f}")

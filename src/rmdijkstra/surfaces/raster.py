@@ -125,6 +125,11 @@ def _invalid(z: np.ndarray, masked: np.ndarray, nodata, mask) -> np.ndarray:
                                     f"{_short(nodata)}")
         if not np.isnan(nodata):
             invalid |= z == float(nodata)
+    if callable(mask):  # a rule on the heights, such as lambda z: z < 0 for the sea
+        try:
+            mask = mask(z.copy())
+        except Exception as error:  # noqa: BLE001 - whatever the user's rule raises, say where it came from
+            raise InvalidValueError(f"mask(elevation) raised {type(error).__name__}: {error}") from None
     if mask is not None:
         user = np.asarray(mask)
         if user.dtype != bool:
@@ -247,8 +252,9 @@ class RasterSurface:
         0..360 work as well as -180..180).
     nodata : float, optional
         The value marking cells without data (NaN always does).
-    mask : (rows, columns) bool array_like, optional
-        True where there is no data (the sea, say).
+    mask : (rows, columns) bool array_like, or callable, optional
+        True where there is no data (the sea, say); or a function of the
+        (rows, columns) elevation array that returns it (``lambda z: z < 0``).
     fill_nodata : bool
         Fill no-data cells with their nearest valid cell's value instead of
         making them impassable.
