@@ -13,7 +13,7 @@ from .errors import InvalidTypeError, InvalidValueError
 from .surfaces.protocol import evaluate_height
 
 __all__ = ["plot_result", "plot_comparison", "plot_convergence", "plot_surface_path", "plot_plane_path", "plot_field",
-           "plot_routes", "height_grid"]
+           "plot_routes", "plot_profile", "height_grid"]
 
 _METHOD_LABELS = {
     "rm-dijkstra": "RM-Dijkstra",
@@ -403,3 +403,55 @@ def plot_routes(results, ax=None, *, resolution: int = 200, title: str | None = 
     ax.set_title(title if title is not None else f"{len(results)} routes, {label}")
     ax.legend(loc="lower right", fontsize="small")
     return artists
+
+
+def plot_profile(result, ax=None, *, n: int = 200, slope: bool = False, title: str | None = None):
+    """The path's elevation profile: height against surface distance from the start.
+
+    Parameters
+    ----------
+    result : PlanResult
+        With its surface (not None).
+    ax : matplotlib.axes.Axes, optional
+        A new figure's when None.
+    n : int
+        Points of the profile, equally spaced in surface distance (>= 2).
+    slope : bool
+        Also draw the signed slope (degrees, positive uphill) on a second y axis.
+    title : str, optional
+        The default names the method and the elevation gain and loss.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    ax : matplotlib.axes.Axes
+        The elevation's axes; where ``slope`` is true, the slope's twin axes is the one added after it
+        (``fig.axes[-1]``).
+    """
+    if ax is not None and not hasattr(ax, "fill_between"):
+        raise InvalidTypeError(f"ax must be a matplotlib Axes, got {type(ax).__name__}")
+    # Measured before a figure exists: a result without a surface leaves no empty figure behind.
+    profile = result.profile(n)
+    statistics = result.statistics
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        ax = plt.figure(figsize=(8, 3.5), layout="constrained").add_subplot()
+    bottom = float(profile.z.min())
+    ax.fill_between(profile.distance, profile.z, bottom, color="tan", alpha=0.5, linewidth=0)
+    ax.plot(profile.distance, profile.z, color="saddlebrown", lw=1.8, label="elevation")
+    if profile.distance[-1] > 0.0:  # a path of length 0 (start equals goal) keeps matplotlib's limits
+        ax.set_xlim(0.0, float(profile.distance[-1]))
+    ax.set_xlabel("distance along the surface")
+    ax.set_ylabel("elevation z")
+    if slope:
+        twin = ax.twinx()
+        twin.plot(profile.distance, profile.slope, color="steelblue", lw=1.0, alpha=0.8, label="slope")
+        twin.axhline(0.0, color="steelblue", lw=0.5, ls=":")
+        twin.set_ylabel("slope [degrees], uphill > 0")
+    label = _METHOD_LABELS.get(result.method, result.method)
+    ax.set_title(title if title is not None else
+                 f"{label}: gain {statistics.elevation_gain:.4g}, loss {statistics.elevation_loss:.4g}, "
+                 f"max slope {statistics.max_slope:.3g} deg")
+    ax.grid(True, alpha=0.3)
+    return ax.figure, ax

@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import pickle
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .errors import InvalidValueError
+from .errors import InvalidValueError, SurfaceError
+
+if TYPE_CHECKING:
+    from .profile import PathStatistics, Profile
 
 __all__ = ["PlanResult", "DistanceField"]
 
@@ -139,8 +142,13 @@ class PlanResult(_DropsUnpicklableSurface):
         )
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dict: numbers and lists only (no samples or curve)."""
-        return {
+        """A JSON-ready dict: numbers and lists only (no samples or curve).
+
+        It holds ``"statistics"`` (:meth:`PathStatistics.to_dict <rmdijkstra.profile.PathStatistics.to_dict>`)
+        where they can be measured: not when ``surface`` is None (an unpickled result whose surface does not
+        pickle), nor where the surface's gradient is not finite on the path.
+        """
+        record = {
             "method": self.method,
             "length": self.length,
             "graph_cost": self.graph_cost,
@@ -157,6 +165,61 @@ class PlanResult(_DropsUnpicklableSurface):
             "time_s": self.timings.get("total"),
             "error_estimate": self.error_estimate,
         }
+        if self.surface is not None:
+            try:
+                record["statistics"] = self.statistics.to_dict()
+            except SurfaceError:  # a singular point on the path: the record without them, not no record
+                pass
+        return record
+
+    @property
+    def statistics(self) -> "PathStatistics":
+        """Length, plane length, elevation gain and loss, maximum and mean slope of the path.
+
+        Measured along the path itself (the smooth curve for ``geodesic``); see
+        :func:`rmdijkstra.profile.path_statistics`. An InvalidValueError when ``surface`` is None.
+        """
+        from .profile import path_statistics
+
+        return path_statistics(self)
+
+    def profile(self, n: int = 200) -> "Profile":  # 200: rmdijkstra.profile.DEFAULT_PROFILE_POINTS
+        """The elevation profile at ``n`` points equally spaced in surface distance; see
+        :func:`rmdijkstra.profile.elevation_profile`.
+
+        Parameters
+        ----------
+        n : int
+            Points, >= 2 (start and goal included).
+
+        Returns
+        -------
+        Profile
+            ``distance``, ``x``, ``y``, ``z``, ``slope``: (n,) arrays; ``to_csv(path=None)`` writes them.
+        """
+        from .profile import elevation_profile
+
+        return elevation_profile(self, n)
+
+    def plot_profile(self, ax=None, **kwargs):
+        """Elevation against surface distance; see :func:`rmdijkstra.plotting.plot_profile`. Returns (fig, ax)."""
+        from .plotting import plot_profile
+
+        return plot_profile(self, ax, **kwargs)
+
+    def to_geojson(self, path=None, *, n: int | None = None) -> dict[str, Any]:
+        """The path as a GeoJSON Feature (a dict), written to ``path`` when given; see
+        :func:`rmdijkstra.export.to_geojson`."""
+        from .export import to_geojson
+
+        return to_geojson(self, path, n=n)
+
+    def to_gpx(self, path=None, *, n: int | None = None) -> str:
+        """The path as GPX 1.1 text, written to ``path`` when given; needs a georeferenced surface. See
+        :func:`rmdijkstra.export.to_gpx`."""
+        from .export import to_gpx
+
+        return to_gpx(self, path, n=n)
 
     def plot(self, **kwargs):
         """Draw the paper's figure for this run; see :func:`rmdijkstra.plotting.plot_result`."""
