@@ -384,3 +384,84 @@ def test_read_dem_numpy_errors(tmp_path):
     np.save(tmp_path / "plain.npy", np.zeros((5, 5)))
     with pytest.raises(InvalidValueError, match="needs its coordinates"):
         read_dem(tmp_path / "plain.npy")
+
+
+# -- the command line ----------------------------------------------------------------------------------------
+
+from test_cli import assert_one_line_error, run  # noqa: E402,F401 - run is the CLI fixture
+
+
+@pytest.fixture
+def wall_npz(tmp_path):
+    x = np.linspace(0.0, 10.0, 41)
+    X, Y = np.meshgrid(x, x)
+    z = 3 * np.exp(-((X - 5) ** 2 + (Y - 5) ** 2) / 4)
+    z[(np.abs(X - 5) < 1) & (Y < 7)] = -1.0  # below --mask-below 0: the wall
+    path = tmp_path / "wall.npz"
+    np.savez(path, elevation=z, x=x, y=x)
+    return path
+
+
+def test_cli_plans_on_a_dem_and_writes_every_route_file(run, wall_npz, tmp_path):
+    files = {flag: tmp_path / name for flag, name in (("--geojson", "r.geojson"), ("--profile", "r.csv"),
+                                                       ("--plot", "r.png"))}
+    argv = ["plan", "--dem", str(wall_npz), "--mask-below", "0", "--start", "2,2", "--goal", "8,2", "--seed", "0"]
+    for flag, path in files.items():
+        argv += [flag, str(path)]
+    status, out, err = run(argv)
+    assert status == 0, err
+    assert "surface length" in out
+    feature = json.loads(files["--geojson"].read_text())
+    line = np.array(feature["geometry"]["coordinates"])
+    dem = read_dem(wall_npz, mask=lambda z: z < 0)
+    assert not dem.blocked_segments(line[:-1, :2], line[1:, :2]).any()
+    np.testing.assert_allclose(line[:, 2], dem.height(line[:, 0], line[:, 1]), atol=1e-12)
+    rows = files["--profile"].read_text().splitlines()
+    assert rows[0] == "distance,x,y,z,slope" and len(rows) == 201
+    assert files["--plot"].stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--start", "5,3"], "--start (5, 3) is on impassable terrain"),
+    (["--goal", "20,2"], "--goal"),
+    (["--band", "2"], "band"),
+    (["--gpx", "route.gpx"], "--gpx"),
+])
+def test_cli_dem_errors_are_one_line(run, wall_npz, tmp_path, monkeypatch, extra, message):
+    monkeypatch.chdir(tmp_path)
+    argv = ["plan", "--dem", str(wall_npz), "--mask-below", "0", "--start", "2,2", "--goal", "8,2", "--seed", "0"]
+    for flag, value in zip(extra[::2], extra[1::2]):
+        at = argv.index(flag) if flag in argv else None
+        if at is None:
+            argv += [flag, value]
+        else:
+            argv[at + 1] = value
+    status, out, err = run(argv)
+    assert message in assert_one_line_error(status, out, err)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["plan", "--dem", "missing.tif", "--start", "1,1", "--goal", "2,2"], "does not exist"),
+    (["plan", "--surface", "x", "--bounds", "0,1,0,1", "--mask-below", "0", "--start", "0,0", "--goal", "1,1"],
+     "--mask-below applies only to --dem"),
+    (["plan", "--scenario", "one-peak", "--dem", "x.npz"], "give --dem or --scenario"),
+])
+def test_cli_dem_flags_misused_are_one_line(run, tmp_path, monkeypatch, argv, message):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "x.npz").write_bytes(b"")
+    status, out, err = run(argv)
+    assert message in assert_one_line_error(status, out, err)
+
+
+def test_a_raster_result_plots_its_map_and_profile():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    dem = wall_raster()
+    result = rmdijkstra.plan(dem, (2, 2), (8, 2), graph="lattice", resolution=41)
+    fig, (map_ax, profile_ax) = result.plot()
+    assert len(map_ax.images) == 1 and map_ax.get_aspect() == 1.0
+    assert profile_ax.get_xlim()[1] == pytest.approx(result.length)
+    plt.close(fig)

@@ -43,7 +43,13 @@ def test_readme_command_line_examples_run(tmp_path, monkeypatch, capsys):
 
     from rmdijkstra.cli.main import main
 
+    import shutil
+
+    import matplotlib.cbook as cbook
+
     monkeypatch.chdir(tmp_path)  # the examples write their figures and results here
+    # The DEM example reads matplotlib's topobathy.npz from the folder it runs in, as the README says.
+    shutil.copy(cbook.get_sample_data("topobathy.npz", asfileobj=False), tmp_path)
     commands = _commands("bash")
     assert len(commands) >= 10, commands
     for command in commands:

@@ -9,7 +9,7 @@ once; :func:`plan` is one query of a new planner.
 
 Public API
 ----------
-Planner, plan, PlanResult, DistanceField, METHODS, METHOD_REGISTRY
+Planner, plan, PlanResult, DistanceField, PathStatistics, Profile, METHODS, METHOD_REGISTRY
 scenario, Scenario, SCENARIOS
 GaussianPeaks, FunctionSurface, ExpressionSurface, RasterSurface, CoordinateFrame, read_dem, Surface, as_surface
 gauss_legendre, metric_tensor, segment_lengths, surface_length, polyline_length, lift
@@ -42,6 +42,7 @@ from .metric import (
     surface_length,
 )
 from .planner import Planner, plan
+from .profile import PathStatistics, Profile
 from .results import DistanceField, PlanResult
 from .scenarios import SCENARIOS, Scenario, scenario
 from .surfaces import CoordinateFrame, ExpressionSurface, FunctionSurface, GaussianPeaks, RasterSurface, Surface, \
@@ -58,6 +59,8 @@ __all__ = [
     "plan",
     "PlanResult",
     "DistanceField",
+    "PathStatistics",
+    "Profile",
     "METHODS",
     "METHOD_REGISTRY",
     "scenario",

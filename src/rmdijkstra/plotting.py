@@ -455,3 +455,84 @@ def plot_profile(result, ax=None, *, n: int = 200, slope: bool = False, title: s
                  f"max slope {statistics.max_slope:.3g} deg")
     ax.grid(True, alpha=0.3)
     return ax.figure, ax
+
+
+# The hillshade's light: from the north-west, 45 degrees up (cartography's convention).
+_LIGHT_AZIMUTH, _LIGHT_ALTITUDE = 315.0, 45.0
+# No-data cells on the map.
+_NO_DATA_COLOUR = "lightsteelblue"
+# Map axes spanning at least this many metres are labelled in kilometres.
+_KM_AXES = 10_000.0
+
+
+def plot_raster_map(result, ax=None):
+    """The map view of a route on a raster: a hillshade of the terrain, its no-data, and the path.
+
+    Parameters
+    ----------
+    result : PlanResult
+        Planned on a :class:`~rmdijkstra.RasterSurface`.
+    ax : matplotlib.axes.Axes, optional
+
+    Returns
+    -------
+    fig, ax
+    """
+    import matplotlib
+    from matplotlib.colors import LightSource, to_rgba
+
+    surface = result.surface
+    if surface is None or not hasattr(surface, "elevation"):
+        raise InvalidValueError("plot_raster_map needs a result planned on a RasterSurface")
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        ax = plt.figure(figsize=(8, 6), layout="constrained").add_subplot()
+    z = surface.elevation
+    filled = np.where(np.isnan(z), np.nanmin(z), z)
+    spacing = surface.spacing
+    shade = LightSource(azdeg=_LIGHT_AZIMUTH, altdeg=_LIGHT_ALTITUDE).shade(
+        filled, cmap=matplotlib.colormaps["terrain"], blend_mode="soft", dx=spacing[0], dy=spacing[1],
+        vmin=float(np.nanmin(z)), vmax=float(np.nanmax(z)))
+    shade[np.isnan(z)] = to_rgba(_NO_DATA_COLOUR)
+    xmin, xmax, ymin, ymax = surface.bounds
+    ax.imshow(shade, origin="lower", extent=(xmin, xmax, ymin, ymax), interpolation="nearest")
+    ax.plot(result.vertices[:, 0], result.vertices[:, 1], color="crimson", lw=2.0, label=result.method)
+    ax.plot(*result.vertices[0], "o", color="white", mec="black", label="start")
+    ax.plot(*result.vertices[-1], "*", color="gold", mec="black", ms=12, label="goal")
+    frame = surface.frame
+    plane = f", {frame.plane_crs.name}" if frame.plane_crs is not None else ""
+    if frame.metres_per_unit == 1.0 and max(xmax - xmin, ymax - ymin) >= _KM_AXES:  # kilometres read better
+        from matplotlib.ticker import FuncFormatter
+
+        km = FuncFormatter(lambda value, _: f"{value / 1000:g}")
+        ax.xaxis.set_major_formatter(km)
+        ax.yaxis.set_major_formatter(km)
+        unit = "km"
+    else:
+        unit = "m" if frame.metres_per_unit == 1.0 else f"x {frame.metres_per_unit:g} m"
+    ax.set_xlabel(f"x [{unit}{plane}]")
+    ax.set_ylabel(f"y [{unit}]")
+    ax.set_aspect("equal")
+    ax.legend(loc="best", fontsize=8)
+    ax.set_title(f"{_METHOD_LABELS.get(result.method, result.method)}: {result.length:.6g} along the ground")
+    return ax.figure, ax
+
+
+def plot_raster_result(result, *, fig=None):
+    """A route on a raster: the map on a hillshade above, its elevation profile below.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    axes : tuple
+        The map's and the profile's axes.
+    """
+    if fig is None:
+        import matplotlib.pyplot as plt
+
+        fig = plt.figure(figsize=(8, 9), layout="constrained")
+    top, bottom = fig.subplots(2, 1, height_ratios=(3, 1))
+    plot_raster_map(result, top)
+    plot_profile(result, bottom)
+    return fig, (top, bottom)

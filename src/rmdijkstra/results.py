@@ -222,9 +222,12 @@ class PlanResult(_DropsUnpicklableSurface):
         return to_gpx(self, path, n=n)
 
     def plot(self, **kwargs):
-        """Draw the paper's figure for this run; see :func:`rmdijkstra.plotting.plot_result`."""
-        from .plotting import plot_result
+        """Draw the paper's figure for this run (:func:`rmdijkstra.plotting.plot_result`); on a raster, its map
+        on a hillshade and its profile (:func:`rmdijkstra.plotting.plot_raster_result`)."""
+        from .plotting import plot_raster_result, plot_result
 
+        if hasattr(self.surface, "elevation") and hasattr(self.surface, "frame"):
+            return plot_raster_result(self, **kwargs)
         return plot_result(self, **kwargs)
 
 

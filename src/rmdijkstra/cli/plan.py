@@ -68,7 +68,7 @@ _ROUTE_FILES = (("geojson", "--geojson", "route.geojson", lambda result, path: r
                 ("profile", "--profile", "route.csv", lambda result, path: result.profile().to_csv(path)))
 
 
-def _check_route_files(args, goals: int) -> None:
+def _check_route_files(args, goals: int, surface) -> None:
     """Route files can be written, and there is one route to write, before any work."""
     for name, flag, example, _ in _ROUTE_FILES:
         path = getattr(args, name)
@@ -77,6 +77,10 @@ def _check_route_files(args, goals: int) -> None:
         shared.check_output_path(path, flag, example)
         if goals > 1:
             raise InvalidValueError(f"{flag} writes one route; give one goal, not {goals}")
+    frame = getattr(surface, "frame", None)
+    if args.gpx is not None and (frame is None or frame.crs is None):
+        raise InvalidValueError("--gpx needs longitudes and latitudes: a --dem with a CRS (a GeoTIFF's, or crs in "
+                                "the .npz); use --geojson or --profile for plane coordinates")
 
 
 def _write_route_files(args, result) -> None:
@@ -127,7 +131,7 @@ def run(args) -> int:
             if bounds is not None:
                 check_inside(checked, bounds, name)
         goals = [goal for goal, _ in named_goals]
-        _check_route_files(args, len(goals))
+        _check_route_files(args, len(goals), chosen.surface)
         keywords, seed = shared.planner_keywords(args, chosen)
         planner = Planner(chosen.surface, **keywords)
         results = planner.query_many([(start, goal) for goal in goals], on_no_path="none")
@@ -169,7 +173,7 @@ def _print(args, name, planner, start, goals, results, seed) -> None:
                       "planner": {**planner.options.as_dict(), "timings": planner.timings},
                       "routes": [r.to_dict() if r is not None else {"goal": list(map(float, g)), "no_path": True}
                                  for r, g in zip(results, goals)]}
-        json.dump(record, sys.stdout)
+        json.dump(shared.json_safe(record), sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
         return
     for result, goal in zip(results, goals):
@@ -190,7 +194,8 @@ def _plot(results, path: str) -> None:
     if not found:
         return
     if len(results) == 1:
-        fig, _ = found[0].plot(fig=Figure(figsize=(12, 5)))
+        raster = hasattr(found[0].surface, "elevation")  # a map and a profile, one above the other
+        fig, _ = found[0].plot(fig=Figure(figsize=(8, 9), layout="constrained") if raster else Figure(figsize=(12, 5)))
     else:
         from ..plotting import plot_routes
 
