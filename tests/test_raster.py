@@ -81,7 +81,7 @@ def test_bilinear_heights_by_hand():
     gx, gy = dem.gradient(2.5, 3.0)
     assert float(gx) == pytest.approx((13 - 12 + 24 - 22) / 2, abs=1e-14)
     assert float(gy) == pytest.approx(((22 - 12) + (24 - 13)) / 2 / 2, abs=1e-14)
-    assert dem.breaklines[0].tolist() == [0.0, 1.0, 2.0, 3.0]
+    assert dem.breaklines[0].tolist() == [1.0, 2.0] and dem.breaklines[1].tolist() == [2.0, 4.0]  # inner centres
 
 
 def test_transform_and_centre_vectors_and_row_order_give_one_surface():
@@ -465,3 +465,56 @@ def test_a_raster_result_plots_its_map_and_profile():
     assert len(map_ax.images) == 1 and map_ax.get_aspect() == 1.0
     assert profile_ax.get_xlim()[1] == pytest.approx(result.length)
     plt.close(fig)
+
+
+# -- fast evaluation and piecewise quadrature -----------------------------------------------------------------
+
+
+def test_the_vectorised_bicubic_equals_fitpack():
+    from scipy.interpolate import RectBivariateSpline
+
+    from rmdijkstra.surfaces.bspline import BicubicSpline
+
+    rng = np.random.default_rng(5)
+    x = np.cumsum(rng.uniform(0.5, 2.0, 23))  # uneven spacing
+    y = np.cumsum(rng.uniform(0.5, 2.0, 17))
+    fitted = RectBivariateSpline(y, x, rng.normal(size=(17, 23)), kx=3, ky=3, s=0)
+    spline = BicubicSpline.from_scipy(fitted)
+    px = np.r_[rng.uniform(x[0], x[-1], 500), x[0], x[-1], x[7]]
+    py = np.r_[rng.uniform(y[0], y[-1], 500), y[0], y[-1], y[3]]
+    orders = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)]
+    for order, value in zip(orders, spline.evaluate(px, py, orders)):
+        np.testing.assert_allclose(value, fitted.ev(py, px, dx=order[1], dy=order[0]), rtol=1e-12, atol=1e-12)
+
+
+def kinked_raster():
+    """Bilinear z = 3 |x - 5.2| sampled at integer x: slopes -3, 1.8 in the cell [5, 6], then +3."""
+    x = np.arange(0.0, 11.0)
+    y = np.arange(0.0, 11.0)
+    return RasterSurface(np.tile(3 * np.abs(x - 5.2), (11, 1)), x=x, y=y, interpolation="linear")
+
+
+def kinked_length(a, b):
+    """The straight segment's length on :func:`kinked_raster`, piece by piece in closed form."""
+    (x0, y0), (x1, y1) = a, b
+    cuts = np.unique(np.r_[x0, x1, [c for c in (5.0, 6.0) if min(x0, x1) < c < max(x0, x1)]])
+    total = 0.0
+    for u, v in zip(cuts[:-1], cuts[1:]):
+        slope = -3.0 if v <= 5.0 else (1.8 if v <= 6.0 else 3.0)
+        dx, dy = v - u, (v - u) * (y1 - y0) / (x1 - x0)
+        total += math.sqrt(dx * dx + dy * dy + (slope * dx) ** 2)
+    return total
+
+
+def test_lengths_across_a_bilinear_rasters_kinks_are_exact():
+    from rmdijkstra.geodesic.curves import SpectralCurve
+    from rmdijkstra.metric import curve_integral
+
+    dem = kinked_raster()
+    a, b = (1.0, 1.0), (9.0, 8.0)
+    exact = kinked_length(a, b)
+    assert rmdijkstra.surface_length(dem, [a, b])[0] == pytest.approx(exact, rel=1e-13)
+    vertices = np.array([a, b])
+    curve = SpectralCurve.through(vertices, np.array([0.0, 1.0]), np.linspace(0.0, 1.0, 4), 16)  # 3 elements
+    length, _, converged = curve_integral(dem, curve, rtol=1e-12)
+    assert converged and length == pytest.approx(exact, rel=1e-13)

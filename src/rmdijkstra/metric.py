@@ -432,7 +432,24 @@ def polyline_length(
 
 
 def _polyline_integrals(surface, vertices, rtol: float, max_panels: int, warn: bool = True):
-    """Per-segment lengths and their last changes by adaptive composite Gauss-Legendre; warns where unconverged."""
+    """Per-segment lengths and their last changes by adaptive composite Gauss-Legendre; warns where unconverged.
+
+    On a surface with breaklines (a raster) the segments are cut where they cross them first, so that
+    every panel lies where the integrand is analytic (see :mod:`rmdijkstra.piecewise`).
+    """
+    from .piecewise import breaklines, split_polyline
+
+    lines = breaklines(surface)
+    if lines is not None and len(vertices) > 1:
+        points, owner = split_polyline(vertices, lines)
+        lengths, errors = _panel_integrals(surface, points, rtol, max_panels, warn)
+        count = len(vertices) - 1
+        return np.bincount(owner, lengths, minlength=count), np.bincount(owner, errors, minlength=count)
+    return _panel_integrals(surface, vertices, rtol, max_panels, warn)
+
+
+def _panel_integrals(surface, vertices, rtol: float, max_panels: int, warn: bool = True):
+    """:func:`_polyline_integrals` on segments taken as they are."""
     a, d = vertices[:-1], np.diff(vertices, axis=0)
     nodes, weights = gauss_legendre(PANEL_QUADRATURE)
     lengths = _segment_integrals(surface, a, d, nodes, weights)
@@ -500,6 +517,11 @@ def curve_integral(surface, curve, *, rtol: float = 1e-12, max_points: int = 1 <
         The sum of the elements' last changes.
     converged : bool
     """
+    from .piecewise import breaklines, curve_integral_piecewise
+
+    lines = breaklines(surface)
+    if lines is not None:  # a raster: elements cut where they cross its knot lines, each piece analytic
+        return curve_integral_piecewise(surface, curve, lines, rtol)
     N = min(_CURVE_POINTS_PER_DEGREE * curve.degree, max_points)
     lengths = _element_lengths(surface, curve, N, np.arange(curve.elements))
     changes = np.full(curve.elements, np.inf)

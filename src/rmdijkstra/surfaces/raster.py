@@ -25,6 +25,8 @@ from scipy.ndimage import distance_transform_edt
 
 from .._validation import _short, choice
 from ..errors import InvalidTypeError, InvalidValueError
+from ..piecewise import crossings
+from .bspline import BicubicSpline
 from .frame import CoordinateFrame, as_crs, check_crs_type, local_projection, metres_per_vertical_unit
 from .protocol import coordinates
 
@@ -159,7 +161,8 @@ class _Grid:
         # A point in the interpolation cell between four centres is blocked when any of them is no-data.
         self.blocked_cells = invalid[:-1, :-1] | invalid[1:, :-1] | invalid[:-1, 1:] | invalid[1:, 1:]
         self.slack = (_EDGE_SLACK * (x[-1] - x[0]), _EDGE_SLACK * (y[-1] - y[0]))
-        self._spline = RectBivariateSpline(y, x, z, kx=3, ky=3, s=0) if interpolation == "cubic" else None
+        self._fitted = RectBivariateSpline(y, x, z, kx=3, ky=3, s=0) if interpolation == "cubic" else None
+        self._spline = None if self._fitted is None else BicubicSpline.from_scipy(self._fitted)
 
     def _cells(self, x: np.ndarray, y: np.ndarray):
         """Cell indices (j, i) of each point, its fractions (tx, ty) in the cell, and whether it is blocked."""
@@ -170,29 +173,32 @@ class _Grid:
                    (y < self.y[0] - self.slack[1]) | (y > self.y[-1] + self.slack[1]) | ~np.isfinite(x + y))
         return j, i, (x - self.x[j]) / dx, (y - self.y[i]) / dy, dx, dy, outside | self.blocked_cells[i, j]
 
-    def evaluate(self, x: np.ndarray, y: np.ndarray, order: tuple[int, int]):
-        """d^(ox + oy) z / dx^ox dy^oy at flat points, NaN where blocked."""
+    def evaluate(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
+        """``d^(ox + oy) z / dx^ox dy^oy`` at flat points for each ``(ox, oy)`` in ``orders``, NaN where blocked."""
         j, i, tx, ty, dx, dy, blocked = self._cells(x, y)
-        ox, oy = order
         if self._spline is not None:
-            value = self._spline.ev(np.where(blocked, self.y[0], y), np.where(blocked, self.x[0], x), dx=oy, dy=ox)
+            values = self._spline.evaluate(np.where(blocked, self.x[0], x), np.where(blocked, self.y[0], y), orders)
         else:
             z = self.z
             z00, z01, z10, z11 = z[i, j], z[i, j + 1], z[i + 1, j], z[i + 1, j + 1]
-            if order == (0, 0):
-                value = (1 - ty) * ((1 - tx) * z00 + tx * z01) + ty * ((1 - tx) * z10 + tx * z11)
-            elif order == (1, 0):
-                value = ((1 - ty) * (z01 - z00) + ty * (z11 - z10)) / dx
-            elif order == (0, 1):
-                value = ((1 - tx) * (z10 - z00) + tx * (z11 - z01)) / dy
-            elif order == (1, 1):
-                value = (z11 - z10 - z01 + z00) / (dx * dy)
-            else:  # second derivatives along an axis vanish inside a bilinear cell
-                value = np.zeros_like(tx)
-        return np.where(blocked, np.nan, value)
+            bilinear = {
+                (0, 0): lambda: (1 - ty) * ((1 - tx) * z00 + tx * z01) + ty * ((1 - tx) * z10 + tx * z11),
+                (1, 0): lambda: ((1 - ty) * (z01 - z00) + ty * (z11 - z10)) / dx,
+                (0, 1): lambda: ((1 - tx) * (z10 - z00) + tx * (z11 - z01)) / dy,
+                (1, 1): lambda: (z11 - z10 - z01 + z00) / (dx * dy),
+            }
+            # Second derivatives along an axis vanish inside a bilinear cell.
+            values = [bilinear.get(order, lambda: np.zeros_like(tx))() for order in orders]
+        return [np.where(blocked, np.nan, value) for value in values]
 
     def blocked(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         return self._cells(x, y)[-1]
+
+    def breaklines(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._spline is None:
+            return self.x[1:-1], self.y[1:-1]
+        tx, ty = self._spline.tx, self._spline.ty
+        return tx[(tx > self.x[0]) & (tx < self.x[-1])], ty[(ty > self.y[0]) & (ty < self.y[-1])]
 
 
 def _plane_rectangle(source: _Grid, frame: CoordinateFrame):
@@ -224,7 +230,7 @@ def _resampled(source: _Grid, frame: CoordinateFrame, interpolation: str) -> _Gr
     # The rectangle lies inside the outline up to rounding: its edge points are clamped onto the raster.
     lon = np.clip(lon, source.x[0], source.x[-1])
     lat = np.clip(lat, source.y[0], source.y[-1])
-    z = source.evaluate(lon, lat, (0, 0)).reshape(ny, nx)
+    z = source.evaluate(lon, lat, [(0, 0)])[0].reshape(ny, nx)
     invalid = ~np.isfinite(z)
     return _Grid(x, y, _filled(np.where(invalid, 0.0, z), invalid), invalid, interpolation)
 
@@ -356,31 +362,36 @@ class RasterSurface:
         return np.array([np.min(np.diff(self._grid.x)), np.min(np.diff(self._grid.y))])
 
     @property
-    def breaklines(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """For ``"linear"``: the x and y of the lines where the gradient jumps (the centres'); None for cubic."""
-        return (self._grid.x, self._grid.y) if self.interpolation == "linear" else None
+    def breaklines(self) -> tuple[np.ndarray, np.ndarray]:
+        """The x and y of the lines across which the interpolant is not smooth (see :mod:`rmdijkstra.piecewise`).
+
+        Bilinear: every inner cell centre's, where the gradient jumps. Bicubic:
+        the spline's interior knots (not-a-knot: the centres but the second and
+        the last but one), where the third derivatives jump.
+        """
+        return self._grid.breaklines()
 
     def __repr__(self) -> str:
         ny, nx = self._grid.z.shape
         crs = "" if self.crs is None else f", crs {self.frame.crs_name}"
         return f"RasterSurface({ny} x {nx} cells, {self.interpolation}{crs}, bounds {self.bounds})"
 
-    def _evaluate(self, x, y, order):
+    def _evaluate(self, x, y, *orders):
         x, y, shape = coordinates(x, y)
         x, y = np.broadcast_to(x, shape).ravel(), np.broadcast_to(y, shape).ravel()
-        return self._grid.evaluate(x, y, order).reshape(shape)
+        return tuple(value.reshape(shape) for value in self._grid.evaluate(x, y, orders))
 
     def height(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         """Heights at (x, y) in the plane (same shape), NaN on no-data and outside the raster."""
-        return self._evaluate(x, y, (0, 0))
+        return self._evaluate(x, y, (0, 0))[0]
 
     def gradient(self, x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """``(dz/dx, dz/dy)`` of the interpolant, exact; NaN where the height is."""
-        return self._evaluate(x, y, (1, 0)), self._evaluate(x, y, (0, 1))
+        return self._evaluate(x, y, (1, 0), (0, 1))
 
     def hessian(self, x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(z_xx, z_xy, z_yy)`` of the interpolant, exact (inside a cell for ``"linear"``)."""
-        return self._evaluate(x, y, (2, 0)), self._evaluate(x, y, (1, 1)), self._evaluate(x, y, (0, 2))
+        return self._evaluate(x, y, (2, 0), (1, 1), (0, 2))
 
     def passable(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         """(same shape) bool: on the raster and on no interpolation cell that touches a no-data cell."""
@@ -413,20 +424,6 @@ class RasterSurface:
         return bool(xmin <= point[0] <= xmax and ymin <= point[1] <= ymax)
 
 
-def _crossings(lines: np.ndarray, start: np.ndarray, end: np.ndarray):
-    """Where segments cross the grid ``lines`` (sorted) strictly between their end coordinates.
-
-    Returns the segment of each crossing and its parameter t in (0, 1), ragged over segments.
-    """
-    lo, hi = np.minimum(start, end), np.maximum(start, end)
-    first = np.searchsorted(lines, lo, side="right")
-    count = np.maximum(np.searchsorted(lines, hi, side="left") - first, 0)
-    segment = np.repeat(np.arange(len(start)), count)
-    offsets = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
-    where = lines[first[segment] + offsets]
-    return segment, (where - start[segment]) / (end[segment] - start[segment])
-
-
 def blocked_segments(grid: _Grid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(E,) bool: which segments ``a[e] -> b[e]`` pass through a blocked interpolation cell or leave the raster.
 
@@ -434,8 +431,8 @@ def blocked_segments(grid: _Grid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     grid lines, so it is tested at the middle of each piece between them
     (one point per cell it crosses), and at its ends.
     """
-    sx, tx = _crossings(grid.x, a[:, 0], b[:, 0])
-    sy, ty = _crossings(grid.y, a[:, 1], b[:, 1])
+    sx, tx, _ = crossings(grid.x, a[:, 0], b[:, 0])
+    sy, ty, _ = crossings(grid.y, a[:, 1], b[:, 1])
     segments = len(a)
     ends = np.arange(segments)
     segment = np.concatenate([ends, ends, sx, sy])
