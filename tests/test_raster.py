@@ -518,3 +518,19 @@ def test_lengths_across_a_bilinear_rasters_kinks_are_exact():
     curve = SpectralCurve.through(vertices, np.array([0.0, 1.0]), np.linspace(0.0, 1.0, 4), 16)  # 3 elements
     length, _, converged = curve_integral(dem, curve, rtol=1e-12)
     assert converged and length == pytest.approx(exact, rel=1e-13)
+
+
+@needs_pyproj
+def test_raster_planners_and_results_pickle_with_their_frame():
+    import pickle
+
+    lon, lat = np.linspace(-124.0, -122.0, 21), np.linspace(47.0, 48.0, 11)
+    Lon, Lat = np.meshgrid(lon, lat)
+    dem = RasterSurface(100 * np.sin(Lon) * np.cos(Lat), x=lon, y=lat, crs="EPSG:4326")
+    planner = rmdijkstra.Planner(dem, samples=200, rng=0)
+    result = planner.query((-123.5, 47.2), (-122.5, 47.8))
+    copy = pickle.loads(pickle.dumps(planner)).query((-123.5, 47.2), (-122.5, 47.8))
+    assert copy.length == result.length
+    again = pickle.loads(pickle.dumps(result))
+    np.testing.assert_allclose(np.column_stack(again.surface.from_plane(*again.vertices[[0, -1]].T)),
+                               [(-123.5, 47.2), (-122.5, 47.8)], atol=1e-9)
