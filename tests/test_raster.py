@@ -483,7 +483,7 @@ def test_the_vectorised_bicubic_equals_fitpack():
     px = np.r_[rng.uniform(x[0], x[-1], 500), x[0], x[-1], x[7]]
     py = np.r_[rng.uniform(y[0], y[-1], 500), y[0], y[-1], y[3]]
     orders = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2)]
-    for order, value in zip(orders, spline.evaluate(px, py, orders)):
+    for order, value in zip(orders, spline.evaluate_vectorised(px, py, orders)):
         np.testing.assert_allclose(value, fitted.ev(py, px, dx=order[1], dy=order[0]), rtol=1e-12, atol=1e-12)
 
 

@@ -6,8 +6,10 @@ scan, so it slows with the raster's size: 0.015 s per 10^5 points on a 30²
 grid, 0.15-0.19 s on a 2000² one. Here the interval comes from
 ``searchsorted`` and the four B-splines per axis from the Cox-de Boor
 recursion (derivatives from the lower degrees), shared by every derivative
-asked for at once: about 0.1 s per 10^5 points for the gradient at any size,
-equal to FITPACK's to 1e-15 relative.
+asked for at once: about 0.075 s per 10^5 points for the gradient at any
+size, equal to FITPACK's to 1e-15 relative. On grids of up to
+:data:`FITPACK_KNOTS` knots a side FITPACK is faster (0.038 s at 100), and is
+used there.
 """
 
 from __future__ import annotations
@@ -18,6 +20,9 @@ __all__ = ["BicubicSpline"]
 
 _DEGREE = 3
 _SUPPORT = _DEGREE + 1
+#: Knots per axis up to which FITPACK evaluates (the gradient at 10^5 points: 0.055 s against 0.070 s at
+#: 250 knots, 0.088 s against 0.072 s at 500).
+FITPACK_KNOTS = 400
 
 
 def _ratio(numerator, denominator):
@@ -67,11 +72,13 @@ def _derivative(knots: np.ndarray, span: np.ndarray, levels, d: int, order: int)
 class BicubicSpline:
     """A bicubic B-spline ``z(x, y)``: knots ``tx``, ``ty`` and coefficients (len(ty) - 4, len(tx) - 4).
 
-    Made from a fitted ``scipy.interpolate.RectBivariateSpline`` over (y, x) by :meth:`from_scipy`.
+    Made from a fitted ``scipy.interpolate.RectBivariateSpline`` over (y, x) by :meth:`from_scipy`, which
+    evaluates it where the grid is small enough (:data:`FITPACK_KNOTS`).
     """
 
-    def __init__(self, tx: np.ndarray, ty: np.ndarray, coefficients: np.ndarray) -> None:
+    def __init__(self, tx: np.ndarray, ty: np.ndarray, coefficients: np.ndarray, fitted=None) -> None:
         self.tx, self.ty = tx, ty
+        self._fitted = fitted if fitted is not None and max(len(tx), len(ty)) <= FITPACK_KNOTS else None
         self.coefficients = coefficients
         self._flat = coefficients.ravel()
         columns = coefficients.shape[1]
@@ -81,10 +88,16 @@ class BicubicSpline:
     def from_scipy(cls, spline) -> "BicubicSpline":
         """From a RectBivariateSpline fitted as ``RectBivariateSpline(y, x, z)`` (its first variable y)."""
         ty, tx = spline.get_knots()
-        return cls(tx, ty, spline.get_coeffs().reshape(len(ty) - _SUPPORT, len(tx) - _SUPPORT))
+        return cls(tx, ty, spline.get_coeffs().reshape(len(ty) - _SUPPORT, len(tx) - _SUPPORT), spline)
 
     def evaluate(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
         """For flat (M,) points, ``d^(ox + oy) z / dx^ox dy^oy`` for each ``(ox, oy)`` in ``orders``: (M,) arrays."""
+        if self._fitted is not None:
+            return [self._fitted.ev(y, x, dx=oy, dy=ox) for ox, oy in orders]
+        return self.evaluate_vectorised(x, y, orders)
+
+    def evaluate_vectorised(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
+        """:meth:`evaluate` by searchsorted and Cox-de Boor, whatever the grid's size."""
         sx, sy = _spans(self.tx, x), _spans(self.ty, y)
         lx, ly = _levels(self.tx, sx, x), _levels(self.ty, sy, y)
         corner = (sy - _DEGREE) * self.coefficients.shape[1] + (sx - _DEGREE)
