@@ -534,3 +534,13 @@ def test_raster_planners_and_results_pickle_with_their_frame():
     again = pickle.loads(pickle.dumps(result))
     np.testing.assert_allclose(np.column_stack(again.surface.from_plane(*again.vertices[[0, -1]].T)),
                                [(-123.5, 47.2), (-122.5, 47.8)], atol=1e-9)
+
+
+@needs_pyproj
+def test_a_geographic_rasters_profile_has_longitude_and_latitude():
+    lon, lat = np.linspace(-124.0, -122.0, 21), np.linspace(47.0, 48.0, 11)
+    dem = RasterSurface(np.zeros((11, 21)), x=lon, y=lat, crs="EPSG:4326")
+    profile = rmdijkstra.plan(dem, (-123.5, 47.2), (-122.5, 47.8), samples=0).profile(5)
+    assert profile.longitude[0] == pytest.approx(-123.5, abs=1e-9) and profile.latitude[-1] == pytest.approx(47.8)
+    rows = profile.to_csv().splitlines()
+    assert rows[0] == "distance,x,y,longitude,latitude,z,slope" and len(rows) == 6

@@ -254,9 +254,10 @@ def profile_csv(profile, path: str | PathLike | None = None) -> str:
     str
         Floats in round-trip precision (``%.17g``).
     """
-    table = np.column_stack([getattr(profile, column) for column in CSV_COLUMNS])
+    columns = CSV_COLUMNS if profile.longitude is None else CSV_COLUMNS[:3] + ("longitude", "latitude") + CSV_COLUMNS[3:]
+    table = np.column_stack([getattr(profile, column) for column in columns])
     buffer = io.StringIO()
-    np.savetxt(buffer, table, fmt=_CSV_FORMAT, delimiter=",", header=",".join(CSV_COLUMNS), comments="")
+    np.savetxt(buffer, table, fmt=_CSV_FORMAT, delimiter=",", header=",".join(columns), comments="")
     text = buffer.getvalue()
     if path is not None:
         _write(path, text)

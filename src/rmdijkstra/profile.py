@@ -423,6 +423,8 @@ class Profile:
         Their heights.
     slope : (n,) float
         Degrees: the signed directional slope ``atan(grad z . u)`` along the path, positive uphill.
+    longitude, latitude : (n,) float or None
+        On a geographic raster, the points in its own longitude and latitude (None elsewhere).
     """
 
     distance: np.ndarray
@@ -430,12 +432,15 @@ class Profile:
     y: np.ndarray
     z: np.ndarray
     slope: np.ndarray
+    longitude: np.ndarray | None = None
+    latitude: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.distance)
 
     def to_csv(self, path: str | PathLike | None = None) -> str:
-        """The profile as CSV text, header ``distance,x,y,z,slope``; also written to ``path`` when given.
+        """The profile as CSV text, header ``distance,x,y,z,slope`` (with ``longitude,latitude`` after y on a
+        geographic raster); also written to ``path`` when given.
 
         Parameters
         ----------
@@ -526,4 +531,9 @@ def elevation_profile(result, n: int = DEFAULT_PROFILE_POINTS) -> Profile:
     z = evaluate_height(panels.surface, points[:, 0], points[:, 1])
     # Distances in the result's own length (measured the same way to about 1e-12), so the last is it exactly.
     distance = np.linspace(0.0, float(result.length), n)
-    return Profile(distance=distance, x=points[:, 0].copy(), y=points[:, 1].copy(), z=z, slope=slope)
+    longitude = latitude = None
+    frame = getattr(result.surface, "frame", None)
+    if frame is not None and frame.geographic:  # a geographic raster's points as the user knows them too
+        longitude, latitude = frame.from_plane(points[:, 0], points[:, 1])
+    return Profile(distance=distance, x=points[:, 0].copy(), y=points[:, 1].copy(), z=z, slope=slope,
+                   longitude=longitude, latitude=latitude)
