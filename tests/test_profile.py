@@ -384,6 +384,9 @@ class GeographicFrame(FakeFrame):
 
     to_plane = from_plane
 
+    def inner_rectangle(self, box):
+        return tuple(float(v) for v in box)
+
 
 @pytest.mark.parametrize("frame, name, expected", [
     (GeographicFrame(), "EPSG:4326", None),  # longitude and latitude: GeoJSON's default, no member

@@ -544,3 +544,16 @@ def test_a_geographic_rasters_profile_has_longitude_and_latitude():
     assert profile.longitude[0] == pytest.approx(-123.5, abs=1e-9) and profile.latitude[-1] == pytest.approx(47.8)
     rows = profile.to_csv().splitlines()
     assert rows[0] == "distance,x,y,longitude,latitude,z,slope" and len(rows) == 6
+
+
+@needs_pyproj
+def test_bounds_on_a_geographic_raster_are_longitudes_and_latitudes():
+    lon, lat = np.linspace(-124.0, -122.0, 41), np.linspace(47.0, 48.0, 21)
+    dem = RasterSurface(np.zeros((21, 41)), x=lon, y=lat, crs="EPSG:4326")
+    planner = rmdijkstra.Planner(dem, bounds=(-123.5, -122.5, 47.2, 47.8), samples=300, rng=0)
+    lon_s, lat_s = dem.from_plane(planner.points[:, 0], planner.points[:, 1])
+    assert lon_s.min() >= -123.5 and lon_s.max() <= -122.5 and lat_s.min() >= 47.2 and lat_s.max() <= 47.8
+    inner = dem.frame.inner_rectangle((-123.5, -122.5, 47.2, 47.8))
+    assert planner.bounds == pytest.approx(inner)
+    with pytest.raises(InvalidValueError, match="outside"):
+        planner.query((-123.9, 47.5), (-122.6, 47.6))

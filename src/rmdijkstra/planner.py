@@ -255,8 +255,13 @@ class Planner(HoldsLock):
                                    **({} if curve_points is None else {"curve_points": curve_points}))
         sampler = check_sampler(sampler)
         self.surface = as_surface(surface)
+        frame = getattr(self.surface, "frame", None)
         if bounds is None:
             bounds = getattr(self.surface, "bounds", None)
+        elif frame is not None and frame.geographic:  # given in lon/lat: the plane rectangle inside them
+            bounds = frame.inner_rectangle(as_bounds(bounds))
+            if not (bounds[0] < bounds[1] and bounds[2] < bounds[3]):
+                raise InvalidValueError(f"{shown('bounds')} hold no plane rectangle of the raster's projection")
         self.bounds = None if bounds is None else as_bounds(bounds)
         self.surface = _scaled_to(self.surface, self.bounds, None)  # before anything differences it
         # The lattice that resolves the terrain's own scale of variation: the geodesic's first lattice (unless
@@ -909,12 +914,18 @@ def plan(
     surface = as_surface(surface)
     # The end points are checked first: a bad one fails before any sample is drawn.
     start, goal = as_point(start, "start"), as_point(goal, "goal")
-    if bounds is None:
-        bounds = getattr(surface, "bounds", None)
-    if bounds is not None:
-        checked = as_bounds(bounds)
-        check_inside(start, checked, "start")
-        check_inside(goal, checked, "goal")
+    frame = getattr(surface, "frame", None)
+    if getattr(frame, "geographic", False):  # points (and bounds) in lon/lat, checked in the plane, off no-data too
+        plane_bounds = surface.bounds if bounds is None else frame.inner_rectangle(as_bounds(bounds))
+        for point, name in ((start, "start"), (goal, "goal")):
+            plane_point(surface, plane_bounds, point, name)
+    else:
+        if bounds is None:
+            bounds = getattr(surface, "bounds", None)
+        if bounds is not None:
+            checked = as_bounds(bounds)
+            check_inside(start, checked, "start")
+            check_inside(goal, checked, "goal")
     planner = Planner(surface, bounds=bounds, method=method, graph=graph, samples=samples, rng=rng, points=points,
                       sampler=sampler, quadrature=quadrature, prune=prune, memory_budget=memory_budget, k=k,
                       radius=radius, stencil=stencil, resolution=resolution, rtol=rtol, curve_points=curve_points)

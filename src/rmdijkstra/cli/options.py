@@ -176,7 +176,7 @@ def _draws_samples(args) -> bool:
 
 
 def _dem_problem(args) -> Problem:
-    """A raster's problem: its surface, and the raster's own extent unless --bounds narrows it (projected only)."""
+    """A raster's problem: its surface, and the raster's own extent unless --bounds (in its CRS) narrows it."""
     from ..surfaces.dem import read_dem
 
     if args.scenario is not None or args.surface is not None:
@@ -188,9 +188,6 @@ def _dem_problem(args) -> Problem:
     if mask is not None:
         options["mask"] = mask
     surface = read_dem(args.dem, band=args.band, **options)
-    if args.bounds is not None and surface.frame.geographic:
-        raise InvalidValueError("--bounds is not taken for a geographic --dem (its plane is a local projection); "
-                                "crop the raster instead")
     return Problem(surface, args.bounds, args.samples, Path(args.dem).name)
 
 

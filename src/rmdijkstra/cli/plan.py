@@ -123,9 +123,12 @@ def run(args) -> int:
             raise InvalidValueError(f"give {' and '.join(missing)} (missing)")
         # Every point is checked, by the name the user knows it by, before anything is built.
         bounds = None if chosen.bounds is None else as_bounds(chosen.bounds)
+        frame = getattr(chosen.surface, "frame", None)
+        if frame is not None:  # a raster's bounds, in the plane the points are checked in
+            plane_bounds = chosen.surface.bounds if bounds is None else frame.inner_rectangle(bounds)
         for point, name in [(start, start_name), *named_goals]:
-            if getattr(chosen.surface, "frame", None) is not None:  # a raster's: its CRS, extent and no-data
-                plane_point(chosen.surface, bounds if bounds is not None else chosen.surface.bounds, point, name)
+            if frame is not None:  # a raster's: its CRS, extent and no-data
+                plane_point(chosen.surface, plane_bounds, point, name)
                 continue
             checked = as_point(point, name)
             if bounds is not None:

@@ -23,6 +23,8 @@ VERTICAL_UNITS = {"m": 1.0, "metre": 1.0, "meter": 1.0, "ft": 0.3048, "foot": 0.
                   "us-ft": 1200.0 / 3937.0, "us_survey_foot": 1200.0 / 3937.0}
 
 _GEO_EXTRA = 'pip install "rmdijkstra[geo]"'
+# Samples per edge of a longitude-latitude box when finding the plane rectangle inside it.
+_OUTLINE_SAMPLES = 256
 _FULL_TURN = 360.0
 _HALF_TURN = 180.0
 
@@ -164,6 +166,24 @@ class CoordinateFrame:
         lon, lat = (np.asarray(v, dtype=float) for v in self._to_lonlat.transform(np.asarray(x, float),
                                                                                     np.asarray(y, float)))
         return (lon + _HALF_TURN) % _FULL_TURN - _HALF_TURN, lat
+
+    def inner_rectangle(self, box) -> tuple[float, float, float, float]:
+        """The largest plane rectangle ``(xmin, xmax, ymin, ymax)`` inside a ``(lon0, lon1, lat0, lat1)`` box.
+
+        The box's meridians and parallels are curves in the plane: each side of
+        the rectangle is the innermost point of its side of the box (sampled at
+        :data:`_OUTLINE_SAMPLES` points). For a projected frame, the box itself.
+        """
+        lon0, lon1, lat0, lat1 = (float(v) for v in box)
+        if not self.geographic:
+            return lon0, lon1, lat0, lat1
+        s = np.linspace(0.0, 1.0, _OUTLINE_SAMPLES)
+        along_lat, along_lon = lat0 + s * (lat1 - lat0), lon0 + s * (lon1 - lon0)
+        west = self.to_plane(np.full_like(s, lon0), along_lat)[0]
+        east = self.to_plane(np.full_like(s, lon1), along_lat)[0]
+        south = self.to_plane(along_lon, np.full_like(s, lat0))[1]
+        north = self.to_plane(along_lon, np.full_like(s, lat1))[1]
+        return float(west.max()), float(east.min()), float(south.max()), float(north.min())
 
     def elevation_in_metres(self, z) -> np.ndarray:
         """Heights of the planner's surface (in the plane's unit) in metres."""

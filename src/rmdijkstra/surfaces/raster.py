@@ -38,8 +38,6 @@ INTERPOLATIONS = ("cubic", "linear")
 MIN_RASTER_CELLS = 4
 # A point this fraction of a cell outside the outermost centres is still on the raster (rounding).
 _EDGE_SLACK = 1e-9
-# Samples per edge of a geographic raster's outline when finding the plane rectangle inside it.
-_OUTLINE_SAMPLES = 256
 # Elements of a transform a, b, c, d, e, f (x = a col + b row + c, y = d col + e row + f).
 _AFFINE_ELEMENTS = 6
 
@@ -204,14 +202,7 @@ class _Grid:
 def _plane_rectangle(source: _Grid, frame: CoordinateFrame):
     """The largest axis-parallel plane rectangle inside a geographic raster's outline, and its cell sizes in the plane."""
     lon, lat = source.x, source.y
-    s = np.linspace(0.0, 1.0, _OUTLINE_SAMPLES)
-    along_lat = lat[0] + s * (lat[-1] - lat[0])
-    along_lon = lon[0] + s * (lon[-1] - lon[0])
-    west = frame.to_plane(np.full_like(s, lon[0]), along_lat)[0]
-    east = frame.to_plane(np.full_like(s, lon[-1]), along_lat)[0]
-    south = frame.to_plane(along_lon, np.full_like(s, lat[0]))[1]
-    north = frame.to_plane(along_lon, np.full_like(s, lat[-1]))[1]
-    rectangle = float(west.max()), float(east.min()), float(south.max()), float(north.min())
+    rectangle = frame.inner_rectangle((lon[0], lon[-1], lat[0], lat[-1]))
     # The plane cell: the raster's smallest cell in metres, at the latitude farthest from the equator.
     polar = lat[np.argmax(np.abs(lat))]
     row_x = frame.to_plane(lon, np.full_like(lon, polar))[0]
