@@ -1,0 +1,273 @@
+"""Planning on elevation rasters: rmdijkstra's geodesic and lattice against exact MMP and edge flips on the mesh.
+
+One table. The rasters:
+
+* matplotlib's ``topobathy.npz`` (2 arc-minutes, 48-50 N, 126-122 W; the
+  seabed counted as terrain), planned in its local transverse Mercator plane
+  (a 121 x 93 grid of about 2.4 km cells), across Vancouver Island;
+* synthetic rasters of 500^2, 1000^2 and 2000^2 cells over the same 5 km
+  square: 30 random hills and pits (seed 0) and a fine roughness of 2 m,
+  wavelengths 97 m and 61 m.
+
+On each, from one start to one goal (cell centres): ``method="geodesic"`` (on
+the bicubic interpolant), ``rm-dijkstra`` on a lattice of up to
+:data:`LATTICE_MAX` points a side, and the peers on the raster triangulated
+as a mesh (vertices at the cell centres, two triangles per cell):
+pygeodesic's exact MMP (``PyGeodesicAlgorithmExact``, stopped after
+``--timeout`` seconds) and potpourri3d's ``EdgeFlipGeodesicSolver``. Each
+runs in a fresh spawned process that reports its time (construction and
+query: what a user pays) and its peak resident memory above the process's
+size after imports. "apart" is the largest distance of the path from MMP's
+(from potpourri3d's where MMP did not finish), relative to the raster's
+extent: two paths in one corridor lie a few cells apart at most.
+
+A second table samples the paper's one-peak surface as rasters of 61^2,
+121^2 and 241^2 cells and prints the geodesic's error against the analytic
+geodesic and its rate of convergence (4 for the bicubic interpolant).
+
+Run from the repository root::
+
+    pip install -e ".[bench,geo]"
+    python benchmarks/bench_dem.py               # both tables; MMP on the 2000^2 mesh is stopped at --timeout
+    python benchmarks/bench_dem.py --quick       # without the 2000^2 raster
+    python benchmarks/bench_dem.py --rasters topobathy,500
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+import warnings
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+import rmdijkstra  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_geodesic import _memory_mib, run_in_subprocess  # noqa: E402
+
+EXTENT = 5000.0  # metres, the synthetic rasters' side
+SIZES = (500, 1000, 2000)
+HILLS = 30
+ROUGHNESS = (2.0, 97.0, 61.0)  # amplitude and the two wavelengths, metres
+LATTICE_MAX = 257
+TOPOBATHY_ENDS = ((234.8, 49.45), (235.9, 48.65))  # lon, lat
+SYNTHETIC_ENDS = ((0.05, 0.05), (0.95, 0.9))  # fractions of the extent
+CONVERGENCE_SIDES = (61, 121, 241)
+SEED = 0
+TARGET_SECONDS, TARGET_MIB = 10.0, 2048.0
+
+
+def synthetic(n: int):
+    """The n x n synthetic raster: (x, y) cell centres and heights."""
+    x = np.linspace(0.0, EXTENT, n)
+    X, Y = np.meshgrid(x, x)
+    rng = np.random.default_rng(SEED)
+    z = np.zeros_like(X)
+    for _ in range(HILLS):  # thirty whole-array terms: not a loop over cells
+        cx, cy = rng.uniform(0, EXTENT, 2)
+        sigma, height = rng.uniform(200, 800), rng.uniform(-80, 150)
+        z += height * np.exp(-((X - cx) ** 2 + (Y - cy) ** 2) / (2 * sigma**2))
+    amplitude, wx, wy = ROUGHNESS
+    z += amplitude * np.sin(2 * np.pi * X / wx) * np.sin(2 * np.pi * Y / wy)
+    return x, x, z
+
+
+def raster(name: str):
+    """The RasterSurface of a row, and its start and goal (plane points at cell centres)."""
+    if name == "topobathy":
+        import matplotlib.cbook as cbook
+
+        dem = rmdijkstra.read_dem(cbook._get_data_path("sample_data", "topobathy.npz"))
+        ends = [np.array([float(v) for v in dem.to_plane(*p)]) for p in TOPOBATHY_ENDS]
+    else:
+        x, y, z = synthetic(int(name))
+        dem = rmdijkstra.RasterSurface(z, x=x, y=y)
+        ends = [np.array([EXTENT * fx, EXTENT * fy]) for fx, fy in SYNTHETIC_ENDS]
+    # Snapped to cell centres, so that they are mesh vertices too.
+    ends = [np.array([dem.x[np.argmin(np.abs(dem.x - p[0]))], dem.y[np.argmin(np.abs(dem.y - p[1]))]]) for p in ends]
+    return dem, ends
+
+
+def mesh(dem):
+    """Vertices (x, y, z) at the cell centres and two triangles per cell."""
+    X, Y = np.meshgrid(dem.x, dem.y)
+    V = np.column_stack([X.ravel(), Y.ravel(), dem.elevation.ravel()])
+    ny, nx = X.shape
+    index = np.arange(nx * ny).reshape(ny, nx)
+    a, b, c, d = index[:-1, :-1].ravel(), index[:-1, 1:].ravel(), index[1:, 1:].ravel(), index[1:, :-1].ravel()
+    F = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])]).astype(np.int32)
+    return V, F
+
+
+def given(dem, point):
+    """A plane point as plan() takes it: in the raster's own CRS (lon, lat for topobathy)."""
+    return tuple(float(v) for v in dem.from_plane(*point))
+
+
+def vertex(dem, point) -> int:
+    return int(np.argmin(np.abs(dem.y - point[1]))) * len(dem.x) + int(np.argmin(np.abs(dem.x - point[0])))
+
+
+def _worker(conn, name: str, how: str) -> None:
+    """One method on one raster in a fresh process: ("done", (length, seconds, peak MiB, path, note))."""
+    try:
+        dem, (start, goal) = raster(name)
+        if how in ("mmp", "pp3d"):
+            V, F = mesh(dem)
+            i0, i1 = vertex(dem, start), vertex(dem, goal)
+            if how == "mmp":
+                import pygeodesic.geodesic as geodesic
+            else:
+                import potpourri3d as pp3d
+        baseline, _ = _memory_mib()
+        conn.send(("ready", None))
+        began = time.perf_counter()
+        note = ""
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            if how == "geodesic":
+                r = rmdijkstra.plan(dem, given(dem, start), given(dem, goal), method="geodesic")
+                length, path = r.length, r.vertices
+                note = f"est {r.error_estimate:.0e}" if r.diagnostics.get("converged") else "not converged"
+            elif how == "lattice":
+                side = min(LATTICE_MAX, len(dem.x), len(dem.y))
+                r = rmdijkstra.plan(dem, given(dem, start), given(dem, goal), graph="lattice", resolution=side)
+                length, path, note = r.length, r.vertices, f"{side}^2"
+            elif how == "mmp":
+                distance, path = geodesic.PyGeodesicAlgorithmExact(V, F).geodesicDistance(i0, i1)
+                length, path = float(distance), np.asarray(path)[:, :2]
+            else:
+                path = pp3d.EdgeFlipGeodesicSolver(V, F).find_geodesic_path(i0, i1)
+                length, path = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()), path[:, :2]
+        elapsed = time.perf_counter() - began
+        _, peak = _memory_mib()
+        conn.send(("done", (length, elapsed, peak - baseline, np.asarray(path, float), note)))
+    except Exception as exc:  # report, do not hang the parent
+        conn.send(("error", f"{type(exc).__name__}: {exc}"))
+    finally:
+        conn.close()
+
+
+def apart(path, other) -> float:
+    """The largest plane distance from a point of ``path`` (densified) to the polyline ``other``, and back."""
+    def dense(p, m=2000):
+        s = np.r_[0.0, np.cumsum(np.hypot(*np.diff(p, axis=0).T))]
+        t = np.linspace(0.0, s[-1], m)
+        return np.column_stack([np.interp(t, s, p[:, 0]), np.interp(t, s, p[:, 1])])
+
+    from scipy.spatial import cKDTree
+
+    a, b = dense(path), dense(other)
+    return float(max(cKDTree(b).query(a)[0].max(), cKDTree(a).query(b)[0].max()))
+
+
+def bench_rows(names, timeout: float) -> list[dict]:
+    rows = []
+    for name in names:
+        row = {"name": name}
+        for how in ("geodesic", "lattice", "mmp", "pp3d"):
+            status, payload = run_in_subprocess(_worker, (name, how), timeout=timeout if how == "mmp" else None)
+            if status == "done":
+                row[how] = dict(zip(("length", "time", "mib", "path", "note"), payload))
+            else:
+                row[how] = {"note": f"> {timeout:g} s" if status == "timeout" else f"failed: {payload}"[:60]}
+            print(f"[{name}] {how}: {row[how].get('length', row[how].get('note'))} "
+                  f"{row[how].get('time', '')}", file=sys.stderr, flush=True)
+        rows.append(row)
+    return rows
+
+
+def print_rows(rows) -> None:
+    header = (f"{'raster':>10}  " + "  ".join(f"{m:>38}" for m in ("geodesic", "lattice rm-dijkstra", "MMP (pygeodesic)",
+                                                                        "edge flip (potpourri3d)")) + "  apart")
+    print(header)
+    print("-" * len(header))
+    for row in rows:
+        reference = row["mmp"] if "path" in row["mmp"] else row["pp3d"]
+        extent = EXTENT if row["name"] != "topobathy" else None
+        cells = []
+        for how in ("geodesic", "lattice", "mmp", "pp3d"):
+            e = row[how]
+            if "length" in e:
+                cells.append(f"{e['length']:>12.2f} {e['time']:>7.2f} s {e['mib']:>6.0f} MiB {e['note']:>8}")
+            else:
+                cells.append(f"{e['note']:>38}")
+        far = apart(row["geodesic"]["path"], reference["path"]) if "path" in row["geodesic"] and "path" in reference \
+            else float("nan")
+        if extent is None and "path" in reference:
+            p = reference["path"]
+            extent = float(np.ptp(p, axis=0).max())
+        print(f"{row['name']:>10}  " + "  ".join(cells) + f"  {far:8.1f} m ({far / extent:.1e})")
+
+
+def convergence() -> None:
+    s = rmdijkstra.scenario("one-peak")
+    exact = s.plan("geodesic").length
+    print(f"\none-peak sampled as a raster (bicubic): geodesic against the analytic geodesic {exact:.12f}")
+    print(f"{'cells':>8} {'length':>18} {'rel. error':>11} {'rate':>6} {'time':>7}")
+    previous = None
+    for side in CONVERGENCE_SIDES:
+        x = np.linspace(-0.5, 10.5, side)
+        X, Y = np.meshgrid(x, x)
+        dem = rmdijkstra.RasterSurface(s.surface.height(X, Y), x=x, y=x)
+        began = time.perf_counter()
+        r = rmdijkstra.plan(dem, s.start, s.goal, method="geodesic")
+        error = abs(r.length - exact) / exact
+        rate = "" if previous is None else f"{np.log2(previous / error):.2f}"
+        print(f"{side:>5}^2 {r.length:>18.12f} {error:>11.2e} {rate:>6} {time.perf_counter() - began:>6.2f}s")
+        previous = error
+
+
+def verdict(rows) -> None:
+    print("\nVerdict")
+    same = [r["name"] for r in rows if "path" in r["geodesic"] and "path" in r["mmp"]
+            and apart(r["geodesic"]["path"], r["mmp"]["path"]) < 0.05 * (EXTENT if r["name"] != "topobathy" else 3e5)]
+    compared = [r["name"] for r in rows if "path" in r["mmp"]]
+    print(f"same corridor as MMP (apart < 5 % of the extent): {len(same)} of {len(compared)} rows where MMP finished")
+    faster = [r["name"] for r in rows if "time" in r["geodesic"] and ("time" not in r["mmp"]
+                                                                      or r["geodesic"]["time"] < r["mmp"]["time"])]
+    print(f"geodesic faster than MMP: {'YES' if len(faster) == len(rows) else 'NO'} ({len(faster)} of {len(rows)}; "
+          "a stopped MMP counts as slower)")
+    big = [r for r in rows if r["name"] == "2000"]
+    for r in big:
+        g = r["geodesic"]
+        if "time" in g:
+            ok = g["time"] <= TARGET_SECONDS and g["mib"] <= TARGET_MIB
+            print(f"2000^2 raster within {TARGET_SECONDS:g} s and {TARGET_MIB / 1024:g} GiB: {'YES' if ok else 'NO'} "
+                  f"({g['time']:.1f} s, {g['mib']:.0f} MiB)")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="skip the 2000^2 raster")
+    parser.add_argument("--timeout", type=float, default=120.0, help="seconds before MMP is stopped (120)")
+    parser.add_argument("--rasters", default=None, metavar="NAMES",
+                        help="comma-separated rows to run: topobathy, 500, 1000, 2000 (default: all)")
+    args = parser.parse_args()
+    from importlib.metadata import version
+
+    print(f"rmdijkstra {rmdijkstra.__version__}, numpy {np.__version__}, potpourri3d {version('potpourri3d')}, "
+          f"pygeodesic {version('pygeodesic')}; Python {platform.python_version()} on {platform.machine()}, "
+          f"{os.cpu_count()} CPUs")
+    names = ["topobathy", *(str(n) for n in SIZES if not (args.quick and n == max(SIZES)))]
+    if args.rasters is not None:
+        names = [name.strip() for name in args.rasters.split(",") if name.strip()]
+        unknown = [name for name in names if name not in ("topobathy", *map(str, SIZES))]
+        if unknown:
+            parser.error(f"unknown raster {unknown[0]!r}; choose from topobathy, {', '.join(map(str, SIZES))}")
+    rows = bench_rows(names, args.timeout)
+    print_rows(rows)
+    convergence()
+    verdict(rows)
+
+
+if __name__ == "__main__":
+    main()
