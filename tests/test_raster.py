@@ -214,6 +214,15 @@ def test_fill_nodata_fills_instead():
     holed = RasterSurface(z, x=x, y=x, interpolation="linear")
     assert not holed.passable(5.0, 5.0) and np.isnan(holed.height(5.5, 4.5))
     assert holed.passable(6.5, 5.0)  # a cell away from the hole
+    # A strip along the edge (the sea) stays no-data; with a size, holes up to it are filled wherever they are.
+    z[:, :2] = np.nan
+    coast = RasterSurface(z, x=x, y=x, fill_nodata=True, interpolation="linear")
+    assert coast.passable(5.0, 5.0) and not coast.passable(0.5, 5.0)
+    small = RasterSurface(z, x=x, y=x, fill_nodata=5, interpolation="linear")
+    assert small.passable(5.0, 5.0) and not small.passable(0.5, 5.0)
+    assert RasterSurface(z, x=x, y=x, fill_nodata=30, interpolation="linear").passable(0.5, 5.0)
+    with pytest.raises(InvalidTypeError, match="fill_nodata"):
+        RasterSurface(z, x=x, y=x, fill_nodata=0.5)
 
 
 # -- units and coordinate reference systems -------------------------------------------------------------------

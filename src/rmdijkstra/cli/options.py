@@ -106,7 +106,8 @@ def add_problem(parser: argparse.ArgumentParser, *, points: str) -> argparse._Ar
     group.add_argument("--mask-below", type=float, metavar="Z", action=Once,
                        help="--dem: cells below this height are no-data, impassable (the sea: --mask-below 0)")
     group.add_argument("--fill-nodata", action="store_true",
-                       help="--dem: fill no-data cells from their nearest valid cell instead of avoiding them")
+                       help="--dem: fill holes in the data (no-data regions off the raster's edge) from their nearest "
+                       "valid cells instead of avoiding them")
     return group
 
 

@@ -148,6 +148,23 @@ def _filled(z: np.ndarray, invalid: np.ndarray) -> np.ndarray:
     return z[tuple(nearest)]
 
 
+def _holes(invalid: np.ndarray, largest: int | None) -> np.ndarray:
+    """The no-data cells to fill: regions of at most ``largest`` cells, or (None) those off the raster's edge."""
+    from scipy.ndimage import label
+
+    regions, count = label(invalid)  # 4-connected regions of no-data
+    if not count:
+        return np.zeros_like(invalid)
+    if largest is not None:
+        fill = np.bincount(regions.ravel(), minlength=count + 1) <= largest
+    else:
+        edge = np.unique(np.concatenate([regions[0], regions[-1], regions[:, 0], regions[:, -1]]))
+        fill = np.ones(count + 1, bool)
+        fill[edge] = False
+    fill[0] = False  # label 0 is the valid cells
+    return fill[regions]
+
+
 class _Grid:
     """Values on a rectilinear grid of cell centres, interpolated; blocked where a touching cell is no-data.
 
@@ -252,9 +269,11 @@ class RasterSurface:
     mask : (rows, columns) bool array_like, or callable, optional
         True where there is no data (the sea, say); or a function of the
         (rows, columns) elevation array that returns it (``lambda z: z < 0``).
-    fill_nodata : bool
-        Fill no-data cells with their nearest valid cell's value instead of
-        making them impassable.
+    fill_nodata : bool or int
+        Fill holes in the data instead of making them impassable, each cell
+        from its nearest valid cell: True fills every no-data region that does
+        not reach the raster's edge (gaps, not the sea around an island); an
+        integer n fills every region of at most n cells, wherever it is.
     interpolation : {"cubic", "linear"}
         Bicubic spline (C², exact gradient and Hessian) or bilinear (C⁰).
     vertical_unit : {"m", "ft", "us-ft"}
@@ -296,8 +315,9 @@ class RasterSurface:
                  y: ArrayLike | None = None, crs=None, nodata: float | None = None, mask: ArrayLike | None = None,
                  fill_nodata: bool = False, interpolation: str = "cubic", vertical_unit: str = "m") -> None:
         self.interpolation = choice(interpolation, "interpolation", INTERPOLATIONS)
-        if not isinstance(fill_nodata, (bool, np.bool_)):
-            raise InvalidTypeError(f"fill_nodata must be True or False, got {_short(fill_nodata)}")
+        if not isinstance(fill_nodata, (bool, np.bool_, numbers.Integral)) or (
+                not isinstance(fill_nodata, (bool, np.bool_)) and fill_nodata < 1):
+            raise InvalidTypeError(f"fill_nodata must be True, False or a number of cells >= 1, got {_short(fill_nodata)}")
         vertical = metres_per_vertical_unit(vertical_unit)
         check_crs_type(crs)
         z, masked = _elevation(elevation)
@@ -310,8 +330,9 @@ class RasterSurface:
         if ys[1] < ys[0]:  # rows running south, as most rasters' do
             ys, z, invalid = ys[::-1], z[::-1], invalid[::-1]
         self.crs = as_crs(crs)
-        if fill_nodata:
-            z, invalid = _filled(z, invalid), np.zeros_like(invalid)
+        if fill_nodata is not False and fill_nodata != 0:
+            holes = _holes(invalid, None if isinstance(fill_nodata, (bool, np.bool_)) else int(fill_nodata))
+            z, invalid = np.where(holes, _filled(z, invalid), z), invalid & ~holes
         grid = _Grid(xs, ys, _filled(z, invalid), invalid, self.interpolation)
         if self.crs is not None and self.crs.is_geographic:
             lon0, lat0 = 0.5 * (xs[0] + xs[-1]), 0.5 * (ys[0] + ys[-1])
