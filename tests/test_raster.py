@@ -566,3 +566,22 @@ def test_bounds_on_a_geographic_raster_are_longitudes_and_latitudes():
     assert planner.bounds == pytest.approx(inner)
     with pytest.raises(InvalidValueError, match="outside"):
         planner.query((-123.9, 47.5), (-122.6, 47.6))
+
+
+def test_a_length_that_cannot_converge_on_a_raster_stops_unconverged(monkeypatch):
+    from rmdijkstra import piecewise
+    from rmdijkstra.geodesic.curves import SpectralCurve
+    from rmdijkstra.metric import curve_integral
+
+    dem = kinked_raster()
+    # x(s) = 2 + (s - 0.3)^2 turns back at s = 0.3 (a kink in |x'|, so in the integrand): the bisections home
+    # in on that point, one piece per level, until the pieces' halves agree.
+    s = np.array([0.0, 0.5, 1.0])
+    curve = SpectralCurve.single(np.column_stack([2.0 + (s - 0.3) ** 2, np.full(3, 5.5)]))
+    length, _, converged = curve_integral(dem, curve, rtol=1e-12)
+    plane = 0.3**2 + 0.7**2  # there and back in x, at the slope -3 of the cell [2, 3]
+    assert converged and length == pytest.approx(plane * math.sqrt(1 + 3.0**2), rel=1e-11)
+    # With room for no piece to bisect it stops at once, unconverged, and says so.
+    monkeypatch.setattr(piecewise, "_MAX_PIECES", 1)
+    capped, change, converged = curve_integral(dem, curve, rtol=1e-12)
+    assert not converged and capped == pytest.approx(length, rel=1e-2) and change > 0

@@ -21,9 +21,11 @@ __all__ = ["breaklines", "crossings", "split_polyline", "curve_integral_piecewis
 
 # Cuts of one segment closer than this (in its parameter) are one.
 _SAME_CUT = 1e-12
-# Gauss-Legendre points per piece of a curve; a piece whose halves disagree is bisected, at most this often.
+# Gauss-Legendre points per piece of a curve; a piece whose halves disagree is bisected, at most this often,
+# and while at most this many pieces are left to bisect (each round doubles them).
 _PIECE_ORDER = 12
-_MAX_BISECTIONS = 30
+_MAX_BISECTIONS = 50  # a kink inside a piece (not at a cut) needs about 40 for 1e-12: two pieces per level
+_MAX_PIECES = 1 << 18
 # Points per degree of an element at which its crossings of the lines are bracketed ...
 _BRACKET_POINTS_PER_DEGREE = 4
 # ... then placed by this many Newton steps on the element's polynomial.
@@ -128,8 +130,10 @@ def curve_integral_piecewise(surface, curve, lines, rtol: float) -> tuple[float,
 
     Each piece is integrated by Gauss-Legendre of order :data:`_PIECE_ORDER`
     and compared with its two halves; pieces whose halves differ by more than
-    ``rtol`` relative are bisected (vectorised over all pieces), at most
-    :data:`_MAX_BISECTIONS` times.
+    their share (their width in t) of ``rtol`` times the curve's length are
+    bisected (vectorised over all pieces), at most
+    :data:`_MAX_BISECTIONS` times and while at most :data:`_MAX_PIECES` are
+    left; a piece that is not finite stops it at once, unconverged.
     """
     from .metric import gauss_legendre
 
@@ -145,6 +149,10 @@ def curve_integral_piecewise(surface, curve, lines, rtol: float) -> tuple[float,
     element, lo, hi = element[keep], lo[keep], hi[keep]
     nodes, weights = gauss_legendre(_PIECE_ORDER)
     whole = _piece_lengths(surface, curve, element, lo, hi, nodes, weights)
+    # Each piece may be off by its share (its width in t) of rtol times the length: the sum is then off by at
+    # most rtol times the length. (Relative to the piece's own length, a piece holding a kink never converges:
+    # its error and its length both shrink as its width squared.)
+    budget = rtol * float(whole.sum())
     total, change = 0.0, 0.0
     for _ in range(_MAX_BISECTIONS):
         middle = 0.5 * (lo + hi)
@@ -152,12 +160,16 @@ def curve_integral_piecewise(surface, curve, lines, rtol: float) -> tuple[float,
         right = _piece_lengths(surface, curve, element, middle, hi, nodes, weights)
         halves = left + right
         difference = np.abs(halves - whole)
-        done = difference <= rtol * halves  # a NaN stays undone
+        if not np.isfinite(halves).all():  # a degenerate piece: no bisection makes it converge
+            return total + float(halves.sum()), np.inf, False
+        done = difference <= budget * (hi - lo) * curve.widths[element]
         total += float(halves[done].sum())
         change += float(difference[done].sum())
         if done.all():
             return total, change, True
         undone = ~done
+        if 2 * int(undone.sum()) > _MAX_PIECES:  # not smooth between the lines after all: stop, unconverged
+            break
         element = np.concatenate([element[undone], element[undone]])
         lo, hi = np.concatenate([lo[undone], middle[undone]]), np.concatenate([middle[undone], hi[undone]])
         whole = np.concatenate([left[undone], right[undone]])
