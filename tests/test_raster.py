@@ -122,6 +122,10 @@ def test_heights_keep_the_shape_of_their_input():
 def test_every_method_on_a_plane_raster_gives_the_plane_length(interpolation, method, options):
     x, z = plane_grid()
     dem = RasterSurface(z, x=x, y=x, interpolation=interpolation)
+    if method == "geodesic" and interpolation == "linear":  # refused up front: it would not converge in general
+        with pytest.raises(InvalidValueError, match="interpolation='linear'.*use the cubic"):
+            rmdijkstra.plan(dem, (10, 20), (90, 70), method=method, **options)
+        return
     result = rmdijkstra.plan(dem, (10, 20), (90, 70), method=method, **options)
     exact = plane_length((10, 20), (90, 70))
     # The lattice's polyline may zig-zag: no shorter than the straight line, within a few 1e-3 of it.
@@ -223,6 +227,12 @@ def test_fill_nodata_fills_instead():
     assert RasterSurface(z, x=x, y=x, fill_nodata=30, interpolation="linear").passable(0.5, 5.0)
     with pytest.raises(InvalidTypeError, match="fill_nodata"):
         RasterSurface(z, x=x, y=x, fill_nodata=0.5)
+    with pytest.raises(InvalidValueError, match="fill_nodata"):
+        RasterSurface(z, x=x, y=x, fill_nodata=0)
+    # The user's mask is never filled: only the data's own holes are.
+    masked = RasterSurface(z, x=x, y=x, fill_nodata=True, mask=(np.abs(x - 7)[None, :] < 0.5) & (x[:, None] > 3),
+                           interpolation="linear")
+    assert masked.passable(5.0, 5.0) and not masked.passable(7.0, 6.0)
 
 
 # -- units and coordinate reference systems -------------------------------------------------------------------
@@ -585,3 +595,71 @@ def test_a_length_that_cannot_converge_on_a_raster_stops_unconverged(monkeypatch
     monkeypatch.setattr(piecewise, "_MAX_PIECES", 1)
     capped, change, converged = curve_integral(dem, curve, rtol=1e-12)
     assert not converged and capped == pytest.approx(length, rel=1e-2) and change > 0
+
+
+# -- found by trying it as a new user would ------------------------------------------------------------------
+
+
+@needs_rasterio
+def test_a_packed_geotiff_is_scaled_and_its_unit_read(tmp_path):
+    path = tmp_path / "packed.tif"
+    with rasterio.open(path, "w", driver="GTiff", height=6, width=6, count=1, dtype="int16",
+                       crs="EPSG:32610", transform=Affine(10.0, 0.0, 500000.0, 0.0, -10.0, 5200060.0)) as out:
+        out.write(np.full((6, 6), 100, dtype="int16"), 1)
+        out.scales, out.offsets, out.units = (0.1,), (5.0,), ("meters",)
+    dem = read_dem(path)
+    assert float(dem.height(500030.0, 5200030.0)) == pytest.approx(15.0, abs=1e-12)  # 100 * 0.1 + 5
+
+
+@needs_pyproj
+def test_points_on_a_geographic_raster_are_longitudes_and_latitudes(recwarn):
+    lon, lat = np.linspace(-124.0, -122.0, 21), np.linspace(47.0, 48.0, 11)
+    dem = RasterSurface(np.zeros((11, 21)), x=lon, y=lat, crs="EPSG:4326")
+    mine = np.array([[-123.0, 47.5], [-122.8, 47.6]])
+    planner = rmdijkstra.Planner(dem, points=mine)
+    np.testing.assert_allclose(np.column_stack(dem.from_plane(*planner.points.T)), mine, atol=1e-9)
+
+
+@needs_pyproj
+def test_a_raster_too_wide_for_one_projection_warns():
+    lon, lat = np.linspace(0.0, 20.0, 41), np.linspace(40.0, 50.0, 21)
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="too long"):
+        RasterSurface(np.zeros((21, 41)), x=lon, y=lat, crs="EPSG:4326")
+
+
+def test_slopes_too_steep_to_measure_are_an_error_not_a_traceback():
+    x = np.linspace(0.0, 100.0, 11)
+    dem = RasterSurface(1e200 * np.add.outer(x, x), x=x, y=x)
+    with pytest.raises(rmdijkstra.RMDijkstraError, match="too steep"):
+        rmdijkstra.plan(dem, (20, 50), (80, 60), method="geodesic")
+
+
+def test_geojson_longitudes_are_minus_180_to_180_and_every_route_file_is_tried(run, tmp_path):
+    import matplotlib.cbook as cbook
+
+    topobathy = cbook.get_sample_data("topobathy.npz", asfileobj=False)
+    dem = read_dem(topobathy, mask=lambda z: z < 0)
+    result = rmdijkstra.plan(dem, (234.8, 49.45), (235.9, 48.65), graph="lattice", resolution=61)
+    line = np.array(result.to_geojson()["geometry"]["coordinates"])
+    assert line[0, 0] == pytest.approx(234.8 - 360) and line[0, 1] == pytest.approx(49.45)
+    argv = ["plan", "--dem", topobathy, "--mask-below", "0", "--start", "234.8,49.45", "--goal", "235.9,48.65",
+            "--graph", "lattice", "--resolution", "61", "--gpx", str(tmp_path / "r.gpx"),
+            "--profile", str(tmp_path / "r.csv"), "--geojson", "/dev/full"]
+    status, out, err = run(argv)
+    assert "--geojson '/dev/full'" in assert_one_line_error(status, out, err)
+    assert "surface length" in out and (tmp_path / "r.gpx").exists() and (tmp_path / "r.csv").exists()
+    status, out, err = run(argv[:3] + ["--mask-below", "nan"] + argv[5:13])
+    assert "--mask-below must be a finite height" in assert_one_line_error(status, out, err)
+
+
+def test_a_distance_field_on_a_raster_with_no_data_plots():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    field = rmdijkstra.Planner(wall_raster(), graph="knn", samples=300, rng=0).distances((2, 2))
+    fig, ax = plt.subplots()
+    field.plot(ax)
+    assert ax.collections
+    plt.close(fig)

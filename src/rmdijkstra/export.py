@@ -54,6 +54,8 @@ ELEVATION_DECIMALS = 6
 _MAX_LATITUDE, _MAX_LONGITUDE = 90.0, 180.0
 
 #: The profile's CSV columns, in order.
+# Longitudes normalised to -180..180 for GeoJSON.
+_HALF_TURN, _FULL_TURN = 180.0, 360.0
 CSV_COLUMNS = ("distance", "x", "y", "z", "slope")
 #: Every float written with round-trip precision.
 _CSV_FORMAT = "%.17g"
@@ -141,6 +143,8 @@ def to_geojson(result, path: str | PathLike | None = None, *, n: int | None = No
     frame = _frame_of(result)
     if frame is not None:
         x, y = _converted(frame.from_plane, x, y, "from_plane")
+        if getattr(frame, "geographic", False):  # RFC 7946: longitudes in -180..180, whatever the raster's
+            x = (x + _HALF_TURN) % _FULL_TURN - _HALF_TURN
     properties: dict[str, Any] = {
         "method": result.method,
         "length": _json_number(result.length),

@@ -264,6 +264,12 @@ class Planner(HoldsLock):
                 raise InvalidValueError(f"{shown('bounds')} hold no plane rectangle of the raster's projection")
         self.bounds = None if bounds is None else as_bounds(bounds)
         self.surface = _scaled_to(self.surface, self.bounds, None)  # before anything differences it
+        if options.info.search == "geodesic" and getattr(self.surface, "interpolation", None) == "linear" and \
+                getattr(self.surface, "breaklines", None) is not None:
+            raise InvalidValueError(
+                f"{shown('method')}=geodesic does not converge on an interpolation='linear' raster (its gradient jumps "
+                "at every cell edge, and the refinement does not yet place its elements' ends there); use the cubic "
+                "interpolation (the default), or a graph method such as rm-dijkstra on a lattice")
         # The lattice that resolves the terrain's own scale of variation: the geodesic's first lattice (unless
         # the user chose one), and what sets how far apart two corridors must lie to be distinct.
         self._feature_resolution = None
@@ -289,6 +295,8 @@ class Planner(HoldsLock):
                 raise InvalidValueError(f"give {shown('samples')} or {shown('points')}, not both")
             self._refuse_sampling(rng=rng, sampler=sampler, why="is not used with your own points")
             points = as_points(points, "points")
+            if frame is not None and frame.geographic:  # given in lon/lat, like start, goal and bounds
+                points = np.column_stack(frame.to_plane(points[:, 0], points[:, 1])) if len(points) else points
             if self.bounds is not None:
                 check_inside(points, self.bounds, "points")
             count = len(points)

@@ -38,10 +38,15 @@ def height_grid(surface, extent, resolution: int):
     Returns
     -------
     x, y, z : (resolution, resolution) float
+        ``z`` is masked where the surface is impassable (a raster's no-data): contours leave it blank.
     """
     xmin, xmax, ymin, ymax = extent
     x, y = np.meshgrid(np.linspace(xmin, xmax, resolution), np.linspace(ymin, ymax, resolution))
-    return x, y, evaluate_height(surface, x, y)
+    passable = getattr(surface, "passable", None)
+    if passable is None:
+        return x, y, evaluate_height(surface, x, y)
+    z = evaluate_height(surface, x, y, finite=False)
+    return x, y, np.ma.masked_invalid(np.where(passable(x, y), z, np.nan))
 
 
 def _title(result, letter: str) -> str:

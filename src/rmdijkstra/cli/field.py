@@ -90,7 +90,7 @@ def run(args) -> int:
         if field.targets is not None:
             for point, value in zip(field.targets, field.target_values):
                 shown = f"{value:.10f}" if np.isfinite(value) else "unreachable"
-                lines.append(f"  {f'to ({point[0]:g}, {point[1]:g})':<16}{shown}")
+                lines.append(f"  {f'to ({point[0]:g}, {point[1]:g})':<16} {shown}")
         lines.append(f"  time            {planner.timings['total'] + field.timings['total']:.3f} s")
         if args.plot:
             lines.append(f"  figure          {args.plot}")

@@ -182,6 +182,8 @@ def _dem_problem(args) -> Problem:
 
     if args.scenario is not None or args.surface is not None:
         raise InvalidValueError(f"give --dem or {'--scenario' if args.scenario is not None else '--surface'}, not both")
+    if args.mask_below is not None and not math.isfinite(args.mask_below):
+        raise InvalidValueError(f"--mask-below must be a finite height, got {args.mask_below}")
     mask = None if args.mask_below is None else (lambda z, below=args.mask_below: z < below)
     options = {"fill_nodata": bool(args.fill_nodata)}
     if args.interpolation is not None:

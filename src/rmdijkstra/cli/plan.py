@@ -84,7 +84,8 @@ def _check_route_files(args, goals: int, surface) -> None:
 
 
 def _write_route_files(args, result) -> None:
-    """Each route file asked for, after the results are printed (a failure here loses nothing printed)."""
+    """Each route file asked for, after the results are printed: every one is tried, the first failure said."""
+    failure = None
     for name, flag, _, write in _ROUTE_FILES:
         path = getattr(args, name)
         if path is None:
@@ -92,9 +93,12 @@ def _write_route_files(args, result) -> None:
         try:
             write(result, path)
         except OSError as error:
-            raise InvalidValueError(f"{flag} {path!r}: cannot write it ({error.strerror or error})") from None
+            failure = failure or InvalidValueError(f"{flag} {path!r}: cannot write it ({error.strerror or error}); "
+                                                   "the results are printed and the other files written")
         except RMDijkstraError as error:
-            raise type(error)(f"{flag} {path!r}: the results are printed, but the file failed: {error}") from None
+            failure = failure or type(error)(f"{flag} {path!r}: the results are printed, but the file failed: {error}")
+    if failure is not None:
+        raise failure
 
 
 def _goals(args, chosen: shared.Problem):

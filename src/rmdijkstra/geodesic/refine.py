@@ -26,6 +26,7 @@ import numpy as np
 from ..errors import SurfaceError
 from ..methods import DEFAULT_RTOL
 from ..metric import PANEL_QUADRATURE, curve_integral, gauss_legendre, piece_integrals
+from ..surfaces.check import needs_gradient_check
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_height
 from .curves import SpectralCurve
 from .energy import minimise_energy
@@ -424,7 +425,11 @@ def check_rise(surface: Surface, curve, agreement: float = RISE_AGREEMENT) -> No
     (:func:`~rmdijkstra.surfaces.check.check_gradient`) misses an error
     confined to one place; this one looks exactly where the path goes.
     ``agreement`` is the allowed mismatch per element, relative to the path's length.
+    rmdijkstra's own surfaces (exact gradients, :func:`~rmdijkstra.surfaces.check.needs_gradient_check`)
+    are not checked: on a raster the rule's error across knot lines is no gradient's fault.
     """
+    if not needs_gradient_check(surface):
+        return
     if isinstance(curve, SpectralCurve):
         points, velocities, weights = curve.quadrature(_CURVE_POINTS_PER_DEGREE * curve.degree)
         pieces, ends = curve.elements, curve(curve.breaks)

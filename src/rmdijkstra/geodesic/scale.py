@@ -53,14 +53,18 @@ def terrain_wavenumber(surface: Surface, bounds) -> float:
         hxx, hxy, hyy = evaluate_hessian(surface, x, y, step=_HESSIAN_RELATIVE_STEP * extent)
     except SurfaceError:
         return 0.0  # not finite at some probe: the caller's lattice minimum stands, and the lattice says the rest
-    slope = 1.0 + gx * gx + gy * gy
-    bending = hxx * hxx + 2.0 * hxy * hxy + hyy * hyy
-    return float(np.sqrt(np.quantile(bending, _QUANTILE) / np.quantile(slope, _QUANTILE)))
+    with np.errstate(over="ignore", invalid="ignore"):  # squares of slopes beyond 1e154 overflow: inf, said above
+        slope = 1.0 + gx * gx + gy * gy
+        bending = hxx * hxx + 2.0 * hxy * hxy + hyy * hyy
+        return float(np.sqrt(np.quantile(bending, _QUANTILE) / np.quantile(slope, _QUANTILE)))
 
 
 def terrain_resolution(surface: Surface, bounds, minimum: int, maximum: int) -> int:
     """Lattice points per side that resolve the terrain over ``bounds``, within [minimum, maximum]."""
     xmin, xmax, ymin, ymax = bounds
     extent = max(xmax - xmin, ymax - ymin)
-    points = int(np.ceil(extent * terrain_wavenumber(surface, bounds) * _POINTS_PER_RADIAN)) + 1
+    wanted = extent * terrain_wavenumber(surface, bounds) * _POINTS_PER_RADIAN
+    if not np.isfinite(wanted):  # slopes so steep their squares overflow: the finest lattice, and it says the rest
+        return maximum
+    points = int(np.ceil(min(wanted, maximum))) + 1
     return int(np.clip(points, minimum, maximum))

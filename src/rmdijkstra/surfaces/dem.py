@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InvalidValueError, MissingExtraError, RasterError
+from .frame import VERTICAL_UNITS
 from .raster import RasterSurface
 
 __all__ = ["read_dem"]
@@ -57,7 +58,11 @@ def read_dem(path: str | os.PathLike, *, band: int | None = None, **options) -> 
     MissingExtraError
         For a GeoTIFF without rasterio: the message says ``pip install "rmdijkstra[geo]"``.
     """
-    path = Path(os.fspath(path))
+    try:
+        path = Path(os.fspath(path))
+    except TypeError:
+        raise RasterError(f"path must be a file name (str or path-like), got {type(path).__name__} {path!r:.60}") \
+            from None
     if not path.exists():
         raise RasterError(f"DEM file {str(path)!r} does not exist")
     if path.is_dir():
@@ -162,9 +167,17 @@ def _from_rasterio(path: Path, band, options) -> RasterSurface:
                                       f"band=1..{dataset.count}")
                 index = 1
             elevation = dataset.read(index, masked=True)
+            # Packed heights (int16 with a scale and an offset): the values are raw * scale + offset.
+            scale = dataset.scales[index - 1] if dataset.scales else 1.0
+            offset = dataset.offsets[index - 1] if dataset.offsets else 0.0
+            if scale != 1.0 or offset != 0.0:
+                elevation = elevation.astype(float) * scale + offset
             found = {"transform": dataset.transform, "crs": dataset.crs}
             units = dataset.units[index - 1] if dataset.units else None
-            if units:
+            if units and "vertical_unit" not in options:
+                if units.strip().lower() not in VERTICAL_UNITS:
+                    raise RasterError(f"DEM file {str(path)!r}: its band's unit {units!r} is not one of "
+                                      f"{sorted(set(VERTICAL_UNITS))}; give vertical_unit (the heights' unit)")
                 found["vertical_unit"] = units
     except RasterioIOError as error:
         raise RasterError(f"DEM file {str(path)!r} is not a raster rasterio can read: {error}") from None

@@ -19,7 +19,8 @@ from ..errors import InvalidTypeError, InvalidValueError, MissingExtraError
 __all__ = ["CoordinateFrame", "VERTICAL_UNITS", "local_projection", "require_pyproj"]
 
 #: Vertical units and their length in metres.
-VERTICAL_UNITS = {"m": 1.0, "metre": 1.0, "meter": 1.0, "ft": 0.3048, "foot": 0.3048, "feet": 0.3048,
+VERTICAL_UNITS = {"m": 1.0, "metre": 1.0, "meter": 1.0, "metres": 1.0, "meters": 1.0,
+                  "ft": 0.3048, "foot": 0.3048, "feet": 0.3048,
                   "us-ft": 1200.0 / 3937.0, "us_survey_foot": 1200.0 / 3937.0}
 
 _GEO_EXTRA = 'pip install "rmdijkstra[geo]"'

@@ -17,6 +17,7 @@ refused (resample the raster north-up first).
 from __future__ import annotations
 
 import numbers
+import warnings
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -24,7 +25,7 @@ from scipy.interpolate import RectBivariateSpline
 from scipy.ndimage import distance_transform_edt
 
 from .._validation import _short, choice
-from ..errors import InvalidTypeError, InvalidValueError
+from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
 from ..piecewise import crossings
 from .bspline import BicubicSpline
 from .frame import CoordinateFrame, as_crs, check_crs_type, local_projection, metres_per_vertical_unit
@@ -38,6 +39,10 @@ INTERPOLATIONS = ("cubic", "linear")
 MIN_RASTER_CELLS = 4
 # A point this fraction of a cell outside the outermost centres is still on the raster (rounding).
 _EDGE_SLACK = 1e-9
+#: The local projection's scale error above which a geographic raster warns (at its sides).
+SCALE_ERROR = 1e-3
+# The mean Earth radius, metres.
+_EARTH_RADIUS = 6_371_000.0
 # Elements of a transform a, b, c, d, e, f (x = a col + b row + c, y = d col + e row + f).
 _AFFINE_ELEMENTS = 6
 
@@ -116,8 +121,8 @@ def _cell_centres(shape, transform, x, y) -> tuple[np.ndarray, np.ndarray]:
     return _axis(x, "x", columns), _axis(y, "y", rows)
 
 
-def _invalid(z: np.ndarray, masked: np.ndarray, nodata, mask) -> np.ndarray:
-    """(rows, columns) bool: no-data cells (NaN, the nodata value, masked, or the user's mask)."""
+def _invalid(z: np.ndarray, masked: np.ndarray, nodata, mask) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, columns) bool each: the cells without data (NaN, the nodata value, masked), and the user's mask."""
     invalid = ~np.isfinite(z) | masked
     if nodata is not None:
         if isinstance(nodata, bool) or not isinstance(nodata, numbers.Real):
@@ -136,8 +141,8 @@ def _invalid(z: np.ndarray, masked: np.ndarray, nodata, mask) -> np.ndarray:
             raise InvalidValueError(f"mask must be a boolean array (True where there is no data), got dtype {user.dtype}")
         if user.shape != z.shape:
             raise InvalidValueError(f"mask must have the elevation's shape {z.shape}, got {user.shape}")
-        invalid |= user
-    return invalid
+        return invalid, user
+    return invalid, np.zeros_like(invalid)
 
 
 def _filled(z: np.ndarray, invalid: np.ndarray) -> np.ndarray:
@@ -228,6 +233,21 @@ def _plane_rectangle(source: _Grid, frame: CoordinateFrame):
     return rectangle, float(np.min(np.abs(np.diff(row_x)))), float(np.min(np.abs(np.diff(column_y))))
 
 
+def _warn_if_distorted(grid: _Grid) -> None:
+    """Warn where the local projection's scale error exceeds :data:`SCALE_ERROR` at the raster's far sides.
+
+    A transverse Mercator's scale at a distance d from its central meridian
+    is 1 + (d / R)^2 / 2 (R the Earth's radius): lengths there read long by that.
+    """
+    reach = max(abs(grid.x[0]), abs(grid.x[-1]))
+    error = 0.5 * (reach / _EARTH_RADIUS) ** 2
+    if error > SCALE_ERROR:
+        warnings.warn(f"RasterSurface: this geographic raster spans {2 * reach / 1000:.0f} km east-west; in its local "
+                      f"transverse Mercator plane lengths near its sides read up to {error:.1e} too long; reproject "
+                      "it to a projected CRS made for the region, or crop it", RMDijkstraWarning,
+                      stacklevel=warning_level())
+
+
 def _resampled(source: _Grid, frame: CoordinateFrame, interpolation: str) -> _Grid:
     """A geographic raster's grid resampled onto a plane grid of about its own cell size, in the local projection."""
     (xmin, xmax, ymin, ymax), dx, dy = _plane_rectangle(source, frame)
@@ -273,7 +293,8 @@ class RasterSurface:
         Fill holes in the data instead of making them impassable, each cell
         from its nearest valid cell: True fills every no-data region that does
         not reach the raster's edge (gaps, not the sea around an island); an
-        integer n fills every region of at most n cells, wherever it is.
+        integer n fills every region of at most n cells, wherever it is. Cells
+        the user's ``mask`` marks are never filled.
     interpolation : {"cubic", "linear"}
         Bicubic spline (C², exact gradient and Hessian) or bilinear (C⁰).
     vertical_unit : {"m", "ft", "us-ft"}
@@ -315,29 +336,35 @@ class RasterSurface:
                  y: ArrayLike | None = None, crs=None, nodata: float | None = None, mask: ArrayLike | None = None,
                  fill_nodata: bool = False, interpolation: str = "cubic", vertical_unit: str = "m") -> None:
         self.interpolation = choice(interpolation, "interpolation", INTERPOLATIONS)
-        if not isinstance(fill_nodata, (bool, np.bool_, numbers.Integral)) or (
-                not isinstance(fill_nodata, (bool, np.bool_)) and fill_nodata < 1):
+        if not isinstance(fill_nodata, (bool, np.bool_, numbers.Integral)):
             raise InvalidTypeError(f"fill_nodata must be True, False or a number of cells >= 1, got {_short(fill_nodata)}")
+        if not isinstance(fill_nodata, (bool, np.bool_)) and fill_nodata < 1:
+            raise InvalidValueError(f"fill_nodata must be True, False or a number of cells >= 1, got {fill_nodata}")
         vertical = metres_per_vertical_unit(vertical_unit)
         check_crs_type(crs)
         z, masked = _elevation(elevation)
         xs, ys = _cell_centres(z.shape, transform, x, y)
-        invalid = _invalid(z, masked, nodata, mask)
+        missing, masked_out = _invalid(z, masked, nodata, mask)
+        invalid = missing | masked_out
         if invalid.all():
             raise InvalidValueError(f"elevation is no-data everywhere ({z.size} cells): nothing to plan on")
         if xs[1] < xs[0]:  # columns running west: the grid is flipped to increasing x
-            xs, z, invalid = xs[::-1], z[:, ::-1], invalid[:, ::-1]
+            xs, z, missing, masked_out = xs[::-1], z[:, ::-1], missing[:, ::-1], masked_out[:, ::-1]
         if ys[1] < ys[0]:  # rows running south, as most rasters' do
-            ys, z, invalid = ys[::-1], z[::-1], invalid[::-1]
+            ys, z, missing, masked_out = ys[::-1], z[::-1], missing[::-1], masked_out[::-1]
+        invalid = missing | masked_out
         self.crs = as_crs(crs)
         if fill_nodata is not False and fill_nodata != 0:
-            holes = _holes(invalid, None if isinstance(fill_nodata, (bool, np.bool_)) else int(fill_nodata))
+            # Only the data's own holes: what the user masked stays impassable.
+            holes = _holes(missing, None if isinstance(fill_nodata, (bool, np.bool_)) else int(fill_nodata))
+            holes &= ~masked_out
             z, invalid = np.where(holes, _filled(z, invalid), z), invalid & ~holes
         grid = _Grid(xs, ys, _filled(z, invalid), invalid, self.interpolation)
         if self.crs is not None and self.crs.is_geographic:
             lon0, lat0 = 0.5 * (xs[0] + xs[-1]), 0.5 * (ys[0] + ys[-1])
             self.frame = CoordinateFrame(self.crs, local_projection(self.crs, lon0, lat0), wraps=bool(xs[-1] > 180.0))
             grid = _resampled(grid, self.frame, self.interpolation)
+            _warn_if_distorted(grid)
         else:
             self.frame = CoordinateFrame(self.crs)
         scale = vertical / self.frame.metres_per_unit  # heights in the plane's unit
