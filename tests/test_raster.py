@@ -663,3 +663,27 @@ def test_a_distance_field_on_a_raster_with_no_data_plots():
     field.plot(ax)
     assert ax.collections
     plt.close(fig)
+
+
+@needs_pyproj
+def test_a_geographic_rasters_own_corner_is_a_valid_goal():
+    lon, lat = np.linspace(10.0, 10.5, 26), np.linspace(45.0, 45.5, 26)
+    dem = RasterSurface(np.zeros((26, 26)), x=lon, y=lat, crs="EPSG:4326")
+    xmin, xmax, ymin, ymax = dem.bounds
+    corner = tuple(float(v) for v in dem.from_plane(xmax, ymax))  # back to the plane it is off by rounding
+    result = rmdijkstra.plan(dem, tuple(float(v) for v in dem.from_plane(xmin, ymin)), corner, samples=0)
+    assert result.length == pytest.approx(math.hypot(xmax - xmin, ymax - ymin), rel=1e-9)
+
+
+@needs_pyproj
+def test_the_json_of_a_geographic_route_carries_its_lonlat(run):
+    import matplotlib.cbook as cbook
+
+    status, out, err = run(["plan", "--dem", cbook.get_sample_data("topobathy.npz", asfileobj=False), "--mask-below",
+                            "0", "--start", "234.8,49.45", "--goal", "235.9,48.65", "--graph", "lattice",
+                            "--resolution", "61", "--json"])
+    assert status == 0, err
+    record = json.loads(out)
+    assert record["lonlat"]["crs"] == "EPSG:4326"
+    np.testing.assert_allclose(record["lonlat"]["start"], [234.8, 49.45], atol=1e-9)
+    np.testing.assert_allclose(record["lonlat"]["vertices"][-1], [235.9, 48.65], atol=1e-9)

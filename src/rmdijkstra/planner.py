@@ -64,6 +64,9 @@ _LIFT_DENSITY = 2
 # A field point that no node and no source reaches.
 _UNREACHED = np.iinfo(np.intp).min
 
+# A point converted from lon/lat within this fraction of the workspace outside its bounds is on them.
+_PROJECTION_ROUNDING = 1e-9
+
 # What csgraph returns for "no predecessor".
 _NO_PREDECESSOR = -9999
 
@@ -103,6 +106,11 @@ def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
     if frame is not None and frame.geographic:
         point = np.array([float(v) for v in frame.to_plane(point[0], point[1])])
     if bounds is not None:
+        if point is not given:  # a round trip through the projection is off by rounding: the edge is on the raster
+            low, high = np.array([bounds[0], bounds[2]]), np.array([bounds[1], bounds[3]])
+            slack = _PROJECTION_ROUNDING * float(np.max(high - low))
+            if np.all((point >= low - slack) & (point <= high + slack)):
+                point = np.clip(point, low, high)
         try:
             check_inside(point, bounds, name)
         except InvalidValueError:

@@ -146,7 +146,9 @@ class PlanResult(_DropsUnpicklableSurface):
 
         It holds ``"statistics"`` (:meth:`PathStatistics.to_dict <rmdijkstra.profile.PathStatistics.to_dict>`)
         where they can be measured: not when ``surface`` is None (an unpickled result whose surface does not
-        pickle), nor where the surface's gradient is not finite on the path.
+        pickle), nor where the surface's gradient is not finite on the path. On a geographic raster, whose
+        plane is a local projection in metres, ``"lonlat"`` holds its CRS's name and the start, goal and
+        vertices in its longitude and latitude.
         """
         record = {
             "method": self.method,
@@ -170,6 +172,13 @@ class PlanResult(_DropsUnpicklableSurface):
                 record["statistics"] = self.statistics.to_dict()
             except SurfaceError:  # a singular point on the path: the record without them, not no record
                 pass
+        frame = getattr(self.surface, "frame", None)
+        if getattr(frame, "geographic", False):
+            def lonlat(points):
+                return np.column_stack(frame.from_plane(points[:, 0], points[:, 1])).tolist()
+
+            record["lonlat"] = {"crs": frame.crs_name, "start": lonlat(self.start[None])[0],
+                                "goal": lonlat(self.goal[None])[0], "vertices": lonlat(self.vertices)}
         return record
 
     @property

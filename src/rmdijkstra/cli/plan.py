@@ -224,7 +224,7 @@ def _summary(result, name: str, plot_path: str | None) -> str:
         lon, lat = (float(v) for v in frame.from_plane(*result.goal))
         lines.append(f"  goal            ({lon:.6f}, {lat:.6f}) (longitude, latitude; planned in {frame.plane_crs.name})")
     else:
-        lines.append(f"  goal            ({result.goal[0]:g}, {result.goal[1]:g})")
+        lines.append(f"  goal            ({result.goal[0]:.12g}, {result.goal[1]:.12g})")
     lines.append(f"  surface length  {result.length:.10f}")
     lines.append(f"  graph cost      {result.graph_cost:.10f}")
     lines.append(f"  plane length    {result.plane_length:.10f}")

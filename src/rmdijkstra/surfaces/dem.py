@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._validation import shown
 from ..errors import InvalidValueError, MissingExtraError, RasterError
 from .frame import VERTICAL_UNITS
 from .raster import RasterSurface
@@ -85,14 +86,21 @@ def _band_of(array: np.ndarray, band: int | None, path: Path) -> np.ndarray:
         if band is None:
             if bands == 1:
                 return array[0]
-            raise RasterError(f"DEM file {str(path)!r} has {bands} bands; choose one with band=1..{bands}")
+            raise RasterError(f"DEM file {str(path)!r} has {bands} bands; choose one with {_band_flag()}1..{bands}")
         return array[_band_index(band, bands, path)]
     raise RasterError(f"DEM file {str(path)!r} holds an array of shape {array.shape}, not a 2-D raster")
 
 
+def _band_flag() -> str:
+    """How to give a band, as the user would type it: ``--band `` on the command line, ``band=`` in Python."""
+    name = shown("band")
+    return f"{name} " if name.startswith("--") else f"{name}="
+
+
 def _band_index(band, bands: int, path: Path) -> int:
     if isinstance(band, bool) or not isinstance(band, (int, np.integer)) or not 1 <= band <= bands:
-        raise RasterError(f"band must be an integer from 1 to {bands} for DEM file {str(path)!r}, got {band!r}")
+        raise RasterError(f"{shown('band')} must be an integer from 1 to {bands} for DEM file {str(path)!r}, "
+                          f"got {band!r}")
     return int(band) - 1
 
 
@@ -164,7 +172,7 @@ def _from_rasterio(path: Path, band, options) -> RasterSurface:
             if index is None:
                 if dataset.count != 1:
                     raise RasterError(f"DEM file {str(path)!r} has {dataset.count} bands; choose one with "
-                                      f"band=1..{dataset.count}")
+                                      f"{_band_flag()}1..{dataset.count}")
                 index = 1
             elevation = dataset.read(index, masked=True)
             # Packed heights (int16 with a scale and an offset): the values are raw * scale + offset.
