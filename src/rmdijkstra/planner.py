@@ -274,8 +274,9 @@ class Planner(HoldsLock):
         self.surface = _scaled_to(self.surface, self.bounds, None)  # before anything differences it
         if options.info.search == "geodesic" and getattr(self.surface, "interpolation", None) == "linear" and \
                 getattr(self.surface, "breaklines", None) is not None:
+            typed = f"{shown('method')} geodesic" if shown("method").startswith("--") else "method='geodesic'"
             raise InvalidValueError(
-                f"{shown('method')}=geodesic does not converge on an interpolation='linear' raster (its gradient jumps "
+                f"{typed} does not converge on an interpolation='linear' raster (its gradient jumps "
                 "at every cell edge, and the refinement does not yet place its elements' ends there); use the cubic "
                 "interpolation (the default), or a graph method such as rm-dijkstra on a lattice")
         # The lattice that resolves the terrain's own scale of variation: the geodesic's first lattice (unless

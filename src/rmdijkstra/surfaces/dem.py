@@ -79,7 +79,7 @@ def _band_of(array: np.ndarray, band: int | None, path: Path) -> np.ndarray:
     """A 2-D array, or the chosen band of a 3-D (bands, rows, columns) one."""
     if array.ndim == 2:
         if band not in (None, 1):
-            raise RasterError(f"DEM file {str(path)!r} has one band, got band={band!r}")
+            raise RasterError(f"DEM file {str(path)!r} has one band, got {_band_flag()}{band!r}")
         return array
     if array.ndim == 3:
         bands = array.shape[0]
