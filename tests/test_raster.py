@@ -687,3 +687,20 @@ def test_the_json_of_a_geographic_route_carries_its_lonlat(run):
     assert record["lonlat"]["crs"] == "EPSG:4326"
     np.testing.assert_allclose(record["lonlat"]["start"], [234.8, 49.45], atol=1e-9)
     np.testing.assert_allclose(record["lonlat"]["vertices"][-1], [235.9, 48.65], atol=1e-9)
+
+
+@needs_pyproj
+def test_a_point_that_is_no_longitude_is_refused_not_wrapped():
+    lon, lat = np.linspace(10.0, 10.5, 11), np.linspace(45.0, 45.5, 11)
+    dem = RasterSurface(np.zeros((11, 11)), x=lon, y=lat, crs="EPSG:4326")
+    with pytest.raises(InvalidValueError, match="start .*not a longitude and latitude"):
+        rmdijkstra.plan(dem, (370.2, 45.2), (10.3, 45.3), samples=0)
+
+
+def test_a_route_file_that_cannot_be_written_names_its_path(tmp_path):
+    dem = wall_raster()
+    result = rmdijkstra.plan(dem, (2, 2), (8, 2), graph="lattice", resolution=41)
+    with pytest.raises(InvalidValueError, match="cannot write it"):
+        result.to_geojson(tmp_path / "missing" / "x.geojson")
+    with pytest.raises(InvalidValueError, match="path must be a file name"):
+        result.profile().to_csv(123.5)

@@ -64,7 +64,16 @@ _EPSG = re.compile(r"EPSG:(\d+)", re.IGNORECASE)
 
 
 def _write(path, text: str) -> None:
-    Path(path).write_text(text, encoding="utf-8")
+    """Write ``text`` to ``path``; an InvalidValueError naming the path where it is not a file name or cannot be written."""
+    try:
+        target = Path(path)
+    except TypeError:
+        raise InvalidValueError(f"path must be a file name (str or path-like), got {type(path).__name__} {path!r:.60}") \
+            from None
+    try:
+        target.write_text(text, encoding="utf-8")
+    except OSError as error:
+        raise InvalidValueError(f"path {str(target)!r}: cannot write it ({error.strerror or error})") from None
 
 
 def _json_number(value) -> float | None:

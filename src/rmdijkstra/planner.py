@@ -64,6 +64,10 @@ _LIFT_DENSITY = 2
 # A field point that no node and no source reaches.
 _UNREACHED = np.iinfo(np.intp).min
 
+# Longitudes taken (-180..180 and 0..360 both) and latitudes' bound, degrees: beyond them a value is no
+# longitude, and the projection would silently wrap it.
+_LONGITUDES = (-180.0, 360.0)
+_RIGHT_ANGLE = 90.0
 # A point converted from lon/lat within this fraction of the workspace outside its bounds is on them.
 _PROJECTION_ROUNDING = 1e-9
 
@@ -104,6 +108,9 @@ def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
     given = point
     frame = getattr(surface, "frame", None)
     if frame is not None and frame.geographic:
+        if not (_LONGITUDES[0] <= point[0] <= _LONGITUDES[1] and abs(point[1]) <= _RIGHT_ANGLE):
+            raise InvalidValueError(f"{shown(name)} ({point[0]:g}, {point[1]:g}) is not a longitude and latitude "
+                                    f"(longitude {_LONGITUDES[0]:g} to {_LONGITUDES[1]:g}, latitude -90 to 90)")
         point = np.array([float(v) for v in frame.to_plane(point[0], point[1])])
     if bounds is not None:
         if point is not given:  # a round trip through the projection is off by rounding: the edge is on the raster
