@@ -704,3 +704,10 @@ def test_a_route_file_that_cannot_be_written_names_its_path(tmp_path):
         result.to_geojson(tmp_path / "missing" / "x.geojson")
     with pytest.raises(InvalidValueError, match="path must be a file name"):
         result.profile().to_csv(123.5)
+
+
+def test_read_dem_refuses_an_unknown_option_and_mask_below_everything_names_its_flag(run, wall_npz):
+    with pytest.raises(InvalidTypeError, match="unknown option 'colour'"):
+        read_dem(wall_npz, colour="red")
+    status, out, err = run(["plan", "--dem", str(wall_npz), "--mask-below", "1e9", "--start", "2,2", "--goal", "8,2"])
+    assert "--mask-below 1e+09 masks every cell" in assert_one_line_error(status, out, err)

@@ -236,7 +236,10 @@ def to_gpx(result, path: str | PathLike | None = None, *, n: int | None = None) 
                              "version": "1.1", "creator": "rmdijkstra"})
     track = ET.SubElement(gpx, "trk")
     ET.SubElement(track, "name").text = f"rmdijkstra {result.method} path"
-    ET.SubElement(track, "desc").text = f"surface length {float(result.length):.6f} (plane units)"
+    metres = getattr(frame, "metres_per_unit", None)
+    length = (f"{float(result.length) * metres:.3f} m" if isinstance(metres, (int, float)) else
+              f"{float(result.length):.6f} (plane units)")
+    ET.SubElement(track, "desc").text = f"surface length {length}"
     segment = ET.SubElement(track, "trkseg")
     # GPX's coordinates are xsd:decimal: fixed point, never an exponent.
     lat_text = np.char.mod(f"%.{LONLAT_DECIMALS}f", lat)

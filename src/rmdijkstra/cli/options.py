@@ -190,7 +190,12 @@ def _dem_problem(args) -> Problem:
         options["interpolation"] = args.interpolation
     if mask is not None:
         options["mask"] = mask
-    surface = read_dem(args.dem, band=args.band, **options)
+    try:
+        surface = read_dem(args.dem, band=args.band, **options)
+    except InvalidValueError as error:
+        if args.mask_below is None or "no-data everywhere" not in str(error):
+            raise
+        raise InvalidValueError(f"--mask-below {args.mask_below:g} masks every cell of {args.dem!r}: {error}") from None
     return Problem(surface, args.bounds, args.samples, Path(args.dem).name)
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .._validation import shown
-from ..errors import InvalidValueError, MissingExtraError, RasterError
+from ..errors import InvalidTypeError, InvalidValueError, MissingExtraError, RasterError
 from .frame import VERTICAL_UNITS
 from .raster import RasterSurface
 
@@ -29,6 +29,8 @@ _ELEVATION_KEYS = ("elevation", "z", "dem", "height", "topo")
 _AXIS_KEYS = (("x", "y"), ("longitude", "latitude"), ("lon", "lat"))
 _GEOGRAPHIC_KEYS = (("longitude", "latitude"), ("lon", "lat"))
 _DEFAULT_GEOGRAPHIC_CRS = "EPSG:4326"
+# RasterSurface's keywords, which read_dem passes on.
+_RASTER_OPTIONS = ("transform", "x", "y", "crs", "nodata", "mask", "fill_nodata", "interpolation", "vertical_unit")
 # What a JSON side file may hold, and RasterSurface's keywords it maps to.
 _SIDE_KEYS = ("transform", "x", "y", "crs", "nodata", "vertical_unit")
 
@@ -59,6 +61,9 @@ def read_dem(path: str | os.PathLike, *, band: int | None = None, **options) -> 
     MissingExtraError
         For a GeoTIFF without rasterio: the message says ``pip install "rmdijkstra[geo]"``.
     """
+    unknown = sorted(set(options) - set(_RASTER_OPTIONS))
+    if unknown:
+        raise InvalidTypeError(f"read_dem got an unknown option {unknown[0]!r}; it takes band and {', '.join(_RASTER_OPTIONS)}")
     try:
         path = Path(os.fspath(path))
     except TypeError:
