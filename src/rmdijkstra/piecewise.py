@@ -15,9 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .surfaces.protocol import evaluate_gradient
 
-__all__ = ["breaklines", "crossings", "split_polyline", "curve_integral_piecewise"]
+__all__ = ["breaklines", "crossings", "cut_segments", "split_polyline", "curve_integral_piecewise"]
 
 # Cuts of one segment closer than this (in its parameter) are one.
 _SAME_CUT = 1e-12
@@ -56,6 +55,24 @@ def crossings(lines: np.ndarray, start: np.ndarray, end: np.ndarray):
     return run, (value - start[run]) / (end[run] - start[run]), value
 
 
+def cut_segments(a: np.ndarray, b: np.ndarray, lines) -> tuple[np.ndarray, np.ndarray]:
+    """Each segment ``a[e] -> b[e]``'s start and its crossings of the breaklines, in order.
+
+    Returns
+    -------
+    owner : (C,) int
+        The segment of each cut, ascending.
+    t : (C,) float
+        Its parameter on the segment: 0 for the start, then each crossing, increasing within a segment.
+    """
+    sx, tx, _ = crossings(lines[0], a[:, 0], b[:, 0])
+    sy, ty, _ = crossings(lines[1], a[:, 1], b[:, 1])
+    owner = np.concatenate([np.arange(len(a)), sx, sy])
+    t = np.concatenate([np.zeros(len(a)), tx, ty])
+    order = np.lexsort((t, owner))
+    return owner[order], t[order]
+
+
 def split_polyline(vertices: np.ndarray, lines) -> tuple[np.ndarray, np.ndarray]:
     """The polyline with a vertex added wherever a segment crosses a breakline.
 
@@ -67,13 +84,7 @@ def split_polyline(vertices: np.ndarray, lines) -> tuple[np.ndarray, np.ndarray]
         The original segment each new segment lies on.
     """
     a, b = vertices[:-1], vertices[1:]
-    sx, tx, _ = crossings(lines[0], a[:, 0], b[:, 0])
-    sy, ty, _ = crossings(lines[1], a[:, 1], b[:, 1])
-    segments = np.arange(len(a))
-    owner = np.concatenate([segments, sx, sy])
-    t = np.concatenate([np.zeros(len(a)), tx, ty])
-    order = np.lexsort((t, owner))
-    owner, t = owner[order], t[order]
+    owner, t = cut_segments(a, b, lines)
     # A segment through a grid node crosses two lines at once: one cut there, not a piece of length zero
     # (whose quadrature points would all sit on the node, rounded to either side of it).
     distinct = np.r_[True, (owner[1:] != owner[:-1]) | (t[1:] - t[:-1] > _SAME_CUT)]
@@ -115,14 +126,14 @@ def _element_cuts(curve, lines) -> tuple[np.ndarray, np.ndarray]:
 
 def _piece_lengths(surface, curve, element, lo, hi, nodes, weights) -> np.ndarray:
     """Surface lengths of the pieces [lo, hi] (local s) of the given elements by Gauss-Legendre."""
+    from .metric import piece_integrals
+
     width = curve.widths[element]
     s = lo[:, None] + (hi - lo)[:, None] * nodes[None, :]
     t = np.clip(curve.breaks[element][:, None] + s * width[:, None], 0.0, 1.0)
     where, velocity = curve.evaluate(t)
-    gx, gy = evaluate_gradient(surface, where[..., 0], where[..., 1])
-    rise = gx * velocity[..., 0] + gy * velocity[..., 1]
-    speed = np.sqrt(velocity[..., 0] ** 2 + velocity[..., 1] ** 2 + rise * rise)
-    return (speed * weights[None, :]).sum(axis=1) * (hi - lo) * width
+    rule = weights[None, :] * ((hi - lo) * width)[:, None]
+    return piece_integrals(surface, where.reshape(-1, 2), velocity.reshape(-1, 2), rule.ravel(), len(element))[0]
 
 
 def curve_integral_piecewise(surface, curve, lines, rtol: float) -> tuple[float, float, bool]:

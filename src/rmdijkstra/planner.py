@@ -125,11 +125,22 @@ def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
                 raise
             raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) (longitude, latitude) is outside "
                                     f"the raster's extent") from None
-    passable = getattr(surface, "passable", None)
-    if passable is not None and not bool(passable(point[0], point[1])):
-        raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) is on impassable terrain (the raster's "
-                                "no-data, or next to it)")
+    if _first_impassable(surface, point[None]) is not None:
+        raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) {_ON_NO_DATA}")
     return point
+
+
+# What a point on impassable terrain is said to be on.
+_ON_NO_DATA = "is on impassable terrain (the raster's no-data, or next to it)"
+
+
+def _first_impassable(surface: Surface, points: np.ndarray) -> int | None:
+    """The index of the first of the (m, 2) plane points on terrain the surface marks impassable, or None."""
+    passable = getattr(surface, "passable", None)
+    if passable is None or not len(points):
+        return None
+    blocked = ~np.asarray(passable(points[:, 0], points[:, 1]), dtype=bool)
+    return int(np.flatnonzero(blocked)[0]) if blocked.any() else None
 
 
 def _bounding_box(points: np.ndarray):
@@ -394,16 +405,11 @@ class Planner(HoldsLock):
                                 f"{self.bounds} fell on passable terrain: the bounds are mostly no-data; narrow them")
 
     def _check_passable(self, points: np.ndarray, name: str) -> None:
-        """An InvalidValueError naming ``name`` where a point lies on impassable terrain (a raster's no-data)."""
-        passable = getattr(self.surface, "passable", None)
-        if passable is None or not len(points):
-            return
-        ok = np.asarray(passable(points[:, 0], points[:, 1]), dtype=bool)
-        if not ok.all():
-            bad = int(np.flatnonzero(~ok)[0])
+        """An InvalidValueError naming ``name`` and the point where one of (m, 2) ``points`` is on impassable terrain."""
+        bad = _first_impassable(self.surface, points)
+        if bad is not None:
             x, y = points[bad]
-            raise InvalidValueError(f"{shown(name)} {'point ' + str(bad) + ' ' if points.ndim == 2 and len(points) > 1 else ''}"
-                                    f"({x:g}, {y:g}) is on impassable terrain (the raster's no-data, or next to it)")
+            raise InvalidValueError(f"{shown(name)} point {bad} ({x:g}, {y:g}) {_ON_NO_DATA}")
 
     @staticmethod
     def _refuse_sampling(*, rng, sampler, why: str) -> None:

@@ -91,10 +91,7 @@ def _write_route_files(args, result) -> None:
         if path is None:
             continue
         try:
-            write(result, path)
-        except OSError as error:
-            failure = failure or InvalidValueError(f"{flag} {path!r}: cannot write it ({error.strerror or error}); "
-                                                   "the results are printed and the other files written")
+            write(result, path)  # a file that cannot be written is an InvalidValueError (rmdijkstra.export)
         except RMDijkstraError as error:
             failure = failure or type(error)(f"{flag} {path!r}: the results are printed, but the file failed: {error}")
     if failure is not None:

@@ -27,6 +27,7 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 from scipy.spatial import cKDTree
 
+from ..costs import impassable
 from ..errors import RMDijkstraWarning, SurfaceError, warning_level
 from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
@@ -242,11 +243,10 @@ def enters_impassable(surface, curve) -> bool:
     Tested on the polyline through :data:`_IMPASSABLE_CHECK_DENSITY` times the degree of points per
     element, each of its segments exactly (a raster's cells it crosses).
     """
-    blocked_segments = getattr(surface, "blocked_segments", None)
-    if blocked_segments is None:
+    if getattr(surface, "blocked_segments", None) is None:
         return False
     points = curve.quadrature(_IMPASSABLE_CHECK_DENSITY * curve.degree)[0]
-    return bool(np.any(blocked_segments(points[:-1], points[1:])))
+    return bool(impassable(surface, points[:-1], points[1:]).any())
 
 
 def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution=None):

@@ -26,7 +26,7 @@ from scipy.ndimage import distance_transform_edt
 
 from .._validation import _short, choice
 from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
-from ..piecewise import crossings
+from ..piecewise import cut_segments
 from .bspline import BicubicSpline
 from .frame import CoordinateFrame, as_crs, check_crs_type, local_projection, metres_per_vertical_unit
 from .protocol import coordinates
@@ -452,16 +452,6 @@ class RasterSurface:
         """Plane points in the raster's own CRS."""
         return self.frame.from_plane(x, y)
 
-    def check_point(self, point: np.ndarray, name: str) -> None:
-        """An InvalidValueError naming ``name`` where the plane point is on no-data or off the raster."""
-        if not bool(self.passable(point[0], point[1])):
-            on = "outside the raster" if not self._inside(point) else "on no-data (or next to it)"
-            raise InvalidValueError(f"{name} {tuple(float(v) for v in point)} is {on}: move it onto valid terrain")
-
-    def _inside(self, point) -> bool:
-        xmin, xmax, ymin, ymax = self.bounds
-        return bool(xmin <= point[0] <= xmax and ymin <= point[1] <= ymax)
-
 
 def blocked_segments(grid: _Grid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(E,) bool: which segments ``a[e] -> b[e]`` pass through a blocked interpolation cell or leave the raster.
@@ -470,13 +460,12 @@ def blocked_segments(grid: _Grid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     grid lines, so it is tested at the middle of each piece between them
     (one point per cell it crosses), and at its ends.
     """
-    sx, tx, _ = crossings(grid.x, a[:, 0], b[:, 0])
-    sy, ty, _ = crossings(grid.y, a[:, 1], b[:, 1])
     segments = len(a)
-    ends = np.arange(segments)
-    segment = np.concatenate([ends, ends, sx, sy])
-    t = np.concatenate([np.zeros(segments), np.ones(segments), tx, ty])
-    order = np.lexsort((t, segment))
+    segment, t = cut_segments(a, b, (grid.x, grid.y))
+    # Each segment's end closes its last piece: appended after its cuts, the order stays (segment, t).
+    segment = np.concatenate([segment, np.arange(segments)])
+    t = np.concatenate([t, np.ones(segments)])
+    order = np.argsort(segment, kind="stable")
     segment, t = segment[order], t[order]
     same = segment[1:] == segment[:-1]
     middle = 0.5 * (t[1:] + t[:-1])[same]
