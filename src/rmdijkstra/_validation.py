@@ -129,7 +129,7 @@ def check_inside(points: np.ndarray, bounds, name: str) -> None:
         where = "" if points.ndim == 1 else f" (row {row})"
         raise InvalidValueError(
             f"{name} {tuple(pts[row].tolist())}{where} is outside the bounds "
-            f"x in [{xmin:g}, {xmax:g}], y in [{ymin:g}, {ymax:g}]"
+            f"x in [{xmin:.12g}, {xmax:.12g}], y in [{ymin:.12g}, {ymax:.12g}]"
         )
 
 

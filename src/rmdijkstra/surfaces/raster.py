@@ -3,13 +3,16 @@
 The raster's cells are read as values at their centres (GDAL's "pixel is
 area" convention, centre sampled). ``interpolation="cubic"`` fits scipy's
 interpolating bicubic spline (C², with exact gradient and second
-derivatives); ``"linear"`` is the bilinear interpolant, the faithful C⁰
-model, whose gradient jumps at the lines through the cell centres
-(:attr:`RasterSurface.breaklines`). Where a cell is no-data (the raster's
-nodata value, NaN, or the user's mask) the surface is not finite on every
-interpolation cell that touches it: ``height`` and ``gradient`` are NaN
-there, and :meth:`RasterSurface.passable` is False, so no edge, lattice node
-or refined curve enters it. Rows may run north or south, columns east or
+derivatives, its third derivatives jumping at its knots), evaluated by
+:mod:`~rmdijkstra.surfaces.bspline`; ``"linear"`` is the bilinear
+interpolant, the faithful C⁰ model, whose gradient jumps at the lines through
+the cell centres. Lengths are cut at those lines
+(:attr:`RasterSurface.breaklines`, :mod:`rmdijkstra.piecewise`). Where a cell
+is no-data (the raster's nodata value, NaN, or the user's mask) the surface is
+not finite on every interpolation cell that touches it: ``height`` and
+``gradient`` are NaN there, and :meth:`RasterSurface.passable` is False, so no
+edge, lattice node or sample enters it; ``method="geodesic"`` returns its
+corridor's lattice path, unconverged, where its refinement would. Rows may run north or south, columns east or
 west, and cells need not be square; a rotated or sheared transform is
 refused (resample the raster north-up first).
 """
