@@ -23,8 +23,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser = subparsers.add_parser(
         "plan",
         help="plan a shortest path on a surface (to one goal or several)",
-        description="Plan a shortest path on a surface, on one of the paper's scenarios or on a surface z(x, y) "
-        "given as an expression. Several goals (--goal repeated, or --goals FILE) are answered from the one "
+        description="Plan a shortest path on a surface: one of the paper's scenarios, a surface z(x, y) given as "
+        "an expression, or an elevation raster (--dem FILE). Several goals (--goal repeated, or --goals FILE) are answered from the one "
         "start on one planner: the roadmap is built once.",
         epilog="Examples:\n"
         "  rmdijkstra plan --scenario one-peak --plot one-peak.png\n"
