@@ -432,7 +432,7 @@ def test_the_energy_hessian_is_the_derivative_of_its_gradient(monkeypatch, expre
     class Captured(Exception):
         pass
 
-    def capture(newton, gauss_newton, rhs):
+    def capture(newton, gauss_newton, rhs, first_shift=0):
         captured["band"], captured["gradient"] = newton.copy(), -rhs
         raise Captured
 
@@ -514,3 +514,57 @@ def test_halving_a_screened_curve_respects_max_elements():
     start = s.plan("geodesic").smooth_curve.resampled(10)  # 16 elements of a lower degree: halved if room
     assert refine(s.surface, start, bounds=s.bounds, max_elements=20).elements <= 20
     assert refine(s.surface, start, bounds=s.bounds).elements >= 32
+
+
+def test_a_returned_screened_curve_is_measured_to_1e12_not_to_the_screens_looser_tolerance(monkeypatch):
+    """Screens measure their curves loosely, only to rank corridors; where one is returned (every full
+    refinement failed), its length is measured again to 1e-12."""
+    import importlib
+
+    from rmdijkstra.metric import curve_integral
+
+    corridors = importlib.import_module("rmdijkstra.geodesic.corridors")
+    refine_module = importlib.import_module("rmdijkstra.geodesic.refine")
+    measured_rtols = []
+    real_measured = refine_module._measured
+
+    def recording(surface, curve, rtol=refine_module._LENGTH_RTOL):
+        measured_rtols.append(rtol)
+        return real_measured(surface, curve, rtol)
+
+    def failing(surface, curve, **options):
+        raise rmdijkstra.SurfaceError("not finite at (x, y) = (5, 5)")  # every full refinement fails
+
+    monkeypatch.setattr(refine_module, "_measured", recording)
+    monkeypatch.setattr(corridors, "refine", failing)
+    monkeypatch.setattr(corridors, "_SCREEN_LENGTH_RTOL", 1e-4)  # loose enough to tell from 1e-12
+    surface = rmdijkstra.as_surface("3*sin(3*x)")
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="did not reach rtol"):
+        result = plan(surface, (1, 1), (9, 9), bounds=(0, 10, 0, 10), method="geodesic")
+    assert 1e-4 in measured_rtols  # the screens did measure loosely
+    assert result.smooth_curve is not None and not result.diagnostics["converged"]
+    precise = curve_integral(surface, result.smooth_curve, rtol=1e-13)[0]
+    assert result.length == pytest.approx(precise, rel=2e-12, abs=0)
+    loose = curve_integral(surface, result.smooth_curve, rtol=1e-4)[0]
+    assert abs(loose - precise) > 1e-9 * precise  # the test can tell the two apart
+
+
+def test_the_hessian_shift_starts_from_the_one_the_caller_names():
+    """Diagonal (1, -5e-8): unshifted it is indefinite, shifted by 1e-7 definite; a caller starting at
+    the 1e-5 shift gets that one (the step divides by 1 + 1e-5 and 1e-5 - 5e-8)."""
+    import importlib
+
+    energy = importlib.import_module("rmdijkstra.geodesic.energy")
+    band = np.array([[1.0, -5e-8]])
+    rhs = np.array([1.0, 1.0])
+
+    def no_gauss_newton():
+        raise AssertionError("a shift makes it definite")
+
+    step, newton, shift = energy._solve(band, no_gauss_newton, rhs)
+    assert newton and energy._HESSIAN_SHIFTS[shift] == pytest.approx(1e-7)
+    np.testing.assert_allclose(step, [1 / (1 + 1e-7), 1 / (1e-7 - 5e-8)], rtol=1e-12)
+    step, newton, shift = energy._solve(band, no_gauss_newton, rhs, first_shift=5)
+    assert newton and energy._HESSIAN_SHIFTS[shift] == pytest.approx(1e-5)
+    np.testing.assert_allclose(step, [1 / (1 + 1e-5), 1 / (1e-5 - 5e-8)], rtol=1e-12)
+    assert energy._solve(np.array([[1.0, 2.0]]), no_gauss_newton, rhs)[2] == -1  # definite: unshifted

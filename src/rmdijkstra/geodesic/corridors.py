@@ -32,7 +32,7 @@ from ..errors import RMDijkstraWarning, SurfaceError, warning_level
 from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
 from ..search.dijkstra import path_from_predecessors
-from .refine import Refined, check_rise, first_curve, refine, screen
+from .refine import Refined, check_rise, first_curve, measured, refine, screen
 
 __all__ = ["GeodesicSearch", "find_geodesic", "GLOBAL_QUADRATURE", "MAX_RESOLUTION", "refined_resolution"]
 
@@ -58,6 +58,10 @@ _CORRIDOR_SEPARATION = 2.5
 # its square, ample to rank them within the screening margin), with a loose Newton stop.
 _SCREEN_RTOL = 1e-5
 _SCREEN_XTOL = 1e-5
+# Screened curves' lengths are measured to this (each element's rule doubled until it changes by less;
+# the total is then within about 1e-12): enough to rank corridors, and at 1e-12 four screens of
+# 100 sin(10x) spent 0.7 s doubling rules across its crests. A screened curve returned is measured again.
+_SCREEN_LENGTH_RTOL = 1e-9
 # ... on elements of this degree (a full refinement raises them to ELEMENT_DEGREE): at 1e-5 lower degrees
 # on more elements cost less per Newton step (one-peak 25.9 ms against 27.8 at 12 and 30.6 at 16).
 _SCREEN_DEGREE = 10
@@ -205,6 +209,8 @@ class _Candidate:
     screened: Refined | None
     refined: Refined | None = None
     failure: str = ""
+    # Whether the screened curve's length was measured again to 1e-12 (it is measured only to rank at first).
+    screen_remeasured: bool = False
 
     @property
     def curves(self) -> list:
@@ -277,11 +283,12 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
         (cost, path), (length, curve) = corridors[i], measured[i]
         quick, failure = None, ""
         if length <= shortest * (1.0 + max(tolerance, _EXCESS_FACTOR * excess)):
-            quick, failure = _refined(screen, surface, curve, bounds, rtol=_SCREEN_RTOL, xtol=_SCREEN_XTOL)
+            quick, failure = _refined(screen, surface, curve, bounds, rtol=_SCREEN_RTOL, xtol=_SCREEN_XTOL,
+                                      length_rtol=_SCREEN_LENGTH_RTOL)
             if quick is not None and not quick.reason and length < quick.length <= length * (1 + _RETRY_MARGIN):
                 # Coarse elements let the discrete energy hide the terrain between nodes: resolve finer.
                 quick, failure = _refined(screen, surface, curve, bounds, rtol=_RETRY_RTOL, xtol=_SCREEN_XTOL,
-                                          max_elements=_RETRY_MAX_ELEMENTS)
+                                          max_elements=_RETRY_MAX_ELEMENTS, length_rtol=_SCREEN_LENGTH_RTOL)
             if quick is not None and (quick.reason or quick.length > length):
                 # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
                 failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
@@ -320,6 +327,12 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
 def _fully_refined(surface, candidate: _Candidate, bounds, rtol) -> _Candidate:
     full, failure = _refined(refine, surface, candidate.screened.curve, bounds, rtol=rtol)
     return replace(candidate, refined=full, failure=failure)
+
+
+def _with_screen_remeasured(surface, candidate: _Candidate) -> _Candidate:
+    length = measured(surface, candidate.screened.curve)
+    screened = replace(candidate.screened, length=length, lengths=(length,))
+    return replace(candidate, screened=screened, screen_remeasured=True)
 
 
 def _best(candidates) -> _Candidate:
@@ -402,6 +415,13 @@ def find_geodesic(
             tolerance = excess * _EXCESS_FACTOR
         else:
             break
+    # A screened curve's length was measured to rank corridors: the one returned is measured to 1e-12.
+    while (best.screened is not None and not best.screen_remeasured
+           and best.shortest_curve is best.screened.curve):
+        stage = next(stage for stage in stages if best in stage[0])[0]
+        stage[stage.index(best)] = _with_screen_remeasured(surface, best)
+        best = min((_best(stage[0]) for stage in stages), key=lambda c: c.length)
+        converged = best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
     # Report the lattice the best corridor came from.
     candidates, nodes, edges, resolution = next(stage for stage in stages if best in stage[0])
     refined = best.refined

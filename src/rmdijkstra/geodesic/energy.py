@@ -101,7 +101,8 @@ def _cholesky_step(band: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
     return cho_solve_banded((factor, False), rhs, check_finite=False)
 
 
-def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.ndarray) -> tuple[np.ndarray, bool]:
+def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.ndarray,
+           first_shift: int = 0) -> tuple[np.ndarray, bool, int]:
     """Newton's step where the Hessian is positive definite, else the Gauss-Newton step.
 
     Away from the geodesic (a first path across a slope) the energy need not
@@ -122,24 +123,30 @@ def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.n
     gauss_newton : callable
         Returns the Gauss-Newton matrix, upper banded (assembled only when Newton's step fails).
     rhs : (n,) float
+    first_shift : int
+        The index in the shifts to start from (after the unshifted Hessian): a caller
+        stepping along one curve starts near the shift that last worked.
 
     Returns
     -------
     step : (n,) float
     newton : bool
         Whether it is Newton's step (the Hessian was definite, or shifted slightly).
+    shift : int
+        The index of the shift that made it definite: -1 unshifted, ``len(_HESSIAN_SHIFTS)`` none.
     """
     step = _cholesky_step(newton, rhs)
     if step is not None:
-        return step, True
+        return step, True, -1
     u = newton.shape[0] - 1
     scale = float(np.max(np.abs(newton[u]))) or 1.0
-    for shift in _HESSIAN_SHIFTS:
+    for index in range(first_shift, len(_HESSIAN_SHIFTS)):
         shifted = newton.copy()
-        shifted[u] += shift * scale
+        shifted[u] += _HESSIAN_SHIFTS[index] * scale
         step = _cholesky_step(shifted, rhs)
         if step is not None:
-            return step, True
+            return step, True, index
+    none = len(_HESSIAN_SHIFTS)
     matrix = gauss_newton()
     scale = float(np.max(np.abs(matrix[u]))) or 1.0
     mu = 0.0
@@ -148,9 +155,9 @@ def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.n
         damped[u] += mu
         step = _cholesky_step(damped, rhs)
         if step is not None:
-            return step, False
+            return step, False, none
         mu = _FIRST_DAMPING * scale if mu == 0.0 else _DAMPING_GROWTH * mu
-    return rhs / scale, False  # steepest descent, scaled: the damping never made the matrix definite
+    return rhs / scale, False, none  # steepest descent, scaled: the damping never made the matrix definite
 
 
 def _projected_move(X, Y, delta, lower, upper) -> float:
@@ -231,6 +238,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         """
         return evaluate_height(surface, Xe @ P.T + origin[0], Ye @ P.T + origin[1], finite=False)
 
+    first_shift = 0
     for step in range(1, max_steps + 1):
         Xe, Ye = X[index], Y[index]
         xf, yf = Xe @ P.T + origin[0], Ye @ P.T + origin[1]
@@ -277,13 +285,16 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         rhs = np.where(held, 0.0, -gradient)
         # The Gauss-Newton matrix is assembled only where it is used: Newton's step failed, or is small.
         gauss_newton = lru_cache(maxsize=1)(lambda: banded(local_gn))
-        delta, newton_step = _solve(banded(local), gauss_newton, rhs)
+        delta, newton_step, shift = _solve(banded(local), gauss_newton, rhs, first_shift)
+        # The next step starts one shift below this one's: the Hessian changes little from step to step, and
+        # trying every shift where none works cost 8 failed factorisations a step (a third of the time).
+        first_shift = min(max(shift - 1, 0), len(_HESSIAN_SHIFTS) - 1)
         delta[held] = 0.0
         moved = _projected_move(X, Y, delta, lower, upper) / scale
         if moved <= xtol:
             # A small Newton step proves nothing where the second derivatives are huge (central
             # differences across a crease): the Gauss-Newton step, free of them, must be small too.
-            check, _ = _solve(gauss_newton(), gauss_newton, rhs)
+            check, _, _ = _solve(gauss_newton(), gauss_newton, rhs)
             check[held] = 0.0
             checked = _projected_move(X, Y, check, lower, upper) / scale
             if checked > xtol:

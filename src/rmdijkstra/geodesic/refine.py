@@ -31,7 +31,7 @@ from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_height
 from .curves import SpectralCurve
 from .energy import minimise_energy
 
-__all__ = ["Refined", "refine", "screen", "first_curve", "ELEMENT_DEGREE", "MAX_ELEMENTS"]
+__all__ = ["Refined", "refine", "screen", "measured", "first_curve", "ELEMENT_DEGREE", "MAX_ELEMENTS"]
 
 #: Polynomial degree on each element (raised by half for the error estimate).
 ELEMENT_DEGREE = 16
@@ -145,10 +145,15 @@ def _placement(curve: SpectralCurve) -> float:
     return np.finfo(float).eps * float(np.abs(curve.nodes).max()) / extent if extent > 0 else 0.0
 
 
-def _measured(surface, curve) -> tuple[float, bool]:
-    """The curve's surface length, to 1e-12 or to what the coordinates' rounding allows, and whether it got there."""
-    length, _, converged = curve_integral(surface, curve, rtol=max(_LENGTH_RTOL, _rounding_floor(curve)))
+def _measured(surface, curve, rtol: float = _LENGTH_RTOL) -> tuple[float, bool]:
+    """The curve's surface length, to ``rtol`` or to what the coordinates' rounding allows, and whether it got there."""
+    length, _, converged = curve_integral(surface, curve, rtol=max(rtol, _rounding_floor(curve)))
     return length, converged
+
+
+def measured(surface: Surface, curve: SpectralCurve) -> float:
+    """The curve's surface length to 1e-12 relative (or to what the coordinates' rounding allows)."""
+    return _measured(surface, curve)[0]
 
 
 def _lifted_length(surface, curve) -> tuple[float, np.ndarray]:
@@ -267,8 +272,12 @@ def _breaks_by_length(surface, curve: SpectralCurve) -> np.ndarray:
 
 
 def screen(surface: Surface, start: SpectralCurve, *, bounds=None, rtol: float = 1e-5, xtol: float = 1e-5,
-           max_elements: int = SCREEN_MAX_ELEMENTS) -> Refined:
+           max_elements: int = SCREEN_MAX_ELEMENTS, length_rtol: float = _LENGTH_RTOL) -> Refined:
     """A quick shortening, resolved for about ``rtol`` but with no error estimate: enough to rank corridors.
+
+    ``length_rtol`` is the accuracy its length is measured to (each element's
+    Clenshaw-Curtis rule doubled until it changes by less): a curve only
+    ranked needs less than one returned (:func:`measured`).
 
     Returns
     -------
@@ -280,7 +289,7 @@ def screen(surface: Surface, start: SpectralCurve, *, bounds=None, rtol: float =
     # sharply at a steep crest, and sliding their breaks there need not settle), and refine() settles them.
     curve, steps, _, failure = _resolved(surface, start, bounds, _TAIL_FACTOR * np.sqrt(rtol), xtol=xtol,
                                          max_steps=_ROUND_STEPS, max_elements=max_elements, settle_corners=False)
-    length, _ = _measured(surface, curve)
+    length, _ = _measured(surface, curve, length_rtol)
     return Refined(curve, length, np.inf, curve.elements, curve.degree, (length,), steps, False, failure)
 
 
