@@ -59,9 +59,10 @@ _CORRIDOR_SEPARATION = 2.5
 _SCREEN_RTOL = 1e-5
 _SCREEN_XTOL = 1e-5
 # Screened curves' lengths are measured to this (each element's rule doubled until it changes by less;
-# the total is then within about 1e-12): enough to rank corridors, and at 1e-12 four screens of
-# 100 sin(10x) spent 0.7 s doubling rules across its crests. A screened curve returned is measured again.
-_SCREEN_LENGTH_RTOL = 1e-9
+# on 100 sin(10x) the total was then within 2.8e-9): ample to rank corridors within the 5e-3 screening
+# margin, where at 1e-12 four screens spent 0.7 s doubling rules across its crests. A screened curve
+# returned is measured again, to 1e-12.
+_SCREEN_LENGTH_RTOL = 1e-7
 # ... on elements of this degree (a full refinement raises them to ELEMENT_DEGREE): at 1e-5 lower degrees
 # on more elements cost less per Newton step (one-peak 25.9 ms against 27.8 at 12 and 30.6 at 16).
 _SCREEN_DEGREE = 10
