@@ -139,7 +139,10 @@ def test_length_is_the_smooth_curves_surface_length(case):
 def test_rm_dijkstra_2000_is_longer_but_close(case):
     result, rm = geodesic(case), rm_dijkstra(case)
     slack = case.rm_slack or (CROSS_SLACK if case.kind == "cross-method" else RM_SLACK)
-    assert result.length <= rm.length, f"geodesic {result.length!r} > rm-dijkstra {rm.length!r}"
+    # rm-dijkstra's length bounds the geodesic's from above, and the geodesic is within its estimate of that
+    # (on a plane rm-dijkstra's segment is the geodesic, and the refined curve may be an ulp or two longer).
+    assert result.length <= rm.length * (1 + result.error_estimate), \
+        f"geodesic {result.length!r} > rm-dijkstra {rm.length!r}"
     assert rm.length <= result.length * (1 + slack), f"rm-dijkstra {rm.length / result.length - 1:.2%} longer"
 
 

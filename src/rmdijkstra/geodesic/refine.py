@@ -33,8 +33,11 @@ from .energy import minimise_energy
 
 __all__ = ["Refined", "refine", "screen", "measured", "first_curve", "ELEMENT_DEGREE", "MAX_ELEMENTS"]
 
-#: Polynomial degree on each element (raised by half for the error estimate).
-ELEMENT_DEGREE = 16
+#: Polynomial degree on each element (raised by half for the error estimate). Lower degrees on more
+#: elements cost less per Newton step where the path bends sharply: on 100 sin(10x) 1.53 s at 12 against
+#: 1.83 s at 16 and 2.9 s at 18, on 10 sin(3x) 0.63 s against 0.82 s; at 10 and below the paper's
+#: scenarios took more than 30 ms (one-peak 32 ms).
+ELEMENT_DEGREE = 12
 #: Elements at most: beyond this the surface is too rough along the path to resolve.
 MAX_ELEMENTS = 4096
 #: Elements at most while screening: a corridor that needs more is left to its polyline, cheaply.
