@@ -570,3 +570,29 @@ def test_the_hessian_shift_starts_from_the_one_the_caller_names():
     assert newton and energy._HESSIAN_SHIFTS[shift] == pytest.approx(1e-5)
     np.testing.assert_allclose(step, [1 / (1 + 1e-5), 1 / (1e-5 - 5e-8)], rtol=1e-12)
     assert energy._solve(np.array([[1.0, 2.0]]), no_gauss_newton, rhs)[2] == -1  # definite: unshifted
+
+
+def test_breaks_that_slide_as_far_as_the_last_time_count_as_unsettled(monkeypatch):
+    """Sliding the breaks stops as soon as a slide is not half the one before: on 100 sin(10x) they slid
+    2.2e-5 again and again, for nothing. A stand-in for the length shares slides them 1e-3 each time."""
+    import importlib
+
+    from rmdijkstra.surfaces.protocol import as_surface
+
+    refine_module = importlib.import_module("rmdijkstra.geodesic.refine")
+    slides = []
+
+    def sliding(surface, curve):
+        breaks = curve.breaks.copy()
+        breaks[1:-1] += 1e-3 * (-1) ** len(slides)  # there and back, never settling
+        slides.append(breaks)
+        return breaks
+
+    monkeypatch.setattr(refine_module, "_breaks_by_length", sliding)
+    surface = as_surface("maximum(0, 5 - hypot(x - 5.13, y - 4.91))")  # the cone's rim: corners at the crease
+    x = np.linspace(0.0, 10.0, 9)
+    start = first_curve(np.column_stack([x, x]))
+    curve, _, solved, failure = refine_module._resolved(surface, start, (-1, 11, -1, 11), 1e-6, xtol=1e-8,
+                                                        max_steps=50, max_elements=512)
+    assert failure == refine_module._CORNERS_UNSETTLED and not solved
+    assert len(slides) == 2  # slid once, then the second slide was as long: unsettled (not five slides)

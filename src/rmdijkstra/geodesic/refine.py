@@ -53,6 +53,9 @@ _TAIL_TIGHTENING = 100.0
 # that need more are coarse elements' (on 100 sin(10x) they slid 40 times, 0.85 s, without settling, and
 # vanished once the elements were split) or a crease's, which no count settles.
 _MAX_REBREAKS = 5
+# Sliding the breaks goes on only while each slide is at most this fraction of the one before: on
+# 100 sin(10x) at the first threshold they slid 1.3e-3, 3.2e-5, then 2.2e-5 four times, unsettled.
+_REBREAK_PROGRESS = 0.5
 # A path turning by more than this many radians at a break has a corner there (a crease of the surface).
 _CORNER_ANGLE = 1e-2
 # Moved breaks keep at least this fraction of an element's width.
@@ -228,7 +231,7 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
     failure : str
         Empty, or why the curve could not be resolved within ``max_elements``.
     """
-    steps, rebreaks, since_change = 0, 0, 0
+    steps, rebreaks, since_change, last_move = 0, 0, 0, np.inf
     while True:
         # Newton steps a few at a time, the elements checked after each few (solving moves the curve, and
         # may take it out of the bounds between nodes): unresolved ones are split at once, not after a
@@ -255,11 +258,12 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
         if not (solved and settle_corners) or curve.elements == 1 or curve.corner_angles().max() <= _CORNER_ANGLE:
             return curve, steps, solved, ""
         breaks = _breaks_by_length(surface, curve)
-        if not np.all(np.diff(breaks) > 0) or np.max(np.abs(breaks - curve.breaks)) <= threshold:
+        move = float(np.max(np.abs(breaks - curve.breaks)))
+        if not np.all(np.diff(breaks) > 0) or move <= threshold:
             return curve, steps, solved, ""  # settled (or a degenerate element: the breaks stay)
-        if rebreaks == _MAX_REBREAKS:
+        if rebreaks == _MAX_REBREAKS or move > _REBREAK_PROGRESS * last_move:
             return curve, steps, False, _CORNERS_UNSETTLED
-        rebreaks += 1
+        rebreaks, last_move = rebreaks + 1, move
         curve, since_change = SpectralCurve(breaks, curve.nodes, curve.degree), 0
 
 
