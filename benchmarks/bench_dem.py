@@ -10,8 +10,9 @@ One table. The rasters:
   wavelengths 97 m and 61 m.
 
 On each, from one start to one goal (cell centres): ``method="geodesic"`` (on
-the bicubic interpolant), ``rm-dijkstra`` on a lattice of up to
-:data:`LATTICE_MAX` points a side, and the peers on the raster triangulated
+the bicubic interpolant), ``rm-dijkstra`` on the lattice of the raster's own
+cell centres (every k-th on each axis, the smallest k that keeps it within
+257^2 nodes: the planner's default on a raster), and the peers on the raster triangulated
 as a mesh (vertices at the cell centres, two triangles per cell):
 pygeodesic's exact MMP (``PyGeodesicAlgorithmExact``, stopped after
 ``--timeout`` seconds) and potpourri3d's ``EdgeFlipGeodesicSolver``. Each
@@ -57,7 +58,6 @@ EXTENT = 5000.0  # metres, the synthetic rasters' side
 SIZES = (500, 1000, 2000)
 HILLS = 30
 ROUGHNESS = (2.0, 97.0, 61.0)  # amplitude and the two wavelengths, metres
-LATTICE_MAX = 257
 TOPOBATHY_ENDS = ((234.8, 49.45), (235.9, 48.65))  # lon, lat
 SYNTHETIC_ENDS = ((0.05, 0.05), (0.95, 0.9))  # fractions of the extent
 CONVERGENCE_SIDES = (61, 121, 241)
@@ -137,10 +137,10 @@ def _worker(conn, name: str, how: str) -> None:
                 r = rmdijkstra.plan(dem, given(dem, start), given(dem, goal), method="geodesic")
                 length, path = r.length, r.vertices
                 note = f"est {r.error_estimate:.0e}" if r.diagnostics.get("converged") else "not converged"
-            elif how == "lattice":
-                side = min(LATTICE_MAX, len(dem.x), len(dem.y))
-                r = rmdijkstra.plan(dem, given(dem, start), given(dem, goal), graph="lattice", resolution=side)
-                length, path, note = r.length, r.vertices, f"{side}^2"
+            elif how == "lattice":  # on the raster's own cells, every k-th: at most 257^2 nodes by default
+                r = rmdijkstra.plan(dem, given(dem, start), given(dem, goal), graph="lattice")
+                nx, ny = r.diagnostics["lattice_shape"]
+                length, path, note = r.length, r.vertices, f"{nx}x{ny}, every {r.options['cell_step']}"
             elif how == "mmp":
                 distance, path = geodesic.PyGeodesicAlgorithmExact(V, F).geodesicDistance(i0, i1)
                 length, path = float(distance), np.asarray(path)[:, :2]

@@ -711,3 +711,113 @@ def test_read_dem_refuses_an_unknown_option_and_mask_below_everything_names_its_
         read_dem(wall_npz, colour="red")
     status, out, err = run(["plan", "--dem", str(wall_npz), "--mask-below", "1e9", "--start", "2,2", "--goal", "8,2"])
     assert "--mask-below 1e+09 masks every cell" in assert_one_line_error(status, out, err)
+
+
+# -- the lattice on the raster's own grid ----------------------------------------------------------------------
+
+
+def tilted_cells():
+    """A plane z = 0.3 x - 0.2 y + 5 on cells 2 wide and 3 tall (51 x 21 centres over 100 x 60)."""
+    x, y = np.linspace(0.0, 100.0, 51), np.linspace(0.0, 60.0, 21)
+    X, Y = np.meshgrid(x, y)
+    return RasterSurface(0.3 * X - 0.2 * Y + 5, x=x, y=y)
+
+
+def test_the_lattice_on_a_raster_is_its_cell_centres_every_kth():
+    dem = tilted_cells()
+    every = rmdijkstra.Planner(dem, graph="lattice")
+    assert every.options.cell_step == 1 and every.options.resolution is None
+    assert len(every.points) == 51 * 21
+    np.testing.assert_array_equal(np.unique(every.points[:, 0]), dem.x)
+    np.testing.assert_array_equal(np.unique(every.points[:, 1]), dem.y)
+    third = rmdijkstra.Planner(dem, graph="lattice", cell_step=3)
+    np.testing.assert_array_equal(np.unique(third.points[:, 0]), dem.x[::3])
+    np.testing.assert_array_equal(np.unique(third.points[:, 1]), dem.y[::3])
+    # Inside narrower bounds only the centres there: x from 10 to 50 (21 centres), y from 9 to 30 (8).
+    inside = rmdijkstra.Planner(dem, graph="lattice", bounds=(10, 50, 9, 30))
+    assert len(inside.points) == 21 * 8 and inside.points[:, 0].min() == 10 and inside.points[:, 1].max() == 30
+    # The user's square grid when asked for.
+    square = rmdijkstra.Planner(dem, graph="lattice", resolution=9)
+    assert len(square.points) == 81 and square.options.cell_step is None
+
+
+def test_a_route_along_a_stencil_step_of_the_cells_is_the_straight_segment():
+    """From (10, 9) to (70, 54): 30 cells by 15, the stencil's (2, 1) step repeated, on the tilted plane:
+    sqrt(60^2 + 45^2 + (0.3 * 60 - 0.2 * 45)^2) = sqrt(5706) exactly. A square lattice over the same bounds
+    has no nodes there: its path zig-zags and is longer."""
+    dem = tilted_cells()
+    result = rmdijkstra.plan(dem, (10, 9), (70, 54), graph="lattice")
+    assert result.length == pytest.approx(math.sqrt(5706.0), rel=1e-13)
+    assert result.diagnostics["lattice_shape"] == (51, 21)
+    nodes = result.nodes[result.path_nodes]  # all on the segment: cross products with (60, 45) vanish
+    np.testing.assert_allclose(60 * (nodes[:, 1] - 9) - 45 * (nodes[:, 0] - 10), 0.0, atol=1e-9)
+    square = rmdijkstra.plan(dem, (10, 9), (70, 54), graph="lattice", resolution=33)
+    assert square.length > result.length * (1 + 1e-3)
+
+
+def test_a_large_raster_is_stepped_to_at_most_257_squared_nodes_by_default():
+    x = np.linspace(0.0, 1000.0, 600)
+    dem = RasterSurface(np.zeros((600, 600)), x=x, y=x)
+    planner = rmdijkstra.Planner(dem, graph="lattice")
+    assert planner.options.cell_step == 3  # 600^2 / 257^2 = 5.45 cells a node: every 3rd on each axis
+    assert len(planner.points) == 200 * 200 <= rmdijkstra.planner.DEFAULT_RASTER_LATTICE_NODES
+
+
+def test_the_raster_lattice_avoids_no_data_and_its_nodes_there():
+    dem = wall_raster()
+    planner = rmdijkstra.Planner(dem, graph="lattice", cell_step=1)
+    result = planner.query((2, 2), (8, 2))
+    assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
+    # The centres on impassable terrain: the wall's no-data cells and those next to them (whose interpolant needs them).
+    X, Y = np.meshgrid(dem.x, dem.y)
+    assert planner.roadmap.dropped_nodes == int((~dem.passable(X, Y)).sum()) > int(dem.no_data.sum()) > 0
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"cell_step": 0}, InvalidValueError, "cell_step must be"),
+    ({"cell_step": 2.5}, InvalidValueError, "cell_step must be an integer >= 1, got 2.5"),
+    ({"cell_step": "2"}, InvalidTypeError, "cell_step must be an integer"),
+    ({"cell_step": 2, "resolution": 9}, InvalidValueError, "give resolution .* or cell_step .*, not both"),
+    ({"cell_step": 40}, InvalidValueError, "cell_step 40 leaves a lattice of 2 x 1 cell centres"),
+    ({"cell_step": 2, "method": "geodesic"}, InvalidValueError, "cell_step=2 does not apply to method 'geodesic'"),
+    ({"cell_step": 2, "graph": "knn"}, InvalidValueError, "cell_step=2 does not apply to graph 'knn'"),
+])
+def test_bad_cell_steps_are_clear_errors(kwargs, error, match):
+    options = {"graph": "lattice", **kwargs}
+    if options.get("method") == "geodesic":
+        options.pop("graph")
+    with pytest.raises(error, match=match):
+        rmdijkstra.Planner(tilted_cells(), **options)
+
+
+def test_cell_step_on_a_surface_without_cells_is_refused():
+    with pytest.raises(InvalidValueError, match="cell_step lays the lattice on a raster's cells.*give resolution"):
+        rmdijkstra.Planner("x*y", bounds=(0, 1, 0, 1), graph="lattice", cell_step=2)
+
+
+def test_cli_lattice_on_the_dems_cells(run, wall_npz, tmp_path):
+    status, out, err = run(["plan", "--dem", str(wall_npz), "--mask-below", "0", "--start", "2,2", "--goal", "8,2",
+                            "--graph", "lattice", "--cell-step", "2"])
+    assert status == 0, err
+    assert "lattice on the raster's cell centres (one in every 2 cells)" in out
+    status, out, err = run(["plan", "--dem", str(wall_npz), "--start", "2,2", "--goal", "8,2", "--graph", "lattice",
+                            "--cell-step", "0"])
+    assert "--cell-step must be" in assert_one_line_error(status, out, err)
+
+
+def test_a_refinement_error_is_called_impassable_only_where_it_is_on_no_data():
+    """Before, any SurfaceError on a raster was reported as running into no-data."""
+    import importlib
+
+    corridors = importlib.import_module("rmdijkstra.geodesic.corridors")
+    dem = wall_raster()
+
+    def failing_at(point):
+        def how(*args, **kwargs):
+            raise rmdijkstra.SurfaceError(f"surface height(x, y) returned a non-finite value at {point}", point)
+        return how
+
+    found, reason = corridors._refined(failing_at((5.0, 2.0)), dem, None, None)  # inside the wall
+    assert found is None and reason == corridors._IMPASSABLE_REASON
+    found, reason = corridors._refined(failing_at((2.0, 9.0)), dem, None, None)  # on valid cells
+    assert found is None and reason == "surface height(x, y) returned a non-finite value at (2.0, 9.0)"

@@ -100,8 +100,8 @@ def explicit_edges(graph: str, count: int, *, k=None, radius=None, resolution=No
         return (count + 2) * (count + 1) // 2
     if graph == "knn":
         return count * k
-    if graph == "lattice":
-        return resolution**2 * stencil // 2
+    if graph == "lattice":  # count is the grid's points
+        return count * stencil // 2
     expected = count * count * np.pi * radius * radius / (2 * max(area, _TINY_AREA))
     return int(min(count * (count - 1) // 2, 2 * expected + count))
 

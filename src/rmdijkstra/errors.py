@@ -50,7 +50,14 @@ class ExpressionError(RMDijkstraError, ValueError):
 
 
 class SurfaceError(RMDijkstraError, ValueError):
-    """A surface's ``height`` or ``gradient`` returned the wrong shape or non-finite values."""
+    """A surface's ``height`` or ``gradient`` returned the wrong shape or non-finite values.
+
+    ``point`` is the plane point ``(x, y)`` of the first non-finite value, where there was one (else None).
+    """
+
+    def __init__(self, message: str, point: tuple[float, float] | None = None) -> None:
+        super().__init__(message)
+        self.point = point
 
 
 class MissingExtraError(RMDijkstraError, ImportError):

@@ -56,7 +56,7 @@ DEFAULT_CURVE_POINTS = 64
 MAX_CURVE_POINTS = 10_000
 
 #: Which options each graph takes.
-GRAPH_OPTIONS = {"complete": ("prune",), "knn": ("k",), "radius": ("radius",), "lattice": ("stencil", "resolution")}
+GRAPH_OPTIONS = {"complete": ("prune",), "knn": ("k",), "radius": ("radius",), "lattice": ("stencil", "resolution", "cell_step")}
 
 _CHORD_ON_COMPLETE = (
     "with 3-D chord weights every pair is joined by its chord, so the search takes the straight chord from "
@@ -151,6 +151,7 @@ class PlannerOptions:
     rtol: float | None
     memory_budget: float
     curve_points: int
+    cell_step: int | None = None
 
     @property
     def info(self) -> Method:
@@ -195,6 +196,7 @@ def validate_options(
     rtol=None,
     memory_budget=None,
     curve_points=DEFAULT_CURVE_POINTS,
+    cell_step=None,
 ) -> PlannerOptions:
     """Check every option against the method's registry entry and fill in the defaults that need no data.
 
@@ -210,7 +212,7 @@ def validate_options(
         raise InvalidValueError(f"{shown('graph')} {graph!r} does not make sense for {shown('method')} {method!r}: "
                                 f"{info.refusal(graph)}")
     given = {"quadrature": quadrature, "prune": prune, "k": k, "radius": radius, "stencil": stencil,
-             "resolution": resolution, "rtol": rtol}
+             "resolution": resolution, "rtol": rtol, "cell_step": cell_step}
     for name, value in given.items():
         if value is not None:
             _refuse(name, value, info, graph)
@@ -231,10 +233,20 @@ def validate_options(
             raise InvalidValueError(f"{shown('stencil')} must be one of {', '.join(map(str, STENCILS))}, "
                                     f"got {stencil!r}")
         stencil = int(stencil)
-        default = DEFAULT_GEODESIC_RESOLUTION if info.search == "geodesic" else DEFAULT_RESOLUTION
-        resolution = as_positive_int(default if resolution is None else resolution, "resolution")
-        if resolution < 2:
-            raise InvalidValueError(f"{shown('resolution')} must be at least 2 grid points per side, got {resolution}")
+        if cell_step is not None:  # the lattice on a raster's own cells, every cell_step-th
+            if info.search == "geodesic":
+                raise InvalidValueError(f"{shown('cell_step')}={cell_step!r} does not apply to method 'geodesic': "
+                                        "it lays its own lattices for its global stage")
+            if resolution is not None:
+                raise InvalidValueError(f"give {shown('resolution')} (a square grid over the bounds) or "
+                                        f"{shown('cell_step')} (the raster's own cells), not both")
+            cell_step = as_positive_int(cell_step, "cell_step")
+        else:
+            default = DEFAULT_GEODESIC_RESOLUTION if info.search == "geodesic" else DEFAULT_RESOLUTION
+            resolution = as_positive_int(default if resolution is None else resolution, "resolution")
+            if resolution < 2:
+                raise InvalidValueError(f"{shown('resolution')} must be at least 2 grid points per side, "
+                                        f"got {resolution}")
     if "rtol" in info.options:
         rtol = DEFAULT_RTOL if rtol is None else as_positive_float(rtol, "rtol")
         if rtol >= 1:
@@ -246,7 +258,7 @@ def validate_options(
         raise InvalidValueError(f"{shown('curve_points')} must be at most {MAX_CURVE_POINTS:,} samples per segment, "
                                 f"got {curve_points:,}")
     return PlannerOptions(method, graph, quadrature, prune, k, radius, stencil, resolution, rtol, memory_budget,
-                          curve_points)
+                          curve_points, cell_step)
 
 
 def weights_description(quadrature: int | str | None) -> str:

@@ -39,7 +39,7 @@ from .geodesic.scale import terrain_resolution
 from .methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
 from .metric import lift, polyline_length, quadrature_points
 from .results import DistanceField, PlanResult, _picklable
-from .roadmap.graphs import knn_pairs, lattice_points, prm_k, prm_radius
+from .roadmap.graphs import grid_points, knn_pairs, lattice_points, prm_k, prm_radius
 from .roadmap.roadmap import Connections, Roadmap, build_roadmap
 from .roadmap.samples import as_rng, draw_samples
 from .search.astar import astar
@@ -48,6 +48,7 @@ from .search.dijkstra import dijkstra, dijkstra_all, path_from_predecessors
 from .surfaces.check import check_gradient
 from .surfaces.function import FunctionSurface
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
+from .surfaces.raster import RasterSurface
 
 __all__ = ["Planner", "plan"]
 
@@ -70,6 +71,10 @@ _LONGITUDES = (-180.0, 360.0)
 _RIGHT_ANGLE = 90.0
 # A point converted from lon/lat within this fraction of the workspace outside its bounds is on them.
 _PROJECTION_ROUNDING = 1e-9
+
+#: A lattice on a raster's cells has at most this many nodes by default (every cell_step-th cell on each
+#: axis, the smallest step that keeps within it): the geodesic's finest lattice, 257 x 257.
+DEFAULT_RASTER_LATTICE_NODES = MAX_RESOLUTION**2
 
 # What csgraph returns for "no predecessor".
 _NO_PREDECESSOR = -9999
@@ -183,8 +188,9 @@ class Planner(HoldsLock):
         its ``k`` nearest neighbours (PRM style). ``"radius"``: all pairs
         within ``radius`` (PRM*). ``"lattice"``: a ``resolution`` x
         ``resolution`` grid over ``bounds`` joined by a ``stencil`` of 8, 16 or
-        32 directions. A query's start and goal are joined to the roadmap by
-        the same rule.
+        32 directions; on a :class:`~rmdijkstra.RasterSurface`, by default,
+        the raster's own grid instead (see ``cell_step``). A query's start and
+        goal are joined to the roadmap by the same rule.
     samples : int, optional
         Number of random samples (default 500). 0 leaves only start and goal:
         the straight segment. Not for lattices.
@@ -230,6 +236,13 @@ class Planner(HoldsLock):
         sample is drawn. Over it a :class:`~rmdijkstra.errors.GraphTooLargeError` says what to do.
     curve_points : int
         Samples per segment of a result's lifted curve (default 64).
+    cell_step : int, optional
+        ``graph="lattice"`` on a raster: the lattice's nodes are the cell
+        centres inside ``bounds``, every ``cell_step``-th on each axis, at the
+        raster's own spacing (dx and dy may differ). This is the default on a
+        raster unless ``resolution`` is given, with the smallest step that
+        keeps the lattice within :data:`DEFAULT_RASTER_LATTICE_NODES` nodes
+        (every cell up to 257 x 257 of them).
 
     Attributes
     ----------
@@ -274,10 +287,12 @@ class Planner(HoldsLock):
         rtol: float | None = None,
         memory_budget: float | None = None,
         curve_points: int | None = None,
+        cell_step: int | None = None,
     ) -> None:
         began = time.perf_counter()
         options = validate_options(method, graph=graph, quadrature=quadrature, prune=prune, k=k, radius=radius,
                                    stencil=stencil, resolution=resolution, rtol=rtol, memory_budget=memory_budget,
+                                   cell_step=cell_step,
                                    **({} if curve_points is None else {"curve_points": curve_points}))
         sampler = check_sampler(sampler)
         self.surface = as_surface(surface)
@@ -306,6 +321,7 @@ class Planner(HoldsLock):
             if resolution is None:
                 options = options.resolved(resolution=max(options.resolution, self._feature_resolution))
         self.seed = None
+        self._grid = None  # a lattice's own coordinates on each axis, where it follows a raster's cells
         lattice = options.graph == "lattice"
         generator = None
         if lattice:
@@ -316,7 +332,16 @@ class Planner(HoldsLock):
             self._refuse_sampling(rng=rng, sampler=sampler, why="is not used on a lattice graph (no random samples)")
             if self.bounds is None:
                 raise InvalidValueError(f"{shown('bounds')} is required for a lattice graph")
-            count = options.resolution**2
+            # On a raster the lattice follows its grid (unless the user chose a square one): nodes on the
+            # cell centres, every cell_step-th on each axis, at the raster's own spacing. The geodesic's
+            # global stage keeps its square lattices, refined by halving their spacing.
+            on_cells = isinstance(self.surface, RasterSurface) and options.info.search != "geodesic"
+            if options.cell_step is not None or (resolution is None and on_cells):
+                self._grid, step = self._raster_grid(options.cell_step)
+                options = options.resolved(resolution=None, cell_step=step)
+                count = len(self._grid[0]) * len(self._grid[1])
+            else:
+                count = options.resolution**2
         elif points is not None:
             if samples is not None:
                 raise InvalidValueError(f"give {shown('samples')} or {shown('points')}, not both")
@@ -341,7 +366,7 @@ class Planner(HoldsLock):
 
         self.sampler = None
         if lattice:
-            points = lattice_points(self.bounds, options.resolution)
+            points = lattice_points(self.bounds, options.resolution) if self._grid is None else grid_points(*self._grid)
         elif generator is not None:
             self.sampler = sampler or "uniform"
             points = self._passable_samples(count, generator)
@@ -377,8 +402,8 @@ class Planner(HoldsLock):
             share = int(_CACHE_SHARE * (options.memory_budget - self._held))
             self._edge_cache = EdgeCache(points, self.cost, max(share, 0) // BYTES_PER_CACHED_EDGE)
         else:
-            self.roadmap = self._build(points, options)
-            if lattice:
+            self.roadmap = self._build(points, options, self._grid)
+            if lattice and self._grid is None:
                 self._lattices[options.resolution] = self.roadmap
         built = time.perf_counter()
         self.timings = {"samples": sampled - began, "graph": built - sampled, "total": built - began}
@@ -456,13 +481,15 @@ class Planner(HoldsLock):
                                    resolution=options.resolution, stencil=options.stencil, area=area)
             nodes = count + 2 if options.graph == "complete" else count
             what = f"the {options.graph} graph on {nodes:,} nodes ({edges:,} edges)"
-            advice = self._budget_advice(options.graph)
+            advice = self._budget_advice(options.graph, options.cell_step is not None)
         check_memory(need, options.memory_budget, what, advice)
         self._held = need
 
     @staticmethod
-    def _budget_advice(graph: str) -> str:
+    def _budget_advice(graph: str, on_cells: bool = False) -> str:
         raise_budget = f"raise {shown('memory_budget')}"
+        if graph == "lattice" and on_cells:
+            return f"use a larger {shown('cell_step')} or {raise_budget}"
         if graph == "lattice":
             return f"use a lower {shown('resolution')} or {raise_budget}"
         if graph == "complete":
@@ -488,9 +515,32 @@ class Planner(HoldsLock):
                 self._held -= need
             raise
 
-    def _build(self, points: np.ndarray, options: PlannerOptions) -> Roadmap:
+    def _build(self, points: np.ndarray, options: PlannerOptions, grid=None) -> Roadmap:
         return build_roadmap(points, options.graph, self.cost, k=options.k, radius=options.radius,
-                             resolution=options.resolution, stencil=options.stencil, bounds=self.bounds)
+                             resolution=options.resolution, stencil=options.stencil, bounds=self.bounds, grid=grid)
+
+    def _raster_grid(self, step: int | None) -> tuple[tuple[np.ndarray, np.ndarray], int]:
+        """The lattice on the raster's cell centres inside the bounds, every ``step``-th on each axis, and the step.
+
+        By default the step is the smallest that keeps the lattice within
+        :data:`DEFAULT_RASTER_LATTICE_NODES` nodes (every cell, on rasters up to 257 x 257 inside the bounds).
+        """
+        if not isinstance(self.surface, RasterSurface):
+            raise InvalidValueError(f"{shown('cell_step')} lays the lattice on a raster's cells, and this surface "
+                                    f"({type(self.surface).__name__}) has none: give {shown('resolution')} instead")
+        xmin, xmax, ymin, ymax = self.bounds
+        slack = ROUNDING_SLACK * max(xmax - xmin, ymax - ymin)
+        x, y = self.surface.x, self.surface.y
+        x = x[(x >= xmin - slack) & (x <= xmax + slack)]
+        y = y[(y >= ymin - slack) & (y <= ymax + slack)]
+        if step is None:
+            step = max(1, int(np.ceil(np.sqrt(len(x) * len(y) / DEFAULT_RASTER_LATTICE_NODES))))
+        x, y = x[::step], y[::step]
+        if len(x) < 2 or len(y) < 2:
+            raise InvalidValueError(
+                f"{shown('cell_step')} {step} leaves a lattice of {len(x)} x {len(y)} cell centres inside "
+                f"{shown('bounds')} {self.bounds}: it needs at least 2 on each axis; lower it or widen the bounds")
+        return (x, y), step
 
     def _lattice_at(self, resolution: int) -> Roadmap:
         """The geodesic's lattice at ``resolution`` points per side, built once and kept."""
@@ -604,6 +654,8 @@ class Planner(HoldsLock):
             diagnostics["edges"] = int(graph.nnz // 2)
             if options.graph == "complete":
                 diagnostics["complete_edges"] = diagnostics["edges"]
+            if self._grid is not None:  # the lattice on the raster's cells: (nx, ny) of them
+                diagnostics["lattice_shape"] = (len(self._grid[0]), len(self._grid[1]))
             if self.roadmap.dropped_nodes or self.roadmap.dropped_edges:  # a lattice's singular points
                 diagnostics["dropped_nodes"] = self.roadmap.dropped_nodes
                 diagnostics["dropped_edges"] = self.roadmap.dropped_edges
@@ -887,6 +939,7 @@ class Planner(HoldsLock):
         self._build_lock = threading.RLock()
         # A planner pickled before corridors followed the terrain's lattice: they follow the searched one.
         self.__dict__.setdefault("_feature_resolution", None)
+        self.__dict__.setdefault("_grid", None)  # pickled before lattices followed a raster's cells
 
 
 def plan(
@@ -910,6 +963,7 @@ def plan(
     resolution: int | None = None,
     rtol: float | None = None,
     curve_points: int | None = None,
+    cell_step: int | None = None,
 ) -> PlanResult:
     """Plan a shortest path on a surface from ``start`` to ``goal``: one query of a new :class:`Planner`.
 
@@ -958,7 +1012,8 @@ def plan(
             check_inside(goal, checked, "goal")
     planner = Planner(surface, bounds=bounds, method=method, graph=graph, samples=samples, rng=rng, points=points,
                       sampler=sampler, quadrature=quadrature, prune=prune, memory_budget=memory_budget, k=k,
-                      radius=radius, stencil=stencil, resolution=resolution, rtol=rtol, curve_points=curve_points)
+                      radius=radius, stencil=stencil, resolution=resolution, rtol=rtol, curve_points=curve_points,
+                      cell_step=cell_step)
     if planner._edge_cache is not None:
         planner._edge_cache.max_edges = 0  # one query: nothing to keep for a next one
     result = planner.query(start, goal)

@@ -42,6 +42,7 @@ FLAGS = {
     "surface": "--surface", "bounds": "--bounds", "start": "--start", "goal": "--goal", "samples": "--samples",
     "rng": "--seed", "sampler": "--sampler", "method": "--method", "graph": "--graph", "quadrature": "--quadrature",
     "k": "--k", "radius": "--radius", "stencil": "--stencil", "resolution": "--resolution", "rtol": "--rtol",
+    "cell_step": "--cell-step",
     "prune": "--no-prune", "memory_budget": "--memory-budget", "source": "--source", "targets": "--target",
     "point": "--target", "points": "",  # the command line has no flag for a roadmap's own points
     "band": "--band", "interpolation": "--interpolation", "path": "--dem",
@@ -49,7 +50,7 @@ FLAGS = {
 
 #: Options whose value may start with '-' (a negative number or expression).
 VALUE_OPTIONS = {"--surface", "--bounds", "--start", "--goal", "--samples", "--seed", "--quadrature", "--k",
-                 "--radius", "--stencil", "--resolution", "--rtol", "--memory-budget", "--plot", "--source",
+                 "--radius", "--stencil", "--resolution", "--cell-step", "--rtol", "--memory-budget", "--plot", "--source",
                  "--target", "--goals", "--mask-below", "--dem", "--geojson", "--gpx", "--profile"}
 
 #: Figure formats for --plot: those the Agg canvas writes without outside tools (pgf needs LaTeX).
@@ -148,6 +149,10 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
                        + ("; for --method geodesic's first global stage, set by the terrain's scale of variation "
                           f"(at least {DEFAULT_GEODESIC_RESOLUTION}) and refined where needed" if geodesic else "")
                        + "); replaces --samples")
+    group.add_argument("--cell-step", type=int, metavar="K", action=Once,
+                       help="--graph lattice on --dem: nodes on the raster's cell centres, every K-th on each "
+                       "axis (default: the raster's own grid, every cell up to 257 x 257 of them, else the "
+                       "smallest K within that); replaces --resolution")
     if geodesic:
         group.add_argument("--rtol", type=float, metavar="TOL", action=Once,
                            help=f"--method geodesic: relative accuracy of the length to aim for (default "
@@ -246,7 +251,7 @@ def planner_keywords(args, chosen: Problem) -> tuple[dict, int | None]:
         seed = args.seed if args.seed is not None else int(np.random.SeedSequence().entropy % 2**32)
     keywords = {"method": args.method, "graph": args.graph, "sampler": args.sampler, "bounds": chosen.bounds,
                 "samples": chosen.samples, "rng": seed}
-    for option in ("quadrature", "k", "radius", "stencil", "resolution", "rtol"):
+    for option in ("quadrature", "k", "radius", "stencil", "resolution", "rtol", "cell_step"):
         if getattr(args, option, None) is not None:
             keywords[option] = getattr(args, option)
     if args.no_prune:

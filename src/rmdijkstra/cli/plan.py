@@ -243,6 +243,11 @@ def _summary(result, name: str, plot_path: str | None) -> str:
         lines.append(f"  graph           {resolution} x {resolution} lattice, {options['stencil']}-neighbour "
                      f"stencil, {edges:,} edges, surface-length weights (Gauss-Legendre order "
                      f"{diagnostics.get('lattice_quadrature', '-')})")
+    elif "cell_step" in options:
+        nx, ny = diagnostics["lattice_shape"]
+        every = "every cell" if options["cell_step"] == 1 else f"one in every {options['cell_step']} cells"
+        lines.append(f"  graph           {nx} x {ny} lattice on the raster's cell centres ({every}), "
+                     f"{options['stencil']}-neighbour stencil, {edges:,} edges, {weights}")
     else:
         lines.append(f"  graph           {options['resolution']} x {options['resolution']} lattice, "
                      f"{options['stencil']}-neighbour stencil, {edges:,} edges, {weights}")

@@ -236,8 +236,9 @@ def _refined(how, surface, curve, bounds, **options) -> tuple[Refined | None, st
     try:
         found = how(surface, curve, bounds=bounds, **options)
     except SurfaceError as error:  # a singular point on the way: this corridor keeps its polyline
-        if getattr(surface, "blocked_segments", None) is not None:
-            return None, _IMPASSABLE_REASON
+        passable = getattr(surface, "passable", None)
+        if passable is not None and error.point is not None and not passable(*np.array(error.point)[:, None])[0]:
+            return None, _IMPASSABLE_REASON  # a step onto a raster's no-data, not a fault of the surface
         return None, str(error)
     if enters_impassable(surface, found.curve):
         return None, _IMPASSABLE_REASON

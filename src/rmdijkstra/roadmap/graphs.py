@@ -23,7 +23,9 @@ __all__ = [
     "radius_pairs",
     "STENCILS",
     "stencil_reach",
+    "grid_reach",
     "lattice_points",
+    "grid_points",
     "lattice_pairs",
     "complete_pairs",
     "symmetric_graph",
@@ -126,8 +128,13 @@ def lattice_points(bounds, resolution: int) -> np.ndarray:
         Point ``iy * resolution + ix`` is ``(x[ix], y[iy])``.
     """
     xmin, xmax, ymin, ymax = bounds
-    x, y = np.meshgrid(np.linspace(xmin, xmax, resolution), np.linspace(ymin, ymax, resolution))
-    return np.column_stack([x.ravel(), y.ravel()])
+    return grid_points(np.linspace(xmin, xmax, resolution), np.linspace(ymin, ymax, resolution))
+
+
+def grid_points(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The grid of the coordinates ``x`` (nx,) and ``y`` (ny,), row by row: (nx ny, 2), point ``iy * nx + ix``."""
+    gx, gy = np.meshgrid(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+    return np.column_stack([gx.ravel(), gy.ravel()])
 
 
 _REACH_ROUNDING = 1e-9
@@ -137,27 +144,42 @@ def stencil_reach(bounds, resolution: int, stencil: int) -> float:
     """The plane length of a lattice's longest stencil step: query points join grid nodes within it."""
     xmin, xmax, ymin, ymax = bounds
     spacing = max(xmax - xmin, ymax - ymin) / max(resolution - 1, 1)
+    return _longest_step(spacing, spacing, stencil)
+
+
+def grid_reach(x: np.ndarray, y: np.ndarray, stencil: int) -> float:
+    """:func:`stencil_reach` for the grid of ``x`` (nx,) and ``y`` (ny,), at its widest spacing on each axis."""
+    return _longest_step(float(np.max(np.diff(x))), float(np.max(np.diff(y))), stencil)
+
+
+def _longest_step(sx: float, sy: float, stencil: int) -> float:
     # Loosened a little, so that grid nodes exactly one longest step away are within it despite rounding.
-    return spacing * max(np.hypot(dx, dy) for dx, dy in STENCILS[stencil]) * (1 + _REACH_ROUNDING)
+    return max(np.hypot(dx * sx, dy * sy) for dx, dy in STENCILS[stencil]) * (1 + _REACH_ROUNDING)
 
 
-def lattice_pairs(resolution: int, stencil: int) -> tuple[np.ndarray, np.ndarray]:
-    """Edges of a lattice graph over the grid of :func:`lattice_points`, by the stencil's steps.
+def lattice_pairs(shape, stencil: int) -> tuple[np.ndarray, np.ndarray]:
+    """Edges of a lattice graph over the grid of :func:`lattice_points` or :func:`grid_points`, by the stencil's steps.
+
+    Parameters
+    ----------
+    shape : int or (nx, ny)
+        Grid points per side (a square grid), or on each axis.
+    stencil : int
 
     Returns
     -------
     i, j : (E,) int32
         Each edge once, with ``i < j``, sorted by (i, j); ids are grid point ids.
     """
-    r = resolution
-    iy, ix = np.divmod(np.arange(r * r), r)
+    nx, ny = (shape, shape) if np.ndim(shape) == 0 else shape
+    iy, ix = np.divmod(np.arange(nx * ny), nx)
     heads, tails = [], []
     for dx, dy in STENCILS[stencil]:  # a loop over the stencil's few directions, not over edges
-        ok = (ix + dx >= 0) & (ix + dx < r) & (iy + dy >= 0) & (iy + dy < r)
+        ok = (ix + dx >= 0) & (ix + dx < nx) & (iy + dy >= 0) & (iy + dy < ny)
         heads.append(np.flatnonzero(ok))
-        tails.append((iy[ok] + dy) * r + ix[ok] + dx)
+        tails.append((iy[ok] + dy) * nx + ix[ok] + dx)
     i, j = np.concatenate(heads), np.concatenate(tails)
-    n = r * r
+    n = nx * ny
     key = np.unique(np.minimum(i, j).astype(np.int64) * n + np.maximum(i, j))
     return (key // n).astype(np.int32), (key % n).astype(np.int32)
 

@@ -16,8 +16,10 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from ..costs import SegmentCost, plane_distance
+from ..errors import InvalidValueError
 from ..surfaces.check import singular_nodes
-from .graphs import complete_pairs, knn_pairs, lattice_pairs, radius_pairs, stencil_reach, symmetric_graph
+from .graphs import (complete_pairs, grid_reach, knn_pairs, lattice_pairs, radius_pairs, stencil_reach,
+                     symmetric_graph)
 
 __all__ = ["Roadmap", "Connections", "build_roadmap"]
 
@@ -273,17 +275,21 @@ class Roadmap:
 
 def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | None = None,
                   radius: float | None = None, resolution: int | None = None, stencil: int | None = None,
-                  bounds=None) -> Roadmap:
+                  bounds=None, grid: tuple[np.ndarray, np.ndarray] | None = None) -> Roadmap:
     """Join ``nodes`` by ``graph``'s rule and weigh every edge with ``cost`` in one call.
 
     Parameters
     ----------
     nodes : (n, 2) float
-        Samples, or for ``lattice`` the grid of :func:`~rmdijkstra.roadmap.graphs.lattice_points`.
+        Samples, or for ``lattice`` the grid of :func:`~rmdijkstra.roadmap.graphs.lattice_points`
+        (or of :func:`~rmdijkstra.roadmap.graphs.grid_points` for ``grid``).
     graph : {"complete", "knn", "radius", "lattice"}
     cost : SegmentCost
     k, radius : knn's and radius's parameters.
     resolution, stencil, bounds : the lattice's.
+    grid : ((nx,) float, (ny,) float), optional
+        A lattice's own coordinates on each axis (a raster's cell centres), instead of ``resolution``
+        points per side over ``bounds``.
 
     Returns
     -------
@@ -308,14 +314,14 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
     elif graph == "radius":
         i, j = radius_pairs(nodes, radius)
     else:
-        return _lattice_roadmap(nodes, cost, resolution, stencil, bounds, tree)
+        return _lattice_roadmap(nodes, cost, resolution, stencil, bounds, tree, grid)
     weights = cost.weigh(nodes[i], nodes[j])
     adjacency = symmetric_graph(n, i, j, weights)
     return Roadmap(nodes, graph, cost, adjacency, k=k, radius=radius, _tree=tree, _kth=kth)
 
 
 def _lattice_roadmap(nodes: np.ndarray, cost: SegmentCost, resolution: int, stencil: int, bounds,
-                     tree: cKDTree) -> Roadmap:
+                     tree: cKDTree, grid=None) -> Roadmap:
     """The lattice, less its singular points: nodes where the surface is not finite and edges it is not finite on.
 
     A surface may be singular at isolated points that a grid hits
@@ -325,12 +331,15 @@ def _lattice_roadmap(nodes: np.ndarray, cost: SegmentCost, resolution: int, sten
     them; a surface that is not finite on a curve or a region inside the
     bounds is still an error (:func:`~rmdijkstra.surfaces.check.singular_nodes`).
     """
-    i, j = lattice_pairs(resolution, stencil)
+    i, j = lattice_pairs(resolution if grid is None else (len(grid[0]), len(grid[1])), stencil)
     passable = getattr(cost.surface, "passable", None)
     if passable is not None:  # impassable terrain (a raster's no-data) is not singular: its nodes are dropped
         dropped = ~np.asarray(passable(nodes[:, 0], nodes[:, 1]), dtype=bool)
-    else:
+    elif grid is None:
         dropped = singular_nodes(cost.surface, nodes, bounds, resolution)
+    else:
+        raise InvalidValueError("grid= lays a lattice on a raster's own cells; this surface has no cells (no "
+                                "passable(x, y)): give resolution and bounds instead")
     total = len(i)
     if dropped.any():
         keep = ~(dropped[i] | dropped[j])
@@ -339,5 +348,6 @@ def _lattice_roadmap(nodes: np.ndarray, cost: SegmentCost, resolution: int, sten
     finite = np.isfinite(weights)
     i, j, weights = i[finite], j[finite], weights[finite]
     adjacency = symmetric_graph(len(nodes), i, j, weights)
-    return Roadmap(nodes, "lattice", cost, adjacency, radius=stencil_reach(bounds, resolution, stencil),
-                   dropped=dropped, dropped_edges=total - len(i), _tree=tree)
+    reach = stencil_reach(bounds, resolution, stencil) if grid is None else grid_reach(*grid, stencil)
+    return Roadmap(nodes, "lattice", cost, adjacency, radius=reach, dropped=dropped, dropped_edges=total - len(i),
+                   _tree=tree)

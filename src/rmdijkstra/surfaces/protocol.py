@@ -111,9 +111,10 @@ def _checked(values, x, y, what: str, finite: bool = True) -> np.ndarray:
     ok = np.isfinite(array)
     if not ok.all():
         where = np.unravel_index(np.argmin(ok), shape)
+        point = float(np.asarray(x)[where]), float(np.asarray(y)[where])
         raise SurfaceError(
-            f"surface {what} returned a non-finite value, {array[where]}, at (x, y) = "
-            f"({float(np.asarray(x)[where]):g}, {float(np.asarray(y)[where]):g})"
+            f"surface {what} returned a non-finite value, {array[where]}, at (x, y) = ({point[0]:g}, {point[1]:g})",
+            point,
         )
     return array
 
