@@ -254,7 +254,7 @@ def _markdown(summary: dict, truths: dict, config: dict) -> str:
                 f"{st['median']:.6f} | {st['min']:.6f} | {st['max']:.6f} | {st['mean_relative_error']:.2%} | "
                 f"{st['paper_relative_error']:.2%} | {st['mean_time_s']:.4f} | {longer} |"
             )
-        lines += ["", f"Convergence (median relative error, interquartile range; median time):", ""]
+        lines += ["", "Convergence (median relative error, interquartile range; median time):", ""]
         series = summary["convergence"][name]
         counts = [row["samples"] for row in next(iter(series.values()))]
         lines.append("| samples | " + " | ".join(series) + " |")
