@@ -768,7 +768,7 @@ def test_the_raster_lattice_avoids_no_data_and_its_nodes_there():
     planner = rmdijkstra.Planner(dem, graph="lattice", cell_step=1)
     result = planner.query((2, 2), (8, 2))
     assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
-    # The centres on impassable terrain: the wall's no-data cells and those next to them (whose interpolant needs them).
+    # The centres on impassable terrain: the wall's no-data cells and those next to them (their interpolant's).
     X, Y = np.meshgrid(dem.x, dem.y)
     assert planner.roadmap.dropped_nodes == int((~dem.passable(X, Y)).sum()) > int(dem.no_data.sum()) > 0
 

@@ -56,7 +56,8 @@ DEFAULT_CURVE_POINTS = 64
 MAX_CURVE_POINTS = 10_000
 
 #: Which options each graph takes.
-GRAPH_OPTIONS = {"complete": ("prune",), "knn": ("k",), "radius": ("radius",), "lattice": ("stencil", "resolution", "cell_step")}
+GRAPH_OPTIONS = {"complete": ("prune",), "knn": ("k",), "radius": ("radius",),
+                 "lattice": ("stencil", "resolution", "cell_step")}
 
 _CHORD_ON_COMPLETE = (
     "with 3-D chord weights every pair is joined by its chord, so the search takes the straight chord from "

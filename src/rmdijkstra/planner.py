@@ -366,7 +366,8 @@ class Planner(HoldsLock):
 
         self.sampler = None
         if lattice:
-            points = lattice_points(self.bounds, options.resolution) if self._grid is None else grid_points(*self._grid)
+            on_grid = self._grid is not None
+            points = grid_points(*self._grid) if on_grid else lattice_points(self.bounds, options.resolution)
         elif generator is not None:
             self.sampler = sampler or "uniform"
             points = self._passable_samples(count, generator)

@@ -50,8 +50,8 @@ FLAGS = {
 
 #: Options whose value may start with '-' (a negative number or expression).
 VALUE_OPTIONS = {"--surface", "--bounds", "--start", "--goal", "--samples", "--seed", "--quadrature", "--k",
-                 "--radius", "--stencil", "--resolution", "--cell-step", "--rtol", "--memory-budget", "--plot", "--source",
-                 "--target", "--goals", "--mask-below", "--dem", "--geojson", "--gpx", "--profile"}
+                 "--radius", "--stencil", "--resolution", "--cell-step", "--rtol", "--memory-budget", "--plot",
+                 "--source", "--target", "--goals", "--mask-below", "--dem", "--geojson", "--gpx", "--profile"}
 
 #: Figure formats for --plot: those the Agg canvas writes without outside tools (pgf needs LaTeX).
 PLOT_FORMATS = ("eps", "jpeg", "jpg", "pdf", "png", "ps", "svg", "svgz", "tif", "tiff", "webp")

@@ -420,8 +420,8 @@ def find_geodesic(
     # A screened curve's length was measured to rank corridors: the one returned is measured to 1e-12.
     while (best.screened is not None and not best.screen_remeasured
            and best.shortest_curve is best.screened.curve):
-        stage = next(stage for stage in stages if best in stage[0])[0]
-        stage[stage.index(best)] = _with_screen_remeasured(surface, best)
+        holding = next(candidates for candidates, *_ in stages if best in candidates)
+        holding[holding.index(best)] = _with_screen_remeasured(surface, best)
         best = min((_best(stage[0]) for stage in stages), key=lambda c: c.length)
         converged = best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
     # Report the lattice the best corridor came from.

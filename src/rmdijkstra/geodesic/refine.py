@@ -152,7 +152,7 @@ def _placement(curve: SpectralCurve) -> float:
 
 
 def _measured(surface, curve, rtol: float = _LENGTH_RTOL) -> tuple[float, bool]:
-    """The curve's surface length, to ``rtol`` or to what the coordinates' rounding allows, and whether it got there."""
+    """The curve's surface length, to ``rtol`` or what the coordinates' rounding allows, and whether it got there."""
     length, _, converged = curve_integral(surface, curve, rtol=max(rtol, _rounding_floor(curve)))
     return length, converged
 
