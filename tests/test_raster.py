@@ -821,3 +821,22 @@ def test_a_refinement_error_is_called_impassable_only_where_it_is_on_no_data():
     assert found is None and reason == corridors._IMPASSABLE_REASON
     found, reason = corridors._refined(failing_at((2.0, 9.0)), dem, None, None)  # on valid cells
     assert found is None and reason == "surface height(x, y) returned a non-finite value at (2.0, 9.0)"
+
+
+@given(st.integers(6, 30), st.integers(6, 30), st.floats(0.5, 4.0), st.floats(0.5, 4.0), st.integers(1, 3),
+       st.floats(-1.0, 1.0), st.floats(-1.0, 1.0))
+def test_a_lattice_on_any_rasters_cells_is_its_centres_and_no_shorter_than_the_plane(nx, ny, dx, dy, step, a, b):
+    """On a tilted plane any raster's cell lattice holds exactly its centres every step-th, and its path is
+    never shorter than the straight segment (the plane's geodesic), its graph cost its measured length."""
+    x, y = 100.0 + dx * np.arange(nx), -50.0 + dy * np.arange(ny)
+    X, Y = np.meshgrid(x, y)
+    dem = RasterSurface(a * X + b * Y, x=x, y=y)
+    planner = rmdijkstra.Planner(dem, graph="lattice", cell_step=step)
+    np.testing.assert_array_equal(np.unique(planner.points[:, 0]), x[::step])
+    np.testing.assert_array_equal(np.unique(planner.points[:, 1]), y[::step])
+    start, goal = (x[1], y[-2]), (x[-2], y[1])
+    result = planner.query(start, goal)
+    d = np.subtract(goal, start)
+    straight = math.sqrt(d @ d + (a * d[0] + b * d[1]) ** 2)
+    assert result.length >= straight * (1 - 1e-12)
+    assert result.graph_cost == pytest.approx(result.length, rel=1e-12)
