@@ -166,6 +166,8 @@ def test_no_path_crosses_no_data(method, options):
         with pytest.warns(rmdijkstra.RMDijkstraWarning, match="impassable terrain"):
             result = rmdijkstra.plan(dem, (2, 2), (8, 2), method=method, **options)
         assert not result.diagnostics["converged"] and result.error_estimate == math.inf
+        record = json.loads(json.dumps(result.to_dict(), allow_nan=False))  # JSON has no inf: it is null
+        assert record["error_estimate"] is None and record["length"] == result.length
     else:
         result = rmdijkstra.plan(dem, (2, 2), (8, 2), method=method, **options)
     assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()

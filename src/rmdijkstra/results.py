@@ -8,6 +8,7 @@ state, and the unpickled result's ``surface`` is None.
 
 from __future__ import annotations
 
+import math
 import pickle
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -19,7 +20,7 @@ from .errors import InvalidValueError, SurfaceError
 if TYPE_CHECKING:
     from .profile import PathStatistics, Profile
 
-__all__ = ["PlanResult", "DistanceField"]
+__all__ = ["PlanResult", "DistanceField", "json_ready"]
 
 
 def _picklable(value) -> bool:
@@ -41,6 +42,20 @@ class _DropsUnpicklableSurface:
 
     def __setstate__(self, state):
         self.__dict__.update(state)  # frozen dataclasses allow this; it is how pickle restores them
+
+
+def json_ready(value):
+    """``value`` (nested dicts, lists and numbers) with every non-finite float as None.
+
+    JSON has no inf or NaN (``json.dump`` would write ``Infinity``, which JSON readers refuse).
+    """
+    if isinstance(value, dict):
+        return {key: json_ready(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(item) for item in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,7 +157,10 @@ class PlanResult(_DropsUnpicklableSurface):
         )
 
     def to_dict(self) -> dict[str, Any]:
-        """A JSON-ready dict: numbers and lists only (no samples or curve).
+        """A JSON-ready dict: numbers and lists only (no samples or curve), every non-finite number as None.
+
+        JSON has no infinity: an unconverged geodesic's ``error_estimate`` (inf) is None here, so that
+        ``json.dumps(result.to_dict(), allow_nan=False)`` always works.
 
         It holds ``"statistics"`` (:meth:`PathStatistics.to_dict <rmdijkstra.profile.PathStatistics.to_dict>`)
         where they can be measured: not when ``surface`` is None (an unpickled result whose surface does not
@@ -179,7 +197,7 @@ class PlanResult(_DropsUnpicklableSurface):
 
             record["lonlat"] = {"crs": frame.crs_name, "start": lonlat(self.start[None])[0],
                                 "goal": lonlat(self.goal[None])[0], "vertices": lonlat(self.vertices)}
-        return record
+        return json_ready(record)
 
     @property
     def statistics(self) -> "PathStatistics":

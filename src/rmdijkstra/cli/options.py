@@ -34,7 +34,7 @@ from ..surfaces.expression import ExpressionSurface
 
 __all__ = ["FLAGS", "VALUE_OPTIONS", "PLOT_FORMATS", "numbers", "quadrature_value", "add_problem", "add_method",
            "Problem", "problem", "planner_keywords", "check_method_flags", "check_plot_path", "check_output_path",
-           "save_figure", "json_safe",
+           "save_figure",
            "read_points", "Once"]
 
 #: The flag the user typed for each API parameter, so that messages name flags.
@@ -312,17 +312,6 @@ def save_figure(fig, path: str) -> None:
         fig.savefig(path, format=plot_format(path), dpi=120, bbox_inches="tight")
     except OSError as error:
         raise InvalidValueError(f"--plot {path!r}: cannot write it ({error.strerror or error})") from None
-
-
-def json_safe(value):
-    """``value`` with every non-finite float as None (JSON has no inf or NaN: json.dump would write Infinity)."""
-    if isinstance(value, dict):
-        return {key: json_safe(item) for key, item in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [json_safe(item) for item in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def _is_number(text: str) -> bool:

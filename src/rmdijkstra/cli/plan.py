@@ -11,6 +11,7 @@ from .._validation import as_bounds, as_point, check_inside, count_word, paramet
 from ..errors import InvalidValueError, NoPathError, RMDijkstraError
 from ..methods import weights_description
 from ..planner import Planner, plane_point
+from ..results import json_ready
 from . import options as shared
 
 __all__ = ["add_parser", "run", "VALUE_OPTIONS"]
@@ -178,7 +179,7 @@ def _print(args, name, planner, start, goals, results, seed) -> None:
                       "planner": {**planner.options.as_dict(), "timings": planner.timings},
                       "routes": [r.to_dict() if r is not None else {"goal": list(map(float, g)), "no_path": True}
                                  for r, g in zip(results, goals)]}
-        json.dump(shared.json_safe(record), sys.stdout, allow_nan=False)
+        json.dump(json_ready(record), sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
         return
     for result, goal in zip(results, goals):
