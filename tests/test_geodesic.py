@@ -573,7 +573,7 @@ def test_the_hessian_shift_starts_from_the_one_the_caller_names():
 
 
 def test_breaks_that_slide_as_far_as_the_last_time_count_as_unsettled(monkeypatch):
-    """Sliding the breaks stops as soon as a slide is not half the one before: on 100 sin(10x) they slid
+    """Sliding the breaks stops as soon as a slide is more than 3/4 of the one before: on 100 sin(10x) they slid
     2.2e-5 again and again, for nothing. A stand-in for the length shares slides them 1e-3 each time."""
     import importlib
 
@@ -596,3 +596,25 @@ def test_breaks_that_slide_as_far_as_the_last_time_count_as_unsettled(monkeypatc
                                                         max_steps=50, max_elements=512)
     assert failure == refine_module._CORNERS_UNSETTLED and not solved
     assert len(slides) == 2  # slid once, then the second slide was as long: unsettled (not five slides)
+
+
+def test_a_screened_curve_whose_finer_measure_meets_a_singular_point_leaves_its_polyline(monkeypatch):
+    """The 1e-12 measure of a returned screened curve samples more finely than the screen did; where that
+    meets a non-finite value, the corridor keeps its polyline (and says why) instead of raising."""
+    import importlib
+
+    corridors = importlib.import_module("rmdijkstra.geodesic.corridors")
+
+    def failing(surface, curve, **options):
+        raise rmdijkstra.SurfaceError("not finite at (x, y) = (5, 5)")  # every full refinement fails
+
+    def singular(surface, curve):
+        raise rmdijkstra.SurfaceError("surface gradient(x, y) returned a non-finite value, nan, at (x, y) = (5, 5)",
+                                      (5.0, 5.0))
+
+    monkeypatch.setattr(corridors, "refine", failing)
+    monkeypatch.setattr(corridors, "measured", singular)
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="did not reach rtol"):
+        result = plan("3*sin(3*x)", (1, 1), (9, 9), bounds=(0, 10, 0, 10), method="geodesic")
+    assert result.diagnostics["refined_as"] == "lattice polyline"
+    assert result.length == pytest.approx(polyline_length("3*sin(3*x)", result.vertices), rel=1e-12)

@@ -842,3 +842,37 @@ def test_a_lattice_on_any_rasters_cells_is_its_centres_and_no_shorter_than_the_p
     straight = math.sqrt(d @ d + (a * d[0] + b * d[1]) ** 2)
     assert result.length >= straight * (1 - 1e-12)
     assert result.graph_cost == pytest.approx(result.length, rel=1e-12)
+
+
+def test_the_default_cell_step_keeps_the_lattice_within_its_node_cap(monkeypatch):
+    """21 x 19 centres under a cap of 100: sqrt(399 / 100) rounds up to 2, but 11 x 10 = 110 nodes would
+    exceed it; the step is 3 (7 x 7 = 49)."""
+    monkeypatch.setattr(rmdijkstra.planner, "DEFAULT_RASTER_LATTICE_NODES", 100)
+    x, y = np.linspace(0.0, 20.0, 21), np.linspace(0.0, 18.0, 19)
+    planner = rmdijkstra.Planner(RasterSurface(np.zeros((19, 21)), x=x, y=y), graph="lattice")
+    assert planner.options.cell_step == 3 and len(planner.points) == 49
+
+
+def test_bounds_within_one_cell_get_the_square_lattice_unless_a_cell_step_is_given():
+    dem = tilted_cells()  # cells 2 wide
+    narrow = rmdijkstra.Planner(dem, graph="lattice", bounds=(10.5, 11.5, 3, 30))
+    assert narrow.options.cell_step is None and len(narrow.points) == 33 * 33
+    with pytest.raises(InvalidValueError, match=r"cell_step 1 leaves a lattice of 0 x 10 .*widen the bounds, or give "
+                                                r"resolution"):
+        rmdijkstra.Planner(dem, graph="lattice", bounds=(10.5, 11.5, 3, 30), cell_step=1)
+
+
+def test_start_equal_to_goal_on_a_cell_lattice_is_described(run, wall_npz):
+    status, out, err = run(["plan", "--dem", str(wall_npz), "--start", "2,2", "--goal", "2,2", "--graph", "lattice"])
+    assert status == 0, err
+    assert "41 x 41 lattice on the raster's cell centres (every cell)" in out
+    assert rmdijkstra.plan(wall_raster(), (2, 2), (2, 2), graph="lattice").diagnostics["lattice_shape"] == (41, 41)
+
+
+def test_a_cell_lattice_cut_by_no_data_says_to_lower_the_cell_step():
+    x = np.linspace(0.0, 10.0, 41)
+    X, Y = np.meshgrid(x, x)
+    dem = RasterSurface(np.zeros_like(X), x=x, y=x, mask=np.abs(X - 5) < 1)  # a wall from edge to edge
+    with pytest.raises(rmdijkstra.NoPathError, match="lattice on the raster's cells .* is disconnected; lower "
+                                                     "cell_step"):
+        rmdijkstra.plan(dem, (2, 2), (8, 2), graph="lattice", cell_step=2)

@@ -223,7 +223,8 @@ class Planner(HoldsLock):
     stencil : {8, 16, 32}, optional
         Lattice neighbourhood (default 16).
     resolution : int, optional
-        Lattice grid points per side (default 33). For ``geodesic``, the
+        Lattice grid points per side (default 33; on a raster the lattice
+        follows its cells instead unless this is given, see ``cell_step``). For ``geodesic``, the
         first global stage's: by default set by the terrain's own scale of
         variation (about six points per wavelength, 25 at least; see
         :mod:`rmdijkstra.geodesic.scale`), and refined where needed. A finer
@@ -239,10 +240,12 @@ class Planner(HoldsLock):
     cell_step : int, optional
         ``graph="lattice"`` on a raster: the lattice's nodes are the cell
         centres inside ``bounds``, every ``cell_step``-th on each axis, at the
-        raster's own spacing (dx and dy may differ). This is the default on a
-        raster unless ``resolution`` is given, with the smallest step that
-        keeps the lattice within :data:`DEFAULT_RASTER_LATTICE_NODES` nodes
-        (every cell up to 257 x 257 of them).
+        raster's own spacing (dx and dy may differ; on a geographic raster,
+        the centres of the plane grid it is resampled onto). This is the
+        default on a raster unless ``resolution`` is given, with the smallest
+        step that keeps the lattice within :data:`DEFAULT_RASTER_LATTICE_NODES`
+        nodes (every cell up to 257 x 257 of them); bounds that hold fewer than
+        two centres on an axis get the square lattice.
 
     Attributes
     ----------
@@ -321,7 +324,7 @@ class Planner(HoldsLock):
             if resolution is None:
                 options = options.resolved(resolution=max(options.resolution, self._feature_resolution))
         self.seed = None
-        self._grid = None  # a lattice's own coordinates on each axis, where it follows a raster's cells
+        self._grid, step = None, None  # a lattice's own coordinates on each axis, where it follows a raster's cells
         lattice = options.graph == "lattice"
         generator = None
         if lattice:
@@ -338,6 +341,7 @@ class Planner(HoldsLock):
             on_cells = isinstance(self.surface, RasterSurface) and options.info.search != "geodesic"
             if options.cell_step is not None or (resolution is None and on_cells):
                 self._grid, step = self._raster_grid(options.cell_step)
+            if self._grid is not None:
                 options = options.resolved(resolution=None, cell_step=step)
                 count = len(self._grid[0]) * len(self._grid[1])
             else:
@@ -520,11 +524,13 @@ class Planner(HoldsLock):
         return build_roadmap(points, options.graph, self.cost, k=options.k, radius=options.radius,
                              resolution=options.resolution, stencil=options.stencil, bounds=self.bounds, grid=grid)
 
-    def _raster_grid(self, step: int | None) -> tuple[tuple[np.ndarray, np.ndarray], int]:
+    def _raster_grid(self, step: int | None) -> tuple[tuple[np.ndarray, np.ndarray] | None, int | None]:
         """The lattice on the raster's cell centres inside the bounds, every ``step``-th on each axis, and the step.
 
         By default the step is the smallest that keeps the lattice within
-        :data:`DEFAULT_RASTER_LATTICE_NODES` nodes (every cell, on rasters up to 257 x 257 inside the bounds).
+        :data:`DEFAULT_RASTER_LATTICE_NODES` nodes (every cell, on rasters up to 257 x 257 inside the bounds);
+        where the bounds hold fewer than two centres on an axis, the default is the square lattice
+        (None, None). A ``step`` given that leaves fewer than two is an error.
         """
         if not isinstance(self.surface, RasterSurface):
             raise InvalidValueError(f"{shown('cell_step')} lays the lattice on a raster's cells, and this surface "
@@ -534,13 +540,20 @@ class Planner(HoldsLock):
         x, y = self.surface.x, self.surface.y
         x = x[(x >= xmin - slack) & (x <= xmax + slack)]
         y = y[(y >= ymin - slack) & (y <= ymax + slack)]
-        if step is None:
+        given = step is not None
+        if not given:
+            if len(x) < 2 or len(y) < 2:  # bounds within a cell: the square lattice over them instead
+                return None, None
             step = max(1, int(np.ceil(np.sqrt(len(x) * len(y) / DEFAULT_RASTER_LATTICE_NODES))))
+            while -(-len(x) // step) * -(-len(y) // step) > DEFAULT_RASTER_LATTICE_NODES:
+                step += 1  # the estimate rounds the nodes per axis down; this many fit
         x, y = x[::step], y[::step]
         if len(x) < 2 or len(y) < 2:
+            what = "lower it, widen the bounds" if step > 1 else "widen the bounds"
             raise InvalidValueError(
                 f"{shown('cell_step')} {step} leaves a lattice of {len(x)} x {len(y)} cell centres inside "
-                f"{shown('bounds')} {self.bounds}: it needs at least 2 on each axis; lower it or widen the bounds")
+                f"{shown('bounds')}: it needs at least 2 on each axis; {what}, or give {shown('resolution')} "
+                "for a square lattice over the bounds")
         return (x, y), step
 
     def _lattice_at(self, resolution: int) -> Roadmap:
@@ -655,8 +668,6 @@ class Planner(HoldsLock):
             diagnostics["edges"] = int(graph.nnz // 2)
             if options.graph == "complete":
                 diagnostics["complete_edges"] = diagnostics["edges"]
-            if self._grid is not None:  # the lattice on the raster's cells: (nx, ny) of them
-                diagnostics["lattice_shape"] = (len(self._grid[0]), len(self._grid[1]))
             if self.roadmap.dropped_nodes or self.roadmap.dropped_edges:  # a lattice's singular points
                 diagnostics["dropped_nodes"] = self.roadmap.dropped_nodes
                 diagnostics["dropped_edges"] = self.roadmap.dropped_edges
@@ -728,6 +739,9 @@ class Planner(HoldsLock):
         if options.graph == "radius":
             return (f"the radius-{options.radius:g} graph over {n} nodes is disconnected; raise {shown('radius')} "
                     f"or {shown('samples')}")
+        if self._grid is not None:
+            return (f"the lattice on the raster's cells over {n} nodes is disconnected; lower {shown('cell_step')} "
+                    "(no-data may cut the start off from the goal)")
         return f"the {options.graph} graph over {n} nodes is disconnected; raise {shown('resolution')}"
 
     def _result(self, nodes, path, cost, start, goal, diagnostics, began, connected, **extra) -> PlanResult:
@@ -742,6 +756,8 @@ class Planner(HoldsLock):
         timings = {"connect": connected - began, "search": searched - connected, "length": done - searched,
                    "total": done - began}
         extra.setdefault("smooth_curve", PolylineCurve(vertices))
+        if self._grid is not None:  # the lattice on the raster's cells: (nx, ny) of them
+            diagnostics = {**diagnostics, "lattice_shape": (len(self._grid[0]), len(self._grid[1]))}
         return PlanResult(method=self.options.method, vertices=vertices, length=length, graph_cost=float(cost),
                           curve=curve, points=self.points, nodes=nodes, path_nodes=path, start=start, goal=goal,
                           bounds=self.bounds, options=self._options_dict(), diagnostics=diagnostics,

@@ -145,7 +145,8 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
                        help=f"--graph lattice: neighbourhood of {', '.join(map(str, STENCILS))} directions "
                        f"(default {DEFAULT_STENCIL})")
     group.add_argument("--resolution", type=int, metavar="M", action=Once,
-                       help=f"--graph lattice: grid points per side (default {DEFAULT_RESOLUTION}"
+                       help=f"--graph lattice: grid points per side (default {DEFAULT_RESOLUTION}; on --dem the "
+                       "lattice follows the raster's cells instead unless this is given, see --cell-step"
                        + ("; for --method geodesic's first global stage, set by the terrain's scale of variation "
                           f"(at least {DEFAULT_GEODESIC_RESOLUTION}) and refined where needed" if geodesic else "")
                        + "); replaces --samples")

@@ -245,9 +245,10 @@ def _summary(result, name: str, plot_path: str | None) -> str:
                      f"stencil, {edges:,} edges, surface-length weights (Gauss-Legendre order "
                      f"{diagnostics.get('lattice_quadrature', '-')})")
     elif "cell_step" in options:
-        nx, ny = diagnostics["lattice_shape"]
+        shape = diagnostics.get("lattice_shape")
         every = "every cell" if options["cell_step"] == 1 else f"one in every {options['cell_step']} cells"
-        lines.append(f"  graph           {nx} x {ny} lattice on the raster's cell centres ({every}), "
+        size = f"{shape[0]} x {shape[1]} " if shape else ""
+        lines.append(f"  graph           {size}lattice on the raster's cell centres ({every}), "
                      f"{options['stencil']}-neighbour stencil, {edges:,} edges, {weights}")
     else:
         lines.append(f"  graph           {options['resolution']} x {options['resolution']} lattice, "

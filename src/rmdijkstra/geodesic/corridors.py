@@ -123,7 +123,8 @@ class GeodesicSearch:
         That path's measured surface length.
     candidates : list of dict
         Per corridor tried: ``graph_cost``, ``polyline_length``, ``length`` (its shortest measured
-        curve), ``refined`` ("fully", "screened" or "no") and ``converged``.
+        curve: to 1e-12 where it was refined fully, to 1e-7 per element where only screened),
+        ``refined`` ("fully", "screened" or "no") and ``converged``.
     edges : int
         Edges of the lattice graph.
     resolution : int
@@ -236,13 +237,18 @@ def _refined(how, surface, curve, bounds, **options) -> tuple[Refined | None, st
     try:
         found = how(surface, curve, bounds=bounds, **options)
     except SurfaceError as error:  # a singular point on the way: this corridor keeps its polyline
-        passable = getattr(surface, "passable", None)
-        if passable is not None and error.point is not None and not passable(*np.array(error.point)[:, None])[0]:
-            return None, _IMPASSABLE_REASON  # a step onto a raster's no-data, not a fault of the surface
-        return None, str(error)
+        return None, _failure(surface, error)
     if enters_impassable(surface, found.curve):
         return None, _IMPASSABLE_REASON
     return found, ""
+
+
+def _failure(surface, error: SurfaceError) -> str:
+    """Why a corridor keeps its polyline: a step onto a raster's no-data, or the surface's own error."""
+    passable = getattr(surface, "passable", None)
+    if passable is not None and error.point is not None and not passable(*np.array(error.point)[:, None])[0]:
+        return _IMPASSABLE_REASON  # not a fault of the surface
+    return str(error)
 
 
 def enters_impassable(surface, curve) -> bool:
@@ -332,7 +338,11 @@ def _fully_refined(surface, candidate: _Candidate, bounds, rtol) -> _Candidate:
 
 
 def _with_screen_remeasured(surface, candidate: _Candidate) -> _Candidate:
-    length = measured(surface, candidate.screened.curve)
+    """The candidate with its screened curve measured to 1e-12; without it where the finer rule meets no-data."""
+    try:
+        length = measured(surface, candidate.screened.curve)
+    except SurfaceError as error:  # its finer points reach what the coarse rule stepped over: the polyline stays
+        return replace(candidate, screened=None, failure=_failure(surface, error), screen_remeasured=True)
     screened = replace(candidate.screened, length=length, lengths=(length,))
     return replace(candidate, screened=screened, screen_remeasured=True)
 

@@ -54,8 +54,9 @@ _TAIL_TIGHTENING = 100.0
 # vanished once the elements were split) or a crease's, which no count settles.
 _MAX_REBREAKS = 5
 # Sliding the breaks goes on only while each slide is at most this fraction of the one before: on
-# 100 sin(10x) at the first threshold they slid 1.3e-3, 3.2e-5, then 2.2e-5 four times, unsettled.
-_REBREAK_PROGRESS = 0.5
+# 100 sin(10x) at the first threshold they slid 1.3e-3, 3.2e-5, then 2.2e-5 four times, unsettled; on
+# 10 sin(3x) they settled at ratios up to 0.55.
+_REBREAK_PROGRESS = 0.75
 # A path turning by more than this many radians at a break has a corner there (a crease of the surface).
 _CORNER_ANGLE = 1e-2
 # Moved breaks keep at least this fraction of an element's width.
@@ -246,7 +247,8 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
             if curve.elements + int(unresolved.sum()) > max_elements:
                 return curve, steps, False, (f"the path needs more than {max_elements} elements: the surface is "
                                              "not smooth along it")
-            curve, since_change = curve.split(unresolved), 0
+            # Slides on the new elements are not comparable with those on the old.
+            curve, since_change, last_move = curve.split(unresolved), 0, np.inf
             continue
         if not solved and since_change < max_steps:
             continue
