@@ -103,6 +103,20 @@ def _scaled_to(surface: Surface, bounds, points: np.ndarray | None) -> Surface:
     return surface.scaled(extent) if extent > 0 else surface
 
 
+def plane_bounds(surface: Surface, bounds) -> tuple[float, float, float, float] | None:
+    """The planner's bounds in the plane: ``surface.bounds`` by default; on a geographic raster, where
+    ``bounds`` are given in longitude and latitude, the plane rectangle inside them."""
+    if bounds is None:
+        bounds = getattr(surface, "bounds", None)
+        return None if bounds is None else as_bounds(bounds)
+    frame = getattr(surface, "frame", None)
+    if frame is not None and frame.geographic:
+        bounds = frame.inner_rectangle(as_bounds(bounds))
+        if not (bounds[0] < bounds[1] and bounds[2] < bounds[3]):
+            raise InvalidValueError(f"{shown('bounds')} hold no plane rectangle of the raster's projection")
+    return as_bounds(bounds)
+
+
 def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
     """A query point as the planner's (2,) plane point, checked: finite, inside ``bounds``, on passable terrain.
 
@@ -300,13 +314,7 @@ class Planner(HoldsLock):
         sampler = check_sampler(sampler)
         self.surface = as_surface(surface)
         frame = getattr(self.surface, "frame", None)
-        if bounds is None:
-            bounds = getattr(self.surface, "bounds", None)
-        elif frame is not None and frame.geographic:  # given in lon/lat: the plane rectangle inside them
-            bounds = frame.inner_rectangle(as_bounds(bounds))
-            if not (bounds[0] < bounds[1] and bounds[2] < bounds[3]):
-                raise InvalidValueError(f"{shown('bounds')} hold no plane rectangle of the raster's projection")
-        self.bounds = None if bounds is None else as_bounds(bounds)
+        self.bounds = plane_bounds(self.surface, bounds)
         self.surface = _scaled_to(self.surface, self.bounds, None)  # before anything differences it
         if options.info.search == "geodesic" and getattr(self.surface, "interpolation", None) == "linear" and \
                 getattr(self.surface, "breaklines", None) is not None:
@@ -1015,18 +1023,9 @@ def plan(
     surface = as_surface(surface)
     # The end points are checked first: a bad one fails before any sample is drawn.
     start, goal = as_point(start, "start"), as_point(goal, "goal")
-    frame = getattr(surface, "frame", None)
-    if getattr(frame, "geographic", False):  # points (and bounds) in lon/lat, checked in the plane, off no-data too
-        plane_bounds = surface.bounds if bounds is None else frame.inner_rectangle(as_bounds(bounds))
-        for point, name in ((start, "start"), (goal, "goal")):
-            plane_point(surface, plane_bounds, point, name)
-    else:
-        if bounds is None:
-            bounds = getattr(surface, "bounds", None)
-        if bounds is not None:
-            checked = as_bounds(bounds)
-            check_inside(start, checked, "start")
-            check_inside(goal, checked, "goal")
+    checked = plane_bounds(surface, bounds)  # lon/lat on a geographic raster, checked in the plane, off no-data too
+    for point, name in ((start, "start"), (goal, "goal")):
+        plane_point(surface, checked, point, name)
     planner = Planner(surface, bounds=bounds, method=method, graph=graph, samples=samples, rng=rng, points=points,
                       sampler=sampler, quadrature=quadrature, prune=prune, memory_budget=memory_budget, k=k,
                       radius=radius, stencil=stencil, resolution=resolution, rtol=rtol, curve_points=curve_points,

@@ -7,10 +7,10 @@ import json
 import sys
 from dataclasses import replace
 
-from .._validation import as_bounds, as_point, check_inside, count_word, parameter_names
+from .._validation import count_word, parameter_names
 from ..errors import InvalidValueError, NoPathError, RMDijkstraError
 from ..methods import weights_description
-from ..planner import Planner, plane_point
+from ..planner import Planner, plane_bounds, plane_point
 from ..results import json_ready
 from . import options as shared
 
@@ -124,18 +124,11 @@ def run(args) -> int:
         missing = [flag for flag, value in (("--start", start), ("--goal", named_goals or None)) if value is None]
         if missing:
             raise InvalidValueError(f"give {' and '.join(missing)} (missing)")
-        # Every point is checked, by the name the user knows it by, before anything is built.
-        bounds = None if chosen.bounds is None else as_bounds(chosen.bounds)
-        frame = getattr(chosen.surface, "frame", None)
-        if frame is not None:  # a raster's bounds, in the plane the points are checked in
-            plane_bounds = chosen.surface.bounds if bounds is None else frame.inner_rectangle(bounds)
+        # Every point is checked, by the name the user knows it by, before anything is built (a raster's in
+        # its CRS, lon/lat for a geographic one, and off its no-data).
+        bounds = plane_bounds(chosen.surface, chosen.bounds)
         for point, name in [(start, start_name), *named_goals]:
-            if frame is not None:  # a raster's: its CRS, extent and no-data
-                plane_point(chosen.surface, plane_bounds, point, name)
-                continue
-            checked = as_point(point, name)
-            if bounds is not None:
-                check_inside(checked, bounds, name)
+            plane_point(chosen.surface, bounds, point, name)
         goals = [goal for goal, _ in named_goals]
         _check_route_files(args, len(goals), chosen.surface)
         keywords, seed = shared.planner_keywords(args, chosen)
