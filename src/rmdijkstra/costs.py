@@ -79,7 +79,7 @@ class SegmentCost:
     surface: Surface
 
     def weigh(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """Weights of the segments ``a[e] -> b[e]``.
+        """Weights of the segments ``a[e] -> b[e]``, ``inf`` where one enters impassable terrain (:func:`impassable`).
 
         Parameters
         ----------
@@ -89,7 +89,7 @@ class SegmentCost:
         -------
         weights : (E,) float
         """
-        raise NotImplementedError
+        return _passable_only(self._weigh, self.surface, a, b, finite=True)
 
     def weigh_or_inf(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """:meth:`weigh`, but ``inf`` where the surface is not finite on a segment instead of an error.
@@ -106,7 +106,11 @@ class SegmentCost:
         weights : (E,) float
             ``inf`` for the segments on which the surface is singular.
         """
-        return self.weigh(a, b)
+        return _passable_only(self._weigh, self.surface, a, b, finite=False)
+
+    def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:
+        """The weights of passable segments; ``finite``: a non-finite surface value is an error, else ``inf``."""
+        raise NotImplementedError
 
     def check_path(self, graph_cost: float, length: float, method: str) -> None:
         """Warn where a path's graph cost misstates its measured length (costs that estimate lengths only).
@@ -148,12 +152,6 @@ class SurfaceLengthCost(SegmentCost):
     surface: Surface
     quadrature: int | str
     name = "surface length"
-
-    def weigh(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return _passable_only(self._weigh, self.surface, a, b, finite=True)
-
-    def weigh_or_inf(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return _passable_only(self._weigh, self.surface, a, b, finite=False)
 
     def check_path(self, graph_cost: float, length: float, method: str) -> None:
         """Warn where the path's graph cost and its measured length differ by more than :data:`COST_AGREEMENT`.
@@ -197,12 +195,6 @@ class ChordCost(SegmentCost):
 
     surface: Surface
     name = "3-D chord"
-
-    def weigh(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return _passable_only(self._weigh, self.surface, a, b, finite=True)
-
-    def weigh_or_inf(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return _passable_only(self._weigh, self.surface, a, b, finite=False)
 
     def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:
         za = evaluate_height(self.surface, a[:, 0], a[:, 1], finite=finite)
