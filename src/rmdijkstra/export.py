@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import io
 import json
-import math
 import re
 import xml.etree.ElementTree as ET
 from os import PathLike
@@ -37,6 +36,7 @@ import numpy as np
 
 from .errors import InvalidValueError
 from .profile import _as_points_count, _path_of, elevation_profile, path_statistics
+from .results import json_ready
 from .surfaces.protocol import evaluate_height
 
 __all__ = ["to_geojson", "to_gpx", "profile_csv", "GPX_NAMESPACE", "CSV_COLUMNS"]
@@ -74,14 +74,6 @@ def _write(path, text: str) -> None:
         target.write_text(text, encoding="utf-8")
     except OSError as error:
         raise InvalidValueError(f"path {str(target)!r}: cannot write it ({error.strerror or error})") from None
-
-
-def _json_number(value) -> float | None:
-    """``value`` as a float, or None where it is None or not finite (JSON has no inf or NaN)."""
-    if value is None:
-        return None
-    number = float(value)
-    return number if math.isfinite(number) else None
 
 
 def _frame_of(result):
@@ -156,14 +148,14 @@ def to_geojson(result, path: str | PathLike | None = None, *, n: int | None = No
             x = (x + _HALF_TURN) % _FULL_TURN - _HALF_TURN
     properties: dict[str, Any] = {
         "method": result.method,
-        "length": _json_number(result.length),
-        "graph_cost": _json_number(result.graph_cost),
-        "error_estimate": _json_number(result.error_estimate),
+        "length": result.length,
+        "graph_cost": result.graph_cost,
+        "error_estimate": result.error_estimate,
     }
     if "converged" in result.diagnostics:
         properties["converged"] = bool(result.diagnostics["converged"])
-    statistics = path_statistics(result).to_dict()
-    properties["statistics"] = {key: _json_number(value) for key, value in statistics.items()}
+    properties["statistics"] = path_statistics(result).to_dict()
+    properties = json_ready(properties)
     coordinates = np.column_stack([x, y, z])
     if len(coordinates) == 1:  # start equals goal: a LineString needs two positions, so the point twice
         coordinates = np.vstack([coordinates, coordinates])

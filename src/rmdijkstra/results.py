@@ -45,7 +45,8 @@ class _DropsUnpicklableSurface:
 
 
 def json_ready(value):
-    """``value`` (nested dicts, lists and numbers) with every non-finite float as None.
+    """``value`` (nested dicts, lists and numbers) with numpy scalars as Python numbers and every non-finite
+    float as None.
 
     JSON has no inf or NaN (``json.dump`` would write ``Infinity``, which JSON readers refuse).
     """
@@ -53,6 +54,8 @@ def json_ready(value):
         return {key: json_ready(item) for key, item in value.items()}
     if isinstance(value, (list, tuple)):
         return [json_ready(item) for item in value]
+    if isinstance(value, np.generic):
+        value = value.item()
     if isinstance(value, float) and not math.isfinite(value):
         return None
     return value
