@@ -122,10 +122,6 @@ def test_heights_keep_the_shape_of_their_input():
 def test_every_method_on_a_plane_raster_gives_the_plane_length(interpolation, method, options):
     x, z = plane_grid()
     dem = RasterSurface(z, x=x, y=x, interpolation=interpolation)
-    if method == "geodesic" and interpolation == "linear":  # refused up front: it would not converge in general
-        with pytest.raises(InvalidValueError, match="interpolation='linear'.*use the cubic"):
-            rmdijkstra.plan(dem, (10, 20), (90, 70), method=method, **options)
-        return
     result = rmdijkstra.plan(dem, (10, 20), (90, 70), method=method, **options)
     exact = plane_length((10, 20), (90, 70))
     # The lattice's polyline may zig-zag: no shorter than the straight line, within a few 1e-3 of it.

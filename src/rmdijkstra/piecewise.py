@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 
-__all__ = ["breaklines", "crossings", "cut_segments", "split_polyline", "curve_integral_piecewise"]
+__all__ = ["breaklines", "creases", "crossings", "cut_segments", "split_polyline", "element_crossings",
+           "curve_integral_piecewise"]
 
 # Cuts of one segment closer than this (in its parameter) are one.
 _SAME_CUT = 1e-12
@@ -33,20 +34,30 @@ _NEWTON_STEPS = 3
 
 def breaklines(surface) -> tuple[np.ndarray, np.ndarray] | None:
     """The surface's ``(xs, ys)`` breaklines, sorted, or None where it has none (it is smooth)."""
-    lines = getattr(surface, "breaklines", None)
+    return _sorted_lines(getattr(surface, "breaklines", None))
+
+
+def creases(surface) -> tuple[np.ndarray, np.ndarray] | None:
+    """The surface's ``(xs, ys)`` creases, sorted: the breaklines across which its gradient jumps (a
+    bilinear raster's), or None where it is C¹ (a bicubic raster is C² across its knots)."""
+    return _sorted_lines(getattr(surface, "creases", None))
+
+
+def _sorted_lines(lines) -> tuple[np.ndarray, np.ndarray] | None:
     if lines is None:
         return None
     xs, ys = (np.sort(np.asarray(v, dtype=float)) for v in lines)
     return (xs, ys) if len(xs) or len(ys) else None
 
 
-def crossings(lines: np.ndarray, start: np.ndarray, end: np.ndarray):
+def crossings(lines: np.ndarray, start: np.ndarray, end: np.ndarray, margin: float = 0.0):
     """Where straight runs from ``start`` to ``end`` (one coordinate, (E,) each) cross the sorted ``lines``.
 
-    Only crossings strictly between the ends. Returns, ragged over the runs,
-    the run of each crossing, its parameter t in (0, 1) and the line's value.
+    Only crossings strictly between the ends, each end more than ``margin``
+    from the line. Returns, ragged over the runs, the run of each crossing,
+    its parameter t in (0, 1) and the line's value.
     """
-    lo, hi = np.minimum(start, end), np.maximum(start, end)
+    lo, hi = np.minimum(start, end) + margin, np.maximum(start, end) - margin
     first = np.searchsorted(lines, lo, side="right")
     count = np.maximum(np.searchsorted(lines, hi, side="left") - first, 0)
     run = np.repeat(np.arange(len(start)), count)
@@ -93,12 +104,22 @@ def split_polyline(vertices: np.ndarray, lines) -> tuple[np.ndarray, np.ndarray]
     return np.vstack([points, vertices[-1:]]), owner
 
 
-def _element_cuts(curve, lines) -> tuple[np.ndarray, np.ndarray]:
-    """(element, s) of every crossing of a SpectralCurve's elements with the lines, s local in (0, 1).
+def element_crossings(curve, lines, margin: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every crossing of a SpectralCurve's elements with the lines (by more than ``margin`` either side).
 
     Bracketed between the element's points at :data:`_BRACKET_POINTS_PER_DEGREE`
     times its degree (between two such close points the curve is nearly
     straight), then placed by Newton's method on the element's polynomial.
+
+    Returns
+    -------
+    element : (C,) int
+    s : (C,) float
+        The crossing's local parameter on its element, in [0, 1].
+    axis : (C,) int
+        0 where it crosses a line x = value, 1 where y = value.
+    value : (C,) float
+        The line's coordinate.
     """
     from .geodesic.curves import chebyshev_points
 
@@ -106,9 +127,9 @@ def _element_cuts(curve, lines) -> tuple[np.ndarray, np.ndarray]:
     points = curve.quadrature(N)[0].reshape(K, N + 1, 2)  # t increasing within each element
     s_nodes = chebyshev_points(N)
     a, b = points[:, :-1].reshape(-1, 2), points[:, 1:].reshape(-1, 2)
-    elements, positions = [], []
+    elements, positions, axes, values = [], [], [], []
     for axis in (0, 1):  # the two families of lines
-        run, fraction, value = crossings(lines[axis], a[:, axis], b[:, axis])
+        run, fraction, value = crossings(lines[axis], a[:, axis], b[:, axis], margin)
         element, j = run // N, run % N
         left, right = s_nodes[j], s_nodes[j + 1]
         s = left + fraction * (right - left)
@@ -121,7 +142,9 @@ def _element_cuts(curve, lines) -> tuple[np.ndarray, np.ndarray]:
             s = np.clip(s - step, left, right)
         elements.append(element)
         positions.append(s)
-    return np.concatenate(elements), np.concatenate(positions)
+        axes.append(np.full(len(element), axis))
+        values.append(value)
+    return tuple(np.concatenate(v) for v in (elements, positions, axes, values))
 
 
 def _piece_lengths(surface, curve, element, lo, hi, nodes, weights) -> np.ndarray:
@@ -148,7 +171,7 @@ def curve_integral_piecewise(surface, curve, lines, rtol: float) -> tuple[float,
     """
     from .metric import gauss_legendre
 
-    cut_element, cut_s = _element_cuts(curve, lines)
+    cut_element, cut_s, _, _ = element_crossings(curve, lines)
     K = curve.elements
     element = np.concatenate([np.arange(K), np.arange(K), cut_element])
     s = np.concatenate([np.zeros(K), np.ones(K), cut_s])

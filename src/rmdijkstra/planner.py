@@ -316,13 +316,6 @@ class Planner(HoldsLock):
         frame = getattr(self.surface, "frame", None)
         self.bounds = plane_bounds(self.surface, bounds)
         self.surface = _scaled_to(self.surface, self.bounds, None)  # before anything differences it
-        if options.info.search == "geodesic" and getattr(self.surface, "interpolation", None) == "linear" and \
-                getattr(self.surface, "breaklines", None) is not None:
-            typed = f"{shown('method')} geodesic" if shown("method").startswith("--") else "method='geodesic'"
-            raise InvalidValueError(
-                f"{typed} does not converge on an interpolation='linear' raster (its gradient jumps "
-                "at every cell edge, and the refinement does not yet place its elements' ends there); use the cubic "
-                "interpolation (the default), or a graph method such as rm-dijkstra on a lattice")
         # The lattice that resolves the terrain's own scale of variation: the geodesic's first lattice (unless
         # the user chose one), and what sets how far apart two corridors must lie to be distinct.
         self._feature_resolution = None

@@ -114,11 +114,35 @@ class SpectralCurve:
         after element; an element's last node is the next one's first.
     degree : int
         p, the polynomial degree on every element.
+    pins : (K + 1, 2) float, optional
+        Where a break is held on a line of a piecewise smooth surface
+        (:mod:`rmdijkstra.geodesic.creases`): the x (column 0) or y (column 1)
+        its node keeps, NaN where it is free. The nodes are set exactly on them.
     """
 
     breaks: np.ndarray
     nodes: np.ndarray
     degree: int
+    pins: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.pins is None:
+            return
+        # Placed exactly: rounding (a polynomial evaluated at its break, coordinates shifted and back) moves a
+        # node by ulps, and an ulp across a line puts an element's end on the far side of a crease.
+        nodes = self.nodes.copy()
+        rows, axes = np.nonzero(np.isfinite(self.pins))
+        nodes[rows * self.degree, axes] = self.pins[rows, axes]
+        object.__setattr__(self, "nodes", nodes)
+
+    @property
+    def pinned(self) -> np.ndarray:
+        """(K + 1, 2) bool: the coordinates held at each break (none without ``pins``)."""
+        return np.zeros((len(self.breaks), 2), bool) if self.pins is None else np.isfinite(self.pins)
+
+    def moved(self, nodes: np.ndarray, breaks: np.ndarray | None = None) -> "SpectralCurve":
+        """The same elements, degree and pins with new ``nodes`` (and ``breaks``, where given)."""
+        return SpectralCurve(self.breaks if breaks is None else breaks, nodes, self.degree, self.pins)
 
     @classmethod
     def single(cls, nodes: np.ndarray) -> "SpectralCurve":
@@ -246,16 +270,34 @@ class SpectralCurve:
         Interpolation, not truncation, so that the ends and the breaks stay where they are.
         """
         if p < self.degree:
-            return SpectralCurve(self.breaks, self(element_points(self.breaks, p)), p)
+            return SpectralCurve(self.breaks, self(element_points(self.breaks, p)), p, self.pins)
         values = _dct_values(self.coefficients, p)  # (K, p + 1, 2), x from 1 to -1: t increasing
         nodes = np.vstack([values[:, :-1].reshape(-1, 2), values[-1, -1:]])
-        return SpectralCurve(self.breaks, nodes, p)
+        return SpectralCurve(self.breaks, nodes, p, self.pins)
 
     def split(self, which: np.ndarray) -> "SpectralCurve":
         """The same curve with every element where ``which`` (K,) bool is true cut in half (exact)."""
         middles = 0.5 * (self.breaks[:-1] + self.breaks[1:])[which]
-        breaks = np.sort(np.r_[self.breaks, middles])
-        return SpectralCurve(breaks, self(element_points(breaks, self.degree)), self.degree)
+        return self.cut(middles)
+
+    def cut(self, at: np.ndarray, pins: np.ndarray | None = None) -> "SpectralCurve":
+        """The same curve with breaks added at ``at`` (m,) inside its elements, free or held at ``pins`` (m, 2)."""
+        at = np.asarray(at, dtype=float)
+        breaks = np.r_[self.breaks, at]
+        order = np.argsort(breaks, kind="stable")
+        new_pins = None
+        if self.pins is not None or pins is not None:
+            old = self.pins if self.pins is not None else np.full((len(self.breaks), 2), np.nan)
+            added = pins if pins is not None else np.full((len(at), 2), np.nan)
+            new_pins = np.vstack([old, added])[order]
+        breaks = breaks[order]
+        return SpectralCurve(breaks, self(element_points(breaks, self.degree)), self.degree, new_pins)
+
+    def without(self, which: np.ndarray) -> "SpectralCurve":
+        """The curve with the interior breaks ``which`` (m,) int removed, their elements joined (interpolated)."""
+        breaks = np.delete(self.breaks, which)
+        pins = None if self.pins is None else np.delete(self.pins, which, axis=0)
+        return SpectralCurve(breaks, self(element_points(breaks, self.degree)), self.degree, pins)
 
     def corner_angles(self) -> np.ndarray:
         """(K - 1,) the angle in radians between the curve's directions either side of each interior break."""

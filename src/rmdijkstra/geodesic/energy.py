@@ -54,6 +54,9 @@ _DAMPING_TRIES = 20
 _LINE_SEARCH_HALVINGS = 40
 _LINE_SEARCH_DOUBLINGS = 20
 _ENERGY_ROUNDING = 1e-14
+# With breaks held on creases, a line search that shortens Newton's step below this fraction stops the
+# solve: the step took elements across a crease.
+_CREASE_STEP = 1.0 / 8
 # Heights enter the energy at the Lobatto points of this many times the elements' degree: 2 cost a
 # fifth more per step and converged 10 sin(3x) four times slower than 1.5 (more Gauss-Newton steps).
 _HEIGHT_POINTS_PER_DEGREE = 1.5
@@ -79,18 +82,29 @@ def _band_layout(K: int, p: int):
     return u, rows, cols, flat.reshape(-1), n
 
 
-def curve_energy(D: np.ndarray, weights: np.ndarray, widths: np.ndarray, Xe, Ye,
-                 fine_D: np.ndarray, fine_weights: np.ndarray, Zf) -> float:
-    """The discrete energy: ``sum_k (W (D X)^2 + W (D Y)^2 + W' (D' Z)^2) / w_k`` over elements.
+def element_energies(D: np.ndarray, weights: np.ndarray, Xe, Ye, fine_D: np.ndarray, fine_weights: np.ndarray,
+                     Zf) -> np.ndarray:
+    """(K,) each element's energy at unit width: ``W (D X)^2 + W (D Y)^2 + W' (D' Z)^2``.
 
     Summed as squares of derivatives (all terms positive), not as ``X^T A X``,
     whose terms are far larger than their sum and would bury a Newton step's
     change in rounding. ``Xe``, ``Ye`` are (K, p + 1) nodal values; ``Zf`` (K, q + 1) the heights at
-    the finer points, with their own differentiation matrix and weights.
+    the finer points, with their own differentiation matrix and weights. An
+    element of width w has energy ``e / w``.
     """
     dX, dY, dZ = Xe @ D.T, Ye @ D.T, Zf @ fine_D.T
-    total = (dX * dX + dY * dY) @ weights + (dZ * dZ) @ fine_weights
-    return float((total / widths).sum())
+    return (dX * dX + dY * dY) @ weights + (dZ * dZ) @ fine_weights
+
+
+def curve_energy(energies: np.ndarray, widths: np.ndarray | None) -> float:
+    """The curve's energy from its elements' (:func:`element_energies`): at ``widths`` (K,), or at the best ones.
+
+    The best widths, ``w_k = sqrt(e_k) / sum_j sqrt(e_j)``, give ``(sum_k sqrt(e_k))^2``
+    (Cauchy-Schwarz): the squared length where each element has constant speed.
+    """
+    if widths is None:
+        return float(np.sqrt(energies).sum() ** 2)
+    return float((energies / widths).sum())
 
 
 def _cholesky_step(band: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
@@ -207,6 +221,10 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     fine_W = clenshaw_curtis(q)
     P = interpolation_matrix(p, q)
     widths = curve.widths
+    # With breaks held on creases, the widths in t are unknowns too (see the module's notes): each step
+    # takes the best ones for its nodes, so the minimum is the shortest curve, not the least energy at
+    # these widths (sliding the breaks to their lengths afterwards converged 0.85-fold a slide).
+    free_widths = bool(curve.pinned.any())
     u, rows, cols, flat, n = _band_layout(K, p)
     # Coordinates relative to the start: far from the origin (UTM metres) their differences keep every digit.
     origin = curve.nodes[0].copy()
@@ -220,15 +238,37 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         upper = np.tile([bounds[1] - origin[0], bounds[3] - origin[1]], N)
     ends = np.zeros(n, bool)
     ends[[0, 1, n - 2, n - 1]] = True
+    # Breaks held on a crease's line (curve.pins) keep that coordinate, as the ends keep both: every element
+    # then lies inside one smooth piece of the surface.
+    ends[(2 * p * np.arange(K + 1)[:, None] + np.arange(2)[None, :])[curve.pinned]] = True
     # Band entry (r, c) holds H[c - u + r, c]: its row, to zero the rows and columns of held coordinates.
     band_rows = np.arange(n)[None, :] - u + np.arange(u + 1)[:, None]
     valid = (band_rows >= 0) & (band_rows < n)
     band_rows = np.clip(band_rows, 0, n - 1)
     ends_touched = valid & (ends[band_rows] | ends[None, :])
     index = curve.element_index
-    # The plane part 2 A / w of the x-x and y-y blocks, interleaved as the local Hessians are: (K, 2p + 2, 2p + 2).
-    plane = np.zeros((K, 2 * (p + 1), 2 * (p + 1)))
-    plane[:, 0::2, 0::2] = plane[:, 1::2, 1::2] = 2.0 * A[None, :, :] / widths[:, None, None]
+
+    def plane_blocks(widths):
+        """The plane part 2 A / w of the x-x and y-y blocks, interleaved as the local Hessians are: (K, 2p + 2, 2p + 2)."""
+        plane = np.zeros((K, 2 * (p + 1), 2 * (p + 1)))
+        plane[:, 0::2, 0::2] = plane[:, 1::2, 1::2] = 2.0 * A[None, :, :] / widths[:, None, None]
+        return plane
+
+    plane = plane_blocks(widths)
+
+    def best_widths(energies):
+        return np.sqrt(energies) / np.sqrt(energies).sum()
+
+    def finished(X, Y):
+        """The curve at the nodes X, Y (relative), at the best widths where they are free."""
+        nodes = np.column_stack([X, Y]) + origin
+        if not free_widths:
+            return curve.moved(nodes)
+        Xe, Ye = X[index], Y[index]
+        widths = best_widths(element_energies(D, W, Xe, Ye, fine_D, fine_W, heights(Xe, Ye)))
+        breaks = np.r_[0.0, np.cumsum(widths)]
+        breaks[-1] = 1.0
+        return curve.moved(nodes, breaks)
 
     def heights(Xe, Ye):
         """(K, q + 1) heights at the finer points of the elements with nodal values Xe, Ye (relative).
@@ -243,14 +283,22 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         Xe, Ye = X[index], Y[index]
         xf, yf = Xe @ P.T + origin[0], Ye @ P.T + origin[1]
         Zf = evaluate_height(surface, xf, yf)
+        energies = element_energies(D, W, Xe, Ye, fine_D, fine_W, Zf)
+        energy = curve_energy(energies, None if free_widths else widths)
+        if free_widths:
+            widths = best_widths(energies)
+            plane = plane_blocks(widths)
         gx, gy = evaluate_gradient(surface, xf, yf)
         hxx, hxy, hyy = evaluate_hessian(surface, xf, yf, step=step_h)
         # A u / w = D^T (W * D u) / w: derivatives first, so that offsets in u cancel exactly.
         AX, AY = ((W * (v @ D.T)) @ D / widths[:, None] for v in (Xe, Ye))
         AZ = (fine_W * (Zf @ fine_D.T)) @ fine_D / widths[:, None]  # (K, q + 1)
+        local_gradient = np.empty((K, 2 * (p + 1)))  # interleaved as the local Hessians
+        local_gradient[:, 0::2] = 2 * (AX + (gx * AZ) @ P)
+        local_gradient[:, 1::2] = 2 * (AY + (gy * AZ) @ P)
         gradient = np.empty(n)
-        gradient[0::2] = np.bincount(index.ravel(), (2 * (AX + (gx * AZ) @ P)).ravel(), minlength=N)
-        gradient[1::2] = np.bincount(index.ravel(), (2 * (AY + (gy * AZ) @ P)).ravel(), minlength=N)
+        gradient[0::2] = np.bincount(index.ravel(), local_gradient[:, 0::2].ravel(), minlength=N)
+        gradient[1::2] = np.bincount(index.ravel(), local_gradient[:, 1::2].ravel(), minlength=N)
         # Local Hessians, node values (x, y) interleaved: Gauss-Newton 2 A / w + 2 J^T A' J / w with
         # J = [diag(dz/dx) P, diag(dz/dy) P] (the heights' Jacobian), plus the surface's curvature
         # 2 P^T diag(z_cd A' Z / w) P for each pair (c, d). Batched matrix products, one per kind.
@@ -267,13 +315,18 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         local[:, 1::2, 1::2] += yy
         local[:, 0::2, 1::2] += xy
         local[:, 1::2, 0::2] += xy
+        if free_widths:
+            # The best widths move with the nodes. Eliminated (a Schur complement, their sum fixed), they take
+            # g_k g_k^T / (2 E w_k) off each element's block (g_k its gradient, E the energy), and add
+            # G G^T / 2E, G the whole gradient (below).
+            local -= local_gradient[:, :, None] * local_gradient[:, None, :] / (2.0 * energy * widths)[:, None, None]
         held = ends.copy()
         if lower is not None:
             position = np.empty(n)
             position[0::2], position[1::2] = X, Y
             # Held: at a bound, with the descent direction -gradient pointing out of the box.
             held |= ((position <= lower) & (gradient > 0)) | ((position >= upper) & (gradient < 0))
-        touched = ends_touched if lower is None or held.sum() == 4 else valid & (held[band_rows] | held[None, :])
+        touched = ends_touched if lower is None or held.sum() == ends.sum() else valid & (held[band_rows] | held[None, :])
 
         def banded(blocks, touched=touched, held=held):
             """The global matrix of the local ``blocks``, upper banded, held coordinates' rows and columns unit."""
@@ -285,7 +338,13 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         rhs = np.where(held, 0.0, -gradient)
         # The Gauss-Newton matrix is assembled only where it is used: Newton's step failed, or is small.
         gauss_newton = lru_cache(maxsize=1)(lambda: banded(local_gn))
-        delta, newton_step, shift = _solve(banded(local), gauss_newton, rhs, first_shift)
+        if free_widths:
+            # The rank-one G G^T / 2E by Sherman-Morrison: two solves with one factorisation.
+            a = rhs / np.sqrt(2.0 * energy)
+            both, newton_step, shift = _solve(banded(local), gauss_newton, np.column_stack([rhs, a]), first_shift)
+            delta = both[:, 0] - both[:, 1] * (a @ both[:, 0]) / (1.0 + a @ both[:, 1])
+        else:
+            delta, newton_step, shift = _solve(banded(local), gauss_newton, rhs, first_shift)
         # The next step starts one shift below this one's: the Hessian changes little from step to step, and
         # trying every shift where none works cost 8 failed factorisations a step (a third of the time).
         first_shift = min(max(shift - 1, 0), len(_HESSIAN_SHIFTS) - 1)
@@ -299,7 +358,6 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             checked = _projected_move(X, Y, check, lower, upper) / scale
             if checked > xtol:
                 delta, moved = check, checked
-        energy = curve_energy(D, W, widths, Xe, Ye, fine_D, fine_W, Zf)
 
         def along(alpha):
             """The nodes a step ``alpha`` along delta, projected into the bounds, and their energy."""
@@ -307,7 +365,8 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             if lower is not None:
                 Xn, Yn = np.clip(Xn, lower[0], upper[0]), np.clip(Yn, lower[1], upper[1])
             Xne, Yne = Xn[index], Yn[index]
-            trial = curve_energy(D, W, widths, Xne, Yne, fine_D, fine_W, heights(Xne, Yne))
+            trial = curve_energy(element_energies(D, W, Xne, Yne, fine_D, fine_W, heights(Xne, Yne)),
+                                 None if free_widths else widths)
             return Xn, Yn, trial if np.isfinite(trial) else np.inf
 
         alpha = 1.0
@@ -317,7 +376,11 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
                 break
             alpha *= 0.5
         if not np.isfinite(reached):  # every trial left passable terrain: the curve stays, unsettled
-            return SpectralCurve(curve.breaks, np.column_stack([X, Y]) + origin, p), step, False
+            return finished(X, Y), step, False
+        if free_widths and alpha < _CREASE_STEP:
+            # A short step across creases: the curve has entered other cells, where its elements are no longer
+            # one polynomial piece each. Its caller cuts them there (creases.follow_creases) and solves again.
+            return finished(Xn, Yn), step, False
         if alpha == 1.0 and not newton_step and moved > xtol:  # a step small enough to stop on stays so
             # The Gauss-Newton step ignores the negative curvature that made Newton's fail: it is often
             # far too short. Longer steps are tried while they lower the energy further.
@@ -329,5 +392,5 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
                 Xn, Yn, reached = Xt, Yt, trial
         X, Y = Xn, Yn
         if moved <= xtol:
-            return SpectralCurve(curve.breaks, np.column_stack([X, Y]) + origin, p), step, True
-    return SpectralCurve(curve.breaks, np.column_stack([X, Y]) + origin, p), max_steps, False
+            return finished(X, Y), step, True
+    return finished(X, Y), max_steps, False

@@ -19,7 +19,7 @@ stays geometric in the number of unknowns on piecewise analytic terrain.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -27,7 +27,9 @@ from ..errors import SurfaceError
 from ..methods import DEFAULT_RTOL
 from ..metric import PANEL_QUADRATURE, curve_integral, gauss_legendre, piece_integrals
 from ..surfaces.check import needs_gradient_check
+from ..piecewise import creases
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_height
+from .creases import SHORTEST_ELEMENT, follow_creases
 from .curves import SpectralCurve
 from .energy import minimise_energy
 
@@ -38,6 +40,10 @@ __all__ = ["Refined", "refine", "screen", "measured", "first_curve", "ELEMENT_DE
 #: 1.83 s at 16 and 2.9 s at 18, on 10 sin(3x) 0.63 s against 0.82 s; at 10 and below the paper's
 #: scenarios took more than 30 ms (one-peak 32 ms).
 ELEMENT_DEGREE = 12
+#: The elements' degree on a surface with creases, where each element lies in one cell (a bilinear
+#: patch): elements as many as the cells crossed, each smooth, need less. On one-peak at 241 x 241 cells
+#: (807 elements) degree 12 spent 24 s of 53 in banded Cholesky factorisations.
+CELL_DEGREE = 6
 #: Elements at most: beyond this the surface is too rough along the path to resolve.
 MAX_ELEMENTS = 4096
 #: Elements at most while screening: a corridor that needs more is left to its polyline, cheaply.
@@ -74,6 +80,12 @@ _CORNERS_UNSETTLED = "the path's corners did not settle (it crosses a crease of 
 # Corners that do not settle are given finer elements this many times before they count as a crease:
 # on 100 sin(10x) they were coarse elements' corners at steep crests, gone once the elements were split.
 _CORNER_RETRIES = 1
+# Where a surface has creases, the cells a path crosses may change as Newton moves it (the breaks held on
+# their lines are then added or freed, :mod:`.creases`) at most this many times per resolution.
+_MAX_RECROSSINGS = 100
+_CROSSINGS_UNSETTLED = "the cells the path crosses did not settle (it runs along a crease of the surface)"
+# A refinement's breaks held at cells' corners are released and the curve refined again at most this often.
+_CORNER_RELEASES = 3
 # Rounds (a Newton solve, then splits or an error estimate) at most.
 _MAX_ROUNDS = 60
 # A point's placement (eps |x|), relative to the path's extent, times this bounds its rounding's effect.
@@ -214,7 +226,8 @@ def _unresolved(surface, curve: SpectralCurve, bounds, threshold: float) -> np.n
     return (curve.element_tails(heights[:, None]) / scale > threshold) | (overshoot(curve, bounds) > _bounds_slack(bounds))
 
 
-def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_elements, settle_corners=True):
+def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_elements, settle_corners=True,
+              lines=None):
     """Newton rounds, splitting the unresolved elements, until every element's tail is below ``threshold``.
 
     An element that strays outside the bounds between its nodes by more than
@@ -222,6 +235,9 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
     kink where the geodesic meets the bounds. With ``settle_corners``, a
     solved curve that turns at its breaks has them slid to their shares of
     the length (see below) and is resolved again.
+
+    On a surface with creases (``lines``) every crossing of them is a break held
+    on its line, kept so as Newton moves the curve (:func:`~.creases.follow_creases`).
 
     Returns
     -------
@@ -232,7 +248,9 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
     failure : str
         Empty, or why the curve could not be resolved within ``max_elements``.
     """
-    steps, rebreaks, since_change, last_move = 0, 0, 0, np.inf
+    steps, rebreaks, since_change, last_move, recrossings = 0, 0, 0, np.inf, 0
+    if lines is not None:
+        curve = follow_creases(curve, lines)
     while True:
         # Newton steps a few at a time, the elements checked after each few (solving moves the curve, and
         # may take it out of the bounds between nodes): unresolved ones are split at once, not after a
@@ -242,6 +260,14 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
                                                max_steps=min(_ROUND_STEPS, max_steps - since_change))
         steps += taken
         since_change += taken
+        if lines is not None:
+            followed = follow_creases(curve, lines)
+            if followed is not curve:  # it crosses other cells now: solved again on elements that follow them
+                recrossings += 1
+                if recrossings > _MAX_RECROSSINGS:
+                    return curve, steps, False, _CROSSINGS_UNSETTLED
+                curve, since_change, last_move = followed, 0, np.inf
+                continue
         unresolved = _unresolved(surface, curve, bounds, threshold)
         if unresolved.any():
             if curve.elements + int(unresolved.sum()) > max_elements:
@@ -257,7 +283,9 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
         # holds already; where the path has a corner (a crease of the surface) the corner sits at a
         # break, and moving the breaks to their lengths lets it slide to where the length is least.
         # A moved curve is resolved and checked again, like any other.
-        if not (solved and settle_corners) or curve.elements == 1 or curve.corner_angles().max() <= _CORNER_ANGLE:
+        # Held on creases, the widths are Newton's unknowns too (energy.minimise_energy): no slide is left to do.
+        if not (solved and settle_corners) or curve.elements == 1 or curve.pinned.any() or \
+                curve.corner_angles().max() <= _CORNER_ANGLE:
             return curve, steps, solved, ""
         breaks = _breaks_by_length(surface, curve)
         move = float(np.max(np.abs(breaks - curve.breaks)))
@@ -266,7 +294,7 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
         if rebreaks == _MAX_REBREAKS or move > _REBREAK_PROGRESS * last_move:
             return curve, steps, False, _CORNERS_UNSETTLED
         rebreaks, last_move = rebreaks + 1, move
-        curve, since_change = SpectralCurve(breaks, curve.nodes, curve.degree), 0
+        curve, since_change = curve.moved(curve.nodes, breaks), 0
 
 
 def _breaks_by_length(surface, curve: SpectralCurve) -> np.ndarray:
@@ -278,6 +306,22 @@ def _breaks_by_length(surface, curve: SpectralCurve) -> np.ndarray:
     breaks = np.r_[0.0, np.cumsum(per_element)] / per_element.sum()
     breaks[-1] = 1.0
     return breaks
+
+
+def _smooth_start(surface, start: SpectralCurve, bounds) -> SpectralCurve:
+    """Where the surface has creases, the start screened on its smooth twin first (``start`` otherwise).
+
+    From a lattice's path, Newton's steps cross creases all the way, and the
+    line search shortens them to nothing (on a bilinear one-peak at 61 x 61
+    the length fell 1e-11 a step); from the bicubic geodesic of the same
+    raster the cells crossed are nearly the right ones, and on one-peak it
+    converged in 25 steps. A curve already held on the creases is started from as it is.
+    """
+    twin = getattr(surface, "smooth_twin", None)
+    if twin is None or creases(surface) is None or start.pins is not None:
+        return start
+    found = screen(twin, start, bounds=bounds)
+    return start if found.reason else found.curve
 
 
 def screen(surface: Surface, start: SpectralCurve, *, bounds=None, rtol: float = 1e-5, xtol: float = 1e-5,
@@ -296,8 +340,10 @@ def screen(surface: Surface, start: SpectralCurve, *, bounds=None, rtol: float =
     """
     # Corners are left where they are: a screened curve only ranks its corridor (coarse elements turn
     # sharply at a steep crest, and sliding their breaks there need not settle), and refine() settles them.
+    start = _smooth_start(surface, start, bounds)
     curve, steps, _, failure = _resolved(surface, start, bounds, _TAIL_FACTOR * np.sqrt(rtol), xtol=xtol,
-                                         max_steps=_ROUND_STEPS, max_elements=max_elements, settle_corners=False)
+                                         max_steps=_ROUND_STEPS, max_elements=max_elements, settle_corners=False,
+                                         lines=creases(surface))
     length, _ = _measured(surface, curve, length_rtol)
     return Refined(curve, length, np.inf, curve.elements, curve.degree, (length,), steps, False, failure)
 
@@ -311,7 +357,7 @@ def refine(
     xtol: float = 1e-8,
     max_steps: int = 50,
     max_elements: int = MAX_ELEMENTS,
-    degree: int = ELEMENT_DEGREE,
+    degree: int | None = None,
 ) -> Refined:
     """Shorten a curve to the geodesic in its corridor, to ``rtol`` relative where the surface allows.
 
@@ -330,16 +376,60 @@ def refine(
         Newton steps per solve at most.
     max_elements : int
         Elements at most.
-    degree : int
+    degree : int, optional
         The elements' degree (``start`` is resampled to it); the error
-        estimate compares it with :func:`comparison_degree`.
+        estimate compares it with :func:`comparison_degree`. By default
+        :data:`ELEMENT_DEGREE`, and :data:`CELL_DEGREE` on a surface with creases.
 
     Returns
     -------
     Refined
     """
+    if degree is None:
+        degree = ELEMENT_DEGREE if creases(surface) is None else CELL_DEGREE
+    options = dict(bounds=bounds, rtol=rtol, xtol=xtol, max_steps=max_steps, max_elements=max_elements, degree=degree)
+    found = _refine_once(surface, start, **options)
+    # On creases, a break held at a cell's corner may be one the curve swept past (two crossings met there,
+    # and were joined): released, the curve is refined again, and kept where that is shorter. On an
+    # accordion raster a corner held the curve 0.09 off its geodesic, 2.4e-7 too long with an estimate of 3e-15.
+    for _ in range(_CORNER_RELEASES):
+        corners = np.flatnonzero(found.curve.pinned.all(axis=1)) if found.converged else []
+        if not len(corners):
+            break
+        again = _refine_once(surface, found.curve.without(corners), **options)
+        steps = found.steps + again.steps
+        if not (again.converged and again.length < found.length * (1.0 - found.error_estimate)):
+            return _with_corner_bound(replace(found, steps=steps))
+        found = replace(again, steps=steps, lengths=found.lengths + again.lengths)
+    return _with_corner_bound(found)
+
+
+def _with_corner_bound(found: Refined) -> Refined:
+    """The refinement with its estimate raised by what holding breaks at cells' corners may cost.
+
+    A break is held at a corner once the curve's crossings of its two lines
+    are within ``d`` (:data:`~.creases.SHORTEST_ELEMENT` of its extent) of
+    each other. Held there instead of at most d beside it, between breaks a
+    and b away, the curve is longer by at most about ``d^2 / 2 (1 / a + 1 / b)``
+    (twice that is claimed, as for the comparison): on one-peak at 241 x 241
+    cells one corner, 0.05-cell elements on either side, costs about 3e-12.
+    """
+    curve = found.curve
+    corners = np.flatnonzero(curve.pinned.all(axis=1))
+    if not found.converged or not len(corners):
+        return found
+    p = curve.degree
+    chord = np.hypot(*np.diff(curve.nodes[p * np.arange(curve.elements + 1)], axis=0).T)
+    d = SHORTEST_ELEMENT * float(np.ptp(curve.nodes, axis=0).max())
+    cost = float((0.5 * d * d * (1.0 / chord[corners - 1] + 1.0 / chord[corners])).sum())
+    return replace(found, error_estimate=found.error_estimate + _ESTIMATE_SAFETY * cost / found.length)
+
+
+def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements, degree) -> Refined:
+    """:func:`refine`, corners held as they come."""
     # A screened curve's elements were resolved at a lower degree for a coarse tolerance: halved, the
     # first comparison starts nearer the geodesic (on the paper's scenarios 2e-13 instead of 9e-12).
+    start = _smooth_start(surface, start, bounds)
     halve = start.degree < degree and 2 * start.elements <= max_elements
     curve = start.split(np.ones(start.elements, bool)) if halve else start
     curve = curve if curve.degree == degree else curve.resampled(degree)
@@ -354,9 +444,10 @@ def refine(
     # Where the refinement fails (a crease's corners, too many elements, Newton or the quadrature unsettled)
     # its last comparison bounds nothing (on 3 |sin 2x| it was half the real error): no estimate is claimed.
     trusted, corner_retries = False, 0
+    lines = creases(surface)
     for _ in range(_MAX_ROUNDS):
         curve, taken, solved, failure = _resolved(surface, curve, bounds, threshold, xtol=xtol, max_steps=max_steps,
-                                                  max_elements=max_elements)
+                                                  max_elements=max_elements, lines=lines)
         steps += taken
         if failure == _CORNERS_UNSETTLED and corner_retries < _CORNER_RETRIES and threshold > finest:
             corner_retries += 1

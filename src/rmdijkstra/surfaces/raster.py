@@ -19,8 +19,10 @@ refused (resample the raster north-up first).
 
 from __future__ import annotations
 
+import copy
 import numbers
 import warnings
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -412,6 +414,25 @@ class RasterSurface:
         the last but one), where the third derivatives jump.
         """
         return self._grid.breaklines()
+
+    @cached_property
+    def smooth_twin(self) -> "RasterSurface | None":
+        """The same raster, bicubic, where this one is bilinear (None otherwise): the geodesic's refinement
+        starts on it, where Newton's steps do not cross creases, and finishes on this one."""
+        if self.interpolation != "linear":
+            return None
+        twin = copy.copy(self)
+        grid = self._grid
+        twin.interpolation, twin._grid = "cubic", _Grid(grid.x, grid.y, grid.z, grid.invalid, "cubic")
+        return twin
+
+    @property
+    def creases(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The breaklines across which the gradient jumps: a bilinear raster's, None for the bicubic (C² there).
+
+        The geodesic holds its elements' ends on them (:mod:`rmdijkstra.geodesic.creases`).
+        """
+        return self.breaklines if self.interpolation == "linear" else None
 
     def __repr__(self) -> str:
         ny, nx = self._grid.z.shape
