@@ -66,7 +66,7 @@ def _touching(curve: SpectralCurve) -> np.ndarray:
     return touching
 
 
-def follow_creases(curve: SpectralCurve, lines) -> SpectralCurve:
+def follow_creases(curve: SpectralCurve, lines, *, flip: bool = True) -> SpectralCurve:
     """The curve with a held break at every crossing of ``lines`` and none where it only touches one.
 
     Parameters
@@ -74,6 +74,9 @@ def follow_creases(curve: SpectralCurve, lines) -> SpectralCurve:
     curve : SpectralCurve
     lines : (xs, ys)
         The creases, sorted (:func:`rmdijkstra.piecewise.creases`).
+    flip : bool
+        Whether a short element at a cell's corner may cross its two lines the
+        other way round (see :func:`_flips`); else its breaks are joined at the corner.
 
     Returns
     -------
@@ -81,7 +84,7 @@ def follow_creases(curve: SpectralCurve, lines) -> SpectralCurve:
         ``curve`` itself where nothing changed, so that the caller can tell.
     """
     extent = float(np.ptp(curve.nodes, axis=0).max())
-    joined = _joined(curve, extent)
+    joined = _joined(curve, extent, flip)
     element, s, axis, value = element_crossings(joined, lines, _CROSSING_MARGIN * extent)
     pins = joined.pins.copy() if joined.pins is not None else np.full((len(joined.breaks), 2), np.nan)
     # At an element's end the crossing is that break's: held there on that line (at a cell's corner, on both).
@@ -106,7 +109,7 @@ def follow_creases(curve: SpectralCurve, lines) -> SpectralCurve:
     return held.cut(t, added) if len(t) else held
 
 
-def _joined(curve: SpectralCurve, extent: float) -> SpectralCurve:
+def _joined(curve: SpectralCurve, extent: float, flip: bool = True) -> SpectralCurve:
     """The curve without its breaks that hold nothing: released where it only touches a line, and those of
     elements shorter than :data:`SHORTEST_ELEMENT` (``curve`` itself where there are none)."""
     if curve.elements < 2:
@@ -124,7 +127,7 @@ def _joined(curve: SpectralCurve, extent: float) -> SpectralCurve:
     for k in short.tolist():  # few, and each decision depends on the last
         if k in drop or k + 1 in drop:
             continue
-        if _flips(pins, nodes[ends], k):
+        if flip and _flips(pins, nodes[ends], k, SHORTEST_ELEMENT * extent):
             # Swept onto a cell's corner: the curve crosses the corner's two lines the other way round.
             axis = int(np.isfinite(pins[k, 1]))  # the line break k is held on; break k + 1 holds the other
             corner = np.array([0.0, 0.0])
@@ -155,7 +158,7 @@ def _joined(curve: SpectralCurve, extent: float) -> SpectralCurve:
     return held.without(np.array(sorted(drop), dtype=int)) if drop else held
 
 
-def _flips(pins: np.ndarray, ends: np.ndarray, k: int) -> bool:
+def _flips(pins: np.ndarray, ends: np.ndarray, k: int, near: float) -> bool:
     """Whether the short element k, between breaks held on a cell corner's two lines, lies in the wrong cell.
 
     The curve comes from the cell before both lines (break k - 1's side) and
@@ -164,7 +167,9 @@ def _flips(pins: np.ndarray, ends: np.ndarray, k: int) -> bool:
     from break k - 1 to break k + 2 passes the corner through one of them.
     Where that is the other cell, the curve was swept onto the corner on its
     way across, and the order is flipped; where it is this cell, the
-    geodesic passes through the corner itself, and the breaks are joined there.
+    geodesic passes through the corner itself, and the breaks are joined there;
+    so too where the chord passes within ``near`` of the corner (which way
+    round is then rounding's choice: flipped each time, the order never settled).
     """
     if k < 1 or k + 2 >= len(ends):
         return False
@@ -181,5 +186,8 @@ def _flips(pins: np.ndarray, ends: np.ndarray, k: int) -> bool:
     inside[1 - axis] = np.sign(before[1 - axis] - corner[1 - axis])
     chord = after - before
     normal = np.array([-chord[1], chord[0]])
+    side = normal @ (corner - before)
+    if abs(side) <= near * np.hypot(*chord):
+        return False
     # Moving from the corner into element k's cell goes away from the chord: it passes the other cell.
-    return bool(normal @ (corner - before) * (normal @ inside) > 0)
+    return bool(side * (normal @ inside) > 0)

@@ -83,6 +83,7 @@ _CORNER_RETRIES = 1
 # Where a surface has creases, the cells a path crosses may change as Newton moves it (the breaks held on
 # their lines are then added or freed, :mod:`.creases`) at most this many times per resolution.
 _MAX_RECROSSINGS = 100
+_FLIPPING_RECROSSINGS = 20
 _CROSSINGS_UNSETTLED = "the cells the path crosses did not settle (it runs along a crease of the surface)"
 # A refinement's breaks held at cells' corners are released and the curve refined again at most this often.
 _CORNER_RELEASES = 3
@@ -261,7 +262,10 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
         steps += taken
         since_change += taken
         if lines is not None:
-            followed = follow_creases(curve, lines)
+            # Flips at corners follow the chord's side (a guess where the metric bends the geodesic): where the
+            # cells crossed keep changing, corners are joined instead (on one-peak at 121 x 121 one flipped
+            # back and forth until the limit).
+            followed = follow_creases(curve, lines, flip=recrossings < _FLIPPING_RECROSSINGS)
             if followed is not curve:  # it crosses other cells now: solved again on elements that follow them
                 recrossings += 1
                 if recrossings > _MAX_RECROSSINGS:
