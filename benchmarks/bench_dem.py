@@ -22,9 +22,11 @@ size after imports. "apart" is the largest distance of the path from MMP's
 (from potpourri3d's where MMP did not finish), relative to the raster's
 extent: two paths in one corridor lie a few cells apart at most.
 
-A second table samples the paper's one-peak surface as rasters of 61^2,
-121^2 and 241^2 cells and prints the geodesic's error against the analytic
-geodesic and its rate of convergence (4 for the bicubic interpolant).
+Two more tables sample the paper's one-peak surface as rasters of 61^2,
+121^2 and 241^2 cells, bicubic and bilinear, and print the geodesic's error
+against the analytic geodesic, its rate of convergence (4 for the bicubic
+interpolant, 2 for the bilinear) and its own error estimate (of the
+geodesic on the interpolant).
 
 Run from the repository root::
 
@@ -211,19 +213,24 @@ def print_rows(rows) -> None:
 def convergence() -> None:
     s = rmdijkstra.scenario("one-peak")
     exact = s.plan("geodesic").length
-    print(f"\none-peak sampled as a raster (bicubic): geodesic against the analytic geodesic {exact:.12f}")
-    print(f"{'cells':>8} {'length':>18} {'rel. error':>11} {'rate':>6} {'time':>7}")
-    previous = None
-    for side in CONVERGENCE_SIDES:
-        x = np.linspace(-0.5, 10.5, side)
-        X, Y = np.meshgrid(x, x)
-        dem = rmdijkstra.RasterSurface(s.surface.height(X, Y), x=x, y=x)
-        began = time.perf_counter()
-        r = rmdijkstra.plan(dem, s.start, s.goal, method="geodesic")
-        error = abs(r.length - exact) / exact
-        rate = "" if previous is None else f"{np.log2(previous / error):.2f}"
-        print(f"{side:>5}^2 {r.length:>18.12f} {error:>11.2e} {rate:>6} {time.perf_counter() - began:>6.2f}s")
-        previous = error
+    for interpolation, expected in (("cubic", 4), ("linear", 2)):
+        print(f"\none-peak sampled as a raster ({interpolation}, expected rate {expected}): geodesic against the "
+              f"analytic geodesic {exact:.12f}")
+        print(f"{'cells':>8} {'length':>18} {'rel. error':>11} {'rate':>6} {'estimate':>9} {'converged':>9} "
+              f"{'time':>7}")
+        previous = None
+        for side in CONVERGENCE_SIDES:
+            x = np.linspace(-0.5, 10.5, side)
+            X, Y = np.meshgrid(x, x)
+            dem = rmdijkstra.RasterSurface(s.surface.height(X, Y), x=x, y=x, interpolation=interpolation)
+            began = time.perf_counter()
+            r = rmdijkstra.plan(dem, s.start, s.goal, method="geodesic")
+            took = time.perf_counter() - began
+            error = abs(r.length - exact) / exact
+            rate = "" if previous is None else f"{np.log2(previous / error):.2f}"
+            print(f"{side:>5}^2 {r.length:>18.12f} {error:>11.2e} {rate:>6} {r.error_estimate:>9.1e} "
+                  f"{str(r.diagnostics['converged']):>9} {took:>6.2f}s")
+            previous = error
 
 
 def verdict(rows) -> None:
