@@ -8,15 +8,21 @@ crossing is made a break whose node is held on its line (the
 :class:`~rmdijkstra.geodesic.curves.SpectralCurve`'s ``pins``) and slides
 along it only: each element then lies in one cell, where the surface is a
 single polynomial, and Newton's method on the energy converges as on smooth
-terrain. Breaks slid to their shares of the length (the refinement's corner
-step) make the energy's minimiser the shortest curve through the cells.
+terrain. The elements' widths in t are Newton's unknowns too
+(:func:`~rmdijkstra.geodesic.energy.minimise_energy`), so that its minimum
+is the shortest curve through the cells, not the least energy at fixed widths.
 
 As Newton moves the curve the cells it crosses may change: it may cross a
 line inside an element (it passed a cell's corner, or bulged into the next
 cell), or touch a line at a held break without crossing it (both
 neighbouring elements on one side). :func:`follow_creases` adds a held
 break at each new crossing and frees the touching ones, and the refinement
-solves again.
+solves again. Where the curve reaches a cell's corner, the element between
+its two crossings there shrinks to nothing: either it crosses the two lines
+the other way round (the order is flipped), or it passes through the corner
+itself (one break is held there, on both lines; the refinement releases it
+once converged, to see whether it was only swept there, and adds what
+holding it may cost to its estimate).
 """
 
 from __future__ import annotations

@@ -22,6 +22,17 @@ gradient pushes outwards is held there, the others take a Newton step, and
 the line search projects back into the box. Elements lying along the bounds
 are then exactly on them, and the kink where a geodesic meets the bounds is
 resolved by splitting elements there (the caller's loop).
+
+Breaks held on a bilinear raster's lines (:mod:`rmdijkstra.geodesic.creases`)
+hold one coordinate each, as the ends hold both. There the energy at fixed
+widths is least where each element's speed is its share of the length only
+if the widths are those shares, so the widths become unknowns: each step
+takes the best ones for its nodes, ``w_k = sqrt(e_k) / sum sqrt(e_j)`` (e_k
+an element's energy at unit width), where the energy is
+``(sum sqrt(e_k))^2``, the squared length. Eliminating them (a Schur
+complement, their sum fixed) changes the Hessian by a rank-one term per
+element, kept in the band, and one for the whole curve, solved by
+Sherman-Morrison.
 """
 
 from __future__ import annotations
@@ -221,7 +232,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     fine_W = clenshaw_curtis(q)
     P = interpolation_matrix(p, q)
     widths = curve.widths
-    # With breaks held on creases, the widths in t are unknowns too (see the module's notes): each step
+    # With breaks held on creases, the widths in t are unknowns too (see the module's docstring): each step
     # takes the best ones for its nodes, so the minimum is the shortest curve, not the least energy at
     # these widths (sliding the breaks to their lengths afterwards converged 0.85-fold a slide).
     free_widths = bool(curve.pinned.any())

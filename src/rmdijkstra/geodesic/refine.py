@@ -26,8 +26,8 @@ import numpy as np
 from ..errors import SurfaceError
 from ..methods import DEFAULT_RTOL
 from ..metric import PANEL_QUADRATURE, curve_integral, gauss_legendre, piece_integrals
-from ..surfaces.check import needs_gradient_check
 from ..piecewise import creases
+from ..surfaces.check import needs_gradient_check
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_height
 from .creases import SHORTEST_ELEMENT, follow_creases
 from .curves import SpectralCurve
@@ -83,6 +83,7 @@ _CORNER_RETRIES = 1
 # Where a surface has creases, the cells a path crosses may change as Newton moves it (the breaks held on
 # their lines are then added or freed, :mod:`.creases`) at most this many times per resolution.
 _MAX_RECROSSINGS = 100
+# After this many, corners are joined rather than flipped (creases.follow_creases).
 _FLIPPING_RECROSSINGS = 20
 _CROSSINGS_UNSETTLED = "the cells the path crosses did not settle (it runs along a crease of the surface)"
 # A refinement's breaks held at cells' corners are released and the curve refined again at most this often.
