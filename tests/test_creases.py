@@ -57,23 +57,6 @@ def test_the_geodesic_agrees_with_the_lattice_on_an_accordion_and_is_shorter():
     assert lattice.length == pytest.approx(geodesic.length, rel=2e-2)
 
 
-def test_the_geodesic_on_a_bilinear_peak_converges_at_the_bilinear_rate():
-    s = rmdijkstra.scenario("one-peak")
-    exact = s.plan("geodesic").length
-    errors = []
-    for n in (31, 61, 121):
-        x = np.linspace(-0.5, 10.5, n)
-        X, Y = np.meshgrid(x, x)
-        dem = RasterSurface(s.surface.height(X, Y), x=x, y=x, interpolation="linear")
-        result = rmdijkstra.plan(dem, s.start, s.goal, method="geodesic")
-        assert result.diagnostics["converged"], result.diagnostics["reason"]
-        assert result.error_estimate < 1e-10
-        errors.append(abs(result.length - exact) / exact)
-    rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    # h^2: measured 1.91 and 1.97 (3.5e-4, 9.3e-5, 2.4e-5); the bicubic's is 4.
-    assert np.all(rates > 1.8) and np.all(rates < 2.2), (errors, rates)
-
-
 def test_bilinear_lengths_lie_between_the_bicubic_and_the_lattice_on_one_peak():
     s = rmdijkstra.scenario("one-peak")
     x = np.linspace(-0.5, 10.5, 61)

@@ -129,19 +129,23 @@ def test_every_method_on_a_plane_raster_gives_the_plane_length(interpolation, me
     assert exact * (1 - 1e-12) <= result.length <= exact * (1 + tolerance)
 
 
-def test_the_geodesic_on_a_sampled_peak_converges_at_the_bicubic_rate():
+@pytest.mark.parametrize("interpolation, rate, slack", [("cubic", 4.0, 0.3), ("linear", 2.0, 0.2)])
+def test_the_geodesic_on_a_sampled_peak_converges_at_the_interpolants_rate(interpolation, rate, slack):
     s = rmdijkstra.scenario("one-peak")
     exact = s.plan("geodesic").length
     errors = []
     for n in (31, 61, 121):
         x = np.linspace(-0.5, 10.5, n)
         X, Y = np.meshgrid(x, x)
-        result = rmdijkstra.plan(RasterSurface(s.surface.height(X, Y), x=x, y=x), s.start, s.goal, method="geodesic")
-        assert result.diagnostics["converged"]
+        dem = RasterSurface(s.surface.height(X, Y), x=x, y=x, interpolation=interpolation)
+        result = rmdijkstra.plan(dem, s.start, s.goal, method="geodesic")
+        assert result.diagnostics["converged"], result.diagnostics["reason"]
+        assert result.error_estimate < 1e-10
         errors.append(abs(result.length - exact) / exact)
     rates = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    # h^4: measured 4.06 and 4.02 (1.2e-6, 7.2e-8, 4.5e-9).
-    assert np.all(rates > 3.8) and np.all(rates < 4.3), (errors, rates)
+    # Bicubic h^4: measured 4.06 and 4.02 (1.2e-6, 7.2e-8, 4.5e-9); bilinear h^2 (its elements' ends held on
+    # the cell lines): 1.91 and 1.97 (3.5e-4, 9.3e-5, 2.4e-5).
+    assert np.all(np.abs(rates - rate) < slack), (errors, rates)
 
 
 def wall_raster(interpolation="cubic"):
