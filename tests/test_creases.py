@@ -70,6 +70,35 @@ def test_bilinear_lengths_lie_between_the_bicubic_and_the_lattice_on_one_peak():
     assert linear.length == pytest.approx(s.plan("geodesic").length, rel=2e-4)
 
 
+def rough_hills(seed: int) -> RasterSurface:
+    """A 41 x 41 bilinear raster of 8 hills, 5-40 m high over 400 m, with 0.5 m of noise per cell."""
+    rng = np.random.default_rng(seed)
+    x = np.linspace(0.0, 400.0, 41)
+    X, Y = np.meshgrid(x, x)
+    z = sum(rng.uniform(5, 40) * np.exp(-((X - rng.uniform(0, 400)) ** 2 + (Y - rng.uniform(0, 400)) ** 2)
+                                         / (2 * rng.uniform(20, 80) ** 2)) for _ in range(8))
+    return RasterSurface(z + rng.normal(0.0, 0.5, z.shape), x=x, y=x, interpolation="linear")
+
+
+def test_the_geodesic_on_rough_bilinear_terrain_is_the_same_from_other_starts():
+    from rmdijkstra.geodesic.refine import first_curve, refine
+
+    dem = rough_hills(1)
+    found = rmdijkstra.plan(dem, (15.0, 22.0), (385.0, 371.0), method="geodesic")
+    # Before a split element's breaks kept their shares of its run, Newton never settled here (the length
+    # had, to 1e-15): 724 solves, 12.6 s, and a curve 2.8e-5 too long.
+    assert found.diagnostics["converged"], found.diagnostics["reason"]
+    assert found.length < rmdijkstra.plan(dem, (15.0, 22.0), (385.0, 371.0), graph="lattice").length
+    t = np.linspace(0.0, 1.0, 200)
+    points = found.smooth_curve(t)
+    tangent = np.gradient(points, axis=0)
+    normal = np.column_stack([-tangent[:, 1], tangent[:, 0]]) / np.hypot(*tangent.T)[:, None]
+    for shift in (-3.0, 3.0):  # metres sideways, the middle most: a start crossing other cells
+        again = refine(dem, first_curve(points + shift * np.sin(np.pi * t)[:, None] * normal), bounds=dem.bounds)
+        assert again.converged
+        assert again.length == pytest.approx(found.length, rel=max(found.error_estimate, again.error_estimate, 1e-13))
+
+
 # -- holding breaks on the creases --------------------------------------------------------------------------
 
 LINES = (np.arange(1.0, 10.0), np.arange(1.0, 8.0))

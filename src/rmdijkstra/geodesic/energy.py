@@ -236,6 +236,15 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     # takes the best ones for its nodes, so the minimum is the shortest curve, not the least energy at
     # these widths (sliding the breaks to their lengths afterwards converged 0.85-fold a slide).
     free_widths = bool(curve.pinned.any())
+    # Between two held breaks (a run), the breaks that hold nothing (splits) keep their shares of the run's
+    # width: each element's width free, sliding such a break along the curve changes nothing, and Newton's
+    # steps there never shrank (on rough bilinear terrain the length had settled to 1e-15 while 724 solves
+    # did not). Runs of one element, the most, keep their rank-one terms in the band; longer ones are
+    # solved with Woodbury's identity.
+    run = np.r_[0, np.cumsum(curve.pinned.any(axis=1)[1:-1])]  # (K,) the run each element lies in
+    shares = widths / np.bincount(run, widths)[run]
+    long_runs = np.flatnonzero(np.bincount(run) > 1)
+    alone = np.bincount(run)[run] == 1  # (K,) elements that are a run by themselves
     u, rows, cols, flat, n = _band_layout(K, p)
     # Coordinates relative to the start: far from the origin (UTM metres) their differences keep every digit.
     origin = curve.nodes[0].copy()
@@ -267,8 +276,13 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
 
     plane = plane_blocks(widths)
 
+    def run_energies(energies):
+        """(runs,) each run's energy at unit width, its elements at their shares."""
+        return np.bincount(run, energies / shares)
+
     def best_widths(energies):
-        return np.sqrt(energies) / np.sqrt(energies).sum()
+        roots = np.sqrt(run_energies(energies))
+        return shares * (roots / roots.sum())[run]
 
     def finished(X, Y):
         """The curve at the nodes X, Y (relative), at the best widths where they are free."""
@@ -295,7 +309,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         xf, yf = Xe @ P.T + origin[0], Ye @ P.T + origin[1]
         Zf = evaluate_height(surface, xf, yf)
         energies = element_energies(D, W, Xe, Ye, fine_D, fine_W, Zf)
-        energy = curve_energy(energies, None if free_widths else widths)
+        energy = curve_energy(run_energies(energies), None) if free_widths else curve_energy(energies, widths)
         if free_widths:
             widths = best_widths(energies)
             plane = plane_blocks(widths)
@@ -328,9 +342,10 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         local[:, 1::2, 0::2] += xy
         if free_widths:
             # The best widths move with the nodes. Eliminated (a Schur complement, their sum fixed), they take
-            # g_k g_k^T / (2 E w_k) off each element's block (g_k its gradient, E the energy), and add
-            # G G^T / 2E, G the whole gradient (below).
-            local -= local_gradient[:, :, None] * local_gradient[:, None, :] / (2.0 * energy * widths)[:, None, None]
+            # g_r g_r^T / (2 E w_r) off for each run r (g_r its gradient, w_r its width, E the energy), and
+            # add G G^T / 2E, G the whole gradient (below). A run of one element keeps its term in the band.
+            local[alone] -= (local_gradient[alone, :, None] * local_gradient[alone, None, :]
+                             / (2.0 * energy * widths[alone])[:, None, None])
         held = ends.copy()
         if lower is not None:
             position = np.empty(n)
@@ -350,10 +365,24 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         # The Gauss-Newton matrix is assembled only where it is used: Newton's step failed, or is small.
         gauss_newton = lru_cache(maxsize=1)(lambda: banded(local_gn))
         if free_widths:
-            # The rank-one G G^T / 2E by Sherman-Morrison: two solves with one factorisation.
-            a = rhs / np.sqrt(2.0 * energy)
-            both, newton_step, shift = _solve(banded(local), gauss_newton, np.column_stack([rhs, a]), first_shift)
-            delta = both[:, 0] - both[:, 1] * (a @ both[:, 0]) / (1.0 + a @ both[:, 1])
+            # The rank-one terms outside the band, + G G^T / 2E and - g_r g_r^T / (2 E w_r) for the longer
+            # runs, by Woodbury's identity: one factorisation, a solve for each.
+            terms = [rhs / np.sqrt(2.0 * energy)]
+            for r in long_runs:  # few: runs are split elements between two crossings
+                members = np.flatnonzero(run == r)
+                vector = np.zeros(n)
+                for c in (0, 1):
+                    vector[c::2] = np.bincount(index[members].ravel(), local_gradient[members, c::2].ravel(),
+                                               minlength=N)
+                terms.append(np.where(held, 0.0, vector) / np.sqrt(2.0 * energy * widths[members].sum()))
+            V = np.column_stack(terms)
+            signs = np.r_[1.0, -np.ones(len(long_runs))]
+            solved_all, newton_step, shift = _solve(banded(local), gauss_newton, np.column_stack([rhs, V]),
+                                                    first_shift)
+            y, Z = solved_all[:, 0], solved_all[:, 1:]
+            if not newton_step:  # the Gauss-Newton matrix, definite: only its definite rank-one term
+                V, Z, signs = V[:, :1], Z[:, :1], signs[:1]
+            delta = y - Z @ np.linalg.solve(np.diag(signs) + V.T @ Z, V.T @ y)
         else:
             delta, newton_step, shift = _solve(banded(local), gauss_newton, rhs, first_shift)
         # The next step starts one shift below this one's: the Hessian changes little from step to step, and
@@ -376,8 +405,8 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             if lower is not None:
                 Xn, Yn = np.clip(Xn, lower[0], upper[0]), np.clip(Yn, lower[1], upper[1])
             Xne, Yne = Xn[index], Yn[index]
-            trial = curve_energy(element_energies(D, W, Xne, Yne, fine_D, fine_W, heights(Xne, Yne)),
-                                 None if free_widths else widths)
+            energies = element_energies(D, W, Xne, Yne, fine_D, fine_W, heights(Xne, Yne))
+            trial = curve_energy(run_energies(energies), None) if free_widths else curve_energy(energies, widths)
             return Xn, Yn, trial if np.isfinite(trial) else np.inf
 
         alpha = 1.0

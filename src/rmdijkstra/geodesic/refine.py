@@ -84,10 +84,13 @@ _CORNER_RETRIES = 1
 # their lines are then added or freed, :mod:`.creases`) at most this many times per resolution.
 _MAX_RECROSSINGS = 100
 # After this many, corners are joined rather than flipped (creases.follow_creases).
-_FLIPPING_RECROSSINGS = 20
+_FLIPPING_RECROSSINGS = 50
 _CROSSINGS_UNSETTLED = "the cells the path crosses did not settle (it runs along a crease of the surface)"
-# A refinement's breaks held at cells' corners are released and the curve refined again at most this often.
-_CORNER_RELEASES = 3
+# A refinement's breaks held at cells' corners are released and the curve refined again at most this often
+# (each time it is kept only where shorter).
+_CORNER_RELEASES = 12
+_CORNERS_HELD = ("breaks held at cells' corners kept shortening the path when released: another may still hold it "
+                 "(a bilinear raster's corners, swept past while the refinement moved the path)")
 # Rounds (a Newton solve, then splits or an error estimate) at most.
 _MAX_ROUNDS = 60
 # A point's placement (eps |x|), relative to the path's extent, times this bounds its rounding's effect.
@@ -400,12 +403,15 @@ def refine(
     for _ in range(_CORNER_RELEASES):
         corners = np.flatnonzero(found.curve.pinned.all(axis=1)) if found.converged else []
         if not len(corners):
-            break
+            return _with_corner_bound(found)
         again = _refine_once(surface, found.curve.without(corners), **options)
         steps = found.steps + again.steps
         if not (again.converged and again.length < found.length * (1.0 - found.error_estimate)):
             return _with_corner_bound(replace(found, steps=steps))
         found = replace(again, steps=steps, lengths=found.lengths + again.lengths)
+    if found.converged and found.curve.pinned.all(axis=1).any():
+        # Still shorter at the last release: another corner may hold it, and no estimate is claimed.
+        return replace(found, converged=False, error_estimate=np.inf, reason=_CORNERS_HELD)
     return _with_corner_bound(found)
 
 
