@@ -580,6 +580,34 @@ def test_bounds_on_a_geographic_raster_are_longitudes_and_latitudes():
         planner.query((-123.9, 47.5), (-122.6, 47.6))
 
 
+@needs_pyproj
+@pytest.mark.parametrize("south, cells", [(48.0, 26), (65.0, 60)])
+def test_every_point_of_a_geographic_raster_can_be_planned_from(south, cells):
+    # Its outline's sides are curves in the plane: the plane grid holds the whole outline, its cells beyond
+    # it no-data but for a band at the outline's heights. Inside the largest plane rectangle only (before),
+    # 97.8 % and 97.1 % of these points were refused-free, and 96.5 % of topobathy's.
+    lon, lat = np.linspace(10.0, 12.0, cells), np.linspace(south, south + 1.0, cells)
+    dem = RasterSurface(np.add.outer(np.sin(3 * lat), np.cos(2 * lon)) * 100, x=lon, y=lat, crs="EPSG:4326")
+    L, B = np.meshgrid(np.linspace(lon[0], lon[-1], 121), np.linspace(lat[0], lat[-1], 121))
+    x, y = dem.frame.to_plane(L.ravel(), B.ravel())
+    xmin, xmax, ymin, ymax = dem.bounds
+    assert x.min() >= xmin and x.max() <= xmax and y.min() >= ymin and y.max() <= ymax
+    assert dem.passable(x, y).all()
+    corner = (lon[0] + 1e-6, lat[-1] - 1e-6)  # the outline's corner, outside the largest inner rectangle
+    route = rmdijkstra.plan(dem, corner, (11.0, south + 0.5), graph="lattice")
+    assert np.allclose(dem.from_plane(*route.vertices[0]), corner, atol=1e-9)
+
+
+@needs_pyproj
+def test_a_point_beyond_a_geographic_rasters_cells_is_outside_it_not_on_no_data():
+    lon, lat = np.linspace(10.0, 12.0, 21), np.linspace(60.0, 61.0, 11)
+    dem = RasterSurface(np.zeros((11, 21)), x=lon, y=lat, crs="EPSG:4326")
+    # Its cells reach half a cell (0.05 degrees) beyond the centres: 0.04 is on it, 0.06 is not.
+    rmdijkstra.plan(dem, (9.96, 60.5), (11.0, 60.5), graph="lattice")
+    with pytest.raises(InvalidValueError, match=r"start \(9.94, 60.5\) \(longitude, latitude\) is outside the raster"):
+        rmdijkstra.plan(dem, (9.94, 60.5), (11.0, 60.5), graph="lattice")
+
+
 def test_a_length_that_cannot_converge_on_a_raster_stops_unconverged(monkeypatch):
     from rmdijkstra import piecewise
     from rmdijkstra.geodesic.curves import SpectralCurve
@@ -671,10 +699,11 @@ def test_a_distance_field_on_a_raster_with_no_data_plots():
 def test_a_geographic_rasters_own_corner_is_a_valid_goal():
     lon, lat = np.linspace(10.0, 10.5, 26), np.linspace(45.0, 45.5, 26)
     dem = RasterSurface(np.zeros((26, 26)), x=lon, y=lat, crs="EPSG:4326")
-    xmin, xmax, ymin, ymax = dem.bounds
-    corner = tuple(float(v) for v in dem.from_plane(xmax, ymax))  # back to the plane it is off by rounding
-    result = rmdijkstra.plan(dem, tuple(float(v) for v in dem.from_plane(xmin, ymin)), corner, samples=0)
-    assert result.length == pytest.approx(math.hypot(xmax - xmin, ymax - ymin), rel=1e-9)
+    # Its cells' own corner, half a cell beyond the centres: through the projection it is off by rounding.
+    start, corner = (lon[0], lat[0]), (lon[-1] + 0.01, lat[-1] + 0.01)
+    result = rmdijkstra.plan(dem, start, corner, samples=0)
+    (x0, x1), (y0, y1) = dem.frame.to_plane(np.array([start[0], corner[0]]), np.array([start[1], corner[1]]))
+    assert result.length == pytest.approx(math.hypot(x1 - x0, y1 - y0), rel=1e-9)
 
 
 @needs_pyproj

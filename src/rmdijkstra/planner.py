@@ -144,6 +144,15 @@ def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
                 raise
             raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) (longitude, latitude) is outside "
                                     f"the raster's extent") from None
+    footprint = getattr(surface, "footprint", None)
+    if footprint is not None and point is not given:
+        # The plane rectangle holds the raster's outline and more (its sides are curves in the plane).
+        lon, lat = (float(v) for v in frame.from_plane(point[0], point[1]))
+        lon0, lon1, lat0, lat1 = footprint
+        slack = _PROJECTION_ROUNDING * max(lon1 - lon0, lat1 - lat0)
+        if not (lon0 - slack <= lon <= lon1 + slack and lat0 - slack <= lat <= lat1 + slack):
+            raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) (longitude, latitude) is outside "
+                                    f"the raster's extent")
     if _first_impassable(surface, point[None]) is not None:
         raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) {_ON_NO_DATA}")
     return point

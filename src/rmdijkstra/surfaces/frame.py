@@ -186,6 +186,23 @@ class CoordinateFrame:
         north = self.to_plane(along_lon, np.full_like(s, lat1))[1]
         return float(west.max()), float(east.min()), float(south.max()), float(north.min())
 
+    def outer_rectangle(self, box) -> tuple[float, float, float, float]:
+        """The smallest plane rectangle ``(xmin, xmax, ymin, ymax)`` holding a ``(lon0, lon1, lat0, lat1)`` box.
+
+        Each side is the outermost point of its side of the box (sampled as in
+        :meth:`inner_rectangle`). For a projected frame, the box itself.
+        """
+        lon0, lon1, lat0, lat1 = (float(v) for v in box)
+        if not self.geographic:
+            return lon0, lon1, lat0, lat1
+        s = np.linspace(0.0, 1.0, _OUTLINE_SAMPLES)
+        along_lat, along_lon = lat0 + s * (lat1 - lat0), lon0 + s * (lon1 - lon0)
+        west = self.to_plane(np.full_like(s, lon0), along_lat)[0]
+        east = self.to_plane(np.full_like(s, lon1), along_lat)[0]
+        south = self.to_plane(along_lon, np.full_like(s, lat0))[1]
+        north = self.to_plane(along_lon, np.full_like(s, lat1))[1]
+        return float(west.min()), float(east.max()), float(south.min()), float(north.max())
+
     def elevation_in_metres(self, z) -> np.ndarray:
         """Heights of the planner's surface (in the plane's unit) in metres."""
         return np.asarray(z, dtype=float) * self.metres_per_unit

@@ -227,15 +227,21 @@ class _Grid:
 
 
 def _plane_rectangle(source: _Grid, frame: CoordinateFrame):
-    """The largest axis-parallel plane rectangle inside a geographic raster's outline, and its cell sizes in the plane."""
+    """The plane rectangle holding a geographic raster's cells (half a cell past the outermost centres),
+    and its cell sizes in the plane."""
     lon, lat = source.x, source.y
-    rectangle = frame.inner_rectangle((lon[0], lon[-1], lat[0], lat[-1]))
+    half_lon, half_lat = 0.5 * np.min(np.diff(lon)), 0.5 * np.min(np.diff(lat))
+    rectangle = frame.outer_rectangle((lon[0] - half_lon, lon[-1] + half_lon, lat[0] - half_lat, lat[-1] + half_lat))
     # The plane cell: the raster's smallest cell in metres, at the latitude farthest from the equator.
     polar = lat[np.argmax(np.abs(lat))]
     row_x = frame.to_plane(lon, np.full_like(lon, polar))[0]
     middle = lon[len(lon) // 2]
     column_y = frame.to_plane(np.full_like(lat, middle), lat)[1]
-    return rectangle, float(np.min(np.abs(np.diff(row_x)))), float(np.min(np.abs(np.diff(column_y))))
+    dx, dy = float(np.min(np.abs(np.diff(row_x)))), float(np.min(np.abs(np.diff(column_y))))
+    # The outline is sampled: between its samples it bows out by millimetres, which this much more holds.
+    xmin, xmax, ymin, ymax = rectangle
+    pad_x, pad_y = _OUTLINE_PAD * dx, _OUTLINE_PAD * dy
+    return (xmin - pad_x, xmax + pad_x, ymin - pad_y, ymax + pad_y), dx, dy
 
 
 def _warn_if_distorted(grid: _Grid) -> None:
@@ -253,6 +259,13 @@ def _warn_if_distorted(grid: _Grid) -> None:
                       stacklevel=warning_level())
 
 
+# A geographic raster's plane grid keeps heights this many of its cells beyond its outermost centres (its
+# cells reach half a cell past them): a plane cell on its edge has its four centres within 1.5 cells.
+_OUTLINE_BAND = 1.5
+# The plane rectangle is this many plane cells wider than the sampled outline of the raster's cells.
+_OUTLINE_PAD = 1e-3
+
+
 def _resampled(source: _Grid, frame: CoordinateFrame, interpolation: str) -> _Grid:
     """A geographic raster's grid resampled onto a plane grid of about its own cell size, in the local projection."""
     (xmin, xmax, ymin, ymax), dx, dy = _plane_rectangle(source, frame)
@@ -260,11 +273,17 @@ def _resampled(source: _Grid, frame: CoordinateFrame, interpolation: str) -> _Gr
     x, y = np.linspace(xmin, xmax, nx), np.linspace(ymin, ymax, ny)
     X, Y = np.meshgrid(x, y)
     lon, lat = frame.from_plane(X.ravel(), Y.ravel())
-    # The rectangle lies inside the outline up to rounding: its edge points are clamped onto the raster.
+    # The rectangle holds the outline, whose sides are curves in the plane: its points beyond them are
+    # no-data, but for a band of _OUTLINE_BAND of the raster's cells, which take the height at the outline
+    # (clamped onto it). Without the band every plane cell straddling the outline would touch no-data,
+    # and points just inside it would be refused.
+    cell_lon, cell_lat = np.min(np.abs(np.diff(source.x))), np.min(np.abs(np.diff(source.y)))
+    beyond = np.maximum(np.maximum(source.x[0] - lon, lon - source.x[-1]) / cell_lon,
+                        np.maximum(source.y[0] - lat, lat - source.y[-1]) / cell_lat)
     lon = np.clip(lon, source.x[0], source.x[-1])
     lat = np.clip(lat, source.y[0], source.y[-1])
     z = source.evaluate(lon, lat, [(0, 0)])[0].reshape(ny, nx)
-    invalid = ~np.isfinite(z)
+    invalid = ~np.isfinite(z) | (beyond.reshape(ny, nx) > _OUTLINE_BAND)
     return _Grid(x, y, _filled(np.where(invalid, 0.0, z), invalid), invalid, interpolation)
 
 
@@ -370,8 +389,12 @@ class RasterSurface:
             self.frame = CoordinateFrame(self.crs, local_projection(self.crs, lon0, lat0), wraps=bool(xs[-1] > 180.0))
             grid = _resampled(grid, self.frame, self.interpolation)
             _warn_if_distorted(grid)
+            # The raster's own area in its longitudes and latitudes: its cells reach half a cell past the centres.
+            half_lon, half_lat = 0.5 * np.min(np.diff(xs)), 0.5 * np.min(np.diff(ys))
+            self.footprint = (xs[0] - half_lon, xs[-1] + half_lon, ys[0] - half_lat, ys[-1] + half_lat)
         else:
             self.frame = CoordinateFrame(self.crs)
+            self.footprint = None
         scale = vertical / self.frame.metres_per_unit  # heights in the plane's unit
         if scale != 1.0:
             grid = _Grid(grid.x, grid.y, grid.z * scale, grid.invalid, self.interpolation)
