@@ -99,14 +99,23 @@ def raster(name: str):
 
 
 def mesh(dem):
-    """Vertices (x, y, z) at the cell centres and two triangles per cell."""
+    """Vertices (x, y, z) at the cell centres with data, two triangles per cell of them, and each centre's vertex.
+
+    A geographic raster's plane grid holds no-data beyond its outline: those centres and their
+    triangles are left out (potpourri3d crashed on NaN heights), and ``lookup`` (ny * nx,) gives every
+    centre's vertex (-1 for none).
+    """
     X, Y = np.meshgrid(dem.x, dem.y)
     V = np.column_stack([X.ravel(), Y.ravel(), dem.elevation.ravel()])
     ny, nx = X.shape
     index = np.arange(nx * ny).reshape(ny, nx)
     a, b, c, d = index[:-1, :-1].ravel(), index[:-1, 1:].ravel(), index[1:, 1:].ravel(), index[1:, :-1].ravel()
-    F = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])]).astype(np.int32)
-    return V, F
+    F = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    F = F[np.isfinite(V[:, 2])[F].all(axis=1)]
+    used = np.unique(F)
+    lookup = np.full(len(V), -1)
+    lookup[used] = np.arange(len(used))
+    return V[used], lookup[F].astype(np.int32), lookup
 
 
 def given(dem, point):
@@ -114,8 +123,8 @@ def given(dem, point):
     return tuple(float(v) for v in dem.from_plane(*point))
 
 
-def vertex(dem, point) -> int:
-    return int(np.argmin(np.abs(dem.y - point[1]))) * len(dem.x) + int(np.argmin(np.abs(dem.x - point[0])))
+def vertex(dem, point, lookup) -> int:
+    return int(lookup[int(np.argmin(np.abs(dem.y - point[1]))) * len(dem.x) + int(np.argmin(np.abs(dem.x - point[0])))])
 
 
 def _worker(conn, name: str, how: str) -> None:
@@ -123,8 +132,8 @@ def _worker(conn, name: str, how: str) -> None:
     try:
         dem, (start, goal) = raster(name)
         if how in ("mmp", "pp3d"):
-            V, F = mesh(dem)
-            i0, i1 = vertex(dem, start), vertex(dem, goal)
+            V, F, lookup = mesh(dem)
+            i0, i1 = vertex(dem, start, lookup), vertex(dem, goal, lookup)
             if how == "mmp":
                 import pygeodesic.geodesic as geodesic
             else:
