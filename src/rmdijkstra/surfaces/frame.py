@@ -175,15 +175,9 @@ class CoordinateFrame:
         the rectangle is the innermost point of its side of the box (sampled at
         :data:`_OUTLINE_SAMPLES` points). For a projected frame, the box itself.
         """
-        lon0, lon1, lat0, lat1 = (float(v) for v in box)
         if not self.geographic:
-            return lon0, lon1, lat0, lat1
-        s = np.linspace(0.0, 1.0, _OUTLINE_SAMPLES)
-        along_lat, along_lon = lat0 + s * (lat1 - lat0), lon0 + s * (lon1 - lon0)
-        west = self.to_plane(np.full_like(s, lon0), along_lat)[0]
-        east = self.to_plane(np.full_like(s, lon1), along_lat)[0]
-        south = self.to_plane(along_lon, np.full_like(s, lat0))[1]
-        north = self.to_plane(along_lon, np.full_like(s, lat1))[1]
+            return tuple(float(v) for v in box)
+        west, east, south, north = self._outline(box)
         return float(west.max()), float(east.min()), float(south.max()), float(north.min())
 
     def outer_rectangle(self, box) -> tuple[float, float, float, float]:
@@ -192,16 +186,21 @@ class CoordinateFrame:
         Each side is the outermost point of its side of the box (sampled as in
         :meth:`inner_rectangle`). For a projected frame, the box itself.
         """
-        lon0, lon1, lat0, lat1 = (float(v) for v in box)
         if not self.geographic:
-            return lon0, lon1, lat0, lat1
+            return tuple(float(v) for v in box)
+        west, east, south, north = self._outline(box)
+        return float(west.min()), float(east.max()), float(south.min()), float(north.max())
+
+    def _outline(self, box):
+        """The plane x of the box's west and east sides and y of its south and north, each (_OUTLINE_SAMPLES,)."""
+        lon0, lon1, lat0, lat1 = (float(v) for v in box)
         s = np.linspace(0.0, 1.0, _OUTLINE_SAMPLES)
         along_lat, along_lon = lat0 + s * (lat1 - lat0), lon0 + s * (lon1 - lon0)
         west = self.to_plane(np.full_like(s, lon0), along_lat)[0]
         east = self.to_plane(np.full_like(s, lon1), along_lat)[0]
         south = self.to_plane(along_lon, np.full_like(s, lat0))[1]
         north = self.to_plane(along_lon, np.full_like(s, lat1))[1]
-        return float(west.min()), float(east.max()), float(south.min()), float(north.max())
+        return west, east, south, north
 
     def elevation_in_metres(self, z) -> np.ndarray:
         """Heights of the planner's surface (in the plane's unit) in metres."""
