@@ -29,10 +29,12 @@ widths is least where each element's speed is its share of the length only
 if the widths are those shares, so the widths become unknowns: each step
 takes the best ones for its nodes, ``w_k = sqrt(e_k) / sum sqrt(e_j)`` (e_k
 an element's energy at unit width), where the energy is
-``(sum sqrt(e_k))^2``, the squared length. Eliminating them (a Schur
-complement, their sum fixed) changes the Hessian by a rank-one term per
-element, kept in the band, and one for the whole curve, solved by
-Sherman-Morrison.
+``(sum sqrt(e_k))^2``, the squared length. Split elements between two held
+breaks (a run) keep their shares of the run's width, which is the unknown.
+Eliminating the widths (a Schur complement, their sum fixed) changes the
+Hessian by a rank-one term per run, kept in the band for a run of one
+element, and one for the whole curve: those outside the band are solved by
+Woodbury's identity on the same factorisation.
 """
 
 from __future__ import annotations
