@@ -131,6 +131,7 @@ def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
             raise InvalidValueError(f"{shown(name)} ({point[0]:g}, {point[1]:g}) is not a longitude and latitude "
                                     f"(longitude {_LONGITUDES[0]:g} to {_LONGITUDES[1]:g}, latitude -90 to 90)")
         point = np.array([float(v) for v in frame.to_plane(point[0], point[1])])
+    beyond = f"{shown(name)} ({given[0]:g}, {given[1]:g}) (longitude, latitude) is outside the raster's extent"
     if bounds is not None:
         if point is not given:  # a round trip through the projection is off by rounding: the edge is on the raster
             low, high = np.array([bounds[0], bounds[2]]), np.array([bounds[1], bounds[3]])
@@ -142,8 +143,7 @@ def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
         except InvalidValueError:
             if point is given:
                 raise
-            raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) (longitude, latitude) is outside "
-                                    f"the raster's extent") from None
+            raise InvalidValueError(beyond) from None
     footprint = getattr(surface, "footprint", None)
     if footprint is not None and point is not given:
         # The plane rectangle holds the raster's outline and more (its sides are curves in the plane).
@@ -151,8 +151,7 @@ def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
         lon0, lon1, lat0, lat1 = footprint
         slack = _PROJECTION_ROUNDING * max(lon1 - lon0, lat1 - lat0)
         if not (lon0 - slack <= lon <= lon1 + slack and lat0 - slack <= lat <= lat1 + slack):
-            raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) (longitude, latitude) is outside "
-                                    f"the raster's extent")
+            raise InvalidValueError(beyond)
     if _first_impassable(surface, point[None]) is not None:
         raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) {_ON_NO_DATA}")
     return point

@@ -226,12 +226,17 @@ class _Grid:
         return tx[(tx > self.x[0]) & (tx < self.x[-1])], ty[(ty > self.y[0]) & (ty < self.y[-1])]
 
 
+def _cells_box(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, float]:
+    """``(xmin, xmax, ymin, ymax)`` of a grid's cells, centred on the increasing ``x`` and ``y``: they reach
+    half a cell past the outermost centres."""
+    half_x, half_y = 0.5 * np.min(np.diff(x)), 0.5 * np.min(np.diff(y))
+    return float(x[0] - half_x), float(x[-1] + half_x), float(y[0] - half_y), float(y[-1] + half_y)
+
+
 def _plane_rectangle(source: _Grid, frame: CoordinateFrame):
-    """The plane rectangle holding a geographic raster's cells (half a cell past the outermost centres),
-    and its cell sizes in the plane."""
+    """The plane rectangle holding a geographic raster's cells (:func:`_cells_box`), and its cell sizes in the plane."""
     lon, lat = source.x, source.y
-    half_lon, half_lat = 0.5 * np.min(np.diff(lon)), 0.5 * np.min(np.diff(lat))
-    rectangle = frame.outer_rectangle((lon[0] - half_lon, lon[-1] + half_lon, lat[0] - half_lat, lat[-1] + half_lat))
+    rectangle = frame.outer_rectangle(_cells_box(lon, lat))
     # The plane cell: the raster's smallest cell in metres, at the latitude farthest from the equator.
     polar = lat[np.argmax(np.abs(lat))]
     row_x = frame.to_plane(lon, np.full_like(lon, polar))[0]
@@ -338,6 +343,10 @@ class RasterSurface:
     frame : CoordinateFrame
     crs : pyproj.CRS or None
     interpolation : str
+    footprint : (lon0, lon1, lat0, lat1) or None
+        A geographic raster's own cells, in its longitudes and latitudes: a
+        start or goal beyond them is outside it (the plane grid, a rectangle,
+        holds them and more). None for a projected one.
 
     Raises
     ------
@@ -389,9 +398,7 @@ class RasterSurface:
             self.frame = CoordinateFrame(self.crs, local_projection(self.crs, lon0, lat0), wraps=bool(xs[-1] > 180.0))
             grid = _resampled(grid, self.frame, self.interpolation)
             _warn_if_distorted(grid)
-            # The raster's own area in its longitudes and latitudes: its cells reach half a cell past the centres.
-            half_lon, half_lat = 0.5 * np.min(np.diff(xs)), 0.5 * np.min(np.diff(ys))
-            self.footprint = (xs[0] - half_lon, xs[-1] + half_lon, ys[0] - half_lat, ys[-1] + half_lat)
+            self.footprint = _cells_box(xs, ys)  # the raster's own area in its longitudes and latitudes
         else:
             self.frame = CoordinateFrame(self.crs)
             self.footprint = None
