@@ -125,8 +125,7 @@ def _joined(curve: SpectralCurve, extent: float, flip: bool = True) -> SpectralC
     pins[touching] = np.nan
     released = np.flatnonzero(touching.any(axis=1) & ~np.isfinite(pins).any(axis=1))
     p = curve.degree
-    chord = np.hypot(*np.diff(curve.nodes[p * np.arange(curve.elements + 1)], axis=0).T)  # (K,)
-    short = np.flatnonzero(chord < SHORTEST_ELEMENT * extent)
+    short = np.flatnonzero(curve.chords < SHORTEST_ELEMENT * extent)
     drop = set(released.tolist())
     nodes, flipped = curve.nodes.copy(), False
     ends = p * np.arange(curve.elements + 1)

@@ -167,6 +167,12 @@ class SpectralCurve:
         """(K,) element widths in t."""
         return np.diff(self.breaks)
 
+    @property
+    def chords(self) -> np.ndarray:
+        """(K,) the plane distance between each element's two end nodes."""
+        ends = self.nodes[self.degree * np.arange(self.elements + 1)]
+        return np.hypot(*np.diff(ends, axis=0).T)
+
     @cached_property
     def element_index(self) -> np.ndarray:
         """(K, p + 1) int: the rows of ``nodes`` that each element interpolates."""

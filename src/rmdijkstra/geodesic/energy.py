@@ -282,6 +282,10 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         """(runs,) each run's energy at unit width, its elements at their shares."""
         return np.bincount(run, energies / shares)
 
+    def total(energies):
+        """The curve's energy from its elements': at the best widths where they are free, else at these."""
+        return curve_energy(run_energies(energies), None) if free_widths else curve_energy(energies, widths)
+
     def best_widths(energies):
         roots = np.sqrt(run_energies(energies))
         return shares * (roots / roots.sum())[run]
@@ -311,7 +315,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         xf, yf = Xe @ P.T + origin[0], Ye @ P.T + origin[1]
         Zf = evaluate_height(surface, xf, yf)
         energies = element_energies(D, W, Xe, Ye, fine_D, fine_W, Zf)
-        energy = curve_energy(run_energies(energies), None) if free_widths else curve_energy(energies, widths)
+        energy = total(energies)
         if free_widths:
             widths = best_widths(energies)
             plane = plane_blocks(widths)
@@ -407,8 +411,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             if lower is not None:
                 Xn, Yn = np.clip(Xn, lower[0], upper[0]), np.clip(Yn, lower[1], upper[1])
             Xne, Yne = Xn[index], Yn[index]
-            energies = element_energies(D, W, Xne, Yne, fine_D, fine_W, heights(Xne, Yne))
-            trial = curve_energy(run_energies(energies), None) if free_widths else curve_energy(energies, widths)
+            trial = total(element_energies(D, W, Xne, Yne, fine_D, fine_W, heights(Xne, Yne)))
             return Xn, Yn, trial if np.isfinite(trial) else np.inf
 
         alpha = 1.0

@@ -325,8 +325,8 @@ def _smooth_start(surface, start: SpectralCurve, bounds) -> SpectralCurve:
     raster the cells crossed are nearly the right ones, and on one-peak it
     converged in 25 steps. A curve already held on the creases is started from as it is.
     """
-    twin = getattr(surface, "smooth_twin", None)
-    if twin is None or creases(surface) is None or start.pins is not None:
+    twin = getattr(surface, "smooth_twin", None)  # only a surface with creases has one
+    if twin is None or start.pins is not None:
         return start
     found = screen(twin, start, bounds=bounds)
     return start if found.reason else found.curve
@@ -429,8 +429,7 @@ def _with_corner_bound(found: Refined) -> Refined:
     corners = np.flatnonzero(curve.pinned.all(axis=1))
     if not found.converged or not len(corners):
         return found
-    p = curve.degree
-    chord = np.hypot(*np.diff(curve.nodes[p * np.arange(curve.elements + 1)], axis=0).T)
+    chord = curve.chords
     d = SHORTEST_ELEMENT * float(np.ptp(curve.nodes, axis=0).max())
     cost = float((0.5 * d * d * (1.0 / chord[corners - 1] + 1.0 / chord[corners])).sum())
     return replace(found, error_estimate=found.error_estimate + _ESTIMATE_SAFETY * cost / found.length)
