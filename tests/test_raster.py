@@ -4,6 +4,7 @@ import json
 import math
 
 import numpy as np
+from scipy.ndimage import binary_dilation
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -799,9 +800,12 @@ def test_the_raster_lattice_avoids_no_data_and_its_nodes_there():
     planner = rmdijkstra.Planner(dem, graph="lattice", cell_step=1)
     result = planner.query((2, 2), (8, 2))
     assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
-    # The centres on impassable terrain: the wall's no-data cells and those next to them (their interpolant's).
+    # The centres on impassable terrain are the wall's no-data cells: passable terrain is closed, and a
+    # centre beside them is on its edge.
     X, Y = np.meshgrid(dem.x, dem.y)
-    assert planner.roadmap.dropped_nodes == int((~dem.passable(X, Y)).sum()) > int(dem.no_data.sum()) > 0
+    assert planner.roadmap.dropped_nodes == int((~dem.passable(X, Y)).sum()) == int(dem.no_data.sum()) > 0
+    beside = ~dem.no_data & binary_dilation(dem.no_data)
+    assert beside.any() and dem.passable(X[beside], Y[beside]).all()
 
 
 @pytest.mark.parametrize("kwargs, error, match", [

@@ -812,6 +812,8 @@ class Planner(HoldsLock):
             newton_steps=refined.steps if refined is not None else 0,
             converged=found.converged,
             reason=found.reason,
+            # Where the path skirts impassable terrain (a raster's no-data), its corners and edges there.
+            contacts=refined.contacts.described() if refined is not None and refined.contacts is not None else [],
         )
         done = time.perf_counter()
         return PlanResult(

@@ -27,11 +27,11 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 from scipy.spatial import cKDTree
 
-from ..costs import impassable
 from ..errors import RMDijkstraWarning, SurfaceError, warning_level
 from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
 from ..search.dijkstra import path_from_predecessors
+from .impassable import around_impassable, enters_blocked
 from .refine import Refined, check_rise, first_curve, measured, refine, screen
 
 __all__ = ["GeodesicSearch", "find_geodesic", "GLOBAL_QUADRATURE", "MAX_RESOLUTION", "refined_resolution"]
@@ -84,11 +84,8 @@ _SEARCH_ROUNDING = 1e-9
 # Points at which two screened curves are compared.
 _PROBE_POINTS = 65
 # Why a corridor keeps its polyline where its refinement runs into no-data.
-_IMPASSABLE_REASON = ("the refined curve runs into impassable terrain (the raster's no-data), and the refinement does "
-                      "not yet follow the edge of impassable terrain: the corridor's lattice path is returned")
-# A refined curve is checked against impassable terrain on the polyline through this many times its
-# degree of points per element (each segment exactly, cell by cell).
-_IMPASSABLE_CHECK_DENSITY = 4
+_IMPASSABLE_REASON = ("the refined curve runs into impassable terrain (the raster's no-data): the corridor's lattice "
+                      "path is returned")
 
 
 @dataclass(frozen=True, eq=False)
@@ -232,10 +229,20 @@ class _Candidate:
         return min(self.curves, key=lambda item: item[0])[1]
 
 
-def _refined(how, surface, curve, bounds, **options) -> tuple[Refined | None, str]:
-    """``how`` (:func:`refine` or :func:`screen`), or None and the reason where the surface is not finite on the way."""
+def _refined(how, surface, curve, bounds, corridor, contacts=None, **options) -> tuple[Refined | None, str]:
+    """``how`` (:func:`refine` or :func:`screen`) of the corridor's ``curve``, or None and the reason where the
+    surface is not finite on the way.
+
+    On a raster with no-data the curve skirts it (:func:`around_impassable`), from the ``contacts`` a
+    screening found where given; ``corridor`` (m, 2) is the corridor's lattice path.
+    """
     try:
-        found = how(surface, curve, bounds=bounds, **options)
+        if getattr(surface, "without_no_data", None) is None:
+            found = how(surface, curve, bounds=bounds, **options)
+        else:
+            found, failure = around_impassable(surface, how, curve, corridor, bounds, contacts=contacts, **options)
+            if found is None:
+                return None, failure
     except SurfaceError as error:  # a singular point on the way: this corridor keeps its polyline
         return None, _failure(surface, error)
     if enters_impassable(surface, found.curve):
@@ -252,15 +259,11 @@ def _failure(surface, error: SurfaceError) -> str:
 
 
 def enters_impassable(surface, curve) -> bool:
-    """Whether a SpectralCurve passes through terrain the surface marks impassable, between its points too.
-
-    Tested on the polyline through :data:`_IMPASSABLE_CHECK_DENSITY` times the degree of points per
-    element, each of its segments exactly (a raster's cells it crosses).
-    """
-    if getattr(surface, "blocked_segments", None) is None:
+    """Whether a SpectralCurve passes through terrain the surface marks impassable, between its points too
+    (by more than rounding: :func:`~rmdijkstra.geodesic.impassable.enters_blocked`)."""
+    if getattr(surface, "blocked_points", None) is None:
         return False
-    points = curve.quadrature(_IMPASSABLE_CHECK_DENSITY * curve.degree)[0]
-    return bool(impassable(surface, points[:-1], points[1:]).any())
+    return enters_blocked(surface, curve)
 
 
 def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution=None):
@@ -291,12 +294,13 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
         (cost, path), (length, curve) = corridors[i], measured[i]
         quick, failure = None, ""
         if length <= shortest * (1.0 + max(tolerance, _EXCESS_FACTOR * excess)):
-            quick, failure = _refined(screen, surface, curve, bounds, rtol=_SCREEN_RTOL, xtol=_SCREEN_XTOL,
-                                      length_rtol=_SCREEN_LENGTH_RTOL)
+            quick, failure = _refined(screen, surface, curve, bounds, nodes[path], rtol=_SCREEN_RTOL,
+                                      xtol=_SCREEN_XTOL, length_rtol=_SCREEN_LENGTH_RTOL)
             if quick is not None and not quick.reason and length < quick.length <= length * (1 + _RETRY_MARGIN):
                 # Coarse elements let the discrete energy hide the terrain between nodes: resolve finer.
-                quick, failure = _refined(screen, surface, curve, bounds, rtol=_RETRY_RTOL, xtol=_SCREEN_XTOL,
-                                          max_elements=_RETRY_MAX_ELEMENTS, length_rtol=_SCREEN_LENGTH_RTOL)
+                quick, failure = _refined(screen, surface, curve, bounds, nodes[path], rtol=_RETRY_RTOL,
+                                          xtol=_SCREEN_XTOL, max_elements=_RETRY_MAX_ELEMENTS,
+                                          length_rtol=_SCREEN_LENGTH_RTOL)
             if quick is not None and (quick.reason or quick.length > length):
                 # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
                 failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
@@ -333,7 +337,8 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
 
 
 def _fully_refined(surface, candidate: _Candidate, bounds, rtol) -> _Candidate:
-    full, failure = _refined(refine, surface, candidate.screened.curve, bounds, rtol=rtol)
+    screened = candidate.screened
+    full, failure = _refined(refine, surface, screened.curve, bounds, candidate.polyline, screened.contacts, rtol=rtol)
     return replace(candidate, refined=full, failure=failure)
 
 

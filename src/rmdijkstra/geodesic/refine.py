@@ -140,6 +140,9 @@ class Refined:
         Whether ``error_estimate <= rtol`` with every element resolved.
     reason : str
         Why not, when not converged (empty otherwise).
+    contacts : Contacts or None
+        Where the path skirts impassable terrain, its contacts with it
+        (:mod:`rmdijkstra.geodesic.impassable`); None where it does not.
     """
 
     curve: SpectralCurve
@@ -151,6 +154,7 @@ class Refined:
     steps: int
     converged: bool
     reason: str = ""
+    contacts: object = None
 
 
 def _rounding_floor(curve: SpectralCurve) -> float:

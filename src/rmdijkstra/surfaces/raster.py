@@ -42,7 +42,8 @@ __all__ = ["RasterSurface", "INTERPOLATIONS", "MIN_RASTER_CELLS"]
 INTERPOLATIONS = ("cubic", "linear")
 #: Cells per side at least: a bicubic spline needs four values on each axis.
 MIN_RASTER_CELLS = 4
-# A point this fraction of a cell outside the outermost centres is still on the raster (rounding).
+# A point this fraction of the grid's extent outside the outermost centres is still on the raster, and as
+# near passable terrain is on it (rounding).
 _EDGE_SLACK = 1e-9
 #: The local projection's scale error above which a geographic raster warns (at its sides).
 SCALE_ERROR = 1e-3
@@ -190,13 +191,31 @@ class _Grid:
         self._spline = None if self._fitted is None else BicubicSpline.from_scipy(self._fitted)
 
     def _cells(self, x: np.ndarray, y: np.ndarray):
-        """Cell indices (j, i) of each point, its fractions (tx, ty) in the cell, and whether it is blocked."""
-        j = np.clip(np.searchsorted(self.x, x, side="right") - 1, 0, len(self.x) - 2)
-        i = np.clip(np.searchsorted(self.y, y, side="right") - 1, 0, len(self.y) - 2)
+        """Cell indices (j, i) of each point, its fractions (tx, ty) in the cell, and whether it is blocked.
+
+        Passable terrain is closed, to rounding: a point on the line between a passable and a blocked cell
+        (or at their corner), or within :data:`_EDGE_SLACK` of the grid's extent of it, is passable, and
+        lies in the passable cell. The geodesic around no-data runs along that edge, wavering by rounding.
+        """
+        last_x, last_y = len(self.x) - 2, len(self.y) - 2
+        j_right = np.clip(np.searchsorted(self.x, x, side="right") - 1, 0, last_x)
+        i_right = np.clip(np.searchsorted(self.y, y, side="right") - 1, 0, last_y)
+        # The cells before and after within the slack hold the point too.
+        j_left = np.clip(np.searchsorted(self.x, x - self.slack[0], side="left") - 1, 0, last_x)
+        i_left = np.clip(np.searchsorted(self.y, y - self.slack[1], side="left") - 1, 0, last_y)
+        j_after = np.clip(np.searchsorted(self.x, x + self.slack[0], side="right") - 1, 0, last_x)
+        i_after = np.clip(np.searchsorted(self.y, y + self.slack[1], side="right") - 1, 0, last_y)
+        j, i = j_right.copy(), i_right.copy()
+        blocked = self.blocked_cells[i, j]
+        for other_i, other_j in ((i_right, j_left), (i_left, j_right), (i_left, j_left), (i_right, j_after),
+                                 (i_after, j_right), (i_after, j_after), (i_left, j_after), (i_after, j_left)):
+            better = blocked & ~self.blocked_cells[other_i, other_j]
+            i, j = np.where(better, other_i, i), np.where(better, other_j, j)
+            blocked &= ~better
         dx, dy = self.x[j + 1] - self.x[j], self.y[i + 1] - self.y[i]
         outside = ((x < self.x[0] - self.slack[0]) | (x > self.x[-1] + self.slack[0]) |
                    (y < self.y[0] - self.slack[1]) | (y > self.y[-1] + self.slack[1]) | ~np.isfinite(x + y))
-        return j, i, (x - self.x[j]) / dx, (y - self.y[i]) / dy, dx, dy, outside | self.blocked_cells[i, j]
+        return j, i, (x - self.x[j]) / dx, (y - self.y[i]) / dy, dx, dy, outside | blocked
 
     def evaluate(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
         """``d^(ox + oy) z / dx^ox dy^oy`` at flat points for each ``(ox, oy)`` in ``orders``, NaN where blocked."""
@@ -451,9 +470,15 @@ class RasterSurface:
         starts on it, where Newton's steps do not cross creases, and finishes on this one."""
         if self.interpolation != "linear":
             return None
-        twin = copy.copy(self)
         grid = self._grid
-        twin.interpolation, twin._grid = "cubic", _Grid(grid.x, grid.y, grid.z, grid.invalid, "cubic")
+        return self._twin(_Grid(grid.x, grid.y, grid.z, grid.invalid, "cubic"))
+
+    def _twin(self, grid: _Grid) -> "RasterSurface":
+        """This raster on another grid of the same plane (its CRS and frame), none of its twins cached."""
+        twin = copy.copy(self)
+        twin.interpolation, twin._grid = grid.interpolation, grid
+        for cached in ("smooth_twin", "without_no_data"):
+            twin.__dict__.pop(cached, None)
         return twin
 
     @property
@@ -498,6 +523,28 @@ class RasterSurface:
         """
         return blocked_segments(self._grid, np.asarray(a, float), np.asarray(b, float))
 
+    def blocked_points(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Where the segments ``a[e] -> b[e]`` ((E, 2) each) run through blocked cells: a point inside each
+        blocked cell crossed (the middle of the piece of segment in it), (P, 2), and its segment (P,)."""
+        owner, points = _cell_pieces(self._grid, np.asarray(a, float), np.asarray(b, float))
+        inside = self._grid.blocked(points[:, 0], points[:, 1])
+        return points[inside], owner[inside]
+
+    @property
+    def blocked_cells(self) -> np.ndarray:
+        """(ny - 1, nx - 1) bool: the interpolation cells between the plane grid's centres that touch no-data."""
+        return self._grid.blocked_cells
+
+    @cached_property
+    def without_no_data(self) -> "RasterSurface | None":
+        """The same raster with every cell passable (None where none is blocked): the heights on passable
+        terrain are this raster's, and its no-data holds its nearest valid cell's. The geodesic around
+        impassable terrain refines its free pieces on it (:mod:`rmdijkstra.geodesic.impassable`)."""
+        if not self._grid.blocked_cells.any():
+            return None
+        grid = self._grid
+        return self._twin(_Grid(grid.x, grid.y, grid.z, np.zeros_like(grid.invalid), self.interpolation))
+
     def to_plane(self, x, y) -> tuple[np.ndarray, np.ndarray]:
         """Points in the raster's CRS (lon/lat for a geographic one) in the planner's plane."""
         return self.frame.to_plane(x, y)
@@ -514,6 +561,16 @@ def blocked_segments(grid: _Grid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     grid lines, so it is tested at the middle of each piece between them
     (one point per cell it crosses), and at its ends.
     """
+    owner, points = _cell_pieces(grid, a, b)
+    blocked = np.zeros(len(a), bool)
+    np.logical_or.at(blocked, owner, grid.blocked(points[:, 0], points[:, 1]))
+    blocked |= grid.blocked(a[:, 0], a[:, 1]) | grid.blocked(b[:, 0], b[:, 1])
+    return blocked
+
+
+def _cell_pieces(grid: _Grid, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The middle of each piece of the segments ``a[e] -> b[e]`` between their crossings of the grid lines:
+    its segment (P,) and the point (P, 2), one per cell each segment crosses, in order along it."""
     segments = len(a)
     segment, t = cut_segments(a, b, (grid.x, grid.y))
     # Each segment's end closes its last piece: appended after its cuts, the order stays (segment, t).
@@ -524,8 +581,4 @@ def blocked_segments(grid: _Grid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     same = segment[1:] == segment[:-1]
     middle = 0.5 * (t[1:] + t[:-1])[same]
     owner = segment[1:][same]
-    points = a[owner] + middle[:, None] * (b[owner] - a[owner])
-    blocked = np.zeros(segments, bool)
-    np.logical_or.at(blocked, owner, grid.blocked(points[:, 0], points[:, 1]))
-    blocked |= grid.blocked(a[:, 0], a[:, 1]) | grid.blocked(b[:, 0], b[:, 1])
-    return blocked
+    return owner, a[owner] + middle[:, None] * (b[owner] - a[owner])

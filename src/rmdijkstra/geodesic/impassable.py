@@ -1,0 +1,656 @@
+"""The geodesic around impassable terrain: a raster's no-data, skirted along the edge of passable terrain.
+
+Passable terrain is closed: the interpolation cells none of whose four
+centres is no-data, with their edges. Its boundary runs along the lines
+through the cell centres, so the shortest path in it is made of free
+geodesics joined at *contacts* with that boundary:
+
+- **corners**: the boundary's reflex corners (a centre with one blocked cell
+  of the four around it, or two diagonal ones), where the path bends round
+  a blocked cell;
+- **edges**: stretches of a straight run of the boundary that the terrain
+  pulls the path across; the path meets and leaves such a stretch
+  tangentially, or at the run's own corner.
+
+The free pieces are refined on the raster without its no-data
+(:attr:`~rmdijkstra.surfaces.raster.RasterSurface.without_no_data`: the same
+heights on passable terrain) with their ends held; an edge's piece is the
+straight line along it, exact. The contacts are an active set, changed one
+at a time:
+
+1. A piece that enters blocked cells gets a corner: among the reflex
+   corners of the blocked regions it enters that lie between the path and
+   the corridor's lattice path (which is passable, and so fixes on which
+   side of each blocked region the path goes), the one farthest from the
+   piece. Where there is none, the piece crosses a straight run of the
+   boundary, and that run becomes an edge.
+2. Once every piece is passable, a corner the path does not bend round is
+   released: the difference of the unit tangents after and before it (in
+   the surface's metric, so that it does not depend on the coordinates)
+   must point into a blocked cell there. An edge's end where the path
+   arrives or leaves at an angle away from the edge slides along it to
+   where the path meets it tangentially: a root of the tangent's component
+   across the edge, by Brent's method.
+
+The path is the free pieces and the edges joined, measured on the raster
+itself. Its error estimate is the length-weighted sum of the pieces' own,
+plus what the tolerance on each tangent point can cost; with no estimate
+where a piece has none, or where the contacts did not settle.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from matplotlib.path import Path
+from scipy.ndimage import label
+from scipy.optimize import brentq
+from scipy.spatial import cKDTree
+
+from ..metric import polyline_length
+from ..piecewise import crossings
+from ..surfaces.protocol import evaluate_gradient
+from .curves import SpectralCurve, chebyshev_points, element_points
+from .refine import Refined, first_curve, measured
+
+__all__ = ["Contacts", "around_impassable", "enters_blocked", "reflex_corners"]
+
+# A refined piece is checked against blocked cells on the polyline through this many times its degree of
+# points per element, each of its segments exactly (every cell it crosses).
+_CHECK_DENSITY = 4
+# A free piece starts from at most this many inner points of its shape.
+_SHAPE_POINTS = 15
+# The contacts change at most this many times in one search.
+_MAX_CHANGES = 200
+# A corner holds the path when the kink's component out of a blocked cell there is at most this (the unit
+# tangents' difference, dimensionless): a path straight through it to rounding neither needs nor minds it.
+_KINK_TOLERANCE = 1e-9
+# An edge's end is tangential when the path's unit tangent there has at most this component across the edge.
+_TANGENT_TOLERANCE = 1e-9
+# The tangent points are found to this fraction of the path's extent. The length is stationary there: an
+# error d along the edge costs about |e| d theta^2 / 2, theta the tangent's angle left (added to the estimate).
+_TANGENT_XTOL = 1e-10
+# The metric at a piece's end is taken this fraction of the path's extent into the piece (on a bilinear
+# raster the gradient jumps at the corner, and the piece's own cell is the one that counts).
+_NUDGE = 1e-9
+# A settled path is the search's result unless a path it measured before was shorter by more than this.
+_SAME_LENGTH = 1e-12
+# A candidate corner closer than this fraction of the extent to a waypoint is that waypoint.
+_SAME_POINT = 1e-12
+# A piece's ends are extended by this fraction of its first and last segments, so that an end on a line
+# through the centres is one of its crossings.
+_END_EXTENSION = 1e-9
+# The blocked cells' quadrants round a centre, as (column offset, row offset) of the cell and the signs
+# (sx, sy) of the directions into it: south-west, south-east, north-west, north-east.
+_QUADRANTS = ((-1, -1), (1, -1), (-1, 1), (1, 1))
+
+_CONTACTS_UNSETTLED = ("the path's contacts with impassable terrain (the raster's no-data) did not settle: it was "
+                      "held at corners and edges that it then left, and came back to")
+_NO_CONTACT = ("the refined curve runs into impassable terrain (the raster's no-data) where no corner or edge of "
+               "the blocked cells between it and the corridor's lattice path could hold it")
+
+
+@dataclass(frozen=True, eq=False)
+class Corners:
+    """The reflex corners of a raster's passable terrain: where the path can bend round blocked cells.
+
+    Attributes
+    ----------
+    points : (n, 2) float
+    quadrants : (n, 4) bool
+        Which of the cells round each corner are blocked, in the order of :data:`_QUADRANTS`.
+    regions : (n, 4) int
+        The blocked region (a 4-connected label of blocked cells) of each of those cells, 0 where passable.
+    """
+
+    points: np.ndarray
+    quadrants: np.ndarray
+    regions: np.ndarray
+
+
+def reflex_corners(surface, bounds=None) -> Corners:
+    """The centres of a raster's plane grid with one blocked cell of the four round them, or two diagonal ones.
+
+    Only the grid's inner centres (a centre on its edge has two cells), inside ``bounds`` where given.
+    """
+    blocked = surface.blocked_cells
+    regions = label(blocked)[0]
+    x, y = surface.x, surface.y
+    # Centre (i, j) for inner rows i and columns j: its cells are (i - 1 or i, j - 1 or j).
+    i, j = np.meshgrid(np.arange(1, len(y) - 1), np.arange(1, len(x) - 1), indexing="ij")
+    i, j = i.ravel(), j.ravel()
+    cells = [(i + (dy - 1) // 2, j + (dx - 1) // 2) for dx, dy in _QUADRANTS]
+    quadrants = np.column_stack([blocked[r, c] for r, c in cells])
+    count = quadrants.sum(axis=1)
+    diagonal = (quadrants[:, 0] & quadrants[:, 3]) | (quadrants[:, 1] & quadrants[:, 2])
+    reflex = (count == 1) | ((count == 2) & diagonal)
+    points = np.column_stack([x[j], y[i]])
+    if bounds is not None:
+        xmin, xmax, ymin, ymax = bounds
+        reflex &= (points[:, 0] >= xmin) & (points[:, 0] <= xmax) & (points[:, 1] >= ymin) & (points[:, 1] <= ymax)
+    labels = np.column_stack([regions[r, c] for r, c in cells])
+    return Corners(points[reflex], quadrants[reflex], labels[reflex])
+
+
+@dataclass(frozen=True, eq=False)
+class _Fixed:
+    """The path's start or goal."""
+
+    point: tuple
+
+
+@dataclass(frozen=True, eq=False)
+class _Corner:
+    """A reflex corner holding the path; ``signs`` (q, 2) are the directions into its blocked cells."""
+
+    point: tuple
+    signs: tuple
+
+
+@dataclass(eq=False)
+class _Edge:
+    """A stretch of a straight run of the boundary along which the path runs.
+
+    ``axis`` is the coordinate constant along it (0: x = ``value``), ``side`` +1 where the blocked cells
+    lie at the greater value of that coordinate; ``ends`` the run's ends along the other coordinate in the
+    path's direction, and ``enter`` and ``leave`` where the path meets and leaves it, between them.
+    """
+
+    axis: int
+    value: float
+    side: int
+    ends: tuple
+    enter: float
+    leave: float
+
+    def point(self, s: float) -> tuple:
+        return (self.value, float(s)) if self.axis == 0 else (float(s), self.value)
+
+    @property
+    def direction(self) -> np.ndarray:
+        """The unit plane vector along the run, in the path's direction."""
+        along = np.zeros(2)
+        along[1 - self.axis] = np.sign(self.ends[1] - self.ends[0])
+        return along
+
+
+@dataclass(frozen=True, eq=False)
+class _End:
+    """Where the path meets (``leaving=False``) or leaves an edge."""
+
+    edge: _Edge
+    leaving: bool
+
+    @property
+    def point(self) -> tuple:
+        return self.edge.point(self.edge.leave if self.leaving else self.edge.enter)
+
+
+@dataclass(eq=False)
+class Contacts:
+    """A path's contacts with impassable terrain, in order, and a polyline along each gap between them.
+
+    ``entries`` runs from the start to the goal; an edge appears as its two ends. ``shapes`` (one per
+    gap) start the refinement of each free piece. A screened path's contacts start its full refinement.
+    """
+
+    entries: list
+    shapes: list
+    tangent_cost: float = 0.0
+
+    def copy(self) -> "Contacts":
+        edges = {id(e.edge): replace(e.edge) for e in self.entries if isinstance(e, _End)}
+        entries = [_End(edges[id(e.edge)], e.leaving) if isinstance(e, _End) else e for e in self.entries]
+        return Contacts(entries, [s.copy() for s in self.shapes], self.tangent_cost)
+
+    def described(self) -> list:
+        """The contacts in order, as dicts: ``{"corner": (x, y)}`` or ``{"edge": ((x, y), (x, y))}`` (where
+        the path meets and leaves it), in the plane's coordinates."""
+        described = []
+        for entry in self.entries[1:-1]:
+            if isinstance(entry, _Corner):
+                described.append({"corner": entry.point})
+            elif not entry.leaving:
+                edge = entry.edge
+                described.append({"edge": (edge.point(edge.enter), edge.point(edge.leave))})
+        return described
+
+    def is_edge(self, gap: int) -> bool:
+        """Whether gap ``gap`` runs along an edge (between its two ends)."""
+        a, b = self.entries[gap], self.entries[gap + 1]
+        return isinstance(a, _End) and isinstance(b, _End) and a.edge is b.edge and b.leaving
+
+    @property
+    def key(self) -> tuple:
+        """What identifies this set of contacts: its corners, and its edges with their ends."""
+        key = []
+        for entry in self.entries[1:-1]:
+            if isinstance(entry, _Corner):
+                key.append(entry.point)
+            elif not entry.leaving:
+                edge = entry.edge
+                key.append((edge.axis, edge.value, edge.ends, edge.enter, edge.leave))
+        return tuple(key)
+
+
+@dataclass
+class _Search:
+    """One search's fixed inputs, and the free pieces refined so far (by their ends)."""
+
+    surface: object
+    free: object
+    how: object
+    bounds: object
+    options: dict
+    corridor: np.ndarray
+    corners: Corners
+    regions: np.ndarray
+    degree: int
+    extent: float
+    pieces: dict = field(default_factory=dict)
+
+    def piece(self, a: tuple, b: tuple, shape: np.ndarray) -> Refined:
+        """The free piece from ``a`` to ``b``, refined from ``shape`` (m, 2) the first time it is asked for."""
+        key = (a, b)
+        if key not in self.pieces:
+            # A few of the shape's points: the refinement splits the elements it needs (one per two
+            # segments of a dense shape made hundreds, and cost seconds a piece).
+            inner = shape[1:-1][np.unique(np.linspace(0, len(shape) - 3, _SHAPE_POINTS).round().astype(int))] \
+                if len(shape) > 2 else shape[:0]
+            vertices = np.vstack([a, inner, b])
+            _, per_segment = polyline_length(self.free, vertices, per_segment=True, warn=False)
+            start = first_curve(vertices, np.r_[0.0, np.cumsum(per_segment)], degree=self.degree)
+            self.pieces[key] = self.how(self.free, start, bounds=self.bounds, **self.options)
+        return self.pieces[key]
+
+
+def _dense(curve: SpectralCurve) -> np.ndarray:
+    """(m, 2) points along a curve, its ends exact: :data:`_CHECK_DENSITY` times its degree per element."""
+    t = element_points(curve.breaks, _CHECK_DENSITY * curve.degree)
+    points = curve(t)
+    points[0], points[-1] = curve.nodes[0], curve.nodes[-1]
+    return points
+
+
+def _unit(free, point, velocity: np.ndarray, extent: float) -> np.ndarray:
+    """``velocity`` (2,) scaled to unit length in the surface's metric at ``point``, measured just ahead of it."""
+    ahead = np.asarray(point, float) + _NUDGE * extent * velocity / np.hypot(*velocity)
+    gx, gy = evaluate_gradient(free, ahead[:1], ahead[1:])
+    rise = gx[0] * velocity[0] + gy[0] * velocity[1]
+    return velocity / np.sqrt(velocity @ velocity + rise * rise)
+
+
+class _Path:
+    """The current contacts' path: each gap's piece, refined or along an edge."""
+
+    def __init__(self, search: _Search, contacts: Contacts):
+        self.search, self.contacts = search, contacts
+        entries = contacts.entries
+        self.points = [tuple(map(float, e.point)) for e in entries]
+        self.pieces = [None if contacts.is_edge(g) else search.piece(self.points[g], self.points[g + 1], shape)
+                       for g, shape in enumerate(contacts.shapes)]
+
+    def curve(self, gap: int) -> SpectralCurve:
+        piece = self.pieces[gap]
+        if piece is not None:
+            return piece.curve
+        return _straight(np.array(self.points[gap]), np.array(self.points[gap + 1]), self.search.degree)
+
+    def arriving(self, gap: int) -> np.ndarray:
+        """The unit tangent at the end of gap ``gap``."""
+        curve = self.curve(gap)
+        return _unit(self.search.free, self.points[gap + 1], -curve.derivative(1.0), self.search.extent) * -1.0
+
+    def leaving(self, gap: int) -> np.ndarray:
+        """The unit tangent at the start of gap ``gap``."""
+        curve = self.curve(gap)
+        return _unit(self.search.free, self.points[gap], curve.derivative(0.0), self.search.extent)
+
+
+def _straight(a: np.ndarray, b: np.ndarray, degree: int) -> SpectralCurve:
+    """One element of degree ``degree`` along the segment ``a -> b`` (an edge's piece): exact."""
+    s = chebyshev_points(degree)[:, None]
+    return SpectralCurve.single(a + s * (b - a))
+
+
+def _joined(curves: list, lengths: np.ndarray) -> SpectralCurve:
+    """One SpectralCurve through ``curves`` in turn, each given a share of t in proportion to its length."""
+    degree = max(c.degree for c in curves)
+    curves = [c if c.degree == degree else c.resampled(degree) for c in curves]
+    share = np.r_[0.0, np.cumsum(lengths)] / np.sum(lengths)
+    breaks = [share[0:1]]
+    nodes = [curves[0].nodes[:1]]
+    for k, c in enumerate(curves):
+        breaks.append(share[k] + c.breaks[1:] * (share[k + 1] - share[k]))
+        nodes.append(c.nodes[1:])
+    breaks = np.concatenate(breaks)
+    breaks[-1] = 1.0
+    return SpectralCurve(breaks, np.vstack(nodes), degree)
+
+
+def around_impassable(surface, how, start: SpectralCurve, corridor: np.ndarray, bounds=None, *,
+                      contacts: Contacts | None = None, **options) -> tuple[Refined | None, str]:
+    """``how`` (:func:`~.refine.refine` or :func:`~.refine.screen`) of a curve that must stay on passable terrain.
+
+    Parameters
+    ----------
+    surface : RasterSurface
+        With blocked cells (its ``without_no_data`` is not None).
+    how : callable
+        Refines each free piece: ``how(surface, curve, bounds=bounds, **options)`` -> Refined.
+    start : SpectralCurve
+        The first curve, from the corridor's lattice path.
+    corridor : (m, 2) float
+        The corridor's lattice path: passable, from the start to the goal.
+    bounds : (xmin, xmax, ymin, ymax), optional
+    contacts : Contacts, optional
+        Contacts found before (by the screening): the search starts from them.
+
+    Returns
+    -------
+    refined : Refined or None
+        The shortest passable path found; its ``contacts`` are its contacts with impassable terrain
+        (None where the free curve stayed on passable terrain). Not converged, with no estimate, where
+        the contacts did not settle. None where no passable path was found.
+    reason : str
+        Why not, when ``refined`` is None.
+    """
+    free = surface.without_no_data
+    if contacts is None:
+        found = how(free, start, bounds=bounds, **options)
+        if found.reason or not enters_blocked(surface, found.curve):
+            return found, ""
+        contacts = Contacts([_Fixed(tuple(start.nodes[0])), _Fixed(tuple(start.nodes[-1]))], [_dense(found.curve)])
+    extent = float(max(np.ptp(corridor, axis=0).max(), np.ptp(start.nodes, axis=0).max()))
+    search = _Search(surface, free, how, bounds, options, np.asarray(corridor, float), reflex_corners(surface, bounds),
+                     label(surface.blocked_cells)[0], start.degree, extent)
+    seen, best, reason = set(), None, _CONTACTS_UNSETTLED
+    for _ in range(_MAX_CHANGES):
+        path = _Path(search, contacts)
+        entered = _first_entry(search, path)
+        if entered is None:  # a passable path: a candidate, and settled unless a contact does not hold it
+            candidate = _result(search, path)
+            if best is None or candidate.length < best.length:
+                best = candidate
+            changed = _settled(search, path)
+            if changed is None:
+                if candidate.length <= best.length * (1.0 + _SAME_LENGTH):
+                    return candidate, ""
+                break  # settled, but longer than a path the search measured: that one, unconverged
+        else:
+            changed = _held(search, path, *entered)
+            if changed is None:
+                reason = _NO_CONTACT
+                break
+        contacts = changed
+        if contacts.key in seen:
+            break
+        seen.add(contacts.key)
+    if best is None:
+        return None, reason
+    return replace(best, converged=False, error_estimate=np.inf, reason=reason), ""
+
+
+def enters_blocked(surface, curve: SpectralCurve) -> bool:
+    """Whether a curve runs into a raster's blocked cells (by more than rounding: passable terrain is
+    closed, to rounding).
+
+    Tested on the polyline through :data:`_CHECK_DENSITY` times its degree of points per element, each
+    of its segments exactly (every cell it crosses).
+    """
+    return bool(len(surface.blocked_points(*_segments(_dense(curve)))[0]))
+
+
+def _segments(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return points[:-1], points[1:]
+
+
+def _first_entry(search: _Search, path: _Path):
+    """The first free gap whose piece runs through blocked cells, its dense points and the points in them."""
+    for gap, piece in enumerate(path.pieces):
+        if piece is None:
+            continue
+        dense = _dense(piece.curve)
+        inside, owners = search.surface.blocked_points(*_segments(dense))
+        if len(inside):
+            return gap, dense, inside, owners
+    return None
+
+
+def _region_of(search: _Search, points: np.ndarray) -> np.ndarray:
+    """The blocked regions' labels at points strictly inside blocked cells."""
+    x, y = search.surface.x, search.surface.y
+    j = np.clip(np.searchsorted(x, points[:, 0]) - 1, 0, len(x) - 2)
+    i = np.clip(np.searchsorted(y, points[:, 1]) - 1, 0, len(y) - 2)
+    return np.unique(search.regions[i, j])
+
+
+def _held(search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.ndarray,
+          owners: np.ndarray) -> Contacts | None:
+    """The contacts with one more where gap ``gap``'s piece (points ``dense``) enters blocked cells at
+    ``inside`` (on its segments ``owners``); None where no corner or edge can hold it."""
+    corners = search.corners
+    regions = _region_of(search, inside)
+    near = np.isin(corners.regions, regions[regions > 0]).any(axis=1)
+    taken = np.array(path.points)
+    if len(taken):
+        distance = cKDTree(taken).query(corners.points)[0]
+        near &= distance > _SAME_POINT * search.extent
+    if near.any():
+        # The path as it stands, then back along the corridor: the corners between them are on the far side.
+        shapes = [dense if g == gap else _dense(path.curve(g)) for g in range(len(path.pieces))]
+        loop = np.vstack([shapes[0]] + [s[1:] for s in shapes[1:]] + [search.corridor[::-1]])
+        candidates = np.flatnonzero(near)
+        between = Path(loop, closed=True).contains_points(corners.points[candidates])
+        candidates = candidates[between]
+        if len(candidates):
+            farthest = candidates[np.argmax(cKDTree(dense).query(corners.points[candidates])[0])]
+            point = tuple(map(float, corners.points[farthest]))
+            signs = tuple(_QUADRANTS[q] for q in np.flatnonzero(corners.quadrants[farthest]))
+            return _inserted(path.contacts, gap, [_Corner(point, signs)], dense)
+    edge = _crossed_run(search, dense, owners)
+    if edge is None:
+        return None
+    return _inserted(path.contacts, gap, [_End(edge, False), _End(edge, True)], dense)
+
+
+def _inserted(contacts: Contacts, gap: int, new: list, dense: np.ndarray) -> Contacts:
+    """The contacts with ``new`` entries (a corner, or an edge's two ends) in gap ``gap``, its shape
+    ``dense`` (m, 2) cut where it passes nearest them."""
+    contacts = contacts.copy()
+    points = [np.array(e.point, float) for e in new]
+    tree = cKDTree(dense)
+    first = int(np.clip(tree.query(points[0])[1], 1, len(dense) - 3))
+    last = int(np.clip(tree.query(points[-1])[1], first + 1, len(dense) - 2)) if len(new) == 2 else first
+    shapes = [np.vstack([dense[:first], points[0]])]
+    if len(new) == 2:  # an edge: its gap is the straight run between its ends
+        shapes.append(np.array(points))
+    shapes.append(np.vstack([points[-1], dense[last + 1:]]))
+    contacts.entries[gap + 1:gap + 1] = new
+    contacts.shapes[gap:gap + 1] = shapes
+    return contacts
+
+
+def _crossed_run(search: _Search, dense: np.ndarray, owners: np.ndarray) -> _Edge | None:
+    """The straight run of the boundary that a piece (points ``dense``) crosses into blocked cells and back.
+
+    The piece's crossings of the lines through the centres, its ends included where they lie on one, are
+    taken in order; two in a row on one line, with the piece's points in blocked cells (their segments
+    ``owners``) between them and every unit edge between them on the boundary with the blocked cells on
+    one side, mark the run. None where there are no such two.
+    """
+    x, y = search.surface.x, search.surface.y
+    # Extended a hair at both ends, so that an end on a line is a crossing too (segment 0 is the extension).
+    ahead = _END_EXTENSION * (dense[1] - dense[0]), _END_EXTENSION * (dense[-1] - dense[-2])
+    extended = np.vstack([dense[0] - ahead[0], dense, dense[-1] + ahead[1]])
+    a, b = _segments(extended)
+    found = []
+    for axis, lines in ((0, x), (1, y)):
+        segment, t, value = crossings(lines, a[:, axis], b[:, axis])
+        along = a[segment, 1 - axis] + t * (b[segment, 1 - axis] - a[segment, 1 - axis])
+        found.append((segment + t, np.full(len(t), axis), np.searchsorted(lines, value), along))
+    order, axis, k, along = (np.concatenate(parts) for parts in zip(*found))
+    # Only crossings of the boundary count: the cells on either side of the line there differ (at a centre,
+    # on either unit edge), and the line is an inner one.
+    inner = (k > 0) & (k < np.where(axis == 0, len(x), len(y)) - 1)
+    order, axis, k, along = order[inner], axis[inner], k[inner], along[inner]
+    crossed = np.zeros(len(k), bool)
+    for side in ("left", "right"):
+        m = np.where(axis == 0, np.searchsorted(y, along, side=side), np.searchsorted(x, along, side=side)) - 1
+        m = np.clip(m, 0, np.where(axis == 0, len(y), len(x)) - 2)
+        rows_before, columns_before = np.where(axis == 0, m, k - 1), np.where(axis == 0, k - 1, m)
+        rows_after, columns_after = np.where(axis == 0, m, k), np.where(axis == 0, k, m)
+        blocked = search.surface.blocked_cells
+        crossed |= blocked[rows_before, columns_before] != blocked[rows_after, columns_after]
+    order, axis, k, along = order[crossed], axis[crossed], k[crossed], along[crossed]
+    sort = np.argsort(order, kind="stable")
+    order, axis, k, along = order[sort], axis[sort], k[sort], along[sort]
+    # Pairs of boundary crossings in a row on the same line, with the piece in blocked cells between them.
+    pair = np.flatnonzero((axis[1:] == axis[:-1]) & (k[1:] == k[:-1]))
+    blocked_owners = np.sort(owners + 1)  # the extension shifts the segments by one
+    first_owner = np.searchsorted(blocked_owners, np.floor(order[pair]), side="left")
+    last_owner = np.searchsorted(blocked_owners, np.floor(order[pair + 1]), side="right")
+    pair = pair[last_owner > first_owner]
+    for p in pair:
+        edge = _run(search, int(axis[p]), int(k[p]), float(along[p]), float(along[p + 1]))
+        if edge is not None:
+            return edge
+    return None
+
+
+def _run(search: _Search, axis: int, k: int, enter: float, leave: float) -> _Edge | None:
+    """The maximal straight run of the boundary along line ``k`` of ``axis`` holding the stretch from
+    ``enter`` to ``leave`` along it, with the blocked cells on one side; None where there is none."""
+    blocked, x, y = search.surface.blocked_cells, search.surface.x, search.surface.y
+    lines, other = (x, y) if axis == 0 else (y, x)
+    before, after = (blocked[:, k - 1], blocked[:, k]) if axis == 0 else (blocked[k - 1, :], blocked[k, :])
+    lo, hi = min(enter, leave), max(enter, leave)
+    # The unit edges the stretch covers (an end on a centre covers none beyond it).
+    first = int(np.clip(np.searchsorted(other, lo, side="right") - 1, 0, len(other) - 2))
+    last = int(np.clip(np.searchsorted(other, hi, side="left") - 1, first, len(other) - 2))
+    for side, blocked_side, open_side in ((1, after, before), (-1, before, after)):
+        run = blocked_side & ~open_side
+        if not run[first:last + 1].all():
+            continue
+        breaks = np.flatnonzero(~run)
+        start = int(breaks[breaks < first].max()) + 1 if (breaks < first).any() else 0
+        stop = int(breaks[breaks > last].min()) if (breaks > last).any() else len(run)
+        ends = (float(other[start]), float(other[stop]))
+        if leave < enter:
+            ends = ends[::-1]
+        return _Edge(axis, float(lines[k]), side, ends, float(enter), float(leave))
+    return None
+
+
+def _kink_holds(arriving: np.ndarray, leaving: np.ndarray, signs) -> bool:
+    """Whether the path bends round a corner: the tangents' difference points into one of its blocked cells."""
+    kink = leaving - arriving
+    return any(sx * kink[0] >= -_KINK_TOLERANCE and sy * kink[1] >= -_KINK_TOLERANCE for sx, sy in signs)
+
+
+def _settled(search: _Search, path: _Path) -> Contacts | None:
+    """The contacts with the first that does not hold the path released or slid; None when all hold."""
+    entries = path.contacts.entries
+    for k in range(1, len(entries) - 1):
+        entry = entries[k]
+        if isinstance(entry, _Corner):
+            if not _kink_holds(path.arriving(k - 1), path.leaving(k), entry.signs):
+                return _released(path.contacts, k)
+        elif not entry.leaving:
+            slid = _slid(search, path, k)
+            if slid is not None:
+                return slid
+    return None
+
+
+def _released(contacts: Contacts, k: int) -> Contacts:
+    """The contacts without entry ``k`` (a corner), its two gaps' shapes joined."""
+    contacts = contacts.copy()
+    del contacts.entries[k]
+    contacts.shapes[k - 1:k + 1] = [np.vstack([contacts.shapes[k - 1], contacts.shapes[k][1:]])]
+    return contacts
+
+
+def _across(edge: _Edge, tangent: np.ndarray) -> float:
+    """The component of a unit tangent across an edge, positive towards its blocked side."""
+    return float(edge.side * tangent[edge.axis])
+
+
+def _slid(search: _Search, path: _Path, k: int) -> Contacts | None:
+    """The contacts with edge ``k``'s ends slid to where the path meets and leaves it tangentially; None
+    where they are there already (or at the run's corner, which the path bends round)."""
+    contacts = path.contacts
+    edge = contacts.entries[k].edge
+    before, after = path.points[k - 1], path.points[k + 2]
+    shape_in, shape_out = contacts.shapes[k - 1], contacts.shapes[k + 1]
+
+    def arriving(s):  # the component across the edge with which the piece from the waypoint before meets it at s
+        piece = search.piece(before, edge.point(s), shape_in)
+        return _across(edge, -_unit(search.free, edge.point(s), -piece.curve.derivative(1.0), search.extent))
+
+    def leaving(s):  # ... and the reversed piece to the waypoint after, from s
+        piece = search.piece(edge.point(s), after, shape_out)
+        return _across(edge, -_unit(search.free, edge.point(s), piece.curve.derivative(0.0), search.extent))
+
+    enter = _tangent_point(arriving, edge.enter, edge.ends[0], edge.leave, search.extent)
+    leave = _tangent_point(leaving, edge.leave, edge.ends[1], edge.enter, search.extent)
+    if enter is None or leave is None:
+        return _without_edge(contacts, k)
+    (enter, enter_cost), (leave, leave_cost) = enter, leave
+    if (leave - enter) * (edge.ends[1] - edge.ends[0]) <= 0:  # they crossed: the edge does not hold the path
+        return _without_edge(contacts, k)
+    if enter == edge.enter and leave == edge.leave:
+        return None
+    contacts = contacts.copy()
+    moved = contacts.entries[k].edge
+    moved.enter, moved.leave = enter, leave
+    contacts.shapes[k] = np.array([moved.point(enter), moved.point(leave)])
+    contacts.tangent_cost = max(contacts.tangent_cost, enter_cost + leave_cost)
+    return contacts
+
+
+def _tangent_point(across, s: float, corner: float, limit: float, extent: float):
+    """Where along an edge the path meets it: ``s`` if it is tangential there, the run's ``corner`` if it
+    bends round it there, else the root of ``across`` between them and ``limit``; with what the root's
+    tolerance may cost (relative to the unit tangent). None where there is no root (the edge does not hold it)."""
+    value = across(s)
+    if abs(value) <= _TANGENT_TOLERANCE or (s == corner and value <= 0.0):
+        return s, 0.0
+    at_corner = across(corner)
+    if at_corner <= 0.0:
+        return corner, 0.0
+    at_limit = across(limit)
+    if at_limit > 0.0:
+        return None
+    xtol = _TANGENT_XTOL * extent
+    root = brentq(across, corner, limit, xtol=xtol)
+    angle = abs(across(root))
+    return root, xtol * angle * angle
+
+
+def _without_edge(contacts: Contacts, k: int) -> Contacts:
+    """The contacts without edge ``k`` (entries k and k + 1), its three gaps' shapes joined."""
+    contacts = contacts.copy()
+    del contacts.entries[k:k + 2]
+    joined = np.vstack([contacts.shapes[k - 1], contacts.shapes[k][1:], contacts.shapes[k + 1][1:]])
+    contacts.shapes[k - 1:k + 2] = [joined]
+    return contacts
+
+
+def _result(search: _Search, path: _Path) -> Refined:
+    """The path's pieces joined into one curve, measured on the raster, with their combined estimate."""
+    curves = [path.curve(g) for g in range(len(path.pieces))]
+    lengths = np.array([p.length if p is not None else measured(search.free, c) for p, c in zip(path.pieces, curves)])
+    curve = _joined(curves, lengths)
+    length = measured(search.free, curve)  # the raster's own heights on passable terrain, edges included
+    free_pieces = [p for p in path.pieces if p is not None]
+    estimates = np.array([p.error_estimate * p.length for p in free_pieces])
+    error = float(estimates.sum() + path.contacts.tangent_cost * length) / length if len(estimates) else 0.0
+    converged = all(p.converged for p in free_pieces)
+    reason = next((p.reason for p in free_pieces if p.reason), "")
+    steps = sum(p.steps for p in free_pieces)
+    shapes = [_dense(c) for c in curves]
+    contacts = Contacts(path.contacts.copy().entries, shapes, path.contacts.tangent_cost)
+    return Refined(curve, length, error if np.isfinite(error) else np.inf, curve.elements, curve.degree, (length,),
+                   steps, converged, reason, contacts=contacts)
