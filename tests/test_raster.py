@@ -852,9 +852,9 @@ def test_a_refinement_error_is_called_impassable_only_where_it_is_on_no_data():
             raise rmdijkstra.SurfaceError(f"surface height(x, y) returned a non-finite value at {point}", point)
         return how
 
-    found, reason = corridors._refined(failing_at((5.0, 2.0)), dem, None, None)  # inside the wall
+    found, reason = corridors._refined(failing_at((5.0, 2.0)), dem, None, None, None)  # inside the wall
     assert found is None and reason == corridors._IMPASSABLE_REASON
-    found, reason = corridors._refined(failing_at((2.0, 9.0)), dem, None, None)  # on valid cells
+    found, reason = corridors._refined(failing_at((2.0, 9.0)), dem, None, None, None)  # on valid cells
     assert found is None and reason == "surface height(x, y) returned a non-finite value at (2.0, 9.0)"
 
 

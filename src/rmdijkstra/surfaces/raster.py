@@ -198,20 +198,24 @@ class _Grid:
         lies in the passable cell. The geodesic around no-data runs along that edge, wavering by rounding.
         """
         last_x, last_y = len(self.x) - 2, len(self.y) - 2
-        j_right = np.clip(np.searchsorted(self.x, x, side="right") - 1, 0, last_x)
-        i_right = np.clip(np.searchsorted(self.y, y, side="right") - 1, 0, last_y)
-        # The cells before and after within the slack hold the point too.
-        j_left = np.clip(np.searchsorted(self.x, x - self.slack[0], side="left") - 1, 0, last_x)
-        i_left = np.clip(np.searchsorted(self.y, y - self.slack[1], side="left") - 1, 0, last_y)
-        j_after = np.clip(np.searchsorted(self.x, x + self.slack[0], side="right") - 1, 0, last_x)
-        i_after = np.clip(np.searchsorted(self.y, y + self.slack[1], side="right") - 1, 0, last_y)
-        j, i = j_right.copy(), i_right.copy()
+        j = np.clip(np.searchsorted(self.x, x, side="right") - 1, 0, last_x)
+        i = np.clip(np.searchsorted(self.y, y, side="right") - 1, 0, last_y)
         blocked = self.blocked_cells[i, j]
-        for other_i, other_j in ((i_right, j_left), (i_left, j_right), (i_left, j_left), (i_right, j_after),
-                                 (i_after, j_right), (i_after, j_after), (i_left, j_after), (i_after, j_left)):
-            better = blocked & ~self.blocked_cells[other_i, other_j]
-            i, j = np.where(better, other_i, i), np.where(better, other_j, j)
-            blocked &= ~better
+        if blocked.any():  # a point in a blocked cell may be within the slack of a passable one
+            near = np.flatnonzero(blocked)
+            px, py = x[near], y[near]
+            columns = [np.clip(np.searchsorted(self.x, px + shift, side=side) - 1, 0, last_x)
+                       for shift, side in ((-self.slack[0], "left"), (self.slack[0], "right"))]
+            rows = [np.clip(np.searchsorted(self.y, py + shift, side=side) - 1, 0, last_y)
+                    for shift, side in ((-self.slack[1], "left"), (self.slack[1], "right"))]
+            own_i, own_j, still = i[near], j[near], np.ones(len(near), bool)
+            for other_i in (own_i, *rows):
+                for other_j in (own_j, *columns):
+                    better = still & ~self.blocked_cells[other_i, other_j]
+                    own_i, own_j = np.where(better, other_i, own_i), np.where(better, other_j, own_j)
+                    still &= ~better
+            i, j, blocked = i.copy(), j.copy(), blocked.copy()
+            i[near], j[near], blocked[near] = own_i, own_j, still
         dx, dy = self.x[j + 1] - self.x[j], self.y[i + 1] - self.y[i]
         outside = ((x < self.x[0] - self.slack[0]) | (x > self.x[-1] + self.slack[0]) |
                    (y < self.y[0] - self.slack[1]) | (y > self.y[-1] + self.slack[1]) | ~np.isfinite(x + y))
