@@ -163,14 +163,10 @@ def wall_raster(interpolation="cubic"):
                                              ("geodesic", {})])
 def test_no_path_crosses_no_data(method, options):
     dem = wall_raster()
-    if method == "geodesic":  # its refinement does not follow the edge of no-data yet: it says so
-        with pytest.warns(rmdijkstra.RMDijkstraWarning, match="impassable terrain"):
-            result = rmdijkstra.plan(dem, (2, 2), (8, 2), method=method, **options)
-        assert not result.diagnostics["converged"] and result.error_estimate == math.inf
-        record = json.loads(json.dumps(result.to_dict(), allow_nan=False))  # JSON has no inf: it is null
-        assert record["error_estimate"] is None and record["length"] == result.length
-    else:
-        result = rmdijkstra.plan(dem, (2, 2), (8, 2), method=method, **options)
+    result = rmdijkstra.plan(dem, (2, 2), (8, 2), method=method, **options)
+    if method == "geodesic":  # round the wall's two corners at its end, converged
+        assert result.diagnostics["converged"] and result.error_estimate < 1e-10
+        assert result.diagnostics["contacts"] == [{"corner": (4.0, 7.0)}, {"corner": (6.0, 7.0)}]
     assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
     # Around the wall's end at y = 7 (blocked up to the cells touching it, y < 7.25): at least the detour's plane length.
     detour = 2 * math.hypot(3.0, 5.25)

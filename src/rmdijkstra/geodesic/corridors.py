@@ -229,18 +229,20 @@ class _Candidate:
         return min(self.curves, key=lambda item: item[0])[1]
 
 
-def _refined(how, surface, curve, bounds, corridor, contacts=None, **options) -> tuple[Refined | None, str]:
+def _refined(how, surface, curve, bounds, corridor, contacts=None, pieces=None, **options) -> tuple[Refined | None, str]:
     """``how`` (:func:`refine` or :func:`screen`) of the corridor's ``curve``, or None and the reason where the
     surface is not finite on the way.
 
     On a raster with no-data the curve skirts it (:func:`around_impassable`), from the ``contacts`` a
-    screening found where given; ``corridor`` (m, 2) is the corridor's lattice path.
+    screening found where given; ``corridor`` (m, 2) is the corridor's lattice path, and ``pieces`` the
+    query's free pieces refined so far (a dict), shared by its corridors and lattices.
     """
     try:
         if getattr(surface, "without_no_data", None) is None:
             found = how(surface, curve, bounds=bounds, **options)
         else:
-            found, failure = around_impassable(surface, how, curve, corridor, bounds, contacts=contacts, **options)
+            found, failure = around_impassable(surface, how, curve, corridor, bounds, contacts=contacts, pieces=pieces,
+                                               **options)
             if found is None:
                 return None, failure
     except SurfaceError as error:  # a singular point on the way: this corridor keeps its polyline
@@ -266,7 +268,7 @@ def enters_impassable(surface, curve) -> bool:
     return enters_blocked(surface, curve)
 
 
-def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution=None):
+def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution=None, pieces=None):
     """One global stage on the lattice ``roadmap``, then screening and refinement of its corridors."""
     connections = roadmap.connect(np.vstack([start, goal]))
     graph = roadmap.with_points(2, connections)
@@ -294,11 +296,11 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
         (cost, path), (length, curve) = corridors[i], measured[i]
         quick, failure = None, ""
         if length <= shortest * (1.0 + max(tolerance, _EXCESS_FACTOR * excess)):
-            quick, failure = _refined(screen, surface, curve, bounds, nodes[path], rtol=_SCREEN_RTOL,
+            quick, failure = _refined(screen, surface, curve, bounds, nodes[path], pieces=pieces, rtol=_SCREEN_RTOL,
                                       xtol=_SCREEN_XTOL, length_rtol=_SCREEN_LENGTH_RTOL)
             if quick is not None and not quick.reason and length < quick.length <= length * (1 + _RETRY_MARGIN):
                 # Coarse elements let the discrete energy hide the terrain between nodes: resolve finer.
-                quick, failure = _refined(screen, surface, curve, bounds, nodes[path], rtol=_RETRY_RTOL,
+                quick, failure = _refined(screen, surface, curve, bounds, nodes[path], pieces=pieces, rtol=_RETRY_RTOL,
                                           xtol=_SCREEN_XTOL, max_elements=_RETRY_MAX_ELEMENTS,
                                           length_rtol=_SCREEN_LENGTH_RTOL)
             if quick is not None and (quick.reason or quick.length > length):
@@ -320,7 +322,7 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
         shape = candidate.screened.curve(probe)
         if any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept):
             continue
-        candidates[i] = _fully_refined(surface, candidate, bounds, rtol)
+        candidates[i] = _fully_refined(surface, candidate, bounds, rtol, pieces)
         # Both the screened curve and the geodesic it refined to mark the corridor: screened curves of one
         # corridor scatter about its geodesic (on 10 sin(3x) 0.26 searched-lattice spacings from it, 0.51
         # from each other).
@@ -332,13 +334,14 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
         best = _best(candidates)
         if best.refined is not None or best.screened is None or best.failure:
             break
-        candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol)
+        candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces)
     return candidates, nodes, int(graph.nnz // 2), resolution
 
 
-def _fully_refined(surface, candidate: _Candidate, bounds, rtol) -> _Candidate:
+def _fully_refined(surface, candidate: _Candidate, bounds, rtol, pieces=None) -> _Candidate:
     screened = candidate.screened
-    full, failure = _refined(refine, surface, screened.curve, bounds, candidate.polyline, screened.contacts, rtol=rtol)
+    full, failure = _refined(refine, surface, screened.curve, bounds, candidate.polyline, screened.contacts, pieces,
+                             rtol=rtol)
     return replace(candidate, refined=full, failure=failure)
 
 
@@ -405,10 +408,11 @@ def find_geodesic(
     GeodesicSearch, or None if the lattice leaves start and goal disconnected
     """
     tolerance, previous_excess, retried = corridor_tolerance, np.inf, False
+    pieces = {}  # around a raster's no-data: the free pieces refined, for every corridor and lattice of this query
     stages = []  # every lattice's result: a corridor found on a coarser one may still be the shortest
     while True:
         searched = _search_once(surface, start, goal, bounds, lattice(resolution), tolerance, rtol,
-                                feature_resolution)
+                                feature_resolution, pieces)
         if searched is None:
             return None
         stages.append(searched)

@@ -76,6 +76,8 @@ _TANGENT_XTOL = 1e-10
 _NUDGE = 1e-9
 # A settled path is the search's result unless a path it measured before was shorter by more than this.
 _SAME_LENGTH = 1e-12
+# A corner is tested for lying between the path and the corridor this fraction of a cell inside its blocked cell.
+_INTO_CELL = 1e-6
 # A candidate corner closer than this fraction of the extent to a waypoint is that waypoint.
 _SAME_POINT = 1e-12
 # A piece's ends are extended by this fraction of its first and last segments, so that an end on a line
@@ -252,7 +254,7 @@ class _Search:
 
     def piece(self, a: tuple, b: tuple, shape: np.ndarray) -> Refined:
         """The free piece from ``a`` to ``b``, refined from ``shape`` (m, 2) the first time it is asked for."""
-        key = (a, b)
+        key = (self.how.__name__, tuple(sorted(self.options.items())), self.degree, a, b)
         if key not in self.pieces:
             # A few of the shape's points: the refinement splits the elements it needs (one per two
             # segments of a dense shape made hundreds, and cost seconds a piece).
@@ -330,7 +332,8 @@ def _joined(curves: list, lengths: np.ndarray) -> SpectralCurve:
 
 
 def around_impassable(surface, how, start: SpectralCurve, corridor: np.ndarray, bounds=None, *,
-                      contacts: Contacts | None = None, **options) -> tuple[Refined | None, str]:
+                      contacts: Contacts | None = None, pieces: dict | None = None,
+                      **options) -> tuple[Refined | None, str]:
     """``how`` (:func:`~.refine.refine` or :func:`~.refine.screen`) of a curve that must stay on passable terrain.
 
     Parameters
@@ -346,6 +349,8 @@ def around_impassable(surface, how, start: SpectralCurve, corridor: np.ndarray, 
     bounds : (xmin, xmax, ymin, ymax), optional
     contacts : Contacts, optional
         Contacts found before (by the screening): the search starts from them.
+    pieces : dict, optional
+        Free pieces refined before (in this query), by ``how``, options and ends; added to.
 
     Returns
     -------
@@ -364,7 +369,7 @@ def around_impassable(surface, how, start: SpectralCurve, corridor: np.ndarray, 
         contacts = Contacts([_Fixed(tuple(start.nodes[0])), _Fixed(tuple(start.nodes[-1]))], [_dense(found.curve)])
     extent = float(max(np.ptp(corridor, axis=0).max(), np.ptp(start.nodes, axis=0).max()))
     search = _Search(surface, free, how, bounds, options, np.asarray(corridor, float), reflex_corners(surface, bounds),
-                     label(surface.blocked_cells)[0], start.degree, extent)
+                     label(surface.blocked_cells)[0], start.degree, extent, {} if pieces is None else pieces)
     seen, best, reason = set(), None, _CONTACTS_UNSETTLED
     for _ in range(_MAX_CHANGES):
         path = _Path(search, contacts)
@@ -442,34 +447,42 @@ def _held(search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.
         shapes = [dense if g == gap else _dense(path.curve(g)) for g in range(len(path.pieces))]
         loop = np.vstack([shapes[0]] + [s[1:] for s in shapes[1:]] + [search.corridor[::-1]])
         candidates = np.flatnonzero(near)
-        between = Path(loop, closed=True).contains_points(corners.points[candidates])
+        # Tested just inside its blocked cell, which the corridor never enters (it may pass through the corner).
+        quadrant = np.array(_QUADRANTS)[np.argmax(corners.quadrants[candidates], axis=1)]
+        inside_cell = corners.points[candidates] + _INTO_CELL * search.surface.spacing * quadrant
+        between = Path(loop).contains_points(inside_cell)
         candidates = candidates[between]
         if len(candidates):
             farthest = candidates[np.argmax(cKDTree(dense).query(corners.points[candidates])[0])]
             point = tuple(map(float, corners.points[farthest]))
             signs = tuple(_QUADRANTS[q] for q in np.flatnonzero(corners.quadrants[farthest]))
-            return _inserted(path.contacts, gap, [_Corner(point, signs)], dense)
+            return _inserted(search, path.contacts, gap, [_Corner(point, signs)])
     edge = _crossed_run(search, dense, owners)
     if edge is None:
         return None
-    return _inserted(path.contacts, gap, [_End(edge, False), _End(edge, True)], dense)
+    return _inserted(search, path.contacts, gap, [_End(edge, False), _End(edge, True)])
 
 
-def _inserted(contacts: Contacts, gap: int, new: list, dense: np.ndarray) -> Contacts:
-    """The contacts with ``new`` entries (a corner, or an edge's two ends) in gap ``gap``, its shape
-    ``dense`` (m, 2) cut where it passes nearest them."""
+def _inserted(search: _Search, contacts: Contacts, gap: int, new: list) -> Contacts:
+    """The contacts with ``new`` entries (a corner, or an edge's two ends) in gap ``gap``, each new free
+    gap's shape along the corridor (a piece cut from the old one turns sharply at the contact, and on a
+    bilinear raster one such start cost seconds to refine)."""
     contacts = contacts.copy()
-    points = [np.array(e.point, float) for e in new]
-    tree = cKDTree(dense)
-    first = int(np.clip(tree.query(points[0])[1], 1, len(dense) - 3))
-    last = int(np.clip(tree.query(points[-1])[1], first + 1, len(dense) - 2)) if len(new) == 2 else first
-    shapes = [np.vstack([dense[:first], points[0]])]
+    ends = [contacts.entries[gap].point] + [e.point for e in new] + [contacts.entries[gap + 1].point]
+    shapes = [_along_corridor(search, a, b) for a, b in zip(ends[:-1], ends[1:])]
     if len(new) == 2:  # an edge: its gap is the straight run between its ends
-        shapes.append(np.array(points))
-    shapes.append(np.vstack([points[-1], dense[last + 1:]]))
+        shapes[1] = np.array(ends[1:3], float)
     contacts.entries[gap + 1:gap + 1] = new
     contacts.shapes[gap:gap + 1] = shapes
     return contacts
+
+
+def _along_corridor(search: _Search, a, b) -> np.ndarray:
+    """(m, 2) from ``a`` to ``b`` along the corridor's lattice path between its vertices nearest them."""
+    tree = cKDTree(search.corridor)
+    first, last = int(tree.query(a)[1]), int(tree.query(b)[1])
+    inner = search.corridor[first + 1:last] if last > first + 1 else search.corridor[:0]
+    return np.vstack([a, inner, b]).astype(float)
 
 
 def _crossed_run(search: _Search, dense: np.ndarray, owners: np.ndarray) -> _Edge | None:
