@@ -25,9 +25,8 @@ at a time:
    piece. Where there is none, the piece crosses a straight run of the
    boundary, and that run becomes an edge.
 2. Once every piece is passable, a corner the path does not bend round is
-   released: the difference of the unit tangents after and before it (in
-   the surface's metric, so that it does not depend on the coordinates)
-   must point into a blocked cell there. An edge's end where the path
+   released: one of its blocked cells must lie inside the path's turn there
+   (a condition on directions, the same in any coordinates). An edge's end where the path
    arrives or leaves at an angle away from the edge slides along it to
    where the path meets it tangentially: a root of the tangent's component
    across the edge, by Brent's method.
@@ -63,8 +62,8 @@ _CHECK_DENSITY = 4
 _SHAPE_POINTS = 15
 # The contacts change at most this many times in one search.
 _MAX_CHANGES = 200
-# A corner holds the path when the kink's component out of a blocked cell there is at most this (the unit
-# tangents' difference, dimensionless): a path straight through it to rounding neither needs nor minds it.
+# A blocked cell is inside the path's turn at a corner when its sides are, to this (the sine of the angle
+# by which they may lie outside); a path straight through a corner to this neither needs nor minds it.
 _KINK_TOLERANCE = 1e-9
 # An edge's end is tangential when the path's unit tangent there has at most this component across the edge.
 _TANGENT_TOLERANCE = 1e-9
@@ -80,9 +79,6 @@ _SAME_LENGTH = 1e-12
 _INTO_CELL = 1e-6
 # A candidate corner closer than this fraction of the extent to a waypoint is that waypoint.
 _SAME_POINT = 1e-12
-# A piece's ends are extended by this fraction of its first and last segments, so that an end on a line
-# through the centres is one of its crossings.
-_END_EXTENSION = 1e-9
 # The blocked cells' quadrants round a centre, as (column offset, row offset) of the cell and the signs
 # (sx, sy) of the directions into it: south-west, south-east, north-west, north-east.
 _QUADRANTS = ((-1, -1), (1, -1), (-1, 1), (1, 1))
@@ -200,11 +196,13 @@ class Contacts:
     entries: list
     shapes: list
     tangent_cost: float = 0.0
+    #: (n,) the curve's parameter t at each contact point (the gaps' ends but the start and the goal), once joined.
+    at: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def copy(self) -> "Contacts":
         edges = {id(e.edge): replace(e.edge) for e in self.entries if isinstance(e, _End)}
         entries = [_End(edges[id(e.edge)], e.leaving) if isinstance(e, _End) else e for e in self.entries]
-        return Contacts(entries, [s.copy() for s in self.shapes], self.tangent_cost)
+        return Contacts(entries, [s.copy() for s in self.shapes], self.tangent_cost, self.at)
 
     def described(self) -> list:
         """The contacts in order, as dicts: ``{"corner": (x, y)}`` or ``{"edge": ((x, y), (x, y))}`` (where
@@ -251,6 +249,8 @@ class _Search:
     degree: int
     extent: float
     pieces: dict = field(default_factory=dict)
+    # The corners released so far: one that would come back is tried as an edge first.
+    released: set = field(default_factory=set)
 
     def piece(self, a: tuple, b: tuple, shape: np.ndarray) -> Refined:
         """The free piece from ``a`` to ``b``, refined from ``shape`` (m, 2) the first time it is asked for."""
@@ -447,16 +447,21 @@ def _held(search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.
         shapes = [dense if g == gap else _dense(path.curve(g)) for g in range(len(path.pieces))]
         loop = np.vstack([shapes[0]] + [s[1:] for s in shapes[1:]] + [search.corridor[::-1]])
         candidates = np.flatnonzero(near)
-        # Tested just inside its blocked cell, which the corridor never enters (it may pass through the corner).
-        quadrant = np.array(_QUADRANTS)[np.argmax(corners.quadrants[candidates], axis=1)]
+        # Tested just inside its blocked cell of a region entered, which the corridor never enters (it may
+        # pass through the corner).
+        entered = np.isin(corners.regions[candidates], regions[regions > 0])
+        quadrant = np.array(_QUADRANTS)[np.argmax(entered, axis=1)]
         inside_cell = corners.points[candidates] + _INTO_CELL * search.surface.spacing * quadrant
         between = Path(loop).contains_points(inside_cell)
         candidates = candidates[between]
         if len(candidates):
             farthest = candidates[np.argmax(cKDTree(dense).query(corners.points[candidates])[0])]
             point = tuple(map(float, corners.points[farthest]))
-            signs = tuple(_QUADRANTS[q] for q in np.flatnonzero(corners.quadrants[farthest]))
-            return _inserted(search, path.contacts, gap, [_Corner(point, signs)])
+            edge = _crossed_run(search, dense, owners) if point in search.released else None
+            if edge is None:  # (a corner released before, come back, did not hold the path: an edge may)
+                signs = tuple(_QUADRANTS[q] for q in np.flatnonzero(corners.quadrants[farthest]))
+                return _inserted(search, path.contacts, gap, [_Corner(point, signs)])
+            return _inserted(search, path.contacts, gap, [_End(edge, False), _End(edge, True)])
     edge = _crossed_run(search, dense, owners)
     if edge is None:
         return None
@@ -474,6 +479,13 @@ def _inserted(search: _Search, contacts: Contacts, gap: int, new: list) -> Conta
         shapes[1] = np.array(ends[1:3], float)
     contacts.entries[gap + 1:gap + 1] = new
     contacts.shapes[gap:gap + 1] = shapes
+    # A corner where a new edge meets or leaves it is the edge's own end: the edge holds the path there.
+    for k in range(len(contacts.entries) - 2, 0, -1):
+        entry, before, after = contacts.entries[k], contacts.entries[k - 1], contacts.entries[k + 1]
+        if isinstance(entry, _Corner) and (tuple(before.point) == entry.point or tuple(after.point) == entry.point):
+            gone = k if tuple(after.point) == entry.point else k - 1  # the gap of length zero
+            del contacts.entries[k]
+            del contacts.shapes[gone]
     return contacts
 
 
@@ -494,23 +506,26 @@ def _crossed_run(search: _Search, dense: np.ndarray, owners: np.ndarray) -> _Edg
     one side, mark the run. None where there are no such two.
     """
     x, y = search.surface.x, search.surface.y
-    # Extended a hair at both ends, so that an end on a line is a crossing too (segment 0 is the extension).
-    ahead = _END_EXTENSION * (dense[1] - dense[0]), _END_EXTENSION * (dense[-1] - dense[-2])
-    extended = np.vstack([dense[0] - ahead[0], dense, dense[-1] + ahead[1]])
-    a, b = _segments(extended)
+    a, b = _segments(dense)
     found = []
     for axis, lines in ((0, x), (1, y)):
         segment, t, value = crossings(lines, a[:, axis], b[:, axis])
         along = a[segment, 1 - axis] + t * (b[segment, 1 - axis] - a[segment, 1 - axis])
         found.append((segment + t, np.full(len(t), axis), np.searchsorted(lines, value), along))
+        # An end on a line (a contact) is a crossing too, at the start of its first segment or the end of its last.
+        for order, end in ((0.0, dense[0]), (len(dense) - 1.0, dense[-1])):
+            on = np.flatnonzero(np.abs(lines - end[axis]) <= _INTO_CELL * search.surface.spacing[axis])
+            found.append((np.full(len(on), order), np.full(len(on), axis), on, np.full(len(on), end[1 - axis])))
     order, axis, k, along = (np.concatenate(parts) for parts in zip(*found))
     # Only crossings of the boundary count: the cells on either side of the line there differ (at a centre,
     # on either unit edge), and the line is an inner one.
     inner = (k > 0) & (k < np.where(axis == 0, len(x), len(y)) - 1)
     order, axis, k, along = order[inner], axis[inner], k[inner], along[inner]
     crossed = np.zeros(len(k), bool)
-    for side in ("left", "right"):
-        m = np.where(axis == 0, np.searchsorted(y, along, side=side), np.searchsorted(x, along, side=side)) - 1
+    near = _INTO_CELL * np.where(axis == 0, search.surface.spacing[1], search.surface.spacing[0])
+    for shift, side in ((-near, "left"), (near, "right")):  # a crossing at a corner is on both unit edges
+        m = np.where(axis == 0, np.searchsorted(y, along + shift, side=side),
+                     np.searchsorted(x, along + shift, side=side)) - 1
         m = np.clip(m, 0, np.where(axis == 0, len(y), len(x)) - 2)
         rows_before, columns_before = np.where(axis == 0, m, k - 1), np.where(axis == 0, k - 1, m)
         rows_after, columns_after = np.where(axis == 0, m, k), np.where(axis == 0, k, m)
@@ -519,16 +534,26 @@ def _crossed_run(search: _Search, dense: np.ndarray, owners: np.ndarray) -> _Edg
     order, axis, k, along = order[crossed], axis[crossed], k[crossed], along[crossed]
     sort = np.argsort(order, kind="stable")
     order, axis, k, along = order[sort], axis[sort], k[sort], along[sort]
-    # Pairs of boundary crossings in a row on the same line, with the piece in blocked cells between them.
-    pair = np.flatnonzero((axis[1:] == axis[:-1]) & (k[1:] == k[:-1]))
-    blocked_owners = np.sort(owners + 1)  # the extension shifts the segments by one
-    first_owner = np.searchsorted(blocked_owners, np.floor(order[pair]), side="left")
-    last_owner = np.searchsorted(blocked_owners, np.floor(order[pair + 1]), side="right")
-    pair = pair[last_owner > first_owner]
-    for p in pair:
-        edge = _run(search, int(axis[p]), int(k[p]), float(along[p]), float(along[p + 1]))
-        if edge is not None:
-            return edge
+    # On each straight run of the boundary, its first and last crossings, with the piece in blocked cells
+    # between them: the piece may dip in and out along the run several times, and the edge holds all of it.
+    blocked_owners = np.sort(owners)
+    runs = {}
+    for i in range(len(order)):  # a few crossings of the boundary: the runs they lie on (at a corner, either)
+        step = 2 * _INTO_CELL * search.surface.spacing[1 - int(axis[i])]
+        for s in (along[i] - step, along[i] + step):
+            edge = _run(search, int(axis[i]), int(k[i]), float(s), float(s))
+            if edge is not None:
+                runs.setdefault((edge.axis, edge.value, edge.side, tuple(sorted(edge.ends))), []).append(i)
+    for on in sorted(runs.values()):
+        first, last = on[0], on[-1]
+        if first == last:
+            continue
+        low = np.searchsorted(blocked_owners, np.floor(order[first]), side="left")
+        high = np.searchsorted(blocked_owners, np.floor(order[last]), side="right")
+        if high > low:
+            edge = _run(search, int(axis[first]), int(k[first]), float(along[first]), float(along[last]))
+            if edge is not None:
+                return edge
     return None
 
 
@@ -539,9 +564,10 @@ def _run(search: _Search, axis: int, k: int, enter: float, leave: float) -> _Edg
     lines, other = (x, y) if axis == 0 else (y, x)
     before, after = (blocked[:, k - 1], blocked[:, k]) if axis == 0 else (blocked[k - 1, :], blocked[k, :])
     lo, hi = min(enter, leave), max(enter, leave)
-    # The unit edges the stretch covers (an end on a centre covers none beyond it).
-    first = int(np.clip(np.searchsorted(other, lo, side="right") - 1, 0, len(other) - 2))
-    last = int(np.clip(np.searchsorted(other, hi, side="left") - 1, first, len(other) - 2))
+    # The unit edges the stretch covers (an end on a centre, to rounding, covers none beyond it).
+    near = _INTO_CELL * search.surface.spacing[1 - axis]
+    first = int(np.clip(np.searchsorted(other, lo + near, side="right") - 1, 0, len(other) - 2))
+    last = int(np.clip(np.searchsorted(other, hi - near, side="left") - 1, first, len(other) - 2))
     for side, blocked_side, open_side in ((1, after, before), (-1, before, after)):
         run = blocked_side & ~open_side
         if not run[first:last + 1].all():
@@ -550,16 +576,32 @@ def _run(search: _Search, axis: int, k: int, enter: float, leave: float) -> _Edg
         start = int(breaks[breaks < first].max()) + 1 if (breaks < first).any() else 0
         stop = int(breaks[breaks > last].min()) if (breaks > last).any() else len(run)
         ends = (float(other[start]), float(other[stop]))
+        enter, leave = (float(np.clip(s, *ends)) for s in (enter, leave))
         if leave < enter:
             ends = ends[::-1]
-        return _Edge(axis, float(lines[k]), side, ends, float(enter), float(leave))
+        return _Edge(axis, float(lines[k]), side, ends, enter, leave)
     return None
 
 
 def _kink_holds(arriving: np.ndarray, leaving: np.ndarray, signs) -> bool:
-    """Whether the path bends round a corner: the tangents' difference points into one of its blocked cells."""
-    kink = leaving - arriving
-    return any(sx * kink[0] >= -_KINK_TOLERANCE and sy * kink[1] >= -_KINK_TOLERANCE for sx, sy in signs)
+    """Whether the path bends round a corner: one of its blocked cells lies inside the turn.
+
+    The turn's inside is the angle (under 180 degrees) between the directions back along the path and on
+    along it; the cell, the quadrant of directions ``(sx, sy)``, lies in it when both its sides do. A
+    condition on directions only, so the same in any coordinates (and in the surface's metric).
+    """
+    back, on = -arriving / np.hypot(*arriving), leaving / np.hypot(*leaving)
+    turn = back[0] * on[1] - back[1] * on[0]
+    if abs(turn) <= _KINK_TOLERANCE and back @ on < 0:  # straight on: it neither needs nor minds the corner
+        return True
+    sense = np.sign(turn)
+    for sx, sy in signs:
+        sides = np.array([[sx, 0.0], [0.0, sy]])
+        after_back = sense * (back[0] * sides[:, 1] - back[1] * sides[:, 0])
+        before_on = sense * (sides[:, 0] * on[1] - sides[:, 1] * on[0])
+        if (after_back >= -_KINK_TOLERANCE).all() and (before_on >= -_KINK_TOLERANCE).all():
+            return True
+    return False
 
 
 def _settled(search: _Search, path: _Path) -> Contacts | None:
@@ -569,6 +611,7 @@ def _settled(search: _Search, path: _Path) -> Contacts | None:
         entry = entries[k]
         if isinstance(entry, _Corner):
             if not _kink_holds(path.arriving(k - 1), path.leaving(k), entry.signs):
+                search.released.add(entry.point)
                 return _released(path.contacts, k)
         elif not entry.leaving:
             slid = _slid(search, path, k)
@@ -664,6 +707,7 @@ def _result(search: _Search, path: _Path) -> Refined:
     reason = next((p.reason for p in free_pieces if p.reason), "")
     steps = sum(p.steps for p in free_pieces)
     shapes = [_dense(c) for c in curves]
-    contacts = Contacts(path.contacts.copy().entries, shapes, path.contacts.tangent_cost)
+    share = np.cumsum(lengths)[:-1] / np.sum(lengths)
+    contacts = Contacts(path.contacts.copy().entries, shapes, path.contacts.tangent_cost, share)
     return Refined(curve, length, error if np.isfinite(error) else np.inf, curve.elements, curve.degree, (length,),
                    steps, converged, reason, contacts=contacts)

@@ -1,0 +1,199 @@
+"""The geodesic around a raster's no-data: corners and edges of passable terrain, against closed forms."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.sparse.csgraph import shortest_path
+
+import rmdijkstra
+from rmdijkstra import RasterSurface
+from rmdijkstra.geodesic.impassable import _kink_holds, enters_blocked, reflex_corners
+from rmdijkstra.geodesic.refine import first_curve, refine
+from rmdijkstra.metric import polyline_length
+
+SLOPE = np.array([0.3, 0.2])
+
+
+def tilted_block(block, n=41, extent=10.0, offset=(0.0, 0.0), interpolation="linear"):
+    """A plane z = 0.3 x + 0.2 y on n x n centres over [0, extent]^2 (shifted by ``offset``), no-data on
+    the centres strictly inside ``block`` = (x0, x1, y0, y1), as fractions of the extent."""
+    x = offset[0] + np.linspace(0.0, extent, n)
+    y = offset[1] + np.linspace(0.0, extent, n)
+    X, Y = np.meshgrid(x, y)
+    x0, x1, y0, y1 = (offset[0] + block[0] * extent, offset[0] + block[1] * extent,
+                      offset[1] + block[2] * extent, offset[1] + block[3] * extent)
+    mask = (X > x0) & (X < x1) & (Y > y0) & (Y < y1)
+    heights = SLOPE[0] * (X - offset[0]) + SLOPE[1] * (Y - offset[1])
+    return RasterSurface(heights, x=x, y=y, mask=mask, interpolation=interpolation)
+
+
+def plane_length(a, b) -> float:
+    d = np.subtract(b, a, dtype=float)
+    return float(np.sqrt(d @ d + (SLOPE @ d) ** 2))
+
+
+def visibility_length(dem, a, b) -> float:
+    """The shortest path from a to b on the plane around the blocked cells: Dijkstra over the visibility
+    graph of a, b and the reflex corners (on a plane the geodesic is straight between them)."""
+    points = np.vstack([a, b, reflex_corners(dem).points])
+    i, j = np.triu_indices(len(points), 1)
+    visible = ~dem.blocked_segments(points[i], points[j])
+    weights = np.zeros((len(points), len(points)))
+    weights[i[visible], j[visible]] = [plane_length(points[p], points[q]) for p, q in zip(i[visible], j[visible])]
+    return float(shortest_path(weights, directed=False, indices=0)[1])
+
+
+def test_reflex_corners_by_hand():
+    x = np.arange(8.0)
+    no_data = np.zeros((8, 8), bool)
+    no_data[3, 3] = True  # blocks the four cells round centre (3, 3): the square x, y in [2, 4]
+    no_data[6, 6] = True  # the square x, y in [5, 7], on the grid's edge at 7
+    dem = RasterSurface(np.zeros((8, 8)), x=x, y=x, mask=no_data)
+    corners = reflex_corners(dem)
+    found = {tuple(p): tuple(np.flatnonzero(q)) for p, q in zip(corners.points, corners.quadrants)}
+    # Each corner with its one blocked cell (0-3: south-west, south-east, north-west, north-east); a corner
+    # on the grid's edge is none (passable terrain is convex there).
+    assert found == {(2.0, 2.0): (3,), (4.0, 2.0): (2,), (2.0, 4.0): (1,), (4.0, 4.0): (0,), (5.0, 5.0): (3,)}
+    # Where two blocked cells touch at a corner only, it holds both.
+    pinch = np.zeros((7, 7), bool)
+    pinch[2, 2] = pinch[4, 4] = True  # the squares [1, 3]^2 and [3, 5]^2
+    corners = reflex_corners(RasterSurface(np.zeros((7, 7)), x=np.arange(7.0), y=np.arange(7.0), mask=pinch))
+    found = {tuple(p): tuple(np.flatnonzero(q)) for p, q in zip(corners.points, corners.quadrants)}
+    assert found[(3.0, 3.0)] == (0, 3) and len(found) == 7
+
+
+def test_the_corner_rule_by_hand():
+    """A corner holds the path where one of its blocked cells lies inside the path's turn."""
+    north, east = np.array([0.0, 1.0]), np.array([1.0, 0.0])
+    up_right, down_right = np.array([3.0, 2.0]), np.array([3.0, -2.0])
+    # Up to a wall's north-west corner and east along its top: the wall (south-east of it) is inside the turn.
+    assert _kink_holds(up_right, east, [(1, -1)])
+    # ... also where the climb is steep in one direction and the turn small: directions, not lengths, count.
+    assert _kink_holds(np.array([100.0, 1.0]), east, [(1, -1)])
+    # Bending the other way (the cell outside the turn), it would cut inside: released.
+    assert not _kink_holds(down_right, east, [(1, -1)])
+    assert not _kink_holds(up_right, east, [(-1, 1)])
+    # Over the corner and down again at 34 degrees: the turn's inside (113 degrees) holds no whole cell.
+    assert not _kink_holds(up_right, down_right, [(1, -1)]) and not _kink_holds(up_right, down_right, [(-1, -1)])
+    # Up the wall's side and over its top: the cell south-east is inside a turn of 90 degrees or more.
+    assert _kink_holds(north, east, [(1, -1)]) and _kink_holds(north, up_right, [(1, -1)])
+    assert _kink_holds(north, north, [(1, 1)])  # straight on: neither needs nor minds it
+    # A pinch holds where either of its two cells is inside.
+    assert _kink_holds(up_right, east, [(-1, 1), (1, -1)])
+
+
+def test_passable_terrain_is_closed_to_rounding():
+    dem = tilted_block((0.3, 0.7, 0.2, 0.8), n=11)
+    # No-data on the centres x in 4..6, y in 3..7: the blocked cells (touching them) span x in [3, 7], y in
+    # [2, 8]. Their edges and corners are passable, to rounding, and their insides not.
+    assert dem.passable([3.0, 7.0, 5.0, 3.0, 3.0 + 1e-12], [5.0, 5.0, 8.0, 2.0, 5.0]).all()
+    assert not dem.passable([3.0 + 1e-6, 5.0], [5.0, 8.0 - 1e-6]).any()
+    np.testing.assert_allclose(dem.height([3.0, 5.0], [5.0, 8.0]), [0.3 * 3 + 0.2 * 5, 0.3 * 5 + 0.2 * 8], rtol=1e-15)
+
+
+@pytest.mark.parametrize("offset, extent", [((0.0, 0.0), 10.0), ((5e5, 5e6), 1000.0), ((0.0, 0.0), 1e-3)],
+                         ids=["unit", "utm", "tiny"])
+def test_round_a_block_on_a_bilinear_plane_is_the_visibility_graphs_path(offset, extent):
+    dem = tilted_block((0.32, 0.66, 0.22, 0.77), extent=extent, offset=offset)
+    a = np.array(offset) + extent * np.array([0.1, 0.5])
+    b = np.array(offset) + extent * np.array([0.9, 0.55])
+    result = rmdijkstra.plan(dem, a, b, method="geodesic")
+    exact = visibility_length(dem, a, b)
+    assert result.diagnostics["converged"], result.diagnostics["reason"]
+    error = abs(result.length - exact) / exact
+    assert error <= 1.5 * result.error_estimate + 16 * np.finfo(float).eps, (error, result.error_estimate)
+    assert result.error_estimate < (1e-10 if offset[0] else 1e-12)
+    # Over the block's top, held at its two upper corners.
+    corners = [tuple((np.array(c["corner"]) - offset) / extent) for c in result.diagnostics["contacts"]]
+    np.testing.assert_allclose(corners, [(0.3, 0.775), (0.675, 0.775)], atol=1e-12)
+    assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
+
+
+def test_round_a_block_on_a_bicubic_plane_holds_the_same_corners_and_beats_the_lattice():
+    """Bicubic, the spline next to the block feels the no-data's fill: not the plane, so no closed form."""
+    dem = tilted_block((0.32, 0.66, 0.22, 0.77), interpolation="cubic")
+    a, b = (1.0, 5.0), (9.0, 5.5)
+    result = rmdijkstra.plan(dem, a, b, method="geodesic")
+    lattice = rmdijkstra.plan(dem, a, b, graph="lattice", cell_step=1)
+    assert result.diagnostics["converged"] and result.error_estimate < 1e-10
+    assert result.diagnostics["contacts"] == [{"corner": (3.0, 7.75)}, {"corner": (6.75, 7.75)}]
+    assert result.length < lattice.length
+    assert result.length == pytest.approx(visibility_length(dem, a, b), rel=1e-3)
+
+
+@settings(max_examples=6, deadline=None)
+@given(st.floats(0.2, 0.45), st.floats(0.55, 0.8), st.floats(0.15, 0.45), st.floats(0.55, 0.85),
+       st.floats(0.05, 0.15), st.floats(0.05, 0.95), st.floats(0.85, 0.95), st.floats(0.05, 0.95))
+def test_round_any_block_the_geodesic_is_passable_and_no_longer_than_the_cells_lattice(x0, x1, y0, y1, ax, ay,
+                                                                                        bx, by):
+    dem = tilted_block((x0, x1, y0, y1), n=21, interpolation="cubic")
+    a, b = np.array([ax, ay]) * 10, np.array([bx, by]) * 10
+    result = rmdijkstra.plan(dem, a, b, method="geodesic")
+    assert result.diagnostics["converged"], result.diagnostics["reason"]
+    assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
+    lattice = rmdijkstra.plan(dem, a, b, graph="lattice", cell_step=1)
+    assert result.length <= lattice.length
+    # Every contact is a corner of the block (on a plane nothing pulls the path along an edge but the fill's
+    # pull next to the no-data, which the bicubic spline feels).
+    corners = {tuple(p) for p in reflex_corners(dem).points}
+    assert all(tuple(c["corner"]) in corners for c in result.diagnostics["contacts"] if "corner" in c)
+
+
+def hill_beside_a_block():
+    """A hill above a block's top edge (y = 5): the geodesic below the hill would dip into the block."""
+    x = np.linspace(0, 10, 81)
+    X, Y = np.meshgrid(x, x)
+    heights = 4.0 * np.exp(-((X - 5) ** 2 + (Y - 6.3) ** 2) / 2.0)
+    mask = (X > 2.9) & (X < 7.1) & (Y > 1.9) & (Y < 5.0)
+    return RasterSurface(heights, x=x, y=x, mask=mask)
+
+
+def test_along_an_edge_the_path_meets_and_leaves_it_tangentially():
+    dem = hill_beside_a_block()
+    a, b = np.array([1.0, 5.3]), np.array([9.0, 5.3])
+    result = rmdijkstra.plan(dem, a, b, method="geodesic")
+    assert result.diagnostics["converged"] and result.error_estimate < 1e-10
+    (contact,) = result.diagnostics["contacts"]
+    (x1, y1), (x2, y2) = contact["edge"]
+    assert y1 == y2 == 5.0 and 3.0 < x1 < 5.0 < x2 < 7.0  # inside the block's top edge, not at its corners
+    free = dem.without_no_data
+
+    def total(s1, s2):
+        """The free pieces to and from the edge at s1 and s2, and the edge between: length, and whether
+        the pieces stay on passable terrain."""
+        into = refine(free, first_curve(np.array([a, (s1, 5.0)])), rtol=1e-12)
+        out = refine(free, first_curve(np.array([(s2, 5.0), b])), rtol=1e-12)
+        along = polyline_length(dem, np.array([[s1, 5.0], [s2, 5.0]]))
+        return into.length + along + out.length, not enters_blocked(dem, into.curve) and not enters_blocked(dem, out.curve)
+
+    length, passable = total(x1, x2)
+    assert passable and length == pytest.approx(result.length, rel=1e-11)
+    # Meeting the edge earlier is longer; later, the pieces dip into the block.
+    for step in (1e-2, 1e-3):
+        earlier, passable = total(x1 - step, x2 + step)
+        assert passable and earlier > result.length * (1 + 1e-12)
+        later, passable = total(x1 + step, x2 - step)
+        assert not passable
+
+
+def test_the_readme_route_across_vancouver_island_converges_round_the_sea():
+    import matplotlib.cbook as cbook
+
+    dem = rmdijkstra.read_dem(cbook.get_sample_data("topobathy.npz", asfileobj=False), mask=lambda z: z < 0)
+    start, goal = (234.8, 49.45), (235.9, 48.65)
+    result = rmdijkstra.plan(dem, start, goal, method="geodesic")
+    assert result.diagnostics["converged"] and result.error_estimate < 1e-10
+    assert result.diagnostics["contacts"], "the straight route runs into the sea"
+    assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
+    lattice = rmdijkstra.plan(dem, start, goal, graph="lattice")
+    assert result.length < lattice.length < result.length * 1.03
+    assert np.isfinite(result.profile(50).z).all()
+
+
+def test_a_start_on_the_edge_of_no_data_and_a_goal_at_its_corner():
+    dem = tilted_block((0.32, 0.66, 0.22, 0.77))
+    a, b = np.array([3.0, 4.0]), np.array([6.75, 7.75])  # on the block's west edge; its north-east corner
+    result = rmdijkstra.plan(dem, a, b, method="geodesic")
+    assert result.diagnostics["converged"]
+    assert result.length == pytest.approx(visibility_length(dem, a, b), rel=1e-12)
