@@ -4,7 +4,9 @@ One table. The rasters:
 
 * matplotlib's ``topobathy.npz`` (2 arc-minutes, 48-50 N, 126-122 W; the
   seabed counted as terrain), planned in its local transverse Mercator plane
-  (a 121 x 93 grid of about 2.4 km cells), across Vancouver Island;
+  (a 127 x 95 grid of about 2.4 km cells), across Vancouver Island;
+* the same with the sea (below 0 m) as no-data ("topobathy-land"): the
+  geodesic goes round the coast, and the peers' mesh holds the land's cells only;
 * synthetic rasters of 500^2, 1000^2 and 2000^2 cells over the same 5 km
   square: 30 random hills and pits (seed 0) and a fine roughness of 2 m,
   wavelengths 97 m and 61 m.
@@ -33,7 +35,7 @@ Run from the repository root::
     pip install -e ".[bench,geo]"
     python benchmarks/bench_dem.py               # both tables; MMP on the 2000^2 mesh is stopped at --timeout
     python benchmarks/bench_dem.py --quick       # without the 2000^2 raster
-    python benchmarks/bench_dem.py --rasters topobathy,500
+    python benchmarks/bench_dem.py --rasters topobathy,topobathy-land,500
 """
 
 from __future__ import annotations
@@ -60,6 +62,7 @@ EXTENT = 5000.0  # metres, the synthetic rasters' side
 SIZES = (500, 1000, 2000)
 HILLS = 30
 ROUGHNESS = (2.0, 97.0, 61.0)  # amplitude and the two wavelengths, metres
+TOPOBATHY = ("topobathy", "topobathy-land")
 TOPOBATHY_ENDS = ((234.8, 49.45), (235.9, 48.65))  # lon, lat
 SYNTHETIC_ENDS = ((0.05, 0.05), (0.95, 0.9))  # fractions of the extent
 CONVERGENCE_SIDES = (61, 121, 241)
@@ -84,10 +87,11 @@ def synthetic(n: int):
 
 def raster(name: str):
     """The RasterSurface of a row, and its start and goal (plane points at cell centres)."""
-    if name == "topobathy":
+    if name in TOPOBATHY:
         import matplotlib.cbook as cbook
 
-        dem = rmdijkstra.read_dem(cbook._get_data_path("sample_data", "topobathy.npz"))
+        land = {"mask": lambda z: z < 0} if name == "topobathy-land" else {}
+        dem = rmdijkstra.read_dem(cbook._get_data_path("sample_data", "topobathy.npz"), **land)
         ends = [np.array([float(v) for v in dem.to_plane(*p)]) for p in TOPOBATHY_ENDS]
     else:
         x, y, z = synthetic(int(name))
@@ -203,7 +207,7 @@ def print_rows(rows) -> None:
     print("-" * len(header))
     for row in rows:
         reference = row["mmp"] if "path" in row["mmp"] else row["pp3d"]
-        extent = EXTENT if row["name"] != "topobathy" else None
+        extent = EXTENT if row["name"] not in TOPOBATHY else None
         cells = []
         for how in ("geodesic", "lattice", "mmp", "pp3d"):
             e = row[how]
@@ -245,7 +249,7 @@ def convergence() -> None:
 def verdict(rows) -> None:
     print("\nVerdict")
     same = [r["name"] for r in rows if "path" in r["geodesic"] and "path" in r["mmp"]
-            and apart(r["geodesic"]["path"], r["mmp"]["path"]) < 0.05 * (EXTENT if r["name"] != "topobathy" else 3e5)]
+            and apart(r["geodesic"]["path"], r["mmp"]["path"]) < 0.05 * (EXTENT if r["name"] not in TOPOBATHY else 3e5)]
     compared = [r["name"] for r in rows if "path" in r["mmp"]]
     print(f"same corridor as MMP (apart < 5 % of the extent): {len(same)} of {len(compared)} rows where MMP finished")
     faster = [r["name"] for r in rows if "time" in r["geodesic"] and ("time" not in r["mmp"]
@@ -266,19 +270,19 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="skip the 2000^2 raster")
     parser.add_argument("--timeout", type=float, default=120.0, help="seconds before MMP is stopped (120)")
     parser.add_argument("--rasters", default=None, metavar="NAMES",
-                        help="comma-separated rows to run: topobathy, 500, 1000, 2000 (default: all)")
+                        help="comma-separated rows to run: topobathy, topobathy-land, 500, 1000, 2000 (default: all)")
     args = parser.parse_args()
     from importlib.metadata import version
 
     print(f"rmdijkstra {rmdijkstra.__version__}, numpy {np.__version__}, potpourri3d {version('potpourri3d')}, "
           f"pygeodesic {version('pygeodesic')}; Python {platform.python_version()} on {platform.machine()}, "
           f"{os.cpu_count()} CPUs")
-    names = ["topobathy", *(str(n) for n in SIZES if not (args.quick and n == max(SIZES)))]
+    names = [*TOPOBATHY, *(str(n) for n in SIZES if not (args.quick and n == max(SIZES)))]
     if args.rasters is not None:
         names = [name.strip() for name in args.rasters.split(",") if name.strip()]
-        unknown = [name for name in names if name not in ("topobathy", *map(str, SIZES))]
+        unknown = [name for name in names if name not in (*TOPOBATHY, *map(str, SIZES))]
         if unknown:
-            parser.error(f"unknown raster {unknown[0]!r}; choose from topobathy, {', '.join(map(str, SIZES))}")
+            parser.error(f"unknown raster {unknown[0]!r}; choose from {', '.join((*TOPOBATHY, *map(str, SIZES)))}")
     rows = bench_rows(names, args.timeout)
     print_rows(rows)
     convergence()

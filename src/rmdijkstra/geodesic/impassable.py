@@ -22,17 +22,21 @@ at a time:
    corners of the blocked regions it enters that lie between the path and
    the corridor's lattice path (which is passable, and so fixes on which
    side of each blocked region the path goes), the one farthest from the
-   piece. Where there is none, the piece crosses a straight run of the
-   boundary, and that run becomes an edge.
+   piece. Where there is none (or the corner was released before), the
+   piece crosses a straight run of the boundary, and the stretch of that run
+   between its first and last crossings becomes an edge (absorbing a corner
+   at its end).
 2. Once every piece is passable, a corner the path does not bend round is
    released: one of its blocked cells must lie inside the path's turn there
-   (a condition on directions, the same in any coordinates). An edge's end where the path
-   arrives or leaves at an angle away from the edge slides along it to
-   where the path meets it tangentially: a root of the tangent's component
-   across the edge, by Brent's method.
+   (a condition on directions, the same in any coordinates). An edge's end
+   where the path arrives or leaves at an angle away from the edge slides
+   along it to where the path meets it tangentially: a root of the
+   tangent's component across the edge, by Brent's method.
 
-The path is the free pieces and the edges joined, measured on the raster
-itself. Its error estimate is the length-weighted sum of the pieces' own,
+A set of contacts met twice, or more than :data:`_MAX_CHANGES` changes, stops
+the search unconverged, with the shortest passable path it measured. The
+path is the free pieces and the edges joined, measured on the raster's
+heights. Its error estimate is the length-weighted sum of the pieces' own,
 plus what the tolerance on each tangent point can cost; with no estimate
 where a piece has none, or where the contacts did not settle.
 """
@@ -705,6 +709,11 @@ def _result(search: _Search, path: _Path) -> Refined:
     error = float(estimates.sum() + path.contacts.tangent_cost * length) / length if len(estimates) else 0.0
     converged = all(p.converged for p in free_pieces)
     reason = next((p.reason for p in free_pieces if p.reason), "")
+    rtol = search.options.get("rtol")
+    if converged and rtol is not None and np.isfinite(error) and error > rtol:
+        # Each piece reached rtol, but what a piece's held crease corners may cost is added after (bilinear).
+        converged, reason = False, (f"the error estimate summed over the pieces between the path's contacts with "
+                                    f"impassable terrain, {error:.1e}, is above rtol={rtol:g}")
     steps = sum(p.steps for p in free_pieces)
     shapes = [_dense(c) for c in curves]
     share = np.cumsum(lengths)[:-1] / np.sum(lengths)

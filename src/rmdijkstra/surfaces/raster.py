@@ -11,8 +11,10 @@ the cell centres. Lengths are cut at those lines
 is no-data (the raster's nodata value, NaN, or the user's mask) the surface is
 not finite on every interpolation cell that touches it: ``height`` and
 ``gradient`` are NaN there, and :meth:`RasterSurface.passable` is False, so no
-edge, lattice node or sample enters it; ``method="geodesic"`` returns its
-corridor's lattice path, unconverged, where its refinement would. Rows may run north or south, columns east or
+edge, lattice node or sample enters it. Passable terrain is closed (to
+rounding): the edges of those cells are passable, and ``method="geodesic"``
+runs along them and round their corners where it must
+(:mod:`rmdijkstra.geodesic.impassable`). Rows may run north or south, columns east or
 west, and cells need not be square; a rotated or sheared transform is
 refused (resample the raster north-up first).
 """
