@@ -794,10 +794,10 @@ class Planner(HoldsLock):
             # Constant speed: even steps in t are even steps along the curve.
             t = np.linspace(0.0, 1.0, _LIFT_DENSITY * _GEODESIC_VERTICES * options.curve_points + 1)
             t_vertices = t[::_LIFT_DENSITY]
-            contacts = found.refined.contacts if found.refined is not None else None
-            if contacts is not None and len(contacts.at):
-                # Its corners and edges' ends round no-data are vertices too: chords past them would cut them.
-                t, t_vertices = np.union1d(t, contacts.at), np.union1d(t_vertices, contacts.at)
+            if getattr(self.surface, "without_no_data", None) is not None:
+                # Its elements' ends are vertices too: among them its corners and edges' ends round no-data,
+                # which chords past them would cut.
+                t, t_vertices = np.union1d(t, found.curve.breaks), np.union1d(t_vertices, found.curve.breaks)
             dense, vertices = found.curve(t), found.curve(t_vertices)
             dense[[0, -1]] = vertices[[0, -1]] = start, goal  # the interpolant meets them to rounding; state them exactly
             curve = np.column_stack([dense, evaluate_height(self.surface, dense[:, 0], dense[:, 1])])

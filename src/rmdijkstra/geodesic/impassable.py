@@ -200,13 +200,11 @@ class Contacts:
     entries: list
     shapes: list
     tangent_cost: float = 0.0
-    #: (n,) the curve's parameter t at each contact point (the gaps' ends but the start and the goal), once joined.
-    at: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def copy(self) -> "Contacts":
         edges = {id(e.edge): replace(e.edge) for e in self.entries if isinstance(e, _End)}
         entries = [_End(edges[id(e.edge)], e.leaving) if isinstance(e, _End) else e for e in self.entries]
-        return Contacts(entries, [s.copy() for s in self.shapes], self.tangent_cost, self.at)
+        return Contacts(entries, [s.copy() for s in self.shapes], self.tangent_cost)
 
     def described(self) -> list:
         """The contacts in order, as dicts: ``{"corner": (x, y)}`` or ``{"edge": ((x, y), (x, y))}`` (where
@@ -716,7 +714,6 @@ def _result(search: _Search, path: _Path) -> Refined:
                                     f"impassable terrain, {error:.1e}, is above rtol={rtol:g}")
     steps = sum(p.steps for p in free_pieces)
     shapes = [_dense(c) for c in curves]
-    share = np.cumsum(lengths)[:-1] / np.sum(lengths)
-    contacts = Contacts(path.contacts.copy().entries, shapes, path.contacts.tangent_cost, share)
+    contacts = Contacts(path.contacts.copy().entries, shapes, path.contacts.tangent_cost)
     return Refined(curve, length, error if np.isfinite(error) else np.inf, curve.elements, curve.degree, (length,),
                    steps, converged, reason, contacts=contacts)
