@@ -197,3 +197,26 @@ def test_a_start_on_the_edge_of_no_data_and_a_goal_at_its_corner():
     result = rmdijkstra.plan(dem, a, b, method="geodesic")
     assert result.diagnostics["converged"]
     assert result.length == pytest.approx(visibility_length(dem, a, b), rel=1e-12)
+
+
+# -- the command line ----------------------------------------------------------------------------------------
+
+from test_cli import run, run_json  # noqa: E402,F401 - run is the CLI fixture
+
+
+def test_cli_plans_the_geodesic_round_no_data_and_says_where(run, tmp_path):
+    x = np.linspace(0.0, 10.0, 41)
+    X, Y = np.meshgrid(x, x)
+    heights = 0.3 * X + 0.2 * Y
+    heights[(X > 3.2) & (X < 6.6) & (Y > 2.2) & (Y < 7.7)] = -1.0  # below --mask-below 0
+    path = tmp_path / "block.npz"
+    np.savez(path, elevation=heights, x=x, y=x)
+    argv = ["plan", "--dem", str(path), "--mask-below", "0", "--interpolation", "linear", "--method", "geodesic",
+            "--start", "1,5", "--goal", "9,5.5"]
+    status, out, err = run(argv)
+    assert status == 0 and err == "", err
+    assert "round no-data   2 corner(s), 0 edge(s) of impassable terrain" in out
+    found = run_json(run, [*argv, "--json"])
+    dem = tilted_block((0.32, 0.66, 0.22, 0.77))
+    assert found["length"] == pytest.approx(visibility_length(dem, (1, 5), (9, 5.5)), rel=1e-13)
+    assert [tuple(c["corner"]) for c in found["diagnostics"]["contacts"]] == [(3.0, 7.75), (6.75, 7.75)]

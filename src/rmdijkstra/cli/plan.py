@@ -252,6 +252,10 @@ def _summary(result, name: str, plot_path: str | None) -> str:
         lines.append(f"  refined as      {shape}, relative error estimate {result.error_estimate:.1e}"
                      f"{'' if diagnostics.get('converged', True) else ' (not converged)'}, "
                      f"{len(diagnostics.get('corridors', []))} corridor(s) tried")
+        contacts = diagnostics.get("contacts") or []
+        if contacts:
+            corners = sum("corner" in c for c in contacts)
+            lines.append(f"  round no-data   {corners} corner(s), {len(contacts) - corners} edge(s) of impassable terrain")
     lines.append(f"  time            {result.timings['total']:.3f} s")
     if plot_path:
         lines.append(f"  figure          {plot_path}")
