@@ -252,10 +252,18 @@ def verdict(rows) -> None:
             and apart(r["geodesic"]["path"], r["mmp"]["path"]) < 0.05 * (EXTENT if r["name"] not in TOPOBATHY else 3e5)]
     compared = [r["name"] for r in rows if "path" in r["mmp"]]
     print(f"same corridor as MMP (apart < 5 % of the extent): {len(same)} of {len(compared)} rows where MMP finished")
-    faster = [r["name"] for r in rows if "time" in r["geodesic"] and ("time" not in r["mmp"]
-                                                                      or r["geodesic"]["time"] < r["mmp"]["time"])]
-    print(f"geodesic faster than MMP: {'YES' if len(faster) == len(rows) else 'NO'} ({len(faster)} of {len(rows)}; "
-          "a stopped MMP counts as slower)")
+    def faster(r):
+        return "time" in r["geodesic"] and ("time" not in r["mmp"] or r["geodesic"]["time"] < r["mmp"]["time"])
+
+    # The target's rows are the rasters with data everywhere; round the sea MMP's mesh holds the land only.
+    targeted = [r for r in rows if r["name"] != "topobathy-land"]
+    won = [r["name"] for r in targeted if faster(r)]
+    print(f"geodesic faster than MMP: {'YES' if len(won) == len(targeted) else 'NO'} ({len(won)} of {len(targeted)} "
+          "rasters with data everywhere; a stopped MMP counts as slower)")
+    for r in rows:
+        if r["name"] == "topobathy-land" and "time" in r["geodesic"] and "time" in r["mmp"]:
+            print(f"round the sea (topobathy-land): geodesic {r['geodesic']['time']:.2f} s, MMP on the land's mesh "
+                  f"{r['mmp']['time']:.2f} s: {'faster' if faster(r) else 'slower'}")
     big = [r for r in rows if r["name"] == "2000"]
     for r in big:
         g = r["geodesic"]
