@@ -71,9 +71,10 @@ _MAX_CHANGES = 200
 _KINK_TOLERANCE = 1e-9
 # An edge's end is tangential when the path's unit tangent there has at most this component across the edge.
 _TANGENT_TOLERANCE = 1e-9
-# The tangent points are found to this fraction of the path's extent. The length is stationary there: an
-# error d along the edge costs about |e| d theta^2 / 2, theta the tangent's angle left (added to the estimate).
+# The tangent points are found to this fraction of the path's extent (what that may cost is in the estimate).
 _TANGENT_XTOL = 1e-10
+# What a tangent point's tolerance may cost is claimed this many times over (for the edge's own slope).
+_ESTIMATE_SAFETY = 4.0
 # The metric at a piece's end is taken this fraction of the path's extent into the piece (on a bilinear
 # raster the gradient jumps at the corner, and the piece's own cell is the one that counts).
 _NUDGE = 1e-9
@@ -165,16 +166,12 @@ class _Edge:
     ends: tuple
     enter: float
     leave: float
+    #: What the tolerance on its tangent points may cost, a length.
+    cost: float = 0.0
 
     def point(self, s: float) -> tuple:
+        """The point at ``s`` along the edge (its other coordinate)."""
         return (self.value, float(s)) if self.axis == 0 else (float(s), self.value)
-
-    @property
-    def direction(self) -> np.ndarray:
-        """The unit plane vector along the run, in the path's direction."""
-        along = np.zeros(2)
-        along[1 - self.axis] = np.sign(self.ends[1] - self.ends[0])
-        return along
 
 
 @dataclass(frozen=True, eq=False)
@@ -199,12 +196,16 @@ class Contacts:
 
     entries: list
     shapes: list
-    tangent_cost: float = 0.0
 
     def copy(self) -> "Contacts":
         edges = {id(e.edge): replace(e.edge) for e in self.entries if isinstance(e, _End)}
         entries = [_End(edges[id(e.edge)], e.leaving) if isinstance(e, _End) else e for e in self.entries]
-        return Contacts(entries, [s.copy() for s in self.shapes], self.tangent_cost)
+        return Contacts(entries, [s.copy() for s in self.shapes])
+
+    @property
+    def tangent_cost(self) -> float:
+        """What the tolerance on the edges' tangent points may cost in all, a length."""
+        return float(sum(e.edge.cost for e in self.entries if isinstance(e, _End) and not e.leaving))
 
     def described(self) -> list:
         """The contacts in order, as dicts: ``{"corner": (x, y)}`` or ``{"edge": ((x, y), (x, y))}`` (where
@@ -662,16 +663,17 @@ def _slid(search: _Search, path: _Path, k: int) -> Contacts | None:
         return None
     contacts = contacts.copy()
     moved = contacts.entries[k].edge
-    moved.enter, moved.leave = enter, leave
+    moved.enter, moved.leave, moved.cost = enter, leave, enter_cost + leave_cost
     contacts.shapes[k] = np.array([moved.point(enter), moved.point(leave)])
-    contacts.tangent_cost = max(contacts.tangent_cost, enter_cost + leave_cost)
     return contacts
 
 
 def _tangent_point(across, s: float, corner: float, limit: float, extent: float):
     """Where along an edge the path meets it: ``s`` if it is tangential there, the run's ``corner`` if it
     bends round it there, else the root of ``across`` between them and ``limit``; with what the root's
-    tolerance may cost (relative to the unit tangent). None where there is no root (the edge does not hold it)."""
+    tolerance may cost, a length (the length is stationary at the root: d along the edge costs about
+    |e| d theta^2 / 2, claimed twice over for the edge's slope). None where there is no root (the edge
+    does not hold it)."""
     value = across(s)
     if abs(value) <= _TANGENT_TOLERANCE or (s == corner and value <= 0.0):
         return s, 0.0
@@ -684,7 +686,7 @@ def _tangent_point(across, s: float, corner: float, limit: float, extent: float)
     xtol = _TANGENT_XTOL * extent
     root = brentq(across, corner, limit, xtol=xtol)
     angle = abs(across(root))
-    return root, xtol * angle * angle
+    return root, _ESTIMATE_SAFETY * xtol * angle * angle
 
 
 def _without_edge(contacts: Contacts, k: int) -> Contacts:
@@ -704,7 +706,7 @@ def _result(search: _Search, path: _Path) -> Refined:
     length = measured(search.free, curve)  # the raster's own heights on passable terrain, edges included
     free_pieces = [p for p in path.pieces if p is not None]
     estimates = np.array([p.error_estimate * p.length for p in free_pieces])
-    error = float(estimates.sum() + path.contacts.tangent_cost * length) / length if len(estimates) else 0.0
+    error = float(estimates.sum() + path.contacts.tangent_cost) / length if len(estimates) else 0.0
     converged = all(p.converged for p in free_pieces)
     reason = next((p.reason for p in free_pieces if p.reason), "")
     rtol = search.options.get("rtol")
@@ -714,6 +716,6 @@ def _result(search: _Search, path: _Path) -> Refined:
                                     f"impassable terrain, {error:.1e}, is above rtol={rtol:g}")
     steps = sum(p.steps for p in free_pieces)
     shapes = [_dense(c) for c in curves]
-    contacts = Contacts(path.contacts.copy().entries, shapes, path.contacts.tangent_cost)
+    contacts = Contacts(path.contacts.copy().entries, shapes)
     return Refined(curve, length, error if np.isfinite(error) else np.inf, curve.elements, curve.degree, (length,),
                    steps, converged, reason, contacts=contacts)
