@@ -8,7 +8,8 @@ from scipy.sparse.csgraph import shortest_path
 
 import rmdijkstra
 from rmdijkstra import RasterSurface
-from rmdijkstra.geodesic.impassable import _kink_holds, enters_blocked, reflex_corners
+from rmdijkstra.geodesic.boundary import kink_holds, reflex_corners
+from rmdijkstra.geodesic.impassable import enters_blocked
 from rmdijkstra.geodesic.refine import first_curve, refine
 from rmdijkstra.metric import polyline_length
 
@@ -68,19 +69,19 @@ def test_the_corner_rule_by_hand():
     north, east = np.array([0.0, 1.0]), np.array([1.0, 0.0])
     up_right, down_right = np.array([3.0, 2.0]), np.array([3.0, -2.0])
     # Up to a wall's north-west corner and east along its top: the wall (south-east of it) is inside the turn.
-    assert _kink_holds(up_right, east, [(1, -1)])
+    assert kink_holds(up_right, east, [(1, -1)])
     # ... also where the climb is steep in one direction and the turn small: directions, not lengths, count.
-    assert _kink_holds(np.array([100.0, 1.0]), east, [(1, -1)])
+    assert kink_holds(np.array([100.0, 1.0]), east, [(1, -1)])
     # Bending the other way (the cell outside the turn), it would cut inside: released.
-    assert not _kink_holds(down_right, east, [(1, -1)])
-    assert not _kink_holds(up_right, east, [(-1, 1)])
+    assert not kink_holds(down_right, east, [(1, -1)])
+    assert not kink_holds(up_right, east, [(-1, 1)])
     # Over the corner and down again at 34 degrees: the turn's inside (113 degrees) holds no whole cell.
-    assert not _kink_holds(up_right, down_right, [(1, -1)]) and not _kink_holds(up_right, down_right, [(-1, -1)])
+    assert not kink_holds(up_right, down_right, [(1, -1)]) and not kink_holds(up_right, down_right, [(-1, -1)])
     # Up the wall's side and over its top: the cell south-east is inside a turn of 90 degrees or more.
-    assert _kink_holds(north, east, [(1, -1)]) and _kink_holds(north, up_right, [(1, -1)])
-    assert _kink_holds(north, north, [(1, 1)])  # straight on: neither needs nor minds it
+    assert kink_holds(north, east, [(1, -1)]) and kink_holds(north, up_right, [(1, -1)])
+    assert kink_holds(north, north, [(1, 1)])  # straight on: neither needs nor minds it
     # A pinch holds where either of its two cells is inside.
-    assert _kink_holds(up_right, east, [(-1, 1), (1, -1)])
+    assert kink_holds(up_right, east, [(-1, 1), (1, -1)])
 
 
 def test_passable_terrain_is_closed_to_rounding():
@@ -165,7 +166,8 @@ def test_along_an_edge_the_path_meets_and_leaves_it_tangentially():
         into = refine(free, first_curve(np.array([a, (s1, 5.0)])), rtol=1e-12)
         out = refine(free, first_curve(np.array([(s2, 5.0), b])), rtol=1e-12)
         along = polyline_length(dem, np.array([[s1, 5.0], [s2, 5.0]]))
-        return into.length + along + out.length, not enters_blocked(dem, into.curve) and not enters_blocked(dem, out.curve)
+        passable = not enters_blocked(dem, into.curve) and not enters_blocked(dem, out.curve)
+        return into.length + along + out.length, passable
 
     length, passable = total(x1, x2)
     assert passable and length == pytest.approx(result.length, rel=1e-11)

@@ -47,17 +47,17 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 from matplotlib.path import Path
-from scipy.ndimage import label
 from scipy.optimize import brentq
 from scipy.spatial import cKDTree
 
 from ..metric import polyline_length
-from ..piecewise import crossings
 from ..surfaces.protocol import evaluate_gradient
+from .boundary import (INTO_CELL, QUADRANTS, Corners, Edge, across, crossed_run, kink_holds, reflex_corners,
+                       regions_at)
 from .curves import SpectralCurve, chebyshev_points, element_points
 from .refine import Refined, first_curve, measured
 
-__all__ = ["Contacts", "around_impassable", "enters_blocked", "reflex_corners"]
+__all__ = ["Contacts", "around_impassable", "enters_blocked"]
 
 # A refined piece is checked against blocked cells on the polyline through this many times its degree of
 # points per element, each of its segments exactly (every cell it crosses).
@@ -66,9 +66,6 @@ _CHECK_DENSITY = 4
 _SHAPE_POINTS = 15
 # The contacts change at most this many times in one search.
 _MAX_CHANGES = 200
-# A blocked cell is inside the path's turn at a corner when its sides are, to this (the sine of the angle
-# by which they may lie outside); a path straight through a corner to this neither needs nor minds it.
-_KINK_TOLERANCE = 1e-9
 # An edge's end is tangential when the path's unit tangent there has at most this component across the edge.
 _TANGENT_TOLERANCE = 1e-9
 # The tangent points are found to this fraction of the path's extent (what that may cost is in the estimate).
@@ -80,60 +77,13 @@ _ESTIMATE_SAFETY = 4.0
 _NUDGE = 1e-9
 # A settled path is the search's result unless a path it measured before was shorter by more than this.
 _SAME_LENGTH = 1e-12
-# A corner is tested for lying between the path and the corridor this fraction of a cell inside its blocked cell.
-_INTO_CELL = 1e-6
 # A candidate corner closer than this fraction of the extent to a waypoint is that waypoint.
 _SAME_POINT = 1e-12
-# The blocked cells' quadrants round a centre, as (column offset, row offset) of the cell and the signs
-# (sx, sy) of the directions into it: south-west, south-east, north-west, north-east.
-_QUADRANTS = ((-1, -1), (1, -1), (-1, 1), (1, 1))
 
 _CONTACTS_UNSETTLED = ("the path's contacts with impassable terrain (the raster's no-data) did not settle: it was "
                       "held at corners and edges that it then left, and came back to")
 _NO_CONTACT = ("the refined curve runs into impassable terrain (the raster's no-data) where no corner or edge of "
                "the blocked cells between it and the corridor's lattice path could hold it")
-
-
-@dataclass(frozen=True, eq=False)
-class Corners:
-    """The reflex corners of a raster's passable terrain: where the path can bend round blocked cells.
-
-    Attributes
-    ----------
-    points : (n, 2) float
-    quadrants : (n, 4) bool
-        Which of the cells round each corner are blocked, in the order of :data:`_QUADRANTS`.
-    regions : (n, 4) int
-        The blocked region (a 4-connected label of blocked cells) of each of those cells, 0 where passable.
-    """
-
-    points: np.ndarray
-    quadrants: np.ndarray
-    regions: np.ndarray
-
-
-def reflex_corners(surface, bounds=None) -> Corners:
-    """The centres of a raster's plane grid with one blocked cell of the four round them, or two diagonal ones.
-
-    Only the grid's inner centres (a centre on its edge has two cells), inside ``bounds`` where given.
-    """
-    blocked = surface.blocked_cells
-    regions = label(blocked)[0]
-    x, y = surface.x, surface.y
-    # Centre (i, j) for inner rows i and columns j: its cells are (i - 1 or i, j - 1 or j).
-    i, j = np.meshgrid(np.arange(1, len(y) - 1), np.arange(1, len(x) - 1), indexing="ij")
-    i, j = i.ravel(), j.ravel()
-    cells = [(i + (dy - 1) // 2, j + (dx - 1) // 2) for dx, dy in _QUADRANTS]
-    quadrants = np.column_stack([blocked[r, c] for r, c in cells])
-    count = quadrants.sum(axis=1)
-    diagonal = (quadrants[:, 0] & quadrants[:, 3]) | (quadrants[:, 1] & quadrants[:, 2])
-    reflex = (count == 1) | ((count == 2) & diagonal)
-    points = np.column_stack([x[j], y[i]])
-    if bounds is not None:
-        xmin, xmax, ymin, ymax = bounds
-        reflex &= (points[:, 0] >= xmin) & (points[:, 0] <= xmax) & (points[:, 1] >= ymin) & (points[:, 1] <= ymax)
-    labels = np.column_stack([regions[r, c] for r, c in cells])
-    return Corners(points[reflex], quadrants[reflex], labels[reflex])
 
 
 @dataclass(frozen=True, eq=False)
@@ -151,34 +101,11 @@ class _Corner:
     signs: tuple
 
 
-@dataclass(eq=False)
-class _Edge:
-    """A stretch of a straight run of the boundary along which the path runs.
-
-    ``axis`` is the coordinate constant along it (0: x = ``value``), ``side`` +1 where the blocked cells
-    lie at the greater value of that coordinate; ``ends`` the run's ends along the other coordinate in the
-    path's direction, and ``enter`` and ``leave`` where the path meets and leaves it, between them.
-    """
-
-    axis: int
-    value: float
-    side: int
-    ends: tuple
-    enter: float
-    leave: float
-    #: What the tolerance on its tangent points may cost, a length.
-    cost: float = 0.0
-
-    def point(self, s: float) -> tuple:
-        """The point at ``s`` along the edge (its other coordinate)."""
-        return (self.value, float(s)) if self.axis == 0 else (float(s), self.value)
-
-
 @dataclass(frozen=True, eq=False)
 class _End:
     """Where the path meets (``leaving=False``) or leaves an edge."""
 
-    edge: _Edge
+    edge: Edge
     leaving: bool
 
     @property
@@ -371,8 +298,9 @@ def around_impassable(surface, how, start: SpectralCurve, corridor: np.ndarray, 
             return found, ""
         contacts = Contacts([_Fixed(tuple(start.nodes[0])), _Fixed(tuple(start.nodes[-1]))], [_dense(found.curve)])
     extent = float(max(np.ptp(corridor, axis=0).max(), np.ptp(start.nodes, axis=0).max()))
-    search = _Search(surface, free, how, bounds, options, np.asarray(corridor, float), reflex_corners(surface, bounds),
-                     label(surface.blocked_cells)[0], start.degree, extent, {} if pieces is None else pieces)
+    corners = reflex_corners(surface, bounds)
+    search = _Search(surface, free, how, bounds, options, np.asarray(corridor, float), corners, corners.labels,
+                     start.degree, extent, {} if pieces is None else pieces)
     seen, best, reason = set(), None, _CONTACTS_UNSETTLED
     for _ in range(_MAX_CHANGES):
         path = _Path(search, contacts)
@@ -426,20 +354,12 @@ def _first_entry(search: _Search, path: _Path):
     return None
 
 
-def _region_of(search: _Search, points: np.ndarray) -> np.ndarray:
-    """The blocked regions' labels at points strictly inside blocked cells."""
-    x, y = search.surface.x, search.surface.y
-    j = np.clip(np.searchsorted(x, points[:, 0]) - 1, 0, len(x) - 2)
-    i = np.clip(np.searchsorted(y, points[:, 1]) - 1, 0, len(y) - 2)
-    return np.unique(search.regions[i, j])
-
-
 def _held(search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.ndarray,
           owners: np.ndarray) -> Contacts | None:
     """The contacts with one more where gap ``gap``'s piece (points ``dense``) enters blocked cells at
     ``inside`` (on its segments ``owners``); None where no corner or edge can hold it."""
     corners = search.corners
-    regions = _region_of(search, inside)
+    regions = regions_at(search.surface, search.regions, inside)
     near = np.isin(corners.regions, regions[regions > 0]).any(axis=1)
     taken = np.array(path.points)
     if len(taken):
@@ -453,19 +373,19 @@ def _held(search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.
         # Tested just inside its blocked cell of a region entered, which the corridor never enters (it may
         # pass through the corner).
         entered = np.isin(corners.regions[candidates], regions[regions > 0])
-        quadrant = np.array(_QUADRANTS)[np.argmax(entered, axis=1)]
-        inside_cell = corners.points[candidates] + _INTO_CELL * search.surface.spacing * quadrant
+        quadrant = np.array(QUADRANTS)[np.argmax(entered, axis=1)]
+        inside_cell = corners.points[candidates] + INTO_CELL * search.surface.spacing * quadrant
         between = Path(loop).contains_points(inside_cell)
         candidates = candidates[between]
         if len(candidates):
             farthest = candidates[np.argmax(cKDTree(dense).query(corners.points[candidates])[0])]
             point = tuple(map(float, corners.points[farthest]))
-            edge = _crossed_run(search, dense, owners) if point in search.released else None
+            edge = crossed_run(search.surface, dense, owners) if point in search.released else None
             if edge is None:  # (a corner released before, come back, did not hold the path: an edge may)
-                signs = tuple(_QUADRANTS[q] for q in np.flatnonzero(corners.quadrants[farthest]))
+                signs = tuple(QUADRANTS[q] for q in np.flatnonzero(corners.quadrants[farthest]))
                 return _inserted(search, path.contacts, gap, [_Corner(point, signs)])
             return _inserted(search, path.contacts, gap, [_End(edge, False), _End(edge, True)])
-    edge = _crossed_run(search, dense, owners)
+    edge = crossed_run(search.surface, dense, owners)
     if edge is None:
         return None
     return _inserted(search, path.contacts, gap, [_End(edge, False), _End(edge, True)])
@@ -500,120 +420,13 @@ def _along_corridor(search: _Search, a, b) -> np.ndarray:
     return np.vstack([a, inner, b]).astype(float)
 
 
-def _crossed_run(search: _Search, dense: np.ndarray, owners: np.ndarray) -> _Edge | None:
-    """The straight run of the boundary that a piece (points ``dense``) crosses into blocked cells and back.
-
-    The piece's crossings of the lines through the centres, its ends included where they lie on one, are
-    taken in order; two in a row on one line, with the piece's points in blocked cells (their segments
-    ``owners``) between them and every unit edge between them on the boundary with the blocked cells on
-    one side, mark the run. None where there are no such two.
-    """
-    x, y = search.surface.x, search.surface.y
-    a, b = _segments(dense)
-    found = []
-    for axis, lines in ((0, x), (1, y)):
-        segment, t, value = crossings(lines, a[:, axis], b[:, axis])
-        along = a[segment, 1 - axis] + t * (b[segment, 1 - axis] - a[segment, 1 - axis])
-        found.append((segment + t, np.full(len(t), axis), np.searchsorted(lines, value), along))
-        # An end on a line (a contact) is a crossing too, at the start of its first segment or the end of its last.
-        for order, end in ((0.0, dense[0]), (len(dense) - 1.0, dense[-1])):
-            on = np.flatnonzero(np.abs(lines - end[axis]) <= _INTO_CELL * search.surface.spacing[axis])
-            found.append((np.full(len(on), order), np.full(len(on), axis), on, np.full(len(on), end[1 - axis])))
-    order, axis, k, along = (np.concatenate(parts) for parts in zip(*found))
-    # Only crossings of the boundary count: the cells on either side of the line there differ (at a centre,
-    # on either unit edge), and the line is an inner one.
-    inner = (k > 0) & (k < np.where(axis == 0, len(x), len(y)) - 1)
-    order, axis, k, along = order[inner], axis[inner], k[inner], along[inner]
-    crossed = np.zeros(len(k), bool)
-    near = _INTO_CELL * np.where(axis == 0, search.surface.spacing[1], search.surface.spacing[0])
-    for shift, side in ((-near, "left"), (near, "right")):  # a crossing at a corner is on both unit edges
-        m = np.where(axis == 0, np.searchsorted(y, along + shift, side=side),
-                     np.searchsorted(x, along + shift, side=side)) - 1
-        m = np.clip(m, 0, np.where(axis == 0, len(y), len(x)) - 2)
-        rows_before, columns_before = np.where(axis == 0, m, k - 1), np.where(axis == 0, k - 1, m)
-        rows_after, columns_after = np.where(axis == 0, m, k), np.where(axis == 0, k, m)
-        blocked = search.surface.blocked_cells
-        crossed |= blocked[rows_before, columns_before] != blocked[rows_after, columns_after]
-    order, axis, k, along = order[crossed], axis[crossed], k[crossed], along[crossed]
-    sort = np.argsort(order, kind="stable")
-    order, axis, k, along = order[sort], axis[sort], k[sort], along[sort]
-    # On each straight run of the boundary, its first and last crossings, with the piece in blocked cells
-    # between them: the piece may dip in and out along the run several times, and the edge holds all of it.
-    blocked_owners = np.sort(owners)
-    runs = {}
-    for i in range(len(order)):  # a few crossings of the boundary: the runs they lie on (at a corner, either)
-        step = 2 * _INTO_CELL * search.surface.spacing[1 - int(axis[i])]
-        for s in (along[i] - step, along[i] + step):
-            edge = _run(search, int(axis[i]), int(k[i]), float(s), float(s))
-            if edge is not None:
-                runs.setdefault((edge.axis, edge.value, edge.side, tuple(sorted(edge.ends))), []).append(i)
-    for on in sorted(runs.values()):
-        first, last = on[0], on[-1]
-        if first == last:
-            continue
-        low = np.searchsorted(blocked_owners, np.floor(order[first]), side="left")
-        high = np.searchsorted(blocked_owners, np.floor(order[last]), side="right")
-        if high > low:
-            edge = _run(search, int(axis[first]), int(k[first]), float(along[first]), float(along[last]))
-            if edge is not None:
-                return edge
-    return None
-
-
-def _run(search: _Search, axis: int, k: int, enter: float, leave: float) -> _Edge | None:
-    """The maximal straight run of the boundary along line ``k`` of ``axis`` holding the stretch from
-    ``enter`` to ``leave`` along it, with the blocked cells on one side; None where there is none."""
-    blocked, x, y = search.surface.blocked_cells, search.surface.x, search.surface.y
-    lines, other = (x, y) if axis == 0 else (y, x)
-    before, after = (blocked[:, k - 1], blocked[:, k]) if axis == 0 else (blocked[k - 1, :], blocked[k, :])
-    lo, hi = min(enter, leave), max(enter, leave)
-    # The unit edges the stretch covers (an end on a centre, to rounding, covers none beyond it).
-    near = _INTO_CELL * search.surface.spacing[1 - axis]
-    first = int(np.clip(np.searchsorted(other, lo + near, side="right") - 1, 0, len(other) - 2))
-    last = int(np.clip(np.searchsorted(other, hi - near, side="left") - 1, first, len(other) - 2))
-    for side, blocked_side, open_side in ((1, after, before), (-1, before, after)):
-        run = blocked_side & ~open_side
-        if not run[first:last + 1].all():
-            continue
-        breaks = np.flatnonzero(~run)
-        start = int(breaks[breaks < first].max()) + 1 if (breaks < first).any() else 0
-        stop = int(breaks[breaks > last].min()) if (breaks > last).any() else len(run)
-        ends = (float(other[start]), float(other[stop]))
-        enter, leave = (float(np.clip(s, *ends)) for s in (enter, leave))
-        if leave < enter:
-            ends = ends[::-1]
-        return _Edge(axis, float(lines[k]), side, ends, enter, leave)
-    return None
-
-
-def _kink_holds(arriving: np.ndarray, leaving: np.ndarray, signs) -> bool:
-    """Whether the path bends round a corner: one of its blocked cells lies inside the turn.
-
-    The turn's inside is the angle (under 180 degrees) between the directions back along the path and on
-    along it; the cell, the quadrant of directions ``(sx, sy)``, lies in it when both its sides do. A
-    condition on directions only, so the same in any coordinates (and in the surface's metric).
-    """
-    back, on = -arriving / np.hypot(*arriving), leaving / np.hypot(*leaving)
-    turn = back[0] * on[1] - back[1] * on[0]
-    if abs(turn) <= _KINK_TOLERANCE and back @ on < 0:  # straight on: it neither needs nor minds the corner
-        return True
-    sense = np.sign(turn)
-    for sx, sy in signs:
-        sides = np.array([[sx, 0.0], [0.0, sy]])
-        after_back = sense * (back[0] * sides[:, 1] - back[1] * sides[:, 0])
-        before_on = sense * (sides[:, 0] * on[1] - sides[:, 1] * on[0])
-        if (after_back >= -_KINK_TOLERANCE).all() and (before_on >= -_KINK_TOLERANCE).all():
-            return True
-    return False
-
-
 def _settled(search: _Search, path: _Path) -> Contacts | None:
     """The contacts with the first that does not hold the path released or slid; None when all hold."""
     entries = path.contacts.entries
     for k in range(1, len(entries) - 1):
         entry = entries[k]
         if isinstance(entry, _Corner):
-            if not _kink_holds(path.arriving(k - 1), path.leaving(k), entry.signs):
+            if not kink_holds(path.arriving(k - 1), path.leaving(k), entry.signs):
                 search.released.add(entry.point)
                 return _released(path.contacts, k)
         elif not entry.leaving:
@@ -631,11 +444,6 @@ def _released(contacts: Contacts, k: int) -> Contacts:
     return contacts
 
 
-def _across(edge: _Edge, tangent: np.ndarray) -> float:
-    """The component of a unit tangent across an edge, positive towards its blocked side."""
-    return float(edge.side * tangent[edge.axis])
-
-
 def _slid(search: _Search, path: _Path, k: int) -> Contacts | None:
     """The contacts with edge ``k``'s ends slid to where the path meets and leaves it tangentially; None
     where they are there already (or at the run's corner, which the path bends round)."""
@@ -646,11 +454,11 @@ def _slid(search: _Search, path: _Path, k: int) -> Contacts | None:
 
     def arriving(s):  # the component across the edge with which the piece from the waypoint before meets it at s
         piece = search.piece(before, edge.point(s), shape_in)
-        return _across(edge, -_unit(search.free, edge.point(s), -piece.curve.derivative(1.0), search.extent))
+        return across(edge, -_unit(search.free, edge.point(s), -piece.curve.derivative(1.0), search.extent))
 
     def leaving(s):  # ... and the reversed piece to the waypoint after, from s
         piece = search.piece(edge.point(s), after, shape_out)
-        return _across(edge, -_unit(search.free, edge.point(s), piece.curve.derivative(0.0), search.extent))
+        return across(edge, -_unit(search.free, edge.point(s), piece.curve.derivative(0.0), search.extent))
 
     enter = _tangent_point(arriving, edge.enter, edge.ends[0], edge.leave, search.extent)
     leave = _tangent_point(leaving, edge.leave, edge.ends[1], edge.enter, search.extent)

@@ -1,0 +1,217 @@
+"""The boundary of a raster's passable terrain: its reflex corners, its straight runs, when a path bends round.
+
+Passable terrain is the interpolation cells none of whose four centres is
+no-data, edges included (:class:`~rmdijkstra.surfaces.raster.RasterSurface`):
+its boundary runs along the lines through the centres. The geodesic round
+no-data (:mod:`rmdijkstra.geodesic.impassable`) touches it at the corners
+found here, and along the stretches of its straight runs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import label
+
+from ..piecewise import crossings
+
+__all__ = ["Corners", "Edge", "QUADRANTS", "INTO_CELL", "reflex_corners", "crossed_run", "kink_holds", "across",
+           "regions_at"]
+
+# The blocked cells' quadrants round a centre, as (column offset, row offset) of the cell and the signs
+# (sx, sy) of the directions into it: south-west, south-east, north-west, north-east.
+QUADRANTS = ((-1, -1), (1, -1), (-1, 1), (1, 1))
+# A corner is tested for lying between the path and the corridor this fraction of a cell inside its blocked cell.
+INTO_CELL = 1e-6
+# A blocked cell is inside the path's turn at a corner when its sides are, to this (the sine of the angle
+# by which they may lie outside); a path straight through a corner to this neither needs nor minds it.
+KINK_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class Corners:
+    """The reflex corners of a raster's passable terrain: where the path can bend round blocked cells.
+
+    Attributes
+    ----------
+    points : (n, 2) float
+    quadrants : (n, 4) bool
+        Which of the cells round each corner are blocked, in the order of :data:`QUADRANTS`.
+    regions : (n, 4) int
+        The blocked region (a 4-connected label of blocked cells) of each of those cells, 0 where passable.
+    labels : (ny - 1, nx - 1) int
+        Every interpolation cell's blocked region, 0 where passable.
+    """
+
+    points: np.ndarray
+    quadrants: np.ndarray
+    regions: np.ndarray
+    labels: np.ndarray
+
+
+def reflex_corners(surface, bounds=None) -> Corners:
+    """The centres of a raster's plane grid with one blocked cell of the four round them, or two diagonal ones.
+
+    Only the grid's inner centres (a centre on its edge has two cells), inside ``bounds`` where given.
+    """
+    blocked = surface.blocked_cells
+    regions = label(blocked)[0]
+    x, y = surface.x, surface.y
+    # Centre (i, j) for inner rows i and columns j: its cells are (i - 1 or i, j - 1 or j).
+    i, j = np.meshgrid(np.arange(1, len(y) - 1), np.arange(1, len(x) - 1), indexing="ij")
+    i, j = i.ravel(), j.ravel()
+    cells = [(i + (dy - 1) // 2, j + (dx - 1) // 2) for dx, dy in QUADRANTS]
+    quadrants = np.column_stack([blocked[r, c] for r, c in cells])
+    count = quadrants.sum(axis=1)
+    diagonal = (quadrants[:, 0] & quadrants[:, 3]) | (quadrants[:, 1] & quadrants[:, 2])
+    reflex = (count == 1) | ((count == 2) & diagonal)
+    points = np.column_stack([x[j], y[i]])
+    if bounds is not None:
+        xmin, xmax, ymin, ymax = bounds
+        reflex &= (points[:, 0] >= xmin) & (points[:, 0] <= xmax) & (points[:, 1] >= ymin) & (points[:, 1] <= ymax)
+    labels = np.column_stack([regions[r, c] for r, c in cells])
+    return Corners(points[reflex], quadrants[reflex], labels[reflex], regions)
+
+
+@dataclass(eq=False)
+class Edge:
+    """A stretch of a straight run of the boundary along which the path runs.
+
+    ``axis`` is the coordinate constant along it (0: x = ``value``), ``side`` +1 where the blocked cells
+    lie at the greater value of that coordinate; ``ends`` the run's ends along the other coordinate in the
+    path's direction, and ``enter`` and ``leave`` where the path meets and leaves it, between them.
+    """
+
+    axis: int
+    value: float
+    side: int
+    ends: tuple
+    enter: float
+    leave: float
+    #: What the tolerance on its tangent points may cost, a length.
+    cost: float = 0.0
+
+    def point(self, s: float) -> tuple:
+        """The point at ``s`` along the edge (its other coordinate)."""
+        return (self.value, float(s)) if self.axis == 0 else (float(s), self.value)
+
+
+def regions_at(surface, regions: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """The blocked regions' labels at points strictly inside blocked cells."""
+    x, y = surface.x, surface.y
+    j = np.clip(np.searchsorted(x, points[:, 0]) - 1, 0, len(x) - 2)
+    i = np.clip(np.searchsorted(y, points[:, 1]) - 1, 0, len(y) - 2)
+    return np.unique(regions[i, j])
+
+
+def crossed_run(surface, dense: np.ndarray, owners: np.ndarray) -> Edge | None:
+    """The straight run of the boundary that a piece (points ``dense``) crosses into blocked cells and back.
+
+    The piece's crossings of the boundary (lines through the centres with a blocked cell on one side only
+    there), its ends included where they lie on one, are taken in order. The first and the last crossing
+    of one straight run, with the piece's points in blocked cells (on its segments ``owners``) between
+    them, mark the stretch of that run that becomes the edge. None where no run has two such.
+    """
+    x, y = surface.x, surface.y
+    a, b = dense[:-1], dense[1:]
+    found = []
+    for axis, lines in ((0, x), (1, y)):
+        segment, t, value = crossings(lines, a[:, axis], b[:, axis])
+        along = a[segment, 1 - axis] + t * (b[segment, 1 - axis] - a[segment, 1 - axis])
+        found.append((segment + t, np.full(len(t), axis), np.searchsorted(lines, value), along))
+        # An end on a line (a contact) is a crossing too, at the start of its first segment or the end of its last.
+        for order, end in ((0.0, dense[0]), (len(dense) - 1.0, dense[-1])):
+            on = np.flatnonzero(np.abs(lines - end[axis]) <= INTO_CELL * surface.spacing[axis])
+            found.append((np.full(len(on), order), np.full(len(on), axis), on, np.full(len(on), end[1 - axis])))
+    order, axis, k, along = (np.concatenate(parts) for parts in zip(*found))
+    # Only crossings of the boundary count: the cells on either side of the line there differ (at a centre,
+    # on either unit edge), and the line is an inner one.
+    inner = (k > 0) & (k < np.where(axis == 0, len(x), len(y)) - 1)
+    order, axis, k, along = order[inner], axis[inner], k[inner], along[inner]
+    crossed = np.zeros(len(k), bool)
+    near = INTO_CELL * np.where(axis == 0, surface.spacing[1], surface.spacing[0])
+    for shift, side in ((-near, "left"), (near, "right")):  # a crossing at a corner is on both unit edges
+        m = np.where(axis == 0, np.searchsorted(y, along + shift, side=side),
+                     np.searchsorted(x, along + shift, side=side)) - 1
+        m = np.clip(m, 0, np.where(axis == 0, len(y), len(x)) - 2)
+        rows_before, columns_before = np.where(axis == 0, m, k - 1), np.where(axis == 0, k - 1, m)
+        rows_after, columns_after = np.where(axis == 0, m, k), np.where(axis == 0, k, m)
+        blocked = surface.blocked_cells
+        crossed |= blocked[rows_before, columns_before] != blocked[rows_after, columns_after]
+    order, axis, k, along = order[crossed], axis[crossed], k[crossed], along[crossed]
+    sort = np.argsort(order, kind="stable")
+    order, axis, k, along = order[sort], axis[sort], k[sort], along[sort]
+    # On each straight run of the boundary, its first and last crossings, with the piece in blocked cells
+    # between them: the piece may dip in and out along the run several times, and the edge holds all of it.
+    blocked_owners = np.sort(owners)
+    runs = {}
+    for i in range(len(order)):  # a few crossings of the boundary: the runs they lie on (at a corner, either)
+        step = 2 * INTO_CELL * surface.spacing[1 - int(axis[i])]
+        for s in (along[i] - step, along[i] + step):
+            edge = _run(surface, int(axis[i]), int(k[i]), float(s), float(s))
+            if edge is not None:
+                runs.setdefault((edge.axis, edge.value, edge.side, tuple(sorted(edge.ends))), []).append(i)
+    for on in sorted(runs.values()):
+        first, last = on[0], on[-1]
+        if first == last:
+            continue
+        low = np.searchsorted(blocked_owners, np.floor(order[first]), side="left")
+        high = np.searchsorted(blocked_owners, np.floor(order[last]), side="right")
+        if high > low:
+            edge = _run(surface, int(axis[first]), int(k[first]), float(along[first]), float(along[last]))
+            if edge is not None:
+                return edge
+    return None
+
+
+def _run(surface, axis: int, k: int, enter: float, leave: float) -> Edge | None:
+    """The maximal straight run of the boundary along line ``k`` of ``axis`` holding the stretch from
+    ``enter`` to ``leave`` along it, with the blocked cells on one side; None where there is none."""
+    blocked, x, y = surface.blocked_cells, surface.x, surface.y
+    lines, other = (x, y) if axis == 0 else (y, x)
+    before, after = (blocked[:, k - 1], blocked[:, k]) if axis == 0 else (blocked[k - 1, :], blocked[k, :])
+    lo, hi = min(enter, leave), max(enter, leave)
+    # The unit edges the stretch covers (an end on a centre, to rounding, covers none beyond it).
+    near = INTO_CELL * surface.spacing[1 - axis]
+    first = int(np.clip(np.searchsorted(other, lo + near, side="right") - 1, 0, len(other) - 2))
+    last = int(np.clip(np.searchsorted(other, hi - near, side="left") - 1, first, len(other) - 2))
+    for side, blocked_side, open_side in ((1, after, before), (-1, before, after)):
+        run = blocked_side & ~open_side
+        if not run[first:last + 1].all():
+            continue
+        breaks = np.flatnonzero(~run)
+        start = int(breaks[breaks < first].max()) + 1 if (breaks < first).any() else 0
+        stop = int(breaks[breaks > last].min()) if (breaks > last).any() else len(run)
+        ends = (float(other[start]), float(other[stop]))
+        enter, leave = (float(np.clip(s, *ends)) for s in (enter, leave))
+        if leave < enter:
+            ends = ends[::-1]
+        return Edge(axis, float(lines[k]), side, ends, enter, leave)
+    return None
+
+
+def kink_holds(arriving: np.ndarray, leaving: np.ndarray, signs) -> bool:
+    """Whether the path bends round a corner: one of its blocked cells lies inside the turn.
+
+    The turn's inside is the angle (under 180 degrees) between the directions back along the path and on
+    along it; the cell, the quadrant of directions ``(sx, sy)``, lies in it when both its sides do. A
+    condition on directions only, so the same in any coordinates (and in the surface's metric).
+    """
+    back, on = -arriving / np.hypot(*arriving), leaving / np.hypot(*leaving)
+    turn = back[0] * on[1] - back[1] * on[0]
+    if abs(turn) <= KINK_TOLERANCE and back @ on < 0:  # straight on: it neither needs nor minds the corner
+        return True
+    sense = np.sign(turn)
+    for sx, sy in signs:
+        sides = np.array([[sx, 0.0], [0.0, sy]])
+        after_back = sense * (back[0] * sides[:, 1] - back[1] * sides[:, 0])
+        before_on = sense * (sides[:, 0] * on[1] - sides[:, 1] * on[0])
+        if (after_back >= -KINK_TOLERANCE).all() and (before_on >= -KINK_TOLERANCE).all():
+            return True
+    return False
+
+
+def across(edge: Edge, tangent: np.ndarray) -> float:
+    """The component of a unit tangent across an edge, positive towards its blocked side."""
+    return float(edge.side * tangent[edge.axis])
