@@ -219,7 +219,9 @@ def test_summary(run):
 
 
 def test_seed_is_chosen_and_printed(run):
-    argv = ["plan", "--scenario", "one-peak", "--samples", "50"]
+    # Weighed adaptively: a fresh seed's 50 samples can draw an edge order 16 misjudges, and its warning on
+    # stderr is not what this test is about (CI failed on one, 2.2e-6).
+    argv = ["plan", "--scenario", "one-peak", "--samples", "50", "--quadrature", "adaptive"]
     first = run_json(run, [*argv, "--json"])
     seed = first["seed"]
     assert isinstance(seed, int) and not isinstance(seed, bool)
