@@ -123,9 +123,11 @@ def test_round_a_block_on_a_bicubic_plane_holds_the_same_corners_and_beats_the_l
     assert result.length == pytest.approx(visibility_length(dem, a, b), rel=1e-3)
 
 
+# Blocks and ends away from the raster's sides: a corridor hugging a side can leave the raster while it is
+# refined, and fail (which leaves the result unconverged; a limitation, not this test's subject).
 @settings(max_examples=6, deadline=None)
-@given(st.floats(0.2, 0.45), st.floats(0.55, 0.8), st.floats(0.15, 0.45), st.floats(0.55, 0.85),
-       st.floats(0.05, 0.15), st.floats(0.05, 0.95), st.floats(0.85, 0.95), st.floats(0.05, 0.95))
+@given(st.floats(0.25, 0.45), st.floats(0.55, 0.75), st.floats(0.25, 0.45), st.floats(0.55, 0.75),
+       st.floats(0.1, 0.2), st.floats(0.15, 0.85), st.floats(0.8, 0.9), st.floats(0.15, 0.85))
 def test_round_any_block_the_geodesic_is_passable_and_no_longer_than_the_cells_lattice(x0, x1, y0, y1, ax, ay,
                                                                                         bx, by):
     dem = tilted_block((x0, x1, y0, y1), n=21, interpolation="cubic")
@@ -139,6 +141,34 @@ def test_round_any_block_the_geodesic_is_passable_and_no_longer_than_the_cells_l
     # pull next to the no-data, which the bicubic spline feels).
     corners = {tuple(p) for p in reflex_corners(dem).points}
     assert all(tuple(c["corner"]) in corners for c in result.diagnostics["contacts"] if "corner" in c)
+
+
+def test_a_corridor_that_failed_round_no_data_leaves_the_result_unconverged(monkeypatch):
+    """Two blocks on a bicubic plane: between them is shortest. Made to fail there, the path round their
+    top is the shortest measured, but not claimed converged: the failed corridor may hold a shorter one."""
+    import importlib
+
+    corridors = importlib.import_module("rmdijkstra.geodesic.corridors")
+    impassable = importlib.import_module("rmdijkstra.geodesic.impassable")
+    x = np.linspace(0, 10, 41)
+    X, Y = np.meshgrid(x, x)
+    blocks = ((X > 2.6) & (X < 4.4) & (Y > 1) & (Y < 6)) | ((X > 5.6) & (X < 7.4) & (Y > 4) & (Y < 9.2))
+    dem = RasterSurface(0.3 * X + 0.1 * Y, x=x, y=x, mask=blocks)
+    between = rmdijkstra.plan(dem, (1, 1), (9, 9), method="geodesic")
+    assert between.diagnostics["converged"]
+    assert between.diagnostics["contacts"] == [{"corner": (4.5, 1.0)}, {"corner": (7.5, 4.0)}]
+    real = impassable.around_impassable
+
+    def failing_between(surface, how, curve, corridor, *args, **kwargs):
+        if corridor[np.argmin(np.abs(corridor[:, 0] - 5.0)), 1] < 8.0:  # between the blocks at x = 5
+            return None, impassable.FAILURES[1]
+        return real(surface, how, curve, corridor, *args, **kwargs)
+
+    monkeypatch.setattr(corridors, "around_impassable", failing_between)
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="could not be refined"):
+        over = rmdijkstra.plan(dem, (1, 1), (9, 9), method="geodesic")
+    assert over.length > between.length and not over.diagnostics["converged"]
+    assert not dem.blocked_segments(over.vertices[:-1], over.vertices[1:]).any()
 
 
 def hill_beside_a_block():

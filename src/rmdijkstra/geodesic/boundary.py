@@ -26,7 +26,10 @@ QUADRANTS = ((-1, -1), (1, -1), (-1, 1), (1, 1))
 INTO_CELL = 1e-6
 # A blocked cell is inside the path's turn at a corner when its sides are, to this (the sine of the angle
 # by which they may lie outside); a path straight through a corner to this neither needs nor minds it.
-KINK_TOLERANCE = 1e-9
+# A refined piece's end tangent is good to about this along an edge (2e-9 seen on a bicubic plane, where
+# 1e-9 released a corner the path needs, and it cycled); a corner kept where a turn this small points
+# the other way costs about its square, relative.
+KINK_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True, eq=False)

@@ -31,6 +31,7 @@ from ..errors import RMDijkstraWarning, SurfaceError, warning_level
 from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
 from ..search.dijkstra import path_from_predecessors
+from .impassable import FAILURES as IMPASSABLE_FAILURES
 from .impassable import around_impassable, enters_blocked
 from .refine import Refined, check_rise, first_curve, measured, refine, screen
 
@@ -454,6 +455,18 @@ def find_geodesic(
         reason = refined.reason
     else:
         reason = best.failure or "the corridor was never refined"
+    # A corridor whose search round no-data failed may hold a shorter geodesic than the best, if its lattice
+    # path is within what the lattice's own error (2.5 times its excess) allows (on a bicubic plane round two
+    # blocks one did, 1.4 % shorter, while the best was claimed converged): then the corridor is not known
+    # to be the right one.
+    failed = (_IMPASSABLE_REASON, *IMPASSABLE_FAILURES)
+    excess = min(c.polyline_length for c in candidates) / best.length - 1.0
+    within = best.length * (1.0 + _EXCESS_FACTOR * max(excess, 0.0))
+    unrefined = [c for c in candidates if c.failure in failed and c.polyline_length <= within]
+    if converged and unrefined:
+        converged = False
+        reason = (f"a corridor whose lattice path is {unrefined[0].polyline_length / best.length - 1.0:.2%} longer "
+                  f"than the result could not be refined ({unrefined[0].failure}), and may hold a shorter geodesic")
     found = GeodesicSearch(
         length=best.length, curve=curve, polyline=best.polyline if curve is None else None,
         error_estimate=refined.error_estimate if refined is not None else np.inf,

@@ -57,7 +57,7 @@ from .boundary import (INTO_CELL, QUADRANTS, Corners, Edge, across, crossed_run,
 from .curves import SpectralCurve, chebyshev_points, element_points
 from .refine import Refined, first_curve, measured
 
-__all__ = ["Contacts", "around_impassable", "enters_blocked"]
+__all__ = ["Contacts", "FAILURES", "around_impassable", "enters_blocked"]
 
 # A refined piece is checked against blocked cells on the polyline through this many times its degree of
 # points per element, each of its segments exactly (every cell it crosses).
@@ -84,6 +84,8 @@ _CONTACTS_UNSETTLED = ("the path's contacts with impassable terrain (the raster'
                       "held at corners and edges that it then left, and came back to")
 _NO_CONTACT = ("the refined curve runs into impassable terrain (the raster's no-data) where no corner or edge of "
                "the blocked cells between it and the corridor's lattice path could hold it")
+#: Why a search round no-data failed: a corridor that failed so may still hold a shorter path.
+FAILURES = (_CONTACTS_UNSETTLED, _NO_CONTACT)
 
 
 @dataclass(frozen=True, eq=False)
@@ -185,6 +187,9 @@ class _Search:
     def piece(self, a: tuple, b: tuple, shape: np.ndarray) -> Refined:
         """The free piece from ``a`` to ``b``, refined from ``shape`` (m, 2) the first time it is asked for."""
         key = (self.how.__name__, tuple(sorted(self.options.items())), self.degree, a, b)
+        if np.hypot(b[0] - a[0], b[1] - a[1]) <= _SAME_POINT * self.extent:
+            # Two contacts at one point, to rounding (an edge's end at a corner, say): nothing between them.
+            return Refined(_straight(np.array(a), np.array(b), self.degree), 0.0, 0.0, 1, self.degree, (0.0,), 0, True)
         if key not in self.pieces:
             # A few of the shape's points: the refinement splits the elements it needs (one per two
             # segments of a dense shape made hundreds, and cost seconds a piece).
@@ -294,7 +299,7 @@ def around_impassable(surface, how, start: SpectralCurve, corridor: np.ndarray, 
     free = surface.without_no_data
     if contacts is None:
         found = how(free, start, bounds=bounds, **options)
-        if found.reason or not enters_blocked(surface, found.curve):
+        if not enters_blocked(surface, found.curve):
             return found, ""
         contacts = Contacts([_Fixed(tuple(start.nodes[0])), _Fixed(tuple(start.nodes[-1]))], [_dense(found.curve)])
     extent = float(max(np.ptp(corridor, axis=0).max(), np.ptp(start.nodes, axis=0).max()))
@@ -493,6 +498,8 @@ def _tangent_point(across, s: float, corner: float, limit: float, extent: float)
         return None
     xtol = _TANGENT_XTOL * extent
     root = brentq(across, corner, limit, xtol=xtol)
+    if abs(root - corner) <= xtol:  # at the corner, to the tolerance: there, not a rounding away from it
+        return corner, 0.0
     angle = abs(across(root))
     return root, _ESTIMATE_SAFETY * xtol * angle * angle
 
@@ -510,7 +517,8 @@ def _result(search: _Search, path: _Path) -> Refined:
     """The path's pieces joined into one curve, measured on the raster, with their combined estimate."""
     curves = [path.curve(g) for g in range(len(path.pieces))]
     lengths = np.array([p.length if p is not None else measured(search.free, c) for p, c in zip(path.pieces, curves)])
-    curve = _joined(curves, lengths)
+    kept = lengths > 0.0  # a gap between two contacts at one point has no element
+    curve = _joined([c for c, keep in zip(curves, kept) if keep], lengths[kept])
     length = measured(search.free, curve)  # the raster's own heights on passable terrain, edges included
     free_pieces = [p for p in path.pieces if p is not None]
     estimates = np.array([p.error_estimate * p.length for p in free_pieces])
