@@ -799,7 +799,8 @@ class Planner(HoldsLock):
                 # which chords past them would cut.
                 t, t_vertices = np.union1d(t, found.curve.breaks), np.union1d(t_vertices, found.curve.breaks)
             dense, vertices = found.curve(t), found.curve(t_vertices)
-            dense[[0, -1]] = vertices[[0, -1]] = start, goal  # the interpolant meets them to rounding; state them exactly
+            # The interpolant meets the start and the goal to rounding: they are stated exactly.
+            dense[[0, -1]] = vertices[[0, -1]] = start, goal
             curve = np.column_stack([dense, evaluate_height(self.surface, dense[:, 0], dense[:, 1])])
             smooth_curve = found.curve
         refined = found.refined

@@ -255,7 +255,8 @@ def _summary(result, name: str, plot_path: str | None) -> str:
         contacts = diagnostics.get("contacts") or []
         if contacts:
             corners = sum("corner" in c for c in contacts)
-            lines.append(f"  round no-data   {corners} corner(s), {len(contacts) - corners} edge(s) of impassable terrain")
+            lines.append(f"  round no-data   {corners} corner(s), {len(contacts) - corners} edge(s) of impassable "
+                         "terrain")
     lines.append(f"  time            {result.timings['total']:.3f} s")
     if plot_path:
         lines.append(f"  figure          {plot_path}")

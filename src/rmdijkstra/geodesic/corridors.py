@@ -230,7 +230,8 @@ class _Candidate:
         return min(self.curves, key=lambda item: item[0])[1]
 
 
-def _refined(how, surface, curve, bounds, corridor, contacts=None, pieces=None, **options) -> tuple[Refined | None, str]:
+def _refined(how, surface, curve, bounds, corridor, contacts=None, pieces=None,
+             **options) -> tuple[Refined | None, str]:
     """``how`` (:func:`refine` or :func:`screen`) of the corridor's ``curve``, or None and the reason where the
     surface is not finite on the way.
 
