@@ -240,13 +240,11 @@ def _refined(how, surface, curve, bounds, corridor, contacts=None, pieces=None,
     query's free pieces refined so far (a dict), shared by its corridors and lattices.
     """
     try:
-        if getattr(surface, "without_no_data", None) is None:
-            found = how(surface, curve, bounds=bounds, **options)
-        else:
+        if getattr(surface, "without_no_data", None) is not None:  # its result is on passable terrain
             found, failure = around_impassable(surface, how, curve, corridor, bounds, contacts=contacts, pieces=pieces,
                                                **options)
-            if found is None:
-                return None, failure
+            return found, failure
+        found = how(surface, curve, bounds=bounds, **options)
     except SurfaceError as error:  # a singular point on the way: this corridor keeps its polyline
         return None, _failure(surface, error)
     if enters_impassable(surface, found.curve):

@@ -155,15 +155,9 @@ class Contacts:
 
     @property
     def key(self) -> tuple:
-        """What identifies this set of contacts: its corners, and its edges with their ends."""
-        key = []
-        for entry in self.entries[1:-1]:
-            if isinstance(entry, _Corner):
-                key.append(entry.point)
-            elif not entry.leaving:
-                edge = entry.edge
-                key.append((edge.axis, edge.value, edge.ends, edge.enter, edge.leave))
-        return tuple(key)
+        """What identifies this set of contacts: its corners' points, and where the path meets and leaves
+        each edge (which fixes the edge's line and run)."""
+        return tuple((kind, where) for contact in self.described() for kind, where in contact.items())
 
 
 @dataclass
@@ -177,7 +171,6 @@ class _Search:
     options: dict
     corridor: np.ndarray
     corners: Corners
-    regions: np.ndarray
     degree: int
     extent: float
     pieces: dict = field(default_factory=dict)
@@ -304,8 +297,8 @@ def around_impassable(surface, how, start: SpectralCurve, corridor: np.ndarray, 
         contacts = Contacts([_Fixed(tuple(start.nodes[0])), _Fixed(tuple(start.nodes[-1]))], [_dense(found.curve)])
     extent = float(max(np.ptp(corridor, axis=0).max(), np.ptp(start.nodes, axis=0).max()))
     corners = reflex_corners(surface, bounds)
-    search = _Search(surface, free, how, bounds, options, np.asarray(corridor, float), corners, corners.labels,
-                     start.degree, extent, {} if pieces is None else pieces)
+    search = _Search(surface, free, how, bounds, options, np.asarray(corridor, float), corners, start.degree, extent,
+                     {} if pieces is None else pieces)
     seen, best, reason = set(), None, _CONTACTS_UNSETTLED
     for _ in range(_MAX_CHANGES):
         path = _Path(search, contacts)
@@ -364,7 +357,7 @@ def _held(search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.
     """The contacts with one more where gap ``gap``'s piece (points ``dense``) enters blocked cells at
     ``inside`` (on its segments ``owners``); None where no corner or edge can hold it."""
     corners = search.corners
-    regions = regions_at(search.surface, search.regions, inside)
+    regions = regions_at(search.surface, search.corners.labels, inside)
     near = np.isin(corners.regions, regions[regions > 0]).any(axis=1)
     taken = np.array(path.points)
     if len(taken):
