@@ -18,9 +18,12 @@ cell centres (every k-th on each axis, the smallest k that keeps it within
 as a mesh (vertices at the cell centres, two triangles per cell):
 pygeodesic's exact MMP (``PyGeodesicAlgorithmExact``, stopped after
 ``--timeout`` seconds) and potpourri3d's ``EdgeFlipGeodesicSolver``. Each
-runs in a fresh spawned process that reports its time (construction and
-query: what a user pays) and its peak resident memory above the process's
-size after imports. "apart" is the largest distance of the path from MMP's
+runs in a fresh spawned process, after an untimed warm-up on a small raster
+(imports and first calls, for every method alike), and reports its time
+(construction and query: what a user pays; the best of three on the
+topobathy rows, each on a fresh copy of the raster, and one run on the
+synthetic ones) and its peak resident memory above the process's size
+after the warm-up. "apart" is the largest distance of the path from MMP's
 (from potpourri3d's where MMP did not finish), relative to the raster's
 extent: two paths in one corridor lie a few cells apart at most.
 
@@ -67,6 +70,7 @@ TOPOBATHY_ENDS = ((234.8, 49.45), (235.9, 48.65))  # lon, lat
 SYNTHETIC_ENDS = ((0.05, 0.05), (0.95, 0.9))  # fractions of the extent
 CONVERGENCE_SIDES = (61, 121, 241)
 SEED = 0
+REPEATS = 3  # the topobathy rows take a second or less: the best of three, as timeit reports
 TARGET_SECONDS, TARGET_MIB = 10.0, 2048.0
 
 
@@ -131,40 +135,65 @@ def vertex(dem, point, lookup) -> int:
     return int(lookup[int(np.argmin(np.abs(dem.y - point[1]))) * len(dem.x) + int(np.argmin(np.abs(dem.x - point[0])))])
 
 
-def _worker(conn, name: str, how: str) -> None:
-    """One method on one raster in a fresh process: ("done", (length, seconds, peak MiB, path, note))."""
+def _run(how: str, dem, start, goal, mesh_parts):
+    """One timed call of a method: (length, path (P, 2), note)."""
+    if how == "geodesic":
+        r = rmdijkstra.plan(dem, given(dem, start), given(dem, goal), method="geodesic")
+        note = f"est {r.error_estimate:.0e}" if r.diagnostics.get("converged") else "not converged"
+        return r.length, r.vertices, note
+    if how == "lattice":  # on the raster's own cells, every k-th: at most 257^2 nodes by default
+        r = rmdijkstra.plan(dem, given(dem, start), given(dem, goal), graph="lattice")
+        nx, ny = r.diagnostics["lattice_shape"]
+        return r.length, r.vertices, f"{nx}x{ny}, every {r.options['cell_step']}"
+    V, F, i0, i1 = mesh_parts
+    if how == "mmp":
+        import pygeodesic.geodesic as geodesic
+
+        distance, path = geodesic.PyGeodesicAlgorithmExact(V, F).geodesicDistance(i0, i1)
+        return float(distance), np.asarray(path)[:, :2], ""
+    import potpourri3d as pp3d
+
+    path = pp3d.EdgeFlipGeodesicSolver(V, F).find_geodesic_path(i0, i1)
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()), path[:, :2], ""
+
+
+def _warm_up(how: str) -> None:
+    """One untimed run of the method on a small raster with a hole in its data: the imports and first-call
+    costs (of rmdijkstra's lazily imported parts as of the peers' modules) stay out of the timings."""
+    x = np.linspace(0.0, 100.0, 16)
+    X, Y = np.meshgrid(x, x)
+    z = 5.0 * np.sin(X / 20.0) * np.cos(Y / 30.0)
+    dem = rmdijkstra.RasterSurface(z, x=x, y=x, mask=(np.abs(X - 50) < 10) & (np.abs(Y - 50) < 10))
+    start, goal = np.array([x[1], x[2]]), np.array([x[14], x[13]])
+    parts = None
+    if how in ("mmp", "pp3d"):
+        V, F, lookup = mesh(dem)
+        parts = (V, F, vertex(dem, start, lookup), vertex(dem, goal, lookup))
+    _run(how, dem, start, goal, parts)
+
+
+def _worker(conn, name: str, how: str, repeats: int) -> None:
+    """One method on one raster in a fresh process, after a warm-up, best of ``repeats``:
+    ("done", (length, seconds, peak MiB, path, note))."""
     try:
         dem, (start, goal) = raster(name)
+        parts = None
         if how in ("mmp", "pp3d"):
             V, F, lookup = mesh(dem)
-            i0, i1 = vertex(dem, start, lookup), vertex(dem, goal, lookup)
-            if how == "mmp":
-                import pygeodesic.geodesic as geodesic
-            else:
-                import potpourri3d as pp3d
-        baseline, _ = _memory_mib()
-        conn.send(("ready", None))
-        began = time.perf_counter()
-        note = ""
+            parts = (V, F, vertex(dem, start, lookup), vertex(dem, goal, lookup))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            if how == "geodesic":
-                r = rmdijkstra.plan(dem, given(dem, start), given(dem, goal), method="geodesic")
-                length, path = r.length, r.vertices
-                note = f"est {r.error_estimate:.0e}" if r.diagnostics.get("converged") else "not converged"
-            elif how == "lattice":  # on the raster's own cells, every k-th: at most 257^2 nodes by default
-                r = rmdijkstra.plan(dem, given(dem, start), given(dem, goal), graph="lattice")
-                nx, ny = r.diagnostics["lattice_shape"]
-                length, path, note = r.length, r.vertices, f"{nx}x{ny}, every {r.options['cell_step']}"
-            elif how == "mmp":
-                distance, path = geodesic.PyGeodesicAlgorithmExact(V, F).geodesicDistance(i0, i1)
-                length, path = float(distance), np.asarray(path)[:, :2]
-            else:
-                path = pp3d.EdgeFlipGeodesicSolver(V, F).find_geodesic_path(i0, i1)
-                length, path = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum()), path[:, :2]
-        elapsed = time.perf_counter() - began
+            _warm_up(how)
+            baseline, _ = _memory_mib()
+            conn.send(("ready", None))
+            times = []
+            for _ in range(repeats):  # each on a fresh copy of the raster: no cache carries over
+                fresh = dem if not times else raster(name)[0]
+                began = time.perf_counter()
+                length, path, note = _run(how, fresh, start, goal, parts)
+                times.append(time.perf_counter() - began)
         _, peak = _memory_mib()
-        conn.send(("done", (length, elapsed, peak - baseline, np.asarray(path, float), note)))
+        conn.send(("done", (length, min(times), peak - baseline, np.asarray(path, float), note)))
     except Exception as exc:  # report, do not hang the parent
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
     finally:
@@ -188,8 +217,10 @@ def bench_rows(names, timeout: float) -> list[dict]:
     rows = []
     for name in names:
         row = {"name": name}
+        repeats = REPEATS if name in TOPOBATHY else 1  # the synthetic rows take seconds to minutes: once
         for how in ("geodesic", "lattice", "mmp", "pp3d"):
-            status, payload = run_in_subprocess(_worker, (name, how), timeout=timeout if how == "mmp" else None)
+            status, payload = run_in_subprocess(_worker, (name, how, repeats),
+                                                timeout=timeout * repeats if how == "mmp" else None)
             if status == "done":
                 row[how] = dict(zip(("length", "time", "mib", "path", "note"), payload))
             else:

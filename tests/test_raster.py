@@ -505,6 +505,65 @@ def test_the_vectorised_bicubic_equals_fitpack():
         np.testing.assert_allclose(value, fitted.ev(py, px, dx=order[1], dy=order[0]), rtol=1e-12, atol=1e-12)
 
 
+def test_the_cell_polynomials_equal_fitpack():
+    """The spline cell by cell (16 power coefficients a cell) against FITPACK: every derivative the
+    planner asks for, on uneven cells, on cell edges and corners and just outside the grid."""
+    from scipy.interpolate import RectBivariateSpline
+
+    from rmdijkstra.surfaces.bspline import BicubicSpline
+
+    rng = np.random.default_rng(6)
+    x = np.cumsum(rng.uniform(0.5, 2.0, 19))
+    y = np.cumsum(rng.uniform(0.5, 2.0, 14))
+    fitted = RectBivariateSpline(y, x, rng.normal(size=(14, 19)), kx=3, ky=3, s=0)
+    cells = BicubicSpline.from_scipy(fitted).cell_polynomials(x, y)
+    px = np.r_[rng.uniform(x[0], x[-1], 400), x[0], x[-1], x[7], x[2], x[0] - 1e-9]
+    py = np.r_[rng.uniform(y[0], y[-1], 400), y[0], y[-1], y[3], y[12], y[5]]
+    j = np.clip(np.searchsorted(x, px, side="right") - 1, 0, len(x) - 2)
+    i = np.clip(np.searchsorted(y, py, side="right") - 1, 0, len(y) - 2)
+    width_x, width_y = x[j + 1] - x[j], y[i + 1] - y[i]
+    orders = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (2, 1), (2, 2)]
+    values = cells.evaluate(i, j, (px - x[j]) / width_x, (py - y[i]) / width_y, width_x, width_y, orders)
+    # FITPACK clamps a point outside its knots onto them; the B-spline, like the cells, extrapolates.
+    outside = BicubicSpline.from_scipy(fitted).evaluate_vectorised(px[-1:], py[-1:], orders)
+    for order, value, beyond in zip(orders, values, outside):
+        expected = np.r_[fitted.ev(py[:-1], px[:-1], dx=order[1], dy=order[0]), beyond]
+        np.testing.assert_allclose(value, expected, rtol=1e-11, atol=1e-11 * np.abs(expected).max())
+
+
+def test_a_bicubic_raster_evaluates_the_same_with_and_without_its_cell_table(monkeypatch):
+    from rmdijkstra.surfaces import raster as raster_module
+
+    dem = wall_raster()
+    px, py = np.random.default_rng(7).uniform(0, 10, (2, 300))
+    with_table = dem.gradient(px, py), dem.hessian(px, py), dem.height(px, py)
+    monkeypatch.setattr(raster_module, "CELL_TABLE_BYTES", 0)
+    spline_only = wall_raster()
+    assert spline_only._grid._polynomials is None and dem._grid._polynomials is not None
+    without = spline_only.gradient(px, py), spline_only.hessian(px, py), spline_only.height(px, py)
+    flat = [np.concatenate([np.ravel(part) for part in (*gradient, *hessian, height)])
+            for gradient, hessian, height in (with_table, without)]
+    assert np.isnan(flat[0]).any()  # the wall's points are NaN both ways
+    np.testing.assert_allclose(flat[0], flat[1], rtol=1e-11, atol=1e-11, equal_nan=True)
+
+
+@given(st.lists(st.tuples(st.floats(-1, 11), st.floats(-1, 11), st.floats(-1, 11), st.floats(-1, 11)),
+                min_size=1, max_size=30))
+def test_the_blocked_segments_prefilter_misses_none(ends):
+    """A segment the summed-area prefilter passes enters no blocked cell: the exact traversal agrees."""
+    from rmdijkstra.surfaces.raster import _cell_pieces
+
+    grid = wall_raster()._grid
+    ends = np.array(ends, float)
+    a, b = ends[:, :2], ends[:, 2:]
+    owner, points = _cell_pieces(grid, a, b)
+    exact = np.zeros(len(a), bool)
+    np.logical_or.at(exact, owner, grid.blocked(points[:, 0], points[:, 1]))
+    exact |= grid.blocked(a[:, 0], a[:, 1]) | grid.blocked(b[:, 0], b[:, 1])
+    assert not (exact & ~grid.near_blocked(a, b)).any()
+    np.testing.assert_array_equal(wall_raster().blocked_segments(a, b), exact)
+
+
 def kinked_raster():
     """Bilinear z = 3 |x - 5.2| sampled at integer x: slopes -3, 1.8 in the cell [5, 6], then +3."""
     x = np.arange(0.0, 11.0)

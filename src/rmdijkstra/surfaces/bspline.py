@@ -10,19 +10,33 @@ asked for at once: about 0.075 s per 10^5 points for the gradient at any
 size, equal to FITPACK's to 1e-15 relative. On grids of up to
 :data:`FITPACK_KNOTS` knots a side FITPACK is faster (0.038 s at 100), and is
 used there.
+
+Faster than either, where memory allows, is the spline's piecewise form:
+inside each interpolation cell it is one bicubic polynomial in the cell's
+fractions, whose 16 power coefficients :meth:`BicubicSpline.cell_polynomials`
+computes once (:class:`CellPolynomials`, 128 bytes a cell). A raster surface
+knows each point's cell already, so evaluating is a gather and a few Horner
+steps: on topobathy's 127 x 95 grid the lattice's gradients took 0.33 s by
+FITPACK and 0.13 s this way.
 """
 
 from __future__ import annotations
 
+from math import factorial
+
 import numpy as np
 
-__all__ = ["BicubicSpline"]
+__all__ = ["BicubicSpline", "CellPolynomials"]
 
 _DEGREE = 3
 _SUPPORT = _DEGREE + 1
 #: Knots per axis up to which FITPACK evaluates (the gradient at 10^5 points: 0.055 s against 0.070 s at
 #: 250 knots, 0.088 s against 0.072 s at 500).
 FITPACK_KNOTS = 400
+# Points evaluated at once from the cell table (their gathered coefficients take 128 bytes each).
+_CHUNK = 1 << 15
+# Rows of cells whose coefficient windows are gathered at once when the cell table is made.
+_TABLE_ROWS = 256
 
 
 def _ratio(numerator, denominator):
@@ -69,6 +83,69 @@ def _derivative(knots: np.ndarray, span: np.ndarray, levels, d: int, order: int)
     return out
 
 
+def _powers(knots: np.ndarray, centres: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each cell's knot span (n - 1,) and its four B-splines as cubics in the cell's fraction: (n - 1, a, k),
+    the coefficient of ``u^k`` in B-spline ``span - 3 + a``."""
+    left = centres[:-1]
+    span = _spans(knots, left)
+    levels = _levels(knots, span, left)
+    width = np.diff(centres)
+    power = np.empty((len(left), _SUPPORT, _SUPPORT))
+    for k in range(_SUPPORT):  # the Taylor coefficients at the cell's left end, from inside the cell
+        power[:, :, k] = _derivative(knots, span, levels, _DEGREE, k) * width[:, None] ** k / factorial(k)
+    return span, power
+
+
+class CellPolynomials:
+    """A piecewise bicubic polynomial: ``table`` (ny - 1, nx - 1, 4, 4), ``z = sum(table[i, j, k, l] u^k v^l)``
+    on cell (i, j) with fractions (u, v) along x and y."""
+
+    def __init__(self, table: np.ndarray) -> None:
+        self.shape = table.shape[:2]
+        # (16, cells): each coefficient's values contiguous, so that a gather reads one row at a time.
+        self._by_coefficient = np.ascontiguousarray(table.reshape(-1, _SUPPORT * _SUPPORT).T)
+
+    @property
+    def nbytes(self) -> int:
+        return self._by_coefficient.nbytes
+
+    def evaluate(self, i: np.ndarray, j: np.ndarray, u: np.ndarray, v: np.ndarray, width_x: np.ndarray,
+                 width_y: np.ndarray, orders) -> list[np.ndarray]:
+        """``d^(ox + oy) z / dx^ox dy^oy`` for each ``(ox, oy)`` in ``orders``: (M,) arrays.
+
+        ``i``, ``j`` (M,) are the points' cells, ``u``, ``v`` (M,) their fractions in them and
+        ``width_x``, ``width_y`` (M,) the cells' sizes.
+        """
+        if len(i) > _CHUNK:  # the 16 gathered coefficients would take 128 bytes a point at once
+            parts = [self.evaluate(i[k:k + _CHUNK], j[k:k + _CHUNK], u[k:k + _CHUNK], v[k:k + _CHUNK],
+                                   width_x[k:k + _CHUNK], width_y[k:k + _CHUNK], orders)
+                     for k in range(0, len(i), _CHUNK)]
+            return [np.concatenate(values) for values in zip(*parts)]
+        cell = i * self.shape[1] + j
+        coefficient = [np.take(row, cell) for row in self._by_coefficient]  # 16 of (M,), index 4 k + l
+        along_y = {}  # oy -> the four (M,) d^oy/dv^oy sum_l a[k, l] v^l, k = 0..3
+        out = []
+        for ox, oy in orders:
+            if oy not in along_y:
+                along_y[oy] = [_horner([coefficient[_SUPPORT * k + l] for l in range(_SUPPORT)], v, oy)
+                               for k in range(_SUPPORT)]
+            value = _horner(along_y[oy], u, ox)
+            out.append(value / (width_x**ox * width_y**oy) if ox or oy else value)
+        return out
+
+
+def _horner(coefficients: list, t: np.ndarray, order: int):
+    """``d^order/dt^order sum(c[k] t^k)`` by Horner's rule, for coefficients (M,) arrays or zeros."""
+    terms = [c * (factorial(k) // factorial(k - order)) if order else c
+             for k, c in enumerate(coefficients) if k >= order]
+    if not terms:
+        return np.zeros_like(t)
+    value = terms[-1]
+    for c in reversed(terms[:-1]):
+        value = value * t + c
+    return value
+
+
 class BicubicSpline:
     """A bicubic B-spline ``z(x, y)``: knots ``tx``, ``ty`` and coefficients (len(ty) - 4, len(tx) - 4).
 
@@ -89,6 +166,26 @@ class BicubicSpline:
         """From a RectBivariateSpline fitted as ``RectBivariateSpline(y, x, z)`` (its first variable y)."""
         ty, tx = spline.get_knots()
         return cls(tx, ty, spline.get_coeffs().reshape(len(ty) - _SUPPORT, len(tx) - _SUPPORT), spline)
+
+    def cell_polynomials(self, x: np.ndarray, y: np.ndarray) -> "CellPolynomials":
+        """The spline on each cell between the increasing centres ``x`` (nx,) and ``y`` (ny,) as a polynomial.
+
+        Each centre must be a knot or lie between the same two knots as its cell's (true of the
+        interpolating spline on its own data points). On cell (i, j), with fractions
+        ``u = (px - x[j]) / (x[j+1] - x[j])`` and ``v`` likewise,
+        ``z = sum(a[i, j, k, l] u^k v^l)``; ``a`` is exact to rounding: the B-splines' derivatives at
+        the cell's lower corner, from inside it, scaled to its size.
+        """
+        span_x, power_x = _powers(self.tx, x)
+        span_y, power_y = _powers(self.ty, y)
+        rows = span_y[:, None] - _DEGREE + np.arange(_SUPPORT)
+        columns = span_x[:, None] - _DEGREE + np.arange(_SUPPORT)
+        table = np.empty((len(y) - 1, len(x) - 1, _SUPPORT, _SUPPORT))
+        for start in range(0, len(rows), _TABLE_ROWS):  # the coefficient windows take 16 floats a cell: in bands
+            band = slice(start, start + _TABLE_ROWS)
+            windows = self.coefficients[rows[band][:, None, :, None], columns[None, :, None, :]]  # (i, j, b, a)
+            table[band] = np.einsum("jak,ibl,ijba->ijkl", power_x, power_y[band], windows, optimize=True)
+        return CellPolynomials(table)
 
     def evaluate(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
         """For flat (M,) points, ``d^(ox + oy) z / dx^ox dy^oy`` for each ``(ox, oy)`` in ``orders``: (M,) arrays."""

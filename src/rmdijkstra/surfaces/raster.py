@@ -34,7 +34,7 @@ from scipy.ndimage import distance_transform_edt
 from .._validation import _short, choice
 from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
 from ..piecewise import cut_segments
-from .bspline import BicubicSpline
+from .bspline import BicubicSpline, CellPolynomials
 from .frame import CoordinateFrame, as_crs, check_crs_type, local_projection, metres_per_vertical_unit
 from .protocol import coordinates
 
@@ -49,6 +49,10 @@ MIN_RASTER_CELLS = 4
 _EDGE_SLACK = 1e-9
 #: The local projection's scale error above which a geographic raster warns (at its sides).
 SCALE_ERROR = 1e-3
+#: The most memory a bicubic raster's cell-by-cell polynomials may take (16 floats a cell); a larger raster
+#: evaluates its B-spline (:mod:`~rmdijkstra.surfaces.bspline`): about 2.5 times slower, but in no extra memory.
+CELL_TABLE_BYTES = 256 * 2**20
+_CELL_TABLE_ITEM = 16 * 8
 # The mean Earth radius, metres.
 _EARTH_RADIUS = 6_371_000.0
 # Elements of a transform a, b, c, d, e, f (x = a col + b row + c, y = d col + e row + f).
@@ -189,8 +193,51 @@ class _Grid:
         # A point in the interpolation cell between four centres is blocked when any of them is no-data.
         self.blocked_cells = invalid[:-1, :-1] | invalid[1:, :-1] | invalid[:-1, 1:] | invalid[1:, 1:]
         self.slack = (_EDGE_SLACK * (x[-1] - x[0]), _EDGE_SLACK * (y[-1] - y[0]))
-        self._fitted = RectBivariateSpline(y, x, z, kx=3, ky=3, s=0) if interpolation == "cubic" else None
-        self._spline = None if self._fitted is None else BicubicSpline.from_scipy(self._fitted)
+
+    @cached_property
+    def _spline(self) -> BicubicSpline | None:
+        """The interpolating bicubic spline (None for bilinear), fitted when first evaluated."""
+        if self.interpolation != "cubic":
+            return None
+        return BicubicSpline.from_scipy(RectBivariateSpline(self.y, self.x, self.z, kx=3, ky=3, s=0))
+
+    @cached_property
+    def _polynomials(self) -> CellPolynomials | None:
+        """The bicubic spline cell by cell (:class:`CellPolynomials`), where it fits in :data:`CELL_TABLE_BYTES`."""
+        if self._spline is None or self.blocked_cells.size * _CELL_TABLE_ITEM > CELL_TABLE_BYTES:
+            return None
+        return self._spline.cell_polynomials(self.x, self.y)
+
+    @cached_property
+    def _blocked_below(self) -> np.ndarray:
+        """(ny, nx) int: how many blocked cells have indices below (i, j) on both axes (a summed-area table)."""
+        counts = np.zeros((len(self.y), len(self.x)), np.int64)
+        counts[1:, 1:] = self.blocked_cells.cumsum(axis=0).cumsum(axis=1)
+        return counts
+
+    def near_blocked(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """(E,) bool, conservative: False only where the segments ``a[e] -> b[e]`` ((E, 2) each) cannot meet
+        a blocked cell or leave the grid: no blocked cell lies within a cell of their bounding box."""
+        low, high = np.minimum(a, b), np.maximum(a, b)
+        last_x, last_y = len(self.x) - 2, len(self.y) - 2
+        j0 = np.clip(np.searchsorted(self.x, low[:, 0], side="right") - 2, 0, last_x)
+        j1 = np.clip(np.searchsorted(self.x, high[:, 0], side="right"), 0, last_x)
+        i0 = np.clip(np.searchsorted(self.y, low[:, 1], side="right") - 2, 0, last_y)
+        i1 = np.clip(np.searchsorted(self.y, high[:, 1], side="right"), 0, last_y)
+        counts = self._blocked_below
+        inside = counts[i1 + 1, j1 + 1] - counts[i0, j1 + 1] - counts[i1 + 1, j0] + counts[i0, j0]
+        off_grid = ((low[:, 0] < self.x[0]) | (high[:, 0] > self.x[-1]) | (low[:, 1] < self.y[0]) |
+                    (high[:, 1] > self.y[-1]) | ~np.isfinite(low.sum(axis=1) + high.sum(axis=1)))
+        return (inside > 0) | off_grid
+
+    def all_passable(self) -> "_Grid":
+        """This grid with every cell passable, its fitted spline shared (its no-data keeps the filled heights)."""
+        self._polynomials  # noqa: B018 - fitted here, so that the copy shares the fit
+        twin = copy.copy(self)
+        twin.invalid = np.zeros_like(self.invalid)
+        twin.blocked_cells = np.zeros_like(self.blocked_cells)
+        twin.__dict__.pop("_blocked_below", None)
+        return twin
 
     def _cells(self, x: np.ndarray, y: np.ndarray):
         """Cell indices (j, i) of each point, its fractions (tx, ty) in the cell, and whether it is blocked.
@@ -226,7 +273,9 @@ class _Grid:
     def evaluate(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
         """``d^(ox + oy) z / dx^ox dy^oy`` at flat points for each ``(ox, oy)`` in ``orders``, NaN where blocked."""
         j, i, tx, ty, dx, dy, blocked = self._cells(x, y)
-        if self._spline is not None:
+        if self._polynomials is not None:
+            values = self._polynomials.evaluate(i, j, tx, ty, dx, dy, orders)
+        elif self._spline is not None:
             values = self._spline.evaluate(np.where(blocked, self.x[0], x), np.where(blocked, self.y[0], y), orders)
         else:
             z = self.z
@@ -549,7 +598,7 @@ class RasterSurface:
         if not self._grid.blocked_cells.any():
             return None
         grid = self._grid
-        return self._twin(_Grid(grid.x, grid.y, grid.z, np.zeros_like(grid.invalid), self.interpolation))
+        return self._twin(grid.all_passable())
 
     def to_plane(self, x, y) -> tuple[np.ndarray, np.ndarray]:
         """Points in the raster's CRS (lon/lat for a geographic one) in the planner's plane."""
@@ -567,10 +616,13 @@ def blocked_segments(grid: _Grid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     grid lines, so it is tested at the middle of each piece between them
     (one point per cell it crosses), and at its ends.
     """
-    owner, points = _cell_pieces(grid, a, b)
     blocked = np.zeros(len(a), bool)
-    np.logical_or.at(blocked, owner, grid.blocked(points[:, 0], points[:, 1]))
-    blocked |= grid.blocked(a[:, 0], a[:, 1]) | grid.blocked(b[:, 0], b[:, 1])
+    near = np.flatnonzero(grid.near_blocked(a, b))  # the others cannot be: no blocked cell in their reach
+    a, b = a[near], b[near]
+    owner, points = _cell_pieces(grid, a, b)
+    found = np.zeros(len(a), bool)
+    np.logical_or.at(found, owner, grid.blocked(points[:, 0], points[:, 1]))
+    blocked[near] = found | grid.blocked(a[:, 0], a[:, 1]) | grid.blocked(b[:, 0], b[:, 1])
     return blocked
 
 
