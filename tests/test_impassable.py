@@ -123,11 +123,12 @@ def test_round_a_block_on_a_bicubic_plane_holds_the_same_corners_and_beats_the_l
     assert result.length == pytest.approx(visibility_length(dem, a, b), rel=1e-3)
 
 
-# Blocks and ends away from the raster's sides: a corridor hugging a side can leave the raster while it is
-# refined, and fail (which leaves the result unconverged; a limitation, not this test's subject).
-@settings(max_examples=6, deadline=None)
-@given(st.floats(0.25, 0.45), st.floats(0.55, 0.75), st.floats(0.25, 0.45), st.floats(0.55, 0.75),
-       st.floats(0.1, 0.2), st.floats(0.15, 0.85), st.floats(0.8, 0.9), st.floats(0.15, 0.85))
+# Ends anywhere from the raster's sides to a fifth in: a corridor between a block and a side hugs the side
+# (its refinement once stepped off the raster there, between two nodes on it, and failed).
+@settings(max_examples=8, deadline=None)
+@given(st.floats(0.2, 0.45), st.floats(0.55, 0.8), st.floats(0.2, 0.45), st.floats(0.55, 0.8),
+       st.floats(0.0, 0.2), st.sampled_from([0.0, 0.3, 0.5, 0.7, 1.0]), st.floats(0.8, 1.0),
+       st.sampled_from([0.0, 0.25, 0.5, 0.75, 1.0]))
 def test_round_any_block_the_geodesic_is_passable_and_no_longer_than_the_cells_lattice(x0, x1, y0, y1, ax, ay,
                                                                                         bx, by):
     dem = tilted_block((x0, x1, y0, y1), n=21, interpolation="cubic")
@@ -141,6 +142,54 @@ def test_round_any_block_the_geodesic_is_passable_and_no_longer_than_the_cells_l
     # pull next to the no-data, which the bicubic spline feels).
     corners = {tuple(p) for p in reflex_corners(dem).points}
     assert all(tuple(c["corner"]) in corners for c in result.diagnostics["contacts"] if "corner" in c)
+
+
+def blobs_and_hills(seed, n, scale):
+    """Random no-data blobs (a fifth of the cells) over six random hills, on an n x n raster ``scale`` wide,
+    and two far-apart passable centres in the largest passable region."""
+    from scipy.ndimage import binary_dilation, gaussian_filter, label
+
+    rng = np.random.default_rng(seed)
+    u = np.linspace(0, 1, n)
+    U, V = np.meshgrid(u, u)
+    hills = sum(rng.uniform(0.05, 0.3) * np.exp(-((U - rng.uniform()) ** 2 + (V - rng.uniform()) ** 2)
+                                                / rng.uniform(0.005, 0.05)) for _ in range(6))
+    noise = gaussian_filter(rng.standard_normal((n, n)), n / 15)
+    mask = noise > np.quantile(noise, 0.8)
+    regions, _ = label(~mask)
+    largest = np.argmax(np.bincount(regions.ravel())[1:]) + 1
+    centres = np.argwhere((regions == largest) & ~binary_dilation(mask, np.ones((3, 3), bool)))
+    for _ in range(50):
+        a, b = centres[rng.integers(len(centres))], centres[rng.integers(len(centres))]
+        if np.hypot(*(a - b)) > 0.6 * n:
+            break
+    x = u * scale
+    return RasterSurface(hills * scale, x=x, y=x, mask=mask), (x[a[1]], x[a[0]]), (x[b[1]], x[b[0]])
+
+
+def test_round_a_chain_of_blobs_in_a_tiny_workspace_the_contacts_come_in_order():
+    """A millimetre-wide raster whose route threads past a long blob. A piece cutting one end of the blob
+    once took a corner from the blob's far end (the corners between the whole path and the corridor), the
+    contacts came out of order, and the search failed; the corners a piece may take are those between it
+    and the corridor between its own ends."""
+    dem, a, b = blobs_and_hills(12, 50, 1e-3)
+    result = rmdijkstra.plan(dem, a, b, method="geodesic")
+    assert result.diagnostics["converged"], result.diagnostics["reason"]
+    assert result.error_estimate < 1e-10
+    assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
+    lattice = rmdijkstra.plan(dem, a, b, graph="lattice", cell_step=1)
+    assert result.length < lattice.length
+    assert len(result.diagnostics["contacts"]) >= 3
+    # Each contact lies on the path, further along it than the one before.
+    vertices = result.vertices
+    along = np.r_[0.0, np.cumsum(np.hypot(*np.diff(vertices, axis=0).T))]
+    reached = []
+    for contact in result.diagnostics["contacts"]:
+        point = np.asarray(contact.get("corner", contact.get("edge", [None])[0]), float).reshape(2)
+        nearest = np.argmin(np.hypot(*(vertices - point).T))
+        assert np.hypot(*(vertices[nearest] - point)) < 1e-9 * 1e-3
+        reached.append(along[nearest])
+    assert np.all(np.diff(reached) > 0)
 
 
 def test_a_corridor_that_failed_round_no_data_leaves_the_result_unconverged(monkeypatch):

@@ -9,6 +9,7 @@ found here, and along the stretches of its straight runs.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,7 +58,20 @@ def reflex_corners(surface, bounds=None) -> Corners:
     """The centres of a raster's plane grid with one blocked cell of the four round them, or two diagonal ones.
 
     Only the grid's inner centres (a centre on its edge has two cells), inside ``bounds`` where given.
+    Found once per surface and bounds (every corridor of every query asks), and kept while the surface lives.
     """
+    known = _FOUND.setdefault(surface, {})
+    key = None if bounds is None else tuple(float(v) for v in bounds)
+    if key not in known:
+        known[key] = _reflex_corners(surface, bounds)
+    return known[key]
+
+
+# Each surface's corners, by bounds: a raster's whole grid is scanned once, not once per corridor.
+_FOUND: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _reflex_corners(surface, bounds) -> Corners:
     blocked = surface.blocked_cells
     regions = label(blocked)[0]
     x, y = surface.x, surface.y
@@ -74,7 +88,10 @@ def reflex_corners(surface, bounds=None) -> Corners:
         xmin, xmax, ymin, ymax = bounds
         reflex &= (points[:, 0] >= xmin) & (points[:, 0] <= xmax) & (points[:, 1] >= ymin) & (points[:, 1] <= ymax)
     labels = np.column_stack([regions[r, c] for r, c in cells])
-    return Corners(points[reflex], quadrants[reflex], labels[reflex], regions)
+    found = (points[reflex], quadrants[reflex], labels[reflex], regions)
+    for array in found:  # shared by every search on the surface
+        array.flags.writeable = False
+    return Corners(*found)
 
 
 @dataclass(eq=False)

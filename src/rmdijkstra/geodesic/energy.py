@@ -301,18 +301,28 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         breaks[-1] = 1.0
         return curve.moved(nodes, breaks)
 
+    def fine_points(Xe, Ye):
+        """(K, q + 1) x and y of the finer points of the elements with nodal values Xe, Ye (relative), where
+        the surface is evaluated: in the bounds. The nodes are kept in them, but the polynomial between
+        two nodes on a bound bulges past it (a curve along a raster's side left the raster by 8e-5 of it,
+        where there are no heights); such an element is split until it stays in (refine's overshoot)."""
+        xf, yf = Xe @ P.T + origin[0], Ye @ P.T + origin[1]
+        if bounds is not None:
+            xf, yf = np.clip(xf, bounds[0], bounds[1]), np.clip(yf, bounds[2], bounds[3])
+        return xf, yf
+
     def heights(Xe, Ye):
         """(K, q + 1) heights at the finer points of the elements with nodal values Xe, Ye (relative).
 
         Not checked for finiteness: a trial step onto impassable terrain (a raster's no-data, NaN) has
         infinite energy, and the line search shortens it.
         """
-        return evaluate_height(surface, Xe @ P.T + origin[0], Ye @ P.T + origin[1], finite=False)
+        return evaluate_height(surface, *fine_points(Xe, Ye), finite=False)
 
     first_shift = 0
     for step in range(1, max_steps + 1):
         Xe, Ye = X[index], Y[index]
-        xf, yf = Xe @ P.T + origin[0], Ye @ P.T + origin[1]
+        xf, yf = fine_points(Xe, Ye)
         Zf = evaluate_height(surface, xf, yf)
         energies = element_energies(D, W, Xe, Ye, fine_D, fine_W, Zf)
         energy = total(energies)

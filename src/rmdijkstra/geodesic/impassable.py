@@ -364,9 +364,10 @@ def _held(search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.
         distance = cKDTree(taken).query(corners.points)[0]
         near &= distance > _SAME_POINT * search.extent
     if near.any():
-        # The path as it stands, then back along the corridor: the corners between them are on the far side.
-        shapes = [dense if g == gap else _dense(path.curve(g)) for g in range(len(path.pieces))]
-        loop = np.vstack([shapes[0]] + [s[1:] for s in shapes[1:]] + [search.corridor[::-1]])
+        # The piece, then back along the corridor between its ends: the corners between them are the ones
+        # it cut. (The loop of the whole path and the corridor holds corners far from this piece, and one
+        # of those inserted here put the contacts out of order.)
+        loop = np.vstack([dense, _along_corridor(search, path.points[gap], path.points[gap + 1])[::-1]])
         candidates = np.flatnonzero(near)
         # Tested just inside its blocked cell of a region entered, which the corridor never enters (it may
         # pass through the corner).

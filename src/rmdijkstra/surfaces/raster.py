@@ -44,8 +44,8 @@ __all__ = ["RasterSurface", "INTERPOLATIONS", "MIN_RASTER_CELLS"]
 INTERPOLATIONS = ("cubic", "linear")
 #: Cells per side at least: a bicubic spline needs four values on each axis.
 MIN_RASTER_CELLS = 4
-# A point this fraction of the grid's extent outside the outermost centres is still on the raster, and as
-# near passable terrain is on it (rounding).
+# A point this fraction of the grid's longer side outside the outermost centres is still on the raster, and
+# as near passable terrain is on it (rounding). Not less than the geodesic's refine.BOUNDS_ROUNDING.
 _EDGE_SLACK = 1e-9
 #: The local projection's scale error above which a geographic raster warns (at its sides).
 SCALE_ERROR = 1e-3
@@ -192,7 +192,10 @@ class _Grid:
         self.x, self.y, self.z, self.invalid, self.interpolation = x, y, z, invalid, interpolation
         # A point in the interpolation cell between four centres is blocked when any of them is no-data.
         self.blocked_cells = invalid[:-1, :-1] | invalid[1:, :-1] | invalid[:-1, 1:] | invalid[1:, 1:]
-        self.slack = (_EDGE_SLACK * (x[-1] - x[0]), _EDGE_SLACK * (y[-1] - y[0]))
+        # The same on both axes, of the longer side: as much as the geodesic's bounds allow (refine.BOUNDS_ROUNDING
+        # of the workspace), or a curve along the shorter side's edge strays off the raster by rounding.
+        reach = _EDGE_SLACK * max(x[-1] - x[0], y[-1] - y[0])
+        self.slack = (reach, reach)
 
     @cached_property
     def _spline(self) -> BicubicSpline | None:
@@ -243,7 +246,7 @@ class _Grid:
         """Cell indices (j, i) of each point, its fractions (tx, ty) in the cell, and whether it is blocked.
 
         Passable terrain is closed, to rounding: a point on the line between a passable and a blocked cell
-        (or at their corner), or within :data:`_EDGE_SLACK` of the grid's extent of it, is passable, and
+        (or at their corner), or within :data:`_EDGE_SLACK` of the grid's longer side of it, is passable, and
         lies in the passable cell. The geodesic around no-data runs along that edge, wavering by rounding.
         """
         last_x, last_y = len(self.x) - 2, len(self.y) - 2
