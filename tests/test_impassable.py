@@ -192,6 +192,65 @@ def test_round_a_chain_of_blobs_in_a_tiny_workspace_the_contacts_come_in_order()
     assert np.all(np.diff(reached) > 0)
 
 
+def test_the_narrowest_passage_between_blocked_regions_by_hand():
+    from rmdijkstra.geodesic.boundary import narrowest_passage
+
+    def columns(blocked_columns):
+        cells = np.zeros((8, 9), bool)
+        cells[:, blocked_columns] = True
+        return cells
+
+    assert narrowest_passage(columns([0, 1, 5, 6])) == 3.0  # three passable columns between two walls
+    assert narrowest_passage(columns([0, 1, 4, 5])) == 2.0
+    assert narrowest_passage(columns([0, 1, 3, 4])) == 1.0
+    assert narrowest_passage(columns([0])) == np.inf  # one region: no passage between two
+    pinch = np.zeros((8, 8), bool)
+    pinch[:4, :4] = pinch[4:, 4:] = True
+    assert narrowest_passage(pinch) == 1.0
+
+
+def test_the_geodesics_lattice_resolves_the_narrowest_passage():
+    """Two walls on a raster of 1/6 cells with one passable cell between them, x in [5, 5 1/6]: the first
+    lattice's spacing is half a cell at most (the terrain, a plane, would have it at 25 points a side)."""
+    x = np.linspace(0, 10, 61)
+    X, Y = np.meshgrid(x, x)
+    walls = ((X > 1) & (X < 4.9) & (np.abs(Y - 5) < 1)) | ((X > 5.3) & (X < 9) & (np.abs(Y - 5) < 1))
+    dem = RasterSurface(0.2 * X + 0.1 * Y, x=x, y=x, mask=walls)
+    result = rmdijkstra.plan(dem, (5, 1), (5.1, 9), method="geodesic")
+    assert 10 / (result.diagnostics["resolution"] - 1) <= 0.5 * 10 / 60
+    assert result.diagnostics["converged"]
+    assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
+    crossing = result.vertices[np.argmin(np.abs(result.vertices[:, 1] - 5))]
+    assert 5.0 <= crossing[0] <= 5 + 1 / 6
+
+
+def test_through_a_pinch_of_no_data_the_geodesic_finds_the_corridor():
+    """Blobs on a millimetre-wide raster: the short route squeezes through a point where two blocked cells
+    touch. No square lattice passes that point; the lattice on the cells does, and the geodesic takes it
+    (it once took the only corridor a square lattice had, 14 % longer than the cells' lattice path)."""
+    dem, a, b = blobs_and_hills(26, 70, 1e-3)
+    result = rmdijkstra.plan(dem, a, b, method="geodesic")
+    assert result.diagnostics["converged"] and result.error_estimate < 1e-10
+    lattice = rmdijkstra.plan(dem, a, b, graph="lattice", cell_step=1)
+    assert result.length < lattice.length
+    corners = reflex_corners(dem)
+    (pinch,) = corners.points[corners.quadrants.sum(axis=1) == 2]
+    assert np.min(np.hypot(*(result.vertices - pinch).T)) < 1e-9 * 1e-3  # through that very point
+    assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
+
+
+def test_a_corner_the_screening_released_and_needed_again_is_held():
+    """The free path clips a blob's corner by 0.06 of a cell; the screened pieces' tangents there are off by
+    0.7 degrees, enough to turn the 0.5-degree bend at the corner the wrong way: released, the path cut the
+    cell, and it cycled. A corner that comes back is held; the full refinement bends round it."""
+    dem, a, b = blobs_and_hills(30, 70, 10.0)
+    result = rmdijkstra.plan(dem, a, b, method="geodesic")
+    assert result.diagnostics["converged"] and result.error_estimate < 1e-10
+    assert result.diagnostics["contacts"] == [{"corner": pytest.approx((6.376811594202899, 7.391304347826088))}]
+    lattice = rmdijkstra.plan(dem, a, b, graph="lattice", cell_step=1)
+    assert result.length < lattice.length
+
+
 def test_a_corridor_that_failed_round_no_data_leaves_the_result_unconverged(monkeypatch):
     """Two blocks on a bicubic plane: between them is shortest. Made to fail there, the path round their
     top is the shortest measured, but not claimed converged: the failed corridor may hold a shorter one."""

@@ -35,6 +35,7 @@ from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
 from .errors import InvalidValueError, NoPathError
 from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic
 from .geodesic.curves import PolylineCurve
+from .geodesic.boundary import has_pinches, passage_resolution
 from .geodesic.scale import terrain_resolution
 from .methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
 from .metric import lift, polyline_length, quadrature_points
@@ -330,10 +331,21 @@ class Planner(HoldsLock):
         if options.info.search == "geodesic" and self.bounds is not None:
             self._feature_resolution = terrain_resolution(self.surface, self.bounds, DEFAULT_GEODESIC_RESOLUTION,
                                                           MAX_RESOLUTION)
+            if getattr(self.surface, "without_no_data", None) is not None:  # and the passages between no-data
+                self._feature_resolution = max(self._feature_resolution,
+                                               passage_resolution(self.surface, self.bounds, MAX_RESOLUTION))
             if resolution is None:
                 options = options.resolved(resolution=max(options.resolution, self._feature_resolution))
         self.seed = None
         self._grid, step = None, None  # a lattice's own coordinates on each axis, where it follows a raster's cells
+        # Where passable terrain narrows to a point (a pinch of no-data), the geodesic's global stage is the
+        # lattice on the raster's cells, whose edges pass through it; a square lattice at any resolution
+        # misses it, and every corridor through it (on a 70^2 raster the geodesic was 14 % longer).
+        self._geodesic_grid = None
+        if (options.info.search == "geodesic" and resolution is None and self.bounds is not None
+                and getattr(self.surface, "without_no_data", None) is not None
+                and has_pinches(self.surface, self.bounds)):
+            self._geodesic_grid = self._raster_grid(None)[0]
         lattice = options.graph == "lattice"
         generator = None
         if lattice:
@@ -353,6 +365,8 @@ class Planner(HoldsLock):
             if self._grid is not None:
                 options = options.resolved(resolution=None, cell_step=step)
                 count = len(self._grid[0]) * len(self._grid[1])
+            elif self._geodesic_grid is not None:
+                count = len(self._geodesic_grid[0]) * len(self._geodesic_grid[1])
             else:
                 count = options.resolution**2
         elif points is not None:
@@ -379,8 +393,9 @@ class Planner(HoldsLock):
 
         self.sampler = None
         if lattice:
-            on_grid = self._grid is not None
-            points = grid_points(*self._grid) if on_grid else lattice_points(self.bounds, options.resolution)
+            on_grid = self._grid is not None or self._geodesic_grid is not None
+            points = (grid_points(*(self._grid or self._geodesic_grid)) if on_grid
+                      else lattice_points(self.bounds, options.resolution))
         elif generator is not None:
             self.sampler = sampler or "uniform"
             points = self._passable_samples(count, generator)
@@ -416,7 +431,7 @@ class Planner(HoldsLock):
             share = int(_CACHE_SHARE * (options.memory_budget - self._held))
             self._edge_cache = EdgeCache(points, self.cost, max(share, 0) // BYTES_PER_CACHED_EDGE)
         else:
-            self.roadmap = self._build(points, options, self._grid)
+            self.roadmap = self._build(points, options, self._grid or self._geodesic_grid)
             if lattice and self._grid is None:
                 self._lattices[options.resolution] = self.roadmap
         built = time.perf_counter()
@@ -566,7 +581,10 @@ class Planner(HoldsLock):
         return (x, y), step
 
     def _lattice_at(self, resolution: int) -> Roadmap:
-        """The geodesic's lattice at ``resolution`` points per side, built once and kept."""
+        """The geodesic's lattice at ``resolution`` points per side, built once and kept (on a raster with a
+        pinch of no-data, the one lattice on its cells, whatever the resolution)."""
+        if self._geodesic_grid is not None:
+            return self.roadmap
         with self._build_lock:  # two threads never build the same lattice twice
             roadmap = self._lattices.get(resolution)
             if roadmap is None:
@@ -974,6 +992,7 @@ class Planner(HoldsLock):
         # A planner pickled before corridors followed the terrain's lattice: they follow the searched one.
         self.__dict__.setdefault("_feature_resolution", None)
         self.__dict__.setdefault("_grid", None)  # pickled before lattices followed a raster's cells
+        self.__dict__.setdefault("_geodesic_grid", None)
 
 
 def plan(

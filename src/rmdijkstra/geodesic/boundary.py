@@ -13,12 +13,12 @@ import weakref
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import label
+from scipy.ndimage import distance_transform_edt, label
 
 from ..piecewise import crossings
 
 __all__ = ["Corners", "Edge", "QUADRANTS", "INTO_CELL", "reflex_corners", "crossed_run", "kink_holds", "across",
-           "regions_at"]
+           "regions_at", "passage_resolution", "has_pinches"]
 
 # The blocked cells' quadrants round a centre, as (column offset, row offset) of the cell and the signs
 # (sx, sy) of the directions into it: south-west, south-east, north-west, north-east.
@@ -65,6 +65,56 @@ def reflex_corners(surface, bounds=None) -> Corners:
     if key not in known:
         known[key] = _reflex_corners(surface, bounds)
     return known[key]
+
+
+#: A lattice resolves a passage between two blocked regions when its spacing is at most this fraction of
+#: the passage's width (the geodesic's feature-scale lattice is often coarser than a raster's cells).
+PASSAGE_SPACING = 0.5
+
+
+def narrowest_passage(blocked: np.ndarray) -> float:
+    """The narrowest passable gap between two distinct 4-connected regions of ``blocked`` cells (ny, nx), in
+    cells across (1 for a passage one cell wide, or a pinch); inf where there are fewer than two regions.
+
+    Each passable cell takes its nearest blocked cell's region (a Euclidean feature transform), and each
+    blocked cell its own, at distance 0; where two cells side by side took different regions, the gap
+    there is the sum of their distances to them.
+    """
+    regions, count = label(blocked)
+    if count < 2:
+        return np.inf
+    distance, nearest = distance_transform_edt(~blocked, return_indices=True)
+    owner = regions[tuple(nearest)]  # a blocked cell is its own nearest
+    narrowest = np.inf
+    for before, after in (((slice(None, -1), slice(None)), (slice(1, None), slice(None))),
+                          ((slice(None), slice(None, -1)), (slice(None), slice(1, None)))):
+        meet = owner[before] != owner[after]  # (two blocked cells side by side are one region)
+        if meet.any():
+            narrowest = min(narrowest, float((distance[before] + distance[after])[meet].min()))
+    return narrowest
+
+
+def passage_resolution(surface, bounds, maximum: int) -> int:
+    """Lattice points per side over ``bounds`` whose spacing is :data:`PASSAGE_SPACING` of the raster's
+    narrowest passage between blocked regions (:func:`narrowest_passage`) at most, up to ``maximum``; 0 where
+    there is no such passage.
+
+    Passages between a region and the raster's side are not counted: where a region meets the side the gap
+    between them narrows to nothing, at no passage a path needs.
+    """
+    width = narrowest_passage(surface.blocked_cells)
+    if not np.isfinite(width):
+        return 0
+    xmin, xmax, ymin, ymax = bounds
+    cell = float(np.min(surface.spacing))
+    return int(min(np.ceil(max(xmax - xmin, ymax - ymin) / (PASSAGE_SPACING * width * cell)) + 1, maximum))
+
+
+def has_pinches(surface, bounds=None) -> bool:
+    """Whether passable terrain inside ``bounds`` narrows to a point anywhere: two blocked cells touching at
+    a corner. A path through it must pass that very point, which only a lattice on the cell centres has."""
+    corners = reflex_corners(surface, bounds)
+    return bool((corners.quadrants.sum(axis=1) == 2).any())
 
 
 # Each surface's corners, by bounds: a raster's whole grid is scanned once, not once per corridor.

@@ -391,7 +391,8 @@ def find_geodesic(
     lattice : callable
         ``lattice(resolution)`` returns the lattice :class:`~rmdijkstra.roadmap.Roadmap`
         at that many points per side, weighed at :data:`GLOBAL_QUADRATURE`
-        (a planner builds each once and keeps it for later queries).
+        (a planner builds each once and keeps it for later queries). Where a finer resolution
+        returns the same roadmap, the lattice is as fine as it gets.
     resolution : int
         Lattice points per side of the first global stage.
     corridor_tolerance : float
@@ -410,9 +411,9 @@ def find_geodesic(
     tolerance, previous_excess, retried = corridor_tolerance, np.inf, False
     pieces = {}  # around a raster's no-data: the free pieces refined, for every corridor and lattice of this query
     stages = []  # every lattice's result: a corridor found on a coarser one may still be the shortest
+    roadmap = lattice(resolution)
     while True:
-        searched = _search_once(surface, start, goal, bounds, lattice(resolution), tolerance, rtol,
-                                feature_resolution, pieces)
+        searched = _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution, pieces)
         if searched is None:
             return None
         stages.append(searched)
@@ -429,9 +430,11 @@ def find_geodesic(
         previous_excess = excess
         # An unconverged refinement gets one finer lattice (a better start), not every one.
         wanted = excess * _EXCESS_FACTOR > tolerance or not retried
-        if resolution < MAX_RESOLUTION and improving and wanted:
+        finer = lattice(min(refined_resolution(resolution), MAX_RESOLUTION)) \
+            if resolution < MAX_RESOLUTION and improving and wanted else roadmap
+        if finer is not roadmap:  # (a planner on a raster's cells has that one lattice only)
             retried |= not converged
-            resolution = min(refined_resolution(resolution), MAX_RESOLUTION)
+            roadmap = finer
         elif tolerance < excess * _EXCESS_FACTOR:
             tolerance = excess * _EXCESS_FACTOR
         else:

@@ -176,6 +176,10 @@ class _Search:
     pieces: dict = field(default_factory=dict)
     # The corners released so far: one that would come back is tried as an edge first.
     released: set = field(default_factory=set)
+    # Released corners that came back (the path without them entered their cells): held from then on. Their
+    # turn said release, but on a turn this small the pieces' tangents are not that good (screened, a
+    # 0.5-degree turn the wrong way at a corner the free path clipped by 0.06 of a cell, and it cycled).
+    returned: set = field(default_factory=set)
 
     def piece(self, a: tuple, b: tuple, shape: np.ndarray) -> Refined:
         """The free piece from ``a`` to ``b``, refined from ``shape`` (m, 2) the first time it is asked for."""
@@ -318,9 +322,10 @@ def around_impassable(surface, how, start: SpectralCurve, corridor: np.ndarray, 
                 reason = _NO_CONTACT
                 break
         contacts = changed
-        if contacts.key in seen:
+        state = (contacts.key, frozenset(search.returned))  # a corner held from now on makes it a new state
+        if state in seen:
             break
-        seen.add(contacts.key)
+        seen.add(state)
     if best is None:
         return None, reason
     return replace(best, converged=False, error_estimate=np.inf, reason=reason), ""
@@ -381,6 +386,8 @@ def _held(search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.
             point = tuple(map(float, corners.points[farthest]))
             edge = crossed_run(search.surface, dense, owners) if point in search.released else None
             if edge is None:  # (a corner released before, come back, did not hold the path: an edge may)
+                if point in search.released:
+                    search.returned.add(point)
                 signs = tuple(QUADRANTS[q] for q in np.flatnonzero(corners.quadrants[farthest]))
                 return _inserted(search, path.contacts, gap, [_Corner(point, signs)])
             return _inserted(search, path.contacts, gap, [_End(edge, False), _End(edge, True)])
@@ -425,7 +432,8 @@ def _settled(search: _Search, path: _Path) -> Contacts | None:
     for k in range(1, len(entries) - 1):
         entry = entries[k]
         if isinstance(entry, _Corner):
-            if not kink_holds(path.arriving(k - 1), path.leaving(k), entry.signs):
+            if entry.point not in search.returned and not kink_holds(path.arriving(k - 1), path.leaving(k),
+                                                                     entry.signs):
                 search.released.add(entry.point)
                 return _released(path.contacts, k)
         elif not entry.leaving:
