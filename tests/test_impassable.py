@@ -192,6 +192,22 @@ def test_round_a_chain_of_blobs_in_a_tiny_workspace_the_contacts_come_in_order()
     assert np.all(np.diff(reached) > 0)
 
 
+def test_round_an_l_shaped_block_on_a_bilinear_plane_the_estimate_stays_below_rtol():
+    """The path passes 1e-6 from a cell's centre, where the bilinear creases cross: a break held at that
+    corner once took its cost from a split 1e-6 from it (a lever of 1e-6) and claimed 6e-8, on a path exact
+    to 1e-15, so it said it had not converged. The lever reaches the next break that holds something."""
+    x = np.linspace(0, 10, 41)
+    X, Y = np.meshgrid(x, x)
+    ell = ((X > 3) & (X < 7) & (Y > 3) & (Y < 4.4)) | ((X > 5.6) & (X < 7) & (Y > 3) & (Y < 8))
+    dem = RasterSurface(SLOPE[0] * X + SLOPE[1] * Y, x=x, y=x, mask=ell, interpolation="linear")
+    a, b = (0.5, 9.0), (9.5, 0.5)
+    result = rmdijkstra.plan(dem, a, b, method="geodesic")
+    assert result.diagnostics["converged"], result.diagnostics["reason"]
+    assert result.error_estimate < 1e-10
+    exact = visibility_length(dem, a, b)
+    assert abs(result.length - exact) <= max(result.error_estimate * exact, 1e-13 * exact)
+
+
 def test_the_narrowest_passage_between_blocked_regions_by_hand():
     from rmdijkstra.geodesic.boundary import narrowest_passage
 

@@ -424,8 +424,10 @@ def _with_corner_bound(found: Refined) -> Refined:
 
     A break is held at a corner once the curve's crossings of its two lines
     are within ``d`` (:data:`~.creases.SHORTEST_ELEMENT` of its extent) of
-    each other. Held there instead of at most d beside it, between breaks a
-    and b away, the curve is longer by at most about ``d^2 / 2 (1 / a + 1 / b)``
+    each other. Held there instead of at most d beside it, between the
+    breaks a and b away on either side that hold something (a crease's line,
+    a corner; or the curve's ends), the curve is longer by at most about
+    ``d^2 / 2 (1 / a + 1 / b)``
     (twice that is claimed, as for the comparison): on one-peak at 241 x 241
     cells one corner, 0.05-cell elements on either side, costs about 3e-12.
     """
@@ -433,9 +435,15 @@ def _with_corner_bound(found: Refined) -> Refined:
     corners = np.flatnonzero(curve.pinned.all(axis=1))
     if not found.converged or not len(corners):
         return found
-    chord = curve.chords
+    # a and b reach the breaks that hold something (or the ends): a split between holds nothing, and an
+    # element of 1e-6 beside a corner, cut off by one, claimed 6e-8 where the curve was exact to 1e-15.
+    holding = np.flatnonzero(curve.pinned.any(axis=1)[1:-1]) + 1
+    stops = np.r_[0, holding, curve.elements]
+    along = np.r_[0.0, np.cumsum(curve.chords)]
+    place = np.searchsorted(stops, corners)
+    a, b = along[corners] - along[stops[place - 1]], along[stops[place + 1]] - along[corners]
     d = SHORTEST_ELEMENT * float(np.ptp(curve.nodes, axis=0).max())
-    cost = float((0.5 * d * d * (1.0 / chord[corners - 1] + 1.0 / chord[corners])).sum())
+    cost = float((0.5 * d * d * (1.0 / a + 1.0 / b)).sum())
     return replace(found, error_estimate=found.error_estimate + _ESTIMATE_SAFETY * cost / found.length)
 
 
