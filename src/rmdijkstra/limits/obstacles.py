@@ -1,0 +1,202 @@
+"""Obstacles a path must not enter: polygons (shapely), or a rule ``inside(x, y)``.
+
+Free space is closed: a path may run along an obstacle's boundary and
+through its corners, not into its interior. Polygons are tested exactly: a
+segment is blocked when it meets the interior of a polygon (shapely's
+``relate_pattern`` on the candidates an ``STRtree`` finds), and a point when
+the polygon contains it (boundary excluded). A rule is a user's function,
+tested where it can be, at points: a segment is checked at its ends and at
+points no further apart than :data:`RULE_STEP` of the workspace, so an
+obstacle thinner than that can be stepped over (say so in a rule's
+docstring; give a polygon where it matters).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from .._validation import _short
+from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
+
+__all__ = ["Obstacles", "as_obstacles", "RULE_STEP"]
+
+#: A rule's segments are checked at points this fraction of the workspace apart at most.
+RULE_STEP = 1e-3
+# Segments whose ends are closer than this fraction of the workspace are points.
+_POINT_LENGTH = 1e-15
+# Segments per call of shapely's predicates (their linestrings take about 200 bytes each).
+_CHUNK = 1 << 17
+
+
+class Obstacles:
+    """Obstacles in the planner's plane: polygons, or a rule.
+
+    Attributes
+    ----------
+    kind : {"polygons", "rule"}
+    count : int or None
+        How many obstacles: the polygons (of a union, its parts); None for a rule.
+    geometry : shapely Polygon or MultiPolygon, or None
+        The polygons' union (None for a rule).
+    """
+
+    def __init__(self, kind: str, *, geometry=None, rule=None, workspace: float = 1.0) -> None:
+        self.kind, self.geometry, self._rule, self._workspace = kind, geometry, rule, workspace
+        if geometry is not None:
+            import shapely
+
+            parts = shapely.get_parts(geometry)
+            self._parts = parts
+            self.count = len(parts)
+            self._tree = shapely.STRtree(parts)
+            shapely.prepare(parts)
+        else:
+            self.count = None
+
+    def __repr__(self) -> str:
+        return f"Obstacles({self.count} polygon(s))" if self.kind == "polygons" else "Obstacles(a rule inside(x, y))"
+
+    def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """(same shape) bool: inside an obstacle (its boundary is free)."""
+        x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
+        if self.kind == "rule":
+            return self._ruled(x.ravel(), y.ravel()).reshape(x.shape)
+        import shapely
+
+        inside = np.zeros(x.size, bool)
+        flat_x, flat_y = x.ravel(), y.ravel()
+        for part in self._parts:  # a few polygons; each test is vectorised over the points
+            inside |= shapely.contains_xy(part, flat_x, flat_y)
+        return inside.reshape(x.shape)
+
+    def blocks(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """(E,) bool: the segments ``a[e] -> b[e]`` ((E, 2) float each) that enter an obstacle's interior."""
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        if self.kind == "rule":
+            return self._rule_blocks(a, b)
+        blocked = np.zeros(len(a), bool)
+        for start in range(0, len(a), _CHUNK):
+            part = slice(start, start + _CHUNK)
+            blocked[part] = self._polygon_blocks(a[part], b[part])
+        return blocked
+
+    def _polygon_blocks(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        import shapely
+
+        blocked = np.zeros(len(a), bool)
+        point = np.hypot(*(b - a).T) <= _POINT_LENGTH * self._workspace
+        if point.any():
+            blocked[point] = self.contains(a[point, 0], a[point, 1])
+        segments = np.flatnonzero(~point)
+        if not len(segments):
+            return blocked
+        lines = shapely.linestrings(np.stack([a[segments], b[segments]], axis=1))
+        line, polygon = self._tree.query(lines, predicate="intersects")
+        if len(line):
+            # The line's interior meets the polygon's: it enters it (touching a boundary or corner does not).
+            enters = shapely.relate_pattern(lines[line], self._parts[polygon], "T********")
+            blocked[segments[np.unique(line[enters])]] = True
+        return blocked
+
+    def _rule_blocks(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """A rule's segments, checked at their ends and at points :data:`RULE_STEP` of the workspace apart."""
+        length = np.hypot(*(b - a).T)
+        steps = np.maximum(np.ceil(length / (RULE_STEP * self._workspace)).astype(int), 1)
+        owner = np.repeat(np.arange(len(a)), steps + 1)
+        first = np.repeat(np.cumsum(steps + 1) - (steps + 1), steps + 1)
+        t = (np.arange(len(owner)) - first) / np.repeat(steps, steps + 1)
+        points = a[owner] + t[:, None] * (b[owner] - a[owner])
+        blocked = np.zeros(len(a), bool)
+        np.logical_or.at(blocked, owner, self._ruled(points[:, 0], points[:, 1]))
+        return blocked
+
+    def _ruled(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        try:
+            inside = self._rule(x, y)
+        except Exception as error:  # noqa: BLE001 - whatever the user's rule raises, say where it came from
+            raise InvalidValueError(f"obstacles(x, y) raised {type(error).__name__}: {error}") from None
+        inside = np.asarray(inside)
+        if inside.shape != x.shape or inside.dtype != bool:
+            raise InvalidValueError(f"obstacles(x, y) must return a bool array of the points' shape {x.shape}, "
+                                    f"got {inside.dtype} of shape {inside.shape}")
+        return inside
+
+
+def as_obstacles(value, bounds=None) -> Obstacles | None:
+    """The ``obstacles=`` a user gave, checked: None, a shapely geometry (or anything with
+    ``__geo_interface__``, or a sequence of them), or a callable ``inside(x, y) -> bool array``.
+
+    Invalid polygons are repaired with shapely's ``make_valid`` (with a warning); obstacles entirely
+    outside ``bounds`` (xmin, xmax, ymin, ymax) are a warning too: they change nothing.
+    """
+    if value is None:
+        return None
+    extent = 1.0 if bounds is None else float(max(bounds[1] - bounds[0], bounds[3] - bounds[2]))
+    if callable(value) and not hasattr(value, "__geo_interface__"):
+        obstacles = Obstacles("rule", rule=value, workspace=extent)
+        probe = np.zeros(2) if bounds is None else np.array([bounds[0], bounds[2]], float)
+        obstacles.contains(probe[:1], probe[1:])  # a wrong signature or return fails here, clearly
+        return obstacles
+    geometry = _polygons(value)
+    if bounds is not None:
+        import shapely
+
+        if not shapely.intersects(geometry, shapely.box(bounds[0], bounds[2], bounds[1], bounds[3])):
+            warnings.warn(f"obstacles lie entirely outside the bounds {tuple(bounds)}: they change nothing (are they "
+                          "in the planner's coordinates, the raster's CRS?)", RMDijkstraWarning,
+                          stacklevel=warning_level())
+    return Obstacles("polygons", geometry=geometry, workspace=extent)
+
+
+def _polygons(value):
+    """The union of the polygonal parts of ``value``: a shapely geometry, a ``__geo_interface__`` (a
+    GeoJSON geometry, Feature or FeatureCollection), or a sequence of them."""
+    try:
+        import shapely
+        from shapely.geometry import shape
+    except ImportError:  # pragma: no cover - shapely is a dependency
+        raise InvalidTypeError("obstacles given as polygons need shapely: pip install shapely") from None
+    if isinstance(value, (list, tuple)) and not value:
+        raise InvalidValueError("obstacles must not be an empty sequence; give None for no obstacles")
+    items = list(value) if isinstance(value, (list, tuple)) else [value]
+    geometries = []
+    for item in items:
+        if isinstance(item, shapely.Geometry):
+            geometries.append(item)
+            continue
+        interface = getattr(item, "__geo_interface__", item if isinstance(item, dict) else None)
+        if interface is None:
+            raise InvalidTypeError(f"obstacles must be shapely polygons, GeoJSON-like objects (__geo_interface__) or "
+                                   f"a callable inside(x, y) -> bool array, got {_short(item)}")
+        geometries.extend(_from_geojson(interface, shape))
+    polygonal = []
+    for geometry in geometries:
+        if not geometry.is_valid:
+            warnings.warn(f"obstacle {geometry.geom_type} is not valid ({shapely.is_valid_reason(geometry)}): repaired "
+                          "with shapely.make_valid", RMDijkstraWarning, stacklevel=warning_level() + 1)
+            geometry = shapely.make_valid(geometry)
+        parts = [p for p in shapely.get_parts(geometry) if p.geom_type in ("Polygon", "MultiPolygon") and p.area > 0]
+        if not parts:
+            raise InvalidValueError(f"obstacle {geometry.geom_type} has no area: buffer a point or line to the "
+                                    "robot's clearance first (for example Point(x, y).buffer(r))")
+        polygonal.extend(parts)
+    return shapely.union_all(polygonal)
+
+
+def _from_geojson(interface: dict, shape) -> list:
+    """The geometries of a GeoJSON geometry, Feature or FeatureCollection mapping."""
+    if not isinstance(interface, dict) or "type" not in interface:
+        raise InvalidTypeError(f"obstacles' __geo_interface__ must be a GeoJSON mapping, got {_short(interface)}")
+    kind = interface["type"]
+    if kind == "FeatureCollection":
+        return [g for feature in interface.get("features", []) for g in _from_geojson(feature, shape)]
+    if kind == "Feature":
+        if interface.get("geometry") is None:
+            return []
+        return _from_geojson(interface["geometry"], shape)
+    try:
+        return [shape(interface)]
+    except Exception as error:  # noqa: BLE001 - shapely's many parse errors, said as one
+        raise InvalidValueError(f"obstacles: not a GeoJSON geometry ({type(error).__name__}: {error})") from None
