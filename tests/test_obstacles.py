@@ -1,5 +1,9 @@
 """Obstacles: polygons and rules, their exact segment tests, and the errors for bad ones."""
 
+import json
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -100,3 +104,146 @@ def test_bad_obstacles_name_the_parameter(value, error, match):
 def test_obstacles_outside_the_bounds_warn():
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="entirely outside the bounds"):
         as_obstacles(box(20, 20, 21, 21), BOUNDS)
+
+
+# -- planning round obstacles ---------------------------------------------------------------------------------
+
+
+def plane():
+    """z = 0.3 x + 0.2 y over [0, 10]^2: every straight segment is a geodesic."""
+    return rmdijkstra.FunctionSurface(lambda x, y: 0.3 * x + 0.2 * y,
+                                      lambda x, y: (np.full(np.shape(x), 0.3), np.full(np.shape(y), 0.2)))
+
+
+def round_the_wall_exactly():
+    """The shortest path from (1, 5) to (9, 5) on the plane round the wall box(4, 2, 6, 8): over one of its
+    two far corners' pairs, straight between (a visibility graph, by hand)."""
+    def length(*points):
+        d = np.diff(np.array(points, float), axis=0)
+        return float(np.sum(np.sqrt((d**2).sum(axis=1) + (d @ [0.3, 0.2]) ** 2)))
+    return min(length((1, 5), (4, 8), (6, 8), (9, 5)), length((1, 5), (4, 2), (6, 2), (9, 5)))
+
+
+WALL = box(4, 2, 6, 8)
+
+
+@pytest.mark.parametrize("method, options", [
+    ("rm-dijkstra", {"samples": 1500, "rng": 0}),
+    ("dijkstra", {"samples": 1500, "rng": 0}),
+    ("rm-astar", {"samples": 1500, "rng": 0, "graph": "knn"}),
+    ("rm-dijkstra", {"graph": "lattice", "resolution": 41}),
+    ("rm-dijkstra", {"graph": "radius", "samples": 1500, "rng": 0, "radius": 1.5}),
+])
+def test_every_graph_method_goes_round_a_wall(method, options):
+    result = rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, method=method, obstacles=WALL, **options)
+    vertices = result.vertices
+    assert not as_obstacles(WALL).blocks(vertices[:-1], vertices[1:]).any()
+    exact = round_the_wall_exactly()
+    assert exact * (1 - 1e-12) <= result.length < exact * 1.05
+    free = rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, method=method, **options)
+    assert free.length < exact  # without it, straight through
+
+
+def test_a_lattice_edge_along_a_boundary_is_kept():
+    """The lattice's nodes on the wall's sides (x = 4 and 6 at resolution 41) join along them: the path round
+    the wall is the lattice's exactly where its edges can follow the tangents."""
+    result = rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, graph="lattice", resolution=41, stencil=8,
+                             obstacles=WALL)
+    on_sides = np.isclose(result.vertices[:, 0], 4) | np.isclose(result.vertices[:, 0], 6)
+    assert on_sides.any()
+
+
+def test_a_rule_obstacle_keeps_paths_out():
+    inside = lambda x, y: (x - 5) ** 2 + (y - 5) ** 2 < 4  # noqa: E731 - the user's rule
+    result = rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, samples=1500, rng=0, obstacles=inside)
+    dense = np.linspace(result.vertices[:-1], result.vertices[1:], 50).reshape(-1, 2)
+    assert not inside(dense[:, 0], dense[:, 1]).any()
+    assert result.length > np.hypot(8, 8 * 0.3)  # longer than the straight line through the disc
+
+
+def test_a_walled_off_goal_is_no_path_and_says_how_many_obstacles():
+    walls = [box(2, -1, 3, 11)]
+    with pytest.raises(rmdijkstra.NoPathError, match=r"1 obstacle may wall the goal off"):
+        rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, samples=300, rng=0, obstacles=walls)
+
+
+@pytest.mark.parametrize("name, call", [
+    ("start", lambda: rmdijkstra.plan(plane(), (5, 5), (9, 5), bounds=BOUNDS, samples=100, rng=0, obstacles=WALL)),
+    ("goal", lambda: rmdijkstra.plan(plane(), (1, 5), (5, 3), bounds=BOUNDS, samples=100, rng=0, obstacles=WALL)),
+    ("points", lambda: rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, points=[(1, 1), (5, 5)],
+                                       obstacles=WALL)),
+])
+def test_a_point_inside_an_obstacle_is_refused_by_name(name, call):
+    with pytest.raises(InvalidValueError, match=rf"^{name}\b.*inside an obstacle"):
+        call()
+
+
+def test_samples_are_drawn_outside_the_obstacles():
+    planner = rmdijkstra.Planner(plane(), bounds=BOUNDS, samples=2000, rng=0, obstacles=WALL)
+    assert len(planner.points) == 2000
+    assert not as_obstacles(WALL).contains(planner.points[:, 0], planner.points[:, 1]).any()
+
+
+def test_the_geodesic_refuses_obstacles_until_it_can_keep_out_of_them():
+    with pytest.raises(InvalidValueError, match="obstacles are not yet supported by method='geodesic'"):
+        rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, method="geodesic", obstacles=WALL)
+
+
+def test_on_a_geographic_raster_obstacles_are_in_longitude_and_latitude():
+    import matplotlib.cbook as cbook
+
+    dem = rmdijkstra.read_dem(cbook.get_sample_data("topobathy.npz", asfileobj=False))
+    start, goal = (234.8, 49.45), (235.9, 48.65)
+    lake = box(235.2, 48.9, 235.5, 49.2)  # lon/lat, across the straight route
+    result = rmdijkstra.plan(dem, start, goal, graph="lattice", obstacles=lake)
+    lon, lat = dem.from_plane(result.vertices[:, 0], result.vertices[:, 1])
+    geographic = np.column_stack([lon, lat])
+    # The plane's straight sides stand for the polygon's: within rounding of a metre, no vertex inside.
+    assert not as_obstacles(lake.buffer(-1e-4)).contains(geographic[:, 0], geographic[:, 1]).any()
+    free = rmdijkstra.plan(dem, start, goal, graph="lattice")
+    assert result.length > free.length
+
+
+# -- the command line -----------------------------------------------------------------------------------------
+
+from test_cli import assert_one_line_error, run  # noqa: E402,F401 - run is the CLI fixture
+
+PLANE = ["plan", "--surface", "0.3*x+0.2*y", "--bounds", "0,10,0,10"]
+
+
+@pytest.fixture
+def wall_file(tmp_path):
+    path = tmp_path / "wall.geojson"
+    path.write_text(json.dumps({"type": "Feature", "properties": {}, "geometry": mapping(WALL)}))
+    return str(path)
+
+
+def test_cli_plans_round_the_obstacles_in_a_geojson_file(run, wall_file):
+    status, out, _ = run([*PLANE, "--start", "1,5", "--goal", "9,5", "--samples", "1500", "--seed", "0",
+                          "--obstacles", wall_file, "--json"])
+    assert status == 0
+    result = json.loads(out)
+    vertices = np.array(result["vertices"])
+    assert not as_obstacles(WALL).blocks(vertices[:-1], vertices[1:]).any()
+    assert result["length"] >= round_the_wall_exactly() * (1 - 1e-12)
+
+
+@pytest.mark.parametrize("content, extra, match", [
+    (None, [], "--obstacles '.*missing.geojson': cannot read it"),
+    ("{bad", [], "--obstacles '.*': not a GeoJSON file"),
+    (json.dumps({"type": "Point", "coordinates": [1, 1]}), [], "--obstacles: Point has no area"),
+    ("wall", ["--start", "5,5"], r"--start \(5.0, 5.0\) is inside an obstacle"),
+    ("wall", ["--method", "geodesic"], "--obstacles are not yet supported by method='geodesic'"),
+])
+def test_cli_bad_obstacles_are_one_line_naming_the_flag(run, tmp_path, wall_file, content, extra, match):
+    path = wall_file if content == "wall" else str(tmp_path / "missing.geojson")
+    if content not in (None, "wall"):
+        path = str(tmp_path / "given.geojson")
+        Path(path).write_text(content)
+    argv = [*PLANE, "--start", "1,5", "--goal", "9,5", "--obstacles", path, *extra]
+    if "--method" not in extra:
+        argv += ["--samples", "100", "--seed", "0"]
+    if "--start" in extra:
+        argv = [*PLANE, *extra, "--goal", "9,5", "--obstacles", path, "--samples", "100", "--seed", "0"]
+    line = assert_one_line_error(*run(argv))
+    assert re.search(match, line), line

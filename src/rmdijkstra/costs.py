@@ -46,9 +46,13 @@ def impassable(surface: Surface, a: np.ndarray, b: np.ndarray) -> np.ndarray | N
     return None if check is None else np.asarray(check(a, b), dtype=bool)
 
 
-def _passable_only(weigh, surface: Surface, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:
-    """``weigh(a, b, finite)`` on the passable segments, ``inf`` on the others."""
+def _passable_only(weigh, surface: Surface, a: np.ndarray, b: np.ndarray, finite: bool,
+                   obstacles=None) -> np.ndarray:
+    """``weigh(a, b, finite)`` on the passable segments, ``inf`` on the others (and on those entering an
+    obstacle, :class:`~rmdijkstra.limits.Obstacles`)."""
     blocked = impassable(surface, a, b)
+    if obstacles is not None:
+        blocked = obstacles.blocks(a, b) if blocked is None else blocked | obstacles.blocks(a, b)
     if blocked is None or not blocked.any():
         return weigh(a, b, finite)
     weights = np.full(len(a), np.inf)
@@ -73,10 +77,13 @@ class SegmentCost:
         A short label for summaries (``"surface length"``, ``"3-D chord"``).
     surface : Surface
         The surface the segments lie on.
+    obstacles : Obstacles or None
+        Segments entering one weigh ``inf`` (:mod:`rmdijkstra.limits`).
     """
 
     name = "cost"
     surface: Surface
+    obstacles = None
 
     def weigh(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Weights of the segments ``a[e] -> b[e]``, ``inf`` where one enters impassable terrain (:func:`impassable`).
@@ -89,7 +96,7 @@ class SegmentCost:
         -------
         weights : (E,) float
         """
-        return _passable_only(self._weigh, self.surface, a, b, finite=True)
+        return _passable_only(self._weigh, self.surface, a, b, True, self.obstacles)
 
     def weigh_or_inf(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """:meth:`weigh`, but ``inf`` where the surface is not finite on a segment instead of an error.
@@ -106,7 +113,7 @@ class SegmentCost:
         weights : (E,) float
             ``inf`` for the segments on which the surface is singular.
         """
-        return _passable_only(self._weigh, self.surface, a, b, finite=False)
+        return _passable_only(self._weigh, self.surface, a, b, False, self.obstacles)
 
     def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:
         """The weights of passable segments; ``finite``: a non-finite surface value is an error, else ``inf``."""
@@ -147,10 +154,12 @@ class SurfaceLengthCost(SegmentCost):
     quadrature : int or "adaptive"
         Gauss-Legendre order, or ``"adaptive"`` (each edge to a tolerance by
         :func:`~rmdijkstra.metric.adaptive_lengths`), validated by the caller.
+    obstacles : Obstacles, optional
     """
 
     surface: Surface
     quadrature: int | str
+    obstacles: object = None
     name = "surface length"
 
     def check_path(self, graph_cost: float, length: float, method: str) -> None:
@@ -191,9 +200,11 @@ class ChordCost(SegmentCost):
     Attributes
     ----------
     surface : Surface
+    obstacles : Obstacles, optional
     """
 
     surface: Surface
+    obstacles: object = None
     name = "3-D chord"
 
     def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:

@@ -36,6 +36,7 @@ from .errors import InvalidValueError, NoPathError
 from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic
 from .geodesic.curves import PolylineCurve
 from .geodesic.boundary import has_pinches, passage_resolution
+from .limits import as_obstacles
 from .geodesic.scale import terrain_resolution
 from .methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
 from .metric import lift, polyline_length, quadrature_points
@@ -116,6 +117,20 @@ def plane_bounds(surface: Surface, bounds) -> tuple[float, float, float, float] 
         if not (bounds[0] < bounds[1] and bounds[2] < bounds[3]):
             raise InvalidValueError(f"{shown('bounds')} hold no plane rectangle of the raster's projection")
     return as_bounds(bounds)
+
+
+def plane_obstacles(surface: Surface, bounds, value):
+    """``obstacles=`` as the planner's :class:`~rmdijkstra.limits.Obstacles` in the plane (given in a geographic
+    raster's lon/lat), or None."""
+    frame = getattr(surface, "frame", None)
+    return as_obstacles(value, bounds, frame if frame is not None and frame.geographic else None)
+
+
+def check_outside(obstacles, point: np.ndarray, given, name: str) -> np.ndarray:
+    """``point`` (2,), the plane point of the ``given`` query point ``name``, unless it is inside an obstacle."""
+    if obstacles is not None and obstacles.contains(point[:1], point[1:])[0]:
+        raise InvalidValueError(f"{shown(name)} {tuple(float(v) for v in np.ravel(given))} is inside an obstacle")
+    return point
 
 
 def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
@@ -269,6 +284,14 @@ class Planner(HoldsLock):
         step that keeps the lattice within :data:`DEFAULT_RASTER_LATTICE_NODES`
         nodes (every cell up to 257 x 257 of them); bounds that hold fewer than
         two centres on an axis get the square lattice.
+    obstacles : shapely geometry, GeoJSON-like, sequence of them, or callable, optional
+        Where the path may not go (:func:`~rmdijkstra.limits.as_obstacles`), in
+        the surface's coordinates (a geographic raster's lon/lat): no sample
+        or lattice node inside one is used, and no edge that enters one (a
+        polygon's interior, tested exactly; a rule ``inside(x, y) -> bool``,
+        at points :data:`~rmdijkstra.limits.RULE_STEP` of the workspace
+        apart); boundaries and corners are free. Graph methods only, so far:
+        ``method="geodesic"`` refuses them.
 
     Attributes
     ----------
@@ -314,6 +337,7 @@ class Planner(HoldsLock):
         memory_budget: float | None = None,
         curve_points: int | None = None,
         cell_step: int | None = None,
+        obstacles=None,
     ) -> None:
         began = time.perf_counter()
         options = validate_options(method, graph=graph, quadrature=quadrature, prune=prune, k=k, radius=radius,
@@ -325,6 +349,11 @@ class Planner(HoldsLock):
         frame = getattr(self.surface, "frame", None)
         self.bounds = plane_bounds(self.surface, bounds)
         self.surface = _scaled_to(self.surface, self.bounds, None)  # before anything differences it
+        # In the surface's own coordinates (a geographic raster's lon/lat), like start, goal and bounds.
+        self.obstacles = plane_obstacles(self.surface, self.bounds, obstacles)
+        if self.obstacles is not None and options.info.search == "geodesic":
+            raise InvalidValueError(f"{shown('obstacles')} are not yet supported by method='geodesic' (its refinement "
+                                    "would not keep out of them); plan with a graph method, or without obstacles")
         # The lattice that resolves the terrain's own scale of variation: the geodesic's first lattice (unless
         # the user chose one), and what sets how far apart two corridors must lie to be distinct.
         self._feature_resolution = None
@@ -416,10 +445,10 @@ class Planner(HoldsLock):
 
         info = options.info
         if info.cost == "3-D chord":
-            self.cost = ChordCost(self.surface)
+            self.cost = ChordCost(self.surface, self.obstacles)
         else:
             order = GLOBAL_QUADRATURE if info.search == "geodesic" else options.quadrature
-            self.cost = SurfaceLengthCost(self.surface, order)
+            self.cost = SurfaceLengthCost(self.surface, order, self.obstacles)
         self._lock = threading.Lock()
         self._build_lock = threading.RLock()
         self._lattices: dict[int, Roadmap] = {}
@@ -442,7 +471,7 @@ class Planner(HoldsLock):
     def _passable_samples(self, count: int, generator: np.random.Generator) -> np.ndarray:
         """``count`` samples in the bounds, all on passable terrain (drawn again where a raster has no data)."""
         points = draw_samples(self.bounds, count, generator, self.sampler) if count else np.empty((0, 2))
-        passable = getattr(self.surface, "passable", None)
+        passable = self._free if (getattr(self.surface, "passable", None) or self.obstacles) is not None else None
         if passable is None or not count:
             return points
         kept, drawn = [points[passable(points[:, 0], points[:, 1])]], count
@@ -464,6 +493,19 @@ class Planner(HoldsLock):
         if bad is not None:
             x, y = points[bad]
             raise InvalidValueError(f"{shown(name)} point {bad} ({x:g}, {y:g}) {_ON_NO_DATA}")
+        if self.obstacles is not None and len(points):
+            inside = np.flatnonzero(self.obstacles.contains(points[:, 0], points[:, 1]))
+            if len(inside):
+                x, y = points[inside[0]]
+                raise InvalidValueError(f"{shown(name)} point {int(inside[0])} ({x:g}, {y:g}) is inside an obstacle")
+
+    def _free(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """(same shape) bool: on passable terrain and outside every obstacle."""
+        passable = getattr(self.surface, "passable", None)
+        free = np.ones(np.shape(x), bool) if passable is None else passable(x, y)
+        if self.obstacles is not None:
+            free &= ~self.obstacles.contains(x, y)
+        return free
 
     @staticmethod
     def _refuse_sampling(*, rng, sampler, why: str) -> None:
@@ -603,7 +645,7 @@ class Planner(HoldsLock):
     # -- queries --------------------------------------------------------------------------------------------
 
     def _query_point(self, value, name: str) -> np.ndarray:
-        return plane_point(self.surface, self.bounds, value, name)
+        return check_outside(self.obstacles, plane_point(self.surface, self.bounds, value, name), value, name)
 
     def query(self, start: ArrayLike, goal: ArrayLike) -> PlanResult:
         """The shortest path from ``start`` to ``goal`` on this planner's roadmap.
@@ -759,6 +801,13 @@ class Planner(HoldsLock):
 
     def disconnection_hint(self) -> str:
         """What to raise when the roadmap leaves two points disconnected (for :class:`NoPathError`)."""
+        hint = self._disconnection_hint()
+        if self.obstacles is not None:
+            count = "a rule's" if self.obstacles.count is None else f"{self.obstacles.count}"
+            hint += f" ({count} obstacle{'' if self.obstacles.count == 1 else 's'} may wall the goal off)"
+        return hint
+
+    def _disconnection_hint(self) -> str:
         options, n = self.options, len(self.points) + 2
         more = f"raise {shown('k')} or {shown('samples')}"
         if options.graph == "knn":
@@ -769,6 +818,8 @@ class Planner(HoldsLock):
         if self._grid is not None:
             return (f"the lattice on the raster's cells over {n} nodes is disconnected; lower {shown('cell_step')} "
                     "(no-data may cut the start off from the goal)")
+        if options.graph == "complete":  # every pair is an edge: only no-data or obstacles cut it
+            return f"the complete graph over {n} nodes is disconnected; raise {shown('samples')}"
         return f"the {options.graph} graph over {n} nodes is disconnected; raise {shown('resolution')}"
 
     def _result(self, nodes, path, cost, start, goal, diagnostics, began, connected, **extra) -> PlanResult:
@@ -993,6 +1044,7 @@ class Planner(HoldsLock):
         self.__dict__.setdefault("_feature_resolution", None)
         self.__dict__.setdefault("_grid", None)  # pickled before lattices followed a raster's cells
         self.__dict__.setdefault("_geodesic_grid", None)
+        self.__dict__.setdefault("obstacles", None)
 
 
 def plan(
@@ -1017,6 +1069,7 @@ def plan(
     rtol: float | None = None,
     curve_points: int | None = None,
     cell_step: int | None = None,
+    obstacles=None,
 ) -> PlanResult:
     """Plan a shortest path on a surface from ``start`` to ``goal``: one query of a new :class:`Planner`.
 
@@ -1052,12 +1105,13 @@ def plan(
     # The end points are checked first: a bad one fails before any sample is drawn.
     start, goal = as_point(start, "start"), as_point(goal, "goal")
     checked = plane_bounds(surface, bounds)  # lon/lat on a geographic raster, checked in the plane, off no-data too
+    obstacles = plane_obstacles(surface, checked, obstacles)
     for point, name in ((start, "start"), (goal, "goal")):
-        plane_point(surface, checked, point, name)
+        check_outside(obstacles, plane_point(surface, checked, point, name), point, name)
     planner = Planner(surface, bounds=bounds, method=method, graph=graph, samples=samples, rng=rng, points=points,
                       sampler=sampler, quadrature=quadrature, prune=prune, memory_budget=memory_budget, k=k,
                       radius=radius, stencil=stencil, resolution=resolution, rtol=rtol, curve_points=curve_points,
-                      cell_step=cell_step)
+                      cell_step=cell_step, obstacles=obstacles)
     if planner._edge_cache is not None:
         planner._edge_cache.max_edges = 0  # one query: nothing to keep for a next one
     result = planner.query(start, goal)

@@ -10,7 +10,7 @@ from dataclasses import replace
 from .._validation import count_word, parameter_names
 from ..errors import InvalidValueError, NoPathError, RMDijkstraError
 from ..methods import weights_description
-from ..planner import Planner, plane_bounds, plane_point
+from ..planner import Planner, check_outside, plane_bounds, plane_obstacles, plane_point
 from ..results import json_ready
 from . import options as shared
 
@@ -46,6 +46,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     group.add_argument("--goals", metavar="FILE.csv", action="append",
                        help="goal points from a CSV file of x,y rows (a first row without numbers is a header); "
                        "may be repeated, and combined with --goal")
+    group.add_argument("--obstacles", metavar="FILE.geojson", action=shared.Once,
+                       help="polygons the path may not enter, from a GeoJSON file (a geometry, a Feature or a "
+                       "FeatureCollection), in the coordinates of --start and --goal (a --dem's CRS); graph methods")
     shared.add_method(parser)
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
@@ -127,11 +130,15 @@ def run(args) -> int:
         # Every point is checked, by the name the user knows it by, before anything is built (a raster's in
         # its CRS, lon/lat for a geographic one, and off its no-data).
         bounds = plane_bounds(chosen.surface, chosen.bounds)
+        obstacles = None if args.obstacles is None else plane_obstacles(chosen.surface, bounds,
+                                                                         _read_geojson(args.obstacles))
         for point, name in [(start, start_name), *named_goals]:
-            plane_point(chosen.surface, bounds, point, name)
+            check_outside(obstacles, plane_point(chosen.surface, bounds, point, name), point, name)
         goals = [goal for goal, _ in named_goals]
         _check_route_files(args, len(goals), chosen.surface)
         keywords, seed = shared.planner_keywords(args, chosen)
+        if obstacles is not None:
+            keywords["obstacles"] = obstacles
         planner = Planner(chosen.surface, **keywords)
         results = planner.query_many([(start, goal) for goal in goals], on_no_path="none")
     if len(results) == 1 and results[0] is not None:
@@ -152,6 +159,17 @@ def run(args) -> int:
         print(f"rmdijkstra plan: {NoPathError(start, missed[0], _hint(planner))}{seeded}", file=sys.stderr)
         return 1
     return 0
+
+
+def _read_geojson(path: str) -> dict:
+    """The GeoJSON mapping in ``path``, or an InvalidValueError naming --obstacles and the file."""
+    try:
+        with open(path, encoding="utf-8") as file:
+            return json.load(file)
+    except OSError as error:
+        raise InvalidValueError(f"--obstacles {path!r}: cannot read it ({error.strerror or error})") from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise InvalidValueError(f"--obstacles {path!r}: not a GeoJSON file ({error})") from None
 
 
 def _hint(planner) -> str:

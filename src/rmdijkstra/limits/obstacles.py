@@ -17,7 +17,7 @@ import warnings
 
 import numpy as np
 
-from .._validation import _short
+from .._validation import _short, shown
 from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
 
 __all__ = ["Obstacles", "as_obstacles", "RULE_STEP"]
@@ -116,35 +116,43 @@ class Obstacles:
         try:
             inside = self._rule(x, y)
         except Exception as error:  # noqa: BLE001 - whatever the user's rule raises, say where it came from
-            raise InvalidValueError(f"obstacles(x, y) raised {type(error).__name__}: {error}") from None
+            raise InvalidValueError(f"{shown('obstacles')}(x, y) raised {type(error).__name__}: {error}") from None
         inside = np.asarray(inside)
         if inside.shape != x.shape or inside.dtype != bool:
-            raise InvalidValueError(f"obstacles(x, y) must return a bool array of the points' shape {x.shape}, "
+            raise InvalidValueError(f"{shown('obstacles')}(x, y) must return a bool array of the points' shape {x.shape}, "
                                     f"got {inside.dtype} of shape {inside.shape}")
         return inside
 
 
-def as_obstacles(value, bounds=None) -> Obstacles | None:
+def as_obstacles(value, bounds=None, frame=None) -> Obstacles | None:
     """The ``obstacles=`` a user gave, checked: None, a shapely geometry (or anything with
     ``__geo_interface__``, or a sequence of them), or a callable ``inside(x, y) -> bool array``.
 
     Invalid polygons are repaired with shapely's ``make_valid`` (with a warning); obstacles entirely
-    outside ``bounds`` (xmin, xmax, ymin, ymax) are a warning too: they change nothing.
+    outside ``bounds`` (xmin, xmax, ymin, ymax, in the plane) are a warning too: they change nothing.
+    With a geographic raster's ``frame`` they are given in its longitudes and latitudes, and brought
+    into the plane (a polygon's vertices; its sides, straight in the plane, stand for the short
+    geodesics between them).
     """
-    if value is None:
-        return None
+    if value is None or isinstance(value, Obstacles):  # checked and in the plane already
+        return value
     extent = 1.0 if bounds is None else float(max(bounds[1] - bounds[0], bounds[3] - bounds[2]))
     if callable(value) and not hasattr(value, "__geo_interface__"):
-        obstacles = Obstacles("rule", rule=value, workspace=extent)
+        rule = value if frame is None else (lambda x, y: value(*frame.from_plane(x, y)))
+        obstacles = Obstacles("rule", rule=rule, workspace=extent)
         probe = np.zeros(2) if bounds is None else np.array([bounds[0], bounds[2]], float)
         obstacles.contains(probe[:1], probe[1:])  # a wrong signature or return fails here, clearly
         return obstacles
     geometry = _polygons(value)
+    if frame is not None:
+        import shapely
+
+        geometry = shapely.transform(geometry, lambda xy: np.column_stack(frame.to_plane(xy[:, 0], xy[:, 1])))
     if bounds is not None:
         import shapely
 
         if not shapely.intersects(geometry, shapely.box(bounds[0], bounds[2], bounds[1], bounds[3])):
-            warnings.warn(f"obstacles lie entirely outside the bounds {tuple(bounds)}: they change nothing (are they "
+            warnings.warn(f"{shown('obstacles')} lie entirely outside the bounds {tuple(bounds)}: they change nothing (are they "
                           "in the planner's coordinates, the raster's CRS?)", RMDijkstraWarning,
                           stacklevel=warning_level())
     return Obstacles("polygons", geometry=geometry, workspace=extent)
@@ -157,9 +165,9 @@ def _polygons(value):
         import shapely
         from shapely.geometry import shape
     except ImportError:  # pragma: no cover - shapely is a dependency
-        raise InvalidTypeError("obstacles given as polygons need shapely: pip install shapely") from None
+        raise InvalidTypeError(f"{shown('obstacles')} given as polygons need shapely: pip install shapely") from None
     if isinstance(value, (list, tuple)) and not value:
-        raise InvalidValueError("obstacles must not be an empty sequence; give None for no obstacles")
+        raise InvalidValueError(f"{shown('obstacles')} must not be an empty sequence; give None for no obstacles")
     items = list(value) if isinstance(value, (list, tuple)) else [value]
     geometries = []
     for item in items:
@@ -168,18 +176,18 @@ def _polygons(value):
             continue
         interface = getattr(item, "__geo_interface__", item if isinstance(item, dict) else None)
         if interface is None:
-            raise InvalidTypeError(f"obstacles must be shapely polygons, GeoJSON-like objects (__geo_interface__) or "
+            raise InvalidTypeError(f"{shown('obstacles')} must be shapely polygons, GeoJSON-like objects (__geo_interface__) or "
                                    f"a callable inside(x, y) -> bool array, got {_short(item)}")
         geometries.extend(_from_geojson(interface, shape))
     polygonal = []
     for geometry in geometries:
         if not geometry.is_valid:
-            warnings.warn(f"obstacle {geometry.geom_type} is not valid ({shapely.is_valid_reason(geometry)}): repaired "
+            warnings.warn(f"{shown('obstacles')}: {geometry.geom_type} is not valid ({shapely.is_valid_reason(geometry)}): repaired "
                           "with shapely.make_valid", RMDijkstraWarning, stacklevel=warning_level() + 1)
             geometry = shapely.make_valid(geometry)
         parts = [p for p in shapely.get_parts(geometry) if p.geom_type in ("Polygon", "MultiPolygon") and p.area > 0]
         if not parts:
-            raise InvalidValueError(f"obstacle {geometry.geom_type} has no area: buffer a point or line to the "
+            raise InvalidValueError(f"{shown('obstacles')}: {geometry.geom_type} has no area: buffer a point or line to the "
                                     "robot's clearance first (for example Point(x, y).buffer(r))")
         polygonal.extend(parts)
     return shapely.union_all(polygonal)
@@ -188,7 +196,7 @@ def _polygons(value):
 def _from_geojson(interface: dict, shape) -> list:
     """The geometries of a GeoJSON geometry, Feature or FeatureCollection mapping."""
     if not isinstance(interface, dict) or "type" not in interface:
-        raise InvalidTypeError(f"obstacles' __geo_interface__ must be a GeoJSON mapping, got {_short(interface)}")
+        raise InvalidTypeError(f"{shown('obstacles')}: __geo_interface__ must be a GeoJSON mapping, got {_short(interface)}")
     kind = interface["type"]
     if kind == "FeatureCollection":
         return [g for feature in interface.get("features", []) for g in _from_geojson(feature, shape)]
@@ -199,4 +207,4 @@ def _from_geojson(interface: dict, shape) -> list:
     try:
         return [shape(interface)]
     except Exception as error:  # noqa: BLE001 - shapely's many parse errors, said as one
-        raise InvalidValueError(f"obstacles: not a GeoJSON geometry ({type(error).__name__}: {error})") from None
+        raise InvalidValueError(f"{shown('obstacles')}: not a GeoJSON geometry ({type(error).__name__}: {error})") from None
