@@ -16,8 +16,9 @@ inside each interpolation cell it is one bicubic polynomial in the cell's
 fractions, whose 16 power coefficients :meth:`BicubicSpline.cell_polynomials`
 computes once (:class:`CellPolynomials`, 128 bytes a cell). A raster surface
 knows each point's cell already, so evaluating is a gather and a few Horner
-steps: on topobathy's 127 x 95 grid the lattice's gradients took 0.33 s by
-FITPACK and 0.13 s this way.
+steps. The gradient at 4e5 points, their cells found, took 0.30 s on
+topobathy's 127 x 95 grid against 0.65 s with FITPACK, and 0.36 s on a 500²
+grid against 1.35 s with Cox-de Boor (on a 2-core machine).
 """
 
 from __future__ import annotations

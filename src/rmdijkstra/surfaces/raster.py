@@ -50,7 +50,7 @@ _EDGE_SLACK = 1e-9
 #: The local projection's scale error above which a geographic raster warns (at its sides).
 SCALE_ERROR = 1e-3
 #: The most memory a bicubic raster's cell-by-cell polynomials may take (16 floats a cell); a larger raster
-#: evaluates its B-spline (:mod:`~rmdijkstra.surfaces.bspline`): about 2.5 times slower, but in no extra memory.
+#: evaluates its B-spline (:mod:`~rmdijkstra.surfaces.bspline`): 2 to 4 times slower, but in no extra memory.
 CELL_TABLE_BYTES = 256 * 2**20
 _CELL_TABLE_ITEM = 16 * 8
 # The mean Earth radius, metres.
