@@ -506,8 +506,8 @@ def test_the_vectorised_bicubic_equals_fitpack():
 
 
 def test_the_cell_polynomials_equal_fitpack():
-    """The spline cell by cell (16 power coefficients a cell) against FITPACK: every derivative the
-    planner asks for, on uneven cells, on cell edges and corners and just outside the grid."""
+    """The spline cell by cell (16 power coefficients a cell; each axis's B-splines a cell) against FITPACK:
+    every derivative the planner asks for, on uneven cells, on cell edges and corners and just outside."""
     from scipy.interpolate import RectBivariateSpline
 
     from rmdijkstra.surfaces.bspline import BicubicSpline
@@ -516,22 +516,26 @@ def test_the_cell_polynomials_equal_fitpack():
     x = np.cumsum(rng.uniform(0.5, 2.0, 19))
     y = np.cumsum(rng.uniform(0.5, 2.0, 14))
     fitted = RectBivariateSpline(y, x, rng.normal(size=(14, 19)), kx=3, ky=3, s=0)
-    cells = BicubicSpline.from_scipy(fitted).cell_polynomials(x, y)
+    from rmdijkstra.surfaces.bspline import CellBases
+
+    spline = BicubicSpline.from_scipy(fitted)
+    cells, bases = spline.cell_polynomials(x, y), CellBases(spline, x, y)
     px = np.r_[rng.uniform(x[0], x[-1], 400), x[0], x[-1], x[7], x[2], x[0] - 1e-9]
     py = np.r_[rng.uniform(y[0], y[-1], 400), y[0], y[-1], y[3], y[12], y[5]]
     j = np.clip(np.searchsorted(x, px, side="right") - 1, 0, len(x) - 2)
     i = np.clip(np.searchsorted(y, py, side="right") - 1, 0, len(y) - 2)
     width_x, width_y = x[j + 1] - x[j], y[i + 1] - y[i]
     orders = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (2, 1), (2, 2)]
-    values = cells.evaluate(i, j, (px - x[j]) / width_x, (py - y[i]) / width_y, width_x, width_y, orders)
     # FITPACK clamps a point outside its knots onto them; the B-spline, like the cells, extrapolates.
-    outside = BicubicSpline.from_scipy(fitted).evaluate_vectorised(px[-1:], py[-1:], orders)
-    for order, value, beyond in zip(orders, values, outside):
-        expected = np.r_[fitted.ev(py[:-1], px[:-1], dx=order[1], dy=order[0]), beyond]
-        np.testing.assert_allclose(value, expected, rtol=1e-11, atol=1e-11 * np.abs(expected).max())
+    outside = spline.evaluate_vectorised(px[-1:], py[-1:], orders)
+    for form in (cells, bases):
+        values = form.evaluate(i, j, (px - x[j]) / width_x, (py - y[i]) / width_y, width_x, width_y, orders)
+        for order, value, beyond in zip(orders, values, outside):
+            expected = np.r_[fitted.ev(py[:-1], px[:-1], dx=order[1], dy=order[0]), beyond]
+            np.testing.assert_allclose(value, expected, rtol=1e-11, atol=1e-11 * np.abs(expected).max())
 
 
-def test_a_bicubic_raster_evaluates_the_same_with_and_without_its_cell_table(monkeypatch):
+def test_a_bicubic_raster_evaluates_the_same_by_its_cell_table_and_by_its_axis_tables(monkeypatch):
     from rmdijkstra.surfaces import raster as raster_module
 
     dem = wall_raster()
@@ -539,7 +543,10 @@ def test_a_bicubic_raster_evaluates_the_same_with_and_without_its_cell_table(mon
     with_table = dem.gradient(px, py), dem.hessian(px, py), dem.height(px, py)
     monkeypatch.setattr(raster_module, "CELL_TABLE_BYTES", 0)
     spline_only = wall_raster()
-    assert spline_only._grid._polynomials is None and dem._grid._polynomials is not None
+    from rmdijkstra.surfaces.bspline import CellBases, CellPolynomials
+
+    assert isinstance(spline_only._grid._polynomials, CellBases)
+    assert isinstance(dem._grid._polynomials, CellPolynomials)
     without = spline_only.gradient(px, py), spline_only.hessian(px, py), spline_only.height(px, py)
     flat = [np.concatenate([np.ravel(part) for part in (*gradient, *hessian, height)])
             for gradient, hessian, height in (with_table, without)]

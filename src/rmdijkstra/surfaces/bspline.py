@@ -1,24 +1,24 @@
-"""A bicubic spline's values and derivatives at scattered points, vectorised, in O(log n) per point.
+"""A raster's bicubic spline, evaluated cell by cell: values and derivatives at scattered points, vectorised.
 
-scipy fits the interpolating spline (``RectBivariateSpline``, FITPACK); its
-evaluation at scattered points finds each point's knot interval by a linear
-scan, so it slows with the raster's size: 0.015 s per 10^5 points on a 30²
-grid, 0.15-0.19 s on a 2000² one. Here the interval comes from
-``searchsorted`` and the four B-splines per axis from the Cox-de Boor
-recursion (derivatives from the lower degrees), shared by every derivative
-asked for at once: about 0.075 s per 10^5 points for the gradient at any
-size, equal to FITPACK's to 1e-15 relative. On grids of up to
-:data:`FITPACK_KNOTS` knots a side FITPACK is faster (0.038 s at 100), and is
-used there.
+scipy fits the interpolating spline (``RectBivariateSpline``, FITPACK).
+Inside each interpolation cell it is one bicubic polynomial in the cell's
+fractions, and a raster surface knows each point's cell already, so its
+evaluation is a gather and a few Horner steps:
 
-Faster than either, where memory allows, is the spline's piecewise form:
-inside each interpolation cell it is one bicubic polynomial in the cell's
-fractions, whose 16 power coefficients :meth:`BicubicSpline.cell_polynomials`
-computes once (:class:`CellPolynomials`, 128 bytes a cell). A raster surface
-knows each point's cell already, so evaluating is a gather and a few Horner
-steps. The gradient at 4e5 points, their cells found, took 0.30 s on
-topobathy's 127 x 95 grid against 0.65 s with FITPACK, and 0.36 s on a 500²
-grid against 1.35 s with Cox-de Boor (on a 2-core machine).
+- :class:`CellPolynomials`: the 16 power coefficients of every cell,
+  computed once (:meth:`BicubicSpline.cell_polynomials`, 128 bytes a cell);
+- :class:`CellBases`, where that table would be too large: each axis's four
+  B-splines on each cell as cubics in its fraction (16 floats a column and a
+  row), and the cell's 16 B-spline coefficients gathered per point.
+
+The gradient at 4e5 points, their cells found, took 0.30 s on topobathy's
+127 x 95 grid by the table against 0.65 s with FITPACK (whose evaluation
+finds each point's knot interval by a linear scan), 0.36 s on a 500² grid
+against 1.35 s with the Cox-de Boor recursion, and 0.58 s on a 2000² grid
+by the axis tables against 1.0 s with Cox-de Boor (on a 2-core machine).
+:meth:`BicubicSpline.evaluate_vectorised` (searchsorted and Cox-de Boor at
+every point, equal to FITPACK's to 1e-15) is the reference they are tested
+against.
 """
 
 from __future__ import annotations
@@ -27,13 +27,10 @@ from math import factorial
 
 import numpy as np
 
-__all__ = ["BicubicSpline", "CellPolynomials"]
+__all__ = ["BicubicSpline", "CellPolynomials", "CellBases"]
 
 _DEGREE = 3
 _SUPPORT = _DEGREE + 1
-#: Knots per axis up to which FITPACK evaluates (the gradient at 10^5 points: 0.055 s against 0.070 s at
-#: 250 knots, 0.088 s against 0.072 s at 500).
-FITPACK_KNOTS = 400
 # Points evaluated at once from the cell table (their gathered coefficients take 128 bytes each).
 _CHUNK = 1 << 15
 # Rows of cells whose coefficient windows are gathered at once when the cell table is made.
@@ -135,6 +132,40 @@ class CellPolynomials:
         return out
 
 
+class CellBases:
+    """A bicubic B-spline cell by cell from tables on each axis: a cell's four B-splines along x, and along
+    y, as cubics in its fraction (16 floats a column and a row, where :class:`CellPolynomials` takes 16 a
+    cell); a point gathers its cell's 16 coefficients."""
+
+    def __init__(self, spline: "BicubicSpline", x: np.ndarray, y: np.ndarray) -> None:
+        self._span_x, power_x = _powers(spline.tx, x)
+        self._span_y, power_y = _powers(spline.ty, y)
+        self._power_x, self._power_y = power_x.reshape(len(power_x), -1), power_y.reshape(len(power_y), -1)
+        self._flat, self._offsets, self._columns = spline._flat, spline._offsets, spline.coefficients.shape[1]
+
+    def evaluate(self, i: np.ndarray, j: np.ndarray, u: np.ndarray, v: np.ndarray, width_x: np.ndarray,
+                 width_y: np.ndarray, orders) -> list[np.ndarray]:
+        """As :meth:`CellPolynomials.evaluate`."""
+        if len(i) > _CHUNK:
+            parts = [self.evaluate(i[k:k + _CHUNK], j[k:k + _CHUNK], u[k:k + _CHUNK], v[k:k + _CHUNK],
+                                   width_x[k:k + _CHUNK], width_y[k:k + _CHUNK], orders)
+                     for k in range(0, len(i), _CHUNK)]
+            return [np.concatenate(values) for values in zip(*parts)]
+        corner = (self._span_y[i] - _DEGREE) * self._columns + (self._span_x[j] - _DEGREE)
+        values = self._flat[corner[:, None] + self._offsets[None, :]].reshape(-1, _SUPPORT, _SUPPORT)  # (M, y, x)
+        along_x = self._power_x[j].reshape(-1, _SUPPORT, _SUPPORT)  # (M, B-spline, power)
+        along_y = self._power_y[i].reshape(-1, _SUPPORT, _SUPPORT)
+        bases_x, bases_y, out = {}, {}, []
+        for ox, oy in orders:
+            if ox not in bases_x:
+                bases_x[ox] = _horner([along_x[:, :, k] for k in range(_SUPPORT)], u[:, None], ox)
+            if oy not in bases_y:
+                bases_y[oy] = _horner([along_y[:, :, k] for k in range(_SUPPORT)], v[:, None], oy)
+            value = np.einsum("mb,mba,ma->m", bases_y[oy], values, bases_x[ox])
+            out.append(value / (width_x**ox * width_y**oy) if ox or oy else value)
+        return out
+
+
 def _horner(coefficients: list, t: np.ndarray, order: int):
     """``d^order/dt^order sum(c[k] t^k)`` by Horner's rule, for coefficients (M,) arrays or zeros."""
     terms = [c * (factorial(k) // factorial(k - order)) if order else c
@@ -150,13 +181,11 @@ def _horner(coefficients: list, t: np.ndarray, order: int):
 class BicubicSpline:
     """A bicubic B-spline ``z(x, y)``: knots ``tx``, ``ty`` and coefficients (len(ty) - 4, len(tx) - 4).
 
-    Made from a fitted ``scipy.interpolate.RectBivariateSpline`` over (y, x) by :meth:`from_scipy`, which
-    evaluates it where the grid is small enough (:data:`FITPACK_KNOTS`).
+    Made from a fitted ``scipy.interpolate.RectBivariateSpline`` over (y, x) by :meth:`from_scipy`.
     """
 
-    def __init__(self, tx: np.ndarray, ty: np.ndarray, coefficients: np.ndarray, fitted=None) -> None:
+    def __init__(self, tx: np.ndarray, ty: np.ndarray, coefficients: np.ndarray) -> None:
         self.tx, self.ty = tx, ty
-        self._fitted = fitted if fitted is not None and max(len(tx), len(ty)) <= FITPACK_KNOTS else None
         self.coefficients = coefficients
         self._flat = coefficients.ravel()
         columns = coefficients.shape[1]
@@ -166,7 +195,7 @@ class BicubicSpline:
     def from_scipy(cls, spline) -> "BicubicSpline":
         """From a RectBivariateSpline fitted as ``RectBivariateSpline(y, x, z)`` (its first variable y)."""
         ty, tx = spline.get_knots()
-        return cls(tx, ty, spline.get_coeffs().reshape(len(ty) - _SUPPORT, len(tx) - _SUPPORT), spline)
+        return cls(tx, ty, spline.get_coeffs().reshape(len(ty) - _SUPPORT, len(tx) - _SUPPORT))
 
     def cell_polynomials(self, x: np.ndarray, y: np.ndarray) -> "CellPolynomials":
         """The spline on each cell between the increasing centres ``x`` (nx,) and ``y`` (ny,) as a polynomial.
@@ -188,14 +217,9 @@ class BicubicSpline:
             table[band] = np.einsum("jak,ibl,ijba->ijkl", power_x, power_y[band], windows, optimize=True)
         return CellPolynomials(table)
 
-    def evaluate(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
-        """For flat (M,) points, ``d^(ox + oy) z / dx^ox dy^oy`` for each ``(ox, oy)`` in ``orders``: (M,) arrays."""
-        if self._fitted is not None:
-            return [self._fitted.ev(y, x, dx=oy, dy=ox) for ox, oy in orders]
-        return self.evaluate_vectorised(x, y, orders)
-
     def evaluate_vectorised(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
-        """:meth:`evaluate` by searchsorted and Cox-de Boor, whatever the grid's size."""
+        """For flat (M,) points, ``d^(ox + oy) z / dx^ox dy^oy`` for each ``(ox, oy)`` in ``orders``: (M,) arrays,
+        by searchsorted and Cox-de Boor at every point (the reference the cell-by-cell forms are tested against)."""
         sx, sy = _spans(self.tx, x), _spans(self.ty, y)
         lx, ly = _levels(self.tx, sx, x), _levels(self.ty, sy, y)
         corner = (sy - _DEGREE) * self.coefficients.shape[1] + (sx - _DEGREE)
