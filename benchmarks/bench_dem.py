@@ -188,13 +188,14 @@ def _worker(conn, name: str, how: str, repeats: int) -> None:
             _warm_up(how)
             baseline, _ = _memory_mib()
             conn.send(("ready", None))
-            times = []
+            times, peak = [], None
             for _ in range(repeats):  # each on a fresh copy of the raster: no cache carries over
                 fresh = dem if not times else raster(name)[0]
                 began = time.perf_counter()
                 length, path, note = _run(how, fresh, start, goal, parts)
                 times.append(time.perf_counter() - began)
-        _, peak = _memory_mib()
+                if peak is None:  # the first run's: later ones keep two rasters alive at once
+                    _, peak = _memory_mib()
         conn.send(("done", (length, min(times), peak - baseline, np.asarray(path, float), note)))
     except Exception as exc:  # report, do not hang the parent
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
