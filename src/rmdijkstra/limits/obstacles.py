@@ -28,6 +28,8 @@ RULE_STEP = 1e-3
 _POINT_LENGTH = 1e-15
 # Segments per call of shapely's predicates (their linestrings take about 200 bytes each).
 _CHUNK = 1 << 17
+# Points per call of a rule, about.
+_RULE_POINTS = 1 << 20
 
 
 class Obstacles:
@@ -104,6 +106,15 @@ class Obstacles:
         """A rule's segments, checked at their ends and at points :data:`RULE_STEP` of the workspace apart."""
         length = np.hypot(*(b - a).T)
         steps = np.maximum(np.ceil(length / (RULE_STEP * self._workspace)).astype(int), 1)
+        # In pieces of about _RULE_POINTS points (a complete graph's long edges take a thousand each).
+        bounds = np.searchsorted(np.cumsum(steps + 1), np.arange(_RULE_POINTS, (steps + 1).sum(), _RULE_POINTS))
+        cuts = np.unique(np.r_[0, bounds + 1, len(a)].clip(0, len(a)))
+        if len(cuts) > 2:
+            return np.concatenate([self._rule_blocks_at(a[lo:hi], b[lo:hi], steps[lo:hi])
+                                   for lo, hi in zip(cuts[:-1], cuts[1:]) if hi > lo])
+        return self._rule_blocks_at(a, b, steps)
+
+    def _rule_blocks_at(self, a: np.ndarray, b: np.ndarray, steps: np.ndarray) -> np.ndarray:
         owner = np.repeat(np.arange(len(a)), steps + 1)
         first = np.repeat(np.cumsum(steps + 1) - (steps + 1), steps + 1)
         t = (np.arange(len(owner)) - first) / np.repeat(steps, steps + 1)
