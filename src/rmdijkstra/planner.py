@@ -33,11 +33,11 @@ from .budget import (
 )
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
 from .errors import InvalidValueError, NoPathError
+from .geodesic.boundary import has_pinches, passage_resolution
 from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic
 from .geodesic.curves import PolylineCurve
-from .geodesic.boundary import has_pinches, passage_resolution
-from .limits import as_obstacles
 from .geodesic.scale import terrain_resolution
+from .limits import as_obstacles
 from .methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
 from .metric import lift, polyline_length, quadrature_points
 from .results import DistanceField, PlanResult, _picklable
