@@ -357,10 +357,11 @@ class Planner(HoldsLock):
         # The lattice that resolves the terrain's own scale of variation: the geodesic's first lattice (unless
         # the user chose one), and what sets how far apart two corridors must lie to be distinct.
         self._feature_resolution = None
+        round_no_data = getattr(self.surface, "without_no_data", None) is not None  # a raster with blocked cells
         if options.info.search == "geodesic" and self.bounds is not None:
             self._feature_resolution = terrain_resolution(self.surface, self.bounds, DEFAULT_GEODESIC_RESOLUTION,
                                                           MAX_RESOLUTION)
-            if getattr(self.surface, "without_no_data", None) is not None:  # and the passages between no-data
+            if round_no_data:  # and the passages between no-data
                 self._feature_resolution = max(self._feature_resolution,
                                                passage_resolution(self.surface, self.bounds, MAX_RESOLUTION))
             if resolution is None:
@@ -371,8 +372,7 @@ class Planner(HoldsLock):
         # lattice on the raster's cells, whose edges pass through it; a square lattice at any resolution
         # misses it, and every corridor through it (on a 70^2 raster the geodesic was 14 % longer).
         self._geodesic_grid = None
-        if (options.info.search == "geodesic" and resolution is None and self.bounds is not None
-                and getattr(self.surface, "without_no_data", None) is not None
+        if (options.info.search == "geodesic" and resolution is None and self.bounds is not None and round_no_data
                 and has_pinches(self.surface, self.bounds)):
             self._geodesic_grid = self._raster_grid(None)[0]
         lattice = options.graph == "lattice"

@@ -54,6 +54,7 @@ class Obstacles:
             self.count = len(parts)
             self._tree = shapely.STRtree(parts)
             shapely.prepare(parts)
+            shapely.prepare(geometry)
         else:
             self.count = None
 
@@ -67,11 +68,7 @@ class Obstacles:
             return self._ruled(x.ravel(), y.ravel()).reshape(x.shape)
         import shapely
 
-        inside = np.zeros(x.size, bool)
-        flat_x, flat_y = x.ravel(), y.ravel()
-        for part in self._parts:  # a few polygons; each test is vectorised over the points
-            inside |= shapely.contains_xy(part, flat_x, flat_y)
-        return inside.reshape(x.shape)
+        return shapely.contains_xy(self.geometry, x.ravel(), y.ravel()).reshape(x.shape)
 
     def blocks(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """(E,) bool: the segments ``a[e] -> b[e]`` ((E, 2) float each) that enter an obstacle's interior."""

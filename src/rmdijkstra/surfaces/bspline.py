@@ -115,10 +115,7 @@ class CellPolynomials:
         ``width_x``, ``width_y`` (M,) the cells' sizes.
         """
         if len(i) > _CHUNK:  # the 16 gathered coefficients would take 128 bytes a point at once
-            parts = [self.evaluate(i[k:k + _CHUNK], j[k:k + _CHUNK], u[k:k + _CHUNK], v[k:k + _CHUNK],
-                                   width_x[k:k + _CHUNK], width_y[k:k + _CHUNK], orders)
-                     for k in range(0, len(i), _CHUNK)]
-            return [np.concatenate(values) for values in zip(*parts)]
+            return _in_chunks(self.evaluate, (i, j, u, v, width_x, width_y), orders)
         cell = i * self.shape[1] + j
         coefficient = [np.take(row, cell) for row in self._by_coefficient]  # 16 of (M,), index 4 k + l
         along_y = {}  # oy -> the four (M,) d^oy/dv^oy sum_l a[k, l] v^l, k = 0..3
@@ -146,11 +143,8 @@ class CellBases:
     def evaluate(self, i: np.ndarray, j: np.ndarray, u: np.ndarray, v: np.ndarray, width_x: np.ndarray,
                  width_y: np.ndarray, orders) -> list[np.ndarray]:
         """As :meth:`CellPolynomials.evaluate`."""
-        if len(i) > _CHUNK:
-            parts = [self.evaluate(i[k:k + _CHUNK], j[k:k + _CHUNK], u[k:k + _CHUNK], v[k:k + _CHUNK],
-                                   width_x[k:k + _CHUNK], width_y[k:k + _CHUNK], orders)
-                     for k in range(0, len(i), _CHUNK)]
-            return [np.concatenate(values) for values in zip(*parts)]
+        if len(i) > _CHUNK:  # the 16 gathered coefficients would take 128 bytes a point at once
+            return _in_chunks(self.evaluate, (i, j, u, v, width_x, width_y), orders)
         corner = (self._span_y[i] - _DEGREE) * self._columns + (self._span_x[j] - _DEGREE)
         values = self._flat[corner[:, None] + self._offsets[None, :]].reshape(-1, _SUPPORT, _SUPPORT)  # (M, y, x)
         along_x = self._power_x[j].reshape(-1, _SUPPORT, _SUPPORT)  # (M, B-spline, power)
@@ -164,6 +158,12 @@ class CellBases:
             value = np.einsum("mb,mba,ma->m", bases_y[oy], values, bases_x[ox])
             out.append(value / (width_x**ox * width_y**oy) if ox or oy else value)
         return out
+
+
+def _in_chunks(evaluate, points: tuple, orders) -> list[np.ndarray]:
+    """``evaluate(*points, orders)`` on :data:`_CHUNK` points at a time, joined: ``points`` are (M,) arrays."""
+    parts = [evaluate(*(p[k:k + _CHUNK] for p in points), orders) for k in range(0, len(points[0]), _CHUNK)]
+    return [np.concatenate(values) for values in zip(*parts)]
 
 
 def _horner(coefficients: list, t: np.ndarray, order: int):
