@@ -259,3 +259,18 @@ def test_cli_bad_obstacles_are_one_line_naming_the_flag(run, tmp_path, wall_file
         argv = [*PLANE, *extra, "--goal", "9,5", "--obstacles", path, "--samples", "100", "--seed", "0"]
     line = assert_one_line_error(*run(argv))
     assert re.search(match, line), line
+
+
+def test_at_utm_coordinates_the_lattice_round_a_wall_is_the_exact_path():
+    """The plane and the wall shifted to (5e5, 5e6) m: the lattice at resolution 41 has nodes on the wall's
+    corners, and its path round them is the visibility graph's, to rounding at those coordinates."""
+    from shapely import affinity
+
+    x0, y0 = 5e5, 5e6
+    shifted = rmdijkstra.FunctionSurface(lambda x, y: 0.3 * (x - x0) + 0.2 * (y - y0),
+                                         lambda x, y: (np.full(np.shape(x), 0.3), np.full(np.shape(y), 0.2)))
+    wall = affinity.translate(WALL, x0, y0)
+    result = rmdijkstra.plan(shifted, (x0 + 1, y0 + 5), (x0 + 9, y0 + 5), bounds=(x0, x0 + 10, y0, y0 + 10),
+                             graph="lattice", resolution=41, obstacles=wall)
+    assert result.length == pytest.approx(round_the_wall_exactly(), rel=1e-9)
+    assert not as_obstacles(wall).blocks(result.vertices[:-1], result.vertices[1:]).any()
