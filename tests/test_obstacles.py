@@ -79,13 +79,13 @@ def test_a_rule_checks_segments_at_points_along_them():
 
 
 def test_a_rules_segments_checked_in_pieces_are_checked_the_same(monkeypatch):
-    from rmdijkstra.limits import obstacles as module
+    from rmdijkstra.limits import _along as module
 
     rng = np.random.default_rng(3)
     a, b = rng.uniform(0, 10, (400, 2)), rng.uniform(0, 10, (400, 2))
     disc = as_obstacles(lambda x, y: (x - 5) ** 2 + (y - 5) ** 2 < 1, BOUNDS)
     whole = disc.blocks(a, b)
-    monkeypatch.setattr(module, "_RULE_POINTS", 1000)  # a few segments a piece
+    monkeypatch.setattr(module, "CHUNK_POINTS", 1000)  # a few segments a piece
     np.testing.assert_array_equal(disc.blocks(a, b), whole)
     assert 0 < whole.sum() < len(whole)
 

@@ -46,20 +46,44 @@ def impassable(surface: Surface, a: np.ndarray, b: np.ndarray) -> np.ndarray | N
     return None if check is None else np.asarray(check(a, b), dtype=bool)
 
 
-def _passable_only(weigh, surface: Surface, a: np.ndarray, b: np.ndarray, finite: bool,
-                   obstacles=None) -> np.ndarray:
-    """``weigh(a, b, finite)`` on the passable segments, ``inf`` on the others (and on those entering an
-    obstacle, :class:`~rmdijkstra.limits.Obstacles`)."""
-    blocked = impassable(surface, a, b)
-    if obstacles is not None:
-        blocked = obstacles.blocks(a, b) if blocked is None else blocked | obstacles.blocks(a, b)
-    if blocked is None or not blocked.any():
-        return weigh(a, b, finite)
+def _blocked(cost, a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """(E,) bool: the segments that enter impassable terrain or an obstacle, either way along them (or None)."""
+    blocked = impassable(cost.surface, a, b)
+    if cost.obstacles is not None:
+        blocked = cost.obstacles.blocks(a, b) if blocked is None else blocked | cost.obstacles.blocks(a, b)
+    return blocked
+
+
+def _passable_only(cost, a: np.ndarray, b: np.ndarray, finite: bool) -> tuple[np.ndarray, np.ndarray]:
+    """``cost._weigh(a, b, finite)`` where a segment is open, ``inf`` where it is not: both ways along it.
+
+    A segment is closed both ways where it enters impassable terrain or an
+    obstacle (:class:`~rmdijkstra.limits.Obstacles`), and one way where it is
+    too steep that way (:class:`~rmdijkstra.limits.SlopeLimit`).
+
+    Returns
+    -------
+    forward, backward : (E,) float
+        The weights from ``a`` to ``b``, and from ``b`` to ``a`` (the same array where no limit tells them apart).
+    """
+    blocked = _blocked(cost, a, b)
+    if cost.slope_limit is None and (blocked is None or not blocked.any()):
+        weights = cost._weigh(a, b, finite)
+        return weights, weights
+    closed = np.zeros(len(a), bool) if blocked is None else blocked
+    ahead = back = ~closed
+    if cost.slope_limit is not None and ahead.any():
+        open_ = np.flatnonzero(ahead)
+        forward, backward = cost.slope_limit.allowed(cost.surface, a[open_], b[open_])
+        ahead, back = np.zeros(len(a), bool), np.zeros(len(a), bool)
+        ahead[open_], back[open_] = forward, backward
     weights = np.full(len(a), np.inf)
-    open_ = ~blocked
-    if open_.any():
-        weights[open_] = weigh(a[open_], b[open_], finite)
-    return weights
+    either = ahead | back
+    if either.any():
+        weights[either] = cost._weigh(a[either], b[either], finite)
+    if cost.slope_limit is None or cost.slope_limit.symmetric:
+        return weights, weights
+    return np.where(ahead, weights, np.inf), np.where(back, weights, np.inf)
 
 
 def plane_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -79,11 +103,19 @@ class SegmentCost:
         The surface the segments lie on.
     obstacles : Obstacles or None
         Segments entering one weigh ``inf`` (:mod:`rmdijkstra.limits`).
+    slope_limit : SlopeLimit or None
+        Segments steeper than it anywhere weigh ``inf`` that way (:mod:`rmdijkstra.limits.slope`).
     """
 
     name = "cost"
     surface: Surface
     obstacles = None
+    slope_limit = None
+
+    @property
+    def directed(self) -> bool:
+        """True where a segment may weigh differently each way (climbs and descents limited differently)."""
+        return self.slope_limit is not None and not self.slope_limit.symmetric
 
     def weigh(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Weights of the segments ``a[e] -> b[e]``, ``inf`` where one enters impassable terrain (:func:`impassable`).
@@ -96,7 +128,15 @@ class SegmentCost:
         -------
         weights : (E,) float
         """
-        return _passable_only(self._weigh, self.surface, a, b, True, self.obstacles)
+        return _passable_only(self, a, b, True)[0]
+
+    def weigh_both(self, a: np.ndarray, b: np.ndarray, finite: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`weigh` from ``a`` to ``b`` and from ``b`` to ``a`` in one call ((E,) float each).
+
+        The two differ only where a slope limit closes a segment one way
+        (:attr:`directed`); ``finite=False`` is :meth:`weigh_or_inf`'s.
+        """
+        return _passable_only(self, a, b, finite)
 
     def weigh_or_inf(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """:meth:`weigh`, but ``inf`` where the surface is not finite on a segment instead of an error.
@@ -113,7 +153,7 @@ class SegmentCost:
         weights : (E,) float
             ``inf`` for the segments on which the surface is singular.
         """
-        return _passable_only(self._weigh, self.surface, a, b, False, self.obstacles)
+        return _passable_only(self, a, b, False)[0]
 
     def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:
         """The weights of passable segments; ``finite``: a non-finite surface value is an error, else ``inf``."""
@@ -155,11 +195,13 @@ class SurfaceLengthCost(SegmentCost):
         Gauss-Legendre order, or ``"adaptive"`` (each edge to a tolerance by
         :func:`~rmdijkstra.metric.adaptive_lengths`), validated by the caller.
     obstacles : Obstacles, optional
+    slope_limit : SlopeLimit, optional
     """
 
     surface: Surface
     quadrature: int | str
     obstacles: object = None
+    slope_limit: object = None
     name = "surface length"
 
     def check_path(self, graph_cost: float, length: float, method: str) -> None:
@@ -201,10 +243,12 @@ class ChordCost(SegmentCost):
     ----------
     surface : Surface
     obstacles : Obstacles, optional
+    slope_limit : SlopeLimit, optional
     """
 
     surface: Surface
     obstacles: object = None
+    slope_limit: object = None
     name = "3-D chord"
 
     def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:

@@ -12,6 +12,7 @@ surface -> cost -> roadmap -> search -> refine -> result
 from __future__ import annotations
 
 import contextlib
+import math
 import numbers
 import threading
 import time
@@ -37,7 +38,9 @@ from .geodesic.boundary import has_pinches, passage_resolution
 from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic
 from .geodesic.curves import PolylineCurve
 from .geodesic.scale import terrain_resolution
-from .limits import as_obstacles
+from .geodesic.switchbacks import find_switchback_path
+from .limits import as_obstacles, as_slope_limit
+from .limits.slope import SLOPE_TOLERANCE, steepest_degrees
 from .methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
 from .metric import lift, polyline_length, quadrature_points
 from .results import DistanceField, PlanResult, _picklable
@@ -292,6 +295,16 @@ class Planner(HoldsLock):
         at points :data:`~rmdijkstra.limits.RULE_STEP` of the workspace
         apart); boundaries and corners are free. Graph methods only, so far:
         ``method="geodesic"`` refuses them.
+    max_slope : float, optional
+        The steepest slope the robot may drive, in degrees (0 < limit < 90),
+        up or down: the slope along the path in its own direction, never its
+        terrain's steepest. Graph methods keep only the edges within it
+        everywhere (each checked at points :data:`~rmdijkstra.limits.SLOPE_STEP`
+        of the workspace apart, half a cell on a raster, and between them,
+        :mod:`rmdijkstra.limits.slope`).
+    max_uphill, max_downhill : float, optional
+        The steepest climb and descent, in degrees, each on its own (over
+        ``max_slope`` for its way); the graph is then directed.
 
     Attributes
     ----------
@@ -338,6 +351,9 @@ class Planner(HoldsLock):
         curve_points: int | None = None,
         cell_step: int | None = None,
         obstacles=None,
+        max_slope: float | None = None,
+        max_uphill: float | None = None,
+        max_downhill: float | None = None,
     ) -> None:
         began = time.perf_counter()
         options = validate_options(method, graph=graph, quadrature=quadrature, prune=prune, k=k, radius=radius,
@@ -351,6 +367,7 @@ class Planner(HoldsLock):
         self.surface = _scaled_to(self.surface, self.bounds, None)  # before anything differences it
         # In the surface's own coordinates (a geographic raster's lon/lat), like start, goal and bounds.
         self.obstacles = plane_obstacles(self.surface, self.bounds, obstacles)
+        self.slope_limit = as_slope_limit(max_slope, max_uphill, max_downhill)
         if self.obstacles is not None and options.info.search == "geodesic":
             raise InvalidValueError(f"{shown('obstacles')} are not yet supported by method='geodesic' (its refinement "
                                     "would not keep out of them); plan with a graph method, or without obstacles")
@@ -441,14 +458,17 @@ class Planner(HoldsLock):
         workspace = self.bounds if self.bounds is not None else _bounding_box(points)
         if workspace is not None:
             check_gradient(self.surface, workspace)  # a user's gradient against its own height
+        if self.slope_limit is not None:
+            self.slope_limit = self.slope_limit.checked_in(workspace, getattr(self.surface, "spacing", None))
         sampled = time.perf_counter()
 
         info = options.info
         if info.cost == "3-D chord":
-            self.cost = ChordCost(self.surface, self.obstacles)
+            self.cost = ChordCost(self.surface, self.obstacles, self.slope_limit)
+        elif info.search == "geodesic":  # its lattices are unconstrained: a slope limit is its own stage
+            self.cost = SurfaceLengthCost(self.surface, GLOBAL_QUADRATURE, self.obstacles)
         else:
-            order = GLOBAL_QUADRATURE if info.search == "geodesic" else options.quadrature
-            self.cost = SurfaceLengthCost(self.surface, order, self.obstacles)
+            self.cost = SurfaceLengthCost(self.surface, options.quadrature, self.obstacles, self.slope_limit)
         self._lock = threading.Lock()
         self._build_lock = threading.RLock()
         self._lattices: dict[int, Roadmap] = {}
@@ -755,7 +775,8 @@ class Planner(HoldsLock):
         connections = roadmap.connect(np.vstack([start, goal]))
         direct = []
         if len(roadmap.joined(start[None], goal[None])[0]):
-            direct.append((0, 1, float(self.cost.weigh(start[None], goal[None])[0])))
+            there, back = self.cost.weigh_both(start[None], goal[None])
+            direct.append((0, 1, float(there[0]), float(back[0])))
         return roadmap.with_points(2, connections, direct)
 
     def _explicit_roadmap(self) -> Roadmap:
@@ -805,6 +826,9 @@ class Planner(HoldsLock):
         if self.obstacles is not None:
             count = "a rule's" if self.obstacles.count is None else f"{self.obstacles.count}"
             hint += f" ({count} obstacle{'' if self.obstacles.count == 1 else 's'} may wall the goal off)"
+        if self.slope_limit is not None:
+            hint += (f" ({self.slope_limit}: the slopes may wall the goal off, or leave the start or goal no first "
+                     "step within the limit)")
         return hint
 
     def _disconnection_hint(self) -> str:
@@ -836,6 +860,8 @@ class Planner(HoldsLock):
         extra.setdefault("smooth_curve", PolylineCurve(vertices))
         if self._grid is not None:  # the lattice on the raster's cells: (nx, ny) of them
             diagnostics = {**diagnostics, "lattice_shape": (len(self._grid[0]), len(self._grid[1]))}
+        if self.slope_limit is not None:  # measured on the returned path, as every edge was
+            diagnostics = {**diagnostics, **steepest_degrees(self.slope_limit, self.surface, vertices)}
         return PlanResult(method=self.options.method, vertices=vertices, length=length, graph_cost=float(cost),
                           curve=curve, points=self.points, nodes=nodes, path_nodes=path, start=start, goal=goal,
                           bounds=self.bounds, options=self._options_dict(), diagnostics=diagnostics,
@@ -845,15 +871,70 @@ class Planner(HoldsLock):
         options = self.options.as_dict()
         if self.sampler is not None:
             options["sampler"] = self.sampler
+        if self.slope_limit is not None:
+            options["max_uphill"], options["max_downhill"] = self.slope_limit.uphill, self.slope_limit.downhill
         return options
 
     def _geodesic(self, start, goal, began) -> PlanResult:
+        result = self._free_geodesic(start, goal, began)
+        if self.slope_limit is None:
+            return result
+        if result is not None:
+            steepest = steepest_degrees(self.slope_limit, self.surface, result.vertices)
+            if self._within_limit(steepest):  # the unconstrained geodesic is drivable: it is the answer
+                diagnostics = {**result.diagnostics, **steepest, "slope_limit": "not binding"}
+                return replace(result, diagnostics=diagnostics)
+        return self._switchback_geodesic(start, goal, began, result)
+
+    def _within_limit(self, steepest: dict) -> bool:
+        limit = self.slope_limit
+        allowed = [(steepest["steepest_climb"], limit.uphill), (steepest["steepest_descent"], limit.downhill)]
+        return all(degrees is None or math.tan(math.radians(seen)) <= math.tan(math.radians(degrees)) *
+                   (1 + SLOPE_TOLERANCE) for seen, degrees in allowed)
+
+    def _switchback_geodesic(self, start, goal, began, free) -> PlanResult:
+        """The geodesic under the slope limit, with switchbacks (:mod:`rmdijkstra.geodesic.switchbacks`)."""
+        options = self.options
+        found = find_switchback_path(self.surface, start, goal, self.bounds, self.slope_limit, options.resolution,
+                                     self.obstacles)
+        if found is None:
+            raise NoPathError(start, goal, f"the lattice graph is disconnected; raise {shown('resolution')}"
+                              + ("" if free is None else f" ({self.slope_limit})"))
+        done = time.perf_counter()
+        converged = found.drivable and found.error_estimate <= options.rtol
+        if not found.drivable:
+            reason = "some steep stretch could not be zig-zagged within the limit; the path breaks it there"
+        elif not converged:
+            reason = (f"the lattices of {options.resolution} and {found.resolution} points per side give switchback "
+                      f"lengths {found.error_estimate:.2g} apart (relative), above rtol {options.rtol:g}")
+        else:
+            reason = ""
+        steepest = steepest_degrees(self.slope_limit, self.surface, found.vertices)
+        diagnostics = dict(resolution=found.resolution, refined_as="switchback polyline", converged=converged,
+                           reason=reason, switchback_legs=found.switchbacks, finsler_length=found.finsler_length,
+                           lattice_length=found.lattice_length, slope_limit="binding",
+                           unconstrained_length=None if free is None else free.length, **steepest)
+        vertices = found.vertices
+        return PlanResult(
+            method="geodesic", vertices=vertices, length=found.length, graph_cost=found.lattice_length,
+            curve=lift(self.surface, vertices, options.curve_points), points=np.empty((0, 2)),
+            nodes=np.vstack([start, goal]), path_nodes=np.array([0, 1]), start=start, goal=goal, bounds=self.bounds,
+            options=self._options_dict(), diagnostics=diagnostics,
+            timings={"search": done - began, "length": 0.0, "total": time.perf_counter() - began},
+            error_estimate=found.error_estimate if found.drivable else math.inf, surface=self.surface,
+            smooth_curve=PolylineCurve(vertices),
+        )
+
+    def _free_geodesic(self, start, goal, began) -> PlanResult | None:
+        """The geodesic without a slope limit; None where a slope limit is given and the lattice is disconnected."""
         options = self.options
         found = find_geodesic(self.surface, start, goal, self.bounds, self._lattice_at,
                               resolution=options.resolution, rtol=options.rtol,
                               feature_resolution=self._feature_resolution)
         searched = time.perf_counter()
         if found is None:
+            if self.slope_limit is not None:
+                return None
             raise NoPathError(start, goal, "the lattice graph is disconnected; raise resolution")
         if found.curve is None:  # the refinement failed: the corridor's polyline, measured, is the result
             vertices = found.polyline
@@ -1045,6 +1126,7 @@ class Planner(HoldsLock):
         self.__dict__.setdefault("_grid", None)  # pickled before lattices followed a raster's cells
         self.__dict__.setdefault("_geodesic_grid", None)
         self.__dict__.setdefault("obstacles", None)
+        self.__dict__.setdefault("slope_limit", None)
 
 
 def plan(
@@ -1070,6 +1152,9 @@ def plan(
     curve_points: int | None = None,
     cell_step: int | None = None,
     obstacles=None,
+    max_slope: float | None = None,
+    max_uphill: float | None = None,
+    max_downhill: float | None = None,
 ) -> PlanResult:
     """Plan a shortest path on a surface from ``start`` to ``goal``: one query of a new :class:`Planner`.
 
@@ -1111,7 +1196,8 @@ def plan(
     planner = Planner(surface, bounds=bounds, method=method, graph=graph, samples=samples, rng=rng, points=points,
                       sampler=sampler, quadrature=quadrature, prune=prune, memory_budget=memory_budget, k=k,
                       radius=radius, stencil=stencil, resolution=resolution, rtol=rtol, curve_points=curve_points,
-                      cell_step=cell_step, obstacles=obstacles)
+                      cell_step=cell_step, obstacles=obstacles, max_slope=max_slope, max_uphill=max_uphill,
+                      max_downhill=max_downhill)
     if planner._edge_cache is not None:
         planner._edge_cache.max_edges = 0  # one query: nothing to keep for a next one
     result = planner.query(start, goal)

@@ -1,5 +1,7 @@
-"""What a robot may not do: enter obstacles (and, to come, climb too steeply)."""
+"""What a robot may not do: enter obstacles, or climb and descend too steeply."""
 
 from .obstacles import RULE_STEP, Obstacles, as_obstacles
+from .slope import SLOPE_STEP, SLOPE_TOLERANCE, SlopeLimit, as_slope_limit, switchback_cost
 
-__all__ = ["Obstacles", "as_obstacles", "RULE_STEP"]
+__all__ = ["Obstacles", "as_obstacles", "RULE_STEP", "SlopeLimit", "as_slope_limit", "SLOPE_STEP",
+           "SLOPE_TOLERANCE", "switchback_cost"]

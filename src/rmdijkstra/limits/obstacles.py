@@ -19,6 +19,7 @@ import numpy as np
 
 from .._validation import _short, shown
 from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
+from ._along import chunks, points_along, pieces_per_segment
 
 __all__ = ["Obstacles", "as_obstacles", "RULE_STEP"]
 
@@ -28,8 +29,6 @@ RULE_STEP = 1e-3
 _POINT_LENGTH = 1e-15
 # Segments per call of shapely's predicates (their linestrings take about 200 bytes each).
 _CHUNK = 1 << 17
-# Points per call of a rule, about.
-_RULE_POINTS = 1 << 20
 
 
 class Obstacles:
@@ -101,23 +100,11 @@ class Obstacles:
 
     def _rule_blocks(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """A rule's segments, checked at their ends and at points :data:`RULE_STEP` of the workspace apart."""
-        length = np.hypot(*(b - a).T)
-        steps = np.maximum(np.ceil(length / (RULE_STEP * self._workspace)).astype(int), 1)
-        # In pieces of about _RULE_POINTS points (a complete graph's long edges take a thousand each).
-        bounds = np.searchsorted(np.cumsum(steps + 1), np.arange(_RULE_POINTS, (steps + 1).sum(), _RULE_POINTS))
-        cuts = np.unique(np.r_[0, bounds + 1, len(a)].clip(0, len(a)))
-        if len(cuts) > 2:
-            return np.concatenate([self._rule_blocks_at(a[lo:hi], b[lo:hi], steps[lo:hi])
-                                   for lo, hi in zip(cuts[:-1], cuts[1:]) if hi > lo])
-        return self._rule_blocks_at(a, b, steps)
-
-    def _rule_blocks_at(self, a: np.ndarray, b: np.ndarray, steps: np.ndarray) -> np.ndarray:
-        owner = np.repeat(np.arange(len(a)), steps + 1)
-        first = np.repeat(np.cumsum(steps + 1) - (steps + 1), steps + 1)
-        t = (np.arange(len(owner)) - first) / np.repeat(steps, steps + 1)
-        points = a[owner] + t[:, None] * (b[owner] - a[owner])
+        steps = pieces_per_segment(a, b, RULE_STEP * self._workspace)
         blocked = np.zeros(len(a), bool)
-        np.logical_or.at(blocked, owner, self._ruled(points[:, 0], points[:, 1]))
+        for part in chunks(steps):  # a complete graph's long edges take a thousand points each
+            owner, _, points = points_along(a[part], b[part], steps[part])
+            np.logical_or.at(blocked[part], owner, self._ruled(points[:, 0], points[:, 1]))
         return blocked
 
     def _ruled(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -190,20 +190,31 @@ def complete_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     return i.astype(np.int32), j.astype(np.int32)
 
 
-def symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray) -> sp.csr_array:
+def symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray,
+                    reverse: np.ndarray | None = None) -> sp.csr_array:
     """Both directions of every edge ``i[e] - j[e]`` as a CSR array of shape (n, n).
 
     The searches run on it as a directed graph, which spares csgraph the
     symmetrising copy it makes for ``directed=False`` on every call. Zero
     weights (coincident nodes) stay explicit entries, which csgraph takes as edges;
-    infinite ones (through impassable terrain) are left out.
+    infinite ones (through impassable terrain, or too steep that way) are left out.
+
+    Parameters
+    ----------
+    n : int
+    i, j : (E,) int
+    weights : (E,) float
+        From ``i[e]`` to ``j[e]``.
+    reverse : (E,) float, optional
+        From ``j[e]`` to ``i[e]``, where it differs (a slope limit that climbs and descends differently).
     """
-    passable = np.isfinite(weights)
-    if not passable.all():
-        i, j, weights = i[passable], j[passable], weights[passable]
     rows, cols = np.concatenate([i, j]), np.concatenate([j, i])
+    data = np.concatenate([weights, weights if reverse is None else reverse])
+    passable = np.isfinite(data)
+    if not passable.all():
+        rows, cols, data = rows[passable], cols[passable], data[passable]
     order = np.lexsort((cols, rows))
     rows, cols = rows[order], cols[order]
     indptr = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
-    return sp.csr_array((np.concatenate([weights, weights])[order], cols.astype(np.int32), indptr), shape=(n, n))
+    return sp.csr_array((data[order], cols.astype(np.int32), indptr), shape=(n, n))

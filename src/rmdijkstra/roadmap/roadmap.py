@@ -55,11 +55,15 @@ class Connections:
         The roadmap node it ends at.
     weight : (C,) float
         Its weight, weighed from the node to the query point.
+    reverse : (C,) float or None
+        From the query point to the node, where that differs (a slope limit that climbs and descends
+        differently); None: the same.
     """
 
     point: np.ndarray
     node: np.ndarray
     weight: np.ndarray
+    reverse: np.ndarray | None = None
 
 
 @dataclass(eq=False)
@@ -156,12 +160,11 @@ class Roadmap:
         point, node = point.astype(np.intp), node.astype(np.intp)
         # Weighed from the roadmap node to the query point: the orientation (low id, high id) the
         # complete graph's search uses too, where query points come after the roadmap's nodes.
-        if self.graph != "lattice":
-            weight = self.cost.weigh(self.nodes[node], points[point])
-        else:
-            weight = self.cost.weigh_or_inf(self.nodes[node], points[point])
-        finite = np.isfinite(weight)  # not across a singular point of the surface, nor impassable terrain
-        return Connections(point[finite], node[finite], weight[finite])
+        weight, reverse = self.cost.weigh_both(self.nodes[node], points[point], finite=self.graph != "lattice")
+        finite = np.isfinite(weight) | np.isfinite(reverse)  # not across a singular point, nor impassable terrain
+        if not self.cost.directed:
+            return Connections(point[finite], node[finite], weight[finite])
+        return Connections(point[finite], node[finite], weight[finite], reverse[finite])
 
     def _within(self, points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
         """Pairs (point id, node id) at most ``radius`` apart, flattened from the k-d tree's lists."""
@@ -243,8 +246,9 @@ class Roadmap:
             Number of query points, m.
         connections : Connections
             Edges from the query points (ids 0..m-1, nodes n..n+m-1) to the roadmap.
-        direct : sequence of (int, int, float)
-            Edges between query points: ``(p, q, weight)``.
+        direct : sequence of (int, int, float) or (int, int, float, float)
+            Edges between query points: ``(p, q, weight)``, or ``(p, q, weight, reverse)`` where the
+            weight from q to p differs; ``inf`` leaves a direction out.
 
         Returns
         -------
@@ -254,17 +258,22 @@ class Roadmap:
         n = len(self.nodes)
         m = count
         # Entries that roadmap rows gain, appended at the end of each row.
-        order = np.lexsort((connections.point, connections.node))
-        rows, cols, weights = connections.node[order], connections.point[order] + n, connections.weight[order]
+        ahead = np.isfinite(connections.weight)  # node -> point; closed one way where a slope limit says so
+        order = np.lexsort((connections.point[ahead], connections.node[ahead]))
+        rows, cols = connections.node[ahead][order], connections.point[ahead][order] + n
+        weights = connections.weight[ahead][order]
         at = adjacency.indptr[rows + 1]
         indices = np.insert(adjacency.indices, at, cols.astype(adjacency.indices.dtype))
         data = np.insert(adjacency.data, at, weights)
         indptr = adjacency.indptr.astype(np.intp).copy()
         indptr[1:] += np.cumsum(np.bincount(rows, minlength=n))
-        # The query points' own rows.
-        extra_rows = np.r_[connections.point, [p for p, _, _ in direct], [q for _, q, _ in direct]].astype(np.intp)
-        extra_cols = np.r_[connections.node, [n + q for _, q, _ in direct], [n + p for p, _, _ in direct]]
-        extra_w = np.r_[connections.weight, [w for _, _, w in direct], [w for _, _, w in direct]]
+        # The query points' own rows (a direct edge (p, q, weight[, reverse]) weighs reverse from q to p).
+        backward = connections.weight if connections.reverse is None else connections.reverse
+        extra_rows = np.r_[connections.point, [e[0] for e in direct], [e[1] for e in direct]].astype(np.intp)
+        extra_cols = np.r_[connections.node, [n + e[1] for e in direct], [n + e[0] for e in direct]]
+        extra_w = np.r_[backward, [e[2] for e in direct], [e[-1] for e in direct]]
+        kept = np.isfinite(extra_w)
+        extra_rows, extra_cols, extra_w = extra_rows[kept], extra_cols[kept], extra_w[kept]
         order = np.lexsort((extra_cols, extra_rows))
         counts = np.bincount(extra_rows, minlength=m)
         indptr = np.r_[indptr, indptr[-1] + np.cumsum(counts)]
@@ -315,8 +324,8 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
         i, j = radius_pairs(nodes, radius)
     else:
         return _lattice_roadmap(nodes, cost, resolution, stencil, bounds, tree, grid)
-    weights = cost.weigh(nodes[i], nodes[j])
-    adjacency = symmetric_graph(n, i, j, weights)
+    weights, reverse = cost.weigh_both(nodes[i], nodes[j])
+    adjacency = symmetric_graph(n, i, j, weights, reverse if cost.directed else None)
     return Roadmap(nodes, graph, cost, adjacency, k=k, radius=radius, _tree=tree, _kth=kth)
 
 
@@ -344,10 +353,10 @@ def _lattice_roadmap(nodes: np.ndarray, cost: SegmentCost, resolution: int, sten
     if dropped.any():
         keep = ~(dropped[i] | dropped[j])
         i, j = i[keep], j[keep]
-    weights = cost.weigh_or_inf(nodes[i], nodes[j])
-    finite = np.isfinite(weights)
-    i, j, weights = i[finite], j[finite], weights[finite]
-    adjacency = symmetric_graph(len(nodes), i, j, weights)
+    weights, reverse = cost.weigh_both(nodes[i], nodes[j], finite=False)
+    finite = np.isfinite(weights) | np.isfinite(reverse)
+    i, j, weights, reverse = i[finite], j[finite], weights[finite], reverse[finite]
+    adjacency = symmetric_graph(len(nodes), i, j, weights, reverse if cost.directed else None)
     reach = stencil_reach(bounds, resolution, stencil) if grid is None else grid_reach(*grid, stencil)
     return Roadmap(nodes, "lattice", cost, adjacency, radius=reach, dropped=dropped, dropped_edges=total - len(i),
                    _tree=tree)

@@ -29,9 +29,14 @@ def weigh_oriented(cost, points: np.ndarray, node: int, others: np.ndarray) -> n
 
     One orientation for every edge makes a weight the same float however it
     is reached (a Gauss sum of a reversed segment may differ in the last bit).
+    Where a slope limit closes an edge one way (``cost.directed``), the weight
+    is the one from ``node``.
     """
     low, high = np.minimum(others, node), np.maximum(others, node)
-    return cost.weigh(points[low], points[high])
+    if not cost.directed:
+        return cost.weigh(points[low], points[high])
+    upward, downward = cost.weigh_both(points[low], points[high])
+    return np.where(others > node, upward, downward)
 
 
 class CompleteWeigher:
@@ -56,9 +61,17 @@ class CompleteWeigher:
             return weigh_oriented(self.cost, self.points, node, others)
         return self.cache.weigh_from(node, others, self.points)
 
-    def weigh_pairs(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
-        """(E,) weights of the edges ``i[e] - j[e]``, ``i < j``, in one call (not cached)."""
-        return self.cost.weigh(self.points[i], self.points[j])
+    def weigh_pairs(self, i: np.ndarray, j: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(E,) weights each of the edges ``i[e] -> j[e]`` and ``j[e] -> i[e]``, in one call (not cached).
+
+        Each edge is weighed from its lower id to its higher, as :func:`weigh_oriented` does.
+        """
+        low, high = np.minimum(i, j), np.maximum(i, j)
+        upward, downward = self.cost.weigh_both(self.points[low], self.points[high])
+        if not self.cost.directed:
+            return upward, upward
+        rising = j > i
+        return np.where(rising, upward, downward), np.where(rising, downward, upward)
 
     def subset(self, keep: np.ndarray) -> "CompleteWeigher":
         """The same weights over ``points[keep]``, ids renumbered 0..len(keep)-1."""
@@ -74,7 +87,7 @@ class _SubsetWeigher(CompleteWeigher):
         return self.parent.weigh_from(int(self.keep[node]), self.keep[others])
 
     def weigh_pairs(self, i, j):
-        return self.parent.weigh_pairs(np.minimum(self.keep[i], self.keep[j]), np.maximum(self.keep[i], self.keep[j]))
+        return self.parent.weigh_pairs(self.keep[i], self.keep[j])
 
 
 class EdgeCache(HoldsLock):
@@ -242,7 +255,7 @@ def _pilot_cost(weigher: CompleteWeigher, source: int, target: int, neighbours) 
         direct = min(source, target) * n + max(source, target)
         key = np.union1d(i.astype(np.int64) * n + j, [direct])
         i, j = (key // n).astype(np.int32), (key % n).astype(np.int32)
-        return dijkstra(symmetric_graph(n, i, j, weigher.weigh_pairs(i, j)), source, target)[0]
+        return dijkstra(symmetric_graph(n, i, j, *weigher.weigh_pairs(i, j)), source, target)[0]
     # A path through a subset of the nodes is a path of the complete graph,
     # and the subset's optimum is close to the whole set's.
     others = np.setdiff1d(np.arange(n), [source, target])[::_PILOT_STRIDE]

@@ -1,0 +1,385 @@
+"""The shortest path under a slope limit: switchbacks where the straight climb is too steep.
+
+A robot limited to ``theta`` degrees gains height at most ``sin(theta)`` per
+unit of surface length, so a stretch that rises ``dz`` costs at least
+``dz / sin(theta)``, and switchbacks at exactly the limit reach that bound.
+The least cost of moving along a plane direction ``d`` at a point is then
+
+    F(x, d) = max( sqrt(|d|^2 + (grad z . d)^2),  max(grad z . d, 0) / sin(uphill),
+                   max(-grad z . d, 0) / sin(downhill) ),
+
+a convex norm in ``d`` (a Finsler metric), whose shortest paths are the
+constrained geodesics' lengths: where the path is gentle, F is its surface
+length; where it is steeper than the limit, the cost of the switchbacks that
+replace it.
+
+:func:`find_switchback_path` finds one in four steps:
+
+1. the lattice shortest path under F (every edge is drivable, zig-zagged where steep);
+2. its polyline, each edge halved, polished by L-BFGS-B on the F-length (analytic gradient);
+3. the same on a lattice of twice the resolution, whose difference estimates the error;
+4. each steep edge replaced by switchbacks: legs in the two directions at the limit's slope,
+   checked like every edge (:meth:`~rmdijkstra.limits.SlopeLimit.allowed`), and made shorter
+   and gentler until they pass.
+
+The result is measured as a polyline (:func:`~rmdijkstra.metric.polyline_length`); on
+an inclined plane it is ``dz / sin(theta)`` to rounding.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize
+
+from ..costs import SegmentCost, _blocked
+from ..limits._along import points_along
+from ..metric import gauss_legendre, polyline_length
+from ..roadmap.graphs import lattice_points
+from ..roadmap.roadmap import build_roadmap
+from ..search.dijkstra import dijkstra
+from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
+
+__all__ = ["SwitchbackCost", "SwitchbackPath", "find_switchback_path", "finsler_lengths"]
+
+#: Gauss-Legendre nodes per segment of the F-length (F has kinks where a segment turns steep: a few suffice).
+F_QUADRATURE = 8
+#: The lattice's stencil: 32 directions, so that a lattice path can follow the limit's cone closely.
+SWITCHBACK_STENCIL = 32
+#: A switchback's legs are at most this fraction of the lattice spacing long (its zig-zag stays that narrow).
+LEG_FRACTION = 0.25
+#: Tries to make a steep edge's switchbacks pass the slope check: each halves the legs and eases the slope.
+_REALISE_TRIES = 8
+# How much gentler than the limit each try aims, relative to its tangent: exactly at it (exact on a plane),
+# then 1e-9, 1e-8, ... (a curved surface's legs vary in slope along them).
+_EASES = (0.0,) + tuple(10.0 ** -k for k in range(9, 9 - _REALISE_TRIES + 1, -1))
+# The polish rounds F's kink off by these widths (relative to each segment's plane length), in turn.
+_SMOOTHINGS = (1e-1, 1e-2, 1e-3, 1e-4, 0.0)
+# L-BFGS-B's stopping rule on the F-length (relative), and its iterations.
+_POLISH_FTOL, _POLISH_ITERATIONS = 1e-15, 2000
+
+
+def _sines(limit) -> tuple[float, float]:
+    return tuple(1.0 if degrees is None else math.sin(math.radians(degrees)) for degrees in (limit.uphill, limit.downhill))
+
+
+def finsler_lengths(surface, a: np.ndarray, b: np.ndarray, limit, order: int = F_QUADRATURE,
+                    finite: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """F-lengths of the segments ``a[e] -> b[e]`` and back, by ``order``-point Gauss-Legendre: (E,) each."""
+    up, down = _sines(limit)
+    t, w = gauss_legendre(order)
+    d = b - a
+    x = a[:, None, :] + t[None, :, None] * d[:, None, :]
+    gx, gy = evaluate_gradient(surface, x[..., 0], x[..., 1], finite=finite)
+    rise = gx * d[:, None, 0] + gy * d[:, None, 1]
+    surface_speed = np.sqrt(d[:, None, 0] ** 2 + d[:, None, 1] ** 2 + rise**2)
+    forward = np.maximum(surface_speed, np.maximum(np.maximum(rise, 0) / up, np.maximum(-rise, 0) / down))
+    backward = np.maximum(surface_speed, np.maximum(np.maximum(-rise, 0) / up, np.maximum(rise, 0) / down))
+    return forward @ w, backward @ w
+
+
+@dataclass(frozen=True, eq=False)
+class SwitchbackCost(SegmentCost):
+    """Edge weights under a slope limit: each segment's F-length (:func:`finsler_lengths`), switchbacks included.
+
+    No segment is closed by its slope (it is zig-zagged instead); segments into impassable terrain or an
+    obstacle weigh ``inf``.
+    """
+
+    surface: object
+    limit: object
+    obstacles: object = None
+    name = "switchback length"
+
+    @property
+    def directed(self) -> bool:
+        return not self.limit.symmetric
+
+    def weigh_both(self, a, b, finite: bool = True):
+        forward, backward = np.full(len(a), np.inf), np.full(len(a), np.inf)
+        blocked = _blocked(self, a, b)
+        open_ = np.ones(len(a), bool) if blocked is None else ~blocked
+        if open_.any():
+            with np.errstate(invalid="ignore"):
+                there, back = finsler_lengths(self.surface, a[open_], b[open_], self.limit, finite=finite)
+            forward[open_], backward[open_] = there, back
+        bad = ~np.isfinite(forward) | ~np.isfinite(backward)
+        forward[bad] = backward[bad] = np.inf
+        return forward, backward
+
+    def weigh(self, a, b):
+        return self.weigh_both(a, b)[0]
+
+    def weigh_or_inf(self, a, b):
+        return self.weigh_both(a, b, finite=False)[0]
+
+
+@dataclass(frozen=True)
+class SwitchbackPath:
+    """What :func:`find_switchback_path` found.
+
+    Attributes
+    ----------
+    vertices : (m, 2) float
+        The drivable polyline, switchbacks included, start to goal.
+    length : float
+        Its surface length.
+    finsler_length : float
+        The polished path's F-length at the finer lattice: the constrained geodesic's length, estimated.
+    error_estimate : float
+        Relative: the two lattices' polished F-lengths apart, plus how far the drivable polyline is over
+        the F-length.
+    switchbacks : int
+        Legs laid where the straight climb was too steep.
+    resolution : int
+        The finer lattice's points per side.
+    lattice_length : float
+        The coarser lattice path's F-length.
+    drivable : bool
+        Whether every edge passed the slope check (False: some could not be zig-zagged to pass).
+    """
+
+    vertices: np.ndarray
+    length: float
+    finsler_length: float
+    error_estimate: float
+    switchbacks: int
+    resolution: int
+    lattice_length: float
+    drivable: bool
+
+
+def _lattice_path(surface, start, goal, bounds, limit, resolution, obstacles):
+    """The F-shortest lattice path from start to goal: ((m, 2) vertices, its F-length), or None if disconnected."""
+    cost = SwitchbackCost(surface, limit, obstacles)
+    nodes = lattice_points(bounds, resolution)
+    roadmap = build_roadmap(nodes, "lattice", cost, resolution=resolution, stencil=SWITCHBACK_STENCIL, bounds=bounds)
+    connections = roadmap.connect(np.vstack([start, goal]))
+    there, back = cost.weigh_both(start[None], goal[None])
+    graph = roadmap.with_points(2, connections, [(0, 1, float(there[0]), float(back[0]))])
+    n = len(nodes)
+    value, path = dijkstra(graph, n, n + 1)
+    if path is None:
+        return None
+    everything = np.vstack([nodes, start, goal])
+    return everything[path], float(value)
+
+
+def _f_length_and_gradient(vertices, surface, limit, smoothing: float = 0.0):
+    """The polyline's F-length and its gradient with respect to every vertex ((m, 2)).
+
+    With ``smoothing`` > 0 the kink of F, where a segment turns steeper than the limit, is rounded off:
+    ``max(p, q)`` becomes ``(p + q + sqrt((p - q)^2 + (smoothing |d|)^2)) / 2``, which L-BFGS descends
+    smoothly; 0 is F itself.
+    """
+    up, down = _sines(limit)
+    t, w = gauss_legendre(F_QUADRATURE)
+    a, b = vertices[:-1], vertices[1:]
+    d = b - a
+    x = a[:, None, :] + t[None, :, None] * d[:, None, :]
+    gx, gy = evaluate_gradient(surface, x[..., 0], x[..., 1])
+    hxx, hxy, hyy = evaluate_hessian(surface, x[..., 0], x[..., 1])
+    dx, dy = d[:, None, 0], d[:, None, 1]
+    rise = gx * dx + gy * dy
+    speed = np.sqrt(dx**2 + dy**2 + rise**2)
+    per_rise = np.where(rise >= 0, 1 / up, -1 / down)  # d(switchback cost)/d(rise)
+    switchback = rise * per_rise
+    width = smoothing * np.hypot(dx, dy)
+    gap = np.sqrt((speed - switchback) ** 2 + width**2)
+    f = 0.5 * (speed + switchback + gap)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        on_speed = np.where(gap > 0, 0.5 * (1 + (speed - switchback) / gap), (speed >= switchback).astype(float))
+        on_speed = np.where(np.isfinite(on_speed), on_speed, 1.0)
+        inverse_speed = np.where(speed > 0, 1 / speed, 0.0)
+    on_switchback = 1 - on_speed
+    hd_x, hd_y = hxx * dx + hxy * dy, hxy * dx + hyy * dy  # H d: how the rise changes as the node moves
+    # df/d(rise); the width's own derivative is left out (it only rounds the kink, and vanishes at 0).
+    scale = on_speed * rise * inverse_speed + on_switchback * per_rise
+    fd_x = scale * gx + on_speed * dx * inverse_speed
+    fd_y = scale * gy + on_speed * dy * inverse_speed
+    fx_x, fx_y = scale * hd_x, scale * hd_y
+    total = float((f @ w).sum())
+    grad_a = np.column_stack([((1 - t) * fx_x - fd_x) @ w, ((1 - t) * fx_y - fd_y) @ w])
+    grad_b = np.column_stack([(t * fx_x + fd_x) @ w, (t * fx_y + fd_y) @ w])
+    gradient = np.zeros_like(vertices)
+    gradient[:-1] += grad_a
+    gradient[1:] += grad_b
+    return total, gradient
+
+
+def _polished(vertices, surface, limit, bounds, obstacles, spacing):
+    """The polyline, its edges cut to at most ``spacing`` long, with its inner vertices moved to the least
+    F-length, in the bounds. A polish that would cross into impassable terrain or an obstacle is not taken.
+    """
+    pieces = np.maximum(np.ceil(np.hypot(*np.diff(vertices, axis=0).T) / spacing), 1).astype(int)
+    _, _, dense = points_along(vertices[:-1], vertices[1:], pieces)
+    dense = dense[np.r_[True, np.any(np.diff(dense, axis=0) != 0, axis=1)]]  # each cut once
+    if len(dense) <= 2:
+        return dense
+    inner = dense[1:-1].copy()
+    xmin, xmax, ymin, ymax = bounds
+    box = [(xmin, xmax), (ymin, ymax)] * len(inner)
+    at = inner.ravel()
+    for smoothing in _SMOOTHINGS:  # the kink rounded off, then less and less, then F itself
+        def objective(flat, smoothing=smoothing):
+            trial = np.vstack([dense[:1], flat.reshape(-1, 2), dense[-1:]])
+            value, gradient = _f_length_and_gradient(trial, surface, limit, smoothing)
+            return value, gradient[1:-1].ravel()
+
+        at = minimize(objective, at, jac=True, method="L-BFGS-B", bounds=box,
+                      options={"ftol": _POLISH_FTOL, "gtol": 0.0, "maxiter": _POLISH_ITERATIONS}).x
+    found = type("Found", (), {"x": at})
+    polished = np.vstack([dense[:1], found.x.reshape(-1, 2), dense[-1:]])
+    probe = SwitchbackCost(surface, limit, obstacles)
+    blocked = _blocked(probe, polished[:-1], polished[1:])
+    if blocked is not None and blocked.any():
+        return dense
+    before = _f_length_and_gradient(dense, surface, limit)[0]
+    return polished if _f_length_and_gradient(polished, surface, limit)[0] <= before else dense
+
+
+def _f_length(vertices, surface, limit) -> float:
+    forward, _ = finsler_lengths(surface, vertices[:-1], vertices[1:], limit)
+    return float(forward.sum())
+
+
+def _switchbacks(a, b, surface, limit, ease, leg):
+    """Legs from ``a`` to ``b`` ((2,) each), each at most ``leg`` long: (k, 2) vertices after ``a``, ending at
+    ``b``, or None where the edge cannot be zig-zagged (it climbs nowhere).
+
+    The edge is cut into teeth; each tooth's two legs run in the two plane directions whose slope, by the
+    gradient at the tooth's middle, is the limit's eased by the factor ``1 - ease`` (or the tooth's own
+    slope, where that is gentler: a piece steep only in places).
+    """
+    d = b - a
+    plane = float(np.hypot(*d))
+    if plane == 0:
+        return None
+    teeth = max(1, math.ceil(plane / leg))
+    for _ in range(2):  # a first guess of the teeth, then as many as the legs' length asks
+        cuts = a + np.linspace(0.0, 1.0, teeth + 1)[:, None] * d
+        middle = 0.5 * (cuts[:-1] + cuts[1:])
+        gx, gy = evaluate_gradient(surface, middle[:, 0], middle[:, 1])
+        steepness = np.hypot(gx, gy)
+        step = d / teeth
+        rise = gx * step[0] + gy * step[1]
+        if np.any(steepness == 0):
+            return None
+        limit_tangent = np.where(rise >= 0, limit.tan_uphill, limit.tan_downhill)
+        target = np.minimum(limit_tangent, np.abs(rise) / (plane / teeth)) * (1 - ease)
+        sign = np.where(rise >= 0, 1.0, -1.0)
+        along = sign[:, None] * np.column_stack([gx, gy]) / steepness[:, None]  # uphill, or downhill descending
+        across = np.column_stack([-along[:, 1], along[:, 0]])
+        c = target / steepness
+        s = np.sqrt(1 - c * c)
+        total = (along @ step) / c  # each tooth's two legs' summed plane length: alpha + beta
+        difference = (across @ step) / s  # alpha - beta
+        alpha, beta = 0.5 * (total + difference), 0.5 * (total - difference)
+        if np.any(alpha < 0) or np.any(beta < 0) or not np.all(np.isfinite(total)):
+            return None
+        longest = float(max(alpha.max(), beta.max()))
+        if longest <= leg * (1 + 1e-12):
+            break
+        teeth = math.ceil(teeth * longest / leg)
+    left = c[:, None] * along + s[:, None] * across
+    right = c[:, None] * along - s[:, None] * across
+    steps = np.empty((2 * teeth, 2))
+    steps[0::2], steps[1::2] = alpha[:, None] * left, beta[:, None] * right
+    vertices = a + np.cumsum(steps, axis=0)
+    vertices[1::2] = cuts[1:]  # each tooth ends where it was cut: no drift from rounding
+    return vertices
+
+
+def _passes(chain, surface, limit, bounds, probe) -> bool:
+    """Whether the polyline ``chain`` (m, 2) stays in the bounds, off impassable terrain, and within the limit."""
+    inside = np.all((chain[:, 0] >= bounds[0]) & (chain[:, 0] <= bounds[1]) &
+                    (chain[:, 1] >= bounds[2]) & (chain[:, 1] <= bounds[3]))
+    if not inside:
+        return False
+    blocked = _blocked(probe, chain[:-1], chain[1:])
+    return (blocked is None or not blocked.any()) and bool(limit.allowed(surface, chain[:-1], chain[1:])[0].all())
+
+
+def _laid(a, b, surface, limit, leg, bounds, probe):
+    """Switchbacks from ``a`` to ``b`` that pass the slope check, (k, 2) after ``a``; None where none was found."""
+    for ease in _EASES:
+        trial = _switchbacks(a, b, surface, limit, ease, leg)
+        if trial is not None and _passes(np.vstack([a, trial]), surface, limit, bounds, probe):
+            return trial
+        leg *= 0.5
+    return None
+
+
+def _drivable(vertices, surface, limit, spacing, bounds, obstacles):
+    """The polyline with every edge too steep replaced by switchbacks that pass the slope check:
+    ((m, 2) vertices, legs laid, whether every edge passes).
+
+    A failing edge is cut into pieces at most a leg long, and each failing piece zig-zagged on its own
+    (the gradient at its middle stands for the gradient along it)."""
+    leg = LEG_FRACTION * spacing
+    probe = SwitchbackCost(surface, limit, obstacles)
+    forward, _ = limit.allowed(surface, vertices[:-1], vertices[1:])
+    pieces, legs, drivable = [vertices[:1]], 0, True
+    for e in range(len(vertices) - 1):  # the path's edges, a few hundred: each steep one is solved on its own
+        a, b = vertices[e], vertices[e + 1]
+        if forward[e]:
+            pieces.append(b[None])
+            continue
+        count = max(1, math.ceil(float(np.hypot(*(b - a))) / leg))
+        cuts = a + np.linspace(0.0, 1.0, count + 1)[:, None] * (b - a)
+        fine, _ = limit.allowed(surface, cuts[:-1], cuts[1:])
+        for k in range(count):  # the pieces of one edge, each solved on its own
+            if fine[k]:
+                pieces.append(cuts[k + 1][None])
+                continue
+            laid = _laid(cuts[k], cuts[k + 1], surface, limit, leg, bounds, probe)
+            if laid is None:
+                pieces.append(cuts[k + 1][None])
+                drivable = False
+            else:
+                pieces.append(laid)
+                legs += len(laid)
+    return np.vstack(pieces), legs, drivable
+
+
+def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, obstacles=None) -> SwitchbackPath | None:
+    """The shortest drivable path under ``limit`` (:class:`~rmdijkstra.limits.SlopeLimit`), or None if the
+    lattice leaves start and goal apart.
+
+    Parameters
+    ----------
+    surface : Surface
+    start, goal : (2,) float
+    bounds : (xmin, xmax, ymin, ymax)
+    limit : SlopeLimit
+    resolution : int
+        The coarser lattice's points per side; the finer has ``2 * resolution - 1``.
+    obstacles : Obstacles, optional
+
+    Returns
+    -------
+    SwitchbackPath or None
+    """
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    polished = []
+    lattice_length = None
+    for points_per_side in (resolution, 2 * resolution - 1):
+        found = _lattice_path(surface, start, goal, bounds, limit, points_per_side, obstacles)
+        if found is None:
+            return None
+        vertices, value = found
+        if lattice_length is None:
+            lattice_length = value
+        spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (points_per_side - 1)
+        smooth = _polished(vertices, surface, limit, bounds, obstacles, spacing)
+        polished.append((smooth, _f_length(smooth, surface, limit)))
+    (_, coarse), (fine_vertices, fine) = polished
+    spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (2 * resolution - 2)
+    vertices, legs, drivable = _drivable(fine_vertices, surface, limit, spacing, bounds, obstacles)
+    length = polyline_length(surface, vertices)
+    error = abs(coarse - fine) / fine + max(length - fine, 0.0) / fine
+    return SwitchbackPath(vertices=vertices, length=length, finsler_length=fine, error_estimate=error,
+                          switchbacks=legs, resolution=2 * resolution - 1, lattice_length=lattice_length,
+                          drivable=drivable)
