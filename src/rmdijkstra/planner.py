@@ -16,6 +16,7 @@ import math
 import numbers
 import threading
 import time
+import warnings
 from dataclasses import replace
 from typing import Callable
 
@@ -33,7 +34,7 @@ from .budget import (
     roadmap_bytes,
 )
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
-from .errors import InvalidValueError, NoPathError
+from .errors import InvalidValueError, NoPathError, warning_level
 from .geodesic.boundary import has_pinches, passage_resolution
 from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic
 from .geodesic.curves import PolylineCurve
@@ -876,12 +877,16 @@ class Planner(HoldsLock):
         return options
 
     def _geodesic(self, start, goal, began) -> PlanResult:
-        result = self._free_geodesic(start, goal, began)
         if self.slope_limit is None:
-            return result
+            return self._free_geodesic(start, goal, began)
+        with warnings.catch_warnings(record=True) as said:  # said again only where this is the answer
+            warnings.simplefilter("always")
+            result = self._free_geodesic(start, goal, began)
         if result is not None:
             steepest = steepest_degrees(self.slope_limit, self.surface, result.vertices)
             if self._within_limit(steepest):  # the unconstrained geodesic is drivable: it is the answer
+                for warning in said:
+                    warnings.warn(warning.message, warning.category, stacklevel=warning_level())
                 diagnostics = {**result.diagnostics, **steepest, "slope_limit": "not binding"}
                 return replace(result, diagnostics=diagnostics)
         return self._switchback_geodesic(start, goal, began, result)
@@ -905,8 +910,9 @@ class Planner(HoldsLock):
         if not found.drivable:
             reason = "some steep stretch could not be zig-zagged within the limit; the path breaks it there"
         elif not converged:
-            reason = (f"the lattices of {options.resolution} and {found.resolution} points per side give switchback "
-                      f"lengths {found.error_estimate:.2g} apart (relative), above rtol {options.rtol:g}")
+            reason = (f"the switchback lengths on lattices of {options.resolution} and {found.resolution} points per "
+                      f"side, and the legs' excess over them, give {found.error_estimate:.2g} (relative), above rtol "
+                      f"{options.rtol:g}")
         else:
             reason = ""
         steepest = steepest_degrees(self.slope_limit, self.surface, found.vertices)

@@ -46,13 +46,14 @@ FLAGS = {
     "prune": "--no-prune", "memory_budget": "--memory-budget", "source": "--source", "targets": "--target",
     "point": "--target", "points": "",  # the command line has no flag for a roadmap's own points
     "band": "--band", "interpolation": "--interpolation", "path": "--dem", "obstacles": "--obstacles",
+    "max_slope": "--max-slope", "max_uphill": "--max-uphill", "max_downhill": "--max-downhill",
 }
 
 #: Options whose value may start with '-' (a negative number or expression).
 VALUE_OPTIONS = {"--surface", "--bounds", "--start", "--goal", "--samples", "--seed", "--quadrature", "--k",
                  "--radius", "--stencil", "--resolution", "--cell-step", "--rtol", "--memory-budget", "--plot",
                  "--source", "--target", "--goals", "--mask-below", "--dem", "--geojson", "--gpx", "--profile",
-                 "--obstacles"}
+                 "--obstacles", "--max-slope", "--max-uphill", "--max-downhill"}
 
 #: Figure formats for --plot: those the Agg canvas writes without outside tools (pgf needs LaTeX).
 PLOT_FORMATS = ("eps", "jpeg", "jpg", "pdf", "png", "ps", "svg", "svgz", "tif", "tiff", "webp")

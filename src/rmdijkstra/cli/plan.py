@@ -10,6 +10,7 @@ from dataclasses import replace
 from .._validation import count_word, parameter_names
 from ..errors import InvalidValueError, NoPathError, RMDijkstraError
 from ..methods import weights_description
+from ..geodesic.switchbacks import F_QUADRATURE, SWITCHBACK_STENCIL
 from ..planner import Planner, check_outside, plane_bounds, plane_obstacles, plane_point
 from ..results import json_ready
 from . import options as shared
@@ -35,6 +36,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--start -0.5,0 --goal 10,10\n"
         "  rmdijkstra plan --dem dem.tif --start 500100,5200100 --goal 509000,5207000 --geojson route.geojson "
         "--profile route.csv --plot route.png\n"
+        "  rmdijkstra plan --scenario one-peak --method geodesic --max-slope 10\n"
         "Negative values may follow their option as typed (--start -0.5,2).",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -49,6 +51,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     group.add_argument("--obstacles", metavar="FILE.geojson", action=shared.Once,
                        help="polygons the path may not enter, from a GeoJSON file (a geometry, a Feature or a "
                        "FeatureCollection), in the coordinates of --start and --goal (a --dem's CRS); graph methods")
+    group.add_argument("--max-slope", metavar="DEG", type=float, action=shared.Once,
+                       help="the steepest slope the robot may drive, up or down, in degrees (0 < DEG < 90): along "
+                       "the path's own direction, so steep terrain is crossed slantwise or in switchbacks")
+    group.add_argument("--max-uphill", metavar="DEG", type=float, action=shared.Once,
+                       help="the steepest climb, in degrees (over --max-slope for climbs)")
+    group.add_argument("--max-downhill", metavar="DEG", type=float, action=shared.Once,
+                       help="the steepest descent, in degrees (over --max-slope for descents)")
     shared.add_method(parser)
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
@@ -139,6 +148,9 @@ def run(args) -> int:
         keywords, seed = shared.planner_keywords(args, chosen)
         if obstacles is not None:
             keywords["obstacles"] = obstacles
+        for option in ("max_slope", "max_uphill", "max_downhill"):
+            if getattr(args, option) is not None:
+                keywords[option] = getattr(args, option)
         planner = Planner(chosen.surface, **keywords)
         results = planner.query_many([(start, goal) for goal in goals], on_no_path="none")
     if len(results) == 1 and results[0] is not None:
@@ -224,7 +236,10 @@ def _plot(results, path: str) -> None:
 def _summary(result, name: str, plot_path: str | None) -> str:
     options, diagnostics = result.options, result.diagnostics
     graph = options.get("graph")
-    if graph == "lattice":
+    switchbacks = diagnostics.get("slope_limit") == "binding"  # the geodesic under a slope limit that binds
+    if switchbacks:
+        lines = [f"{result.method} on {name}: {diagnostics['resolution'] ** 2:,} lattice nodes"]
+    elif graph == "lattice":
         lines = [f"{result.method} on {name}: {result.samples:,} lattice nodes"]
     else:
         seed = "" if result.seed is None else f" (seed {result.seed})"
@@ -250,6 +265,10 @@ def _summary(result, name: str, plot_path: str | None) -> str:
         lines.append(f"  graph           {options['k']}-nearest neighbours, {edges:,} edges, {weights}")
     elif graph == "radius":
         lines.append(f"  graph           radius {options['radius']:.4g}, {edges:,} edges, {weights}")
+    elif switchbacks:
+        resolution = diagnostics["resolution"]
+        lines.append(f"  graph           {resolution} x {resolution} lattice, {SWITCHBACK_STENCIL}-neighbour stencil, "
+                     f"switchback-length weights (Gauss-Legendre order {F_QUADRATURE})")
     elif result.method == "geodesic":
         resolution = diagnostics.get("resolution", options["resolution"])
         lines.append(f"  graph           {resolution} x {resolution} lattice, {options['stencil']}-neighbour "
@@ -264,7 +283,11 @@ def _summary(result, name: str, plot_path: str | None) -> str:
     else:
         lines.append(f"  graph           {options['resolution']} x {options['resolution']} lattice, "
                      f"{options['stencil']}-neighbour stencil, {edges:,} edges, {weights}")
-    if result.method == "geodesic":
+    if switchbacks:
+        converged = "" if diagnostics["converged"] else f" (not converged: {diagnostics['reason']})"
+        lines.append(f"  refined as      switchback polyline, {diagnostics['switchback_legs']:,} legs at the limit, "
+                     f"relative error estimate {result.error_estimate:.1e}{converged}")
+    elif result.method == "geodesic":
         shape = (f"{diagnostics['elements']} element(s) of degree {diagnostics['degree']}"
                  if diagnostics.get("elements") else diagnostics.get("refined_as", "none (start equals goal)"))
         lines.append(f"  refined as      {shape}, relative error estimate {result.error_estimate:.1e}"
@@ -275,6 +298,12 @@ def _summary(result, name: str, plot_path: str | None) -> str:
             corners = sum("corner" in c for c in contacts)
             lines.append(f"  round no-data   {corners} corner(s), {len(contacts) - corners} edge(s) of impassable "
                          "terrain")
+    if "steepest_climb" in diagnostics:
+        uphill, downhill = options.get("max_uphill"), options.get("max_downhill")
+        limits = ", ".join(f"{way} {limit:g}" for way, limit in (("up", uphill), ("down", downhill)) if limit is not None)
+        binding = f" ({diagnostics['slope_limit']})" if "slope_limit" in diagnostics else ""
+        lines.append(f"  slope limit     {limits} deg{binding}; steepest climb {diagnostics['steepest_climb']:.4f} deg, "
+                     f"descent {diagnostics['steepest_descent']:.4f} deg")
     lines.append(f"  time            {result.timings['total']:.3f} s")
     if plot_path:
         lines.append(f"  figure          {plot_path}")

@@ -1,0 +1,209 @@
+"""Slope limits: the check along segments, every method's feasibility, the switchback bound, bad input."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import rmdijkstra
+from rmdijkstra.limits import as_slope_limit
+from rmdijkstra.surfaces import as_surface
+
+ONE_PEAK = rmdijkstra.scenario("one-peak")
+TAN30 = math.tan(math.radians(30))
+
+
+def switchback_bound(rise: float, limit: float) -> float:
+    """The least surface length that climbs ``rise`` at ``limit`` degrees at most: rise / sin(limit)."""
+    return rise / math.sin(math.radians(limit))
+
+
+def dense_steepest(surface, vertices, per_segment=20001):
+    """The steepest climb and descent along a polyline, as tangents, from the gradient at many points."""
+    climb = descent = 0.0
+    for a, b in zip(vertices[:-1], vertices[1:]):
+        d = b - a
+        if not np.any(d):
+            continue
+        t = np.linspace(0, 1, per_segment)[:, None]
+        p = a + t * d
+        gx, gy = surface.gradient(p[:, 0], p[:, 1])
+        g = (gx * d[0] + gy * d[1]) / np.hypot(*d)
+        climb, descent = max(climb, g.max()), max(descent, -g.min())
+    return climb, descent
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.floats(0, 10), min_size=4, max_size=4))
+def test_the_steepest_slope_along_a_segment_is_found_between_its_points(ends):
+    a, b = np.array([ends[:2]]), np.array([ends[2:]])
+    limit = as_slope_limit(20).checked_in(ONE_PEAK.bounds)
+    climb, descent = limit.steepest(ONE_PEAK.surface, a, b)
+    reference = dense_steepest(ONE_PEAK.surface, np.vstack([a, b]))
+    assert climb[0] == pytest.approx(reference[0], abs=1e-7)
+    assert descent[0] == pytest.approx(reference[1], abs=1e-7)
+
+
+def test_a_steep_stretch_between_two_points_is_not_missed():
+    # A step 0.02 wide: no Gauss-Legendre-16 node of the segment lands on it, the check's points do.
+    wall = as_surface("0.5 * tanh((x - 5.2) / 0.01)")
+    a, b = np.array([[0.0, 0.0]]), np.array([[10.0, 0.0]])
+    nodes = np.polynomial.legendre.leggauss(16)[0] * 5 + 5
+    gx, _ = wall.gradient(nodes, np.zeros_like(nodes))
+    assert gx.max() < 0.2  # seen only at the nodes, the segment would be gentle
+    limit = as_slope_limit(45).checked_in((0, 10, -5, 5))
+    climb, _ = limit.steepest(wall, a, b)
+    assert climb[0] > 40  # the wall's 50 (0.5 / 0.01)
+    assert not limit.allowed(wall, a, b)[0][0]
+
+
+def test_a_lattice_on_an_inclined_plane_climbs_by_its_stencils_gentlest_feasible_steps():
+    # z = tan(30 deg) x, climbing 10 in x with a 20 deg limit: the 8-stencil has no feasible climb, the
+    # 16-stencil zig-zags along (1, +-2), the 32-stencil along (2, +-3), each measured in closed form.
+    plane = f"{TAN30!r} * x"
+    with pytest.raises(rmdijkstra.NoPathError, match="first step"):
+        rmdijkstra.plan(plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), graph="lattice", resolution=41, stencil=8,
+                        max_slope=20)
+    expected = {16: 10 * math.sqrt(5 + TAN30**2), 32: 10 * math.sqrt(13 + 4 * TAN30**2) / 2}
+    for stencil, length in expected.items():
+        result = rmdijkstra.plan(plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), graph="lattice", resolution=41,
+                                 stencil=stencil, max_slope=20)
+        assert result.length == pytest.approx(length, rel=1e-12)
+        assert result.length > switchback_bound(10 * TAN30, 20)
+        assert result.diagnostics["steepest_climb"] <= 20
+
+
+@pytest.mark.parametrize(("offset", "scale"), [((0.0, 0.0), 1.0), ((5e5, 5e6), 1.0), ((0.0, 0.0), 1e-3)])
+def test_the_geodesic_on_an_inclined_plane_reaches_the_switchback_bound(offset, scale):
+    x0, y0 = offset
+    plane = f"{TAN30!r} * (x - {x0!r})"
+    bounds = (x0, x0 + 10 * scale, y0 - 5 * scale, y0 + 5 * scale)
+    result = rmdijkstra.plan(plane, (x0, y0), (x0 + 10 * scale, y0), bounds=bounds, method="geodesic",
+                             max_slope=20)
+    bound = switchback_bound(10 * scale * TAN30, 20)
+    assert abs(result.length - bound) <= 1e-6 * bound
+    assert result.diagnostics["slope_limit"] == "binding"
+    assert result.diagnostics["switchback_legs"] > 0
+    climb, descent = dense_steepest(as_surface(plane), result.vertices[:60], per_segment=101)
+    assert climb <= math.tan(math.radians(20)) * (1 + 1e-9)
+    assert result.error_estimate <= 1e-6
+
+
+def test_where_the_unconstrained_geodesic_is_drivable_it_is_the_answer():
+    free = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method="geodesic")
+    limited = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds,
+                              method="geodesic", max_slope=30)
+    assert limited.length == free.length
+    assert limited.diagnostics["slope_limit"] == "not binding"
+    assert limited.diagnostics["steepest_climb"] < 30
+
+
+@pytest.fixture(scope="module")
+def geodesic_at_ten_degrees():
+    return rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds,
+                           method="geodesic", max_slope=10)
+
+
+def test_the_geodesic_under_a_binding_limit_is_drivable_and_no_longer_than_the_lattices(geodesic_at_ten_degrees):
+    result = geodesic_at_ten_degrees
+    climb, descent = dense_steepest(ONE_PEAK.surface, result.vertices, per_segment=41)
+    assert max(climb, descent) <= math.tan(math.radians(10)) * (1 + 1e-9)
+    free = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds,
+                           method="geodesic")
+    lattice = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds,
+                              graph="lattice", resolution=97, stencil=32, max_slope=10)
+    assert free.length < result.length < lattice.length
+    # The estimate covers the distance to a finer answer.
+    assert result.error_estimate < 2e-3
+    finer = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds,
+                            method="geodesic", max_slope=10, resolution=49)
+    assert finer.length <= result.length
+    assert (result.length - finer.length) / finer.length <= result.error_estimate
+
+
+@pytest.mark.parametrize(("method", "graph"), [("rm-dijkstra", "knn"), ("rm-astar", "radius"),
+                                               ("rm-dijkstra", "complete"), ("dijkstra", "knn"),
+                                               ("astar", "lattice")])
+def test_every_graph_method_stays_within_the_limit(method, graph):
+    options = {"resolution": 41, "stencil": 32} if graph == "lattice" else {"samples": 600, "rng": 2}
+    free = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method=method,
+                           graph=graph, **options)
+    result = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method=method,
+                             graph=graph, max_slope=12, **options)
+    climb, descent = dense_steepest(ONE_PEAK.surface, result.vertices, per_segment=2001)
+    assert max(climb, descent) <= math.tan(math.radians(12)) * (1 + 1e-7)
+    assert max(dense_steepest(ONE_PEAK.surface, free.vertices, per_segment=2001)) > math.tan(math.radians(12))
+    assert result.graph_cost >= free.graph_cost
+
+
+def test_separate_climb_and_descent_limits_make_the_way_there_differ_from_the_way_back():
+    options = dict(bounds=ONE_PEAK.bounds, graph="lattice", resolution=41, stencil=32, max_uphill=15, max_downhill=40)
+    there = rmdijkstra.plan(ONE_PEAK.surface, (0, 0), (3, 3), **options)
+    back = rmdijkstra.plan(ONE_PEAK.surface, (3, 3), (0, 0), **options)
+    for result in (there, back):
+        climb, descent = dense_steepest(ONE_PEAK.surface, result.vertices, per_segment=2001)
+        assert climb <= math.tan(math.radians(15)) * (1 + 1e-7)
+        assert descent <= math.tan(math.radians(40)) * (1 + 1e-7)
+    assert there.length > back.length * 1.1  # climbing the peak's flank gently takes a longer road than coming down
+    assert there.options["max_uphill"] == 15 and there.options["max_downhill"] == 40
+    # The complete graph's lazy search weighs each edge from the node it expands.
+    complete = dict(options, graph="complete", resolution=None, stencil=None)
+    lazy = rmdijkstra.plan(ONE_PEAK.surface, (0, 0), (3, 3), samples=300, rng=4, **complete)
+    full = rmdijkstra.plan(ONE_PEAK.surface, (0, 0), (3, 3), samples=300, rng=4, prune=False, **complete)
+    assert lazy.graph_cost == pytest.approx(full.graph_cost, rel=1e-12)
+    assert dense_steepest(ONE_PEAK.surface, lazy.vertices, per_segment=2001)[0] <= math.tan(
+        math.radians(15)) * (1 + 1e-7)
+
+
+def test_a_start_on_terrain_steeper_than_the_limit_is_allowed_where_a_first_step_is_feasible():
+    # z = 2x (63 deg) under a 20 deg limit: no 32-stencil step climbs gently enough (the gentlest, (1, 3), is
+    # 32 deg), so the lattice says the start has no first step; the geodesic's switchbacks climb at the limit.
+    steep = "2 * x"
+    with pytest.raises(rmdijkstra.NoPathError, match="no first step within the limit"):
+        rmdijkstra.plan(steep, (1, 5), (4, 5), bounds=(0, 10, 0, 10), graph="lattice", resolution=41, stencil=32,
+                        max_slope=20)
+    result = rmdijkstra.plan(steep, (1, 5), (4, 5), bounds=(0, 10, 0, 10), method="geodesic", max_slope=20)
+    assert result.length == pytest.approx(switchback_bound(6.0, 20), rel=1e-9)
+    assert result.diagnostics["steepest_climb"] <= 20 + 1e-9
+
+
+@pytest.mark.parametrize(("keywords", "message"), [
+    ({"max_slope": -5}, "max_slope must be between 0 and 90 degrees .* got -5"),
+    ({"max_slope": 90}, "max_slope must be between 0 and 90 degrees .* got 90"),
+    ({"max_uphill": float("nan")}, "max_uphill must be between 0 and 90 degrees .* got nan"),
+    ({"max_downhill": "steep"}, "max_downhill must be a number of degrees, got 'steep'"),
+    ({"max_slope": True}, "max_slope must be a number of degrees"),
+])
+def test_bad_slope_limits_are_named(keywords, message):
+    with pytest.raises((rmdijkstra.InvalidValueError, rmdijkstra.InvalidTypeError), match=message):
+        rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, **keywords)
+
+
+@pytest.mark.parametrize(("flags", "message"), [
+    (["--max-slope", "95"], "--max-slope must be between 0 and 90 degrees (exclusive), got 95"),
+    (["--max-uphill", "abc"], "--max-uphill: invalid float value: 'abc'"),
+])
+def test_the_cli_names_a_bad_slope_flag_in_one_line(flags, message):
+    run = subprocess.run([sys.executable, "-m", "rmdijkstra", "plan", "--scenario", "one-peak", *flags],
+                         capture_output=True, text=True)
+    assert run.returncode == 2
+    assert message in run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1
+
+
+def test_the_cli_plans_within_a_slope_limit():
+    run = subprocess.run([sys.executable, "-m", "rmdijkstra", "plan", "--scenario", "one-peak", "--graph", "lattice",
+                          "--stencil", "32", "--max-slope", "12", "--json"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    import json
+
+    found = json.loads(run.stdout)
+    routes = found["routes"] if "routes" in found else [found]
+    assert routes[0]["diagnostics"]["steepest_climb"] <= 12
+    assert routes[0]["options"]["max_uphill"] == 12
