@@ -274,3 +274,42 @@ def test_at_utm_coordinates_the_lattice_round_a_wall_is_the_exact_path():
                              graph="lattice", resolution=41, obstacles=wall)
     assert result.length == pytest.approx(round_the_wall_exactly(), rel=1e-9)
     assert not as_obstacles(wall).blocks(result.vertices[:-1], result.vertices[1:]).any()
+
+
+def _walled_raster():
+    """A flat 101 x 101 raster of 1 m cells whose rows run south, and a mask of a wall at x = 50 from
+    y = 10 to y = 95: its blocked interpolation cells span x in (49, 51), y in (9, 96)."""
+    dem = rmdijkstra.RasterSurface(np.zeros((101, 101)), transform=(1.0, 0, -0.5, 0, -1.0, 100.5))
+    mask = np.zeros((101, 101), bool)
+    mask[5:91, 50] = True  # rows 5..90 are y = 95..10
+    return dem, mask
+
+
+def test_a_raster_mask_is_kept_out_of_by_every_method_and_the_geodesic_is_exact():
+    dem, mask = _walled_raster()
+    start, goal = np.array([20.0, 50.0]), np.array([80.0, 50.0])
+    # By hand: under the wall's lower end, touching the blocked cells' corners (49, 9) and (51, 9).
+    exact = float(np.hypot(*(np.array([49.0, 9.0]) - start)) + 2.0 + np.hypot(*(goal - np.array([51.0, 9.0]))))
+    geodesic = rmdijkstra.plan(dem, start, goal, method="geodesic", obstacles=mask)
+    assert geodesic.length == pytest.approx(exact, rel=1e-9)
+    for method in ("rm-dijkstra", "astar"):
+        result = rmdijkstra.plan(dem, start, goal, method=method, graph="lattice", obstacles=mask)
+        assert exact <= result.length <= 1.03 * exact
+        assert not dem.with_obstacle_cells(mask).blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
+        assert result.vertices[:, 1].min() <= 9.0  # round the lower end, not through the wall
+
+
+def test_a_raster_mask_of_the_wrong_shape_or_type_and_a_start_on_it_are_named():
+    dem, mask = _walled_raster()
+    with pytest.raises(rmdijkstra.InvalidValueError, match=r"obstacles as a mask must have the elevation's shape \(101, 101\), got \(100, 101\)"):
+        rmdijkstra.plan(dem, (20, 50), (80, 50), obstacles=mask[:-1])
+    with pytest.raises(rmdijkstra.InvalidValueError, match="must be a boolean array"):
+        rmdijkstra.plan(dem, (20, 50), (80, 50), obstacles=mask.astype(int))
+    with pytest.raises(rmdijkstra.InvalidValueError, match=r"start \(50.0, 50.0\) is inside an obstacle"):
+        rmdijkstra.plan(dem, (50, 50), (80, 50), obstacles=mask)
+    with pytest.raises(rmdijkstra.InvalidTypeError, match="mask of a raster's cells"):
+        rmdijkstra.plan("x", (2, 5), (8, 5), bounds=(0, 10, 0, 10), obstacles=mask)
+    walled_off = mask.copy()
+    walled_off[:, 50] = True
+    with pytest.raises(rmdijkstra.NoPathError, match="1 obstacle may wall the goal off"):
+        rmdijkstra.plan(dem, (20, 50), (80, 50), graph="lattice", obstacles=walled_off)

@@ -127,7 +127,7 @@ def plane_obstacles(surface: Surface, bounds, value):
     """``obstacles=`` as the planner's :class:`~rmdijkstra.limits.Obstacles` in the plane (given in a geographic
     raster's lon/lat), or None."""
     frame = getattr(surface, "frame", None)
-    return as_obstacles(value, bounds, frame if frame is not None and frame.geographic else None)
+    return as_obstacles(value, bounds, frame if frame is not None and frame.geographic else None, surface)
 
 
 def check_outside(obstacles, point: np.ndarray, given, name: str) -> np.ndarray:
@@ -369,7 +369,10 @@ class Planner(HoldsLock):
         # In the surface's own coordinates (a geographic raster's lon/lat), like start, goal and bounds.
         self.obstacles = plane_obstacles(self.surface, self.bounds, obstacles)
         self.slope_limit = as_slope_limit(max_slope, max_uphill, max_downhill)
-        if self.obstacles is not None and options.info.search == "geodesic":
+        if self.obstacles is not None and self.obstacles.kind == "mask":
+            # The mask's cells are impassable terrain, as no-data is: every method keeps out of them exactly.
+            self.surface = self.obstacles.masked
+        if self.obstacles is not None and self.obstacles.kind != "mask" and options.info.search == "geodesic":
             raise InvalidValueError(f"{shown('obstacles')} are not yet supported by method='geodesic' (its refinement "
                                     "would not keep out of them); plan with a graph method, or without obstacles")
         # The lattice that resolves the terrain's own scale of variation: the geodesic's first lattice (unless
@@ -464,12 +467,14 @@ class Planner(HoldsLock):
         sampled = time.perf_counter()
 
         info = options.info
+        # A mask's cells are the surface's own impassable terrain already.
+        tested = None if self.obstacles is None or self.obstacles.kind == "mask" else self.obstacles
         if info.cost == "3-D chord":
-            self.cost = ChordCost(self.surface, self.obstacles, self.slope_limit)
+            self.cost = ChordCost(self.surface, tested, self.slope_limit)
         elif info.search == "geodesic":  # its lattices are unconstrained: a slope limit is its own stage
-            self.cost = SurfaceLengthCost(self.surface, GLOBAL_QUADRATURE, self.obstacles)
+            self.cost = SurfaceLengthCost(self.surface, GLOBAL_QUADRATURE, tested)
         else:
-            self.cost = SurfaceLengthCost(self.surface, options.quadrature, self.obstacles, self.slope_limit)
+            self.cost = SurfaceLengthCost(self.surface, options.quadrature, tested, self.slope_limit)
         self._lock = threading.Lock()
         self._build_lock = threading.RLock()
         self._lattices: dict[int, Roadmap] = {}
@@ -901,7 +906,7 @@ class Planner(HoldsLock):
         """The geodesic under the slope limit, with switchbacks (:mod:`rmdijkstra.geodesic.switchbacks`)."""
         options = self.options
         found = find_switchback_path(self.surface, start, goal, self.bounds, self.slope_limit, options.resolution,
-                                     self.obstacles)
+                                     self.cost.obstacles)
         if found is None:
             raise NoPathError(start, goal, f"the lattice graph is disconnected; raise {shown('resolution')}"
                               + ("" if free is None else f" ({self.slope_limit})"))

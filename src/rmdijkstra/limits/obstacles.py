@@ -36,16 +36,24 @@ class Obstacles:
 
     Attributes
     ----------
-    kind : {"polygons", "rule"}
+    kind : {"polygons", "rule", "mask"}
     count : int or None
-        How many obstacles: the polygons (of a union, its parts); None for a rule.
+        How many obstacles: the polygons (of a union, its parts), a mask's connected regions of cells;
+        None for a rule.
     geometry : shapely Polygon or MultiPolygon, or None
-        The polygons' union (None for a rule).
+        The polygons' union (None for a rule or a mask).
+    masked : RasterSurface or None
+        A mask's raster with its obstacle cells made impassable, as no-data is: the planner plans on it,
+        so that every method (the geodesic too) keeps out of them exactly.
     """
 
-    def __init__(self, kind: str, *, geometry=None, rule=None, workspace: float = 1.0) -> None:
+    def __init__(self, kind: str, *, geometry=None, rule=None, workspace: float = 1.0, masked=None,
+                 count: int | None = None) -> None:
         self.kind, self.geometry, self._rule, self._workspace = kind, geometry, rule, workspace
-        if geometry is not None:
+        self.masked = masked
+        if kind == "mask":
+            self.count = count
+        elif geometry is not None:
             import shapely
 
             parts = shapely.get_parts(geometry)
@@ -58,6 +66,8 @@ class Obstacles:
             self.count = None
 
     def __repr__(self) -> str:
+        if self.kind == "mask":
+            return f"Obstacles({self.count} region(s) of raster cells)"
         return f"Obstacles({self.count} polygon(s))" if self.kind == "polygons" else "Obstacles(a rule inside(x, y))"
 
     def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -65,6 +75,8 @@ class Obstacles:
         x, y = np.broadcast_arrays(np.asarray(x, float), np.asarray(y, float))
         if self.kind == "rule":
             return self._ruled(x.ravel(), y.ravel()).reshape(x.shape)
+        if self.kind == "mask":  # on a cell the mask made impassable (the raster's own no-data aside)
+            return ~self.masked.passable(x, y) & self._unmasked.passable(x, y)
         import shapely
 
         return shapely.contains_xy(self.geometry, x.ravel(), y.ravel()).reshape(x.shape)
@@ -74,6 +86,8 @@ class Obstacles:
         a, b = np.asarray(a, float), np.asarray(b, float)
         if self.kind == "rule":
             return self._rule_blocks(a, b)
+        if self.kind == "mask":
+            return self.masked.blocked_segments(a, b)
         blocked = np.zeros(len(a), bool)
         for start in range(0, len(a), _CHUNK):
             part = slice(start, start + _CHUNK)
@@ -119,9 +133,10 @@ class Obstacles:
         return inside
 
 
-def as_obstacles(value, bounds=None, frame=None) -> Obstacles | None:
+def as_obstacles(value, bounds=None, frame=None, surface=None) -> Obstacles | None:
     """The ``obstacles=`` a user gave, checked: None, a shapely geometry (or anything with
-    ``__geo_interface__``, or a sequence of them), or a callable ``inside(x, y) -> bool array``.
+    ``__geo_interface__``, or a sequence of them), a callable ``inside(x, y) -> bool array``, or a boolean
+    mask of a raster ``surface``'s cells (aligned with its elevation as given, True on obstacles).
 
     Invalid polygons are repaired with shapely's ``make_valid`` (with a warning); obstacles entirely
     outside ``bounds`` (xmin, xmax, ymin, ymax, in the plane) are a warning too: they change nothing.
@@ -132,6 +147,8 @@ def as_obstacles(value, bounds=None, frame=None) -> Obstacles | None:
     if value is None or isinstance(value, Obstacles):  # checked and in the plane already
         return value
     extent = 1.0 if bounds is None else float(max(bounds[1] - bounds[0], bounds[3] - bounds[2]))
+    if isinstance(value, np.ndarray) and not hasattr(value, "__geo_interface__"):
+        return _mask(value, surface)
     if callable(value) and not hasattr(value, "__geo_interface__"):
         rule = value if frame is None else (lambda x, y: value(*frame.from_plane(x, y)))
         obstacles = Obstacles("rule", rule=rule, workspace=extent)
@@ -151,6 +168,21 @@ def as_obstacles(value, bounds=None, frame=None) -> Obstacles | None:
                           "in the planner's coordinates, the raster's CRS?)", RMDijkstraWarning,
                           stacklevel=warning_level())
     return Obstacles("polygons", geometry=geometry, workspace=extent)
+
+
+def _mask(value: np.ndarray, surface) -> Obstacles:
+    """A boolean mask of a raster's cells as obstacles."""
+    if not callable(getattr(surface, "with_obstacle_cells", None)):
+        raise InvalidTypeError(f"{shown('obstacles')} as an array is a mask of a raster's cells: plan on a RasterSurface, "
+                               "or give polygons or a rule inside(x, y)")
+    from scipy.ndimage import label
+
+    masked = surface.with_obstacle_cells(value, "obstacles")
+    if not value.any():
+        raise InvalidValueError(f"{shown('obstacles')}: the mask marks no cell; give None for no obstacles")
+    obstacles = Obstacles("mask", masked=masked, count=int(label(value)[1]))
+    obstacles._unmasked = surface
+    return obstacles
 
 
 def _polygons(value):

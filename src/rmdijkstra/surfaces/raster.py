@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike
 from scipy.interpolate import RectBivariateSpline
 from scipy.ndimage import distance_transform_edt
 
-from .._validation import _short, choice
+from .._validation import _short, choice, shown
 from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
 from ..piecewise import cut_segments
 from .bspline import BicubicSpline, CellBases, CellPolynomials
@@ -240,10 +240,14 @@ class _Grid:
 
     def all_passable(self) -> "_Grid":
         """This grid with every cell passable, its fitted spline shared (its no-data keeps the filled heights)."""
+        return self.with_invalid(np.zeros_like(self.invalid))
+
+    def with_invalid(self, invalid: np.ndarray) -> "_Grid":
+        """This grid with ``invalid`` (ny, nx) as its no-data, its fitted spline shared (the heights unchanged)."""
         self._polynomials  # noqa: B018 - fitted here, so that the copy shares the fit
         twin = copy.copy(self)
-        twin.invalid = np.zeros_like(self.invalid)
-        twin.blocked_cells = np.zeros_like(self.blocked_cells)
+        twin.invalid = invalid
+        twin.blocked_cells = invalid[:-1, :-1] | invalid[1:, :-1] | invalid[:-1, 1:] | invalid[1:, 1:]
         twin.__dict__.pop("_blocked_below", None)
         return twin
 
@@ -461,6 +465,7 @@ class RasterSurface:
         invalid = missing | masked_out
         if invalid.all():
             raise InvalidValueError(f"elevation is no-data everywhere ({z.size} cells): nothing to plan on")
+        self._flips = (bool(xs[1] < xs[0]), bool(ys[1] < ys[0]), z.shape)  # how a mask as given is laid on the grid
         if xs[1] < xs[0]:  # columns running west: the grid is flipped to increasing x
             xs, z, missing, masked_out = xs[::-1], z[:, ::-1], missing[:, ::-1], masked_out[:, ::-1]
         if ys[1] < ys[0]:  # rows running south, as most rasters' do
@@ -605,6 +610,33 @@ class RasterSurface:
             return None
         grid = self._grid
         return self._twin(grid.all_passable())
+
+    def with_obstacle_cells(self, mask: np.ndarray, name: str = "obstacles") -> "RasterSurface":
+        """This raster with the cells ``mask`` marks impassable, as no-data is (their heights kept, the fit shared).
+
+        Parameters
+        ----------
+        mask : (rows, columns) bool array
+            Aligned with the elevation as it was given (rows and columns in its order, as ``mask=`` is).
+        name : str
+            The parameter to name in errors.
+        """
+        flip_x, flip_y, shape = self._flips
+        mask = np.asarray(mask)
+        if mask.dtype != bool:
+            raise InvalidValueError(f"{shown(name)} as a mask must be a boolean array (True on obstacle cells), got "
+                                    f"dtype {mask.dtype}")
+        if mask.shape != shape:
+            raise InvalidValueError(f"{shown(name)} as a mask must have the elevation's shape {shape}, got {mask.shape}")
+        if self.frame.geographic:
+            raise InvalidValueError(f"{shown(name)} as a mask needs a projected raster (this one is resampled from "
+                                    "lon/lat); give the obstacles as polygons in lon/lat instead")
+        cells = mask[:, ::-1] if flip_x else mask
+        cells = cells[::-1] if flip_y else cells
+        twin_grid = self._grid.with_invalid(self._grid.invalid | cells)
+        if twin_grid.blocked_cells.all():
+            raise InvalidValueError(f"{shown(name)} cover every cell of the raster: nothing to plan on")
+        return self._twin(twin_grid)
 
     def to_plane(self, x, y) -> tuple[np.ndarray, np.ndarray]:
         """Points in the raster's CRS (lon/lat for a geographic one) in the planner's plane."""
