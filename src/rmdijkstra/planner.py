@@ -871,7 +871,8 @@ class Planner(HoldsLock):
         return PlanResult(method=self.options.method, vertices=vertices, length=length, graph_cost=float(cost),
                           curve=curve, points=self.points, nodes=nodes, path_nodes=path, start=start, goal=goal,
                           bounds=self.bounds, options=self._options_dict(), diagnostics=diagnostics,
-                          timings=timings, seed=self.seed, surface=self.surface, **extra)
+                          timings=timings, seed=self.seed, surface=self.surface, obstacles=self.obstacles,
+                          slope_limit=self.slope_limit, **extra)
 
     def _options_dict(self) -> dict:
         options = self.options.as_dict()
@@ -933,6 +934,7 @@ class Planner(HoldsLock):
             options=self._options_dict(), diagnostics=diagnostics,
             timings={"search": done - began, "length": 0.0, "total": time.perf_counter() - began},
             error_estimate=found.error_estimate if found.drivable else math.inf, surface=self.surface,
+            obstacles=self.obstacles, slope_limit=self.slope_limit,
             smooth_curve=PolylineCurve(vertices),
         )
 
@@ -990,6 +992,7 @@ class Planner(HoldsLock):
             options=self._options_dict(), diagnostics=diagnostics,
             timings={"search": searched - began, "length": done - searched, "total": done - began},
             error_estimate=found.error_estimate, surface=self.surface, smooth_curve=smooth_curve,
+            obstacles=self.obstacles, slope_limit=self.slope_limit,
         )
 
     # -- distance fields -------------------------------------------------------------------------------------

@@ -54,6 +54,57 @@ def _title(result, letter: str) -> str:
     return f"({letter}) {label}: length {result.length:.6f}"
 
 
+#: How obstacles are filled and terrain too steep for the slope limit is hatched.
+OBSTACLE_COLOUR = "0.35"
+STEEP_HATCH = "////"
+# Grid points per side at which a rule's or a mask's obstacles and the steep terrain are drawn.
+_LIMIT_GRID = 300
+
+
+def draw_limits(result, ax, extent=None) -> dict:
+    """Fill ``result.obstacles`` and hatch where the straight climb is steeper than ``result.slope_limit``.
+
+    Polygons are drawn exactly; a rule, a raster mask and the steep terrain at a grid of
+    :data:`_LIMIT_GRID` points per side over ``extent`` (the plot's, by default).
+
+    Returns
+    -------
+    dict
+        The artists: ``"obstacles"`` and ``"steep"`` where drawn.
+    """
+    artists = {}
+    xmin, xmax, ymin, ymax = extent if extent is not None else _extent(result)
+    gx, gy = np.meshgrid(np.linspace(xmin, xmax, _LIMIT_GRID), np.linspace(ymin, ymax, _LIMIT_GRID))
+    obstacles = getattr(result, "obstacles", None)
+    if obstacles is not None and obstacles.kind == "polygons":
+        from matplotlib.patches import PathPatch
+        from matplotlib.path import Path
+
+        import shapely
+
+        rings = []
+        for polygon in shapely.get_parts(obstacles.geometry):
+            for ring in (polygon.exterior, *polygon.interiors):
+                rings.append(Path(np.asarray(ring.coords)[:, :2], closed=True))
+        patch = PathPatch(Path.make_compound_path(*rings), facecolor=OBSTACLE_COLOUR, edgecolor="black", lw=0.8,
+                          alpha=0.85, label=f"{obstacles.count} obstacle(s)", zorder=3)
+        artists["obstacles"] = ax.add_patch(patch)
+    elif obstacles is not None:
+        inside = obstacles.contains(gx, gy).astype(float)
+        artists["obstacles"] = ax.contourf(gx, gy, inside, levels=[0.5, 1.5], colors=[OBSTACLE_COLOUR], alpha=0.85,
+                                           zorder=3)
+    limit = getattr(result, "slope_limit", None)
+    if limit is not None and result.surface is not None:
+        passable = getattr(result.surface, "passable", None)
+        steep = limit.too_steep(result.surface, gx, gy) if passable is None else np.where(
+            passable(gx, gy), limit.too_steep(result.surface, np.where(passable(gx, gy), gx, xmin),
+                                              np.where(passable(gx, gy), gy, ymin)), False)
+        if steep.any():
+            artists["steep"] = ax.contourf(gx, gy, steep.astype(float), levels=[0.5, 1.5], colors="none",
+                                           hatches=[STEEP_HATCH], zorder=2)
+    return artists
+
+
 def plot_surface_path(result, ax=None, *, resolution: int = 80, title: str | None = None, reference=None):
     """The 3-D surface with the path's lift (the preimage of the polyline) on it.
 
@@ -128,7 +179,7 @@ def plot_plane_path(
     -------
     dict
         The artists: ``"filled"``, ``"contours"``, ``"samples"``, ``"path"``, ``"start"``, ``"goal"``,
-        and ``"colorbar"`` and ``"reference"`` where drawn.
+        and ``"colorbar"``, ``"reference"``, ``"obstacles"`` and ``"steep"`` (:func:`draw_limits`) where drawn.
     """
     if ax is None:
         import matplotlib.pyplot as plt
@@ -150,6 +201,7 @@ def plot_plane_path(
         (artists["reference"],) = ax.plot(*reference.vertices.T, color="navy", lw=0.9,
                                           label=f"{_METHOD_LABELS.get(reference.method, reference.method)} "
                                           f"{reference.length:.6f}")
+    artists.update(draw_limits(result, ax))
     artists["start"] = ax.scatter(*result.start, color="black", marker="o", s=40, zorder=5, label="start")
     artists["goal"] = ax.scatter(*result.goal, color="black", marker="*", s=120, zorder=5, label="goal")
     ax.set_aspect("equal")
@@ -502,6 +554,7 @@ def plot_raster_map(result, ax=None):
     shade[np.isnan(z)] = to_rgba(_NO_DATA_COLOUR)
     xmin, xmax, ymin, ymax = surface.bounds
     ax.imshow(shade, origin="lower", extent=(xmin, xmax, ymin, ymax), interpolation="nearest")
+    draw_limits(result, ax, (xmin, xmax, ymin, ymax))
     ax.plot(result.vertices[:, 0], result.vertices[:, 1], color="crimson", lw=2.0, label=result.method)
     ax.plot(*result.vertices[0], "o", color="white", mec="black", label="start")
     ax.plot(*result.vertices[-1], "*", color="gold", mec="black", ms=12, label="goal")

@@ -32,12 +32,13 @@ def _picklable(value) -> bool:
 
 
 class _DropsUnpicklableSurface:
-    """Pickling support: the ``surface`` field is kept only when it pickles."""
+    """Pickling support: the ``surface`` and ``obstacles`` fields are kept only where they pickle."""
 
     def __getstate__(self):
         state = dict(self.__dict__)
-        if state.get("surface") is not None and not _picklable(state["surface"]):
-            state["surface"] = None
+        for name in ("surface", "obstacles"):  # a user's lambda does not pickle
+            if state.get(name) is not None and not _picklable(state[name]):
+                state[name] = None
         return state
 
     def __setstate__(self, state):
@@ -121,6 +122,10 @@ class PlanResult(_DropsUnpicklableSurface):
     surface : Surface or None
         The surface planned on (for plotting); None after unpickling a
         surface that does not pickle.
+    obstacles : Obstacles or None
+        The obstacles kept out of (plots fill them); None after unpickling a rule that does not pickle.
+    slope_limit : SlopeLimit or None
+        The slope limit kept to (plots hatch the terrain too steep to climb straight).
     """
 
     method: str
@@ -141,6 +146,8 @@ class PlanResult(_DropsUnpicklableSurface):
     error_estimate: float | None = None
     smooth_curve: Any = field(default=None, repr=False)
     surface: Any = field(default=None, repr=False)
+    obstacles: Any = field(default=None, repr=False)
+    slope_limit: Any = field(default=None, repr=False)
 
     @property
     def samples(self) -> int:
