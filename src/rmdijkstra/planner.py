@@ -914,7 +914,8 @@ class Planner(HoldsLock):
         done = time.perf_counter()
         converged = found.drivable and found.error_estimate <= options.rtol
         if not found.drivable:
-            reason = "some steep stretch could not be zig-zagged within the limit; the path breaks it there"
+            reason = ("some steep stretch could not be zig-zagged within the limit: the result is the lattice path of "
+                      "edges within it, unrefined")
         elif not converged:
             reason = (f"the switchback lengths on lattices of {options.resolution} and {found.resolution} points per "
                       f"side, and the legs' excess over them, give {found.error_estimate:.2g} (relative), above rtol "
@@ -933,7 +934,7 @@ class Planner(HoldsLock):
             nodes=np.vstack([start, goal]), path_nodes=np.array([0, 1]), start=start, goal=goal, bounds=self.bounds,
             options=self._options_dict(), diagnostics=diagnostics,
             timings={"search": done - began, "length": 0.0, "total": time.perf_counter() - began},
-            error_estimate=found.error_estimate if found.drivable else math.inf, surface=self.surface,
+            error_estimate=found.error_estimate if found.drivable else math.inf, surface=self.surface,  # inf: unknown
             obstacles=self.obstacles, slope_limit=self.slope_limit,
             smooth_curve=PolylineCurve(vertices),
         )

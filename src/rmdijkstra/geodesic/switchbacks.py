@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
-from ..costs import SegmentCost, _blocked
+from ..costs import SegmentCost, SurfaceLengthCost, _blocked
 from ..limits._along import points_along
 from ..metric import gauss_legendre, polyline_length
 from ..roadmap.graphs import lattice_points
@@ -46,6 +46,8 @@ __all__ = ["SwitchbackCost", "SwitchbackPath", "find_switchback_path", "finsler_
 
 #: Gauss-Legendre nodes per segment of the F-length (F has kinks where a segment turns steep: a few suffice).
 F_QUADRATURE = 8
+#: Gauss-Legendre order of the fallback lattice of edges within the limit (the graph methods' default).
+LATTICE_QUADRATURE = 16
 #: The lattice's stencil: 32 directions, so that a lattice path can follow the limit's cone closely.
 SWITCHBACK_STENCIL = 32
 #: A switchback's legs are at most this fraction of the lattice spacing long (its zig-zag stays that narrow).
@@ -55,6 +57,8 @@ _REALISE_TRIES = 8
 # How much gentler than the limit each try aims, relative to its tangent: exactly at it (exact on a plane),
 # then 1e-9, 1e-8, ... (a curved surface's legs vary in slope along them).
 _EASES = (0.0,) + tuple(10.0 ** -k for k in range(9, 9 - _REALISE_TRIES + 1, -1))
+# A piece no zig-zag passes is halved, and each half laid on its own, this many times at most.
+_SPLIT_DEPTH = 6
 # The polish rounds F's kink off by these widths (relative to each segment's plane length), in turn.
 _SMOOTHINGS = (1e-1, 1e-2, 1e-3, 1e-4, 0.0)
 # L-BFGS-B's stopping rule on the F-length (relative), and its iterations.
@@ -138,7 +142,8 @@ class SwitchbackPath:
     lattice_length : float
         The coarser lattice path's F-length.
     drivable : bool
-        Whether every edge passed the slope check (False: some could not be zig-zagged to pass).
+        Whether the switchbacks passed the slope check everywhere; where they did not, ``vertices`` is the
+        lattice path of edges within the limit instead (drivable, not refined).
     """
 
     vertices: np.ndarray
@@ -151,9 +156,8 @@ class SwitchbackPath:
     drivable: bool
 
 
-def _lattice_path(surface, start, goal, bounds, limit, resolution, obstacles):
-    """The F-shortest lattice path from start to goal: ((m, 2) vertices, its F-length), or None if disconnected."""
-    cost = SwitchbackCost(surface, limit, obstacles)
+def _lattice_path(cost, start, goal, bounds, resolution):
+    """The ``cost``-shortest lattice path from start to goal: ((m, 2) vertices, its cost), or None if disconnected."""
     nodes = lattice_points(bounds, resolution)
     roadmap = build_roadmap(nodes, "lattice", cost, resolution=resolution, stencil=SWITCHBACK_STENCIL, bounds=bounds)
     connections = roadmap.connect(np.vstack([start, goal]))
@@ -302,14 +306,30 @@ def _passes(chain, surface, limit, bounds, probe) -> bool:
     return (blocked is None or not blocked.any()) and bool(limit.allowed(surface, chain[:-1], chain[1:])[0].all())
 
 
-def _laid(a, b, surface, limit, leg, bounds, probe):
-    """Switchbacks from ``a`` to ``b`` that pass the slope check, (k, 2) after ``a``; None where none was found."""
+def _laid(a, b, surface, limit, leg, bounds, probe, depth: int = 0):
+    """Switchbacks from ``a`` to ``b`` that pass the slope check, (k, 2) after ``a``; None where none was found.
+
+    Where no zig-zag of the whole piece passes (it climbs, then descends: over a ridge), each half is laid
+    on its own, down to :data:`_SPLIT_DEPTH` halvings.
+    """
     for ease in _EASES:
         trial = _switchbacks(a, b, surface, limit, ease, leg)
         if trial is not None and _passes(np.vstack([a, trial]), surface, limit, bounds, probe):
             return trial
         leg *= 0.5
-    return None
+    if depth >= _SPLIT_DEPTH:
+        return None
+    middle = 0.5 * (a + b)
+    halves = []
+    for lo, hi in ((a, middle), (middle, b)):
+        if limit.allowed(surface, lo[None], hi[None])[0][0]:
+            halves.append(hi[None])
+            continue
+        half = _laid(lo, hi, surface, limit, LEG_FRACTION * float(np.hypot(*(hi - lo))) * 4, bounds, probe, depth + 1)
+        if half is None:
+            return None
+        halves.append(half)
+    return np.vstack(halves)
 
 
 def _drivable(vertices, surface, limit, spacing, bounds, obstacles):
@@ -366,7 +386,7 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
     polished = []
     lattice_length = None
     for points_per_side in (resolution, 2 * resolution - 1):
-        found = _lattice_path(surface, start, goal, bounds, limit, points_per_side, obstacles)
+        found = _lattice_path(SwitchbackCost(surface, limit, obstacles), start, goal, bounds, points_per_side)
         if found is None:
             return None
         vertices, value = found
@@ -378,6 +398,11 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
     (_, coarse), (fine_vertices, fine) = polished
     spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (2 * resolution - 2)
     vertices, legs, drivable = _drivable(fine_vertices, surface, limit, spacing, bounds, obstacles)
+    if not drivable:  # the lattice of edges within the limit: drivable by construction, a candidate to return
+        straight = _lattice_path(SurfaceLengthCost(surface, LATTICE_QUADRATURE, obstacles, limit), start, goal,
+                                 bounds, 2 * resolution - 1)
+        if straight is not None:
+            vertices, legs = straight[0], 0
     length = polyline_length(surface, vertices)
     error = abs(coarse - fine) / fine + max(length - fine, 0.0) / fine
     return SwitchbackPath(vertices=vertices, length=length, finsler_length=fine, error_estimate=error,

@@ -1,0 +1,263 @@
+"""Robot limits: every method with a disc obstacle and with slope limits, and a 1000^2 raster with 100 obstacles.
+
+One run prints three tables:
+
+1. **The paper's scenarios with a disc obstacle** (radius 1, centred on the
+   middle of the unconstrained geodesic, so that it blocks it): each method's
+   length against the reference, whether it keeps out of the disc, its time,
+   and its time against the same run without the disc (target: at most 2x).
+   The reference is the geodesic on the scenario sampled as a raster with the
+   disc's cells masked (bicubic, 241^2 cells: the geodesic round polygons is
+   not built yet), and the rm-dijkstra lattice of 257^2 nodes (32 directions)
+   beside it.
+2. **The paper's scenarios with slope limits of 10, 20 and 30 degrees**: each
+   method's length against the constrained geodesic (switchbacks where the
+   limit binds), the steepest climb and descent along its path measured at
+   2001 points per edge, and its time. The closed-form row: an inclined plane of
+   30 degrees under a 20 degree limit, whose bound is dz / sin(20 deg).
+3. **A 1000^2 raster with 100 polygon obstacles** (bench_dem's synthetic 5 km
+   terrain, seed 0; discs and squares of 30-120 m): the lattice on the cells with
+   and without the obstacles (polygons, tested exactly), with a 10 degree limit too;
+   the geodesic with the obstacles as a raster mask; and scikit-image's
+   ``MCP_Geometric`` on the same cells with isotropic per-cell costs
+   ``sqrt(1 + |grad z|^2)``, infinite on obstacle cells and on cells steeper
+   than the limit, its path measured on the same surface.
+
+Run: ``python benchmarks/bench_limits.py [slopes,discs,raster]`` (about five
+minutes; needs the ``bench`` extra for scikit-image).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+import rmdijkstra
+from rmdijkstra.metric import polyline_length
+
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_dem import EXTENT, synthetic  # noqa: E402
+
+SCENARIOS = ("one-peak", "three-peaks", "four-peaks")
+DISC_RADIUS = 1.0
+REFERENCE_CELLS = 241
+SLOPES = (10, 20, 30)
+METHODS = (("rm-dijkstra", {}), ("rm-astar", {}), ("dijkstra", {}), ("astar", {}),
+           ("rm-dijkstra", {"graph": "knn", "samples": 2000}),
+           ("rm-dijkstra", {"graph": "lattice", "resolution": 65, "stencil": 32}))
+SEED = 0
+DENSE = 2001
+OBSTACLE_COUNT = 100
+RASTER_LIMIT = 10.0
+RASTER_ENDS = ((0.05, 0.05), (0.95, 0.9))
+
+
+def label(method: str, options: dict) -> str:
+    graph = options.get("graph")
+    if graph == "lattice":
+        return f"{method} lattice {options['resolution']}^2/{options['stencil']}"
+    return f"{method} {graph} {options['samples']}" if graph else f"{method} (paper)"
+
+
+def timed(function):
+    began = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        value = function()
+    return value, time.perf_counter() - began
+
+
+def steepest(surface, vertices) -> tuple[float, float]:
+    """The steepest climb and descent along a polyline, degrees, from the gradient at DENSE points per edge."""
+    climb = descent = 0.0
+    t = np.linspace(0, 1, DENSE)[:, None]
+    for a, b in zip(vertices[:-1], vertices[1:]):  # the path's edges: a reference check, not the method
+        d = b - a
+        if not np.any(d):
+            continue
+        p = a + t * d
+        gx, gy = surface.gradient(p[:, 0], p[:, 1])
+        g = (gx * d[0] + gy * d[1]) / np.hypot(*d)
+        climb, descent = max(climb, float(g.max())), max(descent, float(-g.min()))
+    return math.degrees(math.atan(climb)), math.degrees(math.atan(descent))
+
+
+def plan(s, method, options, **limits):
+    options = dict(options)
+    if "samples" not in options and options.get("graph") != "lattice" and method != "geodesic":
+        options.setdefault("rng", SEED)
+    elif "samples" in options:
+        options["rng"] = SEED
+    return timed(lambda: rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method=method, **options,
+                                         **limits))
+
+
+def disc_reference(s, disc):
+    """The geodesic round the disc's cells on the scenario sampled as a bicubic raster."""
+    xmin, xmax, ymin, ymax = s.bounds
+    x, y = np.linspace(xmin, xmax, REFERENCE_CELLS), np.linspace(ymin, ymax, REFERENCE_CELLS)
+    X, Y = np.meshgrid(x, y)
+    dem = rmdijkstra.RasterSurface(s.surface.height(X, Y), x=x, y=y)
+    import shapely
+
+    mask = shapely.contains_xy(disc.buffer(0.5 * (x[1] - x[0])), X, Y)  # every cell the disc reaches
+    return timed(lambda: rmdijkstra.plan(dem, s.start, s.goal, method="geodesic", obstacles=mask))
+
+
+def disc_table() -> None:
+    from shapely.geometry import Point
+
+    print("\n## 1. The paper's scenarios with a disc obstacle (radius 1 on the free geodesic's middle)\n")
+    print("| scenario | method | length | vs reference | keeps out | time | x without disc |")
+    print("|---|---|---:|---:|:-:|---:|---:|")
+    for name in SCENARIOS:
+        s = rmdijkstra.scenario(name)
+        free = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic")
+        disc = Point(*free.smooth_curve(np.array([0.5]))[0]).buffer(DISC_RADIUS, quad_segs=64)
+        reference, seconds = disc_reference(s, disc)
+        lattice, lattice_seconds = plan(s, "rm-dijkstra", {"graph": "lattice", "resolution": 257, "stencil": 32},
+                                        obstacles=disc)
+        best = min(reference.length, lattice.length)
+        print(f"| {name} | reference: geodesic round the masked cells ({REFERENCE_CELLS}^2) | {reference.length:.6f} | "
+              f"{reference.length / best - 1:+.2e} | yes | {seconds:.2f} s | |")
+        for method, options in (*METHODS, ("rm-dijkstra", {"graph": "lattice", "resolution": 257, "stencil": 32})):
+            without, plain = plan(s, method, options)
+            result, took = plan(s, method, options, obstacles=disc)
+            import shapely
+
+            lines = shapely.linestrings(np.stack([result.vertices[:-1], result.vertices[1:]], axis=1))
+            keeps_out = not shapely.relate_pattern(lines, disc, "T********").any()
+            print(f"| {name} | {label(method, options)} | {result.length:.6f} | {result.length / best - 1:+.2e} | "
+                  f"{'yes' if keeps_out else 'NO'} | {took:.2f} s | {took / plain:.2f} |")
+
+
+def slope_table() -> None:
+    print("\n## 2. Slope limits: each method against the constrained geodesic\n")
+    print("| case | limit | method | length | vs geodesic | steepest climb / descent | within | time |")
+    print("|---|---:|---|---:|---:|---|:-:|---:|")
+    tan30 = math.tan(math.radians(30))
+    cases = [(name, rmdijkstra.scenario(name)) for name in SCENARIOS]
+    for name, s in cases:
+        for limit in SLOPES:
+            geodesic, seconds = plan(s, "geodesic", {}, max_slope=limit)
+            climb, descent = steepest(s.surface, geodesic.vertices)
+            binding = geodesic.diagnostics["slope_limit"]
+            print(f"| {name} | {limit} | geodesic ({binding}, estimate {geodesic.error_estimate:.1e}) | "
+                  f"{geodesic.length:.6f} | | {climb:.3f} / {descent:.3f} | "
+                  f"{'yes' if max(climb, descent) <= limit + 1e-7 else 'NO'} | {seconds:.2f} s |")
+            for method, options in METHODS:
+                try:
+                    result, took = plan(s, method, options, max_slope=limit)
+                except rmdijkstra.NoPathError:
+                    print(f"| {name} | {limit} | {label(method, options)} | no path | | | | |")
+                    continue
+                climb, descent = steepest(s.surface, result.vertices)
+                print(f"| {name} | {limit} | {label(method, options)} | {result.length:.6f} | "
+                      f"{result.length / geodesic.length - 1:+.2e} | {climb:.3f} / {descent:.3f} | "
+                      f"{'yes' if max(climb, descent) <= limit + 1e-7 else 'NO'} | {took:.2f} s |")
+    expression = f"{tan30!r} * x"
+    bound = 10 * tan30 / math.sin(math.radians(20))
+    result, took = timed(lambda: rmdijkstra.plan(expression, (0, 0), (10, 0), bounds=(0, 10, -5, 5),
+                                                 method="geodesic", max_slope=20))
+    climb, _ = steepest(rmdijkstra.surfaces.as_surface(expression), result.vertices[:200])
+    print(f"| 30 deg plane, closed form dz/sin(20 deg) = {bound:.9f} | 20 | geodesic | {result.length:.9f} | "
+          f"{result.length / bound - 1:+.1e} | {climb:.6f} / 0 | {'yes' if climb <= 20 + 1e-7 else 'NO'} | "
+          f"{took:.2f} s |")
+
+
+def random_obstacles(rng):
+    """OBSTACLE_COUNT discs and squares of 30-120 m over the synthetic terrain, clear of its ends."""
+    from shapely.geometry import Point, box
+
+    ends = [np.array(end) * EXTENT for end in RASTER_ENDS]
+    shapes = []
+    while len(shapes) < OBSTACLE_COUNT:  # a hundred shapes, drawn one by one
+        cx, cy = rng.uniform(0, EXTENT, 2)
+        size = rng.uniform(30, 120)
+        if min(np.hypot(cx - e[0], cy - e[1]) for e in ends) < 3 * size:
+            continue
+        shape = Point(cx, cy).buffer(size) if rng.random() < 0.5 else box(cx - size, cy - size, cx + size, cy + size)
+        shapes.append(shape)
+    return shapes
+
+
+def raster_table() -> None:
+    import shapely
+    from skimage.graph import MCP_Geometric
+
+    print(f"\n## 3. A 1000^2 raster ({EXTENT / 1000:g} km) with {OBSTACLE_COUNT} polygon obstacles\n")
+    x, y, z = synthetic(1000)
+    dem = rmdijkstra.RasterSurface(z, x=x, y=y)
+    # The ends on the cell centres nearest the fractions RASTER_ENDS of the extent.
+    start, goal = ((float(dem.x[np.abs(dem.x - fx * EXTENT).argmin()]), float(dem.y[np.abs(dem.y - fy * EXTENT).argmin()]))
+                   for fx, fy in RASTER_ENDS)
+    shapes = random_obstacles(np.random.default_rng(SEED))
+    union = shapely.union_all(shapes)
+    X, Y = np.meshgrid(dem.x, dem.y)
+    spacing = float(dem.x[1] - dem.x[0])
+    mask = shapely.contains_xy(union.buffer(0.5 * spacing), X, Y)
+    gy, gx = np.gradient(z, spacing)
+    steep = np.hypot(gx, gy) > math.tan(math.radians(RASTER_LIMIT))
+    print("| method | obstacles | limit | length | vs geodesic | keeps out | steepest | time | x without |")
+    print("|---|---|---:|---:|---:|:-:|---:|---:|---:|")
+    rows = []
+    free, plain = timed(lambda: rmdijkstra.plan(dem, start, goal, graph="lattice"))
+    rows.append(("rm-dijkstra, lattice on the cells", "none", "-", free, plain, None))
+    polygons, took = timed(lambda: rmdijkstra.plan(dem, start, goal, graph="lattice", obstacles=shapes))
+    rows.append(("rm-dijkstra, lattice on the cells", f"{OBSTACLE_COUNT} polygons", "-", polygons, took, plain))
+    limited, took = timed(lambda: rmdijkstra.plan(dem, start, goal, graph="lattice", obstacles=shapes,
+                                                  max_slope=RASTER_LIMIT))
+    rows.append(("rm-dijkstra, lattice on the cells", f"{OBSTACLE_COUNT} polygons", RASTER_LIMIT, limited, took,
+                 None))
+    free_geodesic, plain_geodesic = timed(lambda: rmdijkstra.plan(dem, start, goal, method="geodesic"))
+    geodesic, took = timed(lambda: rmdijkstra.plan(dem, start, goal, method="geodesic", obstacles=mask))
+    rows.append(("geodesic", "the polygons' cells (mask)", "-", geodesic, took, plain_geodesic))
+    # scikit-image: isotropic per-cell costs, infinite on obstacle and too-steep cells.
+    costs = np.sqrt(1 + gx**2 + gy**2)
+    costs[mask | steep] = np.inf
+    index = lambda p: (int(np.abs(dem.y - p[1]).argmin()), int(np.abs(dem.x - p[0]).argmin()))  # noqa: E731
+    began = time.perf_counter()
+    mcp = MCP_Geometric(costs, fully_connected=True, sampling=(spacing, spacing))
+    mcp.find_costs([index(start)], [index(goal)])
+    cells = np.array(mcp.traceback(index(goal)))
+    mcp_seconds = time.perf_counter() - began
+    mcp_vertices = np.column_stack([dem.x[cells[:, 1]], dem.y[cells[:, 0]]])
+    mcp_length = polyline_length(dem, mcp_vertices)
+    reference = geodesic.length
+    for name, kind, limit, result, seconds, without in rows:
+        lines = shapely.linestrings(np.stack([result.vertices[:-1], result.vertices[1:]], axis=1))
+        keeps_out = not shapely.relate_pattern(lines, union, "T********").any() if kind != "none" else True
+        climb, descent = steepest(dem, result.vertices)
+        print(f"| {name} | {kind} | {limit} | {result.length:.1f} m | {result.length / reference - 1:+.2e} | "
+              f"{'yes' if keeps_out else 'NO'} | {max(climb, descent):.2f} deg | {seconds:.2f} s | "
+              f"{'' if without is None else f'{seconds / without:.2f}'} |")
+    lines = shapely.linestrings(np.stack([mcp_vertices[:-1], mcp_vertices[1:]], axis=1))
+    keeps_out = not shapely.relate_pattern(lines, union, "T********").any()
+    climb, descent = steepest(dem, mcp_vertices)
+    print(f"| scikit-image MCP_Geometric (per-cell costs) | the polygons' cells | {RASTER_LIMIT} | {mcp_length:.1f} m | "
+          f"{mcp_length / reference - 1:+.2e} | {'yes' if keeps_out else 'NO'} | {max(climb, descent):.2f} deg | "
+          f"{mcp_seconds:.2f} s | |")
+    print(f"\nThe geodesic without obstacles: {free_geodesic.length:.1f} m in {plain_geodesic:.2f} s.")
+
+
+TABLES = {"slopes": lambda: slope_table(), "discs": lambda: disc_table(), "raster": lambda: raster_table()}
+
+
+def main() -> None:
+    """All three tables, or those named on the command line (``slopes,discs,raster``)."""
+    chosen = sys.argv[1].split(",") if len(sys.argv) > 1 else list(TABLES)
+    unknown = [name for name in chosen if name not in TABLES]
+    if unknown:
+        sys.exit(f"bench_limits.py: unknown table {unknown[0]!r}; choose from {', '.join(TABLES)}")
+    print(f"rmdijkstra {rmdijkstra.__version__}, numpy {np.__version__}")
+    for name in chosen:
+        TABLES[name]()
+
+
+if __name__ == "__main__":
+    main()
