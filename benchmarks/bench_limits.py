@@ -224,10 +224,11 @@ def raster_table() -> None:
     began = time.perf_counter()
     mcp = MCP_Geometric(costs, fully_connected=True, sampling=(spacing, spacing))
     mcp.find_costs([index(start)], [index(goal)])
-    cells = np.array(mcp.traceback(index(goal)))
+    try:
+        cells = np.array(mcp.traceback(index(goal)))
+    except ValueError:  # the cells too steep (every way, per cell) wall the goal off
+        cells = None
     mcp_seconds = time.perf_counter() - began
-    mcp_vertices = np.column_stack([dem.x[cells[:, 1]], dem.y[cells[:, 0]]])
-    mcp_length = polyline_length(dem, mcp_vertices)
     reference = geodesic.length
     for name, kind, limit, result, seconds, without in rows:
         lines = shapely.linestrings(np.stack([result.vertices[:-1], result.vertices[1:]], axis=1))
@@ -236,6 +237,13 @@ def raster_table() -> None:
         print(f"| {name} | {kind} | {limit} | {result.length:.1f} m | {result.length / reference - 1:+.2e} | "
               f"{'yes' if keeps_out else 'NO'} | {max(climb, descent):.2f} deg | {seconds:.2f} s | "
               f"{'' if without is None else f'{seconds / without:.2f}'} |")
+    if cells is None:
+        print(f"| scikit-image MCP_Geometric (per-cell costs) | the polygons' cells | {RASTER_LIMIT} | no path: the "
+              f"cells steeper than {RASTER_LIMIT:g} deg wall the goal off | | | | {mcp_seconds:.2f} s | |")
+        print(f"\nThe geodesic without obstacles: {free_geodesic.length:.1f} m in {plain_geodesic:.2f} s.")
+        return
+    mcp_vertices = np.column_stack([dem.x[cells[:, 1]], dem.y[cells[:, 0]]])
+    mcp_length = polyline_length(dem, mcp_vertices)
     lines = shapely.linestrings(np.stack([mcp_vertices[:-1], mcp_vertices[1:]], axis=1))
     keeps_out = not shapely.relate_pattern(lines, union, "T********").any()
     climb, descent = steepest(dem, mcp_vertices)
