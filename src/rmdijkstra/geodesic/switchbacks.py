@@ -234,14 +234,12 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing):
 
         at = minimize(objective, at, jac=True, method="L-BFGS-B", bounds=box,
                       options={"ftol": _POLISH_FTOL, "gtol": 0.0, "maxiter": _POLISH_ITERATIONS}).x
-    found = type("Found", (), {"x": at})
-    polished = np.vstack([dense[:1], found.x.reshape(-1, 2), dense[-1:]])
+    polished = np.vstack([dense[:1], at.reshape(-1, 2), dense[-1:]])
     probe = SwitchbackCost(surface, limit, obstacles)
     blocked = _blocked(probe, polished[:-1], polished[1:])
     if blocked is not None and blocked.any():
         return dense
-    before = _f_length_and_gradient(dense, surface, limit)[0]
-    return polished if _f_length_and_gradient(polished, surface, limit)[0] <= before else dense
+    return polished if _f_length(polished, surface, limit) <= _f_length(dense, surface, limit) else dense
 
 
 def _f_length(vertices, surface, limit) -> float:

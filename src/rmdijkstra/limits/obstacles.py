@@ -48,9 +48,9 @@ class Obstacles:
     """
 
     def __init__(self, kind: str, *, geometry=None, rule=None, workspace: float = 1.0, masked=None,
-                 count: int | None = None) -> None:
+                 unmasked=None, count: int | None = None) -> None:
         self.kind, self.geometry, self._rule, self._workspace = kind, geometry, rule, workspace
-        self.masked = masked
+        self.masked, self._unmasked = masked, unmasked
         if kind == "mask":
             self.count = count
         elif geometry is not None:
@@ -180,9 +180,7 @@ def _mask(value: np.ndarray, surface) -> Obstacles:
     masked = surface.with_obstacle_cells(value, "obstacles")
     if not value.any():
         raise InvalidValueError(f"{shown('obstacles')}: the mask marks no cell; give None for no obstacles")
-    obstacles = Obstacles("mask", masked=masked, count=int(label(value)[1]))
-    obstacles._unmasked = surface
-    return obstacles
+    return Obstacles("mask", masked=masked, unmasked=surface, count=int(label(value)[1]))
 
 
 def _polygons(value):
