@@ -196,9 +196,23 @@ def test_samples_are_drawn_outside_the_obstacles():
     assert not as_obstacles(WALL).contains(planner.points[:, 0], planner.points[:, 1]).any()
 
 
-def test_the_geodesic_refuses_obstacles_until_it_can_keep_out_of_them():
-    with pytest.raises(InvalidValueError, match="obstacles are not yet supported by method='geodesic'"):
-        rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, method="geodesic", obstacles=WALL)
+def test_the_geodesic_round_a_wall_is_the_exact_path():
+    result = rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, method="geodesic", obstacles=WALL)
+    assert result.length == pytest.approx(round_the_wall_exactly(), rel=1e-12)
+    assert result.diagnostics["converged"]
+    assert [next(iter(c.values())) for c in result.diagnostics["contacts"]] in ([(4.0, 2.0), (6.0, 2.0)],
+                                                                                 [(4.0, 8.0), (6.0, 8.0)])
+
+
+def test_the_geodesic_refuses_rules_and_polygons_over_no_data_by_name():
+    with pytest.raises(InvalidValueError, match="obstacles given as a rule .* have no boundary"):
+        rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, method="geodesic",
+                        obstacles=lambda x, y: (x - 5) ** 2 + (y - 5) ** 2 < 1)
+    holes = np.zeros((11, 11), bool)
+    holes[0, 0] = True
+    dem = rmdijkstra.RasterSurface(np.zeros((11, 11)), x=np.arange(11.0), y=np.arange(11.0), mask=holes)
+    with pytest.raises(InvalidValueError, match="obstacles as polygons on a raster with no-data"):
+        rmdijkstra.plan(dem, (1, 5), (9, 5), method="geodesic", obstacles=WALL)
 
 
 def test_on_a_geographic_raster_obstacles_are_in_longitude_and_latitude():
@@ -240,12 +254,18 @@ def test_cli_plans_round_the_obstacles_in_a_geojson_file(run, wall_file):
     assert result["length"] >= round_the_wall_exactly() * (1 - 1e-12)
 
 
+def test_cli_plans_the_geodesic_round_the_obstacles_in_a_geojson_file(run, wall_file):
+    status, out, _ = run([*PLANE, "--start", "1,5", "--goal", "9,5", "--method", "geodesic",
+                          "--obstacles", wall_file, "--json"])
+    assert status == 0
+    assert json.loads(out)["length"] == pytest.approx(round_the_wall_exactly(), rel=1e-12)
+
+
 @pytest.mark.parametrize("content, extra, match", [
     (None, [], "--obstacles '.*missing.geojson': cannot read it"),
     ("{bad", [], "--obstacles '.*': not a GeoJSON file"),
     (json.dumps({"type": "Point", "coordinates": [1, 1]}), [], "--obstacles: Point has no area"),
     ("wall", ["--start", "5,5"], r"--start \(5.0, 5.0\) is inside an obstacle"),
-    ("wall", ["--method", "geodesic"], "--obstacles are not yet supported by method='geodesic'"),
 ])
 def test_cli_bad_obstacles_are_one_line_naming_the_flag(run, tmp_path, wall_file, content, extra, match):
     path = wall_file if content == "wall" else str(tmp_path / "missing.geojson")

@@ -130,6 +130,21 @@ def plane_obstacles(surface: Surface, bounds, value):
     return as_obstacles(value, bounds, frame if frame is not None and frame.geographic else None, surface)
 
 
+def _check_geodesic_obstacles(obstacles, surface) -> None:
+    """Refuse the obstacles the geodesic cannot go round exactly: a rule (it has no boundary to follow),
+    and polygons on a raster with no-data or a mask (one kind of boundary at a time)."""
+    if obstacles is None or obstacles.kind == "mask":
+        return
+    if obstacles.kind == "rule":
+        raise InvalidValueError(f"{shown('obstacles')} given as a rule inside(x, y) have no boundary that "
+                                "method='geodesic' can go round; give them as polygons (shapely or GeoJSON) or "
+                                "as a raster mask, or plan with a graph method")
+    if getattr(surface, "without_no_data", None) is not None:
+        raise InvalidValueError(f"{shown('obstacles')} as polygons on a raster with no-data (or a mask) are not "
+                                "supported by method='geodesic'; give them as a mask of the raster's cells "
+                                "(mask | obstacle cells), or plan with a graph method")
+
+
 def check_outside(obstacles, point: np.ndarray, given, name: str) -> np.ndarray:
     """``point`` (2,), the plane point of the ``given`` query point ``name``, unless it is inside an obstacle."""
     if obstacles is not None and obstacles.contains(point[:1], point[1:])[0]:
@@ -372,9 +387,8 @@ class Planner(HoldsLock):
         if self.obstacles is not None and self.obstacles.kind == "mask":
             # The mask's cells are impassable terrain, as no-data is: every method keeps out of them exactly.
             self.surface = self.obstacles.masked
-        if self.obstacles is not None and self.obstacles.kind != "mask" and options.info.search == "geodesic":
-            raise InvalidValueError(f"{shown('obstacles')} are not yet supported by method='geodesic' (its refinement "
-                                    "would not keep out of them); plan with a graph method, or without obstacles")
+        if options.info.search == "geodesic":
+            _check_geodesic_obstacles(self.obstacles, self.surface)
         # The lattice that resolves the terrain's own scale of variation: the geodesic's first lattice (unless
         # the user chose one), and what sets how far apart two corridors must lie to be distinct.
         self._feature_resolution = None
@@ -385,6 +399,9 @@ class Planner(HoldsLock):
             if round_no_data:  # and the passages between no-data
                 self._feature_resolution = max(self._feature_resolution,
                                                passage_resolution(self.surface, self.bounds, MAX_RESOLUTION))
+            if self.obstacles is not None and self.obstacles.kind == "polygons":  # ... or between obstacles
+                self._feature_resolution = max(self._feature_resolution,
+                                               self.obstacles.passage_resolution(self.bounds, MAX_RESOLUTION))
             if resolution is None:
                 options = options.resolved(resolution=max(options.resolution, self._feature_resolution))
         self.seed = None
@@ -944,7 +961,7 @@ class Planner(HoldsLock):
         options = self.options
         found = find_geodesic(self.surface, start, goal, self.bounds, self._lattice_at,
                               resolution=options.resolution, rtol=options.rtol,
-                              feature_resolution=self._feature_resolution)
+                              feature_resolution=self._feature_resolution, obstacles=self.obstacles)
         searched = time.perf_counter()
         if found is None:
             if self.slope_limit is not None:
@@ -958,9 +975,9 @@ class Planner(HoldsLock):
             # Constant speed: even steps in t are even steps along the curve.
             t = np.linspace(0.0, 1.0, _LIFT_DENSITY * _GEODESIC_VERTICES * options.curve_points + 1)
             t_vertices = t[::_LIFT_DENSITY]
-            if getattr(self.surface, "without_no_data", None) is not None:
-                # Its elements' ends are vertices too: among them its corners and edges' ends round no-data,
-                # which chords past them would cut.
+            if getattr(self.surface, "without_no_data", None) is not None or self.obstacles is not None:
+                # Its elements' ends are vertices too: among them its corners and edges' ends round no-data
+                # and obstacles, which chords past them would cut.
                 t, t_vertices = np.union1d(t, found.curve.breaks), np.union1d(t_vertices, found.curve.breaks)
             dense, vertices = found.curve(t), found.curve(t_vertices)
             # The interpolant meets the start and the goal to rounding: they are stated exactly.
@@ -982,7 +999,7 @@ class Planner(HoldsLock):
             newton_steps=refined.steps if refined is not None else 0,
             converged=found.converged,
             reason=found.reason,
-            # Where the path skirts impassable terrain (a raster's no-data), its corners and edges there.
+            # Where the path skirts impassable terrain (a raster's no-data) or obstacles, its corners and edges there.
             contacts=refined.contacts.described() if refined is not None and refined.contacts is not None else [],
         )
         done = time.perf_counter()

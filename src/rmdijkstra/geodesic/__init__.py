@@ -5,6 +5,10 @@
 - :mod:`.curves`: spectral-element curves and polylines, the curves a result returns.
 - :mod:`.energy`: projected Newton's method on a curve's energy, banded.
 - :mod:`.refine`: splitting elements where needed, and the error estimate.
+- :mod:`.boundary`, :mod:`.polygons`: what the path must keep out of (a raster's no-data, polygon obstacles):
+  the corners it may bend round and the edges it may run along.
+- :mod:`.impassable`: the geodesic round them, an active set of those contacts.
+- :mod:`.switchbacks`: the geodesic under a slope limit.
 """
 
 from .corridors import GeodesicSearch, find_geodesic

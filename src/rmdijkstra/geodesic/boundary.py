@@ -17,8 +17,8 @@ from scipy.ndimage import distance_transform_edt, label
 
 from ..piecewise import crossings
 
-__all__ = ["Corners", "Edge", "QUADRANTS", "INTO_CELL", "reflex_corners", "crossed_run", "kink_holds", "across",
-           "regions_at", "passage_resolution", "has_pinches"]
+__all__ = ["Corners", "Edge", "QUADRANTS", "INTO_CELL", "RasterBoundary", "reflex_corners", "crossed_run",
+           "kink_holds", "wedge_holds", "across", "regions_at", "passage_resolution", "has_pinches"]
 
 # The blocked cells' quadrants round a centre, as (column offset, row offset) of the cell and the signs
 # (sx, sy) of the directions into it: south-west, south-east, north-west, north-east.
@@ -166,6 +166,10 @@ class Edge:
         """The point at ``s`` along the edge (its other coordinate)."""
         return (self.value, float(s)) if self.axis == 0 else (float(s), self.value)
 
+    def across(self, tangent: np.ndarray) -> float:
+        """The component of a unit tangent across the edge, positive towards its blocked side."""
+        return float(self.side * tangent[self.axis])
+
 
 def regions_at(surface, regions: np.ndarray, points: np.ndarray) -> np.ndarray:
     """The blocked regions' labels at points strictly inside blocked cells."""
@@ -262,19 +266,32 @@ def _run(surface, axis: int, k: int, enter: float, leave: float) -> Edge | None:
 
 
 def kink_holds(arriving: np.ndarray, leaving: np.ndarray, signs) -> bool:
-    """Whether the path bends round a corner: one of its blocked cells lies inside the turn.
+    """Whether the path bends round a raster's corner: one of its blocked cells lies inside the turn.
+
+    ``signs`` are the cells' quadrants of directions ``(sx, sy)``: the wedge between ``(sx, 0)`` and
+    ``(0, sy)`` (:func:`wedge_holds`).
+    """
+    return wedge_holds(arriving, leaving, [((sx, 0.0), (0.0, sy)) for sx, sy in signs])
+
+
+def wedge_holds(arriving: np.ndarray, leaving: np.ndarray, wedges) -> bool:
+    """Whether the path bends round a corner: one of the corner's blocked wedges lies inside the turn.
 
     The turn's inside is the angle (under 180 degrees) between the directions back along the path and on
-    along it; the cell, the quadrant of directions ``(sx, sy)``, lies in it when both its sides do. A
-    condition on directions only, so the same in any coordinates (and in the surface's metric).
+    along it; a wedge (its two sides' directions, each (2,), the blocked side between them under 180
+    degrees) lies in it when both its sides do. A condition on directions only, so the same in any
+    coordinates (and in the surface's metric).
     """
+    if not np.any(arriving) or not np.any(leaving):  # a piece of no length: no turn to judge it by
+        return True
     back, on = -arriving / np.hypot(*arriving), leaving / np.hypot(*leaving)
     turn = back[0] * on[1] - back[1] * on[0]
     if abs(turn) <= KINK_TOLERANCE and back @ on < 0:  # straight on: it neither needs nor minds the corner
         return True
     sense = np.sign(turn)
-    for sx, sy in signs:
-        sides = np.array([[sx, 0.0], [0.0, sy]])
+    for wedge in wedges:
+        sides = np.array(wedge, float)
+        sides /= np.hypot(sides[:, 0], sides[:, 1])[:, None]
         after_back = sense * (back[0] * sides[:, 1] - back[1] * sides[:, 0])
         before_on = sense * (sides[:, 0] * on[1] - sides[:, 1] * on[0])
         if (after_back >= -KINK_TOLERANCE).all() and (before_on >= -KINK_TOLERANCE).all():
@@ -282,6 +299,49 @@ def kink_holds(arriving: np.ndarray, leaving: np.ndarray, signs) -> bool:
     return False
 
 
-def across(edge: Edge, tangent: np.ndarray) -> float:
-    """The component of a unit tangent across an edge, positive towards its blocked side."""
-    return float(edge.side * tangent[edge.axis])
+def across(edge, tangent: np.ndarray) -> float:
+    """The component of a unit tangent across an edge (raster's or polygon's), positive towards its blocked side."""
+    return edge.across(tangent)
+
+
+class RasterBoundary:
+    """The geodesic's view of a raster's impassable terrain (:mod:`rmdijkstra.geodesic.impassable`).
+
+    Attributes
+    ----------
+    free : RasterSurface
+        The raster without its no-data, on which the free pieces are refined.
+    corner_points : (n, 2) float
+        Where the path can bend round blocked cells.
+    """
+
+    def __init__(self, surface, bounds=None) -> None:
+        self.surface, self.free = surface, surface.without_no_data
+        self.corners = reflex_corners(surface, bounds)
+        self.corner_points = self.corners.points
+
+    def blocked_points(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """A point inside each blocked cell the segments ``a[e] -> b[e]`` ((E, 2) each) cross, (P, 2), and its
+        segment (P,)."""
+        return self.surface.blocked_points(a, b)
+
+    def entered_corners(self, inside: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The corners of the blocked regions holding ``inside`` (P, 2): their indices (k,), and a point just
+        inside a blocked cell of each of them (k, 2), which a passable path never holds."""
+        corners = self.corners
+        regions = regions_at(self.surface, corners.labels, inside)
+        regions = regions[regions > 0]
+        candidates = np.flatnonzero(np.isin(corners.regions, regions).any(axis=1))
+        entered = np.isin(corners.regions[candidates], regions)
+        quadrant = np.array(QUADRANTS)[np.argmax(entered, axis=1)]
+        return candidates, corners.points[candidates] + INTO_CELL * self.surface.spacing * quadrant
+
+    def wedges(self, corner: int) -> tuple:
+        """The blocked wedges at corner ``corner``: one per blocked cell round it."""
+        return tuple(((float(sx), 0.0), (0.0, float(sy)))
+                     for sx, sy in (QUADRANTS[q] for q in np.flatnonzero(self.corners.quadrants[corner])))
+
+    def crossed_edge(self, dense: np.ndarray, owners: np.ndarray) -> "Edge | None":
+        """The stretch of a straight run of the boundary that a piece (points ``dense``, blocked on its
+        segments ``owners``) crosses into blocked cells and back (:func:`crossed_run`)."""
+        return crossed_run(self.surface, dense, owners)

@@ -32,7 +32,9 @@ from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
 from ..search.dijkstra import path_from_predecessors
 from .impassable import FAILURES as IMPASSABLE_FAILURES
+from .boundary import RasterBoundary
 from .impassable import around_impassable, enters_blocked
+from .polygons import PolygonBoundary
 from .refine import Refined, check_rise, first_curve, measured, refine, screen
 
 __all__ = ["GeodesicSearch", "find_geodesic", "GLOBAL_QUADRATURE", "MAX_RESOLUTION", "refined_resolution"]
@@ -230,19 +232,20 @@ class _Candidate:
         return min(self.curves, key=lambda item: item[0])[1]
 
 
-def _refined(how, surface, curve, bounds, corridor, contacts=None, pieces=None,
+def _refined(how, surface, curve, bounds, corridor, contacts=None, pieces=None, boundary=None,
              **options) -> tuple[Refined | None, str]:
     """``how`` (:func:`refine` or :func:`screen`) of the corridor's ``curve``, or None and the reason where the
     surface is not finite on the way.
 
-    On a raster with no-data the curve skirts it (:func:`around_impassable`), from the ``contacts`` a
-    screening found where given; ``corridor`` (m, 2) is the corridor's lattice path, and ``pieces`` the
-    query's free pieces refined so far (a dict), shared by its corridors and lattices.
+    Where there is a ``boundary`` (a raster's no-data, or polygon obstacles) the curve skirts it
+    (:func:`around_impassable`), from the ``contacts`` a screening found where given; ``corridor`` (m, 2)
+    is the corridor's lattice path, and ``pieces`` the query's free pieces refined so far (a dict), shared
+    by its corridors and lattices.
     """
     try:
-        if getattr(surface, "without_no_data", None) is not None:  # its result is on passable terrain
-            found, failure = around_impassable(surface, how, curve, corridor, bounds, contacts=contacts, pieces=pieces,
-                                               **options)
+        if boundary is not None:  # its result keeps out of what the boundary bounds
+            found, failure = around_impassable(boundary, how, curve, corridor, bounds, contacts=contacts,
+                                               pieces=pieces, **options)
             return found, failure
         found = how(surface, curve, bounds=bounds, **options)
     except SurfaceError as error:  # a singular point on the way: this corridor keeps its polyline
@@ -260,6 +263,18 @@ def _failure(surface, error: SurfaceError) -> str:
     return str(error)
 
 
+def impassable_boundary(surface, bounds, obstacles=None):
+    """What the geodesic must keep out of: a raster's no-data (:class:`RasterBoundary`; a mask's cells are
+    no-data on the raster already), polygon obstacles (:class:`PolygonBoundary`), or None where there is
+    neither."""
+    raster = getattr(surface, "without_no_data", None) is not None
+    if obstacles is not None and obstacles.kind != "mask":
+        if obstacles.kind != "polygons" or raster:
+            raise ValueError("the geodesic goes round polygon obstacles on terrain without no-data only")
+        return PolygonBoundary(surface, obstacles.geometry, bounds)
+    return RasterBoundary(surface, bounds) if raster else None
+
+
 def enters_impassable(surface, curve) -> bool:
     """Whether a SpectralCurve passes through terrain the surface marks impassable, between its points too
     (by more than rounding: :func:`~rmdijkstra.geodesic.impassable.enters_blocked`)."""
@@ -268,7 +283,8 @@ def enters_impassable(surface, curve) -> bool:
     return enters_blocked(surface, curve)
 
 
-def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution=None, pieces=None):
+def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution=None, pieces=None,
+                 boundary=None):
     """One global stage on the lattice ``roadmap``, then screening and refinement of its corridors."""
     connections = roadmap.connect(np.vstack([start, goal]))
     graph = roadmap.with_points(2, connections)
@@ -296,13 +312,13 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
         (cost, path), (length, curve) = corridors[i], measured[i]
         quick, failure = None, ""
         if length <= shortest * (1.0 + max(tolerance, _EXCESS_FACTOR * excess)):
-            quick, failure = _refined(screen, surface, curve, bounds, nodes[path], pieces=pieces, rtol=_SCREEN_RTOL,
-                                      xtol=_SCREEN_XTOL, length_rtol=_SCREEN_LENGTH_RTOL)
+            quick, failure = _refined(screen, surface, curve, bounds, nodes[path], pieces=pieces, boundary=boundary,
+                                      rtol=_SCREEN_RTOL, xtol=_SCREEN_XTOL, length_rtol=_SCREEN_LENGTH_RTOL)
             if quick is not None and not quick.reason and length < quick.length <= length * (1 + _RETRY_MARGIN):
                 # Coarse elements let the discrete energy hide the terrain between nodes: resolve finer.
-                quick, failure = _refined(screen, surface, curve, bounds, nodes[path], pieces=pieces, rtol=_RETRY_RTOL,
-                                          xtol=_SCREEN_XTOL, max_elements=_RETRY_MAX_ELEMENTS,
-                                          length_rtol=_SCREEN_LENGTH_RTOL)
+                quick, failure = _refined(screen, surface, curve, bounds, nodes[path], pieces=pieces,
+                                          boundary=boundary, rtol=_RETRY_RTOL, xtol=_SCREEN_XTOL,
+                                          max_elements=_RETRY_MAX_ELEMENTS, length_rtol=_SCREEN_LENGTH_RTOL)
             if quick is not None and (quick.reason or quick.length > length):
                 # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
                 failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
@@ -322,7 +338,7 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
         shape = candidate.screened.curve(probe)
         if any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept):
             continue
-        candidates[i] = _fully_refined(surface, candidate, bounds, rtol, pieces)
+        candidates[i] = _fully_refined(surface, candidate, bounds, rtol, pieces, boundary)
         # Both the screened curve and the geodesic it refined to mark the corridor: screened curves of one
         # corridor scatter about its geodesic (on 10 sin(3x) 0.26 searched-lattice spacings from it, 0.51
         # from each other).
@@ -334,14 +350,14 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
         best = _best(candidates)
         if best.refined is not None or best.screened is None or best.failure:
             break
-        candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces)
+        candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
     return candidates, nodes, int(graph.nnz // 2), resolution
 
 
-def _fully_refined(surface, candidate: _Candidate, bounds, rtol, pieces=None) -> _Candidate:
+def _fully_refined(surface, candidate: _Candidate, bounds, rtol, pieces=None, boundary=None) -> _Candidate:
     screened = candidate.screened
     full, failure = _refined(refine, surface, screened.curve, bounds, candidate.polyline, screened.contacts, pieces,
-                             rtol=rtol)
+                             boundary, rtol=rtol)
     return replace(candidate, refined=full, failure=failure)
 
 
@@ -371,6 +387,7 @@ def find_geodesic(
     corridor_tolerance: float = DEFAULT_CORRIDOR_TOLERANCE,
     rtol: float = DEFAULT_RTOL,
     feature_resolution: int | None = None,
+    obstacles=None,
 ) -> GeodesicSearch | None:
     """The shortest smooth geodesic from ``start`` to ``goal`` inside ``bounds``.
 
@@ -403,6 +420,9 @@ def find_geodesic(
         Points per side of the lattice that resolves the terrain's features
         (:func:`~rmdijkstra.geodesic.scale.terrain_resolution`): corridors must lie a few of its
         spacings apart to be distinct, however fine the lattice searched. By default the searched one's.
+    obstacles : Obstacles, optional
+        Polygon obstacles (:class:`~rmdijkstra.limits.Obstacles` of kind "polygons"): the curve goes round
+        them (:mod:`rmdijkstra.geodesic.polygons`). ``lattice`` must keep out of them already.
 
     Returns
     -------
@@ -412,8 +432,10 @@ def find_geodesic(
     pieces = {}  # around a raster's no-data: the free pieces refined, for every corridor and lattice of this query
     stages = []  # every lattice's result: a corridor found on a coarser one may still be the shortest
     roadmap = lattice(resolution)
+    boundary = impassable_boundary(surface, bounds, obstacles)
     while True:
-        searched = _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution, pieces)
+        searched = _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution, pieces,
+                                boundary)
         if searched is None:
             return None
         stages.append(searched)

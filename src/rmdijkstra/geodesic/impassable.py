@@ -52,8 +52,7 @@ from scipy.spatial import cKDTree
 
 from ..metric import polyline_length
 from ..surfaces.protocol import evaluate_gradient
-from .boundary import (INTO_CELL, QUADRANTS, Corners, Edge, across, crossed_run, kink_holds, reflex_corners,
-                       regions_at)
+from .boundary import Edge, RasterBoundary, across, wedge_holds
 from .curves import SpectralCurve, chebyshev_points, element_points
 from .refine import Refined, first_curve, measured
 
@@ -97,10 +96,10 @@ class _Fixed:
 
 @dataclass(frozen=True, eq=False)
 class _Corner:
-    """A reflex corner holding the path; ``signs`` (q, 2) are the directions into its blocked cells."""
+    """A corner holding the path; ``wedges`` are its blocked wedges (each its two sides' directions)."""
 
     point: tuple
-    signs: tuple
+    wedges: tuple
 
 
 @dataclass(frozen=True, eq=False)
@@ -164,16 +163,17 @@ class Contacts:
 class _Search:
     """One search's fixed inputs, and the free pieces refined so far (by their ends)."""
 
-    surface: object
+    boundary: object
     free: object
     how: object
     bounds: object
     options: dict
     corridor: np.ndarray
-    corners: Corners
     degree: int
     extent: float
     pieces: dict = field(default_factory=dict)
+    # Each refined piece's dense points and where they enter blocked terrain, by the piece's id.
+    entries: dict = field(default_factory=dict)
     # The corners released so far: one that would come back is tried as an edge first.
     released: set = field(default_factory=set)
     # Released corners that came back (the path without them entered their cells): held from then on. Their
@@ -208,7 +208,10 @@ def _dense(curve: SpectralCurve) -> np.ndarray:
 
 
 def _unit(free, point, velocity: np.ndarray, extent: float) -> np.ndarray:
-    """``velocity`` (2,) scaled to unit length in the surface's metric at ``point``, measured just ahead of it."""
+    """``velocity`` (2,) scaled to unit length in the surface's metric at ``point``, measured just ahead of it;
+    zero for a piece of no length (two contacts at one point), which has no direction."""
+    if not np.any(velocity):
+        return np.zeros(2)
     ahead = np.asarray(point, float) + _NUDGE * extent * velocity / np.hypot(*velocity)
     gx, gy = evaluate_gradient(free, ahead[:1], ahead[1:])
     rise = gx[0] * velocity[0] + gy[0] * velocity[1]
@@ -263,15 +266,17 @@ def _joined(curves: list, lengths: np.ndarray) -> SpectralCurve:
     return SpectralCurve(breaks, np.vstack(nodes), degree)
 
 
-def around_impassable(surface, how, start: SpectralCurve, corridor: np.ndarray, bounds=None, *,
+def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray, bounds=None, *,
                       contacts: Contacts | None = None, pieces: dict | None = None,
                       **options) -> tuple[Refined | None, str]:
     """``how`` (:func:`~.refine.refine` or :func:`~.refine.screen`) of a curve that must stay on passable terrain.
 
     Parameters
     ----------
-    surface : RasterSurface
-        With blocked cells (its ``without_no_data`` is not None).
+    boundary : RasterBoundary, PolygonBoundary or RasterSurface
+        What the path must keep out of: a raster's blocked cells
+        (:class:`~rmdijkstra.geodesic.boundary.RasterBoundary`; a raster with blocked cells stands for
+        its own) or polygon obstacles (:class:`~rmdijkstra.geodesic.polygons.PolygonBoundary`).
     how : callable
         Refines each free piece: ``how(surface, curve, bounds=bounds, **options)`` -> Refined.
     start : SpectralCurve
@@ -293,15 +298,16 @@ def around_impassable(surface, how, start: SpectralCurve, corridor: np.ndarray, 
     reason : str
         Why not, when ``refined`` is None.
     """
-    free = surface.without_no_data
+    if not hasattr(boundary, "entered_corners"):  # a raster with blocked cells
+        boundary = RasterBoundary(boundary, bounds)
+    free = boundary.free
     if contacts is None:
         found = how(free, start, bounds=bounds, **options)
-        if not enters_blocked(surface, found.curve):
+        if not enters_blocked(boundary, found.curve):
             return found, ""
         contacts = Contacts([_Fixed(tuple(start.nodes[0])), _Fixed(tuple(start.nodes[-1]))], [_dense(found.curve)])
     extent = float(max(np.ptp(corridor, axis=0).max(), np.ptp(start.nodes, axis=0).max()))
-    corners = reflex_corners(surface, bounds)
-    search = _Search(surface, free, how, bounds, options, np.asarray(corridor, float), corners, start.degree, extent,
+    search = _Search(boundary, free, how, bounds, options, np.asarray(corridor, float), start.degree, extent,
                      {} if pieces is None else pieces)
     seen, best, reason = set(), None, _CONTACTS_UNSETTLED
     for _ in range(_MAX_CHANGES):
@@ -331,14 +337,14 @@ def around_impassable(surface, how, start: SpectralCurve, corridor: np.ndarray, 
     return replace(best, converged=False, error_estimate=np.inf, reason=reason), ""
 
 
-def enters_blocked(surface, curve: SpectralCurve) -> bool:
-    """Whether a curve runs into a raster's blocked cells (by more than rounding: passable terrain is
-    closed, to rounding).
+def enters_blocked(boundary, curve: SpectralCurve) -> bool:
+    """Whether a curve runs into a raster's blocked cells or an obstacle (by more than rounding: passable
+    terrain is closed, to rounding); ``boundary`` as :func:`around_impassable` takes it.
 
     Tested on the polyline through :data:`_CHECK_DENSITY` times its degree of points per element, each
-    of its segments exactly (every cell it crosses).
+    of its segments exactly (every cell it crosses, every polygon it meets).
     """
-    return bool(len(surface.blocked_points(*_segments(_dense(curve)))[0]))
+    return bool(len(boundary.blocked_points(*_segments(_dense(curve)))[0]))
 
 
 def _segments(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -350,8 +356,11 @@ def _first_entry(search: _Search, path: _Path):
     for gap, piece in enumerate(path.pieces):
         if piece is None:
             continue
-        dense = _dense(piece.curve)
-        inside, owners = search.surface.blocked_points(*_segments(dense))
+        known = search.entries.get(id(piece))  # a piece is tested once (it is kept, with its ends, in the search)
+        if known is None:
+            dense = _dense(piece.curve)
+            known = search.entries[id(piece)] = (dense, *search.boundary.blocked_points(*_segments(dense)))
+        dense, inside, owners = known
         if len(inside):
             return gap, dense, inside, owners
     return None
@@ -361,37 +370,29 @@ def _held(search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.
           owners: np.ndarray) -> Contacts | None:
     """The contacts with one more where gap ``gap``'s piece (points ``dense``) enters blocked cells at
     ``inside`` (on its segments ``owners``); None where no corner or edge can hold it."""
-    corners = search.corners
-    regions = regions_at(search.surface, search.corners.labels, inside)
-    near = np.isin(corners.regions, regions[regions > 0]).any(axis=1)
+    boundary = search.boundary
+    candidates, probes = boundary.entered_corners(inside)
     taken = np.array(path.points)
-    if len(taken):
-        distance = cKDTree(taken).query(corners.points)[0]
-        near &= distance > _SAME_POINT * search.extent
-    if near.any():
+    if len(taken) and len(candidates):
+        away = cKDTree(taken).query(boundary.corner_points[candidates])[0] > _SAME_POINT * search.extent
+        candidates, probes = candidates[away], probes[away]
+    if len(candidates):
         # The piece, then back along the corridor between its ends: the corners between them are the ones
         # it cut. (The loop of the whole path and the corridor holds corners far from this piece, and one
-        # of those inserted here put the contacts out of order.)
-        loop = np.vstack([dense, _along_corridor(search, path.points[gap], path.points[gap + 1])[::-1]])
-        candidates = np.flatnonzero(near)
-        # Tested just inside its blocked cell of a region entered, which the corridor never enters (it may
-        # pass through the corner).
-        entered = np.isin(corners.regions[candidates], regions[regions > 0])
-        quadrant = np.array(QUADRANTS)[np.argmax(entered, axis=1)]
-        inside_cell = corners.points[candidates] + INTO_CELL * search.surface.spacing * quadrant
-        between = Path(loop).contains_points(inside_cell)
-        candidates = candidates[between]
+        # of those inserted here put the contacts out of order.) Each is tested just inside the blocked
+        # side of a region entered, which the corridor never enters (it may pass through the corner).
+        loop = np.vstack([dense, _corridor_between(search, path.points[gap], path.points[gap + 1])[::-1]])
+        candidates = candidates[Path(loop).contains_points(probes)]
         if len(candidates):
-            farthest = candidates[np.argmax(cKDTree(dense).query(corners.points[candidates])[0])]
-            point = tuple(map(float, corners.points[farthest]))
-            edge = crossed_run(search.surface, dense, owners) if point in search.released else None
+            farthest = candidates[np.argmax(cKDTree(dense).query(boundary.corner_points[candidates])[0])]
+            point = tuple(map(float, boundary.corner_points[farthest]))
+            edge = boundary.crossed_edge(dense, owners) if point in search.released else None
             if edge is None:  # (a corner released before, come back, did not hold the path: an edge may)
                 if point in search.released:
                     search.returned.add(point)
-                signs = tuple(QUADRANTS[q] for q in np.flatnonzero(corners.quadrants[farthest]))
-                return _inserted(search, path.contacts, gap, [_Corner(point, signs)])
+                return _inserted(search, path.contacts, gap, [_Corner(point, boundary.wedges(farthest))])
             return _inserted(search, path.contacts, gap, [_End(edge, False), _End(edge, True)])
-    edge = crossed_run(search.surface, dense, owners)
+    edge = boundary.crossed_edge(dense, owners)
     if edge is None:
         return None
     return _inserted(search, path.contacts, gap, [_End(edge, False), _End(edge, True)])
@@ -404,7 +405,7 @@ def _inserted(search: _Search, contacts: Contacts, gap: int, new: list) -> Conta
     contacts = contacts.copy()
     ends = [contacts.entries[gap].point] + [e.point for e in new] + [contacts.entries[gap + 1].point]
     shapes = [_along_corridor(search, a, b) for a, b in zip(ends[:-1], ends[1:])]
-    if len(new) == 2:  # an edge: its gap is the straight run between its ends
+    if isinstance(new[0], _End):  # an edge: its gap is the straight run between its ends
         shapes[1] = np.array(ends[1:3], float)
     contacts.entries[gap + 1:gap + 1] = new
     contacts.shapes[gap:gap + 1] = shapes
@@ -426,14 +427,37 @@ def _along_corridor(search: _Search, a, b) -> np.ndarray:
     return np.vstack([a, inner, b]).astype(float)
 
 
+def _corridor_between(search: _Search, a, b) -> np.ndarray:
+    """(m, 2) from ``a`` to ``b`` by the corridor's lattice path: its nearest points to them, and its vertices
+    between. Unlike :func:`_along_corridor` it meets the corridor where it is nearest, between vertices too,
+    so that with the piece from ``a`` to ``b`` it bounds the region between them even where both ends lie
+    near one of the corridor's segments (two corners of one polygon, on a coarse lattice)."""
+    corridor = search.corridor
+    start, d = corridor[:-1], np.diff(corridor, axis=0)
+    squared = np.maximum(np.einsum("ij,ij->i", d, d), np.finfo(float).tiny)
+
+    def nearest(point):  # (position along the corridor in segments, the point there)
+        t = np.clip(np.einsum("ij,ij->i", np.asarray(point, float) - start, d) / squared, 0.0, 1.0)
+        foot = start + t[:, None] * d
+        k = int(np.argmin(np.hypot(*(foot - np.asarray(point, float)).T)))
+        return k + t[k], foot[k]
+
+    (at_a, foot_a), (at_b, foot_b) = nearest(a), nearest(b)
+    low, high = sorted((at_a, at_b))
+    inner = corridor[int(np.floor(low)) + 1:int(np.ceil(high))]
+    if at_b < at_a:
+        inner = inner[::-1]
+    return np.vstack([a, foot_a, inner, foot_b, b]).astype(float)
+
+
 def _settled(search: _Search, path: _Path) -> Contacts | None:
     """The contacts with the first that does not hold the path released or slid; None when all hold."""
     entries = path.contacts.entries
     for k in range(1, len(entries) - 1):
         entry = entries[k]
         if isinstance(entry, _Corner):
-            if entry.point not in search.returned and not kink_holds(path.arriving(k - 1), path.leaving(k),
-                                                                     entry.signs):
+            if entry.point not in search.returned and not wedge_holds(path.arriving(k - 1), path.leaving(k),
+                                                                      entry.wedges):
                 search.released.add(entry.point)
                 return _released(path.contacts, k)
         elif not entry.leaving:

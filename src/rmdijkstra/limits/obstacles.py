@@ -27,6 +27,10 @@ __all__ = ["Obstacles", "as_obstacles", "RULE_STEP"]
 RULE_STEP = 1e-3
 # Segments whose ends are closer than this fraction of the workspace are points.
 _POINT_LENGTH = 1e-15
+#: A lattice resolves a passage between two polygons when its spacing is at most this fraction of its width.
+PASSAGE_SPACING = 0.5
+# Gaps wider than this fraction of the workspace need no finer lattice than the terrain does.
+_WIDE_PASSAGE = 0.05
 # Segments per call of shapely's predicates (their linestrings take about 200 bytes each).
 _CHUNK = 1 << 17
 
@@ -69,6 +73,24 @@ class Obstacles:
         if self.kind == "mask":
             return f"Obstacles({self.count} region(s) of raster cells)"
         return f"Obstacles({self.count} polygon(s))" if self.kind == "polygons" else "Obstacles(a rule inside(x, y))"
+
+    def passage_resolution(self, bounds, maximum: int) -> int:
+        """Lattice points per side over ``bounds`` whose spacing is :data:`PASSAGE_SPACING` of the narrowest gap
+        between two polygons at most, up to ``maximum``; 0 where there are fewer than two (a geodesic's
+        global stage must see the passages a path may take)."""
+        import shapely
+
+        if self.kind != "polygons" or self.count < 2:
+            return 0
+        first, second = self._tree.query(self._parts, predicate="dwithin", distance=_passage_reach(bounds))
+        apart = first < second
+        if not apart.any():
+            return 0
+        gap = float(shapely.distance(self._parts[first[apart]], self._parts[second[apart]]).min())
+        if gap <= 0.0:
+            return 0  # (touching parts of a union: no passage between them)
+        xmin, xmax, ymin, ymax = bounds
+        return int(min(np.ceil(max(xmax - xmin, ymax - ymin) / (PASSAGE_SPACING * gap)) + 1, maximum))
 
     def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """(same shape) bool: inside an obstacle (its boundary is free)."""
@@ -168,6 +190,12 @@ def as_obstacles(value, bounds=None, frame=None, surface=None) -> Obstacles | No
                           "in the planner's coordinates, the raster's CRS?)", RMDijkstraWarning,
                           stacklevel=warning_level())
     return Obstacles("polygons", geometry=geometry, workspace=extent)
+
+
+def _passage_reach(bounds) -> float:
+    """How far apart two polygons may be for their gap to count as a passage (wider ones are no constraint)."""
+    xmin, xmax, ymin, ymax = bounds
+    return _WIDE_PASSAGE * max(xmax - xmin, ymax - ymin)
 
 
 def _mask(value: np.ndarray, surface) -> Obstacles:

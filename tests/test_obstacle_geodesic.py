@@ -1,0 +1,156 @@
+"""method="geodesic" round polygon obstacles: against the closed form for a disc, and a visibility graph."""
+
+import warnings
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+from shapely.geometry import Point, Polygon, box
+from shapely.affinity import affine_transform
+
+import rmdijkstra
+from rmdijkstra.limits import as_obstacles
+
+# A path held at a corner touches the polygon: it may lie this fraction of the workspace inside (rounding).
+ROUNDING_DEPTH = 1e-9
+
+
+def flat(gradient=(0.0, 0.0)):
+    """The plane z = gx x + gy y: its geodesics are straight, and a segment d is |d|^2 + (g . d)^2 long, squared."""
+    gx, gy = gradient
+    return rmdijkstra.FunctionSurface(lambda x, y: gx * x + gy * y,
+                                      lambda x, y: (np.full(np.shape(x), gx), np.full(np.shape(y), gy)))
+
+
+def visibility_length(obstacles, start, goal, gradient=(0.0, 0.0)) -> float:
+    """The shortest path on the plane z = g . (x, y) round polygons: the visibility graph of their vertices,
+    the start and the goal (edges that enter no interior, exactly), searched by Dijkstra."""
+    union = as_obstacles(obstacles)
+    points = [np.array([start, goal], float)]
+    for polygon in shapely.get_parts(union.geometry):
+        for ring in [polygon.exterior, *polygon.interiors]:
+            points.append(np.asarray(ring.coords)[:-1])
+    points = np.vstack(points)
+    i, j = np.triu_indices(len(points), 1)
+    seen = ~union.blocks(points[i], points[j])
+    d = points[j] - points[i]
+    weight = np.sqrt((d**2).sum(axis=1) + (d @ np.asarray(gradient, float)) ** 2)
+    graph = csr_matrix((weight[seen], (i[seen], j[seen])), shape=(len(points),) * 2)
+    return float(dijkstra(graph, directed=False, indices=0)[1])
+
+
+def disc_length(start, goal, centre, radius) -> float:
+    """Round a disc on a flat plane, where the straight line meets it: the two tangents and the arc between."""
+    s, g, c = (np.asarray(v, float) for v in (start, goal, centre))
+    ds, dg = np.hypot(*(s - c)), np.hypot(*(g - c))
+    angle = np.arccos(np.dot(s - c, g - c) / (ds * dg))
+    arc = angle - np.arccos(radius / ds) - np.arccos(radius / dg)
+    return float(np.sqrt(ds**2 - radius**2) + np.sqrt(dg**2 - radius**2) + radius * arc)
+
+
+def depth_inside(obstacles, vertices) -> float:
+    """How far the polyline ``vertices`` goes into the obstacles' interior: 0 where it keeps out."""
+    union = as_obstacles(obstacles).geometry
+    lines = shapely.linestrings(np.stack([vertices[:-1], vertices[1:]], axis=1))
+    pieces = shapely.get_parts(shapely.intersection(lines, union))
+    pieces = pieces[shapely.length(pieces) > 0]
+    if not len(pieces):
+        return 0.0
+    probes = shapely.line_interpolate_point(np.repeat(pieces, 3), np.tile([0.25, 0.5, 0.75], len(pieces)),
+                                            normalized=True)
+    return float(shapely.distance(probes, union.boundary).max())
+
+
+def test_round_a_disc_the_closed_form_lies_between_the_inscribed_and_circumscribed_polygons():
+    start, goal, centre, radius, quad_segs = (0.0, 0.0), (10.0, 0.0), (5.0, 0.3), 2.0, 32
+    inscribed = Point(centre).buffer(radius, quad_segs=quad_segs)
+    circumscribed = Point(centre).buffer(radius / np.cos(np.pi / (4 * quad_segs)), quad_segs=quad_segs)
+    lengths = []
+    for disc in (inscribed, circumscribed):
+        result = rmdijkstra.plan(flat(), start, goal, bounds=(-1, 11, -5, 5), method="geodesic", obstacles=disc)
+        assert result.diagnostics["converged"] and result.error_estimate <= 1e-12
+        # Each is the exact shortest path round its polygon: its visibility graph's.
+        assert result.length == pytest.approx(visibility_length(disc, start, goal), rel=1e-12)
+        assert depth_inside(disc, result.vertices) <= ROUNDING_DEPTH * 12
+        lengths.append(result.length)
+    exact = disc_length(start, goal, centre, radius)
+    assert lengths[0] < exact < lengths[1]
+    # ... which close on it as the square of the polygons' angle: 1.2e-4 apart at 128 sides.
+    assert lengths[1] - lengths[0] < radius * np.pi * (np.pi / (4 * quad_segs)) ** 2
+
+
+LAYOUTS = {
+    "three blocks": ([box(2, -1, 3, 3), Polygon([(5, -3), (7, 1), (6, 2), (4.5, 0)]), box(8, 0.5, 9, 4)],
+                     (0, 0), (10, 1)),
+    "a U open away from the start": (Polygon([(3, -3), (7, -3), (7, 3), (3, 3), (3, 2), (6, 2), (6, -2), (3, -2)]),
+                                     (0, 0.5), (10, -0.5)),
+    "a slot between two blocks": ([box(4, -5, 6, -0.25), box(4, 0.25, 6, 5)], (0, -2), (10, 2)),
+}
+
+
+@pytest.mark.parametrize("gradient", [(0.0, 0.0), (0.8, -0.5)], ids=["flat", "inclined"])
+@pytest.mark.parametrize("layout", sorted(LAYOUTS))
+def test_round_polygons_the_geodesic_is_the_visibility_graphs_path(layout, gradient):
+    obstacles, start, goal = LAYOUTS[layout]
+    result = rmdijkstra.plan(flat(gradient), start, goal, bounds=(-1, 11, -5, 5), method="geodesic",
+                             obstacles=obstacles)
+    assert result.diagnostics["converged"]
+    assert result.length == pytest.approx(visibility_length(obstacles, start, goal, gradient), rel=1e-12)
+    assert depth_inside(obstacles, result.vertices) <= ROUNDING_DEPTH * 12
+    if layout.startswith("a U"):  # only convex corners hold it: the U's inner corners never do
+        held = [contact["corner"] for contact in result.diagnostics["contacts"]]
+        assert held and not set(held) & {(3.0, 2.0), (6.0, 2.0), (6.0, -2.0), (3.0, -2.0)}
+
+
+@pytest.mark.parametrize("scale, offset", [(100.0, (500_000.0, 4_000_000.0)), (1e-3, (0.0, 0.0))],
+                         ids=["metres at UTM coordinates", "a millimetre workspace"])
+def test_the_exact_path_at_real_world_scales(scale, offset):
+    obstacles, start, goal = LAYOUTS["three blocks"]
+    moved = [affine_transform(p, [scale, 0, 0, scale, *offset]) for p in obstacles]
+    start, goal = (np.array(start) * scale + offset, np.array(goal) * scale + offset)
+    bounds = (offset[0] - scale, offset[0] + 11 * scale, offset[1] - 5 * scale, offset[1] + 5 * scale)
+    result = rmdijkstra.plan(flat((0.3, 0.1)), start, goal, bounds=bounds, method="geodesic", obstacles=moved)
+    assert result.diagnostics["converged"]
+    assert result.length == pytest.approx(visibility_length(moved, start, goal, (0.3, 0.1)), rel=1e-10)
+
+
+@settings(max_examples=8, deadline=None)
+@given(st.lists(st.tuples(st.floats(1.5, 7.5), st.floats(-4, 3), st.floats(0.3, 1.5), st.floats(0.3, 2.5)),
+                min_size=1, max_size=4))
+def test_round_random_boxes_the_geodesic_is_never_longer_than_the_visibility_graph(boxes):
+    obstacles = [box(x, y, x + w, y + h) for x, y, w, h in boxes]
+    start, goal = (0.0, 0.0), (10.0, 0.5)
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        result = rmdijkstra.plan(flat(), start, goal, bounds=(-1, 11, -5, 5), method="geodesic", obstacles=obstacles)
+    exact = visibility_length(obstacles, start, goal)
+    assert depth_inside(obstacles, result.vertices) <= ROUNDING_DEPTH * 12
+    # The exact path where it converged; never shorter than it (it keeps out), and never claimed converged
+    # when it is longer.
+    assert result.length >= exact * (1 - 1e-12)
+    if result.diagnostics["converged"]:
+        assert result.length == pytest.approx(exact, rel=1e-12) and not said
+
+
+def test_on_a_hill_the_geodesic_round_a_disc_beats_every_graph_and_keeps_out():
+    peak = rmdijkstra.scenario("one-peak")
+    free = rmdijkstra.plan(peak.surface, peak.start, peak.goal, bounds=peak.bounds, method="geodesic")
+    disc = Point(*free.smooth_curve(np.array([0.5]))[0]).buffer(1.0, quad_segs=16)
+    result = rmdijkstra.plan(peak.surface, peak.start, peak.goal, bounds=peak.bounds, method="geodesic",
+                             obstacles=disc)
+    assert result.diagnostics["converged"] and result.error_estimate <= 1e-10
+    assert depth_inside(disc, result.vertices) <= ROUNDING_DEPTH * 10
+    assert result.diagnostics["contacts"] and all("corner" in c or "edge" in c for c in result.diagnostics["contacts"])
+    # Longer than without the disc, shorter than every graph's path round it (each is a path that keeps out).
+    assert result.length > free.length
+    for options in ({"graph": "lattice", "resolution": 101}, {"samples": 3000, "rng": 0}):
+        graph = rmdijkstra.plan(peak.surface, peak.start, peak.goal, bounds=peak.bounds, obstacles=disc, **options)
+        assert result.length < graph.length
+    # The same path from the other end.
+    back = rmdijkstra.plan(peak.surface, peak.goal, peak.start, bounds=peak.bounds, method="geodesic",
+                           obstacles=disc)
+    assert back.length == pytest.approx(result.length, rel=1e-10)
