@@ -4,12 +4,15 @@ One run prints three tables:
 
 1. **The paper's scenarios with a disc obstacle** (radius 1, centred on the
    middle of the unconstrained geodesic, so that it blocks it): each method's
-   length against the reference, whether it keeps out of the disc, its time,
-   and its time against the same run without the disc (target: at most 2x).
-   The reference is the geodesic on the scenario sampled as a raster with the
-   disc's cells masked (bicubic, 241^2 cells: the geodesic round polygons is
-   not built yet), and the rm-dijkstra lattice of 257^2 nodes (32 directions)
-   beside it.
+   length against the reference, how deep it goes into the disc (0: it keeps
+   out; the geodesic touches it at corners, to rounding), its time, and its
+   time against the same run without the disc (target: at most 2x). The
+   reference is the geodesic round the disc's polygon (256 sides), exact for
+   the obstacle given; beside it, as a cross-check, the geodesic on the
+   scenario sampled as a bicubic raster with the disc's cells masked (241^2
+   cells) and the rm-dijkstra lattice of 257^2 nodes (32 directions). Then the
+   closed-form row: round a disc of radius 2 on a plane, the geodesic round
+   the inscribed and the circumscribed 128-gon, which bracket it.
 2. **The paper's scenarios with slope limits of 10, 20 and 30 degrees**: each
    method's length against the constrained geodesic (switchbacks where the
    limit binds), the steepest climb and descent along its path measured at
@@ -18,7 +21,7 @@ One run prints three tables:
 3. **A 1000^2 raster with 100 polygon obstacles** (bench_dem's synthetic 5 km
    terrain, seed 0; discs and squares of 30-120 m): the lattice on the cells with
    and without the obstacles (polygons, tested exactly), with a 10 degree limit too;
-   the geodesic with the obstacles as a raster mask; and scikit-image's
+   the geodesic round the polygons, and with them as a raster mask; and scikit-image's
    ``MCP_Geometric`` on the same cells with isotropic per-cell costs
    ``sqrt(1 + |grad z|^2)``, infinite on obstacle cells and on cells steeper
    than the limit, its path measured on the same surface.
@@ -97,6 +100,46 @@ def plan(s, method, options, **limits):
                                          **limits))
 
 
+def depth(obstacle, vertices) -> float:
+    """How far the polyline ``vertices`` goes into ``obstacle``'s interior (0 where it keeps out), probed at
+    a quarter, half and three quarters of each piece of it inside."""
+    import shapely
+
+    lines = shapely.linestrings(np.stack([vertices[:-1], vertices[1:]], axis=1))
+    inside = lines[shapely.relate_pattern(lines, obstacle, "T********")]
+    pieces = shapely.get_parts(shapely.intersection(inside, obstacle))
+    pieces = pieces[shapely.length(pieces) > 0]
+    if not len(pieces):
+        return 0.0
+    probes = shapely.line_interpolate_point(np.repeat(pieces, 3), np.tile([0.25, 0.5, 0.75], len(pieces)),
+                                            normalized=True)
+    return float(shapely.distance(probes, obstacle.boundary).max())
+
+
+def disc_closed_form_row() -> None:
+    """Round a disc of radius 2 on a plane: the geodesic round the inscribed and circumscribed polygons."""
+    from shapely.geometry import Point
+
+    start, goal, centre, radius, quad_segs = (0.0, 0.0), (10.0, 0.0), (5.0, 0.3), 2.0, 32
+    flat = rmdijkstra.FunctionSurface(lambda x, y: 0 * x, lambda x, y: (0 * x, 0 * y))
+    c = np.array(centre)
+    ds, dg = np.hypot(*(np.array(start) - c)), np.hypot(*(np.array(goal) - c))
+    angle = np.arccos(np.dot(np.array(start) - c, np.array(goal) - c) / (ds * dg))
+    exact = (np.sqrt(ds**2 - radius**2) + np.sqrt(dg**2 - radius**2)
+             + radius * (angle - np.arccos(radius / ds) - np.arccos(radius / dg)))
+    found = []
+    for grown in (1.0, 1.0 / np.cos(np.pi / (4 * quad_segs))):
+        disc = Point(centre).buffer(radius * grown, quad_segs=quad_segs)
+        result, took = timed(lambda: rmdijkstra.plan(flat, start, goal, bounds=(-1, 11, -5, 5), method="geodesic",
+                                                     obstacles=disc))
+        found.append((result, took, depth(disc, result.vertices)))
+    (inner, inner_took, inner_depth), (outer, outer_took, outer_depth) = found
+    print(f"| plane, disc r = 2: closed form {exact:.9f} | geodesic round the inscribed / circumscribed "
+          f"{4 * quad_segs}-gon | {inner.length:.9f} / {outer.length:.9f} | {inner.length / exact - 1:+.2e} / "
+          f"{outer.length / exact - 1:+.2e} | {max(inner_depth, outer_depth):.1e} | "
+          f"{inner_took:.2f} / {outer_took:.2f} s | |")
+
+
 def disc_reference(s, disc):
     """The geodesic round the disc's cells on the scenario sampled as a bicubic raster."""
     xmin, xmax, ymin, ymax = s.bounds
@@ -113,27 +156,28 @@ def disc_table() -> None:
     from shapely.geometry import Point
 
     print("\n## 1. The paper's scenarios with a disc obstacle (radius 1 on the free geodesic's middle)\n")
-    print("| scenario | method | length | vs reference | keeps out | time | x without disc |")
-    print("|---|---|---:|---:|:-:|---:|---:|")
+    print("| scenario | method | length | vs reference | depth inside | time | x without disc |")
+    print("|---|---|---:|---:|---:|---:|---:|")
     for name in SCENARIOS:
         s = rmdijkstra.scenario(name)
-        free = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic")
+        free, free_seconds = plan(s, "geodesic", {})
         disc = Point(*free.smooth_curve(np.array([0.5]))[0]).buffer(DISC_RADIUS, quad_segs=64)
-        reference, seconds = disc_reference(s, disc)
-        lattice, lattice_seconds = plan(s, "rm-dijkstra", {"graph": "lattice", "resolution": 257, "stencil": 32},
-                                        obstacles=disc)
-        best = min(reference.length, lattice.length)
-        print(f"| {name} | reference: geodesic round the masked cells ({REFERENCE_CELLS}^2) | {reference.length:.6f} | "
-              f"{reference.length / best - 1:+.2e} | yes | {seconds:.2f} s | |")
+        reference, seconds = plan(s, "geodesic", {}, obstacles=disc)
+        state = "converged" if reference.diagnostics["converged"] else "NOT converged"
+        print(f"| {name} | reference: geodesic round the disc ({state}, estimate {reference.error_estimate:.1e}, "
+              f"{len(reference.diagnostics['contacts'])} contacts) | {reference.length:.6f} | | "
+              f"{depth(disc, reference.vertices):.1e} | {seconds:.2f} s | {seconds / free_seconds:.1f} |")
+        masked, masked_seconds = disc_reference(s, disc)
+        print(f"| {name} | geodesic round the masked cells ({REFERENCE_CELLS}^2, bicubic) | {masked.length:.6f} | "
+              f"{masked.length / reference.length - 1:+.2e} | {depth(disc, masked.vertices):.1e} | "
+              f"{masked_seconds:.2f} s | |")
         for method, options in (*METHODS, ("rm-dijkstra", {"graph": "lattice", "resolution": 257, "stencil": 32})):
             without, plain = plan(s, method, options)
             result, took = plan(s, method, options, obstacles=disc)
-            import shapely
-
-            lines = shapely.linestrings(np.stack([result.vertices[:-1], result.vertices[1:]], axis=1))
-            keeps_out = not shapely.relate_pattern(lines, disc, "T********").any()
-            print(f"| {name} | {label(method, options)} | {result.length:.6f} | {result.length / best - 1:+.2e} | "
-                  f"{'yes' if keeps_out else 'NO'} | {took:.2f} s | {took / plain:.2f} |")
+            print(f"| {name} | {label(method, options)} | {result.length:.6f} | "
+                  f"{result.length / reference.length - 1:+.2e} | {depth(disc, result.vertices):.1e} | "
+                  f"{took:.2f} s | {took / plain:.2f} |")
+    disc_closed_form_row()
 
 
 def slope_table() -> None:
@@ -203,8 +247,6 @@ def raster_table() -> None:
     mask = shapely.contains_xy(union.buffer(0.5 * spacing), X, Y)
     gy, gx = np.gradient(z, spacing)
     steep = np.hypot(gx, gy) > math.tan(math.radians(RASTER_LIMIT))
-    print("| method | obstacles | limit | length | vs geodesic | keeps out | steepest | time | x without |")
-    print("|---|---|---:|---:|---:|:-:|---:|---:|---:|")
     rows = []
     free, plain = timed(lambda: rmdijkstra.plan(dem, start, goal, graph="lattice"))
     rows.append(("rm-dijkstra, lattice on the cells", "none", "-", free, plain, None))
@@ -215,8 +257,10 @@ def raster_table() -> None:
     rows.append(("rm-dijkstra, lattice on the cells", f"{OBSTACLE_COUNT} polygons", RASTER_LIMIT, limited, took,
                  None))
     free_geodesic, plain_geodesic = timed(lambda: rmdijkstra.plan(dem, start, goal, method="geodesic"))
-    geodesic, took = timed(lambda: rmdijkstra.plan(dem, start, goal, method="geodesic", obstacles=mask))
-    rows.append(("geodesic", "the polygons' cells (mask)", "-", geodesic, took, plain_geodesic))
+    geodesic, took = timed(lambda: rmdijkstra.plan(dem, start, goal, method="geodesic", obstacles=shapes))
+    rows.append(("geodesic", f"{OBSTACLE_COUNT} polygons", "-", geodesic, took, plain_geodesic))
+    masked, took = timed(lambda: rmdijkstra.plan(dem, start, goal, method="geodesic", obstacles=mask))
+    rows.append(("geodesic", "the polygons' cells (mask)", "-", masked, took, plain_geodesic))
     # scikit-image: isotropic per-cell costs, infinite on obstacle and too-steep cells.
     costs = np.sqrt(1 + gx**2 + gy**2)
     costs[mask | steep] = np.inf
@@ -230,12 +274,16 @@ def raster_table() -> None:
         cells = None
     mcp_seconds = time.perf_counter() - began
     reference = geodesic.length
+    state = "converged" if geodesic.diagnostics["converged"] else "NOT converged: " + geodesic.diagnostics["reason"]
+    print(f"The geodesic round the polygons: {state}, estimate {geodesic.error_estimate:.1e}, "
+          f"{len(geodesic.diagnostics['contacts'])} contacts.\n")
+    print("| method | obstacles | limit | length | vs geodesic | depth inside | steepest | time | x without |")
+    print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
     for name, kind, limit, result, seconds, without in rows:
-        lines = shapely.linestrings(np.stack([result.vertices[:-1], result.vertices[1:]], axis=1))
-        keeps_out = not shapely.relate_pattern(lines, union, "T********").any() if kind != "none" else True
+        inside = f"{depth(union, result.vertices):.1e} m" if kind != "none" else ""
         climb, descent = steepest(dem, result.vertices)
         print(f"| {name} | {kind} | {limit} | {result.length:.1f} m | {result.length / reference - 1:+.2e} | "
-              f"{'yes' if keeps_out else 'NO'} | {max(climb, descent):.2f} deg | {seconds:.2f} s | "
+              f"{inside} | {max(climb, descent):.2f} deg | {seconds:.2f} s | "
               f"{'' if without is None else f'{seconds / without:.2f}'} |")
     if cells is None:
         print(f"| scikit-image MCP_Geometric (per-cell costs) | the polygons' cells | {RASTER_LIMIT} | no path: the "
@@ -244,11 +292,9 @@ def raster_table() -> None:
         return
     mcp_vertices = np.column_stack([dem.x[cells[:, 1]], dem.y[cells[:, 0]]])
     mcp_length = polyline_length(dem, mcp_vertices)
-    lines = shapely.linestrings(np.stack([mcp_vertices[:-1], mcp_vertices[1:]], axis=1))
-    keeps_out = not shapely.relate_pattern(lines, union, "T********").any()
     climb, descent = steepest(dem, mcp_vertices)
     print(f"| scikit-image MCP_Geometric (per-cell costs) | the polygons' cells | {RASTER_LIMIT} | {mcp_length:.1f} m | "
-          f"{mcp_length / reference - 1:+.2e} | {'yes' if keeps_out else 'NO'} | {max(climb, descent):.2f} deg | "
+          f"{mcp_length / reference - 1:+.2e} | {depth(union, mcp_vertices):.1e} m | {max(climb, descent):.2f} deg | "
           f"{mcp_seconds:.2f} s | |")
     print(f"\nThe geodesic without obstacles: {free_geodesic.length:.1f} m in {plain_geodesic:.2f} s.")
 

@@ -56,6 +56,22 @@ def test_a_box_blocks_exactly_the_segments_that_meet_its_interior(ends, x0, x1, 
     assert obstacles.blocks(b, a)[0] == obstacles.blocks(a, b)[0]  # either way along it
 
 
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.floats(-1, 11), min_size=40, max_size=40))
+def test_the_circle_screen_agrees_with_shapely_on_every_segment(ends):
+    """Segments clear of a part's outer circle are clear, those into its inner circle blocked: the same
+    answer as shapely's exact test on each (a disc's circles are a hair apart, a thin bar's far apart)."""
+    import shapely
+
+    parts = [Point(5, 5).buffer(2.0), box(1, 8, 9, 8.2), Polygon([(1, 1), (4, 1), (1, 3)])]
+    obstacles = as_obstacles(parts, BOUNDS)
+    points = np.array(ends).reshape(-1, 4)
+    a, b = points[:, :2], points[:, 2:]
+    lines = shapely.linestrings(np.stack([a, b], axis=1))
+    exact = shapely.relate_pattern(lines[:, None], np.array(parts)[None, :], "T********").any(axis=1)
+    np.testing.assert_array_equal(obstacles.blocks(a, b), exact)
+
+
 def test_geojson_features_and_geo_interface_are_read():
     square = box(3, 3, 4, 4)
     collection = {"type": "FeatureCollection", "features": [

@@ -31,6 +31,10 @@ _POINT_LENGTH = 1e-15
 PASSAGE_SPACING = 0.5
 # Gaps wider than this fraction of the workspace need no finer lattice than the terrain does.
 _WIDE_PASSAGE = 0.05
+# Up to this many polygons, segments are screened against each one's bounding circle before shapely tests them.
+_CIRCLE_PARTS = 16
+# The circles are widened by this fraction, so that rounding never screens out a segment that touches one.
+_CIRCLE_MARGIN = 1e-9
 # Segments per call of shapely's predicates (their linestrings take about 200 bytes each).
 _CHUNK = 1 << 17
 
@@ -66,6 +70,20 @@ class Obstacles:
             self._tree = shapely.STRtree(parts)
             shapely.prepare(parts)
             shapely.prepare(geometry)
+            self._envelope = shapely.bounds(geometry)  # (xmin, ymin, xmax, ymax)
+            # Each part's circle about its box's centre through its farthest vertex: a segment clear of
+            # every circle is clear of every polygon, which numpy tells faster than shapely.
+            boxes = shapely.bounds(parts)
+            self._centres = 0.5 * (boxes[:, :2] + boxes[:, 2:])
+            self._radii = np.array([np.hypot(*(np.asarray(part.exterior.coords) - centre).T).max()
+                                    for part, centre in zip(parts, self._centres)]) * (1.0 + _CIRCLE_MARGIN)
+            # ... and the circle about that centre inside the part (none where the centre is outside it, or
+            # in a hole): a segment that enters it is blocked, surely.
+            centres = shapely.points(self._centres)
+            with np.errstate(divide="ignore", invalid="ignore"):  # (GEOS on a sliver of a union)
+                inner = np.where(shapely.contains(parts, centres), shapely.distance(centres, shapely.boundary(parts)),
+                                 0.0)
+            self._inner_radii = inner * (1.0 - _CIRCLE_MARGIN)
         else:
             self.count = None
 
@@ -86,7 +104,8 @@ class Obstacles:
         apart = first < second
         if not apart.any():
             return 0
-        gap = float(shapely.distance(self._parts[first[apart]], self._parts[second[apart]]).min())
+        with np.errstate(divide="ignore", invalid="ignore"):  # (GEOS on a sliver of a union)
+            gap = float(shapely.distance(self._parts[first[apart]], self._parts[second[apart]]).min())
         if gap <= 0.0:
             return 0  # (touching parts of a union: no passage between them)
         xmin, xmax, ymin, ymax = bounds
@@ -123,7 +142,9 @@ class Obstacles:
         point = np.hypot(*(b - a).T) <= _POINT_LENGTH * self._workspace
         if point.any():
             blocked[point] = self.contains(a[point, 0], a[point, 1])
-        segments = np.flatnonzero(~point)
+        near, surely = self._screened(a, b)
+        blocked |= surely & ~point
+        segments = np.flatnonzero(~point & near & ~surely)
         if not len(segments):
             return blocked
         lines = shapely.linestrings(np.stack([a[segments], b[segments]], axis=1))
@@ -133,6 +154,28 @@ class Obstacles:
             enters = shapely.relate_pattern(lines[line], self._parts[polygon], "T********")
             blocked[segments[np.unique(line[enters])]] = True
         return blocked
+
+    def _screened(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(E,) bool each: the segments that may meet a polygon (their box meets the polygons' and, where
+        there are few, :data:`_CIRCLE_PARTS`, they pass within a part's outer circle), and those that surely
+        do (they pass within a part's inner circle). Only the rest need shapely's exact test."""
+        xmin, ymin, xmax, ymax = self._envelope
+        near = ((np.minimum(a[:, 0], b[:, 0]) <= xmax) & (np.maximum(a[:, 0], b[:, 0]) >= xmin)
+                & (np.minimum(a[:, 1], b[:, 1]) <= ymax) & (np.maximum(a[:, 1], b[:, 1]) >= ymin))
+        surely = np.zeros(len(a), bool)
+        if len(self._radii) > _CIRCLE_PARTS:
+            return near, surely
+        candidates = np.flatnonzero(near)
+        a, d = a[candidates], b[candidates] - a[candidates]
+        squared = np.maximum(np.einsum("ij,ij->i", d, d), np.finfo(float).tiny)
+        within, inside = np.zeros(len(candidates), bool), np.zeros(len(candidates), bool)
+        for centre, radius, inner in zip(self._centres, self._radii, self._inner_radii):
+            t = np.clip(((centre - a) * d).sum(axis=1) / squared, 0.0, 1.0)
+            distance = np.hypot(*(a + t[:, None] * d - centre).T)
+            within |= distance <= radius
+            inside |= distance < inner
+        near[candidates], surely[candidates] = within, inside
+        return near, surely
 
     def _rule_blocks(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """A rule's segments, checked at their ends and at points :data:`RULE_STEP` of the workspace apart."""
