@@ -130,8 +130,19 @@ def test_bad_obstacles_name_the_parameter(value, error, match):
 
 
 def test_obstacles_outside_the_bounds_warn():
-    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="entirely outside the bounds"):
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="entirely outside the bounds .* in the planner's"):
         as_obstacles(box(20, 20, 21, 21), BOUNDS)
+
+
+def test_obstacles_in_longitude_and_latitude_on_a_projected_raster_are_said_to_be_in_the_wrong_crs():
+    x = 500_000.0 + 30.0 * np.arange(21)
+    y = 4_100_000.0 + 30.0 * np.arange(21)
+    dem = rmdijkstra.RasterSurface(np.zeros((21, 21)), x=x, y=y, crs="EPSG:32610")
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="look like longitude and latitude, but the raster's CRS "
+                                                          "is 'WGS 84 / UTM zone 10N'"):
+        result = rmdijkstra.plan(dem, (x[1], y[1]), (x[-2], y[-2]), graph="lattice",
+                                 obstacles=box(-123.0, 37.0, -122.9, 37.1))
+    assert result.length == pytest.approx(np.hypot(x[-2] - x[1], y[-2] - y[1]), rel=1e-12)  # changed nothing
 
 
 # -- planning round obstacles ---------------------------------------------------------------------------------

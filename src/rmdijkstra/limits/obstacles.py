@@ -229,10 +229,23 @@ def as_obstacles(value, bounds=None, frame=None, surface=None) -> Obstacles | No
         import shapely
 
         if not shapely.intersects(geometry, shapely.box(bounds[0], bounds[2], bounds[1], bounds[3])):
-            warnings.warn(f"{shown('obstacles')} lie entirely outside the bounds {tuple(bounds)}: they change nothing (are they "
-                          "in the planner's coordinates, the raster's CRS?)", RMDijkstraWarning,
-                          stacklevel=warning_level())
+            warnings.warn(f"{shown('obstacles')} lie entirely outside the bounds {tuple(bounds)}: they change nothing "
+                          f"({_which_crs(geometry, surface)})", RMDijkstraWarning, stacklevel=warning_level())
     return Obstacles("polygons", geometry=geometry, workspace=extent)
+
+
+def _which_crs(geometry, surface) -> str:
+    """What to say of obstacles outside the bounds: in longitude and latitude on a projected raster, they are
+    in the wrong CRS, most likely; else ask whether they are in the planner's."""
+    import shapely
+
+    frame = getattr(surface, "frame", None)
+    crs = getattr(frame, "crs", None)
+    xmin, ymin, xmax, ymax = shapely.bounds(geometry)
+    if crs is not None and not crs.is_geographic and xmin >= -180 and xmax <= 180 and ymin >= -90 and ymax <= 90:
+        return (f"they look like longitude and latitude, but the raster's CRS is {crs.name!r}: give them in it, "
+                "reprojected with pyproj or shapely.ops.transform")
+    return "are they in the planner's coordinates, the raster's CRS?"
 
 
 def _passage_reach(bounds) -> float:
