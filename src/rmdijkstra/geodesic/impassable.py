@@ -172,7 +172,7 @@ class _Search:
     degree: int
     extent: float
     pieces: dict = field(default_factory=dict)
-    # Each refined piece's dense points and where they enter blocked terrain, by the piece's id.
+    # Each refined piece's dense points and where they enter blocked terrain, by its ends.
     entries: dict = field(default_factory=dict)
     # The corners released so far: one that would come back is tried as an edge first.
     released: set = field(default_factory=set)
@@ -356,10 +356,11 @@ def _first_entry(search: _Search, path: _Path):
     for gap, piece in enumerate(path.pieces):
         if piece is None:
             continue
-        known = search.entries.get(id(piece))  # a piece is tested once (it is kept, with its ends, in the search)
+        ends = (path.points[gap], path.points[gap + 1])  # what identifies a piece within one search
+        known = search.entries.get(ends)  # each piece is tested once
         if known is None:
             dense = _dense(piece.curve)
-            known = search.entries[id(piece)] = (dense, *search.boundary.blocked_points(*_segments(dense)))
+            known = search.entries[ends] = (dense, *search.boundary.blocked_points(*_segments(dense)))
         dense, inside, owners = known
         if len(inside):
             return gap, dense, inside, owners

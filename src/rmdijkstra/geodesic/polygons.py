@@ -159,16 +159,6 @@ class PolygonBoundary:
         """The blocked wedge at corner ``corner``: the directions of its two edges."""
         return (tuple(map(tuple, self._sides[corner].tolist())),)
 
-    def _edges_through(self, point: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The edges within :data:`INSIDE_BY` of the workspace of ``point`` (2,), and the fraction along each
-        at which it lies."""
-        d = self._ends - self._starts
-        fraction = np.clip(((point - self._starts) * d).sum(axis=1) / np.maximum((d * d).sum(axis=1),
-                                                                                  np.finfo(float).tiny), 0.0, 1.0)
-        distance = np.hypot(*(self._starts + fraction[:, None] * d - point).T)
-        on = np.flatnonzero(distance <= INSIDE_BY * self._extent)
-        return on, fraction[on]
-
     def crossed_edge(self, dense: np.ndarray, owners: np.ndarray) -> PolygonEdge | None:
         """The stretch of a polygon's edge that a piece (points ``dense``, in obstacles on its segments
         ``owners``) crosses into the obstacle and back: the first edge it crosses twice, its ends on it
@@ -177,6 +167,8 @@ class PolygonBoundary:
 
         a, b = dense[:-1], dense[1:]
         segment, edge = self._edge_tree.query(shapely.linestrings(np.stack([a, b], axis=1)), predicate="intersects")
+        if not len(segment):
+            return None
         p, d = a[segment], b[segment] - a[segment]
         q, e = self._starts[edge], self._ends[edge] - self._starts[edge]
         denominator = d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0]
@@ -186,10 +178,6 @@ class PolygonBoundary:
         t = (offset[:, 0] * e[:, 1] - offset[:, 1] * e[:, 0]) / denominator[crossing]
         s = (offset[:, 0] * d[:, 1] - offset[:, 1] * d[:, 0]) / denominator[crossing]
         order, along = segment + np.clip(t, 0.0, 1.0), np.clip(s, 0.0, 1.0)
-        # An end on an edge (a contact: where the path leaves an edge, say) is a crossing of it too, to rounding.
-        for at, end in ((0.0, dense[0]), (len(dense) - 1.0, dense[-1])):
-            on, fraction = self._edges_through(end)
-            edge, order, along = np.r_[edge, on], np.r_[order, np.full(len(on), at)], np.r_[along, fraction]
         sort = np.lexsort((order, edge))
         edge, order, along = edge[sort], order[sort], along[sort]
         owners = np.sort(owners)
