@@ -154,3 +154,17 @@ def test_on_a_hill_the_geodesic_round_a_disc_beats_every_graph_and_keeps_out():
     back = rmdijkstra.plan(peak.surface, peak.goal, peak.start, bounds=peak.bounds, method="geodesic",
                            obstacles=disc)
     assert back.length == pytest.approx(result.length, rel=1e-10)
+
+
+def test_a_planners_polygon_boundary_is_built_once_and_serves_every_query():
+    from rmdijkstra.geodesic.polygons import polygon_boundary
+
+    obstacles, start, goal = LAYOUTS["three blocks"]
+    planner = rmdijkstra.Planner(flat(), bounds=(-1, 11, -5, 5), method="geodesic", obstacles=obstacles)
+    first = polygon_boundary(planner.surface, planner.obstacles, planner.bounds)
+    there, back = planner.query(start, goal), planner.query(goal, start)
+    assert polygon_boundary(planner.surface, planner.obstacles, planner.bounds) is first
+    assert there.length == pytest.approx(back.length, rel=1e-12)
+    assert there.length == pytest.approx(visibility_length(obstacles, start, goal), rel=1e-12)
+    other = flat((0.1, 0.0))
+    assert polygon_boundary(other, planner.obstacles, planner.bounds).free is other

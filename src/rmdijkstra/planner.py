@@ -35,7 +35,7 @@ from .budget import (
 )
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
 from .errors import InvalidValueError, NoPathError, warning_level
-from .geodesic.boundary import has_pinches, passage_resolution
+from .geodesic.boundary import has_pinches, passage_resolution, resolving_lattice
 from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic
 from .geodesic.curves import PolylineCurve
 from .geodesic.scale import terrain_resolution
@@ -401,7 +401,8 @@ class Planner(HoldsLock):
                                                passage_resolution(self.surface, self.bounds, MAX_RESOLUTION))
             if self.obstacles is not None and self.obstacles.kind == "polygons":  # ... or between obstacles
                 self._feature_resolution = max(self._feature_resolution,
-                                               self.obstacles.passage_resolution(self.bounds, MAX_RESOLUTION))
+                                               resolving_lattice(self.bounds, self.obstacles.narrowest_gap(self.bounds),
+                                                                 MAX_RESOLUTION))
             if resolution is None:
                 options = options.resolved(resolution=max(options.resolution, self._feature_resolution))
         self.seed = None

@@ -18,7 +18,8 @@ from scipy.ndimage import distance_transform_edt, label
 from ..piecewise import crossings
 
 __all__ = ["Corners", "Edge", "QUADRANTS", "INTO_CELL", "RasterBoundary", "reflex_corners", "crossed_run",
-           "kink_holds", "wedge_holds", "across", "regions_at", "passage_resolution", "has_pinches"]
+           "kink_holds", "wedge_holds", "quadrant_wedges", "regions_at", "passage_resolution", "resolving_lattice",
+           "has_pinches"]
 
 # The blocked cells' quadrants round a centre, as (column offset, row offset) of the cell and the signs
 # (sx, sy) of the directions into it: south-west, south-east, north-west, north-east.
@@ -102,12 +103,17 @@ def passage_resolution(surface, bounds, maximum: int) -> int:
     Passages between a region and the raster's side are not counted: where a region meets the side the gap
     between them narrows to nothing, at no passage a path needs.
     """
-    width = narrowest_passage(surface.blocked_cells)
+    return resolving_lattice(bounds, narrowest_passage(surface.blocked_cells) * float(np.min(surface.spacing)),
+                             maximum)
+
+
+def resolving_lattice(bounds, width: float, maximum: int) -> int:
+    """Lattice points per side over ``bounds`` whose spacing is :data:`PASSAGE_SPACING` of a passage ``width``
+    wide (in the plane's units) at most, up to ``maximum``; 0 where there is no passage (``width`` inf)."""
     if not np.isfinite(width):
         return 0
     xmin, xmax, ymin, ymax = bounds
-    cell = float(np.min(surface.spacing))
-    return int(min(np.ceil(max(xmax - xmin, ymax - ymin) / (PASSAGE_SPACING * width * cell)) + 1, maximum))
+    return int(min(np.ceil(max(xmax - xmin, ymax - ymin) / (PASSAGE_SPACING * width)) + 1, maximum))
 
 
 def has_pinches(surface, bounds=None) -> bool:
@@ -266,12 +272,15 @@ def _run(surface, axis: int, k: int, enter: float, leave: float) -> Edge | None:
 
 
 def kink_holds(arriving: np.ndarray, leaving: np.ndarray, signs) -> bool:
-    """Whether the path bends round a raster's corner: one of its blocked cells lies inside the turn.
+    """Whether the path bends round a raster's corner: one of its blocked cells, given by their quadrants of
+    directions ``(sx, sy)``, lies inside the turn (:func:`wedge_holds`)."""
+    return wedge_holds(arriving, leaving, quadrant_wedges(signs))
 
-    ``signs`` are the cells' quadrants of directions ``(sx, sy)``: the wedge between ``(sx, 0)`` and
-    ``(0, sy)`` (:func:`wedge_holds`).
-    """
-    return wedge_holds(arriving, leaving, [((sx, 0.0), (0.0, sy)) for sx, sy in signs])
+
+def quadrant_wedges(signs) -> tuple:
+    """The wedges of blocked cells given by their quadrants of directions ``(sx, sy)``: each the wedge
+    between ``(sx, 0)`` and ``(0, sy)``."""
+    return tuple(((float(sx), 0.0), (0.0, float(sy))) for sx, sy in signs)
 
 
 def wedge_holds(arriving: np.ndarray, leaving: np.ndarray, wedges) -> bool:
@@ -297,11 +306,6 @@ def wedge_holds(arriving: np.ndarray, leaving: np.ndarray, wedges) -> bool:
         if (after_back >= -KINK_TOLERANCE).all() and (before_on >= -KINK_TOLERANCE).all():
             return True
     return False
-
-
-def across(edge, tangent: np.ndarray) -> float:
-    """The component of a unit tangent across an edge (raster's or polygon's), positive towards its blocked side."""
-    return edge.across(tangent)
 
 
 class RasterBoundary:
@@ -338,8 +342,7 @@ class RasterBoundary:
 
     def wedges(self, corner: int) -> tuple:
         """The blocked wedges at corner ``corner``: one per blocked cell round it."""
-        return tuple(((float(sx), 0.0), (0.0, float(sy)))
-                     for sx, sy in (QUADRANTS[q] for q in np.flatnonzero(self.corners.quadrants[corner])))
+        return quadrant_wedges(QUADRANTS[q] for q in np.flatnonzero(self.corners.quadrants[corner]))
 
     def crossed_edge(self, dense: np.ndarray, owners: np.ndarray) -> "Edge | None":
         """The stretch of a straight run of the boundary that a piece (points ``dense``, blocked on its

@@ -31,10 +31,10 @@ from ..errors import RMDijkstraWarning, SurfaceError, warning_level
 from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
 from ..search.dijkstra import path_from_predecessors
-from .impassable import FAILURES as IMPASSABLE_FAILURES
 from .boundary import RasterBoundary
+from .impassable import FAILURES as IMPASSABLE_FAILURES
 from .impassable import around_impassable, enters_blocked
-from .polygons import PolygonBoundary
+from .polygons import polygon_boundary
 from .refine import Refined, check_rise, first_curve, measured, refine, screen
 
 __all__ = ["GeodesicSearch", "find_geodesic", "GLOBAL_QUADRATURE", "MAX_RESOLUTION", "refined_resolution"]
@@ -265,13 +265,13 @@ def _failure(surface, error: SurfaceError) -> str:
 
 def impassable_boundary(surface, bounds, obstacles=None):
     """What the geodesic must keep out of: a raster's no-data (:class:`RasterBoundary`; a mask's cells are
-    no-data on the raster already), polygon obstacles (:class:`PolygonBoundary`), or None where there is
+    no-data on the raster already), polygon obstacles (:func:`~.polygons.polygon_boundary`), or None where there is
     neither."""
     raster = getattr(surface, "without_no_data", None) is not None
     if obstacles is not None and obstacles.kind != "mask":
         if obstacles.kind != "polygons" or raster:
             raise ValueError("the geodesic goes round polygon obstacles on terrain without no-data only")
-        return PolygonBoundary(surface, obstacles.geometry, bounds)
+        return polygon_boundary(surface, obstacles, bounds)
     return RasterBoundary(surface, bounds) if raster else None
 
 

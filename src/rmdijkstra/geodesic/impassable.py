@@ -52,7 +52,7 @@ from scipy.spatial import cKDTree
 
 from ..metric import polyline_length
 from ..surfaces.protocol import evaluate_gradient
-from .boundary import Edge, RasterBoundary, across, wedge_holds
+from .boundary import Edge, wedge_holds
 from .curves import SpectralCurve, chebyshev_points, element_points
 from .refine import Refined, first_curve, measured
 
@@ -273,10 +273,10 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
 
     Parameters
     ----------
-    boundary : RasterBoundary, PolygonBoundary or RasterSurface
+    boundary : RasterBoundary or PolygonBoundary
         What the path must keep out of: a raster's blocked cells
-        (:class:`~rmdijkstra.geodesic.boundary.RasterBoundary`; a raster with blocked cells stands for
-        its own) or polygon obstacles (:class:`~rmdijkstra.geodesic.polygons.PolygonBoundary`).
+        (:class:`~rmdijkstra.geodesic.boundary.RasterBoundary`) or polygon obstacles
+        (:class:`~rmdijkstra.geodesic.polygons.PolygonBoundary`).
     how : callable
         Refines each free piece: ``how(surface, curve, bounds=bounds, **options)`` -> Refined.
     start : SpectralCurve
@@ -298,8 +298,6 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
     reason : str
         Why not, when ``refined`` is None.
     """
-    if not hasattr(boundary, "entered_corners"):  # a raster with blocked cells
-        boundary = RasterBoundary(boundary, bounds)
     free = boundary.free
     if contacts is None:
         found = how(free, start, bounds=bounds, **options)
@@ -486,11 +484,11 @@ def _slid(search: _Search, path: _Path, k: int) -> Contacts | None:
 
     def arriving(s):  # the component across the edge with which the piece from the waypoint before meets it at s
         piece = search.piece(before, edge.point(s), shape_in)
-        return across(edge, -_unit(search.free, edge.point(s), -piece.curve.derivative(1.0), search.extent))
+        return edge.across(-_unit(search.free, edge.point(s), -piece.curve.derivative(1.0), search.extent))
 
     def leaving(s):  # ... and the reversed piece to the waypoint after, from s
         piece = search.piece(edge.point(s), after, shape_out)
-        return across(edge, -_unit(search.free, edge.point(s), piece.curve.derivative(0.0), search.extent))
+        return edge.across(-_unit(search.free, edge.point(s), piece.curve.derivative(0.0), search.extent))
 
     enter = _tangent_point(arriving, edge.enter, edge.ends[0], edge.leave, search.extent)
     leave = _tangent_point(leaving, edge.leave, edge.ends[1], edge.enter, search.extent)

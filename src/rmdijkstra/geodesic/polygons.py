@@ -27,11 +27,12 @@ corner touches it, to rounding.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["PolygonBoundary", "PolygonEdge", "INSIDE_BY"]
+__all__ = ["PolygonBoundary", "PolygonEdge", "polygon_boundary", "INSIDE_BY"]
 
 #: A curve enters an obstacle when it goes this fraction of the workspace into it (less is rounding).
 INSIDE_BY = 1e-9
@@ -72,6 +73,20 @@ class PolygonEdge:
     def across(self, tangent: np.ndarray) -> float:
         """The component of a unit tangent across the edge, positive into the obstacle."""
         return float(tangent[0] * self.inward[0] + tangent[1] * self.inward[1])
+
+
+# Each obstacles' boundary, by surface and bounds: built once per planner, not once per query.
+_BUILT: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def polygon_boundary(surface, obstacles, bounds) -> "PolygonBoundary":
+    """The :class:`PolygonBoundary` of polygon ``obstacles`` (:class:`~rmdijkstra.limits.Obstacles`) on
+    ``surface`` in ``bounds``, built once and kept while the obstacles live."""
+    known = _BUILT.setdefault(obstacles, {})
+    key = (id(surface), tuple(float(v) for v in bounds))
+    if key not in known or known[key].free is not surface:  # (an id reused by a later surface is not it)
+        known[key] = PolygonBoundary(surface, obstacles.geometry, bounds)
+    return known[key]
 
 
 class PolygonBoundary:

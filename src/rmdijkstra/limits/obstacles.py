@@ -27,8 +27,6 @@ __all__ = ["Obstacles", "as_obstacles", "RULE_STEP"]
 RULE_STEP = 1e-3
 # Segments whose ends are closer than this fraction of the workspace are points.
 _POINT_LENGTH = 1e-15
-#: A lattice resolves a passage between two polygons when its spacing is at most this fraction of its width.
-PASSAGE_SPACING = 0.5
 # Gaps wider than this fraction of the workspace need no finer lattice than the terrain does.
 _WIDE_PASSAGE = 0.05
 # Up to this many polygons, segments are screened against each one's bounding circle before shapely tests them.
@@ -75,8 +73,10 @@ class Obstacles:
             # every circle is clear of every polygon, which numpy tells faster than shapely.
             boxes = shapely.bounds(parts)
             self._centres = 0.5 * (boxes[:, :2] + boxes[:, 2:])
-            self._radii = np.array([np.hypot(*(np.asarray(part.exterior.coords) - centre).T).max()
-                                    for part, centre in zip(parts, self._centres)]) * (1.0 + _CIRCLE_MARGIN)
+            vertices, owner = shapely.get_coordinates(shapely.get_exterior_ring(parts), return_index=True)
+            reach = np.zeros(len(parts))
+            np.maximum.at(reach, owner, np.hypot(*(vertices - self._centres[owner]).T))
+            self._radii = reach * (1.0 + _CIRCLE_MARGIN)
             # ... and the circle about that centre inside the part (none where the centre is outside it, or
             # in a hole): a segment that enters it is blocked, surely.
             centres = shapely.points(self._centres)
@@ -92,24 +92,21 @@ class Obstacles:
             return f"Obstacles({self.count} region(s) of raster cells)"
         return f"Obstacles({self.count} polygon(s))" if self.kind == "polygons" else "Obstacles(a rule inside(x, y))"
 
-    def passage_resolution(self, bounds, maximum: int) -> int:
-        """Lattice points per side over ``bounds`` whose spacing is :data:`PASSAGE_SPACING` of the narrowest gap
-        between two polygons at most, up to ``maximum``; 0 where there are fewer than two (a geodesic's
-        global stage must see the passages a path may take)."""
+    def narrowest_gap(self, bounds) -> float:
+        """The narrowest gap between two polygons, in the plane's units, that a geodesic's global stage must
+        resolve; inf where there is none narrower than :data:`_WIDE_PASSAGE` of the workspace (or fewer than
+        two polygons, or only parts that touch)."""
         import shapely
 
         if self.kind != "polygons" or self.count < 2:
-            return 0
+            return np.inf
         first, second = self._tree.query(self._parts, predicate="dwithin", distance=_passage_reach(bounds))
         apart = first < second
         if not apart.any():
-            return 0
+            return np.inf
         with np.errstate(divide="ignore", invalid="ignore"):  # (GEOS on a sliver of a union)
             gap = float(shapely.distance(self._parts[first[apart]], self._parts[second[apart]]).min())
-        if gap <= 0.0:
-            return 0  # (touching parts of a union: no passage between them)
-        xmin, xmax, ymin, ymax = bounds
-        return int(min(np.ceil(max(xmax - xmin, ymax - ymin) / (PASSAGE_SPACING * gap)) + 1, maximum))
+        return gap if gap > 0.0 else np.inf  # (touching parts of a union: no passage between them)
 
     def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """(same shape) bool: inside an obstacle (its boundary is free)."""
