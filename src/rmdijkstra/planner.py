@@ -309,8 +309,9 @@ class Planner(HoldsLock):
         or lattice node inside one is used, and no edge that enters one (a
         polygon's interior, tested exactly; a rule ``inside(x, y) -> bool``,
         at points :data:`~rmdijkstra.limits.RULE_STEP` of the workspace
-        apart); boundaries and corners are free. Graph methods only, so far:
-        ``method="geodesic"`` refuses them.
+        apart); boundaries and corners are free. ``method="geodesic"`` goes round
+        polygons and a raster mask exactly (:mod:`rmdijkstra.geodesic.polygons`), and refuses a rule (it
+        has no boundary to follow) and polygons on a raster with no-data.
     max_slope : float, optional
         The steepest slope the robot may drive, in degrees (0 < limit < 90),
         up or down: the slope along the path in its own direction, never its

@@ -50,7 +50,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                        "may be repeated, and combined with --goal")
     group.add_argument("--obstacles", metavar="FILE.geojson", action=shared.Once,
                        help="polygons the path may not enter, from a GeoJSON file (a geometry, a Feature or a "
-                       "FeatureCollection), in the coordinates of --start and --goal (a --dem's CRS); graph methods")
+                       "FeatureCollection), in the coordinates of --start and --goal (a --dem's CRS); every method, "
+                       "--method geodesic exactly round them (not on a --dem with no-data)")
     group.add_argument("--max-slope", metavar="DEG", type=float, action=shared.Once,
                        help="the steepest slope the robot may drive, up or down, in degrees (0 < DEG < 90): along "
                        "the path's own direction, so steep terrain is crossed slantwise or in switchbacks")

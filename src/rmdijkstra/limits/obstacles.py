@@ -3,8 +3,10 @@
 Free space is closed: a path may run along an obstacle's boundary and
 through its corners, not into its interior. Polygons are tested exactly: a
 segment is blocked when it meets the interior of a polygon (shapely's
-``relate_pattern`` on the candidates an ``STRtree`` finds), and a point when
-the polygon contains it (boundary excluded). A rule is a user's function,
+``relate_pattern`` on the candidates an ``STRtree`` finds, after numpy has
+screened out the segments clear of every part's bounding circle and taken as
+blocked those into a part's inner circle), and a point when the polygon
+contains it (boundary excluded). A rule is a user's function,
 tested where it can be, at points: a segment is checked at its ends and at
 points no further apart than :data:`RULE_STEP` of the workspace, so an
 obstacle thinner than that can be stepped over (say so in a rule's
