@@ -25,7 +25,10 @@ at a time:
    piece. Where there is none (or the corner was released before), the
    piece crosses a straight run of the boundary, and the stretch of that run
    between its first and last crossings becomes an edge (absorbing a corner
-   at its end).
+   at its end). Where no run is crossed either, and the piece leaves or
+   meets an edge, that edge's ends slide first as in step 2: a new edge's
+   ends are where the piece it replaced crossed it, at an angle, and the
+   free piece from there may turn straight back into the obstacle.
 2. Once every piece is passable, a corner the path does not bend round is
    released: one of its blocked cells must lie inside the path's turn there
    (a condition on directions, the same in any coordinates). An edge's end
@@ -34,7 +37,9 @@ at a time:
    tangent's component across the edge, by Brent's method.
 
 A set of contacts met twice, or more than :data:`_MAX_CHANGES` changes, stops
-the search unconverged, with the shortest passable path it measured. The
+the search unconverged, with the shortest passable path it measured; so does
+a settled path longer than one measured before (by more than rounding, or
+for a screening, whose pieces have no estimate, by more than its ``rtol``). The
 path is the free pieces and the edges joined, measured on the raster's
 heights. Its error estimate is the length-weighted sum of the pieces' own,
 plus what the tolerance on each tangent point can cost; with no estimate
@@ -79,10 +84,10 @@ _SAME_LENGTH = 1e-12
 # A candidate corner closer than this fraction of the extent to a waypoint is that waypoint.
 _SAME_POINT = 1e-12
 
-_CONTACTS_UNSETTLED = ("the path's contacts with impassable terrain (the raster's no-data) did not settle: it was "
-                      "held at corners and edges that it then left, and came back to")
-_NO_CONTACT = ("the refined curve runs into impassable terrain (the raster's no-data) where no corner or edge of "
-               "the blocked cells between it and the corridor's lattice path could hold it")
+_CONTACTS_UNSETTLED = ("the path's contacts with impassable terrain (a raster's no-data, or obstacles) did not settle: "
+                       "it was held at corners and edges that it then left, and came back to")
+_NO_CONTACT = ("the refined curve runs into impassable terrain (a raster's no-data, or obstacles) where no corner or "
+               "edge of the blocked cells or obstacles between it and the corridor's lattice path could hold it")
 #: Why a search round no-data failed: a corridor that failed so may still hold a shorter path.
 FAILURES = (_CONTACTS_UNSETTLED, _NO_CONTACT)
 
@@ -317,7 +322,7 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
                 best = candidate
             changed = _settled(search, path)
             if changed is None:
-                if candidate.length <= best.length * (1.0 + _SAME_LENGTH):
+                if candidate.length <= best.length * (1.0 + _allowance(search, candidate)):
                     return candidate, ""
                 break  # settled, but longer than a path the search measured: that one, unconverged
         else:
@@ -333,6 +338,16 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
     if best is None:
         return None, reason
     return replace(best, converged=False, error_estimate=np.inf, reason=reason), ""
+
+
+def _allowance(search: _Search, settled: Refined) -> float:
+    """How much longer, relative, a settled path may measure than the shortest the search measured before, and
+    still be its result: rounding, or for a screening (no error estimate: its pieces are resolved to about
+    its ``rtol`` only) that ``rtol`` (a slide to the tangent points, 4e-6 longer after screening on a
+    1000^2 raster, dropped the corridor)."""
+    if np.isfinite(settled.error_estimate):
+        return _SAME_LENGTH
+    return max(_SAME_LENGTH, float(search.options.get("rtol", 0.0)))
 
 
 def enters_blocked(boundary, curve: SpectralCurve) -> bool:
@@ -393,8 +408,24 @@ def _held(search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.
             return _inserted(search, path.contacts, gap, [_End(edge, False), _End(edge, True)])
     edge = boundary.crossed_edge(dense, owners)
     if edge is None:
-        return None
+        return _slid_beside(search, path, gap)
     return _inserted(search, path.contacts, gap, [_End(edge, False), _End(edge, True)])
+
+
+def _slid_beside(search: _Search, path: _Path, gap: int) -> Contacts | None:
+    """The contacts with the edge that gap ``gap`` leaves (or meets) slid to where the path leaves (meets) it
+    tangentially; None where the gap touches no edge, or its edge's ends are tangential already.
+
+    A new edge's ends are where the piece it replaced crossed it, at an angle: the free piece from there
+    may turn straight back into the obstacle, with no corner between it and the corridor to hold it.
+    """
+    entries = path.contacts.entries
+    for k in (gap - 1, gap + 1):  # the edge's entering end, before or after the gap
+        if 0 < k < len(entries) - 2 and path.contacts.is_edge(k):
+            slid = _slid(search, path, k)
+            if slid is not None:
+                return slid
+    return None
 
 
 def _inserted(search: _Search, contacts: Contacts, gap: int, new: list) -> Contacts:
