@@ -168,3 +168,54 @@ def test_a_planners_polygon_boundary_is_built_once_and_serves_every_query():
     assert there.length == pytest.approx(visibility_length(obstacles, start, goal), rel=1e-12)
     other = flat((0.1, 0.0))
     assert polygon_boundary(other, planner.obstacles, planner.bounds).free is other
+
+
+def hilly_raster(n: int, extent: float = 5000.0, seed: int = 0):
+    """An n x n raster over ``extent`` metres: thirty Gaussian hills and a ripple of 2 m (the benchmarks' terrain)."""
+    x = np.linspace(0.0, extent, n)
+    X, Y = np.meshgrid(x, x)
+    rng = np.random.default_rng(seed)
+    z = 2.0 * np.sin(2 * np.pi * X / 97.0) * np.sin(2 * np.pi * Y / 61.0)
+    for _ in range(30):
+        cx, cy = rng.uniform(0, extent, 2)
+        sigma, height = rng.uniform(200, 800), rng.uniform(-80, 150)
+        z = z + height * np.exp(-((X - cx) ** 2 + (Y - cy) ** 2) / (2 * sigma**2))
+    return rmdijkstra.RasterSurface(z, x=x, y=x)
+
+
+def scattered_obstacles(ends, count: int = 100, extent: float = 5000.0, seed: int = 0) -> list:
+    """``count`` discs and squares of 30-120 m, each at least three sizes from the ends."""
+    rng = np.random.default_rng(seed)
+    shapes = []
+    while len(shapes) < count:
+        cx, cy = rng.uniform(0, extent, 2)
+        size = rng.uniform(30, 120)
+        if min(np.hypot(cx - e[0], cy - e[1]) for e in ends) < 3 * size:
+            continue
+        shapes.append(Point(cx, cy).buffer(size) if rng.random() < 0.5 else
+                      box(cx - size, cy - size, cx + size, cy + size))
+    return shapes
+
+
+@pytest.mark.parametrize("n", [100, 200])
+def test_on_hilly_terrain_among_a_hundred_polygons_the_geodesic_settles_and_beats_the_lattice(n):
+    # Here the terrain pulls the path onto polygons' edges, and a new edge's end (where the piece it
+    # replaced crossed the edge) turned the next piece straight back in: the search gave up, unconverged,
+    # with the lattice's path, until that edge's ends slid first.
+    dem = hilly_raster(n)
+    start, goal = (float(dem.x[5 * n // 100]), float(dem.y[5 * n // 100])), \
+        (float(dem.x[95 * n // 100]), float(dem.y[90 * n // 100]))
+    shapes = scattered_obstacles([start, goal])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # converged: no warning
+        found = rmdijkstra.plan(dem, start, goal, method="geodesic", obstacles=shapes)
+    assert found.diagnostics["converged"] and found.error_estimate < 1e-9
+    assert found.diagnostics["contacts"]  # the obstacles hold it
+    assert depth_inside(shapes, found.vertices) <= ROUNDING_DEPTH * 5000.0
+    lattice = rmdijkstra.plan(dem, start, goal, graph="lattice", obstacles=shapes)
+    free = rmdijkstra.plan(dem, start, goal, method="geodesic")
+    assert free.length < found.length < lattice.length
+    # Every corner it bends round is a polygon's vertex.
+    vertices = np.vstack([np.asarray(part.exterior.coords) for part in shapely.get_parts(shapely.union_all(shapes))])
+    corners = np.array([c["corner"] for c in found.diagnostics["contacts"] if "corner" in c]).reshape(-1, 2)
+    assert all(np.min(np.hypot(*(vertices - c).T)) == 0.0 for c in corners)

@@ -176,9 +176,8 @@ class _Search:
     corridor: np.ndarray
     degree: int
     extent: float
+    # The free pieces refined (_Piece), by how, options, degree and ends: shared by a query's searches.
     pieces: dict = field(default_factory=dict)
-    # Each refined piece's dense points and where they enter blocked terrain, by its ends.
-    entries: dict = field(default_factory=dict)
     # The corners released so far: one that would come back is tried as an edge first.
     released: set = field(default_factory=set)
     # Released corners that came back (the path without them entered their cells): held from then on. Their
@@ -188,11 +187,16 @@ class _Search:
 
     def piece(self, a: tuple, b: tuple, shape: np.ndarray) -> Refined:
         """The free piece from ``a`` to ``b``, refined from ``shape`` (m, 2) the first time it is asked for."""
-        key = (self.how.__name__, tuple(sorted(self.options.items())), self.degree, a, b)
+        key = self._key(a, b)
+        if key in self.pieces:
+            return self.pieces[key].refined
         if np.hypot(b[0] - a[0], b[1] - a[1]) <= _SAME_POINT * self.extent:
-            # Two contacts at one point, to rounding (an edge's end at a corner, say): nothing between them.
-            return Refined(_straight(np.array(a), np.array(b), self.degree), 0.0, 0.0, 1, self.degree, (0.0,), 0, True)
-        if key not in self.pieces:
+            # Two contacts at one point, to rounding (an edge's end at a corner, say): nothing between them,
+            # and nothing entered.
+            nothing = Refined(_straight(np.array(a), np.array(b), self.degree), 0.0, 0.0, 1, self.degree, (0.0,), 0,
+                              True)
+            self.pieces[key] = _Piece(nothing, (nothing.curve.nodes[[0, -1]], np.empty((0, 2)), np.empty(0, np.intp)))
+        else:
             # A few of the shape's points: the refinement splits the elements it needs (one per two
             # segments of a dense shape made hundreds, and cost seconds a piece).
             inner = shape[1:-1][np.unique(np.linspace(0, len(shape) - 3, _SHAPE_POINTS).round().astype(int))] \
@@ -200,8 +204,28 @@ class _Search:
             vertices = np.vstack([a, inner, b])
             _, per_segment = polyline_length(self.free, vertices, per_segment=True, warn=False)
             start = first_curve(vertices, np.r_[0.0, np.cumsum(per_segment)], degree=self.degree)
-            self.pieces[key] = self.how(self.free, start, bounds=self.bounds, **self.options)
-        return self.pieces[key]
+            self.pieces[key] = _Piece(self.how(self.free, start, bounds=self.bounds, **self.options))
+        return self.pieces[key].refined
+
+    def entries(self, a: tuple, b: tuple) -> tuple:
+        """The free piece from ``a`` to ``b`` (refined already): its dense points (m, 2), the points (P, 2)
+        where it runs into blocked terrain and their segments (P,); tested once per query."""
+        known = self.pieces[self._key(a, b)]
+        if known.entries is None:
+            dense = _dense(known.refined.curve)
+            known.entries = (dense, *self.boundary.blocked_points(*_segments(dense)))
+        return known.entries
+
+    def _key(self, a: tuple, b: tuple) -> tuple:
+        return (self.how.__name__, tuple(sorted(self.options.items())), self.degree, a, b)
+
+
+@dataclass(eq=False)
+class _Piece:
+    """A free piece refined, and (once tested) where it runs into blocked terrain: see :meth:`_Search.entries`."""
+
+    refined: Refined
+    entries: tuple | None = None
 
 
 def _dense(curve: SpectralCurve) -> np.ndarray:
@@ -292,7 +316,8 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
     contacts : Contacts, optional
         Contacts found before (by the screening): the search starts from them.
     pieces : dict, optional
-        Free pieces refined before (in this query), by ``how``, options and ends; added to.
+        Free pieces refined before (in this query), by ``how``, options and ends, with where each runs into
+        blocked terrain; added to.
 
     Returns
     -------
@@ -369,12 +394,7 @@ def _first_entry(search: _Search, path: _Path):
     for gap, piece in enumerate(path.pieces):
         if piece is None:
             continue
-        ends = (path.points[gap], path.points[gap + 1])  # what identifies a piece within one search
-        known = search.entries.get(ends)  # each piece is tested once
-        if known is None:
-            dense = _dense(piece.curve)
-            known = search.entries[ends] = (dense, *search.boundary.blocked_points(*_segments(dense)))
-        dense, inside, owners = known
+        dense, inside, owners = search.entries(path.points[gap], path.points[gap + 1])
         if len(inside):
             return gap, dense, inside, owners
     return None
