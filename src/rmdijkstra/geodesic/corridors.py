@@ -284,8 +284,13 @@ def enters_impassable(surface, curve) -> bool:
 
 
 def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution=None, pieces=None,
-                 boundary=None):
-    """One global stage on the lattice ``roadmap``, then screening and refinement of its corridors."""
+                 boundary=None, known=None):
+    """One global stage on the lattice ``roadmap``, then screening and refinement of its corridors.
+
+    ``known`` (a dict, added to) holds the query's corridors screened and refined before, by their lattice
+    path's points: a stage that only widened the tolerance finds its old corridors there, unchanged.
+    """
+    known = {} if known is None else known
     connections = roadmap.connect(np.vstack([start, goal]))
     graph = roadmap.with_points(2, connections)
     n = len(roadmap.nodes)
@@ -310,6 +315,15 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
     candidates, shortest, excess = [None] * len(corridors), np.inf, 0.0
     for i in order:
         (cost, path), (length, curve) = corridors[i], measured[i]
+        before = known.get(nodes[path].tobytes())
+        if before is not None and (before.screened is not None or before.failure):
+            # The same polyline, screened (or found not to screen) before: the same again. (One left unscreened,
+            # too long then, is screened now if a wider tolerance admits it.)
+            candidates[i] = before
+            if before.screened is not None:
+                shortest = min(shortest, before.screened.length)
+                excess = max(excess, length / before.screened.length - 1.0)
+            continue
         quick, failure = None, ""
         if length <= shortest * (1.0 + max(tolerance, _EXCESS_FACTOR * excess)):
             quick, failure = _refined(screen, surface, curve, bounds, nodes[path], pieces=pieces, boundary=boundary,
@@ -338,7 +352,8 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
         shape = candidate.screened.curve(probe)
         if any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept):
             continue
-        candidates[i] = _fully_refined(surface, candidate, bounds, rtol, pieces, boundary)
+        if candidate.refined is None:
+            candidates[i] = _fully_refined(surface, candidate, bounds, rtol, pieces, boundary)
         # Both the screened curve and the geodesic it refined to mark the corridor: screened curves of one
         # corridor scatter about its geodesic (on 10 sin(3x) 0.26 searched-lattice spacings from it, 0.51
         # from each other).
@@ -351,6 +366,7 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
         if best.refined is not None or best.screened is None or best.failure:
             break
         candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
+    known.update((c.polyline.tobytes(), c) for c in candidates)
     return candidates, nodes, int(graph.nnz // 2), resolution
 
 
@@ -430,12 +446,13 @@ def find_geodesic(
     """
     tolerance, previous_excess, retried = corridor_tolerance, np.inf, False
     pieces = {}  # around a raster's no-data: the free pieces refined, for every corridor and lattice of this query
+    known = {}  # every corridor screened, by its lattice polyline: a stage with a wider tolerance keeps them
     stages = []  # every lattice's result: a corridor found on a coarser one may still be the shortest
     roadmap = lattice(resolution)
     boundary = impassable_boundary(surface, bounds, obstacles)
     while True:
         searched = _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution, pieces,
-                                boundary)
+                                boundary, known)
         if searched is None:
             return None
         stages.append(searched)
