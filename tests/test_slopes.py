@@ -127,6 +127,25 @@ def test_the_geodesic_under_a_binding_limit_is_drivable_and_no_longer_than_the_l
     assert (result.length - finer.length) / finer.length <= result.error_estimate
 
 
+def test_the_switchback_error_estimate_bounds_the_distance_to_a_much_finer_polish():
+    # No closed form here: the same lattice path polished on cuts 16 times finer than its lattice's spacing
+    # (the method stops at 4), its first-order tail taken off, stands for the constrained geodesic.
+    from rmdijkstra.geodesic import switchbacks
+
+    s = ONE_PEAK
+    limited = rmdijkstra.Planner(s.surface, bounds=s.bounds, method="geodesic", max_slope=10, resolution=13)
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="F-lengths polished"):  # not to rtol: it says so
+        result = limited.query(s.start, s.goal)
+    lattice, _ = switchbacks._lattice_path(switchbacks.SwitchbackCost(s.surface, limited.slope_limit),
+                                           np.asarray(s.start, float), np.asarray(s.goal, float), s.bounds, 25)
+    _, lengths = switchbacks.polish_levels(lattice, s.surface, limited.slope_limit, s.bounds, 0.5, 5)
+    assert np.all(np.diff(lengths) < 0)  # each finer polish is shorter
+    reference = lengths[-1] - (lengths[-2] - lengths[-1])
+    actual = (result.length - reference) / reference
+    assert 0 < actual <= result.error_estimate <= 4 * actual
+    assert result.diagnostics["finsler_length"] == lengths[2]  # the method's own last level
+
+
 @pytest.mark.parametrize(("method", "graph"), [("rm-dijkstra", "knn"), ("rm-astar", "radius"),
                                                ("rm-dijkstra", "complete"), ("dijkstra", "knn"),
                                                ("astar", "lattice")])

@@ -34,12 +34,12 @@ from .budget import (
     roadmap_bytes,
 )
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
-from .errors import InvalidValueError, NoPathError, warning_level
+from .errors import InvalidValueError, NoPathError, RMDijkstraWarning, warning_level
 from .geodesic.boundary import has_pinches, passage_resolution, resolving_lattice
 from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic
 from .geodesic.curves import PolylineCurve
 from .geodesic.scale import terrain_resolution
-from .geodesic.switchbacks import find_switchback_path
+from .geodesic.switchbacks import POLISH_LEVELS, find_switchback_path
 from .limits import as_obstacles, as_slope_limit
 from .limits.slope import SLOPE_TOLERANCE, steepest_degrees
 from .methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
@@ -936,11 +936,17 @@ class Planner(HoldsLock):
             reason = ("some steep stretch could not be zig-zagged within the limit: the result is the lattice path of "
                       "edges within it, unrefined")
         elif not converged:
-            reason = (f"the switchback lengths on lattices of {options.resolution} and {found.resolution} points per "
-                      f"side, and the legs' excess over them, give {found.error_estimate:.2g} (relative), above rtol "
-                      f"{options.rtol:g}")
+            reason = (f"the switchback path's F-lengths polished on cuts from the spacing of a {found.resolution}-point "
+                      f"lattice to 1/{2 ** (POLISH_LEVELS - 1)} of it, and the legs' excess over them, give "
+                      f"{found.error_estimate:.2g} (relative), above rtol {options.rtol:g}")
         else:
             reason = ""
+        if reason:  # said as the free geodesic says it: the length is the returned path's, measured
+            estimate = f"error estimate {found.error_estimate:.2e}" if found.drivable and np.isfinite(
+                found.error_estimate) else "no error estimate"
+            warnings.warn(f"the geodesic under the slope limit did not reach rtol={options.rtol:g}: {reason}; "
+                          f"{estimate}; the length is that of the returned path, measured", RMDijkstraWarning,
+                          stacklevel=warning_level())
         steepest = steepest_degrees(self.slope_limit, self.surface, found.vertices)
         diagnostics = dict(resolution=found.resolution, refined_as="switchback polyline", converged=converged,
                            reason=reason, switchback_legs=found.switchbacks, finsler_length=found.finsler_length,

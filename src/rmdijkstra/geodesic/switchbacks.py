@@ -16,11 +16,21 @@ replace it.
 :func:`find_switchback_path` finds one in four steps:
 
 1. the lattice shortest path under F (every edge is drivable, zig-zagged where steep);
-2. its polyline, each edge halved, polished by L-BFGS-B on the F-length (analytic gradient);
-3. the same on a lattice of twice the resolution, whose difference estimates the error;
+2. its polyline, its edges cut to the lattice's spacing, polished by L-BFGS-B on the F-length
+   (analytic gradient); then cut to half that and polished again, :data:`POLISH_LEVELS` times in all;
+3. the error estimated from the levels' F-lengths (below);
 4. each steep edge replaced by switchbacks: legs in the two directions at the limit's slope,
    checked like every edge (:meth:`~rmdijkstra.limits.SlopeLimit.allowed`), and made shorter
    and gentler until they pass.
+
+Where the limit binds, the path runs at the limit's slope, on F's kink: a straight
+segment there is steeper than the limit in places and gentler in others, and the
+polished F-lengths converge to first order in the spacing (each halving takes about
+half the error off; seen 0.42 and 0.49 on one-peak at 10 degrees). The error of the
+last level is the geometric tail of its last two differences, ``d2 r / (1 - r)``,
+with the observed ratio ``r = d2 / d1`` taken at least 1/2 (first order: the tail is
+then ``d2``), claimed twice over; F-lengths no longer falling (the polish's own rounding) leave the larger
+difference as the estimate, and a ratio near 1 leaves no estimate (inf).
 
 The result is measured as a polyline (:func:`~rmdijkstra.metric.polyline_length`); on
 an inclined plane it is ``dz / sin(theta)`` to rounding.
@@ -42,7 +52,8 @@ from ..roadmap.roadmap import build_roadmap
 from ..search.dijkstra import dijkstra
 from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
 
-__all__ = ["SwitchbackCost", "SwitchbackPath", "find_switchback_path", "finsler_lengths"]
+__all__ = ["SwitchbackCost", "SwitchbackPath", "find_switchback_path", "finsler_lengths", "level_error",
+           "polish_levels"]
 
 #: Gauss-Legendre nodes per segment of the F-length (F has kinks where a segment turns steep: a few suffice).
 F_QUADRATURE = 8
@@ -52,6 +63,9 @@ LATTICE_QUADRATURE = 16
 SWITCHBACK_STENCIL = 32
 #: A switchback's legs are at most this fraction of the lattice spacing long (its zig-zag stays that narrow).
 LEG_FRACTION = 0.25
+#: A leg is long enough that rounding its ends tilts it by at most this (relative): at UTM-sized coordinates legs
+#: a quarter of the last polish's spacing were eased by 1e-6 to pass, and came out 1.4e-6 too long in all.
+LEG_ROUNDING = 1e-8
 #: Tries to make a steep edge's switchbacks pass the slope check: each halves the legs and eases the slope.
 _REALISE_TRIES = 8
 # How much gentler than the limit each try aims, relative to its tangent: exactly at it (exact on a plane),
@@ -59,8 +73,22 @@ _REALISE_TRIES = 8
 _EASES = (0.0,) + tuple(10.0 ** -k for k in range(9, 9 - _REALISE_TRIES + 1, -1))
 # A piece no zig-zag passes is halved, and each half laid on its own, this many times at most.
 _SPLIT_DEPTH = 6
-# The polish rounds F's kink off by these widths (relative to each segment's plane length), in turn.
+# The polish rounds F's kink off by these widths (relative to each segment's plane length), in turn; a polish
+# of a polished path (finer cuts) starts near its answer and needs only the narrow ones (the wide ones moved it
+# off again: 15.25735 after four levels at 10 degrees on one-peak, against 15.25672).
 _SMOOTHINGS = (1e-1, 1e-2, 1e-3, 1e-4, 0.0)
+_WARM_SMOOTHINGS = (1e-3, 1e-4, 0.0)
+#: The polish levels: the lattice's spacing, then halved each time.
+POLISH_LEVELS = 3
+#: The first-order convergence of the polish levels: each halving of the spacing leaves at most this much of the
+#: error, in the estimate (a faster fall seen is not trusted further).
+FIRST_ORDER_RATIO = 0.5
+#: Polish levels whose differences fall by less than this ratio are not converging: no estimate.
+_STALLED_RATIO = 0.9
+#: The tail is claimed this many times over: the levels' ratios were 0.38-0.49 on the paper's scenarios (the
+#: first-order tail is then within 10 % of the truth), and two starts polished at one spacing differed by 1e-4
+#: (the polish on F's kink stalls a little short of its minimum).
+TAIL_SAFETY = 2.0
 # L-BFGS-B's stopping rule on the F-length (relative), and its iterations.
 _POLISH_FTOL, _POLISH_ITERATIONS = 1e-15, 2000
 
@@ -131,16 +159,16 @@ class SwitchbackPath:
     length : float
         Its surface length.
     finsler_length : float
-        The polished path's F-length at the finer lattice: the constrained geodesic's length, estimated.
+        The polished path's F-length at its finest level: the constrained geodesic's length, estimated.
     error_estimate : float
-        Relative: the two lattices' polished F-lengths apart, plus how far the drivable polyline is over
+        Relative: the polish levels' tail (:func:`level_error`), plus how far the drivable polyline is over
         the F-length.
     switchbacks : int
         Legs laid where the straight climb was too steep.
     resolution : int
-        The finer lattice's points per side.
+        The lattice's points per side.
     lattice_length : float
-        The coarser lattice path's F-length.
+        The lattice path's F-length.
     drivable : bool
         Whether the switchbacks passed the slope check everywhere; where they did not, ``vertices`` is the
         lattice path of edges within the limit instead (drivable, not refined).
@@ -213,9 +241,10 @@ def _f_length_and_gradient(vertices, surface, limit, smoothing: float = 0.0):
     return total, gradient
 
 
-def _polished(vertices, surface, limit, bounds, obstacles, spacing):
+def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=_SMOOTHINGS):
     """The polyline, its edges cut to at most ``spacing`` long, with its inner vertices moved to the least
-    F-length, in the bounds. A polish that would cross into impassable terrain or an obstacle is not taken.
+    F-length, in the bounds, with F's kink rounded off by ``smoothings`` in turn. A polish that would cross
+    into impassable terrain or an obstacle is not taken.
     """
     pieces = np.maximum(np.ceil(np.hypot(*np.diff(vertices, axis=0).T) / spacing), 1).astype(int)
     _, _, dense = points_along(vertices[:-1], vertices[1:], pieces)
@@ -226,7 +255,7 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing):
     xmin, xmax, ymin, ymax = bounds
     box = [(xmin, xmax), (ymin, ymax)] * len(inner)
     at = inner.ravel()
-    for smoothing in _SMOOTHINGS:  # the kink rounded off, then less and less, then F itself
+    for smoothing in smoothings:  # the kink rounded off, then less and less, then F itself
         def objective(flat, smoothing=smoothing):
             trial = np.vstack([dense[:1], flat.reshape(-1, 2), dense[-1:]])
             value, gradient = _f_length_and_gradient(trial, surface, limit, smoothing)
@@ -373,7 +402,8 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
     bounds : (xmin, xmax, ymin, ymax)
     limit : SlopeLimit
     resolution : int
-        The coarser lattice's points per side; the finer has ``2 * resolution - 1``.
+        Sets the lattice searched: ``2 * resolution - 1`` points per side (the geodesic's first global stage
+        has ``resolution``: this one is twice as fine).
     obstacles : Obstacles, optional
 
     Returns
@@ -381,28 +411,54 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
     SwitchbackPath or None
     """
     start, goal = np.asarray(start, float), np.asarray(goal, float)
-    polished = []
-    lattice_length = None
-    for points_per_side in (resolution, 2 * resolution - 1):
-        found = _lattice_path(SwitchbackCost(surface, limit, obstacles), start, goal, bounds, points_per_side)
-        if found is None:
-            return None
-        vertices, value = found
-        if lattice_length is None:
-            lattice_length = value
-        spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (points_per_side - 1)
-        smooth = _polished(vertices, surface, limit, bounds, obstacles, spacing)
-        polished.append((smooth, _f_length(smooth, surface, limit)))
-    (_, coarse), (fine_vertices, fine) = polished
-    spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (2 * resolution - 2)
-    vertices, legs, drivable = _drivable(fine_vertices, surface, limit, spacing, bounds, obstacles)
+    points_per_side = 2 * resolution - 1
+    found = _lattice_path(SwitchbackCost(surface, limit, obstacles), start, goal, bounds, points_per_side)
+    if found is None:
+        return None
+    lattice_vertices, lattice_length = found
+    spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (points_per_side - 1)
+    polished, lengths = polish_levels(lattice_vertices, surface, limit, bounds, spacing, POLISH_LEVELS, obstacles)
+    fine = lengths[-1]
+    # Legs as fine as the last polish, but long enough that rounding their ends (at the coordinates' magnitude)
+    # tilts them by at most LEG_ROUNDING: a leg's slope is at the limit, and a tilt past it means easing it.
+    magnitude = float(np.max(np.abs(np.asarray(bounds, float))))
+    finest = max(spacing / 2**(POLISH_LEVELS - 1), np.finfo(float).eps * magnitude / (LEG_FRACTION * LEG_ROUNDING))
+    vertices, legs, drivable = _drivable(polished, surface, limit, finest, bounds, obstacles)
     if not drivable:  # the lattice of edges within the limit: drivable by construction, a candidate to return
         straight = _lattice_path(SurfaceLengthCost(surface, LATTICE_QUADRATURE, obstacles, limit), start, goal,
-                                 bounds, 2 * resolution - 1)
+                                 bounds, points_per_side)
         if straight is not None:
             vertices, legs = straight[0], 0
     length = polyline_length(surface, vertices)
-    error = abs(coarse - fine) / fine + max(length - fine, 0.0) / fine
+    error = level_error(lengths) / fine + max(length - fine, 0.0) / fine
     return SwitchbackPath(vertices=vertices, length=length, finsler_length=fine, error_estimate=error,
-                          switchbacks=legs, resolution=2 * resolution - 1, lattice_length=lattice_length,
+                          switchbacks=legs, resolution=points_per_side, lattice_length=lattice_length,
                           drivable=drivable)
+
+
+def polish_levels(vertices, surface, limit, bounds, spacing: float, levels: int, obstacles=None):
+    """A path polished on cuts ``spacing`` long, then half that, ``levels`` times in all: the last polyline
+    (m, 2), and every level's F-length (levels,)."""
+    lengths = []
+    for level in range(levels):  # the same path, polished on finer and finer cuts
+        vertices = _polished(vertices, surface, limit, bounds, obstacles, spacing / 2**level,
+                             _SMOOTHINGS if level == 0 else _WARM_SMOOTHINGS)
+        lengths.append(_f_length(vertices, surface, limit))
+    return vertices, np.array(lengths)
+
+
+def level_error(lengths) -> float:
+    """The error of the last of F-lengths polished at spacings halved each time ((k,), k >= 3), a length:
+    the geometric tail of its last two differences, at the observed ratio or :data:`FIRST_ORDER_RATIO`,
+    whichever is larger, :data:`TAIL_SAFETY` times over; inf where they fall no faster than
+    :data:`_STALLED_RATIO` (not converging).
+
+    Differences that no longer fall (the polish's own rounding, or a rise) leave the largest as the estimate.
+    """
+    before, last = lengths[-3] - lengths[-2], lengths[-2] - lengths[-1]
+    if before <= 0.0 or last <= 0.0:  # at the polish's rounding: no trend to extrapolate
+        return float(max(abs(before), abs(last)))
+    ratio = max(last / before, FIRST_ORDER_RATIO)
+    if ratio >= _STALLED_RATIO:
+        return np.inf
+    return float(TAIL_SAFETY * last * ratio / (1.0 - ratio))
