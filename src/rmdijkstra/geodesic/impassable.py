@@ -362,6 +362,11 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
         seen.add(state)
     if best is None:
         return None, reason
+    if not np.isfinite(best.error_estimate):
+        # A screening: its shortest passable path ranks the corridor and starts the full refinement, which
+        # searches the contacts again from it and says whether they settled (a corridor dropped here kept
+        # its lattice polyline, 0.4 % longer, on a 300^2 raster among 100 polygons).
+        return best, ""
     return replace(best, converged=False, error_estimate=np.inf, reason=reason), ""
 
 
@@ -531,7 +536,9 @@ def _slid(search: _Search, path: _Path, k: int) -> Contacts | None:
     contacts = path.contacts
     edge = contacts.entries[k].edge
     before, after = path.points[k - 1], path.points[k + 2]
-    shape_in, shape_out = contacts.shapes[k - 1], contacts.shapes[k + 1]
+    # Each trial piece starts from the piece it moves (continuation): on wavy terrain the gap's first shape may
+    # lead to another geodesic between the same ends, one that comes at the edge from inside.
+    shape_in, shape_out = _dense(path.curve(k - 1)), _dense(path.curve(k + 1))
 
     def arriving(s):  # the component across the edge with which the piece from the waypoint before meets it at s
         piece = search.piece(before, edge.point(s), shape_in)
