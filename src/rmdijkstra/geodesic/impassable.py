@@ -213,6 +213,9 @@ class _Search:
         known = self.pieces[self._key(a, b)]
         if known.entries is None:
             dense = _dense(known.refined.curve)
+            # Its ends exactly at the contacts (the refined ends are them to rounding): a piece from one corner
+            # to the next along an edge then crosses that edge at both, and the edge can hold it.
+            dense[0], dense[-1] = a, b
             known.entries = (dense, *self.boundary.blocked_points(*_segments(dense)))
         return known.entries
 
