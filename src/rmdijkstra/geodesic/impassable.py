@@ -36,7 +36,8 @@ at a time:
    along it to where the path meets it tangentially: a root of the
    tangent's component across the edge, by Brent's method.
 
-A set of contacts met twice, or more than :data:`_MAX_CHANGES` changes, stops
+A set of contacts met twice, more than :data:`_MAX_CHANGES` changes, or more
+than :data:`_MAX_LONGER` passable paths in a row longer than the shortest, stops
 the search unconverged, with the shortest passable path it measured; so does
 a settled path longer than one measured before (by more than rounding, or
 for a screening, whose pieces have no estimate, by more than its ``rtol``). The
@@ -70,6 +71,9 @@ _CHECK_DENSITY = 4
 _SHAPE_POINTS = 15
 # The contacts change at most this many times in one search.
 _MAX_CHANGES = 200
+# The search stops, unconverged, after this many passable paths in a row longer than its shortest (a chain of
+# edges on a 250^2 raster among 100 polygons slid on for 40 s through paths up to 0.3 % longer).
+_MAX_LONGER = 6
 # An edge's end is tangential when the path's unit tangent there has at most this component across the edge.
 _TANGENT_TOLERANCE = 1e-9
 # The tangent points are found to this fraction of the path's extent (what that may cost is in the estimate).
@@ -340,14 +344,17 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
     extent = float(max(np.ptp(corridor, axis=0).max(), np.ptp(start.nodes, axis=0).max()))
     search = _Search(boundary, free, how, bounds, options, np.asarray(corridor, float), start.degree, extent,
                      {} if pieces is None else pieces)
-    seen, best, reason = set(), None, _CONTACTS_UNSETTLED
+    seen, best, reason, longer = set(), None, _CONTACTS_UNSETTLED, 0
     for _ in range(_MAX_CHANGES):
         path = _Path(search, contacts)
         entered = _first_entry(search, path)
         if entered is None:  # a passable path: a candidate, and settled unless a contact does not hold it
             candidate = _result(search, path)
-            if best is None or candidate.length < best.length:
+            longer = 0 if best is None or candidate.length < best.length else longer + 1
+            if longer == 0:
                 best = candidate
+            elif longer > _MAX_LONGER:
+                break  # drifting away from the shortest it measured (each slide costs refinements): that one
             changed = _settled(search, path)
             if changed is None:
                 if candidate.length <= best.length * (1.0 + _allowance(search, candidate)):
