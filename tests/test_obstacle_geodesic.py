@@ -171,15 +171,17 @@ def test_a_planners_polygon_boundary_is_built_once_and_serves_every_query():
 
 
 def hilly_raster(n: int, extent: float = 5000.0, seed: int = 0):
-    """An n x n raster over ``extent`` metres: thirty Gaussian hills and a ripple of 2 m (the benchmarks' terrain)."""
+    """An n x n raster over ``extent`` metres: thirty Gaussian hills and a ripple of 2 m (the benchmarks' terrain,
+    benchmarks/bench_dem.py)."""
     x = np.linspace(0.0, extent, n)
     X, Y = np.meshgrid(x, x)
     rng = np.random.default_rng(seed)
-    z = 2.0 * np.sin(2 * np.pi * X / 97.0) * np.sin(2 * np.pi * Y / 61.0)
+    z = np.zeros_like(X)
     for _ in range(30):
         cx, cy = rng.uniform(0, extent, 2)
         sigma, height = rng.uniform(200, 800), rng.uniform(-80, 150)
-        z = z + height * np.exp(-((X - cx) ** 2 + (Y - cy) ** 2) / (2 * sigma**2))
+        z += height * np.exp(-((X - cx) ** 2 + (Y - cy) ** 2) / (2 * sigma**2))
+    z += 2.0 * np.sin(2 * np.pi * X / 97.0) * np.sin(2 * np.pi * Y / 61.0)
     return rmdijkstra.RasterSurface(z, x=x, y=x)
 
 
@@ -197,15 +199,20 @@ def scattered_obstacles(ends, count: int = 100, extent: float = 5000.0, seed: in
     return shapes
 
 
-@pytest.mark.parametrize("n", [100, 200])
-def test_on_hilly_terrain_among_a_hundred_polygons_the_geodesic_settles_and_beats_the_lattice(n):
-    # Here the terrain pulls the path onto polygons' edges, and a new edge's end (where the piece it
-    # replaced crossed the edge) turned the next piece straight back in: the search gave up, unconverged,
-    # with the lattice's path, until that edge's ends slid first.
+# Rasters and obstacle layouts each of which the search once failed to settle on, returning the lattice's path:
+# (200, 0) a new edge's end turned the next piece back in, and a screening's slide to tangent points measured
+# 4e-6 longer; (300, 5) a screening's contacts did not settle and the corridor was dropped; (400, 0) a sliding
+# end's trial piece jumped to another geodesic between the same ends; (450, 10) a piece from one corner to the
+# next crossed their edge at one end only, to rounding.
+ONCE_UNSETTLED = [(100, 0), (200, 0), (300, 5), (400, 0), (450, 10)]
+
+
+@pytest.mark.parametrize("n, seed", ONCE_UNSETTLED, ids=[f"{n}^2-seed{seed}" for n, seed in ONCE_UNSETTLED])
+def test_on_hilly_terrain_among_a_hundred_polygons_the_geodesic_settles_and_beats_the_lattice(n, seed):
     dem = hilly_raster(n)
-    start, goal = (float(dem.x[5 * n // 100]), float(dem.y[5 * n // 100])), \
-        (float(dem.x[95 * n // 100]), float(dem.y[90 * n // 100]))
-    shapes = scattered_obstacles([start, goal])
+    start, goal = ((float(dem.x[np.abs(dem.x - fx * 5000.0).argmin()]), float(dem.y[np.abs(dem.y - fy * 5000.0).argmin()]))
+                   for fx, fy in ((0.05, 0.05), (0.95, 0.9)))
+    shapes = scattered_obstacles([start, goal], seed=seed)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # converged: no warning
         found = rmdijkstra.plan(dem, start, goal, method="geodesic", obstacles=shapes)
