@@ -226,3 +226,31 @@ def test_on_hilly_terrain_among_a_hundred_polygons_the_geodesic_settles_and_beat
     vertices = np.vstack([np.asarray(part.exterior.coords) for part in shapely.get_parts(shapely.union_all(shapes))])
     corners = np.array([c["corner"] for c in found.diagnostics["contacts"] if "corner" in c]).reshape(-1, 2)
     assert all(np.min(np.hypot(*(vertices - c).T)) == 0.0 for c in corners)
+
+
+def test_two_corridors_searching_round_obstacles_each_keep_to_their_own_side_of_a_hill():
+    # The searches of one query share their free pieces by their ends; every corridor's whole free curve runs
+    # between the same two ends, and shared it made a second corridor start from the first one's curve (and
+    # take its answer for its own).
+    from rmdijkstra.geodesic.impassable import around_impassable
+    from rmdijkstra.geodesic.polygons import polygon_boundary
+    from rmdijkstra.geodesic.refine import first_curve, screen
+
+    hill = rmdijkstra.FunctionSurface(
+        lambda x, y: 4 * np.exp(-(x**2 + y**2) / 2),
+        lambda x, y: (-4 * x * np.exp(-(x**2 + y**2) / 2), -4 * y * np.exp(-(x**2 + y**2) / 2)))
+    bounds = (-5.0, 5.0, -5.0, 5.0)
+    obstacles = as_obstacles([box(-0.3, 1.2, 0.3, 3.0), box(-0.3, -3.4, 0.3, -1.2)], bounds)  # one on each side
+    boundary = polygon_boundary(hill, obstacles, bounds)
+    shared = {}
+    sides = []
+    for side in (1.0, -1.0):  # a corridor over the hill's north flank, then one over its south flank
+        corridor = np.array([[-4.0, 0.0], [-2.0, 3.5 * side], [2.0, 3.5 * side], [4.0, 0.0]])
+        found, reason = around_impassable(boundary, screen, first_curve(corridor, degree=10), corridor, bounds,
+                                          pieces=shared, rtol=1e-5, xtol=1e-5)
+        assert reason == "" and found.contacts is not None
+        middle = found.curve(np.linspace(0.3, 0.7, 41))
+        sides.append(np.sign(middle[:, 1]))
+        points = found.curve(np.linspace(0, 1, 2001))
+        assert not shapely.contains_xy(obstacles.geometry.buffer(-ROUNDING_DEPTH * 10), *points.T).any()
+    assert np.all(sides[0] == 1.0) and np.all(sides[1] == -1.0)

@@ -36,6 +36,11 @@ at a time:
    along it to where the path meets it tangentially: a root of the
    tangent's component across the edge, by Brent's method.
 
+The searches of one query (its corridors, on each lattice) share their free
+pieces, by their ends, and the searches that settled: a search that meets
+a set of contacts another met before (the same path) takes that one's
+answer. A corridor's own free curve, from the start to the goal, is its own.
+
 A set of contacts met twice, more than :data:`_MAX_CHANGES` changes, or more
 than :data:`_MAX_LONGER` passable paths in a row longer than the shortest, stops
 the search unconverged, with the shortest passable path it measured; so does
@@ -83,6 +88,8 @@ _ESTIMATE_SAFETY = 4.0
 # The metric at a piece's end is taken this fraction of the path's extent into the piece (on a bilinear
 # raster the gradient jumps at the corner, and the piece's own cell is the one that counts).
 _NUDGE = 1e-9
+# Where a query's settled searches are kept, in its cache of pieces.
+_SETTLED = "settled searches"
 # A settled path is the search's result unless a path it measured before was shorter by more than this.
 _SAME_LENGTH = 1e-12
 # A candidate corner closer than this fraction of the extent to a waypoint is that waypoint.
@@ -182,6 +189,9 @@ class _Search:
     extent: float
     # The free pieces refined (_Piece), by how, options, degree and ends: shared by a query's searches.
     pieces: dict = field(default_factory=dict)
+    # This search's own pieces, by their ends: its corridor's free curve from the start to the goal (every
+    # corridor has one between the same ends; shared, the first corridor's stood for them all).
+    own: dict = field(default_factory=dict)
     # The corners released so far: one that would come back is tried as an edge first.
     released: set = field(default_factory=set)
     # Released corners that came back (the path without them entered their cells): held from then on. Their
@@ -191,6 +201,8 @@ class _Search:
 
     def piece(self, a: tuple, b: tuple, shape: np.ndarray) -> Refined:
         """The free piece from ``a`` to ``b``, refined from ``shape`` (m, 2) the first time it is asked for."""
+        if (a, b) in self.own:
+            return self.own[(a, b)].refined
         key = self._key(a, b)
         if key in self.pieces:
             return self.pieces[key].refined
@@ -214,7 +226,7 @@ class _Search:
     def entries(self, a: tuple, b: tuple) -> tuple:
         """The free piece from ``a`` to ``b`` (refined already): its dense points (m, 2), the points (P, 2)
         where it runs into blocked terrain and their segments (P,); tested once per query."""
-        known = self.pieces[self._key(a, b)]
+        known = self.own.get((a, b)) or self.pieces[self._key(a, b)]
         if known.entries is None:
             dense = _dense(known.refined.curve)
             # Its ends exactly at the contacts (the refined ends are them to rounding): a piece from one corner
@@ -224,7 +236,12 @@ class _Search:
         return known.entries
 
     def _key(self, a: tuple, b: tuple) -> tuple:
-        return (self.how.__name__, tuple(sorted(self.options.items())), self.degree, a, b)
+        return (*self.family, a, b)
+
+    @property
+    def family(self) -> tuple:
+        """What, with their ends, makes two searches' free pieces the same: how they are refined."""
+        return (self.how.__name__, tuple(sorted(self.options.items())), self.degree)
 
 
 @dataclass(eq=False)
@@ -336,7 +353,8 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
         Why not, when ``refined`` is None.
     """
     free = boundary.free
-    if contacts is None:
+    own_curve = contacts is None
+    if own_curve:
         found = how(free, start, bounds=bounds, **options)
         if not enters_blocked(boundary, found.curve):
             return found, ""
@@ -344,8 +362,17 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
     extent = float(max(np.ptp(corridor, axis=0).max(), np.ptp(start.nodes, axis=0).max()))
     search = _Search(boundary, free, how, bounds, options, np.asarray(corridor, float), start.degree, extent,
                      {} if pieces is None else pieces)
+    if own_curve:  # no contacts yet: the corridor's own free curve is the path
+        search.own[(contacts.entries[0].point, contacts.entries[1].point)] = _Piece(found)
     seen, best, reason, longer = set(), None, _CONTACTS_UNSETTLED, 0
+    settled = search.pieces.setdefault(_SETTLED, {})  # this query's searches that settled, by each state they met
+    visited = []
     for _ in range(_MAX_CHANGES):
+        if contacts.key:  # (with no contacts, the path is the corridor's own free curve)
+            known = settled.get((search.family, contacts.key))
+            if known is not None:  # another corridor's search met these contacts (the same path), and settled
+                return known, ""
+            visited.append((search.family, contacts.key))
         path = _Path(search, contacts)
         entered = _first_entry(search, path)
         if entered is None:  # a passable path: a candidate, and settled unless a contact does not hold it
@@ -358,6 +385,7 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
             changed = _settled(search, path)
             if changed is None:
                 if candidate.length <= best.length * (1.0 + _allowance(search, candidate)):
+                    settled.update((state, candidate) for state in visited)
                     return candidate, ""
                 break  # settled, but longer than a path the search measured: that one, unconverged
         else:
