@@ -138,7 +138,8 @@ def test_the_switchback_error_estimate_bounds_the_distance_to_a_much_finer_polis
         result = limited.query(s.start, s.goal)
     lattice, _ = switchbacks._lattice_path(switchbacks.SwitchbackCost(s.surface, limited.slope_limit),
                                            np.asarray(s.start, float), np.asarray(s.goal, float), s.bounds, 25)
-    _, lengths = switchbacks.polish_levels(lattice, s.surface, limited.slope_limit, s.bounds, 0.5, 5)
+    _, lengths, held = switchbacks.polish_levels(lattice, s.surface, limited.slope_limit, s.bounds, 0.5, 5)
+    assert not held  # no obstacles
     assert np.all(np.diff(lengths) < 0)  # each finer polish is shorter
     reference = lengths[-1] - (lengths[-2] - lengths[-1])
     actual = (result.length - reference) / reference
@@ -226,3 +227,96 @@ def test_the_cli_plans_within_a_slope_limit():
     routes = found["routes"] if "routes" in found else [found]
     assert routes[0]["diagnostics"]["steepest_climb"] <= 12
     assert routes[0]["options"]["max_uphill"] == 12
+
+
+# Obstacles and a slope limit together: the switchback geodesic's polish touches the polygons it meets.
+
+def _depth_inside(geometry, vertices) -> float:
+    import shapely
+
+    lines = shapely.linestrings(np.stack([vertices[:-1], vertices[1:]], axis=1))
+    pieces = shapely.get_parts(shapely.intersection(lines, geometry))
+    pieces = pieces[shapely.length(pieces) > 0]
+    if not len(pieces):
+        return 0.0
+    points = shapely.line_interpolate_point(pieces, 0.5, normalized=True)
+    return float(shapely.distance(points, geometry.boundary).max())
+
+
+def test_round_a_box_on_a_plane_within_the_limits_cone_the_switchback_bound_still_holds():
+    # Every direction within 50.9 degrees of the uphill one is steeper than 20 on a 30 degree plane: the path
+    # over the box's top stays in that cone, and costs dz / sin(20), as the straight climb would.
+    from shapely.geometry import box
+
+    plane = f"{TAN30!r} * x"
+    wall = box(4, -4, 6, 3)
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="met an obstacle"):  # exact, but not known to be
+        result = rmdijkstra.plan(plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), method="geodesic", max_slope=20,
+                                 obstacles=wall)
+    bound = switchback_bound(10 * TAN30, 20)
+    assert abs(result.length - bound) <= 1e-9 * bound
+    assert _depth_inside(wall, result.vertices) <= 1e-9 * 10
+
+
+def test_round_a_box_on_a_plane_out_of_the_limits_cone_the_switchback_geodesic_nears_the_closed_form():
+    # The box leaves a way past its top-left corner (3, 4.5) only at 56 degrees from uphill: gentler than the
+    # limit there, so the shortest path runs straight to that corner (its surface length), climbs along the
+    # box's top at the limit (dz / sin(20)), and straight down to the goal: 18.110053721568.
+    from shapely.geometry import box
+
+    plane = f"{TAN30!r} * x"
+    wall = box(3, -5, 7, 4.5)
+    side = math.sqrt(3**2 + 4.5**2 + (TAN30 * 3) ** 2)
+    closed = 2 * side + switchback_bound(4 * TAN30, 20)
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="met an obstacle"):  # no estimate: it says so
+        result = rmdijkstra.plan(plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), method="geodesic", max_slope=20,
+                                 obstacles=wall)
+    assert result.error_estimate == math.inf and not result.diagnostics["converged"]
+    assert 0 <= result.length / closed - 1 <= 2e-4  # 1.3e-4 measured
+    climb, _ = dense_steepest(as_surface(plane), result.vertices, per_segment=11)
+    assert climb <= math.tan(math.radians(20)) * (1 + 1e-9)
+    assert _depth_inside(wall, result.vertices) <= 1e-9 * 10
+    lattice = rmdijkstra.plan(plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), graph="lattice", resolution=97,
+                              stencil=32, max_slope=20, obstacles=wall)
+    assert result.length < lattice.length  # 18.93: 4.5 % over
+
+
+def test_round_a_disc_on_one_peak_under_a_binding_limit_the_geodesic_keeps_out_and_beats_the_lattice():
+    from shapely.geometry import Point
+
+    s = ONE_PEAK
+    free = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic")
+    disc = Point(*free.smooth_curve(np.array([0.5]))[0]).buffer(1.0, quad_segs=64)
+    with pytest.warns(rmdijkstra.RMDijkstraWarning):
+        limited = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic", obstacles=disc,
+                                  max_slope=10)
+    assert limited.diagnostics["slope_limit"] == "binding"
+    assert _depth_inside(disc, limited.vertices) <= 1e-9 * 10
+    climb, descent = dense_steepest(s.surface, limited.vertices, per_segment=11)
+    assert max(climb, descent) <= math.tan(math.radians(10)) * (1 + 1e-9)
+    round_disc = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic", obstacles=disc)
+    lattice = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, graph="lattice", resolution=129,
+                              stencil=32, obstacles=disc, max_slope=10)
+    assert round_disc.length <= limited.length < lattice.length  # 15.58955 <= 15.58967 < 15.63931
+
+
+def test_a_segment_cutting_a_discs_cap_is_replaced_by_the_corners_it_cut_off():
+    import shapely
+    from shapely.geometry import Point
+
+    from rmdijkstra.geodesic.keep_out import round_corners
+
+    disc = Point(0, 0).buffer(1.0, quad_segs=16)
+    vertices = np.array([[-2.0, 0.9], [-0.6, 0.9], [0.6, 0.9], [2.0, 0.9]])  # the middle segment cuts the cap
+    lines = shapely.linestrings(np.stack([vertices[:-1], vertices[1:]], axis=1))
+    blocked = shapely.relate_pattern(lines, disc, "T********")
+    assert blocked.tolist() == [False, True, False]
+    rounded = round_corners(vertices, blocked, disc)
+    after = shapely.linestrings(np.stack([rounded[:-1], rounded[1:]], axis=1))
+    assert not shapely.relate_pattern(after, disc, "T********").any()
+    ring = np.asarray(disc.exterior.coords)[:-1]
+    inserted = rounded[2:-2]
+    assert len(inserted) == 5 and all(np.min(np.hypot(*(ring - c).T)) == 0.0 for c in inserted)  # its corners
+    # Taut: from (-0.6, 0.9) to (0.6, 0.9) it bends the same way (round the disc) at every corner.
+    d = np.diff(rounded[1:-1], axis=0)
+    assert np.all(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0] < 0)

@@ -935,6 +935,9 @@ class Planner(HoldsLock):
         if not found.drivable:
             reason = ("some steep stretch could not be zig-zagged within the limit: the result is the lattice path of "
                       "edges within it, unrefined")
+        elif found.held_back:
+            reason = ("the switchback path's polish met an obstacle (or impassable terrain): it keeps out, touching "
+                      "polygons where it meets them, but its convergence there is not measured")
         elif not converged:
             reason = (f"the switchback path's F-lengths polished on cuts from the spacing of a {found.resolution}-point "
                       f"lattice to 1/{2 ** (POLISH_LEVELS - 1)} of it, and the legs' excess over them, give "

@@ -45,6 +45,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..costs import SegmentCost, SurfaceLengthCost, _blocked
+from .keep_out import penalised, pushed_out, round_corners
 from ..limits._along import points_along
 from ..metric import gauss_legendre, polyline_length
 from ..roadmap.graphs import lattice_points
@@ -71,6 +72,8 @@ _REALISE_TRIES = 8
 # How much gentler than the limit each try aims, relative to its tangent: exactly at it (exact on a plane),
 # then 1e-9, 1e-8, ... (a curved surface's legs vary in slope along them).
 _EASES = (0.0,) + tuple(10.0 ** -k for k in range(9, 9 - _REALISE_TRIES + 1, -1))
+# A switchback's teeth stand on the left of the uphill direction, or else on its right.
+_SIDES = (1.0, -1.0)
 # A piece no zig-zag passes is halved, and each half laid on its own, this many times at most.
 _SPLIT_DEPTH = 6
 # The polish rounds F's kink off by these widths (relative to each segment's plane length), in turn; a polish
@@ -78,6 +81,8 @@ _SPLIT_DEPTH = 6
 # off again: 15.25735 after four levels at 10 degrees on one-peak, against 15.25672).
 _SMOOTHINGS = (1e-1, 1e-2, 1e-3, 1e-4, 0.0)
 _WARM_SMOOTHINGS = (1e-3, 1e-4, 0.0)
+# A polish cutting into an obstacle has the vertices there moved back halfway this many times at most.
+_HOLD_BACK_HALVINGS = 30
 #: The polish levels: the lattice's spacing, then halved each time.
 POLISH_LEVELS = 3
 #: The first-order convergence of the polish levels: each halving of the spacing leaves at most this much of the
@@ -172,6 +177,10 @@ class SwitchbackPath:
     drivable : bool
         Whether the switchbacks passed the slope check everywhere; where they did not, ``vertices`` is the
         lattice path of edges within the limit instead (drivable, not refined).
+    held_back : bool
+        Whether the polish met impassable terrain or an obstacle (made active where it touches polygons,
+        held back elsewhere): then there is no error estimate (inf), the levels' polish not being known to
+        converge there.
     """
 
     vertices: np.ndarray
@@ -182,6 +191,7 @@ class SwitchbackPath:
     resolution: int
     lattice_length: float
     drivable: bool
+    held_back: bool = False
 
 
 def _lattice_path(cost, start, goal, bounds, resolution):
@@ -243,32 +253,64 @@ def _f_length_and_gradient(vertices, surface, limit, smoothing: float = 0.0):
 
 def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=_SMOOTHINGS):
     """The polyline, its edges cut to at most ``spacing`` long, with its inner vertices moved to the least
-    F-length, in the bounds, with F's kink rounded off by ``smoothings`` in turn. A polish that would cross
-    into impassable terrain or an obstacle is not taken.
+    F-length, in the bounds, with F's kink rounded off by ``smoothings`` in turn: ((m, 2) vertices, whether
+    the polish met impassable terrain or an obstacle). Polygon obstacles it meets are made active where
+    it touches them (:mod:`.keep_out`); whatever still enters one is moved back towards the cut polyline.
     """
     pieces = np.maximum(np.ceil(np.hypot(*np.diff(vertices, axis=0).T) / spacing), 1).astype(int)
     _, _, dense = points_along(vertices[:-1], vertices[1:], pieces)
     dense = dense[np.r_[True, np.any(np.diff(dense, axis=0) != 0, axis=1)]]  # each cut once
     if len(dense) <= 2:
-        return dense
+        return dense, False
     inner = dense[1:-1].copy()
     xmin, xmax, ymin, ymax = bounds
     box = [(xmin, xmax), (ymin, ymax)] * len(inner)
     at = inner.ravel()
-    for smoothing in smoothings:  # the kink rounded off, then less and less, then F itself
-        def objective(flat, smoothing=smoothing):
-            trial = np.vstack([dense[:1], flat.reshape(-1, 2), dense[-1:]])
-            value, gradient = _f_length_and_gradient(trial, surface, limit, smoothing)
-            return value, gradient[1:-1].ravel()
+    options = {"ftol": _POLISH_FTOL, "gtol": 0.0, "maxiter": _POLISH_ITERATIONS}
 
-        at = minimize(objective, at, jac=True, method="L-BFGS-B", bounds=box,
-                      options={"ftol": _POLISH_FTOL, "gtol": 0.0, "maxiter": _POLISH_ITERATIONS}).x
+    def objective(flat, smoothing):
+        trial = np.vstack([dense[:1], flat.reshape(-1, 2), dense[-1:]])
+        value, gradient = _f_length_and_gradient(trial, surface, limit, smoothing)
+        return value, gradient[1:-1].ravel()
+
+    for smoothing in smoothings:  # the kink rounded off, then less and less, then F itself
+        at = minimize(objective, at, args=(smoothing,), jac=True, method="L-BFGS-B", bounds=box,
+                      options=options).x
     polished = np.vstack([dense[:1], at.reshape(-1, 2), dense[-1:]])
     probe = SwitchbackCost(surface, limit, obstacles)
     blocked = _blocked(probe, polished[:-1], polished[1:])
-    if blocked is not None and blocked.any():
-        return dense
-    return polished if _f_length(polished, surface, limit) <= _f_length(dense, surface, limit) else dense
+    met = blocked is not None and bool(blocked.any())  # the polish met an obstacle (or impassable terrain)
+    if met and getattr(obstacles, "kind", None) == "polygons":
+        # Polygon obstacles made active where the path touches them (keep_out): a penalty, then the corners.
+        geometry, workspace = obstacles.geometry, max(xmax - xmin, ymax - ymin)
+        # From the cut polyline, which keeps out and so fixes the side of each obstacle (the unconstrained
+        # polish ran through them, and pushed out from there parts went round either side, at 1.5 times the length).
+        at = penalised(lambda flat: objective(flat, smoothings[-1]), inner.ravel(), dense[[0, -1]], box, geometry,
+                       spacing, options)
+        polished = pushed_out(geometry, np.vstack([dense[:1], at.reshape(-1, 2), dense[-1:]]), workspace)
+        blocked = _blocked(probe, polished[:-1], polished[1:])
+        if blocked.any():
+            polished = round_corners(polished, blocked, geometry)
+    polished, held = _kept_out(dense, polished, probe)
+    if _f_length(polished, surface, limit) <= _f_length(dense, surface, limit):
+        return polished, held or met
+    return dense, held or met
+
+
+def _kept_out(dense, polished, probe):
+    """``polished`` with the vertices of its segments that enter impassable terrain or an obstacle moved back
+    towards ``dense`` (which keeps out), halfway each time: ((m, 2) vertices, whether any was held back).
+    The polish minimises F unconstrained; where it cuts into an obstacle only the vertices there give way."""
+    share = np.ones(len(dense))
+    trial = polished
+    for _ in range(_HOLD_BACK_HALVINGS):
+        blocked = _blocked(probe, trial[:-1], trial[1:])
+        if blocked is None or not blocked.any():
+            return trial, bool(np.any(share < 1.0))
+        ends = np.unique(np.r_[np.flatnonzero(blocked), np.flatnonzero(blocked) + 1])
+        share[ends] *= 0.5
+        trial = dense + share[:, None] * (polished - dense)
+    return dense, True
 
 
 def _f_length(vertices, surface, limit) -> float:
@@ -276,7 +318,7 @@ def _f_length(vertices, surface, limit) -> float:
     return float(forward.sum())
 
 
-def _switchbacks(a, b, surface, limit, ease, leg):
+def _switchbacks(a, b, surface, limit, ease, leg, side: float = 1.0):
     """Legs from ``a`` to ``b`` ((2,) each), each at most ``leg`` long: (k, 2) vertices after ``a``, ending at
     ``b``, or None where the edge cannot be zig-zagged (it climbs nowhere).
 
@@ -302,7 +344,7 @@ def _switchbacks(a, b, surface, limit, ease, leg):
         target = np.minimum(limit_tangent, np.abs(rise) / (plane / teeth)) * (1 - ease)
         sign = np.where(rise >= 0, 1.0, -1.0)
         along = sign[:, None] * np.column_stack([gx, gy]) / steepness[:, None]  # uphill, or downhill descending
-        across = np.column_stack([-along[:, 1], along[:, 0]])
+        across = side * np.column_stack([-along[:, 1], along[:, 0]])  # the teeth's side: left of uphill, or right
         c = target / steepness
         s = np.sqrt(1 - c * c)
         total = (along @ step) / c  # each tooth's two legs' summed plane length: alpha + beta
@@ -340,9 +382,10 @@ def _laid(a, b, surface, limit, leg, bounds, probe, depth: int = 0):
     on its own, down to :data:`_SPLIT_DEPTH` halvings.
     """
     for ease in _EASES:
-        trial = _switchbacks(a, b, surface, limit, ease, leg)
-        if trial is not None and _passes(np.vstack([a, trial]), surface, limit, bounds, probe):
-            return trial
+        for side in _SIDES:  # (a path along the bounds or an obstacle has room on one side only)
+            trial = _switchbacks(a, b, surface, limit, ease, leg, side)
+            if trial is not None and _passes(np.vstack([a, trial]), surface, limit, bounds, probe):
+                return trial
         leg *= 0.5
     if depth >= _SPLIT_DEPTH:
         return None
@@ -417,7 +460,8 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
         return None
     lattice_vertices, lattice_length = found
     spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (points_per_side - 1)
-    polished, lengths = polish_levels(lattice_vertices, surface, limit, bounds, spacing, POLISH_LEVELS, obstacles)
+    polished, lengths, held = polish_levels(lattice_vertices, surface, limit, bounds, spacing, POLISH_LEVELS,
+                                            obstacles)
     fine = lengths[-1]
     # Legs as fine as the last polish, but long enough that rounding their ends (at the coordinates' magnitude)
     # tilts them by at most LEG_ROUNDING: a leg's slope is at the limit, and a tilt past it means easing it.
@@ -430,21 +474,23 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
         if straight is not None:
             vertices, legs = straight[0], 0
     length = polyline_length(surface, vertices)
-    error = level_error(lengths) / fine + max(length - fine, 0.0) / fine
+    error = np.inf if held else level_error(lengths) / fine + max(length - fine, 0.0) / fine
     return SwitchbackPath(vertices=vertices, length=length, finsler_length=fine, error_estimate=error,
                           switchbacks=legs, resolution=points_per_side, lattice_length=lattice_length,
-                          drivable=drivable)
+                          drivable=drivable, held_back=held)
 
 
 def polish_levels(vertices, surface, limit, bounds, spacing: float, levels: int, obstacles=None):
     """A path polished on cuts ``spacing`` long, then half that, ``levels`` times in all: the last polyline
-    (m, 2), and every level's F-length (levels,)."""
-    lengths = []
+    (m, 2), every level's F-length (levels,), and whether any level's polish was held back by impassable
+    terrain or an obstacle (the levels then say nothing of the error: the constrained path touches them)."""
+    lengths, held = [], False
     for level in range(levels):  # the same path, polished on finer and finer cuts
-        vertices = _polished(vertices, surface, limit, bounds, obstacles, spacing / 2**level,
-                             _SMOOTHINGS if level == 0 else _WARM_SMOOTHINGS)
+        vertices, held_here = _polished(vertices, surface, limit, bounds, obstacles, spacing / 2**level,
+                                        _SMOOTHINGS if level == 0 else _WARM_SMOOTHINGS)
         lengths.append(_f_length(vertices, surface, limit))
-    return vertices, np.array(lengths)
+        held |= held_here
+    return vertices, np.array(lengths), held
 
 
 def level_error(lengths) -> float:
