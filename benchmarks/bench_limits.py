@@ -1,6 +1,6 @@
 """Robot limits: every method with a disc obstacle and with slope limits, and a 1000^2 raster with 100 obstacles.
 
-One run prints three tables:
+One run prints four tables:
 
 1. **The paper's scenarios with a disc obstacle** (radius 1, centred on the
    middle of the unconstrained geodesic, so that it blocks it): each method's
@@ -26,8 +26,15 @@ One run prints three tables:
    ``sqrt(1 + |grad z|^2)``, infinite on obstacle cells and on cells steeper
    than the limit, its path measured on the same surface.
 
-Run: ``python benchmarks/bench_limits.py [slopes,discs,raster]`` (about five
-minutes; needs the ``bench`` extra for scikit-image).
+4. **The disc and a slope limit of 10 and 20 degrees together**: the geodesic
+   (switchbacks, its polish touching the disc where it meets it) and the
+   rm-dijkstra graphs, each checked against both limits. The closed-form row:
+   round a box on a 30 degree plane under a 20 degree limit, where the way
+   past the box's corner is gentler than the limit (straight to it, along the
+   box's top at the limit, straight down).
+
+Run: ``python benchmarks/bench_limits.py [slopes,discs,raster,combined]`` (about
+six minutes; needs the ``bench`` extra for scikit-image).
 """
 
 from __future__ import annotations
@@ -50,6 +57,7 @@ SCENARIOS = ("one-peak", "three-peaks", "four-peaks")
 DISC_RADIUS = 1.0
 REFERENCE_CELLS = 241
 SLOPES = (10, 20, 30)
+COMBINED_SLOPES = (10, 20)
 METHODS = (("rm-dijkstra", {}), ("rm-astar", {}), ("dijkstra", {}), ("astar", {}),
            ("rm-dijkstra", {"graph": "knn", "samples": 2000}),
            ("rm-dijkstra", {"graph": "lattice", "resolution": 65, "stencil": 32}))
@@ -299,11 +307,59 @@ def raster_table() -> None:
     print(f"\nThe geodesic without obstacles: {free_geodesic.length:.1f} m in {plain_geodesic:.2f} s.")
 
 
-TABLES = {"slopes": lambda: slope_table(), "discs": lambda: disc_table(), "raster": lambda: raster_table()}
+def combined_table() -> None:
+    """The disc and a slope limit together: the geodesic (switchbacks, its polish touching the disc) and the
+    graph methods, every path checked against both; then the closed-form row round a box on a plane."""
+    from shapely.geometry import Point, box
+
+    print("\n## 4. The disc and a slope limit together\n")
+    print("| case | limit | method | length | vs geodesic | depth inside | steepest climb / descent | within | time |")
+    print("|---|---:|---|---:|---:|---:|---|:-:|---:|")
+    for name in SCENARIOS:
+        s = rmdijkstra.scenario(name)
+        free, _ = plan(s, "geodesic", {})
+        disc = Point(*free.smooth_curve(np.array([0.5]))[0]).buffer(DISC_RADIUS, quad_segs=64)
+        for limit in COMBINED_SLOPES:
+            rows = [("geodesic", {})] + [row for row in METHODS if row[0] == "rm-dijkstra"]
+            reference = None
+            for method, options in rows:
+                try:
+                    result, took = plan(s, method, options, obstacles=disc, max_slope=limit)
+                except rmdijkstra.NoPathError:
+                    print(f"| {name} | {limit} | {label(method, options)} | no path | | | | | |")
+                    continue
+                climb, descent = steepest(s.surface, result.vertices)
+                if reference is None:
+                    reference = result
+                    binding = result.diagnostics.get("slope_limit")
+                    title = f"geodesic ({binding}, estimate {result.error_estimate:.1e})"
+                    versus = ""
+                else:
+                    title, versus = label(method, options), f"{result.length / reference.length - 1:+.2e}"
+                print(f"| {name} | {limit} | {title} | {result.length:.6f} | {versus} | "
+                      f"{depth(disc, result.vertices):.1e} | {climb:.3f} / {descent:.3f} | "
+                      f"{'yes' if max(climb, descent) <= limit + 1e-7 else 'NO'} | {took:.2f} s |")
+    tan30 = math.tan(math.radians(30))
+    wall = box(3, -5, 7, 4.5)
+    closed = 2 * math.sqrt(3**2 + 4.5**2 + (3 * tan30) ** 2) + 4 * tan30 / math.sin(math.radians(20))
+    expression = f"{tan30!r} * x"
+    for method, options in (("geodesic", {}), ("rm-dijkstra", {"graph": "lattice", "resolution": 97, "stencil": 32})):
+        result, took = timed(lambda: rmdijkstra.plan(expression, (0, 0), (10, 0), bounds=(0, 10, -5, 5),
+                                                     method=method, obstacles=wall, max_slope=20, **options))
+        climb, _ = steepest(rmdijkstra.surfaces.as_surface(expression), result.vertices)
+        name = "geodesic" if method == "geodesic" else label(method, options)
+        print(f"| 30 deg plane round a box, closed form {closed:.9f} | 20 | {name} | "
+              f"{result.length:.9f} | {result.length / closed - 1:+.1e} (vs closed form) | "
+              f"{depth(wall, result.vertices):.1e} | {climb:.6f} / 0 | {'yes' if climb <= 20 + 1e-7 else 'NO'} | "
+              f"{took:.2f} s |")
+
+
+TABLES = {"slopes": lambda: slope_table(), "discs": lambda: disc_table(), "raster": lambda: raster_table(),
+          "combined": lambda: combined_table()}
 
 
 def main() -> None:
-    """All three tables, or those named on the command line (``slopes,discs,raster``)."""
+    """All four tables, or those named on the command line (``slopes,discs,raster,combined``)."""
     chosen = sys.argv[1].split(",") if len(sys.argv) > 1 else list(TABLES)
     unknown = [name for name in chosen if name not in TABLES]
     if unknown:
