@@ -160,16 +160,21 @@ def disc_reference(s, disc):
     return timed(lambda: rmdijkstra.plan(dem, s.start, s.goal, method="geodesic", obstacles=mask))
 
 
-def disc_table() -> None:
+def with_disc(name: str):
+    """The scenario, its free geodesic and that one's time, and the disc on the geodesic's middle (256 sides)."""
     from shapely.geometry import Point
 
+    s = rmdijkstra.scenario(name)
+    free, free_seconds = plan(s, "geodesic", {})
+    return s, free_seconds, Point(*free.smooth_curve(np.array([0.5]))[0]).buffer(DISC_RADIUS, quad_segs=64)
+
+
+def disc_table() -> None:
     print("\n## 1. The paper's scenarios with a disc obstacle (radius 1 on the free geodesic's middle)\n")
     print("| scenario | method | length | vs reference | depth inside | time | x without disc |")
     print("|---|---|---:|---:|---:|---:|---:|")
     for name in SCENARIOS:
-        s = rmdijkstra.scenario(name)
-        free, free_seconds = plan(s, "geodesic", {})
-        disc = Point(*free.smooth_curve(np.array([0.5]))[0]).buffer(DISC_RADIUS, quad_segs=64)
+        s, free_seconds, disc = with_disc(name)
         reference, seconds = plan(s, "geodesic", {}, obstacles=disc)
         state = "converged" if reference.diagnostics["converged"] else "NOT converged"
         print(f"| {name} | reference: geodesic round the disc ({state}, estimate {reference.error_estimate:.1e}, "
@@ -310,15 +315,13 @@ def raster_table() -> None:
 def combined_table() -> None:
     """The disc and a slope limit together: the geodesic (switchbacks, its polish touching the disc) and the
     graph methods, every path checked against both; then the closed-form row round a box on a plane."""
-    from shapely.geometry import Point, box
+    from shapely.geometry import box
 
     print("\n## 4. The disc and a slope limit together\n")
     print("| case | limit | method | length | vs geodesic | depth inside | steepest climb / descent | within | time |")
     print("|---|---:|---|---:|---:|---:|---|:-:|---:|")
     for name in SCENARIOS:
-        s = rmdijkstra.scenario(name)
-        free, _ = plan(s, "geodesic", {})
-        disc = Point(*free.smooth_curve(np.array([0.5]))[0]).buffer(DISC_RADIUS, quad_segs=64)
+        s, _, disc = with_disc(name)
         for limit in COMBINED_SLOPES:
             rows = [("geodesic", {})] + [row for row in METHODS if row[0] == "rm-dijkstra"]
             reference = None
