@@ -272,7 +272,7 @@ def test_round_a_box_on_a_plane_out_of_the_limits_cone_the_switchback_geodesic_n
         result = rmdijkstra.plan(plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), method="geodesic", max_slope=20,
                                  obstacles=wall)
     assert result.error_estimate == math.inf and not result.diagnostics["converged"]
-    assert 0 <= result.length / closed - 1 <= 2e-4  # 1.3e-4 measured
+    assert 0 <= result.length / closed - 1 <= 1e-4  # 1.2e-5 measured
     climb, _ = dense_steepest(as_surface(plane), result.vertices, per_segment=11)
     assert climb <= math.tan(math.radians(20)) * (1 + 1e-9)
     assert _depth_inside(wall, result.vertices) <= 1e-9 * 10

@@ -34,6 +34,9 @@ FIRST_PENALTY = 1e2
 LAST_PENALTY = 1e8
 #: ... raised this much at a time.
 PENALTY_STEP = 1e3
+#: L-BFGS-B's iterations at each weight (more took twice the time, and came no nearer: round a box on a plane
+#: 1.3e-4 over the closed form after 2000 each, 1.2e-5 after 300).
+PENALTY_ITERATIONS = 300
 #: The penalty is taken at each segment's start and this many points along it, less one.
 SEGMENT_POINTS = 8
 #: A vertex moved out of an obstacle lies this fraction of the workspace outside it.
@@ -60,7 +63,8 @@ def penalised(objective, at: np.ndarray, ends: np.ndarray, box: list, geometry, 
     """The inner vertices ``at`` (2n,) of a polyline from ``ends[0]`` to ``ends[1]`` ((2, 2)) polished on
     ``objective(flat) -> (value, gradient)`` plus the penalty on its points inside ``geometry`` (its vertices
     and :data:`SEGMENT_POINTS` along each segment: a segment may span an obstacle from one side to the
-    other), the weight raised in steps (L-BFGS-B in ``box``, with ``options``)."""
+    other), the weight raised in steps (L-BFGS-B in ``box``, with ``options``, :data:`PENALTY_ITERATIONS`
+    at each weight)."""
     import shapely
 
     t = (np.arange(SEGMENT_POINTS + 1) / SEGMENT_POINTS)[:-1]  # each segment's points from its start on
@@ -86,7 +90,8 @@ def penalised(objective, at: np.ndarray, ends: np.ndarray, box: list, geometry, 
             extra, pushed = penalty(flat, mu)
             return value + extra, gradient + pushed
 
-        at = minimize(penalised_objective, at, jac=True, method="L-BFGS-B", bounds=box, options=options).x
+        at = minimize(penalised_objective, at, jac=True, method="L-BFGS-B", bounds=box,
+                      options=dict(options, maxiter=PENALTY_ITERATIONS)).x
         weight *= PENALTY_STEP
     return at
 
