@@ -33,8 +33,12 @@ One run prints four tables:
    past the box's corner is gentler than the limit (straight to it, along the
    box's top at the limit, straight down).
 
-Run: ``python benchmarks/bench_limits.py [slopes,discs,raster,combined]`` (about
-six minutes; needs the ``bench`` extra for scikit-image).
+A fifth, run only when named (``sweep``, about five minutes): the geodesic round 100
+polygons on bench_dem's terrain at 250^2 to 800^2 cells, 12 layouts each, how often it
+settles, against the lattice on the cells.
+
+Run: ``python benchmarks/bench_limits.py [slopes,discs,raster,combined,sweep]`` (the
+first four by default, about seven minutes; needs the ``bench`` extra for scikit-image).
 """
 
 from __future__ import annotations
@@ -58,6 +62,8 @@ DISC_RADIUS = 1.0
 REFERENCE_CELLS = 241
 SLOPES = (10, 20, 30)
 COMBINED_SLOPES = (10, 20)
+SWEEP_SIZES = (250, 350, 500, 800)
+SWEEP_SEEDS = tuple(range(1, 13))
 METHODS = (("rm-dijkstra", {}), ("rm-astar", {}), ("dijkstra", {}), ("astar", {}),
            ("rm-dijkstra", {"graph": "knn", "samples": 2000}),
            ("rm-dijkstra", {"graph": "lattice", "resolution": 65, "stencil": 32}))
@@ -357,13 +363,41 @@ def combined_table() -> None:
               f"{took:.2f} s |")
 
 
+def sweep_table() -> None:
+    """How often the geodesic round 100 polygons settles: bench_dem's terrain at several sizes, SWEEP_SEEDS
+    layouts each (random_obstacles), against the lattice on the cells with the same polygons."""
+    print(f"\n## 5. The geodesic round {OBSTACLE_COUNT} polygons on hilly rasters: how often it settles\n")
+    print("| cells | layouts | converged | not converged (seed: reason) | geodesic vs lattice (worst) | time (median / max) |")
+    print("|---|---:|---:|---|---:|---:|")
+    for n in SWEEP_SIZES:
+        x, y, z = synthetic(n)
+        dem = rmdijkstra.RasterSurface(z, x=x, y=y)
+        start, goal = ((float(dem.x[np.abs(dem.x - fx * EXTENT).argmin()]),
+                        float(dem.y[np.abs(dem.y - fy * EXTENT).argmin()])) for fx, fy in RASTER_ENDS)
+        converged, failures, ratios, seconds = 0, [], [], []
+        for seed in SWEEP_SEEDS:
+            shapes = random_obstacles(np.random.default_rng(seed))
+            geodesic, took = timed(lambda: rmdijkstra.plan(dem, start, goal, method="geodesic", obstacles=shapes))
+            lattice, _ = timed(lambda: rmdijkstra.plan(dem, start, goal, graph="lattice", obstacles=shapes))
+            seconds.append(took)
+            ratios.append(geodesic.length / lattice.length - 1)
+            if geodesic.diagnostics["converged"]:
+                converged += 1
+            else:
+                failures.append(f"{seed}: {geodesic.diagnostics['reason'][:60]}")
+        print(f"| {n}^2 | {len(SWEEP_SEEDS)} | {converged} | {'; '.join(failures) or '-'} | {max(ratios):+.2e} | "
+              f"{np.median(seconds):.1f} / {max(seconds):.1f} s |")
+
+
 TABLES = {"slopes": lambda: slope_table(), "discs": lambda: disc_table(), "raster": lambda: raster_table(),
-          "combined": lambda: combined_table()}
+          "combined": lambda: combined_table(), "sweep": lambda: sweep_table()}
+# Run only when named (about five minutes): the other four are the issue's.
+BY_NAME_ONLY = ("sweep",)
 
 
 def main() -> None:
-    """All four tables, or those named on the command line (``slopes,discs,raster,combined``)."""
-    chosen = sys.argv[1].split(",") if len(sys.argv) > 1 else list(TABLES)
+    """The four tables, or those named on the command line (``slopes,discs,raster,combined,sweep``)."""
+    chosen = sys.argv[1].split(",") if len(sys.argv) > 1 else [name for name in TABLES if name not in BY_NAME_ONLY]
     unknown = [name for name in chosen if name not in TABLES]
     if unknown:
         sys.exit(f"bench_limits.py: unknown table {unknown[0]!r}; choose from {', '.join(TABLES)}")

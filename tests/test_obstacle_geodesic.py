@@ -203,8 +203,9 @@ def scattered_obstacles(ends, count: int = 100, extent: float = 5000.0, seed: in
 # (200, 0) a new edge's end turned the next piece back in, and a screening's slide to tangent points measured
 # 4e-6 longer; (300, 5) a screening's contacts did not settle and the corridor was dropped; (400, 0) a sliding
 # end's trial piece jumped to another geodesic between the same ends; (450, 10) a piece from one corner to the
-# next crossed their edge at one end only, to rounding.
-ONCE_UNSETTLED = [(100, 0), (200, 0), (300, 5), (400, 0), (450, 10)]
+# next crossed their edge at one end only, to rounding; (250, 4) two stretches of one edge side by side were slid
+# one by one (28 s, unconverged).
+ONCE_UNSETTLED = [(100, 0), (200, 0), (250, 4), (300, 5), (400, 0), (450, 10)]
 
 
 @pytest.mark.parametrize("n, seed", ONCE_UNSETTLED, ids=[f"{n}^2-seed{seed}" for n, seed in ONCE_UNSETTLED])

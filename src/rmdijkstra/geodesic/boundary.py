@@ -172,6 +172,10 @@ class Edge:
         """The point at ``s`` along the edge (its other coordinate)."""
         return (self.value, float(s)) if self.axis == 0 else (float(s), self.value)
 
+    def position(self, point) -> float:
+        """Where along the edge's line ``point`` (2,) lies: its other coordinate."""
+        return float(point[1 - self.axis])
+
     def across(self, tangent: np.ndarray) -> float:
         """The component of a unit tangent across the edge, positive towards its blocked side."""
         return float(self.side * tangent[self.axis])

@@ -468,11 +468,46 @@ def _held(search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.
                 if point in search.released:
                     search.returned.add(point)
                 return _inserted(search, path.contacts, gap, [_Corner(point, boundary.wedges(farthest))])
-            return _inserted(search, path.contacts, gap, [_End(edge, False), _End(edge, True)])
+            return _edge_inserted(search, path.contacts, gap, edge)
     edge = boundary.crossed_edge(dense, owners)
     if edge is None:
         return _slid_beside(search, path, gap)
-    return _inserted(search, path.contacts, gap, [_End(edge, False), _End(edge, True)])
+    return _edge_inserted(search, path.contacts, gap, edge)
+
+
+def _edge_inserted(search: _Search, contacts: Contacts, gap: int, edge) -> Contacts:
+    """The contacts with ``edge`` in gap ``gap``: its two ends, or, where the gap leaves (or meets) a stretch
+    of the same run of the boundary, that stretch lengthened to take it in (two stretches of one run side by
+    side, meeting at a point of it, were then slid one by one, through paths 0.3 % longer, and never settled)."""
+    entries = contacts.entries
+    before, after = entries[gap], entries[gap + 1]
+    for end, k in ((before, gap), (after, gap + 1)):
+        if not isinstance(end, _End) or end.leaving != (end is before) or not _same_run(end.edge, edge):
+            continue
+        merged = contacts.copy()
+        run = merged.entries[k].edge
+        forward = run.ends[1] - run.ends[0]
+        if end is before:  # the gap leaves the run: the run's stretch now leaves where the new one does
+            leave = run.position(edge.point(edge.leave))
+            if (leave - run.leave) * forward <= 0:
+                continue
+            run.leave = leave
+            merged.shapes[gap - 1] = np.array([run.point(run.enter), run.point(leave)])
+            merged.shapes[gap] = _along_corridor(search, run.point(leave), entries[gap + 1].point)
+        else:  # the gap meets the run: the run's stretch now starts where the new one does
+            enter = run.position(edge.point(edge.enter))
+            if (run.enter - enter) * forward <= 0:
+                continue
+            run.enter = enter
+            merged.shapes[gap + 1] = np.array([run.point(enter), run.point(run.leave)])
+            merged.shapes[gap] = _along_corridor(search, entries[gap].point, run.point(enter))
+        return merged
+    return _inserted(search, contacts, gap, [_End(edge, False), _End(edge, True)])
+
+
+def _same_run(a, b) -> bool:
+    """Whether two stretches lie on one run of the boundary, taken the same way (the same end points, in order)."""
+    return a.point(a.ends[0]) == b.point(b.ends[0]) and a.point(a.ends[1]) == b.point(b.ends[1])
 
 
 def _slid_beside(search: _Search, path: _Path, gap: int) -> Contacts | None:

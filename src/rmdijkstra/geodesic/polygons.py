@@ -70,6 +70,10 @@ class PolygonEdge:
             return self.far
         return (self.origin[0] + s * self.direction[0], self.origin[1] + s * self.direction[1])
 
+    def position(self, point) -> float:
+        """Where along the edge's line ``point`` (2,) lies: its distance from ``origin`` towards ``far``."""
+        return float((point[0] - self.origin[0]) * self.direction[0] + (point[1] - self.origin[1]) * self.direction[1])
+
     def across(self, tangent: np.ndarray) -> float:
         """The component of a unit tangent across the edge, positive into the obstacle."""
         return float(tangent[0] * self.inward[0] + tangent[1] * self.inward[1])
@@ -87,6 +91,14 @@ def polygon_boundary(surface, obstacles, bounds) -> "PolygonBoundary":
     if key not in known or known[key].free is not surface:  # (an id reused by a later surface is not it)
         known[key] = PolygonBoundary(surface, obstacles.geometry, bounds)
     return known[key]
+
+
+def _turns(coordinates: np.ndarray) -> np.ndarray:
+    """(n,) the sine of the turn at each vertex of a closed ring (n, 2), its last vertex not repeated: positive
+    to the left."""
+    after = np.roll(coordinates, -1, axis=0) - coordinates
+    before = np.roll(coordinates, 1, axis=0) - coordinates
+    return (-before[:, 0] * after[:, 1] + before[:, 1] * after[:, 0]) / (np.hypot(*before.T) * np.hypot(*after.T))
 
 
 class PolygonBoundary:
@@ -125,11 +137,13 @@ class PolygonBoundary:
                 coordinates = np.asarray(ring.coords)[:-1]
                 kept = np.r_[True, np.any(np.diff(coordinates, axis=0) != 0.0, axis=1)]
                 coordinates = coordinates[kept]
+                # A vertex on a straight run (a union's seam, a box drawn with one) is no corner, and would cut
+                # the run into edges the path must be slid along one by one: the run is one edge.
+                coordinates = coordinates[np.abs(_turns(coordinates)) >= _TURN]
                 after = np.roll(coordinates, -1, axis=0) - coordinates
                 before = np.roll(coordinates, 1, axis=0) - coordinates
                 # Walking the ring (the obstacle on the left), a left turn is a convex corner of the obstacle.
-                turn = (-before[:, 0] * after[:, 1] + before[:, 1] * after[:, 0]) / (
-                    np.hypot(*before.T) * np.hypot(*after.T))
+                turn = _turns(coordinates)
                 convex = turn >= _TURN
                 points.append(coordinates[convex])
                 regions.append(np.full(int(convex.sum()), region))
