@@ -258,27 +258,32 @@ def test_round_a_box_on_a_plane_within_the_limits_cone_the_switchback_bound_stil
     assert _depth_inside(wall, result.vertices) <= 1e-9 * 10
 
 
-def test_round_a_box_on_a_plane_out_of_the_limits_cone_the_switchback_geodesic_nears_the_closed_form():
+@pytest.mark.parametrize(("offset", "scale"), [((0.0, 0.0), 1.0), ((5e5, 5e6), 100.0), ((0.0, 0.0), 1e-3)],
+                         ids=["unit", "utm-1km", "millimetres"])
+def test_round_a_box_on_a_plane_out_of_the_limits_cone_the_switchback_geodesic_nears_the_closed_form(offset, scale):
     # The box leaves a way past its top-left corner (3, 4.5) only at 56 degrees from uphill: gentler than the
     # limit there, so the shortest path runs straight to that corner (its surface length), climbs along the
-    # box's top at the limit (dz / sin(20)), and straight down to the goal: 18.110053721568.
+    # box's top at the limit (dz / sin(20)), and straight down to the goal: 18.110053721568 (times the scale).
+    from shapely.affinity import affine_transform
     from shapely.geometry import box
 
-    plane = f"{TAN30!r} * x"
-    wall = box(3, -5, 7, 4.5)
+    x0, y0 = offset
+    plane = f"{TAN30!r} * (x - {x0!r})"
+    wall = affine_transform(box(3, -5, 7, 4.5), [scale, 0, 0, scale, x0, y0])
+    bounds = (x0, x0 + 10 * scale, y0 - 5 * scale, y0 + 5 * scale)
     side = math.sqrt(3**2 + 4.5**2 + (TAN30 * 3) ** 2)
-    closed = 2 * side + switchback_bound(4 * TAN30, 20)
+    closed = scale * (2 * side + switchback_bound(4 * TAN30, 20))
+    ends = (x0, y0), (x0 + 10 * scale, y0)
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="met an obstacle"):  # no estimate: it says so
-        result = rmdijkstra.plan(plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), method="geodesic", max_slope=20,
-                                 obstacles=wall)
+        result = rmdijkstra.plan(plane, *ends, bounds=bounds, method="geodesic", max_slope=20, obstacles=wall)
     assert result.error_estimate == math.inf and not result.diagnostics["converged"]
-    assert 0 <= result.length / closed - 1 <= 1e-4  # 1.2e-5 measured
+    assert 0 <= result.length / closed - 1 <= 2e-4  # 1.2e-5, 3.4e-5 and 9.0e-5 measured
     climb, _ = dense_steepest(as_surface(plane), result.vertices, per_segment=11)
     assert climb <= math.tan(math.radians(20)) * (1 + 1e-9)
-    assert _depth_inside(wall, result.vertices) <= 1e-9 * 10
-    lattice = rmdijkstra.plan(plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), graph="lattice", resolution=97,
-                              stencil=32, max_slope=20, obstacles=wall)
-    assert result.length < lattice.length  # 18.93: 4.5 % over
+    assert _depth_inside(wall, result.vertices) <= 1e-9 * 10 * scale
+    lattice = rmdijkstra.plan(plane, *ends, bounds=bounds, graph="lattice", resolution=97, stencil=32, max_slope=20,
+                              obstacles=wall)
+    assert result.length < lattice.length  # 18.93 at unit scale: 4.5 % over
 
 
 def test_round_a_disc_on_one_peak_under_a_binding_limit_the_geodesic_keeps_out_and_beats_the_lattice():
