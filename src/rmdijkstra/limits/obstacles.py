@@ -158,22 +158,22 @@ class Obstacles:
         """(E,) bool each: the segments that may meet a polygon (their box meets the polygons' and, where
         there are few, :data:`_CIRCLE_PARTS`, they pass within a part's outer circle), and those that surely
         do (they pass within a part's inner circle). Only the rest need shapely's exact test."""
-        xmin, ymin, xmax, ymax = self._envelope
-        near = ((np.minimum(a[:, 0], b[:, 0]) <= xmax) & (np.maximum(a[:, 0], b[:, 0]) >= xmin)
-                & (np.minimum(a[:, 1], b[:, 1]) <= ymax) & (np.maximum(a[:, 1], b[:, 1]) >= ymin))
+        envelope = self._envelope
+        near = ((np.minimum(a, b) <= envelope[2:]) & (np.maximum(a, b) >= envelope[:2])).all(axis=1)
         surely = np.zeros(len(a), bool)
         if len(self._radii) > _CIRCLE_PARTS:
             return near, surely
         candidates = np.flatnonzero(near)
         a, d = a[candidates], b[candidates] - a[candidates]
         squared = np.maximum(np.einsum("ij,ij->i", d, d), np.finfo(float).tiny)
-        within, inside = np.zeros(len(candidates), bool), np.zeros(len(candidates), bool)
-        for centre, radius, inner in zip(self._centres, self._radii, self._inner_radii):
-            t = np.clip(((centre - a) * d).sum(axis=1) / squared, 0.0, 1.0)
-            distance = np.hypot(*(a + t[:, None] * d - centre).T)
-            within |= distance <= radius
-            inside |= distance < inner
-        near[candidates], surely[candidates] = within, inside
+        # Every segment against every part's circles at once (E, P): the nearest point of each segment to each
+        # centre, and its squared distance.
+        offset = self._centres[None, :, :] - a[:, None, :]
+        t = np.clip(np.einsum("epc,ec->ep", offset, d) / squared[:, None], 0.0, 1.0)
+        gap = t[:, :, None] * d[:, None, :] - offset
+        distance = np.einsum("epc,epc->ep", gap, gap)
+        near[candidates] = (distance <= self._radii**2).any(axis=1)
+        surely[candidates] = (distance < self._inner_radii**2).any(axis=1)
         return near, surely
 
     def _rule_blocks(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
