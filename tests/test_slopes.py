@@ -325,3 +325,16 @@ def test_a_segment_cutting_a_discs_cap_is_replaced_by_the_corners_it_cut_off():
     # Taut: from (-0.6, 0.9) to (0.6, 0.9) it bends the same way (round the disc) at every corner.
     d = np.diff(rounded[1:-1], axis=0)
     assert np.all(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0] < 0)
+
+
+@pytest.mark.parametrize(("lengths", "expected"), [
+    ((10.004, 10.002, 10.001), 2 * 0.001),             # first order: the tail is the last difference, twice
+    ((10.004, 10.000, 9.999), 2 * 0.001),              # faster than first order is not trusted further
+    ((10.008, 10.002, 9.998), 2 * 0.004 * 2.0),        # ratio 2/3: tail d r / (1 - r) = 2 d, twice
+    ((10.000, 10.001, 10.0005), 2 * 0.001),            # not falling: the larger difference, twice
+    ((10.0100, 10.0050, 10.0003), math.inf),           # ratio 0.94: not converging, no estimate
+])
+def test_the_polish_levels_error_is_their_geometric_tail_claimed_twice(lengths, expected):
+    from rmdijkstra.geodesic.switchbacks import level_error
+
+    assert level_error(np.array(lengths)) == pytest.approx(expected, rel=1e-9)

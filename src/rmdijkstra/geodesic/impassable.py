@@ -25,7 +25,8 @@ at a time:
    piece. Where there is none (or the corner was released before), the
    piece crosses a straight run of the boundary, and the stretch of that run
    between its first and last crossings becomes an edge (absorbing a corner
-   at its end). Where no run is crossed either, and the piece leaves or
+   at its end; beside a stretch of the same run, lengthening that stretch
+   instead). Where no run is crossed either, and the piece leaves or
    meets an edge, that edge's ends slide first as in step 2: a new edge's
    ends are where the piece it replaced crossed it, at an angle, and the
    free piece from there may turn straight back into the obstacle.
@@ -340,8 +341,9 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
     contacts : Contacts, optional
         Contacts found before (by the screening): the search starts from them.
     pieces : dict, optional
-        Free pieces refined before (in this query), by ``how``, options and ends, with where each runs into
-        blocked terrain; added to.
+        The query's cache, added to: the free pieces refined before (by ``how``, options, degree and ends), with
+        where each runs into blocked terrain, and (under ``_SETTLED``) the searches that settled, by every set
+        of contacts they met.
 
     Returns
     -------

@@ -499,11 +499,12 @@ def level_error(lengths) -> float:
     whichever is larger, :data:`TAIL_SAFETY` times over; inf where they fall no faster than
     :data:`_STALLED_RATIO` (not converging).
 
-    Differences that no longer fall (the polish's own rounding, or a rise) leave the largest as the estimate.
+    Differences that no longer fall (the polish's own rounding, a rise, or a level whose polish came out
+    longer and kept its start) leave the largest as the estimate, as many times over.
     """
     before, last = lengths[-3] - lengths[-2], lengths[-2] - lengths[-1]
-    if before <= 0.0 or last <= 0.0:  # at the polish's rounding: no trend to extrapolate
-        return float(max(abs(before), abs(last)))
+    if before <= 0.0 or last <= 0.0:  # no trend to extrapolate
+        return float(TAIL_SAFETY * max(abs(before), abs(last)))
     ratio = max(last / before, FIRST_ORDER_RATIO)
     if ratio >= _STALLED_RATIO:
         return np.inf
