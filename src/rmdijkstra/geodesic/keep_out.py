@@ -2,7 +2,9 @@
 
 The polish (:mod:`rmdijkstra.geodesic.switchbacks`) moves a polyline's
 vertices to the least F-length, unconstrained: near an obstacle it cuts
-through. Here the obstacles become active where the path touches them:
+through. Where the path passes within a spacing of a polygon, or the
+unconstrained polish cut into one, the obstacles become active where the
+path touches them, from the cut polyline (which keeps out):
 
 1. a penalty ``mu * depth^2`` on every vertex, and points along every
    segment, inside an obstacle (``depth`` its distance to the boundary), ``mu`` raised by :data:`PENALTY_STEP`
@@ -25,7 +27,7 @@ import numpy as np
 from scipy.optimize import minimize
 from scipy.spatial import ConvexHull, QhullError
 
-__all__ = ["penetration", "penalised", "pushed_out", "round_corners", "FIRST_PENALTY", "LAST_PENALTY",
+__all__ = ["passes_within", "penetration", "penalised", "pushed_out", "round_corners", "FIRST_PENALTY", "LAST_PENALTY",
            "PENALTY_STEP", "OUTSIDE_BY"]
 
 #: The penalty's weights, times the F-length's per unit of depth squared, over the spacing: from this ...
@@ -41,6 +43,13 @@ PENALTY_ITERATIONS = 300
 SEGMENT_POINTS = 8
 #: A vertex moved out of an obstacle lies this fraction of the workspace outside it.
 OUTSIDE_BY = 1e-9
+
+
+def passes_within(geometry, vertices: np.ndarray, distance: float) -> bool:
+    """Whether the polyline ``vertices`` (m, 2) passes within ``distance`` of the obstacles' ``geometry``."""
+    import shapely
+
+    return bool(shapely.dwithin(shapely.linestrings(vertices), geometry, distance))
 
 
 def penetration(geometry, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -45,7 +45,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..costs import SegmentCost, SurfaceLengthCost, _blocked
-from .keep_out import penalised, pushed_out, round_corners
+from .keep_out import passes_within, penalised, pushed_out, round_corners
 from ..limits._along import points_along
 from ..metric import gauss_legendre, polyline_length
 from ..roadmap.graphs import lattice_points
@@ -254,8 +254,9 @@ def _f_length_and_gradient(vertices, surface, limit, smoothing: float = 0.0):
 def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=_SMOOTHINGS):
     """The polyline, its edges cut to at most ``spacing`` long, with its inner vertices moved to the least
     F-length, in the bounds, with F's kink rounded off by ``smoothings`` in turn: ((m, 2) vertices, whether
-    the polish met impassable terrain or an obstacle). Polygon obstacles it meets are made active where
-    it touches them (:mod:`.keep_out`); whatever still enters one is moved back towards the cut polyline.
+    the polish met impassable terrain or an obstacle). Polygon obstacles it meets, or passes within a
+    spacing of, are made active where it touches them (:mod:`.keep_out`); whatever still enters one is
+    moved back towards the cut polyline.
     """
     pieces = np.maximum(np.ceil(np.hypot(*np.diff(vertices, axis=0).T) / spacing), 1).astype(int)
     _, _, dense = points_along(vertices[:-1], vertices[1:], pieces)
@@ -273,14 +274,19 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=_
         value, gradient = _f_length_and_gradient(trial, surface, limit, smoothing)
         return value, gradient[1:-1].ravel()
 
-    for smoothing in smoothings:  # the kink rounded off, then less and less, then F itself
-        at = minimize(objective, at, args=(smoothing,), jac=True, method="L-BFGS-B", bounds=box,
-                      options=options).x
-    polished = np.vstack([dense[:1], at.reshape(-1, 2), dense[-1:]])
+    polygons = getattr(obstacles, "kind", None) == "polygons"
     probe = SwitchbackCost(surface, limit, obstacles)
-    blocked = _blocked(probe, polished[:-1], polished[1:])
-    met = blocked is not None and bool(blocked.any())  # the polish met an obstacle (or impassable terrain)
-    if met and getattr(obstacles, "kind", None) == "polygons":
+    # A cut path within a spacing of a polygon: the unconstrained polish would cut into it and be thrown away
+    # (on a 300^2 raster among 100 polygons, 55 of its 88 s), so the penalised one runs at once.
+    met = polygons and passes_within(obstacles.geometry, dense, spacing)
+    if not met:
+        for smoothing in smoothings:  # the kink rounded off, then less and less, then F itself
+            at = minimize(objective, at, args=(smoothing,), jac=True, method="L-BFGS-B", bounds=box,
+                          options=options).x
+        polished = np.vstack([dense[:1], at.reshape(-1, 2), dense[-1:]])
+        blocked = _blocked(probe, polished[:-1], polished[1:])
+        met = blocked is not None and bool(blocked.any())  # the polish met an obstacle (or impassable terrain)
+    if met and polygons:
         # Polygon obstacles made active where the path touches them (keep_out): a penalty, then the corners.
         geometry, workspace = obstacles.geometry, max(xmax - xmin, ymax - ymin)
         # From the cut polyline, which keeps out and so fixes the side of each obstacle (the unconstrained
