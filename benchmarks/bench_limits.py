@@ -367,7 +367,8 @@ def sweep_table() -> None:
     """How often the geodesic round 100 polygons settles: bench_dem's terrain at several sizes, SWEEP_SEEDS
     layouts each (random_obstacles), against the lattice on the cells with the same polygons."""
     print(f"\n## 5. The geodesic round {OBSTACLE_COUNT} polygons on hilly rasters: how often it settles\n")
-    print("| cells | layouts | converged | not converged (seed: reason) | geodesic vs lattice (worst) | time (median / max) |")
+    print("| cells | layouts | converged | not converged (seed: reason) | geodesic vs lattice (worst) "
+          "| time (median / max) |")
     print("|---|---:|---:|---|---:|---:|")
     for n in SWEEP_SIZES:
         x, y, z = synthetic(n)

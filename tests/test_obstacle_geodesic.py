@@ -211,8 +211,8 @@ ONCE_UNSETTLED = [(100, 0), (200, 0), (250, 4), (300, 5), (400, 0), (450, 10)]
 @pytest.mark.parametrize("n, seed", ONCE_UNSETTLED, ids=[f"{n}^2-seed{seed}" for n, seed in ONCE_UNSETTLED])
 def test_on_hilly_terrain_among_a_hundred_polygons_the_geodesic_settles_and_beats_the_lattice(n, seed):
     dem = hilly_raster(n)
-    start, goal = ((float(dem.x[np.abs(dem.x - fx * 5000.0).argmin()]), float(dem.y[np.abs(dem.y - fy * 5000.0).argmin()]))
-                   for fx, fy in ((0.05, 0.05), (0.95, 0.9)))
+    nearest = lambda values, value: float(values[np.abs(values - value).argmin()])  # noqa: E731
+    start, goal = ((nearest(dem.x, fx * 5000.0), nearest(dem.y, fy * 5000.0)) for fx, fy in ((0.05, 0.05), (0.95, 0.9)))
     shapes = scattered_obstacles([start, goal], seed=seed)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # converged: no warning

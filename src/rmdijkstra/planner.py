@@ -939,8 +939,9 @@ class Planner(HoldsLock):
             reason = ("the switchback path's polish met an obstacle (or impassable terrain): it keeps out, touching "
                       "polygons where it meets them, but its convergence there is not measured")
         elif not converged:
-            reason = (f"the switchback path's F-lengths polished on cuts from the spacing of a {found.resolution}-point "
-                      f"lattice to 1/{2 ** (POLISH_LEVELS - 1)} of it, and the legs' excess over them, give "
+            reason = (f"the switchback path's F-lengths polished on cuts from the spacing of a "
+                      f"{found.resolution}-point lattice to 1/{2 ** (POLISH_LEVELS - 1)} of it, and the legs' excess "
+                      f"over them, give "
                       f"{found.error_estimate:.2g} (relative), above rtol {options.rtol:g}")
         else:
             reason = ""

@@ -7,10 +7,11 @@ unconstrained polish cut into one, the obstacles become active where the
 path touches them, from the cut polyline (which keeps out):
 
 1. a penalty ``mu * depth^2`` on every vertex, and points along every
-   segment, inside an obstacle (``depth`` its distance to the boundary), ``mu`` raised by :data:`PENALTY_STEP`
-   from :data:`FIRST_PENALTY` to :data:`LAST_PENALTY` (relative to the
-   spacing), each polish starting from the last: the vertices settle on the
-   boundary, to about ``1 / mu`` of the spacing;
+   segment, inside an obstacle (``depth`` its distance to the boundary),
+   ``mu`` raised by :data:`PENALTY_STEP` from :data:`FIRST_PENALTY` to
+   :data:`LAST_PENALTY` (relative to the spacing), each polish starting
+   from the last: the vertices settle on the boundary, to about ``1 / mu``
+   of the spacing;
 2. a vertex still inside is moved to the boundary and :data:`OUTSIDE_BY` of
    the workspace beyond it;
 3. a segment that still cuts into an obstacle (its two ends outside, the
@@ -27,8 +28,8 @@ import numpy as np
 from scipy.optimize import minimize
 from scipy.spatial import ConvexHull, QhullError
 
-__all__ = ["passes_within", "penetration", "penalised", "pushed_out", "round_corners", "FIRST_PENALTY", "LAST_PENALTY",
-           "PENALTY_STEP", "OUTSIDE_BY"]
+__all__ = ["passes_within", "penetration", "penalised", "pushed_out", "round_corners", "FIRST_PENALTY",
+           "LAST_PENALTY", "PENALTY_STEP", "PENALTY_ITERATIONS", "SEGMENT_POINTS", "OUTSIDE_BY"]
 
 #: The penalty's weights, times the F-length's per unit of depth squared, over the spacing: from this ...
 FIRST_PENALTY = 1e2
@@ -39,7 +40,7 @@ PENALTY_STEP = 1e3
 #: L-BFGS-B's iterations at each weight (more took twice the time, and came no nearer: round a box on a plane
 #: 1.3e-4 over the closed form after 2000 each, 1.2e-5 after 300).
 PENALTY_ITERATIONS = 300
-#: The penalty is taken at each segment's start and this many points along it, less one.
+#: The penalty is taken at this many points along each segment, its start included (its end is the next one's).
 SEGMENT_POINTS = 8
 #: A vertex moved out of an obstacle lies this fraction of the workspace outside it.
 OUTSIDE_BY = 1e-9
