@@ -318,7 +318,13 @@ class Planner(HoldsLock):
         terrain's steepest. Graph methods keep only the edges within it
         everywhere (each checked at points :data:`~rmdijkstra.limits.SLOPE_STEP`
         of the workspace apart, half a cell on a raster, and between them,
-        :mod:`rmdijkstra.limits.slope`).
+        :mod:`rmdijkstra.limits.slope`). ``method="geodesic"`` returns the
+        unconstrained geodesic where it is within the limit, and otherwise
+        zig-zags at the limit where the climb is too steep
+        (:mod:`rmdijkstra.geodesic.switchbacks`, first-order, with an estimate
+        that bounds its error); with polygon obstacles too, its polish touches
+        them where it meets them (:mod:`rmdijkstra.geodesic.keep_out`), and
+        then claims no estimate.
     max_uphill, max_downhill : float, optional
         The steepest climb and descent, in degrees, each on its own (over
         ``max_slope`` for its way); the graph is then directed.
