@@ -34,9 +34,9 @@ from .budget import (
     roadmap_bytes,
 )
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
-from .errors import InvalidValueError, NoPathError, RMDijkstraWarning, warning_level
+from .errors import InvalidValueError, NoPathError, warning_level
 from .geodesic.boundary import has_pinches, passage_resolution, resolving_lattice
-from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic
+from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic, warn_unconverged
 from .geodesic.curves import PolylineCurve
 from .geodesic.scale import terrain_resolution
 from .geodesic.switchbacks import POLISH_LEVELS, find_switchback_path
@@ -947,16 +947,12 @@ class Planner(HoldsLock):
         elif not converged:
             reason = (f"the switchback path's F-lengths polished on cuts from the spacing of a "
                       f"{found.resolution}-point lattice to 1/{2 ** (POLISH_LEVELS - 1)} of it, and the legs' excess "
-                      f"over them, give "
-                      f"{found.error_estimate:.2g} (relative), above rtol {options.rtol:g}")
+                      f"over them, give {found.error_estimate:.2g} (relative), above rtol {options.rtol:g}")
         else:
             reason = ""
-        if reason:  # said as the free geodesic says it: the length is the returned path's, measured
-            estimate = f"error estimate {found.error_estimate:.2e}" if found.drivable and np.isfinite(
-                found.error_estimate) else "no error estimate"
-            warnings.warn(f"the geodesic under the slope limit did not reach rtol={options.rtol:g}: {reason}; "
-                          f"{estimate}; the length is that of the returned path, measured", RMDijkstraWarning,
-                          stacklevel=warning_level())
+        error_estimate = found.error_estimate if found.drivable else math.inf  # inf: unknown
+        if reason:  # said as the free geodesic says it
+            warn_unconverged("the geodesic under the slope limit", options.rtol, reason, error_estimate)
         steepest = steepest_degrees(self.slope_limit, self.surface, found.vertices)
         diagnostics = dict(resolution=found.resolution, refined_as="switchback polyline", converged=converged,
                            reason=reason, switchback_legs=found.switchbacks, finsler_length=found.finsler_length,
@@ -969,7 +965,7 @@ class Planner(HoldsLock):
             nodes=np.vstack([start, goal]), path_nodes=np.array([0, 1]), start=start, goal=goal, bounds=self.bounds,
             options=self._options_dict(), diagnostics=diagnostics,
             timings={"search": done - began, "length": 0.0, "total": time.perf_counter() - began},
-            error_estimate=found.error_estimate if found.drivable else math.inf, surface=self.surface,  # inf: unknown
+            error_estimate=error_estimate, surface=self.surface,
             obstacles=self.obstacles, slope_limit=self.slope_limit,
             smooth_curve=PolylineCurve(vertices),
         )

@@ -37,7 +37,8 @@ from .impassable import around_impassable, enters_blocked
 from .polygons import polygon_boundary
 from .refine import Refined, check_rise, first_curve, measured, refine, screen
 
-__all__ = ["GeodesicSearch", "find_geodesic", "GLOBAL_QUADRATURE", "MAX_RESOLUTION", "refined_resolution"]
+__all__ = ["GeodesicSearch", "find_geodesic", "GLOBAL_QUADRATURE", "MAX_RESOLUTION", "refined_resolution",
+           "warn_unconverged"]
 
 #: Gauss-Legendre order of the global stage's weights: it only has to rank corridors.
 GLOBAL_QUADRATURE = 8
@@ -515,15 +516,15 @@ def find_geodesic(
         corridor_cost=best.cost, corridor_length=best.polyline_length,
         candidates=[_described(c) for c in candidates], edges=edges, resolution=resolution, tolerance=tolerance)
     if not converged:
-        estimate = f"error estimate {found.error_estimate:.2e}" if np.isfinite(found.error_estimate) else \
-            "no error estimate"
-        warnings.warn(
-            f"geodesic refinement did not reach rtol={rtol:g}: {found.reason}; {estimate}; the length is that of "
-            "the returned path, measured",
-            RMDijkstraWarning,
-            stacklevel=warning_level(),
-        )
+        warn_unconverged("geodesic refinement", rtol, found.reason, found.error_estimate)
     return found
+
+
+def warn_unconverged(what: str, rtol: float, reason: str, error_estimate: float) -> None:
+    """Say that ``what`` (a geodesic's refinement) did not reach ``rtol``, why, and its estimate if it has one."""
+    estimate = f"error estimate {error_estimate:.2e}" if np.isfinite(error_estimate) else "no error estimate"
+    warnings.warn(f"{what} did not reach rtol={rtol:g}: {reason}; {estimate}; the length is that of the returned "
+                  "path, measured", RMDijkstraWarning, stacklevel=warning_level())
 
 
 def _described(candidate: _Candidate) -> dict:
