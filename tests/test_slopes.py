@@ -338,3 +338,30 @@ def test_the_polish_levels_error_is_their_geometric_tail_claimed_twice(lengths, 
     from rmdijkstra.geodesic.switchbacks import level_error
 
     assert level_error(np.array(lengths)) == pytest.approx(expected, rel=1e-9)
+
+
+def test_a_polish_that_still_enters_an_obstacle_after_taking_corners_in_gives_way_to_its_start():
+    # round_corners adds vertices: with the polish still blocked there is nothing to move back along, and the
+    # cut polyline (which keeps out) is kept.
+    from shapely.geometry import box
+
+    from rmdijkstra.geodesic.switchbacks import SwitchbackCost, _blocked, _kept_out
+
+    obstacles = as_obstacles_for_test(box(4, -1, 6, 1))
+    probe = SwitchbackCost(as_surface("0 * x"), as_slope_limit(20, None, None), obstacles)
+    dense = np.array([[0.0, 0.0], [5.0, 2.0], [10.0, 0.0]])
+    crossing = np.array([[0.0, 0.0], [3.0, 0.0], [7.0, 0.0], [10.0, 0.0]])  # one more vertex, through the box
+    blocked = _blocked(probe, crossing[:-1], crossing[1:])
+    assert blocked.tolist() == [False, True, False]
+    assert np.array_equal(_kept_out(dense, crossing, blocked, probe), dense)
+    # With the same vertices, those of the blocked segments give way, halfway each time: to y = 1 (its edges then
+    # still cut the box's top corners), then to y = 1.5, clear.
+    through = np.array([[0.0, 0.0], [5.0, 0.0], [10.0, 0.0]])
+    kept = _kept_out(dense, through, _blocked(probe, through[:-1], through[1:]), probe)
+    assert np.allclose(kept, [[0.0, 0.0], [5.0, 1.5], [10.0, 0.0]])
+
+
+def as_obstacles_for_test(geometry):
+    from rmdijkstra.limits import as_obstacles
+
+    return as_obstacles(geometry, (0, 10, -5, 5))

@@ -30,7 +30,7 @@ half the error off; seen 0.42 and 0.49 on one-peak at 10 degrees). The error of 
 last level is the geometric tail of its last two differences, ``d2 r / (1 - r)``,
 with the observed ratio ``r = d2 / d1`` taken at least 1/2 (first order: the tail is
 then ``d2``), claimed twice over; F-lengths no longer falling (the polish's own rounding) leave the larger
-difference as the estimate, and a ratio near 1 leaves no estimate (inf).
+difference as the estimate, twice over too, and a ratio near 1 leaves no estimate (inf).
 
 The result is measured as a polyline (:func:`~rmdijkstra.metric.polyline_length`); on
 an inclined plane it is ``dz / sin(theta)`` to rounding.
@@ -297,26 +297,33 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=_
         blocked = _blocked(probe, polished[:-1], polished[1:])
         if blocked.any():
             polished = round_corners(polished, blocked, geometry)
-    polished, held = _kept_out(dense, polished, probe)
+            blocked = _blocked(probe, polished[:-1], polished[1:])
+    if met:
+        polished = _kept_out(dense, polished, blocked, probe)
     if _f_length(polished, surface, limit) <= _f_length(dense, surface, limit):
-        return polished, held or met
-    return dense, held or met
+        return polished, met
+    return dense, met
 
 
-def _kept_out(dense, polished, probe):
-    """``polished`` with the vertices of its segments that enter impassable terrain or an obstacle moved back
-    towards ``dense`` (which keeps out), halfway each time: ((m, 2) vertices, whether any was held back).
+def _kept_out(dense, polished, blocked, probe):
+    """``polished`` (blocked on its segments ``blocked``, or None) with the vertices of its segments that enter
+    impassable terrain or an obstacle moved back towards ``dense`` (which keeps out), halfway each time; ``dense``
+    itself where that does not clear it, or where ``polished`` has other vertices than ``dense`` (corners taken in:
+    there is nothing to move back along).
     The polish minimises F unconstrained; where it cuts into an obstacle only the vertices there give way."""
+    if blocked is None or not blocked.any():
+        return polished
+    if polished.shape != dense.shape:
+        return dense
     share = np.ones(len(dense))
-    trial = polished
     for _ in range(_HOLD_BACK_HALVINGS):
-        blocked = _blocked(probe, trial[:-1], trial[1:])
-        if blocked is None or not blocked.any():
-            return trial, bool(np.any(share < 1.0))
         ends = np.unique(np.r_[np.flatnonzero(blocked), np.flatnonzero(blocked) + 1])
         share[ends] *= 0.5
         trial = dense + share[:, None] * (polished - dense)
-    return dense, True
+        blocked = _blocked(probe, trial[:-1], trial[1:])
+        if blocked is None or not blocked.any():
+            return trial
+    return dense
 
 
 def _f_length(vertices, surface, limit) -> float:
