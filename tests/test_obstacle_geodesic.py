@@ -14,6 +14,7 @@ from shapely.affinity import affine_transform
 
 import rmdijkstra
 from rmdijkstra.limits import as_obstacles
+from support import depth_inside
 
 # A path held at a corner touches the polygon: it may lie this fraction of the workspace inside (rounding).
 ROUNDING_DEPTH = 1e-9
@@ -50,19 +51,6 @@ def disc_length(start, goal, centre, radius) -> float:
     angle = np.arccos(np.dot(s - c, g - c) / (ds * dg))
     arc = angle - np.arccos(radius / ds) - np.arccos(radius / dg)
     return float(np.sqrt(ds**2 - radius**2) + np.sqrt(dg**2 - radius**2) + radius * arc)
-
-
-def depth_inside(obstacles, vertices) -> float:
-    """How far the polyline ``vertices`` goes into the obstacles' interior: 0 where it keeps out."""
-    union = as_obstacles(obstacles).geometry
-    lines = shapely.linestrings(np.stack([vertices[:-1], vertices[1:]], axis=1))
-    pieces = shapely.get_parts(shapely.intersection(lines, union))
-    pieces = pieces[shapely.length(pieces) > 0]
-    if not len(pieces):
-        return 0.0
-    probes = shapely.line_interpolate_point(np.repeat(pieces, 3), np.tile([0.25, 0.5, 0.75], len(pieces)),
-                                            normalized=True)
-    return float(shapely.distance(probes, union.boundary).max())
 
 
 def test_round_a_disc_the_closed_form_lies_between_the_inscribed_and_circumscribed_polygons():

@@ -12,8 +12,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import rmdijkstra
-from rmdijkstra.limits import as_slope_limit
+from rmdijkstra.limits import as_obstacles, as_slope_limit
 from rmdijkstra.surfaces import as_surface
+from support import depth_inside
 
 ONE_PEAK = rmdijkstra.scenario("one-peak")
 TAN30 = math.tan(math.radians(30))
@@ -231,18 +232,6 @@ def test_the_cli_plans_within_a_slope_limit():
 
 # Obstacles and a slope limit together: the switchback geodesic's polish touches the polygons it meets.
 
-def _depth_inside(geometry, vertices) -> float:
-    import shapely
-
-    lines = shapely.linestrings(np.stack([vertices[:-1], vertices[1:]], axis=1))
-    pieces = shapely.get_parts(shapely.intersection(lines, geometry))
-    pieces = pieces[shapely.length(pieces) > 0]
-    if not len(pieces):
-        return 0.0
-    points = shapely.line_interpolate_point(pieces, 0.5, normalized=True)
-    return float(shapely.distance(points, geometry.boundary).max())
-
-
 def test_round_a_box_on_a_plane_within_the_limits_cone_the_switchback_bound_still_holds():
     # Every direction within 50.9 degrees of the uphill one is steeper than 20 on a 30 degree plane: the path
     # over the box's top stays in that cone, and costs dz / sin(20), as the straight climb would.
@@ -255,7 +244,7 @@ def test_round_a_box_on_a_plane_within_the_limits_cone_the_switchback_bound_stil
                                  obstacles=wall)
     bound = switchback_bound(10 * TAN30, 20)
     assert abs(result.length - bound) <= 1e-9 * bound
-    assert _depth_inside(wall, result.vertices) <= 1e-9 * 10
+    assert depth_inside(wall, result.vertices) <= 1e-9 * 10
 
 
 @pytest.mark.parametrize(("offset", "scale"), [((0.0, 0.0), 1.0), ((5e5, 5e6), 100.0), ((0.0, 0.0), 1e-3)],
@@ -280,7 +269,7 @@ def test_round_a_box_on_a_plane_out_of_the_limits_cone_the_switchback_geodesic_n
     assert 0 <= result.length / closed - 1 <= 2e-4  # 1.2e-5, 3.4e-5 and 9.0e-5 measured
     climb, _ = dense_steepest(as_surface(plane), result.vertices, per_segment=11)
     assert climb <= math.tan(math.radians(20)) * (1 + 1e-9)
-    assert _depth_inside(wall, result.vertices) <= 1e-9 * 10 * scale
+    assert depth_inside(wall, result.vertices) <= 1e-9 * 10 * scale
     lattice = rmdijkstra.plan(plane, *ends, bounds=bounds, graph="lattice", resolution=97, stencil=32, max_slope=20,
                               obstacles=wall)
     assert result.length < lattice.length  # 18.93 at unit scale: 4.5 % over
@@ -296,7 +285,7 @@ def test_round_a_disc_on_one_peak_under_a_binding_limit_the_geodesic_keeps_out_a
         limited = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic", obstacles=disc,
                                   max_slope=10)
     assert limited.diagnostics["slope_limit"] == "binding"
-    assert _depth_inside(disc, limited.vertices) <= 1e-9 * 10
+    assert depth_inside(disc, limited.vertices) <= 1e-9 * 10
     climb, descent = dense_steepest(s.surface, limited.vertices, per_segment=11)
     assert max(climb, descent) <= math.tan(math.radians(10)) * (1 + 1e-9)
     round_disc = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic", obstacles=disc)
@@ -347,7 +336,7 @@ def test_a_polish_that_still_enters_an_obstacle_after_taking_corners_in_gives_wa
 
     from rmdijkstra.geodesic.switchbacks import SwitchbackCost, _blocked, _kept_out
 
-    obstacles = as_obstacles_for_test(box(4, -1, 6, 1))
+    obstacles = as_obstacles(box(4, -1, 6, 1), (0, 10, -5, 5))
     probe = SwitchbackCost(as_surface("0 * x"), as_slope_limit(20, None, None), obstacles)
     dense = np.array([[0.0, 0.0], [5.0, 2.0], [10.0, 0.0]])
     crossing = np.array([[0.0, 0.0], [3.0, 0.0], [7.0, 0.0], [10.0, 0.0]])  # one more vertex, through the box
@@ -360,8 +349,3 @@ def test_a_polish_that_still_enters_an_obstacle_after_taking_corners_in_gives_wa
     kept = _kept_out(dense, through, _blocked(probe, through[:-1], through[1:]), probe)
     assert np.allclose(kept, [[0.0, 0.0], [5.0, 1.5], [10.0, 0.0]])
 
-
-def as_obstacles_for_test(geometry):
-    from rmdijkstra.limits import as_obstacles
-
-    return as_obstacles(geometry, (0, 10, -5, 5))
