@@ -349,3 +349,12 @@ def test_a_polish_that_still_enters_an_obstacle_after_taking_corners_in_gives_wa
     kept = _kept_out(dense, through, _blocked(probe, through[:-1], through[1:]), probe)
     assert np.allclose(kept, [[0.0, 0.0], [5.0, 1.5], [10.0, 0.0]])
 
+
+
+def test_a_climb_too_steep_to_zig_zag_within_reason_is_no_path_not_a_path_over_the_limit():
+    # At 5 degrees up a paraboloid that steepens to 88, the switchbacks would take 1e8 legs (a lift onto the
+    # surface asked for 95 GiB), and no 32-direction lattice edge stays within 5 degrees near the start: it was
+    # a path climbing at 86 degrees, with a warning. (Before that, the legs' second count failed to broadcast.)
+    with pytest.raises(rmdijkstra.NoPathError, match="could not be zig-zagged within slopes up to 5 deg"):
+        rmdijkstra.plan("3*((x-5)**2+(y-5)**2)", (5.5, 5), (9, 9), bounds=(0, 10, 0, 10), method="geodesic",
+                        max_slope=5)

@@ -45,6 +45,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from ..costs import SegmentCost, SurfaceLengthCost, _blocked
+from ..errors import NoPathError
 from .keep_out import passes_within, penalised, pushed_out, round_corners
 from ..limits._along import points_along
 from ..metric import gauss_legendre, polyline_length
@@ -72,6 +73,14 @@ _REALISE_TRIES = 8
 # How much gentler than the limit each try aims, relative to its tangent: exactly at it (exact on a plane),
 # then 1e-9, 1e-8, ... (a curved surface's legs vary in slope along them).
 _EASES = (0.0,) + tuple(10.0 ** -k for k in range(9, 9 - _REALISE_TRIES + 1, -1))
+#: Switchbacks of more legs than this are not laid (the path is then not drivable as planned, and the lattice path
+#: of edges within the limit stands for it): climbing at 5 degrees up a paraboloid as steep as 88 degrees took
+#: 1e8 legs of a hundredth of a cell, and lifting them onto the surface asked for 95 GiB.
+MAX_LEGS = 200_000
+# A stretch's teeth are counted this many times at most, each from the last count's longest leg (the legs' lengths
+# follow the gradient at each tooth's middle, which moves with the count). Two, and a third count went unused: the
+# teeth and their legs disagreed, and the switchbacks failed to broadcast.
+_TEETH_GUESSES = 4
 # A switchback's teeth stand on the left of the uphill direction, or else on its right.
 _SIDES = (1.0, -1.0)
 # A piece no zig-zag passes is halved, and each half laid on its own, this many times at most.
@@ -344,7 +353,7 @@ def _switchbacks(a, b, surface, limit, ease, leg, side: float = 1.0):
     if plane == 0:
         return None
     teeth = max(1, math.ceil(plane / leg))
-    for _ in range(2):  # a first guess of the teeth, then as many as the legs' length asks
+    for _ in range(_TEETH_GUESSES):  # a first guess of the teeth, then as many as the legs' length asks
         cuts = a + np.linspace(0.0, 1.0, teeth + 1)[:, None] * d
         middle = 0.5 * (cuts[:-1] + cuts[1:])
         gx, gy = evaluate_gradient(surface, middle[:, 0], middle[:, 1])
@@ -369,6 +378,10 @@ def _switchbacks(a, b, surface, limit, ease, leg, side: float = 1.0):
         if longest <= leg * (1 + 1e-12):
             break
         teeth = math.ceil(teeth * longest / leg)
+        if teeth > MAX_LEGS:
+            return None
+    else:  # (the legs' lengths vary with the gradient at each tooth: they may not settle under ``leg``)
+        return None
     left = c[:, None] * along + s[:, None] * across
     right = c[:, None] * along - s[:, None] * across
     steps = np.empty((2 * teeth, 2))
@@ -444,6 +457,8 @@ def _drivable(vertices, surface, limit, spacing, bounds, obstacles):
             else:
                 pieces.append(laid)
                 legs += len(laid)
+            if legs > MAX_LEGS:  # (the rest is not laid: the path is not drivable as planned)
+                return np.vstack(pieces + [vertices[e + 1:]]), legs, False
     return np.vstack(pieces), legs, drivable
 
 
@@ -484,8 +499,12 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
     if not drivable:  # the lattice of edges within the limit: drivable by construction, a candidate to return
         straight = _lattice_path(SurfaceLengthCost(surface, LATTICE_QUADRATURE, obstacles, limit), start, goal,
                                  bounds, points_per_side)
-        if straight is not None:
-            vertices, legs = straight[0], 0
+        if straight is None:  # (the stretches not laid are steeper than the limit: no path to return)
+            raise NoPathError(start, goal, f"some steep stretch could not be zig-zagged within {limit} (its "
+                                           f"switchbacks would take over {MAX_LEGS:,} legs, or none passed the slope "
+                                           f"check), and the {points_per_side}-point lattice of edges within it "
+                                           "leaves them apart; raise resolution, or ease the limit")
+        vertices, legs = straight[0], 0
     length = polyline_length(surface, vertices)
     error = np.inf if held else level_error(lengths) / fine + max(length - fine, 0.0) / fine
     return SwitchbackPath(vertices=vertices, length=length, finsler_length=fine, error_estimate=error,
