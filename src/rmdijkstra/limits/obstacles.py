@@ -138,12 +138,18 @@ class Obstacles:
         import shapely
 
         blocked = np.zeros(len(a), bool)
+        # The polygons' box first: on a search's hot path most segments miss it, and then nothing else runs.
+        envelope = self._envelope
+        near = np.flatnonzero(((np.minimum(a, b) <= envelope[2:]) & (np.maximum(a, b) >= envelope[:2])).all(axis=1))
+        if not len(near):
+            return blocked
+        a, b = a[near], b[near]
         point = np.hypot(*(b - a).T) <= _POINT_LENGTH * self._workspace
         if point.any():
-            blocked[point] = self.contains(a[point, 0], a[point, 1])
-        near, surely = self._screened(a, b)
-        blocked |= surely & ~point
-        segments = np.flatnonzero(~point & near & ~surely)
+            blocked[near[point]] = self.contains(a[point, 0], a[point, 1])
+        close, surely = self._screened(a, b)
+        blocked[near[surely & ~point]] = True
+        segments = np.flatnonzero(~point & close & ~surely)
         if not len(segments):
             return blocked
         lines = shapely.linestrings(np.stack([a[segments], b[segments]], axis=1))
@@ -151,20 +157,17 @@ class Obstacles:
         if len(line):
             # The line's interior meets the polygon's: it enters it (touching a boundary or corner does not).
             enters = shapely.relate_pattern(lines[line], self._parts[polygon], "T********")
-            blocked[segments[np.unique(line[enters])]] = True
+            blocked[near[segments[np.unique(line[enters])]]] = True
         return blocked
 
     def _screened(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(E,) bool each: the segments that may meet a polygon (their box meets the polygons' and, where
-        there are few, :data:`_CIRCLE_PARTS`, they pass within a part's outer circle), and those that surely
-        do (they pass within a part's inner circle). Only the rest need shapely's exact test."""
-        envelope = self._envelope
-        near = ((np.minimum(a, b) <= envelope[2:]) & (np.maximum(a, b) >= envelope[:2])).all(axis=1)
+        """(E,) bool each, for segments whose box meets the polygons': those that may meet a polygon (where
+        there are few, :data:`_CIRCLE_PARTS`, those that pass within a part's outer circle; else all), and those
+        that surely do (they pass within a part's inner circle). Only the rest need shapely's exact test."""
         surely = np.zeros(len(a), bool)
         if len(self._radii) > _CIRCLE_PARTS:
-            return near, surely
-        candidates = np.flatnonzero(near)
-        a, d = a[candidates], b[candidates] - a[candidates]
+            return ~surely, surely
+        d = b - a
         squared = np.maximum(np.einsum("ij,ij->i", d, d), np.finfo(float).tiny)
         # Every segment against every part's circles at once (E, P): the nearest point of each segment to each
         # centre, and its squared distance.
@@ -172,9 +175,7 @@ class Obstacles:
         t = np.clip(np.einsum("epc,ec->ep", offset, d) / squared[:, None], 0.0, 1.0)
         gap = t[:, :, None] * d[:, None, :] - offset
         distance = np.einsum("epc,epc->ep", gap, gap)
-        near[candidates] = (distance <= self._radii**2).any(axis=1)
-        surely[candidates] = (distance < self._inner_radii**2).any(axis=1)
-        return near, surely
+        return (distance <= self._radii**2).any(axis=1), (distance < self._inner_radii**2).any(axis=1)
 
     def _rule_blocks(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """A rule's segments, checked at their ends and at points :data:`RULE_STEP` of the workspace apart."""
