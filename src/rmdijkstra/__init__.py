@@ -9,7 +9,7 @@ once; :func:`plan` is one query of a new planner.
 
 Public API
 ----------
-Planner, plan, PlanResult, DistanceField, PathStatistics, Profile, METHODS, METHOD_REGISTRY
+Planner, plan, plan_many, PlanResult, DistanceField, PathStatistics, Profile, METHODS, METHOD_REGISTRY
 scenario, Scenario, SCENARIOS
 GaussianPeaks, FunctionSurface, ExpressionSurface, RasterSurface, CoordinateFrame, read_dem, Surface, as_surface
 gauss_legendre, metric_tensor, segment_lengths, surface_length, polyline_length, lift
@@ -41,7 +41,7 @@ from .metric import (
     segment_lengths,
     surface_length,
 )
-from .planner import Planner, plan
+from .planner import Planner, plan, plan_many
 from .profile import PathStatistics, Profile
 from .results import DistanceField, PlanResult
 from .scenarios import SCENARIOS, Scenario, scenario
@@ -57,6 +57,7 @@ __all__ = [
     "__version__",
     "Planner",
     "plan",
+    "plan_many",
     "PlanResult",
     "DistanceField",
     "PathStatistics",

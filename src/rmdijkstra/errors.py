@@ -59,6 +59,9 @@ class SurfaceError(RMDijkstraError, ValueError):
         super().__init__(message)
         self.point = point
 
+    def __reduce__(self):  # back from a worker process with its point (and any index a batch gave it)
+        return _rebuilt, (type(self), self.args, self.__dict__)
+
 
 class MissingExtraError(RMDijkstraError, ImportError):
     """An optional feature needs a package that is not installed (the message names the extra to install)."""
@@ -91,6 +94,17 @@ class NoPathError(RMDijkstraError):
         if hint:
             message += f": {hint}"
         super().__init__(message)
+
+    def __reduce__(self):  # back from a worker process: its message as it is now, and its attributes
+        return _rebuilt, (type(self), self.args, self.__dict__)
+
+
+def _rebuilt(cls, args, attributes):
+    """An error unpickled without calling its ``__init__`` (whose parameters are not its ``args``)."""
+    error = Exception.__new__(cls)
+    error.args = args
+    error.__dict__.update(attributes)
+    return error
 
 
 def warning_level() -> int:

@@ -17,6 +17,7 @@ import numbers
 import threading
 import time
 import warnings
+from collections.abc import Mapping
 from dataclasses import replace
 from typing import Callable
 
@@ -34,7 +35,8 @@ from .budget import (
     roadmap_bytes,
 )
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
-from .errors import InvalidValueError, NoPathError, warning_level
+from .batch import _name_index, run_batch
+from .errors import InvalidTypeError, InvalidValueError, NoPathError, warning_level
 from .geodesic.boundary import has_pinches, passage_resolution, resolving_lattice
 from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic, warn_unconverged
 from .geodesic.curves import PolylineCurve
@@ -723,22 +725,38 @@ class Planner(HoldsLock):
         start, goal = self._query_point(start, "start"), self._query_point(goal, "goal")
         return self._query(start, goal)
 
-    def query_many(self, pairs, *, on_no_path: str = "raise") -> list[PlanResult | None]:
-        """Answer several queries in order, on this one roadmap.
+    def query_many(self, pairs, *, on_no_path: str = "raise", client=None, jobs: int = 1, errors: str = "raise",
+                   progress: bool = True) -> list:
+        """Answer several queries in order, on this one roadmap: here, on a local pool, or on a Dask cluster.
 
         Every pair is checked before the first search, so a bad one fails at
-        once and no finished work is lost to it.
+        once and no work is done. The planner is sent to each worker once
+        (a pool's worker gets it when it starts; a Dask cluster's are scattered
+        it), and each query carries only its two points. The results equal
+        those of a serial run, float for float, wherever they ran.
 
         Parameters
         ----------
         pairs : (q, 2, 2) float or sequence of (start, goal)
         on_no_path : {"raise", "none"}
-            A pair that the roadmap leaves disconnected raises
+            A pair that the roadmap leaves disconnected fails with
             :class:`NoPathError` (``"raise"``) or gives None in its place (``"none"``).
+        client : dask.distributed.Client or str, optional
+            Run the queries on this Dask cluster (a string is a scheduler's address). Needs
+            ``pip install "rmdijkstra[dask]"``.
+        jobs : int
+            Without a client: 1 answers here, N > 1 on a local pool of N processes.
+        errors : {"raise", "return"}
+            A failed query (a disconnected pair with ``on_no_path="raise"``, a surface that fails on the way)
+            raises its own error once every query has run, naming the pair's index, with every
+            result in its ``results`` (``"raise"``); or its exception stands in its place (``"return"``).
+        progress : bool
+            A bar on stderr while the queries run, when stderr is a terminal.
 
         Returns
         -------
-        list of PlanResult (or None)
+        list of PlanResult (None for a disconnected pair with ``on_no_path="none"``; the exception for a
+        failed one with ``errors="return"``)
         """
         choice(on_no_path, "on_no_path", ("raise", "none"))
         try:
@@ -749,18 +767,18 @@ class Planner(HoldsLock):
             return []
         if array.ndim != 3 or array.shape[1:] != (2, 2):
             raise InvalidValueError(f"pairs must be a (q, 2, 2) array of (start, goal) points, got shape {array.shape}")
-        checked = [(self._query_point(s, f"pairs[{i}] start"), self._query_point(g, f"pairs[{i}] goal"))
+        checked = [(self._query_point(s, f"pairs[{i}] start"), self._query_point(g, f"pairs[{i}] goal"), on_no_path)
                    for i, (s, g) in enumerate(array)]
-        results: list[PlanResult | None] = []
-        for index, (start, goal) in enumerate(checked):
-            try:
-                results.append(self._query(start, goal))
-            except NoPathError as error:
-                if on_no_path == "raise":
-                    raise NoPathError(start, goal, f"{error.hint}; pair {index} of {len(checked)} (pass "
-                                      "on_no_path='none' to get None for it and the other routes)") from None
-                results.append(None)
-        return results
+
+        def describe(index: int, error: BaseException) -> None:
+            if isinstance(error, NoPathError):
+                error.args = (f"{error.args[0]}; pair {index} of {len(checked)} (pass on_no_path='none' to get "
+                              "None for it, or errors='return'; every pair's result is in the error's .results)",)
+            else:
+                _name_index(error, f"pair {index} of {len(checked)}", 1)
+
+        return run_batch(_answer, checked, shared=self, client=client, jobs=jobs, errors=errors, progress=progress,
+                         what="pair", describe=describe)
 
     def _query(self, start: np.ndarray, goal: np.ndarray) -> PlanResult:
         began = time.perf_counter()
@@ -1250,3 +1268,81 @@ def plan(
     timings = {"samples": planner.timings["samples"], "graph": planner.timings["graph"], **result.timings}
     timings["total"] = time.perf_counter() - began
     return replace(result, timings=timings)
+
+
+def _answer(planner: Planner, item) -> PlanResult | None:
+    """One query of a batch (:meth:`Planner.query_many`), wherever it runs: None where there is no path and
+    ``on_no_path`` is "none"."""
+    start, goal, on_no_path = item
+    try:
+        return planner._query(start, goal)
+    except NoPathError:
+        if on_no_path == "none":
+            return None
+        raise
+
+
+def plan_many(tasks, *, client=None, jobs: int = 1, errors: str = "raise", progress: bool = True) -> list:
+    """:func:`plan` for every task, in order: here, on a local pool of processes, or on a Dask cluster.
+
+    Each task is a dict of :func:`plan`'s arguments (``surface``, ``start``
+    and ``goal`` among them). A surface shared by several tasks (the same
+    object) is sent to each worker once, not with every task. The results
+    equal those of ``[plan(**task) for task in tasks]``, float for float.
+
+    Parameters
+    ----------
+    tasks : sequence of dict
+    client : dask.distributed.Client or str, optional
+        Run on this Dask cluster (a string is a scheduler's address). Needs ``pip install "rmdijkstra[dask]"``.
+    jobs : int
+        Without a client: 1 plans here, N > 1 on a local pool of N processes.
+    errors : {"raise", "return"}
+        A failed task raises its own error once every task has run, naming the task's index, with every
+        result in its ``results`` (``"raise"``); or its exception stands in its place (``"return"``).
+    progress : bool
+        A bar on stderr while the tasks run, when stderr is a terminal.
+
+    Returns
+    -------
+    list of PlanResult (the exception for a failed task with ``errors="return"``)
+
+    Raises
+    ------
+    InvalidTypeError, InvalidValueError
+        Before any work: a task that is not a dict, lacks ``surface``, ``start`` or ``goal``, or names a
+        parameter :func:`plan` does not have.
+    """
+    import inspect
+
+    if isinstance(tasks, Mapping) or isinstance(tasks, (str, bytes)):
+        raise InvalidTypeError(f"{shown('tasks')} must be a sequence of dicts of plan()'s arguments, got "
+                               f"{type(tasks).__name__}")
+    tasks = list(tasks)
+    known = set(inspect.signature(plan).parameters)
+    surfaces, slot, items = [], {}, []
+    for index, task in enumerate(tasks):
+        if not isinstance(task, Mapping):
+            raise InvalidTypeError(f"{shown('tasks')}[{index}] must be a dict of plan()'s arguments, got "
+                                   f"{type(task).__name__}")
+        missing = [name for name in ("surface", "start", "goal") if name not in task]
+        if missing:
+            raise InvalidValueError(f"{shown('tasks')}[{index}] has no {missing[0]!r}: every task gives surface, "
+                                    "start and goal")
+        unknown = sorted(set(task) - known)
+        if unknown:
+            raise InvalidValueError(f"{shown('tasks')}[{index}] has {unknown[0]!r}, which is not a parameter of "
+                                    f"plan(); valid: {', '.join(sorted(known))}")
+        surface = task["surface"]
+        if id(surface) not in slot:  # each distinct surface object once, however many tasks share it
+            slot[id(surface)] = len(surfaces)
+            surfaces.append(surface)
+        items.append((slot[id(surface)], {name: value for name, value in task.items() if name != "surface"}))
+    return run_batch(_plan_task, items, shared=tuple(surfaces), client=client, jobs=jobs, errors=errors,
+                     progress=progress, what="task")
+
+
+def _plan_task(surfaces: tuple, item) -> PlanResult:
+    """One task of :func:`plan_many`, wherever it runs."""
+    which, arguments = item
+    return plan(surfaces[which], **arguments)

@@ -25,16 +25,14 @@ import csv
 import json
 import os
 import shutil
-import signal
 import tempfile
-import threading
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ._validation import _short, as_positive_int, choice, shown
+from .batch import connect, dask_client_class, run_batch
 from .errors import InvalidTypeError, InvalidValueError
 from .scenarios import SCENARIOS, scenario
 
@@ -107,57 +105,13 @@ def run_task(task: Task) -> dict:
     }
 
 
-def _start_worker() -> None:
-    """In a worker process (never the caller's): SIGTERM ends it, whatever handler a fork inherited.
-
-    The worker is this module's own process, so it may also run BLAS on one thread: several workers'
-    BLAS threads on a few cores would only contend.
-    """
-    from threadpoolctl import threadpool_limits
-
-    if hasattr(signal, "SIGTERM"):
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    # A fork inherits the command line's hook that holds threads' exceptions for its own process: here they print.
-    threading.excepthook = threading.__excepthook__
-    threadpool_limits(limits=1, user_api="blas")
+def _run_one(_shared, task: Task) -> dict:
+    return run_task(task)
 
 
-def _end_workers(pool: ProcessPoolExecutor) -> None:
-    """Terminate a pool's worker processes and shut it down, dropping its queued tasks."""
-    # The executor has no public way to end running tasks; its process table is the documented-in-source way.
-    for process in list(getattr(pool, "_processes", {}).values()):
-        if process.is_alive():
-            process.terminate()
-    pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _run_all(todo: list[Task], jobs: int, progress: bool) -> list[dict]:
-    from tqdm import tqdm
-
-    # disable=None: a bar on a terminal, none when stderr is a file or a pipe.
-    bar = tqdm(total=len(todo), desc="reproduce", unit="run", disable=None if progress else True, leave=False)
-    records = []
-    try:
-        if jobs == 1:
-            for task in todo:
-                records.append(run_task(task))
-                bar.update()
-            return records
-        pool = ProcessPoolExecutor(max_workers=jobs, initializer=_start_worker)
-        try:
-            for record in pool.map(run_task, todo, chunksize=4):  # keeps the task order
-                records.append(record)
-                bar.update()
-        except BaseException:
-            # Interrupted or failed: the workers are this run's own, so end them too, then shut the pool down
-            # for good. Leaving it to finish in the background (shutdown(wait=False)) let the interpreter's
-            # exit hook write to a pipe already closed, printing a traceback after the one-line message.
-            _end_workers(pool)
-            raise
-        pool.shutdown()
-        return records
-    finally:
-        bar.close()
+def _run_all(todo: list[Task], jobs: int, progress: bool, scheduler=None) -> list[dict]:
+    """Every task's record, in order: here, on ``jobs`` local processes, or on the Dask cluster ``scheduler``."""
+    return run_batch(_run_one, todo, client=scheduler, jobs=jobs, errors="raise", progress=progress, what="run")
 
 
 def summarise(records: list[dict], truths: dict) -> dict:
@@ -382,6 +336,7 @@ def reproduce(
     seeds: int | None = None,
     quick: bool = False,
     jobs: int = 1,
+    scheduler=None,
     progress: bool = True,
 ) -> dict:
     """Run both experiments and write the results, the summary and the figures to ``out``.
@@ -401,7 +356,10 @@ def reproduce(
     quick : bool
         Small sample counts (100, 200, 400) and, unless ``seeds`` is given, 3 seeds: seconds.
     jobs : int
-        Worker processes.
+        Worker processes on this machine.
+    scheduler : str or dask.distributed.Client, optional
+        Run the seeded runs on this Dask cluster instead (a scheduler's address, ``"tcp://host:8786"``, or a
+        client); needs ``pip install "rmdijkstra[dask]"``. The results equal a local run's, times aside.
     progress : bool
         Show a progress bar on stderr.
 
@@ -413,15 +371,25 @@ def reproduce(
     # Every check comes before any work, so that bad input costs nothing and leaves nothing behind.
     seeds = (QUICK_SEEDS if quick else DEFAULT_SEEDS) if seeds is None else as_positive_int(seeds, "seeds")
     jobs = as_positive_int(jobs, "jobs")
+    _check_scheduler(scheduler, jobs)
     scenarios = _scenario_names(scenarios)
     out, given = _output_folder(out)
     _check_out(out, given)
+    owned = connect(scheduler, "scheduler") if isinstance(scheduler, str) else None
+    try:
+        return _reproduce_staged(out, given, scenarios, seeds, quick, jobs, progress, owned or scheduler)
+    finally:
+        if owned is not None:
+            owned.close()
+
+
+def _reproduce_staged(out: Path, given, scenarios, seeds, quick, jobs, progress, scheduler) -> dict:
     try:  # the staging folder beside out: proves out can be written before any work
         staging = Path(tempfile.mkdtemp(prefix=".reproduce-", dir=out.parent))
     except OSError as error:
         raise InvalidValueError(f"{shown('out')} {given!r} is not writable: {error.strerror}") from None
     try:
-        document = _reproduce_into(staging, scenarios, seeds, quick, jobs, progress)
+        document = _reproduce_into(staging, scenarios, seeds, quick, jobs, progress, scheduler)
         _swap_in(staging, out)
     except BaseException:  # KeyboardInterrupt and the command line's SIGTERM too: leave nothing behind
         _remove(staging)
@@ -429,7 +397,18 @@ def reproduce(
     return document
 
 
-def _reproduce_into(staging: Path, scenarios, seeds, quick, jobs, progress) -> dict:
+def _check_scheduler(scheduler, jobs: int) -> None:
+    if scheduler is None:
+        return
+    if jobs != 1:
+        raise InvalidValueError(f"give {shown('scheduler')} (a Dask cluster) or {shown('jobs')} (local processes), "
+                                f"not both: got {shown('jobs')} {jobs}")
+    if not isinstance(scheduler, str) and not isinstance(scheduler, dask_client_class("scheduler")):
+        raise InvalidTypeError(f"{shown('scheduler')} must be a Dask scheduler's address or a "
+                               f"dask.distributed.Client, got {_short(scheduler)}")
+
+
+def _reproduce_into(staging: Path, scenarios, seeds, quick, jobs, progress, scheduler=None) -> dict:
     """Run everything and write it into ``staging``; return the document."""
     counts = QUICK_COUNTS if quick else FULL_COUNTS
     config = {"scenarios": scenarios, "seeds": seeds, "quick": quick, "sample_counts": list(counts)}
@@ -439,7 +418,7 @@ def _reproduce_into(staging: Path, scenarios, seeds, quick, jobs, progress) -> d
         geodesic = scenario(name).plan("geodesic")
         truths[name] = {"length": geodesic.length, "error_estimate": geodesic.error_estimate,
                         "time_s": geodesic.timings["total"], "result": geodesic}
-    records = _run_all(tasks(scenarios, seeds, counts), jobs, progress)
+    records = _run_all(tasks(scenarios, seeds, counts), jobs, progress, scheduler)
     for record in records:
         record["relative_error"] = record["length"] / truths[record["scenario"]]["length"] - 1.0
     summary = summarise(records, truths)

@@ -15,10 +15,10 @@ from .options import Once
 
 __all__ = ["add_parser", "run", "VALUE_OPTIONS", "FLAGS", "Terminated"]
 
-VALUE_OPTIONS: set[str] = {"--seeds", "--jobs"}
+VALUE_OPTIONS: set[str] = {"--seeds", "--jobs", "--scheduler"}
 
 #: The flag the user typed for each parameter of :func:`rmdijkstra.reproduce.reproduce`, so that messages name flags.
-FLAGS = {"out": "--out", "seeds": "--seeds", "jobs": "--jobs", "scenarios": "--scenario", "scenario": "--scenario"}
+FLAGS = {"out": "--out", "seeds": "--seeds", "jobs": "--jobs", "scheduler": "--scheduler", "scenarios": "--scenario", "scenario": "--scenario"}
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -29,7 +29,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         description="Rerun the paper's simulation section: RM-Dijkstra and its two baselines on the three "
         "scenarios over many seeds, against the true geodesic; convergence with the sample count; the "
         "paper's figures. Writes results.json, results.csv, summary.md and PNG figures.",
-        epilog="Example: rmdijkstra reproduce --out results --jobs 2",
+        epilog="Examples: rmdijkstra reproduce --out results --jobs 2; "
+        "rmdijkstra reproduce --out results --scheduler tcp://10.0.0.5:8786",
     )
     parser.add_argument("--seeds", type=int, metavar="S", action=Once, help="seeds per method and scenario (default 20; 3 with --quick)")
     parser.add_argument("--out", default="results", metavar="DIR", action=Once,
@@ -40,7 +41,11 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--quick", action="store_true",
                         help="small sample counts (100, 200, 400) and 3 seeds unless --seeds is given: seconds, "
                         "for CI and a first look")
-    parser.add_argument("--jobs", type=int, default=1, metavar="N", action=Once, help="worker processes (default 1)")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N", action=Once,
+                        help="worker processes on this machine (default 1)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", action=Once,
+                        help="run on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786) instead; "
+                        "needs pip install \"rmdijkstra[dask]\"")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
 
@@ -89,7 +94,8 @@ def run(args) -> int:
     try:
         with parameter_names(FLAGS), _sigterm_raises() as received:
             document = reproduce(args.out, scenarios=args.scenario or SCENARIOS, seeds=args.seeds,
-                                 quick=args.quick, jobs=args.jobs, progress=not args.no_progress)
+                                 quick=args.quick, jobs=args.jobs, scheduler=args.scheduler,
+                                 progress=not args.no_progress)
     except BaseException:
         # A SIGTERM to the whole group can end the workers first: the pool's failure may surface
         # before the signal's own exception. Either way the run was terminated.

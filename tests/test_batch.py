@@ -1,0 +1,253 @@
+"""Batches: Planner.query_many and plan_many on a local pool and on a real Dask LocalCluster (two worker
+processes), against serial runs float for float; failures by index with nothing lost; the extra missing."""
+
+import json
+import logging
+import sys
+
+import numpy as np
+import pytest
+from shapely.geometry import box
+
+import rmdijkstra
+from rmdijkstra import InvalidTypeError, InvalidValueError, MissingExtraError, NoPathError, plan_many
+from rmdijkstra import batch as batch_module
+
+distributed = pytest.importorskip("dask.distributed")
+
+BOUNDS = (-1.0, 11.0, -1.0, 11.0)
+PAIRS = np.array([[(0.0, 0.0), (10.0, 10.0)], [(10.0, 0.0), (0.5, 9.5)], [(2.0, 8.0), (9.0, 3.0)],
+                  [(1.0, 1.0), (1.0, 1.0)], [(5.0, 0.0), (5.0, 10.0)], [(0.0, 10.0), (10.0, 0.0)]])
+PLANNERS = {
+    "complete": {"samples": 150, "rng": 0},
+    "knn": {"graph": "knn", "samples": 800, "rng": 1},
+    "geodesic": {"method": "geodesic"},
+}
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A real LocalCluster: two worker processes, one thread each."""
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=logging.ERROR) as local:
+        yield local
+
+
+@pytest.fixture(scope="module")
+def client(cluster):
+    with distributed.Client(cluster) as connected:
+        yield connected
+
+
+def same(a, b) -> None:
+    """Two results of one query are equal float for float (times aside)."""
+    assert (a is None) == (b is None)
+    if a is None:
+        return
+    assert a.length == b.length and a.graph_cost == b.graph_cost
+    np.testing.assert_array_equal(a.vertices, b.vertices)
+    np.testing.assert_array_equal(a.curve, b.curve)
+    assert a.error_estimate == b.error_estimate or (np.isnan(a.error_estimate) and np.isnan(b.error_estimate))
+
+
+@pytest.mark.parametrize("name", list(PLANNERS))
+def test_queries_on_a_pool_and_on_the_cluster_equal_serial_ones_float_for_float(one_peak, client, name):
+    planner = one_peak.planner(**PLANNERS[name])
+    serial = [planner.query(start, goal) for start, goal in PAIRS]
+    for results in (planner.query_many(PAIRS, jobs=2), planner.query_many(PAIRS, client=client)):
+        assert len(results) == len(PAIRS)
+        for a, b in zip(serial, results):
+            same(a, b)
+    assert serial[3].length == 0.0 and serial[0].length > 14.14  # the start-equals-goal pair and a real one
+
+
+def test_a_scheduler_address_works_like_a_client(one_peak, cluster):
+    planner = one_peak.planner(graph="knn", samples=500, rng=3)
+    by_address = planner.query_many(PAIRS[:3], client=cluster.scheduler_address)
+    for a, b in zip(planner.query_many(PAIRS[:3]), by_address):
+        same(a, b)
+
+
+def test_the_planner_is_scattered_once_and_each_query_carries_only_its_points(one_peak, client, monkeypatch):
+    planner = one_peak.planner(graph="knn", samples=500, rng=3)
+    scattered, mapped = [], []
+    scatter, map_ = client.scatter, client.map
+
+    def counting_scatter(data, **options):
+        scattered.append((data, options))
+        return scatter(data, **options)
+
+    def counting_map(function, *iterables, **options):
+        mapped.append(iterables)
+        return map_(function, *iterables, **options)
+
+    monkeypatch.setattr(client, "scatter", counting_scatter)
+    monkeypatch.setattr(client, "map", counting_map)
+    planner.query_many(PAIRS, client=client)
+    assert len(scattered) == 1 and scattered[0][0] is planner and scattered[0][1]["broadcast"] is True
+    (_, planners, items), = mapped
+    assert len({id(p) for p in planners}) == 1 and not isinstance(planners[0], rmdijkstra.Planner)  # a future
+    assert all(len(item) == 3 and item[0].shape == (2,) for item in items)  # start, goal, on_no_path
+
+
+def test_a_local_pool_pickles_the_planner_once_for_all_its_workers(one_peak, monkeypatch):
+    planner = one_peak.planner(graph="knn", samples=500, rng=3)
+    calls = []
+    dumps = batch_module._dumps
+    monkeypatch.setattr(batch_module, "_dumps", lambda shared: calls.append(shared) or dumps(shared))
+    results = planner.query_many(np.repeat(PAIRS, 4, axis=0), jobs=2)  # 24 queries in several chunks
+    assert calls == [planner] and len(results) == 24
+
+
+def walled():
+    """A planner whose roadmap a wall at x = 5 splits in two: pairs across it have no path."""
+    wall = box(4.5, -2.0, 5.5, 12.0)
+    return rmdijkstra.Planner(rmdijkstra.scenario("one-peak").surface, bounds=BOUNDS, graph="knn", samples=600,
+                              rng=0, obstacles=wall)
+
+
+ACROSS = np.array([[(1.0, 1.0), (2.0, 9.0)], [(1.0, 1.0), (9.0, 9.0)], [(8.0, 1.0), (9.0, 9.0)]])
+
+
+@pytest.mark.parametrize("where", ["here", "pool", "cluster"])
+def test_a_failed_query_is_raised_with_its_index_once_the_others_are_done(client, where):
+    planner = walled()
+    options = {"here": {}, "pool": {"jobs": 2}, "cluster": {"client": client}}[where]
+    with pytest.raises(NoPathError, match=r"pair 1 of 3 \(pass on_no_path='none'") as caught:
+        planner.query_many(ACROSS, **options)
+    error = caught.value
+    assert error.index == 1 and len(error.results) == 3 and error.results[1] is error
+    assert error.start == (1.0, 1.0) and error.goal == (9.0, 9.0)
+    for got, (start, goal) in zip([error.results[0], error.results[2]], ACROSS[[0, 2]]):
+        same(got, planner.query(start, goal))
+    returned = planner.query_many(ACROSS, errors="return", **options)
+    assert isinstance(returned[1], NoPathError)
+    same(returned[0], error.results[0])
+    assert planner.query_many(ACROSS, on_no_path="none", **options)[1] is None
+
+
+def test_plan_many_equals_plan_on_every_task_and_sends_each_surface_once(one_peak, client, monkeypatch):
+    tasks = [dict(surface=one_peak.surface, start=one_peak.start, goal=one_peak.goal, bounds=one_peak.bounds,
+                  samples=200, rng=seed) for seed in range(4)]
+    tasks.append(dict(surface="sin(x) * cos(y)", start=(0, 0), goal=(3, 2), bounds=(0, 3, 0, 2), graph="knn",
+                      samples=300, rng=5))
+    serial = [rmdijkstra.plan(**task) for task in tasks]
+    scattered = []
+    scatter = client.scatter
+    monkeypatch.setattr(client, "scatter", lambda data, **options: scattered.append(data) or scatter(data, **options))
+    for results in (plan_many(tasks), plan_many(tasks, jobs=2), plan_many(tasks, client=client)):
+        for a, b in zip(serial, results):
+            same(a, b)
+    assert scattered == [(one_peak.surface, "sin(x) * cos(y)")]  # two distinct surfaces, once
+
+
+def test_a_failed_task_keeps_the_others_and_names_its_index(one_peak, client):
+    good = dict(surface=one_peak.surface, start=one_peak.start, goal=one_peak.goal, bounds=one_peak.bounds,
+                samples=200, rng=0)
+    tasks = [good, dict(good, start=(50.0, 50.0)), dict(good, rng=1)]
+    for options in ({}, {"jobs": 2}, {"client": client}):
+        with pytest.raises(InvalidValueError, match=r"start \(50.0, 50.0\) is outside the bounds.*; task 1 of 3") \
+                as caught:
+            plan_many(tasks, **options)
+        assert caught.value.index == 1
+        same(caught.value.results[2], rmdijkstra.plan(**tasks[2]))
+        returned = plan_many(tasks, errors="return", **options)
+        assert isinstance(returned[1], InvalidValueError) and returned[0].length == caught.value.results[0].length
+
+
+def test_reproduce_on_the_cluster_writes_what_a_local_run_writes_times_aside(cluster, tmp_path):
+    from rmdijkstra.reproduce import reproduce
+
+    options = dict(scenarios=["one-peak"], seeds=2, quick=True, progress=False)
+    local = reproduce(tmp_path / "local", **options)
+    remote = reproduce(tmp_path / "remote", scheduler=cluster.scheduler_address, **options)
+
+    def timeless(value):
+        if isinstance(value, dict):
+            return {k: timeless(v) for k, v in value.items() if "time" not in k}
+        return [timeless(v) for v in value] if isinstance(value, list) else value
+
+    assert timeless(local) == timeless(remote) and len(local["runs"]) == 30
+    assert local["runs"][0]["time_s"] > 0.0 and "mean_time_s" in local["summary"]["paper"]["one-peak"]["dijkstra"]
+    written = json.loads((tmp_path / "remote" / "results.json").read_text())
+    assert [run["length"] for run in written["runs"]] == [run["length"] for run in local["runs"]]
+
+
+def test_the_command_line_runs_reproduce_on_a_scheduler(cluster, tmp_path, capsys):
+    from rmdijkstra.cli.main import main
+
+    out = tmp_path / "results"
+    code = main(["reproduce", "--quick", "--scenario", "one-peak", "--seeds", "1", "--no-progress",
+                 "--scheduler", cluster.scheduler_address, "--out", str(out)])
+    assert code == 0 and (out / "results.json").exists()
+    assert "15 runs (1 seeds) written" in capsys.readouterr().out
+
+
+def test_a_bar_shows_on_a_terminal_only(monkeypatch, capsys):
+    class Terminal:
+        def __init__(self):
+            self.text = ""
+
+        def write(self, text):
+            self.text += text
+
+        def flush(self):
+            pass
+
+        def isatty(self):
+            return True
+
+    terminal = Terminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    assert batch_module.run_batch(lambda shared, item: item * shared, [1, 2, 3], shared=2, what="pair") == [2, 4, 6]
+    assert "pairs:" in terminal.text and "/3 [" in terminal.text  # (tqdm redraws at most every 0.1 s)
+    quiet = Terminal()
+    monkeypatch.setattr(sys, "stderr", quiet)
+    batch_module.run_batch(lambda shared, item: item, [1, 2], progress=False)
+    assert quiet.text == ""
+
+
+def test_bad_batch_options_are_clear_errors_before_any_work(one_peak, client):
+    planner = one_peak.planner(graph="knn", samples=300, rng=0)
+    with pytest.raises(InvalidValueError, match="jobs must be an integer >= 1, got 0"):
+        planner.query_many(PAIRS, jobs=0)
+    with pytest.raises(InvalidValueError, match="unknown errors 'ignore'"):
+        planner.query_many(PAIRS, errors="ignore")
+    with pytest.raises(InvalidValueError, match="give client .* or jobs .*, not both"):
+        planner.query_many(PAIRS, client=client, jobs=2)
+    with pytest.raises(InvalidTypeError, match="client must be a dask.distributed.Client .* got int"):
+        planner.query_many(PAIRS, client=42)
+    with pytest.raises(InvalidValueError, match=r"pairs\[1\] start .* outside"):
+        planner.query_many([PAIRS[0], [(40.0, 0.0), (1.0, 1.0)]], client=client)
+    with pytest.raises(InvalidValueError, match="no Dask scheduler answered there"):
+        planner.query_many(PAIRS, client="tcp://127.0.0.1:9")
+    good = dict(surface=one_peak.surface, start=one_peak.start, goal=one_peak.goal)
+    with pytest.raises(InvalidTypeError, match=r"tasks\[1\] must be a dict"):
+        plan_many([good, 3])
+    with pytest.raises(InvalidValueError, match=r"tasks\[0\] has no 'goal'"):
+        plan_many([{"surface": one_peak.surface, "start": (0, 0)}])
+    with pytest.raises(InvalidValueError, match=r"tasks\[0\] has 'sample', which is not a parameter of plan"):
+        plan_many([dict(good, sample=3)])
+    with pytest.raises(InvalidTypeError, match="tasks must be a sequence of dicts"):
+        plan_many(good)
+    assert plan_many([]) == [] and planner.query_many([], client=client) == []
+
+
+def test_a_planner_that_cannot_be_pickled_is_a_clear_error_for_a_pool(monkeypatch):
+    import threading
+
+    planner = rmdijkstra.Planner("x * y", bounds=(0, 1, 0, 1), graph="knn", samples=50, rng=0)
+    planner.held = threading.Lock()  # something no pickler can send
+    with pytest.raises(InvalidValueError, match=r"cannot be sent to worker processes.*jobs=1"):
+        planner.query_many([((0, 0), (1, 1))] * 3, jobs=2)
+
+
+def test_without_dask_a_client_names_the_extra(one_peak, monkeypatch):
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)  # import fails as if it were not installed
+    planner = one_peak.planner(graph="knn", samples=300, rng=0)
+    with pytest.raises(MissingExtraError, match=r'pip install "rmdijkstra\[dask\]"'):
+        planner.query_many(PAIRS, client="tcp://127.0.0.1:8786")
+    from rmdijkstra.reproduce import reproduce
+
+    with pytest.raises(MissingExtraError, match=r"scheduler .*rmdijkstra\[dask\]"):
+        reproduce("unused", scheduler="tcp://127.0.0.1:8786")
