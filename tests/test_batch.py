@@ -251,3 +251,48 @@ def test_without_dask_a_client_names_the_extra(one_peak, monkeypatch):
 
     with pytest.raises(MissingExtraError, match=r"scheduler .*rmdijkstra\[dask\]"):
         reproduce("unused", scheduler="tcp://127.0.0.1:8786")
+
+
+def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduce(tmp_path):
+    """The README's three lines, as processes of their own: `dask scheduler`, `dask worker ADDRESS`, and
+    `rmdijkstra reproduce --scheduler ADDRESS` (on the quick settings, one scenario and one seed)."""
+    import shutil
+    import subprocess
+    import time
+    from pathlib import Path
+
+    dask = shutil.which("dask", path=str(Path(sys.executable).parent)) or shutil.which("dask")
+    if dask is None:
+        pytest.skip("the dask command is not installed beside this Python")
+    information = tmp_path / "scheduler.json"
+    scheduler = subprocess.Popen([dask, "scheduler", "--port", "0", "--no-dashboard", "--scheduler-file",
+                                  str(information)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    processes = [scheduler]
+    try:
+        for _ in range(600):  # it writes the file once it listens
+            if information.exists() and information.stat().st_size:
+                break
+            time.sleep(0.05)
+        address = json.loads(information.read_text())["address"]
+        processes.append(subprocess.Popen([dask, "worker", address, "--nworkers", "2", "--nthreads", "1",
+                                           "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        with distributed.Client(address, timeout="30s") as client:
+            client.wait_for_workers(2, timeout=60)
+        out = tmp_path / "results"
+        command = [str(Path(sys.executable).parent / "rmdijkstra"), "reproduce", "--quick", "--scenario", "one-peak",
+                   "--seeds", "1", "--no-progress", "--out", str(out), "--scheduler", address]
+        if not Path(command[0]).exists():
+            command[:1] = [sys.executable, "-m", "rmdijkstra"]
+        finished = subprocess.run(command, capture_output=True, text=True, timeout=300)
+        assert finished.returncode == 0, finished.stderr
+        assert "15 runs (1 seeds) written" in finished.stdout
+        from rmdijkstra.reproduce import reproduce
+
+        local = reproduce(tmp_path / "local", scenarios=["one-peak"], seeds=1, quick=True, progress=False)
+        remote = json.loads((out / "results.json").read_text())
+        assert [run["length"] for run in remote["runs"]] == [run["length"] for run in local["runs"]]
+    finally:
+        for process in reversed(processes):
+            process.terminate()
+        for process in processes:
+            process.wait(timeout=30)

@@ -56,11 +56,16 @@ def test_readme_command_line_examples_run(tmp_path, monkeypatch, capsys):
         '{"type": "Polygon", "coordinates": [[[1, 3], [6, 3], [6, 4], [1, 4], [1, 3]]]}}]}')
     commands = _commands("bash")
     assert len(commands) >= 10, commands
+    cluster = None
     for command in commands:
         argv = shlex.split(command)[1:]
         if argv[0] == "reproduce" and "--quick" not in argv:
             # The full reproduction takes a minute; the same command on the quick settings and one seed.
             argv += ["--quick", "--seeds", "1", "--no-progress"]
+        if "--scheduler" in argv:  # the README's cluster: here, a LocalCluster of two worker processes
+            if cluster is None:
+                cluster = _local_cluster()
+            argv[argv.index("--scheduler") + 1] = cluster.scheduler_address
         try:
             status = main(argv)
         except SystemExit as exit_:  # --version
@@ -68,6 +73,17 @@ def test_readme_command_line_examples_run(tmp_path, monkeypatch, capsys):
         out, err = capsys.readouterr()
         assert status == 0, (command, err)
         assert "Traceback" not in err
+    if cluster is not None:
+        cluster.close()
+    assert cluster is not None, "the README shows reproduce --scheduler"
+
+
+def _local_cluster():
+    import logging
+
+    from dask.distributed import LocalCluster
+
+    return LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=logging.ERROR)
 
 
 @pytest.mark.skipif(not README.exists(), reason="README.md is not beside the tests")
