@@ -221,6 +221,8 @@ def test_bad_batch_options_are_clear_errors_before_any_work(one_peak, client):
         planner.query_many([PAIRS[0], [(40.0, 0.0), (1.0, 1.0)]], client=client)
     with pytest.raises(InvalidValueError, match="no Dask scheduler answered there"):
         planner.query_many(PAIRS, client="tcp://127.0.0.1:9")
+    with pytest.raises(InvalidValueError, match="client 'notanaddress' is not a Dask scheduler's address"):
+        planner.query_many(PAIRS, client="notanaddress")
     good = dict(surface=one_peak.surface, start=one_peak.start, goal=one_peak.goal)
     with pytest.raises(InvalidTypeError, match=r"tasks\[1\] must be a dict"):
         plan_many([good, 3])
@@ -296,3 +298,16 @@ def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduc
             process.terminate()
         for process in processes:
             process.wait(timeout=30)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--scheduler", "notanaddress"], "--scheduler 'notanaddress' is not a Dask scheduler's address"),
+    (["--scheduler", "tcp://127.0.0.1:9", "--jobs", "2"], "give --scheduler (a Dask cluster) or --jobs"),
+])
+def test_the_command_line_names_the_scheduler_flag_in_one_line(tmp_path, capsys, argv, message):
+    from rmdijkstra.cli.main import main
+
+    code = main(["reproduce", "--quick", "--out", str(tmp_path / "r"), *argv])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not (tmp_path / "r").exists()

@@ -263,7 +263,10 @@ def connect(address: str, name: str = "client"):
     distributed = _distributed(name)
     try:
         return distributed.Client(address, timeout=_CONNECT_TIMEOUT)
-    except (OSError, TimeoutError, ValueError, TypeError) as error:
+    except (ValueError, TypeError) as error:
+        raise InvalidValueError(f"{shown(name)} {address!r} is not a Dask scheduler's address ({error}); one looks "
+                                "like tcp://10.0.0.5:8786") from None
+    except (OSError, TimeoutError) as error:
         raise InvalidValueError(f"{shown(name)} {address!r}: no Dask scheduler answered there within "
                                 f"{_CONNECT_TIMEOUT} ({type(error).__name__}: {error})") from None
 
