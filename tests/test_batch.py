@@ -85,9 +85,28 @@ def test_the_planner_is_scattered_once_and_each_query_carries_only_its_points(on
     monkeypatch.setattr(client, "map", counting_map)
     planner.query_many(PAIRS, client=client)
     assert len(scattered) == 1 and scattered[0][0] is planner and scattered[0][1]["broadcast"] is True
-    (_, planners, items), = mapped
+    (_, planners, chunks), = mapped
     assert len({id(p) for p in planners}) == 1 and not isinstance(planners[0], rmdijkstra.Planner)  # a future
-    assert all(len(item) == 3 and item[0].shape == (2,) for item in items)  # start, goal, on_no_path
+    items = [item for chunk in chunks for item in chunk]
+    assert len(items) == len(PAIRS) and all(len(item) == 3 and item[0].shape == (2,) for item in items)
+
+
+def test_a_result_comes_back_without_the_planners_own_arrays_and_gets_them_back(one_peak):
+    """What a worker sends is the result less the planner's samples, surface and the nodes made of them; once
+    back, the result holds this process's planner's own objects, and equals the serial one."""
+    import pickle
+
+    from rmdijkstra.planner import _packed, _unpacked
+
+    planner = one_peak.planner(graph="knn", samples=4000, rng=0)
+    result = planner.query((0.0, 0.0), (10.0, 10.0))
+    sent = pickle.dumps(_packed(planner, result))
+    assert len(sent) < len(pickle.dumps(result)) - 4000 * 2 * 8 * 2  # neither points nor nodes travel
+    back = _unpacked(planner, pickle.loads(sent))
+    same(back, result)
+    assert back.points is planner.points and back.surface is planner.surface
+    np.testing.assert_array_equal(back.nodes, result.nodes)
+    assert _packed(planner, None) is None and _unpacked(planner, None) is None
 
 
 def test_a_local_pool_pickles_the_planner_once_for_all_its_workers(one_peak, monkeypatch):

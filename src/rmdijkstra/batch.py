@@ -48,7 +48,8 @@ _CONNECT_TIMEOUT = "10s"
 
 def run_batch(function: Callable[[Any, Any], Any], items: Sequence, *, shared: Any = None, client=None,
               jobs: int = 1, errors: str = "raise", progress: bool = True, what: str = "task",
-              describe: Callable[[int, BaseException], None] | None = None) -> list:
+              describe: Callable[[int, BaseException], None] | None = None,
+              pack: Callable[[Any, Any], Any] | None = None, unpack: Callable[[Any, Any], Any] | None = None) -> list:
     """``function(shared, item)`` for every item, in order; in this process, a local pool, or on Dask.
 
     Parameters
@@ -74,6 +75,10 @@ def run_batch(function: Callable[[Any, Any], Any], items: Sequence, *, shared: A
     describe : callable, optional
         ``describe(index, error)`` rewords a failure before it is raised (adds the index its own way);
         by default an rmdijkstra error's message gains "<what> <index> of <n>".
+    pack, unpack : callable, optional
+        ``pack(shared, result)`` on a worker before a result is sent back, ``unpack(shared, packed)`` here
+        once it arrives: what a result holds of the shared object (a planner's samples) need not travel.
+        ``unpack(shared, pack(shared, r))`` must equal ``r``; neither runs in this process's own runs.
 
     Returns
     -------
@@ -98,13 +103,14 @@ def run_batch(function: Callable[[Any, Any], Any], items: Sequence, *, shared: A
     if not items:
         return []
     bar = _bar(len(items), what, progress)
+    work = _Work(function, pack)
     try:
-        if client is not None:
-            outcomes = _on_dask(function, items, shared, client, bar)
-        elif jobs == 1 or len(items) == 1:
+        if client is None and (jobs == 1 or len(items) == 1):
             outcomes = [_outcome(function, shared, item, bar) for item in items]
         else:
-            outcomes = _on_pool(function, items, shared, jobs, bar)
+            chunks = _on_dask(work, items, shared, client, bar) if client is not None \
+                else _on_pool(work, items, shared, jobs, bar)
+            outcomes = [(ok, unpack(shared, value) if ok and unpack is not None else value) for ok, value in chunks]
     finally:
         bar.close()
     results = [outcome for _, outcome in outcomes]
@@ -186,8 +192,30 @@ def start_worker(shared: bytes | None = None) -> None:
     _WORKER_SHARED = None if shared is None else pickle.loads(shared)
 
 
-def _run_chunk(function, chunk: list) -> list[tuple[bool, Any]]:
-    return [_sendable(_outcome(function, _WORKER_SHARED, item)) for item in chunk]
+class _Work:
+    """What a worker runs: the function on each item of a chunk, each result packed, each failure kept."""
+
+    def __init__(self, function, pack=None) -> None:
+        self.function, self.pack = function, pack
+
+    def run(self, shared, chunk: list) -> list[tuple[bool, Any]]:
+        outcomes = []
+        for item in chunk:
+            ok, value = _outcome(self.function, shared, item)
+            if ok and self.pack is not None:
+                value = self.pack(shared, value)
+            outcomes.append(_sendable((ok, value)))
+        return outcomes
+
+
+def _chunks(items: list, workers: int) -> list[list]:
+    """The items in order, in about :data:`CHUNKS_PER_WORKER` chunks per worker."""
+    size = max(1, -(-len(items) // (workers * CHUNKS_PER_WORKER)))
+    return [items[start:start + size] for start in range(0, len(items), size)]
+
+
+def _run_chunk(work: _Work, chunk: list) -> list[tuple[bool, Any]]:
+    return work.run(_WORKER_SHARED, chunk)
 
 
 def _sendable(outcome: tuple[bool, Any]) -> tuple[bool, Any]:
@@ -211,14 +239,13 @@ def end_workers(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _on_pool(function, items: list, shared, jobs: int, bar) -> list[tuple[bool, Any]]:
-    size = max(1, -(-len(items) // (jobs * CHUNKS_PER_WORKER)))
-    chunks = [items[start:start + size] for start in range(0, len(items), size)]
+def _on_pool(work: _Work, items: list, shared, jobs: int, bar) -> list[tuple[bool, Any]]:
+    chunks = _chunks(items, jobs)
     initargs = (None if shared is None else _dumps(shared),)
     pool = ProcessPoolExecutor(max_workers=min(jobs, len(chunks)), initializer=start_worker, initargs=initargs)
     outcomes = []
     try:
-        for done in pool.map(_run_chunk, [function] * len(chunks), chunks):  # keeps the items' order
+        for done in pool.map(_run_chunk, [work] * len(chunks), chunks):  # keeps the items' order
             outcomes.extend(done)
             bar.update(len(done))
     except BaseException:
@@ -241,12 +268,20 @@ def _distributed(name: str = "client"):
     return distributed
 
 
-def _dask_run(function, shared, item) -> tuple[bool, Any]:
-    """One run on a Dask worker, BLAS on one thread (as a local pool's worker), its failure returned."""
-    from threadpoolctl import threadpool_limits
+_BLAS_ON_ONE_THREAD = False
 
-    with threadpool_limits(limits=1, user_api="blas"):
-        return _sendable(_outcome(function, shared, item))
+
+def _dask_run(work: _Work, shared, chunk: list) -> list[tuple[bool, Any]]:
+    """One chunk on a Dask worker, whose BLAS runs on one thread from its first chunk on, as a local pool's
+    worker's does. (Dask's nanny starts its workers so already, with OMP_NUM_THREADS=1; this holds for
+    workers started otherwise too, and costs a few milliseconds once, not once per chunk.)"""
+    global _BLAS_ON_ONE_THREAD
+    if not _BLAS_ON_ONE_THREAD:
+        from threadpoolctl import threadpool_limits
+
+        threadpool_limits(limits=1, user_api="blas")
+        _BLAS_ON_ONE_THREAD = True
+    return work.run(shared, chunk)
 
 
 def dask_client_class(name: str = "client") -> type:
@@ -271,7 +306,7 @@ def connect(address: str, name: str = "client"):
                                 f"{_CONNECT_TIMEOUT} ({type(error).__name__}: {error})") from None
 
 
-def _on_dask(function, items: list, shared, client, bar) -> list[tuple[bool, Any]]:
+def _on_dask(work: _Work, items: list, shared, client, bar) -> list[tuple[bool, Any]]:
     distributed = _distributed("client")
     own = isinstance(client, str)
     if own:
@@ -281,18 +316,20 @@ def _on_dask(function, items: list, shared, client, bar) -> list[tuple[bool, Any
                                f"got {type(client).__name__}")
     try:
         remote = client.scatter(shared, broadcast=True, hash=False) if shared is not None else None
-        # pure=False: every run is its own task, even where two items are equal.
-        futures = client.map(_dask_run, [function] * len(items), [remote] * len(items), items, pure=False)
+        threads = max(1, sum(worker.get("nthreads", 1) for worker in client.scheduler_info()["workers"].values()))
+        chunks = _chunks(items, threads)
+        # pure=False: every chunk is a task of its own, even where two are equal.
+        futures = client.map(_dask_run, [work] * len(chunks), [remote] * len(chunks), chunks, pure=False)
         position = {future.key: index for index, future in enumerate(futures)}
-        outcomes: list = [None] * len(items)
+        done: list = [None] * len(chunks)
         try:
             for future in distributed.as_completed(futures):
-                outcomes[position[future.key]] = future.result()
-                bar.update()
+                done[position[future.key]] = future.result()
+                bar.update(len(done[position[future.key]]))
         except BaseException:
             client.cancel(futures)
             raise
-        return outcomes
+        return [outcome for chunk in done for outcome in chunk]
     finally:
         if own:
             client.close()

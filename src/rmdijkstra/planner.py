@@ -778,7 +778,7 @@ class Planner(HoldsLock):
                 _name_index(error, f"pair {index} of {len(checked)}", 1)
 
         return run_batch(_answer, checked, shared=self, client=client, jobs=jobs, errors=errors, progress=progress,
-                         what="pair", describe=describe)
+                         what="pair", describe=describe, pack=_packed, unpack=_unpacked)
 
     def _query(self, start: np.ndarray, goal: np.ndarray) -> PlanResult:
         began = time.perf_counter()
@@ -1280,6 +1280,41 @@ def _answer(planner: Planner, item) -> PlanResult | None:
         if on_no_path == "none":
             return None
         raise
+
+
+class _FromPlanner:
+    """Stands, in a result sent back from a worker, for what the planner here holds already."""
+
+    def __reduce__(self):
+        return "_FROM_PLANNER"  # the one instance, by name, wherever it is unpickled
+
+
+_FROM_PLANNER = _FromPlanner()
+# A result's fields that are its planner's own objects: a worker does not send them back.
+_PLANNERS_OWN = ("points", "surface", "obstacles", "slope_limit")
+
+
+def _packed(planner: Planner, result: PlanResult | None) -> PlanResult | None:
+    """The result without what the planner holds (its samples, surface and limits, and the nodes made of its
+    samples with start and goal): about 0.4 MB less a query at 10^4 samples, a raster's whole grid less on a DEM."""
+    if result is None:
+        return None
+    own = {name: _FROM_PLANNER for name in _PLANNERS_OWN if getattr(result, name) is getattr(planner, name)}
+    nodes = result.nodes
+    if (own.get("points") is _FROM_PLANNER and nodes.shape == (len(planner.points) + 2, 2)
+            and np.array_equal(nodes[-2:], [result.start, result.goal]) and np.array_equal(nodes[:-2], planner.points)):
+        own["nodes"] = _FROM_PLANNER
+    return replace(result, **own)
+
+
+def _unpacked(planner: Planner, result: PlanResult | None) -> PlanResult | None:
+    """The result :func:`_packed` sent, with this planner's own objects back in: the same values, float for float."""
+    if result is None:
+        return None
+    own = {name: getattr(planner, name) for name in _PLANNERS_OWN if getattr(result, name) is _FROM_PLANNER}
+    if result.nodes is _FROM_PLANNER:
+        own["nodes"] = np.vstack([planner.points, result.start, result.goal])
+    return replace(result, **own)
 
 
 def plan_many(tasks, *, client=None, jobs: int = 1, errors: str = "raise", progress: bool = True) -> list:
