@@ -20,7 +20,8 @@ from .errors import RMDijkstraWarning, SurfaceError, warning_level
 from .metric import ADAPTIVE, quadrature_lengths
 from .surfaces.protocol import Surface, evaluate_height
 
-__all__ = ["SegmentCost", "SurfaceLengthCost", "ChordCost", "ROUNDING_SLACK", "COST_AGREEMENT", "plane_distance"]
+__all__ = ["SegmentCost", "SurfaceLengthCost", "ChordCost", "ROUNDING_SLACK", "COST_AGREEMENT", "WEIGH_CHUNK",
+           "plane_distance"]
 
 #: Relative slack by which lower bounds are shrunk. Plane distances and Gauss
 #: sums are exact only to a few ulps; weighing an edge more, or trusting a
@@ -32,8 +33,9 @@ ROUNDING_SLACK = 1e-12
 #: order 16 stays within 5e-9 on the paper's scenarios.
 COST_AGREEMENT = 1e-6
 
-# Pairs weighed per call of the quadrature, so their end points fit in memory.
-_WEIGH_CHUNK = 1 << 20
+#: Pairs weighed per call of the quadrature, and per chunk of a roadmap's weighing, so that their end
+#: points (32 bytes a pair) and the quadrature's per-segment temporaries fit in a few tens of MiB.
+WEIGH_CHUNK = 1 << 20
 
 
 def impassable(surface: Surface, a: np.ndarray, b: np.ndarray) -> np.ndarray | None:
@@ -229,8 +231,8 @@ class SurfaceLengthCost(SegmentCost):
 
     def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:
         weights = np.empty(len(a))
-        for lo in range(0, len(a), _WEIGH_CHUNK):
-            hi = lo + _WEIGH_CHUNK
+        for lo in range(0, len(a), WEIGH_CHUNK):
+            hi = lo + WEIGH_CHUNK
             weights[lo:hi] = quadrature_lengths(self.surface, a[lo:hi], b[lo:hi], self.quadrature, finite)
         return weights
 

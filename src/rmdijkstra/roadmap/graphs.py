@@ -11,12 +11,17 @@ so every cost works on every graph.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 __all__ = [
     "GRAPHS",
+    "Progress",
+    "KNN_QUERY_CHUNK",
+    "KNN_STAGE",
     "prm_k",
     "knn_pairs",
     "prm_radius",
@@ -29,10 +34,30 @@ __all__ = [
     "lattice_pairs",
     "complete_pairs",
     "symmetric_graph",
+    "compressed_graph",
 ]
 
 #: Which pairs of roadmap nodes are joined.
 GRAPHS = ("complete", "knn", "radius", "lattice")
+
+#: A progress report: ``progress(stage, done, total)`` after each chunk of a long stage.
+Progress = Callable[[str, int, int], None]
+
+#: Nodes per chunk of the k-NN query: small enough that the chunk's results (a float64 distance and an
+#: int64 id per neighbour, 3.8 MiB at k = 57) and their packed keys stay in cache while they are packed,
+#: which is seven times faster than chunks of 2^16 nodes; the query itself is as fast in either.
+KNN_QUERY_CHUNK = 1 << 12
+
+#: The k-NN query's stage name in progress reports.
+KNN_STAGE = "k-NN query"
+
+# An edge's two node ids packed in one int64 (ids are below 2^31): the low id in the high word.
+_WORD = 32
+_LOW_WORD = (1 << _WORD) - 1
+# Pairs checked per chunk for symmetric_graph's sorted path, so the check's temporaries stay small.
+_CHECK_CHUNK = 1 << 20
+# Sorted keys unpacked per chunk (512 KiB, in cache), so that the distinct ones are never copied whole.
+_UNPACK_CHUNK = 1 << 16
 
 # PRM*'s constants in the plane (d = 2): k = e (1 + 1/d) ln N; gamma* = 2 sqrt(1 + 1/d) sqrt(area / pi),
 # with a 10 % margin on gamma that keeps the graph connected at the sample counts used here.
@@ -51,8 +76,16 @@ def prm_k(n_nodes: int) -> int:
     return int(min(n_nodes - 1, np.ceil(_PRM_K_FACTOR * np.log(n_nodes))))
 
 
-def knn_pairs(nodes: np.ndarray, k: int, *, tree: cKDTree | None = None, return_kth: bool = False):
+def knn_pairs(nodes: np.ndarray, k: int, *, tree: cKDTree | None = None, return_kth: bool = False,
+              progress: Progress | None = None):
     """Undirected edges joining every node to its ``k`` nearest neighbours in the plane.
+
+    The nodes are queried in chunks of :data:`KNN_QUERY_CHUNK`, in the k-d
+    tree's own order (neighbouring queries walk the same branches, twice as
+    fast as a random order); each node's neighbours do not depend on the
+    chunk, the order or the threads. The edges are found by sorting their
+    packed ids, so the working memory is about 8 bytes per neighbour found,
+    ``8 N (k + 1)`` bytes, beside the 8 bytes per edge returned.
 
     Parameters
     ----------
@@ -63,6 +96,8 @@ def knn_pairs(nodes: np.ndarray, k: int, *, tree: cKDTree | None = None, return_
         A k-d tree of ``nodes`` already built (one is built when None).
     return_kth : bool
         Also return each node's k-th nearest neighbour.
+    progress : callable, optional
+        ``progress("k-NN query", done, total)`` after each chunk: nodes queried so far, of ``N``.
 
     Returns
     -------
@@ -72,15 +107,64 @@ def knn_pairs(nodes: np.ndarray, k: int, *, tree: cKDTree | None = None, return_
         Only with ``return_kth``: the id of each node's k-th nearest other node.
     """
     n = len(nodes)
-    neighbours = (cKDTree(nodes) if tree is None else tree).query(nodes, k=k + 1)[1]
-    neighbours = np.asarray(neighbours).reshape(n, k + 1)
-    rows = np.repeat(np.arange(n), k + 1)
-    cols = neighbours.reshape(-1)
-    keep = rows != cols  # drop each node itself (also when duplicates reorder it)
-    i, j = np.minimum(rows, cols)[keep], np.maximum(rows, cols)[keep]
-    key = np.unique(i.astype(np.int64) * n + j)
-    pairs = (key // n).astype(np.int32), (key % n).astype(np.int32)
-    return (*pairs, neighbours[:, -1]) if return_kth else pairs
+    tree = cKDTree(nodes) if tree is None else tree
+    keys = np.empty(n * (k + 1), dtype=np.int64)  # pages are touched only as keys are written
+    kth = np.empty(n, dtype=np.intp) if return_kth else None
+    found = 0
+    for lo in range(0, n, KNN_QUERY_CHUNK):
+        ids = tree.indices[lo:lo + KNN_QUERY_CHUNK]
+        near = tree.query(nodes[ids], k=k + 1, workers=-1)[1]
+        near = np.asarray(near).reshape(len(ids), k + 1)
+        if kth is not None:
+            kth[ids] = near[:, -1]
+        chunk = _edge_keys(ids, near)
+        keys[found:found + len(chunk)] = chunk
+        found += len(chunk)
+        if progress is not None:
+            progress(KNN_STAGE, min(lo + KNN_QUERY_CHUNK, n), n)
+    pairs = _distinct_pairs(keys[:found])
+    return (*pairs, kth) if return_kth else pairs
+
+
+def _edge_keys(ids: np.ndarray, near: np.ndarray) -> np.ndarray:
+    """Packed keys (see :func:`_packed`) of the edges from nodes ``ids`` (c,) to their neighbours ``near`` (c, k + 1).
+
+    Each node itself is dropped (also when duplicates reorder it among its neighbours).
+    """
+    rows = ids[:, None]
+    # (low, high) packed is the smaller of (row, near) and (near, row) packed: no minimum and maximum of ids.
+    forward = near | (rows << _WORD)
+    backward = near << _WORD
+    backward |= rows
+    np.minimum(forward, backward, out=forward)
+    return forward[near != rows]
+
+
+def _packed(low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Pairs of node ids (below 2^31) as one int64 each, ``low`` in the high word: sorting these sorts by (low, high)."""
+    return (low.astype(np.int64) << _WORD) | high
+
+
+def _distinct_pairs(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct pairs among :func:`_packed` keys (E,) int64, sorted by (low, high): two (D,) int32 arrays.
+
+    Sorts ``keys`` in place (numpy's sort of int64, far faster than np.unique's
+    hashing), then unpacks the first key of each run in chunks, so that no
+    int64 copy of the distinct keys is made.
+    """
+    keys.sort()
+    first = np.empty(len(keys), dtype=bool)
+    first[:1] = True
+    np.not_equal(keys[1:], keys[:-1], out=first[1:])
+    count = int(np.count_nonzero(first))
+    low, high = np.empty(count, dtype=np.int32), np.empty(count, dtype=np.int32)
+    done = 0
+    for lo in range(0, len(keys), _UNPACK_CHUNK):
+        distinct = keys[lo:lo + _UNPACK_CHUNK][first[lo:lo + _UNPACK_CHUNK]]
+        low[done:done + len(distinct)] = distinct >> _WORD
+        high[done:done + len(distinct)] = distinct & _LOW_WORD
+        done += len(distinct)
+    return low, high
 
 
 def prm_radius(n_nodes: int, area: float) -> float:
@@ -104,10 +188,8 @@ def radius_pairs(nodes: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarr
     i, j : (E,) int32
         Each edge once, with ``i < j``, sorted by (i, j).
     """
-    pairs = cKDTree(nodes).query_pairs(radius, output_type="ndarray").astype(np.int64)
-    n = len(nodes)
-    key = np.unique(pairs.min(axis=1) * n + pairs.max(axis=1))
-    return (key // n).astype(np.int32), (key % n).astype(np.int32)
+    pairs = cKDTree(nodes).query_pairs(radius, output_type="ndarray")
+    return _distinct_pairs(_packed(pairs.min(axis=1), pairs.max(axis=1)))
 
 
 #: Lattice neighbourhoods: half of each stencil's steps (the other half is their negatives).
@@ -179,9 +261,7 @@ def lattice_pairs(shape, stencil: int) -> tuple[np.ndarray, np.ndarray]:
         heads.append(np.flatnonzero(ok))
         tails.append((iy[ok] + dy) * nx + ix[ok] + dx)
     i, j = np.concatenate(heads), np.concatenate(tails)
-    n = nx * ny
-    key = np.unique(np.minimum(i, j).astype(np.int64) * n + np.maximum(i, j))
-    return (key // n).astype(np.int32), (key % n).astype(np.int32)
+    return _distinct_pairs(_packed(np.minimum(i, j), np.maximum(i, j)))
 
 
 def complete_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -198,6 +278,11 @@ def symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray,
     symmetrising copy it makes for ``directed=False`` on every call. Zero
     weights (coincident nodes) stay explicit entries, which csgraph takes as edges;
     infinite ones (through impassable terrain, or too steep that way) are left out.
+    Each row's entries are sorted by column; entries of one pair given twice
+    stay in the order given.
+
+    Edges as every ``*_pairs`` function returns them (``i < j``, sorted by
+    (i, j), checked in O(E)) are placed without sorting; any others are sorted.
 
     Parameters
     ----------
@@ -208,8 +293,11 @@ def symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray,
     reverse : (E,) float, optional
         From ``j[e]`` to ``i[e]``, where it differs (a slope limit that climbs and descends differently).
     """
+    backward = weights if reverse is None else reverse
+    if _sorted_pairs(i, j):
+        return _sorted_symmetric_graph(n, i, j, weights, backward)
     rows, cols = np.concatenate([i, j]), np.concatenate([j, i])
-    data = np.concatenate([weights, weights if reverse is None else reverse])
+    data = np.concatenate([weights, backward])
     passable = np.isfinite(data)
     if not passable.all():
         rows, cols, data = rows[passable], cols[passable], data[passable]
@@ -217,4 +305,72 @@ def symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray,
     rows, cols = rows[order], cols[order]
     indptr = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
-    return sp.csr_array((data[order], cols.astype(np.int32), indptr), shape=(n, n))
+    return compressed_graph(data[order], cols, indptr)
+
+
+def compressed_graph(data: np.ndarray, indices: np.ndarray, indptr: np.ndarray) -> sp.csr_array:
+    """A square CSR array of ``len(indptr) - 1`` rows, with int32 indices and indptr wherever they fit.
+
+    csgraph searches on int32 indices only (it copies int64 ones on every
+    call), and they take half the memory; scipy's sparse arrays keep int64
+    ones as given.
+
+    Parameters
+    ----------
+    data : (nnz,) float
+    indices : (nnz,) int
+    indptr : (n + 1,) int
+    """
+    n = len(indptr) - 1
+    index = np.int32 if max(n, len(indices)) <= np.iinfo(np.int32).max else np.int64
+    return sp.csr_array((data, indices.astype(index, copy=False), indptr.astype(index, copy=False)), shape=(n, n))
+
+
+def _sorted_pairs(i: np.ndarray, j: np.ndarray) -> bool:
+    """Whether integer pairs (E,) are as the ``*_pairs`` functions return them: ``i < j``, strictly increasing (i, j)."""
+    if not (np.issubdtype(i.dtype, np.integer) and np.issubdtype(j.dtype, np.integer)):
+        return False
+    for lo in range(0, len(i), _CHECK_CHUNK):  # one chunk past lo, so that the pair across each boundary is seen
+        a, b = i[lo:lo + _CHECK_CHUNK + 1], j[lo:lo + _CHECK_CHUNK + 1]
+        rising = (a[1:] > a[:-1]) | ((a[1:] == a[:-1]) & (b[1:] > b[:-1]))
+        if not (np.all(a < b) and np.all(rising)):
+            return False
+    return True
+
+
+def _sorted_symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray,
+                            backward: np.ndarray) -> sp.csr_array:
+    """:func:`symmetric_graph` of sorted pairs ``i < j`` (E,), placed without sorting.
+
+    Row r holds first its entries r -> i (from the pairs (i, r), all i < r),
+    then r -> j (from the pairs (r, j), all j > r). The latter are the pairs
+    in the order given; the former are the pairs grouped by j, which scipy's
+    CSR -> CSC conversion (a stable counting sort, O(E)) yields with i
+    ascending. A mask of the slots of each kind then interleaves the two.
+    """
+    up_rows, up_cols, up_data = _finite(weights, i, j)
+    down_cols, down_rows, down_data = _finite(backward, i, j)
+    above = np.bincount(up_rows, minlength=n)
+    below = np.bincount(down_rows, minlength=n)
+    by_col = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(down_cols, minlength=n), out=by_col[1:])
+    # The entries below the diagonal, row by row: the transpose of the pairs kept that way.
+    lower = compressed_graph(down_data, down_rows, by_col).tocsc()
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(above + below, out=indptr[1:])
+    # Row r's slots: below[r] entries of the lower part, then above[r] of the upper.
+    upper_slot = np.repeat(np.tile(np.array([False, True]), n), np.column_stack([below, above]).reshape(-1))
+    indices = np.empty(int(indptr[-1]), dtype=np.int32 if n <= np.iinfo(np.int32).max else np.int64)
+    data = np.empty(int(indptr[-1]), dtype=np.result_type(weights, backward))
+    indices[upper_slot], data[upper_slot] = up_cols, up_data
+    np.logical_not(upper_slot, out=upper_slot)
+    indices[upper_slot], data[upper_slot] = lower.indices, lower.data
+    return compressed_graph(data, indices, indptr)
+
+
+def _finite(values: np.ndarray, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+    """``arrays`` and ``values`` (E,) where ``values`` is finite; uncopied where it is finite throughout."""
+    keep = np.isfinite(values)
+    if keep.all():
+        return (*arrays, values)
+    return (*(a[keep] for a in arrays), values[keep])

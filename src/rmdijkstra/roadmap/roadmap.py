@@ -15,13 +15,16 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
-from ..costs import SegmentCost, plane_distance
+from ..costs import WEIGH_CHUNK, SegmentCost, plane_distance
 from ..errors import InvalidValueError
 from ..surfaces.check import singular_nodes
-from .graphs import (complete_pairs, grid_reach, knn_pairs, lattice_pairs, radius_pairs, stencil_reach,
-                     symmetric_graph)
+from .graphs import (Progress, complete_pairs, compressed_graph, grid_reach, knn_pairs, lattice_pairs, radius_pairs,
+                     stencil_reach, symmetric_graph)
 
-__all__ = ["Roadmap", "Connections", "build_roadmap"]
+__all__ = ["Roadmap", "Connections", "build_roadmap", "weigh_pairs", "WEIGH_STAGE"]
+
+#: The weighing's stage name in progress reports (the k-NN query's is :data:`~rmdijkstra.roadmap.graphs.KNN_STAGE`).
+WEIGH_STAGE = "weighing edges"
 
 # Up to this many query points, reverse k-nearest neighbours come from one ball around each point.
 _FEW_POINTS = 8
@@ -255,18 +258,13 @@ class Roadmap:
         graph : (n + m, n + m) csr_array
         """
         adjacency = self.adjacency
-        n = len(self.nodes)
-        m = count
-        # Entries that roadmap rows gain, appended at the end of each row.
-        ahead = np.isfinite(connections.weight)  # node -> point; closed one way where a slope limit says so
+        n, m, nnz = len(self.nodes), count, adjacency.nnz
+        # Entries that roadmap rows gain (node -> point; closed one way where a slope limit says so): their
+        # columns, n and up, come after every roadmap column, so each goes at its row's end.
+        ahead = np.isfinite(connections.weight)
         order = np.lexsort((connections.point[ahead], connections.node[ahead]))
         rows, cols = connections.node[ahead][order], connections.point[ahead][order] + n
         weights = connections.weight[ahead][order]
-        at = adjacency.indptr[rows + 1]
-        indices = np.insert(adjacency.indices, at, cols.astype(adjacency.indices.dtype))
-        data = np.insert(adjacency.data, at, weights)
-        indptr = adjacency.indptr.astype(np.intp).copy()
-        indptr[1:] += np.cumsum(np.bincount(rows, minlength=n))
         # The query points' own rows (a direct edge (p, q, weight[, reverse]) weighs reverse from q to p).
         backward = connections.weight if connections.reverse is None else connections.reverse
         extra_rows = np.r_[connections.point, [e[0] for e in direct], [e[1] for e in direct]].astype(np.intp)
@@ -275,17 +273,30 @@ class Roadmap:
         kept = np.isfinite(extra_w)
         extra_rows, extra_cols, extra_w = extra_rows[kept], extra_cols[kept], extra_w[kept]
         order = np.lexsort((extra_cols, extra_rows))
-        counts = np.bincount(extra_rows, minlength=m)
-        indptr = np.r_[indptr, indptr[-1] + np.cumsum(counts)]
-        indices = np.r_[indices, extra_cols[order].astype(indices.dtype)]
-        data = np.r_[data, extra_w[order]]
-        return sp.csr_array((data, indices, indptr), shape=(n + m, n + m))
+        indptr = np.empty(n + m + 1, dtype=np.int64)
+        indptr[:n + 1] = adjacency.indptr
+        indptr[1:n + 1] += np.cumsum(np.bincount(rows, minlength=n))
+        indptr[n + 1:] = indptr[n] + np.cumsum(np.bincount(extra_rows, minlength=m))
+        total = int(indptr[-1])
+        index = np.int32 if max(n + m, total) <= np.iinfo(np.int32).max else np.int64
+        indices = np.empty(total, dtype=index)
+        data = np.empty(total, dtype=np.result_type(adjacency.data, weights, extra_w))
+        # One copy of the roadmap's entries, each moved past the entries its rows gained before it.
+        gained = adjacency.indptr[rows + 1] + np.arange(len(rows))
+        ahead_end = nnz + len(rows)
+        old = np.ones(ahead_end, dtype=bool)
+        old[gained] = False
+        indices[:ahead_end][old], data[:ahead_end][old] = adjacency.indices, adjacency.data
+        indices[gained], data[gained] = cols, weights
+        indices[ahead_end:], data[ahead_end:] = extra_cols[order], extra_w[order]
+        return compressed_graph(data, indices, indptr)
 
 
 def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | None = None,
                   radius: float | None = None, resolution: int | None = None, stencil: int | None = None,
-                  bounds=None, grid: tuple[np.ndarray, np.ndarray] | None = None) -> Roadmap:
-    """Join ``nodes`` by ``graph``'s rule and weigh every edge with ``cost`` in one call.
+                  bounds=None, grid: tuple[np.ndarray, np.ndarray] | None = None,
+                  progress: Progress | None = None) -> Roadmap:
+    """Join ``nodes`` by ``graph``'s rule and weigh every edge with ``cost``, in chunks (:func:`weigh_pairs`).
 
     Parameters
     ----------
@@ -299,6 +310,10 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
     grid : ((nx,) float, (ny,) float), optional
         A lattice's own coordinates on each axis (a raster's cell centres), instead of ``resolution``
         points per side over ``bounds``.
+    progress : callable, optional
+        ``progress(stage, done, total)`` after each chunk of the long stages: ``"k-NN query"`` (nodes
+        queried, of n; ``knn`` only), then ``"weighing edges"`` (edges weighed, of all), each ending with
+        ``done == total``. None: no calls.
 
     Returns
     -------
@@ -313,7 +328,7 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
         # A roadmap of n nodes joins each to at most n - 1 others; k counts a query's nodes too.
         within = min(k, max(n - 1, 0))
         if n:
-            i, j, kth_node = knn_pairs(nodes, within, tree=tree, return_kth=True)
+            i, j, kth_node = knn_pairs(nodes, within, tree=tree, return_kth=True, progress=progress)
         else:
             i, j, kth_node = np.empty(0, np.int32), np.empty(0, np.int32), np.empty(0, np.intp)
         if within < k:  # no k-th neighbour: every query point is among a node's k nearest
@@ -323,14 +338,52 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
     elif graph == "radius":
         i, j = radius_pairs(nodes, radius)
     else:
-        return _lattice_roadmap(nodes, cost, resolution, stencil, bounds, tree, grid)
-    weights, reverse = cost.weigh_both(nodes[i], nodes[j])
+        return _lattice_roadmap(nodes, cost, resolution, stencil, bounds, tree, grid, progress)
+    weights, reverse = weigh_pairs(cost, nodes, i, j, progress=progress)
     adjacency = symmetric_graph(n, i, j, weights, reverse if cost.directed else None)
     return Roadmap(nodes, graph, cost, adjacency, k=k, radius=radius, _tree=tree, _kth=kth)
 
 
+def weigh_pairs(cost: SegmentCost, nodes: np.ndarray, i: np.ndarray, j: np.ndarray, *, finite: bool = True,
+                progress: Progress | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``cost.weigh_both`` of the edges ``nodes[i[e]] -> nodes[j[e]]``, :data:`~rmdijkstra.costs.WEIGH_CHUNK` at a time.
+
+    Only one chunk's end points are gathered at a time (the edges' all would take 32 bytes an edge), and
+    the chunks are the ones the costs weigh in anyway, so every weight is the one a single call gives.
+
+    Parameters
+    ----------
+    cost : SegmentCost
+    nodes : (n, 2) float
+    i, j : (E,) int
+    finite : bool
+        False: ``inf`` where the surface is not finite on an edge (:meth:`SegmentCost.weigh_or_inf`).
+    progress : callable, optional
+        ``progress("weighing edges", done, E)`` after each chunk.
+
+    Returns
+    -------
+    weights, reverse : (E,) float
+        From ``i`` to ``j`` and back; one array where the cost is not :attr:`~SegmentCost.directed`.
+    """
+    count = len(i)
+    weights = np.empty(count)
+    reverse = np.empty(count) if cost.directed else weights
+    options = {} if finite else {"finite": False}
+    for lo in range(0, count, WEIGH_CHUNK):
+        hi = min(lo + WEIGH_CHUNK, count)
+        # np.take gathers whole rows at once, several times faster than fancy indexing of (n, 2) arrays.
+        there, back = cost.weigh_both(np.take(nodes, i[lo:hi], axis=0), np.take(nodes, j[lo:hi], axis=0), **options)
+        weights[lo:hi] = there
+        if reverse is not weights:
+            reverse[lo:hi] = back
+        if progress is not None:
+            progress(WEIGH_STAGE, hi, count)
+    return weights, reverse
+
+
 def _lattice_roadmap(nodes: np.ndarray, cost: SegmentCost, resolution: int, stencil: int, bounds,
-                     tree: cKDTree, grid=None) -> Roadmap:
+                     tree: cKDTree, grid=None, progress: Progress | None = None) -> Roadmap:
     """The lattice, less its singular points: nodes where the surface is not finite and edges it is not finite on.
 
     A surface may be singular at isolated points that a grid hits
@@ -353,7 +406,7 @@ def _lattice_roadmap(nodes: np.ndarray, cost: SegmentCost, resolution: int, sten
     if dropped.any():
         keep = ~(dropped[i] | dropped[j])
         i, j = i[keep], j[keep]
-    weights, reverse = cost.weigh_both(nodes[i], nodes[j], finite=False)
+    weights, reverse = weigh_pairs(cost, nodes, i, j, finite=False, progress=progress)
     finite = np.isfinite(weights) | np.isfinite(reverse)
     i, j, weights, reverse = i[finite], j[finite], weights[finite], reverse[finite]
     adjacency = symmetric_graph(len(nodes), i, j, weights, reverse if cost.directed else None)
