@@ -330,3 +330,37 @@ def test_the_command_line_names_the_scheduler_flag_in_one_line(tmp_path, capsys,
     err = capsys.readouterr().err
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert not (tmp_path / "r").exists()
+
+
+class FakeTerminal:
+    """A stderr that says it is a terminal, keeping what is written to it."""
+
+    def __init__(self):
+        self.text = ""
+
+    def write(self, text):
+        self.text += text
+
+    def flush(self):
+        pass
+
+    def isatty(self):
+        return True
+
+
+def test_a_long_build_shows_its_stages_on_a_terminal_and_nothing_when_told_not_to(one_peak, monkeypatch):
+    from rmdijkstra import _progress
+
+    monkeypatch.setattr(_progress, "SHOW_AFTER", 0.0)  # every stage counts as long
+    terminal = FakeTerminal()
+    monkeypatch.setattr(sys, "stderr", terminal)
+    planner = one_peak.planner(graph="knn", samples=20_000, rng=0)
+    planner.query(one_peak.start, one_peak.goal)
+    assert "k-NN query" in terminal.text and "weighing edges" in terminal.text and "search" in terminal.text
+    quiet = FakeTerminal()
+    monkeypatch.setattr(sys, "stderr", quiet)
+    rmdijkstra.plan(one_peak.surface, one_peak.start, one_peak.goal, bounds=one_peak.bounds, graph="knn",
+                    samples=20_000, rng=0, progress=False)
+    assert quiet.text == ""
+    with pytest.raises(InvalidTypeError, match="progress must be True or False, got 'yes'"):
+        one_peak.planner(graph="knn", samples=100, rng=0, progress="yes")

@@ -138,6 +138,13 @@ def as_count(value, name: str) -> int:
     return _as_int(value, name, minimum=0)
 
 
+def as_flag(value, name: str) -> bool:
+    """Return ``value`` (True or False, numpy's too) as a bool; anything else is an error naming ``name``."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise InvalidTypeError(f"{shown(name)} must be True or False, got {_short(value)}")
+
+
 def as_positive_int(value, name: str) -> int:
     """Return ``value`` as an integer >= 1."""
     return _as_int(value, name, minimum=1)

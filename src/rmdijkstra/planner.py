@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._threads import HoldsLock
-from ._validation import as_bounds, as_count, as_point, as_points, check_inside, choice, count_word, shown
+from ._validation import as_bounds, as_count, as_flag, as_point, as_points, check_inside, choice, count_word, shown
 from .budget import (
     BYTES_PER_CACHED_EDGE,
     BYTES_PER_EDGE,
@@ -35,6 +35,7 @@ from .budget import (
     roadmap_bytes,
 )
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
+from ._progress import StageBars
 from .batch import _name_index, run_batch
 from .errors import InvalidTypeError, InvalidValueError, NoPathError, warning_level
 from .geodesic.boundary import has_pinches, passage_resolution, resolving_lattice
@@ -58,10 +59,13 @@ from .surfaces.function import FunctionSurface
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
 from .surfaces.raster import RasterSurface
 
-__all__ = ["Planner", "plan"]
+__all__ = ["Planner", "plan", "plan_many"]
 
 # Smallest area used for the radius default when the points span no area (all on a line).
 _TINY_AREA = 1e-300
+
+# The search's stage name in progress bars (the roadmap's stages are named where they run).
+_SEARCH_STAGE = "search"
 
 # Fraction of the memory budget the complete graph's pruned search may fill with weighed edges kept for reuse.
 _CACHE_SHARE = 0.5
@@ -330,6 +334,10 @@ class Planner(HoldsLock):
     max_uphill, max_downhill : float, optional
         The steepest climb and descent, in degrees, each on its own (over
         ``max_slope`` for its way); the graph is then directed.
+    progress : bool
+        Bars on stderr, stage by stage (the k-NN query, the weighing of the edges, a query's search), for a
+        stage that runs longer than a second, when stderr is a terminal. Never inside a batch
+        (:meth:`query_many`, :func:`plan_many`), which has its own bar.
 
     Attributes
     ----------
@@ -379,8 +387,10 @@ class Planner(HoldsLock):
         max_slope: float | None = None,
         max_uphill: float | None = None,
         max_downhill: float | None = None,
+        progress: bool = True,
     ) -> None:
         began = time.perf_counter()
+        self.progress = as_flag(progress, "progress")
         options = validate_options(method, graph=graph, quadrature=quadrature, prune=prune, k=k, radius=radius,
                                    stencil=stencil, resolution=resolution, rtol=rtol, memory_budget=memory_budget,
                                    cell_step=cell_step,
@@ -513,7 +523,8 @@ class Planner(HoldsLock):
             share = int(_CACHE_SHARE * (options.memory_budget - self._held))
             self._edge_cache = EdgeCache(points, self.cost, max(share, 0) // BYTES_PER_CACHED_EDGE)
         else:
-            self.roadmap = self._build(points, options, self._grid or self._geodesic_grid)
+            with StageBars(self.progress) as bars:
+                self.roadmap = self._build(points, options, self._grid or self._geodesic_grid, bars)
             if lattice and self._grid is None:
                 self._lattices[options.resolution] = self.roadmap
         built = time.perf_counter()
@@ -639,9 +650,10 @@ class Planner(HoldsLock):
                 self._held -= need
             raise
 
-    def _build(self, points: np.ndarray, options: PlannerOptions, grid=None) -> Roadmap:
+    def _build(self, points: np.ndarray, options: PlannerOptions, grid=None, bars=None) -> Roadmap:
         return build_roadmap(points, options.graph, self.cost, k=options.k, radius=options.radius,
-                             resolution=options.resolution, stencil=options.stencil, bounds=self.bounds, grid=grid)
+                             resolution=options.resolution, stencil=options.stencil, bounds=self.bounds, grid=grid,
+                             progress=bars)
 
     def _raster_grid(self, step: int | None) -> tuple[tuple[np.ndarray, np.ndarray] | None, int | None]:
         """The lattice on the raster's cell centres inside the bounds, every ``step``-th on each axis, and the step.
@@ -723,7 +735,8 @@ class Planner(HoldsLock):
             If the roadmap leaves start and goal disconnected (the message says which option to raise).
         """
         start, goal = self._query_point(start, "start"), self._query_point(goal, "goal")
-        return self._query(start, goal)
+        with StageBars(self.progress) as bars:
+            return self._query(start, goal, bars)
 
     def query_many(self, pairs, *, on_no_path: str = "raise", client=None, jobs: int = 1, errors: str = "raise",
                    progress: bool = True) -> list:
@@ -780,7 +793,8 @@ class Planner(HoldsLock):
         return run_batch(_answer, checked, shared=self, client=client, jobs=jobs, errors=errors, progress=progress,
                          what="pair", describe=describe, pack=_packed, unpack=_unpacked)
 
-    def _query(self, start: np.ndarray, goal: np.ndarray) -> PlanResult:
+    def _query(self, start: np.ndarray, goal: np.ndarray, bars: StageBars | None = None) -> PlanResult:
+        """One query; ``bars`` (a :class:`StageBars`) shows its search on a terminal when it runs long."""
         began = time.perf_counter()
         options, info = self.options, self.options.info
         n = len(self.points)
@@ -801,6 +815,8 @@ class Planner(HoldsLock):
             cost, path, diagnostics["edges"] = shortest_on_complete(weigher, source, target, knn_pairs)
             diagnostics["complete_edges"] = (n + 2) * (n + 1) // 2
         else:
+            if bars is not None:
+                bars(_SEARCH_STAGE, 0, 1)
             graph = self._query_graph(start, goal, nodes)
             connected = time.perf_counter()
             diagnostics["edges"] = int(graph.nnz // 2)
@@ -814,6 +830,8 @@ class Planner(HoldsLock):
                 cost, path, diagnostics["expanded"] = astar(graph, source, target, heuristic)
             else:
                 cost, path = dijkstra(graph, source, target)
+            if bars is not None:
+                bars(_SEARCH_STAGE, 1, 1)
         if path is None:
             raise NoPathError(start, goal, self.disconnection_hint())
         return self._result(nodes, path, cost, start, goal, diagnostics, began, connected)
@@ -1219,6 +1237,7 @@ def plan(
     max_slope: float | None = None,
     max_uphill: float | None = None,
     max_downhill: float | None = None,
+    progress: bool = True,
 ) -> PlanResult:
     """Plan a shortest path on a surface from ``start`` to ``goal``: one query of a new :class:`Planner`.
 
@@ -1261,7 +1280,7 @@ def plan(
                       sampler=sampler, quadrature=quadrature, prune=prune, memory_budget=memory_budget, k=k,
                       radius=radius, stencil=stencil, resolution=resolution, rtol=rtol, curve_points=curve_points,
                       cell_step=cell_step, obstacles=obstacles, max_slope=max_slope, max_uphill=max_uphill,
-                      max_downhill=max_downhill)
+                      max_downhill=max_downhill, progress=progress)
     if planner._edge_cache is not None:
         planner._edge_cache.max_edges = 0  # one query: nothing to keep for a next one
     result = planner.query(start, goal)
@@ -1378,6 +1397,6 @@ def plan_many(tasks, *, client=None, jobs: int = 1, errors: str = "raise", progr
 
 
 def _plan_task(surfaces: tuple, item) -> PlanResult:
-    """One task of :func:`plan_many`, wherever it runs."""
+    """One task of :func:`plan_many`, wherever it runs: without stage bars (the batch has its own)."""
     which, arguments = item
-    return plan(surfaces[which], **arguments)
+    return plan(surfaces[which], **{**arguments, "progress": False})

@@ -166,6 +166,9 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
     group.add_argument("--memory-budget", type=float, metavar="MIB", action=Once,
                        help=f"most memory the run may take, in MiB (default {DEFAULT_MEMORY_BUDGET // _MIB}): "
                        "checked before any sample is drawn")
+    group.add_argument("--no-progress", action="store_true",
+                       help="no bars (otherwise a long stage, such as the k-NN query or the weighing of a "
+                       "million samples' edges, shows one on a terminal)")
 
 
 @dataclass(frozen=True)
@@ -261,6 +264,8 @@ def planner_keywords(args, chosen: Problem) -> tuple[dict, int | None]:
         keywords["prune"] = False
     if args.memory_budget is not None:
         keywords["memory_budget"] = args.memory_budget * _MIB
+    if args.no_progress:
+        keywords["progress"] = False
     return keywords, seed
 
 
