@@ -33,9 +33,10 @@ ROUNDING_SLACK = 1e-12
 #: order 16 stays within 5e-9 on the paper's scenarios.
 COST_AGREEMENT = 1e-6
 
-#: Pairs weighed per call of the quadrature, and per chunk of a roadmap's weighing, so that their end
-#: points (32 bytes a pair) and the quadrature's per-segment temporaries fit in a few tens of MiB.
-WEIGH_CHUNK = 1 << 20
+#: Pairs weighed per call of the quadrature, and per chunk of a roadmap's weighing: their end points
+#: and per-segment temporaries take about 110 bytes a pair, 30 MiB a chunk (2^20 pairs took 120 MiB
+#: and were no faster).
+WEIGH_CHUNK = 1 << 18
 
 
 def impassable(surface: Surface, a: np.ndarray, b: np.ndarray) -> np.ndarray | None:

@@ -11,6 +11,7 @@ so every cost works on every graph.
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable
 
 import numpy as np
@@ -51,13 +52,15 @@ KNN_QUERY_CHUNK = 1 << 12
 #: The k-NN query's stage name in progress reports.
 KNN_STAGE = "k-NN query"
 
+# Relative slack of the test that an edge was found from its other end already (rounding, far below).
+_MUTUAL_SLACK = 1e-9
 # An edge's two node ids packed in one int64 (ids are below 2^31): the low id in the high word.
 _WORD = 32
 _LOW_WORD = (1 << _WORD) - 1
 # Pairs checked per chunk for symmetric_graph's sorted path, so the check's temporaries stay small.
 _CHECK_CHUNK = 1 << 20
-# Sorted keys unpacked per chunk (512 KiB, in cache), so that the distinct ones are never copied whole.
-_UNPACK_CHUNK = 1 << 16
+# Which int32 half of a packed key holds its high word.
+_HIGH_HALF = 1 if sys.byteorder == "little" else 0
 
 # PRM*'s constants in the plane (d = 2): k = e (1 + 1/d) ln N; gamma* = 2 sqrt(1 + 1/d) sqrt(area / pi),
 # with a 10 % margin on gamma that keeps the graph connected at the sample counts used here.
@@ -84,8 +87,11 @@ def knn_pairs(nodes: np.ndarray, k: int, *, tree: cKDTree | None = None, return_
     tree's own order (neighbouring queries walk the same branches, twice as
     fast as a random order); each node's neighbours do not depend on the
     chunk, the order or the threads. The edges are found by sorting their
-    packed ids, so the working memory is about 8 bytes per neighbour found,
-    ``8 N (k + 1)`` bytes, beside the 8 bytes per edge returned.
+    packed ids (:func:`_distinct_pairs`). An edge both of whose ends take the
+    other among their nearest is kept from the end queried first only, where
+    the distances leave no doubt (:func:`_seen_from_other_end`), so about one
+    key per edge is sorted: ``8 E`` bytes of working memory (``8 N (k + 1)``
+    at most), beside the ``8 E`` returned.
 
     Parameters
     ----------
@@ -109,27 +115,49 @@ def knn_pairs(nodes: np.ndarray, k: int, *, tree: cKDTree | None = None, return_
     n = len(nodes)
     tree = cKDTree(nodes) if tree is None else tree
     keys = np.empty(n * (k + 1), dtype=np.int64)  # pages are touched only as keys are written
-    kth = np.empty(n, dtype=np.intp) if return_kth else None
+    last = np.empty(n, dtype=np.intp)  # each node's last neighbour (its k-th but where duplicates reorder it)
+    rank = np.empty(n, dtype=np.intp)
+    rank[tree.indices] = np.arange(n)  # each node's place in the query order
+    reach = np.full(n, -np.inf)  # each node's distance to its last neighbour; -inf until it is queried
     found = 0
     for lo in range(0, n, KNN_QUERY_CHUNK):
         ids = tree.indices[lo:lo + KNN_QUERY_CHUNK]
-        near = tree.query(nodes[ids], k=k + 1, workers=-1)[1]
-        near = np.asarray(near).reshape(len(ids), k + 1)
-        if kth is not None:
-            kth[ids] = near[:, -1]
-        chunk = _edge_keys(ids, near)
+        distance, near = tree.query(np.take(nodes, ids, axis=0), k=k + 1, workers=-1)
+        distance, near = np.asarray(distance).reshape(len(ids), k + 1), np.asarray(near).reshape(len(ids), k + 1)
+        last[ids], reach[ids] = near[:, -1], distance[:, -1]
+        chunk = _edge_keys(ids, near, _seen_from_other_end(ids, near, distance, rank, reach, last))
         keys[found:found + len(chunk)] = chunk
         found += len(chunk)
         if progress is not None:
             progress(KNN_STAGE, min(lo + KNN_QUERY_CHUNK, n), n)
     pairs = _distinct_pairs(keys[:found])
-    return (*pairs, kth) if return_kth else pairs
+    return (*pairs, last) if return_kth else pairs
 
 
-def _edge_keys(ids: np.ndarray, near: np.ndarray) -> np.ndarray:
+def _seen_from_other_end(ids: np.ndarray, near: np.ndarray, distance: np.ndarray, rank: np.ndarray,
+                         reach: np.ndarray, last: np.ndarray) -> np.ndarray:
+    """(c, k + 1) bool: which neighbours ``near`` of the nodes ``ids`` (c,) just queried took them among their own.
+
+    Only neighbours queried before count (``rank``: each node's place in the
+    query order), so that an edge is kept from exactly one end. Such a
+    neighbour took the node for certain if the node is its ``last`` one, or
+    nearer to it than its last (``reach``): any point nearer than the last
+    one a query returns is among those returned. The k-d tree measures the
+    two ways alike; a relative slack keeps any doubt (ties) on the side of
+    keeping the edge twice, which the sort dedupes.
+    """
+    rows = ids[:, None]
+    took = distance < reach[near] * (1.0 - _MUTUAL_SLACK)
+    took |= last[near] == rows
+    took &= rank[near] < rank[rows]
+    return took
+
+
+def _edge_keys(ids: np.ndarray, near: np.ndarray, seen: np.ndarray) -> np.ndarray:
     """Packed keys (see :func:`_packed`) of the edges from nodes ``ids`` (c,) to their neighbours ``near`` (c, k + 1).
 
-    Each node itself is dropped (also when duplicates reorder it among its neighbours).
+    Each node itself is dropped (also when duplicates reorder it among its
+    neighbours), and so are the edges ``seen`` (c, k + 1) bool from their other end.
     """
     rows = ids[:, None]
     # (low, high) packed is the smaller of (row, near) and (near, row) packed: no minimum and maximum of ids.
@@ -137,11 +165,16 @@ def _edge_keys(ids: np.ndarray, near: np.ndarray) -> np.ndarray:
     backward = near << _WORD
     backward |= rows
     np.minimum(forward, backward, out=forward)
-    return forward[near != rows]
+    keep = near != rows
+    keep &= ~seen
+    return forward[keep]
 
 
 def _packed(low: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """Pairs of node ids (below 2^31) as one int64 each, ``low`` in the high word: sorting these sorts by (low, high)."""
+    """Pairs of node ids (below 2^31) as one int64 each, ``low`` in the high word: sorting these sorts by (low, high).
+
+    Node ids below 2^31 keep both words non-negative, so the int64 order is the order of the pairs.
+    """
     return (low.astype(np.int64) << _WORD) | high
 
 
@@ -149,22 +182,17 @@ def _distinct_pairs(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The distinct pairs among :func:`_packed` keys (E,) int64, sorted by (low, high): two (D,) int32 arrays.
 
     Sorts ``keys`` in place (numpy's sort of int64, far faster than np.unique's
-    hashing), then unpacks the first key of each run in chunks, so that no
-    int64 copy of the distinct keys is made.
+    hashing) and copies them only where some repeat; the two ids are the two
+    halves of each key.
     """
     keys.sort()
-    first = np.empty(len(keys), dtype=bool)
-    first[:1] = True
-    np.not_equal(keys[1:], keys[:-1], out=first[1:])
-    count = int(np.count_nonzero(first))
-    low, high = np.empty(count, dtype=np.int32), np.empty(count, dtype=np.int32)
-    done = 0
-    for lo in range(0, len(keys), _UNPACK_CHUNK):
-        distinct = keys[lo:lo + _UNPACK_CHUNK][first[lo:lo + _UNPACK_CHUNK]]
-        low[done:done + len(distinct)] = distinct >> _WORD
-        high[done:done + len(distinct)] = distinct & _LOW_WORD
-        done += len(distinct)
-    return low, high
+    halves = keys.view(np.int32).reshape(-1, 2)
+    repeated = np.flatnonzero(keys[1:] == keys[:-1])
+    if not len(repeated):
+        return halves[:, _HIGH_HALF].copy(), halves[:, 1 - _HIGH_HALF].copy()
+    first = np.ones(len(keys), dtype=bool)
+    first[repeated + 1] = False
+    return halves[first, _HIGH_HALF], halves[first, 1 - _HIGH_HALF]
 
 
 def prm_radius(n_nodes: int, area: float) -> float:
