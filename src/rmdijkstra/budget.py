@@ -11,14 +11,19 @@ import numpy as np
 
 from ._validation import shown
 from .errors import GraphTooLargeError
+from .costs import WEIGH_CHUNK
 from .metric import QUADRATURE_CHUNK_POINTS
 
 __all__ = [
     "BYTES_PER_EDGE",
+    "GRAPH_BYTES_PER_EDGE",
+    "KNN_EDGE_SHARE",
+    "WEIGHING_BYTES",
     "BYTES_PER_NODE",
     "BYTES_PER_CACHED_EDGE",
     "QUERY_BYTES_PER_EDGE",
     "explicit_edges",
+    "estimated_edges",
     "roadmap_bytes",
     "DEFAULT_MEMORY_BUDGET",
     "check_memory",
@@ -26,14 +31,34 @@ __all__ = [
     "format_bytes",
 ]
 
-#: Peak bytes per stored edge while a full graph is built and held: int32
-#: end points (8) and a float64 weight (8) while weighing, and both directions
-#: in CSR (2 x 12). Measured with tracemalloc by
-#: ``benchmarks/bench_rm_dijkstra.py``: 573 MiB for the 12.5 M edges at n = 5000.
-BYTES_PER_EDGE = 48
+#: Peak bytes per stored edge while a graph is built and held, beyond a query's
+#: (:data:`QUERY_BYTES_PER_EDGE`), by graph. Building peaks where the CSR is laid out
+#: (:func:`~rmdijkstra.roadmap.graphs.symmetric_graph`): the pairs' int32 ends and
+#: float64 weights (16), both directions in CSR (2 x 12), the reverse entries'
+#: transpose (12) and a slot mask (2), about 54 in all, as much as holding the CSR
+#: (24) while a query runs. Measured on one-peak, one plan per fresh process: the
+#: larger of the tracemalloc peaks of building and of the query, and of the peak RSS
+#: above the interpreter's (about 100 MiB), less BYTES_PER_NODE a node and
+#: WEIGHING_BYTES, per edge built: 52-54 for k-NN and radius graphs of 10^5 and 10^6
+#: samples (k-NN at 10^6: 30.2 M edges, 1.65 GiB above the interpreter, by
+#: ``benchmarks/bench_batch.py``) and complete graphs of 2000 and 5000 nodes (12.5 M
+#: edges), 59 on a 1000^2 lattice, whose per-node work (its singular points) shows as
+#: per edge at 8 edges a node.
+GRAPH_BYTES_PER_EDGE = {"complete": 28, "knn": 27, "radius": 27, "lattice": 34}
 
-#: Bytes per roadmap edge of one query in flight: the query's copy of the CSR with its points joined (2 x 12).
-QUERY_BYTES_PER_EDGE = 24
+#: :data:`GRAPH_BYTES_PER_EDGE` of the complete graph, which a planner builds whole only for distance fields.
+BYTES_PER_EDGE = GRAPH_BYTES_PER_EDGE["complete"]
+
+#: Bytes per roadmap edge of one query in flight: the query's copy of the CSR with its points joined
+#: (2 x 12), its slot mask and csgraph's test of the weights (2 x 1). Measured: 26-27 (the query's
+#: tracemalloc peak over what the planner held) on the graphs above.
+QUERY_BYTES_PER_EDGE = 27
+
+#: The share of its bound ``N k`` that a k-NN graph's edges take in the estimate: the planner's
+#: samplers (uniform, Halton, Sobol) give 0.51-0.58 from 10^2 to 10^6 samples (0.53 for uniform
+#: samples at 10^5 and 10^6), clustered points up to 0.66; points on a line with gaps that grow
+#: fast, whose neighbours never take them back, up to 1.
+KNN_EDGE_SHARE = 0.6
 
 #: Bytes per node: the node array, heights, gradients and per-node search state.
 BYTES_PER_NODE = 96
@@ -42,10 +67,18 @@ BYTES_PER_NODE = 96
 #: float64 weight, and the same again while a query's notes are merged in.
 BYTES_PER_CACHED_EDGE = 32
 
+# Bytes per pair of one chunk of the weighing: the end points and the quadrature's per-segment temporaries.
+_WEIGHING_BYTES_PER_PAIR = 110
+
+#: Working memory of weighing a graph's edges, whatever their count: one chunk of
+#: :data:`~rmdijkstra.costs.WEIGH_CHUNK` pairs (measured: 30 MiB over the weights for 2^18 pairs).
+WEIGHING_BYTES = _WEIGHING_BYTES_PER_PAIR * WEIGH_CHUNK
+
 # Smallest area used for the radius estimate when the points span no area (all on a line).
 _TINY_AREA = 1e-300
 
-#: Default memory budget: 2 GiB, about 30 M edges of an explicit graph (and one query's copy of it).
+#: Default memory budget: 2 GiB, about 38 M edges of an explicit graph (and one query's copy of it): a k-NN
+#: graph of 10^6 samples (30 M edges, estimated 34 M: 1.8 GiB).
 DEFAULT_MEMORY_BUDGET = 2 * 1024**3
 
 # Working memory of the lazy search: float arrays over the nodes, and per
@@ -106,13 +139,26 @@ def explicit_edges(graph: str, count: int, *, k=None, radius=None, resolution=No
     return int(min(count * (count - 1) // 2, 2 * expected + count))
 
 
+def estimated_edges(graph: str, count: int, **sizes) -> int:
+    """The edges the memory estimate counts: :func:`explicit_edges`, of which a k-NN graph's :data:`KNN_EDGE_SHARE`.
+
+    A k-NN graph joins each node to k others, but most pairs choose each
+    other, so its edges are about half its bound ``N k``.
+    """
+    edges = explicit_edges(graph, count, **sizes)
+    return int(np.ceil(KNN_EDGE_SHARE * edges)) if graph == "knn" else edges
+
+
 def roadmap_bytes(graph: str, count: int, *, prune: bool = False, quadrature: int = 16, **sizes) -> int:
     """Bytes a roadmap of ``count`` nodes takes to build, hold and answer one query.
 
     ``sizes`` are :func:`explicit_edges`' keywords. The pruned complete graph
-    holds no edges: its working memory is that of the lazy search.
+    holds no edges: its working memory is that of the lazy search. Explicit
+    graphs count :func:`estimated_edges` at :data:`GRAPH_BYTES_PER_EDGE` and
+    :data:`QUERY_BYTES_PER_EDGE` each, and :data:`WEIGHING_BYTES`.
     """
     nodes = BYTES_PER_NODE * (count + 2)
     if graph == "complete" and prune:
         return nodes + lazy_search_bytes(count + 2, quadrature)
-    return nodes + explicit_edges(graph, count, **sizes) * (BYTES_PER_EDGE + QUERY_BYTES_PER_EDGE)
+    edges = estimated_edges(graph, count, **sizes)
+    return nodes + edges * (GRAPH_BYTES_PER_EDGE[graph] + QUERY_BYTES_PER_EDGE) + WEIGHING_BYTES
