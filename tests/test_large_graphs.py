@@ -1,0 +1,423 @@
+"""Graph building at scale: the chunked, sort-based k-NN, radius and lattice pairs, the CSR laid out without a
+lexsort, a query's copy of it, the chunked weighing and its progress reports, all equal to the straightforward
+code they replace (kept here as the reference), and the memory estimate that admits 10^6 k-NN samples."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial import cKDTree
+
+import rmdijkstra
+from rmdijkstra.budget import DEFAULT_MEMORY_BUDGET, GRAPH_BYTES_PER_EDGE, KNN_EDGE_SHARE, roadmap_bytes
+from rmdijkstra.costs import ChordCost, SurfaceLengthCost
+from rmdijkstra.limits import as_slope_limit
+from rmdijkstra.roadmap import build_roadmap, graphs
+from rmdijkstra.roadmap import roadmap as roadmap_module
+from rmdijkstra.roadmap.graphs import KNN_STAGE, knn_pairs, lattice_pairs, prm_k, radius_pairs, symmetric_graph
+from rmdijkstra.roadmap.roadmap import WEIGH_STAGE, Connections, weigh_pairs
+
+BOUNDS = (-1.0, 11.0, -1.0, 11.0)
+
+
+# ---------------------------------------------------------------- the reference: the code before chunking
+
+
+def reference_knn_pairs(nodes, k):
+    """Every node's k nearest in one query, edges deduped by np.unique: (i, j, kth)."""
+    n = len(nodes)
+    neighbours = np.asarray(cKDTree(nodes).query(nodes, k=k + 1)[1]).reshape(n, k + 1)
+    rows = np.repeat(np.arange(n), k + 1)
+    cols = neighbours.reshape(-1)
+    keep = rows != cols
+    i, j = np.minimum(rows, cols)[keep], np.maximum(rows, cols)[keep]
+    key = np.unique(i.astype(np.int64) * n + j)
+    return (key // n).astype(np.int32), (key % n).astype(np.int32), neighbours[:, -1]
+
+
+def reference_radius_pairs(nodes, radius):
+    pairs = cKDTree(nodes).query_pairs(radius, output_type="ndarray").astype(np.int64)
+    n = len(nodes)
+    key = np.unique(pairs.min(axis=1) * n + pairs.max(axis=1))
+    return (key // n).astype(np.int32), (key % n).astype(np.int32)
+
+
+def reference_lattice_pairs(shape, stencil):
+    nx, ny = (shape, shape) if np.ndim(shape) == 0 else shape
+    iy, ix = np.divmod(np.arange(nx * ny), nx)
+    heads, tails = [], []
+    for dx, dy in graphs.STENCILS[stencil]:
+        ok = (ix + dx >= 0) & (ix + dx < nx) & (iy + dy >= 0) & (iy + dy < ny)
+        heads.append(np.flatnonzero(ok))
+        tails.append((iy[ok] + dy) * nx + ix[ok] + dx)
+    i, j = np.concatenate(heads), np.concatenate(tails)
+    n = nx * ny
+    key = np.unique(np.minimum(i, j).astype(np.int64) * n + np.maximum(i, j))
+    return (key // n).astype(np.int32), (key % n).astype(np.int32)
+
+
+def reference_symmetric_graph(n, i, j, weights, reverse=None):
+    rows, cols = np.concatenate([i, j]), np.concatenate([j, i])
+    data = np.concatenate([weights, weights if reverse is None else reverse])
+    passable = np.isfinite(data)
+    rows, cols, data = rows[passable], cols[passable], data[passable]
+    order = np.lexsort((cols, rows))
+    rows, cols = rows[order], cols[order]
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
+    return sp.csr_array((data[order], cols.astype(np.int32), indptr), shape=(n, n))
+
+
+def reference_with_points(adjacency, n, m, connections, direct=()):
+    """The roadmap's rows gain entries by np.insert; the points' rows are sorted by lexsort and appended."""
+    ahead = np.isfinite(connections.weight)
+    order = np.lexsort((connections.point[ahead], connections.node[ahead]))
+    rows, cols = connections.node[ahead][order], connections.point[ahead][order] + n
+    weights = connections.weight[ahead][order]
+    at = adjacency.indptr[rows + 1]
+    indices = np.insert(adjacency.indices, at, cols.astype(adjacency.indices.dtype))
+    data = np.insert(adjacency.data, at, weights)
+    indptr = adjacency.indptr.astype(np.intp).copy()
+    indptr[1:] += np.cumsum(np.bincount(rows, minlength=n))
+    backward = connections.weight if connections.reverse is None else connections.reverse
+    extra_rows = np.r_[connections.point, [e[0] for e in direct], [e[1] for e in direct]].astype(np.intp)
+    extra_cols = np.r_[connections.node, [n + e[1] for e in direct], [n + e[0] for e in direct]]
+    extra_w = np.r_[backward, [e[2] for e in direct], [e[-1] for e in direct]]
+    kept = np.isfinite(extra_w)
+    extra_rows, extra_cols, extra_w = extra_rows[kept], extra_cols[kept], extra_w[kept]
+    order = np.lexsort((extra_cols, extra_rows))
+    counts = np.bincount(extra_rows, minlength=m)
+    indptr = np.r_[indptr, indptr[-1] + np.cumsum(counts)]
+    indices = np.r_[indices, extra_cols[order].astype(indices.dtype)]
+    data = np.r_[data, extra_w[order]]
+    return sp.csr_array((data, indices, indptr), shape=(n + m, n + m))
+
+
+def assert_same_csr(graph, reference):
+    """The same entries in the same order (values; the index dtype is int32 wherever it fits)."""
+    assert graph.shape == reference.shape
+    np.testing.assert_array_equal(graph.indptr, reference.indptr)
+    np.testing.assert_array_equal(graph.indices, reference.indices)
+    np.testing.assert_array_equal(graph.data, reference.data)
+    assert graph.indices.dtype == graph.indptr.dtype == np.int32
+    assert graph.has_sorted_indices
+
+
+def assert_same_pairs(pairs, reference):
+    for got, expected in zip(pairs, reference):
+        np.testing.assert_array_equal(got, expected)
+    assert pairs[0].dtype == pairs[1].dtype == np.int32
+
+
+@pytest.fixture
+def small_chunks(monkeypatch):
+    """Chunks of a few items, so that every chunk boundary is crossed many times."""
+    monkeypatch.setattr(graphs, "KNN_QUERY_CHUNK", 7)
+    monkeypatch.setattr(graphs, "_CHECK_CHUNK", 5)
+    monkeypatch.setattr(roadmap_module, "WEIGH_CHUNK", 11)
+
+
+def random_points(n, seed, duplicates=0):
+    """n points uniform in the paper's workspace, the last ``duplicates`` of them copies of earlier ones."""
+    rng = np.random.default_rng(seed)
+    points = rng.uniform(-1, 11, (n, 2))
+    if duplicates:
+        points[n - duplicates:] = points[rng.integers(0, n - duplicates, duplicates)]
+    return points
+
+
+# ---------------------------------------------------------------- k-NN, radius and lattice pairs
+
+
+def test_knn_pairs_by_hand_with_its_kth():
+    nodes = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [7.0, 0.0]])
+    i, j, kth = knn_pairs(nodes, 2, return_kth=True)
+    # 2 nearest: 0 -> 1, 2; 1 -> 0, 2; 2 -> 1, 0; 3 -> 2, 1.
+    assert list(zip(i.tolist(), j.tolist())) == [(0, 1), (0, 2), (1, 2), (1, 3), (2, 3)]
+    assert kth.tolist() == [2, 2, 0, 1]
+
+
+@pytest.mark.parametrize("n, k", [(1, 0), (2, 0), (2, 1), (3, 2), (5, 4), (40, 39), (40, 1), (300, 12), (300, 299)])
+@pytest.mark.parametrize("duplicates", [0, 3])
+def test_knn_pairs_equal_the_reference(small_chunks, n, k, duplicates):
+    nodes = random_points(n, seed=n + k, duplicates=min(duplicates, n - 1))
+    *pairs, kth = knn_pairs(nodes, k, return_kth=True)
+    *expected, expected_kth = reference_knn_pairs(nodes, k)
+    assert_same_pairs(pairs, expected)
+    np.testing.assert_array_equal(kth, expected_kth)
+    assert_same_pairs(knn_pairs(nodes, k, tree=cKDTree(nodes)), expected)  # a tree given, no kth
+
+
+def test_knn_pairs_of_many_coincident_points(small_chunks):
+    # 30 copies of one point among others: the k-d tree reorders coincident points, and a node's own id may
+    # drop out of its k + 1 nearest.
+    nodes = np.vstack([np.zeros((30, 2)), random_points(50, seed=1), np.ones((10, 2))])
+    for k in (1, 5, 29, 40, 89):
+        *pairs, kth = knn_pairs(nodes, k, return_kth=True)
+        *expected, expected_kth = reference_knn_pairs(nodes, k)
+        assert_same_pairs(pairs, expected)
+        np.testing.assert_array_equal(kth, expected_kth)
+
+
+@settings(max_examples=60)
+@given(cells=st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6)), min_size=2, max_size=60),
+       k=st.integers(0, 59), chunk=st.integers(1, 9))
+def test_knn_pairs_on_a_small_grid_equal_the_reference(cells, k, chunk):
+    """Points on a 7 x 7 grid: many equal distances and coincident points, where ties decide."""
+    nodes = np.asarray(cells, dtype=float)
+    k = min(k, len(nodes) - 1)
+    saved = graphs.KNN_QUERY_CHUNK
+    graphs.KNN_QUERY_CHUNK = chunk
+    try:
+        *pairs, kth = knn_pairs(nodes, k, return_kth=True)
+    finally:
+        graphs.KNN_QUERY_CHUNK = saved
+    *expected, expected_kth = reference_knn_pairs(nodes, k)
+    assert_same_pairs(pairs, expected)
+    np.testing.assert_array_equal(kth, expected_kth)
+
+
+def test_knn_pairs_at_prm_k_on_many_samples():
+    nodes = random_points(20_000, seed=3)
+    k = prm_k(len(nodes) + 2)
+    *pairs, kth = knn_pairs(nodes, k, return_kth=True)
+    *expected, expected_kth = reference_knn_pairs(nodes, k)
+    assert_same_pairs(pairs, expected)
+    np.testing.assert_array_equal(kth, expected_kth)
+    # Each edge once, i < j, sorted: the contract symmetric_graph's fast path relies on.
+    i, j = pairs
+    assert np.all(i < j) and np.all(np.diff(i.astype(np.int64) * len(nodes) + j) > 0)
+
+
+@pytest.mark.parametrize("radius", [0.0, 0.3, 1.0, 20.0])
+def test_radius_pairs_equal_the_reference(radius):
+    nodes = random_points(400, seed=4, duplicates=5)
+    assert_same_pairs(radius_pairs(nodes, radius), reference_radius_pairs(nodes, radius))
+
+
+def test_radius_pairs_on_a_grid_at_exactly_the_spacing():
+    nodes = graphs.lattice_points((0, 9, 0, 9), 10)
+    assert_same_pairs(radius_pairs(nodes, 1.0), reference_radius_pairs(nodes, 1.0))
+
+
+@pytest.mark.parametrize("shape", [1, 2, 9, (1, 5), (5, 1), (7, 3), (2, 11)])
+@pytest.mark.parametrize("stencil", [8, 16, 32])
+def test_lattice_pairs_equal_the_reference(shape, stencil):
+    assert_same_pairs(lattice_pairs(shape, stencil), reference_lattice_pairs(shape, stencil))
+
+
+# ---------------------------------------------------------------- the symmetric CSR
+
+
+def _weights(count, seed, *, zeros=0, infinite=0.0):
+    rng = np.random.default_rng(seed)
+    weights = rng.uniform(0.1, 2.0, count)
+    weights[:zeros] = 0.0  # coincident nodes: explicit zero entries
+    weights[rng.random(count) < infinite] = np.inf
+    return weights
+
+
+@pytest.mark.parametrize("infinite", [0.0, 0.1, 1.0])
+@pytest.mark.parametrize("directed", [False, True])
+def test_symmetric_graph_of_sorted_pairs_equals_the_reference(small_chunks, infinite, directed):
+    nodes = random_points(500, seed=5, duplicates=4)
+    i, j = knn_pairs(nodes, 9)
+    weights = _weights(len(i), 6, zeros=3, infinite=infinite)
+    reverse = _weights(len(i), 7, zeros=2, infinite=infinite) if directed else None
+    graph = symmetric_graph(len(nodes) + 3, i, j, weights, reverse)  # three isolated nodes at the end
+    assert_same_csr(graph, reference_symmetric_graph(len(nodes) + 3, i, j, weights, reverse))
+    assert graph.nnz == np.isfinite(weights).sum() + np.isfinite(weights if reverse is None else reverse).sum()
+
+
+def test_symmetric_graph_keeps_zero_weights_as_entries():
+    graph = symmetric_graph(3, np.array([0, 1], np.int32), np.array([1, 2], np.int32), np.array([0.0, 2.0]))
+    assert graph.nnz == 4 and graph.indices.tolist() == [1, 0, 2, 1] and graph.data.tolist() == [0.0, 0.0, 2.0, 2.0]
+
+
+@pytest.mark.parametrize("case", ["shuffled", "reversed ends", "repeated pair", "self loop", "int64 ids"])
+def test_symmetric_graph_of_other_pairs_equals_the_reference(small_chunks, case):
+    rng = np.random.default_rng(8)
+    nodes = random_points(200, seed=9)
+    i, j = knn_pairs(nodes, 6)
+    weights, reverse = _weights(len(i), 10, infinite=0.05), _weights(len(i), 11, infinite=0.05)
+    if case == "shuffled":
+        order = rng.permutation(len(i))
+        i, j, weights, reverse = i[order], j[order], weights[order], reverse[order]
+    elif case == "reversed ends":
+        flip = rng.random(len(i)) < 0.3
+        i, j = np.where(flip, j, i), np.where(flip, i, j)
+    elif case == "repeated pair":
+        i, j, weights, reverse = (np.insert(a, 5, a[5]) for a in (i, j, weights, reverse + 1.0))
+    elif case == "self loop":
+        i, j = np.insert(i, 0, 0), np.insert(j, 0, 0)
+        weights, reverse = np.insert(weights, 0, 0.5), np.insert(reverse, 0, 0.7)
+    else:
+        i, j = i.astype(np.int64), j.astype(np.int64)
+    for back in (None, reverse):
+        assert_same_csr(symmetric_graph(len(nodes), i, j, weights, back),
+                        reference_symmetric_graph(len(nodes), i, j, weights, back))
+
+
+def test_symmetric_graph_of_no_edges():
+    empty = np.empty(0, np.int32)
+    for n in (0, 4):
+        graph = symmetric_graph(n, empty, empty, np.empty(0))
+        assert graph.shape == (n, n) and graph.nnz == 0 and graph.indptr.tolist() == [0] * (n + 1)
+
+
+@settings(max_examples=60)
+@given(n=st.integers(1, 12), data=st.data())
+def test_symmetric_graph_equals_the_reference_on_any_sorted_pairs(n, data):
+    pairs = sorted({tuple(sorted(p)) for p in data.draw(st.lists(st.tuples(st.integers(0, n - 1),
+                                                                             st.integers(0, n - 1)), max_size=40))
+                    if p[0] != p[1]})
+    i = np.array([p[0] for p in pairs], np.int32)
+    j = np.array([p[1] for p in pairs], np.int32)
+    values = st.sampled_from([0.0, 0.5, 1.0, 2.5, np.inf])
+    weights = np.array(data.draw(st.lists(values, min_size=len(i), max_size=len(i))), float)
+    reverse = np.array(data.draw(st.lists(values, min_size=len(i), max_size=len(i))), float)
+    for back in (None, reverse):
+        assert_same_csr(symmetric_graph(n, i, j, weights, back), reference_symmetric_graph(n, i, j, weights, back))
+
+
+# ---------------------------------------------------------------- a query's copy of the roadmap
+
+
+@pytest.fixture(scope="module")
+def knn_roadmap():
+    surface = rmdijkstra.scenario("one-peak").surface
+    return build_roadmap(random_points(2000, seed=12, duplicates=3), "knn", SurfaceLengthCost(surface, 16),
+                         k=prm_k(2002))
+
+
+@pytest.mark.parametrize("count", [1, 2, 50])
+def test_with_points_equals_the_reference(knn_roadmap, count):
+    points = random_points(count, seed=13 + count)
+    connections = knn_roadmap.connect(points)
+    direct = [(0, count - 1, 3.0, 4.0)] if count > 1 else []
+    graph = knn_roadmap.with_points(count, connections, direct)
+    n = len(knn_roadmap.nodes)
+    assert_same_csr(graph, reference_with_points(knn_roadmap.adjacency, n, count, connections, direct))
+
+
+def test_with_points_leaves_out_infinite_directions(knn_roadmap):
+    n = len(knn_roadmap.nodes)
+    points = random_points(5, seed=14)
+    joined = knn_roadmap.connect(points)
+    rng = np.random.default_rng(15)
+    weight, reverse = joined.weight.copy(), joined.weight * 1.5
+    weight[rng.random(len(weight)) < 0.3] = np.inf  # closed from the node to the point
+    reverse[rng.random(len(reverse)) < 0.3] = np.inf  # closed from the point to the node
+    connections = Connections(joined.point, joined.node, weight, reverse)
+    direct = [(0, 1, np.inf, 2.0), (2, 3, 1.0, np.inf), (1, 4, 0.0, 0.0)]
+    graph = knn_roadmap.with_points(5, connections, direct)
+    assert_same_csr(graph, reference_with_points(knn_roadmap.adjacency, n, 5, connections, direct))
+    # The roadmap itself is unchanged.
+    assert knn_roadmap.adjacency.shape == (n, n)
+
+
+def test_with_points_joined_to_no_node(knn_roadmap):
+    n = len(knn_roadmap.nodes)
+    none = np.empty(0, np.intp)
+    connections = Connections(none, none, np.empty(0))
+    graph = knn_roadmap.with_points(2, connections, [(0, 1, 1.0, 1.0)])
+    assert_same_csr(graph, reference_with_points(knn_roadmap.adjacency, n, 2, connections, [(0, 1, 1.0, 1.0)]))
+
+
+# ---------------------------------------------------------------- the chunked weighing and its progress
+
+
+@pytest.mark.parametrize("cost", ["surface length", "adaptive", "chord", "slope limit"])
+def test_weigh_pairs_in_chunks_equals_one_call(small_chunks, cost):
+    scenario = rmdijkstra.scenario("one-peak")
+    surface = scenario.surface
+    if cost == "slope limit":  # climbs and descents limited differently: a directed graph
+        limit = as_slope_limit(max_uphill=20, max_downhill=30).checked_in(BOUNDS)
+        weigher = SurfaceLengthCost(surface, 16, slope_limit=limit)
+    elif cost == "chord":
+        weigher = ChordCost(surface)
+    else:
+        weigher = SurfaceLengthCost(surface, "adaptive" if cost == "adaptive" else 16)
+    nodes = random_points(300, seed=16)
+    i, j = knn_pairs(nodes, 8)
+    weights, reverse = weigh_pairs(weigher, nodes, i, j)
+    there, back = weigher.weigh_both(nodes[i], nodes[j])
+    np.testing.assert_array_equal(weights, there)
+    np.testing.assert_array_equal(reverse, back if weigher.directed else there)
+    assert (reverse is weights) == (not weigher.directed)
+
+
+class Recorder:
+    """A progress callback that keeps every call."""
+
+    def __init__(self):
+        self.calls = []
+
+    def __call__(self, stage, done, total):
+        self.calls.append((stage, done, total))
+
+    def stages(self):
+        return list(dict.fromkeys(stage for stage, _, _ in self.calls))
+
+    def of(self, stage):
+        return [(done, total) for name, done, total in self.calls if name == stage]
+
+
+def _assert_counts_up_to(calls, total):
+    done = [d for d, _ in calls]
+    assert len(calls) > 1 and all(t == total for _, t in calls)
+    assert done == sorted(done) and done[-1] == total and done[0] > 0
+
+
+def test_progress_of_a_knn_roadmap(small_chunks):
+    surface = rmdijkstra.scenario("one-peak").surface
+    nodes = random_points(100, seed=17)
+    progress = Recorder()
+    roadmap = build_roadmap(nodes, "knn", SurfaceLengthCost(surface, 16), k=6, progress=progress)
+    assert progress.stages() == [KNN_STAGE, WEIGH_STAGE] == ["k-NN query", "weighing edges"]
+    _assert_counts_up_to(progress.of(KNN_STAGE), len(nodes))  # nodes queried
+    _assert_counts_up_to(progress.of(WEIGH_STAGE), roadmap.edges)  # edges weighed
+    assert len(progress.of(KNN_STAGE)) == -(-len(nodes) // graphs.KNN_QUERY_CHUNK)
+    # The same roadmap as without progress, which makes no calls at all.
+    plain = build_roadmap(nodes, "knn", SurfaceLengthCost(surface, 16), k=6)
+    assert_same_csr(roadmap.adjacency, plain.adjacency)
+
+
+@pytest.mark.parametrize("graph, options", [("radius", {"radius": 1.5}), ("complete", {}),
+                                            ("lattice", {"resolution": 12, "stencil": 16, "bounds": BOUNDS})])
+def test_progress_of_other_roadmaps_is_the_weighing(small_chunks, graph, options):
+    surface = rmdijkstra.scenario("one-peak").surface
+    nodes = graphs.lattice_points(BOUNDS, 12) if graph == "lattice" else random_points(60, seed=18)
+    progress = Recorder()
+    roadmap = build_roadmap(nodes, graph, SurfaceLengthCost(surface, 16), progress=progress, **options)
+    assert progress.stages() == [WEIGH_STAGE]
+    _assert_counts_up_to(progress.of(WEIGH_STAGE), roadmap.edges)
+
+
+def test_a_chunked_roadmap_plans_the_same_path(monkeypatch):
+    """Chunk sizes change nothing a plan returns (weights, path, length), to the last bit."""
+    scenario = rmdijkstra.scenario("one-peak")
+    before = scenario.plan("rm-dijkstra", graph="knn", samples=800, rng=0)
+    monkeypatch.setattr(graphs, "KNN_QUERY_CHUNK", 13)
+    monkeypatch.setattr(roadmap_module, "WEIGH_CHUNK", 1000)
+    after = scenario.plan("rm-dijkstra", graph="knn", samples=800, rng=0)
+    assert after.length == before.length and after.graph_cost == before.graph_cost
+    np.testing.assert_array_equal(after.path_nodes, before.path_nodes)
+
+
+# ---------------------------------------------------------------- the memory estimate
+
+
+def test_the_default_budget_admits_a_knn_graph_of_a_million_samples():
+    count = 10**6
+    k = prm_k(count + 2)
+    need = roadmap_bytes("knn", count, k=k)
+    assert need <= DEFAULT_MEMORY_BUDGET
+    # Measured with benchmarks/bench_batch.py: 30.2 M edges, 1.65 GiB above the interpreter; the estimate
+    # counts more edges than that and at least the bytes a stored edge and its query's copy take (2 x 24).
+    assert KNN_EDGE_SHARE * count * k > 30.2e6 and need > 1.65 * 2**30
+    assert GRAPH_BYTES_PER_EDGE["knn"] >= 24
+    # Twice the samples are refused, before any work.
+    with pytest.raises(rmdijkstra.GraphTooLargeError, match="knn graph on 2,000,000 nodes"):
+        rmdijkstra.scenario("one-peak").planner("rm-dijkstra", graph="knn", samples=2 * count, rng=0)
