@@ -56,7 +56,6 @@ KNN_STAGE = "k-NN query"
 _MUTUAL_SLACK = 1e-9
 # An edge's two node ids packed in one int64 (ids are below 2^31): the low id in the high word.
 _WORD = 32
-_LOW_WORD = (1 << _WORD) - 1
 # Pairs checked per chunk for symmetric_graph's sorted path, so the check's temporaries stay small.
 _CHECK_CHUNK = 1 << 20
 # Which int32 half of a packed key holds its high word.
@@ -380,8 +379,8 @@ def _sorted_symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.nd
     down_cols, down_rows, down_data = _finite(backward, i, j)
     above = np.bincount(up_rows, minlength=n)
     below = np.bincount(down_rows, minlength=n)
-    by_col = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(np.bincount(down_cols, minlength=n), out=by_col[1:])
+    by_col = np.zeros(n + 1, dtype=np.int64)  # the reverse entries grouped by their column, i
+    np.cumsum(above if down_cols is up_rows else np.bincount(down_cols, minlength=n), out=by_col[1:])
     # The entries below the diagonal, row by row: the transpose of the pairs kept that way.
     lower = compressed_graph(down_data, down_rows, by_col).tocsc()
     indptr = np.zeros(n + 1, dtype=np.int64)

@@ -334,7 +334,7 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
         if within < k:  # no k-th neighbour: every query point is among a node's k nearest
             kth = np.full(n, np.inf)
         else:  # the plane distance to the k-th other node, as every test of the rule measures it
-            kth = plane_distance(nodes, nodes[kth_node])
+            kth = plane_distance(nodes, np.take(nodes, kth_node, axis=0))
     elif graph == "radius":
         i, j = radius_pairs(nodes, radius)
     else:
