@@ -216,7 +216,9 @@ def radius_pairs(nodes: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarr
         Each edge once, with ``i < j``, sorted by (i, j).
     """
     pairs = cKDTree(nodes).query_pairs(radius, output_type="ndarray")
-    return _distinct_pairs(_packed(pairs.min(axis=1), pairs.max(axis=1)))
+    first, second = pairs[:, 0], pairs[:, 1]
+    # Elementwise minimum and maximum: numpy's reductions along a length-2 axis are ten times slower.
+    return _distinct_pairs(_packed(np.minimum(first, second), np.maximum(first, second)))
 
 
 #: Lattice neighbourhoods: half of each stencil's steps (the other half is their negatives).
