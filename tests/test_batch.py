@@ -84,10 +84,10 @@ def test_the_planner_is_scattered_once_and_each_query_carries_only_its_points(on
     monkeypatch.setattr(client, "scatter", counting_scatter)
     monkeypatch.setattr(client, "map", counting_map)
     planner.query_many(PAIRS, client=client)
-    assert len(scattered) == 1 and scattered[0][0] is planner and scattered[0][1]["broadcast"] is True
+    assert len(scattered) == 1 and scattered[0][0].value is planner and scattered[0][1]["broadcast"] is True
     (_, planners, chunks), = mapped
     assert len({id(p) for p in planners}) == 1 and not isinstance(planners[0], rmdijkstra.Planner)  # a future
-    items = [item for chunk in chunks for item in chunk]
+    items = [item for chunk in chunks for item in chunk.value]
     assert len(items) == len(PAIRS) and all(len(item) == 3 and item[0].shape == (2,) for item in items)
 
 
@@ -111,11 +111,11 @@ def test_a_result_comes_back_without_the_planners_own_arrays_and_gets_them_back(
 
 def test_a_local_pool_pickles_the_planner_once_for_all_its_workers(one_peak, monkeypatch):
     planner = one_peak.planner(graph="knn", samples=500, rng=3)
-    calls = []
+    sent = []
     dumps = batch_module._dumps
-    monkeypatch.setattr(batch_module, "_dumps", lambda shared: calls.append(shared) or dumps(shared))
+    monkeypatch.setattr(batch_module, "_dumps", lambda value: sent.append(value) or dumps(value))
     results = planner.query_many(np.repeat(PAIRS, 4, axis=0), jobs=2)  # 24 queries in several chunks
-    assert calls == [planner] and len(results) == 24
+    assert sum(value is planner for value in sent) == 1 and len(sent) > 2 and len(results) == 24
 
 
 def walled():
@@ -157,7 +157,7 @@ def test_plan_many_equals_plan_on_every_task_and_sends_each_surface_once(one_pea
     for results in (plan_many(tasks), plan_many(tasks, jobs=2), plan_many(tasks, client=client)):
         for a, b in zip(serial, results):
             same(a, b)
-    assert scattered == [(one_peak.surface, "sin(x) * cos(y)")]  # two distinct surfaces, once
+    assert [shipped.value for shipped in scattered] == [(one_peak.surface, "sin(x) * cos(y)")]  # two, once
 
 
 def test_a_failed_task_keeps_the_others_and_names_its_index(one_peak, client):
@@ -234,8 +234,17 @@ def test_bad_batch_options_are_clear_errors_before_any_work(one_peak, client):
         planner.query_many(PAIRS, errors="ignore")
     with pytest.raises(InvalidValueError, match="give client .* or jobs .*, not both"):
         planner.query_many(PAIRS, client=client, jobs=2)
-    with pytest.raises(InvalidTypeError, match="client must be a dask.distributed.Client .* got int"):
+    with pytest.raises(InvalidTypeError, match="client must be a dask.distributed.Client .* got 42"):
         planner.query_many(PAIRS, client=42)
+    for empty in ([], np.empty((0, 2, 2))):  # the options are checked with no pair to run too
+        with pytest.raises(InvalidValueError, match="jobs must be an integer >= 1, got 0"):
+            planner.query_many(empty, jobs=0)
+        with pytest.raises(InvalidTypeError, match="client must be"):
+            planner.query_many(empty, client=123)
+    with pytest.raises(InvalidTypeError, match="progress must be True or False, got 'no'"):
+        planner.query_many(PAIRS, progress="no")
+    with pytest.raises(InvalidTypeError, match="progress must be True or False, got None"):
+        plan_many([], progress=None)
     with pytest.raises(InvalidValueError, match=r"pairs\[1\] start .* outside"):
         planner.query_many([PAIRS[0], [(40.0, 0.0), (1.0, 1.0)]], client=client)
     with pytest.raises(InvalidValueError, match="no Dask scheduler answered there"):
@@ -249,8 +258,16 @@ def test_bad_batch_options_are_clear_errors_before_any_work(one_peak, client):
         plan_many([{"surface": one_peak.surface, "start": (0, 0)}])
     with pytest.raises(InvalidValueError, match=r"tasks\[0\] has 'sample', which is not a parameter of plan"):
         plan_many([dict(good, sample=3)])
-    with pytest.raises(InvalidTypeError, match="tasks must be a sequence of dicts"):
-        plan_many(good)
+    for wrong in (good, None, 5, "tasks"):
+        with pytest.raises(InvalidTypeError, match="tasks must be a sequence of dicts"):
+            plan_many(wrong)
+    with pytest.raises(InvalidValueError, match=r"tasks\[1\] goal must be finite"):
+        plan_many([good, dict(good, goal=(1.0, float("nan")))])
+    with pytest.raises(InvalidValueError, match=r"tasks\[0\] gives 'progress'"):
+        plan_many([dict(good, progress=True)])
+    shared = np.random.default_rng(4)
+    with pytest.raises(InvalidValueError, match=r"tasks\[2\] and tasks\[0\] share one numpy random generator"):
+        plan_many([dict(good, rng=shared), dict(good, rng=5), dict(good, rng=shared)])
     assert plan_many([]) == [] and planner.query_many([], client=client) == []
 
 
@@ -364,3 +381,78 @@ def test_a_long_build_shows_its_stages_on_a_terminal_and_nothing_when_told_not_t
     assert quiet.text == ""
     with pytest.raises(InvalidTypeError, match="progress must be True or False, got 'yes'"):
         one_peak.planner(graph="knn", samples=100, rng=0, progress="yes")
+
+
+def _lambda_surface_planner():
+    surface = rmdijkstra.FunctionSurface(lambda x, y: np.sin(x) * np.cos(y),
+                                         lambda x, y: (np.cos(x) * np.cos(y), -np.sin(x) * np.sin(y)))
+    return rmdijkstra.Planner(surface, bounds=(0, 3, 0, 2), graph="knn", samples=400, rng=0)
+
+
+def test_a_surface_and_a_rule_defined_by_lambdas_go_to_a_pool_and_a_cluster(client):
+    """cloudpickle (which Dask brings) sends what pickle cannot; the results keep their surface, as serial ones do."""
+    planner = _lambda_surface_planner()
+    pairs = [((0.2, 0.2), (2.8, 1.8)), ((2.5, 0.1), (0.1, 1.9)), ((1.0, 1.0), (2.0, 0.5))]
+    serial = [planner.query(*pair) for pair in pairs]
+    for results in (planner.query_many(pairs, jobs=2), planner.query_many(pairs, client=client)):
+        for a, b in zip(serial, results):
+            same(a, b)
+            assert b.surface is planner.surface
+    rule = dict(surface=planner.surface, start=(0.2, 0.2), goal=(2.8, 1.8), bounds=(0, 3, 0, 2), graph="knn",
+                samples=300, rng=1, obstacles=lambda x, y: (x - 1.5) ** 2 + (y - 1.0) ** 2 < 0.09)
+    tasks = [rule, dict(rule, rng=2)]
+    serial = [rmdijkstra.plan(**task) for task in tasks]
+    for results in (plan_many(tasks, jobs=2), plan_many(tasks, client=client)):
+        for a, b in zip(serial, results):
+            same(a, b)
+            assert b.surface is not None and b.to_dict()["statistics"] == a.to_dict()["statistics"]
+
+
+def test_a_batchs_error_pickles_with_its_index_and_results(client):
+    import pickle
+
+    with pytest.raises(NoPathError) as caught:
+        walled().query_many(ACROSS)
+    copy = pickle.loads(pickle.dumps(caught.value))
+    assert type(copy) is NoPathError and copy.index == 1 and copy.results[1] is copy
+    assert copy.start == (1.0, 1.0) and copy.goal == (9.0, 9.0) and copy.hint == caught.value.hint
+    assert str(copy) == str(caught.value)
+
+
+def _dies_at_the_third(shared, item):
+    import os
+
+    if item == 3:
+        os._exit(1)  # the worker process dies under its chunk
+    return item * shared
+
+
+def test_a_worker_that_dies_fails_its_own_chunk_and_the_rest_is_kept(monkeypatch):
+    monkeypatch.setattr(batch_module, "CHUNKS_PER_WORKER", 4)  # 16 items: chunks of 2
+    items = list(range(16))
+    outcome = batch_module.run_batch(_dies_at_the_third, items, shared=10, jobs=2, errors="return", progress=False)
+    lost = [index for index, value in enumerate(outcome) if isinstance(value, rmdijkstra.RMDijkstraError)]
+    assert lost == [2, 3] and "worker process running it failed" in str(outcome[3])  # its chunk, and only it
+    assert [outcome[index] for index in items if index not in lost] == [10 * i for i in items if i not in lost]
+    with pytest.raises(rmdijkstra.RMDijkstraError, match=r"task 2 of 16; 1 other run\(s\) failed too") as caught:
+        batch_module.run_batch(_dies_at_the_third, items, shared=10, jobs=2, progress=False)
+    assert caught.value.index == 2 and caught.value.results[15] == 150
+
+
+def test_a_cluster_without_workers_is_a_clear_error(monkeypatch):
+    scheduler = distributed.LocalCluster(n_workers=0, dashboard_address=":0", silence_logs=logging.ERROR)
+    monkeypatch.setattr(batch_module, "_WORKER_WAIT_SECONDS", 0.5)
+    try:
+        with pytest.raises(InvalidValueError, match=r"scheduler: the Dask cluster at .* has no workers .* dask worker"):
+            from rmdijkstra.reproduce import _run_all, tasks
+
+            _run_all(tasks(["one-peak"], 1, (100,))[:2], 1, False, scheduler.scheduler_address)
+    finally:
+        scheduler.close()
+
+
+def test_pairs_may_come_from_a_generator(one_peak):
+    planner = one_peak.planner(graph="knn", samples=300, rng=0)
+    from_generator = planner.query_many(((start, goal) for start, goal in PAIRS[:3]))
+    for a, b in zip(planner.query_many(PAIRS[:3]), from_generator):
+        same(a, b)

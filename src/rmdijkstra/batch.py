@@ -4,62 +4,68 @@ One engine runs every batch of the package (:meth:`Planner.query_many
 <rmdijkstra.Planner.query_many>`, :func:`plan_many`, :func:`rmdijkstra.reproduce.reproduce`):
 ``function(shared, item)`` for every item, in order. What the items share
 (a :class:`~rmdijkstra.Planner`, the surfaces of a list of plans) is sent to
-each worker once, and every item carries only its own arguments:
+each worker once, and the items travel in chunks, each with its own arguments only:
 
 * ``jobs=1``: in this process, one after another;
 * ``jobs=N``: a local pool of N processes (:class:`concurrent.futures.ProcessPoolExecutor`),
-  each handed the shared object once, when it starts;
+  each handed the shared object once, when it starts (its BLAS on one thread);
 * ``client=``: a :class:`dask.distributed.Client`, or a scheduler's address, where the
-  shared object is scattered to every worker (``broadcast=True``) and the items are mapped over it.
+  shared object is scattered to every worker (``broadcast=True``) and the chunks are mapped over it.
+  (Dask's nanny starts its workers with one BLAS thread each; nothing here changes a worker's settings.)
 
-Every run computes the same floats wherever it runs (the workers run BLAS on
-one thread, as :func:`threadpoolctl.threadpool_limits` sets, and no result
-depends on what a worker ran before), so a batch's results equal a serial
-run's, float for float. A failed item does not stop the others: with
-``errors="return"`` its exception stands in its place; with ``errors="raise"``
-the first failure is raised once every item has run, naming its index, with
-every result, failures included, in its ``results``.
+Everything sent goes by cloudpickle where it is installed (Dask brings it), so
+a surface or an obstacle rule defined by a lambda goes too. No result depends
+on where it ran or on what ran before it there, so a batch's results equal a
+serial run's, float for float. A failed item does not stop the others, nor
+does a worker that dies (its items fail, the rest are kept): with
+``errors="return"`` an exception stands in a failed item's place; with
+``errors="raise"`` the first is raised once every item has run, naming its
+index, with every result, failures included, in its ``results``.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import pickle
 import signal
 import threading
-from concurrent.futures import ProcessPoolExecutor
-from typing import Any, Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Any, Callable, Iterable
 
-from ._validation import as_positive_int, choice, shown
+from ._validation import _short, as_flag, as_positive_int, choice, shown
 from .errors import InvalidTypeError, InvalidValueError, MissingExtraError, RMDijkstraError
+from .results import cloudpickled
 
-__all__ = ["run_batch", "connect", "dask_client_class", "start_worker", "end_workers", "ERRORS", "CHUNKS_PER_WORKER"]
+__all__ = ["run_batch", "connect", "ERRORS", "CHUNKS_PER_WORKER"]
 
 #: What a failed item does: raise once every item has run, or stand in its place.
 ERRORS = ("raise", "return")
 
-#: Items are sent to a local pool in chunks, about this many per worker: few enough that each chunk's
+#: Items travel in chunks, about this many per worker (or Dask worker thread): few enough that a chunk's
 #: round trip is small beside its work, many enough that the bar moves and the workers finish together.
 CHUNKS_PER_WORKER = 8
 
 _DASK_EXTRA = "dask"
-# How long a scheduler named by its address has to answer.
+# How long a scheduler named by its address has to answer, and a cluster without workers to get one.
 _CONNECT_TIMEOUT = "10s"
+_WORKER_WAIT_SECONDS = 10
 
 
-def run_batch(function: Callable[[Any, Any], Any], items: Sequence, *, shared: Any = None, client=None,
+def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: Any = None, client=None,
               jobs: int = 1, errors: str = "raise", progress: bool = True, what: str = "task",
-              describe: Callable[[int, BaseException], None] | None = None,
-              pack: Callable[[Any, Any], Any] | None = None, unpack: Callable[[Any, Any], Any] | None = None) -> list:
-    """``function(shared, item)`` for every item, in order; in this process, a local pool, or on Dask.
+              describe: Callable[[int, BaseException, int], None] | None = None,
+              pack: Callable[[Any, Any], Any] | None = None, unpack: Callable[[Any, Any], Any] | None = None,
+              client_name: str = "client") -> list:
+    """``function(shared, item)`` for every item, in order: in this process, a local pool, or on Dask.
 
     Parameters
     ----------
     function : callable
-        ``function(shared, item) -> result``, defined at a module's top level (the workers import it by name).
-    items : sequence
-        One argument per run; each is pickled on its own.
+        ``function(shared, item) -> result``, defined at a module's top level (workers import it by name).
+    items : iterable
+        One argument per run.
     shared : object, optional
-        What every run needs (a Planner): pickled once, and sent once to each worker.
+        What every run needs (a Planner): sent once to each worker.
     client : dask.distributed.Client or str, optional
         Run on this Dask cluster; a string is a scheduler's address (``"tcp://10.0.0.5:8786"``), connected
         to for this batch and closed after it. Needs ``pip install "rmdijkstra[dask]"``.
@@ -73,12 +79,14 @@ def run_batch(function: Callable[[Any, Any], Any], items: Sequence, *, shared: A
     what : str
         What an item is, for the bar and the raised error's message ("pair", "task").
     describe : callable, optional
-        ``describe(index, error)`` rewords a failure before it is raised (adds the index its own way);
-        by default an rmdijkstra error's message gains "<what> <index> of <n>".
+        ``describe(index, error, failures)`` rewords the raised failure (adds the index its own way); by
+        default an rmdijkstra error's message gains "<what> <index> of <n>".
     pack, unpack : callable, optional
         ``pack(shared, result)`` on a worker before a result is sent back, ``unpack(shared, packed)`` here
         once it arrives: what a result holds of the shared object (a planner's samples) need not travel.
         ``unpack(shared, pack(shared, r))`` must equal ``r``; neither runs in this process's own runs.
+    client_name : str
+        The parameter the caller calls ``client`` ("scheduler" for the reproduction), for messages.
 
     Returns
     -------
@@ -88,7 +96,8 @@ def run_batch(function: Callable[[Any, Any], Any], items: Sequence, *, shared: A
     Raises
     ------
     InvalidValueError, InvalidTypeError
-        A bad ``jobs``, ``errors`` or ``client``, or both ``client`` and ``jobs`` > 1.
+        Before any run: a bad ``jobs``, ``errors``, ``progress`` or ``client``, both ``client`` and
+        ``jobs`` > 1, a cluster without workers, or what cannot be sent to another process.
     MissingExtraError
         ``client`` given without Dask installed.
     Exception
@@ -96,51 +105,54 @@ def run_batch(function: Callable[[Any, Any], Any], items: Sequence, *, shared: A
     """
     choice(errors, "errors", ERRORS)
     jobs = as_positive_int(jobs, "jobs")
-    if client is not None and jobs != 1:
-        raise InvalidValueError(f"give {shown('client')} (a Dask cluster) or {shown('jobs')} (a local pool), not both: "
-                                f"got {shown('jobs')}={jobs}")
+    progress = as_flag(progress, "progress")
+    if client is not None:
+        if jobs != 1:
+            raise InvalidValueError(f"give {shown(client_name)} (a Dask cluster) or {shown('jobs')} (a local pool), "
+                                    f"not both: got {shown('jobs')}={jobs}")
+        if not isinstance(client, str) and not isinstance(client, dask_client_class(client_name)):
+            raise InvalidTypeError(f"{shown(client_name)} must be a dask.distributed.Client or a scheduler's "
+                                   f"address, got {_short(client)}")
     items = list(items)
     if not items:
         return []
-    bar = _bar(len(items), what, progress)
     work = _Work(function, pack)
-    try:
+    with _bar(len(items), what, progress) as bar:
         if client is None and (jobs == 1 or len(items) == 1):
             outcomes = [_outcome(function, shared, item, bar) for item in items]
         else:
-            chunks = _on_dask(work, items, shared, client, bar) if client is not None \
+            remote = _on_dask(work, items, shared, client, client_name, bar) if client is not None \
                 else _on_pool(work, items, shared, jobs, bar)
-            outcomes = [(ok, unpack(shared, value) if ok and unpack is not None else value) for ok, value in chunks]
-    finally:
-        bar.close()
-    results = [outcome for _, outcome in outcomes]
+            outcomes = [(ok, unpack(shared, value) if ok and unpack is not None else value) for ok, value in remote]
+    results = [value for _, value in outcomes]
     failed = [index for index, (ok, _) in enumerate(outcomes) if not ok]
     if failed and errors == "raise":
         index = failed[0]
         error = results[index]
         if describe is not None:
-            describe(index, error)
+            describe(index, error, len(failed))
         else:
-            _name_index(error, f"{what} {index} of {len(items)}", len(failed))
+            name_index(error, f"{what} {index} of {len(items)}", len(failed))
         error.index, error.results = index, results
         raise error
     return results
 
 
 def _bar(total: int, what: str, progress: bool):
+    """A tqdm bar of ``total`` items; on a terminal only (``disable=None``), not at all without ``progress``."""
     from tqdm import tqdm
 
-    # disable=None: a bar on a terminal, none when stderr is a file or a pipe.
     return tqdm(total=total, desc=f"{what}s", unit=what, disable=None if progress else True, leave=False)
 
 
-def _name_index(error: BaseException, where: str, failures: int) -> None:
-    """Put ``where`` (the item's index) into an rmdijkstra error's message; a note on any other."""
+def name_index(error: BaseException, where: str, failures: int) -> None:
+    """Put ``where`` (the item's index) into an rmdijkstra error's message, and how many others failed;
+    a note on any other error (Python 3.11 on), whose message stays its own."""
     others = f"; {failures - 1} other run(s) failed too" if failures > 1 else ""
     tail = f"{where}{others} (every run's result is in the error's .results)"
     if isinstance(error, RMDijkstraError) and len(error.args) == 1 and isinstance(error.args[0], str):
         error.args = (f"{error.args[0]}; {tail}",)
-    elif hasattr(error, "add_note"):  # (Python 3.11 on) someone else's error keeps its message, with a note
+    elif hasattr(error, "add_note"):
         error.add_note(tail)
 
 
@@ -155,41 +167,46 @@ def _outcome(function, shared, item, bar=None) -> tuple[bool, Any]:
     return outcome
 
 
-# --- a local pool of processes ------------------------------------------------------------------------------
+# --- what travels -----------------------------------------------------------------------------------------
 
-_WORKER_SHARED: Any = None
-
-
-def _dumps(shared) -> bytes:
-    """The shared object pickled once for every worker: by cloudpickle where installed (Dask brings it; it
-    pickles a surface defined by a lambda), else by pickle."""
-    try:
-        import cloudpickle as pickler
-    except ImportError:
-        pickler = pickle
-    try:
-        return pickler.dumps(shared, protocol=pickle.HIGHEST_PROTOCOL)
-    except Exception as error:  # noqa: BLE001 - what cannot be pickled cannot go to another process
-        raise InvalidValueError(f"what the runs share ({type(shared).__name__}) cannot be sent to worker "
-                                f"processes: {type(error).__name__}: {error}; run with {shown('jobs')}=1, or define "
-                                "the surface's functions at a module's top level") from None
+def _dumps(value) -> bytes:
+    """``value`` pickled to send: by cloudpickle where installed (a lambda surface goes too), else by pickle."""
+    if importlib.util.find_spec("cloudpickle") is None:
+        return pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
+    return cloudpickled(value)
 
 
-def start_worker(shared: bytes | None = None) -> None:
-    """In a worker process: hold the shared object, let SIGTERM end it, and run BLAS on one thread.
+class Shipped:
+    """A value pickled once, here, to be sent to other processes (as a pool's argument, or scattered by Dask).
 
-    Several workers' BLAS threads on a few cores would only contend, and one thread makes each result the
-    same float as in a serial run.
+    Pickling it sends the bytes made when it was made; unpickling it there gives a Shipped whose
+    :attr:`value` is the value. Where the value cannot be pickled, making it is the error, before any run.
+
+    Parameters
+    ----------
+    value : object
+    what : str
+        What the value is, for the error ("the planner", "tasks 8 to 15").
     """
-    from threadpoolctl import threadpool_limits
 
-    global _WORKER_SHARED
-    if hasattr(signal, "SIGTERM"):
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)  # whatever handler a fork inherited
-    # A fork inherits the command line's hook that holds threads' exceptions for its own process: here they print.
-    threading.excepthook = threading.__excepthook__
-    threadpool_limits(limits=1, user_api="blas")
-    _WORKER_SHARED = None if shared is None else pickle.loads(shared)
+    def __init__(self, value, what: str) -> None:
+        self.value = value
+        try:
+            self._bytes = _dumps(value)
+        except Exception as error:  # noqa: BLE001 - whatever cannot be pickled cannot go to another process
+            raise InvalidValueError(f"{what} ({type(value).__name__}) cannot be sent to worker processes: "
+                                    f"{type(error).__name__}: {error}; run with {shown('jobs')}=1, or define the "
+                                    "surface's and the rules' functions at a module's top level") from None
+
+    def __reduce__(self):
+        return _landed, (self._bytes,)
+
+
+def _landed(data: bytes) -> Shipped:
+    """A Shipped unpickled in the process it was sent to."""
+    shipped = Shipped.__new__(Shipped)
+    shipped.value, shipped._bytes = pickle.loads(data), data
+    return shipped
 
 
 class _Work:
@@ -198,36 +215,69 @@ class _Work:
     def __init__(self, function, pack=None) -> None:
         self.function, self.pack = function, pack
 
-    def run(self, shared, chunk: list) -> list[tuple[bool, Any]]:
+    def run(self, shared, chunk: list) -> Shipped:
         outcomes = []
         for item in chunk:
             ok, value = _outcome(self.function, shared, item)
             if ok and self.pack is not None:
                 value = self.pack(shared, value)
-            outcomes.append(_sendable((ok, value)))
-        return outcomes
-
-
-def _chunks(items: list, workers: int) -> list[list]:
-    """The items in order, in about :data:`CHUNKS_PER_WORKER` chunks per worker."""
-    size = max(1, -(-len(items) // (workers * CHUNKS_PER_WORKER)))
-    return [items[start:start + size] for start in range(0, len(items), size)]
-
-
-def _run_chunk(work: _Work, chunk: list) -> list[tuple[bool, Any]]:
-    return work.run(_WORKER_SHARED, chunk)
+            outcomes.append((ok, value))
+        try:
+            return Shipped(outcomes, "the results")
+        except InvalidValueError:  # one of them does not pickle (a user's own exception): each on its own
+            return Shipped([_sendable(outcome) for outcome in outcomes], "the results")
 
 
 def _sendable(outcome: tuple[bool, Any]) -> tuple[bool, Any]:
-    """The outcome, or for an exception that does not pickle back, an RMDijkstraError that says what it was."""
-    ok, value = outcome
-    if ok:
-        return outcome
+    """The outcome, or for one that does not pickle, an RMDijkstraError that says what it was."""
     try:
-        pickle.loads(pickle.dumps(value))
-    except Exception:  # noqa: BLE001 - any exception at all must reach the caller
-        return False, RMDijkstraError(f"{type(value).__name__}: {value}")
+        _dumps(outcome)
+    except Exception:  # noqa: BLE001 - whatever it was, the caller must hear of it
+        ok, value = outcome
+        return False, RMDijkstraError(f"the run's {'result' if ok else 'error'} could not be sent back: "
+                                      f"{type(value).__name__}: {_short(value)}")
     return outcome
+
+
+def _chunks(items: list, workers: int) -> list[tuple[int, list]]:
+    """(first index, items) of about :data:`CHUNKS_PER_WORKER` chunks per worker, in order."""
+    size = max(1, -(-len(items) // (workers * CHUNKS_PER_WORKER)))
+    return [(start, items[start:start + size]) for start in range(0, len(items), size)]
+
+
+def _shipped_chunks(chunks: list[tuple[int, list]]) -> list[Shipped]:
+    return [Shipped(chunk, f"items {start} to {start + len(chunk) - 1}") for start, chunk in chunks]
+
+
+def _lost(chunk_size: int, error: BaseException, where: str) -> list[tuple[bool, Any]]:
+    """The outcomes of a chunk whose worker failed under it (it died, or the cluster lost it)."""
+    lost = RMDijkstraError(f"the {where} running it failed ({type(error).__name__}: {error}); the other "
+                           "chunks' results are kept")
+    return [(False, lost)] * chunk_size
+
+
+# --- a local pool of processes ------------------------------------------------------------------------------
+
+_WORKER_SHARED: Any = None
+
+
+def _start_worker(shared: Shipped | None = None) -> None:
+    """In a pool's worker process: hold the shared object, let SIGTERM end it, and run BLAS on one thread
+    (several workers' BLAS threads on a few cores would only contend)."""
+    from threadpoolctl import threadpool_limits
+
+    global _WORKER_SHARED
+    if hasattr(signal, "SIGTERM"):
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)  # whatever handler a fork inherited
+    # A fork inherits the command line's hook that holds threads' exceptions for its own process: here they print.
+    threading.excepthook = threading.__excepthook__
+    threadpool_limits(limits=1, user_api="blas")
+    _WORKER_SHARED = None if shared is None else shared.value
+
+
+def _run_chunk(work: _Work, chunk: Shipped) -> Shipped:
+    """A pool worker's task: one chunk, against the shared object it was started with."""
+    return work.run(_WORKER_SHARED, chunk.value)
 
 
 def end_workers(pool: ProcessPoolExecutor) -> None:
@@ -240,21 +290,49 @@ def end_workers(pool: ProcessPoolExecutor) -> None:
 
 
 def _on_pool(work: _Work, items: list, shared, jobs: int, bar) -> list[tuple[bool, Any]]:
+    """Every item's outcome, run on a new pool of ``jobs`` processes (ended with the batch).
+
+    A worker that dies breaks the whole pool, and every chunk not finished by then with it: those chunks
+    run again, one at a time on a pool of one, so that only a chunk that kills its worker again is lost.
+    """
     chunks = _chunks(items, jobs)
-    initargs = (None if shared is None else _dumps(shared),)
-    pool = ProcessPoolExecutor(max_workers=min(jobs, len(chunks)), initializer=start_worker, initargs=initargs)
-    outcomes = []
+    sent = _shipped_chunks(chunks)  # everything pickled before any process starts
+    start = None if shared is None else Shipped(shared, "what the runs share")
+
+    def new_pool(workers: int) -> ProcessPoolExecutor:
+        return ProcessPoolExecutor(max_workers=workers, initializer=_start_worker, initargs=(start,))
+
+    done: list = [None] * len(chunks)
+    broken: list[int] = []
+    pool = new_pool(min(jobs, len(chunks)))
     try:
-        for done in pool.map(_run_chunk, [work] * len(chunks), chunks):  # keeps the items' order
-            outcomes.extend(done)
-            bar.update(len(done))
+        pending = {pool.submit(_run_chunk, work, chunk): index for index, chunk in enumerate(sent)}
+        while pending:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for future in finished:
+                index = pending.pop(future)
+                try:
+                    done[index] = future.result().value
+                    bar.update(len(done[index]))
+                except Exception:  # noqa: BLE001 - the pool broke (a worker died) under this chunk or beside it
+                    broken.append(index)
+        fresh = not broken  # a broken pool runs nothing more
+        for index in sorted(broken):
+            if not fresh:
+                pool.shutdown(wait=True)
+                pool, fresh = new_pool(1), True
+            try:
+                done[index] = pool.submit(_run_chunk, work, sent[index]).result().value
+            except Exception as error:  # noqa: BLE001 - it killed its worker again: its items fail, alone
+                done[index], fresh = _lost(len(chunks[index][1]), error, "worker process"), False
+            bar.update(len(done[index]))
     except BaseException:
-        # Interrupted or failed: the workers are this batch's own, so end them too. Leaving them to finish in
-        # the background let the interpreter's exit hook write to a closed pipe, after the one-line message.
+        # Interrupted: the workers are this batch's own, so end them too. Leaving them to finish in the
+        # background let the interpreter's exit hook write to a closed pipe, after the one-line message.
         end_workers(pool)
         raise
     pool.shutdown()
-    return outcomes
+    return [outcome for chunk in done for outcome in chunk]
 
 
 # --- a Dask cluster -----------------------------------------------------------------------------------------
@@ -268,32 +346,27 @@ def _distributed(name: str = "client"):
     return distributed
 
 
-_BLAS_ON_ONE_THREAD = False
-
-
-def _dask_run(work: _Work, shared, chunk: list) -> list[tuple[bool, Any]]:
-    """One chunk on a Dask worker, whose BLAS runs on one thread from its first chunk on, as a local pool's
-    worker's does. (Dask's nanny starts its workers so already, with OMP_NUM_THREADS=1; this holds for
-    workers started otherwise too, and costs a few milliseconds once, not once per chunk.)"""
-    global _BLAS_ON_ONE_THREAD
-    if not _BLAS_ON_ONE_THREAD:
-        from threadpoolctl import threadpool_limits
-
-        threadpool_limits(limits=1, user_api="blas")
-        _BLAS_ON_ONE_THREAD = True
-    return work.run(shared, chunk)
-
-
 def dask_client_class(name: str = "client") -> type:
     """:class:`dask.distributed.Client`, or the :class:`MissingExtraError` that names the extra (and ``name``)."""
     return _distributed(name).Client
 
 
 def connect(address: str, name: str = "client"):
-    """A :class:`dask.distributed.Client` of the scheduler at ``address``; the caller closes it.
+    """The :class:`dask.distributed.Client` of the scheduler at ``address``; the caller closes it.
 
-    Raises :class:`MissingExtraError` without Dask, and an :class:`InvalidValueError` naming ``name`` where
-    no scheduler answers at ``address``.
+    Parameters
+    ----------
+    address : str
+        ``"tcp://host:port"``, as ``dask scheduler`` prints it.
+    name : str
+        The caller's name for the address ("client", "scheduler"), for messages.
+
+    Raises
+    ------
+    MissingExtraError
+        Without Dask.
+    InvalidValueError
+        A malformed address, or one where no scheduler answers within :data:`_CONNECT_TIMEOUT`.
     """
     distributed = _distributed(name)
     try:
@@ -306,26 +379,48 @@ def connect(address: str, name: str = "client"):
                                 f"{_CONNECT_TIMEOUT} ({type(error).__name__}: {error})") from None
 
 
-def _on_dask(work: _Work, items: list, shared, client, bar) -> list[tuple[bool, Any]]:
-    distributed = _distributed("client")
+def _dask_run(work: _Work, shared: Shipped | None, chunk: Shipped) -> Shipped:
+    """A Dask task: one chunk, against the shared object scattered to the worker."""
+    return work.run(None if shared is None else shared.value, chunk.value)
+
+
+def _threads(client, name: str) -> int:
+    """The cluster's worker threads, once it has a worker (waiting a little for one to join)."""
+    workers = client.scheduler_info()["workers"]
+    if not workers:
+        try:
+            client.wait_for_workers(1, timeout=_WORKER_WAIT_SECONDS)
+        except TimeoutError:
+            raise InvalidValueError(f"{shown(name)}: the Dask cluster at {client.scheduler.address} has no workers "
+                                    f"(waited {_WORKER_WAIT_SECONDS} s); start some with: dask worker "
+                                    f"{client.scheduler.address}") from None
+        workers = client.scheduler_info()["workers"]
+    return max(1, sum(worker.get("nthreads", 1) for worker in workers.values()))
+
+
+def _on_dask(work: _Work, items: list, shared, client, name: str, bar) -> list[tuple[bool, Any]]:
+    """Every item's outcome, run on the Dask cluster of ``client`` (a Client, or an address connected to here)."""
+    distributed = _distributed(name)
     own = isinstance(client, str)
     if own:
-        client = connect(client)
-    elif not isinstance(client, distributed.Client):
-        raise InvalidTypeError(f"{shown('client')} must be a dask.distributed.Client or a scheduler's address, "
-                               f"got {type(client).__name__}")
+        client = connect(client, name)
     try:
-        remote = client.scatter(shared, broadcast=True, hash=False) if shared is not None else None
-        threads = max(1, sum(worker.get("nthreads", 1) for worker in client.scheduler_info()["workers"].values()))
-        chunks = _chunks(items, threads)
+        chunks = _chunks(items, _threads(client, name))
+        sent = _shipped_chunks(chunks)
+        remote = client.scatter(Shipped(shared, "what the runs share"), broadcast=True, hash=False) \
+            if shared is not None else None
         # pure=False: every chunk is a task of its own, even where two are equal.
-        futures = client.map(_dask_run, [work] * len(chunks), [remote] * len(chunks), chunks, pure=False)
+        futures = client.map(_dask_run, [work] * len(sent), [remote] * len(sent), sent, pure=False)
         position = {future.key: index for index, future in enumerate(futures)}
         done: list = [None] * len(chunks)
         try:
             for future in distributed.as_completed(futures):
-                done[position[future.key]] = future.result()
-                bar.update(len(done[position[future.key]]))
+                index = position[future.key]
+                try:
+                    done[index] = future.result().value
+                except Exception as error:  # noqa: BLE001 - the cluster lost the chunk (a worker died): it fails
+                    done[index] = _lost(len(chunks[index][1]), error, "Dask task")
+                bar.update(len(done[index]))
         except BaseException:
             client.cancel(futures)
             raise

@@ -60,7 +60,7 @@ class SurfaceError(RMDijkstraError, ValueError):
         self.point = point
 
     def __reduce__(self):  # back from a worker process with its point (and any index a batch gave it)
-        return _rebuilt, (type(self), self.args, self.__dict__)
+        return _rebuilt, (type(self), self.args), self.__dict__
 
 
 class MissingExtraError(RMDijkstraError, ImportError):
@@ -96,14 +96,14 @@ class NoPathError(RMDijkstraError):
         super().__init__(message)
 
     def __reduce__(self):  # back from a worker process: its message as it is now, and its attributes
-        return _rebuilt, (type(self), self.args, self.__dict__)
+        # The attributes as the state, set once the error exists: a batch's .results holds the error itself.
+        return _rebuilt, (type(self), self.args), self.__dict__
 
 
-def _rebuilt(cls, args, attributes):
+def _rebuilt(cls, args):
     """An error unpickled without calling its ``__init__`` (whose parameters are not its ``args``)."""
     error = Exception.__new__(cls)
     error.args = args
-    error.__dict__.update(attributes)
     return error
 
 

@@ -25,7 +25,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ._threads import HoldsLock
-from ._validation import as_bounds, as_count, as_flag, as_point, as_points, check_inside, choice, count_word, shown
+from ._validation import (_short, as_bounds, as_count, as_flag, as_point, as_points, check_inside, choice, count_word,
+                          shown)
 from .budget import (
     BYTES_PER_CACHED_EDGE,
     BYTES_PER_EDGE,
@@ -36,7 +37,7 @@ from .budget import (
 )
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
 from ._progress import StageBars
-from .batch import _name_index, run_batch
+from .batch import name_index, run_batch
 from .errors import InvalidTypeError, InvalidValueError, NoPathError, warning_level
 from .geodesic.boundary import has_pinches, passage_resolution, resolving_lattice
 from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic, warn_unconverged
@@ -770,25 +771,38 @@ class Planner(HoldsLock):
         -------
         list of PlanResult (None for a disconnected pair with ``on_no_path="none"``; the exception for a
         failed one with ``errors="return"``)
+
+        Raises
+        ------
+        InvalidValueError, InvalidTypeError
+            Before any query: a bad pair (naming its index), or a bad ``client``, ``jobs``, ``errors`` or
+            ``progress``; a Dask cluster without workers; a planner that cannot be sent to other processes.
+        MissingExtraError
+            ``client`` given without Dask installed.
+        NoPathError, SurfaceError, ...
+            With ``errors="raise"``, the first failed query's own error, once every query has run.
         """
         choice(on_no_path, "on_no_path", ("raise", "none"))
+        if not isinstance(pairs, (np.ndarray, list, tuple)) and hasattr(pairs, "__iter__"):
+            pairs = list(pairs)  # a generator of pairs
         try:
             array = np.asarray(pairs, dtype=float)
         except (TypeError, ValueError):
             raise InvalidValueError(f"pairs must be a (q, 2, 2) array of (start, goal) points, got {pairs!r:.80}") from None
         if array.size == 0 and array.ndim <= 1:
-            return []
+            array = np.empty((0, 2, 2))
         if array.ndim != 3 or array.shape[1:] != (2, 2):
             raise InvalidValueError(f"pairs must be a (q, 2, 2) array of (start, goal) points, got shape {array.shape}")
         checked = [(self._query_point(s, f"pairs[{i}] start"), self._query_point(g, f"pairs[{i}] goal"), on_no_path)
                    for i, (s, g) in enumerate(array)]
 
-        def describe(index: int, error: BaseException) -> None:
+        def describe(index: int, error: BaseException, failures: int) -> None:
             if isinstance(error, NoPathError):
-                error.args = (f"{error.args[0]}; pair {index} of {len(checked)} (pass on_no_path='none' to get "
-                              "None for it, or errors='return'; every pair's result is in the error's .results)",)
+                others = f"; {failures - 1} other pair(s) failed too" if failures > 1 else ""
+                error.args = (f"{error.args[0]}; pair {index} of {len(checked)}{others} (pass on_no_path='none' to "
+                              "get None for it, or errors='return'; every pair's result is in the error's .results)",)
             else:
-                _name_index(error, f"pair {index} of {len(checked)}", 1)
+                name_index(error, f"pair {index} of {len(checked)}", failures)
 
         return run_batch(_answer, checked, shared=self, client=client, jobs=jobs, errors=errors, progress=progress,
                          what="pair", describe=describe, pack=_packed, unpack=_unpacked)
@@ -1369,24 +1383,36 @@ def plan_many(tasks, *, client=None, jobs: int = 1, errors: str = "raise", progr
     """
     import inspect
 
-    if isinstance(tasks, Mapping) or isinstance(tasks, (str, bytes)):
+    if isinstance(tasks, (Mapping, str, bytes)) or not hasattr(tasks, "__iter__"):
         raise InvalidTypeError(f"{shown('tasks')} must be a sequence of dicts of plan()'s arguments, got "
-                               f"{type(tasks).__name__}")
+                               f"{_short(tasks)}")
     tasks = list(tasks)
-    known = set(inspect.signature(plan).parameters)
-    surfaces, slot, items = [], {}, []
+    known = set(inspect.signature(plan).parameters) - {"progress"}
+    surfaces, slot, items, generators = [], {}, [], {}
     for index, task in enumerate(tasks):
+        where = f"{shown('tasks')}[{index}]"
         if not isinstance(task, Mapping):
-            raise InvalidTypeError(f"{shown('tasks')}[{index}] must be a dict of plan()'s arguments, got "
-                                   f"{type(task).__name__}")
+            raise InvalidTypeError(f"{where} must be a dict of plan()'s arguments, got {type(task).__name__}")
         missing = [name for name in ("surface", "start", "goal") if name not in task]
         if missing:
-            raise InvalidValueError(f"{shown('tasks')}[{index}] has no {missing[0]!r}: every task gives surface, "
-                                    "start and goal")
+            raise InvalidValueError(f"{where} has no {missing[0]!r}: every task gives surface, start and goal")
+        if "progress" in task:
+            raise InvalidValueError(f"{where} gives 'progress': a batch shows one bar of its own "
+                                    f"(plan_many(progress=...)), and no task shows its stages")
         unknown = sorted(set(task) - known)
         if unknown:
-            raise InvalidValueError(f"{shown('tasks')}[{index}] has {unknown[0]!r}, which is not a parameter of "
-                                    f"plan(); valid: {', '.join(sorted(known))}")
+            raise InvalidValueError(f"{where} has {unknown[0]!r}, which is not a parameter of plan(); valid: "
+                                    f"{', '.join(sorted(known))}")
+        for name in ("start", "goal"):  # the points' own shape and values, before any run
+            as_point(task[name], f"tasks[{index}] {name}")
+        rng = task.get("rng")
+        if isinstance(rng, (np.random.Generator, np.random.RandomState)):
+            # Each worker would draw from its own copy: the runs would differ from a serial one.
+            if id(rng) in generators:
+                raise InvalidValueError(f"{where} and {shown('tasks')}[{generators[id(rng)]}] share one numpy "
+                                        "random generator, which every worker would copy (and a serial run "
+                                        "advance): give each task its own seed (rng=an int)")
+            generators[id(rng)] = index
         surface = task["surface"]
         if id(surface) not in slot:  # each distinct surface object once, however many tasks share it
             slot[id(surface)] = len(surfaces)

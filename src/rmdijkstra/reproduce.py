@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validation import _short, as_positive_int, choice, shown
+from ._validation import _short, as_flag, as_positive_int, choice, shown
 from .batch import connect, dask_client_class, run_batch
 from .errors import InvalidTypeError, InvalidValueError
 from .scenarios import SCENARIOS, scenario
@@ -111,7 +111,8 @@ def _run_one(_shared, task: Task) -> dict:
 
 def _run_all(todo: list[Task], jobs: int, progress: bool, scheduler=None) -> list[dict]:
     """Every task's record, in order: here, on ``jobs`` local processes, or on the Dask cluster ``scheduler``."""
-    return run_batch(_run_one, todo, client=scheduler, jobs=jobs, errors="raise", progress=progress, what="run")
+    return run_batch(_run_one, todo, client=scheduler, jobs=jobs, errors="raise", progress=progress, what="run",
+                     client_name="scheduler")
 
 
 def summarise(records: list[dict], truths: dict) -> dict:
@@ -371,6 +372,7 @@ def reproduce(
     # Every check comes before any work, so that bad input costs nothing and leaves nothing behind.
     seeds = (QUICK_SEEDS if quick else DEFAULT_SEEDS) if seeds is None else as_positive_int(seeds, "seeds")
     jobs = as_positive_int(jobs, "jobs")
+    progress = as_flag(progress, "progress")
     _check_scheduler(scheduler, jobs)
     scenarios = _scenario_names(scenarios)
     out, given = _output_folder(out)
