@@ -15,7 +15,8 @@ from rmdijkstra.costs import ChordCost, SurfaceLengthCost
 from rmdijkstra.limits import as_slope_limit
 from rmdijkstra.roadmap import build_roadmap, graphs
 from rmdijkstra.roadmap import roadmap as roadmap_module
-from rmdijkstra.roadmap.graphs import KNN_STAGE, knn_pairs, lattice_pairs, prm_k, radius_pairs, symmetric_graph
+from rmdijkstra.roadmap.graphs import (KNN_STAGE, knn_pairs, lattice_pairs, prm_k, radius_pairs, symmetric_graph,
+                                      symmetric_layout)
 from rmdijkstra.roadmap.roadmap import WEIGH_STAGE, Connections, weigh_pairs
 
 BOUNDS = (-1.0, 11.0, -1.0, 11.0)
@@ -279,6 +280,35 @@ def test_symmetric_graph_equals_the_reference_on_any_sorted_pairs(n, data):
     reverse = np.array(data.draw(st.lists(values, min_size=len(i), max_size=len(i))), float)
     for back in (None, reverse):
         assert_same_csr(symmetric_graph(n, i, j, weights, back), reference_symmetric_graph(n, i, j, weights, back))
+
+
+def test_symmetric_layout_is_for_sorted_pairs_only_and_makes_one_graph():
+    i, j = np.array([0, 0, 1], np.int32), np.array([1, 2, 2], np.int32)
+    assert symmetric_layout(3, j, i) is None and symmetric_layout(3, i[::-1], j[::-1]) is None
+    layout = symmetric_layout(3, i, j)
+    assert layout.indices.tolist() == [1, 2, 0, 2, 0, 1] and layout.upper.tolist() == [1, 1, 0, 1, 0, 0]
+    # 0 -> 1 weighs 1 and back 4; 0 -> 2 weighs 2, closed back; 1 -> 2 is closed, back weighs 6.
+    graph = layout.graph(np.array([1.0, 2.0, np.inf]), np.array([4.0, np.inf, 6.0]))
+    assert graph.indptr.tolist() == [0, 2, 3, 4] and graph.indices.tolist() == [1, 2, 0, 1]
+    assert graph.data.tolist() == [1.0, 2.0, 4.0, 6.0]
+    assert_same_csr(graph, reference_symmetric_graph(3, i, j, np.array([1.0, 2.0, np.inf]),
+                                                     np.array([4.0, np.inf, 6.0])))
+    with pytest.raises(RuntimeError, match="one graph only"):
+        layout.graph(np.ones(3))
+
+
+def test_a_weighing_that_fails_fails_the_build_beside_its_layout():
+    """The layout's thread is waited for and the weighing's error raised, as without it."""
+
+    class Failing:
+        def height(self, x, y):
+            return np.zeros(np.shape(x))
+
+        def gradient(self, x, y):
+            raise rmdijkstra.SurfaceError("no gradient here")
+
+    with pytest.raises(rmdijkstra.SurfaceError, match="no gradient here"):
+        build_roadmap(random_points(300, seed=19), "knn", SurfaceLengthCost(Failing(), 16), k=8)
 
 
 # ---------------------------------------------------------------- a query's copy of the roadmap

@@ -35,6 +35,8 @@ __all__ = [
     "lattice_pairs",
     "complete_pairs",
     "symmetric_graph",
+    "symmetric_layout",
+    "SymmetricLayout",
     "compressed_graph",
 ]
 
@@ -58,6 +60,8 @@ _MUTUAL_SLACK = 1e-9
 _WORD = 32
 # Pairs checked per chunk for symmetric_graph's sorted path, so the check's temporaries stay small.
 _CHECK_CHUNK = 1 << 20
+# Slots per chunk where a layout gathers the reverse weights (its temporaries: 8 MiB).
+_GATHER_CHUNK = 1 << 20
 # Which int32 half of a packed key holds its high word.
 _HIGH_HALF = 1 if sys.byteorder == "little" else 0
 
@@ -311,7 +315,8 @@ def symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray,
     stay in the order given.
 
     Edges as every ``*_pairs`` function returns them (``i < j``, sorted by
-    (i, j), checked in O(E)) are placed without sorting; any others are sorted.
+    (i, j), checked in O(E)) are placed without sorting (:func:`symmetric_layout`);
+    any others are sorted.
 
     Parameters
     ----------
@@ -323,8 +328,9 @@ def symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray,
         From ``j[e]`` to ``i[e]``, where it differs (a slope limit that climbs and descends differently).
     """
     backward = weights if reverse is None else reverse
-    if _sorted_pairs(i, j):
-        return _sorted_symmetric_graph(n, i, j, weights, backward)
+    layout = symmetric_layout(n, i, j)
+    if layout is not None:
+        return layout.graph(weights, reverse)
     rows, cols = np.concatenate([i, j]), np.concatenate([j, i])
     data = np.concatenate([weights, backward])
     passable = np.isfinite(data)
@@ -367,39 +373,93 @@ def _sorted_pairs(i: np.ndarray, j: np.ndarray) -> bool:
     return True
 
 
-def _sorted_symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray,
-                            backward: np.ndarray) -> sp.csr_array:
-    """:func:`symmetric_graph` of sorted pairs ``i < j`` (E,), placed without sorting.
+def symmetric_layout(n: int, i: np.ndarray, j: np.ndarray) -> SymmetricLayout | None:
+    """Where both directions of the edges ``i[e] - j[e]`` go in :func:`symmetric_graph`'s CSR, before any weight.
 
-    Row r holds first its entries r -> i (from the pairs (i, r), all i < r),
-    then r -> j (from the pairs (r, j), all j > r). The latter are the pairs
-    in the order given; the former are the pairs grouped by j, which scipy's
-    CSR -> CSC conversion (a stable counting sort, O(E)) yields with i
-    ascending. A mask of the slots of each kind then interleaves the two.
+    For sorted pairs only (``i < j``, strictly increasing (i, j), as every
+    ``*_pairs`` function returns them); None for any others. Row r holds
+    first its entries r -> i (from the pairs (i, r), all i < r), then r -> j
+    (from the pairs (r, j), all j > r): the latter are the pairs in the order
+    given, the former the pairs grouped by j, which scipy's CSR -> CSC
+    conversion (a stable counting sort, O(E)) yields with i ascending. It
+    needs no weight, so a roadmap lays it out while its edges are weighed.
+
+    Parameters
+    ----------
+    n : int
+    i, j : (E,) int
+
+    Returns
+    -------
+    SymmetricLayout or None
     """
-    up_rows, up_cols, up_data = _finite(weights, i, j)
-    down_cols, down_rows, down_data = _finite(backward, i, j)
-    above = np.bincount(up_rows, minlength=n)
-    below = np.bincount(down_rows, minlength=n)
-    by_col = np.zeros(n + 1, dtype=np.int64)  # the reverse entries grouped by their column, i
-    np.cumsum(above if down_cols is up_rows else np.bincount(down_cols, minlength=n), out=by_col[1:])
-    # The entries below the diagonal, row by row: the transpose of the pairs kept that way.
-    lower = compressed_graph(down_data, down_rows, by_col).tocsc()
+    if not _sorted_pairs(i, j):
+        return None
+    count = len(i)
+    above, below = np.bincount(i, minlength=n), np.bincount(j, minlength=n)  # entries right and left of the diagonal
     indptr = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(above + below, out=indptr[1:])
-    # Row r's slots: below[r] entries of the lower part, then above[r] of the upper.
-    upper_slot = np.repeat(np.tile(np.array([False, True]), n), np.column_stack([below, above]).reshape(-1))
-    indices = np.empty(int(indptr[-1]), dtype=np.int32 if n <= np.iinfo(np.int32).max else np.int64)
-    data = np.empty(int(indptr[-1]), dtype=np.result_type(weights, backward))
-    indices[upper_slot], data[upper_slot] = up_cols, up_data
-    np.logical_not(upper_slot, out=upper_slot)
-    indices[upper_slot], data[upper_slot] = lower.indices, lower.data
-    return compressed_graph(data, indices, indptr)
+    by_first = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(above, out=by_first[1:])
+    # The transpose of the pairs, row by row: the entries left of the diagonal, each with the pair it is.
+    position = np.arange(count, dtype=np.int32 if count <= np.iinfo(np.int32).max else np.int64)
+    lower = compressed_graph(position, j, by_first).tocsc()
+    # Row r's slots: below[r] entries left of the diagonal, then above[r] right of it.
+    upper = np.repeat(np.tile(np.array([False, True]), n), np.column_stack([below, above]).reshape(-1))
+    indices = np.empty(2 * count, dtype=np.int32 if n <= np.iinfo(np.int32).max else np.int64)
+    indices[upper] = j
+    indices[~upper] = lower.indices
+    return SymmetricLayout(indptr, indices, upper, lower.data)
 
 
-def _finite(values: np.ndarray, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
-    """``arrays`` and ``values`` (E,) where ``values`` is finite; uncopied where it is finite throughout."""
-    keep = np.isfinite(values)
-    if keep.all():
-        return (*arrays, values)
-    return (*(a[keep] for a in arrays), values[keep])
+class SymmetricLayout:
+    """The CSR of :func:`symmetric_graph` for sorted pairs, laid out (:func:`symmetric_layout`) but not yet weighed.
+
+    Its data array is allocated and touched as it is laid out (when that runs
+    beside the weighing, so do the page faults); :meth:`graph` fills it in,
+    once.
+
+    Attributes
+    ----------
+    indptr : (n + 1,) int64
+    indices : (2 E,) int
+        Each row's columns, ascending.
+    upper : (2 E,) bool
+        The slots of the entries i -> j (right of the diagonal), in the pairs' order.
+    pairs_below : (E,) int
+        The pair each slot left of the diagonal holds, in slot order.
+    """
+
+    def __init__(self, indptr: np.ndarray, indices: np.ndarray, upper: np.ndarray, pairs_below: np.ndarray) -> None:
+        self.indptr, self.indices, self.upper, self.pairs_below = indptr, indices, upper, pairs_below
+        self._data = np.empty(len(indices))
+        self._data.fill(0.0)
+
+    def graph(self, weights: np.ndarray, reverse: np.ndarray | None = None) -> sp.csr_array:
+        """:func:`symmetric_graph` of the pairs laid out, with these weights (E,) (and ``reverse`` (E,)); once only."""
+        if self._data is None:
+            raise RuntimeError("a SymmetricLayout makes one graph only")
+        backward = weights if reverse is None else reverse
+        data, self._data = self._data, None
+        if data.dtype != np.result_type(weights, backward):
+            data = np.empty(len(self.indices), dtype=np.result_type(weights, backward))
+        data[self.upper] = weights
+        taken = 0
+        for lo in range(0, len(data), _GATHER_CHUNK):  # the reverse weights gathered a chunk at a time, not all at once
+            below = ~self.upper[lo:lo + _GATHER_CHUNK]
+            count = int(np.count_nonzero(below))
+            data[lo:lo + _GATHER_CHUNK][below] = np.take(backward, self.pairs_below[taken:taken + count])
+            taken += count
+        return _without_infinite(data, self.indices, self.indptr)
+
+
+def _without_infinite(data: np.ndarray, indices: np.ndarray, indptr: np.ndarray) -> sp.csr_array:
+    """The CSR array of ``data``, ``indices`` (nnz,) and ``indptr`` (n + 1,) less its entries that are not finite."""
+    finite = np.isfinite(data)
+    if finite.all():
+        return compressed_graph(data, indices, indptr)
+    dropped = np.flatnonzero(~finite)
+    rows = np.searchsorted(indptr, dropped, side="right") - 1  # the row of each entry dropped
+    fewer = np.zeros(len(indptr), dtype=np.int64)
+    np.cumsum(np.bincount(rows, minlength=len(indptr) - 1), out=fewer[1:])
+    return compressed_graph(data[finite], indices[finite], indptr - fewer)

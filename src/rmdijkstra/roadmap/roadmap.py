@@ -8,6 +8,7 @@ rule, and the search runs on the roadmap plus those few edges.
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from itertools import chain
 
@@ -19,7 +20,7 @@ from ..costs import WEIGH_CHUNK, SegmentCost, plane_distance
 from ..errors import InvalidValueError
 from ..surfaces.check import singular_nodes
 from .graphs import (Progress, complete_pairs, compressed_graph, grid_reach, knn_pairs, lattice_pairs, radius_pairs,
-                     stencil_reach, symmetric_graph)
+                     stencil_reach, symmetric_graph, symmetric_layout)
 
 __all__ = ["Roadmap", "Connections", "build_roadmap", "weigh_pairs", "WEIGH_STAGE"]
 
@@ -339,9 +340,32 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
         i, j = radius_pairs(nodes, radius)
     else:
         return _lattice_roadmap(nodes, cost, resolution, stencil, bounds, tree, grid, progress)
-    weights, reverse = weigh_pairs(cost, nodes, i, j, progress=progress)
-    adjacency = symmetric_graph(n, i, j, weights, reverse if cost.directed else None)
+    adjacency = _weighed_graph(cost, nodes, i, j, progress=progress)[0]
     return Roadmap(nodes, graph, cost, adjacency, k=k, radius=radius, _tree=tree, _kth=kth)
+
+
+def _weighed_graph(cost: SegmentCost, nodes: np.ndarray, i: np.ndarray, j: np.ndarray, *, finite: bool = True,
+                   progress: Progress | None = None) -> tuple[sp.csr_array, np.ndarray, np.ndarray]:
+    """:func:`~rmdijkstra.roadmap.graphs.symmetric_graph` of the edges (i, j) (E,) as :func:`weigh_pairs` weighs them.
+
+    The CSR's layout needs no weight: a second thread lays it out (numpy and
+    scipy only, which let the weighing run meanwhile) while this one weighs
+    the edges (the cost's own code, a user's surface too, runs here only).
+
+    Returns
+    -------
+    adjacency : (n, n) csr_array
+    weights, reverse : (E,) float
+        As :func:`weigh_pairs` returns them.
+    """
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="rmdijkstra-layout") as pool:
+        laying = pool.submit(symmetric_layout, len(nodes), i, j)
+        weights, reverse = weigh_pairs(cost, nodes, i, j, finite=finite, progress=progress)
+        layout = laying.result()
+    backward = reverse if cost.directed else None
+    if layout is None:  # pairs not sorted as the *_pairs functions return them
+        return symmetric_graph(len(nodes), i, j, weights, backward), weights, reverse
+    return layout.graph(weights, backward), weights, reverse
 
 
 def weigh_pairs(cost: SegmentCost, nodes: np.ndarray, i: np.ndarray, j: np.ndarray, *, finite: bool = True,
@@ -406,10 +430,9 @@ def _lattice_roadmap(nodes: np.ndarray, cost: SegmentCost, resolution: int, sten
     if dropped.any():
         keep = ~(dropped[i] | dropped[j])
         i, j = i[keep], j[keep]
-    weights, reverse = weigh_pairs(cost, nodes, i, j, finite=False, progress=progress)
-    finite = np.isfinite(weights) | np.isfinite(reverse)
-    i, j, weights, reverse = i[finite], j[finite], weights[finite], reverse[finite]
-    adjacency = symmetric_graph(len(nodes), i, j, weights, reverse if cost.directed else None)
+    # Edges infinite both ways are left out of the CSR, as every infinite direction is.
+    adjacency, weights, reverse = _weighed_graph(cost, nodes, i, j, finite=False, progress=progress)
+    kept = int(np.count_nonzero(np.isfinite(weights) | np.isfinite(reverse)))
     reach = stencil_reach(bounds, resolution, stencil) if grid is None else grid_reach(*grid, stencil)
-    return Roadmap(nodes, "lattice", cost, adjacency, radius=reach, dropped=dropped, dropped_edges=total - len(i),
+    return Roadmap(nodes, "lattice", cost, adjacency, radius=reach, dropped=dropped, dropped_edges=total - kept,
                    _tree=tree)
