@@ -404,12 +404,15 @@ def symmetric_layout(n: int, i: np.ndarray, j: np.ndarray) -> SymmetricLayout | 
     # The transpose of the pairs, row by row: the entries left of the diagonal, each with the pair it is.
     position = np.arange(count, dtype=np.int32 if count <= np.iinfo(np.int32).max else np.int64)
     lower = compressed_graph(position, j, by_first).tocsc()
+    del position  # each array is let go as soon as it is used: the layout's peak is the weighing's too
     # Row r's slots: below[r] entries left of the diagonal, then above[r] right of it.
     upper = np.repeat(np.tile(np.array([False, True]), n), np.column_stack([below, above]).reshape(-1))
     indices = np.empty(2 * count, dtype=np.int32 if n <= np.iinfo(np.int32).max else np.int64)
     indices[upper] = j
     indices[~upper] = lower.indices
-    return SymmetricLayout(indptr, indices, upper, lower.data)
+    pairs_below = lower.data
+    del lower
+    return SymmetricLayout(indptr, indices, upper, pairs_below)
 
 
 class SymmetricLayout:
