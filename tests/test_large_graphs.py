@@ -444,9 +444,9 @@ def test_the_default_budget_admits_a_knn_graph_of_a_million_samples():
     k = prm_k(count + 2)
     need = roadmap_bytes("knn", count, k=k)
     assert need <= DEFAULT_MEMORY_BUDGET
-    # Measured with benchmarks/bench_batch.py: 30.2 M edges, 1.65 GiB above the interpreter; the estimate
+    # Measured with benchmarks/bench_batch.py: 30.2 M edges, 1.55 GiB above the interpreter; the estimate
     # counts more edges than that and at least the bytes a stored edge and its query's copy take (2 x 24).
-    assert KNN_EDGE_SHARE * count * k > 30.2e6 and need > 1.65 * 2**30
+    assert KNN_EDGE_SHARE * count * k > 30.2e6 and need > 1.55 * 2**30
     assert GRAPH_BYTES_PER_EDGE["knn"] >= 24
     # Twice the samples are refused, before any work.
     with pytest.raises(rmdijkstra.GraphTooLargeError, match="knn graph on 2,000,000 nodes"):

@@ -32,19 +32,19 @@ __all__ = [
 ]
 
 #: Peak bytes per stored edge while a graph is built and held, beyond a query's
-#: (:data:`QUERY_BYTES_PER_EDGE`), by graph. Building peaks where the CSR is laid out
-#: (:func:`~rmdijkstra.roadmap.graphs.symmetric_graph`): the pairs' int32 ends and
-#: float64 weights (16), both directions in CSR (2 x 12), the reverse entries'
-#: transpose (12) and a slot mask (2), about 54 in all, as much as holding the CSR
-#: (24) while a query runs. Measured on one-peak, one plan per fresh process: the
-#: larger of the tracemalloc peaks of building and of the query, and of the peak RSS
-#: above the interpreter's (about 100 MiB), less BYTES_PER_NODE a node and
-#: WEIGHING_BYTES, per edge built: 52-54 for k-NN and radius graphs of 10^5 and 10^6
-#: samples (k-NN at 10^6: 30.2 M edges, 1.65 GiB above the interpreter, by
-#: ``benchmarks/bench_batch.py``) and complete graphs of 2000 and 5000 nodes (12.5 M
-#: edges), 59 on a 1000^2 lattice, whose per-node work (its singular points) shows as
-#: per edge at 8 edges a node.
-GRAPH_BYTES_PER_EDGE = {"complete": 28, "knn": 27, "radius": 27, "lattice": 34}
+#: (:data:`QUERY_BYTES_PER_EDGE`), by graph. Building holds at its peak the pairs' int32
+#: ends and float64 weights (16) and the CSR laid out beside them
+#: (:func:`~rmdijkstra.roadmap.graphs.symmetric_layout`: indices 2 x 4, their slot mask
+#: 2 x 1, each reverse entry's pair 4, the data 2 x 8), 46 in all; answering a query, the
+#: CSR (24) and its copy. Measured on one-peak, one plan per fresh process: the larger of
+#: the tracemalloc peaks of building and of the query, and of the peak RSS above the
+#: interpreter's (which also sees the k-d tree's own memory and memory freed but kept by
+#: malloc), less BYTES_PER_NODE a node and WEIGHING_BYTES, per edge built: 51 (RSS; 48
+#: traced) for a k-NN graph of 10^6 samples (30.2 M edges, 1.55 GiB above the interpreter,
+#: ``benchmarks/bench_batch.py``), 55 at 10^5; 52-57 for complete graphs of 5000 and 2000
+#: nodes, 49 for a radius graph of 10^6 samples, 52-55 on lattices of 1000^2 and 500^2 (whose
+#: per-node work shows as per edge at 8 edges a node).
+GRAPH_BYTES_PER_EDGE = {"complete": 32, "knn": 27, "radius": 27, "lattice": 34}
 
 #: :data:`GRAPH_BYTES_PER_EDGE` of the complete graph, which a planner builds whole only for distance fields.
 BYTES_PER_EDGE = GRAPH_BYTES_PER_EDGE["complete"]
