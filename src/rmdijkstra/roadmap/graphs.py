@@ -119,15 +119,16 @@ def knn_pairs(nodes: np.ndarray, k: int, *, tree: cKDTree | None = None, return_
     tree = cKDTree(nodes) if tree is None else tree
     keys = np.empty(n * (k + 1), dtype=np.int64)  # pages are touched only as keys are written
     last = np.empty(n, dtype=np.intp)  # each node's last neighbour (its k-th but where duplicates reorder it)
-    rank = np.empty(n, dtype=np.intp)
+    rank = np.empty(n, dtype=np.int32 if n <= np.iinfo(np.int32).max else np.int64)
     rank[tree.indices] = np.arange(n)  # each node's place in the query order
-    reach = np.full(n, -np.inf)  # each node's distance to its last neighbour; -inf until it is queried
+    # Each node's distance to its last neighbour, shrunk by the slack; -inf until the node is queried.
+    reach = np.full(n, -np.inf)
     found = 0
     for lo in range(0, n, KNN_QUERY_CHUNK):
         ids = tree.indices[lo:lo + KNN_QUERY_CHUNK]
         distance, near = tree.query(np.take(nodes, ids, axis=0), k=k + 1, workers=-1)
         distance, near = np.asarray(distance).reshape(len(ids), k + 1), np.asarray(near).reshape(len(ids), k + 1)
-        last[ids], reach[ids] = near[:, -1], distance[:, -1]
+        last[ids], reach[ids] = near[:, -1], distance[:, -1] * (1.0 - _MUTUAL_SLACK)
         chunk = _edge_keys(ids, near, _seen_from_other_end(ids, near, distance, rank, reach, last))
         keys[found:found + len(chunk)] = chunk
         found += len(chunk)
@@ -144,13 +145,13 @@ def _seen_from_other_end(ids: np.ndarray, near: np.ndarray, distance: np.ndarray
     Only neighbours queried before count (``rank``: each node's place in the
     query order), so that an edge is kept from exactly one end. Such a
     neighbour took the node for certain if the node is its ``last`` one, or
-    nearer to it than its last (``reach``): any point nearer than the last
-    one a query returns is among those returned. The k-d tree measures the
-    two ways alike; a relative slack keeps any doubt (ties) on the side of
-    keeping the edge twice, which the sort dedupes.
+    nearer to it than its last (``reach``, shrunk by a relative slack): any
+    point nearer than the last one a query returns is among those returned.
+    The k-d tree measures the two ways alike; the slack keeps any doubt
+    (ties) on the side of keeping the edge twice, which the sort dedupes.
     """
     rows = ids[:, None]
-    took = distance < reach[near] * (1.0 - _MUTUAL_SLACK)
+    took = distance < reach[near]
     took |= last[near] == rows
     took &= rank[near] < rank[rows]
     return took
@@ -169,7 +170,7 @@ def _edge_keys(ids: np.ndarray, near: np.ndarray, seen: np.ndarray) -> np.ndarra
     backward |= rows
     np.minimum(forward, backward, out=forward)
     keep = near != rows
-    keep &= ~seen
+    np.greater(keep, seen, out=keep)  # and not seen
     return forward[keep]
 
 
