@@ -10,10 +10,12 @@ peak resident memory (``VmHWM`` from /proc/self/status, where Linux keeps it
 per address space; ``ru_maxrss`` elsewhere), the run's own peak (that, less
 the resident memory before the run: the interpreter and libraries take about
 100 MiB) and the planner's memory estimate for the run
-(:func:`rmdijkstra.budget.roadmap_bytes`, which must not be below the run's peak). The last line is the growth of the total time from 10^5 to
-10^6 samples: the target is at most 12x, with 10^6 samples within 30 s and
-4 GiB. With ``repeat`` > 1 each row runs that many times, each in its own
-process, and shows the fastest run's times and the largest peak.
+(:func:`rmdijkstra.budget.roadmap_bytes`, which must not be below the run's
+peak). The last line is the growth of the total time from 10^5 to 10^6
+samples: the target is at most 12x, with 10^6 samples within 30 s and 4 GiB.
+With ``repeat`` > 1 each row runs that many times, each in its own process,
+the sizes taking turns, and shows the fastest run's times and the largest
+peak: on a shared machine single runs vary by tens of per cent.
 
 BLAS runs on one thread (``OMP_NUM_THREADS=1``, set before numpy loads it in
 each row's process); the k-d tree's query uses every core (``workers=-1``).
@@ -88,16 +90,23 @@ def run_row(samples: int) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def best_row(samples: int, repeat: int = 1) -> dict:
-    """The fastest of ``repeat`` runs of :func:`run_row` (by total time), with the largest peak of them all."""
-    runs = [run_row(samples) for _ in range(repeat)]
+def best_row(runs: list[dict]) -> dict:
+    """The fastest of some runs of one size (by total time), with the largest peaks of them all."""
     best = min(runs, key=lambda run: run["timings"]["total"])
     return {**best, "peak": max(run["peak"] for run in runs), "run_peak": max(run["run_peak"] for run in runs)}
 
 
 def large_knn_table(sizes=LARGE_SIZES, repeat: int = 1) -> list[dict]:
-    """Print the markdown table of large k-NN runs (one fresh process per run) and return its rows."""
-    rows = [best_row(samples, repeat) for samples in sizes]
+    """Print the markdown table of large k-NN runs (one fresh process per run) and return its rows.
+
+    With ``repeat`` > 1 the sizes take turns (10^5, 10^6, 10^5, ...), so that
+    a busy spell of the machine slows runs of every size alike.
+    """
+    runs = [[] for _ in sizes]
+    for _ in range(repeat):
+        for samples, done in zip(sizes, runs):
+            done.append(run_row(samples))
+    rows = [best_row(done) for done in runs]
     print(f"rm-dijkstra, graph='knn', {SCENARIO!r}, rng={SEED}; seconds (best of {repeat}); peak RSS of the "
           "process, and above its RSS before the run, in MiB\n")
     print("| samples | k | edges | samples s | graph s | connect s | search s | total s | peak RSS | run's peak "

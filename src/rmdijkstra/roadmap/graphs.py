@@ -363,7 +363,7 @@ def compressed_graph(data: np.ndarray, indices: np.ndarray, indptr: np.ndarray) 
 
 
 def _sorted_pairs(i: np.ndarray, j: np.ndarray) -> bool:
-    """Whether integer pairs (E,) are as the ``*_pairs`` functions return them: ``i < j``, strictly increasing (i, j)."""
+    """Whether integer pairs (E,) are as the ``*_pairs`` functions return them: ``i < j``, (i, j) strictly rising."""
     if not (np.issubdtype(i.dtype, np.integer) and np.issubdtype(j.dtype, np.integer)):
         return False
     for lo in range(0, len(i), _CHECK_CHUNK):  # one chunk past lo, so that the pair across each boundary is seen
