@@ -451,3 +451,17 @@ def test_the_default_budget_admits_a_knn_graph_of_a_million_samples():
     # Twice the samples are refused, before any work.
     with pytest.raises(rmdijkstra.GraphTooLargeError, match="knn graph on 2,000,000 nodes"):
         rmdijkstra.scenario("one-peak").planner("rm-dijkstra", graph="knn", samples=2 * count, rng=0)
+
+
+def test_a_users_points_are_estimated_at_the_k_nn_bound_since_they_need_not_pair_up():
+    """Points on a line whose gaps double: every node's neighbours lie below it, and few take it back, so
+    the graph holds nearly its bound N k edges; the estimate for a user's points counts the bound."""
+    count, k = 60, 5
+    points = np.column_stack([np.cumsum(2.0 ** np.arange(count, dtype=float)), np.zeros(count)])
+    edges = len(knn_pairs(points, k)[0])
+    assert edges == 285 > KNN_EDGE_SHARE * count * k  # 95 % of the bound, past the samplers' share
+    bounds = (0.0, points[-1, 0], -1.0, 1.0)
+    planner = rmdijkstra.Planner("0 * x", bounds=bounds, graph="knn", k=k, points=points)
+    assert planner._held == roadmap_bytes("knn", count, k=k, knn_share=1.0)
+    sampled = rmdijkstra.Planner("0 * x", bounds=bounds, graph="knn", k=k, samples=count, rng=0)
+    assert sampled._held == roadmap_bytes("knn", count, k=k) < planner._held

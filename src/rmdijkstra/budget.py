@@ -139,20 +139,22 @@ def explicit_edges(graph: str, count: int, *, k=None, radius=None, resolution=No
     return int(min(count * (count - 1) // 2, 2 * expected + count))
 
 
-def estimated_edges(graph: str, count: int, **sizes) -> int:
-    """The edges the memory estimate counts: :func:`explicit_edges`, of which a k-NN graph's :data:`KNN_EDGE_SHARE`.
+def estimated_edges(graph: str, count: int, *, knn_share: float = KNN_EDGE_SHARE, **sizes) -> int:
+    """The edges the memory estimate counts: :func:`explicit_edges`, of which a k-NN graph's ``knn_share``.
 
     A k-NN graph joins each node to k others, but most pairs choose each
-    other, so its edges are about half its bound ``N k``.
+    other, so its edges are about half its bound ``N k`` on the planner's own
+    samples (:data:`KNN_EDGE_SHARE`); a user's points may take the whole bound (``knn_share=1``).
     """
     edges = explicit_edges(graph, count, **sizes)
-    return int(np.ceil(KNN_EDGE_SHARE * edges)) if graph == "knn" else edges
+    return int(np.ceil(knn_share * edges)) if graph == "knn" else edges
 
 
-def roadmap_bytes(graph: str, count: int, *, prune: bool = False, quadrature: int = 16, **sizes) -> int:
+def roadmap_bytes(graph: str, count: int, *, prune: bool = False, quadrature: int = 16,
+                  knn_share: float = KNN_EDGE_SHARE, **sizes) -> int:
     """Bytes a roadmap of ``count`` nodes takes to build, hold and answer one query.
 
-    ``sizes`` are :func:`explicit_edges`' keywords. The pruned complete graph
+    ``sizes`` are :func:`explicit_edges`' keywords; ``knn_share`` is :func:`estimated_edges`'. The pruned complete graph
     holds no edges: its working memory is that of the lazy search. Explicit
     graphs count :func:`estimated_edges` at :data:`GRAPH_BYTES_PER_EDGE` and
     :data:`QUERY_BYTES_PER_EDGE` each, and :data:`WEIGHING_BYTES`.
@@ -160,5 +162,5 @@ def roadmap_bytes(graph: str, count: int, *, prune: bool = False, quadrature: in
     nodes = BYTES_PER_NODE * (count + 2)
     if graph == "complete" and prune:
         return nodes + lazy_search_bytes(count + 2, quadrature)
-    edges = estimated_edges(graph, count, **sizes)
+    edges = estimated_edges(graph, count, knn_share=knn_share, **sizes)
     return nodes + edges * (GRAPH_BYTES_PER_EDGE[graph] + QUERY_BYTES_PER_EDGE) + WEIGHING_BYTES

@@ -476,7 +476,7 @@ class Planner(HoldsLock):
                 raise InvalidValueError(f"{shown('bounds')} is required to draw {count_word(count, 'random sample')}")
         area = self._area(points)
         options = self._resolve(options, count, area, k)
-        self._check_budget(options, count, area)  # before drawing a single sample
+        self._check_budget(options, count, area, given=points is not None)  # before drawing a single sample
         self.options = options
 
         self.sampler = None
@@ -600,15 +600,17 @@ class Planner(HoldsLock):
             return options.resolved(radius=prm_radius(n, area))
         return options
 
-    def _roadmap_bytes(self, options: PlannerOptions, count: int, area: float) -> int:
+    def _roadmap_bytes(self, options: PlannerOptions, count: int, area: float, given: bool = False) -> int:
+        """The estimate of :func:`roadmap_bytes`; for ``given`` points (a user's) a k-NN graph at its bound."""
         points = quadrature_points(options.quadrature) if options.quadrature else 0
+        share = {"knn_share": 1.0} if given else {}  # a user's points may not pair up as samples do
         return roadmap_bytes(options.graph, count, prune=bool(options.prune), quadrature=points,
                              k=options.k, radius=options.radius, resolution=options.resolution,
-                             stencil=options.stencil, area=area)
+                             stencil=options.stencil, area=area, **share)
 
-    def _check_budget(self, options: PlannerOptions, count: int, area: float) -> None:
+    def _check_budget(self, options: PlannerOptions, count: int, area: float, given: bool = False) -> None:
         """Refuse, before any work, a planner whose memory estimate exceeds the budget."""
-        need = self._roadmap_bytes(options, count, area)
+        need = self._roadmap_bytes(options, count, area, given)
         if options.graph == "complete" and options.prune:
             what = f"the pruned search over {count + 2:,} nodes"
             advice = f"use fewer {shown('samples') or 'samples'} or raise {shown('memory_budget')}"
