@@ -25,6 +25,22 @@ PLANNERS = {
 }
 
 
+class FakeTerminal:
+    """A stderr that says it is a terminal, keeping what is written to it."""
+
+    def __init__(self):
+        self.text = ""
+
+    def write(self, text):
+        self.text += text
+
+    def flush(self):
+        pass
+
+    def isatty(self):
+        return True
+
+
 @pytest.fixture(scope="module")
 def cluster():
     """A real LocalCluster: two worker processes, one thread each."""
@@ -202,25 +218,12 @@ def test_the_command_line_runs_reproduce_on_a_scheduler(cluster, tmp_path, capsy
     assert "15 runs (1 seeds) written" in capsys.readouterr().out
 
 
-def test_a_bar_shows_on_a_terminal_only(monkeypatch, capsys):
-    class Terminal:
-        def __init__(self):
-            self.text = ""
-
-        def write(self, text):
-            self.text += text
-
-        def flush(self):
-            pass
-
-        def isatty(self):
-            return True
-
-    terminal = Terminal()
+def test_a_bar_shows_on_a_terminal_only(monkeypatch):
+    terminal = FakeTerminal()
     monkeypatch.setattr(sys, "stderr", terminal)
     assert batch_module.run_batch(lambda shared, item: item * shared, [1, 2, 3], shared=2, what="pair") == [2, 4, 6]
     assert "pairs:" in terminal.text and "/3 [" in terminal.text  # (tqdm redraws at most every 0.1 s)
-    quiet = Terminal()
+    quiet = FakeTerminal()
     monkeypatch.setattr(sys, "stderr", quiet)
     batch_module.run_batch(lambda shared, item: item, [1, 2], progress=False)
     assert quiet.text == ""
@@ -347,22 +350,6 @@ def test_the_command_line_names_the_scheduler_flag_in_one_line(tmp_path, capsys,
     err = capsys.readouterr().err
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert not (tmp_path / "r").exists()
-
-
-class FakeTerminal:
-    """A stderr that says it is a terminal, keeping what is written to it."""
-
-    def __init__(self):
-        self.text = ""
-
-    def write(self, text):
-        self.text += text
-
-    def flush(self):
-        pass
-
-    def isatty(self):
-        return True
 
 
 def test_a_long_build_shows_its_stages_on_a_terminal_and_nothing_when_told_not_to(one_peak, monkeypatch):
