@@ -91,7 +91,9 @@ def tasks(scenarios, seeds: int, counts) -> list[Task]:
 
 def run_task(task: Task) -> dict:
     """Plan one task; a record of numbers (lengths, cost, seconds)."""
-    result = scenario(task.scenario).plan(task.method, graph=task.graph, samples=task.samples, rng=task.seed)
+    # No stage bars: the reproduction has its own bar, and a pool's workers share the terminal.
+    result = scenario(task.scenario).plan(task.method, graph=task.graph, samples=task.samples, rng=task.seed,
+                                          progress=False)
     return {
         "experiment": task.experiment,
         "scenario": task.scenario,
