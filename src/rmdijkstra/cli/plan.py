@@ -153,7 +153,14 @@ def run(args) -> int:
             if getattr(args, option) is not None:
                 keywords[option] = getattr(args, option)
         planner = Planner(chosen.surface, **keywords)
-        results = planner.query_many([(start, goal) for goal in goals], on_no_path="none")
+        if len(goals) == 1:  # one query: its search shows as a stage of the run, not as a batch of one
+            try:
+                results = [planner.query(start, goals[0])]
+            except NoPathError:
+                results = [None]
+        else:
+            results = planner.query_many([(start, goal) for goal in goals], on_no_path="none",
+                                         progress=not args.no_progress)
     if len(results) == 1 and results[0] is not None:
         # The planner was built for this one query: its time belongs to it.
         timings = {"samples": planner.timings["samples"], "graph": planner.timings["graph"], **results[0].timings}
