@@ -666,6 +666,20 @@ def test_a_goal_without_a_path_exits_1_after_the_others(run):
     assert "no path from start (0.0, 0.0) to goal (100.0, 100.0)" in line
 
 
+def test_no_path_prints_the_errors_own_reason_not_only_the_planners_hint(run):
+    """A climb too steep to zig-zag within the limit: the switchback geodesic's own reason is what is printed,
+    for one goal (stderr) and for each of several (stdout, and stderr for the first)."""
+    argv = ["plan", "--surface", "3*((x-5)**2+(y-5)**2)", "--bounds", "0,10,0,10", "--start", "5.5,5",
+            "--method", "geodesic", "--max-slope", "5"]
+    status, out, err = run([*argv, "--goal", "9,9"])
+    line = assert_one_line_error(status, out, err, expected_status=1)
+    assert "to goal (9.0, 9.0): some steep stretch could not be zig-zagged within slopes up to 5 deg" in line
+    status, out, err = run([*argv, "--goal", "5.6,5", "--goal", "9,9"])  # both as steep from the start
+    for goal in ("(5.6, 5.0)", "(9.0, 9.0)"):
+        assert f"no path to goal {goal}: some steep stretch could not be zig-zagged" in out
+    assert status == 1 and "0 of 2 goals reached" in out and "could not be zig-zagged" in err
+
+
 def test_field_from_the_command_line(run, tmp_path):
     base = ["field", "--scenario", "one-peak", "--samples", "400", "--seed", "2"]
     record = run_json(run, [*base, "--source", "0,0", "--target", "10,10", "--target", "2,9", "--json"])

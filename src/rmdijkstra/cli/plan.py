@@ -153,30 +153,23 @@ def run(args) -> int:
             if getattr(args, option) is not None:
                 keywords[option] = getattr(args, option)
         planner = Planner(chosen.surface, **keywords)
-        if len(goals) == 1:  # one query: its search shows as a stage of the run, not as a batch of one
-            try:
-                results = [planner.query(start, goals[0])]
-            except NoPathError:
-                results = [None]
-        else:
-            results = planner.query_many([(start, goal) for goal in goals], on_no_path="none",
-                                         progress=not args.no_progress)
+        results, reasons = _answers(planner, start, goals, progress=not args.no_progress)
     if len(results) == 1 and results[0] is not None:
         # The planner was built for this one query: its time belongs to it.
         timings = {"samples": planner.timings["samples"], "graph": planner.timings["graph"], **results[0].timings}
         timings["total"] = planner.timings["total"] + results[0].timings["total"]
         results[0] = replace(results[0], timings=timings)
     found = [r for r in results if r is not None]
-    _print(args, chosen.name, planner, start, goals, results, seed)
+    _print(args, chosen.name, planner, start, goals, results, seed, reasons)
     if len(found) == 1:
         _write_route_files(args, found[0])
     if args.plot and found:  # after the results are out: a figure that cannot be written loses nothing
         with shared.about_the_figure(args.plot):
             _plot(results, args.plot)
     if len(found) < len(results):
-        missed = [tuple(map(float, g)) for r, g in zip(results, goals) if r is None]
+        first = next(index for index, result in enumerate(results) if result is None)
         seeded = "" if seed is None else f" (seed {seed})"
-        print(f"rmdijkstra plan: {NoPathError(start, missed[0], _hint(planner))}{seeded}", file=sys.stderr)
+        print(f"rmdijkstra plan: {NoPathError(start, goals[first], reasons[first])}{seeded}", file=sys.stderr)
         return 1
     return 0
 
@@ -192,12 +185,23 @@ def _read_geojson(path: str) -> dict:
         raise InvalidValueError(f"--obstacles {path!r}: not a GeoJSON file ({error})") from None
 
 
-def _hint(planner) -> str:
-    with parameter_names(shared.FLAGS):
-        return planner.disconnection_hint()
+def _answers(planner, start, goals, progress: bool) -> tuple[list, dict[int, str]]:
+    """Each goal's route from ``start`` (None where there is none), and why there is none, by the goal's index:
+    the error's own reason (a switchback that cannot be laid says so), not only the planner's hint."""
+    if len(goals) == 1:  # one query: its search shows as a stage of the run, not as a batch of one
+        try:
+            return [planner.query(start, goals[0])], {}
+        except NoPathError as error:
+            return [None], {0: error.hint}
+    answers = planner.query_many([(start, goal) for goal in goals], errors="return", progress=progress)
+    failed = [answer for answer in answers if isinstance(answer, BaseException) and not isinstance(answer, NoPathError)]
+    if failed:  # (not a missing path: the run's own error, as one query would raise it)
+        raise failed[0]
+    reasons = {index: answer.hint for index, answer in enumerate(answers) if isinstance(answer, NoPathError)}
+    return [None if index in reasons else answer for index, answer in enumerate(answers)], reasons
 
 
-def _print(args, name, planner, start, goals, results, seed) -> None:
+def _print(args, name, planner, start, goals, results, seed, reasons) -> None:
     """The results, as one JSON object or as summaries: every route found, and every goal not reached."""
     found = [r for r in results if r is not None]
     if args.json:
@@ -213,10 +217,10 @@ def _print(args, name, planner, start, goals, results, seed) -> None:
         json.dump(json_ready(record), sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
         return
-    for result, goal in zip(results, goals):
+    for index, (result, goal) in enumerate(zip(results, goals)):
         if result is None:
             if len(results) > 1:
-                print(f"no path to goal {tuple(map(float, goal))}: {_hint(planner)}")
+                print(f"no path to goal {tuple(map(float, goal))}: {reasons[index]}")
         else:
             print(_summary(result, name, args.plot if len(results) == 1 else None))
     if len(results) > 1:
