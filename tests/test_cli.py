@@ -678,6 +678,10 @@ def test_no_path_prints_the_errors_own_reason_not_only_the_planners_hint(run):
     for goal in ("(5.6, 5.0)", "(9.0, 9.0)"):
         assert f"no path to goal {goal}: some steep stretch could not be zig-zagged" in out
     assert status == 1 and "0 of 2 goals reached" in out and "could not be zig-zagged" in err
+    status, out, err = run([*argv, "--goal", "5.6,5", "--goal", "9,9", "--json"])
+    routes = json.loads(out)["routes"]
+    assert status == 1 and [route["no_path"] for route in routes] == [True, True]
+    assert all("could not be zig-zagged within slopes up to 5 deg" in route["reason"] for route in routes)
 
 
 def test_field_from_the_command_line(run, tmp_path):
@@ -773,8 +777,10 @@ def test_a_single_goal_without_a_path_says_its_seed_and_prints_json(run):
             break
     else:
         pytest.fail("no seed in 0..49 gave a disconnected graph")
-    assert json.loads(out) == {"problem": "0*x", "start": [0.0, 0.0], "goal": [100.0, 100.0], "no_path": True,
-                               "seed": seed}
+    record = json.loads(out)
+    assert record == {"problem": "0*x", "start": [0.0, 0.0], "goal": [100.0, 100.0], "no_path": True,
+                      "reason": record["reason"], "seed": seed}
+    assert "raise --k or --samples" in record["reason"]  # the error's own reason, as on stderr
     assert f"(seed {seed})" in assert_one_line_error(status, "", err, expected_status=1)
     assert "raise --k or --samples" in err
 

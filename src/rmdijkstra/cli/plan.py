@@ -208,12 +208,13 @@ def _print(args, name, planner, start, goals, results, seed, reasons) -> None:
         if len(results) == 1:
             record = ({"problem": name, **results[0].to_dict()} if found else
                       {"problem": name, "start": list(map(float, start)), "goal": list(map(float, goals[0])),
-                       "no_path": True, "seed": seed})
+                       "no_path": True, "reason": reasons[0], "seed": seed})
         else:
             record = {"problem": name, "seed": seed,
                       "planner": {**planner.options.as_dict(), "timings": planner.timings},
-                      "routes": [r.to_dict() if r is not None else {"goal": list(map(float, g)), "no_path": True}
-                                 for r, g in zip(results, goals)]}
+                      "routes": [r.to_dict() if r is not None else
+                                 {"goal": list(map(float, g)), "no_path": True, "reason": reasons[index]}
+                                 for index, (r, g) in enumerate(zip(results, goals))]}
         json.dump(json_ready(record), sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
         return
