@@ -36,7 +36,7 @@ from ._validation import _short, as_flag, as_positive_int, choice, shown
 from .errors import InvalidTypeError, InvalidValueError, MissingExtraError, RMDijkstraError
 from .results import cloudpickled
 
-__all__ = ["run_batch", "connect", "ERRORS", "CHUNKS_PER_WORKER"]
+__all__ = ["run_batch", "check_client", "connect", "ERRORS", "CHUNKS_PER_WORKER"]
 
 #: What a failed item does: raise once every item has run, or stand in its place.
 ERRORS = ("raise", "return")
@@ -106,13 +106,7 @@ def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: A
     choice(errors, "errors", ERRORS)
     jobs = as_positive_int(jobs, "jobs")
     progress = as_flag(progress, "progress")
-    if client is not None:
-        if jobs != 1:
-            raise InvalidValueError(f"give {shown(client_name)} (a Dask cluster) or {shown('jobs')} (a local pool), "
-                                    f"not both: got {shown('jobs')}={jobs}")
-        if not isinstance(client, str) and not isinstance(client, dask_client_class(client_name)):
-            raise InvalidTypeError(f"{shown(client_name)} must be a dask.distributed.Client or a scheduler's "
-                                   f"address, got {_short(client)}")
+    check_client(client, jobs, client_name)
     items = list(items)
     if not items:
         return []
@@ -136,6 +130,19 @@ def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: A
         error.index, error.results = index, results
         raise error
     return results
+
+
+def check_client(client, jobs: int, name: str = "client") -> None:
+    """Refuse a ``client`` (called ``name`` by the caller) that is neither None, a scheduler's address nor a
+    :class:`dask.distributed.Client`, or one given with ``jobs`` > 1; before any work."""
+    if client is None:
+        return
+    if jobs != 1:
+        raise InvalidValueError(f"give {shown(name)} (a Dask cluster) or {shown('jobs')} (a local pool), not both: "
+                                f"got {shown('jobs')} {jobs}")
+    if not isinstance(client, str) and not isinstance(client, dask_client_class(name)):
+        raise InvalidTypeError(f"{shown(name)} must be a dask.distributed.Client or a scheduler's address, got "
+                               f"{_short(client)}")
 
 
 def _bar(total: int, what: str, progress: bool):

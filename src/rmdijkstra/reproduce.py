@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from ._validation import _short, as_flag, as_positive_int, choice, shown
-from .batch import connect, dask_client_class, run_batch
+from .batch import check_client, connect, run_batch
 from .errors import InvalidTypeError, InvalidValueError
 from .scenarios import SCENARIOS, scenario
 
@@ -375,7 +375,7 @@ def reproduce(
     seeds = (QUICK_SEEDS if quick else DEFAULT_SEEDS) if seeds is None else as_positive_int(seeds, "seeds")
     jobs = as_positive_int(jobs, "jobs")
     progress = as_flag(progress, "progress")
-    _check_scheduler(scheduler, jobs)
+    check_client(scheduler, jobs, "scheduler")
     scenarios = _scenario_names(scenarios)
     out, given = _output_folder(out)
     _check_out(out, given)
@@ -399,17 +399,6 @@ def _reproduce_staged(out: Path, given, scenarios, seeds, quick, jobs, progress,
         _remove(staging)
         raise
     return document
-
-
-def _check_scheduler(scheduler, jobs: int) -> None:
-    if scheduler is None:
-        return
-    if jobs != 1:
-        raise InvalidValueError(f"give {shown('scheduler')} (a Dask cluster) or {shown('jobs')} (local processes), "
-                                f"not both: got {shown('jobs')} {jobs}")
-    if not isinstance(scheduler, str) and not isinstance(scheduler, dask_client_class("scheduler")):
-        raise InvalidTypeError(f"{shown('scheduler')} must be a Dask scheduler's address or a "
-                               f"dask.distributed.Client, got {_short(scheduler)}")
 
 
 def _reproduce_into(staging: Path, scenarios, seeds, quick, jobs, progress, scheduler=None) -> dict:
