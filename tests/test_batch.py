@@ -443,3 +443,30 @@ def test_pairs_may_come_from_a_generator(one_peak):
     from_generator = planner.query_many(((start, goal) for start, goal in PAIRS[:3]))
     for a, b in zip(planner.query_many(PAIRS[:3]), from_generator):
         same(a, b)
+
+
+@pytest.mark.parametrize("origin, extent", [((500_000.0, 5_000_000.0), 1000.0), ((0.0, 0.0), 1e-3)])
+def test_batches_at_utm_sized_and_tiny_scales_on_a_plane_keep_to_its_closed_form(client, origin, extent):
+    """On z = 0.3 x + 0.2 y every straight segment is a geodesic of known length: each route of a k-NN roadmap,
+    at UTM-sized coordinates in metres and in a millimetre workspace, measures within 1 % above it, and the
+    pool's and the cluster's routes are the serial ones, float for float."""
+    from support import TiltedPlane, tilted_length
+
+    x0, y0 = origin
+    plane = TiltedPlane(0.3, 0.2)
+    surface = rmdijkstra.FunctionSurface(plane.height, plane.gradient)
+    planner = rmdijkstra.Planner(surface, bounds=(x0, x0 + extent, y0, y0 + extent), graph="knn", samples=3000,
+                                 rng=0)
+    pairs = [((x0 + f * extent, y0 + g * extent), (x0 + h * extent, y0 + e * extent))
+             for f, g, h, e in [(0.05, 0.05, 0.95, 0.95), (0.9, 0.1, 0.1, 0.8), (0.5, 0.02, 0.5, 0.98)]]
+    serial = planner.query_many(pairs)
+    for (start, goal), result in zip(pairs, serial):
+        exact = tilted_length(0.3, 0.2, start, goal)
+        assert exact * (1 - 1e-9) <= result.length <= exact * 1.01
+    for results in (planner.query_many(pairs, jobs=2), planner.query_many(pairs, client=client)):
+        for a, b in zip(serial, results):
+            same(a, b)
+    tasks = [dict(surface=surface, start=pairs[0][0], goal=pairs[0][1], bounds=planner.bounds, graph="knn",
+                  samples=500, rng=seed) for seed in range(3)]
+    for a, b in zip([rmdijkstra.plan(**task) for task in tasks], plan_many(tasks, client=client)):
+        same(a, b)
