@@ -465,3 +465,14 @@ def test_a_users_points_are_estimated_at_the_k_nn_bound_since_they_need_not_pair
     assert planner._held == roadmap_bytes("knn", count, k=k, knn_share=1.0)
     sampled = rmdijkstra.Planner("0 * x", bounds=bounds, graph="knn", k=k, samples=count, rng=0)
     assert sampled._held == roadmap_bytes("knn", count, k=k) < planner._held
+
+
+@pytest.mark.parametrize("origin, extent", [((5e5, 5e6), 1000.0), ((5e5, 5e6), 1e-2), ((0.0, 0.0), 1e-3)])
+def test_knn_pairs_equal_the_reference_at_utm_sized_and_tiny_scales(small_chunks, origin, extent):
+    """Where coordinates are 10^6 times the gaps between points (1 cm at UTM-sized coordinates), the pairs that
+    choose each other are still told apart from the rest exactly: the same edges as the reference."""
+    rng = np.random.default_rng(1)
+    points = np.asarray(origin) + rng.uniform(0.0, extent, (3000, 2))
+    points = np.vstack([points, points[:50]])  # coincident points too
+    for got, expected in zip(knn_pairs(points, 20), reference_knn_pairs(points, 20)):
+        np.testing.assert_array_equal(got, expected)
