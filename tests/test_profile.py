@@ -362,15 +362,23 @@ def test_geojson_of_a_geodesic_resampled_and_an_infinite_estimate_as_null(sine_g
     assert properties["error_estimate"] is None and properties["graph_cost"] is None
 
 
-def test_geojson_with_a_frame_is_in_its_crs():
+def test_geojson_with_a_frame_is_in_its_crs_when_asked_and_in_lonlat_by_default():
     result = framed(FakeFrame())
-    feature = result.to_geojson(n=5)
+    feature = result.to_geojson(n=5, crs="native")
     assert feature["crs"] == {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32610"}}
+    assert feature["properties"]["coordinates"] == "native" and feature["properties"]["crs"] == "EPSG:32610"
     coordinates = np.array(feature["geometry"]["coordinates"])
     profile = result.profile(5)
     np.testing.assert_array_equal(coordinates[:, 0], profile.x + 500000.0)
     np.testing.assert_array_equal(coordinates[:, 1], profile.y + 4100000.0)
     np.testing.assert_array_equal(coordinates[:, 2], profile.z)
+    # RFC 7946: WGS84 longitude and latitude (the frame's to_lonlat), heights in metres, no crs member.
+    feature = result.to_geojson(n=5)
+    assert "crs" not in feature and feature["properties"]["coordinates"] == "lonlat"
+    coordinates = np.array(feature["geometry"]["coordinates"])
+    np.testing.assert_allclose(coordinates[:, 0], -123.0 + profile.x / 1000.0, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(coordinates[:, 1], 37.0 + profile.y / 2000.0, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(coordinates[:, 2], 0.3048 * profile.z, rtol=1e-15)
 
 
 class GeographicFrame(FakeFrame):
@@ -396,7 +404,7 @@ class GeographicFrame(FakeFrame):
 ])
 def test_geojson_crs_member_only_for_a_named_projected_crs(frame, name, expected):
     frame.crs_name = name
-    feature = framed(frame).to_geojson()
+    feature = framed(frame).to_geojson(crs="native")
     assert feature.get("crs", {}).get("properties", {}).get("name") == expected
 
 

@@ -269,12 +269,12 @@ class PlanResult(_DropsUnpicklableSurface):
 
         return plot_profile(self, ax, **kwargs)
 
-    def to_geojson(self, path=None, *, n: int | None = None) -> dict[str, Any]:
+    def to_geojson(self, path=None, *, n: int | None = None, crs: str | None = None) -> dict[str, Any]:
         """The path as a GeoJSON Feature (a dict), written to ``path`` when given; see
         :func:`rmdijkstra.export.to_geojson`."""
         from .export import to_geojson
 
-        return to_geojson(self, path, n=n)
+        return to_geojson(self, path, n=n, crs=crs)
 
     def to_gpx(self, path=None, *, n: int | None = None) -> str:
         """The path as GPX 1.1 text, written to ``path`` when given; needs a georeferenced surface. See
