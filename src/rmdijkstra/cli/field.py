@@ -10,6 +10,7 @@ import numpy as np
 
 from .._validation import count_word, parameter_names
 from ..errors import InvalidValueError
+from ..export import length_unit
 from ..methods import METHOD_REGISTRY
 from ..planner import Planner
 from . import options as shared
@@ -57,6 +58,7 @@ def run(args) -> int:
     shared.check_method_flags(args)
     if args.plot is not None:
         shared.check_plot_path(args.plot)
+    shared.check_files([("--dem", args.dem)], [("--plot", args.plot)])
     if args.graph is None:
         args.graph = "knn"  # a field needs stored edges; the complete graph's would be N^2
     with parameter_names(shared.FLAGS):
@@ -79,18 +81,23 @@ def run(args) -> int:
         if field.targets is not None:
             record["targets"] = [{"point": p.tolist(), "distance": float(v) if np.isfinite(v) else None}
                                  for p, v in zip(field.targets, field.target_values)]
+        lonlat = _lonlat_record(chosen.surface, field)
+        if lonlat is not None:
+            record["lonlat"] = lonlat
         json.dump(record, sys.stdout)
         sys.stdout.write("\n")
     else:
         seeded = "" if seed is None else f" (seed {seed})"
+        unit = length_unit(chosen.surface)  # m on a DEM (its CRS's unit), none on an analytic surface
+        farthest = float(field.values[reached].max()) if reached.any() else 0.0
         lines = [f"distance field on {chosen.name}: {count_word(len(field.nodes), 'node')}{seeded}, "
                  f"{count_word(len(field.source), 'source')}, {field.method} on graph {field.options['graph']}",
                  f"  reached         {int(reached.sum()):,} of {len(field.nodes):,} nodes",
-                 f"  farthest        {float(field.values[reached].max()) if reached.any() else 0.0:.10f}"]
+                 f"  farthest        {shared.length_text(farthest, unit)}"]
         if field.targets is not None:
-            for point, value in zip(field.targets, field.target_values):
-                shown = f"{value:.10f}" if np.isfinite(value) else "unreachable"
-                lines.append(f"  {f'to ({point[0]:g}, {point[1]:g})':<16} {shown}")
+            for point, value in zip(_as_given(chosen.surface, field.targets), field.target_values):
+                shown = shared.length_text(value, unit) if np.isfinite(value) else "unreachable"
+                lines.append(f"  {'to ' + shared.coordinates_text(point):<16} {shown}")
         lines.append(f"  time            {planner.timings['total'] + field.timings['total']:.3f} s")
         if args.plot:
             lines.append(f"  figure          {args.plot}")
@@ -103,3 +110,29 @@ def run(args) -> int:
             field.plot(fig.add_subplot())
             shared.save_figure(fig, args.plot)
     return 0
+
+
+def _geographic_frame(surface):
+    frame = getattr(surface, "frame", None)
+    return frame if getattr(frame, "geographic", False) else None
+
+
+def _as_given(surface, points: np.ndarray) -> np.ndarray:
+    """Plane points (m, 2) as the user gives them: a geographic raster's longitude and latitude, else as they are."""
+    frame = _geographic_frame(surface)
+    if frame is None or len(points) == 0:
+        return points
+    return np.column_stack(frame.from_plane(points[:, 0], points[:, 1]))
+
+
+def _lonlat_record(surface, field) -> dict | None:
+    """On a geographic raster, whose field lives in a local projection in metres: the sources, targets and nodes in
+    its longitude and latitude, as ``plan --json``'s ``lonlat`` record holds its route's."""
+    frame = _geographic_frame(surface)
+    if frame is None:
+        return None
+    record = {"crs": frame.crs_name, "sources": _as_given(surface, np.atleast_2d(field.source)).tolist(),
+              "nodes": _as_given(surface, field.nodes).tolist()}
+    if field.targets is not None:
+        record["targets"] = _as_given(surface, np.atleast_2d(field.targets)).tolist()
+    return record

@@ -5,13 +5,17 @@ from __future__ import annotations
 import argparse
 import contextlib
 import csv
+import io
 import math
 import os
+import stat
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from .._files import same_file, write_atomically
 from .._validation import choice
 from ..budget import DEFAULT_MEMORY_BUDGET
 from ..errors import InvalidValueError, RMDijkstraError
@@ -34,7 +38,7 @@ from ..surfaces.expression import ExpressionSurface
 
 __all__ = ["FLAGS", "VALUE_OPTIONS", "PLOT_FORMATS", "numbers", "quadrature_value", "add_problem", "add_method",
            "Problem", "problem", "planner_keywords", "check_method_flags", "check_plot_path", "check_output_path",
-           "save_figure",
+           "check_files", "save_figure", "coordinates_text", "length_text",
            "read_points", "Once"]
 
 #: The flag the user typed for each API parameter, so that messages name flags.
@@ -300,6 +304,54 @@ def check_output_path(path: str, flag: str, example: str) -> None:
         raise InvalidValueError(f"{flag} {path!r}: folder {str(folder)!r} does not exist")
     if not os.access(folder, os.W_OK):
         raise InvalidValueError(f"{flag} {path!r}: folder {str(folder)!r} is not writable")
+    if target.is_file() and not os.access(target, os.W_OK):
+        raise InvalidValueError(f"{flag} {path!r} is read-only; give another name, or make it writable")
+
+
+def _standard_output_file():
+    """The file standard output is redirected to (``> out.txt``), as an ``os.stat_result``; None for a terminal,
+    a pipe or a stream without a file (a test's capture)."""
+    try:
+        status = os.fstat(sys.stdout.fileno())
+    except (AttributeError, OSError, ValueError):  # io.UnsupportedOperation is both
+        return None
+    return status if stat.S_ISREG(status.st_mode) else None
+
+
+def check_files(inputs, outputs) -> None:
+    """Refuse, before any work, an output file that is an input, two outputs on one file, or one that cannot be
+    written (:func:`check_output_path`): each message names both flags.
+
+    Paths are compared as the operating system does (:func:`rmdijkstra._files.same_file`: hard and symbolic
+    links, ``./x`` and ``x``), and with the file standard output is redirected to, which holds the summary.
+
+    Parameters
+    ----------
+    inputs, outputs : iterable of (flag, path)
+        The files read and written, by the flag that names each; a path of None is not given.
+    """
+    inputs = [(flag, path) for flag, path in inputs if path is not None]
+    outputs = [(flag, path) for flag, path in outputs if path is not None]
+    for flag, path in outputs:
+        check_output_path(path, flag, "route" + Path(path).suffix)
+    for index, (flag, path) in enumerate(outputs):
+        for read_flag, read_path in inputs:
+            if same_file(path, read_path):
+                also = "" if path == read_path else f" ({read_path!r})"
+                raise InvalidValueError(f"{flag} {path!r} is the file {read_flag} reads{also}: writing it would "
+                                        f"destroy the input; give {flag} another file name")
+        for other_flag, other_path in outputs[index + 1:]:
+            if same_file(path, other_path):
+                also = "" if path == other_path else f" and {other_path!r}"
+                raise InvalidValueError(f"{flag} and {other_flag} name one file, {path!r}{also}: one would overwrite "
+                                        "the other; give each its own file name")
+    redirected = _standard_output_file()
+    if redirected is not None:
+        for flag, path in outputs:
+            with contextlib.suppress(OSError):
+                if os.path.samestat(os.stat(path), redirected):
+                    raise InvalidValueError(f"{flag} {path!r} is the file standard output is redirected to (the "
+                                            f"summary): one would overwrite the other; give {flag} another file name")
 
 
 @contextlib.contextmanager
@@ -315,11 +367,21 @@ def about_the_figure(path: str):
 
 
 def save_figure(fig, path: str) -> None:
-    """Write ``fig`` to exactly the file named, in the format of its extension (PNG where it has none)."""
-    try:
-        fig.savefig(path, format=plot_format(path), dpi=120, bbox_inches="tight")
-    except OSError as error:
-        raise InvalidValueError(f"--plot {path!r}: cannot write it ({error.strerror or error})") from None
+    """Write ``fig`` to exactly the file named, in the format of its extension (PNG where it has none), whole or
+    not at all: drawn in memory first, then moved into place, so that a failure leaves an earlier file as it was."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format=plot_format(path), dpi=120, bbox_inches="tight")
+    write_atomically(path, buffer.getvalue(), name="--plot")
+
+
+def coordinates_text(point) -> str:
+    """A point as ``(500500, 5199500)``: every coordinate in full (12 significant digits), never ``5.1995e+06``."""
+    return "(" + ", ".join(f"{float(value):.12g}" for value in point) + ")"
+
+
+def length_text(value: float, unit: str | None, digits: int = 10) -> str:
+    """A length with ``digits`` decimals and its unit (``"122817.4316782271 m"``), bare where there is none."""
+    return f"{float(value):.{digits}f}" + ("" if unit is None else f" {unit}")
 
 
 def _is_number(text: str) -> bool:

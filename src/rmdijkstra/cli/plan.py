@@ -9,6 +9,7 @@ from dataclasses import replace
 
 from .._validation import count_word, parameter_names
 from ..errors import InvalidValueError, NoPathError, RMDijkstraError
+from ..export import GEOJSON_CRS, length_unit
 from ..methods import weights_description
 from ..geodesic.switchbacks import F_QUADRATURE, SWITCHBACK_STENCIL
 from ..planner import Planner, check_outside, plane_bounds, plane_obstacles, plane_point
@@ -67,8 +68,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         "the map on a hillshade with the path, and its elevation profile); the format follows the "
                         f"extension ({', '.join(shared.PLOT_FORMATS)}), PNG when there is none")
     output.add_argument("--geojson", metavar="FILE", action=shared.Once,
-                        help="write the route as a GeoJSON LineString with heights, in the raster's CRS, its "
-                        "statistics as properties (one goal)")
+                        help="write the route as a GeoJSON LineString with heights, its statistics as properties "
+                        "(one goal): in WGS84 longitude and latitude (RFC 7946) on a --dem with a CRS, cut into a "
+                        "MultiLineString where it crosses the antimeridian; in plane coordinates without one")
+    output.add_argument("--geojson-crs", choices=GEOJSON_CRS, action=shared.Once,
+                        help="--geojson's coordinates: lonlat (WGS84, the default on a --dem with a CRS) or native "
+                        "(the raster's own CRS, named in the legacy 'crs' member that RFC 7946 removed)")
     output.add_argument("--gpx", metavar="FILE", action=shared.Once,
                         help="write the route as a GPX track (a --dem with a CRS; one goal)")
     output.add_argument("--profile", metavar="FILE.csv", action=shared.Once,
@@ -77,25 +82,34 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     return parser
 
 
-# Each route file: its flag, an example name, and how a result writes it.
-_ROUTE_FILES = (("geojson", "--geojson", "route.geojson", lambda result, path: result.to_geojson(path)),
-                ("gpx", "--gpx", "route.gpx", lambda result, path: result.to_gpx(path)),
-                ("profile", "--profile", "route.csv", lambda result, path: result.profile().to_csv(path)))
+# Each route file: its flag, an example name, and how a result writes it (with the arguments).
+_ROUTE_FILES = (("geojson", "--geojson", "route.geojson",
+                 lambda result, path, args: result.to_geojson(path, crs=args.geojson_crs)),
+                ("gpx", "--gpx", "route.gpx", lambda result, path, args: result.to_gpx(path)),
+                ("profile", "--profile", "route.csv", lambda result, path, args: result.profile().to_csv(path)))
+
+
+def _check_files(args) -> None:
+    """Before anything is read: no output file is an input or another output, and each can be written."""
+    if args.geojson_crs is not None and args.geojson is None:
+        raise InvalidValueError(f"--geojson-crs {args.geojson_crs} applies only to --geojson FILE")
+    inputs = [("--dem", args.dem), ("--obstacles", args.obstacles), *(("--goals", path) for path in args.goals or [])]
+    outputs = [("--plot", args.plot), *((flag, getattr(args, name)) for name, flag, _, _ in _ROUTE_FILES)]
+    shared.check_files(inputs, outputs)
 
 
 def _check_route_files(args, goals: int, surface) -> None:
-    """Route files can be written, and there is one route to write, before any work."""
-    for name, flag, example, _ in _ROUTE_FILES:
-        path = getattr(args, name)
-        if path is None:
-            continue
-        shared.check_output_path(path, flag, example)
-        if goals > 1:
+    """There is one route to write, and the surface has what each route file needs, before any work."""
+    for name, flag, _, _ in _ROUTE_FILES:
+        if getattr(args, name) is not None and goals > 1:
             raise InvalidValueError(f"{flag} writes one route; give one goal, not {goals}")
     frame = getattr(surface, "frame", None)
     if args.gpx is not None and (frame is None or frame.crs is None):
         raise InvalidValueError("--gpx needs longitudes and latitudes: a --dem with a CRS (a GeoTIFF's, or crs in "
                                 "the .npz); use --geojson or --profile for plane coordinates")
+    if args.geojson_crs == "lonlat" and (frame is None or frame.crs is None):
+        raise InvalidValueError("--geojson-crs lonlat needs longitudes and latitudes: a --dem with a CRS; this "
+                                "surface has none, so --geojson writes its plane coordinates (leave --geojson-crs out)")
 
 
 def _write_route_files(args, result) -> None:
@@ -106,7 +120,7 @@ def _write_route_files(args, result) -> None:
         if path is None:
             continue
         try:
-            write(result, path)  # a file that cannot be written is an InvalidValueError (rmdijkstra.export)
+            write(result, path, args)  # a file that cannot be written is an InvalidValueError (rmdijkstra.export)
         except RMDijkstraError as error:
             failure = failure or type(error)(f"{flag} {path!r}: the results are printed, but the file failed: {error}")
     if failure is not None:
@@ -129,6 +143,7 @@ def run(args) -> int:
     shared.check_method_flags(args)
     if args.plot is not None:
         shared.check_plot_path(args.plot)
+    _check_files(args)
     with parameter_names(shared.FLAGS):
         chosen = shared.problem(args)
         start_name = "--start" if args.start is not None else "the scenario's start (give --start)"
@@ -258,14 +273,16 @@ def _summary(result, name: str, plot_path: str | None) -> str:
         seed = "" if result.seed is None else f" (seed {result.seed})"
         lines = [f"{result.method} on {name}: {count_word(result.samples, 'sample')}{seed}"]
     frame = getattr(result.surface, "frame", None)
+    unit = length_unit(result.surface)  # m on a DEM (its CRS's unit), none on an analytic surface
     if frame is not None and frame.geographic:  # the points as the user gave them: lon, lat
         lon, lat = (float(v) for v in frame.from_plane(*result.goal))
         lines.append(f"  goal            ({lon:.6f}, {lat:.6f}) (longitude, latitude; planned in {frame.plane_crs.name})")
     else:
-        lines.append(f"  goal            ({result.goal[0]:.12g}, {result.goal[1]:.12g})")
-    lines.append(f"  surface length  {result.length:.10f}")
-    lines.append(f"  graph cost      {result.graph_cost:.10f}")
-    lines.append(f"  plane length    {result.plane_length:.10f}")
+        crs = getattr(frame, "crs_name", None)
+        lines.append(f"  goal            {shared.coordinates_text(result.goal)}" + (f" ({crs})" if crs else ""))
+    lines.append(f"  surface length  {shared.length_text(result.length, unit)}")
+    lines.append(f"  graph cost      {shared.length_text(result.graph_cost, unit)}")
+    lines.append(f"  plane length    {shared.length_text(result.plane_length, unit)}")
     lines.append(f"  vertices        {len(result.vertices)}")
     edges = diagnostics.get("edges", 0)
     weights = weights_description(options.get("quadrature"))
@@ -277,7 +294,8 @@ def _summary(result, name: str, plot_path: str | None) -> str:
     elif graph == "knn":
         lines.append(f"  graph           {options['k']}-nearest neighbours, {edges:,} edges, {weights}")
     elif graph == "radius":
-        lines.append(f"  graph           radius {options['radius']:.4g}, {edges:,} edges, {weights}")
+        radius = f"{options['radius']:.4g}" + ("" if unit is None else f" {unit}")
+        lines.append(f"  graph           radius {radius}, {edges:,} edges, {weights}")
     elif switchbacks:
         resolution = diagnostics["resolution"]
         lines.append(f"  graph           {resolution} x {resolution} lattice, {SWITCHBACK_STENCIL}-neighbour stencil, "
