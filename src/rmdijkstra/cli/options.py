@@ -318,6 +318,15 @@ def _standard_output_file():
     return status if stat.S_ISREG(status.st_mode) else None
 
 
+def _is_device(path: str) -> bool:
+    """Whether ``path`` exists and is not a regular file or folder (``/dev/null``, a named pipe)."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return False
+    return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
+
+
 def check_files(inputs, outputs) -> None:
     """Refuse, before any work, an output file that is an input, two outputs on one file, or one that cannot be
     written (:func:`check_output_path`): each message names both flags.
@@ -333,7 +342,8 @@ def check_files(inputs, outputs) -> None:
     inputs = [(flag, path) for flag, path in inputs if path is not None]
     outputs = [(flag, path) for flag, path in outputs if path is not None]
     for flag, path in outputs:
-        check_output_path(path, flag, "route" + Path(path).suffix)
+        if path == "-" or not path.strip():  # no file at all: said as such, not compared
+            check_output_path(path, flag, "route" + Path(path).suffix)
     for index, (flag, path) in enumerate(outputs):
         for read_flag, read_path in inputs:
             if same_file(path, read_path):
@@ -341,10 +351,12 @@ def check_files(inputs, outputs) -> None:
                 raise InvalidValueError(f"{flag} {path!r} is the file {read_flag} reads{also}: writing it would "
                                         f"destroy the input; give {flag} another file name")
         for other_flag, other_path in outputs[index + 1:]:
-            if same_file(path, other_path):
+            if same_file(path, other_path) and not _is_device(path):  # /dev/null twice is harmless
                 also = "" if path == other_path else f" and {other_path!r}"
                 raise InvalidValueError(f"{flag} and {other_flag} name one file, {path!r}{also}: one would overwrite "
                                         "the other; give each its own file name")
+    for flag, path in outputs:
+        check_output_path(path, flag, "route" + Path(path).suffix)
     redirected = _standard_output_file()
     if redirected is not None:
         for flag, path in outputs:

@@ -141,9 +141,9 @@ def _goals(args, chosen: shared.Problem):
 def run(args) -> int:
     """Plan as the arguments say; print the result(s); return the exit status."""
     shared.check_method_flags(args)
+    _check_files(args)  # first: an output that would destroy an input is the gravest mistake to point out
     if args.plot is not None:
         shared.check_plot_path(args.plot)
-    _check_files(args)
     with parameter_names(shared.FLAGS):
         chosen = shared.problem(args)
         start_name = "--start" if args.start is not None else "the scenario's start (give --start)"
