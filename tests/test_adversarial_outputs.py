@@ -596,3 +596,39 @@ def test_field_json_on_a_projected_dem_has_no_lonlat_record(run, utm_tif):
     assert status == 0, err
     record = json.loads(out)
     assert "lonlat" not in record and record["sources"] == [list(UTM_START)]
+
+
+@pytest.fixture
+def holed_tif(tmp_path):
+    """The UTM raster's grid, flat, with a square of no-data cells (columns and rows 10 to 19)."""
+    z = np.ones((CELLS, CELLS))
+    z[10:20, 10:20] = np.nan
+    with rasterio.open(tmp_path / "holed.tif", "w", driver="GTiff", height=CELLS, width=CELLS, count=1,
+                       dtype="float64", crs="EPSG:32610", transform=Affine(CELL, 0.0, UTM_WEST, 0.0, -CELL, UTM_NORTH),
+                       nodata=np.nan) as out:
+        out.write(z, 1)
+    return tmp_path / "holed.tif"
+
+
+@pytest.mark.parametrize("command, flag", [("plan", "--start"), ("field", "--source")])
+def test_a_point_on_no_data_is_named_with_its_utm_coordinates_in_full(run, holed_tif, command, flag):
+    argv = [command, "--dem", str(holed_tif), flag, "500375.5,5199650.25", "--samples", "10"]
+    if command == "plan":
+        argv += ["--goal", "500900,5199500"]
+    status, out, err = run(argv)
+    line = assert_one_line_error(status, out, err)
+    assert f"{flag} (500375.5, 5199650.25) is on impassable terrain" in line, line
+
+
+def test_bounds_in_the_wrong_order_are_named_in_full(run, utm_tif):
+    argv = plan_argv(utm_tif, "--bounds", "500000,500500,5199000.5,5198000")
+    status, out, err = run(argv)
+    assert "got ymin=5199000.5, ymax=5198000" in assert_one_line_error(status, out, err)
+
+
+def test_a_roadmap_point_in_an_obstacle_is_named_in_full(utm_tif):
+    box = {"type": "Polygon", "coordinates": [[[500200.0, 5199700.0], [500300.0, 5199700.0], [500300.0, 5199800.0],
+                                               [500200.0, 5199700.0]]]}
+    dem = rmdijkstra.read_dem(utm_tif)
+    with pytest.raises(InvalidValueError, match=r"point 1 \(500280\.125, 5199750\) is inside an obstacle"):
+        rmdijkstra.Planner(dem, obstacles=box, points=[(500100.0, 5199100.0), (500280.125, 5199750.0)])

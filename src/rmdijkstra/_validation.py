@@ -25,7 +25,12 @@ __all__ = [
     "as_positive_float",
     "check_inside",
     "choice",
+    "number_text",
+    "point_text",
 ]
+
+#: Significant digits of a coordinate in a message: UTM's 5199500.25 in full, never 5.1995e+06.
+COORDINATE_DIGITS = 12
 
 
 # How parameters are named in messages: the command line names them by its flags.
@@ -59,6 +64,16 @@ def count_word(n: int, word: str) -> str:
 def _bad(value) -> type:
     """The error class for a value numpy could not read as numbers: a str, bytes or None is the wrong type."""
     return InvalidTypeError if value is None or isinstance(value, (str, bytes)) else InvalidValueError
+
+
+def number_text(value) -> str:
+    """A coordinate for a message, in full: ``5199500`` (not ``5.1995e+06``), ``0.25``, ``-122.5``."""
+    return f"{float(value):.{COORDINATE_DIGITS}g}"
+
+
+def point_text(point) -> str:
+    """A point for a message: ``(500500, 5199500)``, every coordinate in full (:func:`number_text`)."""
+    return "(" + ", ".join(number_text(value) for value in point) + ")"
 
 
 def _short(value, limit: int = 80) -> str:
@@ -112,9 +127,9 @@ def as_bounds(value, name: str = "bounds") -> tuple[float, float, float, float]:
         raise InvalidValueError(f"{name} must be finite, got {_short(tuple(bounds.tolist()))}")
     xmin, xmax, ymin, ymax = (float(v) for v in bounds)
     if not xmin < xmax:
-        raise InvalidValueError(f"{name} needs xmin < xmax, got xmin={xmin:g}, xmax={xmax:g}")
+        raise InvalidValueError(f"{name} needs xmin < xmax, got xmin={number_text(xmin)}, xmax={number_text(xmax)}")
     if not ymin < ymax:
-        raise InvalidValueError(f"{name} needs ymin < ymax, got ymin={ymin:g}, ymax={ymax:g}")
+        raise InvalidValueError(f"{name} needs ymin < ymax, got ymin={number_text(ymin)}, ymax={number_text(ymax)}")
     return xmin, xmax, ymin, ymax
 
 

@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike
 
 from ._threads import HoldsLock
 from ._validation import (_short, as_bounds, as_count, as_flag, as_point, as_points, check_inside, choice, count_word,
-                          shown)
+                          point_text, shown)
 from .budget import (
     BYTES_PER_CACHED_EDGE,
     BYTES_PER_EDGE,
@@ -170,10 +170,10 @@ def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
     frame = getattr(surface, "frame", None)
     if frame is not None and frame.geographic:
         if not (_LONGITUDES[0] <= point[0] <= _LONGITUDES[1] and abs(point[1]) <= _RIGHT_ANGLE):
-            raise InvalidValueError(f"{shown(name)} ({point[0]:g}, {point[1]:g}) is not a longitude and latitude "
+            raise InvalidValueError(f"{shown(name)} {point_text(point)} is not a longitude and latitude "
                                     f"(longitude {_LONGITUDES[0]:g} to {_LONGITUDES[1]:g}, latitude -90 to 90)")
         point = np.array([float(v) for v in frame.to_plane(point[0], point[1])])
-    beyond = f"{shown(name)} ({given[0]:g}, {given[1]:g}) (longitude, latitude) is outside the raster's extent"
+    beyond = f"{shown(name)} {point_text(given)} (longitude, latitude) is outside the raster's extent"
     if bounds is not None:
         if point is not given:  # a round trip through the projection is off by rounding: the edge is on the raster
             low, high = np.array([bounds[0], bounds[2]]), np.array([bounds[1], bounds[3]])
@@ -195,7 +195,7 @@ def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
         if not (lon0 - slack <= lon <= lon1 + slack and lat0 - slack <= lat <= lat1 + slack):
             raise InvalidValueError(beyond)
     if _first_impassable(surface, point[None]) is not None:
-        raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) {_ON_NO_DATA}")
+        raise InvalidValueError(f"{shown(name)} {point_text(given)} {_ON_NO_DATA}")
     return point
 
 
@@ -557,12 +557,12 @@ class Planner(HoldsLock):
         bad = _first_impassable(self.surface, points)
         if bad is not None:
             x, y = points[bad]
-            raise InvalidValueError(f"{shown(name)} point {bad} ({x:g}, {y:g}) {_ON_NO_DATA}")
+            raise InvalidValueError(f"{shown(name)} point {bad} {point_text((x, y))} {_ON_NO_DATA}")
         if self.obstacles is not None and len(points):
             inside = np.flatnonzero(self.obstacles.contains(points[:, 0], points[:, 1]))
             if len(inside):
                 x, y = points[inside[0]]
-                raise InvalidValueError(f"{shown(name)} point {int(inside[0])} ({x:g}, {y:g}) is inside an obstacle")
+                raise InvalidValueError(f"{shown(name)} point {int(inside[0])} {point_text((x, y))} is inside an obstacle")
 
     def _free(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """(same shape) bool: on passable terrain and outside every obstacle."""

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .._files import same_file, write_atomically
-from .._validation import choice
+from .._validation import choice, point_text
 from ..budget import DEFAULT_MEMORY_BUDGET
 from ..errors import InvalidValueError, RMDijkstraError
 from ..methods import (
@@ -387,8 +387,8 @@ def save_figure(fig, path: str) -> None:
 
 
 def coordinates_text(point) -> str:
-    """A point as ``(500500, 5199500)``: every coordinate in full (12 significant digits), never ``5.1995e+06``."""
-    return "(" + ", ".join(f"{float(value):.12g}" for value in point) + ")"
+    """A point as ``(500500, 5199500)``: every coordinate in full, never ``5.1995e+06`` (:func:`point_text`)."""
+    return point_text(point)
 
 
 def length_text(value: float, unit: str | None, digits: int = 10) -> str:
