@@ -632,3 +632,76 @@ def test_a_roadmap_point_in_an_obstacle_is_named_in_full(utm_tif):
     dem = rmdijkstra.read_dem(utm_tif)
     with pytest.raises(InvalidValueError, match=r"point 1 \(500280\.125, 5199750\) is inside an obstacle"):
         rmdijkstra.Planner(dem, obstacles=box, points=[(500100.0, 5199100.0), (500280.125, 5199750.0)])
+
+
+# ============================================================================ invariants (Hypothesis)
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def anti_surface():
+    z = 100.0 + 50.0 * np.sin(np.add.outer(3 * ANTI_LAT, 2 * ANTI_LON))
+    return rmdijkstra.RasterSurface(z, x=ANTI_LON, y=ANTI_LAT, crs="EPSG:4326")
+
+
+@pytest.fixture(scope="module")
+def utm_surface():
+    centres = UTM_WEST + np.arange(CELLS) * CELL + CELL / 2
+    y = UTM_NORTH - CELLS * CELL + np.arange(CELLS) * CELL + CELL / 2
+    return rmdijkstra.RasterSurface(utm_plane(centres[None, :], y[:, None]), x=centres, y=y, crs="EPSG:32610")
+
+
+west_lon, east_lon = st.floats(179.2, 179.95), st.floats(180.05, 180.8)
+lats = st.floats(-17.4, -16.6)
+
+
+@settings(max_examples=25)
+@given(west=st.tuples(west_lon, lats), east=st.tuples(east_lon, lats), eastward=st.booleans(),
+       n=st.one_of(st.none(), st.integers(2, 40)))
+def test_every_route_across_the_antimeridian_is_two_valid_parts_meeting_on_it(anti_surface, west, east, eastward, n):
+    start, goal = (west, east) if eastward else (east, west)
+    route = rmdijkstra.plan(anti_surface, start, goal, samples=0)
+    geometry = route.to_geojson(n=n)["geometry"]
+    assert geometry["type"] == "MultiLineString"
+    parts = [np.array(part) for part in geometry["coordinates"]]
+    assert len(parts) == 2 and all(len(part) >= 2 for part in parts)
+    assert sum(map(len, parts)) == (len(route.vertices) if n is None else n) + 2
+    for part in parts:
+        assert np.all(np.abs(part[:, 0]) <= 180) and np.all(np.abs(part[:, 1]) <= 90)
+        assert np.all(np.abs(np.diff(part[:, 0])) < 180)  # no jump within a part
+    side = 180.0 if eastward else -180.0
+    assert parts[0][-1, 0] == side and parts[1][0, 0] == -side and parts[0][-1, 1] == parts[1][0, 1]
+    (cx,), (cy,) = anti_surface.frame.to_plane(np.array([180.0]), np.array([parts[0][-1, 1]]))
+    a, b = route.vertices
+    t = np.dot([cx, cy] - a, b - a) / np.dot(b - a, b - a)
+    assert 0 <= t <= 1 and np.hypot(*(a + t * (b - a) - [cx, cy])) < LONLAT_MM
+
+
+@settings(max_examples=25)
+@given(start=st.tuples(west_lon, lats), goal=st.tuples(west_lon, lats))
+def test_a_route_on_one_side_of_the_antimeridian_is_one_linestring(anti_surface, start, goal):
+    geometry = rmdijkstra.plan(anti_surface, start, goal, samples=0).to_geojson()["geometry"]
+    assert geometry["type"] == "LineString" and np.all(np.array(geometry["coordinates"])[:, 0] > 179)
+
+
+@settings(max_examples=25)
+@given(start=st.tuples(st.floats(500020, 501000), st.floats(5199000, 5199980)),
+       goal=st.tuples(st.floats(500020, 501000), st.floats(5199000, 5199980)))
+def test_every_utm_route_goes_back_from_lonlat_within_a_millimetre(utm_surface, start, goal):
+    route = rmdijkstra.plan(utm_surface, start, goal, samples=0)
+    line = np.array(route.to_geojson()["geometry"]["coordinates"])
+    assert np.all(np.abs(line[:, 0]) <= 180) and np.all(np.abs(line[:, 1]) <= 90)
+    x, y = pyproj.Transformer.from_crs("EPSG:4326", "EPSG:32610", always_xy=True).transform(line[:, 0], line[:, 1])
+    assert np.max(np.hypot(x - route.vertices[:, 0], y - route.vertices[:, 1])) < LONLAT_MM
+
+
+@given(st.floats(-1e4, 1e4))
+def test_wrapped_longitudes_are_minus_180_to_180_and_the_same_meridian(lon):
+    from rmdijkstra.export import wrap_longitude
+
+    wrapped = float(wrap_longitude(lon))
+    assert -180 <= wrapped < 180
+    turns = (lon - wrapped) / 360
+    assert abs(turns - round(turns)) < 1e-9
