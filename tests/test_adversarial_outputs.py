@@ -35,7 +35,7 @@ import pytest
 import rmdijkstra
 from rmdijkstra.errors import InvalidValueError
 
-from test_cli import SRC, assert_one_line_error, run  # noqa: F401 - run is the CLI fixture
+from test_cli import assert_one_line_error, run  # noqa: F401 - run is the CLI fixture
 
 pyproj = pytest.importorskip("pyproj", reason="needs pyproj: pip install 'rmdijkstra[geo]'")
 rasterio = pytest.importorskip("rasterio", reason="needs rasterio: pip install 'rmdijkstra[geo]'")
@@ -198,7 +198,8 @@ def test_a_second_goals_file_is_an_input_too(run, inputs, tmp_path):
 
 def test_an_output_on_the_file_standard_output_goes_to_is_refused(utm_tif, tmp_path):
     summary = tmp_path / "summary.txt"
-    env = {**os.environ, "PYTHONPATH": str(SRC), "MPLBACKEND": "Agg"}
+    # The package this test imported (the tree under test), not necessarily the one beside the tests.
+    env = {**os.environ, "PYTHONPATH": str(Path(rmdijkstra.__file__).parents[1]), "MPLBACKEND": "Agg"}
     with open(summary, "w") as stdout:
         done = subprocess.run([sys.executable, "-m", "rmdijkstra", *plan_argv(utm_tif, "--geojson", str(summary))],
                               stdout=stdout, stderr=subprocess.PIPE, text=True, env=env, check=False)
