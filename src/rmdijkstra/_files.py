@@ -49,7 +49,8 @@ def write_atomically(path, data: str | bytes, *, name: str = "path") -> None:
     """Write ``data`` (text as UTF-8) to ``path`` whole, or leave what was there untouched.
 
     A symbolic link is written through (its target is replaced); an existing
-    regular file keeps its permissions. What is not a regular file (a device
+    regular file keeps its permissions, but is a new file: another hard link
+    to it keeps the earlier content. What is not a regular file (a device
     such as ``/dev/null``, a named pipe) is written directly: it cannot be
     replaced, only written to.
 

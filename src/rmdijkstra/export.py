@@ -213,12 +213,12 @@ def to_geojson(result, path: str | PathLike | None = None, *, n: int | None = No
         ``{"type": "Feature", "geometry": {"type": "LineString", "coordinates": [[x, y, z], ...]},
         "properties": {...}}``: JSON-serialisable with ``allow_nan=False``. A route across the antimeridian
         is a ``"MultiLineString"``, cut where it crosses (the crossing found on the path in the plane, each
-        part ending and the next starting there, at longitude 180 and -180). z is the surface's height (in metres with "lonlat").
-        ``properties`` holds ``coordinates`` (``"lonlat"``, ``"native"`` or ``"plane"``: the last is no
-        longitude and latitude), ``crs`` (``"EPSG:4326"``, the raster's, or None), ``length_unit`` ("m",
-        "ft", or None on a surface without units), ``method``, ``length``, ``graph_cost``,
-        ``error_estimate`` (null when unknown or infinite), ``converged`` (where the run reports it) and
-        ``statistics`` (:meth:`PathStatistics.to_dict <rmdijkstra.profile.PathStatistics.to_dict>`).
+        part ending and the next starting there, at longitude 180 and -180). z is the surface's height, in
+        metres with ``"lonlat"``. ``properties`` holds ``coordinates`` (``"lonlat"``, ``"native"`` or
+        ``"plane"``: the last is no longitude and latitude), ``crs`` (``"EPSG:4326"``, the raster's, or
+        None), ``length_unit`` (``"m"``, ``"US ft"``, or None on a surface without units: the unit of
+        ``length`` and ``statistics``), ``method``, ``length``, ``graph_cost``, ``error_estimate`` (null when
+        unknown or infinite), ``converged`` (where the run reports it) and ``statistics`` (:meth:`PathStatistics.to_dict <rmdijkstra.profile.PathStatistics.to_dict>`).
 
     Raises
     ------

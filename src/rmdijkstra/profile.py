@@ -440,7 +440,8 @@ class Profile:
 
     def to_csv(self, path: str | PathLike | None = None) -> str:
         """The profile as CSV text, header ``distance,x,y,z,slope`` (with ``longitude,latitude`` after y on a
-        geographic raster); also written to ``path`` when given.
+        geographic raster, longitudes -180..180 as in GeoJSON and GPX); also written to ``path`` when given, whole
+        or not at all.
 
         Parameters
         ----------

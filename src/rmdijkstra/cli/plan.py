@@ -77,8 +77,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     output.add_argument("--gpx", metavar="FILE", action=shared.Once,
                         help="write the route as a GPX track (a --dem with a CRS; one goal)")
     output.add_argument("--profile", metavar="FILE.csv", action=shared.Once,
-                        help="write the elevation profile as CSV: distance, x, y, z, slope, with longitude and "
-                        "latitude after y on a geographic --dem (one goal)")
+                        help="write the elevation profile as CSV: distance, x, y, z, slope, with longitude "
+                        "(-180..180) and latitude after y on a geographic --dem (one goal)")
     return parser
 
 
