@@ -218,7 +218,8 @@ def to_geojson(result, path: str | PathLike | None = None, *, n: int | None = No
         ``"plane"``: the last is no longitude and latitude), ``crs`` (``"EPSG:4326"``, the raster's, or
         None), ``length_unit`` (``"m"``, ``"US ft"``, or None on a surface without units: the unit of
         ``length`` and ``statistics``), ``method``, ``length``, ``graph_cost``, ``error_estimate`` (null when
-        unknown or infinite), ``converged`` (where the run reports it) and ``statistics`` (:meth:`PathStatistics.to_dict <rmdijkstra.profile.PathStatistics.to_dict>`).
+        unknown or infinite), ``converged`` (where the run reports it) and ``statistics``
+        (:meth:`PathStatistics.to_dict <rmdijkstra.profile.PathStatistics.to_dict>`).
 
     Raises
     ------
