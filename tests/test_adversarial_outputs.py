@@ -706,3 +706,21 @@ def test_wrapped_longitudes_are_minus_180_to_180_and_the_same_meridian(lon):
     assert -180 <= wrapped < 180
     turns = (lon - wrapped) / 360
     assert abs(turns - round(turns)) < 1e-9
+
+
+def test_an_output_on_a_npy_dems_georeferencing_file_is_refused(run, tmp_path):
+    x = np.linspace(0.0, 100.0, 11)
+    np.save(tmp_path / "plain.npy", np.add.outer(0.0 * x, 0.1 * x))
+    side = tmp_path / "plain.json"
+    side.write_text(json.dumps({"x": x.tolist(), "y": x.tolist()}))
+    before = side.read_text()
+    status, out, err = run(["plan", "--dem", str(tmp_path / "plain.npy"), "--start", "10,10", "--goal", "90,40",
+                            "--samples", "0", "--geojson", str(side)])
+    line = assert_one_line_error(status, out, err)
+    assert "--geojson" in line and "--dem's georeferencing file" in line and side.read_text() == before
+
+
+def test_a_folder_given_for_a_file_is_refused_with_an_example_name(run, utm_tif, tmp_path):
+    for flag, example in (("--plot", "plan.png"), ("--gpx", "route.gpx")):
+        status, out, err = run(plan_argv(utm_tif, flag, str(tmp_path)))
+        assert f"give a file name such as '{tmp_path / example}'" in assert_one_line_error(status, out, err)

@@ -56,7 +56,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args) -> int:
     """Compute the field as the arguments say; plot and/or print it; return the exit status."""
     shared.check_method_flags(args)
-    shared.check_files([("--dem", args.dem)], [("--plot", args.plot)])  # an output that is the input, first
+    shared.check_files(shared.dem_inputs(args.dem), [("--plot", args.plot)])  # an output that is the input, first
     if args.plot is not None:
         shared.check_plot_path(args.plot)
     if args.graph is None:

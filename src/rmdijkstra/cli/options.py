@@ -38,7 +38,7 @@ from ..surfaces.expression import ExpressionSurface
 
 __all__ = ["FLAGS", "VALUE_OPTIONS", "PLOT_FORMATS", "numbers", "quadrature_value", "add_problem", "add_method",
            "Problem", "problem", "planner_keywords", "check_method_flags", "check_plot_path", "check_output_path",
-           "check_files", "save_figure", "coordinates_text", "length_text",
+           "check_files", "dem_inputs", "save_figure", "coordinates_text", "length_text",
            "read_points", "Once"]
 
 #: The flag the user typed for each API parameter, so that messages name flags.
@@ -318,6 +318,24 @@ def _standard_output_file():
     return status if stat.S_ISREG(status.st_mode) else None
 
 
+#: An example file name for each output flag, for the messages that ask for one.
+_EXAMPLE_NAMES = {"--plot": "plan.png", "--geojson": "route.geojson", "--gpx": "route.gpx", "--profile": "route.csv"}
+
+
+def _example(flag: str, path: str) -> str:
+    return _EXAMPLE_NAMES.get(flag, "output" + Path(path).suffix)
+
+
+def dem_inputs(path: str | None) -> list[tuple]:
+    """The files ``--dem path`` reads: the raster, and a .npy's JSON georeferencing file beside it (dem.json)."""
+    if path is None:
+        return []
+    files = [("--dem", path)]
+    if Path(path).suffix.lower() == ".npy":
+        files.append(("--dem", str(Path(path).with_suffix(".json")), "--dem's georeferencing file"))
+    return files
+
+
 def _is_device(path: str) -> bool:
     """Whether ``path`` exists and is not a regular file or folder (``/dev/null``, a named pipe)."""
     try:
@@ -336,27 +354,31 @@ def check_files(inputs, outputs) -> None:
 
     Parameters
     ----------
-    inputs, outputs : iterable of (flag, path)
-        The files read and written, by the flag that names each; a path of None is not given.
+    inputs : iterable of (flag, path) or (flag, path, description)
+        The files read, by the flag that names each (the description, such as "--dem's georeferencing
+        file", for one the flag reads beside its own); a path of None is not given.
+    outputs : iterable of (flag, path)
+        The files written.
     """
-    inputs = [(flag, path) for flag, path in inputs if path is not None]
+    inputs = [(entry[0], entry[1], entry[2] if len(entry) > 2 else f"the file {entry[0]} reads")
+              for entry in inputs if entry[1] is not None]
     outputs = [(flag, path) for flag, path in outputs if path is not None]
     for flag, path in outputs:
         if path == "-" or not path.strip():  # no file at all: said as such, not compared
-            check_output_path(path, flag, "route" + Path(path).suffix)
+            check_output_path(path, flag, _example(flag, path))
     for index, (flag, path) in enumerate(outputs):
-        for read_flag, read_path in inputs:
+        for _, read_path, what in inputs:
             if same_file(path, read_path):
                 also = "" if path == read_path else f" ({read_path!r})"
-                raise InvalidValueError(f"{flag} {path!r} is the file {read_flag} reads{also}: writing it would "
-                                        f"destroy the input; give {flag} another file name")
+                raise InvalidValueError(f"{flag} {path!r} is {what}{also}: writing it would destroy the input; "
+                                        f"give {flag} another file name")
         for other_flag, other_path in outputs[index + 1:]:
             if same_file(path, other_path) and not _is_device(path):  # /dev/null twice is harmless
                 also = "" if path == other_path else f" and {other_path!r}"
                 raise InvalidValueError(f"{flag} and {other_flag} name one file, {path!r}{also}: one would overwrite "
                                         "the other; give each its own file name")
     for flag, path in outputs:
-        check_output_path(path, flag, "route" + Path(path).suffix)
+        check_output_path(path, flag, _example(flag, path))
     redirected = _standard_output_file()
     if redirected is not None:
         for flag, path in outputs:

@@ -93,7 +93,8 @@ def _check_files(args) -> None:
     """Before anything is read: no output file is an input or another output, and each can be written."""
     if args.geojson_crs is not None and args.geojson is None:
         raise InvalidValueError(f"--geojson-crs {args.geojson_crs} applies only to --geojson FILE")
-    inputs = [("--dem", args.dem), ("--obstacles", args.obstacles), *(("--goals", path) for path in args.goals or [])]
+    inputs = [*shared.dem_inputs(args.dem), ("--obstacles", args.obstacles),
+              *(("--goals", path) for path in args.goals or [])]
     outputs = [("--plot", args.plot), *((flag, getattr(args, name)) for name, flag, _, _ in _ROUTE_FILES)]
     shared.check_files(inputs, outputs)
 
