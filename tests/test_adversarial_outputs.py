@@ -724,3 +724,15 @@ def test_a_folder_given_for_a_file_is_refused_with_an_example_name(run, utm_tif,
     for flag, example in (("--plot", "plan.png"), ("--gpx", "route.gpx")):
         status, out, err = run(plan_argv(utm_tif, flag, str(tmp_path)))
         assert f"give a file name such as '{tmp_path / example}'" in assert_one_line_error(status, out, err)
+
+
+def test_native_geojson_of_another_datums_lonlat_names_it_and_lonlat_is_wgs84():
+    lon, lat = np.linspace(-120.5, -120.0, 11), np.linspace(45.0, 45.5, 11)
+    dem = rmdijkstra.RasterSurface(np.zeros((11, 11)), x=lon, y=lat, crs="EPSG:4267")  # NAD27
+    route = rmdijkstra.plan(dem, (-120.4, 45.1), (-120.1, 45.4), samples=0)
+    native = route.to_geojson(crs="native")
+    assert native["crs"]["properties"]["name"] == "urn:ogc:def:crs:EPSG::4267"
+    np.testing.assert_allclose(native["geometry"]["coordinates"][0][:2], [-120.4, 45.1], atol=1e-9)
+    wgs84 = route.to_geojson()["geometry"]["coordinates"][0][:2]
+    expected = pyproj.Transformer.from_crs("EPSG:4267", "EPSG:4326", always_xy=True).transform(-120.4, 45.1)
+    assert math.dist(wgs84, expected) < 1e-8 and math.dist(wgs84, (-120.4, 45.1)) > 1e-5  # the datum shift

@@ -76,6 +76,7 @@ CSV_COLUMNS = ("distance", "x", "y", "z", "slope")
 _CSV_FORMAT = "%.17g"
 
 _EPSG = re.compile(r"EPSG:(\d+)", re.IGNORECASE)
+_WGS84 = "EPSG:4326"
 
 
 def _write(path, text: str) -> None:
@@ -127,9 +128,10 @@ def _converted(function, x, y, what: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _crs_member(frame) -> dict[str, Any] | None:
-    """GeoJSON's legacy named ``crs`` member for a projected frame; None for a geographic one or none."""
+    """GeoJSON's legacy named ``crs`` member for a frame's CRS; None for WGS84 longitude and latitude (GeoJSON's
+    own, which needs no member) or no CRS. Another datum's longitude and latitude (NAD27) is named too."""
     name = getattr(frame, "crs_name", None)
-    if frame is None or not name or getattr(frame, "geographic", False):
+    if frame is None or not name or (getattr(frame, "geographic", False) and str(name).upper() == _WGS84):
         return None
     code = _EPSG.fullmatch(str(name).strip())
     return {"type": "name", "properties": {"name": f"urn:ogc:def:crs:EPSG::{code.group(1)}" if code else str(name)}}
@@ -237,7 +239,7 @@ def to_geojson(result, path: str | PathLike | None = None, *, n: int | None = No
         if not _has_lonlat(frame):
             raise InvalidValueError("crs='lonlat' needs a surface with a CRS (a georeferenced raster); this one "
                                     "has none, so its coordinates are the plane's: give crs='native' or leave crs out")
-        coordinates, crs_name = "lonlat", "EPSG:4326"
+        coordinates, crs_name = "lonlat", _WGS84
         lines = _lines(frame.to_lonlat, "to_lonlat", result.surface, x, y, z, LONLAT_DECIMALS)
         lines = [np.column_stack([line[:, :2], _in_metres(frame, line[:, 2])]) for line in lines]
     elif frame is None or not callable(getattr(frame, "from_plane", None)):
