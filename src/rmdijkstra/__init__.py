@@ -14,7 +14,7 @@ scenario, Scenario, SCENARIOS
 GaussianPeaks, FunctionSurface, ExpressionSurface, RasterSurface, CoordinateFrame, read_dem, Surface, as_surface
 gauss_legendre, metric_tensor, segment_lengths, surface_length, polyline_length, lift
 RMDijkstraError, InvalidValueError, InvalidTypeError, NoPathError, GraphTooLargeError, ExpressionError,
-SurfaceError, MissingExtraError, RasterError, RMDijkstraWarning
+SurfaceError, MissingExtraError, RasterError, RMDijkstraWarning, Interrupted, Terminated
 """
 
 from importlib.metadata import PackageNotFoundError, version
@@ -22,6 +22,7 @@ from importlib.metadata import PackageNotFoundError, version
 from .errors import (
     ExpressionError,
     GraphTooLargeError,
+    Interrupted,
     InvalidTypeError,
     MissingExtraError,
     RasterError,
@@ -30,6 +31,7 @@ from .errors import (
     RMDijkstraError,
     RMDijkstraWarning,
     SurfaceError,
+    Terminated,
 )
 from .methods import METHOD_REGISTRY, METHODS
 from .metric import (
@@ -92,4 +94,6 @@ __all__ = [
     "SurfaceError",
     "MissingExtraError",
     "RasterError",
+    "Interrupted",
+    "Terminated",
 ]

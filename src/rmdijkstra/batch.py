@@ -33,10 +33,10 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any, Callable, Iterable
 
 from ._validation import _short, as_flag, as_positive_int, choice, shown
-from .errors import InvalidTypeError, InvalidValueError, MissingExtraError, RMDijkstraError
+from .errors import Interrupted, InvalidTypeError, InvalidValueError, MissingExtraError, RMDijkstraError
 from .results import cloudpickled
 
-__all__ = ["run_batch", "check_client", "connect", "ERRORS", "CHUNKS_PER_WORKER"]
+__all__ = ["run_batch", "Refused", "check_client", "connect", "ERRORS", "CHUNKS_PER_WORKER"]
 
 #: What a failed item does: raise once every item has run, or stand in its place.
 ERRORS = ("raise", "return")
@@ -46,16 +46,21 @@ ERRORS = ("raise", "return")
 CHUNKS_PER_WORKER = 8
 
 _DASK_EXTRA = "dask"
-# How long a scheduler named by its address has to answer, and a cluster without workers to get one.
-_CONNECT_TIMEOUT = "10s"
+# How long a scheduler named by its address has to answer (connection and handshake, each), and a
+# cluster without workers to get one.
+_CONNECT_SECONDS = 10.0
 _WORKER_WAIT_SECONDS = 10
+# Beyond the connection's own limit, how long Dask's handshake on it may take (Dask sets none).
+_HANDSHAKE_SECONDS = 1.0
+# Beyond every step's limit, how long the thread that runs them may take to end.
+_PROBE_SLACK_SECONDS = 5.0
 
 
 def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: Any = None, client=None,
               jobs: int = 1, errors: str = "raise", progress: bool = True, what: str = "task",
               describe: Callable[[int, BaseException, int], None] | None = None,
               pack: Callable[[Any, Any], Any] | None = None, unpack: Callable[[Any, Any], Any] | None = None,
-              client_name: str = "client") -> list:
+              client_name: str = "client", on_done: Callable[[int, bool, Any], None] | None = None) -> list:
     """``function(shared, item)`` for every item, in order: in this process, a local pool, or on Dask.
 
     Parameters
@@ -63,7 +68,8 @@ def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: A
     function : callable
         ``function(shared, item) -> result``, defined at a module's top level (workers import it by name).
     items : iterable
-        One argument per run.
+        One argument per run. A :class:`Refused` item is not run: its error is its outcome, in its place
+        (a pair found bad before the batch, which must not stop the others).
     shared : object, optional
         What every run needs (a Planner): sent once to each worker.
     client : dask.distributed.Client or str, optional
@@ -87,6 +93,8 @@ def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: A
         ``unpack(shared, pack(shared, r))`` must equal ``r``; neither runs in this process's own runs.
     client_name : str
         The parameter the caller calls ``client`` ("scheduler" for the reproduction), for messages.
+    on_done : callable, optional
+        ``on_done(index, ok, value)`` here, as each item's outcome arrives (a checkpoint's writer).
 
     Returns
     -------
@@ -97,9 +105,15 @@ def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: A
     ------
     InvalidValueError, InvalidTypeError
         Before any run: a bad ``jobs``, ``errors``, ``progress`` or ``client``, both ``client`` and
-        ``jobs`` > 1, a cluster without workers, or what cannot be sent to another process.
+        ``jobs`` > 1, a cluster without workers, a scheduler that does not answer within
+        :data:`_CONNECT_SECONDS`, or what cannot be sent to another process.
     MissingExtraError
         ``client`` given without Dask installed.
+    Interrupted
+        Ctrl-C (or the command line's SIGTERM, as :class:`~rmdijkstra.errors.Terminated`) during the runs:
+        a KeyboardInterrupt whose ``results`` hold every finished item's outcome and None for the rest,
+        with ``done`` (the finished indices) and ``index`` (the first unfinished one). A pool's workers
+        are ended first, and a cluster's tasks cancelled.
     Exception
         With ``errors="raise"``, the first failed run's own exception, once every run is done.
     """
@@ -110,14 +124,37 @@ def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: A
     items = list(items)
     if not items:
         return []
+    outcomes: list = [None] * len(items)
+    finished = [False] * len(items)
+    todo = [index for index, item in enumerate(items) if not isinstance(item, Refused)]
     work = _Work(function, pack)
     with _bar(len(items), what, progress) as bar:
-        if client is None and (jobs == 1 or len(items) == 1):
-            outcomes = [_outcome(function, shared, item, bar) for item in items]
-        else:
-            remote = _on_dask(work, items, shared, client, client_name, bar) if client is not None \
-                else _on_pool(work, items, shared, jobs, bar)
-            outcomes = [(ok, unpack(shared, value) if ok and unpack is not None else value) for ok, value in remote]
+
+        def record(first: int, chunk: list[tuple[bool, Any]], remote: bool = False) -> None:
+            """The outcomes of todo[first], todo[first + 1], ...: kept, and told to ``on_done``."""
+            for position, (ok, value) in zip(todo[first:first + len(chunk)], chunk):
+                if remote and ok and unpack is not None:
+                    value = unpack(shared, value)
+                outcomes[position], finished[position] = (ok, value), True
+                if on_done is not None:
+                    on_done(position, ok, value)
+            bar.update(len(chunk))
+
+        try:
+            for index, item in enumerate(items):
+                if isinstance(item, Refused):
+                    outcomes[index], finished[index] = (False, item.error), True
+                    bar.update()
+            runs = [items[index] for index in todo]
+            if client is None and (jobs == 1 or len(runs) <= 1):
+                for index, item in enumerate(runs):
+                    record(index, [_outcome(function, shared, item)])
+            elif client is not None:
+                _on_dask(work, runs, shared, client, client_name, record)
+            else:
+                _on_pool(work, runs, shared, jobs, record)
+        except KeyboardInterrupt as stop:
+            raise _interrupted(stop, outcomes, finished, what) from None
     results = [value for _, value in outcomes]
     failed = [index for index, (ok, _) in enumerate(outcomes) if not ok]
     if failed and errors == "raise":
@@ -130,6 +167,31 @@ def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: A
         error.index, error.results = index, results
         raise error
     return results
+
+
+class Refused:
+    """An item of a batch refused before it ran: its ``error`` stands in its place, and the others run.
+
+    Parameters
+    ----------
+    error : Exception
+        What was wrong with it (an :class:`InvalidValueError` naming the item).
+    """
+
+    def __init__(self, error: Exception) -> None:
+        self.error = error
+
+
+def _interrupted(stop: KeyboardInterrupt, outcomes: list, finished: list[bool], what: str) -> Interrupted:
+    """The :class:`Interrupted` (or, for the command line's SIGTERM, :class:`Terminated`) that carries what
+    finished before ``stop``."""
+    kind = type(stop) if isinstance(stop, Interrupted) else Interrupted
+    done = [index for index, flag in enumerate(finished) if flag]
+    results = [outcome[1] if flag else None for outcome, flag in zip(outcomes, finished)]
+    first = next((index for index, flag in enumerate(finished) if not flag), None)
+    message = (f"{kind.verb} after {len(done)} of {len(outcomes)} {what}s had finished (their results are in "
+               "the error's .results, None for the others)")
+    return kind(message, results, done, first)
 
 
 def check_client(client, jobs: int, name: str = "client") -> None:
@@ -163,15 +225,12 @@ def name_index(error: BaseException, where: str, failures: int) -> None:
         error.add_note(tail)
 
 
-def _outcome(function, shared, item, bar=None) -> tuple[bool, Any]:
+def _outcome(function, shared, item) -> tuple[bool, Any]:
     """(True, result) or (False, the exception): one run, whatever it raised but an interruption."""
     try:
-        outcome = True, function(shared, item)
+        return True, function(shared, item)
     except Exception as error:  # noqa: BLE001 - a run's failure is its result; the others go on
-        outcome = False, error
-    if bar is not None:
-        bar.update()
-    return outcome
+        return False, error
 
 
 # --- what travels -----------------------------------------------------------------------------------------
@@ -276,6 +335,9 @@ def _start_worker(shared: Shipped | None = None) -> None:
     global _WORKER_SHARED
     if hasattr(signal, "SIGTERM"):
         signal.signal(signal.SIGTERM, signal.SIG_DFL)  # whatever handler a fork inherited
+    # Ctrl-C reaches the whole foreground group: the batch's own process answers it (keeping what finished,
+    # ending the workers); a worker that died of it first would only lose its chunk's finished items.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     # A fork inherits the command line's hook that holds threads' exceptions for its own process: here they print.
     threading.excepthook = threading.__excepthook__
     threadpool_limits(limits=1, user_api="blas")
@@ -296,8 +358,9 @@ def end_workers(pool: ProcessPoolExecutor) -> None:
     pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _on_pool(work: _Work, items: list, shared, jobs: int, bar) -> list[tuple[bool, Any]]:
-    """Every item's outcome, run on a new pool of ``jobs`` processes (ended with the batch).
+def _on_pool(work: _Work, items: list, shared, jobs: int, record) -> None:
+    """Run every item on a new pool of ``jobs`` processes (ended with the batch), telling ``record(first,
+    outcomes)`` each chunk's outcomes as it finishes.
 
     A worker that dies breaks the whole pool, and every chunk not finished by then with it: those chunks
     run again, one at a time on a pool of one, so that only a chunk that kills its worker again is lost.
@@ -309,7 +372,6 @@ def _on_pool(work: _Work, items: list, shared, jobs: int, bar) -> list[tuple[boo
     def new_pool(workers: int) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(max_workers=workers, initializer=_start_worker, initargs=(start,))
 
-    done: list = [None] * len(chunks)
     broken: list[int] = []
     pool = new_pool(min(jobs, len(chunks)))
     try:
@@ -319,27 +381,27 @@ def _on_pool(work: _Work, items: list, shared, jobs: int, bar) -> list[tuple[boo
             for future in finished:
                 index = pending.pop(future)
                 try:
-                    done[index] = future.result().value
-                    bar.update(len(done[index]))
+                    outcomes = future.result().value
                 except Exception:  # noqa: BLE001 - the pool broke (a worker died) under this chunk or beside it
                     broken.append(index)
+                    continue
+                record(chunks[index][0], outcomes, remote=True)
         fresh = not broken  # a broken pool runs nothing more
         for index in sorted(broken):
             if not fresh:
                 pool.shutdown(wait=True)
                 pool, fresh = new_pool(1), True
             try:
-                done[index] = pool.submit(_run_chunk, work, sent[index]).result().value
+                outcomes = pool.submit(_run_chunk, work, sent[index]).result().value
             except Exception as error:  # noqa: BLE001 - it killed its worker again: its items fail, alone
-                done[index], fresh = _lost(len(chunks[index][1]), error, "worker process"), False
-            bar.update(len(done[index]))
+                outcomes, fresh = _lost(len(chunks[index][1]), error, "worker process"), False
+            record(chunks[index][0], outcomes, remote=True)
     except BaseException:
         # Interrupted: the workers are this batch's own, so end them too. Leaving them to finish in the
         # background let the interpreter's exit hook write to a closed pipe, after the one-line message.
         end_workers(pool)
         raise
     pool.shutdown()
-    return [outcome for chunk in done for outcome in chunk]
 
 
 # --- a Dask cluster -----------------------------------------------------------------------------------------
@@ -361,6 +423,10 @@ def dask_client_class(name: str = "client") -> type:
 def connect(address: str, name: str = "client"):
     """The :class:`dask.distributed.Client` of the scheduler at ``address``; the caller closes it.
 
+    The scheduler must accept the connection and answer a handshake within :data:`_CONNECT_SECONDS` each:
+    Dask's own ``timeout=`` bounds the connection only, and a listener that accepts and never answers
+    would hang the client for as long as it stays open.
+
     Parameters
     ----------
     address : str
@@ -373,17 +439,63 @@ def connect(address: str, name: str = "client"):
     MissingExtraError
         Without Dask.
     InvalidValueError
-        A malformed address, or one where no scheduler answers within :data:`_CONNECT_TIMEOUT`.
+        A malformed address, or one where no scheduler answers within :data:`_CONNECT_SECONDS`.
     """
     distributed = _distributed(name)
+    seconds = _CONNECT_SECONDS
     try:
-        return distributed.Client(address, timeout=_CONNECT_TIMEOUT)
+        _handshake(address, seconds)
+        return distributed.Client(address, timeout=seconds)
     except (ValueError, TypeError) as error:
         raise InvalidValueError(f"{shown(name)} {address!r} is not a Dask scheduler's address ({error}); one looks "
                                 "like tcp://10.0.0.5:8786") from None
     except (OSError, TimeoutError) as error:
         raise InvalidValueError(f"{shown(name)} {address!r}: no Dask scheduler answered there within "
-                                f"{_CONNECT_TIMEOUT} ({type(error).__name__}: {error})") from None
+                                f"{seconds:g} s ({error})") from None
+
+
+def _handshake(address: str, seconds: float) -> None:
+    """Connect to ``address`` and ask it who it is, in at most ``seconds`` for each; raise what went wrong.
+
+    It runs on an event loop of its own in a thread of its own (the caller's thread may run a loop already,
+    as a notebook's does), which every step's limit ends in time.
+    """
+    import asyncio
+
+    from distributed.comm import connect as open_comm
+
+    async def ask() -> None:
+        # open_comm gives up connecting after ``seconds`` (OSError), but waits for the handshake unbounded.
+        comm = await asyncio.wait_for(open_comm(address, timeout=seconds), seconds + _HANDSHAKE_SECONDS)
+        try:
+            await asyncio.wait_for(comm.write({"op": "identity", "reply": True}), seconds)
+            try:
+                await asyncio.wait_for(comm.read(), seconds)
+            except asyncio.TimeoutError:
+                raise TimeoutError(f"it accepted the connection but did not answer for {seconds:g} s") from None
+        finally:
+            comm.abort()
+
+    outcome: list[BaseException | None] = []
+
+    def run() -> None:
+        try:
+            asyncio.run(ask())
+            outcome.append(None)
+        except BaseException as error:  # noqa: BLE001 - handed to the caller's thread
+            outcome.append(error)
+
+    thread = threading.Thread(target=run, name="rmdijkstra-scheduler-handshake", daemon=True)
+    thread.start()
+    limit = 3 * seconds + _HANDSHAKE_SECONDS + _PROBE_SLACK_SECONDS  # connection, request and answer
+    thread.join(limit)
+    if not outcome:
+        raise TimeoutError(f"the handshake did not end within {limit:g} s")
+    if isinstance(outcome[0], asyncio.TimeoutError) and not str(outcome[0]):
+        raise TimeoutError(f"it accepted the connection, but no Dask handshake came back within "
+                           f"{_HANDSHAKE_SECONDS:g} s more") from None
+    if outcome[0] is not None:
+        raise outcome[0]
 
 
 def _dask_run(work: _Work, shared: Shipped | None, chunk: Shipped) -> Shipped:
@@ -405,8 +517,9 @@ def _threads(client, name: str) -> int:
     return max(1, sum(worker.get("nthreads", 1) for worker in workers.values()))
 
 
-def _on_dask(work: _Work, items: list, shared, client, name: str, bar) -> list[tuple[bool, Any]]:
-    """Every item's outcome, run on the Dask cluster of ``client`` (a Client, or an address connected to here)."""
+def _on_dask(work: _Work, items: list, shared, client, name: str, record) -> None:
+    """Run every item on the Dask cluster of ``client`` (a Client, or an address connected to here), telling
+    ``record(first, outcomes)`` each chunk's outcomes as it finishes."""
     distributed = _distributed(name)
     own = isinstance(client, str)
     if own:
@@ -419,19 +532,17 @@ def _on_dask(work: _Work, items: list, shared, client, name: str, bar) -> list[t
         # pure=False: every chunk is a task of its own, even where two are equal.
         futures = client.map(_dask_run, [work] * len(sent), [remote] * len(sent), sent, pure=False)
         position = {future.key: index for index, future in enumerate(futures)}
-        done: list = [None] * len(chunks)
         try:
             for future in distributed.as_completed(futures):
                 index = position[future.key]
                 try:
-                    done[index] = future.result().value
+                    outcomes = future.result().value
                 except Exception as error:  # noqa: BLE001 - the cluster lost the chunk (a worker died): it fails
-                    done[index] = _lost(len(chunks[index][1]), error, "Dask task")
-                bar.update(len(done[index]))
+                    outcomes = _lost(len(chunks[index][1]), error, "Dask task")
+                record(chunks[index][0], outcomes, remote=True)
         except BaseException:
             client.cancel(futures)
             raise
-        return [outcome for chunk in done for outcome in chunk]
     finally:
         if own:
             client.close()

@@ -10,6 +10,7 @@ so that the standard ``except`` clauses catch them too. Every warning is an
 from __future__ import annotations
 
 import os
+import signal
 import sys
 
 __all__ = [
@@ -23,6 +24,8 @@ __all__ = [
     "SurfaceError",
     "MissingExtraError",
     "RasterError",
+    "Interrupted",
+    "Terminated",
     "warning_level",
 ]
 
@@ -98,6 +101,43 @@ class NoPathError(RMDijkstraError):
     def __reduce__(self):  # back from a worker process: its message as it is now, and its attributes
         # The attributes as the state, set once the error exists: a batch's .results holds the error itself.
         return _rebuilt, (type(self), self.args), self.__dict__
+
+
+class Interrupted(KeyboardInterrupt):
+    """A batch stopped by Ctrl-C, with what had finished: a :class:`KeyboardInterrupt`, so ordinary handling works.
+
+    Attributes
+    ----------
+    results : list
+        One entry per item, in the items' order: a finished item's result (or, for one that failed, its
+        exception), None for an item that had not finished.
+    done : list of int
+        The indices of the finished items, ascending (a pool finishes them out of order).
+    index : int or None
+        The first item that had not finished (where a serial run stopped), None if every one had.
+    signum : int
+        The signal that stopped it: SIGINT (Ctrl-C), or SIGTERM under the command line.
+    """
+
+    signum = int(signal.SIGINT)
+    #: How the stop is said in a message.
+    verb = "interrupted"
+
+    def __init__(self, message: str = "", results: list | None = None, done=(), index: int | None = None) -> None:
+        super().__init__(message or self.verb)
+        self.results = [] if results is None else results
+        self.done = list(done)
+        self.index = index
+
+    def __reduce__(self):
+        return _rebuilt, (type(self), self.args), self.__dict__
+
+
+class Terminated(Interrupted):
+    """SIGTERM arrived while the command line ran (it turns the signal into this, so the same cleanup runs)."""
+
+    signum = int(getattr(signal, "SIGTERM", 15))
+    verb = "terminated"
 
 
 def _rebuilt(cls, args):

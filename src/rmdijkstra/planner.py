@@ -37,7 +37,7 @@ from .budget import (
 )
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
 from ._progress import StageBars
-from .batch import name_index, run_batch
+from .batch import Refused, name_index, run_batch
 from .errors import InvalidTypeError, InvalidValueError, NoPathError, warning_level
 from .geodesic.boundary import has_pinches, passage_resolution, resolving_lattice
 from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic, warn_unconverged
@@ -745,8 +745,9 @@ class Planner(HoldsLock):
                    progress: bool = True) -> list:
         """Answer several queries in order, on this one roadmap: here, on a local pool, or on a Dask cluster.
 
-        Every pair is checked before the first search, so a bad one fails at
-        once and no work is done. The planner is sent to each worker once
+        Every pair is checked before the first search; a bad one (not finite,
+        outside the bounds, in an obstacle) fails in its own place, as a
+        disconnected one does, and the others run. The planner is sent to each worker once
         (a pool's worker gets it when it starts; a Dask cluster's are scattered
         it), and each query carries only its two points. The results equal
         those of a serial run, float for float, wherever they ran.
@@ -763,8 +764,8 @@ class Planner(HoldsLock):
         jobs : int
             Without a client: 1 answers here, N > 1 on a local pool of N processes.
         errors : {"raise", "return"}
-            A failed query (a disconnected pair with ``on_no_path="raise"``, a surface that fails on the way)
-            raises its own error once every query has run, naming the pair's index, with every
+            A failed query (a bad pair, a disconnected pair with ``on_no_path="raise"``, a surface that fails on
+            the way) raises its own error once every query has run, naming the pair's index, with every
             result in its ``results`` (``"raise"``); or its exception stands in its place (``"return"``).
         progress : bool
             A bar on stderr while the queries run, when stderr is a terminal.
@@ -777,12 +778,16 @@ class Planner(HoldsLock):
         Raises
         ------
         InvalidValueError, InvalidTypeError
-            Before any query: a bad pair (naming its index), or a bad ``client``, ``jobs``, ``errors`` or
+            Before any query: ``pairs`` not of shape (q, 2, 2), or a bad ``client``, ``jobs``, ``errors`` or
             ``progress``; a Dask cluster without workers; a planner that cannot be sent to other processes.
         MissingExtraError
             ``client`` given without Dask installed.
-        NoPathError, SurfaceError, ...
-            With ``errors="raise"``, the first failed query's own error, once every query has run.
+        Interrupted
+            Ctrl-C during the queries: a KeyboardInterrupt whose ``results`` hold every finished query's
+            result (None for the others), with ``done`` and ``index`` (see :func:`rmdijkstra.batch.run_batch`).
+        InvalidValueError, NoPathError, SurfaceError, ...
+            With ``errors="raise"``, the first failed query's own error (a bad pair's names it, as
+            ``pairs[i] start``), once every query has run.
         """
         choice(on_no_path, "on_no_path", ("raise", "none"))
         if not isinstance(pairs, (np.ndarray, list, tuple)) and hasattr(pairs, "__iter__"):
@@ -795,8 +800,7 @@ class Planner(HoldsLock):
             array = np.empty((0, 2, 2))
         if array.ndim != 3 or array.shape[1:] != (2, 2):
             raise InvalidValueError(f"pairs must be a (q, 2, 2) array of (start, goal) points, got shape {array.shape}")
-        checked = [(self._query_point(s, f"pairs[{i}] start"), self._query_point(g, f"pairs[{i}] goal"), on_no_path)
-                   for i, (s, g) in enumerate(array)]
+        checked = [self._checked_pair(start, goal, index, on_no_path) for index, (start, goal) in enumerate(array)]
 
         def describe(index: int, error: BaseException, failures: int) -> None:
             if isinstance(error, NoPathError):
@@ -808,6 +812,15 @@ class Planner(HoldsLock):
 
         return run_batch(_answer, checked, shared=self, client=client, jobs=jobs, errors=errors, progress=progress,
                          what="pair", describe=describe, pack=_packed, unpack=_unpacked)
+
+    def _checked_pair(self, start, goal, index: int, on_no_path: str):
+        """Pair ``index`` of a batch as its item, or a :class:`~rmdijkstra.batch.Refused` holding the error that
+        names it (not finite, outside the bounds, in an obstacle): a bad pair fails in its own place."""
+        try:
+            return (self._query_point(start, f"pairs[{index}] start"), self._query_point(goal, f"pairs[{index}] goal"),
+                    on_no_path)
+        except (InvalidValueError, InvalidTypeError) as error:
+            return Refused(error)
 
     def _query(self, start: np.ndarray, goal: np.ndarray, bars: StageBars | None = None) -> PlanResult:
         """One query; ``bars`` (a :class:`StageBars`) shows its search on a terminal when it runs long."""
@@ -1381,7 +1394,11 @@ def plan_many(tasks, *, client=None, jobs: int = 1, errors: str = "raise", progr
     ------
     InvalidTypeError, InvalidValueError
         Before any work: a task that is not a dict, lacks ``surface``, ``start`` or ``goal``, or names a
-        parameter :func:`plan` does not have.
+        parameter :func:`plan` does not have. A task whose start or goal is not a finite point, or lies
+        outside its bounds, fails in its own place (``errors`` says how), and the others run.
+    Interrupted
+        Ctrl-C during the tasks: a KeyboardInterrupt whose ``results`` hold every finished task's result
+        (None for the others), with ``done`` and ``index``.
     """
     import inspect
 
@@ -1405,8 +1422,12 @@ def plan_many(tasks, *, client=None, jobs: int = 1, errors: str = "raise", progr
         if unknown:
             raise InvalidValueError(f"{where} has {unknown[0]!r}, which is not a parameter of plan(); valid: "
                                     f"{', '.join(sorted(known))}")
-        for name in ("start", "goal"):  # the points' own shape and values, before any run
-            as_point(task[name], f"tasks[{index}] {name}")
+        try:  # the points' own shape and values, before any run: a bad one fails in its place
+            for name in ("start", "goal"):
+                as_point(task[name], f"tasks[{index}] {name}")
+        except (InvalidValueError, InvalidTypeError) as error:
+            items.append(Refused(error))
+            continue
         rng = task.get("rng")
         if isinstance(rng, (np.random.Generator, np.random.RandomState)):
             # Each worker would draw from its own copy: the runs would differ from a serial one.

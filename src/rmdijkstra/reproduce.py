@@ -10,7 +10,10 @@ Two experiments per scenario:
 The yardstick is ``method="geodesic"`` (within about 1e-12 of the true
 geodesic length). :func:`reproduce` writes ``results.json``, ``results.csv``,
 ``summary.md`` and the figures into a temporary folder and moves it into
-place only when everything is written.
+place only when everything is written. As the runs finish they are kept in a
+checkpoint beside the output folder (``.results.checkpoint.json`` for
+``results``), written atomically; an interrupted reproduction goes on from it
+with ``resume=True`` (``--resume``), and it is removed once the results are in place.
 
 Nothing here changes process-wide state: the figures are
 :class:`matplotlib.figure.Figure` objects of their own (no pyplot, no backend
@@ -26,6 +29,8 @@ import json
 import os
 import shutil
 import tempfile
+import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,10 +38,13 @@ import numpy as np
 
 from ._validation import _short, as_flag, as_positive_int, choice, shown
 from .batch import check_client, connect, run_batch
-from .errors import InvalidTypeError, InvalidValueError
+from .costs import COST_AGREEMENT
+from .errors import Interrupted, InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
+from .metric import ADAPTIVE, as_quadrature
 from .scenarios import SCENARIOS, scenario
 
-__all__ = ["PAPER_METHODS", "CONVERGENCE_SERIES", "Task", "tasks", "run_task", "summarise", "reproduce"]
+__all__ = ["PAPER_METHODS", "CONVERGENCE_SERIES", "Task", "tasks", "run_task", "summarise", "reproduce",
+           "checkpoint_path"]
 
 #: The methods of the paper's comparison.
 PAPER_METHODS = ("rm-dijkstra", "dijkstra", "astar")
@@ -58,12 +66,21 @@ DEFAULT_SEEDS = 20
 MARKER = ".rmdijkstra-reproduce"
 
 _RUN_FIELDS = ("experiment", "scenario", "method", "graph", "seed", "samples", "length", "graph_cost",
-               "relative_error", "time_s")
+               "relative_error", "cost_agrees", "time_s")
+
+#: The methods whose graph cost estimates the path's length (surface-length weights), so that the two must agree.
+_COST_ESTIMATES = ("rm-dijkstra",)
+
+#: What a checkpoint holds, so that a later format is not misread.
+CHECKPOINT_FORMAT = 1
+#: A checkpoint is rewritten at most this often as runs finish (and always when the reproduction stops).
+CHECKPOINT_SECONDS = 1.0
 
 
 @dataclass(frozen=True)
 class Task:
-    """One planning run: which experiment, scenario, method, graph, seed and sample count."""
+    """One planning run: which experiment, scenario, method, graph, seed and sample count, and for
+    RM-Dijkstra the quadrature of its weights (None: the paper's fixed order)."""
 
     experiment: str
     scenario: str
@@ -71,9 +88,10 @@ class Task:
     graph: str
     seed: int
     samples: int
+    quadrature: int | str | None = None
 
 
-def tasks(scenarios, seeds: int, counts) -> list[Task]:
+def tasks(scenarios, seeds: int, counts, quadrature: int | str | None = None) -> list[Task]:
     """Every run of both experiments, in a fixed order."""
     out = []
     for name in scenarios:
@@ -81,19 +99,33 @@ def tasks(scenarios, seeds: int, counts) -> list[Task]:
         for seed in range(seeds):
             for method in PAPER_METHODS:
                 graph = "complete" if method == "rm-dijkstra" else "knn"
-                out.append(Task("paper", name, method, graph, seed, samples))
+                out.append(Task("paper", name, method, graph, seed, samples, _weights(method, quadrature)))
         for method, graph in CONVERGENCE_SERIES.values():
             for count in counts:
                 for seed in range(seeds):
-                    out.append(Task("convergence", name, method, graph, seed, count))
+                    out.append(Task("convergence", name, method, graph, seed, count, _weights(method, quadrature)))
     return out
 
 
+def _weights(method: str, quadrature):
+    """The quadrature a task of ``method`` is given: only RM-Dijkstra weighs edges by quadrature."""
+    return quadrature if method in _COST_ESTIMATES else None
+
+
 def run_task(task: Task) -> dict:
-    """Plan one task; a record of numbers (lengths, cost, seconds)."""
-    # No stage bars: the reproduction has its own bar, and a pool's workers share the terminal.
-    result = scenario(task.scenario).plan(task.method, graph=task.graph, samples=task.samples, rng=task.seed,
-                                          progress=False)
+    """Plan one task; a record of numbers (lengths, cost, seconds), whether the graph cost agrees with the
+    measured length, and the warnings the run gave (as text: they are said again where the batch runs)."""
+    keywords = {} if task.quadrature is None else {"quadrature": task.quadrature}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        # No stage bars: the reproduction has its own bar, and a pool's workers share the terminal.
+        result = scenario(task.scenario).plan(task.method, graph=task.graph, samples=task.samples, rng=task.seed,
+                                              progress=False, **keywords)
+    agrees = None
+    if task.method in _COST_ESTIMATES:
+        agrees = bool(abs(result.graph_cost - result.length) <= COST_AGREEMENT * result.length)
+    # The planner's own word on a disagreement names a remedy this command does not take; it is said anew.
+    mismatch = f"{task.method}: the path's graph cost"
     return {
         "experiment": task.experiment,
         "scenario": task.scenario,
@@ -103,7 +135,9 @@ def run_task(task: Task) -> dict:
         "samples": task.samples,
         "length": result.length,
         "graph_cost": result.graph_cost,
+        "cost_agrees": agrees,
         "time_s": result.timings["total"],
+        "warnings": [str(w.message) for w in caught if not str(w.message).startswith(mismatch)],
     }
 
 
@@ -111,10 +145,104 @@ def _run_one(_shared, task: Task) -> dict:
     return run_task(task)
 
 
-def _run_all(todo: list[Task], jobs: int, progress: bool, scheduler=None) -> list[dict]:
-    """Every task's record, in order: here, on ``jobs`` local processes, or on the Dask cluster ``scheduler``."""
+def _run_all(todo: list[Task], jobs: int, progress: bool, scheduler=None, on_done=None) -> list[dict]:
+    """Every task's record, in order: here, on ``jobs`` local processes, or on the Dask cluster ``scheduler``;
+    ``on_done(index, ok, record)`` as each finishes."""
     return run_batch(_run_one, todo, client=scheduler, jobs=jobs, errors="raise", progress=progress, what="run",
-                     client_name="scheduler")
+                     client_name="scheduler", on_done=on_done)
+
+
+def checkpoint_path(out: str | os.PathLike) -> Path:
+    """Where a reproduction into ``out`` keeps its finished runs until its results are in place: beside it."""
+    out = Path(os.fspath(out)).resolve()
+    return out.with_name(f".{out.name}.checkpoint.json")
+
+
+class _Checkpoint:
+    """The finished runs of a reproduction, by task index, in a JSON file rewritten atomically as they come.
+
+    Parameters
+    ----------
+    path : Path
+    config : dict
+        The options the runs depend on; a checkpoint made with others is refused.
+    """
+
+    def __init__(self, path: Path, config: dict) -> None:
+        self.path, self.config = path, config
+        self.runs: dict[int, dict] = {}
+        self._written = 0.0
+
+    def exists(self) -> bool:
+        return self.path.exists()
+
+    def count(self) -> int:
+        """How many runs the file holds (0 where it cannot be read)."""
+        try:
+            return len(json.loads(self.path.read_text()).get("runs", []))
+        except (OSError, ValueError, AttributeError):
+            return 0
+
+    def load(self, total: int) -> None:
+        """The file's runs, or an InvalidValueError saying why they cannot be resumed (which options differ)."""
+        flag = shown("resume")
+        try:
+            held = json.loads(self.path.read_text())
+            config, runs = held["config"], {int(index): record for index, record in held["runs"]}
+            made = held["format"], held["version"]
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
+            raise InvalidValueError(f"{flag}: the checkpoint {str(self.path)!r} cannot be read "
+                                    f"({type(error).__name__}: {error}); delete it to start again") from None
+        from . import __version__
+
+        if made != (CHECKPOINT_FORMAT, __version__):
+            raise InvalidValueError(f"{flag}: the checkpoint {str(self.path)!r} was written by rmdijkstra {made[1]}, "
+                                    f"this is {__version__}: its runs may differ; delete it to start again")
+        differ = [f"{shown(name)} {_said(config.get(name))}, not {_said(value)}"
+                  for name, value in self.config.items() if config.get(name) != value]
+        if differ:
+            raise InvalidValueError(f"{flag}: the checkpoint {str(self.path)!r} was made with other options: "
+                                    f"{'; '.join(differ)}; give the same options to go on, or delete it to start "
+                                    "again")
+        if any(not 0 <= index < total for index in runs):
+            raise InvalidValueError(f"{flag}: the checkpoint {str(self.path)!r} holds runs this reproduction does "
+                                    "not have; delete it to start again")
+        self.runs = runs
+
+    def add(self, index: int, record: dict) -> None:
+        self.runs[index] = record
+        if time.monotonic() - self._written >= CHECKPOINT_SECONDS:
+            self.write()
+
+    def write(self) -> None:
+        """All the finished runs, atomically: a temporary file beside it, then os.replace."""
+        from . import __version__
+
+        document = {"format": CHECKPOINT_FORMAT, "version": __version__, "config": self.config,
+                    "runs": sorted(self.runs.items())}
+        handle, temporary = tempfile.mkstemp(prefix=self.path.name + ".", suffix=".tmp", dir=self.path.parent)
+        try:
+            with os.fdopen(handle, "w") as file:
+                json.dump(document, file)
+                file.flush()
+                os.fsync(file.fileno())
+            os.replace(temporary, self.path)
+        except BaseException:
+            Path(temporary).unlink(missing_ok=True)
+            raise
+        self._written = time.monotonic()
+
+    def remove(self) -> None:
+        self.path.unlink(missing_ok=True)
+
+
+def _said(value) -> str:
+    """An option's value as a message shows it."""
+    if isinstance(value, list):
+        return ",".join(map(str, value))
+    if isinstance(value, bool):
+        return "on" if value else "off"
+    return "the paper's" if value is None else str(value)
 
 
 def summarise(records: list[dict], truths: dict) -> dict:
@@ -341,6 +469,8 @@ def reproduce(
     jobs: int = 1,
     scheduler=None,
     progress: bool = True,
+    resume: bool = False,
+    quadrature: int | str | None = None,
 ) -> dict:
     """Run both experiments and write the results, the summary and the figures to ``out``.
 
@@ -365,35 +495,74 @@ def reproduce(
         client); needs ``pip install "rmdijkstra[dask]"``. The results equal a local run's, times aside.
     progress : bool
         Show a progress bar on stderr.
+    resume : bool
+        Go on from the checkpoint an interrupted reproduction into ``out`` left (see :func:`checkpoint_path`):
+        only the runs it lacks are run. A checkpoint made with other ``scenarios``, ``seeds``, ``quick`` or
+        ``quadrature``, or by another version, is refused (the message says which differ). Without
+        ``resume``, a checkpoint there is refused rather than overwritten.
+    quadrature : int or "adaptive", optional
+        The Gauss-Legendre order of RM-Dijkstra's edge weights, or ``"adaptive"`` (each edge to a tolerance:
+        slower); default the paper's fixed order. Where a run's graph cost and measured length disagree,
+        the run is marked ``"cost_agrees": false`` and a warning names it and this remedy.
 
     Returns
     -------
     dict
         What ``results.json`` holds: the configuration, the geodesics, every run and the summary.
+
+    Raises
+    ------
+    Interrupted
+        Ctrl-C (or the command line's SIGTERM) during the runs: the finished runs are in the checkpoint
+        (its path in the message and in ``checkpoint``), and nothing else is left behind.
     """
     # Every check comes before any work, so that bad input costs nothing and leaves nothing behind.
     seeds = (QUICK_SEEDS if quick else DEFAULT_SEEDS) if seeds is None else as_positive_int(seeds, "seeds")
     jobs = as_positive_int(jobs, "jobs")
     progress = as_flag(progress, "progress")
     check_client(scheduler, jobs, "scheduler")
+    resume = as_flag(resume, "resume")
+    quadrature = None if quadrature is None else as_quadrature(quadrature, adaptive=True)
     scenarios = _scenario_names(scenarios)
     out, given = _output_folder(out)
     _check_out(out, given)
+    checkpoint = _Checkpoint(checkpoint_path(out), {"scenarios": scenarios, "seeds": seeds, "quick": quick,
+                                                   "quadrature": quadrature})
+    _check_checkpoint(checkpoint, resume, given)
     owned = connect(scheduler, "scheduler") if isinstance(scheduler, str) else None
     try:
-        return _reproduce_staged(out, given, scenarios, seeds, quick, jobs, progress, owned or scheduler)
+        document = _reproduce_staged(out, given, checkpoint, jobs, progress, owned or scheduler)
     finally:
         if owned is not None:
             owned.close()
+    checkpoint.remove()  # the results are in place: nothing is left to resume
+    return document
 
 
-def _reproduce_staged(out: Path, given, scenarios, seeds, quick, jobs, progress, scheduler) -> dict:
+def _check_checkpoint(checkpoint: _Checkpoint, resume: bool, given: str) -> None:
+    """Before any work: with ``resume``, the checkpoint's runs are loaded (or refused); without, one that
+    is there is refused, so that an interrupted run's work is not overwritten unasked."""
+    if resume:
+        if not checkpoint.exists():
+            raise InvalidValueError(f"{shown('resume')}: no checkpoint of an interrupted reproduction into "
+                                    f"{shown('out')} {given!r} (looked for {str(checkpoint.path)!r}); run without "
+                                    f"{shown('resume')}")
+        config = checkpoint.config
+        counts = QUICK_COUNTS if config["quick"] else FULL_COUNTS
+        checkpoint.load(len(tasks(config["scenarios"], config["seeds"], counts)))
+    elif checkpoint.exists():
+        raise InvalidValueError(f"{shown('out')} {given!r}: an interrupted reproduction left {checkpoint.count()} "
+                                f"finished run(s) in {str(checkpoint.path)!r}; add {shown('resume')} to go on from "
+                                "them, or delete that file to start again")
+
+
+def _reproduce_staged(out: Path, given, checkpoint: _Checkpoint, jobs, progress, scheduler) -> dict:
     try:  # the staging folder beside out: proves out can be written before any work
         staging = Path(tempfile.mkdtemp(prefix=".reproduce-", dir=out.parent))
     except OSError as error:
         raise InvalidValueError(f"{shown('out')} {given!r} is not writable: {error.strerror}") from None
     try:
-        document = _reproduce_into(staging, scenarios, seeds, quick, jobs, progress, scheduler)
+        document = _reproduce_into(staging, checkpoint, jobs, progress, scheduler)
         _swap_in(staging, out)
     except BaseException:  # KeyboardInterrupt and the command line's SIGTERM too: leave nothing behind
         _remove(staging)
@@ -401,17 +570,23 @@ def _reproduce_staged(out: Path, given, scenarios, seeds, quick, jobs, progress,
     return document
 
 
-def _reproduce_into(staging: Path, scenarios, seeds, quick, jobs, progress, scheduler=None) -> dict:
-    """Run everything and write it into ``staging``; return the document."""
+def _reproduce_into(staging: Path, checkpoint: _Checkpoint, jobs, progress, scheduler=None) -> dict:
+    """Run everything (but the checkpoint's runs) and write it into ``staging``; return the document."""
+    options = checkpoint.config
+    scenarios, seeds, quick, quadrature = (options[name] for name in ("scenarios", "seeds", "quick", "quadrature"))
     counts = QUICK_COUNTS if quick else FULL_COUNTS
     config = {"scenarios": scenarios, "seeds": seeds, "quick": quick, "sample_counts": list(counts)}
+    if quadrature is not None:  # (the paper's fixed order is the default; a document says only a change)
+        config["quadrature"] = quadrature
 
     truths = {}
     for name in scenarios:
         geodesic = scenario(name).plan("geodesic")
         truths[name] = {"length": geodesic.length, "error_estimate": geodesic.error_estimate,
                         "time_s": geodesic.timings["total"], "result": geodesic}
-    records = _run_all(tasks(scenarios, seeds, counts), jobs, progress, scheduler)
+    records = _run_kept(tasks(scenarios, seeds, counts, quadrature), checkpoint, jobs, progress, scheduler)
+    for record in records:
+        _warn_about(record, quadrature)
     for record in records:
         record["relative_error"] = record["length"] / truths[record["scenario"]]["length"] - 1.0
     summary = summarise(records, truths)
@@ -433,6 +608,63 @@ def _reproduce_into(staging: Path, scenarios, seeds, quick, jobs, progress, sche
     (staging / "summary.md").write_text(_markdown(summary, truths, config))
     _figures(staging, records, summary, truths, first_seed=0)
     return document
+
+
+def _run_kept(todo: list[Task], checkpoint: _Checkpoint, jobs, progress, scheduler) -> list[dict]:
+    """Every task's record, in order: the checkpoint's as they are, the others run, each kept in the
+    checkpoint as it finishes. Stopped, the checkpoint is written with every finished run and the
+    :class:`Interrupted` says where it is."""
+    missing = [index for index in range(len(todo)) if index not in checkpoint.runs]
+
+    def finished(position: int, ok: bool, record) -> None:
+        if ok:
+            checkpoint.add(missing[position], record)
+
+    try:
+        fresh = _run_all([todo[index] for index in missing], jobs, progress, scheduler, on_done=finished)
+    except BaseException as stop:
+        kept = len(checkpoint.runs)
+        if kept:
+            checkpoint.write()
+        if isinstance(stop, KeyboardInterrupt):
+            kind = type(stop) if isinstance(stop, Interrupted) else Interrupted
+            if kept:
+                said = (f"{kept} of {len(todo)} runs are kept in {str(checkpoint.path)!r}: run the same command "
+                        f"with {shown('resume')} to go on from them")
+            else:
+                said = "no run had finished, and nothing was written"
+            error = kind(f"{kind.verb}; {said}", getattr(stop, "results", None), getattr(stop, "done", ()),
+                         getattr(stop, "index", None))
+            error.kept, error.checkpoint = said, checkpoint.path if kept else None
+            raise error from None
+        raise
+    runs = dict(checkpoint.runs)
+    runs.update(zip(missing, fresh))
+    return [runs[index] for index in range(len(todo))]
+
+
+def _warn_about(record: dict, quadrature) -> None:
+    """Say again, naming the run, each warning it gave; and where its graph cost and measured length
+    disagree, what that means for its numbers and the remedy this command takes."""
+    where = (f"scenario {record['scenario']!r}, seed {record['seed']}, {record['method']} on the "
+             f"{record['graph']} graph with {record['samples']} samples ({record['experiment']} experiment)")
+    for message in record.get("warnings", []):
+        warnings.warn(f"{where}: {message}", RMDijkstraWarning, stacklevel=warning_level())
+    if record["cost_agrees"] is False:
+        difference = abs(record["graph_cost"] - record["length"]) / record["length"]
+        if quadrature == ADAPTIVE:
+            remedy = "even with adaptive quadrature (an edge's estimate did not converge); the run is kept"
+        else:
+            order = "the paper's Gauss-Legendre order" if quadrature is None else f"Gauss-Legendre order {quadrature}"
+            option = shown("quadrature")
+            typed = f"{option} {ADAPTIVE}" if option.startswith("--") else f"{option}={ADAPTIVE!r}"
+            remedy = (f"{order} misjudges some of its edges (it sees the surface only at its nodes); the run is "
+                      f"kept as the method gives it; rerun with {typed} to weigh each RM-Dijkstra edge to a "
+                      "tolerance (slower)")
+        warnings.warn(f"{where}: its graph cost {record['graph_cost']:.10g} and measured length "
+                      f"{record['length']:.10g} differ by {difference:.2g} relative, so its length may be off; "
+                      f"it is marked \"cost_agrees\": false in results.json and results.csv; {remedy}",
+                      RMDijkstraWarning, stacklevel=warning_level())
 
 
 def _swap_in(staging: Path, out: Path) -> None:

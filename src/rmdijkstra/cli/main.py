@@ -7,18 +7,21 @@ no traceback is shown.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
+import threading
 import warnings
 
 from threadpoolctl import threadpool_limits
 
 from .. import __version__
-from ..errors import NoPathError, RMDijkstraError
+from ..errors import Interrupted, NoPathError, RMDijkstraError, Terminated
 from . import field as field_command
 from . import plan as plan_command
 from . import reproduce as reproduce_command
 
-__all__ = ["main", "OneLineParser"]
+__all__ = ["main", "OneLineParser", "sigterm_raises"]
 
 # The status of a command whose output pipe was closed: 128 + SIGPIPE, as the shell reports it.
 _BROKEN_PIPE = 141
@@ -68,13 +71,50 @@ def build_parser() -> OneLineParser:
         prog="rmdijkstra",
         description="Shortest paths on surfaces: the RM-Dijkstra planner and its baselines.",
         epilog="Run 'rmdijkstra COMMAND --help' for a command's options. "
-        "Exit status: 0 on success, 1 when no path exists, 2 for bad input, 130 when interrupted.",
+        "Exit status: 0 on success, 1 when no path exists, 2 for bad input, 130 when interrupted (Ctrl-C), "
+        "143 when terminated (SIGTERM); what had finished is printed or kept first.",
     )
     parser.add_argument("--version", action="version", version=f"rmdijkstra {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     for module in _COMMANDS.values():
         module.add_parser(subparsers)
     return parser
+
+
+@contextlib.contextmanager
+def sigterm_raises():
+    """Within the block, SIGTERM raises :class:`~rmdijkstra.errors.Terminated` in the main thread, so that a
+    command's cleanup runs and what finished is printed or kept, as for Ctrl-C.
+
+    Signal handlers belong to the whole process, so this is done only by the command line, only from the
+    main thread (elsewhere the block runs unchanged), and the previous handler is restored afterwards.
+    Yields a dict whose ``"sigterm"`` says whether the signal came.
+    """
+    received = {"sigterm": False}
+    if not hasattr(signal, "SIGTERM") or threading.current_thread() is not threading.main_thread():
+        yield received
+        return
+
+    def handler(signum, frame):
+        if not received["sigterm"]:  # once: a second SIGTERM must not cut the cleanup short
+            received["sigterm"] = True
+            raise Terminated()
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    # A SIGTERM to the whole group ends the workers too, and the process pool's manager thread may fail on
+    # their closed pipes, before or after the signal reaches this process: its traceback would follow the
+    # one-line message. Threads' exceptions are held until the block ends, and dropped if it was terminated.
+    held, previous_hook = [], threading.excepthook
+    threading.excepthook = held.append
+    try:
+        yield received
+    finally:
+        # None: a handler not installed from Python, which cannot be reinstated; the default is the closest.
+        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+        threading.excepthook = previous_hook
+        if not received["sigterm"]:
+            for exception in held:
+                previous_hook(exception)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -85,30 +125,44 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(_join_negative_values(argv, value_options))
     if args.command is None:
         parser.error(f"give a command: {', '.join(_COMMANDS)}")
+    received = {"sigterm": False}
     try:
         # The command owns its process, so it may set process-wide state that the library never
-        # touches: warnings shown as one line, and BLAS on one thread. The geodesic's dense solves
-        # are small; with BLAS threads on a 2-core machine they only contend with each other.
-        with warnings.catch_warnings(), threadpool_limits(limits=1, user_api="blas"):
+        # touches: warnings shown as one line, BLAS on one thread, and SIGTERM as an exception. The
+        # geodesic's dense solves are small; with BLAS threads on a 2-core machine they only contend.
+        with warnings.catch_warnings(), threadpool_limits(limits=1, user_api="blas"), sigterm_raises() as received:
             warnings.showwarning = _one_line_warning
             # A surface too steep to measure overflows in numpy first; the SurfaceError that follows says it all.
             warnings.filterwarnings("ignore", message="overflow encountered", category=RuntimeWarning)
             return _COMMANDS[args.command].run(args)
-    except BrokenPipeError:
+    except BaseException as error:  # noqa: BLE001 - each kind gets its status; anything else is re-raised
+        return _failed(args.command, error, received["sigterm"])
+
+
+def _failed(command: str, error: BaseException, terminated: bool) -> int:
+    """The exit status for a command that raised ``error``, its one line said; a bug is raised again."""
+    if terminated and isinstance(error, Exception):
+        # A SIGTERM to the whole group can end a pool's workers first: the pool's failure may surface
+        # before the signal's own exception. Either way the run was terminated.
+        error = Terminated()
+    if isinstance(error, BrokenPipeError):
         # The reader went away (``rmdijkstra plan ... | head``): nothing more to say, and nowhere to say it.
         sys.stdout = None
         return _BROKEN_PIPE
-    except NoPathError as error:
-        print(f"rmdijkstra {args.command}: {error}", file=sys.stderr)
+    if isinstance(error, NoPathError):
+        print(f"rmdijkstra {command}: {error}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print(f"rmdijkstra {args.command}: interrupted; no partial results were kept", file=sys.stderr)
-        return 130
+    if isinstance(error, KeyboardInterrupt):  # Ctrl-C, or SIGTERM as Terminated: say what was kept
+        kind = type(error) if isinstance(error, Interrupted) else Interrupted
+        kept = getattr(error, "kept", None) or "nothing had finished, and nothing was written"
+        print(f"rmdijkstra {command}: {kind.verb}; {kept}", file=sys.stderr)
+        return 128 + kind.signum
     # Bad input is an RMDijkstraError; a file system refusal (disk full, permissions) an OSError. Anything
     # else is a bug and keeps its traceback.
-    except (RMDijkstraError, OSError) as error:
-        print(f"rmdijkstra {args.command}: error: {error}", file=sys.stderr)
+    if isinstance(error, (RMDijkstraError, OSError)):
+        print(f"rmdijkstra {command}: error: {error}", file=sys.stderr)
         return 2
+    raise error
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -3,22 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
-import signal
-import sys
-import threading
 
 from .._validation import parameter_names
+from ..errors import Terminated
 from ..reproduce import reproduce
 from ..scenarios import SCENARIOS
-from .options import Once
+from .options import Once, quadrature_value
 
 __all__ = ["add_parser", "run", "VALUE_OPTIONS", "FLAGS", "Terminated"]
 
-VALUE_OPTIONS: set[str] = {"--seeds", "--jobs", "--scheduler"}
+VALUE_OPTIONS: set[str] = {"--seeds", "--jobs", "--scheduler", "--quadrature"}
 
 #: The flag the user typed for each parameter of :func:`rmdijkstra.reproduce.reproduce`, so that messages name flags.
-FLAGS = {"out": "--out", "seeds": "--seeds", "jobs": "--jobs", "scheduler": "--scheduler", "scenarios": "--scenario", "scenario": "--scenario"}
+FLAGS = {"out": "--out", "seeds": "--seeds", "jobs": "--jobs", "scheduler": "--scheduler", "scenarios": "--scenario",
+         "scenario": "--scenario", "quick": "--quick", "resume": "--resume", "quadrature": "--quadrature"}
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -46,63 +44,26 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--scheduler", metavar="ADDRESS", action=Once,
                         help="run on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786) instead; "
                         "needs pip install \"rmdijkstra[dask]\"")
+    parser.add_argument("--quadrature", type=quadrature_value, metavar="Q", action=Once,
+                        help="RM-Dijkstra's edge weights: a Gauss-Legendre order, or 'adaptive' (each edge to a "
+                        "tolerance; slower); default the paper's fixed order")
+    parser.add_argument("--resume", action="store_true",
+                        help="go on from the runs an interrupted reproduction into --out kept (in "
+                        ".OUT.checkpoint.json beside it); the other options must be the same")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     return parser
 
 
-class Terminated(BaseException):
-    """SIGTERM arrived during the run (a BaseException, like KeyboardInterrupt, so that nothing swallows it)."""
-
-
-@contextlib.contextmanager
-def _sigterm_raises():
-    """Within the block, SIGTERM raises :class:`Terminated` in the main thread, so that the run's cleanup runs.
-
-    Signal handlers belong to the whole process, so this is done only by the command line, only from the
-    main thread (elsewhere the block runs unchanged), and the previous handler is restored afterwards.
-    """
-    received = {"sigterm": False}
-    if not hasattr(signal, "SIGTERM") or threading.current_thread() is not threading.main_thread():
-        yield received
-        return
-
-    def handler(signum, frame):
-        if not received["sigterm"]:  # once: a second SIGTERM must not cut the cleanup short
-            received["sigterm"] = True
-            raise Terminated(signum)
-
-    previous = signal.signal(signal.SIGTERM, handler)
-    # A SIGTERM to the whole group ends the workers too, and the process pool's manager thread may fail on
-    # their closed pipes, before or after the signal reaches this process: its traceback would follow the
-    # one-line message. Threads' exceptions are held until the block ends, and dropped if it was terminated.
-    held, previous_hook = [], threading.excepthook
-    threading.excepthook = held.append
-    try:
-        yield received
-    finally:
-        # None: a handler not installed from Python, which cannot be reinstated; the default is the closest.
-        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
-        threading.excepthook = previous_hook
-        if not received["sigterm"]:
-            for exception in held:
-                previous_hook(exception)
-
-
 def run(args) -> int:
-    """Run the reproduction as the arguments say; print where the results are."""
-    received = {"sigterm": False}
-    try:
-        with parameter_names(FLAGS), _sigterm_raises() as received:
-            document = reproduce(args.out, scenarios=args.scenario or SCENARIOS, seeds=args.seeds,
-                                 quick=args.quick, jobs=args.jobs, scheduler=args.scheduler,
-                                 progress=not args.no_progress)
-    except BaseException:
-        # A SIGTERM to the whole group can end the workers first: the pool's failure may surface
-        # before the signal's own exception. Either way the run was terminated.
-        if not received["sigterm"]:
-            raise
-        print("rmdijkstra reproduce: terminated; no partial results were kept", file=sys.stderr)
-        return 128 + signal.SIGTERM
+    """Run the reproduction as the arguments say; print where the results are.
+
+    Ctrl-C and SIGTERM (turned into an exception by the command line) leave the finished runs in the
+    checkpoint, and the command line's one line says where and how to go on (``--resume``).
+    """
+    with parameter_names(FLAGS):
+        document = reproduce(args.out, scenarios=args.scenario or SCENARIOS, seeds=args.seeds,
+                             quick=args.quick, jobs=args.jobs, scheduler=args.scheduler,
+                             progress=not args.no_progress, resume=args.resume, quadrature=args.quadrature)
     config = document["config"]
     print(f"{len(document['runs'])} runs ({config['seeds']} seeds) written to {args.out}/: "
           "results.json, results.csv, summary.md and figures")
