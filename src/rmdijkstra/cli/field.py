@@ -13,6 +13,7 @@ from ..errors import InvalidValueError
 from ..methods import METHOD_REGISTRY
 from ..planner import Planner
 from . import options as shared
+from .interrupts import after_the_results
 
 __all__ = ["add_parser", "run", "VALUE_OPTIONS"]
 
@@ -98,7 +99,7 @@ def run(args) -> int:
     if args.plot:  # after the results are out: a figure that cannot be written loses nothing
         from matplotlib.figure import Figure
 
-        with shared.about_the_figure(args.plot):
+        with after_the_results(f"the figure {args.plot!r}"), shared.about_the_figure(args.plot):
             fig = Figure(figsize=(7, 6))
             field.plot(fig.add_subplot())
             shared.save_figure(fig, args.plot)

@@ -7,10 +7,7 @@ no traceback is shown.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import signal
 import sys
-import threading
 import warnings
 
 from threadpoolctl import threadpool_limits
@@ -20,8 +17,9 @@ from ..errors import Interrupted, NoPathError, RMDijkstraError, Terminated
 from . import field as field_command
 from . import plan as plan_command
 from . import reproduce as reproduce_command
+from .interrupts import sigterm_raises
 
-__all__ = ["main", "OneLineParser", "sigterm_raises"]
+__all__ = ["main", "OneLineParser"]
 
 # The status of a command whose output pipe was closed: 128 + SIGPIPE, as the shell reports it.
 _BROKEN_PIPE = 141
@@ -79,42 +77,6 @@ def build_parser() -> OneLineParser:
     for module in _COMMANDS.values():
         module.add_parser(subparsers)
     return parser
-
-
-@contextlib.contextmanager
-def sigterm_raises():
-    """Within the block, SIGTERM raises :class:`~rmdijkstra.errors.Terminated` in the main thread, so that a
-    command's cleanup runs and what finished is printed or kept, as for Ctrl-C.
-
-    Signal handlers belong to the whole process, so this is done only by the command line, only from the
-    main thread (elsewhere the block runs unchanged), and the previous handler is restored afterwards.
-    Yields a dict whose ``"sigterm"`` says whether the signal came.
-    """
-    received = {"sigterm": False}
-    if not hasattr(signal, "SIGTERM") or threading.current_thread() is not threading.main_thread():
-        yield received
-        return
-
-    def handler(signum, frame):
-        if not received["sigterm"]:  # once: a second SIGTERM must not cut the cleanup short
-            received["sigterm"] = True
-            raise Terminated()
-
-    previous = signal.signal(signal.SIGTERM, handler)
-    # A SIGTERM to the whole group ends the workers too, and the process pool's manager thread may fail on
-    # their closed pipes, before or after the signal reaches this process: its traceback would follow the
-    # one-line message. Threads' exceptions are held until the block ends, and dropped if it was terminated.
-    held, previous_hook = [], threading.excepthook
-    threading.excepthook = held.append
-    try:
-        yield received
-    finally:
-        # None: a handler not installed from Python, which cannot be reinstated; the default is the closest.
-        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
-        threading.excepthook = previous_hook
-        if not received["sigterm"]:
-            for exception in held:
-                previous_hook(exception)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -8,12 +8,13 @@ import sys
 from dataclasses import replace
 
 from .._validation import count_word, parameter_names
-from ..errors import InvalidValueError, NoPathError, RMDijkstraError
+from ..errors import Interrupted, InvalidValueError, NoPathError, RMDijkstraError
 from ..methods import weights_description
 from ..geodesic.switchbacks import F_QUADRATURE, SWITCHBACK_STENCIL
 from ..planner import Planner, check_outside, plane_bounds, plane_obstacles, plane_point
 from ..results import json_ready
 from . import options as shared
+from .interrupts import after_the_results
 
 __all__ = ["add_parser", "run", "VALUE_OPTIONS"]
 
@@ -153,7 +154,11 @@ def run(args) -> int:
             if getattr(args, option) is not None:
                 keywords[option] = getattr(args, option)
         planner = Planner(chosen.surface, **keywords)
-        results, reasons = _answers(planner, start, goals, progress=not args.no_progress)
+        try:
+            results, reasons = _answers(planner, start, goals, progress=not args.no_progress)
+        except Interrupted as stop:  # several goals, some answered: print those, then stop as interrupted
+            _print_finished(args, chosen.name, planner, start, goals, seed, stop)
+            raise
     if len(results) == 1 and results[0] is not None:
         # The planner was built for this one query: its time belongs to it.
         timings = {"samples": planner.timings["samples"], "graph": planner.timings["graph"], **results[0].timings}
@@ -161,11 +166,12 @@ def run(args) -> int:
         results[0] = replace(results[0], timings=timings)
     found = [r for r in results if r is not None]
     _print(args, chosen.name, planner, start, goals, results, seed, reasons)
-    if len(found) == 1:
-        _write_route_files(args, found[0])
-    if args.plot and found:  # after the results are out: a figure that cannot be written loses nothing
-        with shared.about_the_figure(args.plot):
-            _plot(results, args.plot)
+    with after_the_results("the files asked for"):
+        if len(found) == 1:
+            _write_route_files(args, found[0])
+        if args.plot and found:  # after the results are out: a figure that cannot be written loses nothing
+            with shared.about_the_figure(args.plot):
+                _plot(results, args.plot)
     if len(found) < len(results):
         first = next(index for index, result in enumerate(results) if result is None)
         seeded = "" if seed is None else f" (seed {seed})"
@@ -197,12 +203,34 @@ def _answers(planner, start, goals, progress: bool) -> tuple[list, dict[int, str
     failed = [answer for answer in answers if isinstance(answer, BaseException) and not isinstance(answer, NoPathError)]
     if failed:  # (not a missing path: the run's own error, as one query would raise it)
         raise failed[0]
+    return _answered(answers)
+
+
+def _answered(answers: list) -> tuple[list, dict[int, str]]:
+    """Each goal's route (None where there is none) and why there is none, from query_many's answers."""
     reasons = {index: answer.hint for index, answer in enumerate(answers) if isinstance(answer, NoPathError)}
     return [None if index in reasons else answer for index, answer in enumerate(answers)], reasons
 
 
-def _print(args, name, planner, start, goals, results, seed, reasons) -> None:
-    """The results, as one JSON object or as summaries: every route found, and every goal not reached."""
+def _print_finished(args, name, planner, start, goals, seed, stop: Interrupted) -> None:
+    """What an interrupted batch of goals had answered, printed as a whole run's would be, the goals not yet
+    planned said as such; ``stop.kept`` says so for the command line's last line."""
+    finished = set(stop.done)
+    answers = [answer if index in finished else None for index, answer in enumerate(stop.results)]
+    failed = [answer for answer in answers if isinstance(answer, BaseException) and not isinstance(answer, NoPathError)]
+    if failed:  # a run's own error, as a whole run would raise it: nothing is printed, but it is said
+        stop.kept = f"before that, {failed[0]}"
+        return
+    results, reasons = _answered(answers)
+    unplanned = frozenset(range(len(goals))) - finished
+    _print(args, name, planner, start, goals, results, seed, reasons, unplanned)
+    stop.kept = (f"{len(finished)} of {len(goals)} goals were planned before it, and are printed above; "
+                 f"{len(unplanned)} not planned")
+
+
+def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=frozenset()) -> None:
+    """The results, as one JSON object or as summaries: every route found, and every goal not reached (or,
+    ``unplanned``, not planned: the run was interrupted)."""
     found = [r for r in results if r is not None]
     if args.json:
         if len(results) == 1:
@@ -213,20 +241,26 @@ def _print(args, name, planner, start, goals, results, seed, reasons) -> None:
             record = {"problem": name, "seed": seed,
                       "planner": {**planner.options.as_dict(), "timings": planner.timings},
                       "routes": [r.to_dict() if r is not None else
+                                 {"goal": list(map(float, g)), "not_planned": "interrupted"} if index in unplanned else
                                  {"goal": list(map(float, g)), "no_path": True, "reason": reasons[index]}
                                  for index, (r, g) in enumerate(zip(results, goals))]}
+            if unplanned:
+                record["interrupted"] = True
         json.dump(json_ready(record), sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
         return
     for index, (result, goal) in enumerate(zip(results, goals)):
-        if result is None:
+        if index in unplanned:
+            print(f"goal {tuple(map(float, goal))} not planned: interrupted")
+        elif result is None:
             if len(results) > 1:
                 print(f"no path to goal {tuple(map(float, goal))}: {reasons[index]}")
         else:
             print(_summary(result, name, args.plot if len(results) == 1 else None))
     if len(results) > 1:
         print(f"{len(found)} of {len(results)} goals reached on one planner (built in "
-              f"{planner.timings['total']:.3f} s)" + (f"; figure {args.plot}" if args.plot and found else ""))
+              f"{planner.timings['total']:.3f} s)" + (f"; {len(unplanned)} not planned (interrupted)" if unplanned
+                                                      else f"; figure {args.plot}" if args.plot and found else ""))
 
 
 def _plot(results, path: str) -> None:
