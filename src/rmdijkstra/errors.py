@@ -142,7 +142,7 @@ class Terminated(Interrupted):
 
 def _rebuilt(cls, args):
     """An error unpickled without calling its ``__init__`` (whose parameters are not its ``args``)."""
-    error = Exception.__new__(cls)
+    error = BaseException.__new__(cls)
     error.args = args
     return error
 

@@ -157,7 +157,8 @@ def run(args) -> int:
         try:
             results, reasons = _answers(planner, start, goals, progress=not args.no_progress)
         except Interrupted as stop:  # several goals, some answered: print those, then stop as interrupted
-            _print_finished(args, chosen.name, planner, start, goals, seed, stop)
+            if stop.done:
+                _print_finished(args, chosen.name, planner, start, goals, seed, stop)
             raise
     if len(results) == 1 and results[0] is not None:
         # The planner was built for this one query: its time belongs to it.

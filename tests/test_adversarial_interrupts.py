@@ -1,0 +1,656 @@
+"""Adversarial interrupts (issue 25, items 8 and 13's reproduce part): Ctrl-C and SIGTERM keep what finished.
+
+In the library a batch stopped by Ctrl-C raises :class:`rmdijkstra.Interrupted`, a KeyboardInterrupt whose
+``results`` hold every finished item's result (the same, float for float, as an uninterrupted run's)
+and None for the others. On the command line every subcommand answers SIGINT with 130 and SIGTERM with
+143 and one line, after printing what finished; ``reproduce --resume`` goes on from the checkpoint an
+interrupted run left and writes what an uninterrupted run writes, times aside. The signals are real:
+sent to a CLI subprocess that a small script makes slow at a known point, and signals it is there.
+"""
+
+import json
+import multiprocessing
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+import warnings
+
+import numpy as np
+import pytest
+
+import rmdijkstra
+import rmdijkstra.reproduce as rep
+from rmdijkstra import FunctionSurface, Interrupted, InvalidValueError, RMDijkstraWarning, Terminated, plan_many
+from rmdijkstra.cli.main import main
+from rmdijkstra.reproduce import checkpoint_path, reproduce
+
+pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="POSIX signals")
+
+BOUNDS = (0.0, 10.0, 0.0, 10.0)
+PAIRS = [((1.0, 1.0), (9.0, 9.0)), ((2.0, 8.0), (8.0, 2.0)), ((1.0, 5.0), (9.0, 5.0)), ((5.0, 1.0), (5.0, 9.0))]
+
+
+def without_times(value):
+    if isinstance(value, dict):
+        return {k: without_times(v) for k, v in value.items() if "time" not in k and "timing" not in k}
+    if isinstance(value, list):
+        return [without_times(v) for v in value]
+    return value
+
+
+def same(a, b) -> None:
+    assert a.length == b.length and a.graph_cost == b.graph_cost
+    np.testing.assert_array_equal(a.vertices, b.vertices)
+
+
+# ---------------------------------------------------------------------------------------- the library
+
+
+class Tripwire:
+    """A height z = sin(x) cos(y) that raises KeyboardInterrupt on its ``at``-th call once armed (as Ctrl-C
+    would land inside a query), counting its calls."""
+
+    def __init__(self):
+        self.calls, self.at = 0, None
+
+    def __call__(self, x, y):
+        self.calls += 1
+        if self.at is not None and self.calls >= self.at:
+            raise KeyboardInterrupt
+        return np.sin(x) * np.cos(y)
+
+
+@pytest.fixture
+def tripwire_planner():
+    wire = Tripwire()
+    planner = rmdijkstra.Planner(FunctionSurface(wire, scale=10.0), bounds=BOUNDS, graph="knn", samples=200, rng=0,
+                                 progress=False)
+    return planner, wire
+
+
+@pytest.mark.parametrize("stop_in", [0, 2, 3])
+def test_ctrl_c_inside_a_serial_query_many_keeps_the_finished_queries(tripwire_planner, stop_in):
+    planner, wire = tripwire_planner
+    alone, calls = [], []
+    for start, goal in PAIRS:  # each query alone, and how many heights it asks for
+        before = wire.calls
+        alone.append(planner.query(start, goal))
+        calls.append(wire.calls - before)
+    wire.calls, wire.at = 0, sum(calls[:stop_in]) + 1  # the first height of query ``stop_in``
+    with pytest.raises(Interrupted) as caught:
+        planner.query_many(PAIRS, progress=False)
+    stop = caught.value
+    assert isinstance(stop, KeyboardInterrupt)
+    assert stop.done == list(range(stop_in)) and stop.index == stop_in
+    assert stop.results[stop_in:] == [None] * (len(PAIRS) - stop_in)
+    for kept, expected in zip(stop.results[:stop_in], alone):
+        same(kept, expected)
+    assert f"interrupted after {stop_in} of 4 pairs had finished" in str(stop)
+
+
+def test_ordinary_handling_still_works_and_except_exception_does_not_swallow_it(tripwire_planner):
+    planner, wire = tripwire_planner
+    wire.at = wire.calls + 1
+    try:
+        try:
+            planner.query_many(PAIRS, errors="return", progress=False)
+        except Exception:  # noqa: BLE001 - what must not catch an interruption
+            pytest.fail("an interruption was caught by except Exception")
+    except KeyboardInterrupt as stop:
+        assert isinstance(stop, Interrupted) and stop.results == [None] * 4 and stop.index == 0 and stop.done == []
+
+
+def test_the_interruption_pickles_with_what_it_kept():
+    stop = Interrupted("interrupted after 1 of 2 pairs had finished", [3.5, None], [0], 1)
+    again = pickle.loads(pickle.dumps(stop))
+    assert type(again) is Interrupted and again.results == [3.5, None] and again.done == [0] and again.index == 1
+    assert str(again) == str(stop)
+    assert Terminated.signum == signal.SIGTERM and Interrupted.signum == signal.SIGINT
+    assert issubclass(Terminated, Interrupted) and "Interrupted" in rmdijkstra.__all__ and "Terminated" in rmdijkstra.__all__
+
+
+def test_plan_many_interrupted_keeps_the_finished_tasks(monkeypatch):
+    import rmdijkstra.planner as planner_module
+
+    tasks = [dict(surface="sin(x) * cos(y)", start=start, goal=goal, bounds=BOUNDS, graph="knn", samples=150, rng=0)
+             for start, goal in PAIRS]
+    alone = [rmdijkstra.plan(**t) for t in tasks]
+    original, seen = planner_module._plan_task, []
+
+    def stopping(surfaces, item):
+        seen.append(item)
+        if len(seen) == 3:
+            raise KeyboardInterrupt
+        return original(surfaces, item)
+
+    monkeypatch.setattr(planner_module, "_plan_task", stopping)
+    with pytest.raises(Interrupted) as caught:
+        plan_many(tasks, progress=False)
+    assert caught.value.done == [0, 1] and caught.value.results[2:] == [None, None]
+    for kept, expected in zip(caught.value.results[:2], alone):
+        same(kept, expected)
+
+
+def test_a_refused_pair_counts_as_finished_when_interrupted(tripwire_planner):
+    planner, wire = tripwire_planner
+    wire.at = wire.calls + 1
+    with pytest.raises(Interrupted) as caught:
+        planner.query_many([((float("nan"), 1.0), (2.0, 2.0)), PAIRS[0]], errors="return", progress=False)
+    assert caught.value.done == [0] and isinstance(caught.value.results[0], InvalidValueError)
+    assert caught.value.results[1] is None and caught.value.index == 1
+
+
+# A slow surface for a pool: the worker that meets a height in the corner beyond (SLOW_X, SLOW_X) marks it,
+# and sleeps; the other pairs lie far from that corner.
+SLOW_X = 9.0
+
+
+class Sleepy:
+    """z = sin(x) cos(y); once ``marker`` is set, a call with a point in the corner touches it and sleeps."""
+
+    def __init__(self):
+        self.marker = None
+
+    def __call__(self, x, y):
+        if self.marker is not None and np.any((np.asarray(x) > SLOW_X) & (np.asarray(y) > SLOW_X)):
+            open(self.marker, "w").close()
+            time.sleep(60)
+        return np.sin(x) * np.cos(y)
+
+
+def interrupt_when(path, after: float = 1.5, limit: float = 30.0) -> threading.Thread:
+    """A thread that sends SIGINT to this process once ``path`` exists (and ``after`` seconds more)."""
+
+    def watch():
+        deadline = time.monotonic() + limit
+        while not os.path.exists(path) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        time.sleep(after)
+        os.kill(os.getpid(), signal.SIGINT)
+
+    thread = threading.Thread(target=watch, daemon=True)
+    thread.start()
+    return thread
+
+
+def test_ctrl_c_during_a_pool_query_many_keeps_the_finished_chunks_and_ends_the_workers(tmp_path):
+    sleepy = Sleepy()
+    planner = rmdijkstra.Planner(FunctionSurface(sleepy, scale=10.0), bounds=BOUNDS, graph="knn", samples=200,
+                                 rng=0, progress=False)
+    pairs = [((1.0, 1.0), (5.0, 5.0)), ((1.0, 4.0), (4.0, 1.0)), ((5.0, 5.0), (9.9, 9.9))]  # the last: in the corner
+    alone = [planner.query(start, goal) for start, goal in pairs[:2]]
+    sleepy.marker = str(tmp_path / "slow")
+    watcher = interrupt_when(sleepy.marker)
+    began = time.monotonic()
+    with pytest.raises(Interrupted) as caught:
+        planner.query_many(pairs, jobs=2, progress=False)
+    watcher.join()
+    stop = caught.value
+    assert stop.results[2] is None and 2 not in stop.done and stop.done == [0, 1]
+    for kept, expected in zip(stop.results[:2], alone):
+        same(kept, expected)
+    assert multiprocessing.active_children() == []  # no orphan worker left sleeping
+    assert time.monotonic() - began < 20
+
+
+# ------------------------------------------------------------------------------ the command line, for real
+
+PLAN_SCRIPT = """
+import sys, time
+from pathlib import Path
+
+from rmdijkstra.planner import Planner
+from rmdijkstra.cli.main import main
+
+marker, slow_at, *argv = sys.argv[1:]
+original, calls = Planner._query, []
+
+
+def slow(self, *args, **kwargs):
+    calls.append(1)
+    if len(calls) == int(slow_at):
+        Path(marker).touch()  # the earlier goals are done: this one hangs until the signal
+        time.sleep(60)
+    return original(self, *args, **kwargs)
+
+
+Planner._query = slow
+sys.exit(main(argv))
+"""
+
+FIELD_SCRIPT = """
+import sys, time
+from pathlib import Path
+
+from rmdijkstra.planner import Planner
+from rmdijkstra.cli.main import main
+
+marker, *argv = sys.argv[1:]
+
+
+def slow(self, *args, **kwargs):
+    Path(marker).touch()
+    time.sleep(60)
+
+
+Planner.distances = slow
+sys.exit(main(argv))
+"""
+
+PLAN_ARGS = ["plan", "--scenario", "one-peak", "--graph", "knn", "--samples", "300", "--seed", "1", "--no-progress",
+             "--goal", "10,10", "--goal", "2,9", "--goal", "9,1"]
+
+
+def signalled(tmp_path, script: str, args: list[str], signum: int, group: bool = False):
+    """Run ``script`` with ``args`` in a subprocess, send ``signum`` once it touches its marker; return
+    (returncode, stdout, stderr)."""
+    path, marker = tmp_path / "script.py", tmp_path / "marker"
+    path.write_text(textwrap.dedent(script))
+    process = subprocess.Popen([sys.executable, str(path), str(marker), *args], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, start_new_session=True,
+                               env={**os.environ, "MPLBACKEND": "Agg"})
+    try:
+        deadline = time.monotonic() + 60
+        while not marker.exists() and process.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert marker.exists(), process.communicate(timeout=5)
+        if group:
+            os.killpg(process.pid, signum)
+        else:
+            process.send_signal(signum)
+        out, err = process.communicate(timeout=30)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    return process.returncode, out, err
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    """The three goals' summaries and JSON routes of the run that is not interrupted."""
+    import contextlib
+    import io
+
+    texts = {}
+    for name, extra in (("text", []), ("json", ["--json"])):
+        buffer = io.StringIO()
+        with contextlib.redirect_stdout(buffer):
+            assert main(PLAN_ARGS + extra) == 0
+        texts[name] = buffer.getvalue()
+    return texts
+
+
+def summaries(text: str) -> list[str]:
+    """The route summaries in plan's output, without their times (each starts with the method's line)."""
+    blocks, current = [], []
+    for line in text.splitlines():
+        if line.startswith("rm-dijkstra on "):
+            current = [line]
+            blocks.append(current)
+        elif line.startswith("  ") and current and not line.startswith("  time"):
+            current.append(line)
+        else:
+            current = []
+    return ["\n".join(block) for block in blocks]
+
+
+@pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
+                         ids=["SIGINT", "SIGTERM"])
+def test_plan_with_three_goals_prints_the_two_done_when_signalled(tmp_path, uninterrupted, signum, status, word):
+    code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS], signum)
+    assert code == status, err
+    assert err == (f"rmdijkstra plan: {word}; 2 of 3 goals were planned before it, and are printed above; "
+                   "1 not planned\n")
+    assert summaries(out) == summaries(uninterrupted["text"])[:2]
+    assert "goal (9.0, 1.0) not planned: interrupted" in out
+    assert "2 of 3 goals reached on one planner" in out and "1 not planned (interrupted)" in out
+
+
+def test_plan_json_with_three_goals_is_valid_json_of_the_two_done_when_signalled(tmp_path, uninterrupted):
+    code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS, "--json"], signal.SIGINT)
+    assert code == 130 and err.count("\n") == 1 and "Traceback" not in err
+    record, whole = json.loads(out), json.loads(uninterrupted["json"])
+    assert record["interrupted"] is True
+    assert without_times(record["routes"][:2]) == without_times(whole["routes"][:2])
+    assert record["routes"][2] == {"goal": [9.0, 1.0], "not_planned": "interrupted"}
+
+
+@pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
+                         ids=["SIGINT", "SIGTERM"])
+def test_plan_with_one_goal_says_nothing_had_finished(tmp_path, signum, status, word):
+    code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["1", "plan", "--scenario", "one-peak", "--no-progress"], signum)
+    assert code == status and out == ""
+    assert err == f"rmdijkstra plan: {word}; nothing had finished, and nothing was written\n"
+
+
+@pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
+                         ids=["SIGINT", "SIGTERM"])
+def test_field_answers_the_signal_with_one_line_and_its_status(tmp_path, signum, status, word):
+    code, out, err = signalled(tmp_path, FIELD_SCRIPT, ["field", "--scenario", "one-peak", "--no-progress"], signum)
+    assert code == status and out == ""
+    assert err == f"rmdijkstra field: {word}; nothing had finished, and nothing was written\n"
+
+
+POOL_SCRIPT = """
+import sys, time
+from pathlib import Path
+
+import rmdijkstra.reproduce as rep
+from rmdijkstra.cli.main import main
+
+marker, *argv = sys.argv[1:]
+original = rep.run_task
+
+
+def slow(task):
+    if (task.method, task.samples, task.seed) == ("astar", 400, 0):  # the last run, on a worker
+        Path(marker).touch()
+        time.sleep(60)
+    return original(task)
+
+
+rep.run_task = slow
+rep._figures = lambda *args, **kwargs: None
+sys.exit(main(argv))
+"""
+
+
+def group_gone(pgid: int, limit: float = 10.0) -> bool:
+    """Whether every process of the group (the command and its workers) has ended within ``limit`` s."""
+    deadline = time.monotonic() + limit
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
+                         ids=["Ctrl-C to the group", "SIGTERM to the group"])
+def test_a_pools_whole_group_signalled_keeps_the_runs_one_line_no_orphans(tmp_path, whole, signum, status, word):
+    out = tmp_path / "results"
+    path, marker = tmp_path / "pool.py", tmp_path / "marker"
+    path.write_text(POOL_SCRIPT)
+    process = subprocess.Popen([sys.executable, str(path), str(marker), *CLI, "--jobs", "2", "--out", str(out)],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not marker.exists() and process.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert marker.exists(), process.communicate(timeout=5)
+        time.sleep(1.0)  # the other runs' results reach the command
+        os.killpg(process.pid, signum)  # as a terminal's Ctrl-C, timeout(1) or a batch system does
+        _, err = process.communicate(timeout=30)
+        assert group_gone(process.pid), "a worker outlived the command"
+    finally:
+        try:
+            os.killpg(process.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        process.wait()
+    kept = checkpoint_path(out)
+    assert process.returncode == status and err.count("\n") == 1 and "Traceback" not in err, err
+    runs = len(json.loads(kept.read_text())["runs"])
+    assert 1 <= runs <= 14
+    assert err == (f"rmdijkstra reproduce: {word}; {runs} of 15 runs are kept in {str(kept)!r}: run the same "
+                   "command with --resume to go on from them\n")
+    with pytest.MonkeyPatch.context() as mp, warnings.catch_warnings():
+        mp.setattr(rep, "_figures", lambda *args, **kwargs: None)
+        warnings.simplefilter("ignore", RMDijkstraWarning)
+        document = reproduce(out, resume=True, **OPTIONS)
+    assert without_times(document) == without_times(whole)
+
+
+# ------------------------------------------------------------------------------------- reproduce --resume
+
+OPTIONS = dict(scenarios=["four-peaks"], seeds=1, quick=True, progress=False)
+CLI = ["reproduce", "--quick", "--scenario", "four-peaks", "--seeds", "1", "--no-progress"]
+
+
+@pytest.fixture
+def no_figures(monkeypatch):
+    monkeypatch.setattr(rep, "_figures", lambda *args, **kwargs: None)
+
+
+@pytest.fixture(scope="module")
+def whole(tmp_path_factory):
+    """The uninterrupted reproduction's document (figures aside)."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(rep, "_figures", lambda *args, **kwargs: None)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RMDijkstraWarning)
+            return reproduce(tmp_path_factory.mktemp("whole") / "results", **OPTIONS)
+
+
+def stop_at(monkeypatch, call: int, signal_type=KeyboardInterrupt):
+    original, calls = rep.run_task, []
+
+    def stopping(task):
+        calls.append(task)
+        if len(calls) == call:
+            raise signal_type()
+        return original(task)
+
+    monkeypatch.setattr(rep, "run_task", stopping)
+    return calls
+
+
+@pytest.mark.parametrize("stop_after", [1, 6, 14])
+def test_reproduce_interrupted_then_resumed_writes_what_an_uninterrupted_run_writes(tmp_path, monkeypatch, capsys,
+                                                                                    no_figures, whole, stop_after):
+    out = tmp_path / "results"
+    stop_at(monkeypatch, stop_after + 1)
+    status = main(CLI + ["--out", str(out)])
+    err = capsys.readouterr().err
+    kept = checkpoint_path(out)
+    assert status == 130
+    assert err.endswith(f"rmdijkstra reproduce: interrupted; {stop_after} of 15 runs are kept in {str(kept)!r}: "
+                        "run the same command with --resume to go on from them\n")
+    assert len(json.loads(kept.read_text())["runs"]) == stop_after and not out.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == [kept.name]  # no staging folder, no temporary file
+    monkeypatch.undo()
+    monkeypatch.setattr(rep, "_figures", lambda *args, **kwargs: None)
+    ran = stop_at(monkeypatch, 10**6)
+    assert main(CLI + ["--out", str(out), "--resume"]) == 0
+    assert len(ran) == 15 - stop_after  # only the runs the checkpoint lacked
+    written = json.loads((out / "results.json").read_text())
+    assert without_times(written) == without_times(whole)
+    assert not kept.exists()  # the results are in place: nothing left to resume
+
+
+def test_reproduce_sigterm_in_a_subprocess_keeps_the_runs_and_resume_finishes(tmp_path, no_figures, whole):
+    script = """
+    import sys, time
+    from pathlib import Path
+
+    import rmdijkstra.reproduce as rep
+    from rmdijkstra.cli.main import main
+
+    marker, *argv = sys.argv[1:]
+    original, calls = rep.run_task, []
+
+
+    def slow(task):
+        calls.append(task)
+        if len(calls) == 5:
+            Path(marker).touch()
+            time.sleep(60)
+        return original(task)
+
+
+    rep.run_task = slow
+    rep._figures = lambda *args, **kwargs: None
+    sys.exit(main(argv))
+    """
+    out = tmp_path / "results"
+    code, stdout, err = signalled(tmp_path, script, CLI + ["--out", str(out)], signal.SIGTERM)
+    kept = checkpoint_path(out)
+    assert code == 143 and err.endswith(f"rmdijkstra reproduce: terminated; 4 of 15 runs are kept in {str(kept)!r}: "
+                                        "run the same command with --resume to go on from them\n"), err
+    assert "Traceback" not in err and len(json.loads(kept.read_text())["runs"]) == 4
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RMDijkstraWarning)
+        document = reproduce(out, resume=True, **OPTIONS)
+    assert without_times(document) == without_times(whole) and not kept.exists()
+
+
+@pytest.fixture
+def left(tmp_path, monkeypatch, no_figures):
+    """A checkpoint of 3 runs, as an interrupted reproduction leaves it."""
+    out = tmp_path / "results"
+    stop_at(monkeypatch, 4)
+    with pytest.raises(Interrupted):
+        reproduce(out, **OPTIONS)
+    monkeypatch.undo()
+    monkeypatch.setattr(rep, "_figures", lambda *args, **kwargs: None)
+    return out
+
+
+@pytest.mark.parametrize("changed, said", [
+    (["--seeds", "2"], "--seeds 1, not 2"),
+    (["--scenario", "one-peak"], "--scenario four-peaks, not one-peak"),
+    (["--quadrature", "adaptive"], "--quadrature the paper's, not adaptive"),
+], ids=["seeds", "scenario", "quadrature"])
+def test_resume_refuses_a_checkpoint_made_with_other_options_and_says_which(left, capsys, changed, said):
+    argv = CLI + ["--out", str(left), "--resume"]
+    for flag, value in zip(changed[::2], changed[1::2]):
+        if flag in argv:
+            argv[argv.index(flag) + 1] = value
+        else:
+            argv += [flag, value]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--resume: the checkpoint" in err and "was made with other options" in err
+    assert said in err and checkpoint_path(left).exists()
+
+
+def test_resume_refuses_without_quick_naming_it(left, capsys):
+    argv = [a for a in CLI if a != "--quick"] + ["--out", str(left), "--resume"]
+    assert main(argv) == 2
+    assert "--quick on, not off" in capsys.readouterr().err
+
+
+def test_library_resume_names_the_parameters(left):
+    with pytest.raises(InvalidValueError, match=r"^resume: the checkpoint .* other options: seeds 1, not 3"):
+        reproduce(left, **{**OPTIONS, "seeds": 3}, resume=True)
+
+
+def test_a_fresh_run_does_not_overwrite_a_checkpoint(left, capsys):
+    assert main(CLI + ["--out", str(left)]) == 2
+    err = capsys.readouterr().err
+    assert "an interrupted reproduction left 3 finished run(s)" in err and "add --resume" in err
+    assert len(json.loads(checkpoint_path(left).read_text())["runs"]) == 3
+
+
+def test_resume_without_a_checkpoint_is_refused(tmp_path, capsys):
+    assert main(CLI + ["--out", str(tmp_path / "results"), "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert "--resume: no checkpoint of an interrupted reproduction into --out" in err and "run without --resume" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("content", ["{not json", json.dumps({"format": 1}), json.dumps([1, 2])])
+def test_a_damaged_checkpoint_is_refused_naming_it(left, capsys, content):
+    checkpoint_path(left).write_text(content)
+    assert main(CLI + ["--out", str(left), "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot be read" in err and "delete it to start again" in err
+
+
+def test_a_checkpoint_of_another_version_is_refused(left):
+    held = json.loads(checkpoint_path(left).read_text())
+    checkpoint_path(left).write_text(json.dumps({**held, "version": "0.0.1"}))
+    with pytest.raises(InvalidValueError, match="written by rmdijkstra 0.0.1"):
+        reproduce(left, **OPTIONS, resume=True)
+
+
+def test_the_checkpoint_is_replaced_atomically_a_failed_write_leaves_the_earlier_one(left, monkeypatch):
+    before = checkpoint_path(left).read_text()
+    checkpoint = rep._Checkpoint(checkpoint_path(left), json.loads(before)["config"])
+    checkpoint.runs = {0: {"length": 1.0}}
+
+    def broken(*args, **kwargs):
+        raise KeyboardInterrupt  # mid-write
+
+    monkeypatch.setattr(rep.json, "dump", broken)
+    with pytest.raises(KeyboardInterrupt):
+        checkpoint.write()
+    assert checkpoint_path(left).read_text() == before
+    assert [p.name for p in left.parent.iterdir()] == [checkpoint_path(left).name]  # no temporary file left
+
+
+def test_runs_are_kept_as_they_finish_not_only_at_the_end(tmp_path, monkeypatch, no_figures):
+    out = tmp_path / "results"
+    monkeypatch.setattr(rep, "CHECKPOINT_SECONDS", 0.0)
+    original, seen = rep.run_task, []
+
+    def watching(task):
+        if seen:  # the runs before this one are in the checkpoint already
+            assert len(json.loads(checkpoint_path(out).read_text())["runs"]) == len(seen)
+        seen.append(task)
+        return original(task)
+
+    monkeypatch.setattr(rep, "run_task", watching)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RMDijkstraWarning)
+        reproduce(out, **OPTIONS)
+    assert len(seen) == 15 and not checkpoint_path(out).exists()
+
+
+# ----------------------------------------------------------------------- item 13: reproduce's warnings
+
+DISAGREES = rep.Task("convergence", "four-peaks", "rm-dijkstra", "complete", 0, 100)
+
+
+def test_a_run_whose_cost_and_length_disagree_is_flagged_in_its_record():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the run's own warning is kept in the record, not shown from a worker
+        record = rep.run_task(DISAGREES)
+    assert record["cost_agrees"] is False and record["warnings"] == []
+    assert abs(record["graph_cost"] - record["length"]) > 1e-6 * record["length"]
+    assert rep.run_task(rep.Task("paper", "four-peaks", "dijkstra", "knn", 0, 100))["cost_agrees"] is None
+
+
+def test_the_command_lines_warning_names_scenario_seed_method_and_a_flag_reproduce_takes(tmp_path, capsys,
+                                                                                           no_figures):
+    assert main(CLI + ["--out", str(tmp_path / "r")]) == 0
+    err = capsys.readouterr().err
+    lines = [line for line in err.splitlines() if "graph cost" in line]
+    assert len(lines) == 1, err
+    line = lines[0]
+    assert line.startswith("rmdijkstra: warning: scenario 'four-peaks', seed 0, rm-dijkstra on the complete graph "
+                           "with 100 samples (convergence experiment)")
+    assert "rerun with --quadrature adaptive" in line and "quadrature='adaptive'" not in line
+    assert '"cost_agrees": false' in line
+    rows = (tmp_path / "r" / "results.csv").read_text().splitlines()
+    assert rows[0].split(",").count("cost_agrees") == 1 and sum(",False," in row for row in rows) == 1
+
+
+def test_the_librarys_warning_names_its_parameter(tmp_path, no_figures):
+    with pytest.warns(RMDijkstraWarning, match=r"scenario 'four-peaks', seed 0, rm-dijkstra .*rerun with "
+                                               r"quadrature='adaptive'"):
+        reproduce(tmp_path / "r", **OPTIONS)
+
+
+def test_the_remedy_the_warning_names_is_taken_and_recorded(tmp_path, capsys, no_figures):
+    assert main(CLI + ["--out", str(tmp_path / "r"), "--quadrature", "adaptive"]) == 0
+    captured = capsys.readouterr()
+    assert "graph cost" not in captured.err
+    document = json.loads((tmp_path / "r" / "results.json").read_text())
+    assert document["config"]["quadrature"] == "adaptive"
+    assert all(run["cost_agrees"] is not False for run in document["runs"])
+
+
+def test_a_bad_quadrature_names_the_flag(tmp_path, capsys):
+    assert main(CLI + ["--out", str(tmp_path / "r"), "--quadrature", "fast"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--quadrature" in err and "'fast'" in err
+    assert list(tmp_path.iterdir()) == []
