@@ -654,3 +654,19 @@ def test_a_bad_quadrature_names_the_flag(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--quadrature" in err and "'fast'" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_ctrl_c_after_every_run_during_the_figures_keeps_them_all_and_resume_runs_none(tmp_path, monkeypatch,
+                                                                                       capsys, whole):
+    out = tmp_path / "results"
+
+    def interrupted_figures(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(rep, "_figures", interrupted_figures)
+    assert main(CLI + ["--out", str(out)]) == 130
+    assert f"interrupted; 15 of 15 runs are kept in {str(checkpoint_path(out))!r}" in capsys.readouterr().err
+    monkeypatch.setattr(rep, "_figures", lambda *args, **kwargs: None)
+    ran = stop_at(monkeypatch, 10**6)
+    assert main(CLI + ["--out", str(out), "--resume"]) == 0 and ran == []
+    assert without_times(json.loads((out / "results.json").read_text())) == without_times(whole)

@@ -25,7 +25,7 @@ from rmdijkstra.errors import InvalidTypeError, InvalidValueError
 from rmdijkstra.reproduce import MARKER, PAPER_METHODS, QUICK_COUNTS, QUICK_SEEDS, reproduce
 
 RUN_FIELDS = {"experiment", "scenario", "method", "graph", "seed", "samples", "length", "graph_cost",
-              "relative_error", "time_s"}
+              "relative_error", "cost_agrees", "time_s", "warnings"}
 
 
 def without_times(value):
@@ -182,7 +182,9 @@ def test_an_interrupted_run_leaves_nothing(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         reproduce(tmp_path / "results", scenarios=["one-peak"], quick=True, progress=False)
     assert len(calls) == 6
-    assert list(tmp_path.iterdir()) == []  # neither results/ nor a staging folder
+    # Neither results/ nor a staging folder: only the finished runs' checkpoint, to resume from.
+    assert [p.name for p in tmp_path.iterdir()] == [".results.checkpoint.json"]
+    assert len(json.loads((tmp_path / ".results.checkpoint.json").read_text())["runs"]) == 5
 
 
 def test_an_interrupt_between_the_renames_keeps_the_earlier_results(tmp_path, monkeypatch, no_figures):
@@ -203,7 +205,9 @@ def test_an_interrupt_between_the_renames_keeps_the_earlier_results(tmp_path, mo
         reproduce(out, scenarios=["one-peak"], quick=True, seeds=1, progress=False)
     assert len(renames) == 3  # aside, (interrupted), back
     assert (out / "earlier.txt").read_text() == "keep me"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["results"]
+    # Every run had finished: the checkpoint holds them all, for --resume to write the results without a run.
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".results.checkpoint.json", "results"]
+    assert len(json.loads((tmp_path / ".results.checkpoint.json").read_text())["runs"]) == 15
 
 
 def run_cli(argv, capsys):
@@ -359,7 +363,7 @@ def test_sigterm_in_process_runs_the_cleanup(tmp_path, capsys, monkeypatch):
     status, out, err = run_cli(["reproduce", "--quick", "--seeds", "1", "--scenario", "one-peak", "--no-progress",
                                 "--out", str(tmp_path / "r")], capsys)
     assert status == 128 + signal.SIGTERM
-    assert err == "rmdijkstra reproduce: terminated; no partial results were kept\n" and out == ""
+    assert err == "rmdijkstra reproduce: terminated; nothing had finished, and nothing was written\n" and out == ""
     assert list(tmp_path.iterdir()) == []
     assert signal.getsignal(signal.SIGTERM) is previous
 
@@ -414,6 +418,6 @@ def test_sigterm_mid_run_leaves_no_staging_folder(tmp_path, jobs, group):
             os.killpg(process.pid, signal.SIGKILL)
             process.wait()
     assert process.returncode == 128 + signal.SIGTERM, stderr
-    assert stderr == "rmdijkstra reproduce: terminated; no partial results were kept\n"
+    assert stderr == "rmdijkstra reproduce: terminated; nothing had finished, and nothing was written\n"
     assert list(tmp_path.glob(".reproduce-*")) == [] and list(tmp_path.glob(".results.old-*")) == []
     assert sorted(p.name for p in out.iterdir()) == sorted([MARKER, "earlier.txt"])

@@ -532,11 +532,32 @@ def reproduce(
     owned = connect(scheduler, "scheduler") if isinstance(scheduler, str) else None
     try:
         document = _reproduce_staged(out, given, checkpoint, jobs, progress, owned or scheduler)
+    except BaseException as stop:
+        _stopped(stop, checkpoint, len(tasks(scenarios, seeds, QUICK_COUNTS if quick else FULL_COUNTS)))
     finally:
         if owned is not None:
             owned.close()
     checkpoint.remove()  # the results are in place: nothing is left to resume
     return document
+
+
+def _stopped(stop: BaseException, checkpoint: _Checkpoint, total: int):
+    """Raise ``stop`` saying what it kept (``kept``): the checkpoint's runs, or nothing; an interruption as an
+    :class:`Interrupted` (a :class:`Terminated` for the command line's SIGTERM) naming the checkpoint."""
+    kept = len(checkpoint.runs)
+    if kept:
+        said = (f"{kept} of {total} runs are kept in {str(checkpoint.path)!r}: run the same command with "
+                f"{shown('resume')} to go on from them")
+    else:
+        said = "nothing had finished, and nothing was written"
+    if not isinstance(stop, KeyboardInterrupt):
+        stop.kept = said  # (a pool's workers ended by a SIGTERM to the whole group fail before the signal lands)
+        raise stop
+    kind = type(stop) if isinstance(stop, Interrupted) else Interrupted
+    error = kind(f"{kind.verb}; {said}", getattr(stop, "results", None), getattr(stop, "done", ()),
+                 getattr(stop, "index", None))
+    error.kept, error.checkpoint = said, checkpoint.path if kept else None
+    raise error from None
 
 
 def _check_checkpoint(checkpoint: _Checkpoint, resume: bool, given: str) -> None:
@@ -612,8 +633,7 @@ def _reproduce_into(staging: Path, checkpoint: _Checkpoint, jobs, progress, sche
 
 def _run_kept(todo: list[Task], checkpoint: _Checkpoint, jobs, progress, scheduler) -> list[dict]:
     """Every task's record, in order: the checkpoint's as they are, the others run, each kept in the
-    checkpoint as it finishes. Stopped, the checkpoint is written with every finished run and the
-    :class:`Interrupted` says where it is."""
+    checkpoint as it finishes. Stopped, the checkpoint is written with every finished run."""
     missing = [index for index in range(len(todo)) if index not in checkpoint.runs]
 
     def finished(position: int, ok: bool, record) -> None:
@@ -622,24 +642,14 @@ def _run_kept(todo: list[Task], checkpoint: _Checkpoint, jobs, progress, schedul
 
     try:
         fresh = _run_all([todo[index] for index in missing], jobs, progress, scheduler, on_done=finished)
-    except BaseException as stop:
-        kept = len(checkpoint.runs)
-        if kept:
+    except BaseException:
+        if checkpoint.runs:
             checkpoint.write()
-        if isinstance(stop, KeyboardInterrupt):
-            kind = type(stop) if isinstance(stop, Interrupted) else Interrupted
-            if kept:
-                said = (f"{kept} of {len(todo)} runs are kept in {str(checkpoint.path)!r}: run the same command "
-                        f"with {shown('resume')} to go on from them")
-            else:
-                said = "no run had finished, and nothing was written"
-            error = kind(f"{kind.verb}; {said}", getattr(stop, "results", None), getattr(stop, "done", ()),
-                         getattr(stop, "index", None))
-            error.kept, error.checkpoint = said, checkpoint.path if kept else None
-            raise error from None
         raise
     runs = dict(checkpoint.runs)
     runs.update(zip(missing, fresh))
+    checkpoint.runs = runs
+    checkpoint.write()  # every run: the summary, figures and swap that follow may be interrupted too
     return [runs[index] for index in range(len(todo))]
 
 

@@ -105,8 +105,9 @@ def _failed(command: str, error: BaseException, terminated: bool) -> int:
     """The exit status for a command that raised ``error``, its one line said; a bug is raised again."""
     if terminated and isinstance(error, Exception):
         # A SIGTERM to the whole group can end a pool's workers first: the pool's failure may surface
-        # before the signal's own exception. Either way the run was terminated.
-        error = Terminated()
+        # before the signal's own exception. Either way the run was terminated (and what it kept is said).
+        kept, error = getattr(error, "kept", None), Terminated()
+        error.kept = kept
     if isinstance(error, BrokenPipeError):
         # The reader went away (``rmdijkstra plan ... | head``): nothing more to say, and nowhere to say it.
         sys.stdout = None
