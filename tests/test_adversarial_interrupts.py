@@ -25,9 +25,15 @@ import pytest
 
 import rmdijkstra
 import rmdijkstra.reproduce as rep
-from rmdijkstra import FunctionSurface, Interrupted, InvalidValueError, RMDijkstraWarning, Terminated, plan_many
+from rmdijkstra import FunctionSurface, InvalidValueError, RMDijkstraWarning, plan_many
 from rmdijkstra.cli.main import main
-from rmdijkstra.reproduce import checkpoint_path, reproduce
+from rmdijkstra.reproduce import reproduce
+
+# Looked up, not imported: run against code without them (the count of cases that did not hold before),
+# each case fails on its own rather than the whole module.
+Interrupted = getattr(rmdijkstra, "Interrupted", type("Missing", (BaseException,), {}))
+Terminated = getattr(rmdijkstra, "Terminated", type("Missing", (BaseException,), {}))
+checkpoint_path = getattr(rep, "checkpoint_path", None)
 
 pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="POSIX signals")
 
