@@ -20,7 +20,11 @@ serial run's, float for float. A failed item does not stop the others, nor
 does a worker that dies (its items fail, the rest are kept): with
 ``errors="return"`` an exception stands in a failed item's place; with
 ``errors="raise"`` the first is raised once every item has run, naming its
-index, with every result, failures included, in its ``results``.
+index, with every result, failures included, in its ``results``. An item
+refused before the batch (a :class:`Refused`, such as a pair outside the
+bounds) fails in its place the same way. Ctrl-C keeps what finished: it
+raises :class:`~rmdijkstra.errors.Interrupted` with every finished item's
+result, after ending a pool's workers or cancelling a cluster's tasks.
 """
 
 from __future__ import annotations
