@@ -190,7 +190,7 @@ def silent_listener():
 
 @pytest.fixture
 def short_timeout(monkeypatch):
-    monkeypatch.setattr(batch_module, "_CONNECT_SECONDS", 1.0)
+    monkeypatch.setattr(batch_module, "_CONNECT_SECONDS", 1.0, raising=False)  # (raising: run on older code too)
     return 1.0
 
 

@@ -88,8 +88,9 @@ def test_ctrl_c_inside_a_serial_query_many_keeps_the_finished_queries(tripwire_p
         alone.append(planner.query(start, goal))
         calls.append(wire.calls - before)
     wire.calls, wire.at = 0, sum(calls[:stop_in]) + 1  # the first height of query ``stop_in``
-    with pytest.raises(Interrupted) as caught:
+    with pytest.raises(KeyboardInterrupt) as caught:  # (KeyboardInterrupt: older code too)
         planner.query_many(PAIRS, progress=False)
+    assert isinstance(caught.value, Interrupted), repr(caught.value)
     stop = caught.value
     assert isinstance(stop, KeyboardInterrupt)
     assert stop.done == list(range(stop_in)) and stop.index == stop_in
@@ -135,8 +136,9 @@ def test_plan_many_interrupted_keeps_the_finished_tasks(monkeypatch):
         return original(surfaces, item)
 
     monkeypatch.setattr(planner_module, "_plan_task", stopping)
-    with pytest.raises(Interrupted) as caught:
+    with pytest.raises(KeyboardInterrupt) as caught:  # (KeyboardInterrupt: older code too)
         plan_many(tasks, progress=False)
+    assert isinstance(caught.value, Interrupted), repr(caught.value)
     assert caught.value.done == [0, 1] and caught.value.results[2:] == [None, None]
     for kept, expected in zip(caught.value.results[:2], alone):
         same(kept, expected)
@@ -145,8 +147,9 @@ def test_plan_many_interrupted_keeps_the_finished_tasks(monkeypatch):
 def test_a_refused_pair_counts_as_finished_when_interrupted(tripwire_planner):
     planner, wire = tripwire_planner
     wire.at = wire.calls + 1
-    with pytest.raises(Interrupted) as caught:
+    with pytest.raises(KeyboardInterrupt) as caught:  # (KeyboardInterrupt: older code too)
         planner.query_many([((float("nan"), 1.0), (2.0, 2.0)), PAIRS[0]], errors="return", progress=False)
+    assert isinstance(caught.value, Interrupted), repr(caught.value)
     assert caught.value.done == [0] and isinstance(caught.value.results[0], InvalidValueError)
     assert caught.value.results[1] is None and caught.value.index == 1
 
@@ -193,8 +196,9 @@ def test_ctrl_c_during_a_pool_query_many_keeps_the_finished_chunks_and_ends_the_
     sleepy.marker = str(tmp_path / "slow")
     watcher = interrupt_when(sleepy.marker)
     began = time.monotonic()
-    with pytest.raises(Interrupted) as caught:
+    with pytest.raises(KeyboardInterrupt) as caught:  # (KeyboardInterrupt: older code too)
         planner.query_many(pairs, jobs=2, progress=False)
+    assert isinstance(caught.value, Interrupted), repr(caught.value)
     watcher.join()
     stop = caught.value
     assert stop.results[2] is None and 2 not in stop.done and stop.done == [0, 1]
@@ -513,7 +517,7 @@ def left(tmp_path, monkeypatch, no_figures):
     """A checkpoint of 3 runs, as an interrupted reproduction leaves it."""
     out = tmp_path / "results"
     stop_at(monkeypatch, 4)
-    with pytest.raises(Interrupted):
+    with pytest.raises(KeyboardInterrupt):
         reproduce(out, **OPTIONS)
     monkeypatch.undo()
     monkeypatch.setattr(rep, "_figures", lambda *args, **kwargs: None)
