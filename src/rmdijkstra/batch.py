@@ -496,8 +496,7 @@ def _handshake(address: str, seconds: float) -> None:
     if not outcome:
         raise TimeoutError(f"the handshake did not end within {limit:g} s")
     if isinstance(outcome[0], asyncio.TimeoutError) and not str(outcome[0]):
-        raise TimeoutError(f"it accepted the connection, but no Dask handshake came back within "
-                           f"{_HANDSHAKE_SECONDS:g} s more") from None
+        raise TimeoutError("it accepted the connection, then sent no Dask handshake") from None
     if outcome[0] is not None:
         raise outcome[0]
 
