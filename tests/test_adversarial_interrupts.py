@@ -331,6 +331,14 @@ def test_plan_json_with_three_goals_is_valid_json_of_the_two_done_when_signalled
     assert record["routes"][2] == {"goal": [9.0, 1.0], "not_planned": "interrupted"}
 
 
+def test_plan_with_three_goals_and_a_plot_says_the_figure_was_not_written(tmp_path):
+    figure = tmp_path / "routes.png"
+    code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS, "--plot", str(figure)], signal.SIGINT)
+    assert code == 130 and not figure.exists()
+    assert err == (f"rmdijkstra plan: interrupted; 2 of 3 goals were planned before it, and are printed above; "
+                   f"1 not planned; --plot {str(figure)!r} was not written\n")
+
+
 @pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
                          ids=["SIGINT", "SIGTERM"])
 def test_plan_with_one_goal_says_nothing_had_finished(tmp_path, signum, status, word):

@@ -225,8 +225,9 @@ def _print_finished(args, name, planner, start, goals, seed, stop: Interrupted) 
     results, reasons = _answered(answers)
     unplanned = frozenset(range(len(goals))) - finished
     _print(args, name, planner, start, goals, results, seed, reasons, unplanned)
+    figure = f"; --plot {args.plot!r} was not written" if args.plot else ""
     stop.kept = (f"{len(finished)} of {len(goals)} goals were planned before it, and are printed above; "
-                 f"{len(unplanned)} not planned")
+                 f"{len(unplanned)} not planned{figure}")
 
 
 def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=frozenset()) -> None:
