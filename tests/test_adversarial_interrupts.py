@@ -688,3 +688,79 @@ def test_ctrl_c_after_every_run_during_the_figures_keeps_them_all_and_resume_run
     ran = stop_at(monkeypatch, 10**6)
     assert main(CLI + ["--out", str(out), "--resume"]) == 0 and ran == []
     assert without_times(json.loads((out / "results.json").read_text())) == without_times(whole)
+
+
+def test_resume_on_a_pool_after_a_serial_interruption_equals_the_whole_run(left, whole):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RMDijkstraWarning)
+        document = reproduce(left, resume=True, jobs=2, **OPTIONS)  # where the runs go is no option of theirs
+    assert without_times(document) == without_times(whole) and not checkpoint_path(left).exists()
+
+
+def test_earlier_results_stay_until_the_resumed_run_replaces_them(tmp_path, monkeypatch, no_figures, whole):
+    out = tmp_path / "results"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RMDijkstraWarning)
+        reproduce(out, **{**OPTIONS, "scenarios": ["one-peak"]})
+    earlier = (out / "results.json").read_text()
+    stop_at(monkeypatch, 3)
+    with pytest.raises(KeyboardInterrupt):
+        reproduce(out, **OPTIONS)
+    assert (out / "results.json").read_text() == earlier  # the interrupted run replaced nothing
+    monkeypatch.undo()
+    monkeypatch.setattr(rep, "_figures", lambda *args, **kwargs: None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RMDijkstraWarning)
+        reproduce(out, resume=True, **OPTIONS)
+    assert without_times(json.loads((out / "results.json").read_text())) == without_times(whole)
+
+
+def test_ctrl_c_before_any_run_of_a_resumed_reproduction_keeps_the_checkpoint_as_it_was(left, monkeypatch, capsys):
+    before = checkpoint_path(left).read_text()
+    original = rep.scenario
+
+    class Interrupting:  # the geodesics come first: Ctrl-C while they are computed
+        def __init__(self, name):
+            self.wrapped = original(name)
+
+        def __getattr__(self, attribute):
+            return getattr(self.wrapped, attribute)
+
+        def plan(self, method, **kwargs):
+            if method == "geodesic":
+                raise KeyboardInterrupt
+            return self.wrapped.plan(method, **kwargs)
+
+    monkeypatch.setattr(rep, "scenario", Interrupting)
+    assert main(CLI + ["--out", str(left), "--resume"]) == 130
+    err = capsys.readouterr().err
+    assert err == (f"rmdijkstra reproduce: interrupted; 3 of 15 runs are kept in {str(checkpoint_path(left))!r}: "
+                   "run the same command with --resume to go on from them\n")
+    assert checkpoint_path(left).read_text() == before
+    monkeypatch.setattr(rep, "scenario", original)
+
+
+def test_ctrl_c_before_any_run_keeps_nothing_and_says_so(tmp_path, monkeypatch, capsys):
+    def interrupted(staging, *args):
+        raise KeyboardInterrupt  # while the geodesics are computed, before the first run
+
+    monkeypatch.setattr(rep, "_reproduce_into", interrupted)
+    assert main(CLI + ["--out", str(tmp_path / "results")]) == 130
+    assert capsys.readouterr().err == "rmdijkstra reproduce: interrupted; nothing had finished, and nothing was written\n"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_interruption_with_errors_raise_keeps_a_finished_failure_in_its_place(tripwire_planner):
+    planner, wire = tripwire_planner
+    pairs = [PAIRS[0], ((50.0, 50.0), (1.0, 1.0)), PAIRS[1], PAIRS[2]]
+    before = wire.calls
+    planner.query(*PAIRS[0])
+    planner.query(*PAIRS[1])
+    per_two = wire.calls - before
+    wire.calls, wire.at = 0, per_two + 1  # pairs 0 and 2 (1 is refused, no heights): stop inside pair 3
+    with pytest.raises(KeyboardInterrupt) as caught:
+        planner.query_many(pairs, progress=False)  # errors="raise": the refused pair is not raised over the stop
+    assert isinstance(caught.value, Interrupted), repr(caught.value)
+    stop = caught.value
+    assert stop.done == [0, 1, 2] and stop.index == 3 and stop.results[3] is None
+    assert isinstance(stop.results[1], InvalidValueError) and "pairs[1] start (50.0, 50.0)" in str(stop.results[1])

@@ -528,12 +528,13 @@ def reproduce(
     _check_out(out, given)
     checkpoint = _Checkpoint(checkpoint_path(out), {"scenarios": scenarios, "seeds": seeds, "quick": quick,
                                                    "quadrature": quadrature})
-    _check_checkpoint(checkpoint, resume, given)
+    total = len(tasks(scenarios, seeds, QUICK_COUNTS if quick else FULL_COUNTS))
+    _check_checkpoint(checkpoint, resume, given, total)
     owned = connect(scheduler, "scheduler") if isinstance(scheduler, str) else None
     try:
         document = _reproduce_staged(out, given, checkpoint, jobs, progress, owned or scheduler)
     except BaseException as stop:
-        _stopped(stop, checkpoint, len(tasks(scenarios, seeds, QUICK_COUNTS if quick else FULL_COUNTS)))
+        _stopped(stop, checkpoint, total)
     finally:
         if owned is not None:
             owned.close()
@@ -560,7 +561,7 @@ def _stopped(stop: BaseException, checkpoint: _Checkpoint, total: int):
     raise error from None
 
 
-def _check_checkpoint(checkpoint: _Checkpoint, resume: bool, given: str) -> None:
+def _check_checkpoint(checkpoint: _Checkpoint, resume: bool, given: str, total: int) -> None:
     """Before any work: with ``resume``, the checkpoint's runs are loaded (or refused); without, one that
     is there is refused, so that an interrupted run's work is not overwritten unasked."""
     if resume:
@@ -568,9 +569,7 @@ def _check_checkpoint(checkpoint: _Checkpoint, resume: bool, given: str) -> None
             raise InvalidValueError(f"{shown('resume')}: no checkpoint of an interrupted reproduction into "
                                     f"{shown('out')} {given!r} (looked for {str(checkpoint.path)!r}); run without "
                                     f"{shown('resume')}")
-        config = checkpoint.config
-        counts = QUICK_COUNTS if config["quick"] else FULL_COUNTS
-        checkpoint.load(len(tasks(config["scenarios"], config["seeds"], counts)))
+        checkpoint.load(total)
     elif checkpoint.exists():
         raise InvalidValueError(f"{shown('out')} {given!r}: an interrupted reproduction left {checkpoint.count()} "
                                 f"finished run(s) in {str(checkpoint.path)!r}; add {shown('resume')} to go on from "
