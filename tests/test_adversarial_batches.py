@@ -11,6 +11,8 @@ import threading
 import time
 from contextlib import contextmanager
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import numpy as np
 import pytest
 from shapely.geometry import box
@@ -272,3 +274,30 @@ def test_errors_return_on_a_dask_cluster_keeps_a_bad_pair_in_its_place(planner, 
     assert isinstance(results[1], InvalidValueError) and "pairs[1] goal (4.5, 5.5) is inside an obstacle" in str(results[1])
     for kept, expected in zip([results[0], results[2], results[3]], alone):
         same(kept, expected)
+
+
+# ------------------------------------------------------------------------------------------ invariants
+
+
+KINDS = sorted(BAD_PAIRS)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.one_of(st.integers(0, len(GOOD) - 1), st.sampled_from(KINDS)), min_size=1, max_size=6))
+def test_every_bad_pair_lands_where_it_was_and_every_good_one_equals_its_query_alone(planner, alone, layout):
+    pairs = [GOOD[entry] if isinstance(entry, int) else BAD_PAIRS[entry][0] for entry in layout]
+    results = planner.query_many(pairs, errors="return", progress=False)
+    assert len(results) == len(layout)
+    for index, (entry, result) in enumerate(zip(layout, results)):
+        if isinstance(entry, int):
+            same(result, alone[entry])
+        else:
+            assert isinstance(result, InvalidValueError)
+            # its own index, whatever the pattern's
+            assert str(result).startswith(f"pairs[{index}] "), str(result)
+    bad = [index for index, entry in enumerate(layout) if not isinstance(entry, int)]
+    if bad:
+        with pytest.raises(InvalidValueError) as caught:
+            planner.query_many(pairs, progress=False)
+        assert caught.value.index == bad[0] and f"pair {bad[0]} of {len(layout)}" in str(caught.value)
+        assert len(caught.value.results) == len(layout)

@@ -20,6 +20,8 @@ import threading
 import time
 import warnings
 
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import numpy as np
 import pytest
 
@@ -764,3 +766,38 @@ def test_an_interruption_with_errors_raise_keeps_a_finished_failure_in_its_place
     stop = caught.value
     assert stop.done == [0, 1, 2] and stop.index == 3 and stop.results[3] is None
     assert isinstance(stop.results[1], InvalidValueError) and "pairs[1] start (50.0, 50.0)" in str(stop.results[1])
+
+
+# ------------------------------------------------------------------------------------------ invariants
+
+
+
+def _square_or_stop(stop_at_item, item):
+    """A batch's function: item squared, but Ctrl-C on item ``stop_at_item``."""
+    if item == stop_at_item:
+        raise KeyboardInterrupt
+    if item < 0:
+        raise ValueError(f"negative {item}")
+    return item * item
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 30).flatmap(lambda n: st.tuples(st.just(n), st.integers(0, n - 1))), st.booleans())
+def test_a_serial_batch_stopped_at_any_item_keeps_exactly_the_items_before_it(size_and_stop, with_failure):
+    from rmdijkstra.batch import run_batch
+
+    size, stop = size_and_stop
+    items = list(range(size))
+    if with_failure and stop > 0:
+        items[0] = -1  # a failed item that had finished: kept as its exception
+    with pytest.raises(KeyboardInterrupt) as caught:
+        run_batch(_square_or_stop, items, shared=stop, errors="return", progress=False)
+    assert isinstance(caught.value, Interrupted), repr(caught.value)
+    error = caught.value
+    assert error.done == list(range(stop)) and error.index == stop
+    assert error.results[stop:] == [None] * (size - stop)
+    for item, result in zip(items[:stop], error.results[:stop]):
+        if item < 0:
+            assert isinstance(result, ValueError) and str(result) == "negative -1"
+        else:
+            assert result == item * item
