@@ -11,10 +11,10 @@ import threading
 import time
 from contextlib import contextmanager
 
-from hypothesis import given, settings
-from hypothesis import strategies as st
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely.geometry import box
 
 import rmdijkstra

@@ -20,10 +20,10 @@ import threading
 import time
 import warnings
 
-from hypothesis import given, settings
-from hypothesis import strategies as st
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import rmdijkstra
 import rmdijkstra.reproduce as rep
