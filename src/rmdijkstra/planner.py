@@ -165,38 +165,55 @@ def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
     On a geographic raster the point is given in its longitude and latitude
     and converted to the local projection's metres; messages show it as given.
     """
-    point = as_point(value, name)
-    given = point
-    frame = getattr(surface, "frame", None)
-    if frame is not None and frame.geographic:
-        if not (_LONGITUDES[0] <= point[0] <= _LONGITUDES[1] and abs(point[1]) <= _RIGHT_ANGLE):
-            raise InvalidValueError(f"{shown(name)} ({point[0]:g}, {point[1]:g}) is not a longitude and latitude "
-                                    f"(longitude {_LONGITUDES[0]:g} to {_LONGITUDES[1]:g}, latitude -90 to 90)")
-        point = np.array([float(v) for v in frame.to_plane(point[0], point[1])])
-    beyond = f"{shown(name)} ({given[0]:g}, {given[1]:g}) (longitude, latitude) is outside the raster's extent"
-    if bounds is not None:
-        if point is not given:  # a round trip through the projection is off by rounding: the edge is on the raster
-            low, high = np.array([bounds[0], bounds[2]]), np.array([bounds[1], bounds[3]])
-            slack = _PROJECTION_ROUNDING * float(np.max(high - low))
-            if np.all((point >= low - slack) & (point <= high + slack)):
-                point = np.clip(point, low, high)
-        try:
-            check_inside(point, bounds, name)
-        except InvalidValueError:
-            if point is given:
-                raise
-            raise InvalidValueError(beyond) from None
-    footprint = getattr(surface, "footprint", None)
-    if footprint is not None and point is not given:
-        # The plane rectangle holds the raster's outline and more (its sides are curves in the plane).
-        lon, lat = (float(v) for v in frame.from_plane(point[0], point[1]))
-        lon0, lon1, lat0, lat1 = footprint
-        slack = _PROJECTION_ROUNDING * max(lon1 - lon0, lat1 - lat0)
-        if not (lon0 - slack <= lon <= lon1 + slack and lat0 - slack <= lat <= lat1 + slack):
-            raise InvalidValueError(beyond)
+    given = as_point(value, name)
+    point = plane_points(surface, bounds, given[None], name, single=True)[0]
     if _first_impassable(surface, point[None]) is not None:
         raise InvalidValueError(f"{shown(name)} ({given[0]:g}, {given[1]:g}) {_ON_NO_DATA}")
     return point
+
+
+def plane_points(surface: Surface, bounds, points: np.ndarray, name: str, *, single: bool = False) -> np.ndarray:
+    """(m, 2) points in the surface's own coordinates as the planner's plane points, checked: inside ``bounds``.
+
+    The one conversion of every point a user gives (start, goal, sources, targets, a field's points): on
+    a geographic raster they are longitudes and latitudes, converted to the local projection's metres and
+    checked against the raster's own cells; elsewhere they are plane points already. Messages show a
+    point as given (with its row where ``single`` is false).
+    """
+    frame = getattr(surface, "frame", None)
+    if frame is None or not frame.geographic:
+        if bounds is not None:
+            check_inside(points[0] if single else points, bounds, name)
+        return points
+
+    def beyond(row: int, why: str) -> InvalidValueError:
+        where = "" if single else f" (row {row})"
+        return InvalidValueError(f"{shown(name)} ({points[row, 0]:g}, {points[row, 1]:g}){where} {why}")
+
+    bad = ~((_LONGITUDES[0] <= points[:, 0]) & (points[:, 0] <= _LONGITUDES[1]) & (np.abs(points[:, 1]) <= _RIGHT_ANGLE))
+    if bad.any():
+        raise beyond(int(np.flatnonzero(bad)[0]), f"is not a longitude and latitude (longitude {_LONGITUDES[0]:g} "
+                     f"to {_LONGITUDES[1]:g}, latitude -90 to 90)")
+    plane = np.column_stack(frame.to_plane(points[:, 0], points[:, 1])).reshape(-1, 2)
+    outside = "(longitude, latitude) is outside the raster's extent"
+    if bounds is not None:
+        # A round trip through the projection is off by rounding: the edge is on the raster.
+        low, high = np.array([bounds[0], bounds[2]]), np.array([bounds[1], bounds[3]])
+        slack = _PROJECTION_ROUNDING * float(np.max(high - low))
+        near = np.all((plane >= low - slack) & (plane <= high + slack), axis=1)
+        plane = np.where(near[:, None], np.clip(plane, low, high), plane)
+        if not near.all():
+            raise beyond(int(np.flatnonzero(~near)[0]), outside)
+    footprint = getattr(surface, "footprint", None)
+    if footprint is not None:
+        # The plane rectangle holds the raster's outline and more (its sides are curves in the plane).
+        lon, lat = frame.from_plane(plane[:, 0], plane[:, 1])
+        lon0, lon1, lat0, lat1 = footprint
+        slack = _PROJECTION_ROUNDING * max(lon1 - lon0, lat1 - lat0)
+        off = ~((lon0 - slack <= lon) & (lon <= lon1 + slack) & (lat0 - slack <= lat) & (lat <= lat1 + slack))
+        if off.any():
+            raise beyond(int(np.flatnonzero(off)[0]), outside)
+    return plane
 
 
 # What a point on impassable terrain is said to be on.
@@ -1092,8 +1109,10 @@ class Planner(HoldsLock):
         source : (2,) or (s, 2) float
             One point, or several: each node's distance is to the nearest source.
         targets : (m, 2) float, optional
-            Points whose distances are wanted too; they are checked before the
-            search and their values are in the field's ``target_values``.
+            Points whose distances are wanted too, in the surface's own
+            coordinates as ``source`` is (a geographic raster's longitude and
+            latitude); they are checked before the search and their values
+            are in the field's ``target_values``.
 
         Returns
         -------
@@ -1129,7 +1148,7 @@ class Planner(HoldsLock):
         )
         if checked_targets is None:
             return field
-        return replace(field, targets=checked_targets, target_values=self._field_values(field, checked_targets)[0])
+        return replace(field, targets=checked_targets, target_values=self._plane_field_values(field, checked_targets)[0])
 
     def _sources(self, source) -> np.ndarray:
         try:
@@ -1142,12 +1161,12 @@ class Planner(HoldsLock):
         return self._points_inside(array, "source")
 
     def _points_inside(self, value, name: str) -> np.ndarray:
+        """(m, 2) points as given (a geographic raster's lon/lat) in the plane, inside the bounds: as start and
+        goal are converted (:func:`plane_points`)."""
         points = as_points(value, name)
         if len(points) == 0:
             raise InvalidValueError(f"{shown(name)} must hold at least one point, got an empty (0, 2) array")
-        if self.bounds is not None:
-            check_inside(points, self.bounds, name)
-        return points
+        return plane_points(self.surface, self.bounds, points, name)
 
     def _field_values(self, field: DistanceField, points):
         """The field at ``points``, and for each the node (or source, as -1 - id) it is reached through.
@@ -1159,6 +1178,11 @@ class Planner(HoldsLock):
         """
         single = np.ndim(points) == 1
         points = self._query_point(points, "point")[None] if single else self._points_inside(points, "points")
+        best, via = self._plane_field_values(field, points)
+        return (float(best[0]) if single else best), via
+
+    def _plane_field_values(self, field: DistanceField, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_field_values` at (m, 2) plane points, converted and checked already: (m,) values and vias."""
         roadmap = self._explicit_roadmap()
         connections: Connections = roadmap.connect(points)
         through = field.values[connections.node] + connections.weight
@@ -1176,12 +1200,12 @@ class Planner(HoldsLock):
         better = direct[first] <= best[point[first]]
         best[point[first][better]] = direct[first][better]
         via[point[first][better]] = -1 - source[first][better]
-        return (float(best[0]) if single else best), via
+        return best, via
 
     def _field_path(self, field: DistanceField, point) -> PlanResult:
         began = time.perf_counter()
         point = self._query_point(point, "point")
-        values, via = self._field_values(field, point[None])
+        values, via = self._plane_field_values(field, point[None])
         if not np.isfinite(values[0]):
             raise NoPathError(field.source[0], point, self.disconnection_hint())
         n = len(self.points)

@@ -323,7 +323,7 @@ class DistanceField(_DropsUnpicklableSurface):
     seed : int or None
         The planner's integer seed, when its ``rng`` was one.
     targets : (m, 2) float or None
-        The points asked for as ``targets``.
+        The points asked for as ``targets``, in the plane (a geographic raster's converted from lon/lat).
     target_values : (m,) float or None
         The field at ``targets``.
     surface : Surface or None
@@ -355,7 +355,8 @@ class DistanceField(_DropsUnpicklableSurface):
         Parameters
         ----------
         points : (2,) or (m, 2) float
-            Inside the planner's bounds.
+            In the surface's own coordinates, as start and goal are (a
+            geographic raster's longitude and latitude), inside the planner's bounds.
 
         Returns
         -------

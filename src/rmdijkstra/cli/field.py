@@ -77,8 +77,9 @@ def run(args) -> int:
             "reached": int(reached.sum()), "timings": {"planner": planner.timings, "field": field.timings},
         }
         if field.targets is not None:
-            record["targets"] = [{"point": p.tolist(), "distance": float(v) if np.isfinite(v) else None}
-                                 for p, v in zip(field.targets, field.target_values)]
+            # Each target as the user typed it (a geographic raster's lon/lat); field.targets holds the plane's.
+            record["targets"] = [{"point": [float(c) for c in p], "distance": float(v) if np.isfinite(v) else None}
+                                 for p, v in zip(args.target, field.target_values)]
         json.dump(record, sys.stdout)
         sys.stdout.write("\n")
     else:
@@ -88,7 +89,7 @@ def run(args) -> int:
                  f"  reached         {int(reached.sum()):,} of {len(field.nodes):,} nodes",
                  f"  farthest        {float(field.values[reached].max()) if reached.any() else 0.0:.10f}"]
         if field.targets is not None:
-            for point, value in zip(field.targets, field.target_values):
+            for point, value in zip(args.target, field.target_values):  # as typed, like --source
                 shown = f"{value:.10f}" if np.isfinite(value) else "unreachable"
                 lines.append(f"  {f'to ({point[0]:g}, {point[1]:g})':<16} {shown}")
         lines.append(f"  time            {planner.timings['total'] + field.timings['total']:.3f} s")
