@@ -123,11 +123,36 @@ def plane_bounds(surface: Surface, bounds) -> tuple[float, float, float, float] 
         bounds = getattr(surface, "bounds", None)
         return None if bounds is None else as_bounds(bounds)
     frame = getattr(surface, "frame", None)
+    given = as_bounds(bounds)
     if frame is not None and frame.geographic:
-        bounds = frame.inner_rectangle(as_bounds(bounds))
+        bounds = frame.inner_rectangle(given)
+        _check_meets_raster(surface, given, bounds)
         if not (bounds[0] < bounds[1] and bounds[2] < bounds[3]):
             raise InvalidValueError(f"{shown('bounds')} hold no plane rectangle of the raster's projection")
+    _check_meets_raster(surface, given, bounds)
     return as_bounds(bounds)
+
+
+def _check_meets_raster(surface: Surface, given, plane) -> None:
+    """An error naming the bounds and the raster's extent where the bounds (``plane``, given as ``given``) miss
+    a raster's cell centres altogether: every point in them would be off the raster."""
+    if not isinstance(surface, RasterSurface):
+        return
+    xmin, xmax, ymin, ymax = surface.bounds
+    bxmin, bxmax, bymin, bymax = (float(v) for v in plane)
+    if not (np.isfinite([bxmin, bxmax, bymin, bymax]).all()):
+        return  # a projection's failure is reported by the caller
+    if bxmax >= xmin and bxmin <= xmax and bymax >= ymin and bymin <= ymax:
+        return
+    if surface.frame.geographic:
+        lon0, lon1, lat0, lat1 = surface.footprint
+        extent = f"longitude {lon0:.6g} to {lon1:.6g}, latitude {lat0:.6g} to {lat1:.6g}"
+    else:
+        crs = "" if surface.crs is None else f" ({surface.frame.crs_name})"
+        extent = f"x {xmin:.12g} to {xmax:.12g}, y {ymin:.12g} to {ymax:.12g}{crs}"
+    shown_bounds = ", ".join(f"{float(v):.12g}" for v in given)
+    raise InvalidValueError(f"{shown('bounds')} ({shown_bounds}) miss the raster, which covers {extent}; "
+                            f"give {shown('bounds')} that overlap it, or leave them out to plan on the whole raster")
 
 
 def plane_obstacles(surface: Surface, bounds, value):
@@ -940,8 +965,12 @@ class Planner(HoldsLock):
             return (f"the radius-{options.radius:g} graph over {n} nodes is disconnected; raise {shown('radius')} "
                     f"or {shown('samples')}")
         if self._grid is not None:
-            return (f"the lattice on the raster's cells over {n} nodes is disconnected; lower {shown('cell_step')} "
-                    "(no-data may cut the start off from the goal)")
+            if options.cell_step is not None and options.cell_step > 1:
+                return (f"the lattice on the raster's cells over {n} nodes is disconnected; lower "
+                        f"{shown('cell_step')} (no-data may cut the start off from the goal)")
+            # Every cell already: only the raster's no-data (or obstacles, a slope limit) can part them.
+            return (f"the lattice on every cell of the raster ({n} nodes) is disconnected: the raster's no-data "
+                    "(NaN, infinite heights, its nodata value or the mask) cuts the start off from the goal")
         if options.graph == "complete":  # every pair is an edge: only no-data or obstacles cut it
             return f"the complete graph over {n} nodes is disconnected; raise {shown('samples')}"
         return f"the {options.graph} graph over {n} nodes is disconnected; raise {shown('resolution')}"

@@ -135,7 +135,25 @@ def _load(path: Path, **kwargs):
 
 def _from_npy(path: Path, band, options) -> RasterSurface:
     array = _band_of(np.asarray(_load(path)), band, path)
-    return RasterSurface(array, **{**_side_file(path), **options})
+    side = _side_file(path)
+    found = {**side, **options}
+    if "transform" not in found and ("x" not in found or "y" not in found):
+        raise RasterError(_no_georeferencing(path, side))
+    return RasterSurface(array, **found)
+
+
+def _no_georeferencing(path: Path, side: dict) -> str:
+    """Why a .npy cannot be placed, and what to give: the side file on the command line, keywords in Python."""
+    json_file = str(path.with_suffix(".json"))
+    if side:
+        what = f"its georeferencing file {json_file!r} has neither \"transform\" nor \"x\" and \"y\""
+    else:
+        what = f"it has no georeferencing file beside it ({json_file!r} is missing)"
+    example = '{"transform": [a, b, c, d, e, f], "crs": "EPSG:32610"}'
+    remedy = f"write {json_file!r} holding {example} (the affine transform as rasterio gives it; crs optional)"
+    if not shown("path").startswith("--"):  # in Python the keywords work as well
+        remedy += ", or give read_dem(..., transform=(a, b, c, d, e, f)) or x= and y= (the cell centres)"
+    return f"DEM file {str(path)!r} holds a bare array: {what}; {remedy}"
 
 
 def _from_npz(path: Path, band, options) -> RasterSurface:

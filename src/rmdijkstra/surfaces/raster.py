@@ -134,8 +134,28 @@ def _cell_centres(shape, transform, x, y) -> tuple[np.ndarray, np.ndarray]:
     return _axis(x, "x", columns), _axis(y, "y", rows)
 
 
+def _warn_infinite(z: np.ndarray, masked: np.ndarray) -> None:
+    """Warn that the raster's infinite heights (not masked) are taken as no-data, with their count and where.
+
+    An infinite height is no height: a file's fill value written as inf, or an overflow. Planning on it is
+    impossible, so it is impassable as NaN is, but not silently: the user may have meant a nodata value.
+    """
+    infinite = np.isinf(z) & ~masked
+    if not infinite.any():
+        return
+    count = int(infinite.sum())
+    row, column = (int(v) for v in np.argwhere(infinite)[0])
+    signs = ", ".join(f"{int(n)} at {label}" for n, label in ((np.sum(infinite & (z > 0)), "+inf"),
+                                                              (np.sum(infinite & (z < 0)), "-inf")) if n)
+    warnings.warn(f"RasterSurface: elevation holds {count} infinite height{'s' if count > 1 else ''} ({signs}; "
+                  f"the first at row {row}, column {column}); {'they are' if count > 1 else 'it is'} treated as "
+                  "no-data (impassable, as NaN is); if they mark something else, fix the raster or mask them "
+                  "yourself", RMDijkstraWarning, stacklevel=warning_level())
+
+
 def _invalid(z: np.ndarray, masked: np.ndarray, nodata, mask) -> tuple[np.ndarray, np.ndarray]:
-    """(rows, columns) bool each: the cells without data (NaN, the nodata value, masked), and the user's mask."""
+    """(rows, columns) bool each: the cells without data (NaN, +-inf, the nodata value, masked), and the user's mask."""
+    _warn_infinite(z, masked)
     invalid = ~np.isfinite(z) | masked
     if nodata is not None:
         if isinstance(nodata, bool) or not isinstance(nodata, numbers.Real):
