@@ -138,7 +138,7 @@ def _from_npy(path: Path, band, options) -> RasterSurface:
     side = _side_file(path)
     found = {**side, **options}
     if "transform" not in found and ("x" not in found or "y" not in found):
-        raise RasterError(_no_georeferencing(path, side))
+        raise InvalidValueError(_no_georeferencing(path, side))  # as RasterSurface's own "needs its coordinates"
     return RasterSurface(array, **found)
 
 
@@ -153,7 +153,7 @@ def _no_georeferencing(path: Path, side: dict) -> str:
     remedy = f"write {json_file!r} holding {example} (the affine transform as rasterio gives it; crs optional)"
     if not shown("path").startswith("--"):  # in Python the keywords work as well
         remedy += ", or give read_dem(..., transform=(a, b, c, d, e, f)) or x= and y= (the cell centres)"
-    return f"DEM file {str(path)!r} holds a bare array: {what}; {remedy}"
+    return f"DEM file {str(path)!r} holds a bare array, which needs its coordinates: {what}; {remedy}"
 
 
 def _from_npz(path: Path, band, options) -> RasterSurface:

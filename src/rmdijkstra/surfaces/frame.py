@@ -107,6 +107,10 @@ class CoordinateFrame:
         projection when ``crs`` is geographic.
     wraps : bool
         Whether the raster's longitudes run 0..360 (returned in that convention).
+    centre_lon : float, optional
+        A geographic raster's central longitude, in its own convention: longitudes are returned within
+        180 degrees of it (continuous over the raster, whichever convention it uses: 170..190, 350..370 or
+        -10..10). Without it, ``wraps`` chooses 0..360 or -180..180.
 
     Attributes
     ----------
@@ -115,8 +119,9 @@ class CoordinateFrame:
         Metres per plane coordinate unit (heights are in that unit too).
     """
 
-    def __init__(self, crs=None, plane_crs=None, *, wraps: bool = False) -> None:
+    def __init__(self, crs=None, plane_crs=None, *, wraps: bool = False, centre_lon: float | None = None) -> None:
         self.crs = crs
+        self.centre_lon = centre_lon
         self.plane_crs = plane_crs if plane_crs is not None else crs
         self.geographic = bool(crs is not None and crs.is_geographic)
         self.wraps = wraps
@@ -155,6 +160,8 @@ class CoordinateFrame:
         if self._from_plane is None:
             return x, y
         lon, lat = (np.asarray(v, dtype=float) for v in self._from_plane.transform(x, y))
+        if self.centre_lon is not None:  # within half a turn of the raster's centre, in its convention
+            return self.centre_lon + (lon - self.centre_lon + _HALF_TURN) % _FULL_TURN - _HALF_TURN, lat
         if self.wraps:
             lon = np.where(lon < 0.0, lon + _FULL_TURN, lon)
         return lon, lat

@@ -32,10 +32,11 @@ from scipy.interpolate import RectBivariateSpline
 from scipy.ndimage import distance_transform_edt
 
 from .._validation import _short, choice, shown
-from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
+from ..errors import InvalidTypeError, InvalidValueError, RasterError, RMDijkstraWarning, warning_level
 from ..piecewise import cut_segments
 from .bspline import BicubicSpline, CellBases, CellPolynomials
 from .frame import CoordinateFrame, as_crs, check_crs_type, local_projection, metres_per_vertical_unit
+from .inverse import InverseProjection
 from .protocol import coordinates
 
 __all__ = ["RasterSurface", "INTERPOLATIONS", "MIN_RASTER_CELLS"]
@@ -56,6 +57,9 @@ CELL_TABLE_BYTES = 256 * 2**20
 _CELL_TABLE_ITEM = 16 * 8
 # The mean Earth radius, metres.
 _EARTH_RADIUS = 6_371_000.0
+# Degrees in a right angle (the poles' latitude) and in a full turn of longitude.
+_RIGHT_ANGLE = 90.0
+_FULL_TURN = 360.0
 # Elements of a transform a, b, c, d, e, f (x = a col + b row + c, y = d col + e row + f).
 _AFFINE_ELEMENTS = 6
 
@@ -305,6 +309,19 @@ class _Grid:
     def evaluate(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
         """``d^(ox + oy) z / dx^ox dy^oy`` at flat points for each ``(ox, oy)`` in ``orders``, NaN where blocked."""
         j, i, tx, ty, dx, dy, blocked = self._cells(x, y)
+        values = self._at_cells(i, j, tx, ty, dx, dy, orders)
+        return [np.where(blocked, np.nan, value) for value in values]
+
+    def evaluate_anywhere(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
+        """As :meth:`evaluate`, blocked or not: beyond the outermost centres the edge cells' polynomials go on
+        (smoothly). A geographic raster's plane decides what is passable (:class:`_ComposedGrid`)."""
+        j = np.clip(np.searchsorted(self.x, x, side="right") - 1, 0, len(self.x) - 2)
+        i = np.clip(np.searchsorted(self.y, y, side="right") - 1, 0, len(self.y) - 2)
+        dx, dy = self.x[j + 1] - self.x[j], self.y[i + 1] - self.y[i]
+        return self._at_cells(i, j, (x - self.x[j]) / dx, (y - self.y[i]) / dy, dx, dy, orders)
+
+    def _at_cells(self, i, j, tx, ty, dx, dy, orders) -> list[np.ndarray]:
+        """The interpolant's derivatives ``orders`` at points in cells (i, j), at fractions (tx, ty) in them."""
         if self._polynomials is not None:
             values = self._polynomials.evaluate(i, j, tx, ty, dx, dy, orders)
         else:
@@ -318,7 +335,15 @@ class _Grid:
             }
             # Second derivatives along an axis vanish inside a bilinear cell.
             values = [bilinear.get(order, lambda: np.zeros_like(tx))() for order in orders]
-        return [np.where(blocked, np.nan, value) for value in values]
+        return values
+
+    def with_interpolation(self, interpolation: str) -> "_Grid":
+        """The same data interpolated otherwise (``"cubic"`` for a bilinear raster's smooth twin)."""
+        return _Grid(self.x, self.y, self.z, self.invalid, interpolation)
+
+    def scaled(self, factor: float) -> "_Grid":
+        """The heights times ``factor`` (a vertical unit's conversion to the plane's)."""
+        return _Grid(self.x, self.y, self.z * factor, self.invalid, self.interpolation)
 
     def blocked(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         return self._cells(x, y)[-1]
@@ -368,32 +393,173 @@ def _warn_if_distorted(grid: _Grid) -> None:
                       stacklevel=warning_level())
 
 
-# A geographic raster's plane grid keeps heights this many of its cells beyond its outermost centres (its
-# cells reach half a cell past them): a plane cell on its edge has its four centres within 1.5 cells.
-_OUTLINE_BAND = 1.5
+# A geographic raster's plane cell is passable where its image in lon/lat lies within this many of the raster's
+# cells of its outermost centres (its cells reach half a cell past them, and a plane cell holding such a point
+# reaches about one more, a little more where the meridians converge), and meets no blocked cell. Beyond the
+# centres the edge cells' polynomials go on, smoothly.
+_OUTLINE_BAND = 2.0
 # The plane rectangle is this many plane cells wider than the sampled outline of the raster's cells.
 _OUTLINE_PAD = 1e-3
+# A plane cell's image in lon/lat is held by its corners' bounding box widened by this fraction of a raster
+# cell: its sides bow by far less (the projection is nearly affine over a cell).
+_IMAGE_PAD = 1e-6
+#: The largest scale error of the local transverse Mercator a geographic raster may have at its sides:
+#: beyond it (a raster about 16 degrees of arc or more from its central meridian) it is refused.
+MAX_SCALE_ERROR = 1e-2
 
 
-def _resampled(source: _Grid, frame: CoordinateFrame, interpolation: str) -> _Grid:
-    """A geographic raster's grid resampled onto a plane grid of about its own cell size, in the local projection."""
+def _check_extent(box: tuple[float, float, float, float], frame_name: str) -> None:
+    """A RasterError where a geographic raster's cells ``(lon0, lon1, lat0, lat1)`` are beyond a local plane:
+    latitudes past the poles, more than a turn of longitude, or a transverse Mercator scale error at the sides
+    above :data:`MAX_SCALE_ERROR` (on the sphere k = 1 / sqrt(1 - (cos lat sin dlon)^2))."""
+    lon0, lon1, lat0, lat1 = box
+    extent = f"longitude {lon0:.6g} to {lon1:.6g}, latitude {lat0:.6g} to {lat1:.6g}"
+    remedy = ("crop it to the region you plan in (rasterio's window=, gdal_translate -projwin) or reproject it to "
+              "a projected CRS made for the region (gdalwarp -t_srs EPSG:...)")
+    if lat0 < -_RIGHT_ANGLE or lat1 > _RIGHT_ANGLE:
+        raise RasterError(f"this geographic raster ({frame_name}) has cells at latitudes beyond the poles ({extent}); "
+                          "check its transform or its y / latitude vector")
+    half = 0.5 * (lon1 - lon0)
+    nearest = 0.0 if lat0 <= 0.0 <= lat1 else min(abs(lat0), abs(lat1))  # the latitude nearest the equator
+    reach = np.cos(np.radians(nearest)) * np.sin(np.radians(min(half, _RIGHT_ANGLE)))
+    error = np.inf if reach >= 1.0 else 1.0 / np.sqrt(1.0 - reach * reach) - 1.0
+    if half * 2 > _FULL_TURN or error > MAX_SCALE_ERROR:
+        raise RasterError(f"this geographic raster ({frame_name}) spans {extent}: too wide for the local transverse "
+                          f"Mercator plane it is planned in (its scale error at the sides would be "
+                          f"{'unbounded' if not np.isfinite(error) else f'{error:.2g}'}, the limit is "
+                          f"{MAX_SCALE_ERROR:g}); {remedy}")
+
+
+class _ComposedGrid(_Grid):
+    """A geographic raster on the plane: heights ``S(lon(x, y), lat(x, y))``, S the raster's own interpolant
+    on its lon/lat grid, and their derivatives by the chain rule through the inverse projection's series.
+
+    The plane grid ``x`` (nx,), ``y`` (ny,), of about the raster's cell size, carries what is passable: a plane
+    cell is blocked where its image in lon/lat meets a blocked cell of the raster or leaves its band
+    (:data:`_OUTLINE_BAND`), so that no-data in lon/lat is impassable in the plane (conservatively, to within
+    a plane cell). Its lines are the breaklines: pieces of paths cut there are at most a cell long, and the
+    length's adaptive rule resolves the raster's knot lines inside them (curves in the plane).
+    """
+
+    def __init__(self, x: np.ndarray, y: np.ndarray, source: _Grid, inverse: InverseProjection,
+                 blocked_cells: np.ndarray | None = None) -> None:
+        self.x, self.y, self.source, self.inverse = x, y, source, inverse
+        self.interpolation = source.interpolation
+        reach = _EDGE_SLACK * max(x[-1] - x[0], y[-1] - y[0])
+        self.slack = (reach, reach)
+        self.blocked_cells = self._image_blocked() if blocked_cells is None else blocked_cells
+        # A node is no-data where every plane cell around it is blocked.
+        padded = np.pad(self.blocked_cells, 1, constant_values=True)
+        self.invalid = padded[:-1, :-1] & padded[1:, :-1] & padded[:-1, 1:] & padded[1:, 1:]
+
+    def _image_blocked(self) -> np.ndarray:
+        """(ny - 1, nx - 1) bool: the plane cells whose image in lon/lat meets a blocked raster cell or the band."""
+        source = self.source
+        X, Y = np.meshgrid(self.x, self.y)
+        lon, lat = (v.reshape(X.shape) for v in self.inverse(X.ravel(), Y.ravel()))
+        cell_lon, cell_lat = float(np.min(np.diff(source.x))), float(np.min(np.diff(source.y)))
+
+        def box(v, pad):
+            corners = np.stack([v[:-1, :-1], v[1:, :-1], v[:-1, 1:], v[1:, 1:]])
+            return corners.min(axis=0) - pad, corners.max(axis=0) + pad
+
+        lon_lo, lon_hi = box(lon, _IMAGE_PAD * cell_lon)
+        lat_lo, lat_hi = box(lat, _IMAGE_PAD * cell_lat)
+        beyond = ((lon_lo < source.x[0] - _OUTLINE_BAND * cell_lon) | (lon_hi > source.x[-1] + _OUTLINE_BAND * cell_lon) |
+                  (lat_lo < source.y[0] - _OUTLINE_BAND * cell_lat) | (lat_hi > source.y[-1] + _OUTLINE_BAND * cell_lat))
+        # The raster cells overlapping each image's box (beyond the centres: the edge cells, whose polynomials
+        # go on there), counted by the raster's summed-area table of blocked cells.
+        last_j, last_i = len(source.x) - 2, len(source.y) - 2
+        j0 = np.clip(np.searchsorted(source.x, lon_lo, side="right") - 1, 0, last_j)
+        j1 = np.clip(np.searchsorted(source.x, lon_hi, side="left") - 1, 0, last_j)
+        i0 = np.clip(np.searchsorted(source.y, lat_lo, side="right") - 1, 0, last_i)
+        i1 = np.clip(np.searchsorted(source.y, lat_hi, side="left") - 1, 0, last_i)
+        j1, i1 = np.maximum(j1, j0), np.maximum(i1, i0)
+        counts = source._blocked_below
+        meets = counts[i1 + 1, j1 + 1] - counts[i0, j1 + 1] - counts[i1 + 1, j0] + counts[i0, j0]
+        return beyond | (meets > 0) | ~np.isfinite(lon_lo + lon_hi + lat_lo + lat_hi)
+
+    @cached_property
+    def z(self) -> np.ndarray:
+        """(ny, nx) heights at the plane grid's nodes (the composed surface's; where no-data, as filled)."""
+        X, Y = np.meshgrid(self.x, self.y)
+        return self.composed(X.ravel(), Y.ravel(), [(0, 0)])[0].reshape(X.shape)
+
+    @property
+    def _spline(self):
+        return self.source._spline
+
+    @property
+    def _polynomials(self):
+        return self.source._polynomials
+
+    def composed(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
+        """``d^(ox + oy) z / dx^ox dy^oy`` at flat plane points, blocked or not, by the chain rule (up to order 2)."""
+        order = max(ox + oy for ox, oy in orders)
+        maps = self.inverse.evaluate(x, y, order)
+        lon, lat = maps[0, 0]
+        wanted = [(0, 0)] if order == 0 else [(1, 0), (0, 1)] + ([(2, 0), (1, 1), (0, 2)] if order == 2 else [])
+        if any(ox + oy == 0 for ox, oy in orders):
+            wanted = [(0, 0)] + [w for w in wanted if w != (0, 0)]
+        s = dict(zip(wanted, self.source.evaluate_anywhere(lon, lat, wanted)))
+        out = []
+        for ox, oy in orders:
+            if ox + oy == 0:
+                out.append(s[0, 0])
+                continue
+            if ox + oy == 1:  # z_x = S_lon lon_x + S_lat lat_x
+                u, v = maps[ox, oy]
+                out.append(s[1, 0] * u + s[0, 1] * v)
+                continue
+            # Second order: a = (1, 0) or (0, 1) and b likewise, ox + oy = 2.
+            first, second = ((1, 0), (1, 0)) if ox == 2 else (((0, 1), (0, 1)) if oy == 2 else ((1, 0), (0, 1)))
+            ua, va = maps[first]
+            ub, vb = maps[second]
+            uab, vab = maps[ox, oy]
+            out.append(s[2, 0] * ua * ub + s[1, 1] * (ua * vb + va * ub) + s[0, 2] * va * vb +
+                       s[1, 0] * uab + s[0, 1] * vab)
+        return out
+
+    def evaluate(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
+        blocked = self._cells(x, y)[-1]
+        return [np.where(blocked, np.nan, value) for value in self.composed(x, y, orders)]
+
+    def evaluate_anywhere(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
+        return self.composed(x, y, orders)
+
+    def all_passable(self) -> "_ComposedGrid":
+        return _ComposedGrid(self.x, self.y, self.source.all_passable(), self.inverse,
+                             np.zeros_like(self.blocked_cells))
+
+    def with_invalid(self, invalid: np.ndarray) -> "_Grid":  # pragma: no cover - refused before (a lon/lat raster)
+        raise InvalidValueError("a geographic raster's cells are not the plane's: its no-data cannot be set there")
+
+    def with_interpolation(self, interpolation: str) -> "_ComposedGrid":
+        return _ComposedGrid(self.x, self.y, self.source.with_interpolation(interpolation), self.inverse,
+                             self.blocked_cells)
+
+    def scaled(self, factor: float) -> "_ComposedGrid":
+        return _ComposedGrid(self.x, self.y, self.source.scaled(factor), self.inverse, self.blocked_cells)
+
+    def breaklines(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.x[1:-1], self.y[1:-1]
+
+
+def _composed(source: _Grid, frame: CoordinateFrame) -> _ComposedGrid:
+    """A geographic raster's grid on the plane of ``frame``: a plane grid of about its own cell size holding its
+    cells, and the inverse projection's series over it (:class:`~rmdijkstra.surfaces.inverse.InverseProjection`)."""
     (xmin, xmax, ymin, ymax), dx, dy = _plane_rectangle(source, frame)
     nx, ny = int(np.ceil((xmax - xmin) / dx)) + 1, int(np.ceil((ymax - ymin) / dy)) + 1
     x, y = np.linspace(xmin, xmax, nx), np.linspace(ymin, ymax, ny)
-    X, Y = np.meshgrid(x, y)
-    lon, lat = frame.from_plane(X.ravel(), Y.ravel())
-    # The rectangle holds the outline, whose sides are curves in the plane: its points beyond them are
-    # no-data, but for a band of _OUTLINE_BAND of the raster's cells, which take the height at the outline
-    # (clamped onto it). Without the band every plane cell straddling the outline would touch no-data,
-    # and points just inside it would be refused.
-    cell_lon, cell_lat = np.min(np.abs(np.diff(source.x))), np.min(np.abs(np.diff(source.y)))
-    beyond = np.maximum(np.maximum(source.x[0] - lon, lon - source.x[-1]) / cell_lon,
-                        np.maximum(source.y[0] - lat, lat - source.y[-1]) / cell_lat)
-    lon = np.clip(lon, source.x[0], source.x[-1])
-    lat = np.clip(lat, source.y[0], source.y[-1])
-    z = source.evaluate(lon, lat, [(0, 0)])[0].reshape(ny, nx)
-    invalid = ~np.isfinite(z) | (beyond.reshape(ny, nx) > _OUTLINE_BAND)
-    return _Grid(x, y, _filled(np.where(invalid, 0.0, z), invalid), invalid, interpolation)
+    try:
+        inverse = InverseProjection(frame.from_plane, (xmin, xmax, ymin, ymax))
+    except ValueError as error:
+        lon0, lon1, lat0, lat1 = _cells_box(source.x, source.y)
+        raise RasterError(f"this geographic raster ({frame.crs_name}, longitude {lon0:.6g} to {lon1:.6g}, latitude "
+                          f"{lat0:.6g} to {lat1:.6g}) cannot be planned in a local plane: {error} (a raster at or "
+                          "next to a pole); reproject it to a polar stereographic CRS (EPSG:3413 in the north, "
+                          "EPSG:3031 in the south) or crop it") from None
+    return _ComposedGrid(x, y, source, inverse)
 
 
 class RasterSurface:
@@ -499,17 +665,22 @@ class RasterSurface:
             z, invalid = np.where(holes, _filled(z, invalid), z), invalid & ~holes
         grid = _Grid(xs, ys, _filled(z, invalid), invalid, self.interpolation)
         if self.crs is not None and self.crs.is_geographic:
-            lon0, lat0 = 0.5 * (xs[0] + xs[-1]), 0.5 * (ys[0] + ys[-1])
-            self.frame = CoordinateFrame(self.crs, local_projection(self.crs, lon0, lat0), wraps=bool(xs[-1] > 180.0))
-            grid = _resampled(grid, self.frame, self.interpolation)
-            _warn_if_distorted(grid)
+            # Interpolated on its own lon/lat grid, so that its heights at its cell centres are its values,
+            # and composed with the inverse of a local projection centred on it (planned in metres).
             self.footprint = _cells_box(xs, ys)  # the raster's own area in its longitudes and latitudes
+            crs_code = self.crs.to_epsg()
+            _check_extent(self.footprint, f"EPSG:{crs_code}" if crs_code is not None else self.crs.name)
+            lon0, lat0 = 0.5 * (xs[0] + xs[-1]), 0.5 * (ys[0] + ys[-1])
+            self.frame = CoordinateFrame(self.crs, local_projection(self.crs, lon0, lat0), wraps=bool(xs[-1] > 180.0),
+                                         centre_lon=float(lon0))
+            grid = _composed(grid.scaled(vertical) if vertical != 1.0 else grid, self.frame)
+            _warn_if_distorted(grid)
         else:
             self.frame = CoordinateFrame(self.crs)
             self.footprint = None
-        scale = vertical / self.frame.metres_per_unit  # heights in the plane's unit
-        if scale != 1.0:
-            grid = _Grid(grid.x, grid.y, grid.z * scale, grid.invalid, self.interpolation)
+            scale = vertical / self.frame.metres_per_unit  # heights in the plane's unit
+            if scale != 1.0:
+                grid = grid.scaled(scale)
         if grid.blocked_cells.all():
             raise InvalidValueError("elevation has no 2 x 2 block of valid cells: nothing to plan on")
         self._grid = grid
@@ -556,8 +727,7 @@ class RasterSurface:
         starts on it, where Newton's steps do not cross creases, and finishes on this one."""
         if self.interpolation != "linear":
             return None
-        grid = self._grid
-        return self._twin(_Grid(grid.x, grid.y, grid.z, grid.invalid, "cubic"))
+        return self._twin(self._grid.with_interpolation("cubic"))
 
     def _twin(self, grid: _Grid) -> "RasterSurface":
         """This raster on another grid of the same plane (its CRS and frame), none of its twins cached."""
@@ -573,10 +743,14 @@ class RasterSurface:
 
         The geodesic holds its elements' ends on them (:mod:`rmdijkstra.geodesic.creases`).
         """
-        return self.breaklines if self.interpolation == "linear" else None
+        if self.interpolation != "linear" or self.frame.geographic:
+            # A geographic raster's creases run along its meridians and parallels, curves in the plane: the
+            # geodesic cannot hold its ends on them; its lengths are resolved by the adaptive rule instead.
+            return None
+        return self.breaklines
 
     def __repr__(self) -> str:
-        ny, nx = self._grid.z.shape
+        ny, nx = len(self._grid.y), len(self._grid.x)
         crs = "" if self.crs is None else f", crs {self.frame.crs_name}"
         return f"RasterSurface({ny} x {nx} cells, {self.interpolation}{crs}, bounds {self.bounds})"
 
