@@ -58,7 +58,7 @@ from .search.dijkstra import dijkstra, dijkstra_all, path_from_predecessors
 from .surfaces.check import check_gradient
 from .surfaces.function import FunctionSurface
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
-from .surfaces.raster import RasterSurface
+from .surfaces.raster import RasterSurface, _extent_text
 
 __all__ = ["Planner", "plan", "plan_many"]
 
@@ -145,8 +145,7 @@ def _check_meets_raster(surface: Surface, given, plane) -> None:
     if bxmax >= xmin and bxmin <= xmax and bymax >= ymin and bymin <= ymax:
         return
     if surface.frame.geographic:
-        lon0, lon1, lat0, lat1 = surface.footprint
-        extent = f"longitude {lon0:.6g} to {lon1:.6g}, latitude {lat0:.6g} to {lat1:.6g}"
+        extent = _extent_text(surface.footprint)
     else:
         crs = "" if surface.crs is None else f" ({surface.frame.crs_name})"
         extent = f"x {xmin:.12g} to {xmax:.12g}, y {ymin:.12g} to {ymax:.12g}{crs}"

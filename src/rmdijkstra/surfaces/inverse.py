@@ -1,147 +1,129 @@
-"""A local projection's inverse over a plane box as Chebyshev series: lon(x, y), lat(x, y) and their derivatives.
+"""A local projection's inverse on a plane grid: lon(x, y), lat(x, y) and their derivatives, cell by cell.
 
 A geographic raster is interpolated on its own longitude-latitude grid and
 planned in a local transverse Mercator plane (:mod:`~rmdijkstra.surfaces.frame`):
 its height at a plane point is the raster's spline at that point's longitude
 and latitude, and its gradient and Hessian follow by the chain rule, which
-needs the inverse projection's first and second derivatives. Over a raster's
-extent (a few hundred kilometres) the inverse transverse Mercator is analytic
-and very smooth, so a tensor Chebyshev series of low degree, interpolating
-pyproj at Chebyshev points, matches it to far below a millimetre: on
-topobathy's 300 x 220 km box degree 6 is within 6e-12 degrees of pyproj. The
-degree is raised until the series is within :data:`FIT_TOLERANCE` of pyproj
-on a grid between the fitting points; where no degree up to the last of
-:data:`DEGREES` gets there (a box reaching a pole, where longitude is not a
-smooth function of the plane), the caller is told and refuses the raster.
+needs the inverse projection's first and second derivatives.
+
+Over a plane cell of a raster (kilometres at most, against the Earth's radius)
+the inverse transverse Mercator is all but affine: its fourth derivatives are
+of order 1 / R^3, so the interpolating bicubic spline of pyproj's values at
+the plane grid's nodes is within h^4 / R^3 (about 1e-15 degrees on
+topobathy's 2.4 km cells) of it. Each point's plane cell is known already
+(the raster finds it to test passability), so longitude and latitude cost two
+cell-polynomial evaluations (:mod:`~rmdijkstra.surfaces.bspline`), a fraction
+of a global series'. The spline is checked against pyproj at the cells'
+middles, where interpolation errs most, and refused above
+:data:`FIT_TOLERANCE` (a box reaching a pole, where longitude is not a smooth
+function of the plane).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numpy.polynomial import chebyshev
 
-__all__ = ["InverseProjection", "FIT_TOLERANCE", "DEGREES"]
+__all__ = ["InverseProjection", "FIT_TOLERANCE"]
 
-#: The series' largest error against pyproj, in degrees, on the check grid (1e-12 degrees is about 0.1 micrometre).
-FIT_TOLERANCE = 1e-12
-#: The degrees tried on each axis, in order.
-DEGREES = (6, 8, 12, 16, 24, 32, 48)
-# Points whose series are evaluated at once.
-_CHUNK = 1 << 14
-# Check points per fitting point on each axis (the check grid includes the box's sides and corners).
-_CHECK_DENSITY = 3
-
-
-def _chebyshev_nodes(degree: int) -> np.ndarray:
-    """The degree + 1 Chebyshev points of the first kind on [-1, 1], increasing."""
-    return np.cos(np.pi * (np.arange(degree, -1, -1) + 0.5) / (degree + 1))
+#: The largest error of the interpolated inverse against pyproj, in degrees, at the cells' middles checked
+#: (1e-11 degrees is about a micrometre on the ground; pyproj's own round trip errs by about 1e-13).
+FIT_TOLERANCE = 1e-11
+# Where the plane cells are too coarse for that (a raster of degree-sized cells: the error grows as h^4), the
+# interpolation's cells are the plane's split in two on each axis, again, at most this many times ...
+_MAX_REFINEMENTS = 6
+# ... and while its grid has at most this many nodes.
+_MAX_NODES = 1 << 24
+# At most this many cell middles are checked (evenly strided over the grid, its corner cells included).
+_CHECK_CELLS = 1 << 16
 
 
-def _bases(t: np.ndarray, degree: int, order: int) -> list[np.ndarray]:
-    """``T_k(t)`` and its derivatives up to ``order`` (<= 2) in t: a list of (degree + 1, M) arrays."""
-    values = [np.empty((degree + 1, len(t))) for _ in range(order + 1)]
-    values[0][0] = 1.0
-    values[0][1] = t
-    for k in range(1, degree):  # the three-term recurrence, over the degree (not over points)
-        values[0][k + 1] = 2.0 * t * values[0][k] - values[0][k - 1]
-    for d in range(1, order + 1):  # T_{k+1}^(d) = 2 d T_k^(d-1) + 2 t T_k^(d) - T_{k-1}^(d)
-        values[d][0] = 0.0
-        values[d][1] = 1.0 if d == 1 else 0.0
-        for k in range(1, degree):
-            values[d][k + 1] = 2.0 * d * values[d - 1][k] + 2.0 * t * values[d][k] - values[d][k - 1]
-    return values
+def _refined(v: np.ndarray, refinement: int) -> np.ndarray:
+    """The increasing nodes ``v`` with each interval split into 2^refinement equal ones."""
+    if not refinement:
+        return v
+    split = 2**refinement
+    return np.interp(np.arange((len(v) - 1) * split + 1) / split, np.arange(len(v)), v)
 
 
 class InverseProjection:
-    """Longitude and latitude of plane points over ``box``, with their derivatives, from Chebyshev series.
+    """Longitude and latitude of plane points and their derivatives, interpolated on a plane grid.
 
     Parameters
     ----------
     inverse : callable
-        ``inverse(x, y) -> (lon, lat)`` for flat arrays (pyproj's), longitudes continuous over the box.
-    box : (xmin, xmax, ymin, ymax)
-        The plane box the series must hold (they extrapolate a little beyond it, smoothly).
+        ``inverse(x, y) -> (lon, lat)`` for flat arrays (pyproj's), longitudes continuous over the grid.
+    grid : callable
+        ``grid(x, y, values) -> _Grid``: a bicubic raster grid over nodes ``x``, ``y`` holding ``values`` (ny, nx).
+    x, y : (nx,) and (ny,) float
+        The plane grid's nodes, increasing.
 
     Attributes
     ----------
-    degree : int
-        The degree on each axis.
     error : float
-        The largest difference from ``inverse`` on the check grid, degrees.
+        The largest difference from ``inverse`` at the cell middles checked, degrees.
+    refinement : int
+        How often the plane cells were split in two for the interpolation (0: on the plane's own cells).
 
     Raises
     ------
     ValueError
-        Where no degree of :data:`DEGREES` is within :data:`FIT_TOLERANCE` (the message says how close it came).
+        Where the error exceeds :data:`FIT_TOLERANCE` (the message says by how much).
     """
 
-    def __init__(self, inverse, box) -> None:
-        self.box = tuple(float(v) for v in box)
-        xmin, xmax, ymin, ymax = self.box
-        self._centre = np.array([0.5 * (xmin + xmax), 0.5 * (ymin + ymax)])
-        self._half = np.array([0.5 * (xmax - xmin), 0.5 * (ymax - ymin)])
-        error = np.inf
-        for degree in DEGREES:
-            coefficients = self._fit(inverse, degree)
-            error = self._check(inverse, degree, coefficients)
-            if error <= FIT_TOLERANCE:
-                self.degree, self.error, self._coefficients = degree, error, coefficients
+    def __init__(self, inverse, grid, x: np.ndarray, y: np.ndarray) -> None:
+        self.error, self.refinement = np.inf, 0
+        for refinement in range(_MAX_REFINEMENTS + 1):
+            fine_x, fine_y = _refined(x, refinement), _refined(y, refinement)
+            if refinement and len(fine_x) * len(fine_y) > _MAX_NODES:
+                break
+            X, Y = np.meshgrid(fine_x, fine_y)
+            lon, lat = (np.asarray(v, float).reshape(X.shape) for v in inverse(X.ravel(), Y.ravel()))
+            if not (np.isfinite(lon).all() and np.isfinite(lat).all()):
+                raise ValueError("the inverse projection is not finite over the plane grid")
+            self._lon, self._lat = grid(fine_x, fine_y, lon), grid(fine_x, fine_y, lat)
+            self.error, self.refinement = self._check(inverse, fine_x, fine_y), refinement
+            if self.error <= FIT_TOLERANCE:
                 return
-        raise ValueError(f"the inverse projection is not smooth enough over the box: a Chebyshev series of degree "
-                         f"{DEGREES[-1]} is still {error:.1e} degrees from pyproj (tolerance {FIT_TOLERANCE:g})")
+        raise ValueError(f"the inverse projection interpolated on the plane grid (its cells split {2**self.refinement} "
+                         f"times) is {self.error:.1e} degrees from pyproj at its cells' middles (tolerance "
+                         f"{FIT_TOLERANCE:g}): longitude is not smooth enough over it")
 
-    def _fit(self, inverse, degree: int) -> np.ndarray:
-        """(2, degree + 1, degree + 1): the series of lon and lat interpolating ``inverse`` at Chebyshev points."""
-        t = _chebyshev_nodes(degree)
-        tx, ty = np.meshgrid(t, t, indexing="ij")
-        lon, lat = inverse(*self._plane(tx.ravel(), ty.ravel()))
-        vandermonde = chebyshev.chebvander(t, degree)  # (points, degree + 1), the same on both axes
-        out = []
-        for values in (lon, lat):  # V c V^T = F, solved one axis at a time
-            grid = np.asarray(values, float).reshape(degree + 1, degree + 1)
-            out.append(np.linalg.solve(vandermonde, np.linalg.solve(vandermonde, grid).T).T)
-        return np.array(out)
+    @property
+    def on_plane_cells(self) -> bool:
+        """Whether the interpolation's cells are the plane grid's (so :meth:`at_cells` takes its cells)."""
+        return self.refinement == 0
 
-    def _check(self, inverse, degree: int, coefficients: np.ndarray) -> float:
-        """The series' largest error against ``inverse`` on a grid between the fitting points, degrees."""
-        t = np.linspace(-1.0, 1.0, _CHECK_DENSITY * (degree + 1) + 1)
-        tx, ty = (v.ravel() for v in np.meshgrid(t, t, indexing="ij"))
-        lon, lat = inverse(*self._plane(tx, ty))
-        fitted = [chebyshev.chebval2d(tx, ty, c) for c in coefficients]
+    def _check(self, inverse, x: np.ndarray, y: np.ndarray) -> float:
+        """The largest error against ``inverse`` at (at most :data:`_CHECK_CELLS`) cell middles, degrees."""
+        stride = max(1, int(np.ceil(np.sqrt((len(x) - 1) * (len(y) - 1) / _CHECK_CELLS))))
+        middle_x, middle_y = 0.5 * (x[1:] + x[:-1]), 0.5 * (y[1:] + y[:-1])
+        columns = np.unique(np.r_[np.arange(0, len(middle_x), stride), len(middle_x) - 1])
+        rows = np.unique(np.r_[np.arange(0, len(middle_y), stride), len(middle_y) - 1])
+        px, py = (v.ravel() for v in np.meshgrid(middle_x[columns], middle_y[rows]))
+        lon, lat = inverse(px, py)
+        fitted = self.evaluate(px, py, 0)[0, 0]
         with np.errstate(invalid="ignore"):
             error = max(np.max(np.abs(fitted[0] - lon)), np.max(np.abs(fitted[1] - lat)))
         return float(error) if np.isfinite(error) else np.inf
 
-    def _plane(self, tx: np.ndarray, ty: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return self._centre[0] + self._half[0] * tx, self._centre[1] + self._half[1] * ty
+    def at_cells(self, i, j, tx, ty, dx, dy, order: int) -> dict:
+        """Longitude and latitude and their derivatives up to ``order`` (0, 1 or 2) at points in plane cells
+        (i, j), at fractions (tx, ty) in them, the cells (dx, dy) wide: ``(ox, oy) -> (lon, lat)``, (M,) each,
+        for every ``ox + oy <= order``."""
+        orders = [(ox, total - ox) for total in range(order + 1) for ox in range(total, -1, -1)]
+        lon = self._lon._at_cells(i, j, tx, ty, dx, dy, orders)
+        lat = self._lat._at_cells(i, j, tx, ty, dx, dy, orders)
+        return {key: (u, v) for key, u, v in zip(orders, lon, lat)}
 
     def evaluate(self, x: np.ndarray, y: np.ndarray, order: int) -> dict:
-        """Longitude and latitude at flat (M,) plane points and their derivatives up to ``order`` (0, 1 or 2).
-
-        Returns
-        -------
-        dict
-            ``(ox, oy) -> (lon, lat)``: the ``d^(ox + oy) / dx^ox dy^oy`` of each, (M,) arrays, for every
-            ``ox + oy <= order``.
-        """
-        x, y = np.asarray(x, float).ravel(), np.asarray(y, float).ravel()
-        if len(x) > _CHUNK:  # the bases take (degree + 1) floats a point each: a chunk at a time stays in cache
-            parts = [self.evaluate(x[k:k + _CHUNK], y[k:k + _CHUNK], order) for k in range(0, len(x), _CHUNK)]
-            return {key: tuple(np.concatenate([part[key][c] for part in parts]) for c in range(2)) for key in parts[0]}
-        tx = (x - self._centre[0]) / self._half[0]
-        ty = (y - self._centre[1]) / self._half[1]
-        bx, by = _bases(tx, self.degree, order), _bases(ty, self.degree, order)
-        out = {}
-        for oy in range(order + 1):
-            # (2, degree + 1, M): sum_j c[i, j] T_j^(oy)(y) for lon and lat; einsum, not BLAS (whose threads
-            # cost more than they give on these thin products).
-            along_y = np.einsum("cij,jm->cim", self._coefficients, by[oy])
-            for ox in range(order + 1 - oy):
-                scale = 1.0 / (self._half[0] ** ox * self._half[1] ** oy)  # d/dx = d/dt / half-width
-                lon, lat = np.einsum("im,cim->cm", bx[ox], along_y)
-                out[ox, oy] = (scale * lon, scale * lat)
-        return out
+        """As :meth:`at_cells`, at flat (M,) plane points (their cells found here; beyond the grid the edge
+        cells' polynomials go on)."""
+        grid = self._lon
+        j = np.clip(np.searchsorted(grid.x, x, side="right") - 1, 0, len(grid.x) - 2)
+        i = np.clip(np.searchsorted(grid.y, y, side="right") - 1, 0, len(grid.y) - 2)
+        dx, dy = grid.x[j + 1] - grid.x[j], grid.y[i + 1] - grid.y[i]
+        return self.at_cells(i, j, (x - grid.x[j]) / dx, (y - grid.y[i]) / dy, dx, dy, order)
 
     def __call__(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(lon, lat) at flat plane points."""
-        return self.evaluate(x, y, 0)[0, 0]
+        return self.evaluate(np.asarray(x, float), np.asarray(y, float), 0)[0, 0]

@@ -404,8 +404,17 @@ _OUTLINE_PAD = 1e-3
 # cell: its sides bow by far less (the projection is nearly affine over a cell).
 _IMAGE_PAD = 1e-6
 #: The largest scale error of the local transverse Mercator a geographic raster may have at its sides:
-#: beyond it (a raster about 16 degrees of arc or more from its central meridian) it is refused.
-MAX_SCALE_ERROR = 1e-2
+#: beyond it (a raster reaching about 18 degrees of arc from its central meridian) it is refused; above
+#: :data:`SCALE_ERROR` it warns.
+MAX_SCALE_ERROR = 5e-2
+# Degrees in messages: rounded to this many decimals first (a cell box's 0.05 - 0.05 is 1.8e-16).
+_DEGREE_DECIMALS = 9
+
+
+def _extent_text(box) -> str:
+    """``"longitude a to b, latitude c to d"`` of a ``(lon0, lon1, lat0, lat1)`` box, for messages."""
+    lon0, lon1, lat0, lat1 = (round(float(v), _DEGREE_DECIMALS) + 0.0 for v in box)
+    return f"longitude {lon0:.7g} to {lon1:.7g}, latitude {lat0:.7g} to {lat1:.7g}"
 
 
 def _check_extent(box: tuple[float, float, float, float], frame_name: str) -> None:
@@ -413,7 +422,7 @@ def _check_extent(box: tuple[float, float, float, float], frame_name: str) -> No
     latitudes past the poles, more than a turn of longitude, or a transverse Mercator scale error at the sides
     above :data:`MAX_SCALE_ERROR` (on the sphere k = 1 / sqrt(1 - (cos lat sin dlon)^2))."""
     lon0, lon1, lat0, lat1 = box
-    extent = f"longitude {lon0:.6g} to {lon1:.6g}, latitude {lat0:.6g} to {lat1:.6g}"
+    extent = _extent_text(box)
     remedy = ("crop it to the region you plan in (rasterio's window=, gdal_translate -projwin) or reproject it to "
               "a projected CRS made for the region (gdalwarp -t_srs EPSG:...)")
     if lat0 < -_RIGHT_ANGLE or lat1 > _RIGHT_ANGLE:
@@ -432,7 +441,8 @@ def _check_extent(box: tuple[float, float, float, float], frame_name: str) -> No
 
 class _ComposedGrid(_Grid):
     """A geographic raster on the plane: heights ``S(lon(x, y), lat(x, y))``, S the raster's own interpolant
-    on its lon/lat grid, and their derivatives by the chain rule through the inverse projection's series.
+    on its lon/lat grid, and their derivatives by the chain rule through the inverse projection, interpolated
+    on the plane grid (:class:`~rmdijkstra.surfaces.inverse.InverseProjection`).
 
     The plane grid ``x`` (nx,), ``y`` (ny,), of about the raster's cell size, carries what is passable: a plane
     cell is blocked where its image in lon/lat meets a blocked cell of the raster or leaves its band
@@ -493,10 +503,17 @@ class _ComposedGrid(_Grid):
     def _polynomials(self):
         return self.source._polynomials
 
-    def composed(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
-        """``d^(ox + oy) z / dx^ox dy^oy`` at flat plane points, blocked or not, by the chain rule (up to order 2)."""
+    def composed(self, x: np.ndarray, y: np.ndarray, orders, cells=None) -> list[np.ndarray]:
+        """``d^(ox + oy) z / dx^ox dy^oy`` at flat plane points, blocked or not, by the chain rule (up to order 2).
+
+        ``cells``: the points' plane cells as :meth:`_cells` gives them, where known already.
+        """
         order = max(ox + oy for ox, oy in orders)
-        maps = self.inverse.evaluate(x, y, order)
+        if self.inverse.on_plane_cells:
+            j, i, tx, ty, dx, dy, _ = self._cells(x, y) if cells is None else cells
+            maps = self.inverse.at_cells(i, j, tx, ty, dx, dy, order)
+        else:  # coarse cells: the inverse is interpolated on finer ones, found here
+            maps = self.inverse.evaluate(x, y, order)
         lon, lat = maps[0, 0]
         wanted = [(0, 0)] if order == 0 else [(1, 0), (0, 1)] + ([(2, 0), (1, 1), (0, 2)] if order == 2 else [])
         if any(ox + oy == 0 for ox, oy in orders):
@@ -521,8 +538,8 @@ class _ComposedGrid(_Grid):
         return out
 
     def evaluate(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
-        blocked = self._cells(x, y)[-1]
-        return [np.where(blocked, np.nan, value) for value in self.composed(x, y, orders)]
+        cells = self._cells(x, y)
+        return [np.where(cells[-1], np.nan, value) for value in self.composed(x, y, orders, cells)]
 
     def evaluate_anywhere(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
         return self.composed(x, y, orders)
@@ -547,16 +564,16 @@ class _ComposedGrid(_Grid):
 
 def _composed(source: _Grid, frame: CoordinateFrame) -> _ComposedGrid:
     """A geographic raster's grid on the plane of ``frame``: a plane grid of about its own cell size holding its
-    cells, and the inverse projection's series over it (:class:`~rmdijkstra.surfaces.inverse.InverseProjection`)."""
+    cells, and the inverse projection interpolated on it (:class:`~rmdijkstra.surfaces.inverse.InverseProjection`)."""
     (xmin, xmax, ymin, ymax), dx, dy = _plane_rectangle(source, frame)
     nx, ny = int(np.ceil((xmax - xmin) / dx)) + 1, int(np.ceil((ymax - ymin) / dy)) + 1
     x, y = np.linspace(xmin, xmax, nx), np.linspace(ymin, ymax, ny)
     try:
-        inverse = InverseProjection(frame.from_plane, (xmin, xmax, ymin, ymax))
+        inverse = InverseProjection(frame.from_plane, lambda gx, gy, values: _Grid(gx, gy, values, np.zeros(values.shape,
+                                                                                   bool), "cubic"), x, y)
     except ValueError as error:
-        lon0, lon1, lat0, lat1 = _cells_box(source.x, source.y)
-        raise RasterError(f"this geographic raster ({frame.crs_name}, longitude {lon0:.6g} to {lon1:.6g}, latitude "
-                          f"{lat0:.6g} to {lat1:.6g}) cannot be planned in a local plane: {error} (a raster at or "
+        raise RasterError(f"this geographic raster ({frame.crs_name}, {_extent_text(_cells_box(source.x, source.y))}) "
+                          f"cannot be planned in a local plane: {error} (a raster at or "
                           "next to a pole); reproject it to a polar stereographic CRS (EPSG:3413 in the north, "
                           "EPSG:3031 in the south) or crop it") from None
     return _ComposedGrid(x, y, source, inverse)
