@@ -128,7 +128,7 @@ def test_cli_field_target_in_lonlat_is_the_api_value(run, topobathy_path, land_p
                             "--target", "235.9,48.65", "--graph", "lattice", "--cell-step", "2"])
     assert status == 0, err
     line = next(line for line in out.splitlines() if "to (235.9, 48.65)" in line)
-    expected = land_planner.distances(START, targets=[GOAL]).target_values[0]
+    expected = land_planner.query(START, GOAL).graph_cost  # the shortest path there, on the same lattice
     assert float(line.split()[-1]) == pytest.approx(expected, rel=1e-9)
 
 

@@ -441,8 +441,9 @@ def _polyline_integrals(surface, vertices, rtol: float, max_panels: int, warn: b
     from .piecewise import breaklines, split_polyline
 
     lines = breaklines(surface)
-    if lines is not None and len(vertices) > 1:
-        points, owner = split_polyline(vertices, lines)
+    split = getattr(surface, "split_polyline", None)  # a surface whose lines are curves cuts its own
+    if (lines is not None or split is not None) and len(vertices) > 1:
+        points, owner = split(vertices) if split is not None else split_polyline(vertices, lines)
         lengths, errors = _panel_integrals(surface, points, rtol, max_panels, warn)
         count = len(vertices) - 1
         return np.bincount(owner, lengths, minlength=count), np.bincount(owner, errors, minlength=count)

@@ -33,7 +33,7 @@ from scipy.ndimage import distance_transform_edt
 
 from .._validation import _short, choice, shown
 from ..errors import InvalidTypeError, InvalidValueError, RasterError, RMDijkstraWarning, warning_level
-from ..piecewise import cut_segments
+from ..piecewise import crossings, cut_segments, split_polyline
 from .bspline import BicubicSpline, CellBases, CellPolynomials
 from .frame import CoordinateFrame, as_crs, check_crs_type, local_projection, metres_per_vertical_unit
 from .inverse import InverseProjection
@@ -348,6 +348,10 @@ class _Grid:
     def blocked(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         return self._cells(x, y)[-1]
 
+    def split_polyline(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The polyline cut where it crosses the breaklines (:func:`rmdijkstra.piecewise.split_polyline`)."""
+        return split_polyline(vertices, _sorted(self.breaklines()))
+
     def breaklines(self) -> tuple[np.ndarray, np.ndarray]:
         if self._spline is None:
             return self.x[1:-1], self.y[1:-1]
@@ -400,6 +404,11 @@ def _warn_if_distorted(grid: _Grid) -> None:
 _OUTLINE_BAND = 2.0
 # The plane rectangle is this many plane cells wider than the sampled outline of the raster's cells.
 _OUTLINE_PAD = 1e-3
+# Newton steps that place a segment's crossing of a meridian or parallel of the raster (from its crossing of
+# the straight line between its ends' lon/lat: off by the projection's curvature over a cell, ~1e-7 of it).
+_CROSSING_NEWTON_STEPS = 3
+# Cuts of one segment closer than this (in its parameter) are one (as rmdijkstra.piecewise's).
+_SAME_CUT = 1e-12
 # A plane cell's image in lon/lat is held by its corners' bounding box widened by this fraction of a raster
 # cell: its sides bow by far less (the projection is nearly affine over a cell).
 _IMAGE_PAD = 1e-6
@@ -560,6 +569,43 @@ class _ComposedGrid(_Grid):
 
     def breaklines(self) -> tuple[np.ndarray, np.ndarray]:
         return self.x[1:-1], self.y[1:-1]
+
+    def split_polyline(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The polyline cut where it crosses the plane grid's lines and the raster's own breaklines, meridians
+        and parallels (curves in the plane): every piece is then analytic, the bilinear interpolant's kinks
+        and the spline's knots at its ends.
+
+        Returns ``(points (M, 2), owner (M - 1,))`` as :func:`rmdijkstra.piecewise.split_polyline` does.
+        """
+        a, b = vertices[:-1], vertices[1:]
+        owner, t = cut_segments(a, b, _sorted(self.breaklines()))
+        lon_a, lat_a = self.inverse(a[:, 0], a[:, 1])
+        lon_b, lat_b = self.inverse(b[:, 0], b[:, 1])
+        lon_lines, lat_lines = _sorted(self.source.breaklines())
+        owners, ts = [owner], [t]
+        for lines, start, end, which in ((lon_lines, lon_a, lon_b, 0), (lat_lines, lat_a, lat_b, 1)):
+            run, fraction, value = crossings(lines, start, end)
+            for _ in range(_CROSSING_NEWTON_STEPS):  # the line is nearly straight across a segment: Newton
+                point = a[run] + fraction[:, None] * (b[run] - a[run])
+                maps = self.inverse.evaluate(point[:, 0], point[:, 1], 1)
+                along = maps[1, 0][which] * (b[run, 0] - a[run, 0]) + maps[0, 1][which] * (b[run, 1] - a[run, 1])
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    step = np.where(along != 0.0, (maps[0, 0][which] - value) / along, 0.0)
+                fraction = np.clip(fraction - step, 0.0, 1.0)
+            owners.append(run)
+            ts.append(fraction)
+        owner, t = np.concatenate(owners), np.concatenate(ts)
+        order = np.lexsort((t, owner))
+        owner, t = owner[order], t[order]
+        # Two cuts at one place (a segment through a node): one, not a piece of length zero.
+        distinct = np.r_[True, (owner[1:] != owner[:-1]) | (t[1:] - t[:-1] > _SAME_CUT)]
+        owner, t = owner[distinct], t[distinct]
+        points = a[owner] + t[:, None] * (b[owner] - a[owner])
+        return np.vstack([points, vertices[-1:]]), owner
+
+
+def _sorted(lines) -> tuple[np.ndarray, np.ndarray]:
+    return tuple(np.sort(np.asarray(v, dtype=float)) for v in lines)
 
 
 def _composed(source: _Grid, frame: CoordinateFrame) -> _ComposedGrid:
@@ -737,6 +783,12 @@ class RasterSurface:
         the last but one), where the third derivatives jump.
         """
         return self._grid.breaklines()
+
+    def split_polyline(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``vertices`` (N, 2) with a vertex added wherever a segment crosses a line where the interpolant is not
+        analytic: ``(points (M, 2), owner (M - 1,))``, each new segment's original one. A projected raster's are
+        its :attr:`breaklines`; a geographic raster's also its meridians and parallels, curves in the plane."""
+        return self._grid.split_polyline(np.asarray(vertices, dtype=float))
 
     @cached_property
     def smooth_twin(self) -> "RasterSurface | None":
