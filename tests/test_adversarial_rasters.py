@@ -14,6 +14,8 @@ import warnings
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.interpolate import RectBivariateSpline
 
 import rmdijkstra
@@ -273,6 +275,48 @@ def test_geographic_hessian_matches_finite_differences_of_the_gradient(topobathy
     np.testing.assert_allclose(hxy, (gx_north - gx_south) / (2 * step), rtol=0, atol=1e-5 * scale)
     np.testing.assert_allclose(hxy, (gy_east - gy_west) / (2 * step), rtol=0, atol=1e-5 * scale)
     np.testing.assert_allclose(hyy, (gy_north - gy_south) / (2 * step), rtol=0, atol=1e-5 * scale)
+
+
+@settings(max_examples=60)
+@given(st.floats(234.017, 237.983), st.floats(48.017, 49.983))  # between the outermost centres (FITPACK clamps beyond)
+def test_heights_anywhere_are_scipys_spline_on_the_raw_grid(topobathy_full, lon, lat):
+    dem, spline = topobathy_full
+    x, y = dem.to_plane(lon, lat)
+    assert float(dem.height(x, y)) == pytest.approx(float(spline.ev(lat, lon)), abs=1e-6)
+
+
+@pytest.fixture(scope="module")
+def topobathy_full(topobathy_path, topobathy):
+    lon, lat, z = topobathy
+    return read_dem(topobathy_path), RectBivariateSpline(lat, lon, z, kx=3, ky=3, s=0)
+
+
+def test_polylines_are_cut_on_the_rasters_meridians_and_parallels(topobathy, topobathy_path):
+    lon, lat, _ = topobathy
+    dem = read_dem(topobathy_path, interpolation="linear")
+    vertices = np.column_stack(dem.to_plane(np.array([234.3, 235.1, 236.7]), np.array([48.3, 49.6, 48.9])))
+    points, owner = dem.split_polyline(vertices)
+    plon, plat = dem.from_plane(points[:, 0], points[:, 1])
+    on_meridian = np.min(np.abs(plon[:, None] - lon[None, 1:-1]), axis=1) < 1e-9
+    on_parallel = np.min(np.abs(plat[:, None] - lat[None, 1:-1]), axis=1) < 1e-9
+    # Every meridian and parallel between each segment's ends is cut once (besides the plane grid's lines).
+    def between(lines, ends):
+        return sum(int(np.sum((lines > min(a, b)) & (lines < max(a, b)))) for a, b in zip(ends[:-1], ends[1:]))
+
+    assert on_meridian.sum() == between(lon[1:-1], [234.3, 235.1, 236.7])
+    assert on_parallel.sum() == between(lat[1:-1], [48.3, 49.6, 48.9])
+    assert np.all(np.diff(owner) >= 0) and owner[-1] == 1
+    np.testing.assert_allclose(points[[0, -1]], vertices[[0, -1]])
+
+
+def test_a_bilinear_geographic_routes_length_converges():
+    lon, lat = np.linspace(10.0, 11.0, 41), np.linspace(45.0, 45.6, 25)
+    dem = RasterSurface(_waves(lon, lat), x=lon, y=lat, crs="EPSG:4326", interpolation="linear")
+    route = rmdijkstra.plan(dem, (10.1, 45.1), (10.9, 45.5), graph="lattice", quadrature="adaptive")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RMDijkstraWarning)
+        length = rmdijkstra.polyline_length(dem, route.vertices)
+    assert length == pytest.approx(route.length, rel=1e-12)
 
 
 def test_no_data_in_lonlat_is_impassable_in_the_plane(topobathy, land):

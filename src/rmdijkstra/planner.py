@@ -346,7 +346,7 @@ class Planner(HoldsLock):
         ``graph="lattice"`` on a raster: the lattice's nodes are the cell
         centres inside ``bounds``, every ``cell_step``-th on each axis, at the
         raster's own spacing (dx and dy may differ; on a geographic raster,
-        the centres of the plane grid it is resampled onto). This is the
+        the centres of the plane grid it is planned on). This is the
         default on a raster unless ``resolution`` is given, with the smallest
         step that keeps the lattice within :data:`DEFAULT_RASTER_LATTICE_NODES`
         nodes (every cell up to 257 x 257 of them); bounds that hold fewer than

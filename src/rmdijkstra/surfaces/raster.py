@@ -642,15 +642,21 @@ class RasterSurface:
     crs : str, int, pyproj.CRS or rasterio CRS, optional
         The raster's coordinate reference system (needs the ``geo`` extra).
         Projected: used as it is. Geographic (degrees): the raster is
-        resampled onto a plane grid of its own cell size in a local
-        transverse Mercator projection centred on it, in metres
-        (:attr:`frame` converts points to and from lon/lat; longitudes
-        0..360 work as well as -180..180).
+        interpolated on its own lon/lat grid (so its heights at its cell
+        centres are its values) and planned in a local transverse Mercator
+        projection centred on it, in metres: the height at a plane point is
+        the interpolant at its lon/lat, the gradient and Hessian by the chain
+        rule (:class:`_ComposedGrid`); a plane grid of about its cell size
+        carries what is passable (:attr:`frame` converts points to and from
+        lon/lat; longitudes 0..360 work as well as -180..180). A raster too
+        wide for one local plane (scale error above :data:`MAX_SCALE_ERROR`)
+        or reaching a pole is refused.
     nodata : float, optional
         The value marking cells without data (NaN always does).
     mask : (rows, columns) bool array_like, or callable, optional
         True where there is no data (the sea, say); or a function of the
         (rows, columns) elevation array that returns it (``lambda z: z < 0``).
+        Infinite heights are no-data too, with a warning that counts them.
     fill_nodata : bool or int
         Fill holes in the data instead of making them impassable, each cell
         from its nearest valid cell: True fills every no-data region that does
@@ -670,7 +676,8 @@ class RasterSurface:
     x, y : (nx,) and (ny,) float
         The plane grid's cell centres, increasing.
     elevation : (ny, nx) float
-        Heights on the plane grid in the plane's unit, NaN at no-data.
+        Heights on the plane grid in the plane's unit, NaN at no-data (a
+        geographic raster's: its interpolant at the plane nodes).
     spacing : (2,) float
         The smallest cell size on each axis, in the plane.
     frame : CoordinateFrame
@@ -687,6 +694,9 @@ class RasterSurface:
         Naming the parameter: a raster that is not 2-D or smaller than 4 x 4,
         a rotated transform, a mask of the wrong shape, an unknown vertical
         unit, a CRS neither projected nor geographic, all cells no-data.
+    RasterError
+        A geographic raster too wide for a local plane or reaching a pole,
+        naming its extent and what to do.
 
     Examples
     --------
@@ -892,8 +902,8 @@ class RasterSurface:
         if mask.shape != shape:
             raise InvalidValueError(f"{shown(name)} as a mask must have the elevation's shape {shape}, got {mask.shape}")
         if self.frame.geographic:
-            raise InvalidValueError(f"{shown(name)} as a mask needs a projected raster (this one is resampled from "
-                                    "lon/lat); give the obstacles as polygons in lon/lat instead")
+            raise InvalidValueError(f"{shown(name)} as a mask needs a projected raster (this one's cells are in "
+                                    "lon/lat, not the plane's); give the obstacles as polygons in lon/lat instead")
         cells = mask[:, ::-1] if flip_x else mask
         cells = cells[::-1] if flip_y else cells
         twin_grid = self._grid.with_invalid(self._grid.invalid | cells)
