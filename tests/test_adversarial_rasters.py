@@ -319,6 +319,27 @@ def test_a_bilinear_geographic_routes_length_converges():
     assert length == pytest.approx(route.length, rel=1e-12)
 
 
+def test_beyond_the_outermost_centres_the_heights_are_the_nearest_centres():
+    lon, lat = np.linspace(10.0, 11.5, 31), np.linspace(45.0, 46.0, 21)
+    dem = _geographic(lon, lat)
+    half_lon, half_lat = 0.45 * (lon[1] - lon[0]), 0.45 * (lat[1] - lat[0])  # inside the raster's outer cells
+    points = [(lon[5], lat[-1] + half_lat, 20, 5), (lon[0] - half_lon, lat[7], 7, 0),
+              (lon[-1] + half_lon, lat[0] - half_lat, 0, 30)]
+    z = _waves(lon, lat)
+    for plon, plat, row, column in points:
+        x, y = dem.to_plane(plon, plat)
+        assert float(dem.height(x, y)) == pytest.approx(z[row, column], abs=1e-8)
+
+
+def test_the_plane_grids_heights_stay_within_the_rasters_range(land, topobathy):
+    _, _, z = topobathy
+    heights = land.elevation[np.isfinite(land.elevation)]
+    low, high = z[z >= 0].min(), z.max()
+    # The spline may overshoot its data a little next to the filled sea; nothing like the 11 km an
+    # extrapolation of the edge cells' cubics made on the corners.
+    assert heights.min() > low - 0.05 * (high - low) and heights.max() < high + 0.05 * (high - low)
+
+
 def test_no_data_in_lonlat_is_impassable_in_the_plane(topobathy, land):
     lon, lat, z = topobathy
     LON, LAT = np.meshgrid(lon, lat)

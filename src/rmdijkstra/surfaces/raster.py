@@ -400,7 +400,7 @@ def _warn_if_distorted(grid: _Grid) -> None:
 # A geographic raster's plane cell is passable where its image in lon/lat lies within this many of the raster's
 # cells of its outermost centres (its cells reach half a cell past them, and a plane cell holding such a point
 # reaches about one more, a little more where the meridians converge), and meets no blocked cell. Beyond the
-# centres the edge cells' polynomials go on, smoothly.
+# centres the heights are those at the nearest of them (lon and lat clamped), as no data says otherwise.
 _OUTLINE_BAND = 2.0
 # The plane rectangle is this many plane cells wider than the sampled outline of the raster's cells.
 _OUTLINE_PAD = 1e-3
@@ -527,7 +527,17 @@ class _ComposedGrid(_Grid):
         wanted = [(0, 0)] if order == 0 else [(1, 0), (0, 1)] + ([(2, 0), (1, 1), (0, 2)] if order == 2 else [])
         if any(ox + oy == 0 for ox, oy in orders):
             wanted = [(0, 0)] + [w for w in wanted if w != (0, 0)]
-        s = dict(zip(wanted, self.source.evaluate_anywhere(lon, lat, wanted)))
+        # Beyond the outermost centres (the band round the raster) the heights are those at them, the nearest
+        # data: lon and lat clamped, the derivatives across the clamp nought. Extrapolating the edge cells'
+        # cubics there made heights of 11 km on topobathy's corners.
+        source = self.source
+        lon_c, lat_c = np.clip(lon, source.x[0], source.x[-1]), np.clip(lat, source.y[0], source.y[-1])
+        along_lon, along_lat = (lon_c == lon).astype(float), (lat_c == lat).astype(float)
+        s = dict(zip(wanted, source.evaluate_anywhere(lon_c, lat_c, wanted)))
+        for key, kept in (((1, 0), along_lon), ((0, 1), along_lat), ((2, 0), along_lon), ((0, 2), along_lat),
+                          ((1, 1), along_lon * along_lat)):
+            if key in s:
+                s[key] = s[key] * kept
         out = []
         for ox, oy in orders:
             if ox + oy == 0:
