@@ -149,7 +149,7 @@ def test_cli_field_json_reports_the_target_as_typed(run, topobathy_path):
 def test_topobathy_heights_at_every_cell_centre_are_the_rasters(topobathy, topobathy_path):
     lon, lat, z = topobathy
     heights = _heights_at_centres(read_dem(topobathy_path), lon, lat)
-    np.testing.assert_allclose(heights, z, rtol=0, atol=1e-7)
+    np.testing.assert_allclose(heights, z, rtol=0, atol=2e-8)
 
 
 def test_topobathy_land_heights_at_centres_are_the_rasters(topobathy, land):
@@ -160,7 +160,7 @@ def test_topobathy_land_heights_at_centres_are_the_rasters(topobathy, land):
     inland = ~(sea[:-2, :-2] | sea[:-2, 1:-1] | sea[:-2, 2:] | sea[1:-1, :-2] | sea[1:-1, 2:] | sea[2:, :-2] |
                sea[2:, 1:-1] | sea[2:, 2:] | sea[1:-1, 1:-1])
     assert inland.sum() > 1000
-    np.testing.assert_allclose(heights[1:-1, 1:-1][inland], z[1:-1, 1:-1][inland], rtol=0, atol=1e-7)
+    np.testing.assert_allclose(heights[1:-1, 1:-1][inland], z[1:-1, 1:-1][inland], rtol=0, atol=2e-8)
 
 
 @pytest.mark.parametrize("interpolation", ["cubic", "linear"])
@@ -388,8 +388,8 @@ def _independent_gain_and_loss(route, dem, topobathy, samples_per_metre=0.05):
 def test_readme_route_gain_and_loss_match_the_raw_grid(land, topobathy):
     route = rmdijkstra.plan(land, START, GOAL, graph="lattice", resolution=121)
     gain, loss = _independent_gain_and_loss(route, land, topobathy)
-    assert route.statistics.elevation_gain == pytest.approx(gain, rel=2e-3)
-    assert route.statistics.elevation_loss == pytest.approx(loss, rel=2e-3)
+    assert route.statistics.elevation_gain == pytest.approx(gain, rel=5e-4)  # 1.0e-4 measured; 5.4 % before
+    assert route.statistics.elevation_loss == pytest.approx(loss, rel=5e-4)
 
 
 def test_route_end_heights_are_the_rasters_at_those_points(topobathy_path, topobathy):
