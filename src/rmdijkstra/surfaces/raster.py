@@ -313,8 +313,9 @@ class _Grid:
         return [np.where(blocked, np.nan, value) for value in values]
 
     def evaluate_anywhere(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
-        """As :meth:`evaluate`, blocked or not: beyond the outermost centres the edge cells' polynomials go on
-        (smoothly). A geographic raster's plane decides what is passable (:class:`_ComposedGrid`)."""
+        """As :meth:`evaluate`, blocked or not: beyond the outermost centres the edge cells' polynomials go on.
+        A geographic raster's plane decides what is passable (:class:`_ComposedGrid`, which clamps its points
+        to the outermost centres first)."""
         j = np.clip(np.searchsorted(self.x, x, side="right") - 1, 0, len(self.x) - 2)
         i = np.clip(np.searchsorted(self.y, y, side="right") - 1, 0, len(self.y) - 2)
         dx, dy = self.x[j + 1] - self.x[j], self.y[i + 1] - self.y[i]
@@ -456,8 +457,10 @@ class _ComposedGrid(_Grid):
     The plane grid ``x`` (nx,), ``y`` (ny,), of about the raster's cell size, carries what is passable: a plane
     cell is blocked where its image in lon/lat meets a blocked cell of the raster or leaves its band
     (:data:`_OUTLINE_BAND`), so that no-data in lon/lat is impassable in the plane (conservatively, to within
-    a plane cell). Its lines are the breaklines: pieces of paths cut there are at most a cell long, and the
-    length's adaptive rule resolves the raster's knot lines inside them (curves in the plane).
+    a plane cell). Beyond the raster's outermost centres (the band) the heights are those at the nearest of
+    them. A polyline is cut where it crosses the raster's own meridians and parallels (curves in the plane,
+    :meth:`split_polyline`); the breaklines a curve's length is cut at are the plane grid's lines, pieces at
+    most a cell long, and the adaptive rule resolves the raster's lines inside them.
     """
 
     def __init__(self, x: np.ndarray, y: np.ndarray, source: _Grid, inverse: InverseProjection,
@@ -486,8 +489,8 @@ class _ComposedGrid(_Grid):
         lat_lo, lat_hi = box(lat, _IMAGE_PAD * cell_lat)
         beyond = ((lon_lo < source.x[0] - _OUTLINE_BAND * cell_lon) | (lon_hi > source.x[-1] + _OUTLINE_BAND * cell_lon) |
                   (lat_lo < source.y[0] - _OUTLINE_BAND * cell_lat) | (lat_hi > source.y[-1] + _OUTLINE_BAND * cell_lat))
-        # The raster cells overlapping each image's box (beyond the centres: the edge cells, whose polynomials
-        # go on there), counted by the raster's summed-area table of blocked cells.
+        # The raster cells overlapping each image's box (beyond the centres: the edge cells, whose heights the
+        # band takes), counted by the raster's summed-area table of blocked cells.
         last_j, last_i = len(source.x) - 2, len(source.y) - 2
         j0 = np.clip(np.searchsorted(source.x, lon_lo, side="right") - 1, 0, last_j)
         j1 = np.clip(np.searchsorted(source.x, lon_hi, side="left") - 1, 0, last_j)
