@@ -309,6 +309,25 @@ def test_polylines_are_cut_on_the_rasters_meridians_and_parallels(topobathy, top
     np.testing.assert_allclose(points[[0, -1]], vertices[[0, -1]])
 
 
+def test_a_geodesics_elements_are_cut_on_the_rasters_meridians_and_parallels(topobathy_path):
+    from rmdijkstra.geodesic.curves import SpectralCurve
+
+    dem = read_dem(topobathy_path)
+    a, b = (np.ravel(dem.to_plane(*point)) for point in ((234.3, 48.3), (236.7, 49.6)))
+    vertices = np.array([a, b])
+    curve = SpectralCurve.through(vertices, np.array([0.0, np.hypot(*(b - a))]), np.linspace(0.0, 1.0, 4), 8)
+    element, s = dem.curve_cuts(curve)
+    t = curve.breaks[element] + s * curve.widths[element]
+    where = curve.evaluate(t)[0]
+    lon, lat = dem.from_plane(where[:, 0], where[:, 1])
+    knots_lon, knots_lat = dem._grid.source.breaklines()
+    on_lon = np.min(np.abs(lon[:, None] - knots_lon[None]), axis=1) < 1e-9
+    on_lat = np.min(np.abs(lat[:, None] - knots_lat[None]), axis=1) < 1e-9
+    inside = lambda lines, lo, hi: int(np.sum((lines > lo) & (lines < hi)))  # noqa: E731
+    assert on_lon.sum() == inside(knots_lon, 234.3, 236.7)
+    assert on_lat.sum() == inside(knots_lat, 48.3, 49.6)
+
+
 def test_a_bilinear_geographic_routes_length_converges():
     lon, lat = np.linspace(10.0, 11.0, 41), np.linspace(45.0, 45.6, 25)
     dem = RasterSurface(_waves(lon, lat), x=lon, y=lat, crs="EPSG:4326", interpolation="linear")

@@ -171,7 +171,8 @@ def curve_integral_piecewise(surface, curve, lines, rtol: float) -> tuple[float,
     """
     from .metric import gauss_legendre
 
-    cut_element, cut_s, _, _ = element_crossings(curve, lines)
+    own = getattr(surface, "curve_cuts", None)  # a surface whose lines are curves (a geographic raster) cuts its own
+    cut_element, cut_s = own(curve) if own is not None else element_crossings(curve, lines)[:2]
     K = curve.elements
     element = np.concatenate([np.arange(K), np.arange(K), cut_element])
     s = np.concatenate([np.zeros(K), np.ones(K), cut_s])

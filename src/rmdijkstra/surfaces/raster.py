@@ -33,7 +33,7 @@ from scipy.ndimage import distance_transform_edt
 
 from .._validation import _short, choice, shown
 from ..errors import InvalidTypeError, InvalidValueError, RasterError, RMDijkstraWarning, warning_level
-from ..piecewise import crossings, cut_segments, split_polyline
+from ..piecewise import _BRACKET_POINTS_PER_DEGREE, crossings, cut_segments, element_crossings, split_polyline
 from .bspline import BicubicSpline, CellBases, CellPolynomials
 from .frame import CoordinateFrame, as_crs, check_crs_type, local_projection, metres_per_vertical_unit
 from .inverse import InverseProjection
@@ -353,6 +353,10 @@ class _Grid:
         """The polyline cut where it crosses the breaklines (:func:`rmdijkstra.piecewise.split_polyline`)."""
         return split_polyline(vertices, _sorted(self.breaklines()))
 
+    def curve_cuts(self, curve) -> tuple[np.ndarray, np.ndarray]:
+        """Where a SpectralCurve's elements cross the breaklines: element (C,) and local parameter (C,)."""
+        return element_crossings(curve, _sorted(self.breaklines()))[:2]
+
     def breaklines(self) -> tuple[np.ndarray, np.ndarray]:
         if self._spline is None:
             return self.x[1:-1], self.y[1:-1]
@@ -616,6 +620,36 @@ class _ComposedGrid(_Grid):
         points = a[owner] + t[:, None] * (b[owner] - a[owner])
         return np.vstack([points, vertices[-1:]]), owner
 
+    def curve_cuts(self, curve) -> tuple[np.ndarray, np.ndarray]:
+        """Where a SpectralCurve's elements cross the plane grid's lines and the raster's meridians and parallels:
+        element (C,) and local parameter (C,). Bracketed between the element's points (as
+        :func:`rmdijkstra.piecewise.element_crossings` does), placed by Newton's method on lon or lat along it."""
+        from ..geodesic.curves import chebyshev_points
+
+        element, position = element_crossings(curve, _sorted(self.breaklines()))[:2]
+        elements, positions = [element], [position]
+        K, N = curve.elements, _BRACKET_POINTS_PER_DEGREE * curve.degree
+        points = curve.quadrature(N)[0].reshape(-1, 2)  # (K (N + 1), 2), t increasing within each element
+        lon, lat = (v.reshape(K, N + 1) for v in self.inverse(points[:, 0], points[:, 1]))
+        nodes = chebyshev_points(N)
+        for which, values, lines in ((0, lon, _sorted(self.source.breaklines())[0]),
+                                     (1, lat, _sorted(self.source.breaklines())[1])):
+            run, fraction, value = crossings(lines, values[:, :-1].ravel(), values[:, 1:].ravel())
+            element, j = run // N, run % N
+            left, right = nodes[j], nodes[j + 1]
+            s = left + fraction * (right - left)
+            for _ in range(_CROSSING_NEWTON_STEPS):
+                t = np.clip(curve.breaks[element] + s * curve.widths[element], 0.0, 1.0)
+                where, velocity = curve.evaluate(t)
+                maps = self.inverse.evaluate(where[:, 0], where[:, 1], 1)
+                slope = (maps[1, 0][which] * velocity[:, 0] + maps[0, 1][which] * velocity[:, 1]) * curve.widths[element]
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    step = np.where(slope != 0.0, (maps[0, 0][which] - value) / slope, 0.0)
+                s = np.clip(s - step, left, right)
+            elements.append(element)
+            positions.append(s)
+        return np.concatenate(elements), np.concatenate(positions)
+
 
 def _sorted(lines) -> tuple[np.ndarray, np.ndarray]:
     return tuple(np.sort(np.asarray(v, dtype=float)) for v in lines)
@@ -812,6 +846,11 @@ class RasterSurface:
         analytic: ``(points (M, 2), owner (M - 1,))``, each new segment's original one. A projected raster's are
         its :attr:`breaklines`; a geographic raster's also its meridians and parallels, curves in the plane."""
         return self._grid.split_polyline(np.asarray(vertices, dtype=float))
+
+    def curve_cuts(self, curve) -> tuple[np.ndarray, np.ndarray]:
+        """Where a SpectralCurve's elements cross a line where the interpolant is not analytic: element (C,) and
+        local parameter (C,); a geographic raster's meridians and parallels included (curves in the plane)."""
+        return self._grid.curve_cuts(curve)
 
     @cached_property
     def smooth_twin(self) -> "RasterSurface | None":
