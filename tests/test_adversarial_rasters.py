@@ -421,6 +421,18 @@ def test_route_end_heights_are_the_rasters_at_those_points(topobathy_path, topob
     np.testing.assert_allclose(ends, expected, rtol=0, atol=1e-6)
 
 
+def test_the_geodesic_round_the_coast_converges_on_land_and_beats_the_cells_lattice(land):
+    shortest = rmdijkstra.plan(land, START, GOAL, method="geodesic")
+    cells = rmdijkstra.plan(land, START, GOAL, graph="lattice")
+    assert shortest.diagnostics["converged"]
+    assert shortest.error_estimate < 1e-9
+    assert shortest.length < cells.length
+    vertices = np.asarray(shortest.vertices)
+    assert land.passable(vertices[:, 0], vertices[:, 1]).all()
+    # Measured again on its vertices, the length is the result's (the polyline cut on meridians and parallels).
+    assert rmdijkstra.polyline_length(land, vertices) == pytest.approx(shortest.length, rel=1e-6)
+
+
 # -- item 3: infinite heights are said, and hints fit -------------------------------------------------------------
 
 
