@@ -186,7 +186,8 @@ def test_geographic_raster_from_a_transform_interpolates_its_values():
     np.testing.assert_allclose(dem.height(*dem.to_plane(LON, LAT)), z, rtol=0, atol=1e-8)
 
 
-@pytest.mark.parametrize("cell", [1e-5, 1e-3, 0.5], ids=["1 m cells", "100 m cells", "half-degree cells"])
+@pytest.mark.parametrize("cell", [1e-5, 1e-3, 0.5, 1.0], ids=["1 m cells", "100 m cells", "half-degree cells",
+                                                          "degree cells"])
 def test_geographic_heights_at_centres_tiny_to_coarse_cells(cell):
     lon, lat = 7.0 + cell * np.arange(8), 47.0 + cell * np.arange(6)
     dem = _geographic(lon, lat)

@@ -11,8 +11,8 @@ the inverse transverse Mercator is all but affine: its fourth derivatives are
 of order 1 / R^3, so the interpolating bicubic spline of pyproj's values at
 the plane grid's nodes is within about h^4 / R^3 of it (3e-13 degrees
 measured on topobathy's 2.4 km cells: the rounding of pyproj and of the
-spline). Where cells are coarse (degree-sized, 1e-6 degrees off), the
-interpolation's cells are the plane's split until it is within the tolerance.
+spline). Where cells are coarse (a raster of 1-degree cells needed them split
+32 times on each axis), the interpolation's cells are the plane's split until it is within the tolerance.
 Each point's plane cell is known already
 (the raster finds it to test passability), so longitude and latitude cost two
 cell-polynomial evaluations (:mod:`~rmdijkstra.surfaces.bspline`), a fraction
