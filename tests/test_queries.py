@@ -106,9 +106,15 @@ def test_query_many_answers_in_order_and_checks_every_pair_first():
     CountingPeak.points = 0
     counting = Planner(CountingPeak(), bounds=BOUNDS, graph="knn", samples=50, rng=0)
     before = CountingPeak.points
-    with pytest.raises(InvalidValueError, match=r"pairs\[1\] goal \(20.0, 0.0\) is outside the bounds"):
-        counting.query_many([PAIRS[0], ((0, 0), (20, 0))])
-    assert CountingPeak.points == before  # nothing was searched
+    with pytest.raises(InvalidValueError, match=r"pairs\[1\] goal \(20.0, 0.0\) is outside the bounds") as caught:
+        counting.query_many([PAIRS[0], ((0, 0), (20, 0)), ((0, 0), (30, 0))])
+    # Every pair is checked before the first search: the bad ones are never searched, the good one is kept.
+    searched = CountingPeak.points - before
+    CountingPeak.points = 0
+    alone = counting.query(*PAIRS[0])
+    assert searched == CountingPeak.points
+    assert caught.value.results[0].graph_cost == alone.graph_cost
+    assert [type(r).__name__ for r in caught.value.results[1:]] == ["InvalidValueError"] * 2
     with pytest.raises(InvalidValueError, match=r"pairs must be a \(q, 2, 2\) array.*shape \(3, 2\)"):
         planner.query_many([(0, 0), (1, 1), (2, 2)])
 

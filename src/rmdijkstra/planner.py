@@ -58,7 +58,7 @@ from .search.dijkstra import dijkstra, dijkstra_all, path_from_predecessors
 from .surfaces.check import check_gradient
 from .surfaces.function import FunctionSurface
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
-from .surfaces.raster import RasterSurface
+from .surfaces.raster import RasterSurface, _extent_text
 
 __all__ = ["Planner", "plan", "plan_many"]
 
@@ -123,11 +123,35 @@ def plane_bounds(surface: Surface, bounds) -> tuple[float, float, float, float] 
         bounds = getattr(surface, "bounds", None)
         return None if bounds is None else as_bounds(bounds)
     frame = getattr(surface, "frame", None)
+    given = as_bounds(bounds)
     if frame is not None and frame.geographic:
-        bounds = frame.inner_rectangle(as_bounds(bounds))
+        bounds = frame.inner_rectangle(given)
+        _check_meets_raster(surface, given, bounds)
         if not (bounds[0] < bounds[1] and bounds[2] < bounds[3]):
             raise InvalidValueError(f"{shown('bounds')} hold no plane rectangle of the raster's projection")
+    _check_meets_raster(surface, given, bounds)
     return as_bounds(bounds)
+
+
+def _check_meets_raster(surface: Surface, given, plane) -> None:
+    """An error naming the bounds and the raster's extent where the bounds (``plane``, given as ``given``) miss
+    a raster's cell centres altogether: every point in them would be off the raster."""
+    if not isinstance(surface, RasterSurface):
+        return
+    xmin, xmax, ymin, ymax = surface.bounds
+    bxmin, bxmax, bymin, bymax = (float(v) for v in plane)
+    if not (np.isfinite([bxmin, bxmax, bymin, bymax]).all()):
+        return  # a projection's failure is reported by the caller
+    if bxmax >= xmin and bxmin <= xmax and bymax >= ymin and bymin <= ymax:
+        return
+    if surface.frame.geographic:
+        extent = _extent_text(surface.footprint)
+    else:
+        crs = "" if surface.crs is None else f" ({surface.frame.crs_name})"
+        extent = f"x {xmin:.12g} to {xmax:.12g}, y {ymin:.12g} to {ymax:.12g}{crs}"
+    shown_bounds = ", ".join(f"{float(v):.12g}" for v in given)
+    raise InvalidValueError(f"{shown('bounds')} ({shown_bounds}) miss the raster, which covers {extent}; "
+                            f"give {shown('bounds')} that overlap it, or leave them out to plan on the whole raster")
 
 
 def plane_obstacles(surface: Surface, bounds, value):
@@ -165,38 +189,55 @@ def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
     On a geographic raster the point is given in its longitude and latitude
     and converted to the local projection's metres; messages show it as given.
     """
-    point = as_point(value, name)
-    given = point
-    frame = getattr(surface, "frame", None)
-    if frame is not None and frame.geographic:
-        if not (_LONGITUDES[0] <= point[0] <= _LONGITUDES[1] and abs(point[1]) <= _RIGHT_ANGLE):
-            raise InvalidValueError(f"{shown(name)} {point_text(point)} is not a longitude and latitude "
-                                    f"(longitude {_LONGITUDES[0]:g} to {_LONGITUDES[1]:g}, latitude -90 to 90)")
-        point = np.array([float(v) for v in frame.to_plane(point[0], point[1])])
-    beyond = f"{shown(name)} {point_text(given)} (longitude, latitude) is outside the raster's extent"
-    if bounds is not None:
-        if point is not given:  # a round trip through the projection is off by rounding: the edge is on the raster
-            low, high = np.array([bounds[0], bounds[2]]), np.array([bounds[1], bounds[3]])
-            slack = _PROJECTION_ROUNDING * float(np.max(high - low))
-            if np.all((point >= low - slack) & (point <= high + slack)):
-                point = np.clip(point, low, high)
-        try:
-            check_inside(point, bounds, name)
-        except InvalidValueError:
-            if point is given:
-                raise
-            raise InvalidValueError(beyond) from None
-    footprint = getattr(surface, "footprint", None)
-    if footprint is not None and point is not given:
-        # The plane rectangle holds the raster's outline and more (its sides are curves in the plane).
-        lon, lat = (float(v) for v in frame.from_plane(point[0], point[1]))
-        lon0, lon1, lat0, lat1 = footprint
-        slack = _PROJECTION_ROUNDING * max(lon1 - lon0, lat1 - lat0)
-        if not (lon0 - slack <= lon <= lon1 + slack and lat0 - slack <= lat <= lat1 + slack):
-            raise InvalidValueError(beyond)
+    given = as_point(value, name)
+    point = plane_points(surface, bounds, given[None], name, single=True)[0]
     if _first_impassable(surface, point[None]) is not None:
         raise InvalidValueError(f"{shown(name)} {point_text(given)} {_ON_NO_DATA}")
     return point
+
+
+def plane_points(surface: Surface, bounds, points: np.ndarray, name: str, *, single: bool = False) -> np.ndarray:
+    """(m, 2) points in the surface's own coordinates as the planner's plane points, checked: inside ``bounds``.
+
+    The one conversion of every point a user gives (start, goal, sources, targets, a field's points): on
+    a geographic raster they are longitudes and latitudes, converted to the local projection's metres and
+    checked against the raster's own cells; elsewhere they are plane points already. Messages show a
+    point as given (with its row where ``single`` is false).
+    """
+    frame = getattr(surface, "frame", None)
+    if frame is None or not frame.geographic:
+        if bounds is not None:
+            check_inside(points[0] if single else points, bounds, name)
+        return points
+
+    def beyond(row: int, why: str) -> InvalidValueError:
+        where = "" if single else f" (row {row})"
+        return InvalidValueError(f"{shown(name)} {point_text(points[row])}{where} {why}")
+
+    bad = ~((_LONGITUDES[0] <= points[:, 0]) & (points[:, 0] <= _LONGITUDES[1]) & (np.abs(points[:, 1]) <= _RIGHT_ANGLE))
+    if bad.any():
+        raise beyond(int(np.flatnonzero(bad)[0]), f"is not a longitude and latitude (longitude {_LONGITUDES[0]:g} "
+                     f"to {_LONGITUDES[1]:g}, latitude -90 to 90)")
+    plane = np.column_stack(frame.to_plane(points[:, 0], points[:, 1])).reshape(-1, 2)
+    outside = "(longitude, latitude) is outside the raster's extent"
+    if bounds is not None:
+        # A round trip through the projection is off by rounding: the edge is on the raster.
+        low, high = np.array([bounds[0], bounds[2]]), np.array([bounds[1], bounds[3]])
+        slack = _PROJECTION_ROUNDING * float(np.max(high - low))
+        near = np.all((plane >= low - slack) & (plane <= high + slack), axis=1)
+        plane = np.where(near[:, None], np.clip(plane, low, high), plane)
+        if not near.all():
+            raise beyond(int(np.flatnonzero(~near)[0]), outside)
+    footprint = getattr(surface, "footprint", None)
+    if footprint is not None:
+        # The plane rectangle holds the raster's outline and more (its sides are curves in the plane).
+        lon, lat = frame.from_plane(plane[:, 0], plane[:, 1])
+        lon0, lon1, lat0, lat1 = footprint
+        slack = _PROJECTION_ROUNDING * max(lon1 - lon0, lat1 - lat0)
+        off = ~((lon0 - slack <= lon) & (lon <= lon1 + slack) & (lat0 - slack <= lat) & (lat <= lat1 + slack))
+        if off.any():
+            raise beyond(int(np.flatnonzero(off)[0]), outside)
+    return plane
 
 
 # What a point on impassable terrain is said to be on.
@@ -305,7 +346,7 @@ class Planner(HoldsLock):
         ``graph="lattice"`` on a raster: the lattice's nodes are the cell
         centres inside ``bounds``, every ``cell_step``-th on each axis, at the
         raster's own spacing (dx and dy may differ; on a geographic raster,
-        the centres of the plane grid it is resampled onto). This is the
+        the centres of the plane grid it is planned on). This is the
         default on a raster unless ``resolution`` is given, with the smallest
         step that keeps the lattice within :data:`DEFAULT_RASTER_LATTICE_NODES`
         nodes (every cell up to 257 x 257 of them); bounds that hold fewer than
@@ -936,8 +977,12 @@ class Planner(HoldsLock):
             return (f"the radius-{options.radius:g} graph over {n} nodes is disconnected; raise {shown('radius')} "
                     f"or {shown('samples')}")
         if self._grid is not None:
-            return (f"the lattice on the raster's cells over {n} nodes is disconnected; lower {shown('cell_step')} "
-                    "(no-data may cut the start off from the goal)")
+            if options.cell_step is not None and options.cell_step > 1:
+                return (f"the lattice on the raster's cells over {n} nodes is disconnected; lower "
+                        f"{shown('cell_step')} (no-data may cut the start off from the goal)")
+            # Every cell already: only the raster's no-data (or obstacles, a slope limit) can part them.
+            return (f"the lattice on every cell of the raster ({n} nodes) is disconnected: the raster's no-data "
+                    "(NaN, infinite heights, its nodata value or the mask) cuts the start off from the goal")
         if options.graph == "complete":  # every pair is an edge: only no-data or obstacles cut it
             return f"the complete graph over {n} nodes is disconnected; raise {shown('samples')}"
         return f"the {options.graph} graph over {n} nodes is disconnected; raise {shown('resolution')}"
@@ -1105,8 +1150,10 @@ class Planner(HoldsLock):
         source : (2,) or (s, 2) float
             One point, or several: each node's distance is to the nearest source.
         targets : (m, 2) float, optional
-            Points whose distances are wanted too; they are checked before the
-            search and their values are in the field's ``target_values``.
+            Points whose distances are wanted too, in the surface's own
+            coordinates as ``source`` is (a geographic raster's longitude and
+            latitude); they are checked before the search and their values
+            are in the field's ``target_values``.
 
         Returns
         -------
@@ -1142,7 +1189,7 @@ class Planner(HoldsLock):
         )
         if checked_targets is None:
             return field
-        return replace(field, targets=checked_targets, target_values=self._field_values(field, checked_targets)[0])
+        return replace(field, targets=checked_targets, target_values=self._plane_field_values(field, checked_targets)[0])
 
     def _sources(self, source) -> np.ndarray:
         try:
@@ -1155,12 +1202,12 @@ class Planner(HoldsLock):
         return self._points_inside(array, "source")
 
     def _points_inside(self, value, name: str) -> np.ndarray:
+        """(m, 2) points as given (a geographic raster's lon/lat) in the plane, inside the bounds: as start and
+        goal are converted (:func:`plane_points`)."""
         points = as_points(value, name)
         if len(points) == 0:
             raise InvalidValueError(f"{shown(name)} must hold at least one point, got an empty (0, 2) array")
-        if self.bounds is not None:
-            check_inside(points, self.bounds, name)
-        return points
+        return plane_points(self.surface, self.bounds, points, name)
 
     def _field_values(self, field: DistanceField, points):
         """The field at ``points``, and for each the node (or source, as -1 - id) it is reached through.
@@ -1172,6 +1219,11 @@ class Planner(HoldsLock):
         """
         single = np.ndim(points) == 1
         points = self._query_point(points, "point")[None] if single else self._points_inside(points, "points")
+        best, via = self._plane_field_values(field, points)
+        return (float(best[0]) if single else best), via
+
+    def _plane_field_values(self, field: DistanceField, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_field_values` at (m, 2) plane points, converted and checked already: (m,) values and vias."""
         roadmap = self._explicit_roadmap()
         connections: Connections = roadmap.connect(points)
         through = field.values[connections.node] + connections.weight
@@ -1189,12 +1241,12 @@ class Planner(HoldsLock):
         better = direct[first] <= best[point[first]]
         best[point[first][better]] = direct[first][better]
         via[point[first][better]] = -1 - source[first][better]
-        return (float(best[0]) if single else best), via
+        return best, via
 
     def _field_path(self, field: DistanceField, point) -> PlanResult:
         began = time.perf_counter()
         point = self._query_point(point, "point")
-        values, via = self._field_values(field, point[None])
+        values, via = self._plane_field_values(field, point[None])
         if not np.isfinite(values[0]):
             raise NoPathError(field.source[0], point, self.disconnection_hint())
         n = len(self.points)

@@ -80,8 +80,9 @@ def run(args) -> int:
             "reached": int(reached.sum()), "timings": {"planner": planner.timings, "field": field.timings},
         }
         if field.targets is not None:
-            record["targets"] = [{"point": p.tolist(), "distance": float(v) if np.isfinite(v) else None}
-                                 for p, v in zip(field.targets, field.target_values)]
+            # Each target as the user typed it (a geographic raster's lon/lat); field.targets holds the plane's.
+            record["targets"] = [{"point": [float(c) for c in p], "distance": float(v) if np.isfinite(v) else None}
+                                 for p, v in zip(args.target, field.target_values)]
         lonlat = _lonlat_record(chosen.surface, field)
         if lonlat is not None:
             record["lonlat"] = lonlat
@@ -96,7 +97,7 @@ def run(args) -> int:
                  f"  reached         {int(reached.sum()):,} of {len(field.nodes):,} nodes",
                  f"  farthest        {shared.length_text(farthest, unit)}"]
         if field.targets is not None:
-            for point, value in zip(_as_given(chosen.surface, field.targets), field.target_values):
+            for point, value in zip(args.target, field.target_values):  # as typed, like --source
                 shown = shared.length_text(value, unit) if np.isfinite(value) else "unreachable"
                 lines.append(f"  {'to ' + shared.coordinates_text(point):<16} {shown}")
         lines.append(f"  time            {planner.timings['total'] + field.timings['total']:.3f} s")
