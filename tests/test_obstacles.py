@@ -134,14 +134,24 @@ def test_obstacles_outside_the_bounds_warn():
         as_obstacles(box(20, 20, 21, 21), BOUNDS)
 
 
-def test_obstacles_in_longitude_and_latitude_on_a_projected_raster_are_said_to_be_in_the_wrong_crs():
+def test_obstacles_in_longitude_and_latitude_on_a_projected_raster_are_refused_with_how_to_mark_them():
+    """Outside the raster as UTM metres, inside it read as lon/lat: the classic mistake, refused (not guessed)."""
+    x = 500_000.0 + 30.0 * np.arange(21)
+    y = 4_100_000.0 + 30.0 * np.arange(21)
+    dem = rmdijkstra.RasterSurface(np.zeros((21, 21)), x=x, y=y, crs="EPSG:32610")
+    with pytest.raises(InvalidValueError, match="inside them read as WGS 84 longitude and latitude: .* "
+                                                '"crs": {"type": "name", "properties": {"name": "OGC:CRS84"}}'):
+        rmdijkstra.plan(dem, (x[1], y[1]), (x[-2], y[-2]), graph="lattice", obstacles=box(-123.0, 37.0, -122.9, 37.1))
+
+
+def test_obstacles_in_longitude_and_latitude_elsewhere_are_said_to_be_in_the_wrong_crs():
     x = 500_000.0 + 30.0 * np.arange(21)
     y = 4_100_000.0 + 30.0 * np.arange(21)
     dem = rmdijkstra.RasterSurface(np.zeros((21, 21)), x=x, y=y, crs="EPSG:32610")
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="look like longitude and latitude, but the raster's CRS "
                                                           "is 'WGS 84 / UTM zone 10N'"):
         result = rmdijkstra.plan(dem, (x[1], y[1]), (x[-2], y[-2]), graph="lattice",
-                                 obstacles=box(-123.0, 37.0, -122.9, 37.1))
+                                 obstacles=box(-121.0, 37.0, -120.9, 37.1))  # 180 km east of the raster
     assert result.length == pytest.approx(np.hypot(x[-2] - x[1], y[-2] - y[1]), rel=1e-12)  # changed nothing
 
 

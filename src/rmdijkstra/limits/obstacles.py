@@ -6,7 +6,11 @@ segment is blocked when it meets the interior of a polygon (shapely's
 ``relate_pattern`` on the candidates an ``STRtree`` finds, after numpy has
 screened out the segments clear of every part's bounding circle and taken as
 blocked those into a part's inner circle), and a point when the polygon
-contains it (boundary excluded). A rule is a user's function,
+contains it (boundary excluded). Among many polygons, a long segment is not
+handed to the tree whole (its box would hold most of them): the tree is asked
+for the parts near each of its pieces, from both ends inwards, in rounds that
+stop as soon as the segment is found blocked, so that a complete graph's
+long edges among thousands of obstacles cost what their few near parts do. A rule is a user's function,
 tested where it can be, at points: a segment is checked at its ends and at
 points no further apart than :data:`RULE_STEP` of the workspace, so an
 obstacle thinner than that can be stepped over (say so in a rule's
@@ -19,9 +23,10 @@ import warnings
 
 import numpy as np
 
-from .._validation import _short, shown
+from .._validation import shown
 from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
 from ._along import chunks, points_along, pieces_per_segment
+from .polygons_in import LONLAT_CRS_MEMBER, from_lonlat, read_polygons
 
 __all__ = ["Obstacles", "as_obstacles", "RULE_STEP"]
 
@@ -37,6 +42,11 @@ _CIRCLE_PARTS = 16
 _CIRCLE_MARGIN = 1e-9
 # Segments per call of shapely's predicates (their linestrings take about 200 bytes each).
 _CHUNK = 1 << 17
+# Among more parts than _CIRCLE_PARTS, a segment is asked of the tree in pieces whose box holds about this
+# many parts, on average over the polygons' box: a long edge's box would hold most of them.
+_PIECE_PARTS = 64
+# Pieces asked of the tree per round, at most (a box is about 100 bytes; a round's pairs a few times more).
+_ROUND_PIECES = 1 << 16
 
 
 class Obstacles:
@@ -86,6 +96,11 @@ class Obstacles:
                 inner = np.where(shapely.contains(parts, centres), shapely.distance(centres, shapely.boundary(parts)),
                                  0.0)
             self._inner_radii = inner * (1.0 - _CIRCLE_MARGIN)
+            # Pieces of segments are about this long (each one's box holds about _PIECE_PARTS parts), and their
+            # boxes are widened by rounding's reach at these coordinates, so that they cover the segment.
+            xmin, ymin, xmax, ymax = self._envelope
+            self._piece = float(np.sqrt(_PIECE_PARTS * (xmax - xmin) * (ymax - ymin) / len(parts)))
+            self._widen = _CIRCLE_MARGIN * (float(np.abs(self._envelope).max()) + workspace)
         else:
             self.count = None
 
@@ -152,6 +167,9 @@ class Obstacles:
         segments = np.flatnonzero(~point & close & ~surely)
         if not len(segments):
             return blocked
+        if len(self._parts) > _CIRCLE_PARTS:
+            blocked[near[segments]] = self._marched(a[segments], b[segments])
+            return blocked
         lines = shapely.linestrings(np.stack([a[segments], b[segments]], axis=1))
         line, polygon = self._tree.query(lines, predicate="intersects")
         if len(line):
@@ -159,6 +177,60 @@ class Obstacles:
             enters = shapely.relate_pattern(lines[line], self._parts[polygon], "T********")
             blocked[near[segments[np.unique(line[enters])]]] = True
         return blocked
+
+    def _marched(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """(E,) bool: the segments that enter a part, found by asking the tree for the parts near their pieces.
+
+        Each segment is cut into pieces about ``self._piece`` long, taken from both ends inwards (its first,
+        its last, its second, ...), a few more each round; a segment found blocked is asked no more. The
+        parts whose box meets a piece's (widened) box are screened by their circles, and shapely tests the
+        whole segment against those left: the same exact test, on the same parts that can matter, as asking
+        the tree of the segment whole.
+        """
+        import shapely
+
+        pieces = pieces_per_segment(a, b, self._piece)
+        blocked = np.zeros(len(a), bool)
+        done, width = 0, 1  # pieces asked of each segment so far, and how many more this round
+        while True:
+            alive = np.flatnonzero(~blocked & (pieces > done))
+            if not len(alive):
+                return blocked
+            width = max(1, min(width, _ROUND_PIECES // len(alive)))
+            counts = np.minimum(pieces[alive], done + width) - done
+            owner = np.repeat(alive, counts)
+            rank = done + np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts)
+            total = pieces[owner]
+            index = np.where(rank % 2 == 0, rank // 2, total - 1 - rank // 2)  # from both ends inwards
+            step = (b[owner] - a[owner]) / total[:, None]
+            first, second = a[owner] + index[:, None] * step, a[owner] + (index + 1)[:, None] * step
+            low, high = np.minimum(first, second) - self._widen, np.maximum(first, second) + self._widen
+            piece, part = self._tree.query(shapely.box(low[:, 0], low[:, 1], high[:, 0], high[:, 1]))
+            key = np.unique(owner[piece].astype(np.int64) * len(self._parts) + part)
+            segment, part = key // len(self._parts), key % len(self._parts)
+            close, surely = self._pairs_screened(a[segment], b[segment], part)
+            blocked[segment[surely]] = True
+            exact = close & ~blocked[segment]
+            if exact.any():
+                segment, part = segment[exact], part[exact]
+                ids, where = np.unique(segment, return_inverse=True)
+                lines = shapely.linestrings(np.stack([a[ids], b[ids]], axis=1))
+                # The line's interior meets the polygon's: it enters it (touching a boundary or corner does not).
+                enters = shapely.relate_pattern(lines[where], self._parts[part], "T********")
+                blocked[segment[enters]] = True
+            done, width = done + width, 2 * width
+
+    def _pairs_screened(self, a: np.ndarray, b: np.ndarray, part: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(E,) bool each, for the segments ``a[e] -> b[e]`` against the parts ``part[e]``: those that pass
+        within the part's outer circle (they may meet it), and those that pass within its inner circle (they
+        surely do)."""
+        d = b - a
+        squared = np.maximum(np.einsum("ij,ij->i", d, d), np.finfo(float).tiny)
+        offset = self._centres[part] - a
+        t = np.clip(np.einsum("ij,ij->i", offset, d) / squared, 0.0, 1.0)
+        gap = t[:, None] * d - offset
+        distance = np.einsum("ij,ij->i", gap, gap)
+        return distance <= self._radii[part] ** 2, distance < self._inner_radii[part] ** 2
 
     def _screened(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(E,) bool each, for segments whose box meets the polygons': those that may meet a polygon (where
@@ -204,7 +276,10 @@ def as_obstacles(value, bounds=None, frame=None, surface=None) -> Obstacles | No
     mask of a raster ``surface``'s cells (aligned with its elevation as given, True on obstacles).
 
     Invalid polygons are repaired with shapely's ``make_valid`` (with a warning); obstacles entirely
-    outside ``bounds`` (xmin, xmax, ymin, ymax, in the plane) are a warning too: they change nothing.
+    outside ``bounds`` (xmin, xmax, ymin, ymax, in the plane) are a warning too: they change nothing;
+    but on a projected raster, obstacles outside it that fall inside read as WGS 84 longitude and
+    latitude are refused, with how to mark them (:data:`~rmdijkstra.limits.polygons_in.LONLAT_CRS_MEMBER`).
+    A GeoJSON ``crs`` member is honoured (:mod:`~rmdijkstra.limits.polygons_in`).
     With a geographic raster's ``frame`` they are given in its longitudes and latitudes, and brought
     into the plane (a polygon's vertices; its sides, straight in the plane, stand for the short
     geodesics between them).
@@ -212,26 +287,42 @@ def as_obstacles(value, bounds=None, frame=None, surface=None) -> Obstacles | No
     if value is None or isinstance(value, Obstacles):  # checked and in the plane already
         return value
     extent = 1.0 if bounds is None else float(max(bounds[1] - bounds[0], bounds[3] - bounds[2]))
-    if isinstance(value, np.ndarray) and not hasattr(value, "__geo_interface__"):
-        return _mask(value, surface)
+    if isinstance(value, np.ndarray) and value.dtype != object and not hasattr(value, "__geo_interface__"):
+        return _mask(value, surface)  # (an object array holds geometries, as shapely's vectorised functions give)
     if callable(value) and not hasattr(value, "__geo_interface__"):
         rule = value if frame is None else (lambda x, y: value(*frame.from_plane(x, y)))
         obstacles = Obstacles("rule", rule=rule, workspace=extent)
         probe = np.zeros(2) if bounds is None else np.array([bounds[0], bounds[2]], float)
         obstacles.contains(probe[:1], probe[1:])  # a wrong signature or return fails here, clearly
         return obstacles
-    geometry = _polygons(value)
-    if frame is not None:
-        import shapely
+    import shapely
 
+    geometry = read_polygons(value, getattr(getattr(surface, "frame", None), "crs", None))
+    if frame is not None:
         geometry = shapely.transform(geometry, lambda xy: np.column_stack(frame.to_plane(xy[:, 0], xy[:, 1])))
     if bounds is not None:
-        import shapely
-
-        if not shapely.intersects(geometry, shapely.box(bounds[0], bounds[2], bounds[1], bounds[3])):
-            warnings.warn(f"{shown('obstacles')} lie entirely outside the bounds {tuple(bounds)}: they change nothing "
-                          f"({_which_crs(geometry, surface)})", RMDijkstraWarning, stacklevel=warning_level())
+        region = shapely.box(bounds[0], bounds[2], bounds[1], bounds[3])
+        if not shapely.intersects(geometry, region):
+            _outside(geometry, bounds, region, surface)
     return Obstacles("polygons", geometry=geometry, workspace=extent)
+
+
+def _outside(geometry, bounds, region, surface) -> None:
+    """Obstacles entirely outside the bounds: refused where they fall inside them read as WGS 84 longitude and
+    latitude (the classic mistake on a projected raster, which a GeoJSON crs member marks), else a warning."""
+    import shapely
+
+    crs = getattr(getattr(surface, "frame", None), "crs", None)
+    lonlat = from_lonlat(geometry, crs)
+    if lonlat is not None and shapely.intersects(lonlat, region):
+        code = crs.to_epsg()
+        raise InvalidValueError(
+            f"{shown('obstacles')} lie entirely outside the bounds {tuple(bounds)} in the raster's CRS {crs.name!r}, "
+            f"but inside them read as WGS 84 longitude and latitude: if that is what they are, say so, with "
+            f"{LONLAT_CRS_MEMBER} in the GeoJSON (file or mapping), or transform shapely geometries with pyproj "
+            f"into {f'EPSG:{code}' if code else 'the raster CRS'} first")
+    warnings.warn(f"{shown('obstacles')} lie entirely outside the bounds {tuple(bounds)}: they change nothing "
+                  f"({_which_crs(geometry, surface)})", RMDijkstraWarning, stacklevel=warning_level())
 
 
 def _which_crs(geometry, surface) -> str:
@@ -265,55 +356,3 @@ def _mask(value: np.ndarray, surface) -> Obstacles:
     if not value.any():
         raise InvalidValueError(f"{shown('obstacles')}: the mask marks no cell; give None for no obstacles")
     return Obstacles("mask", masked=masked, unmasked=surface, count=int(label(value)[1]))
-
-
-def _polygons(value):
-    """The union of the polygonal parts of ``value``: a shapely geometry, a ``__geo_interface__`` (a
-    GeoJSON geometry, Feature or FeatureCollection), or a sequence of them."""
-    try:
-        import shapely
-        from shapely.geometry import shape
-    except ImportError:  # pragma: no cover - shapely is a dependency
-        raise InvalidTypeError(f"{shown('obstacles')} given as polygons need shapely: pip install shapely") from None
-    if isinstance(value, (list, tuple)) and not value:
-        raise InvalidValueError(f"{shown('obstacles')} must not be an empty sequence; give None for no obstacles")
-    items = list(value) if isinstance(value, (list, tuple)) else [value]
-    geometries = []
-    for item in items:
-        if isinstance(item, shapely.Geometry):
-            geometries.append(item)
-            continue
-        interface = getattr(item, "__geo_interface__", item if isinstance(item, dict) else None)
-        if interface is None:
-            raise InvalidTypeError(f"{shown('obstacles')} must be shapely polygons, GeoJSON-like objects (__geo_interface__) or "
-                                   f"a callable inside(x, y) -> bool array, got {_short(item)}")
-        geometries.extend(_from_geojson(interface, shape))
-    polygonal = []
-    for geometry in geometries:
-        if not geometry.is_valid:
-            warnings.warn(f"{shown('obstacles')}: {geometry.geom_type} is not valid ({shapely.is_valid_reason(geometry)}): repaired "
-                          "with shapely.make_valid", RMDijkstraWarning, stacklevel=warning_level() + 1)
-            geometry = shapely.make_valid(geometry)
-        parts = [p for p in shapely.get_parts(geometry) if p.geom_type in ("Polygon", "MultiPolygon") and p.area > 0]
-        if not parts:
-            raise InvalidValueError(f"{shown('obstacles')}: {geometry.geom_type} has no area: buffer a point or line to the "
-                                    "robot's clearance first (for example Point(x, y).buffer(r))")
-        polygonal.extend(parts)
-    return shapely.union_all(polygonal)
-
-
-def _from_geojson(interface: dict, shape) -> list:
-    """The geometries of a GeoJSON geometry, Feature or FeatureCollection mapping."""
-    if not isinstance(interface, dict) or "type" not in interface:
-        raise InvalidTypeError(f"{shown('obstacles')}: __geo_interface__ must be a GeoJSON mapping, got {_short(interface)}")
-    kind = interface["type"]
-    if kind == "FeatureCollection":
-        return [g for feature in interface.get("features", []) for g in _from_geojson(feature, shape)]
-    if kind == "Feature":
-        if interface.get("geometry") is None:
-            return []
-        return _from_geojson(interface["geometry"], shape)
-    try:
-        return [shape(interface)]
-    except Exception as error:  # noqa: BLE001 - shapely's many parse errors, said as one
-        raise InvalidValueError(f"{shown('obstacles')}: not a GeoJSON geometry ({type(error).__name__}: {error})") from None
