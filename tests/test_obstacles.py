@@ -210,9 +210,10 @@ def test_a_rule_obstacle_keeps_paths_out():
     assert result.length > np.hypot(8, 8 * 0.3)  # longer than the straight line through the disc
 
 
-def test_a_walled_off_goal_is_no_path_and_says_how_many_obstacles():
+def test_a_walled_off_goal_is_no_path_and_says_which_obstacle_walls_it_off():
     walls = [box(2, -1, 3, 11)]
-    with pytest.raises(rmdijkstra.NoPathError, match=r"1 obstacle may wall the goal off"):
+    with pytest.raises(rmdijkstra.NoPathError, match=r"the goal \(9.0, 5.0\) is walled off from the start by the "
+                                                     r"obstacle and the bounds' edge: no path reaches it"):
         rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, samples=300, rng=0, obstacles=walls)
 
 

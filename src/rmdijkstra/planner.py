@@ -849,7 +849,7 @@ class Planner(HoldsLock):
             if bars is not None:
                 bars(_SEARCH_STAGE, 1, 1)
         if path is None:
-            raise NoPathError(start, goal, self.disconnection_hint())
+            raise NoPathError(start, goal, self._walls_apart(start, goal) or self.disconnection_hint())
         return self._result(nodes, path, cost, start, goal, diagnostics, began, connected)
 
     def _query_graph(self, start, goal, nodes):
@@ -902,6 +902,10 @@ class Planner(HoldsLock):
         if np.all(coo.data >= np.abs(chord[coo.row] - chord[coo.col])):
             return chord, "chord"
         return self.cost.lower_bound(nodes, nodes[target]), "plane"
+
+    def _walls_apart(self, start, goal) -> str:
+        """Where polygon obstacles enclose the start or the goal, that (no resolution joins them); else ""."""
+        return "" if self.obstacles is None else self.obstacles.walls_apart(start, goal, self.bounds)
 
     def disconnection_hint(self) -> str:
         """What to raise when the roadmap leaves two points disconnected (for :class:`NoPathError`)."""
@@ -1032,7 +1036,8 @@ class Planner(HoldsLock):
         if found is None:
             if self.slope_limit is not None:
                 return None
-            raise NoPathError(start, goal, "the lattice graph is disconnected; raise resolution")
+            raise NoPathError(start, goal, self._walls_apart(start, goal)
+                              or "the lattice graph is disconnected; raise resolution")
         if found.curve is None:  # the refinement failed: the corridor's polyline, measured, is the result
             vertices = found.polyline
             curve = lift(self.surface, vertices, options.curve_points)

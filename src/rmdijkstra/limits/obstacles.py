@@ -40,6 +40,8 @@ _WIDE_PASSAGE = 0.05
 _CIRCLE_PARTS = 16
 # The circles are widened by this fraction, so that rounding never screens out a segment that touches one.
 _CIRCLE_MARGIN = 1e-9
+# Obstacles named in a message, at most.
+_NAMED = 5
 # Segments per call of shapely's predicates (their linestrings take about 200 bytes each).
 _CHUNK = 1 << 17
 # Among more parts than _CIRCLE_PARTS, a segment is asked of the tree in pieces whose box holds about this
@@ -60,14 +62,17 @@ class Obstacles:
         None for a rule.
     geometry : shapely Polygon or MultiPolygon, or None
         The polygons' union (None for a rule or a mask).
+    sources : tuple of (P,) object arrays, or None
+        The polygons as given and what the user calls each ("feature 3", "item 1"), for messages.
     masked : RasterSurface or None
         A mask's raster with its obstacle cells made impassable, as no-data is: the planner plans on it,
         so that every method (the geodesic too) keeps out of them exactly.
     """
 
     def __init__(self, kind: str, *, geometry=None, rule=None, workspace: float = 1.0, masked=None,
-                 unmasked=None, count: int | None = None) -> None:
+                 unmasked=None, count: int | None = None, sources=None) -> None:
         self.kind, self.geometry, self._rule, self._workspace = kind, geometry, rule, workspace
+        self.sources = sources
         self.masked, self._unmasked = masked, unmasked
         if kind == "mask":
             self.count = count
@@ -124,6 +129,54 @@ class Obstacles:
         with np.errstate(divide="ignore", invalid="ignore"):  # (GEOS on a sliver of a union)
             gap = float(shapely.distance(self._parts[first[apart]], self._parts[second[apart]]).min())
         return gap if gap > 0.0 else np.inf  # (touching parts of a union: no passage between them)
+
+    def walls_apart(self, start, goal, bounds) -> str:
+        """Why ``start`` and ``goal`` (plane points) cannot be joined in ``bounds`` whatever the method and its
+        resolution, where polygons wall one off (the free space, closed, falls apart between them): the one
+        enclosed and the obstacles round it, named as the user gave them; "" where they do not."""
+        import shapely
+
+        if self.kind != "polygons" or bounds is None:
+            return ""
+        region, free, label = self._free_regions(tuple(float(v) for v in bounds))
+        ends = shapely.points(np.array([start, goal], float))
+        held = [label[shapely.covers(free, end)] for end in ends]
+        if not all(len(h) for h in held) or np.intersect1d(*held).size:
+            return ""
+        # The end whose region keeps off the bounds' edge is the one enclosed (if both do, the goal).
+        edge = shapely.boundary(region)
+        apart = [not shapely.intersects(shapely.union_all(free[np.isin(label, h)]), edge) for h in held]
+        which = 0 if apart[0] and not apart[1] else 1
+        enclosure = shapely.union_all(free[np.isin(label, held[which])])
+        polygons, names = self.sources if self.sources is not None else (self._parts, np.array(
+            [f"part {i}" for i in range(len(self._parts))], dtype=object))
+        around = np.unique(names[shapely.intersects(polygons, enclosure)])
+        listed = ", ".join(name for name in around[:_NAMED] if name != "the geometry") + (
+            f" and {len(around) - _NAMED} more" if len(around) > _NAMED else "")
+        them = f"obstacle{'s' if len(around) > 1 else ''} {listed}" if listed else "the obstacle"
+        end, other = ("start", "goal")[which], ("goal", "start")[which]
+        point = tuple(float(v) for v in (start, goal)[which])
+        if apart[which]:
+            return (f"the {end} {point} is enclosed by {them}: no path reaches it, at any resolution or samples; "
+                    "move it out, or open a gap in the obstacle")
+        return (f"the {end} {point} is walled off from the {other} by {them} and the bounds' edge: no path reaches "
+                "it, at any resolution or samples; move it, widen the bounds, or open a gap")
+
+    def _free_regions(self, bounds: tuple):
+        """The bounds' box, the parts of the free space in it, and a label per part (parts that touch, where
+        obstacles meet at a corner a path may pass, share one): kept per bounds, for a batch's failures."""
+        import shapely
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import connected_components
+
+        known = self.__dict__.setdefault("_free", {})
+        if bounds not in known:
+            region = shapely.box(bounds[0], bounds[2], bounds[1], bounds[3])
+            free = shapely.get_parts(shapely.difference(region, self.geometry))
+            first, second = shapely.STRtree(free).query(free, predicate="intersects")
+            label = connected_components(coo_matrix((np.ones(len(first)), (first, second)), shape=(len(free),) * 2))[1]
+            known[bounds] = region, free, label
+        return known[bounds]
 
     def contains(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
         """(same shape) bool: inside an obstacle (its boundary is free)."""
@@ -297,14 +350,15 @@ def as_obstacles(value, bounds=None, frame=None, surface=None) -> Obstacles | No
         return obstacles
     import shapely
 
-    geometry = read_polygons(value, getattr(getattr(surface, "frame", None), "crs", None))
+    geometry, sources = read_polygons(value, getattr(getattr(surface, "frame", None), "crs", None))
     if frame is not None:
-        geometry = shapely.transform(geometry, lambda xy: np.column_stack(frame.to_plane(xy[:, 0], xy[:, 1])))
+        to_plane = lambda xy: np.column_stack(frame.to_plane(xy[:, 0], xy[:, 1]))  # noqa: E731
+        geometry, sources = shapely.transform(geometry, to_plane), (shapely.transform(sources[0], to_plane), sources[1])
     if bounds is not None:
         region = shapely.box(bounds[0], bounds[2], bounds[1], bounds[3])
         if not shapely.intersects(geometry, region):
             _outside(geometry, bounds, region, surface)
-    return Obstacles("polygons", geometry=geometry, workspace=extent)
+    return Obstacles("polygons", geometry=geometry, workspace=extent, sources=sources)
 
 
 def _outside(geometry, bounds, region, surface) -> None:

@@ -43,7 +43,10 @@ def read_polygons(value, crs=None):
 
     Returns
     -------
-    shapely Polygon or MultiPolygon
+    geometry : shapely Polygon or MultiPolygon
+    sources : tuple of (P,) object arrays
+        The polygons given (after any repair) and what the user calls each (``"feature 3"``, ``"item 1"``,
+        ``"the geometry"``): messages name an obstacle by them.
     """
     try:
         import shapely
@@ -76,7 +79,8 @@ def read_polygons(value, crs=None):
             names.append(label)
     geometries = shapely.force_2d(np.array(geometries, dtype=object))  # a GeoJSON altitude: a footprint has none
     _check_finite(geometries, names)
-    return _union(_polygonal(geometries, names))
+    polygons, owner = _polygonal(geometries, names)
+    return _union(polygons), (polygons, np.array(names, dtype=object)[owner])
 
 
 def _is_collection(interface) -> bool:
@@ -97,8 +101,9 @@ def _check_finite(geometries: np.ndarray, names: list) -> None:
                                 "numbers")
 
 
-def _polygonal(geometries: np.ndarray, names: list) -> np.ndarray:
-    """The polygons with area of every geometry (invalid ones repaired, with a warning); each must have some."""
+def _polygonal(geometries: np.ndarray, names: list) -> tuple[np.ndarray, np.ndarray]:
+    """The polygons with area of every geometry (invalid ones repaired, with a warning), and the index of the
+    geometry each came from; each geometry must have some."""
     import shapely
 
     invalid = np.flatnonzero(~shapely.is_valid(geometries))
@@ -118,7 +123,7 @@ def _polygonal(geometries: np.ndarray, names: list) -> np.ndarray:
         label = "" if names[empty[0]] in ("", "the geometry") else f"{names[empty[0]]} "
         raise InvalidValueError(f"{shown('obstacles')}: {label}{geometry.geom_type} has no area: buffer a point or line to "
                                 "the robot's clearance first (for example Point(x, y).buffer(r))")
-    return parts[keep]
+    return parts[keep], owner[keep]
 
 
 def _union(parts: np.ndarray):
