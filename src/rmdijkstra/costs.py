@@ -258,14 +258,15 @@ class ChordCost(SegmentCost):
         za = evaluate_height(self.surface, a[:, 0], a[:, 1], finite=finite)
         zb = evaluate_height(self.surface, b[:, 0], b[:, 1], finite=finite)
         d = b - a
-        with np.errstate(invalid="ignore") if not finite else contextlib.nullcontext():
+        # Heights beyond 1e154 apart overflow the square: the SurfaceError below says so, numpy's warning would first.
+        with np.errstate(over="ignore"), np.errstate(invalid="ignore") if not finite else contextlib.nullcontext():
             chords = np.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2 + (zb - za) ** 2)
         if math.isfinite(chords.sum()):  # the hot path: one sum
             return chords
         singular = ~(np.isfinite(za) & np.isfinite(zb))  # none unless finite is false: the heights were checked
         chords[singular] = np.inf
         overflowed = ~np.isfinite(chords) & ~singular
-        if overflowed.any():  # heights beyond 1e154 apart overflow (numpy warns)
+        if overflowed.any():  # heights beyond 1e154 apart overflow
             bad = int(np.flatnonzero(overflowed)[0])
             raise SurfaceError(f"the surface is too steep to measure: the chord from ({a[bad, 0]:g}, {a[bad, 1]:g}) "
                                f"to ({b[bad, 0]:g}, {b[bad, 1]:g}) overflows")

@@ -199,8 +199,9 @@ def _segment_integrals(surface, a, d, nodes, weights, finite: bool = True):
         x = a[lo:hi, 0, None] + nodes * d[lo:hi, 0, None]
         y = a[lo:hi, 1, None] + nodes * d[lo:hi, 1, None]
         gx, gy = evaluate_gradient(surface, x, y, finite=finite)
-        # Singular values (inf * 0 along an axis) make nan, which is the point: no warning for them.
-        with np.errstate(invalid="ignore") if not finite else contextlib.nullcontext():
+        # Singular values (inf * 0 along an axis) make nan, which is the point: no warning for them. Slopes
+        # beyond 1e154 overflow their square: the SurfaceError below says so, numpy's warning would say it first.
+        with np.errstate(over="ignore"), np.errstate(invalid="ignore") if not finite else contextlib.nullcontext():
             slope = gx * unit[lo:hi, 0, None] + gy * unit[lo:hi, 1, None]  # dz/ds along the segment
             # A row-wise sum (not a BLAS product, whose blocking depends on the chunk's
             # size) makes a segment's weight the same to the last bit whatever chunk it is in.

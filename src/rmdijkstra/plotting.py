@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._figure_args import check_axes, check_axes_pair, check_figure, check_result, check_title
 from ._validation import as_positive_int
 from .errors import InvalidTypeError, InvalidValueError
 from .surfaces.protocol import evaluate_height
@@ -47,6 +48,16 @@ def height_grid(surface, extent, resolution: int):
         return x, y, evaluate_height(surface, x, y)
     z = evaluate_height(surface, x, y, finite=False)
     return x, y, np.ma.masked_invalid(np.where(passable(x, y), z, np.nan))
+
+
+def _check_path_plot(result, ax, resolution, title, reference, three_d: bool = False) -> None:
+    """The arguments of :func:`plot_surface_path` and :func:`plot_plane_path`, checked before anything is drawn."""
+    check_result(result)
+    check_axes(ax, three_d=three_d)
+    as_positive_int(resolution, "resolution")
+    check_title(title)
+    if reference is not None:
+        check_result(reference, "reference")
 
 
 def _title(result, letter: str) -> str:
@@ -123,6 +134,7 @@ def plot_surface_path(result, ax=None, *, resolution: int = 80, title: str | Non
     dict
         The artists: ``"surface"``, ``"path"``, ``"start"``, ``"goal"`` and ``"reference"``.
     """
+    _check_path_plot(result, ax, resolution, title, reference, three_d=True)
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -181,6 +193,7 @@ def plot_plane_path(
         The artists: ``"filled"``, ``"contours"``, ``"samples"``, ``"path"``, ``"start"``, ``"goal"``,
         and ``"colorbar"``, ``"reference"``, ``"obstacles"`` and ``"steep"`` (:func:`draw_limits`) where drawn.
     """
+    _check_path_plot(result, ax, resolution, title, reference)
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -229,6 +242,9 @@ def plot_result(result, *, fig=None, resolution: int = 80):
     axes : tuple
         The 3-D and the plane axes.
     """
+    check_result(result)
+    check_figure(fig)
+    resolution = as_positive_int(resolution, "resolution")
     if fig is None:
         import matplotlib.pyplot as plt
 
@@ -258,6 +274,12 @@ def plot_comparison(rm, dijkstra, astar, *, geodesic=None, fig=None, resolution:
     fig : matplotlib.figure.Figure
     axes : tuple of 4 axes
     """
+    for name, result in (("rm", rm), ("dijkstra", dijkstra), ("astar", astar)):
+        check_result(result, name)
+    if geodesic is not None:
+        check_result(geodesic, "geodesic")
+    check_figure(fig)
+    resolution = as_positive_int(resolution, "resolution")
     if fig is None:
         import matplotlib.pyplot as plt
 
@@ -292,6 +314,8 @@ def plot_convergence(series: dict, *, geodesic=None, axes=None, title: str = "")
     """
     from matplotlib.ticker import NullFormatter
 
+    check_axes_pair(axes)
+    check_title(title)
     if axes is None:
         import matplotlib.pyplot as plt
 
@@ -372,14 +396,15 @@ def plot_field(field, ax=None, *, levels: int = 20, resolution: int = 200, color
     """
     from matplotlib.tri import Triangulation
 
+    check_result(field, "field", "DistanceField")
     levels = as_positive_int(levels, "levels")
     resolution = as_positive_int(resolution, "resolution")
+    check_axes(ax)
+    check_title(title)
     if ax is None:
         import matplotlib.pyplot as plt
 
         ax = plt.figure().add_subplot()
-    elif not hasattr(ax, "tricontourf"):
-        raise InvalidTypeError(f"ax must be a matplotlib Axes, got {type(ax).__name__}")
     extent = _field_extent(field)
     x, y, z = height_grid(_surface_of(field), extent, resolution)
     artists = {"terrain": ax.contour(x, y, z, levels=levels, colors="0.35", linewidths=0.5, alpha=0.6)}
@@ -431,8 +456,15 @@ def plot_routes(results, ax=None, *, resolution: int = 200, title: str | None = 
     dict
         The artists: ``"filled"``, ``"contours"``, ``"routes"`` (a list), ``"starts"``, ``"goals"``.
     """
-    if not results:
+    if isinstance(results, (str, bytes)) or not hasattr(results, "__len__"):
+        raise InvalidTypeError(f"results must be a sequence of PlanResult, got {type(results).__name__}")
+    if not len(results):
         raise InvalidValueError("results must hold at least one route to draw")
+    for index, result in enumerate(results):
+        check_result(result, f"results[{index}]")
+    check_axes(ax)
+    resolution = as_positive_int(resolution, "resolution")
+    check_title(title)
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -485,8 +517,9 @@ def plot_profile(result, ax=None, *, n: int = 200, slope: bool = False, title: s
         The elevation's axes; where ``slope`` is true, the slope's twin axes is the one added after it
         (``fig.axes[-1]``).
     """
-    if ax is not None and not hasattr(ax, "fill_between"):
-        raise InvalidTypeError(f"ax must be a matplotlib Axes, got {type(ax).__name__}")
+    check_result(result)
+    check_axes(ax)
+    check_title(title)
     # Measured before a figure exists: a result without a surface leaves no empty figure behind.
     profile = result.profile(n)
     statistics = result.statistics
@@ -538,6 +571,8 @@ def plot_raster_map(result, ax=None):
     import matplotlib
     from matplotlib.colors import LightSource, to_rgba
 
+    check_result(result)
+    check_axes(ax)
     surface = result.surface
     if surface is None or not hasattr(surface, "elevation"):
         raise InvalidValueError("plot_raster_map needs a result planned on a RasterSurface")
@@ -586,6 +621,8 @@ def plot_raster_result(result, *, fig=None):
     axes : tuple
         The map's and the profile's axes.
     """
+    check_result(result)
+    check_figure(fig)
     if fig is None:
         import matplotlib.pyplot as plt
 

@@ -286,11 +286,12 @@ class PlanResult(_DropsUnpicklableSurface):
     def plot(self, **kwargs):
         """Draw the paper's figure for this run (:func:`rmdijkstra.plotting.plot_result`); on a raster, its map
         on a hillshade and its profile (:func:`rmdijkstra.plotting.plot_raster_result`)."""
+        from ._figure_args import check_keywords
         from .plotting import plot_raster_result, plot_result
 
-        if hasattr(self.surface, "elevation") and hasattr(self.surface, "frame"):
-            return plot_raster_result(self, **kwargs)
-        return plot_result(self, **kwargs)
+        draw = plot_raster_result if hasattr(self.surface, "elevation") and hasattr(self.surface, "frame") else plot_result
+        check_keywords(draw, kwargs, "result.plot()")
+        return draw(self, **kwargs)
 
 
 @dataclass(frozen=True, eq=False)
