@@ -50,10 +50,8 @@ def test_readme_command_line_examples_run(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)  # the examples write their figures and results here
     # The DEM example reads matplotlib's topobathy.npz from the folder it runs in, as the README says.
     shutil.copy(cbook.get_sample_data("topobathy.npz", asfileobj=False), tmp_path)
-    # The obstacles example's walls.geojson: the Python example's box, as a user's GIS would write it.
-    (tmp_path / "walls.geojson").write_text(
-        '{"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {}, "geometry": '
-        '{"type": "Polygon", "coordinates": [[[1, 3], [6, 3], [6, 4], [1, 4], [1, 3]]]}}]}')
+    # The obstacles example reads the checkout's docs/examples/walls.geojson, as the README says.
+    shutil.copytree(README.parent / "docs" / "examples", tmp_path / "docs" / "examples")
     commands = _commands("bash")
     assert len(commands) >= 10, commands
     cluster = None
