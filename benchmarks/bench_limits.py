@@ -33,11 +33,16 @@ One run prints four tables:
    past the box's corner is gentler than the limit (straight to it, along the
    box's top at the limit, straight down).
 
+Another, run only when named (``boxes``): 10^3, 10^4 and 10^5 small boxes (side 1/10,000 of the
+workspace, uniformly placed, none within three sides of the ends) on one-peak, the default complete
+graph (500 samples, seed 0): the time to read them, to plan, and the length. Run it against the old
+tree too (``PYTHONPATH=old/src``) for the before column; ``BENCH_BOXES=1000,10000`` chooses the counts.
+
 A fifth, run only when named (``sweep``, about five minutes): the geodesic round 100
 polygons on bench_dem's terrain at 250^2 to 800^2 cells, 12 layouts each, how often it
 settles, against the lattice on the cells.
 
-Run: ``python benchmarks/bench_limits.py [slopes,discs,raster,combined,sweep]`` (the
+Run: ``python benchmarks/bench_limits.py [slopes,discs,raster,combined,sweep,boxes]`` (the
 first four by default, about seven minutes; needs the ``bench`` extra for scikit-image).
 """
 
@@ -390,14 +395,44 @@ def sweep_table() -> None:
               f"{np.median(seconds):.1f} / {max(seconds):.1f} s |")
 
 
+BOX_COUNTS = (1_000, 10_000, 100_000)
+BOX_SIDE = 1e-4  # of the workspace's width
+
+
+def boxes_table() -> None:
+    """Many small boxes on the default complete graph: reading them, planning round them (one-peak)."""
+    import os
+
+    import shapely
+
+    counts = tuple(int(v) for v in os.environ.get("BENCH_BOXES", ",".join(map(str, BOX_COUNTS))).split(","))
+    s = rmdijkstra.scenario("one-peak")
+    xmin, xmax, ymin, ymax = s.bounds
+    side = BOX_SIDE * (xmax - xmin)
+    print(f"\n## Many boxes (side {side:g}) on one-peak, the default complete graph (500 samples, seed {SEED})\n")
+    print("| boxes | parts of the union | read (as_obstacles) | plan | length | edges weighed |")
+    print("|---:|---:|---:|---:|---:|---:|")
+    for count in counts:
+        rng = np.random.default_rng(SEED)
+        centres = rng.uniform((xmin, ymin), (xmax, ymax), (count, 2))
+        boxes = shapely.box(*(centres - side / 2).T, *(centres + side / 2).T)
+        ends = shapely.points(np.array([s.start, s.goal]))
+        boxes = list(boxes[~shapely.dwithin(boxes[:, None], ends[None, :], 3 * side).any(axis=1)])
+        obstacles, read = timed(lambda: rmdijkstra.limits.as_obstacles(boxes, s.bounds))
+        result, took = timed(lambda: rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, rng=SEED,
+                                                     obstacles=boxes))
+        print(f"| {len(boxes):,} | {obstacles.count:,} | {read:.2f} s | {took:.2f} s | {result.length:.6f} | "
+              f"{result.diagnostics.get('edges', '')} |")
+
+
 TABLES = {"slopes": lambda: slope_table(), "discs": lambda: disc_table(), "raster": lambda: raster_table(),
-          "combined": lambda: combined_table(), "sweep": lambda: sweep_table()}
-# Run only when named (about five minutes): the other four are the issue's.
-BY_NAME_ONLY = ("sweep",)
+          "combined": lambda: combined_table(), "sweep": lambda: sweep_table(), "boxes": lambda: boxes_table()}
+# Run only when named (sweep: about five minutes): the other four are the issue's.
+BY_NAME_ONLY = ("sweep", "boxes")
 
 
 def main() -> None:
-    """The four tables, or those named on the command line (``slopes,discs,raster,combined,sweep``)."""
+    """The four tables, or those named on the command line (``slopes,discs,raster,combined,sweep,boxes``)."""
     chosen = sys.argv[1].split(",") if len(sys.argv) > 1 else [name for name in TABLES if name not in BY_NAME_ONLY]
     unknown = [name for name in chosen if name not in TABLES]
     if unknown:

@@ -158,7 +158,8 @@ def _from_geojson(interface, shape, crs, name: str, member=None) -> list:
             return []
         return _from_geojson(interface["geometry"], shape, crs, name, member)
     try:
-        geometry = shape(interface)
+        with np.errstate(invalid="ignore"):  # (a NaN vertex: refused by name once read, without numpy's warning)
+            geometry = shape(interface)
     except Exception as error:  # noqa: BLE001 - shapely's many parse errors, said as one
         raise InvalidValueError(f"{shown('obstacles')}: {prefix}not a GeoJSON geometry ({type(error).__name__}: "
                                 f"{error})") from None
