@@ -111,6 +111,15 @@ def test_an_object_array_of_geometries_is_polygons_not_a_mask():
     assert result.length == pytest.approx(round_the_wall(), rel=1e-12)
 
 
+@pytest.mark.parametrize("raster", [False, True])
+def test_an_array_of_vertices_is_refused_with_the_polygon_to_make_of_it(raster):
+    vertices = np.array([[4, 2], [6, 2], [6, 8], [4, 8]], float)
+    surface = rmdijkstra.RasterSurface(np.zeros((11, 11)), x=np.arange(11.0), y=np.arange(11.0)) if raster else plane()
+    with pytest.raises(rmdijkstra.InvalidTypeError, match=r"an array of shape \(4, 2\) of float64 looks like a "
+                                                         r"polygon's vertices: give shapely.Polygon\(vertices\)"):
+        rmdijkstra.plan(surface, (1, 5), (9, 5), bounds=BOUNDS, graph="lattice", obstacles=vertices)
+
+
 # -- item 6: [x, y, z] positions -----------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("method, options", [
@@ -166,8 +175,8 @@ def test_a_crs_member_is_honoured_by_transforming_into_the_rasters_crs(crs):
     """The wall given in another CRS, marked so: the same path as the wall given in the raster's own."""
     dem = utm_dem()
     mine = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=UTM_WALL)
-    if crs == "EPSG:4326":  # its axes are latitude, longitude; GeoJSON's positions are longitude, latitude
-        given = feature_collection(in_crs(UTM_WALL, "OGC:CRS84"), crs="OGC:CRS84")
+    if crs == "EPSG:4326":  # its axes are latitude, longitude; GeoJSON's positions are longitude, latitude all the same
+        given = feature_collection(in_crs(UTM_WALL, "OGC:CRS84"), crs="EPSG:4326")
     else:
         given = feature_collection(in_crs(UTM_WALL, crs.replace("urn:ogc:def:crs:EPSG::", "EPSG:")), crs=crs)
     theirs = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=given)

@@ -401,6 +401,10 @@ def _passage_reach(bounds) -> float:
 
 def _mask(value: np.ndarray, surface) -> Obstacles:
     """A boolean mask of a raster's cells as obstacles."""
+    if value.dtype != bool and value.ndim == 2 and value.shape[1] == 2:  # (n, 2) numbers: a polygon's vertices
+        raise InvalidTypeError(f"{shown('obstacles')} as an array is a boolean mask of a raster's cells; an array of "
+                               f"shape {value.shape} of {value.dtype} looks like a polygon's vertices: give "
+                               "shapely.Polygon(vertices) (or a GeoJSON Polygon)")
     if not callable(getattr(surface, "with_obstacle_cells", None)):
         raise InvalidTypeError(f"{shown('obstacles')} as an array is a mask of a raster's cells: plan on a RasterSurface, "
                                "or give polygons or a rule inside(x, y)")
