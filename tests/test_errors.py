@@ -94,8 +94,10 @@ def test_warnings_are_rmdijkstra_warnings_pointing_at_the_callers_line():
 
 
 def test_a_surface_too_steep_to_measure_is_a_surface_error_not_no_path(capsys):
-    with pytest.raises(rmdijkstra.SurfaceError, match="too steep to measure"), \
-            pytest.warns(RuntimeWarning, match="overflow"):  # numpy's, on the way; the error says what it means
+    import warnings
+
+    with pytest.raises(rmdijkstra.SurfaceError, match="too steep to measure"), warnings.catch_warnings():
+        warnings.simplefilter("error")  # no numpy overflow warning before it: the error says what it means
         rmdijkstra.plan("x**1000", (-0.5, 0.5), (1.5, 0.5), bounds=(-1, 2, -1, 2), samples=50, rng=0)
     from rmdijkstra.cli.main import main
 
