@@ -10,11 +10,11 @@ contains it (boundary excluded). Among many polygons, a long segment is not
 handed to the tree whole (its box would hold most of them): the tree is asked
 for the parts near each of its pieces, from both ends inwards, in rounds that
 stop as soon as the segment is found blocked, so that a complete graph's
-long edges among thousands of obstacles cost what their few near parts do. A rule is a user's function,
-tested where it can be, at points: a segment is checked at its ends and at
-points no further apart than :data:`RULE_STEP` of the workspace, so an
-obstacle thinner than that can be stepped over (say so in a rule's
-docstring; give a polygon where it matters).
+long edges among thousands of obstacles cost what their few near parts do.
+A rule is a user's function, tested where it can be, at points: a segment is
+checked at its ends and at points no further apart than :data:`RULE_STEP` of
+the workspace, so an obstacle thinner than that can be stepped over (say so
+in a rule's docstring; give a polygon where it matters).
 """
 
 from __future__ import annotations
@@ -73,6 +73,7 @@ class Obstacles:
                  unmasked=None, count: int | None = None, sources=None) -> None:
         self.kind, self.geometry, self._rule, self._workspace = kind, geometry, rule, workspace
         self.sources = sources
+        self._free_known: dict = {}  # the free space's regions, by bounds (walls_apart)
         self.masked, self._unmasked = masked, unmasked
         if kind == "mask":
             self.count = count
@@ -150,7 +151,7 @@ class Obstacles:
         enclosure = shapely.union_all(free[np.isin(label, held[which])])
         polygons, names = self.sources if self.sources is not None else (self._parts, np.array(
             [f"part {i}" for i in range(len(self._parts))], dtype=object))
-        around = np.unique(names[shapely.intersects(polygons, enclosure)])
+        around = list(dict.fromkeys(names[shapely.intersects(polygons, enclosure)]))  # in the order given
         listed = ", ".join(name for name in around[:_NAMED] if name != "the geometry") + (
             f" and {len(around) - _NAMED} more" if len(around) > _NAMED else "")
         them = f"obstacle{'s' if len(around) > 1 else ''} {listed}" if listed else "the obstacle"
@@ -169,7 +170,7 @@ class Obstacles:
         from scipy.sparse import coo_matrix
         from scipy.sparse.csgraph import connected_components
 
-        known = self.__dict__.setdefault("_free", {})
+        known = self._free_known
         if bounds not in known:
             region = shapely.box(bounds[0], bounds[2], bounds[1], bounds[3])
             free = shapely.get_parts(shapely.difference(region, self.geometry))
