@@ -184,6 +184,26 @@ def test_a_crs_member_is_honoured_by_transforming_into_the_rasters_crs(crs):
     assert theirs.length == pytest.approx(mine.length, rel=1e-9) and theirs.length > 1.2 * free.length
 
 
+class GeoFrameLike:
+    """What a GeoDataFrame offers: __geo_interface__ without a crs member (RFC 7946), and .crs beside it."""
+
+    def __init__(self, collection, crs):
+        import pyproj
+
+        self.__geo_interface__, self.crs = collection, pyproj.CRS(crs)
+
+
+def test_a_geodataframes_own_crs_is_honoured_as_a_member_would_be():
+    dem = utm_dem()
+    mine = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=UTM_WALL)
+    frame = GeoFrameLike(feature_collection(in_crs(UTM_WALL, "EPSG:3857")), "EPSG:3857")
+    theirs = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=frame)
+    assert theirs.length == pytest.approx(mine.length, rel=1e-9)
+    with pytest.raises(InvalidValueError, match=r"carry a CRS \('WGS 84 / Pseudo-Mercator'\) but the surface has no "
+                                                "CRS to transform them into"):
+        rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, obstacles=frame)
+
+
 def test_a_crs_member_on_a_feature_is_honoured_too():
     dem = utm_dem()
     feature = {"type": "Feature", "properties": {}, "geometry": in_crs(UTM_WALL, "EPSG:3857"),
@@ -209,7 +229,7 @@ def test_a_crs_member_pyproj_cannot_read_is_refused_by_name(member, match):
 def test_a_crs_member_on_a_surface_without_a_crs_is_refused_with_the_reason():
     collection = feature_collection(mapping(WALL), crs="EPSG:3857")
     with pytest.raises(InvalidValueError, match="carry a GeoJSON crs member .* but the surface has no CRS to "
-                                                "transform them into: remove the member"):
+                                                "transform them into: remove it if the coordinates are the planner.s x and y"):
         rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, obstacles=collection)
 
 

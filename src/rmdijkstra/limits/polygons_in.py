@@ -69,7 +69,9 @@ def read_polygons(value, crs=None):
         if interface is None:
             raise InvalidTypeError(f"{shown('obstacles')} must be shapely polygons, GeoJSON-like objects (__geo_interface__) or "
                                    f"a callable inside(x, y) -> bool array, got {_short(item)}")
-        read = _from_geojson(interface, shape, crs, name)
+        # A GeoDataFrame's __geo_interface__ leaves its CRS out (RFC 7946): its .crs says it.
+        owned = None if isinstance(item, dict) else getattr(item, "crs", None)
+        read = _from_geojson(interface, shape, crs, name, owned)
         if not read and _is_collection(interface):
             raise InvalidValueError(f"{shown('obstacles')}{' ' + name if name else ''}: the FeatureCollection has no "
                                     "features with a geometry; add polygons to it, or give no obstacles "
@@ -169,12 +171,13 @@ def _from_geojson(interface, shape, crs, name: str, member=None) -> list:
 
 
 def _in_raster_crs(geometry, member, crs):
-    """``geometry``, given in the CRS a GeoJSON ``crs`` member names, in the raster's ``crs`` (pyproj)."""
+    """``geometry``, given in the CRS a GeoJSON ``crs`` member names (or a CRS object), in the raster's ``crs``."""
     source = _member_crs(member)
     if crs is None:
-        raise InvalidValueError(f"{shown('obstacles')} carry a GeoJSON crs member ({_short(member)}) but the surface has no "
-                                "CRS to transform them into: remove the member if the coordinates are the planner's "
-                                "x and y, or plan on a raster with a CRS (read_dem, --dem)")
+        what = f"a GeoJSON crs member ({_short(member)})" if isinstance(member, dict) else f"a CRS ({source.name!r})"
+        raise InvalidValueError(f"{shown('obstacles')} carry {what} but the surface has no CRS to transform them into: "
+                                "remove it if the coordinates are the planner's x and y, or plan on a raster with a "
+                                "CRS (read_dem, --dem)")
     if source == crs:
         return geometry
     return _transformed(geometry, source, crs, f"from {source.name!r} into the raster's {crs.name!r}")
@@ -185,6 +188,8 @@ def _member_crs(member):
     from ..surfaces.frame import require_pyproj
 
     pyproj = require_pyproj("obstacles with a crs member")
+    if not isinstance(member, dict) and hasattr(member, "to_wkt"):  # a pyproj or rasterio CRS (a GeoDataFrame's .crs)
+        return pyproj.CRS.from_user_input(member if isinstance(member, pyproj.CRS) else member.to_wkt())
     name = member.get("properties", {}).get("name") if isinstance(member, dict) else None
     if not (isinstance(member, dict) and member.get("type") == "name" and isinstance(name, str)):
         raise InvalidValueError(f"{shown('obstacles')}: the GeoJSON crs member must be named, "
