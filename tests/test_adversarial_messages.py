@@ -80,6 +80,28 @@ def test_boxes_that_meet_only_at_corners_leave_a_way_through_and_say_nothing_of_
     assert obstacles.walls_apart((1, 1), (9, 7), BOUNDS) == ""
 
 
+def test_among_thousands_of_obstacles_a_goal_in_a_rings_hole_is_named_quickly_and_islands_are_not():
+    """Above the count whose free space is worth computing, a hole closed round the goal still tells."""
+    rng = np.random.default_rng(0)
+    centres = rng.uniform(0, 10, (3000, 2))
+    posts = [box(x - 0.01, y - 0.01, x + 0.01, y + 0.01) for x, y in centres if np.hypot(x - 8, y - 8) > 1.7
+             and np.hypot(x - 1, y - 1) > 0.1]
+    island = box(7.7, 7.7, 7.8, 7.8)  # inside the ring, not round the goal
+    obstacles = as_obstacles([*posts, RING, island], BOUNDS)
+    assert obstacles.count > 2000
+    assert obstacles.walls_apart((1, 1), (8.5, 8), BOUNDS) == (
+        f"the goal (8.5, 8.0) is enclosed by obstacle item {len(posts)}: no path reaches it, at any resolution or "
+        "samples; move it out, or open a gap in the obstacle")
+    assert obstacles.walls_apart((8.5, 8), (8, 8.5), BOUNDS) == ""  # both in the hole: not walled apart
+
+
+def test_an_island_inside_the_enclosure_is_not_named_as_walling_it_in():
+    with pytest.raises(NoPathError, match=r"enclosed by obstacle item 1: no path") as caught:
+        rmdijkstra.plan(slope(), (1, 1), (8.5, 8), bounds=BOUNDS, method="geodesic",
+                        obstacles=[box(2, 2, 3, 3), RING, box(7.7, 7.7, 7.8, 7.8)])
+    assert "item 2" not in str(caught.value)
+
+
 def test_a_goal_cut_off_only_by_too_few_samples_keeps_the_graphs_hint():
     with pytest.raises(NoPathError, match=r"the complete graph over 2 nodes is disconnected; raise samples"):
         rmdijkstra.plan(slope(), (1, 5), (9, 5), bounds=BOUNDS, samples=0, obstacles=box(4, 2, 6, 8))

@@ -42,6 +42,8 @@ _CIRCLE_PARTS = 16
 _CIRCLE_MARGIN = 1e-9
 # Obstacles named in a message, at most.
 _NAMED = 5
+# Up to this many parts, a walled-off end is found from the free space's regions (seconds among 50,000 parts).
+_WALLED_PARTS = 2000
 # Segments per call of shapely's predicates (their linestrings take about 200 bytes each).
 _CHUNK = 1 << 17
 # Among more parts than _CIRCLE_PARTS, a segment is asked of the tree in pieces whose box holds about this
@@ -134,34 +136,68 @@ class Obstacles:
     def walls_apart(self, start, goal, bounds) -> str:
         """Why ``start`` and ``goal`` (plane points) cannot be joined in ``bounds`` whatever the method and its
         resolution, where polygons wall one off (the free space, closed, falls apart between them): the one
-        enclosed and the obstacles round it, named as the user gave them; "" where they do not."""
+        enclosed and the obstacles round it, named as the user gave them; "" where they do not.
+
+        Up to :data:`_WALLED_PARTS` parts, the free space's regions tell (walls against the bounds' edge too);
+        among more, whose free space takes seconds to compute, only a hole of one part closed round an end does.
+        """
         import shapely
 
         if self.kind != "polygons" or bounds is None:
             return ""
-        region, free, label = self._free_regions(tuple(float(v) for v in bounds))
-        ends = shapely.points(np.array([start, goal], float))
-        held = [label[shapely.covers(free, end)] for end in ends]
-        if not all(len(h) for h in held) or np.intersect1d(*held).size:
+        ends = np.array([start, goal], float)
+        found = self._regions_apart(ends, bounds) if self.count <= _WALLED_PARTS else self._hole_apart(ends)
+        if found is None:
             return ""
-        # The end whose region keeps off the bounds' edge is the one enclosed (if both do, the goal).
-        edge = shapely.boundary(region)
-        apart = [not shapely.intersects(shapely.union_all(free[np.isin(label, h)]), edge) for h in held]
-        which = 0 if apart[0] and not apart[1] else 1
-        enclosure = shapely.union_all(free[np.isin(label, held[which])])
+        which, enclosure, enclosed = found
         polygons, names = self.sources if self.sources is not None else (self._parts, np.array(
             [f"part {i}" for i in range(len(self._parts))], dtype=object))
-        around = list(dict.fromkeys(names[shapely.intersects(polygons, enclosure)]))  # in the order given
+        # The obstacles on its outline (not the islands inside it), in the order given.
+        outline = shapely.union_all(shapely.get_exterior_ring(shapely.get_parts(enclosure)))
+        around = list(dict.fromkeys(names[shapely.intersects(polygons, outline)]))
         listed = ", ".join(name for name in around[:_NAMED] if name != "the geometry") + (
             f" and {len(around) - _NAMED} more" if len(around) > _NAMED else "")
         them = f"obstacle{'s' if len(around) > 1 else ''} {listed}" if listed else "the obstacle"
         end, other = ("start", "goal")[which], ("goal", "start")[which]
-        point = tuple(float(v) for v in (start, goal)[which])
-        if apart[which]:
+        point = tuple(float(v) for v in ends[which])
+        if enclosed:
             return (f"the {end} {point} is enclosed by {them}: no path reaches it, at any resolution or samples; "
                     "move it out, or open a gap in the obstacle")
         return (f"the {end} {point} is walled off from the {other} by {them} and the bounds' edge: no path reaches "
                 "it, at any resolution or samples; move it, widen the bounds, or open a gap")
+
+    def _regions_apart(self, ends: np.ndarray, bounds):
+        """(which end, its free region, whether the region keeps off the bounds' edge) where the ends (2, 2) lie
+        in different regions of the free space; else None."""
+        import shapely
+
+        region, free, label = self._free_regions(tuple(float(v) for v in bounds))
+        held = [label[shapely.covers(free, end)] for end in shapely.points(ends)]
+        if not all(len(h) for h in held) or np.intersect1d(*held).size:
+            return None
+        # The end whose region keeps off the bounds' edge is the one enclosed (if both do, the goal).
+        edge = shapely.boundary(region)
+        regions = [shapely.union_all(free[np.isin(label, h)]) for h in held]
+        enclosed = [not shapely.intersects(r, edge) for r in regions]
+        which = 0 if enclosed[0] and not enclosed[1] else 1
+        return which, regions[which], enclosed[which]
+
+    def _hole_apart(self, ends: np.ndarray):
+        """(which end, the hole round it, True) where one end (2, 2) lies in a hole of a part that the other
+        end is not in; else None."""
+        import shapely
+
+        points = shapely.points(ends)
+        holes = []
+        for point in points:  # (two ends, and the holes of the few parts whose box holds each)
+            rings = [ring for part in self._parts[self._tree.query(point)] for ring in part.interiors]
+            filled = shapely.polygons(rings) if rings else np.empty(0, object)
+            holes.append(filled[shapely.covers(filled, point)] if rings else filled)
+        for which in (1, 0):  # the goal first
+            for hole in holes[which]:
+                if not shapely.covers(hole, points[1 - which]):
+                    return which, hole, True
+        return None
 
     def _free_regions(self, bounds: tuple):
         """The bounds' box, the parts of the free space in it, and a label per part (parts that touch, where
