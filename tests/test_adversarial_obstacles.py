@@ -359,6 +359,34 @@ def test_among_discs_and_rings_the_pieces_block_exactly_what_shapely_does(seed):
     np.testing.assert_array_equal(obstacles.blocks(a, b), reference_blocks(parts, a, b))
 
 
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_long_segments_past_a_small_cluster_are_cut_only_where_it_is(seed):
+    """A cluster of 100 boxes in a unit square and segments up to 10^5 long across and past it: the pieces
+    cover only the stretch inside the cluster's box (not 10^5 / piece of them), with the same answers."""
+    rng = np.random.default_rng(seed)
+    boxes = random_boxes(rng, 100, 0.03, 1.0)
+    obstacles = as_obstacles(list(boxes), (-1e5, 1e5, -1e5, 1e5))
+    a = rng.uniform(-1e5, 1e5, (200, 2))
+    b = np.vstack([-a[:100] + rng.uniform(0, 1, (100, 2)), rng.uniform(0, 1, (100, 2))])  # through it, into it
+    corners = shapely.get_coordinates(shapely.get_exterior_ring(boxes[:10])).reshape(-1, 5, 2)
+    a = np.vstack([a, corners[:, 0] + (corners[:, 0] - corners[:, 2]) * 1e5])  # along a diagonal, into a corner
+    b = np.vstack([b, corners[:, 0]])
+    pieces = pieces_per_segment_inside(obstacles, a, b)
+    assert pieces.max() < 100
+    np.testing.assert_array_equal(obstacles.blocks(a, b), reference_blocks(shapely.get_parts(obstacles.geometry), a, b))
+
+
+def pieces_per_segment_inside(obstacles, a, b) -> np.ndarray:
+    """How many pieces the march cuts each segment into (its stretch in the obstacles' box)."""
+    from rmdijkstra.limits._along import pieces_per_segment
+
+    enter, leave = obstacles._inside_envelope(a, b)
+    d = b - a
+    return np.where(leave >= enter, pieces_per_segment(a + enter[:, None] * d, a + leave[:, None] * d,
+                                                       obstacles._piece), 0)
+
+
 def test_the_complete_graphs_edges_among_2000_boxes_are_blocked_as_before():
     """Every edge of a 150-node complete graph among 2,000 boxes: the same as the old whole-segment test."""
     rng = np.random.default_rng(7)

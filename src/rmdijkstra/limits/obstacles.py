@@ -271,15 +271,20 @@ class Obstacles:
     def _marched(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """(E,) bool: the segments that enter a part, found by asking the tree for the parts near their pieces.
 
-        Each segment is cut into pieces about ``self._piece`` long, taken from both ends inwards (its first,
-        its last, its second, ...), a few more each round; a segment found blocked is asked no more. The
+        Each segment's stretch inside the polygons' (widened) box is cut into pieces about ``self._piece``
+        long, taken from both ends inwards (its first, its last, its second, ...), a few more each round; a
+        segment found blocked is asked no more. The
         parts whose box meets a piece's (widened) box are screened by their circles, and shapely tests the
         whole segment against those left: the same exact test, on the same parts that can matter, as asking
         the tree of the segment whole.
         """
         import shapely
 
-        pieces = pieces_per_segment(a, b, self._piece)
+        enter, leave = self._inside_envelope(a, b)
+        d = b - a
+        # Only the stretch inside the box has parts near it: a long edge past a small cluster is cut there only.
+        pieces = np.where(leave >= enter, pieces_per_segment(a + enter[:, None] * d, a + leave[:, None] * d,
+                                                             self._piece), 0)
         blocked = np.zeros(len(a), bool)
         done, width = 0, 1  # pieces asked of each segment so far, and how many more this round
         while True:
@@ -292,8 +297,9 @@ class Obstacles:
             rank = done + np.arange(len(owner)) - np.repeat(np.cumsum(counts) - counts, counts)
             total = pieces[owner]
             index = np.where(rank % 2 == 0, rank // 2, total - 1 - rank // 2)  # from both ends inwards
-            step = (b[owner] - a[owner]) / total[:, None]
-            first, second = a[owner] + index[:, None] * step, a[owner] + (index + 1)[:, None] * step
+            origin, span = enter[owner], (leave[owner] - enter[owner]) / total
+            first = a[owner] + (origin + index * span)[:, None] * d[owner]
+            second = a[owner] + (origin + (index + 1) * span)[:, None] * d[owner]
             low, high = np.minimum(first, second) - self._widen, np.maximum(first, second) + self._widen
             piece, part = self._tree.query(shapely.box(low[:, 0], low[:, 1], high[:, 0], high[:, 1]))
             key = np.unique(owner[piece].astype(np.int64) * len(self._parts) + part)
@@ -309,6 +315,19 @@ class Obstacles:
                 enters = shapely.relate_pattern(lines[where], self._parts[part], "T********")
                 blocked[segment[enters]] = True
             done, width = done + width, 2 * width
+
+    def _inside_envelope(self, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(E,) float each: where (0 to 1 along it) each segment enters and leaves the polygons' box, widened by
+        rounding's reach (slab clipping; leave < enter where it misses the box)."""
+        low, high = self._envelope[:2] - self._widen, self._envelope[2:] + self._widen
+        d = b - a
+        with np.errstate(divide="ignore", invalid="ignore"):  # (a side parallel to an axis: inside or not at all)
+            one, two = (low - a) / d, (high - a) / d
+        flat = d == 0
+        inside = (a >= low) & (a <= high)
+        near = np.where(flat, np.where(inside, -np.inf, np.inf), np.minimum(one, two))
+        far = np.where(flat, np.where(inside, np.inf, -np.inf), np.maximum(one, two))
+        return np.maximum(near.max(axis=1), 0.0), np.minimum(far.min(axis=1), 1.0)
 
     def _pairs_screened(self, a: np.ndarray, b: np.ndarray, part: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(E,) bool each, for the segments ``a[e] -> b[e]`` against the parts ``part[e]``: those that pass
