@@ -67,15 +67,15 @@ def read_polygons(value, crs=None):
             continue
         interface = getattr(item, "__geo_interface__", item if isinstance(item, dict) else None)
         if interface is None:
-            raise InvalidTypeError(f"{shown('obstacles')} must be shapely polygons, GeoJSON-like objects (__geo_interface__) or "
-                                   f"a callable inside(x, y) -> bool array, got {_short(item)}")
+            raise InvalidTypeError(f"{shown('obstacles')} must be shapely polygons, GeoJSON-like objects "
+                                   f"(__geo_interface__) or a callable inside(x, y) -> bool array, got {_short(item)}")
         # A GeoDataFrame's __geo_interface__ leaves its CRS out (RFC 7946): its .crs says it.
         owned = None if isinstance(item, dict) else getattr(item, "crs", None)
         read = _from_geojson(interface, shape, crs, name, owned)
         if not read and _is_collection(interface):
+            none = "leave out --obstacles" if shown("obstacles").startswith("--") else "obstacles=None"
             raise InvalidValueError(f"{shown('obstacles')}{' ' + name if name else ''}: the FeatureCollection has no "
-                                    "features with a geometry; add polygons to it, or give no obstacles "
-                                    f"({'leave out --obstacles' if shown('obstacles').startswith('--') else 'obstacles=None'})")
+                                    f"features with a geometry; add polygons to it, or give no obstacles ({none})")
         for geometry, label in read:
             geometries.append(geometry)
             names.append(label)
@@ -96,11 +96,10 @@ def _check_finite(geometries: np.ndarray, names: list) -> None:
     coordinates, owner = shapely.get_coordinates(geometries, return_index=True)
     bad = np.flatnonzero(~np.isfinite(coordinates).all(axis=1))
     if len(bad):
-        first = bad[0]
-        x, y = coordinates[first]
-        raise InvalidValueError(f"{shown('obstacles')}: {names[owner[first]]} ({geometries[owner[first]].geom_type}) has a "
-                                f"coordinate that is not a finite number, ({x!r}, {y!r}); every vertex needs two finite "
-                                "numbers")
+        first = owner[bad[0]]
+        x, y = coordinates[bad[0]]
+        raise InvalidValueError(f"{shown('obstacles')}: {names[first]} ({geometries[first].geom_type}) has a coordinate "
+                                f"that is not a finite number, ({x!r}, {y!r}); every vertex needs two finite numbers")
 
 
 def _polygonal(geometries: np.ndarray, names: list) -> tuple[np.ndarray, np.ndarray]:
@@ -123,8 +122,8 @@ def _polygonal(geometries: np.ndarray, names: list) -> tuple[np.ndarray, np.ndar
     if len(empty):
         geometry = geometries[empty[0]]
         label = "" if names[empty[0]] in ("", "the geometry") else f"{names[empty[0]]} "
-        raise InvalidValueError(f"{shown('obstacles')}: {label}{geometry.geom_type} has no area: buffer a point or line to "
-                                "the robot's clearance first (for example Point(x, y).buffer(r))")
+        raise InvalidValueError(f"{shown('obstacles')}: {label}{geometry.geom_type} has no area: buffer a point or "
+                                "line to the robot's clearance first (for example Point(x, y).buffer(r))")
     return parts[keep], owner[keep]
 
 
@@ -145,7 +144,8 @@ def _from_geojson(interface, shape, crs, name: str, member=None) -> list:
     """The (geometry, label) pairs of a GeoJSON geometry, Feature or FeatureCollection mapping, in ``crs``
     where it (or a mapping above it, ``member``) carries a ``crs`` member."""
     if not isinstance(interface, dict) or "type" not in interface:
-        raise InvalidTypeError(f"{shown('obstacles')}: __geo_interface__ must be a GeoJSON mapping, got {_short(interface)}")
+        raise InvalidTypeError(f"{shown('obstacles')}: __geo_interface__ must be a GeoJSON mapping, got "
+                               f"{_short(interface)}")
     member = interface.get("crs", member)
     kind = interface["type"]
     prefix = f"{name} " if name else ""
@@ -192,8 +192,9 @@ def _member_crs(member):
         return pyproj.CRS.from_user_input(member if isinstance(member, pyproj.CRS) else member.to_wkt())
     name = member.get("properties", {}).get("name") if isinstance(member, dict) else None
     if not (isinstance(member, dict) and member.get("type") == "name" and isinstance(name, str)):
-        raise InvalidValueError(f"{shown('obstacles')}: the GeoJSON crs member must be named, "
-                                f"{{\"type\": \"name\", \"properties\": {{\"name\": \"EPSG:...\"}}}}, got {_short(member)}")
+        named = '{"type": "name", "properties": {"name": "EPSG:..."}}'
+        raise InvalidValueError(f"{shown('obstacles')}: the GeoJSON crs member must be named, {named}, got "
+                                f"{_short(member)}")
     try:
         return pyproj.CRS.from_user_input(name)
     except pyproj.exceptions.CRSError as error:
