@@ -483,7 +483,8 @@ def test_memory_is_booked_as_it_is_used_and_given_back():
     assert fresh.distances(s.start)(s.goal) == field(s.goal)
 
 
-def test_chord_weights_that_overflow_are_a_surface_error():
-    with pytest.raises(rmdijkstra.SurfaceError, match="too steep to measure: the chord"), \
-            pytest.warns(RuntimeWarning, match="overflow"):
+def test_chord_weights_that_overflow_are_a_surface_error(recwarn):
+    with pytest.raises(rmdijkstra.SurfaceError, match="too steep to measure: the chord"):
         plan("1e200*x", (0, 0), (1, 1), bounds=(0, 1, 0, 1), method="dijkstra", samples=30, rng=1)
+    # The SurfaceError says it all: numpy's overflow warning must not come before it (issue 25, item 7).
+    assert not [w for w in recwarn if "overflow" in str(w.message)]
