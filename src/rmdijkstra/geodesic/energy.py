@@ -13,8 +13,10 @@ nodes: the nodal energy falls while the curve's real energy soars (on
 ``10 sin(3x)`` twentyfold in three steps). Its gradient and Hessian need the
 surface's gradient and second derivatives at those points only (no third
 derivatives: Z depends on the positions, not the velocities). Ordered node
-by node (x, then y), the Hessian is banded with half-bandwidth 2p + 1, so a
-Newton step costs O(K p^3) however many elements K there are.
+by node (x, then y), the Hessian is banded with half-bandwidth 2p + 1, the
+sum of the elements' local blocks; it is solved by eliminating each element's
+interior nodes (:mod:`rmdijkstra.geodesic.elements`, which says why not as one
+band), so a Newton step costs O(K p^3) however many elements K there are.
 
 The bounds enter as box constraints on the node coordinates, handled by
 Bertsekas' projected Newton method: a coordinate at a bound that the
@@ -43,11 +45,10 @@ from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
-from scipy.linalg import cho_solve_banded, cholesky_banded
-
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 from ..metric import clenshaw_curtis
 from .curves import SpectralCurve, interpolation_matrix, spectral_matrices
+from .elements import ElementSystem
 
 __all__ = ["minimise_energy", "curve_energy"]
 
@@ -77,24 +78,6 @@ _HEIGHT_POINTS_PER_DEGREE = 1.5
 _HESSIAN_STEP = np.finfo(float).eps ** (1 / 3)
 
 
-@lru_cache(maxsize=32)
-def _band_layout(K: int, p: int):
-    """Where each element's local Hessian entries go in the upper banded storage of the global one.
-
-    Variables are ordered node by node, (x, y) each: variable ``2 n + c``.
-    Returns the half-bandwidth u, the local upper-triangle (row, col) pairs,
-    and for each element and pair the flat index into the (u + 1, 2 N) band.
-    """
-    n_local = 2 * (p + 1)
-    rows, cols = np.triu_indices(n_local)
-    u = 2 * p + 1
-    n = 2 * (K * p + 1)
-    offset = 2 * p * np.arange(K)[:, None]
-    global_rows, global_cols = offset + rows[None, :], offset + cols[None, :]
-    flat = (u + global_rows - global_cols) * n + global_cols
-    return u, rows, cols, flat.reshape(-1), n
-
-
 def element_energies(D: np.ndarray, weights: np.ndarray, Xe, Ye, fine_D: np.ndarray, fine_weights: np.ndarray,
                      Zf) -> np.ndarray:
     """(K,) each element's energy at unit width: ``W (D X)^2 + W (D Y)^2 + W' (D' Z)^2``.
@@ -120,15 +103,7 @@ def curve_energy(energies: np.ndarray, widths: np.ndarray | None) -> float:
     return float((energies / widths).sum())
 
 
-def _cholesky_step(band: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
-    try:
-        factor = cholesky_banded(band, lower=False, check_finite=False)
-    except np.linalg.LinAlgError:
-        return None
-    return cho_solve_banded((factor, False), rhs, check_finite=False)
-
-
-def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.ndarray,
+def _solve(newton: ElementSystem, gauss_newton: Callable[[], ElementSystem], rhs: np.ndarray,
            first_shift: int = 0) -> tuple[np.ndarray, bool, int]:
     """Newton's step where the Hessian is positive definite, else the Gauss-Newton step.
 
@@ -145,42 +120,37 @@ def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.n
 
     Parameters
     ----------
-    newton : (u + 1, n) float
-        The Hessian, upper banded.
+    newton : ElementSystem
+        The Hessian.
     gauss_newton : callable
-        Returns the Gauss-Newton matrix, upper banded (assembled only when Newton's step fails).
-    rhs : (n,) float
+        Returns the Gauss-Newton matrix, an ElementSystem (assembled only when Newton's step fails).
+    rhs : (n,) or (n, r) float
     first_shift : int
         The index in the shifts to start from (after the unshifted Hessian): a caller
         stepping along one curve starts near the shift that last worked.
 
     Returns
     -------
-    step : (n,) float
+    step : (n,) or (n, r) float
     newton : bool
         Whether it is Newton's step (the Hessian was definite, or shifted slightly).
     shift : int
         The index of the shift that made it definite: -1 unshifted, ``len(_HESSIAN_SHIFTS)`` none.
     """
-    step = _cholesky_step(newton, rhs)
+    step = newton.solve(rhs)
     if step is not None:
         return step, True, -1
-    u = newton.shape[0] - 1
-    scale = float(np.max(np.abs(newton[u]))) or 1.0
+    scale = newton.diagonal_scale()
     for index in range(first_shift, len(_HESSIAN_SHIFTS)):
-        shifted = newton.copy()
-        shifted[u] += _HESSIAN_SHIFTS[index] * scale
-        step = _cholesky_step(shifted, rhs)
+        step = newton.solve(rhs, _HESSIAN_SHIFTS[index] * scale)
         if step is not None:
             return step, True, index
     none = len(_HESSIAN_SHIFTS)
     matrix = gauss_newton()
-    scale = float(np.max(np.abs(matrix[u]))) or 1.0
+    scale = matrix.diagonal_scale()
     mu = 0.0
     for _ in range(_DAMPING_TRIES):
-        damped = matrix.copy()
-        damped[u] += mu
-        step = _cholesky_step(damped, rhs)
+        step = matrix.solve(rhs, mu)
         if step is not None:
             return step, False, none
         mu = _FIRST_DAMPING * scale if mu == 0.0 else _DAMPING_GROWTH * mu
@@ -247,7 +217,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     shares = widths / np.bincount(run, widths)[run]
     long_runs = np.flatnonzero(np.bincount(run) > 1)
     alone = np.bincount(run)[run] == 1  # (K,) elements that are a run by themselves
-    u, rows, cols, flat, n = _band_layout(K, p)
+    n = 2 * (K * p + 1)
     # Coordinates relative to the start: far from the origin (UTM metres) their differences keep every digit.
     origin = curve.nodes[0].copy()
     X, Y = curve.nodes[:, 0] - origin[0], curve.nodes[:, 1] - origin[1]
@@ -263,11 +233,6 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     # Breaks held on a crease's line (curve.pins) keep that coordinate, as the ends keep both: every element
     # then lies inside one smooth piece of the surface.
     ends[(2 * p * np.arange(K + 1)[:, None] + np.arange(2)[None, :])[curve.pinned]] = True
-    # Band entry (r, c) holds H[c - u + r, c]: its row, to zero the rows and columns of held coordinates.
-    band_rows = np.arange(n)[None, :] - u + np.arange(u + 1)[:, None]
-    valid = (band_rows >= 0) & (band_rows < n)
-    band_rows = np.clip(band_rows, 0, n - 1)
-    ends_touched = valid & (ends[band_rows] | ends[None, :])
     index = curve.element_index
 
     def plane_blocks(widths):
@@ -368,18 +333,9 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             position[0::2], position[1::2] = X, Y
             # Held: at a bound, with the descent direction -gradient pointing out of the box.
             held |= ((position <= lower) & (gradient > 0)) | ((position >= upper) & (gradient < 0))
-        touched = ends_touched if lower is None or held.sum() == ends.sum() else valid & (held[band_rows] | held[None, :])
-
-        def banded(blocks, touched=touched, held=held):
-            """The global matrix of the local ``blocks``, upper banded, held coordinates' rows and columns unit."""
-            band = np.bincount(flat, blocks[:, rows, cols].ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
-            band[touched] = 0.0
-            band[u, held] = 1.0
-            return band
-
         rhs = np.where(held, 0.0, -gradient)
         # The Gauss-Newton matrix is assembled only where it is used: Newton's step failed, or is small.
-        gauss_newton = lru_cache(maxsize=1)(lambda: banded(local_gn))
+        gauss_newton = lru_cache(maxsize=1)(lambda held=held: ElementSystem(local_gn, held))
         if free_widths:
             # The rank-one terms outside the band, + G G^T / 2E and - g_r g_r^T / (2 E w_r) for the longer
             # runs, by Woodbury's identity: one factorisation, a solve for each.
@@ -393,14 +349,14 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
                 terms.append(np.where(held, 0.0, vector) / np.sqrt(2.0 * energy * widths[members].sum()))
             V = np.column_stack(terms)
             signs = np.r_[1.0, -np.ones(len(long_runs))]
-            solved_all, newton_step, shift = _solve(banded(local), gauss_newton, np.column_stack([rhs, V]),
-                                                    first_shift)
+            solved_all, newton_step, shift = _solve(ElementSystem(local, held), gauss_newton,
+                                                    np.column_stack([rhs, V]), first_shift)
             y, Z = solved_all[:, 0], solved_all[:, 1:]
             if not newton_step:  # the Gauss-Newton matrix, definite: only its definite rank-one term
                 V, Z, signs = V[:, :1], Z[:, :1], signs[:1]
             delta = y - Z @ np.linalg.solve(np.diag(signs) + V.T @ Z, V.T @ y)
         else:
-            delta, newton_step, shift = _solve(banded(local), gauss_newton, rhs, first_shift)
+            delta, newton_step, shift = _solve(ElementSystem(local, held), gauss_newton, rhs, first_shift)
         # The next step starts one shift below this one's: the Hessian changes little from step to step, and
         # trying every shift where none works cost 8 failed factorisations a step (a third of the time).
         first_shift = min(max(shift - 1, 0), len(_HESSIAN_SHIFTS) - 1)
