@@ -49,6 +49,7 @@ from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, ev
 from ..metric import clenshaw_curtis
 from .curves import SpectralCurve, interpolation_matrix, spectral_matrices
 from .elements import ElementSystem
+from .products import thin_matmul
 
 __all__ = ["minimise_energy", "curve_energy"]
 
@@ -88,8 +89,8 @@ def element_energies(D: np.ndarray, weights: np.ndarray, Xe, Ye, fine_D: np.ndar
     the finer points, with their own differentiation matrix and weights. An
     element of width w has energy ``e / w``.
     """
-    dX, dY, dZ = Xe @ D.T, Ye @ D.T, Zf @ fine_D.T
-    return (dX * dX + dY * dY) @ weights + (dZ * dZ) @ fine_weights
+    dX, dY, dZ = thin_matmul(Xe, D.T), thin_matmul(Ye, D.T), thin_matmul(Zf, fine_D.T)
+    return thin_matmul(dX * dX + dY * dY, weights) + thin_matmul(dZ * dZ, fine_weights)
 
 
 def curve_energy(energies: np.ndarray, widths: np.ndarray | None) -> float:
@@ -271,7 +272,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         the surface is evaluated: in the bounds. The nodes are kept in them, but the polynomial between
         two nodes on a bound bulges past it (a curve along a raster's side left the raster by 8e-5 of it,
         where there are no heights); such an element is split until it stays in (refine's overshoot)."""
-        xf, yf = Xe @ P.T + origin[0], Ye @ P.T + origin[1]
+        xf, yf = thin_matmul(Xe, P.T) + origin[0], thin_matmul(Ye, P.T) + origin[1]
         if bounds is not None:
             xf, yf = np.clip(xf, bounds[0], bounds[1]), np.clip(yf, bounds[2], bounds[3])
         return xf, yf
@@ -297,11 +298,11 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         gx, gy = evaluate_gradient(surface, xf, yf)
         hxx, hxy, hyy = evaluate_hessian(surface, xf, yf, step=step_h)
         # A u / w = D^T (W * D u) / w: derivatives first, so that offsets in u cancel exactly.
-        AX, AY = ((W * (v @ D.T)) @ D / widths[:, None] for v in (Xe, Ye))
-        AZ = (fine_W * (Zf @ fine_D.T)) @ fine_D / widths[:, None]  # (K, q + 1)
+        AX, AY = (thin_matmul(W * thin_matmul(v, D.T), D) / widths[:, None] for v in (Xe, Ye))
+        AZ = thin_matmul(fine_W * thin_matmul(Zf, fine_D.T), fine_D) / widths[:, None]  # (K, q + 1)
         local_gradient = np.empty((K, 2 * (p + 1)))  # interleaved as the local Hessians
-        local_gradient[:, 0::2] = 2 * (AX + (gx * AZ) @ P)
-        local_gradient[:, 1::2] = 2 * (AY + (gy * AZ) @ P)
+        local_gradient[:, 0::2] = 2 * (AX + thin_matmul(gx * AZ, P))
+        local_gradient[:, 1::2] = 2 * (AY + thin_matmul(gy * AZ, P))
         gradient = np.empty(n)
         gradient[0::2] = np.bincount(index.ravel(), local_gradient[:, 0::2].ravel(), minlength=N)
         gradient[1::2] = np.bincount(index.ravel(), local_gradient[:, 1::2].ravel(), minlength=N)
