@@ -435,7 +435,7 @@ def test_the_energy_hessian_is_the_derivative_of_its_gradient(monkeypatch, expre
         pass
 
     def capture(newton, gauss_newton, rhs, first_shift=0):
-        captured["hessian"], captured["gradient"] = newton.dense(), -rhs
+        captured["band"], captured["gradient"] = newton.copy(), -rhs
         raise Captured
 
     monkeypatch.setattr(energy, "_solve", capture)
@@ -446,10 +446,15 @@ def test_the_energy_hessian_is_the_derivative_of_its_gradient(monkeypatch, expre
     def band_and_gradient(nodes):
         with pytest.raises(Captured):
             energy.minimise_energy(surface, SpectralCurve(curve.breaks, nodes, curve.degree), None, max_steps=1)
-        return captured["hessian"], captured["gradient"]
+        return captured["band"], captured["gradient"]
 
-    hessian, _ = band_and_gradient(curve.nodes)
-    n = len(hessian)
+    band, _ = band_and_gradient(curve.nodes)
+    u, n = band.shape[0] - 1, band.shape[1]
+    hessian = np.zeros((n, n))
+    for r in range(u + 1):  # lower banded storage: band[i - j, j] = H[i, j]
+        j = np.arange(n - r)
+        hessian[j + r, j] = band[r, j]
+    hessian = np.tril(hessian) + np.tril(hessian, -1).T
     step = 1e-6
     inner = np.arange(4, n - 4)  # the ends are held fixed (their rows are the identity)
     differences = np.empty((n, len(inner)))
@@ -547,32 +552,24 @@ def test_a_returned_screened_curve_is_measured_to_1e12_not_to_the_screens_looser
 
 
 def test_the_hessian_shift_starts_from_the_one_the_caller_names():
-    """Diagonal (1, 1, 1, -5e-8, 1, 1), one element of degree 2 (the -5e-8 on an interior unknown):
-    unshifted it is indefinite, shifted by 1e-7 definite; a caller starting at the 1e-5 shift gets that
-    one (the step divides by 1 + 1e-5 and 1e-5 - 5e-8)."""
+    """Diagonal (1, -5e-8): unshifted it is indefinite, shifted by 1e-7 definite; a caller starting at
+    the 1e-5 shift gets that one (the step divides by 1 + 1e-5 and 1e-5 - 5e-8)."""
     import importlib
 
     energy = importlib.import_module("rmdijkstra.geodesic.energy")
-    from rmdijkstra.geodesic.elements import ElementSystem
-
-    diagonal = np.array([1.0, 1.0, 1.0, -5e-8, 1.0, 1.0])
-    hessian = ElementSystem(np.diag(diagonal)[None], np.zeros(6, bool))
-    rhs = np.ones(6)
+    band = np.array([[1.0, -5e-8]])
+    rhs = np.array([1.0, 1.0])
 
     def no_gauss_newton():
         raise AssertionError("a shift makes it definite")
 
-    def expected(mu):
-        return 1 / (diagonal + mu)
-
-    step, newton, shift = energy._solve(hessian, no_gauss_newton, rhs)
+    step, newton, shift = energy._solve(band, no_gauss_newton, rhs)
     assert newton and energy._HESSIAN_SHIFTS[shift] == pytest.approx(1e-7)
-    np.testing.assert_allclose(step, expected(1e-7), rtol=1e-12)
-    step, newton, shift = energy._solve(hessian, no_gauss_newton, rhs, first_shift=5)
+    np.testing.assert_allclose(step, [1 / (1 + 1e-7), 1 / (1e-7 - 5e-8)], rtol=1e-12)
+    step, newton, shift = energy._solve(band, no_gauss_newton, rhs, first_shift=5)
     assert newton and energy._HESSIAN_SHIFTS[shift] == pytest.approx(1e-5)
-    np.testing.assert_allclose(step, expected(1e-5), rtol=1e-12)
-    definite = ElementSystem(np.diag(np.abs(diagonal) + 1.0)[None], np.zeros(6, bool))
-    assert energy._solve(definite, no_gauss_newton, rhs)[2] == -1  # definite: unshifted
+    np.testing.assert_allclose(step, [1 / (1 + 1e-5), 1 / (1e-5 - 5e-8)], rtol=1e-12)
+    assert energy._solve(np.array([[1.0, 2.0]]), no_gauss_newton, rhs)[2] == -1  # definite: unshifted
 
 
 def test_breaks_that_slide_as_far_as_the_last_time_count_as_unsettled(monkeypatch):

@@ -84,9 +84,12 @@ _WATCH = textwrap.dedent(
     rows = np.random.default_rng(0).standard_normal((100_000, 19))
     small = np.random.default_rng(1).standard_normal((19, 19))
 
-    def newton_step():
-        curve, _, _ = minimise_energy(as_surface("sin(x)*cos(y)"), long_curve, bounds, max_steps=1)
+    def newton_step(curve=long_curve):
+        curve, _, _ = minimise_energy(as_surface("sin(x)*cos(y)"), curve, bounds, max_steps=1)
         return float(np.abs(curve.nodes).sum())
+
+    high_x = np.linspace(0.0, 10.0, 101)
+    high_curve = first_curve(np.column_stack([high_x, 5 + np.sin(high_x)]), degree=28)  # the comparison degree of 18
 
     cases = {
         "3 sin(3x)": lambda: rmdijkstra.plan("3*sin(3*x)", (1, 1), (9, 9), bounds=bounds, method="geodesic"),
@@ -98,6 +101,7 @@ _WATCH = textwrap.dedent(
         "obstacle": lambda: rmdijkstra.plan("2*sin(x)*cos(y)", (1, 1), (9, 9), bounds=bounds, method="geodesic",
                                             obstacles=[shapely.box(4, 4, 6, 6)]),
         "Newton step, 1500 elements": newton_step,
+        "Newton step, degree 28": lambda: newton_step(high_curve),
         "thin_matmul, 100000 x 19 by 19 x 19": lambda: float(thin_matmul(rows, small).sum()),
     }
     out = {"threads": max(i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"),
@@ -125,7 +129,7 @@ _WATCH = textwrap.dedent(
 )
 
 CASES = ["3 sin(3x)", "three-peaks", "wave", "tanh cliff", "user class", "raster", "obstacle",
-         "Newton step, 1500 elements", "thin_matmul, 100000 x 19 by 19 x 19"]
+         "Newton step, 1500 elements", "Newton step, degree 28", "thin_matmul, 100000 x 19 by 19 x 19"]
 
 
 @pytest.fixture(scope="module")
@@ -165,97 +169,55 @@ def test_the_watched_lengths_are_the_known_ones(watched):
     assert watched["cases"]["3 sin(3x)"]["length"] == pytest.approx(47.4104736513598, rel=1e-12)
 
 
-# ---------------------------------------------------------------- the condensed solve itself
+# ---------------------------------------------------------------- the banded solve itself
 
 
-def _assembled(blocks: np.ndarray, held: np.ndarray) -> np.ndarray:
-    """The dense matrix of a chain of local blocks, by hand: overlapping end nodes summed, held rows the identity."""
-    K, m, _ = blocks.shape
-    p = m // 2 - 1
-    n = 2 * (K * p + 1)
-    matrix = np.zeros((n, n))
-    for k in range(K):  # a loop over elements, in the reference only
-        matrix[2 * p * k:2 * p * k + m, 2 * p * k:2 * p * k + m] += blocks[k]
-    matrix[held] = 0.0
-    matrix[:, held] = 0.0
-    matrix[held, held] = 1.0
-    return matrix
+def _lower_band(matrix: np.ndarray, u: int) -> np.ndarray:
+    """(u + 1, n) lower banded storage of a symmetric matrix: ``band[r, c] = matrix[c + r, c]``."""
+    n = len(matrix)
+    band = np.zeros((u + 1, n))
+    for r in range(u + 1):  # a loop over the band's rows, in the reference only
+        band[r, : n - r] = np.diagonal(matrix, -r)
+    return band
 
 
 @st.composite
-def chains(draw):
-    K = draw(st.integers(1, 6))
-    p = draw(st.integers(1, 7))
-    m, n = 2 * (p + 1), 2 * (K * p + 1)
-    seed = draw(st.integers(0, 2**32 - 1))
-    rng = np.random.default_rng(seed)
-    factors = rng.standard_normal((K, m, m))
-    blocks = factors @ np.swapaxes(factors, 1, 2) / m  # each positive semidefinite
-    blocks += draw(st.sampled_from([0.0, -0.3, -3.0])) * np.eye(m)  # or not
-    held = rng.random(n) < draw(st.sampled_from([0.0, 0.2, 0.6]))
-    return blocks, held, rng.standard_normal((n, draw(st.integers(1, 3))))
+def banded_matrices(draw):
+    n = draw(st.integers(2, 60))
+    u = draw(st.integers(0, min(n - 1, 40)))
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    factor = np.tril(rng.standard_normal((n, n))) * (np.abs(np.subtract.outer(np.arange(n), np.arange(n))) <= u)
+    matrix = factor @ factor.T  # L L^T of a lower L of bandwidth u: banded with half-bandwidth u, semidefinite
+    matrix += draw(st.sampled_from([0.0, 0.5, -0.5, -5.0])) * np.eye(n)
+    return matrix, u, rng.standard_normal((n, draw(st.integers(1, 3))))
 
 
-@given(chains(), st.sampled_from([0.0, 1e-3, 0.5]))
-def test_the_condensed_solve_is_the_dense_one(chain, shift):
-    """Static condensation solves the assembled matrix (plus the shift), or says it is not definite exactly
-    when its smallest eigenvalue is negative (clear of rounding)."""
-    from rmdijkstra.geodesic.elements import ElementSystem
+@given(banded_matrices())
+def test_the_banded_step_is_the_dense_solve(case):
+    """The Newton step's banded Cholesky (lower storage) solves the matrix, or returns None exactly when its
+    smallest eigenvalue is negative (clear of rounding)."""
+    from rmdijkstra.geodesic.energy import _cholesky_step
 
-    blocks, held, rhs = chain
-    system = ElementSystem(blocks, held)
-    matrix = _assembled(blocks, held) + shift * np.eye(len(held))
-    np.testing.assert_array_equal(system.dense(), _assembled(blocks, held))
-    assert system.diagonal_scale() == (float(np.abs(np.diag(_assembled(blocks, held))).max()) or 1.0)
+    matrix, u, rhs = case
     smallest = np.linalg.eigvalsh(matrix).min()
-    step = system.solve(rhs, shift)
     scale = np.abs(matrix).max()
+    step = _cholesky_step(_lower_band(matrix, u), rhs)
     if smallest > 1e-6 * scale:
-        assert step is not None
         reference = np.linalg.solve(matrix, rhs)
         bound = 1e-13 * np.linalg.cond(matrix) * np.abs(reference).max()
         np.testing.assert_allclose(step, reference, rtol=0, atol=bound)
-        single = system.solve(rhs[:, 0], shift)
-        assert single.shape == (len(held),)
-        np.testing.assert_allclose(single, step[:, 0], rtol=0, atol=bound)  # one column: LAPACK's order differs
     elif smallest < -1e-6 * scale:
         assert step is None
 
 
-def test_a_chain_of_degree_one_has_no_interior():
-    """Degree 1: every unknown is on a break; the Schur complement is the whole matrix."""
-    from rmdijkstra.geodesic.elements import ElementSystem
+def test_the_newton_step_reads_the_lower_band():
+    """A 3 x 3 tridiagonal matrix, hand-solved: [[2, 1, 0], [1, 2, 1], [0, 1, 2]] x = (1, 1, 1) gives
+    x = (1/2, 0, 1/2); its lower band is [[2, 2, 2], [1, 1, 0]] (the last entry unused)."""
+    from rmdijkstra.geodesic.energy import _cholesky_step
 
-    blocks = np.array([np.diag([2.0, 3.0, 4.0, 5.0]), np.diag([1.0, 1.0, 2.0, 8.0])])
-    system = ElementSystem(blocks, np.zeros(6, bool))
-    np.testing.assert_allclose(system.solve(np.ones(6)), 1 / np.array([2.0, 3.0, 5.0, 6.0, 2.0, 8.0]), rtol=1e-15)
-
-
-def test_an_indefinite_interior_is_found_whatever_the_ends():
-    """An interior unknown with a negative diagonal (-1) makes the matrix indefinite: no step, and a shift
-    past it (1.5, the scale 2 times 0.75) makes it definite again: the step is 1 / (d + shift)."""
-    from rmdijkstra.geodesic.elements import ElementSystem
-
-    diagonal = np.array([2.0, 2.0, -1.0, 2.0, 2.0, 2.0])
-    system = ElementSystem(np.diag(diagonal)[None], np.zeros(6, bool))
-    assert system.solve(np.ones(6)) is None
-    assert system.diagonal_scale() == 2.0
-    np.testing.assert_allclose(system.solve(np.ones(6), 1.5), 1 / (diagonal + 1.5), rtol=1e-15)
-
-
-def test_held_unknowns_step_by_their_right_hand_side():
-    """A held unknown's row and column are the identity's, in every element that shares it."""
-    from rmdijkstra.geodesic.elements import ElementSystem
-
-    rng = np.random.default_rng(3)
-    factors = rng.standard_normal((3, 6, 6))
-    blocks = factors @ np.swapaxes(factors, 1, 2) + np.eye(6)
-    held = np.zeros(14, bool)
-    held[[0, 1, 4, 7, 12, 13]] = True  # the ends, a break's x (4) and an interior y (7)
-    rhs = rng.standard_normal(14)
-    step = ElementSystem(blocks, held).solve(rhs)
-    np.testing.assert_array_equal(step[held], rhs[held])
-    np.testing.assert_allclose(step, np.linalg.solve(_assembled(blocks, held), rhs), rtol=1e-12, atol=1e-12)
+    band = np.array([[2.0, 2.0, 2.0], [1.0, 1.0, 0.0]])
+    np.testing.assert_allclose(_cholesky_step(band, np.ones(3)), [0.5, 0.0, 0.5], rtol=0, atol=1e-15)
+    assert _cholesky_step(np.array([[1.0, 1.0, 1.0], [2.0, 2.0, 0.0]]), np.ones(3)) is None  # eigenvalues < 0
 
 
 # ---------------------------------------------------------------- thin products

@@ -13,10 +13,9 @@ nodes: the nodal energy falls while the curve's real energy soars (on
 ``10 sin(3x)`` twentyfold in three steps). Its gradient and Hessian need the
 surface's gradient and second derivatives at those points only (no third
 derivatives: Z depends on the positions, not the velocities). Ordered node
-by node (x, then y), the Hessian is banded with half-bandwidth 2p + 1, the
-sum of the elements' local blocks; it is solved by eliminating each element's
-interior nodes (:mod:`rmdijkstra.geodesic.elements`, which says why not as one
-band), so a Newton step costs O(K p^3) however many elements K there are.
+by node (x, then y), the Hessian is banded with half-bandwidth 2p + 1, so a
+Newton step costs O(K p^3) however many elements K there are (stored lower
+banded: see :func:`_cholesky_step` for why not upper).
 
 The bounds enter as box constraints on the node coordinates, handled by
 Bertsekas' projected Newton method: a coordinate at a bound that the
@@ -45,10 +44,11 @@ from collections.abc import Callable
 from functools import lru_cache
 
 import numpy as np
+from scipy.linalg import cho_solve_banded, cholesky_banded
+
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 from ..metric import clenshaw_curtis
 from .curves import SpectralCurve, interpolation_matrix, spectral_matrices
-from .elements import ElementSystem
 from .products import thin_matmul
 
 __all__ = ["minimise_energy", "curve_energy"]
@@ -79,6 +79,25 @@ _HEIGHT_POINTS_PER_DEGREE = 1.5
 _HESSIAN_STEP = np.finfo(float).eps ** (1 / 3)
 
 
+@lru_cache(maxsize=32)
+def _band_layout(K: int, p: int):
+    """Where each element's local Hessian entries go in the lower banded storage of the global one.
+
+    Variables are ordered node by node, (x, y) each: variable ``2 n + c``.
+    Returns the half-bandwidth u, the local lower-triangle (row, col) pairs,
+    and for each element and pair the flat index into the (u + 1, 2 N) band
+    (entry ``(r, c)`` holds ``H[c + r, c]``, the diagonal in row 0).
+    """
+    n_local = 2 * (p + 1)
+    rows, cols = np.tril_indices(n_local)
+    u = 2 * p + 1
+    n = 2 * (K * p + 1)
+    offset = 2 * p * np.arange(K)[:, None]
+    global_rows, global_cols = offset + rows[None, :], offset + cols[None, :]
+    flat = (global_rows - global_cols) * n + global_cols
+    return u, rows, cols, flat.reshape(-1), n
+
+
 def element_energies(D: np.ndarray, weights: np.ndarray, Xe, Ye, fine_D: np.ndarray, fine_weights: np.ndarray,
                      Zf) -> np.ndarray:
     """(K,) each element's energy at unit width: ``W (D X)^2 + W (D Y)^2 + W' (D' Z)^2``.
@@ -104,7 +123,27 @@ def curve_energy(energies: np.ndarray, widths: np.ndarray | None) -> float:
     return float((energies / widths).sum())
 
 
-def _solve(newton: ElementSystem, gauss_newton: Callable[[], ElementSystem], rhs: np.ndarray,
+def _cholesky_step(band: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+    """The solve with the lower banded ``band`` (diagonal in row 0), or None where it is not positive definite.
+
+    Lower, not upper: LAPACK's band Cholesky (dpbtrf) updates each column's
+    trailing block by a rank-one product (dsyr) of a column of the band, which
+    the upper storage strides through and the lower one holds contiguously;
+    OpenBLAS hands the strided update to all its threads from a band of 17 on,
+    a hand-off per column that made the geodesic 5 to 40 times slower with
+    numpy's default threads and hundreds of times beside a busy process
+    (issue 25), and keeps the contiguous one on the calling thread (watched up
+    to half-bandwidth 57, degree 28, in tests/test_threads.py; from 73 on its
+    blocked updates thread again). The same factor, as fast on one thread.
+    """
+    try:
+        factor = cholesky_banded(band, lower=True, check_finite=False)
+    except np.linalg.LinAlgError:
+        return None
+    return cho_solve_banded((factor, True), rhs, check_finite=False)
+
+
+def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.ndarray,
            first_shift: int = 0) -> tuple[np.ndarray, bool, int]:
     """Newton's step where the Hessian is positive definite, else the Gauss-Newton step.
 
@@ -121,37 +160,41 @@ def _solve(newton: ElementSystem, gauss_newton: Callable[[], ElementSystem], rhs
 
     Parameters
     ----------
-    newton : ElementSystem
-        The Hessian.
+    newton : (u + 1, n) float
+        The Hessian, lower banded (the diagonal in row 0).
     gauss_newton : callable
-        Returns the Gauss-Newton matrix, an ElementSystem (assembled only when Newton's step fails).
-    rhs : (n,) or (n, r) float
+        Returns the Gauss-Newton matrix, lower banded (assembled only when Newton's step fails).
+    rhs : (n,) float
     first_shift : int
         The index in the shifts to start from (after the unshifted Hessian): a caller
         stepping along one curve starts near the shift that last worked.
 
     Returns
     -------
-    step : (n,) or (n, r) float
+    step : (n,) float
     newton : bool
         Whether it is Newton's step (the Hessian was definite, or shifted slightly).
     shift : int
         The index of the shift that made it definite: -1 unshifted, ``len(_HESSIAN_SHIFTS)`` none.
     """
-    step = newton.solve(rhs)
+    step = _cholesky_step(newton, rhs)
     if step is not None:
         return step, True, -1
-    scale = newton.diagonal_scale()
+    scale = float(np.max(np.abs(newton[0]))) or 1.0
     for index in range(first_shift, len(_HESSIAN_SHIFTS)):
-        step = newton.solve(rhs, _HESSIAN_SHIFTS[index] * scale)
+        shifted = newton.copy()
+        shifted[0] += _HESSIAN_SHIFTS[index] * scale
+        step = _cholesky_step(shifted, rhs)
         if step is not None:
             return step, True, index
     none = len(_HESSIAN_SHIFTS)
     matrix = gauss_newton()
-    scale = matrix.diagonal_scale()
+    scale = float(np.max(np.abs(matrix[0]))) or 1.0
     mu = 0.0
     for _ in range(_DAMPING_TRIES):
-        step = matrix.solve(rhs, mu)
+        damped = matrix.copy()
+        damped[0] += mu
+        step = _cholesky_step(damped, rhs)
         if step is not None:
             return step, False, none
         mu = _FIRST_DAMPING * scale if mu == 0.0 else _DAMPING_GROWTH * mu
@@ -218,7 +261,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     shares = widths / np.bincount(run, widths)[run]
     long_runs = np.flatnonzero(np.bincount(run) > 1)
     alone = np.bincount(run)[run] == 1  # (K,) elements that are a run by themselves
-    n = 2 * (K * p + 1)
+    u, rows, cols, flat, n = _band_layout(K, p)
     # Coordinates relative to the start: far from the origin (UTM metres) their differences keep every digit.
     origin = curve.nodes[0].copy()
     X, Y = curve.nodes[:, 0] - origin[0], curve.nodes[:, 1] - origin[1]
@@ -234,6 +277,11 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     # Breaks held on a crease's line (curve.pins) keep that coordinate, as the ends keep both: every element
     # then lies inside one smooth piece of the surface.
     ends[(2 * p * np.arange(K + 1)[:, None] + np.arange(2)[None, :])[curve.pinned]] = True
+    # Band entry (r, c) holds H[c + r, c]: its row, to zero the rows and columns of held coordinates.
+    band_rows = np.arange(n)[None, :] + np.arange(u + 1)[:, None]
+    valid = (band_rows >= 0) & (band_rows < n)
+    band_rows = np.clip(band_rows, 0, n - 1)
+    ends_touched = valid & (ends[band_rows] | ends[None, :])
     index = curve.element_index
 
     def plane_blocks(widths):
@@ -334,9 +382,18 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             position[0::2], position[1::2] = X, Y
             # Held: at a bound, with the descent direction -gradient pointing out of the box.
             held |= ((position <= lower) & (gradient > 0)) | ((position >= upper) & (gradient < 0))
+        touched = ends_touched if lower is None or held.sum() == ends.sum() else valid & (held[band_rows] | held[None, :])
+
+        def banded(blocks, touched=touched, held=held):
+            """The global matrix of the local ``blocks``, lower banded, held coordinates' rows and columns unit."""
+            band = np.bincount(flat, blocks[:, rows, cols].ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
+            band[touched] = 0.0
+            band[0, held] = 1.0
+            return band
+
         rhs = np.where(held, 0.0, -gradient)
         # The Gauss-Newton matrix is assembled only where it is used: Newton's step failed, or is small.
-        gauss_newton = lru_cache(maxsize=1)(lambda held=held: ElementSystem(local_gn, held))
+        gauss_newton = lru_cache(maxsize=1)(lambda: banded(local_gn))
         if free_widths:
             # The rank-one terms outside the band, + G G^T / 2E and - g_r g_r^T / (2 E w_r) for the longer
             # runs, by Woodbury's identity: one factorisation, a solve for each.
@@ -350,14 +407,14 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
                 terms.append(np.where(held, 0.0, vector) / np.sqrt(2.0 * energy * widths[members].sum()))
             V = np.column_stack(terms)
             signs = np.r_[1.0, -np.ones(len(long_runs))]
-            solved_all, newton_step, shift = _solve(ElementSystem(local, held), gauss_newton,
-                                                    np.column_stack([rhs, V]), first_shift)
+            solved_all, newton_step, shift = _solve(banded(local), gauss_newton, np.column_stack([rhs, V]),
+                                                    first_shift)
             y, Z = solved_all[:, 0], solved_all[:, 1:]
             if not newton_step:  # the Gauss-Newton matrix, definite: only its definite rank-one term
                 V, Z, signs = V[:, :1], Z[:, :1], signs[:1]
             delta = y - Z @ np.linalg.solve(np.diag(signs) + V.T @ Z, V.T @ y)
         else:
-            delta, newton_step, shift = _solve(ElementSystem(local, held), gauss_newton, rhs, first_shift)
+            delta, newton_step, shift = _solve(banded(local), gauss_newton, rhs, first_shift)
         # The next step starts one shift below this one's: the Hessian changes little from step to step, and
         # trying every shift where none works cost 8 failed factorisations a step (a third of the time).
         first_shift = min(max(shift - 1, 0), len(_HESSIAN_SHIFTS) - 1)
