@@ -23,7 +23,8 @@ prints one table. For each case, in this one process:
 * with ``--spy`` (py-spy installed, and allowed to trace its child): py-spy
   samples a child process running each case with the default threads,
   natively, and the share of its main thread's samples inside OpenBLAS's
-  thread dispatch (``exec_blas`` and its waits) is a second, direct measure;
+  thread dispatch (``exec_blas`` and its waits) is a second, direct measure
+  (an upper bound: a dispatch OpenBLAS runs inline, on one thread, counts too);
 * with ``--baseline-src DIR``: the one-thread median of a checkout's
   ``src`` (the release before, 8f0cdab, say), in a child process.
 

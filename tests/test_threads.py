@@ -100,6 +100,10 @@ _WATCH = textwrap.dedent(
         "raster": lambda: rmdijkstra.plan(dem, (100, 150), (1900, 1800), method="geodesic"),
         "obstacle": lambda: rmdijkstra.plan("2*sin(x)*cos(y)", (1, 1), (9, 9), bounds=bounds, method="geodesic",
                                             obstacles=[shapely.box(4, 4, 6, 6)]),
+        "slope limit (switchbacks)": lambda: rmdijkstra.plan("0.5773502691896257 * x", (0, 0), (10, 0),
+                                                             bounds=(0, 10, -5, 5), method="geodesic", max_slope=20),
+        "a planner's geodesic query": lambda: rmdijkstra.scenario("one-peak").planner(method="geodesic").query(
+            (0, 0), (10, 10)),
         "Newton step, 1500 elements": newton_step,
         "Newton step, degree 28": lambda: newton_step(high_curve),
         "thin_matmul, 100000 x 19 by 19 x 19": lambda: float(thin_matmul(rows, small).sum()),
@@ -129,6 +133,7 @@ _WATCH = textwrap.dedent(
 )
 
 CASES = ["3 sin(3x)", "three-peaks", "wave", "tanh cliff", "user class", "raster", "obstacle",
+         "slope limit (switchbacks)", "a planner's geodesic query",
          "Newton step, 1500 elements", "Newton step, degree 28", "thin_matmul, 100000 x 19 by 19 x 19"]
 
 
