@@ -49,7 +49,7 @@ from scipy.linalg import cho_solve_banded, cholesky_banded
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 from ..metric import clenshaw_curtis
 from .curves import SpectralCurve, interpolation_matrix, spectral_matrices
-from .products import thin_matmul
+from .products import matmul_for
 
 __all__ = ["minimise_energy", "curve_energy"]
 
@@ -108,8 +108,9 @@ def element_energies(D: np.ndarray, weights: np.ndarray, Xe, Ye, fine_D: np.ndar
     the finer points, with their own differentiation matrix and weights. An
     element of width w has energy ``e / w``.
     """
-    dX, dY, dZ = thin_matmul(Xe, D.T), thin_matmul(Ye, D.T), thin_matmul(Zf, fine_D.T)
-    return thin_matmul(dX * dX + dY * dY, weights) + thin_matmul(dZ * dZ, fine_weights)
+    product = matmul_for(*Zf.shape)  # the heights' points outnumber the nodes
+    dX, dY, dZ = product(Xe, D.T), product(Ye, D.T), product(Zf, fine_D.T)
+    return product(dX * dX + dY * dY, weights) + product(dZ * dZ, fine_weights)
 
 
 def curve_energy(energies: np.ndarray, widths: np.ndarray | None) -> float:
@@ -247,6 +248,8 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     _, fine_D, fine_A = spectral_matrices(q)
     fine_W = clenshaw_curtis(q)
     P = interpolation_matrix(p, q)
+    # Every (K, <= q + 1) @ (<= q + 1, <= q + 1) product, in calls BLAS keeps on one thread (products.py).
+    product = matmul_for(K, q + 1)
     widths = curve.widths
     # With breaks held on creases, the widths in t are unknowns too (see the module's docstring): each step
     # takes the best ones for its nodes, so the minimum is the shortest curve, not the least energy at
@@ -320,7 +323,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         the surface is evaluated: in the bounds. The nodes are kept in them, but the polynomial between
         two nodes on a bound bulges past it (a curve along a raster's side left the raster by 8e-5 of it,
         where there are no heights); such an element is split until it stays in (refine's overshoot)."""
-        xf, yf = thin_matmul(Xe, P.T) + origin[0], thin_matmul(Ye, P.T) + origin[1]
+        xf, yf = product(Xe, P.T) + origin[0], product(Ye, P.T) + origin[1]
         if bounds is not None:
             xf, yf = np.clip(xf, bounds[0], bounds[1]), np.clip(yf, bounds[2], bounds[3])
         return xf, yf
@@ -346,11 +349,11 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         gx, gy = evaluate_gradient(surface, xf, yf)
         hxx, hxy, hyy = evaluate_hessian(surface, xf, yf, step=step_h)
         # A u / w = D^T (W * D u) / w: derivatives first, so that offsets in u cancel exactly.
-        AX, AY = (thin_matmul(W * thin_matmul(v, D.T), D) / widths[:, None] for v in (Xe, Ye))
-        AZ = thin_matmul(fine_W * thin_matmul(Zf, fine_D.T), fine_D) / widths[:, None]  # (K, q + 1)
+        AX, AY = (product(W * product(v, D.T), D) / widths[:, None] for v in (Xe, Ye))
+        AZ = product(fine_W * product(Zf, fine_D.T), fine_D) / widths[:, None]  # (K, q + 1)
         local_gradient = np.empty((K, 2 * (p + 1)))  # interleaved as the local Hessians
-        local_gradient[:, 0::2] = 2 * (AX + thin_matmul(gx * AZ, P))
-        local_gradient[:, 1::2] = 2 * (AY + thin_matmul(gy * AZ, P))
+        local_gradient[:, 0::2] = 2 * (AX + product(gx * AZ, P))
+        local_gradient[:, 1::2] = 2 * (AY + product(gy * AZ, P))
         gradient = np.empty(n)
         gradient[0::2] = np.bincount(index.ravel(), local_gradient[:, 0::2].ravel(), minlength=N)
         gradient[1::2] = np.bincount(index.ravel(), local_gradient[:, 1::2].ravel(), minlength=N)

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["thin_matmul"]
+__all__ = ["thin_matmul", "matmul_for"]
 
 # Multiply-adds per matrix-matrix call (M N K) and entries per matrix-vector call (M K): a quarter of the
 # smallest sizes OpenBLAS was seen to thread, or less (see above).
@@ -52,3 +52,11 @@ def thin_matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     for start in range(0, m, rows):  # a few chunks: m / rows calls, not a loop over rows
         np.matmul(a[start:start + rows], b, out=out[start:start + rows])
     return out
+
+
+def matmul_for(rows: int, inner: int):
+    """The product for ``(rows, k) @ (k, n)`` with k, n at most ``inner``: ``np.matmul`` where one call stays
+    within the budgets (no chunking to pay for, the common case), else :func:`thin_matmul`."""
+    if rows * inner * inner <= _MATRIX_BUDGET and rows * inner <= _VECTOR_BUDGET:
+        return np.matmul
+    return thin_matmul
