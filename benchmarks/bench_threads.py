@@ -12,6 +12,8 @@ prints one table. For each case, in this one process:
   warm-up run; and their ratio;
 * the same with one busy process per core beside it (a spinning loop each,
   started by this script and ended at the end of the phase);
+* the same ratio in CPU time (this process's, all its threads'), which
+  load from other processes disturbs less than the wall time;
 * whether both give the same length, float for float;
 * how much OpenBLAS's worker threads did during the default-thread runs:
   their wake-ups (context switches) and the CPU time they used, over the
@@ -39,7 +41,7 @@ graph with 10^4 samples on one-peak). The target: every geodesic within
 
 Run from the repository root::
 
-    python benchmarks/bench_threads.py                   # the table, about 4 minutes on 2 cores
+    python benchmarks/bench_threads.py                   # the table, about 5 minutes on 2 cores
     python benchmarks/bench_threads.py --quick           # 3 repeats a case, the DEM once, no k-NN
     python benchmarks/bench_threads.py --spy --baseline-src /tmp/old/src
 """
@@ -156,7 +158,8 @@ CASES = {
     "k-NN graph one-peak, 10^4 samples": case_knn,
 }
 GRAPH_CASES = {"rm-dijkstra three-peaks, 700 samples", "k-NN graph one-peak, 10^4 samples"}
-SLOW_CASES = {"geodesic jacksboro DEM 344 x 403, corner to corner"}  # --quick runs these once a side
+SLOW_CASES = {"geodesic jacksboro DEM 344 x 403, corner to corner"}  # 3 runs a side (--quick: 1)
+SLOW_REPEATS = 3
 
 
 # ---------------------------------------------------------------- OpenBLAS's workers
@@ -201,32 +204,35 @@ def _worker_use(before, after) -> tuple[int, float]:
 
 
 def _timed(fn):
-    start = time.perf_counter()
+    """Wall and CPU seconds (this process's, every thread's) of one run, and its length."""
+    start, cpu = time.perf_counter(), time.process_time()
     result = fn()
-    return time.perf_counter() - start, result.length
+    return time.perf_counter() - start, time.process_time() - cpu, result.length
 
 
 def measure(fn, repeats: int) -> dict:
     """Default threads and one thread, alternating, ``repeats`` each after a warm-up; the workers' share."""
     fn()  # warm-up: imports, caches, a DEM read
-    defaults, ones, lengths = [], [], set()
+    runs = {"default": [], "one": []}
+    lengths = set()
     before = _settled()
     for repeat in range(repeats):
         for which in ("one", "default") if repeat % 2 else ("default", "one"):
             if which == "one":
                 with threadpool_limits(limits=1, user_api="blas"):
-                    seconds, length = _timed(fn)
-                ones.append(seconds)
+                    wall, cpu, length = _timed(fn)
             else:
-                seconds, length = _timed(fn)
-                defaults.append(seconds)
+                wall, cpu, length = _timed(fn)
+            runs[which].append((wall, cpu))
             lengths.add((which, length))
     after = _settled()
     wakeups, worker_seconds = _worker_use(before, after)
-    by = {which: {length for w, length in lengths if w == which} for which in ("default", "one")}
-    return {"default": statistics.median(defaults), "one": statistics.median(ones),
+    by = {which: {length for w, length in lengths if w == which} for which in runs}
+    median = {which: tuple(statistics.median(column) for column in zip(*runs[which])) for which in runs}
+    return {"default": median["default"][0], "one": median["one"][0],
+            "cpu ratio": median["default"][1] / median["one"][1],
             "equal": by["default"] == by["one"] and len(by["one"]) == 1,
-            "wakeups": wakeups, "share": worker_seconds / sum(defaults)}
+            "wakeups": wakeups, "share": worker_seconds / sum(wall for wall, _ in runs["default"])}
 
 
 def _spin():  # pragma: no cover - runs in the busy processes
@@ -333,7 +339,7 @@ def main() -> None:
         processes = busy_processes(os.cpu_count() or 1) if phase == "busy" else []
         try:
             for name in names:
-                count = 1 if (args.quick and name in SLOW_CASES) else repeats
+                count = min(1 if args.quick else SLOW_REPEATS, repeats) if name in SLOW_CASES else repeats
                 results[phase, name] = measure(CASES[name], count)
                 print(f"  {phase}: {name} done", file=sys.stderr, flush=True)
         finally:
@@ -344,7 +350,7 @@ def main() -> None:
     shares = spy(names) if args.spy else {}
     old = baseline(args.baseline_src, names, 1 if args.quick else 3) if args.baseline_src else {}
     header = ["case", "quiet default s", "quiet 1 thread s", "ratio", "busy default s", "busy 1 thread s", "ratio",
-              "same length", "worker wake-ups", "worker CPU / default time"]
+              "CPU-time ratio", "same length", "worker wake-ups", "worker CPU / default time"]
     if args.spy:
         header.append("py-spy: in threaded BLAS")
     if args.baseline_src:
@@ -358,7 +364,8 @@ def main() -> None:
         if name not in GRAPH_CASES:
             worst = max(worst, *ratios)
         row = [name, f"{quiet['default']:.3f}", f"{quiet['one']:.3f}", f"{ratios[0]:.2f}", f"{busy['default']:.3f}",
-               f"{busy['one']:.3f}", f"{ratios[1]:.2f}", "yes" if quiet["equal"] and busy["equal"] else "NO",
+               f"{busy['one']:.3f}", f"{ratios[1]:.2f}", f"{quiet['cpu ratio']:.2f} / {busy['cpu ratio']:.2f}",
+               "yes" if quiet["equal"] and busy["equal"] else "NO",
                f"{quiet['wakeups']} / {busy['wakeups']}", f"{quiet['share']:.1%} / {busy['share']:.1%}"]
         if args.spy:
             row.append(f"{shares[name]:.1%}" if name in shares else "n/a")
@@ -366,8 +373,11 @@ def main() -> None:
             row.append(f"{old[name]:.3f}" if name in old else "n/a")
         print("| " + " | ".join(row) + " |")
     verdict = "holds" if worst <= TARGET else "MISSED"
+    woken = sum(results[key]["wakeups"] for key in results)
     print(f"Target (every geodesic's default-thread time within {TARGET}x of one thread, quiet and busy): "
-          f"{verdict}, worst ratio {worst:.2f}. Wake-ups and CPU share: quiet / busy.")
+          f"{verdict}, worst ratio {worst:.2f}; OpenBLAS's workers woke {woken} times in all the default runs "
+          "(0: no BLAS call was threaded, and a ratio away from 1 is the machine's noise). "
+          "CPU-time ratios, wake-ups and CPU shares: quiet / busy.")
 
 
 if __name__ == "__main__":
