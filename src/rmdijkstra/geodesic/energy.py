@@ -14,7 +14,8 @@ nodes: the nodal energy falls while the curve's real energy soars (on
 surface's gradient and second derivatives at those points only (no third
 derivatives: Z depends on the positions, not the velocities). Ordered node
 by node (x, then y), the Hessian is banded with half-bandwidth 2p + 1, so a
-Newton step costs O(K p^3) however many elements K there are.
+Newton step costs O(K p^3) however many elements K there are (stored lower
+banded: see :func:`_cholesky_step` for why not upper).
 
 The bounds enter as box constraints on the node coordinates, handled by
 Bertsekas' projected Newton method: a coordinate at a bound that the
@@ -48,6 +49,7 @@ from scipy.linalg import cho_solve_banded, cholesky_banded
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 from ..metric import clenshaw_curtis
 from .curves import SpectralCurve, interpolation_matrix, spectral_matrices
+from .products import matmul_for
 
 __all__ = ["minimise_energy", "curve_energy"]
 
@@ -79,19 +81,20 @@ _HESSIAN_STEP = np.finfo(float).eps ** (1 / 3)
 
 @lru_cache(maxsize=32)
 def _band_layout(K: int, p: int):
-    """Where each element's local Hessian entries go in the upper banded storage of the global one.
+    """Where each element's local Hessian entries go in the lower banded storage of the global one.
 
     Variables are ordered node by node, (x, y) each: variable ``2 n + c``.
-    Returns the half-bandwidth u, the local upper-triangle (row, col) pairs,
-    and for each element and pair the flat index into the (u + 1, 2 N) band.
+    Returns the half-bandwidth u, the local lower-triangle (row, col) pairs,
+    and for each element and pair the flat index into the (u + 1, 2 N) band
+    (entry ``(r, c)`` holds ``H[c + r, c]``, the diagonal in row 0).
     """
     n_local = 2 * (p + 1)
-    rows, cols = np.triu_indices(n_local)
+    rows, cols = np.tril_indices(n_local)
     u = 2 * p + 1
     n = 2 * (K * p + 1)
     offset = 2 * p * np.arange(K)[:, None]
     global_rows, global_cols = offset + rows[None, :], offset + cols[None, :]
-    flat = (u + global_rows - global_cols) * n + global_cols
+    flat = (global_rows - global_cols) * n + global_cols
     return u, rows, cols, flat.reshape(-1), n
 
 
@@ -105,8 +108,9 @@ def element_energies(D: np.ndarray, weights: np.ndarray, Xe, Ye, fine_D: np.ndar
     the finer points, with their own differentiation matrix and weights. An
     element of width w has energy ``e / w``.
     """
-    dX, dY, dZ = Xe @ D.T, Ye @ D.T, Zf @ fine_D.T
-    return (dX * dX + dY * dY) @ weights + (dZ * dZ) @ fine_weights
+    product = matmul_for(*Zf.shape)  # the heights' points outnumber the nodes
+    dX, dY, dZ = product(Xe, D.T), product(Ye, D.T), product(Zf, fine_D.T)
+    return product(dX * dX + dY * dY, weights) + product(dZ * dZ, fine_weights)
 
 
 def curve_energy(energies: np.ndarray, widths: np.ndarray | None) -> float:
@@ -121,11 +125,23 @@ def curve_energy(energies: np.ndarray, widths: np.ndarray | None) -> float:
 
 
 def _cholesky_step(band: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+    """The solve with the lower banded ``band`` (diagonal in row 0), or None where it is not positive definite.
+
+    Lower, not upper: LAPACK's band Cholesky (dpbtrf) updates each column's
+    trailing block by a rank-one product (dsyr) of a column of the band, which
+    the upper storage strides through and the lower one holds contiguously;
+    OpenBLAS hands the strided update to all its threads from a band of 17 on,
+    a hand-off per column that made the geodesic 5 to 40 times slower with
+    numpy's default threads and hundreds of times beside a busy process
+    (issue 25), and keeps the contiguous one on the calling thread (watched up
+    to half-bandwidth 57, degree 28, in tests/test_threads.py; from 73 on its
+    blocked updates thread again). The same factor, as fast on one thread.
+    """
     try:
-        factor = cholesky_banded(band, lower=False, check_finite=False)
+        factor = cholesky_banded(band, lower=True, check_finite=False)
     except np.linalg.LinAlgError:
         return None
-    return cho_solve_banded((factor, False), rhs, check_finite=False)
+    return cho_solve_banded((factor, True), rhs, check_finite=False)
 
 
 def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.ndarray,
@@ -146,9 +162,9 @@ def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.n
     Parameters
     ----------
     newton : (u + 1, n) float
-        The Hessian, upper banded.
+        The Hessian, lower banded (the diagonal in row 0).
     gauss_newton : callable
-        Returns the Gauss-Newton matrix, upper banded (assembled only when Newton's step fails).
+        Returns the Gauss-Newton matrix, lower banded (assembled only when Newton's step fails).
     rhs : (n,) float
     first_shift : int
         The index in the shifts to start from (after the unshifted Hessian): a caller
@@ -165,21 +181,20 @@ def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.n
     step = _cholesky_step(newton, rhs)
     if step is not None:
         return step, True, -1
-    u = newton.shape[0] - 1
-    scale = float(np.max(np.abs(newton[u]))) or 1.0
+    scale = float(np.max(np.abs(newton[0]))) or 1.0
     for index in range(first_shift, len(_HESSIAN_SHIFTS)):
         shifted = newton.copy()
-        shifted[u] += _HESSIAN_SHIFTS[index] * scale
+        shifted[0] += _HESSIAN_SHIFTS[index] * scale
         step = _cholesky_step(shifted, rhs)
         if step is not None:
             return step, True, index
     none = len(_HESSIAN_SHIFTS)
     matrix = gauss_newton()
-    scale = float(np.max(np.abs(matrix[u]))) or 1.0
+    scale = float(np.max(np.abs(matrix[0]))) or 1.0
     mu = 0.0
     for _ in range(_DAMPING_TRIES):
         damped = matrix.copy()
-        damped[u] += mu
+        damped[0] += mu
         step = _cholesky_step(damped, rhs)
         if step is not None:
             return step, False, none
@@ -233,6 +248,8 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     _, fine_D, fine_A = spectral_matrices(q)
     fine_W = clenshaw_curtis(q)
     P = interpolation_matrix(p, q)
+    # Every (K, <= q + 1) @ (<= q + 1, <= q + 1) product, in calls BLAS keeps on one thread (products.py).
+    product = matmul_for(K, q + 1)
     widths = curve.widths
     # With breaks held on creases, the widths in t are unknowns too (see the module's docstring): each step
     # takes the best ones for its nodes, so the minimum is the shortest curve, not the least energy at
@@ -263,8 +280,8 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
     # Breaks held on a crease's line (curve.pins) keep that coordinate, as the ends keep both: every element
     # then lies inside one smooth piece of the surface.
     ends[(2 * p * np.arange(K + 1)[:, None] + np.arange(2)[None, :])[curve.pinned]] = True
-    # Band entry (r, c) holds H[c - u + r, c]: its row, to zero the rows and columns of held coordinates.
-    band_rows = np.arange(n)[None, :] - u + np.arange(u + 1)[:, None]
+    # Band entry (r, c) holds H[c + r, c]: its row, to zero the rows and columns of held coordinates.
+    band_rows = np.arange(n)[None, :] + np.arange(u + 1)[:, None]
     valid = (band_rows >= 0) & (band_rows < n)
     band_rows = np.clip(band_rows, 0, n - 1)
     ends_touched = valid & (ends[band_rows] | ends[None, :])
@@ -306,7 +323,7 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         the surface is evaluated: in the bounds. The nodes are kept in them, but the polynomial between
         two nodes on a bound bulges past it (a curve along a raster's side left the raster by 8e-5 of it,
         where there are no heights); such an element is split until it stays in (refine's overshoot)."""
-        xf, yf = Xe @ P.T + origin[0], Ye @ P.T + origin[1]
+        xf, yf = product(Xe, P.T) + origin[0], product(Ye, P.T) + origin[1]
         if bounds is not None:
             xf, yf = np.clip(xf, bounds[0], bounds[1]), np.clip(yf, bounds[2], bounds[3])
         return xf, yf
@@ -332,11 +349,11 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         gx, gy = evaluate_gradient(surface, xf, yf)
         hxx, hxy, hyy = evaluate_hessian(surface, xf, yf, step=step_h)
         # A u / w = D^T (W * D u) / w: derivatives first, so that offsets in u cancel exactly.
-        AX, AY = ((W * (v @ D.T)) @ D / widths[:, None] for v in (Xe, Ye))
-        AZ = (fine_W * (Zf @ fine_D.T)) @ fine_D / widths[:, None]  # (K, q + 1)
+        AX, AY = (product(W * product(v, D.T), D) / widths[:, None] for v in (Xe, Ye))
+        AZ = product(fine_W * product(Zf, fine_D.T), fine_D) / widths[:, None]  # (K, q + 1)
         local_gradient = np.empty((K, 2 * (p + 1)))  # interleaved as the local Hessians
-        local_gradient[:, 0::2] = 2 * (AX + (gx * AZ) @ P)
-        local_gradient[:, 1::2] = 2 * (AY + (gy * AZ) @ P)
+        local_gradient[:, 0::2] = 2 * (AX + product(gx * AZ, P))
+        local_gradient[:, 1::2] = 2 * (AY + product(gy * AZ, P))
         gradient = np.empty(n)
         gradient[0::2] = np.bincount(index.ravel(), local_gradient[:, 0::2].ravel(), minlength=N)
         gradient[1::2] = np.bincount(index.ravel(), local_gradient[:, 1::2].ravel(), minlength=N)
@@ -371,10 +388,10 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         touched = ends_touched if lower is None or held.sum() == ends.sum() else valid & (held[band_rows] | held[None, :])
 
         def banded(blocks, touched=touched, held=held):
-            """The global matrix of the local ``blocks``, upper banded, held coordinates' rows and columns unit."""
+            """The global matrix of the local ``blocks``, lower banded, held coordinates' rows and columns unit."""
             band = np.bincount(flat, blocks[:, rows, cols].ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
             band[touched] = 0.0
-            band[u, held] = 1.0
+            band[0, held] = 1.0
             return band
 
         rhs = np.where(held, 0.0, -gradient)
