@@ -489,15 +489,17 @@ def test_a_wall_of_infinite_heights_on_every_cell_does_not_say_lower_cell_step()
     with pytest.raises(NoPathError) as caught:
         rmdijkstra.plan(dem, (1.0, 1.0), (7.5, 7.0), graph="lattice")
     assert "cell_step" not in str(caught.value)
-    assert "no-data" in caught.value.hint and "every cell" in caught.value.hint
+    assert "no-data" in caught.value.hint and "walls the goal off" in caught.value.hint
 
 
-def test_a_wall_with_cell_step_two_still_says_lower_it():
+def test_a_wall_from_edge_to_edge_with_cell_step_two_says_it_walls_the_goal_off():
     z = np.add.outer(np.arange(12.0), np.arange(13.0))
     z[:, 6] = np.nan
     dem = RasterSurface(z, transform=(1, 0, 0, 0, -1, 12))
-    with pytest.raises(NoPathError, match="lower cell_step"):
+    # The wall runs from edge to edge: no cell step can help, and the message says what can.
+    with pytest.raises(NoPathError, match="walls the goal off") as caught:
         rmdijkstra.plan(dem, (1.0, 1.0), (11.5, 11.0), graph="lattice", cell_step=2)
+    assert "cell_step" not in str(caught.value)
 
 
 def test_cli_infinite_heights_warn_and_the_hint_fits(run, tmp_path):

@@ -967,7 +967,13 @@ def test_start_equal_to_goal_on_a_cell_lattice_is_described(run, wall_npz):
 def test_a_cell_lattice_cut_by_no_data_says_to_lower_the_cell_step():
     x = np.linspace(0.0, 10.0, 41)
     X, Y = np.meshgrid(x, x)
-    dem = RasterSurface(np.zeros_like(X), x=x, y=x, mask=np.abs(X - 5) < 1)  # a wall from edge to edge
+    wall = np.abs(X - 5) < 1
+    dem = RasterSurface(np.zeros_like(X), x=x, y=x, mask=wall)  # a wall from edge to edge: no step can help
+    with pytest.raises(rmdijkstra.NoPathError, match="no-data .* walls the goal off from the start"):
+        rmdijkstra.plan(dem, (2, 2), (8, 2), graph="lattice", cell_step=2)
+    # A gap in the wall a fine lattice passes and a coarse one misses: lowering the step is the remedy.
+    gap = RasterSurface(np.zeros_like(X), x=x, y=x, mask=wall & (np.abs(Y - 5.375) > 0.2))
     with pytest.raises(rmdijkstra.NoPathError, match="lattice on the raster's cells .* is disconnected; lower "
                                                      "cell_step"):
-        rmdijkstra.plan(dem, (2, 2), (8, 2), graph="lattice", cell_step=2)
+        rmdijkstra.plan(gap, (2, 2), (8, 2), graph="lattice", cell_step=4)
+    assert rmdijkstra.plan(gap, (2, 2), (8, 2), graph="lattice", cell_step=1).length > 6

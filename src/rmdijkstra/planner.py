@@ -170,10 +170,66 @@ def _check_geodesic_obstacles(obstacles, surface) -> None:
         raise InvalidValueError(f"{shown('obstacles')} given as a rule inside(x, y) have no boundary that "
                                 "method='geodesic' can go round; give them as polygons (shapely or GeoJSON) or "
                                 "as a raster mask, or plan with a graph method")
-    if getattr(surface, "without_no_data", None) is not None:
-        raise InvalidValueError(f"{shown('obstacles')} as polygons on a raster with no-data (or a mask) are not "
-                                "supported by method='geodesic'; give them as a mask of the raster's cells "
-                                "(mask | obstacle cells), or plan with a graph method")
+    if getattr(surface, "without_no_data", None) is None:
+        return
+    geodesic, lattice = _typed("method", "geodesic"), _typed("graph", "lattice")
+    frame = getattr(surface, "frame", None)
+    if frame is not None and frame.geographic and not surface.no_data_in_source:
+        # No cell of the raster is no-data: only its plane rectangle's corners, beyond its curved outline, are.
+        raise InvalidValueError(
+            f"{shown('obstacles')} as polygons with {geodesic} need bounds inside this geographic raster's outline: "
+            "the plane rectangle it is planned in reaches past its curved sides, which are impassable, and the "
+            f"geodesic goes round one kind of boundary at a time; give {shown('bounds')} inside the raster (for "
+            f"example {_inner_bounds_text(surface)}), or plan with {lattice}")
+    mask = "a mask of the raster's cells (RasterSurface.with_obstacle_cells)" if not shown("obstacles").startswith(
+        "--") else "no-data cells of the raster"
+    raise InvalidValueError(f"{shown('obstacles')} as polygons on a raster with no-data (or a mask) inside the bounds "
+                            f"cannot be gone round by {geodesic} (it goes round one kind of boundary at a time); "
+                            f"give them as {mask}, give {shown('bounds')} that keep clear of the no-data, or plan "
+                            f"with {lattice}")
+
+
+def _typed(name: str, value: str) -> str:
+    """Setting ``name`` to ``value`` as the user would type it here: ``--method geodesic`` or ``method='geodesic'``."""
+    flag = shown(name)
+    return f"{flag} {value}" if flag.startswith("--") else f"{name}={value!r}"
+
+
+# How far in from the outline, as a share of the raster's extent, the suggested bounds start (and grow by).
+_INNER_MARGIN = 0.05
+
+
+def _inner_bounds_text(surface) -> str:
+    """Bounds in the raster's longitudes and latitudes whose plane rectangle holds no blocked cell, as typed."""
+    lon0, lon1, lat0, lat1 = surface.footprint
+    for step in range(1, int(0.5 / _INNER_MARGIN)):
+        margin = step * _INNER_MARGIN
+        dlon, dlat = margin * (lon1 - lon0), margin * (lat1 - lat0)
+        inner = (lon0 + dlon, lon1 - dlon, lat0 + dlat, lat1 - dlat)
+        if not _blocked_within(surface, plane_bounds(surface, inner)):
+            break
+    text = ",".join(f"{v:.4f}".rstrip("0").rstrip(".") for v in inner)
+    return text if shown("bounds").startswith("--") else f"({text.replace(',', ', ')})"
+
+
+def _blocked_within(surface, bounds) -> bool:
+    """Whether any of a raster's blocked interpolation cells meets the plane rectangle ``bounds``."""
+    blocked = getattr(surface, "blocked_cells", None)
+    if blocked is None or bounds is None or not blocked.any():
+        return blocked is not None and bounds is None and bool(blocked.any())
+    x, y = surface.x, surface.y
+    columns = (x[1:] > bounds[0]) & (x[:-1] < bounds[1])
+    rows = (y[1:] > bounds[2]) & (y[:-1] < bounds[3])
+    return bool(blocked[np.ix_(rows, columns)].any())
+
+
+def _clear_of_no_data(surface, bounds):
+    """The raster itself with every cell passable where its no-data lies wholly outside ``bounds`` (no path
+    leaves the bounds, so it cannot matter, and no method need go round it); else ``surface`` unchanged."""
+    twin = getattr(surface, "without_no_data", None)
+    if twin is None or bounds is None or _blocked_within(surface, bounds):
+        return surface
+    return twin
 
 
 def check_outside(obstacles, point: np.ndarray, given, name: str) -> np.ndarray:
@@ -227,7 +283,13 @@ def plane_points(surface: Surface, bounds, points: np.ndarray, name: str, *, sin
         near = np.all((plane >= low - slack) & (plane <= high + slack), axis=1)
         plane = np.where(near[:, None], np.clip(plane, low, high), plane)
         if not near.all():
-            raise beyond(int(np.flatnonzero(~near)[0]), outside)
+            row = int(np.flatnonzero(~near)[0])
+            footprint = getattr(surface, "footprint", None)
+            lon0, lon1, lat0, lat1 = footprint if footprint is not None else (np.nan,) * 4
+            lon, lat = points[row]
+            if lon0 <= lon <= lon1 and lat0 <= lat <= lat1:  # on the raster: the bounds the user gave leave it out
+                raise beyond(row, f"(longitude, latitude) is on the raster but outside {shown('bounds')}")
+            raise beyond(row, outside)
     footprint = getattr(surface, "footprint", None)
     if footprint is not None:
         # The plane rectangle holds the raster's outline and more (its sides are curves in the plane).
@@ -238,6 +300,34 @@ def plane_points(surface: Surface, bounds, points: np.ndarray, name: str, *, sin
         if off.any():
             raise beyond(int(np.flatnonzero(off)[0]), outside)
     return plane
+
+
+def _no_data_apart(surface, start: np.ndarray, goal: np.ndarray) -> str:
+    """Where a raster's no-data walls the plane points ``start`` and ``goal`` (2,) apart, that; else "".
+
+    The passable interpolation cells are joined across sides and corners alike (8-connected): if even
+    then no chain of them joins the start's cell to the goal's, no path does, at any resolution.
+    """
+    blocked = getattr(surface, "blocked_cells", None)
+    if blocked is None or not blocked.any():
+        return ""
+    from scipy import ndimage
+
+    regions, _ = ndimage.label(~blocked, structure=np.ones((3, 3), bool))
+    x, y = surface.x, surface.y
+
+    def region(point):
+        column = int(np.clip(np.searchsorted(x, point[0]) - 1, 0, len(x) - 2))
+        row = int(np.clip(np.searchsorted(y, point[1]) - 1, 0, len(y) - 2))
+        return regions[row, column]
+
+    ends = region(start), region(goal)
+    if 0 in ends or ends[0] != ends[1]:
+        fill = shown("fill_nodata") if shown("fill_nodata").startswith("--") else "fill_nodata=True"
+        return ("the raster's no-data (NaN, infinite heights, its nodata value or the mask) walls the goal off "
+                "from the start: no path joins them, at any resolution or sample count; move the start or the goal "
+                f"to the same side of it, or, if it is a hole in the data, fill it ({fill})")
+    return ""
 
 
 # What a point on impassable terrain is said to be on.
@@ -448,6 +538,7 @@ class Planner(HoldsLock):
         if self.obstacles is not None and self.obstacles.kind == "mask":
             # The mask's cells are impassable terrain, as no-data is: every method keeps out of them exactly.
             self.surface = self.obstacles.masked
+        self.surface = _clear_of_no_data(self.surface, self.bounds)
         if options.info.search == "geodesic":
             _check_geodesic_obstacles(self.obstacles, self.surface)
         # The lattice that resolves the terrain's own scale of variation: the geodesic's first lattice (unless
@@ -959,7 +1050,8 @@ class Planner(HoldsLock):
 
     def _walls_apart(self, start, goal) -> str:
         """Where polygon obstacles enclose the start or the goal, that (no resolution joins them); else ""."""
-        return "" if self.obstacles is None else self.obstacles.walls_apart(start, goal, self.bounds)
+        walled = "" if self.obstacles is None else self.obstacles.walls_apart(start, goal, self.bounds)
+        return walled or _no_data_apart(self.surface, start, goal)
 
     def disconnection_hint(self) -> str:
         """What to raise when the roadmap leaves two points disconnected (for :class:`NoPathError`)."""
@@ -1095,7 +1187,7 @@ class Planner(HoldsLock):
             if self.slope_limit is not None:
                 return None
             raise NoPathError(start, goal, self._walls_apart(start, goal)
-                              or "the lattice graph is disconnected; raise resolution")
+                              or f"the lattice graph is disconnected; raise {shown('resolution')}")
         if found.curve is None:  # the refinement failed: the corridor's polyline, measured, is the result
             vertices = found.polyline
             curve = lift(self.surface, vertices, options.curve_points)

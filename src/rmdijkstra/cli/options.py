@@ -51,6 +51,7 @@ FLAGS = {
     "point": "--target", "points": "",  # the command line has no flag for a roadmap's own points
     "band": "--band", "interpolation": "--interpolation", "path": "--dem", "obstacles": "--obstacles",
     "max_slope": "--max-slope", "max_uphill": "--max-uphill", "max_downhill": "--max-downhill",
+    "fill_nodata": "--fill-nodata",
 }
 
 #: Options whose value may start with '-' (a negative number or expression).

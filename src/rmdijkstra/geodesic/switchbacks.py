@@ -44,6 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize
 
+from .._validation import shown
 from ..costs import SegmentCost, SurfaceLengthCost, _blocked
 from ..errors import NoPathError
 from .keep_out import passes_within, penalised, pushed_out, round_corners
@@ -503,7 +504,7 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
             raise NoPathError(start, goal, f"some steep stretch could not be zig-zagged within {limit} (its "
                                            f"switchbacks would take over {MAX_LEGS:,} legs, or none passed the slope "
                                            f"check), and the {points_per_side}-point lattice of edges within it "
-                                           "leaves them apart; raise resolution, or ease the limit")
+                                           f"leaves them apart; raise {shown('resolution')}, or ease the limit")
         vertices, legs = straight[0], 0
     length = polyline_length(surface, vertices)
     error = np.inf if held else level_error(lengths) / fine + max(length - fine, 0.0) / fine

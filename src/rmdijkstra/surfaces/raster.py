@@ -784,6 +784,9 @@ class RasterSurface:
             holes &= ~masked_out
             z, invalid = np.where(holes, _filled(z, invalid), z), invalid & ~holes
         grid = _Grid(xs, ys, _filled(z, invalid), invalid, self.interpolation)
+        #: Whether any of the raster's own cells is no-data (or masked): a geographic raster's plane grid also
+        #: blocks the corners of its rectangle beyond the raster's curved outline, which are not the data's.
+        self.no_data_in_source = bool(invalid.any())
         if self.crs is not None and self.crs.is_geographic:
             # Interpolated on its own lon/lat grid, so that its heights at its cell centres are its values,
             # and composed with the inverse of a local projection centred on it (planned in metres).
