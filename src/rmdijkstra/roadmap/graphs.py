@@ -18,6 +18,8 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
+from .helpers import HelperThreads, cores, query_in_threads
+
 __all__ = [
     "GRAPHS",
     "Progress",
@@ -124,18 +126,27 @@ def knn_pairs(nodes: np.ndarray, k: int, *, tree: cKDTree | None = None, return_
     # Each node's distance to its last neighbour, shrunk by the slack; -inf until the node is queried.
     reach = np.full(n, -np.inf)
     found = 0
-    for lo in range(0, n, KNN_QUERY_CHUNK):
-        ids = tree.indices[lo:lo + KNN_QUERY_CHUNK]
-        distance, near = tree.query(np.take(nodes, ids, axis=0), k=k + 1, workers=-1)
-        distance, near = np.asarray(distance).reshape(len(ids), k + 1), np.asarray(near).reshape(len(ids), k + 1)
-        last[ids], reach[ids] = near[:, -1], distance[:, -1] * (1.0 - _MUTUAL_SLACK)
-        chunk = _edge_keys(ids, near, _seen_from_other_end(ids, near, distance, rank, reach, last))
-        keys[found:found + len(chunk)] = chunk
-        found += len(chunk)
-        if progress is not None:
-            progress(KNN_STAGE, min(lo + KNN_QUERY_CHUNK, n), n)
+    workers = cores()
+    # Not scipy's workers=-1: its threads may outlive an interrupt of its join (and crash the exit).
+    with HelperThreads(workers, "rmdijkstra-knn") as threads:
+        for lo in range(0, n, KNN_QUERY_CHUNK):
+            ids = tree.indices[lo:lo + KNN_QUERY_CHUNK]
+            distance, near = query_in_threads(threads, tree, np.take(nodes, ids, axis=0), k + 1, workers)
+            found = _keep_chunk(ids, near, distance, rank, reach, last, keys, found)
+            if progress is not None:
+                progress(KNN_STAGE, min(lo + KNN_QUERY_CHUNK, n), n)
     pairs = _distinct_pairs(keys[:found])
     return (*pairs, last) if return_kth else pairs
+
+
+def _keep_chunk(ids: np.ndarray, near: np.ndarray, distance: np.ndarray, rank: np.ndarray, reach: np.ndarray,
+                last: np.ndarray, keys: np.ndarray, found: int) -> int:
+    """Record one chunk's query (``near``, ``distance`` (c, k + 1) of the nodes ``ids`` (c,)) in ``last``,
+    ``reach`` and ``keys`` (its edges' keys from ``found`` on); return the keys' new count."""
+    last[ids], reach[ids] = near[:, -1], distance[:, -1] * (1.0 - _MUTUAL_SLACK)
+    chunk = _edge_keys(ids, near, _seen_from_other_end(ids, near, distance, rank, reach, last))
+    keys[found:found + len(chunk)] = chunk
+    return found + len(chunk)
 
 
 def _seen_from_other_end(ids: np.ndarray, near: np.ndarray, distance: np.ndarray, rank: np.ndarray,

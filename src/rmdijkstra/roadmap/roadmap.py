@@ -8,7 +8,6 @@ rule, and the search runs on the roadmap plus those few edges.
 
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from itertools import chain
 
@@ -21,6 +20,7 @@ from ..errors import InvalidValueError
 from ..surfaces.check import singular_nodes
 from .graphs import (Progress, complete_pairs, compressed_graph, grid_reach, knn_pairs, lattice_pairs, radius_pairs,
                      stencil_reach, symmetric_graph, symmetric_layout)
+from .helpers import HelperThreads
 
 __all__ = ["Roadmap", "Connections", "build_roadmap", "weigh_pairs", "WEIGH_STAGE"]
 
@@ -351,6 +351,8 @@ def _weighed_graph(cost: SegmentCost, nodes: np.ndarray, i: np.ndarray, j: np.nd
     The CSR's layout needs no weight: a second thread lays it out (numpy and
     scipy only, which let the weighing run meanwhile) while this one weighs
     the edges (the cost's own code, a user's surface too, runs here only).
+    That thread is joined before this returns or raises, an interrupt's
+    exception too.
 
     Returns
     -------
@@ -358,10 +360,11 @@ def _weighed_graph(cost: SegmentCost, nodes: np.ndarray, i: np.ndarray, j: np.nd
     weights, reverse : (E,) float
         As :func:`weigh_pairs` returns them.
     """
-    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="rmdijkstra-layout") as pool:
-        laying = pool.submit(symmetric_layout, len(nodes), i, j)
+    # An interrupt of the weighing leaves the block only once the layout's thread has ended (HelperThreads).
+    with HelperThreads(1, "rmdijkstra-layout") as threads:
+        laying = threads.submit(symmetric_layout, len(nodes), i, j)
         weights, reverse = weigh_pairs(cost, nodes, i, j, finite=finite, progress=progress)
-        layout = laying.result()
+        layout, = threads.results([laying])
     backward = reverse if cost.directed else None
     if layout is None:  # pairs not sorted as the *_pairs functions return them
         return symmetric_graph(len(nodes), i, j, weights, backward), weights, reverse

@@ -1,0 +1,107 @@
+"""Helper threads that never outlive the call that started them, an interrupt's included.
+
+A Ctrl-C (or the command line's SIGTERM) raises in the main thread wherever it waits, a thread's join too.
+A helper thread still running in C code then writes into arrays its caller has dropped, and one still
+running when the interpreter finalises crashes it (scipy's ``cKDTree.query(workers=-1)`` joins its daemon
+threads that way, and a SIGTERM during a large k-NN build ended in SIGSEGV). So every helper thread the
+roadmap starts is started here: on the way out, normal or not, the work not yet begun is cancelled, the
+work under way is waited for (a further interrupt meanwhile is held, not lost) and the threads are joined,
+before the first interrupt goes on to the caller.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import Future, ThreadPoolExecutor, wait
+from typing import Callable
+
+import numpy as np
+
+__all__ = ["HelperThreads", "query_in_threads", "cores"]
+
+
+def cores() -> int:
+    """The cores this process may run on (what scipy's ``workers=-1`` would use)."""
+    if hasattr(os, "sched_getaffinity"):
+        return max(1, len(os.sched_getaffinity(0)))
+    return max(1, os.cpu_count() or 1)
+
+
+def _through_interrupts(step: Callable[[], object]) -> None:
+    """Run ``step`` (a wait) to its end: a KeyboardInterrupt meanwhile restarts it and is raised after."""
+    held = None
+    while True:
+        try:
+            step()
+            break
+        except KeyboardInterrupt as interrupt:  # the threads still run: stopping now would orphan them
+            held = held if held is not None else interrupt
+    if held is not None:
+        raise held
+
+
+class HelperThreads:
+    """A thread pool, as a context manager, whose threads are all joined before its block is left.
+
+    Parameters
+    ----------
+    workers : int
+        Threads at most.
+    name : str
+        Their name's prefix (``threading.enumerate()`` shows them by it).
+    """
+
+    def __init__(self, workers: int, name: str) -> None:
+        self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix=name)
+        self._futures: list[Future] = []
+
+    def submit(self, function: Callable, *args, **kwargs) -> Future:
+        """``function(*args, **kwargs)`` in a helper thread."""
+        future = self._pool.submit(function, *args, **kwargs)
+        self._futures.append(future)
+        return future
+
+    def results(self, futures: list[Future]) -> list:
+        """The futures' results, once every one has finished (so none is still running if one failed)."""
+        _through_interrupts(lambda: wait(futures))
+        return [future.result() for future in futures]
+
+    def __enter__(self) -> HelperThreads:
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        for future in self._futures:
+            future.cancel()  # only work not yet begun; what runs in C cannot be stopped, only waited for
+        _through_interrupts(lambda: wait(self._futures))
+        _through_interrupts(lambda: self._pool.shutdown(wait=True))
+
+
+def query_in_threads(threads: HelperThreads, tree, points: np.ndarray, k: int,
+                     pieces: int) -> tuple[np.ndarray, np.ndarray]:
+    """``tree.query(points, k)`` split into ``pieces`` one-thread queries run by ``threads``.
+
+    The same as ``tree.query(points, k, workers=pieces)`` (each point's query is independent), but the
+    threads are this module's, so none is left running when an interrupt arrives.
+
+    Parameters
+    ----------
+    threads : HelperThreads
+    tree : scipy.spatial.cKDTree
+    points : (m, 2) float
+    k : int
+    pieces : int
+
+    Returns
+    -------
+    distance : (m, k) float
+    near : (m, k) int
+    """
+    if pieces <= 1:  # no helper thread at all
+        distance, near = tree.query(points, k=k, workers=1)
+        return np.asarray(distance).reshape(-1, k), np.asarray(near).reshape(-1, k)
+    bounds = np.linspace(0, len(points), max(1, min(pieces, len(points))) + 1).astype(np.intp)
+    futures = [threads.submit(tree.query, points[lo:hi], k=k, workers=1) for lo, hi in zip(bounds[:-1], bounds[1:])]
+    found = threads.results(futures)
+    distance = np.concatenate([np.asarray(d).reshape(-1, k) for d, _ in found])
+    near = np.concatenate([np.asarray(n).reshape(-1, k) for _, n in found])
+    return distance, near
