@@ -801,3 +801,166 @@ def test_a_serial_batch_stopped_at_any_item_keeps_exactly_the_items_before_it(si
             assert isinstance(result, ValueError) and str(result) == "negative -1"
         else:
             assert result == item * item
+
+
+# ------------------------------------------- no helper thread outlives an interrupt (the SIGSEGV at exit)
+#
+# scipy's cKDTree.query(workers=-1) joins daemon threads of its own; an interrupt of that join left them
+# running in C code into the interpreter's finalisation (rc -11 after the one-line message). The roadmap's
+# helper threads (the k-NN query's, the CSR layout's) are now joined before an interrupt leaves the call.
+
+import rmdijkstra.roadmap.graphs as graphs_module  # noqa: E402
+import rmdijkstra.roadmap.roadmap as roadmap_module  # noqa: E402
+
+
+def _live_threads_besides(before: set) -> list[str]:
+    """Names of the live threads not in ``before`` (timers the test started are joined first by the caller)."""
+    return sorted(t.name for t in threading.enumerate() if t not in before and t.is_alive())
+
+
+def _sigint_after(seconds: float) -> threading.Timer:
+    timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    return timer
+
+
+def test_ctrl_c_during_the_knn_query_leaves_no_thread_running(monkeypatch):
+    from scipy.spatial import cKDTree
+
+    nodes = np.random.default_rng(3).uniform(0.0, 10.0, (300_000, 2))
+    tree = cKDTree(nodes)  # built first, so that the signal lands in the query, not in the build
+    monkeypatch.setattr(graphs_module, "KNN_QUERY_CHUNK", len(nodes))  # one long query of every node
+    before = set(threading.enumerate())
+    timer = _sigint_after(0.2)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            graphs_module.knn_pairs(nodes, 24, tree=tree)
+    finally:
+        timer.join()
+    assert _live_threads_besides(before) == []
+    # The interpreter is still usable, and the same query (now whole) finds every node's 24 neighbours.
+    monkeypatch.setattr(graphs_module, "KNN_QUERY_CHUNK", 1 << 12)
+    i, j = graphs_module.knn_pairs(nodes[:2000], 5)
+    expected = cKDTree(nodes[:2000]).query(nodes[:2000], k=6)[1][:, 1:]
+    degree = np.bincount(np.r_[i, j], minlength=2000)
+    assert np.all(degree >= 5) and len(i) <= 2000 * 5
+    for node in (0, 999, 1999):
+        assert set(expected[node]) <= set(j[i == node]) | set(i[j == node])
+
+
+def test_ctrl_c_in_planner_construction_during_the_knn_build_leaves_no_thread_and_a_usable_session(monkeypatch):
+    original = roadmap_module.knn_pairs
+    monkeypatch.setattr(graphs_module, "KNN_QUERY_CHUNK", 1 << 18)  # long queries, so the signal lands in one
+    timers = []
+
+    def signalled_knn(*args, **kwargs):  # the signal comes while the k-NN query runs
+        timers.append(_sigint_after(0.15))
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(roadmap_module, "knn_pairs", signalled_knn)
+    one_peak = rmdijkstra.scenario("one-peak")
+    before = set(threading.enumerate())
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            rmdijkstra.Planner(one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=300_000, rng=1,
+                               progress=False)
+    finally:
+        for timer in timers:
+            timer.join()
+    assert len(timers) == 1 and _live_threads_besides(before) == []
+    monkeypatch.setattr(roadmap_module, "knn_pairs", original)
+    planner = rmdijkstra.Planner(one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=2000, rng=0,
+                                 progress=False)
+    assert 15.14 < planner.query((0, 0), (10, 10)).length < 15.4  # the docstring's example, as if never stopped
+
+
+class _SlowLayout:
+    """symmetric_layout, begun at once but ended only after ``seconds``: still running when the weighing stops."""
+
+    def __init__(self, seconds: float):
+        self.seconds, self.ended = seconds, threading.Event()
+
+    def __call__(self, *args):
+        time.sleep(self.seconds)
+        try:
+            return graphs_module.symmetric_layout(*args)
+        finally:
+            self.ended.set()
+
+
+def _weighing_stops(monkeypatch, wire: Tripwire, timers: list, second_sigint: float | None):
+    """Arm ``wire`` to raise on its third height once the weighing begins (and, optionally, send a second
+    Ctrl-C ``second_sigint`` seconds later, while the layout is waited for)."""
+    original = roadmap_module.weigh_pairs
+
+    def arming(*args, **kwargs):
+        wire.at = wire.calls + 3
+        if second_sigint is not None:
+            timers.append(_sigint_after(second_sigint))
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(roadmap_module, "weigh_pairs", arming)
+
+
+@pytest.mark.parametrize("graph", ["knn", "radius", "lattice"])
+@pytest.mark.parametrize("second_sigint", [None, 0.2], ids=["one Ctrl-C", "a second Ctrl-C while waiting"])
+def test_ctrl_c_in_the_weighing_waits_for_the_layout_thread_and_leaves_none(monkeypatch, graph, second_sigint):
+    wire, timers, layout = Tripwire(), [], _SlowLayout(1.0)
+    monkeypatch.setattr(roadmap_module, "symmetric_layout", layout)
+    _weighing_stops(monkeypatch, wire, timers, second_sigint)
+    options = {"resolution": 40} if graph == "lattice" else {"samples": 3000, "rng": 2}
+    before = set(threading.enumerate())
+    try:
+        with pytest.raises(KeyboardInterrupt) as caught:
+            rmdijkstra.Planner(FunctionSurface(wire, scale=10.0), bounds=BOUNDS, graph=graph, progress=False,
+                               **options)
+    finally:
+        for timer in timers:
+            timer.join()
+    assert _live_threads_besides(before) == []
+    assert layout.ended.is_set()  # waited for, not abandoned
+    # The interrupt raised is the surface's own (inside the weighing), not the second Ctrl-C.
+    assert isinstance(caught.traceback[-1].locals.get("self"), Tripwire)
+
+
+def cli_knn(samples: int) -> list[str]:
+    return ["field", "--scenario", "one-peak", "--graph", "knn", "--samples", str(samples), "--seed", "1", "--source",
+            "1,1", "--no-progress"]
+
+
+# The reviewer's 200000 samples for the k-NN query; fewer for the weighing, which comes later in the run.
+STAGE_SAMPLES = {"knn_pairs": 200_000, "weigh_pairs": 60_000}
+
+_STAGE_SCRIPT = """
+import sys
+from pathlib import Path
+
+import rmdijkstra.roadmap.roadmap as roadmap
+from rmdijkstra.cli.main import main
+
+marker = Path(sys.argv[1])
+original = getattr(roadmap, {stage!r})
+
+def touching(*args, **kwargs):  # the signal is sent once this stage has begun
+    marker.touch()
+    return original(*args, **kwargs)
+
+setattr(roadmap, {stage!r}, touching)
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+@pytest.mark.parametrize("stage", ["knn_pairs", "weigh_pairs"], ids=["k-NN query", "weighing"])
+@pytest.mark.parametrize("signum, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)], ids=["SIGTERM", "SIGINT"])
+def test_a_large_knn_field_signalled_mid_build_exits_with_its_status_never_a_crash(tmp_path, stage, signum, status):
+    statuses, messages = [], []
+    for attempt in range(3):  # the crash came about one run in two
+        run = tmp_path / str(attempt)
+        run.mkdir()
+        code, out, err = signalled(run, _STAGE_SCRIPT.format(stage=stage), cli_knn(STAGE_SAMPLES[stage]), signum)
+        statuses.append(code)
+        messages.append(err)
+    word = "terminated" if signum == signal.SIGTERM else "interrupted"
+    assert statuses == [status] * 3, (statuses, messages)
+    for err in messages:
+        assert err.splitlines() == [f"rmdijkstra field: {word}; nothing had finished, and nothing was written"]

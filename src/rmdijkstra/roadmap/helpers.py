@@ -27,17 +27,15 @@ def cores() -> int:
     return max(1, os.cpu_count() or 1)
 
 
-def _through_interrupts(step: Callable[[], object]) -> None:
-    """Run ``step`` (a wait) to its end: a KeyboardInterrupt meanwhile restarts it and is raised after."""
+def _through_interrupts(step: Callable[[], object]) -> KeyboardInterrupt | None:
+    """Run ``step`` (a wait) to its end: a KeyboardInterrupt meanwhile restarts it; the first is returned."""
     held = None
     while True:
         try:
             step()
-            break
+            return held
         except KeyboardInterrupt as interrupt:  # the threads still run: stopping now would orphan them
             held = held if held is not None else interrupt
-    if held is not None:
-        raise held
 
 
 class HelperThreads:
@@ -63,17 +61,22 @@ class HelperThreads:
 
     def results(self, futures: list[Future]) -> list:
         """The futures' results, once every one has finished (so none is still running if one failed)."""
-        _through_interrupts(lambda: wait(futures))
+        held = _through_interrupts(lambda: wait(futures))
+        if held is not None:
+            raise held
         return [future.result() for future in futures]
 
     def __enter__(self) -> HelperThreads:
         return self
 
-    def __exit__(self, *exc_info) -> None:
+    def __exit__(self, kind, error, trace) -> None:
         for future in self._futures:
             future.cancel()  # only work not yet begun; what runs in C cannot be stopped, only waited for
-        _through_interrupts(lambda: wait(self._futures))
-        _through_interrupts(lambda: self._pool.shutdown(wait=True))
+        held = _through_interrupts(lambda: wait(self._futures))
+        later = _through_interrupts(lambda: self._pool.shutdown(wait=True))
+        held = later if held is None else held
+        if held is not None and error is None:  # an exception already on its way (the first interrupt) wins
+            raise held
 
 
 def query_in_threads(threads: HelperThreads, tree, points: np.ndarray, k: int,
