@@ -964,3 +964,24 @@ def test_a_large_knn_field_signalled_mid_build_exits_with_its_status_never_a_cra
     assert statuses == [status] * 3, (statuses, messages)
     for err in messages:
         assert err.splitlines() == [f"rmdijkstra field: {word}; nothing had finished, and nothing was written"]
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 60), st.integers(1, 9), st.integers(1, 6), st.integers(0, 2**32 - 1))
+def test_the_knn_query_in_our_threads_is_scipys_query(count, pieces, k, seed):
+    """Split into pieces (more pieces than points too), the query returns what one scipy query returns."""
+    from scipy.spatial import cKDTree
+
+    from rmdijkstra.roadmap.helpers import HelperThreads, query_in_threads
+
+    rng = np.random.default_rng(seed)
+    nodes = rng.uniform(0.0, 1.0, (count + k, 2))
+    points = rng.uniform(0.0, 1.0, (count, 2))
+    tree = cKDTree(nodes)
+    before = set(threading.enumerate())
+    with HelperThreads(pieces, "rmdijkstra-test") as threads:
+        distance, near = query_in_threads(threads, tree, points, k, pieces)
+    expected_distance, expected_near = tree.query(points, k=k)
+    np.testing.assert_array_equal(distance, np.reshape(expected_distance, (count, k)))
+    np.testing.assert_array_equal(near, np.reshape(expected_near, (count, k)))
+    assert _live_threads_besides(before) == []
