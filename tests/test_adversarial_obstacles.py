@@ -463,3 +463,105 @@ def test_cli_the_walls_file_gives_the_python_examples_length(run):
                             "--obstacles", str(WALLS), "--json"])
     assert status == 0, err
     assert json.loads(out)["length"] == python.length and round(python.length, 4) == 15.2235
+
+
+# -- a reviewer's faults after issue 25 (F3, F11, F7): lat/lon order, the warning's extent, CLI words -------------
+
+TOPO_LAKE = box(235.2, 48.9, 235.5, 49.2)  # a lake on topobathy's land, in its longitudes (0..360)
+TOPO_ENDS = ["--start", "234.8,49.45", "--goal", "235.9,48.65", "--graph", "lattice", "--cell-step", "2"]
+
+
+def topobathy_path() -> str:
+    import matplotlib.cbook as cbook
+
+    return cbook.get_sample_data("topobathy.npz", asfileobj=False)
+
+
+def swapped(geometry) -> dict:
+    """A polygon's GeoJSON with its positions [y, x]: [lat, lon], the classic mistake."""
+    return as_lists(mapping(shapely.transform(geometry, lambda xy: xy[:, ::-1])))
+
+
+@pytest.mark.parametrize("crs", [None, "EPSG:4326", "OGC:CRS84"])
+@pytest.mark.parametrize("lake", [TOPO_LAKE, shapely.affinity.translate(TOPO_LAKE, -360.0)], ids=["0..360", "-180..180"])
+def test_lat_lon_swapped_obstacles_on_a_geographic_raster_are_refused_naming_the_feature(crs, lake):
+    """[lat, lon] positions (latitude 235 out of range) were projected to NaN and dropped with numpy warnings."""
+    dem = rmdijkstra.read_dem(topobathy_path())
+    collection = feature_collection(box(235.0, 48.7, 235.1, 48.8).__geo_interface__, swapped(lake), crs=crs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no numpy "invalid value" on the way
+        with pytest.raises(InvalidValueError, match=r"^obstacles: feature 1 has the vertex \((48\.9|49\.2), "
+                                                    r"-?\d+\.?\d*\), which is not a longitude and latitude .*"
+                                                    r"\[longitude, latitude\].*\[latitude, longitude\]\?"):
+            rmdijkstra.plan(dem, (234.8, 49.45), (235.9, 48.65), graph="lattice", cell_step=2,
+                            obstacles=as_lists(collection))
+
+
+def test_a_latitude_out_of_range_that_does_not_read_as_swapped_gets_no_swap_hint():
+    dem = rmdijkstra.read_dem(topobathy_path())
+    wild = box(235.2, 95.0, 235.5, 96.0)  # no latitude either way round
+    with pytest.raises(InvalidValueError, match=r"^obstacles: the geometry has the vertex \(235\.\d+, 9[56]\), which "
+                                                r"is not a longitude and latitude") as caught:
+        rmdijkstra.plan(dem, (234.8, 49.45), (235.9, 48.65), graph="lattice", cell_step=2, obstacles=wild)
+    assert "swapped" not in str(caught.value)
+
+
+def test_the_right_order_of_the_same_lake_still_blocks_it():
+    """The neighbour of the refused case: [lon, lat] positions, with or without the EPSG:4326 member, block."""
+    dem = rmdijkstra.read_dem(topobathy_path())
+    bounds = rmdijkstra.planner.plane_bounds(dem, None)
+    plain = rmdijkstra.planner.plane_obstacles(dem, bounds, TOPO_LAKE)
+    marked = rmdijkstra.planner.plane_obstacles(dem, bounds, feature_collection(as_lists(mapping(TOPO_LAKE)),
+                                                                                crs="EPSG:4326"))
+    assert shapely.hausdorff_distance(plain.geometry, marked.geometry) < 1e-6  # lon, lat for both (always_xy)
+    assert plain.geometry.area > 0
+
+
+@pytest.mark.parametrize("crs", [None, "EPSG:4326"])
+def test_cli_lat_lon_swapped_obstacles_are_one_line_rc_2(run, tmp_path, crs):
+    path = tmp_path / "swapped.geojson"
+    path.write_text(json.dumps(feature_collection(swapped(TOPO_LAKE), crs=crs)))
+    line = assert_one_line_error(*run(["plan", "--dem", topobathy_path(), "--mask-below", "0", *TOPO_ENDS,
+                                       "--obstacles", str(path)]))
+    assert line.startswith("rmdijkstra plan: error: --obstacles: feature 0 has the vertex (")
+    assert "[longitude, latitude]" in line and "[latitude, longitude]" in line
+
+
+@pytest.mark.parametrize("crs", [None, "EPSG:4326"])
+def test_obstacles_outside_a_geographic_raster_warn_with_its_lonlat_extent(crs):
+    """F11: the warning gave the local projection's metres (-149233...), which the user never typed."""
+    dem = rmdijkstra.read_dem(topobathy_path())
+    lon0, lon1, lat0, lat1 = dem.footprint
+    far = shapely.affinity.translate(TOPO_LAKE, 10.0)  # ten degrees east of the raster
+    given = far if crs is None else feature_collection(as_lists(mapping(far)), crs=crs)
+    with pytest.warns(rmdijkstra.RMDijkstraWarning) as caught:
+        rmdijkstra.plan(dem, (234.8, 49.45), (235.9, 48.65), graph="lattice", cell_step=2, obstacles=given)
+    message = next(str(w.message) for w in caught if "entirely outside" in str(w.message))
+    assert message.startswith(f"obstacles lie entirely outside the raster's extent, longitude {lon0:.12g} to "
+                              f"{lon1:.12g} and latitude {lat0:.12g} to {lat1:.12g}: they change nothing")
+    assert "-149233" not in message and "bounds" not in message
+    # The CRS question only where no crs member said which CRS they are in.
+    assert ("CRS" in message.split("nothing", 1)[1]) is (crs is None)
+
+
+def test_obstacles_outside_a_projected_raster_with_a_member_are_not_asked_their_crs(tmp_path):
+    far = box(UTM_X[0] + 5000, UTM_Y[0], UTM_X[0] + 5100, UTM_Y[0] + 100)
+    given = feature_collection(as_lists(mapping(far)), crs="EPSG:32610")
+    with pytest.warns(rmdijkstra.RMDijkstraWarning, match=r"entirely outside the bounds \(.*\): they change "
+                                                          r"nothing$"):
+        rmdijkstra.plan(utm_dem(), *UTM_ENDS, graph="lattice", obstacles=given)
+
+
+def test_a_crs_member_on_a_surface_without_one_names_the_api_words_in_python():
+    member = feature_collection(as_lists(mapping(WALL)), crs="EPSG:3857")
+    with pytest.raises(InvalidValueError, match=r"^obstacles carry a GeoJSON crs member .* plan on a raster with a "
+                                                r"CRS \(read_dem\(path\)\)$"):
+        rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, obstacles=member)
+
+
+def test_cli_a_crs_member_with_surface_names_the_flags_not_read_dem(run, tmp_path):
+    """F7: the command-line user was told "(read_dem, --dem)": an API word they cannot type."""
+    path = tmp_path / "m.geojson"
+    path.write_text(json.dumps(feature_collection(as_lists(mapping(WALL)), crs="EPSG:3857")))
+    line = assert_one_line_error(*run([*PLANE, "--obstacles", str(path)]))
+    assert line.endswith("plan on a raster with a CRS (--dem instead of --surface)") and "read_dem" not in line

@@ -23,7 +23,7 @@ import warnings
 
 import numpy as np
 
-from .._validation import shown
+from .._validation import number_text, point_text, shown
 from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
 from ._along import chunks, points_along, pieces_per_segment
 from .polygons_in import LONLAT_CRS_MEMBER, from_lonlat, read_polygons
@@ -406,24 +406,52 @@ def as_obstacles(value, bounds=None, frame=None, surface=None) -> Obstacles | No
         return obstacles
     import shapely
 
-    geometry, sources = read_polygons(value, getattr(getattr(surface, "frame", None), "crs", None))
+    geometry, sources, marked = read_polygons(value, getattr(getattr(surface, "frame", None), "crs", None),
+                                              marked=True)
     if frame is not None:
+        _check_lonlat(*sources)
         to_plane = lambda xy: np.column_stack(frame.to_plane(xy[:, 0], xy[:, 1]))  # noqa: E731
         geometry, sources = shapely.transform(geometry, to_plane), (shapely.transform(sources[0], to_plane), sources[1])
     if bounds is not None:
         region = shapely.box(bounds[0], bounds[2], bounds[1], bounds[3])
         if not shapely.intersects(geometry, region):
-            _outside(geometry, bounds, region, surface)
+            _outside(geometry, bounds, region, surface, marked)
     return Obstacles("polygons", geometry=geometry, workspace=extent, sources=sources)
 
 
-def _outside(geometry, bounds, region, surface) -> None:
-    """Obstacles entirely outside the bounds: refused where they fall inside them read as WGS 84 longitude and
-    latitude (the classic mistake on a projected raster, which a GeoJSON crs member marks), else a warning."""
+def _check_lonlat(polygons: np.ndarray, names: np.ndarray) -> None:
+    """On a geographic raster, refuse the first vertex that is no longitude and latitude, naming its obstacle
+    (most often [lat, lon] positions: GeoJSON's are [lon, lat], whatever the crs member's axis order)."""
     import shapely
 
-    crs = getattr(getattr(surface, "frame", None), "crs", None)
-    lonlat = from_lonlat(geometry, crs)
+    from ..planner import _LONGITUDES, _RIGHT_ANGLE  # the planner's own range for points, not a second one
+
+    coordinates, owner = shapely.get_coordinates(polygons, return_index=True)
+    lon, lat = coordinates[:, 0], coordinates[:, 1]
+    bad = np.flatnonzero(~((_LONGITUDES[0] <= lon) & (lon <= _LONGITUDES[1]) & (np.abs(lat) <= _RIGHT_ANGLE)))
+    if not len(bad):
+        return
+    first = bad[0]
+    mine = owner == owner[first]  # that obstacle's vertices: would they all be longitude and latitude swapped?
+    swapped = bool(np.all((_LONGITUDES[0] <= lat[mine]) & (lat[mine] <= _LONGITUDES[1])
+                          & (np.abs(lon[mine]) <= _RIGHT_ANGLE)))
+    hint = " (they read as longitude and latitude swapped: are the positions [latitude, longitude]?)" if swapped else ""
+    raise InvalidValueError(
+        f"{shown('obstacles')}: {names[owner[first]]} has the vertex {point_text(coordinates[first])}, which is not a "
+        f"longitude and latitude (longitude {_LONGITUDES[0]:g} to {_LONGITUDES[1]:g}, latitude -90 to 90): on a "
+        f"geographic raster every position is [longitude, latitude], GeoJSON's order (even with an EPSG:4326 crs "
+        f"member){hint}")
+
+
+def _outside(geometry, bounds, region, surface, marked: bool = False) -> None:
+    """Obstacles entirely outside the bounds: refused where they fall inside them read as WGS 84 longitude and
+    latitude (the classic mistake on a projected raster, which a GeoJSON crs member marks), else a warning
+    (``marked``: their CRS was said, by a crs member, so it is not asked about)."""
+    import shapely
+
+    frame = getattr(surface, "frame", None)
+    crs = getattr(frame, "crs", None)
+    lonlat = None if marked else from_lonlat(geometry, crs)
     if lonlat is not None and shapely.intersects(lonlat, region):
         code = crs.to_epsg()
         raise InvalidValueError(
@@ -431,8 +459,17 @@ def _outside(geometry, bounds, region, surface) -> None:
             f"but inside them read as WGS 84 longitude and latitude: if that is what they are, say so, with "
             f"{LONLAT_CRS_MEMBER} in the GeoJSON (file or mapping), or transform shapely geometries with pyproj "
             f"into {f'EPSG:{code}' if code else 'the raster CRS'} first")
-    warnings.warn(f"{shown('obstacles')} lie entirely outside the bounds {tuple(bounds)}: they change nothing "
-                  f"({_which_crs(geometry, surface)})", RMDijkstraWarning, stacklevel=warning_level())
+    footprint = getattr(surface, "footprint", None)
+    if frame is not None and frame.geographic and footprint is not None:
+        # On a geographic raster the user's coordinates are lon/lat: its extent in them, not the plane's metres.
+        lon0, lon1, lat0, lat1 = footprint
+        where = (f"the raster's extent, longitude {number_text(lon0)} to {number_text(lon1)} and latitude "
+                 f"{number_text(lat0)} to {number_text(lat1)}")
+    else:
+        where = f"the bounds {tuple(bounds)}"
+    why = "" if marked else f" ({_which_crs(geometry, surface)})"
+    warnings.warn(f"{shown('obstacles')} lie entirely outside {where}: they change nothing{why}",
+                  RMDijkstraWarning, stacklevel=warning_level())
 
 
 def _which_crs(geometry, surface) -> str:
@@ -446,6 +483,8 @@ def _which_crs(geometry, surface) -> str:
     if crs is not None and not crs.is_geographic and xmin >= -180 and xmax <= 180 and ymin >= -90 and ymax <= 90:
         return (f"they look like longitude and latitude, but the raster's CRS is {crs.name!r}: give them in it, "
                 "reprojected with pyproj or shapely.ops.transform")
+    if crs is not None and crs.is_geographic:
+        return f"are they in the raster's CRS, {crs.name!r}, as longitude and latitude?"
     return "are they in the planner's coordinates, the raster's CRS?"
 
 

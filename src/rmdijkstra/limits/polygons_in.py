@@ -31,7 +31,7 @@ LONLAT_CRS_MEMBER = '"crs": {"type": "name", "properties": {"name": "OGC:CRS84"}
 _POLYGONAL = (3, 6)  # Polygon, MultiPolygon
 
 
-def read_polygons(value, crs=None):
+def read_polygons(value, crs=None, *, marked: bool = False):
     """The union of the polygonal parts of ``value``, checked, in the raster's ``crs``.
 
     Parameters
@@ -47,6 +47,9 @@ def read_polygons(value, crs=None):
     sources : tuple of (P,) object arrays
         The polygons given (after any repair) and what the user calls each (``"feature 3"``, ``"item 1"``,
         ``"the geometry"``): messages name an obstacle by them.
+    given_crs : bool
+        Only with ``marked=True``: whether any of them said its CRS (a GeoJSON ``crs`` member, a GeoDataFrame's
+        ``.crs``), so that messages need not ask which CRS they are in.
     """
     try:
         import shapely
@@ -58,7 +61,7 @@ def read_polygons(value, crs=None):
     if isinstance(value, (list, tuple)) and not value:
         raise InvalidValueError(f"{shown('obstacles')} must not be an empty sequence; give None for no obstacles")
     items = list(value) if isinstance(value, (list, tuple)) else [value]
-    geometries, names = [], []
+    geometries, names, said = [], [], []
     for index, item in enumerate(items):
         name = f"item {index}" if len(items) > 1 else ""
         if isinstance(item, shapely.Geometry):
@@ -71,7 +74,7 @@ def read_polygons(value, crs=None):
                                    f"(__geo_interface__) or a callable inside(x, y) -> bool array, got {_short(item)}")
         # A GeoDataFrame's __geo_interface__ leaves its CRS out (RFC 7946): its .crs says it.
         owned = None if isinstance(item, dict) else getattr(item, "crs", None)
-        read = _from_geojson(interface, shape, crs, name, owned)
+        read = _from_geojson(interface, shape, crs, name, owned, said)
         if not read and _is_collection(interface):
             none = "leave out --obstacles" if shown("obstacles").startswith("--") else "obstacles=None"
             raise InvalidValueError(f"{shown('obstacles')}{' ' + name if name else ''}: the FeatureCollection has no "
@@ -82,7 +85,8 @@ def read_polygons(value, crs=None):
     geometries = shapely.force_2d(np.array(geometries, dtype=object))  # a GeoJSON altitude: a footprint has none
     _check_finite(geometries, names)
     polygons, owner = _polygonal(geometries, names)
-    return _union(polygons), (polygons, np.array(names, dtype=object)[owner])
+    sources = (polygons, np.array(names, dtype=object)[owner])
+    return (_union(polygons), sources, bool(said)) if marked else (_union(polygons), sources)
 
 
 def _is_collection(interface) -> bool:
@@ -140,9 +144,10 @@ def _union(parts: np.ndarray):
     return shapely.multipolygons(np.concatenate([parts[alone], merged]))
 
 
-def _from_geojson(interface, shape, crs, name: str, member=None) -> list:
+def _from_geojson(interface, shape, crs, name: str, member=None, said=None) -> list:
     """The (geometry, label) pairs of a GeoJSON geometry, Feature or FeatureCollection mapping, in ``crs``
-    where it (or a mapping above it, ``member``) carries a ``crs`` member."""
+    where it (or a mapping above it, ``member``) carries a ``crs`` member (then appended to ``said``)."""
+    said = [] if said is None else said
     if not isinstance(interface, dict) or "type" not in interface:
         raise InvalidTypeError(f"{shown('obstacles')}: __geo_interface__ must be a GeoJSON mapping, got "
                                f"{_short(interface)}")
@@ -154,11 +159,11 @@ def _from_geojson(interface, shape, crs, name: str, member=None) -> list:
         if not isinstance(features, list):
             raise InvalidValueError(f"{shown('obstacles')}: {prefix}'features' must be a list, got {_short(features)}")
         return [pair for index, feature in enumerate(features)
-                for pair in _from_geojson(feature, shape, crs, f"{prefix}feature {index}", member)]
+                for pair in _from_geojson(feature, shape, crs, f"{prefix}feature {index}", member, said)]
     if kind == "Feature":
         if interface.get("geometry") is None:
             return []
-        return _from_geojson(interface["geometry"], shape, crs, name, member)
+        return _from_geojson(interface["geometry"], shape, crs, name, member, said)
     try:
         with np.errstate(invalid="ignore"):  # (a NaN vertex: refused by name once read, without numpy's warning)
             geometry = shape(interface)
@@ -167,6 +172,7 @@ def _from_geojson(interface, shape, crs, name: str, member=None) -> list:
                                 f"{error})") from None
     if member is not None:
         geometry = _in_raster_crs(geometry, member, crs)
+        said.append(member)
     return [(geometry, name or "the geometry")]
 
 
@@ -176,11 +182,16 @@ def _in_raster_crs(geometry, member, crs):
     if crs is None:
         what = f"a GeoJSON crs member ({_short(member)})" if isinstance(member, dict) else f"a CRS ({source.name!r})"
         raise InvalidValueError(f"{shown('obstacles')} carry {what} but the surface has no CRS to transform them into: "
-                                "remove it if the coordinates are the planner's x and y, or plan on a raster with a "
-                                "CRS (read_dem, --dem)")
+                                f"remove it if the coordinates are the planner's x and y, or plan on a raster with a "
+                                f"CRS ({_raster_with_crs()})")
     if source == crs:
         return geometry
     return _transformed(geometry, source, crs, f"from {source.name!r} into the raster's {crs.name!r}")
+
+
+def _raster_with_crs() -> str:
+    """How this user gives a raster with a CRS: the command line's flag for a DEM, or the API's reader."""
+    return f"{shown('path')} instead of {shown('surface')}" if shown("path").startswith("--") else "read_dem(path)"
 
 
 def _member_crs(member):
