@@ -585,10 +585,11 @@ def test_field_json_on_a_geographic_dem_gives_lonlat(run):
     record = json.loads(out)
     lonlat = record["lonlat"]
     assert lonlat["crs"] == "EPSG:4326"
-    np.testing.assert_allclose(lonlat["sources"], [[234.8, 49.45]], atol=1e-9)
+    np.testing.assert_allclose(lonlat["sources"], [[234.8 - 360, 49.45]], atol=1e-9)  # -180..180, as files are
     nodes = np.array(lonlat["nodes"])
     assert nodes.shape == (len(record["nodes"]), 2)
-    assert np.all((nodes[:, 0] > 233.5) & (nodes[:, 0] < 238.5) & (nodes[:, 1] > 47.5) & (nodes[:, 1] < 50.5))
+    assert np.all((nodes[:, 0] > 233.5 - 360) & (nodes[:, 0] < 238.5 - 360) & (nodes[:, 1] > 47.5)
+                  & (nodes[:, 1] < 50.5))
 
 
 def test_field_json_on_a_projected_dem_has_no_lonlat_record(run, utm_tif):

@@ -779,8 +779,10 @@ def test_the_json_of_a_geographic_route_carries_its_lonlat(run):
     assert status == 0, err
     record = json.loads(out)
     assert record["lonlat"]["crs"] == "EPSG:4326"
-    np.testing.assert_allclose(record["lonlat"]["start"], [234.8, 49.45], atol=1e-9)
-    np.testing.assert_allclose(record["lonlat"]["vertices"][-1], [235.9, 48.65], atol=1e-9)
+    # -180..180, as every file writes them (topobathy's own convention is 0..360); as typed under "given".
+    np.testing.assert_allclose(record["lonlat"]["start"], [234.8 - 360, 49.45], atol=1e-9)
+    np.testing.assert_allclose(record["lonlat"]["vertices"][-1], [235.9 - 360, 48.65], atol=1e-9)
+    assert record["given"] == {"start": [234.8, 49.45], "goal": [235.9, 48.65]}
 
 
 @needs_pyproj

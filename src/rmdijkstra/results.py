@@ -201,7 +201,7 @@ class PlanResult(_DropsUnpicklableSurface):
         where they can be measured: not when ``surface`` is None (an unpickled result whose surface does not
         pickle), nor where the surface's gradient is not finite on the path. On a geographic raster, whose
         plane is a local projection in metres, ``"lonlat"`` holds its CRS's name and the start, goal and
-        vertices in its longitude and latitude.
+        vertices in its longitude (-180..180, whatever the raster's convention) and latitude.
         """
         record = {
             "method": self.method,
@@ -227,8 +227,11 @@ class PlanResult(_DropsUnpicklableSurface):
                 pass
         frame = getattr(self.surface, "frame", None)
         if getattr(frame, "geographic", False):
-            def lonlat(points):
-                return np.column_stack(frame.from_plane(points[:, 0], points[:, 1])).tolist()
+            from .export import wrap_longitude
+
+            def lonlat(points):  # -180..180 whatever the raster's convention, as in every file written
+                lon, lat = frame.from_plane(points[:, 0], points[:, 1])
+                return np.column_stack([wrap_longitude(lon), lat]).tolist()
 
             record["lonlat"] = {"crs": frame.crs_name, "start": lonlat(self.start[None])[0],
                                 "goal": lonlat(self.goal[None])[0], "vertices": lonlat(self.vertices)}

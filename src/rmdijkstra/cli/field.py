@@ -10,7 +10,7 @@ import numpy as np
 
 from .._validation import count_word, parameter_names
 from ..errors import InvalidValueError
-from ..export import length_unit
+from ..export import length_unit, wrap_longitude
 from ..methods import METHOD_REGISTRY
 from ..planner import Planner
 from . import options as shared
@@ -120,16 +120,17 @@ def _geographic_frame(surface):
 
 
 def _as_given(surface, points: np.ndarray) -> np.ndarray:
-    """Plane points (m, 2) as the user gives them: a geographic raster's longitude and latitude, else as they are."""
+    """Plane points (m, 2) in lon/lat on a geographic raster (longitude -180..180), else as they are."""
     frame = _geographic_frame(surface)
     if frame is None or len(points) == 0:
         return points
-    return np.column_stack(frame.from_plane(points[:, 0], points[:, 1]))
+    lon, lat = frame.from_plane(points[:, 0], points[:, 1])
+    return np.column_stack([wrap_longitude(lon), lat])  # -180..180, as plan --json and every file write them
 
 
 def _lonlat_record(surface, field) -> dict | None:
     """On a geographic raster, whose field lives in a local projection in metres: the sources, targets and nodes in
-    its longitude and latitude, as ``plan --json``'s ``lonlat`` record holds its route's."""
+    its longitude (-180..180) and latitude, as ``plan --json``'s ``lonlat`` record holds its route's."""
     frame = _geographic_frame(surface)
     if frame is None:
         return None

@@ -9,7 +9,7 @@ from dataclasses import replace
 
 from .._validation import count_word, parameter_names
 from ..errors import Interrupted, InvalidValueError, NoPathError, RMDijkstraError
-from ..export import GEOJSON_CRS, length_unit
+from ..export import GEOJSON_CRS, length_unit, wrap_longitude
 from ..methods import weights_description
 from ..geodesic.switchbacks import F_QUADRATURE, SWITCHBACK_STENCIL
 from ..planner import Planner, check_outside, plane_bounds, plane_obstacles, plane_point
@@ -251,16 +251,18 @@ def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=
     ``unplanned``, not planned: the run was interrupted)."""
     found = [r for r in results if r is not None]
     if args.json:
+        where = _coordinates(planner.surface)
         if len(results) == 1:
-            record = ({"problem": name, **results[0].to_dict()} if found else
-                      {"problem": name, "start": list(map(float, start)), "goal": list(map(float, goals[0])),
-                       "no_path": True, "reason": reasons[0], "seed": seed})
+            record = ({"problem": name, **where, **_route(planner, start, goals[0], results[0])} if found else
+                      {"problem": name, **where, **_route(planner, start, goals[0], None), "no_path": True,
+                       "reason": reasons[0], "seed": seed})
         else:
-            record = {"problem": name, "seed": seed,
+            record = {"problem": name, "seed": seed, **where,
                       "planner": {**planner.options.as_dict(), "timings": planner.timings},
-                      "routes": [r.to_dict() if r is not None else
-                                 {"goal": list(map(float, g)), "not_planned": "interrupted"} if index in unplanned else
-                                 {"goal": list(map(float, g)), "no_path": True, "reason": reasons[index]}
+                      "routes": [_route(planner, start, g, r) if r is not None else
+                                 {**_route(planner, start, g, None), "not_planned": "interrupted"}
+                                 if index in unplanned else
+                                 {**_route(planner, start, g, None), "no_path": True, "reason": reasons[index]}
                                  for index, (r, g) in enumerate(zip(results, goals))]}
             if unplanned:
                 record["interrupted"] = True
@@ -279,6 +281,36 @@ def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=
         print(f"{len(found)} of {len(results)} goals reached on one planner (built in "
               f"{planner.timings['total']:.3f} s)" + (f"; {len(unplanned)} not planned (interrupted)" if unplanned
                                                       else f"; figure {args.plot}" if args.plot and found else ""))
+
+
+def _coordinates(surface) -> dict:
+    """What the JSON's plane coordinates are in: ``crs``, the CRS of start, goal, vertices and bounds (a projected
+    raster's own, a geographic raster's local projection; None without a CRS), and ``length_unit`` (None: unitless)."""
+    frame = getattr(surface, "frame", None)
+    plane_crs = getattr(frame, "plane_crs", None)
+    crs = (plane_crs.name if getattr(frame, "geographic", False) and plane_crs is not None
+           else getattr(frame, "crs_name", None))
+    return {"crs": crs, "length_unit": length_unit(surface)}
+
+
+def _route(planner, start, goal, result) -> dict:
+    """One route's JSON: a result's to_dict, or (``result`` None) its start and goal, in one coordinate system
+    per key: the plane's under ``start``/``goal``; on a geographic raster, longitude (-180..180) and latitude
+    under ``lonlat`` (as ``to_dict`` writes them) and the start and goal as typed under ``given``."""
+    frame = getattr(planner.surface, "frame", None)
+    geographic = getattr(frame, "geographic", False)
+    typed = {"start": [float(c) for c in start], "goal": [float(c) for c in goal]}
+    if result is not None:
+        record = result.to_dict()
+    elif geographic:
+        plane = {key: [float(c) for c in frame.to_plane(*value)] for key, value in typed.items()}
+        lonlat = {key: [float(wrap_longitude(lon)), lat] for key, (lon, lat) in typed.items()}
+        record = {**plane, "lonlat": {"crs": frame.crs_name, **lonlat}}
+    else:
+        record = dict(typed)
+    if geographic:
+        record["given"] = typed
+    return record
 
 
 def _plot(results, path: str) -> None:
