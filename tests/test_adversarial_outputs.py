@@ -737,3 +737,139 @@ def test_native_geojson_of_another_datums_lonlat_names_it_and_lonlat_is_wgs84():
     wgs84 = route.to_geojson()["geometry"]["coordinates"][0][:2]
     expected = pyproj.Transformer.from_crs("EPSG:4267", "EPSG:4326", always_xy=True).transform(-120.4, 45.1)
     assert math.dist(wgs84, expected) < 1e-8 and math.dist(wgs84, (-120.4, 45.1)) > 1e-5  # the datum shift
+
+
+# ======================================= a reviewer's faults after issue 25 (F6, F10, minor): one system per key
+
+def _topobathy() -> str:
+    import matplotlib.cbook as cbook
+
+    return cbook.get_sample_data("topobathy.npz", asfileobj=False)
+
+
+def _typed_to_plane(dem_path, points):
+    frame = rmdijkstra.read_dem(dem_path).frame
+    points = np.asarray(points, float)
+    return np.column_stack(frame.to_plane(points[:, 0], points[:, 1]))
+
+
+@pytest.fixture
+def minus_tif(tmp_path):
+    """Gentle hills at longitudes -180.5..-179.5 (a raster west of -180: its convention gives -180.2)."""
+    lon, lat = np.linspace(-180.5, -179.5, 21), np.linspace(-17.5, -16.5, 21)
+    step = lon[1] - lon[0]
+    z = 100.0 + 50.0 * np.sin(np.add.outer(3 * lat, 2 * lon))[::-1]
+    return _write_tif(tmp_path / "minus.tif", z, "EPSG:4326",
+                      Affine(step, 0.0, lon[0] - step / 2, 0.0, -step, lat[-1] + step / 2))
+
+
+def test_plan_json_no_path_goals_are_in_plane_metres_like_reached_ones(run, tmp_path):
+    """F6: a goal not reached wrote the typed lon/lat under "goal", where a reached one writes plane metres."""
+    goals = [(-124.1, 48.65), (237.5, 49.5)]  # the first reached, the second not (across the sea)
+    path = tmp_path / "g.csv"
+    path.write_text("lon,lat\n" + "".join(f"{x},{y}\n" for x, y in goals))
+    status, out, err = run(["plan", "--dem", _topobathy(), "--mask-below", "0", "--start", "234.8,49.45", "--goals",
+                            str(path), "--graph", "lattice", "--cell-step", "3", "--json"])
+    assert status == 1, err
+    routes = json.loads(out)["routes"]
+    assert "no_path" not in routes[0] and routes[1]["no_path"] is True
+    plane = _typed_to_plane(_topobathy(), [(234.8, 49.45), *goals])
+    for route, goal, typed in zip(routes, plane[1:], goals):
+        np.testing.assert_allclose(route["goal"], goal, atol=1e-6)  # metres, one system under "goal"
+        np.testing.assert_allclose(route["start"], plane[0], atol=1e-6)
+        np.testing.assert_allclose(route["lonlat"]["goal"], [((typed[0] + 180) % 360) - 180, typed[1]], atol=1e-9)
+        assert route["lonlat"]["crs"] == "EPSG:4326"
+        assert route["given"] == {"start": [234.8, 49.45], "goal": list(typed)}
+
+
+def test_plan_json_one_goal_with_no_path_is_in_plane_metres_too(run):
+    status, out, err = run(["plan", "--dem", _topobathy(), "--mask-below", "0", "--start", "234.8,49.45", "--goal",
+                            "237.5,49.5", "--graph", "lattice", "--cell-step", "3", "--json"])
+    assert status == 1, err
+    record = json.loads(out)
+    assert record["no_path"] is True
+    np.testing.assert_allclose([record["start"], record["goal"]],
+                               _typed_to_plane(_topobathy(), [(234.8, 49.45), (237.5, 49.5)]), atol=1e-6)
+    np.testing.assert_allclose([record["lonlat"]["start"], record["lonlat"]["goal"]],
+                               [[234.8 - 360, 49.45], [237.5 - 360, 49.5]], atol=1e-9)
+    assert record["given"] == {"start": [234.8, 49.45], "goal": [237.5, 49.5]}
+
+
+def test_plan_json_on_an_analytic_surface_has_no_given_and_no_lonlat(run):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--samples", "300", "--seed", "0", "--json"])
+    assert status == 0, err
+    record = json.loads(out)
+    assert "given" not in record and "lonlat" not in record
+    assert record["crs"] is None and record["length_unit"] is None
+
+
+def test_plan_json_across_the_antimeridian_gives_lonlat_in_minus_180_to_180(run, anti_tif):
+    """F10: lonlat followed the raster's 0..360 where every file writes -180..180."""
+    status, out, err = run(["plan", "--dem", str(anti_tif), "--start", "%r,%r" % EAST_OF, "--goal", "%r,%r" % WEST_OF,
+                            "--graph", "lattice", "--json"])
+    assert status == 0, err
+    record = json.loads(out)
+    lon = np.array(record["lonlat"]["vertices"])[:, 0]
+    assert np.all((lon >= -180) & (lon < 180))
+    np.testing.assert_allclose(record["lonlat"]["start"], EAST_OF, atol=1e-9)
+    np.testing.assert_allclose(record["lonlat"]["goal"], [WEST_OF[0] - 360, WEST_OF[1]], atol=1e-9)
+    assert record["given"] == {"start": list(EAST_OF), "goal": list(WEST_OF)}  # as typed, recognisable
+
+
+def test_to_dict_lonlat_west_of_minus_180_is_wrapped_east(minus_tif):
+    dem = rmdijkstra.read_dem(minus_tif)
+    result = rmdijkstra.plan(dem, (179.8, -17.0), (-179.7, -16.8), graph="lattice")
+    assert dem.from_plane(*result.vertices[0])[0] == pytest.approx(-180.2, abs=1e-9)  # the raster's convention
+    lonlat = result.to_dict()["lonlat"]
+    np.testing.assert_allclose(lonlat["start"], [179.8, -17.0], atol=1e-9)  # -180..180, not -180.2
+    np.testing.assert_allclose(lonlat["goal"], [-179.7, -16.8], atol=1e-9)
+    lon = np.array(lonlat["vertices"])[:, 0]
+    assert np.all((lon >= -180) & (lon < 180))
+
+
+def test_to_dict_lonlat_matches_the_csv_profiles_longitudes(anti_tif, tmp_path):
+    """One convention: the JSON's lonlat and the CSV's longitude columns agree at the vertices."""
+    import csv
+    import io
+
+    result = rmdijkstra.plan(rmdijkstra.read_dem(anti_tif), EAST_OF, WEST_OF, graph="lattice")
+    rows = list(csv.DictReader(io.StringIO(result.profile(len(result.vertices)).to_csv())))
+    lonlat = np.array(result.to_dict()["lonlat"]["vertices"])
+    np.testing.assert_allclose([float(rows[0]["longitude"]), float(rows[-1]["longitude"])], lonlat[[0, -1], 0],
+                               atol=1e-6)
+
+
+def test_field_json_across_the_antimeridian_gives_lonlat_in_minus_180_to_180(run, anti_tif):
+    status, out, err = run(["field", "--dem", str(anti_tif), "--source", "%r,%r" % WEST_OF, "--target",
+                            "%r,%r" % EAST_OF, "--samples", "200", "--seed", "0", "--json"])
+    assert status == 0, err
+    lonlat = json.loads(out)["lonlat"]
+    np.testing.assert_allclose(lonlat["sources"], [[WEST_OF[0] - 360, WEST_OF[1]]], atol=1e-9)
+    np.testing.assert_allclose(lonlat["targets"], [EAST_OF], atol=1e-9)
+    nodes = np.array(lonlat["nodes"])
+    assert np.all((nodes[:, 0] >= -180) & (nodes[:, 0] < 180))
+    assert json.loads(out)["targets"][0]["point"] == list(EAST_OF)  # as typed
+
+
+@pytest.mark.parametrize("fixture, crs", [("utm_tif", "WGS 84 / UTM zone 10N"), ("feet_tif", None)])
+def test_plan_json_on_a_projected_dem_names_its_crs_and_length_unit(run, request, fixture, crs):
+    from rmdijkstra.export import length_unit
+
+    path = request.getfixturevalue(fixture)
+    dem = rmdijkstra.read_dem(path)
+    ends = (["--start", "500100,5199100", "--goal", "500900,5199500"] if fixture == "utm_tif" else
+            ["--start", "6000100,2099900", "--goal", "6000900,2099500"])
+    status, out, err = run(["plan", "--dem", str(path), *ends, "--samples", "0", "--json"])
+    assert status == 0, err
+    record = json.loads(out)
+    assert record["crs"] == dem.frame.crs_name and record["crs"] == {"utm_tif": "EPSG:32610",
+                                                                   "feet_tif": "EPSG:2227"}[fixture]
+    assert record["length_unit"] == length_unit(dem) == {"utm_tif": "m", "feet_tif": "US ft"}[fixture]
+
+
+def test_plan_json_on_a_geographic_dem_names_its_local_projection_in_metres(run):
+    status, out, err = run(["plan", "--dem", _topobathy(), "--mask-below", "0", "--start", "234.8,49.45", "--goal",
+                            "235.9,48.65", "--graph", "lattice", "--cell-step", "3", "--json"])
+    assert status == 0, err
+    record = json.loads(out)
+    assert record["crs"] == rmdijkstra.read_dem(_topobathy()).frame.plane_crs.name and record["length_unit"] == "m"

@@ -778,8 +778,8 @@ def test_a_single_goal_without_a_path_says_its_seed_and_prints_json(run):
     else:
         pytest.fail("no seed in 0..49 gave a disconnected graph")
     record = json.loads(out)
-    assert record == {"problem": "0*x", "start": [0.0, 0.0], "goal": [100.0, 100.0], "no_path": True,
-                      "reason": record["reason"], "seed": seed}
+    assert record == {"problem": "0*x", "crs": None, "length_unit": None, "start": [0.0, 0.0], "goal": [100.0, 100.0],
+                      "no_path": True, "reason": record["reason"], "seed": seed}  # an analytic surface: no CRS, no unit
     assert "raise --k or --samples" in record["reason"]  # the error's own reason, as on stderr
     assert f"(seed {seed})" in assert_one_line_error(status, "", err, expected_status=1)
     assert "raise --k or --samples" in err
