@@ -565,3 +565,20 @@ def test_cli_a_crs_member_with_surface_names_the_flags_not_read_dem(run, tmp_pat
     path.write_text(json.dumps(feature_collection(as_lists(mapping(WALL)), crs="EPSG:3857")))
     line = assert_one_line_error(*run([*PLANE, "--obstacles", str(path)]))
     assert line.endswith("plan on a raster with a CRS (--dem instead of --surface)") and "read_dem" not in line
+
+
+@pytest.mark.parametrize("crs", ["EPSG:4326", "OGC:CRS84"])
+def test_lat_lon_swapped_obstacles_with_a_member_on_a_projected_raster_say_the_order(crs):
+    """The same mistake on a projected raster: the transform fails, and the message says why it most likely did."""
+    lonlat = shapely.transform(UTM_WALL, lambda xy: np.column_stack(
+        pyproj_transformer("EPSG:32610", "OGC:CRS84").transform(xy[:, 0], xy[:, 1])))
+    given = feature_collection(swapped(lonlat), crs=crs)
+    with pytest.raises(InvalidValueError, match=r"cannot be transformed .*\[longitude, latitude\], even for EPSG:4326: "
+                                                r"are these \[latitude, longitude\]\?$"):
+        rmdijkstra.plan(utm_dem(), *UTM_ENDS, graph="lattice", obstacles=given)
+
+
+def pyproj_transformer(source, target):
+    import pyproj
+
+    return pyproj.Transformer.from_crs(source, target, always_xy=True)

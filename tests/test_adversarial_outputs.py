@@ -851,8 +851,8 @@ def test_field_json_across_the_antimeridian_gives_lonlat_in_minus_180_to_180(run
     assert json.loads(out)["targets"][0]["point"] == list(EAST_OF)  # as typed
 
 
-@pytest.mark.parametrize("fixture, crs", [("utm_tif", "WGS 84 / UTM zone 10N"), ("feet_tif", None)])
-def test_plan_json_on_a_projected_dem_names_its_crs_and_length_unit(run, request, fixture, crs):
+@pytest.mark.parametrize("fixture", ["utm_tif", "feet_tif"])
+def test_plan_json_on_a_projected_dem_names_its_crs_and_length_unit(run, request, fixture):
     from rmdijkstra.export import length_unit
 
     path = request.getfixturevalue(fixture)

@@ -29,6 +29,7 @@ _DIRECT_UNION = 256
 LONLAT_CRS_MEMBER = '"crs": {"type": "name", "properties": {"name": "OGC:CRS84"}}'
 # shapely's type ids of the polygonal geometries.
 _POLYGONAL = (3, 6)  # Polygon, MultiPolygon
+_RIGHT_ANGLE = 90.0  # degrees: no latitude is beyond it
 
 
 def read_polygons(value, crs=None, *, marked: bool = False):
@@ -222,8 +223,12 @@ def _transformed(geometry, source, target, what: str):
     with np.errstate(invalid="ignore", over="ignore"):
         moved = shapely.transform(geometry, lambda xy: np.column_stack(transformer.transform(xy[:, 0], xy[:, 1])))
     if not np.isfinite(shapely.get_coordinates(moved)).all():
+        given = shapely.get_coordinates(geometry)
+        order = ("; GeoJSON positions are [longitude, latitude], even for EPSG:4326: are these [latitude, longitude]?"
+                 if pyproj.CRS.from_user_input(source).is_geographic and (np.abs(given[:, 1]) > _RIGHT_ANGLE).any()
+                 else "")
         raise InvalidValueError(f"{shown('obstacles')}: some vertices cannot be transformed {what} (outside the area "
-                                "where the projection is defined)")
+                                f"where the projection is defined){order}")
     return moved
 
 
