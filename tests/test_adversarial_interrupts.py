@@ -330,7 +330,8 @@ def test_plan_json_with_three_goals_is_valid_json_of_the_two_done_when_signalled
     record, whole = json.loads(out), json.loads(uninterrupted["json"])
     assert record["interrupted"] is True
     assert without_times(record["routes"][:2]) == without_times(whole["routes"][:2])
-    assert record["routes"][2] == {"start": [0.0, 0.0], "goal": [9.0, 1.0], "not_planned": "interrupted"}  # as reached ones
+    # start and goal as in the reached ones' records
+    assert record["routes"][2] == {"start": [0.0, 0.0], "goal": [9.0, 1.0], "not_planned": "interrupted"}
 
 
 def test_plan_with_three_goals_and_a_plot_says_the_figure_was_not_written(tmp_path):

@@ -483,7 +483,8 @@ def swapped(geometry) -> dict:
 
 
 @pytest.mark.parametrize("crs", [None, "EPSG:4326", "OGC:CRS84"])
-@pytest.mark.parametrize("lake", [TOPO_LAKE, shapely.affinity.translate(TOPO_LAKE, -360.0)], ids=["0..360", "-180..180"])
+@pytest.mark.parametrize("lake", [TOPO_LAKE, shapely.affinity.translate(TOPO_LAKE, -360.0)],
+                         ids=["0..360", "-180..180"])
 def test_lat_lon_swapped_obstacles_on_a_geographic_raster_are_refused_naming_the_feature(crs, lake):
     """[lat, lon] positions (latitude 235 out of range) were projected to NaN and dropped with numpy warnings."""
     dem = rmdijkstra.read_dem(topobathy_path())
