@@ -369,5 +369,5 @@ def test_a_raster_mask_of_the_wrong_shape_or_type_and_a_start_on_it_are_named():
         rmdijkstra.plan("x", (2, 5), (8, 5), bounds=(0, 10, 0, 10), obstacles=mask)
     walled_off = mask.copy()
     walled_off[:, 50] = True
-    with pytest.raises(rmdijkstra.NoPathError, match="1 obstacle may wall the goal off"):
+    with pytest.raises(rmdijkstra.NoPathError, match=r"no-data \(NaN, infinite heights, its nodata value or the mask\) walls the goal off"):
         rmdijkstra.plan(dem, (20, 50), (80, 50), graph="lattice", obstacles=walled_off)
