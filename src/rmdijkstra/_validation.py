@@ -56,6 +56,13 @@ def parameter_names(names: dict):
         _NAMES.reset(token)
 
 
+def typed_setting(name: str, value) -> str:
+    """Parameter ``name`` set to ``value`` as the user would type it here: ``--method geodesic`` inside the
+    command line, ``method='geodesic'`` in Python (for remedies in messages)."""
+    flag = shown(name)
+    return f"{flag} {value}" if flag.startswith("--") else f"{name}={value!r}"
+
+
 def count_word(n: int, word: str) -> str:
     """``n`` and ``word``, plural where n is not 1: "1 sample", "500 samples"."""
     return f"{n:,} {word}" + ("" if n == 1 else "s")

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._validation import shown
+from ._validation import typed_setting
 from .errors import RMDijkstraWarning, SurfaceError, warning_level
 from .metric import ADAPTIVE, quadrature_lengths
 from .surfaces.protocol import Surface, evaluate_height
@@ -221,8 +221,7 @@ class SurfaceLengthCost(SegmentCost):
             why = ("even with adaptive quadrature: an edge's estimate did not converge (the surface is not smooth "
                    "along it) or stepped over a feature thinner than its panels' nodes")
         else:
-            name = shown("quadrature")
-            remedy = f"{name} adaptive" if name.startswith("--") else f"{name}={ADAPTIVE!r}"
+            remedy = typed_setting("quadrature", ADAPTIVE)
             why = (f"Gauss-Legendre order {self.quadrature} misjudges some of its edges (it sees the surface only at "
                    f"its nodes, and steps over a feature between them, such as a thin wall), so the path may be far "
                    f"from the shortest; use {remedy} to weigh each edge to a tolerance")

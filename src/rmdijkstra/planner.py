@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike
 
 from ._threads import HoldsLock
 from ._validation import (_short, as_bounds, as_count, as_flag, as_point, as_points, check_inside, choice, count_word,
-                          point_text, shown)
+                          point_text, shown, typed_setting)
 from .budget import (
     BYTES_PER_CACHED_EDGE,
     BYTES_PER_EDGE,
@@ -172,7 +172,7 @@ def _check_geodesic_obstacles(obstacles, surface) -> None:
                                 "as a raster mask, or plan with a graph method")
     if getattr(surface, "without_no_data", None) is None:
         return
-    geodesic, lattice = _typed("method", "geodesic"), _typed("graph", "lattice")
+    geodesic, lattice = typed_setting("method", "geodesic"), typed_setting("graph", "lattice")
     frame = getattr(surface, "frame", None)
     if frame is not None and frame.geographic and not surface.no_data_in_source:
         # No cell of the raster is no-data: only its plane rectangle's corners, beyond its curved outline, are.
@@ -187,12 +187,6 @@ def _check_geodesic_obstacles(obstacles, surface) -> None:
                             f"cannot be gone round by {geodesic} (it goes round one kind of boundary at a time); "
                             f"give them as {mask}, give {shown('bounds')} that keep clear of the no-data, or plan "
                             f"with {lattice}")
-
-
-def _typed(name: str, value: str) -> str:
-    """Setting ``name`` to ``value`` as the user would type it here: ``--method geodesic`` or ``method='geodesic'``."""
-    flag = shown(name)
-    return f"{flag} {value}" if flag.startswith("--") else f"{name}={value!r}"
 
 
 # How far in from the outline, as a share of the raster's extent, the suggested bounds start (and grow by).
@@ -215,8 +209,10 @@ def _inner_bounds_text(surface) -> str:
 def _blocked_within(surface, bounds) -> bool:
     """Whether any of a raster's blocked interpolation cells meets the plane rectangle ``bounds``."""
     blocked = getattr(surface, "blocked_cells", None)
-    if blocked is None or bounds is None or not blocked.any():
-        return blocked is not None and bounds is None and bool(blocked.any())
+    if blocked is None or not blocked.any():
+        return False
+    if bounds is None:
+        return True
     x, y = surface.x, surface.y
     columns = (x[1:] > bounds[0]) & (x[:-1] < bounds[1])
     rows = (y[1:] > bounds[2]) & (y[:-1] < bounds[3])

@@ -36,7 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validation import _short, as_flag, as_positive_int, choice, shown
+from ._validation import _short, as_flag, as_positive_int, choice, shown, typed_setting
 from .batch import check_client, connect, run_batch
 from .costs import COST_AGREEMENT
 from .errors import Interrupted, InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
@@ -665,8 +665,7 @@ def _warn_about(record: dict, quadrature) -> None:
             remedy = "even with adaptive quadrature (an edge's estimate did not converge); the run is kept"
         else:
             order = "the paper's Gauss-Legendre order" if quadrature is None else f"Gauss-Legendre order {quadrature}"
-            option = shown("quadrature")
-            typed = f"{option} {ADAPTIVE}" if option.startswith("--") else f"{option}={ADAPTIVE!r}"
+            typed = typed_setting("quadrature", ADAPTIVE)
             remedy = (f"{order} misjudges some of its edges (it sees the surface only at its nodes); the run is "
                       f"kept as the method gives it; rerun with {typed} to weigh each RM-Dijkstra edge to a "
                       "tolerance (slower)")
