@@ -100,7 +100,9 @@ def test_cli_a_nan_vertex_in_the_file_is_one_line_naming_the_flag(run, tmp_path,
     path = tmp_path / "nan.geojson"
     path.write_text(json.dumps(feature_collection(NAN_POLYGON)))  # json writes NaN, and reads it back
     line = assert_one_line_error(*run([*PLANE, "--obstacles", str(path), *extra]))
-    assert re.search(r"--obstacles: feature 0 \(Polygon\) has a coordinate that is not a finite number", line), line
+    assert re.search(r"--obstacles: feature 0 \(Polygon\) has a coordinate that is not a finite number, "
+                     r"\([-\d.e]+|nan, [-\d.e]+|nan\)", line), line
+    assert "np.float64" not in line  # the coordinate as the user wrote it, not numpy's repr
 
 
 def test_an_object_array_of_geometries_is_polygons_not_a_mask():

@@ -102,7 +102,7 @@ def _check_finite(geometries: np.ndarray, names: list) -> None:
     bad = np.flatnonzero(~np.isfinite(coordinates).all(axis=1))
     if len(bad):
         first = owner[bad[0]]
-        x, y = coordinates[bad[0]]
+        x, y = (float(v) for v in coordinates[bad[0]])  # plain floats: 'nan', not 'np.float64(nan)'
         raise InvalidValueError(f"{shown('obstacles')}: {names[first]} ({geometries[first].geom_type}) has a coordinate "
                                 f"that is not a finite number, ({x!r}, {y!r}); every vertex needs two finite numbers")
 
