@@ -51,8 +51,8 @@ import time
 import warnings
 from pathlib import Path
 
-os.environ.setdefault("OMP_NUM_THREADS", "1")
-os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+# numpy's default BLAS threads, as users run it: the geodesic hands no call to BLAS's threads (issue 25,
+# benchmarks/bench_threads.py). Set OMP_NUM_THREADS=1 in the environment to compare on one thread.
 
 import numpy as np  # noqa: E402
 
