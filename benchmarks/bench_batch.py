@@ -100,16 +100,25 @@ def knn_row(samples: int) -> dict:
     result = scenario.plan("rm-dijkstra", graph="knn", samples=samples, rng=SEED)
     _, peak = rss_bytes()
     k = result.options["k"]
-    return {"samples": samples, "k": k, "edges": result.diagnostics["edges"], "length": result.length,
-            "timings": {name: result.timings[name] for name in (*_STAGES, "total")},
-            "peak": peak, "run_peak": peak - before, "estimate": roadmap_bytes("knn", samples, k=k)}
+    return {
+        "samples": samples,
+        "k": k,
+        "edges": result.diagnostics["edges"],
+        "length": result.length,
+        "timings": {name: result.timings[name] for name in (*_STAGES, "total")},
+        "peak": peak,
+        "run_peak": peak - before,
+        "estimate": roadmap_bytes("knn", samples, k=k),
+    }
 
 
 def run_row(samples: int) -> dict:
     """:func:`knn_row` in a fresh Python process, BLAS on one thread."""
     env = {**os.environ, **{name: "1" for name in _THREAD_VARIABLES}}
-    code = f"import json, sys; sys.path.insert(0, {str(HERE)!r}); import bench_batch; " \
-           f"print(json.dumps(bench_batch.knn_row({int(samples)})))"
+    code = (
+        f"import json, sys; sys.path.insert(0, {str(HERE)!r}); import bench_batch; "
+        f"print(json.dumps(bench_batch.knn_row({int(samples)})))"
+    )
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])
 
@@ -131,22 +140,30 @@ def large_knn_table(sizes=LARGE_SIZES, repeat: int = 1) -> list[dict]:
         for samples, done in zip(sizes, runs):
             done.append(run_row(samples))
     rows = [best_row(done) for done in runs]
-    print(f"rm-dijkstra, graph='knn', {SCENARIO!r}, rng={SEED}; seconds (best of {repeat}); peak RSS of the "
-          "process, and above its RSS before the run, in MiB\n")
-    print("| samples | k | edges | samples s | graph s | connect s | search s | total s | peak RSS | run's peak "
-          "| estimate |")
+    print(
+        f"rm-dijkstra, graph='knn', {SCENARIO!r}, rng={SEED}; seconds (best of {repeat}); peak RSS of the "
+        "process, and above its RSS before the run, in MiB\n"
+    )
+    print(
+        "| samples | k | edges | samples s | graph s | connect s | search s | total s | peak RSS | run's peak "
+        "| estimate |"
+    )
     print("|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|")
     for row in rows:
         times = " | ".join(f"{row['timings'][name]:.2f}" for name in (*_STAGES, "total"))
-        print(f"| {row['samples']:,} | {row['k']} | {row['edges']:,} | {times} | {row['peak'] / _MIB:,.0f} | "
-              f"{row['run_peak'] / _MIB:,.0f} | {row['estimate'] / _MIB:,.0f} |")
+        print(
+            f"| {row['samples']:,} | {row['k']} | {row['edges']:,} | {times} | {row['peak'] / _MIB:,.0f} | "
+            f"{row['run_peak'] / _MIB:,.0f} | {row['estimate'] / _MIB:,.0f} |"
+        )
     if len(rows) >= 2:
         first, last = rows[0], rows[-1]
         growth = last["timings"]["total"] / first["timings"]["total"]
         edges = last["edges"] / first["edges"]
         verdict = "within" if growth <= GROWTH_TARGET else "over"
-        print(f"\ngrowth {first['samples']:,} -> {last['samples']:,} samples: {growth:.1f}x the total time "
-              f"({edges:.1f}x the edges), {verdict} the target of {GROWTH_TARGET:g}x")
+        print(
+            f"\ngrowth {first['samples']:,} -> {last['samples']:,} samples: {growth:.1f}x the total time "
+            f"({edges:.1f}x the edges), {verdict} the target of {GROWTH_TARGET:g}x"
+        )
     return rows
 
 
@@ -165,11 +182,18 @@ def batch_table(queries: int = BATCH_QUERIES, samples: int = BATCH_SAMPLES, work
     built = time.perf_counter() - began
     xmin, xmax, ymin, ymax = scenario.bounds
     ends = np.random.default_rng(SEED).uniform(0.0, 1.0, (queries, 2, 2))
-    pairs = np.stack([xmin + _INSET + ends[..., 0] * (xmax - xmin - 2 * _INSET),
-                      ymin + _INSET + ends[..., 1] * (ymax - ymin - 2 * _INSET)], axis=-1)
+    pairs = np.stack(
+        [
+            xmin + _INSET + ends[..., 0] * (xmax - xmin - 2 * _INSET),
+            ymin + _INSET + ends[..., 1] * (ymax - ymin - 2 * _INSET),
+        ],
+        axis=-1,
+    )
     size = len(pickle.dumps(planner, protocol=pickle.HIGHEST_PROTOCOL))
-    print(f"{queries} queries on one {samples:,}-sample k-NN planner ({SCENARIO}, rng={SEED}; built in {built:.2f} s, "
-          f"{size / _MIB:.1f} MiB pickled), BLAS on one thread\n")
+    print(
+        f"{queries} queries on one {samples:,}-sample k-NN planner ({SCENARIO}, rng={SEED}; built in {built:.2f} s, "
+        f"{size / _MIB:.1f} MiB pickled), BLAS on one thread\n"
+    )
     print("| how | workers | wall time | queries / s | vs serial | equal to serial | the planner sent |")
     print("|---|--:|--:|--:|--:|:-:|---|")
     rows = []
@@ -177,8 +201,10 @@ def batch_table(queries: int = BATCH_QUERIES, samples: int = BATCH_SAMPLES, work
     def row(how, count, seconds, results, sent):
         equal = all(a.length == b.length and np.array_equal(a.vertices, b.vertices) for a, b in zip(serial, results))
         rows.append({"how": how, "workers": count, "seconds": seconds, "equal": equal})
-        print(f"| {how} | {count} | {seconds:.2f} s | {queries / seconds:,.0f} | {serial_seconds / seconds:.2f}x | "
-              f"{'yes' if equal else 'NO'} | {sent} |")
+        print(
+            f"| {how} | {count} | {seconds:.2f} s | {queries / seconds:,.0f} | {serial_seconds / seconds:.2f}x | "
+            f"{'yes' if equal else 'NO'} | {sent} |"
+        )
 
     began = time.perf_counter()
     serial = planner.query_many(pairs, progress=False)
@@ -190,18 +216,28 @@ def batch_table(queries: int = BATCH_QUERIES, samples: int = BATCH_SAMPLES, work
     import dask
 
     environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ"))
-    for label, worker_environ in (("Dask's default worker environment", environ),
-                                  ("without MALLOC_TRIM_THRESHOLD_", {name: value for name, value in environ.items()
-                                                                     if name != _MALLOC_TRIM})):
+    for label, worker_environ in (
+        ("Dask's default worker environment", environ),
+        ("without MALLOC_TRIM_THRESHOLD_", {name: value for name, value in environ.items() if name != _MALLOC_TRIM}),
+    ):
         with dask.config.set({"distributed.nanny.pre-spawn-environ": worker_environ}):
             began = time.perf_counter()
-            with LocalCluster(n_workers=workers, threads_per_worker=1, dashboard_address=":0",
-                              silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+            with (
+                LocalCluster(
+                    n_workers=workers, threads_per_worker=1, dashboard_address=":0", silence_logs=logging.ERROR
+                ) as cluster,
+                Client(cluster) as client,
+            ):
                 started = time.perf_counter() - began
                 began = time.perf_counter()
                 remote = planner.query_many(pairs, client=client, progress=False)
-                row(f"Dask LocalCluster, {workers} worker processes, {label} (its start, {started:.1f} s, apart)",
-                    workers, time.perf_counter() - began, remote, "scattered once (broadcast)")
+                row(
+                    f"Dask LocalCluster, {workers} worker processes, {label} (its start, {started:.1f} s, apart)",
+                    workers,
+                    time.perf_counter() - began,
+                    remote,
+                    "scattered once (broadcast)",
+                )
     return rows
 
 

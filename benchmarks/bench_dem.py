@@ -53,13 +53,12 @@ from pathlib import Path
 
 # numpy's default BLAS threads, as users run it: the geodesic hands no call to BLAS's threads (issue 25,
 # benchmarks/bench_threads.py). Set OMP_NUM_THREADS=1 in the environment to compare on one thread.
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-import rmdijkstra  # noqa: E402
+import rmdijkstra
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_geodesic import _memory_mib, run_in_subprocess  # noqa: E402
+from bench_geodesic import _memory_mib, run_in_subprocess
 
 EXTENT = 5000.0  # metres, the synthetic rasters' side
 SIZES = (500, 1000, 2000)
@@ -197,7 +196,7 @@ def _worker(conn, name: str, how: str, repeats: int) -> None:
                 if peak is None:  # the first run's: later ones keep two rasters alive at once
                     _, peak = _memory_mib()
         conn.send(("done", (length, min(times), peak - baseline, np.asarray(path, float), note)))
-    except Exception as exc:  # report, do not hang the parent
+    except Exception as exc:  # noqa: BLE001 - report, do not hang the parent
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
     finally:
         conn.close()
@@ -205,6 +204,7 @@ def _worker(conn, name: str, how: str, repeats: int) -> None:
 
 def apart(path, other) -> float:
     """The largest plane distance from a point of ``path`` (densified) to the polyline ``other``, and back."""
+
     def dense(p, m=2000):
         s = np.r_[0.0, np.cumsum(np.hypot(*np.diff(p, axis=0).T))]
         t = np.linspace(0.0, s[-1], m)
@@ -223,21 +223,30 @@ def bench_rows(names, timeout: float) -> list[dict]:
         for how in ("geodesic", "lattice", "mmp", "pp3d"):
             # The peers take minutes on the synthetic rows: once there.
             repeats = REPEATS if name in TOPOBATHY or how in ("geodesic", "lattice") else 1
-            status, payload = run_in_subprocess(_worker, (name, how, repeats),
-                                                timeout=timeout * repeats if how == "mmp" else None)
+            status, payload = run_in_subprocess(
+                _worker, (name, how, repeats), timeout=timeout * repeats if how == "mmp" else None
+            )
             if status == "done":
                 row[how] = dict(zip(("length", "time", "mib", "path", "note"), payload))
             else:
                 row[how] = {"note": f"> {timeout:g} s" if status == "timeout" else f"failed: {payload}"[:60]}
-            print(f"[{name}] {how}: {row[how].get('length', row[how].get('note'))} "
-                  f"{row[how].get('time', '')}", file=sys.stderr, flush=True)
+            print(
+                f"[{name}] {how}: {row[how].get('length', row[how].get('note'))} {row[how].get('time', '')}",
+                file=sys.stderr,
+                flush=True,
+            )
         rows.append(row)
     return rows
 
 
 def print_rows(rows) -> None:
-    header = (f"{'raster':>10}  " + "  ".join(f"{m:>38}" for m in ("geodesic", "lattice rm-dijkstra", "MMP (pygeodesic)",
-                                                                        "edge flip (potpourri3d)")) + "  apart")
+    header = (
+        f"{'raster':>10}  "
+        + "  ".join(
+            f"{m:>38}" for m in ("geodesic", "lattice rm-dijkstra", "MMP (pygeodesic)", "edge flip (potpourri3d)")
+        )
+        + "  apart"
+    )
     print(header)
     print("-" * len(header))
     for row in rows:
@@ -250,8 +259,11 @@ def print_rows(rows) -> None:
                 cells.append(f"{e['length']:>12.2f} {e['time']:>7.2f} s {e['mib']:>6.0f} MiB {e['note']:>8}")
             else:
                 cells.append(f"{e['note']:>38}")
-        far = apart(row["geodesic"]["path"], reference["path"]) if "path" in row["geodesic"] and "path" in reference \
+        far = (
+            apart(row["geodesic"]["path"], reference["path"])
+            if "path" in row["geodesic"] and "path" in reference
             else float("nan")
+        )
         if extent is None and "path" in reference:
             p = reference["path"]
             extent = float(np.ptp(p, axis=0).max())
@@ -262,10 +274,13 @@ def convergence() -> None:
     s = rmdijkstra.scenario("one-peak")
     exact = s.plan("geodesic").length
     for interpolation, expected in (("cubic", 4), ("linear", 2)):
-        print(f"\none-peak sampled as a raster ({interpolation}, expected rate {expected}): geodesic against the "
-              f"analytic geodesic {exact:.12f}")
-        print(f"{'cells':>8} {'length':>18} {'rel. error':>11} {'rate':>6} {'estimate':>9} {'converged':>9} "
-              f"{'time':>7}")
+        print(
+            f"\none-peak sampled as a raster ({interpolation}, expected rate {expected}): geodesic against the "
+            f"analytic geodesic {exact:.12f}"
+        )
+        print(
+            f"{'cells':>8} {'length':>18} {'rel. error':>11} {'rate':>6} {'estimate':>9} {'converged':>9} {'time':>7}"
+        )
         previous = None
         for side in CONVERGENCE_SIDES:
             x = np.linspace(-0.5, 10.5, side)
@@ -276,50 +291,70 @@ def convergence() -> None:
             took = time.perf_counter() - began
             error = abs(r.length - exact) / exact
             rate = "" if previous is None else f"{np.log2(previous / error):.2f}"
-            print(f"{side:>5}^2 {r.length:>18.12f} {error:>11.2e} {rate:>6} {r.error_estimate:>9.1e} "
-                  f"{str(r.diagnostics['converged']):>9} {took:>6.2f}s")
+            print(
+                f"{side:>5}^2 {r.length:>18.12f} {error:>11.2e} {rate:>6} {r.error_estimate:>9.1e} "
+                f"{r.diagnostics['converged']!s:>9} {took:>6.2f}s"
+            )
             previous = error
 
 
 def verdict(rows) -> None:
     print("\nVerdict")
-    same = [r["name"] for r in rows if "path" in r["geodesic"] and "path" in r["mmp"]
-            and apart(r["geodesic"]["path"], r["mmp"]["path"]) < 0.05 * (EXTENT if r["name"] not in TOPOBATHY else 3e5)]
+    same = [
+        r["name"]
+        for r in rows
+        if "path" in r["geodesic"]
+        and "path" in r["mmp"]
+        and apart(r["geodesic"]["path"], r["mmp"]["path"]) < 0.05 * (EXTENT if r["name"] not in TOPOBATHY else 3e5)
+    ]
     compared = [r["name"] for r in rows if "path" in r["mmp"]]
     print(f"same corridor as MMP (apart < 5 % of the extent): {len(same)} of {len(compared)} rows where MMP finished")
+
     def faster(r):
         return "time" in r["geodesic"] and ("time" not in r["mmp"] or r["geodesic"]["time"] < r["mmp"]["time"])
 
     # The target's rows are the rasters with data everywhere; round the sea MMP's mesh holds the land only.
     targeted = [r for r in rows if r["name"] != "topobathy-land"]
     won = [r["name"] for r in targeted if faster(r)]
-    print(f"geodesic faster than MMP: {'YES' if len(won) == len(targeted) else 'NO'} ({len(won)} of {len(targeted)} "
-          "rasters with data everywhere; a stopped MMP counts as slower)")
+    print(
+        f"geodesic faster than MMP: {'YES' if len(won) == len(targeted) else 'NO'} ({len(won)} of {len(targeted)} "
+        "rasters with data everywhere; a stopped MMP counts as slower)"
+    )
     for r in rows:
         if r["name"] == "topobathy-land" and "time" in r["geodesic"] and "time" in r["mmp"]:
-            print(f"round the sea (topobathy-land): geodesic {r['geodesic']['time']:.2f} s, MMP on the land's mesh "
-                  f"{r['mmp']['time']:.2f} s: {'faster' if faster(r) else 'slower'}")
+            print(
+                f"round the sea (topobathy-land): geodesic {r['geodesic']['time']:.2f} s, MMP on the land's mesh "
+                f"{r['mmp']['time']:.2f} s: {'faster' if faster(r) else 'slower'}"
+            )
     big = [r for r in rows if r["name"] == "2000"]
     for r in big:
         g = r["geodesic"]
         if "time" in g:
             ok = g["time"] <= TARGET_SECONDS and g["mib"] <= TARGET_MIB
-            print(f"2000^2 raster within {TARGET_SECONDS:g} s and {TARGET_MIB / 1024:g} GiB: {'YES' if ok else 'NO'} "
-                  f"({g['time']:.1f} s, {g['mib']:.0f} MiB)")
+            print(
+                f"2000^2 raster within {TARGET_SECONDS:g} s and {TARGET_MIB / 1024:g} GiB: {'YES' if ok else 'NO'} "
+                f"({g['time']:.1f} s, {g['mib']:.0f} MiB)"
+            )
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="skip the 2000^2 raster")
     parser.add_argument("--timeout", type=float, default=120.0, help="seconds before MMP is stopped (120)")
-    parser.add_argument("--rasters", default=None, metavar="NAMES",
-                        help="comma-separated rows to run: topobathy, topobathy-land, 500, 1000, 2000 (default: all)")
+    parser.add_argument(
+        "--rasters",
+        default=None,
+        metavar="NAMES",
+        help="comma-separated rows to run: topobathy, topobathy-land, 500, 1000, 2000 (default: all)",
+    )
     args = parser.parse_args()
     from importlib.metadata import version
 
-    print(f"rmdijkstra {rmdijkstra.__version__}, numpy {np.__version__}, potpourri3d {version('potpourri3d')}, "
-          f"pygeodesic {version('pygeodesic')}; Python {platform.python_version()} on {platform.machine()}, "
-          f"{os.cpu_count()} CPUs")
+    print(
+        f"rmdijkstra {rmdijkstra.__version__}, numpy {np.__version__}, potpourri3d {version('potpourri3d')}, "
+        f"pygeodesic {version('pygeodesic')}; Python {platform.python_version()} on {platform.machine()}, "
+        f"{os.cpu_count()} CPUs"
+    )
     names = [*TOPOBATHY, *(str(n) for n in SIZES if not (args.quick and n == max(SIZES)))]
     if args.rasters is not None:
         names = [name.strip() for name in args.rasters.split(",") if name.strip()]

@@ -171,7 +171,7 @@ def _pygeodesic_worker(conn, name: str, m: int) -> None:
     """Build the scenario's mesh, then time PyGeodesicAlgorithmExact on it (:func:`_pygeodesic_mesh_worker`)."""
     try:
         V, F, i0, i1, _ = build_mesh(name, m)
-    except Exception as exc:  # report, do not hang the parent
+    except Exception as exc:  # noqa: BLE001 - report, do not hang the parent
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
         conn.close()
         return
@@ -188,8 +188,8 @@ def _pygeodesic_mesh_worker(conn, V, F, i0: int, i1: int) -> None:
         algo = geodesic.PyGeodesicAlgorithmExact(V, F)
         distance, path = algo.geodesicDistance(i0, i1)
         elapsed = time.perf_counter() - began
-        conn.send(("done", (float(distance), elapsed, int(len(path)))))
-    except Exception as exc:  # report, do not hang the parent
+        conn.send(("done", (float(distance), elapsed, len(path))))
+    except Exception as exc:  # noqa: BLE001 - report, do not hang the parent
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
     finally:
         conn.close()
@@ -221,7 +221,7 @@ def _knn_memory_worker(conn, name: str, n: int) -> None:
         r = s.plan("rm-dijkstra", rng=SEED, samples=n, graph="knn")
         _, peak = _memory_mib()
         conn.send(("done", (r.length, r.timings["total"], _param(r, "k"), _param(r, "edges"), peak, baseline)))
-    except Exception as exc:
+    except Exception as exc:  # noqa: BLE001 - report, do not hang the parent
         conn.send(("error", f"{type(exc).__name__}: {exc}"))
     finally:
         conn.close()
@@ -312,8 +312,13 @@ def bench_scenario(name: str, quick: bool, timeout: float) -> tuple[Table, dict]
 
         t, r = best_of(repeats, run)
         paper = ", paper's n" if n == s.samples else ""
-        row = table.add("rm-dijkstra", f"complete n={n}{paper}, {_param(r, 'edges')} weighed, best of {repeats}",
-                        r.length, t, kind="rm")
+        row = table.add(
+            "rm-dijkstra",
+            f"complete n={n}{paper}, {_param(r, 'edges')} weighed, best of {repeats}",
+            r.length,
+            t,
+            kind="rm",
+        )
         if n == s.samples:
             info["paper"] = row
 
@@ -338,8 +343,13 @@ def bench_scenario(name: str, quick: bool, timeout: float) -> tuple[Table, dict]
             return r.timings["total"], r
 
         t, r = best_of(3, run)
-        table.add("rm-dijkstra", f"k-NN n={n} k={_param(r, 'k')}, {_param(r, 'edges')} edges, best of 3",
-                  r.length, t, kind="rm")
+        table.add(
+            "rm-dijkstra",
+            f"k-NN n={n} k={_param(r, 'k')}, {_param(r, 'edges')} edges, best of 3",
+            r.length,
+            t,
+            kind="rm",
+        )
 
     # geodesic
     s.plan("geodesic")  # warm-up
@@ -352,7 +362,10 @@ def bench_scenario(name: str, quick: bool, timeout: float) -> tuple[Table, dict]
     info["geodesic"] = table.add(
         "geodesic",
         f"degree {_param(r, 'degree')}, rtol {_param(r, 'rtol'):g}, est. err {r.error_estimate:.1e}, best of 5",
-        r.length, t, kind="geodesic")
+        r.length,
+        t,
+        kind="geodesic",
+    )
 
     # potpourri3d and pygeodesic on the grid meshes
     pyg_ok = True
@@ -374,8 +387,13 @@ def bench_scenario(name: str, quick: bool, timeout: float) -> tuple[Table, dict]
         if t < 1.0:  # cheap enough to repeat
             t2, _ = best_of(2, run_pp3d)
             t, repeats = min(t, t2), 3
-        table.add("potpourri3d", f"edge-flip, {m}^2 grid h={h:g}, mesh {mesh_time:.3f} s, best of {repeats}",
-                  length, t, kind="peer")
+        table.add(
+            "potpourri3d",
+            f"edge-flip, {m}^2 grid h={h:g}, mesh {mesh_time:.3f} s, best of {repeats}",
+            length,
+            t,
+            kind="peer",
+        )
 
         label = f"exact MMP, {m}^2 grid h={h:g}, mesh {mesh_time:.3f} s, 1 run"
         if not pyg_ok:
@@ -420,17 +438,22 @@ def verdict(table: Table, info: dict) -> list[str]:
             text += ", never 1e-5"
         parts.append(text)
     answer = "YES" if geo_ok and beaten else "NO"
-    if geo_ok and not any(abs(r["error"]) <= PEER_TOL for rows in peers.values() for r in rows
-                          if r["error"] is not None):
+    if geo_ok and not any(
+        abs(r["error"]) <= PEER_TOL for rows in peers.values() for r in rows if r["error"] is not None
+    ):
         answer = "YES (no peer row reached 1e-5 at all)"
     why = "" if geo_ok else f" (geodesic |err| {abs(geo['error']):.1e} > 1e-8)"
-    lines = [f"{table.name}: geodesic |err| {abs(geo['error']):.1e} in {geo['time']:.4f} s; faster to 1e-8 than "
-             f"every peer to 1e-5: {answer}{why} [{'; '.join(parts)}]"]
+    lines = [
+        f"{table.name}: geodesic |err| {abs(geo['error']):.1e} in {geo['time']:.4f} s; faster to 1e-8 than "
+        f"every peer to 1e-5: {answer}{why} [{'; '.join(parts)}]"
+    ]
     paper = info["paper"]
     faster = "YES" if geo["time"] < paper["time"] else "NO"
-    lines.append(f"{table.name}: geodesic ({geo['time']:.4f} s) faster than rm-dijkstra at the paper's "
-                 f"n={rmdijkstra.scenario(table.name).samples} ({paper['time']:.4f} s, |err| "
-                 f"{abs(paper['error']):.1e}): {faster}")
+    lines.append(
+        f"{table.name}: geodesic ({geo['time']:.4f} s) faster than rm-dijkstra at the paper's "
+        f"n={rmdijkstra.scenario(table.name).samples} ({paper['time']:.4f} s, |err| "
+        f"{abs(paper['error']):.1e}): {faster}"
+    )
     big = info.get("knn_big")
     if big is None:
         lines.append(f"{table.name}: rm-dijkstra k-NN n=10^5: skipped (--quick)")
@@ -438,8 +461,10 @@ def verdict(table: Table, info: dict) -> list[str]:
         lines.append(f"{table.name}: rm-dijkstra k-NN n=10^5: {big[0]} ({big[1]})")
     else:
         b = big[1]
-        lines.append(f"{table.name}: rm-dijkstra k-NN n=10^5: {b['time']:.2f} s, peak RSS {b['peak']:.0f} MiB "
-                     f"({b['peak'] - b['baseline']:.0f} MiB above the {b['baseline']:.0f} MiB after import + warm-up)")
+        lines.append(
+            f"{table.name}: rm-dijkstra k-NN n=10^5: {b['time']:.2f} s, peak RSS {b['peak']:.0f} MiB "
+            f"({b['peak'] - b['baseline']:.0f} MiB above the {b['baseline']:.0f} MiB after import + warm-up)"
+        )
     return lines
 
 
@@ -450,7 +475,7 @@ def _attempt(run):
     """``run()`` or the exception's one-line description (a failing method must not lose the table)."""
     try:
         return run(), None
-    except Exception as exc:
+    except Exception as exc:  # noqa: BLE001 - the row says what failed
         return None, f"{type(exc).__name__}: {str(exc).splitlines()[0][:60]}"
 
 
@@ -486,8 +511,13 @@ def bench_case(case, quick: bool, timeout: float) -> dict:
                 again = plan(method="geodesic")
                 if again.timings["total"] < best.timings["total"]:
                     best = again
-            row["geodesic"] = dict(length=best.length, error=rel(best.length), estimate=best.error_estimate,
-                                   converged=bool(best.diagnostics.get("converged")), time=best.timings["total"])
+            row["geodesic"] = dict(
+                length=best.length,
+                error=rel(best.length),
+                estimate=best.error_estimate,
+                converged=bool(best.diagnostics.get("converged")),
+                time=best.timings["total"],
+            )
         else:
             row["geodesic"] = dict(note=error)
 
@@ -505,8 +535,9 @@ def bench_case(case, quick: bool, timeout: float) -> dict:
     V, F = grid_mesh(case.surface, case.bounds, EXACT_MESH_SIDE)
     mesh_time = time.perf_counter() - began
     spacing = (case.bounds[1] - case.bounds[0]) / (EXACT_MESH_SIDE - 1)
-    (ends, error) = _attempt(lambda: (vertex_index(V, case.start, 1e-6 * spacing),
-                                      vertex_index(V, case.goal, 1e-6 * spacing)))
+    (ends, error) = _attempt(
+        lambda: (vertex_index(V, case.start, 1e-6 * spacing), vertex_index(V, case.goal, 1e-6 * spacing))
+    )
     row["mesh_time"] = mesh_time
     if error is not None:
         row["pp3d"] = row["pygeodesic"] = dict(note="not grid vertices")
@@ -564,9 +595,11 @@ CASE_WIDTH = 44
 
 
 def print_exact_table(rows) -> None:
-    print(f"\n=== closed-form cases (tests/exact_geodesics.py): geodesic rtol default; rm-dijkstra complete "
-          f"n={EXACT_RM_SAMPLES} and k-NN n={EXACT_KNN_SAMPLES}, seed {SEED}; peers on the "
-          f"{EXACT_MESH_SIDE}^2 grid; times in s ===")
+    print(
+        f"\n=== closed-form cases (tests/exact_geodesics.py): geodesic rtol default; rm-dijkstra complete "
+        f"n={EXACT_RM_SAMPLES} and k-NN n={EXACT_KNN_SAMPLES}, seed {SEED}; peers on the "
+        f"{EXACT_MESH_SIDE}^2 grid; times in s ==="
+    )
     header = f"{'case':<{CASE_WIDTH}} " + " ".join(f"{h:>{w}}" for h, _, _, _, w in EXACT_COLUMNS)
     print(header)
     print("-" * len(header))
@@ -610,9 +643,11 @@ def exact_verdict(rows, scenario_times: dict) -> list[str]:
             shown = "error" if geo.get("error") is None else f"{abs(geo['error']):.1e}"
             failing.append(f"{case.name} ({shown} > {case.rtol:g})")
     answer = "YES" if not failing else "NO"
-    lines.append(f"closed-form cases: geodesic relative error <= 1e-10 on the analytic rows, <= 1e-8 on the "
-                 f"amplitude-100 sine: {answer} ({passed} of {counted})" + (f"; failing: {'; '.join(failing)}"
-                                                                            if failing else ""))
+    lines.append(
+        f"closed-form cases: geodesic relative error <= 1e-10 on the analytic rows, <= 1e-8 on the "
+        f"amplitude-100 sine: {answer} ({passed} of {counted})"
+        + (f"; failing: {'; '.join(failing)}" if failing else "")
+    )
     slower = []
     for row in rows:
         geo, rm = row["geodesic"], row["rm2000"]
@@ -620,27 +655,43 @@ def exact_verdict(rows, scenario_times: dict) -> list[str]:
             g = "-" if geo.get("time") is None else f"{geo['time']:.3f}"
             r = "-" if rm.get("time") is None else f"{rm['time']:.3f}"
             slower.append(f"{row['case'].name} ({g} s vs {r} s)")
-    lines.append(f"closed-form cases: geodesic faster than rm-dijkstra with {EXACT_RM_SAMPLES} samples on every row: "
-                 f"{'YES' if not slower else 'NO'} ({len(rows) - len(slower)} of {len(rows)})"
-                 + (f"; not: {'; '.join(slower)}" if slower else ""))
+    lines.append(
+        f"closed-form cases: geodesic faster than rm-dijkstra with {EXACT_RM_SAMPLES} samples on every row: "
+        f"{'YES' if not slower else 'NO'} ({len(rows) - len(slower)} of {len(rows)})"
+        + (f"; not: {'; '.join(slower)}" if slower else "")
+    )
     within = {name: t <= SCENARIO_GEODESIC_BUDGET for name, t in scenario_times.items()}
-    lines.append(f"paper's scenarios: geodesic within {SCENARIO_GEODESIC_BUDGET * 1000:.0f} ms each: "
-                 f"{'YES' if all(within.values()) else 'NO'} ("
-                 + ", ".join(f"{name} {t * 1000:.1f} ms" for name, t in scenario_times.items()) + ")")
+    lines.append(
+        f"paper's scenarios: geodesic within {SCENARIO_GEODESIC_BUDGET * 1000:.0f} ms each: "
+        f"{'YES' if all(within.values()) else 'NO'} ("
+        + ", ".join(f"{name} {t * 1000:.1f} ms" for name, t in scenario_times.items())
+        + ")"
+    )
     return lines
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true",
-                        help="skip n >= 10^4 and the 481 x 481 meshes (and pygeodesic on the closed-form cases)")
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="skip n >= 10^4 and the 481 x 481 meshes (and pygeodesic on the closed-form cases)",
+    )
     parser.add_argument("--timeout", type=float, default=60.0, help="seconds before pygeodesic is stopped (60)")
-    parser.add_argument("--scenarios", default=",".join(rmdijkstra.SCENARIOS),
-                        help="comma-separated scenario names (default: all)")
-    parser.add_argument("--exact-only", action="store_true",
-                        help="only the closed-form cases' table (and the scenarios' geodesic times for the verdict)")
-    parser.add_argument("--cases", default=None, metavar="REGEX",
-                        help="only the closed-form cases whose name matches this regular expression")
+    parser.add_argument(
+        "--scenarios", default=",".join(rmdijkstra.SCENARIOS), help="comma-separated scenario names (default: all)"
+    )
+    parser.add_argument(
+        "--exact-only",
+        action="store_true",
+        help="only the closed-form cases' table (and the scenarios' geodesic times for the verdict)",
+    )
+    parser.add_argument(
+        "--cases",
+        default=None,
+        metavar="REGEX",
+        help="only the closed-form cases whose name matches this regular expression",
+    )
     args = parser.parse_args()
     names = [x.strip() for x in args.scenarios.split(",") if x.strip()]
     for name in names:
@@ -666,9 +717,11 @@ def run(args, names) -> None:
         except PackageNotFoundError:
             return "?"
 
-    print(f"rmdijkstra {rmdijkstra.__version__}, numpy {np.__version__}, potpourri3d {ver('potpourri3d')}, "
-          f"pygeodesic {ver('pygeodesic')}; Python {platform.python_version()} on {platform.machine()}, "
-          f"{os.cpu_count()} CPUs{'; --quick' if args.quick else ''}")
+    print(
+        f"rmdijkstra {rmdijkstra.__version__}, numpy {np.__version__}, potpourri3d {ver('potpourri3d')}, "
+        f"pygeodesic {ver('pygeodesic')}; Python {platform.python_version()} on {platform.machine()}, "
+        f"{os.cpu_count()} CPUs{'; --quick' if args.quick else ''}"
+    )
     print("relative error = (length - true) / true; a polyhedral length can fall below the smooth one")
     print(f"load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     began = time.perf_counter()
@@ -690,16 +743,21 @@ def run(args, names) -> None:
     for case in cases:
         rows.append(bench_case(case, args.quick, args.timeout))
         g = rows[-1]["geodesic"]
-        print(f"[{len(rows)}/{len(cases)}] {case.name}: geodesic "
-              + (f"{g['error']:+.1e} in {g['time']:.3f} s" if g.get("error") is not None else g.get("note", "-")),
-              file=sys.stderr, flush=True)
+        print(
+            f"[{len(rows)}/{len(cases)}] {case.name}: geodesic "
+            + (f"{g['error']:+.1e} in {g['time']:.3f} s" if g.get("error") is not None else g.get("note", "-")),
+            file=sys.stderr,
+            flush=True,
+        )
     print_exact_table(rows)
     verdicts += exact_verdict(rows, scenario_times)
     print("\nVerdict")
     for line in verdicts:
         print(line)
-    print(f"\ntotal benchmark time {time.perf_counter() - began:.0f} s; load average at end: "
-          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    print(
+        f"\ntotal benchmark time {time.perf_counter() - began:.0f} s; load average at end: "
+        f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}"
+    )
 
 
 if __name__ == "__main__":

@@ -48,6 +48,7 @@ first four by default, about seven minutes; needs the ``bench`` extra for scikit
 
 from __future__ import annotations
 
+import itertools
 import math
 import sys
 import time
@@ -60,7 +61,7 @@ import rmdijkstra
 from rmdijkstra.metric import polyline_length
 
 sys.path.insert(0, str(Path(__file__).parent))
-from bench_dem import EXTENT, synthetic  # noqa: E402
+from bench_dem import EXTENT, synthetic
 
 SCENARIOS = ("one-peak", "three-peaks", "four-peaks")
 DISC_RADIUS = 1.0
@@ -69,9 +70,14 @@ SLOPES = (10, 20, 30)
 COMBINED_SLOPES = (10, 20)
 SWEEP_SIZES = (250, 350, 500, 800)
 SWEEP_SEEDS = tuple(range(1, 13))
-METHODS = (("rm-dijkstra", {}), ("rm-astar", {}), ("dijkstra", {}), ("astar", {}),
-           ("rm-dijkstra", {"graph": "knn", "samples": 2000}),
-           ("rm-dijkstra", {"graph": "lattice", "resolution": 65, "stencil": 32}))
+METHODS = (
+    ("rm-dijkstra", {}),
+    ("rm-astar", {}),
+    ("dijkstra", {}),
+    ("astar", {}),
+    ("rm-dijkstra", {"graph": "knn", "samples": 2000}),
+    ("rm-dijkstra", {"graph": "lattice", "resolution": 65, "stencil": 32}),
+)
 SEED = 0
 DENSE = 2001
 OBSTACLE_COUNT = 100
@@ -98,7 +104,7 @@ def steepest(surface, vertices) -> tuple[float, float]:
     """The steepest climb and descent along a polyline, degrees, from the gradient at DENSE points per edge."""
     climb = descent = 0.0
     t = np.linspace(0, 1, DENSE)[:, None]
-    for a, b in zip(vertices[:-1], vertices[1:]):  # the path's edges: a reference check, not the method
+    for a, b in itertools.pairwise(vertices):  # the path's edges: a reference check, not the method
         d = b - a
         if not np.any(d):
             continue
@@ -115,8 +121,9 @@ def plan(s, method, options, **limits):
         options.setdefault("rng", SEED)
     elif "samples" in options:
         options["rng"] = SEED
-    return timed(lambda: rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method=method, **options,
-                                         **limits))
+    return timed(
+        lambda: rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method=method, **options, **limits)
+    )
 
 
 def depth(obstacle, vertices) -> float:
@@ -130,8 +137,9 @@ def depth(obstacle, vertices) -> float:
     pieces = pieces[shapely.length(pieces) > 0]
     if not len(pieces):
         return 0.0
-    probes = shapely.line_interpolate_point(np.repeat(pieces, 3), np.tile([0.25, 0.5, 0.75], len(pieces)),
-                                            normalized=True)
+    probes = shapely.line_interpolate_point(
+        np.repeat(pieces, 3), np.tile([0.25, 0.5, 0.75], len(pieces)), normalized=True
+    )
     return float(shapely.distance(probes, obstacle.boundary).max())
 
 
@@ -144,19 +152,25 @@ def disc_closed_form_row() -> None:
     c = np.array(centre)
     ds, dg = np.hypot(*(np.array(start) - c)), np.hypot(*(np.array(goal) - c))
     angle = np.arccos(np.dot(np.array(start) - c, np.array(goal) - c) / (ds * dg))
-    exact = (np.sqrt(ds**2 - radius**2) + np.sqrt(dg**2 - radius**2)
-             + radius * (angle - np.arccos(radius / ds) - np.arccos(radius / dg)))
+    exact = (
+        np.sqrt(ds**2 - radius**2)
+        + np.sqrt(dg**2 - radius**2)
+        + radius * (angle - np.arccos(radius / ds) - np.arccos(radius / dg))
+    )
     found = []
     for grown in (1.0, 1.0 / np.cos(np.pi / (4 * quad_segs))):
         disc = Point(centre).buffer(radius * grown, quad_segs=quad_segs)
-        result, took = timed(lambda: rmdijkstra.plan(flat, start, goal, bounds=(-1, 11, -5, 5), method="geodesic",
-                                                     obstacles=disc))
+        result, took = timed(
+            lambda: rmdijkstra.plan(flat, start, goal, bounds=(-1, 11, -5, 5), method="geodesic", obstacles=disc)
+        )
         found.append((result, took, depth(disc, result.vertices)))
     (inner, inner_took, inner_depth), (outer, outer_took, outer_depth) = found
-    print(f"| plane, disc r = 2: closed form {exact:.9f} | geodesic round the inscribed / circumscribed "
-          f"{4 * quad_segs}-gon | {inner.length:.9f} / {outer.length:.9f} | {inner.length / exact - 1:+.2e} / "
-          f"{outer.length / exact - 1:+.2e} | {max(inner_depth, outer_depth):.1e} | "
-          f"{inner_took:.2f} / {outer_took:.2f} s | |")
+    print(
+        f"| plane, disc r = 2: closed form {exact:.9f} | geodesic round the inscribed / circumscribed "
+        f"{4 * quad_segs}-gon | {inner.length:.9f} / {outer.length:.9f} | {inner.length / exact - 1:+.2e} / "
+        f"{outer.length / exact - 1:+.2e} | {max(inner_depth, outer_depth):.1e} | "
+        f"{inner_took:.2f} / {outer_took:.2f} s | |"
+    )
 
 
 def disc_reference(s, disc):
@@ -188,19 +202,25 @@ def disc_table() -> None:
         s, free_seconds, disc = with_disc(name)
         reference, seconds = plan(s, "geodesic", {}, obstacles=disc)
         state = "converged" if reference.diagnostics["converged"] else "NOT converged"
-        print(f"| {name} | reference: geodesic round the disc ({state}, estimate {reference.error_estimate:.1e}, "
-              f"{len(reference.diagnostics['contacts'])} contacts) | {reference.length:.6f} | | "
-              f"{depth(disc, reference.vertices):.1e} | {seconds:.2f} s | {seconds / free_seconds:.1f} |")
+        print(
+            f"| {name} | reference: geodesic round the disc ({state}, estimate {reference.error_estimate:.1e}, "
+            f"{len(reference.diagnostics['contacts'])} contacts) | {reference.length:.6f} | | "
+            f"{depth(disc, reference.vertices):.1e} | {seconds:.2f} s | {seconds / free_seconds:.1f} |"
+        )
         masked, masked_seconds = disc_reference(s, disc)
-        print(f"| {name} | geodesic round the masked cells ({REFERENCE_CELLS}^2, bicubic) | {masked.length:.6f} | "
-              f"{masked.length / reference.length - 1:+.2e} | {depth(disc, masked.vertices):.1e} | "
-              f"{masked_seconds:.2f} s | |")
+        print(
+            f"| {name} | geodesic round the masked cells ({REFERENCE_CELLS}^2, bicubic) | {masked.length:.6f} | "
+            f"{masked.length / reference.length - 1:+.2e} | {depth(disc, masked.vertices):.1e} | "
+            f"{masked_seconds:.2f} s | |"
+        )
         for method, options in (*METHODS, ("rm-dijkstra", {"graph": "lattice", "resolution": 257, "stencil": 32})):
-            without, plain = plan(s, method, options)
+            _without, plain = plan(s, method, options)
             result, took = plan(s, method, options, obstacles=disc)
-            print(f"| {name} | {label(method, options)} | {result.length:.6f} | "
-                  f"{result.length / reference.length - 1:+.2e} | {depth(disc, result.vertices):.1e} | "
-                  f"{took:.2f} s | {took / plain:.2f} |")
+            print(
+                f"| {name} | {label(method, options)} | {result.length:.6f} | "
+                f"{result.length / reference.length - 1:+.2e} | {depth(disc, result.vertices):.1e} | "
+                f"{took:.2f} s | {took / plain:.2f} |"
+            )
     disc_closed_form_row()
 
 
@@ -215,9 +235,11 @@ def slope_table() -> None:
             geodesic, seconds = plan(s, "geodesic", {}, max_slope=limit)
             climb, descent = steepest(s.surface, geodesic.vertices)
             binding = geodesic.diagnostics["slope_limit"]
-            print(f"| {name} | {limit} | geodesic ({binding}, estimate {geodesic.error_estimate:.1e}) | "
-                  f"{geodesic.length:.6f} | | {climb:.3f} / {descent:.3f} | "
-                  f"{'yes' if max(climb, descent) <= limit + 1e-7 else 'NO'} | {seconds:.2f} s |")
+            print(
+                f"| {name} | {limit} | geodesic ({binding}, estimate {geodesic.error_estimate:.1e}) | "
+                f"{geodesic.length:.6f} | | {climb:.3f} / {descent:.3f} | "
+                f"{'yes' if max(climb, descent) <= limit + 1e-7 else 'NO'} | {seconds:.2f} s |"
+            )
             for method, options in METHODS:
                 try:
                     result, took = plan(s, method, options, max_slope=limit)
@@ -225,17 +247,22 @@ def slope_table() -> None:
                     print(f"| {name} | {limit} | {label(method, options)} | no path | | | | |")
                     continue
                 climb, descent = steepest(s.surface, result.vertices)
-                print(f"| {name} | {limit} | {label(method, options)} | {result.length:.6f} | "
-                      f"{result.length / geodesic.length - 1:+.2e} | {climb:.3f} / {descent:.3f} | "
-                      f"{'yes' if max(climb, descent) <= limit + 1e-7 else 'NO'} | {took:.2f} s |")
+                print(
+                    f"| {name} | {limit} | {label(method, options)} | {result.length:.6f} | "
+                    f"{result.length / geodesic.length - 1:+.2e} | {climb:.3f} / {descent:.3f} | "
+                    f"{'yes' if max(climb, descent) <= limit + 1e-7 else 'NO'} | {took:.2f} s |"
+                )
     expression = f"{tan30!r} * x"
     bound = 10 * tan30 / math.sin(math.radians(20))
-    result, took = timed(lambda: rmdijkstra.plan(expression, (0, 0), (10, 0), bounds=(0, 10, -5, 5),
-                                                 method="geodesic", max_slope=20))
+    result, took = timed(
+        lambda: rmdijkstra.plan(expression, (0, 0), (10, 0), bounds=(0, 10, -5, 5), method="geodesic", max_slope=20)
+    )
     climb, _ = steepest(rmdijkstra.surfaces.as_surface(expression), result.vertices[:200])
-    print(f"| 30 deg plane, closed form dz/sin(20 deg) = {bound:.9f} | 20 | geodesic | {result.length:.9f} | "
-          f"{result.length / bound - 1:+.1e} | {climb:.6f} / 0 | {'yes' if climb <= 20 + 1e-7 else 'NO'} | "
-          f"{took:.2f} s |")
+    print(
+        f"| 30 deg plane, closed form dz/sin(20 deg) = {bound:.9f} | 20 | geodesic | {result.length:.9f} | "
+        f"{result.length / bound - 1:+.1e} | {climb:.6f} / 0 | {'yes' if climb <= 20 + 1e-7 else 'NO'} | "
+        f"{took:.2f} s |"
+    )
 
 
 def random_obstacles(rng):
@@ -262,8 +289,10 @@ def raster_table() -> None:
     x, y, z = synthetic(1000)
     dem = rmdijkstra.RasterSurface(z, x=x, y=y)
     # The ends on the cell centres nearest the fractions RASTER_ENDS of the extent.
-    start, goal = ((float(dem.x[np.abs(dem.x - fx * EXTENT).argmin()]), float(dem.y[np.abs(dem.y - fy * EXTENT).argmin()]))
-                   for fx, fy in RASTER_ENDS)
+    start, goal = (
+        (float(dem.x[np.abs(dem.x - fx * EXTENT).argmin()]), float(dem.y[np.abs(dem.y - fy * EXTENT).argmin()]))
+        for fx, fy in RASTER_ENDS
+    )
     shapes = random_obstacles(np.random.default_rng(SEED))
     union = shapely.union_all(shapes)
     X, Y = np.meshgrid(dem.x, dem.y)
@@ -276,10 +305,10 @@ def raster_table() -> None:
     rows.append(("rm-dijkstra, lattice on the cells", "none", "-", free, plain, None))
     polygons, took = timed(lambda: rmdijkstra.plan(dem, start, goal, graph="lattice", obstacles=shapes))
     rows.append(("rm-dijkstra, lattice on the cells", f"{OBSTACLE_COUNT} polygons", "-", polygons, took, plain))
-    limited, took = timed(lambda: rmdijkstra.plan(dem, start, goal, graph="lattice", obstacles=shapes,
-                                                  max_slope=RASTER_LIMIT))
-    rows.append(("rm-dijkstra, lattice on the cells", f"{OBSTACLE_COUNT} polygons", RASTER_LIMIT, limited, took,
-                 None))
+    limited, took = timed(
+        lambda: rmdijkstra.plan(dem, start, goal, graph="lattice", obstacles=shapes, max_slope=RASTER_LIMIT)
+    )
+    rows.append(("rm-dijkstra, lattice on the cells", f"{OBSTACLE_COUNT} polygons", RASTER_LIMIT, limited, took, None))
     free_geodesic, plain_geodesic = timed(lambda: rmdijkstra.plan(dem, start, goal, method="geodesic"))
     geodesic, took = timed(lambda: rmdijkstra.plan(dem, start, goal, method="geodesic", obstacles=shapes))
     rows.append(("geodesic", f"{OBSTACLE_COUNT} polygons", "-", geodesic, took, plain_geodesic))
@@ -299,27 +328,35 @@ def raster_table() -> None:
     mcp_seconds = time.perf_counter() - began
     reference = geodesic.length
     state = "converged" if geodesic.diagnostics["converged"] else "NOT converged: " + geodesic.diagnostics["reason"]
-    print(f"The geodesic round the polygons: {state}, estimate {geodesic.error_estimate:.1e}, "
-          f"{len(geodesic.diagnostics['contacts'])} contacts.\n")
+    print(
+        f"The geodesic round the polygons: {state}, estimate {geodesic.error_estimate:.1e}, "
+        f"{len(geodesic.diagnostics['contacts'])} contacts.\n"
+    )
     print("| method | obstacles | limit | length | vs geodesic | depth inside | steepest | time | x without |")
     print("|---|---|---:|---:|---:|---:|---:|---:|---:|")
     for name, kind, limit, result, seconds, without in rows:
         inside = f"{depth(union, result.vertices):.1e} m" if kind != "none" else ""
         climb, descent = steepest(dem, result.vertices)
-        print(f"| {name} | {kind} | {limit} | {result.length:.1f} m | {result.length / reference - 1:+.2e} | "
-              f"{inside} | {max(climb, descent):.2f} deg | {seconds:.2f} s | "
-              f"{'' if without is None else f'{seconds / without:.2f}'} |")
+        print(
+            f"| {name} | {kind} | {limit} | {result.length:.1f} m | {result.length / reference - 1:+.2e} | "
+            f"{inside} | {max(climb, descent):.2f} deg | {seconds:.2f} s | "
+            f"{'' if without is None else f'{seconds / without:.2f}'} |"
+        )
     if cells is None:
-        print(f"| scikit-image MCP_Geometric (per-cell costs) | the polygons' cells | {RASTER_LIMIT} | no path: the "
-              f"cells steeper than {RASTER_LIMIT:g} deg wall the goal off | | | | {mcp_seconds:.2f} s | |")
+        print(
+            f"| scikit-image MCP_Geometric (per-cell costs) | the polygons' cells | {RASTER_LIMIT} | no path: the "
+            f"cells steeper than {RASTER_LIMIT:g} deg wall the goal off | | | | {mcp_seconds:.2f} s | |"
+        )
         print(f"\nThe geodesic without obstacles: {free_geodesic.length:.1f} m in {plain_geodesic:.2f} s.")
         return
     mcp_vertices = np.column_stack([dem.x[cells[:, 1]], dem.y[cells[:, 0]]])
     mcp_length = polyline_length(dem, mcp_vertices)
     climb, descent = steepest(dem, mcp_vertices)
-    print(f"| scikit-image MCP_Geometric (per-cell costs) | the polygons' cells | {RASTER_LIMIT} | {mcp_length:.1f} m | "
-          f"{mcp_length / reference - 1:+.2e} | {depth(union, mcp_vertices):.1e} m | {max(climb, descent):.2f} deg | "
-          f"{mcp_seconds:.2f} s | |")
+    print(
+        f"| scikit-image MCP_Geometric (per-cell costs) | the polygons' cells | {RASTER_LIMIT} | {mcp_length:.1f} m | "
+        f"{mcp_length / reference - 1:+.2e} | {depth(union, mcp_vertices):.1e} m | {max(climb, descent):.2f} deg | "
+        f"{mcp_seconds:.2f} s | |"
+    )
     print(f"\nThe geodesic without obstacles: {free_geodesic.length:.1f} m in {plain_geodesic:.2f} s.")
 
 
@@ -350,36 +387,54 @@ def combined_table() -> None:
                     versus = ""
                 else:
                     title, versus = label(method, options), f"{result.length / reference.length - 1:+.2e}"
-                print(f"| {name} | {limit} | {title} | {result.length:.6f} | {versus} | "
-                      f"{depth(disc, result.vertices):.1e} | {climb:.3f} / {descent:.3f} | "
-                      f"{'yes' if max(climb, descent) <= limit + 1e-7 else 'NO'} | {took:.2f} s |")
+                print(
+                    f"| {name} | {limit} | {title} | {result.length:.6f} | {versus} | "
+                    f"{depth(disc, result.vertices):.1e} | {climb:.3f} / {descent:.3f} | "
+                    f"{'yes' if max(climb, descent) <= limit + 1e-7 else 'NO'} | {took:.2f} s |"
+                )
     tan30 = math.tan(math.radians(30))
     wall = box(3, -5, 7, 4.5)
     closed = 2 * math.sqrt(3**2 + 4.5**2 + (3 * tan30) ** 2) + 4 * tan30 / math.sin(math.radians(20))
     expression = f"{tan30!r} * x"
     for method, options in (("geodesic", {}), ("rm-dijkstra", {"graph": "lattice", "resolution": 97, "stencil": 32})):
-        result, took = timed(lambda: rmdijkstra.plan(expression, (0, 0), (10, 0), bounds=(0, 10, -5, 5),
-                                                     method=method, obstacles=wall, max_slope=20, **options))
+        result, took = timed(
+            lambda: rmdijkstra.plan(
+                expression,
+                (0, 0),
+                (10, 0),
+                bounds=(0, 10, -5, 5),
+                method=method,
+                obstacles=wall,
+                max_slope=20,
+                **options,
+            )
+        )
         climb, _ = steepest(rmdijkstra.surfaces.as_surface(expression), result.vertices)
         name = "geodesic" if method == "geodesic" else label(method, options)
-        print(f"| 30 deg plane round a box, closed form {closed:.9f} | 20 | {name} | "
-              f"{result.length:.9f} | {result.length / closed - 1:+.1e} (vs closed form) | "
-              f"{depth(wall, result.vertices):.1e} | {climb:.6f} / 0 | {'yes' if climb <= 20 + 1e-7 else 'NO'} | "
-              f"{took:.2f} s |")
+        print(
+            f"| 30 deg plane round a box, closed form {closed:.9f} | 20 | {name} | "
+            f"{result.length:.9f} | {result.length / closed - 1:+.1e} (vs closed form) | "
+            f"{depth(wall, result.vertices):.1e} | {climb:.6f} / 0 | {'yes' if climb <= 20 + 1e-7 else 'NO'} | "
+            f"{took:.2f} s |"
+        )
 
 
 def sweep_table() -> None:
     """How often the geodesic round 100 polygons settles: bench_dem's terrain at several sizes, SWEEP_SEEDS
     layouts each (random_obstacles), against the lattice on the cells with the same polygons."""
     print(f"\n## 5. The geodesic round {OBSTACLE_COUNT} polygons on hilly rasters: how often it settles\n")
-    print("| cells | layouts | converged | not converged (seed: reason) | geodesic vs lattice (worst) "
-          "| time (median / max) |")
+    print(
+        "| cells | layouts | converged | not converged (seed: reason) | geodesic vs lattice (worst) "
+        "| time (median / max) |"
+    )
     print("|---|---:|---:|---|---:|---:|")
     for n in SWEEP_SIZES:
         x, y, z = synthetic(n)
         dem = rmdijkstra.RasterSurface(z, x=x, y=y)
-        start, goal = ((float(dem.x[np.abs(dem.x - fx * EXTENT).argmin()]),
-                        float(dem.y[np.abs(dem.y - fy * EXTENT).argmin()])) for fx, fy in RASTER_ENDS)
+        start, goal = (
+            (float(dem.x[np.abs(dem.x - fx * EXTENT).argmin()]), float(dem.y[np.abs(dem.y - fy * EXTENT).argmin()]))
+            for fx, fy in RASTER_ENDS
+        )
         converged, failures, ratios, seconds = 0, [], [], []
         for seed in SWEEP_SEEDS:
             shapes = random_obstacles(np.random.default_rng(seed))
@@ -391,8 +446,10 @@ def sweep_table() -> None:
                 converged += 1
             else:
                 failures.append(f"{seed}: {geodesic.diagnostics['reason'][:60]}")
-        print(f"| {n}^2 | {len(SWEEP_SEEDS)} | {converged} | {'; '.join(failures) or '-'} | {max(ratios):+.2e} | "
-              f"{np.median(seconds):.1f} / {max(seconds):.1f} s |")
+        print(
+            f"| {n}^2 | {len(SWEEP_SEEDS)} | {converged} | {'; '.join(failures) or '-'} | {max(ratios):+.2e} | "
+            f"{np.median(seconds):.1f} / {max(seconds):.1f} s |"
+        )
 
 
 BOX_COUNTS = (1_000, 10_000, 100_000)
@@ -419,14 +476,23 @@ def boxes_table() -> None:
         ends = shapely.points(np.array([s.start, s.goal]))
         boxes = list(boxes[~shapely.dwithin(boxes[:, None], ends[None, :], 3 * side).any(axis=1)])
         obstacles, read = timed(lambda: rmdijkstra.limits.as_obstacles(boxes, s.bounds))
-        result, took = timed(lambda: rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, rng=SEED,
-                                                     obstacles=boxes))
-        print(f"| {len(boxes):,} | {obstacles.count:,} | {read:.2f} s | {took:.2f} s | {result.length:.6f} | "
-              f"{result.diagnostics.get('edges', '')} |")
+        result, took = timed(
+            lambda: rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, rng=SEED, obstacles=boxes)
+        )
+        print(
+            f"| {len(boxes):,} | {obstacles.count:,} | {read:.2f} s | {took:.2f} s | {result.length:.6f} | "
+            f"{result.diagnostics.get('edges', '')} |"
+        )
 
 
-TABLES = {"slopes": lambda: slope_table(), "discs": lambda: disc_table(), "raster": lambda: raster_table(),
-          "combined": lambda: combined_table(), "sweep": lambda: sweep_table(), "boxes": lambda: boxes_table()}
+TABLES = {
+    "slopes": lambda: slope_table(),
+    "discs": lambda: disc_table(),
+    "raster": lambda: raster_table(),
+    "combined": lambda: combined_table(),
+    "sweep": lambda: sweep_table(),
+    "boxes": lambda: boxes_table(),
+}
 # Run only when named (sweep: about five minutes): the other four are the issue's.
 BY_NAME_ONLY = ("sweep", "boxes")
 

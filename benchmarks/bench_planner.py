@@ -65,8 +65,9 @@ def queries_against_plan(surface, pairs, plan_calls: int, **options):
 
 def distance_field_row(samples: int):
     began = time.perf_counter()
-    planner = rmdijkstra.Planner(rmdijkstra.scenario("one-peak").surface, bounds=BOUNDS, graph="knn",
-                                 samples=samples, rng=0)
+    planner = rmdijkstra.Planner(
+        rmdijkstra.scenario("one-peak").surface, bounds=BOUNDS, graph="knn", samples=samples, rng=0
+    )
     built = time.perf_counter() - began
     tracemalloc.start()
     began = time.perf_counter()
@@ -122,12 +123,16 @@ def plan_times(src: Path, repeat: int) -> dict:
 
 def baseline_times(ref: str, repeat: int) -> dict:
     """:func:`plan_times` for the code at git ref ``ref``, from a temporary worktree."""
-    root = Path(subprocess.run(["git", "rev-parse", "--show-toplevel"], cwd=HERE, capture_output=True, text=True,
-                               check=True).stdout.strip())
+    root = Path(
+        subprocess.run(
+            ["git", "rev-parse", "--show-toplevel"], cwd=HERE, capture_output=True, text=True, check=True
+        ).stdout.strip()
+    )
     with tempfile.TemporaryDirectory() as folder:
         tree = Path(folder) / "baseline"
-        subprocess.run(["git", "worktree", "add", "--detach", str(tree), ref], cwd=root, check=True,
-                       capture_output=True)
+        subprocess.run(
+            ["git", "worktree", "add", "--detach", str(tree), ref], cwd=root, check=True, capture_output=True
+        )
         try:
             return plan_times(tree / "src", repeat)
         finally:
@@ -137,8 +142,9 @@ def baseline_times(ref: str, repeat: int) -> dict:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--queries", type=int, default=100, help="queries per row (default 100)")
-    parser.add_argument("--plan-calls", type=int, default=None,
-                        help="plan() calls per row (default: as many as queries)")
+    parser.add_argument(
+        "--plan-calls", type=int, default=None, help="plan() calls per row (default: as many as queries)"
+    )
     parser.add_argument("--baseline", default="8b88801", help="git ref of the code plan() is compared with")
     parser.add_argument("--repeat", type=int, default=3, help="best of this many plan() calls per case")
     parser.add_argument("--field-samples", type=int, default=100_000)
@@ -158,17 +164,30 @@ def main() -> int:
         built, per_query, per_plan, worst = queries_against_plan(one_peak, pairs, calls, **options)
         failed |= worst != 0.0
         speedup = per_plan / per_query
-        rows.append((f"{args.queries} queries, {label} (planner built in {built:.3f} s)",
-                     f"{per_plan * 1e3:.2f} ms per plan()", f"{per_query * 1e3:.2f} ms per query",
-                     f"{speedup:.1f}x faster", f">= {target}x: {'met' if speedup >= target else 'NOT met'}",
-                     f"lengths differ by {worst:.0e}"))
+        rows.append(
+            (
+                f"{args.queries} queries, {label} (planner built in {built:.3f} s)",
+                f"{per_plan * 1e3:.2f} ms per plan()",
+                f"{per_query * 1e3:.2f} ms per query",
+                f"{speedup:.1f}x faster",
+                f">= {target}x: {'met' if speedup >= target else 'NOT met'}",
+                f"lengths differ by {worst:.0e}",
+            )
+        )
 
     built, seconds, peak, check = distance_field_row(args.field_samples)
     failed |= check != 0.0
     met = seconds <= 2 and peak <= 2**30
-    rows.append((f"distance field, {args.field_samples:,}-sample k-NN roadmap (built in {built:.2f} s)", "",
-                 f"{seconds:.3f} s, {peak / 2**20:.0f} MiB", "", f"<= 2 s and 1 GiB: {'met' if met else 'NOT met'}",
-                 f"field - query at a goal: {check:.0e}"))
+    rows.append(
+        (
+            f"distance field, {args.field_samples:,}-sample k-NN roadmap (built in {built:.2f} s)",
+            "",
+            f"{seconds:.3f} s, {peak / 2**20:.0f} MiB",
+            "",
+            f"<= 2 s and 1 GiB: {'met' if met else 'NOT met'}",
+            f"field - query at a goal: {check:.0e}",
+        )
+    )
 
     now = plan_times(HERE.parent / "src", args.repeat)
     before = baseline_times(args.baseline, args.repeat)
@@ -176,11 +195,21 @@ def main() -> int:
         seconds_before, length_before = before[label]
         ratio = seconds_now / seconds_before
         same = "same length" if length_now == length_before else f"length {length_now - length_before:+.1e}"
-        rows.append((f"plan(): {label}", f"{seconds_before * 1e3:.1f} ms at {args.baseline}",
-                     f"{seconds_now * 1e3:.1f} ms now", f"{ratio:.2f} of before", "no slower", same))
+        rows.append(
+            (
+                f"plan(): {label}",
+                f"{seconds_before * 1e3:.1f} ms at {args.baseline}",
+                f"{seconds_now * 1e3:.1f} ms now",
+                f"{ratio:.2f} of before",
+                "no slower",
+                same,
+            )
+        )
 
-    print(f"Planner against plan(), {args.queries} random start/goal pairs in {BOUNDS}; plan() against "
-          f"{args.baseline}, best of {args.repeat}; BLAS on one thread, in one run\n")
+    print(
+        f"Planner against plan(), {args.queries} random start/goal pairs in {BOUNDS}; plan() against "
+        f"{args.baseline}, best of {args.repeat}; BLAS on one thread, in one run\n"
+    )
     print("| case | baseline | now | ratio | target | check |")
     print("|---|---:|---:|---:|---|---|")
     for row in rows:

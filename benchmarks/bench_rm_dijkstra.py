@@ -137,7 +137,10 @@ def main() -> None:
     surface, q = RippledHills(), args.quadrature
     rng = np.random.default_rng(args.seed)
     print(f"surface: RippledHills (defined in this script); Gauss-Legendre order {q}; seed {args.seed}\n")
-    header = f"{'n':>6} {'edges':>11} {'method':<26} {'weighed':>11} {'time [s]':>10} {'speed-up':>9} {'graph cost':>19} {'|rel diff|':>10} {'peak MiB':>9}"
+    header = (
+        f"{'n':>6} {'edges':>11} {'method':<26} {'weighed':>11} {'time [s]':>10} {'speed-up':>9} "
+        f"{'graph cost':>19} {'|rel diff|':>10} {'peak MiB':>9}"
+    )
     print(header)
     print("-" * len(header))
     per_edge = dijkstra_500 = None
@@ -165,7 +168,10 @@ def main() -> None:
                 naive_label = f"{naive_time:>6.0f} est."
             naive_peak = "-"
         cost_text = f"{naive_cost:.12f}" if naive_cost is not None else "-"
-        print(f"{n:>6} {edges:>11,} {'naive Algorithms 1-3':<26} {edges:>11,} {naive_label} {'1.0':>9} {cost_text:>19} {'':>10} {naive_peak:>9}")
+        print(
+            f"{n:>6} {edges:>11,} {'naive Algorithms 1-3':<26} {edges:>11,} {naive_label} {'1.0':>9} "
+            f"{cost_text:>19} {'':>10} {naive_peak:>9}"
+        )
         reference = naive_cost
         for prune in (False, True):
             result, seconds = timed(lambda: ours(prune), 3 if n <= 2000 else 1)

@@ -60,18 +60,24 @@ def _numbers(text: str) -> list[float]:
 def run_row(amplitude: float, frequency: float, angle: float, timeout: float) -> dict:
     """One surface's row: the geodesic (stopped after ``timeout`` s) and rm-dijkstra with 2000 samples."""
     name = f"A={amplitude:g} k={frequency:g} at {angle:g} rad"
-    case = ridge_case(name, RidgeSurface("sin", amplitude, frequency, (math.cos(angle), math.sin(angle))),
-                      BOX, START, GOAL)
+    case = ridge_case(
+        name, RidgeSurface("sin", amplitude, frequency, (math.cos(angle), math.sin(angle))), BOX, START, GOAL
+    )
     row = {"case": name}
-    signal.alarm(max(1, int(math.ceil(timeout))))
+    signal.alarm(max(1, math.ceil(timeout)))
     began = time.perf_counter()
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", rmdijkstra.RMDijkstraWarning)
             result = rmdijkstra.plan(case.surface, case.start, case.goal, bounds=case.bounds, method="geodesic")
         error = (result.length - case.exact) / case.exact
-        row.update(error=error, estimate=result.error_estimate, converged=bool(result.diagnostics["converged"]),
-                   bounded=abs(error) <= result.error_estimate + REFERENCE_RTOL, time=result.timings["total"])
+        row.update(
+            error=error,
+            estimate=result.error_estimate,
+            converged=bool(result.diagnostics["converged"]),
+            bounded=abs(error) <= result.error_estimate + REFERENCE_RTOL,
+            time=result.timings["total"],
+        )
     except _Timeout:
         row.update(time=None, waited=time.perf_counter() - began)
     finally:
@@ -87,8 +93,10 @@ def format_row(row: dict) -> str:
     if row["time"] is None:
         geodesic = f"{'stopped after':>32s} {row['waited']:7.1f}"
     else:
-        geodesic = (f"{row['error']:+9.1e} {row['estimate']:7.0e} {'yes' if row['converged'] else 'NO':>4s} "
-                    f"{'yes' if row['bounded'] else 'NO':>5s} {row['time']:7.2f}")
+        geodesic = (
+            f"{row['error']:+9.1e} {row['estimate']:7.0e} {'yes' if row['converged'] else 'NO':>4s} "
+            f"{'yes' if row['bounded'] else 'NO':>5s} {row['time']:7.2f}"
+        )
     return f"{row['case']:24s} {geodesic}   {row['rm_error']:+9.1e} {row['rm_time']:7.2f}"
 
 
@@ -100,10 +108,14 @@ def main() -> None:
     parser.add_argument("--timeout", type=float, default=120.0, help="seconds before a geodesic is stopped (120)")
     args = parser.parse_args()
     signal.signal(signal.SIGALRM, _alarm)
-    print(f"rmdijkstra {rmdijkstra.__version__}; geodesic rtol default; rm-dijkstra complete n={RM_SAMPLES}, "
-          f"seed {SEED}; relative errors against the unrolled closed form; times in s")
-    print(f"{'case':24s} {'geodesic':>9s} {'est.':>7s} {'conv':>4s} {'bound':>5s} {'time':>7s}   "
-          f"{'rm2000':>9s} {'time':>7s}")
+    print(
+        f"rmdijkstra {rmdijkstra.__version__}; geodesic rtol default; rm-dijkstra complete n={RM_SAMPLES}, "
+        f"seed {SEED}; relative errors against the unrolled closed form; times in s"
+    )
+    print(
+        f"{'case':24s} {'geodesic':>9s} {'est.':>7s} {'conv':>4s} {'bound':>5s} {'time':>7s}   "
+        f"{'rm2000':>9s} {'time':>7s}"
+    )
     faster = total = 0
     for amplitude in args.amplitudes:
         for frequency in args.frequencies:

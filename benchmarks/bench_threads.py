@@ -70,7 +70,9 @@ import rmdijkstra
 
 #: The threads this process has now, its main thread's aside: OpenBLAS starts its workers when it loads.
 _MAIN = threading.get_native_id()
-_WORKERS = [tid for tid in os.listdir("/proc/self/task") if int(tid) != _MAIN] if Path("/proc/self/task").is_dir() else []
+_WORKERS = (
+    [tid for tid in os.listdir("/proc/self/task") if int(tid) != _MAIN] if Path("/proc/self/task").is_dir() else []
+)
 
 BOUNDS = (0, 10, 0, 10)
 TARGET = 1.2  # default threads within this many times one thread
@@ -229,10 +231,14 @@ def measure(fn, repeats: int) -> dict:
     wakeups, worker_seconds = _worker_use(before, after)
     by = {which: {length for w, length in lengths if w == which} for which in runs}
     median = {which: tuple(statistics.median(column) for column in zip(*runs[which])) for which in runs}
-    return {"default": median["default"][0], "one": median["one"][0],
-            "cpu ratio": median["default"][1] / median["one"][1],
-            "equal": by["default"] == by["one"] and len(by["one"]) == 1,
-            "wakeups": wakeups, "share": worker_seconds / sum(wall for wall, _ in runs["default"])}
+    return {
+        "default": median["default"][0],
+        "one": median["one"][0],
+        "cpu ratio": median["default"][1] / median["one"][1],
+        "equal": by["default"] == by["one"] and len(by["one"]) == 1,
+        "wakeups": wakeups,
+        "share": worker_seconds / sum(wall for wall, _ in runs["default"]),
+    }
 
 
 def _spin():  # pragma: no cover - runs in the busy processes
@@ -272,7 +278,16 @@ def _child(names: list[str], repeats: int, one_thread: bool) -> None:
 def baseline(src: str, names: list[str], repeats: int) -> dict:
     """One-thread medians of the cases with ``src`` (a checkout's src directory) first on the path."""
     env = dict(os.environ, PYTHONPATH=src)
-    command = [sys.executable, __file__, "--child", "--one-thread", "--repeats", str(repeats), "--child-cases", json.dumps(names)]
+    command = [
+        sys.executable,
+        __file__,
+        "--child",
+        "--one-thread",
+        "--repeats",
+        str(repeats),
+        "--child-cases",
+        json.dumps(names),
+    ]
     done = subprocess.run(command, env=env, capture_output=True, text=True, check=False)
     if done.returncode != 0:
         print(f"baseline {src} failed: {done.stderr.strip().splitlines()[-1:]}", file=sys.stderr)
@@ -286,8 +301,25 @@ def spy(names: list[str]) -> dict:
         return {}
     with tempfile.TemporaryDirectory() as directory:
         raw = Path(directory) / "samples.txt"
-        command = ["py-spy", "record", "--native", "--rate", str(SPY_RATE), "--format", "raw", "--output", str(raw),
-                   "--", sys.executable, __file__, "--child", "--repeats", "1", "--child-cases", json.dumps(names)]
+        command = [
+            "py-spy",
+            "record",
+            "--native",
+            "--rate",
+            str(SPY_RATE),
+            "--format",
+            "raw",
+            "--output",
+            str(raw),
+            "--",
+            sys.executable,
+            __file__,
+            "--child",
+            "--repeats",
+            "1",
+            "--child-cases",
+            json.dumps(names),
+        ]
         done = subprocess.run(command, capture_output=True, text=True, check=False)
         if done.returncode != 0 or not raw.exists():
             print(f"py-spy failed: {done.stderr.strip().splitlines()[-1:]}", file=sys.stderr)
@@ -331,9 +363,15 @@ def main() -> None:
         import re
 
         names = [name for name in names if re.search(args.cases, name)]
-    blas = [f"{i['prefix']} {i['version']} ({i['num_threads']} threads)" for i in threadpool_info() if i["user_api"] == "blas"]
-    print(f"numpy {np.__version__}, BLAS: {'; '.join(blas)}; {os.cpu_count()} cores; "
-          f"{len(_WORKERS)} OpenBLAS worker threads watched; median of {repeats}")
+    blas = [
+        f"{i['prefix']} {i['version']} ({i['num_threads']} threads)"
+        for i in threadpool_info()
+        if i["user_api"] == "blas"
+    ]
+    print(
+        f"numpy {np.__version__}, BLAS: {'; '.join(blas)}; {os.cpu_count()} cores; "
+        f"{len(_WORKERS)} OpenBLAS worker threads watched; median of {repeats}"
+    )
     results = {}
     for phase in ("quiet", "busy"):
         processes = busy_processes(os.cpu_count() or 1) if phase == "busy" else []
@@ -349,8 +387,19 @@ def main() -> None:
                 process.join()
     shares = spy(names) if args.spy else {}
     old = baseline(args.baseline_src, names, 1 if args.quick else 3) if args.baseline_src else {}
-    header = ["case", "quiet default s", "quiet 1 thread s", "ratio", "busy default s", "busy 1 thread s", "ratio",
-              "CPU-time ratio", "same length", "worker wake-ups", "worker CPU / default time"]
+    header = [
+        "case",
+        "quiet default s",
+        "quiet 1 thread s",
+        "ratio",
+        "busy default s",
+        "busy 1 thread s",
+        "ratio",
+        "CPU-time ratio",
+        "same length",
+        "worker wake-ups",
+        "worker CPU / default time",
+    ]
     if args.spy:
         header.append("py-spy: in threaded BLAS")
     if args.baseline_src:
@@ -363,10 +412,19 @@ def main() -> None:
         ratios = (quiet["default"] / quiet["one"], busy["default"] / busy["one"])
         if name not in GRAPH_CASES:
             worst = max(worst, *ratios)
-        row = [name, f"{quiet['default']:.3f}", f"{quiet['one']:.3f}", f"{ratios[0]:.2f}", f"{busy['default']:.3f}",
-               f"{busy['one']:.3f}", f"{ratios[1]:.2f}", f"{quiet['cpu ratio']:.2f} / {busy['cpu ratio']:.2f}",
-               "yes" if quiet["equal"] and busy["equal"] else "NO",
-               f"{quiet['wakeups']} / {busy['wakeups']}", f"{quiet['share']:.1%} / {busy['share']:.1%}"]
+        row = [
+            name,
+            f"{quiet['default']:.3f}",
+            f"{quiet['one']:.3f}",
+            f"{ratios[0]:.2f}",
+            f"{busy['default']:.3f}",
+            f"{busy['one']:.3f}",
+            f"{ratios[1]:.2f}",
+            f"{quiet['cpu ratio']:.2f} / {busy['cpu ratio']:.2f}",
+            "yes" if quiet["equal"] and busy["equal"] else "NO",
+            f"{quiet['wakeups']} / {busy['wakeups']}",
+            f"{quiet['share']:.1%} / {busy['share']:.1%}",
+        ]
         if args.spy:
             row.append(f"{shares[name]:.1%}" if name in shares else "n/a")
         if args.baseline_src:
@@ -374,10 +432,12 @@ def main() -> None:
         print("| " + " | ".join(row) + " |")
     verdict = "holds" if worst <= TARGET else "MISSED"
     woken = sum(results[key]["wakeups"] for key in results)
-    print(f"Target (every geodesic's default-thread time within {TARGET}x of one thread, quiet and busy): "
-          f"{verdict}, worst ratio {worst:.2f}; OpenBLAS's workers woke {woken} times in all the default runs "
-          "(0: no BLAS call was threaded, and a ratio away from 1 is the machine's noise). "
-          "CPU-time ratios, wake-ups and CPU shares: quiet / busy.")
+    print(
+        f"Target (every geodesic's default-thread time within {TARGET}x of one thread, quiet and busy): "
+        f"{verdict}, worst ratio {worst:.2f}; OpenBLAS's workers woke {woken} times in all the default runs "
+        "(0: no BLAS call was threaded, and a ratio away from 1 is the machine's noise). "
+        "CPU-time ratios, wake-ups and CPU shares: quiet / busy."
+    )
 
 
 if __name__ == "__main__":

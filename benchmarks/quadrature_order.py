@@ -28,7 +28,10 @@ def main() -> None:
     args = parser.parse_args()
     orders = [int(q) for q in args.orders.split(",")]
     seeds = range(args.seeds)
-    print(f"{'scenario':<12} {'q':>3} {'max |cost-len|/len':>19} {'max len/len64-1':>16} {'same path':>10} {'mean time [s]':>14}")
+    print(
+        f"{'scenario':<12} {'q':>3} {'max |cost-len|/len':>19} {'max len/len64-1':>16} {'same path':>10} "
+        f"{'mean time [s]':>14}"
+    )
     for name in rmdijkstra.SCENARIOS:
         s = rmdijkstra.scenario(name)
         reference = {seed: s.plan(rng=seed, quadrature=64) for seed in seeds}

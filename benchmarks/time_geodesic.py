@@ -19,13 +19,16 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    print(f"{'scenario':<12} {'geodesic [ms]':>14} {'rm-dijkstra, paper n [ms]':>26} {'geodesic faster':>16} {'under 30 ms':>12}")
+    print(
+        f"{'scenario':<12} {'geodesic [ms]':>14} {'rm-dijkstra, paper n [ms]':>26} {'geodesic faster':>16} "
+        f"{'under 30 ms':>12}"
+    )
     for name in rmdijkstra.SCENARIOS:
         s = rmdijkstra.scenario(name)
         s.plan("geodesic"), s.plan(rng=0)  # warm-up: imports and caches
         geodesic = min(s.plan("geodesic").timings["total"] for _ in range(args.repeat))
         rm = min(s.plan(rng=0).timings["total"] for _ in range(args.repeat))
-        print(f"{name:<12} {geodesic * 1e3:>14.1f} {rm * 1e3:>26.1f} {str(geodesic < rm):>16} {str(geodesic < 0.03):>12}")
+        print(f"{name:<12} {geodesic * 1e3:>14.1f} {rm * 1e3:>26.1f} {geodesic < rm!s:>16} {geodesic < 0.03!s:>12}")
 
 
 if __name__ == "__main__":
