@@ -17,6 +17,8 @@ ROOT = Path(__file__).resolve().parents[1]
 LICENSE = ROOT / "LICENSE"
 CITATION = ROOT / "CITATION.cff"
 PYPROJECT = ROOT / "pyproject.toml"
+README = ROOT / "README.md"
+CI = ROOT / ".ci" / "run"
 # CI lays shared/ beside the clone, as it is beside every worktree; the paper's source is there.
 PAPER = ROOT.parent / "shared" / "paper" / "rm-dijkstra.tex"
 
@@ -154,3 +156,27 @@ def test_preferred_citation_is_the_paper_as_its_source_names_it():
     cited = [f"{author['given-names']} {author['family-names']}" for author in reference["authors"]]
     assert cited == names == ["Yu Zhang", "Xiao-Song Yang"]
     assert [author["email"] for author in reference["authors"]] == emails
+
+
+@in_checkout
+@pytest.mark.skipif(not CI.exists(), reason="the checkout's .ci/run is not beside the tests")
+def test_ci_runs_the_checks_that_the_readme_tells_contributors_to_run():
+    section = README.read_text(encoding="utf-8").split("\n## Contributing\n", 1)[1].split("\n## ", 1)[0]
+    commands = [
+        line.split("  #")[0].strip()
+        for block in re.findall(r"```bash\n(.*?)```", section, flags=re.S)
+        for line in block.splitlines()
+        if line.startswith(("ruff ", "mypy "))
+    ]
+    assert commands == [
+        "ruff check src tests benchmarks",
+        "ruff format --check src tests benchmarks",
+        "mypy src/rmdijkstra",
+    ]
+    ci = CI.read_text(encoding="utf-8").splitlines()
+    assert all(command in ci for command in commands)
+    tests = [i for i, line in enumerate(ci) if re.search(r"\bpytest\b", line) and not line.startswith("#")]
+    assert tests and ci.index(commands[-1]) < tests[0]  # the checks fail in a minute, before the suite's ten
+    lint = _pyproject()["project"]["optional-dependencies"]["lint"]
+    assert [requirement.split(">=")[0] for requirement in lint] == ["ruff", "mypy"]  # lower bounds only
+    assert any('pip install ".[lint' in line for line in ci)  # CI installs them itself
