@@ -12,15 +12,18 @@ from __future__ import annotations
 import contextlib
 import math
 import warnings
-from functools import lru_cache
 
 import numpy as np
 
 from numpy.typing import ArrayLike
 
 from ._validation import _as_int, as_points, as_positive_float, as_positive_int, shown
-from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
 from .errors import InvalidValueError, RMDijkstraWarning, SurfaceError, warning_level
+from .numerics.piecewise import breaklines, element_crossings, element_pieces, split_polyline
+# gauss_legendre and clenshaw_curtis are also imported from here (rmdijkstra.gauss_legendre is public).
+from .numerics.quadrature import MAX_QUADRATURE, as_order, clenshaw_curtis, gauss_legendre, leggauss01  # noqa: F401
+from .surfaces.coerce import as_surface
+from .surfaces.protocol import Surface, evaluate_gradient, evaluate_height
 
 __all__ = [
     "DEFAULT_QUADRATURE",
@@ -46,23 +49,10 @@ __all__ = [
 #: :func:`segment_lengths` for the figures.
 DEFAULT_QUADRATURE = 16
 
-#: Highest Gauss-Legendre order accepted (more costs time and buys nothing in double precision).
-MAX_QUADRATURE = 256
-
 #: Quadrature points per chunk: bounds the working memory of segment_lengths to
 #: a few MiB (about ten float arrays of this many points) whatever E is. Chunks of
 #: 2^16 points (512 KiB arrays, in cache) weigh 30 M edges about 8 % faster than 2^18.
 QUADRATURE_CHUNK_POINTS = 1 << 16
-
-
-@lru_cache(maxsize=64)
-def _leggauss01(order: int) -> tuple[np.ndarray, np.ndarray]:
-    nodes, weights = np.polynomial.legendre.leggauss(order)
-    # Map [-1, 1] affinely onto [0, 1], as in the paper's Algorithm 1.
-    nodes, weights = 0.5 * (nodes + 1.0), 0.5 * weights
-    nodes.setflags(write=False)
-    weights.setflags(write=False)
-    return nodes, weights
 
 
 # Segments shorter than this are one panel: their gradient is constant to the last bit.
@@ -75,6 +65,12 @@ _FEWEST_CURVE_POINTS = 2
 
 #: Gauss-Legendre order of each panel of the adaptive composite rule in :func:`polyline_length`.
 PANEL_QUADRATURE = 16
+
+# A curve on a surface with breaklines: Gauss-Legendre points per piece; a piece whose halves disagree is
+# bisected, at most this often, and while at most this many pieces are left to bisect (each round doubles them).
+_PIECE_ORDER = 12
+_MAX_BISECTIONS = 50  # a kink inside a piece (not at a cut) needs about 40 for 1e-12: two pieces per level
+_MAX_PIECES = 1 << 18
 
 
 #: The quadrature that weighs each segment to a tolerance: Gauss-Legendre panels of order
@@ -110,37 +106,12 @@ def as_quadrature(order, name: str = "quadrature", *, adaptive: bool = False) ->
             raise InvalidValueError(f"{shown(name)} must be a Gauss-Legendre order from 1 to {MAX_QUADRATURE} or "
                                     f"{ADAPTIVE!r}, got {order!r}")
         return order
-    order = as_positive_int(order, name)
-    if order > MAX_QUADRATURE:
-        raise InvalidValueError(f"{shown(name)} must be at most {MAX_QUADRATURE}, got {order}")
-    return order
+    return as_order(order, name)
 
 
 def quadrature_points(quadrature: int | str) -> int:
     """Gradient evaluations per segment of a quadrature's largest batch: the order, or the adaptive rule's two panels."""
     return 2 * PANEL_QUADRATURE if quadrature == ADAPTIVE else int(quadrature)
-
-
-def gauss_legendre(order: int, a: float = 0.0, b: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss-Legendre nodes and weights on ``[a, b]`` (the paper's Algorithm 1).
-
-    Exact for polynomials of degree ``2 * order - 1``. The nodes on [0, 1]
-    are computed once per order and cached.
-
-    Parameters
-    ----------
-    order : int
-        Number of nodes, >= 1.
-    a, b : float
-        Interval of integration.
-
-    Returns
-    -------
-    nodes, weights : (order,) float
-        ``sum(weights * f(nodes))`` approximates ``int_a^b f``.
-    """
-    nodes, weights = _leggauss01(as_quadrature(order))
-    return a + (b - a) * nodes, (b - a) * weights
 
 
 def _finite_array(value, name: str) -> np.ndarray:
@@ -272,7 +243,7 @@ def quadrature_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, quadratur
     """
     if quadrature == ADAPTIVE:
         return adaptive_lengths(surface, a, b, finite=finite)
-    nodes, weights = _leggauss01(quadrature)
+    nodes, weights = leggauss01(quadrature)
     return _segment_integrals(surface, a, b - a, nodes, weights, finite)
 
 
@@ -437,10 +408,8 @@ def _polyline_integrals(surface, vertices, rtol: float, max_panels: int, warn: b
     """Per-segment lengths and their last changes by adaptive composite Gauss-Legendre; warns where unconverged.
 
     On a surface with breaklines (a raster) the segments are cut where they cross them first, so that
-    every panel lies where the integrand is analytic (see :mod:`rmdijkstra.piecewise`).
+    every panel lies where the integrand is analytic (see :mod:`rmdijkstra.numerics.piecewise`).
     """
-    from .piecewise import breaklines, split_polyline
-
     lines = breaklines(surface)
     split = getattr(surface, "split_polyline", None)  # a surface whose lines are curves cuts its own
     if (lines is not None or split is not None) and len(vertices) > 1:
@@ -481,26 +450,6 @@ def _panel_integrals(surface, vertices, rtol: float, max_panels: int, warn: bool
     return lengths, errors
 
 
-@lru_cache(maxsize=32)
-def clenshaw_curtis(P: int) -> np.ndarray:
-    """Clenshaw-Curtis weights for the P + 1 Chebyshev-Lobatto points of [0, 1] (from t = 0).
-
-    Waldvogel's formula (BIT 46, 2006): one inverse FFT, O(P log P) time and
-    O(P) memory, so the length can use many thousand points.
-    """
-    odd = np.arange(1, P, 2)
-    l, m = len(odd), P - len(odd)
-    v0 = np.concatenate([2.0 / odd / (odd - 2), [1.0 / odd[-1]], np.zeros(m)])
-    v2 = -v0[:-1] - v0[:0:-1]
-    g0 = -np.ones(P)
-    g0[l] += P
-    g0[m] += P
-    w = np.fft.ifft(v2 + g0 / (P * P - 1 + P % 2)).real
-    w = 0.5 * np.concatenate([w, w[:1]])  # [-1, 1] -> [0, 1]
-    w.setflags(write=False)
-    return w
-
-
 def curve_integral(surface, curve, *, rtol: float = 1e-12, max_points: int = 1 << 15) -> tuple[float, float, bool]:
     """Surface length of a smooth plane curve by Clenshaw-Curtis quadrature: (length, last change, converged).
 
@@ -520,8 +469,6 @@ def curve_integral(surface, curve, *, rtol: float = 1e-12, max_points: int = 1 <
         The sum of the elements' last changes.
     converged : bool
     """
-    from .piecewise import breaklines, curve_integral_piecewise
-
     lines = breaklines(surface)
     if lines is not None:  # a raster: elements cut where they cross its knot lines, each piece analytic
         return curve_integral_piecewise(surface, curve, lines, rtol)
@@ -555,6 +502,75 @@ def piece_integrals(surface, points, velocities, weights, pieces: int) -> tuple[
     rise = gx * velocities[:, 0] + gy * velocities[:, 1]
     speed = np.sqrt((velocities**2).sum(axis=1) + rise * rise)
     return (weights * speed).reshape(pieces, -1).sum(axis=1), (weights * rise).reshape(pieces, -1).sum(axis=1)
+
+
+def curve_integral_piecewise(surface, curve, lines, rtol: float) -> tuple[float, float, bool]:
+    """A SpectralCurve's surface length, its elements cut at the breaklines: (length, last change, converged).
+
+    Each piece (:func:`~rmdijkstra.numerics.piecewise.element_pieces`) is integrated by Gauss-Legendre of
+    order :data:`_PIECE_ORDER` and compared with its two halves; pieces whose halves differ by more than
+    their share (their width in t) of ``rtol`` times the curve's length are bisected (vectorised over all
+    pieces), at most :data:`_MAX_BISECTIONS` times and while at most :data:`_MAX_PIECES` are left; a piece
+    that is not finite stops it at once, unconverged.
+
+    Parameters
+    ----------
+    surface : Surface
+    curve : SpectralCurve
+    lines : ((nx,) float, (ny,) float)
+        The surface's sorted breaklines (:func:`~rmdijkstra.numerics.piecewise.breaklines`).
+    rtol : float
+
+    Returns
+    -------
+    length : float
+    change : float
+        The sum of the pieces' last changes.
+    converged : bool
+    """
+    own = getattr(surface, "curve_cuts", None)  # a surface whose lines are curves (a geographic raster) cuts its own
+    cut_element, cut_s = own(curve) if own is not None else element_crossings(curve, lines)[:2]
+    element, lo, hi = element_pieces(curve.elements, cut_element, cut_s)
+    nodes, weights = gauss_legendre(_PIECE_ORDER)
+    whole = _curve_piece_lengths(surface, curve, element, lo, hi, nodes, weights)
+    # Each piece may be off by its share (its width in t) of rtol times the length: the sum is then off by at
+    # most rtol times the length. (Relative to the piece's own length, a piece holding a kink never converges:
+    # its error and its length both shrink as its width squared.)
+    budget = rtol * float(whole.sum())
+    total, change = 0.0, 0.0
+    for _ in range(_MAX_BISECTIONS):
+        middle = 0.5 * (lo + hi)
+        left = _curve_piece_lengths(surface, curve, element, lo, middle, nodes, weights)
+        right = _curve_piece_lengths(surface, curve, element, middle, hi, nodes, weights)
+        halves = left + right
+        difference = np.abs(halves - whole)
+        if not np.isfinite(halves).all():  # a degenerate piece: no bisection makes it converge
+            return total + float(halves.sum()), np.inf, False
+        done = difference <= budget * (hi - lo) * curve.widths[element]
+        total += float(halves[done].sum())
+        change += float(difference[done].sum())
+        if done.all():
+            return total, change, True
+        undone = ~done
+        if 2 * int(undone.sum()) > _MAX_PIECES:  # not smooth between the lines after all: stop, unconverged
+            break
+        element = np.concatenate([element[undone], element[undone]])
+        lo, hi = np.concatenate([lo[undone], middle[undone]]), np.concatenate([middle[undone], hi[undone]])
+        whole = np.concatenate([left[undone], right[undone]])
+    return total + float(whole.sum()), change + float(difference[~done].sum()), False
+
+
+def _curve_piece_lengths(surface, curve, element, lo, hi, nodes, weights) -> np.ndarray:
+    """(n,) surface lengths of the pieces [lo, hi] (local s) of a SpectralCurve's elements, by Gauss-Legendre.
+
+    ``element``, ``lo`` and ``hi`` are (n,); ``nodes`` and ``weights`` a rule on [0, 1].
+    """
+    width = curve.widths[element]
+    s = lo[:, None] + (hi - lo)[:, None] * nodes[None, :]
+    t = np.clip(curve.breaks[element][:, None] + s * width[:, None], 0.0, 1.0)
+    where, velocity = curve.evaluate(t)
+    rule = weights[None, :] * ((hi - lo) * width)[:, None]
+    return piece_integrals(surface, where.reshape(-1, 2), velocity.reshape(-1, 2), rule.ravel(), len(element))[0]
 
 
 def _as_polyline(vertices) -> np.ndarray:

@@ -25,6 +25,7 @@ import numpy as np
 
 from .._validation import number_text, point_text, shown
 from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
+from ..surfaces.frame import LONGITUDES, RIGHT_ANGLE
 from ._along import chunks, points_along, pieces_per_segment
 from .polygons_in import LONLAT_CRS_MEMBER, from_lonlat, read_polygons
 
@@ -424,21 +425,19 @@ def _check_lonlat(polygons: np.ndarray, names: np.ndarray) -> None:
     (most often [lat, lon] positions: GeoJSON's are [lon, lat], whatever the crs member's axis order)."""
     import shapely
 
-    from ..planner import _LONGITUDES, _RIGHT_ANGLE  # the planner's own range for points, not a second one
-
     coordinates, owner = shapely.get_coordinates(polygons, return_index=True)
     lon, lat = coordinates[:, 0], coordinates[:, 1]
-    bad = np.flatnonzero(~((_LONGITUDES[0] <= lon) & (lon <= _LONGITUDES[1]) & (np.abs(lat) <= _RIGHT_ANGLE)))
+    bad = np.flatnonzero(~((LONGITUDES[0] <= lon) & (lon <= LONGITUDES[1]) & (np.abs(lat) <= RIGHT_ANGLE)))
     if not len(bad):
         return
     first = bad[0]
     mine = owner == owner[first]  # that obstacle's vertices: would they all be longitude and latitude swapped?
-    swapped = bool(np.all((_LONGITUDES[0] <= lat[mine]) & (lat[mine] <= _LONGITUDES[1])
-                          & (np.abs(lon[mine]) <= _RIGHT_ANGLE)))
+    swapped = bool(np.all((LONGITUDES[0] <= lat[mine]) & (lat[mine] <= LONGITUDES[1])
+                          & (np.abs(lon[mine]) <= RIGHT_ANGLE)))
     hint = " (they read as longitude and latitude swapped: are the positions [latitude, longitude]?)" if swapped else ""
     raise InvalidValueError(
         f"{shown('obstacles')}: {names[owner[first]]} has the vertex {point_text(coordinates[first])}, which is not a "
-        f"longitude and latitude (longitude {_LONGITUDES[0]:g} to {_LONGITUDES[1]:g}, latitude -90 to 90): on a "
+        f"longitude and latitude (longitude {LONGITUDES[0]:g} to {LONGITUDES[1]:g}, latitude -90 to 90): on a "
         f"geographic raster every position is [longitude, latitude], GeoJSON's order (even with an EPSG:4326 crs "
         f"member){hint}")
 

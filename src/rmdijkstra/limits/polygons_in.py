@@ -19,6 +19,7 @@ import numpy as np
 
 from .._validation import _short, shown
 from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
+from ..surfaces.frame import RIGHT_ANGLE, require_pyproj
 
 __all__ = ["read_polygons", "LONLAT_CRS_MEMBER", "from_lonlat"]
 
@@ -29,7 +30,6 @@ _DIRECT_UNION = 256
 LONLAT_CRS_MEMBER = '"crs": {"type": "name", "properties": {"name": "OGC:CRS84"}}'
 # shapely's type ids of the polygonal geometries.
 _POLYGONAL = (3, 6)  # Polygon, MultiPolygon
-_RIGHT_ANGLE = 90.0  # degrees: no latitude is beyond it
 
 
 def read_polygons(value, crs=None, *, marked: bool = False):
@@ -197,8 +197,6 @@ def _raster_with_crs() -> str:
 
 def _member_crs(member):
     """The pyproj CRS a GeoJSON ``crs`` member names ({"type": "name", "properties": {"name": ...}})."""
-    from ..surfaces.frame import require_pyproj
-
     pyproj = require_pyproj("obstacles with a crs member")
     if not isinstance(member, dict) and hasattr(member, "to_wkt"):  # a pyproj or rasterio CRS (a GeoDataFrame's .crs)
         return pyproj.CRS.from_user_input(member if isinstance(member, pyproj.CRS) else member.to_wkt())
@@ -225,7 +223,7 @@ def _transformed(geometry, source, target, what: str):
     if not np.isfinite(shapely.get_coordinates(moved)).all():
         given = shapely.get_coordinates(geometry)
         order = ("; GeoJSON positions are [longitude, latitude], even for EPSG:4326: are these [latitude, longitude]?"
-                 if pyproj.CRS.from_user_input(source).is_geographic and (np.abs(given[:, 1]) > _RIGHT_ANGLE).any()
+                 if pyproj.CRS.from_user_input(source).is_geographic and (np.abs(given[:, 1]) > RIGHT_ANGLE).any()
                  else "")
         raise InvalidValueError(f"{shown('obstacles')}: some vertices cannot be transformed {what} (outside the area "
                                 f"where the projection is defined){order}")

@@ -5,7 +5,8 @@ from .function import FunctionSurface
 from .gaussian import GaussianPeaks
 from .dem import read_dem
 from .frame import CoordinateFrame
-from .protocol import Surface, as_surface
+from .coerce import as_surface
+from .protocol import Surface
 from .raster import RasterSurface
 
 __all__ = ["Surface", "GaussianPeaks", "FunctionSurface", "ExpressionSurface", "RasterSurface", "CoordinateFrame",

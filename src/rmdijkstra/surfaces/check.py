@@ -15,6 +15,7 @@ from .expression import ExpressionSurface
 from .function import _STENCIL, _STENCIL_DENOMINATOR, RELATIVE_STEP, FunctionSurface
 from .gaussian import GaussianPeaks
 from .protocol import Surface, evaluate_gradient, evaluate_height
+from .raster import RasterSurface
 
 __all__ = ["CHECK_POINTS", "SMOOTH_AGREEMENT", "GRADIENT_TOLERANCE", "check_points", "needs_gradient_check",
            "check_gradient", "singular_nodes"]
@@ -86,8 +87,6 @@ def check_points(bounds, count: int = CHECK_POINTS) -> np.ndarray:
 
 def needs_gradient_check(surface: Surface) -> bool:
     """Whether ``surface``'s gradient is the user's: not rmdijkstra's analytic ones, nor differences of the height."""
-    from .raster import RasterSurface
-
     if isinstance(surface, (GaussianPeaks, ExpressionSurface, RasterSurface)):
         return False
     if isinstance(surface, FunctionSurface):

@@ -29,6 +29,11 @@ _OUTLINE_SAMPLES = 256
 _FULL_TURN = 360.0
 _HALF_TURN = 180.0
 
+#: The range of a geographic point's longitude (-180 to 180, or 0 to 360 east) and its largest latitude:
+#: the one range that start, goal and obstacle coordinates in degrees are checked against.
+LONGITUDES = (-180.0, 360.0)
+RIGHT_ANGLE = 90.0
+
 
 def require_pyproj(why: str):
     """The pyproj module, or an ImportError that says which extra to install."""

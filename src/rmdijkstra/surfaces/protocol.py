@@ -3,18 +3,23 @@
 A surface is any object with vectorised ``height(x, y)`` and
 ``gradient(x, y) -> (dz/dx, dz/dy)``, each returning arrays of the broadcast
 shape of ``x`` and ``y``. The planner never asks for a particular class.
+
+This module knows no surface class. :func:`as_surface`, which wraps a string or a callable in one, is
+:mod:`rmdijkstra.surfaces.coerce`'s; the module-level ``__getattr__`` at the end still lends it under the
+old path ``rmdijkstra.surfaces.protocol.as_surface`` (lazily, since coerce imports the classes that import
+this module).
 """
 
 from __future__ import annotations
 
-from typing import Callable, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from .._validation import _short, as_positive_float
-from ..errors import InvalidTypeError, InvalidValueError, SurfaceError
+from ..errors import InvalidValueError, SurfaceError
 
-__all__ = ["Surface", "as_surface", "evaluate_height", "evaluate_gradient", "evaluate_hessian"]
+__all__ = ["Surface", "evaluate_height", "evaluate_gradient", "evaluate_hessian"]
 
 
 def real_array(value, name: str) -> np.ndarray:
@@ -61,38 +66,6 @@ class Surface(Protocol):
     def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray: ...
 
     def gradient(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
-
-
-def as_surface(surface: Surface | str | Callable) -> Surface:
-    """Return ``surface`` as an object with ``height`` and ``gradient``.
-
-    Parameters
-    ----------
-    surface : Surface, str or callable
-        An object with ``height`` and ``gradient`` methods (used as it is), an
-        expression string such as ``"6*exp(-((x-5)**2+(y-6)**2)/5)"`` (wrapped
-        in :class:`ExpressionSurface`), or a callable ``z(x, y)`` (wrapped in
-        :class:`FunctionSurface`, with a central-difference gradient).
-    """
-    if callable(getattr(surface, "height", None)) and callable(getattr(surface, "gradient", None)):
-        return surface
-    if isinstance(surface, str):
-        from .expression import ExpressionSurface
-
-        return ExpressionSurface(surface)
-    if callable(surface):
-        from .function import FunctionSurface
-
-        return FunctionSurface(surface)
-    if callable(getattr(surface, "height", None)):
-        raise InvalidTypeError(
-            f"surface {_short(surface)} has a height method but no gradient method; give it one, "
-            "or pass FunctionSurface(surface.height) for a central-difference gradient"
-        )
-    raise InvalidTypeError(
-        "surface must have height(x, y) and gradient(x, y) methods, or be an expression "
-        f"string or a callable z(x, y); got {type(surface).__name__} {_short(surface)}"
-    )
 
 
 def _checked(values, x, y, what: str, finite: bool = True) -> np.ndarray:
@@ -215,3 +188,12 @@ def evaluate_hessian(surface: Surface, x: np.ndarray, y: np.ndarray, step: float
     hyy = (gy_q - gy_r) / wide_y
     hxy = 0.5 * ((gy_p - gy_m) / wide_x + (gx_q - gx_r) / wide_y)
     return hxx, hxy, hyy
+
+
+def __getattr__(name: str):
+    """``as_surface``, moved to :mod:`rmdijkstra.surfaces.coerce`, under its old path (a shim for old users)."""
+    if name == "as_surface":
+        from .coerce import as_surface
+
+        return as_surface
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -7,7 +7,7 @@ derivatives, its third derivatives jumping at its knots), evaluated by
 :mod:`~rmdijkstra.surfaces.bspline`; ``"linear"`` is the bilinear
 interpolant, the faithful C⁰ model, whose gradient jumps at the lines through
 the cell centres. Lengths are cut at those lines
-(:attr:`RasterSurface.breaklines`, :mod:`rmdijkstra.piecewise`). Where a cell
+(:attr:`RasterSurface.breaklines`, :mod:`rmdijkstra.numerics.piecewise`). Where a cell
 is no-data (the raster's nodata value, NaN, or the user's mask) the surface is
 not finite on every interpolation cell that touches it: ``height`` and
 ``gradient`` are NaN there, and :meth:`RasterSurface.passable` is False, so no
@@ -23,188 +23,38 @@ from __future__ import annotations
 
 import copy
 import numbers
-import warnings
 from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.interpolate import RectBivariateSpline
-from scipy.ndimage import distance_transform_edt
 
 from .._validation import _short, choice, shown
-from ..errors import InvalidTypeError, InvalidValueError, RasterError, RMDijkstraWarning, warning_level
-from ..piecewise import _BRACKET_POINTS_PER_DEGREE, crossings, cut_segments, element_crossings, split_polyline
+from ..errors import InvalidTypeError, InvalidValueError, RasterError
+from ..numerics.piecewise import (BRACKET_POINTS_PER_DEGREE, SAME_CUT, crossings, cut_segments, element_crossings,
+                                  split_polyline)
+from ..numerics.quadrature import chebyshev_points
 from .bspline import BicubicSpline, CellBases, CellPolynomials
 from .frame import CoordinateFrame, as_crs, check_crs_type, local_projection, metres_per_vertical_unit
+# The geographic plane's checks and the raster's input, moved out of this module; their names stay importable here.
+from .geographic import (MAX_SCALE_ERROR, SCALE_ERROR, _cells_box, _check_extent, _extent_text,  # noqa: F401
+                         _plane_rectangle, _warn_if_distorted)
 from .inverse import InverseProjection
 from .protocol import coordinates
+from .raster_input import MIN_RASTER_CELLS, _cell_centres, _elevation, _filled, _holes, _invalid
 
 __all__ = ["RasterSurface", "INTERPOLATIONS", "MIN_RASTER_CELLS"]
 
 #: How a raster is interpolated between its cell centres.
 INTERPOLATIONS = ("cubic", "linear")
-#: Cells per side at least: a bicubic spline needs four values on each axis.
-MIN_RASTER_CELLS = 4
 # A point this fraction of the grid's longer side outside the outermost centres is still on the raster, and
 # as near passable terrain is on it (rounding). Not less than the geodesic's refine.BOUNDS_ROUNDING.
 _EDGE_SLACK = 1e-9
-#: The local projection's scale error above which a geographic raster warns (at its sides).
-SCALE_ERROR = 1e-3
 #: The most memory a bicubic raster's cell-by-cell polynomials may take (16 floats a cell); a larger raster
 #: evaluates its B-splines cell by cell from tables on each axis (:mod:`~rmdijkstra.surfaces.bspline`): about
 #: 1.6 times slower, in no memory to speak of.
 CELL_TABLE_BYTES = 256 * 2**20
 _CELL_TABLE_ITEM = 16 * 8
-# The mean Earth radius, metres.
-_EARTH_RADIUS = 6_371_000.0
-# Degrees in a right angle (the poles' latitude) and in a full turn of longitude.
-_RIGHT_ANGLE = 90.0
-_FULL_TURN = 360.0
-# Elements of a transform a, b, c, d, e, f (x = a col + b row + c, y = d col + e row + f).
-_AFFINE_ELEMENTS = 6
-
-
-def _affine(transform) -> tuple[float, ...]:
-    """``(a, b, c, d, e, f)`` of a rasterio/affine ``Affine`` or a 6- or 9-sequence in that order."""
-    if all(hasattr(transform, name) for name in "abcdef"):
-        values = [getattr(transform, name) for name in "abcdef"]
-    else:
-        try:
-            values = list(transform)[:_AFFINE_ELEMENTS]
-        except TypeError:
-            raise InvalidTypeError(f"transform must be an affine transform (a, b, c, d, e, f) as rasterio gives, "
-                                   f"got {type(transform).__name__} {_short(transform)}") from None
-    try:
-        values = [float(v) for v in values]
-    except (TypeError, ValueError):
-        raise InvalidValueError(f"transform must hold six numbers (a, b, c, d, e, f), got {_short(transform)}") from None
-    if len(values) != _AFFINE_ELEMENTS or not all(np.isfinite(values)):
-        raise InvalidValueError(f"transform must hold six finite numbers (a, b, c, d, e, f), got {_short(transform)}")
-    a, b, c, d, e, f = values
-    if b != 0.0 or d != 0.0:
-        raise InvalidValueError(f"transform {tuple(values)} is rotated or sheared (b = {b:g}, d = {d:g}); only "
-                                "north-up rasters are supported: resample it first (for example rasterio.warp.reproject)")
-    if a == 0.0 or e == 0.0:
-        raise InvalidValueError(f"transform {tuple(values)} has a cell of zero size (a = {a:g}, e = {e:g})")
-    return a, b, c, d, e, f
-
-
-def _elevation(elevation) -> tuple[np.ndarray, np.ndarray]:
-    """The elevation as a 2-D float array, and the cells a masked array masks."""
-    masked = np.ma.getmaskarray(elevation) if isinstance(elevation, np.ma.MaskedArray) else None
-    try:
-        z = np.ma.getdata(elevation) if masked is not None else np.asarray(elevation)
-        if z.dtype.kind not in "biuf":
-            raise TypeError
-        z = z.astype(float)
-    except (TypeError, ValueError):
-        raise InvalidValueError(f"elevation must be a 2-D array of numbers, got {_short(elevation)}") from None
-    if z.ndim != 2:
-        raise InvalidValueError(f"elevation must be a 2-D array (rows, columns), got shape {z.shape}")
-    if min(z.shape) < MIN_RASTER_CELLS:
-        raise InvalidValueError(f"elevation must have at least {MIN_RASTER_CELLS} x {MIN_RASTER_CELLS} cells "
-                                f"(a bicubic spline needs four on each axis), got shape {z.shape}")
-    return z, (np.zeros(z.shape, bool) if masked is None else masked)
-
-
-def _axis(values, name: str, size: int) -> np.ndarray:
-    """A vector of cell-centre coordinates: 1-D, ``size`` long, finite, strictly monotonic."""
-    try:
-        v = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidValueError(f"{name} must be a 1-D array of cell-centre coordinates, got {_short(values)}") from None
-    if v.ndim != 1 or len(v) != size:
-        raise InvalidValueError(f"{name} must be a 1-D array of {size} cell-centre coordinates (one per "
-                                f"{'column' if name == 'x' else 'row'} of elevation), got shape {v.shape}")
-    if not np.isfinite(v).all():
-        raise InvalidValueError(f"{name} must be finite, got {float(v[~np.isfinite(v)][0])!r}")
-    step = np.diff(v)
-    if not (np.all(step > 0) or np.all(step < 0)):
-        raise InvalidValueError(f"{name} must be strictly increasing or strictly decreasing, got {_short(values)}")
-    return v
-
-
-def _cell_centres(shape, transform, x, y) -> tuple[np.ndarray, np.ndarray]:
-    """The (columns,) x and (rows,) y of the cell centres, from the transform or the vectors."""
-    rows, columns = shape
-    if transform is not None:
-        if x is not None or y is not None:
-            raise InvalidValueError("give either transform or x and y, not both")
-        a, _, c, _, e, f = _affine(transform)
-        return c + a * (np.arange(columns) + 0.5), f + e * (np.arange(rows) + 0.5)
-    if x is None or y is None:
-        raise InvalidValueError("a raster needs its coordinates: transform=(a, b, c, d, e, f), or x= and y= "
-                                "(the cell centres' coordinates)")
-    return _axis(x, "x", columns), _axis(y, "y", rows)
-
-
-def _warn_infinite(z: np.ndarray, masked: np.ndarray) -> None:
-    """Warn that the raster's infinite heights (not masked) are taken as no-data, with their count and where.
-
-    An infinite height is no height: a file's fill value written as inf, or an overflow. Planning on it is
-    impossible, so it is impassable as NaN is, but not silently: the user may have meant a nodata value.
-    """
-    infinite = np.isinf(z) & ~masked
-    if not infinite.any():
-        return
-    count = int(infinite.sum())
-    row, column = (int(v) for v in np.argwhere(infinite)[0])
-    signs = ", ".join(f"{int(n)} at {label}" for n, label in ((np.sum(infinite & (z > 0)), "+inf"),
-                                                              (np.sum(infinite & (z < 0)), "-inf")) if n)
-    warnings.warn(f"RasterSurface: elevation holds {count} infinite height{'s' if count > 1 else ''} ({signs}; "
-                  f"the first at row {row}, column {column}); {'they are' if count > 1 else 'it is'} treated as "
-                  "no-data (impassable, as NaN is); if they mark something else, fix the raster or mask them "
-                  "yourself", RMDijkstraWarning, stacklevel=warning_level())
-
-
-def _invalid(z: np.ndarray, masked: np.ndarray, nodata, mask) -> tuple[np.ndarray, np.ndarray]:
-    """(rows, columns) bool each: the cells without data (NaN, +-inf, the nodata value, masked), and the user's mask."""
-    _warn_infinite(z, masked)
-    invalid = ~np.isfinite(z) | masked
-    if nodata is not None:
-        if isinstance(nodata, bool) or not isinstance(nodata, numbers.Real):
-            raise InvalidValueError(f"nodata must be a number (the value that marks cells without data), got "
-                                    f"{_short(nodata)}")
-        if not np.isnan(nodata):
-            invalid |= z == float(nodata)
-    if callable(mask):  # a rule on the heights, such as lambda z: z < 0 for the sea
-        try:
-            mask = mask(z.copy())
-        except Exception as error:  # noqa: BLE001 - whatever the user's rule raises, say where it came from
-            raise InvalidValueError(f"mask(elevation) raised {type(error).__name__}: {error}") from None
-    if mask is not None:
-        user = np.asarray(mask)
-        if user.dtype != bool:
-            raise InvalidValueError(f"mask must be a boolean array (True where there is no data), got dtype {user.dtype}")
-        if user.shape != z.shape:
-            raise InvalidValueError(f"mask must have the elevation's shape {z.shape}, got {user.shape}")
-        return invalid, user
-    return invalid, np.zeros_like(invalid)
-
-
-def _filled(z: np.ndarray, invalid: np.ndarray) -> np.ndarray:
-    """``z`` with each no-data cell given its nearest valid cell's value (a finite grid to fit)."""
-    if not invalid.any():
-        return z
-    nearest = distance_transform_edt(invalid, return_distances=False, return_indices=True)
-    return z[tuple(nearest)]
-
-
-def _holes(invalid: np.ndarray, largest: int | None) -> np.ndarray:
-    """The no-data cells to fill: regions of at most ``largest`` cells, or (None) those off the raster's edge."""
-    from scipy.ndimage import label
-
-    regions, count = label(invalid)  # 4-connected regions of no-data
-    if not count:
-        return np.zeros_like(invalid)
-    if largest is not None:
-        fill = np.bincount(regions.ravel(), minlength=count + 1) <= largest
-    else:
-        edge = np.unique(np.concatenate([regions[0], regions[-1], regions[:, 0], regions[:, -1]]))
-        fill = np.ones(count + 1, bool)
-        fill[edge] = False
-    fill[0] = False  # label 0 is the valid cells
-    return fill[regions]
 
 
 class _Grid:
@@ -350,7 +200,7 @@ class _Grid:
         return self._cells(x, y)[-1]
 
     def split_polyline(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The polyline cut where it crosses the breaklines (:func:`rmdijkstra.piecewise.split_polyline`)."""
+        """The polyline cut where it crosses the breaklines (:func:`rmdijkstra.numerics.piecewise.split_polyline`)."""
         return split_polyline(vertices, _sorted(self.breaklines()))
 
     def curve_cuts(self, curve) -> tuple[np.ndarray, np.ndarray]:
@@ -364,93 +214,17 @@ class _Grid:
         return tx[(tx > self.x[0]) & (tx < self.x[-1])], ty[(ty > self.y[0]) & (ty < self.y[-1])]
 
 
-def _cells_box(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, float]:
-    """``(xmin, xmax, ymin, ymax)`` of a grid's cells, centred on the increasing ``x`` and ``y``: they reach
-    half a cell past the outermost centres."""
-    half_x, half_y = 0.5 * np.min(np.diff(x)), 0.5 * np.min(np.diff(y))
-    return float(x[0] - half_x), float(x[-1] + half_x), float(y[0] - half_y), float(y[-1] + half_y)
-
-
-def _plane_rectangle(source: _Grid, frame: CoordinateFrame):
-    """The plane rectangle holding a geographic raster's cells (:func:`_cells_box`), and its cell sizes in the plane."""
-    lon, lat = source.x, source.y
-    rectangle = frame.outer_rectangle(_cells_box(lon, lat))
-    # The plane cell: the raster's smallest cell in metres, at the latitude farthest from the equator.
-    polar = lat[np.argmax(np.abs(lat))]
-    row_x = frame.to_plane(lon, np.full_like(lon, polar))[0]
-    middle = lon[len(lon) // 2]
-    column_y = frame.to_plane(np.full_like(lat, middle), lat)[1]
-    dx, dy = float(np.min(np.abs(np.diff(row_x)))), float(np.min(np.abs(np.diff(column_y))))
-    # The outline is sampled: between its samples it bows out by millimetres, which this much more holds.
-    xmin, xmax, ymin, ymax = rectangle
-    pad_x, pad_y = _OUTLINE_PAD * dx, _OUTLINE_PAD * dy
-    return (xmin - pad_x, xmax + pad_x, ymin - pad_y, ymax + pad_y), dx, dy
-
-
-def _warn_if_distorted(grid: _Grid) -> None:
-    """Warn where the local projection's scale error exceeds :data:`SCALE_ERROR` at the raster's far sides.
-
-    A transverse Mercator's scale at a distance d from its central meridian
-    is 1 + (d / R)^2 / 2 (R the Earth's radius): lengths there read long by that.
-    """
-    reach = max(abs(grid.x[0]), abs(grid.x[-1]))
-    error = 0.5 * (reach / _EARTH_RADIUS) ** 2
-    if error > SCALE_ERROR:
-        warnings.warn(f"RasterSurface: this geographic raster spans {2 * reach / 1000:.0f} km east-west; in its local "
-                      f"transverse Mercator plane lengths near its sides read up to {error:.1e} too long; reproject "
-                      "it to a projected CRS made for the region, or crop it", RMDijkstraWarning,
-                      stacklevel=warning_level())
-
-
 # A geographic raster's plane cell is passable where its image in lon/lat lies within this many of the raster's
 # cells of its outermost centres (its cells reach half a cell past them, and a plane cell holding such a point
 # reaches about one more, a little more where the meridians converge), and meets no blocked cell. Beyond the
 # centres the heights are those at the nearest of them (lon and lat clamped), as no data says otherwise.
 _OUTLINE_BAND = 2.0
-# The plane rectangle is this many plane cells wider than the sampled outline of the raster's cells.
-_OUTLINE_PAD = 1e-3
 # Newton steps that place a segment's crossing of a meridian or parallel of the raster (from its crossing of
 # the straight line between its ends' lon/lat: off by the projection's curvature over a cell, ~1e-7 of it).
 _CROSSING_NEWTON_STEPS = 3
-# Cuts of one segment closer than this (in its parameter) are one (as rmdijkstra.piecewise's).
-_SAME_CUT = 1e-12
 # A plane cell's image in lon/lat is held by its corners' bounding box widened by this fraction of a raster
 # cell: its sides bow by far less (the projection is nearly affine over a cell).
 _IMAGE_PAD = 1e-6
-#: The largest scale error of the local transverse Mercator a geographic raster may have at its sides:
-#: beyond it (a raster reaching about 18 degrees of arc from its central meridian) it is refused; above
-#: :data:`SCALE_ERROR` it warns.
-MAX_SCALE_ERROR = 5e-2
-# Degrees in messages: rounded to this many decimals first (a cell box's 0.05 - 0.05 is 1.8e-16).
-_DEGREE_DECIMALS = 9
-
-
-def _extent_text(box) -> str:
-    """``"longitude a to b, latitude c to d"`` of a ``(lon0, lon1, lat0, lat1)`` box, for messages."""
-    lon0, lon1, lat0, lat1 = (round(float(v), _DEGREE_DECIMALS) + 0.0 for v in box)
-    return f"longitude {lon0:.7g} to {lon1:.7g}, latitude {lat0:.7g} to {lat1:.7g}"
-
-
-def _check_extent(box: tuple[float, float, float, float], frame_name: str) -> None:
-    """A RasterError where a geographic raster's cells ``(lon0, lon1, lat0, lat1)`` are beyond a local plane:
-    latitudes past the poles, more than a turn of longitude, or a transverse Mercator scale error at the sides
-    above :data:`MAX_SCALE_ERROR` (on the sphere k = 1 / sqrt(1 - (cos lat sin dlon)^2))."""
-    lon0, lon1, lat0, lat1 = box
-    extent = _extent_text(box)
-    remedy = ("crop it to the region you plan in (rasterio's window=, gdal_translate -projwin) or reproject it to "
-              "a projected CRS made for the region (gdalwarp -t_srs EPSG:...)")
-    if lat0 < -_RIGHT_ANGLE or lat1 > _RIGHT_ANGLE:
-        raise RasterError(f"this geographic raster ({frame_name}) has cells at latitudes beyond the poles ({extent}); "
-                          "check its transform or its y / latitude vector")
-    half = 0.5 * (lon1 - lon0)
-    nearest = 0.0 if lat0 <= 0.0 <= lat1 else min(abs(lat0), abs(lat1))  # the latitude nearest the equator
-    reach = np.cos(np.radians(nearest)) * np.sin(np.radians(min(half, _RIGHT_ANGLE)))
-    error = np.inf if reach >= 1.0 else 1.0 / np.sqrt(1.0 - reach * reach) - 1.0
-    if half * 2 > _FULL_TURN or error > MAX_SCALE_ERROR:
-        raise RasterError(f"this geographic raster ({frame_name}) spans {extent}: too wide for the local transverse "
-                          f"Mercator plane it is planned in (its scale error at the sides would be "
-                          f"{'unbounded' if not np.isfinite(error) else f'{error:.2g}'}, the limit is "
-                          f"{MAX_SCALE_ERROR:g}); {remedy}")
 
 
 class _ComposedGrid(_Grid):
@@ -592,7 +366,7 @@ class _ComposedGrid(_Grid):
         and parallels (curves in the plane): every piece is then analytic, the bilinear interpolant's kinks
         and the spline's knots at its ends.
 
-        Returns ``(points (M, 2), owner (M - 1,))`` as :func:`rmdijkstra.piecewise.split_polyline` does.
+        Returns ``(points (M, 2), owner (M - 1,))`` as :func:`rmdijkstra.numerics.piecewise.split_polyline` does.
         """
         a, b = vertices[:-1], vertices[1:]
         owner, t = cut_segments(a, b, _sorted(self.breaklines()))
@@ -615,7 +389,7 @@ class _ComposedGrid(_Grid):
         order = np.lexsort((t, owner))
         owner, t = owner[order], t[order]
         # Two cuts at one place (a segment through a node): one, not a piece of length zero.
-        distinct = np.r_[True, (owner[1:] != owner[:-1]) | (t[1:] - t[:-1] > _SAME_CUT)]
+        distinct = np.r_[True, (owner[1:] != owner[:-1]) | (t[1:] - t[:-1] > SAME_CUT)]
         owner, t = owner[distinct], t[distinct]
         points = a[owner] + t[:, None] * (b[owner] - a[owner])
         return np.vstack([points, vertices[-1:]]), owner
@@ -623,12 +397,10 @@ class _ComposedGrid(_Grid):
     def curve_cuts(self, curve) -> tuple[np.ndarray, np.ndarray]:
         """Where a SpectralCurve's elements cross the plane grid's lines and the raster's meridians and parallels:
         element (C,) and local parameter (C,). Bracketed between the element's points (as
-        :func:`rmdijkstra.piecewise.element_crossings` does), placed by Newton's method on lon or lat along it."""
-        from ..geodesic.curves import chebyshev_points
-
+        :func:`rmdijkstra.numerics.piecewise.element_crossings` does), placed by Newton's method on lon or lat along it."""
         element, position = element_crossings(curve, _sorted(self.breaklines()))[:2]
         elements, positions = [element], [position]
-        K, N = curve.elements, _BRACKET_POINTS_PER_DEGREE * curve.degree
+        K, N = curve.elements, BRACKET_POINTS_PER_DEGREE * curve.degree
         points = curve.quadrature(N)[0].reshape(-1, 2)  # (K (N + 1), 2), t increasing within each element
         lon, lat = (v.reshape(K, N + 1) for v in self.inverse(points[:, 0], points[:, 1]))
         nodes = chebyshev_points(N)
@@ -836,7 +608,7 @@ class RasterSurface:
 
     @property
     def breaklines(self) -> tuple[np.ndarray, np.ndarray]:
-        """The x and y of the lines across which the interpolant is not smooth (see :mod:`rmdijkstra.piecewise`).
+        """The x and y of the lines across which the interpolant is not smooth (see :mod:`rmdijkstra.numerics.piecewise`).
 
         Bilinear: every inner cell centre's, where the gradient jumps. Bicubic:
         the spline's interior knots (not-a-knot: the centres but the second and

@@ -1,0 +1,175 @@
+"""Quadrature rules and the Chebyshev machinery of spectral elements, on [0, 1], knowing no surface.
+
+- Gauss-Legendre (the paper's Algorithm 1): :func:`gauss_legendre`, the rule of every edge weight.
+- Clenshaw-Curtis on the Chebyshev-Lobatto points (:func:`clenshaw_curtis`, :func:`chebyshev_points`),
+  the rule of a spectral element's length and energy.
+- The spectral matrices of a degree-p element (:func:`spectral_matrices`, :func:`interpolation_matrix`)
+  and the Chebyshev transform between values and coefficients (:func:`chebyshev_coefficients`,
+  :func:`chebyshev_values`), both by the type-I DCT.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+from scipy.fft import dct
+
+from .._validation import as_positive_int, shown
+from ..errors import InvalidValueError
+
+__all__ = ["MAX_QUADRATURE", "as_order", "gauss_legendre", "clenshaw_curtis", "chebyshev_points",
+           "spectral_matrices", "interpolation_matrix", "chebyshev_coefficients", "chebyshev_values"]
+
+#: Highest Gauss-Legendre order accepted (more costs time and buys nothing in double precision).
+MAX_QUADRATURE = 256
+
+
+def as_order(order, name: str = "quadrature") -> int:
+    """``order`` as a Gauss-Legendre order, an integer from 1 to :data:`MAX_QUADRATURE`.
+
+    Parameters
+    ----------
+    order : int
+    name : str
+        The parameter's name, for messages.
+
+    Returns
+    -------
+    order : int
+    """
+    order = as_positive_int(order, name)
+    if order > MAX_QUADRATURE:
+        raise InvalidValueError(f"{shown(name)} must be at most {MAX_QUADRATURE}, got {order}")
+    return order
+
+
+@lru_cache(maxsize=64)
+def leggauss01(order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on [0, 1], (order,) each, read-only and cached (order not checked)."""
+    nodes, weights = np.polynomial.legendre.leggauss(order)
+    # Map [-1, 1] affinely onto [0, 1], as in the paper's Algorithm 1.
+    nodes, weights = 0.5 * (nodes + 1.0), 0.5 * weights
+    nodes.setflags(write=False)
+    weights.setflags(write=False)
+    return nodes, weights
+
+
+def gauss_legendre(order: int, a: float = 0.0, b: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on ``[a, b]`` (the paper's Algorithm 1).
+
+    Exact for polynomials of degree ``2 * order - 1``. The nodes on [0, 1]
+    are computed once per order and cached.
+
+    Parameters
+    ----------
+    order : int
+        Number of nodes, >= 1.
+    a, b : float
+        Interval of integration.
+
+    Returns
+    -------
+    nodes, weights : (order,) float
+        ``sum(weights * f(nodes))`` approximates ``int_a^b f``.
+
+    Examples
+    --------
+    >>> nodes, weights = gauss_legendre(2)
+    >>> float(weights.sum()), float((weights * nodes**3).sum())  # exact to degree 3: 1 and 1/4
+    (1.0, 0.25)
+    """
+    nodes, weights = leggauss01(as_order(order))
+    return a + (b - a) * nodes, (b - a) * weights
+
+
+@lru_cache(maxsize=32)
+def clenshaw_curtis(P: int) -> np.ndarray:
+    """Clenshaw-Curtis weights for the P + 1 Chebyshev-Lobatto points of [0, 1] (from t = 0).
+
+    Waldvogel's formula (BIT 46, 2006): one inverse FFT, O(P log P) time and
+    O(P) memory, so the length can use many thousand points.
+
+    Parameters
+    ----------
+    P : int
+        Number of intervals, >= 2.
+
+    Returns
+    -------
+    weights : (P + 1,) float
+        Read-only; ``sum(weights * f(chebyshev_points(P)))`` approximates ``int_0^1 f``.
+    """
+    odd = np.arange(1, P, 2)
+    l, m = len(odd), P - len(odd)
+    v0 = np.concatenate([2.0 / odd / (odd - 2), [1.0 / odd[-1]], np.zeros(m)])
+    v2 = -v0[:-1] - v0[:0:-1]
+    g0 = -np.ones(P)
+    g0[l] += P
+    g0[m] += P
+    w = np.fft.ifft(v2 + g0 / (P * P - 1 + P % 2)).real
+    w = 0.5 * np.concatenate([w, w[:1]])  # [-1, 1] -> [0, 1]
+    w.setflags(write=False)
+    return w
+
+
+@lru_cache(maxsize=64)
+def spectral_matrices(p: int):
+    """Degree-p nodes on [0, 1], the differentiation matrix d/dt, and the energy matrix ``A = D^T W D``.
+
+    Returns
+    -------
+    t : (p + 1,) float
+        Chebyshev-Lobatto points of [0, 1], increasing.
+    D : (p + 1, p + 1) float
+        Values of d/dt of the interpolant at the nodes, from the values.
+    A : (p + 1, p + 1) float
+        ``int_0^1 (d/dt u)^2 dt = u^T A u`` for the interpolant u (Clenshaw-Curtis weights W).
+    """
+    theta = np.pi * np.arange(p + 1) / p
+    x = np.cos(theta)  # from 1 down to -1, so t = (1 - x) / 2 runs from 0 up to 1
+    c = np.r_[2.0, np.ones(p - 1), 2.0] * (-1.0) ** np.arange(p + 1)
+    dx = x[:, None] - x[None, :]
+    D = np.outer(c, 1.0 / c) / (dx + np.eye(p + 1))
+    D -= np.diag(D.sum(axis=1))
+    D *= -2.0  # d/dt = -2 d/dx
+    w = clenshaw_curtis(p)
+    t = 0.5 * (1.0 - x)
+    A = D.T @ (w[:, None] * D)
+    for array in (t, D, A):
+        array.setflags(write=False)
+    return t, D, A
+
+
+def chebyshev_points(p: int) -> np.ndarray:
+    """The p + 1 Chebyshev-Lobatto points of [0, 1], increasing: (p + 1,) float."""
+    return spectral_matrices(p)[0]
+
+
+def chebyshev_values(coefficients: np.ndarray, N: int) -> np.ndarray:
+    """Chebyshev series (K, n, c) at the N + 1 Lobatto points of each element (x from 1 to -1): (K, N + 1, c)."""
+    padded = np.zeros(coefficients.shape[:1] + (N + 1,) + coefficients.shape[2:])
+    n = min(coefficients.shape[1], N + 1)
+    padded[:, :n] = coefficients[:, :n]
+    padded[:, 1:-1] *= 0.5  # DCT-I doubles the interior terms
+    return dct(padded, type=1, axis=1)
+
+
+def chebyshev_coefficients(values: np.ndarray) -> np.ndarray:
+    """Chebyshev coefficients in x = 1 - 2s of values at the Lobatto points, per element: (K, p + 1, ...)."""
+    p = values.shape[1] - 1
+    coefficients = dct(values, type=1, axis=1) / p
+    coefficients[:, 0] /= 2
+    coefficients[:, -1] /= 2
+    return coefficients
+
+
+@lru_cache(maxsize=64)
+def interpolation_matrix(p: int, q: int) -> np.ndarray:
+    """(q + 1, p + 1): values at the degree-q Lobatto points of the interpolant through the degree-p ones.
+
+    The curve's own Chebyshev transform (:meth:`SpectralCurve.resampled`'s) applied to the unit vectors.
+    """
+    P = chebyshev_values(chebyshev_coefficients(np.eye(p + 1)[None]), q)[0]
+    P.setflags(write=False)
+    return P
