@@ -76,8 +76,10 @@ def gauss_legendre(order: int, a: float = 0.0, b: float = 1.0) -> tuple[np.ndarr
     Examples
     --------
     >>> nodes, weights = gauss_legendre(2)
-    >>> float(weights.sum()), float((weights * nodes**3).sum())  # exact to degree 3: 1 and 1/4
-    (1.0, 0.25)
+    >>> nodes.round(6).tolist(), weights.tolist()  # 1/2 -+ sqrt(3)/6
+    ([0.211325, 0.788675], [0.5, 0.5])
+    >>> round(float((weights * nodes**3).sum()), 15)  # exact to degree 3: the integral of t^3 over [0, 1]
+    0.25
     """
     nodes, weights = leggauss01(as_order(order))
     return a + (b - a) * nodes, (b - a) * weights
