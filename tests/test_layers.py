@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import ast
 import fnmatch
+import importlib
 from collections import deque
 from dataclasses import dataclass
 from functools import lru_cache
@@ -149,8 +150,18 @@ def modules() -> tuple[str, ...]:
 
 
 @lru_cache(maxsize=None)
+def known_modules() -> frozenset[str]:
+    return frozenset(modules())
+
+
+@lru_cache(maxsize=None)
 def text(name: str) -> str:
     return module_path(name).read_text(encoding="utf-8")
+
+
+@lru_cache(maxsize=None)
+def lines(name: str) -> list[str]:
+    return text(name).splitlines()
 
 
 @lru_cache(maxsize=None)
@@ -198,7 +209,7 @@ def _base(source: str, node: ast.ImportFrom) -> str:
 
 def _targets(source: str, node: ast.Import | ast.ImportFrom) -> list[str]:
     """The package's modules one import statement runs, deepest first for ``import a.b.c``."""
-    known = set(modules())  # a few hundred names: cheap beside the parse
+    known = known_modules()
     if isinstance(node, ast.Import):
         found = []
         for alias in node.names:
@@ -220,7 +231,7 @@ def imports() -> tuple[Import, ...]:
     found = []
     for source in modules():
         for node, kind in _statements(source):
-            written = " ".join((ast.get_source_segment(text(source), node) or "").split())
+            written = " ".join(" ".join(lines(source)[node.lineno - 1:node.end_lineno]).split())
             for target in dict.fromkeys(_targets(source, node)):
                 found.append(Import(source, target, node.lineno, written, kind))
                 parts = target.split(".")
@@ -386,8 +397,8 @@ def test_a_rule_sees_a_function_level_import():
 
 @pytest.mark.parametrize("name", modules())
 def test_module_is_not_too_long(name):
-    lines = len(text(name).splitlines())
-    assert lines <= MAX_MODULE_LINES, f"{module_path(name)} has {lines} lines (most: {MAX_MODULE_LINES})"
+    count = len(lines(name))
+    assert count <= MAX_MODULE_LINES, f"{module_path(name)} has {count} lines (most: {MAX_MODULE_LINES})"
 
 
 def long_functions(name: str) -> list[str]:
@@ -405,3 +416,66 @@ def long_functions(name: str) -> list[str]:
 def test_functions_are_not_too_long(name):
     found = long_functions(name)
     assert not found, f"functions over {MAX_FUNCTION_LINES} lines: " + ", ".join(found)
+
+
+# -- the moves keep their old paths ------------------------------------------------------------------------
+
+#: (old module, name, new module) of every name issue 26 moved below its old home.
+MOVED = [
+    ("rmdijkstra.metric", "gauss_legendre", "rmdijkstra.numerics.quadrature"),
+    ("rmdijkstra.metric", "clenshaw_curtis", "rmdijkstra.numerics.quadrature"),
+    ("rmdijkstra.metric", "MAX_QUADRATURE", "rmdijkstra.numerics.quadrature"),
+    ("rmdijkstra.geodesic.curves", "SpectralCurve", "rmdijkstra.numerics.curves"),
+    ("rmdijkstra.geodesic.curves", "PolylineCurve", "rmdijkstra.numerics.curves"),
+    ("rmdijkstra.geodesic.curves", "element_points", "rmdijkstra.numerics.curves"),
+    ("rmdijkstra.geodesic.curves", "curve_parameter", "rmdijkstra.numerics.curves"),
+    ("rmdijkstra.geodesic.curves", "chebyshev_points", "rmdijkstra.numerics.quadrature"),
+    ("rmdijkstra.geodesic.curves", "spectral_matrices", "rmdijkstra.numerics.quadrature"),
+    ("rmdijkstra.geodesic.curves", "interpolation_matrix", "rmdijkstra.numerics.quadrature"),
+    ("rmdijkstra.geodesic.curves", "chebyshev_coefficients", "rmdijkstra.numerics.quadrature"),
+    ("rmdijkstra.geodesic", "SpectralCurve", "rmdijkstra.numerics.curves"),
+    ("rmdijkstra.piecewise", "breaklines", "rmdijkstra.numerics.piecewise"),
+    ("rmdijkstra.piecewise", "creases", "rmdijkstra.numerics.piecewise"),
+    ("rmdijkstra.piecewise", "crossings", "rmdijkstra.numerics.piecewise"),
+    ("rmdijkstra.piecewise", "cut_segments", "rmdijkstra.numerics.piecewise"),
+    ("rmdijkstra.piecewise", "split_polyline", "rmdijkstra.numerics.piecewise"),
+    ("rmdijkstra.piecewise", "element_crossings", "rmdijkstra.numerics.piecewise"),
+    ("rmdijkstra.piecewise", "curve_integral_piecewise", "rmdijkstra.metric"),
+    ("rmdijkstra.surfaces.protocol", "as_surface", "rmdijkstra.surfaces.coerce"),
+    ("rmdijkstra.surfaces", "as_surface", "rmdijkstra.surfaces.coerce"),
+    ("rmdijkstra", "as_surface", "rmdijkstra.surfaces.coerce"),
+    ("rmdijkstra.surfaces.raster", "_extent_text", "rmdijkstra.surfaces.geographic"),
+    ("rmdijkstra.surfaces.raster", "MAX_SCALE_ERROR", "rmdijkstra.surfaces.geographic"),
+    ("rmdijkstra.surfaces.raster", "MIN_RASTER_CELLS", "rmdijkstra.surfaces.raster_input"),
+]
+
+
+@pytest.mark.parametrize(("old", "name", "new"), MOVED, ids=[f"{old}.{name}" for old, name, new in MOVED])
+def test_a_moved_name_is_the_same_object_under_its_old_path(old, name, new):
+    assert getattr(importlib.import_module(old), name) is getattr(importlib.import_module(new), name)
+
+
+def test_the_piecewise_shim_reads_and_sets_the_integrators_limits_in_metric():
+    from rmdijkstra import metric, piecewise
+
+    before = metric._MAX_PIECES
+    assert piecewise._MAX_PIECES == before == 1 << 18
+    piecewise._MAX_PIECES = 1  # what monkeypatch.setattr(piecewise, "_MAX_PIECES", 1) does
+    try:
+        assert metric._MAX_PIECES == 1 and "_MAX_PIECES" not in vars(piecewise)
+    finally:
+        piecewise._MAX_PIECES = before
+    assert metric._MAX_PIECES == before
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        piecewise.nothing  # noqa: B018
+
+
+def test_the_protocol_lends_as_surface_only_through_its_shim():
+    from rmdijkstra.surfaces import protocol
+
+    assert "as_surface" not in vars(protocol)  # the protocol defines no surface class, nor what makes one
+    edges = [edge for edge in imports() if edge.source == "rmdijkstra.surfaces.protocol"]
+    assert [(edge.target, edge.kind) for edge in edges if edge.target.startswith("rmdijkstra.surfaces")] == [
+        ("rmdijkstra.surfaces.coerce", "shim")]
+    with pytest.raises(AttributeError, match="no attribute 'ExpressionSurface'"):
+        protocol.ExpressionSurface  # noqa: B018
