@@ -140,7 +140,7 @@ def element_crossings(curve, lines, margin: float = 0.0) -> tuple[np.ndarray, np
         positions.append(s)
         axes.append(np.full(len(element), axis))
         values.append(value)
-    return tuple(np.concatenate(v) for v in (elements, positions, axes, values))
+    return np.concatenate(elements), np.concatenate(positions), np.concatenate(axes), np.concatenate(values)
 
 
 def element_pieces(elements: int, cut_element: np.ndarray, cut_s: np.ndarray

@@ -5,7 +5,7 @@ Above :mod:`.protocol` (what a surface is) and the classes it wraps a string or 
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import Callable, cast
 
 from .._validation import _short
 from ..errors import InvalidTypeError
@@ -28,7 +28,7 @@ def as_surface(surface: Surface | str | Callable) -> Surface:
         :class:`FunctionSurface`, with a central-difference gradient).
     """
     if callable(getattr(surface, "height", None)) and callable(getattr(surface, "gradient", None)):
-        return surface
+        return cast(Surface, surface)  # it has both methods: it is one, whatever its class
     if isinstance(surface, str):
         return ExpressionSurface(surface)
     if callable(surface):
