@@ -19,7 +19,8 @@ import numpy as np
 from .._validation import _short, as_positive_float
 from ..errors import InvalidValueError, SurfaceError
 
-__all__ = ["Surface", "evaluate_height", "evaluate_gradient", "evaluate_hessian"]
+# as_surface: lent by __getattr__ below, so that `from rmdijkstra.surfaces.protocol import *` still gives it.
+__all__ = ["Surface", "as_surface", "evaluate_height", "evaluate_gradient", "evaluate_hessian"]
 
 
 def real_array(value, name: str) -> np.ndarray:
