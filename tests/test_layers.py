@@ -90,7 +90,9 @@ class Rule:
     allowed: tuple[str, ...] = ()
 
 
-#: ARCHITECTURE.md's "What never imports what", one row each, and the protocol's purity (issue 26, item 3).
+#: ARCHITECTURE.md's "What never imports what", one row each; then the protocol's purity (issue 26, item 3)
+#: and the command line's distance from the algorithms (ARCHITECTURE.md's layout: "cli/ speaks to the public
+#: face, the registry and workspace only").
 RULES = (
     Rule("numerics", ("numerics",), ("library",), "rules and curves know no surface",
          allowed=("numerics", "low helpers")),
@@ -110,6 +112,9 @@ RULES = (
     Rule("paper", ("planner", "methods", "geodesic"), ("paper",), "the paper uses the library, never the reverse"),
     Rule("protocol", ("surfaces.protocol",), ("surfaces",), "what a surface is knows no surface class",
          allowed=("surfaces.protocol",)),
+    # The issue's "the CLI imports switchback internals": the command line asks the registry and the facade.
+    Rule("cli internals", ("cli",), ("geodesic", "search", "costs"),
+         "the command line speaks to the public face, the registry and the workspace, not to an algorithm"),
 )
 
 
