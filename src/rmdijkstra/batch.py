@@ -36,9 +36,9 @@ import threading
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any, Callable, Iterable
 
+from ._pickling import cloudpickled
 from ._validation import _short, as_flag, as_positive_int, choice, shown
 from .errors import Interrupted, InvalidTypeError, InvalidValueError, MissingExtraError, RMDijkstraError
-from .results import cloudpickled
 
 __all__ = ["run_batch", "Refused", "check_client", "connect", "ERRORS", "CHUNKS_PER_WORKER"]
 

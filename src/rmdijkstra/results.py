@@ -8,52 +8,20 @@ state, and the unpickled result's ``surface`` is None.
 
 from __future__ import annotations
 
-import contextvars
 import math
-import pickle
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ._pickling import _CLOUDPICKLING, cloudpickled  # noqa: F401 - re-exported (the planner's imports) until the merge
+from ._pickling import picklable as _picklable
 from .errors import InvalidValueError, SurfaceError
 
 if TYPE_CHECKING:
     from .profile import PathStatistics, Profile
 
 __all__ = ["PlanResult", "DistanceField", "json_ready"]
-
-
-# Set while a batch ships objects to its workers with cloudpickle (:func:`cloudpickled`), which pickles what
-# pickle cannot: a surface or an obstacle rule defined by a lambda.
-_CLOUDPICKLING = contextvars.ContextVar("rmdijkstra_cloudpickling", default=False)
-
-
-def _picklable(value) -> bool:
-    try:
-        pickle.dumps(value)
-    except Exception:  # noqa: BLE001 - whatever a user's object raises, it does not pickle
-        if not _CLOUDPICKLING.get():
-            return False
-        import cloudpickle
-
-        try:
-            cloudpickle.dumps(value)
-        except Exception:  # noqa: BLE001 - nor does cloudpickle
-            return False
-    return True
-
-
-def cloudpickled(value) -> bytes:
-    """``value`` pickled by cloudpickle, with every surface and rule in it kept (not dropped as pickle must);
-    plain :func:`pickle.loads` reads it back where cloudpickle is installed."""
-    import cloudpickle
-
-    token = _CLOUDPICKLING.set(True)
-    try:
-        return cloudpickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)
-    finally:
-        _CLOUDPICKLING.reset(token)
 
 
 class _DropsUnpicklableSurface:
