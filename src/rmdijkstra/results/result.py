@@ -8,55 +8,25 @@ state, and the unpickled result's ``surface`` is None.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from ._pickling import _CLOUDPICKLING, cloudpickled  # noqa: F401 - re-exported (the planner's imports) until the merge
-from ._pickling import picklable as _picklable
-from .errors import InvalidValueError, SurfaceError
+from .._pickling import picklable
+from ..errors import InvalidValueError, SurfaceError
+from ._figure_args import check_keywords
+from ._types import DistanceFieldBase, PlanResultBase
+from .export import to_geojson, to_gpx
+from .formats import json_ready, wrap_longitude
+from .plotting import plot_field, plot_profile, plot_raster_result, plot_result
+from .profile import DEFAULT_PROFILE_POINTS, PathStatistics, Profile, elevation_profile, path_statistics
 
-if TYPE_CHECKING:
-    from .profile import PathStatistics, Profile
-
-__all__ = ["PlanResult", "DistanceField", "json_ready"]
-
-
-class _DropsUnpicklableSurface:
-    """Pickling support: the ``surface`` and ``obstacles`` fields are kept only where they pickle."""
-
-    def __getstate__(self):
-        state = dict(self.__dict__)
-        for name in ("surface", "obstacles"):  # a user's lambda does not pickle
-            if state.get(name) is not None and not _picklable(state[name]):
-                state[name] = None
-        return state
-
-    def __setstate__(self, state):
-        self.__dict__.update(state)  # frozen dataclasses allow this; it is how pickle restores them
-
-
-def json_ready(value):
-    """``value`` (nested dicts, lists and numbers) with numpy scalars as Python numbers and every non-finite
-    float as None.
-
-    JSON has no inf or NaN (``json.dump`` would write ``Infinity``, which JSON readers refuse).
-    """
-    if isinstance(value, dict):
-        return {key: json_ready(item) for key, item in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [json_ready(item) for item in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
+__all__ = ["PlanResult", "DistanceField"]
 
 
 @dataclass(frozen=True, eq=False)
-class PlanResult(_DropsUnpicklableSurface):
+class PlanResult(PlanResultBase):
     """A planned path on a surface.
 
     Attributes
@@ -195,8 +165,6 @@ class PlanResult(_DropsUnpicklableSurface):
                 pass
         frame = getattr(self.surface, "frame", None)
         if getattr(frame, "geographic", False):
-            from .export import wrap_longitude
-
             def lonlat(points):  # -180..180 whatever the raster's convention, as in every file written
                 lon, lat = frame.from_plane(points[:, 0], points[:, 1])
                 return np.column_stack([wrap_longitude(lon), lat]).tolist()
@@ -206,17 +174,15 @@ class PlanResult(_DropsUnpicklableSurface):
         return json_ready(record)
 
     @property
-    def statistics(self) -> "PathStatistics":
+    def statistics(self) -> PathStatistics:
         """Length, plane length, elevation gain and loss, maximum and mean slope of the path.
 
         Measured along the path itself (the smooth curve for ``geodesic``); see
         :func:`rmdijkstra.profile.path_statistics`. An InvalidValueError when ``surface`` is None.
         """
-        from .profile import path_statistics
-
         return path_statistics(self)
 
-    def profile(self, n: int = 200) -> "Profile":  # 200: rmdijkstra.profile.DEFAULT_PROFILE_POINTS
+    def profile(self, n: int = DEFAULT_PROFILE_POINTS) -> Profile:
         """The elevation profile at ``n`` points equally spaced in surface distance; see
         :func:`rmdijkstra.profile.elevation_profile`.
 
@@ -230,43 +196,32 @@ class PlanResult(_DropsUnpicklableSurface):
         Profile
             ``distance``, ``x``, ``y``, ``z``, ``slope``: (n,) arrays; ``to_csv(path=None)`` writes them.
         """
-        from .profile import elevation_profile
-
         return elevation_profile(self, n)
 
     def plot_profile(self, ax=None, **kwargs):
         """Elevation against surface distance; see :func:`rmdijkstra.plotting.plot_profile`. Returns (fig, ax)."""
-        from .plotting import plot_profile
-
         return plot_profile(self, ax, **kwargs)
 
     def to_geojson(self, path=None, *, n: int | None = None, crs: str | None = None) -> dict[str, Any]:
         """The path as a GeoJSON Feature (a dict), written to ``path`` when given; see
         :func:`rmdijkstra.export.to_geojson`."""
-        from .export import to_geojson
-
         return to_geojson(self, path, n=n, crs=crs)
 
     def to_gpx(self, path=None, *, n: int | None = None) -> str:
         """The path as GPX 1.1 text, written to ``path`` when given; needs a georeferenced surface. See
         :func:`rmdijkstra.export.to_gpx`."""
-        from .export import to_gpx
-
         return to_gpx(self, path, n=n)
 
     def plot(self, **kwargs):
         """Draw the paper's figure for this run (:func:`rmdijkstra.plotting.plot_result`); on a raster, its map
         on a hillshade and its profile (:func:`rmdijkstra.plotting.plot_raster_result`)."""
-        from ._figure_args import check_keywords
-        from .plotting import plot_raster_result, plot_result
-
         draw = plot_raster_result if hasattr(self.surface, "elevation") and hasattr(self.surface, "frame") else plot_result
         check_keywords(draw, kwargs, "result.plot()")
         return draw(self, **kwargs)
 
 
 @dataclass(frozen=True, eq=False)
-class DistanceField(_DropsUnpicklableSurface):
+class DistanceField(DistanceFieldBase):
     """Graph distances from one or several sources to every roadmap node, and to any point.
 
     Made by :meth:`rmdijkstra.Planner.distances`. Read it at arbitrary points
@@ -353,14 +308,12 @@ class DistanceField(_DropsUnpicklableSurface):
 
     def plot(self, ax=None, **kwargs):
         """Contours of the field over the plane, with the surface's contours; see :func:`rmdijkstra.plotting.plot_field`."""
-        from .plotting import plot_field
-
         return plot_field(self, ax, **kwargs)
 
     def __getstate__(self):
         state = super().__getstate__()
         planner = state.get("_planner")
-        if planner is not None and not _picklable(planner.surface):
+        if planner is not None and not picklable(planner.surface):
             raise InvalidValueError("this DistanceField's planner does not pickle (its surface does not), "
                                     "so neither does the field; pickle field.values and field.nodes instead")
         return state
