@@ -6,8 +6,8 @@ import argparse
 
 from .._validation import parameter_names
 from ..errors import Terminated
-from ..reproduce import reproduce
-from ..scenarios import SCENARIOS
+from ..paper.reproduce import reproduce
+from ..paper.scenarios import SCENARIOS
 from .options import Once, quadrature_value
 
 __all__ = ["add_parser", "run", "VALUE_OPTIONS", "FLAGS", "Terminated"]
