@@ -190,6 +190,16 @@ def _rise_and_speed(surface, path, piece: np.ndarray, s: np.ndarray) -> tuple[np
     return rise.reshape(shape), speed.reshape(shape)
 
 
+def _surface_speed(rise: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    """The length integrand ``sqrt(|v|^2 + (grad z . v)^2)`` from the rise and the plane speed ``|v|``.
+
+    By ``hypot``, as squares of a tiny segment underflow. (Not :func:`rmdijkstra.metric.piece_integrals`, whose
+    ``sqrt(vx^2 + vy^2 + rise^2)`` rounds differently: through the profile's inversion of the length that moves
+    its points by a few ulps.)
+    """
+    return np.hypot(speed, rise)
+
+
 def _tangent_slope(rise: np.ndarray, speed: np.ndarray) -> np.ndarray:
     """``|grad z . u|``, the tangent of the slope's size; 0 where the path stands still (|v| = 0)."""
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -219,13 +229,12 @@ class _Panels:
     lengths: np.ndarray
 
 
-def _piece_lengths(surface, path, pieces: np.ndarray, panels: int) -> np.ndarray:
+def _refined_lengths(surface, path, pieces: np.ndarray, panels: int) -> np.ndarray:
     """(len(pieces),) surface lengths of ``pieces``, each by ``panels`` Gauss-Legendre panels."""
     nodes, weights = gauss_legendre(PANEL_QUADRATURE)
     s = ((np.arange(panels)[:, None] + nodes[None, :]) / panels).reshape(-1)  # (panels q,) in [0, 1]
     rise, speed = _rise_and_speed(surface, path, pieces[:, None], np.broadcast_to(s, (len(pieces), s.size)))
-    integrand = np.hypot(speed, rise)  # the surface speed; hypot, as squares of a tiny segment underflow
-    return (integrand * np.tile(weights / panels, panels)).sum(axis=1)
+    return (_surface_speed(rise, speed) * np.tile(weights / panels, panels)).sum(axis=1)
 
 
 def _panels(result) -> _Panels:
@@ -233,11 +242,11 @@ def _panels(result) -> _Panels:
     surface, path = _path_of(result)
     pieces = np.arange(path.pieces)
     counts = np.full(path.pieces, INITIAL_PANELS)
-    lengths = _piece_lengths(surface, path, pieces, INITIAL_PANELS)
+    lengths = _refined_lengths(surface, path, pieces, INITIAL_PANELS)
     active, panels = pieces, INITIAL_PANELS
     while active.size and panels < MAX_PANELS:  # a loop over refinement levels, each vectorised
         panels *= 2
-        finer = _piece_lengths(surface, path, active, panels)
+        finer = _refined_lengths(surface, path, active, panels)
         settled = np.abs(finer - lengths[active]) <= PANEL_RTOL * finer
         lengths[active], counts[active] = finer, panels
         active = active[~settled]
@@ -252,8 +261,7 @@ def _panels(result) -> _Panels:
     samples[:, -1] = np.where(local == counts[piece] - 1, 1.0, samples[:, -1])  # a piece's end is s = 1 exactly
     rise, speed = _rise_and_speed(surface, path, piece[:, None], samples)
     inner = slice(1, -1)  # the Gauss nodes among the samples
-    integrand = np.hypot(speed[:, inner], rise[:, inner])
-    panel_lengths = width * (integrand * weights).sum(axis=1)
+    panel_lengths = width * (_surface_speed(rise[:, inner], speed[:, inner]) * weights).sum(axis=1)
     return _Panels(surface, path, piece, lo, width, samples, rise, speed, panel_lengths)
 
 
@@ -516,8 +524,8 @@ def _locate_distances(panels: _Panels, fractions: np.ndarray) -> tuple[np.ndarra
     for _ in range(_MAX_NEWTON_STEPS):  # every point's step at once
         span = s - lo
         rise, speed = _rise_and_speed(panels.surface, panels.path, piece[:, None], lo[:, None] + span[:, None] * nodes)
-        covered = span * (np.hypot(speed, rise) * weights).sum(axis=1)
-        surface_speed = np.hypot(*_rise_and_speed(panels.surface, panels.path, piece, s))
+        covered = span * (_surface_speed(rise, speed) * weights).sum(axis=1)
+        surface_speed = _surface_speed(*_rise_and_speed(panels.surface, panels.path, piece, s))
         miss = covered - remaining
         if not np.any(moving & (np.abs(miss) > _PROFILE_RTOL * total)):
             break
