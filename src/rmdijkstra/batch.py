@@ -33,8 +33,9 @@ import importlib.util
 import pickle
 import signal
 import threading
+from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-from typing import Any, Callable, Iterable
+from typing import Any
 
 from ._pickling import cloudpickled
 from ._validation import _short, as_flag, as_positive_int, choice, shown

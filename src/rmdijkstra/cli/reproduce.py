@@ -30,7 +30,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         epilog="Examples: rmdijkstra reproduce --out results --jobs 2; "
         "rmdijkstra reproduce --out results --scheduler tcp://10.0.0.5:8786",
     )
-    parser.add_argument("--seeds", type=int, metavar="S", action=Once, help="seeds per method and scenario (default 20; 3 with --quick)")
+    parser.add_argument("--seeds", type=int, metavar="S", action=Once,
+                        help="seeds per method and scenario (default 20; 3 with --quick)")
     parser.add_argument("--out", default="results", metavar="DIR", action=Once,
                         help="output folder (default results/), not the current folder or a parent of it; "
                         "written in full or not at all")
@@ -68,6 +69,7 @@ def run(args) -> int:
     print(f"{len(document['runs'])} runs ({config['seeds']} seeds) written to {args.out}/: "
           "results.json, results.csv, summary.md and figures")
     for name, table in document["summary"]["paper"].items():
-        cells = ", ".join(f"{method} {st['mean']:.4f} ({st['mean_relative_error']:+.2%})" for method, st in table.items())
+        cells = ", ".join(f"{method} {st['mean']:.4f} ({st['mean_relative_error']:+.2%})"
+                          for method, st in table.items())
         print(f"  {name}: geodesic {document['geodesic'][name]['length']:.6f}; mean {cells}")
     return 0

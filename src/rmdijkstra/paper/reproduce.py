@@ -538,7 +538,7 @@ def reproduce(
     owned = connect(scheduler, "scheduler") if isinstance(scheduler, str) else None
     try:
         document = _reproduce_staged(out, given, checkpoint, jobs, progress, owned or scheduler)
-    except BaseException as stop:
+    except BaseException as stop:  # noqa: BLE001 - _stopped raises it again, saying what was kept
         _stopped(stop, checkpoint, total)
     finally:
         if owned is not None:

@@ -8,6 +8,8 @@ inside a drawing call says none of this).
 
 from __future__ import annotations
 
+import inspect
+
 from .._validation import _short
 from ..errors import InvalidTypeError
 from ._types import KINDS
@@ -75,8 +77,6 @@ def check_title(title, name: str = "title"):
 
 def check_keywords(function, keywords: dict, caller: str) -> None:
     """Refuse keywords ``function`` does not take, naming those it does (``caller`` as the user wrote it)."""
-    import inspect
-
     taken = [name for name, parameter in inspect.signature(function).parameters.items()
              if parameter.kind is parameter.KEYWORD_ONLY]
     unknown = sorted(set(keywords) - set(taken))

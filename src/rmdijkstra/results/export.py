@@ -274,7 +274,7 @@ def _lonlat(result, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarra
                                 "profile().to_csv for plane coordinates")
     try:
         lon, lat = _converted(to_lonlat, x, y, "to_lonlat")
-    except Exception as error:  # noqa: BLE001 - whatever the frame raises (no CRS, no pyproj), say what GPX needs
+    except Exception as error:  # whatever the frame raises (no CRS, no pyproj): say what GPX needs, and why
         raise InvalidValueError(f"{need}; the surface's frame cannot give them: {error}") from error
     if np.any(np.abs(lat) > _MAX_LATITUDE) or np.any(np.abs(lon) > _MAX_LONGITUDE):
         raise InvalidValueError(f"{need}; the surface's frame.to_lonlat returned values outside "

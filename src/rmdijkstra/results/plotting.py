@@ -88,10 +88,9 @@ def draw_limits(result, ax, extent=None) -> dict:
     gx, gy = np.meshgrid(np.linspace(xmin, xmax, _LIMIT_GRID), np.linspace(ymin, ymax, _LIMIT_GRID))
     obstacles = getattr(result, "obstacles", None)
     if obstacles is not None and obstacles.kind == "polygons":
+        import shapely
         from matplotlib.patches import PathPatch
         from matplotlib.path import Path
-
-        import shapely
 
         rings = []
         for polygon in shapely.get_parts(obstacles.geometry):
@@ -149,7 +148,8 @@ def plot_surface_path(result, ax=None, *, resolution: int = 80, title: str | Non
     if reference is not None:
         ref = reference.curve
         (artists["reference"],) = ax.plot(ref[:, 0], ref[:, 1], ref[:, 2] + lift, color="navy", lw=0.9, zorder=11)
-    ends = evaluate_height(surface, np.array([result.start[0], result.goal[0]]), np.array([result.start[1], result.goal[1]]))
+    ends = evaluate_height(surface, np.array([result.start[0], result.goal[0]]),
+                           np.array([result.start[1], result.goal[1]]))
     artists["start"] = ax.scatter(*result.start, ends[0] + lift, color="black", marker="o", s=30, zorder=11)
     artists["goal"] = ax.scatter(*result.goal, ends[1] + lift, color="black", marker="*", s=80, zorder=11)
     ax.set_xlabel("x")
@@ -206,7 +206,8 @@ def plot_plane_path(
     if colorbar:
         artists["colorbar"] = ax.figure.colorbar(artists["filled"], ax=ax, label="height z")
     if samples and len(result.points):
-        artists["samples"] = ax.scatter(*result.points.T, s=4, color="0.25", alpha=0.6, label=f"{len(result.points)} samples")
+        artists["samples"] = ax.scatter(*result.points.T, s=4, color="0.25", alpha=0.6,
+                                        label=f"{len(result.points)} samples")
     marker = "o" if len(result.vertices) <= 60 else None  # vertices of a polyline, not of a dense curve
     (artists["path"],) = ax.plot(*result.vertices.T, color="red", lw=2, marker=marker, ms=3,
                                  label=_METHOD_LABELS.get(result.method, result.method))
@@ -479,8 +480,8 @@ def plot_routes(results, ax=None, *, resolution: int = 200, title: str | None = 
     }
     for number, result in enumerate(results):  # a loop over the few routes drawn
         colour = _ROUTE_COLOURS[number % len(_ROUTE_COLOURS)]
-        (line,) = ax.plot(*result.vertices.T, lw=1.8, color=colour, label=f"to ({result.goal[0]:g}, {result.goal[1]:g}): "
-                          f"{result.length:.4f}")
+        label = f"to ({result.goal[0]:g}, {result.goal[1]:g}): {result.length:.4f}"
+        (line,) = ax.plot(*result.vertices.T, lw=1.8, color=colour, label=label)
         artists["routes"].append(line)
     starts, goals = np.array([r.start for r in results]), np.array([r.goal for r in results])
     artists["starts"] = ax.scatter(*starts.T, color="black", marker="o", s=40, zorder=5)

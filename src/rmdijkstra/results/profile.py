@@ -486,7 +486,9 @@ def profile_csv(profile, path: str | PathLike | None = None) -> str:
         ``y``: longitudes -180..180 whatever the raster's convention (0..360 included), as in the GeoJSON
         and GPX of the same route.
     """
-    columns = CSV_COLUMNS if profile.longitude is None else CSV_COLUMNS[:3] + ("longitude", "latitude") + CSV_COLUMNS[3:]
+    columns = CSV_COLUMNS
+    if profile.longitude is not None:  # a geographic raster: its longitude and latitude too, after y
+        columns = (*CSV_COLUMNS[:3], "longitude", "latitude", *CSV_COLUMNS[3:])
     values = {column: getattr(profile, column) for column in columns}
     if profile.longitude is not None:
         values["longitude"] = wrap_longitude(profile.longitude)

@@ -215,7 +215,8 @@ class PlanResult(PlanResultBase):
     def plot(self, **kwargs):
         """Draw the paper's figure for this run (:func:`rmdijkstra.plotting.plot_result`); on a raster, its map
         on a hillshade and its profile (:func:`rmdijkstra.plotting.plot_raster_result`)."""
-        draw = plot_raster_result if hasattr(self.surface, "elevation") and hasattr(self.surface, "frame") else plot_result
+        on_raster = hasattr(self.surface, "elevation") and hasattr(self.surface, "frame")
+        draw = plot_raster_result if on_raster else plot_result
         check_keywords(draw, kwargs, "result.plot()")
         return draw(self, **kwargs)
 
@@ -307,7 +308,8 @@ class DistanceField(DistanceFieldBase):
         return self._planner._field_path(self, point)
 
     def plot(self, ax=None, **kwargs):
-        """Contours of the field over the plane, with the surface's contours; see :func:`rmdijkstra.plotting.plot_field`."""
+        """Contours of the field over the plane, with the surface's contours; see
+        :func:`rmdijkstra.plotting.plot_field`."""
         return plot_field(self, ax, **kwargs)
 
     def __getstate__(self):
