@@ -266,7 +266,7 @@ def summarise(records: list[dict], truths: dict) -> dict:
     dict
         ``{"paper": {scenario: {method: stats}}, "convergence": {scenario: {label: [rows]}}}``.
     """
-    summary = {"paper": {}, "convergence": {}}
+    summary: dict[str, dict] = {"paper": {}, "convergence": {}}
     for name in truths:
         true = truths[name]["length"]
         paper = scenario(name).paper_lengths
@@ -557,12 +557,13 @@ def _stopped(stop: BaseException, checkpoint: _Checkpoint, total: int):
     else:
         said = "nothing had finished, and nothing was written"
     if not isinstance(stop, KeyboardInterrupt):
-        stop.kept = said  # (a pool's workers ended by a SIGTERM to the whole group fail before the signal lands)
+        # Said by the command line. (A pool's workers ended by a SIGTERM to the group fail before the signal lands.)
+        stop.kept = said  # type: ignore[attr-defined]
         raise stop
     kind = type(stop) if isinstance(stop, Interrupted) else Interrupted
     error = kind(f"{kind.verb}; {said}", getattr(stop, "results", None), getattr(stop, "done", ()),
                  getattr(stop, "index", None))
-    error.kept, error.checkpoint = said, checkpoint.path if kept else None
+    error.kept, error.checkpoint = said, checkpoint.path if kept else None  # type: ignore[attr-defined]
     raise error from None
 
 

@@ -50,6 +50,7 @@ import io
 import math
 from dataclasses import dataclass
 from os import PathLike
+from typing import Any
 
 import numpy as np
 
@@ -218,8 +219,8 @@ class _Panels:
     ``lengths`` (P,): each panel's surface length.
     """
 
-    surface: object
-    path: object
+    surface: Any
+    path: _Segments | _Elements
     piece: np.ndarray
     lo: np.ndarray
     width: np.ndarray
@@ -486,7 +487,7 @@ def profile_csv(profile, path: str | PathLike | None = None) -> str:
         ``y``: longitudes -180..180 whatever the raster's convention (0..360 included), as in the GeoJSON
         and GPX of the same route.
     """
-    columns = CSV_COLUMNS
+    columns: tuple[str, ...] = CSV_COLUMNS
     if profile.longitude is not None:  # a geographic raster: its longitude and latitude too, after y
         columns = (*CSV_COLUMNS[:3], "longitude", "latitude", *CSV_COLUMNS[3:])
     values = {column: getattr(profile, column) for column in columns}

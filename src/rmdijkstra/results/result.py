@@ -163,7 +163,7 @@ class PlanResult(PlanResultBase):
                 record["statistics"] = self.statistics.to_dict()
             except SurfaceError:  # a singular point on the path: the record without them, not no record
                 pass
-        frame = getattr(self.surface, "frame", None)
+        frame: Any = getattr(self.surface, "frame", None)
         if getattr(frame, "geographic", False):
             def lonlat(points):  # -180..180 whatever the raster's convention, as in every file written
                 lon, lat = frame.from_plane(points[:, 0], points[:, 1])
