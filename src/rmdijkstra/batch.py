@@ -150,16 +150,27 @@ def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: A
                 if isinstance(item, Refused):
                     outcomes[index], finished[index] = (False, item.error), True
                     bar.update()
-            runs = [items[index] for index in todo]
-            if client is None and (jobs == 1 or len(runs) <= 1):
-                for index, item in enumerate(runs):
-                    record(index, [_outcome(function, shared, item)])
-            elif client is not None:
-                _on_dask(work, runs, shared, client, client_name, record)
-            else:
-                _on_pool(work, runs, shared, jobs, record)
+            _run_where_asked(work, [items[index] for index in todo], shared, client, client_name, jobs, record)
         except KeyboardInterrupt as stop:
             raise _interrupted(stop, outcomes, finished, what) from None
+    return _results(outcomes, errors, describe, what)
+
+
+def _run_where_asked(work: _Work, runs: list, shared, client, client_name: str, jobs: int, record) -> None:
+    """Every run, here (``jobs=1``, or a single run), on the Dask ``client``, or on a pool of ``jobs``;
+    ``record(first, chunk)`` as outcomes arrive."""
+    if client is None and (jobs == 1 or len(runs) <= 1):
+        for index, item in enumerate(runs):
+            record(index, [_outcome(work.function, shared, item)])
+    elif client is not None:
+        _on_dask(work, runs, shared, client, client_name, record)
+    else:
+        _on_pool(work, runs, shared, jobs, record)
+
+
+def _results(outcomes: list, errors: str, describe, what: str) -> list:
+    """Every outcome's value, in order; with ``errors="raise"`` the first failure raised instead, named (by
+    ``describe``, or as "<what> <index> of <n>") and holding ``index`` and every value in ``results``."""
     results = [value for _, value in outcomes]
     failed = [index for index, (ok, _) in enumerate(outcomes) if not ok]
     if failed and errors == "raise":
@@ -168,7 +179,7 @@ def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: A
         if describe is not None:
             describe(index, error, len(failed))
         else:
-            name_index(error, f"{what} {index} of {len(items)}", len(failed))
+            name_index(error, f"{what} {index} of {len(outcomes)}", len(failed))
         error.index, error.results = index, results
         raise error
     return results
