@@ -34,39 +34,39 @@ class GaussianPeaks:
     """
 
     def __init__(self, amplitudes: ArrayLike, centers: ArrayLike, sigmas: ArrayLike) -> None:
-        given_amplitudes, given_centers, given_sigmas = amplitudes, centers, sigmas
-        amplitudes = np.atleast_1d(real_array(amplitudes, "amplitudes")).copy()  # a copy: the caller's array may change
-        if amplitudes.ndim != 1:
+        # The checked arrays get their own names: the parameters keep what the caller gave, for the messages.
+        amplitude_array = np.atleast_1d(real_array(amplitudes, "amplitudes")).copy()  # a copy: the caller's may change
+        if amplitude_array.ndim != 1:
             raise InvalidValueError(
-                f"amplitudes must be a flat list of numbers, one per peak, got {_short(given_amplitudes)} "
-                f"of shape {amplitudes.shape}"
+                f"amplitudes must be a flat list of numbers, one per peak, got {_short(amplitudes)} "
+                f"of shape {amplitude_array.shape}"
             )
-        peaks = amplitudes.size
-        centers = real_array(centers, "centers").copy()
-        if centers.shape == (2,) and peaks == 1:
-            centers = centers.reshape(1, 2)  # the one peak's (x0, y0)
-        elif centers.size == 0 and peaks == 0:
-            centers = centers.reshape(0, 2)
-        if centers.shape != (peaks, 2):
+        peaks = amplitude_array.size
+        center_array = real_array(centers, "centers").copy()
+        if center_array.shape == (2,) and peaks == 1:
+            center_array = center_array.reshape(1, 2)  # the one peak's (x0, y0)
+        elif center_array.size == 0 and peaks == 0:
+            center_array = center_array.reshape(0, 2)
+        if center_array.shape != (peaks, 2):
             raise InvalidValueError(
                 f"centers must have one (x0, y0) per amplitude: got {count_word(peaks, 'amplitude')} "
-                f"and centers of shape {centers.shape}: {_short(given_centers)}"
+                f"and centers of shape {center_array.shape}: {_short(centers)}"
             )
-        sigmas = real_array(sigmas, "sigmas")
-        if sigmas.ndim > 1 or sigmas.size not in (1, peaks):
+        sigma_array = real_array(sigmas, "sigmas")
+        if sigma_array.ndim > 1 or sigma_array.size not in (1, peaks):
             raise InvalidValueError(
                 f"sigmas must be one width for every peak or one per amplitude ({peaks}), got "
-                f"{_short(given_sigmas)} of shape {sigmas.shape}"
+                f"{_short(sigmas)} of shape {sigma_array.shape}"
             )
-        sigmas = np.broadcast_to(sigmas, amplitudes.shape).copy()
-        for name, values in (("amplitudes", amplitudes), ("centers", centers), ("sigmas", sigmas)):
+        sigma_array = np.broadcast_to(sigma_array, amplitude_array.shape).copy()
+        for name, values in (("amplitudes", amplitude_array), ("centers", center_array), ("sigmas", sigma_array)):
             if not np.all(np.isfinite(values)):
                 raise InvalidValueError(f"{name} must be finite, got {_short(values.tolist())}")
-        if np.any(sigmas <= 0):
-            raise InvalidValueError(f"sigmas must be > 0, got {_short(sigmas.tolist())}")
-        self.amplitudes = amplitudes
-        self.centers = centers
-        self.sigmas = sigmas
+        if np.any(sigma_array <= 0):
+            raise InvalidValueError(f"sigmas must be > 0, got {_short(sigma_array.tolist())}")
+        self.amplitudes: np.ndarray = amplitude_array
+        self.centers: np.ndarray = center_array
+        self.sigmas: np.ndarray = sigma_array
 
     def __repr__(self) -> str:
         return (
@@ -74,12 +74,12 @@ class GaussianPeaks:
             f"centers={self.centers.tolist()}, sigmas={self.sigmas.tolist()})"
         )
 
-    def _terms(self, x, y):
+    def _terms(self, x: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Per-peak offsets and values, each of shape (p,) + S."""
-        x, y, shape = coordinates(x, y)
+        xa, ya, shape = coordinates(x, y)
         expand = (slice(None),) + (None,) * len(shape)
-        dx = x - self.centers[:, 0][expand]
-        dy = y - self.centers[:, 1][expand]
+        dx = xa - self.centers[:, 0][expand]
+        dy = ya - self.centers[:, 1][expand]
         inv_two_var = (0.5 / self.sigmas**2)[expand]
         values = self.amplitudes[expand] * np.exp(-(dx * dx + dy * dy) * inv_two_var)
         return dx, dy, values, inv_two_var
