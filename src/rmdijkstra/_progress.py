@@ -7,6 +7,8 @@ so tests, pipes and quick plans print exactly what they did before.
 
 from __future__ import annotations
 
+from typing import Any
+
 __all__ = ["StageBars", "SHOW_AFTER"]
 
 #: Seconds a stage runs before its bar appears.
@@ -29,7 +31,7 @@ class StageBars:
     def __init__(self, enabled: bool = True) -> None:
         self.enabled = enabled
         self._stage: str | None = None
-        self._bar = None
+        self._bar: Any = None  # the stage's tqdm bar (tqdm has no annotations), None between stages
 
     def __call__(self, stage: str, done: int, total: int) -> None:
         if not self.enabled:

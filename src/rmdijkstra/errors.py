@@ -12,6 +12,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+from types import FrameType
 
 __all__ = [
     "RMDijkstraError",
@@ -152,7 +153,7 @@ def warning_level() -> int:
 
     Call it as ``warnings.warn(message, RMDijkstraWarning, stacklevel=warning_level())``.
     """
-    frame = sys._getframe(1)  # the function that is about to warn
+    frame: FrameType | None = sys._getframe(1)  # the function that is about to warn
     level = 1
     while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(_PACKAGE + os.sep):
         frame = frame.f_back

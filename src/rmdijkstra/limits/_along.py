@@ -27,8 +27,9 @@ def chunks(pieces: np.ndarray, limit: int | None = None) -> list[slice]:
     limit = CHUNK_POINTS if limit is None else limit
     count = len(pieces)
     ends = np.cumsum(pieces + 1)
-    cuts = np.searchsorted(ends, np.arange(limit, ends[-1] if count else 0, limit)) + 1 if count else []
-    cuts = np.unique(np.r_[0, cuts, count].clip(0, count))
+    inner: np.ndarray | list[int]  # the cuts between the ends, none without segments
+    inner = np.searchsorted(ends, np.arange(limit, ends[-1] if count else 0, limit)) + 1 if count else []
+    cuts = np.unique(np.r_[0, inner, count].clip(0, count))
     return [slice(int(lo), int(hi)) for lo, hi in zip(cuts[:-1], cuts[1:]) if hi > lo]
 
 

@@ -62,7 +62,8 @@ def read_polygons(value, crs=None, *, marked: bool = False):
     if isinstance(value, (list, tuple)) and not value:
         raise InvalidValueError(f"{shown('obstacles')} must not be an empty sequence; give None for no obstacles")
     items = list(value) if isinstance(value, (list, tuple)) else [value]
-    geometries, names, said = [], [], []
+    geometries, names = [], []
+    said: list[object] = []  # the crs members met, filled in by _from_geojson
     for index, item in enumerate(items):
         name = f"item {index}" if len(items) > 1 else ""
         if isinstance(item, shapely.Geometry):

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -166,7 +167,7 @@ def _from_npz(path: Path, band, options) -> RasterSurface:
                 raise RasterError(f"DEM file {str(path)!r} holds {names}; name the elevation array one of "
                                   f"{list(_ELEVATION_KEYS)}")
             key = two_d[0]
-        found = {"elevation": _band_of(archive[key], band, path)}
+        found: dict[str, Any] = {"elevation": _band_of(archive[key], band, path)}
         axes = next(((kx, ky) for kx, ky in _AXIS_KEYS if kx in names and ky in names), None)
         if axes is not None:
             found["x"], found["y"] = archive[axes[0]], archive[axes[1]]

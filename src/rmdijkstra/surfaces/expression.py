@@ -340,7 +340,7 @@ def _parse(expression: object) -> _Node:
     except (RecursionError, MemoryError, ValueError):  # deep nesting, or null bytes
         raise compiler.fail("the expression is nested too deeply or cannot be parsed") from None
     # Measure depth iteratively so a deep tree cannot overflow the stack here.
-    stack = [(tree.body, 1)]
+    stack: list[tuple[ast.AST, int]] = [(tree.body, 1)]
     while stack:
         node, depth = stack.pop()
         if depth > MAX_DEPTH:

@@ -12,6 +12,8 @@ in lon/lat. pyproj is needed only where there is a CRS (the ``geo`` extra).
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 
 from ..errors import InvalidTypeError, InvalidValueError, MissingExtraError
@@ -152,7 +154,8 @@ class CoordinateFrame:
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         if self._to_plane is None:
             return x, y
-        return tuple(np.asarray(v, dtype=float) for v in self._to_plane.transform(x, y))
+        px, py = (np.asarray(v, dtype=float) for v in self._to_plane.transform(x, y))
+        return px, py
 
     def from_plane(self, x, y) -> tuple[np.ndarray, np.ndarray]:
         """Points of the plane in the raster's own CRS (longitudes in the raster's convention)."""
@@ -183,7 +186,7 @@ class CoordinateFrame:
         :data:`_OUTLINE_SAMPLES` points). For a projected frame, the box itself.
         """
         if not self.geographic:
-            return tuple(float(v) for v in box)
+            return cast("tuple[float, float, float, float]", tuple(float(v) for v in box))
         west, east, south, north = self._outline(box)
         return float(west.max()), float(east.min()), float(south.max()), float(north.min())
 
@@ -194,7 +197,7 @@ class CoordinateFrame:
         :meth:`inner_rectangle`). For a projected frame, the box itself.
         """
         if not self.geographic:
-            return tuple(float(v) for v in box)
+            return cast("tuple[float, float, float, float]", tuple(float(v) for v in box))
         west, east, south, north = self._outline(box)
         return float(west.min()), float(east.max()), float(south.min()), float(north.max())
 
