@@ -25,6 +25,7 @@ import copy
 import numbers
 import warnings
 from functools import cached_property
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -165,7 +166,7 @@ def _invalid(z: np.ndarray, masked: np.ndarray, nodata, mask) -> tuple[np.ndarra
         if isinstance(nodata, bool) or not isinstance(nodata, numbers.Real):
             raise InvalidValueError(f"nodata must be a number (the value that marks cells without data), got "
                                     f"{_short(nodata)}")
-        if not np.isnan(nodata):
+        if not np.isnan(nodata):  # type: ignore[call-overload]  # numpy's stubs name no numbers.Real
             invalid |= z == float(nodata)
     if callable(mask):  # a rule on the heights, such as lambda z: z < 0 for the sea
         try:
@@ -289,9 +290,10 @@ class _Grid:
         if blocked.any():  # a point in a blocked cell may be within the slack of a passable one
             near = np.flatnonzero(blocked)
             px, py = x[near], y[near]
-            columns = [np.clip(np.searchsorted(self.x, px + shift, side=side) - 1, 0, last_x)
+            # (side is "left" or "right": mypy widens the pairs' literals to str, hence the ignores)
+            columns = [np.clip(np.searchsorted(self.x, px + shift, side=side) - 1, 0, last_x)  # type: ignore[call-overload]
                        for shift, side in ((-self.slack[0], "left"), (self.slack[0], "right"))]
-            rows = [np.clip(np.searchsorted(self.y, py + shift, side=side) - 1, 0, last_y)
+            rows = [np.clip(np.searchsorted(self.y, py + shift, side=side) - 1, 0, last_y)  # type: ignore[call-overload]
                     for shift, side in ((-self.slack[1], "left"), (self.slack[1], "right"))]
             own_i, own_j, still = i[near], j[near], np.ones(len(near), bool)
             for other_i in (own_i, *rows):
@@ -506,7 +508,7 @@ class _ComposedGrid(_Grid):
         return beyond | (meets > 0) | ~np.isfinite(lon_lo + lon_hi + lat_lo + lat_hi)
 
     @cached_property
-    def z(self) -> np.ndarray:
+    def z(self) -> np.ndarray:  # type: ignore[override]  # mypy is wrong: a cached_property is writeable
         """(ny, nx) heights at the plane grid's nodes (the composed surface's; where no-data, as filled)."""
         X, Y = np.meshgrid(self.x, self.y)
         return self.composed(X.ravel(), Y.ravel(), [(0, 0)])[0].reshape(X.shape)
@@ -652,7 +654,7 @@ class _ComposedGrid(_Grid):
 
 
 def _sorted(lines) -> tuple[np.ndarray, np.ndarray]:
-    return tuple(np.sort(np.asarray(v, dtype=float)) for v in lines)
+    return cast("tuple[np.ndarray, np.ndarray]", tuple(np.sort(np.asarray(v, dtype=float)) for v in lines))
 
 
 def _composed(source: _Grid, frame: CoordinateFrame) -> _ComposedGrid:
@@ -790,7 +792,8 @@ class RasterSurface:
         if self.crs is not None and self.crs.is_geographic:
             # Interpolated on its own lon/lat grid, so that its heights at its cell centres are its values,
             # and composed with the inverse of a local projection centred on it (planned in metres).
-            self.footprint = _cells_box(xs, ys)  # the raster's own area in its longitudes and latitudes
+            # The raster's own area in its longitudes and latitudes (None for a projected raster).
+            self.footprint: tuple[float, float, float, float] | None = _cells_box(xs, ys)
             crs_code = self.crs.to_epsg()
             _check_extent(self.footprint, f"EPSG:{crs_code}" if crs_code is not None else self.crs.name)
             lon0, lat0 = 0.5 * (xs[0] + xs[-1]), 0.5 * (ys[0] + ys[-1])
