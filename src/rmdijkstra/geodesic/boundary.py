@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import weakref
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from scipy.ndimage import distance_transform_edt, label
@@ -132,6 +133,8 @@ def _reflex_corners(surface, bounds) -> Corners:
     regions = label(blocked)[0]
     x, y = surface.x, surface.y
     # Centre (i, j) for inner rows i and columns j: its cells are (i - 1 or i, j - 1 or j).
+    i: np.ndarray  # (inner rows, inner columns), then flat
+    j: np.ndarray
     i, j = np.meshgrid(np.arange(1, len(y) - 1), np.arange(1, len(x) - 1), indexing="ij")
     i, j = i.ravel(), j.ravel()
     cells = [(i + (dy - 1) // 2, j + (dx - 1) // 2) for dx, dy in QUADRANTS]
@@ -200,14 +203,15 @@ def crossed_run(surface, dense: np.ndarray, owners: np.ndarray) -> Edge | None:
     x, y = surface.x, surface.y
     a, b = dense[:-1], dense[1:]
     found = []
-    for axis, lines in ((0, x), (1, y)):
-        segment, t, value = crossings(lines, a[:, axis], b[:, axis])
-        along = a[segment, 1 - axis] + t * (b[segment, 1 - axis] - a[segment, 1 - axis])
-        found.append((segment + t, np.full(len(t), axis), np.searchsorted(lines, value), along))
+    for line_axis, lines in ((0, x), (1, y)):  # (named apart from the arrays ``axis`` and ``order`` below)
+        segment, t, value = crossings(lines, a[:, line_axis], b[:, line_axis])
+        along = a[segment, 1 - line_axis] + t * (b[segment, 1 - line_axis] - a[segment, 1 - line_axis])
+        found.append((segment + t, np.full(len(t), line_axis), np.searchsorted(lines, value), along))
         # An end on a line (a contact) is a crossing too, at the start of its first segment or the end of its last.
-        for order, end in ((0.0, dense[0]), (len(dense) - 1.0, dense[-1])):
-            on = np.flatnonzero(np.abs(lines - end[axis]) <= INTO_CELL * surface.spacing[axis])
-            found.append((np.full(len(on), order), np.full(len(on), axis), on, np.full(len(on), end[1 - axis])))
+        for end_order, end in ((0.0, dense[0]), (len(dense) - 1.0, dense[-1])):
+            at = np.flatnonzero(np.abs(lines - end[line_axis]) <= INTO_CELL * surface.spacing[line_axis])
+            found.append((np.full(len(at), end_order), np.full(len(at), line_axis), at,
+                          np.full(len(at), end[1 - line_axis])))
     order, axis, k, along = (np.concatenate(parts) for parts in zip(*found))
     # Only crossings of the boundary count: the cells on either side of the line there differ (at a centre,
     # on either unit edge), and the line is an inner one.
@@ -215,6 +219,7 @@ def crossed_run(surface, dense: np.ndarray, owners: np.ndarray) -> Edge | None:
     order, axis, k, along = order[inner], axis[inner], k[inner], along[inner]
     crossed = np.zeros(len(k), bool)
     near = INTO_CELL * np.where(axis == 0, surface.spacing[1], surface.spacing[0])
+    side: Literal["left", "right"]  # (declared: mypy would widen the pairs' literals to str)
     for shift, side in ((-near, "left"), (near, "right")):  # a crossing at a corner is on both unit edges
         m = np.where(axis == 0, np.searchsorted(y, along + shift, side=side),
                      np.searchsorted(x, along + shift, side=side)) - 1
@@ -229,7 +234,7 @@ def crossed_run(surface, dense: np.ndarray, owners: np.ndarray) -> Edge | None:
     # On each straight run of the boundary, its first and last crossings, with the piece in blocked cells
     # between them: the piece may dip in and out along the run several times, and the edge holds all of it.
     blocked_owners = np.sort(owners)
-    runs = {}
+    runs: dict[tuple, list[int]] = {}  # the crossings (indices) on each run, by the run
     for i in range(len(order)):  # a few crossings of the boundary: the runs they lie on (at a corner, either)
         step = 2 * INTO_CELL * surface.spacing[1 - int(axis[i])]
         for s in (along[i] - step, along[i] + step):

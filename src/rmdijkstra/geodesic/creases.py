@@ -65,6 +65,7 @@ def _touching(curve: SpectralCurve) -> np.ndarray:
         return touching
     p = curve.degree
     middles = curve.nodes[p * np.arange(curve.elements) + p // 2]  # (K, 2)
+    assert curve.pins is not None  # asked only of a curve with pins (see _joined)
     inner = np.nan_to_num(curve.pins[1:-1])
     before = np.sign(middles[:-1] - inner)
     after = np.sign(middles[1:] - inner)

@@ -131,7 +131,7 @@ class PolygonBoundary:
         shrunk = shapely.buffer(parts, -INSIDE_BY * self._extent, join_style="mitre")
         self._parts, self._shrunk = parts, shrunk
         self._tree, self._shrunk_tree = shapely.STRtree(parts), shapely.STRtree(shrunk)
-        points, regions, sides, starts, ends = [], [], [], [], []
+        point_parts, region_parts, side_parts, starts, ends = [], [], [], [], []  # per ring
         for region, polygon in enumerate(parts):
             for ring in [polygon.exterior, *polygon.interiors]:
                 coordinates = np.asarray(ring.coords)[:-1]
@@ -145,12 +145,12 @@ class PolygonBoundary:
                 # Walking the ring (the obstacle on the left), a left turn is a convex corner of the obstacle.
                 turn = _turns(coordinates)
                 convex = turn >= _TURN
-                points.append(coordinates[convex])
-                regions.append(np.full(int(convex.sum()), region))
-                sides.append(np.stack([after[convex], before[convex]], axis=1))
+                point_parts.append(coordinates[convex])
+                region_parts.append(np.full(int(convex.sum()), region))
+                side_parts.append(np.stack([after[convex], before[convex]], axis=1))
                 starts.append(coordinates)
                 ends.append(np.roll(coordinates, -1, axis=0))
-        points, regions, sides = np.vstack(points), np.concatenate(regions), np.concatenate(sides)
+        points, regions, sides = np.vstack(point_parts), np.concatenate(region_parts), np.concatenate(side_parts)
         inside = (points[:, 0] >= xmin) & (points[:, 0] <= xmax) & (points[:, 1] >= ymin) & (points[:, 1] <= ymax)
         self.corner_points, self._regions, self._sides = points[inside], regions[inside], sides[inside]
         unit = self._sides / np.hypot(self._sides[..., 0], self._sides[..., 1])[..., None]

@@ -20,6 +20,7 @@ stays geometric in the number of unknowns on piecewise analytic terrain.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import cast
 
 import numpy as np
 
@@ -405,10 +406,10 @@ def refine(
     # and were joined): released, the curve is refined again, and kept where that is shorter. On an
     # accordion raster a corner held the curve 0.09 off its geodesic, 2.4e-7 too long with an estimate of 3e-15.
     for _ in range(_CORNER_RELEASES):
-        corners = np.flatnonzero(found.curve.pinned.all(axis=1)) if found.converged else []
+        corners: np.ndarray | list[int] = np.flatnonzero(found.curve.pinned.all(axis=1)) if found.converged else []
         if not len(corners):
             return _with_corner_bound(found)
-        again = _refine_once(surface, found.curve.without(corners), **options)
+        again = _refine_once(surface, found.curve.without(cast(np.ndarray, corners)), **options)  # (not the [])
         steps = found.steps + again.steps
         if not (again.converged and again.length < found.length * (1.0 - found.error_estimate)):
             return _with_corner_bound(replace(found, steps=steps))
@@ -437,7 +438,7 @@ def _with_corner_bound(found: Refined) -> Refined:
         return found
     # a and b reach the breaks that hold something (or the ends): a split between holds nothing, and an
     # element of 1e-6 beside a corner, cut off by one, claimed 6e-8 where the curve was exact to 1e-15.
-    holding = np.flatnonzero(curve.pinned.any(axis=1)[1:-1]) + 1
+    holding = np.flatnonzero(cast(np.ndarray, curve.pinned.any(axis=1))[1:-1]) + 1  # (an array: axis given)
     stops = np.r_[0, holding, curve.elements]
     along = np.r_[0.0, np.cumsum(curve.chords)]
     place = np.searchsorted(stops, corners)
@@ -502,6 +503,7 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
             reason = "the length's quadrature did not converge: the surface is not smooth along the path"
         elif estimate <= rtol and trusted:
             # The best is no longer than this round's shorter curve, so its error is no larger.
+            assert best is not None  # this round's length is finite (its estimate is), so it set best if none
             return Refined(best, best_length, estimate, best.elements, best.degree, tuple(lengths), steps, True)
         elif not trusted:
             reason = "Newton's method did not settle"
