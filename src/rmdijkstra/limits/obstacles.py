@@ -123,7 +123,10 @@ class Obstacles:
         two polygons, or only parts that touch)."""
         import shapely
 
-        if self.kind != "polygons" or self.count < 2:
+        if self.kind != "polygons":
+            return np.inf
+        assert self.count is not None  # polygons are counted (__init__)
+        if self.count < 2:
             return np.inf
         first, second = self._tree.query(self._parts, predicate="dwithin", distance=_passage_reach(bounds))
         apart = first < second
@@ -146,6 +149,7 @@ class Obstacles:
         if self.kind != "polygons" or bounds is None:
             return ""
         ends = np.array([start, goal], float)
+        assert self.count is not None  # polygons are counted (__init__)
         found = self._regions_apart(ends, bounds) if self.count <= _WALLED_PARTS else self._hole_apart(ends)
         if found is None:
             return ""
@@ -453,6 +457,7 @@ def _outside(geometry, bounds, region, surface, marked: bool = False) -> None:
     crs = getattr(frame, "crs", None)
     lonlat = None if marked else from_lonlat(geometry, crs)
     if lonlat is not None and shapely.intersects(lonlat, region):
+        assert crs is not None  # from_lonlat reads nothing without a CRS
         code = crs.to_epsg()
         raise InvalidValueError(
             f"{shown('obstacles')} lie entirely outside the bounds {tuple(bounds)} in the raster's CRS {crs.name!r}, "
