@@ -55,6 +55,7 @@ where a piece has none, or where the contacts did not settle.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -63,9 +64,10 @@ from scipy.optimize import brentq
 from scipy.spatial import cKDTree
 
 from ..metric import polyline_length
-from ..surfaces.protocol import evaluate_gradient
-from .boundary import Edge, wedge_holds
+from ..surfaces.protocol import Surface, evaluate_gradient
+from .boundary import Edge, RasterBoundary, wedge_holds
 from .curves import SpectralCurve, chebyshev_points, element_points
+from .polygons import PolygonBoundary
 from .refine import Refined, first_curve, measured
 
 __all__ = ["Contacts", "FAILURES", "around_impassable", "enters_blocked"]
@@ -180,9 +182,9 @@ class Contacts:
 class _Search:
     """One search's fixed inputs, and the free pieces refined so far (by their ends)."""
 
-    boundary: object
-    free: object
-    how: object
+    boundary: RasterBoundary | PolygonBoundary
+    free: Surface
+    how: Callable[..., Refined]
     bounds: object
     options: dict
     corridor: np.ndarray
@@ -315,9 +317,9 @@ def _joined(curves: list, lengths: np.ndarray) -> SpectralCurve:
     for k, c in enumerate(curves):
         breaks.append(share[k] + c.breaks[1:] * (share[k + 1] - share[k]))
         nodes.append(c.nodes[1:])
-    breaks = np.concatenate(breaks)
-    breaks[-1] = 1.0
-    return SpectralCurve(breaks, np.vstack(nodes), degree)
+    joined_breaks = np.concatenate(breaks)
+    joined_breaks[-1] = 1.0
+    return SpectralCurve(joined_breaks, np.vstack(nodes), degree)
 
 
 def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray, bounds=None, *,
@@ -361,6 +363,7 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
         if not enters_blocked(boundary, found.curve):
             return found, ""
         contacts = Contacts([_Fixed(tuple(start.nodes[0])), _Fixed(tuple(start.nodes[-1]))], [_dense(found.curve)])
+    assert contacts is not None  # given, or made just above (and each change below is one, never None)
     extent = float(max(np.ptp(corridor, axis=0).max(), np.ptp(start.nodes, axis=0).max()))
     search = _Search(boundary, free, how, bounds, options, np.asarray(corridor, float), start.degree, extent,
                      {} if pieces is None else pieces)
@@ -386,6 +389,7 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
                 break  # drifting away from the shortest it measured (each slide costs refinements): that one
             changed = _settled(search, path)
             if changed is None:
+                assert best is not None  # the first candidate is the best (longer == 0 then)
                 if candidate.length <= best.length * (1.0 + _allowance(search, candidate)):
                     settled.update((state, candidate) for state in visited)
                     return candidate, ""
