@@ -124,7 +124,7 @@ def _invalid(z: np.ndarray, masked: np.ndarray, nodata, mask) -> tuple[np.ndarra
         if isinstance(nodata, bool) or not isinstance(nodata, numbers.Real):
             raise InvalidValueError(f"nodata must be a number (the value that marks cells without data), got "
                                     f"{_short(nodata)}")
-        if not np.isnan(nodata):
+        if not np.isnan(nodata):  # type: ignore[call-overload]  # numpy's stubs name no numbers.Real
             invalid |= z == float(nodata)
     if callable(mask):  # a rule on the heights, such as lambda z: z < 0 for the sea
         try:
