@@ -32,3 +32,16 @@ def one_peak():
     import rmdijkstra
 
     return rmdijkstra.scenario("one-peak")
+
+
+@pytest.fixture(scope="session")
+def dask_cluster():
+    """One real Dask LocalCluster for the whole run (one per xdist worker): two worker processes, one
+    thread each. Starting one takes seconds; the tests that need a cluster of another shape (no workers, a
+    silent scheduler) make their own."""
+    import logging
+
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                                  silence_logs=logging.ERROR) as cluster:
+        yield cluster
