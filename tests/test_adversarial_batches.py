@@ -266,9 +266,8 @@ def test_a_cluster_without_workers_is_said_after_the_worker_wait(planner, monkey
     assert "has no workers (waited 0.5 s); start some with: dask worker" in str(value)
 
 
-def test_errors_return_on_a_dask_cluster_keeps_a_bad_pair_in_its_place(planner, alone):
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None,
-                                  silence_logs=logging.ERROR) as cluster, distributed.Client(cluster) as client:
+def test_errors_return_on_a_dask_cluster_keeps_a_bad_pair_in_its_place(planner, alone, dask_cluster):
+    with distributed.Client(dask_cluster) as client:
         results = planner.query_many(with_bad(BAD_PAIRS["goal in an obstacle"][0]), client=client,
                                      errors="return", progress=False)
     assert isinstance(results[1], InvalidValueError) and "pairs[1] goal (4.5, 5.5) is inside an obstacle" in str(results[1])

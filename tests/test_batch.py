@@ -42,11 +42,9 @@ class FakeTerminal:
 
 
 @pytest.fixture(scope="module")
-def cluster():
-    """A real LocalCluster: two worker processes, one thread each."""
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                                  silence_logs=logging.ERROR) as local:
-        yield local
+def cluster(dask_cluster):
+    """A real LocalCluster: two worker processes, one thread each (the session's one, see conftest.py)."""
+    return dask_cluster
 
 
 @pytest.fixture(scope="module")
