@@ -37,7 +37,10 @@ Interrupted = getattr(rmdijkstra, "Interrupted", type("Missing", (BaseException,
 Terminated = getattr(rmdijkstra, "Terminated", type("Missing", (BaseException,), {}))
 checkpoint_path = getattr(rep, "checkpoint_path", None)
 
-pytestmark = pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="POSIX signals")
+# Signals sent to this process (timers, os.kill) and to subprocesses waited on: under pytest-xdist the whole
+# module runs on one worker, one test at a time, beside the other "serial" tests (conftest.py).
+pytestmark = [pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="POSIX signals"),
+              pytest.mark.xdist_group("serial")]
 
 BOUNDS = (0.0, 10.0, 0.0, 10.0)
 PAIRS = [((1.0, 1.0), (9.0, 9.0)), ((2.0, 8.0), (8.0, 2.0)), ((1.0, 5.0), (9.0, 5.0)), ((5.0, 1.0), (5.0, 9.0))]
@@ -312,6 +315,7 @@ def summaries(text: str) -> list[str]:
     return ["\n".join(block) for block in blocks]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
                          ids=["SIGINT", "SIGTERM"])
 def test_plan_with_three_goals_prints_the_two_done_when_signalled(tmp_path, uninterrupted, signum, status, word):
@@ -324,6 +328,7 @@ def test_plan_with_three_goals_prints_the_two_done_when_signalled(tmp_path, unin
     assert "2 of 3 goals reached on one planner" in out and "1 not planned (interrupted)" in out
 
 
+@pytest.mark.slow
 def test_plan_json_with_three_goals_is_valid_json_of_the_two_done_when_signalled(tmp_path, uninterrupted):
     code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS, "--json"], signal.SIGINT)
     assert code == 130 and err.count("\n") == 1 and "Traceback" not in err
@@ -334,6 +339,7 @@ def test_plan_json_with_three_goals_is_valid_json_of_the_two_done_when_signalled
     assert record["routes"][2] == {"start": [0.0, 0.0], "goal": [9.0, 1.0], "not_planned": "interrupted"}
 
 
+@pytest.mark.slow
 def test_plan_with_three_goals_and_a_plot_says_the_figure_was_not_written(tmp_path):
     figure = tmp_path / "routes.png"
     code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS, "--plot", str(figure)], signal.SIGINT)
@@ -342,6 +348,7 @@ def test_plan_with_three_goals_and_a_plot_says_the_figure_was_not_written(tmp_pa
                    f"1 not planned; --plot {str(figure)!r} was not written\n")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
                          ids=["SIGINT", "SIGTERM"])
 def test_plan_with_one_goal_says_nothing_had_finished(tmp_path, signum, status, word):
@@ -350,6 +357,7 @@ def test_plan_with_one_goal_says_nothing_had_finished(tmp_path, signum, status, 
     assert err == f"rmdijkstra plan: {word}; nothing had finished, and nothing was written\n"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
                          ids=["SIGINT", "SIGTERM"])
 def test_field_answers_the_signal_with_one_line_and_its_status(tmp_path, signum, status, word):
@@ -394,6 +402,7 @@ def group_gone(pgid: int, limit: float = 10.0) -> bool:
     return False
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
                          ids=["Ctrl-C to the group", "SIGTERM to the group"])
 def test_a_pools_whole_group_signalled_keeps_the_runs_one_line_no_orphans(tmp_path, whole, signum, status, word):
@@ -487,6 +496,7 @@ def test_reproduce_interrupted_then_resumed_writes_what_an_uninterrupted_run_wri
     assert not kept.exists()  # the results are in place: nothing left to resume
 
 
+@pytest.mark.slow
 def test_reproduce_sigterm_in_a_subprocess_keeps_the_runs_and_resume_finishes(tmp_path, no_figures, whole):
     script = """
     import sys, time
@@ -951,6 +961,7 @@ sys.exit(main(sys.argv[2:]))
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stage", ["knn_pairs", "weigh_pairs"], ids=["k-NN query", "weighing"])
 @pytest.mark.parametrize("signum, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)], ids=["SIGTERM", "SIGINT"])
 def test_a_large_knn_field_signalled_mid_build_exits_with_its_status_never_a_crash(tmp_path, stage, signum, status):

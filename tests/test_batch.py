@@ -292,6 +292,7 @@ def test_without_dask_a_client_names_the_extra(one_peak, monkeypatch):
         reproduce("unused", scheduler="tcp://127.0.0.1:8786")
 
 
+@pytest.mark.slow
 def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduce(tmp_path):
     """The README's three lines, as processes of their own: `dask scheduler`, `dask worker ADDRESS`, and
     `rmdijkstra reproduce --scheduler ADDRESS` (on the quick settings, one scenario and one seed)."""

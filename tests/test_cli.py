@@ -296,6 +296,7 @@ def test_version_raises_system_exit_0(capsys):
     assert capsys.readouterr().out.startswith("rmdijkstra ")
 
 
+@pytest.mark.slow
 def test_version_subprocess():
     env = dict(os.environ)
     package_file = Path(rmdijkstra.__file__).resolve()
@@ -742,6 +743,7 @@ def test_a_figure_that_cannot_be_written_loses_no_result(run, tmp_path):
     assert json.loads(out)["length"] > 14 and "--plot '/dev/full': cannot write it" in line
 
 
+@pytest.mark.slow
 def test_a_closed_pipe_is_not_an_error():
     # A field's JSON of 20,000 nodes is far larger than a pipe's buffer: the writer meets the closed end.
     command = [sys.executable, "-m", "rmdijkstra", "field", "--scenario", "one-peak", "--samples", "20000",

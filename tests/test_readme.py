@@ -147,6 +147,7 @@ def plan_json(cli, argv) -> dict:
 # ---------------------------------------------------------------------------------------------- python
 
 
+@pytest.mark.slow
 def test_readme_python_example_runs():
     import matplotlib
 

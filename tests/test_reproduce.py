@@ -329,6 +329,7 @@ def test_a_repeated_scenario_is_refused(tmp_path):
 # ------------------------------------------------------------------------------------------------ SIGTERM
 
 
+@pytest.mark.xdist_group("serial")
 def test_sigterm_handler_only_during_a_cli_run_and_only_in_the_main_thread(tmp_path, capsys, monkeypatch):
     previous = signal.getsignal(signal.SIGTERM)
     seen = {}
@@ -350,6 +351,7 @@ def test_sigterm_handler_only_during_a_cli_run_and_only_in_the_main_thread(tmp_p
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.xdist_group("serial")
 def test_sigterm_in_process_runs_the_cleanup(tmp_path, capsys, monkeypatch):
     previous = signal.getsignal(signal.SIGTERM)
 
@@ -390,6 +392,8 @@ if __name__ == "__main__":
 """
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("serial")
 @pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="POSIX signals")
 @pytest.mark.parametrize("jobs, group", [(1, False), (2, True)], ids=["jobs=1", "jobs=2, the whole group"])
 def test_sigterm_mid_run_leaves_no_staging_folder(tmp_path, jobs, group):

@@ -23,6 +23,9 @@ from hypothesis import strategies as st
 
 import rmdijkstra
 
+# A process watched for its BLAS threads' CPU time: one at a time with the other "serial" tests under xdist.
+pytestmark = pytest.mark.xdist_group("serial")
+
 # The watch runs the rmdijkstra this session imported (PYTHONPATH may point at another checkout).
 SRC = Path(rmdijkstra.__file__).resolve().parents[1]
 
@@ -155,12 +158,14 @@ def watched():
     return found
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", CASES)
 def test_the_default_threads_wake_no_blas_worker(watched, case):
     """No BLAS call of the case is handed to a worker thread (on 8f0cdab the banded Cholesky's were)."""
     assert watched["cases"][case]["woke"] == 0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", CASES)
 def test_the_default_threads_give_the_one_thread_result_float_for_float(watched, case):
     found = watched["cases"][case]
@@ -168,6 +173,7 @@ def test_the_default_threads_give_the_one_thread_result_float_for_float(watched,
     assert np.isfinite(found["length"])
 
 
+@pytest.mark.slow
 def test_the_watched_lengths_are_the_known_ones(watched):
     """The subprocess planned what this tree plans: the issue's case and the README's three-peaks length."""
     assert watched["cases"]["three-peaks"]["length"] == pytest.approx(15.3431706200, rel=1e-10)
