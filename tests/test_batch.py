@@ -53,6 +53,17 @@ def client(cluster):
         yield connected
 
 
+@pytest.fixture
+def no_figures(monkeypatch):
+    """Skip a reproduction's figures (most of a quick run's time), drawn in this process after the runs
+    wherever they ran: the tests that use it compare documents, not figures (test_reproduce.py checks those)."""
+    import rmdijkstra.reproduce as rep
+
+    drawn = []
+    monkeypatch.setattr(rep, "_figures", lambda folder, *args, **kwargs: drawn.append(folder))
+    return drawn
+
+
 def same(a, b) -> None:
     """Two results of one query are equal float for float (times aside)."""
     assert (a is None) == (b is None)
@@ -188,7 +199,7 @@ def test_a_failed_task_keeps_the_others_and_names_its_index(one_peak, client):
         assert isinstance(returned[1], InvalidValueError) and returned[0].length == caught.value.results[0].length
 
 
-def test_reproduce_on_the_cluster_writes_what_a_local_run_writes_times_aside(cluster, tmp_path):
+def test_reproduce_on_the_cluster_writes_what_a_local_run_writes_times_aside(cluster, tmp_path, no_figures):
     from rmdijkstra.reproduce import reproduce
 
     options = dict(scenarios=["one-peak"], seeds=2, quick=True, progress=False)
@@ -201,12 +212,13 @@ def test_reproduce_on_the_cluster_writes_what_a_local_run_writes_times_aside(clu
         return [timeless(v) for v in value] if isinstance(value, list) else value
 
     assert timeless(local) == timeless(remote) and len(local["runs"]) == 30
+    assert len(no_figures) == 2  # each reproduction still reached its figures
     assert local["runs"][0]["time_s"] > 0.0 and "mean_time_s" in local["summary"]["paper"]["one-peak"]["dijkstra"]
     written = json.loads((tmp_path / "remote" / "results.json").read_text())
     assert [run["length"] for run in written["runs"]] == [run["length"] for run in local["runs"]]
 
 
-def test_the_command_line_runs_reproduce_on_a_scheduler(cluster, tmp_path, capsys):
+def test_the_command_line_runs_reproduce_on_a_scheduler(cluster, tmp_path, capsys, no_figures):
     from rmdijkstra.cli.main import main
 
     out = tmp_path / "results"
@@ -293,7 +305,7 @@ def test_without_dask_a_client_names_the_extra(one_peak, monkeypatch):
 
 
 @pytest.mark.slow
-def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduce(tmp_path):
+def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduce(tmp_path, no_figures):
     """The README's three lines, as processes of their own: `dask scheduler`, `dask worker ADDRESS`, and
     `rmdijkstra reproduce --scheduler ADDRESS` (on the quick settings, one scenario and one seed)."""
     import shutil
