@@ -335,7 +335,8 @@ def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduc
                    "--seeds", "1", "--no-progress", "--out", str(out), "--scheduler", address]
         if not Path(command[0]).exists():
             command[:1] = [sys.executable, "-m", "rmdijkstra"]
-        finished = subprocess.run(command, capture_output=True, text=True, timeout=300)
+        # A guard against a hang, not a measure: a busy machine (under -n, beside the other tests) takes minutes.
+        finished = subprocess.run(command, capture_output=True, text=True, timeout=900)
         assert finished.returncode == 0, finished.stderr
         assert "15 runs (1 seeds) written" in finished.stdout
         from rmdijkstra.reproduce import reproduce
@@ -347,7 +348,11 @@ def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduc
         for process in reversed(processes):
             process.terminate()
         for process in processes:
-            process.wait(timeout=30)
+            try:
+                process.wait(timeout=30)
+            except subprocess.TimeoutExpired:  # never leave a worker behind
+                process.kill()
+                process.wait()
 
 
 @pytest.mark.parametrize("argv, message", [
