@@ -1,6 +1,5 @@
 """Shared fixtures and surfaces for the tests."""
 
-import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
 

@@ -61,7 +61,7 @@ PHRASES = (
 def readme_commands(language: str = "bash") -> list[str]:
     """The ``rmdijkstra ...`` lines of the README's code blocks in ``language``, continuations joined."""
     commands = []
-    for block in re.findall(rf"```{language}\n(.*?)```", README.read_text(), flags=re.S):
+    for block in re.findall(rf"```{language}\n(.*?)```", README.read_text(), flags=re.DOTALL):
         for line in block.replace("\\\n", " ").splitlines():
             line = line.split("  #")[0].strip().removeprefix("$ ")
             if line.startswith("rmdijkstra "):
@@ -112,7 +112,7 @@ def test_every_readme_command_has_its_own_test():
 def folder(tmp_path_factory):
     """Where the commands run: matplotlib's topobathy.npz and the checkout's docs/examples, as the README
     says (the DEM example reads topobathy.npz from the folder it runs in)."""
-    import matplotlib.cbook as cbook
+    from matplotlib import cbook
 
     here = tmp_path_factory.mktemp("readme")
     shutil.copy(cbook.get_sample_data("topobathy.npz", asfileobj=False), here)
@@ -154,7 +154,7 @@ def test_readme_python_example_runs():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.S)
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.DOTALL)
     assert blocks, "the README has a python example"
     namespace: dict = {}
     for block in blocks:
@@ -166,7 +166,7 @@ def test_readme_python_example_runs():
 
 def test_readme_sample_output_is_what_the_command_prints(capsys):
     text = README.read_text()
-    block = re.search(r"```text\n\$ (rmdijkstra [^\n]*)\n(.*?)```", text, flags=re.S)
+    block = re.search(r"```text\n\$ (rmdijkstra [^\n]*)\n(.*?)```", text, flags=re.DOTALL)
     command, shown = block.group(1), block.group(2)
     assert main(command.split()[1:]) == 0
     printed = capsys.readouterr().out
@@ -417,6 +417,7 @@ def local_reproduction(folder):
     return status, out.getvalue(), err.getvalue(), folder / "results"
 
 
+@pytest.mark.xdist_group("readme-reproduce")
 @pytest.mark.slow
 def test_the_reproduction_writes_the_readmes_files(local_reproduction):
     """README: writes results.json, results.csv, summary.md and the figures; the geodesic is the yardstick."""
@@ -436,6 +437,7 @@ def test_the_reproduction_writes_the_readmes_files(local_reproduction):
         assert len(list(csv.DictReader(file))) == len(document["runs"])
 
 
+@pytest.mark.xdist_group("readme-reproduce")
 @pytest.mark.slow
 def test_the_reproduction_on_a_scheduler_equals_the_local_one_times_aside(cli, folder, dask_cluster,
                                                                            local_reproduction):
@@ -443,7 +445,7 @@ def test_the_reproduction_on_a_scheduler_equals_the_local_one_times_aside(cli, f
     argv = readme_argv("--scheduler")
     argv[argv.index("--scheduler") + 1] = dask_cluster.scheduler_address
     argv[argv.index("--out") + 1] = "results-on-the-cluster"
-    status, out, err = cli(quick(argv))
+    status, _, err = cli(quick(argv))
     assert status == 0, err
     local = json.loads((local_reproduction[3] / "results.json").read_text())
     remote = json.loads((folder / "results-on-the-cluster" / "results.json").read_text())

@@ -86,6 +86,9 @@ def no_figures(monkeypatch):
     return drawn
 
 
+# The readers of the one quick reproduction share a worker under xdist, so that it runs once.
+@pytest.mark.slow
+@pytest.mark.xdist_group("reproduce-quick")
 def test_every_run_is_in_the_json_and_the_csv(quick):
     out, document = quick.out, quick.document
     on_disk = json.loads((out / "results.json").read_text())
@@ -103,6 +106,8 @@ def test_every_run_is_in_the_json_and_the_csv(quick):
     assert rows[0].split(",") == list(rep._RUN_FIELDS) and len(rows) == len(runs) + 1
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("reproduce-quick")
 def test_summary_equals_the_statistics_recomputed_from_the_json(quick):
     out, document = quick.out, quick.document
     runs, summary = document["runs"], document["summary"]
@@ -127,6 +132,8 @@ def test_summary_equals_the_statistics_recomputed_from_the_json(quick):
     assert summary["paper"]["one-peak"]["dijkstra"]["paper_length"] == 15.870241
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("reproduce-quick")
 def test_the_geodesic_is_the_yardstick(quick):
     document = quick.document
     assert document["geodesic"]["one-peak"]["length"] == pytest.approx(15.1479716562735, rel=1e-10)
@@ -134,6 +141,8 @@ def test_the_geodesic_is_the_yardstick(quick):
         assert r["relative_error"] > 0  # no graph path beats the geodesic
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("reproduce-quick")
 def test_figures_exist_with_the_expected_size(quick):
     for name in ("one-peak", "three-peaks", "four-peaks"):
         assert png_size(quick.out / f"{name}.png") == (1300, 1100)
@@ -141,6 +150,8 @@ def test_figures_exist_with_the_expected_size(quick):
         assert (quick.out / f"{name}.png").stat().st_size > 50_000
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group("reproduce-quick")
 def test_the_figures_leave_matplotlib_as_it_was(quick):
     # No backend switch (matplotlib.use), no pyplot figure, and pyplot not even imported if it was not.
     assert quick.switches == []
