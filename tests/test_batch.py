@@ -42,17 +42,26 @@ class FakeTerminal:
 
 
 @pytest.fixture(scope="module")
-def cluster():
-    """A real LocalCluster: two worker processes, one thread each."""
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                                  silence_logs=logging.ERROR) as local:
-        yield local
+def cluster(dask_cluster):
+    """A real LocalCluster: two worker processes, one thread each (the session's one, see conftest.py)."""
+    return dask_cluster
 
 
 @pytest.fixture(scope="module")
 def client(cluster):
     with distributed.Client(cluster) as connected:
         yield connected
+
+
+@pytest.fixture
+def no_figures(monkeypatch):
+    """Skip a reproduction's figures (most of a quick run's time), drawn in this process after the runs
+    wherever they ran: the tests that use it compare documents, not figures (test_reproduce.py checks those)."""
+    import rmdijkstra.reproduce as rep
+
+    drawn = []
+    monkeypatch.setattr(rep, "_figures", lambda folder, *args, **kwargs: drawn.append(folder))
+    return drawn
 
 
 def same(a, b) -> None:
@@ -190,7 +199,7 @@ def test_a_failed_task_keeps_the_others_and_names_its_index(one_peak, client):
         assert isinstance(returned[1], InvalidValueError) and returned[0].length == caught.value.results[0].length
 
 
-def test_reproduce_on_the_cluster_writes_what_a_local_run_writes_times_aside(cluster, tmp_path):
+def test_reproduce_on_the_cluster_writes_what_a_local_run_writes_times_aside(cluster, tmp_path, no_figures):
     from rmdijkstra.reproduce import reproduce
 
     options = dict(scenarios=["one-peak"], seeds=2, quick=True, progress=False)
@@ -203,12 +212,13 @@ def test_reproduce_on_the_cluster_writes_what_a_local_run_writes_times_aside(clu
         return [timeless(v) for v in value] if isinstance(value, list) else value
 
     assert timeless(local) == timeless(remote) and len(local["runs"]) == 30
+    assert len(no_figures) == 2  # each reproduction still reached its figures
     assert local["runs"][0]["time_s"] > 0.0 and "mean_time_s" in local["summary"]["paper"]["one-peak"]["dijkstra"]
     written = json.loads((tmp_path / "remote" / "results.json").read_text())
     assert [run["length"] for run in written["runs"]] == [run["length"] for run in local["runs"]]
 
 
-def test_the_command_line_runs_reproduce_on_a_scheduler(cluster, tmp_path, capsys):
+def test_the_command_line_runs_reproduce_on_a_scheduler(cluster, tmp_path, capsys, no_figures):
     from rmdijkstra.cli.main import main
 
     out = tmp_path / "results"
@@ -294,7 +304,8 @@ def test_without_dask_a_client_names_the_extra(one_peak, monkeypatch):
         reproduce("unused", scheduler="tcp://127.0.0.1:8786")
 
 
-def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduce(tmp_path):
+@pytest.mark.slow
+def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduce(tmp_path, no_figures):
     """The README's three lines, as processes of their own: `dask scheduler`, `dask worker ADDRESS`, and
     `rmdijkstra reproduce --scheduler ADDRESS` (on the quick settings, one scenario and one seed)."""
     import shutil
@@ -324,7 +335,8 @@ def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduc
                    "--seeds", "1", "--no-progress", "--out", str(out), "--scheduler", address]
         if not Path(command[0]).exists():
             command[:1] = [sys.executable, "-m", "rmdijkstra"]
-        finished = subprocess.run(command, capture_output=True, text=True, timeout=300)
+        # A guard against a hang, not a measure: a busy machine (under -n, beside the other tests) takes minutes.
+        finished = subprocess.run(command, capture_output=True, text=True, timeout=900)
         assert finished.returncode == 0, finished.stderr
         assert "15 runs (1 seeds) written" in finished.stdout
         from rmdijkstra.reproduce import reproduce
@@ -336,7 +348,11 @@ def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduc
         for process in reversed(processes):
             process.terminate()
         for process in processes:
-            process.wait(timeout=30)
+            try:
+                process.wait(timeout=30)
+            except subprocess.TimeoutExpired:  # never leave a worker behind
+                process.kill()
+                process.wait()
 
 
 @pytest.mark.parametrize("argv, message", [
