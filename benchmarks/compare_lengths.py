@@ -346,6 +346,26 @@ def compare(old: list[dict], new: list[dict]) -> dict:
     return {"old": len(old), "new": len(new), "same": same, "first": first}
 
 
+def _tally(old: list[dict], new: list[dict]) -> str:
+    """Which values differ, by kind and by the benchmark's line, and each side's count of calls where they differ."""
+    from collections import Counter
+
+    differ = [(a, b) for a, b in zip(old, new) if a["value"] != b["value"]]
+    kinds = Counter(a["what"] for a, _ in differ)
+    sites = Counter(f"{a['call']} at {a['site']}" for a, _ in differ)
+    text = f"  {len(differ)} of {min(len(old), len(new))} paired values differ"
+    if differ:
+        text += ": " + ", ".join(f"{what} {count}" for what, count in kinds.most_common())
+        text += "\n  where: " + "; ".join(f"{site} ({count})" for site, count in sites.most_common())
+    if len(old) != len(new):
+        calls = {side: Counter(f"{r['call']} at {r['site']}" for r in records)
+                 for side, records in (("old", old), ("new", new))}
+        unequal = sorted(site for site in set(calls["old"]) | set(calls["new"]) if calls["old"][site] != calls["new"][site])
+        text += "\n  values recorded, where the sides differ: " + "; ".join(
+            f"{site}: old {calls['old'][site]}, new {calls['new'][site]}" for site in unequal)
+    return text
+
+
 def _describe(record: dict | None) -> str:
     return "(none: this side recorded no more)" if record is None else \
         f"{record['call']} at {record['site']}, {record['what']} = {record['value']}"
@@ -430,7 +450,8 @@ def main(argv=None) -> int:
         if first is not None:
             pick = [runs[side]["records"][first] if first < len(runs[side]["records"]) else None for side in runs]
             details.append(f"{name}: value #{first + 1}\n  old: {_describe(pick[list(runs).index('old')])}\n"
-                           f"  new: {_describe(pick[list(runs).index('new')])}")
+                           f"  new: {_describe(pick[list(runs).index('new')])}\n"
+                           + _tally(runs["old"]["records"], runs["new"]["records"]))
         for side in ("old", "new"):
             if runs[side]["status"] != 0:
                 details.append(f"{name} on {side}: exit {runs[side]['status']}; its standard error ends\n"
