@@ -137,11 +137,17 @@ class _Recorder:
             if self.pid != os.getpid():
                 self.pid = os.getpid()
                 name = os.path.join(self.folder, f"{self.pid}-{time.time_ns()}.jsonl")
-                self.file = open(name, "a", encoding="utf-8")  # noqa: SIM115 -- open for the process's life
+                self.file = open(name, "a", encoding="utf-8")  # kept open for the process's life
             for what, value in items:
                 self.count += 1
-                line = {"t": time.time_ns(), "seq": self.count, "call": call, "site": site, "what": what,
-                        "value": value}
+                line = {
+                    "t": time.time_ns(),
+                    "seq": self.count,
+                    "call": call,
+                    "site": site,
+                    "what": what,
+                    "value": value,
+                }
                 self.file.write(json.dumps(line) + "\n")
             self.file.flush()
 
@@ -170,8 +176,11 @@ class _Recorder:
         package = sys.modules["rmdijkstra"]
         root = os.path.dirname(package.__file__)
         self.library = (root + os.sep, os.path.realpath(root) + os.sep)
-        loaded = [m for n, m in list(sys.modules.items()) if (n == "rmdijkstra" or n.startswith("rmdijkstra."))
-                  and m is not None]
+        loaded = [
+            m
+            for n, m in list(sys.modules.items())
+            if (n == "rmdijkstra" or n.startswith("rmdijkstra.")) and m is not None
+        ]
         for name in FUNCTIONS.get(module.__name__, ()):
             original = getattr(module, name, None)
             if original is None or getattr(original, "__wrapped_by_compare__", False):
@@ -242,26 +251,49 @@ class Benchmark:
 
 #: The benchmarks, in the order they run. ``--quick`` uses each script's own small options.
 BENCHMARKS = {
-    "bench_batch": Benchmark(quick=("batch",), peers=("dask", "distributed"),
-                             note="quick: the batch table only (no 10^5 / 10^6 k-NN rows)"),
-    "bench_dem": Benchmark(quick=("--rasters", "topobathy,topobathy-land", "--timeout", "30"),
-                           peers=("potpourri3d", "pygeodesic"), note="quick: the two topobathy rasters"),
-    "bench_geodesic": Benchmark(quick=("--quick", "--scenarios", "one-peak", "--cases", "sin|plane", "--timeout", "20"),
-                                peers=("potpourri3d", "pygeodesic"),
-                                note="quick: one-peak, the sine and plane cases"),
-    "bench_limits": Benchmark(full=("slopes,discs,raster,combined",), quick=("discs",), peers=("skimage",),
-                              without=(("slopes,discs,combined",), ("discs",)),
-                              note="quick: the disc table"),
-    "bench_planner": Benchmark(quick=("--queries", "10", "--repeat", "1", "--field-samples", "10000"), git=True,
-                               note="its own baseline (8b88801) runs from a git worktree on each side"),
-    "bench_rm_dijkstra": Benchmark(quick=("--sizes", "500", "--naive-max", "0"),
-                                   note="quick: n = 500, without the naive Python transcription"),
-    "bench_steep": Benchmark(quick=("--amplitudes", "5", "--frequencies", "2", "--angles", "0,0.3", "--timeout", "60"),
-                             note="quick: 2 surfaces"),
-    "bench_threads": Benchmark(quick=("--quick", "--cases", "three-peaks|jacksboro"),
-                               note="starts one busy process per core for its busy phase"),
+    "bench_batch": Benchmark(
+        quick=("batch",), peers=("dask", "distributed"), note="quick: the batch table only (no 10^5 / 10^6 k-NN rows)"
+    ),
+    "bench_dem": Benchmark(
+        quick=("--rasters", "topobathy,topobathy-land", "--timeout", "30"),
+        peers=("potpourri3d", "pygeodesic"),
+        note="quick: the two topobathy rasters",
+    ),
+    "bench_geodesic": Benchmark(
+        quick=("--quick", "--scenarios", "one-peak", "--cases", "sin|plane", "--timeout", "20"),
+        peers=("potpourri3d", "pygeodesic"),
+        note="quick: one-peak, the sine and plane cases",
+    ),
+    "bench_limits": Benchmark(
+        full=("slopes,discs,raster,combined",),
+        quick=("discs",),
+        peers=("skimage",),
+        without=(("slopes,discs,combined",), ("discs",)),
+        note="quick: the disc table",
+    ),
+    "bench_planner": Benchmark(
+        quick=("--queries", "10", "--repeat", "1", "--field-samples", "10000"),
+        git=True,
+        note="its own baseline (8b88801) runs from a git worktree on each side",
+    ),
+    "bench_rm_dijkstra": Benchmark(
+        quick=("--sizes", "500", "--naive-max", "0"), note="quick: n = 500, without the naive Python transcription"
+    ),
+    "bench_steep": Benchmark(
+        quick=("--amplitudes", "5", "--frequencies", "2", "--angles", "0,0.3", "--timeout", "60"),
+        note="quick: 2 surfaces",
+    ),
+    "bench_threads": Benchmark(
+        quick=("--quick", "--cases", "three-peaks|jacksboro"),
+        note="starts one busy process per core for its busy phase",
+    ),
     "quadrature_order": Benchmark(quick=("--seeds", "2", "--orders", "4,8"), note="quick: 2 seeds, q = 4, 8"),
-    "time_geodesic": Benchmark(quick=("--repeat", "2",)),
+    "time_geodesic": Benchmark(
+        quick=(
+            "--repeat",
+            "2",
+        )
+    ),
 }
 #: Scripts in the benchmarks folder that are run besides ``bench_*.py``.
 OTHER_SCRIPTS = ("quadrature_order", "time_geodesic")
@@ -295,8 +327,13 @@ def _git_dir(scripts: str) -> str | None:
     """The git directory of the scripts' checkout (for a benchmark that makes worktrees), or None."""
     import subprocess
 
-    done = subprocess.run(["git", "rev-parse", "--path-format=absolute", "--git-common-dir"], cwd=scripts,
-                          capture_output=True, text=True, check=False)
+    done = subprocess.run(
+        ["git", "rev-parse", "--path-format=absolute", "--git-common-dir"],
+        cwd=scripts,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
     if done.returncode != 0:
         return None
     return done.stdout.strip() or None
@@ -358,17 +395,25 @@ def _tally(old: list[dict], new: list[dict]) -> str:
         text += ": " + ", ".join(f"{what} {count}" for what, count in kinds.most_common())
         text += "\n  where: " + "; ".join(f"{site} ({count})" for site, count in sites.most_common())
     if len(old) != len(new):
-        calls = {side: Counter(f"{r['call']} at {r['site']}" for r in records)
-                 for side, records in (("old", old), ("new", new))}
-        unequal = sorted(site for site in set(calls["old"]) | set(calls["new"]) if calls["old"][site] != calls["new"][site])
+        calls = {
+            side: Counter(f"{r['call']} at {r['site']}" for r in records)
+            for side, records in (("old", old), ("new", new))
+        }
+        unequal = sorted(
+            site for site in set(calls["old"]) | set(calls["new"]) if calls["old"][site] != calls["new"][site]
+        )
         text += "\n  values recorded, where the sides differ: " + "; ".join(
-            f"{site}: old {calls['old'][site]}, new {calls['new'][site]}" for site in unequal)
+            f"{site}: old {calls['old'][site]}, new {calls['new'][site]}" for site in unequal
+        )
     return text
 
 
 def _describe(record: dict | None) -> str:
-    return "(none: this side recorded no more)" if record is None else \
-        f"{record['call']} at {record['site']}, {record['what']} = {record['value']}"
+    return (
+        "(none: this side recorded no more)"
+        if record is None
+        else f"{record['call']} at {record['site']}, {record['what']} = {record['value']}"
+    )
 
 
 # ---------------------------------------------------------------- the table
@@ -376,8 +421,11 @@ def _describe(record: dict | None) -> str:
 
 def _scripts(folder: str) -> list[str]:
     """The benchmark scripts in ``folder``, in :data:`BENCHMARKS`'s order, unknown ones last."""
-    found = sorted(entry[:-3] for entry in os.listdir(folder)
-                   if entry.endswith(".py") and (entry.startswith("bench_") or entry[:-3] in OTHER_SCRIPTS))
+    found = sorted(
+        entry[:-3]
+        for entry in os.listdir(folder)
+        if entry.endswith(".py") and (entry.startswith("bench_") or entry[:-3] in OTHER_SCRIPTS)
+    )
     return [name for name in BENCHMARKS if name in found] + [name for name in found if name not in BENCHMARKS]
 
 
@@ -399,6 +447,7 @@ def _cell(result: dict) -> str:
 
 
 def main(argv=None) -> int:
+    """Run the benchmarks on both trees and print the table; 1 if any length differs or a side failed."""
     import argparse
     import tempfile
 
@@ -424,11 +473,12 @@ def main(argv=None) -> int:
         unknown = [name for name in args.only if name.removesuffix(".py") not in names]
         if unknown:
             parser.error(f"unknown benchmark {unknown[0]!r}; choose from {', '.join(names)}")
-        names = [name for name in names if name in {n.removesuffix('.py') for n in args.only}]
+        names = [name for name in names if name in {n.removesuffix(".py") for n in args.only}]
     folder = args.logs or tempfile.mkdtemp(prefix="compare-lengths-")
     os.makedirs(folder, exist_ok=True)
-    stages = {side: _stage(os.path.join(folder, "stage", side), src, scripts) for side, src in (("old", old),
-                                                                                                ("new", new))}
+    stages = {
+        side: _stage(os.path.join(folder, "stage", side), src, scripts) for side, src in (("old", old), ("new", new))
+    }
     git_dir = _git_dir(scripts)
     print(f"old: {old}\nnew: {new}\nscripts: {scripts}{'; --quick' if args.quick else ''}; logs: {folder}\n")
     print("| benchmark | values old / new | identical | first difference at | old s | new s | new / old | note |")
@@ -440,27 +490,39 @@ def main(argv=None) -> int:
             print(f"| {name} | - | - | - | - | - | - | {note} |", flush=True)
             continue
         runs = {}
-        for side in (("old", "new") if turn % 2 == 0 else ("new", "old")):
+        for side in ("old", "new") if turn % 2 == 0 else ("new", "old"):
             print(f"  {name} {' '.join(arguments)} on {side} ...", file=sys.stderr, flush=True)
-            runs[side] = _run(stages[side], name, arguments, os.path.join(folder, name, side), args.timeout,
-                              git_dir if BENCHMARKS.get(name, Benchmark()).git else None)
+            runs[side] = _run(
+                stages[side],
+                name,
+                arguments,
+                os.path.join(folder, name, side),
+                args.timeout,
+                git_dir if BENCHMARKS.get(name, Benchmark()).git else None,
+            )
         result = compare(runs["old"]["records"], runs["new"]["records"])
         first = result["first"]
         where = "-" if first is None else f"#{first + 1}"
         if first is not None:
             pick = [runs[side]["records"][first] if first < len(runs[side]["records"]) else None for side in runs]
-            details.append(f"{name}: value #{first + 1}\n  old: {_describe(pick[list(runs).index('old')])}\n"
-                           f"  new: {_describe(pick[list(runs).index('new')])}\n"
-                           + _tally(runs["old"]["records"], runs["new"]["records"]))
+            details.append(
+                f"{name}: value #{first + 1}\n  old: {_describe(pick[list(runs).index('old')])}\n"
+                f"  new: {_describe(pick[list(runs).index('new')])}\n"
+                + _tally(runs["old"]["records"], runs["new"]["records"])
+            )
         for side in ("old", "new"):
             if runs[side]["status"] != 0:
-                details.append(f"{name} on {side}: exit {runs[side]['status']}; its standard error ends\n"
-                               + runs[side]["tail"])
+                details.append(
+                    f"{name} on {side}: exit {runs[side]['status']}; its standard error ends\n" + runs[side]["tail"]
+                )
         failed |= first is not None or any(run["status"] != 0 for run in runs.values())
         ratio = runs["new"]["seconds"] / runs["old"]["seconds"]
         options = f"`{' '.join(arguments)}`; " if arguments else ""
-        print(f"| {name} | {result['old']} / {result['new']} | {result['same']} | {where} | {_cell(runs['old'])} "
-              f"| {_cell(runs['new'])} | {ratio:.2f} | {options}{note} |", flush=True)
+        print(
+            f"| {name} | {result['old']} / {result['new']} | {result['same']} | {where} | {_cell(runs['old'])} "
+            f"| {_cell(runs['new'])} | {ratio:.2f} | {options}{note} |",
+            flush=True,
+        )
     print(f"\nTotal wall time {time.perf_counter() - began:.0f} s.")
     for line in details:
         print("\n" + line)

@@ -51,19 +51,32 @@ PACKAGE = "rmdijkstra"
 MAX_FUNCTION_LINES = 100
 MAX_MODULE_LINES = 800
 #: Method, search, cost and graph names that only the registry and the strategies should test.
-NAMES = frozenset({
-    "rm-dijkstra", "rm-astar", "dijkstra", "astar", "geodesic",  # methods (and searches)
-    "surface length", "3-D chord",  # costs
-    "complete", "knn", "radius", "lattice",  # graphs
-})
+NAMES = frozenset(
+    {
+        "rm-dijkstra",
+        "rm-astar",
+        "dijkstra",
+        "astar",
+        "geodesic",  # methods (and searches)
+        "surface length",
+        "3-D chord",  # costs
+        "complete",
+        "knn",
+        "radius",
+        "lattice",  # graphs
+    }
+)
 #: Modules where a string test on :data:`NAMES` is the point: the registry and the strategies.
 NAME_OWNERS = ("rmdijkstra.methods",)  # rmdijkstra/methods.py today, rmdijkstra/methods/ (registry, strategies) next
 #: Today's modules that the target layout moves into another layer (by module name prefix).
 MOVED = {
     "rmdijkstra.piecewise": "numerics",
-    "rmdijkstra.results": "results", "rmdijkstra.export": "results", "rmdijkstra.profile": "results",
+    "rmdijkstra.results": "results",
+    "rmdijkstra.export": "results",
+    "rmdijkstra.profile": "results",
     "rmdijkstra.plotting": "results",
-    "rmdijkstra.scenarios": "paper", "rmdijkstra.reproduce": "paper",
+    "rmdijkstra.scenarios": "paper",
+    "rmdijkstra.reproduce": "paper",
     "rmdijkstra.budget": "roadmap",
     "rmdijkstra.methods.registry": "registry",
     "rmdijkstra.methods": "registry",  # methods.py, the registry today; methods/graph.py etc. are strategies
@@ -74,12 +87,21 @@ BASE = "base"
 EVERYTHING = "*"
 NEVER = (
     (("numerics",), (EVERYTHING,), "rules and curves know no surface (only errors, _validation)"),
-    (("surfaces",), ("metric", "limits", "costs", "roadmap", "search", "geodesic", "registry", "methods",
-                     "planner", "results"), "a terrain knows no paths"),
-    (("metric", "limits", "costs"), ("roadmap", "search", "geodesic", "registry", "methods", "planner",
-                                     "results"), "the edge layer is below the graph"),
-    (("roadmap", "search"), ("geodesic", "registry", "methods", "planner"),
-     "search is generic: CSR graphs and a cost object"),
+    (
+        ("surfaces",),
+        ("metric", "limits", "costs", "roadmap", "search", "geodesic", "registry", "methods", "planner", "results"),
+        "a terrain knows no paths",
+    ),
+    (
+        ("metric", "limits", "costs"),
+        ("roadmap", "search", "geodesic", "registry", "methods", "planner", "results"),
+        "the edge layer is below the graph",
+    ),
+    (
+        ("roadmap", "search"),
+        ("geodesic", "registry", "methods", "planner"),
+        "search is generic: CSR graphs and a cost object",
+    ),
     (("geodesic",), ("registry", "methods", "planner"), "an algorithm owns its defaults; the registry imports them"),
     (("registry",), ("methods",), "the registry is data; the facade maps entries to strategies"),
     (("results",), ("planner", "registry", "methods", "geodesic"), "a result knows curves, not algorithms"),
@@ -88,8 +110,23 @@ NEVER = (
     (("planner", "registry", "methods", "geodesic"), ("paper",), "the paper uses the library, never the reverse"),
 )
 #: Layers by the first part of the module's name below the package (after :data:`MOVED`).
-FOLDERS = ("numerics", "surfaces", "metric", "limits", "costs", "workspace", "roadmap", "search", "geodesic",
-           "methods", "planner", "batch", "results", "paper", "cli")
+FOLDERS = (
+    "numerics",
+    "surfaces",
+    "metric",
+    "limits",
+    "costs",
+    "workspace",
+    "roadmap",
+    "search",
+    "geodesic",
+    "methods",
+    "planner",
+    "batch",
+    "results",
+    "paper",
+    "cli",
+)
 
 
 def layer(module: str) -> str:
@@ -107,6 +144,8 @@ def layer(module: str) -> str:
 
 @dataclass
 class Function:
+    """One function or method: its qualified name, where it starts, its lines and complexities."""
+
     name: str
     module: str
     line: int
@@ -117,6 +156,8 @@ class Function:
 
 @dataclass
 class Module:
+    """One module: its lines, functions, imports of the package's modules and string tests on names."""
+
     name: str
     path: str
     lines: int
@@ -187,8 +228,9 @@ _TEST_OPS = (ast.Eq, ast.NotEq, ast.Is, ast.IsNot, ast.In, ast.NotIn)
 
 
 def _is_type_checking(test: ast.expr) -> bool:
-    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or \
-        (isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING"
+    )
 
 
 class _Reader(ast.NodeVisitor):
@@ -203,8 +245,9 @@ class _Reader(ast.NodeVisitor):
         name = ".".join([*self.scope, node.name])
         lines = node.end_lineno - node.lineno + 1
         complexity = 1 + _complexity(node.body)
-        self.module.functions.append(Function(name, self.module.name, node.lineno, lines, complexity,
-                                              complexity + _expression_branches(node)))
+        self.module.functions.append(
+            Function(name, self.module.name, node.lineno, lines, complexity, complexity + _expression_branches(node))
+        )
         self.scope.append(node.name)
         self.in_function += 1
         self.generic_visit(node)
@@ -267,8 +310,11 @@ class _Reader(ast.NodeVisitor):
 
 def read_tree(src: str) -> dict[str, Module]:
     """Every module of the package under ``src`` (a src folder, or the package folder), read."""
-    root = src if os.path.isfile(os.path.join(src, "__init__.py")) and os.path.basename(src) == PACKAGE \
+    root = (
+        src
+        if os.path.isfile(os.path.join(src, "__init__.py")) and os.path.basename(src) == PACKAGE
         else os.path.join(src, PACKAGE)
+    )
     if not os.path.isfile(os.path.join(root, "__init__.py")):
         raise SystemExit(f"{src}: no {PACKAGE} package there")
     paths = {}
@@ -360,20 +406,38 @@ def measure(modules: dict[str, Module]) -> dict:
             every[m.name].add(target)
             if level == "module":
                 at_import[m.name].add(target)
-    arrows = sorted({(m.name, target, level, _forbidden(m.name, target)) for m in modules.values()
-                     for target, _, level in m.imports if _forbidden(m.name, target)})
+    arrows = sorted(
+        {
+            (m.name, target, level, _forbidden(m.name, target))
+            for m in modules.values()
+            for target, _, level in m.imports
+            if _forbidden(m.name, target)
+        }
+    )
     arrows = [a for a in arrows if not (a[2] == "function" and (a[0], a[1], "module", a[3]) in arrows)]
-    tests = [(m.name, line, names) for m in modules.values() if not m.name.startswith(NAME_OWNERS)
-             for line, names in m.string_tests]
+    tests = [
+        (m.name, line, names)
+        for m in modules.values()
+        if not m.name.startswith(NAME_OWNERS)
+        for line, names in m.string_tests
+    ]
     planner = [f for f in functions if f.module == "rmdijkstra.planner" or f.module.startswith("rmdijkstra.planner.")]
-    plan = [f for f in functions if f.name == "plan" and f.module.startswith("rmdijkstra.planner")] or \
-        [f for f in functions if f.name == "plan" and f.module != "rmdijkstra"]
+    plan = [f for f in functions if f.name == "plan" and f.module.startswith("rmdijkstra.planner")] or [
+        f for f in functions if f.name == "plan" and f.module != "rmdijkstra"
+    ]
     by_imports = sorted(modules.values(), key=lambda m: (-len(every[m.name]), m.name))
     return {
-        "modules": modules, "functions": functions, "every": every,
-        "circles": circles(every), "import circles": circles(at_import), "arrows": arrows, "tests": tests,
-        "planner": max(planner, key=lambda f: f.lines, default=None), "plan": plan[0] if plan else None,
-        "planner imports": len(every.get("rmdijkstra.planner", ())), "by imports": by_imports,
+        "modules": modules,
+        "functions": functions,
+        "every": every,
+        "circles": circles(every),
+        "import circles": circles(at_import),
+        "arrows": arrows,
+        "tests": tests,
+        "planner": max(planner, key=lambda f: f.lines, default=None),
+        "plan": plan[0] if plan else None,
+        "planner imports": len(every.get("rmdijkstra.planner", ())),
+        "by imports": by_imports,
     }
 
 
@@ -399,17 +463,25 @@ def rows(found: dict) -> list[tuple[str, str]]:
         ("largest function", _function_text(max(functions, key=lambda f: (f.lines, f.complexity)))),
         ("most complex function", _function_text(max(functions, key=lambda f: (f.complexity, f.lines)))),
         (f"functions over {MAX_FUNCTION_LINES} lines", f"{sum(f.lines > MAX_FUNCTION_LINES for f in functions)}"),
-        ("imports of the package's modules: module-level / function-level / under TYPE_CHECKING",
-         f"{imports.count('module')} / {imports.count('function')} / {sum(m.type_checking for m in modules.values())}"),
+        (
+            "imports of the package's modules: module-level / function-level / under TYPE_CHECKING",
+            f"{imports.count('module')} / {imports.count('function')} / {sum(m.type_checking for m in modules.values())}",
+        ),
         ("package modules planner imports", f"{found['planner imports']}"),
-        ("most imported by another module (not the package's __init__)",
-         "-" if second is None else f"{len(found['every'][second.name])}: {second.name}"),
-        ("import circles (all imports)", f"{len(found['circles'])}"
-         + "".join(f"; {' <-> '.join(_short(c))}" for c in found["circles"])),
+        (
+            "most imported by another module (not the package's __init__)",
+            "-" if second is None else f"{len(found['every'][second.name])}: {second.name}",
+        ),
+        (
+            "import circles (all imports)",
+            f"{len(found['circles'])}" + "".join(f"; {' <-> '.join(_short(c))}" for c in found["circles"]),
+        ),
         ("import circles (module-level imports alone)", f"{len(found['import circles'])}"),
         ("arrows back up (rules broken)", f"{len(found['arrows'])} ({len(rules)})"),
-        ("string tests on names outside the registry and strategies (modules)",
-         f"{len(found['tests'])} ({len(test_modules)})"),
+        (
+            "string tests on names outside the registry and strategies (modules)",
+            f"{len(found['tests'])} ({len(test_modules)})",
+        ),
         ("largest function of planner", _function_text(found["planner"])),
         ("plan()", _function_text(found["plan"])),
     ]
@@ -424,21 +496,31 @@ def details(label: str, found: dict) -> list[str]:
     lines = [f"\n## {label}\n", "Import circles (all imports; the imports within each, by line):"]
     modules = found["modules"]
     for circle in found["circles"]:
-        inside = [f"{_short([m])[0]}:{line} -> {_short([t])[0]}{' [function-level]' if level == 'function' else ''}"
-                  for m in circle for t, line, level in modules[m].imports if t in circle]
+        inside = [
+            f"{_short([m])[0]}:{line} -> {_short([t])[0]}{' [function-level]' if level == 'function' else ''}"
+            for m in circle
+            for t, line, level in modules[m].imports
+            if t in circle
+        ]
         lines.append(f"- {', '.join(_short(circle))}: " + "; ".join(inside))
     lines.append("\nArrows back up (importer -> imported: the rule's reason):")
-    lines += [f"- {_short([a])[0]} -> {_short([b])[0]}{' [function-level]' if level == 'function' else ''}: {why}"
-              for a, b, level, why in found["arrows"]]
+    lines += [
+        f"- {_short([a])[0]} -> {_short([b])[0]}{' [function-level]' if level == 'function' else ''}: {why}"
+        for a, b, level, why in found["arrows"]
+    ]
     lines.append("\nString tests on names outside the registry and the strategies (module:line: names):")
     lines += [f"- {_short([m])[0]}:{line}: {names}" for m, line, names in found["tests"]]
     lines.append(f"\nFunctions over {MAX_FUNCTION_LINES} lines:")
-    lines += [f"- {_function_text(f)}" for f in sorted(found["functions"], key=lambda f: -f.lines)
-              if f.lines > MAX_FUNCTION_LINES]
+    lines += [
+        f"- {_function_text(f)}"
+        for f in sorted(found["functions"], key=lambda f: -f.lines)
+        if f.lines > MAX_FUNCTION_LINES
+    ]
     return lines
 
 
 def main(argv=None) -> int:
+    """Print the table for one or two trees (and with ``--details`` the lists behind it)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("trees", nargs="+", metavar="SRC", help="one or two src folders (or package folders)")
     parser.add_argument("--details", action="store_true", help="also list every circle, arrow and string test")
