@@ -455,6 +455,7 @@ def rows(found: dict) -> list[tuple[str, str]]:
     second = next((m for m in found["by imports"] if m.name != "rmdijkstra" and m.name != "rmdijkstra.planner"), None)
     rules = {a[3] for a in found["arrows"]}
     test_modules = {t[0] for t in found["tests"]}
+    hidden = sum(m.type_checking for m in modules.values())
     return [
         ("modules", f"{len(modules)}"),
         ("lines in all", f"{sum(m.lines for m in modules.values()):,}"),
@@ -465,7 +466,7 @@ def rows(found: dict) -> list[tuple[str, str]]:
         (f"functions over {MAX_FUNCTION_LINES} lines", f"{sum(f.lines > MAX_FUNCTION_LINES for f in functions)}"),
         (
             "imports of the package's modules: module-level / function-level / under TYPE_CHECKING",
-            f"{imports.count('module')} / {imports.count('function')} / {sum(m.type_checking for m in modules.values())}",
+            f"{imports.count('module')} / {imports.count('function')} / {hidden}",
         ),
         ("package modules planner imports", f"{found['planner imports']}"),
         (
