@@ -454,7 +454,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("old", metavar="OLD_SRC", help="the old tree's src folder")
     parser.add_argument("new", metavar="NEW_SRC", help="the new tree's src folder")
-    parser.add_argument("--only", nargs="+", metavar="NAME", help="these benchmarks only (bench_dem, ...)")
+    parser.add_argument("--only", nargs="+", metavar="NAME", help="these benchmarks only, in this order")
     parser.add_argument("--quick", action="store_true", help="each benchmark's own small options")
     parser.add_argument("--scripts", default=None, help="the benchmark scripts' folder (default NEW_SRC/../benchmarks)")
     parser.add_argument("--timeout", type=float, default=None, help="seconds before one side's run is stopped")
@@ -473,7 +473,7 @@ def main(argv=None) -> int:
         unknown = [name for name in args.only if name.removesuffix(".py") not in names]
         if unknown:
             parser.error(f"unknown benchmark {unknown[0]!r}; choose from {', '.join(names)}")
-        names = [name for name in names if name in {n.removesuffix(".py") for n in args.only}]
+        names = list(dict.fromkeys(name.removesuffix(".py") for name in args.only))  # in the order given
     folder = args.logs or tempfile.mkdtemp(prefix="compare-lengths-")
     os.makedirs(folder, exist_ok=True)
     stages = {
