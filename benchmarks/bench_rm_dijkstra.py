@@ -183,7 +183,7 @@ def main() -> None:
             mismatches += bool(status)
             label = "rmdijkstra, pruned" if prune else "rmdijkstra, full complete"
             print(
-                f"{n:>6} {edges:>11,} {label:<26} {result.params['edges']:>11,} {seconds:>10.3f} "
+                f"{n:>6} {edges:>11,} {label:<26} {result.diagnostics['edges']:>11,} {seconds:>10.3f} "
                 f"{naive_time / seconds:>9.0f} {result.graph_cost:>19.12f} {diff:>10.1e} {peak:>9.0f}{status}"
             )
     print(
