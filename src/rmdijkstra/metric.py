@@ -492,15 +492,89 @@ def _element_lengths(surface, curve, N: int, elements: np.ndarray) -> np.ndarray
     return piece_integrals(surface, *curve.quadrature(N, elements), len(elements))[0]
 
 
+def surface_speed(surface, points: np.ndarray, velocities: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The length integrand ``sqrt(|v|^2 + (grad z . v)^2)`` and the rise ``grad z . v`` along a curve.
+
+    The one integrand of every curve length here (a spectral curve's, a piece's, the profile's).
+
+    Parameters
+    ----------
+    surface : Surface
+    points, velocities : (M, 2) float
+        Points c of a plane curve and its velocities v = c' there (per unit of any parameter).
+
+    Returns
+    -------
+    speed, rise : (M,) float
+    """
+    gx, gy = evaluate_gradient(surface, points[:, 0], points[:, 1])
+    rise = gx * velocities[:, 0] + gy * velocities[:, 1]
+    return np.sqrt((velocities**2).sum(axis=1) + rise * rise), rise
+
+
+def path_speeds(surface, evaluate, piece: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`surface_speed`, the rise and the plane speed ``|v|`` along a path of pieces, in chunks.
+
+    Parameters
+    ----------
+    surface : Surface
+    evaluate : callable
+        ``evaluate(piece (M,), s (M,)) -> (points (M, 2), velocities (M, 2))``: the path's pieces, each a
+        curve in its own local parameter s (a polyline's segments, a spectral curve's elements).
+    piece : int array
+        The pieces, broadcast against ``s``.
+    s : float array
+        Local parameters.
+
+    Returns
+    -------
+    speed, rise, plane : float arrays of ``s``'s shape
+        In chunks of :data:`QUADRATURE_CHUNK_POINTS` points, which bound the working memory; ``plane``
+        by ``hypot``.
+    """
+    shape = s.shape
+    piece = np.broadcast_to(piece, shape).reshape(-1)
+    s = s.reshape(-1)
+    speed, rise, plane = np.empty(s.size), np.empty(s.size), np.empty(s.size)
+    for lo in range(0, s.size, QUADRATURE_CHUNK_POINTS):  # a loop over chunks, not points
+        hi = lo + QUADRATURE_CHUNK_POINTS
+        points, velocities = evaluate(piece[lo:hi], s[lo:hi])
+        speed[lo:hi], rise[lo:hi] = surface_speed(surface, points, velocities)
+        plane[lo:hi] = np.hypot(velocities[:, 0], velocities[:, 1])
+    return speed.reshape(shape), rise.reshape(shape), plane.reshape(shape)
+
+
+def panel_lengths(surface, evaluate, piece: np.ndarray, lo: np.ndarray, width: np.ndarray,
+                  order: int = PANEL_QUADRATURE) -> np.ndarray:
+    """Surface lengths of panels ``[lo, lo + width]`` (local s) of a path's pieces, by Gauss-Legendre.
+
+    Parameters
+    ----------
+    surface : Surface
+    evaluate : callable
+        The path's pieces, as for :func:`path_speeds`.
+    piece : (P,) int
+    lo, width : (P,) float
+        Each panel's start and width in its piece's s (a width of 0 gives 0).
+    order : int
+        The Gauss-Legendre order.
+
+    Returns
+    -------
+    (P,) float
+    """
+    nodes, weights = gauss_legendre(order)
+    speed = path_speeds(surface, evaluate, piece[:, None], lo[:, None] + width[:, None] * nodes)[0]
+    return width * (speed * weights).sum(axis=1)
+
+
 def piece_integrals(surface, points, velocities, weights, pieces: int) -> tuple[np.ndarray, np.ndarray]:
     """Surface length and rise ``int grad z . c' dt`` of each of ``pieces`` equal runs of quadrature points.
 
     ``points``, ``velocities`` (M, 2) and ``weights`` (M,) hold the pieces' rules one after another
     (a curve's elements, :meth:`~rmdijkstra.geodesic.SpectralCurve.quadrature`). Returns two (pieces,) arrays.
     """
-    gx, gy = evaluate_gradient(surface, points[:, 0], points[:, 1])
-    rise = gx * velocities[:, 0] + gy * velocities[:, 1]
-    speed = np.sqrt((velocities**2).sum(axis=1) + rise * rise)
+    speed, rise = surface_speed(surface, points, velocities)
     return (weights * speed).reshape(pieces, -1).sum(axis=1), (weights * rise).reshape(pieces, -1).sum(axis=1)
 
 

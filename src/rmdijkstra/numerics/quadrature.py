@@ -5,7 +5,8 @@
   the rule of a spectral element's length and energy.
 - The spectral matrices of a degree-p element (:func:`spectral_matrices`, :func:`interpolation_matrix`)
   and the Chebyshev transform between values and coefficients (:func:`chebyshev_coefficients`,
-  :func:`chebyshev_values`), both by the type-I DCT.
+  :func:`chebyshev_values`), both by the type-I DCT, and a Chebyshev series at arbitrary points
+  (:func:`clenshaw`).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from .._validation import as_positive_int, shown
 from ..errors import InvalidValueError
 
 __all__ = ["MAX_QUADRATURE", "as_order", "gauss_legendre", "clenshaw_curtis", "chebyshev_points",
-           "spectral_matrices", "interpolation_matrix", "chebyshev_coefficients", "chebyshev_values"]
+           "spectral_matrices", "interpolation_matrix", "chebyshev_coefficients", "chebyshev_values", "clenshaw"]
 
 #: Highest Gauss-Legendre order accepted (more costs time and buys nothing in double precision).
 MAX_QUADRATURE = 256
@@ -175,3 +176,17 @@ def interpolation_matrix(p: int, q: int) -> np.ndarray:
     P = chebyshev_values(chebyshev_coefficients(np.eye(p + 1)[None]), q)[0]
     P.setflags(write=False)
     return P
+
+
+def clenshaw(coefficients: np.ndarray, rows: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Chebyshev series ``coefficients`` (K, n, c) of rows ``rows`` (M,) at ``x`` (M,) in [-1, 1]: (M, c).
+
+    Clenshaw's recurrence, a loop over the degree, each step vectorised over the points; the constant
+    term (which holds a curve's origin, possibly large) is added last, so the others keep every digit.
+    """
+    x = x[:, None]
+    b1 = np.zeros((len(rows), coefficients.shape[2]))
+    b2 = np.zeros_like(b1)
+    for k in range(coefficients.shape[1] - 1, 0, -1):
+        b1, b2 = coefficients[rows, k] + 2.0 * x * b1 - b2, b1
+    return coefficients[rows, 0] + x * b1 - b2

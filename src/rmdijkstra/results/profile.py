@@ -13,7 +13,9 @@ a curve c(s), s in [0, 1], with plane velocity v = c'(s); along it
 How it is integrated
 --------------------
 Each piece is cut into panels of Gauss-Legendre order
-:data:`~rmdijkstra.metric.PANEL_QUADRATURE`, the panels doubled on every piece
+:data:`~rmdijkstra.metric.PANEL_QUADRATURE`, their lengths by
+:func:`rmdijkstra.metric.panel_lengths` (the one integrand of every length,
+:func:`rmdijkstra.metric.surface_speed`), the panels doubled on every piece
 whose surface length still changes by more than :data:`PANEL_RTOL` relative
 (as :func:`~rmdijkstra.surface_length` does). Gain and loss integrate
 ``max(dz/ds, 0)`` and ``max(-dz/ds, 0)``, which have kinks where the rise
@@ -56,8 +58,8 @@ import numpy as np
 
 from .._validation import _as_int
 from ..errors import InvalidValueError
-from ..geodesic.curves import SpectralCurve
-from ..metric import PANEL_QUADRATURE, QUADRATURE_CHUNK_POINTS, gauss_legendre
+from ..metric import PANEL_QUADRATURE, gauss_legendre, panel_lengths, path_speeds
+from ..numerics.curves import SpectralCurve
 from ..surfaces.protocol import evaluate_gradient, evaluate_height
 from .formats import wrap_longitude, write_whole
 
@@ -122,36 +124,14 @@ class _Segments:
 class _Elements:
     """A :class:`SpectralCurve`'s elements, each a polynomial in its own local parameter s in [0, 1].
 
-    Evaluated element by element (Clenshaw's recurrence on the element's Chebyshev coefficients), not through
-    the global t: at a break the velocity is the element's own, and no t rounds across a break. ``ends``
-    (2, 2) are the start and the goal, which the interpolant meets only to rounding.
+    Evaluated by the curve's own :meth:`~rmdijkstra.numerics.curves.SpectralCurve.evaluate_elements`, element
+    by element. ``ends`` (2, 2) are the start and the goal, which the interpolant meets only to rounding.
     """
 
     def __init__(self, curve: SpectralCurve, ends: np.ndarray) -> None:
         self.ends = ends
-        self.coefficients = curve.coefficients  # (K, p + 1, 2), in x = 1 - 2 s
-        # d/ds = -2 d/dx.
-        self.velocity_coefficients = -2.0 * np.polynomial.chebyshev.chebder(self.coefficients, axis=1)
+        self.evaluate = curve.evaluate_elements
         self.pieces = curve.elements
-
-    def evaluate(self, piece: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Points and velocities (M, 2) of elements ``piece`` (M,) at local ``s`` (M,)."""
-        x = 1.0 - 2.0 * s
-        return _clenshaw(self.coefficients, piece, x), _clenshaw(self.velocity_coefficients, piece, x)
-
-
-def _clenshaw(coefficients: np.ndarray, piece: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Chebyshev series ``coefficients`` (K, n, 2) of pieces ``piece`` (M,) at ``x`` (M,) in [-1, 1]: (M, 2).
-
-    A loop over the degree, each step vectorised over the points; the constant term (which holds the
-    curve's origin, possibly large) is added last, so the others keep every digit.
-    """
-    x = x[:, None]
-    b1 = np.zeros((len(piece), 2))
-    b2 = np.zeros_like(b1)
-    for k in range(coefficients.shape[1] - 1, 0, -1):
-        b1, b2 = coefficients[piece, k] + 2.0 * x * b1 - b2, b1
-    return coefficients[piece, 0] + x * b1 - b2
 
 
 def _path_of(result):
@@ -176,29 +156,15 @@ def _path_of(result):
 def _rise_and_speed(surface, path, piece: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``dz/ds = grad z . v`` and the plane speed ``|v|`` at local ``s`` on ``piece`` (same shape as ``s``).
 
-    In chunks of :data:`~rmdijkstra.metric.QUADRATURE_CHUNK_POINTS`, which bound the working memory.
+    By :func:`rmdijkstra.metric.path_speeds`, in its chunks.
     """
-    shape = s.shape
-    piece = np.broadcast_to(piece, shape).reshape(-1)
-    s = s.reshape(-1)
-    rise, speed = np.empty(s.size), np.empty(s.size)
-    for lo in range(0, s.size, QUADRATURE_CHUNK_POINTS):  # a loop over chunks, not points
-        hi = lo + QUADRATURE_CHUNK_POINTS
-        points, velocities = path.evaluate(piece[lo:hi], s[lo:hi])
-        gx, gy = evaluate_gradient(surface, points[:, 0], points[:, 1])
-        rise[lo:hi] = gx * velocities[:, 0] + gy * velocities[:, 1]
-        speed[lo:hi] = np.hypot(velocities[:, 0], velocities[:, 1])
-    return rise.reshape(shape), speed.reshape(shape)
+    _, rise, plane = path_speeds(surface, path.evaluate, piece, s)
+    return rise, plane
 
 
-def _surface_speed(rise: np.ndarray, speed: np.ndarray) -> np.ndarray:
-    """The length integrand ``sqrt(|v|^2 + (grad z . v)^2)`` from the rise and the plane speed ``|v|``.
-
-    By ``hypot``, as squares of a tiny segment underflow. (Not :func:`rmdijkstra.metric.piece_integrals`, whose
-    ``sqrt(vx^2 + vy^2 + rise^2)`` rounds differently: through the profile's inversion of the length that moves
-    its points by a few ulps.)
-    """
-    return np.hypot(speed, rise)
+def _surface_speed_at(surface, path, piece: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """The length integrand at local ``s`` on ``piece``: metric's, the one every length here is made of."""
+    return path_speeds(surface, path.evaluate, piece, s)[0]
 
 
 def _tangent_slope(rise: np.ndarray, speed: np.ndarray) -> np.ndarray:
@@ -231,11 +197,12 @@ class _Panels:
 
 
 def _refined_lengths(surface, path, pieces: np.ndarray, panels: int) -> np.ndarray:
-    """(len(pieces),) surface lengths of ``pieces``, each by ``panels`` Gauss-Legendre panels."""
-    nodes, weights = gauss_legendre(PANEL_QUADRATURE)
-    s = ((np.arange(panels)[:, None] + nodes[None, :]) / panels).reshape(-1)  # (panels q,) in [0, 1]
-    rise, speed = _rise_and_speed(surface, path, pieces[:, None], np.broadcast_to(s, (len(pieces), s.size)))
-    return (_surface_speed(rise, speed) * np.tile(weights / panels, panels)).sum(axis=1)
+    """(len(pieces),) surface lengths of ``pieces``, each by ``panels`` Gauss-Legendre panels (metric's)."""
+    width = 1.0 / panels
+    lo = np.tile(np.arange(panels) * width, len(pieces))
+    lengths = panel_lengths(surface, path.evaluate, np.repeat(pieces, panels), lo, np.full(lo.size, width),
+                            PANEL_QUADRATURE)
+    return lengths.reshape(len(pieces), panels).sum(axis=1)
 
 
 def _panels(result) -> _Panels:
@@ -257,13 +224,12 @@ def _panels(result) -> _Panels:
     local = np.arange(piece.size) - first[piece]
     width = 1.0 / counts[piece]
     lo = local * width
-    nodes, weights = gauss_legendre(PANEL_QUADRATURE)
+    nodes, _ = gauss_legendre(PANEL_QUADRATURE)
     samples = lo[:, None] + width[:, None] * np.r_[0.0, nodes, 1.0][None, :]
     samples[:, -1] = np.where(local == counts[piece] - 1, 1.0, samples[:, -1])  # a piece's end is s = 1 exactly
     rise, speed = _rise_and_speed(surface, path, piece[:, None], samples)
-    inner = slice(1, -1)  # the Gauss nodes among the samples
-    panel_lengths = width * (_surface_speed(rise[:, inner], speed[:, inner]) * weights).sum(axis=1)
-    return _Panels(surface, path, piece, lo, width, samples, rise, speed, panel_lengths)
+    lengths = panel_lengths(surface, path.evaluate, piece, lo, width, PANEL_QUADRATURE)
+    return _Panels(surface, path, piece, lo, width, samples, rise, speed, lengths)
 
 
 def _sign_changes(panels: _Panels) -> tuple[np.ndarray, np.ndarray]:
@@ -522,13 +488,10 @@ def _locate_distances(panels: _Panels, fractions: np.ndarray) -> tuple[np.ndarra
     remaining = target - cumulative[panel]
     with np.errstate(divide="ignore", invalid="ignore"):
         s = lo + width * np.clip(np.where(length > 0.0, remaining / length, 0.0), 0.0, 1.0)
-    nodes, weights = gauss_legendre(PANEL_QUADRATURE)
     moving = length > 0.0  # a panel of length 0 (the path stands still): any s is the point
     for _ in range(_MAX_NEWTON_STEPS):  # every point's step at once
-        span = s - lo
-        rise, speed = _rise_and_speed(panels.surface, panels.path, piece[:, None], lo[:, None] + span[:, None] * nodes)
-        covered = span * (_surface_speed(rise, speed) * weights).sum(axis=1)
-        surface_speed = _surface_speed(*_rise_and_speed(panels.surface, panels.path, piece, s))
+        covered = panel_lengths(panels.surface, panels.path.evaluate, piece, lo, s - lo, PANEL_QUADRATURE)
+        surface_speed = _surface_speed_at(panels.surface, panels.path, piece, s)
         miss = covered - remaining
         if not np.any(moving & (np.abs(miss) > _PROFILE_RTOL * total)):
             break
