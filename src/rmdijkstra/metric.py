@@ -563,8 +563,26 @@ def panel_lengths(surface, evaluate, piece: np.ndarray, lo: np.ndarray, width: n
     -------
     (P,) float
     """
-    nodes, weights = gauss_legendre(order)
+    nodes, _ = gauss_legendre(order)
     speed = path_speeds(surface, evaluate, piece[:, None], lo[:, None] + width[:, None] * nodes)[0]
+    return panel_sums(speed, width, order)
+
+
+def panel_sums(speed: np.ndarray, width: np.ndarray, order: int = PANEL_QUADRATURE) -> np.ndarray:
+    """The Gauss-Legendre rule of :func:`panel_lengths` on speeds already sampled at its nodes.
+
+    Parameters
+    ----------
+    speed : (P, order) float
+        :func:`surface_speed` at each panel's nodes ``lo + width * gauss_legendre(order)[0]``.
+    width : (P,) float
+    order : int
+
+    Returns
+    -------
+    (P,) float
+    """
+    _, weights = gauss_legendre(order)
     return width * (speed * weights).sum(axis=1)
 
 

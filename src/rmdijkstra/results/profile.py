@@ -58,7 +58,7 @@ import numpy as np
 
 from .._validation import _as_int
 from ..errors import InvalidValueError
-from ..metric import PANEL_QUADRATURE, gauss_legendre, panel_lengths, path_speeds
+from ..metric import PANEL_QUADRATURE, gauss_legendre, panel_lengths, panel_sums, path_speeds
 from ..numerics.curves import SpectralCurve
 from ..surfaces.protocol import evaluate_gradient, evaluate_height
 from .formats import wrap_longitude, write_whole
@@ -227,8 +227,9 @@ def _panels(result) -> _Panels:
     nodes, _ = gauss_legendre(PANEL_QUADRATURE)
     samples = lo[:, None] + width[:, None] * np.r_[0.0, nodes, 1.0][None, :]
     samples[:, -1] = np.where(local == counts[piece] - 1, 1.0, samples[:, -1])  # a piece's end is s = 1 exactly
-    rise, speed = _rise_and_speed(surface, path, piece[:, None], samples)
-    lengths = panel_lengths(surface, path.evaluate, piece, lo, width, PANEL_QUADRATURE)
+    surface_speed, rise, speed = path_speeds(surface, path.evaluate, piece[:, None], samples)
+    inner = slice(1, -1)  # the Gauss nodes among the samples: metric's rule on them, not a second evaluation
+    lengths = panel_sums(surface_speed[:, inner], width, PANEL_QUADRATURE)
     return _Panels(surface, path, piece, lo, width, samples, rise, speed, lengths)
 
 
