@@ -16,7 +16,6 @@ import math
 import numbers
 import threading
 import time
-import warnings
 from collections.abc import Mapping
 from dataclasses import replace
 from typing import Callable
@@ -24,6 +23,7 @@ from typing import Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._held_warnings import held, say
 from ._threads import HoldsLock
 from ._validation import (_short, as_bounds, as_count, as_flag, as_point, as_points, check_inside, choice, count_word,
                           point_text, shown, typed_setting)
@@ -38,7 +38,7 @@ from .budget import (
 from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
 from ._progress import StageBars
 from .batch import Refused, name_index, run_batch
-from .errors import InvalidTypeError, InvalidValueError, NoPathError, warning_level
+from .errors import InvalidTypeError, InvalidValueError, NoPathError
 from .geodesic.boundary import has_pinches, passage_resolution, resolving_lattice
 from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic, warn_unconverged
 from .geodesic.curves import PolylineCurve
@@ -1112,14 +1112,13 @@ class Planner(HoldsLock):
     def _geodesic(self, start, goal, began) -> PlanResult:
         if self.slope_limit is None:
             return self._free_geodesic(start, goal, began)
-        with warnings.catch_warnings(record=True) as said:  # said again only where this is the answer
-            warnings.simplefilter("always")
+        # Its warnings are held back as data, in this thread only, and said again only where it is the answer.
+        with held() as kept:
             result = self._free_geodesic(start, goal, began)
         if result is not None:
             steepest = steepest_degrees(self.slope_limit, self.surface, result.vertices)
             if self._within_limit(steepest):  # the unconstrained geodesic is drivable: it is the answer
-                for warning in said:
-                    warnings.warn(warning.message, warning.category, stacklevel=warning_level())
+                say(kept)
                 diagnostics = {**result.diagnostics, **steepest, "slope_limit": "not binding"}
                 return replace(result, diagnostics=diagnostics)
         return self._switchback_geodesic(start, goal, began, result)

@@ -27,6 +27,7 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 from scipy.spatial import cKDTree
 
+from .._held_warnings import warn as held_warn
 from ..errors import RMDijkstraWarning, SurfaceError, warning_level
 from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
@@ -523,8 +524,9 @@ def find_geodesic(
 def warn_unconverged(what: str, rtol: float, reason: str, error_estimate: float) -> None:
     """Say that ``what`` (a geodesic's refinement) did not reach ``rtol``, why, and its estimate if it has one."""
     estimate = f"error estimate {error_estimate:.2e}" if np.isfinite(error_estimate) else "no error estimate"
-    warnings.warn(f"{what} did not reach rtol={rtol:g}: {reason}; {estimate}; the length is that of the returned "
-                  "path, measured", RMDijkstraWarning, stacklevel=warning_level())
+    # Said through _held_warnings: the planner holds a free geodesic's back, per query, until it is the answer.
+    held_warn(f"{what} did not reach rtol={rtol:g}: {reason}; {estimate}; the length is that of the returned "
+              "path, measured", RMDijkstraWarning)
 
 
 def _described(candidate: _Candidate) -> dict:
