@@ -12,7 +12,7 @@ surface -> cost -> roadmap -> search -> refine -> result
 from __future__ import annotations
 
 import contextlib
-import math
+import inspect
 import numbers
 import threading
 import time
@@ -23,10 +23,11 @@ from typing import Callable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._held_warnings import held, say
+from ._progress import StageBars
 from ._threads import HoldsLock
-from ._validation import (_short, as_bounds, as_count, as_flag, as_point, as_points, check_inside, choice, count_word,
-                          point_text, shown, typed_setting)
+from ._validation import (_short, as_count, as_flag, as_point, as_points, check_inside, choice, count_word, point_text,
+                          shown)
+from .batch import Refused, name_index, run_batch
 from .budget import (
     BYTES_PER_CACHED_EDGE,
     BYTES_PER_EDGE,
@@ -35,316 +36,87 @@ from .budget import (
     explicit_edges,
     roadmap_bytes,
 )
-from .costs import ROUNDING_SLACK, ChordCost, SurfaceLengthCost
-from ._progress import StageBars
-from .batch import Refused, name_index, run_batch
+from .costs import ROUNDING_SLACK
 from .errors import InvalidTypeError, InvalidValueError, NoPathError
-from .geodesic.boundary import has_pinches, passage_resolution, resolving_lattice
-from .geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic, warn_unconverged
+from .geodesic.corridors import MAX_RESOLUTION
 from .geodesic.curves import PolylineCurve
-from .geodesic.scale import terrain_resolution
-from .geodesic.switchbacks import POLISH_LEVELS, find_switchback_path
-from .limits import as_obstacles, as_slope_limit
-from .limits.slope import SLOPE_TOLERANCE, steepest_degrees
-from .methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_SAMPLES, PlannerOptions, check_sampler, validate_options
+from .limits import as_slope_limit
+from .limits.slope import steepest_degrees
+from .methods.geodesic import GeodesicMethod, _check_geodesic_obstacles  # noqa: F401 - the old path of the check
+from .methods.graph import GraphMethod
+from .methods.registry import DEFAULT_SAMPLES, METHOD_REGISTRY, PlannerOptions, check_sampler, validate_options
+from .methods.strategy import MethodStrategy
 from .metric import lift, polyline_length, quadrature_points
 from .results import DistanceField, PlanResult, _picklable
-from .roadmap.graphs import grid_points, knn_pairs, lattice_points, prm_k, prm_radius
+from .roadmap.graphs import grid_points, lattice_points, prm_k, prm_radius
 from .roadmap.roadmap import Connections, Roadmap, build_roadmap
 from .roadmap.samples import as_rng, draw_samples
-from .search.astar import astar
-from .search.complete import CompleteWeigher, EdgeCache, shortest_on_complete
-from .search.dijkstra import dijkstra, dijkstra_all, path_from_predecessors
+from .search.complete import EdgeCache
+from .search.dijkstra import path_from_predecessors
 from .surfaces.check import check_gradient
-from .surfaces.function import FunctionSurface
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
-from .surfaces.raster import RasterSurface, _extent_text
+from .surfaces.raster import RasterSurface
+# Moved to workspace.py; importable from here as before.
+from .workspace import (  # noqa: F401
+    _LONGITUDES,
+    _ON_NO_DATA,
+    _RIGHT_ANGLE,
+    _blocked_within,
+    _bounding_box,
+    _check_meets_raster,
+    _clear_of_no_data,
+    _first_impassable,
+    _inner_bounds_text,
+    _no_data_apart,
+    _scaled_to,
+    check_end_points,
+    check_outside,
+    end_point,
+    plane_bounds,
+    plane_obstacles,
+    plane_point,
+    plane_points,
+)
 
 __all__ = ["Planner", "plan", "plan_many"]
 
 # Smallest area used for the radius default when the points span no area (all on a line).
 _TINY_AREA = 1e-300
 
-# The search's stage name in progress bars (the roadmap's stages are named where they run).
-_SEARCH_STAGE = "search"
-
 # Fraction of the memory budget the complete graph's pruned search may fill with weighed edges kept for reuse.
 _CACHE_SHARE = 0.5
-
-# A geodesic result's vertices: this many per curve_points of the smooth curve; its lift is this much denser.
-_GEODESIC_VERTICES = 4
-_LIFT_DENSITY = 2
 
 # A field point that no node and no source reaches.
 _UNREACHED = np.iinfo(np.intp).min
 
-# Longitudes taken (-180..180 and 0..360 both) and latitudes' bound, degrees: beyond them a value is no
-# longitude, and the projection would silently wrap it.
-_LONGITUDES = (-180.0, 360.0)
-_RIGHT_ANGLE = 90.0
-# A point converted from lon/lat within this fraction of the workspace outside its bounds is on them.
-_PROJECTION_ROUNDING = 1e-9
-
 #: A lattice on a raster's cells has at most this many nodes by default (every cell_step-th cell on each
 #: axis, the smallest step that keeps within it): the geodesic's finest lattice, 257 x 257.
 DEFAULT_RASTER_LATTICE_NODES = MAX_RESOLUTION**2
-
-# What csgraph returns for "no predecessor".
-_NO_PREDECESSOR = -9999
 
 # Samples on impassable terrain are drawn again, at most this many rounds (each sized by the passable share so far).
 _SAMPLE_ROUNDS = 20
 # Each round draws this many times what the passable share so far says is missing.
 _SAMPLE_MARGIN = 1.25
 
-
-def _scaled_to(surface: Surface, bounds, points: np.ndarray | None) -> Surface:
-    """``surface``, or where it is a FunctionSurface without a scale, a new one scaled to the workspace.
-
-    The workspace's extent is the larger side of ``bounds`` (else of the
-    points' bounding box). The user's object is never changed.
-    """
-    if not isinstance(surface, FunctionSurface) or surface.scale is not None:
-        return surface
-    if bounds is not None:
-        xmin, xmax, ymin, ymax = bounds
-        extent = max(xmax - xmin, ymax - ymin)
-    elif points is not None and len(points):
-        extent = float(np.max(np.ptp(points, axis=0)))
-    else:
-        return surface
-    return surface.scaled(extent) if extent > 0 else surface
+# The one dispatch: a registry entry's ``strategy`` to the object that builds, queries and describes it.
+_STRATEGIES: dict[str, MethodStrategy] = {"graph": GraphMethod(), "geodesic": GeodesicMethod()}
 
 
-def plane_bounds(surface: Surface, bounds) -> tuple[float, float, float, float] | None:
-    """The planner's bounds in the plane: ``surface.bounds`` by default; on a geographic raster, where
-    ``bounds`` are given in longitude and latitude, the plane rectangle inside them."""
-    if bounds is None:
-        bounds = getattr(surface, "bounds", None)
-        return None if bounds is None else as_bounds(bounds)
-    frame = getattr(surface, "frame", None)
-    given = as_bounds(bounds)
-    if frame is not None and frame.geographic:
-        bounds = frame.inner_rectangle(given)
-        _check_meets_raster(surface, given, bounds)
-        if not (bounds[0] < bounds[1] and bounds[2] < bounds[3]):
-            raise InvalidValueError(f"{shown('bounds')} hold no plane rectangle of the raster's projection")
-    _check_meets_raster(surface, given, bounds)
-    return as_bounds(bounds)
+def strategy_for(method: str) -> MethodStrategy:
+    """The strategy of the registered method ``method`` (:data:`~rmdijkstra.methods.METHOD_REGISTRY`)."""
+    return _STRATEGIES[METHOD_REGISTRY[method].strategy]
 
 
-def _check_meets_raster(surface: Surface, given, plane) -> None:
-    """An error naming the bounds and the raster's extent where the bounds (``plane``, given as ``given``) miss
-    a raster's cell centres altogether: every point in them would be off the raster."""
-    if not isinstance(surface, RasterSurface):
-        return
-    xmin, xmax, ymin, ymax = surface.bounds
-    bxmin, bxmax, bymin, bymax = (float(v) for v in plane)
-    if not (np.isfinite([bxmin, bxmax, bymin, bymax]).all()):
-        return  # a projection's failure is reported by the caller
-    if bxmax >= xmin and bxmin <= xmax and bymax >= ymin and bymin <= ymax:
-        return
-    if surface.frame.geographic:
-        extent = _extent_text(surface.footprint)
-    else:
-        crs = "" if surface.crs is None else f" ({surface.frame.crs_name})"
-        extent = f"x {xmin:.12g} to {xmax:.12g}, y {ymin:.12g} to {ymax:.12g}{crs}"
-    shown_bounds = ", ".join(f"{float(v):.12g}" for v in given)
-    raise InvalidValueError(f"{shown('bounds')} ({shown_bounds}) miss the raster, which covers {extent}; "
-                            f"give {shown('bounds')} that overlap it, or leave them out to plan on the whole raster")
+def field_methods() -> tuple[str, ...]:
+    """The registered methods whose planner gives distance fields (:meth:`Planner.distances`)."""
+    return tuple(name for name in METHOD_REGISTRY if strategy_for(name).distance_fields)
 
 
-def plane_obstacles(surface: Surface, bounds, value):
-    """``obstacles=`` as the planner's :class:`~rmdijkstra.limits.Obstacles` in the plane (given in a geographic
-    raster's lon/lat), or None."""
-    frame = getattr(surface, "frame", None)
-    return as_obstacles(value, bounds, frame if frame is not None and frame.geographic else None, surface)
-
-
-def _check_geodesic_obstacles(obstacles, surface) -> None:
-    """Refuse the obstacles the geodesic cannot go round exactly: a rule (it has no boundary to follow),
-    and polygons on a raster with no-data or a mask (one kind of boundary at a time)."""
-    if obstacles is None or obstacles.kind == "mask":
-        return
-    if obstacles.kind == "rule":
-        raise InvalidValueError(f"{shown('obstacles')} given as a rule inside(x, y) have no boundary that "
-                                "method='geodesic' can go round; give them as polygons (shapely or GeoJSON) or "
-                                "as a raster mask, or plan with a graph method")
-    if getattr(surface, "without_no_data", None) is None:
-        return
-    geodesic, lattice = typed_setting("method", "geodesic"), typed_setting("graph", "lattice")
-    frame = getattr(surface, "frame", None)
-    if frame is not None and frame.geographic and not surface.no_data_in_source:
-        # No cell of the raster is no-data: only its plane rectangle's corners, beyond its curved outline, are.
-        raise InvalidValueError(
-            f"{shown('obstacles')} as polygons with {geodesic} need bounds inside this geographic raster's outline: "
-            "the plane rectangle it is planned in reaches past its curved sides, which are impassable, and the "
-            f"geodesic goes round one kind of boundary at a time; give {shown('bounds')} inside the raster (for "
-            f"example {_inner_bounds_text(surface)}), or plan with {lattice}")
-    mask = "a mask of the raster's cells (RasterSurface.with_obstacle_cells)" if not shown("obstacles").startswith(
-        "--") else "no-data cells of the raster"
-    raise InvalidValueError(f"{shown('obstacles')} as polygons on a raster with no-data (or a mask) inside the bounds "
-                            f"cannot be gone round by {geodesic} (it goes round one kind of boundary at a time); "
-                            f"give them as {mask}, give {shown('bounds')} that keep clear of the no-data, or plan "
-                            f"with {lattice}")
-
-
-# How far in from the outline, as a share of the raster's extent, the suggested bounds start (and grow by).
-_INNER_MARGIN = 0.05
-
-
-def _inner_bounds_text(surface) -> str:
-    """Bounds in the raster's longitudes and latitudes whose plane rectangle holds no blocked cell, as typed."""
-    lon0, lon1, lat0, lat1 = surface.footprint
-    for step in range(1, int(0.5 / _INNER_MARGIN)):
-        margin = step * _INNER_MARGIN
-        dlon, dlat = margin * (lon1 - lon0), margin * (lat1 - lat0)
-        inner = (lon0 + dlon, lon1 - dlon, lat0 + dlat, lat1 - dlat)
-        if not _blocked_within(surface, plane_bounds(surface, inner)):
-            break
-    text = ",".join(f"{v:.4f}".rstrip("0").rstrip(".") for v in inner)
-    return text if shown("bounds").startswith("--") else f"({text.replace(',', ', ')})"
-
-
-def _blocked_within(surface, bounds) -> bool:
-    """Whether any of a raster's blocked interpolation cells meets the plane rectangle ``bounds``."""
-    blocked = getattr(surface, "blocked_cells", None)
-    if blocked is None or not blocked.any():
-        return False
-    if bounds is None:
-        return True
-    x, y = surface.x, surface.y
-    columns = (x[1:] > bounds[0]) & (x[:-1] < bounds[1])
-    rows = (y[1:] > bounds[2]) & (y[:-1] < bounds[3])
-    return bool(blocked[np.ix_(rows, columns)].any())
-
-
-def _clear_of_no_data(surface, bounds):
-    """The raster itself with every cell passable where its no-data lies wholly outside ``bounds`` (no path
-    leaves the bounds, so it cannot matter, and no method need go round it); else ``surface`` unchanged."""
-    twin = getattr(surface, "without_no_data", None)
-    if twin is None or bounds is None or _blocked_within(surface, bounds):
-        return surface
-    return twin
-
-
-def check_outside(obstacles, point: np.ndarray, given, name: str) -> np.ndarray:
-    """``point`` (2,), the plane point of the ``given`` query point ``name``, unless it is inside an obstacle."""
-    if obstacles is not None and obstacles.contains(point[:1], point[1:])[0]:
-        raise InvalidValueError(f"{shown(name)} {tuple(float(v) for v in np.ravel(given))} is inside an obstacle")
-    return point
-
-
-def plane_point(surface: Surface, bounds, value, name: str) -> np.ndarray:
-    """A query point as the planner's (2,) plane point, checked: finite, inside ``bounds``, on passable terrain.
-
-    On a geographic raster the point is given in its longitude and latitude
-    and converted to the local projection's metres; messages show it as given.
-    """
-    given = as_point(value, name)
-    point = plane_points(surface, bounds, given[None], name, single=True)[0]
-    if _first_impassable(surface, point[None]) is not None:
-        raise InvalidValueError(f"{shown(name)} {point_text(given)} {_ON_NO_DATA}")
-    return point
-
-
-def plane_points(surface: Surface, bounds, points: np.ndarray, name: str, *, single: bool = False) -> np.ndarray:
-    """(m, 2) points in the surface's own coordinates as the planner's plane points, checked: inside ``bounds``.
-
-    The one conversion of every point a user gives (start, goal, sources, targets, a field's points): on
-    a geographic raster they are longitudes and latitudes, converted to the local projection's metres and
-    checked against the raster's own cells; elsewhere they are plane points already. Messages show a
-    point as given (with its row where ``single`` is false).
-    """
-    frame = getattr(surface, "frame", None)
-    if frame is None or not frame.geographic:
-        if bounds is not None:
-            check_inside(points[0] if single else points, bounds, name)
-        return points
-
-    def beyond(row: int, why: str) -> InvalidValueError:
-        where = "" if single else f" (row {row})"
-        return InvalidValueError(f"{shown(name)} {point_text(points[row])}{where} {why}")
-
-    bad = ~((_LONGITUDES[0] <= points[:, 0]) & (points[:, 0] <= _LONGITUDES[1]) & (np.abs(points[:, 1]) <= _RIGHT_ANGLE))
-    if bad.any():
-        raise beyond(int(np.flatnonzero(bad)[0]), f"is not a longitude and latitude (longitude {_LONGITUDES[0]:g} "
-                     f"to {_LONGITUDES[1]:g}, latitude -90 to 90)")
-    plane = np.column_stack(frame.to_plane(points[:, 0], points[:, 1])).reshape(-1, 2)
-    outside = "(longitude, latitude) is outside the raster's extent"
-    if bounds is not None:
-        # A round trip through the projection is off by rounding: the edge is on the raster.
-        low, high = np.array([bounds[0], bounds[2]]), np.array([bounds[1], bounds[3]])
-        slack = _PROJECTION_ROUNDING * float(np.max(high - low))
-        near = np.all((plane >= low - slack) & (plane <= high + slack), axis=1)
-        plane = np.where(near[:, None], np.clip(plane, low, high), plane)
-        if not near.all():
-            row = int(np.flatnonzero(~near)[0])
-            footprint = getattr(surface, "footprint", None)
-            lon0, lon1, lat0, lat1 = footprint if footprint is not None else (np.nan,) * 4
-            lon, lat = points[row]
-            if lon0 <= lon <= lon1 and lat0 <= lat <= lat1:  # on the raster: the bounds the user gave leave it out
-                raise beyond(row, f"(longitude, latitude) is on the raster but outside {shown('bounds')}")
-            raise beyond(row, outside)
-    footprint = getattr(surface, "footprint", None)
-    if footprint is not None:
-        # The plane rectangle holds the raster's outline and more (its sides are curves in the plane).
-        lon, lat = frame.from_plane(plane[:, 0], plane[:, 1])
-        lon0, lon1, lat0, lat1 = footprint
-        slack = _PROJECTION_ROUNDING * max(lon1 - lon0, lat1 - lat0)
-        off = ~((lon0 - slack <= lon) & (lon <= lon1 + slack) & (lat0 - slack <= lat) & (lat <= lat1 + slack))
-        if off.any():
-            raise beyond(int(np.flatnonzero(off)[0]), outside)
-    return plane
-
-
-def _no_data_apart(surface, start: np.ndarray, goal: np.ndarray) -> str:
-    """Where a raster's no-data walls the plane points ``start`` and ``goal`` (2,) apart, that; else "".
-
-    The passable interpolation cells are joined across sides and corners alike (8-connected): if even
-    then no chain of them joins the start's cell to the goal's, no path does, at any resolution.
-    """
-    blocked = getattr(surface, "blocked_cells", None)
-    if blocked is None or not blocked.any():
-        return ""
-    from scipy import ndimage
-
-    regions, _ = ndimage.label(~blocked, structure=np.ones((3, 3), bool))
-    x, y = surface.x, surface.y
-
-    def region(point):
-        column = int(np.clip(np.searchsorted(x, point[0]) - 1, 0, len(x) - 2))
-        row = int(np.clip(np.searchsorted(y, point[1]) - 1, 0, len(y) - 2))
-        return regions[row, column]
-
-    ends = region(start), region(goal)
-    if 0 in ends or ends[0] != ends[1]:
-        fill = shown("fill_nodata") if shown("fill_nodata").startswith("--") else "fill_nodata=True"
-        return ("the raster's no-data (NaN, infinite heights, its nodata value or the mask) walls the goal off "
-                "from the start: no path joins them, at any resolution or sample count; move the start or the goal "
-                f"to the same side of it, or, if it is a hole in the data, fill it ({fill})")
-    return ""
-
-
-# What a point on impassable terrain is said to be on.
-_ON_NO_DATA = "is on impassable terrain (the raster's no-data, or next to it)"
-
-
-def _first_impassable(surface: Surface, points: np.ndarray) -> int | None:
-    """The index of the first of the (m, 2) plane points on terrain the surface marks impassable, or None."""
-    passable = getattr(surface, "passable", None)
-    if passable is None or not len(points):
-        return None
-    blocked = ~np.asarray(passable(points[:, 0], points[:, 1]), dtype=bool)
-    return int(np.flatnonzero(blocked)[0]) if blocked.any() else None
-
-
-def _bounding_box(points: np.ndarray):
-    """The points' bounding box as bounds, or None where it spans no area."""
-    if len(points) == 0:
-        return None
-    (xmin, ymin), (xmax, ymax) = points.min(axis=0), points.max(axis=0)
-    return (xmin, xmax, ymin, ymax) if xmin < xmax and ymin < ymax else None
+def describe(result: PlanResult, unit: str | None = None) -> tuple[str, list[str]]:
+    """What a result's method says of it in a summary: its nodes (for the first line) and its own lines (its
+    graph, how it was refined), lengths in ``unit``."""
+    strategy = strategy_for(result.method)
+    return strategy.nodes_text(result), strategy.describe(result, unit)
 
 
 class Planner(HoldsLock):
@@ -524,47 +296,55 @@ class Planner(HoldsLock):
                                    cell_step=cell_step,
                                    **({} if curve_points is None else {"curve_points": curve_points}))
         sampler = check_sampler(sampler)
+        frame = self._settle_workspace(surface, bounds, obstacles, as_slope_limit(max_slope, max_uphill, max_downhill))
+        options = strategy_for(options.method).prepare(self, options, resolution)
+        self.seed = None
+        self._grid = None  # a lattice's own coordinates on each axis, where it follows a raster's cells
+        options, points, count, generator = self._count_nodes(options, samples, rng, sampler, points, resolution,
+                                                              frame)
+        area = self._area(points)
+        options = self._resolve(options, count, area, k)
+        self._check_budget(options, count, area, given=points is not None)  # before drawing a single sample
+        self.options = options
+        self.points = self._lay_nodes(points, count, generator, sampler)
+        sampled = time.perf_counter()
+        self.cost = self._method.cost(self)
+        self._build_roadmap()
+        built = time.perf_counter()
+        self.timings = {"samples": sampled - began, "graph": built - sampled, "total": built - began}
+
+    # -- construction ---------------------------------------------------------------------------------------
+
+    @property
+    def _method(self) -> MethodStrategy:
+        """This planner's strategy (:func:`strategy_for` its method)."""
+        return strategy_for(self.options.method)
+
+    @property
+    def _tested_obstacles(self):
+        """The obstacles its cost tests edges against: a mask's cells are the surface's own impassable terrain."""
+        return None if self.obstacles is None or self.obstacles.kind == "mask" else self.obstacles
+
+    def _settle_workspace(self, surface, bounds, obstacles, slope_limit):
+        """The surface, bounds, obstacles and slope limit as the planner holds them; the frame points are given in."""
         self.surface = as_surface(surface)
         frame = getattr(self.surface, "frame", None)
         self.bounds = plane_bounds(self.surface, bounds)
         self.surface = _scaled_to(self.surface, self.bounds, None)  # before anything differences it
         # In the surface's own coordinates (a geographic raster's lon/lat), like start, goal and bounds.
         self.obstacles = plane_obstacles(self.surface, self.bounds, obstacles)
-        self.slope_limit = as_slope_limit(max_slope, max_uphill, max_downhill)
+        self.slope_limit = slope_limit
         if self.obstacles is not None and self.obstacles.kind == "mask":
             # The mask's cells are impassable terrain, as no-data is: every method keeps out of them exactly.
             self.surface = self.obstacles.masked
         self.surface = _clear_of_no_data(self.surface, self.bounds)
-        if options.info.search == "geodesic":
-            _check_geodesic_obstacles(self.obstacles, self.surface)
-        # The lattice that resolves the terrain's own scale of variation: the geodesic's first lattice (unless
-        # the user chose one), and what sets how far apart two corridors must lie to be distinct.
-        self._feature_resolution = None
-        round_no_data = getattr(self.surface, "without_no_data", None) is not None  # a raster with blocked cells
-        if options.info.search == "geodesic" and self.bounds is not None:
-            self._feature_resolution = terrain_resolution(self.surface, self.bounds, DEFAULT_GEODESIC_RESOLUTION,
-                                                          MAX_RESOLUTION)
-            if round_no_data:  # and the passages between no-data
-                self._feature_resolution = max(self._feature_resolution,
-                                               passage_resolution(self.surface, self.bounds, MAX_RESOLUTION))
-            if self.obstacles is not None and self.obstacles.kind == "polygons":  # ... or between obstacles
-                self._feature_resolution = max(self._feature_resolution,
-                                               resolving_lattice(self.bounds, self.obstacles.narrowest_gap(self.bounds),
-                                                                 MAX_RESOLUTION))
-            if resolution is None:
-                options = options.resolved(resolution=max(options.resolution, self._feature_resolution))
-        self.seed = None
-        self._grid, step = None, None  # a lattice's own coordinates on each axis, where it follows a raster's cells
-        # Where passable terrain narrows to a point (a pinch of no-data), the geodesic's global stage is the
-        # lattice on the raster's cells, whose edges pass through it; a square lattice at any resolution
-        # misses it, and every corridor through it (on a 70^2 raster the geodesic was 14 % longer).
-        self._geodesic_grid = None
-        if (options.info.search == "geodesic" and resolution is None and self.bounds is not None and round_no_data
-                and has_pinches(self.surface, self.bounds)):
-            self._geodesic_grid = self._raster_grid(None)[0]
-        lattice = options.graph == "lattice"
+        return frame
+
+    def _count_nodes(self, options, samples, rng, sampler, points, resolution, frame):
+        """How many nodes the roadmap will have, before any is laid: the options (a raster lattice's step filled
+        in), the user's points (checked, in the plane) or None, the count, and the generator to draw them."""
         generator = None
-        if lattice:
+        if options.graph == "lattice":
             if samples is not None or points is not None:
                 others = " or ".join(name for name in (shown("samples"), shown("points")) if name)
                 raise InvalidValueError(f"a lattice graph places its nodes on a grid; give {shown('resolution')}, "
@@ -575,16 +355,13 @@ class Planner(HoldsLock):
             # On a raster the lattice follows its grid (unless the user chose a square one): nodes on the
             # cell centres, every cell_step-th on each axis, at the raster's own spacing. The geodesic's
             # global stage keeps its square lattices, refined by halving their spacing.
-            on_cells = isinstance(self.surface, RasterSurface) and options.info.search != "geodesic"
+            on_cells = isinstance(self.surface, RasterSurface) and strategy_for(options.method).follows_raster_cells
             if options.cell_step is not None or (resolution is None and on_cells):
                 self._grid, step = self._raster_grid(options.cell_step)
-            if self._grid is not None:
-                options = options.resolved(resolution=None, cell_step=step)
-                count = len(self._grid[0]) * len(self._grid[1])
-            elif self._geodesic_grid is not None:
-                count = len(self._geodesic_grid[0]) * len(self._geodesic_grid[1])
-            else:
-                count = options.resolution**2
+                if self._grid is not None:
+                    options = options.resolved(resolution=None, cell_step=step)
+            grid = self._grid or self._geodesic_grid
+            count = options.resolution**2 if grid is None else len(grid[0]) * len(grid[1])
         elif points is not None:
             if samples is not None:
                 raise InvalidValueError(f"give {shown('samples')} or {shown('points')}, not both")
@@ -602,23 +379,22 @@ class Planner(HoldsLock):
                 self.seed = int(rng)
             if count and self.bounds is None:
                 raise InvalidValueError(f"{shown('bounds')} is required to draw {count_word(count, 'random sample')}")
-        area = self._area(points)
-        options = self._resolve(options, count, area, k)
-        self._check_budget(options, count, area, given=points is not None)  # before drawing a single sample
-        self.options = options
+        return options, points, count, generator
 
+    def _lay_nodes(self, points, count: int, generator, sampler) -> np.ndarray:
+        """The roadmap's nodes (a lattice's, drawn samples or the user's points), read-only, and the surface checked
+        on them once."""
         self.sampler = None
+        lattice = self.options.graph == "lattice"
         if lattice:
-            on_grid = self._grid is not None or self._geodesic_grid is not None
-            points = (grid_points(*(self._grid or self._geodesic_grid)) if on_grid
-                      else lattice_points(self.bounds, options.resolution))
+            grid = self._grid or self._geodesic_grid
+            points = grid_points(*grid) if grid is not None else lattice_points(self.bounds, self.options.resolution)
         elif generator is not None:
             self.sampler = sampler or "uniform"
             points = self._passable_samples(count, generator)
         else:
             self._check_passable(points, "points")
         points.setflags(write=False)
-        self.points = points
         self.surface = _scaled_to(self.surface, self.bounds, points)  # without bounds: the points' extent
         # Check the surface once on the nodes: a wrong shape or NaN fails here, clearly. A lattice checks its
         # own nodes as it is built, and drops those at isolated singular points of the surface.
@@ -630,17 +406,11 @@ class Planner(HoldsLock):
             check_gradient(self.surface, workspace)  # a user's gradient against its own height
         if self.slope_limit is not None:
             self.slope_limit = self.slope_limit.checked_in(workspace, getattr(self.surface, "spacing", None))
-        sampled = time.perf_counter()
+        return points
 
-        info = options.info
-        # A mask's cells are the surface's own impassable terrain already.
-        tested = None if self.obstacles is None or self.obstacles.kind == "mask" else self.obstacles
-        if info.cost == "3-D chord":
-            self.cost = ChordCost(self.surface, tested, self.slope_limit)
-        elif info.search == "geodesic":  # its lattices are unconstrained: a slope limit is its own stage
-            self.cost = SurfaceLengthCost(self.surface, GLOBAL_QUADRATURE, tested)
-        else:
-            self.cost = SurfaceLengthCost(self.surface, options.quadrature, tested, self.slope_limit)
+    def _build_roadmap(self) -> None:
+        """The roadmap on the nodes, weighed by the cost; on the pruned complete graph, an empty edge cache instead."""
+        points, options = self.points, self.options
         self._lock = threading.Lock()
         self._build_lock = threading.RLock()
         self._lattices: dict[int, Roadmap] = {}
@@ -651,15 +421,11 @@ class Planner(HoldsLock):
             # The cache is booked as it fills (see _booked), so an empty one takes nothing from the budget.
             share = int(_CACHE_SHARE * (options.memory_budget - self._held))
             self._edge_cache = EdgeCache(points, self.cost, max(share, 0) // BYTES_PER_CACHED_EDGE)
-        else:
-            with StageBars(self.progress) as bars:
-                self.roadmap = self._build(points, options, self._grid or self._geodesic_grid, bars)
-            if lattice and self._grid is None:
-                self._lattices[options.resolution] = self.roadmap
-        built = time.perf_counter()
-        self.timings = {"samples": sampled - began, "graph": built - sampled, "total": built - began}
-
-    # -- construction ---------------------------------------------------------------------------------------
+            return
+        with StageBars(self.progress) as bars:
+            self.roadmap = self._build(points, options, self._grid or self._geodesic_grid, bars)
+        if options.graph == "lattice" and self._grid is None:
+            self._lattices[options.resolution] = self.roadmap
 
     def _passable_samples(self, count: int, generator: np.random.Generator) -> np.ndarray:
         """``count`` samples in the bounds, all on passable terrain (drawn again where a raster has no data)."""
@@ -819,20 +585,8 @@ class Planner(HoldsLock):
         return (x, y), step
 
     def _lattice_at(self, resolution: int) -> Roadmap:
-        """The geodesic's lattice at ``resolution`` points per side, built once and kept (on a raster with a
-        pinch of no-data, the one lattice on its cells, whatever the resolution)."""
-        if self._geodesic_grid is not None:
-            return self.roadmap
-        with self._build_lock:  # two threads never build the same lattice twice
-            roadmap = self._lattices.get(resolution)
-            if roadmap is None:
-                options = self.options.resolved(resolution=resolution)
-                with self._reserve(self._roadmap_bytes(options, resolution**2, self._area(None)),
-                                   f"the geodesic's finer {resolution} x {resolution} lattice, with the planner's "
-                                   "others,", f"raise {shown('memory_budget')}"):
-                    roadmap = self._build(lattice_points(self.bounds, resolution), options)
-                self._lattices[resolution] = roadmap
-        return roadmap
+        """The geodesic's lattice at ``resolution`` points per side (:meth:`GeodesicMethod.lattice_at`)."""
+        return self._method.lattice_at(self, resolution)
 
     def __repr__(self) -> str:
         return (f"Planner(method={self.options.method!r}, graph={self.options.graph!r}, "
@@ -951,57 +705,9 @@ class Planner(HoldsLock):
             return Refused(error)
 
     def _query(self, start: np.ndarray, goal: np.ndarray, bars: StageBars | None = None) -> PlanResult:
-        """One query; ``bars`` (a :class:`StageBars`) shows its search on a terminal when it runs long."""
-        began = time.perf_counter()
-        options, info = self.options, self.options.info
-        n = len(self.points)
-        nodes = np.vstack([self.points, start, goal])
-        source, target = n, n + 1
-        diagnostics: dict = {}
-        if np.array_equal(start, goal):
-            if info.search == "geodesic":  # nothing to refine: exact
-                diagnostics.update(refined_as="none (start equals goal)", degree=0, corridors=[], converged=True)
-            diagnostics["edges"] = 0
-            exact = {"error_estimate": 0.0, "smooth_curve": PolylineCurve(start[None])} if info.search == "geodesic" else {}
-            return self._result(nodes, np.array([source]), 0.0, start, goal, diagnostics, began, began, **exact)
-        if info.search == "geodesic":
-            return self._geodesic(start, goal, began)
-        if self._edge_cache is not None:
-            weigher = CompleteWeigher(nodes, self.cost, self._edge_cache)
-            connected = time.perf_counter()
-            cost, path, diagnostics["edges"] = shortest_on_complete(weigher, source, target, knn_pairs)
-            diagnostics["complete_edges"] = (n + 2) * (n + 1) // 2
-        else:
-            if bars is not None:
-                bars(_SEARCH_STAGE, 0, 1)
-            graph = self._query_graph(start, goal, nodes)
-            connected = time.perf_counter()
-            diagnostics["edges"] = int(graph.nnz // 2)
-            if options.graph == "complete":
-                diagnostics["complete_edges"] = diagnostics["edges"]
-            if self.roadmap.dropped_nodes or self.roadmap.dropped_edges:  # a lattice's singular points
-                diagnostics["dropped_nodes"] = self.roadmap.dropped_nodes
-                diagnostics["dropped_edges"] = self.roadmap.dropped_edges
-            if info.search == "astar":
-                heuristic, diagnostics["heuristic"] = self._heuristic(nodes, graph, target)
-                cost, path, diagnostics["expanded"] = astar(graph, source, target, heuristic)
-            else:
-                cost, path = dijkstra(graph, source, target)
-            if bars is not None:
-                bars(_SEARCH_STAGE, 1, 1)
-        if path is None:
-            raise NoPathError(start, goal, self._walls_apart(start, goal) or self.disconnection_hint())
-        return self._result(nodes, path, cost, start, goal, diagnostics, began, connected)
-
-    def _query_graph(self, start, goal, nodes):
-        """The roadmap with start (node n) and goal (node n + 1) joined to it: both directions of every edge."""
-        roadmap = self._explicit_roadmap()
-        connections = roadmap.connect(np.vstack([start, goal]))
-        direct = []
-        if len(roadmap.joined(start[None], goal[None])[0]):
-            there, back = self.cost.weigh_both(start[None], goal[None])
-            direct.append((0, 1, float(there[0]), float(back[0])))
-        return roadmap.with_points(2, connections, direct)
+        """One query of plane points checked already; ``bars`` (a :class:`StageBars`) shows its search on a
+        terminal when it runs long."""
+        return self._method.query(self, start, goal, time.perf_counter(), bars)
 
     def _explicit_roadmap(self) -> Roadmap:
         """The roadmap with its edges stored: for the pruned complete graph, built on first need within the budget."""
@@ -1023,26 +729,6 @@ class Planner(HoldsLock):
                 self._edge_cache.max_edges = min(self._edge_cache.max_edges,
                                                  self._edge_cache.size + max(spare, 0) // BYTES_PER_CACHED_EDGE)
         return self._complete_adjacency
-
-    def _heuristic(self, nodes, graph, target):
-        """The 3-D chord to the goal when it is consistent on every edge, else the plane distance.
-
-        No surface curve is shorter than its chord, so the chord heuristic is
-        consistent for exact weights; a quadrature weight could, in principle,
-        dip below a chord, so every edge is checked (``w >= |h(i) - h(j)|``).
-        The plane distance is consistent for every weight that is at least the
-        plane length. Both are shrunk by rounding's slack.
-        """
-        # A lattice's dropped nodes may have no height; they have no edges either, and 0 bounds anything.
-        heights = evaluate_height(self.surface, nodes[:, 0], nodes[:, 1], finite=self.roadmap.dropped is None)
-        lifted = np.column_stack([nodes, heights])
-        with np.errstate(invalid="ignore"):
-            chord = (1.0 - ROUNDING_SLACK) * np.linalg.norm(lifted - lifted[target], axis=1)
-        chord[~np.isfinite(chord)] = 0.0
-        coo = graph.tocoo()
-        if np.all(coo.data >= np.abs(chord[coo.row] - chord[coo.col])):
-            return chord, "chord"
-        return self.cost.lower_bound(nodes, nodes[target]), "plane"
 
     def _walls_apart(self, start, goal) -> str:
         """Where polygon obstacles enclose the start or the goal, that (no resolution joins them); else ""."""
@@ -1080,12 +766,14 @@ class Planner(HoldsLock):
         return f"the {options.graph} graph over {n} nodes is disconnected; raise {shown('resolution')}"
 
     def _result(self, nodes, path, cost, start, goal, diagnostics, began, connected, **extra) -> PlanResult:
+        """A graph path's result: ``nodes[path]`` measured (its weights checked against its length), lifted,
+        with the lattice's shape and the steepest slopes in its diagnostics."""
         searched = time.perf_counter()
         vertices = nodes[path]
         # The lift checks the surface densely along the path before the length is integrated.
         curve = lift(self.surface, vertices, self.options.curve_points)
         length = polyline_length(self.surface, vertices)
-        if self.options.info.search != "geodesic" and len(self.points):  # without nodes the segment is the only path
+        if len(self.points):  # without nodes the segment is the only path (a start on its goal measures 0)
             self.cost.check_path(float(cost), length, self.options.method)  # warns where the weights misjudged it
         done = time.perf_counter()
         timings = {"connect": connected - began, "search": searched - connected, "length": done - searched,
@@ -1095,12 +783,14 @@ class Planner(HoldsLock):
             diagnostics = {**diagnostics, "lattice_shape": (len(self._grid[0]), len(self._grid[1]))}
         if self.slope_limit is not None:  # measured on the returned path, as every edge was
             diagnostics = {**diagnostics, **steepest_degrees(self.slope_limit, self.surface, vertices)}
-        return PlanResult(method=self.options.method, vertices=vertices, length=length, graph_cost=float(cost),
-                          curve=curve, points=self.points, nodes=nodes, path_nodes=path, start=start, goal=goal,
-                          bounds=self.bounds, options=self._options_dict(), diagnostics=diagnostics,
-                          timings=timings, seed=self.seed, surface=self.surface, obstacles=self.obstacles,
-                          slope_limit=self.slope_limit, **extra)
+        return self._new_result(vertices=vertices, length=length, graph_cost=float(cost), curve=curve,
+                                points=self.points, nodes=nodes, path_nodes=path, start=start, goal=goal,
+                                diagnostics=diagnostics, timings=timings, **extra)
 
+    def _new_result(self, **fields) -> PlanResult:
+        """The one place a :class:`PlanResult` is made: ``fields`` with what every result of this planner holds."""
+        return PlanResult(method=self.options.method, bounds=self.bounds, options=self._options_dict(), seed=self.seed,
+                          surface=self.surface, obstacles=self.obstacles, slope_limit=self.slope_limit, **fields)
     def _options_dict(self) -> dict:
         options = self.options.as_dict()
         if self.sampler is not None:
@@ -1108,126 +798,6 @@ class Planner(HoldsLock):
         if self.slope_limit is not None:
             options["max_uphill"], options["max_downhill"] = self.slope_limit.uphill, self.slope_limit.downhill
         return options
-
-    def _geodesic(self, start, goal, began) -> PlanResult:
-        if self.slope_limit is None:
-            return self._free_geodesic(start, goal, began)
-        # Its warnings are held back as data, in this thread only, and said again only where it is the answer.
-        with held() as kept:
-            result = self._free_geodesic(start, goal, began)
-        if result is not None:
-            steepest = steepest_degrees(self.slope_limit, self.surface, result.vertices)
-            if self._within_limit(steepest):  # the unconstrained geodesic is drivable: it is the answer
-                say(kept)
-                diagnostics = {**result.diagnostics, **steepest, "slope_limit": "not binding"}
-                return replace(result, diagnostics=diagnostics)
-        return self._switchback_geodesic(start, goal, began, result)
-
-    def _within_limit(self, steepest: dict) -> bool:
-        limit = self.slope_limit
-        allowed = [(steepest["steepest_climb"], limit.uphill), (steepest["steepest_descent"], limit.downhill)]
-        return all(degrees is None or math.tan(math.radians(seen)) <= math.tan(math.radians(degrees)) *
-                   (1 + SLOPE_TOLERANCE) for seen, degrees in allowed)
-
-    def _switchback_geodesic(self, start, goal, began, free) -> PlanResult:
-        """The geodesic under the slope limit, with switchbacks (:mod:`rmdijkstra.geodesic.switchbacks`)."""
-        options = self.options
-        found = find_switchback_path(self.surface, start, goal, self.bounds, self.slope_limit, options.resolution,
-                                     self.cost.obstacles)
-        if found is None:
-            raise NoPathError(start, goal, f"the lattice graph is disconnected; raise {shown('resolution')}"
-                              + ("" if free is None else f" ({self.slope_limit})"))
-        done = time.perf_counter()
-        converged = found.drivable and found.error_estimate <= options.rtol
-        if not found.drivable:
-            reason = ("some steep stretch could not be zig-zagged within the limit: the result is the lattice path of "
-                      "edges within it, unrefined")
-        elif found.held_back:
-            reason = ("the switchback path's polish met an obstacle (or impassable terrain): it keeps out, touching "
-                      "polygons where it meets them, but its convergence there is not measured")
-        elif not converged:
-            reason = (f"the switchback path's F-lengths polished on cuts from the spacing of a "
-                      f"{found.resolution}-point lattice to 1/{2 ** (POLISH_LEVELS - 1)} of it, and the legs' excess "
-                      f"over them, give {found.error_estimate:.2g} (relative), above rtol {options.rtol:g}")
-        else:
-            reason = ""
-        error_estimate = found.error_estimate if found.drivable else math.inf  # inf: unknown
-        if reason:  # said as the free geodesic says it
-            warn_unconverged("the geodesic under the slope limit", options.rtol, reason, error_estimate)
-        steepest = steepest_degrees(self.slope_limit, self.surface, found.vertices)
-        diagnostics = dict(resolution=found.resolution, refined_as="switchback polyline", converged=converged,
-                           reason=reason, switchback_legs=found.switchbacks, finsler_length=found.finsler_length,
-                           lattice_length=found.lattice_length, slope_limit="binding",
-                           unconstrained_length=None if free is None else free.length, **steepest)
-        vertices = found.vertices
-        return PlanResult(
-            method="geodesic", vertices=vertices, length=found.length, graph_cost=found.lattice_length,
-            curve=lift(self.surface, vertices, options.curve_points), points=np.empty((0, 2)),
-            nodes=np.vstack([start, goal]), path_nodes=np.array([0, 1]), start=start, goal=goal, bounds=self.bounds,
-            options=self._options_dict(), diagnostics=diagnostics,
-            timings={"search": done - began, "length": 0.0, "total": time.perf_counter() - began},
-            error_estimate=error_estimate, surface=self.surface,
-            obstacles=self.obstacles, slope_limit=self.slope_limit,
-            smooth_curve=PolylineCurve(vertices),
-        )
-
-    def _free_geodesic(self, start, goal, began) -> PlanResult | None:
-        """The geodesic without a slope limit; None where a slope limit is given and the lattice is disconnected."""
-        options = self.options
-        found = find_geodesic(self.surface, start, goal, self.bounds, self._lattice_at,
-                              resolution=options.resolution, rtol=options.rtol,
-                              feature_resolution=self._feature_resolution, obstacles=self.obstacles)
-        searched = time.perf_counter()
-        if found is None:
-            if self.slope_limit is not None:
-                return None
-            raise NoPathError(start, goal, self._walls_apart(start, goal)
-                              or f"the lattice graph is disconnected; raise {shown('resolution')}")
-        if found.curve is None:  # the refinement failed: the corridor's polyline, measured, is the result
-            vertices = found.polyline
-            curve = lift(self.surface, vertices, options.curve_points)
-            smooth_curve = PolylineCurve(vertices)
-        else:
-            # Constant speed: even steps in t are even steps along the curve.
-            t = np.linspace(0.0, 1.0, _LIFT_DENSITY * _GEODESIC_VERTICES * options.curve_points + 1)
-            t_vertices = t[::_LIFT_DENSITY]
-            if getattr(self.surface, "without_no_data", None) is not None or self.obstacles is not None:
-                # Its elements' ends are vertices too: among them its corners and edges' ends round no-data
-                # and obstacles, which chords past them would cut.
-                t, t_vertices = np.union1d(t, found.curve.breaks), np.union1d(t_vertices, found.curve.breaks)
-            dense, vertices = found.curve(t), found.curve(t_vertices)
-            # The interpolant meets the start and the goal to rounding: they are stated exactly.
-            dense[[0, -1]] = vertices[[0, -1]] = start, goal
-            curve = np.column_stack([dense, evaluate_height(self.surface, dense[:, 0], dense[:, 1])])
-            smooth_curve = found.curve
-        refined = found.refined
-        diagnostics = dict(
-            resolution=found.resolution,
-            corridor_tolerance=found.tolerance,
-            edges=found.edges,
-            corridors=found.candidates,
-            corridor_length=found.corridor_length,
-            lattice_quadrature=GLOBAL_QUADRATURE,
-            refined_as="spectral elements" if found.curve is not None else "lattice polyline",
-            elements=found.curve.elements if found.curve is not None else 0,
-            degree=found.curve.degree if found.curve is not None else 0,
-            lengths=list(refined.lengths) if refined is not None else [],
-            newton_steps=refined.steps if refined is not None else 0,
-            converged=found.converged,
-            reason=found.reason,
-            # Where the path skirts impassable terrain (a raster's no-data) or obstacles, its corners and edges there.
-            contacts=refined.contacts.described() if refined is not None and refined.contacts is not None else [],
-        )
-        done = time.perf_counter()
-        return PlanResult(
-            method="geodesic", vertices=vertices, length=found.length, graph_cost=found.corridor_cost, curve=curve,
-            points=found.nodes[:-2],  # the lattice the corridor came from (it may have been refined)
-            nodes=found.nodes, path_nodes=found.corridor, start=start, goal=goal, bounds=self.bounds,
-            options=self._options_dict(), diagnostics=diagnostics,
-            timings={"search": searched - began, "length": done - searched, "total": done - began},
-            error_estimate=found.error_estimate, surface=self.surface, smooth_curve=smooth_curve,
-            obstacles=self.obstacles, slope_limit=self.slope_limit,
-        )
 
     # -- distance fields -------------------------------------------------------------------------------------
 
@@ -1259,29 +829,7 @@ class Planner(HoldsLock):
         GraphTooLargeError
             On the complete graph, when its explicit edges exceed the memory budget.
         """
-        began = time.perf_counter()
-        if self.options.info.search == "geodesic":
-            raise InvalidValueError("distances() needs a graph method: method 'geodesic' refines single paths; "
-                                    "use method 'rm-dijkstra' with graph 'lattice', 'knn' or 'radius'")
-        sources = self._sources(source)
-        checked_targets = None if targets is None else self._points_inside(targets, "targets")
-        roadmap = self._explicit_roadmap()
-        n, s = len(self.points), len(sources)
-        graph = roadmap.with_points(s, roadmap.connect(sources))
-        connected = time.perf_counter()
-        dist, predecessors, nearest = dijkstra_all(graph, np.arange(n, n + s))
-        predecessors = np.where(predecessors == _NO_PREDECESSOR, -1, predecessors)
-        nearest = np.where(nearest == _NO_PREDECESSOR, -1, nearest - n)
-        done = time.perf_counter()
-        field = DistanceField(
-            nodes=self.points, values=dist[:n], source=sources, nearest=nearest[:n], predecessors=predecessors,
-            method=self.options.method, options=self._options_dict(), bounds=self.bounds,
-            timings={"connect": connected - began, "search": done - connected, "total": done - began},
-            seed=self.seed, surface=self.surface, _planner=self,
-        )
-        if checked_targets is None:
-            return field
-        return replace(field, targets=checked_targets, target_values=self._plane_field_values(field, checked_targets)[0])
+        return self._method.distances(self, source, targets, time.perf_counter())
 
     def _sources(self, source) -> np.ndarray:
         try:
@@ -1384,39 +932,12 @@ class Planner(HoldsLock):
         self.__dict__.setdefault("slope_limit", None)
 
 
-def plan(
-    surface: Surface | str | Callable,
-    start: ArrayLike,
-    goal: ArrayLike,
-    *,
-    method: str = "rm-dijkstra",
-    graph: str | None = None,
-    samples: int | None = None,
-    rng: np.random.Generator | int | None = None,
-    bounds: ArrayLike | None = None,
-    points: ArrayLike | None = None,
-    sampler: str | None = None,
-    quadrature: int | str | None = None,
-    prune: bool | None = None,
-    memory_budget: float | None = None,
-    k: int | None = None,
-    radius: float | None = None,
-    stencil: int | None = None,
-    resolution: int | None = None,
-    rtol: float | None = None,
-    curve_points: int | None = None,
-    cell_step: int | None = None,
-    obstacles=None,
-    max_slope: float | None = None,
-    max_uphill: float | None = None,
-    max_downhill: float | None = None,
-    progress: bool = True,
-) -> PlanResult:
+def plan(surface: Surface | str | Callable, start: ArrayLike, goal: ArrayLike, **options) -> PlanResult:
     """Plan a shortest path on a surface from ``start`` to ``goal``: one query of a new :class:`Planner`.
 
-    Every parameter but ``start`` and ``goal`` is the :class:`Planner`'s;
-    see there. To plan several routes on one terrain, build a Planner once
-    and call its :meth:`~Planner.query`.
+    Every keyword is the :class:`Planner`'s (``bounds``, ``method``,
+    ``graph``, ``samples``, ...); see there. To plan several routes on one
+    terrain, build a Planner once and call its :meth:`~Planner.query`.
 
     Returns
     -------
@@ -1442,24 +963,28 @@ def plan(
     True
     """
     began = time.perf_counter()
+    unknown = next((name for name in options if name not in _PLANNER_OPTIONS), None)
+    if unknown is not None:
+        raise TypeError(f"plan() got an unexpected keyword argument {unknown!r}")
     surface = as_surface(surface)
-    # The end points are checked first: a bad one fails before any sample is drawn.
-    start, goal = as_point(start, "start"), as_point(goal, "goal")
-    checked = plane_bounds(surface, bounds)  # lon/lat on a geographic raster, checked in the plane, off no-data too
-    obstacles = plane_obstacles(surface, checked, obstacles)
-    for point, name in ((start, "start"), (goal, "goal")):
-        check_outside(obstacles, plane_point(surface, checked, point, name), point, name)
-    planner = Planner(surface, bounds=bounds, method=method, graph=graph, samples=samples, rng=rng, points=points,
-                      sampler=sampler, quadrature=quadrature, prune=prune, memory_budget=memory_budget, k=k,
-                      radius=radius, stencil=stencil, resolution=resolution, rtol=rtol, curve_points=curve_points,
-                      cell_step=cell_step, obstacles=obstacles, max_slope=max_slope, max_uphill=max_uphill,
-                      max_downhill=max_downhill, progress=progress)
+    # The end points are checked first, in the workspace as given: a bad one fails before any sample is drawn.
+    bounds, options["obstacles"] = check_end_points(surface, options.get("bounds"), options.get("obstacles"),
+                                                    ((start, "start"), (goal, "goal")))
+    planner = Planner(surface, **options)
     if planner._edge_cache is not None:
         planner._edge_cache.max_edges = 0  # one query: nothing to keep for a next one
     result = planner.query(start, goal)
     timings = {"samples": planner.timings["samples"], "graph": planner.timings["graph"], **result.timings}
     timings["total"] = time.perf_counter() - began
     return replace(result, timings=timings)
+
+
+# Planner's keywords, which plan() takes as they are (and plan_many's tasks name).
+_PLANNER_OPTIONS = {name: parameter for name, parameter in inspect.signature(Planner).parameters.items()
+                    if parameter.kind is inspect.Parameter.KEYWORD_ONLY}
+plan.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
+    [inspect.Parameter(name, inspect.Parameter.POSITIONAL_OR_KEYWORD) for name in ("surface", "start", "goal")]
+    + list(_PLANNER_OPTIONS.values()), return_annotation="PlanResult")
 
 
 def _answer(planner: Planner, item) -> PlanResult | None:
@@ -1544,8 +1069,6 @@ def plan_many(tasks, *, client=None, jobs: int = 1, errors: str = "raise", progr
         Ctrl-C during the tasks: a KeyboardInterrupt whose ``results`` hold every finished task's result
         (None for the others), with ``done`` and ``index``.
     """
-    import inspect
-
     if isinstance(tasks, (Mapping, str, bytes)) or not hasattr(tasks, "__iter__"):
         raise InvalidTypeError(f"{shown('tasks')} must be a sequence of dicts of plan()'s arguments, got "
                                f"{_short(tasks)}")

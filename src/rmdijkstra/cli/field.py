@@ -11,8 +11,7 @@ import numpy as np
 from .._validation import count_word, parameter_names
 from ..errors import InvalidValueError
 from ..export import length_unit, wrap_longitude
-from ..methods import METHOD_REGISTRY
-from ..planner import Planner
+from ..planner import Planner, field_methods
 from . import options as shared
 from .interrupts import after_the_results
 
@@ -20,9 +19,9 @@ __all__ = ["add_parser", "run", "VALUE_OPTIONS"]
 
 VALUE_OPTIONS = shared.VALUE_OPTIONS
 
-# A field is one Dijkstra search: the methods that search by Dijkstra (A* has no goal to aim at here,
-# and the geodesic refines single paths).
-FIELD_METHODS = tuple(name for name, info in METHOD_REGISTRY.items() if info.search == "dijkstra")
+# The methods whose planner gives distance fields (Planner.distances: every graph method, A*'s by one Dijkstra
+# search; the geodesic refines single paths).
+FIELD_METHODS = field_methods()
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:

@@ -25,6 +25,7 @@ from ..methods import (
     DEFAULT_RTOL,
     DEFAULT_SAMPLES,
     DEFAULT_STENCIL,
+    GRAPH_OPTIONS,
     GRAPHS,
     METHOD_REGISTRY,
     METHODS,
@@ -123,7 +124,7 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
     """The method and its options; ``graph_default`` replaces the per-method graph defaults (the field's knn)."""
     group = parser.add_argument_group("the method")
     listed = ", ".join(methods)
-    geodesic = "geodesic" in methods
+    geodesic = any(METHOD_REGISTRY[name].own_lattices for name in methods)  # the geodesic's options are offered
     summaries = "; ".join(f"{name}: {METHOD_REGISTRY[name].summary}" for name in methods)
     group.add_argument("--method", default="rm-dijkstra", metavar="NAME", action=Once,
                        help=f"{listed} (default rm-dijkstra). {summaries}"
@@ -241,15 +242,18 @@ def problem(args) -> Problem:
 def check_method_flags(args) -> None:
     """Refuse options the chosen method does not use, and bad values, by their flags, before any work."""
     choice(args.method, "--method", getattr(args, "methods", METHODS))
-    if args.no_prune and (args.method != "rm-dijkstra" or args.graph not in (None, "complete")):
-        raise InvalidValueError(f"--no-prune applies only to --method rm-dijkstra on --graph complete, not "
-                                f"{args.method} on {args.graph or 'its default graph'}")
+    pruned = [name for name, info in METHOD_REGISTRY.items() if "prune" in info.options]
+    complete = next(graph for graph, names in GRAPH_OPTIONS.items() if "prune" in names)
+    if args.no_prune and (args.method not in pruned or args.graph not in (None, complete)):
+        raise InvalidValueError(f"--no-prune applies only to --method {' or '.join(pruned)} on --graph {complete}, "
+                                f"not {args.method} on {args.graph or 'its default graph'}")
     if args.seed is not None and args.seed < 0:
         raise InvalidValueError(f"--seed must be an integer >= 0, got {args.seed}")
     if args.memory_budget is not None and not (math.isfinite(args.memory_budget) and args.memory_budget > 0):
         raise InvalidValueError(f"--memory-budget must be a finite number of MiB > 0, got {args.memory_budget:g}")
     if not _draws_samples(args):
-        why = "--method geodesic lays its own lattices" if args.method == "geodesic" else "--graph lattice"
+        why = (f"--method {args.method} lays its own lattices" if METHOD_REGISTRY[args.method].own_lattices
+               else "--graph lattice")
         for flag, value in (("--seed", args.seed), ("--sampler", args.sampler)):
             if value is not None:
                 raise InvalidValueError(f"{flag} {value} is not used: {why} and draws no samples")

@@ -7,12 +7,11 @@ import json
 import sys
 from dataclasses import replace
 
-from .._validation import count_word, parameter_names
+from .._validation import parameter_names
 from ..errors import Interrupted, InvalidValueError, NoPathError, RMDijkstraError
 from ..export import GEOJSON_CRS, length_unit, wrap_longitude
-from ..methods import weights_description
-from ..geodesic.switchbacks import F_QUADRATURE, SWITCHBACK_STENCIL
-from ..planner import Planner, check_outside, plane_bounds, plane_obstacles, plane_point
+from ..planner import Planner, describe
+from ..workspace import end_point, plane_bounds, plane_obstacles
 from ..results import json_ready
 from . import options as shared
 from .interrupts import after_the_results
@@ -160,7 +159,7 @@ def run(args) -> int:
         obstacles = None if args.obstacles is None else plane_obstacles(chosen.surface, bounds,
                                                                          _read_geojson(args.obstacles))
         for point, name in [(start, start_name), *named_goals]:
-            check_outside(obstacles, plane_point(chosen.surface, bounds, point, name), point, name)
+            end_point(chosen.surface, bounds, obstacles, point, name)
         goals = [goal for goal, _ in named_goals]
         _check_route_files(args, len(goals), chosen.surface)
         keywords, seed = shared.planner_keywords(args, chosen)
@@ -331,73 +330,17 @@ def _plot(results, path: str) -> None:
 
 
 def _summary(result, name: str, plot_path: str | None) -> str:
+    """A result's summary: what it planned on, its lengths, its method's own lines (its strategy's
+    ``describe``), the slope limit, the time."""
     options, diagnostics = result.options, result.diagnostics
-    graph = options.get("graph")
-    switchbacks = diagnostics.get("slope_limit") == "binding"  # the geodesic under a slope limit that binds
-    if switchbacks:
-        lines = [f"{result.method} on {name}: {diagnostics['resolution'] ** 2:,} lattice nodes"]
-    elif graph == "lattice":
-        lines = [f"{result.method} on {name}: {result.samples:,} lattice nodes"]
-    else:
-        seed = "" if result.seed is None else f" (seed {result.seed})"
-        lines = [f"{result.method} on {name}: {count_word(result.samples, 'sample')}{seed}"]
-    frame = getattr(result.surface, "frame", None)
     unit = length_unit(result.surface)  # m on a DEM (its CRS's unit), none on an analytic surface
-    if frame is not None and frame.geographic:  # the points as the user gave them: lon, lat
-        lon, lat = (float(v) for v in frame.from_plane(*result.goal))
-        lines.append(f"  goal            ({lon:.6f}, {lat:.6f}) (longitude, latitude; planned in {frame.plane_crs.name})")
-    else:
-        crs = getattr(frame, "crs_name", None)
-        lines.append(f"  goal            {shared.coordinates_text(result.goal)}" + (f" ({crs})" if crs else ""))
+    nodes, method_lines = describe(result, unit)
+    lines = [f"{result.method} on {name}: {nodes}", _goal_line(result)]
     lines.append(f"  surface length  {shared.length_text(result.length, unit)}")
     lines.append(f"  graph cost      {shared.length_text(result.graph_cost, unit)}")
     lines.append(f"  plane length    {shared.length_text(result.plane_length, unit)}")
     lines.append(f"  vertices        {len(result.vertices)}")
-    edges = diagnostics.get("edges", 0)
-    weights = weights_description(options.get("quadrature"))
-    if graph == "complete" and options.get("prune"):
-        lines.append(f"  graph           complete (pruned), {edges:,} of {diagnostics.get('complete_edges', 0):,} "
-                     f"edges weighed, {weights}")
-    elif graph == "complete":
-        lines.append(f"  graph           complete, {edges:,} edges, {weights}")
-    elif graph == "knn":
-        lines.append(f"  graph           {options['k']}-nearest neighbours, {edges:,} edges, {weights}")
-    elif graph == "radius":
-        radius = f"{options['radius']:.4g}" + ("" if unit is None else f" {unit}")
-        lines.append(f"  graph           radius {radius}, {edges:,} edges, {weights}")
-    elif switchbacks:
-        resolution = diagnostics["resolution"]
-        lines.append(f"  graph           {resolution} x {resolution} lattice, {SWITCHBACK_STENCIL}-neighbour stencil, "
-                     f"switchback-length weights (Gauss-Legendre order {F_QUADRATURE})")
-    elif result.method == "geodesic":
-        resolution = diagnostics.get("resolution", options["resolution"])
-        lines.append(f"  graph           {resolution} x {resolution} lattice, {options['stencil']}-neighbour "
-                     f"stencil, {edges:,} edges, surface-length weights (Gauss-Legendre order "
-                     f"{diagnostics.get('lattice_quadrature', '-')})")
-    elif "cell_step" in options:
-        shape = diagnostics.get("lattice_shape")
-        every = "every cell" if options["cell_step"] == 1 else f"one in every {options['cell_step']} cells"
-        size = f"{shape[0]} x {shape[1]} " if shape else ""
-        lines.append(f"  graph           {size}lattice on the raster's cell centres ({every}), "
-                     f"{options['stencil']}-neighbour stencil, {edges:,} edges, {weights}")
-    else:
-        lines.append(f"  graph           {options['resolution']} x {options['resolution']} lattice, "
-                     f"{options['stencil']}-neighbour stencil, {edges:,} edges, {weights}")
-    if switchbacks:
-        converged = "" if diagnostics["converged"] else f" (not converged: {diagnostics['reason']})"
-        lines.append(f"  refined as      switchback polyline, {diagnostics['switchback_legs']:,} legs at the limit, "
-                     f"relative error estimate {result.error_estimate:.1e}{converged}")
-    elif result.method == "geodesic":
-        shape = (f"{diagnostics['elements']} element(s) of degree {diagnostics['degree']}"
-                 if diagnostics.get("elements") else diagnostics.get("refined_as", "none (start equals goal)"))
-        lines.append(f"  refined as      {shape}, relative error estimate {result.error_estimate:.1e}"
-                     f"{'' if diagnostics.get('converged', True) else ' (not converged)'}, "
-                     f"{len(diagnostics.get('corridors', []))} corridor(s) tried")
-        contacts = diagnostics.get("contacts") or []
-        if contacts:
-            corners = sum("corner" in c for c in contacts)
-            lines.append(f"  round no-data   {corners} corner(s), {len(contacts) - corners} edge(s) of impassable "
-                         "terrain")
+    lines.extend(method_lines)
     if "steepest_climb" in diagnostics:
         uphill, downhill = options.get("max_uphill"), options.get("max_downhill")
         limits = ", ".join(f"{way} {limit:g}" for way, limit in (("up", uphill), ("down", downhill)) if limit is not None)
@@ -408,3 +351,13 @@ def _summary(result, name: str, plot_path: str | None) -> str:
     if plot_path:
         lines.append(f"  figure          {plot_path}")
     return "\n".join(lines)
+
+
+def _goal_line(result) -> str:
+    """The summary's goal, as the user gave it: longitude and latitude on a geographic raster."""
+    frame = getattr(result.surface, "frame", None)
+    if frame is not None and frame.geographic:
+        lon, lat = (float(v) for v in frame.from_plane(*result.goal))
+        return f"  goal            ({lon:.6f}, {lat:.6f}) (longitude, latitude; planned in {frame.plane_crs.name})"
+    crs = getattr(frame, "crs_name", None)
+    return f"  goal            {shared.coordinates_text(result.goal)}" + (f" ({crs})" if crs else "")

@@ -1,24 +1,29 @@
 """The one registry of planning methods, and the validated, frozen options of a planner.
 
 What each method weighs, how it searches, which graphs and options it
-takes and what it defaults to is written here once; the planner, the
-command line and :class:`~rmdijkstra.Scenario` ask this module.
+takes and what it defaults to is written here once, as data; the planner,
+the command line and :class:`~rmdijkstra.Scenario` ask this module. Each
+entry names its strategy (``"graph"`` or ``"geodesic"``, the classes in
+:mod:`rmdijkstra.methods.graph` and :mod:`rmdijkstra.methods.geodesic`) and
+the cost it weighs with: a new method made of an existing search and cost is
+one more entry here, with no edit to the planner or the command line.
 """
 
 from __future__ import annotations
 
 import numbers
 from dataclasses import asdict, dataclass
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
-from ._validation import as_positive_float, as_positive_int, choice, shown
-from .budget import DEFAULT_MEMORY_BUDGET
-from .errors import InvalidTypeError, InvalidValueError
-from .metric import ADAPTIVE, ADAPTIVE_RTOL, DEFAULT_QUADRATURE, as_quadrature
-from .roadmap.graphs import GRAPHS, STENCILS
-from .roadmap.samples import SAMPLERS
+from .._validation import as_positive_float, as_positive_int, choice, shown
+from ..budget import DEFAULT_MEMORY_BUDGET
+from ..costs import ChordCost, SegmentCost, SurfaceLengthCost
+from ..errors import InvalidTypeError, InvalidValueError
+from ..metric import ADAPTIVE, ADAPTIVE_RTOL, DEFAULT_QUADRATURE, as_quadrature
+from ..roadmap.graphs import GRAPHS, STENCILS
+from ..roadmap.samples import SAMPLERS
 
 __all__ = [
     "Method",
@@ -38,6 +43,8 @@ __all__ = [
     "draws_samples",
     "validate_options",
     "weights_description",
+    "surface_length_cost",
+    "chord_cost",
 ]
 
 #: Relative accuracy of ``method="geodesic"``'s length when none is asked for.
@@ -65,6 +72,20 @@ _CHORD_ON_COMPLETE = (
 )
 
 
+def surface_length_cost(surface, quadrature, obstacles, slope_limit) -> SegmentCost:
+    """Riemannian weights: each edge's surface length by Gauss-Legendre ``quadrature`` (the paper's)."""
+    return SurfaceLengthCost(surface, quadrature, obstacles, slope_limit)
+
+
+def chord_cost(surface, quadrature, obstacles, slope_limit) -> SegmentCost:
+    """The paper's baseline weights: the 3-D chord between the lifted end points (``quadrature`` is not used)."""
+    return ChordCost(surface, obstacles, slope_limit)
+
+
+#: What makes a method's cost: ``(surface, quadrature, obstacles, slope_limit) -> SegmentCost``.
+CostFactory = Callable[..., SegmentCost]
+
+
 @dataclass(frozen=True)
 class Method:
     """What a planning method is made of.
@@ -87,6 +108,16 @@ class Method:
         Whether its nodes can be random samples (False: always a lattice).
     refusals : tuple of (str, str)
         (graph name, why the method refuses it) pairs.
+    strategy : {"graph", "geodesic"}
+        Which strategy builds, queries and describes it (the planner maps the name to the class).
+    weigh_with : callable
+        Its cost: ``weigh_with(surface, quadrature, obstacles, slope_limit)`` gives the
+        :class:`~rmdijkstra.costs.SegmentCost` its edges are weighed with (:func:`surface_length_cost`,
+        :func:`chord_cost`).
+    default_resolution : int
+        Lattice points per side when ``resolution`` is not given.
+    own_lattices : bool
+        Whether it lays its own square lattices (the geodesic's global stage), never on a raster's cells.
     """
 
     name: str
@@ -98,6 +129,10 @@ class Method:
     options: tuple[str, ...]
     draws_samples: bool = True
     refusals: tuple[tuple[str, str], ...] = ()
+    strategy: str = "graph"
+    weigh_with: CostFactory = surface_length_cost
+    default_resolution: int = DEFAULT_RESOLUTION
+    own_lattices: bool = False
 
     def refusal(self, graph: str) -> str:
         """Why the method refuses ``graph`` (empty where it does not)."""
@@ -113,13 +148,15 @@ METHOD_REGISTRY: dict[str, Method] = {
         Method("rm-astar", "surface-length weights, A* with the 3-D chord to the goal", "surface length",
                "astar", GRAPHS, "knn", ("quadrature",)),
         Method("dijkstra", "the paper's baseline: 3-D chord weights, Dijkstra", "3-D chord", "dijkstra",
-               ("knn", "radius", "lattice"), "knn", (), refusals=(("complete", _CHORD_ON_COMPLETE),)),
+               ("knn", "radius", "lattice"), "knn", (), refusals=(("complete", _CHORD_ON_COMPLETE),),
+               weigh_with=chord_cost),
         Method("astar", "the paper's baseline: 3-D chord weights, A* with the 3-D distance to the goal",
                "3-D chord", "astar", ("knn", "radius", "lattice"), "knn", (),
-               refusals=(("complete", _CHORD_ON_COMPLETE),)),
+               refusals=(("complete", _CHORD_ON_COMPLETE),), weigh_with=chord_cost),
         Method("geodesic", "the truly shortest path: lattice corridors refined to the smooth geodesic",
                "surface length", "geodesic", ("lattice",), "lattice", ("rtol",), draws_samples=False,
-               refusals=tuple((g, "it finds its corridors on a lattice graph") for g in ("complete", "knn", "radius"))),
+               refusals=tuple((g, "it finds its corridors on a lattice graph") for g in ("complete", "knn", "radius")),
+               strategy="geodesic", default_resolution=DEFAULT_GEODESIC_RESOLUTION, own_lattices=True),
     )
 }
 
@@ -129,7 +166,7 @@ METHODS = tuple(METHOD_REGISTRY)
 
 def method_info(name) -> Method:
     """The registry entry of method ``name``, or an error listing the valid ones."""
-    return METHOD_REGISTRY[choice(name, "method", METHODS)]
+    return METHOD_REGISTRY[choice(name, "method", tuple(METHOD_REGISTRY))]  # an entry added later counts too
 
 
 @dataclass(frozen=True)
@@ -235,16 +272,15 @@ def validate_options(
                                     f"got {stencil!r}")
         stencil = int(stencil)
         if cell_step is not None:  # the lattice on a raster's own cells, every cell_step-th
-            if info.search == "geodesic":
-                raise InvalidValueError(f"{shown('cell_step')}={cell_step!r} does not apply to method 'geodesic': "
-                                        "it lays its own lattices for its global stage")
+            if info.own_lattices:  # the geodesic's global stage: square lattices it refines
+                raise InvalidValueError(f"{shown('cell_step')}={cell_step!r} does not apply to method "
+                                        f"{info.name!r}: it lays its own lattices for its global stage")
             if resolution is not None:
                 raise InvalidValueError(f"give {shown('resolution')} (a square grid over the bounds) or "
                                         f"{shown('cell_step')} (the raster's own cells), not both")
             cell_step = as_positive_int(cell_step, "cell_step")
         else:
-            default = DEFAULT_GEODESIC_RESOLUTION if info.search == "geodesic" else DEFAULT_RESOLUTION
-            resolution = as_positive_int(default if resolution is None else resolution, "resolution")
+            resolution = as_positive_int(info.default_resolution if resolution is None else resolution, "resolution")
             if resolution < 2:
                 raise InvalidValueError(f"{shown('resolution')} must be at least 2 grid points per side, "
                                         f"got {resolution}")

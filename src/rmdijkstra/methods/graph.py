@@ -1,0 +1,182 @@
+"""The graph methods' strategy: a roadmap weighed by the registry entry's cost, searched by its search.
+
+``rm-dijkstra``, ``rm-astar``, ``dijkstra`` and ``astar`` are one strategy:
+the start and goal joined to the planner's roadmap by its own rule, then a
+Dijkstra or A* search (:data:`SEARCHES`, by the entry's ``search``), or the
+pruned search on the implicit complete graph; a distance field is one
+Dijkstra search from the sources, whatever the query's search.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from .._validation import count_word
+from ..costs import ROUNDING_SLACK
+from ..errors import NoPathError
+from ..results import DistanceField
+from ..roadmap.graphs import knn_pairs
+from ..search.astar import astar
+from ..search.complete import CompleteWeigher, shortest_on_complete
+from ..search.dijkstra import dijkstra, dijkstra_all
+from ..surfaces.protocol import evaluate_height
+from .registry import weights_description
+from .strategy import MethodStrategy
+
+__all__ = ["GraphMethod", "SEARCHES"]
+
+# The search's stage name in progress bars (the roadmap's stages are named where they run).
+_SEARCH_STAGE = "search"
+
+
+def _dijkstra(planner, graph, nodes: np.ndarray, source: int, target: int, diagnostics: dict):
+    return dijkstra(graph, source, target)
+
+
+def _astar(planner, graph, nodes: np.ndarray, source: int, target: int, diagnostics: dict):
+    heuristic, diagnostics["heuristic"] = _heuristic(planner, nodes, graph, target)
+    cost, path, diagnostics["expanded"] = astar(graph, source, target, heuristic)
+    return cost, path
+
+
+#: How a graph method's query searches, by its registry entry's ``search``: ``(planner, graph, nodes, source,
+#: target, diagnostics) -> (cost, path)``, a search's own counts added to ``diagnostics``.
+SEARCHES = {"dijkstra": _dijkstra, "astar": _astar}
+
+
+def _heuristic(planner, nodes: np.ndarray, graph, target: int) -> tuple[np.ndarray, str]:
+    """The 3-D chord to the goal when it is consistent on every edge, else the plane distance.
+
+    No surface curve is shorter than its chord, so the chord heuristic is
+    consistent for exact weights; a quadrature weight could, in principle,
+    dip below a chord, so every edge is checked (``w >= |h(i) - h(j)|``).
+    The plane distance is consistent for every weight that is at least the
+    plane length. Both are shrunk by rounding's slack.
+    """
+    # A lattice's dropped nodes may have no height; they have no edges either, and 0 bounds anything.
+    heights = evaluate_height(planner.surface, nodes[:, 0], nodes[:, 1], finite=planner.roadmap.dropped is None)
+    lifted = np.column_stack([nodes, heights])
+    with np.errstate(invalid="ignore"):
+        chord = (1.0 - ROUNDING_SLACK) * np.linalg.norm(lifted - lifted[target], axis=1)
+    chord[~np.isfinite(chord)] = 0.0
+    coo = graph.tocoo()
+    if np.all(coo.data >= np.abs(chord[coo.row] - chord[coo.col])):
+        return chord, "chord"
+    return planner.cost.lower_bound(nodes, nodes[target]), "plane"
+
+
+def _query_graph(planner, start: np.ndarray, goal: np.ndarray):
+    """The roadmap with start (node n) and goal (node n + 1) joined to it: both directions of every edge."""
+    roadmap = planner._explicit_roadmap()
+    connections = roadmap.connect(np.vstack([start, goal]))
+    direct = []
+    if len(roadmap.joined(start[None], goal[None])[0]):
+        there, back = planner.cost.weigh_both(start[None], goal[None])
+        direct.append((0, 1, float(there[0]), float(back[0])))
+    return roadmap.with_points(2, connections, direct)
+
+
+class GraphMethod(MethodStrategy):
+    """A graph method: its registry entry's cost on the planner's roadmap, searched by the entry's search."""
+
+    def query(self, planner, start, goal, began, bars):
+        n = len(planner.points)
+        nodes = np.vstack([planner.points, start, goal])
+        source, target = n, n + 1
+        diagnostics: dict = {}
+        if np.array_equal(start, goal):
+            diagnostics["edges"] = 0
+            return planner._result(nodes, np.array([source]), 0.0, start, goal, diagnostics, began, began)
+        if planner._edge_cache is not None:  # the pruned search on the implicit complete graph
+            weigher = CompleteWeigher(nodes, planner.cost, planner._edge_cache)
+            connected = time.perf_counter()
+            cost, path, diagnostics["edges"] = shortest_on_complete(weigher, source, target, knn_pairs)
+            diagnostics["complete_edges"] = (n + 2) * (n + 1) // 2
+        else:
+            if bars is not None:
+                bars(_SEARCH_STAGE, 0, 1)
+            graph = _query_graph(planner, start, goal)
+            connected = time.perf_counter()
+            diagnostics["edges"] = int(graph.nnz // 2)
+            if planner.options.graph == "complete":
+                diagnostics["complete_edges"] = diagnostics["edges"]
+            if planner.roadmap.dropped_nodes or planner.roadmap.dropped_edges:  # a lattice's singular points
+                diagnostics["dropped_nodes"] = planner.roadmap.dropped_nodes
+                diagnostics["dropped_edges"] = planner.roadmap.dropped_edges
+            cost, path = SEARCHES[planner.options.info.search](planner, graph, nodes, source, target, diagnostics)
+            if bars is not None:
+                bars(_SEARCH_STAGE, 1, 1)
+        if path is None:
+            raise NoPathError(start, goal, planner._walls_apart(start, goal) or planner.disconnection_hint())
+        return planner._result(nodes, path, cost, start, goal, diagnostics, began, connected)
+
+    def distances(self, planner, source, targets, began):
+        """One Dijkstra search from the sources over the roadmap (a field has no goal to aim A* at)."""
+        sources = planner._sources(source)
+        targets = None if targets is None else planner._points_inside(targets, "targets")
+        roadmap = planner._explicit_roadmap()
+        n, s = len(planner.points), len(sources)
+        graph = roadmap.with_points(s, roadmap.connect(sources))
+        connected = time.perf_counter()
+        dist, predecessors, nearest = dijkstra_all(graph, np.arange(n, n + s))
+        # "No predecessor" and "no source" are -1 here, whatever negative the search layer says them with.
+        predecessors = np.where(predecessors < 0, -1, predecessors)
+        nearest = np.where(nearest < 0, -1, nearest - n)
+        done = time.perf_counter()
+        field = DistanceField(
+            nodes=planner.points, values=dist[:n], source=sources, nearest=nearest[:n], predecessors=predecessors,
+            method=planner.options.method, options=planner._options_dict(), bounds=planner.bounds,
+            timings={"connect": connected - began, "search": done - connected, "total": done - began},
+            seed=planner.seed, surface=planner.surface, _planner=planner,
+        )
+        if targets is None:
+            return field
+        return replace(field, targets=targets, target_values=planner._plane_field_values(field, targets)[0])
+
+    # -- the command line's summary ----------------------------------------------------------------------------
+
+    def nodes_text(self, result) -> str:
+        if result.options.get("graph") == "lattice":
+            return f"{result.samples:,} lattice nodes"
+        seed = "" if result.seed is None else f" (seed {result.seed})"
+        return f"{count_word(result.samples, 'sample')}{seed}"
+
+    def describe(self, result, unit):
+        options, diagnostics = result.options, result.diagnostics
+        edges = diagnostics.get("edges", 0)
+        graph = _GRAPH_TEXT[options["graph"]](options, diagnostics, edges, unit)
+        return [f"  graph           {graph}, {weights_description(options.get('quadrature'))}"]
+
+
+def _complete_text(options: dict, diagnostics: dict, edges: int, unit) -> str:
+    if options.get("prune"):
+        return f"complete (pruned), {edges:,} of {diagnostics.get('complete_edges', 0):,} edges weighed"
+    return f"complete, {edges:,} edges"
+
+
+def _radius_text(options: dict, diagnostics: dict, edges: int, unit) -> str:
+    radius = f"{options['radius']:.4g}" + ("" if unit is None else f" {unit}")
+    return f"radius {radius}, {edges:,} edges"
+
+
+def _lattice_text(options: dict, diagnostics: dict, edges: int, unit) -> str:
+    if "cell_step" in options:
+        shape = diagnostics.get("lattice_shape")
+        every = "every cell" if options["cell_step"] == 1 else f"one in every {options['cell_step']} cells"
+        size = f"{shape[0]} x {shape[1]} " if shape else ""
+        return (f"{size}lattice on the raster's cell centres ({every}), {options['stencil']}-neighbour stencil, "
+                f"{edges:,} edges")
+    return (f"{options['resolution']} x {options['resolution']} lattice, {options['stencil']}-neighbour stencil, "
+            f"{edges:,} edges")
+
+
+# The summary's graph line, by graph: what was joined, and how many edges (the weights follow).
+_GRAPH_TEXT = {
+    "complete": _complete_text,
+    "knn": lambda options, diagnostics, edges, unit: f"{options['k']}-nearest neighbours, {edges:,} edges",
+    "radius": _radius_text,
+    "lattice": _lattice_text,
+}
