@@ -23,7 +23,7 @@ from ..search.astar import astar
 from ..search.complete import CompleteWeigher, shortest_on_complete
 from ..search.dijkstra import dijkstra, dijkstra_all
 from ..surfaces.protocol import evaluate_height
-from .registry import weights_description
+from .registry import METHOD_REGISTRY, weights_description
 from .strategy import MethodStrategy
 
 __all__ = ["GraphMethod", "SEARCHES"]
@@ -148,7 +148,10 @@ class GraphMethod(MethodStrategy):
         options, diagnostics = result.options, result.diagnostics
         edges = diagnostics.get("edges", 0)
         graph = _GRAPH_TEXT[options["graph"]](options, diagnostics, edges, unit)
-        return [f"  graph           {graph}, {weights_description(options.get('quadrature'))}"]
+        quadrature = options.get("quadrature")  # a surface-length cost's rule; a cost without one says its name
+        weights = (weights_description(quadrature) if quadrature is not None
+                   else f"{METHOD_REGISTRY[result.method].cost} weights")
+        return [f"  graph           {graph}, {weights}"]
 
 
 def _complete_text(options: dict, diagnostics: dict, edges: int, unit) -> str:
