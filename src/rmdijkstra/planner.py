@@ -11,12 +11,10 @@ surface -> cost -> roadmap -> search -> refine -> result
 
 from __future__ import annotations
 
-import contextlib
 import inspect
 import numbers
 import threading
 import time
-from collections.abc import Mapping
 from dataclasses import replace
 from typing import Callable
 
@@ -25,34 +23,33 @@ from numpy.typing import ArrayLike
 
 from ._progress import StageBars
 from ._threads import HoldsLock
-from ._validation import (_short, as_count, as_flag, as_point, as_points, check_inside, choice, count_word, point_text,
-                          shown)
-from .batch import Refused, name_index, run_batch
-from .budget import (
-    BYTES_PER_CACHED_EDGE,
-    BYTES_PER_EDGE,
-    QUERY_BYTES_PER_EDGE,
-    check_memory,
-    explicit_edges,
-    roadmap_bytes,
+from ._validation import (as_count, as_flag, as_points, check_inside, choice, count_word, shown)
+from ._batch_items import (  # noqa: F401 - _FromPlanner's names, as importable as before
+    _FROM_PLANNER,
+    _PLANNERS_OWN,
+    _answer,
+    _FromPlanner,
+    _packed,
+    _unpacked,
+    run_tasks,
 )
-from .costs import ROUNDING_SLACK
+from .batch import Refused, name_index, run_batch
+from .budget import BYTES_PER_CACHED_EDGE, BYTES_PER_EDGE, QUERY_BYTES_PER_EDGE, PlannerBudget
 from .errors import InvalidTypeError, InvalidValueError, NoPathError
 from .geodesic.corridors import MAX_RESOLUTION
 from .geodesic.curves import PolylineCurve
 from .limits import as_slope_limit
 from .limits.slope import steepest_degrees
 from .methods.geodesic import GeodesicMethod, _check_geodesic_obstacles  # noqa: F401 - the old path of the check
-from .methods.graph import GraphMethod
+from .methods.graph import GraphMethod, field_path, field_values, plane_field_values
 from .methods.registry import DEFAULT_SAMPLES, METHOD_REGISTRY, PlannerOptions, check_sampler, validate_options
 from .methods.strategy import MethodStrategy
-from .metric import lift, polyline_length, quadrature_points
+from .metric import lift, polyline_length
 from .results import DistanceField, PlanResult, _picklable
 from .roadmap.graphs import grid_points, lattice_points, prm_k, prm_radius
-from .roadmap.roadmap import Connections, Roadmap, build_roadmap
-from .roadmap.samples import as_rng, draw_samples
+from .roadmap.roadmap import Roadmap, build_roadmap
+from .roadmap.samples import as_rng
 from .search.complete import EdgeCache
-from .search.dijkstra import path_from_predecessors
 from .surfaces.check import check_gradient
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
 from .surfaces.raster import RasterSurface
@@ -71,11 +68,14 @@ from .workspace import (  # noqa: F401
     _scaled_to,
     check_end_points,
     check_outside,
+    check_passable,
     end_point,
+    passable_samples,
     plane_bounds,
     plane_obstacles,
     plane_point,
     plane_points,
+    raster_grid,
 )
 
 __all__ = ["Planner", "plan", "plan_many"]
@@ -86,17 +86,10 @@ _TINY_AREA = 1e-300
 # Fraction of the memory budget the complete graph's pruned search may fill with weighed edges kept for reuse.
 _CACHE_SHARE = 0.5
 
-# A field point that no node and no source reaches.
-_UNREACHED = np.iinfo(np.intp).min
-
 #: A lattice on a raster's cells has at most this many nodes by default (every cell_step-th cell on each
 #: axis, the smallest step that keeps within it): the geodesic's finest lattice, 257 x 257.
 DEFAULT_RASTER_LATTICE_NODES = MAX_RESOLUTION**2
 
-# Samples on impassable terrain are drawn again, at most this many rounds (each sized by the passable share so far).
-_SAMPLE_ROUNDS = 20
-# Each round draws this many times what the passable share so far says is missing.
-_SAMPLE_MARGIN = 1.25
 
 # The one dispatch: a registry entry's ``strategy`` to the object that builds, queries and describes it.
 _STRATEGIES: dict[str, MethodStrategy] = {"graph": GraphMethod(), "geodesic": GeodesicMethod()}
@@ -119,7 +112,7 @@ def describe(result: PlanResult, unit: str | None = None) -> tuple[str, list[str
     return strategy.nodes_text(result), strategy.describe(result, unit)
 
 
-class Planner(HoldsLock):
+class Planner(HoldsLock, PlannerBudget):
     """Shortest paths on one surface: the roadmap built once, then many queries.
 
     Parameters
@@ -391,9 +384,9 @@ class Planner(HoldsLock):
             points = grid_points(*grid) if grid is not None else lattice_points(self.bounds, self.options.resolution)
         elif generator is not None:
             self.sampler = sampler or "uniform"
-            points = self._passable_samples(count, generator)
+            points = passable_samples(self.surface, self.obstacles, self.bounds, count, generator, self.sampler)
         else:
-            self._check_passable(points, "points")
+            check_passable(self.surface, self.obstacles, points, "points")
         points.setflags(write=False)
         self.surface = _scaled_to(self.surface, self.bounds, points)  # without bounds: the points' extent
         # Check the surface once on the nodes: a wrong shape or NaN fails here, clearly. A lattice checks its
@@ -427,45 +420,6 @@ class Planner(HoldsLock):
         if options.graph == "lattice" and self._grid is None:
             self._lattices[options.resolution] = self.roadmap
 
-    def _passable_samples(self, count: int, generator: np.random.Generator) -> np.ndarray:
-        """``count`` samples in the bounds, all on passable terrain (drawn again where a raster has no data)."""
-        points = draw_samples(self.bounds, count, generator, self.sampler) if count else np.empty((0, 2))
-        passable = self._free if (getattr(self.surface, "passable", None) or self.obstacles) is not None else None
-        if passable is None or not count:
-            return points
-        kept, drawn = [points[passable(points[:, 0], points[:, 1])]], count
-        for _ in range(_SAMPLE_ROUNDS):
-            found = sum(len(k) for k in kept)
-            if found >= count:
-                return np.vstack(kept)[:count]
-            share = max(found / drawn, 1.0 / drawn)
-            more = draw_samples(self.bounds, int(np.ceil(_SAMPLE_MARGIN * (count - found) / share)), generator,
-                                self.sampler)
-            kept.append(more[passable(more[:, 0], more[:, 1])])
-            drawn += len(more)
-        raise InvalidValueError(f"only {sum(len(k) for k in kept):,} of {drawn:,} samples drawn in {shown('bounds')} "
-                                f"{self.bounds} fell on passable terrain: the bounds are mostly no-data; narrow them")
-
-    def _check_passable(self, points: np.ndarray, name: str) -> None:
-        """An InvalidValueError naming ``name`` and the point where one of (m, 2) ``points`` is on impassable terrain."""
-        bad = _first_impassable(self.surface, points)
-        if bad is not None:
-            x, y = points[bad]
-            raise InvalidValueError(f"{shown(name)} point {bad} {point_text((x, y))} {_ON_NO_DATA}")
-        if self.obstacles is not None and len(points):
-            inside = np.flatnonzero(self.obstacles.contains(points[:, 0], points[:, 1]))
-            if len(inside):
-                x, y = points[inside[0]]
-                raise InvalidValueError(f"{shown(name)} point {int(inside[0])} {point_text((x, y))} is inside an obstacle")
-
-    def _free(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """(same shape) bool: on passable terrain and outside every obstacle."""
-        passable = getattr(self.surface, "passable", None)
-        free = np.ones(np.shape(x), bool) if passable is None else passable(x, y)
-        if self.obstacles is not None:
-            free &= ~self.obstacles.contains(x, y)
-        return free
-
     @staticmethod
     def _refuse_sampling(*, rng, sampler, why: str) -> None:
         for name, value in (("rng", rng), ("sampler", sampler)):
@@ -494,95 +448,14 @@ class Planner(HoldsLock):
             return options.resolved(radius=prm_radius(n, area))
         return options
 
-    def _roadmap_bytes(self, options: PlannerOptions, count: int, area: float, given: bool = False) -> int:
-        """The estimate of :func:`roadmap_bytes`; for ``given`` points (a user's) a k-NN graph at its bound."""
-        points = quadrature_points(options.quadrature) if options.quadrature else 0
-        share = {"knn_share": 1.0} if given else {}  # a user's points may not pair up as samples do
-        return roadmap_bytes(options.graph, count, prune=bool(options.prune), quadrature=points,
-                             k=options.k, radius=options.radius, resolution=options.resolution,
-                             stencil=options.stencil, area=area, **share)
-
-    def _check_budget(self, options: PlannerOptions, count: int, area: float, given: bool = False) -> None:
-        """Refuse, before any work, a planner whose memory estimate exceeds the budget."""
-        need = self._roadmap_bytes(options, count, area, given)
-        if options.graph == "complete" and options.prune:
-            what = f"the pruned search over {count + 2:,} nodes"
-            advice = f"use fewer {shown('samples') or 'samples'} or raise {shown('memory_budget')}"
-        else:
-            edges = explicit_edges(options.graph, count, k=options.k, radius=options.radius,
-                                   resolution=options.resolution, stencil=options.stencil, area=area)
-            nodes = count + 2 if options.graph == "complete" else count
-            what = f"the {options.graph} graph on {nodes:,} nodes ({edges:,} edges)"
-            advice = self._budget_advice(options.graph, options.cell_step is not None)
-        check_memory(need, options.memory_budget, what, advice)
-        self._held = need
-
-    @staticmethod
-    def _budget_advice(graph: str, on_cells: bool = False) -> str:
-        raise_budget = f"raise {shown('memory_budget')}"
-        if graph == "lattice" and on_cells:
-            return f"use a larger {shown('cell_step')} or {raise_budget}"
-        if graph == "lattice":
-            return f"use a lower {shown('resolution')} or {raise_budget}"
-        if graph == "complete":
-            return (f"use fewer {shown('samples')}, {raise_budget}, or {shown('graph')} 'knn' or 'radius' "
-                    "(sparse graphs)")
-        return f"use fewer {shown('samples')}, a sparser graph, or {raise_budget}"
-
-    def _booked(self) -> int:
-        """Bytes the planner holds: its roadmap and later builds, and the edges its cache has kept so far."""
-        cache = self._edge_cache
-        return self._held + (cache.size * BYTES_PER_CACHED_EDGE if cache is not None else 0)
-
-    @contextlib.contextmanager
-    def _reserve(self, need: int, what: str, advice: str):
-        """Within the block, ``need`` more bytes are booked, or refused over the budget; a build that fails gives them back."""
-        with self._lock:
-            check_memory(self._booked() + need, self.options.memory_budget, what, advice)
-            self._held += need
-        try:
-            yield
-        except BaseException:
-            with self._lock:
-                self._held -= need
-            raise
-
     def _build(self, points: np.ndarray, options: PlannerOptions, grid=None, bars=None) -> Roadmap:
         return build_roadmap(points, options.graph, self.cost, k=options.k, radius=options.radius,
                              resolution=options.resolution, stencil=options.stencil, bounds=self.bounds, grid=grid,
                              progress=bars)
 
-    def _raster_grid(self, step: int | None) -> tuple[tuple[np.ndarray, np.ndarray] | None, int | None]:
-        """The lattice on the raster's cell centres inside the bounds, every ``step``-th on each axis, and the step.
-
-        By default the step is the smallest that keeps the lattice within
-        :data:`DEFAULT_RASTER_LATTICE_NODES` nodes (every cell, on rasters up to 257 x 257 inside the bounds);
-        where the bounds hold fewer than two centres on an axis, the default is the square lattice
-        (None, None). A ``step`` given that leaves fewer than two is an error.
-        """
-        if not isinstance(self.surface, RasterSurface):
-            raise InvalidValueError(f"{shown('cell_step')} lays the lattice on a raster's cells, and this surface "
-                                    f"({type(self.surface).__name__}) has none: give {shown('resolution')} instead")
-        xmin, xmax, ymin, ymax = self.bounds
-        slack = ROUNDING_SLACK * max(xmax - xmin, ymax - ymin)
-        x, y = self.surface.x, self.surface.y
-        x = x[(x >= xmin - slack) & (x <= xmax + slack)]
-        y = y[(y >= ymin - slack) & (y <= ymax + slack)]
-        given = step is not None
-        if not given:
-            if len(x) < 2 or len(y) < 2:  # bounds within a cell: the square lattice over them instead
-                return None, None
-            step = max(1, int(np.ceil(np.sqrt(len(x) * len(y) / DEFAULT_RASTER_LATTICE_NODES))))
-            while -(-len(x) // step) * -(-len(y) // step) > DEFAULT_RASTER_LATTICE_NODES:
-                step += 1  # the estimate rounds the nodes per axis down; this many fit
-        x, y = x[::step], y[::step]
-        if len(x) < 2 or len(y) < 2:
-            what = "lower it, widen the bounds" if step > 1 else "widen the bounds"
-            raise InvalidValueError(
-                f"{shown('cell_step')} {step} leaves a lattice of {len(x)} x {len(y)} cell centres inside "
-                f"{shown('bounds')}: it needs at least 2 on each axis; {what}, or give {shown('resolution')} "
-                "for a square lattice over the bounds")
-        return (x, y), step
+    def _raster_grid(self, step: int | None):
+        """The lattice on the raster's cells inside the bounds (:func:`~rmdijkstra.workspace.raster_grid`)."""
+        return raster_grid(self.surface, self.bounds, step, DEFAULT_RASTER_LATTICE_NODES)
 
     def _lattice_at(self, resolution: int) -> Roadmap:
         """The geodesic's lattice at ``resolution`` points per side (:meth:`GeodesicMethod.lattice_at`)."""
@@ -849,58 +722,10 @@ class Planner(HoldsLock):
             raise InvalidValueError(f"{shown(name)} must hold at least one point, got an empty (0, 2) array")
         return plane_points(self.surface, self.bounds, points, name)
 
-    def _field_values(self, field: DistanceField, points):
-        """The field at ``points``, and for each the node (or source, as -1 - id) it is reached through.
-
-        Each point is connected to the roadmap the way a query's goal is: its
-        value is the least of (a node's value + the edge to it), and of the
-        direct edge from a source the rule joins it to, so that at a goal it
-        is the query's graph cost, float for float.
-        """
-        single = np.ndim(points) == 1
-        points = self._query_point(points, "point")[None] if single else self._points_inside(points, "points")
-        best, via = self._plane_field_values(field, points)
-        return (float(best[0]) if single else best), via
-
-    def _plane_field_values(self, field: DistanceField, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`_field_values` at (m, 2) plane points, converted and checked already: (m,) values and vias."""
-        roadmap = self._explicit_roadmap()
-        connections: Connections = roadmap.connect(points)
-        through = field.values[connections.node] + connections.weight
-        best = np.full(len(points), np.inf)
-        np.minimum.at(best, connections.point, through)
-        via = np.full(len(points), _UNREACHED, dtype=np.intp)
-        hit = through == best[connections.point]
-        via[connections.point[hit]] = connections.node[hit]
-        # Sources the rule joins to a point directly, as a query joins its start to its goal.
-        source, point = roadmap.joined(field.source, points)
-        direct = self.cost.weigh(field.source[source], points[point])
-        direct[np.all(field.source[source] == points[point], axis=1)] = 0.0  # a point on a source: start == goal
-        order = np.lexsort((direct, point))  # per point, its nearest directly joined source first
-        first = order[np.r_[True, point[order][1:] != point[order][:-1]]] if len(order) else order
-        better = direct[first] <= best[point[first]]
-        best[point[first][better]] = direct[first][better]
-        via[point[first][better]] = -1 - source[first][better]
-        return best, via
-
-    def _field_path(self, field: DistanceField, point) -> PlanResult:
-        began = time.perf_counter()
-        point = self._query_point(point, "point")
-        values, via = self._plane_field_values(field, point[None])
-        if not np.isfinite(values[0]):
-            raise NoPathError(field.source[0], point, self.disconnection_hint())
-        n = len(self.points)
-        nodes = np.vstack([self.points, field.source, point])
-        if via[0] < 0:
-            source = n + (-1 - via[0])
-            same = np.array_equal(nodes[source], point)  # the point is a source: one vertex, as query(p, p)
-            path = np.array([source]) if same else np.array([source, len(nodes) - 1])
-        else:
-            source = n + field.nearest[via[0]]
-            path = np.r_[path_from_predecessors(field.predecessors, source, int(via[0])), len(nodes) - 1]
-        start = nodes[path[0]]
-        connected = time.perf_counter()
-        return self._result(nodes, path, values[0], start, point, {"from_field": True}, began, connected)
+    # The field's own queries (DistanceField.__call__ and path_to): the graph strategy's.
+    _field_values = field_values
+    _plane_field_values = plane_field_values
+    _field_path = field_path
 
     # -- pickling: a planner pickles without its lock, its edge cache and its on-demand complete graph -------
 
@@ -987,53 +812,6 @@ plan.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
     + list(_PLANNER_OPTIONS.values()), return_annotation="PlanResult")
 
 
-def _answer(planner: Planner, item) -> PlanResult | None:
-    """One query of a batch (:meth:`Planner.query_many`), wherever it runs: None where there is no path and
-    ``on_no_path`` is "none"."""
-    start, goal, on_no_path = item
-    try:
-        return planner._query(start, goal)
-    except NoPathError:
-        if on_no_path == "none":
-            return None
-        raise
-
-
-class _FromPlanner:
-    """Stands, in a result sent back from a worker, for what the planner here holds already."""
-
-    def __reduce__(self):
-        return "_FROM_PLANNER"  # the one instance, by name, wherever it is unpickled
-
-
-_FROM_PLANNER = _FromPlanner()
-# A result's fields that are its planner's own objects: a worker does not send them back.
-_PLANNERS_OWN = ("points", "surface", "obstacles", "slope_limit")
-
-
-def _packed(planner: Planner, result: PlanResult | None) -> PlanResult | None:
-    """The result without what the planner holds (its samples, surface and limits, and the nodes made of its
-    samples with start and goal): about 0.4 MB less a query at 10^4 samples, a raster's whole grid less on a DEM."""
-    if result is None:
-        return None
-    own = {name: _FROM_PLANNER for name in _PLANNERS_OWN if getattr(result, name) is getattr(planner, name)}
-    nodes = result.nodes
-    if (own.get("points") is _FROM_PLANNER and nodes.shape == (len(planner.points) + 2, 2)
-            and np.array_equal(nodes[-2:], [result.start, result.goal]) and np.array_equal(nodes[:-2], planner.points)):
-        own["nodes"] = _FROM_PLANNER
-    return replace(result, **own)
-
-
-def _unpacked(planner: Planner, result: PlanResult | None) -> PlanResult | None:
-    """The result :func:`_packed` sent, with this planner's own objects back in: the same values, float for float."""
-    if result is None:
-        return None
-    own = {name: getattr(planner, name) for name in _PLANNERS_OWN if getattr(result, name) is _FROM_PLANNER}
-    if result.nodes is _FROM_PLANNER:
-        own["nodes"] = np.vstack([planner.points, result.start, result.goal])
-    return replace(result, **own)
-
-
 def plan_many(tasks, *, client=None, jobs: int = 1, errors: str = "raise", progress: bool = True) -> list:
     """:func:`plan` for every task, in order: here, on a local pool of processes, or on a Dask cluster.
 
@@ -1069,47 +847,8 @@ def plan_many(tasks, *, client=None, jobs: int = 1, errors: str = "raise", progr
         Ctrl-C during the tasks: a KeyboardInterrupt whose ``results`` hold every finished task's result
         (None for the others), with ``done`` and ``index``.
     """
-    if isinstance(tasks, (Mapping, str, bytes)) or not hasattr(tasks, "__iter__"):
-        raise InvalidTypeError(f"{shown('tasks')} must be a sequence of dicts of plan()'s arguments, got "
-                               f"{_short(tasks)}")
-    tasks = list(tasks)
     known = set(inspect.signature(plan).parameters) - {"progress"}
-    surfaces, slot, items, generators = [], {}, [], {}
-    for index, task in enumerate(tasks):
-        where = f"{shown('tasks')}[{index}]"
-        if not isinstance(task, Mapping):
-            raise InvalidTypeError(f"{where} must be a dict of plan()'s arguments, got {type(task).__name__}")
-        missing = [name for name in ("surface", "start", "goal") if name not in task]
-        if missing:
-            raise InvalidValueError(f"{where} has no {missing[0]!r}: every task gives surface, start and goal")
-        if "progress" in task:
-            raise InvalidValueError(f"{where} gives 'progress': a batch shows one bar of its own "
-                                    f"(plan_many(progress=...)), and no task shows its stages")
-        unknown = sorted(set(task) - known)
-        if unknown:
-            raise InvalidValueError(f"{where} has {unknown[0]!r}, which is not a parameter of plan(); valid: "
-                                    f"{', '.join(sorted(known))}")
-        try:  # the points' own shape and values, before any run: a bad one fails in its place
-            for name in ("start", "goal"):
-                as_point(task[name], f"tasks[{index}] {name}")
-        except (InvalidValueError, InvalidTypeError) as error:
-            items.append(Refused(error))
-            continue
-        rng = task.get("rng")
-        if isinstance(rng, (np.random.Generator, np.random.RandomState)):
-            # Each worker would draw from its own copy: the runs would differ from a serial one.
-            if id(rng) in generators:
-                raise InvalidValueError(f"{where} and {shown('tasks')}[{generators[id(rng)]}] share one numpy "
-                                        "random generator, which every worker would copy (and a serial run "
-                                        "advance): give each task its own seed (rng=an int)")
-            generators[id(rng)] = index
-        surface = task["surface"]
-        if id(surface) not in slot:  # each distinct surface object once, however many tasks share it
-            slot[id(surface)] = len(surfaces)
-            surfaces.append(surface)
-        items.append((slot[id(surface)], {name: value for name, value in task.items() if name != "surface"}))
-    return run_batch(_plan_task, items, shared=tuple(surfaces), client=client, jobs=jobs, errors=errors,
-                     progress=progress, what="task")
+    return run_tasks(_plan_task, tasks, known, client=client, jobs=jobs, errors=errors, progress=progress)
 
 
 def _plan_task(surfaces: tuple, item) -> PlanResult:

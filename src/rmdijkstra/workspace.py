@@ -13,14 +13,21 @@ import numpy as np
 from scipy import ndimage
 
 from ._validation import as_bounds, as_point, check_inside, point_text, shown
+from .costs import ROUNDING_SLACK
 from .errors import InvalidValueError
 from .limits import as_obstacles
+from .roadmap.samples import draw_samples
 from .surfaces.function import FunctionSurface
 from .surfaces.protocol import Surface, as_surface
 from .surfaces.raster import RasterSurface, _extent_text
 
 __all__ = ["plane_bounds", "plane_obstacles", "plane_point", "plane_points", "check_outside", "end_point",
-           "check_end_points"]
+           "check_end_points", "passable_samples", "check_passable", "free", "raster_grid"]
+
+# Samples on impassable terrain are drawn again, at most this many rounds (each sized by the passable share so far).
+_SAMPLE_ROUNDS = 20
+# Each round draws this many times what the passable share so far says is missing.
+_SAMPLE_MARGIN = 1.25
 
 # Longitudes taken (-180..180 and 0..360 both) and latitudes' bound, degrees: beyond them a value is no
 # longitude, and the projection would silently wrap it.
@@ -284,3 +291,81 @@ def check_end_points(surface, bounds, obstacles, points) -> tuple[tuple[float, f
     for value, name in values:
         end_point(surface, plane, projected, value, name)
     return plane, projected
+
+
+# -- where nodes may lie ----------------------------------------------------------------------------------
+
+def passable_samples(surface, obstacles, bounds, count: int, generator: np.random.Generator, sampler: str
+                     ) -> np.ndarray:
+    """``count`` samples in the bounds, all on passable terrain (drawn again where a raster has no data)."""
+    points = draw_samples(bounds, count, generator, sampler) if count else np.empty((0, 2))
+    passable = ((lambda x, y: free(surface, obstacles, x, y))
+                if (getattr(surface, "passable", None) or obstacles) is not None else None)
+    if passable is None or not count:
+        return points
+    kept, drawn = [points[passable(points[:, 0], points[:, 1])]], count
+    for _ in range(_SAMPLE_ROUNDS):
+        found = sum(len(k) for k in kept)
+        if found >= count:
+            return np.vstack(kept)[:count]
+        share = max(found / drawn, 1.0 / drawn)
+        more = draw_samples(bounds, int(np.ceil(_SAMPLE_MARGIN * (count - found) / share)), generator,
+                            sampler)
+        kept.append(more[passable(more[:, 0], more[:, 1])])
+        drawn += len(more)
+    raise InvalidValueError(f"only {sum(len(k) for k in kept):,} of {drawn:,} samples drawn in {shown('bounds')} "
+                            f"{bounds} fell on passable terrain: the bounds are mostly no-data; narrow them")
+
+def check_passable(surface, obstacles, points: np.ndarray, name: str) -> None:
+    """An InvalidValueError naming ``name`` and the point where one of (m, 2) ``points`` is on impassable terrain."""
+    bad = _first_impassable(surface, points)
+    if bad is not None:
+        x, y = points[bad]
+        raise InvalidValueError(f"{shown(name)} point {bad} {point_text((x, y))} {_ON_NO_DATA}")
+    if obstacles is not None and len(points):
+        inside = np.flatnonzero(obstacles.contains(points[:, 0], points[:, 1]))
+        if len(inside):
+            x, y = points[inside[0]]
+            raise InvalidValueError(f"{shown(name)} point {int(inside[0])} {point_text((x, y))} is inside an obstacle")
+
+def free(surface, obstacles, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """(same shape) bool: on passable terrain and outside every obstacle."""
+    passable = getattr(surface, "passable", None)
+    free = np.ones(np.shape(x), bool) if passable is None else passable(x, y)
+    if obstacles is not None:
+        free &= ~obstacles.contains(x, y)
+    return free
+
+
+def raster_grid(surface, bounds, step: int | None, max_nodes: int
+                ) -> tuple[tuple[np.ndarray, np.ndarray] | None, int | None]:
+    """The lattice on the raster's cell centres inside the bounds, every ``step``-th on each axis, and the step.
+
+    By default the step is the smallest that keeps the lattice within
+    ``max_nodes`` nodes (:data:`~rmdijkstra.planner.max_nodes`) (every cell, on rasters up to 257 x 257 inside the bounds);
+    where the bounds hold fewer than two centres on an axis, the default is the square lattice
+    (None, None). A ``step`` given that leaves fewer than two is an error.
+    """
+    if not isinstance(surface, RasterSurface):
+        raise InvalidValueError(f"{shown('cell_step')} lays the lattice on a raster's cells, and this surface "
+                                f"({type(surface).__name__}) has none: give {shown('resolution')} instead")
+    xmin, xmax, ymin, ymax = bounds
+    slack = ROUNDING_SLACK * max(xmax - xmin, ymax - ymin)
+    x, y = surface.x, surface.y
+    x = x[(x >= xmin - slack) & (x <= xmax + slack)]
+    y = y[(y >= ymin - slack) & (y <= ymax + slack)]
+    given = step is not None
+    if not given:
+        if len(x) < 2 or len(y) < 2:  # bounds within a cell: the square lattice over them instead
+            return None, None
+        step = max(1, int(np.ceil(np.sqrt(len(x) * len(y) / max_nodes))))
+        while -(-len(x) // step) * -(-len(y) // step) > max_nodes:
+            step += 1  # the estimate rounds the nodes per axis down; this many fit
+    x, y = x[::step], y[::step]
+    if len(x) < 2 or len(y) < 2:
+        what = "lower it, widen the bounds" if step > 1 else "widen the bounds"
+        raise InvalidValueError(
+            f"{shown('cell_step')} {step} leaves a lattice of {len(x)} x {len(y)} cell centres inside "
+            f"{shown('bounds')}: it needs at least 2 on each axis; {what}, or give {shown('resolution')} "
+            "for a square lattice over the bounds")
+    return (x, y), step

@@ -21,15 +21,19 @@ from ..results import DistanceField
 from ..roadmap.graphs import knn_pairs
 from ..search.astar import astar
 from ..search.complete import CompleteWeigher, shortest_on_complete
-from ..search.dijkstra import dijkstra, dijkstra_all
+from ..roadmap.roadmap import Connections
+from ..search.dijkstra import dijkstra, dijkstra_all, path_from_predecessors
 from ..surfaces.protocol import evaluate_height
 from .registry import METHOD_REGISTRY, weights_description
 from .strategy import MethodStrategy
 
-__all__ = ["GraphMethod", "SEARCHES"]
+__all__ = ["GraphMethod", "SEARCHES", "field_values", "plane_field_values", "field_path"]
 
 # The search's stage name in progress bars (the roadmap's stages are named where they run).
 _SEARCH_STAGE = "search"
+
+# A field point that no node and no source reaches.
+_UNREACHED = np.iinfo(np.intp).min
 
 
 def _dijkstra(planner, graph, nodes: np.ndarray, source: int, target: int, diagnostics: dict):
@@ -134,7 +138,7 @@ class GraphMethod(MethodStrategy):
         )
         if targets is None:
             return field
-        return replace(field, targets=targets, target_values=planner._plane_field_values(field, targets)[0])
+        return replace(field, targets=targets, target_values=plane_field_values(planner, field, targets)[0])
 
     # -- the command line's summary ----------------------------------------------------------------------------
 
@@ -183,3 +187,59 @@ _GRAPH_TEXT = {
     "radius": _radius_text,
     "lattice": _lattice_text,
 }
+
+
+# -- a distance field's own queries ------------------------------------------------------------------------
+
+def field_values(planner, field: DistanceField, points):
+    """The field at ``points``, and for each the node (or source, as -1 - id) it is reached through.
+
+    Each point is connected to the roadmap the way a query's goal is: its
+    value is the least of (a node's value + the edge to it), and of the
+    direct edge from a source the rule joins it to, so that at a goal it
+    is the query's graph cost, float for float.
+    """
+    single = np.ndim(points) == 1
+    points = planner._query_point(points, "point")[None] if single else planner._points_inside(points, "points")
+    best, via = planner._plane_field_values(field, points)
+    return (float(best[0]) if single else best), via
+
+def plane_field_values(planner, field: DistanceField, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`field_values` at (m, 2) plane points, converted and checked already: (m,) values and vias."""
+    roadmap = planner._explicit_roadmap()
+    connections: Connections = roadmap.connect(points)
+    through = field.values[connections.node] + connections.weight
+    best = np.full(len(points), np.inf)
+    np.minimum.at(best, connections.point, through)
+    via = np.full(len(points), _UNREACHED, dtype=np.intp)
+    hit = through == best[connections.point]
+    via[connections.point[hit]] = connections.node[hit]
+    # Sources the rule joins to a point directly, as a query joins its start to its goal.
+    source, point = roadmap.joined(field.source, points)
+    direct = planner.cost.weigh(field.source[source], points[point])
+    direct[np.all(field.source[source] == points[point], axis=1)] = 0.0  # a point on a source: start == goal
+    order = np.lexsort((direct, point))  # per point, its nearest directly joined source first
+    first = order[np.r_[True, point[order][1:] != point[order][:-1]]] if len(order) else order
+    better = direct[first] <= best[point[first]]
+    best[point[first][better]] = direct[first][better]
+    via[point[first][better]] = -1 - source[first][better]
+    return best, via
+
+def field_path(planner, field: DistanceField, point):
+    began = time.perf_counter()
+    point = planner._query_point(point, "point")
+    values, via = planner._plane_field_values(field, point[None])
+    if not np.isfinite(values[0]):
+        raise NoPathError(field.source[0], point, planner.disconnection_hint())
+    n = len(planner.points)
+    nodes = np.vstack([planner.points, field.source, point])
+    if via[0] < 0:
+        source = n + (-1 - via[0])
+        same = np.array_equal(nodes[source], point)  # the point is a source: one vertex, as query(p, p)
+        path = np.array([source]) if same else np.array([source, len(nodes) - 1])
+    else:
+        source = n + field.nearest[via[0]]
+        path = np.r_[path_from_predecessors(field.predecessors, source, int(via[0])), len(nodes) - 1]
+    start = nodes[path[0]]
+    connected = time.perf_counter()
+    return planner._result(nodes, path, values[0], start, point, {"from_field": True}, began, connected)
