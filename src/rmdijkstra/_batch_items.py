@@ -14,12 +14,12 @@ import numpy as np
 from collections.abc import Mapping
 from typing import Callable
 
-from ._validation import _short, as_point, shown
-from .batch import Refused, run_batch
+from ._validation import _short, as_point, choice, shown
+from .batch import Refused, name_index, run_batch
 from .errors import InvalidTypeError, InvalidValueError, NoPathError
 from .results import PlanResult
 
-__all__ = ["_answer", "_packed", "_unpacked", "run_tasks"]
+__all__ = ["_answer", "_packed", "_unpacked", "run_tasks", "run_pairs"]
 
 
 def _answer(planner, item) -> PlanResult | None:
@@ -113,3 +113,41 @@ def run_tasks(run: Callable, tasks, known: set, *, client, jobs: int, errors: st
         items.append((slot[id(surface)], {name: value for name, value in task.items() if name != "surface"}))
     return run_batch(run, items, shared=tuple(surfaces), client=client, jobs=jobs, errors=errors,
                      progress=progress, what="task")
+
+
+def run_pairs(planner, pairs, on_no_path: str, *, client, jobs: int, errors: str, progress: bool) -> list:
+    """:meth:`Planner.query_many <rmdijkstra.Planner.query_many>`'s batch: the pairs checked, each in its own
+    place, then answered with :func:`~rmdijkstra.batch.run_batch`, a failure's message naming its pair."""
+    choice(on_no_path, "on_no_path", ("raise", "none"))
+    if not isinstance(pairs, (np.ndarray, list, tuple)) and hasattr(pairs, "__iter__"):
+        pairs = list(pairs)  # a generator of pairs
+    try:
+        array = np.asarray(pairs, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidValueError(f"pairs must be a (q, 2, 2) array of (start, goal) points, got {pairs!r:.80}") from None
+    if array.size == 0 and array.ndim <= 1:
+        array = np.empty((0, 2, 2))
+    if array.ndim != 3 or array.shape[1:] != (2, 2):
+        raise InvalidValueError(f"pairs must be a (q, 2, 2) array of (start, goal) points, got shape {array.shape}")
+    checked = [_checked_pair(planner, start, goal, index, on_no_path) for index, (start, goal) in enumerate(array)]
+
+    def describe(index: int, error: BaseException, failures: int) -> None:
+        if isinstance(error, NoPathError):
+            others = f"; {failures - 1} other pair(s) failed too" if failures > 1 else ""
+            error.args = (f"{error.args[0]}; pair {index} of {len(checked)}{others} (pass on_no_path='none' to "
+                          "get None for it, or errors='return'; every pair's result is in the error's .results)",)
+        else:
+            name_index(error, f"pair {index} of {len(checked)}", failures)
+
+    return run_batch(_answer, checked, shared=planner, client=client, jobs=jobs, errors=errors, progress=progress,
+                     what="pair", describe=describe, pack=_packed, unpack=_unpacked)
+
+
+def _checked_pair(planner, start, goal, index: int, on_no_path: str):
+    """Pair ``index`` of a batch as its item, or a :class:`~rmdijkstra.batch.Refused` holding the error that
+    names it (not finite, outside the bounds, in an obstacle): a bad pair fails in its own place."""
+    try:
+        return (planner._query_point(start, f"pairs[{index}] start"), planner._query_point(goal, f"pairs[{index}] goal"),
+                on_no_path)
+    except (InvalidValueError, InvalidTypeError) as error:
+        return Refused(error)

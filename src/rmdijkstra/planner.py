@@ -23,7 +23,7 @@ from numpy.typing import ArrayLike
 
 from ._progress import StageBars
 from ._threads import HoldsLock
-from ._validation import (as_count, as_flag, as_points, check_inside, choice, count_word, shown)
+from ._validation import as_count, as_flag, as_points, check_inside, count_word, shown
 from ._batch_items import (  # noqa: F401 - _FromPlanner's names, as importable as before
     _FROM_PLANNER,
     _PLANNERS_OWN,
@@ -31,17 +31,17 @@ from ._batch_items import (  # noqa: F401 - _FromPlanner's names, as importable 
     _FromPlanner,
     _packed,
     _unpacked,
+    run_pairs,
     run_tasks,
 )
-from .batch import Refused, name_index, run_batch
-from .budget import BYTES_PER_CACHED_EDGE, BYTES_PER_EDGE, QUERY_BYTES_PER_EDGE, PlannerBudget
-from .errors import InvalidTypeError, InvalidValueError, NoPathError
+from .budget import BYTES_PER_CACHED_EDGE, PlannerBudget
+from .errors import InvalidValueError
 from .geodesic.corridors import MAX_RESOLUTION
 from .geodesic.curves import PolylineCurve
 from .limits import as_slope_limit
 from .limits.slope import steepest_degrees
 from .methods.geodesic import GeodesicMethod, _check_geodesic_obstacles  # noqa: F401 - the old path of the check
-from .methods.graph import GraphMethod, field_path, field_values, plane_field_values
+from .methods.graph import GraphMethod, disconnection_text, field_path, field_values, plane_field_values
 from .methods.registry import DEFAULT_SAMPLES, METHOD_REGISTRY, PlannerOptions, check_sampler, validate_options
 from .methods.strategy import MethodStrategy
 from .metric import lift, polyline_length
@@ -544,64 +544,12 @@ class Planner(HoldsLock, PlannerBudget):
             With ``errors="raise"``, the first failed query's own error (a bad pair's names it, as
             ``pairs[i] start``), once every query has run.
         """
-        choice(on_no_path, "on_no_path", ("raise", "none"))
-        if not isinstance(pairs, (np.ndarray, list, tuple)) and hasattr(pairs, "__iter__"):
-            pairs = list(pairs)  # a generator of pairs
-        try:
-            array = np.asarray(pairs, dtype=float)
-        except (TypeError, ValueError):
-            raise InvalidValueError(f"pairs must be a (q, 2, 2) array of (start, goal) points, got {pairs!r:.80}") from None
-        if array.size == 0 and array.ndim <= 1:
-            array = np.empty((0, 2, 2))
-        if array.ndim != 3 or array.shape[1:] != (2, 2):
-            raise InvalidValueError(f"pairs must be a (q, 2, 2) array of (start, goal) points, got shape {array.shape}")
-        checked = [self._checked_pair(start, goal, index, on_no_path) for index, (start, goal) in enumerate(array)]
-
-        def describe(index: int, error: BaseException, failures: int) -> None:
-            if isinstance(error, NoPathError):
-                others = f"; {failures - 1} other pair(s) failed too" if failures > 1 else ""
-                error.args = (f"{error.args[0]}; pair {index} of {len(checked)}{others} (pass on_no_path='none' to "
-                              "get None for it, or errors='return'; every pair's result is in the error's .results)",)
-            else:
-                name_index(error, f"pair {index} of {len(checked)}", failures)
-
-        return run_batch(_answer, checked, shared=self, client=client, jobs=jobs, errors=errors, progress=progress,
-                         what="pair", describe=describe, pack=_packed, unpack=_unpacked)
-
-    def _checked_pair(self, start, goal, index: int, on_no_path: str):
-        """Pair ``index`` of a batch as its item, or a :class:`~rmdijkstra.batch.Refused` holding the error that
-        names it (not finite, outside the bounds, in an obstacle): a bad pair fails in its own place."""
-        try:
-            return (self._query_point(start, f"pairs[{index}] start"), self._query_point(goal, f"pairs[{index}] goal"),
-                    on_no_path)
-        except (InvalidValueError, InvalidTypeError) as error:
-            return Refused(error)
+        return run_pairs(self, pairs, on_no_path, client=client, jobs=jobs, errors=errors, progress=progress)
 
     def _query(self, start: np.ndarray, goal: np.ndarray, bars: StageBars | None = None) -> PlanResult:
         """One query of plane points checked already; ``bars`` (a :class:`StageBars`) shows its search on a
         terminal when it runs long."""
         return self._method.query(self, start, goal, time.perf_counter(), bars)
-
-    def _explicit_roadmap(self) -> Roadmap:
-        """The roadmap with its edges stored: for the pruned complete graph, built on first need within the budget."""
-        if self._edge_cache is None:
-            return self.roadmap
-        with self._build_lock:
-            if self._complete_adjacency is None:
-                count = len(self.points)
-                edges = count * (count - 1) // 2
-                need = edges * (BYTES_PER_EDGE + QUERY_BYTES_PER_EDGE)
-                with self._reserve(need, f"a one-to-all search needs the whole complete graph on {count:,} nodes "
-                                   f"({edges:,} edges), which, with what the planner holds,",
-                                   f"use {shown('graph')} 'knn' or 'radius' for distance fields, fewer "
-                                   f"{shown('samples')}, or raise {shown('memory_budget')}"):
-                    self._complete_adjacency = self._build(self.points, self.options)
-                self._complete_bytes = need
-                # What is left of the budget bounds the cache from now on.
-                spare = self.options.memory_budget - self._booked()
-                self._edge_cache.max_edges = min(self._edge_cache.max_edges,
-                                                 self._edge_cache.size + max(spare, 0) // BYTES_PER_CACHED_EDGE)
-        return self._complete_adjacency
 
     def _walls_apart(self, start, goal) -> str:
         """Where polygon obstacles enclose the start or the goal, that (no resolution joins them); else ""."""
@@ -610,7 +558,7 @@ class Planner(HoldsLock, PlannerBudget):
 
     def disconnection_hint(self) -> str:
         """What to raise when the roadmap leaves two points disconnected (for :class:`NoPathError`)."""
-        hint = self._disconnection_hint()
+        hint = disconnection_text(self)
         if self.obstacles is not None:
             count = "a rule's" if self.obstacles.count is None else f"{self.obstacles.count}"
             hint += f" ({count} obstacle{'' if self.obstacles.count == 1 else 's'} may wall the goal off)"
@@ -618,25 +566,6 @@ class Planner(HoldsLock, PlannerBudget):
             hint += (f" ({self.slope_limit}: the slopes may wall the goal off, or leave the start or goal no first "
                      "step within the limit)")
         return hint
-
-    def _disconnection_hint(self) -> str:
-        options, n = self.options, len(self.points) + 2
-        more = f"raise {shown('k')} or {shown('samples')}"
-        if options.graph == "knn":
-            return f"the {options.k}-nearest-neighbour graph over {n} nodes is disconnected; {more}"
-        if options.graph == "radius":
-            return (f"the radius-{options.radius:g} graph over {n} nodes is disconnected; raise {shown('radius')} "
-                    f"or {shown('samples')}")
-        if self._grid is not None:
-            if options.cell_step is not None and options.cell_step > 1:
-                return (f"the lattice on the raster's cells over {n} nodes is disconnected; lower "
-                        f"{shown('cell_step')} (no-data may cut the start off from the goal)")
-            # Every cell already: only the raster's no-data (or obstacles, a slope limit) can part them.
-            return (f"the lattice on every cell of the raster ({n} nodes) is disconnected: the raster's no-data "
-                    "(NaN, infinite heights, its nodata value or the mask) cuts the start off from the goal")
-        if options.graph == "complete":  # every pair is an edge: only no-data or obstacles cut it
-            return f"the complete graph over {n} nodes is disconnected; raise {shown('samples')}"
-        return f"the {options.graph} graph over {n} nodes is disconnected; raise {shown('resolution')}"
 
     def _result(self, nodes, path, cost, start, goal, diagnostics, began, connected, **extra) -> PlanResult:
         """A graph path's result: ``nodes[path]`` measured (its weights checked against its length), lifted,

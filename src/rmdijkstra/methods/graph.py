@@ -14,20 +14,22 @@ from dataclasses import replace
 
 import numpy as np
 
-from .._validation import count_word
+from .._validation import count_word, shown
+from ..budget import BYTES_PER_CACHED_EDGE, BYTES_PER_EDGE, QUERY_BYTES_PER_EDGE
 from ..costs import ROUNDING_SLACK
 from ..errors import NoPathError
 from ..results import DistanceField
 from ..roadmap.graphs import knn_pairs
 from ..search.astar import astar
 from ..search.complete import CompleteWeigher, shortest_on_complete
-from ..roadmap.roadmap import Connections
+from ..roadmap.roadmap import Connections, Roadmap
 from ..search.dijkstra import dijkstra, dijkstra_all, path_from_predecessors
 from ..surfaces.protocol import evaluate_height
 from .registry import METHOD_REGISTRY, weights_description
 from .strategy import MethodStrategy
 
-__all__ = ["GraphMethod", "SEARCHES", "field_values", "plane_field_values", "field_path"]
+__all__ = ["GraphMethod", "SEARCHES", "field_values", "plane_field_values", "field_path", "disconnection_text",
+           "explicit_roadmap"]
 
 # The search's stage name in progress bars (the roadmap's stages are named where they run).
 _SEARCH_STAGE = "search"
@@ -72,15 +74,58 @@ def _heuristic(planner, nodes: np.ndarray, graph, target: int) -> tuple[np.ndarr
     return planner.cost.lower_bound(nodes, nodes[target]), "plane"
 
 
+def explicit_roadmap(planner) -> Roadmap:
+    """The roadmap with its edges stored: for the pruned complete graph, built on first need within the budget."""
+    if planner._edge_cache is None:
+        return planner.roadmap
+    with planner._build_lock:
+        if planner._complete_adjacency is None:
+            count = len(planner.points)
+            edges = count * (count - 1) // 2
+            need = edges * (BYTES_PER_EDGE + QUERY_BYTES_PER_EDGE)
+            with planner._reserve(need, f"a one-to-all search needs the whole complete graph on {count:,} nodes "
+                               f"({edges:,} edges), which, with what the planner holds,",
+                               f"use {shown('graph')} 'knn' or 'radius' for distance fields, fewer "
+                               f"{shown('samples')}, or raise {shown('memory_budget')}"):
+                planner._complete_adjacency = planner._build(planner.points, planner.options)
+            planner._complete_bytes = need
+            # What is left of the budget bounds the cache from now on.
+            spare = planner.options.memory_budget - planner._booked()
+            planner._edge_cache.max_edges = min(planner._edge_cache.max_edges,
+                                             planner._edge_cache.size + max(spare, 0) // BYTES_PER_CACHED_EDGE)
+    return planner._complete_adjacency
+
+
 def _query_graph(planner, start: np.ndarray, goal: np.ndarray):
     """The roadmap with start (node n) and goal (node n + 1) joined to it: both directions of every edge."""
-    roadmap = planner._explicit_roadmap()
+    roadmap = explicit_roadmap(planner)
     connections = roadmap.connect(np.vstack([start, goal]))
     direct = []
     if len(roadmap.joined(start[None], goal[None])[0]):
         there, back = planner.cost.weigh_both(start[None], goal[None])
         direct.append((0, 1, float(there[0]), float(back[0])))
     return roadmap.with_points(2, connections, direct)
+
+
+def disconnection_text(planner) -> str:
+    """Why the graph leaves two points disconnected, and what to raise (before obstacles and slopes are said)."""
+    options, n = planner.options, len(planner.points) + 2
+    more = f"raise {shown('k')} or {shown('samples')}"
+    if options.graph == "knn":
+        return f"the {options.k}-nearest-neighbour graph over {n} nodes is disconnected; {more}"
+    if options.graph == "radius":
+        return (f"the radius-{options.radius:g} graph over {n} nodes is disconnected; raise {shown('radius')} "
+                f"or {shown('samples')}")
+    if planner._grid is not None:
+        if options.cell_step is not None and options.cell_step > 1:
+            return (f"the lattice on the raster's cells over {n} nodes is disconnected; lower "
+                    f"{shown('cell_step')} (no-data may cut the start off from the goal)")
+        # Every cell already: only the raster's no-data (or obstacles, a slope limit) can part them.
+        return (f"the lattice on every cell of the raster ({n} nodes) is disconnected: the raster's no-data "
+                "(NaN, infinite heights, its nodata value or the mask) cuts the start off from the goal")
+    if options.graph == "complete":  # every pair is an edge: only no-data or obstacles cut it
+        return f"the complete graph over {n} nodes is disconnected; raise {shown('samples')}"
+    return f"the {options.graph} graph over {n} nodes is disconnected; raise {shown('resolution')}"
 
 
 class GraphMethod(MethodStrategy):
@@ -121,7 +166,7 @@ class GraphMethod(MethodStrategy):
         """One Dijkstra search from the sources over the roadmap (a field has no goal to aim A* at)."""
         sources = planner._sources(source)
         targets = None if targets is None else planner._points_inside(targets, "targets")
-        roadmap = planner._explicit_roadmap()
+        roadmap = explicit_roadmap(planner)
         n, s = len(planner.points), len(sources)
         graph = roadmap.with_points(s, roadmap.connect(sources))
         connected = time.perf_counter()
@@ -206,7 +251,7 @@ def field_values(planner, field: DistanceField, points):
 
 def plane_field_values(planner, field: DistanceField, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:func:`field_values` at (m, 2) plane points, converted and checked already: (m,) values and vias."""
-    roadmap = planner._explicit_roadmap()
+    roadmap = explicit_roadmap(planner)
     connections: Connections = roadmap.connect(points)
     through = field.values[connections.node] + connections.weight
     best = np.full(len(points), np.inf)
