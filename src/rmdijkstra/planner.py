@@ -42,11 +42,12 @@ from .limits import as_slope_limit
 from .limits.slope import steepest_degrees
 from .methods.geodesic import GeodesicMethod, _check_geodesic_obstacles  # noqa: F401 - the old path of the check
 from .methods.graph import GraphMethod, disconnection_text, field_path, field_values, plane_field_values
-from .methods.registry import DEFAULT_SAMPLES, METHOD_REGISTRY, PlannerOptions, check_sampler, validate_options
+from .methods.registry import (DEFAULT_SAMPLES, METHOD_REGISTRY, TINY_AREA, PlannerOptions, check_sampler,
+                               validate_options)
 from .methods.strategy import MethodStrategy
 from .metric import lift, polyline_length
 from .results import DistanceField, PlanResult, _picklable
-from .roadmap.graphs import grid_points, lattice_points, prm_k, prm_radius
+from .roadmap.graphs import grid_points, lattice_points
 from .roadmap.roadmap import Roadmap, build_roadmap
 from .roadmap.samples import as_rng
 from .search.complete import EdgeCache
@@ -80,8 +81,6 @@ from .workspace import (  # noqa: F401
 
 __all__ = ["Planner", "plan", "plan_many"]
 
-# Smallest area used for the radius default when the points span no area (all on a line).
-_TINY_AREA = 1e-300
 
 # Fraction of the memory budget the complete graph's pruned search may fill with weighed edges kept for reuse.
 _CACHE_SHARE = 0.5
@@ -296,7 +295,7 @@ class Planner(HoldsLock, PlannerBudget):
         options, points, count, generator = self._count_nodes(options, samples, rng, sampler, points, resolution,
                                                               frame)
         area = self._area(points)
-        options = self._resolve(options, count, area, k)
+        options = options.for_nodes(count, area, k)
         self._check_budget(options, count, area, given=points is not None)  # before drawing a single sample
         self.options = options
         self.points = self._lay_nodes(points, count, generator, sampler)
@@ -337,7 +336,7 @@ class Planner(HoldsLock, PlannerBudget):
         """How many nodes the roadmap will have, before any is laid: the options (a raster lattice's step filled
         in), the user's points (checked, in the plane) or None, the count, and the generator to draw them."""
         generator = None
-        if options.graph == "lattice":
+        if options.lattice:
             if samples is not None or points is not None:
                 others = " or ".join(name for name in (shown("samples"), shown("points")) if name)
                 raise InvalidValueError(f"a lattice graph places its nodes on a grid; give {shown('resolution')}, "
@@ -378,7 +377,7 @@ class Planner(HoldsLock, PlannerBudget):
         """The roadmap's nodes (a lattice's, drawn samples or the user's points), read-only, and the surface checked
         on them once."""
         self.sampler = None
-        lattice = self.options.graph == "lattice"
+        lattice = self.options.lattice
         if lattice:
             grid = self._grid or self._geodesic_grid
             points = grid_points(*grid) if grid is not None else lattice_points(self.bounds, self.options.resolution)
@@ -409,15 +408,15 @@ class Planner(HoldsLock, PlannerBudget):
         self._lattices: dict[int, Roadmap] = {}
         self._edge_cache = None
         self._complete_adjacency = None
-        if options.graph == "complete" and options.prune:
-            self.roadmap = Roadmap(points, "complete", self.cost)
+        if options.pruned:
+            self.roadmap = Roadmap(points, options.graph, self.cost)
             # The cache is booked as it fills (see _booked), so an empty one takes nothing from the budget.
             share = int(_CACHE_SHARE * (options.memory_budget - self._held))
             self._edge_cache = EdgeCache(points, self.cost, max(share, 0) // BYTES_PER_CACHED_EDGE)
             return
         with StageBars(self.progress) as bars:
             self.roadmap = self._build(points, options, self._grid or self._geodesic_grid, bars)
-        if options.graph == "lattice" and self._grid is None:
+        if options.lattice and self._grid is None:
             self._lattices[options.resolution] = self.roadmap
 
     @staticmethod
@@ -431,22 +430,7 @@ class Planner(HoldsLock, PlannerBudget):
             xmin, xmax, ymin, ymax = self.bounds
             return (xmax - xmin) * (ymax - ymin)
         extent = np.ptp(points, axis=0) if points is not None and len(points) else np.zeros(2)
-        return float(max(np.prod(extent), _TINY_AREA))
-
-    @staticmethod
-    def _resolve(options: PlannerOptions, count: int, area: float, k) -> PlannerOptions:
-        """Fill in the defaults that depend on the node count: N counts start and goal too."""
-        n = count + 2
-        if options.graph == "knn":
-            if k is not None and k >= count:
-                raise InvalidValueError(f"{shown('k')} must be less than the number of samples, {count}, got {k}")
-            return options.resolved(k=options.k if options.k is not None else prm_k(n))
-        if options.graph == "radius" and options.radius is None:
-            if area <= _TINY_AREA:
-                raise InvalidValueError(f"the points span no area, so graph 'radius' has no default radius: "
-                                        f"give {shown('radius')} or {shown('bounds')}")
-            return options.resolved(radius=prm_radius(n, area))
-        return options
+        return float(max(np.prod(extent), TINY_AREA))
 
     def _build(self, points: np.ndarray, options: PlannerOptions, grid=None, bars=None) -> Roadmap:
         return build_roadmap(points, options.graph, self.cost, k=options.k, radius=options.radius,

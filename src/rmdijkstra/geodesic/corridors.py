@@ -20,7 +20,6 @@
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -28,7 +27,7 @@ from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 from scipy.spatial import cKDTree
 
 from .._held_warnings import warn as held_warn
-from ..errors import RMDijkstraWarning, SurfaceError, warning_level
+from ..errors import RMDijkstraWarning, SurfaceError
 from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
 from ..search.dijkstra import path_from_predecessors

@@ -22,7 +22,7 @@ from ..budget import DEFAULT_MEMORY_BUDGET
 from ..costs import ChordCost, SegmentCost, SurfaceLengthCost
 from ..errors import InvalidTypeError, InvalidValueError
 from ..metric import ADAPTIVE, ADAPTIVE_RTOL, DEFAULT_QUADRATURE, as_quadrature
-from ..roadmap.graphs import GRAPHS, STENCILS
+from ..roadmap.graphs import GRAPHS, STENCILS, prm_k, prm_radius
 from ..roadmap.samples import SAMPLERS
 
 __all__ = [
@@ -61,6 +61,9 @@ DEFAULT_SAMPLES = 500
 #: Samples per segment of a result's lifted curve, by default and at most (far more than a figure shows).
 DEFAULT_CURVE_POINTS = 64
 MAX_CURVE_POINTS = 10_000
+
+#: Smallest area used for the radius default when the points span no area (all on a line).
+TINY_AREA = 1e-300
 
 #: Which options each graph takes.
 GRAPH_OPTIONS = {"complete": ("prune",), "knn": ("k",), "radius": ("radius",),
@@ -200,6 +203,31 @@ class PlannerOptions:
         from dataclasses import replace
 
         return replace(self, **values)
+
+    @property
+    def lattice(self) -> bool:
+        """Whether the nodes are a lattice's (laid, not drawn)."""
+        return self.graph == "lattice"
+
+    @property
+    def pruned(self) -> bool:
+        """Whether the roadmap is the implicit complete graph, searched by the pruned search (no stored edges)."""
+        return self.graph == "complete" and bool(self.prune)
+
+    def for_nodes(self, count: int, area: float, k) -> "PlannerOptions":
+        """A copy with the defaults that depend on the node count filled in (``count`` samples, and start and
+        goal: N = count + 2); ``k`` is the user's, ``area`` the workspace's (at most :data:`TINY_AREA`: none)."""
+        n = count + 2
+        if self.graph == "knn":
+            if k is not None and k >= count:
+                raise InvalidValueError(f"{shown('k')} must be less than the number of samples, {count}, got {k}")
+            return self.resolved(k=self.k if self.k is not None else prm_k(n))
+        if self.graph == "radius" and self.radius is None:
+            if area <= TINY_AREA:
+                raise InvalidValueError(f"the points span no area, so graph 'radius' has no default radius: "
+                                        f"give {shown('radius')} or {shown('bounds')}")
+            return self.resolved(radius=prm_radius(n, area))
+        return self
 
     def as_dict(self) -> dict[str, Any]:
         """The options that apply, as a plain dict (for results and JSON)."""
