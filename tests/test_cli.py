@@ -703,7 +703,7 @@ def test_field_from_the_command_line(run, tmp_path):
 @pytest.mark.parametrize(
     "extra, expected",
     [
-        (["--method", "geodesic"], "unknown --method 'geodesic'; valid: 'rm-dijkstra', 'dijkstra'"),
+        (["--method", "geodesic"], "unknown --method 'geodesic'; valid: 'rm-dijkstra', 'rm-astar', 'dijkstra', 'astar'"),
         (["--source", "20,0"], "--source (20.0, 0.0) is outside the bounds"),
         (["--graph", "complete", "--samples", "3000", "--memory-budget", "100"],
          "a one-to-all search needs the whole complete graph on 3,000 nodes"),
