@@ -28,7 +28,7 @@ from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 from scipy.spatial import cKDTree
 
 from ..errors import RMDijkstraWarning, SurfaceError, warning_level
-from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
+from .defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
 from ..search.dijkstra import path_from_predecessors
 from .boundary import RasterBoundary

@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import SurfaceError
-from ..methods import DEFAULT_RTOL
+from .defaults import DEFAULT_RTOL
 from ..metric import PANEL_QUADRATURE, curve_integral, gauss_legendre, piece_integrals
 from ..piecewise import creases
 from ..surfaces.check import needs_gradient_check
