@@ -24,13 +24,12 @@ import warnings
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 from scipy.spatial import cKDTree
 
 from ..errors import RMDijkstraWarning, SurfaceError, warning_level
 from .defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
-from ..search.dijkstra import path_from_predecessors
+from ..search.dijkstra import dijkstra_both_ways, path_from_predecessors
 from .boundary import RasterBoundary
 from .impassable import FAILURES as IMPASSABLE_FAILURES
 from .impassable import around_impassable, enters_blocked
@@ -156,9 +155,13 @@ def refined_resolution(resolution: int) -> int:
     return 2 * resolution - 1
 
 
-def _corridors(nodes, graph, source, goal, tolerance, spacing):
-    """Lattice paths through distinct near-optimal corridors, best first, with their costs."""
-    dist, pred = csgraph_dijkstra(graph, directed=True, indices=[source, goal], return_predecessors=True)
+def _corridors(nodes, graph, source, goal, tolerance, spacing, directed=False):
+    """Lattice paths through distinct near-optimal corridors, best first, with their costs.
+
+    ``directed``: whether some edge of ``graph`` weighs differently each way (the costs to the goal are then
+    searched on the reversed graph).
+    """
+    dist, pred = dijkstra_both_ways(graph, source, goal, directed)
     best = dist[0, goal]
     if not np.isfinite(best):
         return []
@@ -304,7 +307,7 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
     # take every slot (on 20 random hills at resolution 65 all four screened onto one curve, 0.3 % longer
     # than a corridor the first lattice had found).
     apart = spacing if feature_resolution is None else max(spacing, extent / (feature_resolution - 1))
-    corridors = _corridors(nodes, graph, n, n + 1, tolerance, apart)
+    corridors = _corridors(nodes, graph, n, n + 1, tolerance, apart, roadmap.cost.directed)
     if not corridors:
         return None
     # Every corridor's polyline is measured (it is a candidate), and, shortest first, screened coarsely
