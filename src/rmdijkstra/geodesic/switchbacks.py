@@ -45,7 +45,8 @@ import numpy as np
 from scipy.optimize import minimize
 
 from .._validation import shown
-from ..costs import SegmentCost, SurfaceLengthCost, _blocked
+from ..costs import SurfaceLengthCost, _blocked
+from ..costs.switchback import F_QUADRATURE, SwitchbackCost, _sines, finsler_lengths
 from ..errors import NoPathError
 from .keep_out import passes_within, penalised, pushed_out, round_corners
 from ..limits._along import points_along
@@ -58,8 +59,6 @@ from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
 __all__ = ["SwitchbackCost", "SwitchbackPath", "find_switchback_path", "finsler_lengths", "level_error",
            "polish_levels"]
 
-#: Gauss-Legendre nodes per segment of the F-length (F has kinks where a segment turns steep: a few suffice).
-F_QUADRATURE = 8
 #: Gauss-Legendre order of the fallback lattice of edges within the limit (the graph methods' default).
 LATTICE_QUADRATURE = 16
 #: The lattice's stencil: 32 directions, so that a lattice path can follow the limit's cone closely.
@@ -108,61 +107,6 @@ TAIL_SAFETY = 2.0
 _POLISH_FTOL, _POLISH_ITERATIONS = 1e-15, 2000
 
 
-def _sines(limit) -> tuple[float, float]:
-    return tuple(1.0 if degrees is None else math.sin(math.radians(degrees)) for degrees in (limit.uphill, limit.downhill))
-
-
-def finsler_lengths(surface, a: np.ndarray, b: np.ndarray, limit, order: int = F_QUADRATURE,
-                    finite: bool = True) -> tuple[np.ndarray, np.ndarray]:
-    """F-lengths of the segments ``a[e] -> b[e]`` and back, by ``order``-point Gauss-Legendre: (E,) each."""
-    up, down = _sines(limit)
-    t, w = gauss_legendre(order)
-    d = b - a
-    x = a[:, None, :] + t[None, :, None] * d[:, None, :]
-    gx, gy = evaluate_gradient(surface, x[..., 0], x[..., 1], finite=finite)
-    rise = gx * d[:, None, 0] + gy * d[:, None, 1]
-    surface_speed = np.sqrt(d[:, None, 0] ** 2 + d[:, None, 1] ** 2 + rise**2)
-    forward = np.maximum(surface_speed, np.maximum(np.maximum(rise, 0) / up, np.maximum(-rise, 0) / down))
-    backward = np.maximum(surface_speed, np.maximum(np.maximum(-rise, 0) / up, np.maximum(rise, 0) / down))
-    return forward @ w, backward @ w
-
-
-@dataclass(frozen=True, eq=False)
-class SwitchbackCost(SegmentCost):
-    """Edge weights under a slope limit: each segment's F-length (:func:`finsler_lengths`), switchbacks included.
-
-    No segment is closed by its slope (it is zig-zagged instead); segments into impassable terrain or an
-    obstacle weigh ``inf``.
-    """
-
-    surface: object
-    limit: object
-    obstacles: object = None
-    name = "switchback length"
-
-    @property
-    def directed(self) -> bool:
-        return not self.limit.symmetric
-
-    def weigh_both(self, a, b, finite: bool = True):
-        forward, backward = np.full(len(a), np.inf), np.full(len(a), np.inf)
-        blocked = _blocked(self, a, b)
-        open_ = np.ones(len(a), bool) if blocked is None else ~blocked
-        if open_.any():
-            with np.errstate(invalid="ignore"):
-                there, back = finsler_lengths(self.surface, a[open_], b[open_], self.limit, finite=finite)
-            forward[open_], backward[open_] = there, back
-        bad = ~np.isfinite(forward) | ~np.isfinite(backward)
-        forward[bad] = backward[bad] = np.inf
-        return forward, backward
-
-    def weigh(self, a, b):
-        return self.weigh_both(a, b)[0]
-
-    def weigh_or_inf(self, a, b):
-        return self.weigh_both(a, b, finite=False)[0]
-
-
 @dataclass(frozen=True)
 class SwitchbackPath:
     """What :func:`find_switchback_path` found.
@@ -208,11 +152,8 @@ def _lattice_path(cost, start, goal, bounds, resolution):
     """The ``cost``-shortest lattice path from start to goal: ((m, 2) vertices, its cost), or None if disconnected."""
     nodes = lattice_points(bounds, resolution)
     roadmap = build_roadmap(nodes, "lattice", cost, resolution=resolution, stencil=SWITCHBACK_STENCIL, bounds=bounds)
-    connections = roadmap.connect(np.vstack([start, goal]))
-    there, back = cost.weigh_both(start[None], goal[None])
-    graph = roadmap.with_points(2, connections, [(0, 1, float(there[0]), float(back[0]))])
     n = len(nodes)
-    value, path = dijkstra(graph, n, n + 1)
+    value, path = dijkstra(roadmap.with_ends(start, goal), n, n + 1)  # searched as directed: F may differ each way
     if path is None:
         return None
     everything = np.vstack([nodes, start, goal])

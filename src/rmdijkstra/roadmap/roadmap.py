@@ -241,6 +241,27 @@ class Roadmap:
             source, point = source[keep], point[keep]
         return source, point
 
+    def with_ends(self, start: np.ndarray, goal: np.ndarray, direct: bool = True) -> sp.csr_array:
+        """The roadmap with ``start`` (node n) and ``goal`` (node n + 1) joined to it by its rule, and to each
+        other where ``direct``: each edge both ways, weighed each way by the cost (:meth:`with_points`).
+
+        Parameters
+        ----------
+        start, goal : (2,) float
+        direct : bool
+            Whether the edge start - goal is added too (``inf`` leaves a direction out).
+
+        Returns
+        -------
+        graph : (n + 2, n + 2) csr_array
+        """
+        connections = self.connect(np.vstack([start, goal]))
+        edges = []
+        if direct:
+            there, back = self.cost.weigh_both(start[None], goal[None])
+            edges.append((0, 1, float(there[0]), float(back[0])))
+        return self.with_points(2, connections, edges)
+
     def with_points(self, count: int, connections: Connections, direct=()) -> sp.csr_array:
         """The roadmap plus query points as new nodes n, n+1, ...: both directions of every edge.
 
