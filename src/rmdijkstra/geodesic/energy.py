@@ -41,6 +41,7 @@ Woodbury's identity on the same factorisation.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -51,7 +52,7 @@ from ..metric import clenshaw_curtis
 from .curves import SpectralCurve, interpolation_matrix, spectral_matrices
 from .products import matmul_for
 
-__all__ = ["minimise_energy", "curve_energy"]
+__all__ = ["minimise_energy", "EnergyMinimiser", "curve_energy"]
 
 # An indefinite Hessian is first shifted by mu I, mu each of these fractions of its scale in turn. Near
 # the geodesic it is indefinite only slightly (the discrete energy across steep crests), and the shifted
@@ -240,114 +241,190 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         Newton steps taken.
     converged : bool
     """
-    K, p = curve.elements, curve.degree
-    _, D, A = spectral_matrices(p)
-    W = clenshaw_curtis(p)
-    # The heights are sampled on finer points than the nodes, so that no step can hop a crest between two.
-    q = int(round(_HEIGHT_POINTS_PER_DEGREE * p))
-    _, fine_D, fine_A = spectral_matrices(q)
-    fine_W = clenshaw_curtis(q)
-    P = interpolation_matrix(p, q)
-    # Every (K, <= q + 1) @ (<= q + 1, <= q + 1) product, in calls BLAS keeps on one thread (products.py).
-    product = matmul_for(K, q + 1)
-    widths = curve.widths
-    # With breaks held on creases, the widths in t are unknowns too (see the module's docstring): each step
-    # takes the best ones for its nodes, so the minimum is the shortest curve, not the least energy at
-    # these widths (sliding the breaks to their lengths afterwards converged 0.85-fold a slide).
-    free_widths = bool(curve.pinned.any())
-    # Between two held breaks (a run), the breaks that hold nothing (splits) keep their shares of the run's
-    # width: each element's width free, sliding such a break along the curve changes nothing, and Newton's
-    # steps there never shrank (on rough bilinear terrain the length had settled to 1e-15 while 724 solves
-    # did not). Runs of one element, the most, keep their rank-one terms in the band; longer ones are
-    # solved with Woodbury's identity.
-    run = np.r_[0, np.cumsum(curve.pinned.any(axis=1)[1:-1])]  # (K,) the run each element lies in
-    shares = widths / np.bincount(run, widths)[run]
-    long_runs = np.flatnonzero(np.bincount(run) > 1)
-    alone = np.bincount(run)[run] == 1  # (K,) elements that are a run by themselves
-    u, rows, cols, flat, n = _band_layout(K, p)
-    # Coordinates relative to the start: far from the origin (UTM metres) their differences keep every digit.
-    origin = curve.nodes[0].copy()
-    X, Y = curve.nodes[:, 0] - origin[0], curve.nodes[:, 1] - origin[1]
-    N = len(X)
-    scale = max(float(np.ptp(curve.nodes, axis=0).max()), np.finfo(float).tiny)
-    step_h = _HESSIAN_STEP * scale
-    lower = upper = None
-    if bounds is not None:
-        lower = np.tile([bounds[0] - origin[0], bounds[2] - origin[1]], N)
-        upper = np.tile([bounds[1] - origin[0], bounds[3] - origin[1]], N)
-    ends = np.zeros(n, bool)
-    ends[[0, 1, n - 2, n - 1]] = True
-    # Breaks held on a crease's line (curve.pins) keep that coordinate, as the ends keep both: every element
-    # then lies inside one smooth piece of the surface.
-    ends[(2 * p * np.arange(K + 1)[:, None] + np.arange(2)[None, :])[curve.pinned]] = True
-    # Band entry (r, c) holds H[c + r, c]: its row, to zero the rows and columns of held coordinates.
-    band_rows = np.arange(n)[None, :] + np.arange(u + 1)[:, None]
-    valid = (band_rows >= 0) & (band_rows < n)
-    band_rows = np.clip(band_rows, 0, n - 1)
-    ends_touched = valid & (ends[band_rows] | ends[None, :])
-    index = curve.element_index
+    return EnergyMinimiser(surface, curve, bounds).minimise(max_steps, xtol)
 
-    def plane_blocks(widths):
+
+@dataclass(eq=False)
+class _Step:
+    """One Newton step's linearisation at the nodes: the energy, its gradient and the local Hessians.
+
+    Attributes
+    ----------
+    energy : float
+    gradient : (n,) float
+        Interleaved (x, y) node by node.
+    local_gradient : (K, 2p + 2) float
+        Each element's share of it, interleaved as the local Hessians.
+    local : (K, 2p + 2, 2p + 2) float
+        The local Hessians (Gauss-Newton part plus the surface's curvature; less the widths' rank-one terms).
+    local_gn : (K, 2p + 2, 2p + 2) float
+        Their Gauss-Newton part.
+    held : (n,) bool
+        Coordinates held: the ends, pinned breaks, and those at a bound the descent pushes out of.
+    touched : (u + 1, n) bool
+        Band entries in a held coordinate's row or column.
+    """
+
+    energy: float
+    gradient: np.ndarray
+    local_gradient: np.ndarray
+    local: np.ndarray
+    local_gn: np.ndarray
+    held: np.ndarray
+    touched: np.ndarray
+
+
+class EnergyMinimiser:
+    """The state :func:`minimise_energy` works on: one curve's matrices, layout, bounds and widths.
+
+    Built once per curve (its elements and degree fixed); :meth:`minimise` runs the projected Newton
+    steps. The nodes are held relative to the curve's first node (``origin``): far from the origin (UTM
+    metres) their differences keep every digit.
+
+    Parameters
+    ----------
+    surface : Surface
+    curve : SpectralCurve
+    bounds : (xmin, xmax, ymin, ymax), optional
+    """
+
+    def __init__(self, surface: Surface, curve: SpectralCurve, bounds=None) -> None:
+        self.surface, self.curve, self.bounds = surface, curve, bounds
+        K, p = self.K, self.p = curve.elements, curve.degree
+        _, self.D, self.A = spectral_matrices(p)
+        self.W = clenshaw_curtis(p)
+        # The heights are sampled on finer points than the nodes, so that no step can hop a crest between two.
+        q = self.q = int(round(_HEIGHT_POINTS_PER_DEGREE * p))
+        _, self.fine_D, self.fine_A = spectral_matrices(q)
+        self.fine_W = clenshaw_curtis(q)
+        self.P = interpolation_matrix(p, q)
+        # Every (K, <= q + 1) @ (<= q + 1, <= q + 1) product, in calls BLAS keeps on one thread (products.py).
+        self.product = matmul_for(K, q + 1)
+        self.widths = curve.widths
+        # With breaks held on creases, the widths in t are unknowns too (see the module's docstring): each step
+        # takes the best ones for its nodes, so the minimum is the shortest curve, not the least energy at
+        # these widths (sliding the breaks to their lengths afterwards converged 0.85-fold a slide).
+        self.free_widths = bool(curve.pinned.any())
+        self._runs(curve)
+        self.u, self.rows, self.cols, self.flat, self.n = _band_layout(K, p)
+        self.origin = curve.nodes[0].copy()
+        self.N = len(curve.nodes)
+        self.scale = max(float(np.ptp(curve.nodes, axis=0).max()), np.finfo(float).tiny)
+        self.step_h = _HESSIAN_STEP * self.scale
+        self._box(bounds)
+        self._held_layout(curve)
+        self.index = curve.element_index
+        self.plane = self.plane_blocks(self.widths)
+
+    def _runs(self, curve: SpectralCurve) -> None:
+        """The runs between held breaks, each element's share of its run's width, and which runs are long."""
+        # Between two held breaks (a run), the breaks that hold nothing (splits) keep their shares of the run's
+        # width: each element's width free, sliding such a break along the curve changes nothing, and Newton's
+        # steps there never shrank (on rough bilinear terrain the length had settled to 1e-15 while 724 solves
+        # did not). Runs of one element, the most, keep their rank-one terms in the band; longer ones are
+        # solved with Woodbury's identity.
+        run = self.run = np.r_[0, np.cumsum(curve.pinned.any(axis=1)[1:-1])]  # (K,) the run each element lies in
+        self.shares = self.widths / np.bincount(run, self.widths)[run]
+        self.long_runs = np.flatnonzero(np.bincount(run) > 1)
+        self.alone = np.bincount(run)[run] == 1  # (K,) elements that are a run by themselves
+
+    def _box(self, bounds) -> None:
+        """The bounds relative to the origin, per coordinate (interleaved), or None."""
+        self.lower = self.upper = None
+        if bounds is not None:
+            origin = self.origin
+            self.lower = np.tile([bounds[0] - origin[0], bounds[2] - origin[1]], self.N)
+            self.upper = np.tile([bounds[1] - origin[0], bounds[3] - origin[1]], self.N)
+
+    def _held_layout(self, curve: SpectralCurve) -> None:
+        """The coordinates always held (the ends, breaks pinned on creases) and their band entries."""
+        K, p, n, u = self.K, self.p, self.n, self.u
+        ends = np.zeros(n, bool)
+        ends[[0, 1, n - 2, n - 1]] = True
+        # Breaks held on a crease's line (curve.pins) keep that coordinate, as the ends keep both: every element
+        # then lies inside one smooth piece of the surface.
+        ends[(2 * p * np.arange(K + 1)[:, None] + np.arange(2)[None, :])[curve.pinned]] = True
+        # Band entry (r, c) holds H[c + r, c]: its row, to zero the rows and columns of held coordinates.
+        band_rows = np.arange(n)[None, :] + np.arange(u + 1)[:, None]
+        self.valid = (band_rows >= 0) & (band_rows < n)
+        self.band_rows = np.clip(band_rows, 0, n - 1)
+        self.ends = ends
+        self.ends_touched = self.valid & (ends[self.band_rows] | ends[None, :])
+
+    def plane_blocks(self, widths):
         """The plane part 2 A / w of the x-x and y-y blocks, interleaved as the local Hessians are: (K, 2p + 2, 2p + 2)."""
+        K, p = self.K, self.p
         plane = np.zeros((K, 2 * (p + 1), 2 * (p + 1)))
-        plane[:, 0::2, 0::2] = plane[:, 1::2, 1::2] = 2.0 * A[None, :, :] / widths[:, None, None]
+        plane[:, 0::2, 0::2] = plane[:, 1::2, 1::2] = 2.0 * self.A[None, :, :] / widths[:, None, None]
         return plane
 
-    plane = plane_blocks(widths)
-
-    def run_energies(energies):
+    def run_energies(self, energies):
         """(runs,) each run's energy at unit width, its elements at their shares."""
-        return np.bincount(run, energies / shares)
+        return np.bincount(self.run, energies / self.shares)
 
-    def total(energies):
+    def total(self, energies):
         """The curve's energy from its elements': at the best widths where they are free, else at these."""
-        return curve_energy(run_energies(energies), None) if free_widths else curve_energy(energies, widths)
+        if self.free_widths:
+            return curve_energy(self.run_energies(energies), None)
+        return curve_energy(energies, self.widths)
 
-    def best_widths(energies):
-        roots = np.sqrt(run_energies(energies))
-        return shares * (roots / roots.sum())[run]
+    def best_widths(self, energies):
+        """(K,) the widths of least energy for these elements' energies, each run's split at its shares."""
+        roots = np.sqrt(self.run_energies(energies))
+        return self.shares * (roots / roots.sum())[self.run]
 
-    def finished(X, Y):
+    def energies(self, Xe, Ye, Zf):
+        """(K,) :func:`element_energies` of the nodal values Xe, Ye and heights Zf."""
+        return element_energies(self.D, self.W, Xe, Ye, self.fine_D, self.fine_W, Zf)
+
+    def finished(self, X, Y):
         """The curve at the nodes X, Y (relative), at the best widths where they are free."""
-        nodes = np.column_stack([X, Y]) + origin
-        if not free_widths:
-            return curve.moved(nodes)
-        Xe, Ye = X[index], Y[index]
-        widths = best_widths(element_energies(D, W, Xe, Ye, fine_D, fine_W, heights(Xe, Ye)))
+        nodes = np.column_stack([X, Y]) + self.origin
+        if not self.free_widths:
+            return self.curve.moved(nodes)
+        Xe, Ye = X[self.index], Y[self.index]
+        widths = self.best_widths(self.energies(Xe, Ye, self.heights(Xe, Ye)))
         breaks = np.r_[0.0, np.cumsum(widths)]
         breaks[-1] = 1.0
-        return curve.moved(nodes, breaks)
+        return self.curve.moved(nodes, breaks)
 
-    def fine_points(Xe, Ye):
+    def fine_points(self, Xe, Ye):
         """(K, q + 1) x and y of the finer points of the elements with nodal values Xe, Ye (relative), where
         the surface is evaluated: in the bounds. The nodes are kept in them, but the polynomial between
         two nodes on a bound bulges past it (a curve along a raster's side left the raster by 8e-5 of it,
         where there are no heights); such an element is split until it stays in (refine's overshoot)."""
-        xf, yf = product(Xe, P.T) + origin[0], product(Ye, P.T) + origin[1]
+        bounds, origin = self.bounds, self.origin
+        xf, yf = self.product(Xe, self.P.T) + origin[0], self.product(Ye, self.P.T) + origin[1]
         if bounds is not None:
             xf, yf = np.clip(xf, bounds[0], bounds[1]), np.clip(yf, bounds[2], bounds[3])
         return xf, yf
 
-    def heights(Xe, Ye):
+    def heights(self, Xe, Ye):
         """(K, q + 1) heights at the finer points of the elements with nodal values Xe, Ye (relative).
 
         Not checked for finiteness: a trial step onto impassable terrain (a raster's no-data, NaN) has
         infinite energy, and the line search shortens it.
         """
-        return evaluate_height(surface, *fine_points(Xe, Ye), finite=False)
+        return evaluate_height(self.surface, *self.fine_points(Xe, Ye), finite=False)
 
-    first_shift = 0
-    for step in range(1, max_steps + 1):
+    def linearised(self, X, Y) -> _Step:
+        """The energy at the nodes X, Y (relative), its gradient and local Hessians, and what is held.
+
+        Where the widths are free, they (and the plane blocks) are first set to the best ones for these nodes.
+        """
+        K, p, q, n, N, P, product = self.K, self.p, self.q, self.n, self.N, self.P, self.product
+        D, W, fine_D, fine_W, index = self.D, self.W, self.fine_D, self.fine_W, self.index
         Xe, Ye = X[index], Y[index]
-        xf, yf = fine_points(Xe, Ye)
-        Zf = evaluate_height(surface, xf, yf)
-        energies = element_energies(D, W, Xe, Ye, fine_D, fine_W, Zf)
-        energy = total(energies)
-        if free_widths:
-            widths = best_widths(energies)
-            plane = plane_blocks(widths)
-        gx, gy = evaluate_gradient(surface, xf, yf)
-        hxx, hxy, hyy = evaluate_hessian(surface, xf, yf, step=step_h)
+        xf, yf = self.fine_points(Xe, Ye)
+        Zf = evaluate_height(self.surface, xf, yf)
+        energies = self.energies(Xe, Ye, Zf)
+        energy = self.total(energies)
+        if self.free_widths:
+            self.widths = self.best_widths(energies)
+            self.plane = self.plane_blocks(self.widths)
+        widths = self.widths
+        gx, gy = evaluate_gradient(self.surface, xf, yf)
+        hxx, hxy, hyy = evaluate_hessian(self.surface, xf, yf, step=self.step_h)
         # A u / w = D^T (W * D u) / w: derivatives first, so that offsets in u cancel exactly.
         AX, AY = (product(W * product(v, D.T), D) / widths[:, None] for v in (Xe, Ye))
         AZ = product(fine_W * product(Zf, fine_D.T), fine_D) / widths[:, None]  # (K, q + 1)
@@ -364,8 +441,8 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         np.multiply(gx[:, :, None], P, out=J[..., 0])
         np.multiply(gy[:, :, None], P, out=J[..., 1])
         J = J.reshape(K, q + 1, 2 * (p + 1))
-        local_gn = (np.swapaxes(J, 1, 2) * (2.0 / widths)[:, None, None]) @ (fine_A @ J)
-        local_gn += plane
+        local_gn = (np.swapaxes(J, 1, 2) * (2.0 / widths)[:, None, None]) @ (self.fine_A @ J)
+        local_gn += self.plane
         weights = np.stack([hxx, hyy, hxy]) * (2.0 * AZ)  # (3, K, q + 1)
         xx, yy, xy = (P.T * weights[:, :, None, :]) @ P  # each (K, p + 1, p + 1)
         local = local_gn.copy()
@@ -373,54 +450,108 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
         local[:, 1::2, 1::2] += yy
         local[:, 0::2, 1::2] += xy
         local[:, 1::2, 0::2] += xy
-        if free_widths:
+        if self.free_widths:
             # The best widths move with the nodes. Eliminated (a Schur complement, their sum fixed), they take
             # g_r g_r^T / (2 E w_r) off for each run r (g_r its gradient, w_r its width, E the energy), and
             # add G G^T / 2E, G the whole gradient (below). A run of one element keeps its term in the band.
+            alone = self.alone
             local[alone] -= (local_gradient[alone, :, None] * local_gradient[alone, None, :]
                              / (2.0 * energy * widths[alone])[:, None, None])
-        held = ends.copy()
+        held = self.ends.copy()
+        lower, upper = self.lower, self.upper
         if lower is not None:
             position = np.empty(n)
             position[0::2], position[1::2] = X, Y
             # Held: at a bound, with the descent direction -gradient pointing out of the box.
             held |= ((position <= lower) & (gradient > 0)) | ((position >= upper) & (gradient < 0))
-        touched = ends_touched if lower is None or held.sum() == ends.sum() else valid & (held[band_rows] | held[None, :])
+        touched = (self.ends_touched if lower is None or held.sum() == self.ends.sum()
+                   else self.valid & (held[self.band_rows] | held[None, :]))
+        return _Step(energy, gradient, local_gradient, local, local_gn, held, touched)
 
-        def banded(blocks, touched=touched, held=held):
-            """The global matrix of the local ``blocks``, lower banded, held coordinates' rows and columns unit."""
-            band = np.bincount(flat, blocks[:, rows, cols].ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
-            band[touched] = 0.0
-            band[0, held] = 1.0
-            return band
+    def banded(self, blocks, touched, held):
+        """The global matrix of the local ``blocks``, lower banded, held coordinates' rows and columns unit."""
+        u, n, flat = self.u, self.n, self.flat
+        band = np.bincount(flat, blocks[:, self.rows, self.cols].ravel(), minlength=(u + 1) * n).reshape(u + 1, n)
+        band[touched] = 0.0
+        band[0, held] = 1.0
+        return band
 
-        rhs = np.where(held, 0.0, -gradient)
+    def direction(self, step: _Step, first_shift: int):
+        """The step's direction: Newton's (or Gauss-Newton's), the widths eliminated where they are free.
+
+        Returns
+        -------
+        delta : (n,) float
+        newton_step : bool
+        shift : int
+            As :func:`_solve` returns them.
+        gauss_newton : callable
+            The Gauss-Newton matrix, banded, assembled on first call.
+        rhs : (n,) float
+        """
+        held, n, N, index = step.held, self.n, self.N, self.index
+        rhs = np.where(held, 0.0, -step.gradient)
         # The Gauss-Newton matrix is assembled only where it is used: Newton's step failed, or is small.
-        gauss_newton = lru_cache(maxsize=1)(lambda: banded(local_gn))
-        if free_widths:
-            # The rank-one terms outside the band, + G G^T / 2E and - g_r g_r^T / (2 E w_r) for the longer
-            # runs, by Woodbury's identity: one factorisation, a solve for each.
-            terms = [rhs / np.sqrt(2.0 * energy)]
-            for r in long_runs:  # few: runs are split elements between two crossings
-                members = np.flatnonzero(run == r)
-                vector = np.zeros(n)
-                for c in (0, 1):
-                    vector[c::2] = np.bincount(index[members].ravel(), local_gradient[members, c::2].ravel(),
-                                               minlength=N)
-                terms.append(np.where(held, 0.0, vector) / np.sqrt(2.0 * energy * widths[members].sum()))
-            V = np.column_stack(terms)
-            signs = np.r_[1.0, -np.ones(len(long_runs))]
-            solved_all, newton_step, shift = _solve(banded(local), gauss_newton, np.column_stack([rhs, V]),
-                                                    first_shift)
-            y, Z = solved_all[:, 0], solved_all[:, 1:]
-            if not newton_step:  # the Gauss-Newton matrix, definite: only its definite rank-one term
-                V, Z, signs = V[:, :1], Z[:, :1], signs[:1]
-            delta = y - Z @ np.linalg.solve(np.diag(signs) + V.T @ Z, V.T @ y)
-        else:
-            delta, newton_step, shift = _solve(banded(local), gauss_newton, rhs, first_shift)
-        # The next step starts one shift below this one's: the Hessian changes little from step to step, and
-        # trying every shift where none works cost 8 failed factorisations a step (a third of the time).
-        first_shift = min(max(shift - 1, 0), len(_HESSIAN_SHIFTS) - 1)
+        gauss_newton = lru_cache(maxsize=1)(lambda: self.banded(step.local_gn, step.touched, held))
+        if not self.free_widths:
+            delta, newton_step, shift = _solve(self.banded(step.local, step.touched, held), gauss_newton, rhs,
+                                               first_shift)
+            return delta, newton_step, shift, gauss_newton, rhs
+        # The rank-one terms outside the band, + G G^T / 2E and - g_r g_r^T / (2 E w_r) for the longer
+        # runs, by Woodbury's identity: one factorisation, a solve for each.
+        energy, widths, local_gradient = step.energy, self.widths, step.local_gradient
+        terms = [rhs / np.sqrt(2.0 * energy)]
+        for r in self.long_runs:  # few: runs are split elements between two crossings
+            members = np.flatnonzero(self.run == r)
+            vector = np.zeros(n)
+            for c in (0, 1):
+                vector[c::2] = np.bincount(index[members].ravel(), local_gradient[members, c::2].ravel(),
+                                           minlength=N)
+            terms.append(np.where(held, 0.0, vector) / np.sqrt(2.0 * energy * widths[members].sum()))
+        V = np.column_stack(terms)
+        signs = np.r_[1.0, -np.ones(len(self.long_runs))]
+        solved_all, newton_step, shift = _solve(self.banded(step.local, step.touched, held), gauss_newton,
+                                                np.column_stack([rhs, V]), first_shift)
+        y, Z = solved_all[:, 0], solved_all[:, 1:]
+        if not newton_step:  # the Gauss-Newton matrix, definite: only its definite rank-one term
+            V, Z, signs = V[:, :1], Z[:, :1], signs[:1]
+        delta = y - Z @ np.linalg.solve(np.diag(signs) + V.T @ Z, V.T @ y)
+        return delta, newton_step, shift, gauss_newton, rhs
+
+    def along(self, X, Y, delta, alpha):
+        """The nodes a step ``alpha`` along delta, projected into the bounds, and their energy."""
+        lower, upper, index = self.lower, self.upper, self.index
+        Xn, Yn = X + alpha * delta[0::2], Y + alpha * delta[1::2]
+        if lower is not None:
+            Xn, Yn = np.clip(Xn, lower[0], upper[0]), np.clip(Yn, lower[1], upper[1])
+        Xne, Yne = Xn[index], Yn[index]
+        trial = self.total(self.energies(Xne, Yne, self.heights(Xne, Yne)))
+        return Xn, Yn, trial if np.isfinite(trial) else np.inf
+
+    def minimise(self, max_steps: int = 50, xtol: float = 1e-8) -> tuple[SpectralCurve, int, bool]:
+        """Projected Newton steps from the curve's nodes: what :func:`minimise_energy` returns."""
+        X, Y = self.curve.nodes[:, 0] - self.origin[0], self.curve.nodes[:, 1] - self.origin[1]
+        first_shift = 0
+        for step in range(1, max_steps + 1):
+            linear = self.linearised(X, Y)
+            delta, newton_step, shift, gauss_newton, rhs = self.direction(linear, first_shift)
+            # The next step starts one shift below this one's: the Hessian changes little from step to step, and
+            # trying every shift where none works cost 8 failed factorisations a step (a third of the time).
+            first_shift = min(max(shift - 1, 0), len(_HESSIAN_SHIFTS) - 1)
+            delta, moved = self._checked(X, Y, delta, linear.held, gauss_newton, rhs, xtol)
+            outcome = self._line_search(X, Y, delta, linear.energy, newton_step, moved, xtol)
+            if outcome[2] is not None:
+                Xn, Yn, converged = outcome
+                return self.finished(Xn, Yn), step, converged
+            X, Y = outcome[0], outcome[1]
+            if moved <= xtol:
+                return self.finished(X, Y), step, True
+        return self.finished(X, Y), max_steps, False
+
+    def _checked(self, X, Y, delta, held, gauss_newton, rhs, xtol):
+        """The step with held coordinates zeroed, and how far it moves (relative); a small Newton step is
+        checked against the Gauss-Newton one."""
+        lower, upper, scale = self.lower, self.upper, self.scale
         delta[held] = 0.0
         moved = _projected_move(X, Y, delta, lower, upper) / scale
         if moved <= xtol:
@@ -431,38 +562,30 @@ def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_
             checked = _projected_move(X, Y, check, lower, upper) / scale
             if checked > xtol:
                 delta, moved = check, checked
+        return delta, moved
 
-        def along(alpha):
-            """The nodes a step ``alpha`` along delta, projected into the bounds, and their energy."""
-            Xn, Yn = X + alpha * delta[0::2], Y + alpha * delta[1::2]
-            if lower is not None:
-                Xn, Yn = np.clip(Xn, lower[0], upper[0]), np.clip(Yn, lower[1], upper[1])
-            Xne, Yne = Xn[index], Yn[index]
-            trial = total(element_energies(D, W, Xne, Yne, fine_D, fine_W, heights(Xne, Yne)))
-            return Xn, Yn, trial if np.isfinite(trial) else np.inf
-
+    def _line_search(self, X, Y, delta, energy, newton_step, moved, xtol):
+        """The nodes after a backtracking line search along ``delta`` (lengthened where Gauss-Newton's step
+        was short): ``(X, Y, None)`` to go on, or ``(X, Y, False)`` where the solve stops unsettled."""
         alpha = 1.0
         for _ in range(_LINE_SEARCH_HALVINGS):  # backtracking line search on the energy, projected
-            Xn, Yn, reached = along(alpha)
+            Xn, Yn, reached = self.along(X, Y, delta, alpha)
             if reached <= energy * (1 + _ENERGY_ROUNDING):
                 break
             alpha *= 0.5
         if not np.isfinite(reached):  # every trial left passable terrain: the curve stays, unsettled
-            return finished(X, Y), step, False
-        if free_widths and alpha < _CREASE_STEP:
+            return X, Y, False
+        if self.free_widths and alpha < _CREASE_STEP:
             # A short step across creases: the curve has entered other cells, where its elements are no longer
             # one polynomial piece each. Its caller cuts them there (creases.follow_creases) and solves again.
-            return finished(Xn, Yn), step, False
+            return Xn, Yn, False
         if alpha == 1.0 and not newton_step and moved > xtol:  # a step small enough to stop on stays so
             # The Gauss-Newton step ignores the negative curvature that made Newton's fail: it is often
             # far too short. Longer steps are tried while they lower the energy further.
             for _ in range(_LINE_SEARCH_DOUBLINGS):
                 alpha *= 2.0
-                Xt, Yt, trial = along(alpha)
+                Xt, Yt, trial = self.along(X, Y, delta, alpha)
                 if trial >= reached:
                     break
                 Xn, Yn, reached = Xt, Yt, trial
-        X, Y = Xn, Yn
-        if moved <= xtol:
-            return finished(X, Y), step, True
-    return finished(X, Y), max_steps, False
+        return Xn, Yn, None
