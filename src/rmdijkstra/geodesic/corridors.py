@@ -448,7 +448,37 @@ def find_geodesic(
     -------
     GeodesicSearch, or None if the lattice leaves start and goal disconnected
     """
-    tolerance, previous_excess, retried = corridor_tolerance, np.inf, False
+    searched = _search_stages(surface, start, goal, bounds, lattice, resolution, corridor_tolerance, rtol,
+                              feature_resolution, obstacles)
+    if searched is None:
+        return None
+    stages, tolerance = searched
+    best = _best_of(stages)
+    # A screened curve's length was measured to rank corridors: the one returned is measured to 1e-12.
+    while (best.screened is not None and not best.screen_remeasured
+           and best.shortest_curve is best.screened.curve):
+        holding = next(candidates for candidates, *_ in stages if best in candidates)
+        holding[holding.index(best)] = _with_screen_remeasured(surface, best)
+        best = _best_of(stages)
+    return _found(surface, stages, best, _converged(best, rtol), rtol, tolerance)
+
+
+def _best_of(stages) -> _Candidate:
+    """The corridor with the shortest measured curve over every stage's (a coarser lattice's may be it)."""
+    return min((_best(stage[0]) for stage in stages), key=lambda c: c.length)
+
+
+def _converged(best: _Candidate, rtol: float) -> bool:
+    """Whether the corridor's full refinement converged to ``rtol``."""
+    return best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
+
+
+def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance, rtol, feature_resolution,
+                   obstacles):
+    """Global stages, on finer lattices or with wider tolerances, until the lattice's error is within the
+    tolerance and the best corridor converged (:func:`find_geodesic`): (every stage's result, the tolerance
+    used), or None where a lattice leaves start and goal disconnected."""
+    previous_excess, retried = np.inf, False
     pieces = {}  # around a raster's no-data: the free pieces refined, for every corridor and lattice of this query
     known = {}  # every corridor screened, by its lattice polyline: a stage with a wider tolerance keeps them
     stages = []  # every lattice's result: a corridor found on a coarser one may still be the shortest
@@ -461,10 +491,10 @@ def find_geodesic(
             return None
         stages.append(searched)
         candidates, nodes, edges, resolution = searched
-        best = min((_best(stage[0]) for stage in stages), key=lambda c: c.length)
+        best = _best_of(stages)
         # The lattice's own error: its best polyline against the best curve.
         excess = min(c.polyline_length for c in candidates) / best.length - 1.0
-        converged = best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
+        converged = _converged(best, rtol)
         if excess * _EXCESS_FACTOR <= tolerance and converged:
             break
         # A finer lattice helps while its error falls with the spacing; once the stencil's few
@@ -482,13 +512,12 @@ def find_geodesic(
             tolerance = excess * _EXCESS_FACTOR
         else:
             break
-    # A screened curve's length was measured to rank corridors: the one returned is measured to 1e-12.
-    while (best.screened is not None and not best.screen_remeasured
-           and best.shortest_curve is best.screened.curve):
-        holding = next(candidates for candidates, *_ in stages if best in candidates)
-        holding[holding.index(best)] = _with_screen_remeasured(surface, best)
-        best = min((_best(stage[0]) for stage in stages), key=lambda c: c.length)
-        converged = best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
+    return stages, tolerance
+
+
+def _found(surface, stages, best: _Candidate, converged: bool, rtol: float, tolerance: float) -> GeodesicSearch:
+    """The result of :func:`find_geodesic` for its ``best`` corridor, reported from the lattice it came from;
+    warns where it did not converge."""
     # Report the lattice the best corridor came from.
     candidates, nodes, edges, resolution = next(stage for stage in stages if best in stage[0])
     refined = best.refined
