@@ -8,7 +8,8 @@ Costs to come (time, energy: Tobler's hiking function) are a module here, a subc
 :class:`SegmentCost` each (its docstring says how).
 """
 
-from .base import ROUNDING_SLACK, WEIGH_CHUNK, SegmentCost, _blocked, _passable_only, impassable, plane_distance
+from .base import ROUNDING_SLACK, WEIGH_CHUNK, SegmentCost, impassable, plane_distance
+from .base import _blocked as _blocked  # the old private path, rmdijkstra.costs._blocked
 from .length import COST_AGREEMENT, ChordCost, SurfaceLengthCost
 from .switchback import F_QUADRATURE, SwitchbackCost, finsler_lengths
 

@@ -27,10 +27,10 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..errors import RMDijkstraWarning, SurfaceError, warning_level
-from .defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
 from ..search.dijkstra import dijkstra_both_ways, path_from_predecessors
 from .boundary import RasterBoundary
+from .defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from .impassable import FAILURES as IMPASSABLE_FAILURES
 from .impassable import around_impassable, enters_blocked
 from .polygons import polygon_boundary

@@ -47,8 +47,8 @@ from functools import lru_cache
 import numpy as np
 from scipy.linalg import cho_solve_banded, cholesky_banded
 
-from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_hessian, evaluate_height
 from ..metric import clenshaw_curtis
+from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_height, evaluate_hessian
 from .curves import SpectralCurve, interpolation_matrix, spectral_matrices
 from .products import matmul_for
 

@@ -45,16 +45,17 @@ import numpy as np
 from scipy.optimize import minimize
 
 from .._validation import shown
-from ..costs import SurfaceLengthCost, _blocked
+from ..costs import SurfaceLengthCost
+from ..costs.base import _blocked
 from ..costs.switchback import F_QUADRATURE, SwitchbackCost, _sines, finsler_lengths
 from ..errors import NoPathError
-from .keep_out import passes_within, penalised, pushed_out, round_corners
 from ..limits._along import points_along
 from ..metric import gauss_legendre, polyline_length
 from ..roadmap.graphs import lattice_points
 from ..roadmap.roadmap import build_roadmap
 from ..search.dijkstra import dijkstra
 from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
+from .keep_out import passes_within, penalised, pushed_out, round_corners
 
 __all__ = ["SwitchbackCost", "SwitchbackPath", "find_switchback_path", "finsler_lengths", "level_error",
            "polish_levels"]
