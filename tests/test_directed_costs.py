@@ -20,7 +20,8 @@ from hypothesis import strategies as st
 from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 
 from rmdijkstra import ExpressionSurface
-from rmdijkstra.costs import SegmentCost, plane_distance
+from rmdijkstra.costs import SegmentCost, SwitchbackCost, plane_distance
+from rmdijkstra.limits import SlopeLimit
 from rmdijkstra.roadmap import build_roadmap, lattice_points
 from rmdijkstra.roadmap.graphs import knn_pairs
 from rmdijkstra.search import CompleteWeigher, astar, dijkstra, dijkstra_both_ways, shortest_on_complete
@@ -237,3 +238,20 @@ def test_a_symmetric_cost_costs_the_same_both_ways(slope, penalty, ends):
     assert there == pytest.approx(back, rel=_SUM_ROUNDING, abs=_SUM_ROUNDING)
     assert there == pytest.approx(_brute_force(nodes, slope, penalty, source, target, symmetric=True),
                                   rel=_SUM_ROUNDING, abs=_SUM_ROUNDING)
+
+
+def test_the_switchback_cost_is_a_directed_cost_in_closed_form_on_a_plane():
+    """On z = x/2 under 10 degrees up and 20 down: F = max(surface length, rise / sin(limit)) each way."""
+    cost = SwitchbackCost(_plane(0.5), SlopeLimit(uphill=10.0, downhill=20.0, step=math.nan))
+    assert cost.directed
+    a, b = np.array([[0.0, 0.0], [0.0, 0.0]]), np.array([[2.0, 0.0], [0.0, 2.0]])
+    there, back = cost.weigh_both(a, b)
+    climb, surface_length = 1.0, 2.0 * math.hypot(1.0, 0.5)
+    assert there[0] == pytest.approx(climb / math.sin(math.radians(10.0)), rel=_SUM_ROUNDING)
+    assert back[0] == pytest.approx(max(surface_length, climb / math.sin(math.radians(20.0))), rel=_SUM_ROUNDING)
+    assert there[1] == back[1] == pytest.approx(2.0, rel=_SUM_ROUNDING)  # along the contour: level both ways
+    _, roadmap = _lattice(cost)
+    dense = roadmap.adjacency.toarray()
+    assert dense[0, 2] == 0.0 and dense[0, 1] == pytest.approx(0.5 / math.sin(math.radians(10.0)), rel=_SUM_ROUNDING)
+    assert dense[1, 0] == pytest.approx(max(math.hypot(1.0, 0.5), 0.5 / math.sin(math.radians(20.0))),
+                                        rel=_SUM_ROUNDING)
