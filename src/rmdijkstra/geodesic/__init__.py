@@ -1,5 +1,6 @@
 """Refinement to the smooth geodesic: the corridors of a lattice search, then spectral elements.
 
+- :mod:`.defaults`: the geodesic's own defaults (rtol, the first lattice's resolution), which the registry reads.
 - :mod:`.scale`: the terrain's scale of variation, which sets the first lattice.
 - :mod:`.corridors`: ``method="geodesic"``'s global stage on the planner's lattice, and the choice among corridors.
 - :mod:`.curves`: spectral-element curves and polylines, the curves a result returns.
@@ -8,7 +9,8 @@
 - :mod:`.boundary`, :mod:`.polygons`: what the path must keep out of (a raster's no-data, polygon obstacles):
   the corners it may bend round and the edges it may run along.
 - :mod:`.impassable`: the geodesic round them, an active set of those contacts.
-- :mod:`.switchbacks`: the geodesic under a slope limit.
+- :mod:`.switchbacks`: the geodesic under a slope limit (its cost, :class:`~rmdijkstra.costs.SwitchbackCost`,
+  is with the other costs).
 """
 
 from .corridors import GeodesicSearch, find_geodesic
