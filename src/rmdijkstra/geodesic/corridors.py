@@ -23,15 +23,14 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
 from scipy.spatial import cKDTree
 
 from .._held_warnings import warn as held_warn
 from ..errors import RMDijkstraWarning, SurfaceError
-from ..methods import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import polyline_length
-from ..search.dijkstra import path_from_predecessors
+from ..search.dijkstra import dijkstra_both_ways, path_from_predecessors
 from .boundary import RasterBoundary
+from .defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from .impassable import FAILURES as IMPASSABLE_FAILURES
 from .impassable import around_impassable, enters_blocked
 from .polygons import polygon_boundary
@@ -156,9 +155,13 @@ def refined_resolution(resolution: int) -> int:
     return 2 * resolution - 1
 
 
-def _corridors(nodes, graph, source, goal, tolerance, spacing):
-    """Lattice paths through distinct near-optimal corridors, best first, with their costs."""
-    dist, pred = csgraph_dijkstra(graph, directed=True, indices=[source, goal], return_predecessors=True)
+def _corridors(nodes, graph, source, goal, tolerance, spacing, directed=False):
+    """Lattice paths through distinct near-optimal corridors, best first, with their costs.
+
+    ``directed``: whether some edge of ``graph`` weighs differently each way (the costs to the goal are then
+    searched on the reversed graph).
+    """
+    dist, pred = dijkstra_both_ways(graph, source, goal, directed)
     best = dist[0, goal]
     if not np.isfinite(best):
         return []
@@ -304,7 +307,7 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
     # take every slot (on 20 random hills at resolution 65 all four screened onto one curve, 0.3 % longer
     # than a corridor the first lattice had found).
     apart = spacing if feature_resolution is None else max(spacing, extent / (feature_resolution - 1))
-    corridors = _corridors(nodes, graph, n, n + 1, tolerance, apart)
+    corridors = _corridors(nodes, graph, n, n + 1, tolerance, apart, roadmap.cost.directed)
     if not corridors:
         return None
     # Every corridor's polyline is measured (it is a candidate), and, shortest first, screened coarsely
@@ -445,7 +448,37 @@ def find_geodesic(
     -------
     GeodesicSearch, or None if the lattice leaves start and goal disconnected
     """
-    tolerance, previous_excess, retried = corridor_tolerance, np.inf, False
+    searched = _search_stages(surface, start, goal, bounds, lattice, resolution, corridor_tolerance, rtol,
+                              feature_resolution, obstacles)
+    if searched is None:
+        return None
+    stages, tolerance = searched
+    best = _best_of(stages)
+    # A screened curve's length was measured to rank corridors: the one returned is measured to 1e-12.
+    while (best.screened is not None and not best.screen_remeasured
+           and best.shortest_curve is best.screened.curve):
+        holding = next(candidates for candidates, *_ in stages if best in candidates)
+        holding[holding.index(best)] = _with_screen_remeasured(surface, best)
+        best = _best_of(stages)
+    return _found(surface, stages, best, _converged(best, rtol), rtol, tolerance)
+
+
+def _best_of(stages) -> _Candidate:
+    """The corridor with the shortest measured curve over every stage's (a coarser lattice's may be it)."""
+    return min((_best(stage[0]) for stage in stages), key=lambda c: c.length)
+
+
+def _converged(best: _Candidate, rtol: float) -> bool:
+    """Whether the corridor's full refinement converged to ``rtol``."""
+    return best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
+
+
+def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance, rtol, feature_resolution,
+                   obstacles):
+    """Global stages, on finer lattices or with wider tolerances, until the lattice's error is within the
+    tolerance and the best corridor converged (:func:`find_geodesic`): (every stage's result, the tolerance
+    used), or None where a lattice leaves start and goal disconnected."""
+    previous_excess, retried = np.inf, False
     pieces = {}  # around a raster's no-data: the free pieces refined, for every corridor and lattice of this query
     known = {}  # every corridor screened, by its lattice polyline: a stage with a wider tolerance keeps them
     stages = []  # every lattice's result: a corridor found on a coarser one may still be the shortest
@@ -458,10 +491,10 @@ def find_geodesic(
             return None
         stages.append(searched)
         candidates, nodes, edges, resolution = searched
-        best = min((_best(stage[0]) for stage in stages), key=lambda c: c.length)
+        best = _best_of(stages)
         # The lattice's own error: its best polyline against the best curve.
         excess = min(c.polyline_length for c in candidates) / best.length - 1.0
-        converged = best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
+        converged = _converged(best, rtol)
         if excess * _EXCESS_FACTOR <= tolerance and converged:
             break
         # A finer lattice helps while its error falls with the spacing; once the stencil's few
@@ -479,13 +512,12 @@ def find_geodesic(
             tolerance = excess * _EXCESS_FACTOR
         else:
             break
-    # A screened curve's length was measured to rank corridors: the one returned is measured to 1e-12.
-    while (best.screened is not None and not best.screen_remeasured
-           and best.shortest_curve is best.screened.curve):
-        holding = next(candidates for candidates, *_ in stages if best in candidates)
-        holding[holding.index(best)] = _with_screen_remeasured(surface, best)
-        best = min((_best(stage[0]) for stage in stages), key=lambda c: c.length)
-        converged = best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
+    return stages, tolerance
+
+
+def _found(surface, stages, best: _Candidate, converged: bool, rtol: float, tolerance: float) -> GeodesicSearch:
+    """The result of :func:`find_geodesic` for its ``best`` corridor, reported from the lattice it came from;
+    warns where it did not converge."""
     # Report the lattice the best corridor came from.
     candidates, nodes, edges, resolution = next(stage for stage in stages if best in stage[0])
     refined = best.refined

@@ -171,8 +171,7 @@ class GraphMethod(MethodStrategy):
         graph = roadmap.with_points(s, roadmap.connect(sources))
         connected = time.perf_counter()
         dist, predecessors, nearest = dijkstra_all(graph, np.arange(n, n + s))
-        # "No predecessor" and "no source" are -1 here, whatever negative the search layer says them with.
-        predecessors = np.where(predecessors < 0, -1, predecessors)
+        # The search says "no predecessor" and "no source" with -1; a field counts its sources from 0.
         nearest = np.where(nearest < 0, -1, nearest - n)
         done = time.perf_counter()
         field = DistanceField(

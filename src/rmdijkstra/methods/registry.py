@@ -21,6 +21,7 @@ from .._validation import as_positive_float, as_positive_int, choice, shown
 from ..budget import DEFAULT_MEMORY_BUDGET
 from ..costs import ChordCost, SegmentCost, SurfaceLengthCost
 from ..errors import InvalidTypeError, InvalidValueError
+from ..geodesic.defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import ADAPTIVE, ADAPTIVE_RTOL, DEFAULT_QUADRATURE, as_quadrature
 from ..roadmap.graphs import GRAPHS, STENCILS, prm_k, prm_radius
 from ..roadmap.samples import SAMPLERS
@@ -47,12 +48,9 @@ __all__ = [
     "chord_cost",
 ]
 
-#: Relative accuracy of ``method="geodesic"``'s length when none is asked for.
-DEFAULT_RTOL = 1e-10
-
-#: Lattice defaults: grid points per side (for graph methods, and the geodesic's first global stage) and stencil.
+#: Lattice defaults for graph methods: grid points per side and stencil. The geodesic's own defaults
+#: (DEFAULT_RTOL, DEFAULT_GEODESIC_RESOLUTION) are defined where the algorithm lives, geodesic/defaults.py.
 DEFAULT_RESOLUTION = 33
-DEFAULT_GEODESIC_RESOLUTION = 25
 DEFAULT_STENCIL = 16
 
 #: Sample count when neither ``samples`` nor ``points`` is given (the paper's one-peak run).
