@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import rmdijkstra
+import rmdijkstra.plotting  # the old top-level path, as a user imports it
 from rmdijkstra import _pickling, batch
 from rmdijkstra.errors import InvalidTypeError
 from rmdijkstra.results import _types, formats

@@ -34,7 +34,8 @@ from ._batch_items import (  # noqa: F401 - _FromPlanner's names, as importable 
     run_pairs,
     run_tasks,
 )
-from .budget import BYTES_PER_CACHED_EDGE, PlannerBudget
+from .memory_booking import PlannerBudget
+from .roadmap.budget import BYTES_PER_CACHED_EDGE
 from .errors import InvalidValueError
 from .geodesic.corridors import MAX_RESOLUTION
 from .geodesic.curves import PolylineCurve

@@ -17,7 +17,7 @@ import numpy as np
 
 from .._files import same_file, write_atomically
 from .._validation import choice, point_text
-from ..budget import DEFAULT_MEMORY_BUDGET
+from ..roadmap.budget import DEFAULT_MEMORY_BUDGET
 from ..errors import InvalidValueError, RMDijkstraError
 from ..methods import (
     DEFAULT_GEODESIC_RESOLUTION,

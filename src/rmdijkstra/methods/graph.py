@@ -15,7 +15,7 @@ from dataclasses import replace
 import numpy as np
 
 from .._validation import count_word, shown
-from ..budget import BYTES_PER_CACHED_EDGE, BYTES_PER_EDGE, QUERY_BYTES_PER_EDGE
+from ..roadmap.budget import BYTES_PER_CACHED_EDGE, BYTES_PER_EDGE, QUERY_BYTES_PER_EDGE
 from ..costs import ROUNDING_SLACK
 from ..errors import NoPathError
 from ..results import DistanceField

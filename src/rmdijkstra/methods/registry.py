@@ -18,7 +18,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .._validation import as_positive_float, as_positive_int, choice, shown
-from ..budget import DEFAULT_MEMORY_BUDGET
+from ..roadmap.budget import DEFAULT_MEMORY_BUDGET
 from ..costs import ChordCost, SegmentCost, SurfaceLengthCost
 from ..errors import InvalidTypeError, InvalidValueError
 from ..geodesic.defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL

@@ -1,0 +1,80 @@
+"""A planner's memory booking: its roadmap's estimate checked before any work, later builds booked as they come.
+
+The estimates themselves are the roadmap's (:mod:`rmdijkstra.roadmap.budget`); this is the planner's ledger
+of what it holds against the user's ``memory_budget``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from typing import TYPE_CHECKING
+
+from ._validation import shown
+from .metric import quadrature_points
+from .roadmap.budget import BYTES_PER_CACHED_EDGE, check_memory, explicit_edges, roadmap_bytes
+
+if TYPE_CHECKING:
+    from .methods.registry import PlannerOptions
+
+__all__ = ["PlannerBudget"]
+
+
+class PlannerBudget:
+    """A planner's memory booking: the estimate checked before any work, and later builds booked as they come.
+
+    Mixed into :class:`~rmdijkstra.Planner`, whose ``options``, ``_lock``, ``_edge_cache`` and ``_held``
+    (bytes booked) it uses.
+    """
+
+    def _roadmap_bytes(self, options: PlannerOptions, count: int, area: float, given: bool = False) -> int:
+        """The estimate of :func:`roadmap_bytes`; for ``given`` points (a user's) a k-NN graph at its bound."""
+        points = quadrature_points(options.quadrature) if options.quadrature else 0
+        share = {"knn_share": 1.0} if given else {}  # a user's points may not pair up as samples do
+        return roadmap_bytes(options.graph, count, prune=bool(options.prune), quadrature=points,
+                             k=options.k, radius=options.radius, resolution=options.resolution,
+                             stencil=options.stencil, area=area, **share)
+
+    def _check_budget(self, options: PlannerOptions, count: int, area: float, given: bool = False) -> None:
+        """Refuse, before any work, a planner whose memory estimate exceeds the budget."""
+        need = self._roadmap_bytes(options, count, area, given)
+        if options.graph == "complete" and options.prune:
+            what = f"the pruned search over {count + 2:,} nodes"
+            advice = f"use fewer {shown('samples') or 'samples'} or raise {shown('memory_budget')}"
+        else:
+            edges = explicit_edges(options.graph, count, k=options.k, radius=options.radius,
+                                   resolution=options.resolution, stencil=options.stencil, area=area)
+            nodes = count + 2 if options.graph == "complete" else count
+            what = f"the {options.graph} graph on {nodes:,} nodes ({edges:,} edges)"
+            advice = self._budget_advice(options.graph, options.cell_step is not None)
+        check_memory(need, options.memory_budget, what, advice)
+        self._held = need
+
+    @staticmethod
+    def _budget_advice(graph: str, on_cells: bool = False) -> str:
+        raise_budget = f"raise {shown('memory_budget')}"
+        if graph == "lattice" and on_cells:
+            return f"use a larger {shown('cell_step')} or {raise_budget}"
+        if graph == "lattice":
+            return f"use a lower {shown('resolution')} or {raise_budget}"
+        if graph == "complete":
+            return (f"use fewer {shown('samples')}, {raise_budget}, or {shown('graph')} 'knn' or 'radius' "
+                    "(sparse graphs)")
+        return f"use fewer {shown('samples')}, a sparser graph, or {raise_budget}"
+
+    def _booked(self) -> int:
+        """Bytes the planner holds: its roadmap and later builds, and the edges its cache has kept so far."""
+        cache = self._edge_cache
+        return self._held + (cache.size * BYTES_PER_CACHED_EDGE if cache is not None else 0)
+
+    @contextlib.contextmanager
+    def _reserve(self, need: int, what: str, advice: str):
+        """Within the block, ``need`` more bytes are booked, or refused over the budget; a build that fails gives them back."""
+        with self._lock:
+            check_memory(self._booked() + need, self.options.memory_budget, what, advice)
+            self._held += need
+        try:
+            yield
+        except BaseException:
+            with self._lock:
+                self._held -= need
+            raise
