@@ -71,28 +71,52 @@ def reference_symmetric_graph(n, i, j, weights, reverse=None):
 
 
 def reference_with_points(adjacency, n, m, connections, direct=()):
-    """The roadmap's rows gain entries by np.insert; the points' rows are sorted by lexsort and appended."""
-    ahead = np.isfinite(connections.weight)
-    order = np.lexsort((connections.point[ahead], connections.node[ahead]))
-    rows, cols = connections.node[ahead][order], connections.point[ahead][order] + n
-    weights = connections.weight[ahead][order]
-    at = adjacency.indptr[rows + 1]
-    indices = np.insert(adjacency.indices, at, cols.astype(adjacency.indices.dtype))
-    data = np.insert(adjacency.data, at, weights)
-    indptr = adjacency.indptr.astype(np.intp).copy()
-    indptr[1:] += np.cumsum(np.bincount(rows, minlength=n))
+    """The joined graph from its definition, densely and one edge at a time (no code shared with
+    ``Roadmap.with_points``): the roadmap's entries; each connection (point p, node v) weighed ``weight``
+    from v to the point's node n + p and ``reverse`` (else ``weight``) back; each direct edge (p, q, w[, r])
+    w from n + p to n + q and r (else w) back; an infinite weight leaves its direction out.
+
+    Returns
+    -------
+    stored : (n + m, n + m) bool
+        Which entries the graph holds (a zero weight is an entry).
+    value : (n + m, n + m) float
+        Their weights (0 where none).
+    """
+    size = n + m
+    stored, value = np.zeros((size, size), bool), np.zeros((size, size))
+
+    def join(row, col, weight):
+        if np.isfinite(weight):
+            assert not stored[row, col], f"the edge {row} -> {col} is given twice"
+            stored[row, col], value[row, col] = True, weight
+
+    roadmap = adjacency.tocoo()
+    for row, col, weight in zip(roadmap.row, roadmap.col, roadmap.data):
+        join(int(row), int(col), float(weight))
     backward = connections.weight if connections.reverse is None else connections.reverse
-    extra_rows = np.r_[connections.point, [e[0] for e in direct], [e[1] for e in direct]].astype(np.intp)
-    extra_cols = np.r_[connections.node, [n + e[1] for e in direct], [n + e[0] for e in direct]]
-    extra_w = np.r_[backward, [e[2] for e in direct], [e[-1] for e in direct]]
-    kept = np.isfinite(extra_w)
-    extra_rows, extra_cols, extra_w = extra_rows[kept], extra_cols[kept], extra_w[kept]
-    order = np.lexsort((extra_cols, extra_rows))
-    counts = np.bincount(extra_rows, minlength=m)
-    indptr = np.r_[indptr, indptr[-1] + np.cumsum(counts)]
-    indices = np.r_[indices, extra_cols[order].astype(indices.dtype)]
-    data = np.r_[data, extra_w[order]]
-    return sp.csr_array((data, indices, indptr), shape=(n + m, n + m))
+    for point, node, there, back in zip(connections.point, connections.node, connections.weight, backward):
+        join(int(node), n + int(point), float(there))
+        join(n + int(point), int(node), float(back))
+    for edge in direct:
+        p, q, there, back = edge[0], edge[1], edge[2], edge[-1]
+        join(n + p, n + q, float(there))
+        join(n + q, n + p, float(back))
+    return stored, value
+
+
+def assert_same_graph(graph, reference):
+    """A canonical CSR of exactly the reference's entries (:func:`reference_with_points`): each row's columns
+    strictly rising (sorted, no duplicates), every weight bit for bit, int32 indices."""
+    stored, value = reference
+    assert graph.shape == stored.shape
+    assert graph.indices.dtype == graph.indptr.dtype == np.int32
+    rows = np.repeat(np.arange(graph.shape[0]), np.diff(graph.indptr))
+    rising = np.diff(graph.indices) > 0
+    assert np.all(rising | (rows[1:] != rows[:-1]))
+    assert graph.nnz == stored.sum()
+    assert stored[rows, graph.indices].all()
+    np.testing.assert_array_equal(graph.data, value[rows, graph.indices])
 
 
 def assert_same_csr(graph, reference):
@@ -328,7 +352,7 @@ def test_with_points_equals_the_reference(knn_roadmap, count):
     direct = [(0, count - 1, 3.0, 4.0)] if count > 1 else []
     graph = knn_roadmap.with_points(count, connections, direct)
     n = len(knn_roadmap.nodes)
-    assert_same_csr(graph, reference_with_points(knn_roadmap.adjacency, n, count, connections, direct))
+    assert_same_graph(graph, reference_with_points(knn_roadmap.adjacency, n, count, connections, direct))
 
 
 def test_with_points_leaves_out_infinite_directions(knn_roadmap):
@@ -342,7 +366,7 @@ def test_with_points_leaves_out_infinite_directions(knn_roadmap):
     connections = Connections(joined.point, joined.node, weight, reverse)
     direct = [(0, 1, np.inf, 2.0), (2, 3, 1.0, np.inf), (1, 4, 0.0, 0.0)]
     graph = knn_roadmap.with_points(5, connections, direct)
-    assert_same_csr(graph, reference_with_points(knn_roadmap.adjacency, n, 5, connections, direct))
+    assert_same_graph(graph, reference_with_points(knn_roadmap.adjacency, n, 5, connections, direct))
     # The roadmap itself is unchanged.
     assert knn_roadmap.adjacency.shape == (n, n)
 
@@ -352,7 +376,7 @@ def test_with_points_joined_to_no_node(knn_roadmap):
     none = np.empty(0, np.intp)
     connections = Connections(none, none, np.empty(0))
     graph = knn_roadmap.with_points(2, connections, [(0, 1, 1.0, 1.0)])
-    assert_same_csr(graph, reference_with_points(knn_roadmap.adjacency, n, 2, connections, [(0, 1, 1.0, 1.0)]))
+    assert_same_graph(graph, reference_with_points(knn_roadmap.adjacency, n, 2, connections, [(0, 1, 1.0, 1.0)]))
 
 
 # ---------------------------------------------------------------- the chunked weighing and its progress
