@@ -13,6 +13,7 @@ from shapely.geometry import Point, Polygon, box
 from shapely.affinity import affine_transform
 
 import rmdijkstra
+from rmdijkstra.geodesic.refine import first_curve
 from rmdijkstra.limits import as_obstacles
 from support import depth_inside
 
@@ -243,3 +244,46 @@ def test_two_corridors_searching_round_obstacles_each_keep_to_their_own_side_of_
         points = found.curve(np.linspace(0, 1, 2001))
         assert not shapely.contains_xy(obstacles.geometry.buffer(-ROUNDING_DEPTH * 10), *points.T).any()
     assert np.all(sides[0] == 1.0) and np.all(sides[1] == -1.0)
+
+
+# ---------------------------------------------------------------- the units the hilly-raster regressions lived in
+
+TOP = ((0.0, 1.0), (2.0, 1.0))  # the top edge of a 2 x 1 box, corner to corner (left to right)
+# A piece dipping into the box under its top edge, from left of it to right of it.
+DIPPING = np.array([[-0.5, 1.2], [0.5, 0.9], [1.5, 0.9], [2.5, 1.2]])
+
+
+@pytest.mark.parametrize("drawn", [Polygon([(0, 0), (2, 0), (2, 1), (1, 1), (0, 1)]),
+                                   shapely.union_all([box(0, 0, 1, 1), box(1, 0, 2, 1)])],
+                         ids=["a box drawn with a vertex on its top", "a union's seam"])
+def test_a_vertex_on_a_straight_run_is_no_corner_and_does_not_cut_the_edge(drawn):
+    # (250^2, seed 4: two stretches of one run side by side were slid one by one, 28 s, unconverged.)
+    from rmdijkstra.geodesic.polygons import PolygonBoundary
+
+    boundary = PolygonBoundary(flat(), drawn, (-1, 3, -1, 2))
+    assert sorted(map(tuple, boundary.corner_points.tolist())) == [(0, 0), (0, 1), (2, 0), (2, 1)]
+    _, owners = boundary.blocked_points(DIPPING[:-1], DIPPING[1:])
+    edge = boundary.crossed_edge(DIPPING, owners)
+    # One edge, the whole run: met a sixth of the way along and left a sixth before its end.
+    assert (edge.origin, edge.far, edge.ends) == (*TOP, (0.0, 2.0))
+    assert (edge.enter, edge.leave) == (pytest.approx(1 / 6, rel=1e-12), pytest.approx(2 - 1 / 6, rel=1e-12))
+
+
+def test_a_piece_from_corner_to_corner_is_tested_from_exactly_its_contacts():
+    # (450^2, seed 10: a piece from one corner to the next, bowed into the obstacle, ended inside it to
+    # rounding, crossed their edge at one end only, and no edge could hold it.)
+    from rmdijkstra.geodesic.impassable import _Piece, _Search
+    from rmdijkstra.geodesic.polygons import PolygonBoundary
+    from rmdijkstra.geodesic.refine import Refined
+
+    boundary = PolygonBoundary(flat(), box(0, 0, 2, 1), (-1, 3, -1, 2))
+    a, b = TOP
+    rounding = 1e-15  # the refined ends lie this far inside the box
+    bowed = first_curve(np.array([[a[0] + rounding, a[1] - rounding], [1.0, 0.9], [b[0] - rounding, b[1] - rounding]]),
+                        degree=10)
+    piece = Refined(bowed, 0.0, 0.0, 1, 10, (0.0,), 0, True)
+    search = _Search(boundary, flat(), None, (-1, 3, -1, 2), {}, np.empty((0, 2)), 10, 4.0, own={(a, b): _Piece(piece)})
+    dense, inside, owners = search.entries(a, b)
+    assert tuple(dense[0]) == a and tuple(dense[-1]) == b and len(inside)
+    edge = boundary.crossed_edge(dense, owners)
+    assert (edge.origin, edge.far, edge.enter, edge.leave) == (*TOP, 0.0, 2.0)
