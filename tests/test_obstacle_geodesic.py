@@ -193,10 +193,15 @@ def scattered_obstacles(ends, count: int = 100, extent: float = 5000.0, seed: in
 # 4e-6 longer; (300, 5) a screening's contacts did not settle and the corridor was dropped; (400, 0) a sliding
 # end's trial piece jumped to another geodesic between the same ends; (450, 10) a piece from one corner to the
 # next crossed their edge at one end only, to rounding; (250, 4) two stretches of one edge side by side were slid
-# one by one (28 s, unconverged).
-ONCE_UNSETTLED = [(100, 0), (200, 0), (250, 4), (300, 5), (400, 0), (450, 10)]
+# one by one (28 s, unconverged). (450, 10) is tested where its bug lived, in
+# test_a_piece_from_corner_to_corner_is_tested_from_exactly_its_contacts (the end-to-end case and it both fail with
+# that fix reverted), and so is the half of (250, 4) in PolygonBoundary (test_a_vertex_on_a_straight_run_...). The
+# rest live in the search's slides and screenings (geodesic.impassable), which only a whole terrain drives there:
+# end to end, marked slow.
+ONCE_UNSETTLED = [(100, 0), (200, 0), (250, 4), (300, 5), (400, 0)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("n, seed", ONCE_UNSETTLED, ids=[f"{n}^2-seed{seed}" for n, seed in ONCE_UNSETTLED])
 def test_on_hilly_terrain_among_a_hundred_polygons_the_geodesic_settles_and_beats_the_lattice(n, seed):
     dem = hilly_raster(n)
