@@ -31,7 +31,8 @@ def unfolded_length(slope, a, b) -> float:
     return float(np.sqrt((1 + slope**2) * (b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2))
 
 
-@pytest.mark.parametrize("slope, offset", [(1.0, 0.0), (2.0, 0.0), (1.0, 5e5)])
+@pytest.mark.parametrize("slope, offset", [pytest.param(1.0, 0.0, marks=pytest.mark.slow),
+                                           pytest.param(2.0, 0.0, marks=pytest.mark.slow), (1.0, 5e5)])
 def test_the_geodesic_on_an_accordion_is_its_unfolded_straight_line(slope, offset):
     dem = accordion(slope, offset=offset)
     a, b = np.array([3.0, 4.0]) + offset, np.array([113.0, 98.0]) + offset
@@ -48,6 +49,7 @@ def test_the_geodesic_on_an_accordion_is_its_unfolded_straight_line(slope, offse
     assert np.abs(off_line).max() < 1e-6 * CELL
 
 
+@pytest.mark.slow
 def test_the_geodesic_agrees_with_the_lattice_on_an_accordion_and_is_shorter():
     dem = accordion(1.5)
     a, b = (5.0, 7.0), (115.0, 101.0)
@@ -80,6 +82,7 @@ def rough_hills(seed: int) -> RasterSurface:
     return RasterSurface(z + rng.normal(0.0, 0.5, z.shape), x=x, y=x, interpolation="linear")
 
 
+@pytest.mark.slow
 def test_the_geodesic_on_rough_bilinear_terrain_is_the_same_from_other_starts():
     from rmdijkstra.geodesic.refine import first_curve, refine
 
@@ -184,6 +187,7 @@ def test_only_bilinear_rasters_have_creases():
 from test_cli import run, run_json  # noqa: E402,F401 - run is the CLI fixture
 
 
+@pytest.mark.slow
 def test_cli_plans_the_geodesic_on_a_bilinear_dem(run, tmp_path):
     dem = accordion(1.0)
     path = tmp_path / "accordion.npz"

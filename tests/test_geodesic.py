@@ -205,6 +205,7 @@ class EggCrate:
                 -3.63 * np.sin(1.3 * x) * np.cos(1.1 * y))
 
 
+@pytest.mark.slow
 def test_a_coarse_lattice_is_refined_until_its_error_is_small_enough():
     """An egg-crate where the first 25 x 25 lattice is 16 % too long and picks the wrong corridor.
 
@@ -244,6 +245,7 @@ def test_start_equal_to_goal_is_exact_for_the_geodesic():
     assert result.length == 0 and result.error_estimate == 0.0 and result.diagnostics["converged"]
 
 
+@pytest.mark.slow
 def test_a_crease_is_crossed_near_its_closed_form_and_not_claimed_converged():
     """A cone z = 5 - r on flat ground: its rim is a crease, where the path's direction jumps.
 

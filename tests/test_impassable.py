@@ -93,8 +93,8 @@ def test_passable_terrain_is_closed_to_rounding():
     np.testing.assert_allclose(dem.height([3.0, 5.0], [5.0, 8.0]), [0.3 * 3 + 0.2 * 5, 0.3 * 5 + 0.2 * 8], rtol=1e-15)
 
 
-@pytest.mark.parametrize("offset, extent", [((0.0, 0.0), 10.0), ((5e5, 5e6), 1000.0), ((0.0, 0.0), 1e-3)],
-                         ids=["unit", "utm", "tiny"])
+@pytest.mark.parametrize("offset, extent", [((0.0, 0.0), 10.0), pytest.param((5e5, 5e6), 1000.0, marks=pytest.mark.slow),
+                                             ((0.0, 0.0), 1e-3)], ids=["unit", "utm", "tiny"])
 def test_round_a_block_on_a_bilinear_plane_is_the_visibility_graphs_path(offset, extent):
     dem = tilted_block((0.32, 0.66, 0.22, 0.77), extent=extent, offset=offset)
     a = np.array(offset) + extent * np.array([0.1, 0.5])
@@ -125,6 +125,7 @@ def test_round_a_block_on_a_bicubic_plane_holds_the_same_corners_and_beats_the_l
 
 # Ends anywhere from the raster's sides to a fifth in: a corridor between a block and a side hugs the side
 # (its refinement once stepped off the raster there, between two nodes on it, and failed).
+@pytest.mark.slow
 @settings(max_examples=8, deadline=None)
 @given(st.floats(0.2, 0.45), st.floats(0.55, 0.8), st.floats(0.2, 0.45), st.floats(0.55, 0.8),
        st.floats(0.0, 0.2), st.sampled_from([0.0, 0.3, 0.5, 0.7, 1.0]), st.floats(0.8, 1.0),
@@ -192,6 +193,7 @@ def test_round_a_chain_of_blobs_in_a_tiny_workspace_the_contacts_come_in_order()
     assert np.all(np.diff(reached) > 0)
 
 
+@pytest.mark.slow
 def test_round_an_l_shaped_block_on_a_bilinear_plane_the_estimate_stays_below_rtol():
     """The path passes 1e-6 from a cell's centre, where the bilinear creases cross: a break held at that
     corner once took its cost from a split 1e-6 from it (a lever of 1e-6) and claimed 6e-8, on a path exact
@@ -304,6 +306,7 @@ def hill_beside_a_block():
     return RasterSurface(heights, x=x, y=x, mask=mask)
 
 
+@pytest.mark.slow
 def test_along_an_edge_the_path_meets_and_leaves_it_tangentially():
     dem = hill_beside_a_block()
     a, b = np.array([1.0, 5.3]), np.array([9.0, 5.3])
@@ -333,6 +336,7 @@ def test_along_an_edge_the_path_meets_and_leaves_it_tangentially():
         assert not passable
 
 
+@pytest.mark.slow
 def test_the_readme_route_across_vancouver_island_converges_round_the_sea():
     import matplotlib.cbook as cbook
 
@@ -360,6 +364,7 @@ def test_a_start_on_the_edge_of_no_data_and_a_goal_at_its_corner():
 from test_cli import run, run_json  # noqa: E402,F401 - run is the CLI fixture
 
 
+@pytest.mark.slow
 def test_cli_plans_the_geodesic_round_no_data_and_says_where(run, tmp_path):
     x = np.linspace(0.0, 10.0, 41)
     X, Y = np.meshgrid(x, x)

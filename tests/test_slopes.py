@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
+import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -15,6 +14,7 @@ import rmdijkstra
 from rmdijkstra.limits import as_obstacles, as_slope_limit
 from rmdijkstra.surfaces import as_surface
 from support import depth_inside
+from test_cli import run  # noqa: F401 - run is the CLI fixture (in-process)
 
 ONE_PEAK = rmdijkstra.scenario("one-peak")
 TAN30 = math.tan(math.radians(30))
@@ -80,7 +80,8 @@ def test_a_lattice_on_an_inclined_plane_climbs_by_its_stencils_gentlest_feasible
         assert result.diagnostics["steepest_climb"] <= 20
 
 
-@pytest.mark.parametrize(("offset", "scale"), [((0.0, 0.0), 1.0), ((5e5, 5e6), 1.0), ((0.0, 0.0), 1e-3)])
+@pytest.mark.parametrize(("offset", "scale"), [((0.0, 0.0), 1.0), pytest.param((5e5, 5e6), 1.0, marks=pytest.mark.slow),
+                                               ((0.0, 0.0), 1e-3)])
 def test_the_geodesic_on_an_inclined_plane_reaches_the_switchback_bound(offset, scale):
     x0, y0 = offset
     plane = f"{TAN30!r} * (x - {x0!r})"
@@ -111,6 +112,7 @@ def geodesic_at_ten_degrees():
                            method="geodesic", max_slope=10)
 
 
+@pytest.mark.slow
 def test_the_geodesic_under_a_binding_limit_is_drivable_and_no_longer_than_the_lattices(geodesic_at_ten_degrees):
     result = geodesic_at_ten_degrees
     climb, descent = dense_steepest(ONE_PEAK.surface, result.vertices, per_segment=41)
@@ -128,6 +130,7 @@ def test_the_geodesic_under_a_binding_limit_is_drivable_and_no_longer_than_the_l
     assert (result.length - finer.length) / finer.length <= result.error_estimate
 
 
+@pytest.mark.slow
 def test_the_switchback_error_estimate_bounds_the_distance_to_a_much_finer_polish():
     # No closed form here: the same lattice path polished on cuts 16 times finer than its lattice's spacing
     # (the method stops at 4), its first-order tail taken off, stands for the constrained geodesic.
@@ -163,6 +166,7 @@ def test_every_graph_method_stays_within_the_limit(method, graph):
     assert result.graph_cost >= free.graph_cost
 
 
+@pytest.mark.slow
 def test_separate_climb_and_descent_limits_make_the_way_there_differ_from_the_way_back():
     options = dict(bounds=ONE_PEAK.bounds, graph="lattice", resolution=41, stencil=32, max_uphill=15, max_downhill=40)
     there = rmdijkstra.plan(ONE_PEAK.surface, (0, 0), (3, 3), **options)
@@ -210,21 +214,18 @@ def test_bad_slope_limits_are_named(keywords, message):
     (["--max-slope", "95"], "--max-slope must be between 0 and 90 degrees (exclusive), got 95"),
     (["--max-uphill", "abc"], "--max-uphill: invalid float value: 'abc'"),
 ])
-def test_the_cli_names_a_bad_slope_flag_in_one_line(flags, message):
-    run = subprocess.run([sys.executable, "-m", "rmdijkstra", "plan", "--scenario", "one-peak", *flags],
-                         capture_output=True, text=True)
-    assert run.returncode == 2
-    assert message in run.stderr
-    assert len(run.stderr.strip().splitlines()) == 1
+def test_the_cli_names_a_bad_slope_flag_in_one_line(run, flags, message):
+    status, _, err = run(["plan", "--scenario", "one-peak", *flags])  # in-process: the exit code, stderr
+    assert status == 2
+    assert message in err
+    assert len(err.strip().splitlines()) == 1
 
 
-def test_the_cli_plans_within_a_slope_limit():
-    run = subprocess.run([sys.executable, "-m", "rmdijkstra", "plan", "--scenario", "one-peak", "--graph", "lattice",
-                          "--stencil", "32", "--max-slope", "12", "--json"], capture_output=True, text=True)
-    assert run.returncode == 0, run.stderr
-    import json
-
-    found = json.loads(run.stdout)
+def test_the_cli_plans_within_a_slope_limit(run):
+    status, out, err = run(["plan", "--scenario", "one-peak", "--graph", "lattice", "--stencil", "32",
+                            "--max-slope", "12", "--json"])
+    assert status == 0, err
+    found = json.loads(out)
     routes = found["routes"] if "routes" in found else [found]
     assert routes[0]["diagnostics"]["steepest_climb"] <= 12
     assert routes[0]["options"]["max_uphill"] == 12
@@ -247,6 +248,7 @@ def test_round_a_box_on_a_plane_within_the_limits_cone_the_switchback_bound_stil
     assert depth_inside(wall, result.vertices) <= 1e-9 * 10
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("offset", "scale"), [((0.0, 0.0), 1.0), ((5e5, 5e6), 100.0), ((0.0, 0.0), 1e-3)],
                          ids=["unit", "utm-1km", "millimetres"])
 def test_round_a_box_on_a_plane_out_of_the_limits_cone_the_switchback_geodesic_nears_the_closed_form(offset, scale):
@@ -275,6 +277,7 @@ def test_round_a_box_on_a_plane_out_of_the_limits_cone_the_switchback_geodesic_n
     assert result.length < lattice.length  # 18.93 at unit scale: 4.5 % over
 
 
+@pytest.mark.slow
 def test_round_a_disc_on_one_peak_under_a_binding_limit_the_geodesic_keeps_out_and_beats_the_lattice():
     from shapely.geometry import Point
 
@@ -351,6 +354,7 @@ def test_a_polish_that_still_enters_an_obstacle_after_taking_corners_in_gives_wa
 
 
 
+@pytest.mark.slow
 def test_a_climb_too_steep_to_zig_zag_within_reason_is_no_path_not_a_path_over_the_limit():
     # At 5 degrees up a paraboloid that steepens to 88, the switchbacks would take 1e8 legs (a lift onto the
     # surface asked for 95 GiB), and no 32-direction lattice edge stays within 5 degrees near the start: it was
