@@ -379,6 +379,31 @@ def test_with_points_joined_to_no_node(knn_roadmap):
     assert_same_graph(graph, reference_with_points(knn_roadmap.adjacency, n, 2, connections, [(0, 1, 1.0, 1.0)]))
 
 
+def test_a_querys_knn_graph_is_every_edge_the_rule_joins_weighed_by_the_cost_both_ways():
+    """From the definition, with no roadmap code: a query point joins the nodes among its k nearest and the nodes
+    that would take it among their k nearest (no farther than their own k-th neighbour), each edge weighed by
+    the surface length from the node to the point and back; the roadmap's own edges are kept as they are."""
+    nodes, points, k = random_points(40, seed=21), random_points(3, seed=22), 4
+    cost = SurfaceLengthCost(rmdijkstra.scenario("one-peak").surface, 16)
+    roadmap = build_roadmap(nodes, "knn", cost, k=k)
+    graph = roadmap.with_points(len(points), roadmap.connect(points))
+    n = len(nodes)
+    among_nodes = np.hypot(*(nodes[:, None, :] - nodes[None, :, :]).transpose(2, 0, 1))
+    kth = np.sort(among_nodes, axis=1)[:, k]  # (column 0 is the node itself)
+    to_points = np.hypot(*(points[:, None, :] - nodes[None, :, :]).transpose(2, 0, 1))  # (m, n)
+    nearest = np.argsort(to_points, axis=1)[:, :k]
+    dense = graph.toarray()
+    for p in range(len(points)):
+        joined = set(nearest[p].tolist()) | set(np.flatnonzero(to_points[p] <= kth).tolist())
+        for v in range(n):
+            there = cost.weigh(nodes[v][None], points[p][None])[0]
+            back = cost.weigh(points[p][None], nodes[v][None])[0]
+            expected = (there, back) if v in joined else (0.0, 0.0)
+            assert (dense[v, n + p], dense[n + p, v]) == pytest.approx(expected, rel=1e-13), (p, v)
+    assert not dense[n:, n:].any()  # no direct edges were asked for
+    np.testing.assert_array_equal(dense[:n, :n], roadmap.adjacency.toarray())
+
+
 # ---------------------------------------------------------------- the chunked weighing and its progress
 
 
