@@ -377,7 +377,7 @@ class HillsSurface:
     sigmas: tuple[float, ...]
 
     @classmethod
-    def random(cls, seed: int, count: int, bounds, amplitude=(0.5, 2.5), sigma=(0.5, 1.5)) -> "HillsSurface":
+    def random(cls, seed: int, count: int, bounds, amplitude=(0.5, 2.5), sigma=(0.5, 1.5)) -> HillsSurface:
         """``count`` hills and pits (signs at random) with centres uniform in ``bounds``."""
         rng = np.random.default_rng(seed)
         xmin, xmax, ymin, ymax = bounds
@@ -405,8 +405,11 @@ class HillsSurface:
 
     def hessian(self, x, y):
         dx, dy, e, inv = self._terms(x, y)
-        return ((e * inv * (inv * dx * dx - 1.0)).sum(axis=0), (e * inv * inv * dx * dy).sum(axis=0),
-                (e * inv * (inv * dy * dy - 1.0)).sum(axis=0))
+        return (
+            (e * inv * (inv * dx * dx - 1.0)).sum(axis=0),
+            (e * inv * inv * dx * dy).sum(axis=0),
+            (e * inv * (inv * dy * dy - 1.0)).sum(axis=0),
+        )
 
 
 @dataclass(frozen=True)
@@ -520,16 +523,34 @@ def ridge_case(name, surface: RidgeSurface, bounds, start, goal, **kw) -> Geodes
     length, xy = ridge_geodesic(surface, start, goal)
     _check_inside(name, xy, bounds)
     note = "unrolled: hypot(s1 - s0, v1 - v0), s(u) by quad at 2e-14"
-    return GeodesicCase(name, surface, tuple(map(float, bounds)), tuple(map(float, start)), tuple(map(float, goal)),
-                        length, "developable", note=note, **kw)
+    return GeodesicCase(
+        name,
+        surface,
+        tuple(map(float, bounds)),
+        tuple(map(float, start)),
+        tuple(map(float, goal)),
+        length,
+        "developable",
+        note=note,
+        **kw,
+    )
 
 
 def plane_case(name, surface: PlaneSurface, bounds, start, goal, **kw) -> GeodesicCase:
     """A plane: the 3-D length of the straight segment (inside the bounds since they are convex)."""
     dx, dy = goal[0] - start[0], goal[1] - start[1]
     length = math.sqrt(dx * dx + dy * dy + (surface.p * dx + surface.q * dy) ** 2)
-    return GeodesicCase(name, surface, tuple(map(float, bounds)), tuple(map(float, start)), tuple(map(float, goal)),
-                        length, "plane", note="3-D straight segment", **kw)
+    return GeodesicCase(
+        name,
+        surface,
+        tuple(map(float, bounds)),
+        tuple(map(float, start)),
+        tuple(map(float, goal)),
+        length,
+        "plane",
+        note="3-D straight segment",
+        **kw,
+    )
 
 
 # --- Clairaut
@@ -644,12 +665,23 @@ def revolution_case(name, surface: RevolutionSurface, bounds, start, goal, *, mi
     if other is not None and other < best.length * (1 + min_gap):
         raise ValueError(f"{name}: the other side is only {other / best.length - 1:.2e} longer")
     note = f"Clairaut: c = {best.c:.15g} ({best.branch}, {'ccw' if best.side > 0 else 'cw'}), quad at 2e-14"
-    return GeodesicCase(name, surface, tuple(map(float, bounds)), tuple(map(float, start)), tuple(map(float, goal)),
-                        best.length, "revolution", other_side=other, note=note, **kw)
+    return GeodesicCase(
+        name,
+        surface,
+        tuple(map(float, bounds)),
+        tuple(map(float, start)),
+        tuple(map(float, goal)),
+        best.length,
+        "revolution",
+        other_side=other,
+        note=note,
+        **kw,
+    )
 
 
-def scaled(case: GeodesicCase, factor: float = 1.0, shift=(0.0, 0.0), z_shift: float = 0.0,
-           name: str | None = None) -> GeodesicCase:
+def scaled(
+    case: GeodesicCase, factor: float = 1.0, shift=(0.0, 0.0), z_shift: float = 0.0, name: str | None = None
+) -> GeodesicCase:
     """``case`` with x, y, z multiplied by ``factor`` and then x, y shifted by ``shift`` (z by ``z_shift``).
 
     Lengths scale by ``factor``; the shifts change none. Raises ValueError
@@ -673,17 +705,27 @@ def scaled(case: GeodesicCase, factor: float = 1.0, shift=(0.0, 0.0), z_shift: f
         return None if value is None else factor * value
 
     note = f"{case.note}; x, y, z times {factor:g}, shifted by ({X0:g}, {Y0:g}, {z_shift:g})"
-    return replace(case, name=name or f"{case.name} x{factor:g}", surface=surface, bounds=bounds, start=start,
-                   goal=goal, exact=times(case.exact), other_side=times(case.other_side),
-                   upper_bound=times(case.upper_bound), note=note)
+    return replace(
+        case,
+        name=name or f"{case.name} x{factor:g}",
+        surface=surface,
+        bounds=bounds,
+        start=start,
+        goal=goal,
+        exact=times(case.exact),
+        other_side=times(case.other_side),
+        upper_bound=times(case.upper_bound),
+        note=note,
+    )
 
 
 # ------------------------------------------------------------------ the cases
 
 _BOX = (0.0, 10.0, 0.0, 10.0)
 _ISSUE = ridge_case("sin 3*sin(3x)", RidgeSurface("sin", 3.0, 3.0), _BOX, (1, 1), (9, 9))
-_BUMP = revolution_case("bump 3*exp(-r^2/4)", RevolutionSurface("gaussian", 3.0, 2.0, (5.0, 5.0)), _BOX,
-                        (1, 3), (9, 4), min_gap=0.01)
+_BUMP = revolution_case(
+    "bump 3*exp(-r^2/4)", RevolutionSurface("gaussian", 3.0, 2.0, (5.0, 5.0)), _BOX, (1, 3), (9, 4), min_gap=0.01
+)
 
 #: The two-bump near tie: bumps at (5, 6) and (5, 4), heights 6 and 6.065, across the line y = 5
 #: from (1, 5) to (9, 5): together a ridge, passed round its northern or its southern end.
@@ -702,26 +744,41 @@ CASES: list[GeodesicCase] = [
     _ISSUE,
     ridge_case("sin A=1 k=1 along (0.6, 0.8)", RidgeSurface("sin", 1.0, 1.0, (0.6, 0.8)), _BOX, (1, 2), (8, 9)),
     ridge_case("sin A=5 k=1", RidgeSurface("sin", 5.0, 1.0), _BOX, (1, 2), (9, 7)),
-    ridge_case("sin A=10 k=1 along (0.8, -0.6)", RidgeSurface("sin", 10.0, 1.0, (0.8, -0.6), 0.5), _BOX,
-               (2, 6), (8, 3)),
+    ridge_case(
+        "sin A=10 k=1 along (0.8, -0.6)", RidgeSurface("sin", 10.0, 1.0, (0.8, -0.6), 0.5), _BOX, (2, 6), (8, 3)
+    ),
     # Slopes of 30 and 9 crossed obliquely: heights at the nodes alone let Newton hop the crests
     # (the screened curve came out longer than its lattice polyline, and the method returned that).
     ridge_case("sin A=10 k=3", RidgeSurface("sin", 10.0, 3.0), _BOX, (1, 1), (9, 9)),
-    ridge_case("sin A=3 k=3 along 0.7 rad", RidgeSurface("sin", 3.0, 3.0, (math.cos(0.7), math.sin(0.7))), _BOX,
-               (1, 1), (9, 9), rm_slack=0.08),  # rm-dijkstra's 2000 samples: 6.4 % longer (seed 0)
-    ridge_case("sin A=100 k=10", RidgeSurface("sin", 100.0, 10.0), _BOX, (1, 1), (9, 9),
-               rtol=STEEP_RTOL, expensive=True),
+    ridge_case(
+        "sin A=3 k=3 along 0.7 rad",
+        RidgeSurface("sin", 3.0, 3.0, (math.cos(0.7), math.sin(0.7))),
+        _BOX,
+        (1, 1),
+        (9, 9),
+        rm_slack=0.08,
+    ),  # rm-dijkstra's 2000 samples: 6.4 % longer (seed 0)
+    ridge_case(
+        "sin A=100 k=10", RidgeSurface("sin", 100.0, 10.0), _BOX, (1, 1), (9, 9), rtol=STEEP_RTOL, expensive=True
+    ),
     ridge_case("tanh cliff 5*tanh(4(x-y)/sqrt2)", RidgeSurface("tanh", 5.0, 4.0, (1.0, -1.0)), _BOX, (2, 6), (7, 3)),
-    ridge_case("parabola 0.1*(u-u_c)^2 along (1, 2)", RidgeSurface("square", 0.1, 1.0, (1.0, 2.0), 3.0 * math.sqrt(5)),
-               _BOX, (1, 2), (9, 8)),
-    ridge_case("softplus ramp 2*log(1+e^(2(y-5)))", RidgeSurface("softplus", 2.0, 2.0, (0.0, 1.0), 5.0), _BOX,
-               (2, 1), (8, 9)),
+    ridge_case(
+        "parabola 0.1*(u-u_c)^2 along (1, 2)",
+        RidgeSurface("square", 0.1, 1.0, (1.0, 2.0), 3.0 * math.sqrt(5)),
+        _BOX,
+        (1, 2),
+        (9, 8),
+    ),
+    ridge_case(
+        "softplus ramp 2*log(1+e^(2(y-5)))", RidgeSurface("softplus", 2.0, 2.0, (0.0, 1.0), 5.0), _BOX, (2, 1), (8, 9)
+    ),
     plane_case("plane gentle", PlaneSurface(0.3, -0.2, 1.0), _BOX, (1, 2), (9, 7)),
     plane_case("plane oblique", PlaneSurface(-1.5, 2.5, -4.0), _BOX, (8, 1), (2, 9)),
     plane_case("plane steep slope 10", PlaneSurface(6.0, 8.0), _BOX, (1, 1), (9, 8)),
     _BUMP,
-    revolution_case("bowl 0.08 r^2", RevolutionSurface("bowl", 2.0, 5.0, (5.0, 5.0)), _BOX, (2, 1), (8, 3),
-                    min_gap=0.01),
+    revolution_case(
+        "bowl 0.08 r^2", RevolutionSurface("bowl", 2.0, 5.0, (5.0, 5.0)), _BOX, (2, 1), (8, 3), min_gap=0.01
+    ),
     scaled(_ISSUE, 1000.0, name="sin 3*sin(3x) in metres (x1000)"),
     scaled(_ISSUE, 1e-3, name="sin 3*sin(3x) in kilometres (x1e-3)"),
     scaled(_BUMP, 1e-4, name="bump, workspace 1e-3 wide (x1e-4)"),
@@ -733,17 +790,32 @@ CASES: list[GeodesicCase] = [
 def _near_tie_case() -> GeodesicCase:
     """Two bumps across the line from start to goal, the southern 1.08 % higher: the northern corridor
     is 1.0e-3 shorter (shooting and collocation, see NEAR_TIE_LENGTHS)."""
-    return GeodesicCase("near tie: bumps 6.0 / 6.065", NEAR_TIE_SURFACE, _BOX, (1.0, 5.0), (9.0, 5.0),
-                        NEAR_TIE_LENGTHS["north"], "near-tie", other_side=NEAR_TIE_LENGTHS["south"],
-                        note="shooting (DOP853 1e-13) in each corridor, collocation agreeing; the northern wins")
+    return GeodesicCase(
+        "near tie: bumps 6.0 / 6.065",
+        NEAR_TIE_SURFACE,
+        _BOX,
+        (1.0, 5.0),
+        (9.0, 5.0),
+        NEAR_TIE_LENGTHS["north"],
+        "near-tie",
+        other_side=NEAR_TIE_LENGTHS["south"],
+        note="shooting (DOP853 1e-13) in each corridor, collocation agreeing; the northern wins",
+    )
 
 
 def _random_case(seed: int, count: int) -> GeodesicCase:
     """``count`` random hills and pits (seeded), corner to corner: no closed form, checked across methods."""
-    return GeodesicCase(f"random {count} hills and pits, seed {seed}",
-                        HillsSurface.random(seed, count, _BOX, amplitude=RANDOM_AMPLITUDE), _BOX,
-                        RANDOM_START, RANDOM_GOAL, None, "cross-method", upper_bound=RANDOM_UPPER[seed],
-                        note="cross-method: rm-dijkstra with many samples; upper_bound by collocation + shooting")
+    return GeodesicCase(
+        f"random {count} hills and pits, seed {seed}",
+        HillsSurface.random(seed, count, _BOX, amplitude=RANDOM_AMPLITUDE),
+        _BOX,
+        RANDOM_START,
+        RANDOM_GOAL,
+        None,
+        "cross-method",
+        upper_bound=RANDOM_UPPER[seed],
+        note="cross-method: rm-dijkstra with many samples; upper_bound by collocation + shooting",
+    )
 
 
 CASES += [_near_tie_case(), *(_random_case(seed, count) for seed, count in RANDOM_HILLS)]
@@ -803,8 +875,10 @@ def exact_curve(surface, start, goal, n: int = POLYLINE_POINTS):
     if isinstance(surface, RevolutionSurface):
         return clairaut_curve(surface, start, clairaut_geodesics(surface, start, goal)[0], n)
     if isinstance(surface, ScaledSurface):
-        back = [((p[0] - surface.shift[0]) / surface.factor, (p[1] - surface.shift[1]) / surface.factor)
-                for p in (start, goal)]
+        back = [
+            ((p[0] - surface.shift[0]) / surface.factor, (p[1] - surface.shift[1]) / surface.factor)
+            for p in (start, goal)
+        ]
         base = exact_curve(surface.base, *back, n)
         return None if base is None else surface.factor * base + np.asarray(surface.shift)
     return None
@@ -853,8 +927,9 @@ def local_geodesic(surface, start, goal, guess_xy: np.ndarray, collocate: bool =
     solve_bvp at :data:`SEED_BVP_TOLS` from the guess seeds the initial direction and length of
     ``reference_geodesics.shooting_length``; ``collocate`` also runs its collocation at tol 1e-9.
     """
-    from reference_geodesics import _acceleration, collocation_length, shooting_length
     from scipy.integrate import solve_bvp
+
+    from reference_geodesics import _acceleration, collocation_length, shooting_length
 
     start, goal = np.asarray(start, float), np.asarray(goal, float)
     t = np.linspace(0.0, 1.0, len(guess_xy))
@@ -968,10 +1043,16 @@ def main(argv=None) -> None:
 
     parser = argparse.ArgumentParser(description="Recompute and cross-check the exact geodesic references.")
     parser.add_argument("--no-shoot", action="store_true", help="skip shooting and collocation of closed forms")
-    parser.add_argument("--expensive", action="store_true",
-                        help="also shoot and collocate the expensive cases (the amplitude-100 sine: minutes)")
-    parser.add_argument("--parts", default="closed,near-tie,random",
-                        help="comma-separated: closed (the closed forms), near-tie, random (default: all)")
+    parser.add_argument(
+        "--expensive",
+        action="store_true",
+        help="also shoot and collocate the expensive cases (the amplitude-100 sine: minutes)",
+    )
+    parser.add_argument(
+        "--parts",
+        default="closed,near-tie,random",
+        help="comma-separated: closed (the closed forms), near-tie, random (default: all)",
+    )
     args = parser.parse_args(argv)
     parts = set(args.parts.split(","))
     if "closed" in parts:
@@ -993,18 +1074,25 @@ def verify_all_closed_forms(shoot: bool = True, expensive: bool = False) -> None
     import warnings
 
     warnings.simplefilter("ignore")  # rm-dijkstra's warnings about misjudged edges: its excess says enough
-    print(f"{'case':<46} {'exact':>22} {'arclength':>10} {'polyline':>10} {'shooting':>10} {'colloc.':>10}"
-          f" {'rm 2000':>9} {'time':>6}")
+    print(
+        f"{'case':<46} {'exact':>22} {'arclength':>10} {'polyline':>10} {'shooting':>10} {'colloc.':>10}"
+        f" {'rm 2000':>9} {'time':>6}"
+    )
     for case in CASES:
         began = time.perf_counter()
         if case.exact is None or case.kind == "near-tie":
             continue
         figures = verify_closed_form(case, shoot=shoot and (expensive or not case.expensive))
         figures["rm 2000"] = rm_dijkstra_excess(case)
-        cells = [f"{figures[k]:+10.1e}" if k in figures else f"{'-':>10}"
-                 for k in ("arclength", "polyline", "shooting", "collocation")]
-        print(f"{case.name:<46} {case.exact:22.15g} {' '.join(cells)} {figures['rm 2000']:+9.2e}"
-              f" {time.perf_counter() - began:6.1f}", flush=True)
+        cells = [
+            f"{figures[k]:+10.1e}" if k in figures else f"{'-':>10}"
+            for k in ("arclength", "polyline", "shooting", "collocation")
+        ]
+        print(
+            f"{case.name:<46} {case.exact:22.15g} {' '.join(cells)} {figures['rm 2000']:+9.2e}"
+            f" {time.perf_counter() - began:6.1f}",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

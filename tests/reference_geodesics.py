@@ -128,6 +128,12 @@ def boundary_tangent_length(surface, start, line_y, theta_bracket, *, mirror_x):
 
     theta = brentq(lambda th: contact(th)[0], *theta_bracket, xtol=1e-15, rtol=1e-15)
     _, arc, x_contact = contact(theta)
-    along = quad(lambda x: np.sqrt(1 + surface.gradient(x, line_y)[0] ** 2), x_contact, 2 * mirror_x - x_contact,
-                 epsabs=0, epsrel=1e-13, limit=200)[0]
+    along = quad(
+        lambda x: np.sqrt(1 + surface.gradient(x, line_y)[0] ** 2),
+        x_contact,
+        2 * mirror_x - x_contact,
+        epsabs=0,
+        epsrel=1e-13,
+        limit=200,
+    )[0]
     return 2 * arc + along, x_contact

@@ -47,6 +47,7 @@ def depth_inside(obstacles, vertices) -> float:
     pieces = pieces[shapely.length(pieces) > 0]
     if not len(pieces):
         return 0.0
-    probes = shapely.line_interpolate_point(np.repeat(pieces, 3), np.tile([0.25, 0.5, 0.75], len(pieces)),
-                                            normalized=True)
+    probes = shapely.line_interpolate_point(
+        np.repeat(pieces, 3), np.tile([0.25, 0.5, 0.75], len(pieces)), normalized=True
+    )
     return float(shapely.distance(probes, union.boundary).max())

@@ -41,8 +41,15 @@ WHERE = {"serial": {}, "pool": {"jobs": 2}}
 
 @pytest.fixture(scope="module")
 def planner():
-    return rmdijkstra.Planner("sin(x / 2) * cos(y / 3)", bounds=BOUNDS, graph="knn", samples=300, rng=0,
-                              obstacles=[box(4.0, 4.0, 6.0, 6.0)], progress=False)
+    return rmdijkstra.Planner(
+        "sin(x / 2) * cos(y / 3)",
+        bounds=BOUNDS,
+        graph="knn",
+        samples=300,
+        rng=0,
+        obstacles=[box(4.0, 4.0, 6.0, 6.0)],
+        progress=False,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -88,13 +95,20 @@ def test_errors_raise_raises_a_bad_pair_after_the_others_ran_naming_its_index(pl
 def test_several_bad_pairs_each_in_its_place_and_the_count_of_the_others(planner, alone):
     pairs = [BAD_PAIRS["NaN start"][0], GOOD[0], BAD_PAIRS["goal outside"][0], BAD_PAIRS["start in an obstacle"][0]]
     results = planner.query_many(pairs, errors="return", progress=False)
-    assert [type(r).__name__ for r in results] == ["InvalidValueError", "PlanResult", "InvalidValueError",
-                                                   "InvalidValueError"]
+    assert [type(r).__name__ for r in results] == [
+        "InvalidValueError",
+        "PlanResult",
+        "InvalidValueError",
+        "InvalidValueError",
+    ]
     assert "pairs[0] start must be finite" in str(results[0]) and "pairs[2] goal" in str(results[2])
     assert "pairs[3] start (5.0, 5.0) is inside an obstacle" in str(results[3])
     same(results[1], alone[0])
-    with pytest.raises(InvalidValueError, match=r"pairs\[0\] start must be finite.*pair 0 of 4; 2 other run\(s\) "
-                                                r"failed too"):
+    with pytest.raises(
+        InvalidValueError,
+        match=r"pairs\[0\] start must be finite.*pair 0 of 4; 2 other run\(s\) "
+        r"failed too",
+    ):
         planner.query_many(pairs, progress=False)
 
 
@@ -110,8 +124,9 @@ def test_every_pair_bad_runs_nothing_and_returns_every_error(planner, monkeypatc
 
 
 def test_a_bad_pair_and_a_disconnected_one_with_on_no_path_none(planner):
-    walled = rmdijkstra.Planner("0 * x", bounds=BOUNDS, graph="knn", samples=300, rng=0, progress=False,
-                                obstacles=[box(4.0, -1.0, 6.0, 11.0)])  # a wall across: no path from left to right
+    walled = rmdijkstra.Planner(
+        "0 * x", bounds=BOUNDS, graph="knn", samples=300, rng=0, progress=False, obstacles=[box(4.0, -1.0, 6.0, 11.0)]
+    )  # a wall across: no path from left to right
     pairs = [((1.0, 1.0), (9.0, 9.0)), ((1.0, 1.0), (3.0, 9.0)), ((NAN, 0.0), (1.0, 1.0))]
     results = walled.query_many(pairs, on_no_path="none", errors="return", progress=False)
     assert results[0] is None and results[1].length > 0 and isinstance(results[2], InvalidValueError)
@@ -127,8 +142,9 @@ def test_a_malformed_pairs_array_is_still_refused_before_any_work(planner):
 
 
 def test_a_generator_of_pairs_with_a_bad_one(planner, alone):
-    results = planner.query_many((pair for pair in with_bad(BAD_PAIRS["goal outside"][0])), errors="return",
-                                 progress=False)
+    results = planner.query_many(
+        (pair for pair in with_bad(BAD_PAIRS["goal outside"][0])), errors="return", progress=False
+    )
     assert isinstance(results[1], InvalidValueError) and len(results) == 4
     same(results[0], alone[0])
 
@@ -137,16 +153,28 @@ def test_a_generator_of_pairs_with_a_bad_one(planner, alone):
 
 
 def task(**changes):
-    return {"surface": "sin(x / 2) * cos(y / 3)", "start": (1.0, 1.0), "goal": (9.0, 9.0), "bounds": BOUNDS,
-            "graph": "knn", "samples": 200, "rng": 0, **changes}
+    return {
+        "surface": "sin(x / 2) * cos(y / 3)",
+        "start": (1.0, 1.0),
+        "goal": (9.0, 9.0),
+        "bounds": BOUNDS,
+        "graph": "knn",
+        "samples": 200,
+        "rng": 0,
+        **changes,
+    }
 
 
 @pytest.mark.parametrize("where", list(WHERE))
-@pytest.mark.parametrize("bad, message", [
-    ({"goal": (1.0, NAN)}, r"tasks\[1\] goal must be finite"),
-    ({"start": (1.0, 2.0, 3.0)}, r"tasks\[1\] start must be a point \(x, y\) of two numbers"),
-    ({"start": (50.0, 50.0)}, r"start \(50.0, 50.0\) is outside the bounds"),
-], ids=["NaN goal", "three coordinates", "outside"])
+@pytest.mark.parametrize(
+    "bad, message",
+    [
+        ({"goal": (1.0, NAN)}, r"tasks\[1\] goal must be finite"),
+        ({"start": (1.0, 2.0, 3.0)}, r"tasks\[1\] start must be a point \(x, y\) of two numbers"),
+        ({"start": (50.0, 50.0)}, r"start \(50.0, 50.0\) is outside the bounds"),
+    ],
+    ids=["NaN goal", "three coordinates", "outside"],
+)
 def test_plan_many_puts_a_bad_task_in_its_place_too(bad, message, where):
     tasks = [task(), task(**bad), task(rng=1)]
     results = plan_many(tasks, errors="return", progress=False, **WHERE[where])
@@ -175,7 +203,7 @@ def silent_listener():
         while not stop.is_set():
             try:
                 accepted.append(server.accept()[0])
-            except (socket.timeout, OSError):
+            except (TimeoutError, OSError):
                 continue
 
     thread = threading.Thread(target=serve, daemon=True)
@@ -214,8 +242,9 @@ def bounded(call, limit: float):
 
 
 @pytest.mark.parametrize("entry", ["query_many", "plan_many", "reproduce", "connect"])
-def test_a_scheduler_that_accepts_and_never_answers_times_out_naming_address_and_limit(planner, short_timeout,
-                                                                                      entry, tmp_path):
+def test_a_scheduler_that_accepts_and_never_answers_times_out_naming_address_and_limit(
+    planner, short_timeout, entry, tmp_path
+):
     from rmdijkstra.reproduce import reproduce
 
     with silent_listener() as (address, accepted):
@@ -249,8 +278,12 @@ def test_the_command_line_says_the_silent_scheduler_in_one_line(short_timeout, t
     from rmdijkstra.cli.main import main
 
     with silent_listener() as (address, _):
-        kind, status = bounded(lambda: main(["reproduce", "--quick", "--no-progress", "--scheduler", address,
-                                             "--out", str(tmp_path / "r")]), 8.0)
+        kind, status = bounded(
+            lambda: main(
+                ["reproduce", "--quick", "--no-progress", "--scheduler", address, "--out", str(tmp_path / "r")]
+            ),
+            8.0,
+        )
     err = capsys.readouterr().err
     assert kind == "returned" and status == 2
     assert err.count("\n") == 1 and f"--scheduler {address!r}: no Dask scheduler answered there within 1 s" in err
@@ -259,8 +292,9 @@ def test_the_command_line_says_the_silent_scheduler_in_one_line(short_timeout, t
 
 def test_a_cluster_without_workers_is_said_after_the_worker_wait(planner, monkeypatch):
     monkeypatch.setattr(batch_module, "_WORKER_WAIT_SECONDS", 0.5)
-    with distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=None,
-                                  silence_logs=logging.ERROR) as cluster:
+    with distributed.LocalCluster(
+        n_workers=0, processes=False, dashboard_address=None, silence_logs=logging.ERROR
+    ) as cluster:
         kind, value = bounded(lambda: planner.query_many(GOOD, client=cluster.scheduler_address), 15.0)
     assert kind == "raised" and isinstance(value, InvalidValueError)
     assert "has no workers (waited 0.5 s); start some with: dask worker" in str(value)
@@ -268,9 +302,12 @@ def test_a_cluster_without_workers_is_said_after_the_worker_wait(planner, monkey
 
 def test_errors_return_on_a_dask_cluster_keeps_a_bad_pair_in_its_place(planner, alone, dask_cluster):
     with distributed.Client(dask_cluster) as client:
-        results = planner.query_many(with_bad(BAD_PAIRS["goal in an obstacle"][0]), client=client,
-                                     errors="return", progress=False)
-    assert isinstance(results[1], InvalidValueError) and "pairs[1] goal (4.5, 5.5) is inside an obstacle" in str(results[1])
+        results = planner.query_many(
+            with_bad(BAD_PAIRS["goal in an obstacle"][0]), client=client, errors="return", progress=False
+        )
+    assert isinstance(results[1], InvalidValueError) and "pairs[1] goal (4.5, 5.5) is inside an obstacle" in str(
+        results[1]
+    )
     for kept, expected in zip([results[0], results[2], results[3]], alone):
         same(kept, expected)
 

@@ -39,8 +39,10 @@ checkpoint_path = getattr(rep, "checkpoint_path", None)
 
 # Signals sent to this process (timers, os.kill) and to subprocesses waited on: under pytest-xdist the whole
 # module runs on one worker, one test at a time, beside the other "serial" tests (conftest.py).
-pytestmark = [pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="POSIX signals"),
-              pytest.mark.xdist_group("serial")]
+pytestmark = [
+    pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="POSIX signals"),
+    pytest.mark.xdist_group("serial"),
+]
 
 BOUNDS = (0.0, 10.0, 0.0, 10.0)
 PAIRS = [((1.0, 1.0), (9.0, 9.0)), ((2.0, 8.0), (8.0, 2.0)), ((1.0, 5.0), (9.0, 5.0)), ((5.0, 1.0), (5.0, 9.0))]
@@ -79,8 +81,9 @@ class Tripwire:
 @pytest.fixture
 def tripwire_planner():
     wire = Tripwire()
-    planner = rmdijkstra.Planner(FunctionSurface(wire, scale=10.0), bounds=BOUNDS, graph="knn", samples=200, rng=0,
-                                 progress=False)
+    planner = rmdijkstra.Planner(
+        FunctionSurface(wire, scale=10.0), bounds=BOUNDS, graph="knn", samples=200, rng=0, progress=False
+    )
     return planner, wire
 
 
@@ -123,14 +126,20 @@ def test_the_interruption_pickles_with_what_it_kept():
     assert type(again) is Interrupted and again.results == [3.5, None] and again.done == [0] and again.index == 1
     assert str(again) == str(stop)
     assert Terminated.signum == signal.SIGTERM and Interrupted.signum == signal.SIGINT
-    assert issubclass(Terminated, Interrupted) and "Interrupted" in rmdijkstra.__all__ and "Terminated" in rmdijkstra.__all__
+    assert (
+        issubclass(Terminated, Interrupted)
+        and "Interrupted" in rmdijkstra.__all__
+        and "Terminated" in rmdijkstra.__all__
+    )
 
 
 def test_plan_many_interrupted_keeps_the_finished_tasks(monkeypatch):
     import rmdijkstra.planner as planner_module
 
-    tasks = [dict(surface="sin(x) * cos(y)", start=start, goal=goal, bounds=BOUNDS, graph="knn", samples=150, rng=0)
-             for start, goal in PAIRS]
+    tasks = [
+        dict(surface="sin(x) * cos(y)", start=start, goal=goal, bounds=BOUNDS, graph="knn", samples=150, rng=0)
+        for start, goal in PAIRS
+    ]
     alone = [rmdijkstra.plan(**t) for t in tasks]
     original, seen = planner_module._plan_task, []
 
@@ -194,8 +203,9 @@ def interrupt_when(path, after: float = 1.5, limit: float = 30.0) -> threading.T
 
 def test_ctrl_c_during_a_pool_query_many_keeps_the_finished_chunks_and_ends_the_workers(tmp_path):
     sleepy = Sleepy()
-    planner = rmdijkstra.Planner(FunctionSurface(sleepy, scale=10.0), bounds=BOUNDS, graph="knn", samples=200,
-                                 rng=0, progress=False)
+    planner = rmdijkstra.Planner(
+        FunctionSurface(sleepy, scale=10.0), bounds=BOUNDS, graph="knn", samples=200, rng=0, progress=False
+    )
     pairs = [((1.0, 1.0), (5.0, 5.0)), ((1.0, 4.0), (4.0, 1.0)), ((5.0, 5.0), (9.9, 9.9))]  # the last: in the corner
     alone = [planner.query(start, goal) for start, goal in pairs[:2]]
     sleepy.marker = str(tmp_path / "slow")
@@ -257,8 +267,24 @@ Planner.distances = slow
 sys.exit(main(argv))
 """
 
-PLAN_ARGS = ["plan", "--scenario", "one-peak", "--graph", "knn", "--samples", "300", "--seed", "1", "--no-progress",
-             "--goal", "10,10", "--goal", "2,9", "--goal", "9,1"]
+PLAN_ARGS = [
+    "plan",
+    "--scenario",
+    "one-peak",
+    "--graph",
+    "knn",
+    "--samples",
+    "300",
+    "--seed",
+    "1",
+    "--no-progress",
+    "--goal",
+    "10,10",
+    "--goal",
+    "2,9",
+    "--goal",
+    "9,1",
+]
 
 
 def signalled(tmp_path, script: str, args: list[str], signum: int, group: bool = False):
@@ -266,9 +292,14 @@ def signalled(tmp_path, script: str, args: list[str], signum: int, group: bool =
     (returncode, stdout, stderr)."""
     path, marker = tmp_path / "script.py", tmp_path / "marker"
     path.write_text(textwrap.dedent(script))
-    process = subprocess.Popen([sys.executable, str(path), str(marker), *args], stdout=subprocess.PIPE,
-                               stderr=subprocess.PIPE, text=True, start_new_session=True,
-                               env={**os.environ, "MPLBACKEND": "Agg"})
+    process = subprocess.Popen(
+        [sys.executable, str(path), str(marker), *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
     try:
         deadline = time.monotonic() + 60
         while not marker.exists() and process.poll() is None and time.monotonic() < deadline:
@@ -316,13 +347,17 @@ def summaries(text: str) -> list[str]:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
-                         ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize(
+    "signum, status, word",
+    [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
+    ids=["SIGINT", "SIGTERM"],
+)
 def test_plan_with_three_goals_prints_the_two_done_when_signalled(tmp_path, uninterrupted, signum, status, word):
     code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS], signum)
     assert code == status, err
-    assert err == (f"rmdijkstra plan: {word}; 2 of 3 goals were planned before it, and are printed above; "
-                   "1 not planned\n")
+    assert err == (
+        f"rmdijkstra plan: {word}; 2 of 3 goals were planned before it, and are printed above; 1 not planned\n"
+    )
     assert summaries(out) == summaries(uninterrupted["text"])[:2]
     assert "goal (9.0, 1.0) not planned: interrupted" in out
     assert "2 of 3 goals reached on one planner" in out and "1 not planned (interrupted)" in out
@@ -344,13 +379,18 @@ def test_plan_with_three_goals_and_a_plot_says_the_figure_was_not_written(tmp_pa
     figure = tmp_path / "routes.png"
     code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS, "--plot", str(figure)], signal.SIGINT)
     assert code == 130 and not figure.exists()
-    assert err == (f"rmdijkstra plan: interrupted; 2 of 3 goals were planned before it, and are printed above; "
-                   f"1 not planned; --plot {str(figure)!r} was not written\n")
+    assert err == (
+        f"rmdijkstra plan: interrupted; 2 of 3 goals were planned before it, and are printed above; "
+        f"1 not planned; --plot {str(figure)!r} was not written\n"
+    )
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
-                         ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize(
+    "signum, status, word",
+    [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
+    ids=["SIGINT", "SIGTERM"],
+)
 def test_plan_with_one_goal_says_nothing_had_finished(tmp_path, signum, status, word):
     code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["1", "plan", "--scenario", "one-peak", "--no-progress"], signum)
     assert code == status and out == ""
@@ -358,8 +398,11 @@ def test_plan_with_one_goal_says_nothing_had_finished(tmp_path, signum, status, 
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
-                         ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize(
+    "signum, status, word",
+    [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
+    ids=["SIGINT", "SIGTERM"],
+)
 def test_field_answers_the_signal_with_one_line_and_its_status(tmp_path, signum, status, word):
     code, out, err = signalled(tmp_path, FIELD_SCRIPT, ["field", "--scenario", "one-peak", "--no-progress"], signum)
     assert code == status and out == ""
@@ -403,14 +446,22 @@ def group_gone(pgid: int, limit: float = 10.0) -> bool:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("signum, status, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
-                         ids=["Ctrl-C to the group", "SIGTERM to the group"])
+@pytest.mark.parametrize(
+    "signum, status, word",
+    [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
+    ids=["Ctrl-C to the group", "SIGTERM to the group"],
+)
 def test_a_pools_whole_group_signalled_keeps_the_runs_one_line_no_orphans(tmp_path, whole, signum, status, word):
     out = tmp_path / "results"
     path, marker = tmp_path / "pool.py", tmp_path / "marker"
     path.write_text(POOL_SCRIPT)
-    process = subprocess.Popen([sys.executable, str(path), str(marker), *CLI, "--jobs", "2", "--out", str(out)],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    process = subprocess.Popen(
+        [sys.executable, str(path), str(marker), *CLI, "--jobs", "2", "--out", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
     try:
         deadline = time.monotonic() + 60
         while not marker.exists() and process.poll() is None and time.monotonic() < deadline:
@@ -430,8 +481,10 @@ def test_a_pools_whole_group_signalled_keeps_the_runs_one_line_no_orphans(tmp_pa
     assert process.returncode == status and err.count("\n") == 1 and "Traceback" not in err, err
     runs = len(json.loads(kept.read_text())["runs"])
     assert 1 <= runs <= 14
-    assert err == (f"rmdijkstra reproduce: {word}; {runs} of 15 runs are kept in {str(kept)!r}: run the same "
-                   "command with --resume to go on from them\n")
+    assert err == (
+        f"rmdijkstra reproduce: {word}; {runs} of 15 runs are kept in {str(kept)!r}: run the same "
+        "command with --resume to go on from them\n"
+    )
     with pytest.MonkeyPatch.context() as mp, warnings.catch_warnings():
         mp.setattr(rep, "_figures", lambda *args, **kwargs: None)
         warnings.simplefilter("ignore", RMDijkstraWarning)
@@ -474,16 +527,19 @@ def stop_at(monkeypatch, call: int, signal_type=KeyboardInterrupt):
 
 
 @pytest.mark.parametrize("stop_after", [1, 6, 14])
-def test_reproduce_interrupted_then_resumed_writes_what_an_uninterrupted_run_writes(tmp_path, monkeypatch, capsys,
-                                                                                    no_figures, whole, stop_after):
+def test_reproduce_interrupted_then_resumed_writes_what_an_uninterrupted_run_writes(
+    tmp_path, monkeypatch, capsys, no_figures, whole, stop_after
+):
     out = tmp_path / "results"
     stop_at(monkeypatch, stop_after + 1)
     status = main(CLI + ["--out", str(out)])
     err = capsys.readouterr().err
     kept = checkpoint_path(out)
     assert status == 130
-    assert err.endswith(f"rmdijkstra reproduce: interrupted; {stop_after} of 15 runs are kept in {str(kept)!r}: "
-                        "run the same command with --resume to go on from them\n")
+    assert err.endswith(
+        f"rmdijkstra reproduce: interrupted; {stop_after} of 15 runs are kept in {str(kept)!r}: "
+        "run the same command with --resume to go on from them\n"
+    )
     assert len(json.loads(kept.read_text())["runs"]) == stop_after and not out.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == [kept.name]  # no staging folder, no temporary file
     monkeypatch.undo()
@@ -524,8 +580,10 @@ def test_reproduce_sigterm_in_a_subprocess_keeps_the_runs_and_resume_finishes(tm
     out = tmp_path / "results"
     code, stdout, err = signalled(tmp_path, script, CLI + ["--out", str(out)], signal.SIGTERM)
     kept = checkpoint_path(out)
-    assert code == 143 and err.endswith(f"rmdijkstra reproduce: terminated; 4 of 15 runs are kept in {str(kept)!r}: "
-                                        "run the same command with --resume to go on from them\n"), err
+    assert code == 143 and err.endswith(
+        f"rmdijkstra reproduce: terminated; 4 of 15 runs are kept in {str(kept)!r}: "
+        "run the same command with --resume to go on from them\n"
+    ), err
     assert "Traceback" not in err and len(json.loads(kept.read_text())["runs"]) == 4
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RMDijkstraWarning)
@@ -545,11 +603,15 @@ def left(tmp_path, monkeypatch, no_figures):
     return out
 
 
-@pytest.mark.parametrize("changed, said", [
-    (["--seeds", "2"], "--seeds 1, not 2"),
-    (["--scenario", "one-peak"], "--scenario four-peaks, not one-peak"),
-    (["--quadrature", "adaptive"], "--quadrature the paper's, not adaptive"),
-], ids=["seeds", "scenario", "quadrature"])
+@pytest.mark.parametrize(
+    "changed, said",
+    [
+        (["--seeds", "2"], "--seeds 1, not 2"),
+        (["--scenario", "one-peak"], "--scenario four-peaks, not one-peak"),
+        (["--quadrature", "adaptive"], "--quadrature the paper's, not adaptive"),
+    ],
+    ids=["seeds", "scenario", "quadrature"],
+)
 def test_resume_refuses_a_checkpoint_made_with_other_options_and_says_which(left, capsys, changed, said):
     argv = CLI + ["--out", str(left), "--resume"]
     for flag, value in zip(changed[::2], changed[1::2]):
@@ -650,15 +712,16 @@ def test_a_run_whose_cost_and_length_disagree_is_flagged_in_its_record():
     assert rep.run_task(rep.Task("paper", "four-peaks", "dijkstra", "knn", 0, 100))["cost_agrees"] is None
 
 
-def test_the_command_lines_warning_names_scenario_seed_method_and_a_flag_reproduce_takes(tmp_path, capsys,
-                                                                                           no_figures):
+def test_the_command_lines_warning_names_scenario_seed_method_and_a_flag_reproduce_takes(tmp_path, capsys, no_figures):
     assert main(CLI + ["--out", str(tmp_path / "r")]) == 0
     err = capsys.readouterr().err
     lines = [line for line in err.splitlines() if "graph cost" in line]
     assert len(lines) == 1, err
     line = lines[0]
-    assert line.startswith("rmdijkstra: warning: scenario 'four-peaks', seed 0, rm-dijkstra on the complete graph "
-                           "with 100 samples (convergence experiment)")
+    assert line.startswith(
+        "rmdijkstra: warning: scenario 'four-peaks', seed 0, rm-dijkstra on the complete graph "
+        "with 100 samples (convergence experiment)"
+    )
     assert "rerun with --quadrature adaptive" in line and "quadrature='adaptive'" not in line
     assert '"cost_agrees": false' in line
     rows = (tmp_path / "r" / "results.csv").read_text().splitlines()
@@ -666,8 +729,11 @@ def test_the_command_lines_warning_names_scenario_seed_method_and_a_flag_reprodu
 
 
 def test_the_librarys_warning_names_its_parameter(tmp_path, no_figures):
-    with pytest.warns(RMDijkstraWarning, match=r"scenario 'four-peaks', seed 0, rm-dijkstra .*rerun with "
-                                               r"quadrature='adaptive'"):
+    with pytest.warns(
+        RMDijkstraWarning,
+        match=r"scenario 'four-peaks', seed 0, rm-dijkstra .*rerun with "
+        r"quadrature='adaptive'",
+    ):
         reproduce(tmp_path / "r", **OPTIONS)
 
 
@@ -687,8 +753,9 @@ def test_a_bad_quadrature_names_the_flag(tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_ctrl_c_after_every_run_during_the_figures_keeps_them_all_and_resume_runs_none(tmp_path, monkeypatch,
-                                                                                       capsys, whole):
+def test_ctrl_c_after_every_run_during_the_figures_keeps_them_all_and_resume_runs_none(
+    tmp_path, monkeypatch, capsys, whole
+):
     out = tmp_path / "results"
 
     def interrupted_figures(*args, **kwargs):
@@ -747,8 +814,10 @@ def test_ctrl_c_before_any_run_of_a_resumed_reproduction_keeps_the_checkpoint_as
     monkeypatch.setattr(rep, "scenario", Interrupting)
     assert main(CLI + ["--out", str(left), "--resume"]) == 130
     err = capsys.readouterr().err
-    assert err == (f"rmdijkstra reproduce: interrupted; 3 of 15 runs are kept in {str(checkpoint_path(left))!r}: "
-                   "run the same command with --resume to go on from them\n")
+    assert err == (
+        f"rmdijkstra reproduce: interrupted; 3 of 15 runs are kept in {str(checkpoint_path(left))!r}: "
+        "run the same command with --resume to go on from them\n"
+    )
     assert checkpoint_path(left).read_text() == before
     monkeypatch.setattr(rep, "scenario", original)
 
@@ -759,7 +828,9 @@ def test_ctrl_c_before_any_run_keeps_nothing_and_says_so(tmp_path, monkeypatch, 
 
     monkeypatch.setattr(rep, "_reproduce_into", interrupted)
     assert main(CLI + ["--out", str(tmp_path / "results")]) == 130
-    assert capsys.readouterr().err == "rmdijkstra reproduce: interrupted; nothing had finished, and nothing was written\n"
+    assert (
+        capsys.readouterr().err == "rmdijkstra reproduce: interrupted; nothing had finished, and nothing was written\n"
+    )
     assert list(tmp_path.iterdir()) == []
 
 
@@ -780,7 +851,6 @@ def test_an_interruption_with_errors_raise_keeps_a_finished_failure_in_its_place
 
 
 # ------------------------------------------------------------------------------------------ invariants
-
 
 
 def _square_or_stop(stop_at_item, item):
@@ -873,15 +943,17 @@ def test_ctrl_c_in_planner_construction_during_the_knn_build_leaves_no_thread_an
     before = set(threading.enumerate())
     try:
         with pytest.raises(KeyboardInterrupt):
-            rmdijkstra.Planner(one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=300_000, rng=1,
-                               progress=False)
+            rmdijkstra.Planner(
+                one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=300_000, rng=1, progress=False
+            )
     finally:
         for timer in timers:
             timer.join()
     assert len(timers) == 1 and _live_threads_besides(before) == []
     monkeypatch.setattr(roadmap_module, "knn_pairs", original)
-    planner = rmdijkstra.Planner(one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=2000, rng=0,
-                                 progress=False)
+    planner = rmdijkstra.Planner(
+        one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=2000, rng=0, progress=False
+    )
     assert 15.14 < planner.query((0, 0), (10, 10)).length < 15.4  # the docstring's example, as if never stopped
 
 
@@ -923,8 +995,7 @@ def test_ctrl_c_in_the_weighing_waits_for_the_layout_thread_and_leaves_none(monk
     before = set(threading.enumerate())
     try:
         with pytest.raises(KeyboardInterrupt) as caught:
-            rmdijkstra.Planner(FunctionSurface(wire, scale=10.0), bounds=BOUNDS, graph=graph, progress=False,
-                               **options)
+            rmdijkstra.Planner(FunctionSurface(wire, scale=10.0), bounds=BOUNDS, graph=graph, progress=False, **options)
     finally:
         for timer in timers:
             timer.join()
@@ -935,8 +1006,20 @@ def test_ctrl_c_in_the_weighing_waits_for_the_layout_thread_and_leaves_none(monk
 
 
 def cli_knn(samples: int) -> list[str]:
-    return ["field", "--scenario", "one-peak", "--graph", "knn", "--samples", str(samples), "--seed", "1", "--source",
-            "1,1", "--no-progress"]
+    return [
+        "field",
+        "--scenario",
+        "one-peak",
+        "--graph",
+        "knn",
+        "--samples",
+        str(samples),
+        "--seed",
+        "1",
+        "--source",
+        "1,1",
+        "--no-progress",
+    ]
 
 
 # The reviewer's 200000 samples for the k-NN query; fewer for the weighing, which comes later in the run.

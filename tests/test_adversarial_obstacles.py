@@ -28,21 +28,26 @@ WALL = box(4, 2, 6, 8)
 
 def plane():
     """z = 0.3 x + 0.2 y: every straight segment is a geodesic."""
-    return rmdijkstra.FunctionSurface(lambda x, y: 0.3 * x + 0.2 * y,
-                                      lambda x, y: (np.full(np.shape(x), 0.3), np.full(np.shape(y), 0.2)))
+    return rmdijkstra.FunctionSurface(
+        lambda x, y: 0.3 * x + 0.2 * y, lambda x, y: (np.full(np.shape(x), 0.3), np.full(np.shape(y), 0.2))
+    )
 
 
 def round_the_wall():
     """The shortest path from (1, 5) to (9, 5) round WALL on the plane: over its far corners (by hand)."""
+
     def length(*points):
         d = np.diff(np.array(points, float), axis=0)
         return float(np.sum(np.sqrt((d**2).sum(axis=1) + (d @ [0.3, 0.2]) ** 2)))
+
     return min(length((1, 5), (4, 8), (6, 8), (9, 5)), length((1, 5), (4, 2), (6, 2), (9, 5)))
 
 
 def feature_collection(*geometries, crs=None) -> dict:
-    collection = {"type": "FeatureCollection",
-                  "features": [{"type": "Feature", "properties": {}, "geometry": g} for g in geometries]}
+    collection = {
+        "type": "FeatureCollection",
+        "features": [{"type": "Feature", "properties": {}, "geometry": g} for g in geometries],
+    }
     if crs is not None:
         collection["crs"] = {"type": "name", "properties": {"name": crs}}
     return collection
@@ -72,20 +77,26 @@ def bad_polygon(value, index=2, axis=0):
         return Polygon(coordinates)
 
 
-@pytest.mark.parametrize("value, named", [
-    (lambda: bad_polygon(math.nan), r"the geometry \(Polygon\)"),
-    (lambda: bad_polygon(math.inf), r"the geometry \(Polygon\)"),
-    (lambda: [box(0, 0, 1, 1), bad_polygon(math.nan, 2, 1)], r"item 1 \(Polygon\)"),
-    (lambda: NAN_POLYGON, r"the geometry \(Polygon\)"),
-    (lambda: feature_collection(mapping(box(0, 0, 1, 1)), NAN_POLYGON), r"feature 1 \(Polygon\)"),
-    (lambda: np.array([box(0, 0, 1, 1), bad_polygon(-math.inf)], dtype=object), r"item 1 \(Polygon\)"),
-])
+@pytest.mark.parametrize(
+    "value, named",
+    [
+        (lambda: bad_polygon(math.nan), r"the geometry \(Polygon\)"),
+        (lambda: bad_polygon(math.inf), r"the geometry \(Polygon\)"),
+        (lambda: [box(0, 0, 1, 1), bad_polygon(math.nan, 2, 1)], r"item 1 \(Polygon\)"),
+        (lambda: NAN_POLYGON, r"the geometry \(Polygon\)"),
+        (lambda: feature_collection(mapping(box(0, 0, 1, 1)), NAN_POLYGON), r"feature 1 \(Polygon\)"),
+        (lambda: np.array([box(0, 0, 1, 1), bad_polygon(-math.inf)], dtype=object), r"item 1 \(Polygon\)"),
+    ],
+)
 def test_a_nan_or_infinite_vertex_is_refused_naming_the_obstacle(value, named):
     given = value()
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # nothing from numpy or shapely first: the error says it all
-        with pytest.raises(InvalidValueError, match=rf"obstacles: {named} has a coordinate that is not a finite "
-                                                    r"number, \(.*(nan|inf).*\); every vertex needs two finite numbers"):
+        with pytest.raises(
+            InvalidValueError,
+            match=rf"obstacles: {named} has a coordinate that is not a finite "
+            r"number, \(.*(nan|inf).*\); every vertex needs two finite numbers",
+        ):
             as_obstacles(given, BOUNDS)
 
 
@@ -100,8 +111,11 @@ def test_cli_a_nan_vertex_in_the_file_is_one_line_naming_the_flag(run, tmp_path,
     path = tmp_path / "nan.geojson"
     path.write_text(json.dumps(feature_collection(NAN_POLYGON)))  # json writes NaN, and reads it back
     line = assert_one_line_error(*run([*PLANE, "--obstacles", str(path), *extra]))
-    assert re.search(r"--obstacles: feature 0 \(Polygon\) has a coordinate that is not a finite number, "
-                     r"\([-\d.e]+|nan, [-\d.e]+|nan\)", line), line
+    assert re.search(
+        r"--obstacles: feature 0 \(Polygon\) has a coordinate that is not a finite number, "
+        r"\([-\d.e]+|nan, [-\d.e]+|nan\)",
+        line,
+    ), line
     assert "np.float64" not in line  # the coordinate as the user wrote it, not numpy's repr
 
 
@@ -117,22 +131,36 @@ def test_an_object_array_of_geometries_is_polygons_not_a_mask():
 def test_an_array_of_vertices_is_refused_with_the_polygon_to_make_of_it(raster):
     vertices = np.array([[4, 2], [6, 2], [6, 8], [4, 8]], float)
     surface = rmdijkstra.RasterSurface(np.zeros((11, 11)), x=np.arange(11.0), y=np.arange(11.0)) if raster else plane()
-    with pytest.raises(rmdijkstra.InvalidTypeError, match=r"an array of shape \(4, 2\) of float64 looks like a "
-                                                         r"polygon's vertices: give shapely.Polygon\(vertices\)"):
+    with pytest.raises(
+        rmdijkstra.InvalidTypeError,
+        match=r"an array of shape \(4, 2\) of float64 looks like a "
+        r"polygon's vertices: give shapely.Polygon\(vertices\)",
+    ):
         rmdijkstra.plan(surface, (1, 5), (9, 5), bounds=BOUNDS, graph="lattice", obstacles=vertices)
 
 
 # -- item 6: [x, y, z] positions -----------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("method, options", [
-    ("geodesic", {}),
-    ("rm-dijkstra", {"graph": "lattice", "resolution": 41}),
-    ("rm-dijkstra", {"samples": 600, "rng": 0}),
-])
+
+@pytest.mark.parametrize(
+    "method, options",
+    [
+        ("geodesic", {}),
+        ("rm-dijkstra", {"graph": "lattice", "resolution": 41}),
+        ("rm-dijkstra", {"samples": 600, "rng": 0}),
+    ],
+)
 def test_positions_with_an_altitude_plan_as_the_footprint_does(method, options):
     flat = rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, method=method, obstacles=mapping(WALL), **options)
-    raised = rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, method=method,
-                             obstacles=feature_collection(with_z(mapping(WALL))), **options)
+    raised = rmdijkstra.plan(
+        plane(),
+        (1, 5),
+        (9, 5),
+        bounds=BOUNDS,
+        method=method,
+        obstacles=feature_collection(with_z(mapping(WALL))),
+        **options,
+    )
     assert raised.length == flat.length
     np.testing.assert_array_equal(raised.vertices, flat.vertices)
 
@@ -201,26 +229,38 @@ def test_a_geodataframes_own_crs_is_honoured_as_a_member_would_be():
     frame = GeoFrameLike(feature_collection(in_crs(UTM_WALL, "EPSG:3857")), "EPSG:3857")
     theirs = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=frame)
     assert theirs.length == pytest.approx(mine.length, rel=1e-9)
-    with pytest.raises(InvalidValueError, match=r"carry a CRS \('WGS 84 / Pseudo-Mercator'\) but the surface has no "
-                                                "CRS to transform them into"):
+    with pytest.raises(
+        InvalidValueError,
+        match=r"carry a CRS \('WGS 84 / Pseudo-Mercator'\) but the surface has no "
+        "CRS to transform them into",
+    ):
         rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, obstacles=frame)
 
 
 def test_a_crs_member_on_a_feature_is_honoured_too():
     dem = utm_dem()
-    feature = {"type": "Feature", "properties": {}, "geometry": in_crs(UTM_WALL, "EPSG:3857"),
-               "crs": {"type": "name", "properties": {"name": "EPSG:3857"}}}
+    feature = {
+        "type": "Feature",
+        "properties": {},
+        "geometry": in_crs(UTM_WALL, "EPSG:3857"),
+        "crs": {"type": "name", "properties": {"name": "EPSG:3857"}},
+    }
     obstacles = as_obstacles(feature, (UTM_X[0], UTM_X[-1], UTM_Y[0], UTM_Y[-1]), surface=dem)
     assert shapely.hausdorff_distance(obstacles.geometry, UTM_WALL) < 1e-6  # metres
     assert shapely.hausdorff_distance(obstacles.geometry, shapely.geometry.shape(feature["geometry"])) > 1e5
 
 
-@pytest.mark.parametrize("member, match", [
-    ({"type": "name", "properties": {"name": "EPSG:999999"}}, "names 'EPSG:999999', which pyproj does not know"),
-    ({"type": "link", "properties": {"href": "http://example.com/crs", "type": "proj4"}},
-     r"the GeoJSON crs member must be named"),
-    ("EPSG:3857", "the GeoJSON crs member must be named"),
-])
+@pytest.mark.parametrize(
+    "member, match",
+    [
+        ({"type": "name", "properties": {"name": "EPSG:999999"}}, "names 'EPSG:999999', which pyproj does not know"),
+        (
+            {"type": "link", "properties": {"href": "http://example.com/crs", "type": "proj4"}},
+            r"the GeoJSON crs member must be named",
+        ),
+        ("EPSG:3857", "the GeoJSON crs member must be named"),
+    ],
+)
 def test_a_crs_member_pyproj_cannot_read_is_refused_by_name(member, match):
     collection = feature_collection(in_crs(UTM_WALL, "EPSG:3857"))
     collection["crs"] = member
@@ -230,8 +270,11 @@ def test_a_crs_member_pyproj_cannot_read_is_refused_by_name(member, match):
 
 def test_a_crs_member_on_a_surface_without_a_crs_is_refused_with_the_reason():
     collection = feature_collection(mapping(WALL), crs="EPSG:3857")
-    with pytest.raises(InvalidValueError, match="carry a GeoJSON crs member .* but the surface has no CRS to "
-                                                "transform them into: remove it if the coordinates are the planner.s x and y"):
+    with pytest.raises(
+        InvalidValueError,
+        match="carry a GeoJSON crs member .* but the surface has no CRS to "
+        "transform them into: remove it if the coordinates are the planner.s x and y",
+    ):
         rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, obstacles=collection)
 
 
@@ -245,8 +288,9 @@ def test_cli_a_crs_member_on_a_surface_without_a_crs_is_one_line(run, tmp_path):
 def utm_dem_file(tmp_path) -> str:
     """utm_dem() as a .npy with its JSON side file (transform and CRS), for the command line."""
     np.save(tmp_path / "utm.npy", np.zeros((41, 41)))
-    (tmp_path / "utm.json").write_text(json.dumps({"transform": [10.0, 0, UTM_X[0] - 5, 0, -10.0, UTM_Y[-1] + 5],
-                                                   "crs": "EPSG:32610"}))
+    (tmp_path / "utm.json").write_text(
+        json.dumps({"transform": [10.0, 0, UTM_X[0] - 5, 0, -10.0, UTM_Y[-1] + 5], "crs": "EPSG:32610"})
+    )
     return str(tmp_path / "utm.npy")
 
 
@@ -257,8 +301,22 @@ def test_cli_a_file_in_web_mercator_with_its_crs_member_goes_round_the_wall(run,
     theirs.write_text(json.dumps(feature_collection(in_crs(UTM_WALL, "EPSG:3857"), crs="EPSG:3857")))
     lengths = []
     for path in (mine, theirs):
-        status, out, err = run(["plan", "--dem", dem, "--start", "%r,%r" % UTM_ENDS[0], "--goal", "%r,%r" % UTM_ENDS[1],
-                                "--graph", "lattice", "--obstacles", str(path), "--json"])
+        status, out, err = run(
+            [
+                "plan",
+                "--dem",
+                dem,
+                "--start",
+                "%r,%r" % UTM_ENDS[0],
+                "--goal",
+                "%r,%r" % UTM_ENDS[1],
+                "--graph",
+                "lattice",
+                "--obstacles",
+                str(path),
+                "--json",
+            ]
+        )
         assert status == 0, err
         lengths.append(json.loads(out)["length"])
     assert lengths[1] == pytest.approx(lengths[0], rel=1e-9)
@@ -266,10 +324,13 @@ def test_cli_a_file_in_web_mercator_with_its_crs_member_goes_round_the_wall(run,
 
 def test_lonlat_inside_a_projected_raster_is_refused_with_the_member_to_type():
     lonlat = in_crs(UTM_WALL, "OGC:CRS84")
-    with pytest.raises(InvalidValueError, match=r"obstacles lie entirely outside the bounds .* in the raster's CRS "
-                                                r"'WGS 84 / UTM zone 10N', but inside them read as WGS 84 longitude "
-                                                r"and latitude: .*\"crs\": \{\"type\": \"name\", \"properties\": "
-                                                r"\{\"name\": \"OGC:CRS84\"\}\}.*EPSG:32610"):
+    with pytest.raises(
+        InvalidValueError,
+        match=r"obstacles lie entirely outside the bounds .* in the raster's CRS "
+        r"'WGS 84 / UTM zone 10N', but inside them read as WGS 84 longitude "
+        r"and latitude: .*\"crs\": \{\"type\": \"name\", \"properties\": "
+        r"\{\"name\": \"OGC:CRS84\"\}\}.*EPSG:32610",
+    ):
         rmdijkstra.plan(utm_dem(), *UTM_ENDS, graph="lattice", obstacles=lonlat)
 
 
@@ -279,7 +340,9 @@ def test_cli_lonlat_inside_a_projected_raster_is_one_line_and_the_marked_file_ru
     ends = ["--start", "%r,%r" % UTM_ENDS[0], "--goal", "%r,%r" % UTM_ENDS[1], "--graph", "lattice"]
     path.write_text(json.dumps(feature_collection(in_crs(UTM_WALL, "OGC:CRS84"))))
     line = assert_one_line_error(*run(["plan", "--dem", dem, *ends, "--obstacles", str(path)]))
-    assert line.startswith("rmdijkstra plan: error: --obstacles lie entirely outside the bounds") and "OGC:CRS84" in line
+    assert (
+        line.startswith("rmdijkstra plan: error: --obstacles lie entirely outside the bounds") and "OGC:CRS84" in line
+    )
     path.write_text(json.dumps(feature_collection(in_crs(UTM_WALL, "OGC:CRS84"), crs="OGC:CRS84")))  # the remedy
     status, _, err = run(["plan", "--dem", dem, *ends, "--obstacles", str(path)])
     assert status == 0, err
@@ -303,12 +366,14 @@ def test_on_a_geographic_raster_a_mercator_member_is_brought_to_its_lonlat():
     given = shapely.transform(lake, lambda xy: np.column_stack(mercator.transform(xy[:, 0], xy[:, 1])))
     bounds = rmdijkstra.planner.plane_bounds(dem, None)
     mine = rmdijkstra.planner.plane_obstacles(dem, bounds, lake)
-    theirs = rmdijkstra.planner.plane_obstacles(dem, bounds, feature_collection(as_lists(mapping(given)),
-                                                                                 crs="EPSG:3857"))
+    theirs = rmdijkstra.planner.plane_obstacles(
+        dem, bounds, feature_collection(as_lists(mapping(given)), crs="EPSG:3857")
+    )
     assert shapely.hausdorff_distance(theirs.geometry, mine.geometry) < 1e-6  # plane metres
 
 
 # -- item 14: many polygons, the same edges blocked ------------------------------------------------------------------
+
 
 def reference_blocks(parts, a, b) -> np.ndarray:
     """The exact test the old code made: every part the segment's tree query meets, shapely's relate_pattern."""
@@ -353,8 +418,10 @@ def test_among_discs_and_rings_the_pieces_block_exactly_what_shapely_does(seed):
     rng = np.random.default_rng(seed)
     centres = rng.uniform(0, 10, (40, 2))
     radii = rng.uniform(0.05, 0.6, 40)
-    shapes = [Point(*c).buffer(r) if i % 3 else Point(*c).buffer(r).difference(Point(*c).buffer(r / 2))
-              for i, (c, r) in enumerate(zip(centres, radii))]
+    shapes = [
+        Point(*c).buffer(r) if i % 3 else Point(*c).buffer(r).difference(Point(*c).buffer(r / 2))
+        for i, (c, r) in enumerate(zip(centres, radii))
+    ]
     obstacles = as_obstacles(shapes, BOUNDS)
     parts = shapely.get_parts(obstacles.geometry)
     a, b = rng.uniform(-1, 11, (400, 2)), rng.uniform(-1, 11, (400, 2))
@@ -385,8 +452,9 @@ def pieces_per_segment_inside(obstacles, a, b) -> np.ndarray:
 
     enter, leave = obstacles._inside_envelope(a, b)
     d = b - a
-    return np.where(leave >= enter, pieces_per_segment(a + enter[:, None] * d, a + leave[:, None] * d,
-                                                       obstacles._piece), 0)
+    return np.where(
+        leave >= enter, pieces_per_segment(a + enter[:, None] * d, a + leave[:, None] * d, obstacles._piece), 0
+    )
 
 
 def test_the_complete_graphs_edges_among_2000_boxes_are_blocked_as_before():
@@ -410,8 +478,7 @@ def test_among_many_boxes_at_utm_coordinates_the_same_edges_are_blocked(origin, 
     b = rng.uniform(0, extent, (2000, 2)) + origin
     corners = shapely.get_coordinates(shapely.get_exterior_ring(boxes[:50])).reshape(-1, 5, 2)
     a, b = np.vstack([a, corners[:, 0]]), np.vstack([b, corners[:, 1]])  # along a side: touching
-    np.testing.assert_array_equal(obstacles.blocks(a, b),
-                                  reference_blocks(shapely.get_parts(obstacles.geometry), a, b))
+    np.testing.assert_array_equal(obstacles.blocks(a, b), reference_blocks(shapely.get_parts(obstacles.geometry), a, b))
 
 
 def test_many_polygons_union_as_union_all_does_overlaps_merged_and_the_rest_as_given():
@@ -459,10 +526,18 @@ def test_cli_the_walls_file_gives_the_python_examples_length(run):
     from shapely.geometry import Point as P
 
     peak = rmdijkstra.scenario("one-peak")
-    python = rmdijkstra.plan(peak.surface, peak.start, peak.goal, bounds=peak.bounds, samples=2000, rng=0,
-                             obstacles=[box(1, 3, 6, 4), P(7, 6).buffer(1.5)])
-    status, out, err = run(["plan", "--scenario", "one-peak", "--samples", "2000", "--seed", "0",
-                            "--obstacles", str(WALLS), "--json"])
+    python = rmdijkstra.plan(
+        peak.surface,
+        peak.start,
+        peak.goal,
+        bounds=peak.bounds,
+        samples=2000,
+        rng=0,
+        obstacles=[box(1, 3, 6, 4), P(7, 6).buffer(1.5)],
+    )
+    status, out, err = run(
+        ["plan", "--scenario", "one-peak", "--samples", "2000", "--seed", "0", "--obstacles", str(WALLS), "--json"]
+    )
     assert status == 0, err
     assert json.loads(out)["length"] == python.length and round(python.length, 4) == 15.2235
 
@@ -485,26 +560,34 @@ def swapped(geometry) -> dict:
 
 
 @pytest.mark.parametrize("crs", [None, "EPSG:4326", "OGC:CRS84"])
-@pytest.mark.parametrize("lake", [TOPO_LAKE, shapely.affinity.translate(TOPO_LAKE, -360.0)],
-                         ids=["0..360", "-180..180"])
+@pytest.mark.parametrize(
+    "lake", [TOPO_LAKE, shapely.affinity.translate(TOPO_LAKE, -360.0)], ids=["0..360", "-180..180"]
+)
 def test_lat_lon_swapped_obstacles_on_a_geographic_raster_are_refused_naming_the_feature(crs, lake):
     """[lat, lon] positions (latitude 235 out of range) were projected to NaN and dropped with numpy warnings."""
     dem = rmdijkstra.read_dem(topobathy_path())
     collection = feature_collection(box(235.0, 48.7, 235.1, 48.8).__geo_interface__, swapped(lake), crs=crs)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no numpy "invalid value" on the way
-        with pytest.raises(InvalidValueError, match=r"^obstacles: feature 1 has the vertex \((48\.9|49\.2), "
-                                                    r"-?\d+\.?\d*\), which is not a longitude and latitude .*"
-                                                    r"\[longitude, latitude\].*\[latitude, longitude\]\?"):
-            rmdijkstra.plan(dem, (234.8, 49.45), (235.9, 48.65), graph="lattice", cell_step=2,
-                            obstacles=as_lists(collection))
+        with pytest.raises(
+            InvalidValueError,
+            match=r"^obstacles: feature 1 has the vertex \((48\.9|49\.2), "
+            r"-?\d+\.?\d*\), which is not a longitude and latitude .*"
+            r"\[longitude, latitude\].*\[latitude, longitude\]\?",
+        ):
+            rmdijkstra.plan(
+                dem, (234.8, 49.45), (235.9, 48.65), graph="lattice", cell_step=2, obstacles=as_lists(collection)
+            )
 
 
 def test_a_latitude_out_of_range_that_does_not_read_as_swapped_gets_no_swap_hint():
     dem = rmdijkstra.read_dem(topobathy_path())
     wild = box(235.2, 95.0, 235.5, 96.0)  # no latitude either way round
-    with pytest.raises(InvalidValueError, match=r"^obstacles: the geometry has the vertex \(235\.\d+, 9[56]\), which "
-                                                r"is not a longitude and latitude") as caught:
+    with pytest.raises(
+        InvalidValueError,
+        match=r"^obstacles: the geometry has the vertex \(235\.\d+, 9[56]\), which "
+        r"is not a longitude and latitude",
+    ) as caught:
         rmdijkstra.plan(dem, (234.8, 49.45), (235.9, 48.65), graph="lattice", cell_step=2, obstacles=wild)
     assert "swapped" not in str(caught.value)
 
@@ -514,8 +597,9 @@ def test_the_right_order_of_the_same_lake_still_blocks_it():
     dem = rmdijkstra.read_dem(topobathy_path())
     bounds = rmdijkstra.planner.plane_bounds(dem, None)
     plain = rmdijkstra.planner.plane_obstacles(dem, bounds, TOPO_LAKE)
-    marked = rmdijkstra.planner.plane_obstacles(dem, bounds, feature_collection(as_lists(mapping(TOPO_LAKE)),
-                                                                                crs="EPSG:4326"))
+    marked = rmdijkstra.planner.plane_obstacles(
+        dem, bounds, feature_collection(as_lists(mapping(TOPO_LAKE)), crs="EPSG:4326")
+    )
     assert shapely.hausdorff_distance(plain.geometry, marked.geometry) < 1e-6  # lon, lat for both (always_xy)
     assert plain.geometry.area > 0
 
@@ -524,8 +608,9 @@ def test_the_right_order_of_the_same_lake_still_blocks_it():
 def test_cli_lat_lon_swapped_obstacles_are_one_line_rc_2(run, tmp_path, crs):
     path = tmp_path / "swapped.geojson"
     path.write_text(json.dumps(feature_collection(swapped(TOPO_LAKE), crs=crs)))
-    line = assert_one_line_error(*run(["plan", "--dem", topobathy_path(), "--mask-below", "0", *TOPO_ENDS,
-                                       "--obstacles", str(path)]))
+    line = assert_one_line_error(
+        *run(["plan", "--dem", topobathy_path(), "--mask-below", "0", *TOPO_ENDS, "--obstacles", str(path)])
+    )
     assert line.startswith("rmdijkstra plan: error: --obstacles: feature 0 has the vertex (")
     assert "[longitude, latitude]" in line and "[latitude, longitude]" in line
 
@@ -540,8 +625,10 @@ def test_obstacles_outside_a_geographic_raster_warn_with_its_lonlat_extent(crs):
     with pytest.warns(rmdijkstra.RMDijkstraWarning) as caught:
         rmdijkstra.plan(dem, (234.8, 49.45), (235.9, 48.65), graph="lattice", cell_step=2, obstacles=given)
     message = next(str(w.message) for w in caught if "entirely outside" in str(w.message))
-    assert message.startswith(f"obstacles lie entirely outside the raster's extent, longitude {lon0:.12g} to "
-                              f"{lon1:.12g} and latitude {lat0:.12g} to {lat1:.12g}: they change nothing")
+    assert message.startswith(
+        f"obstacles lie entirely outside the raster's extent, longitude {lon0:.12g} to "
+        f"{lon1:.12g} and latitude {lat0:.12g} to {lat1:.12g}: they change nothing"
+    )
     assert "-149233" not in message and "bounds" not in message
     # The CRS question only where no crs member said which CRS they are in.
     assert ("CRS" in message.split("nothing", 1)[1]) is (crs is None)
@@ -550,15 +637,21 @@ def test_obstacles_outside_a_geographic_raster_warn_with_its_lonlat_extent(crs):
 def test_obstacles_outside_a_projected_raster_with_a_member_are_not_asked_their_crs(tmp_path):
     far = box(UTM_X[0] + 5000, UTM_Y[0], UTM_X[0] + 5100, UTM_Y[0] + 100)
     given = feature_collection(as_lists(mapping(far)), crs="EPSG:32610")
-    with pytest.warns(rmdijkstra.RMDijkstraWarning, match=r"entirely outside the bounds \(.*\): they change "
-                                                          r"nothing$"):
+    with pytest.warns(
+        rmdijkstra.RMDijkstraWarning,
+        match=r"entirely outside the bounds \(.*\): they change "
+        r"nothing$",
+    ):
         rmdijkstra.plan(utm_dem(), *UTM_ENDS, graph="lattice", obstacles=given)
 
 
 def test_a_crs_member_on_a_surface_without_one_names_the_api_words_in_python():
     member = feature_collection(as_lists(mapping(WALL)), crs="EPSG:3857")
-    with pytest.raises(InvalidValueError, match=r"^obstacles carry a GeoJSON crs member .* plan on a raster with a "
-                                                r"CRS \(read_dem\(path\)\)$"):
+    with pytest.raises(
+        InvalidValueError,
+        match=r"^obstacles carry a GeoJSON crs member .* plan on a raster with a "
+        r"CRS \(read_dem\(path\)\)$",
+    ):
         rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, obstacles=member)
 
 
@@ -573,11 +666,16 @@ def test_cli_a_crs_member_with_surface_names_the_flags_not_read_dem(run, tmp_pat
 @pytest.mark.parametrize("crs", ["EPSG:4326", "OGC:CRS84"])
 def test_lat_lon_swapped_obstacles_with_a_member_on_a_projected_raster_say_the_order(crs):
     """The same mistake on a projected raster: the transform fails, and the message says why it most likely did."""
-    lonlat = shapely.transform(UTM_WALL, lambda xy: np.column_stack(
-        pyproj_transformer("EPSG:32610", "OGC:CRS84").transform(xy[:, 0], xy[:, 1])))
+    lonlat = shapely.transform(
+        UTM_WALL,
+        lambda xy: np.column_stack(pyproj_transformer("EPSG:32610", "OGC:CRS84").transform(xy[:, 0], xy[:, 1])),
+    )
     given = feature_collection(swapped(lonlat), crs=crs)
-    with pytest.raises(InvalidValueError, match=r"cannot be transformed .*\[longitude, latitude\], even for EPSG:4326: "
-                                                r"are these \[latitude, longitude\]\?$"):
+    with pytest.raises(
+        InvalidValueError,
+        match=r"cannot be transformed .*\[longitude, latitude\], even for EPSG:4326: "
+        r"are these \[latitude, longitude\]\?$",
+    ):
         rmdijkstra.plan(utm_dem(), *UTM_ENDS, graph="lattice", obstacles=given)
 
 

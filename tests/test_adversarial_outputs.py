@@ -34,7 +34,6 @@ import pytest
 
 import rmdijkstra
 from rmdijkstra.errors import InvalidValueError
-
 from test_cli import assert_one_line_error, run  # noqa: F401 - run is the CLI fixture
 
 pyproj = pytest.importorskip("pyproj", reason="needs pyproj: pip install 'rmdijkstra[geo]'")
@@ -53,8 +52,17 @@ LONLAT_MM = 1e-3  # metres: the round trip through pyproj, as the issue asks
 
 
 def _write_tif(path, z, crs, transform):
-    with rasterio.open(path, "w", driver="GTiff", height=z.shape[0], width=z.shape[1], count=1, dtype="float64",
-                       crs=crs, transform=transform) as out:
+    with rasterio.open(
+        path,
+        "w",
+        driver="GTiff",
+        height=z.shape[0],
+        width=z.shape[1],
+        count=1,
+        dtype="float64",
+        crs=crs,
+        transform=transform,
+    ) as out:
         out.write(z, 1)
     return path
 
@@ -68,8 +76,12 @@ def utm_tif(tmp_path):
     """A 41 x 41 tilted plane in UTM zone 10, 25 m cells."""
     centres = np.arange(CELLS) * CELL + CELL / 2
     x, y = UTM_WEST + centres, UTM_NORTH - centres  # rows run south
-    return _write_tif(tmp_path / "dem.tif", utm_plane(x[None, :], y[:, None]), "EPSG:32610",
-                      Affine(CELL, 0.0, UTM_WEST, 0.0, -CELL, UTM_NORTH))
+    return _write_tif(
+        tmp_path / "dem.tif",
+        utm_plane(x[None, :], y[:, None]),
+        "EPSG:32610",
+        Affine(CELL, 0.0, UTM_WEST, 0.0, -CELL, UTM_NORTH),
+    )
 
 
 @pytest.fixture
@@ -77,8 +89,12 @@ def anti_tif(tmp_path):
     """Gentle hills across the antimeridian, longitudes 179..181 (a raster in 0..360)."""
     step = ANTI_LON[1] - ANTI_LON[0]
     z = 100.0 + 50.0 * np.sin(np.add.outer(3 * ANTI_LAT, 2 * ANTI_LON))[::-1]  # rows north first
-    return _write_tif(tmp_path / "anti.tif", z, "EPSG:4326",
-                      Affine(step, 0.0, ANTI_LON[0] - step / 2, 0.0, -step, ANTI_LAT[-1] + step / 2))
+    return _write_tif(
+        tmp_path / "anti.tif",
+        z,
+        "EPSG:4326",
+        Affine(step, 0.0, ANTI_LON[0] - step / 2, 0.0, -step, ANTI_LAT[-1] + step / 2),
+    )
 
 
 @pytest.fixture
@@ -96,17 +112,33 @@ def utm_route(path, **kwargs):
 
 
 def plan_argv(dem, *extra):
-    return ["plan", "--dem", str(dem), "--start", "500100,5199100", "--goal", "500900,5199500", "--samples", "0",
-            *extra]
+    return [
+        "plan",
+        "--dem",
+        str(dem),
+        "--start",
+        "500100,5199100",
+        "--goal",
+        "500900,5199500",
+        "--samples",
+        "0",
+        *extra,
+    ]
 
 
 # ============================================================================ item 4: the user's data kept
 
+
 @pytest.fixture
 def inputs(tmp_path, utm_tif):
     """Every input file of ``plan``: the DEM, obstacles (a box off the route) and a goals CSV of one goal."""
-    box = [[500200.0, 5199700.0], [500300.0, 5199700.0], [500300.0, 5199800.0], [500200.0, 5199800.0],
-           [500200.0, 5199700.0]]
+    box = [
+        [500200.0, 5199700.0],
+        [500300.0, 5199700.0],
+        [500300.0, 5199800.0],
+        [500200.0, 5199800.0],
+        [500200.0, 5199700.0],
+    ]
     obstacles = tmp_path / "walls.geojson"
     obstacles.write_text(json.dumps({"type": "Polygon", "coordinates": [box]}))
     goals = tmp_path / "goals.csv"
@@ -115,8 +147,19 @@ def inputs(tmp_path, utm_tif):
 
 
 def full_argv(inputs, **outputs):
-    argv = ["plan", "--dem", str(inputs["--dem"]), "--obstacles", str(inputs["--obstacles"]), "--goals",
-            str(inputs["--goals"]), "--start", "500100,5199100", "--samples", "0"]
+    argv = [
+        "plan",
+        "--dem",
+        str(inputs["--dem"]),
+        "--obstacles",
+        str(inputs["--obstacles"]),
+        "--goals",
+        str(inputs["--goals"]),
+        "--start",
+        "500100,5199100",
+        "--samples",
+        "0",
+    ]
     for flag, path in outputs.items():
         argv += [flag, str(path)]
     return argv
@@ -139,7 +182,7 @@ def test_an_output_on_an_input_is_refused_naming_both_flags(run, inputs, tmp_pat
     assert not any(path.exists() for path in others.values())
 
 
-@pytest.mark.parametrize("first, second", [(a, b) for i, a in enumerate(OUTPUT_FLAGS) for b in OUTPUT_FLAGS[i + 1:]])
+@pytest.mark.parametrize("first, second", [(a, b) for i, a in enumerate(OUTPUT_FLAGS) for b in OUTPUT_FLAGS[i + 1 :]])
 def test_two_outputs_on_one_file_are_refused_naming_both_flags(run, inputs, tmp_path, first, second):
     shared = tmp_path / "out.png"
     status, out, err = run(full_argv(inputs, **{first: shared, second: shared}))
@@ -153,12 +196,19 @@ def _spellings(tmp_path: Path, dem: Path) -> dict:
     (tmp_path / "sub").mkdir()
     os.symlink(dem, tmp_path / "link.tif")
     os.link(dem, tmp_path / "hard.tif")
-    return {"dot-slash": f"./{dem.name}", "absolute": str(dem.resolve()), "dot-dot": f"sub/../{dem.name}",
-            "symbolic link": "link.tif", "hard link": "hard.tif", "doubled slash": f".//{dem.name}"}
+    return {
+        "dot-slash": f"./{dem.name}",
+        "absolute": str(dem.resolve()),
+        "dot-dot": f"sub/../{dem.name}",
+        "symbolic link": "link.tif",
+        "hard link": "hard.tif",
+        "doubled slash": f".//{dem.name}",
+    }
 
 
-@pytest.mark.parametrize("spelling", ["dot-slash", "absolute", "dot-dot", "symbolic link", "hard link",
-                                      "doubled slash"])
+@pytest.mark.parametrize(
+    "spelling", ["dot-slash", "absolute", "dot-dot", "symbolic link", "hard link", "doubled slash"]
+)
 def test_an_output_on_the_dem_is_refused_however_it_is_spelled(run, utm_tif, tmp_path, monkeypatch, spelling):
     monkeypatch.chdir(tmp_path)
     path = _spellings(tmp_path, utm_tif)[spelling]
@@ -201,18 +251,50 @@ def test_an_output_on_the_file_standard_output_goes_to_is_refused(utm_tif, tmp_p
     # The package this test imported (the tree under test), not necessarily the one beside the tests.
     env = {**os.environ, "PYTHONPATH": str(Path(rmdijkstra.__file__).parents[1]), "MPLBACKEND": "Agg"}
     with open(summary, "w") as stdout:
-        done = subprocess.run([sys.executable, "-m", "rmdijkstra", *plan_argv(utm_tif, "--geojson", str(summary))],
-                              stdout=stdout, stderr=subprocess.PIPE, text=True, env=env, check=False)
+        done = subprocess.run(
+            [sys.executable, "-m", "rmdijkstra", *plan_argv(utm_tif, "--geojson", str(summary))],
+            stdout=stdout,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=env,
+            check=False,
+        )
     assert done.returncode == 2 and "standard output" in done.stderr and "--geojson" in done.stderr, done.stderr
     assert summary.read_text() == ""
 
 
-@pytest.mark.parametrize("argv_of", [
-    lambda dem: ["field", "--dem", str(dem), "--source", "500100,5199100", "--samples", "50", "--seed", "0",
-                 "--plot", str(dem)],
-    lambda dem: ["field", "--dem", str(dem), "--source", "500100,5199100", "--samples", "50", "--seed", "0",
-                 "--plot", f"{dem.parent}/./{dem.name}"],
-], ids=["same name", "another spelling"])
+@pytest.mark.parametrize(
+    "argv_of",
+    [
+        lambda dem: [
+            "field",
+            "--dem",
+            str(dem),
+            "--source",
+            "500100,5199100",
+            "--samples",
+            "50",
+            "--seed",
+            "0",
+            "--plot",
+            str(dem),
+        ],
+        lambda dem: [
+            "field",
+            "--dem",
+            str(dem),
+            "--source",
+            "500100,5199100",
+            "--samples",
+            "50",
+            "--seed",
+            "0",
+            "--plot",
+            f"{dem.parent}/./{dem.name}",
+        ],
+    ],
+    ids=["same name", "another spelling"],
+)
 def test_field_refuses_its_figure_on_its_dem(run, utm_tif, argv_of):
     before = utm_tif.read_bytes()
     status, out, err = run(argv_of(utm_tif))
@@ -227,10 +309,12 @@ def test_reproduce_refuses_an_output_folder_that_is_a_file_before_any_work(run, 
     assert "--out" in assert_one_line_error(status, out, err) and taken.read_text() == "mine"
 
 
-@pytest.mark.parametrize("output_flag, name", [("--geojson", "r.geojson"), ("--gpx", "r.gpx"),
-                                               ("--profile", "r.csv"), ("--plot", "r.png")])
-def test_an_output_in_a_folder_that_does_not_exist_is_refused_before_any_work(run, utm_tif, tmp_path, output_flag,
-                                                                              name):
+@pytest.mark.parametrize(
+    "output_flag, name", [("--geojson", "r.geojson"), ("--gpx", "r.gpx"), ("--profile", "r.csv"), ("--plot", "r.png")]
+)
+def test_an_output_in_a_folder_that_does_not_exist_is_refused_before_any_work(
+    run, utm_tif, tmp_path, output_flag, name
+):
     status, out, err = run(plan_argv(utm_tif, output_flag, str(tmp_path / "missing" / name)))
     line = assert_one_line_error(status, out, err)
     assert output_flag in line and "does not exist" in line and out == ""
@@ -241,8 +325,9 @@ def test_a_read_only_output_is_refused_before_any_work(run, utm_tif, tmp_path, m
     kept.write_text("mine")
     real_access = os.access
     # (root may write anything: the check is what matters, so the file is made to read as read-only)
-    monkeypatch.setattr(os, "access", lambda path, mode: False if Path(path) == kept and mode == os.W_OK
-                        else real_access(path, mode))
+    monkeypatch.setattr(
+        os, "access", lambda path, mode: False if Path(path) == kept and mode == os.W_OK else real_access(path, mode)
+    )
     status, out, err = run(plan_argv(utm_tif, "--geojson", str(kept)))
     assert "read-only" in assert_one_line_error(status, out, err) and kept.read_text() == "mine" and out == ""
 
@@ -288,11 +373,15 @@ def disk_full(monkeypatch, tmp_path):
     monkeypatch.setattr(builtins, "open", patched)
 
 
-@pytest.mark.parametrize("write", [
-    lambda route, path: route.to_geojson(path),
-    lambda route, path: route.to_gpx(path),
-    lambda route, path: route.profile(9).to_csv(path),
-], ids=["geojson", "gpx", "csv"])
+@pytest.mark.parametrize(
+    "write",
+    [
+        lambda route, path: route.to_geojson(path),
+        lambda route, path: route.to_gpx(path),
+        lambda route, path: route.profile(9).to_csv(path),
+    ],
+    ids=["geojson", "gpx", "csv"],
+)
 def test_a_failed_write_leaves_the_earlier_file_whole(utm_tif, tmp_path, write):
     route = utm_route(utm_tif)
     earlier = tmp_path / "route.out"
@@ -307,8 +396,9 @@ def test_a_failed_write_leaves_the_earlier_file_whole(utm_tif, tmp_path, write):
 
 
 @pytest.mark.parametrize("flag, name", [("--geojson", "r.geojson"), ("--plot", "r.png")])
-def test_a_failed_cli_write_keeps_the_earlier_file_and_prints_the_results(run, utm_tif, tmp_path, monkeypatch, flag,
-                                                                          name):
+def test_a_failed_cli_write_keeps_the_earlier_file_and_prints_the_results(
+    run, utm_tif, tmp_path, monkeypatch, flag, name
+):
     earlier = tmp_path / name
     earlier.write_bytes(b"the earlier file\n")
     files_before = sorted(os.listdir(tmp_path))
@@ -365,8 +455,9 @@ def test_geojson_native_keeps_the_rasters_crs_exactly(utm_tif):
     assert feature["properties"]["coordinates"] == "native" and feature["properties"]["crs"] == "EPSG:32610"
 
 
-@pytest.mark.parametrize("extra, kind", [([], "lonlat"), (["--geojson-crs", "lonlat"], "lonlat"),
-                                         (["--geojson-crs", "native"], "native")])
+@pytest.mark.parametrize(
+    "extra, kind", [([], "lonlat"), (["--geojson-crs", "lonlat"], "lonlat"), (["--geojson-crs", "native"], "native")]
+)
 def test_cli_geojson_crs(run, utm_tif, tmp_path, extra, kind):
     out_file = tmp_path / "r.geojson"
     status, out, err = run(plan_argv(utm_tif, "--geojson", str(out_file), *extra))
@@ -407,14 +498,23 @@ def test_geojson_lonlat_is_refused_on_a_surface_without_a_crs():
         route.to_geojson(crs="wgs84")
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["plan", "--scenario", "one-peak", "--samples", "0", "--geojson", "r.geojson", "--geojson-crs", "lonlat"],
-     "--geojson-crs lonlat needs longitudes and latitudes"),
-    (["plan", "--scenario", "one-peak", "--samples", "0", "--geojson-crs", "native"],
-     "--geojson-crs native applies only to --geojson"),
-    (["plan", "--scenario", "one-peak", "--samples", "0", "--geojson", "r.geojson", "--geojson-crs", "utm"],
-     "--geojson-crs"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (
+            ["plan", "--scenario", "one-peak", "--samples", "0", "--geojson", "r.geojson", "--geojson-crs", "lonlat"],
+            "--geojson-crs lonlat needs longitudes and latitudes",
+        ),
+        (
+            ["plan", "--scenario", "one-peak", "--samples", "0", "--geojson-crs", "native"],
+            "--geojson-crs native applies only to --geojson",
+        ),
+        (
+            ["plan", "--scenario", "one-peak", "--samples", "0", "--geojson", "r.geojson", "--geojson-crs", "utm"],
+            "--geojson-crs",
+        ),
+    ],
+)
 def test_cli_geojson_crs_misused_is_one_line_before_any_work(run, tmp_path, monkeypatch, argv, message):
     monkeypatch.chdir(tmp_path)
     status, out, err = run(argv)
@@ -423,8 +523,23 @@ def test_cli_geojson_crs_misused_is_one_line_before_any_work(run, tmp_path, monk
 
 def test_cli_geojson_on_an_analytic_surface_is_plane_coordinates(run, tmp_path):
     path = tmp_path / "r.geojson"
-    status, out, err = run(["plan", "--surface", "0.5*x", "--bounds", "0,5,0,5", "--start", "0,0", "--goal", "3,4",
-                            "--samples", "0", "--geojson", str(path)])
+    status, out, err = run(
+        [
+            "plan",
+            "--surface",
+            "0.5*x",
+            "--bounds",
+            "0,5,0,5",
+            "--start",
+            "0,0",
+            "--goal",
+            "3,4",
+            "--samples",
+            "0",
+            "--geojson",
+            str(path),
+        ]
+    )
     assert status == 0, err
     feature = json.loads(path.read_text())
     assert feature["properties"]["coordinates"] == "plane"
@@ -464,8 +579,9 @@ def test_a_geographic_route_that_does_not_cross_is_one_linestring_in_minus_180_t
     route = rmdijkstra.plan(rmdijkstra.read_dem(anti_tif), (180.2, -17.0), (180.8, -16.8), samples=0)
     geometry = route.to_geojson()["geometry"]
     assert geometry["type"] == "LineString"
-    np.testing.assert_allclose(np.array(geometry["coordinates"])[[0, -1], :2], [[-179.8, -17.0], [-179.2, -16.8]],
-                               atol=1e-9)
+    np.testing.assert_allclose(
+        np.array(geometry["coordinates"])[[0, -1], :2], [[-179.8, -17.0], [-179.2, -16.8]], atol=1e-9
+    )
 
 
 def test_a_route_across_the_antimeridian_in_gpx_and_csv_is_minus_180_to_180(anti_tif):
@@ -484,8 +600,21 @@ def test_the_profile_csv_of_topobathy_uses_the_geojson_longitudes(run, tmp_path)
 
     topobathy = cbook.get_sample_data("topobathy.npz", asfileobj=False)
     files = {"--profile": tmp_path / "r.csv", "--geojson": tmp_path / "r.geojson"}
-    argv = ["plan", "--dem", topobathy, "--mask-below", "0", "--start", "234.8,49.45", "--goal", "235.9,48.65",
-            "--graph", "lattice", "--resolution", "31"]
+    argv = [
+        "plan",
+        "--dem",
+        topobathy,
+        "--mask-below",
+        "0",
+        "--start",
+        "234.8,49.45",
+        "--goal",
+        "235.9,48.65",
+        "--graph",
+        "lattice",
+        "--resolution",
+        "31",
+    ]
     for flag, path in files.items():
         argv += [flag, str(path)]
     status, out, err = run(argv)
@@ -530,8 +659,9 @@ def test_plan_summary_prints_utm_coordinates_in_full(run, utm_tif):
 
 
 def test_plan_summary_on_a_crs_in_us_feet_says_so(run, feet_tif):
-    status, out, err = run(["plan", "--dem", str(feet_tif), "--start", "6000100,2099100", "--goal", "6000900,2099500",
-                            "--samples", "0"])
+    status, out, err = run(
+        ["plan", "--dem", str(feet_tif), "--start", "6000100,2099100", "--goal", "6000900,2099500", "--samples", "0"]
+    )
     assert status == 0, err
     assert _line(out, "surface length").endswith(" US ft") and "(6000900, 2099500)" in out
 
@@ -539,17 +669,19 @@ def test_plan_summary_on_a_crs_in_us_feet_says_so(run, feet_tif):
 def test_plan_summary_on_a_dem_without_a_crs_is_metres(run, tmp_path):
     x = np.linspace(0.0, 100.0, 11)
     np.savez(tmp_path / "plain.npz", elevation=np.add.outer(0.0 * x, 0.1 * x), x=x, y=x)
-    status, out, err = run(["plan", "--dem", str(tmp_path / "plain.npz"), "--start", "10,10", "--goal", "90,40",
-                            "--samples", "0"])
+    status, out, err = run(
+        ["plan", "--dem", str(tmp_path / "plain.npz"), "--start", "10,10", "--goal", "90,40", "--samples", "0"]
+    )
     assert status == 0, err
     assert _line(out, "surface length").endswith(" m")
 
 
 def test_plan_summary_on_an_analytic_surface_has_no_unit(run):
-    status, out, err = run(["plan", "--surface", "0.5*x", "--bounds", "0,5,0,5", "--start", "0,0", "--goal", "3,4",
-                            "--samples", "0"])
+    status, out, err = run(
+        ["plan", "--surface", "0.5*x", "--bounds", "0,5,0,5", "--start", "0,0", "--goal", "3,4", "--samples", "0"]
+    )
     assert status == 0, err
-    assert _line(out, "surface length").split()[-1] == f"{math.sqrt(25 + 1.5 ** 2):.10f}"
+    assert _line(out, "surface length").split()[-1] == f"{math.sqrt(25 + 1.5**2):.10f}"
 
 
 def test_plan_summary_radius_on_a_dem_is_metres(run, utm_tif):
@@ -561,8 +693,21 @@ def test_plan_summary_radius_on_a_dem_is_metres(run, utm_tif):
 
 
 def test_field_summary_on_a_utm_dem_prints_metres_and_full_coordinates(run, utm_tif):
-    status, out, err = run(["field", "--dem", str(utm_tif), "--source", "500100,5199100", "--target",
-                            "500900,5199500", "--samples", "200", "--seed", "0"])
+    status, out, err = run(
+        [
+            "field",
+            "--dem",
+            str(utm_tif),
+            "--source",
+            "500100,5199100",
+            "--target",
+            "500900,5199500",
+            "--samples",
+            "200",
+            "--seed",
+            "0",
+        ]
+    )
     assert status == 0, err
     assert _line(out, "farthest").endswith(" m")
     target = next(line.strip() for line in out.splitlines() if line.strip().startswith("to ("))
@@ -579,8 +724,22 @@ def test_field_summary_on_an_analytic_surface_is_unchanged(run):
 def test_field_json_on_a_geographic_dem_gives_lonlat(run):
     import matplotlib.cbook as cbook
 
-    status, out, err = run(["field", "--dem", cbook.get_sample_data("topobathy.npz", asfileobj=False), "--mask-below",
-                            "0", "--source", "234.8,49.45", "--samples", "300", "--seed", "0", "--json"])
+    status, out, err = run(
+        [
+            "field",
+            "--dem",
+            cbook.get_sample_data("topobathy.npz", asfileobj=False),
+            "--mask-below",
+            "0",
+            "--source",
+            "234.8,49.45",
+            "--samples",
+            "300",
+            "--seed",
+            "0",
+            "--json",
+        ]
+    )
     assert status == 0, err
     record = json.loads(out)
     lonlat = record["lonlat"]
@@ -588,13 +747,15 @@ def test_field_json_on_a_geographic_dem_gives_lonlat(run):
     np.testing.assert_allclose(lonlat["sources"], [[234.8 - 360, 49.45]], atol=1e-9)  # -180..180, as files are
     nodes = np.array(lonlat["nodes"])
     assert nodes.shape == (len(record["nodes"]), 2)
-    assert np.all((nodes[:, 0] > 233.5 - 360) & (nodes[:, 0] < 238.5 - 360) & (nodes[:, 1] > 47.5)
-                  & (nodes[:, 1] < 50.5))
+    assert np.all(
+        (nodes[:, 0] > 233.5 - 360) & (nodes[:, 0] < 238.5 - 360) & (nodes[:, 1] > 47.5) & (nodes[:, 1] < 50.5)
+    )
 
 
 def test_field_json_on_a_projected_dem_has_no_lonlat_record(run, utm_tif):
-    status, out, err = run(["field", "--dem", str(utm_tif), "--source", "500100,5199100", "--samples", "50",
-                            "--seed", "0", "--json"])
+    status, out, err = run(
+        ["field", "--dem", str(utm_tif), "--source", "500100,5199100", "--samples", "50", "--seed", "0", "--json"]
+    )
     assert status == 0, err
     record = json.loads(out)
     assert "lonlat" not in record and record["sources"] == [list(UTM_START)]
@@ -605,9 +766,18 @@ def holed_tif(tmp_path):
     """The UTM raster's grid, flat, with a square of no-data cells (columns and rows 10 to 19)."""
     z = np.ones((CELLS, CELLS))
     z[10:20, 10:20] = np.nan
-    with rasterio.open(tmp_path / "holed.tif", "w", driver="GTiff", height=CELLS, width=CELLS, count=1,
-                       dtype="float64", crs="EPSG:32610", transform=Affine(CELL, 0.0, UTM_WEST, 0.0, -CELL, UTM_NORTH),
-                       nodata=np.nan) as out:
+    with rasterio.open(
+        tmp_path / "holed.tif",
+        "w",
+        driver="GTiff",
+        height=CELLS,
+        width=CELLS,
+        count=1,
+        dtype="float64",
+        crs="EPSG:32610",
+        transform=Affine(CELL, 0.0, UTM_WEST, 0.0, -CELL, UTM_NORTH),
+        nodata=np.nan,
+    ) as out:
         out.write(z, 1)
     return tmp_path / "holed.tif"
 
@@ -629,8 +799,10 @@ def test_bounds_in_the_wrong_order_are_named_in_full(run, utm_tif):
 
 
 def test_a_roadmap_point_in_an_obstacle_is_named_in_full(utm_tif):
-    box = {"type": "Polygon", "coordinates": [[[500200.0, 5199700.0], [500300.0, 5199700.0], [500300.0, 5199800.0],
-                                               [500200.0, 5199700.0]]]}
+    box = {
+        "type": "Polygon",
+        "coordinates": [[[500200.0, 5199700.0], [500300.0, 5199700.0], [500300.0, 5199800.0], [500200.0, 5199700.0]]],
+    }
     dem = rmdijkstra.read_dem(utm_tif)
     with pytest.raises(InvalidValueError, match=r"point 1 \(500280\.125, 5199750\) is inside an obstacle"):
         rmdijkstra.Planner(dem, obstacles=box, points=[(500100.0, 5199100.0), (500280.125, 5199750.0)])
@@ -660,8 +832,12 @@ lats = st.floats(-17.4, -16.6)
 
 
 @settings(max_examples=25)
-@given(west=st.tuples(west_lon, lats), east=st.tuples(east_lon, lats), eastward=st.booleans(),
-       n=st.one_of(st.none(), st.integers(2, 40)))
+@given(
+    west=st.tuples(west_lon, lats),
+    east=st.tuples(east_lon, lats),
+    eastward=st.booleans(),
+    n=st.one_of(st.none(), st.integers(2, 40)),
+)
 def test_every_route_across_the_antimeridian_is_two_valid_parts_meeting_on_it(anti_surface, west, east, eastward, n):
     start, goal = (west, east) if eastward else (east, west)
     route = rmdijkstra.plan(anti_surface, start, goal, samples=0)
@@ -689,8 +865,10 @@ def test_a_route_on_one_side_of_the_antimeridian_is_one_linestring(anti_surface,
 
 
 @settings(max_examples=25)
-@given(start=st.tuples(st.floats(500020, 501000), st.floats(5199000, 5199980)),
-       goal=st.tuples(st.floats(500020, 501000), st.floats(5199000, 5199980)))
+@given(
+    start=st.tuples(st.floats(500020, 501000), st.floats(5199000, 5199980)),
+    goal=st.tuples(st.floats(500020, 501000), st.floats(5199000, 5199980)),
+)
 def test_every_utm_route_goes_back_from_lonlat_within_a_millimetre(utm_surface, start, goal):
     route = rmdijkstra.plan(utm_surface, start, goal, samples=0)
     line = np.array(route.to_geojson()["geometry"]["coordinates"])
@@ -715,8 +893,21 @@ def test_an_output_on_a_npy_dems_georeferencing_file_is_refused(run, tmp_path):
     side = tmp_path / "plain.json"
     side.write_text(json.dumps({"x": x.tolist(), "y": x.tolist()}))
     before = side.read_text()
-    status, out, err = run(["plan", "--dem", str(tmp_path / "plain.npy"), "--start", "10,10", "--goal", "90,40",
-                            "--samples", "0", "--geojson", str(side)])
+    status, out, err = run(
+        [
+            "plan",
+            "--dem",
+            str(tmp_path / "plain.npy"),
+            "--start",
+            "10,10",
+            "--goal",
+            "90,40",
+            "--samples",
+            "0",
+            "--geojson",
+            str(side),
+        ]
+    )
     line = assert_one_line_error(status, out, err)
     assert "--geojson" in line and "--dem's georeferencing file" in line and side.read_text() == before
 
@@ -741,6 +932,7 @@ def test_native_geojson_of_another_datums_lonlat_names_it_and_lonlat_is_wgs84():
 
 # ======================================= a reviewer's faults after issue 25 (F6, F10, minor): one system per key
 
+
 def _topobathy() -> str:
     import matplotlib.cbook as cbook
 
@@ -759,8 +951,9 @@ def minus_tif(tmp_path):
     lon, lat = np.linspace(-180.5, -179.5, 21), np.linspace(-17.5, -16.5, 21)
     step = lon[1] - lon[0]
     z = 100.0 + 50.0 * np.sin(np.add.outer(3 * lat, 2 * lon))[::-1]
-    return _write_tif(tmp_path / "minus.tif", z, "EPSG:4326",
-                      Affine(step, 0.0, lon[0] - step / 2, 0.0, -step, lat[-1] + step / 2))
+    return _write_tif(
+        tmp_path / "minus.tif", z, "EPSG:4326", Affine(step, 0.0, lon[0] - step / 2, 0.0, -step, lat[-1] + step / 2)
+    )
 
 
 def test_plan_json_no_path_goals_are_in_plane_metres_like_reached_ones(run, tmp_path):
@@ -768,8 +961,24 @@ def test_plan_json_no_path_goals_are_in_plane_metres_like_reached_ones(run, tmp_
     goals = [(-124.1, 48.65), (237.5, 49.5)]  # the first reached, the second not (across the sea)
     path = tmp_path / "g.csv"
     path.write_text("lon,lat\n" + "".join(f"{x},{y}\n" for x, y in goals))
-    status, out, err = run(["plan", "--dem", _topobathy(), "--mask-below", "0", "--start", "234.8,49.45", "--goals",
-                            str(path), "--graph", "lattice", "--cell-step", "3", "--json"])
+    status, out, err = run(
+        [
+            "plan",
+            "--dem",
+            _topobathy(),
+            "--mask-below",
+            "0",
+            "--start",
+            "234.8,49.45",
+            "--goals",
+            str(path),
+            "--graph",
+            "lattice",
+            "--cell-step",
+            "3",
+            "--json",
+        ]
+    )
     assert status == 1, err
     routes = json.loads(out)["routes"]
     assert "no_path" not in routes[0] and routes[1]["no_path"] is True
@@ -783,15 +992,33 @@ def test_plan_json_no_path_goals_are_in_plane_metres_like_reached_ones(run, tmp_
 
 
 def test_plan_json_one_goal_with_no_path_is_in_plane_metres_too(run):
-    status, out, err = run(["plan", "--dem", _topobathy(), "--mask-below", "0", "--start", "234.8,49.45", "--goal",
-                            "237.5,49.5", "--graph", "lattice", "--cell-step", "3", "--json"])
+    status, out, err = run(
+        [
+            "plan",
+            "--dem",
+            _topobathy(),
+            "--mask-below",
+            "0",
+            "--start",
+            "234.8,49.45",
+            "--goal",
+            "237.5,49.5",
+            "--graph",
+            "lattice",
+            "--cell-step",
+            "3",
+            "--json",
+        ]
+    )
     assert status == 1, err
     record = json.loads(out)
     assert record["no_path"] is True
-    np.testing.assert_allclose([record["start"], record["goal"]],
-                               _typed_to_plane(_topobathy(), [(234.8, 49.45), (237.5, 49.5)]), atol=1e-6)
-    np.testing.assert_allclose([record["lonlat"]["start"], record["lonlat"]["goal"]],
-                               [[234.8 - 360, 49.45], [237.5 - 360, 49.5]], atol=1e-9)
+    np.testing.assert_allclose(
+        [record["start"], record["goal"]], _typed_to_plane(_topobathy(), [(234.8, 49.45), (237.5, 49.5)]), atol=1e-6
+    )
+    np.testing.assert_allclose(
+        [record["lonlat"]["start"], record["lonlat"]["goal"]], [[234.8 - 360, 49.45], [237.5 - 360, 49.5]], atol=1e-9
+    )
     assert record["given"] == {"start": [234.8, 49.45], "goal": [237.5, 49.5]}
 
 
@@ -805,8 +1032,20 @@ def test_plan_json_on_an_analytic_surface_has_no_given_and_no_lonlat(run):
 
 def test_plan_json_across_the_antimeridian_gives_lonlat_in_minus_180_to_180(run, anti_tif):
     """F10: lonlat followed the raster's 0..360 where every file writes -180..180."""
-    status, out, err = run(["plan", "--dem", str(anti_tif), "--start", "%r,%r" % EAST_OF, "--goal", "%r,%r" % WEST_OF,
-                            "--graph", "lattice", "--json"])
+    status, out, err = run(
+        [
+            "plan",
+            "--dem",
+            str(anti_tif),
+            "--start",
+            "%r,%r" % EAST_OF,
+            "--goal",
+            "%r,%r" % WEST_OF,
+            "--graph",
+            "lattice",
+            "--json",
+        ]
+    )
     assert status == 0, err
     record = json.loads(out)
     lon = np.array(record["lonlat"]["vertices"])[:, 0]
@@ -835,13 +1074,28 @@ def test_to_dict_lonlat_matches_the_csv_profiles_longitudes(anti_tif, tmp_path):
     result = rmdijkstra.plan(rmdijkstra.read_dem(anti_tif), EAST_OF, WEST_OF, graph="lattice")
     rows = list(csv.DictReader(io.StringIO(result.profile(len(result.vertices)).to_csv())))
     lonlat = np.array(result.to_dict()["lonlat"]["vertices"])
-    np.testing.assert_allclose([float(rows[0]["longitude"]), float(rows[-1]["longitude"])], lonlat[[0, -1], 0],
-                               atol=1e-6)
+    np.testing.assert_allclose(
+        [float(rows[0]["longitude"]), float(rows[-1]["longitude"])], lonlat[[0, -1], 0], atol=1e-6
+    )
 
 
 def test_field_json_across_the_antimeridian_gives_lonlat_in_minus_180_to_180(run, anti_tif):
-    status, out, err = run(["field", "--dem", str(anti_tif), "--source", "%r,%r" % WEST_OF, "--target",
-                            "%r,%r" % EAST_OF, "--samples", "200", "--seed", "0", "--json"])
+    status, out, err = run(
+        [
+            "field",
+            "--dem",
+            str(anti_tif),
+            "--source",
+            "%r,%r" % WEST_OF,
+            "--target",
+            "%r,%r" % EAST_OF,
+            "--samples",
+            "200",
+            "--seed",
+            "0",
+            "--json",
+        ]
+    )
     assert status == 0, err
     lonlat = json.loads(out)["lonlat"]
     np.testing.assert_allclose(lonlat["sources"], [[WEST_OF[0] - 360, WEST_OF[1]]], atol=1e-9)
@@ -857,19 +1111,40 @@ def test_plan_json_on_a_projected_dem_names_its_crs_and_length_unit(run, request
 
     path = request.getfixturevalue(fixture)
     dem = rmdijkstra.read_dem(path)
-    ends = (["--start", "500100,5199100", "--goal", "500900,5199500"] if fixture == "utm_tif" else
-            ["--start", "6000100,2099900", "--goal", "6000900,2099500"])
+    ends = (
+        ["--start", "500100,5199100", "--goal", "500900,5199500"]
+        if fixture == "utm_tif"
+        else ["--start", "6000100,2099900", "--goal", "6000900,2099500"]
+    )
     status, out, err = run(["plan", "--dem", str(path), *ends, "--samples", "0", "--json"])
     assert status == 0, err
     record = json.loads(out)
-    assert record["crs"] == dem.frame.crs_name and record["crs"] == {"utm_tif": "EPSG:32610",
-                                                                   "feet_tif": "EPSG:2227"}[fixture]
+    assert (
+        record["crs"] == dem.frame.crs_name
+        and record["crs"] == {"utm_tif": "EPSG:32610", "feet_tif": "EPSG:2227"}[fixture]
+    )
     assert record["length_unit"] == length_unit(dem) == {"utm_tif": "m", "feet_tif": "US ft"}[fixture]
 
 
 def test_plan_json_on_a_geographic_dem_names_its_local_projection_in_metres(run):
-    status, out, err = run(["plan", "--dem", _topobathy(), "--mask-below", "0", "--start", "234.8,49.45", "--goal",
-                            "235.9,48.65", "--graph", "lattice", "--cell-step", "3", "--json"])
+    status, out, err = run(
+        [
+            "plan",
+            "--dem",
+            _topobathy(),
+            "--mask-below",
+            "0",
+            "--start",
+            "234.8,49.45",
+            "--goal",
+            "235.9,48.65",
+            "--graph",
+            "lattice",
+            "--cell-step",
+            "3",
+            "--json",
+        ]
+    )
     assert status == 0, err
     record = json.loads(out)
     assert record["crs"] == rmdijkstra.read_dem(_topobathy()).frame.plane_crs.name and record["length_unit"] == "m"

@@ -21,7 +21,6 @@ from scipy.interpolate import RectBivariateSpline
 import rmdijkstra
 from rmdijkstra import RasterSurface, read_dem
 from rmdijkstra.errors import InvalidValueError, NoPathError, RasterError, RMDijkstraWarning
-
 from test_cli import assert_one_line_error, run  # noqa: F401 - run is the CLI fixture
 
 pytest.importorskip("pyproj")
@@ -126,8 +125,23 @@ def test_field_targets_on_a_projected_raster_stay_plane_points():
 
 
 def test_cli_field_target_in_lonlat_is_the_api_value(run, topobathy_path, land_planner, tmp_path):
-    status, out, err = run(["field", "--dem", topobathy_path, "--mask-below", "0", "--source", "234.8,49.45",
-                            "--target", "235.9,48.65", "--graph", "lattice", "--cell-step", "2"])
+    status, out, err = run(
+        [
+            "field",
+            "--dem",
+            topobathy_path,
+            "--mask-below",
+            "0",
+            "--source",
+            "234.8,49.45",
+            "--target",
+            "235.9,48.65",
+            "--graph",
+            "lattice",
+            "--cell-step",
+            "2",
+        ]
+    )
     assert status == 0, err
     line = next(line for line in out.splitlines() if "to (235.9, 48.65)" in line)
     expected = land_planner.query(START, GOAL).graph_cost  # the shortest path there, on the same lattice
@@ -137,8 +151,24 @@ def test_cli_field_target_in_lonlat_is_the_api_value(run, topobathy_path, land_p
 
 
 def test_cli_field_json_reports_the_target_as_typed(run, topobathy_path):
-    status, out, err = run(["field", "--dem", topobathy_path, "--mask-below", "0", "--source", "234.8,49.45",
-                            "--target", "235.9,48.65", "--graph", "lattice", "--cell-step", "4", "--json"])
+    status, out, err = run(
+        [
+            "field",
+            "--dem",
+            topobathy_path,
+            "--mask-below",
+            "0",
+            "--source",
+            "234.8,49.45",
+            "--target",
+            "235.9,48.65",
+            "--graph",
+            "lattice",
+            "--cell-step",
+            "4",
+            "--json",
+        ]
+    )
     assert status == 0, err
     target = json.loads(out)["targets"][0]
     assert target["point"] == [235.9, 48.65]
@@ -159,8 +189,17 @@ def test_topobathy_land_heights_at_centres_are_the_rasters(topobathy, land):
     heights = _heights_at_centres(land, lon, lat)
     # Every land cell whose four interpolation cells are land (three cells or more from the sea, and nearer).
     sea = z < 0
-    inland = ~(sea[:-2, :-2] | sea[:-2, 1:-1] | sea[:-2, 2:] | sea[1:-1, :-2] | sea[1:-1, 2:] | sea[2:, :-2] |
-               sea[2:, 1:-1] | sea[2:, 2:] | sea[1:-1, 1:-1])
+    inland = ~(
+        sea[:-2, :-2]
+        | sea[:-2, 1:-1]
+        | sea[:-2, 2:]
+        | sea[1:-1, :-2]
+        | sea[1:-1, 2:]
+        | sea[2:, :-2]
+        | sea[2:, 1:-1]
+        | sea[2:, 2:]
+        | sea[1:-1, 1:-1]
+    )
     assert inland.sum() > 1000
     np.testing.assert_allclose(heights[1:-1, 1:-1][inland], z[1:-1, 1:-1][inland], rtol=0, atol=2e-8)
 
@@ -188,8 +227,9 @@ def test_geographic_raster_from_a_transform_interpolates_its_values():
     np.testing.assert_allclose(dem.height(*dem.to_plane(LON, LAT)), z, rtol=0, atol=1e-8)
 
 
-@pytest.mark.parametrize("cell", [1e-5, 1e-3, 0.5, 1.0], ids=["1 m cells", "100 m cells", "half-degree cells",
-                                                          "degree cells"])
+@pytest.mark.parametrize(
+    "cell", [1e-5, 1e-3, 0.5, 1.0], ids=["1 m cells", "100 m cells", "half-degree cells", "degree cells"]
+)
 def test_geographic_heights_at_centres_tiny_to_coarse_cells(cell):
     lon, lat = 7.0 + cell * np.arange(8), 47.0 + cell * np.arange(6)
     dem = _geographic(lon, lat)
@@ -237,8 +277,9 @@ def test_the_same_raster_in_0_360_and_in_minus_180_180_is_one_surface():
     points = np.array([(-4.2, 40.3), (-3.5, 40.8)])
     for dem, shift in ((west, 0.0), (east, 360.0)):
         x, y = dem.to_plane(points[:, 0] + shift, points[:, 1])
-        np.testing.assert_allclose(dem.height(x, y), west.height(*west.to_plane(points[:, 0], points[:, 1])),
-                                   rtol=0, atol=1e-9)
+        np.testing.assert_allclose(
+            dem.height(x, y), west.height(*west.to_plane(points[:, 0], points[:, 1])), rtol=0, atol=1e-9
+        )
     a = rmdijkstra.plan(west, (-4.9, 40.1), (-3.1, 40.9), graph="lattice")
     b = rmdijkstra.plan(east, (355.1, 40.1), (356.9, 40.9), graph="lattice")
     assert a.length == pytest.approx(b.length, rel=1e-9)
@@ -302,6 +343,7 @@ def test_polylines_are_cut_on_the_rasters_meridians_and_parallels(topobathy, top
     plon, plat = dem.from_plane(points[:, 0], points[:, 1])
     on_meridian = np.min(np.abs(plon[:, None] - lon[None, 1:-1]), axis=1) < 1e-9
     on_parallel = np.min(np.abs(plat[:, None] - lat[None, 1:-1]), axis=1) < 1e-9
+
     # Every meridian and parallel between each segment's ends is cut once (besides the plane grid's lines).
     def between(lines, ends):
         return sum(int(np.sum((lines > min(a, b)) & (lines < max(a, b)))) for a, b in zip(ends[:-1], ends[1:]))
@@ -345,8 +387,11 @@ def test_beyond_the_outermost_centres_the_heights_are_the_nearest_centres():
     lon, lat = np.linspace(10.0, 11.5, 31), np.linspace(45.0, 46.0, 21)
     dem = _geographic(lon, lat)
     half_lon, half_lat = 0.45 * (lon[1] - lon[0]), 0.45 * (lat[1] - lat[0])  # inside the raster's outer cells
-    points = [(lon[5], lat[-1] + half_lat, 20, 5), (lon[0] - half_lon, lat[7], 7, 0),
-              (lon[-1] + half_lon, lat[0] - half_lat, 0, 30)]
+    points = [
+        (lon[5], lat[-1] + half_lat, 20, 5),
+        (lon[0] - half_lon, lat[7], 7, 0),
+        (lon[-1] + half_lon, lat[0] - half_lat, 0, 30),
+    ]
     z = _waves(lon, lat)
     for plon, plat, row, column in points:
         x, y = dem.to_plane(plon, plat)
@@ -447,8 +492,11 @@ def _inf_raster(value=np.inf, where=(slice(None), 4)):
 
 @pytest.mark.parametrize("value, sign", [(np.inf, r"8 at \+inf"), (-np.inf, "8 at -inf")])
 def test_infinite_heights_warn_with_their_count(value, sign):
-    with pytest.warns(RMDijkstraWarning, match=rf"8 infinite heights \({sign}; the first at row 0, column 4\).*"
-                                               "treated as no-data"):
+    with pytest.warns(
+        RMDijkstraWarning,
+        match=rf"8 infinite heights \({sign}; the first at row 0, column 4\).*"
+        "treated as no-data",
+    ):
         dem = RasterSurface(_inf_raster(value), transform=(1, 0, 0, 0, -1, 8))
     assert not dem.passable(4.5, 3.5)
 
@@ -456,8 +504,11 @@ def test_infinite_heights_warn_with_their_count(value, sign):
 def test_mixed_infinite_heights_are_counted_by_sign():
     z = _inf_raster()
     z[0, 0] = -np.inf
-    with pytest.warns(RMDijkstraWarning, match=r"9 infinite heights \(8 at \+inf, 1 at -inf; the first at row 0, "
-                                               r"column 0\)"):
+    with pytest.warns(
+        RMDijkstraWarning,
+        match=r"9 infinite heights \(8 at \+inf, 1 at -inf; the first at row 0, "
+        r"column 0\)",
+    ):
         RasterSurface(z, transform=(1, 0, 0, 0, -1, 8))
 
 
@@ -505,8 +556,9 @@ def test_a_wall_from_edge_to_edge_with_cell_step_two_says_it_walls_the_goal_off(
 def test_cli_infinite_heights_warn_and_the_hint_fits(run, tmp_path):
     np.save(tmp_path / "inf.npy", _inf_raster())
     (tmp_path / "inf.json").write_text(json.dumps({"transform": [1, 0, 0, 0, -1, 8]}))
-    status, out, err = run(["plan", "--dem", str(tmp_path / "inf.npy"), "--start", "1,1", "--goal", "7.5,7",
-                            "--graph", "lattice"])
+    status, out, err = run(
+        ["plan", "--dem", str(tmp_path / "inf.npy"), "--start", "1,1", "--goal", "7.5,7", "--graph", "lattice"]
+    )
     assert status == 1
     assert "8 infinite heights" in err and "treated as no-data" in err
     assert "--cell-step" not in err
@@ -516,17 +568,31 @@ def test_cli_infinite_heights_warn_and_the_hint_fits(run, tmp_path):
 # -- item 5: half the globe, the antimeridian, the poles -----------------------------------------------------------
 
 
-@pytest.mark.parametrize("lon, lat", [
-    (np.arange(-90.0, 90.01, 2.0), np.arange(-10.0, 10.01, 2.0)),
-    (np.arange(-179.5, 180.0, 1.0), np.arange(-60.0, 60.01, 1.0)),
-    (np.arange(-179.5, 180.0, 1.0), np.arange(-89.5, 90.0, 1.0)),
-    (np.arange(0.5, 360.0, 1.0), np.arange(-60.0, 60.01, 1.0)),
-    (np.arange(-179.5, 180.0, 1.0), np.arange(60.5, 90.0, 1.0)),
-    (np.arange(-30.0, 30.01, 1.0), np.arange(0.0, 10.01, 1.0)),
-], ids=["lon -90..90", "-180..180 at +-60", "-180..180 at +-90", "0..360", "-180..180 north of 60", "60 deg at equator"])
+@pytest.mark.parametrize(
+    "lon, lat",
+    [
+        (np.arange(-90.0, 90.01, 2.0), np.arange(-10.0, 10.01, 2.0)),
+        (np.arange(-179.5, 180.0, 1.0), np.arange(-60.0, 60.01, 1.0)),
+        (np.arange(-179.5, 180.0, 1.0), np.arange(-89.5, 90.0, 1.0)),
+        (np.arange(0.5, 360.0, 1.0), np.arange(-60.0, 60.01, 1.0)),
+        (np.arange(-179.5, 180.0, 1.0), np.arange(60.5, 90.0, 1.0)),
+        (np.arange(-30.0, 30.01, 1.0), np.arange(0.0, 10.01, 1.0)),
+    ],
+    ids=[
+        "lon -90..90",
+        "-180..180 at +-60",
+        "-180..180 at +-90",
+        "0..360",
+        "-180..180 north of 60",
+        "60 deg at equator",
+    ],
+)
 def test_too_wide_a_geographic_raster_is_refused_with_its_extent(lon, lat):
-    with pytest.raises(RasterError, match=r"spans longitude .* too wide for the local transverse Mercator plane .*"
-                                          r"the limit is 0\.05.*crop it .*reproject it"):
+    with pytest.raises(
+        RasterError,
+        match=r"spans longitude .* too wide for the local transverse Mercator plane .*"
+        r"the limit is 0\.05.*crop it .*reproject it",
+    ):
         RasterSurface(_waves(lon, lat), x=lon, y=lat, crs="EPSG:4326")
 
 
@@ -540,8 +606,9 @@ def test_read_dem_refuses_a_half_globe_npz(tmp_path):
 def test_cli_refuses_a_half_globe_in_one_line(run, tmp_path):
     lon, lat = np.arange(0.5, 360.0, 1.0), np.arange(-60.0, 60.01, 1.0)
     np.savez(tmp_path / "globe.npz", topo=_waves(lon, lat), longitude=lon, latitude=lat)
-    line = assert_one_line_error(*run(["plan", "--dem", str(tmp_path / "globe.npz"), "--start", "10,0",
-                                       "--goal", "11,1"]))
+    line = assert_one_line_error(
+        *run(["plan", "--dem", str(tmp_path / "globe.npz"), "--start", "10,0", "--goal", "11,1"])
+    )
     assert "longitude 0 to 360" in line and "too wide" in line
 
 
@@ -552,8 +619,11 @@ def test_latitudes_beyond_the_poles_are_refused():
 
 def test_a_raster_reaching_the_pole_is_refused_naming_a_polar_crs():
     lon, lat = np.arange(0.05, 10, 0.1), np.arange(85.05, 89.96, 0.1)
-    with pytest.raises(RasterError, match=r"latitude 85 to 90\) cannot be planned in a local plane.*"
-                                          "polar stereographic"):
+    with pytest.raises(
+        RasterError,
+        match=r"latitude 85 to 90\) cannot be planned in a local plane.*"
+        "polar stereographic",
+    ):
         RasterSurface(_waves(lon, lat), x=lon, y=lat, crs="EPSG:4326")
 
 
@@ -613,22 +683,47 @@ def test_a_raster_350_to_370_is_continuous():
 def utm_npy(tmp_path):
     z = np.add.outer(np.arange(8.0), np.arange(9.0))
     np.save(tmp_path / "utm.npy", z)
-    (tmp_path / "utm.json").write_text(json.dumps({"transform": [10, 0, 500000, 0, -10, 5200000],
-                                                   "crs": "EPSG:32610"}))
+    (tmp_path / "utm.json").write_text(json.dumps({"transform": [10, 0, 500000, 0, -10, 5200000], "crs": "EPSG:32610"}))
     return tmp_path / "utm.npy"
 
 
 def test_cli_bounds_off_a_projected_raster_say_so(run, utm_npy):
-    line = assert_one_line_error(*run(["plan", "--dem", str(utm_npy), "--start", "600005,5200005", "--goal",
-                                       "600015,5200015", "--bounds", "600000,600100,5200000,5200100"]))
+    line = assert_one_line_error(
+        *run(
+            [
+                "plan",
+                "--dem",
+                str(utm_npy),
+                "--start",
+                "600005,5200005",
+                "--goal",
+                "600015,5200015",
+                "--bounds",
+                "600000,600100,5200000,5200100",
+            ]
+        )
+    )
     assert "--bounds (600000, 600100, 5200000, 5200100) miss the raster" in line
     assert "x 500005 to 500085, y 5199925 to 5199995 (EPSG:32610)" in line
     assert "no-data" not in line and "--start" not in line
 
 
 def test_cli_bounds_off_a_geographic_raster_say_so(run, topobathy_path):
-    line = assert_one_line_error(*run(["plan", "--dem", topobathy_path, "--start", "220.5,48.5", "--goal",
-                                       "221,48.8", "--bounds", "220,222,48,49"]))
+    line = assert_one_line_error(
+        *run(
+            [
+                "plan",
+                "--dem",
+                topobathy_path,
+                "--start",
+                "220.5,48.5",
+                "--goal",
+                "221,48.8",
+                "--bounds",
+                "220,222,48,49",
+            ]
+        )
+    )
     assert "--bounds (220, 222, 48, 49) miss the raster, which covers longitude 234 to 238" in line
 
 
@@ -639,15 +734,19 @@ def test_api_bounds_off_the_raster_say_so(land):
 
 def test_bounds_partly_on_the_raster_still_plan(utm_npy):
     dem = read_dem(utm_npy)
-    result = rmdijkstra.plan(dem, (500020.0, 5199940.0), (500080.0, 5199990.0),
-                             bounds=(500000.0, 500500.0, 5199900.0, 5200500.0), graph="lattice")
+    result = rmdijkstra.plan(
+        dem,
+        (500020.0, 5199940.0),
+        (500080.0, 5199990.0),
+        bounds=(500000.0, 500500.0, 5199900.0, 5200500.0),
+        graph="lattice",
+    )
     assert result.length > 0
 
 
 def test_cli_bare_npy_names_the_side_file_to_write(run, tmp_path):
     np.save(tmp_path / "bare.npy", np.zeros((5, 5)))
-    line = assert_one_line_error(*run(["plan", "--dem", str(tmp_path / "bare.npy"), "--start", "1,1",
-                                       "--goal", "2,2"]))
+    line = assert_one_line_error(*run(["plan", "--dem", str(tmp_path / "bare.npy"), "--start", "1,1", "--goal", "2,2"]))
     assert f"write {str(tmp_path / 'bare.json')!r}" in line
     assert "transform=" not in line and "x=" not in line
 
@@ -661,6 +760,5 @@ def test_api_bare_npy_names_the_side_file_and_the_keywords(tmp_path):
 def test_a_side_file_without_georeferencing_says_what_it_lacks(run, tmp_path):
     np.save(tmp_path / "half.npy", np.zeros((5, 5)))
     (tmp_path / "half.json").write_text(json.dumps({"crs": "EPSG:32610"}))
-    line = assert_one_line_error(*run(["plan", "--dem", str(tmp_path / "half.npy"), "--start", "1,1",
-                                       "--goal", "2,2"]))
+    line = assert_one_line_error(*run(["plan", "--dem", str(tmp_path / "half.npy"), "--start", "1,1", "--goal", "2,2"]))
     assert 'has neither "transform" nor "x" and "y"' in line

@@ -22,8 +22,19 @@ pytest.importorskip("pyproj")
 LON, LAT = np.linspace(10, 14, 81), np.linspace(50, 48, 41)
 HEIGHTS = 200 + 50 * np.sin(2 * LON[None, :]) + 30 * np.cos(3 * LAT[:, None])
 TRANSFORM = (0.05, 0.0, 10 - 0.025, 0.0, -0.05, 50 + 0.025)
-WALL = {"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {}, "geometry": {
-    "type": "Polygon", "coordinates": [[[11.9, 48.6], [12.1, 48.6], [12.1, 49.6], [11.9, 49.6], [11.9, 48.6]]]}}]}
+WALL = {
+    "type": "FeatureCollection",
+    "features": [
+        {
+            "type": "Feature",
+            "properties": {},
+            "geometry": {
+                "type": "Polygon",
+                "coordinates": [[[11.9, 48.6], [12.1, 48.6], [12.1, 49.6], [11.9, 49.6], [11.9, 48.6]]],
+            },
+        }
+    ],
+}
 START, GOAL = (10.5, 49.0), (13.5, 49.2)
 
 
@@ -38,9 +49,12 @@ def test_a_geographic_raster_without_no_data_knows_its_blocked_cells_are_only_it
 
 
 def test_geodesic_with_polygons_on_the_default_bounds_says_why_and_which_bounds_to_give(mid):
-    with pytest.raises(InvalidValueError, match=r"need bounds inside this geographic raster's outline.*"
-                                                r"give bounds inside the raster \(for example \(10\.\d+, 13\.\d+, "
-                                                r"48\.\d+, 49\.\d+\)\), or plan with graph='lattice'"):
+    with pytest.raises(
+        InvalidValueError,
+        match=r"need bounds inside this geographic raster's outline.*"
+        r"give bounds inside the raster \(for example \(10\.\d+, 13\.\d+, "
+        r"48\.\d+, 49\.\d+\)\), or plan with graph='lattice'",
+    ):
         rmdijkstra.Planner(mid, method="geodesic", obstacles=WALL)
 
 
@@ -87,27 +101,44 @@ def nan_wall(tmp_path):
     z[:, 20] = np.nan
     path = tmp_path / "wall.npy"
     np.save(path, z)
-    (tmp_path / "wall.json").write_text(json.dumps({"transform": [10.0, 0, 500000.0, 0, -10.0, 5200000.0],
-                                                    "crs": "EPSG:32610"}))
+    (tmp_path / "wall.json").write_text(
+        json.dumps({"transform": [10.0, 0, 500000.0, 0, -10.0, 5200000.0], "crs": "EPSG:32610"})
+    )
     return path
 
 
 WEST, EAST = (500050.0, 5199950.0), (500350.0, 5199750.0)
 
 
-@pytest.mark.parametrize("options", [dict(method="geodesic"), dict(graph="knn", samples=300, rng=0),
-                                     dict(graph="lattice"), dict(samples=200, rng=0)],
-                         ids=["geodesic", "knn", "lattice", "complete"])
+@pytest.mark.parametrize(
+    "options",
+    [dict(method="geodesic"), dict(graph="knn", samples=300, rng=0), dict(graph="lattice"), dict(samples=200, rng=0)],
+    ids=["geodesic", "knn", "lattice", "complete"],
+)
 def test_a_no_data_wall_is_said_to_wall_the_goal_off_in_every_method(nan_wall, options):
     dem = rmdijkstra.read_dem(nan_wall)
-    with pytest.raises(NoPathError, match=r"no-data .* walls the goal off from the start: no path joins them, at "
-                                          r"any resolution or sample count.*fill_nodata=True"):
+    with pytest.raises(
+        NoPathError,
+        match=r"no-data .* walls the goal off from the start: no path joins them, at "
+        r"any resolution or sample count.*fill_nodata=True",
+    ):
         rmdijkstra.plan(dem, WEST, EAST, **options)
 
 
 def test_the_cli_says_the_no_data_wall_with_its_flag(nan_wall, capsys):
-    status = main(["plan", "--dem", str(nan_wall), "--start", "500050,5199950", "--goal", "500350,5199750",
-                   "--method", "geodesic"])
+    status = main(
+        [
+            "plan",
+            "--dem",
+            str(nan_wall),
+            "--start",
+            "500050,5199950",
+            "--goal",
+            "500350,5199750",
+            "--method",
+            "geodesic",
+        ]
+    )
     err = capsys.readouterr().err
     assert status == 1 and len(err.strip().splitlines()) == 1
     assert "walls the goal off" in err and "(--fill-nodata)" in err and "raise" not in err
@@ -121,9 +152,15 @@ def test_the_same_side_of_a_no_data_wall_still_plans(nan_wall):
 
 def test_a_point_on_the_raster_but_outside_the_given_bounds_names_the_bounds():
     surface = rmdijkstra.RasterSurface(HEIGHTS, transform=TRANSFORM, crs="EPSG:4326")
-    with pytest.raises(InvalidValueError, match=r"goal \(13\.5, 49\.2\) \(longitude, latitude\) is on the raster "
-                                                r"but outside bounds"):
+    with pytest.raises(
+        InvalidValueError,
+        match=r"goal \(13\.5, 49\.2\) \(longitude, latitude\) is on the raster "
+        r"but outside bounds",
+    ):
         rmdijkstra.plan(surface, START, GOAL, bounds=(10.2, 12.5, 48.2, 49.8), graph="lattice")
-    with pytest.raises(InvalidValueError, match=r"goal \(15\.5, 49\.2\) \(longitude, latitude\) is outside the "
-                                                r"raster's extent"):
+    with pytest.raises(
+        InvalidValueError,
+        match=r"goal \(15\.5, 49\.2\) \(longitude, latitude\) is outside the "
+        r"raster's extent",
+    ):
         rmdijkstra.plan(surface, START, (15.5, 49.2), bounds=(10.2, 12.5, 48.2, 49.8), graph="lattice")

@@ -16,8 +16,16 @@ from rmdijkstra import batch as batch_module
 distributed = pytest.importorskip("dask.distributed")
 
 BOUNDS = (-1.0, 11.0, -1.0, 11.0)
-PAIRS = np.array([[(0.0, 0.0), (10.0, 10.0)], [(10.0, 0.0), (0.5, 9.5)], [(2.0, 8.0), (9.0, 3.0)],
-                  [(1.0, 1.0), (1.0, 1.0)], [(5.0, 0.0), (5.0, 10.0)], [(0.0, 10.0), (10.0, 0.0)]])
+PAIRS = np.array(
+    [
+        [(0.0, 0.0), (10.0, 10.0)],
+        [(10.0, 0.0), (0.5, 9.5)],
+        [(2.0, 8.0), (9.0, 3.0)],
+        [(1.0, 1.0), (1.0, 1.0)],
+        [(5.0, 0.0), (5.0, 10.0)],
+        [(0.0, 10.0), (10.0, 0.0)],
+    ]
+)
 PLANNERS = {
     "complete": {"samples": 150, "rng": 0},
     "knn": {"graph": "knn", "samples": 800, "rng": 1},
@@ -110,7 +118,7 @@ def test_the_planner_is_scattered_once_and_each_query_carries_only_its_points(on
     monkeypatch.setattr(client, "map", counting_map)
     planner.query_many(PAIRS, client=client)
     assert len(scattered) == 1 and scattered[0][0].value is planner and scattered[0][1]["broadcast"] is True
-    (_, planners, chunks), = mapped
+    ((_, planners, chunks),) = mapped
     assert len({id(p) for p in planners}) == 1 and not isinstance(planners[0], rmdijkstra.Planner)  # a future
     items = [item for chunk in chunks for item in chunk.value]
     assert len(items) == len(PAIRS) and all(len(item) == 3 and item[0].shape == (2,) for item in items)
@@ -146,8 +154,9 @@ def test_a_local_pool_pickles_the_planner_once_for_all_its_workers(one_peak, mon
 def walled():
     """A planner whose roadmap a wall at x = 5 splits in two: pairs across it have no path."""
     wall = box(4.5, -2.0, 5.5, 12.0)
-    return rmdijkstra.Planner(rmdijkstra.scenario("one-peak").surface, bounds=BOUNDS, graph="knn", samples=600,
-                              rng=0, obstacles=wall)
+    return rmdijkstra.Planner(
+        rmdijkstra.scenario("one-peak").surface, bounds=BOUNDS, graph="knn", samples=600, rng=0, obstacles=wall
+    )
 
 
 ACROSS = np.array([[(1.0, 1.0), (2.0, 9.0)], [(1.0, 1.0), (9.0, 9.0)], [(8.0, 1.0), (9.0, 9.0)]])
@@ -171,10 +180,20 @@ def test_a_failed_query_is_raised_with_its_index_once_the_others_are_done(client
 
 
 def test_plan_many_equals_plan_on_every_task_and_sends_each_surface_once(one_peak, client, monkeypatch):
-    tasks = [dict(surface=one_peak.surface, start=one_peak.start, goal=one_peak.goal, bounds=one_peak.bounds,
-                  samples=200, rng=seed) for seed in range(4)]
-    tasks.append(dict(surface="sin(x) * cos(y)", start=(0, 0), goal=(3, 2), bounds=(0, 3, 0, 2), graph="knn",
-                      samples=300, rng=5))
+    tasks = [
+        dict(
+            surface=one_peak.surface,
+            start=one_peak.start,
+            goal=one_peak.goal,
+            bounds=one_peak.bounds,
+            samples=200,
+            rng=seed,
+        )
+        for seed in range(4)
+    ]
+    tasks.append(
+        dict(surface="sin(x) * cos(y)", start=(0, 0), goal=(3, 2), bounds=(0, 3, 0, 2), graph="knn", samples=300, rng=5)
+    )
     serial = [rmdijkstra.plan(**task) for task in tasks]
     scattered = []
     scatter = client.scatter
@@ -186,12 +205,14 @@ def test_plan_many_equals_plan_on_every_task_and_sends_each_surface_once(one_pea
 
 
 def test_a_failed_task_keeps_the_others_and_names_its_index(one_peak, client):
-    good = dict(surface=one_peak.surface, start=one_peak.start, goal=one_peak.goal, bounds=one_peak.bounds,
-                samples=200, rng=0)
+    good = dict(
+        surface=one_peak.surface, start=one_peak.start, goal=one_peak.goal, bounds=one_peak.bounds, samples=200, rng=0
+    )
     tasks = [good, dict(good, start=(50.0, 50.0)), dict(good, rng=1)]
     for options in ({}, {"jobs": 2}, {"client": client}):
-        with pytest.raises(InvalidValueError, match=r"start \(50.0, 50.0\) is outside the bounds.*; task 1 of 3") \
-                as caught:
+        with pytest.raises(
+            InvalidValueError, match=r"start \(50.0, 50.0\) is outside the bounds.*; task 1 of 3"
+        ) as caught:
             plan_many(tasks, **options)
         assert caught.value.index == 1
         same(caught.value.results[2], rmdijkstra.plan(**tasks[2]))
@@ -222,8 +243,21 @@ def test_the_command_line_runs_reproduce_on_a_scheduler(cluster, tmp_path, capsy
     from rmdijkstra.cli.main import main
 
     out = tmp_path / "results"
-    code = main(["reproduce", "--quick", "--scenario", "one-peak", "--seeds", "1", "--no-progress",
-                 "--scheduler", cluster.scheduler_address, "--out", str(out)])
+    code = main(
+        [
+            "reproduce",
+            "--quick",
+            "--scenario",
+            "one-peak",
+            "--seeds",
+            "1",
+            "--no-progress",
+            "--scheduler",
+            cluster.scheduler_address,
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0 and (out / "results.json").exists()
     assert "15 runs (1 seeds) written" in capsys.readouterr().out
 
@@ -317,8 +351,11 @@ def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduc
     if dask is None:
         pytest.skip("the dask command is not installed beside this Python")
     information = tmp_path / "scheduler.json"
-    scheduler = subprocess.Popen([dask, "scheduler", "--port", "0", "--no-dashboard", "--scheduler-file",
-                                  str(information)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    scheduler = subprocess.Popen(
+        [dask, "scheduler", "--port", "0", "--no-dashboard", "--scheduler-file", str(information)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     processes = [scheduler]
     try:
         for _ in range(600):  # it writes the file once it listens
@@ -326,13 +363,30 @@ def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduc
                 break
             time.sleep(0.05)
         address = json.loads(information.read_text())["address"]
-        processes.append(subprocess.Popen([dask, "worker", address, "--nworkers", "2", "--nthreads", "1",
-                                           "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        processes.append(
+            subprocess.Popen(
+                [dask, "worker", address, "--nworkers", "2", "--nthreads", "1", "--no-dashboard"],
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+            )
+        )
         with distributed.Client(address, timeout="30s") as client:
             client.wait_for_workers(2, timeout=60)
         out = tmp_path / "results"
-        command = [str(Path(sys.executable).parent / "rmdijkstra"), "reproduce", "--quick", "--scenario", "one-peak",
-                   "--seeds", "1", "--no-progress", "--out", str(out), "--scheduler", address]
+        command = [
+            str(Path(sys.executable).parent / "rmdijkstra"),
+            "reproduce",
+            "--quick",
+            "--scenario",
+            "one-peak",
+            "--seeds",
+            "1",
+            "--no-progress",
+            "--out",
+            str(out),
+            "--scheduler",
+            address,
+        ]
         if not Path(command[0]).exists():
             command[:1] = [sys.executable, "-m", "rmdijkstra"]
         # A guard against a hang, not a measure: a busy machine (under -n, beside the other tests) takes minutes.
@@ -355,10 +409,13 @@ def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduc
                 process.wait()
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--scheduler", "notanaddress"], "--scheduler 'notanaddress' is not a Dask scheduler's address"),
-    (["--scheduler", "tcp://127.0.0.1:9", "--jobs", "2"], "give --scheduler (a Dask cluster) or --jobs"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--scheduler", "notanaddress"], "--scheduler 'notanaddress' is not a Dask scheduler's address"),
+        (["--scheduler", "tcp://127.0.0.1:9", "--jobs", "2"], "give --scheduler (a Dask cluster) or --jobs"),
+    ],
+)
 def test_the_command_line_names_the_scheduler_flag_in_one_line(tmp_path, capsys, argv, message):
     from rmdijkstra.cli.main import main
 
@@ -379,16 +436,25 @@ def test_a_long_build_shows_its_stages_on_a_terminal_and_nothing_when_told_not_t
     assert "k-NN query" in terminal.text and "weighing edges" in terminal.text and "search" in terminal.text
     quiet = FakeTerminal()
     monkeypatch.setattr(sys, "stderr", quiet)
-    rmdijkstra.plan(one_peak.surface, one_peak.start, one_peak.goal, bounds=one_peak.bounds, graph="knn",
-                    samples=20_000, rng=0, progress=False)
+    rmdijkstra.plan(
+        one_peak.surface,
+        one_peak.start,
+        one_peak.goal,
+        bounds=one_peak.bounds,
+        graph="knn",
+        samples=20_000,
+        rng=0,
+        progress=False,
+    )
     assert quiet.text == ""
     with pytest.raises(InvalidTypeError, match="progress must be True or False, got 'yes'"):
         one_peak.planner(graph="knn", samples=100, rng=0, progress="yes")
 
 
 def _lambda_surface_planner():
-    surface = rmdijkstra.FunctionSurface(lambda x, y: np.sin(x) * np.cos(y),
-                                         lambda x, y: (np.cos(x) * np.cos(y), -np.sin(x) * np.sin(y)))
+    surface = rmdijkstra.FunctionSurface(
+        lambda x, y: np.sin(x) * np.cos(y), lambda x, y: (np.cos(x) * np.cos(y), -np.sin(x) * np.sin(y))
+    )
     return rmdijkstra.Planner(surface, bounds=(0, 3, 0, 2), graph="knn", samples=400, rng=0)
 
 
@@ -401,8 +467,16 @@ def test_a_surface_and_a_rule_defined_by_lambdas_go_to_a_pool_and_a_cluster(clie
         for a, b in zip(serial, results):
             same(a, b)
             assert b.surface is planner.surface
-    rule = dict(surface=planner.surface, start=(0.2, 0.2), goal=(2.8, 1.8), bounds=(0, 3, 0, 2), graph="knn",
-                samples=300, rng=1, obstacles=lambda x, y: (x - 1.5) ** 2 + (y - 1.0) ** 2 < 0.09)
+    rule = dict(
+        surface=planner.surface,
+        start=(0.2, 0.2),
+        goal=(2.8, 1.8),
+        bounds=(0, 3, 0, 2),
+        graph="knn",
+        samples=300,
+        rng=1,
+        obstacles=lambda x, y: (x - 1.5) ** 2 + (y - 1.0) ** 2 < 0.09,
+    )
     tasks = [rule, dict(rule, rng=2)]
     serial = [rmdijkstra.plan(**task) for task in tasks]
     for results in (plan_many(tasks, jobs=2), plan_many(tasks, client=client)):
@@ -471,10 +545,11 @@ def test_batches_at_utm_sized_and_tiny_scales_on_a_plane_keep_to_its_closed_form
     x0, y0 = origin
     plane = TiltedPlane(0.3, 0.2)
     surface = rmdijkstra.FunctionSurface(plane.height, plane.gradient)
-    planner = rmdijkstra.Planner(surface, bounds=(x0, x0 + extent, y0, y0 + extent), graph="knn", samples=3000,
-                                 rng=0)
-    pairs = [((x0 + f * extent, y0 + g * extent), (x0 + h * extent, y0 + e * extent))
-             for f, g, h, e in [(0.05, 0.05, 0.95, 0.95), (0.9, 0.1, 0.1, 0.8), (0.5, 0.02, 0.5, 0.98)]]
+    planner = rmdijkstra.Planner(surface, bounds=(x0, x0 + extent, y0, y0 + extent), graph="knn", samples=3000, rng=0)
+    pairs = [
+        ((x0 + f * extent, y0 + g * extent), (x0 + h * extent, y0 + e * extent))
+        for f, g, h, e in [(0.05, 0.05, 0.95, 0.95), (0.9, 0.1, 0.1, 0.8), (0.5, 0.02, 0.5, 0.98)]
+    ]
     serial = planner.query_many(pairs)
     for (start, goal), result in zip(pairs, serial):
         exact = tilted_length(0.3, 0.2, start, goal)
@@ -482,7 +557,17 @@ def test_batches_at_utm_sized_and_tiny_scales_on_a_plane_keep_to_its_closed_form
     for results in (planner.query_many(pairs, jobs=2), planner.query_many(pairs, client=client)):
         for a, b in zip(serial, results):
             same(a, b)
-    tasks = [dict(surface=surface, start=pairs[0][0], goal=pairs[0][1], bounds=planner.bounds, graph="knn",
-                  samples=500, rng=seed) for seed in range(3)]
+    tasks = [
+        dict(
+            surface=surface,
+            start=pairs[0][0],
+            goal=pairs[0][1],
+            bounds=planner.bounds,
+            graph="knn",
+            samples=500,
+            rng=seed,
+        )
+        for seed in range(3)
+    ]
     for a, b in zip([rmdijkstra.plan(**task) for task in tasks], plan_many(tasks, client=client)):
         same(a, b)

@@ -34,16 +34,26 @@ A, B = -0.1, 0.05
 PLANE = "-0.1*x + 0.05*y"
 PLANE_START, PLANE_GOAL = (-0.5, 2.0), (10.0, 10.0)
 PLANE_ARGS = [
-    "plan", "--surface", PLANE, "--bounds", "-1,11,-1,11", "--start", "-0.5,2", "--goal", "10,10",
-    "--samples", "50", "--seed", "1", "--json",
+    "plan",
+    "--surface",
+    PLANE,
+    "--bounds",
+    "-1,11,-1,11",
+    "--start",
+    "-0.5,2",
+    "--goal",
+    "10,10",
+    "--samples",
+    "50",
+    "--seed",
+    "1",
+    "--json",
 ]
 
 
 def _show_warnings(caught) -> str:
     """What Python's default warning handler would have written to stderr."""
-    return "".join(
-        warnings.formatwarning(w.message, w.category, w.filename, w.lineno, w.line) for w in caught
-    )
+    return "".join(warnings.formatwarning(w.message, w.category, w.filename, w.lineno, w.line) for w in caught)
 
 
 @pytest.fixture
@@ -184,8 +194,16 @@ def test_negative_values_as_typed(run):
 
 def test_negative_values_with_equals_sign(run):
     argv = [
-        "plan", f"--surface={PLANE}", "--bounds=-1,11,-1,11", "--start=-0.5,2", "--goal=10,10",
-        "--samples", "50", "--seed", "1", "--json",
+        "plan",
+        f"--surface={PLANE}",
+        "--bounds=-1,11,-1,11",
+        "--start=-0.5,2",
+        "--goal=10,10",
+        "--samples",
+        "50",
+        "--seed",
+        "1",
+        "--json",
     ]
     record = run_json(run, argv)
     assert record["length"] == pytest.approx(_plane_length(PLANE_START, PLANE_GOAL), abs=1e-9)
@@ -195,8 +213,21 @@ def test_negative_values_with_equals_sign(run):
 
 def test_expression_starting_with_minus(run):
     record = run_json(
-        run, ["plan", "--surface", "-x", "--bounds", "0,1,0,1", "--start", "0,0", "--goal", "1,0",
-              "--samples", "0", "--json"]
+        run,
+        [
+            "plan",
+            "--surface",
+            "-x",
+            "--bounds",
+            "0,1,0,1",
+            "--start",
+            "0,0",
+            "--goal",
+            "1,0",
+            "--samples",
+            "0",
+            "--json",
+        ],
     )
     assert record["length"] == pytest.approx(math.sqrt(2.0), abs=1e-12)
 
@@ -263,8 +294,9 @@ def test_plot_writes_png(run, tmp_path):
 
 def test_plot_with_json(run, tmp_path):
     target = tmp_path / "fig.svg"
-    record = run_json(run, ["plan", "--scenario", "one-peak", "--seed", "0", "--samples", "20", "--json",
-                            "--plot", str(target)])
+    record = run_json(
+        run, ["plan", "--scenario", "one-peak", "--seed", "0", "--samples", "20", "--json", "--plot", str(target)]
+    )
     assert record["samples"] == 20
     assert target.read_bytes().lstrip().startswith((b"<?xml", b"<svg"))
 
@@ -312,8 +344,25 @@ def test_version_subprocess():
 
 
 PLAN_OPTIONS = (
-    "--scenario", "--surface", "--bounds", "--start", "--goal", "--method", "--samples", "--seed",
-    "--quadrature", "--k", "--graph", "--sampler", "--radius", "--stencil", "--resolution", "--no-prune", "--memory-budget", "--json", "--plot",
+    "--scenario",
+    "--surface",
+    "--bounds",
+    "--start",
+    "--goal",
+    "--method",
+    "--samples",
+    "--seed",
+    "--quadrature",
+    "--k",
+    "--graph",
+    "--sampler",
+    "--radius",
+    "--stencil",
+    "--resolution",
+    "--no-prune",
+    "--memory-budget",
+    "--json",
+    "--plot",
 )
 
 
@@ -364,8 +413,21 @@ def test_zero_samples_on_plane_is_exact(run):
 @pytest.mark.parametrize("method", GRAPH_METHODS)
 def test_start_equal_to_goal(run, method):
     record = run_json(
-        run, ["plan", "--scenario", "one-peak", "--start", "10,10", "--samples", "20", "--seed", "0",
-              "--method", method, "--json"]
+        run,
+        [
+            "plan",
+            "--scenario",
+            "one-peak",
+            "--start",
+            "10,10",
+            "--samples",
+            "20",
+            "--seed",
+            "0",
+            "--method",
+            method,
+            "--json",
+        ],
     )
     assert record["length"] == 0.0
     assert record["graph_cost"] == 0.0
@@ -388,8 +450,11 @@ BAD_INPUTS = [
     ("unknown-scenario", ["plan", "--scenario", "nope"], [r"scenario", r"'nope'", r"one-peak", r"three-peaks"]),
     ("unknown-method", [*ONE_PEAK, "--method", "foo"], [r"method", r"'foo'", r"rm-dijkstra", r"astar"]),
     ("malformed-expression", ["plan", "--surface", "x +", *GOOD_SURFACE], [r"surface", r"'x \+'"]),
-    ("unsafe-expression", ["plan", "--surface", "__import__('os').system('echo hi')", *GOOD_SURFACE],
-     [r"surface", r"__import__"]),
+    (
+        "unsafe-expression",
+        ["plan", "--surface", "__import__('os').system('echo hi')", *GOOD_SURFACE],
+        [r"surface", r"__import__"],
+    ),
     ("xor-expression", ["plan", "--surface", "x^2", *GOOD_SURFACE], [r"surface", r"x\^2", r"\*\*"]),
     ("unknown-name", ["plan", "--surface", "z*x", *GOOD_SURFACE], [r"surface", r"'z'"]),
     ("empty-expression", ["plan", "--surface", "", *GOOD_SURFACE], [r"surface", r"empty"]),
@@ -416,24 +481,68 @@ BAD_INPUTS = [
     ("no-problem", ["plan"], [r"--scenario", r"--surface"]),
     ("scenario-and-surface", ["plan", "--scenario", "one-peak", "--surface", "x"], [r"--scenario", r"--surface"]),
     ("quadrature-0", [*ONE_PEAK, "--quadrature", "0"], [r"quadrature", r"\b0\b"]),
-    ("quadrature-for-dijkstra", [*ONE_PEAK, "--method", "dijkstra", "--quadrature", "4"],
-     [r"quadrature", r"dijkstra"]),
+    ("quadrature-for-dijkstra", [*ONE_PEAK, "--method", "dijkstra", "--quadrature", "4"], [r"quadrature", r"dijkstra"]),
     ("k-0", [*ONE_PEAK, "--k", "0", "--method", "dijkstra"], [r"\bk\b", r"\b0\b"]),
     ("k-too-large", [*ONE_PEAK, "--k", "1000", "--method", "astar"], [r"\bk\b", r"1000"]),
     ("k-for-the-complete-graph", [*ONE_PEAK, "--k", "5"], [r"\bk\b", r"5", r"complete"]),
     ("no-prune-for-astar", [*ONE_PEAK, "--method", "astar", "--no-prune"], [r"prune", r"astar"]),
-    ("memory-budget-exceeded", ["plan", "--scenario", "one-peak", "--seed", "0", "--method", "rm-dijkstra",
-                                "--no-prune", "--memory-budget", "0.001"], [r"memory[_-]budget"]),
+    (
+        "memory-budget-exceeded",
+        [
+            "plan",
+            "--scenario",
+            "one-peak",
+            "--seed",
+            "0",
+            "--method",
+            "rm-dijkstra",
+            "--no-prune",
+            "--memory-budget",
+            "0.001",
+        ],
+        [r"memory[_-]budget"],
+    ),
     ("memory-budget-negative", [*ONE_PEAK, "--memory-budget", "-1"], [r"memory[_-]budget", r"-1"]),
     ("memory-budget-zero", [*ONE_PEAK, "--memory-budget", "0"], [r"memory[_-]budget", r"\b0\b"]),
     ("memory-budget-nan", [*ONE_PEAK, "--memory-budget", "nan"], [r"memory[_-]budget", r"nan"]),
     ("plot-missing-directory", [*ONE_PEAK, "--plot", "/nonexistent_dir/x.png"], [r"/nonexistent_dir/x\.png"]),
     ("plot-unknown-format", [*ONE_PEAK, "--plot", "/nonexistent_dir/x.txt"], [r"txt"]),
-    ("surface-nan-in-region", ["plan", "--surface", "log(x)", "--bounds", "-1,11,-1,11", "--start", "1,1",
-                               "--goal", "10,10", "--samples", "50", "--seed", "1"],
-     [r"surface", r"non-finite|nan"]),
-    ("surface-inf-at-start", ["plan", "--surface", "log(x)", "--bounds", "-1,11,-1,11", "--start", "0,0",
-                              "--goal", "10,10", "--samples", "0"], [r"surface", r"non-finite|inf"]),
+    (
+        "surface-nan-in-region",
+        [
+            "plan",
+            "--surface",
+            "log(x)",
+            "--bounds",
+            "-1,11,-1,11",
+            "--start",
+            "1,1",
+            "--goal",
+            "10,10",
+            "--samples",
+            "50",
+            "--seed",
+            "1",
+        ],
+        [r"surface", r"non-finite|nan"],
+    ),
+    (
+        "surface-inf-at-start",
+        [
+            "plan",
+            "--surface",
+            "log(x)",
+            "--bounds",
+            "-1,11,-1,11",
+            "--start",
+            "0,0",
+            "--goal",
+            "10,10",
+            "--samples",
+            "0",
+        ],
+        [r"surface", r"non-finite|inf"],
+    ),
     ("surface-overflow", ["plan", "--surface", "10.0**400 + x", *GOOD_SURFACE], [r"surface", r"non-finite|inf"]),
     ("unknown-option", [*ONE_PEAK, "--bogus"], [r"--bogus"]),
     ("option-without-value", ["plan", "--scenario"], [r"--scenario"]),
@@ -474,16 +583,32 @@ def test_memory_budget_error_shows_the_budget_given(run):
 
 
 def test_surface_non_finite_between_nodes_is_one_line(run):
-    status, out, err = run(["plan", "--surface", "1/x", "--bounds", "-1,1,-1,1", "--start", "-1,-1",
-                            "--goal", "1,1", "--samples", "0"])
+    status, out, err = run(
+        ["plan", "--surface", "1/x", "--bounds", "-1,1,-1,1", "--start", "-1,-1", "--goal", "1,1", "--samples", "0"]
+    )
     line = assert_one_line_error(status, out, err)
     assert re.search(r"non-finite|inf", line, re.IGNORECASE)
 
 
 # 9. No path ------------------------------------------------------------------------------------
 
-NO_PATH = ["plan", "--surface", "0*x", "--bounds", "0,100,0,100", "--start", "0,0", "--goal", "100,100",
-           "--method", "dijkstra", "--k", "1", "--samples", "6"]
+NO_PATH = [
+    "plan",
+    "--surface",
+    "0*x",
+    "--bounds",
+    "0,100,0,100",
+    "--start",
+    "0,0",
+    "--goal",
+    "100,100",
+    "--method",
+    "dijkstra",
+    "--k",
+    "1",
+    "--samples",
+    "6",
+]
 
 
 def test_no_path_exit_1(run):
@@ -509,8 +634,15 @@ def test_no_path_api():
     near_start = rng.uniform(0, 1, size=(5, 2))
     near_goal = rng.uniform(99, 100, size=(5, 2))
     with pytest.raises(rmdijkstra.NoPathError) as caught:
-        rmdijkstra.plan("0*x", (0, 0), (100, 100), method="dijkstra", k=1,
-                        points=np.vstack([near_start, near_goal]), bounds=(0, 100, 0, 100))
+        rmdijkstra.plan(
+            "0*x",
+            (0, 0),
+            (100, 100),
+            method="dijkstra",
+            k=1,
+            points=np.vstack([near_start, near_goal]),
+            bounds=(0, 100, 0, 100),
+        )
     message = str(caught.value)
     assert "no path" in message
     assert "(0.0, 0.0)" in message and "(100.0, 100.0)" in message
@@ -535,8 +667,14 @@ def test_memory_budget_applies_to_the_pruned_search_too(run):
         (["--plot", "out.pgf"], "--plot 'out.pgf': unknown figure format"),
         (["--plot", "/tmp"], "--plot '/tmp' is a folder"),
         (["--quadrature", "100000"], "--quadrature must be at most 256, got 100000"),
-        (["--method", "astar", "--no-prune"], "--no-prune applies only to --method rm-dijkstra on --graph complete, not astar"),
-        (["--method", "dijkstra", "--quadrature", "4"], "--quadrature=4 does not apply to method 'dijkstra'; only to rm-dijkstra and rm-astar"),
+        (
+            ["--method", "astar", "--no-prune"],
+            "--no-prune applies only to --method rm-dijkstra on --graph complete, not astar",
+        ),
+        (
+            ["--method", "dijkstra", "--quadrature", "4"],
+            "--quadrature=4 does not apply to method 'dijkstra'; only to rm-dijkstra and rm-astar",
+        ),
     ],
 )
 def test_bad_options_are_named_by_their_flags_before_any_work(run, extra, expected, tmp_path):
@@ -584,7 +722,10 @@ def test_geodesic_method_from_the_command_line(run):
     "extra, expected",
     [
         (["--samples", "100"], "a lattice graph places its nodes on a grid"),
-        (["--graph", "knn"], "--graph 'knn' does not make sense for --method 'geodesic': it finds its corridors on a lattice graph"),
+        (
+            ["--graph", "knn"],
+            "--graph 'knn' does not make sense for --method 'geodesic': it finds its corridors on a lattice graph",
+        ),
         (["--rtol", "0"], "rtol must be a finite number > 0, got 0"),
     ],
 )
@@ -594,7 +735,9 @@ def test_bad_geodesic_options_from_the_command_line(run, extra, expected):
 
 
 def test_geodesic_start_equal_to_goal_and_no_seed(run):
-    status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", "--start", "5,5", "--goal", "5,5"])
+    status, out, err = run(
+        ["plan", "--scenario", "one-peak", "--method", "geodesic", "--start", "5,5", "--goal", "5,5"]
+    )
     assert status == 0, err
     assert "surface length  0.0000000000" in out
     status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", "--seed", "3"])
@@ -654,8 +797,21 @@ def test_a_missing_goal_file_is_one_line(run, tmp_path):
 
 
 def test_a_goal_without_a_path_exits_1_after_the_others(run):
-    argv = ["plan", "--surface", "0*x", "--bounds", "0,100,0,100", "--start", "0,0", "--method", "dijkstra",
-            "--k", "1", "--samples", "6"]
+    argv = [
+        "plan",
+        "--surface",
+        "0*x",
+        "--bounds",
+        "0,100,0,100",
+        "--start",
+        "0,0",
+        "--method",
+        "dijkstra",
+        "--k",
+        "1",
+        "--samples",
+        "6",
+    ]
     for seed in range(50):
         status, out, err = run([*argv, "--goal", "1,1", "--goal", "100,100", "--seed", str(seed)])
         if status == 1:
@@ -670,8 +826,19 @@ def test_a_goal_without_a_path_exits_1_after_the_others(run):
 def test_no_path_prints_the_errors_own_reason_not_only_the_planners_hint(run):
     """A climb too steep to zig-zag within the limit: the switchback geodesic's own reason is what is printed,
     for one goal (stderr) and for each of several (stdout, and stderr for the first)."""
-    argv = ["plan", "--surface", "3*((x-5)**2+(y-5)**2)", "--bounds", "0,10,0,10", "--start", "5.5,5",
-            "--method", "geodesic", "--max-slope", "5"]
+    argv = [
+        "plan",
+        "--surface",
+        "3*((x-5)**2+(y-5)**2)",
+        "--bounds",
+        "0,10,0,10",
+        "--start",
+        "5.5,5",
+        "--method",
+        "geodesic",
+        "--max-slope",
+        "5",
+    ]
     status, out, err = run([*argv, "--goal", "9,9"])
     line = assert_one_line_error(status, out, err, expected_status=1)
     assert "to goal (9.0, 9.0): some steep stretch could not be zig-zagged within slopes up to 5 deg" in line
@@ -703,10 +870,15 @@ def test_field_from_the_command_line(run, tmp_path):
 @pytest.mark.parametrize(
     "extra, expected",
     [
-        (["--method", "geodesic"], "unknown --method 'geodesic'; valid: 'rm-dijkstra', 'rm-astar', 'dijkstra', 'astar'"),
+        (
+            ["--method", "geodesic"],
+            "unknown --method 'geodesic'; valid: 'rm-dijkstra', 'rm-astar', 'dijkstra', 'astar'",
+        ),
         (["--source", "20,0"], "--source (20.0, 0.0) is outside the bounds"),
-        (["--graph", "complete", "--samples", "3000", "--memory-budget", "100"],
-         "a one-to-all search needs the whole complete graph on 3,000 nodes"),
+        (
+            ["--graph", "complete", "--samples", "3000", "--memory-budget", "100"],
+            "a one-to-all search needs the whole complete graph on 3,000 nodes",
+        ),
         (["--plot", "-"], "--plot -: a figure is not written to standard output"),
         (["--target", "5,50"], "--target (5.0, 50.0) (row 0) is outside the bounds"),
     ],
@@ -737,8 +909,9 @@ def test_one_sample_is_singular(run):
 def test_a_figure_that_cannot_be_written_loses_no_result(run, tmp_path):
     if not Path("/dev/full").exists():
         pytest.skip("needs /dev/full")
-    status, out, err = run(["plan", "--scenario", "one-peak", "--samples", "50", "--seed", "0", "--json",
-                            "--plot", "/dev/full"])
+    status, out, err = run(
+        ["plan", "--scenario", "one-peak", "--samples", "50", "--seed", "0", "--json", "--plot", "/dev/full"]
+    )
     line = assert_one_line_error(status, "", err)
     assert json.loads(out)["length"] > 14 and "--plot '/dev/full': cannot write it" in line
 
@@ -746,10 +919,22 @@ def test_a_figure_that_cannot_be_written_loses_no_result(run, tmp_path):
 @pytest.mark.slow
 def test_a_closed_pipe_is_not_an_error():
     # A field's JSON of 20,000 nodes is far larger than a pipe's buffer: the writer meets the closed end.
-    command = [sys.executable, "-m", "rmdijkstra", "field", "--scenario", "one-peak", "--samples", "20000",
-               "--seed", "0", "--json"]
-    reader = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                              env={**os.environ, "PYTHONPATH": str(SRC)})
+    command = [
+        sys.executable,
+        "-m",
+        "rmdijkstra",
+        "field",
+        "--scenario",
+        "one-peak",
+        "--samples",
+        "20000",
+        "--seed",
+        "0",
+        "--json",
+    ]
+    reader = subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ, "PYTHONPATH": str(SRC)}
+    )
     reader.stdout.read(5)
     reader.stdout.close()  # as `| head -c 5` does
     _, err = reader.communicate(timeout=120)
@@ -771,8 +956,23 @@ def test_goals_are_named_as_the_user_gave_them(run, tmp_path):
 
 
 def test_a_single_goal_without_a_path_says_its_seed_and_prints_json(run):
-    argv = ["plan", "--surface", "0*x", "--bounds", "0,100,0,100", "--start", "0,0", "--goal", "100,100",
-            "--method", "dijkstra", "--k", "1", "--samples", "6"]
+    argv = [
+        "plan",
+        "--surface",
+        "0*x",
+        "--bounds",
+        "0,100,0,100",
+        "--start",
+        "0,0",
+        "--goal",
+        "100,100",
+        "--method",
+        "dijkstra",
+        "--k",
+        "1",
+        "--samples",
+        "6",
+    ]
     for seed in range(50):
         status, out, err = run([*argv, "--seed", str(seed), "--json"])
         if status == 1:
@@ -780,8 +980,16 @@ def test_a_single_goal_without_a_path_says_its_seed_and_prints_json(run):
     else:
         pytest.fail("no seed in 0..49 gave a disconnected graph")
     record = json.loads(out)
-    assert record == {"problem": "0*x", "crs": None, "length_unit": None, "start": [0.0, 0.0], "goal": [100.0, 100.0],
-                      "no_path": True, "reason": record["reason"], "seed": seed}  # an analytic surface: no CRS, no unit
+    assert record == {
+        "problem": "0*x",
+        "crs": None,
+        "length_unit": None,
+        "start": [0.0, 0.0],
+        "goal": [100.0, 100.0],
+        "no_path": True,
+        "reason": record["reason"],
+        "seed": seed,
+    }  # an analytic surface: no CRS, no unit
     assert "raise --k or --samples" in record["reason"]  # the error's own reason, as on stderr
     assert f"(seed {seed})" in assert_one_line_error(status, "", err, expected_status=1)
     assert "raise --k or --samples" in err
@@ -795,8 +1003,25 @@ def test_field_reports_its_seed(run):
 
 
 def test_figure_failures_and_repeated_reproduce_flags(run, tmp_path):
-    status, out, err = run(["plan", "--surface", "log(x)", "--bounds", "0,1,0,1", "--start", "0.5,0.5",
-                            "--goal", "1,1", "--seed", "0", "--samples", "20", "--plot", str(tmp_path / "x.png")])
+    status, out, err = run(
+        [
+            "plan",
+            "--surface",
+            "log(x)",
+            "--bounds",
+            "0,1,0,1",
+            "--start",
+            "0.5,0.5",
+            "--goal",
+            "1,1",
+            "--seed",
+            "0",
+            "--samples",
+            "20",
+            "--plot",
+            str(tmp_path / "x.png"),
+        ]
+    )
     line = assert_one_line_error(status, "", err)
     assert "surface length" in out and "the results are printed, but the figure failed" in line
     status, out, err = run(["reproduce", "--quick", "--seeds", "1", "--seeds", "2"])
@@ -828,8 +1053,21 @@ def test_a_surface_singular_across_the_workspace_is_one_line_naming_the_node(run
 
 # Thin walls: the warning names --quadrature adaptive ---------------------------------------------
 
-WALL_ARGS = ["plan", "--surface", "50*exp(-((x-5)/0.1)**2)*(1-exp(-((y-5)/0.5)**2))", "--bounds", "0,10,0,10",
-             "--start", "1,1", "--goal", "9,1", "--samples", "500", "--seed", "0"]
+WALL_ARGS = [
+    "plan",
+    "--surface",
+    "50*exp(-((x-5)/0.1)**2)*(1-exp(-((y-5)/0.5)**2))",
+    "--bounds",
+    "0,10,0,10",
+    "--start",
+    "1,1",
+    "--goal",
+    "9,1",
+    "--samples",
+    "500",
+    "--seed",
+    "0",
+]
 
 
 def test_a_misjudged_path_warns_naming_the_flag_and_adaptive_quadrature_fixes_it(run):

@@ -31,8 +31,10 @@ def unfolded_length(slope, a, b) -> float:
     return float(np.sqrt((1 + slope**2) * (b[0] - a[0]) ** 2 + (b[1] - a[1]) ** 2))
 
 
-@pytest.mark.parametrize("slope, offset", [pytest.param(1.0, 0.0, marks=pytest.mark.slow),
-                                           pytest.param(2.0, 0.0, marks=pytest.mark.slow), (1.0, 5e5)])
+@pytest.mark.parametrize(
+    "slope, offset",
+    [pytest.param(1.0, 0.0, marks=pytest.mark.slow), pytest.param(2.0, 0.0, marks=pytest.mark.slow), (1.0, 5e5)],
+)
 def test_the_geodesic_on_an_accordion_is_its_unfolded_straight_line(slope, offset):
     dem = accordion(slope, offset=offset)
     a, b = np.array([3.0, 4.0]) + offset, np.array([113.0, 98.0]) + offset
@@ -77,8 +79,11 @@ def rough_hills(seed: int) -> RasterSurface:
     rng = np.random.default_rng(seed)
     x = np.linspace(0.0, 400.0, 41)
     X, Y = np.meshgrid(x, x)
-    z = sum(rng.uniform(5, 40) * np.exp(-((X - rng.uniform(0, 400)) ** 2 + (Y - rng.uniform(0, 400)) ** 2)
-                                         / (2 * rng.uniform(20, 80) ** 2)) for _ in range(8))
+    z = sum(
+        rng.uniform(5, 40)
+        * np.exp(-((X - rng.uniform(0, 400)) ** 2 + (Y - rng.uniform(0, 400)) ** 2) / (2 * rng.uniform(20, 80) ** 2))
+        for _ in range(8)
+    )
     return RasterSurface(z + rng.normal(0.0, 0.5, z.shape), x=x, y=x, interpolation="linear")
 
 
@@ -153,8 +158,7 @@ def test_a_break_that_only_touches_its_line_is_freed():
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.floats(0.05, 9.95), st.floats(0.05, 7.95), st.floats(0.05, 9.95), st.floats(0.05, 7.95),
-       st.floats(-0.4, 0.4))
+@given(st.floats(0.05, 9.95), st.floats(0.05, 7.95), st.floats(0.05, 9.95), st.floats(0.05, 7.95), st.floats(-0.4, 0.4))
 def test_following_the_creases_keeps_the_curve_and_puts_each_element_in_one_cell(x0, y0, x1, y1, bend):
     t = element_points(np.array([0.0, 0.5, 1.0]), 8)
     a, b = np.array([x0, y0]), np.array([x1, y1])
@@ -192,7 +196,22 @@ def test_cli_plans_the_geodesic_on_a_bilinear_dem(run, tmp_path):
     dem = accordion(1.0)
     path = tmp_path / "accordion.npz"
     np.savez(path, elevation=dem.elevation, x=dem.x, y=dem.y)
-    found = run_json(run, ["plan", "--dem", str(path), "--interpolation", "linear", "--method", "geodesic",
-                           "--start", "3,4", "--goal", "113,98", "--json"])
+    found = run_json(
+        run,
+        [
+            "plan",
+            "--dem",
+            str(path),
+            "--interpolation",
+            "linear",
+            "--method",
+            "geodesic",
+            "--start",
+            "3,4",
+            "--goal",
+            "113,98",
+            "--json",
+        ],
+    )
     assert found["length"] == pytest.approx(unfolded_length(1.0, (3, 4), (113, 98)), rel=1e-13)
     assert found["diagnostics"]["converged"]

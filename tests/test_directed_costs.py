@@ -90,8 +90,10 @@ def _lattice(cost):
 
 def _brute_force(nodes, slope, penalty, source, target, symmetric=False) -> float:
     """The least toy cost over every simple path of the 3x3 8-neighbour lattice (grid ids iy * 3 + ix)."""
-    neighbours = {v: [3 * (v // 3 + dy) + v % 3 + dx for dx, dy in _STEPS
-                      if 0 <= v % 3 + dx < 3 and 0 <= v // 3 + dy < 3] for v in range(9)}
+    neighbours = {
+        v: [3 * (v // 3 + dy) + v % 3 + dx for dx, dy in _STEPS if 0 <= v % 3 + dx < 3 and 0 <= v // 3 + dy < 3]
+        for v in range(9)
+    }
     best = math.inf
 
     def walk(v, cost, seen):
@@ -236,8 +238,9 @@ def test_a_symmetric_cost_costs_the_same_both_ways(slope, penalty, ends):
     assert not roadmap.cost.directed
     there, back = dijkstra(roadmap.adjacency, source, target)[0], dijkstra(roadmap.adjacency, target, source)[0]
     assert there == pytest.approx(back, rel=_SUM_ROUNDING, abs=_SUM_ROUNDING)
-    assert there == pytest.approx(_brute_force(nodes, slope, penalty, source, target, symmetric=True),
-                                  rel=_SUM_ROUNDING, abs=_SUM_ROUNDING)
+    assert there == pytest.approx(
+        _brute_force(nodes, slope, penalty, source, target, symmetric=True), rel=_SUM_ROUNDING, abs=_SUM_ROUNDING
+    )
 
 
 def test_the_switchback_cost_is_a_directed_cost_in_closed_form_on_a_plane():
@@ -253,5 +256,6 @@ def test_the_switchback_cost_is_a_directed_cost_in_closed_form_on_a_plane():
     _, roadmap = _lattice(cost)
     dense = roadmap.adjacency.toarray()
     assert dense[0, 2] == 0.0 and dense[0, 1] == pytest.approx(0.5 / math.sin(math.radians(10.0)), rel=_SUM_ROUNDING)
-    assert dense[1, 0] == pytest.approx(max(math.hypot(1.0, 0.5), 0.5 / math.sin(math.radians(20.0))),
-                                        rel=_SUM_ROUNDING)
+    assert dense[1, 0] == pytest.approx(
+        max(math.hypot(1.0, 0.5), 0.5 / math.sin(math.radians(20.0))), rel=_SUM_ROUNDING
+    )

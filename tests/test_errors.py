@@ -6,10 +6,10 @@ import warnings
 
 import numpy as np
 import pytest
-from support import DuckPeak
 
 import rmdijkstra
 from rmdijkstra import InvalidTypeError, InvalidValueError, Planner, RMDijkstraError, RMDijkstraWarning
+from support import DuckPeak
 
 BOUNDS = (-1.0, 11.0, -1.0, 11.0)
 PEAK = DuckPeak()
@@ -23,8 +23,11 @@ CASES = [
     # plan and Planner
     ("plan samples=-1", lambda: rmdijkstra.plan(PEAK, (0, 0), (1, 1), bounds=BOUNDS, samples=-1), "samples"),
     ("plan method", lambda: rmdijkstra.plan(PEAK, (0, 0), (1, 1), bounds=BOUNDS, method="bfs"), "method"),
-    ("plan k >= samples", lambda: rmdijkstra.plan(PEAK, (0, 0), (1, 1), bounds=BOUNDS, graph="knn", samples=5, k=5),
-     "k"),
+    (
+        "plan k >= samples",
+        lambda: rmdijkstra.plan(PEAK, (0, 0), (1, 1), bounds=BOUNDS, graph="knn", samples=5, k=5),
+        "k",
+    ),
     ("plan start outside", lambda: rmdijkstra.plan(PEAK, (0, 20), (1, 1), bounds=BOUNDS), "start"),
     ("plan rng", lambda: rmdijkstra.plan(PEAK, (0, 0), (1, 1), bounds=BOUNDS, rng="x"), "rng"),
     ("plan surface", lambda: rmdijkstra.plan(42, (0, 0), (1, 1), bounds=BOUNDS), "surface"),
@@ -41,8 +44,11 @@ CASES = [
     ("field point", lambda: knn_planner().distances((0, 0))((99, 0)), "point"),
     ("path_to point", lambda: knn_planner().distances((0, 0)).path_to((0, np.inf)), "point"),
     # the building blocks
-    ("segment_lengths quadrature", lambda: rmdijkstra.segment_lengths(PEAK, [[0, 0]], [[1, 1]], quadrature=10**6),
-     "quadrature"),
+    (
+        "segment_lengths quadrature",
+        lambda: rmdijkstra.segment_lengths(PEAK, [[0, 0]], [[1, 1]], quadrature=10**6),
+        "quadrature",
+    ),
     ("segment_lengths shapes", lambda: rmdijkstra.segment_lengths(PEAK, [[0, 0]], [[1, 1], [2, 2]]), "a and b"),
     ("gauss_legendre", lambda: rmdijkstra.gauss_legendre(0), "quadrature"),
     ("polyline_length", lambda: rmdijkstra.polyline_length(PEAK, np.zeros((0, 2))), "vertices"),
@@ -55,13 +61,27 @@ CASES = [
     ("ExpressionSurface", lambda: rmdijkstra.ExpressionSurface("x +"), "expression"),
     ("scenario", lambda: rmdijkstra.scenario("five-peaks"), "scenario"),
     ("Scenario.plan", lambda: rmdijkstra.scenario("one-peak").plan(stencil=8), "stencil"),
-    ("surface output", lambda: rmdijkstra.plan(lambda x, y: np.where(x > 2, np.nan, 0 * x), (1, 1), (2, 2),
-                                               bounds=(0, 3, 0, 3), samples=20, rng=0), "surface"),
+    (
+        "surface output",
+        lambda: rmdijkstra.plan(
+            lambda x, y: np.where(x > 2, np.nan, 0 * x), (1, 1), (2, 2), bounds=(0, 3, 0, 3), samples=20, rng=0
+        ),
+        "surface",
+    ),
     ("FunctionSurface scale", lambda: rmdijkstra.FunctionSurface(lambda x, y: x, scale=-1.0), "scale"),
     ("FunctionSurface.scaled", lambda: rmdijkstra.FunctionSurface(lambda x, y: x).scaled(np.inf), "scale"),
-    ("gradient inconsistent with height", lambda: rmdijkstra.plan(
-        rmdijkstra.FunctionSurface(PEAK.height, lambda x, y: (0 * x, 0 * y)), (0, 0), (1, 1), bounds=BOUNDS,
-        samples=20, rng=0), "gradient"),
+    (
+        "gradient inconsistent with height",
+        lambda: rmdijkstra.plan(
+            rmdijkstra.FunctionSurface(PEAK.height, lambda x, y: (0 * x, 0 * y)),
+            (0, 0),
+            (1, 1),
+            bounds=BOUNDS,
+            samples=20,
+            rng=0,
+        ),
+        "gradient",
+    ),
 ]
 
 
@@ -101,8 +121,21 @@ def test_a_surface_too_steep_to_measure_is_a_surface_error_not_no_path(capsys):
         rmdijkstra.plan("x**1000", (-0.5, 0.5), (1.5, 0.5), bounds=(-1, 2, -1, 2), samples=50, rng=0)
     from rmdijkstra.cli.main import main
 
-    status = main(["plan", "--surface", "x**1000", "--bounds", "-1,2,-1,2", "--start", "-0.5,0.5",
-                   "--goal", "1.5,0.5", "--seed", "0"])
+    status = main(
+        [
+            "plan",
+            "--surface",
+            "x**1000",
+            "--bounds",
+            "-1,2,-1,2",
+            "--start",
+            "-0.5,0.5",
+            "--goal",
+            "1.5,0.5",
+            "--seed",
+            "0",
+        ]
+    )
     err = capsys.readouterr().err
     assert status == 2 and err.count("\n") == 1 and "too steep to measure" in err, err
 

@@ -17,9 +17,9 @@ import re
 import warnings
 
 import pytest
-from exact_geodesics import CASES, ScaledSurface
 
 import rmdijkstra
+from exact_geodesics import CASES, ScaledSurface
 
 #: rm-dijkstra's comparison run: samples on the complete graph, and the seed.
 RM_SAMPLES, RM_SEED = 2000, 0
@@ -69,8 +69,11 @@ def _cached(kind: str, case, run):
 
 
 def geodesic(case):
-    return _cached("geodesic", case, lambda: rmdijkstra.plan(
-        case.surface, case.start, case.goal, bounds=case.bounds, method="geodesic"))
+    return _cached(
+        "geodesic",
+        case,
+        lambda: rmdijkstra.plan(case.surface, case.start, case.goal, bounds=case.bounds, method="geodesic"),
+    )
 
 
 def rm_dijkstra(case):
@@ -79,8 +82,9 @@ def rm_dijkstra(case):
         # what is compared is the path's measured length, which does not depend on those weights.
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", rmdijkstra.RMDijkstraWarning)
-            return rmdijkstra.plan(case.surface, case.start, case.goal, bounds=case.bounds,
-                                   samples=RM_SAMPLES, rng=RM_SEED)
+            return rmdijkstra.plan(
+                case.surface, case.start, case.goal, bounds=case.bounds, samples=RM_SAMPLES, rng=RM_SEED
+            )
 
     return _cached("rm-dijkstra", case, run)
 
@@ -107,7 +111,8 @@ def test_error_estimate_bounds_the_real_error(case):
     error = relative_error(case, result.length)
     assert result.error_estimate is not None
     assert error <= result.error_estimate + REFERENCE_RTOL, (
-        f"relative error {error:.2e} above the estimate {result.error_estimate:.2e}")
+        f"relative error {error:.2e} above the estimate {result.error_estimate:.2e}"
+    )
 
 
 @pytest.mark.parametrize("case", _params(CASES))
@@ -141,8 +146,9 @@ def test_rm_dijkstra_2000_is_longer_but_close(case):
     slack = case.rm_slack or (CROSS_SLACK if case.kind == "cross-method" else RM_SLACK)
     # rm-dijkstra's length bounds the geodesic's from above, and the geodesic is within its estimate of that
     # (on a plane rm-dijkstra's segment is the geodesic, and the refined curve may be an ulp or two longer).
-    assert result.length <= rm.length * (1 + result.error_estimate), \
+    assert result.length <= rm.length * (1 + result.error_estimate), (
         f"geodesic {result.length!r} > rm-dijkstra {rm.length!r}"
+    )
     assert rm.length <= result.length * (1 + slack), f"rm-dijkstra {rm.length / result.length - 1:.2%} longer"
 
 
@@ -165,4 +171,5 @@ def test_the_shorter_corridor_wins(case):
     gap = case.other_side - case.exact
     assert gap > 0
     assert abs(result.length - case.exact) < 0.01 * gap, (
-        f"{result.length!r}: {case.exact!r} is the shorter corridor, {case.other_side!r} the other")
+        f"{result.length!r}: {case.exact!r} is the shorter corridor, {case.other_side!r} the other"
+    )

@@ -20,10 +20,7 @@ from rmdijkstra.surfaces import expression as expression_module
 from rmdijkstra.surfaces.expression import ExpressionSurface
 
 ONE_PEAK = "6*exp(-((x-5)**2+(y-6)**2)/5)"
-THREE_PEAKS = (
-    "8*exp(-((x-3)**2+(y-2)**2)/2) + 9*exp(-((x-7)**2+(y-3)**2)/2)"
-    " + 8*exp(-((x-6)**2+(y-8)**2)/2)"
-)
+THREE_PEAKS = "8*exp(-((x-3)**2+(y-2)**2)/2) + 9*exp(-((x-7)**2+(y-3)**2)/2) + 8*exp(-((x-6)**2+(y-8)**2)/2)"
 TRIG = "sin(x)*cos(y) + 0.5*tanh(x - y) + sqrt(x**2 + 1) + log(y + 10) + abs(x - 1) + hypot(x, y)/3"
 
 RNG = np.random.default_rng(12345)
@@ -43,8 +40,14 @@ def three_peaks(x, y):
 
 
 def trig(x, y):
-    return (np.sin(x) * np.cos(y) + 0.5 * np.tanh(x - y) + np.sqrt(x**2 + 1) + np.log(y + 10)
-            + np.abs(x - 1) + np.hypot(x, y) / 3)
+    return (
+        np.sin(x) * np.cos(y)
+        + 0.5 * np.tanh(x - y)
+        + np.sqrt(x**2 + 1)
+        + np.log(y + 10)
+        + np.abs(x - 1)
+        + np.hypot(x, y) / 3
+    )
 
 
 def central_difference(surface, x, y, h=1e-6):
@@ -58,9 +61,7 @@ def central_difference(surface, x, y, h=1e-6):
 # ---------------------------------------------------------------- heights
 
 
-@pytest.mark.parametrize(
-    ("text", "formula"), [(ONE_PEAK, one_peak), (THREE_PEAKS, three_peaks), (TRIG, trig)]
-)
+@pytest.mark.parametrize(("text", "formula"), [(ONE_PEAK, one_peak), (THREE_PEAKS, three_peaks), (TRIG, trig)])
 def test_height_matches_numpy_formula(text, formula):
     surface = ExpressionSurface(text)
     z = surface.height(GRID_X, GRID_Y)
@@ -70,8 +71,7 @@ def test_height_matches_numpy_formula(text, formula):
 
 def test_one_peak_top_and_constants():
     assert ExpressionSurface(ONE_PEAK).height(5.0, 6.0) == 6.0
-    np.testing.assert_allclose(ExpressionSurface("pi + e + 2*x").height(1.0, 0.0),
-                               np.pi + np.e + 2.0, rtol=1e-15)
+    np.testing.assert_allclose(ExpressionSurface("pi + e + 2*x").height(1.0, 0.0), np.pi + np.e + 2.0, rtol=1e-15)
     assert ExpressionSurface("2**-1 + 1e3 + 0x10 + 1_000").height(0, 0) == 0.5 + 1000 + 16 + 1000
 
 
@@ -83,8 +83,9 @@ def test_operator_precedence_follows_python():
 def test_aliases_match_numpy_names():
     x = np.linspace(-0.9, 0.9, 19)
     for alias, name in [("asin", "arcsin"), ("acos", "arccos"), ("atan", "arctan")]:
-        np.testing.assert_array_equal(ExpressionSurface(f"{alias}(x)").height(x, 0.0),
-                                      ExpressionSurface(f"{name}(x)").height(x, 0.0))
+        np.testing.assert_array_equal(
+            ExpressionSurface(f"{alias}(x)").height(x, 0.0), ExpressionSurface(f"{name}(x)").height(x, 0.0)
+        )
 
 
 def test_constant_subexpressions_with_bad_values_give_nonfinite_not_errors():
@@ -103,17 +104,13 @@ _PX = RNG.uniform(0.5, 3.0, size=60)
 _PY = RNG.uniform(0.5, 3.0, size=60)
 
 ANALYTIC = [
-    ("x**2*y + sin(x*y)",
-     lambda x, y: (2 * x * y + y * np.cos(x * y), x**2 + x * np.cos(x * y))),
+    ("x**2*y + sin(x*y)", lambda x, y: (2 * x * y + y * np.cos(x * y), x**2 + x * np.cos(x * y))),
     ("exp(x*y)", lambda x, y: (y * np.exp(x * y), x * np.exp(x * y))),
-    ("sqrt(x**2 + y**2 + 1)",
-     lambda x, y: (x / np.sqrt(x**2 + y**2 + 1), y / np.sqrt(x**2 + y**2 + 1))),
-    ("log(x**2 + y**2 + 1)",
-     lambda x, y: (2 * x / (x**2 + y**2 + 1), 2 * y / (x**2 + y**2 + 1))),
+    ("sqrt(x**2 + y**2 + 1)", lambda x, y: (x / np.sqrt(x**2 + y**2 + 1), y / np.sqrt(x**2 + y**2 + 1))),
+    ("log(x**2 + y**2 + 1)", lambda x, y: (2 * x / (x**2 + y**2 + 1), 2 * y / (x**2 + y**2 + 1))),
     ("hypot(x, 2*y)", lambda x, y: (x / np.hypot(x, 2 * y), 4 * y / np.hypot(x, 2 * y))),
     ("arctan2(y, x)", lambda x, y: (-y / (x**2 + y**2), x / (x**2 + y**2))),
-    ("minimum(x**2, y)",
-     lambda x, y: (np.where(x**2 <= y, 2 * x, 0.0), np.where(x**2 <= y, 0.0, 1.0))),
+    ("minimum(x**2, y)", lambda x, y: (np.where(x**2 <= y, 2 * x, 0.0), np.where(x**2 <= y, 0.0, 1.0))),
     ("maximum(x, y)", lambda x, y: (np.where(x >= y, 1.0, 0.0), np.where(x >= y, 0.0, 1.0))),
     ("x/y", lambda x, y: (1 / y, -x / y**2)),
     ("x**y", lambda x, y: (y * x ** (y - 1), x**y * np.log(x))),
@@ -263,8 +260,11 @@ def test_results_never_alias_inputs():
 
 def test_incompatible_shapes_raise_value_error():
     for evaluate in (ExpressionSurface("x + y").height, ExpressionSurface("x + y").gradient):
-        with pytest.raises(InvalidValueError, match=r"^x and y must have shapes that broadcast together, "
-                                                    r"got shapes \(3,\) and \(4,\)$"):
+        with pytest.raises(
+            InvalidValueError,
+            match=r"^x and y must have shapes that broadcast together, "
+            r"got shapes \(3,\) and \(4,\)$",
+        ):
             evaluate(np.zeros(3), np.zeros(4))
 
 
@@ -347,8 +347,7 @@ def test_rejections_name_the_expression_and_the_reason(text, reason):
 def test_huge_integer_literal_rejected():
     text = "1" + "0" * 400 + " * x"
     message = _message(text)
-    assert message.startswith(
-        f"invalid surface expression {text[:60]!r}... ({len(text)} characters)")
+    assert message.startswith(f"invalid surface expression {text[:60]!r}... ({len(text)} characters)")
     assert "integer literal is too large for a float" in message
 
 
@@ -386,8 +385,7 @@ def test_long_expression_rejected():
 
 @pytest.mark.parametrize(
     "text",
-    ["(" * 500 + "x" + ")" * 500, "-" * 9000 + "x", "x+" * 4000 + "x",
-     "sin(" * 300 + "x" + ")" * 300, "(" * 100000],
+    ["(" * 500 + "x" + ")" * 500, "-" * 9000 + "x", "x+" * 4000 + "x", "sin(" * 300 + "x" + ")" * 300, "(" * 100000],
 )
 def test_deep_nesting_is_expression_error_or_accepted(text):
     text = text[:10_000]
@@ -416,10 +414,7 @@ def test_moderate_nesting_is_accepted_and_evaluates():
 
 def test_module_never_calls_eval_exec_or_compile():
     tree = ast.parse(inspect.getsource(expression_module))
-    called = {
-        node.func.id for node in ast.walk(tree)
-        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
-    }
+    called = {node.func.id for node in ast.walk(tree) if isinstance(node, ast.Call) and isinstance(node.func, ast.Name)}
     assert not called & {"eval", "exec", "compile", "__import__", "getattr"}
 
 
@@ -446,8 +441,9 @@ def test_docstring_examples():
 # ---------------------------------------------------------------- invariants
 
 coefficients = st.floats(-3, 3, allow_nan=False)
-points = hnp.arrays(np.float64, st.integers(1, 20),
-                    elements=st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False))
+points = hnp.arrays(
+    np.float64, st.integers(1, 20), elements=st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
+)
 
 
 @settings(max_examples=60, deadline=None, database=None)
@@ -464,7 +460,7 @@ def test_linear_gradient_is_exactly_the_coefficients(a, b, x, y):
 @given(x=points, y=points)
 def test_x_minus_x_is_zero(x, y):
     s = ExpressionSurface("x - x")
-    yy = y[: 1]  # broadcast a (1,) array against x
+    yy = y[:1]  # broadcast a (1,) array against x
     z = s.height(x, yy)
     np.testing.assert_array_equal(z, np.zeros(x.shape))
     gx, gy = s.gradient(x, yy)

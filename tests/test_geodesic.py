@@ -4,13 +4,13 @@ import warnings
 
 import numpy as np
 import pytest
-from reference_geodesics import boundary_tangent_length, collocation_length, seeds_from, shooting_length
-from support import TiltedPlane, tilted_length
 
 import rmdijkstra
+from reference_geodesics import boundary_tangent_length, collocation_length, seeds_from, shooting_length
 from rmdijkstra import FunctionSurface, GaussianPeaks, plan, polyline_length, scenario
 from rmdijkstra.geodesic.curves import SpectralCurve, chebyshev_points, element_points
 from rmdijkstra.geodesic.refine import comparison_degree, first_curve, refine
+from support import TiltedPlane, tilted_length
 
 # True geodesic lengths of the paper's scenarios, from (0, 0) to (10, 10).
 # Established by tests/reference_geodesics.py with two methods that share no
@@ -39,7 +39,9 @@ def test_reference_length_is_reproduced_by_shooting_here():
     """The one-peak reference, recomputed in the test run rather than trusted."""
     s = scenario("one-peak")
     theta, length, guess = seeds_from(s.plan("geodesic"))
-    assert shooting_length(s.surface, s.start, s.goal, theta, length) == pytest.approx(TRUE_LENGTHS["one-peak"], rel=1e-12)
+    assert shooting_length(s.surface, s.start, s.goal, theta, length) == pytest.approx(
+        TRUE_LENGTHS["one-peak"], rel=1e-12
+    )
     assert collocation_length(s.surface, s.start, s.goal, guess) == pytest.approx(TRUE_LENGTHS["one-peak"], rel=1e-11)
 
 
@@ -174,7 +176,10 @@ def test_refine_on_a_flat_surface_straightens_a_zigzag():
     "kwargs, match",
     [
         ({"samples": 100}, "a lattice graph places its nodes on a grid"),
-        ({"graph": "knn"}, "graph 'knn' does not make sense for method 'geodesic': it finds its corridors on a lattice graph"),
+        (
+            {"graph": "knn"},
+            "graph 'knn' does not make sense for method 'geodesic': it finds its corridors on a lattice graph",
+        ),
         ({"quadrature": 8}, "quadrature=8 does not apply to method 'geodesic'"),
         ({"rtol": 0}, "rtol must be a finite number > 0, got 0"),
         ({"bounds": None}, "bounds is required for a lattice graph"),
@@ -201,8 +206,11 @@ class EggCrate:
         return 3.9 * np.cos(1.3 * x) * np.cos(1.1 * y), -3.3 * np.sin(1.3 * x) * np.sin(1.1 * y)
 
     def hessian(self, x, y):
-        return (-5.07 * np.sin(1.3 * x) * np.cos(1.1 * y), -4.29 * np.cos(1.3 * x) * np.sin(1.1 * y),
-                -3.63 * np.sin(1.3 * x) * np.cos(1.1 * y))
+        return (
+            -5.07 * np.sin(1.3 * x) * np.cos(1.1 * y),
+            -4.29 * np.cos(1.3 * x) * np.sin(1.1 * y),
+            -3.63 * np.sin(1.3 * x) * np.cos(1.1 * y),
+        )
 
 
 @pytest.mark.slow
@@ -262,16 +270,23 @@ def test_a_crease_is_crossed_near_its_closed_form_and_not_claimed_converged():
         p1, p2 = (centre + radius * np.array([np.cos(a), np.sin(a)]) for a in angles)
         turn = (angles[1] - angles[0] + np.pi) % (2 * np.pi) - np.pi
         slant = np.sqrt(2) * radius
-        return (np.hypot(*p1) + np.sqrt(2 * slant**2 * (1 - np.cos(turn / np.sqrt(2))))
-                + np.hypot(*(np.array([10.0, 10.0]) - p2)))
+        return (
+            np.hypot(*p1)
+            + np.sqrt(2 * slant**2 * (1 - np.cos(turn / np.sqrt(2))))
+            + np.hypot(*(np.array([10.0, 10.0]) - p2))
+        )
 
-    true = min(minimize(flat_cone_flat, guess, method="Nelder-Mead",
-                        options={"xatol": 1e-12, "fatol": 1e-15, "maxiter": 20000}).fun
-               for guess in [(-2.4, 0.8), (-2.2, 0.6), (3.9, 0.8)])
+    true = min(
+        minimize(
+            flat_cone_flat, guess, method="Nelder-Mead", options={"xatol": 1e-12, "fatol": 1e-15, "maxiter": 20000}
+        ).fun
+        for guess in [(-2.4, 0.8), (-2.2, 0.6), (3.9, 0.8)]
+    )
     assert true == pytest.approx(16.311452571392568, rel=1e-12)
     with pytest.warns(RuntimeWarning, match="crosses a crease of the surface") as caught:
-        result = plan("maximum(0, 5 - hypot(x - 5.13, y - 4.91))", (0, 0), (10, 10), method="geodesic",
-                      bounds=(-1, 11, -1, 11))
+        result = plan(
+            "maximum(0, 5 - hypot(x - 5.13, y - 4.91))", (0, 0), (10, 10), method="geodesic", bounds=(-1, 11, -1, 11)
+        )
     assert len([w for w in caught if issubclass(w.category, RuntimeWarning)]) == 1
     assert not result.diagnostics["converged"]
     # At a crease the degree comparison bounds nothing (on 3 |sin 2x| it was half the real error): none is claimed.
@@ -300,8 +315,7 @@ def test_every_geodesic_result_has_its_curve_and_refuses_t_outside_0_1():
 def test_a_corridor_found_on_a_coarser_lattice_is_kept():
     """A wall at x = 5 with an open gap (y = 6.06) and a low saddle (y = 5): the first lattice (86 a side)
     refines the gap's corridor; the finer one tried after must not make the method forget it."""
-    wall = ("exp(-((x-5)/0.3)**2)*(10 - 10*exp(-((y-6.062)/0.25)**2)"
-            " - (10-0.5)*exp(-((y-5)/0.25)**2))")
+    wall = "exp(-((x-5)/0.3)**2)*(10 - 10*exp(-((y-6.062)/0.25)**2) - (10-0.5)*exp(-((y-5)/0.25)**2))"
     result = plan(wall, (0.5, 5.0), (9.5, 5.0), bounds=(0, 10, 0, 10), method="geodesic")
     first = plan(wall, (0.5, 5.0), (9.5, 5.0), bounds=(0, 10, 0, 10), method="geodesic", resolution=86)
     assert result.diagnostics["converged"] and first.diagnostics["converged"]
@@ -311,13 +325,13 @@ def test_a_corridor_found_on_a_coarser_lattice_is_kept():
 
 def test_a_geodesic_grazing_the_bounds_stays_inside_between_its_nodes():
     """The free geodesic dips 1.25e-4 below y = 0: the curve, sampled densely, must not."""
-    result = plan("3*exp(-((x-5)**2+(y-1.5)**2)/4.5)", (1, 0.5), (9, 0.5), bounds=(0, 10, 0, 10),
-                  method="geodesic")
+    result = plan("3*exp(-((x-5)**2+(y-1.5)**2)/4.5)", (1, 0.5), (9, 0.5), bounds=(0, 10, 0, 10), method="geodesic")
     dense = result.smooth_curve(np.linspace(0, 1, 100_001))
     assert dense[:, 1].min() >= -1e-9 * 10
     assert result.diagnostics["converged"]
-    again = plan("3*exp(-((x-5)**2+(y-1.5)**2)/4.5)", (1, 0.5), (9, 0.5), bounds=(0, 10, 0, 10),
-                 method="geodesic", resolution=49)
+    again = plan(
+        "3*exp(-((x-5)**2+(y-1.5)**2)/4.5)", (1, 0.5), (9, 0.5), bounds=(0, 10, 0, 10), method="geodesic", resolution=49
+    )
     assert result.length == pytest.approx(again.length, rel=1e-10)
 
 
@@ -337,6 +351,7 @@ def test_a_corridor_whose_lattice_polyline_is_much_longer_can_still_win():
 
 def test_a_gradient_wrong_only_where_the_path_goes_is_caught():
     """Wrong near (4.5, 4.5) only, so the few-point check at planning misses it; the path's own rise does not."""
+
     def height(x, y):
         return np.sin(x) * np.cos(y) + 0.1 * x * y
 
@@ -377,12 +392,12 @@ def test_at_utm_coordinates_a_10_m_route_does_not_claim_more_than_rounding_allow
     x0, y0 = 500000.0, 5200000.0
     cliff = f"5*tanh(4*((x-{x0})-(y-{y0}))/sqrt(2))"
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="below what rounding allows .* far from the origin"):
-        result = plan(cliff, (x0 + 2, y0 + 6), (x0 + 7, y0 + 3), bounds=(x0, x0 + 10, y0, y0 + 10),
-                      method="geodesic")
+        result = plan(cliff, (x0 + 2, y0 + 6), (x0 + 7, y0 + 3), bounds=(x0, x0 + 10, y0, y0 + 10), method="geodesic")
     a, b = 1 / math.sqrt(2), -1 / math.sqrt(2)
     u0, u1 = a * 2 + b * 6, a * 7 + b * 3
-    along = quad(lambda u: math.sqrt(1 + (20 / math.cosh(4 * u) ** 2) ** 2), u0, u1, epsabs=0, epsrel=1e-13,
-                 points=[0.0])[0]
+    along = quad(
+        lambda u: math.sqrt(1 + (20 / math.cosh(4 * u) ** 2) ** 2), u0, u1, epsabs=0, epsrel=1e-13, points=[0.0]
+    )[0]
     true = math.hypot(along, (-b * 7 + a * 3) - (-b * 2 + a * 6))
     assert abs(result.length - true) / true <= result.error_estimate
     assert abs(result.length - true) / true <= 1e-9
@@ -397,8 +412,9 @@ def test_a_curve_whose_breaks_moved_is_checked_against_the_bounds_again():
     assert dense[:, 1].min() >= -1e-9 * 10
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", rmdijkstra.RMDijkstraWarning)  # 1e-12 is this curve's rounding floor
-        tight = plan("3*exp(-((x-5.3)**2+(y-2)**2)/8)", (1, 1), (9, 1.3), bounds=(0, 10, 0, 10), method="geodesic",
-                     rtol=1e-12)
+        tight = plan(
+            "3*exp(-((x-5.3)**2+(y-2)**2)/8)", (1, 1), (9, 1.3), bounds=(0, 10, 0, 10), method="geodesic", rtol=1e-12
+        )
     # At rtol 1e-12 the estimate is rounding: 8.2e-13 with the upper banded Cholesky, 1.2e-12 with the lower
     # one (the lengths 3.4e-14 apart), so that 'converged' there is a coin's toss; the estimate stays near it.
     assert tight.error_estimate <= 2e-12
@@ -484,8 +500,9 @@ def test_a_route_1e_3_wide_at_utm_northings_stops_at_the_rounding_and_says_so():
     x0, y0 = 5e5, 4e6
     start, goal = (x0, y0 + 0.0002), (x0 + 0.001, y0 + 0.0008)
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="below what rounding allows .* far from the origin"):
-        result = plan(f"1e-3*sin(3000*(x-{x0}))", start, goal, bounds=(x0, x0 + 0.001, y0, y0 + 0.001),
-                      method="geodesic")
+        result = plan(
+            f"1e-3*sin(3000*(x-{x0}))", start, goal, bounds=(x0, x0 + 0.001, y0, y0 + 0.001), method="geodesic"
+        )
     along = quad(lambda u: np.sqrt(1 + (3 * np.cos(3000 * u)) ** 2), 0.0, 0.001, epsabs=0, epsrel=1e-13, limit=200)[0]
     true = np.hypot(along, 0.0006)
     assert 0 < result.error_estimate < 1e-5
@@ -600,8 +617,9 @@ def test_breaks_that_slide_as_far_as_the_last_time_count_as_unsettled(monkeypatc
     surface = as_surface("maximum(0, 5 - hypot(x - 5.13, y - 4.91))")  # the cone's rim: corners at the crease
     x = np.linspace(0.0, 10.0, 9)
     start = first_curve(np.column_stack([x, x]))
-    curve, _, solved, failure = refine_module._resolved(surface, start, (-1, 11, -1, 11), 1e-6, xtol=1e-8,
-                                                        max_steps=50, max_elements=512)
+    curve, _, solved, failure = refine_module._resolved(
+        surface, start, (-1, 11, -1, 11), 1e-6, xtol=1e-8, max_steps=50, max_elements=512
+    )
     assert failure == refine_module._CORNERS_UNSETTLED and not solved
     assert len(slides) == 2  # slid once, then the second slide was as long: unsettled (not five slides)
 
@@ -617,8 +635,9 @@ def test_a_screened_curve_whose_finer_measure_meets_a_singular_point_leaves_its_
         raise rmdijkstra.SurfaceError("not finite at (x, y) = (5, 5)")  # every full refinement fails
 
     def singular(surface, curve):
-        raise rmdijkstra.SurfaceError("surface gradient(x, y) returned a non-finite value, nan, at (x, y) = (5, 5)",
-                                      (5.0, 5.0))
+        raise rmdijkstra.SurfaceError(
+            "surface gradient(x, y) returned a non-finite value, nan, at (x, y) = (5, 5)", (5.0, 5.0)
+        )
 
     monkeypatch.setattr(corridors, "refine", failing)
     monkeypatch.setattr(corridors, "measured", singular)

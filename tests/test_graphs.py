@@ -2,13 +2,13 @@
 
 import numpy as np
 import pytest
-from support import DuckPeak, TiltedPlane, tilted_length
 
 import rmdijkstra
 from rmdijkstra import NoPathError, plan, scenario
 from rmdijkstra.costs import SurfaceLengthCost
 from rmdijkstra.roadmap import build_roadmap
 from rmdijkstra.roadmap.graphs import knn_pairs, lattice_pairs, lattice_points, prm_k, prm_radius, radius_pairs
+from support import DuckPeak, TiltedPlane, tilted_length
 
 BOUNDS = (-1.0, 11.0, -1.0, 11.0)
 
@@ -63,8 +63,11 @@ def test_lattice_joins_start_and_goal_off_the_grid():
     near = np.flatnonzero(np.hypot(*(grid - [7.5, 7.2]).T) <= np.sqrt(2))
     assert set(connections.node[connections.point == 1].tolist()) == set(near.tolist()) and len(near) == 6
     # A query's edges are weighed like the roadmap's: on flat ground, the plane distance.
-    np.testing.assert_allclose(connections.weight, np.hypot(*(grid[connections.node]
-                               - np.array([[0.5, 0.5], [7.5, 7.2]])[connections.point]).T), rtol=1e-14)
+    np.testing.assert_allclose(
+        connections.weight,
+        np.hypot(*(grid[connections.node] - np.array([[0.5, 0.5], [7.5, 7.2]])[connections.point]).T),
+        rtol=1e-14,
+    )
     # Query points join each other on a lattice only where they coincide: otherwise via the grid.
     source, point = roadmap.joined(np.array([[0.5, 0.5]]), np.array([[0.6, 0.6], [0.5, 0.5]]))
     assert source.tolist() == [0] and point.tolist() == [1]
@@ -165,9 +168,15 @@ def test_disconnected_radius_graph_says_what_to_raise():
         ({"graph": "knn", "k": 0}, "k must be an integer >= 1, got 0"),
         ({"graph": "knn", "k": 22}, "k must be less than the number of samples, 20, got 22"),
         ({"graph": "knn", "k": 20}, "k must be less than the number of samples, 20, got 20"),
-        ({"graph": "lattice", "samples": None, "rng": None, "stencil": 16.0}, "stencil must be one of 8, 16, 32, got 16.0"),
+        (
+            {"graph": "lattice", "samples": None, "rng": None, "stencil": 16.0},
+            "stencil must be one of 8, 16, 32, got 16.0",
+        ),
         ({"graph": "lattice", "samples": None, "rng": 3}, "rng=3 is not used on a lattice graph"),
-        ({"graph": "lattice", "samples": None, "rng": None, "sampler": "sobol"}, "sampler=.sobol. is not used on a lattice graph"),
+        (
+            {"graph": "lattice", "samples": None, "rng": None, "sampler": "sobol"},
+            "sampler=.sobol. is not used on a lattice graph",
+        ),
         ({"graph": "radius", "radius": 0}, "radius must be a finite number > 0, got 0"),
         ({"graph": "radius", "radius": -1.5}, "radius must be a finite number > 0, got -1.5"),
         ({"graph": "lattice", "samples": None, "rng": None, "stencil": 12}, "stencil must be one of 8, 16, 32, got 12"),

@@ -22,8 +22,12 @@ def tilted_block(block, n=41, extent=10.0, offset=(0.0, 0.0), interpolation="lin
     x = offset[0] + np.linspace(0.0, extent, n)
     y = offset[1] + np.linspace(0.0, extent, n)
     X, Y = np.meshgrid(x, y)
-    x0, x1, y0, y1 = (offset[0] + block[0] * extent, offset[0] + block[1] * extent,
-                      offset[1] + block[2] * extent, offset[1] + block[3] * extent)
+    x0, x1, y0, y1 = (
+        offset[0] + block[0] * extent,
+        offset[0] + block[1] * extent,
+        offset[1] + block[2] * extent,
+        offset[1] + block[3] * extent,
+    )
     mask = (X > x0) & (X < x1) & (Y > y0) & (Y < y1)
     heights = SLOPE[0] * (X - offset[0]) + SLOPE[1] * (Y - offset[1])
     return RasterSurface(heights, x=x, y=y, mask=mask, interpolation=interpolation)
@@ -93,8 +97,11 @@ def test_passable_terrain_is_closed_to_rounding():
     np.testing.assert_allclose(dem.height([3.0, 5.0], [5.0, 8.0]), [0.3 * 3 + 0.2 * 5, 0.3 * 5 + 0.2 * 8], rtol=1e-15)
 
 
-@pytest.mark.parametrize("offset, extent", [((0.0, 0.0), 10.0), pytest.param((5e5, 5e6), 1000.0, marks=pytest.mark.slow),
-                                             ((0.0, 0.0), 1e-3)], ids=["unit", "utm", "tiny"])
+@pytest.mark.parametrize(
+    "offset, extent",
+    [((0.0, 0.0), 10.0), pytest.param((5e5, 5e6), 1000.0, marks=pytest.mark.slow), ((0.0, 0.0), 1e-3)],
+    ids=["unit", "utm", "tiny"],
+)
 def test_round_a_block_on_a_bilinear_plane_is_the_visibility_graphs_path(offset, extent):
     dem = tilted_block((0.32, 0.66, 0.22, 0.77), extent=extent, offset=offset)
     a = np.array(offset) + extent * np.array([0.1, 0.5])
@@ -127,11 +134,17 @@ def test_round_a_block_on_a_bicubic_plane_holds_the_same_corners_and_beats_the_l
 # (its refinement once stepped off the raster there, between two nodes on it, and failed).
 @pytest.mark.slow
 @settings(max_examples=8, deadline=None)
-@given(st.floats(0.2, 0.45), st.floats(0.55, 0.8), st.floats(0.2, 0.45), st.floats(0.55, 0.8),
-       st.floats(0.0, 0.2), st.sampled_from([0.0, 0.3, 0.5, 0.7, 1.0]), st.floats(0.8, 1.0),
-       st.sampled_from([0.0, 0.25, 0.5, 0.75, 1.0]))
-def test_round_any_block_the_geodesic_is_passable_and_no_longer_than_the_cells_lattice(x0, x1, y0, y1, ax, ay,
-                                                                                        bx, by):
+@given(
+    st.floats(0.2, 0.45),
+    st.floats(0.55, 0.8),
+    st.floats(0.2, 0.45),
+    st.floats(0.55, 0.8),
+    st.floats(0.0, 0.2),
+    st.sampled_from([0.0, 0.3, 0.5, 0.7, 1.0]),
+    st.floats(0.8, 1.0),
+    st.sampled_from([0.0, 0.25, 0.5, 0.75, 1.0]),
+)
+def test_round_any_block_the_geodesic_is_passable_and_no_longer_than_the_cells_lattice(x0, x1, y0, y1, ax, ay, bx, by):
     dem = tilted_block((x0, x1, y0, y1), n=21, interpolation="cubic")
     a, b = np.array([ax, ay]) * 10, np.array([bx, by]) * 10
     result = rmdijkstra.plan(dem, a, b, method="geodesic")
@@ -153,8 +166,11 @@ def blobs_and_hills(seed, n, scale):
     rng = np.random.default_rng(seed)
     u = np.linspace(0, 1, n)
     U, V = np.meshgrid(u, u)
-    hills = sum(rng.uniform(0.05, 0.3) * np.exp(-((U - rng.uniform()) ** 2 + (V - rng.uniform()) ** 2)
-                                                / rng.uniform(0.005, 0.05)) for _ in range(6))
+    hills = sum(
+        rng.uniform(0.05, 0.3)
+        * np.exp(-((U - rng.uniform()) ** 2 + (V - rng.uniform()) ** 2) / rng.uniform(0.005, 0.05))
+        for _ in range(6)
+    )
     noise = gaussian_filter(rng.standard_normal((n, n)), n / 15)
     mask = noise > np.quantile(noise, 0.8)
     regions, _ = label(~mask)
@@ -372,8 +388,21 @@ def test_cli_plans_the_geodesic_round_no_data_and_says_where(run, tmp_path):
     heights[(X > 3.2) & (X < 6.6) & (Y > 2.2) & (Y < 7.7)] = -1.0  # below --mask-below 0
     path = tmp_path / "block.npz"
     np.savez(path, elevation=heights, x=x, y=x)
-    argv = ["plan", "--dem", str(path), "--mask-below", "0", "--interpolation", "linear", "--method", "geodesic",
-            "--start", "1,5", "--goal", "9,5.5"]
+    argv = [
+        "plan",
+        "--dem",
+        str(path),
+        "--mask-below",
+        "0",
+        "--interpolation",
+        "linear",
+        "--method",
+        "geodesic",
+        "--start",
+        "1,5",
+        "--goal",
+        "9,5.5",
+    ]
     status, out, err = run(argv)
     assert status == 0 and err == "", err
     assert "round no-data   2 corner(s), 0 edge(s) of impassable terrain" in out

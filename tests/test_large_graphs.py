@@ -15,8 +15,15 @@ from rmdijkstra.costs import ChordCost, SurfaceLengthCost
 from rmdijkstra.limits import as_slope_limit
 from rmdijkstra.roadmap import build_roadmap, graphs
 from rmdijkstra.roadmap import roadmap as roadmap_module
-from rmdijkstra.roadmap.graphs import (KNN_STAGE, knn_pairs, lattice_pairs, prm_k, radius_pairs, symmetric_graph,
-                                      symmetric_layout)
+from rmdijkstra.roadmap.graphs import (
+    KNN_STAGE,
+    knn_pairs,
+    lattice_pairs,
+    prm_k,
+    radius_pairs,
+    symmetric_graph,
+    symmetric_layout,
+)
 from rmdijkstra.roadmap.roadmap import WEIGH_STAGE, Connections, weigh_pairs
 
 BOUNDS = (-1.0, 11.0, -1.0, 11.0)
@@ -148,7 +155,7 @@ def random_points(n, seed, duplicates=0):
     rng = np.random.default_rng(seed)
     points = rng.uniform(-1, 11, (n, 2))
     if duplicates:
-        points[n - duplicates:] = points[rng.integers(0, n - duplicates, duplicates)]
+        points[n - duplicates :] = points[rng.integers(0, n - duplicates, duplicates)]
     return points
 
 
@@ -186,8 +193,11 @@ def test_knn_pairs_of_many_coincident_points(small_chunks):
 
 
 @settings(max_examples=60)
-@given(cells=st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6)), min_size=2, max_size=60),
-       k=st.integers(0, 59), chunk=st.integers(1, 9))
+@given(
+    cells=st.lists(st.tuples(st.integers(0, 6), st.integers(0, 6)), min_size=2, max_size=60),
+    k=st.integers(0, 59),
+    chunk=st.integers(1, 9),
+)
 def test_knn_pairs_on_a_small_grid_equal_the_reference(cells, k, chunk):
     """Points on a 7 x 7 grid: many equal distances and coincident points, where ties decide."""
     nodes = np.asarray(cells, dtype=float)
@@ -280,8 +290,9 @@ def test_symmetric_graph_of_other_pairs_equals_the_reference(small_chunks, case)
     else:
         i, j = i.astype(np.int64), j.astype(np.int64)
     for back in (None, reverse):
-        assert_same_csr(symmetric_graph(len(nodes), i, j, weights, back),
-                        reference_symmetric_graph(len(nodes), i, j, weights, back))
+        assert_same_csr(
+            symmetric_graph(len(nodes), i, j, weights, back), reference_symmetric_graph(len(nodes), i, j, weights, back)
+        )
 
 
 def test_symmetric_graph_of_no_edges():
@@ -294,9 +305,13 @@ def test_symmetric_graph_of_no_edges():
 @settings(max_examples=60)
 @given(n=st.integers(1, 12), data=st.data())
 def test_symmetric_graph_equals_the_reference_on_any_sorted_pairs(n, data):
-    pairs = sorted({tuple(sorted(p)) for p in data.draw(st.lists(st.tuples(st.integers(0, n - 1),
-                                                                             st.integers(0, n - 1)), max_size=40))
-                    if p[0] != p[1]})
+    pairs = sorted(
+        {
+            tuple(sorted(p))
+            for p in data.draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), max_size=40))
+            if p[0] != p[1]
+        }
+    )
     i = np.array([p[0] for p in pairs], np.int32)
     j = np.array([p[1] for p in pairs], np.int32)
     values = st.sampled_from([0.0, 0.5, 1.0, 2.5, np.inf])
@@ -315,8 +330,9 @@ def test_symmetric_layout_is_for_sorted_pairs_only_and_makes_one_graph():
     graph = layout.graph(np.array([1.0, 2.0, np.inf]), np.array([4.0, np.inf, 6.0]))
     assert graph.indptr.tolist() == [0, 2, 3, 4] and graph.indices.tolist() == [1, 2, 0, 1]
     assert graph.data.tolist() == [1.0, 2.0, 4.0, 6.0]
-    assert_same_csr(graph, reference_symmetric_graph(3, i, j, np.array([1.0, 2.0, np.inf]),
-                                                     np.array([4.0, np.inf, 6.0])))
+    assert_same_csr(
+        graph, reference_symmetric_graph(3, i, j, np.array([1.0, 2.0, np.inf]), np.array([4.0, np.inf, 6.0]))
+    )
     with pytest.raises(RuntimeError, match="one graph only"):
         layout.graph(np.ones(3))
 
@@ -341,8 +357,9 @@ def test_a_weighing_that_fails_fails_the_build_beside_its_layout():
 @pytest.fixture(scope="module")
 def knn_roadmap():
     surface = rmdijkstra.scenario("one-peak").surface
-    return build_roadmap(random_points(2000, seed=12, duplicates=3), "knn", SurfaceLengthCost(surface, 16),
-                         k=prm_k(2002))
+    return build_roadmap(
+        random_points(2000, seed=12, duplicates=3), "knn", SurfaceLengthCost(surface, 16), k=prm_k(2002)
+    )
 
 
 @pytest.mark.parametrize("count", [1, 2, 50])
@@ -463,8 +480,10 @@ def test_progress_of_a_knn_roadmap(small_chunks):
     assert_same_csr(roadmap.adjacency, plain.adjacency)
 
 
-@pytest.mark.parametrize("graph, options", [("radius", {"radius": 1.5}), ("complete", {}),
-                                            ("lattice", {"resolution": 12, "stencil": 16, "bounds": BOUNDS})])
+@pytest.mark.parametrize(
+    "graph, options",
+    [("radius", {"radius": 1.5}), ("complete", {}), ("lattice", {"resolution": 12, "stencil": 16, "bounds": BOUNDS})],
+)
 def test_progress_of_other_roadmaps_is_the_weighing(small_chunks, graph, options):
     surface = rmdijkstra.scenario("one-peak").surface
     nodes = graphs.lattice_points(BOUNDS, 12) if graph == "lattice" else random_points(60, seed=18)

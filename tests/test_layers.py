@@ -31,7 +31,7 @@ import fnmatch
 import importlib
 from collections import deque
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import pytest
@@ -94,27 +94,55 @@ class Rule:
 #: and the command line's distance from the algorithms (ARCHITECTURE.md's layout: "cli/ speaks to the public
 #: face, the registry and workspace only").
 RULES = (
-    Rule("numerics", ("numerics",), ("library",), "rules and curves know no surface",
-         allowed=("numerics", "low helpers")),
-    Rule("surfaces", ("surfaces",),
-         ("metric", "limits", "costs", "roadmap", "search", "geodesic", "methods", "planner", "results"),
-         "a terrain knows no paths"),
-    Rule("edge layer", ("metric", "limits", "costs"),
-         ("roadmap", "search", "geodesic", "methods", "planner", "results"), "the edge layer is below the graph"),
-    Rule("roadmap and search", ("roadmap", "search"), ("geodesic", "methods", "planner"),
-         "search is generic: CSR graphs and a cost object"),
-    Rule("geodesic", ("geodesic",), ("methods", "planner"), "an algorithm owns its defaults; the registry imports them"),
-    Rule("registry", ("registry",), ("methods",), "the registry is data; the facade maps entries to strategies",
-         allowed=("registry",)),
+    Rule(
+        "numerics", ("numerics",), ("library",), "rules and curves know no surface", allowed=("numerics", "low helpers")
+    ),
+    Rule(
+        "surfaces",
+        ("surfaces",),
+        ("metric", "limits", "costs", "roadmap", "search", "geodesic", "methods", "planner", "results"),
+        "a terrain knows no paths",
+    ),
+    Rule(
+        "edge layer",
+        ("metric", "limits", "costs"),
+        ("roadmap", "search", "geodesic", "methods", "planner", "results"),
+        "the edge layer is below the graph",
+    ),
+    Rule(
+        "roadmap and search",
+        ("roadmap", "search"),
+        ("geodesic", "methods", "planner"),
+        "search is generic: CSR graphs and a cost object",
+    ),
+    Rule(
+        "geodesic", ("geodesic",), ("methods", "planner"), "an algorithm owns its defaults; the registry imports them"
+    ),
+    Rule(
+        "registry",
+        ("registry",),
+        ("methods",),
+        "the registry is data; the facade maps entries to strategies",
+        allowed=("registry",),
+    ),
     Rule("results", ("results",), ("planner", "methods", "geodesic"), "a result knows curves, not algorithms"),
     Rule("batch", ("batch",), ("results", "planner", "methods"), "infrastructure knows no domain object"),
     Rule("cli", ("library",), ("cli",), "no module knows a flag name", spared=("cli",)),
     Rule("paper", ("planner", "methods", "geodesic"), ("paper",), "the paper uses the library, never the reverse"),
-    Rule("protocol", ("surfaces.protocol",), ("surfaces",), "what a surface is knows no surface class",
-         allowed=("surfaces.protocol",)),
+    Rule(
+        "protocol",
+        ("surfaces.protocol",),
+        ("surfaces",),
+        "what a surface is knows no surface class",
+        allowed=("surfaces.protocol",),
+    ),
     # The issue's "the CLI imports switchback internals": the command line asks the registry and the facade.
-    Rule("cli internals", ("cli",), ("geodesic", "search", "costs"),
-         "the command line speaks to the public face, the registry and the workspace, not to an algorithm"),
+    Rule(
+        "cli internals",
+        ("cli",),
+        ("geodesic", "search", "costs"),
+        "the command line speaks to the public face, the registry and the workspace, not to an algorithm",
+    ),
 )
 
 
@@ -144,7 +172,7 @@ def module_path(name: str) -> Path:
     return package if package.exists() else (SOURCE / relative).with_suffix(".py")
 
 
-@lru_cache(maxsize=None)
+@cache
 def modules() -> tuple[str, ...]:
     """Every module of the package, by dotted name (a package by its ``__init__``)."""
     names = []
@@ -154,29 +182,30 @@ def modules() -> tuple[str, ...]:
     return tuple(names)
 
 
-@lru_cache(maxsize=None)
+@cache
 def known_modules() -> frozenset[str]:
     return frozenset(modules())
 
 
-@lru_cache(maxsize=None)
+@cache
 def text(name: str) -> str:
     return module_path(name).read_text(encoding="utf-8")
 
 
-@lru_cache(maxsize=None)
+@cache
 def lines(name: str) -> list[str]:
     return text(name).splitlines()
 
 
-@lru_cache(maxsize=None)
+@cache
 def tree(name: str) -> ast.Module:
     return ast.parse(text(name), filename=str(module_path(name)))
 
 
 def _is_type_checking(test: ast.expr) -> bool:
     return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
-        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING"
+    )
 
 
 def _statements(name: str):
@@ -188,8 +217,9 @@ def _statements(name: str):
             yield node, kind
             continue
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-            inner = "shim" if top and node.name == "__getattr__" else (
-                kind if kind in ("shim", "typing") else "function")
+            inner = (
+                "shim" if top and node.name == "__getattr__" else (kind if kind in ("shim", "typing") else "function")
+            )
             stack.extend((child, inner, False) for child in node.body)
             continue
         if isinstance(node, ast.If) and _is_type_checking(node.test):
@@ -197,9 +227,11 @@ def _statements(name: str):
             stack.extend((child, kind, top) for child in node.orelse)
             continue
         # Statements inside statements (class bodies, if, try and its handlers, with, for, match): same kind.
-        stack.extend((child, kind, top and not isinstance(node, ast.ClassDef))
-                     for child in ast.iter_child_nodes(node)
-                     if isinstance(child, (ast.stmt, ast.excepthandler, ast.match_case)))
+        stack.extend(
+            (child, kind, top and not isinstance(node, ast.ClassDef))
+            for child in ast.iter_child_nodes(node)
+            if isinstance(child, (ast.stmt, ast.excepthandler, ast.match_case))
+        )
 
 
 def _base(source: str, node: ast.ImportFrom) -> str:
@@ -219,8 +251,9 @@ def _targets(source: str, node: ast.Import | ast.ImportFrom) -> list[str]:
         found = []
         for alias in node.names:
             parts = alias.name.split(".")
-            deepest = next((".".join(parts[:i]) for i in range(len(parts), 0, -1) if ".".join(parts[:i]) in known),
-                           None)
+            deepest = next(
+                (".".join(parts[:i]) for i in range(len(parts), 0, -1) if ".".join(parts[:i]) in known), None
+            )
             if deepest:
                 found.append(deepest)
         return found
@@ -230,13 +263,13 @@ def _targets(source: str, node: ast.Import | ast.ImportFrom) -> list[str]:
     return [f"{base}.{alias.name}" if f"{base}.{alias.name}" in known else base for alias in node.names]
 
 
-@lru_cache(maxsize=None)
+@cache
 def imports() -> tuple[Import, ...]:
     """Every import of one of the package's modules by another, implied package __init__s included."""
     found = []
     for source in modules():
         for node, kind in _statements(source):
-            written = " ".join(" ".join(lines(source)[node.lineno - 1:node.end_lineno]).split())
+            written = " ".join(" ".join(lines(source)[node.lineno - 1 : node.end_lineno]).split())
             for target in dict.fromkeys(_targets(source, node)):
                 found.append(Import(source, target, node.lineno, written, kind))
                 parts = target.split(".")
@@ -338,9 +371,10 @@ def circles() -> list[tuple[list[str], list[list[Import]]]]:
 def test_no_import_circle():
     found = circles()
     assert not found, "import circles:\n" + "\n".join(
-        f"{len(component)} modules in a circle: {', '.join(component)}\n" + "\n".join(
-            f"  circle {i}:\n    " + "\n    ".join(map(str, path)) for i, path in enumerate(paths, 1))
-        for component, paths in found)
+        f"{len(component)} modules in a circle: {', '.join(component)}\n"
+        + "\n".join(f"  circle {i}:\n    " + "\n    ".join(map(str, path)) for i, path in enumerate(paths, 1))
+        for component, paths in found
+    )
 
 
 def test_the_reader_finds_a_circle_hidden_behind_a_function_level_import():
@@ -371,10 +405,16 @@ def test_the_reader_resolves_relative_and_package_imports():
 
 
 def violations(rule: Rule) -> list[Import]:
-    return [edge for edge in imports()
-            if not edge.implied and edge.kind != "shim"
-            and in_groups(edge.source, rule.sources) and not in_groups(edge.source, rule.spared)
-            and in_groups(edge.target, rule.never) and not in_groups(edge.target, rule.allowed)]
+    return [
+        edge
+        for edge in imports()
+        if not edge.implied
+        and edge.kind != "shim"
+        and in_groups(edge.source, rule.sources)
+        and not in_groups(edge.source, rule.spared)
+        and in_groups(edge.target, rule.never)
+        and not in_groups(edge.target, rule.allowed)
+    ]
 
 
 @pytest.mark.parametrize("rule", RULES, ids=[rule.name for rule in RULES])
@@ -481,6 +521,7 @@ def test_the_protocol_lends_as_surface_only_through_its_shim():
     assert "as_surface" not in vars(protocol)  # the protocol defines no surface class, nor what makes one
     edges = [edge for edge in imports() if edge.source == "rmdijkstra.surfaces.protocol"]
     assert [(edge.target, edge.kind) for edge in edges if edge.target.startswith("rmdijkstra.surfaces")] == [
-        ("rmdijkstra.surfaces.coerce", "shim")]
+        ("rmdijkstra.surfaces.coerce", "shim")
+    ]
     with pytest.raises(AttributeError, match="no attribute 'ExpressionSurface'"):
         protocol.ExpressionSurface  # noqa: B018

@@ -2,12 +2,12 @@
 
 import numpy as np
 import pytest
-from support import DuckPeak, TiltedPlane, tilted_length
 from hypothesis import given
 from hypothesis import strategies as st
 
 import rmdijkstra
 from rmdijkstra import FunctionSurface, gauss_legendre, lift, metric_tensor, polyline_length, segment_lengths
+from support import DuckPeak, TiltedPlane, tilted_length
 
 coordinate = st.floats(-1.0, 11.0)
 slope = st.floats(-5.0, 5.0)
@@ -119,9 +119,15 @@ def test_segment_lengths_agree_across_chunks(monkeypatch):
 @pytest.mark.parametrize(
     "call, match",
     [
-        (lambda s: segment_lengths(s, [[0, 0]], np.ones((3, 2))), r"a and b must have the same shape \(E, 2\), got \(1, 2\) and \(3, 2\)"),
+        (
+            lambda s: segment_lengths(s, [[0, 0]], np.ones((3, 2))),
+            r"a and b must have the same shape \(E, 2\), got \(1, 2\) and \(3, 2\)",
+        ),
         (lambda s: segment_lengths(s, [[0, np.nan]], [[1, 1]]), r"a must be finite"),
-        (lambda s: polyline_length(s, [0, 0, 10, 10]), r"vertices must be an \(n, 2\) array, got an array of shape \(4,\)"),
+        (
+            lambda s: polyline_length(s, [0, 0, 10, 10]),
+            r"vertices must be an \(n, 2\) array, got an array of shape \(4,\)",
+        ),
         (lambda s: polyline_length(s, np.empty((0, 2))), "vertices must hold at least one point"),
         (lambda s: polyline_length(s, [[0, 0], [1, 1]], rtol=-1), "rtol must be a finite number > 0, got -1"),
         (lambda s: lift(s, [[0, 0], [1, 1]], 0), "points_per_segment must be an integer >= 1, got 0"),
@@ -170,7 +176,9 @@ def test_surface_length_returns_a_value_and_an_error_that_bounds_it():
         d = b - a
         return np.sqrt(d @ d + (gx * d[0] + gy * d[1]) ** 2)
 
-    exact = sum(quad(integrand, 0, 1, args=(a, b), epsabs=0, epsrel=1e-13)[0] for a, b in zip(vertices[:-1], vertices[1:]))
+    exact = sum(
+        quad(integrand, 0, 1, args=(a, b), epsabs=0, epsrel=1e-13)[0] for a, b in zip(vertices[:-1], vertices[1:])
+    )
     value, error = rmdijkstra.surface_length(surface, vertices)
     assert abs(value - exact) <= max(error, 1e-14 * exact) and error < 1e-10 * exact
     assert value == rmdijkstra.polyline_length(surface, vertices)
@@ -183,8 +191,9 @@ def test_surface_length_returns_a_value_and_an_error_that_bounds_it():
         gx, gy = surface.gradient(p[0], p[1])
         return np.sqrt(v @ v + (gx * v[0] + gy * v[1]) ** 2)
 
-    reference = sum(quad(along, a, b, epsabs=0, epsrel=1e-13, limit=400)[0]
-                    for a, b in zip(curve.breaks[:-1], curve.breaks[1:]))
+    reference = sum(
+        quad(along, a, b, epsabs=0, epsrel=1e-13, limit=400)[0] for a, b in zip(curve.breaks[:-1], curve.breaks[1:])
+    )
     assert abs(curve_value - reference) <= max(curve_error, 1e-12 * reference)
     with pytest.raises(rmdijkstra.InvalidValueError, match="rtol must be a finite number > 0, got -1"):
         rmdijkstra.surface_length(surface, vertices, rtol=-1)
@@ -202,11 +211,11 @@ def test_a_curve_length_refines_only_the_elements_that_need_it():
         points = 0
 
         def height(self, x, y):
-            return 0.2 * np.exp(-((x - 5.03) / 0.02) ** 2) + 0 * y
+            return 0.2 * np.exp(-(((x - 5.03) / 0.02) ** 2)) + 0 * y
 
         def gradient(self, x, y):
             CountingRidge.points += np.size(x)
-            return -0.4 * (x - 5.03) / 0.02**2 * np.exp(-((x - 5.03) / 0.02) ** 2), 0 * y
+            return -0.4 * (x - 5.03) / 0.02**2 * np.exp(-(((x - 5.03) / 0.02) ** 2)), 0 * y
 
     breaks = np.linspace(0.0, 1.0, 33)
     t = element_points(breaks, 8)
@@ -224,7 +233,7 @@ def test_a_curve_length_refines_only_the_elements_that_need_it():
     CountingRidge.points = 0
     curve_integral(surface, curve, rtol=1e-12)
     # Doubling every element to the ridge's need would evaluate 32 elements at each level.
-    assert CountingRidge.points < 32 * (33 + 65) + 4 * 2 ** 12
+    assert CountingRidge.points < 32 * (33 + 65) + 4 * 2**12
 
 
 @pytest.mark.filterwarnings("ignore:divide by zero:RuntimeWarning", "ignore:invalid value:RuntimeWarning")

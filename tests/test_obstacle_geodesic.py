@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
-from shapely.geometry import Point, Polygon, box
 from shapely.affinity import affine_transform
+from shapely.geometry import Point, Polygon, box
 
 import rmdijkstra
 from rmdijkstra.geodesic.refine import first_curve
@@ -24,8 +24,9 @@ ROUNDING_DEPTH = 1e-9
 def flat(gradient=(0.0, 0.0)):
     """The plane z = gx x + gy y: its geodesics are straight, and a segment d is |d|^2 + (g . d)^2 long, squared."""
     gx, gy = gradient
-    return rmdijkstra.FunctionSurface(lambda x, y: gx * x + gy * y,
-                                      lambda x, y: (np.full(np.shape(x), gx), np.full(np.shape(y), gy)))
+    return rmdijkstra.FunctionSurface(
+        lambda x, y: gx * x + gy * y, lambda x, y: (np.full(np.shape(x), gx), np.full(np.shape(y), gy))
+    )
 
 
 def visibility_length(obstacles, start, goal, gradient=(0.0, 0.0)) -> float:
@@ -73,10 +74,16 @@ def test_round_a_disc_the_closed_form_lies_between_the_inscribed_and_circumscrib
 
 
 LAYOUTS = {
-    "three blocks": ([box(2, -1, 3, 3), Polygon([(5, -3), (7, 1), (6, 2), (4.5, 0)]), box(8, 0.5, 9, 4)],
-                     (0, 0), (10, 1)),
-    "a U open away from the start": (Polygon([(3, -3), (7, -3), (7, 3), (3, 3), (3, 2), (6, 2), (6, -2), (3, -2)]),
-                                     (0, 0.5), (10, -0.5)),
+    "three blocks": (
+        [box(2, -1, 3, 3), Polygon([(5, -3), (7, 1), (6, 2), (4.5, 0)]), box(8, 0.5, 9, 4)],
+        (0, 0),
+        (10, 1),
+    ),
+    "a U open away from the start": (
+        Polygon([(3, -3), (7, -3), (7, 3), (3, 3), (3, 2), (6, 2), (6, -2), (3, -2)]),
+        (0, 0.5),
+        (10, -0.5),
+    ),
     "a slot between two blocks": ([box(4, -5, 6, -0.25), box(4, 0.25, 6, 5)], (0, -2), (10, 2)),
 }
 
@@ -85,8 +92,9 @@ LAYOUTS = {
 @pytest.mark.parametrize("layout", sorted(LAYOUTS))
 def test_round_polygons_the_geodesic_is_the_visibility_graphs_path(layout, gradient):
     obstacles, start, goal = LAYOUTS[layout]
-    result = rmdijkstra.plan(flat(gradient), start, goal, bounds=(-1, 11, -5, 5), method="geodesic",
-                             obstacles=obstacles)
+    result = rmdijkstra.plan(
+        flat(gradient), start, goal, bounds=(-1, 11, -5, 5), method="geodesic", obstacles=obstacles
+    )
     assert result.diagnostics["converged"]
     assert result.length == pytest.approx(visibility_length(obstacles, start, goal, gradient), rel=1e-12)
     assert depth_inside(obstacles, result.vertices) <= ROUNDING_DEPTH * 12
@@ -95,8 +103,11 @@ def test_round_polygons_the_geodesic_is_the_visibility_graphs_path(layout, gradi
         assert held and not set(held) & {(3.0, 2.0), (6.0, 2.0), (6.0, -2.0), (3.0, -2.0)}
 
 
-@pytest.mark.parametrize("scale, offset", [(100.0, (500_000.0, 4_000_000.0)), (1e-3, (0.0, 0.0))],
-                         ids=["metres at UTM coordinates", "a millimetre workspace"])
+@pytest.mark.parametrize(
+    "scale, offset",
+    [(100.0, (500_000.0, 4_000_000.0)), (1e-3, (0.0, 0.0))],
+    ids=["metres at UTM coordinates", "a millimetre workspace"],
+)
 def test_the_exact_path_at_real_world_scales(scale, offset):
     obstacles, start, goal = LAYOUTS["three blocks"]
     moved = [affine_transform(p, [scale, 0, 0, scale, *offset]) for p in obstacles]
@@ -108,8 +119,13 @@ def test_the_exact_path_at_real_world_scales(scale, offset):
 
 
 @settings(max_examples=8, deadline=None)
-@given(st.lists(st.tuples(st.floats(1.5, 7.5), st.floats(-4, 3), st.floats(0.3, 1.5), st.floats(0.3, 2.5)),
-                min_size=1, max_size=4))
+@given(
+    st.lists(
+        st.tuples(st.floats(1.5, 7.5), st.floats(-4, 3), st.floats(0.3, 1.5), st.floats(0.3, 2.5)),
+        min_size=1,
+        max_size=4,
+    )
+)
 def test_round_random_boxes_the_geodesic_is_never_longer_than_the_visibility_graph(boxes):
     obstacles = [box(x, y, x + w, y + h) for x, y, w, h in boxes]
     start, goal = (0.0, 0.0), (10.0, 0.5)
@@ -129,8 +145,7 @@ def test_on_a_hill_the_geodesic_round_a_disc_beats_every_graph_and_keeps_out():
     peak = rmdijkstra.scenario("one-peak")
     free = rmdijkstra.plan(peak.surface, peak.start, peak.goal, bounds=peak.bounds, method="geodesic")
     disc = Point(*free.smooth_curve(np.array([0.5]))[0]).buffer(1.0, quad_segs=16)
-    result = rmdijkstra.plan(peak.surface, peak.start, peak.goal, bounds=peak.bounds, method="geodesic",
-                             obstacles=disc)
+    result = rmdijkstra.plan(peak.surface, peak.start, peak.goal, bounds=peak.bounds, method="geodesic", obstacles=disc)
     assert result.diagnostics["converged"] and result.error_estimate <= 1e-10
     assert depth_inside(disc, result.vertices) <= ROUNDING_DEPTH * 10
     assert result.diagnostics["contacts"] and all("corner" in c or "edge" in c for c in result.diagnostics["contacts"])
@@ -140,8 +155,7 @@ def test_on_a_hill_the_geodesic_round_a_disc_beats_every_graph_and_keeps_out():
         graph = rmdijkstra.plan(peak.surface, peak.start, peak.goal, bounds=peak.bounds, obstacles=disc, **options)
         assert result.length < graph.length
     # The same path from the other end.
-    back = rmdijkstra.plan(peak.surface, peak.goal, peak.start, bounds=peak.bounds, method="geodesic",
-                           obstacles=disc)
+    back = rmdijkstra.plan(peak.surface, peak.goal, peak.start, bounds=peak.bounds, method="geodesic", obstacles=disc)
     assert back.length == pytest.approx(result.length, rel=1e-10)
 
 
@@ -183,8 +197,9 @@ def scattered_obstacles(ends, count: int = 100, extent: float = 5000.0, seed: in
         size = rng.uniform(30, 120)
         if min(np.hypot(cx - e[0], cy - e[1]) for e in ends) < 3 * size:
             continue
-        shapes.append(Point(cx, cy).buffer(size) if rng.random() < 0.5 else
-                      box(cx - size, cy - size, cx + size, cy + size))
+        shapes.append(
+            Point(cx, cy).buffer(size) if rng.random() < 0.5 else box(cx - size, cy - size, cx + size, cy + size)
+        )
     return shapes
 
 
@@ -233,7 +248,8 @@ def test_two_corridors_searching_round_obstacles_each_keep_to_their_own_side_of_
 
     hill = rmdijkstra.FunctionSurface(
         lambda x, y: 4 * np.exp(-(x**2 + y**2) / 2),
-        lambda x, y: (-4 * x * np.exp(-(x**2 + y**2) / 2), -4 * y * np.exp(-(x**2 + y**2) / 2)))
+        lambda x, y: (-4 * x * np.exp(-(x**2 + y**2) / 2), -4 * y * np.exp(-(x**2 + y**2) / 2)),
+    )
     bounds = (-5.0, 5.0, -5.0, 5.0)
     obstacles = as_obstacles([box(-0.3, 1.2, 0.3, 3.0), box(-0.3, -3.4, 0.3, -1.2)], bounds)  # one on each side
     boundary = polygon_boundary(hill, obstacles, bounds)
@@ -241,8 +257,9 @@ def test_two_corridors_searching_round_obstacles_each_keep_to_their_own_side_of_
     sides = []
     for side in (1.0, -1.0):  # a corridor over the hill's north flank, then one over its south flank
         corridor = np.array([[-4.0, 0.0], [-2.0, 3.5 * side], [2.0, 3.5 * side], [4.0, 0.0]])
-        found, reason = around_impassable(boundary, screen, first_curve(corridor, degree=10), corridor, bounds,
-                                          pieces=shared, rtol=1e-5, xtol=1e-5)
+        found, reason = around_impassable(
+            boundary, screen, first_curve(corridor, degree=10), corridor, bounds, pieces=shared, rtol=1e-5, xtol=1e-5
+        )
         assert reason == "" and found.contacts is not None
         middle = found.curve(np.linspace(0.3, 0.7, 41))
         sides.append(np.sign(middle[:, 1]))
@@ -258,9 +275,11 @@ TOP = ((0.0, 1.0), (2.0, 1.0))  # the top edge of a 2 x 1 box, corner to corner 
 DIPPING = np.array([[-0.5, 1.2], [0.5, 0.9], [1.5, 0.9], [2.5, 1.2]])
 
 
-@pytest.mark.parametrize("drawn", [Polygon([(0, 0), (2, 0), (2, 1), (1, 1), (0, 1)]),
-                                   shapely.union_all([box(0, 0, 1, 1), box(1, 0, 2, 1)])],
-                         ids=["a box drawn with a vertex on its top", "a union's seam"])
+@pytest.mark.parametrize(
+    "drawn",
+    [Polygon([(0, 0), (2, 0), (2, 1), (1, 1), (0, 1)]), shapely.union_all([box(0, 0, 1, 1), box(1, 0, 2, 1)])],
+    ids=["a box drawn with a vertex on its top", "a union's seam"],
+)
 def test_a_vertex_on_a_straight_run_is_no_corner_and_does_not_cut_the_edge(drawn):
     # (250^2, seed 4: two stretches of one run side by side were slid one by one, 28 s, unconverged.)
     from rmdijkstra.geodesic.polygons import PolygonBoundary
@@ -284,8 +303,9 @@ def test_a_piece_from_corner_to_corner_is_tested_from_exactly_its_contacts():
     boundary = PolygonBoundary(flat(), box(0, 0, 2, 1), (-1, 3, -1, 2))
     a, b = TOP
     rounding = 1e-15  # the refined ends lie this far inside the box
-    bowed = first_curve(np.array([[a[0] + rounding, a[1] - rounding], [1.0, 0.9], [b[0] - rounding, b[1] - rounding]]),
-                        degree=10)
+    bowed = first_curve(
+        np.array([[a[0] + rounding, a[1] - rounding], [1.0, 0.9], [b[0] - rounding, b[1] - rounding]]), degree=10
+    )
     piece = Refined(bowed, 0.0, 0.0, 1, 10, (0.0,), 0, True)
     search = _Search(boundary, flat(), None, (-1, 3, -1, 2), {}, np.empty((0, 2)), 10, 4.0, own={(a, b): _Piece(piece)})
     dense, inside, owners = search.entries(a, b)

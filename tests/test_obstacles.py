@@ -42,13 +42,19 @@ def test_segments_against_a_box_and_a_disc_by_hand():
     # Through the disc; along its top tangent; clear; along the box's sides; through it; a point in the
     # disc; along the box's top edge.
     np.testing.assert_array_equal(obstacles.blocks(a, b), [True, False, False, False, True, False, True, False])
-    np.testing.assert_array_equal(obstacles.contains(np.array([5.0, 1.0, 1.5, 0.0]), np.array([5.0, 1.0, 2.0, 0.0])),
-                                  [True, False, True, False])  # the box's corner is free
+    np.testing.assert_array_equal(
+        obstacles.contains(np.array([5.0, 1.0, 1.5, 0.0]), np.array([5.0, 1.0, 2.0, 0.0])), [True, False, True, False]
+    )  # the box's corner is free
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.floats(-1, 11), min_size=4, max_size=4), st.floats(1, 4), st.floats(5, 9), st.floats(1, 4),
-       st.floats(5, 9))
+@given(
+    st.lists(st.floats(-1, 11), min_size=4, max_size=4),
+    st.floats(1, 4),
+    st.floats(5, 9),
+    st.floats(1, 4),
+    st.floats(5, 9),
+)
 def test_a_box_blocks_exactly_the_segments_that_meet_its_interior(ends, x0, x1, y0, y1):
     a, b = np.array([ends[:2]]), np.array([ends[2:]])
     obstacles = as_obstacles(box(x0, y0, x1, y1), BOUNDS)
@@ -74,9 +80,13 @@ def test_the_circle_screen_agrees_with_shapely_on_every_segment(ends):
 
 def test_geojson_features_and_geo_interface_are_read():
     square = box(3, 3, 4, 4)
-    collection = {"type": "FeatureCollection", "features": [
-        {"type": "Feature", "properties": {}, "geometry": mapping(square)},
-        {"type": "Feature", "properties": {}, "geometry": mapping(Point(8, 8).buffer(0.5))}]}
+    collection = {
+        "type": "FeatureCollection",
+        "features": [
+            {"type": "Feature", "properties": {}, "geometry": mapping(square)},
+            {"type": "Feature", "properties": {}, "geometry": mapping(Point(8, 8).buffer(0.5))},
+        ],
+    }
 
     class Interfaced:
         __geo_interface__ = mapping(square)
@@ -110,20 +120,24 @@ def test_an_invalid_polygon_is_repaired_with_a_warning():
     bow_tie = Polygon([(0, 0), (2, 2), (2, 0), (0, 2)])
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="make_valid"):
         repaired = as_obstacles(bow_tie, BOUNDS)
-    np.testing.assert_array_equal(repaired.contains(np.array([1.7, 0.3, 1.0]), np.array([1.0, 1.0, 0.3])),
-                                  [True, True, False])  # both triangles of the bow tie, not between them
+    np.testing.assert_array_equal(
+        repaired.contains(np.array([1.7, 0.3, 1.0]), np.array([1.0, 1.0, 0.3])), [True, True, False]
+    )  # both triangles of the bow tie, not between them
 
 
-@pytest.mark.parametrize("value, error, match", [
-    ([], InvalidValueError, "empty sequence"),
-    (Point(1, 1), InvalidValueError, "no area: buffer"),
-    (LineString([(0, 0), (1, 1)]), InvalidValueError, "no area"),
-    (42, InvalidTypeError, "shapely polygons, GeoJSON-like"),
-    ({"type": "Polygon", "coordinates": "nonsense"}, InvalidValueError, "not a GeoJSON geometry"),
-    (lambda x, y: x, InvalidValueError, r"bool array of the points' shape"),
-    (lambda x, y: np.zeros(3, bool), InvalidValueError, "shape"),
-    (lambda x: x > 0, InvalidValueError, r"obstacles\(x, y\) raised TypeError"),
-])
+@pytest.mark.parametrize(
+    "value, error, match",
+    [
+        ([], InvalidValueError, "empty sequence"),
+        (Point(1, 1), InvalidValueError, "no area: buffer"),
+        (LineString([(0, 0), (1, 1)]), InvalidValueError, "no area"),
+        (42, InvalidTypeError, "shapely polygons, GeoJSON-like"),
+        ({"type": "Polygon", "coordinates": "nonsense"}, InvalidValueError, "not a GeoJSON geometry"),
+        (lambda x, y: x, InvalidValueError, r"bool array of the points' shape"),
+        (lambda x, y: np.zeros(3, bool), InvalidValueError, "shape"),
+        (lambda x: x > 0, InvalidValueError, r"obstacles\(x, y\) raised TypeError"),
+    ],
+)
 def test_bad_obstacles_name_the_parameter(value, error, match):
     with pytest.raises(error, match=match):
         as_obstacles(value, BOUNDS)
@@ -139,8 +153,11 @@ def test_obstacles_in_longitude_and_latitude_on_a_projected_raster_are_refused_w
     x = 500_000.0 + 30.0 * np.arange(21)
     y = 4_100_000.0 + 30.0 * np.arange(21)
     dem = rmdijkstra.RasterSurface(np.zeros((21, 21)), x=x, y=y, crs="EPSG:32610")
-    with pytest.raises(InvalidValueError, match="inside them read as WGS 84 longitude and latitude: .* "
-                                                '"crs": {"type": "name", "properties": {"name": "OGC:CRS84"}}'):
+    with pytest.raises(
+        InvalidValueError,
+        match="inside them read as WGS 84 longitude and latitude: .* "
+        '"crs": {"type": "name", "properties": {"name": "OGC:CRS84"}}',
+    ):
         rmdijkstra.plan(dem, (x[1], y[1]), (x[-2], y[-2]), graph="lattice", obstacles=box(-123.0, 37.0, -122.9, 37.1))
 
 
@@ -148,10 +165,13 @@ def test_obstacles_in_longitude_and_latitude_elsewhere_are_said_to_be_in_the_wro
     x = 500_000.0 + 30.0 * np.arange(21)
     y = 4_100_000.0 + 30.0 * np.arange(21)
     dem = rmdijkstra.RasterSurface(np.zeros((21, 21)), x=x, y=y, crs="EPSG:32610")
-    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="look like longitude and latitude, but the raster's CRS "
-                                                          "is 'WGS 84 / UTM zone 10N'"):
-        result = rmdijkstra.plan(dem, (x[1], y[1]), (x[-2], y[-2]), graph="lattice",
-                                 obstacles=box(-121.0, 37.0, -120.9, 37.1))  # 180 km east of the raster
+    with pytest.warns(
+        rmdijkstra.RMDijkstraWarning,
+        match="look like longitude and latitude, but the raster's CRS is 'WGS 84 / UTM zone 10N'",
+    ):
+        result = rmdijkstra.plan(
+            dem, (x[1], y[1]), (x[-2], y[-2]), graph="lattice", obstacles=box(-121.0, 37.0, -120.9, 37.1)
+        )  # 180 km east of the raster
     assert result.length == pytest.approx(np.hypot(x[-2] - x[1], y[-2] - y[1]), rel=1e-12)  # changed nothing
 
 
@@ -160,29 +180,35 @@ def test_obstacles_in_longitude_and_latitude_elsewhere_are_said_to_be_in_the_wro
 
 def plane():
     """z = 0.3 x + 0.2 y over [0, 10]^2: every straight segment is a geodesic."""
-    return rmdijkstra.FunctionSurface(lambda x, y: 0.3 * x + 0.2 * y,
-                                      lambda x, y: (np.full(np.shape(x), 0.3), np.full(np.shape(y), 0.2)))
+    return rmdijkstra.FunctionSurface(
+        lambda x, y: 0.3 * x + 0.2 * y, lambda x, y: (np.full(np.shape(x), 0.3), np.full(np.shape(y), 0.2))
+    )
 
 
 def round_the_wall_exactly():
     """The shortest path from (1, 5) to (9, 5) on the plane round the wall box(4, 2, 6, 8): over one of its
     two far corners' pairs, straight between (a visibility graph, by hand)."""
+
     def length(*points):
         d = np.diff(np.array(points, float), axis=0)
         return float(np.sum(np.sqrt((d**2).sum(axis=1) + (d @ [0.3, 0.2]) ** 2)))
+
     return min(length((1, 5), (4, 8), (6, 8), (9, 5)), length((1, 5), (4, 2), (6, 2), (9, 5)))
 
 
 WALL = box(4, 2, 6, 8)
 
 
-@pytest.mark.parametrize("method, options", [
-    ("rm-dijkstra", {"samples": 1500, "rng": 0}),
-    ("dijkstra", {"samples": 1500, "rng": 0}),
-    ("rm-astar", {"samples": 1500, "rng": 0, "graph": "knn"}),
-    ("rm-dijkstra", {"graph": "lattice", "resolution": 41}),
-    ("rm-dijkstra", {"graph": "radius", "samples": 1500, "rng": 0, "radius": 1.5}),
-])
+@pytest.mark.parametrize(
+    "method, options",
+    [
+        ("rm-dijkstra", {"samples": 1500, "rng": 0}),
+        ("dijkstra", {"samples": 1500, "rng": 0}),
+        ("rm-astar", {"samples": 1500, "rng": 0, "graph": "knn"}),
+        ("rm-dijkstra", {"graph": "lattice", "resolution": 41}),
+        ("rm-dijkstra", {"graph": "radius", "samples": 1500, "rng": 0, "radius": 1.5}),
+    ],
+)
 def test_every_graph_method_goes_round_a_wall(method, options):
     result = rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, method=method, obstacles=WALL, **options)
     vertices = result.vertices
@@ -196,8 +222,9 @@ def test_every_graph_method_goes_round_a_wall(method, options):
 def test_a_lattice_edge_along_a_boundary_is_kept():
     """The lattice's nodes on the wall's sides (x = 4 and 6 at resolution 41) join along them: the path round
     the wall is the lattice's exactly where its edges can follow the tangents."""
-    result = rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, graph="lattice", resolution=41, stencil=8,
-                             obstacles=WALL)
+    result = rmdijkstra.plan(
+        plane(), (1, 5), (9, 5), bounds=BOUNDS, graph="lattice", resolution=41, stencil=8, obstacles=WALL
+    )
     on_sides = np.isclose(result.vertices[:, 0], 4) | np.isclose(result.vertices[:, 0], 6)
     assert on_sides.any()
 
@@ -212,17 +239,25 @@ def test_a_rule_obstacle_keeps_paths_out():
 
 def test_a_walled_off_goal_is_no_path_and_says_which_obstacle_walls_it_off():
     walls = [box(2, -1, 3, 11)]
-    with pytest.raises(rmdijkstra.NoPathError, match=r"the goal \(9.0, 5.0\) is walled off from the start by the "
-                                                     r"obstacle and the bounds' edge: no path reaches it"):
+    with pytest.raises(
+        rmdijkstra.NoPathError,
+        match=r"the goal \(9.0, 5.0\) is walled off from the start by the "
+        r"obstacle and the bounds' edge: no path reaches it",
+    ):
         rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, samples=300, rng=0, obstacles=walls)
 
 
-@pytest.mark.parametrize("name, call", [
-    ("start", lambda: rmdijkstra.plan(plane(), (5, 5), (9, 5), bounds=BOUNDS, samples=100, rng=0, obstacles=WALL)),
-    ("goal", lambda: rmdijkstra.plan(plane(), (1, 5), (5, 3), bounds=BOUNDS, samples=100, rng=0, obstacles=WALL)),
-    ("points", lambda: rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, points=[(1, 1), (5, 5)],
-                                       obstacles=WALL)),
-])
+@pytest.mark.parametrize(
+    "name, call",
+    [
+        ("start", lambda: rmdijkstra.plan(plane(), (5, 5), (9, 5), bounds=BOUNDS, samples=100, rng=0, obstacles=WALL)),
+        ("goal", lambda: rmdijkstra.plan(plane(), (1, 5), (5, 3), bounds=BOUNDS, samples=100, rng=0, obstacles=WALL)),
+        (
+            "points",
+            lambda: rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, points=[(1, 1), (5, 5)], obstacles=WALL),
+        ),
+    ],
+)
 def test_a_point_inside_an_obstacle_is_refused_by_name(name, call):
     with pytest.raises(InvalidValueError, match=rf"^{name}\b.*inside an obstacle"):
         call()
@@ -238,14 +273,22 @@ def test_the_geodesic_round_a_wall_is_the_exact_path():
     result = rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, method="geodesic", obstacles=WALL)
     assert result.length == pytest.approx(round_the_wall_exactly(), rel=1e-12)
     assert result.diagnostics["converged"]
-    assert [next(iter(c.values())) for c in result.diagnostics["contacts"]] in ([(4.0, 2.0), (6.0, 2.0)],
-                                                                                 [(4.0, 8.0), (6.0, 8.0)])
+    assert [next(iter(c.values())) for c in result.diagnostics["contacts"]] in (
+        [(4.0, 2.0), (6.0, 2.0)],
+        [(4.0, 8.0), (6.0, 8.0)],
+    )
 
 
 def test_the_geodesic_refuses_rules_and_polygons_over_no_data_by_name():
     with pytest.raises(InvalidValueError, match="obstacles given as a rule .* have no boundary"):
-        rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, method="geodesic",
-                        obstacles=lambda x, y: (x - 5) ** 2 + (y - 5) ** 2 < 1)
+        rmdijkstra.plan(
+            plane(),
+            (1, 5),
+            (9, 5),
+            bounds=BOUNDS,
+            method="geodesic",
+            obstacles=lambda x, y: (x - 5) ** 2 + (y - 5) ** 2 < 1,
+        )
     holes = np.zeros((11, 11), bool)
     holes[0, 0] = True
     dem = rmdijkstra.RasterSurface(np.zeros((11, 11)), x=np.arange(11.0), y=np.arange(11.0), mask=holes)
@@ -283,8 +326,22 @@ def wall_file(tmp_path):
 
 
 def test_cli_plans_round_the_obstacles_in_a_geojson_file(run, wall_file):
-    status, out, _ = run([*PLANE, "--start", "1,5", "--goal", "9,5", "--samples", "1500", "--seed", "0",
-                          "--obstacles", wall_file, "--json"])
+    status, out, _ = run(
+        [
+            *PLANE,
+            "--start",
+            "1,5",
+            "--goal",
+            "9,5",
+            "--samples",
+            "1500",
+            "--seed",
+            "0",
+            "--obstacles",
+            wall_file,
+            "--json",
+        ]
+    )
     assert status == 0
     result = json.loads(out)
     vertices = np.array(result["vertices"])
@@ -293,18 +350,22 @@ def test_cli_plans_round_the_obstacles_in_a_geojson_file(run, wall_file):
 
 
 def test_cli_plans_the_geodesic_round_the_obstacles_in_a_geojson_file(run, wall_file):
-    status, out, _ = run([*PLANE, "--start", "1,5", "--goal", "9,5", "--method", "geodesic",
-                          "--obstacles", wall_file, "--json"])
+    status, out, _ = run(
+        [*PLANE, "--start", "1,5", "--goal", "9,5", "--method", "geodesic", "--obstacles", wall_file, "--json"]
+    )
     assert status == 0
     assert json.loads(out)["length"] == pytest.approx(round_the_wall_exactly(), rel=1e-12)
 
 
-@pytest.mark.parametrize("content, extra, match", [
-    (None, [], "--obstacles '.*missing.geojson': cannot read it"),
-    ("{bad", [], "--obstacles '.*': not a GeoJSON file"),
-    (json.dumps({"type": "Point", "coordinates": [1, 1]}), [], "--obstacles: Point has no area"),
-    ("wall", ["--start", "5,5"], r"--start \(5.0, 5.0\) is inside an obstacle"),
-])
+@pytest.mark.parametrize(
+    "content, extra, match",
+    [
+        (None, [], "--obstacles '.*missing.geojson': cannot read it"),
+        ("{bad", [], "--obstacles '.*': not a GeoJSON file"),
+        (json.dumps({"type": "Point", "coordinates": [1, 1]}), [], "--obstacles: Point has no area"),
+        ("wall", ["--start", "5,5"], r"--start \(5.0, 5.0\) is inside an obstacle"),
+    ],
+)
 def test_cli_bad_obstacles_are_one_line_naming_the_flag(run, tmp_path, wall_file, content, extra, match):
     path = wall_file if content == "wall" else str(tmp_path / "missing.geojson")
     if content not in (None, "wall"):
@@ -325,11 +386,20 @@ def test_at_utm_coordinates_the_lattice_round_a_wall_is_the_exact_path():
     from shapely import affinity
 
     x0, y0 = 5e5, 5e6
-    shifted = rmdijkstra.FunctionSurface(lambda x, y: 0.3 * (x - x0) + 0.2 * (y - y0),
-                                         lambda x, y: (np.full(np.shape(x), 0.3), np.full(np.shape(y), 0.2)))
+    shifted = rmdijkstra.FunctionSurface(
+        lambda x, y: 0.3 * (x - x0) + 0.2 * (y - y0),
+        lambda x, y: (np.full(np.shape(x), 0.3), np.full(np.shape(y), 0.2)),
+    )
     wall = affinity.translate(WALL, x0, y0)
-    result = rmdijkstra.plan(shifted, (x0 + 1, y0 + 5), (x0 + 9, y0 + 5), bounds=(x0, x0 + 10, y0, y0 + 10),
-                             graph="lattice", resolution=41, obstacles=wall)
+    result = rmdijkstra.plan(
+        shifted,
+        (x0 + 1, y0 + 5),
+        (x0 + 9, y0 + 5),
+        bounds=(x0, x0 + 10, y0, y0 + 10),
+        graph="lattice",
+        resolution=41,
+        obstacles=wall,
+    )
     assert result.length == pytest.approx(round_the_wall_exactly(), rel=1e-9)
     assert not as_obstacles(wall).blocks(result.vertices[:-1], result.vertices[1:]).any()
 
@@ -359,7 +429,10 @@ def test_a_raster_mask_is_kept_out_of_by_every_method_and_the_geodesic_is_exact(
 
 def test_a_raster_mask_of_the_wrong_shape_or_type_and_a_start_on_it_are_named():
     dem, mask = _walled_raster()
-    with pytest.raises(rmdijkstra.InvalidValueError, match=r"obstacles as a mask must have the elevation's shape \(101, 101\), got \(100, 101\)"):
+    with pytest.raises(
+        rmdijkstra.InvalidValueError,
+        match=r"obstacles as a mask must have the elevation's shape \(101, 101\), got \(100, 101\)",
+    ):
         rmdijkstra.plan(dem, (20, 50), (80, 50), obstacles=mask[:-1])
     with pytest.raises(rmdijkstra.InvalidValueError, match="must be a boolean array"):
         rmdijkstra.plan(dem, (20, 50), (80, 50), obstacles=mask.astype(int))
@@ -369,5 +442,8 @@ def test_a_raster_mask_of_the_wrong_shape_or_type_and_a_start_on_it_are_named():
         rmdijkstra.plan("x", (2, 5), (8, 5), bounds=(0, 10, 0, 10), obstacles=mask)
     walled_off = mask.copy()
     walled_off[:, 50] = True
-    with pytest.raises(rmdijkstra.NoPathError, match=r"no-data \(NaN, infinite heights, its nodata value or the mask\) walls the goal off"):
+    with pytest.raises(
+        rmdijkstra.NoPathError,
+        match=r"no-data \(NaN, infinite heights, its nodata value or the mask\) walls the goal off",
+    ):
         rmdijkstra.plan(dem, (20, 50), (80, 50), graph="lattice", obstacles=walled_off)

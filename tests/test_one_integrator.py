@@ -30,8 +30,12 @@ R = 2.0
 
 def _straight(surface, vertices, length):
     """A result-like object along the polyline ``vertices``: what the profile reads of a PlanResult."""
-    return SimpleNamespace(surface=rmdijkstra.as_surface(surface) if isinstance(surface, str) else surface,
-                           vertices=np.asarray(vertices, float), length=length, smooth_curve=None)
+    return SimpleNamespace(
+        surface=rmdijkstra.as_surface(surface) if isinstance(surface, str) else surface,
+        vertices=np.asarray(vertices, float),
+        length=length,
+        smooth_curve=None,
+    )
 
 
 def test_profile_on_a_tilted_plane_is_the_straight_line_equally_spaced():
@@ -75,8 +79,9 @@ def test_profile_on_a_cylinder_is_its_circular_arc():
     np.testing.assert_array_equal(p.y, 0.0)
     np.testing.assert_allclose(p.z, np.sqrt(R * R - expected_x**2), rtol=0, atol=1e-12)
     # The slope along +x is atan(dz/dx) = atan(-x / z): the angle on the circle.
-    np.testing.assert_allclose(p.slope, np.degrees(np.arctan2(-expected_x, np.sqrt(R * R - expected_x**2))),
-                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(
+        p.slope, np.degrees(np.arctan2(-expected_x, np.sqrt(R * R - expected_x**2))), rtol=0, atol=1e-9
+    )
     statistics = profile_module.path_statistics(result)
     assert statistics.plane_length == pytest.approx(x1 - x0, rel=1e-14)
     top = R  # climbs from z(x0) to the top at x = 0, then down to z(x1)
@@ -119,8 +124,7 @@ def test_profile_and_metric_agree_on_a_smooth_curve_length():
 
 
 def test_the_curve_evaluates_its_elements_as_it_evaluates_t():
-    result = rmdijkstra.plan("3*sin(3*x) + cos(2*y)", (0.1, 0.2), (3.9, 3.7), bounds=(0, 4, 0, 4),
-                             method="geodesic")
+    result = rmdijkstra.plan("3*sin(3*x) + cos(2*y)", (0.1, 0.2), (3.9, 3.7), bounds=(0, 4, 0, 4), method="geodesic")
     curve = result.smooth_curve
     element = np.repeat(np.arange(curve.elements), 5)
     s = np.tile([0.0, 0.1, 0.5, 0.77, 1.0 - 1e-9], curve.elements)
@@ -130,8 +134,12 @@ def test_the_curve_evaluates_its_elements_as_it_evaluates_t():
     scale = np.abs(expected_points).max()
     np.testing.assert_allclose(points, expected_points, rtol=0, atol=1e-14 * scale)
     # d/ds = width d/dt on each element.
-    np.testing.assert_allclose(velocities, expected_velocities * curve.widths[element][:, None], rtol=1e-12,
-                               atol=1e-12 * np.abs(velocities).max())
+    np.testing.assert_allclose(
+        velocities,
+        expected_velocities * curve.widths[element][:, None],
+        rtol=1e-12,
+        atol=1e-12 * np.abs(velocities).max(),
+    )
 
 
 def test_surface_speed_is_the_length_integrand_on_a_plane():
@@ -147,8 +155,19 @@ def test_surface_speed_is_the_length_integrand_on_a_plane():
 # -- the profile has no integrator or Chebyshev evaluator of its own ----------------------------------------
 
 #: Names whose use in results/profile.py would be a second quadrature rule or Chebyshev evaluation.
-_FOREIGN = {"leggauss", "leggauss01", "cos", "arccos", "chebval", "chebder", "polynomial", "dct",
-            "clenshaw", "clenshaw_curtis", "chebyshev_values"}
+_FOREIGN = {
+    "leggauss",
+    "leggauss01",
+    "cos",
+    "arccos",
+    "chebval",
+    "chebder",
+    "polynomial",
+    "dct",
+    "clenshaw",
+    "clenshaw_curtis",
+    "chebyshev_values",
+}
 
 
 def _profile_tree() -> ast.Module:

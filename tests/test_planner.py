@@ -6,13 +6,13 @@ import scipy.sparse as sp
 from hypothesis import given
 from hypothesis import strategies as st
 from scipy.sparse.csgraph import dijkstra as csgraph_dijkstra
-from support import DuckPeak, TiltedPlane, tilted_length
 
 import rmdijkstra
 from rmdijkstra import GraphTooLargeError, NoPathError, SurfaceError, plan, polyline_length, scenario, segment_lengths
 from rmdijkstra.costs import SegmentCost
 from rmdijkstra.roadmap.graphs import symmetric_graph
 from rmdijkstra.search import CompleteWeigher, astar, astar_complete
+from support import DuckPeak, TiltedPlane, tilted_length
 
 # The graph-search methods; "geodesic" has its own tests (test_geodesic.py).
 GRAPH_METHODS = [m for m in rmdijkstra.METHODS if m != "geodesic"]
@@ -104,8 +104,9 @@ def test_a_duck_typed_surface_gives_the_packages_result(one_peak):
 
 def test_expression_and_callable_surfaces_are_accepted(one_peak):
     by_expression = plan(one_peak.expression, (0, 0), (10, 10), bounds=BOUNDS, samples=100, rng=0)
-    by_callable = plan(lambda x, y: 6 * np.exp(-((x - 5) ** 2 + (y - 6) ** 2) / 5), (0, 0), (10, 10),
-                       bounds=BOUNDS, samples=100, rng=0)
+    by_callable = plan(
+        lambda x, y: 6 * np.exp(-((x - 5) ** 2 + (y - 6) ** 2) / 5), (0, 0), (10, 10), bounds=BOUNDS, samples=100, rng=0
+    )
     assert by_expression.length == pytest.approx(by_callable.length, rel=1e-9)
 
 
@@ -274,9 +275,21 @@ class NanGradient(DuckPeak):
         ({"bounds": (0, np.nan, 0, 1)}, ValueError, "bounds must be finite"),
         ({"bounds": (0, 1)}, ValueError, r"bounds must be \(xmin, xmax, ymin, ymax\)"),
         ({"bounds": None, "samples": 10}, ValueError, "bounds is required to draw 10 random samples"),
-        ({"samples": None, "rng": None, "points": np.zeros((4, 3))}, ValueError, r"points must be an \(n, 2\) array, got an array of shape \(4, 3\)"),
-        ({"samples": None, "rng": None, "points": [[1, 1], [20, 1]]}, ValueError, r"points \(20.0, 1.0\) \(row 1\) is outside the bounds"),
-        ({"samples": None, "rng": None, "points": [[1, np.nan]]}, ValueError, r"points must be finite, got \(1.0, nan\) in row 0"),
+        (
+            {"samples": None, "rng": None, "points": np.zeros((4, 3))},
+            ValueError,
+            r"points must be an \(n, 2\) array, got an array of shape \(4, 3\)",
+        ),
+        (
+            {"samples": None, "rng": None, "points": [[1, 1], [20, 1]]},
+            ValueError,
+            r"points \(20.0, 1.0\) \(row 1\) is outside the bounds",
+        ),
+        (
+            {"samples": None, "rng": None, "points": [[1, np.nan]]},
+            ValueError,
+            r"points must be finite, got \(1.0, nan\) in row 0",
+        ),
         ({"points": [[1, 1]], "rng": None}, ValueError, "give samples or points, not both"),
         ({"samples": None, "points": [[1, 1]]}, ValueError, "rng=0 is not used with your own points"),
         ({"method": "bfs"}, ValueError, "unknown method 'bfs'; valid: 'rm-dijkstra', 'rm-astar', 'dijkstra', 'astar'"),
@@ -285,7 +298,11 @@ class NanGradient(DuckPeak):
         ({"method": "astar", "quadrature": 4}, ValueError, "quadrature=4 does not apply to method 'astar'"),
         ({"method": "dijkstra", "k": 0}, ValueError, "k must be an integer >= 1, got 0"),
         ({"method": "dijkstra", "k": 30}, ValueError, "k must be less than the number of samples, 20, got 30"),
-        ({"samples": None, "rng": None, "points": [[1, 1]], "sampler": "halton"}, ValueError, "sampler=.halton. is not used with your own points"),
+        (
+            {"samples": None, "rng": None, "points": [[1, 1]], "sampler": "halton"},
+            ValueError,
+            "sampler=.halton. is not used with your own points",
+        ),
         ({"memory_budget": -5}, ValueError, "memory_budget must be a finite number > 0, got -5"),
         ({"prune": "yes"}, TypeError, "prune must be True or False, got 'yes'"),
         ({"samples": "10"}, TypeError, "samples must be an integer >= 0, got '10'"),
@@ -294,7 +311,11 @@ class NanGradient(DuckPeak):
         ({"method": 3}, TypeError, "method must be a name, one of 'rm-dijkstra'"),
         ({"rng": "seed"}, TypeError, "rng must be a numpy Generator, an int seed or None, got str"),
         ({"rng": -1}, ValueError, "rng seed must be >= 0, got -1"),
-        ({"surface": BadHeight()}, SurfaceError, r"height\(x, y\) returned an array of shape \(21,\) for inputs of shape \(20,\)"),
+        (
+            {"surface": BadHeight()},
+            SurfaceError,
+            r"height\(x, y\) returned an array of shape \(21,\) for inputs of shape \(20,\)",
+        ),
         ({"surface": NanGradient()}, SurfaceError, "non-finite"),
         ({"surface": "x +"}, ValueError, "invalid surface expression 'x \\+'"),
         ({"surface": 3}, TypeError, "surface must have height"),
@@ -332,9 +353,10 @@ def test_pruned_equals_full_on_ties_of_a_flat_diagonal():
     grid = np.stack(np.meshgrid(np.arange(21.0), np.arange(21.0)), -1).reshape(-1, 2) / 2
     for quadrature in (1, 3, 5, 16):
         kw = {"points": grid, "quadrature": quadrature}
-        assert plan(DuckPeak(), (0, 0), (10, 10), **kw).graph_cost == plan(
-            DuckPeak(), (0, 0), (10, 10), prune=False, **kw
-        ).graph_cost
+        assert (
+            plan(DuckPeak(), (0, 0), (10, 10), **kw).graph_cost
+            == plan(DuckPeak(), (0, 0), (10, 10), prune=False, **kw).graph_cost
+        )
 
 
 class CountingSurface(DuckPeak):
@@ -349,8 +371,17 @@ class CountingSurface(DuckPeak):
 def test_memory_budget_is_checked_before_any_work(method, kwargs):
     CountingSurface.calls = 0
     with pytest.raises(GraphTooLargeError, match="over memory_budget = 100 bytes"):
-        plan(CountingSurface(), (0, 0), (10, 10), method=method, bounds=BOUNDS, samples=10**9, rng=0,
-             memory_budget=100, **kwargs)
+        plan(
+            CountingSurface(),
+            (0, 0),
+            (10, 10),
+            method=method,
+            bounds=BOUNDS,
+            samples=10**9,
+            rng=0,
+            memory_budget=100,
+            **kwargs,
+        )
     assert CountingSurface.calls == 0
 
 
@@ -458,14 +489,26 @@ def test_the_geodesics_lattices_drop_singular_points_too():
         assert result.length == pytest.approx(exact(SINGULAR_START, SINGULAR_GOAL), rel=1e-9)
 
 
-@pytest.mark.parametrize("expression, match", [
-    ("sqrt(x - 5)", r"height\(x, y\) returned a non-finite value, nan, at \(x, y\) = \(0.3125, 0.3125\), and at the "
-                    r"lattice node next to it, \(0.625, 0.3125\): the surface is not finite on a curve or a region"),
-    ("1/(x - 5)", r"height\(x, y\) returned a non-finite value, inf, at \(x, y\) = \(5, 0.3125\), and at the lattice "
-                  r"node next to it, \(5, 0.625\)"),  # a pole across the workspace: no edge may jump it
-    ("log(x - 0.001)", r"non-finite value, nan, at \(x, y\) = \(0, 0\), and next to it too: the surface is not "
-                        r"finite on a region"),
-])
+@pytest.mark.parametrize(
+    "expression, match",
+    [
+        (
+            "sqrt(x - 5)",
+            r"height\(x, y\) returned a non-finite value, nan, at \(x, y\) = \(0.3125, 0.3125\), and at the "
+            r"lattice node next to it, \(0.625, 0.3125\): the surface is not finite on a curve or a region",
+        ),
+        (
+            "1/(x - 5)",
+            r"height\(x, y\) returned a non-finite value, inf, at \(x, y\) = \(5, 0.3125\), and at the lattice "
+            r"node next to it, \(5, 0.625\)",
+        ),  # a pole across the workspace: no edge may jump it
+        (
+            "log(x - 0.001)",
+            r"non-finite value, nan, at \(x, y\) = \(0, 0\), and next to it too: the surface is not "
+            r"finite on a region",
+        ),
+    ],
+)
 def test_a_surface_singular_on_a_curve_or_region_inside_is_still_an_error_naming_the_node(expression, match):
     with pytest.raises(SurfaceError, match=match):
         plan(expression, (6, 1), (9, 8), bounds=SINGULAR_BOUNDS, graph="lattice")
@@ -487,7 +530,8 @@ def test_a_path_whose_graph_cost_misstates_its_length_warns_and_names_the_remedy
         f"differ by {abs(jumped.graph_cost - jumped.length) / jumped.length:.2g} relative, Gauss-Legendre order 16 "
         "misjudges some of its edges (it sees the surface only at its nodes, and steps over a feature between them, "
         "such as a thin wall), so the path may be far from the shortest; use quadrature='adaptive' to weigh each "
-        "edge to a tolerance")
+        "edge to a tolerance"
+    )
     assert warning.filename == __file__  # the caller's line
 
 
@@ -526,7 +570,7 @@ def test_adaptive_edge_weights_are_accurate_exact_per_edge_and_bound_below_by_th
     assert weights[0] > 100  # the wall that order 16 steps over
     assert segment_lengths(wall, a[:1], b[:1])[0] == pytest.approx(8.0, rel=1e-6)
     # A segment's weight is its own, to the last bit, whatever it is weighed with.
-    alone = np.array([adaptive_lengths(wall, a[i:i + 1], b[i:i + 1])[0] for i in range(len(a))])
+    alone = np.array([adaptive_lengths(wall, a[i : i + 1], b[i : i + 1])[0] for i in range(len(a))])
     np.testing.assert_array_equal(weights, alone)
     assert np.all(weights >= np.hypot(*(b - a).T) * (1 - 1e-12))
 
@@ -537,16 +581,24 @@ def test_adaptive_quadrature_on_every_surface_length_method_and_graph():
     assert pruned.graph_cost == full.graph_cost  # the lazy search is exact with adaptive weights too
     for method, graph in (("rm-astar", "knn"), ("rm-dijkstra", "lattice"), ("rm-dijkstra", "radius")):
         kw = {} if graph == "lattice" else {"samples": 200, "rng": 0}
-        result = plan(DuckPeak(), (0, 0), (10, 10), bounds=BOUNDS, method=method, graph=graph, quadrature="adaptive", **kw)
+        result = plan(
+            DuckPeak(), (0, 0), (10, 10), bounds=BOUNDS, method=method, graph=graph, quadrature="adaptive", **kw
+        )
         assert result.graph_cost == pytest.approx(result.length, rel=1e-8)
 
 
-@pytest.mark.parametrize("value, error, match", [
-    ("adaptve", rmdijkstra.InvalidValueError,
-     r"^quadrature must be a Gauss-Legendre order from 1 to 256 or 'adaptive', got 'adaptve'$"),
-    ("16", rmdijkstra.InvalidValueError, r"^quadrature must be a Gauss-Legendre order .* got '16'$"),
-    (2.5, rmdijkstra.InvalidValueError, r"^quadrature must be an integer >= 1, got 2.5$"),
-])
+@pytest.mark.parametrize(
+    "value, error, match",
+    [
+        (
+            "adaptve",
+            rmdijkstra.InvalidValueError,
+            r"^quadrature must be a Gauss-Legendre order from 1 to 256 or 'adaptive', got 'adaptve'$",
+        ),
+        ("16", rmdijkstra.InvalidValueError, r"^quadrature must be a Gauss-Legendre order .* got '16'$"),
+        (2.5, rmdijkstra.InvalidValueError, r"^quadrature must be an integer >= 1, got 2.5$"),
+    ],
+)
 def test_bad_quadrature_values_are_named(value, error, match):
     with pytest.raises(error, match=match):
         plan(DuckPeak(), (0, 0), (10, 10), bounds=BOUNDS, samples=10, rng=0, quadrature=value)

@@ -12,12 +12,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 from scipy.special import ellipeinc
-from support import TiltedPlane, tilted_length
 
 import rmdijkstra
 from rmdijkstra import InvalidTypeError, InvalidValueError, plan, polyline_length, scenario
 from rmdijkstra.geodesic import PolylineCurve, SpectralCurve
 from rmdijkstra.profile import PathStatistics, Profile
+from support import TiltedPlane, tilted_length
 
 BOUNDS = (0.0, 10.0, 0.0, 10.0)
 GRAPH_METHODS = [m for m in rmdijkstra.METHODS if m != "geodesic"]
@@ -38,8 +38,9 @@ def sine_arc(x):
 def sine_mean_slope():
     """Mean of atan(3 |cos x|) over [0.5, 9.5] in degrees, by scipy's adaptive quadrature, split at the kinks."""
     kinks = [math.pi / 2, 3 * math.pi / 2, 5 * math.pi / 2]
-    value, _ = quad(lambda x: math.atan(3 * abs(math.cos(x))), 0.5, 9.5, points=kinks, epsabs=0, epsrel=1e-13,
-                    limit=200)
+    value, _ = quad(
+        lambda x: math.atan(3 * abs(math.cos(x))), 0.5, 9.5, points=kinks, epsabs=0, epsrel=1e-13, limit=200
+    )
     return math.degrees(value / 9.0)
 
 
@@ -101,8 +102,9 @@ def framed(frame, **kwargs):
 @pytest.mark.parametrize("method", ["rm-dijkstra", "geodesic"])
 def test_plane_statistics_and_profile_are_the_closed_form(p, q, method):
     start, goal = np.array([0.5, 2.0]), np.array([9.0, 7.5])
-    result = plan(TiltedPlane(p, q), start, goal, bounds=BOUNDS, method=method,
-                  **({} if method == "geodesic" else {"samples": 0}))
+    result = plan(
+        TiltedPlane(p, q), start, goal, bounds=BOUNDS, method=method, **({} if method == "geodesic" else {"samples": 0})
+    )
     d = goal - start
     rise = p * d[0] + q * d[1]
     stats = result.statistics
@@ -129,8 +131,14 @@ def test_a_bent_polyline_on_a_plane_weighs_each_segment_by_its_plane_length():
     surface = TiltedPlane(1.0, 0.0)  # z = x
     base = plan(surface, (0, 0), (1, 1), bounds=BOUNDS, samples=0)
     vertices = np.array([[1.0, 1.0], [4.0, 5.0], [2.0, 5.0]])  # rise 3 over 5, then fall 2 over 2
-    bent = replace(base, vertices=vertices, smooth_curve=PolylineCurve(vertices),
-                   length=polyline_length(surface, vertices), start=vertices[0], goal=vertices[-1])
+    bent = replace(
+        base,
+        vertices=vertices,
+        smooth_curve=PolylineCurve(vertices),
+        length=polyline_length(surface, vertices),
+        start=vertices[0],
+        goal=vertices[-1],
+    )
     stats = bent.statistics
     assert stats.elevation_gain == pytest.approx(3.0, rel=1e-14)
     assert stats.elevation_loss == pytest.approx(2.0, rel=1e-14)
@@ -220,9 +228,14 @@ def test_gain_minus_loss_is_the_net_rise_for_every_method(method, peak_geodesic)
         assert stats.plane_length == pytest.approx(result.plane_length, rel=1e-14)
     assert stats.surface_length == result.length > stats.plane_length
     assert 0 < stats.mean_slope <= stats.max_slope < 90
-    assert stats.to_dict() == {"surface_length": stats.surface_length, "plane_length": stats.plane_length,
-                               "elevation_gain": stats.elevation_gain, "elevation_loss": stats.elevation_loss,
-                               "max_slope": stats.max_slope, "mean_slope": stats.mean_slope}
+    assert stats.to_dict() == {
+        "surface_length": stats.surface_length,
+        "plane_length": stats.plane_length,
+        "elevation_gain": stats.elevation_gain,
+        "elevation_loss": stats.elevation_loss,
+        "max_slope": stats.max_slope,
+        "mean_slope": stats.mean_slope,
+    }
 
 
 WAVY = "sin(x)*cos(0.7*y) + 0.3*x"
@@ -230,8 +243,7 @@ points_in_bounds = st.tuples(st.floats(0, 10), st.floats(0, 10))
 
 
 @settings(max_examples=40)
-@given(start=points_in_bounds, goal=points_in_bounds, method=st.sampled_from(GRAPH_METHODS),
-       n=st.integers(2, 60))
+@given(start=points_in_bounds, goal=points_in_bounds, method=st.sampled_from(GRAPH_METHODS), n=st.integers(2, 60))
 def test_profile_invariants_on_a_wavy_surface(start, goal, method, n):
     result = plan(WAVY, start, goal, bounds=BOUNDS, method=method, samples=60, rng=0)
     surface, vertices = result.surface, result.vertices
@@ -295,8 +307,13 @@ def test_without_a_surface_statistics_say_why_and_to_dict_leaves_them_out():
     assert "statistics" in result.to_dict()
     clone = pickle.loads(pickle.dumps(result))
     assert clone.surface is None
-    for attempt in (lambda: clone.statistics, lambda: clone.profile(), lambda: clone.to_geojson(),
-                    lambda: clone.to_gpx(), lambda: clone.plot_profile()):
+    for attempt in (
+        lambda: clone.statistics,
+        lambda: clone.profile(),
+        lambda: clone.to_geojson(),
+        lambda: clone.to_gpx(),
+        lambda: clone.plot_profile(),
+    ):
         with pytest.raises(InvalidValueError, match="no surface to measure its path on"):
             attempt()
     record = clone.to_dict()
@@ -396,12 +413,15 @@ class GeographicFrame(FakeFrame):
         return tuple(float(v) for v in box)
 
 
-@pytest.mark.parametrize("frame, name, expected", [
-    (GeographicFrame(), "EPSG:4326", None),  # longitude and latitude: GeoJSON's default, no member
-    (FakeFrame(), None, None),
-    (FakeFrame(), "Local grid", "Local grid"),
-    (FakeFrame(), "epsg:2227", "urn:ogc:def:crs:EPSG::2227"),
-])
+@pytest.mark.parametrize(
+    "frame, name, expected",
+    [
+        (GeographicFrame(), "EPSG:4326", None),  # longitude and latitude: GeoJSON's default, no member
+        (FakeFrame(), None, None),
+        (FakeFrame(), "Local grid", "Local grid"),
+        (FakeFrame(), "epsg:2227", "urn:ogc:def:crs:EPSG::2227"),
+    ],
+)
 def test_geojson_crs_member_only_for_a_named_projected_crs(frame, name, expected):
     frame.crs_name = name
     feature = framed(frame).to_geojson(crs="native")

@@ -9,10 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
-from support import DuckPeak, TiltedPlane, tilted_length
 
 import rmdijkstra
 from rmdijkstra import DistanceField, GraphTooLargeError, InvalidValueError, NoPathError, Planner, plan
+from support import DuckPeak, TiltedPlane, tilted_length
 
 BOUNDS = (-1.0, 11.0, -1.0, 11.0)
 PAIRS = [((0.0, 0.0), (10.0, 10.0)), ((10.0, 0.0), (0.5, 9.5)), ((2.0, 8.0), (9.0, 3.0))]
@@ -374,8 +374,14 @@ def test_analytic_and_finite_difference_hessians_agree_with_the_closed_form():
         np.testing.assert_allclose(d, e, rtol=0, atol=1e-7)
 
 
-@pytest.mark.parametrize("method, options", [("rm-dijkstra", {"graph": "lattice", "resolution": 21}),
-                                             ("geodesic", {}), ("rm-dijkstra", {"samples": 300, "rng": 0})])
+@pytest.mark.parametrize(
+    "method, options",
+    [
+        ("rm-dijkstra", {"graph": "lattice", "resolution": 21}),
+        ("geodesic", {}),
+        ("rm-dijkstra", {"samples": 300, "rng": 0}),
+    ],
+)
 def test_a_long_narrow_workspace(method, options):
     """Bounds 40 x 3: lattice cells are not square, and every node stays inside."""
     a, b = 0.2, -0.5
@@ -468,6 +474,7 @@ def test_memory_is_booked_as_it_is_used_and_given_back():
     copy = pickle.loads(pickle.dumps(planner))  # the complete graph is dropped, and so is its booking
     assert copy._complete_adjacency is None and copy._held < held
     assert copy.distances(s.start)(s.goal) == field(s.goal)
+
     # A build that fails gives its booking back.
     class Interrupt(Exception):
         pass

@@ -4,10 +4,10 @@ import json
 import math
 
 import numpy as np
-from scipy.ndimage import binary_dilation
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from scipy.ndimage import binary_dilation
 
 import rmdijkstra
 from rmdijkstra import RasterSurface, read_dem
@@ -118,8 +118,10 @@ def test_heights_keep_the_shape_of_their_input():
 
 
 @pytest.mark.parametrize("interpolation", ["cubic", "linear"])
-@pytest.mark.parametrize("method, options", [("geodesic", {}), ("rm-dijkstra", {"samples": 0}),
-                                             ("rm-dijkstra", {"graph": "lattice", "resolution": 21})])
+@pytest.mark.parametrize(
+    "method, options",
+    [("geodesic", {}), ("rm-dijkstra", {"samples": 0}), ("rm-dijkstra", {"graph": "lattice", "resolution": 21})],
+)
 def test_every_method_on_a_plane_raster_gives_the_plane_length(interpolation, method, options):
     x, z = plane_grid()
     dem = RasterSurface(z, x=x, y=x, interpolation=interpolation)
@@ -157,10 +159,16 @@ def wall_raster(interpolation="cubic"):
     return RasterSurface(z, x=x, y=x, mask=(np.abs(X - 5) < 1) & (Y < 7), interpolation=interpolation)
 
 
-@pytest.mark.parametrize("method, options", [("rm-dijkstra", {"rng": 0}), ("dijkstra", {"rng": 0}),
-                                             ("rm-astar", {"rng": 0, "graph": "knn"}),
-                                             ("rm-dijkstra", {"graph": "lattice", "resolution": 41}),
-                                             ("geodesic", {})])
+@pytest.mark.parametrize(
+    "method, options",
+    [
+        ("rm-dijkstra", {"rng": 0}),
+        ("dijkstra", {"rng": 0}),
+        ("rm-astar", {"rng": 0, "graph": "knn"}),
+        ("rm-dijkstra", {"graph": "lattice", "resolution": 41}),
+        ("geodesic", {}),
+    ],
+)
 def test_no_path_crosses_no_data(method, options):
     dem = wall_raster()
     result = rmdijkstra.plan(dem, (2, 2), (8, 2), method=method, **options)
@@ -229,8 +237,9 @@ def test_fill_nodata_fills_instead():
     with pytest.raises(InvalidValueError, match="fill_nodata"):
         RasterSurface(z, x=x, y=x, fill_nodata=0)
     # The user's mask is never filled: only the data's own holes are.
-    masked = RasterSurface(z, x=x, y=x, fill_nodata=True, mask=(np.abs(x - 7)[None, :] < 0.5) & (x[:, None] > 3),
-                           interpolation="linear")
+    masked = RasterSurface(
+        z, x=x, y=x, fill_nodata=True, mask=(np.abs(x - 7)[None, :] < 0.5) & (x[:, None] > 3), interpolation="linear"
+    )
     assert masked.passable(5.0, 5.0) and not masked.passable(7.0, 6.0)
 
 
@@ -287,24 +296,27 @@ def test_longitudes_0_to_360_give_the_same_route_as_minus_180_to_180():
 # -- bad input -----------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"elevation": np.zeros((3, 8))}, "at least 4 x 4"),
-    ({"elevation": np.zeros((4, 4, 2))}, "2-D"),
-    ({"elevation": [["a"] * 4] * 4}, "numbers"),
-    ({"transform": (1, 0.1, 0, 0, -1, 4)}, "rotated or sheared"),
-    ({"transform": (0, 0, 0, 0, -1, 4)}, "zero size"),
-    ({"transform": None}, "needs its coordinates"),
-    ({"transform": (1, 0, 0, 0, -1, 4), "x": np.arange(6.0)}, "not both"),
-    ({"transform": None, "x": np.arange(5.0), "y": np.arange(6.0)}, "x must be a 1-D array of 6"),
-    ({"transform": None, "x": [0, 1, 1, 2, 3, 4], "y": np.arange(6.0)}, "strictly"),
-    ({"mask": np.zeros((5, 5), bool)}, "mask must have the elevation's shape"),
-    ({"mask": np.zeros((6, 6))}, "boolean"),
-    ({"vertical_unit": "furlong"}, "vertical_unit"),
-    ({"interpolation": "nearest"}, "interpolation"),
-    ({"elevation": np.full((6, 6), np.nan)}, "no-data everywhere"),
-    ({"nodata": 0.0}, "no-data everywhere"),
-    ({"nodata": "x"}, "nodata"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"elevation": np.zeros((3, 8))}, "at least 4 x 4"),
+        ({"elevation": np.zeros((4, 4, 2))}, "2-D"),
+        ({"elevation": [["a"] * 4] * 4}, "numbers"),
+        ({"transform": (1, 0.1, 0, 0, -1, 4)}, "rotated or sheared"),
+        ({"transform": (0, 0, 0, 0, -1, 4)}, "zero size"),
+        ({"transform": None}, "needs its coordinates"),
+        ({"transform": (1, 0, 0, 0, -1, 4), "x": np.arange(6.0)}, "not both"),
+        ({"transform": None, "x": np.arange(5.0), "y": np.arange(6.0)}, "x must be a 1-D array of 6"),
+        ({"transform": None, "x": [0, 1, 1, 2, 3, 4], "y": np.arange(6.0)}, "strictly"),
+        ({"mask": np.zeros((5, 5), bool)}, "mask must have the elevation's shape"),
+        ({"mask": np.zeros((6, 6))}, "boolean"),
+        ({"vertical_unit": "furlong"}, "vertical_unit"),
+        ({"interpolation": "nearest"}, "interpolation"),
+        ({"elevation": np.full((6, 6), np.nan)}, "no-data everywhere"),
+        ({"nodata": 0.0}, "no-data everywhere"),
+        ({"nodata": "x"}, "nodata"),
+    ],
+)
 def test_bad_rasters_are_clear_errors(kwargs, match):
     arguments = {"elevation": np.zeros((6, 6)), "transform": (1.0, 0, 0, 0, -1.0, 6.0), **kwargs}
     if arguments["transform"] is None:
@@ -359,10 +371,19 @@ def test_read_dem_reads_matplotlibs_topobathy_as_geographic():
 def test_read_dem_geotiff_through_rasterio(tmp_path):
     x, z = plane_grid(n=11, extent=50.0)
     path = tmp_path / "dem.tif"
-    with rasterio.open(path, "w", driver="GTiff", height=11, width=11, count=1, dtype="float64",
-                       crs="EPSG:32610", transform=Affine(5.0, 0.0, 500000.0 - 2.5, 0.0, -5.0, 5200052.5),
-                       nodata=-9999.0) as out:
-        data = (P * (x[None, :]) + Q * (50.0 - x[:, None]))
+    with rasterio.open(
+        path,
+        "w",
+        driver="GTiff",
+        height=11,
+        width=11,
+        count=1,
+        dtype="float64",
+        crs="EPSG:32610",
+        transform=Affine(5.0, 0.0, 500000.0 - 2.5, 0.0, -5.0, 5200052.5),
+        nodata=-9999.0,
+    ) as out:
+        data = P * (x[None, :]) + Q * (50.0 - x[:, None])
         data[0, 0] = -9999.0
         out.write(data, 1)
     dem = read_dem(path)
@@ -381,8 +402,16 @@ def test_read_dem_errors_name_the_file(tmp_path):
     with pytest.raises(RasterError, match="bogus.tif.*not a raster"):
         read_dem(bogus)
     two = tmp_path / "two.tif"
-    with rasterio.open(two, "w", driver="GTiff", height=6, width=6, count=2, dtype="float64",
-                       transform=Affine(1.0, 0.0, 0.0, 0.0, -1.0, 6.0)) as out:
+    with rasterio.open(
+        two,
+        "w",
+        driver="GTiff",
+        height=6,
+        width=6,
+        count=2,
+        dtype="float64",
+        transform=Affine(1.0, 0.0, 0.0, 0.0, -1.0, 6.0),
+    ) as out:
         out.write(np.zeros((2, 6, 6)))
     with pytest.raises(RasterError, match="2 bands; choose one with band"):
         read_dem(two)
@@ -421,8 +450,10 @@ def wall_npz(tmp_path):
 
 
 def test_cli_plans_on_a_dem_and_writes_every_route_file(run, wall_npz, tmp_path):
-    files = {flag: tmp_path / name for flag, name in (("--geojson", "r.geojson"), ("--profile", "r.csv"),
-                                                       ("--plot", "r.png"))}
+    files = {
+        flag: tmp_path / name
+        for flag, name in (("--geojson", "r.geojson"), ("--profile", "r.csv"), ("--plot", "r.png"))
+    }
     argv = ["plan", "--dem", str(wall_npz), "--mask-below", "0", "--start", "2,2", "--goal", "8,2", "--seed", "0"]
     for flag, path in files.items():
         argv += [flag, str(path)]
@@ -439,12 +470,15 @@ def test_cli_plans_on_a_dem_and_writes_every_route_file(run, wall_npz, tmp_path)
     assert files["--plot"].stat().st_size > 10_000
 
 
-@pytest.mark.parametrize("extra, message", [
-    (["--start", "5,3"], "--start (5, 3) is on impassable terrain"),
-    (["--goal", "20,2"], "--goal"),
-    (["--band", "2"], "band"),
-    (["--gpx", "route.gpx"], "--gpx"),
-])
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--start", "5,3"], "--start (5, 3) is on impassable terrain"),
+        (["--goal", "20,2"], "--goal"),
+        (["--band", "2"], "band"),
+        (["--gpx", "route.gpx"], "--gpx"),
+    ],
+)
 def test_cli_dem_errors_are_one_line(run, wall_npz, tmp_path, monkeypatch, extra, message):
     monkeypatch.chdir(tmp_path)
     argv = ["plan", "--dem", str(wall_npz), "--mask-below", "0", "--start", "2,2", "--goal", "8,2", "--seed", "0"]
@@ -458,12 +492,17 @@ def test_cli_dem_errors_are_one_line(run, wall_npz, tmp_path, monkeypatch, extra
     assert message in assert_one_line_error(status, out, err)
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["plan", "--dem", "missing.tif", "--start", "1,1", "--goal", "2,2"], "does not exist"),
-    (["plan", "--surface", "x", "--bounds", "0,1,0,1", "--mask-below", "0", "--start", "0,0", "--goal", "1,1"],
-     "--mask-below applies only to --dem"),
-    (["plan", "--scenario", "one-peak", "--dem", "x.npz"], "give --dem or --scenario"),
-])
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["plan", "--dem", "missing.tif", "--start", "1,1", "--goal", "2,2"], "does not exist"),
+        (
+            ["plan", "--surface", "x", "--bounds", "0,1,0,1", "--mask-below", "0", "--start", "0,0", "--goal", "1,1"],
+            "--mask-below applies only to --dem",
+        ),
+        (["plan", "--scenario", "one-peak", "--dem", "x.npz"], "give --dem or --scenario"),
+    ],
+)
 def test_cli_dem_flags_misused_are_one_line(run, tmp_path, monkeypatch, argv, message):
     monkeypatch.chdir(tmp_path)
     (tmp_path / "x.npz").write_bytes(b"")
@@ -548,14 +587,19 @@ def test_a_bicubic_raster_evaluates_the_same_by_its_cell_table_and_by_its_axis_t
     assert isinstance(spline_only._grid._polynomials, CellBases)
     assert isinstance(dem._grid._polynomials, CellPolynomials)
     without = spline_only.gradient(px, py), spline_only.hessian(px, py), spline_only.height(px, py)
-    flat = [np.concatenate([np.ravel(part) for part in (*gradient, *hessian, height)])
-            for gradient, hessian, height in (with_table, without)]
+    flat = [
+        np.concatenate([np.ravel(part) for part in (*gradient, *hessian, height)])
+        for gradient, hessian, height in (with_table, without)
+    ]
     assert np.isnan(flat[0]).any()  # the wall's points are NaN both ways
     np.testing.assert_allclose(flat[0], flat[1], rtol=1e-11, atol=1e-11, equal_nan=True)
 
 
-@given(st.lists(st.tuples(st.floats(-1, 11), st.floats(-1, 11), st.floats(-1, 11), st.floats(-1, 11)),
-                min_size=1, max_size=30))
+@given(
+    st.lists(
+        st.tuples(st.floats(-1, 11), st.floats(-1, 11), st.floats(-1, 11), st.floats(-1, 11)), min_size=1, max_size=30
+    )
+)
 def test_the_blocked_segments_prefilter_misses_none(ends):
     """A segment the summed-area prefilter passes enters no blocked cell: the exact traversal agrees."""
     from rmdijkstra.surfaces.raster import _cell_pieces
@@ -616,8 +660,11 @@ def test_raster_planners_and_results_pickle_with_their_frame():
     copy = pickle.loads(pickle.dumps(planner)).query((-123.5, 47.2), (-122.5, 47.8))
     assert copy.length == result.length
     again = pickle.loads(pickle.dumps(result))
-    np.testing.assert_allclose(np.column_stack(again.surface.from_plane(*again.vertices[[0, -1]].T)),
-                               [(-123.5, 47.2), (-122.5, 47.8)], atol=1e-9)
+    np.testing.assert_allclose(
+        np.column_stack(again.surface.from_plane(*again.vertices[[0, -1]].T)),
+        [(-123.5, 47.2), (-122.5, 47.8)],
+        atol=1e-9,
+    )
 
 
 @needs_pyproj
@@ -696,8 +743,17 @@ def test_a_length_that_cannot_converge_on_a_raster_stops_unconverged(monkeypatch
 @needs_rasterio
 def test_a_packed_geotiff_is_scaled_and_its_unit_read(tmp_path):
     path = tmp_path / "packed.tif"
-    with rasterio.open(path, "w", driver="GTiff", height=6, width=6, count=1, dtype="int16",
-                       crs="EPSG:32610", transform=Affine(10.0, 0.0, 500000.0, 0.0, -10.0, 5200060.0)) as out:
+    with rasterio.open(
+        path,
+        "w",
+        driver="GTiff",
+        height=6,
+        width=6,
+        count=1,
+        dtype="int16",
+        crs="EPSG:32610",
+        transform=Affine(10.0, 0.0, 500000.0, 0.0, -10.0, 5200060.0),
+    ) as out:
         out.write(np.full((6, 6), 100, dtype="int16"), 1)
         out.scales, out.offsets, out.units = (0.1,), (5.0,), ("meters",)
     dem = read_dem(path)
@@ -735,9 +791,27 @@ def test_geojson_longitudes_are_minus_180_to_180_and_every_route_file_is_tried(r
     result = rmdijkstra.plan(dem, (234.8, 49.45), (235.9, 48.65), graph="lattice", resolution=61)
     line = np.array(result.to_geojson()["geometry"]["coordinates"])
     assert line[0, 0] == pytest.approx(234.8 - 360) and line[0, 1] == pytest.approx(49.45)
-    argv = ["plan", "--dem", topobathy, "--mask-below", "0", "--start", "234.8,49.45", "--goal", "235.9,48.65",
-            "--graph", "lattice", "--resolution", "61", "--gpx", str(tmp_path / "r.gpx"),
-            "--profile", str(tmp_path / "r.csv"), "--geojson", "/dev/full"]
+    argv = [
+        "plan",
+        "--dem",
+        topobathy,
+        "--mask-below",
+        "0",
+        "--start",
+        "234.8,49.45",
+        "--goal",
+        "235.9,48.65",
+        "--graph",
+        "lattice",
+        "--resolution",
+        "61",
+        "--gpx",
+        str(tmp_path / "r.gpx"),
+        "--profile",
+        str(tmp_path / "r.csv"),
+        "--geojson",
+        "/dev/full",
+    ]
     status, out, err = run(argv)
     assert "--geojson '/dev/full'" in assert_one_line_error(status, out, err)
     assert "surface length" in out and (tmp_path / "r.gpx").exists() and (tmp_path / "r.csv").exists()
@@ -773,9 +847,24 @@ def test_a_geographic_rasters_own_corner_is_a_valid_goal():
 def test_the_json_of_a_geographic_route_carries_its_lonlat(run):
     import matplotlib.cbook as cbook
 
-    status, out, err = run(["plan", "--dem", cbook.get_sample_data("topobathy.npz", asfileobj=False), "--mask-below",
-                            "0", "--start", "234.8,49.45", "--goal", "235.9,48.65", "--graph", "lattice",
-                            "--resolution", "61", "--json"])
+    status, out, err = run(
+        [
+            "plan",
+            "--dem",
+            cbook.get_sample_data("topobathy.npz", asfileobj=False),
+            "--mask-below",
+            "0",
+            "--start",
+            "234.8,49.45",
+            "--goal",
+            "235.9,48.65",
+            "--graph",
+            "lattice",
+            "--resolution",
+            "61",
+            "--json",
+        ]
+    )
     assert status == 0, err
     record = json.loads(out)
     assert record["lonlat"]["crs"] == "EPSG:4326"
@@ -872,15 +961,18 @@ def test_the_raster_lattice_avoids_no_data_and_its_nodes_there():
     assert beside.any() and dem.passable(X[beside], Y[beside]).all()
 
 
-@pytest.mark.parametrize("kwargs, error, match", [
-    ({"cell_step": 0}, InvalidValueError, "cell_step must be"),
-    ({"cell_step": 2.5}, InvalidValueError, "cell_step must be an integer >= 1, got 2.5"),
-    ({"cell_step": "2"}, InvalidTypeError, "cell_step must be an integer"),
-    ({"cell_step": 2, "resolution": 9}, InvalidValueError, "give resolution .* or cell_step .*, not both"),
-    ({"cell_step": 40}, InvalidValueError, "cell_step 40 leaves a lattice of 2 x 1 cell centres"),
-    ({"cell_step": 2, "method": "geodesic"}, InvalidValueError, "cell_step=2 does not apply to method 'geodesic'"),
-    ({"cell_step": 2, "graph": "knn"}, InvalidValueError, "cell_step=2 does not apply to graph 'knn'"),
-])
+@pytest.mark.parametrize(
+    "kwargs, error, match",
+    [
+        ({"cell_step": 0}, InvalidValueError, "cell_step must be"),
+        ({"cell_step": 2.5}, InvalidValueError, "cell_step must be an integer >= 1, got 2.5"),
+        ({"cell_step": "2"}, InvalidTypeError, "cell_step must be an integer"),
+        ({"cell_step": 2, "resolution": 9}, InvalidValueError, "give resolution .* or cell_step .*, not both"),
+        ({"cell_step": 40}, InvalidValueError, "cell_step 40 leaves a lattice of 2 x 1 cell centres"),
+        ({"cell_step": 2, "method": "geodesic"}, InvalidValueError, "cell_step=2 does not apply to method 'geodesic'"),
+        ({"cell_step": 2, "graph": "knn"}, InvalidValueError, "cell_step=2 does not apply to graph 'knn'"),
+    ],
+)
 def test_bad_cell_steps_are_clear_errors(kwargs, error, match):
     options = {"graph": "lattice", **kwargs}
     if options.get("method") == "geodesic":
@@ -895,12 +987,28 @@ def test_cell_step_on_a_surface_without_cells_is_refused():
 
 
 def test_cli_lattice_on_the_dems_cells(run, wall_npz, tmp_path):
-    status, out, err = run(["plan", "--dem", str(wall_npz), "--mask-below", "0", "--start", "2,2", "--goal", "8,2",
-                            "--graph", "lattice", "--cell-step", "2"])
+    status, out, err = run(
+        [
+            "plan",
+            "--dem",
+            str(wall_npz),
+            "--mask-below",
+            "0",
+            "--start",
+            "2,2",
+            "--goal",
+            "8,2",
+            "--graph",
+            "lattice",
+            "--cell-step",
+            "2",
+        ]
+    )
     assert status == 0, err
     assert "lattice on the raster's cell centres (one in every 2 cells)" in out
-    status, out, err = run(["plan", "--dem", str(wall_npz), "--start", "2,2", "--goal", "8,2", "--graph", "lattice",
-                            "--cell-step", "0"])
+    status, out, err = run(
+        ["plan", "--dem", str(wall_npz), "--start", "2,2", "--goal", "8,2", "--graph", "lattice", "--cell-step", "0"]
+    )
     assert "--cell-step must be" in assert_one_line_error(status, out, err)
 
 
@@ -914,6 +1022,7 @@ def test_a_refinement_error_is_called_impassable_only_where_it_is_on_no_data():
     def failing_at(point):
         def how(*args, **kwargs):
             raise rmdijkstra.SurfaceError(f"surface height(x, y) returned a non-finite value at {point}", point)
+
         return how
 
     found, reason = corridors._refined(failing_at((5.0, 2.0)), dem, None, None, None)  # inside the wall
@@ -922,8 +1031,15 @@ def test_a_refinement_error_is_called_impassable_only_where_it_is_on_no_data():
     assert found is None and reason == "surface height(x, y) returned a non-finite value at (2.0, 9.0)"
 
 
-@given(st.integers(6, 30), st.integers(6, 30), st.floats(0.5, 4.0), st.floats(0.5, 4.0), st.integers(1, 3),
-       st.floats(-1.0, 1.0), st.floats(-1.0, 1.0))
+@given(
+    st.integers(6, 30),
+    st.integers(6, 30),
+    st.floats(0.5, 4.0),
+    st.floats(0.5, 4.0),
+    st.integers(1, 3),
+    st.floats(-1.0, 1.0),
+    st.floats(-1.0, 1.0),
+)
 def test_a_lattice_on_any_rasters_cells_is_its_centres_and_no_shorter_than_the_plane(nx, ny, dx, dy, step, a, b):
     """On a tilted plane any raster's cell lattice holds exactly its centres every step-th, and its path is
     never shorter than the straight segment (the plane's geodesic), its graph cost its measured length."""
@@ -954,8 +1070,11 @@ def test_bounds_within_one_cell_get_the_square_lattice_unless_a_cell_step_is_giv
     dem = tilted_cells()  # cells 2 wide
     narrow = rmdijkstra.Planner(dem, graph="lattice", bounds=(10.5, 11.5, 3, 30))
     assert narrow.options.cell_step is None and len(narrow.points) == 33 * 33
-    with pytest.raises(InvalidValueError, match=r"cell_step 1 leaves a lattice of 0 x 10 .*widen the bounds, or give "
-                                                r"resolution"):
+    with pytest.raises(
+        InvalidValueError,
+        match=r"cell_step 1 leaves a lattice of 0 x 10 .*widen the bounds, or give "
+        r"resolution",
+    ):
         rmdijkstra.Planner(dem, graph="lattice", bounds=(10.5, 11.5, 3, 30), cell_step=1)
 
 
@@ -975,7 +1094,8 @@ def test_a_cell_lattice_cut_by_no_data_says_to_lower_the_cell_step():
         rmdijkstra.plan(dem, (2, 2), (8, 2), graph="lattice", cell_step=2)
     # A gap in the wall a fine lattice passes and a coarse one misses: lowering the step is the remedy.
     gap = RasterSurface(np.zeros_like(X), x=x, y=x, mask=wall & (np.abs(Y - 5.375) > 0.2))
-    with pytest.raises(rmdijkstra.NoPathError, match="lattice on the raster's cells .* is disconnected; lower "
-                                                     "cell_step"):
+    with pytest.raises(
+        rmdijkstra.NoPathError, match="lattice on the raster's cells .* is disconnected; lower cell_step"
+    ):
         rmdijkstra.plan(gap, (2, 2), (8, 2), graph="lattice", cell_step=4)
     assert rmdijkstra.plan(gap, (2, 2), (8, 2), graph="lattice", cell_step=1).length > 6

@@ -202,8 +202,11 @@ def test_the_dem_route_is_the_readmes_and_its_files_say_so(cli, folder):
     assert properties["coordinates"] == "lonlat" and properties["length_unit"] == "m"
     assert properties["length"] == pytest.approx(length, abs=1e-10 * length)
     statistics = properties["statistics"]
-    assert (round(statistics["elevation_gain"], 1), round(statistics["elevation_loss"], 1),
-            round(statistics["max_slope"], 1)) == (3050.0, 3206.7, 10.9)
+    assert (
+        round(statistics["elevation_gain"], 1),
+        round(statistics["elevation_loss"], 1),
+        round(statistics["max_slope"], 1),
+    ) == (3050.0, 3206.7, 10.9)
     assert statistics["surface_length"] == properties["length"]
 
     track = ElementTree.parse(folder / "route.gpx").getroot()
@@ -246,8 +249,20 @@ def test_astar_json_has_the_readmes_fields_and_dijkstras_cost(cli):
     the same cost as Dijkstra's."""
     argv = readme_argv("--method astar --seed 3 --json")
     record = plan_json(cli, argv)
-    assert {"method", "length", "graph_cost", "samples", "seed", "vertices", "time_s", "options", "diagnostics",
-            "timings", "crs", "length_unit"} <= set(record)
+    assert {
+        "method",
+        "length",
+        "graph_cost",
+        "samples",
+        "seed",
+        "vertices",
+        "time_s",
+        "options",
+        "diagnostics",
+        "timings",
+        "crs",
+        "length_unit",
+    } <= set(record)
     assert (record["method"], record["seed"], record["samples"]) == ("astar", 3, 700)
     assert record["crs"] is None and record["length_unit"] is None
     assert record["vertices"][0] == [0.0, 0.0] and record["vertices"][-1] == [10.0, 10.0]
@@ -340,8 +355,25 @@ def test_a_fields_targets_are_the_queries_graph_costs(cli):
     assert record["seed"] == 0 and record["sources"] == [[0.0, 0.0]] and record["reached"] == 500
     distances = [target["distance"] for target in record["targets"]]
     assert [target["point"] for target in record["targets"]] == [[10.0, 10.0], [2.0, 9.0]]
-    routes = plan_json(cli, ["plan", "--scenario", "one-peak", "--graph", "knn", "--seed", "0", "--start", "0,0",
-                             "--goal", "10,10", "--goal", "2,9", "--json"])["routes"]
+    routes = plan_json(
+        cli,
+        [
+            "plan",
+            "--scenario",
+            "one-peak",
+            "--graph",
+            "knn",
+            "--seed",
+            "0",
+            "--start",
+            "0,0",
+            "--goal",
+            "10,10",
+            "--goal",
+            "2,9",
+            "--json",
+        ],
+    )["routes"]
     assert distances == [route["graph_cost"] for route in routes]
 
 
@@ -372,8 +404,9 @@ def test_negative_values_as_typed_are_the_librarys_problem(cli):
     assert status == 0 and err == "", err
     assert out.splitlines()[0].endswith(": 800 samples (seed 1)")
     expression = argv[argv.index("--surface") + 1]
-    result = rmdijkstra.plan(rmdijkstra.ExpressionSurface(expression), (-0.5, 2), (10, 10),
-                             bounds=(-1, 11, -1, 11), samples=800, rng=1)
+    result = rmdijkstra.plan(
+        rmdijkstra.ExpressionSurface(expression), (-0.5, 2), (10, 10), bounds=(-1, 11, -1, 11), samples=800, rng=1
+    )
     assert number(summary(out)["surface length"]) == round(result.length, 10)
 
 
@@ -439,8 +472,9 @@ def test_the_reproduction_writes_the_readmes_files(local_reproduction):
 
 @pytest.mark.xdist_group("readme-reproduce")
 @pytest.mark.slow
-def test_the_reproduction_on_a_scheduler_equals_the_local_one_times_aside(cli, folder, dask_cluster,
-                                                                           local_reproduction):
+def test_the_reproduction_on_a_scheduler_equals_the_local_one_times_aside(
+    cli, folder, dask_cluster, local_reproduction
+):
     """README: on a cluster, with --scheduler instead of --jobs, its results.json equals a local run's."""
     argv = readme_argv("--scheduler")
     argv[argv.index("--scheduler") + 1] = dask_cluster.scheduler_address

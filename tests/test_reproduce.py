@@ -24,8 +24,20 @@ from rmdijkstra.cli.main import main
 from rmdijkstra.errors import InvalidTypeError, InvalidValueError
 from rmdijkstra.reproduce import MARKER, PAPER_METHODS, QUICK_COUNTS, QUICK_SEEDS, reproduce
 
-RUN_FIELDS = {"experiment", "scenario", "method", "graph", "seed", "samples", "length", "graph_cost",
-              "relative_error", "cost_agrees", "time_s", "warnings"}
+RUN_FIELDS = {
+    "experiment",
+    "scenario",
+    "method",
+    "graph",
+    "seed",
+    "samples",
+    "length",
+    "graph_cost",
+    "relative_error",
+    "cost_agrees",
+    "time_s",
+    "warnings",
+}
 
 
 def without_times(value):
@@ -71,9 +83,14 @@ def quick(tmp_path_factory):
                 mp.setattr(plt, name, lambda *args, _name=name, **kwargs: switches.append((_name, args)))
         document = reproduce(out, quick=True, progress=False)
     return SimpleNamespace(
-        out=out, document=document, switches=switches, backend_before=backend_before,
-        backend_after=backend_setting(), pyplot_before=pyplot_before,
-        pyplot_after="matplotlib.pyplot" in sys.modules, get_backend_before=get_backend_before,
+        out=out,
+        document=document,
+        switches=switches,
+        backend_before=backend_before,
+        backend_after=backend_setting(),
+        pyplot_before=pyplot_before,
+        pyplot_after="matplotlib.pyplot" in sys.modules,
+        get_backend_before=get_backend_before,
         get_backend_after=matplotlib.get_backend() if pyplot_before else None,
     )
 
@@ -114,18 +131,35 @@ def test_summary_equals_the_statistics_recomputed_from_the_json(quick):
     markdown = (out / "summary.md").read_text()
     for name, table in summary["paper"].items():
         true = document["geodesic"][name]["length"]
-        rm = {r["seed"]: r["length"] for r in runs if r["scenario"] == name and r["experiment"] == "paper"
-              and r["method"] == "rm-dijkstra"}
+        rm = {
+            r["seed"]: r["length"]
+            for r in runs
+            if r["scenario"] == name and r["experiment"] == "paper" and r["method"] == "rm-dijkstra"
+        }
         for method, stats in table.items():
-            lengths = np.array([r["length"] for r in runs if r["scenario"] == name and r["experiment"] == "paper"
-                                and r["method"] == method])
+            lengths = np.array(
+                [
+                    r["length"]
+                    for r in runs
+                    if r["scenario"] == name and r["experiment"] == "paper" and r["method"] == method
+                ]
+            )
             assert stats["mean"] == pytest.approx(lengths.mean(), rel=1e-15)
             assert stats["std"] == pytest.approx(lengths.std(ddof=1), rel=1e-12)
-            assert stats["median"] == np.median(lengths) and stats["min"] == lengths.min() and stats["max"] == lengths.max()
+            assert (
+                stats["median"] == np.median(lengths)
+                and stats["min"] == lengths.min()
+                and stats["max"] == lengths.max()
+            )
             assert stats["mean_relative_error"] == pytest.approx(np.mean(lengths / true - 1), rel=1e-12)
             if method != "rm-dijkstra":
-                longer = np.mean([r["length"] > rm[r["seed"]] for r in runs if r["scenario"] == name
-                                  and r["experiment"] == "paper" and r["method"] == method])
+                longer = np.mean(
+                    [
+                        r["length"] > rm[r["seed"]]
+                        for r in runs
+                        if r["scenario"] == name and r["experiment"] == "paper" and r["method"] == method
+                    ]
+                )
                 assert stats["longer_than_rm_dijkstra"] == longer
             assert f"{stats['mean']:.6f}" in markdown and f"{stats['paper_length']:.6f}" in markdown
     # The published lengths are the paper's.
@@ -167,8 +201,9 @@ def test_same_seeds_same_json_whatever_the_jobs(tmp_path, no_figures):
     b = reproduce(tmp_path / "b", scenarios=["one-peak"], quick=True, seeds=1, jobs=2, progress=False)
     assert len(a["runs"]) == len(PAPER_METHODS) + 4 * len(QUICK_COUNTS)
     assert without_times(a) == without_times(b)
-    assert without_times(json.loads((tmp_path / "a" / "results.json").read_text())) == \
-        without_times(json.loads((tmp_path / "b" / "results.json").read_text()))
+    assert without_times(json.loads((tmp_path / "a" / "results.json").read_text())) == without_times(
+        json.loads((tmp_path / "b" / "results.json").read_text())
+    )
 
 
 def test_rerun_replaces_an_earlier_result_folder(tmp_path, no_figures):
@@ -231,8 +266,20 @@ def run_cli(argv, capsys):
 
 
 def test_cli_quick_run(tmp_path, capsys, no_figures):
-    status, out, err = run_cli(["reproduce", "--quick", "--seeds", "1", "--scenario", "four-peaks",
-                                "--out", str(tmp_path / "r"), "--no-progress"], capsys)
+    status, out, err = run_cli(
+        [
+            "reproduce",
+            "--quick",
+            "--seeds",
+            "1",
+            "--scenario",
+            "four-peaks",
+            "--out",
+            str(tmp_path / "r"),
+            "--no-progress",
+        ],
+        capsys,
+    )
     assert status == 0, err
     assert "four-peaks: geodesic 15.338164" in out
     assert (tmp_path / "r" / "summary.md").exists()
@@ -246,8 +293,10 @@ def test_cli_quick_run(tmp_path, capsys, no_figures):
         (["--seeds", "-3"], "--seeds must be an integer >= 1, got -3"),
         (["--jobs", "0"], "--jobs must be an integer >= 1, got 0"),
         (["--scenario", "two-peaks"], "unknown --scenario 'two-peaks'; valid: 'one-peak', 'three-peaks', 'four-peaks'"),
-        (["--scenario", "one-peak", "--scenario", "one-peak"],
-         "scenario 'one-peak' is given more than once in --scenario"),
+        (
+            ["--scenario", "one-peak", "--scenario", "one-peak"],
+            "scenario 'one-peak' is given more than once in --scenario",
+        ),
         (["--out", "/proc/forbidden"], "is not writable"),
         (["--out", "{file}"], "--out '{file}' is a file, not a folder"),
         (["--out", "{foreign}"], "--out '{foreign}' holds files not written by rmdijkstra reproduce"),
@@ -275,17 +324,21 @@ def no_work(monkeypatch):
     monkeypatch.setattr(rep, "_reproduce_into", started)
 
 
-@pytest.mark.parametrize("out, where", [
-    (".", "is the current folder"),
-    ("", "is the current folder"),
-    ("{cwd}", "is the current folder"),
-    ("sub/..", "is the current folder"),
-    ("..", "is a parent of the current folder"),
-    ("../..", "is a parent of the current folder"),
-    ("/", "is a parent of the current folder"),
-])
-def test_cli_out_the_current_folder_or_a_parent_is_refused_before_any_work(tmp_path, monkeypatch, capsys, no_work,
-                                                                            out, where):
+@pytest.mark.parametrize(
+    "out, where",
+    [
+        (".", "is the current folder"),
+        ("", "is the current folder"),
+        ("{cwd}", "is the current folder"),
+        ("sub/..", "is the current folder"),
+        ("..", "is a parent of the current folder"),
+        ("../..", "is a parent of the current folder"),
+        ("/", "is a parent of the current folder"),
+    ],
+)
+def test_cli_out_the_current_folder_or_a_parent_is_refused_before_any_work(
+    tmp_path, monkeypatch, capsys, no_work, out, where
+):
     cwd = tmp_path / "work"
     cwd.mkdir()
     (cwd / MARKER).write_text("")  # even a folder an earlier run wrote: it cannot be swapped from inside
@@ -304,19 +357,28 @@ def test_library_out_the_current_folder_is_refused(tmp_path, monkeypatch, no_wor
         reproduce(".", scenarios=["one-peak"], quick=True, progress=False)
 
 
-@pytest.mark.parametrize("kwargs, error, message", [
-    ({"seeds": 0}, InvalidValueError, "seeds must be an integer >= 1, got 0"),
-    ({"seeds": 2.5}, InvalidValueError, "seeds must be an integer >= 1, got 2.5"),
-    ({"jobs": 0}, InvalidValueError, "jobs must be an integer >= 1, got 0"),
-    ({"scenarios": ["two-peaks"]}, InvalidValueError, "unknown scenario 'two-peaks'; valid: 'one-peak'"),
-    ({"scenarios": []}, InvalidValueError, "scenarios must name at least one scenario, got []"),
-    ({"scenarios": ["one-peak", "one-peak"]}, InvalidValueError,
-     "scenario 'one-peak' is given more than once in scenarios; each is run once"),
-    ({"scenarios": "one-peak"}, InvalidTypeError,
-     "scenarios must be a list of scenario names, got the single str 'one-peak'"),
-    ({"scenarios": 3}, InvalidTypeError, "scenarios must be a list of scenario names, got int 3"),
-    ({"out": 42}, InvalidTypeError, "out must be a path (str or os.PathLike), got int 42"),
-])
+@pytest.mark.parametrize(
+    "kwargs, error, message",
+    [
+        ({"seeds": 0}, InvalidValueError, "seeds must be an integer >= 1, got 0"),
+        ({"seeds": 2.5}, InvalidValueError, "seeds must be an integer >= 1, got 2.5"),
+        ({"jobs": 0}, InvalidValueError, "jobs must be an integer >= 1, got 0"),
+        ({"scenarios": ["two-peaks"]}, InvalidValueError, "unknown scenario 'two-peaks'; valid: 'one-peak'"),
+        ({"scenarios": []}, InvalidValueError, "scenarios must name at least one scenario, got []"),
+        (
+            {"scenarios": ["one-peak", "one-peak"]},
+            InvalidValueError,
+            "scenario 'one-peak' is given more than once in scenarios; each is run once",
+        ),
+        (
+            {"scenarios": "one-peak"},
+            InvalidTypeError,
+            "scenarios must be a list of scenario names, got the single str 'one-peak'",
+        ),
+        ({"scenarios": 3}, InvalidTypeError, "scenarios must be a list of scenario names, got int 3"),
+        ({"out": 42}, InvalidTypeError, "out must be a path (str or os.PathLike), got int 42"),
+    ],
+)
 def test_library_errors_name_the_parameters(tmp_path, no_work, kwargs, error, message):
     kwargs = {"out": tmp_path / "r", "scenarios": ["one-peak"], "quick": True, "progress": False, **kwargs}
     with pytest.raises(error) as info:
@@ -373,8 +435,20 @@ def test_sigterm_in_process_runs_the_cleanup(tmp_path, capsys, monkeypatch):
         raise AssertionError("SIGTERM was not turned into an exception")
 
     monkeypatch.setattr(rep, "run_task", terminated)
-    status, out, err = run_cli(["reproduce", "--quick", "--seeds", "1", "--scenario", "one-peak", "--no-progress",
-                                "--out", str(tmp_path / "r")], capsys)
+    status, out, err = run_cli(
+        [
+            "reproduce",
+            "--quick",
+            "--seeds",
+            "1",
+            "--scenario",
+            "one-peak",
+            "--no-progress",
+            "--out",
+            str(tmp_path / "r"),
+        ],
+        capsys,
+    )
     assert status == 128 + signal.SIGTERM
     assert err == "rmdijkstra reproduce: terminated; nothing had finished, and nothing was written\n" and out == ""
     assert list(tmp_path.iterdir()) == []
@@ -415,8 +489,13 @@ def test_sigterm_mid_run_leaves_no_staging_folder(tmp_path, jobs, group):
     (out / "earlier.txt").write_text("keep me")
     script, started = tmp_path / "slow_run.py", tmp_path / "started"
     script.write_text(textwrap.dedent(SLOW_RUN))
-    process = subprocess.Popen([sys.executable, str(script), str(out), str(started), str(jobs)],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    process = subprocess.Popen(
+        [sys.executable, str(script), str(out), str(started), str(jobs)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
     try:
         deadline = time.monotonic() + 60
         while not started.exists() and process.poll() is None and time.monotonic() < deadline:

@@ -37,13 +37,16 @@ MEASURED_RTOL = 1e-12
 # ------------------------------------------------------------------------------ the old paths, the same objects
 
 
-@pytest.mark.parametrize(("old", "new"), [
-    ("rmdijkstra.profile", "rmdijkstra.results.profile"),
-    ("rmdijkstra.export", "rmdijkstra.results.export"),
-    ("rmdijkstra.plotting", "rmdijkstra.results.plotting"),
-    ("rmdijkstra._figure_args", "rmdijkstra.results._figure_args"),
-    ("rmdijkstra.scenarios", "rmdijkstra.paper.scenarios"),
-])
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [
+        ("rmdijkstra.profile", "rmdijkstra.results.profile"),
+        ("rmdijkstra.export", "rmdijkstra.results.export"),
+        ("rmdijkstra.plotting", "rmdijkstra.results.plotting"),
+        ("rmdijkstra._figure_args", "rmdijkstra.results._figure_args"),
+        ("rmdijkstra.scenarios", "rmdijkstra.paper.scenarios"),
+    ],
+)
 def test_an_old_module_re_exports_every_public_name_of_the_new_one(old, new):
     old_module, new_module = importlib.import_module(old), importlib.import_module(new)
     assert old_module.__all__ == new_module.__all__
@@ -121,7 +124,9 @@ def test_results_import_no_algorithm(name):
     assert not {m for m in imported if m.split(".")[:2] in (["rmdijkstra", "planner"], ["rmdijkstra", "methods"])}
     # Only the curves of geodesic/ (until they move to numerics/), never its algorithms.
     assert {m for m in imported if m.startswith("rmdijkstra.geodesic")} <= {
-        "rmdijkstra.geodesic.curves", "rmdijkstra.geodesic.curves.SpectralCurve"}
+        "rmdijkstra.geodesic.curves",
+        "rmdijkstra.geodesic.curves.SpectralCurve",
+    }
 
 
 def test_the_profile_and_the_export_do_not_import_each_other_in_a_circle():
@@ -148,9 +153,13 @@ def _function_level_imports(path: Path) -> set[str]:
     return names
 
 
-@pytest.mark.parametrize("path", sorted(str(p.relative_to(PACKAGE)) for p in
-                                        [*RESULTS.glob("*.py"), *(PACKAGE / "paper").glob("*.py"),
-                                         PACKAGE / "_pickling.py"]))
+@pytest.mark.parametrize(
+    "path",
+    sorted(
+        str(p.relative_to(PACKAGE))
+        for p in [*RESULTS.glob("*.py"), *(PACKAGE / "paper").glob("*.py"), PACKAGE / "_pickling.py"]
+    ),
+)
 def test_a_function_level_import_is_only_of_an_optional_heavy_dependency(path):
     assert _function_level_imports(PACKAGE / path) <= {"matplotlib", "shapely", "cloudpickle"}
 
@@ -217,8 +226,9 @@ def test_the_profile_of_a_straight_path_on_a_tilted_plane_is_the_closed_form():
 @pytest.mark.parametrize("method", ["rm-dijkstra", "geodesic"])
 def test_the_profile_measures_the_length_the_result_reports(method):
     kwargs = {"samples": 60, "rng": 1} if method == "rm-dijkstra" else {}
-    result = rmdijkstra.plan("sin(x)*cos(y)", (0.0, 0.0), (3.0, 2.0), bounds=(-0.5, 3.5, -0.5, 2.5), method=method,
-                             **kwargs)
+    result = rmdijkstra.plan(
+        "sin(x)*cos(y)", (0.0, 0.0), (3.0, 2.0), bounds=(-0.5, 3.5, -0.5, 2.5), method=method, **kwargs
+    )
     measured = float(new_profile._panels(result).lengths.sum())
     assert measured == pytest.approx(result.length, rel=MEASURED_RTOL)
     assert result.statistics.surface_length == result.length
@@ -245,8 +255,10 @@ def test_the_csv_is_one_writer_whichever_way_it_is_reached(tmp_path):
 
 
 def test_json_ready_and_wrap_longitude():
-    assert formats.json_ready({"a": np.float64(1.5), "b": [np.int64(2), math.inf, -math.inf, math.nan]}) == \
-        {"a": 1.5, "b": [2, None, None, None]}
+    assert formats.json_ready({"a": np.float64(1.5), "b": [np.int64(2), math.inf, -math.inf, math.nan]}) == {
+        "a": 1.5,
+        "b": [2, None, None, None],
+    }
     np.testing.assert_array_equal(formats.wrap_longitude([0.0, 180.0, 359.5, -180.5]), [0.0, -180.0, -0.5, 179.5])
 
 
@@ -268,12 +280,20 @@ def test_the_paper_s_tasks_come_from_its_table_and_the_registry():
     todo = reproduce.tasks(["one-peak"], 2, (100,), quadrature="adaptive")
     paper = [t for t in todo if t.experiment == "paper"]
     assert [(t.method, t.graph, t.seed, t.samples, t.quadrature) for t in paper] == [
-        ("rm-dijkstra", "complete", 0, 500, "adaptive"), ("dijkstra", "knn", 0, 500, None),
+        ("rm-dijkstra", "complete", 0, 500, "adaptive"),
+        ("dijkstra", "knn", 0, 500, None),
         ("astar", "knn", 0, 500, None),
-        ("rm-dijkstra", "complete", 1, 500, "adaptive"), ("dijkstra", "knn", 1, 500, None),
-        ("astar", "knn", 1, 500, None)]
+        ("rm-dijkstra", "complete", 1, 500, "adaptive"),
+        ("dijkstra", "knn", 1, 500, None),
+        ("astar", "knn", 1, 500, None),
+    ]
     convergence = [(t.method, t.graph, t.quadrature) for t in todo if t.experiment == "convergence"]
-    assert convergence == [("rm-dijkstra", "complete", "adaptive")] * 2 + [("rm-dijkstra", "knn", "adaptive")] * 2 \
-        + [("dijkstra", "knn", None)] * 2 + [("astar", "knn", None)] * 2
+    assert (
+        convergence
+        == [("rm-dijkstra", "complete", "adaptive")] * 2
+        + [("rm-dijkstra", "knn", "adaptive")] * 2
+        + [("dijkstra", "knn", None)] * 2
+        + [("astar", "knn", None)] * 2
+    )
     # Only the methods whose registry entry takes a quadrature are given one: rm-astar too, were it run.
     assert reproduce._weights("rm-astar", 8) == 8 and reproduce._weights("geodesic", 8) is None

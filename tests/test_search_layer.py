@@ -103,17 +103,25 @@ def _imported_names(tree):
 
 
 def test_only_search_imports_csgraphs_shortest_path_routines():
-    offenders = sorted(str(relative) for relative, tree in _modules() if relative.parts[0] != "search"
-                       for module, name in _imported_names(tree)
-                       if module.startswith("scipy.sparse.csgraph") and (name in _SEARCHES or name in ("", "*")))
+    offenders = sorted(
+        str(relative)
+        for relative, tree in _modules()
+        if relative.parts[0] != "search"
+        for module, name in _imported_names(tree)
+        if module.startswith("scipy.sparse.csgraph") and (name in _SEARCHES or name in ("", "*"))
+    )
     assert offenders == []
 
 
 def test_only_search_knows_csgraphs_sentinel():
     def has_sentinel(tree):
-        return any(isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub)
-                   and isinstance(node.operand, ast.Constant) and node.operand.value == _CSGRAPH_SENTINEL
-                   for node in ast.walk(tree))
+        return any(
+            isinstance(node, ast.UnaryOp)
+            and isinstance(node.op, ast.USub)
+            and isinstance(node.operand, ast.Constant)
+            and node.operand.value == _CSGRAPH_SENTINEL
+            for node in ast.walk(tree)
+        )
 
     holding = {str(relative) for relative, tree in _modules() if has_sentinel(tree)}
     assert "search/dijkstra.py" in holding  # the test sees it where it is

@@ -69,25 +69,27 @@ def test_a_lattice_on_an_inclined_plane_climbs_by_its_stencils_gentlest_feasible
     # 16-stencil zig-zags along (1, +-2), the 32-stencil along (2, +-3), each measured in closed form.
     plane = f"{TAN30!r} * x"
     with pytest.raises(rmdijkstra.NoPathError, match="first step"):
-        rmdijkstra.plan(plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), graph="lattice", resolution=41, stencil=8,
-                        max_slope=20)
+        rmdijkstra.plan(
+            plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), graph="lattice", resolution=41, stencil=8, max_slope=20
+        )
     expected = {16: 10 * math.sqrt(5 + TAN30**2), 32: 10 * math.sqrt(13 + 4 * TAN30**2) / 2}
     for stencil, length in expected.items():
-        result = rmdijkstra.plan(plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), graph="lattice", resolution=41,
-                                 stencil=stencil, max_slope=20)
+        result = rmdijkstra.plan(
+            plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), graph="lattice", resolution=41, stencil=stencil, max_slope=20
+        )
         assert result.length == pytest.approx(length, rel=1e-12)
         assert result.length > switchback_bound(10 * TAN30, 20)
         assert result.diagnostics["steepest_climb"] <= 20
 
 
-@pytest.mark.parametrize(("offset", "scale"), [((0.0, 0.0), 1.0), pytest.param((5e5, 5e6), 1.0, marks=pytest.mark.slow),
-                                               ((0.0, 0.0), 1e-3)])
+@pytest.mark.parametrize(
+    ("offset", "scale"), [((0.0, 0.0), 1.0), pytest.param((5e5, 5e6), 1.0, marks=pytest.mark.slow), ((0.0, 0.0), 1e-3)]
+)
 def test_the_geodesic_on_an_inclined_plane_reaches_the_switchback_bound(offset, scale):
     x0, y0 = offset
     plane = f"{TAN30!r} * (x - {x0!r})"
     bounds = (x0, x0 + 10 * scale, y0 - 5 * scale, y0 + 5 * scale)
-    result = rmdijkstra.plan(plane, (x0, y0), (x0 + 10 * scale, y0), bounds=bounds, method="geodesic",
-                             max_slope=20)
+    result = rmdijkstra.plan(plane, (x0, y0), (x0 + 10 * scale, y0), bounds=bounds, method="geodesic", max_slope=20)
     bound = switchback_bound(10 * scale * TAN30, 20)
     assert abs(result.length - bound) <= 1e-6 * bound
     assert result.diagnostics["slope_limit"] == "binding"
@@ -99,8 +101,9 @@ def test_the_geodesic_on_an_inclined_plane_reaches_the_switchback_bound(offset, 
 
 def test_where_the_unconstrained_geodesic_is_drivable_it_is_the_answer():
     free = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method="geodesic")
-    limited = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds,
-                              method="geodesic", max_slope=30)
+    limited = rmdijkstra.plan(
+        ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method="geodesic", max_slope=30
+    )
     assert limited.length == free.length
     assert limited.diagnostics["slope_limit"] == "not binding"
     assert limited.diagnostics["steepest_climb"] < 30
@@ -108,8 +111,9 @@ def test_where_the_unconstrained_geodesic_is_drivable_it_is_the_answer():
 
 @pytest.fixture(scope="module")
 def geodesic_at_ten_degrees():
-    return rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds,
-                           method="geodesic", max_slope=10)
+    return rmdijkstra.plan(
+        ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method="geodesic", max_slope=10
+    )
 
 
 @pytest.mark.slow
@@ -117,15 +121,29 @@ def test_the_geodesic_under_a_binding_limit_is_drivable_and_no_longer_than_the_l
     result = geodesic_at_ten_degrees
     climb, descent = dense_steepest(ONE_PEAK.surface, result.vertices, per_segment=41)
     assert max(climb, descent) <= math.tan(math.radians(10)) * (1 + 1e-9)
-    free = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds,
-                           method="geodesic")
-    lattice = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds,
-                              graph="lattice", resolution=97, stencil=32, max_slope=10)
+    free = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method="geodesic")
+    lattice = rmdijkstra.plan(
+        ONE_PEAK.surface,
+        ONE_PEAK.start,
+        ONE_PEAK.goal,
+        bounds=ONE_PEAK.bounds,
+        graph="lattice",
+        resolution=97,
+        stencil=32,
+        max_slope=10,
+    )
     assert free.length < result.length < lattice.length
     # The estimate covers the distance to a finer answer.
     assert result.error_estimate < 2e-3
-    finer = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds,
-                            method="geodesic", max_slope=10, resolution=49)
+    finer = rmdijkstra.plan(
+        ONE_PEAK.surface,
+        ONE_PEAK.start,
+        ONE_PEAK.goal,
+        bounds=ONE_PEAK.bounds,
+        method="geodesic",
+        max_slope=10,
+        resolution=49,
+    )
     assert finer.length <= result.length
     assert (result.length - finer.length) / finer.length <= result.error_estimate
 
@@ -140,8 +158,13 @@ def test_the_switchback_error_estimate_bounds_the_distance_to_a_much_finer_polis
     limited = rmdijkstra.Planner(s.surface, bounds=s.bounds, method="geodesic", max_slope=10, resolution=13)
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="F-lengths polished"):  # not to rtol: it says so
         result = limited.query(s.start, s.goal)
-    lattice, _ = switchbacks._lattice_path(switchbacks.SwitchbackCost(s.surface, limited.slope_limit),
-                                           np.asarray(s.start, float), np.asarray(s.goal, float), s.bounds, 25)
+    lattice, _ = switchbacks._lattice_path(
+        switchbacks.SwitchbackCost(s.surface, limited.slope_limit),
+        np.asarray(s.start, float),
+        np.asarray(s.goal, float),
+        s.bounds,
+        25,
+    )
     _, lengths, held = switchbacks.polish_levels(lattice, s.surface, limited.slope_limit, s.bounds, 0.5, 5)
     assert not held  # no obstacles
     assert np.all(np.diff(lengths) < 0)  # each finer polish is shorter
@@ -151,15 +174,31 @@ def test_the_switchback_error_estimate_bounds_the_distance_to_a_much_finer_polis
     assert result.diagnostics["finsler_length"] == lengths[2]  # the method's own last level
 
 
-@pytest.mark.parametrize(("method", "graph"), [("rm-dijkstra", "knn"), ("rm-astar", "radius"),
-                                               ("rm-dijkstra", "complete"), ("dijkstra", "knn"),
-                                               ("astar", "lattice")])
+@pytest.mark.parametrize(
+    ("method", "graph"),
+    [
+        ("rm-dijkstra", "knn"),
+        ("rm-astar", "radius"),
+        ("rm-dijkstra", "complete"),
+        ("dijkstra", "knn"),
+        ("astar", "lattice"),
+    ],
+)
 def test_every_graph_method_stays_within_the_limit(method, graph):
     options = {"resolution": 41, "stencil": 32} if graph == "lattice" else {"samples": 600, "rng": 2}
-    free = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method=method,
-                           graph=graph, **options)
-    result = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method=method,
-                             graph=graph, max_slope=12, **options)
+    free = rmdijkstra.plan(
+        ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method=method, graph=graph, **options
+    )
+    result = rmdijkstra.plan(
+        ONE_PEAK.surface,
+        ONE_PEAK.start,
+        ONE_PEAK.goal,
+        bounds=ONE_PEAK.bounds,
+        method=method,
+        graph=graph,
+        max_slope=12,
+        **options,
+    )
     climb, descent = dense_steepest(ONE_PEAK.surface, result.vertices, per_segment=2001)
     assert max(climb, descent) <= math.tan(math.radians(12)) * (1 + 1e-7)
     assert max(dense_steepest(ONE_PEAK.surface, free.vertices, per_segment=2001)) > math.tan(math.radians(12))
@@ -182,8 +221,9 @@ def test_separate_climb_and_descent_limits_make_the_way_there_differ_from_the_wa
     lazy = rmdijkstra.plan(ONE_PEAK.surface, (0, 0), (3, 3), samples=300, rng=4, **complete)
     full = rmdijkstra.plan(ONE_PEAK.surface, (0, 0), (3, 3), samples=300, rng=4, prune=False, **complete)
     assert lazy.graph_cost == pytest.approx(full.graph_cost, rel=1e-12)
-    assert dense_steepest(ONE_PEAK.surface, lazy.vertices, per_segment=2001)[0] <= math.tan(
-        math.radians(15)) * (1 + 1e-7)
+    assert dense_steepest(ONE_PEAK.surface, lazy.vertices, per_segment=2001)[0] <= math.tan(math.radians(15)) * (
+        1 + 1e-7
+    )
 
 
 def test_a_start_on_terrain_steeper_than_the_limit_is_allowed_where_a_first_step_is_feasible():
@@ -191,29 +231,36 @@ def test_a_start_on_terrain_steeper_than_the_limit_is_allowed_where_a_first_step
     # 32 deg), so the lattice says the start has no first step; the geodesic's switchbacks climb at the limit.
     steep = "2 * x"
     with pytest.raises(rmdijkstra.NoPathError, match="no first step within the limit"):
-        rmdijkstra.plan(steep, (1, 5), (4, 5), bounds=(0, 10, 0, 10), graph="lattice", resolution=41, stencil=32,
-                        max_slope=20)
+        rmdijkstra.plan(
+            steep, (1, 5), (4, 5), bounds=(0, 10, 0, 10), graph="lattice", resolution=41, stencil=32, max_slope=20
+        )
     result = rmdijkstra.plan(steep, (1, 5), (4, 5), bounds=(0, 10, 0, 10), method="geodesic", max_slope=20)
     assert result.length == pytest.approx(switchback_bound(6.0, 20), rel=1e-9)
     assert result.diagnostics["steepest_climb"] <= 20 + 1e-9
 
 
-@pytest.mark.parametrize(("keywords", "message"), [
-    ({"max_slope": -5}, "max_slope must be between 0 and 90 degrees .* got -5"),
-    ({"max_slope": 90}, "max_slope must be between 0 and 90 degrees .* got 90"),
-    ({"max_uphill": float("nan")}, "max_uphill must be between 0 and 90 degrees .* got nan"),
-    ({"max_downhill": "steep"}, "max_downhill must be a number of degrees, got 'steep'"),
-    ({"max_slope": True}, "max_slope must be a number of degrees"),
-])
+@pytest.mark.parametrize(
+    ("keywords", "message"),
+    [
+        ({"max_slope": -5}, "max_slope must be between 0 and 90 degrees .* got -5"),
+        ({"max_slope": 90}, "max_slope must be between 0 and 90 degrees .* got 90"),
+        ({"max_uphill": float("nan")}, "max_uphill must be between 0 and 90 degrees .* got nan"),
+        ({"max_downhill": "steep"}, "max_downhill must be a number of degrees, got 'steep'"),
+        ({"max_slope": True}, "max_slope must be a number of degrees"),
+    ],
+)
 def test_bad_slope_limits_are_named(keywords, message):
     with pytest.raises((rmdijkstra.InvalidValueError, rmdijkstra.InvalidTypeError), match=message):
         rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, **keywords)
 
 
-@pytest.mark.parametrize(("flags", "message"), [
-    (["--max-slope", "95"], "--max-slope must be between 0 and 90 degrees (exclusive), got 95"),
-    (["--max-uphill", "abc"], "--max-uphill: invalid float value: 'abc'"),
-])
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--max-slope", "95"], "--max-slope must be between 0 and 90 degrees (exclusive), got 95"),
+        (["--max-uphill", "abc"], "--max-uphill: invalid float value: 'abc'"),
+    ],
+)
 def test_the_cli_names_a_bad_slope_flag_in_one_line(run, flags, message):
     status, _, err = run(["plan", "--scenario", "one-peak", *flags])  # in-process: the exit code, stderr
     assert status == 2
@@ -222,8 +269,9 @@ def test_the_cli_names_a_bad_slope_flag_in_one_line(run, flags, message):
 
 
 def test_the_cli_plans_within_a_slope_limit(run):
-    status, out, err = run(["plan", "--scenario", "one-peak", "--graph", "lattice", "--stencil", "32",
-                            "--max-slope", "12", "--json"])
+    status, out, err = run(
+        ["plan", "--scenario", "one-peak", "--graph", "lattice", "--stencil", "32", "--max-slope", "12", "--json"]
+    )
     assert status == 0, err
     found = json.loads(out)
     routes = found["routes"] if "routes" in found else [found]
@@ -233,6 +281,7 @@ def test_the_cli_plans_within_a_slope_limit(run):
 
 # Obstacles and a slope limit together: the switchback geodesic's polish touches the polygons it meets.
 
+
 def test_round_a_box_on_a_plane_within_the_limits_cone_the_switchback_bound_still_holds():
     # Every direction within 50.9 degrees of the uphill one is steeper than 20 on a 30 degree plane: the path
     # over the box's top stays in that cone, and costs dz / sin(20), as the straight climb would.
@@ -241,16 +290,20 @@ def test_round_a_box_on_a_plane_within_the_limits_cone_the_switchback_bound_stil
     plane = f"{TAN30!r} * x"
     wall = box(4, -4, 6, 3)
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="met an obstacle"):  # exact, but not known to be
-        result = rmdijkstra.plan(plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), method="geodesic", max_slope=20,
-                                 obstacles=wall)
+        result = rmdijkstra.plan(
+            plane, (0, 0), (10, 0), bounds=(0, 10, -5, 5), method="geodesic", max_slope=20, obstacles=wall
+        )
     bound = switchback_bound(10 * TAN30, 20)
     assert abs(result.length - bound) <= 1e-9 * bound
     assert depth_inside(wall, result.vertices) <= 1e-9 * 10
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("offset", "scale"), [((0.0, 0.0), 1.0), ((5e5, 5e6), 100.0), ((0.0, 0.0), 1e-3)],
-                         ids=["unit", "utm-1km", "millimetres"])
+@pytest.mark.parametrize(
+    ("offset", "scale"),
+    [((0.0, 0.0), 1.0), ((5e5, 5e6), 100.0), ((0.0, 0.0), 1e-3)],
+    ids=["unit", "utm-1km", "millimetres"],
+)
 def test_round_a_box_on_a_plane_out_of_the_limits_cone_the_switchback_geodesic_nears_the_closed_form(offset, scale):
     # The box leaves a way past its top-left corner (3, 4.5) only at 56 degrees from uphill: gentler than the
     # limit there, so the shortest path runs straight to that corner (its surface length), climbs along the
@@ -272,8 +325,9 @@ def test_round_a_box_on_a_plane_out_of_the_limits_cone_the_switchback_geodesic_n
     climb, _ = dense_steepest(as_surface(plane), result.vertices, per_segment=11)
     assert climb <= math.tan(math.radians(20)) * (1 + 1e-9)
     assert depth_inside(wall, result.vertices) <= 1e-9 * 10 * scale
-    lattice = rmdijkstra.plan(plane, *ends, bounds=bounds, graph="lattice", resolution=97, stencil=32, max_slope=20,
-                              obstacles=wall)
+    lattice = rmdijkstra.plan(
+        plane, *ends, bounds=bounds, graph="lattice", resolution=97, stencil=32, max_slope=20, obstacles=wall
+    )
     assert result.length < lattice.length  # 18.93 at unit scale: 4.5 % over
 
 
@@ -285,15 +339,25 @@ def test_round_a_disc_on_one_peak_under_a_binding_limit_the_geodesic_keeps_out_a
     free = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic")
     disc = Point(*free.smooth_curve(np.array([0.5]))[0]).buffer(1.0, quad_segs=64)
     with pytest.warns(rmdijkstra.RMDijkstraWarning):
-        limited = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic", obstacles=disc,
-                                  max_slope=10)
+        limited = rmdijkstra.plan(
+            s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic", obstacles=disc, max_slope=10
+        )
     assert limited.diagnostics["slope_limit"] == "binding"
     assert depth_inside(disc, limited.vertices) <= 1e-9 * 10
     climb, descent = dense_steepest(s.surface, limited.vertices, per_segment=11)
     assert max(climb, descent) <= math.tan(math.radians(10)) * (1 + 1e-9)
     round_disc = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic", obstacles=disc)
-    lattice = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, graph="lattice", resolution=129,
-                              stencil=32, obstacles=disc, max_slope=10)
+    lattice = rmdijkstra.plan(
+        s.surface,
+        s.start,
+        s.goal,
+        bounds=s.bounds,
+        graph="lattice",
+        resolution=129,
+        stencil=32,
+        obstacles=disc,
+        max_slope=10,
+    )
     assert round_disc.length <= limited.length < lattice.length  # 15.58955 <= 15.58967 < 15.63931
 
 
@@ -319,13 +383,16 @@ def test_a_segment_cutting_a_discs_cap_is_replaced_by_the_corners_it_cut_off():
     assert np.all(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0] < 0)
 
 
-@pytest.mark.parametrize(("lengths", "expected"), [
-    ((10.004, 10.002, 10.001), 2 * 0.001),             # first order: the tail is the last difference, twice
-    ((10.004, 10.000, 9.999), 2 * 0.001),              # faster than first order is not trusted further
-    ((10.008, 10.002, 9.998), 2 * 0.004 * 2.0),        # ratio 2/3: tail d r / (1 - r) = 2 d, twice
-    ((10.000, 10.001, 10.0005), 2 * 0.001),            # not falling: the larger difference, twice
-    ((10.0100, 10.0050, 10.0003), math.inf),           # ratio 0.94: not converging, no estimate
-])
+@pytest.mark.parametrize(
+    ("lengths", "expected"),
+    [
+        ((10.004, 10.002, 10.001), 2 * 0.001),  # first order: the tail is the last difference, twice
+        ((10.004, 10.000, 9.999), 2 * 0.001),  # faster than first order is not trusted further
+        ((10.008, 10.002, 9.998), 2 * 0.004 * 2.0),  # ratio 2/3: tail d r / (1 - r) = 2 d, twice
+        ((10.000, 10.001, 10.0005), 2 * 0.001),  # not falling: the larger difference, twice
+        ((10.0100, 10.0050, 10.0003), math.inf),  # ratio 0.94: not converging, no estimate
+    ],
+)
 def test_the_polish_levels_error_is_their_geometric_tail_claimed_twice(lengths, expected):
     from rmdijkstra.geodesic.switchbacks import level_error
 
@@ -353,12 +420,12 @@ def test_a_polish_that_still_enters_an_obstacle_after_taking_corners_in_gives_wa
     assert np.allclose(kept, [[0.0, 0.0], [5.0, 1.5], [10.0, 0.0]])
 
 
-
 @pytest.mark.slow
 def test_a_climb_too_steep_to_zig_zag_within_reason_is_no_path_not_a_path_over_the_limit():
     # At 5 degrees up a paraboloid that steepens to 88, the switchbacks would take 1e8 legs (a lift onto the
     # surface asked for 95 GiB), and no 32-direction lattice edge stays within 5 degrees near the start: it was
     # a path climbing at 86 degrees, with a warning. (Before that, the legs' second count failed to broadcast.)
     with pytest.raises(rmdijkstra.NoPathError, match="could not be zig-zagged within slopes up to 5 deg"):
-        rmdijkstra.plan("3*((x-5)**2+(y-5)**2)", (5.5, 5), (9, 9), bounds=(0, 10, 0, 10), method="geodesic",
-                        max_slope=5)
+        rmdijkstra.plan(
+            "3*((x-5)**2+(y-5)**2)", (5.5, 5), (9, 9), bounds=(0, 10, 0, 10), method="geodesic", max_slope=5
+        )

@@ -34,8 +34,14 @@ _ROOT3, _ROOT2 = "3.4641016151", "2.8284271247"  # 2 sqrt 3 and 2 sqrt 2, as the
 
 
 def _plane_lines(method: str, nodes: str, length: str, cost: str, plane: str, vertices: int) -> list[str]:
-    return [f"{method} on x: {nodes}", "  goal            (2, 2)", f"  surface length  {length}",
-            f"  graph cost      {cost}", f"  plane length    {plane}", f"  vertices        {vertices}"]
+    return [
+        f"{method} on x: {nodes}",
+        "  goal            (2, 2)",
+        f"  surface length  {length}",
+        f"  graph cost      {cost}",
+        f"  plane length    {plane}",
+        f"  vertices        {vertices}",
+    ]
 
 
 _SURFACE_WEIGHTS = "surface-length weights (Gauss-Legendre order 16)"
@@ -43,37 +49,47 @@ _LATTICE_LINE = "  graph           3 x 3 lattice, 8-neighbour stencil, 28 edges,
 
 # Each command's summary as a5b05fa printed it (its time line left out), every method and graph.
 SUMMARIES = {
-    f"{_PLANE} --method rm-dijkstra {_LATTICE}":
-        _plane_lines("rm-dijkstra", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3) + [_LATTICE_LINE + _SURFACE_WEIGHTS],
-    f"{_PLANE} --method rm-astar {_LATTICE}":
-        _plane_lines("rm-astar", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3) + [_LATTICE_LINE + _SURFACE_WEIGHTS],
-    f"{_PLANE} --method dijkstra {_LATTICE}":
-        _plane_lines("dijkstra", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3) + [_LATTICE_LINE + "3-D chord weights"],
-    f"{_PLANE} --method astar {_LATTICE}":
-        _plane_lines("astar", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3) + [_LATTICE_LINE + "3-D chord weights"],
-    f"{_PLANE} --samples 20 --seed 1":
-        _plane_lines("rm-dijkstra", "20 samples (seed 1)", _ROOT3, _ROOT3, _ROOT2, 2)
-        + [f"  graph           complete (pruned), 71 of 231 edges weighed, {_SURFACE_WEIGHTS}"],
-    f"{_PLANE} --samples 20 --seed 1 --no-prune":
-        _plane_lines("rm-dijkstra", "20 samples (seed 1)", _ROOT3, _ROOT3, _ROOT2, 2)
-        + [f"  graph           complete, 231 edges, {_SURFACE_WEIGHTS}"],
-    f"{_PLANE} --samples 20 --seed 1 --graph knn":
-        _plane_lines("rm-dijkstra", "20 samples (seed 1)", "3.5018763273", "3.5018763273", "2.8621351262", 3)
-        + [f"  graph           13-nearest neighbours, 176 edges, {_SURFACE_WEIGHTS}"],
-    f"{_PLANE} --samples 20 --seed 1 --graph radius --method astar":
-        _plane_lines("astar", "20 samples (seed 1)", "3.5072105959", "3.5072105959", "2.8693914676", 4)
-        + ["  graph           radius 1.14, 126 edges, 3-D chord weights"],
-    f"{_PLANE} --method geodesic":
-        _plane_lines("geodesic", "625 lattice nodes", _ROOT3, "3.5485473885", _ROOT2, 257)
-        + ["  graph           25 x 25 lattice, 16-neighbour stencil, 4,576 edges, surface-length weights "
-           "(Gauss-Legendre order 8)",
-           "  refined as      20 element(s) of degree 12, relative error estimate 1.8e-15, 4 corridor(s) tried"],
+    f"{_PLANE} --method rm-dijkstra {_LATTICE}": _plane_lines(
+        "rm-dijkstra", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3
+    )
+    + [_LATTICE_LINE + _SURFACE_WEIGHTS],
+    f"{_PLANE} --method rm-astar {_LATTICE}": _plane_lines("rm-astar", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3)
+    + [_LATTICE_LINE + _SURFACE_WEIGHTS],
+    f"{_PLANE} --method dijkstra {_LATTICE}": _plane_lines("dijkstra", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3)
+    + [_LATTICE_LINE + "3-D chord weights"],
+    f"{_PLANE} --method astar {_LATTICE}": _plane_lines("astar", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3)
+    + [_LATTICE_LINE + "3-D chord weights"],
+    f"{_PLANE} --samples 20 --seed 1": _plane_lines("rm-dijkstra", "20 samples (seed 1)", _ROOT3, _ROOT3, _ROOT2, 2)
+    + [f"  graph           complete (pruned), 71 of 231 edges weighed, {_SURFACE_WEIGHTS}"],
+    f"{_PLANE} --samples 20 --seed 1 --no-prune": _plane_lines(
+        "rm-dijkstra", "20 samples (seed 1)", _ROOT3, _ROOT3, _ROOT2, 2
+    )
+    + [f"  graph           complete, 231 edges, {_SURFACE_WEIGHTS}"],
+    f"{_PLANE} --samples 20 --seed 1 --graph knn": _plane_lines(
+        "rm-dijkstra", "20 samples (seed 1)", "3.5018763273", "3.5018763273", "2.8621351262", 3
+    )
+    + [f"  graph           13-nearest neighbours, 176 edges, {_SURFACE_WEIGHTS}"],
+    f"{_PLANE} --samples 20 --seed 1 --graph radius --method astar": _plane_lines(
+        "astar", "20 samples (seed 1)", "3.5072105959", "3.5072105959", "2.8693914676", 4
+    )
+    + ["  graph           radius 1.14, 126 edges, 3-D chord weights"],
+    f"{_PLANE} --method geodesic": _plane_lines("geodesic", "625 lattice nodes", _ROOT3, "3.5485473885", _ROOT2, 257)
+    + [
+        "  graph           25 x 25 lattice, 16-neighbour stencil, 4,576 edges, surface-length weights "
+        "(Gauss-Legendre order 8)",
+        "  refined as      20 element(s) of degree 12, relative error estimate 1.8e-15, 4 corridor(s) tried",
+    ],
     "plan --surface 2*x --bounds 0,10,0,10 --start 1,5 --goal 4,5 --method geodesic --max-slope 20 --resolution 9": [
-        "geodesic on 2*x: 289 lattice nodes", "  goal            (4, 5)", "  surface length  17.5428264010",
-        "  graph cost      17.5428264010", "  plane length    16.4848645167", "  vertices        481",
+        "geodesic on 2*x: 289 lattice nodes",
+        "  goal            (4, 5)",
+        "  surface length  17.5428264010",
+        "  graph cost      17.5428264010",
+        "  plane length    16.4848645167",
+        "  vertices        481",
         "  graph           17 x 17 lattice, 32-neighbour stencil, switchback-length weights (Gauss-Legendre order 8)",
         "  refined as      switchback polyline, 480 legs at the limit, relative error estimate 1.0e-15",
-        "  slope limit     up 20, down 20 deg (binding); steepest climb 20.0000 deg, descent 0.0000 deg"],
+        "  slope limit     up 20, down 20 deg (binding); steepest climb 20.0000 deg, descent 0.0000 deg",
+    ],
 }
 
 
@@ -113,8 +129,11 @@ def test_every_registered_method_has_a_strategy_and_the_dispatch_is_by_the_entry
 
 
 def test_a_new_method_made_of_an_existing_search_and_cost_is_one_registry_entry(monkeypatch):
-    monkeypatch.setitem(METHOD_REGISTRY, "chord-copy",
-                        replace(METHOD_REGISTRY["dijkstra"], name="chord-copy", summary="dijkstra, again"))
+    monkeypatch.setitem(
+        METHOD_REGISTRY,
+        "chord-copy",
+        replace(METHOD_REGISTRY["dijkstra"], name="chord-copy", summary="dijkstra, again"),
+    )
     s = rmdijkstra.scenario("one-peak")
     given = dict(bounds=s.bounds, graph="knn", samples=300, rng=3)
     copy = rmdijkstra.plan(s.surface, s.start, s.goal, method="chord-copy", **given)
@@ -144,13 +163,19 @@ def _plane_cost(surface, quadrature, obstacles, slope_limit):
 
 def test_a_new_cost_is_a_cost_class_and_a_registry_entry(monkeypatch):
     for search in ("dijkstra", "astar"):
-        entry = replace(METHOD_REGISTRY["dijkstra"], name=f"plane-{search}", search=search, cost="plane length",
-                        weigh_with=_plane_cost)
+        entry = replace(
+            METHOD_REGISTRY["dijkstra"],
+            name=f"plane-{search}",
+            search=search,
+            cost="plane length",
+            weigh_with=_plane_cost,
+        )
         monkeypatch.setitem(METHOD_REGISTRY, entry.name, entry)
     # On the 3 x 3 lattice the plane cost's best path is the diagonal: two steps of sqrt 2, the plane z = x's
     # surface length 2 sqrt 3 along it.
-    result = rmdijkstra.plan("x", (0, 0), (2, 2), bounds=(0, 2, 0, 2), method="plane-dijkstra", graph="lattice",
-                             resolution=3, stencil=8)
+    result = rmdijkstra.plan(
+        "x", (0, 0), (2, 2), bounds=(0, 2, 0, 2), method="plane-dijkstra", graph="lattice", resolution=3, stencil=8
+    )
     assert result.graph_cost == 2 * math.sqrt(2) and result.length == pytest.approx(2 * math.sqrt(3), rel=1e-15)
     np.testing.assert_array_equal(result.vertices, [[0, 0], [1, 1], [2, 2]])
     assert facade.describe(result) == ("9 lattice nodes", [_LATTICE_LINE + "plane length weights"])
@@ -166,8 +191,10 @@ def test_a_new_cost_is_a_cost_class_and_a_registry_entry(monkeypatch):
 
 def test_the_field_command_takes_every_method_planner_distances_takes():
     common = "field --surface x --bounds 0,2,0,2 --source 0,0 --target 2,2 --target 1,2 --graph lattice --resolution 3"
-    records = {method: json.loads(_run(f"{common} --method {method} --json"))
-               for method in ("dijkstra", "astar", "rm-dijkstra", "rm-astar")}
+    records = {
+        method: json.loads(_run(f"{common} --method {method} --json"))
+        for method in ("dijkstra", "astar", "rm-dijkstra", "rm-astar")
+    }
     planner = rmdijkstra.Planner("x", bounds=(0, 2, 0, 2), method="astar", graph="lattice", resolution=3)
     field = planner.distances((0, 0), targets=[(2, 2), (1, 2)])
     # A field is one Dijkstra search whatever the query's search: A*'s field is Dijkstra's, float for float.
@@ -182,14 +209,19 @@ def test_the_field_command_takes_every_method_planner_distances_takes():
 
 def test_plan_is_planners_query_with_planners_keywords():
     parameters = inspect.signature(rmdijkstra.plan).parameters
-    keywords = [name for name, p in inspect.signature(rmdijkstra.Planner).parameters.items()
-                if p.kind is inspect.Parameter.KEYWORD_ONLY]
+    keywords = [
+        name
+        for name, p in inspect.signature(rmdijkstra.Planner).parameters.items()
+        if p.kind is inspect.Parameter.KEYWORD_ONLY
+    ]
     assert list(parameters) == ["surface", "start", "goal", *keywords]
     with pytest.raises(TypeError, match="plan\\(\\) got an unexpected keyword argument 'sample'"):
         rmdijkstra.plan("x", (0, 0), (2, 2), bounds=(0, 2, 0, 2), sample=3)
     given = dict(bounds=(0, 2, 0, 2), graph="lattice", resolution=5)
-    assert rmdijkstra.plan("x", (0, 0), (2, 1), **given).length == rmdijkstra.Planner("x", **given).query(
-        (0, 0), (2, 1)).length
+    assert (
+        rmdijkstra.plan("x", (0, 0), (2, 1), **given).length
+        == rmdijkstra.Planner("x", **given).query((0, 0), (2, 1)).length
+    )
 
 
 def test_end_points_are_checked_by_the_workspace_the_planner_and_the_command_line_share():

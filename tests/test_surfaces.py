@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from support import DuckPeak
 
 import rmdijkstra
 from rmdijkstra import ExpressionSurface, FunctionSurface, GaussianPeaks, as_surface, scenario
 from rmdijkstra.errors import InvalidTypeError, InvalidValueError, SurfaceError
 from rmdijkstra.surfaces.protocol import evaluate_gradient, evaluate_height
+from support import DuckPeak
 
 
 def central_difference(surface, x, y, h=1e-6):
@@ -39,31 +39,56 @@ def test_gaussian_peaks_formula_and_shapes():
     assert gx.shape == gy.shape == (4, 3)
 
 
-@pytest.mark.parametrize("amplitudes, centers, sigmas, message", [
-    ([1.0], [(0, 0)], 0.0, r"^sigmas must be > 0, got \[0\.0\]$"),
-    ([1.0, 2.0], [(0, 0), (1, 1)], [1.0, -1.0], r"^sigmas must be > 0, got \[1\.0, -1\.0\]$"),
-    ([1.0], [(0, 0)], [(1, 2)],
-     r"^sigmas must be one width for every peak or one per amplitude \(1\), got \[\(1, 2\)\] of shape \(1, 2\)$"),
-    ([1.0, 2.0], [(0, 0), (1, 1)], [1.0, 2.0, 3.0], r"^sigmas must be one width .* \(2\), got \[1\.0, 2\.0, 3\.0\]"),
-    ([1.0], [(0, 0)], "wide", r"^sigmas must be real numbers, got 'wide'$"),
-    ([1.0], [(0, 0)], None, r"^sigmas must be real numbers, got None$"),
-    ([1.0], [(0, 0)], [None], r"^sigmas must be real numbers, got \[None\]$"),
-    ([1.0], [(0, 0)], np.inf, r"^sigmas must be finite, got \[inf\]$"),
-    ([1.0, 2.0], [(0, 0)], 1.0, r"^centers must have one \(x0, y0\) per amplitude: got 2 amplitudes and centers of "
-                                r"shape \(1, 2\): \[\(0, 0\)\]$"),
-    ([1.0], [0, 0, 1], 1.0,
-     r"^centers must have one \(x0, y0\) per amplitude: got 1 amplitude and centers of shape \(3,\)"),
-    ([1.0, 2.0], [0, 0, 1, 1], 1.0, r"^centers must have one \(x0, y0\) per amplitude: .* shape \(4,\)"),
-    ([1.0], [(0, 0, 0)], 1.0, r"^centers must have one \(x0, y0\) per amplitude: .* shape \(1, 3\)"),
-    ([1.0], [[0, 0], [1]], 1.0, r"^centers must be real numbers, got \[\[0, 0\], \[1\]\]$"),
-    ([1.0], [(np.nan, 0)], 1.0, r"^centers must be finite, got \[\[nan, 0\.0\]\]$"),
-    ([np.nan], [(0, 0)], 1.0, r"^amplitudes must be finite, got \[nan\]$"),
-    (["a"], [(0, 0)], 1.0, r"^amplitudes must be real numbers, got \['a'\]$"),
-    ([1j], [(0, 0)], 1.0, r"^amplitudes must be real numbers, got \[1j\]$"),
-    ([[1.0, 2.0]], [(0, 0), (1, 1)], 1.0,
-     r"^amplitudes must be a flat list of numbers, one per peak, got \[\[1\.0, 2\.0\]\] of shape \(1, 2\)$"),
-    (None, [(0, 0)], 1.0, r"^amplitudes must be real numbers, got None$"),
-])
+@pytest.mark.parametrize(
+    "amplitudes, centers, sigmas, message",
+    [
+        ([1.0], [(0, 0)], 0.0, r"^sigmas must be > 0, got \[0\.0\]$"),
+        ([1.0, 2.0], [(0, 0), (1, 1)], [1.0, -1.0], r"^sigmas must be > 0, got \[1\.0, -1\.0\]$"),
+        (
+            [1.0],
+            [(0, 0)],
+            [(1, 2)],
+            r"^sigmas must be one width for every peak or one per amplitude \(1\), got \[\(1, 2\)\] of shape \(1, 2\)$",
+        ),
+        (
+            [1.0, 2.0],
+            [(0, 0), (1, 1)],
+            [1.0, 2.0, 3.0],
+            r"^sigmas must be one width .* \(2\), got \[1\.0, 2\.0, 3\.0\]",
+        ),
+        ([1.0], [(0, 0)], "wide", r"^sigmas must be real numbers, got 'wide'$"),
+        ([1.0], [(0, 0)], None, r"^sigmas must be real numbers, got None$"),
+        ([1.0], [(0, 0)], [None], r"^sigmas must be real numbers, got \[None\]$"),
+        ([1.0], [(0, 0)], np.inf, r"^sigmas must be finite, got \[inf\]$"),
+        (
+            [1.0, 2.0],
+            [(0, 0)],
+            1.0,
+            r"^centers must have one \(x0, y0\) per amplitude: got 2 amplitudes and centers of "
+            r"shape \(1, 2\): \[\(0, 0\)\]$",
+        ),
+        (
+            [1.0],
+            [0, 0, 1],
+            1.0,
+            r"^centers must have one \(x0, y0\) per amplitude: got 1 amplitude and centers of shape \(3,\)",
+        ),
+        ([1.0, 2.0], [0, 0, 1, 1], 1.0, r"^centers must have one \(x0, y0\) per amplitude: .* shape \(4,\)"),
+        ([1.0], [(0, 0, 0)], 1.0, r"^centers must have one \(x0, y0\) per amplitude: .* shape \(1, 3\)"),
+        ([1.0], [[0, 0], [1]], 1.0, r"^centers must be real numbers, got \[\[0, 0\], \[1\]\]$"),
+        ([1.0], [(np.nan, 0)], 1.0, r"^centers must be finite, got \[\[nan, 0\.0\]\]$"),
+        ([np.nan], [(0, 0)], 1.0, r"^amplitudes must be finite, got \[nan\]$"),
+        (["a"], [(0, 0)], 1.0, r"^amplitudes must be real numbers, got \['a'\]$"),
+        ([1j], [(0, 0)], 1.0, r"^amplitudes must be real numbers, got \[1j\]$"),
+        (
+            [[1.0, 2.0]],
+            [(0, 0), (1, 1)],
+            1.0,
+            r"^amplitudes must be a flat list of numbers, one per peak, got \[\[1\.0, 2\.0\]\] of shape \(1, 2\)$",
+        ),
+        (None, [(0, 0)], 1.0, r"^amplitudes must be real numbers, got None$"),
+    ],
+)
 def test_gaussian_peaks_rejects_bad_parameters(amplitudes, centers, sigmas, message):
     # Always this package's error, naming the parameter and the value; never numpy's own message.
     with pytest.raises(InvalidValueError, match=message):
@@ -79,14 +104,23 @@ def test_gaussian_peaks_takes_one_center_alone_and_copies_its_inputs():
     assert float(GaussianPeaks([], [], 1.0).height(1.0, 2.0)) == 0.0  # no peaks: the plane z = 0
 
 
-@pytest.mark.parametrize("surface", [
-    GaussianPeaks([1.0], [(0, 0)], 1.0), FunctionSurface(lambda x, y: x * y), ExpressionSurface("x * y"),
-], ids=["gaussian", "function", "expression"])
+@pytest.mark.parametrize(
+    "surface",
+    [
+        GaussianPeaks([1.0], [(0, 0)], 1.0),
+        FunctionSurface(lambda x, y: x * y),
+        ExpressionSurface("x * y"),
+    ],
+    ids=["gaussian", "function", "expression"],
+)
 @pytest.mark.parametrize("method", ["height", "gradient"])
 def test_bad_coordinates_raise_invalid_value_error(surface, method):
     evaluate = getattr(surface, method)
-    with pytest.raises(InvalidValueError, match=r"^x and y must have shapes that broadcast together, got shapes "
-                                                r"\(3,\) and \(4,\)$"):
+    with pytest.raises(
+        InvalidValueError,
+        match=r"^x and y must have shapes that broadcast together, got shapes "
+        r"\(3,\) and \(4,\)$",
+    ):
         evaluate(np.zeros(3), np.zeros(4))
     with pytest.raises(InvalidValueError, match=r"^x must be real numbers, got 'a'$"):
         evaluate("a", 1.0)
@@ -118,7 +152,9 @@ def test_scenarios_are_the_papers():
 
 
 def test_unknown_scenario_lists_the_valid_ones():
-    with pytest.raises(ValueError, match="unknown scenario 'two-peaks'; valid: 'one-peak', 'three-peaks', 'four-peaks'"):
+    with pytest.raises(
+        ValueError, match="unknown scenario 'two-peaks'; valid: 'one-peak', 'three-peaks', 'four-peaks'"
+    ):
         scenario("two-peaks")
 
 
@@ -202,7 +238,9 @@ class NotAPair:
 
 def test_surface_output_is_checked():
     x = y = np.zeros(5)
-    with pytest.raises(SurfaceError, match=r"height\(x, y\) returned an array of shape \(3,\) for inputs of shape \(5,\)"):
+    with pytest.raises(
+        SurfaceError, match=r"height\(x, y\) returned an array of shape \(3,\) for inputs of shape \(5,\)"
+    ):
         evaluate_height(WrongShape(), x, y)
     with pytest.raises(SurfaceError, match="non-finite"):
         evaluate_gradient(NanGradient(), x, y)
@@ -325,7 +363,9 @@ def swapped(x, y):
     return gy, gx
 
 
-@pytest.mark.parametrize("gradient", [lambda x, y: (0 * x, 0 * y), flipped, swapped], ids=["zero", "flipped", "swapped"])
+@pytest.mark.parametrize(
+    "gradient", [lambda x, y: (0 * x, 0 * y), flipped, swapped], ids=["zero", "flipped", "swapped"]
+)
 def test_a_gradient_inconsistent_with_the_height_is_a_surface_error_naming_the_point(gradient):
     from rmdijkstra.surfaces.check import check_points
 
@@ -333,7 +373,9 @@ def test_a_gradient_inconsistent_with_the_height_is_a_surface_error_naming_the_p
     with pytest.raises(SurfaceError) as caught:
         rmdijkstra.Planner(surface, bounds=CHECK_BOUNDS, samples=10, rng=0)
     message = str(caught.value)
-    assert "\n" not in message and message.startswith("surface gradient(x, y) does not match its height(x, y) at (x, y) = (")
+    assert "\n" not in message and message.startswith(
+        "surface gradient(x, y) does not match its height(x, y) at (x, y) = ("
+    )
     # The point named is one of the check points, and the two gradients are the given one and the true one there.
     named = tuple(float(v) for v in message.split("at (x, y) = (")[1].split(")")[0].split(", "))
     point = min(check_points(CHECK_BOUNDS), key=lambda p: np.hypot(*(p - named)))
@@ -343,8 +385,14 @@ def test_a_gradient_inconsistent_with_the_height_is_a_surface_error_naming_the_p
     assert f"it returned ({given[0]:.6g}, {given[1]:.6g})" in message
     assert f"central differences of the height give ({exact[0]:.6g}, {exact[1]:.6g})" in message
     with pytest.raises(SurfaceError, match="does not match its height"):  # duck-typed too, and through plan()
-        rmdijkstra.plan(type("Duck", (), {"height": staticmethod(peak_height), "gradient": staticmethod(gradient)})(),
-                        (1, 1), (9, 9), bounds=CHECK_BOUNDS, samples=10, rng=0)
+        rmdijkstra.plan(
+            type("Duck", (), {"height": staticmethod(peak_height), "gradient": staticmethod(gradient)})(),
+            (1, 1),
+            (9, 9),
+            bounds=CHECK_BOUNDS,
+            samples=10,
+            rng=0,
+        )
 
 
 def kink_at(x0):
@@ -353,13 +401,18 @@ def kink_at(x0):
 
 
 def test_correct_gradients_kinks_and_the_packages_own_surfaces_pass_the_check():
+    from rmdijkstra.surfaces.check import check_gradient, check_points, needs_gradient_check
     from support import TiltedPlane
 
-    from rmdijkstra.surfaces.check import check_gradient, check_points, needs_gradient_check
-
     on_a_point = check_points(CHECK_BOUNDS)[0, 0]
-    for surface in (FunctionSurface(peak_height, lambda x, y: DuckPeak().gradient(x, y)), DuckPeak(),
-                    TiltedPlane(0.3, -2.0), kink_at(5.0), kink_at(on_a_point), kink_at(on_a_point + 1e-4)):
+    for surface in (
+        FunctionSurface(peak_height, lambda x, y: DuckPeak().gradient(x, y)),
+        DuckPeak(),
+        TiltedPlane(0.3, -2.0),
+        kink_at(5.0),
+        kink_at(on_a_point),
+        kink_at(on_a_point + 1e-4),
+    ):
         check_gradient(surface, CHECK_BOUNDS)  # no error
         rmdijkstra.Planner(surface, bounds=CHECK_BOUNDS, samples=10, rng=0)
     # Its own analytic surfaces and differences of the height are not checked: they agree by construction.

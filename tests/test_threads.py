@@ -135,9 +135,20 @@ _WATCH = textwrap.dedent(
     """
 )
 
-CASES = ["3 sin(3x)", "three-peaks", "wave", "tanh cliff", "user class", "raster", "obstacle",
-         "slope limit (switchbacks)", "a planner's geodesic query",
-         "Newton step, 1500 elements", "Newton step, degree 28", "thin_matmul, 100000 x 19 by 19 x 19"]
+CASES = [
+    "3 sin(3x)",
+    "three-peaks",
+    "wave",
+    "tanh cliff",
+    "user class",
+    "raster",
+    "obstacle",
+    "slope limit (switchbacks)",
+    "a planner's geodesic query",
+    "Newton step, 1500 elements",
+    "Newton step, degree 28",
+    "thin_matmul, 100000 x 19 by 19 x 19",
+]
 
 
 @pytest.fixture(scope="module")
@@ -145,8 +156,11 @@ def watched():
     """The watch's findings, from a fresh interpreter with numpy's default threads; skips where none can be watched."""
     if not Path("/proc/self/task").is_dir() or (os.cpu_count() or 1) < 2:
         pytest.skip("needs Linux's /proc and two cores: OpenBLAS starts no worker thread on one")
-    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS",
-                                                               "MKL_NUM_THREADS", "PYTHONPATH")}
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS", "PYTHONPATH")
+    }
     env["PYTHONPATH"] = str(SRC)
     env["MPLBACKEND"] = "Agg"
     done = subprocess.run([sys.executable, "-c", _WATCH], env=env, capture_output=True, text=True, check=False)

@@ -57,8 +57,7 @@ class _Gated:
 def _graph_query_that_warns() -> rmdijkstra.PlanResult:
     """Order-1 weights misjudge the one-peak's edges: the planner says the cost and the length differ."""
     s = rmdijkstra.scenario("one-peak")
-    return rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, graph="knn", samples=200, rng=2,
-                           quadrature=1)
+    return rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, graph="knn", samples=200, rng=2, quadrature=1)
 
 
 def test_a_warning_said_in_another_thread_while_a_geodesic_holds_its_own_back_arrives():
@@ -103,7 +102,7 @@ def test_a_binding_limit_drops_the_free_geodesics_warnings_and_says_its_own():
         warnings.simplefilter("always")
         result = rmdijkstra.plan(_STEEP, *_ENDS, bounds=_BOUNDS, method="geodesic", max_slope=20, rtol=1e-14)
     assert result.diagnostics["slope_limit"] == "binding"
-    assert [str(w.message)[:len(_SWITCHBACK_WARNING)] for w in caught] == [_SWITCHBACK_WARNING]
+    assert [str(w.message)[: len(_SWITCHBACK_WARNING)] for w in caught] == [_SWITCHBACK_WARNING]
     assert caught[0].category is rmdijkstra.RMDijkstraWarning
 
 
@@ -111,8 +110,9 @@ def test_a_limit_that_does_not_bind_says_the_free_geodesics_warning_once_at_the_
     s = rmdijkstra.scenario("one-peak")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        limited = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic", max_slope=60,
-                                  rtol=1e-17)
+        limited = rmdijkstra.plan(
+            s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic", max_slope=60, rtol=1e-17
+        )
     with warnings.catch_warnings(record=True) as free_caught:
         warnings.simplefilter("always")
         free = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic", rtol=1e-17)

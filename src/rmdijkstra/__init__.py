@@ -24,10 +24,10 @@ from .errors import (
     GraphTooLargeError,
     Interrupted,
     InvalidTypeError,
-    MissingExtraError,
-    RasterError,
     InvalidValueError,
+    MissingExtraError,
     NoPathError,
+    RasterError,
     RMDijkstraError,
     RMDijkstraWarning,
     SurfaceError,
@@ -47,8 +47,16 @@ from .planner import Planner, plan, plan_many
 from .profile import PathStatistics, Profile
 from .results import DistanceField, PlanResult
 from .scenarios import SCENARIOS, Scenario, scenario
-from .surfaces import CoordinateFrame, ExpressionSurface, FunctionSurface, GaussianPeaks, RasterSurface, Surface, \
-    as_surface, read_dem
+from .surfaces import (
+    CoordinateFrame,
+    ExpressionSurface,
+    FunctionSurface,
+    GaussianPeaks,
+    RasterSurface,
+    Surface,
+    as_surface,
+    read_dem,
+)
 
 try:
     __version__ = version("rmdijkstra")

@@ -7,12 +7,10 @@ what that planner holds already, and :func:`_unpacked` puts this side's copy bac
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import replace
 
 import numpy as np
-
-from collections.abc import Mapping
-from typing import Callable
 
 from ._validation import _short, as_point, choice, shown
 from .batch import Refused, name_index, run_batch
@@ -53,8 +51,12 @@ def _packed(planner, result: PlanResult | None) -> PlanResult | None:
         return None
     own = {name: _FROM_PLANNER for name in _PLANNERS_OWN if getattr(result, name) is getattr(planner, name)}
     nodes = result.nodes
-    if (own.get("points") is _FROM_PLANNER and nodes.shape == (len(planner.points) + 2, 2)
-            and np.array_equal(nodes[-2:], [result.start, result.goal]) and np.array_equal(nodes[:-2], planner.points)):
+    if (
+        own.get("points") is _FROM_PLANNER
+        and nodes.shape == (len(planner.points) + 2, 2)
+        and np.array_equal(nodes[-2:], [result.start, result.goal])
+        and np.array_equal(nodes[:-2], planner.points)
+    ):
         own["nodes"] = _FROM_PLANNER
     return replace(result, **own)
 
@@ -74,8 +76,9 @@ def run_tasks(run: Callable, tasks, known: set, *, client, jobs: int, errors: st
     surface, start and goal), each distinct surface sent once, then ``run(surfaces, (slot, arguments))`` on every
     task with :func:`~rmdijkstra.batch.run_batch`."""
     if isinstance(tasks, (Mapping, str, bytes)) or not hasattr(tasks, "__iter__"):
-        raise InvalidTypeError(f"{shown('tasks')} must be a sequence of dicts of plan()'s arguments, got "
-                               f"{_short(tasks)}")
+        raise InvalidTypeError(
+            f"{shown('tasks')} must be a sequence of dicts of plan()'s arguments, got {_short(tasks)}"
+        )
     tasks = list(tasks)
     surfaces, slot, items, generators = [], {}, [], {}
     for index, task in enumerate(tasks):
@@ -86,12 +89,15 @@ def run_tasks(run: Callable, tasks, known: set, *, client, jobs: int, errors: st
         if missing:
             raise InvalidValueError(f"{where} has no {missing[0]!r}: every task gives surface, start and goal")
         if "progress" in task:
-            raise InvalidValueError(f"{where} gives 'progress': a batch shows one bar of its own "
-                                    f"(plan_many(progress=...)), and no task shows its stages")
+            raise InvalidValueError(
+                f"{where} gives 'progress': a batch shows one bar of its own "
+                f"(plan_many(progress=...)), and no task shows its stages"
+            )
         unknown = sorted(set(task) - known)
         if unknown:
-            raise InvalidValueError(f"{where} has {unknown[0]!r}, which is not a parameter of plan(); valid: "
-                                    f"{', '.join(sorted(known))}")
+            raise InvalidValueError(
+                f"{where} has {unknown[0]!r}, which is not a parameter of plan(); valid: {', '.join(sorted(known))}"
+            )
         try:  # the points' own shape and values, before any run: a bad one fails in its place
             for name in ("start", "goal"):
                 as_point(task[name], f"tasks[{index}] {name}")
@@ -102,17 +108,20 @@ def run_tasks(run: Callable, tasks, known: set, *, client, jobs: int, errors: st
         if isinstance(rng, (np.random.Generator, np.random.RandomState)):
             # Each worker would draw from its own copy: the runs would differ from a serial one.
             if id(rng) in generators:
-                raise InvalidValueError(f"{where} and {shown('tasks')}[{generators[id(rng)]}] share one numpy "
-                                        "random generator, which every worker would copy (and a serial run "
-                                        "advance): give each task its own seed (rng=an int)")
+                raise InvalidValueError(
+                    f"{where} and {shown('tasks')}[{generators[id(rng)]}] share one numpy "
+                    "random generator, which every worker would copy (and a serial run "
+                    "advance): give each task its own seed (rng=an int)"
+                )
             generators[id(rng)] = index
         surface = task["surface"]
         if id(surface) not in slot:  # each distinct surface object once, however many tasks share it
             slot[id(surface)] = len(surfaces)
             surfaces.append(surface)
         items.append((slot[id(surface)], {name: value for name, value in task.items() if name != "surface"}))
-    return run_batch(run, items, shared=tuple(surfaces), client=client, jobs=jobs, errors=errors,
-                     progress=progress, what="task")
+    return run_batch(
+        run, items, shared=tuple(surfaces), client=client, jobs=jobs, errors=errors, progress=progress, what="task"
+    )
 
 
 def run_pairs(planner, pairs, on_no_path: str, *, client, jobs: int, errors: str, progress: bool) -> list:
@@ -134,20 +143,36 @@ def run_pairs(planner, pairs, on_no_path: str, *, client, jobs: int, errors: str
     def describe(index: int, error: BaseException, failures: int) -> None:
         if isinstance(error, NoPathError):
             others = f"; {failures - 1} other pair(s) failed too" if failures > 1 else ""
-            error.args = (f"{error.args[0]}; pair {index} of {len(checked)}{others} (pass on_no_path='none' to "
-                          "get None for it, or errors='return'; every pair's result is in the error's .results)",)
+            error.args = (
+                f"{error.args[0]}; pair {index} of {len(checked)}{others} (pass on_no_path='none' to "
+                "get None for it, or errors='return'; every pair's result is in the error's .results)",
+            )
         else:
             name_index(error, f"pair {index} of {len(checked)}", failures)
 
-    return run_batch(_answer, checked, shared=planner, client=client, jobs=jobs, errors=errors, progress=progress,
-                     what="pair", describe=describe, pack=_packed, unpack=_unpacked)
+    return run_batch(
+        _answer,
+        checked,
+        shared=planner,
+        client=client,
+        jobs=jobs,
+        errors=errors,
+        progress=progress,
+        what="pair",
+        describe=describe,
+        pack=_packed,
+        unpack=_unpacked,
+    )
 
 
 def _checked_pair(planner, start, goal, index: int, on_no_path: str):
     """Pair ``index`` of a batch as its item, or a :class:`~rmdijkstra.batch.Refused` holding the error that
     names it (not finite, outside the bounds, in an obstacle): a bad pair fails in its own place."""
     try:
-        return (planner._query_point(start, f"pairs[{index}] start"), planner._query_point(goal, f"pairs[{index}] goal"),
-                on_no_path)
+        return (
+            planner._query_point(start, f"pairs[{index}] start"),
+            planner._query_point(goal, f"pairs[{index}] goal"),
+            on_no_path,
+        )
     except (InvalidValueError, InvalidTypeError) as error:
         return Refused(error)

@@ -30,8 +30,9 @@ def as_file_name(path, name: str = "path") -> str:
     try:
         text = os.fspath(path)
     except TypeError:
-        raise InvalidValueError(f"{name} must be a file name (str or path-like), got {type(path).__name__} "
-                               f"{path!r:.60}") from None
+        raise InvalidValueError(
+            f"{name} must be a file name (str or path-like), got {type(path).__name__} {path!r:.60}"
+        ) from None
     if isinstance(text, bytes):
         raise InvalidValueError(f"{name} must be a str file name, got bytes {text!r:.60}")
     return text
@@ -88,4 +89,3 @@ def write_atomically(path, data: str | bytes, *, name: str = "path") -> None:
             raise
     except OSError as error:
         raise InvalidValueError(f"{name} {given!r}: cannot write it ({error.strerror or error})") from None
-

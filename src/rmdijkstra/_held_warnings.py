@@ -31,8 +31,9 @@ class HeldWarning:
 
 
 # The warnings held by the current context's innermost :func:`held`, or None where nothing holds them.
-_HELD: contextvars.ContextVar[list[HeldWarning] | None] = contextvars.ContextVar("rmdijkstra_held_warnings",
-                                                                                 default=None)
+_HELD: contextvars.ContextVar[list[HeldWarning] | None] = contextvars.ContextVar(
+    "rmdijkstra_held_warnings", default=None
+)
 
 
 def warn(message: str, category: type[Warning] = RMDijkstraWarning) -> None:

@@ -34,7 +34,6 @@ def picklable(value: Any) -> bool:
     return True
 
 
-
 def cloudpickled(value: Any) -> bytes:
     """``value`` pickled by cloudpickle, with every surface and rule in it kept (not dropped as pickle must);
     plain :func:`pickle.loads` reads it back where cloudpickle is installed."""

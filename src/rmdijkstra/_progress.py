@@ -41,8 +41,16 @@ class StageBars:
 
             self.close()
             self._stage = stage
-            self._bar = tqdm(total=total, desc=stage, delay=SHOW_AFTER, disable=None, leave=False,
-                             unit=_UNITS.get(stage, "it"), unit_scale=True, dynamic_ncols=True)
+            self._bar = tqdm(
+                total=total,
+                desc=stage,
+                delay=SHOW_AFTER,
+                disable=None,
+                leave=False,
+                unit=_UNITS.get(stage, "it"),
+                unit_scale=True,
+                dynamic_ncols=True,
+            )
         self._bar.update(done - self._bar.n)
 
     def close(self) -> None:
@@ -50,7 +58,7 @@ class StageBars:
             self._bar.close()
         self._stage, self._bar = None, None
 
-    def __enter__(self) -> "StageBars":
+    def __enter__(self) -> StageBars:
         return self
 
     def __exit__(self, *exc) -> None:

@@ -11,6 +11,7 @@ import contextvars
 import numbers
 
 import numpy as np
+
 from .errors import InvalidTypeError, InvalidValueError
 
 __all__ = [
@@ -115,9 +116,7 @@ def as_points(value, name: str) -> np.ndarray:
     bad = ~np.all(np.isfinite(points), axis=1)
     if bad.any():
         row = int(np.flatnonzero(bad)[0])
-        raise InvalidValueError(
-            f"{name} must be finite, got {_short(tuple(points[row].tolist()))} in row {row}"
-        )
+        raise InvalidValueError(f"{name} must be finite, got {_short(tuple(points[row].tolist()))} in row {row}")
     return points
 
 

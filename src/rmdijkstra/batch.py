@@ -61,11 +61,22 @@ _HANDSHAKE_SECONDS = 1.0
 _PROBE_SLACK_SECONDS = 5.0
 
 
-def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: Any = None, client=None,
-              jobs: int = 1, errors: str = "raise", progress: bool = True, what: str = "task",
-              describe: Callable[[int, BaseException, int], None] | None = None,
-              pack: Callable[[Any, Any], Any] | None = None, unpack: Callable[[Any, Any], Any] | None = None,
-              client_name: str = "client", on_done: Callable[[int, bool, Any], None] | None = None) -> list:
+def run_batch(
+    function: Callable[[Any, Any], Any],
+    items: Iterable,
+    *,
+    shared: Any = None,
+    client=None,
+    jobs: int = 1,
+    errors: str = "raise",
+    progress: bool = True,
+    what: str = "task",
+    describe: Callable[[int, BaseException, int], None] | None = None,
+    pack: Callable[[Any, Any], Any] | None = None,
+    unpack: Callable[[Any, Any], Any] | None = None,
+    client_name: str = "client",
+    on_done: Callable[[int, bool, Any], None] | None = None,
+) -> list:
     """``function(shared, item)`` for every item, in order: in this process, a local pool, or on Dask.
 
     Parameters
@@ -137,7 +148,7 @@ def run_batch(function: Callable[[Any, Any], Any], items: Iterable, *, shared: A
 
         def record(first: int, chunk: list[tuple[bool, Any]], remote: bool = False) -> None:
             """The outcomes of todo[first], todo[first + 1], ...: kept, and told to ``on_done``."""
-            for position, (ok, value) in zip(todo[first:first + len(chunk)], chunk):
+            for position, (ok, value) in zip(todo[first : first + len(chunk)], chunk):
                 if remote and ok and unpack is not None:
                     value = unpack(shared, value)
                 outcomes[position], finished[position] = (ok, value), True
@@ -205,8 +216,10 @@ def _interrupted(stop: KeyboardInterrupt, outcomes: list, finished: list[bool], 
     done = [index for index, flag in enumerate(finished) if flag]
     results = [outcome[1] if flag else None for outcome, flag in zip(outcomes, finished)]
     first = next((index for index, flag in enumerate(finished) if not flag), None)
-    message = (f"{kind.verb} after {len(done)} of {len(outcomes)} {what}s had finished (their results are in "
-               "the error's .results, None for the others)")
+    message = (
+        f"{kind.verb} after {len(done)} of {len(outcomes)} {what}s had finished (their results are in "
+        "the error's .results, None for the others)"
+    )
     return kind(message, results, done, first)
 
 
@@ -216,11 +229,14 @@ def check_client(client, jobs: int, name: str = "client") -> None:
     if client is None:
         return
     if jobs != 1:
-        raise InvalidValueError(f"give {shown(name)} (a Dask cluster) or {shown('jobs')} (a local pool), not both: "
-                                f"got {shown('jobs')} {jobs}")
+        raise InvalidValueError(
+            f"give {shown(name)} (a Dask cluster) or {shown('jobs')} (a local pool), not both: "
+            f"got {shown('jobs')} {jobs}"
+        )
     if not isinstance(client, str) and not isinstance(client, dask_client_class(name)):
-        raise InvalidTypeError(f"{shown(name)} must be a dask.distributed.Client or a scheduler's address, got "
-                               f"{_short(client)}")
+        raise InvalidTypeError(
+            f"{shown(name)} must be a dask.distributed.Client or a scheduler's address, got {_short(client)}"
+        )
 
 
 def _bar(total: int, what: str, progress: bool):
@@ -251,6 +267,7 @@ def _outcome(function, shared, item) -> tuple[bool, Any]:
 
 # --- what travels -----------------------------------------------------------------------------------------
 
+
 def _dumps(value) -> bytes:
     """``value`` pickled to send: by cloudpickle where installed (a lambda surface goes too), else by pickle."""
     if importlib.util.find_spec("cloudpickle") is None:
@@ -276,9 +293,11 @@ class Shipped:
         try:
             self._bytes = _dumps(value)
         except Exception as error:  # noqa: BLE001 - whatever cannot be pickled cannot go to another process
-            raise InvalidValueError(f"{what} ({type(value).__name__}) cannot be sent to worker processes: "
-                                    f"{type(error).__name__}: {error}; run with {shown('jobs')}=1, or define the "
-                                    "surface's and the rules' functions at a module's top level") from None
+            raise InvalidValueError(
+                f"{what} ({type(value).__name__}) cannot be sent to worker processes: "
+                f"{type(error).__name__}: {error}; run with {shown('jobs')}=1, or define the "
+                "surface's and the rules' functions at a module's top level"
+            ) from None
 
     def __reduce__(self):
         return _landed, (self._bytes,)
@@ -316,15 +335,16 @@ def _sendable(outcome: tuple[bool, Any]) -> tuple[bool, Any]:
         _dumps(outcome)
     except Exception:  # noqa: BLE001 - whatever it was, the caller must hear of it
         ok, value = outcome
-        return False, RMDijkstraError(f"the run's {'result' if ok else 'error'} could not be sent back: "
-                                      f"{type(value).__name__}: {_short(value)}")
+        return False, RMDijkstraError(
+            f"the run's {'result' if ok else 'error'} could not be sent back: {type(value).__name__}: {_short(value)}"
+        )
     return outcome
 
 
 def _chunks(items: list, workers: int) -> list[tuple[int, list]]:
     """(first index, items) of about :data:`CHUNKS_PER_WORKER` chunks per worker, in order."""
     size = max(1, -(-len(items) // (workers * CHUNKS_PER_WORKER)))
-    return [(start, items[start:start + size]) for start in range(0, len(items), size)]
+    return [(start, items[start : start + size]) for start in range(0, len(items), size)]
 
 
 def _shipped_chunks(chunks: list[tuple[int, list]]) -> list[Shipped]:
@@ -333,8 +353,9 @@ def _shipped_chunks(chunks: list[tuple[int, list]]) -> list[Shipped]:
 
 def _lost(chunk_size: int, error: BaseException, where: str) -> list[tuple[bool, Any]]:
     """The outcomes of a chunk whose worker failed under it (it died, or the cluster lost it)."""
-    lost = RMDijkstraError(f"the {where} running it failed ({type(error).__name__}: {error}); the other "
-                           "chunks' results are kept")
+    lost = RMDijkstraError(
+        f"the {where} running it failed ({type(error).__name__}: {error}); the other chunks' results are kept"
+    )
     return [(False, lost)] * chunk_size
 
 
@@ -422,12 +443,15 @@ def _on_pool(work: _Work, items: list, shared, jobs: int, record) -> None:
 
 # --- a Dask cluster -----------------------------------------------------------------------------------------
 
+
 def _distributed(name: str = "client"):
     try:
         import dask.distributed as distributed
     except ImportError:
-        raise MissingExtraError(f"{shown(name)} runs the batch on a Dask cluster, which needs the "
-                                f"'{_DASK_EXTRA}' extra: pip install \"rmdijkstra[{_DASK_EXTRA}]\"") from None
+        raise MissingExtraError(
+            f"{shown(name)} runs the batch on a Dask cluster, which needs the "
+            f"'{_DASK_EXTRA}' extra: pip install \"rmdijkstra[{_DASK_EXTRA}]\""
+        ) from None
     return distributed
 
 
@@ -463,11 +487,13 @@ def connect(address: str, name: str = "client"):
         _handshake(address, seconds)
         return distributed.Client(address, timeout=seconds)
     except (ValueError, TypeError) as error:
-        raise InvalidValueError(f"{shown(name)} {address!r} is not a Dask scheduler's address ({error}); one looks "
-                                "like tcp://10.0.0.5:8786") from None
+        raise InvalidValueError(
+            f"{shown(name)} {address!r} is not a Dask scheduler's address ({error}); one looks like tcp://10.0.0.5:8786"
+        ) from None
     except (OSError, TimeoutError) as error:
-        raise InvalidValueError(f"{shown(name)} {address!r}: no Dask scheduler answered there within "
-                                f"{seconds:g} s ({error})") from None
+        raise InvalidValueError(
+            f"{shown(name)} {address!r}: no Dask scheduler answered there within {seconds:g} s ({error})"
+        ) from None
 
 
 def _handshake(address: str, seconds: float) -> None:
@@ -525,9 +551,11 @@ def _threads(client, name: str) -> int:
         try:
             client.wait_for_workers(1, timeout=_WORKER_WAIT_SECONDS)
         except TimeoutError:
-            raise InvalidValueError(f"{shown(name)}: the Dask cluster at {client.scheduler.address} has no workers "
-                                    f"(waited {_WORKER_WAIT_SECONDS} s); start some with: dask worker "
-                                    f"{client.scheduler.address}") from None
+            raise InvalidValueError(
+                f"{shown(name)}: the Dask cluster at {client.scheduler.address} has no workers "
+                f"(waited {_WORKER_WAIT_SECONDS} s); start some with: dask worker "
+                f"{client.scheduler.address}"
+            ) from None
         workers = client.scheduler_info()["workers"]
     return max(1, sum(worker.get("nthreads", 1) for worker in workers.values()))
 
@@ -542,8 +570,11 @@ def _on_dask(work: _Work, items: list, shared, client, name: str, record) -> Non
     try:
         chunks = _chunks(items, _threads(client, name))
         sent = _shipped_chunks(chunks)
-        remote = client.scatter(Shipped(shared, "what the runs share"), broadcast=True, hash=False) \
-            if shared is not None else None
+        remote = (
+            client.scatter(Shipped(shared, "what the runs share"), broadcast=True, hash=False)
+            if shared is not None
+            else None
+        )
         # pure=False: every chunk is a task of its own, even where two are equal.
         futures = client.map(_dask_run, [work] * len(sent), [remote] * len(sent), sent, pure=False)
         position = {future.key: index for index, future in enumerate(futures)}

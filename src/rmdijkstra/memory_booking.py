@@ -30,9 +30,18 @@ class PlannerBudget:
         """The estimate of :func:`roadmap_bytes`; for ``given`` points (a user's) a k-NN graph at its bound."""
         points = quadrature_points(options.quadrature) if options.quadrature else 0
         share = {"knn_share": 1.0} if given else {}  # a user's points may not pair up as samples do
-        return roadmap_bytes(options.graph, count, prune=bool(options.prune), quadrature=points,
-                             k=options.k, radius=options.radius, resolution=options.resolution,
-                             stencil=options.stencil, area=area, **share)
+        return roadmap_bytes(
+            options.graph,
+            count,
+            prune=bool(options.prune),
+            quadrature=points,
+            k=options.k,
+            radius=options.radius,
+            resolution=options.resolution,
+            stencil=options.stencil,
+            area=area,
+            **share,
+        )
 
     def _check_budget(self, options: PlannerOptions, count: int, area: float, given: bool = False) -> None:
         """Refuse, before any work, a planner whose memory estimate exceeds the budget."""
@@ -41,8 +50,15 @@ class PlannerBudget:
             what = f"the pruned search over {count + 2:,} nodes"
             advice = f"use fewer {shown('samples') or 'samples'} or raise {shown('memory_budget')}"
         else:
-            edges = explicit_edges(options.graph, count, k=options.k, radius=options.radius,
-                                   resolution=options.resolution, stencil=options.stencil, area=area)
+            edges = explicit_edges(
+                options.graph,
+                count,
+                k=options.k,
+                radius=options.radius,
+                resolution=options.resolution,
+                stencil=options.stencil,
+                area=area,
+            )
             nodes = count + 2 if options.graph == "complete" else count
             what = f"the {options.graph} graph on {nodes:,} nodes ({edges:,} edges)"
             advice = self._budget_advice(options.graph, options.cell_step is not None)
@@ -57,8 +73,9 @@ class PlannerBudget:
         if graph == "lattice":
             return f"use a lower {shown('resolution')} or {raise_budget}"
         if graph == "complete":
-            return (f"use fewer {shown('samples')}, {raise_budget}, or {shown('graph')} 'knn' or 'radius' "
-                    "(sparse graphs)")
+            return (
+                f"use fewer {shown('samples')}, {raise_budget}, or {shown('graph')} 'knn' or 'radius' (sparse graphs)"
+            )
         return f"use fewer {shown('samples')}, a sparser graph, or {raise_budget}"
 
     def _booked(self) -> int:

@@ -14,12 +14,12 @@ import math
 import warnings
 
 import numpy as np
-
 from numpy.typing import ArrayLike
 
 from ._validation import _as_int, as_points, as_positive_float, as_positive_int, shown
 from .errors import InvalidValueError, RMDijkstraWarning, SurfaceError, warning_level
 from .numerics.piecewise import breaklines, element_crossings, element_pieces, split_polyline
+
 # gauss_legendre and clenshaw_curtis are also imported from here (rmdijkstra.gauss_legendre is public).
 from .numerics.quadrature import MAX_QUADRATURE, as_order, clenshaw_curtis, gauss_legendre, leggauss01  # noqa: F401
 from .surfaces.coerce import as_surface
@@ -103,8 +103,10 @@ def as_quadrature(order, name: str = "quadrature", *, adaptive: bool = False) ->
     """
     if adaptive and isinstance(order, str):
         if order != ADAPTIVE:
-            raise InvalidValueError(f"{shown(name)} must be a Gauss-Legendre order from 1 to {MAX_QUADRATURE} or "
-                                    f"{ADAPTIVE!r}, got {order!r}")
+            raise InvalidValueError(
+                f"{shown(name)} must be a Gauss-Legendre order from 1 to {MAX_QUADRATURE} or "
+                f"{ADAPTIVE!r}, got {order!r}"
+            )
         return order
     return as_order(order, name)
 
@@ -141,7 +143,9 @@ def metric_tensor(gx: ArrayLike, gy: ArrayLike) -> np.ndarray:
     try:
         gx, gy = np.broadcast_arrays(gx, gy)
     except ValueError:
-        raise InvalidValueError(f"gx and gy must have one shape (or broadcast), got {gx.shape} and {gy.shape}") from None
+        raise InvalidValueError(
+            f"gx and gy must have one shape (or broadcast), got {gx.shape} and {gy.shape}"
+        ) from None
     h = np.empty(gx.shape + (2, 2))
     h[..., 0, 0] = 1.0 + gx * gx
     h[..., 0, 1] = h[..., 1, 0] = gx * gy
@@ -193,8 +197,9 @@ def _segment_integrals(surface, a, d, nodes, weights, finite: bool = True):
     return out
 
 
-def segment_lengths(surface: Surface, a: ArrayLike, b: ArrayLike,
-                    quadrature: int | str = DEFAULT_QUADRATURE) -> np.ndarray:
+def segment_lengths(
+    surface: Surface, a: ArrayLike, b: ArrayLike, quadrature: int | str = DEFAULT_QUADRATURE
+) -> np.ndarray:
     """Surface lengths of straight plane segments ``a[i] -> b[i]`` by Gauss-Legendre quadrature.
 
     This is the paper's Algorithms 1-2 for many segments in one call. The
@@ -235,8 +240,9 @@ def segment_lengths(surface: Surface, a: ArrayLike, b: ArrayLike,
     return quadrature_lengths(surface, a, b, as_quadrature(quadrature, adaptive=True))
 
 
-def quadrature_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, quadrature: int | str,
-                       finite: bool = True) -> np.ndarray:
+def quadrature_lengths(
+    surface: Surface, a: np.ndarray, b: np.ndarray, quadrature: int | str, finite: bool = True
+) -> np.ndarray:
     """:func:`segment_lengths` without checking its input: for the costs, which built it themselves.
 
     With ``finite`` false, segments on which the gradient is not finite weigh ``inf``.
@@ -247,8 +253,15 @@ def quadrature_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, quadratur
     return _segment_integrals(surface, a, b - a, nodes, weights, finite)
 
 
-def adaptive_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, *, rtol: float = ADAPTIVE_RTOL,
-                     max_panels: int = ADAPTIVE_MAX_PANELS, finite: bool = True) -> np.ndarray:
+def adaptive_lengths(
+    surface: Surface,
+    a: np.ndarray,
+    b: np.ndarray,
+    *,
+    rtol: float = ADAPTIVE_RTOL,
+    max_panels: int = ADAPTIVE_MAX_PANELS,
+    finite: bool = True,
+) -> np.ndarray:
     """Surface lengths of segments ``a[e] -> b[e]`` by adaptive Gauss-Legendre quadrature, each to a tolerance.
 
     Each segment starts as one panel of order :data:`PANEL_QUADRATURE`. A
@@ -298,8 +311,9 @@ def adaptive_lengths(surface: Surface, a: np.ndarray, b: np.ndarray, *, rtol: fl
         # The two halves of every active panel in one call: rows (left, right) per panel.
         t = np.column_stack([start, start + half]).reshape(-1)
         segment = np.repeat(edge, 2)
-        halves = _segment_integrals(surface, a[segment] + t[:, None] * d[segment], half * d[segment], nodes,
-                                    weights, finite).reshape(-1, 2)
+        halves = _segment_integrals(
+            surface, a[segment] + t[:, None] * d[segment], half * d[segment], nodes, weights, finite
+        ).reshape(-1, 2)
         refined = halves[:, 0] + halves[:, 1]
         with np.errstate(invalid="ignore"):  # inf - inf where a half found a singular point
             done = (np.abs(refined - value) <= budget[edge] * width) | ~np.isfinite(refined)
@@ -357,12 +371,16 @@ def surface_length(
     surface = as_surface(surface)
     rtol = as_positive_float(rtol, "rtol")
     if hasattr(path, "quadrature"):
-        total, error, converged = curve_integral(surface, path, rtol=rtol,
-                                                 max_points=_as_int(max_points, "max_points", _FEWEST_CURVE_POINTS))
+        total, error, converged = curve_integral(
+            surface, path, rtol=rtol, max_points=_as_int(max_points, "max_points", _FEWEST_CURVE_POINTS)
+        )
         if not converged:
-            warnings.warn(f"surface_length: the curve's length did not converge to rtol={rtol:g} with {max_points} "
-                          "points; the surface is not smooth along the curve", RMDijkstraWarning,
-                          stacklevel=warning_level())
+            warnings.warn(
+                f"surface_length: the curve's length did not converge to rtol={rtol:g} with {max_points} "
+                "points; the surface is not smooth along the curve",
+                RMDijkstraWarning,
+                stacklevel=warning_level(),
+            )
         return total, error
     lengths, errors = _polyline_integrals(surface, _as_polyline(path), rtol, as_positive_int(max_panels, "max_panels"))
     return float(lengths.sum()), float(errors.sum())
@@ -398,8 +416,9 @@ def polyline_length(
     """
     surface = as_surface(surface)
     rtol = as_positive_float(rtol, "rtol")
-    lengths, _ = _polyline_integrals(surface, _as_polyline(vertices), rtol, as_positive_int(max_panels, "max_panels"),
-                                     warn)
+    lengths, _ = _polyline_integrals(
+        surface, _as_polyline(vertices), rtol, as_positive_int(max_panels, "max_panels"), warn
+    )
     total = float(lengths.sum())
     return (total, lengths) if per_segment else total
 
@@ -544,8 +563,9 @@ def path_speeds(surface, evaluate, piece: np.ndarray, s: np.ndarray) -> tuple[np
     return speed.reshape(shape), rise.reshape(shape), plane.reshape(shape)
 
 
-def panel_lengths(surface, evaluate, piece: np.ndarray, lo: np.ndarray, width: np.ndarray,
-                  order: int = PANEL_QUADRATURE) -> np.ndarray:
+def panel_lengths(
+    surface, evaluate, piece: np.ndarray, lo: np.ndarray, width: np.ndarray, order: int = PANEL_QUADRATURE
+) -> np.ndarray:
     """Surface lengths of panels ``[lo, lo + width]`` (local s) of a path's pieces, by Gauss-Legendre.
 
     Parameters

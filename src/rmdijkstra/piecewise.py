@@ -9,15 +9,32 @@ import sys
 import types
 
 from . import metric as _metric
-from .metric import curve_integral_piecewise  # noqa: F401
-from .numerics.piecewise import (BRACKET_POINTS_PER_DEGREE, SAME_CUT, _NEWTON_STEPS,  # noqa: F401
-                                 _sorted_lines, breaklines, creases, crossings, cut_segments, element_crossings,
-                                 element_pieces, split_polyline)
+from .metric import curve_integral_piecewise
+from .numerics.piecewise import (  # noqa: F401
+    _NEWTON_STEPS,
+    BRACKET_POINTS_PER_DEGREE,
+    SAME_CUT,
+    _sorted_lines,
+    breaklines,
+    creases,
+    crossings,
+    cut_segments,
+    element_crossings,
+    element_pieces,
+    split_polyline,
+)
 
 _BRACKET_POINTS_PER_DEGREE, _SAME_CUT = BRACKET_POINTS_PER_DEGREE, SAME_CUT  # the old private names
 
-__all__ = ["breaklines", "creases", "crossings", "cut_segments", "split_polyline", "element_crossings",
-           "curve_integral_piecewise"]
+__all__ = [
+    "breaklines",
+    "creases",
+    "crossings",
+    "cut_segments",
+    "split_polyline",
+    "element_crossings",
+    "curve_integral_piecewise",
+]
 
 _INTEGRATOR_LIMITS = frozenset({"_PIECE_ORDER", "_MAX_BISECTIONS", "_MAX_PIECES"})
 

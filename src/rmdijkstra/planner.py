@@ -15,15 +15,12 @@ import inspect
 import numbers
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import replace
-from typing import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._progress import StageBars
-from ._threads import HoldsLock
-from ._validation import as_count, as_flag, as_points, check_inside, count_word, shown
 from ._batch_items import (  # noqa: F401 - _FromPlanner's names, as importable as before
     _FROM_PLANNER,
     _PLANNERS_OWN,
@@ -34,20 +31,29 @@ from ._batch_items import (  # noqa: F401 - _FromPlanner's names, as importable 
     run_pairs,
     run_tasks,
 )
-from .memory_booking import PlannerBudget
-from .roadmap.budget import BYTES_PER_CACHED_EDGE
+from ._progress import StageBars
+from ._threads import HoldsLock
+from ._validation import as_count, as_flag, as_points, check_inside, count_word, shown
 from .errors import InvalidValueError
 from .geodesic.corridors import MAX_RESOLUTION
 from .geodesic.curves import PolylineCurve
 from .limits import as_slope_limit
 from .limits.slope import steepest_degrees
+from .memory_booking import PlannerBudget
 from .methods.geodesic import GeodesicMethod, _check_geodesic_obstacles  # noqa: F401 - the old path of the check
 from .methods.graph import GraphMethod, disconnection_text, field_path, field_values, plane_field_values
-from .methods.registry import (DEFAULT_SAMPLES, METHOD_REGISTRY, TINY_AREA, PlannerOptions, check_sampler,
-                               validate_options)
+from .methods.registry import (
+    DEFAULT_SAMPLES,
+    METHOD_REGISTRY,
+    TINY_AREA,
+    PlannerOptions,
+    check_sampler,
+    validate_options,
+)
 from .methods.strategy import MethodStrategy
 from .metric import lift, polyline_length
 from .results import DistanceField, PlanResult, _picklable
+from .roadmap.budget import BYTES_PER_CACHED_EDGE
 from .roadmap.graphs import grid_points, lattice_points
 from .roadmap.roadmap import Roadmap, build_roadmap
 from .roadmap.samples import as_rng
@@ -55,6 +61,7 @@ from .search.complete import EdgeCache
 from .surfaces.check import check_gradient
 from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
 from .surfaces.raster import RasterSurface
+
 # Moved to workspace.py; importable from here as before.
 from .workspace import (  # noqa: F401
     _LONGITUDES,
@@ -284,17 +291,26 @@ class Planner(HoldsLock, PlannerBudget):
     ) -> None:
         began = time.perf_counter()
         self.progress = as_flag(progress, "progress")
-        options = validate_options(method, graph=graph, quadrature=quadrature, prune=prune, k=k, radius=radius,
-                                   stencil=stencil, resolution=resolution, rtol=rtol, memory_budget=memory_budget,
-                                   cell_step=cell_step,
-                                   **({} if curve_points is None else {"curve_points": curve_points}))
+        options = validate_options(
+            method,
+            graph=graph,
+            quadrature=quadrature,
+            prune=prune,
+            k=k,
+            radius=radius,
+            stencil=stencil,
+            resolution=resolution,
+            rtol=rtol,
+            memory_budget=memory_budget,
+            cell_step=cell_step,
+            **({} if curve_points is None else {"curve_points": curve_points}),
+        )
         sampler = check_sampler(sampler)
         frame = self._settle_workspace(surface, bounds, obstacles, as_slope_limit(max_slope, max_uphill, max_downhill))
         options = strategy_for(options.method).prepare(self, options, resolution)
         self.seed = None
         self._grid = None  # a lattice's own coordinates on each axis, where it follows a raster's cells
-        options, points, count, generator = self._count_nodes(options, samples, rng, sampler, points, resolution,
-                                                              frame)
+        options, points, count, generator = self._count_nodes(options, samples, rng, sampler, points, resolution, frame)
         area = self._area(points)
         options = options.for_nodes(count, area, k)
         self._check_budget(options, count, area, given=points is not None)  # before drawing a single sample
@@ -340,8 +356,9 @@ class Planner(HoldsLock, PlannerBudget):
         if options.lattice:
             if samples is not None or points is not None:
                 others = " or ".join(name for name in (shown("samples"), shown("points")) if name)
-                raise InvalidValueError(f"a lattice graph places its nodes on a grid; give {shown('resolution')}, "
-                                        f"not {others}")
+                raise InvalidValueError(
+                    f"a lattice graph places its nodes on a grid; give {shown('resolution')}, not {others}"
+                )
             self._refuse_sampling(rng=rng, sampler=sampler, why="is not used on a lattice graph (no random samples)")
             if self.bounds is None:
                 raise InvalidValueError(f"{shown('bounds')} is required for a lattice graph")
@@ -434,9 +451,18 @@ class Planner(HoldsLock, PlannerBudget):
         return float(max(np.prod(extent), TINY_AREA))
 
     def _build(self, points: np.ndarray, options: PlannerOptions, grid=None, bars=None) -> Roadmap:
-        return build_roadmap(points, options.graph, self.cost, k=options.k, radius=options.radius,
-                             resolution=options.resolution, stencil=options.stencil, bounds=self.bounds, grid=grid,
-                             progress=bars)
+        return build_roadmap(
+            points,
+            options.graph,
+            self.cost,
+            k=options.k,
+            radius=options.radius,
+            resolution=options.resolution,
+            stencil=options.stencil,
+            bounds=self.bounds,
+            grid=grid,
+            progress=bars,
+        )
 
     def _raster_grid(self, step: int | None):
         """The lattice on the raster's cells inside the bounds (:func:`~rmdijkstra.workspace.raster_grid`)."""
@@ -447,8 +473,10 @@ class Planner(HoldsLock, PlannerBudget):
         return self._method.lattice_at(self, resolution)
 
     def __repr__(self) -> str:
-        return (f"Planner(method={self.options.method!r}, graph={self.options.graph!r}, "
-                f"nodes={len(self.points)}, edges={self.roadmap.edges:,})")
+        return (
+            f"Planner(method={self.options.method!r}, graph={self.options.graph!r}, "
+            f"nodes={len(self.points)}, edges={self.roadmap.edges:,})"
+        )
 
     # -- queries --------------------------------------------------------------------------------------------
 
@@ -481,8 +509,16 @@ class Planner(HoldsLock, PlannerBudget):
         with StageBars(self.progress) as bars:
             return self._query(start, goal, bars)
 
-    def query_many(self, pairs, *, on_no_path: str = "raise", client=None, jobs: int = 1, errors: str = "raise",
-                   progress: bool = True) -> list:
+    def query_many(
+        self,
+        pairs,
+        *,
+        on_no_path: str = "raise",
+        client=None,
+        jobs: int = 1,
+        errors: str = "raise",
+        progress: bool = True,
+    ) -> list:
         """Answer several queries in order, on this one roadmap: here, on a local pool, or on a Dask cluster.
 
         Every pair is checked before the first search; a bad one (not finite,
@@ -548,8 +584,10 @@ class Planner(HoldsLock, PlannerBudget):
             count = "a rule's" if self.obstacles.count is None else f"{self.obstacles.count}"
             hint += f" ({count} obstacle{'' if self.obstacles.count == 1 else 's'} may wall the goal off)"
         if self.slope_limit is not None:
-            hint += (f" ({self.slope_limit}: the slopes may wall the goal off, or leave the start or goal no first "
-                     "step within the limit)")
+            hint += (
+                f" ({self.slope_limit}: the slopes may wall the goal off, or leave the start or goal no first "
+                "step within the limit)"
+            )
         return hint
 
     def _result(self, nodes, path, cost, start, goal, diagnostics, began, connected, **extra) -> PlanResult:
@@ -563,21 +601,45 @@ class Planner(HoldsLock, PlannerBudget):
         if len(self.points):  # without nodes the segment is the only path (a start on its goal measures 0)
             self.cost.check_path(float(cost), length, self.options.method)  # warns where the weights misjudged it
         done = time.perf_counter()
-        timings = {"connect": connected - began, "search": searched - connected, "length": done - searched,
-                   "total": done - began}
+        timings = {
+            "connect": connected - began,
+            "search": searched - connected,
+            "length": done - searched,
+            "total": done - began,
+        }
         extra.setdefault("smooth_curve", PolylineCurve(vertices))
         if self._grid is not None:  # the lattice on the raster's cells: (nx, ny) of them
             diagnostics = {**diagnostics, "lattice_shape": (len(self._grid[0]), len(self._grid[1]))}
         if self.slope_limit is not None:  # measured on the returned path, as every edge was
             diagnostics = {**diagnostics, **steepest_degrees(self.slope_limit, self.surface, vertices)}
-        return self._new_result(vertices=vertices, length=length, graph_cost=float(cost), curve=curve,
-                                points=self.points, nodes=nodes, path_nodes=path, start=start, goal=goal,
-                                diagnostics=diagnostics, timings=timings, **extra)
+        return self._new_result(
+            vertices=vertices,
+            length=length,
+            graph_cost=float(cost),
+            curve=curve,
+            points=self.points,
+            nodes=nodes,
+            path_nodes=path,
+            start=start,
+            goal=goal,
+            diagnostics=diagnostics,
+            timings=timings,
+            **extra,
+        )
 
     def _new_result(self, **fields) -> PlanResult:
         """The one place a :class:`PlanResult` is made: ``fields`` with what every result of this planner holds."""
-        return PlanResult(method=self.options.method, bounds=self.bounds, options=self._options_dict(), seed=self.seed,
-                          surface=self.surface, obstacles=self.obstacles, slope_limit=self.slope_limit, **fields)
+        return PlanResult(
+            method=self.options.method,
+            bounds=self.bounds,
+            options=self._options_dict(),
+            seed=self.seed,
+            surface=self.surface,
+            obstacles=self.obstacles,
+            slope_limit=self.slope_limit,
+            **fields,
+        )
+
     def _options_dict(self) -> dict:
         options = self.options.as_dict()
         if self.sampler is not None:
@@ -622,8 +684,9 @@ class Planner(HoldsLock, PlannerBudget):
         try:
             array = np.asarray(source, dtype=float)
         except (TypeError, ValueError):
-            raise InvalidValueError(f"{shown('source')} must be a point (x, y) or an (s, 2) array of points, got "
-                                    f"{source!r:.60}") from None
+            raise InvalidValueError(
+                f"{shown('source')} must be a point (x, y) or an (s, 2) array of points, got {source!r:.60}"
+            ) from None
         if array.shape == (2,):
             return self._query_point(array, "source")[None, :]
         return self._points_inside(array, "source")
@@ -707,8 +770,9 @@ def plan(surface: Surface | str | Callable, start: ArrayLike, goal: ArrayLike, *
         raise TypeError(f"plan() got an unexpected keyword argument {unknown!r}")
     surface = as_surface(surface)
     # The end points are checked first, in the workspace as given: a bad one fails before any sample is drawn.
-    bounds, options["obstacles"] = check_end_points(surface, options.get("bounds"), options.get("obstacles"),
-                                                    ((start, "start"), (goal, "goal")))
+    bounds, options["obstacles"] = check_end_points(
+        surface, options.get("bounds"), options.get("obstacles"), ((start, "start"), (goal, "goal"))
+    )
     planner = Planner(surface, **options)
     if planner._edge_cache is not None:
         planner._edge_cache.max_edges = 0  # one query: nothing to keep for a next one
@@ -719,11 +783,16 @@ def plan(surface: Surface | str | Callable, start: ArrayLike, goal: ArrayLike, *
 
 
 # Planner's keywords, which plan() takes as they are (and plan_many's tasks name).
-_PLANNER_OPTIONS = {name: parameter for name, parameter in inspect.signature(Planner).parameters.items()
-                    if parameter.kind is inspect.Parameter.KEYWORD_ONLY}
+_PLANNER_OPTIONS = {
+    name: parameter
+    for name, parameter in inspect.signature(Planner).parameters.items()
+    if parameter.kind is inspect.Parameter.KEYWORD_ONLY
+}
 plan.__signature__ = inspect.Signature(  # type: ignore[attr-defined]
     [inspect.Parameter(name, inspect.Parameter.POSITIONAL_OR_KEYWORD) for name in ("surface", "start", "goal")]
-    + list(_PLANNER_OPTIONS.values()), return_annotation="PlanResult")
+    + list(_PLANNER_OPTIONS.values()),
+    return_annotation="PlanResult",
+)
 
 
 def plan_many(tasks, *, client=None, jobs: int = 1, errors: str = "raise", progress: bool = True) -> list:

@@ -21,8 +21,19 @@ from .surfaces.function import FunctionSurface
 from .surfaces.protocol import Surface, as_surface
 from .surfaces.raster import RasterSurface, _extent_text
 
-__all__ = ["plane_bounds", "plane_obstacles", "plane_point", "plane_points", "check_outside", "end_point",
-           "check_end_points", "passable_samples", "check_passable", "free", "raster_grid"]
+__all__ = [
+    "plane_bounds",
+    "plane_obstacles",
+    "plane_point",
+    "plane_points",
+    "check_outside",
+    "end_point",
+    "check_end_points",
+    "passable_samples",
+    "check_passable",
+    "free",
+    "raster_grid",
+]
 
 # Samples on impassable terrain are drawn again, at most this many rounds (each sized by the passable share so far).
 _SAMPLE_ROUNDS = 20
@@ -89,8 +100,10 @@ def _check_meets_raster(surface: Surface, given, plane) -> None:
         crs = "" if surface.crs is None else f" ({surface.frame.crs_name})"
         extent = f"x {xmin:.12g} to {xmax:.12g}, y {ymin:.12g} to {ymax:.12g}{crs}"
     shown_bounds = ", ".join(f"{float(v):.12g}" for v in given)
-    raise InvalidValueError(f"{shown('bounds')} ({shown_bounds}) miss the raster, which covers {extent}; "
-                            f"give {shown('bounds')} that overlap it, or leave them out to plan on the whole raster")
+    raise InvalidValueError(
+        f"{shown('bounds')} ({shown_bounds}) miss the raster, which covers {extent}; "
+        f"give {shown('bounds')} that overlap it, or leave them out to plan on the whole raster"
+    )
 
 
 def plane_obstacles(surface: Surface, bounds, value):
@@ -98,7 +111,6 @@ def plane_obstacles(surface: Surface, bounds, value):
     raster's lon/lat), or None."""
     frame = getattr(surface, "frame", None)
     return as_obstacles(value, bounds, frame if frame is not None and frame.geographic else None, surface)
-
 
 
 # How far in from the outline, as a share of the raster's extent, the suggested bounds start (and grow by).
@@ -178,10 +190,14 @@ def plane_points(surface: Surface, bounds, points: np.ndarray, name: str, *, sin
         where = "" if single else f" (row {row})"
         return InvalidValueError(f"{shown(name)} {point_text(points[row])}{where} {why}")
 
-    bad = ~((_LONGITUDES[0] <= points[:, 0]) & (points[:, 0] <= _LONGITUDES[1]) & (np.abs(points[:, 1]) <= _RIGHT_ANGLE))
+    bad = ~(
+        (_LONGITUDES[0] <= points[:, 0]) & (points[:, 0] <= _LONGITUDES[1]) & (np.abs(points[:, 1]) <= _RIGHT_ANGLE)
+    )
     if bad.any():
-        raise beyond(int(np.flatnonzero(bad)[0]), f"is not a longitude and latitude (longitude {_LONGITUDES[0]:g} "
-                     f"to {_LONGITUDES[1]:g}, latitude -90 to 90)")
+        raise beyond(
+            int(np.flatnonzero(bad)[0]),
+            f"is not a longitude and latitude (longitude {_LONGITUDES[0]:g} to {_LONGITUDES[1]:g}, latitude -90 to 90)",
+        )
     plane = np.column_stack(frame.to_plane(points[:, 0], points[:, 1])).reshape(-1, 2)
     outside = "(longitude, latitude) is outside the raster's extent"
     if bounds is not None:
@@ -230,9 +246,11 @@ def _no_data_apart(surface, start: np.ndarray, goal: np.ndarray) -> str:
     ends = region(start), region(goal)
     if 0 in ends or ends[0] != ends[1]:
         fill = shown("fill_nodata") if shown("fill_nodata").startswith("--") else "fill_nodata=True"
-        return ("the raster's no-data (NaN, infinite heights, its nodata value or the mask) walls the goal off "
-                "from the start: no path joins them, at any resolution or sample count; move the start or the goal "
-                f"to the same side of it, or, if it is a hole in the data, fill it ({fill})")
+        return (
+            "the raster's no-data (NaN, infinite heights, its nodata value or the mask) walls the goal off "
+            "from the start: no path joins them, at any resolution or sample count; move the start or the goal "
+            f"to the same side of it, or, if it is a hole in the data, fill it ({fill})"
+        )
     return ""
 
 
@@ -255,7 +273,6 @@ def _bounding_box(points: np.ndarray):
         return None
     (xmin, ymin), (xmax, ymax) = points.min(axis=0), points.max(axis=0)
     return (xmin, xmax, ymin, ymax) if xmin < xmax and ymin < ymax else None
-
 
 
 def end_point(surface: Surface, bounds, obstacles, value, name: str) -> np.ndarray:
@@ -295,12 +312,17 @@ def check_end_points(surface, bounds, obstacles, points) -> tuple[tuple[float, f
 
 # -- where nodes may lie ----------------------------------------------------------------------------------
 
-def passable_samples(surface, obstacles, bounds, count: int, generator: np.random.Generator, sampler: str
-                     ) -> np.ndarray:
+
+def passable_samples(
+    surface, obstacles, bounds, count: int, generator: np.random.Generator, sampler: str
+) -> np.ndarray:
     """``count`` samples in the bounds, all on passable terrain (drawn again where a raster has no data)."""
     points = draw_samples(bounds, count, generator, sampler) if count else np.empty((0, 2))
-    passable = ((lambda x, y: free(surface, obstacles, x, y))
-                if (getattr(surface, "passable", None) or obstacles) is not None else None)
+    passable = (
+        (lambda x, y: free(surface, obstacles, x, y))
+        if (getattr(surface, "passable", None) or obstacles) is not None
+        else None
+    )
     if passable is None or not count:
         return points
     kept, drawn = [points[passable(points[:, 0], points[:, 1])]], count
@@ -309,12 +331,14 @@ def passable_samples(surface, obstacles, bounds, count: int, generator: np.rando
         if found >= count:
             return np.vstack(kept)[:count]
         share = max(found / drawn, 1.0 / drawn)
-        more = draw_samples(bounds, int(np.ceil(_SAMPLE_MARGIN * (count - found) / share)), generator,
-                            sampler)
+        more = draw_samples(bounds, int(np.ceil(_SAMPLE_MARGIN * (count - found) / share)), generator, sampler)
         kept.append(more[passable(more[:, 0], more[:, 1])])
         drawn += len(more)
-    raise InvalidValueError(f"only {sum(len(k) for k in kept):,} of {drawn:,} samples drawn in {shown('bounds')} "
-                            f"{bounds} fell on passable terrain: the bounds are mostly no-data; narrow them")
+    raise InvalidValueError(
+        f"only {sum(len(k) for k in kept):,} of {drawn:,} samples drawn in {shown('bounds')} "
+        f"{bounds} fell on passable terrain: the bounds are mostly no-data; narrow them"
+    )
+
 
 def check_passable(surface, obstacles, points: np.ndarray, name: str) -> None:
     """An InvalidValueError naming ``name`` and the point where one of (m, 2) ``points`` is on impassable terrain."""
@@ -328,6 +352,7 @@ def check_passable(surface, obstacles, points: np.ndarray, name: str) -> None:
             x, y = points[inside[0]]
             raise InvalidValueError(f"{shown(name)} point {int(inside[0])} {point_text((x, y))} is inside an obstacle")
 
+
 def free(surface, obstacles, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """(same shape) bool: on passable terrain and outside every obstacle."""
     passable = getattr(surface, "passable", None)
@@ -337,8 +362,9 @@ def free(surface, obstacles, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return free
 
 
-def raster_grid(surface, bounds, step: int | None, max_nodes: int
-                ) -> tuple[tuple[np.ndarray, np.ndarray] | None, int | None]:
+def raster_grid(
+    surface, bounds, step: int | None, max_nodes: int
+) -> tuple[tuple[np.ndarray, np.ndarray] | None, int | None]:
     """The lattice on the raster's cell centres inside the bounds, every ``step``-th on each axis, and the step.
 
     By default the step is the smallest that keeps the lattice within
@@ -347,8 +373,10 @@ def raster_grid(surface, bounds, step: int | None, max_nodes: int
     (None, None). A ``step`` given that leaves fewer than two is an error.
     """
     if not isinstance(surface, RasterSurface):
-        raise InvalidValueError(f"{shown('cell_step')} lays the lattice on a raster's cells, and this surface "
-                                f"({type(surface).__name__}) has none: give {shown('resolution')} instead")
+        raise InvalidValueError(
+            f"{shown('cell_step')} lays the lattice on a raster's cells, and this surface "
+            f"({type(surface).__name__}) has none: give {shown('resolution')} instead"
+        )
     xmin, xmax, ymin, ymax = bounds
     slack = ROUNDING_SLACK * max(xmax - xmin, ymax - ymin)
     x, y = surface.x, surface.y
@@ -367,5 +395,6 @@ def raster_grid(surface, bounds, step: int | None, max_nodes: int
         raise InvalidValueError(
             f"{shown('cell_step')} {step} leaves a lattice of {len(x)} x {len(y)} cell centres inside "
             f"{shown('bounds')}: it needs at least 2 on each axis; {what}, or give {shown('resolution')} "
-            "for a square lattice over the bounds")
+            "for a square lattice over the bounds"
+        )
     return (x, y), step

@@ -39,16 +39,30 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     group = shared.add_problem(parser, points="--source")
-    group.add_argument("--source", metavar="X,Y", type=shared.numbers(2, "X,Y"), action="append",
-                       help="a source point (repeat for several: the nearest source wins; default: the "
-                       "scenario's start)")
-    group.add_argument("--target", metavar="X,Y", type=shared.numbers(2, "X,Y"), action="append",
-                       help="a point whose distance is reported (repeatable)")
+    group.add_argument(
+        "--source",
+        metavar="X,Y",
+        type=shared.numbers(2, "X,Y"),
+        action="append",
+        help="a source point (repeat for several: the nearest source wins; default: the scenario's start)",
+    )
+    group.add_argument(
+        "--target",
+        metavar="X,Y",
+        type=shared.numbers(2, "X,Y"),
+        action="append",
+        help="a point whose distance is reported (repeatable)",
+    )
     shared.add_method(parser, methods=FIELD_METHODS, graph_default="knn")
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object: nodes, values, sources, targets")
-    output.add_argument("--plot", metavar="FILE", action=shared.Once, help="write the field's contours; the format follows the "
-                        f"extension ({', '.join(shared.PLOT_FORMATS)}), PNG when there is none")
+    output.add_argument(
+        "--plot",
+        metavar="FILE",
+        action=shared.Once,
+        help="write the field's contours; the format follows the "
+        f"extension ({', '.join(shared.PLOT_FORMATS)}), PNG when there is none",
+    )
     parser.set_defaults(methods=FIELD_METHODS, rtol=None)
     return parser
 
@@ -73,15 +87,22 @@ def run(args) -> int:
     reached = np.isfinite(field.values)
     if args.json:
         record = {
-            "problem": chosen.name, "method": field.method, "options": field.options, "seed": seed,
-            "sources": field.source.tolist(), "nodes": field.nodes.tolist(),
+            "problem": chosen.name,
+            "method": field.method,
+            "options": field.options,
+            "seed": seed,
+            "sources": field.source.tolist(),
+            "nodes": field.nodes.tolist(),
             "values": [float(v) if np.isfinite(v) else None for v in field.values],
-            "reached": int(reached.sum()), "timings": {"planner": planner.timings, "field": field.timings},
+            "reached": int(reached.sum()),
+            "timings": {"planner": planner.timings, "field": field.timings},
         }
         if field.targets is not None:
             # Each target as the user typed it (a geographic raster's lon/lat); field.targets holds the plane's.
-            record["targets"] = [{"point": [float(c) for c in p], "distance": float(v) if np.isfinite(v) else None}
-                                 for p, v in zip(args.target, field.target_values)]
+            record["targets"] = [
+                {"point": [float(c) for c in p], "distance": float(v) if np.isfinite(v) else None}
+                for p, v in zip(args.target, field.target_values)
+            ]
         lonlat = _lonlat_record(chosen.surface, field)
         if lonlat is not None:
             record["lonlat"] = lonlat
@@ -91,10 +112,12 @@ def run(args) -> int:
         seeded = "" if seed is None else f" (seed {seed})"
         unit = length_unit(chosen.surface)  # m on a DEM (its CRS's unit), none on an analytic surface
         farthest = float(field.values[reached].max()) if reached.any() else 0.0
-        lines = [f"distance field on {chosen.name}: {count_word(len(field.nodes), 'node')}{seeded}, "
-                 f"{count_word(len(field.source), 'source')}, {field.method} on graph {field.options['graph']}",
-                 f"  reached         {int(reached.sum()):,} of {len(field.nodes):,} nodes",
-                 f"  farthest        {shared.length_text(farthest, unit)}"]
+        lines = [
+            f"distance field on {chosen.name}: {count_word(len(field.nodes), 'node')}{seeded}, "
+            f"{count_word(len(field.source), 'source')}, {field.method} on graph {field.options['graph']}",
+            f"  reached         {int(reached.sum()):,} of {len(field.nodes):,} nodes",
+            f"  farthest        {shared.length_text(farthest, unit)}",
+        ]
         if field.targets is not None:
             for point, value in zip(args.target, field.target_values):  # as typed, like --source
                 shown = shared.length_text(value, unit) if np.isfinite(value) else "unreachable"
@@ -133,8 +156,11 @@ def _lonlat_record(surface, field) -> dict | None:
     frame = _geographic_frame(surface)
     if frame is None:
         return None
-    record = {"crs": frame.crs_name, "sources": _as_given(surface, np.atleast_2d(field.source)).tolist(),
-              "nodes": _as_given(surface, field.nodes).tolist()}
+    record = {
+        "crs": frame.crs_name,
+        "sources": _as_given(surface, np.atleast_2d(field.source)).tolist(),
+        "nodes": _as_given(surface, field.nodes).tolist(),
+    }
     if field.targets is not None:
         record["targets"] = _as_given(surface, np.atleast_2d(field.targets)).tolist()
     return record

@@ -17,7 +17,6 @@ import numpy as np
 
 from .._files import same_file, write_atomically
 from .._validation import choice, point_text
-from ..roadmap.budget import DEFAULT_MEMORY_BUDGET
 from ..errors import InvalidValueError, RMDijkstraError
 from ..methods import (
     DEFAULT_GEODESIC_RESOLUTION,
@@ -32,34 +31,99 @@ from ..methods import (
     draws_samples,
 )
 from ..metric import ADAPTIVE, ADAPTIVE_RTOL, DEFAULT_QUADRATURE, MAX_QUADRATURE
+from ..roadmap.budget import DEFAULT_MEMORY_BUDGET
 from ..roadmap.graphs import STENCILS
 from ..roadmap.samples import SAMPLERS
 from ..scenarios import SCENARIOS, scenario
 from ..surfaces.expression import ExpressionSurface
 
-__all__ = ["FLAGS", "VALUE_OPTIONS", "PLOT_FORMATS", "numbers", "quadrature_value", "add_problem", "add_method",
-           "Problem", "problem", "planner_keywords", "check_method_flags", "check_plot_path", "check_output_path",
-           "check_files", "dem_inputs", "save_figure", "coordinates_text", "length_text",
-           "read_points", "Once"]
+__all__ = [
+    "FLAGS",
+    "VALUE_OPTIONS",
+    "PLOT_FORMATS",
+    "numbers",
+    "quadrature_value",
+    "add_problem",
+    "add_method",
+    "Problem",
+    "problem",
+    "planner_keywords",
+    "check_method_flags",
+    "check_plot_path",
+    "check_output_path",
+    "check_files",
+    "dem_inputs",
+    "save_figure",
+    "coordinates_text",
+    "length_text",
+    "read_points",
+    "Once",
+]
 
 #: The flag the user typed for each API parameter, so that messages name flags.
 FLAGS = {
-    "surface": "--surface", "bounds": "--bounds", "start": "--start", "goal": "--goal", "samples": "--samples",
-    "rng": "--seed", "sampler": "--sampler", "method": "--method", "graph": "--graph", "quadrature": "--quadrature",
-    "k": "--k", "radius": "--radius", "stencil": "--stencil", "resolution": "--resolution", "rtol": "--rtol",
+    "surface": "--surface",
+    "bounds": "--bounds",
+    "start": "--start",
+    "goal": "--goal",
+    "samples": "--samples",
+    "rng": "--seed",
+    "sampler": "--sampler",
+    "method": "--method",
+    "graph": "--graph",
+    "quadrature": "--quadrature",
+    "k": "--k",
+    "radius": "--radius",
+    "stencil": "--stencil",
+    "resolution": "--resolution",
+    "rtol": "--rtol",
     "cell_step": "--cell-step",
-    "prune": "--no-prune", "memory_budget": "--memory-budget", "source": "--source", "targets": "--target",
-    "point": "--target", "points": "",  # the command line has no flag for a roadmap's own points
-    "band": "--band", "interpolation": "--interpolation", "path": "--dem", "obstacles": "--obstacles",
-    "max_slope": "--max-slope", "max_uphill": "--max-uphill", "max_downhill": "--max-downhill",
+    "prune": "--no-prune",
+    "memory_budget": "--memory-budget",
+    "source": "--source",
+    "targets": "--target",
+    "point": "--target",
+    "points": "",  # the command line has no flag for a roadmap's own points
+    "band": "--band",
+    "interpolation": "--interpolation",
+    "path": "--dem",
+    "obstacles": "--obstacles",
+    "max_slope": "--max-slope",
+    "max_uphill": "--max-uphill",
+    "max_downhill": "--max-downhill",
     "fill_nodata": "--fill-nodata",
 }
 
 #: Options whose value may start with '-' (a negative number or expression).
-VALUE_OPTIONS = {"--surface", "--bounds", "--start", "--goal", "--samples", "--seed", "--quadrature", "--k",
-                 "--radius", "--stencil", "--resolution", "--cell-step", "--rtol", "--memory-budget", "--plot",
-                 "--source", "--target", "--goals", "--mask-below", "--dem", "--geojson", "--gpx", "--profile",
-                 "--obstacles", "--max-slope", "--max-uphill", "--max-downhill"}
+VALUE_OPTIONS = {
+    "--surface",
+    "--bounds",
+    "--start",
+    "--goal",
+    "--samples",
+    "--seed",
+    "--quadrature",
+    "--k",
+    "--radius",
+    "--stencil",
+    "--resolution",
+    "--cell-step",
+    "--rtol",
+    "--memory-budget",
+    "--plot",
+    "--source",
+    "--target",
+    "--goals",
+    "--mask-below",
+    "--dem",
+    "--geojson",
+    "--gpx",
+    "--profile",
+    "--obstacles",
+    "--max-slope",
+    "--max-uphill",
+    "--max-downhill",
+}
 
 #: Figure formats for --plot: those the Agg canvas writes without outside tools (pgf needs LaTeX).
 PLOT_FORMATS = ("eps", "jpeg", "jpg", "pdf", "png", "ps", "svg", "svgz", "tif", "tiff", "webp")
@@ -97,26 +161,55 @@ def quadrature_value(text: str) -> int | str:
 def add_problem(parser: argparse.ArgumentParser, *, points: str) -> argparse._ArgumentGroup:
     """The problem: a scenario, or a surface with bounds; ``points`` names the flags of the query points."""
     group = parser.add_argument_group(f"the problem (a scenario, or a surface with bounds; {points})")
-    group.add_argument("--scenario", metavar="NAME", action=Once, help=f"one of the paper's scenarios: {', '.join(SCENARIOS)}; "
-                       "the flags below override its values")
-    group.add_argument("--surface", metavar="EXPR", action=Once, help="height z(x, y) as an expression in x and y, e.g. "
-                       "'6*exp(-((x-5)**2+(y-6)**2)/5)': numbers, + - * / **, pi, e and numpy functions "
-                       "(exp, log, sqrt, sin, cos, tanh, hypot, ...)")
-    group.add_argument("--bounds", metavar="XMIN,XMAX,YMIN,YMAX", type=numbers(4, "XMIN,XMAX,YMIN,YMAX"),
-                       action=Once, help="the workspace rectangle, where samples are drawn (default for --dem: the "
-                       "raster's extent)")
-    group.add_argument("--dem", metavar="FILE", action=Once,
-                       help="plan on an elevation raster: a GeoTIFF or anything rasterio reads (pip install "
-                       "'rmdijkstra[geo]'), or a .npz holding elevation with x,y or longitude,latitude; points are "
-                       "in the raster's CRS (lon,lat for a geographic one)")
+    group.add_argument(
+        "--scenario",
+        metavar="NAME",
+        action=Once,
+        help=f"one of the paper's scenarios: {', '.join(SCENARIOS)}; the flags below override its values",
+    )
+    group.add_argument(
+        "--surface",
+        metavar="EXPR",
+        action=Once,
+        help="height z(x, y) as an expression in x and y, e.g. "
+        "'6*exp(-((x-5)**2+(y-6)**2)/5)': numbers, + - * / **, pi, e and numpy functions "
+        "(exp, log, sqrt, sin, cos, tanh, hypot, ...)",
+    )
+    group.add_argument(
+        "--bounds",
+        metavar="XMIN,XMAX,YMIN,YMAX",
+        type=numbers(4, "XMIN,XMAX,YMIN,YMAX"),
+        action=Once,
+        help="the workspace rectangle, where samples are drawn (default for --dem: the raster's extent)",
+    )
+    group.add_argument(
+        "--dem",
+        metavar="FILE",
+        action=Once,
+        help="plan on an elevation raster: a GeoTIFF or anything rasterio reads (pip install "
+        "'rmdijkstra[geo]'), or a .npz holding elevation with x,y or longitude,latitude; points are "
+        "in the raster's CRS (lon,lat for a geographic one)",
+    )
     group.add_argument("--band", type=int, metavar="N", action=Once, help="--dem: the band to read (from 1)")
-    group.add_argument("--interpolation", metavar="NAME", action=Once,
-                       help="--dem: cubic (default, a C2 bicubic spline) or linear (bilinear)")
-    group.add_argument("--mask-below", type=float, metavar="Z", action=Once,
-                       help="--dem: cells below this height are no-data, impassable (the sea: --mask-below 0)")
-    group.add_argument("--fill-nodata", action="store_true",
-                       help="--dem: fill holes in the data (no-data regions off the raster's edge) from their nearest "
-                       "valid cells instead of avoiding them")
+    group.add_argument(
+        "--interpolation",
+        metavar="NAME",
+        action=Once,
+        help="--dem: cubic (default, a C2 bicubic spline) or linear (bilinear)",
+    )
+    group.add_argument(
+        "--mask-below",
+        type=float,
+        metavar="Z",
+        action=Once,
+        help="--dem: cells below this height are no-data, impassable (the sea: --mask-below 0)",
+    )
+    group.add_argument(
+        "--fill-nodata",
+        action="store_true",
+        help="--dem: fill holes in the data (no-data regions off the raster's edge) from their nearest "
+        "valid cells instead of avoiding them",
+    )
     return group
 
 
@@ -126,55 +219,127 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
     listed = ", ".join(methods)
     geodesic = any(METHOD_REGISTRY[name].own_lattices for name in methods)  # the geodesic's options are offered
     summaries = "; ".join(f"{name}: {METHOD_REGISTRY[name].summary}" for name in methods)
-    group.add_argument("--method", default="rm-dijkstra", metavar="NAME", action=Once,
-                       help=f"{listed} (default rm-dijkstra). {summaries}"
-                       + (f" (to about {DEFAULT_RTOL:g} relative)" if geodesic else ""))
-    defaults = (f"default {graph_default}" if graph_default else
-                "default: complete for rm-dijkstra, lattice for geodesic's global stage, knn otherwise")
-    group.add_argument("--graph", metavar="NAME", action=Once,
-                       help=f"which pairs are joined: {', '.join(GRAPHS)} ({defaults})")
-    group.add_argument("--sampler", metavar="NAME", action=Once,
-                       help=f"how samples are drawn: {', '.join(SAMPLERS)} (default uniform, the paper's)")
-    group.add_argument("--samples", type=int, metavar="N", action=Once,
-                       help=f"random sample points (default: the scenario's, else {DEFAULT_SAMPLES})"
-                       + ("; 0 gives the straight segment" if not graph_default else ""))
-    group.add_argument("--seed", type=int, metavar="S", action=Once,
-                       help="random seed (default: a fresh one, printed so the run can be repeated)")
-    group.add_argument("--quadrature", type=quadrature_value, metavar="Q", action=Once,
-                       help=f"Gauss-Legendre nodes per edge for rm-dijkstra and rm-astar, 1 to {MAX_QUADRATURE} "
-                       f"(default {DEFAULT_QUADRATURE}, the paper's fixed order), or '{ADAPTIVE}': each edge "
-                       f"weighed to a relative tolerance of {ADAPTIVE_RTOL:g}, so that no edge steps over a thin "
-                       "wall (several times slower)")
-    group.add_argument("--k", type=int, metavar="K", action=Once,
-                       help="--graph knn: neighbours per node (default: PRM*'s ceil(1.5 e ln N))")
-    group.add_argument("--radius", type=float, metavar="R", action=Once,
-                       help="--graph radius: connection radius (default: PRM*'s 1.1 gamma* sqrt(ln N / N))")
-    group.add_argument("--stencil", type=int, metavar="S", action=Once,
-                       help=f"--graph lattice: neighbourhood of {', '.join(map(str, STENCILS))} directions "
-                       f"(default {DEFAULT_STENCIL})")
-    group.add_argument("--resolution", type=int, metavar="M", action=Once,
-                       help=f"--graph lattice: grid points per side (default {DEFAULT_RESOLUTION}; on --dem the "
-                       "lattice follows the raster's cells instead unless this is given, see --cell-step"
-                       + ("; for --method geodesic's first global stage, set by the terrain's scale of variation "
-                          f"(at least {DEFAULT_GEODESIC_RESOLUTION}) and refined where needed" if geodesic else "")
-                       + "); replaces --samples")
-    group.add_argument("--cell-step", type=int, metavar="K", action=Once,
-                       help="--graph lattice on --dem: nodes on the raster's cell centres, every K-th on each "
-                       "axis (default: the raster's own grid, every cell up to 257 x 257 of them, else the "
-                       "smallest K within that); replaces --resolution")
+    group.add_argument(
+        "--method",
+        default="rm-dijkstra",
+        metavar="NAME",
+        action=Once,
+        help=f"{listed} (default rm-dijkstra). {summaries}"
+        + (f" (to about {DEFAULT_RTOL:g} relative)" if geodesic else ""),
+    )
+    defaults = (
+        f"default {graph_default}"
+        if graph_default
+        else "default: complete for rm-dijkstra, lattice for geodesic's global stage, knn otherwise"
+    )
+    group.add_argument(
+        "--graph", metavar="NAME", action=Once, help=f"which pairs are joined: {', '.join(GRAPHS)} ({defaults})"
+    )
+    group.add_argument(
+        "--sampler",
+        metavar="NAME",
+        action=Once,
+        help=f"how samples are drawn: {', '.join(SAMPLERS)} (default uniform, the paper's)",
+    )
+    group.add_argument(
+        "--samples",
+        type=int,
+        metavar="N",
+        action=Once,
+        help=f"random sample points (default: the scenario's, else {DEFAULT_SAMPLES})"
+        + ("; 0 gives the straight segment" if not graph_default else ""),
+    )
+    group.add_argument(
+        "--seed",
+        type=int,
+        metavar="S",
+        action=Once,
+        help="random seed (default: a fresh one, printed so the run can be repeated)",
+    )
+    group.add_argument(
+        "--quadrature",
+        type=quadrature_value,
+        metavar="Q",
+        action=Once,
+        help=f"Gauss-Legendre nodes per edge for rm-dijkstra and rm-astar, 1 to {MAX_QUADRATURE} "
+        f"(default {DEFAULT_QUADRATURE}, the paper's fixed order), or '{ADAPTIVE}': each edge "
+        f"weighed to a relative tolerance of {ADAPTIVE_RTOL:g}, so that no edge steps over a thin "
+        "wall (several times slower)",
+    )
+    group.add_argument(
+        "--k",
+        type=int,
+        metavar="K",
+        action=Once,
+        help="--graph knn: neighbours per node (default: PRM*'s ceil(1.5 e ln N))",
+    )
+    group.add_argument(
+        "--radius",
+        type=float,
+        metavar="R",
+        action=Once,
+        help="--graph radius: connection radius (default: PRM*'s 1.1 gamma* sqrt(ln N / N))",
+    )
+    group.add_argument(
+        "--stencil",
+        type=int,
+        metavar="S",
+        action=Once,
+        help=f"--graph lattice: neighbourhood of {', '.join(map(str, STENCILS))} directions "
+        f"(default {DEFAULT_STENCIL})",
+    )
+    group.add_argument(
+        "--resolution",
+        type=int,
+        metavar="M",
+        action=Once,
+        help=f"--graph lattice: grid points per side (default {DEFAULT_RESOLUTION}; on --dem the "
+        "lattice follows the raster's cells instead unless this is given, see --cell-step"
+        + (
+            "; for --method geodesic's first global stage, set by the terrain's scale of variation "
+            f"(at least {DEFAULT_GEODESIC_RESOLUTION}) and refined where needed"
+            if geodesic
+            else ""
+        )
+        + "); replaces --samples",
+    )
+    group.add_argument(
+        "--cell-step",
+        type=int,
+        metavar="K",
+        action=Once,
+        help="--graph lattice on --dem: nodes on the raster's cell centres, every K-th on each "
+        "axis (default: the raster's own grid, every cell up to 257 x 257 of them, else the "
+        "smallest K within that); replaces --resolution",
+    )
     if geodesic:
-        group.add_argument("--rtol", type=float, metavar="TOL", action=Once,
-                           help=f"--method geodesic: relative accuracy of the length to aim for (default "
-                           f"{DEFAULT_RTOL:g})")
-    group.add_argument("--no-prune", action="store_true",
-                       help="rm-dijkstra on --graph complete: weigh every edge of the complete graph instead of "
-                       "only those that can lie on a shortest path (same result, slower)")
-    group.add_argument("--memory-budget", type=float, metavar="MIB", action=Once,
-                       help=f"most memory the run may take, in MiB (default {DEFAULT_MEMORY_BUDGET // _MIB}): "
-                       "checked before any sample is drawn")
-    group.add_argument("--no-progress", action="store_true",
-                       help="no bars (otherwise a long stage, such as the k-NN query or the weighing of a "
-                       "million samples' edges, shows one on a terminal)")
+        group.add_argument(
+            "--rtol",
+            type=float,
+            metavar="TOL",
+            action=Once,
+            help=f"--method geodesic: relative accuracy of the length to aim for (default {DEFAULT_RTOL:g})",
+        )
+    group.add_argument(
+        "--no-prune",
+        action="store_true",
+        help="rm-dijkstra on --graph complete: weigh every edge of the complete graph instead of "
+        "only those that can lie on a shortest path (same result, slower)",
+    )
+    group.add_argument(
+        "--memory-budget",
+        type=float,
+        metavar="MIB",
+        action=Once,
+        help=f"most memory the run may take, in MiB (default {DEFAULT_MEMORY_BUDGET // _MIB}): "
+        "checked before any sample is drawn",
+    )
+    group.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="no bars (otherwise a long stage, such as the k-NN query or the weighing of a "
+        "million samples' edges, shows one on a terminal)",
+    )
 
 
 @dataclass(frozen=True)
@@ -218,8 +383,15 @@ def _dem_problem(args) -> Problem:
 
 def problem(args) -> Problem:
     """The problem the arguments describe: a scenario (its values overridable) or a surface with bounds."""
-    dem_only = [flag for flag, value in (("--band", args.band), ("--interpolation", args.interpolation),
-                                         ("--mask-below", args.mask_below)) if value is not None]
+    dem_only = [
+        flag
+        for flag, value in (
+            ("--band", args.band),
+            ("--interpolation", args.interpolation),
+            ("--mask-below", args.mask_below),
+        )
+        if value is not None
+    ]
     if args.fill_nodata:
         dem_only.append("--fill-nodata")
     if args.dem is not None:
@@ -231,8 +403,14 @@ def problem(args) -> Problem:
             raise InvalidValueError("give --scenario or --surface, not both")
         chosen = scenario(args.scenario)
         samples = args.samples if args.samples is not None or not _draws_samples(args) else chosen.samples
-        return Problem(chosen.surface, args.bounds if args.bounds is not None else chosen.bounds, samples,
-                       chosen.name, tuple(chosen.start), tuple(chosen.goal))
+        return Problem(
+            chosen.surface,
+            args.bounds if args.bounds is not None else chosen.bounds,
+            samples,
+            chosen.name,
+            tuple(chosen.start),
+            tuple(chosen.goal),
+        )
     missing = [flag for flag, value in (("--surface", args.surface), ("--bounds", args.bounds)) if value is None]
     if missing:
         raise InvalidValueError(f"give --scenario NAME, or {' and '.join(missing)} (missing)")
@@ -245,15 +423,20 @@ def check_method_flags(args) -> None:
     pruned = [name for name, info in METHOD_REGISTRY.items() if "prune" in info.options]
     complete = next(graph for graph, names in GRAPH_OPTIONS.items() if "prune" in names)
     if args.no_prune and (args.method not in pruned or args.graph not in (None, complete)):
-        raise InvalidValueError(f"--no-prune applies only to --method {' or '.join(pruned)} on --graph {complete}, "
-                                f"not {args.method} on {args.graph or 'its default graph'}")
+        raise InvalidValueError(
+            f"--no-prune applies only to --method {' or '.join(pruned)} on --graph {complete}, "
+            f"not {args.method} on {args.graph or 'its default graph'}"
+        )
     if args.seed is not None and args.seed < 0:
         raise InvalidValueError(f"--seed must be an integer >= 0, got {args.seed}")
     if args.memory_budget is not None and not (math.isfinite(args.memory_budget) and args.memory_budget > 0):
         raise InvalidValueError(f"--memory-budget must be a finite number of MiB > 0, got {args.memory_budget:g}")
     if not _draws_samples(args):
-        why = (f"--method {args.method} lays its own lattices" if METHOD_REGISTRY[args.method].own_lattices
-               else "--graph lattice")
+        why = (
+            f"--method {args.method} lays its own lattices"
+            if METHOD_REGISTRY[args.method].own_lattices
+            else "--graph lattice"
+        )
         for flag, value in (("--seed", args.seed), ("--sampler", args.sampler)):
             if value is not None:
                 raise InvalidValueError(f"{flag} {value} is not used: {why} and draws no samples")
@@ -264,8 +447,14 @@ def planner_keywords(args, chosen: Problem) -> tuple[dict, int | None]:
     seed = None
     if _draws_samples(args):
         seed = args.seed if args.seed is not None else int(np.random.SeedSequence().entropy % 2**32)
-    keywords = {"method": args.method, "graph": args.graph, "sampler": args.sampler, "bounds": chosen.bounds,
-                "samples": chosen.samples, "rng": seed}
+    keywords = {
+        "method": args.method,
+        "graph": args.graph,
+        "sampler": args.sampler,
+        "bounds": chosen.bounds,
+        "samples": chosen.samples,
+        "rng": seed,
+    }
     for option in ("quadrature", "k", "radius", "stencil", "resolution", "rtol", "cell_step"):
         if getattr(args, option, None) is not None:
             keywords[option] = getattr(args, option)
@@ -295,8 +484,10 @@ def check_output_path(path: str, flag: str, example: str) -> None:
     """Refuse an output file (``flag`` names it) that cannot be written, before any work is done."""
     if path == "-":
         what = "a figure is" if flag == "--plot" else "it is"
-        raise InvalidValueError(f"{flag} -: {what} not written to standard output (it holds the summary); "
-                                f"give a file name such as {example}")
+        raise InvalidValueError(
+            f"{flag} -: {what} not written to standard output (it holds the summary); "
+            f"give a file name such as {example}"
+        )
     if not path.strip():
         raise InvalidValueError(f"{flag} '': give a file name such as {example}")
     target = Path(path)
@@ -365,8 +556,11 @@ def check_files(inputs, outputs) -> None:
     outputs : iterable of (flag, path)
         The files written.
     """
-    inputs = [(entry[0], entry[1], entry[2] if len(entry) > 2 else f"the file {entry[0]} reads")
-              for entry in inputs if entry[1] is not None]
+    inputs = [
+        (entry[0], entry[1], entry[2] if len(entry) > 2 else f"the file {entry[0]} reads")
+        for entry in inputs
+        if entry[1] is not None
+    ]
     outputs = [(flag, path) for flag, path in outputs if path is not None]
     for flag, path in outputs:
         if path == "-" or not path.strip():  # no file at all: said as such, not compared
@@ -375,13 +569,17 @@ def check_files(inputs, outputs) -> None:
         for _, read_path, what in inputs:
             if same_file(path, read_path):
                 also = "" if path == read_path else f" ({read_path!r})"
-                raise InvalidValueError(f"{flag} {path!r} is {what}{also}: writing it would destroy the input; "
-                                        f"give {flag} another file name")
-        for other_flag, other_path in outputs[index + 1:]:
+                raise InvalidValueError(
+                    f"{flag} {path!r} is {what}{also}: writing it would destroy the input; "
+                    f"give {flag} another file name"
+                )
+        for other_flag, other_path in outputs[index + 1 :]:
             if same_file(path, other_path) and not _is_device(path):  # /dev/null twice is harmless
                 also = "" if path == other_path else f" and {other_path!r}"
-                raise InvalidValueError(f"{flag} and {other_flag} name one file, {path!r}{also}: one would overwrite "
-                                        "the other; give each its own file name")
+                raise InvalidValueError(
+                    f"{flag} and {other_flag} name one file, {path!r}{also}: one would overwrite "
+                    "the other; give each its own file name"
+                )
     for flag, path in outputs:
         check_output_path(path, flag, _example(flag, path))
     redirected = _standard_output_file()
@@ -389,8 +587,10 @@ def check_files(inputs, outputs) -> None:
         for flag, path in outputs:
             with contextlib.suppress(OSError):
                 if os.path.samestat(os.stat(path), redirected):
-                    raise InvalidValueError(f"{flag} {path!r} is the file standard output is redirected to (the "
-                                            f"summary): one would overwrite the other; give {flag} another file name")
+                    raise InvalidValueError(
+                        f"{flag} {path!r} is the file standard output is redirected to (the "
+                        f"summary): one would overwrite the other; give {flag} another file name"
+                    )
 
 
 @contextlib.contextmanager

@@ -11,8 +11,8 @@ from .._validation import parameter_names
 from ..errors import Interrupted, InvalidValueError, NoPathError, RMDijkstraError
 from ..export import GEOJSON_CRS, length_unit, wrap_longitude
 from ..planner import Planner, describe
-from ..workspace import end_point, plane_bounds, plane_obstacles
 from ..results import json_ready
+from ..workspace import end_point, plane_bounds, plane_obstacles
 from . import options as shared
 from .interrupts import after_the_results
 
@@ -42,59 +42,110 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     group = shared.add_problem(parser, points="--start and --goal")
-    group.add_argument("--start", metavar="X,Y", type=shared.numbers(2, "X,Y"), action=shared.Once,
-                       help="start point")
-    group.add_argument("--goal", metavar="X,Y", type=shared.numbers(2, "X,Y"), action="append",
-                       help="goal point; repeat it for several goals, all answered on one planner")
-    group.add_argument("--goals", metavar="FILE.csv", action="append",
-                       help="goal points from a CSV file of x,y rows (a first row without numbers is a header); "
-                       "may be repeated, and combined with --goal")
-    group.add_argument("--obstacles", metavar="FILE.geojson", action=shared.Once,
-                       help="polygons the path may not enter, from a GeoJSON file (a geometry, a Feature or a "
-                       "FeatureCollection), in the coordinates of --start and --goal (a --dem's CRS); every method, "
-                       "--method geodesic exactly round them (not on a --dem with no-data)")
-    group.add_argument("--max-slope", metavar="DEG", type=float, action=shared.Once,
-                       help="the steepest slope the robot may drive, up or down, in degrees (0 < DEG < 90): along "
-                       "the path's own direction, so steep terrain is crossed slantwise or in switchbacks")
-    group.add_argument("--max-uphill", metavar="DEG", type=float, action=shared.Once,
-                       help="the steepest climb, in degrees (over --max-slope for climbs)")
-    group.add_argument("--max-downhill", metavar="DEG", type=float, action=shared.Once,
-                       help="the steepest descent, in degrees (over --max-slope for descents)")
+    group.add_argument("--start", metavar="X,Y", type=shared.numbers(2, "X,Y"), action=shared.Once, help="start point")
+    group.add_argument(
+        "--goal",
+        metavar="X,Y",
+        type=shared.numbers(2, "X,Y"),
+        action="append",
+        help="goal point; repeat it for several goals, all answered on one planner",
+    )
+    group.add_argument(
+        "--goals",
+        metavar="FILE.csv",
+        action="append",
+        help="goal points from a CSV file of x,y rows (a first row without numbers is a header); "
+        "may be repeated, and combined with --goal",
+    )
+    group.add_argument(
+        "--obstacles",
+        metavar="FILE.geojson",
+        action=shared.Once,
+        help="polygons the path may not enter, from a GeoJSON file (a geometry, a Feature or a "
+        "FeatureCollection), in the coordinates of --start and --goal (a --dem's CRS); every method, "
+        "--method geodesic exactly round them (not on a --dem with no-data)",
+    )
+    group.add_argument(
+        "--max-slope",
+        metavar="DEG",
+        type=float,
+        action=shared.Once,
+        help="the steepest slope the robot may drive, up or down, in degrees (0 < DEG < 90): along "
+        "the path's own direction, so steep terrain is crossed slantwise or in switchbacks",
+    )
+    group.add_argument(
+        "--max-uphill",
+        metavar="DEG",
+        type=float,
+        action=shared.Once,
+        help="the steepest climb, in degrees (over --max-slope for climbs)",
+    )
+    group.add_argument(
+        "--max-downhill",
+        metavar="DEG",
+        type=float,
+        action=shared.Once,
+        help="the steepest descent, in degrees (over --max-slope for descents)",
+    )
     shared.add_method(parser)
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
-    output.add_argument("--plot", metavar="FILE", action=shared.Once,
-                        help="write the paper's figure for this run (several goals: all routes in the plane; --dem: "
-                        "the map on a hillshade with the path, and its elevation profile); the format follows the "
-                        f"extension ({', '.join(shared.PLOT_FORMATS)}), PNG when there is none")
-    output.add_argument("--geojson", metavar="FILE", action=shared.Once,
-                        help="write the route as a GeoJSON LineString with heights, its statistics as properties "
-                        "(one goal): in WGS84 longitude and latitude (RFC 7946) on a --dem with a CRS, cut into a "
-                        "MultiLineString where it crosses the antimeridian; in plane coordinates without one")
-    output.add_argument("--geojson-crs", choices=GEOJSON_CRS, action=shared.Once,
-                        help="--geojson's coordinates: lonlat (WGS84, the default on a --dem with a CRS) or native "
-                        "(the raster's own CRS, named in the legacy 'crs' member that RFC 7946 removed)")
-    output.add_argument("--gpx", metavar="FILE", action=shared.Once,
-                        help="write the route as a GPX track (a --dem with a CRS; one goal)")
-    output.add_argument("--profile", metavar="FILE.csv", action=shared.Once,
-                        help="write the elevation profile as CSV: distance, x, y, z, slope, with longitude "
-                        "(-180..180) and latitude after y on a geographic --dem (one goal)")
+    output.add_argument(
+        "--plot",
+        metavar="FILE",
+        action=shared.Once,
+        help="write the paper's figure for this run (several goals: all routes in the plane; --dem: "
+        "the map on a hillshade with the path, and its elevation profile); the format follows the "
+        f"extension ({', '.join(shared.PLOT_FORMATS)}), PNG when there is none",
+    )
+    output.add_argument(
+        "--geojson",
+        metavar="FILE",
+        action=shared.Once,
+        help="write the route as a GeoJSON LineString with heights, its statistics as properties "
+        "(one goal): in WGS84 longitude and latitude (RFC 7946) on a --dem with a CRS, cut into a "
+        "MultiLineString where it crosses the antimeridian; in plane coordinates without one",
+    )
+    output.add_argument(
+        "--geojson-crs",
+        choices=GEOJSON_CRS,
+        action=shared.Once,
+        help="--geojson's coordinates: lonlat (WGS84, the default on a --dem with a CRS) or native "
+        "(the raster's own CRS, named in the legacy 'crs' member that RFC 7946 removed)",
+    )
+    output.add_argument(
+        "--gpx",
+        metavar="FILE",
+        action=shared.Once,
+        help="write the route as a GPX track (a --dem with a CRS; one goal)",
+    )
+    output.add_argument(
+        "--profile",
+        metavar="FILE.csv",
+        action=shared.Once,
+        help="write the elevation profile as CSV: distance, x, y, z, slope, with longitude "
+        "(-180..180) and latitude after y on a geographic --dem (one goal)",
+    )
     return parser
 
 
 # Each route file: its flag, an example name, and how a result writes it (with the arguments).
-_ROUTE_FILES = (("geojson", "--geojson", "route.geojson",
-                 lambda result, path, args: result.to_geojson(path, crs=args.geojson_crs)),
-                ("gpx", "--gpx", "route.gpx", lambda result, path, args: result.to_gpx(path)),
-                ("profile", "--profile", "route.csv", lambda result, path, args: result.profile().to_csv(path)))
+_ROUTE_FILES = (
+    ("geojson", "--geojson", "route.geojson", lambda result, path, args: result.to_geojson(path, crs=args.geojson_crs)),
+    ("gpx", "--gpx", "route.gpx", lambda result, path, args: result.to_gpx(path)),
+    ("profile", "--profile", "route.csv", lambda result, path, args: result.profile().to_csv(path)),
+)
 
 
 def _check_files(args) -> None:
     """Before anything is read: no output file is an input or another output, and each can be written."""
     if args.geojson_crs is not None and args.geojson is None:
         raise InvalidValueError(f"--geojson-crs {args.geojson_crs} applies only to --geojson FILE")
-    inputs = [*shared.dem_inputs(args.dem), ("--obstacles", args.obstacles),
-              *(("--goals", path) for path in args.goals or [])]
+    inputs = [
+        *shared.dem_inputs(args.dem),
+        ("--obstacles", args.obstacles),
+        *(("--goals", path) for path in args.goals or []),
+    ]
     outputs = [("--plot", args.plot), *((flag, getattr(args, name)) for name, flag, _, _ in _ROUTE_FILES)]
     shared.check_files(inputs, outputs)
 
@@ -106,11 +157,15 @@ def _check_route_files(args, goals: int, surface) -> None:
             raise InvalidValueError(f"{flag} writes one route; give one goal, not {goals}")
     frame = getattr(surface, "frame", None)
     if args.gpx is not None and (frame is None or frame.crs is None):
-        raise InvalidValueError("--gpx needs longitudes and latitudes: a --dem with a CRS (a GeoTIFF's, or crs in "
-                                "the .npz); use --geojson or --profile for plane coordinates")
+        raise InvalidValueError(
+            "--gpx needs longitudes and latitudes: a --dem with a CRS (a GeoTIFF's, or crs in "
+            "the .npz); use --geojson or --profile for plane coordinates"
+        )
     if args.geojson_crs == "lonlat" and (frame is None or frame.crs is None):
-        raise InvalidValueError("--geojson-crs lonlat needs longitudes and latitudes: a --dem with a CRS; this "
-                                "surface has none, so --geojson writes its plane coordinates (leave --geojson-crs out)")
+        raise InvalidValueError(
+            "--geojson-crs lonlat needs longitudes and latitudes: a --dem with a CRS; this "
+            "surface has none, so --geojson writes its plane coordinates (leave --geojson-crs out)"
+        )
 
 
 def _write_route_files(args, result) -> None:
@@ -156,8 +211,9 @@ def run(args) -> int:
         # Every point is checked, by the name the user knows it by, before anything is built (a raster's in
         # its CRS, lon/lat for a geographic one, and off its no-data).
         bounds = plane_bounds(chosen.surface, chosen.bounds)
-        obstacles = None if args.obstacles is None else plane_obstacles(chosen.surface, bounds,
-                                                                         _read_geojson(args.obstacles))
+        obstacles = (
+            None if args.obstacles is None else plane_obstacles(chosen.surface, bounds, _read_geojson(args.obstacles))
+        )
         for point, name in [(start, start_name), *named_goals]:
             end_point(chosen.surface, bounds, obstacles, point, name)
         goals = [goal for goal, _ in named_goals]
@@ -241,8 +297,10 @@ def _print_finished(args, name, planner, start, goals, seed, stop: Interrupted) 
     unplanned = frozenset(range(len(goals))) - finished
     _print(args, name, planner, start, goals, results, seed, reasons, unplanned)
     figure = f"; --plot {args.plot!r} was not written" if args.plot else ""
-    stop.kept = (f"{len(finished)} of {len(goals)} goals were planned before it, and are printed above; "
-                 f"{len(unplanned)} not planned{figure}")
+    stop.kept = (
+        f"{len(finished)} of {len(goals)} goals were planned before it, and are printed above; "
+        f"{len(unplanned)} not planned{figure}"
+    )
 
 
 def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=frozenset()) -> None:
@@ -252,17 +310,33 @@ def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=
     if args.json:
         where = _coordinates(planner.surface)
         if len(results) == 1:
-            record = ({"problem": name, **where, **_route(planner, start, goals[0], results[0])} if found else
-                      {"problem": name, **where, **_route(planner, start, goals[0], None), "no_path": True,
-                       "reason": reasons[0], "seed": seed})
+            record = (
+                {"problem": name, **where, **_route(planner, start, goals[0], results[0])}
+                if found
+                else {
+                    "problem": name,
+                    **where,
+                    **_route(planner, start, goals[0], None),
+                    "no_path": True,
+                    "reason": reasons[0],
+                    "seed": seed,
+                }
+            )
         else:
-            record = {"problem": name, "seed": seed, **where,
-                      "planner": {**planner.options.as_dict(), "timings": planner.timings},
-                      "routes": [_route(planner, start, g, r) if r is not None else
-                                 {**_route(planner, start, g, None), "not_planned": "interrupted"}
-                                 if index in unplanned else
-                                 {**_route(planner, start, g, None), "no_path": True, "reason": reasons[index]}
-                                 for index, (r, g) in enumerate(zip(results, goals))]}
+            record = {
+                "problem": name,
+                "seed": seed,
+                **where,
+                "planner": {**planner.options.as_dict(), "timings": planner.timings},
+                "routes": [
+                    _route(planner, start, g, r)
+                    if r is not None
+                    else {**_route(planner, start, g, None), "not_planned": "interrupted"}
+                    if index in unplanned
+                    else {**_route(planner, start, g, None), "no_path": True, "reason": reasons[index]}
+                    for index, (r, g) in enumerate(zip(results, goals))
+                ],
+            }
             if unplanned:
                 record["interrupted"] = True
         json.dump(json_ready(record), sys.stdout, allow_nan=False)
@@ -277,9 +351,17 @@ def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=
         else:
             print(_summary(result, name, args.plot if len(results) == 1 else None))
     if len(results) > 1:
-        print(f"{len(found)} of {len(results)} goals reached on one planner (built in "
-              f"{planner.timings['total']:.3f} s)" + (f"; {len(unplanned)} not planned (interrupted)" if unplanned
-                                                      else f"; figure {args.plot}" if args.plot and found else ""))
+        print(
+            f"{len(found)} of {len(results)} goals reached on one planner (built in "
+            f"{planner.timings['total']:.3f} s)"
+            + (
+                f"; {len(unplanned)} not planned (interrupted)"
+                if unplanned
+                else f"; figure {args.plot}"
+                if args.plot and found
+                else ""
+            )
+        )
 
 
 def _coordinates(surface) -> dict:
@@ -287,8 +369,11 @@ def _coordinates(surface) -> dict:
     raster's own, a geographic raster's local projection; None without a CRS), and ``length_unit`` (None: unitless)."""
     frame = getattr(surface, "frame", None)
     plane_crs = getattr(frame, "plane_crs", None)
-    crs = (plane_crs.name if getattr(frame, "geographic", False) and plane_crs is not None
-           else getattr(frame, "crs_name", None))
+    crs = (
+        plane_crs.name
+        if getattr(frame, "geographic", False) and plane_crs is not None
+        else getattr(frame, "crs_name", None)
+    )
     return {"crs": crs, "length_unit": length_unit(surface)}
 
 
@@ -343,10 +428,14 @@ def _summary(result, name: str, plot_path: str | None) -> str:
     lines.extend(method_lines)
     if "steepest_climb" in diagnostics:
         uphill, downhill = options.get("max_uphill"), options.get("max_downhill")
-        limits = ", ".join(f"{way} {limit:g}" for way, limit in (("up", uphill), ("down", downhill)) if limit is not None)
+        limits = ", ".join(
+            f"{way} {limit:g}" for way, limit in (("up", uphill), ("down", downhill)) if limit is not None
+        )
         binding = f" ({diagnostics['slope_limit']})" if "slope_limit" in diagnostics else ""
-        lines.append(f"  slope limit     {limits} deg{binding}; steepest climb {diagnostics['steepest_climb']:.4f} deg, "
-                     f"descent {diagnostics['steepest_descent']:.4f} deg")
+        lines.append(
+            f"  slope limit     {limits} deg{binding}; steepest climb {diagnostics['steepest_climb']:.4f} deg, "
+            f"descent {diagnostics['steepest_descent']:.4f} deg"
+        )
     lines.append(f"  time            {result.timings['total']:.3f} s")
     if plot_path:
         lines.append(f"  figure          {plot_path}")

@@ -13,5 +13,16 @@ from .base import _blocked as _blocked  # the old private path, rmdijkstra.costs
 from .length import COST_AGREEMENT, ChordCost, SurfaceLengthCost
 from .switchback import F_QUADRATURE, SwitchbackCost, finsler_lengths
 
-__all__ = ["SegmentCost", "SurfaceLengthCost", "ChordCost", "SwitchbackCost", "ROUNDING_SLACK", "COST_AGREEMENT",
-           "WEIGH_CHUNK", "plane_distance", "impassable", "finsler_lengths", "F_QUADRATURE"]
+__all__ = [
+    "SegmentCost",
+    "SurfaceLengthCost",
+    "ChordCost",
+    "SwitchbackCost",
+    "ROUNDING_SLACK",
+    "COST_AGREEMENT",
+    "WEIGH_CHUNK",
+    "plane_distance",
+    "impassable",
+    "finsler_lengths",
+    "F_QUADRATURE",
+]

@@ -22,6 +22,7 @@ __all__ = ["SurfaceLengthCost", "ChordCost", "COST_AGREEMENT"]
 #: order 16 stays within 5e-9 on the paper's scenarios.
 COST_AGREEMENT = 1e-6
 
+
 @dataclass(frozen=True, eq=False)
 class SurfaceLengthCost(SegmentCost):
     """Riemannian weights: the surface length of a segment by Gauss-Legendre quadrature (the paper's Algorithms 1-2).
@@ -53,16 +54,23 @@ class SurfaceLengthCost(SegmentCost):
         if not length > 0 or abs(graph_cost - length) <= COST_AGREEMENT * length:
             return
         if self.quadrature == ADAPTIVE:
-            why = ("even with adaptive quadrature: an edge's estimate did not converge (the surface is not smooth "
-                   "along it) or stepped over a feature thinner than its panels' nodes")
+            why = (
+                "even with adaptive quadrature: an edge's estimate did not converge (the surface is not smooth "
+                "along it) or stepped over a feature thinner than its panels' nodes"
+            )
         else:
             remedy = typed_setting("quadrature", ADAPTIVE)
-            why = (f"Gauss-Legendre order {self.quadrature} misjudges some of its edges (it sees the surface only at "
-                   f"its nodes, and steps over a feature between them, such as a thin wall), so the path may be far "
-                   f"from the shortest; use {remedy} to weigh each edge to a tolerance")
-        warnings.warn(f"{method}: the path's graph cost, {graph_cost:.10g}, and its measured length, {length:.10g}, "
-                      f"differ by {abs(graph_cost - length) / length:.2g} relative, {why}", RMDijkstraWarning,
-                      stacklevel=warning_level())
+            why = (
+                f"Gauss-Legendre order {self.quadrature} misjudges some of its edges (it sees the surface only at "
+                f"its nodes, and steps over a feature between them, such as a thin wall), so the path may be far "
+                f"from the shortest; use {remedy} to weigh each edge to a tolerance"
+            )
+        warnings.warn(
+            f"{method}: the path's graph cost, {graph_cost:.10g}, and its measured length, {length:.10g}, "
+            f"differ by {abs(graph_cost - length) / length:.2g} relative, {why}",
+            RMDijkstraWarning,
+            stacklevel=warning_level(),
+        )
 
     def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:
         weights = np.empty(len(a))
@@ -102,6 +110,8 @@ class ChordCost(SegmentCost):
         overflowed = ~np.isfinite(chords) & ~singular
         if overflowed.any():  # heights beyond 1e154 apart overflow
             bad = int(np.flatnonzero(overflowed)[0])
-            raise SurfaceError(f"the surface is too steep to measure: the chord from ({a[bad, 0]:g}, {a[bad, 1]:g}) "
-                               f"to ({b[bad, 0]:g}, {b[bad, 1]:g}) overflows")
+            raise SurfaceError(
+                f"the surface is too steep to measure: the chord from ({a[bad, 0]:g}, {a[bad, 1]:g}) "
+                f"to ({b[bad, 0]:g}, {b[bad, 1]:g}) overflows"
+            )
         return chords

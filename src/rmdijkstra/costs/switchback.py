@@ -28,11 +28,14 @@ F_QUADRATURE = 8
 
 
 def _sines(limit) -> tuple[float, float]:
-    return tuple(1.0 if degrees is None else math.sin(math.radians(degrees)) for degrees in (limit.uphill, limit.downhill))
+    return tuple(
+        1.0 if degrees is None else math.sin(math.radians(degrees)) for degrees in (limit.uphill, limit.downhill)
+    )
 
 
-def finsler_lengths(surface, a: np.ndarray, b: np.ndarray, limit, order: int = F_QUADRATURE,
-                    finite: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def finsler_lengths(
+    surface, a: np.ndarray, b: np.ndarray, limit, order: int = F_QUADRATURE, finite: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
     """F-lengths of the segments ``a[e] -> b[e]`` and back, by ``order``-point Gauss-Legendre: (E,) each."""
     up, down = _sines(limit)
     t, w = gauss_legendre(order)

@@ -18,9 +18,22 @@ from scipy.ndimage import distance_transform_edt, label
 
 from ..piecewise import crossings
 
-__all__ = ["Corners", "Edge", "QUADRANTS", "INTO_CELL", "RasterBoundary", "reflex_corners", "crossed_run",
-           "kink_holds", "wedge_holds", "quadrant_wedges", "regions_at", "passage_resolution", "resolving_lattice",
-           "has_pinches"]
+__all__ = [
+    "Corners",
+    "Edge",
+    "QUADRANTS",
+    "INTO_CELL",
+    "RasterBoundary",
+    "reflex_corners",
+    "crossed_run",
+    "kink_holds",
+    "wedge_holds",
+    "quadrant_wedges",
+    "regions_at",
+    "passage_resolution",
+    "resolving_lattice",
+    "has_pinches",
+]
 
 # The blocked cells' quadrants round a centre, as (column offset, row offset) of the cell and the signs
 # (sx, sy) of the directions into it: south-west, south-east, north-west, north-east.
@@ -88,8 +101,10 @@ def narrowest_passage(blocked: np.ndarray) -> float:
     distance, nearest = distance_transform_edt(~blocked, return_indices=True)
     owner = regions[tuple(nearest)]  # a blocked cell is its own nearest
     narrowest = np.inf
-    for before, after in (((slice(None, -1), slice(None)), (slice(1, None), slice(None))),
-                          ((slice(None), slice(None, -1)), (slice(None), slice(1, None)))):
+    for before, after in (
+        ((slice(None, -1), slice(None)), (slice(1, None), slice(None))),
+        ((slice(None), slice(None, -1)), (slice(None), slice(1, None))),
+    ):
         meet = owner[before] != owner[after]  # (two blocked cells side by side are one region)
         if meet.any():
             narrowest = min(narrowest, float((distance[before] + distance[after])[meet].min()))
@@ -104,8 +119,7 @@ def passage_resolution(surface, bounds, maximum: int) -> int:
     Passages between a region and the raster's side are not counted: where a region meets the side the gap
     between them narrows to nothing, at no passage a path needs.
     """
-    return resolving_lattice(bounds, narrowest_passage(surface.blocked_cells) * float(np.min(surface.spacing)),
-                             maximum)
+    return resolving_lattice(bounds, narrowest_passage(surface.blocked_cells) * float(np.min(surface.spacing)), maximum)
 
 
 def resolving_lattice(bounds, width: float, maximum: int) -> int:
@@ -125,7 +139,7 @@ def has_pinches(surface, bounds=None) -> bool:
 
 
 # Each surface's corners, by bounds: a raster's whole grid is scanned once, not once per corridor.
-_FOUND: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_FOUND: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _reflex_corners(surface, bounds) -> Corners:
@@ -210,8 +224,9 @@ def crossed_run(surface, dense: np.ndarray, owners: np.ndarray) -> Edge | None:
         # An end on a line (a contact) is a crossing too, at the start of its first segment or the end of its last.
         for end_order, end in ((0.0, dense[0]), (len(dense) - 1.0, dense[-1])):
             at = np.flatnonzero(np.abs(lines - end[line_axis]) <= INTO_CELL * surface.spacing[line_axis])
-            found.append((np.full(len(at), end_order), np.full(len(at), line_axis), at,
-                          np.full(len(at), end[1 - line_axis])))
+            found.append(
+                (np.full(len(at), end_order), np.full(len(at), line_axis), at, np.full(len(at), end[1 - line_axis]))
+            )
     order, axis, k, along = (np.concatenate(parts) for parts in zip(*found))
     # Only crossings of the boundary count: the cells on either side of the line there differ (at a centre,
     # on either unit edge), and the line is an inner one.
@@ -221,8 +236,12 @@ def crossed_run(surface, dense: np.ndarray, owners: np.ndarray) -> Edge | None:
     near = INTO_CELL * np.where(axis == 0, surface.spacing[1], surface.spacing[0])
     side: Literal["left", "right"]  # (declared: mypy would widen the pairs' literals to str)
     for shift, side in ((-near, "left"), (near, "right")):  # a crossing at a corner is on both unit edges
-        m = np.where(axis == 0, np.searchsorted(y, along + shift, side=side),
-                     np.searchsorted(x, along + shift, side=side)) - 1
+        m = (
+            np.where(
+                axis == 0, np.searchsorted(y, along + shift, side=side), np.searchsorted(x, along + shift, side=side)
+            )
+            - 1
+        )
         m = np.clip(m, 0, np.where(axis == 0, len(y), len(x)) - 2)
         rows_before, columns_before = np.where(axis == 0, m, k - 1), np.where(axis == 0, k - 1, m)
         rows_after, columns_after = np.where(axis == 0, m, k), np.where(axis == 0, k, m)
@@ -267,7 +286,7 @@ def _run(surface, axis: int, k: int, enter: float, leave: float) -> Edge | None:
     last = int(np.clip(np.searchsorted(other, hi - near, side="left") - 1, first, len(other) - 2))
     for side, blocked_side, open_side in ((1, after, before), (-1, before, after)):
         run = blocked_side & ~open_side
-        if not run[first:last + 1].all():
+        if not run[first : last + 1].all():
             continue
         breaks = np.flatnonzero(~run)
         start = int(breaks[breaks < first].max()) + 1 if (breaks < first).any() else 0
@@ -353,7 +372,7 @@ class RasterBoundary:
         """The blocked wedges at corner ``corner``: one per blocked cell round it."""
         return quadrant_wedges(QUADRANTS[q] for q in np.flatnonzero(self.corners.quadrants[corner]))
 
-    def crossed_edge(self, dense: np.ndarray, owners: np.ndarray) -> "Edge | None":
+    def crossed_edge(self, dense: np.ndarray, owners: np.ndarray) -> Edge | None:
         """The stretch of a straight run of the boundary that a piece (points ``dense``, blocked on its
         segments ``owners``) crosses into blocked cells and back (:func:`crossed_run`)."""
         return crossed_run(self.surface, dense, owners)

@@ -36,8 +36,14 @@ from .impassable import around_impassable, enters_blocked
 from .polygons import polygon_boundary
 from .refine import Refined, check_rise, first_curve, measured, refine, screen
 
-__all__ = ["GeodesicSearch", "find_geodesic", "GLOBAL_QUADRATURE", "MAX_RESOLUTION", "refined_resolution",
-           "warn_unconverged"]
+__all__ = [
+    "GeodesicSearch",
+    "find_geodesic",
+    "GLOBAL_QUADRATURE",
+    "MAX_RESOLUTION",
+    "refined_resolution",
+    "warn_unconverged",
+]
 
 #: Gauss-Legendre order of the global stage's weights: it only has to rank corridors.
 GLOBAL_QUADRATURE = 8
@@ -87,8 +93,9 @@ _SEARCH_ROUNDING = 1e-9
 # Points at which two screened curves are compared.
 _PROBE_POINTS = 65
 # Why a corridor keeps its polyline where its refinement runs into no-data.
-_IMPASSABLE_REASON = ("the refined curve runs into impassable terrain (the raster's no-data): the corridor's lattice "
-                      "path is returned")
+_IMPASSABLE_REASON = (
+    "the refined curve runs into impassable terrain (the raster's no-data): the corridor's lattice path is returned"
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -236,8 +243,9 @@ class _Candidate:
         return min(self.curves, key=lambda item: item[0])[1]
 
 
-def _refined(how, surface, curve, bounds, corridor, contacts=None, pieces=None, boundary=None,
-             **options) -> tuple[Refined | None, str]:
+def _refined(
+    how, surface, curve, bounds, corridor, contacts=None, pieces=None, boundary=None, **options
+) -> tuple[Refined | None, str]:
     """``how`` (:func:`refine` or :func:`screen`) of the corridor's ``curve``, or None and the reason where the
     surface is not finite on the way.
 
@@ -248,8 +256,9 @@ def _refined(how, surface, curve, bounds, corridor, contacts=None, pieces=None, 
     """
     try:
         if boundary is not None:  # its result keeps out of what the boundary bounds
-            found, failure = around_impassable(boundary, how, curve, corridor, bounds, contacts=contacts,
-                                               pieces=pieces, **options)
+            found, failure = around_impassable(
+                boundary, how, curve, corridor, bounds, contacts=contacts, pieces=pieces, **options
+            )
             return found, failure
         found = how(surface, curve, bounds=bounds, **options)
     except SurfaceError as error:  # a singular point on the way: this corridor keeps its polyline
@@ -287,8 +296,19 @@ def enters_impassable(surface, curve) -> bool:
     return enters_blocked(surface, curve)
 
 
-def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution=None, pieces=None,
-                 boundary=None, known=None):
+def _search_once(
+    surface,
+    start,
+    goal,
+    bounds,
+    roadmap,
+    tolerance,
+    rtol,
+    feature_resolution=None,
+    pieces=None,
+    boundary=None,
+    known=None,
+):
     """One global stage on the lattice ``roadmap``, then screening and refinement of its corridors.
 
     ``known`` (a dict, added to) holds the query's corridors screened and refined before, by their lattice
@@ -330,13 +350,33 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
             continue
         quick, failure = None, ""
         if length <= shortest * (1.0 + max(tolerance, _EXCESS_FACTOR * excess)):
-            quick, failure = _refined(screen, surface, curve, bounds, nodes[path], pieces=pieces, boundary=boundary,
-                                      rtol=_SCREEN_RTOL, xtol=_SCREEN_XTOL, length_rtol=_SCREEN_LENGTH_RTOL)
+            quick, failure = _refined(
+                screen,
+                surface,
+                curve,
+                bounds,
+                nodes[path],
+                pieces=pieces,
+                boundary=boundary,
+                rtol=_SCREEN_RTOL,
+                xtol=_SCREEN_XTOL,
+                length_rtol=_SCREEN_LENGTH_RTOL,
+            )
             if quick is not None and not quick.reason and length < quick.length <= length * (1 + _RETRY_MARGIN):
                 # Coarse elements let the discrete energy hide the terrain between nodes: resolve finer.
-                quick, failure = _refined(screen, surface, curve, bounds, nodes[path], pieces=pieces,
-                                          boundary=boundary, rtol=_RETRY_RTOL, xtol=_SCREEN_XTOL,
-                                          max_elements=_RETRY_MAX_ELEMENTS, length_rtol=_SCREEN_LENGTH_RTOL)
+                quick, failure = _refined(
+                    screen,
+                    surface,
+                    curve,
+                    bounds,
+                    nodes[path],
+                    pieces=pieces,
+                    boundary=boundary,
+                    rtol=_RETRY_RTOL,
+                    xtol=_SCREEN_XTOL,
+                    max_elements=_RETRY_MAX_ELEMENTS,
+                    length_rtol=_SCREEN_LENGTH_RTOL,
+                )
             if quick is not None and (quick.reason or quick.length > length):
                 # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
                 failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
@@ -376,8 +416,9 @@ def _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature
 
 def _fully_refined(surface, candidate: _Candidate, bounds, rtol, pieces=None, boundary=None) -> _Candidate:
     screened = candidate.screened
-    full, failure = _refined(refine, surface, screened.curve, bounds, candidate.polyline, screened.contacts, pieces,
-                             boundary, rtol=rtol)
+    full, failure = _refined(
+        refine, surface, screened.curve, bounds, candidate.polyline, screened.contacts, pieces, boundary, rtol=rtol
+    )
     return replace(candidate, refined=full, failure=failure)
 
 
@@ -448,15 +489,15 @@ def find_geodesic(
     -------
     GeodesicSearch, or None if the lattice leaves start and goal disconnected
     """
-    searched = _search_stages(surface, start, goal, bounds, lattice, resolution, corridor_tolerance, rtol,
-                              feature_resolution, obstacles)
+    searched = _search_stages(
+        surface, start, goal, bounds, lattice, resolution, corridor_tolerance, rtol, feature_resolution, obstacles
+    )
     if searched is None:
         return None
     stages, tolerance = searched
     best = _best_of(stages)
     # A screened curve's length was measured to rank corridors: the one returned is measured to 1e-12.
-    while (best.screened is not None and not best.screen_remeasured
-           and best.shortest_curve is best.screened.curve):
+    while best.screened is not None and not best.screen_remeasured and best.shortest_curve is best.screened.curve:
         holding = next(candidates for candidates, *_ in stages if best in candidates)
         holding[holding.index(best)] = _with_screen_remeasured(surface, best)
         best = _best_of(stages)
@@ -473,8 +514,7 @@ def _converged(best: _Candidate, rtol: float) -> bool:
     return best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
 
 
-def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance, rtol, feature_resolution,
-                   obstacles):
+def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance, rtol, feature_resolution, obstacles):
     """Global stages, on finer lattices or with wider tolerances, until the lattice's error is within the
     tolerance and the best corridor converged (:func:`find_geodesic`): (every stage's result, the tolerance
     used), or None where a lattice leaves start and goal disconnected."""
@@ -485,8 +525,9 @@ def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance,
     roadmap = lattice(resolution)
     boundary = impassable_boundary(surface, bounds, obstacles)
     while True:
-        searched = _search_once(surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution, pieces,
-                                boundary, known)
+        searched = _search_once(
+            surface, start, goal, bounds, roadmap, tolerance, rtol, feature_resolution, pieces, boundary, known
+        )
         if searched is None:
             return None
         stages.append(searched)
@@ -503,8 +544,11 @@ def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance,
         previous_excess = excess
         # An unconverged refinement gets one finer lattice (a better start), not every one.
         wanted = excess * _EXCESS_FACTOR > tolerance or not retried
-        finer = lattice(min(refined_resolution(resolution), MAX_RESOLUTION)) \
-            if resolution < MAX_RESOLUTION and improving and wanted else roadmap
+        finer = (
+            lattice(min(refined_resolution(resolution), MAX_RESOLUTION))
+            if resolution < MAX_RESOLUTION and improving and wanted
+            else roadmap
+        )
         if finer is not roadmap:  # (a planner on a raster's cells has that one lattice only)
             retried |= not converged
             roadmap = finer
@@ -539,14 +583,27 @@ def _found(surface, stages, best: _Candidate, converged: bool, rtol: float, tole
     unrefined = [c for c in candidates if c.failure in failed and c.polyline_length <= within]
     if converged and unrefined:
         converged = False
-        reason = (f"a corridor whose lattice path is {unrefined[0].polyline_length / best.length - 1.0:.2%} longer "
-                  f"than the result could not be refined ({unrefined[0].failure}), and may hold a shorter geodesic")
+        reason = (
+            f"a corridor whose lattice path is {unrefined[0].polyline_length / best.length - 1.0:.2%} longer "
+            f"than the result could not be refined ({unrefined[0].failure}), and may hold a shorter geodesic"
+        )
     found = GeodesicSearch(
-        length=best.length, curve=curve, polyline=best.polyline if curve is None else None,
+        length=best.length,
+        curve=curve,
+        polyline=best.polyline if curve is None else None,
         error_estimate=refined.error_estimate if refined is not None else np.inf,
-        converged=converged, reason="" if converged else reason, refined=refined, nodes=nodes, corridor=best.path,
-        corridor_cost=best.cost, corridor_length=best.polyline_length,
-        candidates=[_described(c) for c in candidates], edges=edges, resolution=resolution, tolerance=tolerance)
+        converged=converged,
+        reason="" if converged else reason,
+        refined=refined,
+        nodes=nodes,
+        corridor=best.path,
+        corridor_cost=best.cost,
+        corridor_length=best.polyline_length,
+        candidates=[_described(c) for c in candidates],
+        edges=edges,
+        resolution=resolution,
+        tolerance=tolerance,
+    )
     if not converged:
         warn_unconverged("geodesic refinement", rtol, found.reason, found.error_estimate)
     return found
@@ -556,8 +613,10 @@ def warn_unconverged(what: str, rtol: float, reason: str, error_estimate: float)
     """Say that ``what`` (a geodesic's refinement) did not reach ``rtol``, why, and its estimate if it has one."""
     estimate = f"error estimate {error_estimate:.2e}" if np.isfinite(error_estimate) else "no error estimate"
     # Said through _held_warnings: the planner holds a free geodesic's back, per query, until it is the answer.
-    held_warn(f"{what} did not reach rtol={rtol:g}: {reason}; {estimate}; the length is that of the returned "
-              "path, measured", RMDijkstraWarning)
+    held_warn(
+        f"{what} did not reach rtol={rtol:g}: {reason}; {estimate}; the length is that of the returned path, measured",
+        RMDijkstraWarning,
+    )
 
 
 def _described(candidate: _Candidate) -> dict:

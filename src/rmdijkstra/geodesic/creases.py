@@ -146,7 +146,7 @@ def _joined(curve: SpectralCurve, extent: float, flip: bool = True) -> SpectralC
             first[axis] += offset * np.sign(before[axis] - corner[axis])  # still on the near side of that line
             second[1 - axis] += offset * np.sign(after[1 - axis] - corner[1 - axis])  # past the other
             nodes[ends[k]], nodes[ends[k + 1]] = first, second
-            nodes[ends[k] + 1:ends[k + 1]] = first + (second - first) * np.linspace(0, 1, p + 1)[1:-1, None]
+            nodes[ends[k] + 1 : ends[k + 1]] = first + (second - first) * np.linspace(0, 1, p + 1)[1:-1, None]
             flipped = True
             continue
         # The break to drop: a free one, else the later; its line goes to the kept one (a corner's two lines).

@@ -99,8 +99,9 @@ def _band_layout(K: int, p: int):
     return u, rows, cols, flat.reshape(-1), n
 
 
-def element_energies(D: np.ndarray, weights: np.ndarray, Xe, Ye, fine_D: np.ndarray, fine_weights: np.ndarray,
-                     Zf) -> np.ndarray:
+def element_energies(
+    D: np.ndarray, weights: np.ndarray, Xe, Ye, fine_D: np.ndarray, fine_weights: np.ndarray, Zf
+) -> np.ndarray:
     """(K,) each element's energy at unit width: ``W (D X)^2 + W (D Y)^2 + W' (D' Z)^2``.
 
     Summed as squares of derivatives (all terms positive), not as ``X^T A X``,
@@ -145,8 +146,9 @@ def _cholesky_step(band: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
     return cho_solve_banded((factor, True), rhs, check_finite=False)
 
 
-def _solve(newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.ndarray,
-           first_shift: int = 0) -> tuple[np.ndarray, bool, int]:
+def _solve(
+    newton: np.ndarray, gauss_newton: Callable[[], np.ndarray], rhs: np.ndarray, first_shift: int = 0
+) -> tuple[np.ndarray, bool, int]:
     """Newton's step where the Hessian is positive definite, else the Gauss-Newton step.
 
     Away from the geodesic (a first path across a slope) the energy need not
@@ -215,8 +217,9 @@ def _projected_move(X, Y, delta, lower, upper) -> float:
     return max(float(np.max(np.abs(full_x - X))), float(np.max(np.abs(full_y - Y))))
 
 
-def minimise_energy(surface: Surface, curve: SpectralCurve, bounds=None, *, max_steps: int = 50,
-                    xtol: float = 1e-8) -> tuple[SpectralCurve, int, bool]:
+def minimise_energy(
+    surface: Surface, curve: SpectralCurve, bounds=None, *, max_steps: int = 50, xtol: float = 1e-8
+) -> tuple[SpectralCurve, int, bool]:
     """Projected Newton's method on the discrete energy, end points fixed.
 
     Parameters
@@ -455,8 +458,11 @@ class EnergyMinimiser:
             # g_r g_r^T / (2 E w_r) off for each run r (g_r its gradient, w_r its width, E the energy), and
             # add G G^T / 2E, G the whole gradient (below). A run of one element keeps its term in the band.
             alone = self.alone
-            local[alone] -= (local_gradient[alone, :, None] * local_gradient[alone, None, :]
-                             / (2.0 * energy * widths[alone])[:, None, None])
+            local[alone] -= (
+                local_gradient[alone, :, None]
+                * local_gradient[alone, None, :]
+                / (2.0 * energy * widths[alone])[:, None, None]
+            )
         held = self.ends.copy()
         lower, upper = self.lower, self.upper
         if lower is not None:
@@ -464,8 +470,11 @@ class EnergyMinimiser:
             position[0::2], position[1::2] = X, Y
             # Held: at a bound, with the descent direction -gradient pointing out of the box.
             held |= ((position <= lower) & (gradient > 0)) | ((position >= upper) & (gradient < 0))
-        touched = (self.ends_touched if lower is None or held.sum() == self.ends.sum()
-                   else self.valid & (held[self.band_rows] | held[None, :]))
+        touched = (
+            self.ends_touched
+            if lower is None or held.sum() == self.ends.sum()
+            else self.valid & (held[self.band_rows] | held[None, :])
+        )
         return _Step(energy, gradient, local_gradient, local, local_gn, held, touched)
 
     def banded(self, blocks, touched, held):
@@ -494,8 +503,9 @@ class EnergyMinimiser:
         # The Gauss-Newton matrix is assembled only where it is used: Newton's step failed, or is small.
         gauss_newton = lru_cache(maxsize=1)(lambda: self.banded(step.local_gn, step.touched, held))
         if not self.free_widths:
-            delta, newton_step, shift = _solve(self.banded(step.local, step.touched, held), gauss_newton, rhs,
-                                               first_shift)
+            delta, newton_step, shift = _solve(
+                self.banded(step.local, step.touched, held), gauss_newton, rhs, first_shift
+            )
             return delta, newton_step, shift, gauss_newton, rhs
         # The rank-one terms outside the band, + G G^T / 2E and - g_r g_r^T / (2 E w_r) for the longer
         # runs, by Woodbury's identity: one factorisation, a solve for each.
@@ -505,13 +515,13 @@ class EnergyMinimiser:
             members = np.flatnonzero(self.run == r)
             vector = np.zeros(n)
             for c in (0, 1):
-                vector[c::2] = np.bincount(index[members].ravel(), local_gradient[members, c::2].ravel(),
-                                           minlength=N)
+                vector[c::2] = np.bincount(index[members].ravel(), local_gradient[members, c::2].ravel(), minlength=N)
             terms.append(np.where(held, 0.0, vector) / np.sqrt(2.0 * energy * widths[members].sum()))
         V = np.column_stack(terms)
         signs = np.r_[1.0, -np.ones(len(self.long_runs))]
-        solved_all, newton_step, shift = _solve(self.banded(step.local, step.touched, held), gauss_newton,
-                                                np.column_stack([rhs, V]), first_shift)
+        solved_all, newton_step, shift = _solve(
+            self.banded(step.local, step.touched, held), gauss_newton, np.column_stack([rhs, V]), first_shift
+        )
         y, Z = solved_all[:, 0], solved_all[:, 1:]
         if not newton_step:  # the Gauss-Newton matrix, definite: only its definite rank-one term
             V, Z, signs = V[:, :1], Z[:, :1], signs[:1]

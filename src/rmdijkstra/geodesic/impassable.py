@@ -98,10 +98,14 @@ _SAME_LENGTH = 1e-12
 # A candidate corner closer than this fraction of the extent to a waypoint is that waypoint.
 _SAME_POINT = 1e-12
 
-_CONTACTS_UNSETTLED = ("the path's contacts with impassable terrain (a raster's no-data, or obstacles) did not settle: "
-                       "it was held at corners and edges that it then left, and came back to")
-_NO_CONTACT = ("the refined curve runs into impassable terrain (a raster's no-data, or obstacles) where no corner or "
-               "edge of the blocked cells or obstacles between it and the corridor's lattice path could hold it")
+_CONTACTS_UNSETTLED = (
+    "the path's contacts with impassable terrain (a raster's no-data, or obstacles) did not settle: "
+    "it was held at corners and edges that it then left, and came back to"
+)
+_NO_CONTACT = (
+    "the refined curve runs into impassable terrain (a raster's no-data, or obstacles) where no corner or "
+    "edge of the blocked cells or obstacles between it and the corridor's lattice path could hold it"
+)
 #: Why a search round no-data failed: a corridor that failed so may still hold a shorter path.
 FAILURES = (_CONTACTS_UNSETTLED, _NO_CONTACT)
 
@@ -144,7 +148,7 @@ class Contacts:
     entries: list
     shapes: list
 
-    def copy(self) -> "Contacts":
+    def copy(self) -> Contacts:
         edges = {id(e.edge): replace(e.edge) for e in self.entries if isinstance(e, _End)}
         entries = [_End(edges[id(e.edge)], e.leaving) if isinstance(e, _End) else e for e in self.entries]
         return Contacts(entries, [s.copy() for s in self.shapes])
@@ -212,14 +216,18 @@ class _Search:
         if np.hypot(b[0] - a[0], b[1] - a[1]) <= _SAME_POINT * self.extent:
             # Two contacts at one point, to rounding (an edge's end at a corner, say): nothing between them,
             # and nothing entered.
-            nothing = Refined(_straight(np.array(a), np.array(b), self.degree), 0.0, 0.0, 1, self.degree, (0.0,), 0,
-                              True)
+            nothing = Refined(
+                _straight(np.array(a), np.array(b), self.degree), 0.0, 0.0, 1, self.degree, (0.0,), 0, True
+            )
             self.pieces[key] = _Piece(nothing, (nothing.curve.nodes[[0, -1]], np.empty((0, 2)), np.empty(0, np.intp)))
         else:
             # A few of the shape's points: the refinement splits the elements it needs (one per two
             # segments of a dense shape made hundreds, and cost seconds a piece).
-            inner = shape[1:-1][np.unique(np.linspace(0, len(shape) - 3, _SHAPE_POINTS).round().astype(int))] \
-                if len(shape) > 2 else shape[:0]
+            inner = (
+                shape[1:-1][np.unique(np.linspace(0, len(shape) - 3, _SHAPE_POINTS).round().astype(int))]
+                if len(shape) > 2
+                else shape[:0]
+            )
             vertices = np.vstack([a, inner, b])
             _, per_segment = polyline_length(self.free, vertices, per_segment=True, warn=False)
             start = first_curve(vertices, np.r_[0.0, np.cumsum(per_segment)], degree=self.degree)
@@ -281,8 +289,10 @@ class _Path:
         self.search, self.contacts = search, contacts
         entries = contacts.entries
         self.points = [tuple(map(float, e.point)) for e in entries]
-        self.pieces = [None if contacts.is_edge(g) else search.piece(self.points[g], self.points[g + 1], shape)
-                       for g, shape in enumerate(contacts.shapes)]
+        self.pieces = [
+            None if contacts.is_edge(g) else search.piece(self.points[g], self.points[g + 1], shape)
+            for g, shape in enumerate(contacts.shapes)
+        ]
 
     def curve(self, gap: int) -> SpectralCurve:
         piece = self.pieces[gap]
@@ -322,9 +332,17 @@ def _joined(curves: list, lengths: np.ndarray) -> SpectralCurve:
     return SpectralCurve(joined_breaks, np.vstack(nodes), degree)
 
 
-def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray, bounds=None, *,
-                      contacts: Contacts | None = None, pieces: dict | None = None,
-                      **options) -> tuple[Refined | None, str]:
+def around_impassable(
+    boundary,
+    how,
+    start: SpectralCurve,
+    corridor: np.ndarray,
+    bounds=None,
+    *,
+    contacts: Contacts | None = None,
+    pieces: dict | None = None,
+    **options,
+) -> tuple[Refined | None, str]:
     """``how`` (:func:`~.refine.refine` or :func:`~.refine.screen`) of a curve that must stay on passable terrain.
 
     Parameters
@@ -365,8 +383,17 @@ def around_impassable(boundary, how, start: SpectralCurve, corridor: np.ndarray,
         contacts = Contacts([_Fixed(tuple(start.nodes[0])), _Fixed(tuple(start.nodes[-1]))], [_dense(found.curve)])
     assert contacts is not None  # given, or made just above (and each change below is one, never None)
     extent = float(max(np.ptp(corridor, axis=0).max(), np.ptp(start.nodes, axis=0).max()))
-    search = _Search(boundary, free, how, bounds, options, np.asarray(corridor, float), start.degree, extent,
-                     {} if pieces is None else pieces)
+    search = _Search(
+        boundary,
+        free,
+        how,
+        bounds,
+        options,
+        np.asarray(corridor, float),
+        start.degree,
+        extent,
+        {} if pieces is None else pieces,
+    )
     if own_curve:  # no contacts yet: the corridor's own free curve is the path
         search.own[(contacts.entries[0].point, contacts.entries[1].point)] = _Piece(found)
     seen, best, reason, longer = set(), None, _CONTACTS_UNSETTLED, 0
@@ -449,8 +476,9 @@ def _first_entry(search: _Search, path: _Path):
     return None
 
 
-def _held(search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.ndarray,
-          owners: np.ndarray) -> Contacts | None:
+def _held(
+    search: _Search, path: _Path, gap: int, dense: np.ndarray, inside: np.ndarray, owners: np.ndarray
+) -> Contacts | None:
     """The contacts with one more where gap ``gap``'s piece (points ``dense``) enters blocked cells at
     ``inside`` (on its segments ``owners``); None where no corner or edge can hold it."""
     boundary = search.boundary
@@ -541,8 +569,8 @@ def _inserted(search: _Search, contacts: Contacts, gap: int, new: list) -> Conta
     shapes = [_along_corridor(search, a, b) for a, b in zip(ends[:-1], ends[1:])]
     if isinstance(new[0], _End):  # an edge: its gap is the straight run between its ends
         shapes[1] = np.array(ends[1:3], float)
-    contacts.entries[gap + 1:gap + 1] = new
-    contacts.shapes[gap:gap + 1] = shapes
+    contacts.entries[gap + 1 : gap + 1] = new
+    contacts.shapes[gap : gap + 1] = shapes
     # A corner where a new edge meets or leaves it is the edge's own end: the edge holds the path there.
     for k in range(len(contacts.entries) - 2, 0, -1):
         entry, before, after = contacts.entries[k], contacts.entries[k - 1], contacts.entries[k + 1]
@@ -557,7 +585,7 @@ def _along_corridor(search: _Search, a, b) -> np.ndarray:
     """(m, 2) from ``a`` to ``b`` along the corridor's lattice path between its vertices nearest them."""
     tree = cKDTree(search.corridor)
     first, last = int(tree.query(a)[1]), int(tree.query(b)[1])
-    inner = search.corridor[first + 1:last] if last > first + 1 else search.corridor[:0]
+    inner = search.corridor[first + 1 : last] if last > first + 1 else search.corridor[:0]
     return np.vstack([a, inner, b]).astype(float)
 
 
@@ -578,7 +606,7 @@ def _corridor_between(search: _Search, a, b) -> np.ndarray:
 
     (at_a, foot_a), (at_b, foot_b) = nearest(a), nearest(b)
     low, high = sorted((at_a, at_b))
-    inner = corridor[int(np.floor(low)) + 1:int(np.ceil(high))]
+    inner = corridor[int(np.floor(low)) + 1 : int(np.ceil(high))]
     if at_b < at_a:
         inner = inner[::-1]
     return np.vstack([a, foot_a, inner, foot_b, b]).astype(float)
@@ -590,8 +618,9 @@ def _settled(search: _Search, path: _Path) -> Contacts | None:
     for k in range(1, len(entries) - 1):
         entry = entries[k]
         if isinstance(entry, _Corner):
-            if entry.point not in search.returned and not wedge_holds(path.arriving(k - 1), path.leaving(k),
-                                                                      entry.wedges):
+            if entry.point not in search.returned and not wedge_holds(
+                path.arriving(k - 1), path.leaving(k), entry.wedges
+            ):
                 search.released.add(entry.point)
                 return _released(path.contacts, k)
         elif not entry.leaving:
@@ -605,7 +634,7 @@ def _released(contacts: Contacts, k: int) -> Contacts:
     """The contacts without entry ``k`` (a corner), its two gaps' shapes joined."""
     contacts = contacts.copy()
     del contacts.entries[k]
-    contacts.shapes[k - 1:k + 1] = [np.vstack([contacts.shapes[k - 1], contacts.shapes[k][1:]])]
+    contacts.shapes[k - 1 : k + 1] = [np.vstack([contacts.shapes[k - 1], contacts.shapes[k][1:]])]
     return contacts
 
 
@@ -669,9 +698,9 @@ def _tangent_point(across, s: float, corner: float, limit: float, extent: float)
 def _without_edge(contacts: Contacts, k: int) -> Contacts:
     """The contacts without edge ``k`` (entries k and k + 1), its three gaps' shapes joined."""
     contacts = contacts.copy()
-    del contacts.entries[k:k + 2]
+    del contacts.entries[k : k + 2]
     joined = np.vstack([contacts.shapes[k - 1], contacts.shapes[k][1:], contacts.shapes[k + 1][1:]])
-    contacts.shapes[k - 1:k + 2] = [joined]
+    contacts.shapes[k - 1 : k + 2] = [joined]
     return contacts
 
 
@@ -690,10 +719,25 @@ def _result(search: _Search, path: _Path) -> Refined:
     rtol = search.options.get("rtol")
     if converged and rtol is not None and np.isfinite(error) and error > rtol:
         # Each piece reached rtol, but what a piece's held crease corners may cost is added after (bilinear).
-        converged, reason = False, (f"the error estimate summed over the pieces between the path's contacts with "
-                                    f"impassable terrain, {error:.1e}, is above rtol={rtol:g}")
+        converged, reason = (
+            False,
+            (
+                f"the error estimate summed over the pieces between the path's contacts with "
+                f"impassable terrain, {error:.1e}, is above rtol={rtol:g}"
+            ),
+        )
     steps = sum(p.steps for p in free_pieces)
     shapes = [_dense(c) for c in curves]
     contacts = Contacts(path.contacts.copy().entries, shapes)
-    return Refined(curve, length, error if np.isfinite(error) else np.inf, curve.elements, curve.degree, (length,),
-                   steps, converged, reason, contacts=contacts)
+    return Refined(
+        curve,
+        length,
+        error if np.isfinite(error) else np.inf,
+        curve.elements,
+        curve.degree,
+        (length,),
+        steps,
+        converged,
+        reason,
+        contacts=contacts,
+    )

@@ -28,8 +28,19 @@ import numpy as np
 from scipy.optimize import minimize
 from scipy.spatial import ConvexHull, QhullError
 
-__all__ = ["passes_within", "penetration", "penalised", "pushed_out", "round_corners", "FIRST_PENALTY",
-           "LAST_PENALTY", "PENALTY_STEP", "PENALTY_ITERATIONS", "SEGMENT_POINTS", "OUTSIDE_BY"]
+__all__ = [
+    "passes_within",
+    "penetration",
+    "penalised",
+    "pushed_out",
+    "round_corners",
+    "FIRST_PENALTY",
+    "LAST_PENALTY",
+    "PENALTY_STEP",
+    "PENALTY_ITERATIONS",
+    "SEGMENT_POINTS",
+    "OUTSIDE_BY",
+]
 
 #: The penalty's weights, times the F-length's per unit of depth squared, over the spacing: from this ...
 FIRST_PENALTY = 1e2
@@ -68,8 +79,9 @@ def penetration(geometry, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return depth, out
 
 
-def penalised(objective, at: np.ndarray, ends: np.ndarray, box: list, geometry, spacing: float,
-              options: dict) -> np.ndarray:
+def penalised(
+    objective, at: np.ndarray, ends: np.ndarray, box: list, geometry, spacing: float, options: dict
+) -> np.ndarray:
     """The inner vertices ``at`` (2n,) of a polyline from ``ends[0]`` to ``ends[1]`` ((2, 2)) polished on
     ``objective(flat) -> (value, gradient)`` plus the penalty on its points inside ``geometry`` (its vertices
     and :data:`SEGMENT_POINTS` along each segment: a segment may span an obstacle from one side to the
@@ -95,13 +107,20 @@ def penalised(objective, at: np.ndarray, ends: np.ndarray, box: list, geometry, 
 
     weight = FIRST_PENALTY
     while weight <= LAST_PENALTY:
+
         def penalised_objective(flat, mu=weight / spacing):
             value, gradient = objective(flat)
             extra, pushed = penalty(flat, mu)
             return value + extra, gradient + pushed
 
-        at = minimize(penalised_objective, at, jac=True, method="L-BFGS-B", bounds=box,
-                      options=dict(options, maxiter=PENALTY_ITERATIONS)).x
+        at = minimize(
+            penalised_objective,
+            at,
+            jac=True,
+            method="L-BFGS-B",
+            bounds=box,
+            options=dict(options, maxiter=PENALTY_ITERATIONS),
+        ).x
         weight *= PENALTY_STEP
     return at
 
@@ -142,8 +161,11 @@ def round_corners(vertices: np.ndarray, blocked: np.ndarray, geometry) -> np.nda
 def _taut_chain(a: np.ndarray, b: np.ndarray, parts) -> np.ndarray | None:
     """The corners of ``parts`` cut off by the segment ``a -> b``, as the taut chain from a to b round them
     ((k, 2), a and b left out), or None where it cuts none off."""
-    corners = np.vstack([np.asarray(ring.coords)[:-1] for part in parts
-                         for ring in [part.exterior, *part.interiors]]) if len(parts) else np.empty((0, 2))
+    corners = (
+        np.vstack([np.asarray(ring.coords)[:-1] for part in parts for ring in [part.exterior, *part.interiors]])
+        if len(parts)
+        else np.empty((0, 2))
+    )
     d = b - a
     side = d[0] * (corners[:, 1] - a[1]) - d[1] * (corners[:, 0] - a[0])
     along = ((corners - a) @ d) / float(d @ d)
@@ -165,7 +187,7 @@ def _taut_chain(a: np.ndarray, b: np.ndarray, parts) -> np.ndarray | None:
     ring = ring[start:] + ring[:start]
     end = ring.index(1)
     # The two ways round the hull from a to b: the one through the corners (not the segment itself).
-    forward, backward = ring[1:end], ring[end + 1:][::-1]
+    forward, backward = ring[1:end], ring[end + 1 :][::-1]
     chain = forward if len(forward) >= len(backward) else backward
     return points[chain] if chain else None
 

@@ -80,10 +80,10 @@ class PolygonEdge:
 
 
 # Each obstacles' boundary, by surface and bounds: built once per planner, not once per query.
-_BUILT: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+_BUILT: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def polygon_boundary(surface, obstacles, bounds) -> "PolygonBoundary":
+def polygon_boundary(surface, obstacles, bounds) -> PolygonBoundary:
     """The :class:`PolygonBoundary` of polygon ``obstacles`` (:class:`~rmdijkstra.limits.Obstacles`) on
     ``surface`` in ``bounds``, built once and kept while the obstacles live."""
     known = _BUILT.setdefault(obstacles, {})
@@ -229,5 +229,12 @@ class PolygonBoundary:
         direction = (end - start) / length
         ring_direction = self._ends[k] - self._starts[k]
         inward = np.array([-ring_direction[1], ring_direction[0]]) / length  # the obstacle lies left of its ring
-        return PolygonEdge(tuple(map(float, start)), tuple(map(float, end)), tuple(map(float, direction)),
-                           tuple(map(float, inward)), (0.0, length), float(enter * length), float(leave * length))
+        return PolygonEdge(
+            tuple(map(float, start)),
+            tuple(map(float, end)),
+            tuple(map(float, direction)),
+            tuple(map(float, inward)),
+            (0.0, length),
+            float(enter * length),
+            float(leave * length),
+        )

@@ -25,13 +25,13 @@ from typing import cast
 import numpy as np
 
 from ..errors import SurfaceError
-from .defaults import DEFAULT_RTOL
 from ..metric import PANEL_QUADRATURE, curve_integral, gauss_legendre, piece_integrals
 from ..piecewise import creases
 from ..surfaces.check import needs_gradient_check
 from ..surfaces.protocol import Surface, evaluate_gradient, evaluate_height
 from .creases import SHORTEST_ELEMENT, follow_creases
 from .curves import SpectralCurve
+from .defaults import DEFAULT_RTOL
 from .energy import minimise_energy
 
 __all__ = ["Refined", "refine", "screen", "measured", "first_curve", "ELEMENT_DEGREE", "MAX_ELEMENTS"]
@@ -90,8 +90,10 @@ _CROSSINGS_UNSETTLED = "the cells the path crosses did not settle (it runs along
 # A refinement's breaks held at cells' corners are released and the curve refined again at most this often
 # (each time it is kept only where shorter).
 _CORNER_RELEASES = 12
-_CORNERS_HELD = ("breaks held at cells' corners kept shortening the path when released: another may still hold it "
-                 "(a bilinear raster's corners, swept past while the refinement moved the path)")
+_CORNERS_HELD = (
+    "breaks held at cells' corners kept shortening the path when released: another may still hold it "
+    "(a bilinear raster's corners, swept past while the refinement moved the path)"
+)
 # Rounds (a Newton solve, then splits or an error estimate) at most.
 _MAX_ROUNDS = 60
 # A point's placement (eps |x|), relative to the path's extent, times this bounds its rounding's effect.
@@ -217,8 +219,15 @@ def overshoot(curve: SpectralCurve, bounds) -> np.ndarray:
         return np.zeros(curve.elements)
     points = curve.quadrature(_BOUNDS_CHECK_DENSITY * curve.degree)[0].reshape(curve.elements, -1, 2)
     xmin, xmax, ymin, ymax = bounds
-    beyond = np.maximum.reduce([xmin - points[..., 0], points[..., 0] - xmax, ymin - points[..., 1],
-                                points[..., 1] - ymax, np.zeros(points.shape[:2])])
+    beyond = np.maximum.reduce(
+        [
+            xmin - points[..., 0],
+            points[..., 0] - xmax,
+            ymin - points[..., 1],
+            points[..., 1] - ymax,
+            np.zeros(points.shape[:2]),
+        ]
+    )
     return beyond.max(axis=1)
 
 
@@ -233,11 +242,12 @@ def _bounds_slack(bounds) -> float:
 def _unresolved(surface, curve: SpectralCurve, bounds, threshold: float) -> np.ndarray:
     """(K,) bool: the elements whose tails are above ``threshold``, or that stray outside the bounds."""
     scale, heights = _lifted_length(surface, curve)
-    return (curve.element_tails(heights[:, None]) / scale > threshold) | (overshoot(curve, bounds) > _bounds_slack(bounds))
+    return (curve.element_tails(heights[:, None]) / scale > threshold) | (
+        overshoot(curve, bounds) > _bounds_slack(bounds)
+    )
 
 
-def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_elements, settle_corners=True,
-              lines=None):
+def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_elements, settle_corners=True, lines=None):
     """Newton rounds, splitting the unresolved elements, until every element's tail is below ``threshold``.
 
     An element that strays outside the bounds between its nodes by more than
@@ -266,8 +276,9 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
         # may take it out of the bounds between nodes): unresolved ones are split at once, not after a
         # long solve on elements that cannot hold the curve (on 10 sin(3x) such solves ran 50 steps each).
         # Up to max_steps steps are spent on one set of elements and breaks (``since_change``), then it is unsolved.
-        curve, taken, solved = minimise_energy(surface, curve, bounds, xtol=xtol,
-                                               max_steps=min(_ROUND_STEPS, max_steps - since_change))
+        curve, taken, solved = minimise_energy(
+            surface, curve, bounds, xtol=xtol, max_steps=min(_ROUND_STEPS, max_steps - since_change)
+        )
         steps += taken
         since_change += taken
         if lines is not None:
@@ -284,8 +295,12 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
         unresolved = _unresolved(surface, curve, bounds, threshold)
         if unresolved.any():
             if curve.elements + int(unresolved.sum()) > max_elements:
-                return curve, steps, False, (f"the path needs more than {max_elements} elements: the surface is "
-                                             "not smooth along it")
+                return (
+                    curve,
+                    steps,
+                    False,
+                    (f"the path needs more than {max_elements} elements: the surface is not smooth along it"),
+                )
             # Slides on the new elements are not comparable with those on the old.
             curve, since_change, last_move = curve.split(unresolved), 0, np.inf
             continue
@@ -297,8 +312,12 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
         # break, and moving the breaks to their lengths lets it slide to where the length is least.
         # A moved curve is resolved and checked again, like any other.
         # Held on creases, the widths are Newton's unknowns too (energy.minimise_energy): no slide is left to do.
-        if not (solved and settle_corners) or curve.elements == 1 or curve.pinned.any() or \
-                curve.corner_angles().max() <= _CORNER_ANGLE:
+        if (
+            not (solved and settle_corners)
+            or curve.elements == 1
+            or curve.pinned.any()
+            or curve.corner_angles().max() <= _CORNER_ANGLE
+        ):
             return curve, steps, solved, ""
         breaks = _breaks_by_length(surface, curve)
         move = float(np.max(np.abs(breaks - curve.breaks)))
@@ -312,8 +331,9 @@ def _resolved(surface, curve, bounds, threshold, *, xtol, max_steps, max_element
 
 def _breaks_by_length(surface, curve: SpectralCurve) -> np.ndarray:
     """(K + 1,) breaks at each element's share of the curve's surface length."""
-    per_element, _ = piece_integrals(surface, *curve.quadrature(_CURVE_POINTS_PER_DEGREE * curve.degree),
-                                      curve.elements)
+    per_element, _ = piece_integrals(
+        surface, *curve.quadrature(_CURVE_POINTS_PER_DEGREE * curve.degree), curve.elements
+    )
     # An element never shrinks below a fraction of its width: a degenerate one keeps a share of t.
     per_element = np.maximum(per_element / per_element.sum(), _MIN_SHARE * curve.widths)
     breaks = np.r_[0.0, np.cumsum(per_element)] / per_element.sum()
@@ -337,8 +357,16 @@ def _smooth_start(surface, start: SpectralCurve, bounds) -> SpectralCurve:
     return start if found.reason else found.curve
 
 
-def screen(surface: Surface, start: SpectralCurve, *, bounds=None, rtol: float = 1e-5, xtol: float = 1e-5,
-           max_elements: int = SCREEN_MAX_ELEMENTS, length_rtol: float = _LENGTH_RTOL) -> Refined:
+def screen(
+    surface: Surface,
+    start: SpectralCurve,
+    *,
+    bounds=None,
+    rtol: float = 1e-5,
+    xtol: float = 1e-5,
+    max_elements: int = SCREEN_MAX_ELEMENTS,
+    length_rtol: float = _LENGTH_RTOL,
+) -> Refined:
     """A quick shortening, resolved for about ``rtol`` but with no error estimate: enough to rank corridors.
 
     ``length_rtol`` is the accuracy its length is measured to (each element's
@@ -354,9 +382,17 @@ def screen(surface: Surface, start: SpectralCurve, *, bounds=None, rtol: float =
     # Corners are left where they are: a screened curve only ranks its corridor (coarse elements turn
     # sharply at a steep crest, and sliding their breaks there need not settle), and refine() settles them.
     start = _smooth_start(surface, start, bounds)
-    curve, steps, _, failure = _resolved(surface, start, bounds, _TAIL_FACTOR * np.sqrt(rtol), xtol=xtol,
-                                         max_steps=_ROUND_STEPS, max_elements=max_elements, settle_corners=False,
-                                         lines=creases(surface))
+    curve, steps, _, failure = _resolved(
+        surface,
+        start,
+        bounds,
+        _TAIL_FACTOR * np.sqrt(rtol),
+        xtol=xtol,
+        max_steps=_ROUND_STEPS,
+        max_elements=max_elements,
+        settle_corners=False,
+        lines=creases(surface),
+    )
     length, _ = _measured(surface, curve, length_rtol)
     return Refined(curve, length, np.inf, curve.elements, curve.degree, (length,), steps, False, failure)
 
@@ -469,8 +505,9 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
     trusted, corner_retries = False, 0
     lines = creases(surface)
     for _ in range(_MAX_ROUNDS):
-        curve, taken, solved, failure = _resolved(surface, curve, bounds, threshold, xtol=xtol, max_steps=max_steps,
-                                                  max_elements=max_elements, lines=lines)
+        curve, taken, solved, failure = _resolved(
+            surface, curve, bounds, threshold, xtol=xtol, max_steps=max_steps, max_elements=max_elements, lines=lines
+        )
         steps += taken
         if failure == _CORNERS_UNSETTLED and corner_retries < _CORNER_RETRIES and threshold > finest:
             corner_retries += 1
@@ -481,8 +518,9 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
             break
         coarse_length, coarse_ok = _measured(surface, curve)
         if solved:
-            fine, taken, fine_solved = minimise_energy(surface, curve.resampled(comparison_degree(p)), bounds,
-                                                       xtol=xtol, max_steps=max_steps)
+            fine, taken, fine_solved = minimise_energy(
+                surface, curve.resampled(comparison_degree(p)), bounds, xtol=xtol, max_steps=max_steps
+            )
             steps += taken
             fine_length, fine_ok = _measured(surface, fine)
             lengths += [coarse_length, fine_length]
@@ -493,7 +531,9 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
             lengths.append(coarse_length)
         if not _inside(fine, bounds):  # the finer curve strays out: the coarse one, inside, is the candidate
             fine_solved = False
-        shorter, length = (fine, fine_length) if fine_length <= coarse_length and fine_solved else (curve, coarse_length)
+        shorter, length = (
+            (fine, fine_length) if fine_length <= coarse_length and fine_solved else (curve, coarse_length)
+        )
         floor = _rounding_floor(curve)
         estimate = max(_ESTIMATE_SAFETY * abs(coarse_length - fine_length) / length, floor)
         trusted = coarse_ok and fine_ok and solved and fine_solved
@@ -512,9 +552,11 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
             # or the elements already resolve the curve to it.
             far = floor > _ROUNDING_ULPS * np.finfo(float).eps  # the coordinates' size, not the lengths' ulps
             if floor > rtol:
-                reason = (f"rtol={rtol:g} is below what rounding allows (about {floor:.1e} relative" +
-                          ("; the coordinates are far from the origin for a path this short: shift them towards it)"
-                           if far else ")"))
+                reason = f"rtol={rtol:g} is below what rounding allows (about {floor:.1e} relative" + (
+                    "; the coordinates are far from the origin for a path this short: shift them towards it)"
+                    if far
+                    else ")"
+                )
             else:
                 reason = f"the error estimate stayed above rtol={rtol:g} with the elements resolved to rounding"
             break
@@ -525,8 +567,17 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
         best_length, _ = _measured(surface, curve)
         best = curve
         lengths.append(best_length)
-    return Refined(best, best_length, best_estimate if trusted else np.inf, best.elements, best.degree,
-                   tuple(lengths), steps, False, reason or f"the error estimate stayed above rtol={rtol:g}")
+    return Refined(
+        best,
+        best_length,
+        best_estimate if trusted else np.inf,
+        best.elements,
+        best.degree,
+        tuple(lengths),
+        steps,
+        False,
+        reason or f"the error estimate stayed above rtol={rtol:g}",
+    )
 
 
 #: Along a returned curve, the gradient must integrate to the height's rise within this fraction of its length.

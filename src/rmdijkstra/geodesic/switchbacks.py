@@ -57,8 +57,14 @@ from ..search.dijkstra import dijkstra
 from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
 from .keep_out import passes_within, penalised, pushed_out, round_corners
 
-__all__ = ["SwitchbackCost", "SwitchbackPath", "find_switchback_path", "finsler_lengths", "level_error",
-           "polish_levels"]
+__all__ = [
+    "SwitchbackCost",
+    "SwitchbackPath",
+    "find_switchback_path",
+    "finsler_lengths",
+    "level_error",
+    "polish_levels",
+]
 
 #: Gauss-Legendre order of the fallback lattice of edges within the limit (the graph methods' default).
 LATTICE_QUADRATURE = 16
@@ -73,7 +79,7 @@ LEG_ROUNDING = 1e-8
 _REALISE_TRIES = 8
 # How much gentler than the limit each try aims, relative to its tangent: exactly at it (exact on a plane),
 # then 1e-9, 1e-8, ... (a curved surface's legs vary in slope along them).
-_EASES = (0.0,) + tuple(10.0 ** -k for k in range(9, 9 - _REALISE_TRIES + 1, -1))
+_EASES = (0.0,) + tuple(10.0**-k for k in range(9, 9 - _REALISE_TRIES + 1, -1))
 #: Switchbacks of more legs than this are not laid (the path is then not drivable as planned, and the lattice path
 #: of edges within the limit stands for it): climbing at 5 degrees up a paraboloid as steep as 88 degrees took
 #: 1e8 legs of a hundredth of a cell, and lifting them onto the surface asked for 95 GiB.
@@ -233,8 +239,7 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=_
     met = polygons and passes_within(obstacles.geometry, dense, spacing)
     if not met:
         for smoothing in smoothings:  # the kink rounded off, then less and less, then F itself
-            at = minimize(objective, at, args=(smoothing,), jac=True, method="L-BFGS-B", bounds=box,
-                          options=options).x
+            at = minimize(objective, at, args=(smoothing,), jac=True, method="L-BFGS-B", bounds=box, options=options).x
         polished = np.vstack([dense[:1], at.reshape(-1, 2), dense[-1:]])
         blocked = _blocked(probe, polished[:-1], polished[1:])
         met = blocked is not None and bool(blocked.any())  # the polish met an obstacle (or impassable terrain)
@@ -243,8 +248,9 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=_
         geometry, workspace = obstacles.geometry, max(xmax - xmin, ymax - ymin)
         # From the cut polyline, which keeps out and so fixes the side of each obstacle (the unconstrained
         # polish ran through them, and pushed out from there parts went round either side, at 1.5 times the length).
-        at = penalised(lambda flat: objective(flat, smoothings[-1]), inner.ravel(), dense[[0, -1]], box, geometry,
-                       spacing, options)
+        at = penalised(
+            lambda flat: objective(flat, smoothings[-1]), inner.ravel(), dense[[0, -1]], box, geometry, spacing, options
+        )
         polished = pushed_out(geometry, np.vstack([dense[:1], at.reshape(-1, 2), dense[-1:]]), workspace)
         blocked = _blocked(probe, polished[:-1], polished[1:])
         if blocked.any():
@@ -336,8 +342,12 @@ def _switchbacks(a, b, surface, limit, ease, leg, side: float = 1.0):
 
 def _passes(chain, surface, limit, bounds, probe) -> bool:
     """Whether the polyline ``chain`` (m, 2) stays in the bounds, off impassable terrain, and within the limit."""
-    inside = np.all((chain[:, 0] >= bounds[0]) & (chain[:, 0] <= bounds[1]) &
-                    (chain[:, 1] >= bounds[2]) & (chain[:, 1] <= bounds[3]))
+    inside = np.all(
+        (chain[:, 0] >= bounds[0])
+        & (chain[:, 0] <= bounds[1])
+        & (chain[:, 1] >= bounds[2])
+        & (chain[:, 1] <= bounds[3])
+    )
     if not inside:
         return False
     blocked = _blocked(probe, chain[:-1], chain[1:])
@@ -401,7 +411,7 @@ def _drivable(vertices, surface, limit, spacing, bounds, obstacles):
                 pieces.append(laid)
                 legs += len(laid)
             if legs > MAX_LEGS:  # (the rest is not laid: the path is not drivable as planned)
-                return np.vstack(pieces + [vertices[e + 1:]]), legs, False
+                return np.vstack(pieces + [vertices[e + 1 :]]), legs, False
     return np.vstack(pieces), legs, drivable
 
 
@@ -431,28 +441,40 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
         return None
     lattice_vertices, lattice_length = found
     spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (points_per_side - 1)
-    polished, lengths, held = polish_levels(lattice_vertices, surface, limit, bounds, spacing, POLISH_LEVELS,
-                                            obstacles)
+    polished, lengths, held = polish_levels(lattice_vertices, surface, limit, bounds, spacing, POLISH_LEVELS, obstacles)
     fine = lengths[-1]
     # Legs as fine as the last polish, but long enough that rounding their ends (at the coordinates' magnitude)
     # tilts them by at most LEG_ROUNDING: a leg's slope is at the limit, and a tilt past it means easing it.
     magnitude = float(np.max(np.abs(np.asarray(bounds, float))))
-    finest = max(spacing / 2**(POLISH_LEVELS - 1), np.finfo(float).eps * magnitude / (LEG_FRACTION * LEG_ROUNDING))
+    finest = max(spacing / 2 ** (POLISH_LEVELS - 1), np.finfo(float).eps * magnitude / (LEG_FRACTION * LEG_ROUNDING))
     vertices, legs, drivable = _drivable(polished, surface, limit, finest, bounds, obstacles)
     if not drivable:  # the lattice of edges within the limit: drivable by construction, a candidate to return
-        straight = _lattice_path(SurfaceLengthCost(surface, LATTICE_QUADRATURE, obstacles, limit), start, goal,
-                                 bounds, points_per_side)
+        straight = _lattice_path(
+            SurfaceLengthCost(surface, LATTICE_QUADRATURE, obstacles, limit), start, goal, bounds, points_per_side
+        )
         if straight is None:  # (the stretches not laid are steeper than the limit: no path to return)
-            raise NoPathError(start, goal, f"some steep stretch could not be zig-zagged within {limit} (its "
-                                           f"switchbacks would take over {MAX_LEGS:,} legs, or none passed the slope "
-                                           f"check), and the {points_per_side}-point lattice of edges within it "
-                                           f"leaves them apart; raise {shown('resolution')}, or ease the limit")
+            raise NoPathError(
+                start,
+                goal,
+                f"some steep stretch could not be zig-zagged within {limit} (its "
+                f"switchbacks would take over {MAX_LEGS:,} legs, or none passed the slope "
+                f"check), and the {points_per_side}-point lattice of edges within it "
+                f"leaves them apart; raise {shown('resolution')}, or ease the limit",
+            )
         vertices, legs = straight[0], 0
     length = polyline_length(surface, vertices)
     error = np.inf if held else level_error(lengths) / fine + max(length - fine, 0.0) / fine
-    return SwitchbackPath(vertices=vertices, length=length, finsler_length=fine, error_estimate=error,
-                          switchbacks=legs, resolution=points_per_side, lattice_length=lattice_length,
-                          drivable=drivable, held_back=held)
+    return SwitchbackPath(
+        vertices=vertices,
+        length=length,
+        finsler_length=fine,
+        error_estimate=error,
+        switchbacks=legs,
+        resolution=points_per_side,
+        lattice_length=lattice_length,
+        drivable=drivable,
+        held_back=held,
+    )
 
 
 def polish_levels(vertices, surface, limit, bounds, spacing: float, levels: int, obstacles=None):
@@ -461,8 +483,15 @@ def polish_levels(vertices, surface, limit, bounds, spacing: float, levels: int,
     terrain or an obstacle (the levels then say nothing of the error: the constrained path touches them)."""
     lengths, held = [], False
     for level in range(levels):  # the same path, polished on finer and finer cuts
-        vertices, held_here = _polished(vertices, surface, limit, bounds, obstacles, spacing / 2**level,
-                                        _SMOOTHINGS if level == 0 else _WARM_SMOOTHINGS)
+        vertices, held_here = _polished(
+            vertices,
+            surface,
+            limit,
+            bounds,
+            obstacles,
+            spacing / 2**level,
+            _SMOOTHINGS if level == 0 else _WARM_SMOOTHINGS,
+        )
         lengths.append(_f_length(vertices, surface, limit))
         held |= held_here
     return vertices, np.array(lengths), held

@@ -3,5 +3,13 @@
 from .obstacles import RULE_STEP, Obstacles, as_obstacles
 from .slope import SLOPE_STEP, SLOPE_TOLERANCE, SlopeLimit, as_slope_limit, switchback_cost
 
-__all__ = ["Obstacles", "as_obstacles", "RULE_STEP", "SlopeLimit", "as_slope_limit", "SLOPE_STEP",
-           "SLOPE_TOLERANCE", "switchback_cost"]
+__all__ = [
+    "Obstacles",
+    "as_obstacles",
+    "RULE_STEP",
+    "SlopeLimit",
+    "as_slope_limit",
+    "SLOPE_STEP",
+    "SLOPE_TOLERANCE",
+    "switchback_cost",
+]

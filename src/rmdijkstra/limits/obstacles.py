@@ -26,7 +26,7 @@ import numpy as np
 from .._validation import number_text, point_text, shown
 from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
 from ..surfaces.frame import LONGITUDES, RIGHT_ANGLE
-from ._along import chunks, points_along, pieces_per_segment
+from ._along import chunks, pieces_per_segment, points_along
 from .polygons_in import LONLAT_CRS_MEMBER, from_lonlat, read_polygons
 
 __all__ = ["Obstacles", "as_obstacles", "RULE_STEP"]
@@ -72,8 +72,18 @@ class Obstacles:
         so that every method (the geodesic too) keeps out of them exactly.
     """
 
-    def __init__(self, kind: str, *, geometry=None, rule=None, workspace: float = 1.0, masked=None,
-                 unmasked=None, count: int | None = None, sources=None) -> None:
+    def __init__(
+        self,
+        kind: str,
+        *,
+        geometry=None,
+        rule=None,
+        workspace: float = 1.0,
+        masked=None,
+        unmasked=None,
+        count: int | None = None,
+        sources=None,
+    ) -> None:
         self.kind, self.geometry, self._rule, self._workspace = kind, geometry, rule, workspace
         self.sources = sources
         self._free_known: dict = {}  # the free space's regions, by bounds (walls_apart)
@@ -102,8 +112,9 @@ class Obstacles:
             # in a hole): a segment that enters it is blocked, surely.
             centres = shapely.points(self._centres)
             with np.errstate(divide="ignore", invalid="ignore"):  # (GEOS on a sliver of a union)
-                inner = np.where(shapely.contains(parts, centres), shapely.distance(centres, shapely.boundary(parts)),
-                                 0.0)
+                inner = np.where(
+                    shapely.contains(parts, centres), shapely.distance(centres, shapely.boundary(parts)), 0.0
+                )
             self._inner_radii = inner * (1.0 - _CIRCLE_MARGIN)
             # Pieces of segments are about this long (each one's box holds about _PIECE_PARTS parts), and their
             # boxes are widened by rounding's reach at these coordinates, so that they cover the segment.
@@ -155,21 +166,29 @@ class Obstacles:
         if found is None:
             return ""
         which, enclosure, enclosed = found
-        polygons, names = self.sources if self.sources is not None else (self._parts, np.array(
-            [f"part {i}" for i in range(len(self._parts))], dtype=object))
+        polygons, names = (
+            self.sources
+            if self.sources is not None
+            else (self._parts, np.array([f"part {i}" for i in range(len(self._parts))], dtype=object))
+        )
         # The obstacles on its outline (not the islands inside it), in the order given.
         outline = shapely.union_all(shapely.get_exterior_ring(shapely.get_parts(enclosure)))
         around = list(dict.fromkeys(names[shapely.intersects(polygons, outline)]))
         listed = ", ".join(name for name in around[:_NAMED] if name != "the geometry") + (
-            f" and {len(around) - _NAMED} more" if len(around) > _NAMED else "")
+            f" and {len(around) - _NAMED} more" if len(around) > _NAMED else ""
+        )
         them = f"obstacle{'s' if len(around) > 1 else ''} {listed}" if listed else "the obstacle"
         end, other = ("start", "goal")[which], ("goal", "start")[which]
         point = tuple(float(v) for v in ends[which])
         if enclosed:
-            return (f"the {end} {point} is enclosed by {them}: no path reaches it, at any resolution or samples; "
-                    "move it out, or open a gap in the obstacle")
-        return (f"the {end} {point} is walled off from the {other} by {them} and the bounds' edge: no path reaches "
-                "it, at any resolution or samples; move it, widen the bounds, or open a gap")
+            return (
+                f"the {end} {point} is enclosed by {them}: no path reaches it, at any resolution or samples; "
+                "move it out, or open a gap in the obstacle"
+            )
+        return (
+            f"the {end} {point} is walled off from the {other} by {them} and the bounds' edge: no path reaches "
+            "it, at any resolution or samples; move it, widen the bounds, or open a gap"
+        )
 
     def _regions_apart(self, ends: np.ndarray, bounds):
         """(which end, its free region, whether the region keeps off the bounds' edge) where the ends (2, 2) lie
@@ -288,8 +307,9 @@ class Obstacles:
         enter, leave = self._inside_envelope(a, b)
         d = b - a
         # Only the stretch inside the box has parts near it: a long edge past a small cluster is cut there only.
-        pieces = np.where(leave >= enter, pieces_per_segment(a + enter[:, None] * d, a + leave[:, None] * d,
-                                                             self._piece), 0)
+        pieces = np.where(
+            leave >= enter, pieces_per_segment(a + enter[:, None] * d, a + leave[:, None] * d, self._piece), 0
+        )
         blocked = np.zeros(len(a), bool)
         done, width = 0, 1  # pieces asked of each segment so far, and how many more this round
         while True:
@@ -379,8 +399,10 @@ class Obstacles:
             raise InvalidValueError(f"{shown('obstacles')}(x, y) raised {type(error).__name__}: {error}") from None
         inside = np.asarray(inside)
         if inside.shape != x.shape or inside.dtype != bool:
-            raise InvalidValueError(f"{shown('obstacles')}(x, y) must return a bool array of the points' shape {x.shape}, "
-                                    f"got {inside.dtype} of shape {inside.shape}")
+            raise InvalidValueError(
+                f"{shown('obstacles')}(x, y) must return a bool array of the points' shape {x.shape}, "
+                f"got {inside.dtype} of shape {inside.shape}"
+            )
         return inside
 
 
@@ -411,8 +433,7 @@ def as_obstacles(value, bounds=None, frame=None, surface=None) -> Obstacles | No
         return obstacles
     import shapely
 
-    geometry, sources, marked = read_polygons(value, getattr(getattr(surface, "frame", None), "crs", None),
-                                              marked=True)
+    geometry, sources, marked = read_polygons(value, getattr(getattr(surface, "frame", None), "crs", None), marked=True)
     if frame is not None:
         _check_lonlat(*sources)
         to_plane = lambda xy: np.column_stack(frame.to_plane(xy[:, 0], xy[:, 1]))  # noqa: E731
@@ -436,14 +457,16 @@ def _check_lonlat(polygons: np.ndarray, names: np.ndarray) -> None:
         return
     first = bad[0]
     mine = owner == owner[first]  # that obstacle's vertices: would they all be longitude and latitude swapped?
-    swapped = bool(np.all((LONGITUDES[0] <= lat[mine]) & (lat[mine] <= LONGITUDES[1])
-                          & (np.abs(lon[mine]) <= RIGHT_ANGLE)))
+    swapped = bool(
+        np.all((LONGITUDES[0] <= lat[mine]) & (lat[mine] <= LONGITUDES[1]) & (np.abs(lon[mine]) <= RIGHT_ANGLE))
+    )
     hint = " (they read as longitude and latitude swapped: are the positions [latitude, longitude]?)" if swapped else ""
     raise InvalidValueError(
         f"{shown('obstacles')}: {names[owner[first]]} has the vertex {point_text(coordinates[first])}, which is not a "
         f"longitude and latitude (longitude {LONGITUDES[0]:g} to {LONGITUDES[1]:g}, latitude -90 to 90): on a "
         f"geographic raster every position is [longitude, latitude], GeoJSON's order (even with an EPSG:4326 crs "
-        f"member){hint}")
+        f"member){hint}"
+    )
 
 
 def _outside(geometry, bounds, region, surface, marked: bool = False) -> None:
@@ -462,18 +485,24 @@ def _outside(geometry, bounds, region, surface, marked: bool = False) -> None:
             f"{shown('obstacles')} lie entirely outside the bounds {tuple(bounds)} in the raster's CRS {crs.name!r}, "
             f"but inside them read as WGS 84 longitude and latitude: if that is what they are, say so, with "
             f"{LONLAT_CRS_MEMBER} in the GeoJSON (file or mapping), or transform shapely geometries with pyproj "
-            f"into {f'EPSG:{code}' if code else 'the raster CRS'} first")
+            f"into {f'EPSG:{code}' if code else 'the raster CRS'} first"
+        )
     footprint = getattr(surface, "footprint", None)
     if frame is not None and frame.geographic and footprint is not None:
         # On a geographic raster the user's coordinates are lon/lat: its extent in them, not the plane's metres.
         lon0, lon1, lat0, lat1 = footprint
-        where = (f"the raster's extent, longitude {number_text(lon0)} to {number_text(lon1)} and latitude "
-                 f"{number_text(lat0)} to {number_text(lat1)}")
+        where = (
+            f"the raster's extent, longitude {number_text(lon0)} to {number_text(lon1)} and latitude "
+            f"{number_text(lat0)} to {number_text(lat1)}"
+        )
     else:
         where = f"the bounds {tuple(bounds)}"
     why = "" if marked else f" ({_which_crs(geometry, surface)})"
-    warnings.warn(f"{shown('obstacles')} lie entirely outside {where}: they change nothing{why}",
-                  RMDijkstraWarning, stacklevel=warning_level())
+    warnings.warn(
+        f"{shown('obstacles')} lie entirely outside {where}: they change nothing{why}",
+        RMDijkstraWarning,
+        stacklevel=warning_level(),
+    )
 
 
 def _which_crs(geometry, surface) -> str:
@@ -485,8 +514,10 @@ def _which_crs(geometry, surface) -> str:
     crs = getattr(frame, "crs", None)
     xmin, ymin, xmax, ymax = shapely.bounds(geometry)
     if crs is not None and not crs.is_geographic and xmin >= -180 and xmax <= 180 and ymin >= -90 and ymax <= 90:
-        return (f"they look like longitude and latitude, but the raster's CRS is {crs.name!r}: give them in it, "
-                "reprojected with pyproj or shapely.ops.transform")
+        return (
+            f"they look like longitude and latitude, but the raster's CRS is {crs.name!r}: give them in it, "
+            "reprojected with pyproj or shapely.ops.transform"
+        )
     if crs is not None and crs.is_geographic:
         return f"are they in the raster's CRS, {crs.name!r}, as longitude and latitude?"
     return "are they in the planner's coordinates, the raster's CRS?"
@@ -501,12 +532,16 @@ def _passage_reach(bounds) -> float:
 def _mask(value: np.ndarray, surface) -> Obstacles:
     """A boolean mask of a raster's cells as obstacles."""
     if value.dtype != bool and value.ndim == 2 and value.shape[1] == 2:  # (n, 2) numbers: a polygon's vertices
-        raise InvalidTypeError(f"{shown('obstacles')} as an array is a boolean mask of a raster's cells; an array of "
-                               f"shape {value.shape} of {value.dtype} looks like a polygon's vertices: give "
-                               "shapely.Polygon(vertices) (or a GeoJSON Polygon)")
+        raise InvalidTypeError(
+            f"{shown('obstacles')} as an array is a boolean mask of a raster's cells; an array of "
+            f"shape {value.shape} of {value.dtype} looks like a polygon's vertices: give "
+            "shapely.Polygon(vertices) (or a GeoJSON Polygon)"
+        )
     if not callable(getattr(surface, "with_obstacle_cells", None)):
-        raise InvalidTypeError(f"{shown('obstacles')} as an array is a mask of a raster's cells: plan on a RasterSurface, "
-                               "or give polygons or a rule inside(x, y)")
+        raise InvalidTypeError(
+            f"{shown('obstacles')} as an array is a mask of a raster's cells: plan on a RasterSurface, "
+            "or give polygons or a rule inside(x, y)"
+        )
     from scipy.ndimage import label
 
     masked = surface.with_obstacle_cells(value, "obstacles")

@@ -72,15 +72,19 @@ def read_polygons(value, crs=None, *, marked: bool = False):
             continue
         interface = getattr(item, "__geo_interface__", item if isinstance(item, dict) else None)
         if interface is None:
-            raise InvalidTypeError(f"{shown('obstacles')} must be shapely polygons, GeoJSON-like objects "
-                                   f"(__geo_interface__) or a callable inside(x, y) -> bool array, got {_short(item)}")
+            raise InvalidTypeError(
+                f"{shown('obstacles')} must be shapely polygons, GeoJSON-like objects "
+                f"(__geo_interface__) or a callable inside(x, y) -> bool array, got {_short(item)}"
+            )
         # A GeoDataFrame's __geo_interface__ leaves its CRS out (RFC 7946): its .crs says it.
         owned = None if isinstance(item, dict) else getattr(item, "crs", None)
         read = _from_geojson(interface, shape, crs, name, owned, said)
         if not read and _is_collection(interface):
             none = "leave out --obstacles" if shown("obstacles").startswith("--") else "obstacles=None"
-            raise InvalidValueError(f"{shown('obstacles')}{' ' + name if name else ''}: the FeatureCollection has no "
-                                    f"features with a geometry; add polygons to it, or give no obstacles ({none})")
+            raise InvalidValueError(
+                f"{shown('obstacles')}{' ' + name if name else ''}: the FeatureCollection has no "
+                f"features with a geometry; add polygons to it, or give no obstacles ({none})"
+            )
         for geometry, label in read:
             geometries.append(geometry)
             names.append(label)
@@ -104,8 +108,10 @@ def _check_finite(geometries: np.ndarray, names: list) -> None:
     if len(bad):
         first = owner[bad[0]]
         x, y = (float(v) for v in coordinates[bad[0]])  # plain floats: 'nan', not 'np.float64(nan)'
-        raise InvalidValueError(f"{shown('obstacles')}: {names[first]} ({geometries[first].geom_type}) has a coordinate "
-                                f"that is not a finite number, ({x!r}, {y!r}); every vertex needs two finite numbers")
+        raise InvalidValueError(
+            f"{shown('obstacles')}: {names[first]} ({geometries[first].geom_type}) has a coordinate "
+            f"that is not a finite number, ({x!r}, {y!r}); every vertex needs two finite numbers"
+        )
 
 
 def _polygonal(geometries: np.ndarray, names: list) -> tuple[np.ndarray, np.ndarray]:
@@ -116,8 +122,12 @@ def _polygonal(geometries: np.ndarray, names: list) -> tuple[np.ndarray, np.ndar
     invalid = np.flatnonzero(~shapely.is_valid(geometries))
     for index in invalid:  # (a loop over the invalid ones only: each gets its own warning)
         geometry = geometries[index]
-        warnings.warn(f"{shown('obstacles')}: {geometry.geom_type} is not valid ({shapely.is_valid_reason(geometry)}): "
-                      "repaired with shapely.make_valid", RMDijkstraWarning, stacklevel=warning_level())
+        warnings.warn(
+            f"{shown('obstacles')}: {geometry.geom_type} is not valid ({shapely.is_valid_reason(geometry)}): "
+            "repaired with shapely.make_valid",
+            RMDijkstraWarning,
+            stacklevel=warning_level(),
+        )
         geometries[index] = shapely.make_valid(geometry)
     parts, owner = shapely.get_parts(geometries, return_index=True)
     # make_valid may give a collection holding a MultiPolygon: one more level of parts.
@@ -128,8 +138,10 @@ def _polygonal(geometries: np.ndarray, names: list) -> tuple[np.ndarray, np.ndar
     if len(empty):
         geometry = geometries[empty[0]]
         label = "" if names[empty[0]] in ("", "the geometry") else f"{names[empty[0]]} "
-        raise InvalidValueError(f"{shown('obstacles')}: {label}{geometry.geom_type} has no area: buffer a point or "
-                                "line to the robot's clearance first (for example Point(x, y).buffer(r))")
+        raise InvalidValueError(
+            f"{shown('obstacles')}: {label}{geometry.geom_type} has no area: buffer a point or "
+            "line to the robot's clearance first (for example Point(x, y).buffer(r))"
+        )
     return parts[keep], owner[keep]
 
 
@@ -151,8 +163,9 @@ def _from_geojson(interface, shape, crs, name: str, member=None, said=None) -> l
     where it (or a mapping above it, ``member``) carries a ``crs`` member (then appended to ``said``)."""
     said = [] if said is None else said
     if not isinstance(interface, dict) or "type" not in interface:
-        raise InvalidTypeError(f"{shown('obstacles')}: __geo_interface__ must be a GeoJSON mapping, got "
-                               f"{_short(interface)}")
+        raise InvalidTypeError(
+            f"{shown('obstacles')}: __geo_interface__ must be a GeoJSON mapping, got {_short(interface)}"
+        )
     member = interface.get("crs", member)
     kind = interface["type"]
     prefix = f"{name} " if name else ""
@@ -160,8 +173,11 @@ def _from_geojson(interface, shape, crs, name: str, member=None, said=None) -> l
         features = interface.get("features", [])
         if not isinstance(features, list):
             raise InvalidValueError(f"{shown('obstacles')}: {prefix}'features' must be a list, got {_short(features)}")
-        return [pair for index, feature in enumerate(features)
-                for pair in _from_geojson(feature, shape, crs, f"{prefix}feature {index}", member, said)]
+        return [
+            pair
+            for index, feature in enumerate(features)
+            for pair in _from_geojson(feature, shape, crs, f"{prefix}feature {index}", member, said)
+        ]
     if kind == "Feature":
         if interface.get("geometry") is None:
             return []
@@ -170,8 +186,9 @@ def _from_geojson(interface, shape, crs, name: str, member=None, said=None) -> l
         with np.errstate(invalid="ignore"):  # (a NaN vertex: refused by name once read, without numpy's warning)
             geometry = shape(interface)
     except Exception as error:  # noqa: BLE001 - shapely's many parse errors, said as one
-        raise InvalidValueError(f"{shown('obstacles')}: {prefix}not a GeoJSON geometry ({type(error).__name__}: "
-                                f"{error})") from None
+        raise InvalidValueError(
+            f"{shown('obstacles')}: {prefix}not a GeoJSON geometry ({type(error).__name__}: {error})"
+        ) from None
     if member is not None:
         geometry = _in_raster_crs(geometry, member, crs)
         said.append(member)
@@ -183,9 +200,11 @@ def _in_raster_crs(geometry, member, crs):
     source = _member_crs(member)
     if crs is None:
         what = f"a GeoJSON crs member ({_short(member)})" if isinstance(member, dict) else f"a CRS ({source.name!r})"
-        raise InvalidValueError(f"{shown('obstacles')} carry {what} but the surface has no CRS to transform them into: "
-                                f"remove it if the coordinates are the planner's x and y, or plan on a raster with a "
-                                f"CRS ({_raster_with_crs()})")
+        raise InvalidValueError(
+            f"{shown('obstacles')} carry {what} but the surface has no CRS to transform them into: "
+            f"remove it if the coordinates are the planner's x and y, or plan on a raster with a "
+            f"CRS ({_raster_with_crs()})"
+        )
     if source == crs:
         return geometry
     return _transformed(geometry, source, crs, f"from {source.name!r} into the raster's {crs.name!r}")
@@ -204,13 +223,15 @@ def _member_crs(member):
     name = member.get("properties", {}).get("name") if isinstance(member, dict) else None
     if not (isinstance(member, dict) and member.get("type") == "name" and isinstance(name, str)):
         named = '{"type": "name", "properties": {"name": "EPSG:..."}}'
-        raise InvalidValueError(f"{shown('obstacles')}: the GeoJSON crs member must be named, {named}, got "
-                                f"{_short(member)}")
+        raise InvalidValueError(
+            f"{shown('obstacles')}: the GeoJSON crs member must be named, {named}, got {_short(member)}"
+        )
     try:
         return pyproj.CRS.from_user_input(name)
     except pyproj.exceptions.CRSError as error:
-        raise InvalidValueError(f"{shown('obstacles')}: the GeoJSON crs member names {name!r}, which pyproj does not "
-                                f"know ({error})") from None
+        raise InvalidValueError(
+            f"{shown('obstacles')}: the GeoJSON crs member names {name!r}, which pyproj does not know ({error})"
+        ) from None
 
 
 def _transformed(geometry, source, target, what: str):
@@ -223,11 +244,15 @@ def _transformed(geometry, source, target, what: str):
         moved = shapely.transform(geometry, lambda xy: np.column_stack(transformer.transform(xy[:, 0], xy[:, 1])))
     if not np.isfinite(shapely.get_coordinates(moved)).all():
         given = shapely.get_coordinates(geometry)
-        order = ("; GeoJSON positions are [longitude, latitude], even for EPSG:4326: are these [latitude, longitude]?"
-                 if pyproj.CRS.from_user_input(source).is_geographic and (np.abs(given[:, 1]) > RIGHT_ANGLE).any()
-                 else "")
-        raise InvalidValueError(f"{shown('obstacles')}: some vertices cannot be transformed {what} (outside the area "
-                                f"where the projection is defined){order}")
+        order = (
+            "; GeoJSON positions are [longitude, latitude], even for EPSG:4326: are these [latitude, longitude]?"
+            if pyproj.CRS.from_user_input(source).is_geographic and (np.abs(given[:, 1]) > RIGHT_ANGLE).any()
+            else ""
+        )
+        raise InvalidValueError(
+            f"{shown('obstacles')}: some vertices cannot be transformed {what} (outside the area "
+            f"where the projection is defined){order}"
+        )
     return moved
 
 

@@ -76,8 +76,11 @@ class SlopeLimit:
     def __str__(self) -> str:
         if self.symmetric:
             return f"slopes up to {self.uphill:g} deg"
-        said = [f"{way} up to {limit:g} deg" for way, limit in (("climbs", self.uphill), ("descents", self.downhill))
-                if limit is not None]
+        said = [
+            f"{way} up to {limit:g} deg"
+            for way, limit in (("climbs", self.uphill), ("descents", self.downhill))
+            if limit is not None
+        ]
         return ", ".join(said)
 
     def steepest(self, surface, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -104,8 +107,7 @@ class SlopeLimit:
         a, b, d, length = a[moving], b[moving], d[moving], length[moving]
         pieces = pieces_per_segment(a, b, self.step, _LEAST_PIECES)
         for part in chunks(pieces):
-            up, down = _steepest_on(surface, a[part], b[part], d[part] / length[part, None], length[part],
-                                    pieces[part])
+            up, down = _steepest_on(surface, a[part], b[part], d[part] / length[part, None], length[part], pieces[part])
             climb[moving[part]], descent[moving[part]] = up, down
         return climb, descent
 
@@ -116,12 +118,14 @@ class SlopeLimit:
         down = self.tan_downhill * (1 + SLOPE_TOLERANCE)
         return (climb <= up) & (descent <= down), (descent <= up) & (climb <= down)
 
-    def checked_in(self, bounds, spacing=None) -> "SlopeLimit":
+    def checked_in(self, bounds, spacing=None) -> SlopeLimit:
         """This limit, checked at points :data:`SLOPE_STEP` of the longer side of ``bounds`` (xmin, xmax, ymin,
         ymax) apart, and at most :data:`CELL_FRACTION` of the smallest of a raster's ``spacing`` (2,)."""
         if bounds is None:
-            raise InvalidValueError(f"{shown('bounds')} are needed with a slope limit: it is checked at points a "
-                                    "fraction of the workspace apart")
+            raise InvalidValueError(
+                f"{shown('bounds')} are needed with a slope limit: it is checked at points a "
+                "fraction of the workspace apart"
+            )
         step = SLOPE_STEP * float(max(bounds[1] - bounds[0], bounds[3] - bounds[2]))
         if spacing is not None:
             step = min(step, CELL_FRACTION * float(np.min(spacing)))
@@ -141,8 +145,10 @@ def steepest_degrees(limit: SlopeLimit, surface, vertices: np.ndarray) -> dict[s
     if len(vertices) < 2:
         return {"steepest_climb": 0.0, "steepest_descent": 0.0}
     climb, descent = limit.steepest(surface, vertices[:-1], vertices[1:])
-    return {"steepest_climb": math.degrees(math.atan(float(climb.max()))),
-            "steepest_descent": math.degrees(math.atan(float(descent.max())))}
+    return {
+        "steepest_climb": math.degrees(math.atan(float(climb.max()))),
+        "steepest_descent": math.degrees(math.atan(float(descent.max()))),
+    }
 
 
 def _steepest_on(surface, a, b, u, length, pieces):
@@ -193,7 +199,9 @@ def switchback_cost(surface_length: np.ndarray, rise: np.ndarray, limit: SlopeLi
     descending: a straight piece within the limit costs its length, a steeper one the switchbacks that
     replace it. (E,) float each.
     """
-    up, down = (1.0 if degrees is None else math.sin(math.radians(degrees)) for degrees in (limit.uphill, limit.downhill))
+    up, down = (
+        1.0 if degrees is None else math.sin(math.radians(degrees)) for degrees in (limit.uphill, limit.downhill)
+    )
     return np.maximum(surface_length, np.where(rise >= 0, rise / up, -rise / down))
 
 

@@ -33,6 +33,7 @@ from .registry import (  # noqa: F401 - _refuse, check_sampler, CostFactory: as 
     validate_options,
     weights_description,
 )
+
 # The same public names as the module it was, and its two cost factories.
 __all__ = [
     "Method",

@@ -44,9 +44,11 @@ def _check_geodesic_obstacles(obstacles, surface) -> None:
     if obstacles is None or obstacles.kind == "mask":
         return
     if obstacles.kind == "rule":
-        raise InvalidValueError(f"{shown('obstacles')} given as a rule inside(x, y) have no boundary that "
-                                "method='geodesic' can go round; give them as polygons (shapely or GeoJSON) or "
-                                "as a raster mask, or plan with a graph method")
+        raise InvalidValueError(
+            f"{shown('obstacles')} given as a rule inside(x, y) have no boundary that "
+            "method='geodesic' can go round; give them as polygons (shapely or GeoJSON) or "
+            "as a raster mask, or plan with a graph method"
+        )
     if getattr(surface, "without_no_data", None) is None:
         return
     geodesic, lattice = typed_setting("method", "geodesic"), typed_setting("graph", "lattice")
@@ -57,13 +59,19 @@ def _check_geodesic_obstacles(obstacles, surface) -> None:
             f"{shown('obstacles')} as polygons with {geodesic} need bounds inside this geographic raster's outline: "
             "the plane rectangle it is planned in reaches past its curved sides, which are impassable, and the "
             f"geodesic goes round one kind of boundary at a time; give {shown('bounds')} inside the raster (for "
-            f"example {_inner_bounds_text(surface)}), or plan with {lattice}")
-    mask = "a mask of the raster's cells (RasterSurface.with_obstacle_cells)" if not shown("obstacles").startswith(
-        "--") else "no-data cells of the raster"
-    raise InvalidValueError(f"{shown('obstacles')} as polygons on a raster with no-data (or a mask) inside the bounds "
-                            f"cannot be gone round by {geodesic} (it goes round one kind of boundary at a time); "
-                            f"give them as {mask}, give {shown('bounds')} that keep clear of the no-data, or plan "
-                            f"with {lattice}")
+            f"example {_inner_bounds_text(surface)}), or plan with {lattice}"
+        )
+    mask = (
+        "a mask of the raster's cells (RasterSurface.with_obstacle_cells)"
+        if not shown("obstacles").startswith("--")
+        else "no-data cells of the raster"
+    )
+    raise InvalidValueError(
+        f"{shown('obstacles')} as polygons on a raster with no-data (or a mask) inside the bounds "
+        f"cannot be gone round by {geodesic} (it goes round one kind of boundary at a time); "
+        f"give them as {mask}, give {shown('bounds')} that keep clear of the no-data, or plan "
+        f"with {lattice}"
+    )
 
 
 class GeodesicMethod(MethodStrategy):
@@ -117,9 +125,11 @@ class GeodesicMethod(MethodStrategy):
             roadmap = planner._lattices.get(resolution)
             if roadmap is None:
                 options = planner.options.resolved(resolution=resolution)
-                with planner._reserve(planner._roadmap_bytes(options, resolution**2, planner._area(None)),
-                                      f"the geodesic's finer {resolution} x {resolution} lattice, with the planner's "
-                                      "others,", f"raise {shown('memory_budget')}"):
+                with planner._reserve(
+                    planner._roadmap_bytes(options, resolution**2, planner._area(None)),
+                    f"the geodesic's finer {resolution} x {resolution} lattice, with the planner's others,",
+                    f"raise {shown('memory_budget')}",
+                ):
                     roadmap = planner._build(lattice_points(planner.bounds, resolution), options)
                 planner._lattices[resolution] = roadmap
         return roadmap
@@ -128,8 +138,18 @@ class GeodesicMethod(MethodStrategy):
         if np.array_equal(start, goal):  # nothing to refine: exact
             diagnostics = dict(refined_as="none (start equals goal)", degree=0, corridors=[], converged=True, edges=0)
             nodes = np.vstack([planner.points, start, goal])
-            return planner._result(nodes, np.array([len(planner.points)]), 0.0, start, goal, diagnostics, began,
-                                   began, error_estimate=0.0, smooth_curve=PolylineCurve(start[None]))
+            return planner._result(
+                nodes,
+                np.array([len(planner.points)]),
+                0.0,
+                start,
+                goal,
+                diagnostics,
+                began,
+                began,
+                error_estimate=0.0,
+                smooth_curve=PolylineCurve(start[None]),
+            )
         if planner.slope_limit is None:
             return self._free(planner, start, goal, began)
         # Its warnings are held back as data, in this thread only, and said again only where it is the answer.
@@ -144,18 +164,25 @@ class GeodesicMethod(MethodStrategy):
         return self._switchback(planner, start, goal, began, result)
 
     def distances(self, planner, sources, targets, began):
-        raise InvalidValueError("distances() needs a graph method: method 'geodesic' refines single paths; "
-                                "use method 'rm-dijkstra' with graph 'lattice', 'knn' or 'radius'")
+        raise InvalidValueError(
+            "distances() needs a graph method: method 'geodesic' refines single paths; "
+            "use method 'rm-dijkstra' with graph 'lattice', 'knn' or 'radius'"
+        )
 
     @staticmethod
     def _switchback(planner, start, goal, began, free):
         """The geodesic under the slope limit, with switchbacks (:mod:`rmdijkstra.geodesic.switchbacks`)."""
         options, limit = planner.options, planner.slope_limit
-        found = find_switchback_path(planner.surface, start, goal, planner.bounds, limit, options.resolution,
-                                     planner.cost.obstacles)
+        found = find_switchback_path(
+            planner.surface, start, goal, planner.bounds, limit, options.resolution, planner.cost.obstacles
+        )
         if found is None:
-            raise NoPathError(start, goal, f"the lattice graph is disconnected; raise {shown('resolution')}"
-                              + ("" if free is None else f" ({limit})"))
+            raise NoPathError(
+                start,
+                goal,
+                f"the lattice graph is disconnected; raise {shown('resolution')}"
+                + ("" if free is None else f" ({limit})"),
+            )
         done = time.perf_counter()
         converged = found.drivable and found.error_estimate <= options.rtol
         reason = _switchback_reason(found, converged, options.rtol)
@@ -163,32 +190,58 @@ class GeodesicMethod(MethodStrategy):
         if reason:  # said as the free geodesic says it
             warn_unconverged("the geodesic under the slope limit", options.rtol, reason, error_estimate)
         steepest = steepest_degrees(limit, planner.surface, found.vertices)
-        diagnostics = dict(resolution=found.resolution, refined_as="switchback polyline", converged=converged,
-                           reason=reason, switchback_legs=found.switchbacks, finsler_length=found.finsler_length,
-                           lattice_length=found.lattice_length, slope_limit="binding",
-                           unconstrained_length=None if free is None else free.length, **steepest)
+        diagnostics = dict(
+            resolution=found.resolution,
+            refined_as="switchback polyline",
+            converged=converged,
+            reason=reason,
+            switchback_legs=found.switchbacks,
+            finsler_length=found.finsler_length,
+            lattice_length=found.lattice_length,
+            slope_limit="binding",
+            unconstrained_length=None if free is None else free.length,
+            **steepest,
+        )
         vertices = found.vertices
         return planner._new_result(
-            vertices=vertices, length=found.length, graph_cost=found.lattice_length,
-            curve=lift(planner.surface, vertices, options.curve_points), points=np.empty((0, 2)),
-            nodes=np.vstack([start, goal]), path_nodes=np.array([0, 1]), start=start, goal=goal,
+            vertices=vertices,
+            length=found.length,
+            graph_cost=found.lattice_length,
+            curve=lift(planner.surface, vertices, options.curve_points),
+            points=np.empty((0, 2)),
+            nodes=np.vstack([start, goal]),
+            path_nodes=np.array([0, 1]),
+            start=start,
+            goal=goal,
             diagnostics=diagnostics,
             timings={"search": done - began, "length": 0.0, "total": time.perf_counter() - began},
-            error_estimate=error_estimate, smooth_curve=PolylineCurve(vertices),
+            error_estimate=error_estimate,
+            smooth_curve=PolylineCurve(vertices),
         )
 
     def _free(self, planner, start, goal, began):
         """The geodesic without a slope limit; None where a slope limit is given and the lattice is disconnected."""
         options, surface = planner.options, planner.surface
-        found = find_geodesic(surface, start, goal, planner.bounds, planner._lattice_at,
-                              resolution=options.resolution, rtol=options.rtol,
-                              feature_resolution=planner._feature_resolution, obstacles=planner.obstacles)
+        found = find_geodesic(
+            surface,
+            start,
+            goal,
+            planner.bounds,
+            planner._lattice_at,
+            resolution=options.resolution,
+            rtol=options.rtol,
+            feature_resolution=planner._feature_resolution,
+            obstacles=planner.obstacles,
+        )
         searched = time.perf_counter()
         if found is None:
             if planner.slope_limit is not None:
                 return None
-            raise NoPathError(start, goal, planner._walls_apart(start, goal)
-                              or f"the lattice graph is disconnected; raise {shown('resolution')}")
+            raise NoPathError(
+                start,
+                goal,
+                planner._walls_apart(start, goal) or f"the lattice graph is disconnected; raise {shown('resolution')}",
+            )
         if found.curve is None:  # the refinement failed: the corridor's polyline, measured, is the result
             vertices = found.polyline
             curve = lift(surface, vertices, options.curve_points)
@@ -208,11 +261,19 @@ class GeodesicMethod(MethodStrategy):
             smooth_curve = found.curve
         done = time.perf_counter()
         return planner._new_result(
-            vertices=vertices, length=found.length, graph_cost=found.corridor_cost, curve=curve,
+            vertices=vertices,
+            length=found.length,
+            graph_cost=found.corridor_cost,
+            curve=curve,
             points=found.nodes[:-2],  # the lattice the corridor came from (it may have been refined)
-            nodes=found.nodes, path_nodes=found.corridor, start=start, goal=goal, diagnostics=_diagnostics(found),
+            nodes=found.nodes,
+            path_nodes=found.corridor,
+            start=start,
+            goal=goal,
+            diagnostics=_diagnostics(found),
             timings={"search": searched - began, "length": done - searched, "total": done - began},
-            error_estimate=found.error_estimate, smooth_curve=smooth_curve,
+            error_estimate=found.error_estimate,
+            smooth_curve=smooth_curve,
         )
 
     # -- the command line's summary ----------------------------------------------------------------------------
@@ -228,46 +289,62 @@ class GeodesicMethod(MethodStrategy):
         if diagnostics.get("slope_limit") == "binding":  # the geodesic under a slope limit that binds
             resolution = diagnostics["resolution"]
             converged = "" if diagnostics["converged"] else f" (not converged: {diagnostics['reason']})"
-            return [f"  graph           {resolution} x {resolution} lattice, {SWITCHBACK_STENCIL}-neighbour stencil, "
-                    f"switchback-length weights (Gauss-Legendre order {F_QUADRATURE})",
-                    f"  refined as      switchback polyline, {diagnostics['switchback_legs']:,} legs at the limit, "
-                    f"relative error estimate {result.error_estimate:.1e}{converged}"]
+            return [
+                f"  graph           {resolution} x {resolution} lattice, {SWITCHBACK_STENCIL}-neighbour stencil, "
+                f"switchback-length weights (Gauss-Legendre order {F_QUADRATURE})",
+                f"  refined as      switchback polyline, {diagnostics['switchback_legs']:,} legs at the limit, "
+                f"relative error estimate {result.error_estimate:.1e}{converged}",
+            ]
         resolution = diagnostics.get("resolution", options["resolution"])
-        shape = (f"{diagnostics['elements']} element(s) of degree {diagnostics['degree']}"
-                 if diagnostics.get("elements") else diagnostics.get("refined_as", "none (start equals goal)"))
-        lines = [f"  graph           {resolution} x {resolution} lattice, {options['stencil']}-neighbour "
-                 f"stencil, {diagnostics.get('edges', 0):,} edges, surface-length weights (Gauss-Legendre order "
-                 f"{diagnostics.get('lattice_quadrature', '-')})",
-                 f"  refined as      {shape}, relative error estimate {result.error_estimate:.1e}"
-                 f"{'' if diagnostics.get('converged', True) else ' (not converged)'}, "
-                 f"{len(diagnostics.get('corridors', []))} corridor(s) tried"]
+        shape = (
+            f"{diagnostics['elements']} element(s) of degree {diagnostics['degree']}"
+            if diagnostics.get("elements")
+            else diagnostics.get("refined_as", "none (start equals goal)")
+        )
+        lines = [
+            f"  graph           {resolution} x {resolution} lattice, {options['stencil']}-neighbour "
+            f"stencil, {diagnostics.get('edges', 0):,} edges, surface-length weights (Gauss-Legendre order "
+            f"{diagnostics.get('lattice_quadrature', '-')})",
+            f"  refined as      {shape}, relative error estimate {result.error_estimate:.1e}"
+            f"{'' if diagnostics.get('converged', True) else ' (not converged)'}, "
+            f"{len(diagnostics.get('corridors', []))} corridor(s) tried",
+        ]
         contacts = diagnostics.get("contacts") or []
         if contacts:
             corners = sum("corner" in c for c in contacts)
-            lines.append(f"  round no-data   {corners} corner(s), {len(contacts) - corners} edge(s) of impassable "
-                         "terrain")
+            lines.append(
+                f"  round no-data   {corners} corner(s), {len(contacts) - corners} edge(s) of impassable terrain"
+            )
         return lines
 
 
 def _within_limit(limit, steepest: dict) -> bool:
     """Whether the steepest climb and descent seen are within the slope ``limit`` (to its tolerance)."""
     allowed = [(steepest["steepest_climb"], limit.uphill), (steepest["steepest_descent"], limit.downhill)]
-    return all(degrees is None or math.tan(math.radians(seen)) <= math.tan(math.radians(degrees)) *
-               (1 + SLOPE_TOLERANCE) for seen, degrees in allowed)
+    return all(
+        degrees is None or math.tan(math.radians(seen)) <= math.tan(math.radians(degrees)) * (1 + SLOPE_TOLERANCE)
+        for seen, degrees in allowed
+    )
 
 
 def _switchback_reason(found, converged: bool, rtol: float) -> str:
     """Why the switchback path is not converged ("" where it is)."""
     if not found.drivable:
-        return ("some steep stretch could not be zig-zagged within the limit: the result is the lattice path of "
-                "edges within it, unrefined")
+        return (
+            "some steep stretch could not be zig-zagged within the limit: the result is the lattice path of "
+            "edges within it, unrefined"
+        )
     if found.held_back:
-        return ("the switchback path's polish met an obstacle (or impassable terrain): it keeps out, touching "
-                "polygons where it meets them, but its convergence there is not measured")
+        return (
+            "the switchback path's polish met an obstacle (or impassable terrain): it keeps out, touching "
+            "polygons where it meets them, but its convergence there is not measured"
+        )
     if not converged:
-        return (f"the switchback path's F-lengths polished on cuts from the spacing of a "
-                f"{found.resolution}-point lattice to 1/{2 ** (POLISH_LEVELS - 1)} of it, and the legs' excess "
-                f"over them, give {found.error_estimate:.2g} (relative), above rtol {rtol:g}")
+        return (
+            f"the switchback path's F-lengths polished on cuts from the spacing of a "
+            f"{found.resolution}-point lattice to 1/{2 ** (POLISH_LEVELS - 1)} of it, and the legs' excess "
+            f"over them, give {found.error_estimate:.2g} (relative), above rtol {rtol:g}"
+        )
     return ""
 
 

@@ -15,21 +15,28 @@ from dataclasses import replace
 import numpy as np
 
 from .._validation import count_word, shown
-from ..roadmap.budget import BYTES_PER_CACHED_EDGE, BYTES_PER_EDGE, QUERY_BYTES_PER_EDGE
 from ..costs import ROUNDING_SLACK
 from ..errors import NoPathError
 from ..results import DistanceField
+from ..roadmap.budget import BYTES_PER_CACHED_EDGE, BYTES_PER_EDGE, QUERY_BYTES_PER_EDGE
 from ..roadmap.graphs import knn_pairs
+from ..roadmap.roadmap import Connections, Roadmap
 from ..search.astar import astar
 from ..search.complete import CompleteWeigher, shortest_on_complete
-from ..roadmap.roadmap import Connections, Roadmap
 from ..search.dijkstra import dijkstra, dijkstra_all, path_from_predecessors
 from ..surfaces.protocol import evaluate_height
 from .registry import METHOD_REGISTRY, weights_description
 from .strategy import MethodStrategy
 
-__all__ = ["GraphMethod", "SEARCHES", "field_values", "plane_field_values", "field_path", "disconnection_text",
-           "explicit_roadmap"]
+__all__ = [
+    "GraphMethod",
+    "SEARCHES",
+    "field_values",
+    "plane_field_values",
+    "field_path",
+    "disconnection_text",
+    "explicit_roadmap",
+]
 
 # The search's stage name in progress bars (the roadmap's stages are named where they run).
 _SEARCH_STAGE = "search"
@@ -83,16 +90,20 @@ def explicit_roadmap(planner) -> Roadmap:
             count = len(planner.points)
             edges = count * (count - 1) // 2
             need = edges * (BYTES_PER_EDGE + QUERY_BYTES_PER_EDGE)
-            with planner._reserve(need, f"a one-to-all search needs the whole complete graph on {count:,} nodes "
-                               f"({edges:,} edges), which, with what the planner holds,",
-                               f"use {shown('graph')} 'knn' or 'radius' for distance fields, fewer "
-                               f"{shown('samples')}, or raise {shown('memory_budget')}"):
+            with planner._reserve(
+                need,
+                f"a one-to-all search needs the whole complete graph on {count:,} nodes "
+                f"({edges:,} edges), which, with what the planner holds,",
+                f"use {shown('graph')} 'knn' or 'radius' for distance fields, fewer "
+                f"{shown('samples')}, or raise {shown('memory_budget')}",
+            ):
                 planner._complete_adjacency = planner._build(planner.points, planner.options)
             planner._complete_bytes = need
             # What is left of the budget bounds the cache from now on.
             spare = planner.options.memory_budget - planner._booked()
-            planner._edge_cache.max_edges = min(planner._edge_cache.max_edges,
-                                             planner._edge_cache.size + max(spare, 0) // BYTES_PER_CACHED_EDGE)
+            planner._edge_cache.max_edges = min(
+                planner._edge_cache.max_edges, planner._edge_cache.size + max(spare, 0) // BYTES_PER_CACHED_EDGE
+            )
     return planner._complete_adjacency
 
 
@@ -114,15 +125,21 @@ def disconnection_text(planner) -> str:
     if options.graph == "knn":
         return f"the {options.k}-nearest-neighbour graph over {n} nodes is disconnected; {more}"
     if options.graph == "radius":
-        return (f"the radius-{options.radius:g} graph over {n} nodes is disconnected; raise {shown('radius')} "
-                f"or {shown('samples')}")
+        return (
+            f"the radius-{options.radius:g} graph over {n} nodes is disconnected; raise {shown('radius')} "
+            f"or {shown('samples')}"
+        )
     if planner._grid is not None:
         if options.cell_step is not None and options.cell_step > 1:
-            return (f"the lattice on the raster's cells over {n} nodes is disconnected; lower "
-                    f"{shown('cell_step')} (no-data may cut the start off from the goal)")
+            return (
+                f"the lattice on the raster's cells over {n} nodes is disconnected; lower "
+                f"{shown('cell_step')} (no-data may cut the start off from the goal)"
+            )
         # Every cell already: only the raster's no-data (or obstacles, a slope limit) can part them.
-        return (f"the lattice on every cell of the raster ({n} nodes) is disconnected: the raster's no-data "
-                "(NaN, infinite heights, its nodata value or the mask) cuts the start off from the goal")
+        return (
+            f"the lattice on every cell of the raster ({n} nodes) is disconnected: the raster's no-data "
+            "(NaN, infinite heights, its nodata value or the mask) cuts the start off from the goal"
+        )
     if options.graph == "complete":  # every pair is an edge: only no-data or obstacles cut it
         return f"the complete graph over {n} nodes is disconnected; raise {shown('samples')}"
     return f"the {options.graph} graph over {n} nodes is disconnected; raise {shown('resolution')}"
@@ -175,10 +192,18 @@ class GraphMethod(MethodStrategy):
         nearest = np.where(nearest < 0, -1, nearest - n)
         done = time.perf_counter()
         field = DistanceField(
-            nodes=planner.points, values=dist[:n], source=sources, nearest=nearest[:n], predecessors=predecessors,
-            method=planner.options.method, options=planner._options_dict(), bounds=planner.bounds,
+            nodes=planner.points,
+            values=dist[:n],
+            source=sources,
+            nearest=nearest[:n],
+            predecessors=predecessors,
+            method=planner.options.method,
+            options=planner._options_dict(),
+            bounds=planner.bounds,
             timings={"connect": connected - began, "search": done - connected, "total": done - began},
-            seed=planner.seed, surface=planner.surface, _planner=planner,
+            seed=planner.seed,
+            surface=planner.surface,
+            _planner=planner,
         )
         if targets is None:
             return field
@@ -197,8 +222,11 @@ class GraphMethod(MethodStrategy):
         edges = diagnostics.get("edges", 0)
         graph = _GRAPH_TEXT[options["graph"]](options, diagnostics, edges, unit)
         quadrature = options.get("quadrature")  # a surface-length cost's rule; a cost without one says its name
-        weights = (weights_description(quadrature) if quadrature is not None
-                   else f"{METHOD_REGISTRY[result.method].cost} weights")
+        weights = (
+            weights_description(quadrature)
+            if quadrature is not None
+            else f"{METHOD_REGISTRY[result.method].cost} weights"
+        )
         return [f"  graph           {graph}, {weights}"]
 
 
@@ -218,10 +246,14 @@ def _lattice_text(options: dict, diagnostics: dict, edges: int, unit) -> str:
         shape = diagnostics.get("lattice_shape")
         every = "every cell" if options["cell_step"] == 1 else f"one in every {options['cell_step']} cells"
         size = f"{shape[0]} x {shape[1]} " if shape else ""
-        return (f"{size}lattice on the raster's cell centres ({every}), {options['stencil']}-neighbour stencil, "
-                f"{edges:,} edges")
-    return (f"{options['resolution']} x {options['resolution']} lattice, {options['stencil']}-neighbour stencil, "
-            f"{edges:,} edges")
+        return (
+            f"{size}lattice on the raster's cell centres ({every}), {options['stencil']}-neighbour stencil, "
+            f"{edges:,} edges"
+        )
+    return (
+        f"{options['resolution']} x {options['resolution']} lattice, {options['stencil']}-neighbour stencil, "
+        f"{edges:,} edges"
+    )
 
 
 # The summary's graph line, by graph: what was joined, and how many edges (the weights follow).
@@ -235,6 +267,7 @@ _GRAPH_TEXT = {
 
 # -- a distance field's own queries ------------------------------------------------------------------------
 
+
 def field_values(planner, field: DistanceField, points):
     """The field at ``points``, and for each the node (or source, as -1 - id) it is reached through.
 
@@ -247,6 +280,7 @@ def field_values(planner, field: DistanceField, points):
     points = planner._query_point(points, "point")[None] if single else planner._points_inside(points, "points")
     best, via = planner._plane_field_values(field, points)
     return (float(best[0]) if single else best), via
+
 
 def plane_field_values(planner, field: DistanceField, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:func:`field_values` at (m, 2) plane points, converted and checked already: (m,) values and vias."""
@@ -268,6 +302,7 @@ def plane_field_values(planner, field: DistanceField, points: np.ndarray) -> tup
     best[point[first][better]] = direct[first][better]
     via[point[first][better]] = -1 - source[first][better]
     return best, via
+
 
 def field_path(planner, field: DistanceField, point):
     began = time.perf_counter()

@@ -12,17 +12,18 @@ one more entry here, with no edit to the planner or the command line.
 from __future__ import annotations
 
 import numbers
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from .._validation import as_positive_float, as_positive_int, choice, shown
-from ..roadmap.budget import DEFAULT_MEMORY_BUDGET
 from ..costs import ChordCost, SegmentCost, SurfaceLengthCost
 from ..errors import InvalidTypeError, InvalidValueError
 from ..geodesic.defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import ADAPTIVE, ADAPTIVE_RTOL, DEFAULT_QUADRATURE, as_quadrature
+from ..roadmap.budget import DEFAULT_MEMORY_BUDGET
 from ..roadmap.graphs import GRAPHS, STENCILS, prm_k, prm_radius
 from ..roadmap.samples import SAMPLERS
 
@@ -64,8 +65,12 @@ MAX_CURVE_POINTS = 10_000
 TINY_AREA = 1e-300
 
 #: Which options each graph takes.
-GRAPH_OPTIONS = {"complete": ("prune",), "knn": ("k",), "radius": ("radius",),
-                 "lattice": ("stencil", "resolution", "cell_step")}
+GRAPH_OPTIONS = {
+    "complete": ("prune",),
+    "knn": ("k",),
+    "radius": ("radius",),
+    "lattice": ("stencil", "resolution", "cell_step"),
+}
 
 _CHORD_ON_COMPLETE = (
     "with 3-D chord weights every pair is joined by its chord, so the search takes the straight chord from "
@@ -144,20 +149,60 @@ class Method:
 METHOD_REGISTRY: dict[str, Method] = {
     m.name: m
     for m in (
-        Method("rm-dijkstra", "the paper's RM-Dijkstra: surface-length weights, Dijkstra", "surface length",
-               "dijkstra", GRAPHS, "complete", ("quadrature", "prune")),
-        Method("rm-astar", "surface-length weights, A* with the 3-D chord to the goal", "surface length",
-               "astar", GRAPHS, "knn", ("quadrature",)),
-        Method("dijkstra", "the paper's baseline: 3-D chord weights, Dijkstra", "3-D chord", "dijkstra",
-               ("knn", "radius", "lattice"), "knn", (), refusals=(("complete", _CHORD_ON_COMPLETE),),
-               weigh_with=chord_cost),
-        Method("astar", "the paper's baseline: 3-D chord weights, A* with the 3-D distance to the goal",
-               "3-D chord", "astar", ("knn", "radius", "lattice"), "knn", (),
-               refusals=(("complete", _CHORD_ON_COMPLETE),), weigh_with=chord_cost),
-        Method("geodesic", "the truly shortest path: lattice corridors refined to the smooth geodesic",
-               "surface length", "geodesic", ("lattice",), "lattice", ("rtol",), draws_samples=False,
-               refusals=tuple((g, "it finds its corridors on a lattice graph") for g in ("complete", "knn", "radius")),
-               strategy="geodesic", default_resolution=DEFAULT_GEODESIC_RESOLUTION, own_lattices=True),
+        Method(
+            "rm-dijkstra",
+            "the paper's RM-Dijkstra: surface-length weights, Dijkstra",
+            "surface length",
+            "dijkstra",
+            GRAPHS,
+            "complete",
+            ("quadrature", "prune"),
+        ),
+        Method(
+            "rm-astar",
+            "surface-length weights, A* with the 3-D chord to the goal",
+            "surface length",
+            "astar",
+            GRAPHS,
+            "knn",
+            ("quadrature",),
+        ),
+        Method(
+            "dijkstra",
+            "the paper's baseline: 3-D chord weights, Dijkstra",
+            "3-D chord",
+            "dijkstra",
+            ("knn", "radius", "lattice"),
+            "knn",
+            (),
+            refusals=(("complete", _CHORD_ON_COMPLETE),),
+            weigh_with=chord_cost,
+        ),
+        Method(
+            "astar",
+            "the paper's baseline: 3-D chord weights, A* with the 3-D distance to the goal",
+            "3-D chord",
+            "astar",
+            ("knn", "radius", "lattice"),
+            "knn",
+            (),
+            refusals=(("complete", _CHORD_ON_COMPLETE),),
+            weigh_with=chord_cost,
+        ),
+        Method(
+            "geodesic",
+            "the truly shortest path: lattice corridors refined to the smooth geodesic",
+            "surface length",
+            "geodesic",
+            ("lattice",),
+            "lattice",
+            ("rtol",),
+            draws_samples=False,
+            refusals=tuple((g, "it finds its corridors on a lattice graph") for g in ("complete", "knn", "radius")),
+            strategy="geodesic",
+            default_resolution=DEFAULT_GEODESIC_RESOLUTION,
+            own_lattices=True,
+        ),
     )
 }
 
@@ -196,7 +241,7 @@ class PlannerOptions:
     def info(self) -> Method:
         return METHOD_REGISTRY[self.method]
 
-    def resolved(self, **values) -> "PlannerOptions":
+    def resolved(self, **values) -> PlannerOptions:
         """A copy with defaults filled in."""
         from dataclasses import replace
 
@@ -212,7 +257,7 @@ class PlannerOptions:
         """Whether the roadmap is the implicit complete graph, searched by the pruned search (no stored edges)."""
         return self.graph == "complete" and bool(self.prune)
 
-    def for_nodes(self, count: int, area: float, k) -> "PlannerOptions":
+    def for_nodes(self, count: int, area: float, k) -> PlannerOptions:
         """A copy with the defaults that depend on the node count filled in (``count`` samples, and start and
         goal: N = count + 2); ``k`` is the user's, ``area`` the workspace's (at most :data:`TINY_AREA`: none)."""
         n = count + 2
@@ -222,8 +267,10 @@ class PlannerOptions:
             return self.resolved(k=self.k if self.k is not None else prm_k(n))
         if self.graph == "radius" and self.radius is None:
             if area <= TINY_AREA:
-                raise InvalidValueError(f"the points span no area, so graph 'radius' has no default radius: "
-                                        f"give {shown('radius')} or {shown('bounds')}")
+                raise InvalidValueError(
+                    f"the points span no area, so graph 'radius' has no default radius: "
+                    f"give {shown('radius')} or {shown('bounds')}"
+                )
             return self.resolved(radius=prm_radius(n, area))
         return self
 
@@ -241,10 +288,12 @@ def _refuse(name: str, value, method: Method, graph: str) -> None:
     if name in method.options and not graph_users:
         return
     if method_users and method.name not in method_users:
-        raise InvalidValueError(f"{shown(name)}={value!r} does not apply to method {method.name!r}; only to "
-                                f"{' and '.join(method_users)}")
-    raise InvalidValueError(f"{shown(name)}={value!r} does not apply to graph {graph!r}; only to "
-                            f"{' and '.join(graph_users)}")
+        raise InvalidValueError(
+            f"{shown(name)}={value!r} does not apply to method {method.name!r}; only to {' and '.join(method_users)}"
+        )
+    raise InvalidValueError(
+        f"{shown(name)}={value!r} does not apply to graph {graph!r}; only to {' and '.join(graph_users)}"
+    )
 
 
 def validate_options(
@@ -273,10 +322,19 @@ def validate_options(
     info = method_info(method)
     graph = info.default_graph if graph is None else choice(graph, "graph", GRAPHS)
     if graph not in info.graphs:
-        raise InvalidValueError(f"{shown('graph')} {graph!r} does not make sense for {shown('method')} {method!r}: "
-                                f"{info.refusal(graph)}")
-    given = {"quadrature": quadrature, "prune": prune, "k": k, "radius": radius, "stencil": stencil,
-             "resolution": resolution, "rtol": rtol, "cell_step": cell_step}
+        raise InvalidValueError(
+            f"{shown('graph')} {graph!r} does not make sense for {shown('method')} {method!r}: {info.refusal(graph)}"
+        )
+    given = {
+        "quadrature": quadrature,
+        "prune": prune,
+        "k": k,
+        "radius": radius,
+        "stencil": stencil,
+        "resolution": resolution,
+        "rtol": rtol,
+        "cell_step": cell_step,
+    }
     for name, value in given.items():
         if value is not None:
             _refuse(name, value, info, graph)
@@ -294,34 +352,43 @@ def validate_options(
     if graph == "lattice":
         stencil = DEFAULT_STENCIL if stencil is None else stencil
         if isinstance(stencil, bool) or not isinstance(stencil, numbers.Integral) or stencil not in STENCILS:
-            raise InvalidValueError(f"{shown('stencil')} must be one of {', '.join(map(str, STENCILS))}, "
-                                    f"got {stencil!r}")
+            raise InvalidValueError(
+                f"{shown('stencil')} must be one of {', '.join(map(str, STENCILS))}, got {stencil!r}"
+            )
         stencil = int(stencil)
         if cell_step is not None:  # the lattice on a raster's own cells, every cell_step-th
             if info.own_lattices:  # the geodesic's global stage: square lattices it refines
-                raise InvalidValueError(f"{shown('cell_step')}={cell_step!r} does not apply to method "
-                                        f"{info.name!r}: it lays its own lattices for its global stage")
+                raise InvalidValueError(
+                    f"{shown('cell_step')}={cell_step!r} does not apply to method "
+                    f"{info.name!r}: it lays its own lattices for its global stage"
+                )
             if resolution is not None:
-                raise InvalidValueError(f"give {shown('resolution')} (a square grid over the bounds) or "
-                                        f"{shown('cell_step')} (the raster's own cells), not both")
+                raise InvalidValueError(
+                    f"give {shown('resolution')} (a square grid over the bounds) or "
+                    f"{shown('cell_step')} (the raster's own cells), not both"
+                )
             cell_step = as_positive_int(cell_step, "cell_step")
         else:
             resolution = as_positive_int(info.default_resolution if resolution is None else resolution, "resolution")
             if resolution < 2:
-                raise InvalidValueError(f"{shown('resolution')} must be at least 2 grid points per side, "
-                                        f"got {resolution}")
+                raise InvalidValueError(
+                    f"{shown('resolution')} must be at least 2 grid points per side, got {resolution}"
+                )
     if "rtol" in info.options:
         rtol = DEFAULT_RTOL if rtol is None else as_positive_float(rtol, "rtol")
         if rtol >= 1:
             raise InvalidValueError(f"{shown('rtol')} is a relative error, below 1, got {rtol:g}")
-    memory_budget = as_positive_float(DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget,
-                                      "memory_budget")
+    memory_budget = as_positive_float(
+        DEFAULT_MEMORY_BUDGET if memory_budget is None else memory_budget, "memory_budget"
+    )
     curve_points = as_positive_int(curve_points, "curve_points")
     if curve_points > MAX_CURVE_POINTS:
-        raise InvalidValueError(f"{shown('curve_points')} must be at most {MAX_CURVE_POINTS:,} samples per segment, "
-                                f"got {curve_points:,}")
-    return PlannerOptions(method, graph, quadrature, prune, k, radius, stencil, resolution, rtol, memory_budget,
-                          curve_points, cell_step)
+        raise InvalidValueError(
+            f"{shown('curve_points')} must be at most {MAX_CURVE_POINTS:,} samples per segment, got {curve_points:,}"
+        )
+    return PlannerOptions(
+        method, graph, quadrature, prune, k, radius, stencil, resolution, rtol, memory_budget, curve_points, cell_step
+    )
 
 
 def weights_description(quadrature: int | str | None) -> str:

@@ -46,8 +46,9 @@ class MethodStrategy:
 
     def cost(self, planner: Planner) -> SegmentCost:
         """The cost its roadmap's edges are weighed with: the registry entry's ``weigh_with``."""
-        return planner.options.info.weigh_with(planner.surface, planner.options.quadrature, planner._tested_obstacles,
-                                               planner.slope_limit)
+        return planner.options.info.weigh_with(
+            planner.surface, planner.options.quadrature, planner._tested_obstacles, planner.slope_limit
+        )
 
     def query(self, planner: Planner, start: np.ndarray, goal: np.ndarray, began: float, bars) -> PlanResult:
         """The route from the plane point ``start`` (2,) to ``goal`` (2,), checked already."""

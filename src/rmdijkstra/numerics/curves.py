@@ -20,8 +20,14 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import InvalidValueError
-from .quadrature import (chebyshev_coefficients, chebyshev_points, chebyshev_values, clenshaw, clenshaw_curtis,
-                         spectral_matrices)
+from .quadrature import (
+    chebyshev_coefficients,
+    chebyshev_points,
+    chebyshev_values,
+    clenshaw,
+    clenshaw_curtis,
+    spectral_matrices,
+)
 
 __all__ = ["SpectralCurve", "PolylineCurve", "curve_parameter", "element_points"]
 
@@ -80,23 +86,26 @@ class SpectralCurve:
         """(K + 1, 2) bool: the coordinates held at each break (none without ``pins``)."""
         return np.zeros((len(self.breaks), 2), bool) if self.pins is None else np.isfinite(self.pins)
 
-    def moved(self, nodes: np.ndarray, breaks: np.ndarray | None = None) -> "SpectralCurve":
+    def moved(self, nodes: np.ndarray, breaks: np.ndarray | None = None) -> SpectralCurve:
         """The same elements, degree and pins with new ``nodes`` (and ``breaks``, where given)."""
         return SpectralCurve(self.breaks if breaks is None else breaks, nodes, self.degree, self.pins)
 
     @classmethod
-    def single(cls, nodes: np.ndarray) -> "SpectralCurve":
+    def single(cls, nodes: np.ndarray) -> SpectralCurve:
         """One element through ``nodes``, (p + 1, 2) values at :func:`chebyshev_points` (p)."""
         nodes = np.asarray(nodes, dtype=float)
         return cls(np.array([0.0, 1.0]), nodes, len(nodes) - 1)
 
     @classmethod
-    def through(cls, vertices: np.ndarray, arc: np.ndarray, breaks: np.ndarray, p: int) -> "SpectralCurve":
+    def through(cls, vertices: np.ndarray, arc: np.ndarray, breaks: np.ndarray, p: int) -> SpectralCurve:
         """A first curve along a polyline, ``t`` proportional to the given cumulative ``arc`` (m,) at the vertices."""
         t = element_points(breaks, p)
         s = t * arc[-1]
-        return cls(np.asarray(breaks, float), np.column_stack([np.interp(s, arc, vertices[:, 0]),
-                                                               np.interp(s, arc, vertices[:, 1])]), p)
+        return cls(
+            np.asarray(breaks, float),
+            np.column_stack([np.interp(s, arc, vertices[:, 0]), np.interp(s, arc, vertices[:, 1])]),
+            p,
+        )
 
     @property
     def elements(self) -> int:
@@ -229,7 +238,7 @@ class SpectralCurve:
         weights = clenshaw_curtis(N)[None, :] * widths[:, None]
         return points.reshape(-1, 2), velocities.reshape(-1, 2), weights.reshape(-1)
 
-    def resampled(self, p: int) -> "SpectralCurve":
+    def resampled(self, p: int) -> SpectralCurve:
         """The same curve at degree ``p`` on the same elements: exact when p >= degree, else its interpolant.
 
         Interpolation, not truncation, so that the ends and the breaks stay where they are.
@@ -240,12 +249,12 @@ class SpectralCurve:
         nodes = np.vstack([values[:, :-1].reshape(-1, 2), values[-1, -1:]])
         return SpectralCurve(self.breaks, nodes, p, self.pins)
 
-    def split(self, which: np.ndarray) -> "SpectralCurve":
+    def split(self, which: np.ndarray) -> SpectralCurve:
         """The same curve with every element where ``which`` (K,) bool is true cut in half (exact)."""
         middles = 0.5 * (self.breaks[:-1] + self.breaks[1:])[which]
         return self.cut(middles)
 
-    def cut(self, at: np.ndarray, pins: np.ndarray | None = None) -> "SpectralCurve":
+    def cut(self, at: np.ndarray, pins: np.ndarray | None = None) -> SpectralCurve:
         """The same curve with breaks added at ``at`` (m,) inside its elements, free or held at ``pins`` (m, 2)."""
         at = np.asarray(at, dtype=float)
         breaks = np.r_[self.breaks, at]
@@ -258,7 +267,7 @@ class SpectralCurve:
         breaks = breaks[order]
         return SpectralCurve(breaks, self(element_points(breaks, self.degree)), self.degree, new_pins)
 
-    def without(self, which: np.ndarray) -> "SpectralCurve":
+    def without(self, which: np.ndarray) -> SpectralCurve:
         """The curve with the interior breaks ``which`` (m,) int removed, their elements joined (interpolated)."""
         breaks = np.delete(self.breaks, which)
         pins = None if self.pins is None else np.delete(self.pins, which, axis=0)

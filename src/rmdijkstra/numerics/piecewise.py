@@ -19,8 +19,15 @@ import numpy as np
 
 from .quadrature import chebyshev_points
 
-__all__ = ["breaklines", "creases", "crossings", "cut_segments", "split_polyline", "element_crossings",
-           "element_pieces"]
+__all__ = [
+    "breaklines",
+    "creases",
+    "crossings",
+    "cut_segments",
+    "split_polyline",
+    "element_crossings",
+    "element_pieces",
+]
 
 # Cuts of one segment closer than this (in its parameter) are one.
 SAME_CUT = 1e-12
@@ -143,8 +150,9 @@ def element_crossings(curve, lines, margin: float = 0.0) -> tuple[np.ndarray, np
     return np.concatenate(elements), np.concatenate(positions), np.concatenate(axes), np.concatenate(values)
 
 
-def element_pieces(elements: int, cut_element: np.ndarray, cut_s: np.ndarray
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def element_pieces(
+    elements: int, cut_element: np.ndarray, cut_s: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The pieces into which cuts divide a curve's elements: each element from cut to cut.
 
     Parameters

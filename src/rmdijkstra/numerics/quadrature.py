@@ -19,8 +19,18 @@ from scipy.fft import dct
 from .._validation import as_positive_int, shown
 from ..errors import InvalidValueError
 
-__all__ = ["MAX_QUADRATURE", "as_order", "gauss_legendre", "clenshaw_curtis", "chebyshev_points",
-           "spectral_matrices", "interpolation_matrix", "chebyshev_coefficients", "chebyshev_values", "clenshaw"]
+__all__ = [
+    "MAX_QUADRATURE",
+    "as_order",
+    "gauss_legendre",
+    "clenshaw_curtis",
+    "chebyshev_points",
+    "spectral_matrices",
+    "interpolation_matrix",
+    "chebyshev_coefficients",
+    "chebyshev_values",
+    "clenshaw",
+]
 
 #: Highest Gauss-Legendre order accepted (more costs time and buys nothing in double precision).
 MAX_QUADRATURE = 256

@@ -46,8 +46,16 @@ from ..metric import ADAPTIVE, as_quadrature
 from ..results.plotting import plot_comparison, plot_convergence
 from .scenarios import SCENARIOS, scenario
 
-__all__ = ["PAPER_METHODS", "CONVERGENCE_SERIES", "Task", "tasks", "run_task", "summarise", "reproduce",
-           "checkpoint_path"]
+__all__ = [
+    "PAPER_METHODS",
+    "CONVERGENCE_SERIES",
+    "Task",
+    "tasks",
+    "run_task",
+    "summarise",
+    "reproduce",
+    "checkpoint_path",
+]
 
 #: The methods of the paper's comparison.
 PAPER_METHODS = ("rm-dijkstra", "dijkstra", "astar")
@@ -72,8 +80,19 @@ DEFAULT_SEEDS = 20
 #: Marks a folder written by :func:`reproduce`, which a later run may replace.
 MARKER = ".rmdijkstra-reproduce"
 
-_RUN_FIELDS = ("experiment", "scenario", "method", "graph", "seed", "samples", "length", "graph_cost",
-               "relative_error", "cost_agrees", "time_s")
+_RUN_FIELDS = (
+    "experiment",
+    "scenario",
+    "method",
+    "graph",
+    "seed",
+    "samples",
+    "length",
+    "graph_cost",
+    "relative_error",
+    "cost_agrees",
+    "time_s",
+)
 
 #: What a checkpoint holds, so that a later format is not misread.
 CHECKPOINT_FORMAT = 1
@@ -102,8 +121,9 @@ def tasks(scenarios, seeds: int, counts, quadrature: int | str | None = None) ->
         samples = scenario(name).samples
         for seed in range(seeds):
             for method in PAPER_METHODS:
-                out.append(Task("paper", name, method, PAPER_GRAPHS[method], seed, samples,
-                                _weights(method, quadrature)))
+                out.append(
+                    Task("paper", name, method, PAPER_GRAPHS[method], seed, samples, _weights(method, quadrature))
+                )
         for method, graph in CONVERGENCE_SERIES.values():
             for count in counts:
                 for seed in range(seeds):
@@ -129,8 +149,9 @@ def run_task(task: Task) -> dict:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         # No stage bars: the reproduction has its own bar, and a pool's workers share the terminal.
-        result = scenario(task.scenario).plan(task.method, graph=task.graph, samples=task.samples, rng=task.seed,
-                                              progress=False, **keywords)
+        result = scenario(task.scenario).plan(
+            task.method, graph=task.graph, samples=task.samples, rng=task.seed, progress=False, **keywords
+        )
     agrees = None
     if _weighs_by_quadrature(task.method):
         agrees = bool(abs(result.graph_cost - result.length) <= COST_AGREEMENT * result.length)
@@ -158,8 +179,17 @@ def _run_one(_shared, task: Task) -> dict:
 def _run_all(todo: list[Task], jobs: int, progress: bool, scheduler=None, on_done=None) -> list[dict]:
     """Every task's record, in order: here, on ``jobs`` local processes, or on the Dask cluster ``scheduler``;
     ``on_done(index, ok, record)`` as each finishes."""
-    return run_batch(_run_one, todo, client=scheduler, jobs=jobs, errors="raise", progress=progress, what="run",
-                     client_name="scheduler", on_done=on_done)
+    return run_batch(
+        _run_one,
+        todo,
+        client=scheduler,
+        jobs=jobs,
+        errors="raise",
+        progress=progress,
+        what="run",
+        client_name="scheduler",
+        on_done=on_done,
+    )
 
 
 def checkpoint_path(out: str | os.PathLike) -> Path:
@@ -201,20 +231,31 @@ class _Checkpoint:
             config, runs = held["config"], {int(index): record for index, record in held["runs"]}
             made = held["format"], held["version"]
         except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
-            raise InvalidValueError(f"{flag}: the checkpoint {str(self.path)!r} cannot be read "
-                                    f"({type(error).__name__}: {error}); delete it to start again") from None
+            raise InvalidValueError(
+                f"{flag}: the checkpoint {str(self.path)!r} cannot be read "
+                f"({type(error).__name__}: {error}); delete it to start again"
+            ) from None
         if made != (CHECKPOINT_FORMAT, __version__):
-            raise InvalidValueError(f"{flag}: the checkpoint {str(self.path)!r} was written by rmdijkstra {made[1]}, "
-                                    f"this is {__version__}: its runs may differ; delete it to start again")
-        differ = [f"{shown(name)} {_said(config.get(name))}, not {_said(value)}"
-                  for name, value in self.config.items() if config.get(name) != value]
+            raise InvalidValueError(
+                f"{flag}: the checkpoint {str(self.path)!r} was written by rmdijkstra {made[1]}, "
+                f"this is {__version__}: its runs may differ; delete it to start again"
+            )
+        differ = [
+            f"{shown(name)} {_said(config.get(name))}, not {_said(value)}"
+            for name, value in self.config.items()
+            if config.get(name) != value
+        ]
         if differ:
-            raise InvalidValueError(f"{flag}: the checkpoint {str(self.path)!r} was made with other options: "
-                                    f"{'; '.join(differ)}; give the same options to go on, or delete it to start "
-                                    "again")
+            raise InvalidValueError(
+                f"{flag}: the checkpoint {str(self.path)!r} was made with other options: "
+                f"{'; '.join(differ)}; give the same options to go on, or delete it to start "
+                "again"
+            )
         if any(not 0 <= index < total for index in runs):
-            raise InvalidValueError(f"{flag}: the checkpoint {str(self.path)!r} holds runs this reproduction does "
-                                    "not have; delete it to start again")
+            raise InvalidValueError(
+                f"{flag}: the checkpoint {str(self.path)!r} holds runs this reproduction does "
+                "not have; delete it to start again"
+            )
         self.runs = runs
 
     def add(self, index: int, record: dict) -> None:
@@ -224,8 +265,12 @@ class _Checkpoint:
 
     def write(self) -> None:
         """All the finished runs, atomically: a temporary file beside it, then os.replace."""
-        document = {"format": CHECKPOINT_FORMAT, "version": __version__, "config": self.config,
-                    "runs": sorted(self.runs.items())}
+        document = {
+            "format": CHECKPOINT_FORMAT,
+            "version": __version__,
+            "config": self.config,
+            "runs": sorted(self.runs.items()),
+        }
         handle, temporary = tempfile.mkstemp(prefix=self.path.name + ".", suffix=".tmp", dir=self.path.parent)
         try:
             with os.fdopen(handle, "w") as file:
@@ -296,18 +341,26 @@ def summarise(records: list[dict], truths: dict) -> dict:
         series = {}
         for label, (method, graph) in CONVERGENCE_SERIES.items():
             rows = []
-            mine = [r for r in records if r["experiment"] == "convergence" and r["scenario"] == name
-                    and r["method"] == method and r["graph"] == graph]
+            mine = [
+                r
+                for r in records
+                if r["experiment"] == "convergence"
+                and r["scenario"] == name
+                and r["method"] == method
+                and r["graph"] == graph
+            ]
             for count in sorted({r["samples"] for r in mine}):
                 at = [r for r in mine if r["samples"] == count]
                 errors = np.array([r["length"] / true - 1.0 for r in at])
-                rows.append({
-                    "samples": count,
-                    "median_relative_error": float(np.median(errors)),
-                    "q25": float(np.percentile(errors, 25)),
-                    "q75": float(np.percentile(errors, 75)),
-                    "median_time_s": float(np.median([r["time_s"] for r in at])),
-                })
+                rows.append(
+                    {
+                        "samples": count,
+                        "median_relative_error": float(np.median(errors)),
+                        "q25": float(np.percentile(errors, 25)),
+                        "q75": float(np.percentile(errors, 75)),
+                        "median_time_s": float(np.median([r["time_s"] for r in at])),
+                    }
+                )
             series[label] = rows
         summary["convergence"][name] = series
     return summary
@@ -320,7 +373,7 @@ def _markdown(summary: dict, truths: dict, config: dict) -> str:
         "",
         f"{config['seeds']} seeds per method and scenario; the same samples for every method of a seed. "
         "Lengths are surface lengths of the returned paths, integrated independently of the search; "
-        "relative errors are against the true geodesic length (`method=\"geodesic\"`). "
+        'relative errors are against the true geodesic length (`method="geodesic"`). '
         "RM-Dijkstra searches the complete graph; the baselines (3-D chord weights) a k-nearest-neighbour "
         "graph with PRM*'s k.",
         "",
@@ -351,8 +404,11 @@ def _markdown(summary: dict, truths: dict, config: dict) -> str:
         lines.append("| samples | " + " | ".join(series) + " |")
         lines.append("|---:|" + "---:|" * len(series))
         for i, count in enumerate(counts):
-            cells = [f"{rows[i]['median_relative_error']:.2%} ({rows[i]['q25']:.2%}–{rows[i]['q75']:.2%}; "
-                     f"{rows[i]['median_time_s']:.3f} s)" for rows in series.values()]
+            cells = [
+                f"{rows[i]['median_relative_error']:.2%} ({rows[i]['q25']:.2%}–{rows[i]['q75']:.2%}; "
+                f"{rows[i]['median_time_s']:.3f} s)"
+                for rows in series.values()
+            ]
             lines.append(f"| {count} | " + " | ".join(cells) + " |")
         lines += ["", f"![{name}]({name}.png)", "", f"![{name} convergence]({name}-convergence.png)", ""]
     return "\n".join(lines) + "\n"
@@ -369,7 +425,6 @@ def _figures(folder: Path, records: list, summary: dict, truths: dict, first_see
     # grows, so a caller's interactive session (or another thread's figures) is left as it was.
     from matplotlib.figure import Figure  # matplotlib is optional: imported only to draw
 
-
     for name in summary["paper"]:
         s = scenario(name)
         runs = [s.plan(method, rng=first_seed) for method in PAPER_METHODS]
@@ -380,16 +435,26 @@ def _figures(folder: Path, records: list, summary: dict, truths: dict, first_see
         fig = Figure(figsize=CONVERGENCE_INCHES)
         series = {}
         for label, (method, graph) in CONVERGENCE_SERIES.items():
-            mine = [r for r in records if r["experiment"] == "convergence" and r["scenario"] == name
-                    and r["method"] == method and r["graph"] == graph]
+            mine = [
+                r
+                for r in records
+                if r["experiment"] == "convergence"
+                and r["scenario"] == name
+                and r["method"] == method
+                and r["graph"] == graph
+            ]
             samples = np.array(sorted({r["samples"] for r in mine}))
             # (counts, seeds) arrays; the records come seed by seed within each count.
             errors = np.array([[r["relative_error"] for r in mine if r["samples"] == c] for c in samples])
             times = np.array([[r["time_s"] for r in mine if r["samples"] == c] for c in samples])
             series[label] = (samples, errors, times)
         truth = truths[name]
-        plot_convergence(series, geodesic=(truth["time_s"], truth["error_estimate"] / truth["length"]),
-                         axes=fig.subplots(1, 2), title=name)
+        plot_convergence(
+            series,
+            geodesic=(truth["time_s"], truth["error_estimate"] / truth["length"]),
+            axes=fig.subplots(1, 2),
+            title=name,
+        )
         fig.tight_layout()
         fig.savefig(folder / f"{name}-convergence.png", dpi=FIGURE_DPI)
 
@@ -397,8 +462,9 @@ def _figures(folder: Path, records: list, summary: dict, truths: dict, first_see
 def _output_folder(out) -> tuple[Path, str]:
     """``out`` as an absolute path (symbolic links resolved), and as the user gave it, for messages."""
     if not isinstance(out, (str, os.PathLike)):
-        raise InvalidTypeError(f"{shown('out')} must be a path (str or os.PathLike), got "
-                               f"{type(out).__name__} {_short(out)}")
+        raise InvalidTypeError(
+            f"{shown('out')} must be a path (str or os.PathLike), got {type(out).__name__} {_short(out)}"
+        )
     given = os.fspath(out)
     if isinstance(given, bytes):
         raise InvalidTypeError(f"{shown('out')} must be a str path, got bytes {_short(given)}")
@@ -437,8 +503,9 @@ def _check_out(out: Path, given: str) -> None:
     if out.exists() and not out.is_dir():
         raise InvalidValueError(f"{flag} {given!r} is a file, not a folder")
     if out.is_dir() and any(out.iterdir()) and not (out / MARKER).exists():
-        raise InvalidValueError(f"{flag} {given!r} holds files not written by rmdijkstra reproduce; "
-                                "choose another folder")
+        raise InvalidValueError(
+            f"{flag} {given!r} holds files not written by rmdijkstra reproduce; choose another folder"
+        )
     if not out.parent.is_dir():
         raise InvalidValueError(f"{flag} {given!r}: folder {str(out.parent)!r} does not exist")
     if not os.access(out.parent, os.W_OK) or (out.is_dir() and not os.access(out, os.W_OK)):
@@ -449,13 +516,16 @@ def _scenario_names(scenarios) -> list[str]:
     """``scenarios`` as a list of distinct scenario names, or an error naming the parameter."""
     flag = shown("scenarios")
     if isinstance(scenarios, (str, bytes)):
-        raise InvalidTypeError(f"{flag} must be a list of scenario names, got the single {type(scenarios).__name__} "
-                               f"{_short(scenarios)}; write [{scenarios!r}]")
+        raise InvalidTypeError(
+            f"{flag} must be a list of scenario names, got the single {type(scenarios).__name__} "
+            f"{_short(scenarios)}; write [{scenarios!r}]"
+        )
     try:
         names = list(scenarios)
     except TypeError:
-        raise InvalidTypeError(f"{flag} must be a list of scenario names, got {type(scenarios).__name__} "
-                               f"{_short(scenarios)}") from None
+        raise InvalidTypeError(
+            f"{flag} must be a list of scenario names, got {type(scenarios).__name__} {_short(scenarios)}"
+        ) from None
     names = [choice(name, "scenario", SCENARIOS) for name in names]
     if not names:
         raise InvalidValueError(f"{flag} must name at least one scenario, got {_short(scenarios)}")
@@ -531,8 +601,9 @@ def reproduce(
     scenarios = _scenario_names(scenarios)
     out, given = _output_folder(out)
     _check_out(out, given)
-    checkpoint = _Checkpoint(checkpoint_path(out), {"scenarios": scenarios, "seeds": seeds, "quick": quick,
-                                                   "quadrature": quadrature})
+    checkpoint = _Checkpoint(
+        checkpoint_path(out), {"scenarios": scenarios, "seeds": seeds, "quick": quick, "quadrature": quadrature}
+    )
     total = len(tasks(scenarios, seeds, QUICK_COUNTS if quick else FULL_COUNTS))
     _check_checkpoint(checkpoint, resume, given, total)
     owned = connect(scheduler, "scheduler") if isinstance(scheduler, str) else None
@@ -552,8 +623,10 @@ def _stopped(stop: BaseException, checkpoint: _Checkpoint, total: int):
     :class:`Interrupted` (a :class:`Terminated` for the command line's SIGTERM) naming the checkpoint."""
     kept = len(checkpoint.runs)
     if kept:
-        said = (f"{kept} of {total} runs are kept in {str(checkpoint.path)!r}: run the same command with "
-                f"{shown('resume')} to go on from them")
+        said = (
+            f"{kept} of {total} runs are kept in {str(checkpoint.path)!r}: run the same command with "
+            f"{shown('resume')} to go on from them"
+        )
     else:
         said = "nothing had finished, and nothing was written"
     if not isinstance(stop, KeyboardInterrupt):
@@ -561,8 +634,9 @@ def _stopped(stop: BaseException, checkpoint: _Checkpoint, total: int):
         stop.kept = said  # type: ignore[attr-defined]
         raise stop
     kind = type(stop) if isinstance(stop, Interrupted) else Interrupted
-    error = kind(f"{kind.verb}; {said}", getattr(stop, "results", None), getattr(stop, "done", ()),
-                 getattr(stop, "index", None))
+    error = kind(
+        f"{kind.verb}; {said}", getattr(stop, "results", None), getattr(stop, "done", ()), getattr(stop, "index", None)
+    )
     error.kept, error.checkpoint = said, checkpoint.path if kept else None  # type: ignore[attr-defined]
     raise error from None
 
@@ -572,14 +646,18 @@ def _check_checkpoint(checkpoint: _Checkpoint, resume: bool, given: str, total: 
     is there is refused, so that an interrupted run's work is not overwritten unasked."""
     if resume:
         if not checkpoint.exists():
-            raise InvalidValueError(f"{shown('resume')}: no checkpoint of an interrupted reproduction into "
-                                    f"{shown('out')} {given!r} (looked for {str(checkpoint.path)!r}); run without "
-                                    f"{shown('resume')}")
+            raise InvalidValueError(
+                f"{shown('resume')}: no checkpoint of an interrupted reproduction into "
+                f"{shown('out')} {given!r} (looked for {str(checkpoint.path)!r}); run without "
+                f"{shown('resume')}"
+            )
         checkpoint.load(total)
     elif checkpoint.exists():
-        raise InvalidValueError(f"{shown('out')} {given!r}: an interrupted reproduction left {checkpoint.count()} "
-                                f"finished run(s) in {str(checkpoint.path)!r}; add {shown('resume')} to go on from "
-                                "them, or delete that file to start again")
+        raise InvalidValueError(
+            f"{shown('out')} {given!r}: an interrupted reproduction left {checkpoint.count()} "
+            f"finished run(s) in {str(checkpoint.path)!r}; add {shown('resume')} to go on from "
+            "them, or delete that file to start again"
+        )
 
 
 def _reproduce_staged(out: Path, given, checkpoint: _Checkpoint, jobs, progress, scheduler) -> dict:
@@ -608,8 +686,12 @@ def _reproduce_into(staging: Path, checkpoint: _Checkpoint, jobs, progress, sche
     truths = {}
     for name in scenarios:
         geodesic = scenario(name).plan("geodesic")
-        truths[name] = {"length": geodesic.length, "error_estimate": geodesic.error_estimate,
-                        "time_s": geodesic.timings["total"], "result": geodesic}
+        truths[name] = {
+            "length": geodesic.length,
+            "error_estimate": geodesic.error_estimate,
+            "time_s": geodesic.timings["total"],
+            "result": geodesic,
+        }
     records = _run_kept(tasks(scenarios, seeds, counts, quadrature), checkpoint, jobs, progress, scheduler)
     for record in records:
         _warn_about(record, quadrature)
@@ -661,8 +743,10 @@ def _run_kept(todo: list[Task], checkpoint: _Checkpoint, jobs, progress, schedul
 def _warn_about(record: dict, quadrature) -> None:
     """Say again, naming the run, each warning it gave; and where its graph cost and measured length
     disagree, what that means for its numbers and the remedy this command takes."""
-    where = (f"scenario {record['scenario']!r}, seed {record['seed']}, {record['method']} on the "
-             f"{record['graph']} graph with {record['samples']} samples ({record['experiment']} experiment)")
+    where = (
+        f"scenario {record['scenario']!r}, seed {record['seed']}, {record['method']} on the "
+        f"{record['graph']} graph with {record['samples']} samples ({record['experiment']} experiment)"
+    )
     for message in record.get("warnings", []):
         warnings.warn(f"{where}: {message}", RMDijkstraWarning, stacklevel=warning_level())
     if record["cost_agrees"] is False:
@@ -672,13 +756,18 @@ def _warn_about(record: dict, quadrature) -> None:
         else:
             order = "the paper's Gauss-Legendre order" if quadrature is None else f"Gauss-Legendre order {quadrature}"
             typed = typed_setting("quadrature", ADAPTIVE)
-            remedy = (f"{order} misjudges some of its edges (it sees the surface only at its nodes); the run is "
-                      f"kept as the method gives it; rerun with {typed} to weigh each RM-Dijkstra edge to a "
-                      "tolerance (slower)")
-        warnings.warn(f"{where}: its graph cost {record['graph_cost']:.10g} and measured length "
-                      f"{record['length']:.10g} differ by {difference:.2g} relative, so its length may be off; "
-                      f"it is marked \"cost_agrees\": false in results.json and results.csv; {remedy}",
-                      RMDijkstraWarning, stacklevel=warning_level())
+            remedy = (
+                f"{order} misjudges some of its edges (it sees the surface only at its nodes); the run is "
+                f"kept as the method gives it; rerun with {typed} to weigh each RM-Dijkstra edge to a "
+                "tolerance (slower)"
+            )
+        warnings.warn(
+            f"{where}: its graph cost {record['graph_cost']:.10g} and measured length "
+            f"{record['length']:.10g} differ by {difference:.2g} relative, so its length may be off; "
+            f'it is marked "cost_agrees": false in results.json and results.csv; {remedy}',
+            RMDijkstraWarning,
+            stacklevel=warning_level(),
+        )
 
 
 def _swap_in(staging: Path, out: Path) -> None:

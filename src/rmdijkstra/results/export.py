@@ -47,8 +47,16 @@ from .formats import json_ready, wrap_longitude
 from .formats import write_whole as _write
 from .profile import CSV_COLUMNS, _as_points_count, _path_of, elevation_profile, path_statistics, profile_csv
 
-__all__ = ["to_geojson", "to_gpx", "profile_csv", "length_unit", "wrap_longitude", "GPX_NAMESPACE", "CSV_COLUMNS",
-           "GEOJSON_CRS"]
+__all__ = [
+    "to_geojson",
+    "to_gpx",
+    "profile_csv",
+    "length_unit",
+    "wrap_longitude",
+    "GPX_NAMESPACE",
+    "CSV_COLUMNS",
+    "GEOJSON_CRS",
+]
 
 #: The GPX 1.1 namespace (https://www.topografix.com/GPX/1/1/).
 GPX_NAMESPACE = "http://www.topografix.com/GPX/1/1"
@@ -104,11 +112,15 @@ def _converted(function, x, y, what: str) -> tuple[np.ndarray, np.ndarray]:
     """``function(x, y)`` as two finite float arrays of the shape of x; an InvalidValueError otherwise."""
     first, second = (np.asarray(v, dtype=float) for v in function(x, y))
     if first.shape != x.shape or second.shape != x.shape:
-        raise InvalidValueError(f"the surface's frame.{what} returned arrays of shapes {first.shape} and "
-                                f"{second.shape} for {x.shape[0]} points")
+        raise InvalidValueError(
+            f"the surface's frame.{what} returned arrays of shapes {first.shape} and "
+            f"{second.shape} for {x.shape[0]} points"
+        )
     if not (np.all(np.isfinite(first)) and np.all(np.isfinite(second))):
-        raise InvalidValueError(f"the surface's frame.{what} returned coordinates that are not finite; "
-                                "the path is not inside the frame's area of use")
+        raise InvalidValueError(
+            f"the surface's frame.{what} returned coordinates that are not finite; "
+            "the path is not inside the frame's area of use"
+        )
     return first, second
 
 
@@ -174,8 +186,9 @@ def _lines(convert, what: str, surface, x, y, z, decimals: int | None) -> list[n
     return np.split(positions, cuts)
 
 
-def to_geojson(result, path: str | PathLike | None = None, *, n: int | None = None,
-               crs: str | None = None) -> dict[str, Any]:
+def to_geojson(
+    result, path: str | PathLike | None = None, *, n: int | None = None, crs: str | None = None
+) -> dict[str, Any]:
     """The path as a GeoJSON Feature: a 3-D LineString and the run's figures as properties.
 
     Parameters
@@ -222,8 +235,10 @@ def to_geojson(result, path: str | PathLike | None = None, *, n: int | None = No
     mode = crs if crs is not None else ("lonlat" if _has_lonlat(frame) else "native")
     if mode == "lonlat":
         if not _has_lonlat(frame):
-            raise InvalidValueError("crs='lonlat' needs a surface with a CRS (a georeferenced raster); this one "
-                                    "has none, so its coordinates are the plane's: give crs='native' or leave crs out")
+            raise InvalidValueError(
+                "crs='lonlat' needs a surface with a CRS (a georeferenced raster); this one "
+                "has none, so its coordinates are the plane's: give crs='native' or leave crs out"
+            )
         coordinates, crs_name = "lonlat", _WGS84
         lines = _lines(frame.to_lonlat, "to_lonlat", result.surface, x, y, z, LONLAT_DECIMALS)
         lines = [np.column_stack([line[:, :2], _in_metres(frame, line[:, 2])]) for line in lines]
@@ -253,8 +268,11 @@ def to_geojson(result, path: str | PathLike | None = None, *, n: int | None = No
     properties = json_ready(properties)
     if len(lines) == 1 and len(lines[0]) == 1:  # start equals goal: a LineString needs two positions, so twice
         lines = [np.vstack([lines[0], lines[0]])]
-    geometry = ({"type": "LineString", "coordinates": lines[0].tolist()} if len(lines) == 1 else
-                {"type": "MultiLineString", "coordinates": [line.tolist() for line in lines]})
+    geometry = (
+        {"type": "LineString", "coordinates": lines[0].tolist()}
+        if len(lines) == 1
+        else {"type": "MultiLineString", "coordinates": [line.tolist() for line in lines]}
+    )
     feature: dict[str, Any] = {"type": "Feature", "geometry": geometry, "properties": properties}
     member = _crs_member(frame) if coordinates == "native" else None
     if member is not None:
@@ -270,15 +288,18 @@ def _lonlat(result, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarra
     frame = _frame_of(result)
     to_lonlat = getattr(frame, "to_lonlat", None)
     if frame is None or not callable(to_lonlat):
-        raise InvalidValueError(f"{need}; this result's surface has no coordinate frame: use to_geojson or "
-                                "profile().to_csv for plane coordinates")
+        raise InvalidValueError(
+            f"{need}; this result's surface has no coordinate frame: use to_geojson or "
+            "profile().to_csv for plane coordinates"
+        )
     try:
         lon, lat = _converted(to_lonlat, x, y, "to_lonlat")
     except Exception as error:  # whatever the frame raises (no CRS, no pyproj): say what GPX needs, and why
         raise InvalidValueError(f"{need}; the surface's frame cannot give them: {error}") from error
     if np.any(np.abs(lat) > _MAX_LATITUDE) or np.any(np.abs(lon) > _MAX_LONGITUDE):
-        raise InvalidValueError(f"{need}; the surface's frame.to_lonlat returned values outside "
-                                "longitude -180..180, latitude -90..90")
+        raise InvalidValueError(
+            f"{need}; the surface's frame.to_lonlat returned values outside longitude -180..180, latitude -90..90"
+        )
     return lon, lat
 
 
@@ -287,8 +308,9 @@ def _in_metres(frame, z: np.ndarray) -> np.ndarray:
     in_metres = getattr(frame, "elevation_in_metres", None)
     elevation = np.asarray(in_metres(z) if callable(in_metres) else z, dtype=float)
     if elevation.shape != z.shape or not np.all(np.isfinite(elevation)):
-        raise InvalidValueError("the surface's frame.elevation_in_metres returned values that are not "
-                                f"{z.shape[0]} finite numbers")
+        raise InvalidValueError(
+            f"the surface's frame.elevation_in_metres returned values that are not {z.shape[0]} finite numbers"
+        )
     return elevation
 
 
@@ -322,13 +344,24 @@ def to_gpx(result, path: str | PathLike | None = None, *, n: int | None = None) 
     elevation = _in_metres(frame, z)
 
     # The namespaces as plain attributes: ElementTree's default_namespace refuses GPX's unqualified attributes.
-    gpx = ET.Element("gpx", {"xmlns": GPX_NAMESPACE, "xmlns:xsi": _XSI_NAMESPACE, "xsi:schemaLocation": _GPX_SCHEMA,
-                             "version": "1.1", "creator": "rmdijkstra"})
+    gpx = ET.Element(
+        "gpx",
+        {
+            "xmlns": GPX_NAMESPACE,
+            "xmlns:xsi": _XSI_NAMESPACE,
+            "xsi:schemaLocation": _GPX_SCHEMA,
+            "version": "1.1",
+            "creator": "rmdijkstra",
+        },
+    )
     track = ET.SubElement(gpx, "trk")
     ET.SubElement(track, "name").text = f"rmdijkstra {result.method} path"
     metres = getattr(frame, "metres_per_unit", None)
-    length = (f"{float(result.length) * metres:.3f} m" if isinstance(metres, (int, float)) else
-              f"{float(result.length):.6f} (plane units)")
+    length = (
+        f"{float(result.length) * metres:.3f} m"
+        if isinstance(metres, (int, float))
+        else f"{float(result.length):.6f} (plane units)"
+    )
     ET.SubElement(track, "desc").text = f"surface length {length}"
     segment = ET.SubElement(track, "trkseg")
     # GPX's coordinates are xsd:decimal: fixed point, never an exponent.
@@ -339,8 +372,7 @@ def to_gpx(result, path: str | PathLike | None = None, *, n: int | None = None) 
         point = ET.SubElement(segment, "trkpt", {"lat": str(la), "lon": str(lo)})
         ET.SubElement(point, "ele").text = str(el)
     ET.indent(gpx)
-    text = ('<?xml version="1.0" encoding="UTF-8"?>\n'
-            + ET.tostring(gpx, encoding="unicode") + "\n")
+    text = '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(gpx, encoding="unicode") + "\n"
     if path is not None:
         _write(path, text)
     return text

@@ -13,8 +13,17 @@ from ..errors import InvalidTypeError, InvalidValueError
 from ..surfaces.protocol import evaluate_height
 from ._figure_args import check_axes, check_axes_pair, check_figure, check_result, check_title
 
-__all__ = ["plot_result", "plot_comparison", "plot_convergence", "plot_surface_path", "plot_plane_path", "plot_field",
-           "plot_routes", "plot_profile", "height_grid"]
+__all__ = [
+    "plot_result",
+    "plot_comparison",
+    "plot_convergence",
+    "plot_surface_path",
+    "plot_plane_path",
+    "plot_field",
+    "plot_routes",
+    "plot_profile",
+    "height_grid",
+]
 
 _METHOD_LABELS = {
     "rm-dijkstra": "RM-Dijkstra",
@@ -96,22 +105,39 @@ def draw_limits(result, ax, extent=None) -> dict:
         for polygon in shapely.get_parts(obstacles.geometry):
             for ring in (polygon.exterior, *polygon.interiors):
                 rings.append(Path(np.asarray(ring.coords)[:, :2], closed=True))
-        patch = PathPatch(Path.make_compound_path(*rings), facecolor=OBSTACLE_COLOUR, edgecolor="black", lw=0.8,
-                          alpha=0.85, label=f"{obstacles.count} obstacle(s)", zorder=3)
+        patch = PathPatch(
+            Path.make_compound_path(*rings),
+            facecolor=OBSTACLE_COLOUR,
+            edgecolor="black",
+            lw=0.8,
+            alpha=0.85,
+            label=f"{obstacles.count} obstacle(s)",
+            zorder=3,
+        )
         artists["obstacles"] = ax.add_patch(patch)
     elif obstacles is not None:
         inside = obstacles.contains(gx, gy).astype(float)
-        artists["obstacles"] = ax.contourf(gx, gy, inside, levels=[0.5, 1.5], colors=[OBSTACLE_COLOUR], alpha=0.85,
-                                           zorder=3)
+        artists["obstacles"] = ax.contourf(
+            gx, gy, inside, levels=[0.5, 1.5], colors=[OBSTACLE_COLOUR], alpha=0.85, zorder=3
+        )
     limit = getattr(result, "slope_limit", None)
     if limit is not None and result.surface is not None:
         passable = getattr(result.surface, "passable", None)
-        steep = limit.too_steep(result.surface, gx, gy) if passable is None else np.where(
-            passable(gx, gy), limit.too_steep(result.surface, np.where(passable(gx, gy), gx, xmin),
-                                              np.where(passable(gx, gy), gy, ymin)), False)
+        steep = (
+            limit.too_steep(result.surface, gx, gy)
+            if passable is None
+            else np.where(
+                passable(gx, gy),
+                limit.too_steep(
+                    result.surface, np.where(passable(gx, gy), gx, xmin), np.where(passable(gx, gy), gy, ymin)
+                ),
+                False,
+            )
+        )
         if steep.any():
-            artists["steep"] = ax.contourf(gx, gy, steep.astype(float), levels=[0.5, 1.5], colors="none",
-                                           hatches=[STEEP_HATCH], zorder=2)
+            artists["steep"] = ax.contourf(
+                gx, gy, steep.astype(float), levels=[0.5, 1.5], colors="none", hatches=[STEEP_HATCH], zorder=2
+            )
     return artists
 
 
@@ -148,8 +174,9 @@ def plot_surface_path(result, ax=None, *, resolution: int = 80, title: str | Non
     if reference is not None:
         ref = reference.curve
         (artists["reference"],) = ax.plot(ref[:, 0], ref[:, 1], ref[:, 2] + lift, color="navy", lw=0.9, zorder=11)
-    ends = evaluate_height(surface, np.array([result.start[0], result.goal[0]]),
-                           np.array([result.start[1], result.goal[1]]))
+    ends = evaluate_height(
+        surface, np.array([result.start[0], result.goal[0]]), np.array([result.start[1], result.goal[1]])
+    )
     artists["start"] = ax.scatter(*result.start, ends[0] + lift, color="black", marker="o", s=30, zorder=11)
     artists["goal"] = ax.scatter(*result.goal, ends[1] + lift, color="black", marker="*", s=80, zorder=11)
     ax.set_xlabel("x")
@@ -206,15 +233,25 @@ def plot_plane_path(
     if colorbar:
         artists["colorbar"] = ax.figure.colorbar(artists["filled"], ax=ax, label="height z")
     if samples and len(result.points):
-        artists["samples"] = ax.scatter(*result.points.T, s=4, color="0.25", alpha=0.6,
-                                        label=f"{len(result.points)} samples")
+        artists["samples"] = ax.scatter(
+            *result.points.T, s=4, color="0.25", alpha=0.6, label=f"{len(result.points)} samples"
+        )
     marker = "o" if len(result.vertices) <= 60 else None  # vertices of a polyline, not of a dense curve
-    (artists["path"],) = ax.plot(*result.vertices.T, color="red", lw=2, marker=marker, ms=3,
-                                 label=_METHOD_LABELS.get(result.method, result.method))
+    (artists["path"],) = ax.plot(
+        *result.vertices.T,
+        color="red",
+        lw=2,
+        marker=marker,
+        ms=3,
+        label=_METHOD_LABELS.get(result.method, result.method),
+    )
     if reference is not None:
-        (artists["reference"],) = ax.plot(*reference.vertices.T, color="navy", lw=0.9,
-                                          label=f"{_METHOD_LABELS.get(reference.method, reference.method)} "
-                                          f"{reference.length:.6f}")
+        (artists["reference"],) = ax.plot(
+            *reference.vertices.T,
+            color="navy",
+            lw=0.9,
+            label=f"{_METHOD_LABELS.get(reference.method, reference.method)} {reference.length:.6f}",
+        )
     artists.update(draw_limits(result, ax))
     artists["start"] = ax.scatter(*result.start, color="black", marker="o", s=40, zorder=5, label="start")
     artists["goal"] = ax.scatter(*result.goal, color="black", marker="*", s=120, zorder=5, label="goal")
@@ -351,7 +388,6 @@ def plot_convergence(series: dict, *, geodesic=None, axes=None, title: str = "")
     return axes
 
 
-
 def _surface_of(thing):
     surface = getattr(thing, "surface", None)
     if surface is None:
@@ -371,8 +407,9 @@ def _field_extent(field) -> tuple[float, float, float, float]:
     return lo[0] - pad, hi[0] + pad, lo[1] - pad, hi[1] + pad
 
 
-def plot_field(field, ax=None, *, levels: int = 20, resolution: int = 200, colorbar: bool = True,
-               title: str | None = None):
+def plot_field(
+    field, ax=None, *, levels: int = 20, resolution: int = 200, colorbar: bool = True, title: str | None = None
+):
     """A distance field in the style of the paper's plane view: its contours, over the surface's contours.
 
     The field is drawn from its values at the roadmap's nodes (a triangulation
@@ -432,8 +469,11 @@ def plot_field(field, ax=None, *, levels: int = 20, resolution: int = 200, color
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     label = _METHOD_LABELS.get(field.method, field.method)
-    ax.set_title(title if title is not None else f"distance field, {label} on {field.options.get('graph')} "
-                 f"({len(field.nodes):,} nodes)")
+    ax.set_title(
+        title
+        if title is not None
+        else f"distance field, {label} on {field.options.get('graph')} ({len(field.nodes):,} nodes)"
+    )
     ax.legend(loc="lower right", fontsize="small")
     return artists
 
@@ -541,9 +581,12 @@ def plot_profile(result, ax=None, *, n: int = 200, slope: bool = False, title: s
         twin.axhline(0.0, color="steelblue", lw=0.5, ls=":")
         twin.set_ylabel("slope [degrees], uphill > 0")
     label = _METHOD_LABELS.get(result.method, result.method)
-    ax.set_title(title if title is not None else
-                 f"{label}: gain {statistics.elevation_gain:.4g}, loss {statistics.elevation_loss:.4g}, "
-                 f"max slope {statistics.max_slope:.3g} deg")
+    ax.set_title(
+        title
+        if title is not None
+        else f"{label}: gain {statistics.elevation_gain:.4g}, loss {statistics.elevation_loss:.4g}, "
+        f"max slope {statistics.max_slope:.3g} deg"
+    )
     ax.grid(True, alpha=0.3)
     return ax.figure, ax
 
@@ -585,8 +628,14 @@ def plot_raster_map(result, ax=None):
     filled = np.where(np.isnan(z), np.nanmin(z), z)
     spacing = surface.spacing
     shade = LightSource(azdeg=_LIGHT_AZIMUTH, altdeg=_LIGHT_ALTITUDE).shade(
-        filled, cmap=matplotlib.colormaps["terrain"], blend_mode="soft", dx=spacing[0], dy=spacing[1],
-        vmin=float(np.nanmin(z)), vmax=float(np.nanmax(z)))
+        filled,
+        cmap=matplotlib.colormaps["terrain"],
+        blend_mode="soft",
+        dx=spacing[0],
+        dy=spacing[1],
+        vmin=float(np.nanmin(z)),
+        vmax=float(np.nanmax(z)),
+    )
     shade[np.isnan(z)] = to_rgba(_NO_DATA_COLOUR)
     xmin, xmax, ymin, ymax = surface.bounds
     ax.imshow(shade, origin="lower", extent=(xmin, xmax, ymin, ymax), interpolation="nearest")

@@ -63,8 +63,15 @@ from ..numerics.curves import SpectralCurve
 from ..surfaces.protocol import evaluate_gradient, evaluate_height
 from .formats import wrap_longitude, write_whole
 
-__all__ = ["PathStatistics", "Profile", "path_statistics", "elevation_profile", "profile_csv", "DEFAULT_PROFILE_POINTS",
-           "CSV_COLUMNS"]
+__all__ = [
+    "PathStatistics",
+    "Profile",
+    "path_statistics",
+    "elevation_profile",
+    "profile_csv",
+    "DEFAULT_PROFILE_POINTS",
+    "CSV_COLUMNS",
+]
 
 #: Points of :meth:`PlanResult.profile <rmdijkstra.PlanResult.profile>` by default.
 DEFAULT_PROFILE_POINTS = 200
@@ -200,8 +207,9 @@ def _refined_lengths(surface, path, pieces: np.ndarray, panels: int) -> np.ndarr
     """(len(pieces),) surface lengths of ``pieces``, each by ``panels`` Gauss-Legendre panels (metric's)."""
     width = 1.0 / panels
     lo = np.tile(np.arange(panels) * width, len(pieces))
-    lengths = panel_lengths(surface, path.evaluate, np.repeat(pieces, panels), lo, np.full(lo.size, width),
-                            PANEL_QUADRATURE)
+    lengths = panel_lengths(
+        surface, path.evaluate, np.repeat(pieces, panels), lo, np.full(lo.size, width), PANEL_QUADRATURE
+    )
     return lengths.reshape(len(pieces), panels).sum(axis=1)
 
 
@@ -546,5 +554,12 @@ def elevation_profile(result, n: int = DEFAULT_PROFILE_POINTS) -> Profile:
     frame = getattr(result.surface, "frame", None)
     if frame is not None and frame.geographic:  # a geographic raster's points as the user knows them too
         longitude, latitude = frame.from_plane(points[:, 0], points[:, 1])
-    return Profile(distance=distance, x=points[:, 0].copy(), y=points[:, 1].copy(), z=z, slope=slope,
-                   longitude=longitude, latitude=latitude)
+    return Profile(
+        distance=distance,
+        x=points[:, 0].copy(),
+        y=points[:, 1].copy(),
+        z=z,
+        slope=slope,
+        longitude=longitude,
+        latitude=latitude,
+    )

@@ -165,12 +165,17 @@ class PlanResult(PlanResultBase):
                 pass
         frame: Any = getattr(self.surface, "frame", None)
         if getattr(frame, "geographic", False):
+
             def lonlat(points):  # -180..180 whatever the raster's convention, as in every file written
                 lon, lat = frame.from_plane(points[:, 0], points[:, 1])
                 return np.column_stack([wrap_longitude(lon), lat]).tolist()
 
-            record["lonlat"] = {"crs": frame.crs_name, "start": lonlat(self.start[None])[0],
-                                "goal": lonlat(self.goal[None])[0], "vertices": lonlat(self.vertices)}
+            record["lonlat"] = {
+                "crs": frame.crs_name,
+                "start": lonlat(self.start[None])[0],
+                "goal": lonlat(self.goal[None])[0],
+                "vertices": lonlat(self.vertices),
+            }
         return json_ready(record)
 
     @property
@@ -274,8 +279,10 @@ class DistanceField(DistanceFieldBase):
 
     def __repr__(self) -> str:
         reached = np.isfinite(self.values)
-        return (f"DistanceField(method={self.method!r}, nodes={len(self.nodes)}, sources={len(self.source)}, "
-                f"reached={int(reached.sum())}, max={float(self.values[reached].max()) if reached.any() else 0.0:.6g})")
+        return (
+            f"DistanceField(method={self.method!r}, nodes={len(self.nodes)}, sources={len(self.source)}, "
+            f"reached={int(reached.sum())}, max={float(self.values[reached].max()) if reached.any() else 0.0:.6g})"
+        )
 
     def __call__(self, points) -> np.ndarray:
         """The distance from the nearest source to each point.
@@ -316,6 +323,8 @@ class DistanceField(DistanceFieldBase):
         state = super().__getstate__()
         planner = state.get("_planner")
         if planner is not None and not picklable(planner.surface):
-            raise InvalidValueError("this DistanceField's planner does not pickle (its surface does not), "
-                                    "so neither does the field; pickle field.values and field.nodes instead")
+            raise InvalidValueError(
+                "this DistanceField's planner does not pickle (its surface does not), "
+                "so neither does the field; pickle field.values and field.nodes instead"
+            )
         return state

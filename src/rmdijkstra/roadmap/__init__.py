@@ -9,5 +9,16 @@ from .graphs import GRAPHS, STENCILS, lattice_points, prm_k, prm_radius
 from .roadmap import Connections, Roadmap, build_roadmap
 from .samples import SAMPLERS, as_rng, draw_samples
 
-__all__ = ["GRAPHS", "STENCILS", "SAMPLERS", "Roadmap", "Connections", "build_roadmap", "lattice_points",
-           "prm_k", "prm_radius", "as_rng", "draw_samples"]
+__all__ = [
+    "GRAPHS",
+    "STENCILS",
+    "SAMPLERS",
+    "Roadmap",
+    "Connections",
+    "build_roadmap",
+    "lattice_points",
+    "prm_k",
+    "prm_radius",
+    "as_rng",
+    "draw_samples",
+]

@@ -12,7 +12,7 @@ import numpy as np
 from .._validation import shown
 from ..costs import WEIGH_CHUNK
 from ..errors import GraphTooLargeError
-from ..metric import QUADRATURE_CHUNK_POINTS, quadrature_points
+from ..metric import QUADRATURE_CHUNK_POINTS
 
 __all__ = [
     "BYTES_PER_EDGE",
@@ -117,12 +117,14 @@ def lazy_search_bytes(n_nodes: int, quadrature: int) -> int:
     expanded node: up to N edges (at most one chunk of quadrature points),
     each point needing about ten float temporaries.
     """
-    return (_LAZY_BYTES_PER_NODE * n_nodes
-            + _LAZY_BYTES_PER_QUADRATURE_POINT * min(n_nodes * quadrature, QUADRATURE_CHUNK_POINTS))
+    return _LAZY_BYTES_PER_NODE * n_nodes + _LAZY_BYTES_PER_QUADRATURE_POINT * min(
+        n_nodes * quadrature, QUADRATURE_CHUNK_POINTS
+    )
 
 
-def explicit_edges(graph: str, count: int, *, k=None, radius=None, resolution=None, stencil=None,
-                   area: float = 1.0) -> int:
+def explicit_edges(
+    graph: str, count: int, *, k=None, radius=None, resolution=None, stencil=None, area: float = 1.0
+) -> int:
     """Edges an explicit roadmap of ``count`` nodes holds, at most (for the memory check).
 
     The complete graph counts a query's two points too; a radius graph's
@@ -150,8 +152,9 @@ def estimated_edges(graph: str, count: int, *, knn_share: float = KNN_EDGE_SHARE
     return int(np.ceil(knn_share * edges)) if graph == "knn" else edges
 
 
-def roadmap_bytes(graph: str, count: int, *, prune: bool = False, quadrature: int = 16,
-                  knn_share: float = KNN_EDGE_SHARE, **sizes) -> int:
+def roadmap_bytes(
+    graph: str, count: int, *, prune: bool = False, quadrature: int = 16, knn_share: float = KNN_EDGE_SHARE, **sizes
+) -> int:
     """Bytes a roadmap of ``count`` nodes takes to build, hold and answer one query.
 
     ``sizes`` are :func:`explicit_edges`' keywords; ``knn_share`` is :func:`estimated_edges`'. The pruned complete graph

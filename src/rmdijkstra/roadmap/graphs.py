@@ -84,8 +84,14 @@ def prm_k(n_nodes: int) -> int:
     return int(min(n_nodes - 1, np.ceil(_PRM_K_FACTOR * np.log(n_nodes))))
 
 
-def knn_pairs(nodes: np.ndarray, k: int, *, tree: cKDTree | None = None, return_kth: bool = False,
-              progress: Progress | None = None):
+def knn_pairs(
+    nodes: np.ndarray,
+    k: int,
+    *,
+    tree: cKDTree | None = None,
+    return_kth: bool = False,
+    progress: Progress | None = None,
+):
     """Undirected edges joining every node to its ``k`` nearest neighbours in the plane.
 
     The nodes are queried in chunks of :data:`KNN_QUERY_CHUNK`, in the k-d
@@ -130,7 +136,7 @@ def knn_pairs(nodes: np.ndarray, k: int, *, tree: cKDTree | None = None, return_
     # Not scipy's workers=-1: its threads may outlive an interrupt of its join (and crash the exit).
     with HelperThreads(workers, "rmdijkstra-knn") as threads:
         for lo in range(0, n, KNN_QUERY_CHUNK):
-            ids = tree.indices[lo:lo + KNN_QUERY_CHUNK]
+            ids = tree.indices[lo : lo + KNN_QUERY_CHUNK]
             distance, near = query_in_threads(threads, tree, np.take(nodes, ids, axis=0), k + 1, workers)
             found = _keep_chunk(ids, near, distance, rank, reach, last, keys, found)
             if progress is not None:
@@ -139,18 +145,27 @@ def knn_pairs(nodes: np.ndarray, k: int, *, tree: cKDTree | None = None, return_
     return (*pairs, last) if return_kth else pairs
 
 
-def _keep_chunk(ids: np.ndarray, near: np.ndarray, distance: np.ndarray, rank: np.ndarray, reach: np.ndarray,
-                last: np.ndarray, keys: np.ndarray, found: int) -> int:
+def _keep_chunk(
+    ids: np.ndarray,
+    near: np.ndarray,
+    distance: np.ndarray,
+    rank: np.ndarray,
+    reach: np.ndarray,
+    last: np.ndarray,
+    keys: np.ndarray,
+    found: int,
+) -> int:
     """Record one chunk's query (``near``, ``distance`` (c, k + 1) of the nodes ``ids`` (c,)) in ``last``,
     ``reach`` and ``keys`` (its edges' keys from ``found`` on); return the keys' new count."""
     last[ids], reach[ids] = near[:, -1], distance[:, -1] * (1.0 - _MUTUAL_SLACK)
     chunk = _edge_keys(ids, near, _seen_from_other_end(ids, near, distance, rank, reach, last))
-    keys[found:found + len(chunk)] = chunk
+    keys[found : found + len(chunk)] = chunk
     return found + len(chunk)
 
 
-def _seen_from_other_end(ids: np.ndarray, near: np.ndarray, distance: np.ndarray, rank: np.ndarray,
-                         reach: np.ndarray, last: np.ndarray) -> np.ndarray:
+def _seen_from_other_end(
+    ids: np.ndarray, near: np.ndarray, distance: np.ndarray, rank: np.ndarray, reach: np.ndarray, last: np.ndarray
+) -> np.ndarray:
     """(c, k + 1) bool: which neighbours ``near`` of the nodes ``ids`` (c,) just queried took them among their own.
 
     Only neighbours queried before count (``rank``: each node's place in the
@@ -241,8 +256,24 @@ def radius_pairs(nodes: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarr
 STENCILS = {
     8: [(1, 0), (0, 1), (1, 1), (1, -1)],
     16: [(1, 0), (0, 1), (1, 1), (1, -1), (1, 2), (2, 1), (1, -2), (2, -1)],
-    32: [(1, 0), (0, 1), (1, 1), (1, -1), (1, 2), (2, 1), (1, -2), (2, -1),
-         (1, 3), (3, 1), (1, -3), (3, -1), (2, 3), (3, 2), (2, -3), (3, -2)],
+    32: [
+        (1, 0),
+        (0, 1),
+        (1, 1),
+        (1, -1),
+        (1, 2),
+        (2, 1),
+        (1, -2),
+        (2, -1),
+        (1, 3),
+        (3, 1),
+        (1, -3),
+        (3, -1),
+        (2, 3),
+        (3, 2),
+        (2, -3),
+        (3, -2),
+    ],
 }
 
 
@@ -315,8 +346,9 @@ def complete_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     return i.astype(np.int32), j.astype(np.int32)
 
 
-def symmetric_graph(n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray,
-                    reverse: np.ndarray | None = None) -> sp.csr_array:
+def symmetric_graph(
+    n: int, i: np.ndarray, j: np.ndarray, weights: np.ndarray, reverse: np.ndarray | None = None
+) -> sp.csr_array:
     """Both directions of every edge ``i[e] - j[e]`` as a CSR array of shape (n, n).
 
     The searches run on it as a directed graph, which spares csgraph the
@@ -378,7 +410,7 @@ def _sorted_pairs(i: np.ndarray, j: np.ndarray) -> bool:
     if not (np.issubdtype(i.dtype, np.integer) and np.issubdtype(j.dtype, np.integer)):
         return False
     for lo in range(0, len(i), _CHECK_CHUNK):  # one chunk past lo, so that the pair across each boundary is seen
-        a, b = i[lo:lo + _CHECK_CHUNK + 1], j[lo:lo + _CHECK_CHUNK + 1]
+        a, b = i[lo : lo + _CHECK_CHUNK + 1], j[lo : lo + _CHECK_CHUNK + 1]
         rising = (a[1:] > a[:-1]) | ((a[1:] == a[:-1]) & (b[1:] > b[:-1]))
         if not (np.all(a < b) and np.all(rising)):
             return False
@@ -461,9 +493,9 @@ class SymmetricLayout:
         data[self.upper] = weights
         taken = 0
         for lo in range(0, len(data), _GATHER_CHUNK):  # the reverse weights gathered a chunk at a time, not all at once
-            below = ~self.upper[lo:lo + _GATHER_CHUNK]
+            below = ~self.upper[lo : lo + _GATHER_CHUNK]
             count = int(np.count_nonzero(below))
-            data[lo:lo + _GATHER_CHUNK][below] = np.take(backward, self.pairs_below[taken:taken + count])
+            data[lo : lo + _GATHER_CHUNK][below] = np.take(backward, self.pairs_below[taken : taken + count])
             taken += count
         return _without_infinite(data, self.indices, self.indptr)
 

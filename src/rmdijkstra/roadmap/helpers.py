@@ -12,8 +12,8 @@ before the first interrupt goes on to the caller.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor, wait
-from typing import Callable
 
 import numpy as np
 
@@ -79,8 +79,9 @@ class HelperThreads:
             raise held
 
 
-def query_in_threads(threads: HelperThreads, tree, points: np.ndarray, k: int,
-                     pieces: int) -> tuple[np.ndarray, np.ndarray]:
+def query_in_threads(
+    threads: HelperThreads, tree, points: np.ndarray, k: int, pieces: int
+) -> tuple[np.ndarray, np.ndarray]:
     """``tree.query(points, k)`` split into ``pieces`` one-thread queries run by ``threads``.
 
     The same as ``tree.query(points, k, workers=pieces)`` (each point's query is independent), but the

@@ -18,8 +18,18 @@ from scipy.spatial import cKDTree
 from ..costs import WEIGH_CHUNK, SegmentCost, plane_distance
 from ..errors import InvalidValueError
 from ..surfaces.check import singular_nodes
-from .graphs import (Progress, complete_pairs, compressed_graph, grid_reach, knn_pairs, lattice_pairs, radius_pairs,
-                     stencil_reach, symmetric_graph, symmetric_layout)
+from .graphs import (
+    Progress,
+    complete_pairs,
+    compressed_graph,
+    grid_reach,
+    knn_pairs,
+    lattice_pairs,
+    radius_pairs,
+    stencil_reach,
+    symmetric_graph,
+    symmetric_layout,
+)
 from .helpers import HelperThreads
 
 __all__ = ["Roadmap", "Connections", "build_roadmap", "weigh_pairs", "WEIGH_STAGE"]
@@ -296,9 +306,9 @@ class Roadmap:
         extra_rows, extra_cols, extra_w = extra_rows[kept], extra_cols[kept], extra_w[kept]
         order = np.lexsort((extra_cols, extra_rows))
         indptr = np.empty(n + m + 1, dtype=np.int64)
-        indptr[:n + 1] = adjacency.indptr
-        indptr[1:n + 1] += np.cumsum(np.bincount(rows, minlength=n))
-        indptr[n + 1:] = indptr[n] + np.cumsum(np.bincount(extra_rows, minlength=m))
+        indptr[: n + 1] = adjacency.indptr
+        indptr[1 : n + 1] += np.cumsum(np.bincount(rows, minlength=n))
+        indptr[n + 1 :] = indptr[n] + np.cumsum(np.bincount(extra_rows, minlength=m))
         total = int(indptr[-1])
         index = np.int32 if max(n + m, total) <= np.iinfo(np.int32).max else np.int64
         indices = np.empty(total, dtype=index)
@@ -314,10 +324,19 @@ class Roadmap:
         return compressed_graph(data, indices, indptr)
 
 
-def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | None = None,
-                  radius: float | None = None, resolution: int | None = None, stencil: int | None = None,
-                  bounds=None, grid: tuple[np.ndarray, np.ndarray] | None = None,
-                  progress: Progress | None = None) -> Roadmap:
+def build_roadmap(
+    nodes: np.ndarray,
+    graph: str,
+    cost: SegmentCost,
+    *,
+    k: int | None = None,
+    radius: float | None = None,
+    resolution: int | None = None,
+    stencil: int | None = None,
+    bounds=None,
+    grid: tuple[np.ndarray, np.ndarray] | None = None,
+    progress: Progress | None = None,
+) -> Roadmap:
     """Join ``nodes`` by ``graph``'s rule and weigh every edge with ``cost``, in chunks (:func:`weigh_pairs`).
 
     Parameters
@@ -365,8 +384,15 @@ def build_roadmap(nodes: np.ndarray, graph: str, cost: SegmentCost, *, k: int | 
     return Roadmap(nodes, graph, cost, adjacency, k=k, radius=radius, _tree=tree, _kth=kth)
 
 
-def _weighed_graph(cost: SegmentCost, nodes: np.ndarray, i: np.ndarray, j: np.ndarray, *, finite: bool = True,
-                   progress: Progress | None = None) -> tuple[sp.csr_array, np.ndarray, np.ndarray]:
+def _weighed_graph(
+    cost: SegmentCost,
+    nodes: np.ndarray,
+    i: np.ndarray,
+    j: np.ndarray,
+    *,
+    finite: bool = True,
+    progress: Progress | None = None,
+) -> tuple[sp.csr_array, np.ndarray, np.ndarray]:
     """:func:`~rmdijkstra.roadmap.graphs.symmetric_graph` of the edges (i, j) (E,) as :func:`weigh_pairs` weighs them.
 
     The CSR's layout needs no weight: a second thread lays it out (numpy and
@@ -385,15 +411,22 @@ def _weighed_graph(cost: SegmentCost, nodes: np.ndarray, i: np.ndarray, j: np.nd
     with HelperThreads(1, "rmdijkstra-layout") as threads:
         laying = threads.submit(symmetric_layout, len(nodes), i, j)
         weights, reverse = weigh_pairs(cost, nodes, i, j, finite=finite, progress=progress)
-        layout, = threads.results([laying])
+        (layout,) = threads.results([laying])
     backward = reverse if cost.directed else None
     if layout is None:  # pairs not sorted as the *_pairs functions return them
         return symmetric_graph(len(nodes), i, j, weights, backward), weights, reverse
     return layout.graph(weights, backward), weights, reverse
 
 
-def weigh_pairs(cost: SegmentCost, nodes: np.ndarray, i: np.ndarray, j: np.ndarray, *, finite: bool = True,
-                progress: Progress | None = None) -> tuple[np.ndarray, np.ndarray]:
+def weigh_pairs(
+    cost: SegmentCost,
+    nodes: np.ndarray,
+    i: np.ndarray,
+    j: np.ndarray,
+    *,
+    finite: bool = True,
+    progress: Progress | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """``cost.weigh_both`` of the edges ``nodes[i[e]] -> nodes[j[e]]``, :data:`~rmdijkstra.costs.WEIGH_CHUNK` at a time.
 
     Only one chunk's end points are gathered at a time (the edges' all would take 32 bytes an edge), and
@@ -430,8 +463,16 @@ def weigh_pairs(cost: SegmentCost, nodes: np.ndarray, i: np.ndarray, j: np.ndarr
     return weights, reverse
 
 
-def _lattice_roadmap(nodes: np.ndarray, cost: SegmentCost, resolution: int, stencil: int, bounds,
-                     tree: cKDTree, grid=None, progress: Progress | None = None) -> Roadmap:
+def _lattice_roadmap(
+    nodes: np.ndarray,
+    cost: SegmentCost,
+    resolution: int,
+    stencil: int,
+    bounds,
+    tree: cKDTree,
+    grid=None,
+    progress: Progress | None = None,
+) -> Roadmap:
     """The lattice, less its singular points: nodes where the surface is not finite and edges it is not finite on.
 
     A surface may be singular at isolated points that a grid hits
@@ -448,8 +489,10 @@ def _lattice_roadmap(nodes: np.ndarray, cost: SegmentCost, resolution: int, sten
     elif grid is None:
         dropped = singular_nodes(cost.surface, nodes, bounds, resolution)
     else:
-        raise InvalidValueError("grid= lays a lattice on a raster's own cells; this surface has no cells (no "
-                                "passable(x, y)): give resolution and bounds instead")
+        raise InvalidValueError(
+            "grid= lays a lattice on a raster's own cells; this surface has no cells (no "
+            "passable(x, y)): give resolution and bounds instead"
+        )
     total = len(i)
     if dropped.any():
         keep = ~(dropped[i] | dropped[j])
@@ -458,5 +501,6 @@ def _lattice_roadmap(nodes: np.ndarray, cost: SegmentCost, resolution: int, sten
     adjacency, weights, reverse = _weighed_graph(cost, nodes, i, j, finite=False, progress=progress)
     kept = int(np.count_nonzero(np.isfinite(weights) | np.isfinite(reverse)))
     reach = stencil_reach(bounds, resolution, stencil) if grid is None else grid_reach(*grid, stencil)
-    return Roadmap(nodes, "lattice", cost, adjacency, radius=reach, dropped=dropped, dropped_edges=total - kept,
-                   _tree=tree)
+    return Roadmap(
+        nodes, "lattice", cost, adjacency, radius=reach, dropped=dropped, dropped_edges=total - kept, _tree=tree
+    )

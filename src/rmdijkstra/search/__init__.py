@@ -10,5 +10,16 @@ from .astar import astar
 from .complete import CompleteWeigher, EdgeCache, astar_complete, shortest_on_complete
 from .dijkstra import NO_NODE, dijkstra, dijkstra_all, dijkstra_both_ways, dijkstra_from, path_from_predecessors
 
-__all__ = ["dijkstra", "dijkstra_all", "astar", "astar_complete", "shortest_on_complete", "EdgeCache",
-           "CompleteWeigher", "path_from_predecessors", "dijkstra_from", "dijkstra_both_ways", "NO_NODE"]
+__all__ = [
+    "dijkstra",
+    "dijkstra_all",
+    "astar",
+    "astar_complete",
+    "shortest_on_complete",
+    "EdgeCache",
+    "CompleteWeigher",
+    "path_from_predecessors",
+    "dijkstra_from",
+    "dijkstra_both_ways",
+    "NO_NODE",
+]

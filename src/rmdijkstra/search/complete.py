@@ -50,7 +50,7 @@ class CompleteWeigher:
         Kept weights between roadmap nodes, shared by the queries of one planner.
     """
 
-    def __init__(self, points: np.ndarray, cost, cache: "EdgeCache | None" = None) -> None:
+    def __init__(self, points: np.ndarray, cost, cache: EdgeCache | None = None) -> None:
         self.points, self.cost, self.cache = points, cost, cache
         if cache is not None:
             cache.start_query()
@@ -73,7 +73,7 @@ class CompleteWeigher:
         rising = j > i
         return np.where(rising, upward, downward), np.where(rising, downward, upward)
 
-    def subset(self, keep: np.ndarray) -> "CompleteWeigher":
+    def subset(self, keep: np.ndarray) -> CompleteWeigher:
         """The same weights over ``points[keep]``, ids renumbered 0..len(keep)-1."""
         return _SubsetWeigher(self, keep)
 

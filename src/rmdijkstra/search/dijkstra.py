@@ -22,7 +22,7 @@ _CSGRAPH_NO_NODE = -9999
 
 
 def _translated(ids: np.ndarray) -> np.ndarray:
-    """csgraph's node ids with its sentinel (-9999) replaced by :data:`NO_NODE`."""
+    """Csgraph's node ids with its sentinel (-9999) replaced by :data:`NO_NODE`."""
     return np.where(ids == _CSGRAPH_NO_NODE, NO_NODE, ids)
 
 
@@ -64,8 +64,7 @@ def dijkstra(graph: sp.csr_array, source: int, target: int, limit: float = np.in
     path : (m,) int or None
         Node ids from ``source`` to ``target``; None if unreachable.
     """
-    dist, predecessors = _csgraph_dijkstra(graph, directed=True, indices=source, return_predecessors=True,
-                                           limit=limit)
+    dist, predecessors = _csgraph_dijkstra(graph, directed=True, indices=source, return_predecessors=True, limit=limit)
     cost = float(dist[target])
     if not np.isfinite(cost):
         return np.inf, None
@@ -91,8 +90,9 @@ def dijkstra_all(graph: sp.csr_array, sources) -> tuple[np.ndarray, np.ndarray, 
     nearest : (N,) int
         The source each node's distance is from (:data:`NO_NODE`, -1, where unreached).
     """
-    dist, predecessors, nearest = _csgraph_dijkstra(graph, directed=True, indices=np.asarray(sources),
-                                                    return_predecessors=True, min_only=True)
+    dist, predecessors, nearest = _csgraph_dijkstra(
+        graph, directed=True, indices=np.asarray(sources), return_predecessors=True, min_only=True
+    )
     return dist, _translated(predecessors), _translated(nearest)
 
 
@@ -118,8 +118,7 @@ def dijkstra_from(graph: sp.csr_array, sources) -> tuple[np.ndarray, np.ndarray]
         ``predecessors[r]``: the shortest-path tree from ``sources[r]`` (:data:`NO_NODE` at its root and
         where it does not reach), for :func:`path_from_predecessors`.
     """
-    dist, predecessors = _csgraph_dijkstra(graph, directed=True, indices=np.asarray(sources),
-                                           return_predecessors=True)
+    dist, predecessors = _csgraph_dijkstra(graph, directed=True, indices=np.asarray(sources), return_predecessors=True)
     return dist, _translated(predecessors)
 
 

@@ -38,7 +38,7 @@ _TABLE_ROWS = 256
 
 
 def _ratio(numerator, denominator):
-    """numerator / denominator, 0 where the denominator is 0 (repeated knots: that B-spline term vanishes)."""
+    """Numerator / denominator, 0 where the denominator is 0 (repeated knots: that B-spline term vanishes)."""
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(denominator != 0.0, numerator / denominator, 0.0)
 
@@ -107,8 +107,16 @@ class CellPolynomials:
     def nbytes(self) -> int:
         return self._by_coefficient.nbytes
 
-    def evaluate(self, i: np.ndarray, j: np.ndarray, u: np.ndarray, v: np.ndarray, width_x: np.ndarray,
-                 width_y: np.ndarray, orders) -> list[np.ndarray]:
+    def evaluate(
+        self,
+        i: np.ndarray,
+        j: np.ndarray,
+        u: np.ndarray,
+        v: np.ndarray,
+        width_x: np.ndarray,
+        width_y: np.ndarray,
+        orders,
+    ) -> list[np.ndarray]:
         """``d^(ox + oy) z / dx^ox dy^oy`` for each ``(ox, oy)`` in ``orders``: (M,) arrays.
 
         ``i``, ``j`` (M,) are the points' cells, ``u``, ``v`` (M,) their fractions in them and
@@ -122,8 +130,9 @@ class CellPolynomials:
         out = []
         for ox, oy in orders:
             if oy not in along_y:
-                along_y[oy] = [_horner([coefficient[_SUPPORT * k + l] for l in range(_SUPPORT)], v, oy)
-                               for k in range(_SUPPORT)]
+                along_y[oy] = [
+                    _horner([coefficient[_SUPPORT * k + l] for l in range(_SUPPORT)], v, oy) for k in range(_SUPPORT)
+                ]
             value = _horner(along_y[oy], u, ox)
             out.append(value / (width_x**ox * width_y**oy) if ox or oy else value)
         return out
@@ -134,14 +143,22 @@ class CellBases:
     y, as cubics in its fraction (16 floats a column and a row, where :class:`CellPolynomials` takes 16 a
     cell); a point gathers its cell's 16 coefficients."""
 
-    def __init__(self, spline: "BicubicSpline", x: np.ndarray, y: np.ndarray) -> None:
+    def __init__(self, spline: BicubicSpline, x: np.ndarray, y: np.ndarray) -> None:
         self._span_x, power_x = _powers(spline.tx, x)
         self._span_y, power_y = _powers(spline.ty, y)
         self._power_x, self._power_y = power_x.reshape(len(power_x), -1), power_y.reshape(len(power_y), -1)
         self._flat, self._offsets, self._columns = spline._flat, spline._offsets, spline.coefficients.shape[1]
 
-    def evaluate(self, i: np.ndarray, j: np.ndarray, u: np.ndarray, v: np.ndarray, width_x: np.ndarray,
-                 width_y: np.ndarray, orders) -> list[np.ndarray]:
+    def evaluate(
+        self,
+        i: np.ndarray,
+        j: np.ndarray,
+        u: np.ndarray,
+        v: np.ndarray,
+        width_x: np.ndarray,
+        width_y: np.ndarray,
+        orders,
+    ) -> list[np.ndarray]:
         """As :meth:`CellPolynomials.evaluate`."""
         if len(i) > _CHUNK:  # the 16 gathered coefficients would take 128 bytes a point at once
             return _in_chunks(self.evaluate, (i, j, u, v, width_x, width_y), orders)
@@ -162,14 +179,15 @@ class CellBases:
 
 def _in_chunks(evaluate, points: tuple, orders) -> list[np.ndarray]:
     """``evaluate(*points, orders)`` on :data:`_CHUNK` points at a time, joined: ``points`` are (M,) arrays."""
-    parts = [evaluate(*(p[k:k + _CHUNK] for p in points), orders) for k in range(0, len(points[0]), _CHUNK)]
+    parts = [evaluate(*(p[k : k + _CHUNK] for p in points), orders) for k in range(0, len(points[0]), _CHUNK)]
     return [np.concatenate(values) for values in zip(*parts)]
 
 
 def _horner(coefficients: list, t: np.ndarray, order: int):
     """``d^order/dt^order sum(c[k] t^k)`` by Horner's rule, for coefficients (M,) arrays or zeros."""
-    terms = [c * (factorial(k) // factorial(k - order)) if order else c
-             for k, c in enumerate(coefficients) if k >= order]
+    terms = [
+        c * (factorial(k) // factorial(k - order)) if order else c for k, c in enumerate(coefficients) if k >= order
+    ]
     if not terms:
         return np.zeros_like(t)
     value = terms[-1]
@@ -192,12 +210,12 @@ class BicubicSpline:
         self._offsets = (np.arange(_SUPPORT)[:, None] * columns + np.arange(_SUPPORT)[None, :]).ravel()
 
     @classmethod
-    def from_scipy(cls, spline) -> "BicubicSpline":
+    def from_scipy(cls, spline) -> BicubicSpline:
         """From a RectBivariateSpline fitted as ``RectBivariateSpline(y, x, z)`` (its first variable y)."""
         ty, tx = spline.get_knots()
         return cls(tx, ty, spline.get_coeffs().reshape(len(ty) - _SUPPORT, len(tx) - _SUPPORT))
 
-    def cell_polynomials(self, x: np.ndarray, y: np.ndarray) -> "CellPolynomials":
+    def cell_polynomials(self, x: np.ndarray, y: np.ndarray) -> CellPolynomials:
         """The spline on each cell between the increasing centres ``x`` (nx,) and ``y`` (ny,) as a polynomial.
 
         Each centre must be a knot or lie between the same two knots as its cell's (true of the

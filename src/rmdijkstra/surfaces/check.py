@@ -17,8 +17,15 @@ from .gaussian import GaussianPeaks
 from .protocol import Surface, evaluate_gradient, evaluate_height
 from .raster import RasterSurface
 
-__all__ = ["CHECK_POINTS", "SMOOTH_AGREEMENT", "GRADIENT_TOLERANCE", "check_points", "needs_gradient_check",
-           "check_gradient", "singular_nodes"]
+__all__ = [
+    "CHECK_POINTS",
+    "SMOOTH_AGREEMENT",
+    "GRADIENT_TOLERANCE",
+    "check_points",
+    "needs_gradient_check",
+    "check_gradient",
+    "singular_nodes",
+]
 
 #: Points at which a user's gradient is compared with its height.
 CHECK_POINTS = 8
@@ -236,13 +243,12 @@ def singular_nodes(surface: Surface, nodes: np.ndarray, bounds, resolution: int)
     padded = np.pad(inner, 1)
     beside = np.zeros_like(inner)  # inside nodes with a singular inside neighbour
     for dy, dx in _NEIGHBOURS:  # eight shifted copies of the grid, not a loop over nodes
-        beside |= padded[1 + dy:1 + dy + resolution, 1 + dx:1 + dx + resolution]
+        beside |= padded[1 + dy : 1 + dy + resolution, 1 + dx : 1 + dx + resolution]
     beside &= inner
     if beside.any():
         index = int(np.flatnonzero(beside.ravel())[0])
         row, column = divmod(index, resolution)
-        other = next((row + dy) * resolution + column + dx for dy, dx in _NEIGHBOURS
-                     if inner[row + dy, column + dx])
+        other = next((row + dy) * resolution + column + dx for dy, dx in _NEIGHBOURS if inner[row + dy, column + dx])
         raise SurfaceError(
             f"{_not_finite(values, index)}, at (x, y) = ({nodes[index, 0]:g}, {nodes[index, 1]:g}), and at the "
             f"lattice node next to it, ({nodes[other, 0]:g}, {nodes[other, 1]:g}): the surface is not finite on a "
@@ -252,8 +258,7 @@ def singular_nodes(surface: Surface, nodes: np.ndarray, bounds, resolution: int)
     spacing = min(xmax - xmin, ymax - ymin) / max(resolution - 1, 1)
     ids = np.flatnonzero(singular)
     probes = nodes[ids][:, None, :] + _PROBE_FRACTION * spacing * _DIAGONALS  # (s, 4, 2)
-    inside = ((probes[..., 0] >= xmin) & (probes[..., 0] <= xmax) & (probes[..., 1] >= ymin)
-              & (probes[..., 1] <= ymax))
+    inside = (probes[..., 0] >= xmin) & (probes[..., 0] <= xmax) & (probes[..., 1] >= ymin) & (probes[..., 1] <= ymax)
     near = _values(surface, probes[..., 0][inside], probes[..., 1][inside])
     finite = np.logical_and.reduce([np.isfinite(v) for v in near])
     if not finite.all():

@@ -5,7 +5,8 @@ Above :mod:`.protocol` (what a surface is) and the classes it wraps a string or 
 
 from __future__ import annotations
 
-from typing import Callable, cast
+from collections.abc import Callable
+from typing import cast
 
 from .._validation import _short
 from ..errors import InvalidTypeError

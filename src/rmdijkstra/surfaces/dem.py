@@ -64,12 +64,15 @@ def read_dem(path: str | os.PathLike, *, band: int | None = None, **options) -> 
     """
     unknown = sorted(set(options) - set(_RASTER_OPTIONS))
     if unknown:
-        raise InvalidTypeError(f"read_dem got an unknown option {unknown[0]!r}; it takes band and {', '.join(_RASTER_OPTIONS)}")
+        raise InvalidTypeError(
+            f"read_dem got an unknown option {unknown[0]!r}; it takes band and {', '.join(_RASTER_OPTIONS)}"
+        )
     try:
         path = Path(os.fspath(path))
     except TypeError:
-        raise RasterError(f"path must be a file name (str or path-like), got {type(path).__name__} {path!r:.60}") \
-            from None
+        raise RasterError(
+            f"path must be a file name (str or path-like), got {type(path).__name__} {path!r:.60}"
+        ) from None
     if not path.exists():
         raise RasterError(f"DEM file {str(path)!r} does not exist")
     if path.is_dir():
@@ -105,8 +108,9 @@ def _band_flag() -> str:
 
 def _band_index(band, bands: int, path: Path) -> int:
     if isinstance(band, bool) or not isinstance(band, (int, np.integer)) or not 1 <= band <= bands:
-        raise RasterError(f"{shown('band')} must be an integer from 1 to {bands} for DEM file {str(path)!r}, "
-                          f"got {band!r}")
+        raise RasterError(
+            f"{shown('band')} must be an integer from 1 to {bands} for DEM file {str(path)!r}, got {band!r}"
+        )
     return int(band) - 1
 
 
@@ -123,7 +127,9 @@ def _side_file(path: Path) -> dict:
         raise RasterError(f"the georeferencing file {str(side)!r} must hold a JSON object, got {type(data).__name__}")
     unknown = sorted(set(data) - set(_SIDE_KEYS))
     if unknown:
-        raise RasterError(f"the georeferencing file {str(side)!r} has unknown keys {unknown}; known: {list(_SIDE_KEYS)}")
+        raise RasterError(
+            f"the georeferencing file {str(side)!r} has unknown keys {unknown}; known: {list(_SIDE_KEYS)}"
+        )
     return data
 
 
@@ -147,7 +153,7 @@ def _no_georeferencing(path: Path, side: dict) -> str:
     """Why a .npy cannot be placed, and what to give: the side file on the command line, keywords in Python."""
     json_file = str(path.with_suffix(".json"))
     if side:
-        what = f"its georeferencing file {json_file!r} has neither \"transform\" nor \"x\" and \"y\""
+        what = f'its georeferencing file {json_file!r} has neither "transform" nor "x" and "y"'
     else:
         what = f"it has no georeferencing file beside it ({json_file!r} is missing)"
     example = '{"transform": [a, b, c, d, e, f], "crs": "EPSG:32610"}'
@@ -164,8 +170,9 @@ def _from_npz(path: Path, band, options) -> RasterSurface:
         if key is None:
             two_d = [k for k in names if archive[k].ndim in (2, 3)]
             if len(two_d) != 1:
-                raise RasterError(f"DEM file {str(path)!r} holds {names}; name the elevation array one of "
-                                  f"{list(_ELEVATION_KEYS)}")
+                raise RasterError(
+                    f"DEM file {str(path)!r} holds {names}; name the elevation array one of {list(_ELEVATION_KEYS)}"
+                )
             key = two_d[0]
         found: dict[str, Any] = {"elevation": _band_of(archive[key], band, path)}
         axes = next(((kx, ky) for kx, ky in _AXIS_KEYS if kx in names and ky in names), None)
@@ -188,15 +195,19 @@ def _from_rasterio(path: Path, band, options) -> RasterSurface:
         import rasterio
         from rasterio.errors import RasterioIOError
     except ImportError:
-        raise MissingExtraError(f"reading {path.suffix or 'this'} file {str(path)!r} needs rasterio, part of the geo "
-                                'extra: pip install "rmdijkstra[geo]" (or save the array as .npy or .npz)') from None
+        raise MissingExtraError(
+            f"reading {path.suffix or 'this'} file {str(path)!r} needs rasterio, part of the geo "
+            'extra: pip install "rmdijkstra[geo]" (or save the array as .npy or .npz)'
+        ) from None
     try:
         with rasterio.open(path) as dataset:
             index = (_band_index(band, dataset.count, path) + 1) if band is not None else None
             if index is None:
                 if dataset.count != 1:
-                    raise RasterError(f"DEM file {str(path)!r} has {dataset.count} bands; choose one with "
-                                      f"{_band_flag()}1..{dataset.count}")
+                    raise RasterError(
+                        f"DEM file {str(path)!r} has {dataset.count} bands; choose one with "
+                        f"{_band_flag()}1..{dataset.count}"
+                    )
                 index = 1
             elevation = dataset.read(index, masked=True)
             # Packed heights (int16 with a scale and an offset): the values are raw * scale + offset.
@@ -208,8 +219,10 @@ def _from_rasterio(path: Path, band, options) -> RasterSurface:
             units = dataset.units[index - 1] if dataset.units else None
             if units and "vertical_unit" not in options:
                 if units.strip().lower() not in VERTICAL_UNITS:
-                    raise RasterError(f"DEM file {str(path)!r}: its band's unit {units!r} is not one of "
-                                      f"{sorted(set(VERTICAL_UNITS))}; give vertical_unit (the heights' unit)")
+                    raise RasterError(
+                        f"DEM file {str(path)!r}: its band's unit {units!r} is not one of "
+                        f"{sorted(set(VERTICAL_UNITS))}; give vertical_unit (the heights' unit)"
+                    )
                 found["vertical_unit"] = units
     except RasterioIOError as error:
         raise RasterError(f"DEM file {str(path)!r} is not a raster rasterio can read: {error}") from None

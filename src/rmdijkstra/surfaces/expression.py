@@ -12,7 +12,8 @@ import ast
 import math
 import operator
 import reprlib
-from typing import Any, Callable, NamedTuple, NoReturn
+from collections.abc import Callable
+from typing import Any, NamedTuple, NoReturn
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -118,8 +119,10 @@ def _divide(u: Any, ux: Any, uy: Any, v: Any, vx: Any, vy: Any) -> Dual:
 
 
 _ARITH = {
-    ast.Add: (operator.add, _plus), ast.Sub: (operator.sub, _minus),
-    ast.Mult: (operator.mul, _times), ast.Div: (operator.truediv, _divide),
+    ast.Add: (operator.add, _plus),
+    ast.Sub: (operator.sub, _minus),
+    ast.Mult: (operator.mul, _times),
+    ast.Div: (operator.truediv, _divide),
 }
 _BINARY: dict[str, tuple[Callable[[Any, Any], Any], Callable[..., Dual]]] = {
     "hypot": (np.hypot, _hypot),
@@ -131,17 +134,38 @@ _FUNCTIONS = sorted([*_UNARY, *_BINARY, *_ALIASES])
 _CONSTANTS = {"pi": math.pi, "e": math.e}
 
 _BAD_OPERATORS = {
-    ast.Mod: "'%'", ast.FloorDiv: "'//'", ast.MatMult: "'@'", ast.LShift: "'<<'",
-    ast.RShift: "'>>'", ast.BitOr: "'|'", ast.BitAnd: "'&'", ast.Not: "'not'", ast.Invert: "'~'",
+    ast.Mod: "'%'",
+    ast.FloorDiv: "'//'",
+    ast.MatMult: "'@'",
+    ast.LShift: "'<<'",
+    ast.RShift: "'>>'",
+    ast.BitOr: "'|'",
+    ast.BitAnd: "'&'",
+    ast.Not: "'not'",
+    ast.Invert: "'~'",
 }
 _BAD_NODES = {
-    ast.Attribute: "attribute access", ast.Subscript: "subscripting", ast.Lambda: "lambda",
-    ast.ListComp: "a comprehension", ast.SetComp: "a comprehension",
-    ast.DictComp: "a comprehension", ast.GeneratorExp: "a generator expression",
-    ast.Compare: "comparison", ast.BoolOp: "'and'/'or'", ast.IfExp: "'if'/'else'",
-    ast.List: "a list", ast.Tuple: "a tuple", ast.Set: "a set", ast.Dict: "a dict",
-    ast.JoinedStr: "an f-string", ast.NamedExpr: "':='", ast.Starred: "unpacking",
-    ast.Await: "'await'", ast.Yield: "'yield'", ast.YieldFrom: "'yield'", ast.Slice: "a slice",
+    ast.Attribute: "attribute access",
+    ast.Subscript: "subscripting",
+    ast.Lambda: "lambda",
+    ast.ListComp: "a comprehension",
+    ast.SetComp: "a comprehension",
+    ast.DictComp: "a comprehension",
+    ast.GeneratorExp: "a generator expression",
+    ast.Compare: "comparison",
+    ast.BoolOp: "'and'/'or'",
+    ast.IfExp: "'if'/'else'",
+    ast.List: "a list",
+    ast.Tuple: "a tuple",
+    ast.Set: "a set",
+    ast.Dict: "a dict",
+    ast.JoinedStr: "an f-string",
+    ast.NamedExpr: "':='",
+    ast.Starred: "unpacking",
+    ast.Await: "'await'",
+    ast.Yield: "'yield'",
+    ast.YieldFrom: "'yield'",
+    ast.Slice: "a slice",
 }
 
 
@@ -169,8 +193,7 @@ def _fold(node: _Node, *children: _Node) -> _Node:
 
 def _binary(f: Callable[[Any, Any], Any], rule: Callable[..., Dual], a: _Node, b: _Node) -> _Node:
     fa, fb, da, db = a.value, b.value, a.dual, b.dual
-    return _fold(_Node(lambda x, y: f(fa(x, y), fb(x, y)),
-                       lambda x, y: rule(*da(x, y), *db(x, y)), None), a, b)
+    return _fold(_Node(lambda x, y: f(fa(x, y), fb(x, y)), lambda x, y: rule(*da(x, y), *db(x, y)), None), a, b)
 
 
 class _Compiler:
@@ -197,13 +220,12 @@ class _Compiler:
         self.reject(f"{what} is not allowed")
 
     def reject(self, reason: str) -> NoReturn:
-        raise self.fail(
-            f"{reason}; use numbers, x, y, pi, e, + - * / ** and function calls such as exp(x)"
-        )
+        raise self.fail(f"{reason}; use numbers, x, y, pi, e, + - * / ** and function calls such as exp(x)")
 
     def bad_operator(self, op: ast.AST) -> ExpressionError:
-        return self.fail(f"operator {_BAD_OPERATORS.get(type(op), type(op).__name__)} is not "
-                         "allowed; allowed operators: + - * / **")
+        return self.fail(
+            f"operator {_BAD_OPERATORS.get(type(op), type(op).__name__)} is not allowed; allowed operators: + - * / **"
+        )
 
     def constant(self, value: object) -> _Node:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -317,8 +339,9 @@ class _ExpressionTypeError(ExpressionError, InvalidTypeError):
 def _parse(expression: object) -> _Node:
     """Check ``expression`` completely and return its compiled tree."""
     if not isinstance(expression, str):
-        raise _ExpressionTypeError(f"invalid surface expression {reprlib.repr(expression)}: "
-                              f"expected a str, got {type(expression).__name__}")
+        raise _ExpressionTypeError(
+            f"invalid surface expression {reprlib.repr(expression)}: expected a str, got {type(expression).__name__}"
+        )
     compiler = _Compiler(expression)
     if len(expression) > MAX_LENGTH:
         raise compiler.fail(f"longer than {MAX_LENGTH} characters")
@@ -353,8 +376,7 @@ def _finish(v: Any, shape: tuple[int, ...], *inputs: np.ndarray) -> np.ndarray:
     """Return ``v`` as a fresh float64 array of ``shape`` (it may be a scalar or an input)."""
     if v is None:
         return np.zeros(shape)
-    if (isinstance(v, np.ndarray) and v.shape == shape and v.dtype == np.float64
-            and not any(v is a for a in inputs)):
+    if isinstance(v, np.ndarray) and v.shape == shape and v.dtype == np.float64 and not any(v is a for a in inputs):
         return v
     return np.array(np.broadcast_to(np.asarray(v, dtype=np.float64), shape))
 
@@ -415,7 +437,7 @@ class ExpressionSurface:
 
     @property
     def expression(self) -> str:
-        """str : The expression text as given."""
+        """Str : The expression text as given."""
         return self._expression
 
     def height(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:

@@ -21,9 +21,18 @@ from ..errors import InvalidTypeError, InvalidValueError, MissingExtraError
 __all__ = ["CoordinateFrame", "VERTICAL_UNITS", "local_projection", "require_pyproj"]
 
 #: Vertical units and their length in metres.
-VERTICAL_UNITS = {"m": 1.0, "metre": 1.0, "meter": 1.0, "metres": 1.0, "meters": 1.0,
-                  "ft": 0.3048, "foot": 0.3048, "feet": 0.3048,
-                  "us-ft": 1200.0 / 3937.0, "us_survey_foot": 1200.0 / 3937.0}
+VERTICAL_UNITS = {
+    "m": 1.0,
+    "metre": 1.0,
+    "meter": 1.0,
+    "metres": 1.0,
+    "meters": 1.0,
+    "ft": 0.3048,
+    "foot": 0.3048,
+    "feet": 0.3048,
+    "us-ft": 1200.0 / 3937.0,
+    "us_survey_foot": 1200.0 / 3937.0,
+}
 
 _GEO_EXTRA = 'pip install "rmdijkstra[geo]"'
 # Samples per edge of a longitude-latitude box when finding the plane rectangle inside it.
@@ -66,13 +75,16 @@ def as_crs(crs):
         value = crs.to_wkt() if hasattr(crs, "to_wkt") and not isinstance(crs, pyproj.CRS) else crs
         parsed = pyproj.CRS.from_user_input(value)
     except (pyproj.exceptions.CRSError, TypeError, ValueError) as error:
-        raise InvalidValueError(f"crs must be a coordinate reference system pyproj knows, got {crs!r:.80}: {error}") \
-            from None
+        raise InvalidValueError(
+            f"crs must be a coordinate reference system pyproj knows, got {crs!r:.80}: {error}"
+        ) from None
     if parsed.is_compound:  # horizontal + vertical: the heights' unit is vertical_unit's
         parsed = parsed.sub_crs_list[0]
     if not (parsed.is_projected or parsed.is_geographic):
-        raise InvalidValueError(f"crs {parsed.name!r} is neither projected nor geographic; reproject the raster "
-                                "to a projected CRS (metres or feet) or to longitude/latitude")
+        raise InvalidValueError(
+            f"crs {parsed.name!r} is neither projected nor geographic; reproject the raster "
+            "to a projected CRS (metres or feet) or to longitude/latitude"
+        )
     return parsed
 
 
@@ -86,8 +98,9 @@ def local_projection(crs, lon0: float, lat0: float):
     from pyproj.crs import ProjectedCRS
     from pyproj.crs.coordinate_operation import TransverseMercatorConversion
 
-    conversion = TransverseMercatorConversion(latitude_natural_origin=lat0, longitude_natural_origin=lon0,
-                                              scale_factor_natural_origin=1.0)
+    conversion = TransverseMercatorConversion(
+        latitude_natural_origin=lat0, longitude_natural_origin=lon0, scale_factor_natural_origin=1.0
+    )
     geodetic = crs.geodetic_crs if crs.geodetic_crs is not None else pyproj.CRS("EPSG:4326")
     return ProjectedCRS(conversion=conversion, geodetic_crs=geodetic, name=f"local TM at ({lon0:g}, {lat0:g})")
 
@@ -144,7 +157,7 @@ class CoordinateFrame:
 
     @property
     def crs_name(self) -> str | None:
-        """str or None : ``"EPSG:32610"`` where the CRS has an EPSG code, else its name; None without a CRS."""
+        """Str or None : ``"EPSG:32610"`` where the CRS has an EPSG code, else its name; None without a CRS."""
         if self.crs is None:
             return None
         code = self.crs.to_epsg()
@@ -177,10 +190,12 @@ class CoordinateFrame:
     def to_lonlat(self, x, y) -> tuple[np.ndarray, np.ndarray]:
         """WGS84 longitude (-180..180) and latitude of plane points; an InvalidValueError without a CRS."""
         if self._to_lonlat is None:
-            raise InvalidValueError("the raster has no crs, so its points have no longitude and latitude; "
-                                    "give RasterSurface(..., crs=...)")
-        lon, lat = (np.asarray(v, dtype=float) for v in self._to_lonlat.transform(np.asarray(x, float),
-                                                                                    np.asarray(y, float)))
+            raise InvalidValueError(
+                "the raster has no crs, so its points have no longitude and latitude; give RasterSurface(..., crs=...)"
+            )
+        lon, lat = (
+            np.asarray(v, dtype=float) for v in self._to_lonlat.transform(np.asarray(x, float), np.asarray(y, float))
+        )
         return (lon + _HALF_TURN) % _FULL_TURN - _HALF_TURN, lat
 
     def inner_rectangle(self, box) -> tuple[float, float, float, float]:
@@ -225,5 +240,7 @@ class CoordinateFrame:
 def check_crs_type(crs) -> None:
     """A TypeError for a crs that is plainly not one (a list, a float)."""
     if crs is not None and isinstance(crs, (list, tuple, float, bool)):
-        raise InvalidTypeError(f"crs must be a CRS (an EPSG string such as 'EPSG:32610', an int code, WKT), "
-                               f"got {type(crs).__name__} {crs!r:.60}")
+        raise InvalidTypeError(
+            f"crs must be a CRS (an EPSG string such as 'EPSG:32610', an int code, WKT), "
+            f"got {type(crs).__name__} {crs!r:.60}"
+        )

@@ -10,7 +10,7 @@ large as the coordinates.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -123,15 +123,15 @@ class FunctionSurface:
 
     @property
     def scale(self) -> float | None:
-        """float or None : The length scale the difference step is a fraction of (None: each coordinate's size)."""
+        """Float or None : The length scale the difference step is a fraction of (None: each coordinate's size)."""
         return self._scale
 
     @property
     def has_gradient(self) -> bool:
-        """bool : Whether the gradient is the user's (True) or central differences of the height (False)."""
+        """Bool : Whether the gradient is the user's (True) or central differences of the height (False)."""
         return self._gradient is not None
 
-    def scaled(self, scale: float) -> "FunctionSurface":
+    def scaled(self, scale: float) -> FunctionSurface:
         """A new FunctionSurface of the same height and gradient whose differences step by ``RELATIVE_STEP * scale``.
 
         Parameters

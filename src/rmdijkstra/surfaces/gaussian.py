@@ -135,4 +135,3 @@ class GaussianPeaks:
         hxy = (values * c * c * dx * dy).sum(axis=0)
         hyy = (values * (c * c * dy * dy - c)).sum(axis=0)
         return hxx, hxy, hyy
-

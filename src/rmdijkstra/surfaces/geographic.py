@@ -64,10 +64,13 @@ def _warn_if_distorted(grid) -> None:
     reach = max(abs(grid.x[0]), abs(grid.x[-1]))
     error = 0.5 * (reach / _EARTH_RADIUS) ** 2
     if error > SCALE_ERROR:
-        warnings.warn(f"RasterSurface: this geographic raster spans {2 * reach / 1000:.0f} km east-west; in its local "
-                      f"transverse Mercator plane lengths near its sides read up to {error:.1e} too long; reproject "
-                      "it to a projected CRS made for the region, or crop it", RMDijkstraWarning,
-                      stacklevel=warning_level())
+        warnings.warn(
+            f"RasterSurface: this geographic raster spans {2 * reach / 1000:.0f} km east-west; in its local "
+            f"transverse Mercator plane lengths near its sides read up to {error:.1e} too long; reproject "
+            "it to a projected CRS made for the region, or crop it",
+            RMDijkstraWarning,
+            stacklevel=warning_level(),
+        )
 
 
 def _extent_text(box) -> str:
@@ -82,17 +85,23 @@ def _check_extent(box: tuple[float, float, float, float], frame_name: str) -> No
     above :data:`MAX_SCALE_ERROR` (on the sphere k = 1 / sqrt(1 - (cos lat sin dlon)^2))."""
     lon0, lon1, lat0, lat1 = box
     extent = _extent_text(box)
-    remedy = ("crop it to the region you plan in (rasterio's window=, gdal_translate -projwin) or reproject it to "
-              "a projected CRS made for the region (gdalwarp -t_srs EPSG:...)")
+    remedy = (
+        "crop it to the region you plan in (rasterio's window=, gdal_translate -projwin) or reproject it to "
+        "a projected CRS made for the region (gdalwarp -t_srs EPSG:...)"
+    )
     if lat0 < -RIGHT_ANGLE or lat1 > RIGHT_ANGLE:
-        raise RasterError(f"this geographic raster ({frame_name}) has cells at latitudes beyond the poles ({extent}); "
-                          "check its transform or its y / latitude vector")
+        raise RasterError(
+            f"this geographic raster ({frame_name}) has cells at latitudes beyond the poles ({extent}); "
+            "check its transform or its y / latitude vector"
+        )
     half = 0.5 * (lon1 - lon0)
     nearest = 0.0 if lat0 <= 0.0 <= lat1 else min(abs(lat0), abs(lat1))  # the latitude nearest the equator
     reach = np.cos(np.radians(nearest)) * np.sin(np.radians(min(half, RIGHT_ANGLE)))
     error = np.inf if reach >= 1.0 else 1.0 / np.sqrt(1.0 - reach * reach) - 1.0
     if half * 2 > _FULL_TURN or error > MAX_SCALE_ERROR:
-        raise RasterError(f"this geographic raster ({frame_name}) spans {extent}: too wide for the local transverse "
-                          f"Mercator plane it is planned in (its scale error at the sides would be "
-                          f"{'unbounded' if not np.isfinite(error) else f'{error:.2g}'}, the limit is "
-                          f"{MAX_SCALE_ERROR:g}); {remedy}")
+        raise RasterError(
+            f"this geographic raster ({frame_name}) spans {extent}: too wide for the local transverse "
+            f"Mercator plane it is planned in (its scale error at the sides would be "
+            f"{'unbounded' if not np.isfinite(error) else f'{error:.2g}'}, the limit is "
+            f"{MAX_SCALE_ERROR:g}); {remedy}"
+        )

@@ -87,9 +87,11 @@ class InverseProjection:
             self.error, self.refinement = self._check(inverse, fine_x, fine_y), refinement
             if self.error <= FIT_TOLERANCE:
                 return
-        raise ValueError(f"the inverse projection interpolated on the plane grid (its cells split {2**self.refinement} "
-                         f"times) is {self.error:.1e} degrees from pyproj at its cells' middles (tolerance "
-                         f"{FIT_TOLERANCE:g}): longitude is not smooth enough over it")
+        raise ValueError(
+            f"the inverse projection interpolated on the plane grid (its cells split {2**self.refinement} "
+            f"times) is {self.error:.1e} degrees from pyproj at its cells' middles (tolerance "
+            f"{FIT_TOLERANCE:g}): longitude is not smooth enough over it"
+        )
 
     @property
     def on_plane_cells(self) -> bool:

@@ -77,9 +77,7 @@ def _checked(values, x, y, what: str, finite: bool = True) -> np.ndarray:
     except (TypeError, ValueError):
         raise SurfaceError(f"surface {what} returned {type(values).__name__}, not numbers") from None
     if array.shape != shape:
-        raise SurfaceError(
-            f"surface {what} returned an array of shape {array.shape} for inputs of shape {shape}"
-        )
+        raise SurfaceError(f"surface {what} returned an array of shape {array.shape} for inputs of shape {shape}")
     if not finite:
         return array
     ok = np.isfinite(array)
@@ -111,8 +109,9 @@ def evaluate_height(surface: Surface, x: np.ndarray, y: np.ndarray, *, finite: b
     return _checked(surface.height(x, y), x, y, "height(x, y)", finite)
 
 
-def evaluate_gradient(surface: Surface, x: np.ndarray, y: np.ndarray, *,
-                      finite: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def evaluate_gradient(
+    surface: Surface, x: np.ndarray, y: np.ndarray, *, finite: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
     """Gradient ``(dz/dx, dz/dy)`` at ``(x, y)``, checked for shape and finiteness.
 
     Parameters
@@ -133,8 +132,7 @@ def evaluate_gradient(surface: Surface, x: np.ndarray, y: np.ndarray, *,
         gx, gy = result
     except (TypeError, ValueError):
         raise SurfaceError(
-            "surface gradient(x, y) must return the pair (dz/dx, dz/dy), "
-            f"got {type(result).__name__}"
+            f"surface gradient(x, y) must return the pair (dz/dx, dz/dy), got {type(result).__name__}"
         ) from None
     return _checked(gx, x, y, "gradient(x, y)[0]", finite), _checked(gy, x, y, "gradient(x, y)[1]", finite)
 
@@ -171,8 +169,11 @@ def evaluate_hessian(surface: Surface, x: np.ndarray, y: np.ndarray, step: float
     """
     if callable(getattr(surface, "hessian", None)):
         hxx, hxy, hyy = surface.hessian(x, y)
-        return (_checked(hxx, x, y, "hessian(x, y)[0]"), _checked(hxy, x, y, "hessian(x, y)[1]"),
-                _checked(hyy, x, y, "hessian(x, y)[2]"))
+        return (
+            _checked(hxx, x, y, "hessian(x, y)[0]"),
+            _checked(hxy, x, y, "hessian(x, y)[1]"),
+            _checked(hyy, x, y, "hessian(x, y)[2]"),
+        )
     if step is None:
         hx = _HESSIAN_STEP * np.maximum(1.0, np.abs(x))
         hy = _HESSIAN_STEP * np.maximum(1.0, np.abs(y))

@@ -32,14 +32,28 @@ from scipy.interpolate import RectBivariateSpline
 
 from .._validation import _short, choice, shown
 from ..errors import InvalidTypeError, InvalidValueError, RasterError
-from ..numerics.piecewise import (BRACKET_POINTS_PER_DEGREE, SAME_CUT, crossings, cut_segments, element_crossings,
-                                  split_polyline)
+from ..numerics.piecewise import (
+    BRACKET_POINTS_PER_DEGREE,
+    SAME_CUT,
+    crossings,
+    cut_segments,
+    element_crossings,
+    split_polyline,
+)
 from ..numerics.quadrature import chebyshev_points
 from .bspline import BicubicSpline, CellBases, CellPolynomials
 from .frame import CoordinateFrame, as_crs, check_crs_type, local_projection, metres_per_vertical_unit
+
 # The geographic plane's checks and the raster's input, moved out of this module; their names stay importable here.
-from .geographic import (MAX_SCALE_ERROR, SCALE_ERROR, _cells_box, _check_extent, _extent_text,  # noqa: F401
-                         _plane_rectangle, _warn_if_distorted)
+from .geographic import (  # noqa: F401
+    MAX_SCALE_ERROR,
+    SCALE_ERROR,
+    _cells_box,
+    _check_extent,
+    _extent_text,
+    _plane_rectangle,
+    _warn_if_distorted,
+)
 from .inverse import InverseProjection
 from .protocol import coordinates
 from .raster_input import MIN_RASTER_CELLS, _cell_centres, _elevation, _filled, _holes, _invalid
@@ -109,15 +123,20 @@ class _Grid:
         i1 = np.clip(np.searchsorted(self.y, high[:, 1], side="right"), 0, last_y)
         counts = self._blocked_below
         inside = counts[i1 + 1, j1 + 1] - counts[i0, j1 + 1] - counts[i1 + 1, j0] + counts[i0, j0]
-        off_grid = ((low[:, 0] < self.x[0]) | (high[:, 0] > self.x[-1]) | (low[:, 1] < self.y[0]) |
-                    (high[:, 1] > self.y[-1]) | ~np.isfinite(low.sum(axis=1) + high.sum(axis=1)))
+        off_grid = (
+            (low[:, 0] < self.x[0])
+            | (high[:, 0] > self.x[-1])
+            | (low[:, 1] < self.y[0])
+            | (high[:, 1] > self.y[-1])
+            | ~np.isfinite(low.sum(axis=1) + high.sum(axis=1))
+        )
         return (inside > 0) | off_grid
 
-    def all_passable(self) -> "_Grid":
+    def all_passable(self) -> _Grid:
         """This grid with every cell passable, its fitted spline shared (its no-data keeps the filled heights)."""
         return self.with_invalid(np.zeros_like(self.invalid))
 
-    def with_invalid(self, invalid: np.ndarray) -> "_Grid":
+    def with_invalid(self, invalid: np.ndarray) -> _Grid:
         """This grid with ``invalid`` (ny, nx) as its no-data, its fitted spline shared (the heights unchanged)."""
         self._polynomials  # noqa: B018 - fitted here, so that the copy shares the fit
         twin = copy.copy(self)
@@ -141,10 +160,14 @@ class _Grid:
             near = np.flatnonzero(blocked)
             px, py = x[near], y[near]
             # (side is "left" or "right": mypy widens the pairs' literals to str, hence the ignores)
-            columns = [np.clip(np.searchsorted(self.x, px + shift, side=side) - 1, 0, last_x)  # type: ignore[call-overload]
-                       for shift, side in ((-self.slack[0], "left"), (self.slack[0], "right"))]
-            rows = [np.clip(np.searchsorted(self.y, py + shift, side=side) - 1, 0, last_y)  # type: ignore[call-overload]
-                    for shift, side in ((-self.slack[1], "left"), (self.slack[1], "right"))]
+            columns = [
+                np.clip(np.searchsorted(self.x, px + shift, side=side) - 1, 0, last_x)  # type: ignore[call-overload]
+                for shift, side in ((-self.slack[0], "left"), (self.slack[0], "right"))
+            ]
+            rows = [
+                np.clip(np.searchsorted(self.y, py + shift, side=side) - 1, 0, last_y)  # type: ignore[call-overload]
+                for shift, side in ((-self.slack[1], "left"), (self.slack[1], "right"))
+            ]
             own_i, own_j, still = i[near], j[near], np.ones(len(near), bool)
             for other_i in (own_i, *rows):
                 for other_j in (own_j, *columns):
@@ -154,8 +177,13 @@ class _Grid:
             i, j, blocked = i.copy(), j.copy(), blocked.copy()
             i[near], j[near], blocked[near] = own_i, own_j, still
         dx, dy = self.x[j + 1] - self.x[j], self.y[i + 1] - self.y[i]
-        outside = ((x < self.x[0] - self.slack[0]) | (x > self.x[-1] + self.slack[0]) |
-                   (y < self.y[0] - self.slack[1]) | (y > self.y[-1] + self.slack[1]) | ~np.isfinite(x + y))
+        outside = (
+            (x < self.x[0] - self.slack[0])
+            | (x > self.x[-1] + self.slack[0])
+            | (y < self.y[0] - self.slack[1])
+            | (y > self.y[-1] + self.slack[1])
+            | ~np.isfinite(x + y)
+        )
         return j, i, (x - self.x[j]) / dx, (y - self.y[i]) / dy, dx, dy, outside | blocked
 
     def evaluate(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
@@ -190,11 +218,11 @@ class _Grid:
             values = [bilinear.get(order, lambda: np.zeros_like(tx))() for order in orders]
         return values
 
-    def with_interpolation(self, interpolation: str) -> "_Grid":
+    def with_interpolation(self, interpolation: str) -> _Grid:
         """The same data interpolated otherwise (``"cubic"`` for a bilinear raster's smooth twin)."""
         return _Grid(self.x, self.y, self.z, self.invalid, interpolation)
 
-    def scaled(self, factor: float) -> "_Grid":
+    def scaled(self, factor: float) -> _Grid:
         """The heights times ``factor`` (a vertical unit's conversion to the plane's)."""
         return _Grid(self.x, self.y, self.z * factor, self.invalid, self.interpolation)
 
@@ -243,8 +271,14 @@ class _ComposedGrid(_Grid):
     most a cell long, and the adaptive rule resolves the raster's lines inside them.
     """
 
-    def __init__(self, x: np.ndarray, y: np.ndarray, source: _Grid, inverse: InverseProjection,
-                 blocked_cells: np.ndarray | None = None) -> None:
+    def __init__(
+        self,
+        x: np.ndarray,
+        y: np.ndarray,
+        source: _Grid,
+        inverse: InverseProjection,
+        blocked_cells: np.ndarray | None = None,
+    ) -> None:
         self.x, self.y, self.source, self.inverse = x, y, source, inverse
         self.interpolation = source.interpolation
         reach = _EDGE_SLACK * max(x[-1] - x[0], y[-1] - y[0])
@@ -267,8 +301,12 @@ class _ComposedGrid(_Grid):
 
         lon_lo, lon_hi = box(lon, _IMAGE_PAD * cell_lon)
         lat_lo, lat_hi = box(lat, _IMAGE_PAD * cell_lat)
-        beyond = ((lon_lo < source.x[0] - _OUTLINE_BAND * cell_lon) | (lon_hi > source.x[-1] + _OUTLINE_BAND * cell_lon) |
-                  (lat_lo < source.y[0] - _OUTLINE_BAND * cell_lat) | (lat_hi > source.y[-1] + _OUTLINE_BAND * cell_lat))
+        beyond = (
+            (lon_lo < source.x[0] - _OUTLINE_BAND * cell_lon)
+            | (lon_hi > source.x[-1] + _OUTLINE_BAND * cell_lon)
+            | (lat_lo < source.y[0] - _OUTLINE_BAND * cell_lat)
+            | (lat_hi > source.y[-1] + _OUTLINE_BAND * cell_lat)
+        )
         # The raster cells overlapping each image's box (beyond the centres: the edge cells, whose heights the
         # band takes), counted by the raster's summed-area table of blocked cells.
         last_j, last_i = len(source.x) - 2, len(source.y) - 2
@@ -317,8 +355,13 @@ class _ComposedGrid(_Grid):
         lon_c, lat_c = np.clip(lon, source.x[0], source.x[-1]), np.clip(lat, source.y[0], source.y[-1])
         along_lon, along_lat = (lon_c == lon).astype(float), (lat_c == lat).astype(float)
         s = dict(zip(wanted, source.evaluate_anywhere(lon_c, lat_c, wanted)))
-        for key, kept in (((1, 0), along_lon), ((0, 1), along_lat), ((2, 0), along_lon), ((0, 2), along_lat),
-                          ((1, 1), along_lon * along_lat)):
+        for key, kept in (
+            ((1, 0), along_lon),
+            ((0, 1), along_lat),
+            ((2, 0), along_lon),
+            ((0, 2), along_lat),
+            ((1, 1), along_lon * along_lat),
+        ):
             if key in s:
                 s[key] = s[key] * kept
         out = []
@@ -335,8 +378,9 @@ class _ComposedGrid(_Grid):
             ua, va = maps[first]
             ub, vb = maps[second]
             uab, vab = maps[ox, oy]
-            out.append(s[2, 0] * ua * ub + s[1, 1] * (ua * vb + va * ub) + s[0, 2] * va * vb +
-                       s[1, 0] * uab + s[0, 1] * vab)
+            out.append(
+                s[2, 0] * ua * ub + s[1, 1] * (ua * vb + va * ub) + s[0, 2] * va * vb + s[1, 0] * uab + s[0, 1] * vab
+            )
         return out
 
     def evaluate(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
@@ -346,18 +390,20 @@ class _ComposedGrid(_Grid):
     def evaluate_anywhere(self, x: np.ndarray, y: np.ndarray, orders) -> list[np.ndarray]:
         return self.composed(x, y, orders)
 
-    def all_passable(self) -> "_ComposedGrid":
-        return _ComposedGrid(self.x, self.y, self.source.all_passable(), self.inverse,
-                             np.zeros_like(self.blocked_cells))
+    def all_passable(self) -> _ComposedGrid:
+        return _ComposedGrid(
+            self.x, self.y, self.source.all_passable(), self.inverse, np.zeros_like(self.blocked_cells)
+        )
 
-    def with_invalid(self, invalid: np.ndarray) -> "_Grid":  # pragma: no cover - refused before (a lon/lat raster)
+    def with_invalid(self, invalid: np.ndarray) -> _Grid:  # pragma: no cover - refused before (a lon/lat raster)
         raise InvalidValueError("a geographic raster's cells are not the plane's: its no-data cannot be set there")
 
-    def with_interpolation(self, interpolation: str) -> "_ComposedGrid":
-        return _ComposedGrid(self.x, self.y, self.source.with_interpolation(interpolation), self.inverse,
-                             self.blocked_cells)
+    def with_interpolation(self, interpolation: str) -> _ComposedGrid:
+        return _ComposedGrid(
+            self.x, self.y, self.source.with_interpolation(interpolation), self.inverse, self.blocked_cells
+        )
 
-    def scaled(self, factor: float) -> "_ComposedGrid":
+    def scaled(self, factor: float) -> _ComposedGrid:
         return _ComposedGrid(self.x, self.y, self.source.scaled(factor), self.inverse, self.blocked_cells)
 
     def breaklines(self) -> tuple[np.ndarray, np.ndarray]:
@@ -406,8 +452,10 @@ class _ComposedGrid(_Grid):
         points = curve.quadrature(N)[0].reshape(-1, 2)  # (K (N + 1), 2), t increasing within each element
         lon, lat = (v.reshape(K, N + 1) for v in self.inverse(points[:, 0], points[:, 1]))
         nodes = chebyshev_points(N)
-        for which, values, lines in ((0, lon, _sorted(self.source.breaklines())[0]),
-                                     (1, lat, _sorted(self.source.breaklines())[1])):
+        for which, values, lines in (
+            (0, lon, _sorted(self.source.breaklines())[0]),
+            (1, lat, _sorted(self.source.breaklines())[1]),
+        ):
             run, fraction, value = crossings(lines, values[:, :-1].ravel(), values[:, 1:].ravel())
             element, j = run // N, run % N
             left, right = nodes[j], nodes[j + 1]
@@ -416,7 +464,9 @@ class _ComposedGrid(_Grid):
                 t = np.clip(curve.breaks[element] + s * curve.widths[element], 0.0, 1.0)
                 where, velocity = curve.evaluate(t)
                 maps = self.inverse.evaluate(where[:, 0], where[:, 1], 1)
-                slope = (maps[1, 0][which] * velocity[:, 0] + maps[0, 1][which] * velocity[:, 1]) * curve.widths[element]
+                slope = (maps[1, 0][which] * velocity[:, 0] + maps[0, 1][which] * velocity[:, 1]) * curve.widths[
+                    element
+                ]
                 with np.errstate(divide="ignore", invalid="ignore"):
                     step = np.where(slope != 0.0, (maps[0, 0][which] - value) / slope, 0.0)
                 s = np.clip(s - step, left, right)
@@ -436,13 +486,16 @@ def _composed(source: _Grid, frame: CoordinateFrame) -> _ComposedGrid:
     nx, ny = int(np.ceil((xmax - xmin) / dx)) + 1, int(np.ceil((ymax - ymin) / dy)) + 1
     x, y = np.linspace(xmin, xmax, nx), np.linspace(ymin, ymax, ny)
     try:
-        inverse = InverseProjection(frame.from_plane, lambda gx, gy, values: _Grid(gx, gy, values, np.zeros(values.shape,
-                                                                                   bool), "cubic"), x, y)
+        inverse = InverseProjection(
+            frame.from_plane, lambda gx, gy, values: _Grid(gx, gy, values, np.zeros(values.shape, bool), "cubic"), x, y
+        )
     except ValueError as error:
-        raise RasterError(f"this geographic raster ({frame.crs_name}, {_extent_text(_cells_box(source.x, source.y))}) "
-                          f"cannot be planned in a local plane: {error} (a raster at or "
-                          "next to a pole); reproject it to a polar stereographic CRS (EPSG:3413 in the north, "
-                          "EPSG:3031 in the south) or crop it") from None
+        raise RasterError(
+            f"this geographic raster ({frame.crs_name}, {_extent_text(_cells_box(source.x, source.y))}) "
+            f"cannot be planned in a local plane: {error} (a raster at or "
+            "next to a pole); reproject it to a polar stereographic CRS (EPSG:3413 in the north, "
+            "EPSG:3031 in the south) or crop it"
+        ) from None
     return _ComposedGrid(x, y, source, inverse)
 
 
@@ -529,12 +582,25 @@ class RasterSurface:
     (1.0, (0.1, -0.1))
     """
 
-    def __init__(self, elevation: ArrayLike, *, transform=None, x: ArrayLike | None = None,
-                 y: ArrayLike | None = None, crs=None, nodata: float | None = None, mask: ArrayLike | None = None,
-                 fill_nodata: bool = False, interpolation: str = "cubic", vertical_unit: str = "m") -> None:
+    def __init__(
+        self,
+        elevation: ArrayLike,
+        *,
+        transform=None,
+        x: ArrayLike | None = None,
+        y: ArrayLike | None = None,
+        crs=None,
+        nodata: float | None = None,
+        mask: ArrayLike | None = None,
+        fill_nodata: bool = False,
+        interpolation: str = "cubic",
+        vertical_unit: str = "m",
+    ) -> None:
         self.interpolation = choice(interpolation, "interpolation", INTERPOLATIONS)
         if not isinstance(fill_nodata, (bool, np.bool_, numbers.Integral)):
-            raise InvalidTypeError(f"fill_nodata must be True, False or a number of cells >= 1, got {_short(fill_nodata)}")
+            raise InvalidTypeError(
+                f"fill_nodata must be True, False or a number of cells >= 1, got {_short(fill_nodata)}"
+            )
         if not isinstance(fill_nodata, (bool, np.bool_)) and fill_nodata < 1:
             raise InvalidValueError(f"fill_nodata must be True, False or a number of cells >= 1, got {fill_nodata}")
         vertical = metres_per_vertical_unit(vertical_unit)
@@ -569,8 +635,9 @@ class RasterSurface:
             crs_code = self.crs.to_epsg()
             _check_extent(self.footprint, f"EPSG:{crs_code}" if crs_code is not None else self.crs.name)
             lon0, lat0 = 0.5 * (xs[0] + xs[-1]), 0.5 * (ys[0] + ys[-1])
-            self.frame = CoordinateFrame(self.crs, local_projection(self.crs, lon0, lat0), wraps=bool(xs[-1] > 180.0),
-                                         centre_lon=float(lon0))
+            self.frame = CoordinateFrame(
+                self.crs, local_projection(self.crs, lon0, lat0), wraps=bool(xs[-1] > 180.0), centre_lon=float(lon0)
+            )
             grid = _composed(grid.scaled(vertical) if vertical != 1.0 else grid, self.frame)
             _warn_if_distorted(grid)
         else:
@@ -631,14 +698,14 @@ class RasterSurface:
         return self._grid.curve_cuts(curve)
 
     @cached_property
-    def smooth_twin(self) -> "RasterSurface | None":
+    def smooth_twin(self) -> RasterSurface | None:
         """The same raster, bicubic, where this one is bilinear (None otherwise): the geodesic's refinement
         starts on it, where Newton's steps do not cross creases, and finishes on this one."""
         if self.interpolation != "linear":
             return None
         return self._twin(self._grid.with_interpolation("cubic"))
 
-    def _twin(self, grid: _Grid) -> "RasterSurface":
+    def _twin(self, grid: _Grid) -> RasterSurface:
         """This raster on another grid of the same plane (its CRS and frame), none of its twins cached."""
         twin = copy.copy(self)
         twin.interpolation, twin._grid = grid.interpolation, grid
@@ -705,7 +772,7 @@ class RasterSurface:
         return self._grid.blocked_cells
 
     @cached_property
-    def without_no_data(self) -> "RasterSurface | None":
+    def without_no_data(self) -> RasterSurface | None:
         """The same raster with every cell passable (None where none is blocked): the heights on passable
         terrain are this raster's, and its no-data holds its nearest valid cell's. The geodesic around
         impassable terrain refines its free pieces on it (:mod:`rmdijkstra.geodesic.impassable`)."""
@@ -714,7 +781,7 @@ class RasterSurface:
         grid = self._grid
         return self._twin(grid.all_passable())
 
-    def with_obstacle_cells(self, mask: np.ndarray, name: str = "obstacles") -> "RasterSurface":
+    def with_obstacle_cells(self, mask: np.ndarray, name: str = "obstacles") -> RasterSurface:
         """This raster with the cells ``mask`` marks impassable, as no-data is (their heights kept, the fit shared).
 
         Parameters
@@ -727,13 +794,18 @@ class RasterSurface:
         flip_x, flip_y, shape = self._flips
         mask = np.asarray(mask)
         if mask.dtype != bool:
-            raise InvalidValueError(f"{shown(name)} as a mask must be a boolean array (True on obstacle cells), got "
-                                    f"dtype {mask.dtype}")
+            raise InvalidValueError(
+                f"{shown(name)} as a mask must be a boolean array (True on obstacle cells), got dtype {mask.dtype}"
+            )
         if mask.shape != shape:
-            raise InvalidValueError(f"{shown(name)} as a mask must have the elevation's shape {shape}, got {mask.shape}")
+            raise InvalidValueError(
+                f"{shown(name)} as a mask must have the elevation's shape {shape}, got {mask.shape}"
+            )
         if self.frame.geographic:
-            raise InvalidValueError(f"{shown(name)} as a mask needs a projected raster (this one's cells are in "
-                                    "lon/lat, not the plane's); give the obstacles as polygons in lon/lat instead")
+            raise InvalidValueError(
+                f"{shown(name)} as a mask needs a projected raster (this one's cells are in "
+                "lon/lat, not the plane's); give the obstacles as polygons in lon/lat instead"
+            )
         cells = mask[:, ::-1] if flip_x else mask
         cells = cells[::-1] if flip_y else cells
         twin_grid = self._grid.with_invalid(self._grid.invalid | cells)

@@ -31,18 +31,24 @@ def _affine(transform) -> tuple[float, ...]:
         try:
             values = list(transform)[:_AFFINE_ELEMENTS]
         except TypeError:
-            raise InvalidTypeError(f"transform must be an affine transform (a, b, c, d, e, f) as rasterio gives, "
-                                   f"got {type(transform).__name__} {_short(transform)}") from None
+            raise InvalidTypeError(
+                f"transform must be an affine transform (a, b, c, d, e, f) as rasterio gives, "
+                f"got {type(transform).__name__} {_short(transform)}"
+            ) from None
     try:
         values = [float(v) for v in values]
     except (TypeError, ValueError):
-        raise InvalidValueError(f"transform must hold six numbers (a, b, c, d, e, f), got {_short(transform)}") from None
+        raise InvalidValueError(
+            f"transform must hold six numbers (a, b, c, d, e, f), got {_short(transform)}"
+        ) from None
     if len(values) != _AFFINE_ELEMENTS or not all(np.isfinite(values)):
         raise InvalidValueError(f"transform must hold six finite numbers (a, b, c, d, e, f), got {_short(transform)}")
     a, b, c, d, e, f = values
     if b != 0.0 or d != 0.0:
-        raise InvalidValueError(f"transform {tuple(values)} is rotated or sheared (b = {b:g}, d = {d:g}); only "
-                                "north-up rasters are supported: resample it first (for example rasterio.warp.reproject)")
+        raise InvalidValueError(
+            f"transform {tuple(values)} is rotated or sheared (b = {b:g}, d = {d:g}); only "
+            "north-up rasters are supported: resample it first (for example rasterio.warp.reproject)"
+        )
     if a == 0.0 or e == 0.0:
         raise InvalidValueError(f"transform {tuple(values)} has a cell of zero size (a = {a:g}, e = {e:g})")
     return a, b, c, d, e, f
@@ -61,8 +67,10 @@ def _elevation(elevation) -> tuple[np.ndarray, np.ndarray]:
     if z.ndim != 2:
         raise InvalidValueError(f"elevation must be a 2-D array (rows, columns), got shape {z.shape}")
     if min(z.shape) < MIN_RASTER_CELLS:
-        raise InvalidValueError(f"elevation must have at least {MIN_RASTER_CELLS} x {MIN_RASTER_CELLS} cells "
-                                f"(a bicubic spline needs four on each axis), got shape {z.shape}")
+        raise InvalidValueError(
+            f"elevation must have at least {MIN_RASTER_CELLS} x {MIN_RASTER_CELLS} cells "
+            f"(a bicubic spline needs four on each axis), got shape {z.shape}"
+        )
     return z, (np.zeros(z.shape, bool) if masked is None else masked)
 
 
@@ -71,10 +79,14 @@ def _axis(values, name: str, size: int) -> np.ndarray:
     try:
         v = np.asarray(values, dtype=float)
     except (TypeError, ValueError):
-        raise InvalidValueError(f"{name} must be a 1-D array of cell-centre coordinates, got {_short(values)}") from None
+        raise InvalidValueError(
+            f"{name} must be a 1-D array of cell-centre coordinates, got {_short(values)}"
+        ) from None
     if v.ndim != 1 or len(v) != size:
-        raise InvalidValueError(f"{name} must be a 1-D array of {size} cell-centre coordinates (one per "
-                                f"{'column' if name == 'x' else 'row'} of elevation), got shape {v.shape}")
+        raise InvalidValueError(
+            f"{name} must be a 1-D array of {size} cell-centre coordinates (one per "
+            f"{'column' if name == 'x' else 'row'} of elevation), got shape {v.shape}"
+        )
     if not np.isfinite(v).all():
         raise InvalidValueError(f"{name} must be finite, got {float(v[~np.isfinite(v)][0])!r}")
     step = np.diff(v)
@@ -92,8 +104,9 @@ def _cell_centres(shape, transform, x, y) -> tuple[np.ndarray, np.ndarray]:
         a, _, c, _, e, f = _affine(transform)
         return c + a * (np.arange(columns) + 0.5), f + e * (np.arange(rows) + 0.5)
     if x is None or y is None:
-        raise InvalidValueError("a raster needs its coordinates: transform=(a, b, c, d, e, f), or x= and y= "
-                                "(the cell centres' coordinates)")
+        raise InvalidValueError(
+            "a raster needs its coordinates: transform=(a, b, c, d, e, f), or x= and y= (the cell centres' coordinates)"
+        )
     return _axis(x, "x", columns), _axis(y, "y", rows)
 
 
@@ -108,12 +121,19 @@ def _warn_infinite(z: np.ndarray, masked: np.ndarray) -> None:
         return
     count = int(infinite.sum())
     row, column = (int(v) for v in np.argwhere(infinite)[0])
-    signs = ", ".join(f"{int(n)} at {label}" for n, label in ((np.sum(infinite & (z > 0)), "+inf"),
-                                                              (np.sum(infinite & (z < 0)), "-inf")) if n)
-    warnings.warn(f"RasterSurface: elevation holds {count} infinite height{'s' if count > 1 else ''} ({signs}; "
-                  f"the first at row {row}, column {column}); {'they are' if count > 1 else 'it is'} treated as "
-                  "no-data (impassable, as NaN is); if they mark something else, fix the raster or mask them "
-                  "yourself", RMDijkstraWarning, stacklevel=warning_level())
+    signs = ", ".join(
+        f"{int(n)} at {label}"
+        for n, label in ((np.sum(infinite & (z > 0)), "+inf"), (np.sum(infinite & (z < 0)), "-inf"))
+        if n
+    )
+    warnings.warn(
+        f"RasterSurface: elevation holds {count} infinite height{'s' if count > 1 else ''} ({signs}; "
+        f"the first at row {row}, column {column}); {'they are' if count > 1 else 'it is'} treated as "
+        "no-data (impassable, as NaN is); if they mark something else, fix the raster or mask them "
+        "yourself",
+        RMDijkstraWarning,
+        stacklevel=warning_level(),
+    )
 
 
 def _invalid(z: np.ndarray, masked: np.ndarray, nodata, mask) -> tuple[np.ndarray, np.ndarray]:
@@ -122,8 +142,9 @@ def _invalid(z: np.ndarray, masked: np.ndarray, nodata, mask) -> tuple[np.ndarra
     invalid = ~np.isfinite(z) | masked
     if nodata is not None:
         if isinstance(nodata, bool) or not isinstance(nodata, numbers.Real):
-            raise InvalidValueError(f"nodata must be a number (the value that marks cells without data), got "
-                                    f"{_short(nodata)}")
+            raise InvalidValueError(
+                f"nodata must be a number (the value that marks cells without data), got {_short(nodata)}"
+            )
         if not np.isnan(nodata):  # type: ignore[call-overload]  # numpy's stubs name no numbers.Real
             invalid |= z == float(nodata)
     if callable(mask):  # a rule on the heights, such as lambda z: z < 0 for the sea
@@ -134,7 +155,9 @@ def _invalid(z: np.ndarray, masked: np.ndarray, nodata, mask) -> tuple[np.ndarra
     if mask is not None:
         user = np.asarray(mask)
         if user.dtype != bool:
-            raise InvalidValueError(f"mask must be a boolean array (True where there is no data), got dtype {user.dtype}")
+            raise InvalidValueError(
+                f"mask must be a boolean array (True where there is no data), got dtype {user.dtype}"
+            )
         if user.shape != z.shape:
             raise InvalidValueError(f"mask must have the elevation's shape {z.shape}, got {user.shape}")
         return invalid, user
