@@ -33,11 +33,14 @@ def one_peak():
     return rmdijkstra.scenario("one-peak")
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def dask_cluster():
-    """One real Dask LocalCluster for the whole run (one per xdist worker): two worker processes, one
-    thread each. Starting one takes seconds; the tests that need a cluster of another shape (no workers, a
-    silent scheduler) make their own."""
+    """One real Dask LocalCluster per test module that uses it: two worker processes, one thread each.
+
+    Starting one takes seconds, so a module's tests share it. It is not session-wide: its worker processes
+    would then outlive the module, beside the interrupt tests that send this process SIGINT and check it is
+    left with no child process. The tests that need a cluster of another shape (no workers, a silent
+    scheduler) make their own."""
     import logging
 
     distributed = pytest.importorskip("dask.distributed")
