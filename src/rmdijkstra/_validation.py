@@ -9,6 +9,8 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import numbers
+from collections.abc import Mapping
+from types import MappingProxyType
 
 import numpy as np
 
@@ -35,8 +37,12 @@ COORDINATE_DIGITS = 12
 
 
 # How parameters are named in messages: the command line names them by its flags.
-# A context variable, not a module global, so that two threads never see each other's names.
-_NAMES: contextvars.ContextVar[dict] = contextvars.ContextVar("rmdijkstra_parameter_names", default={})
+# A context variable, not a module global, so that two threads never see each other's names. Its default is
+# read-only: a plain dict would be one object shared by every context, so a write to it would leak everywhere.
+_NO_NAMES: Mapping[str, str] = MappingProxyType({})
+_NAMES: contextvars.ContextVar[Mapping[str, str]] = contextvars.ContextVar(
+    "rmdijkstra_parameter_names", default=_NO_NAMES
+)
 
 
 def shown(name: str) -> str:
