@@ -7,6 +7,7 @@ of what it holds against the user's ``memory_budget``.
 from __future__ import annotations
 
 import contextlib
+import threading
 from typing import TYPE_CHECKING
 
 from ._validation import shown
@@ -15,6 +16,7 @@ from .roadmap.budget import BYTES_PER_CACHED_EDGE, check_memory, explicit_edges,
 
 if TYPE_CHECKING:
     from .methods.registry import PlannerOptions
+    from .search.complete import EdgeCache
 
 __all__ = ["PlannerBudget"]
 
@@ -25,6 +27,12 @@ class PlannerBudget:
     Mixed into :class:`~rmdijkstra.Planner`, whose ``options``, ``_lock``, ``_edge_cache`` and ``_held``
     (bytes booked) it uses.
     """
+
+    # What the planner sets, declared for the type checker only (no class attributes are made).
+    options: PlannerOptions
+    _lock: threading.Lock
+    _edge_cache: EdgeCache | None
+    _held: int
 
     def _roadmap_bytes(self, options: PlannerOptions, count: int, area: float, given: bool = False) -> int:
         """The estimate of :func:`roadmap_bytes`; for ``given`` points (a user's) a k-NN graph at its bound."""
@@ -85,7 +93,10 @@ class PlannerBudget:
 
     @contextlib.contextmanager
     def _reserve(self, need: int, what: str, advice: str):
-        """Within the block, ``need`` more bytes are booked, or refused over the budget; a build that fails gives them back."""
+        """Within the block, ``need`` more bytes are booked, or refused over the budget.
+
+        A build that fails gives them back.
+        """
         with self._lock:
             check_memory(self._booked() + need, self.options.memory_budget, what, advice)
             self._held += need

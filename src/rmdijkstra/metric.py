@@ -146,7 +146,7 @@ def metric_tensor(gx: ArrayLike, gy: ArrayLike) -> np.ndarray:
         raise InvalidValueError(
             f"gx and gy must have one shape (or broadcast), got {gx.shape} and {gy.shape}"
         ) from None
-    h = np.empty(gx.shape + (2, 2))
+    h = np.empty((*gx.shape, 2, 2))
     h[..., 0, 0] = 1.0 + gx * gx
     h[..., 0, 1] = h[..., 1, 0] = gx * gy
     h[..., 1, 1] = 1.0 + gy * gy

@@ -233,8 +233,8 @@ def minimise_energy(
         Newton steps at most.
     xtol : float
         Converged when a full Newton step, projected into the bounds, moves
-        no node by more than this relative to the curve's extent. Newton converges quadratically, so the nodes are then within
-        about ``xtol**2`` of the optimum and the length, stationary there,
+        no node by more than this relative to the curve's extent. Newton converges quadratically, so the
+        nodes are then within about ``xtol**2`` of the optimum and the length, stationary there,
         within about ``xtol**4``.
 
     Returns
@@ -297,7 +297,7 @@ class EnergyMinimiser:
         _, self.D, self.A = spectral_matrices(p)
         self.W = clenshaw_curtis(p)
         # The heights are sampled on finer points than the nodes, so that no step can hop a crest between two.
-        q = self.q = int(round(_HEIGHT_POINTS_PER_DEGREE * p))
+        q = self.q = round(_HEIGHT_POINTS_PER_DEGREE * p)
         _, self.fine_D, self.fine_A = spectral_matrices(q)
         self.fine_W = clenshaw_curtis(q)
         self.P = interpolation_matrix(p, q)
@@ -326,7 +326,7 @@ class EnergyMinimiser:
         # steps there never shrank (on rough bilinear terrain the length had settled to 1e-15 while 724 solves
         # did not). Runs of one element, the most, keep their rank-one terms in the band; longer ones are
         # solved with Woodbury's identity.
-        run = self.run = np.r_[0, np.cumsum(curve.pinned.any(axis=1)[1:-1])]  # (K,) the run each element lies in
+        run = self.run = np.r_[0, np.cumsum(np.any(curve.pinned, axis=1)[1:-1])]  # (K,) the run each element lies in
         self.shares = self.widths / np.bincount(run, self.widths)[run]
         self.long_runs = np.flatnonzero(np.bincount(run) > 1)
         self.alone = np.bincount(run)[run] == 1  # (K,) elements that are a run by themselves
@@ -355,7 +355,10 @@ class EnergyMinimiser:
         self.ends_touched = self.valid & (ends[self.band_rows] | ends[None, :])
 
     def plane_blocks(self, widths):
-        """The plane part 2 A / w of the x-x and y-y blocks, interleaved as the local Hessians are: (K, 2p + 2, 2p + 2)."""
+        """The plane part 2 A / w of the x-x and y-y blocks, interleaved as the local Hessians are.
+
+        Returns an array of shape (K, 2p + 2, 2p + 2).
+        """
         K, p = self.K, self.p
         plane = np.zeros((K, 2 * (p + 1), 2 * (p + 1)))
         plane[:, 0::2, 0::2] = plane[:, 1::2, 1::2] = 2.0 * self.A[None, :, :] / widths[:, None, None]
@@ -440,7 +443,7 @@ class EnergyMinimiser:
         # Local Hessians, node values (x, y) interleaved: Gauss-Newton 2 A / w + 2 J^T A' J / w with
         # J = [diag(dz/dx) P, diag(dz/dy) P] (the heights' Jacobian), plus the surface's curvature
         # 2 P^T diag(z_cd A' Z / w) P for each pair (c, d). Batched matrix products, one per kind.
-        J = np.empty((K, q + 1, p + 1, 2))  # column 2 a + c: dz/dc times node a's interpolation weight
+        J: np.ndarray = np.empty((K, q + 1, p + 1, 2))  # column 2 a + c: dz/dc times node a's interpolation weight
         np.multiply(gx[:, :, None], P, out=J[..., 0])
         np.multiply(gy[:, :, None], P, out=J[..., 1])
         J = J.reshape(K, q + 1, 2 * (p + 1))
@@ -533,6 +536,7 @@ class EnergyMinimiser:
         lower, upper, index = self.lower, self.upper, self.index
         Xn, Yn = X + alpha * delta[0::2], Y + alpha * delta[1::2]
         if lower is not None:
+            assert upper is not None  # the bounds set both or neither
             Xn, Yn = np.clip(Xn, lower[0], upper[0]), np.clip(Yn, lower[1], upper[1])
         Xne, Yne = Xn[index], Yn[index]
         trial = self.total(self.energies(Xne, Yne, self.heights(Xne, Yne)))

@@ -48,7 +48,7 @@ def thin_matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     rows = max(_ROW_BLOCK, budget // max(k, 1) // _ROW_BLOCK * _ROW_BLOCK)
     if m <= rows:
         return a @ b
-    out = np.empty((m,) + b.shape[1:], dtype=np.result_type(a, b))
+    out = np.empty((m, *b.shape[1:]), dtype=np.result_type(a, b))
     for start in range(0, m, rows):  # a few chunks: m / rows calls, not a loop over rows
         np.matmul(a[start : start + rows], b, out=out[start : start + rows])
     return out

@@ -79,7 +79,7 @@ LEG_ROUNDING = 1e-8
 _REALISE_TRIES = 8
 # How much gentler than the limit each try aims, relative to its tangent: exactly at it (exact on a plane),
 # then 1e-9, 1e-8, ... (a curved surface's legs vary in slope along them).
-_EASES = (0.0,) + tuple(10.0**-k for k in range(9, 9 - _REALISE_TRIES + 1, -1))
+_EASES = (0.0, *tuple(10.0 ** (-k) for k in range(9, 9 - _REALISE_TRIES + 1, -1)))
 #: Switchbacks of more legs than this are not laid (the path is then not drivable as planned, and the lattice path
 #: of edges within the limit stands for it): climbing at 5 degrees up a paraboloid as steep as 88 degrees took
 #: 1e8 legs of a hundredth of a cell, and lifting them onto the surface asked for 95 GiB.
@@ -411,7 +411,7 @@ def _drivable(vertices, surface, limit, spacing, bounds, obstacles):
                 pieces.append(laid)
                 legs += len(laid)
             if legs > MAX_LEGS:  # (the rest is not laid: the path is not drivable as planned)
-                return np.vstack(pieces + [vertices[e + 1 :]]), legs, False
+                return np.vstack([*pieces, vertices[e + 1 :]]), legs, False
     return np.vstack(pieces), legs, drivable
 
 

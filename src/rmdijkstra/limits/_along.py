@@ -7,6 +7,8 @@ array for every segment of a chunk, without a Python loop over segments.
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 __all__ = ["pieces_per_segment", "chunks", "points_along"]
@@ -30,7 +32,7 @@ def chunks(pieces: np.ndarray, limit: int | None = None) -> list[slice]:
     inner: np.ndarray | list[int]  # the cuts between the ends, none without segments
     inner = np.searchsorted(ends, np.arange(limit, ends[-1] if count else 0, limit)) + 1 if count else []
     cuts = np.unique(np.r_[0, inner, count].clip(0, count))
-    return [slice(int(lo), int(hi)) for lo, hi in zip(cuts[:-1], cuts[1:]) if hi > lo]
+    return [slice(int(lo), int(hi)) for lo, hi in itertools.pairwise(cuts) if hi > lo]
 
 
 def points_along(a: np.ndarray, b: np.ndarray, pieces: np.ndarray):

@@ -201,7 +201,7 @@ class SpectralCurve:
         if at_end.any():  # T_k'(1) = k^2 and T_k'(-1) = (-1)^(k+1) k^2
             basis[at_end] = np.where(theta[at_end] < 1.0, 1.0, (-1.0) ** (k + 1)) * k * k
         slope = np.einsum("mk,mkc->mc", basis, coefficients) * (-2.0 / self.widths[element])[:, None]
-        shape = t.shape + (2,)
+        shape = (*t.shape, 2)
         return position.reshape(shape), slope.reshape(shape)
 
     def __call__(self, t) -> np.ndarray:
@@ -209,7 +209,7 @@ class SpectralCurve:
         t = curve_parameter(t)
         element, x = self._locate(t.reshape(-1))
         basis = np.cos(np.arange(self.degree + 1)[None, :] * np.arccos(x)[:, None])
-        return np.einsum("mk,mkc->mc", basis, self.coefficients[element]).reshape(t.shape + (2,))
+        return np.einsum("mk,mkc->mc", basis, self.coefficients[element]).reshape((*t.shape, 2))
 
     def derivative(self, t) -> np.ndarray:
         """Velocities ``c'(t)``: (..., 2) for t of shape (...)."""
@@ -324,6 +324,6 @@ class PolylineCurve:
         t = curve_parameter(t)
         arc = np.r_[0.0, np.cumsum(np.hypot(*np.diff(self.vertices, axis=0).T))]
         if arc[-1] == 0.0:
-            return np.broadcast_to(self.vertices[0], t.shape + (2,)).copy()
+            return np.broadcast_to(self.vertices[0], (*t.shape, 2)).copy()
         s = t * arc[-1]
         return np.stack([np.interp(s, arc, self.vertices[:, 0]), np.interp(s, arc, self.vertices[:, 1])], axis=-1)

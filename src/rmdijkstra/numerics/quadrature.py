@@ -161,7 +161,7 @@ def chebyshev_points(p: int) -> np.ndarray:
 
 def chebyshev_values(coefficients: np.ndarray, N: int) -> np.ndarray:
     """Chebyshev series (K, n, c) at the N + 1 Lobatto points of each element (x from 1 to -1): (K, N + 1, c)."""
-    padded = np.zeros(coefficients.shape[:1] + (N + 1,) + coefficients.shape[2:])
+    padded = np.zeros((*coefficients.shape[:1], N + 1, *coefficients.shape[2:]))
     n = min(coefficients.shape[1], N + 1)
     padded[:, :n] = coefficients[:, :n]
     padded[:, 1:-1] *= 0.5  # DCT-I doubles the interior terms

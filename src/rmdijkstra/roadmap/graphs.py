@@ -479,7 +479,8 @@ class SymmetricLayout:
 
     def __init__(self, indptr: np.ndarray, indices: np.ndarray, upper: np.ndarray, pairs_below: np.ndarray) -> None:
         self.indptr, self.indices, self.upper, self.pairs_below = indptr, indices, upper, pairs_below
-        self._data = np.empty(len(indices))
+        # None once the graph is made: the layout lends its one buffer to one graph only.
+        self._data: np.ndarray | None = np.empty(len(indices))
         self._data.fill(0.0)
 
     def graph(self, weights: np.ndarray, reverse: np.ndarray | None = None) -> sp.csr_array:

@@ -11,6 +11,7 @@ before the first interrupt goes on to the caller.
 
 from __future__ import annotations
 
+import itertools
 import os
 from collections.abc import Callable
 from concurrent.futures import Future, ThreadPoolExecutor, wait
@@ -104,7 +105,7 @@ def query_in_threads(
         distance, near = tree.query(points, k=k, workers=1)
         return np.asarray(distance).reshape(-1, k), np.asarray(near).reshape(-1, k)
     bounds = np.linspace(0, len(points), max(1, min(pieces, len(points))) + 1).astype(np.intp)
-    futures = [threads.submit(tree.query, points[lo:hi], k=k, workers=1) for lo, hi in zip(bounds[:-1], bounds[1:])]
+    futures = [threads.submit(tree.query, points[lo:hi], k=k, workers=1) for lo, hi in itertools.pairwise(bounds)]
     found = threads.results(futures)
     distance = np.concatenate([np.asarray(d).reshape(-1, k) for d, _ in found])
     near = np.concatenate([np.asarray(n).reshape(-1, k) for _, n in found])

@@ -158,6 +158,7 @@ class Roadmap:
         elif self.graph == "complete":
             point, node = np.repeat(np.arange(m), n), np.tile(np.arange(n), m)
         elif self.graph == "knn":
+            assert self.k is not None and self._tree is not None  # a knn roadmap of nodes has both
             k = min(max(self.k, 1), n)
             _, nearest = self._tree.query(points, k=k)
             nearest = np.asarray(nearest).reshape(m, k)
@@ -166,6 +167,7 @@ class Roadmap:
             key = np.unique(np.r_[forward_point * n + forward_node, reverse_point * n + reverse_node])
             point, node = key // n, key % n
         else:  # radius, lattice: within the radius (the lattice's: its longest step), measured exactly
+            assert self.radius is not None  # set on every radius and lattice roadmap
             point, node = self._within(points, _widened(self.radius))
             keep = plane_distance(points[point], self.nodes[node]) <= self.radius
             if self.dropped is not None:
@@ -182,6 +184,7 @@ class Roadmap:
 
     def _within(self, points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
         """Pairs (point id, node id) at most ``radius`` apart, flattened from the k-d tree's lists."""
+        assert self._tree is not None  # only a roadmap of nodes is searched
         return _flatten(self._tree.query_ball_point(points, radius), len(points))
 
     def _reverse_neighbours(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -195,6 +198,7 @@ class Roadmap:
         """
         # The k-d tree rounds distances its own way: its balls are a hair wider than the rule, and
         # the rule itself is applied with the same plane distance every weight and test uses.
+        assert self._kth is not None  # set on every knn roadmap, the only one asking
         if len(points) <= _FEW_POINTS:
             point, node = self._within(points, _widened(float(np.max(self._kth))))
         else:
@@ -205,6 +209,7 @@ class Roadmap:
 
     def _kth_distance(self, points: np.ndarray) -> np.ndarray:
         """Each point's plane distance to its k-th nearest roadmap node, (m,): as every test of the rule measures it."""
+        assert self._tree is not None  # only a roadmap of nodes is searched
         nearest = np.asarray(self._tree.query(points, k=self.k)[1]).reshape(len(points), -1)[:, -1]
         return plane_distance(points, self.nodes[nearest])
 
@@ -229,11 +234,12 @@ class Roadmap:
             The joined pairs, as indices into ``sources`` and ``points``.
         """
         n, s, m = len(self.nodes), len(sources), len(points)
-        if self.graph == "complete" or n == 0 or (self.graph == "knn" and n < self.k):
+        if self.graph == "complete" or n == 0 or (self.graph == "knn" and n < (self.k or 0)):
             return np.repeat(np.arange(s), m), np.tile(np.arange(m), s)
         if self.graph == "lattice":
             reach = 0.0
         elif self.graph == "radius":
+            assert self.radius is not None  # set on every radius roadmap
             reach = self.radius
         else:  # the farthest either end's k-th roadmap neighbour can be
             kth_sources, kth_points = (self._kth_distance(q) for q in (sources, points))
@@ -290,6 +296,7 @@ class Roadmap:
         graph : (n + m, n + m) csr_array
         """
         adjacency = self.adjacency
+        assert adjacency is not None  # the complete graph is searched implicitly, never joined to points
         n, m, nnz = len(self.nodes), count, adjacency.nnz
         # Entries that roadmap rows gain (node -> point; closed one way where a slope limit says so): their
         # columns, n and up, come after every roadmap column, so each goes at its row's end.
@@ -366,6 +373,7 @@ def build_roadmap(
     if graph == "complete":
         i, j = complete_pairs(n)
     elif graph == "knn":
+        assert k is not None  # the planner's options give every knn roadmap its k
         # A roadmap of n nodes joins each to at most n - 1 others; k counts a query's nodes too.
         within = min(k, max(n - 1, 0))
         if n:
@@ -377,8 +385,10 @@ def build_roadmap(
         else:  # the plane distance to the k-th other node, as every test of the rule measures it
             kth = plane_distance(nodes, np.take(nodes, kth_node, axis=0))
     elif graph == "radius":
+        assert radius is not None  # the planner's options give every radius roadmap its radius
         i, j = radius_pairs(nodes, radius)
     else:
+        assert stencil is not None  # the planner's options give every lattice its stencil
         return _lattice_roadmap(nodes, cost, resolution, stencil, bounds, tree, grid, progress)
     adjacency = _weighed_graph(cost, nodes, i, j, progress=progress)[0]
     return Roadmap(nodes, graph, cost, adjacency, k=k, radius=radius, _tree=tree, _kth=kth)
@@ -466,11 +476,11 @@ def weigh_pairs(
 def _lattice_roadmap(
     nodes: np.ndarray,
     cost: SegmentCost,
-    resolution: int,
+    resolution: int | None,
     stencil: int,
     bounds,
-    tree: cKDTree,
-    grid=None,
+    tree: cKDTree | None,
+    grid: tuple[np.ndarray, np.ndarray] | None = None,
     progress: Progress | None = None,
 ) -> Roadmap:
     """The lattice, less its singular points: nodes where the surface is not finite and edges it is not finite on.
@@ -487,6 +497,7 @@ def _lattice_roadmap(
     if passable is not None:  # impassable terrain (a raster's no-data) is not singular: its nodes are dropped
         dropped = ~np.asarray(passable(nodes[:, 0], nodes[:, 1]), dtype=bool)
     elif grid is None:
+        assert resolution is not None  # a lattice without a raster's grid is laid by its resolution
         dropped = singular_nodes(cost.surface, nodes, bounds, resolution)
     else:
         raise InvalidValueError(
@@ -500,7 +511,11 @@ def _lattice_roadmap(
     # Edges infinite both ways are left out of the CSR, as every infinite direction is.
     adjacency, weights, reverse = _weighed_graph(cost, nodes, i, j, finite=False, progress=progress)
     kept = int(np.count_nonzero(np.isfinite(weights) | np.isfinite(reverse)))
-    reach = stencil_reach(bounds, resolution, stencil) if grid is None else grid_reach(*grid, stencil)
+    if grid is None:
+        assert resolution is not None  # a lattice without a raster's grid is laid by its resolution
+        reach = stencil_reach(bounds, resolution, stencil)
+    else:
+        reach = grid_reach(*grid, stencil)
     return Roadmap(
         nodes, "lattice", cost, adjacency, radius=reach, dropped=dropped, dropped_edges=total - kept, _tree=tree
     )

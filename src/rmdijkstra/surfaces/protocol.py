@@ -20,7 +20,7 @@ from .._validation import _short, as_positive_float
 from ..errors import InvalidValueError, SurfaceError
 
 # as_surface: lent by __getattr__ below, so that `from rmdijkstra.surfaces.protocol import *` still gives it.
-__all__ = ["Surface", "as_surface", "evaluate_height", "evaluate_gradient", "evaluate_hessian"]
+__all__ = ["Surface", "as_surface", "evaluate_height", "evaluate_gradient", "evaluate_hessian"]  # noqa: F822 (as_surface: see above)
 
 
 def real_array(value, name: str) -> np.ndarray:
@@ -64,9 +64,13 @@ class Surface(Protocol):
     ``(dz/dx, dz/dy)``.
     """
 
-    def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray: ...
+    def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Heights z(x, y), of shape ``S``."""
+        ...
 
-    def gradient(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+    def gradient(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Slopes ``(dz/dx, dz/dy)``, each of shape ``S``."""
+        ...
 
 
 def _checked(values, x, y, what: str, finite: bool = True) -> np.ndarray:
@@ -167,8 +171,9 @@ def evaluate_hessian(surface: Surface, x: np.ndarray, y: np.ndarray, step: float
     InvalidValueError, InvalidTypeError
         If ``step`` is not a finite number > 0.
     """
-    if callable(getattr(surface, "hessian", None)):
-        hxx, hxy, hyy = surface.hessian(x, y)
+    hessian = getattr(surface, "hessian", None)  # optional: the protocol asks for heights and slopes only
+    if callable(hessian):
+        hxx, hxy, hyy = hessian(x, y)
         return (
             _checked(hxx, x, y, "hessian(x, y)[0]"),
             _checked(hxy, x, y, "hessian(x, y)[1]"),
