@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike
 
 from ._validation import _as_int, as_points, as_positive_float, as_positive_int, shown
 from .errors import InvalidValueError, RMDijkstraWarning, SurfaceError, warning_level
+from .numerics.curves import SpectralCurve
 from .numerics.piecewise import breaklines, element_crossings, element_pieces, split_polyline
 
 # gauss_legendre and clenshaw_curtis are also imported from here (rmdijkstra.gauss_legendre is public).
@@ -112,7 +113,10 @@ def as_quadrature(order, name: str = "quadrature", *, adaptive: bool = False) ->
 
 
 def quadrature_points(quadrature: int | str) -> int:
-    """Gradient evaluations per segment of a quadrature's largest batch: the order, or the adaptive rule's two panels."""
+    """Gradient evaluations per segment of a quadrature's largest batch.
+
+    The order, or the adaptive rule's two panels.
+    """
     return 2 * PANEL_QUADRATURE if quadrature == ADAPTIVE else int(quadrature)
 
 
@@ -506,7 +510,7 @@ def curve_integral(surface, curve, *, rtol: float = 1e-12, max_points: int = 1 <
     return float(lengths.sum()), float(changes.sum()), False
 
 
-def _element_lengths(surface, curve, N: int, elements: np.ndarray) -> np.ndarray:
+def _element_lengths(surface, curve: SpectralCurve, N: int, elements: np.ndarray) -> np.ndarray:
     """(m,) surface lengths of the given elements of a SpectralCurve, each by Clenshaw-Curtis on N + 1 points."""
     return piece_integrals(surface, *curve.quadrature(N, elements), len(elements))[0]
 

@@ -1,4 +1,5 @@
-"""Moved: the grid crossings and cuts to :mod:`rmdijkstra.numerics.piecewise`, the integrator to :mod:`rmdijkstra.metric`.
+"""Moved: the grid crossings and cuts to :mod:`rmdijkstra.numerics.piecewise`, the integrator to
+:mod:`rmdijkstra.metric`.
 
 A shim for the old path. The piecewise integrator's limits (``_PIECE_ORDER``, ``_MAX_BISECTIONS``,
 ``_MAX_PIECES``) now live in :mod:`rmdijkstra.metric`; reading or setting them here (as a test's
@@ -40,7 +41,7 @@ _INTEGRATOR_LIMITS = frozenset({"_PIECE_ORDER", "_MAX_BISECTIONS", "_MAX_PIECES"
 
 
 class _Shim(types.ModuleType):
-    """This module, its integrator limits forwarded to :mod:`rmdijkstra.metric`, where the integrator reads them."""
+    """The module, its integrator limits forwarded to :mod:`rmdijkstra.metric`, where the integrator reads them."""
 
     def __getattr__(self, name: str):
         if name in _INTEGRATOR_LIMITS:

@@ -367,8 +367,8 @@ def raster_grid(
 ) -> tuple[tuple[np.ndarray, np.ndarray] | None, int | None]:
     """The lattice on the raster's cell centres inside the bounds, every ``step``-th on each axis, and the step.
 
-    By default the step is the smallest that keeps the lattice within
-    ``max_nodes`` nodes (:data:`~rmdijkstra.planner.max_nodes`) (every cell, on rasters up to 257 x 257 inside the bounds);
+    By default the step is the smallest that keeps the lattice within ``max_nodes`` nodes
+    (:data:`~rmdijkstra.planner.max_nodes`) (every cell, on rasters up to 257 x 257 inside the bounds);
     where the bounds hold fewer than two centres on an axis, the default is the square lattice
     (None, None). A ``step`` given that leaves fewer than two is an error.
     """
@@ -382,8 +382,7 @@ def raster_grid(
     x, y = surface.x, surface.y
     x = x[(x >= xmin - slack) & (x <= xmax + slack)]
     y = y[(y >= ymin - slack) & (y <= ymax + slack)]
-    given = step is not None
-    if not given:
+    if step is None:  # not given: the smallest that fits
         if len(x) < 2 or len(y) < 2:  # bounds within a cell: the square lattice over them instead
             return None, None
         step = max(1, int(np.ceil(np.sqrt(len(x) * len(y) / max_nodes))))

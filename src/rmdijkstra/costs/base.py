@@ -9,9 +9,15 @@ the complete graph exact. The costs themselves are in :mod:`.length` and
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ..surfaces.protocol import Surface
+
+if TYPE_CHECKING:
+    from ..limits.obstacles import Obstacles
+    from ..limits.slope import SlopeLimit
 
 __all__ = ["SegmentCost", "ROUNDING_SLACK", "WEIGH_CHUNK", "plane_distance", "impassable"]
 
@@ -131,8 +137,8 @@ class SegmentCost:
 
     name = "cost"
     surface: Surface
-    obstacles = None
-    slope_limit = None
+    obstacles: Obstacles | None = None
+    slope_limit: SlopeLimit | None = None
     asymmetric = False
 
     @property

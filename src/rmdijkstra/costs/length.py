@@ -6,6 +6,7 @@ import contextlib
 import math
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -14,6 +15,10 @@ from ..errors import RMDijkstraWarning, SurfaceError, warning_level
 from ..metric import ADAPTIVE, quadrature_lengths
 from ..surfaces.protocol import Surface, evaluate_height
 from .base import WEIGH_CHUNK, SegmentCost
+
+if TYPE_CHECKING:
+    from ..limits.obstacles import Obstacles
+    from ..limits.slope import SlopeLimit
 
 __all__ = ["SurfaceLengthCost", "ChordCost", "COST_AGREEMENT"]
 
@@ -39,8 +44,8 @@ class SurfaceLengthCost(SegmentCost):
 
     surface: Surface
     quadrature: int | str
-    obstacles: object = None
-    slope_limit: object = None
+    obstacles: Obstacles | None = None
+    slope_limit: SlopeLimit | None = None
     name = "surface length"
 
     def check_path(self, graph_cost: float, length: float, method: str) -> None:
@@ -92,8 +97,8 @@ class ChordCost(SegmentCost):
     """
 
     surface: Surface
-    obstacles: object = None
-    slope_limit: object = None
+    obstacles: Obstacles | None = None
+    slope_limit: SlopeLimit | None = None
     name = "3-D chord"
 
     def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:

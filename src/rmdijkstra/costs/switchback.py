@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,16 +22,23 @@ from ..metric import gauss_legendre
 from ..surfaces.protocol import evaluate_gradient
 from .base import SegmentCost, _blocked
 
+if TYPE_CHECKING:
+    from ..limits.obstacles import Obstacles
+    from ..limits.slope import SlopeLimit
+    from ..surfaces.protocol import Surface
+
 __all__ = ["SwitchbackCost", "finsler_lengths", "F_QUADRATURE"]
 
 #: Gauss-Legendre nodes per segment of the F-length (F has kinks where a segment turns steep: a few suffice).
 F_QUADRATURE = 8
 
 
-def _sines(limit) -> tuple[float, float]:
-    return tuple(
+def _sines(limit: SlopeLimit) -> tuple[float, float]:
+    """The sines of the limit's uphill and downhill angles; 1 where a direction is not limited."""
+    up, down = (
         1.0 if degrees is None else math.sin(math.radians(degrees)) for degrees in (limit.uphill, limit.downhill)
     )
+    return up, down
 
 
 def finsler_lengths(
@@ -57,16 +65,18 @@ class SwitchbackCost(SegmentCost):
     obstacle weigh ``inf``.
     """
 
-    surface: object
-    limit: object
-    obstacles: object = None
+    surface: Surface
+    limit: SlopeLimit
+    obstacles: Obstacles | None = None
     name = "switchback length"
 
     @property
     def directed(self) -> bool:
+        """True unless the limit climbs and descends alike: F-lengths then differ each way."""
         return not self.limit.symmetric
 
     def weigh_both(self, a, b, finite: bool = True):
+        """F-lengths of the segments ``a[e] -> b[e]`` (E, 2) and back, (E,) each; ``inf`` where blocked."""
         forward, backward = np.full(len(a), np.inf), np.full(len(a), np.inf)
         blocked = _blocked(self, a, b)
         open_ = np.ones(len(a), bool) if blocked is None else ~blocked
@@ -79,7 +89,9 @@ class SwitchbackCost(SegmentCost):
         return forward, backward
 
     def weigh(self, a, b):
+        """F-lengths of the segments ``a[e] -> b[e]`` one way, (E,)."""
         return self.weigh_both(a, b)[0]
 
     def weigh_or_inf(self, a, b):
+        """:meth:`weigh`, ``inf`` (not an error) where the surface is not finite on a segment."""
         return self.weigh_both(a, b, finite=False)[0]

@@ -253,6 +253,7 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=_
         )
         polished = pushed_out(geometry, np.vstack([dense[:1], at.reshape(-1, 2), dense[-1:]]), workspace)
         blocked = _blocked(probe, polished[:-1], polished[1:])
+        assert blocked is not None  # the probe holds the polygon obstacles, so it reports on every segment
         if blocked.any():
             polished = round_corners(polished, blocked, geometry)
             blocked = _blocked(probe, polished[:-1], polished[1:])

@@ -67,10 +67,12 @@ class SlopeLimit:
 
     @property
     def tan_uphill(self) -> float:
+        """The steepest gradient allowed uphill, ``tan(uphill)``; ``inf`` where climbing is not limited."""
         return math.inf if self.uphill is None else math.tan(math.radians(self.uphill))
 
     @property
     def tan_downhill(self) -> float:
+        """The steepest gradient allowed downhill, ``tan(downhill)``; ``inf`` where descending is not limited."""
         return math.inf if self.downhill is None else math.tan(math.radians(self.downhill))
 
     def __str__(self) -> str:
@@ -119,7 +121,7 @@ class SlopeLimit:
         return (climb <= up) & (descent <= down), (descent <= up) & (climb <= down)
 
     def checked_in(self, bounds, spacing=None) -> SlopeLimit:
-        """This limit, checked at points :data:`SLOPE_STEP` of the longer side of ``bounds`` (xmin, xmax, ymin,
+        """The limit, checked at points :data:`SLOPE_STEP` of the longer side of ``bounds`` (xmin, xmax, ymin,
         ymax) apart, and at most :data:`CELL_FRACTION` of the smallest of a raster's ``spacing`` (2,)."""
         if bounds is None:
             raise InvalidValueError(
