@@ -19,7 +19,7 @@ from .._validation import shown, typed_setting
 from ..errors import InvalidValueError, NoPathError
 from ..geodesic.boundary import has_pinches, passage_resolution, resolving_lattice
 from ..geodesic.corridors import GLOBAL_QUADRATURE, MAX_RESOLUTION, find_geodesic, warn_unconverged
-from ..geodesic.curves import PolylineCurve
+from ..geodesic.curves import PolylineCurve, SpectralCurve
 from ..geodesic.scale import terrain_resolution
 from ..geodesic.switchbacks import F_QUADRATURE, POLISH_LEVELS, SWITCHBACK_STENCIL, find_switchback_path
 from ..limits.slope import SLOPE_TOLERANCE, steepest_degrees
@@ -102,6 +102,7 @@ class GeodesicMethod(MethodStrategy):
                 feature = max(feature, resolving_lattice(bounds, obstacles.narrowest_gap(bounds), MAX_RESOLUTION))
             planner._feature_resolution = feature
             if resolution is None:
+                assert options.resolution is not None  # the registry's default fills it in
                 options = options.resolved(resolution=max(options.resolution, feature))
         # Where passable terrain narrows to a point (a pinch of no-data), the global stage is the lattice on
         # the raster's cells, whose edges pass through it; a square lattice at any resolution misses it, and
@@ -135,6 +136,7 @@ class GeodesicMethod(MethodStrategy):
         return roadmap
 
     def query(self, planner, start, goal, began, bars):
+        """The geodesic from ``start`` (2,) to ``goal`` (2,): a lattice corridor refined (switchbacks if steep)."""
         if np.array_equal(start, goal):  # nothing to refine: exact
             diagnostics = dict(refined_as="none (start equals goal)", degree=0, corridors=[], converged=True, edges=0)
             nodes = np.vstack([planner.points, start, goal])
@@ -164,6 +166,7 @@ class GeodesicMethod(MethodStrategy):
         return self._switchback(planner, start, goal, began, result)
 
     def distances(self, planner, sources, targets, began):
+        """Refused: a distance field is a graph distance, and this method refines single paths."""
         raise InvalidValueError(
             "distances() needs a graph method: method 'geodesic' refines single paths; "
             "use method 'rm-dijkstra' with graph 'lattice', 'knn' or 'radius'"
@@ -242,11 +245,14 @@ class GeodesicMethod(MethodStrategy):
                 goal,
                 planner._walls_apart(start, goal) or f"the lattice graph is disconnected; raise {shown('resolution')}",
             )
+        smooth_curve: PolylineCurve | SpectralCurve
         if found.curve is None:  # the refinement failed: the corridor's polyline, measured, is the result
             vertices = found.polyline
+            assert vertices is not None  # a search without a curve keeps its corridor's polyline
             curve = lift(surface, vertices, options.curve_points)
             smooth_curve = PolylineCurve(vertices)
         else:
+            assert isinstance(found.curve, SpectralCurve)  # GeodesicSearch.curve: a SpectralCurve, or None
             # Constant speed: even steps in t are even steps along the curve.
             t = np.linspace(0.0, 1.0, _LIFT_DENSITY * _GEODESIC_VERTICES * options.curve_points + 1)
             t_vertices = t[::_LIFT_DENSITY]
@@ -279,12 +285,14 @@ class GeodesicMethod(MethodStrategy):
     # -- the command line's summary ----------------------------------------------------------------------------
 
     def nodes_text(self, result) -> str:
+        """The lattice nodes the run searched, for the summary's first line."""
         diagnostics = result.diagnostics
         if diagnostics.get("slope_limit") == "binding":  # the switchbacks' lattice, not the corridors'
             return f"{diagnostics['resolution'] ** 2:,} lattice nodes"
         return f"{result.samples:,} lattice nodes"
 
     def describe(self, result, unit):
+        """The summary's lines on the corridors and the refinement (or the switchbacks), lengths in ``unit``."""
         options, diagnostics = result.options, result.diagnostics
         if diagnostics.get("slope_limit") == "binding":  # the geodesic under a slope limit that binds
             resolution = diagnostics["resolution"]

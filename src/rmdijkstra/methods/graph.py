@@ -149,6 +149,7 @@ class GraphMethod(MethodStrategy):
     """A graph method: its registry entry's cost on the planner's roadmap, searched by the entry's search."""
 
     def query(self, planner, start, goal, began, bars):
+        """The shortest path from ``start`` (2,) to ``goal`` (2,) on the roadmap with both joined to it."""
         n = len(planner.points)
         nodes = np.vstack([planner.points, start, goal])
         source, target = n, n + 1
@@ -212,12 +213,14 @@ class GraphMethod(MethodStrategy):
     # -- the command line's summary ----------------------------------------------------------------------------
 
     def nodes_text(self, result) -> str:
+        """The run's samples (and seed) or lattice nodes, for the summary's first line."""
         if result.options.get("graph") == "lattice":
             return f"{result.samples:,} lattice nodes"
         seed = "" if result.seed is None else f" (seed {result.seed})"
         return f"{count_word(result.samples, 'sample')}{seed}"
 
     def describe(self, result, unit):
+        """The summary's lines on the graph, its weights and the search, lengths in ``unit``."""
         options, diagnostics = result.options, result.diagnostics
         edges = diagnostics.get("edges", 0)
         graph = _GRAPH_TEXT[options["graph"]](options, diagnostics, edges, unit)
@@ -305,6 +308,7 @@ def plane_field_values(planner, field: DistanceField, points: np.ndarray) -> tup
 
 
 def field_path(planner, field: DistanceField, point):
+    """The path from ``field``'s nearest source to ``point`` (2,), read off the field's predecessors."""
     began = time.perf_counter()
     point = planner._query_point(point, "point")
     values, via = planner._plane_field_values(field, point[None])

@@ -239,6 +239,7 @@ class PlannerOptions:
 
     @property
     def info(self) -> Method:
+        """The registry entry of :attr:`method`."""
         return METHOD_REGISTRY[self.method]
 
     def resolved(self, **values) -> PlannerOptions:

@@ -109,6 +109,7 @@ class SpectralCurve:
 
     @property
     def elements(self) -> int:
+        """The number of elements, K."""
         return len(self.breaks) - 1
 
     @property

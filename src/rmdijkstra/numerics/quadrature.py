@@ -114,11 +114,11 @@ def clenshaw_curtis(P: int) -> np.ndarray:
         Read-only; ``sum(weights * f(chebyshev_points(P)))`` approximates ``int_0^1 f``.
     """
     odd = np.arange(1, P, 2)
-    l, m = len(odd), P - len(odd)
+    n_odd, m = len(odd), P - len(odd)
     v0 = np.concatenate([2.0 / odd / (odd - 2), [1.0 / odd[-1]], np.zeros(m)])
     v2 = -v0[:-1] - v0[:0:-1]
     g0 = -np.ones(P)
-    g0[l] += P
+    g0[n_odd] += P
     g0[m] += P
     w = np.fft.ifft(v2 + g0 / (P * P - 1 + P % 2)).real
     w = 0.5 * np.concatenate([w, w[:1]])  # [-1, 1] -> [0, 1]

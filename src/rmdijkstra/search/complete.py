@@ -147,7 +147,10 @@ class EdgeCache(HoldsLock):
         return weights
 
     def _note(self, node: int, ids: np.ndarray, weights: np.ndarray) -> None:
-        """Note the weights of edges from ``node`` to ``ids`` (sorted), for the next query; query points are not kept."""
+        """Note the weights of edges from ``node`` to ``ids`` (sorted), for the next query.
+
+        Query points are not kept.
+        """
         n = len(self.nodes)
         if not self.max_edges or node >= n or not len(ids) or ids[0] >= n:
             return

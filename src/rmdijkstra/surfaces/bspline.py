@@ -105,6 +105,7 @@ class CellPolynomials:
 
     @property
     def nbytes(self) -> int:
+        """Bytes the coefficient table holds."""
         return self._by_coefficient.nbytes
 
     def evaluate(
@@ -125,13 +126,13 @@ class CellPolynomials:
         if len(i) > _CHUNK:  # the 16 gathered coefficients would take 128 bytes a point at once
             return _in_chunks(self.evaluate, (i, j, u, v, width_x, width_y), orders)
         cell = i * self.shape[1] + j
-        coefficient = [np.take(row, cell) for row in self._by_coefficient]  # 16 of (M,), index 4 k + l
-        along_y = {}  # oy -> the four (M,) d^oy/dv^oy sum_l a[k, l] v^l, k = 0..3
+        coefficient = [np.take(row, cell) for row in self._by_coefficient]  # 16 of (M,), index 4 k + m
+        along_y = {}  # oy -> the four (M,) d^oy/dv^oy sum_m a[k, m] v^m, k = 0..3
         out = []
         for ox, oy in orders:
             if oy not in along_y:
                 along_y[oy] = [
-                    _horner([coefficient[_SUPPORT * k + l] for l in range(_SUPPORT)], v, oy) for k in range(_SUPPORT)
+                    _horner([coefficient[_SUPPORT * k + m] for m in range(_SUPPORT)], v, oy) for k in range(_SUPPORT)
                 ]
             value = _horner(along_y[oy], u, ox)
             out.append(value / (width_x**ox * width_y**oy) if ox or oy else value)
