@@ -7,12 +7,14 @@ of what it holds against the user's ``memory_budget``.
 from __future__ import annotations
 
 import contextlib
+import string
 import threading
 from typing import TYPE_CHECKING
 
 from ._validation import shown
 from .metric import quadrature_points
 from .roadmap.budget import BYTES_PER_CACHED_EDGE, check_memory, explicit_edges, roadmap_bytes
+from .roadmap.graphs import GRAPH_KINDS
 
 if TYPE_CHECKING:
     from .methods.registry import PlannerOptions
@@ -54,7 +56,8 @@ class PlannerBudget:
     def _check_budget(self, options: PlannerOptions, count: int, area: float, given: bool = False) -> None:
         """Refuse, before any work, a planner whose memory estimate exceeds the budget."""
         need = self._roadmap_bytes(options, count, area, given)
-        if options.graph == "complete" and options.prune:
+        kind = GRAPH_KINDS[options.graph]
+        if kind.prunable and options.prune:
             what = f"the pruned search over {count + 2:,} nodes"
             advice = f"use fewer {shown('samples') or 'samples'} or raise {shown('memory_budget')}"
         else:
@@ -67,7 +70,7 @@ class PlannerBudget:
                 stencil=options.stencil,
                 area=area,
             )
-            nodes = count + 2 if options.graph == "complete" else count
+            nodes = count + 2 if kind.counts_query_ends else count
             what = f"the {options.graph} graph on {nodes:,} nodes ({edges:,} edges)"
             advice = self._budget_advice(options.graph, options.cell_step is not None)
         check_memory(need, options.memory_budget, what, advice)
@@ -75,16 +78,11 @@ class PlannerBudget:
 
     @staticmethod
     def _budget_advice(graph: str, on_cells: bool = False) -> str:
-        raise_budget = f"raise {shown('memory_budget')}"
-        if graph == "lattice" and on_cells:
-            return f"use a larger {shown('cell_step')} or {raise_budget}"
-        if graph == "lattice":
-            return f"use a lower {shown('resolution')} or {raise_budget}"
-        if graph == "complete":
-            return (
-                f"use fewer {shown('samples')}, {raise_budget}, or {shown('graph')} 'knn' or 'radius' (sparse graphs)"
-            )
-        return f"use fewer {shown('samples')}, a sparser graph, or {raise_budget}"
+        """What to do when ``graph`` is over the budget: its kind's advice, its option names as messages show them."""
+        kind = GRAPH_KINDS[graph]
+        template = kind.cells_advice if on_cells and kind.cells_advice is not None else kind.advice
+        fields = {field for _, field, _, _ in string.Formatter().parse(template) if field}
+        return template.format_map({field: shown(field) for field in fields})
 
     def _booked(self) -> int:
         """Bytes the planner holds: its roadmap and later builds, and the edges its cache has kept so far."""

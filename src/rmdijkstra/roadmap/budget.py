@@ -13,6 +13,7 @@ from .._validation import shown
 from ..costs import WEIGH_CHUNK
 from ..errors import GraphTooLargeError
 from ..metric import QUADRATURE_CHUNK_POINTS
+from .graphs import GRAPH_KINDS
 
 __all__ = [
     "BYTES_PER_EDGE",
@@ -44,7 +45,8 @@ __all__ = [
 #: ``benchmarks/bench_batch.py``), 55 at 10^5; 52-57 for complete graphs of 5000 and 2000
 #: nodes, 49 for a radius graph of 10^6 samples, 52-55 on lattices of 1000^2 and 500^2 (whose
 #: per-node work shows as per edge at 8 edges a node).
-GRAPH_BYTES_PER_EDGE = {"complete": 32, "knn": 27, "radius": 27, "lattice": 34}
+#: Each kind's figure is its :attr:`GraphKind.bytes_per_edge <rmdijkstra.roadmap.graphs.GraphKind>`.
+GRAPH_BYTES_PER_EDGE = {name: kind.bytes_per_edge for name, kind in GRAPH_KINDS.items()}
 
 #: :data:`GRAPH_BYTES_PER_EDGE` of the complete graph, which a planner builds whole only for distance fields.
 BYTES_PER_EDGE = GRAPH_BYTES_PER_EDGE["complete"]
@@ -73,9 +75,6 @@ _WEIGHING_BYTES_PER_PAIR = 110
 #: Working memory of weighing a graph's edges, whatever their count: one chunk of
 #: :data:`~rmdijkstra.costs.WEIGH_CHUNK` pairs (measured: 30 MiB over the weights for 2^18 pairs).
 WEIGHING_BYTES = _WEIGHING_BYTES_PER_PAIR * WEIGH_CHUNK
-
-# Smallest area used for the radius estimate when the points span no area (all on a line).
-_TINY_AREA = 1e-300
 
 #: Default memory budget: 2 GiB, about 38 M edges of an explicit graph (and one query's copy of it): a k-NN
 #: graph of 10^6 samples (30 M edges, estimated 34 M: 1.8 GiB).
@@ -129,16 +128,9 @@ def explicit_edges(
 
     The complete graph counts a query's two points too; a radius graph's
     count is the expected number of pairs within the radius, doubled for
-    clustering.
+    clustering (each kind's :attr:`GraphKind.edges <rmdijkstra.roadmap.graphs.GraphKind>`).
     """
-    if graph == "complete":
-        return (count + 2) * (count + 1) // 2
-    if graph == "knn":
-        return count * k
-    if graph == "lattice":  # count is the grid's points
-        return count * stencil // 2
-    expected = count * count * np.pi * radius * radius / (2 * max(area, _TINY_AREA))
-    return int(min(count * (count - 1) // 2, 2 * expected + count))
+    return GRAPH_KINDS[graph].edges(count, k=k, radius=radius, resolution=resolution, stencil=stencil, area=area)
 
 
 def estimated_edges(graph: str, count: int, *, knn_share: float = KNN_EDGE_SHARE, **sizes) -> int:
@@ -149,7 +141,7 @@ def estimated_edges(graph: str, count: int, *, knn_share: float = KNN_EDGE_SHARE
     samples (:data:`KNN_EDGE_SHARE`); a user's points may take the whole bound (``knn_share=1``).
     """
     edges = explicit_edges(graph, count, **sizes)
-    return int(np.ceil(knn_share * edges)) if graph == "knn" else edges
+    return int(np.ceil(knn_share * edges)) if GRAPH_KINDS[graph].shared_bound else edges
 
 
 def roadmap_bytes(
@@ -163,7 +155,7 @@ def roadmap_bytes(
     :data:`QUERY_BYTES_PER_EDGE` each, and :data:`WEIGHING_BYTES`.
     """
     nodes = BYTES_PER_NODE * (count + 2)
-    if graph == "complete" and prune:
+    if GRAPH_KINDS[graph].prunable and prune:
         return nodes + lazy_search_bytes(count + 2, quadrature)
     edges = estimated_edges(graph, count, knn_share=knn_share, **sizes)
     return nodes + edges * (GRAPH_BYTES_PER_EDGE[graph] + QUERY_BYTES_PER_EDGE) + WEIGHING_BYTES

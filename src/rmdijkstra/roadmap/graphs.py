@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
@@ -22,6 +23,8 @@ from .helpers import HelperThreads, cores, query_in_threads
 
 __all__ = [
     "GRAPHS",
+    "GraphKind",
+    "GRAPH_KINDS",
     "Progress",
     "KNN_QUERY_CHUNK",
     "KNN_STAGE",
@@ -44,6 +47,105 @@ __all__ = [
 
 #: Which pairs of roadmap nodes are joined.
 GRAPHS = ("complete", "knn", "radius", "lattice")
+
+# Smallest area used for the radius estimate when the points span no area (all on a line).
+_TINY_AREA = 1e-300
+
+
+@dataclass(frozen=True)
+class GraphKind:
+    """One graph kind's data: what the planner, the memory estimate and its advice need to know of it.
+
+    How a kind's roadmap is built and how query points join it are the roadmap's own rules
+    (:data:`rmdijkstra.roadmap.roadmap.ROADMAP_RULES`, keyed by the same names).
+
+    Attributes
+    ----------
+    name : str
+        As in :data:`GRAPHS`.
+    options : tuple of str
+        The planner options only this kind takes.
+    bytes_per_edge : int
+        Peak bytes per stored edge while the graph is built and held (see
+        :data:`~rmdijkstra.roadmap.budget.GRAPH_BYTES_PER_EDGE`).
+    edges : callable
+        ``edges(count, *, k, radius, resolution, stencil, area) -> int``: the edges a roadmap of ``count``
+        nodes holds at most (:func:`~rmdijkstra.roadmap.budget.explicit_edges`).
+    shared_bound : bool
+        Whether the estimate counts only a share of that bound (the k-NN graph's mutual pairs).
+    counts_query_ends : bool
+        Whether a query's two ends count among the graph's nodes (the complete graph joins them to all).
+    prunable : bool
+        Whether ``prune`` searches it implicitly, holding no edges.
+    finite_joins : bool
+        Whether query points' edges are weighed as finite everywhere; False: ``inf`` where the surface
+        is not finite on an edge (a lattice, which drops singular points).
+    advice : str
+        What to do when the graph is over the memory budget: a template whose fields are option names,
+        each filled by the name messages show it under.
+    cells_advice : str or None
+        The advice instead, for a graph laid on a raster's cells; None: the same.
+    """
+
+    name: str
+    options: tuple[str, ...]
+    bytes_per_edge: int
+    edges: Callable[..., int]
+    shared_bound: bool = False
+    counts_query_ends: bool = False
+    prunable: bool = False
+    finite_joins: bool = True
+    advice: str = "use fewer {samples}, a sparser graph, or raise {memory_budget}"
+    cells_advice: str | None = None
+
+
+def _complete_edges(count: int, **_) -> int:
+    """Every pair of the nodes and a query's two points."""
+    return (count + 2) * (count + 1) // 2
+
+
+def _knn_edges(count: int, *, k, **_) -> int:
+    """The bound ``N k``: each node's k neighbours, none shared."""
+    return count * k
+
+
+def _radius_edges(count: int, *, radius, area: float, **_) -> int:
+    """The expected pairs within the radius, doubled for clustering, at most every pair."""
+    expected = count * count * np.pi * radius * radius / (2 * max(area, _TINY_AREA))
+    return int(min(count * (count - 1) // 2, 2 * expected + count))
+
+
+def _lattice_edges(count: int, *, stencil, **_) -> int:
+    """Half a stencil's steps per grid point (``count`` is the grid's points)."""
+    return count * stencil // 2
+
+
+#: Every graph kind of :data:`GRAPHS`, by name.
+GRAPH_KINDS = {
+    kind.name: kind
+    for kind in (
+        GraphKind(
+            "complete",
+            ("prune",),
+            32,
+            _complete_edges,
+            counts_query_ends=True,
+            prunable=True,
+            advice="use fewer {samples}, raise {memory_budget}, or {graph} 'knn' or 'radius' (sparse graphs)",
+        ),
+        GraphKind("knn", ("k",), 27, _knn_edges, shared_bound=True),
+        GraphKind("radius", ("radius",), 27, _radius_edges),
+        GraphKind(
+            "lattice",
+            ("stencil", "resolution", "cell_step"),
+            34,
+            _lattice_edges,
+            finite_joins=False,
+            advice="use a lower {resolution} or raise {memory_budget}",
+            cells_advice="use a larger {cell_step} or raise {memory_budget}",
+        ),
+    )
+}
 
 #: A progress report: ``progress(stage, done, total)`` after each chunk of a long stage.
 Progress = Callable[[str, int, int], None]

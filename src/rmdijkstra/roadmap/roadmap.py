@@ -8,6 +8,7 @@ rule, and the search runs on the roadmap plus those few edges.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from itertools import chain
 
@@ -19,6 +20,7 @@ from ..costs import WEIGH_CHUNK, SegmentCost, plane_distance
 from ..errors import InvalidValueError
 from ..surfaces.check import singular_nodes
 from .graphs import (
+    GRAPH_KINDS,
     Progress,
     complete_pairs,
     compressed_graph,
@@ -32,7 +34,7 @@ from .graphs import (
 )
 from .helpers import HelperThreads
 
-__all__ = ["Roadmap", "Connections", "build_roadmap", "weigh_pairs", "WEIGH_STAGE"]
+__all__ = ["Roadmap", "Connections", "RoadmapRule", "ROADMAP_RULES", "build_roadmap", "weigh_pairs", "WEIGH_STAGE"]
 
 #: The weighing's stage name in progress reports (the k-NN query's is :data:`~rmdijkstra.roadmap.graphs.KNN_STAGE`).
 WEIGH_STAGE = "weighing edges"
@@ -55,6 +57,17 @@ def _flatten(lists, count: int) -> tuple[np.ndarray, np.ndarray]:
     lengths = np.fromiter(map(len, lists), dtype=np.intp, count=count)
     ids = np.fromiter(chain.from_iterable(lists), dtype=np.intp, count=int(lengths.sum()))
     return np.repeat(np.arange(count), lengths), ids
+
+
+def _every_pair(s: int, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Every pair (source id, point id) of ``s`` sources and ``m`` points, by source: two (s m,) int arrays."""
+    return np.repeat(np.arange(s), m), np.tile(np.arange(m), s)
+
+
+def _pairs_within(sources: np.ndarray, points: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs (source id, point id) within a hair more than ``reach`` by the k-d tree; the exact test follows."""
+    point, source = _flatten(cKDTree(sources).query_ball_point(points, _widened(reach)), len(points))
+    return source, point
 
 
 @dataclass(frozen=True, eq=False)
@@ -151,36 +164,46 @@ class Roadmap:
         -------
         Connections
         """
-        n = len(self.nodes)
-        m = len(points)
-        if n == 0:
+        if len(self.nodes) == 0:
             point = node = np.empty(0, dtype=np.intp)
-        elif self.graph == "complete":
-            point, node = np.repeat(np.arange(m), n), np.tile(np.arange(n), m)
-        elif self.graph == "knn":
-            assert self.k is not None and self._tree is not None  # a knn roadmap of nodes has both
-            k = min(max(self.k, 1), n)
-            _, nearest = self._tree.query(points, k=k)
-            nearest = np.asarray(nearest).reshape(m, k)
-            forward_point, forward_node = np.repeat(np.arange(m), k), nearest.reshape(-1)
-            reverse_point, reverse_node = self._reverse_neighbours(points)
-            key = np.unique(np.r_[forward_point * n + forward_node, reverse_point * n + reverse_node])
-            point, node = key // n, key % n
-        else:  # radius, lattice: within the radius (the lattice's: its longest step), measured exactly
-            assert self.radius is not None  # set on every radius and lattice roadmap
-            point, node = self._within(points, _widened(self.radius))
-            keep = plane_distance(points[point], self.nodes[node]) <= self.radius
-            if self.dropped is not None:
-                keep &= ~self.dropped[node]
-            point, node = point[keep], node[keep]
+        else:
+            point, node = ROADMAP_RULES[self.graph].connect(self, points)
         point, node = point.astype(np.intp), node.astype(np.intp)
         # Weighed from the roadmap node to the query point: the orientation (low id, high id) the
         # complete graph's search uses too, where query points come after the roadmap's nodes.
-        weight, reverse = self.cost.weigh_both(self.nodes[node], points[point], finite=self.graph != "lattice")
+        finite = GRAPH_KINDS[self.graph].finite_joins
+        weight, reverse = self.cost.weigh_both(self.nodes[node], points[point], finite=finite)
         finite = np.isfinite(weight) | np.isfinite(reverse)  # not across a singular point, nor impassable terrain
         if not self.cost.directed:
             return Connections(point[finite], node[finite], weight[finite])
         return Connections(point[finite], node[finite], weight[finite], reverse[finite])
+
+    def _connect_all(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``complete``'s join: pairs (point id, node id) of every query point and every node."""
+        n, m = len(self.nodes), len(points)
+        return np.repeat(np.arange(m), n), np.tile(np.arange(n), m)
+
+    def _connect_nearest(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``knn``'s join: each point's k nearest nodes, and the nodes that would take it among their own."""
+        assert self.k is not None and self._tree is not None  # a knn roadmap of nodes has both
+        n, m = len(self.nodes), len(points)
+        k = min(max(self.k, 1), n)
+        _, nearest = self._tree.query(points, k=k)
+        nearest = np.asarray(nearest).reshape(m, k)
+        forward_point, forward_node = np.repeat(np.arange(m), k), nearest.reshape(-1)
+        reverse_point, reverse_node = self._reverse_neighbours(points)
+        key = np.unique(np.r_[forward_point * n + forward_node, reverse_point * n + reverse_node])
+        return key // n, key % n
+
+    def _connect_within(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``radius``'s and ``lattice``'s join: nodes within the radius (the lattice's: its longest step), but the
+        dropped ones, measured exactly."""
+        assert self.radius is not None  # set on every radius and lattice roadmap
+        point, node = self._within(points, _widened(self.radius))
+        keep = plane_distance(points[point], self.nodes[node]) <= self.radius
+        if self.dropped is not None:
+            keep &= ~self.dropped[node]
+        return point[keep], node[keep]
 
     def _within(self, points: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
         """Pairs (point id, node id) at most ``radius`` apart, flattened from the k-d tree's lists."""
@@ -233,29 +256,38 @@ class Roadmap:
         source, point : (J,) int
             The joined pairs, as indices into ``sources`` and ``points``.
         """
-        n, s, m = len(self.nodes), len(sources), len(points)
-        if self.graph == "complete" or n == 0 or (self.graph == "knn" and n < (self.k or 0)):
-            return np.repeat(np.arange(s), m), np.tile(np.arange(m), s)
-        if self.graph == "lattice":
-            reach = 0.0
-        elif self.graph == "radius":
-            assert self.radius is not None  # set on every radius roadmap
-            reach = self.radius
-        else:  # the farthest either end's k-th roadmap neighbour can be
-            kth_sources, kth_points = (self._kth_distance(q) for q in (sources, points))
-            reach = float(max(kth_sources.max(), kth_points.max()))
-        point, source = _flatten(cKDTree(sources).query_ball_point(points, _widened(reach)), m)
-        if self.graph == "radius":
-            keep = plane_distance(sources[source], points[point]) <= self.radius
-            source, point = source[keep], point[keep]
-        elif self.graph == "lattice":
-            keep = np.all(sources[source] == points[point], axis=1)
-            source, point = source[keep], point[keep]
-        if self.graph == "knn":
-            distance = plane_distance(sources[source], points[point])
-            keep = (distance <= kth_sources[source]) | (distance <= kth_points[point])
-            source, point = source[keep], point[keep]
-        return source, point
+        if len(self.nodes) == 0:
+            return _every_pair(len(sources), len(points))
+        return ROADMAP_RULES[self.graph].joined(self, sources, points)
+
+    def _joined_all(self, sources: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``complete``'s direct joins: every pair (source id, point id)."""
+        return _every_pair(len(sources), len(points))
+
+    def _joined_nearest(self, sources: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``knn``'s direct joins: pairs where one is among the other's k nearest and the other (every pair
+        on a roadmap of fewer than k nodes)."""
+        if len(self.nodes) < (self.k or 0):
+            return _every_pair(len(sources), len(points))
+        # The farthest either end's k-th roadmap neighbour can be.
+        kth_sources, kth_points = (self._kth_distance(q) for q in (sources, points))
+        source, point = _pairs_within(sources, points, float(max(kth_sources.max(), kth_points.max())))
+        distance = plane_distance(sources[source], points[point])
+        keep = (distance <= kth_sources[source]) | (distance <= kth_points[point])
+        return source[keep], point[keep]
+
+    def _joined_within(self, sources: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``radius``'s direct joins: pairs within the radius, measured exactly."""
+        assert self.radius is not None  # set on every radius roadmap
+        source, point = _pairs_within(sources, points, self.radius)
+        keep = plane_distance(sources[source], points[point]) <= self.radius
+        return source[keep], point[keep]
+
+    def _joined_coincident(self, sources: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``lattice``'s direct joins: coincident points only (query points join grid nodes, not each other)."""
+        source, point = _pairs_within(sources, points, 0.0)
+        keep = np.all(sources[source] == points[point], axis=1)
+        return source[keep], point[keep]
 
     def with_ends(self, start: np.ndarray, goal: np.ndarray, direct: bool = True) -> sp.csr_array:
         """The roadmap with ``start`` (node n) and ``goal`` (node n + 1) joined to it by its rule, and to each
@@ -367,31 +399,70 @@ def build_roadmap(
     -------
     Roadmap
     """
-    n = len(nodes)
-    tree = cKDTree(nodes) if n else None
-    kth = None
-    if graph == "complete":
-        i, j = complete_pairs(n)
-    elif graph == "knn":
-        assert k is not None  # the planner's options give every knn roadmap its k
-        # A roadmap of n nodes joins each to at most n - 1 others; k counts a query's nodes too.
-        within = min(k, max(n - 1, 0))
-        if n:
-            i, j, kth_node = knn_pairs(nodes, within, tree=tree, return_kth=True, progress=progress)
-        else:
-            i, j, kth_node = np.empty(0, np.int32), np.empty(0, np.int32), np.empty(0, np.intp)
-        if within < k:  # no k-th neighbour: every query point is among a node's k nearest
-            kth = np.full(n, np.inf)
-        else:  # the plane distance to the k-th other node, as every test of the rule measures it
-            kth = plane_distance(nodes, np.take(nodes, kth_node, axis=0))
-    elif graph == "radius":
-        assert radius is not None  # the planner's options give every radius roadmap its radius
-        i, j = radius_pairs(nodes, radius)
+    tree = cKDTree(nodes) if len(nodes) else None
+    sizes = _Sizes(k, radius, resolution, stencil, bounds, grid)
+    return ROADMAP_RULES[graph].build(graph, nodes, cost, tree, sizes, progress)
+
+
+@dataclass(frozen=True)
+class _Sizes:
+    """A roadmap's size parameters, as :func:`build_roadmap` takes them (each kind reads its own)."""
+
+    k: int | None
+    radius: float | None
+    resolution: int | None
+    stencil: int | None
+    bounds: object
+    grid: tuple[np.ndarray, np.ndarray] | None
+
+
+def _pairs_roadmap(
+    graph: str,
+    nodes: np.ndarray,
+    cost: SegmentCost,
+    tree: cKDTree | None,
+    sizes: _Sizes,
+    progress: Progress | None,
+    pairs: tuple[np.ndarray, np.ndarray],
+    kth: np.ndarray | None = None,
+) -> Roadmap:
+    """The roadmap of the edges ``pairs`` (i, j), weighed."""
+    adjacency = _weighed_graph(cost, nodes, *pairs, progress=progress)[0]
+    return Roadmap(nodes, graph, cost, adjacency, k=sizes.k, radius=sizes.radius, _tree=tree, _kth=kth)
+
+
+def _complete_roadmap(graph, nodes, cost, tree, sizes: _Sizes, progress) -> Roadmap:
+    """Every pair of nodes joined."""
+    return _pairs_roadmap(graph, nodes, cost, tree, sizes, progress, complete_pairs(len(nodes)))
+
+
+def _knn_roadmap(graph, nodes, cost, tree, sizes: _Sizes, progress) -> Roadmap:
+    """Each node joined to its k nearest, and the plane distance to each node's k-th kept for the queries."""
+    k, n = sizes.k, len(nodes)
+    assert k is not None  # the planner's options give every knn roadmap its k
+    # A roadmap of n nodes joins each to at most n - 1 others; k counts a query's nodes too.
+    within = min(k, max(n - 1, 0))
+    if n:
+        i, j, kth_node = knn_pairs(nodes, within, tree=tree, return_kth=True, progress=progress)
     else:
-        assert stencil is not None  # the planner's options give every lattice its stencil
-        return _lattice_roadmap(nodes, cost, resolution, stencil, bounds, tree, grid, progress)
-    adjacency = _weighed_graph(cost, nodes, i, j, progress=progress)[0]
-    return Roadmap(nodes, graph, cost, adjacency, k=k, radius=radius, _tree=tree, _kth=kth)
+        i, j, kth_node = np.empty(0, np.int32), np.empty(0, np.int32), np.empty(0, np.intp)
+    if within < k:  # no k-th neighbour: every query point is among a node's k nearest
+        kth = np.full(n, np.inf)
+    else:  # the plane distance to the k-th other node, as every test of the rule measures it
+        kth = plane_distance(nodes, np.take(nodes, kth_node, axis=0))
+    return _pairs_roadmap(graph, nodes, cost, tree, sizes, progress, (i, j), kth)
+
+
+def _radius_roadmap(graph, nodes, cost, tree, sizes: _Sizes, progress) -> Roadmap:
+    """Every pair within the radius joined."""
+    assert sizes.radius is not None  # the planner's options give every radius roadmap its radius
+    return _pairs_roadmap(graph, nodes, cost, tree, sizes, progress, radius_pairs(nodes, sizes.radius))
+
+
+def _stencil_roadmap(graph, nodes, cost, tree, sizes: _Sizes, progress) -> Roadmap:
+    """The lattice's grid joined by its stencil (:func:`_lattice_roadmap`)."""
+    assert sizes.stencil is not None  # the planner's options give every lattice its stencil
+    return _lattice_roadmap(nodes, cost, sizes.resolution, sizes.stencil, sizes.bounds, tree, sizes.grid, progress)
 
 
 def _weighed_graph(
@@ -519,3 +590,32 @@ def _lattice_roadmap(
     return Roadmap(
         nodes, "lattice", cost, adjacency, radius=reach, dropped=dropped, dropped_edges=total - kept, _tree=tree
     )
+
+
+@dataclass(frozen=True)
+class RoadmapRule:
+    """How one graph kind's roadmap is built and joined (its data is :data:`~rmdijkstra.roadmap.graphs.GRAPH_KINDS`).
+
+    Attributes
+    ----------
+    build : callable
+        ``build(graph, nodes, cost, tree, sizes, progress) -> Roadmap``, for :func:`build_roadmap`.
+    connect : callable
+        ``connect(roadmap, points) -> (point, node)``: the pairs of :meth:`Roadmap.connect`, before
+        weighing, on a roadmap of nodes.
+    joined : callable
+        ``joined(roadmap, sources, points) -> (source, point)``: :meth:`Roadmap.joined` on a roadmap of nodes.
+    """
+
+    build: Callable[..., Roadmap]
+    connect: Callable[[Roadmap, np.ndarray], tuple[np.ndarray, np.ndarray]]
+    joined: Callable[[Roadmap, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+
+
+#: Each graph kind's roadmap rules, by the names of :data:`~rmdijkstra.roadmap.graphs.GRAPHS`.
+ROADMAP_RULES = {
+    "complete": RoadmapRule(_complete_roadmap, Roadmap._connect_all, Roadmap._joined_all),
+    "knn": RoadmapRule(_knn_roadmap, Roadmap._connect_nearest, Roadmap._joined_nearest),
+    "radius": RoadmapRule(_radius_roadmap, Roadmap._connect_within, Roadmap._joined_within),
+    "lattice": RoadmapRule(_stencil_roadmap, Roadmap._connect_within, Roadmap._joined_coincident),
+}
