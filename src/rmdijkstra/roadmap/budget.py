@@ -158,4 +158,4 @@ def roadmap_bytes(
     if GRAPH_KINDS[graph].prunable and prune:
         return nodes + lazy_search_bytes(count + 2, quadrature)
     edges = estimated_edges(graph, count, knn_share=knn_share, **sizes)
-    return nodes + edges * (GRAPH_BYTES_PER_EDGE[graph] + QUERY_BYTES_PER_EDGE) + WEIGHING_BYTES
+    return nodes + edges * (GRAPH_KINDS[graph].bytes_per_edge + QUERY_BYTES_PER_EDGE) + WEIGHING_BYTES
