@@ -431,12 +431,16 @@ def _pairs_roadmap(
     return Roadmap(nodes, graph, cost, adjacency, k=sizes.k, radius=sizes.radius, _tree=tree, _kth=kth)
 
 
-def _complete_roadmap(graph, nodes, cost, tree, sizes: _Sizes, progress) -> Roadmap:
+def _complete_roadmap(
+    graph: str, nodes: np.ndarray, cost: SegmentCost, tree: cKDTree | None, sizes: _Sizes, progress: Progress | None
+) -> Roadmap:
     """Every pair of nodes joined."""
     return _pairs_roadmap(graph, nodes, cost, tree, sizes, progress, complete_pairs(len(nodes)))
 
 
-def _knn_roadmap(graph, nodes, cost, tree, sizes: _Sizes, progress) -> Roadmap:
+def _knn_roadmap(
+    graph: str, nodes: np.ndarray, cost: SegmentCost, tree: cKDTree | None, sizes: _Sizes, progress: Progress | None
+) -> Roadmap:
     """Each node joined to its k nearest, and the plane distance to each node's k-th kept for the queries."""
     k, n = sizes.k, len(nodes)
     assert k is not None  # the planner's options give every knn roadmap its k
@@ -453,13 +457,17 @@ def _knn_roadmap(graph, nodes, cost, tree, sizes: _Sizes, progress) -> Roadmap:
     return _pairs_roadmap(graph, nodes, cost, tree, sizes, progress, (i, j), kth)
 
 
-def _radius_roadmap(graph, nodes, cost, tree, sizes: _Sizes, progress) -> Roadmap:
+def _radius_roadmap(
+    graph: str, nodes: np.ndarray, cost: SegmentCost, tree: cKDTree | None, sizes: _Sizes, progress: Progress | None
+) -> Roadmap:
     """Every pair within the radius joined."""
     assert sizes.radius is not None  # the planner's options give every radius roadmap its radius
     return _pairs_roadmap(graph, nodes, cost, tree, sizes, progress, radius_pairs(nodes, sizes.radius))
 
 
-def _stencil_roadmap(graph, nodes, cost, tree, sizes: _Sizes, progress) -> Roadmap:
+def _stencil_roadmap(
+    graph: str, nodes: np.ndarray, cost: SegmentCost, tree: cKDTree | None, sizes: _Sizes, progress: Progress | None
+) -> Roadmap:
     """The lattice's grid joined by its stencil (:func:`_lattice_roadmap`)."""
     assert sizes.stencil is not None  # the planner's options give every lattice its stencil
     return _lattice_roadmap(nodes, cost, sizes.resolution, sizes.stencil, sizes.bounds, tree, sizes.grid, progress)
