@@ -24,7 +24,7 @@ from ..errors import InvalidTypeError, InvalidValueError
 from ..geodesic.defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import ADAPTIVE, ADAPTIVE_RTOL, DEFAULT_QUADRATURE, as_quadrature
 from ..roadmap.budget import DEFAULT_MEMORY_BUDGET
-from ..roadmap.graphs import GRAPHS, STENCILS, prm_k, prm_radius
+from ..roadmap.graphs import GRAPH_KINDS, GRAPHS, STENCILS, prm_k, prm_radius
 from ..roadmap.samples import SAMPLERS
 
 __all__ = [
@@ -65,12 +65,7 @@ MAX_CURVE_POINTS = 10_000
 TINY_AREA = 1e-300
 
 #: Which options each graph takes.
-GRAPH_OPTIONS = {
-    "complete": ("prune",),
-    "knn": ("k",),
-    "radius": ("radius",),
-    "lattice": ("stencil", "resolution", "cell_step"),
-}
+GRAPH_OPTIONS = {name: kind.options for name, kind in GRAPH_KINDS.items()}
 
 _CHORD_ON_COMPLETE = (
     "with 3-D chord weights every pair is joined by its chord, so the search takes the straight chord from "
