@@ -12,7 +12,6 @@ surface -> cost -> roadmap -> search -> refine -> result
 from __future__ import annotations
 
 import inspect
-import numbers
 import threading
 import time
 from collections.abc import Callable
@@ -31,9 +30,10 @@ from ._batch_items import (  # noqa: F401 - _FromPlanner's names, as importable 
     run_pairs,
     run_tasks,
 )
+from ._planner_nodes import LaysNodes
 from ._progress import StageBars
 from ._threads import HoldsLock
-from ._validation import as_count, as_flag, as_points, check_inside, count_word, shown
+from ._validation import as_flag, as_points, shown
 from .errors import InvalidValueError
 from .geodesic.corridors import MAX_RESOLUTION
 from .geodesic.curves import PolylineCurve
@@ -43,7 +43,6 @@ from .memory_booking import PlannerBudget
 from .methods.geodesic import GeodesicMethod, _check_geodesic_obstacles  # noqa: F401 - the old path of the check
 from .methods.graph import GraphMethod, disconnection_text, field_path, field_values, plane_field_values
 from .methods.registry import (
-    DEFAULT_SAMPLES,
     METHOD_REGISTRY,
     TINY_AREA,
     PlannerOptions,
@@ -54,13 +53,9 @@ from .methods.strategy import MethodStrategy
 from .metric import lift, polyline_length
 from .results import DistanceField, PlanResult, _picklable
 from .roadmap.budget import BYTES_PER_CACHED_EDGE
-from .roadmap.graphs import grid_points, lattice_points
 from .roadmap.roadmap import Roadmap, build_roadmap
-from .roadmap.samples import as_rng
 from .search.complete import EdgeCache
-from .surfaces.check import check_gradient
-from .surfaces.protocol import Surface, as_surface, evaluate_gradient, evaluate_height
-from .surfaces.raster import RasterSurface
+from .surfaces.protocol import Surface, as_surface
 
 # Moved to workspace.py; importable from here as before.
 from .workspace import (  # noqa: F401
@@ -119,7 +114,7 @@ def describe(result: PlanResult, unit: str | None = None) -> tuple[str, list[str
     return strategy.nodes_text(result), strategy.describe(result, unit)
 
 
-class Planner(HoldsLock, PlannerBudget):
+class Planner(HoldsLock, PlannerBudget, LaysNodes):
     """Shortest paths on one surface: the roadmap built once, then many queries.
 
     Parameters
@@ -310,7 +305,10 @@ class Planner(HoldsLock, PlannerBudget):
         options = strategy_for(options.method).prepare(self, options, resolution)
         self.seed = None
         self._grid = None  # a lattice's own coordinates on each axis, where it follows a raster's cells
-        options, points, count, generator = self._count_nodes(options, samples, rng, sampler, points, resolution, frame)
+        follows_cells = strategy_for(options.method).follows_raster_cells
+        options, points, count, generator = self._count_nodes(
+            options, follows_cells, samples, rng, sampler, points, resolution, frame
+        )
         area = self._area(points)
         options = options.for_nodes(count, area, k)
         self._check_budget(options, count, area, given=points is not None)  # before drawing a single sample
@@ -349,75 +347,6 @@ class Planner(HoldsLock, PlannerBudget):
         self.surface = _clear_of_no_data(self.surface, self.bounds)
         return frame
 
-    def _count_nodes(self, options, samples, rng, sampler, points, resolution, frame):
-        """How many nodes the roadmap will have, before any is laid: the options (a raster lattice's step filled
-        in), the user's points (checked, in the plane) or None, the count, and the generator to draw them."""
-        generator = None
-        if options.lattice:
-            if samples is not None or points is not None:
-                others = " or ".join(name for name in (shown("samples"), shown("points")) if name)
-                raise InvalidValueError(
-                    f"a lattice graph places its nodes on a grid; give {shown('resolution')}, not {others}"
-                )
-            self._refuse_sampling(rng=rng, sampler=sampler, why="is not used on a lattice graph (no random samples)")
-            if self.bounds is None:
-                raise InvalidValueError(f"{shown('bounds')} is required for a lattice graph")
-            # On a raster the lattice follows its grid (unless the user chose a square one): nodes on the
-            # cell centres, every cell_step-th on each axis, at the raster's own spacing. The geodesic's
-            # global stage keeps its square lattices, refined by halving their spacing.
-            on_cells = isinstance(self.surface, RasterSurface) and strategy_for(options.method).follows_raster_cells
-            if options.cell_step is not None or (resolution is None and on_cells):
-                self._grid, step = self._raster_grid(options.cell_step)
-                if self._grid is not None:
-                    options = options.resolved(resolution=None, cell_step=step)
-            grid = self._grid or self._geodesic_grid
-            count = options.resolution**2 if grid is None else len(grid[0]) * len(grid[1])
-        elif points is not None:
-            if samples is not None:
-                raise InvalidValueError(f"give {shown('samples')} or {shown('points')}, not both")
-            self._refuse_sampling(rng=rng, sampler=sampler, why="is not used with your own points")
-            points = as_points(points, "points")
-            if frame is not None and frame.geographic:  # given in lon/lat, like start, goal and bounds
-                points = np.column_stack(frame.to_plane(points[:, 0], points[:, 1])) if len(points) else points
-            if self.bounds is not None:
-                check_inside(points, self.bounds, "points")
-            count = len(points)
-        else:
-            count = as_count(DEFAULT_SAMPLES if samples is None else samples, "samples")
-            generator = as_rng(rng)
-            if isinstance(rng, numbers.Integral):
-                self.seed = int(rng)
-            if count and self.bounds is None:
-                raise InvalidValueError(f"{shown('bounds')} is required to draw {count_word(count, 'random sample')}")
-        return options, points, count, generator
-
-    def _lay_nodes(self, points, count: int, generator, sampler) -> np.ndarray:
-        """The roadmap's nodes (a lattice's, drawn samples or the user's points), read-only, and the surface checked
-        on them once."""
-        self.sampler = None
-        lattice = self.options.lattice
-        if lattice:
-            grid = self._grid or self._geodesic_grid
-            points = grid_points(*grid) if grid is not None else lattice_points(self.bounds, self.options.resolution)
-        elif generator is not None:
-            self.sampler = sampler or "uniform"
-            points = passable_samples(self.surface, self.obstacles, self.bounds, count, generator, self.sampler)
-        else:
-            check_passable(self.surface, self.obstacles, points, "points")
-        points.setflags(write=False)
-        self.surface = _scaled_to(self.surface, self.bounds, points)  # without bounds: the points' extent
-        # Check the surface once on the nodes: a wrong shape or NaN fails here, clearly. A lattice checks its
-        # own nodes as it is built, and drops those at isolated singular points of the surface.
-        if not lattice:
-            evaluate_height(self.surface, points[:, 0], points[:, 1])
-            evaluate_gradient(self.surface, points[:, 0], points[:, 1])
-        workspace = self.bounds if self.bounds is not None else _bounding_box(points)
-        if workspace is not None:
-            check_gradient(self.surface, workspace)  # a user's gradient against its own height
-        if self.slope_limit is not None:
-            self.slope_limit = self.slope_limit.checked_in(workspace, getattr(self.surface, "spacing", None))
-        return points
-
     def _build_roadmap(self) -> None:
         """The roadmap on the nodes, weighed by the cost; on the pruned complete graph, an empty edge cache instead."""
         points, options = self.points, self.options
@@ -436,12 +365,6 @@ class Planner(HoldsLock, PlannerBudget):
             self.roadmap = self._build(points, options, self._grid or self._geodesic_grid, bars)
         if options.lattice and self._grid is None:
             self._lattices[options.resolution] = self.roadmap
-
-    @staticmethod
-    def _refuse_sampling(*, rng, sampler, why: str) -> None:
-        for name, value in (("rng", rng), ("sampler", sampler)):
-            if value is not None:
-                raise InvalidValueError(f"{shown(name)}={value!r} {why}; drop it")
 
     def _area(self, points) -> float:
         if self.bounds is not None:
