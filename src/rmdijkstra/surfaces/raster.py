@@ -22,25 +22,18 @@ refused (resample the raster north-up first).
 from __future__ import annotations
 
 import copy
-import numbers
 from functools import cached_property
-from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.interpolate import RectBivariateSpline
 
-from .._validation import _short, choice, shown
-from ..errors import InvalidTypeError, InvalidValueError, RasterError
+from .._validation import choice, shown
+from ..errors import InvalidValueError, RasterError
 from ..numerics.piecewise import (
-    BRACKET_POINTS_PER_DEGREE,
-    SAME_CUT,
-    crossings,
-    cut_segments,
     element_crossings,
     split_polyline,
 )
-from ..numerics.quadrature import chebyshev_points
 from .bspline import BicubicSpline, CellBases, CellPolynomials
 from .frame import CoordinateFrame, as_crs, check_crs_type, local_projection, metres_per_vertical_unit
 
@@ -55,8 +48,10 @@ from .geographic import (  # noqa: F401
     _warn_if_distorted,
 )
 from .inverse import InverseProjection
+from .meridian_cuts import _sorted, curve_meridian_cuts, split_on_meridians
 from .protocol import coordinates
-from .raster_input import MIN_RASTER_CELLS, _cell_centres, _elevation, _filled, _holes, _invalid
+from .raster_input import MIN_RASTER_CELLS, _check_fill_nodata, _filled, _raster_cells
+from .raster_segments import _cell_pieces, blocked_segments
 
 __all__ = ["RasterSurface", "INTERPOLATIONS", "MIN_RASTER_CELLS"]
 
@@ -249,9 +244,6 @@ class _Grid:
 # reaches about one more, a little more where the meridians converge), and meets no blocked cell. Beyond the
 # centres the heights are those at the nearest of them (lon and lat clamped), as no data says otherwise.
 _OUTLINE_BAND = 2.0
-# Newton steps that place a segment's crossing of a meridian or parallel of the raster (from its crossing of
-# the straight line between its ends' lon/lat: off by the projection's curvature over a cell, ~1e-7 of it).
-_CROSSING_NEWTON_STEPS = 3
 # A plane cell's image in lon/lat is held by its corners' bounding box widened by this fraction of a raster
 # cell: its sides bow by far less (the projection is nearly affine over a cell).
 _IMAGE_PAD = 1e-6
@@ -410,73 +402,14 @@ class _ComposedGrid(_Grid):
         return self.x[1:-1], self.y[1:-1]
 
     def split_polyline(self, vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The polyline cut where it crosses the plane grid's lines and the raster's own breaklines, meridians
-        and parallels (curves in the plane): every piece is then analytic, the bilinear interpolant's kinks
-        and the spline's knots at its ends.
-
-        Returns ``(points (M, 2), owner (M - 1,))`` as :func:`rmdijkstra.numerics.piecewise.split_polyline` does.
-        """
-        a, b = vertices[:-1], vertices[1:]
-        owner, t = cut_segments(a, b, _sorted(self.breaklines()))
-        lon_a, lat_a = self.inverse(a[:, 0], a[:, 1])
-        lon_b, lat_b = self.inverse(b[:, 0], b[:, 1])
-        lon_lines, lat_lines = _sorted(self.source.breaklines())
-        owners, ts = [owner], [t]
-        for lines, start, end, which in ((lon_lines, lon_a, lon_b, 0), (lat_lines, lat_a, lat_b, 1)):
-            run, fraction, value = crossings(lines, start, end)
-            for _ in range(_CROSSING_NEWTON_STEPS):  # the line is nearly straight across a segment: Newton
-                point = a[run] + fraction[:, None] * (b[run] - a[run])
-                maps = self.inverse.evaluate(point[:, 0], point[:, 1], 1)
-                along = maps[1, 0][which] * (b[run, 0] - a[run, 0]) + maps[0, 1][which] * (b[run, 1] - a[run, 1])
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    step = np.where(along != 0.0, (maps[0, 0][which] - value) / along, 0.0)
-                fraction = np.clip(fraction - step, 0.0, 1.0)
-            owners.append(run)
-            ts.append(fraction)
-        owner, t = np.concatenate(owners), np.concatenate(ts)
-        order = np.lexsort((t, owner))
-        owner, t = owner[order], t[order]
-        # Two cuts at one place (a segment through a node): one, not a piece of length zero.
-        distinct = np.r_[True, (owner[1:] != owner[:-1]) | (t[1:] - t[:-1] > SAME_CUT)]
-        owner, t = owner[distinct], t[distinct]
-        points = a[owner] + t[:, None] * (b[owner] - a[owner])
-        return np.vstack([points, vertices[-1:]]), owner
+        """The polyline cut at the plane grid's lines and the raster's meridians and parallels
+        (:func:`~rmdijkstra.surfaces.meridian_cuts.split_on_meridians`)."""
+        return split_on_meridians(self, vertices)
 
     def curve_cuts(self, curve) -> tuple[np.ndarray, np.ndarray]:
-        """Where a SpectralCurve's elements cross the plane grid's lines and the raster's meridians and parallels:
-        element (C,) and local parameter (C,). Bracketed between the element's points (as
-        :func:`rmdijkstra.numerics.piecewise.element_crossings` does), placed by Newton's method on lon or lat along it."""
-        element, position = element_crossings(curve, _sorted(self.breaklines()))[:2]
-        elements, positions = [element], [position]
-        K, N = curve.elements, BRACKET_POINTS_PER_DEGREE * curve.degree
-        points = curve.quadrature(N)[0].reshape(-1, 2)  # (K (N + 1), 2), t increasing within each element
-        lon, lat = (v.reshape(K, N + 1) for v in self.inverse(points[:, 0], points[:, 1]))
-        nodes = chebyshev_points(N)
-        for which, values, lines in (
-            (0, lon, _sorted(self.source.breaklines())[0]),
-            (1, lat, _sorted(self.source.breaklines())[1]),
-        ):
-            run, fraction, value = crossings(lines, values[:, :-1].ravel(), values[:, 1:].ravel())
-            element, j = run // N, run % N
-            left, right = nodes[j], nodes[j + 1]
-            s = left + fraction * (right - left)
-            for _ in range(_CROSSING_NEWTON_STEPS):
-                t = np.clip(curve.breaks[element] + s * curve.widths[element], 0.0, 1.0)
-                where, velocity = curve.evaluate(t)
-                maps = self.inverse.evaluate(where[:, 0], where[:, 1], 1)
-                slope = (maps[1, 0][which] * velocity[:, 0] + maps[0, 1][which] * velocity[:, 1]) * curve.widths[
-                    element
-                ]
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    step = np.where(slope != 0.0, (maps[0, 0][which] - value) / slope, 0.0)
-                s = np.clip(s - step, left, right)
-            elements.append(element)
-            positions.append(s)
-        return np.concatenate(elements), np.concatenate(positions)
-
-
-def _sorted(lines) -> tuple[np.ndarray, np.ndarray]:
-    return cast("tuple[np.ndarray, np.ndarray]", tuple(np.sort(np.asarray(v, dtype=float)) for v in lines))
+        """Where a SpectralCurve's elements cross the plane grid's lines and the raster's meridians and parallels
+        (:func:`~rmdijkstra.surfaces.meridian_cuts.curve_meridian_cuts`)."""
+        return curve_meridian_cuts(self, curve)
 
 
 def _composed(source: _Grid, frame: CoordinateFrame) -> _ComposedGrid:
@@ -597,32 +530,11 @@ class RasterSurface:
         vertical_unit: str = "m",
     ) -> None:
         self.interpolation = choice(interpolation, "interpolation", INTERPOLATIONS)
-        if not isinstance(fill_nodata, (bool, np.bool_, numbers.Integral)):
-            raise InvalidTypeError(
-                f"fill_nodata must be True, False or a number of cells >= 1, got {_short(fill_nodata)}"
-            )
-        if not isinstance(fill_nodata, (bool, np.bool_)) and fill_nodata < 1:
-            raise InvalidValueError(f"fill_nodata must be True, False or a number of cells >= 1, got {fill_nodata}")
+        _check_fill_nodata(fill_nodata)
         vertical = metres_per_vertical_unit(vertical_unit)
         check_crs_type(crs)
-        z, masked = _elevation(elevation)
-        xs, ys = _cell_centres(z.shape, transform, x, y)
-        missing, masked_out = _invalid(z, masked, nodata, mask)
-        invalid = missing | masked_out
-        if invalid.all():
-            raise InvalidValueError(f"elevation is no-data everywhere ({z.size} cells): nothing to plan on")
-        self._flips = (bool(xs[1] < xs[0]), bool(ys[1] < ys[0]), z.shape)  # how a mask as given is laid on the grid
-        if xs[1] < xs[0]:  # columns running west: the grid is flipped to increasing x
-            xs, z, missing, masked_out = xs[::-1], z[:, ::-1], missing[:, ::-1], masked_out[:, ::-1]
-        if ys[1] < ys[0]:  # rows running south, as most rasters' do
-            ys, z, missing, masked_out = ys[::-1], z[::-1], missing[::-1], masked_out[::-1]
-        invalid = missing | masked_out
+        xs, ys, z, invalid, self._flips = _raster_cells(elevation, transform, x, y, nodata, mask, fill_nodata)
         self.crs = as_crs(crs)
-        if fill_nodata is not False and fill_nodata != 0:
-            # Only the data's own holes: what the user masked stays impassable.
-            holes = _holes(missing, None if isinstance(fill_nodata, (bool, np.bool_)) else int(fill_nodata))
-            holes &= ~masked_out
-            z, invalid = np.where(holes, _filled(z, invalid), z), invalid & ~holes
         grid = _Grid(xs, ys, _filled(z, invalid), invalid, self.interpolation)
         #: Whether any of the raster's own cells is no-data (or masked): a geographic raster's plane grid also
         #: blocks the corners of its rectangle beyond the raster's curved outline, which are not the data's.
@@ -820,36 +732,3 @@ class RasterSurface:
     def from_plane(self, x, y) -> tuple[np.ndarray, np.ndarray]:
         """Plane points in the raster's own CRS."""
         return self.frame.from_plane(x, y)
-
-
-def blocked_segments(grid: _Grid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(E,) bool: which segments ``a[e] -> b[e]`` pass through a blocked interpolation cell or leave the raster.
-
-    Exact: a segment visits the cells between its successive crossings of the
-    grid lines, so it is tested at the middle of each piece between them
-    (one point per cell it crosses), and at its ends.
-    """
-    blocked = np.zeros(len(a), bool)
-    near = np.flatnonzero(grid.near_blocked(a, b))  # the others cannot be: no blocked cell in their reach
-    a, b = a[near], b[near]
-    owner, points = _cell_pieces(grid, a, b)
-    found = np.zeros(len(a), bool)
-    np.logical_or.at(found, owner, grid.blocked(points[:, 0], points[:, 1]))
-    blocked[near] = found | grid.blocked(a[:, 0], a[:, 1]) | grid.blocked(b[:, 0], b[:, 1])
-    return blocked
-
-
-def _cell_pieces(grid: _Grid, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The middle of each piece of the segments ``a[e] -> b[e]`` between their crossings of the grid lines:
-    its segment (P,) and the point (P, 2), one per cell each segment crosses, in order along it."""
-    segments = len(a)
-    segment, t = cut_segments(a, b, (grid.x, grid.y))
-    # Each segment's end closes its last piece: appended after its cuts, the order stays (segment, t).
-    segment = np.concatenate([segment, np.arange(segments)])
-    t = np.concatenate([t, np.ones(segments)])
-    order = np.argsort(segment, kind="stable")
-    segment, t = segment[order], t[order]
-    same = segment[1:] == segment[:-1]
-    middle = 0.5 * (t[1:] + t[:-1])[same]
-    owner = segment[1:][same]
-    return owner, a[owner] + middle[:, None] * (b[owner] - a[owner])

@@ -185,3 +185,48 @@ def _holes(invalid: np.ndarray, largest: int | None) -> np.ndarray:
         fill[edge] = False
     fill[0] = False  # label 0 is the valid cells
     return fill[regions]
+
+
+def _check_fill_nodata(fill_nodata) -> None:
+    """``fill_nodata`` is True, False or a number of cells >= 1 (:class:`RasterSurface`'s parameter)."""
+    if not isinstance(fill_nodata, (bool, np.bool_, numbers.Integral)):
+        raise InvalidTypeError(f"fill_nodata must be True, False or a number of cells >= 1, got {_short(fill_nodata)}")
+    if not isinstance(fill_nodata, (bool, np.bool_)) and fill_nodata < 1:
+        raise InvalidValueError(f"fill_nodata must be True, False or a number of cells >= 1, got {fill_nodata}")
+
+
+def _raster_cells(
+    elevation, transform, x, y, nodata, mask, fill_nodata
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple[bool, bool, tuple[int, ...]]]:
+    """A raster's cells as :class:`RasterSurface` holds them: on increasing axes, its holes filled as asked.
+
+    Returns
+    -------
+    xs, ys : (nx,) and (ny,) float
+        The cell centres, increasing.
+    z : (ny, nx) float
+        The heights, ``fill_nodata``'s holes filled from their nearest valid cell.
+    invalid : (ny, nx) bool
+        The cells without data (or masked) that stay so.
+    flips : (bool, bool, shape)
+        Whether the columns ran west and the rows south, and the shape as given: how a mask as given is laid
+        on the grid.
+    """
+    z, masked = _elevation(elevation)
+    xs, ys = _cell_centres(z.shape, transform, x, y)
+    missing, masked_out = _invalid(z, masked, nodata, mask)
+    invalid = missing | masked_out
+    if invalid.all():
+        raise InvalidValueError(f"elevation is no-data everywhere ({z.size} cells): nothing to plan on")
+    flips = (bool(xs[1] < xs[0]), bool(ys[1] < ys[0]), z.shape)
+    if xs[1] < xs[0]:  # columns running west: the grid is flipped to increasing x
+        xs, z, missing, masked_out = xs[::-1], z[:, ::-1], missing[:, ::-1], masked_out[:, ::-1]
+    if ys[1] < ys[0]:  # rows running south, as most rasters' do
+        ys, z, missing, masked_out = ys[::-1], z[::-1], missing[::-1], masked_out[::-1]
+    invalid = missing | masked_out
+    if fill_nodata is not False and fill_nodata != 0:
+        # Only the data's own holes: what the user masked stays impassable.
+        holes = _holes(missing, None if isinstance(fill_nodata, (bool, np.bool_)) else int(fill_nodata))
+        holes &= ~masked_out
+        z, invalid = np.where(holes, _filled(z, invalid), z), invalid & ~holes
+    return xs, ys, z, invalid, flips
