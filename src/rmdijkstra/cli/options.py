@@ -216,8 +216,15 @@ def add_problem(parser: argparse.ArgumentParser, *, points: str) -> argparse._Ar
 def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_default: str | None = None) -> None:
     """The method and its options; ``graph_default`` replaces the per-method graph defaults (the field's knn)."""
     group = parser.add_argument_group("the method")
-    listed = ", ".join(methods)
     geodesic = any(METHOD_REGISTRY[name].own_lattices for name in methods)  # the geodesic's options are offered
+    _add_method_choice(group, methods, graph_default, geodesic)
+    _add_graph_options(group, geodesic)
+    _add_run_limits(group)
+
+
+def _add_method_choice(group, methods, graph_default: str | None, geodesic: bool) -> None:
+    """The method, its graph and its samples: which method runs on which nodes."""
+    listed = ", ".join(methods)
     summaries = "; ".join(f"{name}: {METHOD_REGISTRY[name].summary}" for name in methods)
     group.add_argument(
         "--method",
@@ -266,6 +273,11 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
         f"weighed to a relative tolerance of {ADAPTIVE_RTOL:g}, so that no edge steps over a thin "
         "wall (several times slower)",
     )
+
+
+def _add_graph_options(group, geodesic: bool) -> None:
+    """The graph's own options (knn's k, radius's radius, the lattice's stencil, resolution and cell step), and the
+    geodesic's tolerance where it is offered."""
     group.add_argument(
         "--k",
         type=int,
@@ -320,6 +332,10 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
             action=Once,
             help=f"--method geodesic: relative accuracy of the length to aim for (default {DEFAULT_RTOL:g})",
         )
+
+
+def _add_run_limits(group) -> None:
+    """What the run may spend and show: pruning, the memory budget, the bars."""
     group.add_argument(
         "--no-prune",
         action="store_true",

@@ -27,7 +27,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "plan",
         help="plan a shortest path on a surface (to one goal or several)",
         description="Plan a shortest path on a surface: one of the paper's scenarios, a surface z(x, y) given as "
-        "an expression, or an elevation raster (--dem FILE). Several goals (--goal repeated, or --goals FILE) are answered from the one "
+        "an expression, or an elevation raster (--dem FILE). Several goals (--goal repeated, or --goals FILE) "
+        "are answered from the one "
         "start on one planner: the roadmap is built once.",
         epilog="Examples:\n"
         "  rmdijkstra plan --scenario one-peak --plot one-peak.png\n"
@@ -41,7 +42,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "Negative values may follow their option as typed (--start -0.5,2).",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    group = shared.add_problem(parser, points="--start and --goal")
+    _add_route(shared.add_problem(parser, points="--start and --goal"))
+    shared.add_method(parser)
+    _add_output(parser)
+    return parser
+
+
+def _add_route(group) -> None:
+    """The route's own options, in the problem's group: its end points, its obstacles and its slope limits."""
     group.add_argument("--start", metavar="X,Y", type=shared.numbers(2, "X,Y"), action=shared.Once, help="start point")
     group.add_argument(
         "--goal",
@@ -87,7 +95,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         action=shared.Once,
         help="the steepest descent, in degrees (over --max-slope for descents)",
     )
-    shared.add_method(parser)
+
+
+def _add_output(parser: argparse.ArgumentParser) -> None:
+    """The output group: a JSON object instead of the summary, and the files a run writes (figure, routes)."""
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
     output.add_argument(
@@ -126,7 +137,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="write the elevation profile as CSV: distance, x, y, z, slope, with longitude "
         "(-180..180) and latitude after y on a geographic --dem (one goal)",
     )
-    return parser
 
 
 # Each route file: its flag, an example name, and how a result writes it (with the arguments).
