@@ -133,10 +133,7 @@ def run_batch(
     Exception
         With ``errors="raise"``, the first failed run's own exception, once every run is done.
     """
-    choice(errors, "errors", ERRORS)
-    jobs = as_positive_int(jobs, "jobs")
-    progress = as_flag(progress, "progress")
-    check_client(client, jobs, client_name)
+    jobs, progress = _checked_arguments(errors, jobs, progress, client, client_name)
     items = list(items)
     if not items:
         return []
@@ -157,14 +154,29 @@ def run_batch(
             bar.update(len(chunk))
 
         try:
-            for index, item in enumerate(items):
-                if isinstance(item, Refused):
-                    outcomes[index], finished[index] = (False, item.error), True
-                    bar.update()
+            _mark_refused(items, outcomes, finished, bar)
             _run_where_asked(work, [items[index] for index in todo], shared, client, client_name, jobs, record)
         except KeyboardInterrupt as stop:
             raise _interrupted(stop, outcomes, finished, what) from None
     return _results(outcomes, errors, describe, what)
+
+
+def _checked_arguments(errors: str, jobs: int, progress: bool, client, client_name: str) -> tuple[int, bool]:
+    """:func:`run_batch`'s ``errors``, ``jobs``, ``progress`` and ``client`` checked, before any run: ``jobs`` and
+    ``progress`` as they are used."""
+    choice(errors, "errors", ERRORS)
+    jobs = as_positive_int(jobs, "jobs")
+    progress = as_flag(progress, "progress")
+    check_client(client, jobs, client_name)
+    return jobs, progress
+
+
+def _mark_refused(items: list, outcomes: list, finished: list[bool], bar) -> None:
+    """A :class:`Refused` item's error is its outcome, in its place, counted on the bar before any run."""
+    for index, item in enumerate(items):
+        if isinstance(item, Refused):
+            outcomes[index], finished[index] = (False, item.error), True
+            bar.update()
 
 
 def _run_where_asked(work: _Work, runs: list, shared, client, client_name: str, jobs: int, record) -> None:

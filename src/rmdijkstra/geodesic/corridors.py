@@ -350,36 +350,7 @@ def _search_once(
             continue
         quick, failure = None, ""
         if length <= shortest * (1.0 + max(tolerance, _EXCESS_FACTOR * excess)):
-            quick, failure = _refined(
-                screen,
-                surface,
-                curve,
-                bounds,
-                nodes[path],
-                pieces=pieces,
-                boundary=boundary,
-                rtol=_SCREEN_RTOL,
-                xtol=_SCREEN_XTOL,
-                length_rtol=_SCREEN_LENGTH_RTOL,
-            )
-            if quick is not None and not quick.reason and length < quick.length <= length * (1 + _RETRY_MARGIN):
-                # Coarse elements let the discrete energy hide the terrain between nodes: resolve finer.
-                quick, failure = _refined(
-                    screen,
-                    surface,
-                    curve,
-                    bounds,
-                    nodes[path],
-                    pieces=pieces,
-                    boundary=boundary,
-                    rtol=_RETRY_RTOL,
-                    xtol=_SCREEN_XTOL,
-                    max_elements=_RETRY_MAX_ELEMENTS,
-                    length_rtol=_SCREEN_LENGTH_RTOL,
-                )
-            if quick is not None and (quick.reason or quick.length > length):
-                # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
-                failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
+            quick, failure = _screened(surface, curve, length, bounds, nodes[path], pieces, boundary)
             if quick is not None:
                 # A gradient at odds with its height makes every length wrong: caught here, before the
                 # full refinements (which on such a surface may run for minutes), not only at the end.
@@ -387,9 +358,59 @@ def _search_once(
                 shortest, excess = min(shortest, quick.length), max(excess, length / quick.length - 1.0)
         candidates[i] = _Candidate(path, float(cost), nodes[path], length, quick, failure=failure)
     # The near-best ones that did not converge onto a curve already refined are refined fully.
+    _refine_near_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
+    # Whichever corridor measured shortest must have been refined fully, or its error is unknown.
+    while True:
+        best = _best(candidates)
+        if best.refined is not None or best.screened is None or best.failure:
+            break
+        candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
+    known.update((c.polyline.tobytes(), c) for c in candidates)
+    return candidates, nodes, int(graph.nnz // 2), resolution
+
+
+def _screened(surface, curve, length: float, bounds, polyline: np.ndarray, pieces, boundary):
+    """A corridor's coarse screen from its polyline's ``curve`` (of ``length``): the screened :class:`Refined`,
+    or None and why it did not screen (not resolved, or longer than the polyline it started from)."""
+    quick, failure = _refined(
+        screen,
+        surface,
+        curve,
+        bounds,
+        polyline,
+        pieces=pieces,
+        boundary=boundary,
+        rtol=_SCREEN_RTOL,
+        xtol=_SCREEN_XTOL,
+        length_rtol=_SCREEN_LENGTH_RTOL,
+    )
+    if quick is not None and not quick.reason and length < quick.length <= length * (1 + _RETRY_MARGIN):
+        # Coarse elements let the discrete energy hide the terrain between nodes: resolve finer.
+        quick, failure = _refined(
+            screen,
+            surface,
+            curve,
+            bounds,
+            polyline,
+            pieces=pieces,
+            boundary=boundary,
+            rtol=_RETRY_RTOL,
+            xtol=_SCREEN_XTOL,
+            max_elements=_RETRY_MAX_ELEMENTS,
+            length_rtol=_SCREEN_LENGTH_RTOL,
+        )
+    if quick is not None and (quick.reason or quick.length > length):
+        # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
+        failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
+    return quick, failure
+
+
+def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bounds, rtol, pieces, boundary) -> None:
+    """The screened candidates near the best that did not converge onto a curve already refined, refined fully
+    in place; ``spacing`` is the searched lattice's."""
     shortest = min(c.length for c in candidates)
     probe = np.linspace(0.0, 1.0, _PROBE_POINTS)
-    kept = []
+    kept: list[np.ndarray] = []
     for i, candidate in enumerate(candidates):
         if candidate.screened is None or candidate.length > shortest * (1.0 + _SCREEN_MARGIN):
             continue
@@ -402,16 +423,9 @@ def _search_once(
         # corridor scatter about its geodesic (on 10 sin(3x) 0.26 searched-lattice spacings from it, 0.51
         # from each other).
         kept.append(shape)
-        if candidates[i].refined is not None:
-            kept.append(candidates[i].refined.curve(probe))
-    # Whichever corridor measured shortest must have been refined fully, or its error is unknown.
-    while True:
-        best = _best(candidates)
-        if best.refined is not None or best.screened is None or best.failure:
-            break
-        candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
-    known.update((c.polyline.tobytes(), c) for c in candidates)
-    return candidates, nodes, int(graph.nnz // 2), resolution
+        refined = candidates[i].refined
+        if refined is not None:
+            kept.append(refined.curve(probe))
 
 
 def _fully_refined(surface, candidate: _Candidate, bounds, rtol, pieces=None, boundary=None) -> _Candidate:

@@ -431,6 +431,12 @@ def around_impassable(
         if state in seen:
             break
         seen.add(state)
+    return _unsettled(best, reason)
+
+
+def _unsettled(best: Refined | None, reason: str) -> tuple[Refined | None, str]:
+    """What a search whose contacts did not settle gives: the shortest passable path it measured, not converged
+    (as it is, for a screening), or None and ``reason`` where it found none."""
     if best is None:
         return None, reason
     if not np.isfinite(best.error_estimate):
