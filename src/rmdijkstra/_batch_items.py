@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
@@ -49,7 +50,10 @@ def _packed(planner, result: PlanResult | None) -> PlanResult | None:
     samples with start and goal): about 0.4 MB less a query at 10^4 samples, a raster's whole grid less on a DEM."""
     if result is None:
         return None
-    own = {name: _FROM_PLANNER for name in _PLANNERS_OWN if getattr(result, name) is getattr(planner, name)}
+    # Any: the placeholder stands in the result's typed fields until _unpacked puts the planner's objects back.
+    own: dict[str, Any] = {
+        name: _FROM_PLANNER for name in _PLANNERS_OWN if getattr(result, name) is getattr(planner, name)
+    }
     nodes = result.nodes
     if (
         own.get("points") is _FROM_PLANNER
@@ -80,7 +84,10 @@ def run_tasks(run: Callable, tasks, known: set, *, client, jobs: int, errors: st
             f"{shown('tasks')} must be a sequence of dicts of plan()'s arguments, got {_short(tasks)}"
         )
     tasks = list(tasks)
-    surfaces, slot, items, generators = [], {}, [], {}
+    surfaces: list = []
+    slot: dict[int, int] = {}  # a surface object's id: its place in surfaces
+    items: list[Refused | tuple[int, dict]] = []
+    generators: dict[int, int] = {}  # a numpy generator's id: the first task that gives it
     for index, task in enumerate(tasks):
         where = f"{shown('tasks')}[{index}]"
         if not isinstance(task, Mapping):

@@ -8,6 +8,8 @@ and the surface checked on them once.
 from __future__ import annotations
 
 import numbers
+from collections.abc import Callable
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -21,6 +23,14 @@ from .surfaces.protocol import evaluate_gradient, evaluate_height
 from .surfaces.raster import RasterSurface
 from .workspace import _bounding_box, _scaled_to, check_passable, passable_samples
 
+if TYPE_CHECKING:
+    from .limits import Obstacles, SlopeLimit
+    from .methods.registry import PlannerOptions
+    from .surfaces.protocol import Surface
+
+# A lattice's own coordinates on each axis, where it follows a raster's cells.
+_AxisGrid = tuple[np.ndarray, np.ndarray]
+
 __all__ = ["LaysNodes"]
 
 
@@ -28,6 +38,18 @@ class LaysNodes:
     """A mixin of :class:`~rmdijkstra.planner.Planner`: its nodes counted, then laid, on its own workspace
     (``surface``, ``bounds``, ``obstacles``, ``slope_limit``, ``options``) and its raster lattice (``_grid``,
     ``_geodesic_grid``, ``_raster_grid``)."""
+
+    # The planner's own, which it sets before it lays its nodes.
+    surface: Surface
+    bounds: tuple[float, float, float, float] | None
+    obstacles: Obstacles | None
+    slope_limit: SlopeLimit | None
+    options: PlannerOptions
+    seed: int | None
+    sampler: str | None
+    _grid: _AxisGrid | None
+    _geodesic_grid: _AxisGrid | None
+    _raster_grid: Callable[[int | None], tuple[_AxisGrid | None, int | None]]
 
     def _count_nodes(self, options, follows_cells: bool, samples, rng, sampler, points, resolution, frame):
         """How many nodes the roadmap will have, before any is laid: the options (a raster lattice's step filled
@@ -79,7 +101,9 @@ class LaysNodes:
         lattice = self.options.lattice
         if lattice:
             grid = self._grid or self._geodesic_grid
-            points = grid_points(*grid) if grid is not None else lattice_points(self.bounds, self.options.resolution)
+            # A lattice's options hold its resolution (for_nodes fills it in): int here, for the type checker.
+            resolution = cast(int, self.options.resolution)
+            points = grid_points(*grid) if grid is not None else lattice_points(self.bounds, resolution)
         elif generator is not None:
             self.sampler = sampler or "uniform"
             points = passable_samples(self.surface, self.obstacles, self.bounds, count, generator, self.sampler)

@@ -16,6 +16,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import replace
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -257,6 +258,9 @@ class Planner(HoldsLock, PlannerBudget, LaysNodes):
     True
     """
 
+    # The resolution whose lattice resolves the terrain's features (the geodesic's strategy sets it).
+    _feature_resolution: int | None
+
     def __init__(
         self,
         surface: Surface | str | Callable,
@@ -324,7 +328,7 @@ class Planner(HoldsLock, PlannerBudget, LaysNodes):
 
     @property
     def _method(self) -> MethodStrategy:
-        """This planner's strategy (:func:`strategy_for` its method)."""
+        """The strategy of this planner's method (:func:`strategy_for`)."""
         return strategy_for(self.options.method)
 
     @property
@@ -363,8 +367,8 @@ class Planner(HoldsLock, PlannerBudget, LaysNodes):
             return
         with StageBars(self.progress) as bars:
             self.roadmap = self._build(points, options, self._grid or self._geodesic_grid, bars)
-        if options.lattice and self._grid is None:
-            self._lattices[options.resolution] = self.roadmap
+        if options.lattice and self._grid is None:  # a square lattice: its options hold its resolution
+            self._lattices[cast(int, options.resolution)] = self.roadmap
 
     def _area(self, points) -> float:
         if self.bounds is not None:
@@ -393,7 +397,7 @@ class Planner(HoldsLock, PlannerBudget, LaysNodes):
 
     def _lattice_at(self, resolution: int) -> Roadmap:
         """The geodesic's lattice at ``resolution`` points per side (:meth:`GeodesicMethod.lattice_at`)."""
-        return self._method.lattice_at(self, resolution)
+        return cast(GeodesicMethod, self._method).lattice_at(self, resolution)  # only the geodesic asks
 
     def __repr__(self) -> str:
         return (
@@ -639,8 +643,9 @@ class Planner(HoldsLock, PlannerBudget, LaysNodes):
         state = super().__getstate__()
         state.pop("_build_lock", None)
         # Rebuilt on demand: weights kept for reuse, and the explicit complete graph of distances().
-        if state.get("_edge_cache") is not None:
-            state["_edge_cache"] = EdgeCache(self.points, self.cost, self._edge_cache.max_edges)
+        cache = state.get("_edge_cache")
+        if cache is not None:
+            state["_edge_cache"] = EdgeCache(self.points, self.cost, cache.max_edges)
         if state.get("_complete_adjacency") is not None:
             state["_complete_adjacency"] = None
             state["_held"] -= state.pop("_complete_bytes", 0)  # no longer held
@@ -693,7 +698,7 @@ def plan(surface: Surface | str | Callable, start: ArrayLike, goal: ArrayLike, *
         raise TypeError(f"plan() got an unexpected keyword argument {unknown!r}")
     surface = as_surface(surface)
     # The end points are checked first, in the workspace as given: a bad one fails before any sample is drawn.
-    bounds, options["obstacles"] = check_end_points(
+    _bounds, options["obstacles"] = check_end_points(
         surface, options.get("bounds"), options.get("obstacles"), ((start, "start"), (goal, "goal"))
     )
     planner = Planner(surface, **options)
