@@ -21,6 +21,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -35,6 +36,9 @@ from .impassable import FAILURES as IMPASSABLE_FAILURES
 from .impassable import around_impassable, enters_blocked
 from .polygons import polygon_boundary
 from .refine import Refined, check_rise, first_curve, measured, refine, screen
+
+if TYPE_CHECKING:
+    from ..numerics.curves import SpectralCurve
 
 __all__ = [
     "GeodesicSearch",
@@ -228,7 +232,7 @@ class _Candidate:
     @property
     def curves(self) -> list:
         """(length, curve) of every curve measured for this corridor; the polyline's curve is None."""
-        found = [(self.polyline_length, None)]
+        found: list[tuple[float, SpectralCurve | None]] = [(self.polyline_length, None)]
         found += [(r.length, r.curve) for r in (self.screened, self.refined) if r is not None]
         return found
 
@@ -319,7 +323,7 @@ def _search_once(
     graph = roadmap.with_points(2, connections)
     n = len(roadmap.nodes)
     nodes = np.vstack([roadmap.nodes, start, goal])
-    resolution = int(round(np.sqrt(n)))
+    resolution = round(np.sqrt(n))
     extent = max(bounds[1] - bounds[0], bounds[3] - bounds[2])
     spacing = extent / (resolution - 1)
     # Corridors are distinct when they lie apart by a few spacings of the lattice that resolves the
@@ -336,14 +340,15 @@ def _search_once(
     # own excess does not bound another corridor's: on random hills one was 4 times the best's.)
     measured = [_corridor_start(surface, nodes[path]) for _, path in corridors]
     order = np.argsort([length for length, _ in measured], kind="stable")
-    candidates, shortest, excess = [None] * len(corridors), np.inf, 0.0
+    slots: list[_Candidate | None] = [None] * len(corridors)
+    shortest, excess = np.inf, 0.0
     for i in order:
         (cost, path), (length, curve) = corridors[i], measured[i]
         before = known.get(nodes[path].tobytes())
         if before is not None and (before.screened is not None or before.failure):
             # The same polyline, screened (or found not to screen) before: the same again. (One left unscreened,
             # too long then, is screened now if a wider tolerance admits it.)
-            candidates[i] = before
+            slots[i] = before
             if before.screened is not None:
                 shortest = min(shortest, before.screened.length)
                 excess = max(excess, length / before.screened.length - 1.0)
@@ -356,7 +361,8 @@ def _search_once(
                 # full refinements (which on such a surface may run for minutes), not only at the end.
                 check_rise(surface, quick.curve, agreement=_SCREEN_RISE_AGREEMENT)
                 shortest, excess = min(shortest, quick.length), max(excess, length / quick.length - 1.0)
-        candidates[i] = _Candidate(path, float(cost), nodes[path], length, quick, failure=failure)
+        slots[i] = _Candidate(path, float(cost), nodes[path], length, quick, failure=failure)
+    candidates = cast("list[_Candidate]", slots)  # order visits every corridor once: no slot is left None
     # The near-best ones that did not converge onto a curve already refined are refined fully.
     _refine_near_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
     # Whichever corridor measured shortest must have been refined fully, or its error is unknown.
@@ -430,6 +436,7 @@ def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bou
 
 def _fully_refined(surface, candidate: _Candidate, bounds, rtol, pieces=None, boundary=None) -> _Candidate:
     screened = candidate.screened
+    assert screened is not None  # only a screened corridor is refined fully (its callers skip the others)
     full, failure = _refined(
         refine, surface, screened.curve, bounds, candidate.polyline, screened.contacts, pieces, boundary, rtol=rtol
     )
@@ -438,6 +445,7 @@ def _fully_refined(surface, candidate: _Candidate, bounds, rtol, pieces=None, bo
 
 def _with_screen_remeasured(surface, candidate: _Candidate) -> _Candidate:
     """The candidate with its screened curve measured to 1e-12; without it where the finer rule meets no-data."""
+    assert candidate.screened is not None  # only a screened curve is measured again (its caller's loop test)
     try:
         length = measured(surface, candidate.screened.curve)
     except SurfaceError as error:  # its finer points reach what the coarse rule stepped over: the polyline stays
@@ -533,8 +541,10 @@ def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance,
     tolerance and the best corridor converged (:func:`find_geodesic`): (every stage's result, the tolerance
     used), or None where a lattice leaves start and goal disconnected."""
     previous_excess, retried = np.inf, False
-    pieces = {}  # around a raster's no-data: the free pieces refined, for every corridor and lattice of this query
-    known = {}  # every corridor screened, by its lattice polyline: a stage with a wider tolerance keeps them
+    # Around a raster's no-data: the free pieces refined, for every corridor and lattice of this query.
+    pieces: dict = {}
+    # Every corridor screened, by its lattice polyline: a stage with a wider tolerance keeps them.
+    known: dict[bytes, _Candidate] = {}
     stages = []  # every lattice's result: a corridor found on a coarser one may still be the shortest
     roadmap = lattice(resolution)
     boundary = impassable_boundary(surface, bounds, obstacles)
@@ -545,7 +555,7 @@ def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance,
         if searched is None:
             return None
         stages.append(searched)
-        candidates, nodes, edges, resolution = searched
+        candidates, _nodes, _edges, resolution = searched
         best = _best_of(stages)
         # The lattice's own error: its best polyline against the best curve.
         excess = min(c.polyline_length for c in candidates) / best.length - 1.0
@@ -584,6 +594,7 @@ def _found(surface, stages, best: _Candidate, converged: bool, rtol: float, tole
     # The full refinement's estimate bounds its curve's error in this corridor; the corridor's other
     # curves measured no longer are no further from its geodesic.
     if converged or refined is not None:
+        assert refined is not None  # converged means fully refined (_converged)
         reason = refined.reason
     else:
         reason = best.failure or "the corridor was never refined"

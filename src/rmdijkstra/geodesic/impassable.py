@@ -57,6 +57,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from itertools import pairwise
 
 import numpy as np
 from matplotlib.path import Path
@@ -149,6 +150,7 @@ class Contacts:
     shapes: list
 
     def copy(self) -> Contacts:
+        """A copy whose edges (its ends') and shapes can change without this one; its other entries shared."""
         edges = {id(e.edge): replace(e.edge) for e in self.entries if isinstance(e, _End)}
         entries = [_End(edges[id(e.edge)], e.leaving) if isinstance(e, _End) else e for e in self.entries]
         return Contacts(entries, [s.copy() for s in self.shapes])
@@ -572,7 +574,7 @@ def _inserted(search: _Search, contacts: Contacts, gap: int, new: list) -> Conta
     bilinear raster one such start cost seconds to refine)."""
     contacts = contacts.copy()
     ends = [contacts.entries[gap].point] + [e.point for e in new] + [contacts.entries[gap + 1].point]
-    shapes = [_along_corridor(search, a, b) for a, b in zip(ends[:-1], ends[1:])]
+    shapes = [_along_corridor(search, a, b) for a, b in pairwise(ends)]
     if isinstance(new[0], _End):  # an edge: its gap is the straight run between its ends
         shapes[1] = np.array(ends[1:3], float)
     contacts.entries[gap + 1 : gap + 1] = new
