@@ -101,7 +101,7 @@ def run(args) -> int:
             # Each target as the user typed it (a geographic raster's lon/lat); field.targets holds the plane's.
             record["targets"] = [
                 {"point": [float(c) for c in p], "distance": float(v) if np.isfinite(v) else None}
-                for p, v in zip(args.target, field.target_values)
+                for p, v in zip(args.target, _target_values(field))
             ]
         lonlat = _lonlat_record(chosen.surface, field)
         if lonlat is not None:
@@ -119,7 +119,7 @@ def run(args) -> int:
             f"  farthest        {shared.length_text(farthest, unit)}",
         ]
         if field.targets is not None:
-            for point, value in zip(args.target, field.target_values):  # as typed, like --source
+            for point, value in zip(args.target, _target_values(field)):  # as typed, like --source
                 shown = shared.length_text(value, unit) if np.isfinite(value) else "unreachable"
                 lines.append(f"  {'to ' + shared.coordinates_text(point):<16} {shown}")
         lines.append(f"  time            {planner.timings['total'] + field.timings['total']:.3f} s")
@@ -164,3 +164,10 @@ def _lonlat_record(surface, field) -> dict | None:
     if field.targets is not None:
         record["targets"] = _as_given(surface, np.atleast_2d(field.targets)).tolist()
     return record
+
+
+def _target_values(field) -> np.ndarray:
+    """The field's distances at its targets (a field with targets holds them)."""
+    values = field.target_values
+    assert values is not None  # set with field.targets, which the callers test
+    return values

@@ -39,7 +39,8 @@ def sigterm_raises():
     # A SIGTERM to the whole group ends the workers too, and the process pool's manager thread may fail on
     # their closed pipes, before or after the signal reaches this process: its traceback would follow the
     # one-line message. Threads' exceptions are held until the block ends, and dropped if it was terminated.
-    held, previous_hook = [], threading.excepthook
+    held: list[threading.ExceptHookArgs] = []
+    previous_hook = threading.excepthook
     threading.excepthook = held.append
     try:
         yield received
@@ -59,5 +60,6 @@ def after_the_results(files: str):
     try:
         yield
     except KeyboardInterrupt as stop:
-        stop.kept = f"the results are printed above, but {files} may not be complete"
+        # The command line's last line says what was kept (main reads it): any exception may carry it.
+        stop.kept = f"the results are printed above, but {files} may not be complete"  # type: ignore[attr-defined]
         raise

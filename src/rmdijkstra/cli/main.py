@@ -32,6 +32,7 @@ class OneLineParser(argparse.ArgumentParser):
     """An ArgumentParser whose errors are one line on stderr (exit status 2)."""
 
     def error(self, message: str):
+        """Exit with status 2 and ``message`` on one line of stderr."""
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
@@ -107,7 +108,7 @@ def _failed(command: str, error: BaseException, terminated: bool) -> int:
         # A SIGTERM to the whole group can end a pool's workers first: the pool's failure may surface
         # before the signal's own exception. Either way the run was terminated (and what it kept is said).
         kept, error = getattr(error, "kept", None), Terminated()
-        error.kept = kept
+        error.kept = kept  # type: ignore[attr-defined]  # what the run kept, said on its last line
     if isinstance(error, BrokenPipeError):
         # The reader went away (``rmdijkstra plan ... | head``): nothing more to say, and nowhere to say it.
         sys.stdout = None

@@ -1,4 +1,5 @@
-"""What ``plan`` and ``field`` share: the problem (scenario or surface), the method's options, and how they become a Planner."""
+"""What ``plan`` and ``field`` share: the problem (scenario or surface), the method's options, and how they
+become a Planner."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import stat
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -36,6 +38,9 @@ from ..roadmap.graphs import STENCILS
 from ..roadmap.samples import SAMPLERS
 from ..scenarios import SCENARIOS, scenario
 from ..surfaces.expression import ExpressionSurface
+
+if TYPE_CHECKING:
+    from ..surfaces.protocol import Surface
 
 __all__ = [
     "FLAGS",
@@ -362,7 +367,7 @@ def _add_run_limits(group) -> None:
 class Problem:
     """The surface, bounds, sample count and a name, from the arguments."""
 
-    surface: object
+    surface: Surface
     bounds: tuple | None
     samples: int | None
     name: str
@@ -383,7 +388,7 @@ def _dem_problem(args) -> Problem:
     if args.mask_below is not None and not math.isfinite(args.mask_below):
         raise InvalidValueError(f"--mask-below must be a finite height, got {args.mask_below}")
     mask = None if args.mask_below is None else (lambda z, below=args.mask_below: z < below)
-    options = {"fill_nodata": bool(args.fill_nodata)}
+    options: dict[str, object] = {"fill_nodata": bool(args.fill_nodata)}
     if args.interpolation is not None:
         options["interpolation"] = args.interpolation
     if mask is not None:
@@ -462,7 +467,8 @@ def planner_keywords(args, chosen: Problem) -> tuple[dict, int | None]:
     """The Planner's keyword arguments from the flags, and the seed used (drawn when none was given)."""
     seed = None
     if _draws_samples(args):
-        seed = args.seed if args.seed is not None else int(np.random.SeedSequence().entropy % 2**32)
+        # A SeedSequence drawn without a seed has an int's entropy (a sequence only when one is given).
+        seed = args.seed if args.seed is not None else int(cast(int, np.random.SeedSequence().entropy) % 2**32)
     keywords = {
         "method": args.method,
         "graph": args.graph,
@@ -542,7 +548,7 @@ def dem_inputs(path: str | None) -> list[tuple]:
     """The files ``--dem path`` reads: the raster, and a .npy's JSON georeferencing file beside it (dem.json)."""
     if path is None:
         return []
-    files = [("--dem", path)]
+    files: list[tuple] = [("--dem", path)]
     if Path(path).suffix.lower() == ".npy":
         files.append(("--dem", str(Path(path).with_suffix(".json")), "--dem's georeferencing file"))
     return files
@@ -667,7 +673,8 @@ def read_points(path: str, flag: str) -> tuple[np.ndarray, list[str]]:
         raise InvalidValueError(f"{flag} {path!r}: cannot read it ({error.strerror or error})") from None
     except UnicodeDecodeError:
         raise InvalidValueError(f"{flag} {path!r}: not a text file of x,y rows") from None
-    points, places = [], []
+    points: list[list[float]] = []
+    places: list[str] = []
     for number, line in enumerate(lines, start=1):  # a loop over the file's lines, as reading it is
         if not line.strip():
             continue
@@ -696,7 +703,8 @@ class Once(argparse.Action):
     """An option that takes one value and may be given once: a second one is an error, not a silent override."""
 
     def __call__(self, parser, namespace, values, option_string=None):
-        given = getattr(namespace, "_given_once", set())
+        """Keep ``values``, refusing a second one for the same option."""
+        given: set[str] = getattr(namespace, "_given_once", set())
         if self.dest in given:
             parser.error(f"{option_string} was given twice; give it once")
         namespace._given_once = given | {self.dest}

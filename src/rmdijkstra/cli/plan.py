@@ -301,13 +301,13 @@ def _print_finished(args, name, planner, start, goals, seed, stop: Interrupted) 
     answers = [answer if index in finished else None for index, answer in enumerate(stop.results)]
     failed = [answer for answer in answers if isinstance(answer, BaseException) and not isinstance(answer, NoPathError)]
     if failed:  # a run's own error, as a whole run would raise it: nothing is printed, but it is said
-        stop.kept = f"before that, {failed[0]}"
+        stop.kept = f"before that, {failed[0]}"  # type: ignore[attr-defined]  # said on the last line
         return
     results, reasons = _answered(answers)
     unplanned = frozenset(range(len(goals))) - finished
     _print(args, name, planner, start, goals, results, seed, reasons, unplanned)
     figure = f"; --plot {args.plot!r} was not written" if args.plot else ""
-    stop.kept = (
+    stop.kept = (  # type: ignore[attr-defined]  # said on the command line's last line
         f"{len(finished)} of {len(goals)} goals were planned before it, and are printed above; "
         f"{len(unplanned)} not planned{figure}"
     )
@@ -397,6 +397,7 @@ def _route(planner, start, goal, result) -> dict:
     if result is not None:
         record = result.to_dict()
     elif geographic:
+        assert frame is not None  # a geographic surface has its frame
         plane = {key: [float(c) for c in frame.to_plane(*value)] for key, value in typed.items()}
         lonlat = {key: [float(wrap_longitude(lon)), lat] for key, (lon, lat) in typed.items()}
         record = {**plane, "lonlat": {"crs": frame.crs_name, **lonlat}}
