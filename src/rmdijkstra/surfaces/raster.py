@@ -128,11 +128,11 @@ class _Grid:
         return (inside > 0) | off_grid
 
     def all_passable(self) -> _Grid:
-        """This grid with every cell passable, its fitted spline shared (its no-data keeps the filled heights)."""
+        """A copy with every cell passable, its fitted spline shared (its no-data keeps the filled heights)."""
         return self.with_invalid(np.zeros_like(self.invalid))
 
     def with_invalid(self, invalid: np.ndarray) -> _Grid:
-        """This grid with ``invalid`` (ny, nx) as its no-data, its fitted spline shared (the heights unchanged)."""
+        """A copy of this grid with ``invalid`` (ny, nx) as its no-data, its fitted spline shared (the heights kept)."""
         self._polynomials  # noqa: B018 - fitted here, so that the copy shares the fit
         twin = copy.copy(self)
         twin.invalid = invalid
@@ -564,19 +564,23 @@ class RasterSurface:
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
+        """(xmin, xmax, ymin, ymax): the outermost cell centres in the plane (the planner's default bounds)."""
         g = self._grid
         return float(g.x[0]), float(g.x[-1]), float(g.y[0]), float(g.y[-1])
 
     @property
     def x(self) -> np.ndarray:
+        """(nx,) float: the plane grid's cell centres on x, increasing."""
         return self._grid.x
 
     @property
     def y(self) -> np.ndarray:
+        """(ny,) float: the plane grid's cell centres on y, increasing."""
         return self._grid.y
 
     @property
     def elevation(self) -> np.ndarray:
+        """(ny, nx) float: the heights on the plane grid in the plane's unit, NaN at no-data."""
         return np.where(self._grid.invalid, np.nan, self._grid.z)
 
     @property
@@ -586,11 +590,13 @@ class RasterSurface:
 
     @property
     def spacing(self) -> np.ndarray:
+        """(2,) float: the smallest cell size on each axis, in the plane."""
         return np.array([np.min(np.diff(self._grid.x)), np.min(np.diff(self._grid.y))])
 
     @property
     def breaklines(self) -> tuple[np.ndarray, np.ndarray]:
-        """The x and y of the lines across which the interpolant is not smooth (see :mod:`rmdijkstra.numerics.piecewise`).
+        """The x and y of the lines across which the interpolant is not smooth
+        (see :mod:`rmdijkstra.numerics.piecewise`).
 
         Bilinear: every inner cell centre's, where the gradient jumps. Bicubic:
         the spline's interior knots (not-a-knot: the centres but the second and
@@ -618,7 +624,7 @@ class RasterSurface:
         return self._twin(self._grid.with_interpolation("cubic"))
 
     def _twin(self, grid: _Grid) -> RasterSurface:
-        """This raster on another grid of the same plane (its CRS and frame), none of its twins cached."""
+        """The same raster on another grid of the same plane (its CRS and frame), none of its twins cached."""
         twin = copy.copy(self)
         twin.interpolation, twin._grid = grid.interpolation, grid
         for cached in ("smooth_twin", "without_no_data"):
@@ -694,7 +700,7 @@ class RasterSurface:
         return self._twin(grid.all_passable())
 
     def with_obstacle_cells(self, mask: np.ndarray, name: str = "obstacles") -> RasterSurface:
-        """This raster with the cells ``mask`` marks impassable, as no-data is (their heights kept, the fit shared).
+        """A copy of this raster with the cells ``mask`` marks impassable, as no-data is (heights kept, fit shared).
 
         Parameters
         ----------
