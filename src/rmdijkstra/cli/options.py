@@ -1,4 +1,5 @@
-"""What ``plan`` and ``field`` share: the problem (scenario or surface), the method's options, and how they become a Planner."""
+"""What ``plan`` and ``field`` share: the problem (scenario or surface), the method's options, and how they
+become a Planner."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import stat
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -36,6 +38,9 @@ from ..roadmap.graphs import STENCILS
 from ..roadmap.samples import SAMPLERS
 from ..scenarios import SCENARIOS, scenario
 from ..surfaces.expression import ExpressionSurface
+
+if TYPE_CHECKING:
+    from ..surfaces.protocol import Surface
 
 __all__ = [
     "FLAGS",
@@ -216,8 +221,15 @@ def add_problem(parser: argparse.ArgumentParser, *, points: str) -> argparse._Ar
 def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_default: str | None = None) -> None:
     """The method and its options; ``graph_default`` replaces the per-method graph defaults (the field's knn)."""
     group = parser.add_argument_group("the method")
-    listed = ", ".join(methods)
     geodesic = any(METHOD_REGISTRY[name].own_lattices for name in methods)  # the geodesic's options are offered
+    _add_method_choice(group, methods, graph_default, geodesic)
+    _add_graph_options(group, geodesic)
+    _add_run_limits(group)
+
+
+def _add_method_choice(group, methods, graph_default: str | None, geodesic: bool) -> None:
+    """The method, its graph and its samples: which method runs on which nodes."""
+    listed = ", ".join(methods)
     summaries = "; ".join(f"{name}: {METHOD_REGISTRY[name].summary}" for name in methods)
     group.add_argument(
         "--method",
@@ -266,6 +278,11 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
         f"weighed to a relative tolerance of {ADAPTIVE_RTOL:g}, so that no edge steps over a thin "
         "wall (several times slower)",
     )
+
+
+def _add_graph_options(group, geodesic: bool) -> None:
+    """The graph's own options (knn's k, radius's radius, the lattice's stencil, resolution and cell step), and the
+    geodesic's tolerance where it is offered."""
     group.add_argument(
         "--k",
         type=int,
@@ -320,6 +337,10 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
             action=Once,
             help=f"--method geodesic: relative accuracy of the length to aim for (default {DEFAULT_RTOL:g})",
         )
+
+
+def _add_run_limits(group) -> None:
+    """What the run may spend and show: pruning, the memory budget, the bars."""
     group.add_argument(
         "--no-prune",
         action="store_true",
@@ -346,7 +367,7 @@ def add_method(parser: argparse.ArgumentParser, *, methods=METHODS, graph_defaul
 class Problem:
     """The surface, bounds, sample count and a name, from the arguments."""
 
-    surface: object
+    surface: Surface
     bounds: tuple | None
     samples: int | None
     name: str
@@ -367,7 +388,7 @@ def _dem_problem(args) -> Problem:
     if args.mask_below is not None and not math.isfinite(args.mask_below):
         raise InvalidValueError(f"--mask-below must be a finite height, got {args.mask_below}")
     mask = None if args.mask_below is None else (lambda z, below=args.mask_below: z < below)
-    options = {"fill_nodata": bool(args.fill_nodata)}
+    options: dict[str, object] = {"fill_nodata": bool(args.fill_nodata)}
     if args.interpolation is not None:
         options["interpolation"] = args.interpolation
     if mask is not None:
@@ -446,7 +467,8 @@ def planner_keywords(args, chosen: Problem) -> tuple[dict, int | None]:
     """The Planner's keyword arguments from the flags, and the seed used (drawn when none was given)."""
     seed = None
     if _draws_samples(args):
-        seed = args.seed if args.seed is not None else int(np.random.SeedSequence().entropy % 2**32)
+        # A SeedSequence drawn without a seed has an int's entropy (a sequence only when one is given).
+        seed = args.seed if args.seed is not None else int(cast(int, np.random.SeedSequence().entropy) % 2**32)
     keywords = {
         "method": args.method,
         "graph": args.graph,
@@ -526,7 +548,7 @@ def dem_inputs(path: str | None) -> list[tuple]:
     """The files ``--dem path`` reads: the raster, and a .npy's JSON georeferencing file beside it (dem.json)."""
     if path is None:
         return []
-    files = [("--dem", path)]
+    files: list[tuple] = [("--dem", path)]
     if Path(path).suffix.lower() == ".npy":
         files.append(("--dem", str(Path(path).with_suffix(".json")), "--dem's georeferencing file"))
     return files
@@ -651,7 +673,8 @@ def read_points(path: str, flag: str) -> tuple[np.ndarray, list[str]]:
         raise InvalidValueError(f"{flag} {path!r}: cannot read it ({error.strerror or error})") from None
     except UnicodeDecodeError:
         raise InvalidValueError(f"{flag} {path!r}: not a text file of x,y rows") from None
-    points, places = [], []
+    points: list[list[float]] = []
+    places: list[str] = []
     for number, line in enumerate(lines, start=1):  # a loop over the file's lines, as reading it is
         if not line.strip():
             continue
@@ -680,7 +703,8 @@ class Once(argparse.Action):
     """An option that takes one value and may be given once: a second one is an error, not a silent override."""
 
     def __call__(self, parser, namespace, values, option_string=None):
-        given = getattr(namespace, "_given_once", set())
+        """Keep ``values``, refusing a second one for the same option."""
+        given: set[str] = getattr(namespace, "_given_once", set())
         if self.dest in given:
             parser.error(f"{option_string} was given twice; give it once")
         namespace._given_once = given | {self.dest}

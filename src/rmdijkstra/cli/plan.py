@@ -27,7 +27,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "plan",
         help="plan a shortest path on a surface (to one goal or several)",
         description="Plan a shortest path on a surface: one of the paper's scenarios, a surface z(x, y) given as "
-        "an expression, or an elevation raster (--dem FILE). Several goals (--goal repeated, or --goals FILE) are answered from the one "
+        "an expression, or an elevation raster (--dem FILE). Several goals (--goal repeated, or --goals FILE) "
+        "are answered from the one "
         "start on one planner: the roadmap is built once.",
         epilog="Examples:\n"
         "  rmdijkstra plan --scenario one-peak --plot one-peak.png\n"
@@ -41,7 +42,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "Negative values may follow their option as typed (--start -0.5,2).",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    group = shared.add_problem(parser, points="--start and --goal")
+    _add_route(shared.add_problem(parser, points="--start and --goal"))
+    shared.add_method(parser)
+    _add_output(parser)
+    return parser
+
+
+def _add_route(group) -> None:
+    """The route's own options, in the problem's group: its end points, its obstacles and its slope limits."""
     group.add_argument("--start", metavar="X,Y", type=shared.numbers(2, "X,Y"), action=shared.Once, help="start point")
     group.add_argument(
         "--goal",
@@ -87,7 +95,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         action=shared.Once,
         help="the steepest descent, in degrees (over --max-slope for descents)",
     )
-    shared.add_method(parser)
+
+
+def _add_output(parser: argparse.ArgumentParser) -> None:
+    """The output group: a JSON object instead of the summary, and the files a run writes (figure, routes)."""
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
     output.add_argument(
@@ -126,7 +137,6 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="write the elevation profile as CSV: distance, x, y, z, slope, with longitude "
         "(-180..180) and latitude after y on a geographic --dem (one goal)",
     )
-    return parser
 
 
 # Each route file: its flag, an example name, and how a result writes it (with the arguments).
@@ -291,13 +301,13 @@ def _print_finished(args, name, planner, start, goals, seed, stop: Interrupted) 
     answers = [answer if index in finished else None for index, answer in enumerate(stop.results)]
     failed = [answer for answer in answers if isinstance(answer, BaseException) and not isinstance(answer, NoPathError)]
     if failed:  # a run's own error, as a whole run would raise it: nothing is printed, but it is said
-        stop.kept = f"before that, {failed[0]}"
+        stop.kept = f"before that, {failed[0]}"  # type: ignore[attr-defined]  # said on the last line
         return
     results, reasons = _answered(answers)
     unplanned = frozenset(range(len(goals))) - finished
     _print(args, name, planner, start, goals, results, seed, reasons, unplanned)
     figure = f"; --plot {args.plot!r} was not written" if args.plot else ""
-    stop.kept = (
+    stop.kept = (  # type: ignore[attr-defined]  # said on the command line's last line
         f"{len(finished)} of {len(goals)} goals were planned before it, and are printed above; "
         f"{len(unplanned)} not planned{figure}"
     )
@@ -387,6 +397,7 @@ def _route(planner, start, goal, result) -> dict:
     if result is not None:
         record = result.to_dict()
     elif geographic:
+        assert frame is not None  # a geographic surface has its frame
         plane = {key: [float(c) for c in frame.to_plane(*value)] for key, value in typed.items()}
         lonlat = {key: [float(wrap_longitude(lon)), lat] for key, (lon, lat) in typed.items()}
         record = {**plane, "lonlat": {"crs": frame.crs_name, **lonlat}}
