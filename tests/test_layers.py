@@ -70,7 +70,7 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "geodesic": below("rmdijkstra.geodesic"),
     "methods": below("rmdijkstra.methods"),
     "registry": (_REGISTRY,),
-    "planner": ("rmdijkstra.planner", "rmdijkstra.memory_booking"),
+    "planner": ("rmdijkstra.planner", "rmdijkstra.memory_booking", "rmdijkstra._planner_nodes"),
     "results": below("rmdijkstra.results") + ("rmdijkstra.profile", "rmdijkstra.export", "rmdijkstra.plotting"),
     "batch": ("rmdijkstra.batch",),
     "cli": below("rmdijkstra.cli") + ("rmdijkstra.__main__",),
