@@ -70,7 +70,8 @@ NAMES = frozenset(
 NAME_OWNERS = ("rmdijkstra.methods",)  # rmdijkstra/methods.py today, rmdijkstra/methods/ (registry, strategies) next
 #: Today's modules that the target layout moves into another layer (by module name prefix).
 MOVED = {
-    "rmdijkstra.piecewise": "numerics",
+    # The old piecewise module re-exports numerics.piecewise's geometry and metric's integrator: metric's layer.
+    "rmdijkstra.piecewise": "metric",
     "rmdijkstra.results": "results",
     "rmdijkstra.export": "results",
     "rmdijkstra.profile": "results",
@@ -163,6 +164,7 @@ class Module:
     lines: int
     functions: list[Function] = field(default_factory=list)
     imports: list[tuple[str, int, str]] = field(default_factory=list)  # (imported, line, "module"/"function")
+    shim_imports: int = 0  # imports inside a module-level __getattr__ (an old path's shim), not counted above
     type_checking: int = 0
     string_tests: list[tuple[int, str]] = field(default_factory=list)  # (line, names)
 
@@ -242,6 +244,11 @@ class _Reader(ast.NodeVisitor):
         self.in_function = 0
 
     def _function(self, node) -> None:
+        if not self.scope and node.name == "__getattr__":
+            # A module-level __getattr__ (PEP 562) is an old path's shim: it lends a moved name on first use
+            # and is no dependency of the module's own code, so its imports are left out (as test_layers.py does).
+            self.module.shim_imports += sum(isinstance(n, (ast.Import, ast.ImportFrom)) for n in ast.walk(node))
+            return
         name = ".".join([*self.scope, node.name])
         lines = node.end_lineno - node.lineno + 1
         complexity = 1 + _complexity(node.body)
