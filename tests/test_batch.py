@@ -279,9 +279,9 @@ def test_bad_batch_options_are_clear_errors_before_any_work(one_peak, client):
         planner.query_many(PAIRS, jobs=0)
     with pytest.raises(InvalidValueError, match="unknown errors 'ignore'"):
         planner.query_many(PAIRS, errors="ignore")
-    with pytest.raises(InvalidValueError, match="give client .* or jobs .*, not both"):
+    with pytest.raises(InvalidValueError, match=r"give client .* or jobs .*, not both"):
         planner.query_many(PAIRS, client=client, jobs=2)
-    with pytest.raises(InvalidTypeError, match="client must be a dask.distributed.Client .* got 42"):
+    with pytest.raises(InvalidTypeError, match=r"client must be a dask\.distributed\.Client .* got 42"):
         planner.query_many(PAIRS, client=42)
     for empty in ([], np.empty((0, 2, 2))):  # the options are checked with no pair to run too
         with pytest.raises(InvalidValueError, match="jobs must be an integer >= 1, got 0"):
@@ -425,13 +425,18 @@ def test_the_command_line_names_the_scheduler_flag_in_one_line(tmp_path, capsys,
     assert not (tmp_path / "r").exists()
 
 
+# With SHOW_AFTER at 0 every stage shows at once, and each stage ends with done == total whatever its size:
+# a small roadmap shows (or hides) the same stages as a long build.
+STAGES_SAMPLES = 500
+
+
 def test_a_long_build_shows_its_stages_on_a_terminal_and_nothing_when_told_not_to(one_peak, monkeypatch):
     from rmdijkstra import _progress
 
-    monkeypatch.setattr(_progress, "SHOW_AFTER", 0.0)  # every stage counts as long
+    monkeypatch.setattr(_progress, "SHOW_AFTER", 0.0)  # every stage counts as long, however small the roadmap
     terminal = FakeTerminal()
     monkeypatch.setattr(sys, "stderr", terminal)
-    planner = one_peak.planner(graph="knn", samples=20_000, rng=0)
+    planner = one_peak.planner(graph="knn", samples=STAGES_SAMPLES, rng=0)
     planner.query(one_peak.start, one_peak.goal)
     assert "k-NN query" in terminal.text and "weighing edges" in terminal.text and "search" in terminal.text
     quiet = FakeTerminal()
@@ -442,7 +447,7 @@ def test_a_long_build_shows_its_stages_on_a_terminal_and_nothing_when_told_not_t
         one_peak.goal,
         bounds=one_peak.bounds,
         graph="knn",
-        samples=20_000,
+        samples=STAGES_SAMPLES,
         rng=0,
         progress=False,
     )
