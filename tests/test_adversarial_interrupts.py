@@ -661,7 +661,7 @@ def test_a_damaged_checkpoint_is_refused_naming_it(left, capsys, content):
 def test_a_checkpoint_of_another_version_is_refused(left):
     held = json.loads(checkpoint_path(left).read_text())
     checkpoint_path(left).write_text(json.dumps({**held, "version": "0.0.1"}))
-    with pytest.raises(InvalidValueError, match="written by rmdijkstra 0.0.1"):
+    with pytest.raises(InvalidValueError, match=r"written by rmdijkstra 0\.0\.1"):
         reproduce(left, **OPTIONS, resume=True)
 
 

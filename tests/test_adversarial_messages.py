@@ -239,7 +239,7 @@ def test_cli_obstacles_outside_the_bounds_still_warn_naming_the_flag(run, tmp_pa
     assert status == 0 and "--obstacles lie entirely outside the bounds" in err
 
 
-# -- 7: the plotting functions' arguments -------------------------------------------------------------------------------
+# -- 7: the plotting functions' arguments ------------------------------------------------------------------------------
 
 
 @pytest.fixture(scope="module")
