@@ -1,7 +1,11 @@
 """Shared fixtures and surfaces for the tests."""
 
+import warnings
+
 import pytest
 from hypothesis import HealthCheck, settings
+
+from rmdijkstra.cli.main import main
 
 # Deterministic, database-free Hypothesis runs: CI and every developer see the
 # same examples; no timing-based checks, since tests never depend on wall-clock time.
@@ -48,3 +52,35 @@ def dask_cluster():
         n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
     ) as cluster:
         yield cluster
+
+
+def _show_warnings(caught) -> str:
+    """What Python's default warning handler would have written to stderr."""
+    return "".join(warnings.formatwarning(w.message, w.category, w.filename, w.lineno, w.line) for w in caught)
+
+
+@pytest.fixture
+def run(capsys):
+    """``run(argv) -> (status, out, err)``: the CLI's exit status and its stdout and stderr.
+
+    ``status`` is main's return value, or the code of a SystemExit (argparse's
+    errors, --help, --version). Warnings the run emits are appended to ``err``,
+    as the real command would print them on stderr (pytest captures them
+    otherwise); the filters mimic Python's defaults.
+    """
+
+    def _run(argv):
+        capsys.readouterr()  # drop anything earlier
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("default")
+            for category in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
+                warnings.simplefilter("ignore", category)
+            try:
+                status = main(list(argv))
+            except SystemExit as exit_:
+                code = exit_.code
+                status = 0 if code is None else code
+        out, err = capsys.readouterr()
+        return status, out, err + _show_warnings(caught)
+
+    return _run

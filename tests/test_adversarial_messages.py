@@ -16,7 +16,7 @@ import rmdijkstra
 from rmdijkstra import plotting
 from rmdijkstra.errors import InvalidTypeError, InvalidValueError, NoPathError, SurfaceError
 from rmdijkstra.limits import as_obstacles
-from test_cli import assert_one_line_error, run  # noqa: F401 - run is the CLI fixture
+from test_cli import assert_one_line_error
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt

@@ -18,7 +18,7 @@ from shapely.geometry import Point, Polygon, box, mapping
 import rmdijkstra
 from rmdijkstra.errors import InvalidValueError
 from rmdijkstra.limits import as_obstacles
-from test_cli import assert_one_line_error, run  # noqa: F401 - run is the CLI fixture
+from test_cli import assert_one_line_error
 
 BOUNDS = (0.0, 10.0, 0.0, 10.0)
 PLANE = ["plan", "--surface", "0.3*x+0.2*y", "--bounds", "0,10,0,10", "--start", "1,5", "--goal", "9,5"]

@@ -34,7 +34,7 @@ import pytest
 
 import rmdijkstra
 from rmdijkstra.errors import InvalidValueError
-from test_cli import assert_one_line_error, run  # noqa: F401 - run is the CLI fixture
+from test_cli import assert_one_line_error
 
 pyproj = pytest.importorskip("pyproj", reason="needs pyproj: pip install 'rmdijkstra[geo]'")
 rasterio = pytest.importorskip("rasterio", reason="needs rasterio: pip install 'rmdijkstra[geo]'")

@@ -21,7 +21,7 @@ from scipy.interpolate import RectBivariateSpline
 import rmdijkstra
 from rmdijkstra import RasterSurface, read_dem
 from rmdijkstra.errors import InvalidValueError, NoPathError, RasterError, RMDijkstraWarning
-from test_cli import assert_one_line_error, run  # noqa: F401 - run is the CLI fixture
+from test_cli import assert_one_line_error
 
 pytest.importorskip("pyproj")
 cbook = pytest.importorskip("matplotlib.cbook")

@@ -15,7 +15,6 @@ import os
 import re
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -49,38 +48,6 @@ PLANE_ARGS = [
     "1",
     "--json",
 ]
-
-
-def _show_warnings(caught) -> str:
-    """What Python's default warning handler would have written to stderr."""
-    return "".join(warnings.formatwarning(w.message, w.category, w.filename, w.lineno, w.line) for w in caught)
-
-
-@pytest.fixture
-def run(capsys):
-    """``run(argv) -> (status, out, err)``: the CLI's exit status and its stdout and stderr.
-
-    ``status`` is main's return value, or the code of a SystemExit (argparse's
-    errors, --help, --version). Warnings the run emits are appended to ``err``,
-    as the real command would print them on stderr (pytest captures them
-    otherwise); the filters mimic Python's defaults.
-    """
-
-    def _run(argv):
-        capsys.readouterr()  # drop anything earlier
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("default")
-            for category in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
-                warnings.simplefilter("ignore", category)
-            try:
-                status = main(list(argv))
-            except SystemExit as exit_:
-                code = exit_.code
-                status = 0 if code is None else code
-        out, err = capsys.readouterr()
-        return status, out, err + _show_warnings(caught)
-
-    return _run
 
 
 def run_json(run, argv):

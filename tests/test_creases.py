@@ -188,7 +188,7 @@ def test_only_bilinear_rasters_have_creases():
 
 # -- the command line ----------------------------------------------------------------------------------------
 
-from test_cli import run, run_json  # noqa: E402,F401 - run is the CLI fixture
+from test_cli import run_json  # noqa: E402
 
 
 @pytest.mark.slow

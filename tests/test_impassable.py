@@ -377,7 +377,7 @@ def test_a_start_on_the_edge_of_no_data_and_a_goal_at_its_corner():
 
 # -- the command line ----------------------------------------------------------------------------------------
 
-from test_cli import run, run_json  # noqa: E402,F401 - run is the CLI fixture
+from test_cli import run_json  # noqa: E402
 
 
 @pytest.mark.slow

@@ -313,7 +313,7 @@ def test_on_a_geographic_raster_obstacles_are_in_longitude_and_latitude():
 
 # -- the command line -----------------------------------------------------------------------------------------
 
-from test_cli import assert_one_line_error, run  # noqa: E402,F401 - run is the CLI fixture
+from test_cli import assert_one_line_error  # noqa: E402
 
 PLANE = ["plan", "--surface", "0.3*x+0.2*y", "--bounds", "0,10,0,10"]
 

@@ -435,7 +435,7 @@ def test_read_dem_numpy_errors(tmp_path):
 
 # -- the command line ----------------------------------------------------------------------------------------
 
-from test_cli import assert_one_line_error, run  # noqa: E402,F401 - run is the CLI fixture
+from test_cli import assert_one_line_error  # noqa: E402
 
 
 @pytest.fixture

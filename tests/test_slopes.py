@@ -14,7 +14,6 @@ import rmdijkstra
 from rmdijkstra.limits import as_obstacles, as_slope_limit
 from rmdijkstra.surfaces import as_surface
 from support import depth_inside
-from test_cli import run  # noqa: F401 - run is the CLI fixture (in-process)
 
 ONE_PEAK = rmdijkstra.scenario("one-peak")
 TAN30 = math.tan(math.radians(30))
