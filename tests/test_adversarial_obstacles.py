@@ -272,8 +272,8 @@ def test_a_crs_member_on_a_surface_without_a_crs_is_refused_with_the_reason():
     collection = feature_collection(mapping(WALL), crs="EPSG:3857")
     with pytest.raises(
         InvalidValueError,
-        match="carry a GeoJSON crs member .* but the surface has no CRS to "
-        "transform them into: remove it if the coordinates are the planner.s x and y",
+        match=r"carry a GeoJSON crs member .* but the surface has no CRS to "
+        r"transform them into: remove it if the coordinates are the planner's x and y",
     ):
         rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, obstacles=collection)
 
@@ -307,9 +307,9 @@ def test_cli_a_file_in_web_mercator_with_its_crs_member_goes_round_the_wall(run,
                 "--dem",
                 dem,
                 "--start",
-                "%r,%r" % UTM_ENDS[0],
+                f"{UTM_ENDS[0][0]!r},{UTM_ENDS[0][1]!r}",
                 "--goal",
-                "%r,%r" % UTM_ENDS[1],
+                f"{UTM_ENDS[1][0]!r},{UTM_ENDS[1][1]!r}",
                 "--graph",
                 "lattice",
                 "--obstacles",
@@ -337,7 +337,14 @@ def test_lonlat_inside_a_projected_raster_is_refused_with_the_member_to_type():
 def test_cli_lonlat_inside_a_projected_raster_is_one_line_and_the_marked_file_runs(run, tmp_path):
     dem = utm_dem_file(tmp_path)
     path = tmp_path / "lonlat.geojson"
-    ends = ["--start", "%r,%r" % UTM_ENDS[0], "--goal", "%r,%r" % UTM_ENDS[1], "--graph", "lattice"]
+    ends = [
+        "--start",
+        f"{UTM_ENDS[0][0]!r},{UTM_ENDS[0][1]!r}",
+        "--goal",
+        f"{UTM_ENDS[1][0]!r},{UTM_ENDS[1][1]!r}",
+        "--graph",
+        "lattice",
+    ]
     path.write_text(json.dumps(feature_collection(in_crs(UTM_WALL, "OGC:CRS84"))))
     line = assert_one_line_error(*run(["plan", "--dem", dem, *ends, "--obstacles", str(path)]))
     assert (

@@ -9,6 +9,7 @@ here; the answers are exact up to the summation order of a path's weights.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -198,7 +199,7 @@ def test_a_knn_roadmap_searched_as_directed_matches_csgraph_on_a_dense_matrix():
     assert forward == pytest.approx(reference[0, 1], rel=_SUM_ROUNDING)
     assert backward == pytest.approx(reference[1, 0], rel=_SUM_ROUNDING)
     assert forward != pytest.approx(backward, rel=1e-3)  # the climb's direction shows
-    assert sum(dense[u, v] for u, v in zip(path[:-1], path[1:])) == pytest.approx(forward, rel=_SUM_ROUNDING)
+    assert sum(dense[u, v] for u, v in itertools.pairwise(path)) == pytest.approx(forward, rel=_SUM_ROUNDING)
     # A* with the plane distance (the cost is never below it) finds the same cost, both ways.
     for source, target, expected in ((0, 1, forward), (1, 0, backward)):
         heuristic = cost.lower_bound(points, points[target])
@@ -226,7 +227,7 @@ def test_the_directed_search_is_never_worse_than_any_lattice_path(slope, penalty
     found, path = dijkstra(roadmap.adjacency, source, target)
     best = _brute_force(nodes, slope, penalty, source, target)
     assert found == pytest.approx(best, rel=_SUM_ROUNDING, abs=_SUM_ROUNDING)
-    walked = sum(_toy_weight(nodes[u], nodes[v], slope, penalty) for u, v in zip(path[:-1], path[1:]))
+    walked = sum(_toy_weight(nodes[u], nodes[v], slope, penalty) for u, v in itertools.pairwise(path))
     assert walked == pytest.approx(found, rel=_SUM_ROUNDING, abs=_SUM_ROUNDING)
 
 

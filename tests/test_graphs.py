@@ -87,7 +87,7 @@ def test_knn_connection_is_the_symmetric_rule():
     assert sorted(roadmap.connect(np.array([[0.4, 0.0]])).node.tolist()) == [0, 1]
     # Two query points join each other when one is among the other's k nearest of the roadmap and it:
     # (0.3, 0) is nearer (0.2, 0) than its nearest node; (5, 0) is not, nor is (0.2, 0) nearer (5, 0) than node 2.
-    source, point = roadmap.joined(np.array([[0.2, 0.0]]), np.array([[0.3, 0.0], [5.0, 0.0]]))
+    _source, point = roadmap.joined(np.array([[0.2, 0.0]]), np.array([[0.3, 0.0], [5.0, 0.0]]))
     assert point.tolist() == [0]
     # Many points: the reverse neighbours come from the per-node balls; the same pairs as one point at a time.
     many = np.column_stack([np.linspace(-1, 12, 40), np.zeros(40)])

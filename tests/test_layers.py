@@ -65,16 +65,16 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "metric": ("rmdijkstra.metric", "rmdijkstra.piecewise"),
     "limits": below("rmdijkstra.limits"),
     "costs": below("rmdijkstra.costs"),
-    "roadmap": below("rmdijkstra.roadmap") + ("rmdijkstra.budget",),
+    "roadmap": (*below("rmdijkstra.roadmap"), "rmdijkstra.budget"),
     "search": below("rmdijkstra.search"),
     "geodesic": below("rmdijkstra.geodesic"),
     "methods": below("rmdijkstra.methods"),
     "registry": (_REGISTRY,),
     "planner": ("rmdijkstra.planner", "rmdijkstra.memory_booking"),
-    "results": below("rmdijkstra.results") + ("rmdijkstra.profile", "rmdijkstra.export", "rmdijkstra.plotting"),
+    "results": (*below("rmdijkstra.results"), "rmdijkstra.profile", "rmdijkstra.export", "rmdijkstra.plotting"),
     "batch": ("rmdijkstra.batch",),
-    "cli": below("rmdijkstra.cli") + ("rmdijkstra.__main__",),
-    "paper": below("rmdijkstra.paper") + ("rmdijkstra.scenarios", "rmdijkstra.reproduce"),
+    "cli": (*below("rmdijkstra.cli"), "rmdijkstra.__main__"),
+    "paper": (*below("rmdijkstra.paper"), "rmdijkstra.scenarios", "rmdijkstra.reproduce"),
 }
 
 

@@ -1,5 +1,7 @@
 """Gauss-Legendre quadrature, the metric, segment and polyline lengths."""
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -176,9 +178,7 @@ def test_surface_length_returns_a_value_and_an_error_that_bounds_it():
         d = b - a
         return np.sqrt(d @ d + (gx * d[0] + gy * d[1]) ** 2)
 
-    exact = sum(
-        quad(integrand, 0, 1, args=(a, b), epsabs=0, epsrel=1e-13)[0] for a, b in zip(vertices[:-1], vertices[1:])
-    )
+    exact = sum(quad(integrand, 0, 1, args=(a, b), epsabs=0, epsrel=1e-13)[0] for a, b in itertools.pairwise(vertices))
     value, error = rmdijkstra.surface_length(surface, vertices)
     assert abs(value - exact) <= max(error, 1e-14 * exact) and error < 1e-10 * exact
     assert value == rmdijkstra.polyline_length(surface, vertices)
@@ -245,7 +245,7 @@ def test_a_curve_with_a_degenerate_element_does_not_claim_a_converged_length():
     breaks = np.array([0.0, 0.25, 0.5, 0.5, 1.0])
     t = element_points(breaks, 4)
     curve = SpectralCurve(breaks, np.column_stack([10.0 * t, t]), 4)
-    length, _, converged = curve_integral(FunctionSurface(lambda x, y: np.sin(x)), curve)
+    _length, _, converged = curve_integral(FunctionSurface(lambda x, y: np.sin(x)), curve)
     assert not converged
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="did not converge"):
         rmdijkstra.surface_length("sin(x)", curve)

@@ -155,8 +155,8 @@ def test_obstacles_in_longitude_and_latitude_on_a_projected_raster_are_refused_w
     dem = rmdijkstra.RasterSurface(np.zeros((21, 21)), x=x, y=y, crs="EPSG:32610")
     with pytest.raises(
         InvalidValueError,
-        match="inside them read as WGS 84 longitude and latitude: .* "
-        '"crs": {"type": "name", "properties": {"name": "OGC:CRS84"}}',
+        match=r"inside them read as WGS 84 longitude and latitude: .* "
+        r'"crs": \{"type": "name", "properties": \{"name": "OGC:CRS84"\}\}',
     ):
         rmdijkstra.plan(dem, (x[1], y[1]), (x[-2], y[-2]), graph="lattice", obstacles=box(-123.0, 37.0, -122.9, 37.1))
 
@@ -280,7 +280,7 @@ def test_the_geodesic_round_a_wall_is_the_exact_path():
 
 
 def test_the_geodesic_refuses_rules_and_polygons_over_no_data_by_name():
-    with pytest.raises(InvalidValueError, match="obstacles given as a rule .* have no boundary"):
+    with pytest.raises(InvalidValueError, match=r"obstacles given as a rule .* have no boundary"):
         rmdijkstra.plan(
             plane(),
             (1, 5),

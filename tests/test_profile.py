@@ -336,7 +336,7 @@ def test_a_path_from_a_singular_point_has_no_statistics_and_to_dict_leaves_them_
     result = plan(Cone(), (0, 0), (5, 5), bounds=BOUNDS, samples=0)
     assert result.length == pytest.approx(10.0, rel=1e-14)
     with pytest.raises(rmdijkstra.SurfaceError, match="non-finite"):
-        result.statistics
+        _ = result.statistics  # the property raises
     record = result.to_dict()
     assert "statistics" not in record and record["length"] == result.length
 
@@ -461,7 +461,7 @@ def test_gpx_without_elevation_in_metres_takes_the_heights():
 
 
 def test_gpx_needs_a_georeferenced_surface(sine_segment):
-    with pytest.raises(InvalidValueError, match="GPX needs .* georeferenced raster surface .*CRS"):
+    with pytest.raises(InvalidValueError, match=r"GPX needs .* georeferenced raster surface .*CRS"):
         sine_segment.to_gpx()
 
     class NoCRS(FakeFrame):
@@ -470,7 +470,7 @@ def test_gpx_needs_a_georeferenced_surface(sine_segment):
         def to_lonlat(self, x, y):
             raise InvalidValueError("the raster has no crs")
 
-    with pytest.raises(InvalidValueError, match="GPX needs .* georeferenced.*the raster has no crs"):
+    with pytest.raises(InvalidValueError, match=r"GPX needs .* georeferenced.*the raster has no crs"):
         framed(NoCRS()).to_gpx()
 
     class NoLonLat:
@@ -479,7 +479,7 @@ def test_gpx_needs_a_georeferenced_surface(sine_segment):
         def from_plane(self, x, y):
             return x, y
 
-    with pytest.raises(InvalidValueError, match="GPX needs .* georeferenced"):
+    with pytest.raises(InvalidValueError, match=r"GPX needs .* georeferenced"):
         framed(NoLonLat()).to_gpx()
 
 

@@ -49,32 +49,40 @@ _LATTICE_LINE = "  graph           3 x 3 lattice, 8-neighbour stencil, 28 edges,
 
 # Each command's summary as a5b05fa printed it (its time line left out), every method and graph.
 SUMMARIES = {
-    f"{_PLANE} --method rm-dijkstra {_LATTICE}": _plane_lines(
-        "rm-dijkstra", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3
-    )
-    + [_LATTICE_LINE + _SURFACE_WEIGHTS],
-    f"{_PLANE} --method rm-astar {_LATTICE}": _plane_lines("rm-astar", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3)
-    + [_LATTICE_LINE + _SURFACE_WEIGHTS],
-    f"{_PLANE} --method dijkstra {_LATTICE}": _plane_lines("dijkstra", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3)
-    + [_LATTICE_LINE + "3-D chord weights"],
-    f"{_PLANE} --method astar {_LATTICE}": _plane_lines("astar", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3)
-    + [_LATTICE_LINE + "3-D chord weights"],
-    f"{_PLANE} --samples 20 --seed 1": _plane_lines("rm-dijkstra", "20 samples (seed 1)", _ROOT3, _ROOT3, _ROOT2, 2)
-    + [f"  graph           complete (pruned), 71 of 231 edges weighed, {_SURFACE_WEIGHTS}"],
-    f"{_PLANE} --samples 20 --seed 1 --no-prune": _plane_lines(
-        "rm-dijkstra", "20 samples (seed 1)", _ROOT3, _ROOT3, _ROOT2, 2
-    )
-    + [f"  graph           complete, 231 edges, {_SURFACE_WEIGHTS}"],
-    f"{_PLANE} --samples 20 --seed 1 --graph knn": _plane_lines(
-        "rm-dijkstra", "20 samples (seed 1)", "3.5018763273", "3.5018763273", "2.8621351262", 3
-    )
-    + [f"  graph           13-nearest neighbours, 176 edges, {_SURFACE_WEIGHTS}"],
-    f"{_PLANE} --samples 20 --seed 1 --graph radius --method astar": _plane_lines(
-        "astar", "20 samples (seed 1)", "3.5072105959", "3.5072105959", "2.8693914676", 4
-    )
-    + ["  graph           radius 1.14, 126 edges, 3-D chord weights"],
-    f"{_PLANE} --method geodesic": _plane_lines("geodesic", "625 lattice nodes", _ROOT3, "3.5485473885", _ROOT2, 257)
-    + [
+    f"{_PLANE} --method rm-dijkstra {_LATTICE}": [
+        *_plane_lines("rm-dijkstra", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3),
+        _LATTICE_LINE + _SURFACE_WEIGHTS,
+    ],
+    f"{_PLANE} --method rm-astar {_LATTICE}": [
+        *_plane_lines("rm-astar", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3),
+        _LATTICE_LINE + _SURFACE_WEIGHTS,
+    ],
+    f"{_PLANE} --method dijkstra {_LATTICE}": [
+        *_plane_lines("dijkstra", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3),
+        _LATTICE_LINE + "3-D chord weights",
+    ],
+    f"{_PLANE} --method astar {_LATTICE}": [
+        *_plane_lines("astar", "9 lattice nodes", _ROOT3, _ROOT3, _ROOT2, 3),
+        _LATTICE_LINE + "3-D chord weights",
+    ],
+    f"{_PLANE} --samples 20 --seed 1": [
+        *_plane_lines("rm-dijkstra", "20 samples (seed 1)", _ROOT3, _ROOT3, _ROOT2, 2),
+        f"  graph           complete (pruned), 71 of 231 edges weighed, {_SURFACE_WEIGHTS}",
+    ],
+    f"{_PLANE} --samples 20 --seed 1 --no-prune": [
+        *_plane_lines("rm-dijkstra", "20 samples (seed 1)", _ROOT3, _ROOT3, _ROOT2, 2),
+        f"  graph           complete, 231 edges, {_SURFACE_WEIGHTS}",
+    ],
+    f"{_PLANE} --samples 20 --seed 1 --graph knn": [
+        *_plane_lines("rm-dijkstra", "20 samples (seed 1)", "3.5018763273", "3.5018763273", "2.8621351262", 3),
+        f"  graph           13-nearest neighbours, 176 edges, {_SURFACE_WEIGHTS}",
+    ],
+    f"{_PLANE} --samples 20 --seed 1 --graph radius --method astar": [
+        *_plane_lines("astar", "20 samples (seed 1)", "3.5072105959", "3.5072105959", "2.8693914676", 4),
+        "  graph           radius 1.14, 126 edges, 3-D chord weights",
+    ],
+    f"{_PLANE} --method geodesic": [
+        *_plane_lines("geodesic", "625 lattice nodes", _ROOT3, "3.5485473885", _ROOT2, 257),
         "  graph           25 x 25 lattice, 16-neighbour stencil, 4,576 edges, surface-length weights "
         "(Gauss-Legendre order 8)",
         "  refined as      20 element(s) of degree 12, relative error estimate 1.8e-15, 4 corridor(s) tried",
@@ -227,7 +235,7 @@ def test_plan_is_planners_query_with_planners_keywords():
 def test_end_points_are_checked_by_the_workspace_the_planner_and_the_command_line_share():
     for name in ("plane_bounds", "plane_point", "plane_points", "plane_obstacles", "check_outside"):
         assert getattr(facade, name) is getattr(workspace, name)  # the old import path, the same function
-    with pytest.raises(rmdijkstra.InvalidValueError, match="^start \\(3.0, 0.0\\) is outside the bounds"):
+    with pytest.raises(rmdijkstra.InvalidValueError, match=r"^start \(3\.0, 0\.0\) is outside the bounds"):
         workspace.end_point(rmdijkstra.as_surface("x"), (0, 2, 0, 2), None, (3, 0), "start")
     point = workspace.end_point(rmdijkstra.as_surface("x"), (0, 2, 0, 2), None, (1, 2), "goal")
     np.testing.assert_array_equal(point, [1.0, 2.0])

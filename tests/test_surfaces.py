@@ -177,15 +177,15 @@ def test_function_surface_uses_the_given_gradient():
     gx, _ = surface.gradient(np.array([1.5, 2.0]), np.array([0.0, 0.0]))
     np.testing.assert_array_equal(gx, [3.0, 4.0])
     assert calls == [(2,)]
-    with pytest.raises(InvalidTypeError, match="^height must be callable, got float 3.0$"):
+    with pytest.raises(InvalidTypeError, match=r"^height must be callable, got float 3\.0$"):
         FunctionSurface(3.0)
-    with pytest.raises(InvalidTypeError, match="^gradient must be callable or None, got str 'exact'$"):
+    with pytest.raises(InvalidTypeError, match=r"^gradient must be callable or None, got str 'exact'$"):
         FunctionSurface(lambda x, y: x, "exact")
 
 
 def test_function_surface_heights_that_are_not_numbers_are_a_surface_error():
     surface = FunctionSurface(lambda x, y: "flat")
-    with pytest.raises(SurfaceError, match="^surface height\\(x, y\\) returned str 'flat', not numbers$"):
+    with pytest.raises(SurfaceError, match=r"^surface height\(x, y\) returned str 'flat', not numbers$"):
         surface.height(1.0, 2.0)
     with pytest.raises(SurfaceError, match="returned str 'flat', not numbers"):
         surface.gradient(1.0, 2.0)  # the central differences call it too
@@ -196,9 +196,9 @@ def test_as_surface_accepts_duck_types_strings_and_callables():
     assert as_surface(duck) is duck
     assert isinstance(as_surface("x + y"), ExpressionSurface)
     assert isinstance(as_surface(lambda x, y: x * y), FunctionSurface)
-    with pytest.raises(InvalidTypeError, match="^surface must have height.* got int 42$"):
+    with pytest.raises(InvalidTypeError, match=r"^surface must have height.* got int 42$"):
         as_surface(42)
-    with pytest.raises(InvalidTypeError, match="^surface must have height.* got NoneType None$"):
+    with pytest.raises(InvalidTypeError, match=r"^surface must have height.* got NoneType None$"):
         as_surface(None)
 
 
@@ -208,7 +208,7 @@ class HeightOnly:
 
 
 def test_as_surface_names_a_missing_gradient():
-    with pytest.raises(InvalidTypeError, match="has a height method but no gradient method.*FunctionSurface"):
+    with pytest.raises(InvalidTypeError, match=r"has a height method but no gradient method.*FunctionSurface"):
         as_surface(HeightOnly())
 
 
@@ -290,7 +290,7 @@ def test_scaled_differences_match_the_analytic_gradient(name):
 
 
 def test_scaled_is_a_new_surface_and_the_planner_scales_a_copy_to_its_bounds():
-    height, gradient = sine_terrain()
+    height, _gradient = sine_terrain()
     mine = FunctionSurface(height)
     copy = mine.scaled(250.0)
     assert copy is not mine and copy.scale == 250.0 and mine.scale is None
@@ -300,9 +300,9 @@ def test_scaled_is_a_new_surface_and_the_planner_scales_a_copy_to_its_bounds():
     assert rmdijkstra.Planner(height, bounds=bounds, samples=10, rng=0).surface.scale == SINE_EXTENT  # a callable
     given = FunctionSurface(height, scale=7.0)
     assert rmdijkstra.Planner(given, bounds=bounds, samples=10, rng=0).surface is given  # its own scale is kept
-    with pytest.raises(InvalidValueError, match="^scale must be a finite number > 0, got 0$"):
+    with pytest.raises(InvalidValueError, match=r"^scale must be a finite number > 0, got 0$"):
         FunctionSurface(height, scale=0)
-    with pytest.raises(InvalidTypeError, match="^scale must be a number > 0, got 'wide'$"):
+    with pytest.raises(InvalidTypeError, match=r"^scale must be a number > 0, got 'wide'$"):
         mine.scaled("wide")
 
 
@@ -340,7 +340,7 @@ def test_hessian_differences_take_an_absolute_step():
     h = np.finfo(float).eps ** (1 / 3)
     hxx = evaluate_hessian(surface, x, y)[0]
     np.testing.assert_array_equal(hxx, (gradient(x + h, y)[0] - gradient(x - h, y)[0]) / (2 * h))
-    with pytest.raises(InvalidValueError, match="^step must be a finite number > 0, got -1.0$"):
+    with pytest.raises(InvalidValueError, match=r"^step must be a finite number > 0, got -1\.0$"):
         evaluate_hessian(surface, x, y, step=-1.0)
 
 
