@@ -95,6 +95,7 @@ geodesics shot independently; the last run's figures (relative differences):
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field, replace
 
@@ -163,7 +164,7 @@ def _quad(func, a: float, b: float, points=()) -> float:
     inner = sorted(p for p in points if a < p < b)
     edges = [a, *inner, b]
     total = 0.0
-    for lo, hi in zip(edges[:-1], edges[1:]):
+    for lo, hi in itertools.pairwise(edges):
         out = quad(func, lo, hi, epsabs=0.0, epsrel=QUAD_RTOL, limit=QUAD_LIMIT, full_output=1)
         if len(out) > 3 and not (out[3].startswith(_ROUNDOFF) and out[1] <= ROUNDOFF_ACCEPT * abs(out[0])):
             raise RuntimeError(f"quad on [{lo!r}, {hi!r}]: {out[3]}")  # out[3]: QUADPACK's message
@@ -859,7 +860,7 @@ def alternative_arclength(surface: RidgeSurface, u0: float, u1: float) -> float:
     nodes, weights = np.polynomial.legendre.leggauss(order)
     edges = [u0, *sorted(p for p in surface.breakpoints(u0, u1) if u0 < p < u1), u1]
     total = 0.0
-    for lo, hi in zip(edges[:-1], edges[1:]):
+    for lo, hi in itertools.pairwise(edges):
         cuts = np.linspace(lo, hi, panels + 1)
         mid, half = 0.5 * (cuts[1:] + cuts[:-1]), 0.5 * (cuts[1:] - cuts[:-1])
         total += float(half @ (np.hypot(1.0, surface.slope(mid[:, None] + half[:, None] * nodes)) @ weights))

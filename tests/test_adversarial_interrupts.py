@@ -377,7 +377,7 @@ def test_plan_json_with_three_goals_is_valid_json_of_the_two_done_when_signalled
 @pytest.mark.slow
 def test_plan_with_three_goals_and_a_plot_says_the_figure_was_not_written(tmp_path):
     figure = tmp_path / "routes.png"
-    code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS, "--plot", str(figure)], signal.SIGINT)
+    code, _out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS, "--plot", str(figure)], signal.SIGINT)
     assert code == 130 and not figure.exists()
     assert err == (
         f"rmdijkstra plan: interrupted; 2 of 3 goals were planned before it, and are printed above; "
@@ -532,7 +532,7 @@ def test_reproduce_interrupted_then_resumed_writes_what_an_uninterrupted_run_wri
 ):
     out = tmp_path / "results"
     stop_at(monkeypatch, stop_after + 1)
-    status = main(CLI + ["--out", str(out)])
+    status = main([*CLI, "--out", str(out)])
     err = capsys.readouterr().err
     kept = checkpoint_path(out)
     assert status == 130
@@ -545,7 +545,7 @@ def test_reproduce_interrupted_then_resumed_writes_what_an_uninterrupted_run_wri
     monkeypatch.undo()
     monkeypatch.setattr(rep, "_figures", lambda *args, **kwargs: None)
     ran = stop_at(monkeypatch, 10**6)
-    assert main(CLI + ["--out", str(out), "--resume"]) == 0
+    assert main([*CLI, "--out", str(out), "--resume"]) == 0
     assert len(ran) == 15 - stop_after  # only the runs the checkpoint lacked
     written = json.loads((out / "results.json").read_text())
     assert without_times(written) == without_times(whole)
@@ -578,7 +578,7 @@ def test_reproduce_sigterm_in_a_subprocess_keeps_the_runs_and_resume_finishes(tm
     sys.exit(main(argv))
     """
     out = tmp_path / "results"
-    code, stdout, err = signalled(tmp_path, script, CLI + ["--out", str(out)], signal.SIGTERM)
+    code, _stdout, err = signalled(tmp_path, script, [*CLI, "--out", str(out)], signal.SIGTERM)
     kept = checkpoint_path(out)
     assert code == 143 and err.endswith(
         f"rmdijkstra reproduce: terminated; 4 of 15 runs are kept in {str(kept)!r}: "
@@ -613,7 +613,7 @@ def left(tmp_path, monkeypatch, no_figures):
     ids=["seeds", "scenario", "quadrature"],
 )
 def test_resume_refuses_a_checkpoint_made_with_other_options_and_says_which(left, capsys, changed, said):
-    argv = CLI + ["--out", str(left), "--resume"]
+    argv = [*CLI, "--out", str(left), "--resume"]
     for flag, value in zip(changed[::2], changed[1::2]):
         if flag in argv:
             argv[argv.index(flag) + 1] = value
@@ -637,14 +637,14 @@ def test_library_resume_names_the_parameters(left):
 
 
 def test_a_fresh_run_does_not_overwrite_a_checkpoint(left, capsys):
-    assert main(CLI + ["--out", str(left)]) == 2
+    assert main([*CLI, "--out", str(left)]) == 2
     err = capsys.readouterr().err
     assert "an interrupted reproduction left 3 finished run(s)" in err and "add --resume" in err
     assert len(json.loads(checkpoint_path(left).read_text())["runs"]) == 3
 
 
 def test_resume_without_a_checkpoint_is_refused(tmp_path, capsys):
-    assert main(CLI + ["--out", str(tmp_path / "results"), "--resume"]) == 2
+    assert main([*CLI, "--out", str(tmp_path / "results"), "--resume"]) == 2
     err = capsys.readouterr().err
     assert "--resume: no checkpoint of an interrupted reproduction into --out" in err and "run without --resume" in err
     assert list(tmp_path.iterdir()) == []
@@ -653,7 +653,7 @@ def test_resume_without_a_checkpoint_is_refused(tmp_path, capsys):
 @pytest.mark.parametrize("content", ["{not json", json.dumps({"format": 1}), json.dumps([1, 2])])
 def test_a_damaged_checkpoint_is_refused_naming_it(left, capsys, content):
     checkpoint_path(left).write_text(content)
-    assert main(CLI + ["--out", str(left), "--resume"]) == 2
+    assert main([*CLI, "--out", str(left), "--resume"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "cannot be read" in err and "delete it to start again" in err
 
@@ -713,7 +713,7 @@ def test_a_run_whose_cost_and_length_disagree_is_flagged_in_its_record():
 
 
 def test_the_command_lines_warning_names_scenario_seed_method_and_a_flag_reproduce_takes(tmp_path, capsys, no_figures):
-    assert main(CLI + ["--out", str(tmp_path / "r")]) == 0
+    assert main([*CLI, "--out", str(tmp_path / "r")]) == 0
     err = capsys.readouterr().err
     lines = [line for line in err.splitlines() if "graph cost" in line]
     assert len(lines) == 1, err
@@ -738,7 +738,7 @@ def test_the_librarys_warning_names_its_parameter(tmp_path, no_figures):
 
 
 def test_the_remedy_the_warning_names_is_taken_and_recorded(tmp_path, capsys, no_figures):
-    assert main(CLI + ["--out", str(tmp_path / "r"), "--quadrature", "adaptive"]) == 0
+    assert main([*CLI, "--out", str(tmp_path / "r"), "--quadrature", "adaptive"]) == 0
     captured = capsys.readouterr()
     assert "graph cost" not in captured.err
     document = json.loads((tmp_path / "r" / "results.json").read_text())
@@ -747,7 +747,7 @@ def test_the_remedy_the_warning_names_is_taken_and_recorded(tmp_path, capsys, no
 
 
 def test_a_bad_quadrature_names_the_flag(tmp_path, capsys):
-    assert main(CLI + ["--out", str(tmp_path / "r"), "--quadrature", "fast"]) == 2
+    assert main([*CLI, "--out", str(tmp_path / "r"), "--quadrature", "fast"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--quadrature" in err and "'fast'" in err
     assert list(tmp_path.iterdir()) == []
@@ -762,11 +762,11 @@ def test_ctrl_c_after_every_run_during_the_figures_keeps_them_all_and_resume_run
         raise KeyboardInterrupt
 
     monkeypatch.setattr(rep, "_figures", interrupted_figures)
-    assert main(CLI + ["--out", str(out)]) == 130
+    assert main([*CLI, "--out", str(out)]) == 130
     assert f"interrupted; 15 of 15 runs are kept in {str(checkpoint_path(out))!r}" in capsys.readouterr().err
     monkeypatch.setattr(rep, "_figures", lambda *args, **kwargs: None)
     ran = stop_at(monkeypatch, 10**6)
-    assert main(CLI + ["--out", str(out), "--resume"]) == 0 and ran == []
+    assert main([*CLI, "--out", str(out), "--resume"]) == 0 and ran == []
     assert without_times(json.loads((out / "results.json").read_text())) == without_times(whole)
 
 
@@ -812,7 +812,7 @@ def test_ctrl_c_before_any_run_of_a_resumed_reproduction_keeps_the_checkpoint_as
             return self.wrapped.plan(method, **kwargs)
 
     monkeypatch.setattr(rep, "scenario", Interrupting)
-    assert main(CLI + ["--out", str(left), "--resume"]) == 130
+    assert main([*CLI, "--out", str(left), "--resume"]) == 130
     err = capsys.readouterr().err
     assert err == (
         f"rmdijkstra reproduce: interrupted; 3 of 15 runs are kept in {str(checkpoint_path(left))!r}: "
@@ -827,7 +827,7 @@ def test_ctrl_c_before_any_run_keeps_nothing_and_says_so(tmp_path, monkeypatch, 
         raise KeyboardInterrupt  # while the geodesics are computed, before the first run
 
     monkeypatch.setattr(rep, "_reproduce_into", interrupted)
-    assert main(CLI + ["--out", str(tmp_path / "results")]) == 130
+    assert main([*CLI, "--out", str(tmp_path / "results")]) == 130
     assert (
         capsys.readouterr().err == "rmdijkstra reproduce: interrupted; nothing had finished, and nothing was written\n"
     )
@@ -1052,7 +1052,7 @@ def test_a_large_knn_field_signalled_mid_build_exits_with_its_status_never_a_cra
     for attempt in range(3):  # the crash came about one run in two
         run = tmp_path / str(attempt)
         run.mkdir()
-        code, out, err = signalled(run, _STAGE_SCRIPT.format(stage=stage), cli_knn(STAGE_SAMPLES[stage]), signum)
+        code, _out, err = signalled(run, _STAGE_SCRIPT.format(stage=stage), cli_knn(STAGE_SAMPLES[stage]), signum)
         statuses.append(code)
         messages.append(err)
     word = "terminated" if signum == signal.SIGTERM else "interrupted"

@@ -333,7 +333,7 @@ def test_a_read_only_output_is_refused_before_any_work(run, utm_tif, tmp_path, m
 
 
 def test_two_outputs_to_dev_null_are_fine(run, utm_tif):
-    status, out, err = run(plan_argv(utm_tif, "--geojson", os.devnull, "--gpx", os.devnull))
+    status, _out, err = run(plan_argv(utm_tif, "--geojson", os.devnull, "--gpx", os.devnull))
     assert status == 0, err
     assert Path(os.devnull).is_char_device()  # written to, not replaced by a file
 
@@ -460,7 +460,7 @@ def test_geojson_native_keeps_the_rasters_crs_exactly(utm_tif):
 )
 def test_cli_geojson_crs(run, utm_tif, tmp_path, extra, kind):
     out_file = tmp_path / "r.geojson"
-    status, out, err = run(plan_argv(utm_tif, "--geojson", str(out_file), *extra))
+    status, _out, err = run(plan_argv(utm_tif, "--geojson", str(out_file), *extra))
     assert status == 0, err
     feature = json.loads(out_file.read_text())
     assert feature["properties"]["coordinates"] == kind
@@ -523,7 +523,7 @@ def test_cli_geojson_crs_misused_is_one_line_before_any_work(run, tmp_path, monk
 
 def test_cli_geojson_on_an_analytic_surface_is_plane_coordinates(run, tmp_path):
     path = tmp_path / "r.geojson"
-    status, out, err = run(
+    status, _out, err = run(
         [
             "plan",
             "--surface",
@@ -617,7 +617,7 @@ def test_the_profile_csv_of_topobathy_uses_the_geojson_longitudes(run, tmp_path)
     ]
     for flag, path in files.items():
         argv += [flag, str(path)]
-    status, out, err = run(argv)
+    status, _out, err = run(argv)
     assert status == 0, err
     rows = files["--profile"].read_text().splitlines()
     assert rows[0] == "distance,x,y,longitude,latitude,z,slope"
@@ -1038,9 +1038,9 @@ def test_plan_json_across_the_antimeridian_gives_lonlat_in_minus_180_to_180(run,
             "--dem",
             str(anti_tif),
             "--start",
-            "%r,%r" % EAST_OF,
+            "{!r},{!r}".format(*EAST_OF),
             "--goal",
-            "%r,%r" % WEST_OF,
+            "{!r},{!r}".format(*WEST_OF),
             "--graph",
             "lattice",
             "--json",
@@ -1086,9 +1086,9 @@ def test_field_json_across_the_antimeridian_gives_lonlat_in_minus_180_to_180(run
             "--dem",
             str(anti_tif),
             "--source",
-            "%r,%r" % WEST_OF,
+            "{!r},{!r}".format(*WEST_OF),
             "--target",
-            "%r,%r" % EAST_OF,
+            "{!r},{!r}".format(*EAST_OF),
             "--samples",
             "200",
             "--seed",

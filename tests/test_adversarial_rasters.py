@@ -9,6 +9,7 @@ transforms, 0..360 against -180..180, south-up rasters, UTM-sized
 coordinates, tiny cells).
 """
 
+import itertools
 import json
 import warnings
 
@@ -346,7 +347,7 @@ def test_polylines_are_cut_on_the_rasters_meridians_and_parallels(topobathy, top
 
     # Every meridian and parallel between each segment's ends is cut once (besides the plane grid's lines).
     def between(lines, ends):
-        return sum(int(np.sum((lines > min(a, b)) & (lines < max(a, b)))) for a, b in zip(ends[:-1], ends[1:]))
+        return sum(int(np.sum((lines > min(a, b)) & (lines < max(a, b)))) for a, b in itertools.pairwise(ends))
 
     assert on_meridian.sum() == between(lon[1:-1], [234.3, 235.1, 236.7])
     assert on_parallel.sum() == between(lat[1:-1], [48.3, 49.6, 48.9])
@@ -440,7 +441,7 @@ def _independent_gain_and_loss(route, dem, topobathy, samples_per_metre=0.05):
     transformer = pyproj.Transformer.from_crs(dem.frame.plane_crs, "EPSG:4326", always_xy=True)
     vertices = np.asarray(route.vertices)
     pieces = []
-    for a, b in zip(vertices[:-1], vertices[1:]):  # a few hundred segments: densified one by one
+    for a, b in itertools.pairwise(vertices):  # a few hundred segments: densified one by one
         count = max(2, int(np.hypot(*(b - a)) * samples_per_metre))
         t = np.linspace(0.0, 1.0, count)[:-1]
         pieces.append(a + t[:, None] * (b - a))
@@ -556,7 +557,7 @@ def test_a_wall_from_edge_to_edge_with_cell_step_two_says_it_walls_the_goal_off(
 def test_cli_infinite_heights_warn_and_the_hint_fits(run, tmp_path):
     np.save(tmp_path / "inf.npy", _inf_raster())
     (tmp_path / "inf.json").write_text(json.dumps({"transform": [1, 0, 0, 0, -1, 8]}))
-    status, out, err = run(
+    status, _out, err = run(
         ["plan", "--dem", str(tmp_path / "inf.npy"), "--start", "1,1", "--goal", "7.5,7", "--graph", "lattice"]
     )
     assert status == 1

@@ -344,7 +344,7 @@ def test_plan_help_lists_every_option(run):
 
 
 def test_top_level_help(run):
-    status, out, err = run(["--help"])
+    status, out, _err = run(["--help"])
     assert status == 0
     assert "plan" in out and "--version" in out
 
@@ -617,13 +617,13 @@ def test_no_path_api():
 
 
 def test_negative_memory_budget_in_exponent_form_is_read_as_a_value(run):
-    status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", "--memory-budget", "-1e-3"])
+    status, _out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", "--memory-budget", "-1e-3"])
     assert status == 2 and len(err.strip().splitlines()) == 1
     assert "--memory-budget must be a finite number of MiB > 0, got -0.001" in err
 
 
 def test_memory_budget_applies_to_the_pruned_search_too(run):
-    status, out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", "--memory-budget", "0.001"])
+    status, _out, err = run(["plan", "--scenario", "one-peak", "--seed", "0", "--memory-budget", "0.001"])
     assert status == 2 and "the pruned search over 502 nodes needs about" in err
     assert "over --memory-budget = 1.02 KiB" in err
 
@@ -667,7 +667,7 @@ def test_graph_and_sampler_options(run, extra, summary):
 
 
 def test_graph_options_reach_the_planner_as_json(run):
-    status, out, err = run(["plan", "--scenario", "four-peaks", "--graph", "lattice", "--resolution", "21", "--json"])
+    _status, out, _err = run(["plan", "--scenario", "four-peaks", "--graph", "lattice", "--resolution", "21", "--json"])
     record = json.loads(out)
     assert record["options"]["graph"] == "lattice" and record["options"]["resolution"] == 21
     expected = rmdijkstra.scenario("four-peaks").plan(graph="lattice", resolution=21)
@@ -697,7 +697,7 @@ def test_geodesic_method_from_the_command_line(run):
     ],
 )
 def test_bad_geodesic_options_from_the_command_line(run, extra, expected):
-    status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", *extra])
+    status, _out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", *extra])
     assert status == 2 and err.count("\n") == 1 and expected in err, err
 
 
@@ -732,7 +732,7 @@ def test_goals_from_a_csv_file(run, tmp_path):
     goals.write_text("x,y\n10,10\n2,9\n\n9,1\n")
     record = run_json(run, [*KNN, "--goals", str(goals), "--json"])
     assert [r["goal"] for r in record["routes"]] == [[10.0, 10.0], [2.0, 9.0], [9.0, 1.0]]
-    status, out, err = run([*KNN, "--goals", str(goals), "--plot", str(tmp_path / "routes.png")])
+    status, out, _err = run([*KNN, "--goals", str(goals), "--plot", str(tmp_path / "routes.png")])
     assert status == 0 and out.count("surface length") == 3 and "3 of 3 goals reached on one planner" in out
     assert (tmp_path / "routes.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -869,7 +869,7 @@ def test_messages_name_the_flags_typed(run):
 
 
 def test_one_sample_is_singular(run):
-    status, out, err = run(["plan", "--scenario", "one-peak", "--samples", "1", "--seed", "0"])
+    status, out, _err = run(["plan", "--scenario", "one-peak", "--samples", "1", "--seed", "0"])
     assert status == 0 and "on one-peak: 1 sample (seed 0)" in out
 
 
@@ -965,7 +965,7 @@ def test_a_single_goal_without_a_path_says_its_seed_and_prints_json(run):
 def test_field_reports_its_seed(run):
     record = run_json(run, ["field", "--scenario", "one-peak", "--samples", "100", "--seed", "7", "--json"])
     assert record["seed"] == 7
-    status, out, err = run(["field", "--scenario", "one-peak", "--samples", "100", "--seed", "7"])
+    status, out, _err = run(["field", "--scenario", "one-peak", "--samples", "100", "--seed", "7"])
     assert status == 0 and "100 nodes (seed 7)" in out
 
 

@@ -126,7 +126,7 @@ def test_every_crossing_becomes_a_break_held_exactly_on_its_line():
     assert held[:, 0].sum() == 9 and held[:, 1].sum() == 7
     assert np.array_equal(ends[held[:, 0], 0], LINES[0]) and np.array_equal(ends[held[:, 1], 1], LINES[1])
     # No element crosses a line inside: each lies in one cell.
-    element, s, _, _ = element_crossings(curve, LINES, 1e-12)
+    _element, s, _, _ = element_crossings(curve, LINES, 1e-12)
     assert np.all((s < 1e-9) | (s > 1 - 1e-9))
 
 
@@ -172,7 +172,7 @@ def test_following_the_creases_keeps_the_curve_and_puts_each_element_in_one_cell
     dense = curve(np.linspace(0.0, 1.0, 2001))
     gap = np.min(np.hypot(*(followed(probe)[:, None, :] - dense[None, :, :]).transpose(2, 0, 1)), axis=1)
     assert gap.max() < 1e-2
-    element, s, _, _ = element_crossings(followed, LINES, 1e-12 * 10.0)
+    _element, s, _, _ = element_crossings(followed, LINES, 1e-12 * 10.0)
     assert np.all((s < 1e-9) | (s > 1 - 1e-9))
 
 

@@ -60,7 +60,7 @@ def _cached(kind: str, case, run):
     if key not in _CACHE:
         try:
             _CACHE[key] = run()
-        except Exception as exc:  # every test of the case reports it, not only the first
+        except Exception as exc:  # noqa: BLE001 - whatever the case raises, every test of the case reports it
             _CACHE[key] = exc
     value = _CACHE[key]
     if isinstance(value, Exception):

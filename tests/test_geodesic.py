@@ -160,7 +160,7 @@ def test_spectral_elements_are_exact_for_polynomials_and_survive_splitting(break
     np.testing.assert_allclose(split(s), exact, atol=1e-13)
     np.testing.assert_allclose(curve.resampled(5)(s), exact, atol=1e-13)  # interpolation, exact for a quintic
     # The Clenshaw-Curtis rule on the elements integrates the speed^2 of a polynomial curve exactly.
-    points, velocity, weights = curve.quadrature(16)
+    _points, velocity, weights = curve.quadrature(16)
     # int_0^1 (5 u^4 - 1)^2 + (6 u)^2 du = 25/9 - 2 + 1 + 12
     assert weights @ (velocity**2).sum(axis=1) == pytest.approx(25 / 9 + 11, rel=1e-13)
 
@@ -192,7 +192,7 @@ def test_bad_geodesic_options(kwargs, match):
 
 
 def test_rtol_only_for_geodesic():
-    with pytest.raises(ValueError, match="rtol=0.001 does not apply to method 'rm-dijkstra'; only to geodesic"):
+    with pytest.raises(ValueError, match=r"rtol=0\.001 does not apply to method 'rm-dijkstra'; only to geodesic"):
         scenario("one-peak").plan(rtol=1e-3)
 
 
@@ -359,7 +359,7 @@ def test_a_gradient_wrong_only_where_the_path_goes_is_caught():
         bump = 0.5 * np.exp(-((x - 4.5) ** 2 + (y - 4.5) ** 2) / 0.3)
         return np.cos(x) * np.cos(y) + 0.1 * y + bump, -np.sin(x) * np.sin(y) + 0.1 * x
 
-    with pytest.raises(rmdijkstra.SurfaceError, match="disagrees with its height.* along the path near"):
+    with pytest.raises(rmdijkstra.SurfaceError, match=r"disagrees with its height.* along the path near"):
         plan(FunctionSurface(height, gradient), (1, 1), (9, 9), bounds=(0, 10, 0, 10), method="geodesic")
 
 
@@ -617,7 +617,7 @@ def test_breaks_that_slide_as_far_as_the_last_time_count_as_unsettled(monkeypatc
     surface = as_surface("maximum(0, 5 - hypot(x - 5.13, y - 4.91))")  # the cone's rim: corners at the crease
     x = np.linspace(0.0, 10.0, 9)
     start = first_curve(np.column_stack([x, x]))
-    curve, _, solved, failure = refine_module._resolved(
+    _curve, _, solved, failure = refine_module._resolved(
         surface, start, (-1, 11, -1, 11), 1e-6, xtol=1e-8, max_steps=50, max_elements=512
     )
     assert failure == refine_module._CORNERS_UNSETTLED and not solved

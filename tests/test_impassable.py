@@ -348,7 +348,7 @@ def test_along_an_edge_the_path_meets_and_leaves_it_tangentially():
     for step in (1e-2, 1e-3):
         earlier, passable = total(x1 - step, x2 + step)
         assert passable and earlier > result.length * (1 + 1e-12)
-        later, passable = total(x1 + step, x2 - step)
+        _later, passable = total(x1 + step, x2 - step)
         assert not passable
 
 

@@ -1,5 +1,7 @@
 """plan(): exact cases, invariants, agreement across methods and graphs, and bad input."""
 
+import itertools
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -151,7 +153,7 @@ def test_chord_weights_on_a_complete_graph_take_the_straight_chord(one_peak):
     i, j = complete_pairs(len(nodes))
     graph = symmetric_graph(len(nodes), i, j, ChordCost(one_peak.surface).weigh(nodes[i], nodes[j]))
     start, goal = len(nodes) - 2, len(nodes) - 1
-    cost, path = dijkstra(graph, start, goal)
+    _cost, path = dijkstra(graph, start, goal)
     assert path.tolist() == [start, goal]
     with pytest.raises(ValueError, match="straight chord from start to goal through the terrain"):
         one_peak.plan("dijkstra", graph="complete", rng=0)
@@ -177,7 +179,7 @@ def test_astar_equals_csgraph_dijkstra_on_random_graphs(n, density, seed):
     else:
         assert cost == pytest.approx(expected, rel=1e-12)
         dense = graph.toarray()
-        assert sum(dense[u, v] for u, v in zip(path[:-1], path[1:])) == pytest.approx(cost, rel=1e-12)
+        assert sum(dense[u, v] for u, v in itertools.pairwise(path)) == pytest.approx(cost, rel=1e-12)
 
 
 @given(n=st.integers(2, 40), seed=st.integers(0, 10**6), factor=st.floats(1.0, 1.5))
@@ -197,7 +199,7 @@ def test_lazy_complete_search_equals_dijkstra_on_the_full_graph(n, seed, factor)
     expected = csgraph_dijkstra(full, directed=True, indices=0)[n - 1]
     # Any real path's cost is a valid upper bound, e.g. the direct edge times a factor >= 1.
     upper = BumpyCost().weigh(points[[0]], points[[n - 1]])[0] * factor
-    cost, path, weighed = astar_complete(CompleteWeigher(points, BumpyCost()), 0, n - 1, upper)
+    cost, path, _weighed = astar_complete(CompleteWeigher(points, BumpyCost()), 0, n - 1, upper)
     assert cost == pytest.approx(expected, rel=1e-12)
     # The path is real: its edges' weights add up to the cost, from node 0 to node n - 1.
     assert path[0] == 0 and path[-1] == n - 1
@@ -441,7 +443,8 @@ def cone_length(p, q, apex=(5.0, 5.0)):
 
 
 def root_length(p, q):
-    """The geodesic on z = sqrt(x), developable: unrolled along x, s(x) = sqrt(x (x + 1/4)) + log(sqrt(x) + sqrt(x + 1/4)) / 4."""
+    """The geodesic on z = sqrt(x), developable: unrolled along x,
+    s(x) = sqrt(x (x + 1/4)) + log(sqrt(x) + sqrt(x + 1/4)) / 4."""
     s = lambda x: np.sqrt(x * (x + 0.25)) + 0.25 * np.log(np.sqrt(x) + np.sqrt(x + 0.25))  # noqa: E731
     return float(np.hypot(s(q[0]) - s(p[0]), q[1] - p[1]))
 
@@ -563,7 +566,7 @@ def test_adaptive_edge_weights_are_accurate_exact_per_edge_and_bound_below_by_th
     weights = segment_lengths(wall, a, b, quadrature="adaptive")
     for p, q, w in zip(a, b, weights):
         d = q - p
-        integrand = lambda t: np.sqrt(d @ d + (np.dot(wall.gradient(*(p + t * d)), d)) ** 2)  # noqa: E731
+        integrand = lambda t: np.sqrt(d @ d + (np.dot(wall.gradient(*(p + t * d)), d)) ** 2)  # noqa: E731, B023 - quad calls it within this iteration
         breaks = [(5 - p[0]) / d[0]] if d[0] and 0 < (5 - p[0]) / d[0] < 1 else None
         exact = quad(integrand, 0, 1, points=breaks, limit=500, epsabs=0, epsrel=1e-13)[0]
         assert w == pytest.approx(exact, rel=10 * ADAPTIVE_RTOL, abs=1e-300)

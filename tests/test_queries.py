@@ -363,7 +363,8 @@ def test_analytic_and_finite_difference_hessians_agree_with_the_closed_form():
     from rmdijkstra.surfaces.protocol import evaluate_hessian
 
     x, y = np.random.default_rng(3).uniform(0, 10, (2, 50))
-    # DuckPeak z = 6 exp(-r^2 / 5), r^2 = (x - 5)^2 + (y - 6)^2: z_xx = z (0.16 (x - 5)^2 - 0.4), z_xy = 0.16 z (x - 5)(y - 6).
+    # DuckPeak z = 6 exp(-r^2 / 5), r^2 = (x - 5)^2 + (y - 6)^2:
+    # z_xx = z (0.16 (x - 5)^2 - 0.4), z_xy = 0.16 z (x - 5)(y - 6).
     z = DuckPeak().height(x, y)
     exact = (z * (0.16 * (x - 5) ** 2 - 0.4), 0.16 * z * (x - 5) * (y - 6), z * (0.16 * (y - 6) ** 2 - 0.4))
     by_differences = evaluate_hessian(DuckPeak(), x, y)  # no hessian method: central differences of the gradient

@@ -176,7 +176,8 @@ def test_no_path_crosses_no_data(method, options):
         assert result.diagnostics["converged"] and result.error_estimate < 1e-10
         assert result.diagnostics["contacts"] == [{"corner": (4.0, 7.0)}, {"corner": (6.0, 7.0)}]
     assert not dem.blocked_segments(result.vertices[:-1], result.vertices[1:]).any()
-    # Around the wall's end at y = 7 (blocked up to the cells touching it, y < 7.25): at least the detour's plane length.
+    # Around the wall's end at y = 7 (blocked up to the cells touching it, y < 7.25): at least the detour's
+    # plane length.
     detour = 2 * math.hypot(3.0, 5.25)
     assert result.plane_length >= detour * (1 - 1e-9)
     assert np.isfinite(result.length) and np.isfinite(result.curve).all()
@@ -337,7 +338,7 @@ def test_a_crs_neither_projected_nor_geographic_is_refused():
 
 
 def test_read_dem_npy_with_a_json_side_file(tmp_path):
-    x, z = plane_grid(n=11, extent=50.0)
+    _x, z = plane_grid(n=11, extent=50.0)
     np.save(tmp_path / "dem.npy", z[::-1])  # rows running south, as a GeoTIFF's
     (tmp_path / "dem.json").write_text(json.dumps({"transform": [5.0, 0, -2.5, 0, -5.0, 52.5]}))
     dem = read_dem(tmp_path / "dem.npy")
@@ -369,7 +370,7 @@ def test_read_dem_reads_matplotlibs_topobathy_as_geographic():
 
 @needs_rasterio
 def test_read_dem_geotiff_through_rasterio(tmp_path):
-    x, z = plane_grid(n=11, extent=50.0)
+    x, _z = plane_grid(n=11, extent=50.0)
     path = tmp_path / "dem.tif"
     with rasterio.open(
         path,
@@ -399,7 +400,7 @@ def test_read_dem_errors_name_the_file(tmp_path):
         read_dem(tmp_path / "missing.tif")
     bogus = tmp_path / "bogus.tif"
     bogus.write_text("not a raster")
-    with pytest.raises(RasterError, match="bogus.tif.*not a raster"):
+    with pytest.raises(RasterError, match=r"bogus\.tif.*not a raster"):
         read_dem(bogus)
     two = tmp_path / "two.tif"
     with rasterio.open(
@@ -423,7 +424,7 @@ def test_read_dem_errors_name_the_file(tmp_path):
 def test_read_dem_numpy_errors(tmp_path):
     bad = tmp_path / "bad.npy"
     bad.write_text("nope")
-    with pytest.raises(RasterError, match="bad.npy"):
+    with pytest.raises(RasterError, match=r"bad\.npy"):
         read_dem(bad)
     np.savez(tmp_path / "many.npz", a=np.zeros((5, 5)), b=np.zeros((5, 5)))
     with pytest.raises(RasterError, match="name the elevation array"):
@@ -434,6 +435,8 @@ def test_read_dem_numpy_errors(tmp_path):
 
 
 # -- the command line ----------------------------------------------------------------------------------------
+
+import itertools  # noqa: E402 - the command line's tests, with their own imports
 
 from test_cli import assert_one_line_error  # noqa: E402
 
@@ -627,7 +630,7 @@ def kinked_length(a, b):
     (x0, y0), (x1, y1) = a, b
     cuts = np.unique(np.r_[x0, x1, [c for c in (5.0, 6.0) if min(x0, x1) < c < max(x0, x1)]])
     total = 0.0
-    for u, v in zip(cuts[:-1], cuts[1:]):
+    for u, v in itertools.pairwise(cuts):
         slope = -3.0 if v <= 5.0 else (1.8 if v <= 6.0 else 3.0)
         dx, dy = v - u, (v - u) * (y1 - y0) / (x1 - x0)
         total += math.sqrt(dx * dx + dy * dy + (slope * dx) ** 2)
@@ -815,7 +818,7 @@ def test_geojson_longitudes_are_minus_180_to_180_and_every_route_file_is_tried(r
     status, out, err = run(argv)
     assert "--geojson '/dev/full'" in assert_one_line_error(status, out, err)
     assert "surface length" in out and (tmp_path / "r.gpx").exists() and (tmp_path / "r.csv").exists()
-    status, out, err = run(argv[:3] + ["--mask-below", "nan"] + argv[5:13])
+    status, out, err = run([*argv[:3], "--mask-below", "nan", *argv[5:13]])
     assert "--mask-below must be a finite height" in assert_one_line_error(status, out, err)
 
 
@@ -878,7 +881,7 @@ def test_the_json_of_a_geographic_route_carries_its_lonlat(run):
 def test_a_point_that_is_no_longitude_is_refused_not_wrapped():
     lon, lat = np.linspace(10.0, 10.5, 11), np.linspace(45.0, 45.5, 11)
     dem = RasterSurface(np.zeros((11, 11)), x=lon, y=lat, crs="EPSG:4326")
-    with pytest.raises(InvalidValueError, match="start .*not a longitude and latitude"):
+    with pytest.raises(InvalidValueError, match=r"start .*not a longitude and latitude"):
         rmdijkstra.plan(dem, (370.2, 45.2), (10.3, 45.3), samples=0)
 
 
@@ -982,7 +985,7 @@ def test_bad_cell_steps_are_clear_errors(kwargs, error, match):
 
 
 def test_cell_step_on_a_surface_without_cells_is_refused():
-    with pytest.raises(InvalidValueError, match="cell_step lays the lattice on a raster's cells.*give resolution"):
+    with pytest.raises(InvalidValueError, match=r"cell_step lays the lattice on a raster's cells.*give resolution"):
         rmdijkstra.Planner("x*y", bounds=(0, 1, 0, 1), graph="lattice", cell_step=2)
 
 
@@ -1090,12 +1093,12 @@ def test_a_cell_lattice_cut_by_no_data_says_to_lower_the_cell_step():
     X, Y = np.meshgrid(x, x)
     wall = np.abs(X - 5) < 1
     dem = RasterSurface(np.zeros_like(X), x=x, y=x, mask=wall)  # a wall from edge to edge: no step can help
-    with pytest.raises(rmdijkstra.NoPathError, match="no-data .* walls the goal off from the start"):
+    with pytest.raises(rmdijkstra.NoPathError, match=r"no-data .* walls the goal off from the start"):
         rmdijkstra.plan(dem, (2, 2), (8, 2), graph="lattice", cell_step=2)
     # A gap in the wall a fine lattice passes and a coarse one misses: lowering the step is the remedy.
     gap = RasterSurface(np.zeros_like(X), x=x, y=x, mask=wall & (np.abs(Y - 5.375) > 0.2))
     with pytest.raises(
-        rmdijkstra.NoPathError, match="lattice on the raster's cells .* is disconnected; lower cell_step"
+        rmdijkstra.NoPathError, match=r"lattice on the raster's cells .* is disconnected; lower cell_step"
     ):
         rmdijkstra.plan(gap, (2, 2), (8, 2), graph="lattice", cell_step=4)
     assert rmdijkstra.plan(gap, (2, 2), (8, 2), graph="lattice", cell_step=1).length > 6

@@ -308,7 +308,7 @@ def test_cli_bad_input(tmp_path, capsys, argv, expected):
     (tmp_path / "foreign" / "mine.txt").write_text("keep me")
     names = {"file": tmp_path / "file", "foreign": tmp_path / "foreign"}
     argv = [a.format(**names) for a in argv]
-    status, out, err = run_cli(["reproduce", "--quick", "--no-progress", *argv], capsys)
+    status, _out, err = run_cli(["reproduce", "--quick", "--no-progress", *argv], capsys)
     assert status == 2 and err.count("\n") == 1 and expected.format(**names) in err and "Traceback" not in err, err
     assert (tmp_path / "foreign" / "mine.txt").read_text() == "keep me"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "foreign"]
@@ -506,7 +506,7 @@ def test_sigterm_mid_run_leaves_no_staging_folder(tmp_path, jobs, group):
             os.killpg(process.pid, signal.SIGTERM)
         else:
             process.send_signal(signal.SIGTERM)
-        stdout, stderr = process.communicate(timeout=30)
+        _stdout, stderr = process.communicate(timeout=30)
     finally:
         if process.poll() is None:
             os.killpg(process.pid, signal.SIGKILL)

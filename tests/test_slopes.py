@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 
@@ -27,7 +28,7 @@ def switchback_bound(rise: float, limit: float) -> float:
 def dense_steepest(surface, vertices, per_segment=20001):
     """The steepest climb and descent along a polyline, as tangents, from the gradient at many points."""
     climb = descent = 0.0
-    for a, b in zip(vertices[:-1], vertices[1:]):
+    for a, b in itertools.pairwise(vertices):
         d = b - a
         if not np.any(d):
             continue
@@ -93,7 +94,7 @@ def test_the_geodesic_on_an_inclined_plane_reaches_the_switchback_bound(offset, 
     assert abs(result.length - bound) <= 1e-6 * bound
     assert result.diagnostics["slope_limit"] == "binding"
     assert result.diagnostics["switchback_legs"] > 0
-    climb, descent = dense_steepest(as_surface(plane), result.vertices[:60], per_segment=101)
+    climb, _descent = dense_steepest(as_surface(plane), result.vertices[:60], per_segment=101)
     assert climb <= math.tan(math.radians(20)) * (1 + 1e-9)
     assert result.error_estimate <= 1e-6
 
