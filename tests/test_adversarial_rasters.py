@@ -619,7 +619,9 @@ def test_latitudes_beyond_the_poles_are_refused():
 
 
 def test_a_raster_reaching_the_pole_is_refused_naming_a_polar_crs():
-    lon, lat = np.arange(0.05, 10, 0.1), np.arange(85.05, 89.96, 0.1)
+    # A 4 x 4 raster of the same extent: the refusal's cost is the inverse's refinement of the plane grid,
+    # which grows with the raster's cells and ends in the same refusal whatever their number.
+    lon, lat = np.arange(1.25, 10, 2.5), np.arange(85.625, 90, 1.25)
     with pytest.raises(
         RasterError,
         match=r"latitude 85 to 90\) cannot be planned in a local plane.*"
@@ -629,7 +631,9 @@ def test_a_raster_reaching_the_pole_is_refused_naming_a_polar_crs():
 
 
 def test_a_raster_near_but_off_the_pole_interpolates_its_values():
-    lon, lat = np.arange(0.05, 10, 0.25), np.arange(80.05, 84.96, 0.25)
+    # 2.5 degrees of longitude (10 columns) at 80 to 85 north: the cells need the inverse's refinement as the
+    # 10-degree raster's did, on a quarter of its plane grid (coarser cells are refused, as they should be).
+    lon, lat = np.arange(0.05, 2.5, 0.25), np.arange(80.05, 84.96, 0.25)
     dem = _geographic(lon, lat)
     np.testing.assert_allclose(_heights_at_centres(dem, lon, lat), _waves(lon, lat), rtol=0, atol=1e-8)
 

@@ -294,8 +294,6 @@ def test_bad_batch_options_are_clear_errors_before_any_work(one_peak, client):
         plan_many([], progress=None)
     with pytest.raises(InvalidValueError, match=r"pairs\[1\] start .* outside"):
         planner.query_many([PAIRS[0], [(40.0, 0.0), (1.0, 1.0)]], client=client)
-    with pytest.raises(InvalidValueError, match="no Dask scheduler answered there"):
-        planner.query_many(PAIRS, client="tcp://127.0.0.1:9")
     with pytest.raises(InvalidValueError, match="client 'notanaddress' is not a Dask scheduler's address"):
         planner.query_many(PAIRS, client="notanaddress")
     good = dict(surface=one_peak.surface, start=one_peak.start, goal=one_peak.goal)
@@ -316,6 +314,16 @@ def test_bad_batch_options_are_clear_errors_before_any_work(one_peak, client):
     with pytest.raises(InvalidValueError, match=r"tasks\[2\] and tasks\[0\] share one numpy random generator"):
         plan_many([dict(good, rng=shared), dict(good, rng=5), dict(good, rng=shared)])
     assert plan_many([]) == [] and planner.query_many([], client=client) == []
+
+
+def test_a_silent_scheduler_address_is_a_clear_error_within_the_connect_timeout(one_peak, monkeypatch):
+    # The wait is connect's _CONNECT_SECONDS (10 s): made short here, the message is the same and names it.
+    monkeypatch.setattr(batch_module, "_CONNECT_SECONDS", 0.5)
+    planner = one_peak.planner(graph="knn", samples=300, rng=0)
+    with pytest.raises(
+        InvalidValueError, match=r"client 'tcp://127\.0\.0\.1:9': no Dask scheduler answered there within 0\.5 s \("
+    ):
+        planner.query_many(PAIRS, client="tcp://127.0.0.1:9")
 
 
 def test_a_planner_that_cannot_be_pickled_is_a_clear_error_for_a_pool(monkeypatch):
