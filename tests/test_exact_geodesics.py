@@ -4,8 +4,9 @@ The cases: developable sines, a tanh cliff, a parabola and a ramp (unrolled),
 planes (the straight segment), surfaces of revolution (Clairaut), scaled and
 UTM-shifted copies, a near tie of two corridors (shooting), and random hills
 and pits (no closed form: checked against rm-dijkstra with 2000 samples).
-Each case is planned once per session (the results are cached), so the many
-checks of one case cost one geodesic. The amplitude-100 sine, slow for every
+Each case is planned once per session (the results are cached, and under xdist
+a case's tests share one worker: its xdist_group), so the many checks of one
+case cost one geodesic. The amplitude-100 sine, slow for every
 method, has ``expensive`` in its test ids: it runs by default (CI runs it), in
 the tests of the geodesic's own result only; ``-k "not expensive"`` leaves it
 out locally.
@@ -48,7 +49,12 @@ def _case_id(case) -> str:
 
 
 def _params(cases):
-    return [pytest.param(case, id=_case_id(case)) for case in cases]
+    # One xdist_group per case: under -n its tests share one worker, so the case's cached geodesic (and
+    # rm-dijkstra path) is computed once in the session, not once per worker that happens to run one of them.
+    return [
+        pytest.param(case, id=_case_id(case), marks=pytest.mark.xdist_group(f"geodesic-case-{_case_id(case)}"))
+        for case in cases
+    ]
 
 
 _CACHE: dict[tuple[str, str], object] = {}

@@ -99,8 +99,19 @@ def test_the_geodesic_on_an_inclined_plane_reaches_the_switchback_bound(offset, 
     assert result.error_estimate <= 1e-6
 
 
-def test_where_the_unconstrained_geodesic_is_drivable_it_is_the_answer():
-    free = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method="geodesic")
+#: The tests of one_peak_geodesic share one xdist worker, so that under -n it is planned once, not once a worker.
+ON_THE_FREE_GEODESICS_WORKER = pytest.mark.xdist_group("slopes-one-peak-geodesic")
+
+
+@pytest.fixture(scope="module")
+def one_peak_geodesic():
+    """one-peak's unconstrained geodesic: three tests compare a limited or kept-out one with it."""
+    return rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method="geodesic")
+
+
+@ON_THE_FREE_GEODESICS_WORKER
+def test_where_the_unconstrained_geodesic_is_drivable_it_is_the_answer(one_peak_geodesic):
+    free = one_peak_geodesic
     limited = rmdijkstra.plan(
         ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method="geodesic", max_slope=30
     )
@@ -116,12 +127,14 @@ def geodesic_at_ten_degrees():
     )
 
 
+@ON_THE_FREE_GEODESICS_WORKER
 @pytest.mark.slow
-def test_the_geodesic_under_a_binding_limit_is_drivable_and_no_longer_than_the_lattices(geodesic_at_ten_degrees):
-    result = geodesic_at_ten_degrees
+def test_the_geodesic_under_a_binding_limit_is_drivable_and_no_longer_than_the_lattices(
+    geodesic_at_ten_degrees, one_peak_geodesic
+):
+    result, free = geodesic_at_ten_degrees, one_peak_geodesic
     climb, descent = dense_steepest(ONE_PEAK.surface, result.vertices, per_segment=41)
     assert max(climb, descent) <= math.tan(math.radians(10)) * (1 + 1e-9)
-    free = rmdijkstra.plan(ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method="geodesic")
     lattice = rmdijkstra.plan(
         ONE_PEAK.surface,
         ONE_PEAK.start,
@@ -331,12 +344,14 @@ def test_round_a_box_on_a_plane_out_of_the_limits_cone_the_switchback_geodesic_n
     assert result.length < lattice.length  # 18.93 at unit scale: 4.5 % over
 
 
+@ON_THE_FREE_GEODESICS_WORKER
 @pytest.mark.slow
-def test_round_a_disc_on_one_peak_under_a_binding_limit_the_geodesic_keeps_out_and_beats_the_lattice():
+def test_round_a_disc_on_one_peak_under_a_binding_limit_the_geodesic_keeps_out_and_beats_the_lattice(
+    one_peak_geodesic,
+):
     from shapely.geometry import Point
 
-    s = ONE_PEAK
-    free = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic")
+    s, free = ONE_PEAK, one_peak_geodesic
     disc = Point(*free.smooth_curve(np.array([0.5]))[0]).buffer(1.0, quad_segs=64)
     with pytest.warns(rmdijkstra.RMDijkstraWarning):
         limited = rmdijkstra.plan(
