@@ -9,6 +9,7 @@ strategies are imported from their own modules, so that the geodesic's
 modules, which take their defaults from here, import no strategy).
 """
 
+from . import registry as _registry
 from .registry import (  # noqa: F401 - _refuse, check_sampler, CostFactory: as importable as before
     DEFAULT_CURVE_POINTS,
     DEFAULT_GEODESIC_RESOLUTION,
@@ -34,25 +35,5 @@ from .registry import (  # noqa: F401 - _refuse, check_sampler, CostFactory: as 
     weights_description,
 )
 
-# The same public names as the module it was, and its two cost factories.
-__all__ = [
-    "Method",
-    "METHOD_REGISTRY",
-    "METHODS",
-    "GRAPHS",
-    "GRAPH_OPTIONS",
-    "DEFAULT_RTOL",
-    "DEFAULT_RESOLUTION",
-    "DEFAULT_GEODESIC_RESOLUTION",
-    "DEFAULT_STENCIL",
-    "DEFAULT_SAMPLES",
-    "DEFAULT_CURVE_POINTS",
-    "MAX_CURVE_POINTS",
-    "PlannerOptions",
-    "method_info",
-    "draws_samples",
-    "validate_options",
-    "weights_description",
-    "surface_length_cost",
-    "chord_cost",
-]
+# The same public names as the module it was (the registry's), and its two cost factories.
+__all__ = list(_registry.__all__)
