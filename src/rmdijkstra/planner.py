@@ -665,49 +665,39 @@ class Planner(HoldsLock, PlannerBudget, LaysNodes):
 def plan(surface: Surface | str | Callable, start: ArrayLike, goal: ArrayLike, **options) -> PlanResult:
     """Plan a shortest path on a surface from ``start`` to ``goal``: one query of a new :class:`Planner`.
 
-    Every keyword is the :class:`Planner`'s (``bounds``, ``method``,
-    ``graph``, ``samples``, ...); see there. To plan several routes on one
-    terrain, build a Planner once and call its :meth:`~Planner.query`.
+    Every keyword is :class:`Planner`'s, and so are the errors; for several routes on one terrain, build one Planner.
 
     Returns
     -------
     PlanResult
         Its ``timings`` include building the planner (``"samples"``, ``"graph"``).
 
-    Raises
-    ------
-    InvalidValueError, InvalidTypeError
-        For bad input, naming the parameter and the value.
-    NoPathError
-        If the graph leaves start and goal disconnected (the message says
-        which option to raise).
-    GraphTooLargeError
-        If the run's memory estimate exceeds ``memory_budget``.
-
     Examples
     --------
-    >>> import rmdijkstra
-    >>> s = rmdijkstra.scenario("one-peak")
-    >>> result = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, samples=200, rng=1)
-    >>> 14.14 < result.length < 16
+    >>> from rmdijkstra import scenario
+    >>> s = scenario("one-peak")
+    >>> 14.14 < plan(s.surface, s.start, s.goal, bounds=s.bounds, samples=200, rng=1).length < 16
     True
     """
     began = time.perf_counter()
-    unknown = next((name for name in options if name not in _PLANNER_OPTIONS), None)
-    if unknown is not None:
-        raise TypeError(f"plan() got an unexpected keyword argument {unknown!r}")
+    _refuse_unknown_options(options)
     surface = as_surface(surface)
     # The end points are checked first, in the workspace as given: a bad one fails before any sample is drawn.
-    _bounds, options["obstacles"] = check_end_points(
-        surface, options.get("bounds"), options.get("obstacles"), ((start, "start"), (goal, "goal"))
-    )
+    ends = ((start, "start"), (goal, "goal"))
+    _bounds, options["obstacles"] = check_end_points(surface, options.get("bounds"), options.get("obstacles"), ends)
     planner = Planner(surface, **options)
     if planner._edge_cache is not None:
         planner._edge_cache.max_edges = 0  # one query: nothing to keep for a next one
     result = planner.query(start, goal)
     timings = {"samples": planner.timings["samples"], "graph": planner.timings["graph"], **result.timings}
-    timings["total"] = time.perf_counter() - began
-    return replace(result, timings=timings)
+    return replace(result, timings={**timings, "total": time.perf_counter() - began})
+
+
+def _refuse_unknown_options(options: dict) -> None:
+    """Raise Python's own TypeError for a keyword :class:`Planner` does not take, as a copied signature would."""
+    unknown = next((name for name in options if name not in _PLANNER_OPTIONS), None)
+    if unknown is not None:
+        raise TypeError(f"plan() got an unexpected keyword argument {unknown!r}")
 
 
 # Planner's keywords, which plan() takes as they are (and plan_many's tasks name).
