@@ -154,3 +154,48 @@ def test_nested_holds_keep_to_the_innermost():
     assert [w.message for w in inner] == ["inner"] and [w.message for w in outer] == ["inner"]
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="^outer$"):
         _held_warnings.say([_held_warnings.HeldWarning("outer")])
+
+
+def test_a_reproduction_run_keeps_its_own_warnings_and_not_another_threads(monkeypatch):
+    """``run_task`` records its run's warnings as data (the JSON's ``warnings``); it used ``catch_warnings``
+    too, so a warning another thread said meanwhile went into the run's record and never reached its own
+    thread's handler. Here the run is held inside its plan until the other thread has warned."""
+    from types import SimpleNamespace
+
+    from rmdijkstra.errors import RMDijkstraWarning
+    from rmdijkstra.paper import reproduce
+
+    inside, release = threading.Event(), threading.Event()
+
+    def plan(*_args, **_kwargs):
+        inside.set()
+        assert release.wait(_PATIENCE), "the other thread never warned"
+        _held_warnings.warn("the run's own warning")
+        return SimpleNamespace(length=2.0, graph_cost=2.0, timings={"total": 0.0})
+
+    monkeypatch.setattr(reproduce, "scenario", lambda name: SimpleNamespace(plan=plan, samples=10))
+    task = reproduce.Task("paper", "one-peak", "dijkstra", "knn", 0, 10, None)
+    records, failures = [], []
+
+    def run():
+        try:
+            records.append(reproduce.run_task(task))
+        except BaseException as error:  # noqa: BLE001 - reported by the main thread
+            failures.append(error)
+            inside.set()
+
+    def other():
+        assert inside.wait(_PATIENCE), "the run never started"
+        warnings.warn("another thread's warning", RMDijkstraWarning, stacklevel=1)
+        release.set()
+
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        threads = [threading.Thread(target=run), threading.Thread(target=other)]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join(_PATIENCE)
+    assert not failures, failures
+    assert records[0]["warnings"] == ["the run's own warning"]
+    assert [str(w.message) for w in seen] == ["another thread's warning"]

@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import contextlib
 import math
-import warnings
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._held_warnings import warn as held_warn
 from ._validation import _as_int, as_points, as_positive_float, as_positive_int, shown
-from .errors import InvalidValueError, RMDijkstraWarning, SurfaceError, warning_level
+from .errors import InvalidValueError, SurfaceError
 from .numerics.curves import SpectralCurve
 from .numerics.piecewise import breaklines, element_crossings, element_pieces, split_polyline
 
@@ -379,11 +379,9 @@ def surface_length(
             surface, path, rtol=rtol, max_points=_as_int(max_points, "max_points", _FEWEST_CURVE_POINTS)
         )
         if not converged:
-            warnings.warn(
+            held_warn(
                 f"surface_length: the curve's length did not converge to rtol={rtol:g} with {max_points} "
-                "points; the surface is not smooth along the curve",
-                RMDijkstraWarning,
-                stacklevel=warning_level(),
+                "points; the surface is not smooth along the curve"
             )
         return total, error
     lengths, errors = _polyline_integrals(surface, _as_polyline(path), rtol, as_positive_int(max_panels, "max_panels"))
@@ -464,11 +462,9 @@ def _panel_integrals(surface, vertices, rtol: float, max_panels: int, warn: bool
         lengths[todo] = refined
         todo = todo[~converged]
     if todo.size and warn:
-        warnings.warn(
+        held_warn(
             f"polyline_length: {todo.size} segment(s) did not converge to rtol={rtol:g} "
-            f"with {max_panels} panels; the surface may not be smooth there",
-            RMDijkstraWarning,
-            stacklevel=warning_level(),
+            f"with {max_panels} panels; the surface may not be smooth there"
         )
     return lengths, errors
 

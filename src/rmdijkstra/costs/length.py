@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import contextlib
 import math
-import warnings
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._held_warnings import warn as held_warn
 from .._validation import typed_setting
-from ..errors import RMDijkstraWarning, SurfaceError, warning_level
+from ..errors import SurfaceError
 from ..metric import ADAPTIVE, quadrature_lengths
 from ..surfaces.protocol import Surface, evaluate_height
 from .base import WEIGH_CHUNK, SegmentCost
@@ -70,11 +70,9 @@ class SurfaceLengthCost(SegmentCost):
                 f"its nodes, and steps over a feature between them, such as a thin wall), so the path may be far "
                 f"from the shortest; use {remedy} to weigh each edge to a tolerance"
             )
-        warnings.warn(
+        held_warn(
             f"{method}: the path's graph cost, {graph_cost:.10g}, and its measured length, {length:.10g}, "
-            f"differ by {abs(graph_cost - length) / length:.2g} relative, {why}",
-            RMDijkstraWarning,
-            stacklevel=warning_level(),
+            f"differ by {abs(graph_cost - length) / length:.2g} relative, {why}"
         )
 
     def _weigh(self, a: np.ndarray, b: np.ndarray, finite: bool) -> np.ndarray:

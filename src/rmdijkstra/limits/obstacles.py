@@ -19,12 +19,11 @@ in a rule's docstring; give a polygon where it matters).
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
+from .._held_warnings import warn as held_warn
 from .._validation import number_text, point_text, shown
-from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
+from ..errors import InvalidTypeError, InvalidValueError
 from ..surfaces.frame import LONGITUDES, RIGHT_ANGLE
 from ._along import chunks, pieces_per_segment, points_along
 from .polygons_in import LONLAT_CRS_MEMBER, from_lonlat, read_polygons
@@ -498,11 +497,7 @@ def _outside(geometry, bounds, region, surface, marked: bool = False) -> None:
     else:
         where = f"the bounds {tuple(bounds)}"
     why = "" if marked else f" ({_which_crs(geometry, surface)})"
-    warnings.warn(
-        f"{shown('obstacles')} lie entirely outside {where}: they change nothing{why}",
-        RMDijkstraWarning,
-        stacklevel=warning_level(),
-    )
+    held_warn(f"{shown('obstacles')} lie entirely outside {where}: they change nothing{why}")
 
 
 def _which_crs(geometry, surface) -> str:

@@ -13,12 +13,11 @@ coordinates are taken as the raster's, as they always were.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
+from .._held_warnings import warn as held_warn
 from .._validation import _short, shown
-from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
+from ..errors import InvalidTypeError, InvalidValueError
 from ..surfaces.frame import RIGHT_ANGLE, require_pyproj
 
 __all__ = ["read_polygons", "LONLAT_CRS_MEMBER", "from_lonlat"]
@@ -122,11 +121,9 @@ def _polygonal(geometries: np.ndarray, names: list) -> tuple[np.ndarray, np.ndar
     invalid = np.flatnonzero(~shapely.is_valid(geometries))
     for index in invalid:  # (a loop over the invalid ones only: each gets its own warning)
         geometry = geometries[index]
-        warnings.warn(
+        held_warn(
             f"{shown('obstacles')}: {geometry.geom_type} is not valid ({shapely.is_valid_reason(geometry)}): "
-            "repaired with shapely.make_valid",
-            RMDijkstraWarning,
-            stacklevel=warning_level(),
+            "repaired with shapely.make_valid"
         )
         geometries[index] = shapely.make_valid(geometry)
     parts, owner = shapely.get_parts(geometries, return_index=True)

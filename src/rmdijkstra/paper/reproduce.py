@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from .._held_warnings import held
 from .._validation import _short, as_flag, as_positive_int, choice, shown, typed_setting
 from ..batch import check_client, connect, run_batch
 from ..costs import COST_AGREEMENT
@@ -146,8 +147,8 @@ def run_task(task: Task) -> dict:
     """Plan one task; a record of numbers (lengths, cost, seconds), whether the graph cost agrees with the
     measured length, and the warnings the run gave (as text: they are said again where the batch runs)."""
     keywords = {} if task.quadrature is None else {"quadrature": task.quadrature}
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
+    # Held as data (this thread's only), not by catch_warnings, which would take every thread's warnings.
+    with held() as caught:
         # No stage bars: the reproduction has its own bar, and a pool's workers share the terminal.
         result = scenario(task.scenario).plan(
             task.method, graph=task.graph, samples=task.samples, rng=task.seed, progress=False, **keywords
@@ -168,7 +169,7 @@ def run_task(task: Task) -> dict:
         "graph_cost": result.graph_cost,
         "cost_agrees": agrees,
         "time_s": result.timings["total"],
-        "warnings": [str(w.message) for w in caught if not str(w.message).startswith(mismatch)],
+        "warnings": [w.message for w in caught if not w.message.startswith(mismatch)],
     }
 
 

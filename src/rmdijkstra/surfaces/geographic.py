@@ -7,11 +7,10 @@ inverse projection there. These are the checks and the geometry around that plan
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 
-from ..errors import RasterError, RMDijkstraWarning, warning_level
+from .._held_warnings import warn as held_warn
+from ..errors import RasterError
 from .frame import RIGHT_ANGLE, CoordinateFrame
 
 __all__ = ["SCALE_ERROR", "MAX_SCALE_ERROR"]
@@ -64,12 +63,10 @@ def _warn_if_distorted(grid) -> None:
     reach = max(abs(grid.x[0]), abs(grid.x[-1]))
     error = 0.5 * (reach / _EARTH_RADIUS) ** 2
     if error > SCALE_ERROR:
-        warnings.warn(
+        held_warn(
             f"RasterSurface: this geographic raster spans {2 * reach / 1000:.0f} km east-west; in its local "
             f"transverse Mercator plane lengths near its sides read up to {error:.1e} too long; reproject "
-            "it to a projected CRS made for the region, or crop it",
-            RMDijkstraWarning,
-            stacklevel=warning_level(),
+            "it to a projected CRS made for the region, or crop it"
         )
 
 

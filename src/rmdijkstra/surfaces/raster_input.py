@@ -7,13 +7,13 @@ infinite heights, the nodata value, a mask), and the holes in the data that ``fi
 from __future__ import annotations
 
 import numbers
-import warnings
 
 import numpy as np
 from scipy.ndimage import distance_transform_edt, label
 
+from .._held_warnings import warn as held_warn
 from .._validation import _short
-from ..errors import InvalidTypeError, InvalidValueError, RMDijkstraWarning, warning_level
+from ..errors import InvalidTypeError, InvalidValueError
 
 __all__ = ["MIN_RASTER_CELLS"]
 
@@ -126,13 +126,11 @@ def _warn_infinite(z: np.ndarray, masked: np.ndarray) -> None:
         for n, label in ((np.sum(infinite & (z > 0)), "+inf"), (np.sum(infinite & (z < 0)), "-inf"))
         if n
     )
-    warnings.warn(
+    held_warn(
         f"RasterSurface: elevation holds {count} infinite height{'s' if count > 1 else ''} ({signs}; "
         f"the first at row {row}, column {column}); {'they are' if count > 1 else 'it is'} treated as "
         "no-data (impassable, as NaN is); if they mark something else, fix the raster or mask them "
-        "yourself",
-        RMDijkstraWarning,
-        stacklevel=warning_level(),
+        "yourself"
     )
 
 
