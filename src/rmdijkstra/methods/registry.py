@@ -24,7 +24,7 @@ from ..errors import InvalidTypeError, InvalidValueError
 from ..geodesic.defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from ..metric import ADAPTIVE, ADAPTIVE_RTOL, DEFAULT_QUADRATURE, as_quadrature
 from ..roadmap.budget import DEFAULT_MEMORY_BUDGET
-from ..roadmap.graphs import GRAPH_KINDS, GRAPHS, STENCILS, prm_k, prm_radius
+from ..roadmap.graphs import GRAPH_KINDS, GRAPHS, STENCILS, TINY_AREA, prm_k, prm_radius
 from ..roadmap.samples import SAMPLERS
 
 __all__ = [
@@ -60,9 +60,6 @@ DEFAULT_SAMPLES = 500
 #: Samples per segment of a result's lifted curve, by default and at most (far more than a figure shows).
 DEFAULT_CURVE_POINTS = 64
 MAX_CURVE_POINTS = 10_000
-
-#: Smallest area used for the radius default when the points span no area (all on a line).
-TINY_AREA = 1e-300
 
 #: Which options each graph takes.
 GRAPH_OPTIONS = {name: kind.options for name, kind in GRAPH_KINDS.items()}

@@ -48,8 +48,8 @@ __all__ = [
 #: Which pairs of roadmap nodes are joined.
 GRAPHS = ("complete", "knn", "radius", "lattice")
 
-# Smallest area used for the radius estimate when the points span no area (all on a line).
-_TINY_AREA = 1e-300
+#: Smallest area used for the radius estimate and default when the points span no area (all on a line).
+TINY_AREA = 1e-300
 
 
 @dataclass(frozen=True)
@@ -111,7 +111,7 @@ def _knn_edges(count: int, *, k, **_) -> int:
 
 def _radius_edges(count: int, *, radius, area: float, **_) -> int:
     """The expected pairs within the radius, doubled for clustering, at most every pair."""
-    expected = count * count * np.pi * radius * radius / (2 * max(area, _TINY_AREA))
+    expected = count * count * np.pi * radius * radius / (2 * max(area, TINY_AREA))
     return int(min(count * (count - 1) // 2, 2 * expected + count))
 
 
