@@ -12,7 +12,6 @@ and downhill limits differ: :class:`SwitchbackCost` is then :attr:`~.base.Segmen
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -35,10 +34,7 @@ F_QUADRATURE = 8
 
 def _sines(limit: SlopeLimit) -> tuple[float, float]:
     """The sines of the limit's uphill and downhill angles; 1 where a direction is not limited."""
-    up, down = (
-        1.0 if degrees is None else math.sin(math.radians(degrees)) for degrees in (limit.uphill, limit.downhill)
-    )
-    return up, down
+    return limit.sines
 
 
 def finsler_lengths(

@@ -75,6 +75,15 @@ class SlopeLimit:
         """The steepest gradient allowed downhill, ``tan(downhill)``; ``inf`` where descending is not limited."""
         return math.inf if self.downhill is None else math.tan(math.radians(self.downhill))
 
+    @property
+    def sines(self) -> tuple[float, float]:
+        """``(sin(uphill), sin(downhill))``: surface length per unit of rise at the limit; 1 where a direction
+        is not limited. The switchback cost divides a rise by them."""
+        up, down = (
+            1.0 if degrees is None else math.sin(math.radians(degrees)) for degrees in (self.uphill, self.downhill)
+        )
+        return up, down
+
     def __str__(self) -> str:
         if self.symmetric:
             return f"slopes up to {self.uphill:g} deg"
@@ -201,9 +210,7 @@ def switchback_cost(surface_length: np.ndarray, rise: np.ndarray, limit: SlopeLi
     descending: a straight piece within the limit costs its length, a steeper one the switchbacks that
     replace it. (E,) float each.
     """
-    up, down = (
-        1.0 if degrees is None else math.sin(math.radians(degrees)) for degrees in (limit.uphill, limit.downhill)
-    )
+    up, down = limit.sines
     return np.maximum(surface_length, np.where(rise >= 0, rise / up, -rise / down))
 
 
