@@ -4,8 +4,9 @@ In the library a batch stopped by Ctrl-C raises :class:`rmdijkstra.Interrupted`,
 ``results`` hold every finished item's result (the same, float for float, as an uninterrupted run's)
 and None for the others. On the command line every subcommand answers SIGINT with 130 and SIGTERM with
 143 and one line, after printing what finished; ``reproduce --resume`` goes on from the checkpoint an
-interrupted run left and writes what an uninterrupted run writes, times aside. The signals are real:
-sent to a CLI subprocess that a small script makes slow at a known point, and signals it is there.
+interrupted run left and writes what an uninterrupted run writes, times aside. The signals are real, and
+land at a known point: the step they should interrupt sends them when it is reached, to main() run in this
+process; a few run the console script in a subprocess (its exit status, a pool's whole process group).
 """
 
 import json
@@ -223,49 +224,36 @@ def test_ctrl_c_during_a_pool_query_many_keeps_the_finished_chunks_and_ends_the_
     assert time.monotonic() - began < 20
 
 
-# ------------------------------------------------------------------------------ the command line, for real
-
-PLAN_SCRIPT = """
-import sys, time
-from pathlib import Path
-
-from rmdijkstra.planner import Planner
-from rmdijkstra.cli.main import main
-
-marker, slow_at, *argv = sys.argv[1:]
-original, calls = Planner._query, []
+# ------------------------------------------------------------------------------------------ the command line
+#
+# main() answers a signal in the process that runs it: it turns SIGTERM into an exception (sigterm_raises)
+# while it runs, as Ctrl-C is. So these tests call main in this process, and the step the signal should
+# interrupt sends the real signal to this thread when it is reached (signal.pthread_kill runs the handler
+# before it returns): the point is exact, and no subprocess or sleep is needed. The console script's own
+# exit statuses are tested for real, in subprocesses, further down (the field's build, a pool's group).
 
 
-def slow(self, *args, **kwargs):
-    calls.append(1)
-    if len(calls) == int(slow_at):
-        Path(marker).touch()  # the earlier goals are done: this one hangs until the signal
-        time.sleep(60)
-    return original(self, *args, **kwargs)
+def signal_here(signum: int) -> None:
+    """Send ``signum`` to this (the main) thread; its handler raises from this call."""
+    signal.pthread_kill(threading.main_thread().ident, signum)
+    raise AssertionError(f"signal {signum} was sent, and its handler raised nothing")
 
 
-Planner._query = slow
-sys.exit(main(argv))
-"""
+def signal_at_query(monkeypatch, call: int, signum: int) -> list:
+    """Make Planner._query's ``call``-th call (the goals before it are done) receive ``signum``."""
+    from rmdijkstra.planner import Planner
 
-FIELD_SCRIPT = """
-import sys, time
-from pathlib import Path
+    original, calls = Planner._query, []
 
-from rmdijkstra.planner import Planner
-from rmdijkstra.cli.main import main
+    def signalled_query(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == call:
+            signal_here(signum)
+        return original(self, *args, **kwargs)
 
-marker, *argv = sys.argv[1:]
+    monkeypatch.setattr(Planner, "_query", signalled_query)
+    return calls
 
-
-def slow(self, *args, **kwargs):
-    Path(marker).touch()
-    time.sleep(60)
-
-
-Planner.distances = slow
-sys.exit(main(argv))
-"""
 
 PLAN_ARGS = [
     "plan",
@@ -346,26 +334,32 @@ def summaries(text: str) -> list[str]:
     return ["\n".join(block) for block in blocks]
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(
+SIGNALS = pytest.mark.parametrize(
     "signum, status, word",
     [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
     ids=["SIGINT", "SIGTERM"],
 )
-def test_plan_with_three_goals_prints_the_two_done_when_signalled(tmp_path, uninterrupted, signum, status, word):
-    code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS], signum)
-    assert code == status, err
+
+
+@SIGNALS
+def test_plan_with_three_goals_prints_the_two_done_when_signalled(
+    run, monkeypatch, uninterrupted, signum, status, word
+):
+    calls, handler = signal_at_query(monkeypatch, 3, signum), signal.getsignal(signal.SIGTERM)
+    code, out, err = run(PLAN_ARGS)
+    assert len(calls) == 3 and code == status, err
     assert err == (
         f"rmdijkstra plan: {word}; 2 of 3 goals were planned before it, and are printed above; 1 not planned\n"
     )
     assert summaries(out) == summaries(uninterrupted["text"])[:2]
     assert "goal (9.0, 1.0) not planned: interrupted" in out
     assert "2 of 3 goals reached on one planner" in out and "1 not planned (interrupted)" in out
+    assert signal.getsignal(signal.SIGTERM) is handler  # main put back the handler it replaced
 
 
-@pytest.mark.slow
-def test_plan_json_with_three_goals_is_valid_json_of_the_two_done_when_signalled(tmp_path, uninterrupted):
-    code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS, "--json"], signal.SIGINT)
+def test_plan_json_with_three_goals_is_valid_json_of_the_two_done_when_signalled(run, monkeypatch, uninterrupted):
+    signal_at_query(monkeypatch, 3, signal.SIGINT)
+    code, out, err = run([*PLAN_ARGS, "--json"])
     assert code == 130 and err.count("\n") == 1 and "Traceback" not in err
     record, whole = json.loads(out), json.loads(uninterrupted["json"])
     assert record["interrupted"] is True
@@ -374,10 +368,10 @@ def test_plan_json_with_three_goals_is_valid_json_of_the_two_done_when_signalled
     assert record["routes"][2] == {"start": [0.0, 0.0], "goal": [9.0, 1.0], "not_planned": "interrupted"}
 
 
-@pytest.mark.slow
-def test_plan_with_three_goals_and_a_plot_says_the_figure_was_not_written(tmp_path):
+def test_plan_with_three_goals_and_a_plot_says_the_figure_was_not_written(run, monkeypatch, tmp_path):
     figure = tmp_path / "routes.png"
-    code, _out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS, "--plot", str(figure)], signal.SIGINT)
+    signal_at_query(monkeypatch, 3, signal.SIGINT)
+    code, _out, err = run([*PLAN_ARGS, "--plot", str(figure)])
     assert code == 130 and not figure.exists()
     assert err == (
         f"rmdijkstra plan: interrupted; 2 of 3 goals were planned before it, and are printed above; "
@@ -385,28 +379,30 @@ def test_plan_with_three_goals_and_a_plot_says_the_figure_was_not_written(tmp_pa
     )
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(
-    "signum, status, word",
-    [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
-    ids=["SIGINT", "SIGTERM"],
-)
-def test_plan_with_one_goal_says_nothing_had_finished(tmp_path, signum, status, word):
-    code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["1", "plan", "--scenario", "one-peak", "--no-progress"], signum)
-    assert code == status and out == ""
+@SIGNALS
+def test_plan_with_one_goal_says_nothing_had_finished(run, monkeypatch, signum, status, word):
+    calls = signal_at_query(monkeypatch, 1, signum)
+    code, out, err = run(["plan", "--scenario", "one-peak", "--no-progress"])
+    assert len(calls) == 1 and code == status and out == ""
     assert err == f"rmdijkstra plan: {word}; nothing had finished, and nothing was written\n"
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(
-    "signum, status, word",
-    [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
-    ids=["SIGINT", "SIGTERM"],
-)
-def test_field_answers_the_signal_with_one_line_and_its_status(tmp_path, signum, status, word):
-    code, out, err = signalled(tmp_path, FIELD_SCRIPT, ["field", "--scenario", "one-peak", "--no-progress"], signum)
-    assert code == status and out == ""
+@SIGNALS
+def test_field_answers_the_signal_with_one_line_and_its_status(run, monkeypatch, signum, status, word):
+    from rmdijkstra.planner import Planner
+
+    calls = []
+
+    def signalled_distances(self, *args, **kwargs):
+        calls.append(1)
+        signal_here(signum)
+
+    monkeypatch.setattr(Planner, "distances", signalled_distances)
+    handler = signal.getsignal(signal.SIGTERM)
+    code, out, err = run(["field", "--scenario", "one-peak", "--no-progress"])
+    assert calls == [1] and code == status and out == ""
     assert err == f"rmdijkstra field: {word}; nothing had finished, and nothing was written\n"
+    assert signal.getsignal(signal.SIGTERM) is handler
 
 
 POOL_SCRIPT = """
@@ -1022,43 +1018,133 @@ def cli_knn(samples: int) -> list[str]:
     ]
 
 
-# The reviewer's 200000 samples for the k-NN query; fewer for the weighing, which comes later in the run.
-STAGE_SAMPLES = {"knn_pairs": 200_000, "weigh_pairs": 60_000}
-
-_STAGE_SCRIPT = """
+# The reviewer's crash (SIGSEGV after the one-line message) needed 200000 samples for the signal to land in
+# the k-NN query's threads by chance. Here it lands there at any size: each k-NN helper thread begins by
+# signalling the main thread and ends STALL s later, so the main thread is stopped while they still run;
+# in the weighing (the main thread's, at its start) the CSR's layout thread is still running for STALL s.
+# A helper thread alive once main has returned is what crashed the exit: the script says so, status 99.
+_STAGE_HOOKS = """
+import os
+import signal
 import sys
-from pathlib import Path
+import threading
+import time
 
+import rmdijkstra.roadmap.graphs as graphs
+import rmdijkstra.roadmap.helpers as helpers
 import rmdijkstra.roadmap.roadmap as roadmap
+
+STALL = 0.3
+sent, ended, waiting = [], [], threading.Event()
+
+
+def signal_main(signum):
+    if not sent:  # once: the first helper's
+        sent.append(signum)
+        signal.pthread_kill(threading.main_thread().ident, signum)
+
+
+def stalled(function, signum=None):
+    def call(*args, **kwargs):
+        if signum is not None:
+            waiting.wait(10)  # the main thread waits for the helpers' results: the signal interrupts that wait
+            signal_main(signum)
+        time.sleep(STALL)
+        try:
+            return function(*args, **kwargs)
+        finally:
+            ended.append(threading.current_thread().name)
+
+    return call
+
+
+def install(setattr, stage, signum):
+    setattr(graphs, "cores", lambda: 2)  # the k-NN query in two helper threads, whatever the machine
+    if stage == "knn_pairs":
+        wait = helpers.wait
+
+        def waited(*args, **kwargs):
+            waiting.set()
+            return wait(*args, **kwargs)
+
+        setattr(helpers, "wait", waited)
+
+        class Signalling(helpers.HelperThreads):
+            def submit(self, function, *args, **kwargs):
+                return super().submit(stalled(function, signum), *args, **kwargs)
+
+        setattr(graphs, "HelperThreads", Signalling)
+    else:
+        weigh_pairs = roadmap.weigh_pairs
+
+        def signalled_weighing(*args, **kwargs):
+            signal_main(signum)  # its handler raises here, in the main thread
+            return weigh_pairs(*args, **kwargs)
+
+        setattr(roadmap, "weigh_pairs", signalled_weighing)
+        setattr(roadmap, "symmetric_layout", stalled(roadmap.symmetric_layout))
+
+
+def helpers_alive():
+    return sorted(t.name for t in threading.enumerate() if t.name.startswith("rmdijkstra-") and t.is_alive())
+"""
+
+_STAGE_SCRIPT = (
+    _STAGE_HOOKS
+    + """
 from rmdijkstra.cli.main import main
 
-marker = Path(sys.argv[1])
-original = getattr(roadmap, {stage!r})
-
-def touching(*args, **kwargs):  # the signal is sent once this stage has begun
-    marker.touch()
-    return original(*args, **kwargs)
-
-setattr(roadmap, {stage!r}, touching)
-sys.exit(main(sys.argv[2:]))
+stage, signum, *argv = sys.argv[1:]
+install(setattr, stage, int(signum))
+status = main(argv)
+if helpers_alive() or not ended:
+    print(f"helper threads alive when main returned: {helpers_alive()}; ended: {ended}", file=sys.stderr)
+    os._exit(99)
+sys.exit(status)
 """
+)
+
+STAGES = pytest.mark.parametrize("stage", ["knn_pairs", "weigh_pairs"], ids=["k-NN query", "weighing"])
+# the helper threads that must have ended before main returns: the k-NN query's two, or the layout's one
+ENDED = {"knn_pairs": ["rmdijkstra-knn_0", "rmdijkstra-knn_1"], "weigh_pairs": ["rmdijkstra-layout_0"]}
+
+
+@STAGES
+@pytest.mark.parametrize("signum, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)], ids=["SIGTERM", "SIGINT"])
+def test_a_knn_field_signalled_mid_build_waits_for_its_threads_and_says_one_line(
+    run, monkeypatch, stage, signum, status
+):
+    hooks: dict = {}
+    exec(_STAGE_HOOKS, hooks)
+    hooks["install"](monkeypatch.setattr, stage, signum)
+    before = set(threading.enumerate())
+    code, _out, err = run(cli_knn(3000))
+    assert hooks["sent"] == [signum] and sorted(hooks["ended"]) == ENDED[stage]  # waited for, not abandoned
+    assert _live_threads_besides(before) == [] and hooks["helpers_alive"]() == []
+    word = "terminated" if signum == signal.SIGTERM else "interrupted"
+    assert code == status and err == f"rmdijkstra field: {word}; nothing had finished, and nothing was written\n"
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("stage", ["knn_pairs", "weigh_pairs"], ids=["k-NN query", "weighing"])
-@pytest.mark.parametrize("signum, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)], ids=["SIGTERM", "SIGINT"])
-def test_a_large_knn_field_signalled_mid_build_exits_with_its_status_never_a_crash(tmp_path, stage, signum, status):
-    statuses, messages = [], []
-    for attempt in range(3):  # the crash came about one run in two
-        run = tmp_path / str(attempt)
-        run.mkdir()
-        code, _out, err = signalled(run, _STAGE_SCRIPT.format(stage=stage), cli_knn(STAGE_SAMPLES[stage]), signum)
-        statuses.append(code)
-        messages.append(err)
+@pytest.mark.parametrize(
+    "stage, signum, status",
+    [("knn_pairs", signal.SIGTERM, 143), ("weigh_pairs", signal.SIGINT, 130)],
+    ids=["k-NN query-SIGTERM", "weighing-SIGINT"],
+)
+def test_a_knn_field_signalled_mid_build_exits_with_its_status_never_a_crash(tmp_path, stage, signum, status):
+    """The console script for real: its exit status, its one line, no thread left into the interpreter's exit."""
+    path = tmp_path / "stage.py"
+    path.write_text(_STAGE_SCRIPT)
+    done = subprocess.run(
+        [sys.executable, str(path), stage, str(int(signum)), *cli_knn(3000)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
     word = "terminated" if signum == signal.SIGTERM else "interrupted"
-    assert statuses == [status] * 3, (statuses, messages)
-    for err in messages:
-        assert err.splitlines() == [f"rmdijkstra field: {word}; nothing had finished, and nothing was written"]
+    assert done.returncode == status, (done.returncode, done.stderr)
+    assert done.stderr.splitlines() == [f"rmdijkstra field: {word}; nothing had finished, and nothing was written"]
 
 
 @settings(max_examples=40, deadline=None)
