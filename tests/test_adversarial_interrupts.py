@@ -901,123 +901,6 @@ def _sigint_after(seconds: float) -> threading.Timer:
     return timer
 
 
-def test_ctrl_c_during_the_knn_query_leaves_no_thread_running(monkeypatch):
-    from scipy.spatial import cKDTree
-
-    nodes = np.random.default_rng(3).uniform(0.0, 10.0, (300_000, 2))
-    tree = cKDTree(nodes)  # built first, so that the signal lands in the query, not in the build
-    monkeypatch.setattr(graphs_module, "KNN_QUERY_CHUNK", len(nodes))  # one long query of every node
-    before = set(threading.enumerate())
-    timer = _sigint_after(0.2)
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            graphs_module.knn_pairs(nodes, 24, tree=tree)
-    finally:
-        timer.join()
-    assert _live_threads_besides(before) == []
-    # The interpreter is still usable, and the same query (now whole) finds every node's 24 neighbours.
-    monkeypatch.setattr(graphs_module, "KNN_QUERY_CHUNK", 1 << 12)
-    i, j = graphs_module.knn_pairs(nodes[:2000], 5)
-    expected = cKDTree(nodes[:2000]).query(nodes[:2000], k=6)[1][:, 1:]
-    degree = np.bincount(np.r_[i, j], minlength=2000)
-    assert np.all(degree >= 5) and len(i) <= 2000 * 5
-    for node in (0, 999, 1999):
-        assert set(expected[node]) <= set(j[i == node]) | set(i[j == node])
-
-
-def test_ctrl_c_in_planner_construction_during_the_knn_build_leaves_no_thread_and_a_usable_session(monkeypatch):
-    original = roadmap_module.knn_pairs
-    monkeypatch.setattr(graphs_module, "KNN_QUERY_CHUNK", 1 << 18)  # long queries, so the signal lands in one
-    timers = []
-
-    def signalled_knn(*args, **kwargs):  # the signal comes while the k-NN query runs
-        timers.append(_sigint_after(0.15))
-        return original(*args, **kwargs)
-
-    monkeypatch.setattr(roadmap_module, "knn_pairs", signalled_knn)
-    one_peak = rmdijkstra.scenario("one-peak")
-    before = set(threading.enumerate())
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            rmdijkstra.Planner(
-                one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=300_000, rng=1, progress=False
-            )
-    finally:
-        for timer in timers:
-            timer.join()
-    assert len(timers) == 1 and _live_threads_besides(before) == []
-    monkeypatch.setattr(roadmap_module, "knn_pairs", original)
-    planner = rmdijkstra.Planner(
-        one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=2000, rng=0, progress=False
-    )
-    assert 15.14 < planner.query((0, 0), (10, 10)).length < 15.4  # the docstring's example, as if never stopped
-
-
-class _SlowLayout:
-    """symmetric_layout, begun at once but ended only after ``seconds``: still running when the weighing stops."""
-
-    def __init__(self, seconds: float):
-        self.seconds, self.ended = seconds, threading.Event()
-
-    def __call__(self, *args):
-        time.sleep(self.seconds)
-        try:
-            return graphs_module.symmetric_layout(*args)
-        finally:
-            self.ended.set()
-
-
-def _weighing_stops(monkeypatch, wire: Tripwire, timers: list, second_sigint: float | None):
-    """Arm ``wire`` to raise on its third height once the weighing begins (and, optionally, send a second
-    Ctrl-C ``second_sigint`` seconds later, while the layout is waited for)."""
-    original = roadmap_module.weigh_pairs
-
-    def arming(*args, **kwargs):
-        wire.at = wire.calls + 3
-        if second_sigint is not None:
-            timers.append(_sigint_after(second_sigint))
-        return original(*args, **kwargs)
-
-    monkeypatch.setattr(roadmap_module, "weigh_pairs", arming)
-
-
-@pytest.mark.parametrize("graph", ["knn", "radius", "lattice"])
-@pytest.mark.parametrize("second_sigint", [None, 0.2], ids=["one Ctrl-C", "a second Ctrl-C while waiting"])
-def test_ctrl_c_in_the_weighing_waits_for_the_layout_thread_and_leaves_none(monkeypatch, graph, second_sigint):
-    wire, timers, layout = Tripwire(), [], _SlowLayout(1.0)
-    monkeypatch.setattr(roadmap_module, "symmetric_layout", layout)
-    _weighing_stops(monkeypatch, wire, timers, second_sigint)
-    options = {"resolution": 40} if graph == "lattice" else {"samples": 3000, "rng": 2}
-    before = set(threading.enumerate())
-    try:
-        with pytest.raises(KeyboardInterrupt) as caught:
-            rmdijkstra.Planner(FunctionSurface(wire, scale=10.0), bounds=BOUNDS, graph=graph, progress=False, **options)
-    finally:
-        for timer in timers:
-            timer.join()
-    assert _live_threads_besides(before) == []
-    assert layout.ended.is_set()  # waited for, not abandoned
-    # The interrupt raised is the surface's own (inside the weighing), not the second Ctrl-C.
-    assert isinstance(caught.traceback[-1].locals.get("self"), Tripwire)
-
-
-def cli_knn(samples: int) -> list[str]:
-    return [
-        "field",
-        "--scenario",
-        "one-peak",
-        "--graph",
-        "knn",
-        "--samples",
-        str(samples),
-        "--seed",
-        "1",
-        "--source",
-        "1,1",
-        "--no-progress",
-    ]
-
-
 # The reviewer's crash (SIGSEGV after the one-line message) needed 200000 samples for the signal to land in
 # the k-NN query's threads by chance. Here it lands there at any size: each k-NN helper thread begins by
 # signalling the main thread and ends STALL s later, so the main thread is stopped while they still run;
@@ -1089,6 +972,121 @@ def helpers_alive():
     return sorted(t.name for t in threading.enumerate() if t.name.startswith("rmdijkstra-") and t.is_alive())
 """
 
+# the helper threads that must have ended before main returns: the k-NN query's two, or the layout's one
+ENDED = {"knn_pairs": ["rmdijkstra-knn_0", "rmdijkstra-knn_1"], "weigh_pairs": ["rmdijkstra-layout_0"]}
+
+
+def stage_hooks(monkeypatch, stage: str, signum: int) -> dict:
+    """_STAGE_HOOKS installed in this process (monkeypatch undoes them): its ``sent``, ``ended``, ``helpers_alive``."""
+    hooks: dict = {}
+    exec(_STAGE_HOOKS, hooks)
+    hooks["install"](monkeypatch.setattr, stage, signum)
+    return hooks
+
+
+def test_ctrl_c_during_the_knn_query_leaves_no_thread_running(monkeypatch):
+    from scipy.spatial import cKDTree
+
+    nodes = np.random.default_rng(3).uniform(0.0, 10.0, (3000, 2))
+    tree = cKDTree(nodes)  # built first, so that the signal lands in the query, not in the build
+    monkeypatch.setattr(graphs_module, "KNN_QUERY_CHUNK", len(nodes))  # one query of every node, in two threads
+    hooks = stage_hooks(monkeypatch, "knn_pairs", signal.SIGINT)  # Ctrl-C while the main thread waits for them
+    before = set(threading.enumerate())
+    with pytest.raises(KeyboardInterrupt):
+        graphs_module.knn_pairs(nodes, 24, tree=tree)
+    assert hooks["sent"] == [signal.SIGINT] and sorted(hooks["ended"]) == ENDED["knn_pairs"]  # waited for
+    assert _live_threads_besides(before) == []
+    monkeypatch.undo()
+    # The interpreter is still usable, and the same query (now whole) finds every node's 24 neighbours.
+    monkeypatch.setattr(graphs_module, "KNN_QUERY_CHUNK", 1 << 12)
+    i, j = graphs_module.knn_pairs(nodes[:2000], 5)
+    expected = cKDTree(nodes[:2000]).query(nodes[:2000], k=6)[1][:, 1:]
+    degree = np.bincount(np.r_[i, j], minlength=2000)
+    assert np.all(degree >= 5) and len(i) <= 2000 * 5
+    for node in (0, 999, 1999):
+        assert set(expected[node]) <= set(j[i == node]) | set(i[j == node])
+
+
+def test_ctrl_c_in_planner_construction_during_the_knn_build_leaves_no_thread_and_a_usable_session(monkeypatch):
+    hooks = stage_hooks(monkeypatch, "knn_pairs", signal.SIGINT)  # the signal comes while the k-NN query runs
+    one_peak = rmdijkstra.scenario("one-peak")
+    before = set(threading.enumerate())
+    with pytest.raises(KeyboardInterrupt):
+        rmdijkstra.Planner(one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=3000, rng=1, progress=False)
+    assert hooks["sent"] == [signal.SIGINT] and sorted(hooks["ended"]) == ENDED["knn_pairs"]
+    assert _live_threads_besides(before) == []
+    monkeypatch.undo()
+    planner = rmdijkstra.Planner(
+        one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=2000, rng=0, progress=False
+    )
+    assert 15.14 < planner.query((0, 0), (10, 10)).length < 15.4  # the docstring's example, as if never stopped
+
+
+class _SlowLayout:
+    """symmetric_layout, begun at once but ended only after ``seconds``: still running when the weighing stops."""
+
+    def __init__(self, seconds: float):
+        self.seconds, self.ended = seconds, threading.Event()
+
+    def __call__(self, *args):
+        time.sleep(self.seconds)
+        try:
+            return graphs_module.symmetric_layout(*args)
+        finally:
+            self.ended.set()
+
+
+def _weighing_stops(monkeypatch, wire: Tripwire, timers: list, second_sigint: float | None):
+    """Arm ``wire`` to raise on its third height once the weighing begins (and, optionally, send a second
+    Ctrl-C ``second_sigint`` seconds later, while the layout is waited for)."""
+    original = roadmap_module.weigh_pairs
+
+    def arming(*args, **kwargs):
+        wire.at = wire.calls + 3
+        if second_sigint is not None:
+            timers.append(_sigint_after(second_sigint))
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(roadmap_module, "weigh_pairs", arming)
+
+
+@pytest.mark.parametrize("graph", ["knn", "radius", "lattice"])
+@pytest.mark.parametrize("second_sigint", [None, 0.2], ids=["one Ctrl-C", "a second Ctrl-C while waiting"])
+def test_ctrl_c_in_the_weighing_waits_for_the_layout_thread_and_leaves_none(monkeypatch, graph, second_sigint):
+    wire, timers, layout = Tripwire(), [], _SlowLayout(1.0)
+    monkeypatch.setattr(roadmap_module, "symmetric_layout", layout)
+    _weighing_stops(monkeypatch, wire, timers, second_sigint)
+    options = {"resolution": 40} if graph == "lattice" else {"samples": 3000, "rng": 2}
+    before = set(threading.enumerate())
+    try:
+        with pytest.raises(KeyboardInterrupt) as caught:
+            rmdijkstra.Planner(FunctionSurface(wire, scale=10.0), bounds=BOUNDS, graph=graph, progress=False, **options)
+    finally:
+        for timer in timers:
+            timer.join()
+    assert _live_threads_besides(before) == []
+    assert layout.ended.is_set()  # waited for, not abandoned
+    # The interrupt raised is the surface's own (inside the weighing), not the second Ctrl-C.
+    assert isinstance(caught.traceback[-1].locals.get("self"), Tripwire)
+
+
+def cli_knn(samples: int) -> list[str]:
+    return [
+        "field",
+        "--scenario",
+        "one-peak",
+        "--graph",
+        "knn",
+        "--samples",
+        str(samples),
+        "--seed",
+        "1",
+        "--source",
+        "1,1",
+        "--no-progress",
+    ]
+
+
 _STAGE_SCRIPT = (
     _STAGE_HOOKS
     + """
@@ -1105,8 +1103,6 @@ sys.exit(status)
 )
 
 STAGES = pytest.mark.parametrize("stage", ["knn_pairs", "weigh_pairs"], ids=["k-NN query", "weighing"])
-# the helper threads that must have ended before main returns: the k-NN query's two, or the layout's one
-ENDED = {"knn_pairs": ["rmdijkstra-knn_0", "rmdijkstra-knn_1"], "weigh_pairs": ["rmdijkstra-layout_0"]}
 
 
 @STAGES
@@ -1114,9 +1110,7 @@ ENDED = {"knn_pairs": ["rmdijkstra-knn_0", "rmdijkstra-knn_1"], "weigh_pairs": [
 def test_a_knn_field_signalled_mid_build_waits_for_its_threads_and_says_one_line(
     run, monkeypatch, stage, signum, status
 ):
-    hooks: dict = {}
-    exec(_STAGE_HOOKS, hooks)
-    hooks["install"](monkeypatch.setattr, stage, signum)
+    hooks = stage_hooks(monkeypatch, stage, signum)
     before = set(threading.enumerate())
     code, _out, err = run(cli_knn(3000))
     assert hooks["sent"] == [signum] and sorted(hooks["ended"]) == ENDED[stage]  # waited for, not abandoned
