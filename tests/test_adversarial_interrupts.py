@@ -413,7 +413,7 @@ import rmdijkstra.reproduce as rep
 from rmdijkstra.cli.main import main
 
 marker, *argv = sys.argv[1:]
-original = rep.run_task
+original, add = rep.run_task, rep._Checkpoint.add
 
 
 def slow(task):
@@ -423,7 +423,13 @@ def slow(task):
     return original(task)
 
 
+def adding(self, index, record):
+    add(self, index, record)
+    Path(marker + ".kept").touch()  # the command holds a finished run
+
+
 rep.run_task = slow
+rep._Checkpoint.add = adding
 rep._figures = lambda *args, **kwargs: None
 sys.exit(main(argv))
 """
@@ -459,11 +465,11 @@ def test_a_pools_whole_group_signalled_keeps_the_runs_one_line_no_orphans(tmp_pa
         start_new_session=True,
     )
     try:
-        deadline = time.monotonic() + 60
-        while not marker.exists() and process.poll() is None and time.monotonic() < deadline:
+        deadline, kept_one = time.monotonic() + 60, tmp_path / "marker.kept"
+        # a worker is busy with the last run, and the command holds at least one other's result
+        while not (marker.exists() and kept_one.exists()) and process.poll() is None and time.monotonic() < deadline:
             time.sleep(0.02)
-        assert marker.exists(), process.communicate(timeout=5)
-        time.sleep(1.0)  # the other runs' results reach the command
+        assert marker.exists() and kept_one.exists(), process.communicate(timeout=5)
         os.killpg(process.pid, signum)  # as a terminal's Ctrl-C, timeout(1) or a batch system does
         _, err = process.communicate(timeout=30)
         assert group_gone(process.pid), "a worker outlived the command"
@@ -548,39 +554,30 @@ def test_reproduce_interrupted_then_resumed_writes_what_an_uninterrupted_run_wri
     assert not kept.exists()  # the results are in place: nothing left to resume
 
 
-@pytest.mark.slow
-def test_reproduce_sigterm_in_a_subprocess_keeps_the_runs_and_resume_finishes(tmp_path, no_figures, whole):
-    script = """
-    import sys, time
-    from pathlib import Path
-
-    import rmdijkstra.reproduce as rep
-    from rmdijkstra.cli.main import main
-
-    marker, *argv = sys.argv[1:]
+def test_reproduce_sigterm_keeps_the_runs_and_resume_finishes(tmp_path, monkeypatch, capsys, no_figures, whole):
     original, calls = rep.run_task, []
 
-
-    def slow(task):
+    def signalled(task):  # SIGTERM while the fifth run runs
         calls.append(task)
         if len(calls) == 5:
-            Path(marker).touch()
-            time.sleep(60)
+            signal_here(signal.SIGTERM)
         return original(task)
 
-
-    rep.run_task = slow
-    rep._figures = lambda *args, **kwargs: None
-    sys.exit(main(argv))
-    """
+    monkeypatch.setattr(rep, "run_task", signalled)
     out = tmp_path / "results"
-    code, _stdout, err = signalled(tmp_path, script, [*CLI, "--out", str(out)], signal.SIGTERM)
+    code = main([*CLI, "--out", str(out)])
+    err = capsys.readouterr().err
     kept = checkpoint_path(out)
-    assert code == 143 and err.endswith(
-        f"rmdijkstra reproduce: terminated; 4 of 15 runs are kept in {str(kept)!r}: "
-        "run the same command with --resume to go on from them\n"
+    assert (
+        len(calls) == 5
+        and code == 143
+        and err.endswith(
+            f"rmdijkstra reproduce: terminated; 4 of 15 runs are kept in {str(kept)!r}: "
+            "run the same command with --resume to go on from them\n"
+        )
     ), err
     assert "Traceback" not in err and len(json.loads(kept.read_text())["runs"]) == 4
+    monkeypatch.setattr(rep, "run_task", original)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RMDijkstraWarning)
         document = reproduce(out, resume=True, **OPTIONS)
