@@ -196,7 +196,7 @@ def silent_listener():
     server = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
     server.bind(("127.0.0.1", 0))
     server.listen(16)
-    server.settimeout(0.2)
+    server.settimeout(0.05)  # how soon the accepting thread sees the stop
     accepted, stop = [], threading.Event()
 
     def serve():
@@ -220,8 +220,10 @@ def silent_listener():
 
 @pytest.fixture
 def short_timeout(monkeypatch):
-    monkeypatch.setattr(batch_module, "_CONNECT_SECONDS", 1.0, raising=False)  # (raising: run on older code too)
-    return 1.0
+    """The library's limits for a scheduler to answer, made short: the silent one is waited for that long."""
+    monkeypatch.setattr(batch_module, "_CONNECT_SECONDS", 0.25)  # the connection, and each step of the handshake
+    monkeypatch.setattr(batch_module, "_HANDSHAKE_SECONDS", 0.25)  # beyond the connection's limit, Dask's handshake
+    return 0.25
 
 
 def bounded(call, limit: float):
@@ -259,7 +261,7 @@ def test_a_scheduler_that_accepts_and_never_answers_times_out_naming_address_and
         took = time.monotonic() - began
     assert kind == "raised" and isinstance(value, InvalidValueError), value
     name = "scheduler" if entry == "reproduce" else "client"
-    assert str(value).startswith(f"{name} {address!r}: no Dask scheduler answered there within 1 s")
+    assert str(value).startswith(f"{name} {address!r}: no Dask scheduler answered there within 0.25 s")
     assert "accepted the connection" in str(value) and accepted  # it did connect: the handshake was the wait
     assert took < 6.0
     assert list(tmp_path.iterdir()) == []  # reproduce left nothing behind
@@ -271,7 +273,7 @@ def test_a_closed_port_is_refused_within_the_limit(planner, short_timeout):
         port = probe.getsockname()[1]
     kind, value = bounded(lambda: planner.query_many(GOOD, client=f"tcp://127.0.0.1:{port}"), 8.0)
     assert kind == "raised" and isinstance(value, InvalidValueError)
-    assert f"client 'tcp://127.0.0.1:{port}': no Dask scheduler answered there within 1 s" in str(value)
+    assert f"client 'tcp://127.0.0.1:{port}': no Dask scheduler answered there within 0.25 s" in str(value)
 
 
 def test_the_command_line_says_the_silent_scheduler_in_one_line(short_timeout, tmp_path, capsys):
@@ -286,22 +288,30 @@ def test_the_command_line_says_the_silent_scheduler_in_one_line(short_timeout, t
         )
     err = capsys.readouterr().err
     assert kind == "returned" and status == 2
-    assert err.count("\n") == 1 and f"--scheduler {address!r}: no Dask scheduler answered there within 1 s" in err
+    assert err.count("\n") == 1 and f"--scheduler {address!r}: no Dask scheduler answered there within 0.25 s" in err
     assert "Traceback" not in err
 
 
 def test_a_cluster_without_workers_is_said_after_the_worker_wait(planner, monkeypatch):
-    monkeypatch.setattr(batch_module, "_WORKER_WAIT_SECONDS", 0.5)
+    monkeypatch.setattr(batch_module, "_WORKER_WAIT_SECONDS", 0.2)
     with distributed.LocalCluster(
         n_workers=0, processes=False, dashboard_address=None, silence_logs=logging.ERROR
     ) as cluster:
         kind, value = bounded(lambda: planner.query_many(GOOD, client=cluster.scheduler_address), 15.0)
     assert kind == "raised" and isinstance(value, InvalidValueError)
-    assert "has no workers (waited 0.5 s); start some with: dask worker" in str(value)
+    assert "has no workers (waited 0.2 s); start some with: dask worker" in str(value)
 
 
-def test_errors_return_on_a_dask_cluster_keeps_a_bad_pair_in_its_place(planner, alone, dask_cluster):
-    with distributed.Client(dask_cluster) as client:
+def test_errors_return_on_a_dask_cluster_keeps_a_bad_pair_in_its_place(planner, alone):
+    # The bad pair is refused here, before the batch (run_batch's Refused), and the good ones run on the cluster:
+    # a cluster of threads, which starts at once. Results and errors carried back from worker processes are
+    # test_batch.py's (test_a_failed_query_is_raised_with_its_index_once_the_others_are_done[cluster], and others).
+    with (
+        distributed.LocalCluster(
+            n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None, silence_logs=logging.ERROR
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         results = planner.query_many(
             with_bad(BAD_PAIRS["goal in an obstacle"][0]), client=client, errors="return", progress=False
         )
