@@ -62,6 +62,12 @@ def same(a, b) -> None:
     np.testing.assert_array_equal(a.vertices, b.vertices)
 
 
+def signal_here(signum: int) -> None:
+    """Send ``signum`` to this (the main) thread; its handler raises from this call."""
+    signal.pthread_kill(threading.main_thread().ident, signum)
+    raise AssertionError(f"signal {signum} was sent, and its handler raised nothing")
+
+
 # ---------------------------------------------------------------------------------------- the library
 
 
@@ -187,22 +193,9 @@ class Sleepy:
         return np.sin(x) * np.cos(y)
 
 
-def interrupt_when(path, after: float = 1.5, limit: float = 30.0) -> threading.Thread:
-    """A thread that sends SIGINT to this process once ``path`` exists (and ``after`` seconds more)."""
+def test_ctrl_c_during_a_pool_query_many_keeps_the_finished_chunks_and_ends_the_workers(tmp_path, monkeypatch):
+    from rmdijkstra import batch as batch_module
 
-    def watch():
-        deadline = time.monotonic() + limit
-        while not os.path.exists(path) and time.monotonic() < deadline:
-            time.sleep(0.02)
-        time.sleep(after)
-        os.kill(os.getpid(), signal.SIGINT)
-
-    thread = threading.Thread(target=watch, daemon=True)
-    thread.start()
-    return thread
-
-
-def test_ctrl_c_during_a_pool_query_many_keeps_the_finished_chunks_and_ends_the_workers(tmp_path):
     sleepy = Sleepy()
     planner = rmdijkstra.Planner(
         FunctionSurface(sleepy, scale=10.0), bounds=BOUNDS, graph="knn", samples=200, rng=0, progress=False
@@ -210,13 +203,24 @@ def test_ctrl_c_during_a_pool_query_many_keeps_the_finished_chunks_and_ends_the_
     pairs = [((1.0, 1.0), (5.0, 5.0)), ((1.0, 4.0), (4.0, 1.0)), ((5.0, 5.0), (9.9, 9.9))]  # the last: in the corner
     alone = [planner.query(start, goal) for start, goal in pairs[:2]]
     sleepy.marker = str(tmp_path / "slow")
-    watcher = interrupt_when(sleepy.marker)
+    original, waits = batch_module.wait, []
+
+    def waited(pending, **kwargs):  # the pool's wait for its next chunk: Ctrl-C in it, once only the slow one is left
+        waits.append(len(pending))
+        if len(pending) == 1:  # the other two chunks are recorded; the last one's worker sleeps in the corner
+            deadline = time.monotonic() + 30
+            while not os.path.exists(sleepy.marker) and time.monotonic() < deadline:
+                time.sleep(0.01)
+            signal_here(signal.SIGINT)
+        return original(pending, **kwargs)
+
+    monkeypatch.setattr(batch_module, "wait", waited)
     began = time.monotonic()
     with pytest.raises(KeyboardInterrupt) as caught:  # (KeyboardInterrupt: older code too)
         planner.query_many(pairs, jobs=2, progress=False)
     assert isinstance(caught.value, Interrupted), repr(caught.value)
-    watcher.join()
     stop = caught.value
+    assert waits[-1] == 1 and os.path.exists(sleepy.marker)
     assert stop.results[2] is None and 2 not in stop.done and stop.done == [0, 1]
     for kept, expected in zip(stop.results[:2], alone):
         same(kept, expected)
@@ -231,12 +235,6 @@ def test_ctrl_c_during_a_pool_query_many_keeps_the_finished_chunks_and_ends_the_
 # interrupt sends the real signal to this thread when it is reached (signal.pthread_kill runs the handler
 # before it returns): the point is exact, and no subprocess or sleep is needed. The console script's own
 # exit statuses are tested for real, in subprocesses, further down (the field's build, a pool's group).
-
-
-def signal_here(signum: int) -> None:
-    """Send ``signum`` to this (the main) thread; its handler raises from this call."""
-    signal.pthread_kill(threading.main_thread().ident, signum)
-    raise AssertionError(f"signal {signum} was sent, and its handler raised nothing")
 
 
 def signal_at_query(monkeypatch, call: int, signum: int) -> list:
@@ -892,12 +890,6 @@ def _live_threads_besides(before: set) -> list[str]:
     return sorted(t.name for t in threading.enumerate() if t not in before and t.is_alive())
 
 
-def _sigint_after(seconds: float) -> threading.Timer:
-    timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
-    return timer
-
-
 # The reviewer's crash (SIGSEGV after the one-line message) needed 200000 samples for the signal to land in
 # the k-NN query's threads by chance. Here it lands there at any size: each k-NN helper thread begins by
 # signalling the main thread and ends STALL s later, so the main thread is stopped while they still run;
@@ -1020,49 +1012,58 @@ def test_ctrl_c_in_planner_construction_during_the_knn_build_leaves_no_thread_an
 
 
 class _SlowLayout:
-    """symmetric_layout, begun at once but ended only after ``seconds``: still running when the weighing stops."""
+    """symmetric_layout, begun at once but ended only once the main thread waits for it (the weighing has
+    stopped), 0.1 s later; with ``second``, it sends a second Ctrl-C to the main thread in that wait."""
 
-    def __init__(self, seconds: float):
-        self.seconds, self.ended = seconds, threading.Event()
+    def __init__(self, second: bool):
+        self.second, self.sent = second, []
+        self.started, self.main_waits, self.ended = threading.Event(), threading.Event(), threading.Event()
 
     def __call__(self, *args):
-        time.sleep(self.seconds)
+        self.started.set()
+        if self.main_waits.wait(10) and self.second:  # (never into a test that went on without waiting)
+            self.sent.append(signal.SIGINT)
+            signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+        time.sleep(0.1)
         try:
             return graphs_module.symmetric_layout(*args)
         finally:
             self.ended.set()
 
 
-def _weighing_stops(monkeypatch, wire: Tripwire, timers: list, second_sigint: float | None):
-    """Arm ``wire`` to raise on its third height once the weighing begins (and, optionally, send a second
-    Ctrl-C ``second_sigint`` seconds later, while the layout is waited for)."""
-    original = roadmap_module.weigh_pairs
+def _weighing_stops(monkeypatch, wire: Tripwire, layout: _SlowLayout):
+    """Arm ``wire`` to raise on its third height once the weighing begins, and tell ``layout`` when the main
+    thread waits for it (HelperThreads' wait, once the layout has begun)."""
+    import rmdijkstra.roadmap.helpers as helpers_module
+
+    original, wait = roadmap_module.weigh_pairs, helpers_module.wait
 
     def arming(*args, **kwargs):
         wire.at = wire.calls + 3
-        if second_sigint is not None:
-            timers.append(_sigint_after(second_sigint))
         return original(*args, **kwargs)
 
+    def waited(*args, **kwargs):
+        if layout.started.is_set():
+            layout.main_waits.set()
+        return wait(*args, **kwargs)
+
     monkeypatch.setattr(roadmap_module, "weigh_pairs", arming)
+    monkeypatch.setattr(helpers_module, "wait", waited)
 
 
 @pytest.mark.parametrize("graph", ["knn", "radius", "lattice"])
-@pytest.mark.parametrize("second_sigint", [None, 0.2], ids=["one Ctrl-C", "a second Ctrl-C while waiting"])
-def test_ctrl_c_in_the_weighing_waits_for_the_layout_thread_and_leaves_none(monkeypatch, graph, second_sigint):
-    wire, timers, layout = Tripwire(), [], _SlowLayout(1.0)
+@pytest.mark.parametrize("second", [False, True], ids=["one Ctrl-C", "a second Ctrl-C while waiting"])
+def test_ctrl_c_in_the_weighing_waits_for_the_layout_thread_and_leaves_none(monkeypatch, graph, second):
+    wire, layout = Tripwire(), _SlowLayout(second)
     monkeypatch.setattr(roadmap_module, "symmetric_layout", layout)
-    _weighing_stops(monkeypatch, wire, timers, second_sigint)
+    _weighing_stops(monkeypatch, wire, layout)
     options = {"resolution": 40} if graph == "lattice" else {"samples": 3000, "rng": 2}
     before = set(threading.enumerate())
-    try:
-        with pytest.raises(KeyboardInterrupt) as caught:
-            rmdijkstra.Planner(FunctionSurface(wire, scale=10.0), bounds=BOUNDS, graph=graph, progress=False, **options)
-    finally:
-        for timer in timers:
-            timer.join()
-    assert _live_threads_besides(before) == []
+    with pytest.raises(KeyboardInterrupt) as caught:
+        rmdijkstra.Planner(FunctionSurface(wire, scale=10.0), bounds=BOUNDS, graph=graph, progress=False, **options)
     assert layout.ended.is_set()  # waited for, not abandoned
+    assert layout.main_waits.is_set() and layout.sent == ([signal.SIGINT] if second else [])
+    assert _live_threads_besides(before) == []
     # The interrupt raised is the surface's own (inside the weighing), not the second Ctrl-C.
     assert isinstance(caught.traceback[-1].locals.get("self"), Tripwire)
 
