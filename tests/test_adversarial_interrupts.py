@@ -38,7 +38,7 @@ Interrupted = getattr(rmdijkstra, "Interrupted", type("Missing", (BaseException,
 Terminated = getattr(rmdijkstra, "Terminated", type("Missing", (BaseException,), {}))
 checkpoint_path = getattr(rep, "checkpoint_path", None)
 
-# Signals sent to this process (timers, os.kill) and to subprocesses waited on: under pytest-xdist the whole
+# Signals sent to this process (signal.pthread_kill) and to subprocesses waited on: under pytest-xdist the whole
 # module runs on one worker, one test at a time, beside the other "serial" tests (conftest.py).
 pytestmark = [
     pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="POSIX signals"),
@@ -582,15 +582,25 @@ def test_reproduce_sigterm_keeps_the_runs_and_resume_finishes(tmp_path, monkeypa
     assert without_times(document) == without_times(whole) and not kept.exists()
 
 
+@pytest.fixture(scope="module")
+def left_once(tmp_path_factory) -> str:
+    """The checkpoint of 3 runs that an interrupted reproduction leaves, made once (its text)."""
+    out = tmp_path_factory.mktemp("left") / "results"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(rep, "_figures", lambda *args, **kwargs: None)
+        stop_at(mp, 4)
+        with pytest.raises(KeyboardInterrupt):
+            reproduce(out, **OPTIONS)
+    assert not out.exists() and len(json.loads(checkpoint_path(out).read_text())["runs"]) == 3
+    return checkpoint_path(out).read_text()
+
+
 @pytest.fixture
-def left(tmp_path, monkeypatch, no_figures):
-    """A checkpoint of 3 runs, as an interrupted reproduction leaves it."""
+def left(tmp_path, left_once, no_figures):
+    """A checkpoint of 3 runs, as an interrupted reproduction leaves it (a copy of the one made once: the
+    checkpoint holds the options and the runs, not where it is)."""
     out = tmp_path / "results"
-    stop_at(monkeypatch, 4)
-    with pytest.raises(KeyboardInterrupt):
-        reproduce(out, **OPTIONS)
-    monkeypatch.undo()
-    monkeypatch.setattr(rep, "_figures", lambda *args, **kwargs: None)
+    checkpoint_path(out).write_text(left_once)
     return out
 
 
