@@ -917,13 +917,15 @@ import rmdijkstra.roadmap.helpers as helpers
 import rmdijkstra.roadmap.roadmap as roadmap
 
 STALL = 0.3
-sent, ended, waiting = [], [], threading.Event()
+sent, ended, waiting, once = [], [], threading.Event(), threading.Lock()
 
 
 def signal_main(signum):
-    if not sent:  # once: the first helper's
+    with once:  # once: the first helper's
+        if sent:
+            return
         sent.append(signum)
-        signal.pthread_kill(threading.main_thread().ident, signum)
+    signal.pthread_kill(threading.main_thread().ident, signum)
 
 
 def stalled(function, signum=None):
