@@ -64,6 +64,7 @@ def same(a, b) -> None:
 
 def signal_here(signum: int) -> None:
     """Send ``signum`` to this (the main) thread; its handler raises from this call."""
+    assert threading.current_thread() is threading.main_thread(), "a signal's handler runs in the main thread only"
     signal.pthread_kill(threading.main_thread().ident, signum)
     raise AssertionError(f"signal {signum} was sent, and its handler raised nothing")
 
