@@ -4,8 +4,9 @@ In the library a batch stopped by Ctrl-C raises :class:`rmdijkstra.Interrupted`,
 ``results`` hold every finished item's result (the same, float for float, as an uninterrupted run's)
 and None for the others. On the command line every subcommand answers SIGINT with 130 and SIGTERM with
 143 and one line, after printing what finished; ``reproduce --resume`` goes on from the checkpoint an
-interrupted run left and writes what an uninterrupted run writes, times aside. The signals are real:
-sent to a CLI subprocess that a small script makes slow at a known point, and signals it is there.
+interrupted run left and writes what an uninterrupted run writes, times aside. The signals are real, and
+land at a known point: the step they should interrupt sends them when it is reached, to main() run in this
+process; a few run the console script in a subprocess (its exit status, a pool's whole process group).
 """
 
 import json
@@ -37,7 +38,7 @@ Interrupted = getattr(rmdijkstra, "Interrupted", type("Missing", (BaseException,
 Terminated = getattr(rmdijkstra, "Terminated", type("Missing", (BaseException,), {}))
 checkpoint_path = getattr(rep, "checkpoint_path", None)
 
-# Signals sent to this process (timers, os.kill) and to subprocesses waited on: under pytest-xdist the whole
+# Signals sent to this process (signal.pthread_kill) and to subprocesses waited on: under pytest-xdist the whole
 # module runs on one worker, one test at a time, beside the other "serial" tests (conftest.py).
 pytestmark = [
     pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="POSIX signals"),
@@ -59,6 +60,13 @@ def without_times(value):
 def same(a, b) -> None:
     assert a.length == b.length and a.graph_cost == b.graph_cost
     np.testing.assert_array_equal(a.vertices, b.vertices)
+
+
+def signal_here(signum: int) -> None:
+    """Send ``signum`` to this (the main) thread; its handler raises from this call."""
+    assert threading.current_thread() is threading.main_thread(), "a signal's handler runs in the main thread only"
+    signal.pthread_kill(threading.main_thread().ident, signum)
+    raise AssertionError(f"signal {signum} was sent, and its handler raised nothing")
 
 
 # ---------------------------------------------------------------------------------------- the library
@@ -186,22 +194,9 @@ class Sleepy:
         return np.sin(x) * np.cos(y)
 
 
-def interrupt_when(path, after: float = 1.5, limit: float = 30.0) -> threading.Thread:
-    """A thread that sends SIGINT to this process once ``path`` exists (and ``after`` seconds more)."""
+def test_ctrl_c_during_a_pool_query_many_keeps_the_finished_chunks_and_ends_the_workers(tmp_path, monkeypatch):
+    from rmdijkstra import batch as batch_module
 
-    def watch():
-        deadline = time.monotonic() + limit
-        while not os.path.exists(path) and time.monotonic() < deadline:
-            time.sleep(0.02)
-        time.sleep(after)
-        os.kill(os.getpid(), signal.SIGINT)
-
-    thread = threading.Thread(target=watch, daemon=True)
-    thread.start()
-    return thread
-
-
-def test_ctrl_c_during_a_pool_query_many_keeps_the_finished_chunks_and_ends_the_workers(tmp_path):
     sleepy = Sleepy()
     planner = rmdijkstra.Planner(
         FunctionSurface(sleepy, scale=10.0), bounds=BOUNDS, graph="knn", samples=200, rng=0, progress=False
@@ -209,13 +204,24 @@ def test_ctrl_c_during_a_pool_query_many_keeps_the_finished_chunks_and_ends_the_
     pairs = [((1.0, 1.0), (5.0, 5.0)), ((1.0, 4.0), (4.0, 1.0)), ((5.0, 5.0), (9.9, 9.9))]  # the last: in the corner
     alone = [planner.query(start, goal) for start, goal in pairs[:2]]
     sleepy.marker = str(tmp_path / "slow")
-    watcher = interrupt_when(sleepy.marker)
+    original, waits = batch_module.wait, []
+
+    def waited(pending, **kwargs):  # the pool's wait for its next chunk: Ctrl-C in it, once only the slow one is left
+        waits.append(len(pending))
+        if len(pending) == 1:  # the other two chunks are recorded; the last one's worker sleeps in the corner
+            deadline = time.monotonic() + 30
+            while not os.path.exists(sleepy.marker) and time.monotonic() < deadline:
+                time.sleep(0.01)
+            signal_here(signal.SIGINT)
+        return original(pending, **kwargs)
+
+    monkeypatch.setattr(batch_module, "wait", waited)
     began = time.monotonic()
     with pytest.raises(KeyboardInterrupt) as caught:  # (KeyboardInterrupt: older code too)
         planner.query_many(pairs, jobs=2, progress=False)
     assert isinstance(caught.value, Interrupted), repr(caught.value)
-    watcher.join()
     stop = caught.value
+    assert waits[-1] == 1 and os.path.exists(sleepy.marker)
     assert stop.results[2] is None and 2 not in stop.done and stop.done == [0, 1]
     for kept, expected in zip(stop.results[:2], alone):
         same(kept, expected)
@@ -223,49 +229,30 @@ def test_ctrl_c_during_a_pool_query_many_keeps_the_finished_chunks_and_ends_the_
     assert time.monotonic() - began < 20
 
 
-# ------------------------------------------------------------------------------ the command line, for real
-
-PLAN_SCRIPT = """
-import sys, time
-from pathlib import Path
-
-from rmdijkstra.planner import Planner
-from rmdijkstra.cli.main import main
-
-marker, slow_at, *argv = sys.argv[1:]
-original, calls = Planner._query, []
+# ------------------------------------------------------------------------------------------ the command line
+#
+# main() answers a signal in the process that runs it: it turns SIGTERM into an exception (sigterm_raises)
+# while it runs, as Ctrl-C is. So these tests call main in this process, and the step the signal should
+# interrupt sends the real signal to this thread when it is reached (signal.pthread_kill runs the handler
+# before it returns): the point is exact, and no subprocess or sleep is needed. The console script's own
+# exit statuses are tested for real, in subprocesses, further down (the field's build, a pool's group).
 
 
-def slow(self, *args, **kwargs):
-    calls.append(1)
-    if len(calls) == int(slow_at):
-        Path(marker).touch()  # the earlier goals are done: this one hangs until the signal
-        time.sleep(60)
-    return original(self, *args, **kwargs)
+def signal_at_query(monkeypatch, call: int, signum: int) -> list:
+    """Make Planner._query's ``call``-th call (the goals before it are done) receive ``signum``."""
+    from rmdijkstra.planner import Planner
 
+    original, calls = Planner._query, []
 
-Planner._query = slow
-sys.exit(main(argv))
-"""
+    def signalled_query(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == call:
+            signal_here(signum)
+        return original(self, *args, **kwargs)
 
-FIELD_SCRIPT = """
-import sys, time
-from pathlib import Path
+    monkeypatch.setattr(Planner, "_query", signalled_query)
+    return calls
 
-from rmdijkstra.planner import Planner
-from rmdijkstra.cli.main import main
-
-marker, *argv = sys.argv[1:]
-
-
-def slow(self, *args, **kwargs):
-    Path(marker).touch()
-    time.sleep(60)
-
-
-Planner.distances = slow
-sys.exit(main(argv))
-"""
 
 PLAN_ARGS = [
     "plan",
@@ -346,26 +333,32 @@ def summaries(text: str) -> list[str]:
     return ["\n".join(block) for block in blocks]
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(
+SIGNALS = pytest.mark.parametrize(
     "signum, status, word",
     [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
     ids=["SIGINT", "SIGTERM"],
 )
-def test_plan_with_three_goals_prints_the_two_done_when_signalled(tmp_path, uninterrupted, signum, status, word):
-    code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS], signum)
-    assert code == status, err
+
+
+@SIGNALS
+def test_plan_with_three_goals_prints_the_two_done_when_signalled(
+    run, monkeypatch, uninterrupted, signum, status, word
+):
+    calls, handler = signal_at_query(monkeypatch, 3, signum), signal.getsignal(signal.SIGTERM)
+    code, out, err = run(PLAN_ARGS)
+    assert len(calls) == 3 and code == status, err
     assert err == (
         f"rmdijkstra plan: {word}; 2 of 3 goals were planned before it, and are printed above; 1 not planned\n"
     )
     assert summaries(out) == summaries(uninterrupted["text"])[:2]
     assert "goal (9.0, 1.0) not planned: interrupted" in out
     assert "2 of 3 goals reached on one planner" in out and "1 not planned (interrupted)" in out
+    assert signal.getsignal(signal.SIGTERM) is handler  # main put back the handler it replaced
 
 
-@pytest.mark.slow
-def test_plan_json_with_three_goals_is_valid_json_of_the_two_done_when_signalled(tmp_path, uninterrupted):
-    code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS, "--json"], signal.SIGINT)
+def test_plan_json_with_three_goals_is_valid_json_of_the_two_done_when_signalled(run, monkeypatch, uninterrupted):
+    signal_at_query(monkeypatch, 3, signal.SIGINT)
+    code, out, err = run([*PLAN_ARGS, "--json"])
     assert code == 130 and err.count("\n") == 1 and "Traceback" not in err
     record, whole = json.loads(out), json.loads(uninterrupted["json"])
     assert record["interrupted"] is True
@@ -374,10 +367,10 @@ def test_plan_json_with_three_goals_is_valid_json_of_the_two_done_when_signalled
     assert record["routes"][2] == {"start": [0.0, 0.0], "goal": [9.0, 1.0], "not_planned": "interrupted"}
 
 
-@pytest.mark.slow
-def test_plan_with_three_goals_and_a_plot_says_the_figure_was_not_written(tmp_path):
+def test_plan_with_three_goals_and_a_plot_says_the_figure_was_not_written(run, monkeypatch, tmp_path):
     figure = tmp_path / "routes.png"
-    code, _out, err = signalled(tmp_path, PLAN_SCRIPT, ["3", *PLAN_ARGS, "--plot", str(figure)], signal.SIGINT)
+    signal_at_query(monkeypatch, 3, signal.SIGINT)
+    code, _out, err = run([*PLAN_ARGS, "--plot", str(figure)])
     assert code == 130 and not figure.exists()
     assert err == (
         f"rmdijkstra plan: interrupted; 2 of 3 goals were planned before it, and are printed above; "
@@ -385,28 +378,30 @@ def test_plan_with_three_goals_and_a_plot_says_the_figure_was_not_written(tmp_pa
     )
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(
-    "signum, status, word",
-    [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
-    ids=["SIGINT", "SIGTERM"],
-)
-def test_plan_with_one_goal_says_nothing_had_finished(tmp_path, signum, status, word):
-    code, out, err = signalled(tmp_path, PLAN_SCRIPT, ["1", "plan", "--scenario", "one-peak", "--no-progress"], signum)
-    assert code == status and out == ""
+@SIGNALS
+def test_plan_with_one_goal_says_nothing_had_finished(run, monkeypatch, signum, status, word):
+    calls = signal_at_query(monkeypatch, 1, signum)
+    code, out, err = run(["plan", "--scenario", "one-peak", "--no-progress"])
+    assert len(calls) == 1 and code == status and out == ""
     assert err == f"rmdijkstra plan: {word}; nothing had finished, and nothing was written\n"
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(
-    "signum, status, word",
-    [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
-    ids=["SIGINT", "SIGTERM"],
-)
-def test_field_answers_the_signal_with_one_line_and_its_status(tmp_path, signum, status, word):
-    code, out, err = signalled(tmp_path, FIELD_SCRIPT, ["field", "--scenario", "one-peak", "--no-progress"], signum)
-    assert code == status and out == ""
+@SIGNALS
+def test_field_answers_the_signal_with_one_line_and_its_status(run, monkeypatch, signum, status, word):
+    from rmdijkstra.planner import Planner
+
+    calls = []
+
+    def signalled_distances(self, *args, **kwargs):
+        calls.append(1)
+        signal_here(signum)
+
+    monkeypatch.setattr(Planner, "distances", signalled_distances)
+    handler = signal.getsignal(signal.SIGTERM)
+    code, out, err = run(["field", "--scenario", "one-peak", "--no-progress"])
+    assert calls == [1] and code == status and out == ""
     assert err == f"rmdijkstra field: {word}; nothing had finished, and nothing was written\n"
+    assert signal.getsignal(signal.SIGTERM) is handler
 
 
 POOL_SCRIPT = """
@@ -417,7 +412,7 @@ import rmdijkstra.reproduce as rep
 from rmdijkstra.cli.main import main
 
 marker, *argv = sys.argv[1:]
-original = rep.run_task
+original, add = rep.run_task, rep._Checkpoint.add
 
 
 def slow(task):
@@ -427,7 +422,13 @@ def slow(task):
     return original(task)
 
 
+def adding(self, index, record):
+    add(self, index, record)
+    Path(marker + ".kept").touch()  # the command holds a finished run
+
+
 rep.run_task = slow
+rep._Checkpoint.add = adding
 rep._figures = lambda *args, **kwargs: None
 sys.exit(main(argv))
 """
@@ -463,11 +464,11 @@ def test_a_pools_whole_group_signalled_keeps_the_runs_one_line_no_orphans(tmp_pa
         start_new_session=True,
     )
     try:
-        deadline = time.monotonic() + 60
-        while not marker.exists() and process.poll() is None and time.monotonic() < deadline:
+        deadline, kept_one = time.monotonic() + 60, tmp_path / "marker.kept"
+        # a worker is busy with the last run, and the command holds at least one other's result
+        while not (marker.exists() and kept_one.exists()) and process.poll() is None and time.monotonic() < deadline:
             time.sleep(0.02)
-        assert marker.exists(), process.communicate(timeout=5)
-        time.sleep(1.0)  # the other runs' results reach the command
+        assert marker.exists() and kept_one.exists(), process.communicate(timeout=5)
         os.killpg(process.pid, signum)  # as a terminal's Ctrl-C, timeout(1) or a batch system does
         _, err = process.communicate(timeout=30)
         assert group_gone(process.pid), "a worker outlived the command"
@@ -552,54 +553,55 @@ def test_reproduce_interrupted_then_resumed_writes_what_an_uninterrupted_run_wri
     assert not kept.exists()  # the results are in place: nothing left to resume
 
 
-@pytest.mark.slow
-def test_reproduce_sigterm_in_a_subprocess_keeps_the_runs_and_resume_finishes(tmp_path, no_figures, whole):
-    script = """
-    import sys, time
-    from pathlib import Path
-
-    import rmdijkstra.reproduce as rep
-    from rmdijkstra.cli.main import main
-
-    marker, *argv = sys.argv[1:]
+def test_reproduce_sigterm_keeps_the_runs_and_resume_finishes(tmp_path, monkeypatch, capsys, no_figures, whole):
     original, calls = rep.run_task, []
 
-
-    def slow(task):
+    def signalled(task):  # SIGTERM while the fifth run runs
         calls.append(task)
         if len(calls) == 5:
-            Path(marker).touch()
-            time.sleep(60)
+            signal_here(signal.SIGTERM)
         return original(task)
 
-
-    rep.run_task = slow
-    rep._figures = lambda *args, **kwargs: None
-    sys.exit(main(argv))
-    """
+    monkeypatch.setattr(rep, "run_task", signalled)
     out = tmp_path / "results"
-    code, _stdout, err = signalled(tmp_path, script, [*CLI, "--out", str(out)], signal.SIGTERM)
+    code = main([*CLI, "--out", str(out)])
+    err = capsys.readouterr().err
     kept = checkpoint_path(out)
-    assert code == 143 and err.endswith(
-        f"rmdijkstra reproduce: terminated; 4 of 15 runs are kept in {str(kept)!r}: "
-        "run the same command with --resume to go on from them\n"
+    assert (
+        len(calls) == 5
+        and code == 143
+        and err.endswith(
+            f"rmdijkstra reproduce: terminated; 4 of 15 runs are kept in {str(kept)!r}: "
+            "run the same command with --resume to go on from them\n"
+        )
     ), err
     assert "Traceback" not in err and len(json.loads(kept.read_text())["runs"]) == 4
+    monkeypatch.setattr(rep, "run_task", original)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RMDijkstraWarning)
         document = reproduce(out, resume=True, **OPTIONS)
     assert without_times(document) == without_times(whole) and not kept.exists()
 
 
+@pytest.fixture(scope="module")
+def left_once(tmp_path_factory) -> str:
+    """The checkpoint of 3 runs that an interrupted reproduction leaves, made once (its text)."""
+    out = tmp_path_factory.mktemp("left") / "results"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(rep, "_figures", lambda *args, **kwargs: None)
+        stop_at(mp, 4)
+        with pytest.raises(KeyboardInterrupt):
+            reproduce(out, **OPTIONS)
+    assert not out.exists() and len(json.loads(checkpoint_path(out).read_text())["runs"]) == 3
+    return checkpoint_path(out).read_text()
+
+
 @pytest.fixture
-def left(tmp_path, monkeypatch, no_figures):
-    """A checkpoint of 3 runs, as an interrupted reproduction leaves it."""
+def left(tmp_path, left_once, no_figures):
+    """A checkpoint of 3 runs, as an interrupted reproduction leaves it (a copy of the one made once: the
+    checkpoint holds the options and the runs, not where it is)."""
     out = tmp_path / "results"
-    stop_at(monkeypatch, 4)
-    with pytest.raises(KeyboardInterrupt):
-        reproduce(out, **OPTIONS)
-    monkeypatch.undo()
-    monkeypatch.setattr(rep, "_figures", lambda *args, **kwargs: None)
+    checkpoint_path(out).write_text(left_once)
     return out
 
 
@@ -899,26 +901,104 @@ def _live_threads_besides(before: set) -> list[str]:
     return sorted(t.name for t in threading.enumerate() if t not in before and t.is_alive())
 
 
-def _sigint_after(seconds: float) -> threading.Timer:
-    timer = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
-    return timer
+# The reviewer's crash (SIGSEGV after the one-line message) needed 200000 samples for the signal to land in
+# the k-NN query's threads by chance. Here it lands there at any size: each k-NN helper thread begins by
+# signalling the main thread and ends STALL s later, so the main thread is stopped while they still run;
+# in the weighing (the main thread's, at its start) the CSR's layout thread is still running for STALL s.
+# A helper thread alive once main has returned is what crashed the exit: the script says so, status 99.
+_STAGE_HOOKS = """
+import os
+import signal
+import sys
+import threading
+import time
+
+import rmdijkstra.roadmap.graphs as graphs
+import rmdijkstra.roadmap.helpers as helpers
+import rmdijkstra.roadmap.roadmap as roadmap
+
+STALL = 0.3
+sent, ended, waiting, once = [], [], threading.Event(), threading.Lock()
+
+
+def signal_main(signum):
+    with once:  # once: the first helper's
+        if sent:
+            return
+        sent.append(signum)
+    signal.pthread_kill(threading.main_thread().ident, signum)
+
+
+def stalled(function, signum=None):
+    def call(*args, **kwargs):
+        if signum is not None:
+            waiting.wait(10)  # the main thread waits for the helpers' results: the signal interrupts that wait
+            signal_main(signum)
+        time.sleep(STALL)
+        try:
+            return function(*args, **kwargs)
+        finally:
+            ended.append(threading.current_thread().name)
+
+    return call
+
+
+def install(setattr, stage, signum):
+    setattr(graphs, "cores", lambda: 2)  # the k-NN query in two helper threads, whatever the machine
+    if stage == "knn_pairs":
+        wait = helpers.wait
+
+        def waited(*args, **kwargs):
+            waiting.set()
+            return wait(*args, **kwargs)
+
+        setattr(helpers, "wait", waited)
+
+        class Signalling(helpers.HelperThreads):
+            def submit(self, function, *args, **kwargs):
+                return super().submit(stalled(function, signum), *args, **kwargs)
+
+        setattr(graphs, "HelperThreads", Signalling)
+    else:
+        weigh_pairs = roadmap.weigh_pairs
+
+        def signalled_weighing(*args, **kwargs):
+            signal_main(signum)  # its handler raises here, in the main thread
+            return weigh_pairs(*args, **kwargs)
+
+        setattr(roadmap, "weigh_pairs", signalled_weighing)
+        setattr(roadmap, "symmetric_layout", stalled(roadmap.symmetric_layout))
+
+
+def helpers_alive():
+    return sorted(t.name for t in threading.enumerate() if t.name.startswith("rmdijkstra-") and t.is_alive())
+"""
+
+# the helper threads that must have ended before main returns: the k-NN query's two, or the layout's one
+ENDED = {"knn_pairs": ["rmdijkstra-knn_0", "rmdijkstra-knn_1"], "weigh_pairs": ["rmdijkstra-layout_0"]}
+
+
+def stage_hooks(monkeypatch, stage: str, signum: int) -> dict:
+    """_STAGE_HOOKS installed in this process (monkeypatch undoes them): its ``sent``, ``ended``, ``helpers_alive``."""
+    hooks: dict = {}
+    exec(_STAGE_HOOKS, hooks)
+    hooks["install"](monkeypatch.setattr, stage, signum)
+    return hooks
 
 
 def test_ctrl_c_during_the_knn_query_leaves_no_thread_running(monkeypatch):
     from scipy.spatial import cKDTree
 
-    nodes = np.random.default_rng(3).uniform(0.0, 10.0, (300_000, 2))
+    nodes = np.random.default_rng(3).uniform(0.0, 10.0, (3000, 2))
     tree = cKDTree(nodes)  # built first, so that the signal lands in the query, not in the build
-    monkeypatch.setattr(graphs_module, "KNN_QUERY_CHUNK", len(nodes))  # one long query of every node
+    monkeypatch.setattr(graphs_module, "KNN_QUERY_CHUNK", len(nodes))  # one query of every node, in two threads
+    hooks = stage_hooks(monkeypatch, "knn_pairs", signal.SIGINT)  # Ctrl-C while the main thread waits for them
     before = set(threading.enumerate())
-    timer = _sigint_after(0.2)
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            graphs_module.knn_pairs(nodes, 24, tree=tree)
-    finally:
-        timer.join()
+    with pytest.raises(KeyboardInterrupt):
+        graphs_module.knn_pairs(nodes, 24, tree=tree)
+    assert hooks["sent"] == [signal.SIGINT] and sorted(hooks["ended"]) == ENDED["knn_pairs"]  # waited for
     assert _live_threads_besides(before) == []
+    monkeypatch.undo()
     # The interpreter is still usable, and the same query (now whole) finds every node's 24 neighbours.
     monkeypatch.setattr(graphs_module, "KNN_QUERY_CHUNK", 1 << 12)
     i, j = graphs_module.knn_pairs(nodes[:2000], 5)
@@ -930,27 +1010,14 @@ def test_ctrl_c_during_the_knn_query_leaves_no_thread_running(monkeypatch):
 
 
 def test_ctrl_c_in_planner_construction_during_the_knn_build_leaves_no_thread_and_a_usable_session(monkeypatch):
-    original = roadmap_module.knn_pairs
-    monkeypatch.setattr(graphs_module, "KNN_QUERY_CHUNK", 1 << 18)  # long queries, so the signal lands in one
-    timers = []
-
-    def signalled_knn(*args, **kwargs):  # the signal comes while the k-NN query runs
-        timers.append(_sigint_after(0.15))
-        return original(*args, **kwargs)
-
-    monkeypatch.setattr(roadmap_module, "knn_pairs", signalled_knn)
+    hooks = stage_hooks(monkeypatch, "knn_pairs", signal.SIGINT)  # the signal comes while the k-NN query runs
     one_peak = rmdijkstra.scenario("one-peak")
     before = set(threading.enumerate())
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            rmdijkstra.Planner(
-                one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=300_000, rng=1, progress=False
-            )
-    finally:
-        for timer in timers:
-            timer.join()
-    assert len(timers) == 1 and _live_threads_besides(before) == []
-    monkeypatch.setattr(roadmap_module, "knn_pairs", original)
+    with pytest.raises(KeyboardInterrupt):
+        rmdijkstra.Planner(one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=3000, rng=1, progress=False)
+    assert hooks["sent"] == [signal.SIGINT] and sorted(hooks["ended"]) == ENDED["knn_pairs"]
+    assert _live_threads_besides(before) == []
+    monkeypatch.undo()
     planner = rmdijkstra.Planner(
         one_peak.surface, bounds=one_peak.bounds, graph="knn", samples=2000, rng=0, progress=False
     )
@@ -958,49 +1025,58 @@ def test_ctrl_c_in_planner_construction_during_the_knn_build_leaves_no_thread_an
 
 
 class _SlowLayout:
-    """symmetric_layout, begun at once but ended only after ``seconds``: still running when the weighing stops."""
+    """symmetric_layout, begun at once but ended only once the main thread waits for it (the weighing has
+    stopped), 0.1 s later; with ``second``, it sends a second Ctrl-C to the main thread in that wait."""
 
-    def __init__(self, seconds: float):
-        self.seconds, self.ended = seconds, threading.Event()
+    def __init__(self, second: bool):
+        self.second, self.sent = second, []
+        self.started, self.main_waits, self.ended = threading.Event(), threading.Event(), threading.Event()
 
     def __call__(self, *args):
-        time.sleep(self.seconds)
+        self.started.set()
+        if self.main_waits.wait(10) and self.second:  # (never into a test that went on without waiting)
+            self.sent.append(signal.SIGINT)
+            signal.pthread_kill(threading.main_thread().ident, signal.SIGINT)
+        time.sleep(0.1)
         try:
             return graphs_module.symmetric_layout(*args)
         finally:
             self.ended.set()
 
 
-def _weighing_stops(monkeypatch, wire: Tripwire, timers: list, second_sigint: float | None):
-    """Arm ``wire`` to raise on its third height once the weighing begins (and, optionally, send a second
-    Ctrl-C ``second_sigint`` seconds later, while the layout is waited for)."""
-    original = roadmap_module.weigh_pairs
+def _weighing_stops(monkeypatch, wire: Tripwire, layout: _SlowLayout):
+    """Arm ``wire`` to raise on its third height once the weighing begins, and tell ``layout`` when the main
+    thread waits for it (HelperThreads' wait, once the layout has begun)."""
+    import rmdijkstra.roadmap.helpers as helpers_module
+
+    original, wait = roadmap_module.weigh_pairs, helpers_module.wait
 
     def arming(*args, **kwargs):
         wire.at = wire.calls + 3
-        if second_sigint is not None:
-            timers.append(_sigint_after(second_sigint))
         return original(*args, **kwargs)
 
+    def waited(*args, **kwargs):
+        if layout.started.is_set():
+            layout.main_waits.set()
+        return wait(*args, **kwargs)
+
     monkeypatch.setattr(roadmap_module, "weigh_pairs", arming)
+    monkeypatch.setattr(helpers_module, "wait", waited)
 
 
 @pytest.mark.parametrize("graph", ["knn", "radius", "lattice"])
-@pytest.mark.parametrize("second_sigint", [None, 0.2], ids=["one Ctrl-C", "a second Ctrl-C while waiting"])
-def test_ctrl_c_in_the_weighing_waits_for_the_layout_thread_and_leaves_none(monkeypatch, graph, second_sigint):
-    wire, timers, layout = Tripwire(), [], _SlowLayout(1.0)
+@pytest.mark.parametrize("second", [False, True], ids=["one Ctrl-C", "a second Ctrl-C while waiting"])
+def test_ctrl_c_in_the_weighing_waits_for_the_layout_thread_and_leaves_none(monkeypatch, graph, second):
+    wire, layout = Tripwire(), _SlowLayout(second)
     monkeypatch.setattr(roadmap_module, "symmetric_layout", layout)
-    _weighing_stops(monkeypatch, wire, timers, second_sigint)
+    _weighing_stops(monkeypatch, wire, layout)
     options = {"resolution": 40} if graph == "lattice" else {"samples": 3000, "rng": 2}
     before = set(threading.enumerate())
-    try:
-        with pytest.raises(KeyboardInterrupt) as caught:
-            rmdijkstra.Planner(FunctionSurface(wire, scale=10.0), bounds=BOUNDS, graph=graph, progress=False, **options)
-    finally:
-        for timer in timers:
-            timer.join()
-    assert _live_threads_besides(before) == []
+    with pytest.raises(KeyboardInterrupt) as caught:
+        rmdijkstra.Planner(FunctionSurface(wire, scale=10.0), bounds=BOUNDS, graph=graph, progress=False, **options)
     assert layout.ended.is_set()  # waited for, not abandoned
+    assert layout.main_waits.is_set() and layout.sent == ([signal.SIGINT] if second else [])
+    assert _live_threads_besides(before) == []
     # The interrupt raised is the surface's own (inside the weighing), not the second Ctrl-C.
     assert isinstance(caught.traceback[-1].locals.get("self"), Tripwire)
 
@@ -1022,43 +1098,58 @@ def cli_knn(samples: int) -> list[str]:
     ]
 
 
-# The reviewer's 200000 samples for the k-NN query; fewer for the weighing, which comes later in the run.
-STAGE_SAMPLES = {"knn_pairs": 200_000, "weigh_pairs": 60_000}
-
-_STAGE_SCRIPT = """
-import sys
-from pathlib import Path
-
-import rmdijkstra.roadmap.roadmap as roadmap
+_STAGE_SCRIPT = (
+    _STAGE_HOOKS
+    + """
 from rmdijkstra.cli.main import main
 
-marker = Path(sys.argv[1])
-original = getattr(roadmap, {stage!r})
-
-def touching(*args, **kwargs):  # the signal is sent once this stage has begun
-    marker.touch()
-    return original(*args, **kwargs)
-
-setattr(roadmap, {stage!r}, touching)
-sys.exit(main(sys.argv[2:]))
+stage, signum, *argv = sys.argv[1:]
+install(setattr, stage, int(signum))
+status = main(argv)
+if helpers_alive() or not ended:
+    print(f"helper threads alive when main returned: {helpers_alive()}; ended: {ended}", file=sys.stderr)
+    os._exit(99)
+sys.exit(status)
 """
+)
+
+STAGES = pytest.mark.parametrize("stage", ["knn_pairs", "weigh_pairs"], ids=["k-NN query", "weighing"])
+
+
+@STAGES
+@pytest.mark.parametrize("signum, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)], ids=["SIGTERM", "SIGINT"])
+def test_a_knn_field_signalled_mid_build_waits_for_its_threads_and_says_one_line(
+    run, monkeypatch, stage, signum, status
+):
+    hooks = stage_hooks(monkeypatch, stage, signum)
+    before = set(threading.enumerate())
+    code, _out, err = run(cli_knn(3000))
+    assert hooks["sent"] == [signum] and sorted(hooks["ended"]) == ENDED[stage]  # waited for, not abandoned
+    assert _live_threads_besides(before) == [] and hooks["helpers_alive"]() == []
+    word = "terminated" if signum == signal.SIGTERM else "interrupted"
+    assert code == status and err == f"rmdijkstra field: {word}; nothing had finished, and nothing was written\n"
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("stage", ["knn_pairs", "weigh_pairs"], ids=["k-NN query", "weighing"])
-@pytest.mark.parametrize("signum, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)], ids=["SIGTERM", "SIGINT"])
-def test_a_large_knn_field_signalled_mid_build_exits_with_its_status_never_a_crash(tmp_path, stage, signum, status):
-    statuses, messages = [], []
-    for attempt in range(3):  # the crash came about one run in two
-        run = tmp_path / str(attempt)
-        run.mkdir()
-        code, _out, err = signalled(run, _STAGE_SCRIPT.format(stage=stage), cli_knn(STAGE_SAMPLES[stage]), signum)
-        statuses.append(code)
-        messages.append(err)
+@pytest.mark.parametrize(
+    "stage, signum, status",
+    [("knn_pairs", signal.SIGTERM, 143), ("weigh_pairs", signal.SIGINT, 130)],
+    ids=["k-NN query-SIGTERM", "weighing-SIGINT"],
+)
+def test_a_knn_field_signalled_mid_build_exits_with_its_status_never_a_crash(tmp_path, stage, signum, status):
+    """The console script for real: its exit status, its one line, no thread left into the interpreter's exit."""
+    path = tmp_path / "stage.py"
+    path.write_text(_STAGE_SCRIPT)
+    done = subprocess.run(
+        [sys.executable, str(path), stage, str(int(signum)), *cli_knn(3000)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
     word = "terminated" if signum == signal.SIGTERM else "interrupted"
-    assert statuses == [status] * 3, (statuses, messages)
-    for err in messages:
-        assert err.splitlines() == [f"rmdijkstra field: {word}; nothing had finished, and nothing was written"]
+    assert done.returncode == status, (done.returncode, done.stderr)
+    assert done.stderr.splitlines() == [f"rmdijkstra field: {word}; nothing had finished, and nothing was written"]
 
 
 @settings(max_examples=40, deadline=None)
