@@ -11,9 +11,12 @@ before the first interrupt goes on to the caller.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import os
-from collections.abc import Callable
+import signal
+import threading
+from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor, wait
 
 import numpy as np
@@ -26,6 +29,28 @@ def cores() -> int:
     if hasattr(os, "sched_getaffinity"):
         return max(1, len(os.sched_getaffinity(0)))
     return max(1, os.cpu_count() or 1)
+
+
+#: The signals an interrupt arrives by (Ctrl-C, and the command line's SIGTERM), where they can be held.
+_INTERRUPTS = (signal.SIGINT, signal.SIGTERM) if hasattr(signal, "pthread_sigmask") else ()
+
+
+@contextlib.contextmanager
+def _interrupts_deferred() -> Iterator[None]:
+    """Within the block, an interrupt to the main thread waits until its end, then arrives as usual.
+
+    Starting a thread is not atomic: an interrupt between ``ThreadPoolExecutor`` starting one and recording
+    it left a thread nobody joins. A thread started here inherits the mask, so it never takes the signal
+    either (Python runs signal handlers in the main thread only).
+    """
+    if not _INTERRUPTS or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, _INTERRUPTS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
 
 
 def _through_interrupts(step: Callable[[], object]) -> KeyboardInterrupt | None:
@@ -55,9 +80,10 @@ class HelperThreads:
         self._futures: list[Future] = []
 
     def submit(self, function: Callable, *args, **kwargs) -> Future:
-        """``function(*args, **kwargs)`` in a helper thread."""
-        future = self._pool.submit(function, *args, **kwargs)
-        self._futures.append(future)
+        """``function(*args, **kwargs)`` in a helper thread (recorded before an interrupt can arrive)."""
+        with _interrupts_deferred():
+            future = self._pool.submit(function, *args, **kwargs)
+            self._futures.append(future)
         return future
 
     def results(self, futures: list[Future]) -> list:
