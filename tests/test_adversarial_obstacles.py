@@ -465,10 +465,12 @@ def pieces_per_segment_inside(obstacles, a, b) -> np.ndarray:
 
 
 def test_the_complete_graphs_edges_among_2000_boxes_are_blocked_as_before():
-    """Every edge of a 150-node complete graph among 2,000 boxes: the same as the old whole-segment test."""
+    """Every edge of a 100-node complete graph among 2,000 boxes: the same as the old whole-segment test.
+
+    (4,950 edges; the reference's whole-segment test is nearly all the time, so 100 nodes rather than 150.)"""
     rng = np.random.default_rng(7)
     obstacles = as_obstacles(list(random_boxes(rng, 2000, 0.03)), BOUNDS)
-    nodes = rng.uniform(0, 10, (150, 2))
+    nodes = rng.uniform(0, 10, (100, 2))
     i, j = np.triu_indices(len(nodes), 1)
     blocked = obstacles.blocks(nodes[i], nodes[j])
     assert 0.2 < blocked.mean() < 0.95  # a field where both answers are common
@@ -500,16 +502,20 @@ def test_many_polygons_union_as_union_all_does_overlaps_merged_and_the_rest_as_g
     np.testing.assert_array_equal(obstacles.contains(x, y), shapely.contains_xy(reference, x, y))
 
 
-def test_the_complete_graph_plans_round_20000_boxes_as_it_does_round_their_union():
+def test_the_complete_graph_plans_round_3000_boxes_as_it_does_round_their_union():
     """Thousands of boxes on the default graph: the path keeps out, and is the one the union gives (the same
-    obstacle, one polygon per part), so the pieces changed no answer."""
+    obstacle, one polygon per part), so the pieces changed no answer.
+
+    3,000 boxes (about as much area as 20,000 of side 0.012 covered; more parts than ``_WALLED_PARTS``):
+    the scale itself is benchmarks/bench_limits.py's ``boxes`` table, not a test's."""
     s = rmdijkstra.scenario("one-peak")
     rng = np.random.default_rng(0)
-    boxes = random_boxes(rng, 20_000, 0.012, 12.0, (-1.0, -1.0))
+    boxes = random_boxes(rng, 3000, 0.03, 12.0, (-1.0, -1.0))
     ends = shapely.points(np.array([s.start, s.goal]))
     boxes = boxes[~shapely.dwithin(boxes[:, None], ends[None, :], 0.05).any(axis=1)]
     result = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, rng=0, obstacles=list(boxes))
     obstacles = as_obstacles(list(boxes), s.bounds)
+    assert obstacles.count > 2000  # thousands of parts, past the free-space-regions test of walled ends
     assert not obstacles.blocks(result.vertices[:-1], result.vertices[1:]).any()
     free = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, rng=0)
     assert result.length > free.length
