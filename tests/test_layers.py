@@ -280,6 +280,7 @@ def imports() -> tuple[Import, ...]:
     return tuple(found)
 
 
+@cache  # asked of every import by every rule: match each name against a group's patterns once
 def in_groups(name: str, groups: tuple[str, ...]) -> bool:
     return any(fnmatch.fnmatchcase(name, pattern) for group in groups for pattern in GROUPS[group])
 

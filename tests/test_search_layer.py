@@ -6,6 +6,7 @@ Exact answers on graphs small enough to read, and the layering read from the sou
 from __future__ import annotations
 
 import ast
+import functools
 import math
 from pathlib import Path
 
@@ -86,14 +87,18 @@ def test_dijkstra_one_to_one_on_directed_edges():
     assert math.isinf(cost) and path is None
 
 
-def _modules():
-    for path in sorted(_PACKAGE.rglob("*.py")):
-        yield path.relative_to(_PACKAGE), ast.parse(path.read_text(encoding="utf-8"))
+@functools.cache
+def _modules() -> tuple[tuple[Path, tuple[ast.AST, ...]], ...]:
+    """(path in the package, every node of its tree) of each source file: parsed and walked once a session."""
+    return tuple(
+        (path.relative_to(_PACKAGE), tuple(ast.walk(ast.parse(path.read_text(encoding="utf-8")))))
+        for path in sorted(_PACKAGE.rglob("*.py"))
+    )
 
 
-def _imported_names(tree):
-    """(module, name) of every ``from module import name`` in the tree, function-level imports included."""
-    for node in ast.walk(tree):
+def _imported_names(nodes):
+    """(module, name) of every ``from module import name`` among the nodes, function-level imports included."""
+    for node in nodes:
         if isinstance(node, ast.ImportFrom) and node.module:
             for alias in node.names:
                 yield node.module, alias.name
@@ -105,25 +110,25 @@ def _imported_names(tree):
 def test_only_search_imports_csgraphs_shortest_path_routines():
     offenders = sorted(
         str(relative)
-        for relative, tree in _modules()
+        for relative, nodes in _modules()
         if relative.parts[0] != "search"
-        for module, name in _imported_names(tree)
+        for module, name in _imported_names(nodes)
         if module.startswith("scipy.sparse.csgraph") and (name in _SEARCHES or name in ("", "*"))
     )
     assert offenders == []
 
 
 def test_only_search_knows_csgraphs_sentinel():
-    def has_sentinel(tree):
+    def has_sentinel(nodes):
         return any(
             isinstance(node, ast.UnaryOp)
             and isinstance(node.op, ast.USub)
             and isinstance(node.operand, ast.Constant)
             and node.operand.value == _CSGRAPH_SENTINEL
-            for node in ast.walk(tree)
+            for node in nodes
         )
 
-    holding = {str(relative) for relative, tree in _modules() if has_sentinel(tree)}
+    holding = {str(relative) for relative, nodes in _modules() if has_sentinel(nodes)}
     assert "search/dijkstra.py" in holding  # the test sees it where it is
     assert holding - {"search/dijkstra.py"} <= _PENDING_SENTINEL
 
@@ -131,10 +136,10 @@ def test_only_search_knows_csgraphs_sentinel():
 @pytest.mark.parametrize("forbidden", ["methods", "planner"])
 def test_no_geodesic_module_imports_the_registry_or_the_planner(forbidden):
     offenders = []
-    for relative, tree in _modules():
+    for relative, nodes in _modules():
         if relative.parts[0] != "geodesic":
             continue
-        for node in ast.walk(tree):
+        for node in nodes:
             if isinstance(node, ast.ImportFrom) and node.level and (node.module or "").split(".")[0] == forbidden:
                 offenders.append(str(relative))
             if isinstance(node, ast.ImportFrom) and (node.module or "") == f"rmdijkstra.{forbidden}":
