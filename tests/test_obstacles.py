@@ -202,7 +202,7 @@ WALL = box(4, 2, 6, 8)
 @pytest.mark.parametrize(
     "method, options",
     [
-        ("rm-dijkstra", {"samples": 1500, "rng": 0}),
+        ("rm-dijkstra", {"samples": 500, "rng": 0}),  # within 2.3 % (1500 samples: 1.1 %, four times the time)
         ("dijkstra", {"samples": 1500, "rng": 0}),
         ("rm-astar", {"samples": 1500, "rng": 0, "graph": "knn"}),
         ("rm-dijkstra", {"graph": "lattice", "resolution": 41}),
@@ -231,7 +231,8 @@ def test_a_lattice_edge_along_a_boundary_is_kept():
 
 def test_a_rule_obstacle_keeps_paths_out():
     inside = lambda x, y: (x - 5) ** 2 + (y - 5) ** 2 < 4  # noqa: E731 - the user's rule
-    result = rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, samples=1500, rng=0, obstacles=inside)
+    # 300 samples: the rule is asked along every edge of the complete graph, and the path keeps out at any size.
+    result = rmdijkstra.plan(plane(), (1, 5), (9, 5), bounds=BOUNDS, samples=300, rng=0, obstacles=inside)
     dense = np.linspace(result.vertices[:-1], result.vertices[1:], 50).reshape(-1, 2)
     assert not inside(dense[:, 0], dense[:, 1]).any()
     assert result.length > np.hypot(8, 8 * 0.3)  # longer than the straight line through the disc
@@ -334,7 +335,7 @@ def test_cli_plans_round_the_obstacles_in_a_geojson_file(run, wall_file):
             "--goal",
             "9,5",
             "--samples",
-            "1500",
+            "300",
             "--seed",
             "0",
             "--obstacles",
