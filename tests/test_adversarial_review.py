@@ -69,7 +69,8 @@ def test_the_suggested_bounds_plan_the_geodesic_round_the_wall_and_agree_with_a_
     bounds = _suggested_bounds(mid)
     geodesic = rmdijkstra.plan(mid, START, GOAL, bounds=bounds, method="geodesic", obstacles=WALL)
     assert geodesic.diagnostics["converged"] and geodesic.error_estimate < 1e-9
-    knn = rmdijkstra.plan(mid, START, GOAL, bounds=bounds, graph="knn", samples=20000, rng=0, obstacles=WALL)
+    # 6,000 samples of 70 neighbours each: within 0.38 % (20,000 at the default k: 0.40 %, twice the time).
+    knn = rmdijkstra.plan(mid, START, GOAL, bounds=bounds, graph="knn", samples=6000, k=70, rng=0, obstacles=WALL)
     # The geodesic is the shortest: every graph path is longer, and a fine one within half a per cent.
     assert geodesic.length < knn.length < 1.005 * geodesic.length
     # It goes round the wall's north end (lat 49.6), not through it.
