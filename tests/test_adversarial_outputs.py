@@ -831,7 +831,9 @@ west_lon, east_lon = st.floats(179.2, 179.95), st.floats(180.05, 180.8)
 lats = st.floats(-17.4, -16.6)
 
 
-@settings(max_examples=25)
+# Ten examples each below (were 25): each one's cost is to_geojson's path statistics (about 0.1 s), and ten still
+# draw both directions, n absent and given, and ends across the whole of each side's range.
+@settings(max_examples=10)
 @given(
     west=st.tuples(west_lon, lats),
     east=st.tuples(east_lon, lats),
@@ -857,14 +859,14 @@ def test_every_route_across_the_antimeridian_is_two_valid_parts_meeting_on_it(an
     assert 0 <= t <= 1 and np.hypot(*(a + t * (b - a) - [cx, cy])) < LONLAT_MM
 
 
-@settings(max_examples=25)
+@settings(max_examples=10)
 @given(start=st.tuples(west_lon, lats), goal=st.tuples(west_lon, lats))
 def test_a_route_on_one_side_of_the_antimeridian_is_one_linestring(anti_surface, start, goal):
     geometry = rmdijkstra.plan(anti_surface, start, goal, samples=0).to_geojson()["geometry"]
     assert geometry["type"] == "LineString" and np.all(np.array(geometry["coordinates"])[:, 0] > 179)
 
 
-@settings(max_examples=25)
+@settings(max_examples=10)
 @given(
     start=st.tuples(st.floats(500020, 501000), st.floats(5199000, 5199980)),
     goal=st.tuples(st.floats(500020, 501000), st.floats(5199000, 5199980)),
