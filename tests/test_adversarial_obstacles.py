@@ -200,18 +200,27 @@ def in_crs(geometry, crs: str) -> dict:
     return as_lists(mapping(moved))
 
 
-@pytest.mark.parametrize("crs", ["EPSG:3857", "OGC:CRS84", "EPSG:4326", "EPSG:32610", "urn:ogc:def:crs:EPSG::3857"])
-def test_a_crs_member_is_honoured_by_transforming_into_the_rasters_crs(crs):
-    """The wall given in another CRS, marked so: the same path as the wall given in the raster's own."""
+@pytest.fixture(scope="module")
+def utm_wall_lengths() -> tuple[float, float]:
+    """The lattice path's length on utm_dem() round UTM_WALL given in the raster's own CRS, and with no wall:
+    what each CRS's case below is compared with, planned once for all of them."""
     dem = utm_dem()
     mine = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=UTM_WALL)
+    free = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice")
+    return mine.length, free.length
+
+
+@pytest.mark.parametrize("crs", ["EPSG:3857", "OGC:CRS84", "EPSG:4326", "EPSG:32610", "urn:ogc:def:crs:EPSG::3857"])
+def test_a_crs_member_is_honoured_by_transforming_into_the_rasters_crs(crs, utm_wall_lengths):
+    """The wall given in another CRS, marked so: the same path as the wall given in the raster's own."""
+    dem = utm_dem()
+    mine_length, free_length = utm_wall_lengths
     if crs == "EPSG:4326":  # its axes are latitude, longitude; GeoJSON's positions are longitude, latitude all the same
         given = feature_collection(in_crs(UTM_WALL, "OGC:CRS84"), crs="EPSG:4326")
     else:
         given = feature_collection(in_crs(UTM_WALL, crs.replace("urn:ogc:def:crs:EPSG::", "EPSG:")), crs=crs)
     theirs = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=given)
-    free = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice")
-    assert theirs.length == pytest.approx(mine.length, rel=1e-9) and theirs.length > 1.2 * free.length
+    assert theirs.length == pytest.approx(mine_length, rel=1e-9) and theirs.length > 1.2 * free_length
 
 
 class GeoFrameLike:
@@ -223,12 +232,11 @@ class GeoFrameLike:
         self.__geo_interface__, self.crs = collection, pyproj.CRS(crs)
 
 
-def test_a_geodataframes_own_crs_is_honoured_as_a_member_would_be():
+def test_a_geodataframes_own_crs_is_honoured_as_a_member_would_be(utm_wall_lengths):
     dem = utm_dem()
-    mine = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=UTM_WALL)
     frame = GeoFrameLike(feature_collection(in_crs(UTM_WALL, "EPSG:3857")), "EPSG:3857")
     theirs = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=frame)
-    assert theirs.length == pytest.approx(mine.length, rel=1e-9)
+    assert theirs.length == pytest.approx(utm_wall_lengths[0], rel=1e-9)
     with pytest.raises(
         InvalidValueError,
         match=r"carry a CRS \('WGS 84 / Pseudo-Mercator'\) but the surface has no "
@@ -567,6 +575,12 @@ def topobathy_path() -> str:
     return cbook.get_sample_data("topobathy.npz", asfileobj=False)
 
 
+@pytest.fixture(scope="module")
+def topo_dem():
+    """topobathy read once for the tests below that plan on it (a RasterSurface is not changed by planning)."""
+    return rmdijkstra.read_dem(topobathy_path())
+
+
 def swapped(geometry) -> dict:
     """A polygon's GeoJSON with its positions [y, x]: [lat, lon], the classic mistake."""
     return as_lists(mapping(shapely.transform(geometry, lambda xy: xy[:, ::-1])))
@@ -576,9 +590,9 @@ def swapped(geometry) -> dict:
 @pytest.mark.parametrize(
     "lake", [TOPO_LAKE, shapely.affinity.translate(TOPO_LAKE, -360.0)], ids=["0..360", "-180..180"]
 )
-def test_lat_lon_swapped_obstacles_on_a_geographic_raster_are_refused_naming_the_feature(crs, lake):
+def test_lat_lon_swapped_obstacles_on_a_geographic_raster_are_refused_naming_the_feature(crs, lake, topo_dem):
     """[lat, lon] positions (latitude 235 out of range) were projected to NaN and dropped with numpy warnings."""
-    dem = rmdijkstra.read_dem(topobathy_path())
+    dem = topo_dem
     collection = feature_collection(box(235.0, 48.7, 235.1, 48.8).__geo_interface__, swapped(lake), crs=crs)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no numpy "invalid value" on the way
@@ -593,8 +607,8 @@ def test_lat_lon_swapped_obstacles_on_a_geographic_raster_are_refused_naming_the
             )
 
 
-def test_a_latitude_out_of_range_that_does_not_read_as_swapped_gets_no_swap_hint():
-    dem = rmdijkstra.read_dem(topobathy_path())
+def test_a_latitude_out_of_range_that_does_not_read_as_swapped_gets_no_swap_hint(topo_dem):
+    dem = topo_dem
     wild = box(235.2, 95.0, 235.5, 96.0)  # no latitude either way round
     with pytest.raises(
         InvalidValueError,
@@ -605,9 +619,9 @@ def test_a_latitude_out_of_range_that_does_not_read_as_swapped_gets_no_swap_hint
     assert "swapped" not in str(caught.value)
 
 
-def test_the_right_order_of_the_same_lake_still_blocks_it():
+def test_the_right_order_of_the_same_lake_still_blocks_it(topo_dem):
     """The neighbour of the refused case: [lon, lat] positions, with or without the EPSG:4326 member, block."""
-    dem = rmdijkstra.read_dem(topobathy_path())
+    dem = topo_dem
     bounds = rmdijkstra.planner.plane_bounds(dem, None)
     plain = rmdijkstra.planner.plane_obstacles(dem, bounds, TOPO_LAKE)
     marked = rmdijkstra.planner.plane_obstacles(
@@ -629,9 +643,9 @@ def test_cli_lat_lon_swapped_obstacles_are_one_line_rc_2(run, tmp_path, crs):
 
 
 @pytest.mark.parametrize("crs", [None, "EPSG:4326"])
-def test_obstacles_outside_a_geographic_raster_warn_with_its_lonlat_extent(crs):
+def test_obstacles_outside_a_geographic_raster_warn_with_its_lonlat_extent(crs, topo_dem):
     """F11: the warning gave the local projection's metres (-149233...), which the user never typed."""
-    dem = rmdijkstra.read_dem(topobathy_path())
+    dem = topo_dem
     lon0, lon1, lat0, lat1 = dem.footprint
     far = shapely.affinity.translate(TOPO_LAKE, 10.0)  # ten degrees east of the raster
     given = far if crs is None else feature_collection(as_lists(mapping(far)), crs=crs)
