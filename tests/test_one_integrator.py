@@ -89,12 +89,23 @@ def test_profile_on_a_cylinder_is_its_circular_arc():
     assert statistics.elevation_loss == pytest.approx(top - math.sqrt(R * R - x1 * x1), rel=1e-13)
 
 
-def test_the_profile_measures_the_result_length_it_reports():
+WAVY = "3*sin(3*x) + cos(2*y)"
+WAVY_ENDS, WAVY_BOUNDS = ((0.1, 0.2), (3.9, 3.7)), (0, 4, 0, 4)
+
+
+@pytest.fixture(scope="module")
+def wavy_geodesic():
+    """The geodesic on WAVY between WAVY_ENDS: planned once for the three tests that measure it."""
+    return rmdijkstra.plan(WAVY, *WAVY_ENDS, bounds=WAVY_BOUNDS, method="geodesic")
+
+
+def test_the_profile_measures_the_result_length_it_reports(wavy_geodesic):
     # The profile inverts its own cumulative length; its total is the planner's to the documented 1e-12.
-    surface = "3*sin(3*x) + cos(2*y)"
     for method in ("graph", "geodesic"):
-        kwargs = {"samples": 200, "rng": 0} if method == "graph" else {"method": "geodesic"}
-        result = rmdijkstra.plan(surface, (0.1, 0.2), (3.9, 3.7), bounds=(0, 4, 0, 4), **kwargs)
+        if method == "graph":
+            result = rmdijkstra.plan(WAVY, *WAVY_ENDS, bounds=WAVY_BOUNDS, samples=200, rng=0)
+        else:
+            result = wavy_geodesic
         total = float(profile_module._panels(result).lengths.sum())
         assert total == pytest.approx(result.length, rel=1e-12), method
         assert result.profile(n=17).distance[-1] == result.length
@@ -112,9 +123,9 @@ def test_profile_and_metric_agree_on_a_segment_to_a_few_ulps():
     np.testing.assert_allclose(profiled, weights, rtol=8 * np.finfo(float).eps, atol=0)
 
 
-def test_profile_and_metric_agree_on_a_smooth_curve_length():
-    surface = rmdijkstra.as_surface("3*sin(3*x) + cos(2*y)")
-    result = rmdijkstra.plan(surface, (0.1, 0.2), (3.9, 3.7), bounds=(0, 4, 0, 4), method="geodesic")
+def test_profile_and_metric_agree_on_a_smooth_curve_length(wavy_geodesic):
+    surface = rmdijkstra.as_surface(WAVY)
+    result = wavy_geodesic
     curve = result.smooth_curve
     length, _, converged = metric.curve_integral(surface, curve, rtol=1e-14)
     assert converged
@@ -123,9 +134,8 @@ def test_profile_and_metric_agree_on_a_smooth_curve_length():
     assert float(profile_module._panels(result).lengths.sum()) == pytest.approx(length, rel=1e-13)
 
 
-def test_the_curve_evaluates_its_elements_as_it_evaluates_t():
-    result = rmdijkstra.plan("3*sin(3*x) + cos(2*y)", (0.1, 0.2), (3.9, 3.7), bounds=(0, 4, 0, 4), method="geodesic")
-    curve = result.smooth_curve
+def test_the_curve_evaluates_its_elements_as_it_evaluates_t(wavy_geodesic):
+    curve = wavy_geodesic.smooth_curve
     element = np.repeat(np.arange(curve.elements), 5)
     s = np.tile([0.0, 0.1, 0.5, 0.77, 1.0 - 1e-9], curve.elements)
     t = curve.breaks[element] + s * curve.widths[element]
