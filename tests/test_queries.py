@@ -402,8 +402,9 @@ def test_the_edge_cache_never_changes_a_result(seed):
     points = rng.uniform(-1, 11, (80, 2))
     pairs = rng.uniform(-1, 11, (4, 2, 2))
     shared = Planner(DuckPeak(), bounds=BOUNDS, points=points)
-    for start, goal in [*pairs, *pairs[::-1]]:
-        fresh = Planner(DuckPeak(), bounds=BOUNDS, points=points).query(start, goal)
+    # A fresh planner's answer for each of the four pairs, asked once: the second pass meets them again.
+    fresh_results = [Planner(DuckPeak(), bounds=BOUNDS, points=points).query(start, goal) for start, goal in pairs]
+    for fresh, (start, goal) in zip([*fresh_results, *fresh_results[::-1]], [*pairs, *pairs[::-1]]):
         again = shared.query(start, goal)
         assert again.graph_cost == fresh.graph_cost
         np.testing.assert_array_equal(again.path_nodes, fresh.path_nodes)
