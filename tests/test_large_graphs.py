@@ -213,8 +213,12 @@ def test_knn_pairs_on_a_small_grid_equal_the_reference(cells, k, chunk):
     np.testing.assert_array_equal(kth, expected_kth)
 
 
-def test_knn_pairs_at_prm_k_on_many_samples():
-    nodes = random_points(20_000, seed=3)
+def test_knn_pairs_at_prm_k_on_many_samples(monkeypatch):
+    # Many samples in many k-d tree query chunks, the last one partial: 4,000 nodes in chunks of 512 (eight, as
+    # 20,000 in the default 4,096 were five), so the reference's k-NN query is a fifth of the time.
+    monkeypatch.setattr(graphs, "KNN_QUERY_CHUNK", 1 << 9)
+    nodes = random_points(4000, seed=3)
+    assert len(nodes) % graphs.KNN_QUERY_CHUNK and len(nodes) // graphs.KNN_QUERY_CHUNK >= 5
     k = prm_k(len(nodes) + 2)
     *pairs, kth = knn_pairs(nodes, k, return_kth=True)
     *expected, expected_kth = reference_knn_pairs(nodes, k)
