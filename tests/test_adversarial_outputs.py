@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import builtins
 import errno
+import functools
 import io
 import json
 import math
@@ -941,8 +942,14 @@ def _topobathy() -> str:
     return cbook.get_sample_data("topobathy.npz", asfileobj=False)
 
 
+@functools.cache
+def _frame(dem_path):
+    """The frame of the DEM at ``dem_path``, read once for the tests that compare the CLI's output with it."""
+    return rmdijkstra.read_dem(dem_path).frame
+
+
 def _typed_to_plane(dem_path, points):
-    frame = rmdijkstra.read_dem(dem_path).frame
+    frame = _frame(dem_path)
     points = np.asarray(points, float)
     return np.column_stack(frame.to_plane(points[:, 0], points[:, 1]))
 
@@ -1149,4 +1156,4 @@ def test_plan_json_on_a_geographic_dem_names_its_local_projection_in_metres(run)
     )
     assert status == 0, err
     record = json.loads(out)
-    assert record["crs"] == rmdijkstra.read_dem(_topobathy()).frame.plane_crs.name and record["length_unit"] == "m"
+    assert record["crs"] == _frame(_topobathy()).plane_crs.name and record["length_unit"] == "m"
