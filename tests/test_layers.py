@@ -37,6 +37,7 @@ from pathlib import Path
 import pytest
 
 import rmdijkstra
+from _shared_tail import parsed
 
 PACKAGE = "rmdijkstra"
 SOURCE = Path(rmdijkstra.__file__).resolve().parent
@@ -197,9 +198,8 @@ def lines(name: str) -> list[str]:
     return text(name).splitlines()
 
 
-@cache
 def tree(name: str) -> ast.Module:
-    return ast.parse(text(name), filename=str(module_path(name)))
+    return parsed(module_path(name))  # parsed once a session, shared with test_search_layer.py
 
 
 def _is_type_checking(test: ast.expr) -> bool:

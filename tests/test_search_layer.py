@@ -15,6 +15,7 @@ import pytest
 import scipy.sparse as sp
 
 import rmdijkstra
+from _shared_tail import parsed
 from rmdijkstra.search import NO_NODE, dijkstra, dijkstra_all, dijkstra_both_ways, dijkstra_from
 from rmdijkstra.search.dijkstra import path_from_predecessors
 
@@ -91,8 +92,7 @@ def test_dijkstra_one_to_one_on_directed_edges():
 def _modules() -> tuple[tuple[Path, tuple[ast.AST, ...]], ...]:
     """(path in the package, every node of its tree) of each source file: parsed and walked once a session."""
     return tuple(
-        (path.relative_to(_PACKAGE), tuple(ast.walk(ast.parse(path.read_text(encoding="utf-8")))))
-        for path in sorted(_PACKAGE.rglob("*.py"))
+        (path.relative_to(_PACKAGE), tuple(ast.walk(parsed(path.resolve())))) for path in sorted(_PACKAGE.rglob("*.py"))
     )
 
 
