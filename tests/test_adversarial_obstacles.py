@@ -200,18 +200,27 @@ def in_crs(geometry, crs: str) -> dict:
     return as_lists(mapping(moved))
 
 
-@pytest.mark.parametrize("crs", ["EPSG:3857", "OGC:CRS84", "EPSG:4326", "EPSG:32610", "urn:ogc:def:crs:EPSG::3857"])
-def test_a_crs_member_is_honoured_by_transforming_into_the_rasters_crs(crs):
-    """The wall given in another CRS, marked so: the same path as the wall given in the raster's own."""
+@pytest.fixture(scope="module")
+def utm_wall_lengths() -> tuple[float, float]:
+    """The lattice path's length on utm_dem() round UTM_WALL given in the raster's own CRS, and with no wall:
+    what each CRS's case below is compared with, planned once for all of them."""
     dem = utm_dem()
     mine = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=UTM_WALL)
+    free = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice")
+    return mine.length, free.length
+
+
+@pytest.mark.parametrize("crs", ["EPSG:3857", "OGC:CRS84", "EPSG:4326", "EPSG:32610", "urn:ogc:def:crs:EPSG::3857"])
+def test_a_crs_member_is_honoured_by_transforming_into_the_rasters_crs(crs, utm_wall_lengths):
+    """The wall given in another CRS, marked so: the same path as the wall given in the raster's own."""
+    dem = utm_dem()
+    mine_length, free_length = utm_wall_lengths
     if crs == "EPSG:4326":  # its axes are latitude, longitude; GeoJSON's positions are longitude, latitude all the same
         given = feature_collection(in_crs(UTM_WALL, "OGC:CRS84"), crs="EPSG:4326")
     else:
         given = feature_collection(in_crs(UTM_WALL, crs.replace("urn:ogc:def:crs:EPSG::", "EPSG:")), crs=crs)
     theirs = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=given)
-    free = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice")
-    assert theirs.length == pytest.approx(mine.length, rel=1e-9) and theirs.length > 1.2 * free.length
+    assert theirs.length == pytest.approx(mine_length, rel=1e-9) and theirs.length > 1.2 * free_length
 
 
 class GeoFrameLike:
@@ -223,12 +232,11 @@ class GeoFrameLike:
         self.__geo_interface__, self.crs = collection, pyproj.CRS(crs)
 
 
-def test_a_geodataframes_own_crs_is_honoured_as_a_member_would_be():
+def test_a_geodataframes_own_crs_is_honoured_as_a_member_would_be(utm_wall_lengths):
     dem = utm_dem()
-    mine = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=UTM_WALL)
     frame = GeoFrameLike(feature_collection(in_crs(UTM_WALL, "EPSG:3857")), "EPSG:3857")
     theirs = rmdijkstra.plan(dem, *UTM_ENDS, graph="lattice", obstacles=frame)
-    assert theirs.length == pytest.approx(mine.length, rel=1e-9)
+    assert theirs.length == pytest.approx(utm_wall_lengths[0], rel=1e-9)
     with pytest.raises(
         InvalidValueError,
         match=r"carry a CRS \('WGS 84 / Pseudo-Mercator'\) but the surface has no "
@@ -465,10 +473,12 @@ def pieces_per_segment_inside(obstacles, a, b) -> np.ndarray:
 
 
 def test_the_complete_graphs_edges_among_2000_boxes_are_blocked_as_before():
-    """Every edge of a 150-node complete graph among 2,000 boxes: the same as the old whole-segment test."""
+    """Every edge of a 100-node complete graph among 2,000 boxes: the same as the old whole-segment test.
+
+    (4,950 edges; the reference's whole-segment test is nearly all the time, so 100 nodes rather than 150.)"""
     rng = np.random.default_rng(7)
     obstacles = as_obstacles(list(random_boxes(rng, 2000, 0.03)), BOUNDS)
-    nodes = rng.uniform(0, 10, (150, 2))
+    nodes = rng.uniform(0, 10, (100, 2))
     i, j = np.triu_indices(len(nodes), 1)
     blocked = obstacles.blocks(nodes[i], nodes[j])
     assert 0.2 < blocked.mean() < 0.95  # a field where both answers are common
@@ -500,16 +510,20 @@ def test_many_polygons_union_as_union_all_does_overlaps_merged_and_the_rest_as_g
     np.testing.assert_array_equal(obstacles.contains(x, y), shapely.contains_xy(reference, x, y))
 
 
-def test_the_complete_graph_plans_round_20000_boxes_as_it_does_round_their_union():
+def test_the_complete_graph_plans_round_3000_boxes_as_it_does_round_their_union():
     """Thousands of boxes on the default graph: the path keeps out, and is the one the union gives (the same
-    obstacle, one polygon per part), so the pieces changed no answer."""
+    obstacle, one polygon per part), so the pieces changed no answer.
+
+    3,000 boxes (about as much area as 20,000 of side 0.012 covered; more parts than ``_WALLED_PARTS``):
+    the scale itself is benchmarks/bench_limits.py's ``boxes`` table, not a test's."""
     s = rmdijkstra.scenario("one-peak")
     rng = np.random.default_rng(0)
-    boxes = random_boxes(rng, 20_000, 0.012, 12.0, (-1.0, -1.0))
+    boxes = random_boxes(rng, 3000, 0.03, 12.0, (-1.0, -1.0))
     ends = shapely.points(np.array([s.start, s.goal]))
     boxes = boxes[~shapely.dwithin(boxes[:, None], ends[None, :], 0.05).any(axis=1)]
     result = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, rng=0, obstacles=list(boxes))
     obstacles = as_obstacles(list(boxes), s.bounds)
+    assert obstacles.count > 2000  # thousands of parts, past the free-space-regions test of walled ends
     assert not obstacles.blocks(result.vertices[:-1], result.vertices[1:]).any()
     free = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, rng=0)
     assert result.length > free.length
@@ -561,6 +575,12 @@ def topobathy_path() -> str:
     return cbook.get_sample_data("topobathy.npz", asfileobj=False)
 
 
+@pytest.fixture(scope="module")
+def topo_dem():
+    """topobathy read once for the tests below that plan on it (a RasterSurface is not changed by planning)."""
+    return rmdijkstra.read_dem(topobathy_path())
+
+
 def swapped(geometry) -> dict:
     """A polygon's GeoJSON with its positions [y, x]: [lat, lon], the classic mistake."""
     return as_lists(mapping(shapely.transform(geometry, lambda xy: xy[:, ::-1])))
@@ -570,9 +590,9 @@ def swapped(geometry) -> dict:
 @pytest.mark.parametrize(
     "lake", [TOPO_LAKE, shapely.affinity.translate(TOPO_LAKE, -360.0)], ids=["0..360", "-180..180"]
 )
-def test_lat_lon_swapped_obstacles_on_a_geographic_raster_are_refused_naming_the_feature(crs, lake):
+def test_lat_lon_swapped_obstacles_on_a_geographic_raster_are_refused_naming_the_feature(crs, lake, topo_dem):
     """[lat, lon] positions (latitude 235 out of range) were projected to NaN and dropped with numpy warnings."""
-    dem = rmdijkstra.read_dem(topobathy_path())
+    dem = topo_dem
     collection = feature_collection(box(235.0, 48.7, 235.1, 48.8).__geo_interface__, swapped(lake), crs=crs)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # no numpy "invalid value" on the way
@@ -587,8 +607,8 @@ def test_lat_lon_swapped_obstacles_on_a_geographic_raster_are_refused_naming_the
             )
 
 
-def test_a_latitude_out_of_range_that_does_not_read_as_swapped_gets_no_swap_hint():
-    dem = rmdijkstra.read_dem(topobathy_path())
+def test_a_latitude_out_of_range_that_does_not_read_as_swapped_gets_no_swap_hint(topo_dem):
+    dem = topo_dem
     wild = box(235.2, 95.0, 235.5, 96.0)  # no latitude either way round
     with pytest.raises(
         InvalidValueError,
@@ -599,9 +619,9 @@ def test_a_latitude_out_of_range_that_does_not_read_as_swapped_gets_no_swap_hint
     assert "swapped" not in str(caught.value)
 
 
-def test_the_right_order_of_the_same_lake_still_blocks_it():
+def test_the_right_order_of_the_same_lake_still_blocks_it(topo_dem):
     """The neighbour of the refused case: [lon, lat] positions, with or without the EPSG:4326 member, block."""
-    dem = rmdijkstra.read_dem(topobathy_path())
+    dem = topo_dem
     bounds = rmdijkstra.planner.plane_bounds(dem, None)
     plain = rmdijkstra.planner.plane_obstacles(dem, bounds, TOPO_LAKE)
     marked = rmdijkstra.planner.plane_obstacles(
@@ -623,9 +643,9 @@ def test_cli_lat_lon_swapped_obstacles_are_one_line_rc_2(run, tmp_path, crs):
 
 
 @pytest.mark.parametrize("crs", [None, "EPSG:4326"])
-def test_obstacles_outside_a_geographic_raster_warn_with_its_lonlat_extent(crs):
+def test_obstacles_outside_a_geographic_raster_warn_with_its_lonlat_extent(crs, topo_dem):
     """F11: the warning gave the local projection's metres (-149233...), which the user never typed."""
-    dem = rmdijkstra.read_dem(topobathy_path())
+    dem = topo_dem
     lon0, lon1, lat0, lat1 = dem.footprint
     far = shapely.affinity.translate(TOPO_LAKE, 10.0)  # ten degrees east of the raster
     given = far if crs is None else feature_collection(as_lists(mapping(far)), crs=crs)

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import builtins
 import errno
+import functools
 import io
 import json
 import math
@@ -831,7 +832,9 @@ west_lon, east_lon = st.floats(179.2, 179.95), st.floats(180.05, 180.8)
 lats = st.floats(-17.4, -16.6)
 
 
-@settings(max_examples=25)
+# Ten examples each below (were 25): each one's cost is to_geojson's path statistics (about 0.1 s), and ten still
+# draw both directions, n absent and given, and ends across the whole of each side's range.
+@settings(max_examples=10)
 @given(
     west=st.tuples(west_lon, lats),
     east=st.tuples(east_lon, lats),
@@ -857,14 +860,14 @@ def test_every_route_across_the_antimeridian_is_two_valid_parts_meeting_on_it(an
     assert 0 <= t <= 1 and np.hypot(*(a + t * (b - a) - [cx, cy])) < LONLAT_MM
 
 
-@settings(max_examples=25)
+@settings(max_examples=10)
 @given(start=st.tuples(west_lon, lats), goal=st.tuples(west_lon, lats))
 def test_a_route_on_one_side_of_the_antimeridian_is_one_linestring(anti_surface, start, goal):
     geometry = rmdijkstra.plan(anti_surface, start, goal, samples=0).to_geojson()["geometry"]
     assert geometry["type"] == "LineString" and np.all(np.array(geometry["coordinates"])[:, 0] > 179)
 
 
-@settings(max_examples=25)
+@settings(max_examples=10)
 @given(
     start=st.tuples(st.floats(500020, 501000), st.floats(5199000, 5199980)),
     goal=st.tuples(st.floats(500020, 501000), st.floats(5199000, 5199980)),
@@ -939,8 +942,14 @@ def _topobathy() -> str:
     return cbook.get_sample_data("topobathy.npz", asfileobj=False)
 
 
+@functools.cache
+def _frame(dem_path):
+    """The frame of the DEM at ``dem_path``, read once for the tests that compare the CLI's output with it."""
+    return rmdijkstra.read_dem(dem_path).frame
+
+
 def _typed_to_plane(dem_path, points):
-    frame = rmdijkstra.read_dem(dem_path).frame
+    frame = _frame(dem_path)
     points = np.asarray(points, float)
     return np.column_stack(frame.to_plane(points[:, 0], points[:, 1]))
 
@@ -1147,4 +1156,4 @@ def test_plan_json_on_a_geographic_dem_names_its_local_projection_in_metres(run)
     )
     assert status == 0, err
     record = json.loads(out)
-    assert record["crs"] == rmdijkstra.read_dem(_topobathy()).frame.plane_crs.name and record["length_unit"] == "m"
+    assert record["crs"] == _frame(_topobathy()).plane_crs.name and record["length_unit"] == "m"
