@@ -213,13 +213,20 @@ class EggCrate:
         )
 
 
+# The shorter egg-crate geodesic from (0, 0.5) to (10, 9), by collocation of the geodesic equation
+# (tests/reference_geodesics.py: solve_bvp, tol 1e-9, which shares no code with rmdijkstra's refinement), started
+# from the path rmdijkstra found: 16.54780979344484 (rmdijkstra 16.5478097934448). Computed once rather than in
+# every run (6 s of the test's 7); pinned, it also catches a path that settles on the other corridor, which
+# collocation started from that path would have confirmed.
+EGG_CRATE_LENGTH = 16.54780979344484
+
+
 @pytest.mark.slow
 def test_a_coarse_lattice_is_refined_until_its_error_is_small_enough():
     """An egg-crate where the first 25 x 25 lattice is 16 % too long and picks the wrong corridor.
 
     The default 25-point lattice's corridor leads to a geodesic of about
-    16.5972; a finer lattice finds the shorter one, whose length collocation of
-    the geodesic equation (independent of rmdijkstra's refinement) confirms here.
+    16.5972; a finer lattice finds the shorter one, of EGG_CRATE_LENGTH.
     """
     import warnings
 
@@ -227,8 +234,7 @@ def test_a_coarse_lattice_is_refined_until_its_error_is_small_enough():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # the length quadrature may need many points here
         result = plan(surface, (0, 0.5), (10, 9), bounds=(-1, 11, -1, 11), method="geodesic")
-    _, _, guess = seeds_from(result)
-    assert result.length == pytest.approx(collocation_length(surface, (0, 0.5), (10, 9), guess), rel=1e-9)
+    assert result.length == pytest.approx(EGG_CRATE_LENGTH, rel=1e-9)
     assert result.diagnostics["resolution"] > 25
     lattice_best = min(c["polyline_length"] for c in result.diagnostics["corridors"])
     assert lattice_best / result.length - 1 <= result.diagnostics["corridor_tolerance"] / 2.5
