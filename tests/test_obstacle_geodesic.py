@@ -88,13 +88,29 @@ LAYOUTS = {
 }
 
 
+@pytest.fixture(scope="module")
+def three_blocks():
+    """A planner round the three blocks on the flat plane, its polygon boundary (fetched before any query) and
+    its geodesic from start to goal: the flat three-blocks case below and the planner's test share them."""
+    from rmdijkstra.geodesic.polygons import polygon_boundary
+
+    obstacles, start, goal = LAYOUTS["three blocks"]
+    planner = rmdijkstra.Planner(flat(), bounds=(-1, 11, -5, 5), method="geodesic", obstacles=obstacles)
+    first = polygon_boundary(planner.surface, planner.obstacles, planner.bounds)
+    return planner, first, planner.query(start, goal)
+
+
+@pytest.mark.xdist_group("three-blocks-planner")
 @pytest.mark.parametrize("gradient", [(0.0, 0.0), (0.8, -0.5)], ids=["flat", "inclined"])
 @pytest.mark.parametrize("layout", sorted(LAYOUTS))
-def test_round_polygons_the_geodesic_is_the_visibility_graphs_path(layout, gradient):
+def test_round_polygons_the_geodesic_is_the_visibility_graphs_path(layout, gradient, request):
     obstacles, start, goal = LAYOUTS[layout]
-    result = rmdijkstra.plan(
-        flat(gradient), start, goal, bounds=(-1, 11, -5, 5), method="geodesic", obstacles=obstacles
-    )
+    if layout == "three blocks" and gradient == (0.0, 0.0):  # plan() is Planner(...).query(...): shared
+        result = request.getfixturevalue("three_blocks")[2]
+    else:
+        result = rmdijkstra.plan(
+            flat(gradient), start, goal, bounds=(-1, 11, -5, 5), method="geodesic", obstacles=obstacles
+        )
     assert result.diagnostics["converged"]
     assert result.length == pytest.approx(visibility_length(obstacles, start, goal, gradient), rel=1e-12)
     assert depth_inside(obstacles, result.vertices) <= ROUNDING_DEPTH * 12
@@ -159,13 +175,13 @@ def test_on_a_hill_the_geodesic_round_a_disc_beats_every_graph_and_keeps_out():
     assert back.length == pytest.approx(result.length, rel=1e-10)
 
 
-def test_a_planners_polygon_boundary_is_built_once_and_serves_every_query():
+@pytest.mark.xdist_group("three-blocks-planner")
+def test_a_planners_polygon_boundary_is_built_once_and_serves_every_query(three_blocks):
     from rmdijkstra.geodesic.polygons import polygon_boundary
 
     obstacles, start, goal = LAYOUTS["three blocks"]
-    planner = rmdijkstra.Planner(flat(), bounds=(-1, 11, -5, 5), method="geodesic", obstacles=obstacles)
-    first = polygon_boundary(planner.surface, planner.obstacles, planner.bounds)
-    there, back = planner.query(start, goal), planner.query(goal, start)
+    planner, first, there = three_blocks  # the boundary fetched before the first query, and that query's path
+    back = planner.query(goal, start)
     assert polygon_boundary(planner.surface, planner.obstacles, planner.bounds) is first
     assert there.length == pytest.approx(back.length, rel=1e-12)
     assert there.length == pytest.approx(visibility_length(obstacles, start, goal), rel=1e-12)
