@@ -216,7 +216,7 @@ class EggCrate:
 # The shorter egg-crate geodesic from (0, 0.5) to (10, 9), by collocation of the geodesic equation
 # (tests/reference_geodesics.py: solve_bvp, tol 1e-9, which shares no code with rmdijkstra's refinement), started
 # from the path rmdijkstra found: 16.54780979344484 (rmdijkstra 16.5478097934448). Computed once rather than in
-# every run (6 s of the test's 7); pinned, it also catches a path that settles on the other corridor, which
+# every run (four fifths of the test's time); pinned, it also catches a path that settles on the other corridor, which
 # collocation started from that path would have confirmed.
 EGG_CRATE_LENGTH = 16.54780979344484
 
