@@ -97,9 +97,7 @@ def test_the_geodesic_on_rough_bilinear_terrain_is_the_same_from_other_starts():
     # had, to 1e-15): 724 solves, 12.6 s, and a curve 2.8e-5 too long.
     assert found.diagnostics["converged"], found.diagnostics["reason"]
     assert found.length < rmdijkstra.plan(dem, (15.0, 22.0), (385.0, 371.0), graph="lattice").length
-    # 21 points of it (ten elements to start from, each across several cells; 200 points started from a hundred
-    # and took five times as long, to the same length).
-    t = np.linspace(0.0, 1.0, 21)
+    t = np.linspace(0.0, 1.0, 200)
     points = found.smooth_curve(t)
     tangent = np.gradient(points, axis=0)
     normal = np.column_stack([-tangent[:, 1], tangent[:, 0]]) / np.hypot(*tangent.T)[:, None]
