@@ -37,6 +37,7 @@ _WATCH = textwrap.dedent(
     import scipy.linalg  # both OpenBLAS libraries (numpy's, scipy's) load and start their workers now
     from threadpoolctl import threadpool_info, threadpool_limits
 
+    SETTLE = 0.05
     MAIN = threading.get_native_id()
     WORKERS = [tid for tid in os.listdir("/proc/self/task") if int(tid) != MAIN]
 
@@ -50,13 +51,24 @@ _WATCH = textwrap.dedent(
             out[tid] = (run, switches)
         return out
 
+    def asleep():
+        # Every worker blocked in the kernel (state S): after a job OpenBLAS's workers spin a while (running,
+        # state R) before they wait on their condition variable.
+        states = []
+        for tid in WORKERS:
+            with open(f"/proc/self/task/{tid}/stat") as f:
+                states.append(f.read().rsplit(")", 1)[1].split()[0])
+        return all(state == "S" for state in states)
+
     def settled():
-        # Two reads 0.3 s apart that agree: the workers sleep (after a job they spin a while first).
+        # Every worker asleep, and two reads SETTLE s apart that agree: the workers neither ran nor switched
+        # between them. (A short wait only risks calling a worker still spinning "woken" by the next case, a
+        # false alarm; it cannot hide a wake-up: the counters of a worker that ran differ in any case.)
         previous = counters()
-        for _ in range(200):
-            time.sleep(0.3)
+        for _ in range(2000):
+            time.sleep(SETTLE)
             current = counters()
-            if current == previous:
+            if current == previous and asleep():
                 return current
             previous = current
         raise SystemExit("OpenBLAS's workers never settled")
