@@ -885,7 +885,8 @@ def test_a_figure_that_cannot_be_written_loses_no_result(run, tmp_path):
 
 @pytest.mark.slow
 def test_a_closed_pipe_is_not_an_error():
-    # A field's JSON of 20,000 nodes is far larger than a pipe's buffer: the writer meets the closed end.
+    # A field's JSON of 5,000 nodes (300 kB) is over four times a pipe's buffer (64 KiB on Linux): whatever the
+    # reader let through before it closed, the writer meets the closed end.
     command = [
         sys.executable,
         "-m",
@@ -894,7 +895,7 @@ def test_a_closed_pipe_is_not_an_error():
         "--scenario",
         "one-peak",
         "--samples",
-        "20000",
+        "5000",
         "--seed",
         "0",
         "--json",
