@@ -790,9 +790,29 @@ def test_a_goal_without_a_path_exits_1_after_the_others(run):
     assert "no path from start (0.0, 0.0) to goal (100.0, 100.0)" in line
 
 
-def test_no_path_prints_the_errors_own_reason_not_only_the_planners_hint(run):
+def test_no_path_prints_the_errors_own_reason_not_only_the_planners_hint(run, monkeypatch):
     """A climb too steep to zig-zag within the limit: the switchback geodesic's own reason is what is printed,
-    for one goal (stderr) and for each of several (stdout, and stderr for the first)."""
+    for one goal (stderr) and for each of several (stdout, and stderr for the first).
+
+    The three runs ask five times for two goals' switchback paths, each seconds of failing zig-zags: each goal's
+    search runs once, really, and its NoPathError is raised again where it is asked again (what is tested is how
+    the command line prints it, in each of the three runs)."""
+    from rmdijkstra.methods import geodesic as geodesic_method
+
+    searched, real = {}, geodesic_method.find_switchback_path
+
+    def once_per_goal(surface, start, goal, bounds, limit, resolution, obstacles=None):
+        key = (tuple(start), tuple(goal), tuple(bounds), resolution)
+        if key not in searched:
+            try:
+                searched[key] = real(surface, start, goal, bounds, limit, resolution, obstacles)
+            except rmdijkstra.NoPathError as error:
+                searched[key] = error
+        if isinstance(searched[key], Exception):
+            raise searched[key]
+        return searched[key]
+
+    monkeypatch.setattr(geodesic_method, "find_switchback_path", once_per_goal)
     argv = [
         "plan",
         "--surface",
@@ -817,6 +837,7 @@ def test_no_path_prints_the_errors_own_reason_not_only_the_planners_hint(run):
     routes = json.loads(out)["routes"]
     assert status == 1 and [route["no_path"] for route in routes] == [True, True]
     assert all("could not be zig-zagged within slopes up to 5 deg" in route["reason"] for route in routes)
+    assert len(searched) == 2 and all(isinstance(found, rmdijkstra.NoPathError) for found in searched.values())
 
 
 def test_field_from_the_command_line(run, tmp_path):
