@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -122,9 +123,25 @@ def test_where_the_unconstrained_geodesic_is_drivable_it_is_the_answer(one_peak_
 
 @pytest.fixture(scope="module")
 def geodesic_at_ten_degrees():
-    return rmdijkstra.plan(
-        ONE_PEAK.surface, ONE_PEAK.start, ONE_PEAK.goal, bounds=ONE_PEAK.bounds, method="geodesic", max_slope=10
-    )
+    """one-peak's geodesic under a 10 degree limit on its coarsest switchback lattice (resolution 13: 25 points a
+    side, spacing 0.5), shared by two tests: (the planner, its result, the warnings it gave, and what the method's
+    own polish_levels was called with and returned)."""
+    from rmdijkstra.geodesic import switchbacks
+
+    polish_levels, calls = switchbacks.polish_levels, []
+
+    def recorded(*args, **kwargs):
+        found = polish_levels(*args, **kwargs)
+        calls.append((args, kwargs, found))
+        return found
+
+    s = ONE_PEAK
+    planner = rmdijkstra.Planner(s.surface, bounds=s.bounds, method="geodesic", max_slope=10, resolution=13)
+    with pytest.MonkeyPatch.context() as patch, warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        patch.setattr(switchbacks, "polish_levels", recorded)  # find_switchback_path looks it up when called
+        result = planner.query(s.start, s.goal)
+    return planner, result, caught, calls
 
 
 @ON_THE_FREE_GEODESICS_WORKER
@@ -132,7 +149,7 @@ def geodesic_at_ten_degrees():
 def test_the_geodesic_under_a_binding_limit_is_drivable_and_no_longer_than_the_lattices(
     geodesic_at_ten_degrees, one_peak_geodesic
 ):
-    result, free = geodesic_at_ten_degrees, one_peak_geodesic
+    (_, result, _, _), free = geodesic_at_ten_degrees, one_peak_geodesic
     climb, descent = dense_steepest(ONE_PEAK.surface, result.vertices, per_segment=41)
     assert max(climb, descent) <= math.tan(math.radians(10)) * (1 + 1e-9)
     lattice = rmdijkstra.plan(
@@ -146,7 +163,8 @@ def test_the_geodesic_under_a_binding_limit_is_drivable_and_no_longer_than_the_l
         max_slope=10,
     )
     assert free.length < result.length < lattice.length
-    # The estimate covers the distance to a finer answer.
+    # The estimate covers the distance to a finer answer: the geodesic on the lattice twice as fine (49 points a
+    # side, the default resolution's).
     assert result.error_estimate < 2e-3
     finer = rmdijkstra.plan(
         ONE_PEAK.surface,
@@ -155,31 +173,37 @@ def test_the_geodesic_under_a_binding_limit_is_drivable_and_no_longer_than_the_l
         bounds=ONE_PEAK.bounds,
         method="geodesic",
         max_slope=10,
-        resolution=49,
+        resolution=25,
     )
+    assert finer.diagnostics["resolution"] == 2 * result.diagnostics["resolution"] - 1 == 49
     assert finer.length <= result.length
     assert (result.length - finer.length) / finer.length <= result.error_estimate
 
 
+@ON_THE_FREE_GEODESICS_WORKER
 @pytest.mark.slow
-def test_the_switchback_error_estimate_bounds_the_distance_to_a_much_finer_polish():
+def test_the_switchback_error_estimate_bounds_the_distance_to_a_much_finer_polish(geodesic_at_ten_degrees):
     # No closed form here: the same lattice path polished on cuts 16 times finer than its lattice's spacing
-    # (the method stops at 4), its first-order tail taken off, stands for the constrained geodesic.
+    # (the method stops at 4), its first-order tail taken off, stands for the constrained geodesic. The method's
+    # own three levels are continued to two finer ones (as polishing five from the lattice path would give them).
     from rmdijkstra.geodesic import switchbacks
 
     s = ONE_PEAK
-    limited = rmdijkstra.Planner(s.surface, bounds=s.bounds, method="geodesic", max_slope=10, resolution=13)
-    with pytest.warns(rmdijkstra.RMDijkstraWarning, match="F-lengths polished"):  # not to rtol: it says so
-        result = limited.query(s.start, s.goal)
-    lattice, _ = switchbacks._lattice_path(
-        switchbacks.SwitchbackCost(s.surface, limited.slope_limit),
-        np.asarray(s.start, float),
-        np.asarray(s.goal, float),
-        s.bounds,
-        25,
+    limited, result, caught, calls = geodesic_at_ten_degrees
+    # not to rtol: it says so
+    assert any(
+        issubclass(w.category, rmdijkstra.RMDijkstraWarning) and "F-lengths polished" in str(w.message) for w in caught
     )
-    _, lengths, held = switchbacks.polish_levels(lattice, s.surface, limited.slope_limit, s.bounds, 0.5, 5)
+    assert len(calls) == 1
+    (lattice, _, _, bounds, spacing, levels, *_), _, (polished, first, held) = calls[0]
+    assert tuple(bounds) == s.bounds and spacing == 0.5 and levels == switchbacks.POLISH_LEVELS == 3
+    assert len(lattice) < len(polished) and not held  # the lattice path, polished (no obstacles)
+    _, finer, held = switchbacks.polish_levels(
+        polished, s.surface, limited.slope_limit, s.bounds, 0.5, 5, first_level=3
+    )
     assert not held  # no obstacles
+    lengths = np.concatenate([first, finer])
+    assert len(lengths) == 5
     assert np.all(np.diff(lengths) < 0)  # each finer polish is shorter
     reference = lengths[-1] - (lengths[-2] - lengths[-1])
     actual = (result.length - reference) / reference

@@ -478,12 +478,16 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
     )
 
 
-def polish_levels(vertices, surface, limit, bounds, spacing: float, levels: int, obstacles=None):
+def polish_levels(vertices, surface, limit, bounds, spacing: float, levels: int, obstacles=None, first_level: int = 0):
     """A path polished on cuts ``spacing`` long, then half that, ``levels`` times in all: the last polyline
     (m, 2), every level's F-length (levels,), and whether any level's polish was held back by impassable
-    terrain or an obstacle (the levels then say nothing of the error: the constrained path touches them)."""
+    terrain or an obstacle (the levels then say nothing of the error: the constrained path touches them).
+
+    With ``first_level`` k > 0, ``vertices`` is taken as already polished through level k - 1 (the polyline
+    this returned for ``levels`` k): only levels k to ``levels`` - 1 are run, the same as those of the whole
+    run, and their F-lengths (levels - k,) returned; a polish continued to finer cuts, not solved again."""
     lengths, held = [], False
-    for level in range(levels):  # the same path, polished on finer and finer cuts
+    for level in range(first_level, levels):  # the same path, polished on finer and finer cuts
         vertices, held_here = _polished(
             vertices,
             surface,
