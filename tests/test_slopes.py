@@ -253,10 +253,15 @@ def test_separate_climb_and_descent_limits_make_the_way_there_differ_from_the_wa
         assert descent <= math.tan(math.radians(40)) * (1 + 1e-7)
     assert there.length > back.length * 1.1  # climbing the peak's flank gently takes a longer road than coming down
     assert there.options["max_uphill"] == 15 and there.options["max_downhill"] == 40
-    # The complete graph's lazy search weighs each edge from the node it expands.
+    # The complete graph's lazy search weighs each edge from the node it expands: the straight road climbs too
+    # steeply to be driven there, not back, so weighed from its far end it (and edges like it) would pass. 150
+    # samples (the full graph checks all their 11,175 pairs both ways, a quarter of 300's).
+    limit = as_slope_limit(None, 15, 40).checked_in(ONE_PEAK.bounds)
+    there_ok, back_ok = limit.allowed(ONE_PEAK.surface, np.array([[0.0, 0.0]]), np.array([[3.0, 3.0]]))
+    assert not there_ok[0] and back_ok[0]
     complete = dict(options, graph="complete", resolution=None, stencil=None)
-    lazy = rmdijkstra.plan(ONE_PEAK.surface, (0, 0), (3, 3), samples=300, rng=4, **complete)
-    full = rmdijkstra.plan(ONE_PEAK.surface, (0, 0), (3, 3), samples=300, rng=4, prune=False, **complete)
+    lazy = rmdijkstra.plan(ONE_PEAK.surface, (0, 0), (3, 3), samples=150, rng=4, **complete)
+    full = rmdijkstra.plan(ONE_PEAK.surface, (0, 0), (3, 3), samples=150, rng=4, prune=False, **complete)
     assert lazy.graph_cost == pytest.approx(full.graph_cost, rel=1e-12)
     assert dense_steepest(ONE_PEAK.surface, lazy.vertices, per_segment=2001)[0] <= math.tan(math.radians(15)) * (
         1 + 1e-7
