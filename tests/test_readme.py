@@ -147,21 +147,52 @@ def plan_json(cli, argv) -> dict:
 # ---------------------------------------------------------------------------------------------- python
 
 
+# The README's python example shares the module's one Dask cluster with the reproduction on a scheduler: on one
+# xdist worker, so that the cluster starts once.
+@pytest.mark.xdist_group("readme-reproduce")
 @pytest.mark.slow
-def test_readme_python_example_runs():
+def test_readme_python_example_runs(dask_cluster, monkeypatch):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from dask import distributed
 
+    made, closed = [], []
+
+    def local_cluster(**options):
+        made.append(options)
+        return dask_cluster
+
+    # The README starts a LocalCluster of two worker processes, one thread each: the module's is that one. Its
+    # cluster.close() is recorded, and the cluster left running for the module's other tests.
+    monkeypatch.setattr(distributed, "LocalCluster", local_cluster)
+    monkeypatch.setattr(dask_cluster, "close", lambda *args, **kwargs: closed.append(args))
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.DOTALL)
     assert blocks, "the README has a python example"
     namespace: dict = {}
     for block in blocks:
         exec(compile(block, str(README), "exec"), namespace)  # the README's own code, not user input
     plt.close("all")
+    assert made == [{"n_workers": 2, "threads_per_worker": 1}] and closed == [()]
+    assert namespace["client"].status == "closed"
     assert namespace["result"].length > 0
     assert namespace["h"].shape == (300, 2, 2)
+    # The values its comments show (each name as the last block that sets it left it).
+    assert abs(namespace["geodesic"].length - TRUE_LENGTH["three-peaks"]) < TEN_DECIMALS
+    route = namespace["route"]  # the DEM's
+    assert round(route.length, 1) == 122847.1
+    statistics = route.statistics
+    assert (round(statistics.elevation_gain, 1), round(statistics.elevation_loss, 1)) == (3050.0, 3206.7)
+    assert round(statistics.max_slope, 1) == 10.9
+    assert tuple(namespace["on_cells"].diagnostics["lattice_shape"]) == (127, 95)
+    assert round(namespace["walled"].length, 4) == 15.2235
+    assert round(namespace["round_it"].length, 6) == 102.439036
+    flat = namespace["shortest"]
+    assert round(flat.length, 12) == 10.246211251235
+    assert flat.diagnostics["contacts"] == [{"corner": (4.0, -1.0)}, {"corner": (6.0, -1.0)}]
+    assert round(namespace["zigzag"].length, 9) == 16.880592575
+    assert round(namespace["gentle"].diagnostics["steepest_climb"], 2) == 10.81
 
 
 def test_readme_sample_output_is_what_the_command_prints(capsys):
@@ -473,9 +504,16 @@ def test_the_reproduction_writes_the_readmes_files(local_reproduction):
 @pytest.mark.xdist_group("readme-reproduce")
 @pytest.mark.slow
 def test_the_reproduction_on_a_scheduler_equals_the_local_one_times_aside(
-    cli, folder, dask_cluster, local_reproduction
+    cli, folder, dask_cluster, local_reproduction, monkeypatch
 ):
-    """README: on a cluster, with --scheduler instead of --jobs, its results.json equals a local run's."""
+    """README: on a cluster, with --scheduler instead of --jobs, its results.json equals a local run's.
+
+    Its figures are skipped: they are drawn in this process after the runs, wherever the runs ran, and
+    test_the_reproduction_writes_the_readmes_files checks the local run's."""
+    import rmdijkstra.reproduce as rep
+
+    drawn = []
+    monkeypatch.setattr(rep, "_figures", lambda staging, *args, **kwargs: drawn.append(staging))
     argv = readme_argv("--scheduler")
     argv[argv.index("--scheduler") + 1] = dask_cluster.scheduler_address
     argv[argv.index("--out") + 1] = "results-on-the-cluster"
@@ -484,3 +522,4 @@ def test_the_reproduction_on_a_scheduler_equals_the_local_one_times_aside(
     local = json.loads((local_reproduction[3] / "results.json").read_text())
     remote = json.loads((folder / "results-on-the-cluster" / "results.json").read_text())
     assert without_times(remote) == without_times(local)
+    assert len(drawn) == 1  # the reproduction reached its figures
