@@ -5,7 +5,7 @@ only that line holds (``test_every_readme_command_has_its_own_test`` keeps the t
 the command in-process (``rmdijkstra.cli.main.main``) in one shared folder holding the README's inputs and
 asserts what the README claims of it: its lengths, counts, files and their contents, or, where the README
 states a property rather than a number, that property against an independent run (the library, or the same
-command with another flag). The two reproductions and the slope-limited geodesic are marked ``slow``.
+command with another flag). The two reproductions and the python example are marked ``slow``.
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ PHRASES = (
     "field --scenario three-peaks",
     "--target 10,10 --target 2,9",
     "--obstacles docs/examples/walls.geojson",
-    "--max-slope 10",
+    "--max-slope 20",
     "0.1*x",
     "rmdijkstra --version",
     "--scheduler",
@@ -415,17 +415,17 @@ def test_walls_from_geojson_give_the_readmes_length(cli):
     assert round(number(summary(out)["surface length"]), 4) == 15.2235
 
 
-@pytest.mark.slow
 def test_switchbacks_under_a_slope_limit_climb_at_the_limit(cli):
-    """README: switchbacks where it is too steep; the summary names the limit and the steepest climb."""
-    status, out, err = cli(readme_argv("--max-slope 10"))
-    assert status == 0, err
+    """README: switchbacks where it is too steep, on the Python example's 30 degree plane under a 20 degree limit:
+    the summary names the limit and the climb at it, and the length is the closed form dz / sin(20 deg), as in
+    Python (16.8805925749)."""
+    status, out, err = cli(readme_argv("--max-slope 20"))
+    assert status == 0 and err == "", err
     shown = summary(out)
-    assert shown["slope limit"] == "up 10, down 10 deg (binding); steepest climb 10.0000 deg, descent 10.0000 deg"
+    assert shown["slope limit"] == "up 20, down 20 deg (binding); steepest climb 20.0000 deg, descent 0.0000 deg"
     assert shown["refined as"].startswith("switchback polyline, ")
-    assert number(shown["surface length"]) > TRUE_LENGTH["one-peak"]  # longer than the free geodesic
-    for line in err.splitlines():  # a warning, if any, is one line naming the limit's geodesic
-        assert line.startswith("rmdijkstra: warning: the geodesic under the slope limit")
+    closed_form = 10 * 0.5773502691896257 / np.sin(np.radians(20))
+    assert number(shown["surface length"]) == round(closed_form, 10) == 16.8805925749
 
 
 def test_negative_values_as_typed_are_the_librarys_problem(cli):
