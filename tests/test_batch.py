@@ -15,6 +15,10 @@ from rmdijkstra import batch as batch_module
 
 distributed = pytest.importorskip("dask.distributed")
 
+# The module's tests share one LocalCluster (conftest's dask_cluster, module-scoped): under xdist they run on one
+# worker, so that it starts once and not once on each worker.
+pytestmark = pytest.mark.xdist_group("batch-cluster")
+
 BOUNDS = (-1.0, 11.0, -1.0, 11.0)
 PAIRS = np.array(
     [
@@ -59,6 +63,27 @@ def cluster(dask_cluster):
 def client(cluster):
     with distributed.Client(cluster) as connected:
         yield connected
+
+
+@pytest.fixture(scope="module")
+def local_one_peak(tmp_path_factory):
+    """A local quick reproduction of one-peak with two seeds, its figures skipped, run once for the module:
+    what a reproduction on a cluster must write. Its seed-0 runs are a one-seed run's, in order (each run plans
+    with its own seed). (document, the folders whose figures were reached)."""
+    import rmdijkstra.reproduce as rep
+
+    drawn = []
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(rep, "_figures", lambda folder, *args, **kwargs: drawn.append(folder))
+        document = rep.reproduce(
+            tmp_path_factory.mktemp("local") / "results", scenarios=["one-peak"], seeds=2, quick=True, progress=False
+        )
+    return document, drawn
+
+
+def first_seed_lengths(document) -> list[float]:
+    """The lengths of a reproduction's seed-0 runs, in order: a one-seed reproduction's."""
+    return [run["length"] for run in document["runs"] if run["seed"] == 0]
 
 
 @pytest.fixture
@@ -220,11 +245,13 @@ def test_a_failed_task_keeps_the_others_and_names_its_index(one_peak, client):
         assert isinstance(returned[1], InvalidValueError) and returned[0].length == caught.value.results[0].length
 
 
-def test_reproduce_on_the_cluster_writes_what_a_local_run_writes_times_aside(cluster, tmp_path, no_figures):
+def test_reproduce_on_the_cluster_writes_what_a_local_run_writes_times_aside(
+    cluster, tmp_path, no_figures, local_one_peak
+):
     from rmdijkstra.reproduce import reproduce
 
+    local, drawn = local_one_peak
     options = dict(scenarios=["one-peak"], seeds=2, quick=True, progress=False)
-    local = reproduce(tmp_path / "local", **options)
     remote = reproduce(tmp_path / "remote", scheduler=cluster.scheduler_address, **options)
 
     def timeless(value):
@@ -233,13 +260,13 @@ def test_reproduce_on_the_cluster_writes_what_a_local_run_writes_times_aside(clu
         return [timeless(v) for v in value] if isinstance(value, list) else value
 
     assert timeless(local) == timeless(remote) and len(local["runs"]) == 30
-    assert len(no_figures) == 2  # each reproduction still reached its figures
+    assert len(no_figures) == len(drawn) == 1  # each reproduction still reached its figures
     assert local["runs"][0]["time_s"] > 0.0 and "mean_time_s" in local["summary"]["paper"]["one-peak"]["dijkstra"]
     written = json.loads((tmp_path / "remote" / "results.json").read_text())
     assert [run["length"] for run in written["runs"]] == [run["length"] for run in local["runs"]]
 
 
-def test_the_command_line_runs_reproduce_on_a_scheduler(cluster, tmp_path, capsys, no_figures):
+def test_the_command_line_runs_reproduce_on_a_scheduler(cluster, tmp_path, capsys, no_figures, local_one_peak):
     from rmdijkstra.cli.main import main
 
     out = tmp_path / "results"
@@ -260,6 +287,8 @@ def test_the_command_line_runs_reproduce_on_a_scheduler(cluster, tmp_path, capsy
     )
     assert code == 0 and (out / "results.json").exists()
     assert "15 runs (1 seeds) written" in capsys.readouterr().out
+    written = json.loads((out / "results.json").read_text())
+    assert [run["length"] for run in written["runs"]] == first_seed_lengths(local_one_peak[0])
 
 
 def test_a_bar_shows_on_a_terminal_only(monkeypatch):
@@ -347,7 +376,7 @@ def test_without_dask_a_client_names_the_extra(one_peak, monkeypatch):
 
 
 @pytest.mark.slow
-def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduce(tmp_path, no_figures):
+def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduce(tmp_path, local_one_peak):
     """The README's three lines, as processes of their own: `dask scheduler`, `dask worker ADDRESS`, and
     `rmdijkstra reproduce --scheduler ADDRESS` (on the quick settings, one scenario and one seed)."""
     import shutil
@@ -401,11 +430,8 @@ def test_the_readmes_cluster_recipe_dask_scheduler_and_dask_worker_then_reproduc
         finished = subprocess.run(command, capture_output=True, text=True, timeout=900)
         assert finished.returncode == 0, finished.stderr
         assert "15 runs (1 seeds) written" in finished.stdout
-        from rmdijkstra.reproduce import reproduce
-
-        local = reproduce(tmp_path / "local", scenarios=["one-peak"], seeds=1, quick=True, progress=False)
         remote = json.loads((out / "results.json").read_text())
-        assert [run["length"] for run in remote["runs"]] == [run["length"] for run in local["runs"]]
+        assert [run["length"] for run in remote["runs"]] == first_seed_lengths(local_one_peak[0])
     finally:
         for process in reversed(processes):
             process.terminate()
