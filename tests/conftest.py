@@ -48,8 +48,9 @@ def dask_cluster():
     import logging
 
     distributed = pytest.importorskip("dask.distributed")
+    # ":0", a free port: None still serves the scheduler's HTTP routes on 8787, which a second cluster finds taken.
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=logging.ERROR
     ) as cluster:
         yield cluster
 

@@ -295,7 +295,7 @@ def test_the_command_line_says_the_silent_scheduler_in_one_line(short_timeout, t
 def test_a_cluster_without_workers_is_said_after_the_worker_wait(planner, monkeypatch):
     monkeypatch.setattr(batch_module, "_WORKER_WAIT_SECONDS", 0.2)
     with distributed.LocalCluster(
-        n_workers=0, processes=False, dashboard_address=None, silence_logs=logging.ERROR
+        n_workers=0, processes=False, dashboard_address=":0", silence_logs=logging.ERROR
     ) as cluster:
         kind, value = bounded(lambda: planner.query_many(GOOD, client=cluster.scheduler_address), 15.0)
     assert kind == "raised" and isinstance(value, InvalidValueError)
@@ -308,7 +308,7 @@ def test_errors_return_on_a_dask_cluster_keeps_a_bad_pair_in_its_place(planner, 
     # test_batch.py's (test_a_failed_query_is_raised_with_its_index_once_the_others_are_done[cluster], and others).
     with (
         distributed.LocalCluster(
-            n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None, silence_logs=logging.ERROR
+            n_workers=1, threads_per_worker=2, processes=False, dashboard_address=":0", silence_logs=logging.ERROR
         ) as cluster,
         distributed.Client(cluster) as client,
     ):
