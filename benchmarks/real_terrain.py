@@ -366,7 +366,7 @@ def _progress(name: str, row: dict) -> None:
 def print_table(dems: list[dict]) -> None:
     header = (
         f"{'DEM':<11} {'cells':>9} {'routes':>6} {'same corridor':>13} {'shorter':>7} {'FAIL':>4} {'error':>5} "
-        f"{'worst gap':>10} {'not conv.':>9} {'geodesic s':>10} {'MMP s':>7}"
+        f"{'worst gap':>10} {'longer':>6} {'apart same':>10} {'not conv.':>9} {'geodesic s':>10} {'MMP s':>7}"
     )
     print(header)
     print("-" * len(header))
@@ -374,18 +374,22 @@ def print_table(dems: list[dict]) -> None:
         rows = [r for r in d["routes"] if r["class"] != "error"]
         count = {c: sum(r["class"] == c for r in d["routes"]) for c in ("same corridor", "shorter", "FAIL", "error")}
         worst = max((r["gap_relative"] for r in rows), default=float("nan"))
+        closest = max((r["apart_cells"] for r in rows if r["same_corridor"]), default=float("nan"))
         median = {
             k: float(np.median([r[k] for r in rows])) if rows else float("nan") for k in ("time_geodesic", "time_mmp")
         }
         print(
             f"{d['name']:<11} {d['shape'][1]:>4}x{d['shape'][0]:<4} {len(d['routes']):>6} {count['same corridor']:>13} "
             f"{count['shorter']:>7} {count['FAIL']:>4} {count['error']:>5} {worst:>+10.1e} "
+            f"{sum(r['gap'] > 0 for r in rows):>6} {closest:>8.2f} c "
             f"{sum(not r['converged'] for r in rows):>9} {median['time_geodesic']:>10.2f} {median['time_mmp']:>7.2f}"
         )
     print(
         f"\nsame corridor: at most {CORRIDOR_CELLS:g} cells (the larger side) from MMP's path; shorter: another "
         "corridor, no longer than MMP's path re-measured on the spline; FAIL: another corridor and longer. worst gap: "
-        "the largest (ours - MMP re-measured) / MMP re-measured. Times: medians per route."
+        "the largest (ours - MMP re-measured) / MMP re-measured. longer: routes of any class where ours is longer than "
+        "MMP's path re-measured. apart same: the farthest a same-corridor route "
+        "lay from MMP's, in cells. Times: medians per route."
     )
     failures = [(d, r) for d in dems for r in d["routes"] if r["class"] in ("FAIL", "error")]
     if not failures:
@@ -414,6 +418,7 @@ def main() -> None:
     parser.add_argument("--routes", type=int, default=None, help=f"routes per DEM ({ROUTES}; --quick {QUICK_ROUTES})")
     parser.add_argument("--out", type=Path, default=None, help="write every route to this JSON file")
     parser.add_argument("--jobs", type=int, default=1, help="routes run side by side in worker processes (1)")
+    parser.add_argument("--table", type=Path, default=None, help="print the table of a JSON written by --out, and stop")
     parser.add_argument("--seed", type=int, default=SEED, help=f"seed of the routes ({SEED})")
     parser.add_argument("--dems", default=None, help="comma-separated: jacksboro, topobathy, luxembourg (default all)")
     parser.add_argument("--elev-tif", type=Path, default=None, help=f"terra's elev.tif (default {TERRA_ELEV})")
@@ -422,6 +427,12 @@ def main() -> None:
     )
     args = parser.parse_args()
     CORRIDOR_CELLS = args.corridor_cells
+    if args.table is not None:  # classified again with this threshold
+        dems = json.loads(args.table.read_text())["dems"]
+        for d in dems:
+            d["routes"] = [classify(r) for r in d["routes"]]
+        print_table(dems)
+        return
     count = args.routes if args.routes is not None else QUICK_ROUTES if args.quick else ROUTES
     wanted = ["jacksboro", "topobathy", "luxembourg"]
     if args.dems is not None:
