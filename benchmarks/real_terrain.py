@@ -294,7 +294,18 @@ def _route_or_error(dem, solver, V, F, lookup, index: int, start, goal) -> dict:
     return row
 
 
-def run_dem(name: str, path: Path, count: int, seed: int, jobs: int) -> dict:
+def issue_route(dem) -> tuple[np.ndarray, np.ndarray]:
+    """Issue 27's route on jacksboro, corner region to corner region: the cell centres nearest 10 % and 90 % of the
+    extent on each axis (south-west to north-east, as ``bench_threads.py`` takes it)."""
+    ends = []
+    for fraction in (0.1, 0.9):
+        x = dem.x[0] + fraction * (dem.x[-1] - dem.x[0])
+        y = min(dem.y) + fraction * (max(dem.y) - min(dem.y))
+        ends.append(np.array([dem.x[np.argmin(np.abs(dem.x - x))], dem.y[np.argmin(np.abs(dem.y - y))]]))
+    return ends[0], ends[1]
+
+
+def run_dem(name: str, path: Path, count: int, seed: int, jobs: int, with_issue_route: bool = False) -> dict:
     dem, solver, V, F, lookup, read_time, mmp_setup = _open(path)
     rng = np.random.default_rng([seed, sum(name.encode())])
     routes = draw_routes(dem, V, F, lookup, count, rng)
@@ -322,8 +333,13 @@ def run_dem(name: str, path: Path, count: int, seed: int, jobs: int) -> dict:
         if pool is not None:
             pool.close()
             pool.join()
+    fixed = None
+    if with_issue_route and name == "jacksboro":  # after the random ones, and not counted with them
+        fixed = classify(_route_or_error(dem, solver, V, F, lookup, "issue 27", *issue_route(dem)))
+        _progress(name, fixed)
     return {
         "name": name,
+        "issue_route": fixed,
         "file": str(path),
         "crs": str(dem.crs),
         "shape": [len(dem.y), len(dem.x)],
@@ -392,6 +408,18 @@ def print_table(dems: list[dict]) -> None:
         "lay from MMP's, in cells. Times: medians per route."
     )
     failures = [(d, r) for d in dems for r in d["routes"] if r["class"] in ("FAIL", "error")]
+    fixed = [(d, d["issue_route"]) for d in dems if d.get("issue_route")]
+    for d, r in fixed:
+        if r["class"] == "error":
+            print(f"\nissue 27's route on {d['name']}: {r['error']}")
+            continue
+        print(
+            f"\nissue 27's route on {d['name']} ({r['start'][0]:.0f}, {r['start'][1]:.0f}) -> ({r['goal'][0]:.0f}, "
+            f"{r['goal'][1]:.0f}), not counted above: {r['class']}, ours {r['length']:.2f} (converged "
+            f"{r['converged']}, est {r['error_estimate']:.0e}), MMP {r['mmp_mesh_length']:.2f} on the mesh, "
+            f"{r['mmp_remeasured']:.2f} on the spline, gap {r['gap']:+.2f} ({r['gap_relative']:+.1e}), apart "
+            f"{r['apart_cells']:.1f} cells"
+        )
     if not failures:
         print("no failures")
         return
@@ -419,6 +447,9 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=None, help="write every route to this JSON file")
     parser.add_argument("--jobs", type=int, default=1, help="routes run side by side in worker processes (1)")
     parser.add_argument("--table", type=Path, default=None, help="print the table of a JSON written by --out, and stop")
+    parser.add_argument(
+        "--no-issue-route", action="store_true", help="skip issue 27's corner-to-corner route on jacksboro"
+    )
     parser.add_argument("--seed", type=int, default=SEED, help=f"seed of the routes ({SEED})")
     parser.add_argument("--dems", default=None, help="comma-separated: jacksboro, topobathy, luxembourg (default all)")
     parser.add_argument("--elev-tif", type=Path, default=None, help=f"terra's elev.tif (default {TERRA_ELEV})")
@@ -466,7 +497,7 @@ def main() -> None:
             paths[name] = path
         began = time.perf_counter()
         for name, path in paths.items():
-            dems.append(run_dem(name, path, count, args.seed, args.jobs))
+            dems.append(run_dem(name, path, count, args.seed, args.jobs, not args.no_issue_route))
             if args.out is not None:  # after each DEM, so that a stopped run keeps what it measured
                 args.out.write_text(json.dumps({"seed": args.seed, "corridor_cells": CORRIDOR_CELLS, "dems": dems}))
     print_table(dems)
