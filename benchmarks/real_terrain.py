@@ -407,7 +407,20 @@ def print_table(dems: list[dict]) -> None:
         "MMP's path re-measured. apart same: the farthest a same-corridor route "
         "lay from MMP's, in cells. Times: medians per route."
     )
-    failures = [(d, r) for d in dems for r in d["routes"] if r["class"] in ("FAIL", "error")]
+    # A FAIL, an error, and a route in the same corridor by distance whose length MMP's own path beats on the spline:
+    # that path proves ours is not the shortest whatever the threshold says.
+    failures = [
+        (d, r)
+        for d in dems
+        for r in d["routes"]
+        if r["class"] in ("FAIL", "error") or (r["class"] != "error" and r["gap"] > 0)
+    ]
+    measured = [r for d in dems for r in d["routes"] if r["class"] != "error"]
+    print(
+        f"\nMMP's path re-measured on the spline is shorter than the geodesic on {sum(r['gap'] > 0 for r in measured)} "
+        f"of {len(measured)} routes (FAIL {sum(r['class'] == 'FAIL' for r in measured)}, the rest within the corridor "
+        "threshold)"
+    )
     fixed = [(d, d["issue_route"]) for d in dems if d.get("issue_route")]
     for d, r in fixed:
         if r["class"] == "error":
@@ -425,7 +438,7 @@ def print_table(dems: list[dict]) -> None:
         return
     print(
         f"\n{'DEM':<11} {'route':>5} {'start':>22} {'goal':>22} {'ours':>11} {'conv':>5} {'est':>7} {'MMP mesh':>11} "
-        f"{'MMP spline':>11} {'gap m':>8} {'gap':>8} {'apart':>7}"
+        f"{'MMP spline':>11} {'gap m':>8} {'gap':>8} {'apart':>7}  class"
     )
     for d, r in failures:
         ends = [f"({p[0]:.0f}, {p[1]:.0f})" for p in (r["start"], r["goal"])]
@@ -435,7 +448,7 @@ def print_table(dems: list[dict]) -> None:
         print(
             f"{d['name']:<11} {r['route']:>5} {ends[0]:>22} {ends[1]:>22} {r['length']:>11.2f} {r['converged']!s:>5} "
             f"{r['error_estimate']:>7.0e} {r['mmp_mesh_length']:>11.2f} {r['mmp_remeasured']:>11.2f} {r['gap']:>8.2f} "
-            f"{r['gap_relative']:>+8.1e} {r['apart_cells']:>5.1f} c"
+            f"{r['gap_relative']:>+8.1e} {r['apart_cells']:>5.2f} c  {r['class']}"
         )
 
 
