@@ -50,11 +50,22 @@ MMP's re-measured one, relative to the latter (negative: the geodesic is
 shorter). The threshold: on the synthetic and topobathy rows of
 ``bench_dem.py`` the geodesic and MMP in one corridor lie 0.2 to 0.3 cells
 apart, while the issue's fifth corridor lay 350 m (about 4 cells) from the
-returned route: 2 cells separates the two with a margin either way.
+returned route: 2 cells sits between the two. On jacksboro it does not
+separate them cleanly (at seed 27, routes whose geodesic is shorter than MMP's
+path lay up to 2.0 cells from it, routes whose geodesic is longer from 1.4
+cells on), so the table also counts **longer**: routes of any class whose
+geodesic MMP's own path beats on the spline, a proof, free of any threshold,
+that the geodesic is not the shortest path on its surface; each gets a row
+beneath the table. ``--table FILE --corridor-cells N`` classifies a saved run
+again.
 
-Prints one table (per DEM: routes, same corridor, shorter, FAIL, worst gap)
-and a row per failure; ``--out`` writes every route (ends, lengths, estimates,
-times, both paths) as JSON.
+Prints one table (per DEM: routes, same corridor, shorter, FAIL, worst gap,
+longer) and a row per FAIL or longer route; on jacksboro it also runs issue
+27's corner-to-corner route (10 % to 90 % of the extent on each axis), reported
+apart. ``--out`` writes every route (ends, lengths, estimates, the corridors the
+geodesic refined, times, both paths) as JSON, after each DEM. Routes run one
+after another in this process (``--jobs N`` runs them in N spawned workers:
+on a machine already running more processes than cores it was slower).
 
 Run from the repository root::
 
