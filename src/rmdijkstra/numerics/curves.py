@@ -23,8 +23,8 @@ from ..errors import InvalidValueError
 from .quadrature import (
     chebyshev_coefficients,
     chebyshev_points,
+    chebyshev_series,
     chebyshev_values,
-    clenshaw,
     clenshaw_curtis,
     spectral_matrices,
 )
@@ -157,24 +157,15 @@ class SpectralCurve:
         d[:, 0] *= 0.5
         return d
 
-    @cached_property
-    def _local_velocity_coefficients(self) -> np.ndarray:
-        """(K, p, 2) Chebyshev coefficients (in x = 1 - 2s) of dc/ds per element, s its local parameter.
-
-        By numpy's ``chebder`` (d/ds = -2 d/dx): the profile's points and statistics have always been
-        measured with these, which round differently from :attr:`_velocity_coefficients`.
-        """
-        return -2.0 * np.polynomial.chebyshev.chebder(self.coefficients, axis=1)
-
     def evaluate_elements(self, element: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Points and velocities ``dc/ds`` (M, 2) of elements ``element`` (M,) at their local ``s`` (M,) in [0, 1].
 
-        Element by element (Clenshaw's recurrence on the element's own coefficients), not through the
-        global t: at a break the velocity is the element's own, and no t rounds across a break. The
-        velocity is per unit of s, not of t (``dc/dt = dc/ds / width``).
+        Element by element (:func:`~rmdijkstra.numerics.quadrature.chebyshev_series` on the elements' own
+        coefficients, all at once), not through the global t: at a break the velocity is the element's own,
+        and no t rounds across a break. The velocity is per unit of s, not of t (``dc/dt = dc/ds / width``).
         """
-        x = 1.0 - 2.0 * s
-        return clenshaw(self.coefficients, element, x), clenshaw(self._local_velocity_coefficients, element, x)
+        points, derivatives = chebyshev_series(self.coefficients, element, 1.0 - 2.0 * s)
+        return points, -2.0 * derivatives  # d/ds = -2 d/dx
 
     def _locate(self, t: np.ndarray):
         """Element of each t and its local x = 1 - 2s in [-1, 1]."""

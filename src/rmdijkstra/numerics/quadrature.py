@@ -5,8 +5,8 @@
   the rule of a spectral element's length and energy.
 - The spectral matrices of a degree-p element (:func:`spectral_matrices`, :func:`interpolation_matrix`)
   and the Chebyshev transform between values and coefficients (:func:`chebyshev_coefficients`,
-  :func:`chebyshev_values`), both by the type-I DCT, and a Chebyshev series at arbitrary points
-  (:func:`clenshaw`).
+  :func:`chebyshev_values`), both by the type-I DCT, and Chebyshev series at arbitrary points, every
+  element at once, with their derivatives (:func:`chebyshev_series`).
 """
 
 from __future__ import annotations
@@ -29,11 +29,13 @@ __all__ = [
     "interpolation_matrix",
     "chebyshev_coefficients",
     "chebyshev_values",
-    "clenshaw",
+    "chebyshev_series",
 ]
 
 #: Highest Gauss-Legendre order accepted (more costs time and buys nothing in double precision).
 MAX_QUADRATURE = 256
+#: Points per chunk of :func:`chebyshev_series`: its bases, (degree + 1) x this, stay in cache.
+_SERIES_CHUNK = 1 << 13
 
 
 def as_order(order, name: str = "quadrature") -> int:
@@ -188,15 +190,33 @@ def interpolation_matrix(p: int, q: int) -> np.ndarray:
     return P
 
 
-def clenshaw(coefficients: np.ndarray, rows: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Chebyshev series ``coefficients`` (K, n, c) of rows ``rows`` (M,) at ``x`` (M,) in [-1, 1]: (M, c).
+def chebyshev_series(coefficients: np.ndarray, rows: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Chebyshev series ``coefficients`` (K, n, c) of rows ``rows`` (M,) at ``x`` (M,) in [-1, 1], and d/dx.
 
-    Clenshaw's recurrence, a loop over the degree, each step vectorised over the points; the constant
-    term (which holds a curve's origin, possibly large) is added last, so the others keep every digit.
+    Every element at once: the bases ``T_k(x)`` and ``T_k'(x)`` of all the points by the three-term
+    recurrence (``T_{k+1} = 2x T_k - T_{k-1}``, and its derivative ``T'_{k+1} = 2 T_k + 2x T'_k - T'_{k-1}``),
+    each step one operation on all points, then one gather of each point's coefficients and one contraction
+    each (Clenshaw's recurrence gathered every point's coefficients once per degree: most of its time). The
+    constant term (which holds a curve's origin, possibly large) is added last, so the others keep every digit.
+
+    Returns
+    -------
+    values, derivatives : (M, c) float
     """
-    x = x[:, None]
-    b1 = np.zeros((len(rows), coefficients.shape[2]))
-    b2 = np.zeros_like(b1)
-    for k in range(coefficients.shape[1] - 1, 0, -1):
-        b1, b2 = coefficients[rows, k] + 2.0 * x * b1 - b2, b1
-    return coefficients[rows, 0] + x * b1 - b2
+    n = coefficients.shape[1]
+    values = np.empty((len(rows), coefficients.shape[2]))
+    derivatives = np.empty_like(values)
+    for lo in range(0, len(rows), _SERIES_CHUNK):  # a loop over chunks of points, which bound the bases' memory
+        chunk = slice(lo, lo + _SERIES_CHUNK)
+        t = x[chunk]
+        basis, slope = np.empty((n, t.size)), np.empty((n, t.size))
+        basis[0], slope[0] = 1.0, 0.0
+        if n > 1:
+            basis[1], slope[1] = t, 1.0
+        for k in range(1, n - 1):  # a loop over the degree, each step on every point
+            basis[k + 1] = 2.0 * t * basis[k] - basis[k - 1]
+            slope[k + 1] = 2.0 * basis[k] + 2.0 * t * slope[k] - slope[k - 1]
+        own = np.take(coefficients, rows[chunk], axis=0)  # (m, n, c)
+        values[chunk] = np.einsum("km,mkc->mc", basis[1:], own[:, 1:]) + own[:, 0]
+        derivatives[chunk] = np.einsum("km,mkc->mc", slope[1:], own[:, 1:])
+    return values, derivatives

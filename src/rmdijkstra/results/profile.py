@@ -60,7 +60,10 @@ from .._validation import _as_int
 from ..errors import InvalidValueError
 from ..metric import PANEL_QUADRATURE, gauss_legendre, panel_lengths, panel_sums, path_speeds
 from ..numerics.curves import SpectralCurve
+from ..numerics.piecewise import breaklines, element_crossings, element_pieces, split_polyline
+from ..numerics.roots import bisected_roots, bracketed_roots, golden_maxima, grid_maxima
 from ..surfaces.protocol import evaluate_gradient, evaluate_height
+from ._types import PlanResultBase
 from .formats import wrap_longitude, write_whole
 
 __all__ = [
@@ -80,6 +83,8 @@ DEFAULT_PROFILE_POINTS = 200
 PANEL_RTOL = 1e-13
 #: Panels per piece to start from (a segment or an element of a smooth curve).
 INITIAL_PANELS = 2
+#: Panels to start from on a piece cut at the surface's breaklines: analytic, and often a fraction of a cell.
+INITIAL_CUT_PANELS = 1
 #: Most panels per piece: beyond, the surface is not smooth along the piece, and more buys little.
 MAX_PANELS = 1024
 
@@ -88,11 +93,15 @@ _ROOT_WIDTH = 4 * np.finfo(float).eps
 #: A bracket of width at most 1 halves below _ROOT_WIDTH within this many steps; a guard, never reached.
 _MAX_BISECTIONS = 64
 
-#: The largest sampled slopes that are refined to the true maximum by golden-section search.
+#: The largest sampled slopes that are refined to the true maximum.
 _SLOPE_CANDIDATES = 16
-#: Golden-section steps: the bracket (two node spacings) shrinks by 0.618 per step, to below 1e-13 of it.
+#: The reference's golden-section steps: the bracket (two node spacings) shrinks by 0.618 per step, to 4e-14 of it.
 _GOLDEN_STEPS = 64
-_GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+#: Points of each step of the maximum's grid search: the bracket shrinks 16-fold per step ...
+_GRID_POINTS = 31
+#: ... in this many steps to 2e-11 of its two node spacings: the sampled maximum is then short of the true one
+#: by about ``f'' h^2 / 2``, h that half-width, 1e-22 of ``f''`` times the spacing squared (below rounding).
+_GRID_STEPS = 9
 
 #: The profile's CSV columns, in order.
 CSV_COLUMNS = ("distance", "x", "y", "z", "slope")
@@ -110,6 +119,9 @@ _PROFILE_RTOL = 1e-14
 
 class _Segments:
     """A polyline's straight segments a + s d, s in [0, 1]: piece i is segment i; ``ends`` (2, 2) its ends."""
+
+    #: Whether the segments were cut at the surface's breaklines (see :func:`_path_of`).
+    cut = False
 
     def __init__(self, vertices: np.ndarray) -> None:
         vertices = np.asarray(vertices, dtype=float)
@@ -135,17 +147,43 @@ class _Elements:
     by element. ``ends`` (2, 2) are the start and the goal, which the interpolant meets only to rounding.
     """
 
+    cut = False
+
     def __init__(self, curve: SpectralCurve, ends: np.ndarray) -> None:
         self.ends = ends
         self.evaluate = curve.evaluate_elements
         self.pieces = curve.elements
 
 
-def _path_of(result):
+class _Cut:
+    """A path's pieces cut where they cross the surface's breaklines: piece j is ``[lo_j, hi_j]`` of piece
+    ``owner_j`` of ``base``, in its own local s in [0, 1] (velocities per unit of that s)."""
+
+    cut = True
+
+    def __init__(self, base: _Elements, owner: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
+        self.base, self.owner, self.lo, self.hi = base, owner, lo, hi
+        self.ends = base.ends
+        self.pieces = len(owner)
+
+    def evaluate(self, piece: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Points and velocities (M, 2) of pieces ``piece`` (M,) at local ``s`` (M,)."""
+        lo, hi = self.lo[piece], self.hi[piece]
+        width = hi - lo
+        # From the nearer end, so that s = 0 and s = 1 are the cuts exactly.
+        at = np.where(s <= 0.5, lo + s * width, hi - (1.0 - s) * width)
+        points, velocities = self.base.evaluate(self.owner[piece], at)
+        return points, velocities * width[:, None]
+
+
+def _path_of(result, cut: bool = False):
     """The result's path as pieces, and its surface; an InvalidValueError without a surface.
 
     Its ``ends`` are the result's first and last vertices, its start and goal: a smooth curve's interpolant
-    meets them only to rounding (the planner states a geodesic's vertices' ends exactly as well).
+    meets them only to rounding (the planner states a geodesic's vertices' ends exactly as well). With
+    ``cut``, on a surface with breaklines (a raster), the pieces are cut where they cross them (a geographic
+    raster's meridians and parallels too), so that every piece is analytic and its Gauss panels converge
+    geometrically, not algebraically across a line (the pieces the surface's own lengths are measured on).
     """
     surface = getattr(result, "surface", None)
     if surface is None:
@@ -155,9 +193,21 @@ def _path_of(result):
         )
     curve = getattr(result, "smooth_curve", None)
     vertices = np.asarray(result.vertices, dtype=float)
+    lines = breaklines(surface) if cut else None
     if isinstance(curve, SpectralCurve):
-        return surface, _Elements(curve, vertices[[0, -1]])
-    return surface, _Segments(vertices)
+        elements = _Elements(curve, vertices[[0, -1]])
+        if lines is None:
+            return surface, elements
+        own = getattr(surface, "curve_cuts", None)  # a geographic raster's lines are curves: it cuts its own
+        cut_element, cut_s = own(curve) if own is not None else element_crossings(curve, lines)[:2]
+        return surface, _Cut(elements, *element_pieces(curve.elements, cut_element, cut_s))
+    if lines is None or len(vertices) < 2:
+        return surface, _Segments(vertices)
+    own = getattr(surface, "split_polyline", None)
+    points = own(vertices)[0] if own is not None else split_polyline(vertices, lines)[0]
+    segments = _Segments(points)
+    segments.ends, segments.cut = vertices[[0, -1]], True
+    return surface, segments
 
 
 def _rise_and_speed(surface, path, piece: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -193,7 +243,7 @@ class _Panels:
     """
 
     surface: Any
-    path: _Segments | _Elements
+    path: _Segments | _Elements | _Cut
     piece: np.ndarray
     lo: np.ndarray
     width: np.ndarray
@@ -213,62 +263,102 @@ def _refined_lengths(surface, path, pieces: np.ndarray, panels: int) -> np.ndarr
     return lengths.reshape(len(pieces), panels).sum(axis=1)
 
 
-def _panels(result) -> _Panels:
-    """The result's path cut into panels, each piece refined until its surface length settles."""
-    surface, path = _path_of(result)
+def _sampled_panels(surface, path, pieces: np.ndarray, panels: int) -> dict[str, np.ndarray]:
+    """``pieces`` (A,) each cut into ``panels`` equal panels, sampled at their ends and Gauss nodes.
+
+    Returns the arrays of :class:`_Panels` for the A ``panels`` panels (``piece``, ``local``: the panel's
+    place in its piece, ``lo``, ``width``, ``samples``, ``rise``, ``speed``, ``lengths``), and ``total`` (A,),
+    each piece's length: as :func:`_refined_lengths` measures it, float for float (the same nodes and rule).
+    """
+    nodes, _ = gauss_legendre(PANEL_QUADRATURE)
+    width = 1.0 / panels
+    piece, local = np.repeat(pieces, panels), np.tile(np.arange(panels), len(pieces))
+    lo = local * width
+    samples = lo[:, None] + width * np.r_[0.0, nodes, 1.0][None, :]
+    samples[:, -1] = np.where(local == panels - 1, 1.0, samples[:, -1])  # a piece's end is s = 1 exactly
+    surface_speed, rise, speed = path_speeds(surface, path.evaluate, piece[:, None], samples)
+    widths = np.full(piece.size, width)
+    lengths = panel_sums(surface_speed[:, 1:-1], widths, PANEL_QUADRATURE)  # metric's rule on the Gauss nodes
+    return {
+        "piece": piece,
+        "local": local,
+        "lo": lo,
+        "width": widths,
+        "samples": samples,
+        "rise": rise,
+        "speed": speed,
+        "lengths": lengths,
+        "total": lengths.reshape(len(pieces), panels).sum(axis=1),
+    }
+
+
+def _panels(result, cut: bool = True) -> _Panels:
+    """The result's path cut into panels, each piece refined until its surface length settles.
+
+    ``cut``: the pieces cut at the surface's breaklines first (see :func:`_path_of`), and started from
+    :data:`INITIAL_CUT_PANELS` panels (each is analytic). Every piece's panels are sampled once, at the
+    level it settles at: the samples of its final panels are those its length was checked on.
+    """
+    surface, path = _path_of(result, cut)
     pieces = np.arange(path.pieces)
-    counts = np.full(path.pieces, INITIAL_PANELS)
-    lengths = _refined_lengths(surface, path, pieces, INITIAL_PANELS)
-    active, panels = pieces, INITIAL_PANELS
+    start = INITIAL_CUT_PANELS if path.cut else INITIAL_PANELS
+    lengths = _refined_lengths(surface, path, pieces, start)
+    active, panels, final = pieces, start, []
     while active.size and panels < MAX_PANELS:  # a loop over refinement levels, each vectorised
         panels *= 2
-        finer = _refined_lengths(surface, path, active, panels)
-        settled = np.abs(finer - lengths[active]) <= PANEL_RTOL * finer
-        lengths[active], counts[active] = finer, panels
+        level = _sampled_panels(surface, path, active, panels)
+        settled = np.abs(level["total"] - lengths[active]) <= PANEL_RTOL * level["total"]
+        lengths[active] = level["total"]
+        done = settled if panels < MAX_PANELS else np.ones_like(settled)  # the finest level is final either way
+        keep = np.repeat(done, panels)
+        final.append({name: values[keep] for name, values in level.items() if name != "total"})
         active = active[~settled]
-    # The layout: panel j of piece i covers s in [j / counts[i], (j + 1) / counts[i]].
-    piece = np.repeat(pieces, counts)
-    first = np.cumsum(counts) - counts
-    local = np.arange(piece.size) - first[piece]
-    width = 1.0 / counts[piece]
-    lo = local * width
-    nodes, _ = gauss_legendre(PANEL_QUADRATURE)
-    samples = lo[:, None] + width[:, None] * np.r_[0.0, nodes, 1.0][None, :]
-    samples[:, -1] = np.where(local == counts[piece] - 1, 1.0, samples[:, -1])  # a piece's end is s = 1 exactly
-    surface_speed, rise, speed = path_speeds(surface, path.evaluate, piece[:, None], samples)
-    inner = slice(1, -1)  # the Gauss nodes among the samples: metric's rule on them, not a second evaluation
-    lengths = panel_sums(surface_speed[:, inner], width, PANEL_QUADRATURE)
-    return _Panels(surface, path, piece, lo, width, samples, rise, speed, lengths)
+    every = {name: np.concatenate([level[name] for level in final]) for name in final[0]}
+    order = np.lexsort((every["local"], every["piece"]))  # path order: by piece, then panel
+    every = {name: values[order] for name, values in every.items()}
+    return _Panels(
+        surface,
+        path,
+        every["piece"],
+        every["lo"],
+        every["width"],
+        every["samples"],
+        every["rise"],
+        every["speed"],
+        every["lengths"],
+    )
 
 
-def _sign_changes(panels: _Panels) -> tuple[np.ndarray, np.ndarray]:
-    """Where the rise changes sign: (panel (R,), s (R,)), each bracketed between two samples, then bisected."""
+def _sign_changes(panels: _Panels, reference: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Where the rise changes sign: (panel (R,), s (R,)), each bracketed between two samples, then closed to
+    :data:`_ROOT_WIDTH` by Chandrupatla's method (by bisection with ``reference``, as before)."""
     negative = panels.rise < 0.0  # a zero counts as non-negative: its bracket closes on it
     row, column = np.nonzero(negative[:, 1:] != negative[:, :-1])
     a, b = panels.samples[row, column], panels.samples[row, column + 1]
-    a_negative = negative[row, column]
     piece = panels.piece[row]
-    for _ in range(_MAX_BISECTIONS):  # every bracket halves per step, all at once
-        if not np.any(b - a > _ROOT_WIDTH):
-            break
-        middle = 0.5 * (a + b)
-        rise, _ = _rise_and_speed(panels.surface, panels.path, piece, middle)
-        same = (rise < 0.0) == a_negative
-        a, b = np.where(same, middle, a), np.where(same, b, middle)
-    return row, 0.5 * (a + b)
+
+    def rise_at(rows, s):
+        return _rise_and_speed(panels.surface, panels.path, piece[rows], s)[0]
+
+    if reference:
+        return row, bisected_roots(rise_at, a, b, negative[row, column], _ROOT_WIDTH, _MAX_BISECTIONS)
+    fa, fb = panels.rise[row, column], panels.rise[row, column + 1]
+    return row, bracketed_roots(rise_at, a, b, fa, fb, _ROOT_WIDTH)
 
 
-def _cut_at(panels: _Panels, panel: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The panels cut at points ``s`` inside them: (piece, start, end) of every sub-interval, in path order."""
-    cut_panel = np.r_[np.arange(len(panels.piece)), panel]
-    cut_s = np.r_[panels.lo, s]
+def _cut_at(panels: _Panels, panel: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, ...]:
+    """The panels that hold points ``s`` (in ``panel``) cut there: (piece, start, end) of every sub-interval of
+    those panels (no other), in path order."""
+    holding = np.unique(panel)
+    cut_panel = np.r_[holding, panel]
+    cut_s = np.r_[panels.lo[holding], s]
     order = np.lexsort((cut_s, cut_panel))
     cut_panel, cut_s = cut_panel[order], cut_s[order]
     ends = panels.lo + panels.width
     following = np.r_[cut_s[1:], 0.0]
     last_of_panel = np.r_[cut_panel[1:] != cut_panel[:-1], True]
     stop = np.where(last_of_panel, ends[cut_panel], following)
-    return panels.piece[cut_panel], cut_s, stop
+    return panels.piece[cut_panel], cut_s, stop, holding
 
 
 # ------------------------------------------------------------------------------------------ statistics
@@ -312,11 +402,12 @@ class PathStatistics:
         }
 
 
-def _max_tangent_slope(panels: _Panels) -> float:
+def _max_tangent_slope(panels: _Panels, reference: bool = False) -> float:
     """The largest ``|grad z . u|`` along the path: the sampled maximum, its best local maxima refined.
 
-    The local maxima among the samples (in path order) are each refined by golden-section search between
-    their two neighbouring samples in the panel, all at once; so the maximum is the path's, not the nodes'.
+    The local maxima among the samples (in path order) are each refined between their two neighbouring
+    samples in the panel, all at once, by a shrinking grid search (:func:`~rmdijkstra.numerics.roots.grid_maxima`;
+    golden-section search with ``reference``, as before); so the maximum is the path's, not the nodes'.
     """
     f = _tangent_slope(panels.rise, panels.speed)  # (P, q + 2)
     flat = f.reshape(-1)
@@ -332,19 +423,14 @@ def _max_tangent_slope(panels: _Panels) -> float:
     piece = panels.piece[row]
 
     def slope_at(s):
-        return _tangent_slope(*_rise_and_speed(panels.surface, panels.path, piece, s))
+        rows = piece.reshape(piece.shape + (1,) * (s.ndim - 1))  # (C,) or (C, 1) against s (C,) or (C, G)
+        return _tangent_slope(*_rise_and_speed(panels.surface, panels.path, rows, s))
 
-    c, d = b - _GOLDEN * (b - a), a + _GOLDEN * (b - a)
-    fc, fd = slope_at(c), slope_at(d)
-    for _ in range(_GOLDEN_STEPS):  # every candidate's bracket shrinks per step, all at once
-        left = fc >= fd  # the maximum is in [a, d]: d becomes b and c becomes d; else the mirror image
-        a, b = np.where(left, a, c), np.where(left, d, b)
-        new_c = np.where(left, b - _GOLDEN * (b - a), d)
-        new_d = np.where(left, c, a + _GOLDEN * (b - a))
-        value = slope_at(np.where(left, new_c, new_d))  # one new point per bracket
-        fc, fd = np.where(left, value, fd), np.where(left, fc, value)
-        c, d = new_c, new_d
-    return max(best, float(np.max(fc)), float(np.max(fd)))
+    if reference:
+        refined = golden_maxima(slope_at, a, b, _GOLDEN_STEPS)
+    else:
+        refined = grid_maxima(slope_at, a, b, _GRID_POINTS, _GRID_STEPS)
+    return max(best, float(np.max(refined)))
 
 
 def path_statistics(result) -> PathStatistics:
@@ -374,13 +460,37 @@ def path_statistics(result) -> PathStatistics:
     >>> round(s.elevation_gain, 12), round(s.elevation_loss, 12), round(s.max_slope, 9), round(s.mean_slope, 9)
     (2.0, 0.0, 26.565051177, 26.565051177)
     """
-    panels = _panels(result)
+    if isinstance(result, PlanResultBase):  # measured once per result, and kept (PlanResult.statistics)
+        return result.statistics  # type: ignore[attr-defined]  # the base knows no properties
+    return measure_statistics(result)
+
+
+def measure_statistics(result, reference: bool = False) -> PathStatistics:
+    """:func:`path_statistics`, measured anew (no result keeps what this returns).
+
+    Parameters
+    ----------
+    result : PlanResult
+    reference : bool
+        Measure as before issue 27, for comparison: the pieces not cut at the breaklines, the sign changes
+        bisected, the maxima golden-section searched. Equal to within :data:`STATISTICS_RTOL`.
+
+    Returns
+    -------
+    PathStatistics
+    """
+    panels = _panels(result, cut=not reference)
     nodes, weights = gauss_legendre(PANEL_QUADRATURE)
-    piece, start, stop = _cut_at(panels, *_sign_changes(panels))
+    piece, start, stop, holding = _cut_at(panels, *_sign_changes(panels, reference))
     span = stop - start
     s = start[:, None] + span[:, None] * nodes[None, :]
     rise, speed = _rise_and_speed(panels.surface, panels.path, piece[:, None], s)
-    w = span[:, None] * weights[None, :]
+    # The panels without a sign change: their own Gauss nodes, sampled already (the same s, to the bit).
+    smooth = np.ones(len(panels.piece), bool)
+    smooth[holding] = False
+    rise = np.vstack([rise, panels.rise[smooth, 1:-1]])
+    speed = np.vstack([speed, panels.speed[smooth, 1:-1]])
+    w = np.r_[span, panels.width[smooth]][:, None] * weights[None, :]
     variation = float((w * np.abs(rise)).sum())  # int |dz/ds| ds, smooth between the cuts
     plane = float((w * speed).sum())
     slope_integral = float((w * speed * np.arctan2(np.abs(rise), speed)).sum())  # int atan(|g . u|) |v| ds
@@ -393,7 +503,7 @@ def path_statistics(result) -> PathStatistics:
         plane_length=plane,
         elevation_gain=gain,
         elevation_loss=loss,
-        max_slope=math.degrees(math.atan(_max_tangent_slope(panels))),
+        max_slope=math.degrees(math.atan(_max_tangent_slope(panels, reference))),
         mean_slope=math.degrees(slope_integral / plane) if plane > 0.0 else 0.0,
     )
 

@@ -20,9 +20,12 @@ from ._types import DistanceFieldBase, PlanResultBase
 from .export import to_geojson, to_gpx
 from .formats import json_ready, wrap_longitude
 from .plotting import plot_field, plot_profile, plot_raster_result, plot_result
-from .profile import DEFAULT_PROFILE_POINTS, PathStatistics, Profile, elevation_profile, path_statistics
+from .profile import DEFAULT_PROFILE_POINTS, PathStatistics, Profile, elevation_profile, measure_statistics
 
 __all__ = ["PlanResult", "DistanceField"]
+
+#: Where a PlanResult keeps its statistics once measured (in its own ``__dict__``: it is frozen).
+_STATISTICS = "_statistics"
 
 
 @dataclass(frozen=True, eq=False)
@@ -184,8 +187,19 @@ class PlanResult(PlanResultBase):
 
         Measured along the path itself (the smooth curve for ``geodesic``); see
         :func:`rmdijkstra.profile.path_statistics`. An InvalidValueError when ``surface`` is None.
+        Measured when first asked for, and kept: never for a result whose statistics nobody asks for,
+        once however often (``to_dict``, ``to_geojson``, plots); not pickled (measured again after).
         """
-        return path_statistics(self)
+        kept = self.__dict__.get(_STATISTICS)
+        if kept is None:
+            kept = measure_statistics(self)
+            self.__dict__[_STATISTICS] = kept  # frozen: as functools.cached_property, into its own __dict__
+        return kept
+
+    def __getstate__(self):
+        state = super().__getstate__()
+        state.pop(_STATISTICS, None)  # measured on the surface, which an unpickled result may not have
+        return state
 
     def profile(self, n: int = DEFAULT_PROFILE_POINTS) -> Profile:
         """The elevation profile at ``n`` points equally spaced in surface distance; see
