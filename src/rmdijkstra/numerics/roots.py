@@ -32,13 +32,25 @@ Function = Callable[[np.ndarray], np.ndarray]
 RowFunction = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
-def bracketed_roots(f: RowFunction, a: np.ndarray, b: np.ndarray, fa: np.ndarray, fb: np.ndarray, xtol: float):
+def bracketed_roots(
+    f: RowFunction,
+    a: np.ndarray,
+    b: np.ndarray,
+    fa: np.ndarray,
+    fb: np.ndarray,
+    xtol: float,
+    area: np.ndarray | float = 0.0,
+) -> np.ndarray:
     """Roots of ``f`` in brackets ``[a, b]`` (C,) where ``f`` changes sign, by Chandrupatla's method.
 
     Chandrupatla (Adv. Eng. Software 28, 1997), as SciPy's ``find_root``, vectorised over the brackets:
     each step tries the inverse quadratic through the last three points where it is safe, bisection
-    otherwise, and keeps a bracket; a bracket is done when it is narrower than ``xtol + 4 eps |s|`` or
-    ``f`` is 0 at a point.
+    otherwise, and keeps a bracket. A bracket is done when it is narrower than ``xtol + 4 eps |s|``, when
+    ``f`` is 0 at a point, or when ``2 w |f(x)| <= area`` (w the bracket's width, x its best point). That
+    last bounds ``int |f|`` between x and the root, the error of an integral of ``|f|`` cut at x instead:
+    where ``f`` is monotone in the bracket, ``|f| <= |f(x)|`` over at most w (the 2 for ``|f|`` counted with
+    the wrong sign). Near a root whose values are rounding noise (the rise of a path along a contour) the
+    interpolation creeps by half a tolerance a step; this stops it.
 
     Parameters
     ----------
@@ -50,6 +62,8 @@ def bracketed_roots(f: RowFunction, a: np.ndarray, b: np.ndarray, fa: np.ndarray
         ``f`` there: ``fa < 0`` where ``fb >= 0`` and the other way round (a zero counts as non-negative).
     xtol : float
         Absolute width in s at which a bracket is closed.
+    area : float or (C,) float
+        The error in ``int |f|`` accepted at each bracket (0: none).
 
     Returns
     -------
@@ -61,6 +75,7 @@ def bracketed_roots(f: RowFunction, a: np.ndarray, b: np.ndarray, fa: np.ndarray
     x3, f3 = x2.copy(), f2.copy()
     t = np.full(x1.shape, 0.5)
     best = np.where(np.abs(f1) < np.abs(f2), x1, x2)
+    area = np.broadcast_to(np.asarray(area, dtype=float), x1.shape)
     open_ = np.abs(x2 - x1) > xtol + 4.0 * EPS * np.abs(best)
     for _ in range(_MAX_STEPS):  # a loop over steps, each one call of f on every open bracket
         rows = np.flatnonzero(open_)
@@ -78,7 +93,7 @@ def bracketed_roots(f: RowFunction, a: np.ndarray, b: np.ndarray, fa: np.ndarray
         best[rows] = np.where(nearer, p1, p2)
         width = np.abs(p2 - p1)
         tol = xtol + 4.0 * EPS * np.abs(best[rows])
-        done = (width <= tol) | (g1 == 0.0)
+        done = (width <= tol) | (g1 == 0.0) | (2.0 * width * np.minimum(np.abs(g1), np.abs(g2)) <= area[rows])
         best[rows] = np.where(g1 == 0.0, p1, best[rows])
         open_[rows] = ~done
         with np.errstate(divide="ignore", invalid="ignore"):

@@ -12,17 +12,23 @@ a curve c(s), s in [0, 1], with plane velocity v = c'(s); along it
 
 How it is integrated
 --------------------
-Each piece is cut into panels of Gauss-Legendre order
+On a surface with breaklines (a raster: its knot lines, and a geographic raster's meridians and parallels)
+the segments and elements are first cut where they cross them (:mod:`rmdijkstra.numerics.piecewise`, as the
+surface's own lengths are), so that every piece is analytic. Each piece is cut into panels of Gauss-Legendre order
 :data:`~rmdijkstra.metric.PANEL_QUADRATURE`, their lengths by
 :func:`rmdijkstra.metric.panel_lengths` (the one integrand of every length,
 :func:`rmdijkstra.metric.surface_speed`), the panels doubled on every piece
 whose surface length still changes by more than :data:`PANEL_RTOL` relative
-(as :func:`~rmdijkstra.surface_length` does). Gain and loss integrate
+(as :func:`~rmdijkstra.surface_length` does), from one panel on a piece so cut, two otherwise; every panel is
+sampled once, at the level where its piece settles. Gain and loss integrate
 ``max(dz/ds, 0)`` and ``max(-dz/ds, 0)``, which have kinks where the rise
 changes sign: a Gauss rule across a kink converges only algebraically (about
 ``h^2``). So the rise's sign changes are found first (between the panel's own
-nodes, then by bisection to the last bit), every panel is cut there, and
-Gauss-Legendre on the pieces between converges geometrically again. The
+nodes, then by Chandrupatla's method to the last bits, or until a cut there misses at most eps of the
+integral), every panel holding one is cut there (the others keep their samples), and
+Gauss-Legendre on the pieces between converges geometrically again. The steepest slope is the largest
+sampled one, its 16 best local maxima refined by a shrinking grid search. Each step of the roots and of the
+maxima is one evaluation of the surface on all of them, so a short route costs a few dozen calls. The
 total variation ``V = int |dz/ds| ds`` is what is integrated; with the net rise
 ``N = z(end) - z(start)`` from the heights themselves, ``gain = (V + N) / 2``
 and ``loss = (V - N) / 2``, so that ``gain - loss`` is ``N`` to rounding.
@@ -41,7 +47,11 @@ agree with the closed-form arc length (an incomplete elliptic integral) to
 7e-16 (segment) and 4e-15 (geodesic) of the length, far inside the 1e-9
 asked for. The slope is first order in the path's direction, where a length
 is second order: a geodesic on a tilted plane, exact in length to rounding,
-shows its 1e-12 rad wobble as a few 1e-10 degrees of slope. A sign change
+shows its 1e-12 rad wobble as a few 1e-10 degrees of slope. These figures were measured with the
+bisection and golden-section search of before; the present finders agree with them to
+:data:`STATISTICS_RTOL`. On a raster the cuts at the knot lines make the figures more accurate than before:
+on a straight route over matplotlib's jacksboro DEM (a third of its diagonal) the old gain, at most 1024
+panels a segment, was 8e-10 relative from the new; with 4096 and 16384 panels 2e-11 and 1.7e-13. A sign change
 that two neighbouring nodes both miss (the rise touching zero and coming back
 between them) is not cut at; its error is twice the tiny area of that excursion.
 """
@@ -90,6 +100,9 @@ MAX_PANELS = 1024
 
 #: Bisection stops when a sign change is bracketed this tightly in s (a piece is s in [0, 1]): the last bits.
 _ROOT_WIDTH = 4 * np.finfo(float).eps
+#: ... or when a cut there misses at most this much of ``int |dz/ds|``, relative to the largest ``|dz/ds|``
+#: sampled times the bracket's width (a sliver of width w with ``|dz/ds| <= |rise|`` at the cut).
+_ROOT_AREA_RTOL = np.finfo(float).eps
 #: A bracket of width at most 1 halves below _ROOT_WIDTH within this many steps; a guard, never reached.
 _MAX_BISECTIONS = 64
 
@@ -97,11 +110,17 @@ _MAX_BISECTIONS = 64
 _SLOPE_CANDIDATES = 16
 #: The reference's golden-section steps: the bracket (two node spacings) shrinks by 0.618 per step, to 4e-14 of it.
 _GOLDEN_STEPS = 64
-#: Points of each step of the maximum's grid search: the bracket shrinks 16-fold per step ...
-_GRID_POINTS = 31
-#: ... in this many steps to 2e-11 of its two node spacings: the sampled maximum is then short of the true one
-#: by about ``f'' h^2 / 2``, h that half-width, 1e-22 of ``f''`` times the spacing squared (below rounding).
-_GRID_STEPS = 9
+#: Points of each step of the maximum's grid search: the bracket shrinks 32-fold per step ...
+_GRID_POINTS = 63
+#: ... in this many steps to 1e-9 of its two node spacings: the sampled maximum is then short of the true one
+#: by about ``f'' h^2 / 2``, h that width, 5e-19 of ``f''`` times the spacing squared (below rounding).
+_GRID_STEPS = 6
+
+#: Every figure of :func:`measure_statistics` agrees with the reference (``reference=True``, as measured before
+#: issue 27) to this, relative (the slopes in degrees), on smooth surfaces; on a raster with the reference's
+#: panels refined to convergence (its 1024 at most leave up to 1e-9: Gauss across the knot lines converges
+#: algebraically). ``tests/test_statistics_speed.py`` checks it on a DEM, a sine and the paper's scenarios.
+STATISTICS_RTOL = 1e-11
 
 #: The profile's CSV columns, in order.
 CSV_COLUMNS = ("distance", "x", "y", "z", "slope")
@@ -343,7 +362,10 @@ def _sign_changes(panels: _Panels, reference: bool = False) -> tuple[np.ndarray,
     if reference:
         return row, bisected_roots(rise_at, a, b, negative[row, column], _ROOT_WIDTH, _MAX_BISECTIONS)
     fa, fb = panels.rise[row, column], panels.rise[row, column + 1]
-    return row, bracketed_roots(rise_at, a, b, fa, fb, _ROOT_WIDTH)
+    # A cut may miss eps of the largest |rise| times its bracket's first width: over all cuts (their brackets
+    # do not overlap) at most eps max|rise| per piece, the rounding of an integral of |rise| over it.
+    area = _ROOT_AREA_RTOL * (b - a) * float(np.abs(panels.rise).max(initial=0.0))
+    return row, bracketed_roots(rise_at, a, b, fa, fb, _ROOT_WIDTH, area)
 
 
 def _cut_at(panels: _Panels, panel: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, ...]:
