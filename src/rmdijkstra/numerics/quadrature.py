@@ -203,8 +203,9 @@ def chebyshev_series(coefficients: np.ndarray, rows: np.ndarray, x: np.ndarray) 
     -------
     values, derivatives : (M, c) float
     """
-    n = coefficients.shape[1]
-    values = np.empty((len(rows), coefficients.shape[2]))
+    n, columns = coefficients.shape[1], coefficients.shape[2]
+    by_column = np.ascontiguousarray(coefficients.transpose(2, 1, 0))  # (c, n, K): each column's terms in rows
+    values = np.empty((len(rows), columns))
     derivatives = np.empty_like(values)
     for lo in range(0, len(rows), _SERIES_CHUNK):  # a loop over chunks of points, which bound the bases' memory
         chunk = slice(lo, lo + _SERIES_CHUNK)
@@ -216,7 +217,8 @@ def chebyshev_series(coefficients: np.ndarray, rows: np.ndarray, x: np.ndarray) 
         for k in range(1, n - 1):  # a loop over the degree, each step on every point
             basis[k + 1] = 2.0 * t * basis[k] - basis[k - 1]
             slope[k + 1] = 2.0 * basis[k] + 2.0 * t * slope[k] - slope[k - 1]
-        own = np.take(coefficients, rows[chunk], axis=0)  # (m, n, c)
-        values[chunk] = np.einsum("km,mkc->mc", basis[1:], own[:, 1:]) + own[:, 0]
-        derivatives[chunk] = np.einsum("km,mkc->mc", slope[1:], own[:, 1:])
+        own = np.take(by_column, rows[chunk], axis=2)  # (c, n, m): every point's coefficients, gathered once
+        for column in range(columns):  # x and y: contiguous products summed over the degree
+            values[chunk, column] = (basis[1:] * own[column, 1:]).sum(axis=0) + own[column, 0]
+            derivatives[chunk, column] = (slope[1:] * own[column, 1:]).sum(axis=0)
     return values, derivatives
