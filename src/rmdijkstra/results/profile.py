@@ -458,6 +458,9 @@ def _max_tangent_slope(panels: _Panels, reference: bool = False) -> float:
 def path_statistics(result) -> PathStatistics:
     """Length, plane length, elevation gain and loss, and the maximum and mean slope of a result's path.
 
+    A :class:`~rmdijkstra.PlanResult`'s are measured once, when first asked for, and kept
+    (:attr:`PlanResult.statistics <rmdijkstra.PlanResult.statistics>`); :func:`measure_statistics` measures anew.
+
     Parameters
     ----------
     result : PlanResult
