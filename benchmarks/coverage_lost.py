@@ -8,7 +8,8 @@ A refactor moves and renames lines, so a line is followed by its text, not its n
 of the old tree (its source stripped of indentation) is looked for among the new tree's lines. It is
 
 - **kept** when as many lines with its text are covered in the new tree as were in the old;
-- **lost** when the new tree has the line but covers fewer copies of it: printed, file and line, for review;
+- **lost** when the new tree covers fewer copies of it and leaves a copy uncovered: printed, file and line,
+  for review (fewer copies in all, all covered, is code merged: kept);
 - **rewritten** when no line of the new tree has its text (the code was changed): counted, and listed with
   ``--rewritten``, since a rewritten line's coverage is judged by the new tree's own report.
 
@@ -83,7 +84,8 @@ def main(argv: list[str] | None = None) -> int:
             rewritten += count
             rewritten_lines.extend((place, text) for place in old_where[text])
             continue
-        missing = max(0, count - new[text])
+        # Lost only where the new tree holds an uncovered copy: fewer copies in all is code merged, not lost.
+        missing = min(max(0, count - new[text]), max(0, new_present[text] - new[text]))
         kept += count - missing
         if missing:
             lost += missing
