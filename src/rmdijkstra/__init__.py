@@ -17,8 +17,9 @@ RMDijkstraError, InvalidValueError, InvalidTypeError, NoPathError, GraphTooLarge
 SurfaceError, MissingExtraError, RasterError, RMDijkstraWarning, Interrupted, Terminated
 """
 
-from importlib.metadata import PackageNotFoundError, version
+from typing import TYPE_CHECKING
 
+from ._lazy import lazy_package
 from .errors import (
     ExpressionError,
     GraphTooLargeError,
@@ -33,35 +34,33 @@ from .errors import (
     SurfaceError,
     Terminated,
 )
-from .methods import METHOD_REGISTRY, METHODS
-from .metric import (
-    DEFAULT_QUADRATURE,
-    gauss_legendre,
-    lift,
-    metric_tensor,
-    polyline_length,
-    segment_lengths,
-    surface_length,
-)
-from .planner import Planner, plan, plan_many
-from .profile import PathStatistics, Profile
-from .results import DistanceField, PlanResult
-from .scenarios import SCENARIOS, Scenario, scenario
-from .surfaces import (
-    CoordinateFrame,
-    ExpressionSurface,
-    FunctionSurface,
-    GaussianPeaks,
-    RasterSurface,
-    Surface,
-    as_surface,
-    read_dem,
-)
 
-try:
-    __version__ = version("rmdijkstra")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0+unknown"
+if TYPE_CHECKING:  # the names below are imported when first used (rmdijkstra._lazy): these are for readers
+    from ._version import __version__
+    from .methods import METHOD_REGISTRY, METHODS
+    from .metric import (
+        DEFAULT_QUADRATURE,
+        gauss_legendre,
+        lift,
+        metric_tensor,
+        polyline_length,
+        segment_lengths,
+        surface_length,
+    )
+    from .planner import Planner, plan, plan_many
+    from .profile import PathStatistics, Profile
+    from .results import DistanceField, PlanResult
+    from .scenarios import SCENARIOS, Scenario, scenario
+    from .surfaces import (
+        CoordinateFrame,
+        ExpressionSurface,
+        FunctionSurface,
+        GaussianPeaks,
+        RasterSurface,
+        Surface,
+        as_surface,
+        read_dem,
+    )
 
 __all__ = [
     "__version__",
@@ -105,3 +104,37 @@ __all__ = [
     "Interrupted",
     "Terminated",
 ]
+
+# Where each name but the errors lives (the TYPE_CHECKING block's imports, which tests/test_lazy_imports.py holds
+# to this): ``import rmdijkstra`` imports none of them, nor numpy, scipy or matplotlib; the first
+# ``rmdijkstra.Planner`` imports the planner.
+lazy_package(
+    __name__,
+    {
+        "._version": ("__version__",),
+        ".methods": ("METHOD_REGISTRY", "METHODS"),
+        ".metric": (
+            "DEFAULT_QUADRATURE",
+            "gauss_legendre",
+            "lift",
+            "metric_tensor",
+            "polyline_length",
+            "segment_lengths",
+            "surface_length",
+        ),
+        ".planner": ("Planner", "plan", "plan_many"),
+        ".profile": ("PathStatistics", "Profile"),
+        ".results": ("DistanceField", "PlanResult"),
+        ".scenarios": ("SCENARIOS", "Scenario", "scenario"),
+        ".surfaces": (
+            "CoordinateFrame",
+            "ExpressionSurface",
+            "FunctionSurface",
+            "GaussianPeaks",
+            "RasterSurface",
+            "Surface",
+            "as_surface",
+            "read_dem",
+        ),
+    },
+)

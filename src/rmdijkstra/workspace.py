@@ -10,7 +10,6 @@ and the command line call these functions; nothing else checks a point.
 from __future__ import annotations
 
 import numpy as np
-from scipy import ndimage
 
 from ._validation import as_bounds, as_point, check_inside, point_text, shown
 from .costs import ROUNDING_SLACK
@@ -235,6 +234,8 @@ def _no_data_apart(surface, start: np.ndarray, goal: np.ndarray) -> str:
     blocked = getattr(surface, "blocked_cells", None)
     if blocked is None or not blocked.any():
         return ""
+    from scipy import ndimage  # only a raster with no-data needs scipy.ndimage (a tenth of a second to import)
+
     regions, _ = ndimage.label(~blocked, structure=np.ones((3, 3), bool))
     x, y = surface.x, surface.y
 

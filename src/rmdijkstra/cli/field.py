@@ -10,25 +10,27 @@ import numpy as np
 
 from .._validation import count_word, parameter_names
 from ..errors import InvalidValueError
-from ..export import length_unit, wrap_longitude
-from ..planner import Planner, field_methods
+from ..results.formats import length_unit, wrap_longitude
 from . import options as shared
 from .interrupts import after_the_results
 
-__all__ = ["add_parser", "run", "VALUE_OPTIONS"]
+__all__ = ["add_parser", "run", "VALUE_OPTIONS", "HELP"]
 
 VALUE_OPTIONS = shared.VALUE_OPTIONS
-
-# The methods whose planner gives distance fields (Planner.distances: every graph method, A*'s by one Dijkstra
-# search; the geodesic refines single paths).
-FIELD_METHODS = field_methods()
+#: The command's line in ``rmdijkstra --help``.
+HELP = "the distance field from one source or several: contours and/or JSON"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Add the ``field`` subcommand to ``subparsers``."""
+    from ..planner import field_methods  # the strategies say which methods give fields: built only for `field`
+
+    # The methods whose planner gives distance fields (Planner.distances: every graph method, A*'s by one
+    # Dijkstra search; the geodesic refines single paths).
+    field_method_names = field_methods()
     parser = subparsers.add_parser(
         "field",
-        help="the distance field from one source or several: contours and/or JSON",
+        help=HELP,
         description="Distances from the nearest source to every roadmap node (one Dijkstra search), drawn as "
         "contours over the plane with the surface's contours, and/or printed as JSON. The default graph is "
         "k-nearest neighbours.",
@@ -53,7 +55,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         action="append",
         help="a point whose distance is reported (repeatable)",
     )
-    shared.add_method(parser, methods=FIELD_METHODS, graph_default="knn")
+    shared.add_method(parser, methods=field_method_names, graph_default="knn")
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object: nodes, values, sources, targets")
     output.add_argument(
@@ -63,12 +65,14 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         help="write the field's contours; the format follows the "
         f"extension ({', '.join(shared.PLOT_FORMATS)}), PNG when there is none",
     )
-    parser.set_defaults(methods=FIELD_METHODS, rtol=None)
+    parser.set_defaults(methods=field_method_names, rtol=None)
     return parser
 
 
 def run(args) -> int:
     """Compute the field as the arguments say; plot and/or print it; return the exit status."""
+    from ..planner import Planner  # here: the parser and --help need no planner
+
     shared.check_method_flags(args)
     shared.check_files(shared.dem_inputs(args.dem), [("--plot", args.plot)])  # an output that is the input, first
     if args.plot is not None:

@@ -2,6 +2,10 @@
 
 Errors the user can cause print one line to stderr and exit with status 2;
 no traceback is shown.
+
+What a command needs is imported when it runs: ``rmdijkstra --help`` imports no planner, no matplotlib and
+no raster reader, and of the commands' parsers only the one the command line names is built in full (the
+others are listed by their one-line help).
 """
 
 from __future__ import annotations
@@ -12,7 +16,6 @@ import warnings
 
 from threadpoolctl import threadpool_limits
 
-from .. import __version__
 from ..errors import Interrupted, NoPathError, RMDijkstraError, Terminated
 from . import field as field_command
 from . import plan as plan_command
@@ -26,6 +29,19 @@ _BROKEN_PIPE = 141
 
 # Commands and their modules; each module has add_parser(subparsers) and run(args).
 _COMMANDS = {"plan": plan_command, "field": field_command, "reproduce": reproduce_command}
+
+
+class _Version(argparse.Action):
+    """``--version``: the installed version, read only when asked for (:mod:`importlib.metadata` is not free)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from .._version import __version__
+
+        print(f"rmdijkstra {__version__}")  # on stdout, as argparse's own version action prints it
+        parser.exit()
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -64,8 +80,15 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     print(f"rmdijkstra: warning: {message}", file=sys.stderr)
 
 
-def build_parser() -> OneLineParser:
-    """The argument parser of the ``rmdijkstra`` command."""
+def build_parser(command: str | None = None) -> OneLineParser:
+    """The argument parser of the ``rmdijkstra`` command.
+
+    Parameters
+    ----------
+    command : str, optional
+        The command the command line names: its parser is built in full, every other one as its name and
+        one-line help (what ``rmdijkstra --help`` lists). None builds every command in full.
+    """
     parser = OneLineParser(
         prog="rmdijkstra",
         description="Shortest paths on surfaces: the RM-Dijkstra planner and its baselines.",
@@ -73,17 +96,25 @@ def build_parser() -> OneLineParser:
         "Exit status: 0 on success, 1 when no path exists, 2 for bad input, 130 when interrupted (Ctrl-C), "
         "143 when terminated (SIGTERM); what had finished is printed or kept first.",
     )
-    parser.add_argument("--version", action="version", version=f"rmdijkstra {__version__}")
+    parser.add_argument("--version", action=_Version, help="show program's version number and exit")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
-    for module in _COMMANDS.values():
-        module.add_parser(subparsers)
+    for name, module in _COMMANDS.items():
+        if command is None or name == command:
+            module.add_parser(subparsers)
+        else:
+            subparsers.add_parser(name, help=module.HELP)
     return parser
+
+
+def _command(argv: list[str]) -> str:
+    """The command ``argv`` names: its first token that is not an option ('' when there is none)."""
+    return next((token for token in argv if not token.startswith("-")), "")
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser()
+    parser = build_parser(_command(argv))
     value_options = set().union(*(module.VALUE_OPTIONS for module in _COMMANDS.values()))
     args = parser.parse_args(_join_negative_values(argv, value_options))
     if args.command is None:

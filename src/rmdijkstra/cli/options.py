@@ -36,7 +36,6 @@ from ..metric import ADAPTIVE, ADAPTIVE_RTOL, DEFAULT_QUADRATURE, MAX_QUADRATURE
 from ..roadmap.budget import DEFAULT_MEMORY_BUDGET
 from ..roadmap.graphs import STENCILS
 from ..roadmap.samples import SAMPLERS
-from ..scenarios import SCENARIOS, scenario
 from ..surfaces.expression import ExpressionSurface
 
 if TYPE_CHECKING:
@@ -165,6 +164,8 @@ def quadrature_value(text: str) -> int | str:
 
 def add_problem(parser: argparse.ArgumentParser, *, points: str) -> argparse._ArgumentGroup:
     """The problem: a scenario, or a surface with bounds; ``points`` names the flags of the query points."""
+    from ..scenarios import SCENARIOS  # the scenarios import the planner: only a command's own parser needs them
+
     group = parser.add_argument_group(f"the problem (a scenario, or a surface with bounds; {points})")
     group.add_argument(
         "--scenario",
@@ -422,6 +423,8 @@ def problem(args) -> Problem:
     if args.scenario is not None:
         if args.surface is not None:
             raise InvalidValueError("give --scenario or --surface, not both")
+        from ..scenarios import scenario
+
         chosen = scenario(args.scenario)
         samples = args.samples if args.samples is not None or not _draws_samples(args) else chosen.samples
         return Problem(

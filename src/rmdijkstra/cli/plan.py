@@ -9,23 +9,22 @@ from dataclasses import replace
 
 from .._validation import parameter_names
 from ..errors import Interrupted, InvalidValueError, NoPathError, RMDijkstraError
-from ..export import GEOJSON_CRS, length_unit, wrap_longitude
-from ..planner import Planner, describe
-from ..results import json_ready
-from ..workspace import end_point, plane_bounds, plane_obstacles
+from ..results.formats import GEOJSON_CRS, json_ready, length_unit, wrap_longitude
 from . import options as shared
 from .interrupts import after_the_results
 
-__all__ = ["add_parser", "run", "VALUE_OPTIONS"]
+__all__ = ["add_parser", "run", "VALUE_OPTIONS", "HELP"]
 
 VALUE_OPTIONS = shared.VALUE_OPTIONS
+#: The command's line in ``rmdijkstra --help``.
+HELP = "plan a shortest path on a surface (to one goal or several)"
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Add the ``plan`` subcommand to ``subparsers``."""
     parser = subparsers.add_parser(
         "plan",
-        help="plan a shortest path on a surface (to one goal or several)",
+        help=HELP,
         description="Plan a shortest path on a surface: one of the paper's scenarios, a surface z(x, y) given as "
         "an expression, or an elevation raster (--dem FILE). Several goals (--goal repeated, or --goals FILE) "
         "are answered from the one "
@@ -206,6 +205,10 @@ def _goals(args, chosen: shared.Problem):
 
 def run(args) -> int:
     """Plan as the arguments say; print the result(s); return the exit status."""
+    # The library's planning modules, imported here: the parser and --help need none of them.
+    from ..planner import Planner
+    from ..workspace import end_point, plane_bounds, plane_obstacles
+
     shared.check_method_flags(args)
     _check_files(args)  # first: an output that would destroy an input is the gravest mistake to point out
     if args.plot is not None:
@@ -428,6 +431,8 @@ def _plot(results, path: str) -> None:
 def _summary(result, name: str, plot_path: str | None) -> str:
     """A result's summary: what it planned on, its lengths, its method's own lines (its strategy's
     ``describe``), the slope limit, the time."""
+    from ..planner import describe
+
     options, diagnostics = result.options, result.diagnostics
     unit = length_unit(result.surface)  # m on a DEM (its CRS's unit), none on an analytic surface
     nodes, method_lines = describe(result, unit)

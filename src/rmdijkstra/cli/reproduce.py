@@ -6,13 +6,13 @@ import argparse
 
 from .._validation import parameter_names
 from ..errors import Terminated
-from ..paper.reproduce import reproduce
-from ..paper.scenarios import SCENARIOS
 from .options import Once, quadrature_value
 
-__all__ = ["add_parser", "run", "VALUE_OPTIONS", "FLAGS", "Terminated"]
+__all__ = ["add_parser", "run", "VALUE_OPTIONS", "FLAGS", "Terminated", "HELP"]
 
 VALUE_OPTIONS: set[str] = {"--seeds", "--jobs", "--scheduler", "--quadrature"}
+#: The command's line in ``rmdijkstra --help``.
+HELP = "rerun the paper's experiments: tables and figures"
 
 #: The flag the user typed for each parameter of :func:`rmdijkstra.reproduce.reproduce`, so that messages name flags.
 FLAGS = {
@@ -30,9 +30,11 @@ FLAGS = {
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Add the ``reproduce`` subcommand to ``subparsers``."""
+    from ..paper.scenarios import SCENARIOS  # they import the planner: built for `reproduce` alone, not --help
+
     parser = subparsers.add_parser(
         "reproduce",
-        help="rerun the paper's experiments: tables and figures",
+        help=HELP,
         description="Rerun the paper's simulation section: RM-Dijkstra and its two baselines on the three "
         "scenarios over many seeds, against the true geodesic; convergence with the sample count; the "
         "paper's figures. Writes results.json, results.csv, summary.md and PNG figures.",
@@ -96,6 +98,9 @@ def run(args) -> int:
     Ctrl-C and SIGTERM (turned into an exception by the command line) leave the finished runs in the
     checkpoint, and the command line's one line says where and how to go on (``--resume``).
     """
+    from ..paper.reproduce import reproduce  # here: the parser and --help need none of the experiments
+    from ..paper.scenarios import SCENARIOS
+
     with parameter_names(FLAGS):
         document = reproduce(
             args.out,

@@ -8,10 +8,15 @@ Costs to come (time, energy: Tobler's hiking function) are a module here, a subc
 :class:`SegmentCost` each (its docstring says how).
 """
 
-from .base import ROUNDING_SLACK, WEIGH_CHUNK, SegmentCost, impassable, plane_distance
-from .base import _blocked as _blocked  # the old private path, rmdijkstra.costs._blocked
-from .length import COST_AGREEMENT, ChordCost, SurfaceLengthCost
-from .switchback import F_QUADRATURE, SwitchbackCost, finsler_lengths
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_package
+
+if TYPE_CHECKING:  # imported when first used (rmdijkstra._lazy); these imports are for readers and type checkers
+    from .base import ROUNDING_SLACK, WEIGH_CHUNK, SegmentCost, impassable, plane_distance
+    from .base import _blocked as _blocked  # the old private path, rmdijkstra.costs._blocked
+    from .length import COST_AGREEMENT, ChordCost, SurfaceLengthCost
+    from .switchback import F_QUADRATURE, SwitchbackCost, finsler_lengths
 
 __all__ = [
     "SegmentCost",
@@ -26,3 +31,12 @@ __all__ = [
     "finsler_lengths",
     "F_QUADRATURE",
 ]
+
+lazy_package(
+    __name__,
+    {
+        ".base": ("ROUNDING_SLACK", "WEIGH_CHUNK", "SegmentCost", "impassable", "plane_distance", "_blocked"),
+        ".length": ("COST_AGREEMENT", "ChordCost", "SurfaceLengthCost"),
+        ".switchback": ("F_QUADRATURE", "SwitchbackCost", "finsler_lengths"),
+    },
+)

@@ -13,8 +13,22 @@
   is with the other costs).
 """
 
-from .corridors import GeodesicSearch, find_geodesic
-from .curves import PolylineCurve, SpectralCurve
-from .refine import Refined, refine
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_package
+
+if TYPE_CHECKING:  # imported when first used (rmdijkstra._lazy); these imports are for readers and type checkers
+    from .corridors import GeodesicSearch, find_geodesic
+    from .curves import PolylineCurve, SpectralCurve
+    from .refine import Refined, refine
 
 __all__ = ["find_geodesic", "GeodesicSearch", "refine", "Refined", "SpectralCurve", "PolylineCurve"]
+
+lazy_package(
+    __name__,
+    {
+        ".corridors": ("GeodesicSearch", "find_geodesic"),
+        ".curves": ("PolylineCurve", "SpectralCurve"),
+        ".refine": ("Refined", "refine"),
+    },
+)

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt, label
 
 from ..piecewise import crossings
 
@@ -95,6 +94,9 @@ def narrowest_passage(blocked: np.ndarray) -> float:
     blocked cell its own, at distance 0; where two cells side by side took different regions, the gap
     there is the sum of their distances to them.
     """
+    # Here, not at the top: only a raster with no-data asks, and scipy.ndimage takes a tenth of a second to import.
+    from scipy.ndimage import distance_transform_edt, label
+
     regions, count = label(blocked)
     if count < 2:
         return np.inf
@@ -143,6 +145,8 @@ _FOUND: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def _reflex_corners(surface, bounds) -> Corners:
+    from scipy.ndimage import label  # (a raster with no-data, as in narrowest_passage)
+
     blocked = surface.blocked_cells
     regions = label(blocked)[0]
     x, y = surface.x, surface.y

@@ -60,7 +60,6 @@ from dataclasses import dataclass, field, replace
 from itertools import pairwise
 
 import numpy as np
-from matplotlib.path import Path
 from scipy.optimize import brentq
 from scipy.spatial import cKDTree
 
@@ -501,6 +500,8 @@ def _held(
         # of those inserted here put the contacts out of order.) Each is tested just inside the blocked
         # side of a region entered, which the corridor never enters (it may pass through the corner).
         loop = np.vstack([dense, _corridor_between(search, path.points[gap], path.points[gap + 1])[::-1]])
+        from matplotlib.path import Path  # only round no-data: matplotlib takes a few tenths of a second to import
+
         candidates = candidates[Path(loop).contains_points(probes)]
         if len(candidates):
             farthest = candidates[np.argmax(cKDTree(dense).query(boundary.corner_points[candidates])[0])]

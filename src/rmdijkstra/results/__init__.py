@@ -12,11 +12,26 @@ Modules, each importing only those listed before it (none imports :mod:`.result`
 ``rmdijkstra.results`` was one module; every name it had is here still.
 """
 
-# The old module's private names too (the planner and batch imported them), until their imports are updated.
-from .._pickling import _CLOUDPICKLING, cloudpickled  # noqa: F401
-from .._pickling import picklable as _picklable  # noqa: F401
-from ._types import DropsUnpicklableSurface as _DropsUnpicklableSurface  # noqa: F401
-from .formats import json_ready
-from .result import DistanceField, PlanResult
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_package
+
+if TYPE_CHECKING:  # imported when first used (rmdijkstra._lazy); these imports are for readers and type checkers
+    from .._pickling import _CLOUDPICKLING, cloudpickled  # noqa: F401
+    from .._pickling import picklable as _picklable  # noqa: F401
+    from ._types import DropsUnpicklableSurface as _DropsUnpicklableSurface  # noqa: F401
+    from .formats import json_ready
+    from .result import DistanceField, PlanResult
 
 __all__ = ["PlanResult", "DistanceField", "json_ready"]
+
+lazy_package(
+    __name__,
+    {
+        # The old module's private names too (the planner and batch imported them), until their imports are updated.
+        ".._pickling": ("_CLOUDPICKLING", "cloudpickled", "picklable as _picklable"),
+        "._types": ("DropsUnpicklableSurface as _DropsUnpicklableSurface",),
+        ".formats": ("json_ready",),
+        ".result": ("DistanceField", "PlanResult"),
+    },
+)

@@ -43,7 +43,7 @@ import numpy as np
 from .._validation import choice
 from ..errors import InvalidValueError
 from ..surfaces.protocol import evaluate_height
-from .formats import json_ready, wrap_longitude
+from .formats import GEOJSON_CRS, json_ready, length_unit, wrap_longitude
 from .formats import write_whole as _write
 from .profile import CSV_COLUMNS, _as_points_count, _path_of, elevation_profile, path_statistics, profile_csv
 
@@ -65,12 +65,8 @@ _XSI_NAMESPACE = "http://www.w3.org/2001/XMLSchema-instance"
 
 #: Decimal places of GPX and GeoJSON latitudes and longitudes: 1e-9 degree is about 0.1 mm on the ground.
 LONLAT_DECIMALS = 9
-#: GeoJSON's coordinates: WGS84 longitude and latitude (RFC 7946), or the raster's own CRS.
-GEOJSON_CRS = ("lonlat", "native")
 #: Halvings of a segment that crosses the antimeridian, to find where: 2**-60 of it, far below rounding.
 _BISECTION_STEPS = 60
-#: Short names of the CRS axis units lengths are reported in.
-_UNIT_NAMES = {"metre": "m", "meter": "m", "foot": "ft", "us survey foot": "US ft", "kilometre": "km"}
 #: Decimal places of GPX elevations in metres (a micrometre).
 ELEVATION_DECIMALS = 6
 #: The antimeridian's longitude, degrees: a jump of more than this between two points crosses it.
@@ -84,18 +80,6 @@ _WGS84 = "EPSG:4326"
 
 def _frame_of(result):
     return getattr(result.surface, "frame", None) if result.surface is not None else None
-
-
-def length_unit(surface) -> str | None:
-    """The unit of a surface's lengths and plane coordinates: its frame's plane CRS's axis unit ("m", "ft",
-    "US ft"), "m" for a raster without a CRS (planned in metres), None where there is no frame (unitless)."""
-    frame = getattr(surface, "frame", None)
-    if frame is None or not hasattr(frame, "plane_crs"):
-        return None
-    if frame.plane_crs is None:
-        return "m"
-    unit = str(frame.plane_crs.axis_info[0].unit_name)
-    return _UNIT_NAMES.get(unit.lower(), unit)
 
 
 def _path_points(result, n) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -5,9 +5,14 @@
 - :mod:`.roadmap`: the built roadmap, and how a query's points are connected to it.
 """
 
-from .graphs import GRAPHS, STENCILS, lattice_points, prm_k, prm_radius
-from .roadmap import Connections, Roadmap, build_roadmap
-from .samples import SAMPLERS, as_rng, draw_samples
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_package
+
+if TYPE_CHECKING:  # imported when first used (rmdijkstra._lazy); these imports are for readers and type checkers
+    from .graphs import GRAPHS, STENCILS, lattice_points, prm_k, prm_radius
+    from .roadmap import Connections, Roadmap, build_roadmap
+    from .samples import SAMPLERS, as_rng, draw_samples
 
 __all__ = [
     "GRAPHS",
@@ -22,3 +27,12 @@ __all__ = [
     "as_rng",
     "draw_samples",
 ]
+
+lazy_package(
+    __name__,
+    {
+        ".graphs": ("GRAPHS", "STENCILS", "lattice_points", "prm_k", "prm_radius"),
+        ".roadmap": ("Connections", "Roadmap", "build_roadmap"),
+        ".samples": ("SAMPLERS", "as_rng", "draw_samples"),
+    },
+)

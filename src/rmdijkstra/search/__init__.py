@@ -6,9 +6,14 @@
 - :mod:`.complete`: lazy A* on the implicit complete graph, exact, with a cache of weighed edges.
 """
 
-from .astar import astar
-from .complete import CompleteWeigher, EdgeCache, astar_complete, shortest_on_complete
-from .dijkstra import NO_NODE, dijkstra, dijkstra_all, dijkstra_both_ways, dijkstra_from, path_from_predecessors
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_package
+
+if TYPE_CHECKING:  # imported when first used (rmdijkstra._lazy); these imports are for readers and type checkers
+    from .astar import astar
+    from .complete import CompleteWeigher, EdgeCache, astar_complete, shortest_on_complete
+    from .dijkstra import NO_NODE, dijkstra, dijkstra_all, dijkstra_both_ways, dijkstra_from, path_from_predecessors
 
 __all__ = [
     "dijkstra",
@@ -23,3 +28,19 @@ __all__ = [
     "dijkstra_both_ways",
     "NO_NODE",
 ]
+
+lazy_package(
+    __name__,
+    {
+        ".astar": ("astar",),
+        ".complete": ("CompleteWeigher", "EdgeCache", "astar_complete", "shortest_on_complete"),
+        ".dijkstra": (
+            "NO_NODE",
+            "dijkstra",
+            "dijkstra_all",
+            "dijkstra_both_ways",
+            "dijkstra_from",
+            "path_from_predecessors",
+        ),
+    },
+)

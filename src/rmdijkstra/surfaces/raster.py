@@ -26,7 +26,6 @@ from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.interpolate import RectBivariateSpline
 
 from .._validation import choice, shown
 from ..errors import InvalidValueError, RasterError
@@ -87,6 +86,10 @@ class _Grid:
         """The interpolating bicubic spline (None for bilinear), fitted when first evaluated."""
         if self.interpolation != "cubic":
             return None
+        # scipy.interpolate (and the scipy.optimize it imports): a few tenths of a second to import, paid by
+        # the rasters that fit a spline, not by every planner.
+        from scipy.interpolate import RectBivariateSpline
+
         return BicubicSpline.from_scipy(RectBivariateSpline(self.y, self.x, self.z, kx=3, ky=3, s=0))
 
     @cached_property

@@ -9,7 +9,6 @@ from __future__ import annotations
 import numbers
 
 import numpy as np
-from scipy.ndimage import distance_transform_edt, label
 
 from .._held_warnings import warn as held_warn
 from .._validation import _short
@@ -166,12 +165,18 @@ def _filled(z: np.ndarray, invalid: np.ndarray) -> np.ndarray:
     """``z`` with each no-data cell given its nearest valid cell's value (a finite grid to fit)."""
     if not invalid.any():
         return z
+    from scipy.ndimage import distance_transform_edt  # only a raster with no-data needs scipy.ndimage
+
     nearest = distance_transform_edt(invalid, return_distances=False, return_indices=True)
     return z[tuple(nearest)]
 
 
 def _holes(invalid: np.ndarray, largest: int | None) -> np.ndarray:
     """The no-data cells to fill: regions of at most ``largest`` cells, or (None) those off the raster's edge."""
+    if not invalid.any():  # no region to label, and no scipy.ndimage to import (a tenth of a second)
+        return np.zeros_like(invalid)
+    from scipy.ndimage import label
+
     regions, count = label(invalid)  # 4-connected regions of no-data
     if not count:
         return np.zeros_like(invalid)
