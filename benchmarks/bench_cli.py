@@ -158,19 +158,26 @@ def _child(argv: list[str], repeats: int) -> None:
         if out is not None:
             result.to_geojson(out)
 
-    times: dict[str, list[float]] = {"read": [], "plan": [], "outputs": []}
-    for run in range(repeats + 1):  # the first is a warm-up
+    times: dict[str, list[float]] = {"read": [], "plan": [], "outputs": [], "plan cpu": []}
+    first_read = 0.0
+    for run in range(repeats + 1):  # the first is a warm-up (its read imports the raster reader: "first read")
         moments = [time.perf_counter()]
         chosen = read()  # a fresh surface each time: its spline's cells are built when planning first asks
         moments.append(time.perf_counter())
+        cpu = time.process_time()
         result = plan(chosen)
+        cpu = time.process_time() - cpu
         moments.append(time.perf_counter())
         outputs(result)
         moments.append(time.perf_counter())
-        if run:
-            for name, begin, end in zip(times, moments, moments[1:]):
-                times[name].append(end - begin)
-    print(json.dumps({"imports": imports, **{name: statistics.median(values) for name, values in times.items()}}))
+        if not run:
+            first_read = moments[1] - moments[0]
+            continue
+        for name, begin, end in zip(times, moments, moments[1:]):
+            times[name].append(end - begin)
+        times["plan cpu"].append(cpu)
+    medians = {name: statistics.median(values) for name, values in times.items()}
+    print(json.dumps({"imports": imports, "first read": first_read, **medians}))
 
 
 def measure(argv: list[str] | None, trees: dict[str, dict[str, str]], repeats: int) -> dict[str, dict]:
@@ -192,14 +199,18 @@ def measure(argv: list[str] | None, trees: dict[str, dict[str, str]], repeats: i
     return found
 
 
+HEADER = ["case", "tree", "wall s", "CPU s", "imports s", "read s", "first read s", "plan s", "outputs s"]
+HEADER += ["overhead s", "overhead CPU s", f"overhead <= {TARGET_SECONDS:g} s + read (wall / CPU)"]
+
+
 def row(case: str, tree: str, m: dict) -> list[str]:
     """One line of the table: a case on one tree."""
     if "plan" not in m:
-        return [case, tree, f"{m['wall']:.2f}", f"{m['cpu']:.2f}", f"{m['imports']:.2f}", "", "", "", "", ""]
-    overhead = m["wall"] - m["plan"]
-    met = "yes" if overhead <= TARGET_SECONDS + m["read"] else "NO"
-    cells = (m["wall"], m["cpu"], m["imports"], m["read"], m["plan"], m["outputs"], overhead)
-    return [case, tree, *(f"{value:.2f}" for value in cells), met]
+        return [case, tree, f"{m['wall']:.2f}", f"{m['cpu']:.2f}", f"{m['imports']:.2f}", *[""] * 7]
+    overhead, overhead_cpu = m["wall"] - m["plan"], m["cpu"] - m["plan cpu"]
+    met = " / ".join("yes" if value <= TARGET_SECONDS + m["read"] else "NO" for value in (overhead, overhead_cpu))
+    cells = (m["wall"], m["cpu"], m["imports"], m["read"], m["first read"], m["plan"], m["outputs"])
+    return [case, tree, *(f"{value:.2f}" for value in (*cells, overhead, overhead_cpu)), met]
 
 
 def main() -> None:
@@ -223,8 +234,6 @@ def main() -> None:
             "new": environment(NEW_SRC, folder / "pycache-new"),
         }
         print(f"{os.cpu_count()} cores; median of {args.repeats}; old {args.old_src}, new {NEW_SRC}")
-        header = ["case", "tree", "wall s", "CPU s", "imports s", "read s", "plan s", "outputs s", "overhead s"]
-        header.append(f"overhead <= {TARGET_SECONDS:g} s + read")
         for phase in ("quiet", "busy") if args.busy else ("quiet",):
             processes = busy_processes(os.cpu_count() or 1) if phase == "busy" else []
             try:
@@ -237,13 +246,14 @@ def main() -> None:
                 for process in processes:
                     process.terminate()
             print(f"\n{phase}:")
-            widths = [max(len(line[i]) for line in [header, *table]) for i in range(len(header))]
-            for line in [header, *table]:
+            widths = [max(len(line[i]) for line in [HEADER, *table]) for i in range(len(HEADER))]
+            for line in [HEADER, *table]:
                 print("  ".join(cell.ljust(width) for cell, width in zip(line, widths)).rstrip())
     print(
         "\nwall and CPU: the whole command, a fresh interpreter. imports: --help's -X importtime total; for plan, "
-        "the child's import of the command line and the planner. read, plan, outputs: in process, warm. "
-        "overhead: wall - plan."
+        "the child's import of the command line and the planner. read, plan, outputs: in process, warm (first "
+        "read: the child's first, which imports the raster reader). overhead: wall - plan; overhead CPU: the "
+        "command's CPU time - the planning's (in process), which other jobs on the machine disturb less."
     )
 
 

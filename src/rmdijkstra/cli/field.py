@@ -12,13 +12,14 @@ from .._validation import count_word, parameter_names
 from ..errors import InvalidValueError
 from ..results.formats import length_unit, wrap_longitude
 from . import options as shared
+from .commands import HELP as COMMAND_HELP
 from .interrupts import after_the_results
 
 __all__ = ["add_parser", "run", "VALUE_OPTIONS", "HELP"]
 
 VALUE_OPTIONS = shared.VALUE_OPTIONS
 #: The command's line in ``rmdijkstra --help``.
-HELP = "the distance field from one source or several: contours and/or JSON"
+HELP = COMMAND_HELP["field"]
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:

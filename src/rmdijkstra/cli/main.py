@@ -3,9 +3,10 @@
 Errors the user can cause print one line to stderr and exit with status 2;
 no traceback is shown.
 
-What a command needs is imported when it runs: ``rmdijkstra --help`` imports no planner, no matplotlib and
-no raster reader, and of the commands' parsers only the one the command line names is built in full (the
-others are listed by their one-line help).
+What a command needs is imported when it runs: only the module of the command the command line names is
+imported and its parser built in full (the others are listed by their one-line help, from
+:mod:`.commands`), so ``rmdijkstra --help`` imports no numpy, no planner, no matplotlib and no raster
+reader.
 """
 
 from __future__ import annotations
@@ -14,12 +15,8 @@ import argparse
 import sys
 import warnings
 
-from threadpoolctl import threadpool_limits
-
 from ..errors import Interrupted, NoPathError, RMDijkstraError, Terminated
-from . import field as field_command
-from . import plan as plan_command
-from . import reproduce as reproduce_command
+from .commands import HELP, VALUE_OPTIONS
 from .interrupts import sigterm_raises
 
 __all__ = ["main", "OneLineParser"]
@@ -27,8 +24,8 @@ __all__ = ["main", "OneLineParser"]
 # The status of a command whose output pipe was closed: 128 + SIGPIPE, as the shell reports it.
 _BROKEN_PIPE = 141
 
-# Commands and their modules; each module has add_parser(subparsers) and run(args).
-_COMMANDS = {"plan": plan_command, "field": field_command, "reproduce": reproduce_command}
+# The commands, in their order in --help.
+_COMMANDS = tuple(HELP)
 
 
 class _Version(argparse.Action):
@@ -98,12 +95,27 @@ def build_parser(command: str | None = None) -> OneLineParser:
     )
     parser.add_argument("--version", action=_Version, help="show program's version number and exit")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
-    for name, module in _COMMANDS.items():
+    for name in _COMMANDS:
         if command is None or name == command:
-            module.add_parser(subparsers)
+            _module(name).add_parser(subparsers)
         else:
-            subparsers.add_parser(name, help=module.HELP)
+            subparsers.add_parser(name, help=HELP[name])
     return parser
+
+
+def _module(command: str):
+    """The module of ``command`` (its ``add_parser(subparsers)`` and ``run(args)``), imported now."""
+    if command == "plan":
+        from . import plan
+
+        return plan
+    if command == "field":
+        from . import field
+
+        return field
+    from . import reproduce
+
+    return reproduce
 
 
 def _command(argv: list[str]) -> str:
@@ -115,10 +127,12 @@ def main(argv: list[str] | None = None) -> int:
     """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser(_command(argv))
-    value_options = set().union(*(module.VALUE_OPTIONS for module in _COMMANDS.values()))
+    value_options = set().union(*VALUE_OPTIONS.values())
     args = parser.parse_args(_join_negative_values(argv, value_options))
     if args.command is None:
         parser.error(f"give a command: {', '.join(_COMMANDS)}")
+    from threadpoolctl import threadpool_limits  # once a command runs: --help and a bad flag have exited above
+
     received = {"sigterm": False}
     try:
         # The command owns its process, so it may set process-wide state that the library never
@@ -128,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
             warnings.showwarning = _one_line_warning
             # A surface too steep to measure overflows in numpy first; the SurfaceError that follows says it all.
             warnings.filterwarnings("ignore", message="overflow encountered", category=RuntimeWarning)
-            return _COMMANDS[args.command].run(args)
+            return _module(args.command).run(args)
     except BaseException as error:  # noqa: BLE001 - each kind gets its status; anything else is re-raised
         return _failed(args.command, error, received["sigterm"])
 

@@ -37,6 +37,7 @@ from ..roadmap.budget import DEFAULT_MEMORY_BUDGET
 from ..roadmap.graphs import STENCILS
 from ..roadmap.samples import SAMPLERS
 from ..surfaces.expression import ExpressionSurface
+from .commands import PROBLEM_VALUE_OPTIONS as VALUE_OPTIONS  # (the entry point reads them without this module)
 
 if TYPE_CHECKING:
     from ..surfaces.protocol import Surface
@@ -98,36 +99,6 @@ FLAGS = {
     "fill_nodata": "--fill-nodata",
 }
 
-#: Options whose value may start with '-' (a negative number or expression).
-VALUE_OPTIONS = {
-    "--surface",
-    "--bounds",
-    "--start",
-    "--goal",
-    "--samples",
-    "--seed",
-    "--quadrature",
-    "--k",
-    "--radius",
-    "--stencil",
-    "--resolution",
-    "--cell-step",
-    "--rtol",
-    "--memory-budget",
-    "--plot",
-    "--source",
-    "--target",
-    "--goals",
-    "--mask-below",
-    "--dem",
-    "--geojson",
-    "--gpx",
-    "--profile",
-    "--obstacles",
-    "--max-slope",
-    "--max-uphill",
-    "--max-downhill",
-}
 
 #: Figure formats for --plot: those the Agg canvas writes without outside tools (pgf needs LaTeX).
 PLOT_FORMATS = ("eps", "jpeg", "jpg", "pdf", "png", "ps", "svg", "svgz", "tif", "tiff", "webp")

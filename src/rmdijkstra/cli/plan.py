@@ -11,13 +11,14 @@ from .._validation import parameter_names
 from ..errors import Interrupted, InvalidValueError, NoPathError, RMDijkstraError
 from ..results.formats import GEOJSON_CRS, json_ready, length_unit, wrap_longitude
 from . import options as shared
+from .commands import HELP as COMMAND_HELP
 from .interrupts import after_the_results
 
 __all__ = ["add_parser", "run", "VALUE_OPTIONS", "HELP"]
 
 VALUE_OPTIONS = shared.VALUE_OPTIONS
 #: The command's line in ``rmdijkstra --help``.
-HELP = "plan a shortest path on a surface (to one goal or several)"
+HELP = COMMAND_HELP["plan"]
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:

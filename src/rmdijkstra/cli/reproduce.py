@@ -6,13 +6,15 @@ import argparse
 
 from .._validation import parameter_names
 from ..errors import Terminated
+from .commands import HELP as COMMAND_HELP
+from .commands import REPRODUCE_VALUE_OPTIONS
 from .options import Once, quadrature_value
 
 __all__ = ["add_parser", "run", "VALUE_OPTIONS", "FLAGS", "Terminated", "HELP"]
 
-VALUE_OPTIONS: set[str] = {"--seeds", "--jobs", "--scheduler", "--quadrature"}
+VALUE_OPTIONS: set[str] = REPRODUCE_VALUE_OPTIONS
 #: The command's line in ``rmdijkstra --help``.
-HELP = "rerun the paper's experiments: tables and figures"
+HELP = COMMAND_HELP["reproduce"]
 
 #: The flag the user typed for each parameter of :func:`rmdijkstra.reproduce.reproduce`, so that messages name flags.
 FLAGS = {

@@ -43,6 +43,7 @@ import numpy as np
 from .._validation import choice
 from ..errors import InvalidValueError
 from ..surfaces.protocol import evaluate_height
+from ._types import PlanResultBase
 from .formats import GEOJSON_CRS, json_ready, length_unit, wrap_longitude
 from .formats import write_whole as _write
 from .profile import CSV_COLUMNS, _as_points_count, _path_of, elevation_profile, path_statistics, profile_csv
@@ -248,7 +249,10 @@ def to_geojson(
     }
     if "converged" in result.diagnostics:
         properties["converged"] = bool(result.diagnostics["converged"])
-    properties["statistics"] = path_statistics(result).to_dict()
+    # A PlanResult's own statistics: what its to_dict (--json) reports, and computed once where it keeps them.
+    planned = isinstance(result, PlanResultBase)
+    statistics = result.statistics if planned else path_statistics(result)
+    properties["statistics"] = statistics.to_dict()
     properties = json_ready(properties)
     if len(lines) == 1 and len(lines[0]) == 1:  # start equals goal: a LineString needs two positions, so twice
         lines = [np.vstack([lines[0], lines[0]])]
