@@ -9,7 +9,9 @@ for both trees, in alternation (which goes first alternates too), the median of 
 * ``rmdijkstra plan`` on a small analytic surface (``--surface``), with ``--json``;
 * ``rmdijkstra plan --dem`` on matplotlib's ``jacksboro_fault_dem.npz`` written as a GeoTIFF in UTM
   zone 16N (344 x 403 cells of about 74 x 93 m, the issue's DEM), corner to corner, with ``--json`` and
-  ``--geojson``: the paper's method by default; ``--geodesic`` adds the geodesic (minutes).
+  ``--geojson``: the paper's method by default; ``--geodesic`` adds the geodesic (minutes);
+* the floor: ``python -c "import ..."`` of the third-party packages a DEM plan imports (numpy, scipy's
+  fft, csgraph, spatial and interpolate, rasterio, pyproj), which no change here can take away.
 
 For each ``plan`` case, a child process of the same tree times the stages in process, warm, as the
 command line runs them: reading the problem (``cli.options.problem``: the raster read and checked), the
@@ -27,7 +29,8 @@ Run from the repository root::
 
     git archive f115b59 | tar -x -C /tmp/old          # the tree before (any checkout's src will do)
     python benchmarks/bench_cli.py --old-src /tmp/old/src
-    python benchmarks/bench_cli.py --old-src /tmp/old/src --busy --geodesic
+    python benchmarks/bench_cli.py --old-src /tmp/old/src --busy
+    python benchmarks/bench_cli.py --old-src /tmp/old/src --geodesic --cases geodesic --repeats 1
 """
 
 from __future__ import annotations
@@ -53,6 +56,8 @@ ANALYTIC = ["--surface", "2*sin(x)*cos(0.7*y)", "--bounds", "0,10,0,10", "--star
 DEM_ENDS = (0.1, 0.9)
 DEM_CRS = "EPSG:32616"  # UTM zone 16N: the DEM's longitudes, -84.4 to -84.1, are in it
 SEED = "1"
+#: The third-party imports a DEM route needs whatever the library does: the floor of its overhead.
+FLOOR = ["-c", "import numpy, scipy.fft, scipy.sparse.csgraph, scipy.spatial, scipy.interpolate, rasterio, pyproj"]
 _IMPORT_LINE = re.compile(r"import time:\s+\d+ \|\s+(\d+) \| (\S.*)$")  # a top-level import: one space
 
 
@@ -91,6 +96,7 @@ def cases(folder: Path, geodesic: bool) -> dict[str, list[str] | None]:
         "--help": None,
         "plan, analytic": ["plan", *ANALYTIC, "--json", "--no-progress", "--seed", SEED],
         "plan --dem, rm-dijkstra": ["plan", "--dem", str(dem), *ends, *route],
+        "floor: numpy, scipy, rasterio, pyproj": FLOOR,
     }
     if geodesic:
         found["plan --dem, geodesic"] = ["plan", "--dem", str(dem), *ends, "--method", "geodesic", *route]
@@ -104,10 +110,12 @@ def environment(src: Path, cache: Path) -> dict[str, str]:
 
 
 def run_command(argv: list[str], env: dict[str, str]) -> tuple[float, float]:
-    """Wall and CPU seconds (user + system, the child's) of ``python -m rmdijkstra ARGV``."""
+    """Wall and CPU seconds (user + system, the child's) of ``python -m rmdijkstra ARGV`` (``python -c`` for
+    ``["-c", CODE]``)."""
+    command = [sys.executable, *argv] if argv[0] == "-c" else [sys.executable, "-m", "rmdijkstra", *argv]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "rmdijkstra", *argv], env=env, capture_output=True, check=False)
+    done = subprocess.run(command, env=env, capture_output=True, check=False)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode != 0:
@@ -194,7 +202,10 @@ def measure(argv: list[str] | None, trees: dict[str, dict[str, str]], repeats: i
     for name, env in trees.items():
         wall = statistics.median(w for w, _ in runs[name])
         cpu = statistics.median(c for _, c in runs[name])
-        extra = {"imports": import_seconds(env)} if argv is None else stages(argv, env, repeats)
+        if argv is None:
+            extra = {"imports": import_seconds(env)}
+        else:
+            extra = {} if argv[0] == "-c" else stages(argv, env, repeats)
         found[name] = {"wall": wall, "cpu": cpu, **extra}
     return found
 
@@ -206,7 +217,8 @@ HEADER += ["overhead s", "overhead CPU s", f"overhead <= {TARGET_SECONDS:g} s + 
 def row(case: str, tree: str, m: dict) -> list[str]:
     """One line of the table: a case on one tree."""
     if "plan" not in m:
-        return [case, tree, f"{m['wall']:.2f}", f"{m['cpu']:.2f}", f"{m['imports']:.2f}", *[""] * 7]
+        imports = f"{m['imports']:.2f}" if "imports" in m else ""
+        return [case, tree, f"{m['wall']:.2f}", f"{m['cpu']:.2f}", imports, *[""] * 7]
     overhead, overhead_cpu = m["wall"] - m["plan"], m["cpu"] - m["plan cpu"]
     met = " / ".join("yes" if value <= TARGET_SECONDS + m["read"] else "NO" for value in (overhead, overhead_cpu))
     cells = (m["wall"], m["cpu"], m["imports"], m["read"], m["first read"], m["plan"], m["outputs"])
@@ -219,6 +231,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3, help="timed runs of each command (default 3)")
     parser.add_argument("--busy", action="store_true", help="then again beside one busy process per core")
     parser.add_argument("--geodesic", action="store_true", help="also the DEM route by the geodesic (minutes)")
+    parser.add_argument("--cases", default="", help="only the cases whose name this regular expression finds")
     parser.add_argument("--child", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child is not None:
@@ -240,6 +253,7 @@ def main() -> None:
                 table = [
                     row(case, tree, found)
                     for case, argv in cases(folder, args.geodesic).items()
+                    if re.search(args.cases, case)
                     for tree, found in measure(argv, trees, args.repeats).items()
                 ]
             finally:
