@@ -91,14 +91,14 @@ def write_dem(folder: Path) -> tuple[Path, list[str]]:
 def cases(folder: Path, geodesic: bool) -> dict[str, list[str] | None]:
     """Each case's command line (after ``rmdijkstra``); None for --help, which has no stages to time."""
     dem, ends = write_dem(folder)
-    route = ["--json", "--geojson", str(folder / "route.geojson"), "--no-progress", "--seed", SEED]
+    route = ["--json", "--geojson", str(folder / "route.geojson"), "--no-progress"]
     found: dict[str, list[str] | None] = {
         "--help": None,
         "plan, analytic": ["plan", *ANALYTIC, "--json", "--no-progress", "--seed", SEED],
-        "plan --dem, rm-dijkstra": ["plan", "--dem", str(dem), *ends, *route],
+        "plan --dem, rm-dijkstra": ["plan", "--dem", str(dem), *ends, *route, "--seed", SEED],
         "floor: numpy, scipy, rasterio, pyproj": FLOOR,
     }
-    if geodesic:
+    if geodesic:  # (it draws no samples: no seed)
         found["plan --dem, geodesic"] = ["plan", "--dem", str(dem), *ends, "--method", "geodesic", *route]
     return found
 
