@@ -32,27 +32,35 @@ HEAVY = ("matplotlib", "dask", "distributed", "rasterio", "pyproj", "shapely")
 NEVER_ON_IMPORT = (*HEAVY, "scipy", "numpy")
 #: Not for an analytic surface's route by the paper's method: they serve rasters, no-data, plots and pools.
 NEVER_ON_ANALYTIC_PLAN = (*HEAVY, "scipy.interpolate", "scipy.ndimage", "rmdijkstra.paper.reproduce")
+#: Not for a raster without no-data read from a .npy (its spline needs scipy.interpolate, no more).
+NEVER_ON_RASTER_PLAN = (*HEAVY, "scipy.ndimage", "rmdijkstra.paper.reproduce")
 
-# A child interpreter: the modules imported after each step, as JSON on its last line of stdout.
+# A child interpreter: the modules imported after each step (and each step's exit status, under "status"), as
+# JSON on its last line of stdout.
 _CHILD = """
 import json, sys
-steps = {}
+steps = {"status": {}}
 import rmdijkstra
 steps["import"] = sorted(sys.modules)
 from rmdijkstra.cli.main import main
 for name, argv in json.loads(sys.argv[1]).items():
     try:
-        main(argv)
-    except SystemExit:
-        pass
+        steps["status"][name] = main(argv)
+    except SystemExit as stop:
+        steps["status"][name] = stop.code
     steps[name] = sorted(sys.modules)
 print(json.dumps(steps))
 """
+#: After the interpreter's ``import rmdijkstra``, each step's command line (``{dem}``: a .npy raster's path).
 _STEPS = {
     "--help": ["--help"],
     "plan --help": ["plan", "--help"],
     "plan": [
         *("plan", "--surface", "x*y", "--bounds", "0,1,0,1", "--start", "0.1,0.1", "--goal", "0.9,0.9"),
+        *("--method", "dijkstra", "--samples", "30", "--seed", "0", "--no-progress", "--json"),
+    ],
+    "plan --dem": [
+        *("plan", "--dem", "{dem}", "--start", "2,2", "--goal", "17,17"),
         *("--method", "dijkstra", "--samples", "30", "--seed", "0", "--no-progress", "--json"),
     ],
 }
@@ -68,12 +76,21 @@ def _lazy_packages() -> list[str]:
 
 
 @pytest.fixture(scope="module")
-def fresh() -> dict[str, set[str]]:
+def fresh(tmp_path_factory) -> dict[str, set[str]]:
     """The modules a fresh interpreter holds after ``import rmdijkstra``, then after each of :data:`_STEPS`."""
+    import numpy as np
+
+    dem = tmp_path_factory.mktemp("lazy") / "dem.npy"
+    y, x = np.mgrid[0:20, 0:20].astype(float)
+    np.save(dem, 0.1 * x * y)  # a 20 x 20 raster of 1 m cells, every cell with data
+    dem.with_suffix(".json").write_text(json.dumps({"transform": [1, 0, 0, 0, -1, 20]}))
+    steps = {name: [str(dem) if token == "{dem}" else token for token in argv] for name, argv in _STEPS.items()}
     env = {**os.environ, "PYTHONPATH": str(SRC), "MPLBACKEND": "Agg"}
-    command = [sys.executable, "-c", _CHILD, json.dumps(_STEPS)]
+    command = [sys.executable, "-c", _CHILD, json.dumps(steps)]
     done = subprocess.run(command, env=env, capture_output=True, text=True, check=True)
-    return {step: set(modules) for step, modules in json.loads(done.stdout.splitlines()[-1]).items()}
+    found = json.loads(done.stdout.splitlines()[-1])
+    assert found.pop("status") == dict.fromkeys(_STEPS, 0), done.stderr  # every step ran, and succeeded
+    return {step: set(modules) for step, modules in found.items()}
 
 
 def _imported(modules: set[str], names) -> list[str]:
@@ -92,8 +109,12 @@ def test_help_imports_no_heavy_dependency_and_no_command(fresh):
 
 def test_a_commands_help_and_an_analytic_route_import_no_raster_reader_plot_or_pool(fresh):
     assert _imported(fresh["plan --help"], HEAVY) == []
-    assert "rmdijkstra.planner" in fresh["plan"]  # (the route was planned: the step ran)
     assert _imported(fresh["plan"], NEVER_ON_ANALYTIC_PLAN) == []
+
+
+def test_a_route_on_a_raster_without_no_data_imports_no_reader_of_no_data_nor_plot(fresh):
+    assert "rmdijkstra.surfaces.raster" in fresh["plan --dem"] and "scipy.interpolate" in fresh["plan --dem"]
+    assert _imported(fresh["plan --dem"], NEVER_ON_RASTER_PLAN) == []
 
 
 def test_every_public_name_resolves_to_its_modules_object():
