@@ -224,9 +224,13 @@ class _Search:
             self.pieces[key] = _Piece(nothing, (nothing.curve.nodes[[0, -1]], np.empty((0, 2)), np.empty(0, np.intp)))
         else:
             # A few of the shape's points: the refinement splits the elements it needs (one per two
-            # segments of a dense shape made hundreds, and cost seconds a piece).
+            # segments of a dense shape made hundreds, and cost seconds a piece). A short piece gets fewer,
+            # in proportion to its share of the path's extent: between two neighbouring corners of a disc's
+            # 256-gon (1/400 of the route) 15 made 16 elements where one resolves it, 9 ms a piece against 4.
+            span = float(np.hypot(*np.diff(shape, axis=0).T).sum())
+            count = min(_SHAPE_POINTS, int(np.ceil(_SHAPE_POINTS * span / self.extent)))
             inner = (
-                shape[1:-1][np.unique(np.linspace(0, len(shape) - 3, _SHAPE_POINTS).round().astype(int))]
+                shape[1:-1][np.unique(np.linspace(0, len(shape) - 3, count).round().astype(int))]
                 if len(shape) > 2
                 else shape[:0]
             )
