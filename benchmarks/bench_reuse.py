@@ -94,9 +94,7 @@ print(json.dumps(out))
 
 def run(src: Path, args) -> dict:
     """The child's measurements with the package at ``src``, numpy's default threads (no limit is set)."""
-    code = CHILD.format(
-        queries=args.queries, repeats=args.repeats, disc_repeats=args.disc_repeats, scenarios=SCENARIOS
-    )
+    code = CHILD.format(queries=args.queries, repeats=args.repeats, disc_repeats=args.disc_repeats, scenarios=SCENARIOS)
     env = {key: value for key, value in os.environ.items() if not key.endswith("_NUM_THREADS")}
     env.update(PYTHONPATH=str(src), MPLBACKEND="Agg")
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)

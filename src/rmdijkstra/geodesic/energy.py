@@ -99,6 +99,28 @@ def _band_layout(K: int, p: int):
     return u, rows, cols, flat.reshape(-1), n
 
 
+@lru_cache(maxsize=32)
+def _end_layout(K: int, p: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The held layout of a curve of K elements of degree p with only its ends held, read-only (a curve's
+    minimiser is built per solve, a few dozen a query, and these depend on K and p alone).
+
+    Returns the band entries that lie in the matrix (u + 1, n) bool, each entry's row (u + 1, n) int (entry
+    ``(r, c)`` holds ``H[c + r, c]``), the held coordinates (n,) bool (the ends) and the band entries in
+    their rows or columns (u + 1, n) bool.
+    """
+    u, n = 2 * p + 1, 2 * (K * p + 1)
+    ends = np.zeros(n, bool)
+    ends[[0, 1, n - 2, n - 1]] = True
+    # Band entry (r, c) holds H[c + r, c]: its row, to zero the rows and columns of held coordinates.
+    band_rows = np.arange(n)[None, :] + np.arange(u + 1)[:, None]
+    valid = (band_rows >= 0) & (band_rows < n)
+    band_rows = np.clip(band_rows, 0, n - 1)
+    touched = valid & (ends[band_rows] | ends[None, :])
+    for array in (valid, band_rows, ends, touched):
+        array.setflags(write=False)
+    return valid, band_rows, ends, touched
+
+
 def element_energies(
     D: np.ndarray, weights: np.ndarray, Xe, Ye, fine_D: np.ndarray, fine_weights: np.ndarray, Zf
 ) -> np.ndarray:
@@ -326,7 +348,8 @@ class EnergyMinimiser:
         # steps there never shrank (on rough bilinear terrain the length had settled to 1e-15 while 724 solves
         # did not). Runs of one element, the most, keep their rank-one terms in the band; longer ones are
         # solved with Woodbury's identity.
-        run = self.run = np.r_[0, np.cumsum(np.any(curve.pinned, axis=1)[1:-1])]  # (K,) the run each element lies in
+        # (K,) the run each element lies in
+        run = self.run = np.concatenate([[0], np.cumsum(np.any(curve.pinned, axis=1)[1:-1])]).astype(np.intp)
         self.shares = self.widths / np.bincount(run, self.widths)[run]
         self.long_runs = np.flatnonzero(np.bincount(run) > 1)
         self.alone = np.bincount(run)[run] == 1  # (K,) elements that are a run by themselves
@@ -341,18 +364,15 @@ class EnergyMinimiser:
 
     def _held_layout(self, curve: SpectralCurve) -> None:
         """The coordinates always held (the ends, breaks pinned on creases) and their band entries."""
-        K, p, n, u = self.K, self.p, self.n, self.u
-        ends = np.zeros(n, bool)
-        ends[[0, 1, n - 2, n - 1]] = True
-        # Breaks held on a crease's line (curve.pins) keep that coordinate, as the ends keep both: every element
-        # then lies inside one smooth piece of the surface.
-        ends[(2 * p * np.arange(K + 1)[:, None] + np.arange(2)[None, :])[curve.pinned]] = True
-        # Band entry (r, c) holds H[c + r, c]: its row, to zero the rows and columns of held coordinates.
-        band_rows = np.arange(n)[None, :] + np.arange(u + 1)[:, None]
-        self.valid = (band_rows >= 0) & (band_rows < n)
-        self.band_rows = np.clip(band_rows, 0, n - 1)
-        self.ends = ends
-        self.ends_touched = self.valid & (ends[self.band_rows] | ends[None, :])
+        K, p = self.K, self.p
+        self.valid, self.band_rows, self.ends, self.ends_touched = _end_layout(K, p)
+        if self.free_widths:
+            # Breaks held on a crease's line (curve.pins) keep that coordinate, as the ends keep both: every
+            # element then lies inside one smooth piece of the surface.
+            ends = self.ends.copy()
+            ends[(2 * p * np.arange(K + 1)[:, None] + np.arange(2)[None, :])[curve.pinned]] = True
+            self.ends = ends
+            self.ends_touched = self.valid & (ends[self.band_rows] | ends[None, :])
 
     def plane_blocks(self, widths):
         """The plane part 2 A / w of the x-x and y-y blocks, interleaved as the local Hessians are.

@@ -499,6 +499,7 @@ def _held(
     if len(taken) and len(candidates):
         away = cKDTree(taken).query(boundary.corner_points[candidates])[0] > _SAME_POINT * search.extent
         candidates, probes = candidates[away], probes[away]
+    entered = candidates  # the entered obstacles' corners the path does not hold yet
     if len(candidates):
         # The piece, then back along the corridor between its ends: the corners between them are the ones
         # it cut. (The loop of the whole path and the corridor holds corners far from this piece, and one
@@ -513,12 +514,42 @@ def _held(
             if edge is None:  # (a corner released before, come back, did not hold the path: an edge may)
                 if point in search.released:
                     search.returned.add(point)
-                return _inserted(search, path.contacts, gap, [_Corner(point, boundary.wedges(farthest))])
+                    chain = [farthest]
+                else:
+                    chain = _ring_chain(search, path, gap, entered, farthest)
+                corners = [_Corner(tuple(map(float, boundary.corner_points[c])), boundary.wedges(c)) for c in chain]
+                return _inserted(search, path.contacts, gap, corners)
             return _edge_inserted(search, path.contacts, gap, edge)
     edge = boundary.crossed_edge(dense, owners)
     if edge is None:
         return _slid_beside(search, path, gap)
     return _edge_inserted(search, path.contacts, gap, edge)
+
+
+def _ring_chain(search: _Search, path: _Path, gap: int, candidates: np.ndarray, farthest: int) -> list:
+    """The corners to hold gap ``gap``'s piece at, in order: the ``farthest`` corner it cut, and, where the gap
+    starts (ends) at a corner of the same polygon's ring, every corner of the ring between the two the shorter
+    way round, if all are ``candidates`` (k,) (corners of the obstacles it entered, not held yet), none was
+    released before, no reflex vertex lies between (a convex chain), and they are fewer than half the ring's.
+
+    One at a time, the corners a piece wraps round a disc's 256-gon came in one per refinement of two pieces
+    (86 of them, 156 pieces, for one corridor of four-peaks); a convex chain between two corners the path
+    holds is held all along on a plane, and on terrain a corner of it that the path does not bend round is
+    released later (:func:`_settled`). On a raster's no-data the corners still come one at a time.
+    """
+    boundary = search.boundary
+    if not isinstance(boundary, PolygonBoundary):
+        return [farthest]
+    released = np.array([tuple(map(float, p)) in search.released for p in boundary.corner_points[candidates].tolist()])
+    allowed = candidates[~released] if len(released) else candidates
+    entries = path.contacts.entries
+    ends = [
+        boundary.corner_at(entry.point) if isinstance(entry, _Corner) else None
+        for entry in (entries[gap], entries[gap + 1])
+    ]
+    before = boundary.ring_run(ends[0], farthest, allowed) if ends[0] is not None else None
+    after = boundary.ring_run(farthest, ends[1], allowed) if ends[1] is not None else None
+    return [*([] if before is None else before.tolist()), farthest, *([] if after is None else after.tolist())]
 
 
 def _edge_inserted(search: _Search, contacts: Contacts, gap: int, edge) -> Contacts:

@@ -131,7 +131,9 @@ class PolygonBoundary:
         shrunk = shapely.buffer(parts, -INSIDE_BY * self._extent, join_style="mitre")
         self._parts, self._shrunk = parts, shrunk
         self._tree, self._shrunk_tree = shapely.STRtree(parts), shapely.STRtree(shrunk)
-        point_parts, region_parts, side_parts, starts, ends = [], [], [], [], []  # per ring
+        point_parts, region_parts, side_parts, ends = [], [], [], []  # per ring
+        starts: list[np.ndarray] = []
+        ring_parts, position_parts, size_parts = [], [], []  # per ring: its number, each corner's vertex, its size
         for region, polygon in enumerate(parts):
             for ring in [polygon.exterior, *polygon.interiors]:
                 coordinates = np.asarray(ring.coords)[:-1]
@@ -147,12 +149,23 @@ class PolygonBoundary:
                 convex = turn >= _TURN
                 point_parts.append(coordinates[convex])
                 region_parts.append(np.full(int(convex.sum()), region))
+                ring_parts.append(np.full(int(convex.sum()), len(starts)))
+                position_parts.append(np.flatnonzero(convex))
+                size_parts.append(np.full(int(convex.sum()), len(coordinates)))
                 side_parts.append(np.stack([after[convex], before[convex]], axis=1))
                 starts.append(coordinates)
                 ends.append(np.roll(coordinates, -1, axis=0))
         points, regions, sides = np.vstack(point_parts), np.concatenate(region_parts), np.concatenate(side_parts)
         inside = (points[:, 0] >= xmin) & (points[:, 0] <= xmax) & (points[:, 1] >= ymin) & (points[:, 1] <= ymax)
         self.corner_points, self._regions, self._sides = points[inside], regions[inside], sides[inside]
+        # Each corner's ring, its vertex's place on the ring and the ring's vertices, sorted by (ring, place):
+        # the corners along a ring between two of them (ring_run).
+        self._ring = np.concatenate(ring_parts)[inside]
+        self._place = np.concatenate(position_parts)[inside]
+        self._ring_size = np.concatenate(size_parts)[inside]
+        self._ring_key = self._ring * (int(self._ring_size.max(initial=0)) + 1) + self._place
+        self._by_key = np.argsort(self._ring_key, kind="stable")
+        self._index = {tuple(map(float, point)): i for i, point in enumerate(self.corner_points.tolist())}
         unit = self._sides / np.hypot(self._sides[..., 0], self._sides[..., 1])[..., None]
         bisector = unit.sum(axis=1)
         self._into = bisector / np.hypot(*bisector.T)[:, None]
@@ -187,6 +200,33 @@ class PolygonBoundary:
     def wedges(self, corner: int) -> tuple:
         """The blocked wedge at corner ``corner``: the directions of its two edges."""
         return (tuple(map(tuple, self._sides[corner].tolist())),)
+
+    def corner_at(self, point) -> int | None:
+        """The index of the corner at ``point`` (2,) exactly, or None where no corner is there."""
+        return self._index.get(tuple(map(float, point)))
+
+    def ring_run(self, first: int, last: int, allowed: np.ndarray) -> np.ndarray | None:
+        """The corners strictly between corners ``first`` and ``last`` along their ring, in order from ``first``,
+        where every vertex of the ring between them is a corner and in ``allowed`` (an index array): one way
+        round or the other, the shorter where both qualify, and fewer than half the ring's vertices; None where
+        neither does (other rings, a reflex vertex between them, a corner outside the bounds or not allowed,
+        or too many). Those corners are a convex chain of one polygon's boundary.
+        """
+        if self._ring[first] != self._ring[last]:
+            return None
+        size, ring = int(self._ring_size[first]), int(self._ring[first])
+        runs = []
+        for way in (1, -1):
+            steps = (way * (int(self._place[last]) - int(self._place[first]))) % size
+            places = (int(self._place[first]) + way * np.arange(1, steps)) % size
+            keys = ring * (int(self._ring_size.max()) + 1) + places
+            found = np.searchsorted(self._ring_key[self._by_key], keys)
+            found = np.minimum(found, len(self._by_key) - 1)
+            corners = self._by_key[found]
+            if np.all(self._ring_key[corners] == keys) and np.all(np.isin(corners, allowed)):
+                runs.append(corners)
+        shortest = min(runs, key=len) if runs else None
+        return shortest if shortest is not None and 2 * len(shortest) < size else None
 
     def crossed_edge(self, dense: np.ndarray, owners: np.ndarray) -> PolygonEdge | None:
         """The stretch of a polygon's edge that a piece (points ``dense``, in obstacles on its segments
