@@ -16,10 +16,11 @@ process per core beside it, :func:`bench_threads.busy_processes`). Rows:
    target: at most 15 ms each.
 
 Times are the median of ``--repeats`` runs after a warm-up (the disc: of
-fewer, ``--disc-repeats``). The last column says whether the old and new
+fewer, ``--disc-repeats``); with ``--cpu``, of the child's CPU time, which load from other processes
+disturbs less than the wall time. The last column says whether the old and new
 lengths are the same floats (and by how much they differ where not).
 
-    python benchmarks/bench_reuse.py [--busy] [--queries 20] [--repeats 7] [--old-src DIR]
+    python benchmarks/bench_reuse.py [--busy] [--cpu] [--queries 20] [--repeats 7] [--old-src DIR]
 """
 
 from __future__ import annotations
@@ -50,16 +51,18 @@ import rmdijkstra
 from shapely.geometry import Point
 
 warnings.simplefilter("ignore")  # the geodesic's warnings on random pairs near the bounds
-queries, repeats, disc_repeats = {queries}, {repeats}, {disc_repeats}
+queries, repeats, disc_repeats, CPU = {queries}, {repeats}, {disc_repeats}, {cpu}
+clock = time.process_time if CPU else time.perf_counter
 
 
 def median_time(call, count):
+    # The median time of count calls after a warm-up: wall time, or with --cpu this process's CPU time.
     call()  # warm-up
     times, result = [], None
     for _ in range(count):
-        began = time.perf_counter()
+        began = clock()
         result = call()
-        times.append(time.perf_counter() - began)
+        times.append(clock() - began)
     return statistics.median(times), result
 
 
@@ -81,12 +84,12 @@ bounds = (-1.0, 11.0, -1.0, 11.0)
 pairs = np.random.default_rng(0).uniform(bounds[0], bounds[1], (queries, 2, 2))
 planner = rmdijkstra.Planner(one_peak, bounds=bounds, method="geodesic")
 planner.query((0.0, 0.0), (10.0, 10.0))  # its first query (the lattices it keeps are built by then)
-began = time.perf_counter()
+began = clock()
 answered = [planner.query(a, b).length for a, b in pairs]
-per_query = (time.perf_counter() - began) / queries
-began = time.perf_counter()
+per_query = (clock() - began) / queries
+began = clock()
 planned = [rmdijkstra.plan(one_peak, a, b, bounds=bounds, method="geodesic").length for a, b in pairs]
-per_plan = (time.perf_counter() - began) / queries
+per_plan = (clock() - began) / queries
 out["reuse"] = (per_query, per_plan, answered, planned)
 print(json.dumps(out))
 """
@@ -94,7 +97,9 @@ print(json.dumps(out))
 
 def run(src: Path, args) -> dict:
     """The child's measurements with the package at ``src``, numpy's default threads (no limit is set)."""
-    code = CHILD.format(queries=args.queries, repeats=args.repeats, disc_repeats=args.disc_repeats, scenarios=SCENARIOS)
+    code = CHILD.format(
+        queries=args.queries, repeats=args.repeats, disc_repeats=args.disc_repeats, scenarios=SCENARIOS, cpu=args.cpu
+    )
     env = {key: value for key, value in os.environ.items() if not key.endswith("_NUM_THREADS")}
     env.update(PYTHONPATH=str(src), MPLBACKEND="Agg")
     done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
@@ -148,6 +153,9 @@ def main() -> None:
     parser.add_argument("--queries", type=int, default=20, help="random pairs of the reuse row (default 20)")
     parser.add_argument("--repeats", type=int, default=7, help="timed runs per scenario (default 7)")
     parser.add_argument("--disc-repeats", type=int, default=3, help="timed runs round each disc (default 3)")
+    parser.add_argument(
+        "--cpu", action="store_true", help="the child's CPU time instead of wall time (on an oversubscribed machine)"
+    )
     parser.add_argument("--old-src", type=Path, help="the old code's src folder (default: git archive of main)")
     args = parser.parse_args()
     rows = []
@@ -161,7 +169,9 @@ def main() -> None:
                 for process in processes:
                     process.terminate()
             rows += table(old, new, phase)
-    print(f"Old: {old_src if args.old_src else 'main (git archive)'}; new: {ROOT / 'src'}; numpy's default threads\n")
+    clock = "CPU time of the child process" if args.cpu else "wall time"
+    where = old_src if args.old_src else "main (git archive)"
+    print(f"Old: {where}; new: {ROOT / 'src'}; numpy's default threads; {clock}\n")
     print("| phase | case | old | new | target | lengths new vs old |")
     print("|---|---|---:|---:|---|---|")
     print("\n".join(rows))

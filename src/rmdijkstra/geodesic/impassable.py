@@ -549,7 +549,11 @@ def _ring_chain(search: _Search, path: _Path, gap: int, candidates: np.ndarray, 
     ]
     before = boundary.ring_run(ends[0], farthest, allowed) if ends[0] is not None else None
     after = boundary.ring_run(farthest, ends[1], allowed) if ends[1] is not None else None
-    return [*([] if before is None else before.tolist()), farthest, *([] if after is None else after.tolist())]
+    chain = [*([] if before is None else before.tolist()), farthest, *([] if after is None else after.tolist())]
+    held = [end for end in ends if end is not None]
+    if len(set(chain) | set(held)) < len(chain) + len(held):  # the two runs double back over each other
+        return [farthest]
+    return chain
 
 
 def _edge_inserted(search: _Search, contacts: Contacts, gap: int, edge) -> Contacts:
