@@ -1,5 +1,5 @@
-"""The geodesic fast the way users run it (issue 27): a minimiser's layout kept per shape, a short free piece
-started on few elements, and the convex chain of a polygon's corners held at once."""
+"""The geodesic fast the way users run it (issue 27): a minimiser's layout kept per shape, a straight free piece
+started on one element, and the convex chain of a polygon's corners held at once."""
 
 import warnings
 
@@ -66,7 +66,7 @@ def test_a_curve_held_on_a_crease_keeps_its_pins_in_its_own_layout():
     assert minimiser.ends_touched.sum() > free.ends_touched.sum()
 
 
-def test_a_short_free_piece_starts_on_one_element_and_a_long_one_on_several():
+def test_a_straight_free_piece_starts_on_one_element_and_a_curved_one_on_several():
     disc = Point(5.0, 0.0).buffer(1.0, quad_segs=16)
     bounds = (-1.0, 11.0, -4.0, 4.0)
     boundary = PolygonBoundary(tilted(), disc, bounds)
@@ -76,12 +76,13 @@ def test_a_short_free_piece_starts_on_one_element_and_a_long_one_on_several():
         starts.append(start.elements)
         return screen(surface, start, **options)
 
-    search = _Search(boundary, tilted(), recording, bounds, {}, np.empty((0, 2)), 10, 10.0)  # extent 10
-    dense = np.column_stack([np.linspace(0, 10, 200), np.full(200, -2.0)])  # a dense shape, as a screening leaves
+    search = _Search(boundary, tilted(), recording, bounds, {}, np.empty((0, 2)), 10, 10.0)
+    x = np.linspace(0, 10, 200)
+    bowed = np.column_stack([x, -2.0 - 0.5 * np.sin(np.pi * x / 10)])  # a dense curved shape, as a screening leaves
     a, b = tuple(boundary.corner_points[0]), tuple(boundary.corner_points[1])  # neighbouring corners
     short = search.piece(a, b, np.linspace(a, b, 50))
-    long = search.piece((0.0, -2.0), (10.0, -2.0), dense)
-    assert starts == [1, 8]  # 15 inner points, one element per two segments, for the one as long as the extent
+    long = search.piece((0.0, -2.0), (10.0, -2.0), bowed)
+    assert starts == [1, 8]  # a straight shape starts on one element, a curved one from 15 inner points
     d = np.subtract(b, a)
     assert short.length == pytest.approx(np.sqrt(d @ d + (d @ (0.3, -0.2)) ** 2), rel=1e-9)  # straight too
     assert long.length == pytest.approx(np.sqrt(100 + 9.0), rel=1e-9)  # straight: |d|^2 + (g . d)^2

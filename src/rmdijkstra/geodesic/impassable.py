@@ -78,6 +78,8 @@ __all__ = ["Contacts", "FAILURES", "around_impassable", "enters_blocked"]
 _CHECK_DENSITY = 4
 # A free piece starts from at most this many inner points of its shape.
 _SHAPE_POINTS = 15
+# ... and from one where it lies within this fraction of its length of its chord (its start is then that chord).
+_STRAIGHT_SHAPE = 1e-3
 # The contacts change at most this many times in one search.
 _MAX_CHANGES = 200
 # The search stops, unconverged, after this many passable paths in a row longer than its shortest (a chain of
@@ -224,16 +226,16 @@ class _Search:
             self.pieces[key] = _Piece(nothing, (nothing.curve.nodes[[0, -1]], np.empty((0, 2)), np.empty(0, np.intp)))
         else:
             # A few of the shape's points: the refinement splits the elements it needs (one per two
-            # segments of a dense shape made hundreds, and cost seconds a piece). A short piece gets fewer,
-            # in proportion to its share of the path's extent: between two neighbouring corners of a disc's
-            # 256-gon (1/400 of the route) 15 made 16 elements where one resolves it, 9 ms a piece against 4.
-            span = float(np.hypot(*np.diff(shape, axis=0).T).sum())
-            count = min(_SHAPE_POINTS, int(np.ceil(_SHAPE_POINTS * span / self.extent)))
-            inner = (
-                shape[1:-1][np.unique(np.linspace(0, len(shape) - 3, count).round().astype(int))]
-                if len(shape) > 2
-                else shape[:0]
-            )
+            # segments of a dense shape made hundreds, and cost seconds a piece). A shape that is straight to
+            # within a fraction of its length needs one: between two neighbouring corners of a disc's 256-gon
+            # 15 made 16 elements where one resolves it, 9 ms a piece against 4 (a curved shape keeps its
+            # points: from fewer, a piece on rippled terrain refined to another geodesic between its ends).
+            if len(shape) <= 2:
+                inner = shape[:0]
+            elif _nearly_straight(shape):
+                inner = shape[len(shape) // 2 : len(shape) // 2 + 1]
+            else:
+                inner = shape[1:-1][np.unique(np.linspace(0, len(shape) - 3, _SHAPE_POINTS).round().astype(int))]
             vertices = np.vstack([a, inner, b])
             _, per_segment = polyline_length(self.free, vertices, per_segment=True, warn=False)
             start = first_curve(vertices, np.r_[0.0, np.cumsum(per_segment)], degree=self.degree)
@@ -267,6 +269,18 @@ class _Piece:
 
     refined: Refined
     entries: tuple | None = None
+
+
+def _nearly_straight(shape: np.ndarray) -> bool:
+    """Whether the points ``shape`` (m, 2) lie within :data:`_STRAIGHT_SHAPE` of their length of the chord
+    between their ends."""
+    chord = shape[-1] - shape[0]
+    length = float(np.hypot(*np.diff(shape, axis=0).T).sum())
+    span = float(np.hypot(*chord))
+    if span == 0.0:
+        return False
+    offsets = np.abs(chord[0] * (shape[:, 1] - shape[0, 1]) - chord[1] * (shape[:, 0] - shape[0, 0])) / span
+    return bool(offsets.max() <= _STRAIGHT_SHAPE * length)
 
 
 def _dense(curve: SpectralCurve) -> np.ndarray:
