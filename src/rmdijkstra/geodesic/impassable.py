@@ -541,33 +541,22 @@ def _held(
 
 
 def _ring_chain(search: _Search, path: _Path, gap: int, candidates: np.ndarray, farthest: int) -> list:
-    """The corners to hold gap ``gap``'s piece at, in order: the ``farthest`` corner it cut, and, where the gap
-    starts (ends) at a corner of the same polygon's ring, every corner of the ring between the two the shorter
-    way round, if all are ``candidates`` (k,) (corners of the obstacles it entered, not held yet), none was
-    released before, no reflex vertex lies between (a convex chain), and they are fewer than half the ring's.
+    """The corners to hold gap ``gap``'s piece at, in order: the ``farthest`` corner it cut, and on polygons the
+    convex chain to it from the gap's ends (:meth:`~.polygons.PolygonBoundary.convex_chain`) among ``candidates``
+    (k,), the entered obstacles' corners not held yet, none released before.
 
     One at a time, the corners a piece wraps round a disc's 256-gon came in one per refinement of two pieces
-    (86 of them, 156 pieces, for one corridor of four-peaks); a convex chain between two corners the path
-    holds is held all along on a plane, and on terrain a corner of it that the path does not bend round is
-    released later (:func:`_settled`). On a raster's no-data the corners still come one at a time.
+    (86 of them, 156 pieces, for one corridor of four-peaks); a corner of the chain that the path does not bend
+    round is released later (:func:`_settled`). On a raster's no-data the corners still come one at a time.
     """
     boundary = search.boundary
     if not isinstance(boundary, PolygonBoundary):
         return [farthest]
-    released = np.array([tuple(map(float, p)) in search.released for p in boundary.corner_points[candidates].tolist()])
-    allowed = candidates[~released] if len(released) else candidates
-    entries = path.contacts.entries
+    released = [tuple(map(float, p)) in search.released for p in boundary.corner_points[candidates].tolist()]
     ends = [
-        boundary.corner_at(entry.point) if isinstance(entry, _Corner) else None
-        for entry in (entries[gap], entries[gap + 1])
+        boundary.corner_at(e.point) if isinstance(e, _Corner) else None for e in path.contacts.entries[gap : gap + 2]
     ]
-    before = boundary.ring_run(ends[0], farthest, allowed) if ends[0] is not None else None
-    after = boundary.ring_run(farthest, ends[1], allowed) if ends[1] is not None else None
-    chain = [*([] if before is None else before.tolist()), farthest, *([] if after is None else after.tolist())]
-    held = [end for end in ends if end is not None]
-    if len(set(chain) | set(held)) < len(chain) + len(held):  # the two runs double back over each other
-        return [farthest]
-    return chain
+    return boundary.convex_chain(ends[0], farthest, ends[1], candidates[~np.array(released, bool)])
 
 
 def _edge_inserted(search: _Search, contacts: Contacts, gap: int, edge) -> Contacts:

@@ -205,6 +205,20 @@ class PolygonBoundary:
         """The index of the corner at ``point`` (2,) exactly, or None where no corner is there."""
         return self._index.get(tuple(map(float, point)))
 
+    def convex_chain(self, before: int | None, farthest: int, after: int | None, allowed: np.ndarray) -> list:
+        """The corners from corner ``before`` (or None) to corner ``after`` (or None) through ``farthest``, both
+        ends left out, in order: :meth:`ring_run` on either side of ``farthest`` where its corners are
+        ``allowed`` (k,), else ``farthest`` alone on that side; ``farthest`` alone where the two runs double back
+        over each other. On a plane a path held at two corners of a convex chain is held at every one between.
+        """
+        first = self.ring_run(before, farthest, allowed) if before is not None else None
+        last = self.ring_run(farthest, after, allowed) if after is not None else None
+        chain = [*([] if first is None else first.tolist()), farthest, *([] if last is None else last.tolist())]
+        held = [end for end in (before, after) if end is not None]
+        if len(set(chain) | set(held)) < len(chain) + len(held):
+            return [farthest]
+        return chain
+
     def ring_run(self, first: int, last: int, allowed: np.ndarray) -> np.ndarray | None:
         """The corners strictly between corners ``first`` and ``last`` along their ring, in order from ``first``,
         where every vertex of the ring between them is a corner and in ``allowed`` (an index array): one way
