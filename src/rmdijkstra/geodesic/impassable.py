@@ -77,6 +77,8 @@ __all__ = ["Contacts", "FAILURES", "around_impassable", "enters_blocked"]
 _CHECK_DENSITY = 4
 # A free piece starts from at most this many inner points of its shape.
 _SHAPE_POINTS = 15
+# ... and from one where it lies within this fraction of its length of its chord (its start is then that chord).
+_STRAIGHT_SHAPE = 1e-3
 # The contacts change at most this many times in one search.
 _MAX_CHANGES = 200
 # The search stops, unconverged, after this many passable paths in a row longer than its shortest (a chain of
@@ -223,12 +225,16 @@ class _Search:
             self.pieces[key] = _Piece(nothing, (nothing.curve.nodes[[0, -1]], np.empty((0, 2)), np.empty(0, np.intp)))
         else:
             # A few of the shape's points: the refinement splits the elements it needs (one per two
-            # segments of a dense shape made hundreds, and cost seconds a piece).
-            inner = (
-                shape[1:-1][np.unique(np.linspace(0, len(shape) - 3, _SHAPE_POINTS).round().astype(int))]
-                if len(shape) > 2
-                else shape[:0]
-            )
+            # segments of a dense shape made hundreds, and cost seconds a piece). A shape that is straight to
+            # within a fraction of its length needs one: between two neighbouring corners of a disc's 256-gon
+            # 15 made 16 elements where one resolves it, 9 ms a piece against 4 (a curved shape keeps its
+            # points: from fewer, a piece on rippled terrain refined to another geodesic between its ends).
+            if len(shape) <= 2:
+                inner = shape[:0]
+            elif _nearly_straight(shape):
+                inner = shape[len(shape) // 2 : len(shape) // 2 + 1]
+            else:
+                inner = shape[1:-1][np.unique(np.linspace(0, len(shape) - 3, _SHAPE_POINTS).round().astype(int))]
             vertices = np.vstack([a, inner, b])
             _, per_segment = polyline_length(self.free, vertices, per_segment=True, warn=False)
             start = first_curve(vertices, np.r_[0.0, np.cumsum(per_segment)], degree=self.degree)
@@ -262,6 +268,18 @@ class _Piece:
 
     refined: Refined
     entries: tuple | None = None
+
+
+def _nearly_straight(shape: np.ndarray) -> bool:
+    """Whether the points ``shape`` (m, 2) lie within :data:`_STRAIGHT_SHAPE` of their length of the chord
+    between their ends."""
+    chord = shape[-1] - shape[0]
+    length = float(np.hypot(*np.diff(shape, axis=0).T).sum())
+    span = float(np.hypot(*chord))
+    if span == 0.0:
+        return False
+    offsets = np.abs(chord[0] * (shape[:, 1] - shape[0, 1]) - chord[1] * (shape[:, 0] - shape[0, 0])) / span
+    return bool(offsets.max() <= _STRAIGHT_SHAPE * length)
 
 
 def _dense(curve: SpectralCurve) -> np.ndarray:
@@ -494,6 +512,7 @@ def _held(
     if len(taken) and len(candidates):
         away = cKDTree(taken).query(boundary.corner_points[candidates])[0] > _SAME_POINT * search.extent
         candidates, probes = candidates[away], probes[away]
+    entered = candidates  # the entered obstacles' corners the path does not hold yet
     if len(candidates):
         # The piece, then back along the corridor between its ends: the corners between them are the ones
         # it cut. (The loop of the whole path and the corridor holds corners far from this piece, and one
@@ -510,12 +529,35 @@ def _held(
             if edge is None:  # (a corner released before, come back, did not hold the path: an edge may)
                 if point in search.released:
                     search.returned.add(point)
-                return _inserted(search, path.contacts, gap, [_Corner(point, boundary.wedges(farthest))])
+                    chain = [farthest]
+                else:
+                    chain = _ring_chain(search, path, gap, entered, farthest)
+                corners = [_Corner(tuple(map(float, boundary.corner_points[c])), boundary.wedges(c)) for c in chain]
+                return _inserted(search, path.contacts, gap, corners)
             return _edge_inserted(search, path.contacts, gap, edge)
     edge = boundary.crossed_edge(dense, owners)
     if edge is None:
         return _slid_beside(search, path, gap)
     return _edge_inserted(search, path.contacts, gap, edge)
+
+
+def _ring_chain(search: _Search, path: _Path, gap: int, candidates: np.ndarray, farthest: int) -> list:
+    """The corners to hold gap ``gap``'s piece at, in order: the ``farthest`` corner it cut, and on polygons the
+    convex chain to it from the gap's ends (:meth:`~.polygons.PolygonBoundary.convex_chain`) among ``candidates``
+    (k,), the entered obstacles' corners not held yet, none released before.
+
+    One at a time, the corners a piece wraps round a disc's 256-gon came in one per refinement of two pieces
+    (86 of them, 156 pieces, for one corridor of four-peaks); a corner of the chain that the path does not bend
+    round is released later (:func:`_settled`). On a raster's no-data the corners still come one at a time.
+    """
+    boundary = search.boundary
+    if not isinstance(boundary, PolygonBoundary):
+        return [farthest]
+    released = [tuple(map(float, p)) in search.released for p in boundary.corner_points[candidates].tolist()]
+    ends = [
+        boundary.corner_at(e.point) if isinstance(e, _Corner) else None for e in path.contacts.entries[gap : gap + 2]
+    ]
+    return boundary.convex_chain(ends[0], farthest, ends[1], candidates[~np.array(released, bool)])
 
 
 def _edge_inserted(search: _Search, contacts: Contacts, gap: int, edge) -> Contacts:
