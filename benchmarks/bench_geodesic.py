@@ -69,13 +69,16 @@ import sys
 import time
 from pathlib import Path
 
-# BLAS on one thread, before numpy loads it (and in the spawned workers, which inherit the environment).
-for _variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_variable, "1")
+# BLAS on one thread, before numpy loads it (and in the spawned workers, which inherit the environment),
+# when this script runs; not when another benchmark imports it for its cases (bench_dem.py measures with
+# numpy's default threads, and its workers would inherit the setting).
+if __name__ == "__main__":
+    for _variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(_variable, "1")
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-import rmdijkstra  # noqa: E402
+import rmdijkstra
 
 # The closed-form cases live with the tests; the spawned workers re-run this, so they find them too.
 TESTS = Path(__file__).resolve().parents[1] / "tests"
