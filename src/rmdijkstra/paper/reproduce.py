@@ -143,6 +143,15 @@ def _weights(method: str, quadrature):
     return quadrature if _weighs_by_quadrature(method) else None
 
 
+def _series_records(records: list[dict], name: str, method: str, graph: str) -> list[dict]:
+    """The convergence experiment's records of one series (``method`` on ``graph``) on scenario ``name``."""
+    return [
+        r
+        for r in records
+        if r["experiment"] == "convergence" and r["scenario"] == name and r["method"] == method and r["graph"] == graph
+    ]
+
+
 def run_task(task: Task) -> dict:
     """Plan one task; a record of numbers (lengths, cost, seconds), whether the graph cost agrees with the
     measured length, and the warnings the run gave (as text: they are said again where the batch runs)."""
@@ -342,14 +351,7 @@ def summarise(records: list[dict], truths: dict) -> dict:
         series = {}
         for label, (method, graph) in CONVERGENCE_SERIES.items():
             rows = []
-            mine = [
-                r
-                for r in records
-                if r["experiment"] == "convergence"
-                and r["scenario"] == name
-                and r["method"] == method
-                and r["graph"] == graph
-            ]
+            mine = _series_records(records, name, method, graph)
             for count in sorted({r["samples"] for r in mine}):
                 at = [r for r in mine if r["samples"] == count]
                 errors = np.array([r["length"] / true - 1.0 for r in at])
@@ -436,14 +438,7 @@ def _figures(folder: Path, records: list, summary: dict, truths: dict, first_see
         fig = Figure(figsize=CONVERGENCE_INCHES)
         series = {}
         for label, (method, graph) in CONVERGENCE_SERIES.items():
-            mine = [
-                r
-                for r in records
-                if r["experiment"] == "convergence"
-                and r["scenario"] == name
-                and r["method"] == method
-                and r["graph"] == graph
-            ]
+            mine = _series_records(records, name, method, graph)
             samples = np.array(sorted({r["samples"] for r in mine}))
             # (counts, seeds) arrays; the records come seed by seed within each count.
             errors = np.array([[r["relative_error"] for r in mine if r["samples"] == c] for c in samples])
