@@ -30,6 +30,26 @@ def _blas_on_one_thread():
         yield
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _ctrl_c_raises():
+    """Ctrl-C raises KeyboardInterrupt here, as in any terminal, even where the suite was started with SIGINT
+    ignored (a shell starts a background job so, without job control, and Python then installs no handler).
+
+    The interrupt tests send SIGINT to this process and to the commands it starts; a handler set here is
+    reset to the default in a child at exec, so the child installs its own, as Python does in a terminal.
+    """
+    import signal
+
+    if signal.getsignal(signal.SIGINT) is not signal.SIG_IGN:
+        yield
+        return
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 @pytest.fixture
 def one_peak():
     import rmdijkstra
