@@ -492,9 +492,14 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
     halve = start.degree < degree and 2 * start.elements <= max_elements
     curve = start.split(np.ones(start.elements, bool)) if halve else start
     curve = curve if curve.degree == degree else curve.resampled(degree)
-    # Elements are resolved for rtol, but not below what the coordinates' rounding allows: far from the
-    # origin finer elements only chase rounding (to 4096 of them on a 1e-3 wide route at UTM northings).
+    # Elements are first resolved for rtol, but not below what the coordinates' rounding allows: far from
+    # the origin finer elements only chase rounding (to 4096 of them on a 1e-3 wide route at UTM northings).
     finest = _TAIL_FACTOR * np.sqrt(_rounding_floor(curve))
+    # Past that they are tightened only while the comparison still measures more than rounding: a length's
+    # error is not the square of the tails on every surface (on a DEM's bicubic spline at UTM coordinates,
+    # tails of 9e-8 left 1.3e-10 where the rule says 1e-12, and the route stopped unconverged at 51 elements;
+    # shifted to the origin it converged at 91), and the comparison is what says so.
+    deepest = _TAIL_FACTOR * _rounding_floor(curve)
     # Nor can Newton's steps settle below where the points can be placed.
     xtol = max(xtol, _COORDINATE_ULPS * _placement(curve))
     steps, threshold, p = 0, max(_TAIL_FACTOR * np.sqrt(rtol), finest), degree
@@ -547,7 +552,7 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
             return Refined(best, best_length, estimate, best.elements, best.degree, tuple(lengths), steps, True)
         elif not trusted:
             reason = "Newton's method did not settle"
-        elif estimate == floor or threshold <= finest:
+        elif estimate == floor or threshold <= deepest:
             # Finer elements cannot help: the coordinates' own rounding is the error (far from the origin),
             # or the elements already resolve the curve to it.
             far = floor > _ROUNDING_ULPS * np.finfo(float).eps  # the coordinates' size, not the lengths' ulps
@@ -562,7 +567,7 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
             break
         else:
             reason = ""
-        threshold = max(threshold / _TAIL_TIGHTENING, finest)
+        threshold = max(threshold / _TAIL_TIGHTENING, finest if threshold > finest else deepest)
     if best is None:  # never resolved: measure what there is
         best_length, _ = _measured(surface, curve)
         best = curve
