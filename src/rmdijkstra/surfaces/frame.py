@@ -12,6 +12,7 @@ in lon/lat. pyproj is needed only where there is a CRS (the ``geo`` extra).
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import cast
 
 import numpy as np
@@ -114,6 +115,30 @@ def _horizontal_metres(crs) -> float:
     return float(factor)
 
 
+#: Transformers kept for reuse: one pair of CRSs each (a raster's frame needs up to three).
+_TRANSFORMERS_KEPT = 64
+
+
+@lru_cache(maxsize=_TRANSFORMERS_KEPT)
+def _transformer(source, target):
+    """The pyproj Transformer from ``source`` to ``target`` (pyproj CRSs), x and y as longitude and latitude.
+
+    Making one has PROJ choose the operation (about 30 ms, 10 s of the test suite when every frame made its
+    three); frames of the same CRSs share it. Sharing is safe: from pyproj 3.1 a Transformer gives each
+    thread its own PROJ object.
+    """
+    import pyproj
+
+    return pyproj.Transformer.from_crs(source, target, always_xy=True)
+
+
+@lru_cache(maxsize=1)
+def _wgs84():
+    import pyproj
+
+    return pyproj.CRS("EPSG:4326")
+
+
 class CoordinateFrame:
     """The raster's own coordinates, the plane the planner works in, and the conversions between them.
 
@@ -146,14 +171,11 @@ class CoordinateFrame:
         self.geographic = bool(crs is not None and crs.is_geographic)
         self.wraps = wraps
         self.metres_per_unit = 1.0 if self.plane_crs is None else _horizontal_metres(self.plane_crs)
-        self._to_plane = self._from_plane = self._to_lonlat = None
+        # The transformers are made when first used, and shared by frames of the same CRSs (_transformer).
         if self.geographic:
-            pyproj = require_pyproj("a geographic raster")
-            self._to_plane = pyproj.Transformer.from_crs(crs, self.plane_crs, always_xy=True)
-            self._from_plane = pyproj.Transformer.from_crs(self.plane_crs, crs, always_xy=True)
+            require_pyproj("a geographic raster")
         if self.plane_crs is not None:
-            pyproj = require_pyproj("a raster with a crs")
-            self._to_lonlat = pyproj.Transformer.from_crs(self.plane_crs, pyproj.CRS("EPSG:4326"), always_xy=True)
+            require_pyproj("a raster with a crs")
 
     @property
     def crs_name(self) -> str | None:
@@ -170,17 +192,17 @@ class CoordinateFrame:
     def to_plane(self, x, y) -> tuple[np.ndarray, np.ndarray]:
         """The planner's plane coordinates of points in the raster's CRS: (x, y) arrays of one shape."""
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-        if self._to_plane is None:
+        if not self.geographic:
             return x, y
-        px, py = (np.asarray(v, dtype=float) for v in self._to_plane.transform(x, y))
+        px, py = (np.asarray(v, dtype=float) for v in _transformer(self.crs, self.plane_crs).transform(x, y))
         return px, py
 
     def from_plane(self, x, y) -> tuple[np.ndarray, np.ndarray]:
         """Points of the plane in the raster's own CRS (longitudes in the raster's convention)."""
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-        if self._from_plane is None:
+        if not self.geographic:
             return x, y
-        lon, lat = (np.asarray(v, dtype=float) for v in self._from_plane.transform(x, y))
+        lon, lat = (np.asarray(v, dtype=float) for v in _transformer(self.plane_crs, self.crs).transform(x, y))
         if self.centre_lon is not None:  # within half a turn of the raster's centre, in its convention
             return self.centre_lon + (lon - self.centre_lon + _HALF_TURN) % _FULL_TURN - _HALF_TURN, lat
         if self.wraps:
@@ -189,13 +211,12 @@ class CoordinateFrame:
 
     def to_lonlat(self, x, y) -> tuple[np.ndarray, np.ndarray]:
         """WGS84 longitude (-180..180) and latitude of plane points; an InvalidValueError without a CRS."""
-        if self._to_lonlat is None:
+        if self.plane_crs is None:
             raise InvalidValueError(
                 "the raster has no crs, so its points have no longitude and latitude; give RasterSurface(..., crs=...)"
             )
-        lon, lat = (
-            np.asarray(v, dtype=float) for v in self._to_lonlat.transform(np.asarray(x, float), np.asarray(y, float))
-        )
+        to_lonlat = _transformer(self.plane_crs, _wgs84())
+        lon, lat = (np.asarray(v, dtype=float) for v in to_lonlat.transform(np.asarray(x, float), np.asarray(y, float)))
         return (lon + _HALF_TURN) % _FULL_TURN - _HALF_TURN, lat
 
     def inner_rectangle(self, box) -> tuple[float, float, float, float]:
