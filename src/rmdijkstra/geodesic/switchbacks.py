@@ -16,8 +16,9 @@ replace it.
 :func:`find_switchback_path` finds one in four steps:
 
 1. the lattice shortest path under F (every edge is drivable, zig-zagged where steep);
-2. its polyline, its edges cut to the lattice's spacing, polished by L-BFGS-B on the F-length
-   (analytic gradient); then cut to half that and polished again, :data:`POLISH_LEVELS` times in all;
+2. its polyline, its edges cut to the lattice's spacing, polished by a damped Newton method on the
+   F-length, its kink rounded off less and less (:mod:`.newton_polish`: it converges, or says it did not);
+   then cut to half that and polished again, :data:`POLISH_LEVELS` times in all;
 3. the error estimated from the levels' F-lengths (below);
 4. each steep edge replaced by switchbacks: legs in the two directions at the limit's slope,
    checked like every edge (:meth:`~rmdijkstra.limits.SlopeLimit.allowed`), and made shorter
@@ -30,7 +31,9 @@ half the error off; seen 0.42 and 0.49 on one-peak at 10 degrees). The error of 
 last level is the geometric tail of its last two differences, ``d2 r / (1 - r)``,
 with the observed ratio ``r = d2 / d1`` taken at least 1/2 (first order: the tail is
 then ``d2``), claimed twice over; F-lengths no longer falling (the polish's own rounding) leave the larger
-difference as the estimate, twice over too, and a ratio near 1 leaves no estimate (inf).
+difference as the estimate, twice over too, and a ratio near 1 leaves no estimate (inf), as does a level
+whose polish did not converge. The last smoothing's bound on how far each level's F-length can lie above
+its polish's true minimum (:data:`~.newton_polish.SMOOTHINGS`, 5e-9 of the plane length) is added.
 
 The result is measured as a polyline (:func:`~rmdijkstra.metric.polyline_length`); on
 an inclined plane it is ``dz / sin(theta)`` to rounding.
@@ -42,20 +45,20 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
 
 from .._validation import shown
 from ..costs import SurfaceLengthCost
 from ..costs.base import _blocked
-from ..costs.switchback import F_QUADRATURE, SwitchbackCost, _sines, finsler_lengths
+from ..costs.switchback import F_QUADRATURE, SwitchbackCost, finsler_lengths  # noqa: F401 (F_QUADRATURE: read from here)
 from ..errors import NoPathError
 from ..limits._along import points_along
-from ..metric import gauss_legendre, polyline_length
+from ..metric import polyline_length
 from ..roadmap.graphs import lattice_points
 from ..roadmap.roadmap import build_roadmap
 from ..search.dijkstra import dijkstra
-from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
+from ..surfaces.protocol import evaluate_gradient
 from .keep_out import passes_within, penalised, pushed_out, round_corners
+from .newton_polish import SMOOTHINGS, WARM_SMOOTHINGS, polish
 
 __all__ = [
     "SwitchbackCost",
@@ -64,6 +67,7 @@ __all__ = [
     "finsler_lengths",
     "level_error",
     "polish_levels",
+    "PolishedLevels",
 ]
 
 #: Gauss-Legendre order of the fallback lattice of edges within the limit (the graph methods' default).
@@ -92,11 +96,6 @@ _TEETH_GUESSES = 4
 _SIDES = (1.0, -1.0)
 # A piece no zig-zag passes is halved, and each half laid on its own, this many times at most.
 _SPLIT_DEPTH = 6
-# The polish rounds F's kink off by these widths (relative to each segment's plane length), in turn; a polish
-# of a polished path (finer cuts) starts near its answer and needs only the narrow ones (the wide ones moved it
-# off again: 15.25735 after four levels at 10 degrees on one-peak, against 15.25672).
-_SMOOTHINGS = (1e-1, 1e-2, 1e-3, 1e-4, 0.0)
-_WARM_SMOOTHINGS = (1e-3, 1e-4, 0.0)
 # A polish cutting into an obstacle has the vertices there moved back halfway this many times at most.
 _HOLD_BACK_HALVINGS = 30
 #: The polish levels: the lattice's spacing, then halved each time.
@@ -110,8 +109,6 @@ _STALLED_RATIO = 0.9
 #: first-order tail is then within 10 % of the truth), and two starts polished at one spacing differed by 1e-4
 #: (the polish on F's kink stalls a little short of its minimum).
 TAIL_SAFETY = 2.0
-# L-BFGS-B's stopping rule on the F-length (relative), and its iterations.
-_POLISH_FTOL, _POLISH_ITERATIONS = 1e-15, 2000
 
 
 @dataclass(frozen=True)
@@ -142,6 +139,9 @@ class SwitchbackPath:
         Whether the polish met impassable terrain or an obstacle (made active where it touches polygons,
         held back elsewhere): then there is no error estimate (inf), the levels' polish not being known to
         converge there.
+    converged : bool
+        Whether every polish level's solver met its stopping rule (:mod:`.newton_polish`); where one did not,
+        there is no error estimate either (inf).
     """
 
     vertices: np.ndarray
@@ -153,6 +153,7 @@ class SwitchbackPath:
     lattice_length: float
     drivable: bool
     held_back: bool = False
+    converged: bool = True
 
 
 def _lattice_path(cost, start, goal, bounds, resolution):
@@ -167,80 +168,38 @@ def _lattice_path(cost, start, goal, bounds, resolution):
     return everything[path], float(value)
 
 
-def _f_length_and_gradient(vertices, surface, limit, smoothing: float = 0.0):
-    """The polyline's F-length and its gradient with respect to every vertex ((m, 2)).
+@dataclass(frozen=True)
+class _Polish:
+    """One level's polish: its polyline (m, 2), whether it met an obstacle (or impassable terrain), whether
+    its solver converged, and its objective evaluations."""
 
-    With ``smoothing`` > 0 the kink of F, where a segment turns steeper than the limit, is rounded off:
-    ``max(p, q)`` becomes ``(p + q + sqrt((p - q)^2 + (smoothing |d|)^2)) / 2``, which L-BFGS descends
-    smoothly; 0 is F itself.
-    """
-    up, down = _sines(limit)
-    t, w = gauss_legendre(F_QUADRATURE)
-    a, b = vertices[:-1], vertices[1:]
-    d = b - a
-    x = a[:, None, :] + t[None, :, None] * d[:, None, :]
-    gx, gy = evaluate_gradient(surface, x[..., 0], x[..., 1])
-    hxx, hxy, hyy = evaluate_hessian(surface, x[..., 0], x[..., 1])
-    dx, dy = d[:, None, 0], d[:, None, 1]
-    rise = gx * dx + gy * dy
-    speed = np.sqrt(dx**2 + dy**2 + rise**2)
-    per_rise = np.where(rise >= 0, 1 / up, -1 / down)  # d(switchback cost)/d(rise)
-    switchback = rise * per_rise
-    width = smoothing * np.hypot(dx, dy)
-    gap = np.sqrt((speed - switchback) ** 2 + width**2)
-    f = 0.5 * (speed + switchback + gap)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        on_speed = np.where(gap > 0, 0.5 * (1 + (speed - switchback) / gap), (speed >= switchback).astype(float))
-        on_speed = np.where(np.isfinite(on_speed), on_speed, 1.0)
-        inverse_speed = np.where(speed > 0, 1 / speed, 0.0)
-    on_switchback = 1 - on_speed
-    hd_x, hd_y = hxx * dx + hxy * dy, hxy * dx + hyy * dy  # H d: how the rise changes as the node moves
-    # df/d(rise); the width's own derivative is left out (it only rounds the kink, and vanishes at 0).
-    scale = on_speed * rise * inverse_speed + on_switchback * per_rise
-    fd_x = scale * gx + on_speed * dx * inverse_speed
-    fd_y = scale * gy + on_speed * dy * inverse_speed
-    fx_x, fx_y = scale * hd_x, scale * hd_y
-    total = float((f @ w).sum())
-    grad_a = np.column_stack([((1 - t) * fx_x - fd_x) @ w, ((1 - t) * fx_y - fd_y) @ w])
-    grad_b = np.column_stack([(t * fx_x + fd_x) @ w, (t * fx_y + fd_y) @ w])
-    gradient = np.zeros_like(vertices)
-    gradient[:-1] += grad_a
-    gradient[1:] += grad_b
-    return total, gradient
+    vertices: np.ndarray
+    held: bool
+    converged: bool
+    evaluations: int
 
 
-def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=_SMOOTHINGS):
+def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=SMOOTHINGS) -> _Polish:
     """The polyline, its edges cut to at most ``spacing`` long, with its inner vertices moved to the least
-    F-length, in the bounds, with F's kink rounded off by ``smoothings`` in turn: ((m, 2) vertices, whether
-    the polish met impassable terrain or an obstacle). Polygon obstacles it meets, or passes within a
-    spacing of, are made active where it touches them (:mod:`.keep_out`); whatever still enters one is
-    moved back towards the cut polyline.
+    F-length, in the bounds (:func:`~.newton_polish.polish`, F's kink rounded off by ``smoothings``). Polygon
+    obstacles it meets, or passes within a spacing of, are made active where it touches them
+    (:mod:`.keep_out`); whatever still enters one is moved back towards the cut polyline.
     """
     pieces = np.maximum(np.ceil(np.hypot(*np.diff(vertices, axis=0).T) / spacing), 1).astype(int)
     _, _, dense = points_along(vertices[:-1], vertices[1:], pieces)
     dense = dense[np.r_[True, np.any(np.diff(dense, axis=0) != 0, axis=1)]]  # each cut once
     if len(dense) <= 2:
-        return dense, False
-    inner = dense[1:-1].copy()
+        return _Polish(dense, False, True, 0)
     xmin, xmax, ymin, ymax = bounds
-    box = [(xmin, xmax), (ymin, ymax)] * len(inner)
-    at = inner.ravel()
-    options = {"ftol": _POLISH_FTOL, "gtol": 0.0, "maxiter": _POLISH_ITERATIONS}
-
-    def objective(flat, smoothing):
-        trial = np.vstack([dense[:1], flat.reshape(-1, 2), dense[-1:]])
-        value, gradient = _f_length_and_gradient(trial, surface, limit, smoothing)
-        return value, gradient[1:-1].ravel()
-
     polygons = getattr(obstacles, "kind", None) == "polygons"
     probe = SwitchbackCost(surface, limit, obstacles)
     # A cut path within a spacing of a polygon: the unconstrained polish would cut into it and be thrown away
     # (on a 300^2 raster among 100 polygons, 55 of its 88 s), so the penalised one runs at once.
     met = polygons and passes_within(obstacles.geometry, dense, spacing)
+    converged, evaluations = True, 0
     if not met:
-        for smoothing in smoothings:  # the kink rounded off, then less and less, then F itself
-            at = minimize(objective, at, args=(smoothing,), jac=True, method="L-BFGS-B", bounds=box, options=options).x
-        polished = np.vstack([dense[:1], at.reshape(-1, 2), dense[-1:]])
+        found = polish(dense, surface, limit, bounds, smoothings)
+        polished, converged, evaluations = found.vertices, found.converged, found.evaluations
         blocked = _blocked(probe, polished[:-1], polished[1:])
         met = blocked is not None and bool(blocked.any())  # the polish met an obstacle (or impassable terrain)
     if met and polygons:
@@ -248,10 +207,9 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=_
         geometry, workspace = obstacles.geometry, max(xmax - xmin, ymax - ymin)
         # From the cut polyline, which keeps out and so fixes the side of each obstacle (the unconstrained
         # polish ran through them, and pushed out from there parts went round either side, at 1.5 times the length).
-        at = penalised(
-            lambda flat: objective(flat, smoothings[-1]), inner.ravel(), dense[[0, -1]], box, geometry, spacing, options
-        )
-        polished = pushed_out(geometry, np.vstack([dense[:1], at.reshape(-1, 2), dense[-1:]]), workspace)
+        found = penalised(dense, surface, limit, bounds, geometry, spacing, smoothings)
+        converged, evaluations = found.converged, evaluations + found.evaluations
+        polished = pushed_out(geometry, found.vertices, workspace)
         blocked = _blocked(probe, polished[:-1], polished[1:])
         assert blocked is not None  # the probe holds the polygon obstacles, so it reports on every segment
         if blocked.any():
@@ -260,8 +218,8 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=_
     if met:
         polished = _kept_out(dense, polished, blocked, probe)
     if _f_length(polished, surface, limit) <= _f_length(dense, surface, limit):
-        return polished, met
-    return dense, met
+        return _Polish(polished, met, converged, evaluations)
+    return _Polish(dense, met, converged, evaluations)
 
 
 def _kept_out(dense, polished, blocked, probe):
@@ -442,7 +400,9 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
         return None
     lattice_vertices, lattice_length = found
     spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (points_per_side - 1)
-    polished, lengths, held = polish_levels(lattice_vertices, surface, limit, bounds, spacing, POLISH_LEVELS, obstacles)
+    levels = polish_levels(lattice_vertices, surface, limit, bounds, spacing, POLISH_LEVELS, obstacles)
+    polished, lengths, held = levels
+    converged = bool(levels.converged.all())
     fine = lengths[-1]
     # Legs as fine as the last polish, but long enough that rounding their ends (at the coordinates' magnitude)
     # tilts them by at most LEG_ROUNDING: a leg's slope is at the limit, and a tilt past it means easing it.
@@ -464,7 +424,9 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
             )
         vertices, legs = straight[0], 0
     length = polyline_length(surface, vertices)
-    error = np.inf if held else level_error(lengths) / fine + max(length - fine, 0.0) / fine
+    # Each level's F-length lies at most the last smoothing's bound above its polish's minimum (newton_polish).
+    rounding = SMOOTHINGS[-1] * float(np.hypot(*np.diff(polished, axis=0).T).sum()) / 2
+    error = np.inf if held or not converged else (level_error(lengths) + rounding + max(length - fine, 0.0)) / fine
     return SwitchbackPath(
         vertices=vertices,
         length=length,
@@ -475,31 +437,62 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
         lattice_length=lattice_length,
         drivable=drivable,
         held_back=held,
+        converged=converged,
     )
 
 
-def polish_levels(vertices, surface, limit, bounds, spacing: float, levels: int, obstacles=None, first_level: int = 0):
+@dataclass(frozen=True)
+class PolishedLevels:
+    """What :func:`polish_levels` found; it unpacks as ``(vertices, lengths, held)``, as it always has.
+
+    Attributes
+    ----------
+    vertices : (m, 2) float
+        The last level's polyline.
+    lengths : (k,) float
+        Every level's F-length.
+    held : bool
+        Whether any level's polish was held back by impassable terrain or an obstacle.
+    converged : (k,) bool
+        Whether each level's polish met its stopping rule (:func:`~.newton_polish.polish`); a level that did
+        not stands for an F-length it has not reached, and the levels' error says nothing then.
+    evaluations : int
+        The polish's objective evaluations, every level.
+    """
+
+    vertices: np.ndarray
+    lengths: np.ndarray
+    held: bool
+    converged: np.ndarray
+    evaluations: int = 0
+
+    def __iter__(self):
+        """``(vertices, lengths, held)``: the three the callers unpack."""
+        return iter((self.vertices, self.lengths, self.held))
+
+
+def polish_levels(
+    vertices, surface, limit, bounds, spacing: float, levels: int, obstacles=None, first_level: int = 0
+) -> PolishedLevels:
     """A path polished on cuts ``spacing`` long, then half that, ``levels`` times in all: the last polyline
-    (m, 2), every level's F-length (levels,), and whether any level's polish was held back by impassable
-    terrain or an obstacle (the levels then say nothing of the error: the constrained path touches them).
+    (m, 2), every level's F-length (levels,), whether any level's polish was held back by impassable
+    terrain or an obstacle (the levels then say nothing of the error: the constrained path touches them),
+    and whether each converged (:class:`PolishedLevels`).
 
     With ``first_level`` k > 0, ``vertices`` is taken as already polished through level k - 1 (the polyline
     this returned for ``levels`` k): only levels k to ``levels`` - 1 are run, the same as those of the whole
     run, and their F-lengths (levels - k,) returned; a polish continued to finer cuts, not solved again."""
-    lengths, held = [], False
+    lengths, held, converged, evaluations = [], False, [], 0
     for level in range(first_level, levels):  # the same path, polished on finer and finer cuts
-        vertices, held_here = _polished(
-            vertices,
-            surface,
-            limit,
-            bounds,
-            obstacles,
-            spacing / 2**level,
-            _SMOOTHINGS if level == 0 else _WARM_SMOOTHINGS,
-        )
+        # (a polish of a polished path, cut finer, starts near its answer: the widest rounding moved it off)
+        smoothings = SMOOTHINGS if level == 0 else WARM_SMOOTHINGS
+        found = _polished(vertices, surface, limit, bounds, obstacles, spacing / 2**level, smoothings)
+        vertices = found.vertices
         lengths.append(_f_length(vertices, surface, limit))
-        held |= held_here
-    return vertices, np.array(lengths), held
+        held |= found.held
+        converged.append(found.converged)
+        evaluations += found.evaluations
+    return PolishedLevels(vertices, np.array(lengths), held, np.array(converged, bool), evaluations)
 
 
 def level_error(lengths) -> float:
