@@ -24,12 +24,9 @@ Whatever still enters an obstacle after that is the caller's to hold back.
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
+from scipy.optimize import minimize
 from scipy.spatial import ConvexHull, QhullError
-
-from .newton_polish import SMOOTHINGS, Minimised, SegmentTerms, polish
 
 __all__ = [
     "passes_within",
@@ -40,6 +37,7 @@ __all__ = [
     "FIRST_PENALTY",
     "LAST_PENALTY",
     "PENALTY_STEP",
+    "PENALTY_ITERATIONS",
     "SEGMENT_POINTS",
     "OUTSIDE_BY",
 ]
@@ -50,6 +48,9 @@ FIRST_PENALTY = 1e2
 LAST_PENALTY = 1e8
 #: ... raised this much at a time.
 PENALTY_STEP = 1e3
+#: L-BFGS-B's iterations at each weight (more took twice the time, and came no nearer: round a box on a plane
+#: 1.3e-4 over the closed form after 2000 each, 1.2e-5 after 300).
+PENALTY_ITERATIONS = 300
 #: The penalty is taken at this many points along each segment, its start included (its end is the next one's).
 SEGMENT_POINTS = 8
 #: A vertex moved out of an obstacle lies this fraction of the workspace outside it.
@@ -79,53 +80,49 @@ def penetration(geometry, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def penalised(
-    vertices: np.ndarray, surface, limit, bounds, geometry, spacing: float, smoothings=SMOOTHINGS
-) -> Minimised:
-    """The polyline ``vertices`` (m, 2), its ends fixed, polished on its F-length plus the penalty on its
-    points inside ``geometry`` (its vertices and :data:`SEGMENT_POINTS` along each segment: a segment may
-    span an obstacle from one side to the other), the weight raised in steps, each polish from the last
-    (:func:`~.newton_polish.polish`, in ``bounds``: the first through ``smoothings``, the others at the
-    last of them); converged if the last is.
-
-    The penalty ``mu depth^2`` has the gradient ``-2 mu out`` (``out`` the way to the nearest boundary
-    point, which moves along the boundary only) and the Hessian ``2 mu u u^T``, ``u = out / depth``, exact
-    where the nearest point is on an edge; a point's share of both goes to its segment's two vertices as
-    ``(1 - t, t)``.
-    """
+    objective, at: np.ndarray, ends: np.ndarray, box: list, geometry, spacing: float, options: dict
+) -> np.ndarray:
+    """The inner vertices ``at`` (2n,) of a polyline from ``ends[0]`` to ``ends[1]`` ((2, 2)) polished on
+    ``objective(flat) -> (value, gradient)`` plus the penalty on its points inside ``geometry`` (its vertices
+    and :data:`SEGMENT_POINTS` along each segment: a segment may span an obstacle from one side to the
+    other), the weight raised in steps (L-BFGS-B in ``box``, with ``options``, :data:`PENALTY_ITERATIONS`
+    at each weight)."""
     import shapely
 
     t = (np.arange(SEGMENT_POINTS + 1) / SEGMENT_POINTS)[:-1]  # each segment's points from its start on
-    shares = np.stack([1.0 - t, t])  # (2, k): the two vertices' shares of each point
     shapely.prepare(geometry)  # (in place, a cache: the polish tests thousands of points against it)
 
-    def penalty(trial, mu):
-        a, d = trial[:-1], np.diff(trial, axis=0)
+    def penalty(flat, mu):
+        vertices = np.vstack([ends[:1], flat.reshape(-1, 2), ends[1:]])
+        a, d = vertices[:-1], np.diff(vertices, axis=0)
         points = (a[:, None, :] + t[None, :, None] * d[:, None, :]).reshape(-1, 2)
         depth, out = penetration(geometry, points)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            unit = np.where(depth[:, None] > 0, out / depth[:, None], 0.0).reshape(len(a), len(t), 2)
-        pull = (-2.0 * mu * out).reshape(len(a), len(t), 2) / len(t)
-        gradient = np.zeros_like(trial)
-        gradient[:-1] += np.einsum("k,ekc->ec", shares[0], pull)
-        gradient[1:] += np.einsum("k,ekc->ec", shares[1], pull)
-        # (E, 2, 2, 2, 2): vertex i, vertex j, coordinates; summed over the segment's points.
-        outer = np.einsum("ik,jk,ekc,ekd->eicjd", shares, shares, unit, unit) * (2.0 * mu / len(t))
-        return SegmentTerms(mu * float(depth @ depth) / len(t), gradient, outer.reshape(len(a), 4, 4))
+        # d(depth^2)/d(point) is -2 out (the nearest boundary point moves along the boundary only), shared
+        # by the segment's two vertices as the point is between them.
+        pull = (-2.0 * mu * out).reshape(len(a), len(t), 2)
+        gradient = np.zeros_like(vertices)
+        gradient[:-1] += np.einsum("k,ekc->ec", 1.0 - t, pull)
+        gradient[1:] += np.einsum("k,ekc->ec", t, pull)
+        return mu * float(depth @ depth) / len(t), gradient[1:-1].ravel() / len(t)
 
-    weight, found, stages = FIRST_PENALTY, None, tuple(smoothings)
+    weight = FIRST_PENALTY
     while weight <= LAST_PENALTY:
-        mu = weight / spacing
-        step = polish(vertices, surface, limit, bounds, stages, penalty=functools.partial(penalty, mu=mu))
-        found = (
-            step
-            if found is None
-            else Minimised(
-                step.vertices, step.converged, found.iterations + step.iterations, found.evaluations + step.evaluations
-            )
-        )
-        vertices, stages, weight = step.vertices, stages[-1:], weight * PENALTY_STEP
-    assert found is not None
-    return found
+
+        def penalised_objective(flat, mu=weight / spacing):
+            value, gradient = objective(flat)
+            extra, pushed = penalty(flat, mu)
+            return value + extra, gradient + pushed
+
+        at = minimize(
+            penalised_objective,
+            at,
+            jac=True,
+            method="L-BFGS-B",
+            bounds=box,
+            options=dict(options, maxiter=PENALTY_ITERATIONS),
+        ).x
+        weight *= PENALTY_STEP
+    return at
 
 
 def pushed_out(geometry, vertices: np.ndarray, workspace: float) -> np.ndarray:

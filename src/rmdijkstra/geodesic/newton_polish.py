@@ -303,7 +303,9 @@ def minimise(
         band = _banded(at.blocks, held)
         free = band[0, ~held]
         rhs = np.where(held, 0.0, -g)
-        if _newton_decrease(band, held, rhs, at, g, x, low, high) <= tolerance * abs(at.value):
+        if _first_order(vertices, rhs) <= ROUNDING * abs(at.value) or _newton_decrease(
+            band, held, rhs, at, g, x, low, high
+        ) <= tolerance * abs(at.value):
             return Minimised(vertices, True, iteration, evaluations)
         scale = float(np.median(np.abs(free))) if free.size else 1.0
         while True:
@@ -325,10 +327,16 @@ def minimise(
                 break
             damping, growth = damping * growth, 2 * growth
             if damping > LARGEST_DAMPING:  # no damping lowers it: stationary to rounding, or not converged
-                return Minimised(
-                    vertices, _cauchy_decrease(at, rhs) <= ROUNDING * abs(at.value), iteration, evaluations
-                )
+                stationary = min(_cauchy_decrease(at, rhs), _first_order(vertices, rhs)) <= ROUNDING * abs(at.value)
+                return Minimised(vertices, stationary, iteration, evaluations)
     return Minimised(vertices, False, iterations, evaluations)
+
+
+def _first_order(vertices: np.ndarray, rhs: np.ndarray) -> float:
+    """What moving every free coordinate by the polyline's longest segment changes F by, to first order:
+    ``|g|_1`` times it. Below F's rounding, F is flat to rounding here (a path steeper than the limit
+    everywhere on a plane costs ``dz / sin`` wherever it runs; its Hessian is rounding too)."""
+    return float(np.abs(rhs).sum()) * float(np.hypot(*np.diff(vertices, axis=0).T).max())
 
 
 def _cauchy_decrease(at: SegmentTerms, rhs: np.ndarray) -> float:

@@ -49,14 +49,14 @@ import numpy as np
 from .._validation import shown
 from ..costs import SurfaceLengthCost
 from ..costs.base import _blocked
-from ..costs.switchback import F_QUADRATURE, SwitchbackCost, finsler_lengths  # noqa: F401 (F_QUADRATURE: read from here)
+from ..costs.switchback import F_QUADRATURE, SwitchbackCost, _sines, finsler_lengths
 from ..errors import NoPathError
 from ..limits._along import points_along
-from ..metric import polyline_length
+from ..metric import gauss_legendre, polyline_length
 from ..roadmap.graphs import lattice_points
 from ..roadmap.roadmap import build_roadmap
 from ..search.dijkstra import dijkstra
-from ..surfaces.protocol import evaluate_gradient
+from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
 from .keep_out import passes_within, penalised, pushed_out, round_corners
 from .newton_polish import SMOOTHINGS, WARM_SMOOTHINGS, polish
 
@@ -98,6 +98,10 @@ _SIDES = (1.0, -1.0)
 _SPLIT_DEPTH = 6
 # A polish cutting into an obstacle has the vertices there moved back halfway this many times at most.
 _HOLD_BACK_HALVINGS = 30
+# L-BFGS-B's stopping rule on the penalised F-length (relative) (keep_out.penalised sets its iterations).
+_PENALISED_FTOL, _PENALISED_ITERATIONS = 1e-15, 2000
+#: A polish level's cuts closer than this fraction of its spacing to the one before are one cut.
+COINCIDENT = 1e-9
 #: The polish levels: the lattice's spacing, then halved each time.
 POLISH_LEVELS = 3
 #: The first-order convergence of the polish levels: each halving of the spacing leaves at most this much of the
@@ -168,6 +172,48 @@ def _lattice_path(cost, start, goal, bounds, resolution):
     return everything[path], float(value)
 
 
+def _f_length_and_gradient(vertices, surface, limit, smoothing: float = 0.0):
+    """The polyline's F-length and its gradient with respect to every vertex ((m, 2)).
+
+    With ``smoothing`` > 0 the kink of F, where a segment turns steeper than the limit, is rounded off:
+    ``max(p, q)`` becomes ``(p + q + sqrt((p - q)^2 + (smoothing |d|)^2)) / 2``, which L-BFGS descends
+    smoothly; 0 is F itself.
+    """
+    up, down = _sines(limit)
+    t, w = gauss_legendre(F_QUADRATURE)
+    a, b = vertices[:-1], vertices[1:]
+    d = b - a
+    x = a[:, None, :] + t[None, :, None] * d[:, None, :]
+    gx, gy = evaluate_gradient(surface, x[..., 0], x[..., 1])
+    hxx, hxy, hyy = evaluate_hessian(surface, x[..., 0], x[..., 1])
+    dx, dy = d[:, None, 0], d[:, None, 1]
+    rise = gx * dx + gy * dy
+    speed = np.sqrt(dx**2 + dy**2 + rise**2)
+    per_rise = np.where(rise >= 0, 1 / up, -1 / down)  # d(switchback cost)/d(rise)
+    switchback = rise * per_rise
+    width = smoothing * np.hypot(dx, dy)
+    gap = np.sqrt((speed - switchback) ** 2 + width**2)
+    f = 0.5 * (speed + switchback + gap)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        on_speed = np.where(gap > 0, 0.5 * (1 + (speed - switchback) / gap), (speed >= switchback).astype(float))
+        on_speed = np.where(np.isfinite(on_speed), on_speed, 1.0)
+        inverse_speed = np.where(speed > 0, 1 / speed, 0.0)
+    on_switchback = 1 - on_speed
+    hd_x, hd_y = hxx * dx + hxy * dy, hxy * dx + hyy * dy  # H d: how the rise changes as the node moves
+    # df/d(rise); the width's own derivative is left out (it only rounds the kink, and vanishes at 0).
+    scale = on_speed * rise * inverse_speed + on_switchback * per_rise
+    fd_x = scale * gx + on_speed * dx * inverse_speed
+    fd_y = scale * gy + on_speed * dy * inverse_speed
+    fx_x, fx_y = scale * hd_x, scale * hd_y
+    total = float((f @ w).sum())
+    grad_a = np.column_stack([((1 - t) * fx_x - fd_x) @ w, ((1 - t) * fx_y - fd_y) @ w])
+    grad_b = np.column_stack([(t * fx_x + fd_x) @ w, (t * fx_y + fd_y) @ w])
+    gradient = np.zeros_like(vertices)
+    gradient[:-1] += grad_a
+    gradient[1:] += grad_b
+    return total, gradient
+
+
 @dataclass(frozen=True)
 class _Polish:
     """One level's polish: its polyline (m, 2), whether it met an obstacle (or impassable terrain), whether
@@ -187,7 +233,7 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=S
     """
     pieces = np.maximum(np.ceil(np.hypot(*np.diff(vertices, axis=0).T) / spacing), 1).astype(int)
     _, _, dense = points_along(vertices[:-1], vertices[1:], pieces)
-    dense = dense[np.r_[True, np.any(np.diff(dense, axis=0) != 0, axis=1)]]  # each cut once
+    dense = _distinct(dense, COINCIDENT * spacing)  # each cut once
     if len(dense) <= 2:
         return _Polish(dense, False, True, 0)
     xmin, xmax, ymin, ymax = bounds
@@ -207,9 +253,18 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=S
         geometry, workspace = obstacles.geometry, max(xmax - xmin, ymax - ymin)
         # From the cut polyline, which keeps out and so fixes the side of each obstacle (the unconstrained
         # polish ran through them, and pushed out from there parts went round either side, at 1.5 times the length).
-        found = penalised(dense, surface, limit, bounds, geometry, spacing, smoothings)
-        converged, evaluations = found.converged, evaluations + found.evaluations
-        polished = pushed_out(geometry, found.vertices, workspace)
+        box = [(xmin, xmax), (ymin, ymax)] * (len(dense) - 2)
+        options = {"ftol": _PENALISED_FTOL, "gtol": 0.0, "maxiter": _PENALISED_ITERATIONS}
+
+        def objective(flat):
+            trial = np.vstack([dense[:1], flat.reshape(-1, 2), dense[-1:]])
+            value, gradient = _f_length_and_gradient(trial, surface, limit)
+            return value, gradient[1:-1].ravel()
+
+        # (L-BFGS-B still: the Newton polish with the penalty took 10 times as long round a box on a plane and
+        # came no nearer the closed form. Its levels say nothing of the error here: held back, inf.)
+        at = penalised(objective, dense[1:-1].ravel(), dense[[0, -1]], box, geometry, spacing, options)
+        polished = pushed_out(geometry, np.vstack([dense[:1], at.reshape(-1, 2), dense[-1:]]), workspace)
         blocked = _blocked(probe, polished[:-1], polished[1:])
         assert blocked is not None  # the probe holds the polygon obstacles, so it reports on every segment
         if blocked.any():
@@ -220,6 +275,18 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=S
     if _f_length(polished, surface, limit) <= _f_length(dense, surface, limit):
         return _Polish(polished, met, converged, evaluations)
     return _Polish(dense, met, converged, evaluations)
+
+
+def _distinct(vertices: np.ndarray, apart: float) -> np.ndarray:
+    """``vertices`` (m, 2) without those within ``apart`` of the one kept before them (the last one kept, and
+    the one before it dropped instead where those two are that close): a polish lets vertices slide together,
+    and a segment of length ~0 is a kink of F (a norm at 0) that no Newton step gets past."""
+    keep = np.r_[True, np.hypot(*np.diff(vertices, axis=0).T) > apart]
+    keep[-1] = True
+    kept = np.flatnonzero(keep)
+    if len(kept) > 2 and float(np.hypot(*(vertices[kept[-1]] - vertices[kept[-2]]))) <= apart:
+        keep[kept[-2]] = False
+    return vertices[keep]
 
 
 def _kept_out(dense, polished, blocked, probe):
