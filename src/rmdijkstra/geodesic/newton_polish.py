@@ -3,36 +3,44 @@
 The F-length of a polyline (:mod:`rmdijkstra.geodesic.switchbacks`) is a sum over its segments
 ``a -> b`` of Gauss-Legendre quadratures of ``F(x, d)``, ``d = b - a``, ``x = a + t d``, with
 
-    F = max(s, q),   s = sqrt(|d|^2 + r^2)  (the surface speed),   q = c r  (the switchbacks'),
+    F = max(s, q),   s = sqrt(|d|^2 + r^2)  (the surface speed),   q = max(r / sin(up), -r / sin(down)),
 
-``r = grad z(x) . d`` the rise and ``c`` ``1 / sin(uphill)`` where it climbs, ``-1 / sin(downhill)``
-where it descends. The kink of the max (where a segment turns steeper than the limit) is rounded off
-by ``max(s, q) ~ (s + q + sqrt((s - q)^2 + w^2)) / 2``, ``w = smoothing |d|``. That is at least
-``max(s, q)`` and at most ``w / 2`` more, so at the smoothed minimiser ``x_w`` (to ``eps``)
+``r = grad z(x) . d`` the rise. F has a kink where a segment turns steeper than the limit (and q one where
+the rise changes sign, where s is the larger by far). Both are rounded off over a width ``w`` per segment
+(``smoothing`` times its plane length at the polish's start, held through it):
+``|r| ~ sqrt(r^2 + (w sin)^2)`` in q (``sin`` the smaller limit's), then
+``max(s, q) ~ (s + q + sqrt((s - q)^2 + w^2)) / 2``. Each is at least what it rounds and at most ``w / 2``
+and ``w`` more, so ``F <= F_w <= F + 3 w / 2`` pointwise and, at the smoothed minimiser ``x_w`` (to
+``eps``) with ``x*`` the unsmoothed one near it,
 
-    F(x_w) <= F_w(x_w) <= F_w(x*) + eps <= F(x*) + eps + smoothing L / 2
+    F(x_w) <= F_w(x_w) <= F_w(x*) + eps <= F(x*) + eps + 3 smoothing L / 2
 
-(``x*`` the unsmoothed minimiser, ``L`` the polyline's plane length, the weights summing to one per
-segment): the smoothed polish is within ``smoothing L / 2`` of the true one's F-length.
+(``L`` the start's plane length; the weights sum to one per segment): :func:`smoothing_bound`.
 
 Each segment couples its two vertices only: with the inner vertices ordered (x, then y) the Hessian is
-banded, half-bandwidth 3, and a Newton step costs O(m). Its per-point parts, in ``(d, r)``:
+banded, half-bandwidth 3, and a Newton step costs O(m). Per point, in ``(d, r)``, it is the rounded max's
+rank-one part ``w^2 / (2 G^3) (grad q - grad s)(grad q - grad s)^T`` (``G = sqrt((s - q)^2 + w^2)``),
+``f_s`` times the speed's (a norm's), ``f_q`` times q's second derivative in r; then, through ``(a, b)``,
+``f_r`` times the rise's own second derivatives: ``H`` (the surface's Hessian) and ``T[d]``, its derivative
+along ``d`` (third derivatives of z), by central differences of ``H`` a small fraction of the segment along
+it (the points stay on the segment, so in the box). The gradient and Hessian are exact but for ``T``'s
+differences (tests/test_polish.py checks both by differences).
 
-- the smooth max's second derivative in ``(s, q, w)``, ``v v^T / (2 G^3)``, ``v = (w, -w, -(s - q))``,
-  ``G = sqrt((s - q)^2 + w^2)`` (rank one), seen through the Jacobian of ``(s, q, w)``;
-- ``f_s`` times that of ``s = |(d, r)|``, and ``f_w`` times that of ``w``;
-- the rise's own second derivatives in ``(a, b)``: ``H`` (the surface's Hessian) and ``T[d]``, its
-  derivative along ``d`` (third derivatives of z), by central differences of ``H`` a small fraction of
-  the segment along it (the points stay on the segment, so in the box).
+The solver (:func:`minimise`) is Levenberg-Marquardt: ``(H + lambda I) p = -g`` by a banded Cholesky
+(lower storage: :func:`~rmdijkstra.geodesic.energy._cholesky_step`), lambda by Nielsen's rule, a step the
+model predicted well tried doubled while F falls (a nearly flat valley: vertices that slide), a refused one
+halved before lambda is raised (a kink crossed part-way). The box enters as in Bertsekas' projected Newton
+method: a coordinate on a bound that the gradient pushes outwards is held, the step is projected into it.
 
-The solver (:func:`minimise`) is Levenberg-Marquardt on that Hessian: ``(H + lambda I) p = -g`` by a
-banded Cholesky (lower storage: :func:`~rmdijkstra.geodesic.energy._cholesky_step`), the damping raised
-tenfold until the factor exists and the step lowers F, lowered after a step the model predicted well.
-The box enters as in Bertsekas' projected Newton method: a coordinate on a bound that the gradient pushes
-outwards is held, and the step is projected into the box. It stops when the step's predicted decrease
-(the quadratic model's, at a damping small beside the Hessian's scale) is below :data:`CONVERGED` of F,
-and says whether it did: a polish stopped by its iteration limit, or by a step that no damping makes
-lower F while the model still promises a decrease, is not converged.
+The rounding is narrowed stage by stage (:data:`SMOOTHINGS`), each stage starting from the last one's answer
+moved along the tangent of the answers' path (a predictor: :func:`_predicted_start`); without it a stage
+narrowed tenfold crawled through hundreds of steps, its points left outside the band they sat in.
+
+Stopping rule (a stage): Newton's step (the Hessian shifted just enough to be definite), projected into the
+box, predicts a decrease below :data:`CONVERGED` of F; or F is flat to rounding (the gradient, moved a
+segment's length, changes it by less than :data:`ROUNDING` of F); or no damping lowers F and the model's
+decrease along the gradient is below that rounding. A polish stopped by its iteration limit, or by a step
+no damping makes lower F while the gradient still promises more, is **not converged**, and says so.
 """
 
 from __future__ import annotations
@@ -52,6 +60,7 @@ __all__ = [
     "Minimised",
     "SegmentTerms",
     "smoothed_f_length",
+    "smoothing_bound",
     "segment_terms",
     "minimise",
     "polish",
@@ -69,11 +78,13 @@ CONVERGED = 1e-10
 ROUNDING = 1e-13
 #: The smoothing stages before the last are solved to this (each only starts the next).
 STAGE_CONVERGED = 1e-10
-#: The kink's widths, relative to each segment's plane length, in turn, from a lattice path: the last leaves
-#: the F-length within 5e-11 of the plane length of the true minimum's (module docstring).
-SMOOTHINGS = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6)
-#: From a polished path cut finer (near its answer): the narrow widths only.
-WARM_SMOOTHINGS = (3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6)
+#: The kink's widths, relative to each segment's plane length, in turn, from a lattice path (wider ones led
+#: to higher minima: 15.27651 at one-peak's first level from 1e-1, 15.27531 from 1e-2); the last leaves the
+#: F-length within 1.5e-7 of the plane length above the true minimum's (:func:`smoothing_bound`).
+SMOOTHINGS = (1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7)
+#: From a polished path cut finer (near its answer): from narrower widths (1e-2 moved one-peak's third level
+#: off, above its second), narrowed more gently (tenfold crawled: hundreds of steps a stage).
+WARM_SMOOTHINGS = (3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6, 1e-7)
 #: Newton iterations at most in each stage.
 STAGE_ITERATIONS = 100
 #: ... and in the last, whose answer is the polish's.
@@ -139,6 +150,12 @@ class Minimised:
     converged: bool
     iterations: int
     evaluations: int
+
+
+def smoothing_bound(vertices: np.ndarray, smoothings=SMOOTHINGS) -> float:
+    """How far above the unsmoothed minimum's F-length a polish of ``vertices`` (m, 2), its start, with the
+    last of ``smoothings`` can leave it: ``3 smoothing L / 2`` (module docstring), L the plane length."""
+    return 1.5 * smoothings[-1] * float(np.hypot(*np.diff(vertices, axis=0).T).sum())
 
 
 def _points(vertices):

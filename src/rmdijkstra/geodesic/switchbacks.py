@@ -32,8 +32,9 @@ last level is the geometric tail of its last two differences, ``d2 r / (1 - r)``
 with the observed ratio ``r = d2 / d1`` taken at least 1/2 (first order: the tail is
 then ``d2``), claimed twice over; F-lengths no longer falling (the polish's own rounding) leave the larger
 difference as the estimate, twice over too, and a ratio near 1 leaves no estimate (inf), as does a level
-whose polish did not converge. The last smoothing's bound on how far each level's F-length can lie above
-its polish's true minimum (:data:`~.newton_polish.SMOOTHINGS`, 5e-9 of the plane length) is added.
+whose polish did not converge. The last level's bound on how far its F-length can lie above its polish's
+true minimum, F's kink rounded off (:func:`~.newton_polish.smoothing_bound`: 1.5e-7 of the plane length),
+is added.
 
 The result is measured as a polyline (:func:`~rmdijkstra.metric.polyline_length`); on
 an inclined plane it is ``dz / sin(theta)`` to rounding.
@@ -42,7 +43,7 @@ an inclined plane it is ``dz / sin(theta)`` to rounding.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -58,7 +59,7 @@ from ..roadmap.roadmap import build_roadmap
 from ..search.dijkstra import dijkstra
 from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
 from .keep_out import passes_within, penalised, pushed_out, round_corners
-from .newton_polish import SMOOTHINGS, WARM_SMOOTHINGS, polish
+from .newton_polish import SMOOTHINGS, WARM_SMOOTHINGS, polish, smoothing_bound
 
 __all__ = [
     "SwitchbackCost",
@@ -217,12 +218,14 @@ def _f_length_and_gradient(vertices, surface, limit, smoothing: float = 0.0):
 @dataclass(frozen=True)
 class _Polish:
     """One level's polish: its polyline (m, 2), whether it met an obstacle (or impassable terrain), whether
-    its solver converged, and its objective evaluations."""
+    its solver converged, its objective evaluations, and how far above its minimum the rounding of F's kink
+    can leave it."""
 
     vertices: np.ndarray
     held: bool
     converged: bool
     evaluations: int
+    smoothing_bound: float = 0.0
 
 
 def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=SMOOTHINGS) -> _Polish:
@@ -236,6 +239,7 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=S
     dense = _distinct(dense, COINCIDENT * spacing)  # each cut once
     if len(dense) <= 2:
         return _Polish(dense, False, True, 0)
+    bound = smoothing_bound(dense, smoothings)
     xmin, xmax, ymin, ymax = bounds
     polygons = getattr(obstacles, "kind", None) == "polygons"
     probe = SwitchbackCost(surface, limit, obstacles)
@@ -273,8 +277,8 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=S
     if met:
         polished = _kept_out(dense, polished, blocked, probe)
     if _f_length(polished, surface, limit) <= _f_length(dense, surface, limit):
-        return _Polish(polished, met, converged, evaluations)
-    return _Polish(dense, met, converged, evaluations)
+        return _Polish(polished, met, converged, evaluations, bound)
+    return _Polish(dense, met, converged, evaluations, bound)
 
 
 def _distinct(vertices: np.ndarray, apart: float) -> np.ndarray:
@@ -492,7 +496,7 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
         vertices, legs = straight[0], 0
     length = polyline_length(surface, vertices)
     # Each level's F-length lies at most the last smoothing's bound above its polish's minimum (newton_polish).
-    rounding = SMOOTHINGS[-1] * float(np.hypot(*np.diff(polished, axis=0).T).sum()) / 2
+    rounding = float(levels.smoothing_bounds[-1])
     error = np.inf if held or not converged else (level_error(lengths) + rounding + max(length - fine, 0.0)) / fine
     return SwitchbackPath(
         vertices=vertices,
@@ -525,6 +529,9 @@ class PolishedLevels:
         not stands for an F-length it has not reached, and the levels' error says nothing then.
     evaluations : int
         The polish's objective evaluations, every level.
+    smoothing_bounds : (k,) float
+        How far above its polish's minimum each level's F-length can lie, the kink rounded off
+        (:func:`~.newton_polish.smoothing_bound`; 0 where the polish met an obstacle).
     """
 
     vertices: np.ndarray
@@ -532,6 +539,7 @@ class PolishedLevels:
     held: bool
     converged: np.ndarray
     evaluations: int = 0
+    smoothing_bounds: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def __iter__(self):
         """``(vertices, lengths, held)``: the three the callers unpack."""
@@ -549,7 +557,7 @@ def polish_levels(
     With ``first_level`` k > 0, ``vertices`` is taken as already polished through level k - 1 (the polyline
     this returned for ``levels`` k): only levels k to ``levels`` - 1 are run, the same as those of the whole
     run, and their F-lengths (levels - k,) returned; a polish continued to finer cuts, not solved again."""
-    lengths, held, converged, evaluations = [], False, [], 0
+    lengths, held, converged, evaluations, bounds_ = [], False, [], 0, []
     for level in range(first_level, levels):  # the same path, polished on finer and finer cuts
         # (a polish of a polished path, cut finer, starts near its answer: the widest rounding moved it off)
         smoothings = SMOOTHINGS if level == 0 else WARM_SMOOTHINGS
@@ -559,7 +567,8 @@ def polish_levels(
         held |= found.held
         converged.append(found.converged)
         evaluations += found.evaluations
-    return PolishedLevels(vertices, np.array(lengths), held, np.array(converged, bool), evaluations)
+        bounds_.append(found.smoothing_bound)
+    return PolishedLevels(vertices, np.array(lengths), held, np.array(converged, bool), evaluations, np.array(bounds_))
 
 
 def level_error(lengths) -> float:
