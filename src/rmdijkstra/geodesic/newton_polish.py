@@ -70,14 +70,16 @@ __all__ = [
     "WARM_SMOOTHINGS",
 ]
 
-#: The polish is converged when the step's predicted decrease is below this fraction of F (the F-length's
-#: own rounding, summed over hundreds of segments, is about 1e-15 of it).
-CONVERGED = 1e-10
+#: The polish is converged when Newton's step's predicted decrease is below this fraction of F: four orders
+#: below the differences of the polish levels the error is estimated from (1e-4 of F on one-peak at 10
+#: degrees). Nearer F's rounding (1e-10) the last stages crawled, the kink's bands gaining and losing points
+#: a few at a time: 1000 steps at one-peak's first level at resolution 25, not converged, 3 s instead of 0.3.
+CONVERGED = 1e-8
 #: A polish no damped step lowers is converged where the model's decrease along the gradient is below this
 #: fraction of F (its rounding, summed over hundreds of segments, is about 1e-15 of it).
 ROUNDING = 1e-13
 #: The smoothing stages before the last are solved to this (each only starts the next).
-STAGE_CONVERGED = 1e-10
+STAGE_CONVERGED = 1e-8
 #: The kink's widths, relative to each segment's plane length, in turn, from a lattice path (wider ones led
 #: to higher minima: 15.27651 at one-peak's first level from 1e-1, 15.27531 from 1e-2); the last leaves the
 #: F-length within 1.5e-7 of the plane length above the true minimum's (:func:`smoothing_bound`).

@@ -34,7 +34,7 @@ then ``d2``), claimed twice over; F-lengths no longer falling (the polish's own 
 difference as the estimate, twice over too, and a ratio near 1 leaves no estimate (inf), as does a level
 whose polish did not converge. The last level's bound on how far its F-length can lie above its polish's
 true minimum, F's kink rounded off (:func:`~.newton_polish.smoothing_bound`: 1.5e-7 of the plane length),
-is added.
+is added, and the polish's stopping tolerance (:data:`~.newton_polish.CONVERGED`, 1e-8 of F).
 
 The result is measured as a polyline (:func:`~rmdijkstra.metric.polyline_length`); on
 an inclined plane it is ``dz / sin(theta)`` to rounding.
@@ -59,7 +59,7 @@ from ..roadmap.roadmap import build_roadmap
 from ..search.dijkstra import dijkstra
 from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
 from .keep_out import passes_within, penalised, pushed_out, round_corners
-from .newton_polish import SMOOTHINGS, WARM_SMOOTHINGS, polish, smoothing_bound
+from .newton_polish import CONVERGED, SMOOTHINGS, WARM_SMOOTHINGS, polish, smoothing_bound
 
 __all__ = [
     "SwitchbackCost",
@@ -496,7 +496,8 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
         vertices, legs = straight[0], 0
     length = polyline_length(surface, vertices)
     # Each level's F-length lies at most the last smoothing's bound above its polish's minimum (newton_polish).
-    rounding = float(levels.smoothing_bounds[-1])
+    # ... and the polish stops within about CONVERGED of F of it (Newton's predicted decrease).
+    rounding = float(levels.smoothing_bounds[-1]) + CONVERGED * fine
     error = np.inf if held or not converged else (level_error(lengths) + rounding + max(length - fine, 0.0)) / fine
     return SwitchbackPath(
         vertices=vertices,
