@@ -146,12 +146,20 @@ class Minimised:
         Newton steps taken, every stage.
     evaluations : int
         Objective evaluations (with or without derivatives), every stage.
+    remaining : float
+        How much lower the objective may be near by, estimated where it stopped: Newton's predicted decrease
+        (the gradient's, where no step lowered it; 0 where it is flat to rounding; inf where not converged).
+    excess : float
+        (:func:`polish`) The rounding's own excess over F at the answer, ``F_w - F``: how far the rounding
+        moves the minimum's F-length, estimated (:func:`smoothing_bound` bounds it).
     """
 
     vertices: np.ndarray
     converged: bool
     iterations: int
     evaluations: int
+    remaining: float = np.inf
+    excess: float = 0.0
 
 
 def smoothing_bound(vertices: np.ndarray, smoothings=SMOOTHINGS) -> float:
@@ -311,7 +319,7 @@ def minimise(
     """
     vertices = np.array(vertices, float)
     if len(vertices) <= 2:
-        return Minimised(vertices, True, 0, 0)
+        return Minimised(vertices, True, 0, 0, 0.0)
     low = np.broadcast_to(lower, vertices[1:-1].shape).ravel()
     high = np.broadcast_to(upper, vertices[1:-1].shape).ravel()
     at, damping, growth = terms(vertices), FIRST_DAMPING, 2.0
@@ -322,10 +330,10 @@ def minimise(
         band = _banded(at.blocks, held)
         free = band[0, ~held]
         rhs = np.where(held, 0.0, -g)
-        if _first_order(vertices, rhs) <= ROUNDING * abs(at.value) or _newton_decrease(
-            band, held, rhs, at, g, x, low, high
-        ) <= tolerance * abs(at.value):
-            return Minimised(vertices, True, iteration, evaluations)
+        flat = _first_order(vertices, rhs) <= ROUNDING * abs(at.value)
+        remaining = 0.0 if flat else _newton_decrease(band, held, rhs, at, g, x, low, high)
+        if remaining <= tolerance * abs(at.value):
+            return Minimised(vertices, True, iteration, evaluations, remaining)
         scale = float(np.median(np.abs(free))) if free.size else 1.0
         while True:
             step = _damped_step(band, held, rhs, damping * (scale or 1.0))
@@ -346,8 +354,9 @@ def minimise(
                 break
             damping, growth = damping * growth, 2 * growth
             if damping > LARGEST_DAMPING:  # no damping lowers it: stationary to rounding, or not converged
-                stationary = min(_cauchy_decrease(at, rhs), _first_order(vertices, rhs)) <= ROUNDING * abs(at.value)
-                return Minimised(vertices, stationary, iteration, evaluations)
+                left = min(_cauchy_decrease(at, rhs), _first_order(vertices, rhs))
+                stationary = left <= ROUNDING * abs(at.value)
+                return Minimised(vertices, stationary, iteration, evaluations, left if stationary else np.inf)
     return Minimised(vertices, False, iterations, evaluations)
 
 
@@ -454,7 +463,7 @@ def polish(
     lower, upper = np.array([bounds[0], bounds[2]], float), np.array([bounds[1], bounds[3]], float)
     base = np.hypot(*np.diff(vertices, axis=0).T)  # the kink's widths are these lengths' fractions
     steps = evaluations = 0
-    converged, before = True, None
+    before, found = None, Minimised(vertices, True, 0, 0, 0.0)
     for index, smoothing in enumerate(smoothings):
         terms, value = _stage(surface, limit, smoothing * base, penalty)
         if before is not None:  # from the last stage's answer, moved along the path of answers
@@ -474,8 +483,9 @@ def polish(
             last_iterations if last else iterations,
         )
         vertices, steps, evaluations = found.vertices, steps + found.iterations, evaluations + found.evaluations
-        converged, before = found.converged, (smoothing * base)
-    return Minimised(vertices, converged, steps, evaluations)
+        before = smoothing * base
+    excess = value(vertices) - smoothed_f_length(vertices, surface, limit, 0.0) if penalty is None else 0.0
+    return Minimised(vertices, found.converged, steps, evaluations, found.remaining, max(excess, 0.0))
 
 
 def _stage(surface, limit, widths, penalty=None):

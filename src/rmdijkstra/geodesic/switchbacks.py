@@ -32,9 +32,9 @@ last level is the geometric tail of its last two differences, ``d2 r / (1 - r)``
 with the observed ratio ``r = d2 / d1`` taken at least 1/2 (first order: the tail is
 then ``d2``), claimed twice over; F-lengths no longer falling (the polish's own rounding) leave the larger
 difference as the estimate, twice over too, and a ratio near 1 leaves no estimate (inf), as does a level
-whose polish did not converge. The last level's bound on how far its F-length can lie above its polish's
-true minimum, F's kink rounded off (:func:`~.newton_polish.smoothing_bound`: 1.5e-7 of the plane length),
-is added, and the polish's stopping tolerance (:data:`~.newton_polish.CONVERGED`, 1e-8 of F).
+whose polish did not converge. How far the last level's F-length may lie above its polish's minimum is
+added: the kink's rounding's excess over F where it stopped, and Newton's predicted decrease there (both
+estimates; :func:`~.newton_polish.smoothing_bound` bounds the first by 1.5e-7 of the plane length).
 
 The result is measured as a polyline (:func:`~rmdijkstra.metric.polyline_length`); on
 an inclined plane it is ``dz / sin(theta)`` to rounding.
@@ -59,7 +59,7 @@ from ..roadmap.roadmap import build_roadmap
 from ..search.dijkstra import dijkstra
 from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
 from .keep_out import passes_within, penalised, pushed_out, round_corners
-from .newton_polish import CONVERGED, SMOOTHINGS, WARM_SMOOTHINGS, polish, smoothing_bound
+from .newton_polish import SMOOTHINGS, WARM_SMOOTHINGS, polish
 
 __all__ = [
     "SwitchbackCost",
@@ -218,14 +218,13 @@ def _f_length_and_gradient(vertices, surface, limit, smoothing: float = 0.0):
 @dataclass(frozen=True)
 class _Polish:
     """One level's polish: its polyline (m, 2), whether it met an obstacle (or impassable terrain), whether
-    its solver converged, its objective evaluations, and how far above its minimum the rounding of F's kink
-    can leave it."""
+    its solver converged, its objective evaluations, and how far above its minimum it may lie (estimated)."""
 
     vertices: np.ndarray
     held: bool
     converged: bool
     evaluations: int
-    smoothing_bound: float = 0.0
+    above: float = 0.0
 
 
 def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=SMOOTHINGS) -> _Polish:
@@ -239,7 +238,7 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=S
     dense = _distinct(dense, COINCIDENT * spacing)  # each cut once
     if len(dense) <= 2:
         return _Polish(dense, False, True, 0)
-    bound = smoothing_bound(dense, smoothings)
+    above = 0.0
     xmin, xmax, ymin, ymax = bounds
     polygons = getattr(obstacles, "kind", None) == "polygons"
     probe = SwitchbackCost(surface, limit, obstacles)
@@ -250,6 +249,7 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=S
     if not met:
         found = polish(dense, surface, limit, bounds, smoothings)
         polished, converged, evaluations = found.vertices, found.converged, found.evaluations
+        above = found.excess + found.remaining
         blocked = _blocked(probe, polished[:-1], polished[1:])
         met = blocked is not None and bool(blocked.any())  # the polish met an obstacle (or impassable terrain)
     if met and polygons:
@@ -277,8 +277,8 @@ def _polished(vertices, surface, limit, bounds, obstacles, spacing, smoothings=S
     if met:
         polished = _kept_out(dense, polished, blocked, probe)
     if _f_length(polished, surface, limit) <= _f_length(dense, surface, limit):
-        return _Polish(polished, met, converged, evaluations, bound)
-    return _Polish(dense, met, converged, evaluations, bound)
+        return _Polish(polished, met, converged, evaluations, 0.0 if met else above)
+    return _Polish(dense, met, converged, evaluations, 0.0 if met else above)
 
 
 def _distinct(vertices: np.ndarray, apart: float) -> np.ndarray:
@@ -495,9 +495,9 @@ def find_switchback_path(surface, start, goal, bounds, limit, resolution: int, o
             )
         vertices, legs = straight[0], 0
     length = polyline_length(surface, vertices)
-    # Each level's F-length lies at most the last smoothing's bound above its polish's minimum (newton_polish).
-    # ... and the polish stops within about CONVERGED of F of it (Newton's predicted decrease).
-    rounding = float(levels.smoothing_bounds[-1]) + CONVERGED * fine
+    # How far the last level's F-length may lie above its polish's minimum: the rounding's excess there, and
+    # Newton's predicted decrease where it stopped (estimates: newton_polish bounds the first by 3 w L / 2).
+    rounding = float(levels.above[-1])
     error = np.inf if held or not converged else (level_error(lengths) + rounding + max(length - fine, 0.0)) / fine
     return SwitchbackPath(
         vertices=vertices,
@@ -530,9 +530,11 @@ class PolishedLevels:
         not stands for an F-length it has not reached, and the levels' error says nothing then.
     evaluations : int
         The polish's objective evaluations, every level.
-    smoothing_bounds : (k,) float
-        How far above its polish's minimum each level's F-length can lie, the kink rounded off
-        (:func:`~.newton_polish.smoothing_bound`; 0 where the polish met an obstacle).
+    above : (k,) float
+        How far above its polish's minimum each level's F-length may lie, estimated: the kink's rounding's
+        excess over F at the answer (:attr:`~.newton_polish.Minimised.excess`, bounded by
+        :func:`~.newton_polish.smoothing_bound`) and Newton's predicted decrease where it stopped
+        (:attr:`~.newton_polish.Minimised.remaining`); 0 where the polish met an obstacle.
     """
 
     vertices: np.ndarray
@@ -540,7 +542,7 @@ class PolishedLevels:
     held: bool
     converged: np.ndarray
     evaluations: int = 0
-    smoothing_bounds: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    above: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def __iter__(self):
         """``(vertices, lengths, held)``: the three the callers unpack."""
@@ -558,7 +560,7 @@ def polish_levels(
     With ``first_level`` k > 0, ``vertices`` is taken as already polished through level k - 1 (the polyline
     this returned for ``levels`` k): only levels k to ``levels`` - 1 are run, the same as those of the whole
     run, and their F-lengths (levels - k,) returned; a polish continued to finer cuts, not solved again."""
-    lengths, held, converged, evaluations, bounds_ = [], False, [], 0, []
+    lengths, held, converged, evaluations, aboves = [], False, [], 0, []
     for level in range(first_level, levels):  # the same path, polished on finer and finer cuts
         # (a polish of a polished path, cut finer, starts near its answer: the widest rounding moved it off)
         smoothings = SMOOTHINGS if level == 0 else WARM_SMOOTHINGS
@@ -568,8 +570,8 @@ def polish_levels(
         held |= found.held
         converged.append(found.converged)
         evaluations += found.evaluations
-        bounds_.append(found.smoothing_bound)
-    return PolishedLevels(vertices, np.array(lengths), held, np.array(converged, bool), evaluations, np.array(bounds_))
+        aboves.append(found.above)
+    return PolishedLevels(vertices, np.array(lengths), held, np.array(converged, bool), evaluations, np.array(aboves))
 
 
 def level_error(lengths) -> float:
