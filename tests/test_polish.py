@@ -44,6 +44,9 @@ def test_straight_up_a_plane_steeper_than_the_limit_the_polish_reaches_the_switc
     found = newton_polish.polish(start, PLANE, limit, BOX)
     assert found.converged
     assert abs(f_length(found.vertices, PLANE, limit) - bound) <= 1e-9 * bound
+    # What it says of itself: at most CONVERGED of F left, and the rounding's excess within its bound.
+    assert 0 <= found.remaining <= newton_polish.CONVERGED * bound
+    assert 0 <= found.excess <= newton_polish.smoothing_bound(start)
 
 
 def test_across_a_plane_where_the_limit_does_not_bind_the_polish_is_the_straight_line():
