@@ -139,3 +139,28 @@ def test_on_one_peak_at_ten_degrees_the_first_level_polishes_lower_than_the_old_
     assert levels.lengths[0] <= OLD_FIRST_LEVEL  # 15.2753140 measured: 1.8e-4 lower
     vertices, lengths, held = levels  # (it unpacks as it always has)
     assert lengths[0] == f_length(vertices, s.surface, limit) and not held
+
+
+def test_a_polish_that_did_not_converge_is_said_so_in_the_results_reason():
+    import dataclasses
+
+    import numpy as np
+
+    from rmdijkstra.geodesic.switchbacks import SwitchbackPath
+    from rmdijkstra.methods.geodesic import _switchback_reason
+
+    found = SwitchbackPath(
+        vertices=np.zeros((2, 2)),
+        length=1.0,
+        finsler_length=1.0,
+        error_estimate=np.inf,
+        switchbacks=0,
+        resolution=49,
+        lattice_length=1.0,
+        drivable=True,
+        converged=False,
+    )
+    reason = _switchback_reason(found, False, 1e-10)
+    assert "did not converge" in reason and "no error is estimated" in reason
+    converged_above_rtol = dataclasses.replace(found, converged=True, error_estimate=1e-3)
+    assert _switchback_reason(converged_above_rtol, False, 1e-10).startswith("the switchback path's F-lengths")

@@ -347,6 +347,11 @@ def _switchback_reason(found, converged: bool, rtol: float) -> str:
             "the switchback path's polish met an obstacle (or impassable terrain): it keeps out, touching "
             "polygons where it meets them, but its convergence there is not measured"
         )
+    if not found.converged:
+        return (
+            "the switchback path's polish did not converge at every level (its Newton method reached its "
+            "iteration limit, or no damped step shortened it): the levels bound nothing, no error is estimated"
+        )
     if not converged:
         return (
             f"the switchback path's F-lengths polished on cuts from the spacing of a "
