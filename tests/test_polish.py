@@ -94,6 +94,23 @@ def test_a_polish_given_too_few_iterations_says_it_did_not_converge():
     assert newton_polish.polish(start, PLANE, limit, BOX, smoothings=(1e-6,)).converged
 
 
+def test_a_last_stage_cut_short_keeps_the_wider_stage_that_converged_with_its_proven_bound():
+    """The narrowest stage may crawl on the kink (three-peaks at 10 degrees: 1000 steps, unconverged); a wider
+    stage that converged is within 3 w L / 2 of F's minimum, and that bound is what the polish reports."""
+    limit = as_slope_limit(20).checked_in(BOX)
+    start = zigzag((0, 0), (10, 0), 10, 2.0)
+    wide, narrow = 1e-3, 1e-6
+    cut_short = newton_polish.polish(start, PLANE, limit, BOX, smoothings=(wide, narrow), last_iterations=0)
+    assert cut_short.converged and cut_short.remaining == 0.0
+    plane_length = float(np.hypot(*np.diff(start, axis=0).T).sum())
+    assert cut_short.excess >= 1.5 * wide * plane_length  # the wide stage's bound (and what it had left)
+    full = newton_polish.polish(start, PLANE, limit, BOX, smoothings=(wide, narrow))
+    assert full.converged
+    # The bound holds: the kept answer is no further above the converged minimum than it claims.
+    above = f_length(cut_short.vertices, PLANE, limit) - f_length(full.vertices, PLANE, limit)
+    assert -1e-9 * plane_length <= above <= cut_short.excess
+
+
 @pytest.mark.parametrize("smoothing", [1e-1, 1e-3])
 def test_the_gradient_and_hessian_blocks_are_the_smoothed_f_lengths_derivatives(smoothing):
     # Central differences of the value (the gradient) and of the gradient (the Hessian, assembled from the

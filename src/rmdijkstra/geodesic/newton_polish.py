@@ -141,7 +141,9 @@ class Minimised:
     vertices : (m, 2) float
         The polyline, its ends as given.
     converged : bool
-        Whether the last stage met its stopping rule (:data:`CONVERGED`).
+        Whether the last stage met its stopping rule (:data:`CONVERGED`), or, where it did not, a wider one
+        did (:func:`polish` then keeps that stage's answer, or the last one where its F is lower, with that
+        stage's proven bound as ``excess``).
     iterations : int
         Newton steps taken, every stage.
     evaluations : int
@@ -464,6 +466,8 @@ def polish(
     base = np.hypot(*np.diff(vertices, axis=0).T)  # the kink's widths are these lengths' fractions
     steps = evaluations = 0
     before, found = None, Minimised(vertices, True, 0, 0, 0.0)
+    fallback = None  # the narrowest stage that converged: (its answer, its bound above F's minimum)
+    start = vertices
     for index, smoothing in enumerate(smoothings):
         terms, value = _stage(surface, limit, smoothing * base, penalty)
         if before is not None:  # from the last stage's answer, moved along the path of answers
@@ -484,6 +488,17 @@ def polish(
         )
         vertices, steps, evaluations = found.vertices, steps + found.iterations, evaluations + found.evaluations
         before = smoothing * base
+        if found.converged and penalty is None:
+            fallback = (vertices, smoothing_bound(start, (smoothing,)) + found.remaining)
+    if not found.converged and fallback is not None:
+        # The last stage crawled on the kink (three-peaks at 10 degrees: 1000 steps) but a wider one converged:
+        # its answer x is within its rounding's bound of F's minimum (F <= F_w <= F + 3 w L / 2, so
+        # F(x) <= min F_w + remaining <= min F + 3 w L / 2 + remaining), and so is any point of no higher F.
+        kept, bound = fallback
+        unsmoothed = functools.partial(smoothed_f_length, surface=surface, limit=limit, widths=0.0)
+        if unsmoothed(kept) < unsmoothed(vertices):
+            vertices = kept
+        return Minimised(vertices, True, steps, evaluations, 0.0, bound)
     excess = value(vertices) - smoothed_f_length(vertices, surface, limit, 0.0) if penalty is None else 0.0
     return Minimised(vertices, found.converged, steps, evaluations, found.remaining, max(excess, 0.0))
 
