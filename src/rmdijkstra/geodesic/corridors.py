@@ -10,7 +10,14 @@
    corridor. Besides the best path, the planner takes the best path through
    the cheapest such node that lies away from every corridor found so far,
    and repeats: near-ties between corridors are all refined, because a wrong
-   corridor is a wrong answer however well it is refined.
+   corridor is a wrong answer however well it is refined. Past the first four,
+   corridors are found and refined while their lattice cost is below the best
+   length times ``1 + 2.5 x`` the lattice's excess over it (:func:`could_be_shorter`:
+   on real terrain the lattice's 0.4 % error exceeds the corridors' differences),
+   up to eight (a path that slides onto a corridor already refined without
+   rising above its own lattice cost is that corridor:
+   :meth:`~rmdijkstra.geodesic.finder.CorridorFinder.next_distinct`); those left
+   are listed in ``unrefined`` and the result is not converged.
 3. **Refinement.** Each corridor's polyline is measured, then shortened to
    the smooth geodesic by spectral elements (:mod:`rmdijkstra.geodesic.refine`),
    first to 1e-5; those within 0.5 % of the best are refined to ``rtol``.
@@ -24,14 +31,13 @@ from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, cast
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from .._held_warnings import warn as held_warn
 from ..errors import RMDijkstraWarning, SurfaceError
 from ..metric import polyline_length
-from ..search.dijkstra import dijkstra_both_ways, path_from_predecessors
 from .boundary import RasterBoundary
 from .defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
+from .finder import LISTED_UNREFINED, CorridorFinder
 from .impassable import FAILURES as IMPASSABLE_FAILURES
 from .impassable import around_impassable, enters_blocked
 from .polygons import polygon_boundary
@@ -59,14 +65,17 @@ GLOBAL_QUADRATURE = 8
 DEFAULT_CORRIDOR_TOLERANCE = 0.05
 
 _MAX_CORRIDORS = 4
+# Corridors past the first four are found and refined while the lattice's error cannot exclude them, up to this
+# many in all; the rest are listed (at most LISTED_UNREFINED of them) and the result is not converged.
+_MAX_REFINED_CORRIDORS = 8
+# Points at which a refined curve is sampled to mark its corridor (joined by segments, cut to half spacings).
+_COVER_POINTS = 257
 # The lattice's excess over the geodesic, times this, must be below the corridor tolerance.
 _EXCESS_FACTOR = 2.5
 # A finer lattice is tried only while the lattice's error falls at least by this factor per halving.
 _LATTICE_GAIN = 0.75
 #: Finest lattice of the global stage.
 MAX_RESOLUTION = 257
-# A node this many lattice spacings from every corridor found so far marks a new corridor.
-_CORRIDOR_SEPARATION = 2.5
 # Corridors are screened with elements resolved for this relative accuracy (their lengths' error is about
 # its square, ample to rank them within the screening margin), with a loose Newton stop.
 _SCREEN_RTOL = 1e-5
@@ -92,8 +101,6 @@ _SCREEN_RISE_AGREEMENT = 1e-3
 _SCREEN_MARGIN = 5e-3
 # Curves that agree to within this many lattice spacings are one corridor.
 _SAME_CURVE = 0.5
-# A node exactly at the separation is measured, not "far": the search reaches this fraction further.
-_SEARCH_ROUNDING = 1e-9
 # Points at which two screened curves are compared.
 _PROBE_POINTS = 65
 # Why a corridor keeps its polyline where its refinement runs into no-data.
@@ -135,7 +142,13 @@ class GeodesicSearch:
     candidates : list of dict
         Per corridor tried: ``graph_cost``, ``polyline_length``, ``length`` (its shortest measured
         curve: to 1e-12 where it was refined fully, to 1e-7 per element where only screened),
-        ``refined`` ("fully", "screened" or "no") and ``converged``.
+        ``refined`` ("fully", "screened" or "no"), ``converged`` and ``lower_bound_estimate`` (its lattice cost
+        over ``1 + 2.5 x`` the lattice's excess seen: :func:`could_be_shorter`; an estimate, not a bound).
+    unrefined : list of dict
+        Corridors whose ``lower_bound_estimate`` is below ``length`` that were not refined (past
+        :data:`_MAX_REFINED_CORRIDORS`), cheapest first, at most :data:`~rmdijkstra.geodesic.finder.LISTED_UNREFINED`:
+        ``via`` (its costliest lattice node's point), ``graph_cost``, ``lower_bound_estimate`` and ``why`` (the
+        estimate that keeps it, :func:`could_be_shorter`); ``converged`` is False where there is one.
     edges : int
         Edges of the lattice graph.
     resolution : int
@@ -156,6 +169,7 @@ class GeodesicSearch:
     corridor_cost: float
     corridor_length: float
     candidates: list
+    unrefined: list
     edges: int
     resolution: int
     tolerance: float
@@ -166,47 +180,14 @@ def refined_resolution(resolution: int) -> int:
     return 2 * resolution - 1
 
 
-def _corridors(nodes, graph, source, goal, tolerance, spacing, directed=False):
-    """Lattice paths through distinct near-optimal corridors, best first, with their costs.
-
-    ``directed``: whether some edge of ``graph`` weighs differently each way (the costs to the goal are then
-    searched on the reversed graph).
-    """
-    dist, pred = dijkstra_both_ways(graph, source, goal, directed)
-    best = dist[0, goal]
-    if not np.isfinite(best):
+def _corridors(finder: CorridorFinder, tolerance: float) -> list[tuple[float, np.ndarray]]:
+    """Lattice paths through up to :data:`_MAX_CORRIDORS` distinct near-optimal corridors (their nodes costing at
+    most ``1 + tolerance`` times the best), best first, with their costs."""
+    if not np.isfinite(finder.best):
         return []
-    through = dist[0] + dist[1]
-    eligible = through <= best * (1.0 + tolerance)
-    found = [(best, path_from_predecessors(pred[0], source, goal))]
-    covered = cKDTree(_dense(nodes[found[0][1]], spacing / 2))
-    separation = _CORRIDOR_SEPARATION * spacing
-    candidates = np.flatnonzero(eligible)
-    while len(found) < _MAX_CORRIDORS:
-        # Only near-optimal nodes can mark a corridor, and a node once covered stays covered.
-        # Searched a hair past the separation, so that a node exactly at it is measured, not "far".
-        distance = covered.query(nodes[candidates], distance_upper_bound=separation * (1 + _SEARCH_ROUNDING))[0]
-        candidates = candidates[distance > separation]
-        if not len(candidates):
-            break
-        via = int(candidates[np.argmin(through[candidates])])
-        to_via = path_from_predecessors(pred[0], source, via)
-        from_via = path_from_predecessors(pred[1], goal, via)[::-1]
-        path = np.r_[to_via, from_via[1:]]
-        found.append((through[via], path))
-        covered = cKDTree(np.vstack([covered.data, _dense(nodes[path], spacing / 2)]))
-    return found
-
-
-def _dense(vertices, step):
-    """Points along a polyline no farther than ``step`` apart: (k, 2), the first vertex included."""
-    d = np.diff(vertices, axis=0)
-    counts = np.maximum(1, np.ceil(np.hypot(d[:, 0], d[:, 1]) / step).astype(np.intp))
-    segment = np.repeat(np.arange(len(d)), counts)
-    # The fraction along each segment: 1/c, 2/c, ..., 1 for a segment cut into c pieces.
-    within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts) + 1
-    fraction = within / counts[segment]
-    return np.vstack([vertices[:1], vertices[segment] + fraction[:, None] * d[segment]])
+    while len(finder.found) < _MAX_CORRIDORS and finder.next(finder.best * (1.0 + tolerance)) is not None:
+        pass
+    return list(finder.found)
 
 
 def _corridor_start(surface, vertices):
@@ -331,7 +312,8 @@ def _search_once(
     # take every slot (on 20 random hills at resolution 65 all four screened onto one curve, 0.3 % longer
     # than a corridor the first lattice had found).
     apart = spacing if feature_resolution is None else max(spacing, extent / (feature_resolution - 1))
-    corridors = _corridors(nodes, graph, n, n + 1, tolerance, apart, roadmap.cost.directed)
+    finder = CorridorFinder(nodes, graph, n, n + 1, apart, roadmap.cost.directed)
+    corridors = _corridors(finder, tolerance)
     if not corridors:
         return None
     # Every corridor's polyline is measured (it is a candidate), and, shortest first, screened coarsely
@@ -371,8 +353,84 @@ def _search_once(
         if best.refined is not None or best.screened is None or best.failure:
             break
         candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
+    # Corridors past the first four that the lattice's error cannot exclude, refined too (up to a cap).
+    left = _more_corridors(
+        finder, candidates, tolerance, surface, nodes, bounds, spacing, rtol, pieces, boundary, known
+    )
     known.update((c.polyline.tobytes(), c) for c in candidates)
-    return candidates, nodes, int(graph.nnz // 2), resolution
+    return candidates, nodes, int(graph.nnz // 2), resolution, left
+
+
+def lattice_excess(candidates) -> float:
+    """The relative excess of the best corridor's lattice cost over its shortest curve measured: how far the
+    lattice overestimates where it matters (0 where that corridor was neither screened nor refined)."""
+    best = _best(candidates)
+    return max(best.cost / best.length - 1.0, 0.0) if best.screened is not None or best.refined is not None else 0.0
+
+
+def could_be_shorter(candidates) -> float:
+    """The lattice cost below which a corridor *could be shorter* than the best measured, an estimate, not a bound.
+
+    Let ``L`` be the shortest length measured (the best corridor's curve) and ``e`` the best corridor's own
+    lattice excess, its lattice cost over ``L`` less 1 (:func:`lattice_excess`). A corridor of lattice cost ``c``
+    could be shorter when ``c / (1 + 2.5 e) < L``: were the lattice to overestimate that corridor's geodesic by
+    up to 2.5 times what it overestimates the best one by (the factor the global stage's tolerance keeps over
+    the lattice's error, ``_EXCESS_FACTOR``), its geodesic could be as short as ``c / (1 + 2.5 e)``
+    (``lower_bound_estimate`` in the corridors' diagnostics). It is calibrated on the best corridor alone, not
+    proven: a corridor over steeper or more curved terrain can be overestimated by more, and one whose lattice
+    cost is above this can still hold a shorter geodesic. Returns ``L (1 + 2.5 e)``.
+    """
+    return min(c.length for c in candidates) * (1.0 + _EXCESS_FACTOR * lattice_excess(candidates))
+
+
+def _more_corridors(finder, candidates, tolerance, surface, nodes, bounds, spacing, rtol, pieces, boundary, known):
+    """Corridors past the first :data:`_MAX_CORRIDORS` whose lattice cost is below :func:`could_be_shorter`,
+    screened and refined as the first were, appended to ``candidates`` (in place), up to
+    :data:`_MAX_REFINED_CORRIDORS` in all; returns those left (:meth:`CorridorFinder.left`), [] where none is."""
+    cap = finder.best * (1.0 + tolerance)  # the first corridors' tolerance: below it every node was looked at
+    if len(finder.found) < _MAX_CORRIDORS:  # the first search found every corridor within the tolerance
+        return []
+    best = _best(candidates)
+    if best.cost < best.length:
+        # The lattice costs the best corridor less than its curve measures: its weights misjudge the terrain (on
+        # 100 sin 10x, slopes of 1000, by 0.2 %), its costs rank nothing, and every node would be a corridor to
+        # refine (285 s instead of 3.7): the first corridors stand, as before.
+        return []
+    covered = 0  # candidates whose curves mark their corridors
+    shapes: list[np.ndarray] = []  # their lattice paths and curves, which a corridor's path may slide onto
+    while True:
+        # A node near a curve refined (or screened) is in that curve's corridor, as one near its lattice path is:
+        # lattice paths that converge onto one geodesic are one corridor (on 3 sin 3x there were a dozen).
+        for candidate in candidates[covered:]:
+            shapes.append(candidate.polyline)
+            for found in (candidate.screened, candidate.refined):
+                if found is not None:
+                    shape = found.curve(np.linspace(0.0, 1.0, _COVER_POINTS))
+                    finder.cover(shape)
+                    shapes.append(shape)
+        covered = len(candidates)
+        threshold = min(could_be_shorter(candidates), cap)
+        if len(candidates) >= _MAX_REFINED_CORRIDORS:
+            return finder.left(threshold, shapes)
+        corridor = finder.next_distinct(threshold, shapes)
+        if corridor is None:
+            return []
+        cost, path = corridor
+        before = known.get(nodes[path].tobytes())
+        if before is not None and (before.screened is not None or before.failure):
+            candidates.append(before)
+            continue
+        length, curve = _corridor_start(surface, nodes[path])
+        quick, failure = _screened(surface, curve, length, bounds, nodes[path], pieces, boundary)
+        if quick is not None:
+            check_rise(surface, quick.curve, agreement=_SCREEN_RISE_AGREEMENT)
+        candidates.append(_Candidate(path, float(cost), nodes[path], length, quick, failure=failure))
+        _refine_near_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
+        while True:  # the shortest is refined fully, as in the first corridors
+            best = _best(candidates)
+            if best.refined is not None or best.screened is None or best.failure:
+                break
+            candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
 
 
 def _screened(surface, curve, length: float, bounds, polyline: np.ndarray, pieces, boundary):
@@ -555,7 +613,7 @@ def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance,
         if searched is None:
             return None
         stages.append(searched)
-        candidates, _nodes, _edges, resolution = searched
+        candidates, _nodes, _edges, resolution, _left = searched
         best = _best_of(stages)
         # The lattice's own error: its best polyline against the best curve.
         excess = min(c.polyline_length for c in candidates) / best.length - 1.0
@@ -587,7 +645,7 @@ def _found(surface, stages, best: _Candidate, converged: bool, rtol: float, tole
     """The result of :func:`find_geodesic` for its ``best`` corridor, reported from the lattice it came from;
     warns where it did not converge."""
     # Report the lattice the best corridor came from.
-    candidates, nodes, edges, resolution = next(stage for stage in stages if best in stage[0])
+    candidates, nodes, edges, resolution, left = next(stage for stage in stages if best in stage[0])
     refined = best.refined
     curve = best.shortest_curve
     check_rise(surface, best.polyline if curve is None else curve)  # a gradient at odds with its height on the path
@@ -612,6 +670,17 @@ def _found(surface, stages, best: _Candidate, converged: bool, rtol: float, tole
             f"a corridor whose lattice path is {unrefined[0].polyline_length / best.length - 1.0:.2%} longer "
             f"than the result could not be refined ({unrefined[0].failure}), and may hold a shorter geodesic"
         )
+    if left:  # corridors the lattice's error cannot exclude, past the cap: not refined
+        unrefined_text = (
+            f"{len(left)}{'+' if len(left) == LISTED_UNREFINED else ''} more corridor(s) whose lattice cost is within "
+            f"the lattice's error of the result were not refined ({_MAX_REFINED_CORRIDORS} were), and may hold a "
+            f"shorter geodesic: the cheapest passes ({left[0]['via'][0]:.6g}, {left[0]['via'][1]:.6g}) at lattice "
+            f"cost {left[0]['graph_cost']:.6g} (diagnostics['unrefined_corridors'])"
+        )
+        reason = unrefined_text if converged else f"{reason}; {unrefined_text}"
+        converged = False
+    factor = 1.0 + _EXCESS_FACTOR * lattice_excess(candidates)
+    described = [_described(c, factor) for c in candidates]
     found = GeodesicSearch(
         length=best.length,
         curve=curve,
@@ -624,7 +693,8 @@ def _found(surface, stages, best: _Candidate, converged: bool, rtol: float, tole
         corridor=best.path,
         corridor_cost=best.cost,
         corridor_length=best.polyline_length,
-        candidates=[_described(c) for c in candidates],
+        candidates=described,
+        unrefined=[_unrefined(c, factor, best.length) for c in left],
         edges=edges,
         resolution=resolution,
         tolerance=tolerance,
@@ -644,7 +714,21 @@ def warn_unconverged(what: str, rtol: float, reason: str, error_estimate: float)
     )
 
 
-def _described(candidate: _Candidate) -> dict:
+def _unrefined(corridor: dict, factor: float, length: float) -> dict:
+    """An unrefined corridor's entry in ``unrefined`` (:class:`GeodesicSearch`) from :meth:`CorridorFinder.left`'s
+    (``via``, ``graph_cost``): with its ``lower_bound_estimate`` (:func:`could_be_shorter`) and ``why``."""
+    cost = corridor["graph_cost"]
+    estimate = cost / factor
+    why = (
+        f"its lattice cost {cost:.10g} over 1 + {factor - 1.0:.3g} (2.5 times the best corridor's lattice excess, "
+        f"an estimate of the lattice's error, not a bound) is {estimate:.10g}, below the result's {length:.10g}"
+    )
+    return {**corridor, "lower_bound_estimate": estimate, "why": why}
+
+
+def _described(candidate: _Candidate, factor: float) -> dict:
+    """A corridor's entry in ``candidates`` (:class:`GeodesicSearch`); ``factor`` is ``1 + 2.5 x`` the lattice's
+    excess seen."""
     refined = candidate.refined
     return {
         "graph_cost": candidate.cost,
@@ -653,4 +737,5 @@ def _described(candidate: _Candidate) -> dict:
         "refined": "fully" if refined is not None else ("screened" if candidate.screened is not None else "no"),
         "converged": bool(refined is not None and refined.converged),
         "error_estimate": refined.error_estimate if refined is not None else np.inf,
+        "lower_bound_estimate": candidate.cost / factor,
     }

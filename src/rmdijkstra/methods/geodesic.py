@@ -364,6 +364,7 @@ def _diagnostics(found) -> dict:
         corridor_tolerance=found.tolerance,
         edges=found.edges,
         corridors=found.candidates,
+        unrefined_corridors=found.unrefined,
         corridor_length=found.corridor_length,
         lattice_quadrature=GLOBAL_QUADRATURE,
         refined_as="spectral elements" if found.curve is not None else "lattice polyline",
