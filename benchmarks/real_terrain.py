@@ -71,6 +71,7 @@ Run from the repository root::
 
     python benchmarks/real_terrain.py --quick --out real_terrain.json   # 5 routes per DEM
     python benchmarks/real_terrain.py --out real_terrain.json           # 50 routes per DEM
+    python benchmarks/real_terrain.py --mmp-from real_terrain.json      # again, MMP's answers reused
 """
 
 from __future__ import annotations
@@ -216,16 +217,37 @@ def draw_routes(dem, V, F, lookup, count: int, rng: np.random.Generator) -> list
 # ---------------------------------------------------------------- one route
 
 
+# MMP's answers read from an earlier run's JSON (--mmp-from), by (start, goal): MMP is the same for every version of
+# rmdijkstra, and took 10 to 40 s a route on jacksboro, twice the geodesic's time.
+_MMP_KNOWN: dict = {}
+
+
+def _route_key(start, goal) -> tuple:
+    return tuple(np.round(np.r_[start, goal], 3).tolist())
+
+
+def read_mmp(path: Path) -> None:
+    """Keep the MMP answers of the run saved in ``path`` (``--out``) for :func:`run_route` to reuse."""
+    for d in json.loads(path.read_text())["dems"]:
+        for r in d["routes"]:
+            if r.get("class") != "error":
+                _MMP_KNOWN[_route_key(r["start"], r["goal"])] = (r["mmp_mesh_length"], r["mmp_path"], r["time_mmp"])
+
+
 def run_route(dem, solver, V, F, lookup, start, goal, cell: float) -> dict:
     began = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         ours = rmdijkstra.plan(dem, given(dem, start), given(dem, goal), method="geodesic")
     ours_time = time.perf_counter() - began
-    began = time.perf_counter()
-    mmp_length, mmp_path = solver.geodesicDistance(vertex(dem, start, lookup), vertex(dem, goal, lookup))
-    mmp_time = time.perf_counter() - began
-    mmp_plane = np.asarray(mmp_path, float)[::-1, :2]  # pygeodesic traces it from the goal back
+    known = _MMP_KNOWN.get(_route_key(start, goal))
+    if known is not None:  # its path was saved to 1 mm (--out), which moves its length by far less than the gaps
+        mmp_length, mmp_plane, mmp_time = known[0], np.asarray(known[1], float), known[2]
+    else:
+        began = time.perf_counter()
+        mmp_length, mmp_path = solver.geodesicDistance(vertex(dem, start, lookup), vertex(dem, goal, lookup))
+        mmp_time = time.perf_counter() - began
+        mmp_plane = np.asarray(mmp_path, float)[::-1, :2]  # pygeodesic traces it from the goal back
     began = time.perf_counter()
     remeasured, remeasured_error = rmdijkstra.surface_length(dem, mmp_plane)
     remeasure_time = time.perf_counter() - began
@@ -282,8 +304,9 @@ def _open(path: Path):
 _WORKER: dict = {}
 
 
-def _worker_open(path: Path) -> None:
+def _worker_open(path: Path, known: dict) -> None:
     _WORKER["state"] = _open(path)
+    _MMP_KNOWN.update(known)
 
 
 def _worker_route(job) -> dict:
@@ -331,7 +354,7 @@ def run_dem(name: str, path: Path, count: int, seed: int, jobs: int, with_issue_
     if jobs > 1:  # routes side by side in spawned workers, each with the DEM read and MMP set up once
         import multiprocessing as mp
 
-        pool = mp.get_context("spawn").Pool(jobs, initializer=_worker_open, initargs=(path,))
+        pool = mp.get_context("spawn").Pool(jobs, initializer=_worker_open, initargs=(path, _MMP_KNOWN))
         rows = pool.imap(_worker_route, jobs_list)
     else:
         pool, rows = None, (_route_or_error(dem, solver, V, F, lookup, *job) for job in jobs_list)
@@ -393,7 +416,8 @@ def _progress(name: str, row: dict) -> None:
 def print_table(dems: list[dict]) -> None:
     header = (
         f"{'DEM':<11} {'cells':>9} {'routes':>6} {'same corridor':>13} {'shorter':>7} {'FAIL':>4} {'error':>5} "
-        f"{'worst gap':>10} {'longer':>6} {'apart same':>10} {'not conv.':>9} {'geodesic s':>10} {'MMP s':>7}"
+        f"{'worst gap':>10} {'longer':>6} {'apart same':>10} {'not conv.':>9} {'conv. FAIL':>10} "
+        f"{'conv. longer':>12} {'geodesic s':>10} {'MMP s':>7}"
     )
     print(header)
     print("-" * len(header))
@@ -405,18 +429,25 @@ def print_table(dems: list[dict]) -> None:
         median = {
             k: float(np.median([r[k] for r in rows])) if rows else float("nan") for k in ("time_geodesic", "time_mmp")
         }
+        claims = {  # routes that claim converged while FAIL or longer
+            c: sum(r["converged"] and (r["class"] == "FAIL" if c == "FAIL" else r["gap"] > 0) for r in rows)
+            for c in ("FAIL", "longer")
+        }
         print(
             f"{d['name']:<11} {d['shape'][1]:>4}x{d['shape'][0]:<4} {len(d['routes']):>6} {count['same corridor']:>13} "
             f"{count['shorter']:>7} {count['FAIL']:>4} {count['error']:>5} {worst:>+10.1e} "
             f"{sum(r['gap'] > 0 for r in rows):>6} {closest:>8.2f} c "
-            f"{sum(not r['converged'] for r in rows):>9} {median['time_geodesic']:>10.2f} {median['time_mmp']:>7.2f}"
+            f"{sum(not r['converged'] for r in rows):>9} {claims['FAIL']:>10} {claims['longer']:>12} "
+            f"{median['time_geodesic']:>10.2f} "
+            f"{median['time_mmp']:>7.2f}"
         )
     print(
         f"\nsame corridor: at most {CORRIDOR_CELLS:g} cells (the larger side) from MMP's path; shorter: another "
         "corridor, no longer than MMP's path re-measured on the spline; FAIL: another corridor and longer. worst gap: "
         "the largest (ours - MMP re-measured) / MMP re-measured. longer: routes of any class where ours is longer than "
         "MMP's path re-measured. apart same: the farthest a same-corridor route "
-        "lay from MMP's, in cells. Times: medians per route."
+        "lay from MMP's, in cells. conv. FAIL, conv. longer: FAIL and longer routes whose result claims converged (it "
+        "must not). Times: medians per route (MMP's as measured where --mmp-from reused it)."
     )
     # A FAIL, an error, and a route in the same corridor by distance whose length MMP's own path beats on the spline:
     # that path proves ours is not the shortest whatever the threshold says.
@@ -480,8 +511,13 @@ def main() -> None:
     parser.add_argument(
         "--corridor-cells", type=float, default=CORRIDOR_CELLS, help=f"same-corridor threshold ({CORRIDOR_CELLS:g})"
     )
+    parser.add_argument(
+        "--mmp-from", type=Path, default=None, help="reuse MMP's answers from a JSON written by --out (same routes)"
+    )
     args = parser.parse_args()
     CORRIDOR_CELLS = args.corridor_cells
+    if args.mmp_from is not None:
+        read_mmp(args.mmp_from)
     if args.table is not None:  # classified again with this threshold
         dems = json.loads(args.table.read_text())["dems"]
         for d in dems:

@@ -353,12 +353,18 @@ def _search_once(
         if best.refined is not None or best.screened is None or best.failure:
             break
         candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
-    # Corridors past the first four that the lattice's error cannot exclude, refined too (up to a cap).
-    left = _more_corridors(
-        finder, candidates, tolerance, surface, nodes, bounds, spacing, rtol, pieces, boundary, known
-    )
     known.update((c.polyline.tobytes(), c) for c in candidates)
-    return candidates, nodes, int(graph.nnz // 2), resolution, left
+
+    def more() -> list[dict]:
+        # Corridors past the first four that the lattice's error cannot exclude, refined too (up to a cap): run
+        # on the stage that holds the best corridor once the stages are done, not on every stage.
+        left = _more_corridors(
+            finder, candidates, tolerance, surface, nodes, bounds, spacing, rtol, pieces, boundary, known
+        )
+        known.update((c.polyline.tobytes(), c) for c in candidates)
+        return left
+
+    return candidates, nodes, int(graph.nnz // 2), resolution, more
 
 
 def lattice_excess(candidates) -> float:
@@ -576,12 +582,15 @@ def find_geodesic(
         return None
     stages, tolerance = searched
     best = _best_of(stages)
+    # The stage holding the best corridor refines the further corridors that could be shorter (in place).
+    left = next(stage for stage in stages if best in stage[0])[4]()
+    best = _best_of(stages)
     # A screened curve's length was measured to rank corridors: the one returned is measured to 1e-12.
     while best.screened is not None and not best.screen_remeasured and best.shortest_curve is best.screened.curve:
         holding = next(candidates for candidates, *_ in stages if best in candidates)
         holding[holding.index(best)] = _with_screen_remeasured(surface, best)
         best = _best_of(stages)
-    return _found(surface, stages, best, _converged(best, rtol), rtol, tolerance)
+    return _found(surface, stages, best, _converged(best, rtol), rtol, tolerance, left)
 
 
 def _best_of(stages) -> _Candidate:
@@ -613,7 +622,7 @@ def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance,
         if searched is None:
             return None
         stages.append(searched)
-        candidates, _nodes, _edges, resolution, _left = searched
+        candidates, _nodes, _edges, resolution, _more = searched
         best = _best_of(stages)
         # The lattice's own error: its best polyline against the best curve.
         excess = min(c.polyline_length for c in candidates) / best.length - 1.0
@@ -641,11 +650,14 @@ def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance,
     return stages, tolerance
 
 
-def _found(surface, stages, best: _Candidate, converged: bool, rtol: float, tolerance: float) -> GeodesicSearch:
+def _found(
+    surface, stages, best: _Candidate, converged: bool, rtol: float, tolerance: float, left: list[dict]
+) -> GeodesicSearch:
     """The result of :func:`find_geodesic` for its ``best`` corridor, reported from the lattice it came from;
-    warns where it did not converge."""
+    ``left``: the corridors that could be shorter left unrefined (:func:`_more_corridors`). Warns where it did
+    not converge."""
     # Report the lattice the best corridor came from.
-    candidates, nodes, edges, resolution, left = next(stage for stage in stages if best in stage[0])
+    candidates, nodes, edges, resolution, _more = next(stage for stage in stages if best in stage[0])
     refined = best.refined
     curve = best.shortest_curve
     check_rise(surface, best.polyline if curve is None else curve)  # a gradient at odds with its height on the path

@@ -80,21 +80,14 @@ class CorridorFinder:
         from_via = path_from_predecessors(self._pred[1], self._goal, via)[::-1]
         return np.r_[to_via, from_via[1:]]
 
-    def _deformable(self, path, shape, threshold: float) -> bool:
+    def _deformable(self, path, shape, high) -> bool:
         """Whether the lattice ``path`` slides onto the curve ``shape`` (k, 2), from start to goal, over nodes that
-        all cost at most ``threshold`` (the path's own cost): the ring they make encloses none that costs more (a
-        hill, a wall, no-data or an obstacle between them would), so they are one corridor."""
-        from matplotlib.path import Path  # a dependency; imported here, where it is needed
-
+        all cost at most the path's own cost: the ring they make encloses none of the points ``high`` (h, 2), the
+        nodes that cost more (a hill, a wall, no-data or an obstacle between them would), so they are one
+        corridor."""
         ring = np.vstack([self._nodes[path], shape[::-1]])
-        low, high = ring.min(axis=0), ring.max(axis=0)
-        points = self._nodes[self._high(threshold)]
-        inside_box = np.all((points >= low) & (points <= high), axis=1)
-        return not Path(ring).contains_points(points[inside_box]).any()
-
-    def _high(self, threshold: float) -> np.ndarray:
-        """The nodes whose best path through them costs more than ``threshold`` (or that none reaches)."""
-        return np.flatnonzero(~(self.through <= threshold))
+        low, top = ring.min(axis=0), ring.max(axis=0)
+        return not encloses(ring, high[np.all((high >= low) & (high <= top), axis=1)])
 
     def next_distinct(self, threshold: float, shapes) -> tuple[float, np.ndarray] | None:
         """:meth:`next`, skipping the paths that slide onto one of ``shapes`` (curves (k, 2) of the corridors
@@ -106,11 +99,17 @@ class CorridorFinder:
             via = int(candidates[np.argmin(self.through[candidates])])
             path = self._via(via)
             self._cover(path)
+            cost = float(self.through[via])
+            high = self._nodes[~(self.through <= cost)]  # the nodes costlier than the path (or that none reaches)
+            # The shapes nearest the path's costliest node first: the one it slides onto, if any, is usually
+            # among them, and the test stops there.
+            point = self._nodes[via]
+            near = sorted(shapes, key=lambda shape: float(np.min(np.hypot(*(shape - point).T))))
             # One corridor where the path slides onto a curve without rising above its own cost (a mountain pass
             # between them is costlier than both): with the looser threshold, two valleys 0.05 % apart merged.
-            if not any(self._deformable(path, shape, float(self.through[via])) for shape in shapes):
-                self.found.append((float(self.through[via]), path))
-                return float(self.through[via]), path
+            if not any(self._deformable(path, shape, high) for shape in near):
+                self.found.append((cost, path))
+                return cost, path
 
     def left(self, threshold: float, shapes) -> list[dict]:
         """The corridors not found that hold a node costing at most ``threshold`` and do not slide onto one of
@@ -137,3 +136,32 @@ def _dense(vertices, step):
     within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts) + 1
     fraction = within / counts[segment]
     return np.vstack([vertices[:1], vertices[segment] + fraction[:, None] * d[segment]])
+
+
+def encloses(ring: np.ndarray, points: np.ndarray) -> bool:
+    """Whether any of ``points`` (p, 2) lies inside the closed polygon ``ring`` (k, 2), by the even-odd rule.
+
+    A horizontal ray from each point crosses the ring's edges an odd number of times where it is inside; the
+    crossings are found per distinct ordinate of the points (the lattice's rows), sorted once, and counted by
+    binary search: O((k + p) log k) per row instead of the O(k p) of testing each point against each edge.
+    Points on the ring itself count either way.
+    """
+    if not len(points) or len(ring) < 3:
+        return False
+    origin = ring.min(axis=0)
+    ring, points = ring - origin, points - origin  # local coordinates: the sort keys below keep full precision
+    x1, y1 = ring[:, 0], ring[:, 1]
+    x2, y2 = np.roll(x1, -1), np.roll(y1, -1)
+    rows, row_of = np.unique(points[:, 1], return_inverse=True)
+    # Edge e crosses row r where exactly one of its ends lies at or below it (half-open: a vertex on the row counts
+    # once).
+    edge, row = np.nonzero((y1[:, None] <= rows) != (y2[:, None] <= rows))
+    if not len(edge):
+        return False
+    at = x1[edge] + (rows[row] - y1[edge]) / (y2[edge] - y1[edge]) * (x2[edge] - x1[edge])
+    # One sorted key per crossing, row by row: row times a stride wider than every abscissa, plus the abscissa.
+    stride = 4.0 * max(float(np.max(np.abs(at))), float(np.max(np.abs(points[:, 0]))), 1.0)
+    keys = np.sort(row * stride + at)
+    row_end = np.searchsorted(keys, (np.arange(len(rows)) + 0.5) * stride)  # keys of row r lie below (r + 1/4) s
+    beyond = row_end[row_of] - np.searchsorted(keys, row_of * stride + points[:, 0], side="right")
+    return bool(np.any(beyond % 2 == 1))
