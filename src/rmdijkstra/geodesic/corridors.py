@@ -14,10 +14,11 @@
    corridors are found and refined while their lattice cost is below the best
    length times ``1 + 2.5 x`` the lattice's excess over it (:func:`could_be_shorter`:
    on real terrain the lattice's 0.4 % error exceeds the corridors' differences),
-   up to eight (a path that slides onto a corridor already refined without
-   rising above its own lattice cost is that corridor:
-   :meth:`~rmdijkstra.geodesic.finder.CorridorFinder.next_distinct`); those left
-   are listed in ``unrefined`` and the result is not converged.
+   up to eight distinct curves and sixteen corridors tried (a path that slides
+   onto a corridor already refined without rising above its own lattice cost is
+   that corridor: :meth:`~rmdijkstra.geodesic.finder.CorridorFinder.next_distinct`);
+   those left are listed in ``unrefined`` and the result is not converged (an
+   estimate, not a bound: :func:`could_be_shorter`).
 3. **Refinement.** Each corridor's polyline is measured, then shortened to
    the smooth geodesic by spectral elements (:mod:`rmdijkstra.geodesic.refine`),
    first to 1e-5; those within 0.5 % of the best are refined to ``rtol``.
@@ -66,8 +67,12 @@ DEFAULT_CORRIDOR_TOLERANCE = 0.05
 
 _MAX_CORRIDORS = 4
 # Corridors past the first four are found and refined while the lattice's error cannot exclude them, up to this
-# many in all; the rest are listed (at most LISTED_UNREFINED of them) and the result is not converged.
+# many distinct ones in all (lattice paths whose curves refine onto one geodesic count once: round a hundred
+# polygons six of eight did) ...
 _MAX_REFINED_CORRIDORS = 8
+# ... and this many corridors tried; the rest are listed (at most LISTED_UNREFINED of them) and the result is not
+# converged.
+_MAX_TRIED_CORRIDORS = 16
 # Points at which a refined curve is sampled to mark its corridor (joined by segments, cut to half spacings).
 _COVER_POINTS = 257
 # The lattice's excess over the geodesic, times this, must be below the corridor tolerance.
@@ -146,9 +151,10 @@ class GeodesicSearch:
         over ``1 + 2.5 x`` the lattice's excess seen: :func:`could_be_shorter`; an estimate, not a bound).
     unrefined : list of dict
         Corridors whose ``lower_bound_estimate`` is below ``length`` that were not refined (past
-        :data:`_MAX_REFINED_CORRIDORS`), cheapest first, at most :data:`~rmdijkstra.geodesic.finder.LISTED_UNREFINED`:
-        ``via`` (its costliest lattice node's point), ``graph_cost``, ``lower_bound_estimate`` and ``why`` (the
-        estimate that keeps it, :func:`could_be_shorter`); ``converged`` is False where there is one.
+        :data:`_MAX_REFINED_CORRIDORS` distinct or :data:`_MAX_TRIED_CORRIDORS` tried), cheapest first, at
+        most :data:`~rmdijkstra.geodesic.finder.LISTED_UNREFINED`: ``via`` (its costliest lattice node's
+        point), ``graph_cost``, ``lower_bound_estimate`` and ``why`` (the estimate that keeps it,
+        :func:`could_be_shorter`); ``converged`` is False where there is one.
     edges : int
         Edges of the lattice graph.
     resolution : int
@@ -392,7 +398,8 @@ def could_be_shorter(candidates) -> float:
 def _more_corridors(finder, candidates, tolerance, surface, nodes, bounds, spacing, rtol, pieces, boundary, known):
     """Corridors past the first :data:`_MAX_CORRIDORS` whose lattice cost is below :func:`could_be_shorter`,
     screened and refined as the first were, appended to ``candidates`` (in place), up to
-    :data:`_MAX_REFINED_CORRIDORS` in all; returns those left (:meth:`CorridorFinder.left`), [] where none is."""
+    :data:`_MAX_REFINED_CORRIDORS` distinct ones (:func:`_distinct`) and :data:`_MAX_TRIED_CORRIDORS` in all;
+    returns those left (:meth:`CorridorFinder.left`), [] where none is."""
     cap = finder.best * (1.0 + tolerance)  # the first corridors' tolerance: below it every node was looked at
     if len(finder.found) < _MAX_CORRIDORS:  # the first search found every corridor within the tolerance
         return []
@@ -416,7 +423,7 @@ def _more_corridors(finder, candidates, tolerance, surface, nodes, bounds, spaci
                     shapes.append(shape)
         covered = len(candidates)
         threshold = min(could_be_shorter(candidates), cap)
-        if len(candidates) >= _MAX_REFINED_CORRIDORS:
+        if len(candidates) >= _MAX_TRIED_CORRIDORS or _distinct(candidates, spacing) >= _MAX_REFINED_CORRIDORS:
             return finder.left(threshold, shapes)
         corridor = finder.next_distinct(threshold, shapes)
         if corridor is None:
@@ -437,6 +444,24 @@ def _more_corridors(finder, candidates, tolerance, surface, nodes, bounds, spaci
             if best.refined is not None or best.screened is None or best.failure:
                 break
             candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
+
+
+def _distinct(candidates: list[_Candidate], spacing: float) -> int:
+    """How many distinct curves the candidates' shortest are: curves within half a lattice ``spacing`` of one
+    another everywhere (at :data:`_PROBE_POINTS` points) are one; a candidate left with its polyline is its own."""
+    probe = np.linspace(0.0, 1.0, _PROBE_POINTS)
+    kept: list[np.ndarray] = []
+    count = 0
+    for candidate in candidates:
+        curve = candidate.shortest_curve
+        if curve is None:
+            count += 1
+            continue
+        shape = curve(probe)
+        if not any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept):
+            kept.append(shape)
+            count += 1
+    return count
 
 
 def _screened(surface, curve, length: float, bounds, polyline: np.ndarray, pieces, boundary):
@@ -685,7 +710,7 @@ def _found(
     if left:  # corridors the lattice's error cannot exclude, past the cap: not refined
         unrefined_text = (
             f"{len(left)}{'+' if len(left) == LISTED_UNREFINED else ''} more corridor(s) whose lattice cost is within "
-            f"the lattice's error of the result were not refined ({_MAX_REFINED_CORRIDORS} were), and may hold a "
+            f"the lattice's error of the result were not refined ({len(candidates)} were tried), and may hold a "
             f"shorter geodesic: the cheapest passes ({left[0]['via'][0]:.6g}, {left[0]['via'][1]:.6g}) at lattice "
             f"cost {left[0]['graph_cost']:.6g} (diagnostics['unrefined_corridors'])"
         )
