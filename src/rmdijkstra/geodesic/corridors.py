@@ -14,7 +14,7 @@
    corridors are found and refined while their lattice cost is below the best
    length times ``1 + 2.5 x`` the lattice's excess over it (:func:`could_be_shorter`:
    on real terrain the lattice's 0.4 % error exceeds the corridors' differences),
-   up to eight distinct curves and sixteen corridors tried (a path that slides
+   up to eight distinct curves and 32 corridors tried (a path that slides
    onto a corridor already refined without rising above its own lattice cost is
    that corridor: :meth:`~rmdijkstra.geodesic.finder.CorridorFinder.next_distinct`);
    those left are listed in ``unrefined`` and the result is not converged (an
@@ -72,7 +72,7 @@ _MAX_CORRIDORS = 4
 _MAX_REFINED_CORRIDORS = 8
 # ... and this many corridors tried; the rest are listed (at most LISTED_UNREFINED of them) and the result is not
 # converged.
-_MAX_TRIED_CORRIDORS = 16
+_MAX_TRIED_CORRIDORS = 32
 # Points at which a refined curve is sampled to mark its corridor (joined by segments, cut to half spacings).
 _COVER_POINTS = 257
 # The lattice's excess over the geodesic, times this, must be below the corridor tolerance.
