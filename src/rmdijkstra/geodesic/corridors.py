@@ -409,6 +409,8 @@ def _more_corridors(finder, candidates, tolerance, surface, nodes, bounds, spaci
         # 100 sin 10x, slopes of 1000, by 0.2 %), its costs rank nothing, and every node would be a corridor to
         # refine (285 s instead of 3.7): the first corridors stand, as before.
         return []
+    if not finder.any_open(min(could_be_shorter(candidates), cap)):
+        return []  # every node that could be shorter lies near a corridor's lattice path already: nothing to look at
     covered = 0  # candidates whose curves mark their corridors
     shapes: list[np.ndarray] = []  # their lattice paths and curves, which a corridor's path may slide onto
     while True:

@@ -60,6 +60,10 @@ class CorridorFinder:
         self._open = np.setdiff1d(self._open, near, assume_unique=True)
         return below[distance > self._separation]
 
+    def any_open(self, threshold: float) -> bool:
+        """Whether some node costing at most ``threshold`` lies away from every corridor found so far."""
+        return bool(len(self._uncovered(threshold)))
+
     def next(self, threshold: float) -> tuple[float, np.ndarray] | None:
         """The next corridor's (cost, lattice path) through a node costing at most ``threshold``, or None."""
         if not self.found:
