@@ -241,15 +241,22 @@ def run_route(dem, solver, V, F, lookup, start, goal, cell: float) -> dict:
         ours = rmdijkstra.plan(dem, given(dem, start), given(dem, goal), method="geodesic")
     ours_time = time.perf_counter() - began
     known = _MMP_KNOWN.get(_route_key(start, goal))
+    remeasured = None
     if known is not None:  # its path was saved to 1 mm (--out), which moves its length by far less than the gaps
         mmp_length, mmp_plane, mmp_time = known[0], np.asarray(known[1], float), known[2]
-    else:
+        mmp_plane[[0, -1]] = start, goal  # the ends exactly: MMP's path starts and ends at these cell centres
+        began = time.perf_counter()
+        try:
+            remeasured, remeasured_error = rmdijkstra.surface_length(dem, mmp_plane)
+        except rmdijkstra.SurfaceError:  # rounded off passable terrain where it runs along no-data: MMP again
+            remeasured = None
+    if remeasured is None:
         began = time.perf_counter()
         mmp_length, mmp_path = solver.geodesicDistance(vertex(dem, start, lookup), vertex(dem, goal, lookup))
         mmp_time = time.perf_counter() - began
         mmp_plane = np.asarray(mmp_path, float)[::-1, :2]  # pygeodesic traces it from the goal back
-    began = time.perf_counter()
-    remeasured, remeasured_error = rmdijkstra.surface_length(dem, mmp_plane)
+        began = time.perf_counter()
+        remeasured, remeasured_error = rmdijkstra.surface_length(dem, mmp_plane)
     remeasure_time = time.perf_counter() - began
     distance = apart(np.asarray(ours.vertices, float), mmp_plane)
     gap = ours.length - remeasured
