@@ -95,7 +95,7 @@ SUMMARIES = {
         "  plane length    16.4848645167",
         "  vertices        481",
         "  graph           17 x 17 lattice, 32-neighbour stencil, switchback-length weights (Gauss-Legendre order 8)",
-        "  refined as      switchback polyline, 480 legs at the limit, relative error estimate 1.0e-15",
+        "  refined as      switchback polyline, 480 legs at the limit, relative error estimate 3.8e-15",
         "  slope limit     up 20, down 20 deg (binding); steepest climb 20.0000 deg, descent 0.0000 deg",
     ],
 }

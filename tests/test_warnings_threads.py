@@ -24,9 +24,9 @@ from rmdijkstra.surfaces import ExpressionSurface
 _PATIENCE = 120.0
 
 # z = 2x (63 deg) under a 20 deg limit binds: the answer is the switchback path, and the free geodesic's
-# warnings are dropped. At rtol 1e-14 the switchback's own estimate misses it: it warns, once.
+# warnings are dropped. At rtol 1e-16 the switchback's own estimate (9e-15 there) misses it: it warns, once.
 _STEEP, _ENDS, _BOUNDS = "2 * x", ((1.0, 5.0), (4.0, 5.0)), (0.0, 10.0, 0.0, 10.0)
-_SWITCHBACK_WARNING = "the geodesic under the slope limit did not reach rtol=1e-14"
+_SWITCHBACK_WARNING = "the geodesic under the slope limit did not reach rtol=1e-16"
 _GRAPH_WARNING = "rm-dijkstra: the path's graph cost"
 
 
@@ -62,7 +62,7 @@ def _graph_query_that_warns() -> rmdijkstra.PlanResult:
 
 def test_a_warning_said_in_another_thread_while_a_geodesic_holds_its_own_back_arrives():
     surface = _Gated(_STEEP)
-    planner = rmdijkstra.Planner(surface, bounds=_BOUNDS, method="geodesic", max_slope=20, rtol=1e-14)
+    planner = rmdijkstra.Planner(surface, bounds=_BOUNDS, method="geodesic", max_slope=20, rtol=1e-16)
     results, failures = {}, []
 
     def geodesic():
@@ -100,7 +100,7 @@ def test_a_warning_said_in_another_thread_while_a_geodesic_holds_its_own_back_ar
 def test_a_binding_limit_drops_the_free_geodesics_warnings_and_says_its_own():
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        result = rmdijkstra.plan(_STEEP, *_ENDS, bounds=_BOUNDS, method="geodesic", max_slope=20, rtol=1e-14)
+        result = rmdijkstra.plan(_STEEP, *_ENDS, bounds=_BOUNDS, method="geodesic", max_slope=20, rtol=1e-16)
     assert result.diagnostics["slope_limit"] == "binding"
     assert [str(w.message)[: len(_SWITCHBACK_WARNING)] for w in caught] == [_SWITCHBACK_WARNING]
     assert caught[0].category is rmdijkstra.RMDijkstraWarning
