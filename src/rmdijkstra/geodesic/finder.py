@@ -35,7 +35,12 @@ class CorridorFinder:
         self.through = dist[0] + dist[1]
         self._nodes, self._source, self._goal, self._spacing = nodes, source, goal, spacing
         self._separation = _CORRIDOR_SEPARATION * spacing
+        # The covered points in two trees: a large one rebuilt rarely and a small one of the points covered
+        # since (rebuilt on each cover, and merged into the large one once as large): every query sees them all,
+        # at a rebuild cost that stays proportional to the points (one tree of all, rebuilt on each of the 234
+        # covers round a hundred polygons, was 3.8 s of a 19 s query).
         self._covered: cKDTree | None = None
+        self._recent: cKDTree | None = None
         # Nodes not yet within the separation of a corridor found (a node once covered stays covered).
         self._open = np.flatnonzero(np.isfinite(self.through))
         self.found: list[tuple[float, np.ndarray]] = []
@@ -46,16 +51,22 @@ class CorridorFinder:
     def cover(self, vertices) -> None:
         """Mark the nodes near the polyline ``vertices`` (m, 2) as covered: a lattice path or a refined curve."""
         dense = _dense(vertices, self._spacing / 2)
-        self._covered = cKDTree(dense if self._covered is None else np.vstack([self._covered.data, dense]))
+        recent = dense if self._recent is None else np.vstack([self._recent.data, dense])
+        if self._covered is None or len(recent) >= len(self._covered.data):
+            self._covered = cKDTree(recent if self._covered is None else np.vstack([self._covered.data, recent]))
+            self._recent = None
+        else:
+            self._recent = cKDTree(recent)
 
     def _uncovered(self, threshold: float) -> np.ndarray:
         """The open nodes whose best path through them costs at most ``threshold``, away from every corridor."""
         assert self._covered is not None  # the best path is found first
         below = self._open[self.through[self._open] <= threshold]
         # Searched a hair past the separation, so that a node exactly at it is measured, not "far".
-        distance = self._covered.query(
-            self._nodes[below], distance_upper_bound=self._separation * (1 + _SEARCH_ROUNDING)
-        )[0]
+        reach = self._separation * (1 + _SEARCH_ROUNDING)
+        distance = self._covered.query(self._nodes[below], distance_upper_bound=reach)[0]
+        if self._recent is not None:
+            distance = np.minimum(distance, self._recent.query(self._nodes[below], distance_upper_bound=reach)[0])
         near = below[distance <= self._separation]
         self._open = np.setdiff1d(self._open, near, assume_unique=True)
         return below[distance > self._separation]
