@@ -31,7 +31,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
-from bench_threads import busy_processes  # noqa: E402  (one spinning process per core: reused, not copied)
+from bench_threads import by_phase, main_tree  # noqa: E402  (busy processes and the old tree: reused, not copied)
 
 #: The README's plane: its switchback geodesic's length in closed form.
 PLANE_CLOSED_FORM = 16.8805925749
@@ -114,13 +114,6 @@ def run(src: Path, cases: list[str]) -> dict:
     return out
 
 
-def old_tree(folder: str) -> Path:
-    """main's HEAD, unpacked by ``git archive`` into ``folder``: its ``src``."""
-    archive = subprocess.run(["git", "archive", "main"], cwd=ROOT, capture_output=True, check=True).stdout
-    subprocess.run(["tar", "-x", "-C", folder], input=archive, check=True)
-    return Path(folder) / "src"
-
-
 def rows(old: dict, new: dict, phase: str) -> list[str]:
     """The table's rows for one phase (quiet or busy)."""
     lines = []
@@ -147,19 +140,13 @@ def main() -> None:
     args = parser.parse_args()
     cases = args.cases.split(",")
     with tempfile.TemporaryDirectory() as folder:
-        old_src = Path(args.old_src) if Path(args.old_src).is_dir() else old_tree(folder)
+        old_src = Path(args.old_src) if Path(args.old_src).is_dir() else main_tree(folder)
         table = [
             "| phase | case | CPU s old → new | evaluations old → new | converged old → new | F per level old → new "
             "| length old → new | error estimate old → new |",
             "|---|---|---|---|---|---|---|---|",
         ]
-        for phase in ("quiet", "busy") if args.busy else ("quiet",):
-            processes = busy_processes(os.cpu_count() or 1) if phase == "busy" else []
-            try:
-                old, new = run(old_src, cases), run(ROOT / "src", cases)
-            finally:
-                for process in processes:
-                    process.terminate()
+        for phase, (old, new) in by_phase(args.busy, lambda: (run(old_src, cases), run(ROOT / "src", cases))):
             table += rows(old, new, phase)
     print("\n".join(table))
 

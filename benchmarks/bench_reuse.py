@@ -36,7 +36,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
-from bench_threads import busy_processes  # noqa: E402  (one spinning process per core: reused, not copied)
+from bench_threads import by_phase, main_tree  # noqa: E402  (busy processes and the old tree: reused, not copied)
 
 SCENARIOS = ("one-peak", "three-peaks", "four-peaks")
 REUSE_TARGET = 3.0
@@ -106,13 +106,6 @@ def run(src: Path, args) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def old_tree(folder: str) -> Path:
-    """main's HEAD, unpacked by ``git archive`` into ``folder``: its ``src``."""
-    archive = subprocess.run(["git", "archive", "main"], cwd=ROOT, capture_output=True, check=True).stdout
-    subprocess.run(["tar", "-x", "-C", folder], input=archive, check=True)
-    return Path(folder) / "src"
-
-
 def same(old: float, new: float) -> str:
     return "same" if old == new else f"{(new - old) / old:+.1e} rel."
 
@@ -160,14 +153,8 @@ def main() -> None:
     args = parser.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as folder:
-        old_src = args.old_src or old_tree(folder)
-        for phase in ("quiet", "busy") if args.busy else ("quiet",):
-            processes = busy_processes(os.cpu_count() or 1) if phase == "busy" else []
-            try:
-                old, new = run(old_src, args), run(ROOT / "src", args)
-            finally:
-                for process in processes:
-                    process.terminate()
+        old_src = args.old_src or main_tree(folder)
+        for phase, (old, new) in by_phase(args.busy, lambda: (run(old_src, args), run(ROOT / "src", args))):
             rows += table(old, new, phase)
     clock = "CPU time of the child process" if args.cpu else "wall time"
     where = old_src if args.old_src else "main (git archive)"

@@ -255,6 +255,27 @@ def busy_processes(count: int):
     return processes
 
 
+def by_phase(busy: bool, measure):
+    """``measure()`` quiet, and with ``busy`` again beside one spinning process per core: [(phase, result)]."""
+    results = []
+    for phase in ("quiet", "busy") if busy else ("quiet",):
+        processes = busy_processes(os.cpu_count() or 1) if phase == "busy" else []
+        try:
+            results.append((phase, measure()))
+        finally:
+            for process in processes:
+                process.terminate()
+    return results
+
+
+def main_tree(folder: str) -> Path:
+    """main's HEAD, unpacked by ``git archive`` into ``folder``: its ``src`` (the old side of a benchmark)."""
+    root = Path(__file__).resolve().parent.parent
+    archive = subprocess.run(["git", "archive", "main"], cwd=root, capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", folder], input=archive, check=True)
+    return Path(folder) / "src"
+
+
 # ---------------------------------------------------------------- children: py-spy and a baseline checkout
 
 
