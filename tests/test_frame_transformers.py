@@ -29,9 +29,9 @@ def counted(monkeypatch):
         return real(*args, **kwargs)
 
     monkeypatch.setattr(pyproj.Transformer, "from_crs", from_crs)
-    frame_module._transformer.cache_clear()
+    frame_module.shared_transformer.cache_clear()
     yield made
-    frame_module._transformer.cache_clear()
+    frame_module.shared_transformer.cache_clear()
 
 
 def test_frames_make_no_transformer_until_used_and_share_them(counted):

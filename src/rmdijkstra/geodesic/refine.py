@@ -494,12 +494,13 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
     curve = curve if curve.degree == degree else curve.resampled(degree)
     # Elements are first resolved for rtol, but not below what the coordinates' rounding allows: far from
     # the origin finer elements only chase rounding (to 4096 of them on a 1e-3 wide route at UTM northings).
-    finest = _TAIL_FACTOR * np.sqrt(_rounding_floor(curve))
+    start_floor = _rounding_floor(curve)
+    finest = _TAIL_FACTOR * np.sqrt(start_floor)
     # Past that they are tightened only while the comparison still measures more than rounding: a length's
     # error is not the square of the tails on every surface (on a DEM's bicubic spline at UTM coordinates,
     # tails of 9e-8 left 1.3e-10 where the rule says 1e-12, and the route stopped unconverged at 51 elements;
     # shifted to the origin it converged at 91), and the comparison is what says so.
-    deepest = _TAIL_FACTOR * _rounding_floor(curve)
+    deepest = _TAIL_FACTOR * start_floor
     # Nor can Newton's steps settle below where the points can be placed.
     xtol = max(xtol, _COORDINATE_ULPS * _placement(curve))
     steps, threshold, p = 0, max(_TAIL_FACTOR * np.sqrt(rtol), finest), degree

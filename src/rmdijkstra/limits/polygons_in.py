@@ -18,7 +18,7 @@ import numpy as np
 from .._held_warnings import warn as held_warn
 from .._validation import _short, shown
 from ..errors import InvalidTypeError, InvalidValueError
-from ..surfaces.frame import RIGHT_ANGLE, require_pyproj
+from ..surfaces.frame import RIGHT_ANGLE, require_pyproj, shared_transformer
 
 __all__ = ["read_polygons", "LONLAT_CRS_MEMBER", "from_lonlat"]
 
@@ -236,7 +236,7 @@ def _transformed(geometry, source, target, what: str):
     import pyproj
     import shapely
 
-    transformer = pyproj.Transformer.from_crs(source, target, always_xy=True)
+    transformer = shared_transformer(source, target)
     with np.errstate(invalid="ignore", over="ignore"):
         moved = shapely.transform(geometry, lambda xy: np.column_stack(transformer.transform(xy[:, 0], xy[:, 1])))
     if not np.isfinite(shapely.get_coordinates(moved)).all():

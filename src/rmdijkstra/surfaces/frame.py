@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import InvalidTypeError, InvalidValueError, MissingExtraError
 
-__all__ = ["CoordinateFrame", "VERTICAL_UNITS", "local_projection", "require_pyproj"]
+__all__ = ["CoordinateFrame", "VERTICAL_UNITS", "local_projection", "require_pyproj", "shared_transformer"]
 
 #: Vertical units and their length in metres.
 VERTICAL_UNITS = {
@@ -120,7 +120,7 @@ _TRANSFORMERS_KEPT = 64
 
 
 @lru_cache(maxsize=_TRANSFORMERS_KEPT)
-def _transformer(source, target):
+def shared_transformer(source, target):
     """The pyproj Transformer from ``source`` to ``target`` (pyproj CRSs), x and y as longitude and latitude.
 
     Making one has PROJ choose the operation (about 30 ms, 10 s of the test suite when every frame made its
@@ -171,7 +171,7 @@ class CoordinateFrame:
         self.geographic = bool(crs is not None and crs.is_geographic)
         self.wraps = wraps
         self.metres_per_unit = 1.0 if self.plane_crs is None else _horizontal_metres(self.plane_crs)
-        # The transformers are made when first used, and shared by frames of the same CRSs (_transformer).
+        # The transformers are made when first used, and shared by frames of the same CRSs (shared_transformer).
         if self.geographic:
             require_pyproj("a geographic raster")
         if self.plane_crs is not None:
@@ -194,7 +194,7 @@ class CoordinateFrame:
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         if not self.geographic:
             return x, y
-        px, py = (np.asarray(v, dtype=float) for v in _transformer(self.crs, self.plane_crs).transform(x, y))
+        px, py = (np.asarray(v, dtype=float) for v in shared_transformer(self.crs, self.plane_crs).transform(x, y))
         return px, py
 
     def from_plane(self, x, y) -> tuple[np.ndarray, np.ndarray]:
@@ -202,7 +202,7 @@ class CoordinateFrame:
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         if not self.geographic:
             return x, y
-        lon, lat = (np.asarray(v, dtype=float) for v in _transformer(self.plane_crs, self.crs).transform(x, y))
+        lon, lat = (np.asarray(v, dtype=float) for v in shared_transformer(self.plane_crs, self.crs).transform(x, y))
         if self.centre_lon is not None:  # within half a turn of the raster's centre, in its convention
             return self.centre_lon + (lon - self.centre_lon + _HALF_TURN) % _FULL_TURN - _HALF_TURN, lat
         if self.wraps:
@@ -215,7 +215,7 @@ class CoordinateFrame:
             raise InvalidValueError(
                 "the raster has no crs, so its points have no longitude and latitude; give RasterSurface(..., crs=...)"
             )
-        to_lonlat = _transformer(self.plane_crs, _wgs84())
+        to_lonlat = shared_transformer(self.plane_crs, _wgs84())
         lon, lat = (np.asarray(v, dtype=float) for v in to_lonlat.transform(np.asarray(x, float), np.asarray(y, float)))
         return (lon + _HALF_TURN) % _FULL_TURN - _HALF_TURN, lat
 
