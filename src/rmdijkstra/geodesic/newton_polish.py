@@ -223,7 +223,6 @@ def segment_terms(vertices: np.ndarray, surface, limit, widths) -> SegmentTerms:
     SegmentTerms
     """
     x, d, t, weights = _points(vertices)
-    E, Q = x.shape[:2]
     step = THIRD_DERIVATIVE_STEP * d
     around = np.stack([x, x + step, x - step])
     gx, gy = evaluate_gradient(surface, x[..., 0], x[..., 1])
@@ -250,11 +249,18 @@ def segment_terms(vertices: np.ndarray, surface, limit, widths) -> SegmentTerms:
     K = bend[..., None, None] * apart[..., :, None] * apart[..., None, :]
     K += (on_speed / s)[..., None, None] * (np.eye(3) - z[..., :, None] * z[..., None, :])
     K[..., 2, 2] += on_switchback * c_r
-    # (d, r) as functions of (a, b): P (3 x 4), and the rise's own second derivatives.
-    P = np.zeros((E, Q, 3, 4))
-    P[..., 0, 0], P[..., 1, 1], P[..., 0, 2], P[..., 1, 3] = -1.0, -1.0, 1.0, 1.0
-    P[..., 2, :2], P[..., 2, 2:] = r_a, r_b
-    local = np.einsum("eqki,eqkl,eqlj->eqij", P, K, P)
+    # (d, r) as functions of (a, b): P = [[-I, I], [v^T]] (3 x 4) with v = (r_a, r_b), so with K = [[A, k], [k^T, c]]
+    # P^T K P = [[A, -A], [-A, A]] + u v^T + v (u + c v)^T, u = (-k, k): written out, a three-operand einsum
+    # over every point was half the polish's time. Then the rise's own second derivatives.
+    v = np.concatenate([r_a, r_b], -1)  # (E, Q, 4)
+    k = K[..., :2, 2]
+    u = np.concatenate([-k, k], -1)
+    local = u[..., :, None] * v[..., None, :] + v[..., :, None] * (u + K[..., 2, 2, None] * v)[..., None, :]
+    A = K[..., :2, :2]
+    local[..., :2, :2] += A
+    local[..., :2, 2:] -= A
+    local[..., 2:, :2] -= A
+    local[..., 2:, 2:] += A
     tt = t[None, :, None, None]
     rise_ab = tt * (1 - tt) * T + (1 - 2 * tt) * H
     fr = f_r[..., None, None]
@@ -286,7 +292,7 @@ def _quadratic(blocks: np.ndarray, step: np.ndarray) -> float:
     """``step^T H step`` for the inner vertices' ``step`` (n, 2) and the segments' Hessian ``blocks``."""
     full = np.vstack([np.zeros((1, 2)), step, np.zeros((1, 2))])
     local = np.hstack([full[:-1], full[1:]])  # (m - 1, 4)
-    return float(np.einsum("ei,eij,ej->", local, blocks, local))
+    return float(np.einsum("ei,ei->", local, np.einsum("eij,ej->ei", blocks, local)))
 
 
 def minimise(
