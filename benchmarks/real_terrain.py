@@ -89,6 +89,7 @@ from pathlib import Path
 import numpy as np  # first: numpy's BLAS starts with its default threads, whatever bench_geodesic sets below
 
 import rmdijkstra
+from rmdijkstra.results.formats import json_ready
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 _environment = dict(os.environ)
@@ -220,6 +221,13 @@ def draw_routes(dem, V, F, lookup, count: int, rng: np.random.Generator) -> list
 # MMP's answers read from an earlier run's JSON (--mmp-from), by (start, goal): MMP is the same for every version of
 # rmdijkstra, and took 10 to 40 s a route on jacksboro, twice the geodesic's time.
 _MMP_KNOWN: dict = {}
+
+
+def _with_infinities(route: dict) -> dict:
+    """A route read from ``--out``'s JSON, its unconverged estimate (written as null: JSON has no inf) inf again."""
+    if route.get("error_estimate", 0.0) is None:
+        return {**route, "error_estimate": float("inf")}
+    return route
 
 
 def _route_key(start, goal) -> tuple:
@@ -528,7 +536,7 @@ def main() -> None:
     if args.table is not None:  # classified again with this threshold
         dems = json.loads(args.table.read_text())["dems"]
         for d in dems:
-            d["routes"] = [classify(r) for r in d["routes"]]
+            d["routes"] = [classify(_with_infinities(r)) for r in d["routes"]]
         print_table(dems)
         return
     count = args.routes if args.routes is not None else QUICK_ROUTES if args.quick else ROUTES
@@ -566,7 +574,9 @@ def main() -> None:
         for name, path in paths.items():
             dems.append(run_dem(name, path, count, args.seed, args.jobs, not args.no_issue_route))
             if args.out is not None:  # after each DEM, so that a stopped run keeps what it measured
-                args.out.write_text(json.dumps({"seed": args.seed, "corridor_cells": CORRIDOR_CELLS, "dems": dems}))
+                # JSON has no inf (an unconverged estimate): json_ready writes it as null, read back as inf.
+                saved = json_ready({"seed": args.seed, "corridor_cells": CORRIDOR_CELLS, "dems": dems})
+                args.out.write_text(json.dumps(saved, allow_nan=False))
     print_table(dems)
     print(f"\n{sum(len(d['routes']) for d in dems)} routes in {time.perf_counter() - began:.0f} s")
 
