@@ -516,6 +516,21 @@ def test_the_piecewise_shim_reads_and_sets_the_integrators_limits_in_metric():
         piecewise.nothing  # noqa: B018
 
 
+def test_monkeypatching_a_limit_through_the_piecewise_shim_is_undone_in_metric():
+    # pytest 9.2's undo deletes a name that was not in the module's own __dict__; the shim ignored the delete, and
+    # metric kept _MAX_PIECES = 1 for every later test in the process (a screening round no-data then failed).
+    from rmdijkstra import metric, piecewise
+
+    before = metric._MAX_PIECES
+    patch = pytest.MonkeyPatch()
+    patch.setattr(piecewise, "_MAX_PIECES", 1)
+    assert metric._MAX_PIECES == 1
+    patch.undo()
+    assert metric._MAX_PIECES == before == 1 << 18
+    del piecewise._MAX_PIECES  # a delete with nothing set through the shim changes nothing
+    assert metric._MAX_PIECES == before
+
+
 def test_the_protocol_lends_as_surface_only_through_its_shim():
     from rmdijkstra.surfaces import protocol
 

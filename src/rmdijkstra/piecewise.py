@@ -40,8 +40,17 @@ __all__ = [
 _INTEGRATOR_LIMITS = frozenset({"_PIECE_ORDER", "_MAX_BISECTIONS", "_MAX_PIECES"})
 
 
+# metric's value of each limit before it was first set through this module: deleting the name here restores it.
+_SET_FROM: dict = {}
+
+
 class _Shim(types.ModuleType):
-    """The module, its integrator limits forwarded to :mod:`rmdijkstra.metric`, where the integrator reads them."""
+    """The module, its integrator limits forwarded to :mod:`rmdijkstra.metric`, where the integrator reads them.
+
+    Setting a limit here sets metric's; deleting it restores metric's value from before (pytest 9.2's
+    ``monkeypatch.undo`` deletes what was not in the module's own ``__dict__``: ignoring that left every later
+    test in the process with the patched limit).
+    """
 
     def __getattr__(self, name: str):
         if name in _INTEGRATOR_LIMITS:
@@ -50,12 +59,16 @@ class _Shim(types.ModuleType):
 
     def __setattr__(self, name: str, value) -> None:
         if name in _INTEGRATOR_LIMITS:
+            _SET_FROM.setdefault(name, getattr(_metric, name))
             setattr(_metric, name, value)
         else:
             super().__setattr__(name, value)
 
     def __delattr__(self, name: str) -> None:
-        if name not in _INTEGRATOR_LIMITS:
+        if name in _INTEGRATOR_LIMITS:
+            if name in _SET_FROM:
+                setattr(_metric, name, _SET_FROM.pop(name))
+        else:
             super().__delattr__(name)
 
 
