@@ -41,6 +41,7 @@ from .defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from .finder import LISTED_UNREFINED, CorridorFinder
 from .impassable import FAILURES as IMPASSABLE_FAILURES
 from .impassable import around_impassable, enters_blocked
+from .neighbours import cell_size, probe
 from .polygons import polygon_boundary
 from .refine import Refined, check_rise, first_curve, measured, refine, screen
 
@@ -149,6 +150,10 @@ class GeodesicSearch:
         curve: to 1e-12 where it was refined fully, to 1e-7 per element where only screened),
         ``refined`` ("fully", "screened" or "no"), ``converged`` and ``lower_bound_estimate`` (its lattice cost
         over ``1 + 2.5 x`` the lattice's excess seen: :func:`could_be_shorter`; an estimate, not a bound).
+    neighbours : dict or None
+        On a raster, the probing of the best curve's neighbouring local geodesics (:func:`~.neighbours.probe`:
+        ``rounds``, ``probes``, ``shorter``, ``settled``); ``converged`` is False where it did not settle. None
+        where nothing was probed: a surface without cells, or a curve round no-data or obstacles.
     unrefined : list of dict
         Corridors whose ``lower_bound_estimate`` is below ``length`` that were not refined (past
         :data:`_MAX_REFINED_CORRIDORS` distinct or :data:`_MAX_TRIED_CORRIDORS` tried), cheapest first, at
@@ -179,6 +184,7 @@ class GeodesicSearch:
     edges: int
     resolution: int
     tolerance: float
+    neighbours: dict | None = None
 
 
 def refined_resolution(resolution: int) -> int:
@@ -215,6 +221,9 @@ class _Candidate:
     failure: str = ""
     # Whether the screened curve's length was measured again to 1e-12 (it is measured only to rank at first).
     screen_remeasured: bool = False
+    # Whether it started from the best curve shifted sideways (a raster's neighbouring local geodesic,
+    # :mod:`~.neighbours`), not from a lattice path: its path and cost are then the shifted corridor's.
+    neighbour: bool = False
 
     @property
     def curves(self) -> list:
@@ -361,16 +370,40 @@ def _search_once(
         candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
     known.update((c.polyline.tobytes(), c) for c in candidates)
 
-    def more() -> list[dict]:
-        # Corridors past the first four that the lattice's error cannot exclude, refined too (up to a cap): run
-        # on the stage that holds the best corridor once the stages are done, not on every stage.
+    def more() -> tuple[list[dict], dict | None]:
+        # Corridors past the first four that the lattice's error cannot exclude, refined too (up to a cap), then a
+        # raster's neighbouring local geodesics round the best: run on the stage that holds the best corridor once
+        # the stages are done, not on every stage. Returns (the corridors left, the probing's account or None).
         left = _more_corridors(
             finder, candidates, tolerance, surface, nodes, bounds, spacing, rtol, pieces, boundary, known
         )
+        probed = _probe_neighbours(surface, candidates, bounds, rtol, pieces, boundary)
         known.update((c.polyline.tobytes(), c) for c in candidates)
-        return left
+        return left, probed
 
     return candidates, nodes, int(graph.nnz // 2), resolution, more
+
+
+def _probe_neighbours(surface, candidates, bounds, rtol, pieces, boundary) -> dict | None:
+    """On a raster, the best curve's neighbouring local geodesics probed (:func:`~.neighbours.probe`, appended to
+    ``candidates`` in place): its account, or None on a surface without cells and where the curve goes round
+    no-data or obstacles (a shifted curve may cross them: not probed there yet)."""
+    cell = cell_size(surface)
+    if cell is None or boundary is not None:
+        return None
+    best = _best(candidates)
+
+    def screened(polyline):
+        try:
+            length, curve = _corridor_start(surface, polyline)
+        except SurfaceError:  # a singular point on the shifted polyline: no probe there
+            return None
+        quick, _ = _screened(surface, curve, length, bounds, polyline, pieces, boundary)
+        if quick is None:
+            return None
+        return _Candidate(best.path, best.cost, polyline, length, quick, neighbour=True)
+
+    return probe(candidates, cell, bounds, screened, lambda c: _fully_refined(surface, c, bounds, rtol))
 
 
 def lattice_excess(candidates) -> float:
@@ -609,15 +642,16 @@ def find_geodesic(
         return None
     stages, tolerance = searched
     best = _best_of(stages)
-    # The stage holding the best corridor refines the further corridors that could be shorter (in place).
-    left = next(stage for stage in stages if best in stage[0])[4]()
+    # The stage holding the best corridor refines the further corridors that could be shorter, and probes a
+    # raster's neighbouring local geodesics (in place).
+    left, probed = next(stage for stage in stages if best in stage[0])[4]()
     best = _best_of(stages)
     # A screened curve's length was measured to rank corridors: the one returned is measured to 1e-12.
     while best.screened is not None and not best.screen_remeasured and best.shortest_curve is best.screened.curve:
         holding = next(candidates for candidates, *_ in stages if best in candidates)
         holding[holding.index(best)] = _with_screen_remeasured(surface, best)
         best = _best_of(stages)
-    return _found(surface, stages, best, _converged(best, rtol), rtol, tolerance, left)
+    return _found(surface, stages, best, _converged(best, rtol), rtol, tolerance, left, probed)
 
 
 def _best_of(stages) -> _Candidate:
@@ -678,11 +712,18 @@ def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance,
 
 
 def _found(
-    surface, stages, best: _Candidate, converged: bool, rtol: float, tolerance: float, left: list[dict]
+    surface,
+    stages,
+    best: _Candidate,
+    converged: bool,
+    rtol: float,
+    tolerance: float,
+    left: list[dict],
+    probed: dict | None = None,
 ) -> GeodesicSearch:
     """The result of :func:`find_geodesic` for its ``best`` corridor, reported from the lattice it came from;
-    ``left``: the corridors that could be shorter left unrefined (:func:`_more_corridors`). Warns where it did
-    not converge."""
+    ``left``: the corridors that could be shorter left unrefined (:func:`_more_corridors`); ``probed``: the
+    neighbours' probing (:func:`_probe_neighbours`). Warns where it did not converge."""
     # Report the lattice the best corridor came from.
     candidates, nodes, edges, resolution, _more = next(stage for stage in stages if best in stage[0])
     refined = best.refined
@@ -718,6 +759,13 @@ def _found(
         )
         reason = unrefined_text if converged else f"{reason}; {unrefined_text}"
         converged = False
+    if probed is not None and probed["rounds"] and not probed["settled"]:
+        neighbours_text = (
+            f"neighbouring local geodesics a cell or so to the side kept measuring shorter ({probed['shorter']} in "
+            f"{probed['rounds']} rounds of probing), and a shorter one may lie further on (diagnostics['neighbours'])"
+        )
+        reason = neighbours_text if converged else f"{reason}; {neighbours_text}"
+        converged = False
     factor = 1.0 + _EXCESS_FACTOR * lattice_excess(candidates)
     described = [_described(c, factor) for c in candidates]
     found = GeodesicSearch(
@@ -734,6 +782,7 @@ def _found(
         corridor_length=best.polyline_length,
         candidates=described,
         unrefined=[_unrefined(c, factor, best.length) for c in left],
+        neighbours=probed,
         edges=edges,
         resolution=resolution,
         tolerance=tolerance,
@@ -777,4 +826,5 @@ def _described(candidate: _Candidate, factor: float) -> dict:
         "converged": bool(refined is not None and refined.converged),
         "error_estimate": refined.error_estimate if refined is not None else np.inf,
         "lower_bound_estimate": candidate.cost / factor,
+        "started_from": "a neighbour of the best curve" if candidate.neighbour else "its lattice path",
     }

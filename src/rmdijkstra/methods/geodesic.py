@@ -370,6 +370,7 @@ def _diagnostics(found) -> dict:
         edges=found.edges,
         corridors=found.candidates,
         unrefined_corridors=found.unrefined,
+        neighbours=found.neighbours,
         corridor_length=found.corridor_length,
         lattice_quadrature=GLOBAL_QUADRATURE,
         refined_as="spectral elements" if found.curve is not None else "lattice polyline",
