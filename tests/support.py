@@ -51,3 +51,46 @@ def depth_inside(obstacles, vertices) -> float:
         np.repeat(pieces, 3), np.tile([0.25, 0.5, 0.75], len(pieces)), normalized=True
     )
     return float(shapely.distance(probes, union.boundary).max())
+
+
+def hilly_raster(n: int, extent: float = 5000.0, seed: int = 0):
+    """An n x n raster over ``extent`` metres: thirty Gaussian hills and a ripple of 2 m (the benchmarks' terrain,
+    benchmarks/bench_dem.py)."""
+    import rmdijkstra
+
+    x = np.linspace(0.0, extent, n)
+    X, Y = np.meshgrid(x, x)
+    rng = np.random.default_rng(seed)
+    z = np.zeros_like(X)
+    for _ in range(30):
+        cx, cy = rng.uniform(0, extent, 2)
+        sigma, height = rng.uniform(200, 800), rng.uniform(-80, 150)
+        z += height * np.exp(-((X - cx) ** 2 + (Y - cy) ** 2) / (2 * sigma**2))
+    z += 2.0 * np.sin(2 * np.pi * X / 97.0) * np.sin(2 * np.pi * Y / 61.0)
+    return rmdijkstra.RasterSurface(z, x=x, y=x)
+
+
+def hilly_ends(dem, extent: float = 5000.0) -> tuple:
+    """The start and goal of the hilly-raster cases: the raster's nodes nearest 5 % and (95 %, 90 %) of the way."""
+
+    def nearest(values, value):
+        return float(values[np.abs(values - value).argmin()])
+
+    return tuple((nearest(dem.x, fx * extent), nearest(dem.y, fy * extent)) for fx, fy in ((0.05, 0.05), (0.95, 0.9)))
+
+
+def scattered_obstacles(ends, count: int = 100, extent: float = 5000.0, seed: int = 0) -> list:
+    """``count`` discs and squares of 30-120 m, each at least three sizes from the ends."""
+    from shapely.geometry import Point, box
+
+    rng = np.random.default_rng(seed)
+    shapes = []
+    while len(shapes) < count:
+        cx, cy = rng.uniform(0, extent, 2)
+        size = rng.uniform(30, 120)
+        if min(np.hypot(cx - e[0], cy - e[1]) for e in ends) < 3 * size:
+            continue
+        shapes.append(
+            Point(cx, cy).buffer(size) if rng.random() < 0.5 else box(cx - size, cy - size, cx + size, cy + size)
+        )
+    return shapes

@@ -15,7 +15,7 @@ from shapely.geometry import Point, Polygon, box
 import rmdijkstra
 from rmdijkstra.geodesic.refine import first_curve
 from rmdijkstra.limits import as_obstacles
-from support import depth_inside
+from support import depth_inside, hilly_ends, hilly_raster, scattered_obstacles
 
 # A path held at a corner touches the polygon: it may lie this fraction of the workspace inside (rounding).
 ROUNDING_DEPTH = 1e-9
@@ -189,55 +189,28 @@ def test_a_planners_polygon_boundary_is_built_once_and_serves_every_query(three_
     assert polygon_boundary(other, planner.obstacles, planner.bounds).free is other
 
 
-def hilly_raster(n: int, extent: float = 5000.0, seed: int = 0):
-    """An n x n raster over ``extent`` metres: thirty Gaussian hills and a ripple of 2 m (the benchmarks' terrain,
-    benchmarks/bench_dem.py)."""
-    x = np.linspace(0.0, extent, n)
-    X, Y = np.meshgrid(x, x)
-    rng = np.random.default_rng(seed)
-    z = np.zeros_like(X)
-    for _ in range(30):
-        cx, cy = rng.uniform(0, extent, 2)
-        sigma, height = rng.uniform(200, 800), rng.uniform(-80, 150)
-        z += height * np.exp(-((X - cx) ** 2 + (Y - cy) ** 2) / (2 * sigma**2))
-    z += 2.0 * np.sin(2 * np.pi * X / 97.0) * np.sin(2 * np.pi * Y / 61.0)
-    return rmdijkstra.RasterSurface(z, x=x, y=x)
-
-
-def scattered_obstacles(ends, count: int = 100, extent: float = 5000.0, seed: int = 0) -> list:
-    """``count`` discs and squares of 30-120 m, each at least three sizes from the ends."""
-    rng = np.random.default_rng(seed)
-    shapes = []
-    while len(shapes) < count:
-        cx, cy = rng.uniform(0, extent, 2)
-        size = rng.uniform(30, 120)
-        if min(np.hypot(cx - e[0], cy - e[1]) for e in ends) < 3 * size:
-            continue
-        shapes.append(
-            Point(cx, cy).buffer(size) if rng.random() < 0.5 else box(cx - size, cy - size, cx + size, cy + size)
-        )
-    return shapes
-
-
 # Rasters and obstacle layouts each of which the search once failed to settle on, returning the lattice's path:
 # (200, 0) a new edge's end turned the next piece back in, and a screening's slide to tangent points measured
 # 4e-6 longer; (300, 5) a screening's contacts did not settle and the corridor was dropped; (400, 0) a sliding
 # end's trial piece jumped to another geodesic between the same ends; (450, 10) a piece from one corner to the
 # next crossed their edge at one end only, to rounding; (250, 4) two stretches of one edge side by side were slid
-# one by one (28 s, unconverged). (450, 10) is tested where its bug lived, in
-# test_a_piece_from_corner_to_corner_is_tested_from_exactly_its_contacts (the end-to-end case and it both fail with
-# that fix reverted), and so is the half of (250, 4) in PolygonBoundary (test_a_vertex_on_a_straight_run_...). The
-# rest live in the search's slides and screenings (geodesic.impassable), which only a whole terrain drives there:
-# end to end, marked slow.
-ONCE_UNSETTLED = [(100, 0), (200, 0), (250, 4), (300, 5), (400, 0)]
+# one by one (28 s, unconverged). Each is tested where its bug lived, each failing with its fix undone: the
+# search's slides and screenings on the corridor each failed on (recorded from this test's plan) in
+# tests/test_obstacle_regressions.py (end to end, 250^2 and 400^2 had come to pass with their fixes undone, and
+# 200^2 with the screening's allowance undone: the search has changed since); (450, 10) in
+# test_a_piece_from_corner_to_corner_is_tested_from_exactly_its_contacts; the half of (250, 4) in PolygonBoundary
+# in test_a_vertex_on_a_straight_run_... One stays end to end, the cheapest: the whole plan among a hundred
+# polygons, and the half of (300, 5)'s bug that spans two units (the unsettled screening's path starts the full
+# refinement, which settles and converges; with that fix undone this case fails). (100, 0), once here, held no
+# bug of its own: it passed with every one of these fixes undone.
+ONCE_UNSETTLED = [(300, 5)]
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("n, seed", ONCE_UNSETTLED, ids=[f"{n}^2-seed{seed}" for n, seed in ONCE_UNSETTLED])
 def test_on_hilly_terrain_among_a_hundred_polygons_the_geodesic_settles_and_beats_the_lattice(n, seed):
     dem = hilly_raster(n)
-    nearest = lambda values, value: float(values[np.abs(values - value).argmin()])  # noqa: E731
-    start, goal = ((nearest(dem.x, fx * 5000.0), nearest(dem.y, fy * 5000.0)) for fx, fy in ((0.05, 0.05), (0.95, 0.9)))
+    start, goal = hilly_ends(dem)
     shapes = scattered_obstacles([start, goal], seed=seed)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # converged: no warning

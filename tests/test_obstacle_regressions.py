@@ -1,0 +1,160 @@
+"""The hilly rasters among a hundred polygons on which the search round obstacles once failed to settle, each
+tested at the unit where its bug lived: one corridor's screening (:func:`~rmdijkstra.geodesic.impassable.
+around_impassable` with :func:`~rmdijkstra.geodesic.refine.screen`, as the corridor ranking runs it).
+
+Each input was recorded once from the end-to-end plan of test_obstacle_geodesic's hilly-raster test (the
+corridor's lattice path and the screening's options, in tests/data/obstacle_regressions/; the raster and the
+polygons are regenerated from their size and seed): ``python tests/data/record_obstacle_regressions.py record``.
+Each test fails with its fix reverted: ``python tests/data/record_obstacle_regressions.py reverts`` undoes each
+fix in turn (the replacements are there, named by the fix's commit) and runs the test against it.
+
+What a screening of these corridors must do, as the end-to-end test asked of the plan: settle (its contacts
+hold the path: the search is kept among the query's settled ones; on 300^2, seed 5, they do not, and the path must
+be handed on all the same), keep out of the polygons to rounding, bend
+only round polygon vertices, and come out shorter than the corridor's lattice path, on the same path as
+recorded (its length to 1e-9: a screening is deterministic; another path between the same contacts differs by
+1e-7 and more).
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+
+from rmdijkstra.geodesic.corridors import _corridor_start, _screened
+from rmdijkstra.geodesic.impassable import _SETTLED, around_impassable
+from rmdijkstra.geodesic.polygons import polygon_boundary
+from rmdijkstra.geodesic.refine import screen
+from rmdijkstra.limits import as_obstacles
+from rmdijkstra.metric import polyline_length
+from support import hilly_ends, hilly_raster, scattered_obstacles
+
+DATA = Path(__file__).parent / "data" / "obstacle_regressions"
+EXTENT = 5000.0
+BOUNDS = (0.0, EXTENT, 0.0, EXTENT)
+# A path held at a corner touches the polygon: it may lie this fraction of the workspace inside (rounding).
+ROUNDING_DEPTH = 1e-9
+# The recorded screening's length is met to this, relative (the same path: see the module's docstring).
+SAME_PATH = 1e-9
+# Points along a screened curve at which it is checked against the polygons.
+CHECK_POINTS = 4001
+
+
+@functools.cache
+def terrain(n: int, seed: int) -> tuple:
+    """The hilly n x n raster, its hundred polygons (Obstacles) and their boundary, as the planner builds them (once
+    per case)."""
+    dem = hilly_raster(n)
+    obstacles = as_obstacles(scattered_obstacles(hilly_ends(dem), seed=seed), BOUNDS)
+    return dem, obstacles, polygon_boundary(dem, obstacles, BOUNDS)
+
+
+def recorded(name: str) -> dict:
+    """A recorded case: n, seed, call, corridor (m, 2), options (a dict), length, settled."""
+    with np.load(DATA / f"{name}.npz") as saved:
+        case = dict(saved)
+    case["options"] = dict(zip(case.pop("option_names").tolist(), case.pop("option_values").tolist()))
+    return case
+
+
+def start_curve(case: dict):
+    """The screening's first curve: along the corridor's polyline at its surface arc length, as the ranking lays it."""
+    dem = terrain(int(case["n"]), int(case["seed"]))[0]
+    return _corridor_start(dem, case["corridor"])[1]
+
+
+def screening(name: str) -> tuple:
+    """The recorded corridor screened round the polygons with a fresh cache: (found, failure, pieces, case)."""
+    case = recorded(name)
+    boundary = terrain(int(case["n"]), int(case["seed"]))[2]
+    pieces: dict = {}
+    found, failure = around_impassable(
+        boundary, screen, start_curve(case), case["corridor"], BOUNDS, pieces=pieces, **case["options"]
+    )
+    return found, failure, pieces, case
+
+
+def settled(found, pieces: dict) -> bool:
+    """Whether the search that gave ``found`` settled: it is kept among the query's settled searches."""
+    return found is not None and any(kept is found for kept in pieces.get(_SETTLED, {}).values())
+
+
+def assert_a_passable_path_shorter_than_the_lattices(found, case: dict) -> None:
+    """Held by the polygons, out of them to rounding, bent round their vertices only, shorter than the corridor's
+    lattice path, and the path recorded."""
+    dem, obstacles, _ = terrain(int(case["n"]), int(case["seed"]))
+    assert found is not None and found.contacts is not None and found.contacts.key  # the polygons hold it
+    # Its points, not the chords between them (a chord across a corner it bends round cuts the polygon).
+    points = np.vstack([found.curve(np.linspace(0.0, 1.0, CHECK_POINTS)), found.curve.nodes])
+    assert not shapely.contains_xy(obstacles.geometry.buffer(-ROUNDING_DEPTH * EXTENT), *points.T).any()
+    rings = [ring for part in shapely.get_parts(obstacles.geometry) for ring in (part.exterior, *part.interiors)]
+    vertices = np.vstack([np.asarray(ring.coords) for ring in rings])
+    corners = np.array([c["corner"] for c in found.contacts.described() if "corner" in c]).reshape(-1, 2)
+    assert all(np.min(np.hypot(*(vertices - c).T)) == 0.0 for c in corners)
+    assert found.length < polyline_length(dem, case["corridor"], warn=False)
+    assert found.length == pytest.approx(float(case["length"]), rel=SAME_PATH)
+
+
+def test_a_new_edges_end_that_turns_the_next_piece_back_in_slides_first():
+    """200^2, seed 0, the first corridor (6d4dabf): a new edge's ends are where the piece it replaced crossed it,
+    at an angle, and the free piece from there turned straight back into the obstacle where no corner or edge
+    could hold it; the search gave up (and the plan kept the lattice's path) until that edge's ends slid first.
+    With ``_slid_beside`` giving None (the fix undone) the screening returns None, "no corner or edge ... could
+    hold it" (checked by ``record_obstacle_regressions.py reverts``)."""
+    found, failure, pieces, case = screening("hilly200-seed0-call0")
+    assert failure == "" and settled(found, pieces)
+    assert_a_passable_path_shorter_than_the_lattices(found, case)
+
+
+def test_two_stretches_of_one_run_side_by_side_are_one_contact():
+    """250^2, seed 4, the first corridor (39b53a2, the search's half; the polygon boundary's half is
+    test_obstacle_geodesic's test_a_vertex_on_a_straight_run_...): an edge found where the path leaves a stretch
+    of the same run of a polygon's boundary lengthens that stretch; two stretches side by side were slid one by
+    one, through paths up to 0.3 % longer, and never settled (28 s, unconverged). With ``_same_run`` always False
+    (the fix undone) this screening does not settle (checked by ``record_obstacle_regressions.py reverts``)."""
+    found, failure, pieces, case = screening("hilly250-seed4-call0")
+    assert failure == "" and settled(found, pieces)
+    assert_a_passable_path_shorter_than_the_lattices(found, case)
+
+
+def test_a_screenings_settled_path_may_measure_up_to_its_rtol_longer():
+    """250^2, seed 4, the second corridor (6d4dabf, the second half of 200^2 seed 0's fix): a screening's pieces
+    are resolved to its rtol only, and its slide to the tangent points settled on a path that measured longer
+    than one it had measured before by less than that (here 1.3e-7; 4e-6 on a 1000^2 raster), which the search
+    took for a path that did not settle. With ``_allowance`` the rounding for screenings too (the fix undone) this
+    search does not settle (checked by ``record_obstacle_regressions.py reverts``)."""
+    found, failure, pieces, case = screening("hilly250-seed4-call1")
+    assert failure == "" and settled(found, pieces)
+    assert_a_passable_path_shorter_than_the_lattices(found, case)
+
+
+def test_a_screening_whose_contacts_do_not_settle_hands_on_its_shortest_passable_path():
+    """300^2, seed 5, the best corridor (2f66d18): this screening's contacts do not settle, and the ranking dropped
+    its corridor to its lattice polyline (0.4 % longer); the screening now hands its shortest passable path to the
+    full refinement, which searches the contacts again from it (and converges: test_obstacle_geodesic's end-to-end
+    case 300^2-seed5 holds that). Tested through the ranking's screen of one corridor
+    (:func:`~rmdijkstra.geodesic.corridors._screened`). With ``_unsettled`` as before (the fix undone) it gives
+    None and the reason the contacts did not settle (checked by ``record_obstacle_regressions.py reverts``)."""
+    case = recorded("hilly300-seed5-call0")
+    dem, _, boundary = terrain(int(case["n"]), int(case["seed"]))
+    length, curve = _corridor_start(dem, case["corridor"])
+    pieces: dict = {}
+    found, failure = _screened(dem, curve, length, BOUNDS, case["corridor"], pieces, boundary)
+    assert failure == "" and found is not None and found.reason == ""
+    assert not settled(found, pieces)  # (the case in point: the screening's own search did not settle)
+    assert_a_passable_path_shorter_than_the_lattices(found, case)
+
+
+def test_a_sliding_ends_trial_pieces_start_from_the_piece_they_move():
+    """400^2, seed 0, the second corridor (2f66d18): an edge end's trial pieces, while it slides, start from the
+    piece they move; from the gap's first shape, on rippled terrain, one refined onto another geodesic between
+    the same ends, which comes at the edge from inside, and the search cycled. With the trial pieces started from
+    the gaps' first shapes (the fix undone) this search does not settle (checked by
+    ``record_obstacle_regressions.py reverts``)."""
+    found, failure, pieces, case = screening("hilly400-seed0-call1")
+    assert failure == "" and settled(found, pieces)
+    assert_a_passable_path_shorter_than_the_lattices(found, case)
