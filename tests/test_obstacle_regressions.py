@@ -158,3 +158,25 @@ def test_a_sliding_ends_trial_pieces_start_from_the_piece_they_move():
     found, failure, pieces, case = screening("hilly400-seed0-call1")
     assert failure == "" and settled(found, pieces)
     assert_a_passable_path_shorter_than_the_lattices(found, case)
+
+
+def test_a_search_whose_contacts_come_back_stops_there(monkeypatch):
+    """200^2, seed 0, the twelfth corridor: its screening's contacts come back to a set it met before, and the
+    search stops there (a cycle would only repeat; the stop is reached by no other test), unsettled, with the
+    shortest passable path it measured. No set of contacts (with the corners held from then on) is built twice.
+    With every state made new (``frozenset`` in geodesic.impassable replaced, so none is met twice) the search
+    goes on round the cycle and builds a state again (checked by ``record_obstacle_regressions.py reverts``)."""
+    from rmdijkstra.geodesic import impassable
+
+    built = []
+
+    class Counted(impassable._Path):
+        def __init__(self, search, contacts):
+            built.append((contacts.key, tuple(sorted(search.returned))))
+            super().__init__(search, contacts)
+
+    monkeypatch.setattr(impassable, "_Path", Counted)
+    found, failure, pieces, case = screening("hilly200-seed0-call11")
+    assert failure == "" and found is not None and found.reason == "" and not settled(found, pieces)
+    assert len(built) == len(set(built))
+    assert_a_passable_path_shorter_than_the_lattices(found, case)

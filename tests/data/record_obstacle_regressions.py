@@ -14,6 +14,7 @@ polygons are regenerated from (n, seed) by tests/support.py.
 
 from __future__ import annotations
 
+import inspect
 import sys
 import traceback
 import warnings
@@ -22,6 +23,7 @@ from pathlib import Path
 from unittest import mock
 
 import numpy as np
+import pytest
 
 TESTS = Path(__file__).resolve().parents[1]
 DATA = TESTS / "data" / "obstacle_regressions"
@@ -30,6 +32,7 @@ sys.path.insert(0, str(TESTS))
 # name: (n, seed, call)
 CASES = {
     "hilly200-seed0-call0": (200, 0, 0),
+    "hilly200-seed0-call11": (200, 0, 11),
     "hilly250-seed4-call0": (250, 4, 0),
     "hilly250-seed4-call1": (250, 4, 1),
     "hilly300-seed5-call0": (300, 5, 0),
@@ -147,6 +150,9 @@ def _reverts() -> dict:
         },
         # 2f66d18: a sliding end's trial pieces start from the piece they move.
         "test_a_sliding_ends_trial_pieces_start_from_the_piece_they_move": {"_slid": _old_slid},
+        # (no fix: the stop at contacts met twice, which only the dropped end-to-end cases reached) every state
+        # made new, so that none is ever met twice.
+        "test_a_search_whose_contacts_come_back_stops_there": {"frozenset": lambda returned: object()},
     }
 
 
@@ -157,10 +163,13 @@ def reverts() -> int:
     failures = 0
     for test, patches in _reverts().items():
         function = getattr(regressions, test)
-        function()  # passes as it is
-        with mock.patch.multiple(imp, **patches):
+        with pytest.MonkeyPatch.context() as monkeypatch:  # (for the tests that take one)
+            arguments = {"monkeypatch": monkeypatch} if "monkeypatch" in inspect.signature(function).parameters else {}
+            function(**arguments)  # passes as it is
+        with mock.patch.multiple(imp, create=True, **patches), pytest.MonkeyPatch.context() as monkeypatch:
+            arguments = {"monkeypatch": monkeypatch} if arguments else {}
             try:
-                function()
+                function(**arguments)
             except AssertionError as error:
                 frames = [f for f in traceback.extract_tb(error.__traceback__) if f.filename == regressions.__file__]
                 print(f"{test}: fails with its fix reverted, at line {frames[-1].lineno}: {frames[-1].line}")
