@@ -180,3 +180,31 @@ def test_a_search_whose_contacts_come_back_stops_there(monkeypatch):
     assert failure == "" and found is not None and found.reason == "" and not settled(found, pieces)
     assert len(built) == len(set(built))
     assert_a_passable_path_shorter_than_the_lattices(found, case)
+
+
+def test_the_rankings_costlier_nodes_inside_a_ring_are_counted_by_row_as_matplotlib_finds_them():
+    """The corridor ranking indexes its lattice's nodes once (:class:`~rmdijkstra.geodesic.finder._RowIndex`) and
+    asks, for each path and curve, whether the ring they make encloses any of the costlier nodes (a subset of the
+    keys, sorted): against matplotlib's point-in-polygon test of those nodes, on rings through lattice nodes (a
+    lattice path's vertices lie on the rows) and through points between them (a refined curve's)."""
+    from matplotlib.path import Path as Ring
+
+    from rmdijkstra.geodesic.finder import _RowIndex
+
+    rng = np.random.default_rng(7)
+    grid = np.linspace(0.0, 5000.0, 41)
+    ends = [[251.3, 262.9], [4750.1, 4500.7]]  # a start and a goal off the lattice, as the ranking's nodes end
+    nodes = np.vstack([np.column_stack([c.ravel() for c in np.meshgrid(grid, grid)]), ends])
+    index = _RowIndex(nodes)
+    for _ in range(40):
+        costlier = rng.random(len(nodes)) < 0.3
+        lattice_path = nodes[np.sort(rng.choice(len(grid) ** 2, int(rng.integers(2, 12)), replace=False))]
+        curve = rng.uniform(0.0, 5000.0, (int(rng.integers(2, 30)), 2))
+        ring = np.vstack([lattice_path, curve])
+        # Nodes on the ring count either way: none is asked about here.
+        on_ring = (nodes[:, None, :] == lattice_path[None]).all(axis=2).any(axis=1)
+        asked = costlier & ~on_ring
+        inside = Ring(ring).contains_points(nodes[asked])
+        assert index.encloses(ring, np.sort(index.keys[asked])) == inside.any()
+        for node in np.flatnonzero(asked)[:20]:  # one node at a time
+            assert index.encloses(ring, index.keys[node : node + 1]) == Ring(ring).contains_point(nodes[node])

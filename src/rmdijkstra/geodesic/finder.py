@@ -44,6 +44,12 @@ class CorridorFinder:
         # Nodes not yet within the separation of a corridor found (a node once covered stays covered).
         self._open = np.flatnonzero(np.isfinite(self.through))
         self.found: list[tuple[float, np.ndarray]] = []
+        # The nodes by row and column, once: the costlier nodes a path and a curve enclose are then counted per row
+        # by binary search, not tested one by one for every curve (a bounding box of the nodes for each, and a sort
+        # of those in it, were 7 s of a 40 s query round a hundred polygons).
+        self._grid = _RowIndex(nodes)
+        self._by_key = np.argsort(self._grid.keys, kind="stable")
+        self._sorted_keys, self._sorted_through = self._grid.keys[self._by_key], self.through[self._by_key]
 
     def _cover(self, path) -> None:
         self.cover(self._nodes[path])
@@ -97,12 +103,10 @@ class CorridorFinder:
 
     def _deformable(self, path, shape, high) -> bool:
         """Whether the lattice ``path`` slides onto the curve ``shape`` (k, 2), from start to goal, over nodes that
-        all cost at most the path's own cost: the ring they make encloses none of the points ``high`` (h, 2), the
-        nodes that cost more (a hill, a wall, no-data or an obstacle between them would), so they are one
-        corridor."""
-        ring = np.vstack([self._nodes[path], shape[::-1]])
-        low, top = ring.min(axis=0), ring.max(axis=0)
-        return not encloses(ring, high[np.all((high >= low) & (high <= top), axis=1)])
+        all cost at most the path's own cost: the ring they make encloses none of the nodes costlier than that
+        (a hill, a wall, no-data or an obstacle between them would), whose keys (:class:`_RowIndex`) are ``high``
+        (h,), sorted, so they are one corridor."""
+        return not self._grid.encloses(np.vstack([self._nodes[path], shape[::-1]]), high)
 
     def next_distinct(self, threshold: float, shapes) -> tuple[float, np.ndarray] | None:
         """:meth:`next`, skipping the paths that slide onto one of ``shapes`` (curves (k, 2) of the corridors
@@ -115,7 +119,8 @@ class CorridorFinder:
             path = self._via(via)
             self._cover(path)
             cost = float(self.through[via])
-            high = self._nodes[~(self.through <= cost)]  # the nodes costlier than the path (or that none reaches)
+            # The nodes costlier than the path (or that none reaches), by their keys in order.
+            high = self._sorted_keys[~(self._sorted_through <= cost)]
             # The shapes nearest the path's costliest node first: the one it slides onto, if any, is usually
             # among them, and the test stops there.
             point = self._nodes[via]
@@ -154,29 +159,52 @@ def _dense(vertices, step):
 
 
 def encloses(ring: np.ndarray, points: np.ndarray) -> bool:
-    """Whether any of ``points`` (p, 2) lies inside the closed polygon ``ring`` (k, 2), by the even-odd rule.
+    """Whether any of ``points`` (p, 2) lies inside the closed polygon ``ring`` (k, 2), by the even-odd rule
+    (:meth:`_RowIndex.encloses`). Points on the ring itself count either way."""
+    if not len(points):
+        return False
+    index = _RowIndex(points)
+    return index.encloses(ring, np.sort(index.keys))
 
-    A horizontal ray from each point crosses the ring's edges an odd number of times where it is inside; the
-    crossings are found per distinct ordinate of the points (the lattice's rows), sorted once, and counted by
-    binary search: O((k + p) log k) per row instead of the O(k p) of testing each point against each edge.
-    Points on the ring itself count either way.
-    """
-    if not len(points) or len(ring) < 3:
-        return False
-    origin = ring.min(axis=0)
-    ring, points = ring - origin, points - origin  # local coordinates: the sort keys below keep full precision
-    x1, y1 = ring[:, 0], ring[:, 1]
-    x2, y2 = np.roll(x1, -1), np.roll(y1, -1)
-    rows, row_of = np.unique(points[:, 1], return_inverse=True)
-    # Edge e crosses row r where exactly one of its ends lies at or below it (half-open: a vertex on the row counts
-    # once).
-    edge, row = np.nonzero((y1[:, None] <= rows) != (y2[:, None] <= rows))
-    if not len(edge):
-        return False
-    at = x1[edge] + (rows[row] - y1[edge]) / (y2[edge] - y1[edge]) * (x2[edge] - x1[edge])
-    # One sorted key per crossing, row by row: row times a stride wider than every abscissa, plus the abscissa.
-    stride = 4.0 * max(float(np.max(np.abs(at))), float(np.max(np.abs(points[:, 0]))), 1.0)
-    keys = np.sort(row * stride + at)
-    row_end = np.searchsorted(keys, (np.arange(len(rows)) + 0.5) * stride)  # keys of row r lie below (r + 1/4) s
-    beyond = row_end[row_of] - np.searchsorted(keys, row_of * stride + points[:, 0], side="right")
-    return bool(np.any(beyond % 2 == 1))
+
+class _RowIndex:
+    """Points (p, 2) by row and column: their distinct ordinates ``rows`` and abscissae ``columns``, and each
+    point's ``key``, row x (columns + 1) + column, so that sorted keys run row by row, in x within a row."""
+
+    def __init__(self, points: np.ndarray) -> None:
+        self.rows, row = np.unique(points[:, 1], return_inverse=True)
+        self.columns, column = np.unique(points[:, 0], return_inverse=True)
+        self._width = len(self.columns) + 1
+        self.keys = row.reshape(-1).astype(np.int64) * self._width + column.reshape(-1)
+
+    def encloses(self, ring: np.ndarray, keys: np.ndarray) -> bool:
+        """Whether any of the points with ``keys`` (h,), sorted, lies inside the closed polygon ``ring`` (k, 2), by
+        the even-odd rule.
+
+        A horizontal ray from a point crosses the ring's edges an odd number of times where it is inside: where
+        the crossings of its row, sorted, are c0 <= c1 <= ..., where c(2i) <= x < c(2i+1) for some i. Each
+        edge's rows are found by binary search (an edge crosses a row where exactly one of its ends lies at or
+        below it: half-open, so a vertex on the row counts once), and the points in each such interval by binary
+        search among ``keys``: O(k log k + r log h) for r crossings, whatever the number of points. Points on
+        the ring itself count either way.
+        """
+        if not len(keys) or len(ring) < 3:
+            return False
+        origin = ring.min(axis=0)
+        ring = ring - origin  # local coordinates, as the crossings are computed
+        rows, columns = self.rows - origin[1], self.columns - origin[0]
+        x1, y1 = ring[:, 0], ring[:, 1]
+        x2, y2 = np.roll(x1, -1), np.roll(y1, -1)
+        first = np.searchsorted(rows, np.minimum(y1, y2), side="left")
+        count = np.searchsorted(rows, np.maximum(y1, y2), side="left") - first
+        if not count.any():
+            return False
+        edge = np.repeat(np.arange(len(ring)), count)
+        row = np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count) + first[edge]
+        at = x1[edge] + (rows[row] - y1[edge]) / (y2[edge] - y1[edge]) * (x2[edge] - x1[edge])
+        order = np.lexsort((at, row))  # each row's crossings in x; each row has an even number of them
+        # The first column at or right of each crossing: a point of column q lies at or right of it where q >= that.
+        column = np.searchsorted(columns, at[order], side="left")
+        base = row[order] * self._width
+        enter, leave = base[0::2] + column[0::2], base[1::2] + column[1::2]
+        return bool(np.any(np.searchsorted(keys, leave, side="left") > np.searchsorted(keys, enter, side="left")))
