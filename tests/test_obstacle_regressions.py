@@ -9,11 +9,14 @@ Each test fails with its fix reverted: ``python tests/data/record_obstacle_regre
 fix in turn (the replacements are there, named by the fix's commit) and runs the test against it.
 
 What a screening of these corridors must do, as the end-to-end test asked of the plan: settle (its contacts
-hold the path: the search is kept among the query's settled ones; on 300^2, seed 5, they do not, and the path must
-be handed on all the same), keep out of the polygons to rounding, bend
-only round polygon vertices, and come out shorter than the corridor's lattice path, on the same path as
-recorded (its length to 1e-9: a screening is deterministic; another path between the same contacts differs by
-1e-7 and more).
+hold the path: the search is kept among the query's settled ones; on 300^2, seed 5, they do not, and the path
+must be handed on all the same), keep out of the polygons to rounding, bend only round polygon vertices, and
+come out shorter than the corridor's lattice path, on the same path as recorded (its length to 1e-9: a
+screening is deterministic; another path between the same contacts differs by 1e-7 and more).
+
+Beside them: the search's stop where its contacts come back (which only the end-to-end cases once here reached),
+and the ranking's count of the costlier nodes a ring encloses (:class:`~rmdijkstra.geodesic.finder._RowIndex`).
+Each test takes under 2 s.
 """
 
 from __future__ import annotations
@@ -208,3 +211,6 @@ def test_the_rankings_costlier_nodes_inside_a_ring_are_counted_by_row_as_matplot
         assert index.encloses(ring, np.sort(index.keys[asked])) == inside.any()
         for node in np.flatnonzero(asked)[:20]:  # one node at a time
             assert index.encloses(ring, index.keys[node : node + 1]) == Ring(ring).contains_point(nodes[node])
+    # No costlier node, or no ring (a path and a curve that meet in one segment): nothing is enclosed.
+    assert not index.encloses(ring, index.keys[:0])
+    assert not index.encloses(ring[:2], np.sort(index.keys))
