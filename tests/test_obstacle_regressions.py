@@ -214,3 +214,39 @@ def test_the_rankings_costlier_nodes_inside_a_ring_are_counted_by_row_as_matplot
     # No costlier node, or no ring (a path and a curve that meet in one segment): nothing is enclosed.
     assert not index.encloses(ring, index.keys[:0])
     assert not index.encloses(ring[:2], np.sort(index.keys))
+
+
+def test_the_rankings_uncovered_nodes_are_those_farther_than_the_separation_from_every_covered_point():
+    """The corridor ranking measures each open node only against the points covered since it was last measured
+    (:meth:`~rmdijkstra.geodesic.finder.CorridorFinder._uncovered`), the nodes measured last in a tree of those
+    alone, others (under a threshold that rose) against every batch: against every node's distance to every
+    covered point, with thresholds that rise and fall and covers between them."""
+    from scipy.sparse import coo_matrix
+    from scipy.spatial.distance import cdist
+
+    from rmdijkstra.geodesic.finder import CorridorFinder, _dense
+
+    side = 25
+    x, y = np.meshgrid(np.arange(side, dtype=float), np.arange(side, dtype=float))
+    nodes = np.column_stack([x.ravel(), y.ravel()])
+    i, j = np.nonzero(cdist(nodes, nodes) <= np.sqrt(2.0) + 1e-9)  # the 8-neighbour lattice, both ways
+    keep = i != j
+    i, j = i[keep], j[keep]
+    middle = 0.5 * (nodes[i] + nodes[j])  # a cost that varies over the lattice, the same each way
+    weights = np.hypot(*(nodes[i] - nodes[j]).T) * (1.0 + 0.3 * np.sin(middle[:, 0]) * np.cos(middle[:, 1] / 3))
+    graph = coo_matrix((weights, (i, j)), shape=(len(nodes),) * 2).tocsr()
+    finder = CorridorFinder(nodes, graph, 0, len(nodes) - 1, 1.0)
+    separation = 2.5  # _CORRIDOR_SEPARATION lattice spacings
+    rng = np.random.default_rng(3)
+    covered = []
+    for step in range(40):
+        for _ in range(max(int(step == 0), int(rng.integers(0, 3)))):  # none, one or two covers between queries
+            line = rng.uniform(0.0, side - 1.0, (int(rng.integers(2, 5)), 2))
+            finder.cover(line)
+            covered.append(_dense(line, 0.5))
+        threshold = finder.best * (1.0 + rng.uniform(0.0, 0.6))
+        points = np.vstack(covered)
+        nearest = cdist(nodes, points).min(axis=1)
+        # Far where no covered point lies within the separation.
+        far = (finder.through <= threshold) & (nearest > separation)
+        assert finder._uncovered(threshold).tolist() == np.flatnonzero(far).tolist()

@@ -35,12 +35,15 @@ class CorridorFinder:
         self.through = dist[0] + dist[1]
         self._nodes, self._source, self._goal, self._spacing = nodes, source, goal, spacing
         self._separation = _CORRIDOR_SEPARATION * spacing
-        # The covered points in two trees: a large one rebuilt rarely and a small one of the points covered
-        # since (rebuilt on each cover, and merged into the large one once as large): every query sees them all,
-        # at a rebuild cost that stays proportional to the points (one tree of all, rebuilt on each of the 234
-        # covers round a hundred polygons, was 3.8 s of a 19 s query).
-        self._covered: cKDTree | None = None
-        self._recent: cKDTree | None = None
+        # The covered points, one batch per cover, and per node how many batches it was measured far from: a query
+        # measures the nodes measured last against the batches covered since, in a tree of those alone, and only
+        # the others (nodes that just came under the threshold) against a tree of the early batches and one of the
+        # rest, the early one rebuilt when the rest are as many. (Every node against every point, in a large tree
+        # and one of the recent points rebuilt on each cover, was 2.7 s of a 40 s query round a hundred polygons;
+        # one tree of all, rebuilt on each of the 234 covers, had been 3.8 s of a 19 s query.)
+        self._batches: list[np.ndarray] = []
+        self._measured = np.zeros(len(nodes), np.intp)
+        self._early: tuple[int, cKDTree] | None = None  # how many batches, and their points' tree
         # Nodes not yet within the separation of a corridor found (a node once covered stays covered).
         self._open = np.flatnonzero(np.isfinite(self.through))
         self.found: list[tuple[float, np.ndarray]] = []
@@ -56,23 +59,41 @@ class CorridorFinder:
 
     def cover(self, vertices) -> None:
         """Mark the nodes near the polyline ``vertices`` (m, 2) as covered: a lattice path or a refined curve."""
-        dense = _dense(vertices, self._spacing / 2)
-        recent = dense if self._recent is None else np.vstack([self._recent.data, dense])
-        if self._covered is None or len(recent) >= len(self._covered.data):
-            self._covered = cKDTree(recent if self._covered is None else np.vstack([self._covered.data, recent]))
-            self._recent = None
-        else:
-            self._recent = cKDTree(recent)
+        self._batches.append(_dense(vertices, self._spacing / 2))
+
+    def _tree(self, first: int) -> cKDTree:
+        """A tree of the covered points of the batches from ``first`` on."""
+        return cKDTree(np.vstack(self._batches[first:]))
+
+    def _distances(self, nodes: np.ndarray, reach: float) -> np.ndarray:
+        """The distances (k,) from the nodes ``nodes`` (k,) to the nearest covered point of the batches they were
+        not measured against (inf beyond ``reach``, or where there is none): over those alone, and the nodes were
+        farther than the separation from the rest, so a node is near a corridor where every point is measured."""
+        total, measured = len(self._batches), self._measured[nodes]
+        distance = np.full(len(nodes), np.inf)
+        last = int(measured.max()) if len(nodes) else total
+        recent = measured == last
+        if last < total:
+            distance[recent] = self._tree(last).query(self._nodes[nodes[recent]], distance_upper_bound=reach)[0]
+        if not recent.all():
+            early = 0 if self._early is None else self._early[0]
+            if self._early is None or sum(map(len, self._batches[early:])) >= len(self._early[1].data):
+                self._early = (total, self._tree(0))
+            early, tree = self._early
+            points = self._nodes[nodes[~recent]]
+            found = tree.query(points, distance_upper_bound=reach)[0]
+            if early < total:
+                found = np.minimum(found, self._tree(early).query(points, distance_upper_bound=reach)[0])
+            distance[~recent] = found
+        self._measured[nodes] = total
+        return distance
 
     def _uncovered(self, threshold: float) -> np.ndarray:
         """The open nodes whose best path through them costs at most ``threshold``, away from every corridor."""
-        assert self._covered is not None  # the best path is found first
+        assert self._batches  # the best path is found first
         below = self._open[self.through[self._open] <= threshold]
         # Searched a hair past the separation, so that a node exactly at it is measured, not "far".
-        reach = self._separation * (1 + _SEARCH_ROUNDING)
-        distance = self._covered.query(self._nodes[below], distance_upper_bound=reach)[0]
-        if self._recent is not None:
-            distance = np.minimum(distance, self._recent.query(self._nodes[below], distance_upper_bound=reach)[0])
+        distance = self._distances(below, self._separation * (1 + _SEARCH_ROUNDING))
         near = below[distance <= self._separation]
         self._open = np.setdiff1d(self._open, near, assume_unique=True)
         return below[distance > self._separation]
