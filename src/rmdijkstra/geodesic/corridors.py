@@ -42,7 +42,7 @@ from .finder import LISTED_UNREFINED, CorridorFinder
 from .impassable import FAILURES as IMPASSABLE_FAILURES
 from .impassable import around_impassable, enters_blocked
 from .polygons import polygon_boundary
-from .refine import Refined, check_rise, first_curve, measured, refine, screen
+from .refine import Refined, check_rise, first_curve, measured, refine, rough, screen
 
 if TYPE_CHECKING:
     from ..numerics.curves import SpectralCurve
@@ -511,6 +511,10 @@ def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bou
     for i, candidate in enumerate(candidates):
         if candidate.screened is None or candidate.length > shortest * (1.0 + _SCREEN_MARGIN):
             continue
+        if candidate.refined is None and candidate.length >= _rough_length(candidates):
+            # A refinement stopped by the terrain's kinks: corridors through the same terrain would stop alike
+            # (on 0.5 |x - 5| eight ran 5 to 20 s each), and only one already shorter could still be the best.
+            continue
         shape = candidate.screened.curve(probe)
         if any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept):
             continue
@@ -523,6 +527,11 @@ def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bou
         refined = candidates[i].refined
         if refined is not None:
             kept.append(refined.curve(probe))
+
+
+def _rough_length(candidates: list[_Candidate]) -> float:
+    """The shortest length of the candidates' full refinements that the surface's kinks stopped (inf if none)."""
+    return min((c.refined.length for c in candidates if c.refined is not None and rough(c.refined)), default=np.inf)
 
 
 def _fully_refined(surface, candidate: _Candidate, bounds, rtol, pieces=None, boundary=None) -> _Candidate:
@@ -660,8 +669,10 @@ def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance,
         # directions dominate it (it hardly falls), only a wider tolerance does.
         improving = excess <= _LATTICE_GAIN * previous_excess
         previous_excess = excess
-        # An unconverged refinement gets one finer lattice (a better start), not every one.
-        wanted = excess * _EXCESS_FACTOR > tolerance or not retried
+        # An unconverged refinement gets one finer lattice (a better start), not every one, and none where the
+        # terrain's kinks stopped it (a better start crosses them too).
+        kinked = best.refined is not None and rough(best.refined)
+        wanted = excess * _EXCESS_FACTOR > tolerance or not (retried or kinked)
         finer = (
             lattice(min(refined_resolution(resolution), MAX_RESOLUTION))
             if resolution < MAX_RESOLUTION and improving and wanted

@@ -34,7 +34,7 @@ from .curves import SpectralCurve
 from .defaults import DEFAULT_RTOL
 from .energy import minimise_energy
 
-__all__ = ["Refined", "refine", "screen", "measured", "first_curve", "ELEMENT_DEGREE", "MAX_ELEMENTS"]
+__all__ = ["Refined", "refine", "rough", "screen", "measured", "first_curve", "ELEMENT_DEGREE", "MAX_ELEMENTS"]
 
 #: Polynomial degree on each element (raised by half for the error estimate). Lower degrees on more
 #: elements cost less per Newton step where the path bends sharply: on 100 sin(10x) 1.53 s at 12 against
@@ -56,6 +56,11 @@ _SEGMENTS_PER_ELEMENT = 2
 _TAIL_FACTOR = 0.1
 # When the error estimate is above rtol, the resolution threshold is divided by this.
 _TAIL_TIGHTENING = 100.0
+# Past the rounding cap (``finest`` in _refine_once) the threshold is tightened only while that demonstrably
+# pays: each round's trusted estimate at most 1/this of the last trusted one. At UTM coordinates jacksboro's
+# fell 6.5e-9, 2.5e-10 (26x, at the cap), 3.6e-13; across a crease (0.5 |x - 5|, no gradient given) no round
+# at the cap was trusted, and the one past it ran 4354 Newton steps to 1356 elements (190 s) for nothing.
+_TIGHTENING_PAYS = 10.0
 # Breaks are moved to their elements' shares of the length at most this many times per round: corners
 # that need more are coarse elements' (on 100 sin(10x) they slid 40 times, 0.85 s, without settling, and
 # vanished once the elements were split) or a crease's, which no count settles.
@@ -86,6 +91,7 @@ _CORNER_RETRIES = 1
 _MAX_RECROSSINGS = 100
 # After this many, corners are joined rather than flipped (creases.follow_creases).
 _FLIPPING_RECROSSINGS = 50
+_QUADRATURE_UNSETTLED = "the length's quadrature did not converge: the surface is not smooth along the path"
 _CROSSINGS_UNSETTLED = "the cells the path crosses did not settle (it runs along a crease of the surface)"
 # A refinement's breaks held at cells' corners are released and the curve refined again at most this often
 # (each time it is kept only where shorter).
@@ -94,6 +100,9 @@ _CORNERS_HELD = (
     "breaks held at cells' corners kept shortening the path when released: another may still hold it "
     "(a bilinear raster's corners, swept past while the refinement moved the path)"
 )
+# Rounds in a row whose length's quadrature fails (the surface is not smooth along the path) before the
+# refinement gives up: after one, Newton may still move the path off a crease it need not cross.
+_ROUGH_ROUNDS = 2
 # Rounds (a Newton solve, then splits or an error estimate) at most.
 _MAX_ROUNDS = 60
 # A point's placement (eps |x|), relative to the path's extent, times this bounds its rounding's effect.
@@ -508,7 +517,7 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
     best, best_length, best_estimate, reason = None, np.inf, np.inf, "the refinement ran out of rounds"
     # Where the refinement fails (a crease's corners, too many elements, Newton or the quadrature unsettled)
     # its last comparison bounds nothing (on 3 |sin 2x| it was half the real error): no estimate is claimed.
-    trusted, corner_retries = False, 0
+    trusted, corner_retries, last_trusted, rough_rounds = False, 0, np.inf, 0
     lines = creases(surface)
     for _ in range(_MAX_ROUNDS):
         curve, taken, solved, failure = _resolved(
@@ -545,8 +554,14 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
         trusted = coarse_ok and fine_ok and solved and fine_solved
         if length < best_length:
             best, best_length, best_estimate = shorter, length, estimate if trusted else np.inf
-        if not (coarse_ok and fine_ok):
-            reason = "the length's quadrature did not converge: the surface is not smooth along the path"
+        # On resolved elements only a kink defeats the quadrature: finer ones merely shrink towards it (on
+        # 0.5 |x - 5| to 1356 elements in 190 s), so a second such round in a row ends the refinement.
+        rough_rounds = 0 if coarse_ok and fine_ok else rough_rounds + 1
+        if rough_rounds:
+            cornered = curve.elements > 1 and curve.corner_angles().max() > _CORNER_ANGLE
+            reason = _CORNERS_UNSETTLED if cornered else _QUADRATURE_UNSETTLED
+            if rough_rounds == _ROUGH_ROUNDS:
+                break
         elif estimate <= rtol and trusted:
             # The best is no longer than this round's shorter curve, so its error is no larger.
             assert best is not None  # this round's length is finite (its estimate is), so it set best if none
@@ -556,18 +571,14 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
         elif estimate == floor or threshold <= deepest:
             # Finer elements cannot help: the coordinates' own rounding is the error (far from the origin),
             # or the elements already resolve the curve to it.
-            far = floor > _ROUNDING_ULPS * np.finfo(float).eps  # the coordinates' size, not the lengths' ulps
-            if floor > rtol:
-                reason = f"rtol={rtol:g} is below what rounding allows (about {floor:.1e} relative" + (
-                    "; the coordinates are far from the origin for a path this short: shift them towards it)"
-                    if far
-                    else ")"
-                )
-            else:
-                reason = f"the error estimate stayed above rtol={rtol:g} with the elements resolved to rounding"
+            reason = _rounding_reason(rtol, floor)
             break
         else:
             reason = ""
+        if threshold <= finest and not (trusted and _TIGHTENING_PAYS * estimate <= last_trusted):
+            reason = reason or _unpaid(rtol, last_trusted, estimate)
+            break
+        last_trusted = estimate if trusted else last_trusted
         threshold = max(threshold / _TAIL_TIGHTENING, finest if threshold > finest else deepest)
     if best is None:  # never resolved: measure what there is
         best_length, _ = _measured(surface, curve)
@@ -583,6 +594,33 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
         steps,
         False,
         reason or f"the error estimate stayed above rtol={rtol:g}",
+    )
+
+
+def rough(found: Refined) -> bool:
+    """Whether a refinement stopped because the surface is not smooth along its path (a crease, a kink).
+
+    Finer elements did not help there, and a nearby start would cross the same
+    terrain: callers need not refine more corridors like it (the result is not converged either way).
+    """
+    return found.reason in (_CORNERS_UNSETTLED, _QUADRATURE_UNSETTLED)
+
+
+def _rounding_reason(rtol: float, floor: float) -> str:
+    """Why a refinement stopped with its elements resolved to rounding (``floor``, relative)."""
+    if floor <= rtol:
+        return f"the error estimate stayed above rtol={rtol:g} with the elements resolved to rounding"
+    far = floor > _ROUNDING_ULPS * np.finfo(float).eps  # the coordinates' size, not the lengths' ulps
+    return f"rtol={rtol:g} is below what rounding allows (about {floor:.1e} relative" + (
+        "; the coordinates are far from the origin for a path this short: shift them towards it)" if far else ")"
+    )
+
+
+def _unpaid(rtol: float, last: float, estimate: float) -> str:
+    """Why a refinement stopped at the rounding cap: tightening further no longer cut its estimate enough."""
+    return (
+        f"the error estimate stayed above rtol={rtol:g}: finer elements no longer paid (it fell from {last:.1e} "
+        f"to {estimate:.1e}, less than {_TIGHTENING_PAYS:g}-fold; the surface may not be smooth along the path)"
     )
 
 
