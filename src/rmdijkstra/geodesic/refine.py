@@ -493,14 +493,20 @@ def _with_corner_bound(found: Refined) -> Refined:
     return replace(found, error_estimate=found.error_estimate + _ESTIMATE_SAFETY * cost / found.length)
 
 
-def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements, degree) -> Refined:
-    """:func:`refine`, corners held as they come."""
+def _prepared(surface, start: SpectralCurve, bounds, degree: int, max_elements: int) -> SpectralCurve:
+    """The refinement's first curve: ``start`` screened on the surface's smooth twin (where it has one),
+    halved where it was resolved at a lower degree, at ``degree``."""
     # A screened curve's elements were resolved at a lower degree for a coarse tolerance: halved, the
     # first comparison starts nearer the geodesic (on the paper's scenarios 2e-13 instead of 9e-12).
     start = _smooth_start(surface, start, bounds)
     halve = start.degree < degree and 2 * start.elements <= max_elements
     curve = start.split(np.ones(start.elements, bool)) if halve else start
-    curve = curve if curve.degree == degree else curve.resampled(degree)
+    return curve if curve.degree == degree else curve.resampled(degree)
+
+
+def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements, degree) -> Refined:
+    """:func:`refine`, corners held as they come."""
+    curve = _prepared(surface, start, bounds, degree, max_elements)
     # Elements are first resolved for rtol, but not below what the coordinates' rounding allows: far from
     # the origin finer elements only chase rounding (to 4096 of them on a 1e-3 wide route at UTM northings).
     start_floor = _rounding_floor(curve)

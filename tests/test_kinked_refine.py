@@ -1,0 +1,95 @@
+"""The geodesic across a kink of the surface (a crease its height function has, which no raster declares).
+
+z = 0.5 |x - 5| is two planes meeting along x = 5. Unfolded about the crease
+they are one plane in which x is stretched by sqrt(1 + 0.5^2): the geodesic
+from (1, 2) to (9, 8) is a straight line there, of length
+hypot(8 sqrt(1.25), 6) = 10.770329614269007. The refinement cannot converge
+across the kink (its elements are polynomials, its quadrature Clenshaw-Curtis):
+it must say so, soon, and never claim an estimate the real error exceeds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import rmdijkstra
+from rmdijkstra import FunctionSurface
+from rmdijkstra.geodesic.refine import first_curve, refine, rough
+
+BOUNDS = (0.0, 10.0, 0.0, 10.0)
+START, GOAL = (1.0, 2.0), (9.0, 8.0)
+SLOPE = 0.5
+#: The unfolded straight line's length.
+UNFOLDED = float(np.hypot(8.0 * np.sqrt(1.0 + SLOPE**2), 6.0))
+# A finished refinement's Newton steps at most here: main ran 294 (rounds past the rounding cap that
+# never paid) and, through plan(), 4354 steps to 1356 elements in one round.
+_FEW_STEPS = 100
+
+
+def _crease(gradient: bool) -> FunctionSurface:
+    def height(x, y):
+        return SLOPE * np.abs(x - 5.0) + 0.0 * y
+
+    def slope(x, y):
+        return SLOPE * np.sign(x - 5.0), np.zeros_like(y)
+
+    return FunctionSurface(height, slope if gradient else None, scale=10.0)
+
+
+def _refined(gradient: bool):
+    line = np.linspace(START, GOAL, 9)
+    return refine(_crease(gradient), first_curve(line), bounds=BOUNDS)
+
+
+def test_the_closed_form_is_the_shortest_of_the_paths_straight_on_each_plane():
+    from scipy.optimize import minimize_scalar
+
+    def two_segments(y):  # straight on each plane, crossing the crease at (5, y): 3-d chord lengths
+        return sum(np.sqrt(4.0**2 + (y - end[1]) ** 2 + (SLOPE * 4.0) ** 2) for end in (START, GOAL))
+
+    best = minimize_scalar(two_segments, bounds=(2.0, 8.0), method="bounded", options={"xatol": 1e-12})
+    assert best.x == pytest.approx(5.0, abs=1e-8)
+    assert best.fun == pytest.approx(UNFOLDED, rel=1e-15)
+    assert UNFOLDED == pytest.approx(10.770329614269007, rel=1e-15)
+
+
+def test_a_kink_with_its_gradient_stops_soon_unconverged_at_the_closed_form():
+    found = _refined(gradient=True)
+    assert not found.converged and found.error_estimate == np.inf
+    assert rough(found) and "crease" in found.reason
+    assert found.steps <= _FEW_STEPS
+    # A real curve on the surface, so no shorter than the geodesic (to its quadrature, which the kink slows).
+    assert UNFOLDED * (1 - 1e-10) <= found.length <= UNFOLDED * (1 + 1e-9)
+
+
+def test_a_kink_without_a_gradient_is_not_claimed_converged():
+    """Central differences smooth the kink over their stencil (6e-3 here), and the length measured with them is
+    5.7e-6 below the geodesic's: main claimed convergence with an estimate of 1.4e-12 after 294 Newton steps."""
+    found = _refined(gradient=False)
+    real_error = abs(found.length - UNFOLDED) / UNFOLDED
+    assert not found.converged
+    assert found.error_estimate >= real_error  # the estimate claimed bounds the real error (inf: none claimed)
+    assert rough(found) and "not smooth" in found.reason
+    assert found.steps <= _FEW_STEPS
+    assert real_error <= 1e-5  # the smoothing's size: the stencil's width times the slope's jump, roughly
+
+
+def test_a_smooth_surface_still_converges_through_the_same_rounds():
+    # The plane without its crease (one side's slope everywhere): the unfolded line itself, converged.
+    surface = FunctionSurface(lambda x, y: SLOPE * x + 0.0 * y, lambda x, y: (SLOPE + 0.0 * x, 0.0 * y), scale=10.0)
+    found = refine(surface, first_curve(np.linspace(START, GOAL, 9)), bounds=BOUNDS)
+    exact = float(np.hypot(8.0 * np.sqrt(1.0 + SLOPE**2), 6.0))
+    assert found.converged and not found.reason and not rough(found)
+    assert abs(found.length - exact) / exact <= max(found.error_estimate, 1e-14)
+
+
+@pytest.mark.slow
+def test_a_plan_across_a_kink_refines_one_corridor_fully_and_says_it_did_not_converge():
+    """End to end: every corridor crosses the crease, so after the first stops at it the others are only screened
+    (main refined eight fully, 5 to 20 s each without a gradient), and no finer lattice is tried for it."""
+    with pytest.warns(RuntimeWarning, match="crosses a crease of the surface"):
+        result = rmdijkstra.plan(_crease(gradient=True), START, GOAL, bounds=BOUNDS, method="geodesic")
+    assert not result.diagnostics["converged"] and result.error_estimate == np.inf
+    assert [c["refined"] for c in result.diagnostics["corridors"]].count("fully") == 1
+    assert UNFOLDED * (1 - 1e-10) <= result.length <= UNFOLDED * (1 + 1e-6)
