@@ -5,7 +5,9 @@ they are one plane in which x is stretched by sqrt(1 + 0.5^2): the geodesic
 from (1, 2) to (9, 8) is a straight line there, of length
 hypot(8 sqrt(1.25), 6) = 10.770329614269007. The refinement cannot converge
 across the kink (its elements are polynomials, its quadrature Clenshaw-Curtis):
-it must say so, soon, and never claim an estimate the real error exceeds.
+it must say so, soon, and never claim an estimate the real error exceeds. Declared
+(``FunctionSurface(..., creases=([5.0], []))``), the kink is treated as a bilinear raster's cell lines
+are: the elements' ends held on it, the lengths integrated piecewise, and it converges.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ import pytest
 
 import rmdijkstra
 from rmdijkstra import FunctionSurface
+from rmdijkstra.errors import InvalidValueError
 from rmdijkstra.geodesic.refine import first_curve, refine, rough
 
 BOUNDS = (0.0, 10.0, 0.0, 10.0)
@@ -27,14 +30,14 @@ UNFOLDED = float(np.hypot(8.0 * np.sqrt(1.0 + SLOPE**2), 6.0))
 _FEW_STEPS = 100
 
 
-def _crease(gradient: bool) -> FunctionSurface:
+def _crease(gradient: bool, creases=None) -> FunctionSurface:
     def height(x, y):
         return SLOPE * np.abs(x - 5.0) + 0.0 * y
 
     def slope(x, y):
         return SLOPE * np.sign(x - 5.0), np.zeros_like(y)
 
-    return FunctionSurface(height, slope if gradient else None, scale=10.0)
+    return FunctionSurface(height, slope if gradient else None, scale=10.0, creases=creases)
 
 
 def _refined(gradient: bool):
@@ -93,3 +96,56 @@ def test_a_plan_across_a_kink_refines_one_corridor_fully_and_says_it_did_not_con
     assert not result.diagnostics["converged"] and result.error_estimate == np.inf
     assert [c["refined"] for c in result.diagnostics["corridors"]].count("fully") == 1
     assert UNFOLDED * (1 - 1e-10) <= result.length <= UNFOLDED * (1 + 1e-6)
+
+
+# A start whose breaks miss the crease (a break on it, unheld, would sit where the user's sign(0) = 0 gradient
+# is neither side's): seven vertices from (1, 2) to (9, 8) at uneven steps.
+_UNEVEN = np.linspace(0.0, 1.0, 7) ** 1.1
+
+
+@pytest.mark.parametrize("gradient", [True, False], ids=["gradient", "differences"])
+def test_a_declared_crease_converges_to_the_closed_form_within_its_estimate(gradient):
+    surface = _crease(gradient, creases=([5.0], []))
+    line = np.asarray(START) + _UNEVEN[:, None] * (np.asarray(GOAL) - np.asarray(START))
+    found = refine(surface, first_curve(line), bounds=BOUNDS)
+    assert found.converged and not found.reason and found.error_estimate <= 1e-10
+    assert abs(found.length - UNFOLDED) / UNFOLDED <= found.error_estimate
+    # An element ends where the curve crosses the crease, at the unfolded line's (5, 5).
+    ends = found.curve.nodes[found.curve.degree * np.arange(found.elements + 1)]
+    assert np.min(np.hypot(*(ends - 5.0).T)) <= 1e-9
+
+
+def test_central_differences_step_away_from_a_declared_crease():
+    surface = FunctionSurface(lambda x, y: 0.5 * np.abs(x - 5.0) + y**2, scale=10.0, creases=([5.0], []))
+    x = np.array([5.0 - 2e-3, 5.0 - 1e-9, 5.0, 5.0 + 1e-9, 5.0 + 2e-3, 4.0])
+    gx, gy = surface.gradient(x, np.full_like(x, 0.5))
+    # Within three steps (1e-3 each) of the crease the central stencil would blend the slopes: one side each.
+    np.testing.assert_allclose(gx, [-0.5, -0.5, 0.5, 0.5, 0.5, -0.5], atol=1e-9)
+    np.testing.assert_allclose(gy, 1.0, atol=1e-9)
+    undeclared = FunctionSurface(lambda x, y: 0.5 * np.abs(x - 5.0) + y**2, scale=10.0)
+    assert abs(undeclared.gradient(np.array([5.0 + 2e-3]), np.array([0.5]))[0][0] - 0.5) > 1e-3
+
+
+def test_declared_creases_are_kept_by_scaled_copies_and_checked():
+    surface = FunctionSurface(lambda x, y: np.abs(x - y * 0), creases=([5.0, 1.0], ()))
+    copy = surface.scaled(10.0)
+    for lines in (surface.creases, copy.creases, copy.breaklines):
+        np.testing.assert_array_equal(lines[0], [1.0, 5.0])
+        assert lines[1].size == 0
+    assert FunctionSurface(lambda x, y: x).creases is None and FunctionSurface(lambda x, y: x).breaklines is None
+    for bad in ([5.0], ([np.nan], []), "x = 5"):
+        with pytest.raises(InvalidValueError, match="creases"):
+            FunctionSurface(lambda x, y: x, creases=bad)
+
+
+@pytest.mark.slow
+def test_a_plan_across_a_declared_crease_converges():
+    result = rmdijkstra.plan(
+        FunctionSurface(lambda x, y: SLOPE * np.abs(x - 5.0) + 0.0 * y, creases=([5.0], [])),
+        START,
+        GOAL,
+        bounds=BOUNDS,
+        method="geodesic",
+    )
+    assert result.diagnostics["converged"] and result.error_estimate <= 1e-10
+    assert abs(result.length - UNFOLDED) / UNFOLDED <= result.error_estimate

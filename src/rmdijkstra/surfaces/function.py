@@ -16,10 +16,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validation import _short, as_positive_float
-from ..errors import InvalidTypeError, SurfaceError
+from ..errors import InvalidTypeError, InvalidValueError, SurfaceError
 from .protocol import coordinates
 
-__all__ = ["FunctionSurface", "RELATIVE_STEP", "central_difference"]
+__all__ = ["FunctionSurface", "RELATIVE_STEP", "central_difference", "one_sided_difference"]
 
 #: Step of the central differences as a fraction of the length scale (the workspace's extent S).
 #:
@@ -39,6 +39,12 @@ RELATIVE_STEP = 1e-4
 # The 7-point stencil's weights for f(x + j h) - f(x - j h), j = 1, 2, 3, over 60 h.
 _STENCIL = ((1, 45.0), (2, -9.0), (3, 1.0))
 _STENCIL_DENOMINATOR = 60.0
+# How many steps the central stencil reaches either side: nearer a crease than this it would straddle it.
+_STENCIL_REACH = 3
+# The one-sided 7-point sixth-order weights of f(x + j s), j = 0 ... 6, over s (s = h or -h): beside a crease,
+# where the central stencil would average the slopes of its two sides (over 6 h: on 0.5 |x - 5| the length
+# measured with them was 5.7e-6 short of the geodesic's).
+_ONE_SIDED = (-49.0 / 20.0, 6.0, -15.0 / 2.0, 20.0 / 3.0, -15.0 / 4.0, 6.0 / 5.0, -1.0 / 6.0)
 
 
 def central_difference(height: Callable, x: np.ndarray, y: np.ndarray, step, axis: int) -> np.ndarray:
@@ -73,6 +79,34 @@ def central_difference(height: Callable, x: np.ndarray, y: np.ndarray, step, axi
     return total / (_STENCIL_DENOMINATOR * step)
 
 
+def one_sided_difference(height: Callable, x: np.ndarray, y: np.ndarray, step: np.ndarray, axis: int) -> np.ndarray:
+    """The sixth-order one-sided difference of ``height`` along one axis, towards the sign of ``step``.
+
+    Parameters
+    ----------
+    height : callable
+        ``height(x, y)`` on float arrays of one shape S, returning floats of shape S.
+    x, y : (...) float
+        Plane coordinates, one shape S.
+    step : (...) float
+        The signed step s per point: the stencil is x, x + s, ..., x + 6 s.
+    axis : {0, 1}
+        0: d/dx, 1: d/dy.
+
+    Returns
+    -------
+    derivative : (...) float
+        Shape S; its truncation error is h^6 f^(7) / 7.
+    """
+    base = x if axis == 0 else y
+    step = (base + step) - base
+    total = np.zeros(np.shape(base))
+    for multiple, weight in enumerate(_ONE_SIDED):
+        offset = multiple * step
+        total += weight * (height(x + offset, y) if axis == 0 else height(x, y + offset))
+    return total / step
+
+
 class FunctionSurface:
     """A surface from a callable height ``z(x, y)``.
 
@@ -92,13 +126,22 @@ class FunctionSurface:
         for each coordinate, right for a workspace of about the coordinates'
         size; a :class:`~rmdijkstra.Planner` uses a copy scaled to its bounds
         (:meth:`scaled`), and the user's object is left as it is.
+    creases : (xs, ys), optional
+        The lines x = xs[i] and y = ys[j] across which the height has a kink
+        (its gradient jumps: ``abs(x - 5)`` has one at x = 5), each a sequence of
+        finite floats. The geodesic then holds its elements' ends on them, as
+        on a bilinear raster's cell lines, and its lengths are integrated piece
+        by piece between them (:attr:`creases`, :attr:`breaklines`): across an
+        undeclared kink the refinement cannot converge. Central differences near
+        a crease step away from it (one-sided), so lines should lie more than
+        six steps apart.
 
     Raises
     ------
     InvalidTypeError
         If ``height`` or ``gradient`` is not callable.
     InvalidValueError
-        If ``scale`` is not a finite number > 0.
+        If ``scale`` is not a finite number > 0, or ``creases`` is not two sequences of finite numbers.
 
     Examples
     --------
@@ -110,7 +153,9 @@ class FunctionSurface:
     0.001
     """
 
-    def __init__(self, height: Callable, gradient: Callable | None = None, *, scale: float | None = None) -> None:
+    def __init__(
+        self, height: Callable, gradient: Callable | None = None, *, scale: float | None = None, creases=None
+    ) -> None:
         if not callable(height):
             raise InvalidTypeError(f"height must be callable, got {type(height).__name__} {_short(height)}")
         if gradient is not None and not callable(gradient):
@@ -120,11 +165,22 @@ class FunctionSurface:
         self._height = height
         self._gradient = gradient
         self._scale = None if scale is None else as_positive_float(scale, "scale")
+        self._creases = None if creases is None else _crease_lines(creases)
 
     @property
     def scale(self) -> float | None:
         """Float or None : The length scale the difference step is a fraction of (None: each coordinate's size)."""
         return self._scale
+
+    @property
+    def creases(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """((nx,) float, (ny,) float) or None : The declared lines x = xs[i], y = ys[j] where the gradient jumps."""
+        return self._creases
+
+    @property
+    def breaklines(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """((nx,) float, (ny,) float) or None : Where lengths are cut for their quadrature: the creases."""
+        return self._creases
 
     @property
     def has_gradient(self) -> bool:
@@ -144,13 +200,16 @@ class FunctionSurface:
         FunctionSurface
             A new object; this one is not changed.
         """
-        return FunctionSurface(self._height, self._gradient, scale=scale)
+        return FunctionSurface(self._height, self._gradient, scale=scale, creases=self._creases)
 
     def __repr__(self) -> str:
         name = getattr(self._height, "__name__", type(self._height).__name__)
         kind = "given" if self._gradient is not None else "central differences"
         scale = "" if self._scale is None else f", scale {self._scale:g}"
-        return f"FunctionSurface({name}, gradient: {kind}{scale})"
+        lines = (
+            "" if self._creases is None else f", creases at x = {list(self._creases[0])}, y = {list(self._creases[1])}"
+        )
+        return f"FunctionSurface({name}, gradient: {kind}{scale}{lines})"
 
     def height(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
         """Heights ``z(x, y)``.
@@ -201,4 +260,33 @@ class FunctionSurface:
             step = RELATIVE_STEP * self._scale
         else:
             step = RELATIVE_STEP * np.maximum(1.0, np.abs(x if axis == 0 else y))
-        return central_difference(self._heights, x, y, step, axis)
+        derivative = central_difference(self._heights, x, y, step, axis)
+        lines = None if self._creases is None else self._creases[axis]
+        if lines is None or not len(lines):
+            return derivative
+        base = x if axis == 0 else y
+        # The nearest crease to each point; a stencil reaching across it steps away from it instead.
+        index = np.searchsorted(lines, base)
+        below, above = lines[np.maximum(index - 1, 0)], lines[np.minimum(index, len(lines) - 1)]
+        nearest = np.where(np.abs(base - below) <= np.abs(above - base), below, above)
+        steps = np.broadcast_to(step, base.shape)
+        near = np.abs(base - nearest) < _STENCIL_REACH * steps
+        if near.any():
+            side = np.where(base[near] >= nearest[near], 1.0, -1.0)  # on the line itself: the side above it
+            derivative = np.array(derivative, dtype=float)
+            derivative[near] = one_sided_difference(self._heights, x[near], y[near], side * steps[near], axis)
+        return derivative
+
+
+def _crease_lines(creases) -> tuple[np.ndarray, np.ndarray]:
+    """``creases`` as two sorted float arrays, (xs, ys); an InvalidValueError where they are not finite numbers."""
+    try:
+        xs, ys = creases
+        lines = tuple(np.sort(np.asarray(v, dtype=float).reshape(-1)) for v in (xs, ys))
+    except (TypeError, ValueError):
+        raise InvalidValueError(
+            f"creases must be two sequences of numbers (xs, ys), got {type(creases).__name__} {_short(creases)}"
+        ) from None
+    if not all(np.isfinite(v).all() for v in lines):
+        raise InvalidValueError(f"creases must be finite numbers, got {_short(creases)}")
+    return lines[0], lines[1]
