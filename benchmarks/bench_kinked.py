@@ -14,6 +14,8 @@ Cases:
 * ``kink``: ``0.5 |x - 5|`` alone, no gradient: two planes, the geodesic the unfolded straight line,
   ``hypot(8 sqrt(1.25), 6)``;
 * ``kink+gradient``: the same with its exact gradient ``(0.5 sign(x - 5), 0)``;
+* ``kink+sin declared``, ``kink declared``: the same two with ``creases=([5.0], [])`` (this checkout only:
+  main's FunctionSurface has no ``creases``);
 * ``cone rim``: ``maximum(0, 5 - hypot(x - 5.13, y - 4.91))`` from (0, 0) to (10, 10) on [-1, 11]^2,
   whose closed form (flat, cone, flat; tests/test_geodesic.py) is 16.311452571392568.
 
@@ -55,6 +57,20 @@ CASES = {
         (0, 10, 0, 10),
         UNFOLDED,
     ),
+    "kink+sin declared": (
+        "FunctionSurface(lambda x, y: 0.5 * np.abs(x - 5) + 0.2 * np.sin(y), creases=([5.0], []))",
+        (1, 2),
+        (9, 8),
+        (0, 10, 0, 10),
+        None,
+    ),
+    "kink declared": (
+        "FunctionSurface(lambda x, y: 0.5 * np.abs(x - 5) + 0.0 * y, creases=([5.0], []))",
+        (1, 2),
+        (9, 8),
+        (0, 10, 0, 10),
+        UNFOLDED,
+    ),
     "cone rim": ('"maximum(0, 5 - hypot(x - 5.13, y - 4.91))"', (0, 0), (10, 10), (-1, 11, -1, 11), CONE),
 }
 
@@ -75,7 +91,8 @@ print(json.dumps([cpu, result.length, bool(result.diagnostics.get("converged")),
 
 
 def run(src: Path, name: str, timeout: float) -> list | None:
-    """[CPU s, length, converged, estimate] of one case with the package at ``src``, or None if stopped."""
+    """[CPU s, length, converged, estimate] of one case with the package at ``src``, None if stopped, or
+    [the error's last line] where it failed."""
     surface, start, goal, bounds, _ = CASES[name]
     code = CHILD.format(surface=surface, start=start, goal=goal, bounds=bounds)
     env = {key: value for key, value in os.environ.items() if not key.endswith("_NUM_THREADS")}
@@ -86,6 +103,8 @@ def run(src: Path, name: str, timeout: float) -> list | None:
         )
     except subprocess.TimeoutExpired:
         return None
+    except subprocess.CalledProcessError as error:  # the old tree has no FunctionSurface(creases=...)
+        return [error.stderr.strip().splitlines()[-1]]
     out = json.loads(done.stdout.strip().splitlines()[-1])
     out[3] = float("inf") if out[3] is None else out[3]
     return out
@@ -94,6 +113,8 @@ def run(src: Path, name: str, timeout: float) -> list | None:
 def cell(result: list | None, closed: float | None, timeout: float) -> str:
     if result is None:
         return f"> {timeout:.0f} s wall (stopped) | | | |"
+    if len(result) == 1:
+        return f"{result[0][:60]} | | | |"
     cpu, length, converged, estimate = result
     error = f"{(length - closed) / closed:+.1e}" if closed is not None else "-"
     return f"{cpu:.1f} | {length:.15g} | {converged} | {estimate:.1e} | {error}"
