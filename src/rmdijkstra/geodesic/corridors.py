@@ -351,14 +351,8 @@ def _search_once(
                 shortest, excess = min(shortest, quick.length), max(excess, length / quick.length - 1.0)
         slots[i] = _Candidate(path, float(cost), nodes[path], length, quick, failure=failure)
     candidates = cast("list[_Candidate]", slots)  # order visits every corridor once: no slot is left None
-    # The near-best ones that did not converge onto a curve already refined are refined fully.
-    _refine_near_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
-    # Whichever corridor measured shortest must have been refined fully, or its error is unknown.
-    while True:
-        best = _best(candidates)
-        if best.refined is not None or best.screened is None or best.failure:
-            break
-        candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
+    # The near-best ones that did not converge onto a curve already refined are refined fully, and the best.
+    _refine_near_and_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
     known.update((c.polyline.tobytes(), c) for c in candidates)
 
     def more() -> list[dict]:
@@ -440,12 +434,7 @@ def _more_corridors(finder, candidates, tolerance, surface, nodes, bounds, spaci
         if quick is not None:
             check_rise(surface, quick.curve, agreement=_SCREEN_RISE_AGREEMENT)
         candidates.append(_Candidate(path, float(cost), nodes[path], length, quick, failure=failure))
-        _refine_near_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
-        while True:  # the shortest is refined fully, as in the first corridors
-            best = _best(candidates)
-            if best.refined is not None or best.screened is None or best.failure:
-                break
-            candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
+        _refine_near_and_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
 
 
 def _distinct(candidates: list[_Candidate], spacing: float) -> int:
@@ -502,18 +491,36 @@ def _screened(surface, curve, length: float, bounds, polyline: np.ndarray, piece
     return quick, failure
 
 
-def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bounds, rtol, pieces, boundary) -> None:
+def _refine_near_and_best(surface, candidates: list[_Candidate], spacing: float, bounds, rtol, pieces, boundary):
+    """The near-best candidates refined fully (:func:`_refine_near_best`), then whichever measured shortest (or
+    its error is unknown), in place; again where that one is no kink's and near-best ones were skipped for one."""
+    while True:
+        skipped = _refine_near_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
+        while True:
+            best = _best(candidates)
+            if best.refined is not None or best.screened is None or best.failure:
+                break
+            candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
+        # Skipped while a kink's refinement was the best: another the best now, they could be shorter than it.
+        if not skipped or np.isfinite(_rough_length([best])):
+            return
+
+
+def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bounds, rtol, pieces, boundary) -> bool:
     """The screened candidates near the best that did not converge onto a curve already refined, refined fully
-    in place; ``spacing`` is the searched lattice's."""
+    in place; ``spacing`` is the searched lattice's. While the best is a refinement a kink stopped
+    (:func:`~.refine.rough`), those no shorter are skipped: returns whether any was."""
     shortest = min(c.length for c in candidates)
     probe = np.linspace(0.0, 1.0, _PROBE_POINTS)
     kept: list[np.ndarray] = []
+    skipped = False
     for i, candidate in enumerate(candidates):
         if candidate.screened is None or candidate.length > shortest * (1.0 + _SCREEN_MARGIN):
             continue
-        if candidate.refined is None and candidate.length >= _rough_length(candidates):
-            # A refinement stopped by the terrain's kinks: corridors through the same terrain would stop alike
-            # (on 0.5 |x - 5| eight ran 5 to 20 s each), and only one already shorter could still be the best.
+        if candidate.refined is None and candidate.length >= _rough_length([_best(candidates)]):
+            # The best stopped at the terrain's kinks: corridors through the same terrain would stop alike (on
+            # 0.5 |x - 5| eight ran 5 to 20 s each), and the result is not converged whichever is kept.
+            skipped = True
             continue
         shape = candidate.screened.curve(probe)
         if any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept):
@@ -527,6 +534,7 @@ def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bou
         refined = candidates[i].refined
         if refined is not None:
             kept.append(refined.curve(probe))
+    return skipped
 
 
 def _rough_length(candidates: list[_Candidate]) -> float:
