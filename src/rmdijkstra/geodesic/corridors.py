@@ -43,7 +43,7 @@ from .impassable import FAILURES as IMPASSABLE_FAILURES
 from .impassable import around_impassable, enters_blocked
 from .neighbours import cell_size, probe
 from .polygons import polygon_boundary
-from .refine import Refined, check_rise, first_curve, measured, refine, screen
+from .refine import Refined, check_rise, first_curve, measured, refine, rough, screen
 
 if TYPE_CHECKING:
     from ..numerics.curves import SpectralCurve
@@ -360,14 +360,8 @@ def _search_once(
                 shortest, excess = min(shortest, quick.length), max(excess, length / quick.length - 1.0)
         slots[i] = _Candidate(path, float(cost), nodes[path], length, quick, failure=failure)
     candidates = cast("list[_Candidate]", slots)  # order visits every corridor once: no slot is left None
-    # The near-best ones that did not converge onto a curve already refined are refined fully.
-    _refine_near_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
-    # Whichever corridor measured shortest must have been refined fully, or its error is unknown.
-    while True:
-        best = _best(candidates)
-        if best.refined is not None or best.screened is None or best.failure:
-            break
-        candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
+    # The near-best ones that did not converge onto a curve already refined are refined fully, and the best.
+    _refine_near_and_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
     known.update((c.polyline.tobytes(), c) for c in candidates)
 
     def more() -> tuple[list[dict], dict | None]:
@@ -473,12 +467,7 @@ def _more_corridors(finder, candidates, tolerance, surface, nodes, bounds, spaci
         if quick is not None:
             check_rise(surface, quick.curve, agreement=_SCREEN_RISE_AGREEMENT)
         candidates.append(_Candidate(path, float(cost), nodes[path], length, quick, failure=failure))
-        _refine_near_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
-        while True:  # the shortest is refined fully, as in the first corridors
-            best = _best(candidates)
-            if best.refined is not None or best.screened is None or best.failure:
-                break
-            candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
+        _refine_near_and_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
 
 
 def _distinct(candidates: list[_Candidate], spacing: float) -> int:
@@ -535,14 +524,36 @@ def _screened(surface, curve, length: float, bounds, polyline: np.ndarray, piece
     return quick, failure
 
 
-def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bounds, rtol, pieces, boundary) -> None:
+def _refine_near_and_best(surface, candidates: list[_Candidate], spacing: float, bounds, rtol, pieces, boundary):
+    """The near-best candidates refined fully (:func:`_refine_near_best`), then whichever measured shortest (or
+    its error is unknown), in place; again where that one is no kink's and near-best ones were skipped for one."""
+    while True:
+        skipped = _refine_near_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
+        while True:
+            best = _best(candidates)
+            if best.refined is not None or best.screened is None or best.failure:
+                break
+            candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
+        # Skipped while a kink's refinement was the best: another the best now, they could be shorter than it.
+        if not skipped or np.isfinite(_rough_length([best])):
+            return
+
+
+def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bounds, rtol, pieces, boundary) -> bool:
     """The screened candidates near the best that did not converge onto a curve already refined, refined fully
-    in place; ``spacing`` is the searched lattice's."""
+    in place; ``spacing`` is the searched lattice's. While the best is a refinement a kink stopped
+    (:func:`~.refine.rough`), those no shorter are skipped: returns whether any was."""
     shortest = min(c.length for c in candidates)
     probe = np.linspace(0.0, 1.0, _PROBE_POINTS)
     kept: list[np.ndarray] = []
+    skipped = False
     for i, candidate in enumerate(candidates):
         if candidate.screened is None or candidate.length > shortest * (1.0 + _SCREEN_MARGIN):
+            continue
+        if candidate.refined is None and candidate.length >= _rough_length([_best(candidates)]):
+            # The best stopped at the terrain's kinks: corridors through the same terrain would stop alike (on
+            # 0.5 |x - 5| eight ran 5 to 20 s each), and the result is not converged whichever is kept.
+            skipped = True
             continue
         shape = candidate.screened.curve(probe)
         if any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept):
@@ -556,6 +567,12 @@ def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bou
         refined = candidates[i].refined
         if refined is not None:
             kept.append(refined.curve(probe))
+    return skipped
+
+
+def _rough_length(candidates: list[_Candidate]) -> float:
+    """The shortest length of the candidates' full refinements that the surface's kinks stopped (inf if none)."""
+    return min((c.refined.length for c in candidates if c.refined is not None and rough(c.refined)), default=np.inf)
 
 
 def _fully_refined(surface, candidate: _Candidate, bounds, rtol, pieces=None, boundary=None) -> _Candidate:
@@ -694,8 +711,10 @@ def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance,
         # directions dominate it (it hardly falls), only a wider tolerance does.
         improving = excess <= _LATTICE_GAIN * previous_excess
         previous_excess = excess
-        # An unconverged refinement gets one finer lattice (a better start), not every one.
-        wanted = excess * _EXCESS_FACTOR > tolerance or not retried
+        # An unconverged refinement gets one finer lattice (a better start), not every one, and none where the
+        # terrain's kinks stopped it (a better start crosses them too).
+        kinked = best.refined is not None and rough(best.refined)
+        wanted = excess * _EXCESS_FACTOR > tolerance or not (retried or kinked)
         finer = (
             lattice(min(refined_resolution(resolution), MAX_RESOLUTION))
             if resolution < MAX_RESOLUTION and improving and wanted
