@@ -75,8 +75,16 @@ def plan_all(planner, pairs, probing: bool) -> list[dict]:
 
 def measure(dem, pairs):
     planner = rmdijkstra.Planner(dem, method="geodesic")
-    planner.query(*pairs[0])  # the lattices built once, outside the timings
+    # Every route once first: a route builds the finer lattices it needs once per planner, outside the timings.
+    plan_all(planner, pairs, probing=False)
     return plan_all(planner, pairs, probing=False), plan_all(planner, pairs, probing=True)
+
+
+def _probes(account) -> str:
+    """The neighbours' account in a few words: probes screened, rounds, shorter ones found."""
+    if account is None:
+        return "none (not probed)"
+    return f"{account['probes']} in {account['rounds']} rounds, {account['shorter']} shorter"
 
 
 def main() -> None:
@@ -88,13 +96,14 @@ def main() -> None:
         dem = rmdijkstra.read_dem(write_dem(Path(folder))[0])
     pairs = routes(dem, args.routes)
     print(f"jacksboro {len(dem.x)} x {len(dem.y)} cells, {len(pairs)} routes, seed {SEED}")
-    print("| phase | route | CPU s without → with | length without → with (m) | shorter by | converged |")
-    print("|---|---|---|---|---|---|")
+    print("| phase | route | CPU s without → with | length without → with (m) | shorter by | converged | probes |")
+    print("|---|---|---|---|---|---|---|")
     for phase, (without, with_) in by_phase(args.busy, lambda: measure(dem, pairs)):
         for index, (old, new) in enumerate(zip(without, with_, strict=True)):
             print(
                 f"| {phase} | {index} | {old['cpu']:.2f} → {new['cpu']:.2f} | {old['length']:.4f} → "
-                f"{new['length']:.4f} | {old['length'] - new['length']:.4f} | {old['converged']} → {new['converged']} |"
+                f"{new['length']:.4f} | {old['length'] - new['length']:.4f} | "
+                f"{old['converged']} → {new['converged']} | {_probes(new['neighbours'])} |"
             )
         ratio = statistics.median(n["cpu"] / o["cpu"] for o, n in zip(without, with_, strict=True))
         shorter = sum(n["length"] < o["length"] * (1 - 1e-9) for o, n in zip(without, with_, strict=True))
@@ -102,7 +111,7 @@ def main() -> None:
         total = sum(o["cpu"] for o in without), sum(n["cpu"] for n in with_)
         print(
             f"| {phase} | all | {total[0]:.1f} → {total[1]:.1f} (median ratio {ratio:.2f}) | shorter on {shorter}, "
-            f"longer on {longer} | | |"
+            f"longer on {longer} | | | |"
         )
 
 
