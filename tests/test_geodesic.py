@@ -373,12 +373,12 @@ def test_a_wrong_gradient_is_caught_on_the_screened_curve_before_any_full_refine
     """A full refinement on an inconsistent surface can run for minutes: the screened curves are checked first."""
     import importlib
 
-    corridors = importlib.import_module("rmdijkstra.geodesic.corridors")
+    candidates = importlib.import_module("rmdijkstra.geodesic.candidates")
 
     def no_full_refinement(*args, **kwargs):
         raise AssertionError("refined fully before the gradient was checked")
 
-    monkeypatch.setattr(corridors, "refine", no_full_refinement)
+    monkeypatch.setattr(candidates, "refine", no_full_refinement)
 
     def gradient(x, y):  # the height's gradient plus a bump of 0.5 at (4.5, 4.5), on the diagonal
         bump = 0.5 * np.exp(-((x - 4.5) ** 2 + (y - 4.5) ** 2) / 0.3)
@@ -556,7 +556,7 @@ def test_a_returned_screened_curve_is_measured_to_1e12_not_to_the_screens_looser
 
     from rmdijkstra.metric import curve_integral
 
-    corridors = importlib.import_module("rmdijkstra.geodesic.corridors")
+    candidates = importlib.import_module("rmdijkstra.geodesic.candidates")
     refine_module = importlib.import_module("rmdijkstra.geodesic.refine")
     measured_rtols = []
     real_measured = refine_module._measured
@@ -569,8 +569,8 @@ def test_a_returned_screened_curve_is_measured_to_1e12_not_to_the_screens_looser
         raise rmdijkstra.SurfaceError("not finite at (x, y) = (5, 5)")  # every full refinement fails
 
     monkeypatch.setattr(refine_module, "_measured", recording)
-    monkeypatch.setattr(corridors, "refine", failing)
-    monkeypatch.setattr(corridors, "_SCREEN_LENGTH_RTOL", 1e-4)  # loose enough to tell from 1e-12
+    monkeypatch.setattr(candidates, "refine", failing)
+    monkeypatch.setattr(candidates, "_SCREEN_LENGTH_RTOL", 1e-4)  # loose enough to tell from 1e-12
     surface = rmdijkstra.as_surface("3*sin(3*x)")
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="did not reach rtol"):
         result = plan(surface, (1, 1), (9, 9), bounds=(0, 10, 0, 10), method="geodesic")
@@ -635,7 +635,7 @@ def test_a_screened_curve_whose_finer_measure_meets_a_singular_point_leaves_its_
     meets a non-finite value, the corridor keeps its polyline (and says why) instead of raising."""
     import importlib
 
-    corridors = importlib.import_module("rmdijkstra.geodesic.corridors")
+    candidates = importlib.import_module("rmdijkstra.geodesic.candidates")
 
     def failing(surface, curve, **options):
         raise rmdijkstra.SurfaceError("not finite at (x, y) = (5, 5)")  # every full refinement fails
@@ -645,8 +645,8 @@ def test_a_screened_curve_whose_finer_measure_meets_a_singular_point_leaves_its_
             "surface gradient(x, y) returned a non-finite value, nan, at (x, y) = (5, 5)", (5.0, 5.0)
         )
 
-    monkeypatch.setattr(corridors, "refine", failing)
-    monkeypatch.setattr(corridors, "measured", singular)
+    monkeypatch.setattr(candidates, "refine", failing)
+    monkeypatch.setattr(candidates, "measured", singular)
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="did not reach rtol"):
         result = plan("3*sin(3*x)", (1, 1), (9, 9), bounds=(0, 10, 0, 10), method="geodesic")
     assert result.diagnostics["refined_as"] == "lattice polyline"

@@ -290,7 +290,7 @@ def test_a_corridor_that_failed_round_no_data_leaves_the_result_unconverged(monk
     top is the shortest measured, but not claimed converged: the failed corridor may hold a shorter one."""
     import importlib
 
-    corridors = importlib.import_module("rmdijkstra.geodesic.corridors")
+    candidates = importlib.import_module("rmdijkstra.geodesic.candidates")
     impassable = importlib.import_module("rmdijkstra.geodesic.impassable")
     x = np.linspace(0, 10, 41)
     X, Y = np.meshgrid(x, x)
@@ -306,7 +306,7 @@ def test_a_corridor_that_failed_round_no_data_leaves_the_result_unconverged(monk
             return None, impassable.FAILURES[1]
         return real(surface, how, curve, corridor, *args, **kwargs)
 
-    monkeypatch.setattr(corridors, "around_impassable", failing_between)
+    monkeypatch.setattr(candidates, "around_impassable", failing_between)
     with pytest.warns(rmdijkstra.RMDijkstraWarning, match="could not be refined"):
         over = rmdijkstra.plan(dem, (1, 1), (9, 9), method="geodesic")
     assert over.length > between.length and not over.diagnostics["converged"]

@@ -28,7 +28,7 @@ import numpy as np
 import pytest
 import shapely
 
-from rmdijkstra.geodesic.corridors import _corridor_start, _screened
+from rmdijkstra.geodesic.candidates import corridor_start, screened
 from rmdijkstra.geodesic.impassable import _SETTLED, around_impassable
 from rmdijkstra.geodesic.polygons import polygon_boundary
 from rmdijkstra.geodesic.refine import screen
@@ -67,7 +67,7 @@ def recorded(name: str) -> dict:
 def start_curve(case: dict):
     """The screening's first curve: along the corridor's polyline at its surface arc length, as the ranking lays it."""
     dem = terrain(int(case["n"]), int(case["seed"]))[0]
-    return _corridor_start(dem, case["corridor"])[1]
+    return corridor_start(dem, case["corridor"])[1]
 
 
 def screening(name: str) -> tuple:
@@ -140,13 +140,13 @@ def test_a_screening_whose_contacts_do_not_settle_hands_on_its_shortest_passable
     its corridor to its lattice polyline (0.4 % longer); the screening now hands its shortest passable path to the
     full refinement, which searches the contacts again from it (and converges: test_obstacle_geodesic's end-to-end
     case 300^2-seed5 holds that). Tested through the ranking's screen of one corridor
-    (:func:`~rmdijkstra.geodesic.corridors._screened`). With ``_unsettled`` as before (the fix undone) it gives
+    (:func:`~rmdijkstra.geodesic.candidates.screened`). With ``_unsettled`` as before (the fix undone) it gives
     None and the reason the contacts did not settle (checked by ``record_obstacle_regressions.py reverts``)."""
     case = recorded("hilly300-seed5-call0")
     dem, _, boundary = terrain(int(case["n"]), int(case["seed"]))
-    length, curve = _corridor_start(dem, case["corridor"])
+    length, curve = corridor_start(dem, case["corridor"])
     pieces: dict = {}
-    found, failure = _screened(dem, curve, length, BOUNDS, case["corridor"], pieces, boundary)
+    found, failure = screened(dem, curve, length, BOUNDS, case["corridor"], pieces, boundary)
     assert failure == "" and found is not None and found.reason == ""
     assert not settled(found, pieces)  # (the case in point: the screening's own search did not settle)
     assert_a_passable_path_shorter_than_the_lattices(found, case)

@@ -1019,7 +1019,7 @@ def test_a_refinement_error_is_called_impassable_only_where_it_is_on_no_data():
     """Before, any SurfaceError on a raster was reported as running into no-data."""
     import importlib
 
-    corridors = importlib.import_module("rmdijkstra.geodesic.corridors")
+    candidates = importlib.import_module("rmdijkstra.geodesic.candidates")
     dem = wall_raster()
 
     def failing_at(point):
@@ -1028,9 +1028,9 @@ def test_a_refinement_error_is_called_impassable_only_where_it_is_on_no_data():
 
         return how
 
-    found, reason = corridors._refined(failing_at((5.0, 2.0)), dem, None, None, None)  # inside the wall
-    assert found is None and reason == corridors._IMPASSABLE_REASON
-    found, reason = corridors._refined(failing_at((2.0, 9.0)), dem, None, None, None)  # on valid cells
+    found, reason = candidates.refined_with(failing_at((5.0, 2.0)), dem, None, None, None)  # inside the wall
+    assert found is None and reason == candidates.IMPASSABLE_REASON
+    found, reason = candidates.refined_with(failing_at((2.0, 9.0)), dem, None, None, None)  # on valid cells
     assert found is None and reason == "surface height(x, y) returned a non-finite value at (2.0, 9.0)"
 
 

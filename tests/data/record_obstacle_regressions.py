@@ -43,11 +43,11 @@ CASES = {
 def _calls(n: int, seed: int) -> list:
     """Every around_impassable call of the end-to-end plan: (how, options, corridor, start nodes, contacts given)."""
     import rmdijkstra
-    import rmdijkstra.geodesic.corridors as corridors
+    import rmdijkstra.geodesic.candidates as candidates
     from support import hilly_ends, hilly_raster, scattered_obstacles
 
     calls = []
-    original = corridors.around_impassable
+    original = candidates.around_impassable
 
     def hooked(boundary, how, curve, corridor, bounds=None, *, contacts=None, pieces=None, **options):
         calls.append((how.__name__, dict(options), np.array(corridor, float), curve.nodes.copy(), contacts is not None))
@@ -55,7 +55,7 @@ def _calls(n: int, seed: int) -> list:
 
     dem = hilly_raster(n)
     start, goal = hilly_ends(dem)
-    with mock.patch.object(corridors, "around_impassable", hooked), warnings.catch_warnings():
+    with mock.patch.object(candidates, "around_impassable", hooked), warnings.catch_warnings():
         warnings.simplefilter("error")  # the end-to-end test's own check: converged, no warning
         rmdijkstra.plan(dem, start, goal, method="geodesic", obstacles=scattered_obstacles([start, goal], seed=seed))
     return calls

@@ -28,25 +28,31 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
 from .._held_warnings import warn as held_warn
-from ..errors import RMDijkstraWarning, SurfaceError
-from ..metric import polyline_length
-from .boundary import RasterBoundary
+from ..errors import RMDijkstraWarning
+from .candidates import (
+    IMPASSABLE_REASON,
+    Candidate,
+    corridor_start,
+    fully_refined,
+    impassable_boundary,
+    screened,
+    shortest_candidate,
+    with_screen_remeasured,
+)
 from .defaults import DEFAULT_GEODESIC_RESOLUTION, DEFAULT_RTOL
 from .finder import LISTED_UNREFINED, CorridorFinder
 from .impassable import FAILURES as IMPASSABLE_FAILURES
-from .impassable import around_impassable, enters_blocked
-from .neighbours import cell_size, probe
-from .polygons import polygon_boundary
-from .refine import Refined, check_rise, first_curve, measured, refine, rough, screen
+from .neighbours import probe_neighbours
+from .refine import Refined, check_rise, rough
 
 if TYPE_CHECKING:
-    from ..numerics.curves import SpectralCurve
+    pass
 
 __all__ = [
     "GeodesicSearch",
@@ -82,24 +88,6 @@ _EXCESS_FACTOR = 2.5
 _LATTICE_GAIN = 0.75
 #: Finest lattice of the global stage.
 MAX_RESOLUTION = 257
-# Corridors are screened with elements resolved for this relative accuracy (their lengths' error is about
-# its square, ample to rank them within the screening margin), with a loose Newton stop.
-_SCREEN_RTOL = 1e-5
-_SCREEN_XTOL = 1e-5
-# Screened curves' lengths are measured to this (each element's rule doubled until it changes by less;
-# on 100 sin(10x) the total was then within 2.8e-9): ample to rank corridors within the 5e-3 screening
-# margin, where at 1e-12 four screens spent 0.7 s doubling rules across its crests. A screened curve
-# returned is measured again, to 1e-12.
-_SCREEN_LENGTH_RTOL = 1e-7
-# ... on elements of this degree (a full refinement raises them to ELEMENT_DEGREE): at 1e-5 lower degrees
-# on more elements cost less per Newton step (one-peak 25.9 ms against 27.8 at 12 and 30.6 at 16).
-_SCREEN_DEGREE = 10
-# A screened curve longer than its polyline, by at most this fraction (a near miss, not a rout), is
-# screened again with elements resolved this finely ...
-_RETRY_MARGIN = 0.01
-_RETRY_RTOL = 1e-9
-# ... and at most this many elements: a corridor that needs more keeps its polyline, quickly.
-_RETRY_MAX_ELEMENTS = 128
 # A screened curve's rise may disagree with its gradient's integral by this fraction of its length: its
 # wide elements can hold a crease that defeats even composite quadrature, and a wrong gradient is gross.
 _SCREEN_RISE_AGREEMENT = 1e-3
@@ -109,10 +97,6 @@ _SCREEN_MARGIN = 5e-3
 _SAME_CURVE = 0.5
 # Points at which two screened curves are compared.
 _PROBE_POINTS = 65
-# Why a corridor keeps its polyline where its refinement runs into no-data.
-_IMPASSABLE_REASON = (
-    "the refined curve runs into impassable terrain (the raster's no-data): the corridor's lattice path is returned"
-)
 
 
 @dataclass(frozen=True, eq=False)
@@ -202,100 +186,6 @@ def _corridors(finder: CorridorFinder, tolerance: float) -> list[tuple[float, np
     return list(finder.found)
 
 
-def _corridor_start(surface, vertices):
-    """The corridor polyline's measured length, and a first spectral curve along it at its surface arc length."""
-    length, per_segment = polyline_length(surface, vertices, per_segment=True, warn=False)
-    return length, first_curve(vertices, np.r_[0.0, np.cumsum(per_segment)], degree=_SCREEN_DEGREE)
-
-
-@dataclass(frozen=True, eq=False)
-class _Candidate:
-    """One corridor: its lattice path, cost and measured polyline, and its screened and full refinements."""
-
-    path: np.ndarray
-    cost: float
-    polyline: np.ndarray
-    polyline_length: float
-    screened: Refined | None
-    refined: Refined | None = None
-    failure: str = ""
-    # Whether the screened curve's length was measured again to 1e-12 (it is measured only to rank at first).
-    screen_remeasured: bool = False
-    # Whether it started from the best curve shifted sideways (a raster's neighbouring local geodesic,
-    # :mod:`~.neighbours`), not from a lattice path: its path and cost are then the shifted corridor's.
-    neighbour: bool = False
-
-    @property
-    def curves(self) -> list:
-        """(length, curve) of every curve measured for this corridor; the polyline's curve is None."""
-        found: list[tuple[float, SpectralCurve | None]] = [(self.polyline_length, None)]
-        found += [(r.length, r.curve) for r in (self.screened, self.refined) if r is not None]
-        return found
-
-    @property
-    def length(self) -> float:
-        """The shortest curve measured for this corridor."""
-        return min(length for length, _ in self.curves)
-
-    @property
-    def shortest_curve(self):
-        """The SpectralCurve of :attr:`length`, or None where the polyline is the shortest."""
-        return min(self.curves, key=lambda item: item[0])[1]
-
-
-def _refined(
-    how, surface, curve, bounds, corridor, contacts=None, pieces=None, boundary=None, **options
-) -> tuple[Refined | None, str]:
-    """``how`` (:func:`refine` or :func:`screen`) of the corridor's ``curve``, or None and the reason where the
-    surface is not finite on the way.
-
-    Where there is a ``boundary`` (a raster's no-data, or polygon obstacles) the curve skirts it
-    (:func:`around_impassable`), from the ``contacts`` a screening found where given; ``corridor`` (m, 2)
-    is the corridor's lattice path, and ``pieces`` the query's free pieces refined so far (a dict), shared
-    by its corridors and lattices.
-    """
-    try:
-        if boundary is not None:  # its result keeps out of what the boundary bounds
-            found, failure = around_impassable(
-                boundary, how, curve, corridor, bounds, contacts=contacts, pieces=pieces, **options
-            )
-            return found, failure
-        found = how(surface, curve, bounds=bounds, **options)
-    except SurfaceError as error:  # a singular point on the way: this corridor keeps its polyline
-        return None, _failure(surface, error)
-    if enters_impassable(surface, found.curve):
-        return None, _IMPASSABLE_REASON
-    return found, ""
-
-
-def _failure(surface, error: SurfaceError) -> str:
-    """Why a corridor keeps its polyline: a step onto a raster's no-data, or the surface's own error."""
-    passable = getattr(surface, "passable", None)
-    if passable is not None and error.point is not None and not passable(*np.array(error.point)[:, None])[0]:
-        return _IMPASSABLE_REASON  # not a fault of the surface
-    return str(error)
-
-
-def impassable_boundary(surface, bounds, obstacles=None):
-    """What the geodesic must keep out of: a raster's no-data (:class:`RasterBoundary`; a mask's cells are
-    no-data on the raster already), polygon obstacles (:func:`~.polygons.polygon_boundary`), or None where there is
-    neither."""
-    raster = getattr(surface, "without_no_data", None) is not None
-    if obstacles is not None and obstacles.kind != "mask":
-        if obstacles.kind != "polygons" or raster:
-            raise ValueError("the geodesic goes round polygon obstacles on terrain without no-data only")
-        return polygon_boundary(surface, obstacles, bounds)
-    return RasterBoundary(surface, bounds) if raster else None
-
-
-def enters_impassable(surface, curve) -> bool:
-    """Whether a SpectralCurve passes through terrain the surface marks impassable, between its points too
-    (by more than rounding: :func:`~rmdijkstra.geodesic.impassable.enters_blocked`)."""
-    if getattr(surface, "blocked_points", None) is None:
-        return False
-    return enters_blocked(surface, curve)
-
-
 def _search_once(
     surface,
     start,
@@ -335,9 +225,9 @@ def _search_once(
     # unless its polyline is too long to hold the shortest geodesic: beyond the corridor tolerance above
     # the shortest screened curve, or 2.5 times the lattice error the screened corridors measure. (Their
     # own excess does not bound another corridor's: on random hills one was 4 times the best's.)
-    measured = [_corridor_start(surface, nodes[path]) for _, path in corridors]
+    measured = [corridor_start(surface, nodes[path]) for _, path in corridors]
     order = np.argsort([length for length, _ in measured], kind="stable")
-    slots: list[_Candidate | None] = [None] * len(corridors)
+    slots: list[Candidate | None] = [None] * len(corridors)
     shortest, excess = np.inf, 0.0
     for i in order:
         (cost, path), (length, curve) = corridors[i], measured[i]
@@ -352,14 +242,14 @@ def _search_once(
             continue
         quick, failure = None, ""
         if length <= shortest * (1.0 + max(tolerance, _EXCESS_FACTOR * excess)):
-            quick, failure = _screened(surface, curve, length, bounds, nodes[path], pieces, boundary)
+            quick, failure = screened(surface, curve, length, bounds, nodes[path], pieces, boundary)
             if quick is not None:
                 # A gradient at odds with its height makes every length wrong: caught here, before the
                 # full refinements (which on such a surface may run for minutes), not only at the end.
                 check_rise(surface, quick.curve, agreement=_SCREEN_RISE_AGREEMENT)
                 shortest, excess = min(shortest, quick.length), max(excess, length / quick.length - 1.0)
-        slots[i] = _Candidate(path, float(cost), nodes[path], length, quick, failure=failure)
-    candidates = cast("list[_Candidate]", slots)  # order visits every corridor once: no slot is left None
+        slots[i] = Candidate(path, float(cost), nodes[path], length, quick, failure=failure)
+    candidates = cast("list[Candidate]", slots)  # order visits every corridor once: no slot is left None
     # The near-best ones that did not converge onto a curve already refined are refined fully, and the best.
     _refine_near_and_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
     known.update((c.polyline.tobytes(), c) for c in candidates)
@@ -371,39 +261,17 @@ def _search_once(
         left = _more_corridors(
             finder, candidates, tolerance, surface, nodes, bounds, spacing, rtol, pieces, boundary, known
         )
-        probed = _probe_neighbours(surface, candidates, bounds, rtol, pieces, boundary)
+        probed = probe_neighbours(surface, candidates, bounds, rtol, pieces, boundary)
         known.update((c.polyline.tobytes(), c) for c in candidates)
         return left, probed
 
     return candidates, nodes, int(graph.nnz // 2), resolution, more
 
 
-def _probe_neighbours(surface, candidates, bounds, rtol, pieces, boundary) -> dict | None:
-    """On a raster, the best curve's neighbouring local geodesics probed (:func:`~.neighbours.probe`, appended to
-    ``candidates`` in place): its account, or None on a surface without cells and where the curve goes round
-    no-data or obstacles (a shifted curve may cross them: not probed there yet)."""
-    cell = cell_size(surface)
-    if cell is None or boundary is not None:
-        return None
-    best = _best(candidates)
-
-    def screened(polyline):
-        try:
-            length, curve = _corridor_start(surface, polyline)
-        except SurfaceError:  # a singular point on the shifted polyline: no probe there
-            return None
-        quick, _ = _screened(surface, curve, length, bounds, polyline, pieces, boundary)
-        if quick is None:
-            return None
-        return _Candidate(best.path, best.cost, polyline, length, quick, neighbour=True)
-
-    return probe(candidates, cell, bounds, screened, lambda c: _fully_refined(surface, c, bounds, rtol))
-
-
 def lattice_excess(candidates) -> float:
     """The relative excess of the best corridor's lattice cost over its shortest curve measured: how far the
     lattice overestimates where it matters (0 where that corridor was neither screened nor refined)."""
-    best = _best(candidates)
+    best = shortest_candidate(candidates)
     return max(best.cost / best.length - 1.0, 0.0) if best.screened is not None or best.refined is not None else 0.0
 
 
@@ -430,7 +298,7 @@ def _more_corridors(finder, candidates, tolerance, surface, nodes, bounds, spaci
     cap = finder.best * (1.0 + tolerance)  # the first corridors' tolerance: below it every node was looked at
     if len(finder.found) < _MAX_CORRIDORS:  # the first search found every corridor within the tolerance
         return []
-    best = _best(candidates)
+    best = shortest_candidate(candidates)
     if best.cost < best.length:
         # The lattice costs the best corridor less than its curve measures: its weights misjudge the terrain (on
         # 100 sin 10x, slopes of 1000, by 0.2 %), its costs rank nothing, and every node would be a corridor to
@@ -462,15 +330,15 @@ def _more_corridors(finder, candidates, tolerance, surface, nodes, bounds, spaci
         if before is not None and (before.screened is not None or before.failure):
             candidates.append(before)
             continue
-        length, curve = _corridor_start(surface, nodes[path])
-        quick, failure = _screened(surface, curve, length, bounds, nodes[path], pieces, boundary)
+        length, curve = corridor_start(surface, nodes[path])
+        quick, failure = screened(surface, curve, length, bounds, nodes[path], pieces, boundary)
         if quick is not None:
             check_rise(surface, quick.curve, agreement=_SCREEN_RISE_AGREEMENT)
-        candidates.append(_Candidate(path, float(cost), nodes[path], length, quick, failure=failure))
+        candidates.append(Candidate(path, float(cost), nodes[path], length, quick, failure=failure))
         _refine_near_and_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
 
 
-def _distinct(candidates: list[_Candidate], spacing: float) -> int:
+def _distinct(candidates: list[Candidate], spacing: float) -> int:
     """How many distinct curves the candidates' shortest are: curves within half a lattice ``spacing`` of one
     another everywhere (at :data:`_PROBE_POINTS` points) are one; a candidate left with its polyline is its own."""
     probe = np.linspace(0.0, 1.0, _PROBE_POINTS)
@@ -488,58 +356,22 @@ def _distinct(candidates: list[_Candidate], spacing: float) -> int:
     return count
 
 
-def _screened(surface, curve, length: float, bounds, polyline: np.ndarray, pieces, boundary):
-    """A corridor's coarse screen from its polyline's ``curve`` (of ``length``): the screened :class:`Refined`,
-    or None and why it did not screen (not resolved, or longer than the polyline it started from)."""
-    quick, failure = _refined(
-        screen,
-        surface,
-        curve,
-        bounds,
-        polyline,
-        pieces=pieces,
-        boundary=boundary,
-        rtol=_SCREEN_RTOL,
-        xtol=_SCREEN_XTOL,
-        length_rtol=_SCREEN_LENGTH_RTOL,
-    )
-    if quick is not None and not quick.reason and length < quick.length <= length * (1 + _RETRY_MARGIN):
-        # Coarse elements let the discrete energy hide the terrain between nodes: resolve finer.
-        quick, failure = _refined(
-            screen,
-            surface,
-            curve,
-            bounds,
-            polyline,
-            pieces=pieces,
-            boundary=boundary,
-            rtol=_RETRY_RTOL,
-            xtol=_SCREEN_XTOL,
-            max_elements=_RETRY_MAX_ELEMENTS,
-            length_rtol=_SCREEN_LENGTH_RTOL,
-        )
-    if quick is not None and (quick.reason or quick.length > length):
-        # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
-        failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
-    return quick, failure
-
-
-def _refine_near_and_best(surface, candidates: list[_Candidate], spacing: float, bounds, rtol, pieces, boundary):
+def _refine_near_and_best(surface, candidates: list[Candidate], spacing: float, bounds, rtol, pieces, boundary):
     """The near-best candidates refined fully (:func:`_refine_near_best`), then whichever measured shortest (or
     its error is unknown), in place; again where that one is no kink's and near-best ones were skipped for one."""
     while True:
         skipped = _refine_near_best(surface, candidates, spacing, bounds, rtol, pieces, boundary)
         while True:
-            best = _best(candidates)
+            best = shortest_candidate(candidates)
             if best.refined is not None or best.screened is None or best.failure:
                 break
-            candidates[candidates.index(best)] = _fully_refined(surface, best, bounds, rtol, pieces, boundary)
+            candidates[candidates.index(best)] = fully_refined(surface, best, bounds, rtol, pieces, boundary)
         # Skipped while a kink's refinement was the best: another the best now, they could be shorter than it.
         if not skipped or np.isfinite(_rough_length([best])):
             return
 
 
-def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bounds, rtol, pieces, boundary) -> bool:
+def _refine_near_best(surface, candidates: list[Candidate], spacing: float, bounds, rtol, pieces, boundary) -> bool:
     """The screened candidates near the best that did not converge onto a curve already refined, refined fully
     in place; ``spacing`` is the searched lattice's. While the best is a refinement a kink stopped
     (:func:`~.refine.rough`), those no shorter are skipped: returns whether any was."""
@@ -550,7 +382,7 @@ def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bou
     for i, candidate in enumerate(candidates):
         if candidate.screened is None or candidate.length > shortest * (1.0 + _SCREEN_MARGIN):
             continue
-        if candidate.refined is None and candidate.length >= _rough_length([_best(candidates)]):
+        if candidate.refined is None and candidate.length >= _rough_length([shortest_candidate(candidates)]):
             # The best stopped at the terrain's kinks: corridors through the same terrain would stop alike (on
             # 0.5 |x - 5| eight ran 5 to 20 s each), and the result is not converged whichever is kept.
             skipped = True
@@ -559,7 +391,7 @@ def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bou
         if any(np.max(np.abs(shape - other)) < _SAME_CURVE * spacing for other in kept):
             continue
         if candidate.refined is None:
-            candidates[i] = _fully_refined(surface, candidate, bounds, rtol, pieces, boundary)
+            candidates[i] = fully_refined(surface, candidate, bounds, rtol, pieces, boundary)
         # Both the screened curve and the geodesic it refined to mark the corridor: screened curves of one
         # corridor scatter about its geodesic (on 10 sin(3x) 0.26 searched-lattice spacings from it, 0.51
         # from each other).
@@ -570,34 +402,9 @@ def _refine_near_best(surface, candidates: list[_Candidate], spacing: float, bou
     return skipped
 
 
-def _rough_length(candidates: list[_Candidate]) -> float:
+def _rough_length(candidates: list[Candidate]) -> float:
     """The shortest length of the candidates' full refinements that the surface's kinks stopped (inf if none)."""
     return min((c.refined.length for c in candidates if c.refined is not None and rough(c.refined)), default=np.inf)
-
-
-def _fully_refined(surface, candidate: _Candidate, bounds, rtol, pieces=None, boundary=None) -> _Candidate:
-    screened = candidate.screened
-    assert screened is not None  # only a screened corridor is refined fully (its callers skip the others)
-    full, failure = _refined(
-        refine, surface, screened.curve, bounds, candidate.polyline, screened.contacts, pieces, boundary, rtol=rtol
-    )
-    return replace(candidate, refined=full, failure=failure)
-
-
-def _with_screen_remeasured(surface, candidate: _Candidate) -> _Candidate:
-    """The candidate with its screened curve measured to 1e-12; without it where the finer rule meets no-data."""
-    assert candidate.screened is not None  # only a screened curve is measured again (its caller's loop test)
-    try:
-        length = measured(surface, candidate.screened.curve)
-    except SurfaceError as error:  # its finer points reach what the coarse rule stepped over: the polyline stays
-        return replace(candidate, screened=None, failure=_failure(surface, error), screen_remeasured=True)
-    screened = replace(candidate.screened, length=length, lengths=(length,))
-    return replace(candidate, screened=screened, screen_remeasured=True)
-
-
-def _best(candidates) -> _Candidate:
-    """The corridor with the shortest measured curve (its polyline, screened or fully refined curve)."""
-    return min(candidates, key=lambda c: c.length)
 
 
 def find_geodesic(
@@ -666,17 +473,17 @@ def find_geodesic(
     # A screened curve's length was measured to rank corridors: the one returned is measured to 1e-12.
     while best.screened is not None and not best.screen_remeasured and best.shortest_curve is best.screened.curve:
         holding = next(candidates for candidates, *_ in stages if best in candidates)
-        holding[holding.index(best)] = _with_screen_remeasured(surface, best)
+        holding[holding.index(best)] = with_screen_remeasured(surface, best)
         best = _best_of(stages)
     return _found(surface, stages, best, _converged(best, rtol), rtol, tolerance, left, probed)
 
 
-def _best_of(stages) -> _Candidate:
+def _best_of(stages) -> Candidate:
     """The corridor with the shortest measured curve over every stage's (a coarser lattice's may be it)."""
-    return min((_best(stage[0]) for stage in stages), key=lambda c: c.length)
+    return min((shortest_candidate(stage[0]) for stage in stages), key=lambda c: c.length)
 
 
-def _converged(best: _Candidate, rtol: float) -> bool:
+def _converged(best: Candidate, rtol: float) -> bool:
     """Whether the corridor's full refinement converged to ``rtol``."""
     return best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
 
@@ -689,7 +496,7 @@ def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance,
     # Around a raster's no-data: the free pieces refined, for every corridor and lattice of this query.
     pieces: dict = {}
     # Every corridor screened, by its lattice polyline: a stage with a wider tolerance keeps them.
-    known: dict[bytes, _Candidate] = {}
+    known: dict[bytes, Candidate] = {}
     stages = []  # every lattice's result: a corridor found on a coarser one may still be the shortest
     roadmap = lattice(resolution)
     boundary = impassable_boundary(surface, bounds, obstacles)
@@ -733,7 +540,7 @@ def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance,
 def _found(
     surface,
     stages,
-    best: _Candidate,
+    best: Candidate,
     converged: bool,
     rtol: float,
     tolerance: float,
@@ -742,7 +549,7 @@ def _found(
 ) -> GeodesicSearch:
     """The result of :func:`find_geodesic` for its ``best`` corridor, reported from the lattice it came from;
     ``left``: the corridors that could be shorter left unrefined (:func:`_more_corridors`); ``probed``: the
-    neighbours' probing (:func:`_probe_neighbours`). Warns where it did not converge."""
+    neighbours' probing (:func:`~.neighbours.probe_neighbours`). Warns where it did not converge."""
     # Report the lattice the best corridor came from.
     candidates, nodes, edges, resolution, _more = next(stage for stage in stages if best in stage[0])
     refined = best.refined
@@ -759,7 +566,7 @@ def _found(
     # path is within what the lattice's own error (2.5 times its excess) allows (on a bicubic plane round two
     # blocks one did, 1.4 % shorter, while the best was claimed converged): then the corridor is not known
     # to be the right one.
-    failed = (_IMPASSABLE_REASON, *IMPASSABLE_FAILURES)
+    failed = (IMPASSABLE_REASON, *IMPASSABLE_FAILURES)
     excess = min(c.polyline_length for c in candidates) / best.length - 1.0
     within = best.length * (1.0 + _EXCESS_FACTOR * max(excess, 0.0))
     unrefined = [c for c in candidates if c.failure in failed and c.polyline_length <= within]
@@ -833,7 +640,7 @@ def _unrefined(corridor: dict, factor: float, length: float) -> dict:
     return {**corridor, "lower_bound_estimate": estimate, "why": why}
 
 
-def _described(candidate: _Candidate, factor: float) -> dict:
+def _described(candidate: Candidate, factor: float) -> dict:
     """A corridor's entry in ``candidates`` (:class:`GeodesicSearch`); ``factor`` is ``1 + 2.5 x`` the lattice's
     excess seen."""
     refined = candidate.refined

@@ -16,7 +16,10 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["NEIGHBOUR_OFFSETS", "NEIGHBOUR_ROUNDS", "cell_size", "probe", "shifted_polylines"]
+from ..errors import SurfaceError
+from .candidates import Candidate, corridor_start, fully_refined, screened, shortest_candidate
+
+__all__ = ["NEIGHBOUR_OFFSETS", "NEIGHBOUR_ROUNDS", "cell_size", "probe", "probe_neighbours", "shifted_polylines"]
 
 #: Sideways shifts of the best curve, in the raster's (larger) cell sides, each tried to either side.
 NEIGHBOUR_OFFSETS = (0.5, 1.5)
@@ -117,3 +120,27 @@ def probe(candidates: list, cell: float, bounds, screened, refined_fully) -> dic
         if not found:
             return {"rounds": round_, "probes": probes, "shorter": shorter, "settled": True}
     return {"rounds": NEIGHBOUR_ROUNDS, "probes": probes, "shorter": shorter, "settled": False}
+
+
+def probe_neighbours(surface, candidates, bounds, rtol, pieces, boundary) -> dict | None:
+    """On a raster, the best of the corridors ``candidates`` (:class:`~.candidates.Candidate`) probed for
+    neighbouring local geodesics (:func:`probe`; those found appended in place): the probing's account, or None
+    on a surface without cells and where the curve goes round no-data or obstacles (``boundary``: a shifted
+    curve may cross them, not probed there yet). ``pieces`` are the query's free pieces (unused without a
+    boundary)."""
+    cell = cell_size(surface)
+    if cell is None or boundary is not None:
+        return None
+    best = shortest_candidate(candidates)
+
+    def screened_shift(polyline):
+        try:
+            length, curve = corridor_start(surface, polyline)
+        except SurfaceError:  # a singular point on the shifted polyline: no probe there
+            return None
+        quick, _ = screened(surface, curve, length, bounds, polyline, pieces, boundary)
+        if quick is None:
+            return None
+        return Candidate(best.path, best.cost, polyline, length, quick, neighbour=True)
+
+    return probe(candidates, cell, bounds, screened_shift, lambda c: fully_refined(surface, c, bounds, rtol))
