@@ -59,7 +59,8 @@ _TAIL_TIGHTENING = 100.0
 # Past the rounding cap (``finest`` in _refine_once) the threshold is tightened only while that demonstrably
 # pays: each round's trusted estimate at most 1/this of the last trusted one. At UTM coordinates jacksboro's
 # fell 6.5e-9, 2.5e-10 (26x, at the cap), 3.6e-13; across a crease (0.5 |x - 5|, no gradient given) no round
-# at the cap was trusted, and the one past it ran 4354 Newton steps to 1356 elements (190 s) for nothing.
+# at the cap was trusted, and the one past it ran 4354 Newton steps to 1356 elements (190 s) for nothing. Not 10:
+# a jacksboro neighbour's estimate fell 1.4e-9 -> 5.0e-10 at the cap and then converged.
 _TIGHTENING_PAYS = 2.0
 # Breaks are moved to their elements' shares of the length at most this many times per round: corners
 # that need more are coarse elements' (on 100 sin(10x) they slid 40 times, 0.85 s, without settling, and
