@@ -154,7 +154,12 @@ class FunctionSurface:
     """
 
     def __init__(
-        self, height: Callable, gradient: Callable | None = None, *, scale: float | None = None, creases=None
+        self,
+        height: Callable,
+        gradient: Callable | None = None,
+        *,
+        scale: float | None = None,
+        creases: tuple[ArrayLike, ArrayLike] | None = None,
     ) -> None:
         if not callable(height):
             raise InvalidTypeError(f"height must be callable, got {type(height).__name__} {_short(height)}")
