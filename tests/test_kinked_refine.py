@@ -74,6 +74,8 @@ def test_a_kink_without_a_gradient_is_not_claimed_converged():
     assert not found.converged
     assert found.error_estimate >= real_error  # the estimate claimed bounds the real error (inf: none claimed)
     assert rough(found) and "not smooth" in found.reason
+    # Its length lies below the geodesic's, so the result says the length may be below the path's own.
+    assert found.length < UNFOLDED and "central differences" in found.reason and "creases=" in found.reason
     assert found.steps <= _FEW_STEPS
     assert real_error <= 1e-5  # the smoothing's size: the stencil's width times the slope's jump, roughly
 

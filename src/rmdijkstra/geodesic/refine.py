@@ -93,6 +93,12 @@ _MAX_RECROSSINGS = 100
 # After this many, corners are joined rather than flipped (creases.follow_creases).
 _FLIPPING_RECROSSINGS = 50
 _QUADRATURE_UNSETTLED = "the length's quadrature did not converge: the surface is not smooth along the path"
+# ... and where its gradient is central differences of the height, which average a kink's two slopes over their
+# stencil: the length is then measured on that blurred surface (on 0.5 |x - 5| 3.4e-6 below the geodesic's).
+_DIFFERENCED_KINK = (
+    f"{_QUADRATURE_UNSETTLED}; its gradient is central differences of the height, which blur a kink, so the length "
+    "measured may be below the path's own (declare the kink: FunctionSurface(..., creases=(xs, ys)))"
+)
 _CROSSINGS_UNSETTLED = "the cells the path crosses did not settle (it runs along a crease of the surface)"
 # A refinement's breaks held at cells' corners are released and the curve refined again at most this often
 # (each time it is kept only where shorter).
@@ -566,7 +572,7 @@ def _refine_once(surface, start, *, bounds, rtol, xtol, max_steps, max_elements,
         rough_rounds = 0 if coarse_ok and fine_ok else rough_rounds + 1
         if rough_rounds:
             cornered = curve.elements > 1 and curve.corner_angles().max() > _CORNER_ANGLE
-            reason = _CORNERS_UNSETTLED if cornered else _QUADRATURE_UNSETTLED
+            reason = _CORNERS_UNSETTLED if cornered else _kink_reason(surface)
             if rough_rounds == _ROUGH_ROUNDS:
                 break
         elif estimate <= rtol and trusted:
@@ -610,7 +616,13 @@ def rough(found: Refined) -> bool:
     Finer elements did not help there, and a nearby start would cross the same
     terrain: callers need not refine more corridors like it (the result is not converged either way).
     """
-    return found.reason in (_CORNERS_UNSETTLED, _QUADRATURE_UNSETTLED)
+    return found.reason in (_CORNERS_UNSETTLED, _QUADRATURE_UNSETTLED, _DIFFERENCED_KINK)
+
+
+def _kink_reason(surface) -> str:
+    """Why a refinement whose quadrature failed stopped: with a word of warning where the gradient is differenced."""
+    differenced = getattr(surface, "has_gradient", True) is False and getattr(surface, "creases", None) is None
+    return _DIFFERENCED_KINK if differenced else _QUADRATURE_UNSETTLED
 
 
 def _rounding_reason(rtol: float, floor: float) -> str:
