@@ -9,7 +9,8 @@ starts a screening from each neighbouring valley of the length; one that screens
 becomes the best, and its own neighbours are probed, up to :data:`NEIGHBOUR_ROUNDS` rounds.
 
 This looks, it does not prove: a shorter local geodesic further off, or one the shifted starts do not fall
-towards, is not excluded.
+towards, is not excluded. Nor is it done where the curve goes round no-data or obstacles: a shift may cross
+them, and the shifts clear of them, screened round a block of no-data at UTM coordinates, cost 12 s each.
 """
 
 from __future__ import annotations
