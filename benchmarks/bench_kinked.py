@@ -27,7 +27,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import subprocess
 import sys
 import tempfile
@@ -36,7 +35,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
-from bench_threads import by_phase, main_tree  # noqa: E402  (busy processes and the old tree: reused, not copied)
+from bench_threads import by_phase, main_tree, run_child  # noqa: E402  (busy processes, the old tree, the child)
 
 UNFOLDED = math.hypot(8.0 * math.sqrt(1.25), 6.0)  # the unfolded straight line
 CONE = 16.311452571392568  # flat, cone, flat (tests/test_geodesic.py)
@@ -95,12 +94,8 @@ def run(src: Path, name: str, timeout: float) -> list | None:
     [the error's last line] where it failed."""
     surface, start, goal, bounds, _ = CASES[name]
     code = CHILD.format(surface=surface, start=start, goal=goal, bounds=bounds)
-    env = {key: value for key, value in os.environ.items() if not key.endswith("_NUM_THREADS")}
-    env.update(PYTHONPATH=str(src), MPLBACKEND="Agg")
     try:
-        done = subprocess.run(
-            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True, timeout=timeout
-        )
+        done = run_child(code, src, timeout)
     except subprocess.TimeoutExpired:
         return None
     except subprocess.CalledProcessError as error:  # the old tree has no FunctionSurface(creases=...)

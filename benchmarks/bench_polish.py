@@ -21,9 +21,6 @@ README's 30 degree plane under 20 (closed form 16.8805925749: its error is shown
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -31,7 +28,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
-from bench_threads import by_phase, main_tree  # noqa: E402  (busy processes and the old tree: reused, not copied)
+from bench_threads import by_phase, json_lines, main_tree, run_child  # noqa: E402  (reused, not copied)
 
 #: The README's plane: its switchback geodesic's length in closed form.
 PLANE_CLOSED_FORM = 16.8805925749
@@ -104,14 +101,8 @@ for name in {cases!r}:
 
 def run(src: Path, cases: list[str]) -> dict:
     """The child's measurements with the package at ``src``, numpy's default threads (no limit is set)."""
-    env = {key: value for key, value in os.environ.items() if not key.endswith("_NUM_THREADS")}
-    env.update(PYTHONPATH=str(src), MPLBACKEND="Agg")
     code = CHILD.format(cases=cases)
-    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    out: dict = {}
-    for line in done.stdout.strip().splitlines():
-        out.update(json.loads(line))
-    return out
+    return json_lines(run_child(code, src).stdout)
 
 
 def rows(old: dict, new: dict, phase: str) -> list[str]:

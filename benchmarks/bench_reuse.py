@@ -27,8 +27,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -36,7 +34,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
-from bench_threads import by_phase, main_tree  # noqa: E402  (busy processes and the old tree: reused, not copied)
+from bench_threads import by_phase, main_tree, run_child  # noqa: E402  (busy processes, the old tree, the child)
 
 SCENARIOS = ("one-peak", "three-peaks", "four-peaks")
 REUSE_TARGET = 3.0
@@ -100,10 +98,7 @@ def run(src: Path, args) -> dict:
     code = CHILD.format(
         queries=args.queries, repeats=args.repeats, disc_repeats=args.disc_repeats, scenarios=SCENARIOS, cpu=args.cpu
     )
-    env = {key: value for key, value in os.environ.items() if not key.endswith("_NUM_THREADS")}
-    env.update(PYTHONPATH=str(src), MPLBACKEND="Agg")
-    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    return json.loads(run_child(code, src).stdout.strip().splitlines()[-1])
 
 
 def same(old: float, new: float) -> str:

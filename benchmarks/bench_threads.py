@@ -276,6 +276,25 @@ def main_tree(folder: str) -> Path:
     return Path(folder) / "src"
 
 
+def run_child(code: str, src: Path, timeout: float | None = None) -> subprocess.CompletedProcess:
+    """``python -c code`` with the package at ``src`` on its path, numpy's default BLAS threads (every
+    ``*_NUM_THREADS`` variable unset) and matplotlib's Agg backend: the finished process, its output as text
+    (raises as :func:`subprocess.run` with ``check=True`` does, and on ``timeout``)."""
+    env = {key: value for key, value in os.environ.items() if not key.endswith("_NUM_THREADS")}
+    env.update(PYTHONPATH=str(src), MPLBACKEND="Agg")
+    return subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True, timeout=timeout
+    )
+
+
+def json_lines(output: str) -> dict:
+    """A child's printed JSON objects, one per line, merged into one dict."""
+    merged: dict = {}
+    for line in output.strip().splitlines():
+        merged.update(json.loads(line))
+    return merged
+
+
 # ---------------------------------------------------------------- children: py-spy and a baseline checkout
 
 
