@@ -5,6 +5,7 @@ where there are some).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
@@ -155,7 +156,8 @@ def enters_impassable(surface, curve) -> bool:
 def screened(surface, curve, length: float, bounds, polyline: np.ndarray, pieces, boundary):
     """A corridor's coarse screen from its polyline's ``curve`` (of ``length``): the screened :class:`Refined`,
     or None and why it did not screen (not resolved, or longer than the polyline it started from)."""
-    quick, failure = refined_with(
+    screened_to = functools.partial(
+        refined_with,
         screen,
         surface,
         curve,
@@ -163,25 +165,13 @@ def screened(surface, curve, length: float, bounds, polyline: np.ndarray, pieces
         polyline,
         pieces=pieces,
         boundary=boundary,
-        rtol=_SCREEN_RTOL,
         xtol=_SCREEN_XTOL,
         length_rtol=_SCREEN_LENGTH_RTOL,
     )
+    quick, failure = screened_to(rtol=_SCREEN_RTOL)
     if quick is not None and not quick.reason and length < quick.length <= length * (1 + _RETRY_MARGIN):
         # Coarse elements let the discrete energy hide the terrain between nodes: resolve finer.
-        quick, failure = refined_with(
-            screen,
-            surface,
-            curve,
-            bounds,
-            polyline,
-            pieces=pieces,
-            boundary=boundary,
-            rtol=_RETRY_RTOL,
-            xtol=_SCREEN_XTOL,
-            max_elements=_RETRY_MAX_ELEMENTS,
-            length_rtol=_SCREEN_LENGTH_RTOL,
-        )
+        quick, failure = screened_to(rtol=_RETRY_RTOL, max_elements=_RETRY_MAX_ELEMENTS)
     if quick is not None and (quick.reason or quick.length > length):
         # Not resolved, or longer than the polyline it started from: this corridor keeps its polyline.
         failure, quick = quick.reason or "the screened curve was longer than its lattice polyline", None
