@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..limits._along import pieces_per_segment, points_along
 from ..search.dijkstra import dijkstra_both_ways, path_from_predecessors
 
 __all__ = ["CorridorFinder", "LISTED_UNREFINED"]
@@ -169,14 +170,10 @@ class CorridorFinder:
 
 
 def _dense(vertices, step):
-    """Points along a polyline no farther than ``step`` apart: (k, 2), the first vertex included."""
-    d = np.diff(vertices, axis=0)
-    counts = np.maximum(1, np.ceil(np.hypot(d[:, 0], d[:, 1]) / step).astype(np.intp))
-    segment = np.repeat(np.arange(len(d)), counts)
-    # The fraction along each segment: 1/c, 2/c, ..., 1 for a segment cut into c pieces.
-    within = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts) + 1
-    fraction = within / counts[segment]
-    return np.vstack([vertices[:1], vertices[segment] + fraction[:, None] * d[segment]])
+    """Points along a polyline no farther than ``step`` apart: (k, 2), every vertex included (the inner ones
+    twice, as both their segments' ends: a covered point's distance is the same)."""
+    a, b = vertices[:-1], vertices[1:]
+    return points_along(a, b, pieces_per_segment(a, b, step))[2]
 
 
 def encloses(ring: np.ndarray, points: np.ndarray) -> bool:
