@@ -24,6 +24,9 @@
    first to 1e-5; those within 0.5 % of the best are refined to ``rtol``.
    The result is the shortest curve measured, the polylines included, so it
    is never longer than any candidate the method saw.
+4. **Neighbours.** On a raster, local geodesics can lie a cell apart, closer than
+   corridors are told apart: the best curve shifted sideways is screened and
+   refined where shorter (:mod:`rmdijkstra.geodesic.neighbours`).
 """
 
 from __future__ import annotations
