@@ -153,6 +153,10 @@ class GeodesicSearch:
         The lattice's points per side (raised where the first was too coarse).
     tolerance : float
         The corridor tolerance used.
+    certified_by : int or None
+        Where the chosen corridor's own refinement did not converge, the index in ``candidates`` of a corridor
+        whose refinement did, onto the same curve, no shorter and within its estimate of ``length``
+        (:func:`_certifier`): its estimate is ``error_estimate``. None otherwise.
     """
 
     length: float
@@ -172,6 +176,7 @@ class GeodesicSearch:
     resolution: int
     tolerance: float
     neighbours: dict | None = None
+    certified_by: int | None = None
 
 
 def refined_resolution(resolution: int) -> int:
@@ -478,7 +483,10 @@ def find_geodesic(
         holding = next(candidates for candidates, *_ in stages if best in candidates)
         holding[holding.index(best)] = with_screen_remeasured(surface, best)
         best = _best_of(stages)
-    return _found(surface, stages, best, _converged(best, rtol), rtol, tolerance, left, probed)
+    certifier = None if _converged(best, rtol) else _certifier(stages, best, rtol, bounds)
+    return _found(
+        surface, stages, best, certifier is not None or _converged(best, rtol), rtol, tolerance, left, probed, certifier
+    )
 
 
 def _best_of(stages) -> Candidate:
@@ -489,6 +497,35 @@ def _best_of(stages) -> Candidate:
 def _converged(best: Candidate, rtol: float) -> bool:
     """Whether the corridor's full refinement converged to ``rtol``."""
     return best.refined is not None and best.refined.converged and best.refined.error_estimate <= rtol
+
+
+def _certifier(stages, best: Candidate, rtol: float, bounds) -> Candidate | None:
+    """A converged corridor of ``best``'s stage whose estimate bounds ``best``'s error too, or None.
+
+    ``best`` is the shortest curve measured, but its own refinement did not converge. Another corridor's did,
+    to ``rtol``, onto a curve within half a lattice spacing of ``best``'s everywhere, so both lie near one local
+    geodesic of length ``G``: ``G <= best.length <= its length <= G (1 + estimate)``, and the estimate bounds
+    ``best``'s excess over ``G``. (On a bilinear peak sampled 121 x 121, with numpy's default BLAS threads, a
+    corridor whose corners did not settle measured 1.2e-15 below a converged one on the same curve, and the
+    result had said it did not converge.) The one with the smallest estimate.
+    """
+    candidates, *_, resolution, _more = next(stage for stage in stages if best in stage[0])
+    curve = best.shortest_curve
+    if curve is None:
+        return None
+    probe = np.linspace(0.0, 1.0, _PROBE_POINTS)
+    spacing = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (resolution - 1)
+    shape = curve(probe)
+    same = [
+        c
+        for c in candidates
+        if c is not best
+        and _converged(c, rtol)
+        and c.length == c.refined.length
+        and best.length >= c.length * (1.0 - c.refined.error_estimate)
+        and np.max(np.abs(c.refined.curve(probe) - shape)) < _SAME_CURVE * spacing
+    ]
+    return min(same, key=lambda c: c.refined.error_estimate, default=None)
 
 
 def _search_stages(surface, start, goal, bounds, lattice, resolution, tolerance, rtol, feature_resolution, obstacles):
@@ -549,10 +586,13 @@ def _found(
     tolerance: float,
     left: list[dict],
     probed: dict | None = None,
+    certifier: Candidate | None = None,
 ) -> GeodesicSearch:
     """The result of :func:`find_geodesic` for its ``best`` corridor, reported from the lattice it came from;
     ``left``: the corridors that could be shorter left unrefined (:func:`_more_corridors`); ``probed``: the
-    neighbours' probing (:func:`~.neighbours.probe_neighbours`). Warns where it did not converge."""
+    neighbours' probing (:func:`~.neighbours.probe_neighbours`); ``certifier``: the converged corridor whose
+    estimate bounds ``best``'s (:func:`_certifier`), where its own did not converge. Warns where it did not
+    converge."""
     # Report the lattice the best corridor came from.
     candidates, nodes, edges, resolution, _more = next(stage for stage in stages if best in stage[0])
     refined = best.refined
@@ -560,11 +600,14 @@ def _found(
     check_rise(surface, best.polyline if curve is None else curve)  # a gradient at odds with its height on the path
     # The full refinement's estimate bounds its curve's error in this corridor; the corridor's other
     # curves measured no longer are no further from its geodesic.
-    if converged or refined is not None:
+    if certifier is not None:
+        assert certifier.refined is not None  # a certifier converged (_certifier)
+        reason, estimate = "", certifier.refined.error_estimate
+    elif converged or refined is not None:
         assert refined is not None  # converged means fully refined (_converged)
-        reason = refined.reason
+        reason, estimate = refined.reason, refined.error_estimate
     else:
-        reason = best.failure or "the corridor was never refined"
+        reason, estimate = best.failure or "the corridor was never refined", np.inf
     # A corridor whose search round no-data failed may hold a shorter geodesic than the best, if its lattice
     # path is within what the lattice's own error (2.5 times its excess) allows (on a bicubic plane round two
     # blocks one did, 1.4 % shorter, while the best was claimed converged): then the corridor is not known
@@ -601,7 +644,7 @@ def _found(
         length=best.length,
         curve=curve,
         polyline=best.polyline if curve is None else None,
-        error_estimate=refined.error_estimate if refined is not None else np.inf,
+        error_estimate=estimate,
         converged=converged,
         reason="" if converged else reason,
         refined=refined,
@@ -615,6 +658,7 @@ def _found(
         edges=edges,
         resolution=resolution,
         tolerance=tolerance,
+        certified_by=None if certifier is None else candidates.index(certifier),
     )
     if not converged:
         warn_unconverged("geodesic refinement", rtol, found.reason, found.error_estimate)

@@ -380,6 +380,9 @@ def _diagnostics(found) -> dict:
         newton_steps=refined.steps if refined is not None else 0,
         converged=found.converged,
         reason=found.reason,
+        # Where the returned corridor's own refinement did not converge but another's did onto the same curve,
+        # no shorter: that corridor's index (its estimate is the result's).
+        certified_by=found.certified_by,
         # Where the path skirts impassable terrain (a raster's no-data) or obstacles, its corners and edges there.
         contacts=refined.contacts.described() if refined is not None and refined.contacts is not None else [],
     )

@@ -1,0 +1,84 @@
+"""The test suite's wall time, side by side with the commit issue 26 measured (8f0cdab), in one run.
+
+Issue 26 set its targets (the whole suite under 120 s on two cores, ``-m "not slow"`` under 60 s) against
+"today the 1281 tests take about 260 s", measured at 8f0cdab with that commit's own command, ``pytest``
+(serial: pytest-xdist came with issue 26). The machine we share runs at different speeds on different
+days, so a suite time alone is not comparable across sessions: this script runs the old suite and the new
+one, one after the other on a quiet machine, and prints each wall time with what it would be on the day
+the issue measured 260 s (scaled by 260 / the old suite's time today).
+
+    python benchmarks/bench_suite.py                   # old suite, then ours (whole, and not slow)
+    python benchmarks/bench_suite.py --skip-old        # ours only, absolute times
+
+The old commit is checked out in a temporary worktree and run with this checkout's virtual environment
+(its PYTHONPATH pointing at the worktree's ``src``). Not part of the tests; takes about 10 minutes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+#: The commit issue 26 measured, and its suite's time then (seconds, on two cores).
+ISSUE_COMMIT, ISSUE_SECONDS = "8f0cdab", 260.0
+#: How the suite is run: the old commit's own command, and ours (the README's, with two workers).
+OLD_COMMAND = ["pytest", "-q", "-p", "no:cacheprovider"]
+NEW_RUNS = {
+    "whole suite": ["pytest", "-q", "-p", "no:cacheprovider", "-n", "2"],
+    '-m "not slow"': ["pytest", "-q", "-p", "no:cacheprovider", "-n", "2", "-m", "not slow"],
+}
+TARGETS = {"whole suite": 120.0, '-m "not slow"': 60.0}
+
+
+def run_suite(command: list[str], cwd: Path) -> tuple[float, str]:
+    """Wall seconds of one pytest run in ``cwd`` (its own ``src`` first on the path), and its summary line."""
+    env = dict(os.environ, PYTHONPATH=str(cwd / "src"), MPLBACKEND="Agg")
+    began = time.perf_counter()
+    done = subprocess.run(
+        [sys.executable, "-m", *command], cwd=cwd, env=env, capture_output=True, text=True, check=False
+    )
+    seconds = time.perf_counter() - began
+    lines = [line for line in done.stdout.splitlines() if re.search(r"\d+ (passed|failed)", line)]
+    return seconds, lines[-1] if lines else f"exit {done.returncode}: {done.stdout[-300:]}{done.stderr[-300:]}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--old", default=ISSUE_COMMIT, help=f"the baseline commit (default {ISSUE_COMMIT})")
+    parser.add_argument("--skip-old", action="store_true", help="time only this checkout's suite")
+    args = parser.parse_args()
+
+    rows: list[tuple[str, str, float, str]] = []
+    scale = None
+    if not args.skip_old:
+        with tempfile.TemporaryDirectory() as folder:
+            old = Path(folder) / "old"
+            subprocess.run(["git", "worktree", "add", "-q", "--detach", str(old), args.old], cwd=ROOT, check=True)
+            try:
+                seconds, summary = run_suite(OLD_COMMAND, old)
+            finally:
+                subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT, check=True)
+        rows.append((f"{args.old} (serial, its own command)", " ".join(OLD_COMMAND), seconds, summary))
+        scale = ISSUE_SECONDS / seconds
+    for name, command in NEW_RUNS.items():
+        seconds, summary = run_suite(command, ROOT)
+        rows.append((f"this checkout, {name}", " ".join(command), seconds, summary))
+
+    print(f"{'suite':<40} {'wall s':>8} {'at 260 s':>9} {'target':>7}  result")
+    for name, _, seconds, summary in rows:
+        scaled = f"{seconds * scale:9.1f}" if scale else f"{'-':>9}"
+        target = next((f"{t:7.0f}" for key, t in TARGETS.items() if name.endswith(key)), f"{'':>7}")
+        print(f"{name:<40} {seconds:8.1f} {scaled} {target}  {summary}")
+    if scale:
+        print(f"\n'at 260 s': the wall time scaled by {ISSUE_SECONDS:.0f} / {rows[0][2]:.1f}, the day issue 26 measured.")
+
+
+if __name__ == "__main__":
+    main()
