@@ -9,6 +9,7 @@ the issue measured 260 s (scaled by 260 / the old suite's time today).
 
     python benchmarks/bench_suite.py                   # old suite, then ours (whole, and not slow)
     python benchmarks/bench_suite.py --skip-old        # ours only, absolute times
+    python benchmarks/bench_suite.py --repeat 2        # two interleaved rounds, the median of each
 
 The old commit is checked out in a temporary worktree and run with this checkout's virtual environment
 (its PYTHONPATH pointing at the worktree's ``src``). Not part of the tests; takes about 10 minutes.
@@ -19,6 +20,7 @@ from __future__ import annotations
 import argparse
 import os
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -53,31 +55,40 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--old", default=ISSUE_COMMIT, help=f"the baseline commit (default {ISSUE_COMMIT})")
     parser.add_argument("--skip-old", action="store_true", help="time only this checkout's suite")
+    parser.add_argument(
+        "--repeat", type=int, default=1, help="rounds of old, whole, not slow, interleaved; the median of each"
+    )
     args = parser.parse_args()
 
-    rows: list[tuple[str, str, float, str]] = []
-    scale = None
-    if not args.skip_old:
-        with tempfile.TemporaryDirectory() as folder:
-            old = Path(folder) / "old"
+    runs = [] if args.skip_old else [(f"{args.old} (serial, its own command)", OLD_COMMAND, True)]
+    runs += [(f"this checkout, {name}", command, False) for name, command in NEW_RUNS.items()]
+    timed: dict[str, list[tuple[float, str]]] = {name: [] for name, _, _ in runs}
+    with tempfile.TemporaryDirectory() as folder:
+        old = Path(folder) / "old"
+        if not args.skip_old:
             subprocess.run(["git", "worktree", "add", "-q", "--detach", str(old), args.old], cwd=ROOT, check=True)
-            try:
-                seconds, summary = run_suite(OLD_COMMAND, old)
-            finally:
+        try:
+            # Interleaved, so that a machine slowing down or speeding up meets every suite alike.
+            for _ in range(args.repeat):
+                for name, command, is_old in runs:
+                    timed[name].append(run_suite(command, old if is_old else ROOT))
+        finally:
+            if not args.skip_old:
                 subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT, check=True)
-        rows.append((f"{args.old} (serial, its own command)", " ".join(OLD_COMMAND), seconds, summary))
-        scale = ISSUE_SECONDS / seconds
-    for name, command in NEW_RUNS.items():
-        seconds, summary = run_suite(command, ROOT)
-        rows.append((f"this checkout, {name}", " ".join(command), seconds, summary))
 
-    print(f"{'suite':<40} {'wall s':>8} {'at 260 s':>9} {'target':>7}  result")
-    for name, _, seconds, summary in rows:
-        scaled = f"{seconds * scale:9.1f}" if scale else f"{'-':>9}"
+    medians = {name: statistics.median(seconds for seconds, _ in results) for name, results in timed.items()}
+    scale = None if args.skip_old else ISSUE_SECONDS / medians[runs[0][0]]
+    print(f"{'suite':<40} {'wall s':>8} {'at 260 s':>9} {'target':>7}  runs (s); last result")
+    for name, results in timed.items():
+        scaled = f"{medians[name] * scale:9.1f}" if scale else f"{'-':>9}"
         target = next((f"{t:7.0f}" for key, t in TARGETS.items() if name.endswith(key)), f"{'':>7}")
-        print(f"{name:<40} {seconds:8.1f} {scaled} {target}  {summary}")
+        each = ", ".join(f"{seconds:.0f}" for seconds, _ in results)
+        print(f"{name:<40} {medians[name]:8.1f} {scaled} {target}  {each}; {results[-1][1]}")
     if scale:
-        print(f"\n'at 260 s': the wall time scaled by {ISSUE_SECONDS:.0f} / {rows[0][2]:.1f}, the day issue 26 measured.")
+        print(
+            f"\n'at 260 s': the median wall time scaled by {ISSUE_SECONDS:.0f} / {medians[runs[0][0]]:.1f} "
+            "(the old suite's today)."
+        )
 
 
 if __name__ == "__main__":
