@@ -790,6 +790,7 @@ def test_a_goal_without_a_path_exits_1_after_the_others(run):
     assert "no path from start (0.0, 0.0) to goal (100.0, 100.0)" in line
 
 
+@pytest.mark.slow  # two goals' failing zig-zags, 4 to 5 s each, searched once each
 def test_no_path_prints_the_errors_own_reason_not_only_the_planners_hint(run, monkeypatch):
     """A climb too steep to zig-zag within the limit: the switchback geodesic's own reason is what is printed,
     for one goal (stderr) and for each of several (stdout, and stderr for the first).

@@ -7,9 +7,10 @@ and pits (no closed form: checked against rm-dijkstra with 2000 samples).
 Each case is planned once per session (the results are cached, and under xdist
 a case's tests share one worker: its xdist_group), so the many checks of one
 case cost one geodesic. The amplitude-100 sine, slow for every
-method, has ``expensive`` in its test ids: it runs by default (CI runs it), in
-the tests of the geodesic's own result only; ``-k "not expensive"`` leaves it
-out locally.
+method, has ``expensive`` in its test ids and is marked ``slow``: it runs in
+the whole suite (CI runs it), in the tests of the geodesic's own result only;
+``-m "not slow"`` leaves it out locally, with the rm-dijkstra comparisons that
+take seconds (``RM_SLOW``).
 """
 
 from __future__ import annotations
@@ -48,13 +49,36 @@ def _case_id(case) -> str:
     return f"expensive-{slug}" if case.expensive else slug
 
 
-def _params(cases):
+#: The cases whose rm-dijkstra run on 2000 samples takes seconds (1.9 to 2.7 s each, measured): on steep sines and
+#: random hills the plane-distance bound prunes few of the complete graph's 2 million edges. Their rm-dijkstra
+#: comparisons are ``slow``: the whole suite runs them, ``-m "not slow"`` keeps the cheaper cases' comparisons.
+RM_SLOW = {
+    "sin 3*sin(3x)",
+    "sin A=5 k=1",
+    "sin A=10 k=1 along (0.8, -0.6)",
+    "sin A=10 k=3",
+    "random 30 hills and pits, seed 1",
+    "random 40 hills and pits, seed 2",
+}
+
+
+def _params(cases, slow=lambda case: False):
     # One xdist_group per case: under -n its tests share one worker, so the case's cached geodesic (and
     # rm-dijkstra path) is computed once in the session, not once per worker that happens to run one of them.
+    # The expensive case's geodesic (seconds of Newton steps on slopes of 1000) is slow, as are ``slow(case)``.
     return [
-        pytest.param(case, id=_case_id(case), marks=pytest.mark.xdist_group(f"geodesic-case-{_case_id(case)}"))
+        pytest.param(
+            case,
+            id=_case_id(case),
+            marks=[pytest.mark.xdist_group(f"geodesic-case-{_case_id(case)}")]
+            + ([pytest.mark.slow] if case.expensive or slow(case) else []),
+        )
         for case in cases
     ]
+
+
+def _rm_slow(case) -> bool:
+    return case.name in RM_SLOW
 
 
 _CACHE: dict[tuple[str, str], object] = {}
@@ -146,7 +170,7 @@ def test_length_is_the_smooth_curves_surface_length(case):
     assert measured == pytest.approx(result.length, rel=LENGTH_RTOL, abs=0)
 
 
-@pytest.mark.parametrize("case", _params(RM_CASES))
+@pytest.mark.parametrize("case", _params(RM_CASES, slow=_rm_slow))
 def test_rm_dijkstra_2000_is_longer_but_close(case):
     result, rm = geodesic(case), rm_dijkstra(case)
     slack = case.rm_slack or (CROSS_SLACK if case.kind == "cross-method" else RM_SLACK)
@@ -158,7 +182,7 @@ def test_rm_dijkstra_2000_is_longer_but_close(case):
     assert rm.length <= result.length * (1 + slack), f"rm-dijkstra {rm.length / result.length - 1:.2%} longer"
 
 
-@pytest.mark.parametrize("case", _params([c for c in RM_CASES if c.exact is not None]))
+@pytest.mark.parametrize("case", _params([c for c in RM_CASES if c.exact is not None], slow=_rm_slow))
 def test_no_path_is_shorter_than_a_reference(case):
     """The references themselves, without the geodesic: a sampled path is never below the true length."""
     assert rm_dijkstra(case).length >= case.exact * (1 - REFERENCE_RTOL)

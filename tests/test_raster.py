@@ -132,7 +132,11 @@ def test_every_method_on_a_plane_raster_gives_the_plane_length(interpolation, me
     assert exact * (1 - 1e-12) <= result.length <= exact * (1 + tolerance)
 
 
-@pytest.mark.parametrize("interpolation, rate, slack", [("cubic", 4.0, 0.3), ("linear", 2.0, 0.2)])
+@pytest.mark.parametrize(
+    "interpolation, rate, slack",
+    # Bilinear: three geodesics across creases, their neighbours probed (8 s); the whole suite runs it.
+    [("cubic", 4.0, 0.3), pytest.param("linear", 2.0, 0.2, marks=pytest.mark.slow)],
+)
 def test_the_geodesic_on_a_sampled_peak_converges_at_the_interpolants_rate(interpolation, rate, slack):
     s = rmdijkstra.scenario("one-peak")
     exact = s.plan("geodesic").length
