@@ -180,6 +180,12 @@ def test_readme_python_example_runs(dask_cluster, monkeypatch):
     assert namespace["h"].shape == (300, 2, 2)
     # The values its comments show (each name as the last block that sets it left it).
     assert abs(namespace["geodesic"].length - TRUE_LENGTH["three-peaks"]) < TEN_DECIMALS
+    bound = namespace["geodesic"].lower_bound
+    assert (
+        bound <= namespace["geodesic"].length
+        and round(bound, 5) == 15.34317
+        and 1 - bound / TRUE_LENGTH["three-peaks"] < 3e-8
+    )
     route = namespace["route"]  # the DEM's
     assert round(route.length, 1) == 122847.1
     statistics = route.statistics

@@ -17,6 +17,7 @@ from .._pickling import picklable
 from ..errors import InvalidValueError, SurfaceError
 from ._figure_args import check_keywords
 from ._types import DistanceFieldBase, PlanResultBase
+from .certificate import Certificate, certify_result  # (its integrator and geometry load when first used)
 from .export import to_geojson, to_gpx
 from .formats import json_ready, wrap_longitude
 from .plotting import plot_field, plot_profile, plot_raster_result, plot_result
@@ -26,6 +27,7 @@ __all__ = ["PlanResult", "DistanceField"]
 
 #: Where a PlanResult keeps its statistics once measured (in its own ``__dict__``: it is frozen).
 _STATISTICS = "_statistics"
+_CERTIFICATE = "_certificate"
 
 
 @dataclass(frozen=True, eq=False)
@@ -196,9 +198,31 @@ class PlanResult(PlanResultBase):
             self.__dict__[_STATISTICS] = kept  # frozen: as functools.cached_property, into its own __dict__
         return kept
 
+    @property
+    def certificate(self) -> Certificate:
+        """A lower bound on the length of every path between the result's ends, and how it was found: two
+        geodesic discs about start and goal that do not meet (:mod:`rmdijkstra.results.certificate`).
+
+        ``length - certificate.lower_bound`` bounds how much shorter any path can be than this one: the
+        global error, whichever corridor the method took. Computed when first asked for (a few tenths of a
+        second: rays shot round both ends), and kept; not pickled. Its ``lower_bound`` is None, and its
+        ``reason`` says why, on a raster, with obstacles or a slope limit (not certified yet).
+        """
+        kept = self.__dict__.get(_CERTIFICATE)
+        if kept is None:
+            kept = certify_result(self)
+            self.__dict__[_CERTIFICATE] = kept  # frozen: as functools.cached_property, into its own __dict__
+        return kept
+
+    @property
+    def lower_bound(self) -> float | None:
+        """``certificate.lower_bound``: no path between the result's ends is shorter (None where not certified)."""
+        return self.certificate.lower_bound
+
     def __getstate__(self):
         state = super().__getstate__()
         state.pop(_STATISTICS, None)  # measured on the surface, which an unpickled result may not have
+        state.pop(_CERTIFICATE, None)
         return state
 
     def profile(self, n: int = DEFAULT_PROFILE_POINTS) -> Profile:

@@ -1,0 +1,387 @@
+"""A lower bound on the length of every path from start to goal: two geodesic discs that do not meet.
+
+Geodesics shot from the start in every plane direction (a fan of rays, parametrised by their 3-D arc length
+t) sweep the disc ``d <= T`` about it (every point that near is reached by a shortest ray), and the edge of
+that disc, where ``d = T``, lies on the front ``t = T``: on the outer envelope of the front, the boundary of
+the unbounded region the front leaves (where rays round either side of a hill have met, the front folds
+inside the disc, and its folds are not on the envelope). So a path from the start is at least T long where
+it crosses the envelope. The same about the goal. Where the two envelopes, of radii ``T_s`` and ``T_g``, do
+not meet, and neither holds the other's centre, every path from start to goal crosses the first before it
+last crosses the second, so it is at least ``T_s + T_g`` long. The radii are grown together towards half
+the result's length each, as far as the envelopes keep apart.
+
+Measured, not proven: how far the front strays from the polygon through its rays' ends (each edge's
+sagitta, measured by the ray through its middle) and the rays' integration error (against a run at a looser
+tolerance). Their sum is the gap the two envelopes must keep, edge by edge; the edges that hold them apart
+are bisected (rays through their quarters) for a few rounds, so that the gap left is small.
+
+The surface must be smooth where the rays go (a gradient and Hessian everywhere within the result's length
+of either end, as analytic surfaces have): a raster, whose heights stop at its edges and whose bilinear
+spline creases, no-data, obstacles and slope limits are not certified here (:func:`certify_result` says so).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
+
+__all__ = ["Certificate", "certify", "certify_result"]
+
+#: Rays shot round each end at first (each edge's middle ray as many again), evenly spaced in plane direction.
+FIRST_RAYS = 128
+#: Rounds of cutting the front edges that hold the discs apart (at most this many per fan and round) ...
+REFINING_ROUNDS, REFINED_EDGES = 3, 8
+#: ... into pieces whose sagittas (a quarter of the edge's for each halving) reach this fraction of the length,
+#: at most this many pieces an edge and round.
+MARGIN_RTOL, MOST_PIECES = 1e-7, 64
+#: No more rays than this about either end (the cost of a certificate is its rays' integration): where the
+#: edges to cut would take more, fewer are cut, and the bound is what the rays shot give.
+MOST_RAYS = 1600
+#: The rays' integration (DOP853) tolerances: the one used, and the looser one that estimates its error.
+ODE_RTOL, ODE_LOOSE_RTOL = 1e-12, 1e-10
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """A lower bound on the length of every path from start to goal (:func:`certify`).
+
+    Attributes
+    ----------
+    lower_bound : float or None
+        ``T_s + T_g``; None where there is no bound (``reason`` says why).
+    radii : (float, float)
+        The discs' radii about the start and the goal.
+    rays : (int, int)
+        Rays shot about each (the edges' middle rays included).
+    gap : float
+        Where the fronts come closest, their plane distance ...
+    margin : float
+        ... and what it had to exceed there: the two edges' sagittas and integration errors.
+    reason : str
+        What stopped the discs short of the result's length ("" where nothing did), or why there is no bound.
+    """
+
+    lower_bound: float | None
+    radii: tuple[float, float]
+    rays: tuple[int, int]
+    gap: float
+    margin: float
+    reason: str
+
+    def to_dict(self) -> dict:
+        """The attributes, JSON-ready (lists for the pairs)."""
+        record = asdict(self)
+        record["radii"], record["rays"] = list(self.radii), list(self.rays)
+        return record
+
+
+def _rates(surface, n: int):
+    """The geodesic equation on the graph z = f(x, y) at unit 3-D speed, for n rays (state x, y, vx, vy):
+    x'' = -grad f (v^T H v) / (1 + |grad f|^2)."""
+
+    def rates(_t, state):
+        x, y, vx, vy = state.reshape(4, n)
+        gx, gy = evaluate_gradient(surface, x, y, finite=False)
+        hxx, hxy, hyy = evaluate_hessian(surface, x, y)
+        bend = (hxx * vx * vx + 2.0 * hxy * vx * vy + hyy * vy * vy) / (1.0 + gx * gx + gy * gy)
+        return np.concatenate([vx, vy, -bend * gx, -bend * gy])
+
+    return rates
+
+
+class _Fan:
+    """Geodesics from ``centre`` in plane directions, integrated to arc length ``radius``.
+
+    ``angles`` (2N,) sorted in [0, 2 pi): the even ones are the front's vertices, each odd one the ray through
+    the middle of the edge from the vertex before it to the next (the last edge closes the front). Bisecting
+    an edge adds its quarter rays: the middle ray becomes a vertex, and the parity of every later ray holds.
+    """
+
+    def __init__(self, surface, centre, radius: float) -> None:
+        self.surface, self.centre, self.radius = surface, np.asarray(centre, float), float(radius)
+        self.angles = np.empty(0)
+        self._batches: list[tuple[np.ndarray, Any, Any]] = []  # (angles, tight solution, loose solution)
+        vertices = 2 * np.pi * np.arange(FIRST_RAYS) / FIRST_RAYS
+        self.ok = self._shoot(np.sort(np.r_[vertices, vertices + np.pi / FIRST_RAYS]))
+
+    def _solve(self, angles: np.ndarray, rtol: float):
+        from scipy.integrate import solve_ivp  # (imported when a certificate is asked for, not with the results)
+
+        n = len(angles)
+        u = np.column_stack([np.cos(angles), np.sin(angles)])
+        cx, cy = np.full(n, self.centre[0]), np.full(n, self.centre[1])
+        gx, gy = evaluate_gradient(self.surface, cx, cy)
+        speed = np.sqrt(1.0 + (gx * u[:, 0] + gy * u[:, 1]) ** 2)  # a plane speed of 1 / speed: unit in 3-D
+        state = np.concatenate([cx, cy, u[:, 0] / speed, u[:, 1] / speed])
+        scale = max(1.0, float(np.max(np.abs(self.centre))))
+        with np.errstate(all="ignore"):
+            solved = solve_ivp(
+                _rates(self.surface, n),
+                (0.0, self.radius),
+                state,
+                method="DOP853",
+                rtol=rtol,
+                atol=rtol * scale,
+                dense_output=True,
+            )
+        return solved.sol if solved.success else None
+
+    def _shoot(self, angles: np.ndarray) -> bool:
+        tight, loose = self._solve(angles, ODE_RTOL), self._solve(angles, ODE_LOOSE_RTOL)
+        if tight is None or loose is None:
+            return False
+        self._batches.append((angles, tight, loose))
+        self.angles = np.sort(np.r_[self.angles, angles])
+        return True
+
+    def subdivide(self, edges: np.ndarray, pieces: np.ndarray) -> bool:
+        """Cut each of the front's ``edges`` (indices of their first vertices) into ``pieces`` (powers of 2, each
+        >= 2) of equal angle, each with its middle ray: the edge's middle ray becomes a vertex."""
+        n = len(self.angles) // 2
+        added = []
+        for edge, count in zip(edges.tolist(), pieces.tolist()):  # a loop over the few edges cut, not over rays
+            low = self.angles[2 * edge]
+            high = self.angles[2 * edge + 2] if edge + 1 < n else 2 * np.pi
+            vertices = np.arange(1, count)
+            vertices = vertices[vertices != count // 2]  # (the edge's middle ray, shot already)
+            added += [low + (high - low) * vertices / count, low + (high - low) * (np.arange(count) + 0.5) / count]
+        return self._shoot(np.sort(np.concatenate(added))) if added else True
+
+    def states(self, t, loose: bool = False) -> np.ndarray:
+        """(4, 2N, ...) x, y, vx, vy of every ray at arc lengths ``t`` (a float, or an array)."""
+        t = np.asarray(t, float)
+        out = np.empty((4, len(self.angles), *t.shape))
+        for batch, tight_solution, loose_solution in self._batches:
+            where = np.searchsorted(self.angles, batch)
+            values = (loose_solution if loose else tight_solution)(t)
+            out[:, where] = values.reshape(4, len(batch), *t.shape)
+        return out
+
+    def front(self, t: float):
+        """At arc length ``t``: the front's vertices (N, 2); each edge's margin (N,), its sagitta (the middle ray
+        against the edge's middle) and the integration error at its ends and middle; the outer envelope (a
+        shapely Polygon, its holes filled), None where a ray's position is not finite; and which edges touch it."""
+        import shapely
+
+        x, y = self.states(t)[:2]
+        loose_x, loose_y = self.states(t, loose=True)[:2]
+        points = np.column_stack([x, y])
+        error = np.hypot(x - loose_x, y - loose_y)
+        vertices, middles = points[0::2], points[1::2]
+        ends = np.roll(vertices, -1, axis=0)
+        sagitta = np.linalg.norm(middles - 0.5 * (vertices + ends), axis=1)
+        margin = sagitta + np.maximum.reduce([error[0::2], np.roll(error[0::2], -1), error[1::2]])
+        if not np.all(np.isfinite(points)):
+            return vertices, margin, sagitta, None, np.zeros(len(vertices), bool)
+        ring = shapely.LinearRing(vertices)
+        if ring.is_simple:
+            envelope = shapely.Polygon(ring)
+            touching = np.ones(len(vertices), bool)
+        else:  # folded: the union of the faces it bounds, holes filled, is what it leaves outside
+            faces = shapely.get_parts(shapely.polygonize(shapely.get_parts(shapely.node(ring))))
+            outline = shapely.unary_union(faces)
+            outline = (
+                max(shapely.get_parts(outline), key=lambda part: part.area)
+                if outline.geom_type != "Polygon"
+                else outline
+            )
+            envelope = shapely.Polygon(outline.exterior)
+            edges = shapely.linestrings(np.stack([vertices, ends], axis=1))
+            scale = max(1.0, float(np.max(np.abs(vertices))))
+            touching = shapely.dwithin(edges, envelope.exterior, 1e-9 * scale)
+        return vertices, margin, sagitta, envelope, touching
+
+
+@dataclass
+class _Apart:
+    """The discs of radii (t_s, t_g) tried: whether they keep apart (else ``why`` not), where they come
+    closest, and the edges that hold them apart (those whose slack is within a margin of the smallest)."""
+
+    apart: bool
+    why: str
+    gap: float = 0.0
+    margin: float = np.inf
+    edges: tuple[np.ndarray, np.ndarray] = (np.empty(0, int), np.empty(0, int))
+    sagittas: tuple[np.ndarray, np.ndarray] = (np.empty(0), np.empty(0))  # every edge's, per front
+
+    @property
+    def slack(self) -> float:
+        """How far the fronts keep apart beyond their margins where they come closest (< 0: they met)."""
+        return self.gap - self.margin
+
+
+#: Why two discs are not apart.
+UNDEFINED = "a ray left the surface (its gradient or Hessian is not finite there)"
+MET = "the discs' fronts met, within their sagittas and integration errors"
+NESTED = "one disc holds the other's centre"
+
+
+def _closest_edges(a, ia, margin_a, b, ib, margin_b):
+    """Between the edges ``ia`` of the front ``a`` and ``ib`` of ``b`` (vertices (N, 2), edge k from vertex k to
+    the next): (slack (len(ia), len(ib)), the plane distance less both edges' margins, inf where it cannot be
+    the smallest; the distances, inf alike). Only the pairs that could hold the smallest are measured."""
+    import shapely
+    from scipy.spatial.distance import cdist
+
+    a0, a1, b0, b1 = a[ia], np.roll(a, -1, axis=0)[ia], b[ib], np.roll(b, -1, axis=0)[ib]
+    ma, mb = margin_a[ia], margin_b[ib]
+    vertex = cdist(a0, b0)  # at least each pair of edges' distance (their first vertices are on them) ...
+    ceiling = vertex - ma[:, None] - mb[None, :]
+    floor = ceiling - np.linalg.norm(a1 - a0, axis=1)[:, None] - np.linalg.norm(b1 - b0, axis=1)[None, :]
+    i, j = np.nonzero(floor <= ceiling.min())  # ... and at most that less both lengths: the rest are further
+    slack = np.full(vertex.shape, np.inf)
+    distance = np.full(vertex.shape, np.inf)
+    distance[i, j] = shapely.distance(
+        shapely.linestrings(np.stack([a0[i], a1[i]], axis=1)), shapely.linestrings(np.stack([b0[j], b1[j]], axis=1))
+    )
+    slack[i, j] = distance[i, j] - ma[i] - mb[j]
+    return slack, distance
+
+
+def _apart(fan_s: _Fan, fan_g: _Fan, t_s: float, t_g: float) -> _Apart:
+    import shapely
+
+    a, margin_a, sagitta_a, envelope_a, on_a = fan_s.front(t_s)
+    b, margin_b, sagitta_b, envelope_b, on_b = fan_g.front(t_g)
+    if envelope_a is None or envelope_b is None:
+        return _Apart(False, UNDEFINED)
+    # Only the edges on the envelopes bound the discs (a fold's edges lie inside its own disc).
+    ia, ib = np.flatnonzero(on_a), np.flatnonzero(on_b)
+    if not (len(ia) and len(ib)):  # (an envelope that no edge touches: its geometry went wrong)
+        return _Apart(False, UNDEFINED)
+    slack, distance = _closest_edges(a, ia, margin_a, b, ib, margin_b)
+    i, j = np.unravel_index(int(np.argmin(slack)), slack.shape)
+    near = slack[i, j] + max(margin_a.max(), margin_b.max())
+    by_a, by_b = slack.min(axis=1), slack.min(axis=0)
+
+    def closest(on, by):  # the edges (original ids) whose slack is within ``near`` of the smallest, fewest first
+        order = np.argsort(by)
+        return np.sort(on[order[by[order] <= near][:REFINED_EDGES]])
+
+    edges = (closest(ia, by_a), closest(ib, by_b))
+    gap, margin = float(distance[i, j]), float(margin_a[ia[i]] + margin_b[ib[j]])
+    if slack[i, j] <= 0:
+        return _Apart(False, MET, gap, margin, edges, (sagitta_a, sagitta_b))
+    # Two closed curves that do not meet are nested or apart: apart when neither holds the other's centre.
+    if envelope_a.contains(shapely.Point(fan_g.centre)) or envelope_b.contains(shapely.Point(fan_s.centre)):
+        return _Apart(False, NESTED, gap, margin, edges, (sagitta_a, sagitta_b))
+    return _Apart(True, "", gap, margin, edges, (sagitta_a, sagitta_b))
+
+
+def _pieces(sagittas: np.ndarray, target: float) -> np.ndarray:
+    """Pieces (powers of 2, 2 to :data:`MOST_PIECES`) to cut edges of these sagittas into, so that theirs,
+    a quarter as large for each halving, come to ``target``."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        halvings = np.ceil(0.5 * np.log2(np.maximum(sagittas / target, 1.0)))
+    return (2 ** np.clip(np.nan_to_num(halvings, nan=1.0, posinf=8.0), 1, np.log2(MOST_PIECES))).astype(int)
+
+
+def _largest(test, low: float, high: float, tolerance: float) -> tuple[float, str]:
+    """The largest t in [low, high] (to ``tolerance``) with test(t) apart, test(low) being so; and why a larger one
+    was not ("" where high was). Illinois's false position on the fronts' slack where both ends measured one
+    (the slack is nearly linear in t), halving where the larger end was not apart for another reason."""
+    tried = test(high)
+    if tried.apart:
+        return high, ""
+    why, slack_low = tried.why, test(low).slack
+    slack_high = tried.slack if tried.why == MET else None
+    kept = 0  # which end the last step kept (Illinois halves the slack of an end kept twice)
+    while high - low > tolerance:
+        middle = 0.5 * (low + high)
+        if slack_high is not None and slack_low > slack_high:
+            falsi = high - slack_high * (high - low) / (slack_high - slack_low)
+            middle = min(max(falsi, low + 1e-3 * (high - low)), high - 1e-3 * (high - low))
+        tried = test(middle)
+        if tried.apart:
+            low, slack_low = middle, tried.slack
+            if kept == 1 and slack_high is not None:
+                slack_high *= 0.5
+            kept = 1
+        else:
+            high, why = middle, tried.why
+            slack_high = tried.slack if tried.why == MET else None
+            if kept == -1:
+                slack_low *= 0.5
+            kept = -1
+    return low, why
+
+
+#: The radii are found to this fraction of the result's length.
+RADIUS_RTOL = 1e-12
+
+
+def _radii(fan_s: _Fan, fan_g: _Fan, length: float, low: float = 0.0) -> tuple[float, float, _Apart, str]:
+    """The discs' radii, grown together towards half the length each (from ``low`` where they are apart
+    there) as far as they keep apart; their closest approach; what stopped them ("" where nothing did)."""
+    half = 0.5 * length
+    low = min(low, half) if low > 0 and _apart(fan_s, fan_g, min(low, half), min(low, half)).apart else 0.0
+    t, why = _largest(lambda r: _apart(fan_s, fan_g, r, r), low, half, RADIUS_RTOL * length)
+    return t, t, _apart(fan_s, fan_g, t, t), why
+
+
+def certify(surface, start, goal, length: float) -> Certificate:
+    """A lower bound on the length of every path from ``start`` to ``goal`` on ``surface`` (module docstring).
+
+    Parameters
+    ----------
+    surface : Surface
+        Smooth where the rays go: a gradient and a Hessian within ``length`` of either end.
+    start, goal : (2,) float
+    length : float
+        A path's length (the result's): the discs grow to it, no further.
+
+    Returns
+    -------
+    Certificate
+    """
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    if not length > 0:  # start and goal one point: every path is at least 0 long
+        return Certificate(0.0, (0.0, 0.0), (0, 0), 0.0, 0.0, "")
+    # The discs grow to half the length each: the rays need go no further (a hair more, for the rounding).
+    reach = 0.5 * length * (1.0 + 1e-9)
+    fan_s, fan_g = _Fan(surface, start, reach), _Fan(surface, goal, reach)
+    if not (fan_s.ok and fan_g.ok):
+        return Certificate(None, (0.0, 0.0), (0, 0), 0.0, 0.0, "the rays' integration failed")
+    t_s, t_g, closest, reason = _radii(fan_s, fan_g, length)
+    for _ in range(REFINING_ROUNDS):  # bisecting the edges that come closest narrows their margins
+        if reason != MET:
+            break
+        target = MARGIN_RTOL * length
+        if max(len(fan_s.angles), len(fan_g.angles)) >= MOST_RAYS:
+            reason = f"{reason} (at the most rays shot, {MOST_RAYS} about each end)"
+            break
+        cut = [
+            fan.subdivide(edges, _pieces(sagittas[edges], target))
+            for fan, edges, sagittas in zip((fan_s, fan_g), closest.edges, closest.sagittas)
+        ]
+        if not all(cut):
+            break
+        t_s, t_g, closest, reason = _radii(fan_s, fan_g, length, low=min(t_s, t_g))
+    bound = t_s + t_g if t_s + t_g > 0 else None
+    return Certificate(
+        bound,
+        (t_s, t_g),
+        (len(fan_s.angles), len(fan_g.angles)),
+        closest.gap,
+        closest.margin,
+        reason if bound is not None else f"no disc could be grown: {reason}",
+    )
+
+
+def certify_result(result) -> Certificate:
+    """:func:`certify` for a planned result, between its ends, grown to its length; where the surface or the
+    rules are not what the discs can stand for (a raster, obstacles, a slope limit, no surface), no bound, and
+    why."""
+    surface = result.surface
+    nothing = (0.0, 0.0), (0, 0), 0.0, 0.0
+    if surface is None:
+        return Certificate(None, *nothing, "the result has no surface (unpickled without it)")
+    if getattr(surface, "spacing", None) is not None:
+        return Certificate(None, *nothing, "rasters are not certified yet (the rays would leave their heights)")
+    if result.obstacles is not None or result.slope_limit is not None:
+        return Certificate(None, *nothing, "obstacles and slope limits are not certified yet (the discs ignore them)")
+    return certify(surface, result.start, result.goal, result.length)
