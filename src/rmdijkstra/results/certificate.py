@@ -26,6 +26,8 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.spatial.distance import cdist
 
 from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
 
@@ -41,6 +43,9 @@ MARGIN_RTOL, MOST_PIECES = 1e-7, 64
 #: No more rays than this about either end (the cost of a certificate is its rays' integration): where the
 #: edges to cut would take more, fewer are cut, and the bound is what the rays shot give.
 MOST_RAYS = 1600
+#: ... nor more rays times integration steps kept in all (each ray's dense output holds 7 coefficients of its 4
+#: states a step: 2e6 is about 450 MB): steep short waves take thousands of steps a ray.
+MOST_RAY_STEPS = 2_000_000
 #: The rays' integration (DOP853) tolerances: the one used, and the looser one that estimates its error.
 ODE_RTOL, ODE_LOOSE_RTOL = 1e-12, 1e-10
 
@@ -104,13 +109,12 @@ class _Fan:
     def __init__(self, surface, centre, radius: float) -> None:
         self.surface, self.centre, self.radius = surface, np.asarray(centre, float), float(radius)
         self.angles = np.empty(0)
+        self.ray_steps = 0  # rays times the steps of their dense outputs, kept
         self._batches: list[tuple[np.ndarray, Any, Any]] = []  # (angles, tight solution, loose solution)
         vertices = 2 * np.pi * np.arange(FIRST_RAYS) / FIRST_RAYS
         self.ok = self._shoot(np.sort(np.r_[vertices, vertices + np.pi / FIRST_RAYS]))
 
     def _solve(self, angles: np.ndarray, rtol: float):
-        from scipy.integrate import solve_ivp  # (imported when a certificate is asked for, not with the results)
-
         n = len(angles)
         u = np.column_stack([np.cos(angles), np.sin(angles)])
         cx, cy = np.full(n, self.centre[0]), np.full(n, self.centre[1])
@@ -135,6 +139,7 @@ class _Fan:
         if tight is None or loose is None:
             return False
         self._batches.append((angles, tight, loose))
+        self.ray_steps += len(angles) * (len(tight.ts) + len(loose.ts))
         self.angles = np.sort(np.r_[self.angles, angles])
         return True
 
@@ -225,7 +230,6 @@ def _closest_edges(a, ia, margin_a, b, ib, margin_b):
     the next): (slack (len(ia), len(ib)), the plane distance less both edges' margins, inf where it cannot be
     the smallest; the distances, inf alike). Only the pairs that could hold the smallest are measured."""
     import shapely
-    from scipy.spatial.distance import cdist
 
     a0, a1, b0, b1 = a[ia], np.roll(a, -1, axis=0)[ia], b[ib], np.roll(b, -1, axis=0)[ib]
     ma, mb = margin_a[ia], margin_b[ib]
@@ -353,6 +357,9 @@ def certify(surface, start, goal, length: float) -> Certificate:
         target = MARGIN_RTOL * length
         if max(len(fan_s.angles), len(fan_g.angles)) >= MOST_RAYS:
             reason = f"{reason} (at the most rays shot, {MOST_RAYS} about each end)"
+            break
+        if fan_s.ray_steps + fan_g.ray_steps >= MOST_RAY_STEPS:
+            reason = f"{reason} (at the most integration the rays may keep, {MOST_RAY_STEPS:.0e} ray-steps)"
             break
         cut = [
             fan.subdivide(edges, _pieces(sagittas[edges], target))
