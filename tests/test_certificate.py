@@ -122,6 +122,19 @@ def test_what_is_not_certified_says_why():
     assert certificate.certify(peak.surface, (3.0, 3.0), (3.0, 3.0), 0.0).lower_bound == 0.0
 
 
+def test_rays_that_meet_a_point_where_the_surface_is_not_defined_give_no_bound():
+    class Hole:  # a plane whose heights stop at x = 6: rays from (4, 5) reach it before the discs meet
+        def height(self, x, y):
+            return np.where(np.asarray(x) < 6.0, 0.1 * np.asarray(x), np.nan)
+
+        def gradient(self, x, y):
+            x = np.asarray(x, float)
+            return np.where(x < 6.0, 0.1, np.nan), 0.0 * x
+
+    found = certificate.certify(Hole(), (4.0, 5.0), (5.0, 5.0), 20.0)
+    assert found.lower_bound is None and "singular point" in found.reason
+
+
 def test_the_certificate_is_not_pickled_and_is_measured_again():
     import pickle
 

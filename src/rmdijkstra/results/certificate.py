@@ -29,6 +29,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.spatial.distance import cdist
 
+from ..errors import SurfaceError
 from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
 
 __all__ = ["Certificate", "certify", "certify_result"]
@@ -115,6 +116,14 @@ class _Fan:
         self.ok = self._shoot(np.sort(np.r_[vertices, vertices + np.pi / FIRST_RAYS]))
 
     def _solve(self, angles: np.ndarray, rtol: float):
+        """The rays' dense solution, or None where the integration failed or a ray met a singular point (its
+        gradient or Hessian not finite)."""
+        try:
+            return self._integrated(angles, rtol)
+        except SurfaceError:
+            return None
+
+    def _integrated(self, angles: np.ndarray, rtol: float):
         n = len(angles)
         u = np.column_stack([np.cos(angles), np.sin(angles)])
         cx, cy = np.full(n, self.centre[0]), np.full(n, self.centre[1])
@@ -349,7 +358,9 @@ def certify(surface, start, goal, length: float) -> Certificate:
     reach = 0.5 * length * (1.0 + 1e-9)
     fan_s, fan_g = _Fan(surface, start, reach), _Fan(surface, goal, reach)
     if not (fan_s.ok and fan_g.ok):
-        return Certificate(None, (0.0, 0.0), (0, 0), 0.0, 0.0, "the rays' integration failed")
+        return Certificate(
+            None, (0.0, 0.0), (0, 0), 0.0, 0.0, "the rays' integration failed, or a ray met a singular point"
+        )
     t_s, t_g, closest, reason = _radii(fan_s, fan_g, length)
     for _ in range(REFINING_ROUNDS):  # bisecting the edges that come closest narrows their margins
         if reason != MET:
@@ -388,6 +399,8 @@ def certify_result(result) -> Certificate:
     if surface is None:
         return Certificate(None, *nothing, "the result has no surface (unpickled without it)")
     if getattr(surface, "spacing", None) is not None:
+        # (Tried: on a bicubic 41 x 41 peak the rays took 5 to 88 s, the spline's cells slowing every step, and
+        # the raster's edge held the discs 15 to 84 % short: rays that leave it have no heights.)
         return Certificate(None, *nothing, "rasters are not certified yet (the rays would leave their heights)")
     if result.obstacles is not None or result.slope_limit is not None:
         return Certificate(None, *nothing, "obstacles and slope limits are not certified yet (the discs ignore them)")
