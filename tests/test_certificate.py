@@ -135,6 +135,18 @@ def test_rays_that_meet_a_point_where_the_surface_is_not_defined_give_no_bound()
     assert found.lower_bound is None and "singular point" in found.reason
 
 
+def test_past_the_integration_budget_there_is_no_bound_or_no_finer_one(monkeypatch):
+    peak = rmdijkstra.scenario("one-peak")
+    length = 15.147971656274603  # its geodesic's
+    monkeypatch.setattr(certificate, "MOST_POINT_EVALUATIONS", 100_000)  # not even the first fans' rays
+    found = certificate.certify(peak.surface, peak.start, peak.goal, length)
+    assert found.lower_bound is None and "would evaluate the surface at over 1e+05 points" in found.reason
+    monkeypatch.setattr(certificate, "MOST_POINT_EVALUATIONS", 400_000)  # the first fans (236,032 points each)
+    found = certificate.certify(peak.surface, peak.start, peak.goal, length)
+    assert "no finer" in found.reason and found.lower_bound <= length
+    assert min(found.rays) == 256  # (a fan whose first cut passed the budget kept its first rays)
+
+
 def test_the_certificate_is_not_pickled_and_is_measured_again():
     import pickle
 

@@ -47,6 +47,10 @@ MOST_RAYS = 1600
 #: ... nor more rays times integration steps kept in all (each ray's dense output holds 7 coefficients of its 4
 #: states a step: 2e6 is about 450 MB): steep short waves take thousands of steps a ray.
 MOST_RAY_STEPS = 2_000_000
+#: ... nor evaluate the surface at more points than this about either end, each weighed by its cost
+#: (:func:`_point_cost`; four-peaks' certificate takes about 5e6 a fan; a differenced gradient, or steep short
+#: waves, would take minutes: no bound then, and why).
+MOST_POINT_EVALUATIONS = 20_000_000
 #: The rays' integration (DOP853) tolerances: the one used, and the looser one that estimates its error.
 ODE_RTOL, ODE_LOOSE_RTOL = 1e-12, 1e-10
 
@@ -85,11 +89,32 @@ class Certificate:
         return record
 
 
-def _rates(surface, n: int):
+class _TooCostly(Exception):
+    """The rays' integration passed :data:`MOST_POINT_EVALUATIONS`."""
+
+
+#: What a point's gradient and Hessian cost, in gradient calls, where the surface has no Hessian (central
+#: differences of the gradient) and where its gradient is itself differenced (12 height calls each).
+HESSIAN_BY_DIFFERENCES, GRADIENT_BY_DIFFERENCES = 5, 12
+
+
+def _point_cost(surface) -> int:
+    """The surface's cost per point of the rays' integration, in analytic gradient-and-Hessian evaluations."""
+    cost = 1 if callable(getattr(surface, "hessian", None)) else HESSIAN_BY_DIFFERENCES
+    differenced = getattr(surface, "_height", None) is not None and getattr(surface, "_gradient", 0) is None
+    return cost * (GRADIENT_BY_DIFFERENCES if differenced else 1)
+
+
+def _rates(surface, n: int, spent: list[int]):
     """The geodesic equation on the graph z = f(x, y) at unit 3-D speed, for n rays (state x, y, vx, vy):
-    x'' = -grad f (v^T H v) / (1 + |grad f|^2)."""
+    x'' = -grad f (v^T H v) / (1 + |grad f|^2). ``spent[0]`` counts the points evaluated, and the integration
+    stops (:class:`_TooCostly`) past :data:`MOST_POINT_EVALUATIONS`."""
+    cost = n * _point_cost(surface)
 
     def rates(_t, state):
+        spent[0] += cost
+        if spent[0] > MOST_POINT_EVALUATIONS:
+            raise _TooCostly
         x, y, vx, vy = state.reshape(4, n)
         gx, gy = evaluate_gradient(surface, x, y, finite=False)
         hxx, hxy, hyy = evaluate_hessian(surface, x, y)
@@ -111,6 +136,8 @@ class _Fan:
         self.surface, self.centre, self.radius = surface, np.asarray(centre, float), float(radius)
         self.angles = np.empty(0)
         self.ray_steps = 0  # rays times the steps of their dense outputs, kept
+        self.spent = [0]  # points at which the surface was evaluated
+        self.too_costly = False
         self._batches: list[tuple[np.ndarray, Any, Any]] = []  # (angles, tight solution, loose solution)
         vertices = 2 * np.pi * np.arange(FIRST_RAYS) / FIRST_RAYS
         self.ok = self._shoot(np.sort(np.r_[vertices, vertices + np.pi / FIRST_RAYS]))
@@ -121,6 +148,9 @@ class _Fan:
         try:
             return self._integrated(angles, rtol)
         except SurfaceError:
+            return None
+        except _TooCostly:
+            self.too_costly = True
             return None
 
     def _integrated(self, angles: np.ndarray, rtol: float):
@@ -133,7 +163,7 @@ class _Fan:
         scale = max(1.0, float(np.max(np.abs(self.centre))))
         with np.errstate(all="ignore"):
             solved = solve_ivp(
-                _rates(self.surface, n),
+                _rates(self.surface, n, self.spent),
                 (0.0, self.radius),
                 state,
                 method="DOP853",
@@ -358,9 +388,13 @@ def certify(surface, start, goal, length: float) -> Certificate:
     reach = 0.5 * length * (1.0 + 1e-9)
     fan_s, fan_g = _Fan(surface, start, reach), _Fan(surface, goal, reach)
     if not (fan_s.ok and fan_g.ok):
-        return Certificate(
-            None, (0.0, 0.0), (0, 0), 0.0, 0.0, "the rays' integration failed, or a ray met a singular point"
+        why = (
+            f"the rays' integration would evaluate the surface at over {MOST_POINT_EVALUATIONS:.0e} points, each "
+            "weighed by its cost (a Hessian or a gradient by differences, or steep short waves)"
+            if fan_s.too_costly or fan_g.too_costly
+            else "the rays' integration failed, or a ray met a singular point"
         )
+        return Certificate(None, (0.0, 0.0), (0, 0), 0.0, 0.0, why)
     t_s, t_g, closest, reason = _radii(fan_s, fan_g, length)
     for _ in range(REFINING_ROUNDS):  # bisecting the edges that come closest narrows their margins
         if reason != MET:
@@ -377,6 +411,8 @@ def certify(surface, start, goal, length: float) -> Certificate:
             for fan, edges, sagittas in zip((fan_s, fan_g), closest.edges, closest.sagittas)
         ]
         if not all(cut):
+            if fan_s.too_costly or fan_g.too_costly:
+                reason = f"{reason} (no finer: the rays' integration reached {MOST_POINT_EVALUATIONS:.0e} points)"
             break
         t_s, t_g, closest, reason = _radii(fan_s, fan_g, length, low=min(t_s, t_g))
     bound = t_s + t_g if t_s + t_g > 0 else None
