@@ -101,7 +101,7 @@ HESSIAN_BY_DIFFERENCES, GRADIENT_BY_DIFFERENCES = 5, 12
 def _point_cost(surface) -> int:
     """The surface's cost per point of the rays' integration, in analytic gradient-and-Hessian evaluations."""
     cost = 1 if callable(getattr(surface, "hessian", None)) else HESSIAN_BY_DIFFERENCES
-    differenced = getattr(surface, "_height", None) is not None and getattr(surface, "_gradient", 0) is None
+    differenced = getattr(surface, "has_gradient", True) is False  # a FunctionSurface's central differences
     return cost * (GRADIENT_BY_DIFFERENCES if differenced else 1)
 
 
@@ -128,8 +128,9 @@ class _Fan:
     """Geodesics from ``centre`` in plane directions, integrated to arc length ``radius``.
 
     ``angles`` (2N,) sorted in [0, 2 pi): the even ones are the front's vertices, each odd one the ray through
-    the middle of the edge from the vertex before it to the next (the last edge closes the front). Bisecting
-    an edge adds its quarter rays: the middle ray becomes a vertex, and the parity of every later ray holds.
+    the middle of the edge from the vertex before it to the next (the last edge closes the front). Cutting an
+    edge into pieces (:meth:`subdivide`) adds an even number of rays inside it: its middle ray becomes a vertex,
+    and the parity of every later ray holds.
     """
 
     def __init__(self, surface, centre, radius: float) -> None:
@@ -323,14 +324,18 @@ def _pieces(sagittas: np.ndarray, target: float) -> np.ndarray:
     return (2 ** np.clip(np.nan_to_num(halvings, nan=1.0, posinf=8.0), 1, np.log2(MOST_PIECES))).astype(int)
 
 
-def _largest(test, low: float, high: float, tolerance: float) -> tuple[float, str]:
-    """The largest t in [low, high] (to ``tolerance``) with test(t) apart, test(low) being so; and why a larger one
-    was not ("" where high was). Illinois's false position on the fronts' slack where both ends measured one
-    (the slack is nearly linear in t), halving where the larger end was not apart for another reason."""
+def _largest(
+    test, low: float, high: float, tolerance: float, at_low: _Apart | None = None
+) -> tuple[float, str, _Apart]:
+    """The largest t in [low, high] (to ``tolerance``) with test(t) apart, test(low) being so (``at_low``, where
+    known already); why a larger one was not ("" where high was); and test(t). Illinois's false position on the
+    fronts' slack where both ends measured one (the slack is nearly linear in t), halving where the larger end
+    was not apart for another reason."""
     tried = test(high)
     if tried.apart:
-        return high, ""
-    why, slack_low = tried.why, test(low).slack
+        return high, "", tried
+    at_low = test(low) if at_low is None else at_low
+    why, slack_low = tried.why, at_low.slack
     slack_high = tried.slack if tried.why == MET else None
     kept = 0  # which end the last step kept (Illinois halves the slack of an end kept twice)
     while high - low > tolerance:
@@ -340,7 +345,7 @@ def _largest(test, low: float, high: float, tolerance: float) -> tuple[float, st
             middle = min(max(falsi, low + 1e-3 * (high - low)), high - 1e-3 * (high - low))
         tried = test(middle)
         if tried.apart:
-            low, slack_low = middle, tried.slack
+            low, slack_low, at_low = middle, tried.slack, tried
             if kept == 1 and slack_high is not None:
                 slack_high *= 0.5
             kept = 1
@@ -350,7 +355,7 @@ def _largest(test, low: float, high: float, tolerance: float) -> tuple[float, st
             if kept == -1:
                 slack_low *= 0.5
             kept = -1
-    return low, why
+    return low, why, at_low
 
 
 #: The radii are found to this fraction of the result's length.
@@ -361,9 +366,12 @@ def _radii(fan_s: _Fan, fan_g: _Fan, length: float, low: float = 0.0) -> tuple[f
     """The discs' radii, grown together towards half the length each (from ``low`` where they are apart
     there) as far as they keep apart; their closest approach; what stopped them ("" where nothing did)."""
     half = 0.5 * length
-    low = min(low, half) if low > 0 and _apart(fan_s, fan_g, min(low, half), min(low, half)).apart else 0.0
-    t, why = _largest(lambda r: _apart(fan_s, fan_g, r, r), low, half, RADIUS_RTOL * length)
-    return t, t, _apart(fan_s, fan_g, t, t), why
+    low = min(low, half)
+    at_low = _apart(fan_s, fan_g, low, low) if low > 0 else None
+    if at_low is not None and not at_low.apart:  # (the finer rays found the old radii too close)
+        low, at_low = 0.0, None
+    t, why, closest = _largest(lambda r: _apart(fan_s, fan_g, r, r), low, half, RADIUS_RTOL * length, at_low)
+    return t, t, closest, why
 
 
 def certify(surface, start, goal, length: float) -> Certificate:
@@ -396,7 +404,7 @@ def certify(surface, start, goal, length: float) -> Certificate:
         )
         return Certificate(None, (0.0, 0.0), (0, 0), 0.0, 0.0, why)
     t_s, t_g, closest, reason = _radii(fan_s, fan_g, length)
-    for _ in range(REFINING_ROUNDS):  # bisecting the edges that come closest narrows their margins
+    for _ in range(REFINING_ROUNDS):  # cutting the edges that come closest finer narrows their margins
         if reason != MET:
             break
         target = MARGIN_RTOL * length

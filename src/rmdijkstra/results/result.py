@@ -192,10 +192,14 @@ class PlanResult(PlanResultBase):
         Measured when first asked for, and kept: never for a result whose statistics nobody asks for,
         once however often (``to_dict``, ``to_geojson``, plots); not pickled (measured again after).
         """
-        kept = self.__dict__.get(_STATISTICS)
+        return self._kept(_STATISTICS, measure_statistics)
+
+    def _kept(self, key: str, measure):
+        """``measure(self)``, measured when first asked for and kept under ``key`` (not pickled: __getstate__)."""
+        kept = self.__dict__.get(key)
         if kept is None:
-            kept = measure_statistics(self)
-            self.__dict__[_STATISTICS] = kept  # frozen: as functools.cached_property, into its own __dict__
+            kept = measure(self)
+            self.__dict__[key] = kept  # frozen: as functools.cached_property, into its own __dict__
         return kept
 
     @property
@@ -204,15 +208,12 @@ class PlanResult(PlanResultBase):
         geodesic discs about start and goal that do not meet (:mod:`rmdijkstra.results.certificate`).
 
         ``length - certificate.lower_bound`` bounds how much shorter any path can be than this one: the
-        global error, whichever corridor the method took. Computed when first asked for (a few tenths of a
-        second: rays shot round both ends), and kept; not pickled. Its ``lower_bound`` is None, and its
-        ``reason`` says why, on a raster, with obstacles or a slope limit (not certified yet).
+        global error, whichever corridor the method took. Computed when first asked for (a second or a few on
+        the paper's scenarios, more on steep short waves: rays shot round both ends), and kept; not pickled.
+        Its ``lower_bound`` is None, and its ``reason`` says why, on a raster, with obstacles or a slope limit
+        (not certified yet), or past its cap on work.
         """
-        kept = self.__dict__.get(_CERTIFICATE)
-        if kept is None:
-            kept = certify_result(self)
-            self.__dict__[_CERTIFICATE] = kept  # frozen: as functools.cached_property, into its own __dict__
-        return kept
+        return self._kept(_CERTIFICATE, certify_result)
 
     @property
     def lower_bound(self) -> float | None:
