@@ -147,6 +147,21 @@ def test_past_the_integration_budget_there_is_no_bound_or_no_finer_one(monkeypat
     assert min(found.rays) == 256  # (a fan whose first cut passed the budget kept its first rays)
 
 
+@pytest.mark.parametrize(
+    "start, goal, length, match",
+    [
+        ((0.0, np.nan), (1.0, 1.0), 2.0, r"start must be finite"),
+        ((0.0, 0.0), (1.0, 1.0, 1.0), 2.0, r"goal must be a point \(x, y\) of two numbers"),
+        ((0.0, 0.0), (1.0, 1.0), np.nan, r"length must be a finite number > 0, got nan"),
+        ((0.0, 0.0), (1.0, 1.0), -1.0, r"length must be a finite number > 0, got -1.0"),
+        ((0.0, 0.0), (1.0, 1.0), "2", r"length must be a number > 0, got '2'"),
+    ],
+)
+def test_bad_ends_or_length_are_refused_naming_them(start, goal, length, match):
+    with pytest.raises(rmdijkstra.RMDijkstraError, match=match):
+        certificate.certify(rmdijkstra.scenario("one-peak").surface, start, goal, length)
+
+
 def test_the_certificate_is_not_pickled_and_is_measured_again():
     import pickle
 

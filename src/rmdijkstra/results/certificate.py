@@ -22,6 +22,7 @@ spline creases, no-data, obstacles and slope limits are not certified here (:fun
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -29,6 +30,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.spatial.distance import cdist
 
+from .._validation import as_point, as_positive_float
 from ..errors import SurfaceError
 from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
 
@@ -388,10 +390,16 @@ def certify(surface, start, goal, length: float) -> Certificate:
     Returns
     -------
     Certificate
+
+    Raises
+    ------
+    InvalidValueError, InvalidTypeError
+        For an end that is not a finite point (x, y), or a length that is not a finite number >= 0.
     """
-    start, goal = np.asarray(start, float), np.asarray(goal, float)
-    if not length > 0:  # start and goal one point: every path is at least 0 long
-        return Certificate(0.0, (0.0, 0.0), (0, 0), 0.0, 0.0, "")
+    start, goal = as_point(start, "start"), as_point(goal, "goal")
+    if isinstance(length, numbers.Real) and not isinstance(length, bool) and length == 0:
+        return Certificate(0.0, (0.0, 0.0), (0, 0), 0.0, 0.0, "")  # start and goal one point: no path is shorter
+    length = as_positive_float(length, "length")
     # The discs grow to half the length each: the rays need go no further (a hair more, for the rounding).
     reach = 0.5 * length * (1.0 + 1e-9)
     fan_s, fan_g = _Fan(surface, start, reach), _Fan(surface, goal, reach)
