@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import rmdijkstra
+from exact_geodesics import CASES
 
 corridors = importlib.import_module("rmdijkstra.geodesic.corridors")
 
@@ -22,10 +23,22 @@ corridors = importlib.import_module("rmdijkstra.geodesic.corridors")
 ROUNDING = 1.2e-15
 
 
-@pytest.fixture(scope="module")
-def found():
-    """(the stages of a one-peak geodesic's search, its best corridor, and the arguments find_geodesic gave
-    to _found), captured from a real run."""
+def _one_peak():
+    s = rmdijkstra.scenario("one-peak")
+    return s.surface, s.start, s.goal, s.bounds
+
+
+def _bump_at_utm():
+    """A closed-form case at UTM-sized coordinates, 100 m to the unit (tests/exact_geodesics.py)."""
+    case = next(case for case in CASES if case.name.startswith("bump at UTM"))
+    return case.surface, case.start, case.goal, case.bounds
+
+
+@pytest.fixture(scope="module", params=[_one_peak, _bump_at_utm], ids=["one-peak", "bump-at-utm"])
+def found(request):
+    """(the stages of a geodesic's search, its best corridor, the arguments find_geodesic gave to _found, and
+    the searched lattice's spacing), captured from a real run: one-peak, and a bump at UTM coordinates."""
+    surface, start, goal, bounds = request.param()
     captured = {}
     real = corridors._found
 
@@ -35,12 +48,13 @@ def found():
         )
         return real(surface, stages, best, converged, rtol, tolerance, left, probed, certifier)
 
-    s = rmdijkstra.scenario("one-peak")
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(corridors, "_found", capture)
-        result = rmdijkstra.plan(s.surface, s.start, s.goal, bounds=s.bounds, method="geodesic")
+        result = rmdijkstra.plan(surface, start, goal, bounds=bounds, method="geodesic")
     assert result.diagnostics["converged"] and result.diagnostics["certified_by"] is None
-    captured["bounds"] = s.bounds
+    resolution = next(stage for stage in captured["stages"] if captured["best"] in stage[0])[3]
+    captured["bounds"] = bounds
+    captured["spacing"] = max(bounds[1] - bounds[0], bounds[3] - bounds[2]) / (resolution - 1)
     return captured
 
 
@@ -83,17 +97,23 @@ def test_the_shorter_twin_is_returned_converged_with_the_converged_corridors_est
     assert with_twin.error_estimate == best.refined.error_estimate <= rtol
     holding = next(candidates for candidates, *_ in stages if twin in candidates)
     assert holding[with_twin.certified_by] is best
+    # Within half a lattice spacing everywhere, a curve is the same one.
+    near = _twin(best, shift=0.3 * found["spacing"])
+    assert corridors._certifier(_with(found, near), near, rtol, found["bounds"]) is best
 
 
 @pytest.mark.parametrize(
     "twin_of, why",
     [
-        (lambda best: _twin(best, shorter=1e3 * best.refined.error_estimate + 1e-12), "shorter beyond the estimate"),
-        (lambda best: _twin(best, shift=0.3), "another curve, 0.3 to the side (the lattice spacing is 1/3)"),
+        (
+            lambda best, spacing: _twin(best, shorter=1e3 * best.refined.error_estimate + 1e-12),
+            "shorter beyond the estimate",
+        ),
+        (lambda best, spacing: _twin(best, shift=0.9 * spacing), "another curve, 0.9 lattice spacings to the side"),
     ],
 )
 def test_no_certificate_for_a_twin_shorter_than_the_estimate_allows_or_on_another_curve(found, twin_of, why):
-    twin = twin_of(found["best"])
+    twin = twin_of(found["best"], found["spacing"])
     stages = _with(found, twin)
     assert corridors._certifier(stages, twin, found["rtol"], found["bounds"]) is None, why
 
