@@ -11,8 +11,10 @@ fix in turn (the replacements are there, named by the fix's commit) and runs the
 What a screening of these corridors must do, as the end-to-end test asked of the plan: settle (its contacts
 hold the path: the search is kept among the query's settled ones; on 300^2, seed 5, they do not, and the path
 must be handed on all the same), keep out of the polygons to rounding, bend only round polygon vertices, and
-come out shorter than the corridor's lattice path, on the same path as recorded (its length to 1e-9: a
-screening is deterministic; another path between the same contacts differs by 1e-7 and more).
+come out shorter than the corridor's lattice path, on the same path as recorded: held by the same polygon
+corners, along the same polygon edges, and as long to the screening's own tolerance. (Its length alone cannot
+tell: where numpy's AVX-512 kernels round differently from the AVX2 ones the cases were recorded with, the 400^2
+case stops 1.6e-7 shorter, and another path between the same contacts differs by 1e-7 and more.)
 
 Beside them: the search's stop where its contacts come back (which only the end-to-end cases once here reached),
 and the ranking's count of the costlier nodes a ring encloses (:class:`~rmdijkstra.geodesic.finder._RowIndex`).
@@ -29,7 +31,7 @@ import pytest
 import shapely
 
 from rmdijkstra.geodesic.candidates import corridor_start, screened
-from rmdijkstra.geodesic.impassable import _SETTLED, around_impassable
+from rmdijkstra.geodesic.impassable import _SETTLED, _End, around_impassable
 from rmdijkstra.geodesic.polygons import polygon_boundary
 from rmdijkstra.geodesic.refine import screen
 from rmdijkstra.limits import as_obstacles
@@ -41,8 +43,6 @@ EXTENT = 5000.0
 BOUNDS = (0.0, EXTENT, 0.0, EXTENT)
 # A path held at a corner touches the polygon: it may lie this fraction of the workspace inside (rounding).
 ROUNDING_DEPTH = 1e-9
-# The recorded screening's length is met to this, relative (the same path: see the module's docstring).
-SAME_PATH = 1e-9
 # Points along a screened curve at which it is checked against the polygons.
 CHECK_POINTS = 4001
 
@@ -57,7 +57,7 @@ def terrain(n: int, seed: int) -> tuple:
 
 
 def recorded(name: str) -> dict:
-    """A recorded case: n, seed, call, corridor (m, 2), options (a dict), length, settled."""
+    """A recorded case: n, seed, call, corridor (m, 2), options (a dict), length, settled, contacts (k, 4)."""
     with np.load(DATA / f"{name}.npz") as saved:
         case = dict(saved)
     case["options"] = dict(zip(case.pop("option_names").tolist(), case.pop("option_values").tolist()))
@@ -81,6 +81,22 @@ def screening(name: str) -> tuple:
     return found, failure, pieces, case
 
 
+def contact_rows(found) -> np.ndarray:
+    """What holds a screened path, (k, 4) in lexicographic order: a polygon corner as (x, y, NaN, NaN), a polygon
+    edge it runs along as that edge's two vertices (x0, y0, x1, y1), not where the path meets and leaves it (which
+    the screening's tolerance decides); (0, 4) when nothing holds it."""
+    rows = []
+    for entry in [] if found is None or found.contacts is None else found.contacts.entries[1:-1]:
+        if isinstance(entry, _End):
+            if not entry.leaving:
+                edge = entry.edge
+                rows.append((*edge.point(edge.ends[0]), *edge.point(edge.ends[1])))
+        else:
+            rows.append((*entry.point, np.nan, np.nan))
+    rows_array = np.array(rows, float).reshape(-1, 4)
+    return rows_array[np.lexsort(rows_array.T[::-1])]
+
+
 def settled(found, pieces: dict) -> bool:
     """Whether the search that gave ``found`` settled: it is kept among the query's settled searches."""
     return found is not None and any(kept is found for kept in pieces.get(_SETTLED, {}).values())
@@ -99,7 +115,8 @@ def assert_a_passable_path_shorter_than_the_lattices(found, case: dict) -> None:
     corners = np.array([c["corner"] for c in found.contacts.described() if "corner" in c]).reshape(-1, 2)
     assert all(np.min(np.hypot(*(vertices - c).T)) == 0.0 for c in corners)
     assert found.length < polyline_length(dem, case["corridor"], warn=False)
-    assert found.length == pytest.approx(float(case["length"]), rel=SAME_PATH)
+    assert np.array_equal(contact_rows(found), case["contacts"], equal_nan=True)
+    assert found.length == pytest.approx(float(case["length"]), rel=case["options"]["rtol"])
 
 
 def test_a_new_edges_end_that_turns_the_next_piece_back_in_slides_first():

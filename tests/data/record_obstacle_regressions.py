@@ -8,7 +8,8 @@ tests fails with its fix reverted.
 :func:`~rmdijkstra.geodesic.impassable.around_impassable` (a corridor's screening among the hundred polygons)
 in the plan of test_obstacle_geodesic's hilly-raster test on an n x n raster among the obstacles of ``seed``: the
 ``call``-th one. Kept: the corridor's lattice path (its points, (m, 2)), the screening's options, and what the
-call gives on its own (a fresh cache of pieces): its length and whether its contacts settled. The raster and the
+call gives on its own (a fresh cache of pieces): its length, its contacts (the polygon corners and edges that
+hold it) and whether they settled. The raster and the
 polygons are regenerated from (n, seed) by tests/support.py.
 """
 
@@ -79,12 +80,17 @@ def record() -> None:
             option_values=np.array(values, float),
             length=np.nan,
             settled=False,
+            contacts=np.empty((0, 4)),
         )
         found, _, pieces, case = regressions.screening(name)
         assert np.array_equal(regressions.start_curve(case).nodes, nodes)  # the pipeline's own first curve
         with np.load(DATA / f"{name}.npz") as saved:
             kept = dict(saved)
-        kept.update(length=np.nan if found is None else found.length, settled=regressions.settled(found, pieces))
+        kept.update(
+            length=np.nan if found is None else found.length,
+            settled=regressions.settled(found, pieces),
+            contacts=regressions.contact_rows(found),
+        )
         np.savez_compressed(DATA / f"{name}.npz", **kept)
         print(f"{name}: {len(corridor)} corridor points, length {kept['length']!r}, settled {kept['settled']}")
 
