@@ -12,7 +12,11 @@ the issue measured 260 s (scaled by 260 / the old suite's time today).
     python benchmarks/bench_suite.py --repeat 2        # two interleaved rounds, the median of each
 
 The old commit is checked out in a temporary worktree and run with this checkout's virtual environment
-(its PYTHONPATH pointing at the worktree's ``src``). Not part of the tests; takes about 10 minutes.
+(its PYTHONPATH pointing at the worktree's ``src``; this checkout is the one the environment installed).
+Every suite runs as CI and a user run it, with bytecode written: PYTHONDONTWRITEBYTECODE, where it is set,
+is left out of their environment (it makes every worker and every subprocess compile the package again: 5 s
+of each collection), and both trees are compiled once before the first run, as ``pip install .`` and a
+first collection leave them. Not part of the tests; takes about 10 minutes.
 """
 
 from __future__ import annotations
@@ -39,9 +43,18 @@ NEW_RUNS = {
 TARGETS = {"whole suite": 120.0, '-m "not slow"': 60.0}
 
 
-def run_suite(command: list[str], cwd: Path) -> tuple[float, str]:
-    """Wall seconds of one pytest run in ``cwd`` (its own ``src`` first on the path), and its summary line."""
-    env = dict(os.environ, PYTHONPATH=str(cwd / "src"), MPLBACKEND="Agg")
+def suite_environment(cwd: Path, is_old: bool) -> dict[str, str]:
+    """The environment a suite runs in: bytecode written, the old tree's ``src`` first on the path."""
+    env = {key: value for key, value in os.environ.items() if key not in ("PYTHONDONTWRITEBYTECODE", "PYTHONPATH")}
+    env["MPLBACKEND"] = "Agg"
+    if is_old:
+        env["PYTHONPATH"] = str(cwd / "src")
+    return env
+
+
+def run_suite(command: list[str], cwd: Path, is_old: bool) -> tuple[float, str]:
+    """Wall seconds of one pytest run in ``cwd``, and its summary line."""
+    env = suite_environment(cwd, is_old)
     began = time.perf_counter()
     done = subprocess.run(
         [sys.executable, "-m", *command], cwd=cwd, env=env, capture_output=True, text=True, check=False
@@ -68,10 +81,18 @@ def main() -> None:
         if not args.skip_old:
             subprocess.run(["git", "worktree", "add", "-q", "--detach", str(old), args.old], cwd=ROOT, check=True)
         try:
+            for tree in [ROOT] if args.skip_old else [old, ROOT]:
+                subprocess.run(
+                    [sys.executable, "-m", "compileall", "-q", "src", "tests"],
+                    cwd=tree,
+                    check=False,
+                    capture_output=True,
+                    env=suite_environment(tree, tree != ROOT),
+                )
             # Interleaved, so that a machine slowing down or speeding up meets every suite alike.
             for _ in range(args.repeat):
                 for name, command, is_old in runs:
-                    timed[name].append(run_suite(command, old if is_old else ROOT))
+                    timed[name].append(run_suite(command, old if is_old else ROOT, is_old))
         finally:
             if not args.skip_old:
                 subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT, check=True)
