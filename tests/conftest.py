@@ -15,6 +15,21 @@ settings.register_profile(
 settings.load_profile("rmdijkstra")
 
 
+#: The fixture a test asks for when it runs on a real Dask cluster (directly, or through a module's ``cluster`` or
+#: ``client``): such a test is end to end on purpose, so ``slow`` by the marker's definition (pyproject.toml).
+CLUSTER_FIXTURE = "dask_cluster"
+
+
+def pytest_collection_modifyitems(items):
+    """Mark ``slow`` every test on the module's real Dask cluster of worker processes: ``-m "not slow"`` is the
+    quick loop, and those two processes cost seconds to start and take a core from the other tests while they run
+    (the quick loop's user time falls by a sixth without them). The Dask code path stays in the quick loop through
+    the tests that start an in-process cluster of threads of their own (test_adversarial_batches.py)."""
+    for item in items:
+        if CLUSTER_FIXTURE in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.slow)
+
+
 @pytest.fixture(autouse=True, scope="session")
 def _blas_on_one_thread():
     """BLAS on one thread for the whole session, as the command line runs it.
