@@ -110,16 +110,91 @@ def test_the_envelope_of_a_folded_front_is_its_outside():
     assert touching.tolist() == [True, True, True, True, False, True, True, True]  # edge 4: (1, 2) to (3, 2)
 
 
-def test_what_is_not_certified_says_why():
+def test_what_is_not_certified_by_discs_says_why_and_gets_the_bounds_that_hold_everywhere():
     peak = rmdijkstra.scenario("one-peak")
     x = np.linspace(0.0, 10.0, 41)
     X, Y = np.meshgrid(x, x)
     dem = rmdijkstra.RasterSurface(peak.surface.height(X, Y), x=x, y=x)
     on_raster = rmdijkstra.plan(dem, (1.0, 1.0), (9.0, 9.0), method="geodesic")
-    assert on_raster.lower_bound is None and "rasters" in on_raster.certificate.reason
-    limited = rmdijkstra.plan(peak.surface, peak.start, peak.goal, bounds=peak.bounds, samples=300, rng=0, max_slope=30)
-    assert limited.lower_bound is None and "slope limits" in limited.certificate.reason
+    found = on_raster.certificate
+    assert "a raster gets no geodesic discs" in found.reason and found.by == certificate.BY_CHORD
+    # The chord in space between the ends, on the raster's own heights (the peak's at the two cell centres).
+    rise = float(dem.height(np.array([9.0]), np.array([9.0]))[0] - dem.height(np.array([1.0]), np.array([1.0]))[0])
+    assert found.lower_bound == pytest.approx(np.sqrt(8.0**2 + 8.0**2 + rise**2), rel=1e-14)
+    assert found.lower_bound < on_raster.length
     assert certificate.certify(peak.surface, (3.0, 3.0), (3.0, 3.0), 0.0).lower_bound == 0.0
+    assert rmdijkstra.plan(dem, (1.0, 1.0), (1.0, 1.0), method="geodesic").lower_bound == 0.0
+
+
+#: A plane rising at 30 degrees along x, climbed and descended under a limit of 20 degrees: too steep to go
+#: straight, so the shortest path zig-zags at the limit, and its length is the rise over sin(20 degrees).
+STEEP_PLANE, STEEP_RISE = "0.5773502691896257 * x", 10 * 0.5773502691896257
+
+
+@pytest.mark.parametrize(
+    "start, goal, limits",
+    [
+        ((0.0, 0.0), (10.0, 0.0), {"max_slope": 20}),
+        ((10.0, 0.0), (0.0, 0.0), {"max_uphill": 40, "max_downhill": 20}),  # down: the descent's limit
+    ],
+)
+def test_under_a_slope_limit_the_climbs_bound_certifies_the_switchback_geodesic(start, goal, limits):
+    result = rmdijkstra.plan(STEEP_PLANE, start, goal, bounds=(0, 10, -5, 5), method="geodesic", **limits)
+    exact = STEEP_RISE / np.sin(np.radians(20.0))
+    found = result.certificate
+    assert found.by == certificate.BY_CLIMB and found.leaves_out == "a slope limit"
+    assert found.lower_bound <= exact <= found.lower_bound * (1 + 1e-14)  # the climb's bound is the closed form
+    assert found.lower_bound <= result.length <= found.lower_bound * (1 + 1e-12)  # the result, certified
+
+
+def test_round_an_obstacle_the_bound_is_the_free_surfaces_and_says_so():
+    import shapely
+
+    # On a plane the free geodesic is the chord in space: that bound is exact, and the discs' only near it.
+    plane = "0.5*x + 0.2*y"
+    box = [shapely.box(4, 4, 6, 6)]
+    result = rmdijkstra.plan(plane, (1.0, 1.0), (9.0, 9.0), bounds=(0, 10, 0, 10), method="geodesic", obstacles=box)
+    found = result.certificate
+    assert found.by == certificate.BY_CHORD and found.leaves_out == "obstacles"
+    assert found.lower_bound == pytest.approx(np.sqrt(8.0**2 + 8.0**2 + (0.5 * 8 + 0.2 * 8) ** 2), rel=1e-14)
+    assert found.lower_bound < result.length  # the detour round the box: the bound holds, loosely
+    # On one-peak, the discs: the free geodesic's length (1e-11), below the detour round a box on its way.
+    peak = rmdijkstra.scenario("one-peak")
+    free = peak.plan("geodesic").length
+    result = peak.plan("geodesic", obstacles=[shapely.box(4.0, 1.0, 5.0, 4.0)])
+    found = result.certificate
+    assert found.by == certificate.BY_DISCS and found.leaves_out == "obstacles"
+    assert free * (1 - TIGHT) <= found.lower_bound <= free * (1 + ROUNDING) < result.length
+
+
+@settings(max_examples=6, deadline=None)
+@given(
+    slope=st.floats(0.05, 1.5),
+    limit=st.floats(5.0, 60.0),
+    ends=st.tuples(*[st.floats(0.5, 9.5)] * 4),
+)
+def test_under_any_limit_on_a_plane_no_graph_path_is_below_the_bound(slope, limit, ends):
+    """The bounds that hold everywhere, against lattice paths under the limit (the discs are skipped: their
+    rays are test_the_bound_is_never_above_a_measured_path's)."""
+    x0, y0, x1, y1 = ends
+    try:
+        result = rmdijkstra.plan(
+            f"{slope!r} * x",
+            (x0, y0),
+            (x1, y1),
+            bounds=(0, 10, 0, 10),
+            graph="lattice",
+            resolution=33,
+            max_slope=limit,
+        )
+    except rmdijkstra.NoPathError:
+        return
+    rise = slope * (x1 - x0)
+    floors = certificate._floors(result, result.surface)
+    chord = np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + rise**2)
+    assert floors[0] == (pytest.approx(chord, rel=1e-14), certificate.BY_CHORD)
+    assert floors[1][0] == pytest.approx(abs(rise) / np.sin(np.radians(limit)), rel=1e-14)
+    assert max(floors)[0] <= result.length * (1 + ROUNDING)
 
 
 def test_rays_that_meet_a_point_where_the_surface_is_not_defined_give_no_bound():

@@ -17,13 +17,16 @@ are bisected (rays through their quarters) for a few rounds, so that the gap lef
 
 The surface must be smooth where the rays go (a gradient and Hessian everywhere within the result's length
 of either end, as analytic surfaces have): a raster, whose heights stop at its edges and whose bilinear
-spline creases, no-data, obstacles and slope limits are not certified here (:func:`certify_result` says so).
+spline creases, gets no discs here (:func:`certify_result` gives it the bounds that hold everywhere, and says
+so). Obstacles and slope limits are left out of the discs: the bound is the free surface's, which holds for the
+paths they allow too, loosely.
 """
 
 from __future__ import annotations
 
+import math
 import numbers
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -32,7 +35,7 @@ from scipy.spatial.distance import cdist
 
 from .._validation import as_point, as_positive_float
 from ..errors import SurfaceError
-from ..surfaces.protocol import evaluate_gradient, evaluate_hessian
+from ..surfaces.protocol import evaluate_gradient, evaluate_height, evaluate_hessian
 
 __all__ = ["Certificate", "certify", "certify_result"]
 
@@ -53,6 +56,13 @@ MOST_RAY_STEPS = 2_000_000
 #: (:func:`_point_cost`; four-peaks' certificate takes about 5e6 a fan; a differenced gradient, or steep short
 #: waves, would take minutes: no bound then, and why).
 MOST_POINT_EVALUATIONS = 20_000_000
+#: What a bound stands on (``Certificate.by``): the discs, or a bound that holds on any surface under any rule.
+BY_DISCS = "geodesic discs"
+BY_CHORD = "the straight line in space between the ends"
+BY_CLIMB = "the rise at the steepest slope allowed"
+#: The bounds that hold everywhere are shaved by this fraction: on a plane under a slope limit the climb's bound
+#: is the switchback path's own length, and a bound an ulp above the measured length would claim too much.
+FLOOR_ROUNDING = 8 * np.finfo(float).eps
 #: The rays' integration (DOP853) tolerances: the one used, and the looser one that estimates its error.
 ODE_RTOL, ODE_LOOSE_RTOL = 1e-12, 1e-10
 
@@ -75,6 +85,13 @@ class Certificate:
         ... and what it had to exceed there: the two edges' sagittas and integration errors.
     reason : str
         What stopped the discs short of the result's length ("" where nothing did), or why there is no bound.
+    leaves_out : str
+        The result's rules the discs do not see ("" where none): obstacles, a slope limit. The bound holds
+        all the same, since a rule only takes paths away, but it is the free surface's, loose by as much as
+        the rules lengthen the shortest path (:func:`certify_result`).
+    by : str
+        What the bound stands on: :data:`BY_DISCS`, :data:`BY_CHORD` or :data:`BY_CLIMB` (the largest of
+        those :func:`certify_result` found); "" where there is none.
     """
 
     lower_bound: float | None
@@ -83,6 +100,8 @@ class Certificate:
     gap: float
     margin: float
     reason: str
+    leaves_out: str = ""
+    by: str = BY_DISCS
 
     def to_dict(self) -> dict:
         """The attributes, JSON-ready (lists for the pairs)."""
@@ -410,7 +429,7 @@ def certify(surface, start, goal, length: float) -> Certificate:
             if fan_s.too_costly or fan_g.too_costly
             else "the rays' integration failed, or a ray met a singular point"
         )
-        return Certificate(None, (0.0, 0.0), (0, 0), 0.0, 0.0, why)
+        return Certificate(None, (0.0, 0.0), (0, 0), 0.0, 0.0, why, by="")
     t_s, t_g, closest, reason = _radii(fan_s, fan_g, length)
     for _ in range(REFINING_ROUNDS):  # cutting the edges that come closest finer narrows their margins
         if reason != MET:
@@ -439,21 +458,53 @@ def certify(surface, start, goal, length: float) -> Certificate:
         closest.gap,
         closest.margin,
         reason if bound is not None else f"no disc could be grown: {reason}",
+        by=BY_DISCS if bound is not None else "",
     )
 
 
+def _floors(result, surface) -> list[tuple[float, str]]:
+    """Bounds that hold on any surface under any rule, each with what it stands on: the straight line in space
+    between the ends (a path on the surface is a curve in space), and, under a slope limit, the rise over the
+    sine of the steepest climb (or descent) allowed, since a unit of path rises at most that much."""
+    (x0, y0), (x1, y1) = result.start, result.goal
+    z0, z1 = evaluate_height(surface, np.array([x0, x1]), np.array([y0, y1]))
+    rise = float(z1 - z0)
+    floors = [(math.hypot(x1 - x0, y1 - y0, rise), BY_CHORD)]
+    if result.slope_limit is not None:
+        up, down = result.slope_limit.sines  # 1 where a direction is not limited: the rise itself, below the chord
+        floors.append((rise / up if rise > 0 else -rise / down, BY_CLIMB))
+    return [(bound * (1.0 - FLOOR_ROUNDING), by) for bound, by in floors]
+
+
 def certify_result(result) -> Certificate:
-    """:func:`certify` for a planned result, between its ends, grown to its length; where the surface or the
-    rules are not what the discs can stand for (a raster, obstacles, a slope limit, no surface), no bound, and
-    why."""
+    """A lower bound for a planned result, between its ends: the best of :func:`certify`'s discs (grown to its
+    length) and the bounds that hold everywhere (``by`` says which).
+
+    Those are the straight line in space between the ends and, under a slope limit, the rise over the sine of
+    the steepest climb allowed (on a plane steeper than the limit, the switchbacks' own length). With
+    obstacles or a slope limit the discs are the free surface's: every path the rules allow is a path of the
+    free surface, so none is shorter than its bound either, and ``leaves_out`` names the rules (the discs are
+    then loose by what the rules add to the shortest path: a detour round an obstacle in the way). A raster
+    gets no discs yet, only the bounds that hold everywhere; a result without its surface, no bound.
+    """
     surface = result.surface
     nothing = (0.0, 0.0), (0, 0), 0.0, 0.0
     if surface is None:
-        return Certificate(None, *nothing, "the result has no surface (unpickled without it)")
+        return Certificate(None, *nothing, "the result has no surface (unpickled without it)", by="")
+    if np.array_equal(result.start, result.goal):
+        return certify(surface, result.start, result.goal, 0.0)
+    floor, floor_by = max(_floors(result, surface))
     if getattr(surface, "spacing", None) is not None:
         # (Tried: on a bicubic 41 x 41 peak the rays took 5 to 88 s, the spline's cells slowing every step, and
         # the raster's edge held the discs 15 to 84 % short: rays that leave it have no heights.)
-        return Certificate(None, *nothing, "rasters are not certified yet (the rays would leave their heights)")
-    if result.obstacles is not None or result.slope_limit is not None:
-        return Certificate(None, *nothing, "obstacles and slope limits are not certified yet (the discs ignore them)")
-    return certify(surface, result.start, result.goal, result.length)
+        why = f"a raster gets no geodesic discs yet (the rays would leave its heights): the bound is {floor_by}"
+        return Certificate(floor, *nothing, why, by=floor_by)
+    rules = [
+        name
+        for name, rule in (("obstacles", result.obstacles), ("a slope limit", result.slope_limit))
+        if rule is not None
+    ]
+    found = replace(certify(surface, result.start, result.goal, result.length), leaves_out=" and ".join(rules))
+    if found.lower_bound is None or found.lower_bound < floor:
+        return replace(found, lower_bound=floor, by=floor_by)
+    return found

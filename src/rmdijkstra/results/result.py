@@ -210,8 +210,12 @@ class PlanResult(PlanResultBase):
         ``length - certificate.lower_bound`` bounds how much shorter any path can be than this one: the
         global error, whichever corridor the method took. Computed when first asked for (a second or a few on
         the paper's scenarios, more on steep short waves: rays shot round both ends), and kept; not pickled.
-        Its ``lower_bound`` is None, and its ``reason`` says why, on a raster, with obstacles or a slope limit
-        (not certified yet), or past its cap on work.
+        It is the best of the discs and two bounds that hold everywhere (``by`` says which): the straight line
+        in space between the ends, and under a slope limit the rise over the sine of the steepest slope allowed.
+        With obstacles or a slope limit the discs are the free surface's (``leaves_out`` names the rules: the
+        bound holds, loosely); a raster gets only the bounds that hold everywhere; the ``reason`` says what
+        stopped the discs (their cap on work, a singular point). ``lower_bound`` is None only for a result
+        unpickled without its surface.
         """
         return self._kept(_CERTIFICATE, certify_result)
 
