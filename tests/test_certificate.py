@@ -142,7 +142,7 @@ def test_under_a_slope_limit_the_climbs_bound_certifies_the_switchback_geodesic(
     result = rmdijkstra.plan(STEEP_PLANE, start, goal, bounds=(0, 10, -5, 5), method="geodesic", **limits)
     exact = STEEP_RISE / np.sin(np.radians(20.0))
     found = result.certificate
-    assert found.by == certificate.BY_CLIMB and found.leaves_out == "a slope limit"
+    assert found.by == certificate.BY_CLIMB and found.leaves_out == ""  # the climb sees the limit
     assert found.lower_bound <= exact <= found.lower_bound * (1 + 1e-14)  # the climb's bound is the closed form
     assert found.lower_bound <= result.length <= found.lower_bound * (1 + 1e-12)  # the result, certified
 

@@ -1077,3 +1077,60 @@ def test_a_bad_quadrature_is_one_line_naming_the_flag(run, value):
     status, out, err = run([*WALL_ARGS, "--quadrature", value])
     line = assert_one_line_error(status, out, err)
     assert "--quadrature" in line and value in line
+
+
+#: A plane rising at 30 degrees along x, climbed under a limit of 20 degrees: the shortest path zig-zags at the
+#: limit, and its length (the rise over sin 20 degrees) is what --certify's climb bound gives.
+STEEP = ["--surface", "0.5773502691896257*x", "--bounds", "0,10,-5,5", "--start", "0,0", "--method", "geodesic"]
+STEEP_LENGTH = 10 * 0.5773502691896257 / math.sin(math.radians(20.0))
+
+
+def test_certify_prints_the_lower_bound_and_what_it_stands_on(run):
+    status, out, err = run(["plan", *STEEP, "--goal", "10,0", "--max-slope", "20", "--certify"])
+    assert status == 0, err
+    line = next(line for line in out.splitlines() if line.startswith("  lower bound"))
+    bound = float(line.split()[2].rstrip(":"))
+    assert bound == pytest.approx(STEEP_LENGTH, rel=1e-10)
+    assert line.endswith("relative too long (by the rise at the steepest slope allowed)")
+    gap = float(re.search(r"at most (\S+) relative", line).group(1))
+    assert 0 <= gap < 1e-12
+    status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", "--certify", "--json"])
+    assert status == 0, err
+    record = json.loads(out)
+    assert record["certificate"]["by"] == "geodesic discs" and record["certificate"]["leaves_out"] == ""
+    assert record["length"] * (1 - 1e-6) <= record["certificate"]["lower_bound"] <= record["length"]
+
+
+def test_certify_gives_every_goal_its_certificate_and_without_it_none_is_computed(run, monkeypatch):
+    from rmdijkstra.results import result as result_module
+
+    argv = ["plan", *STEEP, "--goal", "10,0", "--goal", "10,3", "--max-slope", "20", "--json"]
+    status, out, err = run([*argv, "--certify"])
+    assert status == 0, err
+    routes = json.loads(out)["routes"]
+    assert [route["certificate"]["by"] for route in routes] == ["the rise at the steepest slope allowed"] * 2
+    assert all(route["certificate"]["lower_bound"] <= route["length"] for route in routes)
+    monkeypatch.setattr(result_module, "certify_result", lambda result: pytest.fail("certified unasked"))
+    status, out, err = run(argv)
+    assert status == 0 and all("certificate" not in route for route in json.loads(out)["routes"])
+
+
+def test_ctrl_c_while_certifying_keeps_the_routes_and_says_how_many_were_certified(run, monkeypatch, tmp_path):
+    from rmdijkstra.results import result as result_module
+
+    real, calls = result_module.certify_result, []
+
+    def interrupted_second(result):
+        calls.append(result)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(result)
+
+    monkeypatch.setattr(result_module, "certify_result", interrupted_second)
+    status, out, err = run(["plan", *STEEP, "--goal", "10,0", "--goal", "10,3", "--max-slope", "20", "--certify"])
+    assert status == 130
+    assert out.count("surface length") == 2 and out.count("  lower bound") == 1
+    assert err.strip().splitlines()[-1] == (
+        "rmdijkstra plan: interrupted; the routes are printed above and their files written, 1 of 2 with its "
+        "--certify bound"
+    )

@@ -424,7 +424,7 @@ def test_walls_from_geojson_give_the_readmes_length(cli):
 def test_switchbacks_under_a_slope_limit_climb_at_the_limit(cli):
     """README: switchbacks where it is too steep, on the Python example's 30 degree plane under a 20 degree limit:
     the summary names the limit and the climb at it, and the length is the closed form dz / sin(20 deg), as in
-    Python (16.8805925749)."""
+    Python (16.8805925749), certified by the climb's lower bound."""
     status, out, err = cli(readme_argv("--max-slope 20"))
     assert status == 0 and err == "", err
     shown = summary(out)
@@ -432,6 +432,10 @@ def test_switchbacks_under_a_slope_limit_climb_at_the_limit(cli):
     assert shown["refined as"].startswith("switchback polyline, ")
     closed_form = 10 * 0.5773502691896257 / np.sin(np.radians(20))
     assert number(shown["surface length"]) == round(closed_form, 10) == 16.8805925749
+    # --certify: the climb at the limit bounds every path from below, and this one is that long to 1e-12.
+    assert shown["lower bound"].startswith("16.8805925749: no path is shorter; this one is at most ")
+    assert shown["lower bound"].endswith("relative too long (by the rise at the steepest slope allowed)")
+    assert float(re.search(r"at most (\S+) relative", shown["lower bound"]).group(1)) < 1e-12
 
 
 def test_negative_values_as_typed_are_the_librarys_problem(cli):

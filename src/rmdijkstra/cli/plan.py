@@ -102,6 +102,13 @@ def _add_output(parser: argparse.ArgumentParser) -> None:
     output = parser.add_argument_group("output")
     output.add_argument("--json", action="store_true", help="print one JSON object instead of a summary")
     output.add_argument(
+        "--certify",
+        action="store_true",
+        help="also bound from below the length of every path between the ends (result.lower_bound: geodesic "
+        "discs about them, a second or a few on analytic surfaces; on a --dem only the chord in space, and "
+        "under a slope limit the climb at the limit): a 'lower bound' line, or a 'certificate' object in --json",
+    )
+    output.add_argument(
         "--plot",
         metavar="FILE",
         action=shared.Once,
@@ -251,13 +258,20 @@ def run(args) -> int:
         timings["total"] = planner.timings["total"] + results[0].timings["total"]
         results[0] = replace(results[0], timings=timings)
     found = [r for r in results if r is not None]
-    _print(args, chosen.name, planner, start, goals, results, seed, reasons)
+    certificates, stopped = _certificates(found) if args.certify else ({}, None)
+    _print(args, chosen.name, planner, start, goals, results, seed, reasons, certificates=certificates)
     with after_the_results("the files asked for"):
         if len(found) == 1:
             _write_route_files(args, found[0])
         if args.plot and found:  # after the results are out: a figure that cannot be written loses nothing
             with shared.about_the_figure(args.plot):
                 _plot(results, args.plot)
+    if stopped is not None:  # Ctrl-C while certifying: the routes and files are out, the bounds said missing
+        stopped.kept = (  # type: ignore[attr-defined]  # said on the command line's last line
+            f"the routes are printed above and their files written, {len(certificates)} of {len(found)} "
+            "with its --certify bound"
+        )
+        raise stopped
     if len(found) < len(results):
         first = next(index for index, result in enumerate(results) if result is None)
         seeded = "" if seed is None else f" (seed {seed})"
@@ -317,15 +331,30 @@ def _print_finished(args, name, planner, start, goals, seed, stop: Interrupted) 
     )
 
 
-def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=frozenset()) -> None:
+def _certificates(found: list) -> tuple[dict[int, object], KeyboardInterrupt | None]:
+    """Each route's certificate (--certify), by ``id`` of its result, computed before anything is printed so
+    that the JSON holds them; and the Ctrl-C (or SIGTERM) that stopped them, if one did: the routes are kept,
+    printed with the bounds found so far, and run() raises it after the files."""
+    certificates: dict[int, object] = {}
+    try:
+        for result in found:
+            certificates[id(result)] = result.certificate
+    except KeyboardInterrupt as stop:
+        return certificates, stop
+    return certificates, None
+
+
+def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=frozenset(), certificates=None) -> None:
     """The results, as one JSON object or as summaries: every route found, and every goal not reached (or,
-    ``unplanned``, not planned: the run was interrupted)."""
+    ``unplanned``, not planned: the run was interrupted); with ``certificates`` (by ``id`` of a result), each
+    route's under ``"certificate"``, or its ``lower bound`` line."""
     found = [r for r in results if r is not None]
+    certificates = certificates or {}
     if args.json:
         where = _coordinates(planner.surface)
         if len(results) == 1:
             record = (
-                {"problem": name, **where, **_route(planner, start, goals[0], results[0])}
+                {"problem": name, **where, **_route(planner, start, goals[0], results[0], certificates)}
                 if found
                 else {
                     "problem": name,
@@ -343,7 +372,7 @@ def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=
                 **where,
                 "planner": {**planner.options.as_dict(), "timings": planner.timings},
                 "routes": [
-                    _route(planner, start, g, r)
+                    _route(planner, start, g, r, certificates)
                     if r is not None
                     else {**_route(planner, start, g, None), "not_planned": "interrupted"}
                     if index in unplanned
@@ -363,7 +392,7 @@ def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=
             if len(results) > 1:
                 print(f"no path to goal {tuple(map(float, goal))}: {reasons[index]}")
         else:
-            print(_summary(result, name, args.plot if len(results) == 1 else None))
+            print(_summary(result, name, args.plot if len(results) == 1 else None, certificates.get(id(result))))
     if len(results) > 1:
         print(
             f"{len(found)} of {len(results)} goals reached on one planner (built in "
@@ -391,15 +420,18 @@ def _coordinates(surface) -> dict:
     return {"crs": crs, "length_unit": length_unit(surface)}
 
 
-def _route(planner, start, goal, result) -> dict:
+def _route(planner, start, goal, result, certificates=None) -> dict:
     """One route's JSON: a result's to_dict, or (``result`` None) its start and goal, in one coordinate system
     per key: the plane's under ``start``/``goal``; on a geographic raster, longitude (-180..180) and latitude
-    under ``lonlat`` (as ``to_dict`` writes them) and the start and goal as typed under ``given``."""
+    under ``lonlat`` (as ``to_dict`` writes them) and the start and goal as typed under ``given``. A result's
+    certificate, where ``certificates`` holds it (--certify), is under ``certificate``."""
     frame = getattr(planner.surface, "frame", None)
     geographic = getattr(frame, "geographic", False)
     typed = {"start": [float(c) for c in start], "goal": [float(c) for c in goal]}
     if result is not None:
         record = result.to_dict()
+        if certificates and id(result) in certificates:
+            record["certificate"] = certificates[id(result)].to_dict()
     elif geographic:
         assert frame is not None  # a geographic surface has its frame
         plane = {key: [float(c) for c in frame.to_plane(*value)] for key, value in typed.items()}
@@ -429,9 +461,9 @@ def _plot(results, path: str) -> None:
     shared.save_figure(fig, path)
 
 
-def _summary(result, name: str, plot_path: str | None) -> str:
+def _summary(result, name: str, plot_path: str | None, certificate=None) -> str:
     """A result's summary: what it planned on, its lengths, its method's own lines (its strategy's
-    ``describe``), the slope limit, the time."""
+    ``describe``), the slope limit, the certificate (--certify), the time."""
     from ..planner import describe
 
     options, diagnostics = result.options, result.diagnostics
@@ -453,10 +485,26 @@ def _summary(result, name: str, plot_path: str | None) -> str:
             f"  slope limit     {limits} deg{binding}; steepest climb {diagnostics['steepest_climb']:.4f} deg, "
             f"descent {diagnostics['steepest_descent']:.4f} deg"
         )
+    if certificate is not None:
+        lines.append(_certificate_line(certificate, result.length, unit))
     lines.append(f"  time            {result.timings['total']:.3f} s")
     if plot_path:
         lines.append(f"  figure          {plot_path}")
     return "\n".join(lines)
+
+
+def _certificate_line(certificate, length: float, unit: str | None) -> str:
+    """The summary's ``lower bound`` line: the bound, how far below the route's length it is (what the route
+    can be too long by, at most), and what it stands on and leaves out."""
+    bound = certificate.lower_bound
+    if bound is None:
+        return f"  lower bound     none: {certificate.reason}"
+    gap = (length - bound) / length if length > 0 else 0.0
+    left_out = f", leaving out {certificate.leaves_out}" if certificate.leaves_out else ""
+    return (
+        f"  lower bound     {shared.length_text(bound, unit)}: no path is shorter; this one is at most "
+        f"{max(gap, 0.0):.2e} relative too long (by {certificate.by}{left_out})"
+    )
 
 
 def _goal_line(result) -> str:

@@ -86,9 +86,9 @@ class Certificate:
     reason : str
         What stopped the discs short of the result's length ("" where nothing did), or why there is no bound.
     leaves_out : str
-        The result's rules the discs do not see ("" where none): obstacles, a slope limit. The bound holds
-        all the same, since a rule only takes paths away, but it is the free surface's, loose by as much as
-        the rules lengthen the shortest path (:func:`certify_result`).
+        The result's rules the bound does not see ("" where none): obstacles, a slope limit (which the climb's
+        bound does see). The bound holds all the same, since a rule only takes paths away, but it is loose by
+        as much as the rules lengthen the shortest path (:func:`certify_result`).
     by : str
         What the bound stands on: :data:`BY_DISCS`, :data:`BY_CHORD` or :data:`BY_CLIMB` (the largest of
         those :func:`certify_result` found); "" where there is none.
@@ -498,13 +498,15 @@ def certify_result(result) -> Certificate:
         # (Tried: on a bicubic 41 x 41 peak the rays took 5 to 88 s, the spline's cells slowing every step, and
         # the raster's edge held the discs 15 to 84 % short: rays that leave it have no heights.)
         why = f"a raster gets no geodesic discs yet (the rays would leave its heights): the bound is {floor_by}"
-        return Certificate(floor, *nothing, why, by=floor_by)
+        found = Certificate(floor, *nothing, why, by=floor_by)
+    else:
+        found = certify(surface, result.start, result.goal, result.length)
+        if found.lower_bound is None or found.lower_bound < floor:
+            found = replace(found, lower_bound=floor, by=floor_by)
+    # What the bound does not see: the discs and the chord see no rule; the climb sees the slope limit.
     rules = [
         name
         for name, rule in (("obstacles", result.obstacles), ("a slope limit", result.slope_limit))
-        if rule is not None
+        if rule is not None and not (name == "a slope limit" and found.by == BY_CLIMB)
     ]
-    found = replace(certify(surface, result.start, result.goal, result.length), leaves_out=" and ".join(rules))
-    if found.lower_bound is None or found.lower_bound < floor:
-        return replace(found, lower_bound=floor, by=floor_by)
-    return found
+    return replace(found, leaves_out=" and ".join(rules))
