@@ -136,6 +136,7 @@ STEEP_PLANE, STEEP_RISE = "0.5773502691896257 * x", 10 * 0.5773502691896257
     [
         ((0.0, 0.0), (10.0, 0.0), {"max_slope": 20}),
         ((10.0, 0.0), (0.0, 0.0), {"max_uphill": 40, "max_downhill": 20}),  # down: the descent's limit
+        ((0.0, 0.0), (10.0, 0.0), {"max_uphill": 20, "max_downhill": 40}),  # up: the climb's
     ],
 )
 def test_under_a_slope_limit_the_climbs_bound_certifies_the_switchback_geodesic(start, goal, limits):
@@ -143,8 +144,10 @@ def test_under_a_slope_limit_the_climbs_bound_certifies_the_switchback_geodesic(
     exact = STEEP_RISE / np.sin(np.radians(20.0))
     found = result.certificate
     assert found.by == certificate.BY_CLIMB and found.leaves_out == ""  # the climb sees the limit
-    assert found.lower_bound <= exact <= found.lower_bound * (1 + 1e-14)  # the climb's bound is the closed form
-    assert found.lower_bound <= result.length <= found.lower_bound * (1 + 1e-12)  # the result, certified
+    # The climb at the limit as the planner holds it (SLOPE_TOLERANCE, 1e-9 on its tangent): the closed form
+    # less 1e-9 cos^2(20 degrees), and the result within that of its bound.
+    assert found.lower_bound == pytest.approx(exact * (1 - 1e-9 * np.cos(np.radians(20.0)) ** 2), rel=1e-14)
+    assert found.lower_bound <= result.length <= found.lower_bound * (1 + 1e-9)  # the result, certified
 
 
 def test_round_an_obstacle_the_bound_is_the_free_surfaces_and_says_so():
@@ -173,9 +176,9 @@ def test_round_an_obstacle_the_bound_is_the_free_surfaces_and_says_so():
     limit=st.floats(5.0, 60.0),
     ends=st.tuples(*[st.floats(0.5, 9.5)] * 4),
 )
-def test_under_any_limit_on_a_plane_no_graph_path_is_below_the_bound(slope, limit, ends):
-    """The bounds that hold everywhere, against lattice paths under the limit (the discs are skipped: their
-    rays are test_the_bound_is_never_above_a_measured_path's)."""
+def test_under_any_limit_on_a_plane_the_bound_is_the_closed_forms_and_never_above_the_path(slope, limit, ends):
+    """On a plane rising ``slope`` along x, a lattice path under the limit: the certificate is the chord in space
+    or the climb at the limit (each in closed form), and never above the path's measured length."""
     x0, y0, x1, y1 = ends
     try:
         result = rmdijkstra.plan(
@@ -190,11 +193,60 @@ def test_under_any_limit_on_a_plane_no_graph_path_is_below_the_bound(slope, limi
     except rmdijkstra.NoPathError:
         return
     rise = slope * (x1 - x0)
-    floors = certificate._floors(result, result.surface)
     chord = np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + rise**2)
-    assert floors[0] == (pytest.approx(chord, rel=1e-14), certificate.BY_CHORD)
-    assert floors[1][0] == pytest.approx(abs(rise) / np.sin(np.radians(limit)), rel=1e-14)
-    assert max(floors)[0] <= result.length * (1 + ROUNDING)
+    climb = abs(rise) / np.sin(np.arctan(np.tan(np.radians(limit)) * (1 + 1e-9)))
+    found = result.certificate
+    assert found.lower_bound <= result.length
+    assert found.lower_bound >= max(chord, climb) * (1 - 1e-14) or found.lower_bound == result.length
+
+
+def test_a_bound_that_reaches_the_measured_length_is_held_there():
+    """Two cases where a bound that holds came out above the measured length (found in review): a switchback
+    path of 2752 legs whose lengths' rounding adds up, and a straight line in space on a cubic raster whose
+    quadrature measures it 2.6e-13 short. The bound is held at the length, and says so."""
+    plane = rmdijkstra.plan(
+        "-0.3913910681933799*x + -1.488797273843772*y",
+        (8.300477298017455, 1.5446108106143985),
+        (2.6759930456378545, 8.803321539808287),
+        bounds=(0, 10, 0, 10),
+        method="geodesic",
+        max_slope=33.038494542763274,
+    )
+    assert plane.certificate.by == certificate.BY_CLIMB
+    assert plane.length * (1 - 1e-9) <= plane.lower_bound <= plane.length
+    x = np.linspace(0.0, 10.0, 41)
+    X, Y = np.meshgrid(x, x)
+    dem = rmdijkstra.RasterSurface(0.6 * X + 0.3 * np.sin(Y), x=x, y=x)
+    line = rmdijkstra.plan(dem, (1.0, 5.0), (9.0, 5.0), method="geodesic")  # along y = 5: straight in space
+    found = line.certificate
+    assert found.by == certificate.BY_CHORD and found.lower_bound == line.length
+    assert found.lower_bound == pytest.approx(np.hypot(8.0, 0.6 * 8.0), rel=1e-12)
+    assert "held there" in found.reason
+
+
+def test_what_a_bound_leaves_out_is_named_in_every_combination():
+    import shapely
+
+    peak = rmdijkstra.scenario("one-peak")
+    box = [shapely.box(4.0, 1.0, 5.0, 4.0)]
+    # one-peak's gentle slopes under a 30 degree limit: the discs win, and see neither rule.
+    both = peak.plan(rng=0, max_slope=30, obstacles=box).certificate
+    assert both.by == certificate.BY_DISCS and both.leaves_out == "obstacles and a slope limit"
+    limited = peak.plan(rng=0, max_slope=30).certificate
+    assert limited.by == certificate.BY_DISCS and limited.leaves_out == "a slope limit"
+    # A raster with no-data under a slope limit too gentle to climb straight: the climb, which sees the limit.
+    x = np.linspace(0.0, 1000.0, 51)
+    X, Y = np.meshgrid(x, x)
+    heights = np.where((X > 800) & (Y > 800), np.nan, 0.3 * X)  # a corner of no-data, off the way
+    dem = rmdijkstra.RasterSurface(heights, x=x, y=x)
+    route = rmdijkstra.plan(dem, (100.0, 500.0), (600.0, 500.0), graph="lattice", max_slope=10)
+    found = route.certificate
+    rise = float(
+        dem.height(np.array([600.0]), np.array([500.0]))[0] - dem.height(np.array([100.0]), np.array([500.0]))[0]
+    )
+    assert found.by == certificate.BY_CLIMB and found.leaves_out == "no-data"
+    expected = rise / np.sin(np.arctan(np.tan(np.radians(10.0)) * (1 + 1e-9)))
+    assert found.lower_bound == pytest.approx(expected, rel=1e-14) and found.lower_bound <= route.length
 
 
 def test_rays_that_meet_a_point_where_the_surface_is_not_defined_give_no_bound():

@@ -1083,6 +1083,7 @@ def test_a_bad_quadrature_is_one_line_naming_the_flag(run, value):
 #: limit, and its length (the rise over sin 20 degrees) is what --certify's climb bound gives.
 STEEP = ["--surface", "0.5773502691896257*x", "--bounds", "0,10,-5,5", "--start", "0,0", "--method", "geodesic"]
 STEEP_LENGTH = 10 * 0.5773502691896257 / math.sin(math.radians(20.0))
+WALLS = Path(__file__).resolve().parents[1] / "docs" / "examples" / "walls.geojson"
 
 
 def test_certify_prints_the_lower_bound_and_what_it_stands_on(run):
@@ -1090,10 +1091,20 @@ def test_certify_prints_the_lower_bound_and_what_it_stands_on(run):
     assert status == 0, err
     line = next(line for line in out.splitlines() if line.startswith("  lower bound"))
     bound = float(line.split()[2].rstrip(":"))
-    assert bound == pytest.approx(STEEP_LENGTH, rel=1e-10)
-    assert line.endswith("relative too long (by the rise at the steepest slope allowed)")
-    gap = float(re.search(r"at most (\S+) relative", line).group(1))
-    assert 0 <= gap < 1e-12
+    # The climb at the limit as the planner holds it (to SLOPE_TOLERANCE, 1e-9): 8.8e-10 below the closed form.
+    assert STEEP_LENGTH * (1 - 1e-9) <= bound <= STEEP_LENGTH
+    assert re.search(r"relative too long \(by the rise at the steepest slope allowed; \d+\.\d{3} s\)$", line), line
+    assert float(re.search(r"at most (\S+) relative", line).group(1)) < 1e-9
+    status, out, err = run(["plan", *STEEP, "--goal", "10,0", "--max-slope", "20", "--certify", "--json"])
+    record = json.loads(out)
+    assert record["length"] * (1 - 1e-9) <= record["certificate"]["lower_bound"] <= record["length"]
+    assert record["certificate"]["leaves_out"] == "" and record["certificate"]["time_s"] >= 0
+    # Round walls, the discs of the free surface: the line names what the bound leaves out.
+    status, out, err = run(
+        ["plan", "--scenario", "one-peak", "--method", "geodesic", "--certify", "--obstacles", str(WALLS)]
+    )
+    assert status == 0, err
+    assert "(by geodesic discs, leaving out obstacles; " in out
     status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", "--certify", "--json"])
     assert status == 0, err
     record = json.loads(out)
@@ -1129,8 +1140,24 @@ def test_ctrl_c_while_certifying_keeps_the_routes_and_says_how_many_were_certifi
     monkeypatch.setattr(result_module, "certify_result", interrupted_second)
     status, out, err = run(["plan", *STEEP, "--goal", "10,0", "--goal", "10,3", "--max-slope", "20", "--certify"])
     assert status == 130
-    assert out.count("surface length") == 2 and out.count("  lower bound") == 1
+    assert out.count("surface length") == 2 and out.count("  lower bound     16.88059") == 1
+    assert out.count("  lower bound     not found: interrupted") == 1
     assert err.strip().splitlines()[-1] == (
-        "rmdijkstra plan: interrupted; the routes are printed above and their files written, 1 of 2 with its "
+        "rmdijkstra plan: interrupted; the routes are printed above, 1 of 2 with its --certify bound"
+    )
+    calls.clear()
+    profile = tmp_path / "route.csv"
+    status, out, err = run(["plan", *STEEP, "--goal", "10,0", "--max-slope", "20", "--certify", "--json"])
+    assert status == 0 and json.loads(out)["certificate"] is not None  # one route: the first call, certified
+    calls.clear()
+    calls.append(None)  # the next call is the second: interrupted
+    status, out, err = run(
+        ["plan", *STEEP, "--goal", "10,0", "--max-slope", "20", "--certify", "--json", "--profile", str(profile)]
+    )
+    record = json.loads(out)
+    assert status == 130 and record["interrupted"] is True and record["certificate"] is None
+    assert record["length"] == pytest.approx(STEEP_LENGTH, rel=1e-10) and profile.exists()
+    assert err.strip().splitlines()[-1] == (
+        "rmdijkstra plan: interrupted; the routes are printed above and --profile written, 0 of 1 with its "
         "--certify bound"
     )

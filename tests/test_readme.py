@@ -432,10 +432,12 @@ def test_switchbacks_under_a_slope_limit_climb_at_the_limit(cli):
     assert shown["refined as"].startswith("switchback polyline, ")
     closed_form = 10 * 0.5773502691896257 / np.sin(np.radians(20))
     assert number(shown["surface length"]) == round(closed_form, 10) == 16.8805925749
-    # --certify: the climb at the limit bounds every path from below, and this one is that long to 1e-12.
-    assert shown["lower bound"].startswith("16.8805925749: no path is shorter; this one is at most ")
-    assert shown["lower bound"].endswith("relative too long (by the rise at the steepest slope allowed)")
-    assert float(re.search(r"at most (\S+) relative", shown["lower bound"]).group(1)) < 1e-12
+    # --certify: the climb at the limit bounds every path from below, and this one is that long to 1e-9 (the limit
+    # is held to SLOPE_TOLERANCE, 1e-9 relative, so the bound is the climb at a hair steeper).
+    assert closed_form * (1 - 1e-9) <= number(shown["lower bound"].replace(":", " ")) <= closed_form
+    assert ": no path is shorter; this one is at most " in shown["lower bound"]
+    assert re.search(r"relative too long \(by the rise at the steepest slope allowed; \S+ s\)$", shown["lower bound"])
+    assert float(re.search(r"at most (\S+) relative", shown["lower bound"]).group(1)) < 1e-9
 
 
 def test_negative_values_as_typed_are_the_librarys_problem(cli):

@@ -5,7 +5,9 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from dataclasses import replace
+from typing import Any
 
 from .._validation import parameter_names
 from ..errors import Interrupted, InvalidValueError, NoPathError, RMDijkstraError
@@ -104,9 +106,10 @@ def _add_output(parser: argparse.ArgumentParser) -> None:
     output.add_argument(
         "--certify",
         action="store_true",
-        help="also bound from below the length of every path between the ends (result.lower_bound: geodesic "
-        "discs about them, a second or a few on analytic surfaces; on a --dem only the chord in space, and "
-        "under a slope limit the climb at the limit): a 'lower bound' line, or a 'certificate' object in --json",
+        help="also bound from below the length of every path between the ends (result.certificate): the "
+        "best of geodesic discs about them (analytic surfaces, a second or a few), the straight line in space "
+        "between them, and under a slope limit the rise at the steepest slope allowed; a 'lower bound' line "
+        "saying what the bound stands on and leaves out (obstacles, no-data), or a 'certificate' object in --json",
     )
     output.add_argument(
         "--plot",
@@ -258,7 +261,7 @@ def run(args) -> int:
         timings["total"] = planner.timings["total"] + results[0].timings["total"]
         results[0] = replace(results[0], timings=timings)
     found = [r for r in results if r is not None]
-    certificates, stopped = _certificates(found) if args.certify else ({}, None)
+    certificates, stopped = _certificates(found) if args.certify else (None, None)
     _print(args, chosen.name, planner, start, goals, results, seed, reasons, certificates=certificates)
     with after_the_results("the files asked for"):
         if len(found) == 1:
@@ -267,9 +270,11 @@ def run(args) -> int:
             with shared.about_the_figure(args.plot):
                 _plot(results, args.plot)
     if stopped is not None:  # Ctrl-C while certifying: the routes and files are out, the bounds said missing
+        assert certificates is not None  # asked for, and stopped while they were found
+        written = [flag for flag in ("--plot", "--geojson", "--gpx", "--profile") if getattr(args, flag[2:])]
+        files = f" and {', '.join(written)} written" if written else ""
         stopped.kept = (  # type: ignore[attr-defined]  # said on the command line's last line
-            f"the routes are printed above and their files written, {len(certificates)} of {len(found)} "
-            "with its --certify bound"
+            f"the routes are printed above{files}, {len(certificates)} of {len(found)} with its --certify bound"
         )
         raise stopped
     if len(found) < len(results):
@@ -331,14 +336,16 @@ def _print_finished(args, name, planner, start, goals, seed, stop: Interrupted) 
     )
 
 
-def _certificates(found: list) -> tuple[dict[int, object], KeyboardInterrupt | None]:
-    """Each route's certificate (--certify), by ``id`` of its result, computed before anything is printed so
-    that the JSON holds them; and the Ctrl-C (or SIGTERM) that stopped them, if one did: the routes are kept,
-    printed with the bounds found so far, and run() raises it after the files."""
-    certificates: dict[int, object] = {}
+def _certificates(found: list) -> tuple[dict[int, tuple[object, float]], KeyboardInterrupt | None]:
+    """Each route's certificate (--certify) and the seconds it took, by ``id`` of its result, found before
+    anything is printed so that the JSON holds them; and the Ctrl-C (or SIGTERM) that stopped them, if one did:
+    the routes are kept, printed with the bounds found so far, and run() raises it after the files."""
+    certificates: dict[int, tuple[object, float]] = {}
     try:
         for result in found:
-            certificates[id(result)] = result.certificate
+            began = time.perf_counter()
+            certificate = result.certificate
+            certificates[id(result)] = (certificate, time.perf_counter() - began)
     except KeyboardInterrupt as stop:
         return certificates, stop
     return certificates, None
@@ -346,10 +353,11 @@ def _certificates(found: list) -> tuple[dict[int, object], KeyboardInterrupt | N
 
 def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=frozenset(), certificates=None) -> None:
     """The results, as one JSON object or as summaries: every route found, and every goal not reached (or,
-    ``unplanned``, not planned: the run was interrupted); with ``certificates`` (by ``id`` of a result), each
-    route's under ``"certificate"``, or its ``lower bound`` line."""
+    ``unplanned``, not planned: the run was interrupted). With ``certificates`` (--certify: by ``id`` of a
+    result, its certificate and seconds), each route's under ``"certificate"`` (null, and ``"interrupted":
+    true``, where a Ctrl-C stopped them first), or its ``lower bound`` line."""
     found = [r for r in results if r is not None]
-    certificates = certificates or {}
+    uncertified = certificates is not None and any(id(r) not in certificates for r in found)
     if args.json:
         where = _coordinates(planner.surface)
         if len(results) == 1:
@@ -365,6 +373,8 @@ def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=
                     "seed": seed,
                 }
             )
+            if uncertified:
+                record["interrupted"] = True
         else:
             record = {
                 "problem": name,
@@ -380,7 +390,7 @@ def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=
                     for index, (r, g) in enumerate(zip(results, goals))
                 ],
             }
-            if unplanned:
+            if unplanned or uncertified:
                 record["interrupted"] = True
         json.dump(json_ready(record), sys.stdout, allow_nan=False)
         sys.stdout.write("\n")
@@ -392,7 +402,8 @@ def _print(args, name, planner, start, goals, results, seed, reasons, unplanned=
             if len(results) > 1:
                 print(f"no path to goal {tuple(map(float, goal))}: {reasons[index]}")
         else:
-            print(_summary(result, name, args.plot if len(results) == 1 else None, certificates.get(id(result))))
+            certified = None if certificates is None else certificates.get(id(result), (None, 0.0))
+            print(_summary(result, name, args.plot if len(results) == 1 else None, certified))
     if len(results) > 1:
         print(
             f"{len(found)} of {len(results)} goals reached on one planner (built in "
@@ -430,8 +441,9 @@ def _route(planner, start, goal, result, certificates=None) -> dict:
     typed = {"start": [float(c) for c in start], "goal": [float(c) for c in goal]}
     if result is not None:
         record = result.to_dict()
-        if certificates and id(result) in certificates:
-            record["certificate"] = certificates[id(result)].to_dict()
+        if certificates is not None:  # --certify: null where a Ctrl-C stopped the certificates first
+            certificate, seconds = certificates.get(id(result), (None, None))
+            record["certificate"] = None if certificate is None else {**certificate.to_dict(), "time_s": seconds}
     elif geographic:
         assert frame is not None  # a geographic surface has its frame
         plane = {key: [float(c) for c in frame.to_plane(*value)] for key, value in typed.items()}
@@ -461,7 +473,7 @@ def _plot(results, path: str) -> None:
     shared.save_figure(fig, path)
 
 
-def _summary(result, name: str, plot_path: str | None, certificate=None) -> str:
+def _summary(result, name: str, plot_path: str | None, certified: tuple[Any, float] | None = None) -> str:
     """A result's summary: what it planned on, its lengths, its method's own lines (its strategy's
     ``describe``), the slope limit, the certificate (--certify), the time."""
     from ..planner import describe
@@ -485,25 +497,28 @@ def _summary(result, name: str, plot_path: str | None, certificate=None) -> str:
             f"  slope limit     {limits} deg{binding}; steepest climb {diagnostics['steepest_climb']:.4f} deg, "
             f"descent {diagnostics['steepest_descent']:.4f} deg"
         )
-    if certificate is not None:
-        lines.append(_certificate_line(certificate, result.length, unit))
+    if certified is not None:  # --certify: (certificate, seconds), the certificate None where it was interrupted
+        certificate, seconds = certified
+        lines.append(_certificate_line(certificate, seconds, result.length, unit))
     lines.append(f"  time            {result.timings['total']:.3f} s")
     if plot_path:
         lines.append(f"  figure          {plot_path}")
     return "\n".join(lines)
 
 
-def _certificate_line(certificate, length: float, unit: str | None) -> str:
+def _certificate_line(certificate, seconds: float, length: float, unit: str | None) -> str:
     """The summary's ``lower bound`` line: the bound, how far below the route's length it is (what the route
-    can be too long by, at most), and what it stands on and leaves out."""
+    can be too long by, at most), what it stands on and leaves out, and its time."""
+    if certificate is None:
+        return "  lower bound     not found: interrupted"
     bound = certificate.lower_bound
     if bound is None:
         return f"  lower bound     none: {certificate.reason}"
-    gap = (length - bound) / length if length > 0 else 0.0
+    gap = (length - bound) / length if length > 0 else 0.0  # >= 0: the bound is held at the measured length
     left_out = f", leaving out {certificate.leaves_out}" if certificate.leaves_out else ""
     return (
         f"  lower bound     {shared.length_text(bound, unit)}: no path is shorter; this one is at most "
-        f"{max(gap, 0.0):.2e} relative too long (by {certificate.by}{left_out})"
+        f"{gap:.2e} relative too long (by {certificate.by}{left_out}; {seconds:.3f} s)"
     )
 
 

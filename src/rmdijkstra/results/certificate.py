@@ -35,6 +35,7 @@ from scipy.spatial.distance import cdist
 
 from .._validation import as_point, as_positive_float
 from ..errors import SurfaceError
+from ..limits.slope import SLOPE_TOLERANCE
 from ..surfaces.protocol import evaluate_gradient, evaluate_height, evaluate_hessian
 
 __all__ = ["Certificate", "certify", "certify_result"]
@@ -74,7 +75,10 @@ class Certificate:
     Attributes
     ----------
     lower_bound : float or None
-        ``T_s + T_g``; None where there is no bound (``reason`` says why).
+        The bound: ``T_s + T_g`` where the discs give it (``by`` is :data:`BY_DISCS`), else the best of the
+        bounds that hold everywhere (:func:`certify_result`); None where there is none (``reason`` says why).
+        The fields from ``radii`` to ``reason`` describe the discs whichever bound won (zeros where none were
+        grown: a raster).
     radii : (float, float)
         The discs' radii about the start and the goal.
     rays : (int, int)
@@ -84,10 +88,11 @@ class Certificate:
     margin : float
         ... and what it had to exceed there: the two edges' sagittas and integration errors.
     reason : str
-        What stopped the discs short of the result's length ("" where nothing did), or why there is no bound.
+        What stopped the discs short of the result's length ("" where nothing did), why there are none or no
+        bound, and whether the bound was held at the measured length.
     leaves_out : str
-        The result's rules the bound does not see ("" where none): obstacles, a slope limit (which the climb's
-        bound does see). The bound holds all the same, since a rule only takes paths away, but it is loose by
+        What the bound does not see ("" where nothing): obstacles, a raster's no-data, a slope limit (which the
+        climb's bound does see). The bound holds all the same, since a rule only takes paths away, but it is loose by
         as much as the rules lengthen the shortest path (:func:`certify_result`).
     by : str
         What the bound stands on: :data:`BY_DISCS`, :data:`BY_CHORD` or :data:`BY_CLIMB` (the largest of
@@ -101,7 +106,7 @@ class Certificate:
     margin: float
     reason: str
     leaves_out: str = ""
-    by: str = BY_DISCS
+    by: str = ""
 
     def to_dict(self) -> dict:
         """The attributes, JSON-ready (lists for the pairs)."""
@@ -417,7 +422,7 @@ def certify(surface, start, goal, length: float) -> Certificate:
     """
     start, goal = as_point(start, "start"), as_point(goal, "goal")
     if isinstance(length, numbers.Real) and not isinstance(length, bool) and length == 0:
-        return Certificate(0.0, (0.0, 0.0), (0, 0), 0.0, 0.0, "")  # start and goal one point: no path is shorter
+        return Certificate(0.0, (0.0, 0.0), (0, 0), 0.0, 0.0, "", by=BY_CHORD)  # one point: no path is shorter
     length = as_positive_float(length, "length")
     # The discs grow to half the length each: the rays need go no further (a hair more, for the rounding).
     reach = 0.5 * length * (1.0 + 1e-9)
@@ -465,34 +470,40 @@ def certify(surface, start, goal, length: float) -> Certificate:
 def _floors(result, surface) -> list[tuple[float, str]]:
     """Bounds that hold on any surface under any rule, each with what it stands on: the straight line in space
     between the ends (a path on the surface is a curve in space), and, under a slope limit, the rise over the
-    sine of the steepest climb (or descent) allowed, since a unit of path rises at most that much."""
+    sine of the steepest climb (or descent) allowed, since a unit of path rises at most that much (the limit
+    as the planner holds it, to :data:`~rmdijkstra.limits.slope.SLOPE_TOLERANCE`)."""
     (x0, y0), (x1, y1) = result.start, result.goal
     z0, z1 = evaluate_height(surface, np.array([x0, x1]), np.array([y0, y1]))
     rise = float(z1 - z0)
     floors = [(math.hypot(x1 - x0, y1 - y0, rise), BY_CHORD)]
-    if result.slope_limit is not None:
-        up, down = result.slope_limit.sines  # 1 where a direction is not limited: the rise itself, below the chord
-        floors.append((rise / up if rise > 0 else -rise / down, BY_CLIMB))
-    return [(bound * (1.0 - FLOOR_ROUNDING), by) for bound, by in floors]
+    limit = result.slope_limit
+    if limit is not None:
+        steepest = limit.tan_uphill if rise > 0 else limit.tan_downhill  # inf where that way is not limited
+        if math.isfinite(steepest):
+            allowed = math.sin(math.atan(steepest * (1.0 + SLOPE_TOLERANCE)))
+            floors.append((abs(rise) / allowed, BY_CLIMB))
+    return [(float(bound) * (1.0 - FLOOR_ROUNDING), by) for bound, by in floors]
 
 
 def certify_result(result) -> Certificate:
     """A lower bound for a planned result, between its ends: the best of :func:`certify`'s discs (grown to its
-    length) and the bounds that hold everywhere (``by`` says which).
+    length) and the bounds that hold everywhere (``by`` says which), never above the result's measured length.
 
     Those are the straight line in space between the ends and, under a slope limit, the rise over the sine of
     the steepest climb allowed (on a plane steeper than the limit, the switchbacks' own length). With
     obstacles or a slope limit the discs are the free surface's: every path the rules allow is a path of the
-    free surface, so none is shorter than its bound either, and ``leaves_out`` names the rules (the discs are
-    then loose by what the rules add to the shortest path: a detour round an obstacle in the way). A raster
-    gets no discs yet, only the bounds that hold everywhere; a result without its surface, no bound.
+    free surface, so none is shorter than its bound either, and ``leaves_out`` names what the bound does not
+    see (the discs are then loose by what the rules add to the shortest path: a detour round an obstacle in
+    the way). A raster gets no discs yet, only the bounds that hold everywhere; a result without its surface,
+    no bound. A bound that reaches the measured length (the route is then the shortest, to within the
+    measurement of its length) is held at it, and the ``reason`` says so.
     """
     surface = result.surface
     nothing = (0.0, 0.0), (0, 0), 0.0, 0.0
     if surface is None:
-        return Certificate(None, *nothing, "the result has no surface (unpickled without it)", by="")
+        return Certificate(None, *nothing, "the result has no surface (unpickled without it)")
     if np.array_equal(result.start, result.goal):
-        return certify(surface, result.start, result.goal, 0.0)
+        return Certificate(0.0, *nothing, "", by=BY_CHORD)  # one point: no path is shorter than none
     floor, floor_by = max(_floors(result, surface))
     if getattr(surface, "spacing", None) is not None:
         # (Tried: on a bicubic 41 x 41 peak the rays took 5 to 88 s, the spline's cells slowing every step, and
@@ -503,10 +514,23 @@ def certify_result(result) -> Certificate:
         found = certify(surface, result.start, result.goal, result.length)
         if found.lower_bound is None or found.lower_bound < floor:
             found = replace(found, lower_bound=floor, by=floor_by)
-    # What the bound does not see: the discs and the chord see no rule; the climb sees the slope limit.
+    if found.lower_bound is not None and found.lower_bound > result.length:
+        found = replace(
+            found,
+            lower_bound=float(result.length),
+            reason=f"{found.reason}; the bound reached the route's measured length, and is held there (the route "
+            "is the shortest, to within the measurement of its length)",
+        )
+    return replace(found, leaves_out=_left_out(result, surface, found.by))
+
+
+def _left_out(result, surface, by: str) -> str:
+    """What a bound ``by`` one of the ways does not see: the obstacles, a raster's no-data and the slope limit,
+    which the climb's bound alone sees."""
+    no_data = getattr(surface, "no_data", None)
     rules = [
-        name
-        for name, rule in (("obstacles", result.obstacles), ("a slope limit", result.slope_limit))
-        if rule is not None and not (name == "a slope limit" and found.by == BY_CLIMB)
+        ("obstacles", result.obstacles is not None),
+        ("no-data", no_data is not None and bool(np.any(no_data))),
+        ("a slope limit", result.slope_limit is not None and by != BY_CLIMB),
     ]
-    return replace(found, leaves_out=" and ".join(rules))
+    return " and ".join(name for name, applies in rules if applies)
