@@ -181,3 +181,39 @@ def test_a_polish_that_did_not_converge_is_said_so_in_the_results_reason():
     assert "did not converge" in reason and "no error is estimated" in reason
     converged_above_rtol = dataclasses.replace(found, converged=True, error_estimate=1e-3)
     assert _switchback_reason(converged_above_rtol, False, 1e-10).startswith("the switchback path's F-lengths")
+
+
+# A bilinear plane raster rising at 0.5 along x, with a block of no-data in its middle (x, y in 4.5 to 5.5).
+_X = np.linspace(0.0, 10.0, 41)
+_HEIGHTS = 0.5 * np.meshgrid(_X, _X)[0]
+_HEIGHTS[18:23, 18:23] = np.nan
+HOLED = rmdijkstra.RasterSurface(_HEIGHTS, x=_X, y=_X, interpolation="linear")
+HOLED_BOX = (0.0, 10.0, 0.0, 10.0)
+
+
+def test_a_trial_polyline_into_no_data_has_an_infinite_f_length_and_one_beside_it_finite_terms():
+    """The polish's line search meets no-data as an infinite objective, not a SurfaceError (a switchback geodesic
+    on a raster with no-data ended in a traceback), and a path beside it a third-derivative step away is
+    modelled without the curvature there."""
+    limit = as_slope_limit(20).checked_in(HOLED_BOX)
+    across = np.array([[1.0, 5.0], [5.0, 5.0], [9.0, 5.0]])  # through the block
+    assert newton_polish.smoothed_f_length(across, HOLED, limit, 0.0) == math.inf
+    edge = 4.25 - 0.5 * newton_polish.THIRD_DERIVATIVE_STEP  # blocked cells (a no-data corner) begin at 4.25
+    beside = np.array([[1.0, edge], [5.0, edge], [9.0, edge]])
+    terms = newton_polish.segment_terms(beside, HOLED, limit, 0.1)
+    assert np.isfinite(terms.value) and np.isfinite(terms.gradient).all() and np.isfinite(terms.blocks).all()
+    assert terms.value == pytest.approx(f_length(beside, HOLED, limit), rel=0.05)  # smoothed over 0.1
+
+
+@pytest.mark.slow  # the whole switchback geodesic round the block (3 s)
+def test_the_switchback_geodesic_goes_round_no_data_at_the_closed_forms_length_and_is_certified():
+    """Up the holed plane, steeper than the limit: any path at the limit within its zig-zag cone costs
+    dz / sin(20 degrees), the block's way round too; the climb's bound certifies it."""
+    result = rmdijkstra.plan(HOLED, (1.0, 5.0), (9.0, 5.0), method="geodesic", max_slope=20)
+    closed_form = 0.5 * 8.0 / math.sin(math.radians(20.0))
+    assert result.length == pytest.approx(closed_form, rel=1e-9)
+    assert result.lower_bound <= result.length <= result.lower_bound * (1 + 1e-9)
+    dense = np.vstack(
+        [a + np.linspace(0, 1, 50)[:, None] * (b - a) for a, b in zip(result.vertices[:-1], result.vertices[1:])]
+    )
+    assert np.isfinite(HOLED.height(dense[:, 0], dense[:, 1])).all()  # every segment keeps out of the no-data

@@ -200,9 +200,12 @@ def _rounded(rise, d, limit, widths):
 
 def smoothed_f_length(vertices: np.ndarray, surface, limit, widths) -> float:
     """The polyline's (m, 2) F-length with its kink rounded off over ``widths`` (a float, or (m - 1,), one a
-    segment; 0: F itself)."""
+    segment; 0: F itself); ``inf`` where it enters impassable terrain (a raster's no-data, where the gradient is
+    not finite): a trial step there is no decrease, and the line search shortens it."""
     x, d, _, w = _points(vertices)
-    gx, gy = evaluate_gradient(surface, x[..., 0], x[..., 1])
+    gx, gy = evaluate_gradient(surface, x[..., 0], x[..., 1], finite=False)
+    if not (np.isfinite(gx).all() and np.isfinite(gy).all()):
+        return np.inf
     rise = gx * d[..., 0] + gy * d[..., 1]
     return float((_rounded(rise, d, limit, widths)[1] @ w).sum())
 
@@ -226,9 +229,12 @@ def segment_terms(vertices: np.ndarray, surface, limit, widths) -> SegmentTerms:
     step = THIRD_DERIVATIVE_STEP * d
     around = np.stack([x, x + step, x - step])
     gx, gy = evaluate_gradient(surface, x[..., 0], x[..., 1])
-    hxx, hxy, hyy = (np.asarray(h) for h in evaluate_hessian(surface, around[..., 0], around[..., 1]))
+    # Not checked: a point a step off the path may lie in a raster's no-data. The model there has no curvature
+    # (H and its derivative T are 0 where not finite); the values and slopes it is built on are the path's own.
+    hxx, hxy, hyy = (np.asarray(h) for h in evaluate_hessian(surface, around[..., 0], around[..., 1], finite=False))
     hessian = np.stack([np.stack([hxx, hxy], -1), np.stack([hxy, hyy], -1)], -1)  # (3, E, Q, 2, 2)
     H, T = hessian[0], (hessian[1] - hessian[2]) / (2 * THIRD_DERIVATIVE_STEP)  # T[d]: along d already
+    H, T = np.where(np.isfinite(H), H, 0.0), np.where(np.isfinite(T), T, 0.0)
     g = np.stack([gx, gy], -1)  # (E, Q, 2)
     dd = np.broadcast_to(d, g.shape)
     rise = np.einsum("eqi,eqi->eq", g, dd)

@@ -145,7 +145,7 @@ def evaluate_gradient(
 _HESSIAN_STEP = np.finfo(float).eps ** (1 / 3)
 
 
-def evaluate_hessian(surface: Surface, x: np.ndarray, y: np.ndarray, step: float | None = None):
+def evaluate_hessian(surface: Surface, x: np.ndarray, y: np.ndarray, step: float | None = None, *, finite: bool = True):
     """Second derivatives ``(z_xx, z_xy, z_yy)`` at ``(x, y)``.
 
     Uses ``surface.hessian(x, y)`` where the surface has one; otherwise
@@ -160,6 +160,8 @@ def evaluate_hessian(surface: Surface, x: np.ndarray, y: np.ndarray, step: float
         The difference step, absolute, > 0: a fraction of the workspace's
         extent, so that it follows the terrain's scale. Without it the step is
         ``eps**(1/3) * max(1, |x|)`` for each coordinate.
+    finite : bool, optional
+        With False, non-finite values (a raster's no-data) are returned as they are instead of raising.
 
     Returns
     -------
@@ -175,9 +177,9 @@ def evaluate_hessian(surface: Surface, x: np.ndarray, y: np.ndarray, step: float
     if callable(hessian):
         hxx, hxy, hyy = hessian(x, y)
         return (
-            _checked(hxx, x, y, "hessian(x, y)[0]"),
-            _checked(hxy, x, y, "hessian(x, y)[1]"),
-            _checked(hyy, x, y, "hessian(x, y)[2]"),
+            _checked(hxx, x, y, "hessian(x, y)[0]", finite),
+            _checked(hxy, x, y, "hessian(x, y)[1]", finite),
+            _checked(hyy, x, y, "hessian(x, y)[2]", finite),
         )
     if step is None:
         hx = _HESSIAN_STEP * np.maximum(1.0, np.abs(x))
@@ -187,10 +189,10 @@ def evaluate_hessian(surface: Surface, x: np.ndarray, y: np.ndarray, step: float
         hx = hy = as_positive_float(step, "step")
         # The spacing actually represented: far from the origin x + h rounds to a multiple of ulp(x).
         wide_x, wide_y = (x + hx) - (x - hx), (y + hy) - (y - hy)
-    gx_p, gy_p = evaluate_gradient(surface, x + hx, y)
-    gx_m, gy_m = evaluate_gradient(surface, x - hx, y)
-    gx_q, gy_q = evaluate_gradient(surface, x, y + hy)
-    gx_r, gy_r = evaluate_gradient(surface, x, y - hy)
+    gx_p, gy_p = evaluate_gradient(surface, x + hx, y, finite=finite)
+    gx_m, gy_m = evaluate_gradient(surface, x - hx, y, finite=finite)
+    gx_q, gy_q = evaluate_gradient(surface, x, y + hy, finite=finite)
+    gx_r, gy_r = evaluate_gradient(surface, x, y - hy, finite=finite)
     hxx = (gx_p - gx_m) / wide_x
     hyy = (gy_q - gy_r) / wide_y
     hxy = 0.5 * ((gy_p - gy_m) / wide_x + (gx_q - gx_r) / wide_y)
