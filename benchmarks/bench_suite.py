@@ -9,7 +9,7 @@ the issue measured 260 s (scaled by 260 / the old suite's time today).
 
     python benchmarks/bench_suite.py                   # old suite, then ours (whole, and not slow)
     python benchmarks/bench_suite.py --skip-old        # ours only, absolute times
-    python benchmarks/bench_suite.py --repeat 2        # two interleaved rounds, the median of each
+    python benchmarks/bench_suite.py --repeat 2        # two interleaved rounds: the median and the best of each
 
 The old commit is checked out in a temporary worktree and run with this checkout's virtual environment
 (its PYTHONPATH pointing at the worktree's ``src``; this checkout is the one the environment installed).
@@ -97,19 +97,22 @@ def main() -> None:
             if not args.skip_old:
                 subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT, check=True)
 
-    medians = {name: statistics.median(seconds for seconds, _ in results) for name, results in timed.items()}
-    scale = None if args.skip_old else ISSUE_SECONDS / medians[runs[0][0]]
-    print(f"{'suite':<40} {'wall s':>8} {'at 260 s':>9} {'target':>7}  runs (s); last result")
-    for name, results in timed.items():
-        scaled = f"{medians[name] * scale:9.1f}" if scale else f"{'-':>9}"
-        target = next((f"{t:7.0f}" for key, t in TARGETS.items() if name.endswith(key)), f"{'':>7}")
-        each = ", ".join(f"{seconds:.0f}" for seconds, _ in results)
-        print(f"{name:<40} {medians[name]:8.1f} {scaled} {target}  {each}; {results[-1][1]}")
-    if scale:
-        print(
-            f"\n'at 260 s': the median wall time scaled by {ISSUE_SECONDS:.0f} / {medians[runs[0][0]]:.1f} "
-            "(the old suite's today)."
-        )
+    # The median, and the best of the rounds: the machine's load from other jobs only ever adds time, so the best
+    # is the least disturbed (on the shared machine the same suite took 71 s and 98 s an hour apart).
+    for statistic, pick in (("median", statistics.median), ("best", min)):
+        picked = {name: pick(seconds for seconds, _ in results) for name, results in timed.items()}
+        scale = None if args.skip_old else ISSUE_SECONDS / picked[runs[0][0]]
+        print(f"\n{'suite (' + statistic + ')':<40} {'wall s':>8} {'at 260 s':>9} {'target':>7}  runs (s); last result")
+        for name, results in timed.items():
+            scaled = f"{picked[name] * scale:9.1f}" if scale else f"{'-':>9}"
+            target = next((f"{t:7.0f}" for key, t in TARGETS.items() if name.endswith(key)), f"{'':>7}")
+            each = ", ".join(f"{seconds:.0f}" for seconds, _ in results)
+            print(f"{name:<40} {picked[name]:8.1f} {scaled} {target}  {each}; {results[-1][1]}")
+        if scale:
+            print(
+                f"'at 260 s': the {statistic} wall time scaled by {ISSUE_SECONDS:.0f} / {picked[runs[0][0]]:.1f} "
+                "(the old suite's today)."
+            )
 
 
 if __name__ == "__main__":

@@ -8,6 +8,8 @@ random bumps (Hypothesis) never give a bound above a measured path. What is not 
 
 from __future__ import annotations
 
+from unittest import mock
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -177,8 +179,9 @@ def test_round_an_obstacle_the_bound_is_the_free_surfaces_and_says_so():
     ends=st.tuples(*[st.floats(0.5, 9.5)] * 4),
 )
 def test_under_any_limit_on_a_plane_the_bound_is_the_closed_forms_and_never_above_the_path(slope, limit, ends):
-    """On a plane rising ``slope`` along x, a lattice path under the limit: the certificate is the chord in space
-    or the climb at the limit (each in closed form), and never above the path's measured length."""
+    """On a plane rising ``slope`` along x, a lattice path under the limit: the certificate, without discs, is the
+    chord in space or the climb at the limit (each in closed form), and never above the path's measured length
+    (the discs' own bound is test_the_bound_is_never_above_a_measured_path's)."""
     x0, y0, x1, y1 = ends
     try:
         result = rmdijkstra.plan(
@@ -195,7 +198,8 @@ def test_under_any_limit_on_a_plane_the_bound_is_the_closed_forms_and_never_abov
     rise = slope * (x1 - x0)
     chord = np.sqrt((x1 - x0) ** 2 + (y1 - y0) ** 2 + rise**2)
     climb = abs(rise) / np.sin(np.arctan(np.tan(np.radians(limit)) * (1 + 1e-9)))
-    found = result.certificate
+    with mock.patch.object(certificate, "certify", _no_discs):  # the bounds that hold everywhere, alone
+        found = certificate.certify_result(result)
     assert found.lower_bound <= result.length
     assert found.lower_bound >= max(chord, climb) * (1 - 1e-14) or found.lower_bound == result.length
 
@@ -224,16 +228,33 @@ def test_a_bound_that_reaches_the_measured_length_is_held_there():
     assert "held there" in found.reason
 
 
+def _no_discs(surface, start, goal, length):
+    """certify as it answers where no disc could be grown: no bound."""
+    return certificate.Certificate(None, (0.0, 0.0), (0, 0), 0.0, 0.0, "no disc could be grown (a stand-in)")
+
+
+def _close_discs(surface, start, goal, length):
+    """certify as it answers where the discs come within 1e-3 of the length (a stand-in, at no cost)."""
+    bound = length * (1 - 1e-3)
+    return certificate.Certificate(bound, (bound / 2, bound / 2), (128, 128), 0.1, 0.01, "", by=certificate.BY_DISCS)
+
+
 def test_what_a_bound_leaves_out_is_named_in_every_combination():
     import shapely
 
     peak = rmdijkstra.scenario("one-peak")
     box = [shapely.box(4.0, 1.0, 5.0, 4.0)]
-    # one-peak's gentle slopes under a 30 degree limit: the discs win, and see neither rule.
-    both = peak.plan(rng=0, max_slope=30, obstacles=box).certificate
+    # one-peak's gentle slopes under a 30 degree limit: the discs win (here a stand-in within 1e-3 of the
+    # length, above the chord's 2 %), and see neither rule.
+    with mock.patch.object(certificate, "certify", _close_discs):
+        both = peak.plan(rng=0, max_slope=30, obstacles=box).certificate
+        limited = peak.plan(rng=0, max_slope=30).certificate
     assert both.by == certificate.BY_DISCS and both.leaves_out == "obstacles and a slope limit"
-    limited = peak.plan(rng=0, max_slope=30).certificate
     assert limited.by == certificate.BY_DISCS and limited.leaves_out == "a slope limit"
+    with mock.patch.object(certificate, "certify", _no_discs):  # no discs: the chord, which sees neither either
+        chord = peak.plan(rng=0, max_slope=30, obstacles=box).certificate
+    assert chord.by == certificate.BY_CHORD and chord.leaves_out == "obstacles and a slope limit"
+    assert chord.reason == "no disc could be grown (a stand-in)"
     # A raster with no-data under a slope limit too gentle to climb straight: the climb, which sees the limit.
     x = np.linspace(0.0, 1000.0, 51)
     X, Y = np.meshgrid(x, x)

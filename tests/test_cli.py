@@ -1105,11 +1105,24 @@ def test_certify_prints_the_lower_bound_and_what_it_stands_on(run):
     )
     assert status == 0, err
     assert "(by geodesic discs, leaving out obstacles; " in out
-    status, out, err = run(["plan", "--scenario", "one-peak", "--method", "geodesic", "--certify", "--json"])
-    assert status == 0, err
+    status, out, err = run(["plan", *STEEP, "--goal", "10,0", "--max-slope", "20", "--certify", "--json"])
     record = json.loads(out)
-    assert record["certificate"]["by"] == "geodesic discs" and record["certificate"]["leaves_out"] == ""
-    assert record["length"] * (1 - 1e-6) <= record["certificate"]["lower_bound"] <= record["length"]
+    assert record["length"] * (1 - 1e-9) <= record["certificate"]["lower_bound"] <= record["length"]
+    assert record["certificate"]["leaves_out"] == "" and record["certificate"]["time_s"] >= 0
+
+
+def test_the_certificates_line_says_what_it_stands_on_leaves_out_and_when_there_is_none():
+    from rmdijkstra.cli.plan import _certificate_line
+    from rmdijkstra.results.certificate import BY_DISCS, Certificate
+
+    discs = Certificate(99.0, (49.5, 49.5), (128, 128), 0.1, 0.01, "", leaves_out="obstacles", by=BY_DISCS)
+    assert _certificate_line(discs, 1.25, 100.0, "m") == (
+        "  lower bound     99.0000000000 m: no path is shorter; this one is at most 1.00e-02 relative too long "
+        "(by geodesic discs, leaving out obstacles; 1.250 s)"
+    )
+    none = Certificate(None, (0.0, 0.0), (0, 0), 0.0, 0.0, "the rays' integration failed")
+    assert _certificate_line(none, 0.5, 100.0, None) == "  lower bound     none: the rays' integration failed"
+    assert _certificate_line(None, 0.0, 100.0, None) == "  lower bound     not found: interrupted"
 
 
 def test_certify_gives_every_goal_its_certificate_and_without_it_none_is_computed(run, monkeypatch):

@@ -64,6 +64,9 @@ BY_CLIMB = "the rise at the steepest slope allowed"
 #: The bounds that hold everywhere are shaved by this fraction: on a plane under a slope limit the climb's bound
 #: is the switchback path's own length, and a bound an ulp above the measured length would claim too much.
 FLOOR_ROUNDING = 8 * np.finfo(float).eps
+#: Where a bound that holds everywhere is within this fraction of the route's length, no discs are grown: they
+#: are tight to about 1e-8 (1.6e-8 to 2.7e-8 on the paper's scenarios), so they could not certify it better.
+FLOOR_ENOUGH = 1e-9
 #: The rays' integration (DOP853) tolerances: the one used, and the looser one that estimates its error.
 ODE_RTOL, ODE_LOOSE_RTOL = 1e-12, 1e-10
 
@@ -510,6 +513,11 @@ def certify_result(result) -> Certificate:
         # the raster's edge held the discs 15 to 84 % short: rays that leave it have no heights.)
         why = f"a raster gets no geodesic discs yet (the rays would leave its heights): the bound is {floor_by}"
         found = Certificate(floor, *nothing, why, by=floor_by)
+    elif floor >= result.length * (1.0 - FLOOR_ENOUGH):
+        # The bound that holds everywhere certifies the route already (a straight line in space, switchbacks at the
+        # limit): the discs, tight to about 1e-8, could not do better, and their rays cost a second or more.
+        found = Certificate(floor, *nothing, f"{floor_by} is within {FLOOR_ENOUGH:g} of the length: no discs grown")
+        found = replace(found, by=floor_by)
     else:
         found = certify(surface, result.start, result.goal, result.length)
         if found.lower_bound is None or found.lower_bound < floor:
