@@ -16,12 +16,15 @@ The old commit is checked out in a temporary worktree and run with this checkout
 Every suite runs as CI and a user run it, with bytecode written: PYTHONDONTWRITEBYTECODE, where it is set,
 is left out of their environment (it makes every worker and every subprocess compile the package again: 5 s
 of each collection), and both trees are compiled once before the first run, as ``pip install .`` and a
-first collection leave them. Not part of the tests; takes about 10 minutes.
+first collection leave them. The host's speed is timed beside every run (a Python loop, on one core and on two:
+:func:`host_speed`), and a third table gives each run at the fastest speed seen. Not part of the tests; takes
+about 10 minutes.
 """
 
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import re
 import statistics
@@ -41,6 +44,28 @@ NEW_RUNS = {
     '-m "not slow"': ["pytest", "-q", "-p", "no:cacheprovider", "-n", "2", "-m", "not slow"],
 }
 TARGETS = {"whole suite": 120.0, '-m "not slow"': 60.0}
+
+
+#: The host's speed, measured beside every suite run: this many additions in a Python loop, on one core alone and
+#: on two at once (on the shared machine the same loop took 1.4 s and 2.4 s an hour apart, and the two cores'
+#: throughput moved apart from one core's, which scaling by the serial old suite cannot cancel).
+SPIN_ADDITIONS = 10_000_000
+
+
+def _spin(_: object = None) -> float:
+    """Seconds of :data:`SPIN_ADDITIONS` additions in a Python loop."""
+    began, total = time.perf_counter(), 0
+    for i in range(SPIN_ADDITIONS):
+        total += i
+    return time.perf_counter() - began
+
+
+def host_speed() -> tuple[float, float]:
+    """The spin loop's seconds alone, and the slower of two copies run at once in two processes."""
+    alone = _spin()
+    with multiprocessing.Pool(2) as pool:
+        both = max(pool.map(_spin, range(2)))
+    return alone, both
 
 
 def suite_environment(cwd: Path, is_old: bool) -> dict[str, str]:
@@ -76,6 +101,7 @@ def main() -> None:
     runs = [] if args.skip_old else [(f"{args.old} (serial, its own command)", OLD_COMMAND, True)]
     runs += [(f"this checkout, {name}", command, False) for name, command in NEW_RUNS.items()]
     timed: dict[str, list[tuple[float, str]]] = {name: [] for name, _, _ in runs}
+    spins: dict[str, list[float]] = {name: [] for name, _, _ in runs}
     with tempfile.TemporaryDirectory() as folder:
         old = Path(folder) / "old"
         if not args.skip_old:
@@ -89,10 +115,14 @@ def main() -> None:
                     capture_output=True,
                     env=suite_environment(tree, tree != ROOT),
                 )
-            # Interleaved, so that a machine slowing down or speeding up meets every suite alike.
+            # Interleaved, so that a machine slowing down or speeding up meets every suite alike; the host's speed
+            # measured before and after each run (one core for the serial old suite, two for ours).
             for _ in range(args.repeat):
                 for name, command, is_old in runs:
+                    before = host_speed()
                     timed[name].append(run_suite(command, old if is_old else ROOT, is_old))
+                    after = host_speed()
+                    spins[name].append(0.5 * (before[0 if is_old else 1] + after[0 if is_old else 1]))
         finally:
             if not args.skip_old:
                 subprocess.run(["git", "worktree", "remove", "--force", str(old)], cwd=ROOT, check=True)
@@ -113,6 +143,24 @@ def main() -> None:
                 f"'at 260 s': the {statistic} wall time scaled by {ISSUE_SECONDS:.0f} / {picked[runs[0][0]]:.1f} "
                 "(the old suite's today)."
             )
+    # Each run at the host's fastest speed seen: its wall time times the fastest spin of its kind (one core or two)
+    # over its own spin. A model (a suite is not a spin loop), but one that load on either core moves alike.
+    fastest = {
+        kind: min(spin for (name, _, is_old) in runs if is_old == kind for spin in spins[name])
+        for kind in (True, False)
+    }
+    steady = {
+        name: min(seconds * fastest[is_old] / spin for (seconds, _), spin in zip(timed[name], spins[name]))
+        for name, _, is_old in runs
+    }
+    scale = None if args.skip_old else ISSUE_SECONDS / steady[runs[0][0]]
+    print(
+        f"\n{'suite (best, at the fastest spin seen)':<40} {'wall s':>8} {'at 260 s':>9} {'target':>7}  spin s each run"
+    )
+    for name, _, _ in runs:
+        scaled = f"{steady[name] * scale:9.1f}" if scale else f"{'-':>9}"
+        target = next((f"{t:7.0f}" for key, t in TARGETS.items() if name.endswith(key)), f"{'':>7}")
+        print(f"{name:<40} {steady[name]:8.1f} {scaled} {target}  {', '.join(f'{spin:.2f}' for spin in spins[name])}")
 
 
 if __name__ == "__main__":
