@@ -271,7 +271,8 @@ def run(args) -> int:
                 _plot(results, args.plot)
     if stopped is not None:  # Ctrl-C while certifying: the routes and files are out, the bounds said missing
         assert certificates is not None  # asked for, and stopped while they were found
-        written = [flag for flag in ("--plot", "--geojson", "--gpx", "--profile") if getattr(args, flag[2:])]
+        outputs = [("plot", "--plot"), *((name, flag) for name, flag, _, _ in _ROUTE_FILES)]
+        written = [flag for name, flag in outputs if getattr(args, name) is not None]
         files = f" and {', '.join(written)} written" if written else ""
         stopped.kept = (  # type: ignore[attr-defined]  # said on the command line's last line
             f"the routes are printed above{files}, {len(certificates)} of {len(found)} with its --certify bound"

@@ -76,6 +76,12 @@ class SlopeLimit:
         return math.inf if self.downhill is None else math.tan(math.radians(self.downhill))
 
     @property
+    def held_tangents(self) -> tuple[float, float]:
+        """``(tan(uphill), tan(downhill))`` as the limit is held: :data:`SLOPE_TOLERANCE` above it (the rounding
+        of a path driven at the limit passes); ``inf`` where a direction is not limited."""
+        return self.tan_uphill * (1 + SLOPE_TOLERANCE), self.tan_downhill * (1 + SLOPE_TOLERANCE)
+
+    @property
     def sines(self) -> tuple[float, float]:
         """``(sin(uphill), sin(downhill))``: surface length per unit of rise at the limit; 1 where a direction
         is not limited. The switchback cost divides a rise by them."""
@@ -125,8 +131,7 @@ class SlopeLimit:
     def allowed(self, surface, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(E,) bool each: which segments may be driven from ``a`` to ``b``, and which from ``b`` to ``a``."""
         climb, descent = self.steepest(surface, a, b)
-        up = self.tan_uphill * (1 + SLOPE_TOLERANCE)
-        down = self.tan_downhill * (1 + SLOPE_TOLERANCE)
+        up, down = self.held_tangents
         return (climb <= up) & (descent <= down), (descent <= up) & (climb <= down)
 
     def checked_in(self, bounds, spacing=None) -> SlopeLimit:
@@ -146,7 +151,7 @@ class SlopeLimit:
         """(same shape) bool: where the straight climb (or descent) up the gradient is beyond the limit, so that
         a robot must cross it slantwise or zig-zag."""
         gx, gy = evaluate_gradient(surface, np.asarray(x, float), np.asarray(y, float))
-        return np.hypot(gx, gy) > min(self.tan_uphill, self.tan_downhill) * (1 + SLOPE_TOLERANCE)
+        return np.hypot(gx, gy) > min(self.held_tangents)
 
 
 def steepest_degrees(limit: SlopeLimit, surface, vertices: np.ndarray) -> dict[str, float]:

@@ -35,7 +35,6 @@ from scipy.spatial.distance import cdist
 
 from .._validation import as_point, as_positive_float
 from ..errors import SurfaceError
-from ..limits.slope import SLOPE_TOLERANCE
 from ..surfaces.protocol import evaluate_gradient, evaluate_height, evaluate_hessian
 
 __all__ = ["Certificate", "certify", "certify_result"]
@@ -474,17 +473,16 @@ def _floors(result, surface) -> list[tuple[float, str]]:
     """Bounds that hold on any surface under any rule, each with what it stands on: the straight line in space
     between the ends (a path on the surface is a curve in space), and, under a slope limit, the rise over the
     sine of the steepest climb (or descent) allowed, since a unit of path rises at most that much (the limit
-    as the planner holds it, to :data:`~rmdijkstra.limits.slope.SLOPE_TOLERANCE`)."""
+    as the planner holds it, :attr:`~rmdijkstra.limits.slope.SlopeLimit.held_tangents`)."""
     (x0, y0), (x1, y1) = result.start, result.goal
     z0, z1 = evaluate_height(surface, np.array([x0, x1]), np.array([y0, y1]))
     rise = float(z1 - z0)
     floors = [(math.hypot(x1 - x0, y1 - y0, rise), BY_CHORD)]
-    limit = result.slope_limit
-    if limit is not None:
-        steepest = limit.tan_uphill if rise > 0 else limit.tan_downhill  # inf where that way is not limited
+    if result.slope_limit is not None:
+        up, down = result.slope_limit.held_tangents  # inf where that way is not limited
+        steepest = up if rise > 0 else down
         if math.isfinite(steepest):
-            allowed = math.sin(math.atan(steepest * (1.0 + SLOPE_TOLERANCE)))
-            floors.append((abs(rise) / allowed, BY_CLIMB))
+            floors.append((abs(rise) / math.sin(math.atan(steepest)), BY_CLIMB))
     return [(float(bound) * (1.0 - FLOOR_ROUNDING), by) for bound, by in floors]
 
 
@@ -516,8 +514,8 @@ def certify_result(result) -> Certificate:
     elif floor >= result.length * (1.0 - FLOOR_ENOUGH):
         # The bound that holds everywhere certifies the route already (a straight line in space, switchbacks at the
         # limit): the discs, tight to about 1e-8, could not do better, and their rays cost a second or more.
-        found = Certificate(floor, *nothing, f"{floor_by} is within {FLOOR_ENOUGH:g} of the length: no discs grown")
-        found = replace(found, by=floor_by)
+        why = f"{floor_by} is within {FLOOR_ENOUGH:g} of the length: no discs grown"
+        found = Certificate(floor, *nothing, why, by=floor_by)
     else:
         found = certify(surface, result.start, result.goal, result.length)
         if found.lower_bound is None or found.lower_bound < floor:
